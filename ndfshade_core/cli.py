@@ -1,0 +1,47 @@
+"""The `ndfshade` command line: one module per subcommand under `ndfshade_core.commands`.
+
+Each command module exposes `register(subparsers)` and a `run(args) -> int`. Bad input
+(an `InputError`) becomes one line on stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import InputError
+
+COMMANDS = ("render", "normalize", "thumbnails", "bench", "serve")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every available subcommand registered."""
+    parser = argparse.ArgumentParser(prog="ndfshade", description="Paint NDFs, shade meshes, share materials.")
+    subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(f"ndfshade_core.commands.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"ndfshade_core.commands.{name}":
+                raise
+            continue  # a command whose module is not installed in this build
+        module.register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the console script."""
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.run(args) or 0)
+    except InputError as exc:
+        print(f"ndfshade {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("ndfshade: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

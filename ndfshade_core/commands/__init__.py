@@ -1,0 +1,1 @@
+"""Subcommands of the `ndfshade` CLI, one module each."""

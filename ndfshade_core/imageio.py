@@ -1,0 +1,40 @@
+"""Write images: 8-bit display PNGs (Pillow) and exact 16-bit linear PNGs (pypng)."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import png
+from PIL import Image
+
+
+def encode_png8(rgb8: np.ndarray) -> bytes:
+    """PNG bytes of an H×W×3 (or ×4) uint8 image."""
+    buffer = io.BytesIO()
+    Image.fromarray(np.ascontiguousarray(rgb8)).save(buffer, format="PNG")
+    return buffer.getvalue()
+
+
+def encode_png16(values: np.ndarray) -> bytes:
+    """16-bit RGB PNG of linear values; values above 1 are scaled down by the peak."""
+    values = np.asarray(values, dtype=np.float64)
+    if values.ndim == 2:
+        values = np.repeat(values[:, :, None], 3, axis=2)
+    peak = float(values.max()) if values.size else 0.0
+    if peak > 1.0:
+        values = values / peak
+    quantized = np.round(np.clip(values, 0.0, 1.0) * 65535.0).astype(np.uint16)
+    height, width = quantized.shape[:2]
+    buffer = io.BytesIO()
+    png.Writer(width, height, greyscale=False, bitdepth=16).write(buffer, quantized.reshape(height, -1))
+    return buffer.getvalue()
+
+
+def write_bytes_atomic(path: str | Path, data: bytes) -> None:
+    """Write a file via a temporary sibling and rename, so readers never see half a file."""
+    path = Path(path)
+    temporary = path.with_name(f".{path.name}.tmp")
+    temporary.write_bytes(data)
+    temporary.replace(path)

@@ -1,0 +1,218 @@
+"""Material JSON (DESIGN §4): validation naming the field, canonical form, content id.
+
+A material file references its images by a path relative to the file or embeds them as
+`data:image/png;base64,` URIs. Once parsed, a `Material` holds the image *bytes*, so it can
+be serialized embedded (for the server and share links) and hashed by content.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import functools
+import hashlib
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .errors import InputError
+from .fields import read_bool, read_str, read_vec3, require_object
+from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
+from .ndf.io import DEFAULT_MAX_PIXELS, ENCODINGS, PNG_MAGIC
+
+MATERIAL_FORMAT = "ndfshade.material/1"
+MAX_NAME_LENGTH = 200
+MAX_COEFFICIENT = 1e6
+DATA_URI_PREFIX = "data:image/png;base64,"
+TANGENT_SOURCES = ("axis", "uv")
+
+_TOP_FIELDS = {"format", "name", "ka", "kd", "ks", "f0", "shadowing", "fresnel", "ndf",
+               "diffuse_texture", "tangent"}
+_NDF_FIELDS = {"image", "normalize", "encoding"}
+_TANGENT_FIELDS = {"source", "axis"}
+
+
+@dataclass(frozen=True)
+class Material:
+    """A validated material; images are held as the bytes of their files."""
+
+    ndf_image: bytes
+    name: str = "untitled"
+    ka: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    kd: tuple[float, float, float] = (0.2, 0.2, 0.2)
+    ks: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    f0: tuple[float, float, float] = (0.04, 0.04, 0.04)
+    shadowing: bool = True
+    fresnel: bool = True
+    ndf_normalize: str = "luminance"
+    ndf_encoding: str = "linear"
+    diffuse_texture: bytes | None = None
+    tangent_source: str = "axis"
+    tangent_axis: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    max_pixels: int = field(default=DEFAULT_MAX_PIXELS, compare=False)
+
+    def to_json(self) -> dict[str, Any]:
+        """The material as JSON with every image embedded as a data URI."""
+        return {
+            "format": MATERIAL_FORMAT,
+            "name": self.name,
+            "ka": list(self.ka), "kd": list(self.kd), "ks": list(self.ks), "f0": list(self.f0),
+            "shadowing": self.shadowing,
+            "fresnel": self.fresnel,
+            "ndf": {"image": encode_image_uri(self.ndf_image), "normalize": self.ndf_normalize,
+                    "encoding": self.ndf_encoding},
+            "diffuse_texture": None if self.diffuse_texture is None else encode_image_uri(self.diffuse_texture),
+            "tangent": {"source": self.tangent_source, "axis": list(self.tangent_axis)},
+        }
+
+    def content_id(self) -> str:
+        """SHA-256 of the canonical JSON in which images stand as hashes of their pixels."""
+        return content_id(self)
+
+    def normalized_ndf(self) -> NormalizedNDF:
+        """The NDF decoded and normalized as the material asks (cached per material)."""
+        return _normalized(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels)
+
+    def diffuse_texture_linear(self) -> np.ndarray | None:
+        """The diffuse texture decoded from sRGB to linear H×W×3, or None."""
+        if self.diffuse_texture is None:
+            return None
+        return decode_ndf_bytes(self.diffuse_texture, encoding="srgb", max_pixels=self.max_pixels,
+                                field="diffuse_texture")
+
+    def with_terms(self, shadowing: bool | None = None, fresnel: bool | None = None) -> "Material":
+        """A copy with the term switches overridden where given."""
+        return replace(self, shadowing=self.shadowing if shadowing is None else shadowing,
+                       fresnel=self.fresnel if fresnel is None else fresnel)
+
+
+@functools.lru_cache(maxsize=32)
+def _normalized(image: bytes, encoding: str, mode: str, max_pixels: int) -> NormalizedNDF:
+    raw = decode_ndf_bytes(image, encoding=encoding, max_pixels=max_pixels)
+    return normalize_ndf(raw, mode)
+
+
+def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
+    """Validate material JSON; `base_dir=None` refuses image paths (only data URIs).
+
+    The NDF is decoded and normalized here too, so an empty or corrupt NDF is rejected at
+    the door rather than at render time.
+    """
+    require_object(obj, "", _TOP_FIELDS, required={"format", "ndf"})
+    if obj["format"] != MATERIAL_FORMAT:
+        raise InputError(f"unsupported format {obj['format']!r} (this is {MATERIAL_FORMAT})", "format")
+    ndf = require_object(obj["ndf"], "ndf", _NDF_FIELDS, required={"image"})
+    tangent = require_object(obj.get("tangent", {}), "tangent", _TANGENT_FIELDS)
+    defaults = Material(ndf_image=b"")
+    material = Material(
+        ndf_image=read_image(ndf["image"], "ndf.image", base_dir),
+        name=read_str(obj.get("name", defaults.name), "name", MAX_NAME_LENGTH),
+        ka=_coefficient(obj, "ka", defaults.ka),
+        kd=_coefficient(obj, "kd", defaults.kd),
+        ks=_coefficient(obj, "ks", defaults.ks),
+        f0=read_vec3(obj.get("f0", list(defaults.f0)), "f0", 0.0, 1.0),
+        shadowing=read_bool(obj.get("shadowing", defaults.shadowing), "shadowing"),
+        fresnel=read_bool(obj.get("fresnel", defaults.fresnel), "fresnel"),
+        ndf_normalize=read_str(ndf.get("normalize", defaults.ndf_normalize), "ndf.normalize", 20, NORMALIZE_MODES),
+        ndf_encoding=read_str(ndf.get("encoding", defaults.ndf_encoding), "ndf.encoding", 20, ENCODINGS),
+        diffuse_texture=None if obj.get("diffuse_texture") is None
+        else read_image(obj["diffuse_texture"], "diffuse_texture", base_dir),
+        tangent_source=read_str(tangent.get("source", defaults.tangent_source), "tangent.source", 10, TANGENT_SOURCES),
+        tangent_axis=_axis(tangent.get("axis", list(defaults.tangent_axis))),
+        max_pixels=max_pixels,
+    )
+    material.normalized_ndf()
+    if material.diffuse_texture is not None:
+        material.diffuse_texture_linear()
+    return material
+
+
+def load_material(path: str | Path, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
+    """Read and validate a material file; image paths resolve against its folder."""
+    path = Path(path)
+    return parse_material(read_json_file(path, "material"), base_dir=path.parent, max_pixels=max_pixels)
+
+
+def read_json_file(path: Path, what: str) -> Any:
+    """Parse a JSON file with a one-line error naming the file."""
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise InputError(f"cannot read {what} file {str(path)!r}: {exc.strerror or exc}") from None
+    try:
+        return json.loads(text, parse_constant=_reject_constant)
+    except json.JSONDecodeError as exc:
+        raise InputError(f"{what} file {str(path)!r} is not valid JSON: {exc.msg} at line {exc.lineno}") from None
+
+
+def _reject_constant(name: str) -> None:
+    raise InputError(f"{name} is not a valid JSON number")
+
+
+def read_image(value: Any, field: str, base_dir: Path | None) -> bytes:
+    """Image bytes from a PNG data URI or, when `base_dir` is given, a relative path."""
+    if not isinstance(value, str) or not value:
+        raise InputError("must be a data:image/png;base64 URI or a file path", field)
+    if value.startswith("data:"):
+        if not value.startswith(DATA_URI_PREFIX):
+            raise InputError("only data:image/png;base64, URIs are accepted", field)
+        try:
+            data = base64.b64decode(value[len(DATA_URI_PREFIX):], validate=True)
+        except (binascii.Error, ValueError):
+            raise InputError("data URI is not valid base64", field) from None
+        if not data.startswith(PNG_MAGIC):
+            raise InputError("data URI does not hold a PNG image", field)
+        return data
+    if base_dir is None or "://" in value or value.startswith(("file:", "http:", "https:")):
+        raise InputError("image references must be embedded data:image/png;base64 URIs here", field)
+    path = (base_dir / value)
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read image {value!r}: {exc.strerror or exc}", field) from None
+
+
+def encode_image_uri(data: bytes) -> str:
+    """Embed image bytes as a data URI (non-PNG NDFs are re-encoded as 16-bit PNG)."""
+    if not data.startswith(PNG_MAGIC):
+        from .imageio import encode_png16
+
+        data = encode_png16(decode_ndf_bytes(data))
+    return DATA_URI_PREFIX + base64.b64encode(data).decode("ascii")
+
+
+def canonical_json(value: Any) -> bytes:
+    """Deterministic JSON bytes: sorted keys, no spaces, UTF-8, floats in repr form."""
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
+                      allow_nan=False).encode("utf-8")
+
+
+def image_content_hash(data: bytes) -> str:
+    """SHA-256 of an image's decoded pixels, so re-compressed PNGs hash the same."""
+    pixels = decode_ndf_bytes(data, max_pixels=2 ** 62)
+    digest = hashlib.sha256(f"{pixels.shape}".encode())
+    digest.update(np.ascontiguousarray(pixels, dtype="<f8").tobytes())
+    return digest.hexdigest()
+
+
+def content_id(material: Material) -> str:
+    """The material's id: first 32 hex digits of SHA-256 over its canonical JSON."""
+    document = material.to_json()
+    document["ndf"]["image"] = {"sha256": image_content_hash(material.ndf_image)}
+    if material.diffuse_texture is not None:
+        document["diffuse_texture"] = {"sha256": image_content_hash(material.diffuse_texture)}
+    return hashlib.sha256(canonical_json(document)).hexdigest()[:32]
+
+
+def _coefficient(obj: dict, key: str, default: tuple[float, float, float]) -> tuple[float, float, float]:
+    return read_vec3(obj.get(key, list(default)), key, 0.0, MAX_COEFFICIENT)
+
+
+def _axis(value: Any) -> tuple[float, float, float]:
+    axis = read_vec3(value, "tangent.axis", -1e6, 1e6)
+    if sum(c * c for c in axis) < 1e-12:
+        raise InputError("must not be the zero vector", "tangent.axis")
+    return axis

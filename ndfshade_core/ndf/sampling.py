@@ -1,0 +1,33 @@
+"""Bilinear NDF lookup with GL's LINEAR + CLAMP_TO_EDGE semantics, in float64.
+
+Every renderer filters the same way (DESIGN §2) so their images agree: the GL tiers use
+the hardware filter on the same texels, the reference tier uses this function.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .projection import texture_coords
+
+
+def sample_bilinear(image: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Sample an H×W×C image at disk coordinates (x, y); returns (..., C) float64."""
+    height, width = image.shape[:2]
+    s, t = texture_coords(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    # Texel space: texel j covers [j, j+1), its centre is at j + 0.5.
+    px = s * width - 0.5
+    py = t * height - 0.5
+    x0 = np.floor(px)
+    y0 = np.floor(py)
+    fx = (px - x0)[..., None]
+    fy = (py - y0)[..., None]
+    x0 = x0.astype(np.int64)
+    y0 = y0.astype(np.int64)
+    c0 = np.clip(x0, 0, width - 1)
+    c1 = np.clip(x0 + 1, 0, width - 1)
+    r0 = np.clip(y0, 0, height - 1)
+    r1 = np.clip(y0 + 1, 0, height - 1)
+    top = image[r0, c0] * (1.0 - fx) + image[r0, c1] * fx
+    bottom = image[r1, c0] * (1.0 - fx) + image[r1, c1] * fx
+    return top * (1.0 - fy) + bottom * fy

@@ -1,0 +1,136 @@
+"""The NDF-shading model of seed eq. 4/5 (DESIGN §1) in vectorized float64 numpy.
+
+This module is the single Python home of the model's math; `static/shaders/model.glsl` is
+its single GLSL twin. Every function takes arrays of shape (..., 3) (or (...,) for dot
+products), so the same code serves per-vertex and per-pixel evaluation.
+
+    Lo = ka + Σ_lights [ (kd/π) Li (n·l) + ks S(l,v) p(h) (n·l) ]
+    S(l,v) = Li G(l,v) F(h·v) / (π (n·l)(n·v))
+
+Guards, where the model is undefined (the same in GLSL):
+  * n·l ≤ 0 → the light adds nothing; n·v ≤ 0 → no specular; n·h ≤ 0 → no specular.
+  * l = −v (|l+v| below 1e-12) → h undefined → no specular.
+  * The denominators n·l, n·v and h·v are floored at EPSILON = 1e-4 (a cosine of
+    89.994°). Above the floor the model is exact; below it S stays finite, bounded by
+    Li/(π ε²), so no renderer produces Inf or NaN for any angle or Li up to 1e6, and every
+    term is a product of non-negative factors, so nothing is negative.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+EPSILON = 1e-4
+HALF_VECTOR_MIN_LENGTH = 1e-12
+TIERS = ("ndf", "vertex", "pixel", "reference")
+
+NdfLookup = Callable[[np.ndarray, np.ndarray], np.ndarray]
+"""p at local disk coordinates (x, y) = (h·t, h·b) → (..., 3) linear RGB."""
+
+
+@dataclass(frozen=True)
+class Terms:
+    """Which terms of the model are evaluated.
+
+    shadowing/fresnel switch G and F (off means 1); drop_s is the `ndf` tier (seed §4.2:
+    S dropped, specular = ks Li p(h) n·l); clamp_s clamps S to [0, 1] as fixed-function
+    hardware did (seed §5.1).
+    """
+
+    shadowing: bool = True
+    fresnel: bool = True
+    drop_s: bool = False
+    clamp_s: bool = False
+
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise dot product of (..., 3) arrays."""
+    return np.einsum("...i,...i->...", a, b)
+
+
+def normalize(a: np.ndarray) -> np.ndarray:
+    """Unit vectors; zero vectors stay zero instead of becoming NaN."""
+    length = np.sqrt(dot(a, a))[..., None]
+    return np.divide(a, length, out=np.zeros_like(a, dtype=np.float64), where=length > 0)
+
+
+def half_vector(l: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """h = normalize(l + v) and a mask of where it is defined (l ≠ −v)."""
+    s = l + v
+    length = np.sqrt(dot(s, s))
+    defined = length > HALF_VECTOR_MIN_LENGTH
+    h = s / np.where(defined, length, 1.0)[..., None]
+    return h, defined
+
+
+def vgroove_shadowing(nh: np.ndarray, nv: np.ndarray, nl: np.ndarray, hv: np.ndarray) -> np.ndarray:
+    """Seed eq. 2 with the original Torrance–Sparrow 2s: min(1, 2 nh nv/hv, 2 nh nl/hv)."""
+    hv = np.maximum(hv, EPSILON)
+    return np.minimum(1.0, np.minimum(2.0 * nh * nv / hv, 2.0 * nh * nl / hv))
+
+
+def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
+    """Seed eq. 3 per RGB channel: f0 + (1 − f0)(1 − h·v)^5."""
+    m = np.clip(1.0 - hv, 0.0, 1.0)[..., None]
+    return f0 + (1.0 - f0) * m ** 5
+
+
+def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li: np.ndarray,
+             f0: np.ndarray, terms: Terms) -> np.ndarray:
+    """Seed eq. 5: S = Li G F / (π (n·l)(n·v)), denominators floored at EPSILON; (..., 3)."""
+    g = vgroove_shadowing(nh, nv, nl, hv) if terms.shadowing else np.ones_like(nl)
+    f = schlick_fresnel(f0, hv) if terms.fresnel else np.ones(np.shape(nl) + (3,))
+    denominator = np.pi * np.maximum(nl, EPSILON) * np.maximum(nv, EPSILON)
+    s = li * (g / denominator)[..., None] * f
+    return np.clip(s, 0.0, 1.0) if terms.clamp_s else s
+
+
+def specular_factor(n: np.ndarray, l: np.ndarray, v: np.ndarray, li: np.ndarray, f0: np.ndarray,
+                    terms: Terms) -> np.ndarray:
+    """Everything of the specular term but ks and p(h): S·(n·l), or Li·(n·l) with S dropped.
+
+    This is what the vertex tier computes per vertex and interpolates; it is 0 wherever the
+    specular term is undefined.
+    """
+    h, defined = half_vector(l, v)
+    nl, nv, nh, hv = dot(n, l), dot(n, v), dot(n, h), dot(h, v)
+    valid = defined & (nl > 0) & (nv > 0) & (nh > 0)
+    if terms.drop_s:
+        factor = li * np.maximum(nl, 0.0)[..., None]
+    else:
+        factor = s_factor(nl, nv, nh, hv, li, f0, terms) * np.maximum(nl, 0.0)[..., None]
+    return np.where(valid[..., None], factor, 0.0)
+
+
+def local_half_vector_xy(h: np.ndarray, t: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """NDF texture coordinates of h: x = h·t, y = h·b (DESIGN §2)."""
+    return dot(h, t), dot(h, b)
+
+
+def diffuse(n: np.ndarray, l: np.ndarray, li: np.ndarray, kd: np.ndarray) -> np.ndarray:
+    """Seed eq. 4's diffuse term (kd/π) Li max(n·l, 0)."""
+    return kd / np.pi * li * np.maximum(dot(n, l), 0.0)[..., None]
+
+
+def radiance(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray,
+             lights: list[tuple[np.ndarray, np.ndarray]], ka: np.ndarray, kd: np.ndarray,
+             ks: np.ndarray, f0: np.ndarray, ndf: NdfLookup, terms: Terms) -> np.ndarray:
+    """Seed eq. 4 summed over lights, everything per element (the `pixel`/`reference` tiers).
+
+    `lights` holds (l, Li) pairs: l the unit direction towards the light, shaped like n,
+    Li its RGB radiance (3,). ka is added once.
+    """
+    out = np.broadcast_to(np.asarray(ka, dtype=np.float64), n.shape).copy()
+    for l, li in lights:
+        out += diffuse(n, l, li, kd)
+        factor = specular_factor(n, l, v, li, f0, terms)
+        lit = np.any(factor > 0, axis=-1)
+        if not np.any(lit):
+            continue
+        h, _ = half_vector(l[lit], v[lit])
+        x, y = local_half_vector_xy(h, t[lit], b[lit])
+        out[lit] += ks * factor[lit] * ndf(x, y)
+    return out

@@ -1,0 +1,1 @@
+"""The ndfshade web server (installed as `ndfshade_server`)."""
