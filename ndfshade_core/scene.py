@@ -58,14 +58,21 @@ class Light:
 
 @dataclass(frozen=True)
 class MeshSpec:
-    """Either a builtin mesh with parameters or a mesh file path."""
+    """A builtin mesh with parameters, a mesh file path, or the id of an uploaded mesh."""
 
     builtin: str | None = "sphere"
     parameters: tuple[tuple[str, Any], ...] = (("subdivisions", 5),)
     path: Path | None = None
+    mesh_id: str | None = None
 
     def build(self) -> MeshData:
-        """The mesh, built or loaded (files go through the guarded ingest of `mesh`)."""
+        """The mesh, built or loaded (files go through the guarded ingest of `mesh`).
+
+        Uploaded meshes (`mesh_id`) live in the server's store, which resolves them and
+        passes the mesh to the renderer itself.
+        """
+        if self.mesh_id is not None:
+            raise InputError("mesh ids are resolved by the server's mesh store", "mesh.id")
         if self.builtin is not None:
             from .builtin_meshes import BUILDERS
 
@@ -118,8 +125,9 @@ def load_scene(path: str | Path) -> Scene:
 
 def scene_to_json(scene: Scene) -> dict[str, Any]:
     """The scene as JSON (mesh paths as given; builtin parameters inline)."""
-    mesh: dict[str, Any] = ({"builtin": scene.mesh.builtin, **dict(scene.mesh.parameters)}
-                            if scene.mesh.builtin else {"path": str(scene.mesh.path)})
+    spec = scene.mesh
+    mesh: dict[str, Any] = ({"builtin": spec.builtin, **dict(spec.parameters)} if spec.builtin
+                            else {"id": spec.mesh_id} if spec.mesh_id else {"path": str(spec.path)})
     camera = scene.camera
     return {
         "mesh": mesh,
@@ -135,7 +143,13 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
 
 def _mesh(value: Any, base_dir: Path | None) -> MeshSpec:
     if not isinstance(value, dict):
-        raise InputError("must be an object with `builtin` or `path`", "mesh")
+        raise InputError("must be an object with `builtin`, `path` or `id`", "mesh")
+    if "id" in value:
+        require_object(value, "mesh", {"id"})
+        mesh_id = read_str(value["id"], "mesh.id", 32)
+        if len(mesh_id) != 32 or any(c not in "0123456789abcdef" for c in mesh_id):
+            raise InputError("must be a 32-digit lowercase hex mesh id", "mesh.id")
+        return MeshSpec(builtin=None, parameters=(), mesh_id=mesh_id)
     if "path" in value:
         require_object(value, "mesh", {"path"})
         if base_dir is None:

@@ -1,0 +1,62 @@
+"""`ndfshade render`: one scene + material → display PNG (and optional raw float32 .npy)."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+from ..errors import InputError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the `render` subcommand."""
+    parser = subparsers.add_parser("render", help="render a scene with a material",
+                                   description="Render a scene with a material in one tier.")
+    parser.add_argument("--scene", required=True, help="scene JSON file")
+    parser.add_argument("--material", required=True, help="material JSON file")
+    parser.add_argument("--tier", default="pixel", choices=("ndf", "vertex", "pixel", "reference"),
+                        help="speed/accuracy tier (default: pixel)")
+    parser.add_argument("--shadowing", choices=("on", "off"), help="override the material's shadowing switch")
+    parser.add_argument("--fresnel", choices=("on", "off"), help="override the material's Fresnel switch")
+    parser.add_argument("--clamp-s", action="store_true", help="seed-faithful: clamp S(l,v) to [0,1]")
+    parser.add_argument("--vertex-ndf-coords", action="store_true",
+                        help="seed-faithful: NDF texture coordinates per vertex (vertex tier)")
+    parser.add_argument("--out", required=True, help="display PNG (linear → sRGB, clipped)")
+    parser.add_argument("--raw", help="also write float32 H×W×4 .npy (linear RGB + coverage, row 0 at top)")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Render and write the outputs; prints the time taken."""
+    from ..colour import to_png8
+    from ..imageio import encode_png8, write_bytes_atomic
+    from ..material import load_material
+    from ..render import RenderOptions, render
+    from ..scene import load_scene
+
+    scene = load_scene(args.scene)
+    material = load_material(args.material)
+    options = RenderOptions(tier=args.tier, shadowing=_switch(args.shadowing), fresnel=_switch(args.fresnel),
+                            clamp_s=args.clamp_s, vertex_ndf_coords=args.vertex_ndf_coords)
+    if options.vertex_ndf_coords and options.tier != "vertex":
+        raise InputError("--vertex-ndf-coords applies to --tier vertex only", "vertex_ndf_coords")
+    start = time.perf_counter()
+    image = render(scene, material, options)
+    elapsed = time.perf_counter() - start
+    try:
+        write_bytes_atomic(args.out, encode_png8(to_png8(image[..., :3], scene.exposure)))
+        if args.raw:
+            with open(args.raw, "wb") as handle:
+                np.save(handle, image.astype(np.float32))
+    except OSError as exc:
+        raise InputError(f"cannot write output: {exc.strerror or exc} ({exc.filename})") from None
+    print(f"rendered {scene.width}×{scene.height} {args.tier} in {elapsed * 1000:.0f} ms → {args.out}",
+          file=sys.stderr)
+    return 0
+
+
+def _switch(value: str | None) -> bool | None:
+    return None if value is None else value == "on"
