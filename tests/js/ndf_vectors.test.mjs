@@ -1,0 +1,37 @@
+// The shared normalization vectors (tests/vectors/ndf_normalization.json, made by the
+// Python core) checked against the browser's PNG decoder and normalization port.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+import { decodeNdfPng } from "../../static/js/ndf/io.js";
+import { normalizeNdf, NdfError } from "../../static/js/ndf/normalize.js";
+
+const vectors = JSON.parse(readFileSync(new URL("../vectors/ndf_normalization.json", import.meta.url)));
+const close = (a, b) => Math.abs(a - b) <= vectors.relative_tolerance * Math.max(Math.abs(a), Math.abs(b), 1e-300);
+
+test("the vector file has cases, errors among them", () => {
+  assert.ok(vectors.cases.length >= 10);
+  assert.ok(vectors.cases.some((c) => "error" in c.expected));
+});
+
+for (const c of vectors.cases) {
+  test(`normalization vector: ${c.name}`, async () => {
+    const { width, height, raw } = await decodeNdfPng(Buffer.from(c.png_base64, "base64"), c.encoding);
+    const e = c.expected;
+    if ("error" in e) {
+      assert.throws(() => normalizeNdf(raw, width, height, c.mode), (err) => err instanceof NdfError && err.message === e.error && err.field === e.field);
+      return;
+    }
+    assert.deepEqual([width, height], [e.width, e.height]);
+    const result = normalizeNdf(raw, width, height, c.mode);
+    result.scale.forEach((s, i) => assert.ok(close(s, e.scale[i]), `scale ${s} vs ${e.scale[i]}`));
+    result.integral.forEach((s, i) => assert.ok(close(s, e.integral[i]), `integral ${s} vs ${e.integral[i]}`));
+    assert.ok(close(result.peak, e.peak), `peak ${result.peak} vs ${e.peak}`);
+    for (const t of e.texels) {
+      for (let ch = 0; ch < 3; ch++) {
+        const got = result.data[(t.row * width + t.col) * 3 + ch];
+        assert.ok(close(got, t.rgb[ch]), `texel ${t.row},${t.col}[${ch}] ${got} vs ${t.rgb[ch]}`);
+      }
+    }
+  });
+}

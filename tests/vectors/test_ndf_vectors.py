@@ -1,0 +1,140 @@
+"""The shared NDF normalization vectors: the Python core must reproduce every case.
+
+`ndf_normalization.json` holds PNG inputs (base64) with the decode encoding and
+normalization mode, and the expected scale, integral, peak and a few texels (or the
+expected error). `node --test tests/js/` checks the same file against the browser's
+port in `static/js/ndf/`. Regenerate after a deliberate change with
+`python tests/vectors/test_ndf_vectors.py --write`.
+"""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import png
+import pytest
+
+from ndfshade_core.errors import InputError
+from ndfshade_core.ndf import decode_ndf_bytes, normalize_ndf
+
+VECTOR_FILE = Path(__file__).with_name("ndf_normalization.json")
+RELATIVE_TOLERANCE = 1e-12
+
+
+def _png(rows: np.ndarray, **kwargs) -> bytes:
+    buffer = io.BytesIO()
+    height, width = rows.shape[:2]
+    png.Writer(width, height, **kwargs).write(buffer, rows.reshape(height, -1).tolist())
+    return buffer.getvalue()
+
+
+def _blob(size: int, centre: tuple[float, float], sigma: float, peak: int, colour=(1.0, 1.0, 1.0)) -> np.ndarray:
+    y, x = np.mgrid[0:size, 0:size]
+    g = np.exp(-((x - centre[0]) ** 2 + (y - centre[1]) ** 2) / (2 * sigma ** 2))
+    return np.round(g[:, :, None] * np.asarray(colour) * peak).astype(np.int64)
+
+
+def _inputs() -> list[dict]:
+    """The cases: name, PNG bytes, encoding, mode (deterministic, no randomness)."""
+    rgb8 = _blob(32, (20.0, 11.0), 4.0, 255, (1.0, 0.6, 0.3))
+    alpha = np.round(np.linspace(0, 255, 32))[None, :, None].repeat(32, 0).astype(np.int64)
+    rgba8 = np.concatenate([_blob(32, (16.0, 16.0), 8.0, 255), alpha], axis=2)
+    rgb16 = _blob(24, (12.0, 9.0), 5.0, 65535, (0.3, 1.0, 0.7))
+    grey8 = _blob(17, (8.0, 8.0), 3.0, 255)[:, :, 0]
+    odd = _blob(7, (3.0, 2.0), 2.0, 255)[:5, :, :]
+    single = np.zeros((512, 512), dtype=np.int64)
+    single[255, 255] = 255
+    corners = np.zeros((16, 16, 3), dtype=np.int64)
+    corners[0, 0] = corners[15, 15] = 255
+    red_only = np.zeros((16, 16, 3), dtype=np.int64)
+    red_only[6:10, 6:10, 0] = 200
+    palette_indices = (np.arange(64).reshape(8, 8) % 3).astype(np.int64)
+    palette = [(255, 0, 0, 255), (10, 200, 30, 128), (40, 40, 250, 0)]
+    return [
+        {"name": "rgb8 tinted blob, luminance", "png": _png(rgb8, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": "rgba8 alpha multiplies", "png": _png(rgba8, greyscale=False, alpha=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": "rgb16 per-channel", "png": _png(rgb16, greyscale=False, bitdepth=16), "encoding": "linear", "mode": "per-channel"},
+        {"name": "grey8 none", "png": _png(grey8, greyscale=True, bitdepth=8), "encoding": "linear", "mode": "none"},
+        {"name": "rgb8 srgb encoding", "png": _png(rgb8, greyscale=False, bitdepth=8), "encoding": "srgb", "mode": "luminance"},
+        {"name": "odd 7x5 disk mask", "png": _png(odd, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": "single texel of 512x512 (peak 65536)", "png": _png(single, greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": "palette with tRNS", "png": _png(palette_indices, palette=palette, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": "empty", "png": _png(np.zeros((8, 8), dtype=np.int64), greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": "painted only outside the disk", "png": _png(corners, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": "per-channel with dead channels", "png": _png(red_only, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "per-channel"},
+    ]
+
+
+def _probe_texels(data: np.ndarray) -> list[list[int]]:
+    """Where to compare texels: the peak, the centre, a corner and two fixed spots."""
+    height, width = data.shape[:2]
+    peak = np.unravel_index(np.argmax(data[:, :, 1]), data.shape[:2])
+    spots = {(int(peak[0]), int(peak[1])), (height // 2, width // 2), (0, 0),
+             (height // 3, (2 * width) // 3), ((3 * height) // 4, width // 4)}
+    return [list(s) for s in sorted(spots)]
+
+
+def expected_for(case: dict) -> dict:
+    """What the Python core says about one case."""
+    try:
+        result = normalize_ndf(decode_ndf_bytes(case["png"], encoding=case["encoding"]), case["mode"])
+    except InputError as exc:
+        return {"error": exc.message, "field": exc.field}
+    return {
+        "width": result.data.shape[1], "height": result.data.shape[0],
+        "scale": list(result.scale), "integral": list(result.integral), "peak": result.peak,
+        "texels": [{"row": r, "col": c, "rgb": result.data[r, c].tolist()} for r, c in _probe_texels(result.data)],
+    }
+
+
+def build_vectors() -> dict:
+    """The whole vector file as JSON-ready data."""
+    cases = []
+    for case in _inputs():
+        cases.append({"name": case["name"], "png_base64": base64.b64encode(case["png"]).decode("ascii"),
+                      "encoding": case["encoding"], "mode": case["mode"], "expected": expected_for(case)})
+    return {"format": "ndfshade.ndf-vectors/1", "relative_tolerance": RELATIVE_TOLERANCE, "cases": cases}
+
+
+def _close(a: float, b: float) -> bool:
+    return abs(a - b) <= RELATIVE_TOLERANCE * max(abs(a), abs(b), 1e-300)
+
+
+VECTORS = json.loads(VECTOR_FILE.read_text()) if VECTOR_FILE.exists() else {"cases": []}
+
+
+def test_vector_file_covers_every_case() -> None:
+    assert [c["name"] for c in VECTORS["cases"]] == [c["name"] for c in _inputs()]
+    assert sum("error" in c["expected"] for c in VECTORS["cases"]) == 3
+
+
+@pytest.mark.parametrize("case", VECTORS["cases"], ids=lambda c: c["name"])
+def test_python_core_matches_vector(case: dict) -> None:
+    expected = case["expected"]
+    raw = decode_ndf_bytes(base64.b64decode(case["png_base64"]), encoding=case["encoding"])
+    if "error" in expected:
+        with pytest.raises(InputError) as info:
+            normalize_ndf(raw, case["mode"])
+        assert (info.value.message, info.value.field) == (expected["error"], expected["field"])
+        return
+    result = normalize_ndf(raw, case["mode"])
+    assert result.data.shape[:2] == (expected["height"], expected["width"])
+    assert all(_close(a, b) for a, b in zip(result.scale, expected["scale"]))
+    assert all(_close(a, b) for a, b in zip(result.integral, expected["integral"]))
+    assert _close(result.peak, expected["peak"])
+    for texel in expected["texels"]:
+        got = result.data[texel["row"], texel["col"]]
+        assert all(_close(a, b) for a, b in zip(got, texel["rgb"])), texel
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--write"]:
+        VECTOR_FILE.write_text(json.dumps(build_vectors(), indent=1) + "\n")
+        print(f"wrote {VECTOR_FILE}")
+    else:
+        print("usage: python tests/vectors/test_ndf_vectors.py --write", file=sys.stderr)
