@@ -2,8 +2,9 @@
 
 `ndf_normalization.json` holds PNG inputs (base64) with the decode encoding and
 normalization mode, and the expected scale, integral, peak and a few texels (or the
-expected error). `node --test tests/js/` checks the same file against the browser's
-port in `static/js/ndf/`. Regenerate after a deliberate change with
+expected error). It also holds each preset's texels and isotropy error at 32², so the
+browser's ports of `ndf.presets` and `ndf.symmetry` are checked too. `node --test tests/js/`
+checks the same file against the browser's port in `static/js/ndf/`. Regenerate after a deliberate change with
 `python tests/vectors/test_ndf_vectors.py --write`.
 """
 
@@ -21,6 +22,8 @@ import pytest
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.ndf import decode_ndf_bytes, normalize_ndf
+from ndfshade_core.ndf.presets import PRESETS
+from ndfshade_core.ndf.symmetry import isotropy_error
 
 VECTOR_FILE = Path(__file__).with_name("ndf_normalization.json")
 RELATIVE_TOLERANCE = 1e-12
@@ -92,13 +95,28 @@ def expected_for(case: dict) -> dict:
     }
 
 
+PRESET_SIZE = 32
+PRESET_TEXELS = [[16, 16], [15, 16], [10, 20], [4, 16], [16, 2], [22, 9]]
+
+
+def preset_vectors() -> dict:
+    """Each preset (default parameters) at PRESET_SIZE²: probe texels and isotropy error."""
+    out = {}
+    for name, make in PRESETS.items():
+        data = make(PRESET_SIZE)
+        out[name] = {"texels": [{"row": r, "col": c, "rgb": data[r, c].tolist()} for r, c in PRESET_TEXELS],
+                     "isotropy_error": isotropy_error(data)}
+    return out
+
+
 def build_vectors() -> dict:
     """The whole vector file as JSON-ready data."""
     cases = []
     for case in _inputs():
         cases.append({"name": case["name"], "png_base64": base64.b64encode(case["png"]).decode("ascii"),
                       "encoding": case["encoding"], "mode": case["mode"], "expected": expected_for(case)})
-    return {"format": "ndfshade.ndf-vectors/1", "relative_tolerance": RELATIVE_TOLERANCE, "cases": cases}
+    return {"format": "ndfshade.ndf-vectors/1", "relative_tolerance": RELATIVE_TOLERANCE, "cases": cases,
+            "preset_size": PRESET_SIZE, "presets": preset_vectors()}
 
 
 def _close(a: float, b: float) -> bool:
@@ -130,6 +148,15 @@ def test_python_core_matches_vector(case: dict) -> None:
     for texel in expected["texels"]:
         got = result.data[texel["row"], texel["col"]]
         assert all(_close(a, b) for a, b in zip(got, texel["rgb"])), texel
+
+
+def test_presets_and_isotropy_match_vectors() -> None:
+    assert VECTORS["presets"].keys() == PRESETS.keys()
+    for name, expected in VECTORS["presets"].items():
+        data = PRESETS[name](VECTORS["preset_size"])
+        for texel in expected["texels"]:
+            assert np.allclose(data[texel["row"], texel["col"]], texel["rgb"], rtol=1e-12, atol=0), name
+        assert _close(isotropy_error(data), expected["isotropy_error"]), name
 
 
 if __name__ == "__main__":

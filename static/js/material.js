@@ -1,0 +1,95 @@
+/**
+ * The editor's material ↔ material JSON (`ndfshade.material/1`, see
+ * `ndfshade_core.material`): the NDF travels as a 16-bit RGB PNG data URI of the painted
+ * bitmap, the diffuse texture as the PNG bytes the user gave.
+ */
+
+import { decodePng, encodePng } from "./png.js";
+import { rawFromDecoded } from "./ndf/io.js";
+import { MAX_VALUE } from "./ndf/paint.js";
+
+export const MATERIAL_FORMAT = "ndfshade.material/1";
+const DATA_URI_PREFIX = "data:image/png;base64,";
+
+/** Default material parameters (those of `Material`), without the NDF bitmap. */
+export const DEFAULT_PARAMETERS = Object.freeze({
+  name: "untitled",
+  ka: [0, 0, 0],
+  kd: [0.2, 0.2, 0.2],
+  ks: [1, 1, 1],
+  f0: [0.04, 0.04, 0.04],
+  shadowing: true,
+  fresnel: true,
+  normalize: "luminance",
+  tangentSource: "axis",
+  tangentAxis: [0, 1, 0],
+});
+
+/** Base64 of bytes (browser and node). */
+export function toBase64(bytes) {
+  let s = "";
+  for (let i = 0; i < bytes.length; i += 0x8000) s += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+  return btoa(s);
+}
+
+/** Bytes of base64 text. */
+export function fromBase64(text) {
+  const s = atob(text);
+  const out = new Uint8Array(s.length);
+  for (let i = 0; i < s.length; i++) out[i] = s.charCodeAt(i);
+  return out;
+}
+
+/** PNG bytes → data URI. */
+export const pngDataUri = (bytes) => DATA_URI_PREFIX + toBase64(bytes);
+
+/** Data URI → PNG bytes, with a readable error for anything else. */
+export function dataUriBytes(uri, field) {
+  if (typeof uri !== "string" || !uri.startsWith(DATA_URI_PREFIX)) throw new Error(`${field}: expected a data:image/png;base64 URI`);
+  return fromBase64(uri.slice(DATA_URI_PREFIX.length));
+}
+
+/** The NDF bitmap as a 16-bit RGB PNG. */
+export const encodeNdfPng = (ndf) => encodePng(ndf.width, ndf.height, 3, 16, ndf.texels);
+
+/** PNG bytes → 16-bit NDF bitmap (alpha multiplied in, as the server decodes it). */
+export async function decodeNdfBitmap(bytes, encoding = "linear") {
+  const decoded = await decodePng(bytes);
+  const raw = rawFromDecoded(decoded, encoding);
+  const texels = new Uint16Array(raw.length);
+  for (let k = 0; k < raw.length; k++) texels[k] = Math.round(raw[k] * MAX_VALUE);
+  return { width: decoded.width, height: decoded.height, texels };
+}
+
+/** Material JSON for `params` (DEFAULT_PARAMETERS' keys), the bitmap and an optional diffuse PNG. */
+export async function materialToJson(params, ndf, diffusePng = null) {
+  return {
+    format: MATERIAL_FORMAT,
+    name: params.name,
+    ka: [...params.ka], kd: [...params.kd], ks: [...params.ks], f0: [...params.f0],
+    shadowing: params.shadowing,
+    fresnel: params.fresnel,
+    ndf: { image: pngDataUri(await encodeNdfPng(ndf)), normalize: params.normalize, encoding: "linear" },
+    diffuse_texture: diffusePng ? pngDataUri(diffusePng) : null,
+    tangent: { source: params.tangentSource, axis: [...params.tangentAxis] },
+  };
+}
+
+/** Material JSON → { params, ndf, diffusePng } for the editor. */
+export async function materialFromJson(json) {
+  if (!json || json.format !== MATERIAL_FORMAT) throw new Error(`format: expected ${MATERIAL_FORMAT}`);
+  const ndfSpec = json.ndf || {};
+  const d = DEFAULT_PARAMETERS;
+  const params = {
+    name: typeof json.name === "string" ? json.name : d.name,
+    ka: json.ka ?? [...d.ka], kd: json.kd ?? [...d.kd], ks: json.ks ?? [...d.ks], f0: json.f0 ?? [...d.f0],
+    shadowing: json.shadowing ?? d.shadowing,
+    fresnel: json.fresnel ?? d.fresnel,
+    normalize: ndfSpec.normalize ?? d.normalize,
+    tangentSource: json.tangent?.source ?? d.tangentSource,
+    tangentAxis: json.tangent?.axis ?? [...d.tangentAxis],
+  };
+  const ndf = await decodeNdfBitmap(dataUriBytes(ndfSpec.image, "ndf.image"), ndfSpec.encoding ?? "linear");
+  const diffusePng = json.diffuse_texture ? dataUriBytes(json.diffuse_texture, "diffuse_texture") : null;
+  return { params, ndf, diffusePng };
+}
