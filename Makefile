@@ -1,0 +1,29 @@
+# ndfshade: `make run` sets up a fresh machine and starts the app; `make test` sets up and
+# runs the whole test suite. Both are idempotent.
+VENV   := .venv
+PYTHON := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
+export PYOPENGL_PLATFORM := egl
+
+.PHONY: setup run test bench system-packages
+
+setup: system-packages $(STAMP)
+
+system-packages:
+	@.ci/install-system-packages
+
+$(STAMP): pyproject.toml
+	python3 -m venv $(VENV)
+	$(PYTHON) -m pip install --quiet --upgrade pip
+	$(PYTHON) -m pip install --quiet -e '.[test]'
+	@rm -f $(VENV)/.installed-* && touch $@
+
+run: setup
+	$(VENV)/bin/ndfshade serve --data data
+
+test: setup
+	$(VENV)/bin/pytest -q
+	@if [ -d tests/js ]; then node --test tests/js/; fi
+
+bench: setup
+	$(VENV)/bin/ndfshade bench --markdown examples/bench/bench.md --json examples/bench/bench.json --plot examples/bench/bench.png
