@@ -64,7 +64,7 @@ def star(size: int = 256, points: int = 6) -> np.ndarray:
     angle = np.arctan2(y, x)
     spike = 0.06 + 0.22 * np.abs(np.cos(points / 2.0 * angle)) ** 8
     core = np.clip(1.0 - r / spike, 0.0, 1.0) ** 0.5
-    halo = 0.18 * np.exp(-(r / 0.55) ** 2)
+    halo = 0.05 * np.exp(-(r / 0.4) ** 2)
     values = core[:, :, None] * np.array([1.0, 1.0, 1.0]) + halo[:, :, None] * np.array([0.1, 1.0, 0.15])
     return np.where(inside[:, :, None], values, 0.0)
 
