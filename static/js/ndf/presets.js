@@ -58,7 +58,7 @@ export function star(size = 256, points = 6) {
     const r = Math.hypot(x, y);
     const spike = 0.06 + 0.22 * Math.abs(Math.cos((points / 2) * Math.atan2(y, x))) ** 8;
     const core = Math.max(0, Math.min(1, 1 - r / spike)) ** 0.5;
-    const halo = 0.18 * Math.exp(-((r / 0.55) ** 2));
+    const halo = 0.05 * Math.exp(-((r / 0.4) ** 2));
     return [core + 0.1 * halo, core + halo, core + 0.15 * halo];
   });
 }
