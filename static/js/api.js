@@ -1,0 +1,76 @@
+/**
+ * The server's HTTP API as small async functions. Every failure becomes an ApiError whose
+ * message is fit to show the user: the server's `{"error", "field"}` text, or a sentence
+ * saying the server cannot be reached.
+ */
+
+import { parseImage, parseMesh } from "./wire.js";
+
+/** A failed request, with the message to show and the field it concerns (if any). */
+export class ApiError extends Error {
+  constructor(message, field = null, status = 0) {
+    super(message);
+    this.field = field;
+    this.status = status;
+  }
+}
+
+async function request(path, init = {}) {
+  let response;
+  try {
+    response = await fetch(path, init);
+  } catch {
+    throw new ApiError("The ndfshade server cannot be reached; check that `ndfshade serve` is running.");
+  }
+  if (!response.ok) {
+    let message = `${response.status} ${response.statusText}`;
+    let field = null;
+    try {
+      const body = await response.json();
+      if (body && typeof body.error === "string") {
+        message = body.error;
+        field = body.field ?? null;
+      }
+    } catch {
+      // not JSON: keep the status line
+    }
+    throw new ApiError(field ? `${field}: ${message}` : message, field, response.status);
+  }
+  return response;
+}
+
+const jsonInit = (body) => ({ method: "POST", headers: { "content-type": "application/json" }, body: JSON.stringify(body) });
+
+/** A builtin mesh with the vertex attributes asked for (comma list of normal, uv, tangent). */
+export async function fetchBuiltinMesh(name, attributes, params = {}) {
+  const query = new URLSearchParams({ attributes: attributes.join(","), ...params });
+  return parseMesh(await (await request(`/api/builtin-meshes/${encodeURIComponent(name)}?${query}`)).arrayBuffer());
+}
+
+/** An uploaded mesh by id. */
+export async function fetchMesh(id, attributes) {
+  const query = new URLSearchParams({ attributes: attributes.join(",") });
+  return parseMesh(await (await request(`/api/meshes/${encodeURIComponent(id)}?${query}`)).arrayBuffer());
+}
+
+/** Upload a mesh file; resolves to the server's JSON answer (with its `id`). */
+export async function uploadMesh(file) {
+  const form = new FormData();
+  form.append("file", file, file.name);
+  return (await request("/api/meshes", { method: "POST", body: form })).json();
+}
+
+/** Store a material; resolves to the server's JSON answer (with its `id`). */
+export async function saveMaterial(materialJson) {
+  return (await request("/api/materials", jsonInit(materialJson))).json();
+}
+
+/** A stored material's JSON by id. */
+export async function fetchMaterial(id) {
+  return (await request(`/api/materials/${encodeURIComponent(id)}`)).json();
+}
+
+/** A float render by the server: { width, height, tier, renderMs, pixels }. */
+export async function renderOnServer(body) {
+  return parseImage(await (await request("/api/render", jsonInit(body))).arrayBuffer());
+}

@@ -1,0 +1,54 @@
+// The browser's define-block assembler against tests/vectors/shader_variants.json (written
+// from the GL side): same defines, same attributes, same chunk order and prelude.
+import { test } from "node:test";
+import assert from "node:assert/strict";
+import { readFileSync } from "node:fs";
+import { makeVariant, defineBlock, variantAttributes, LOCATION_DEFINES } from "../../static/js/gl/variant.js";
+import { assembleProgramSources, VERSION_LINE, PRECISION_BLOCK, COMMON_CHUNKS, STAGE_CHUNKS } from "../../static/js/gl/sources.js";
+
+const vectors = JSON.parse(readFileSync(new URL("../vectors/shader_variants.json", import.meta.url)));
+const fromVectorInput = (input) => makeVariant({
+  tier: input.tier, lights: input.num_lights, anisotropic: input.anisotropic, tangentFromUv: input.tangent_from_uv,
+  diffuseTexture: input.diffuse_texture, shadowing: input.shadowing, fresnel: input.fresnel, clampS: input.clamp_s,
+  vertexNdfCoords: input.vertex_ndf_coords,
+});
+
+test("the vector file has cases covering every tier", () => {
+  assert.ok(vectors.cases.length >= 10);
+  assert.deepEqual(new Set(vectors.cases.map((c) => c.variant.tier)), new Set(["ndf", "vertex", "pixel"]));
+});
+
+for (const c of vectors.cases) {
+  test(`variant ${JSON.stringify(c.input)}`, () => {
+    const variant = fromVectorInput(c.input);
+    assert.equal(defineBlock(variant), c.defines);
+    assert.deepEqual(variantAttributes(variant), c.attributes);
+    const v = c.variant;
+    assert.deepEqual([variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords, variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture],
+      [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic, v.tangent_from_uv, v.diffuse_texture]);
+  });
+}
+
+test("program assembly follows the documented prelude, chunk order and separators", () => {
+  const a = vectors.assembly;
+  assert.equal(VERSION_LINE, a.version_line);
+  assert.equal(PRECISION_BLOCK, a.precision_block);
+  assert.deepEqual([...COMMON_CHUNKS, STAGE_CHUNKS.vertex], a.chunks.vertex);
+  assert.deepEqual([...COMMON_CHUNKS, STAGE_CHUNKS.fragment], a.chunks.fragment);
+  assert.deepEqual(LOCATION_DEFINES, a.attribute_location_defines);
+  const chunks = Object.fromEntries(a.chunks.vertex.concat(a.chunks.fragment).map((n) => [n, `/* ${n} */\n`]));
+  const variant = makeVariant({ tier: "vertex", lights: 2, tangentFromUv: true });
+  const { vertex, fragment } = assembleProgramSources(chunks, variant);
+  assert.ok(vertex.startsWith(a.version_line + a.precision_block + defineBlock(variant)));
+  for (const [source, order] of [[vertex, a.chunks.vertex], [fragment, a.chunks.fragment]]) {
+    let at = 0;
+    for (const name of order) {
+      const block = a.chunk_separator.replace("{name}", name) + chunks[name];
+      const found = source.indexOf(block, at);
+      assert.ok(found >= at, `${name} in order`);
+      at = found + block.length;
+    }
+    assert.equal(at, source.length);
+    assert.match(source, /#define TANGENT_LOC \d+\n/);
+  }
+});
