@@ -1,0 +1,24 @@
+// interface.glsl - the uniforms of every program (both stages include it; a stage that
+// does not read one leaves it inactive). Units and formats: README.md.
+
+uniform mat4 u_view_projection;             // world -> clip (the mesh is in world space)
+uniform vec3 u_eye;                         // camera position, world space
+uniform vec4 u_light_vector[NUM_LIGHTS];    // (direction to light, 0) or (position, 1)
+uniform vec3 u_light_radiance[NUM_LIGHTS];  // Li = color * intensity, linear RGB
+uniform vec3 u_ka;
+uniform vec3 u_kd;
+uniform vec3 u_ks;
+#ifdef FRESNEL
+uniform vec3 u_f0;
+#define MATERIAL_F0 u_f0
+#else
+#define MATERIAL_F0 vec3(1.0)  // not read: F = 1 without FRESNEL
+#endif
+uniform sampler2D u_ndf;                    // p / peak, linear RGB, bilinear, clamp to edge
+uniform float u_ndf_peak;                   // the NDF's largest texel value
+#ifdef ANISOTROPIC
+uniform vec3 u_tangent_axis;                // the material's tangent axis (unit length)
+#endif
+#ifdef DIFFUSE_TEXTURE
+uniform sampler2D u_diffuse_texture;        // linear RGB kd multiplier, bilinear, repeat
+#endif

@@ -1,0 +1,148 @@
+// model.glsl - the NDF-shading model of DESIGN 1-2 (seed eq. 2-5) in GLSL ES 3.00.
+//
+// The GLSL twin of ndfshade_core/shading.py and ndfshade_core/frame.py and the ONLY GLSL
+// home of the model's math; each function names the Python function it mirrors. Guards
+// are the Python ones: the denominators n.l, n.v and h.v are floored at EPSILON; where
+// n.l, n.v or n.h <= 0, or l = -v, the specular term is 0. So no input gives NaN, Inf or a
+// negative value. Terms a variant does not use are compiled out, so its source lacks them.
+
+const float PI = 3.14159265358979;
+const float EPSILON = 1e-4;                  // shading.EPSILON
+const float HALF_VECTOR_MIN_LENGTH = 1e-12;  // shading.HALF_VECTOR_MIN_LENGTH
+
+// shading.normalize: the unit vector; a zero vector stays zero instead of becoming NaN.
+vec3 safeNormalize(vec3 a) {
+    float len = length(a);
+    return len > 0.0 ? a / len : vec3(0.0);
+}
+
+// scene.Light.directions: unit vector from `position` towards the light, where
+// lightVector is (direction to the light, 0) or (light position, 1).
+vec3 lightDirection(vec4 lightVector, vec3 position) {
+    return safeNormalize(lightVector.xyz - lightVector.w * position);
+}
+
+// shading.half_vector (DESIGN 1): h = normalize(l + v) in xyz; w = 1 where it is defined
+// (l != -v), else 0.
+vec4 halfVector(vec3 l, vec3 v) {
+    vec3 s = l + v;
+    float len = length(s);
+    return len > HALF_VECTOR_MIN_LENGTH ? vec4(s / len, 1.0) : vec4(0.0);
+}
+
+// shading.specular_factor's domain: the specular term exists only where h is defined and
+// n.l, n.v, n.h are all positive.
+bool specularDefined(vec4 h, float nl, float nv, float nh) {
+    return h.w > 0.0 && nl > 0.0 && nv > 0.0 && nh > 0.0;
+}
+
+#ifdef SHADOWING
+// shading.vgroove_shadowing, seed eq. 2 with the original Torrance-Sparrow 2s:
+// G = min(1, 2 (n.h)(n.v) / (h.v), 2 (n.h)(n.l) / (h.v)), h.v floored at EPSILON.
+float vgrooveShadowing(float nh, float nv, float nl, float hv) {
+    hv = max(hv, EPSILON);
+    return min(1.0, min(2.0 * nh * nv / hv, 2.0 * nh * nl / hv));
+}
+#endif
+
+#ifdef FRESNEL
+// shading.schlick_fresnel, seed eq. 3 per RGB channel: F = f0 + (1 - f0)(1 - h.v)^5.
+vec3 schlickFresnel(vec3 f0, float hv) {
+    float m = clamp(1.0 - hv, 0.0, 1.0);
+    float m2 = m * m;
+    return f0 + (1.0 - f0) * (m2 * m2 * m);
+}
+#endif
+
+#ifndef TIER_NDF
+// shading.s_factor, seed eq. 5: S = Li G F / (pi (n.l)(n.v)), both cosines floored at
+// EPSILON; G = 1 without SHADOWING, F = 1 without FRESNEL; clamped to [0, 1] with CLAMP_S
+// (fixed-function hardware, seed 4.2 and 5.1).
+vec3 sFactor(float nl, float nv, float nh, float hv, vec3 li, vec3 f0) {
+#ifdef SHADOWING
+    float g = vgrooveShadowing(nh, nv, nl, hv);
+#else
+    float g = 1.0;
+#endif
+    vec3 s = li * (g / (PI * max(nl, EPSILON) * max(nv, EPSILON)));
+#ifdef FRESNEL
+    s *= schlickFresnel(f0, hv);
+#endif
+#ifdef CLAMP_S
+    s = clamp(s, 0.0, 1.0);
+#endif
+    return s;
+}
+#endif
+
+// shading.specular_factor: everything of seed eq. 4's specular term but ks and p(h):
+// S (n.l), or Li (n.l) with S dropped (TIER_NDF, seed 4.2); 0 where the term is undefined.
+// This is what TIER_VERTEX computes per vertex and interpolates.
+vec3 specularFactor(vec3 n, vec3 l, vec3 v, vec3 li, vec3 f0) {
+    vec4 h = halfVector(l, v);
+    float nl = dot(n, l);
+    float nv = dot(n, v);
+    float nh = dot(n, h.xyz);
+    if (!specularDefined(h, nl, nv, nh)) {
+        return vec3(0.0);
+    }
+#ifdef TIER_NDF
+    return li * nl;
+#else
+    return sFactor(nl, nv, nh, dot(h.xyz, v), li, f0) * nl;
+#endif
+}
+
+// shading.diffuse, seed eq. 4's diffuse term: (kd / pi) Li max(n.l, 0).
+vec3 diffuseTerm(vec3 n, vec3 l, vec3 li, vec3 kd) {
+    return kd / PI * li * max(dot(n, l), 0.0);
+}
+
+#ifdef ANISOTROPIC
+const float DEGENERATE_SQUARED_LENGTH = 1e-6;  // frame.DEGENERATE_SQUARED_LENGTH
+
+// frame.axis_tangents (DESIGN 2): t = normalize(a - (a.n) n); where a is parallel to n,
+// the world basis vector least aligned with n (first of x, y, z on ties) replaces a.
+vec3 axisTangent(vec3 n, vec3 a) {
+    vec3 p = a - dot(a, n) * n;
+    if (dot(p, p) < DEGENERATE_SQUARED_LENGTH * dot(a, a)) {
+        vec3 m = abs(n);
+        vec3 e = (m.x <= m.y && m.x <= m.z) ? vec3(1.0, 0.0, 0.0)
+               : (m.y <= m.z ? vec3(0.0, 1.0, 0.0) : vec3(0.0, 0.0, 1.0));
+        p = e - dot(e, n) * n;
+    }
+    return safeNormalize(p);
+}
+
+#ifdef TANGENT_FROM_UV
+// frame.t_or_axis: the (interpolated) UV tangent t where it is usable against n, else a.
+vec3 tangentOrAxis(vec3 n, vec3 t, vec3 a) {
+    vec3 p = t - dot(t, n) * n;
+    float tt = dot(t, t);
+    return (tt > 0.0 && dot(p, p) >= DEGENERATE_SQUARED_LENGTH * tt) ? t : a;
+}
+#endif
+
+// shading.local_half_vector_xy (DESIGN 2): NDF disk coordinates x = h.t, y = h.b, with
+// b = n x t (frame.bitangents).
+vec2 ndfCoords(vec3 h, vec3 t, vec3 b) {
+    return vec2(dot(h, t), dot(h, b));
+}
+#else
+// The isotropic shortcut (ndf.symmetry): p depends on n.h only and is looked up at
+// (sqrt(1 - (n.h)^2), 0); chosen only where ndf.symmetry.is_isotropic holds.
+vec2 ndfCoordsIsotropic(float nh) {
+    return vec2(sqrt(max(1.0 - nh * nh, 0.0)), 0.0);
+}
+#endif
+
+// ndf.projection.texture_coords (DESIGN 2): GL (s, t) = ((x + 1) / 2, (1 - y) / 2) for an
+// image uploaded row 0 (y = +1) first.
+vec2 ndfTexcoord(vec2 xy) {
+    return vec2(xy.x + 1.0, 1.0 - xy.y) * 0.5;
+}
+
+// ndf.sample_bilinear (DESIGN 2): p at disk coordinates xy from the peak-scaled texture.
+vec3 ndfLookup(sampler2D ndf, float peak, vec2 xy) {
+    return textureLod(ndf, ndfTexcoord(xy), 0.0).rgb * peak;
+}

@@ -1,0 +1,68 @@
+// ndf.frag - pixel stage of every tier: ka + sum over lights of the diffuse term and
+// ks * (specular factor) * p(h) (seed eq. 4). The specular factor S (n.l) is computed here
+// in TIER_PIXEL, comes interpolated from ndf.vert in TIER_VERTEX, and is Li (n.l) in
+// TIER_NDF. Output: linear RGB radiance, alpha 1 (coverage). Chunk order: README.md.
+
+in vec3 v_position;
+in vec3 v_normal;
+#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+in vec3 v_tangent;
+#endif
+#ifdef DIFFUSE_TEXTURE
+in vec2 v_uv;
+#endif
+#ifdef TIER_VERTEX
+in vec3 v_specular[NUM_LIGHTS];
+#ifdef NDF_COORDS_PER_VERTEX
+in vec2 v_ndf_coords[NUM_LIGHTS];
+#endif
+#endif
+
+out vec4 fragColor;
+
+void main() {
+    vec3 n = safeNormalize(v_normal);
+    vec3 v = safeNormalize(u_eye - v_position);
+    vec3 kd = u_kd;
+#ifdef DIFFUSE_TEXTURE
+    // Texture row 0 is uploaded first and is the top of the image: v = 0 is the bottom.
+    kd *= textureLod(u_diffuse_texture, vec2(v_uv.x, 1.0 - v_uv.y), 0.0).rgb;
+#endif
+#if defined(ANISOTROPIC) && defined(NDF_COORDS_PER_PIXEL)
+#ifdef TANGENT_FROM_UV
+    vec3 t = axisTangent(n, tangentOrAxis(n, v_tangent, u_tangent_axis));
+#else
+    vec3 t = axisTangent(n, u_tangent_axis);
+#endif
+    vec3 b = cross(n, t);
+#endif
+    vec3 colour = u_ka;
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        vec3 l = lightDirection(u_light_vector[i], v_position);
+        vec3 li = u_light_radiance[i];
+        colour += diffuseTerm(n, l, li, kd);
+#ifdef NDF_COORDS_PER_VERTEX
+        // Seed-faithful: interpolated factor times the texture at interpolated coordinates.
+        vec3 factor = v_specular[i];
+        vec2 xy = v_ndf_coords[i];
+#else
+        vec4 h = halfVector(l, v);
+        float nh = dot(n, h.xyz);
+#ifdef TIER_VERTEX
+        // The interpolated factor, masked where this pixel has no specular term.
+        vec3 factor = specularDefined(h, dot(n, l), dot(n, v), nh) ? v_specular[i] : vec3(0.0);
+#else
+        vec3 factor = specularFactor(n, l, v, li, MATERIAL_F0);
+#endif
+#ifdef ANISOTROPIC
+        vec2 xy = ndfCoords(h.xyz, t, b);
+#else
+        vec2 xy = ndfCoordsIsotropic(nh);
+#endif
+#endif
+        if (any(greaterThan(factor, vec3(0.0)))) {
+            colour += u_ks * factor * ndfLookup(u_ndf, u_ndf_peak, xy);
+        }
+    }
+    fragColor = vec4(colour, 1.0);
+}

@@ -1,0 +1,74 @@
+// ndf.vert - vertex stage of every tier. Passes world position and normal (and the UV
+// tangent / texture coordinates where the variant reads them) to ndf.frag; in TIER_VERTEX
+// it evaluates the seed's per-vertex part: S (n.l) for each light (seed 4.2), and with
+// VERTEX_NDF_COORDS the NDF coordinates of h too. Chunk order: README.md.
+
+#if !defined(POSITION_LOC) || !defined(NORMAL_LOC)
+#error POSITION_LOC and NORMAL_LOC must be defined
+#endif
+#if defined(TANGENT_FROM_UV) && !defined(TANGENT_LOC)
+#error TANGENT_FROM_UV needs TANGENT_LOC
+#endif
+#if defined(DIFFUSE_TEXTURE) && !defined(TEXCOORD_0_LOC)
+#error DIFFUSE_TEXTURE needs TEXCOORD_0_LOC
+#endif
+
+layout(location = POSITION_LOC) in vec3 position;
+layout(location = NORMAL_LOC) in vec3 normal;
+#ifdef TANGENT_FROM_UV
+layout(location = TANGENT_LOC) in vec3 tangent;
+#endif
+#ifdef DIFFUSE_TEXTURE
+layout(location = TEXCOORD_0_LOC) in vec2 uv;
+#endif
+
+out vec3 v_position;
+out vec3 v_normal;
+#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+out vec3 v_tangent;
+#endif
+#ifdef DIFFUSE_TEXTURE
+out vec2 v_uv;
+#endif
+#ifdef TIER_VERTEX
+out vec3 v_specular[NUM_LIGHTS];
+#ifdef NDF_COORDS_PER_VERTEX
+out vec2 v_ndf_coords[NUM_LIGHTS];
+#endif
+#endif
+
+void main() {
+    v_position = position;
+    v_normal = normal;
+#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+    v_tangent = tangent;
+#endif
+#ifdef DIFFUSE_TEXTURE
+    v_uv = uv;
+#endif
+#ifdef TIER_VERTEX
+    vec3 n = safeNormalize(normal);
+    vec3 v = safeNormalize(u_eye - position);
+#if defined(NDF_COORDS_PER_VERTEX) && defined(ANISOTROPIC)
+#ifdef TANGENT_FROM_UV
+    vec3 t = axisTangent(n, tangentOrAxis(n, tangent, u_tangent_axis));
+#else
+    vec3 t = axisTangent(n, u_tangent_axis);
+#endif
+    vec3 b = cross(n, t);
+#endif
+    for (int i = 0; i < NUM_LIGHTS; ++i) {
+        vec3 l = lightDirection(u_light_vector[i], position);
+        v_specular[i] = specularFactor(n, l, v, u_light_radiance[i], MATERIAL_F0);
+#ifdef NDF_COORDS_PER_VERTEX
+        vec3 h = halfVector(l, v).xyz;
+#ifdef ANISOTROPIC
+        v_ndf_coords[i] = ndfCoords(h, t, b);
+#else
+        v_ndf_coords[i] = ndfCoordsIsotropic(dot(n, h));
+#endif
+#endif
+    }
+#endif
+    gl_Position = u_view_projection * vec4(position, 1.0);
+}

@@ -1,0 +1,35 @@
+// variant.glsl - first chunk of every program: checks the injected #define block and
+// derives the helper switches the other chunks use. See README.md for every define.
+
+#if !defined(TIER_NDF) && !defined(TIER_VERTEX) && !defined(TIER_PIXEL)
+#error define one of TIER_NDF TIER_VERTEX TIER_PIXEL
+#endif
+#if defined(TIER_NDF) && (defined(TIER_VERTEX) || defined(TIER_PIXEL)) || defined(TIER_VERTEX) && defined(TIER_PIXEL)
+#error define only one tier
+#endif
+#ifndef NUM_LIGHTS
+#error NUM_LIGHTS must be defined
+#endif
+#if NUM_LIGHTS < 1 || NUM_LIGHTS > 4
+#error NUM_LIGHTS must be 1 to 4
+#endif
+#if defined(ANISOTROPIC) == defined(ISOTROPIC)
+#error define exactly one of ANISOTROPIC ISOTROPIC
+#endif
+#if defined(TANGENT_FROM_UV) && !defined(ANISOTROPIC)
+#error TANGENT_FROM_UV needs ANISOTROPIC
+#endif
+#if defined(VERTEX_NDF_COORDS) && !defined(TIER_VERTEX)
+#error VERTEX_NDF_COORDS needs TIER_VERTEX
+#endif
+#if defined(TIER_NDF) && (defined(SHADOWING) || defined(FRESNEL) || defined(CLAMP_S))
+#error TIER_NDF drops S, so SHADOWING FRESNEL CLAMP_S do not apply
+#endif
+
+// Where the NDF lookup coordinates come from: interpolated from the vertices (the seed's
+// per-vertex texture coordinates) or computed from h per pixel.
+#if defined(TIER_VERTEX) && defined(VERTEX_NDF_COORDS)
+#define NDF_COORDS_PER_VERTEX 1
+#else
+#define NDF_COORDS_PER_PIXEL 1
+#endif

@@ -1,0 +1,59 @@
+"""Every shader variant compiles and links as GLSL ES 3.00 in a real EGL context.
+
+Mesa accepts `#version 300 es` and applies the ES rules (no implicit int→float, mandatory
+precision), so an ES-only mistake fails here before a browser sees it.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+from OpenGL import GL
+
+from ndfshade_core.render.gl_program import GLShaderError, active_attributes, link_program
+from ndfshade_core.shaders import GL_TIERS, ShaderVariant, assemble
+
+pytestmark = pytest.mark.gl
+
+LOCATIONS = {"position": 0, "normal": 1, "tangent": 2, "uv": 3}
+
+
+def all_variants() -> list[ShaderVariant]:
+    """Every distinct variant; the light count cycles through 1..4 so each count compiles."""
+    frames = [(False, False), (True, False), (True, True)]
+    seen: dict[ShaderVariant, None] = {}
+    products = itertools.product(GL_TIERS, [True, False], [True, False], [False, True], [False, True], frames,
+                                 [False, True])
+    for index, (tier, shadowing, fresnel, clamp_s, vndf, (aniso, uv_tangent), texture) in enumerate(products):
+        seen[ShaderVariant(tier=tier, num_lights=1 + index % 4, shadowing=shadowing, fresnel=fresnel,
+                           clamp_s=clamp_s, vertex_ndf_coords=vndf, anisotropic=aniso,
+                           tangent_from_uv=uv_tangent, diffuse_texture=texture)] = None
+    return list(seen)
+
+
+def test_every_variant_compiles_and_links_as_es(gl_context):
+    variants = all_variants()
+    assert len(variants) > 100
+    for variant in variants:
+        program = link_program(assemble(variant, "vertex", LOCATIONS), assemble(variant, "fragment"))
+        try:
+            attributes = active_attributes(program)
+            assert set(attributes) == set(variant.attributes), variant
+            assert all(attributes[name] == LOCATIONS[name] for name in attributes), variant
+        finally:
+            GL.glDeleteProgram(program)
+
+
+def test_es_rules_are_enforced_by_this_compiler(gl_context):
+    """Guard the guard: an int literal where ES wants a float must fail to compile here."""
+    variant = ShaderVariant()
+    broken = assemble(variant, "fragment").replace("vec3 colour = u_ka;", "vec3 colour = u_ka; float one = 1;")
+    with pytest.raises(GLShaderError, match="fragment"):
+        link_program(assemble(variant, "vertex", LOCATIONS), broken)
+
+
+def test_a_bad_define_block_fails_with_the_shaders_own_message(gl_context):
+    source = assemble(ShaderVariant(), "fragment").replace("#define ANISOTROPIC 1\n", "")
+    with pytest.raises(GLShaderError, match="ANISOTROPIC"):
+        link_program(assemble(ShaderVariant(), "vertex", LOCATIONS), source)

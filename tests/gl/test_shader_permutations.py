@@ -1,0 +1,80 @@
+"""A variant's program holds the code of exactly the terms it uses (DESIGN §3).
+
+Two views of the same fact: the preprocessed source (what the GLSL compiler sees) lacks
+the functions and inputs of unused terms, and the linked program reports no such active
+attribute or uniform.
+"""
+
+from __future__ import annotations
+
+import pytest
+from OpenGL import GL
+
+from ndfshade_core.render.gl_program import active_attributes, active_uniforms, link_program
+from ndfshade_core.shaders import ShaderVariant, assemble
+
+from .glsl_preprocess import expand, identifiers
+
+pytestmark = pytest.mark.gl
+
+LOCATIONS = {"position": 0, "normal": 1, "tangent": 2, "uv": 3}
+
+
+def program_identifiers(variant: ShaderVariant) -> set[str]:
+    """Identifiers of both stages after preprocessing."""
+    return (identifiers(expand(assemble(variant, "vertex", LOCATIONS)))
+            | identifiers(expand(assemble(variant, "fragment"))))
+
+
+def linked_interface(variant: ShaderVariant) -> tuple[set[str], set[str]]:
+    """(active attributes, active uniform names without array suffixes) of the program."""
+    program = link_program(assemble(variant, "vertex", LOCATIONS), assemble(variant, "fragment"))
+    try:
+        return set(active_attributes(program)), {name.split("[")[0] for name in active_uniforms(program)}
+    finally:
+        GL.glDeleteProgram(program)
+
+
+FULL = ShaderVariant(tier="pixel", shadowing=True, fresnel=True, clamp_s=True, tangent_from_uv=True,
+                     diffuse_texture=True)
+
+
+def test_the_full_variant_has_every_term():
+    names = program_identifiers(FULL)
+    assert {"vgrooveShadowing", "schlickFresnel", "sFactor", "u_f0", "axisTangent", "tangentOrAxis",
+            "tangent", "uv", "u_diffuse_texture", "ndfCoords", "clamp"} <= names
+
+
+@pytest.mark.parametrize("change, absent", [
+    ({"fresnel": False}, {"schlickFresnel", "u_f0"}),
+    ({"shadowing": False}, {"vgrooveShadowing"}),
+    ({"tier": "ndf"}, {"sFactor", "schlickFresnel", "vgrooveShadowing", "u_f0", "v_specular"}),
+    ({"anisotropic": False}, {"tangent", "v_tangent", "axisTangent", "tangentOrAxis", "u_tangent_axis",
+                              "ndfCoords", "cross"}),
+    ({"tangent_from_uv": False}, {"tangent", "v_tangent", "tangentOrAxis"}),
+    ({"diffuse_texture": False}, {"uv", "v_uv", "u_diffuse_texture"}),
+    ({"tier": "vertex", "vertex_ndf_coords": True}, {"v_tangent", "ndfCoordsIsotropic"}),
+])
+def test_switching_a_term_off_removes_its_code(change, absent):
+    variant = ShaderVariant(**{**FULL.to_json(), **change})
+    assert not absent & program_identifiers(variant)
+
+
+def test_clamp_s_off_removes_the_clamp():
+    source = expand(assemble(ShaderVariant(clamp_s=False), "fragment"))
+    assert "clamp(s," not in source.replace(" ", "")
+    assert "clamp(s," in expand(assemble(ShaderVariant(clamp_s=True), "fragment")).replace(" ", "")
+
+
+def test_per_pixel_tiers_have_no_per_vertex_varyings():
+    assert not {"v_specular", "v_ndf_coords"} & program_identifiers(ShaderVariant(tier="pixel"))
+    assert "v_ndf_coords" not in program_identifiers(ShaderVariant(tier="vertex"))
+
+
+def test_linked_programs_agree(gl_context):
+    attributes, uniforms = linked_interface(FULL)
+    assert attributes == {"position", "normal", "tangent", "uv"}
+    assert {"u_f0", "u_tangent_axis", "u_diffuse_texture"} <= uniforms
+    attributes, uniforms = linked_interface(ShaderVariant(fresnel=False, anisotropic=False))
+    assert attributes == {"position", "normal"}
+    assert not {"u_f0", "u_tangent_axis", "u_diffuse_texture"} & uniforms

@@ -1,0 +1,119 @@
+"""The shared shader-variant vectors: variant description → exact `#define` block.
+
+`tests/vectors/shader_variants.json` is written by this module from `ndfshade_core.shaders`
+(`python tests/gl/test_shader_variants.py --write` after a deliberate change); the
+browser's JS assembler is checked against the same file by its node test.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from ndfshade_core.errors import InputError
+from ndfshade_core.shaders import (ATTRIBUTE_LOCATION_DEFINES, CHUNKS, PRECISION_BLOCK, VERSION_LINE,
+                                   ShaderVariant, assemble)
+
+VECTOR_FILE = Path(__file__).resolve().parents[1] / "vectors" / "shader_variants.json"
+
+# Inputs as a caller would describe them (partial, some with switches that cannot apply).
+CASE_INPUTS = [
+    {},
+    {"tier": "pixel", "num_lights": 4},
+    {"tier": "pixel", "shadowing": False},
+    {"tier": "pixel", "fresnel": False},
+    {"tier": "pixel", "shadowing": False, "fresnel": False, "clamp_s": True},
+    {"tier": "pixel", "anisotropic": False},
+    {"tier": "pixel", "anisotropic": False, "tangent_from_uv": True},
+    {"tier": "pixel", "tangent_from_uv": True, "diffuse_texture": True, "num_lights": 2},
+    {"tier": "pixel", "vertex_ndf_coords": True},
+    {"tier": "vertex"},
+    {"tier": "vertex", "num_lights": 3, "clamp_s": True},
+    {"tier": "vertex", "vertex_ndf_coords": True},
+    {"tier": "vertex", "vertex_ndf_coords": True, "anisotropic": False},
+    {"tier": "vertex", "vertex_ndf_coords": True, "tangent_from_uv": True, "diffuse_texture": True},
+    {"tier": "vertex", "fresnel": False, "anisotropic": False, "diffuse_texture": True},
+    {"tier": "ndf"},
+    {"tier": "ndf", "shadowing": True, "fresnel": True, "clamp_s": True, "vertex_ndf_coords": True},
+    {"tier": "ndf", "anisotropic": False, "num_lights": 2},
+    {"tier": "ndf", "tangent_from_uv": True, "diffuse_texture": True},
+]
+
+
+def build_vectors() -> dict:
+    """The vector file's content, computed from the Python assembler."""
+    cases = []
+    for given in CASE_INPUTS:
+        variant = ShaderVariant.from_json(given)
+        cases.append({"input": given, "variant": variant.to_json(), "defines": variant.define_block(),
+                      "attributes": list(variant.attributes)})
+    return {
+        "format": "ndfshade.shader-variants/1",
+        "assembly": {"version_line": VERSION_LINE, "precision_block": PRECISION_BLOCK,
+                     "chunks": {stage: list(names) for stage, names in CHUNKS.items()},
+                     "attribute_location_defines": ATTRIBUTE_LOCATION_DEFINES,
+                     "chunk_separator": "// ---- {name}\n"},
+        "cases": cases,
+    }
+
+
+def test_vector_file_matches_the_python_assembler():
+    assert json.loads(VECTOR_FILE.read_text(encoding="utf-8")) == build_vectors()
+
+
+def test_define_block_text_is_exact():
+    variant = ShaderVariant(tier="vertex", num_lights=2, fresnel=False, vertex_ndf_coords=True, tangent_from_uv=True)
+    assert variant.define_block() == ("#define TIER_VERTEX 1\n#define NUM_LIGHTS 2\n#define SHADOWING 1\n"
+                                      "#define VERTEX_NDF_COORDS 1\n#define ANISOTROPIC 1\n#define TANGENT_FROM_UV 1\n")
+    assert variant.attributes == ("position", "normal", "tangent")
+
+
+def test_switches_that_cannot_apply_are_normalized_away():
+    ndf = ShaderVariant(tier="ndf", shadowing=True, fresnel=True, clamp_s=True, vertex_ndf_coords=True)
+    assert (ndf.shadowing, ndf.fresnel, ndf.clamp_s, ndf.vertex_ndf_coords) == (False, False, False, False)
+    assert ShaderVariant(tier="pixel", vertex_ndf_coords=True).vertex_ndf_coords is False
+    isotropic = ShaderVariant(anisotropic=False, tangent_from_uv=True)
+    assert isotropic.tangent_from_uv is False and "tangent" not in isotropic.attributes
+    assert ShaderVariant(tier="ndf", shadowing=True) == ShaderVariant(tier="ndf", shadowing=False)
+
+
+@pytest.mark.parametrize("fields, field", [({"tier": "reference"}, "tier"), ({"num_lights": 0}, "lights"),
+                                           ({"num_lights": 5}, "lights"), ({"colour": 1}, "variant")])
+def test_bad_variants_are_refused_naming_the_field(fields, field):
+    with pytest.raises(InputError) as caught:
+        ShaderVariant.from_json(fields)
+    assert caught.value.field == field
+
+
+def test_program_source_order_is_version_defines_locations_precision_chunks():
+    variant = ShaderVariant(diffuse_texture=True)
+    source = assemble(variant, "vertex", {"position": 0, "normal": 1, "uv": 5})
+    lines = source.splitlines()
+    assert lines[0] == "#version 300 es"
+    defines_end = 1 + len(variant.define_block().splitlines())
+    assert "\n".join(lines[1:defines_end]) + "\n" == variant.define_block()
+    assert lines[defines_end:defines_end + 3] == ["#define POSITION_LOC 0", "#define NORMAL_LOC 1",
+                                                  "#define TEXCOORD_0_LOC 5"]
+    assert lines[defines_end + 3] == "precision highp float;"
+    assert "#define POSITION_LOC" not in assemble(variant, "fragment")
+    with pytest.raises(ValueError, match="uv"):
+        assemble(variant, "vertex", {"position": 0, "normal": 1})
+
+
+def test_glsl_files_are_ascii_for_webgl():
+    from ndfshade_core.shaders import SHADER_DIR
+
+    for path in sorted(SHADER_DIR.iterdir()):
+        if path.suffix in (".glsl", ".vert", ".frag"):
+            path.read_bytes().decode("ascii")  # WebGL refuses non-ASCII shader source
+
+
+if __name__ == "__main__":
+    if sys.argv[1:] == ["--write"]:
+        VECTOR_FILE.write_text(json.dumps(build_vectors(), indent=1) + "\n", encoding="utf-8")
+        print(f"wrote {VECTOR_FILE}")
+    else:
+        print(__doc__)
