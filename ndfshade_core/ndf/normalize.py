@@ -9,12 +9,13 @@ disk integral of the texels. Modes:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
-from .projection import disk_mask, texel_area
+from .projection import disk_mask, disk_row_spans, texel_area
 
 LUMINANCE_WEIGHTS = np.array([0.2126, 0.7152, 0.0722])
 NORMALIZE_MODES = ("luminance", "per-channel", "none")
@@ -39,16 +40,13 @@ class NormalizedNDF:
         return float(self.data.max())
 
 
-def check_ndf_values(raw: np.ndarray, field: str = "ndf.image") -> None:
-    """Reject NaN/Inf and negative texels with one clear line."""
-    if not np.all(np.isfinite(raw)):
-        raise InputError("NDF image contains NaN or Inf values", field)
-    if np.any(raw < 0):
-        raise InputError("NDF image contains negative values", field)
-
-
 def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.image") -> NormalizedNDF:
-    """Normalize an H×W or H×W×3 raw NDF; errors name `field`."""
+    """Normalize an H×W or H×W×3 raw NDF; errors name `field`.
+
+    Three passes over the image: a matrix-vector product with the disk mask gives the
+    channel integrals (and propagates any NaN/Inf, anywhere, since 0·Inf is NaN), a min
+    finds negatives, and one scaled copy zeroes the texels outside the disk row by row.
+    """
     if mode not in NORMALIZE_MODES:
         raise InputError(f"unknown normalization mode {mode!r} (use one of {', '.join(NORMALIZE_MODES)})",
                          "ndf.normalize")
@@ -57,12 +55,14 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
         raw = np.repeat(raw[:, :, None], 3, axis=2)
     if raw.ndim != 3 or raw.shape[2] != 3 or raw.shape[0] < 1 or raw.shape[1] < 1:
         raise InputError(f"NDF must be H×W or H×W×3, got shape {raw.shape}", field)
-    check_ndf_values(raw, field)
     height, width = raw.shape[:2]
-    inside = disk_mask(height, width)
-    data = np.where(inside[:, :, None], raw, 0.0)
-    area = texel_area(height, width)
-    channel_sums = data.reshape(-1, 3).sum(axis=0) * area
+    flat = np.ascontiguousarray(raw).reshape(-1, 3)
+    with np.errstate(invalid="ignore", over="ignore"):
+        channel_sums = (_disk_weights(height, width) @ flat) * texel_area(height, width)
+    if not np.all(np.isfinite(channel_sums)):
+        raise InputError("NDF image contains NaN or Inf values", field)
+    if flat.min() < 0:
+        raise InputError("NDF image contains negative values", field)
     if mode == "per-channel":
         if np.any(channel_sums <= 0):
             dead = ", ".join("RGB"[c] for c in np.flatnonzero(channel_sums <= 0))
@@ -77,4 +77,16 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
                              "(paint inside the circle)", field)
         integral = (luminance_integral,) * 3
         scale = (1.0 / luminance_integral,) * 3 if mode == "luminance" else (1.0, 1.0, 1.0)
-    return NormalizedNDF(data=data * np.array(scale), scale=scale, integral=integral, mode=mode)
+    data = raw * scale[0] if scale[0] == scale[1] == scale[2] else raw * np.array(scale)
+    for row, (start, stop) in enumerate(disk_row_spans(height, width)):
+        data[row, :start] = 0.0
+        data[row, stop:] = 0.0
+    return NormalizedNDF(data=data, scale=scale, integral=integral, mode=mode)
+
+
+@functools.lru_cache(maxsize=16)
+def _disk_weights(height: int, width: int) -> np.ndarray:
+    """The disk mask as a flat float64 vector, for the integral's matrix-vector product."""
+    weights = disk_mask(height, width).astype(np.float64).ravel()
+    weights.flags.writeable = False
+    return weights

@@ -6,6 +6,8 @@ pixel (i, j) of a W×H image has centre x = (2j+1)/W - 1, y = 1 - (2i+1)/H.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 
@@ -16,10 +18,31 @@ def pixel_centres(height: int, width: int) -> tuple[np.ndarray, np.ndarray]:
     return np.broadcast_to(x[None, :], (height, width)), np.broadcast_to(y[:, None], (height, width))
 
 
-def disk_mask(height: int, width: int) -> np.ndarray:
-    """True where a pixel centre lies in the closed unit disk; other texels mean nothing."""
+@functools.lru_cache(maxsize=16)
+def _disk_mask(height: int, width: int) -> np.ndarray:
     x, y = pixel_centres(height, width)
-    return x * x + y * y <= 1.0
+    mask = x * x + y * y <= 1.0
+    mask.flags.writeable = False
+    return mask
+
+
+def disk_mask(height: int, width: int) -> np.ndarray:
+    """True where a pixel centre lies in the closed unit disk; other texels mean nothing.
+
+    The array is cached per size and read-only.
+    """
+    return _disk_mask(height, width)
+
+
+@functools.lru_cache(maxsize=16)
+def disk_row_spans(height: int, width: int) -> tuple[tuple[int, int], ...]:
+    """Per row, the half-open column range [start, stop) inside the disk (the disk is convex)."""
+    mask = _disk_mask(height, width)
+    spans = []
+    for row in mask:
+        inside = np.flatnonzero(row)
+        spans.append((int(inside[0]), int(inside[-1]) + 1) if inside.size else (0, 0))
+    return tuple(spans)
 
 
 def texel_area(height: int, width: int) -> float:

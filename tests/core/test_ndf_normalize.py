@@ -132,6 +132,14 @@ def test_bad_ndfs_give_one_clear_line(raw, message):
     assert error.value.field == "ndf.image"
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_non_finite_texels_outside_the_disk_are_caught_too(bad):
+    raw = np.ones((8, 8, 3))
+    raw[0, 0, 2] = bad   # a corner texel, outside the disk
+    with pytest.raises(InputError, match="NaN or Inf"):
+        normalize_ndf(raw)
+
+
 def test_per_channel_with_an_empty_channel_is_an_error():
     raw = np.zeros((8, 8, 3))
     raw[..., 0] = 1
