@@ -62,11 +62,23 @@ class Material:
             "ka": list(self.ka), "kd": list(self.kd), "ks": list(self.ks), "f0": list(self.f0),
             "shadowing": self.shadowing,
             "fresnel": self.fresnel,
-            "ndf": {"image": encode_image_uri(self.ndf_image), "normalize": self.ndf_normalize,
+            "ndf": {"image": self._embedded_ndf(), "normalize": self.ndf_normalize,
                     "encoding": self.ndf_encoding},
             "diffuse_texture": None if self.diffuse_texture is None else encode_image_uri(self.diffuse_texture),
             "tangent": {"source": self.tangent_source, "axis": list(self.tangent_axis)},
         }
+
+    def _embedded_ndf(self) -> str:
+        """The NDF as a PNG data URI; float sources become 16-bit PNG scaled to peak 1.
+
+        That rescaling cancels in luminance/per-channel normalization but would change a
+        `none` material's brightness, so such a material is refused rather than altered.
+        """
+        if (not self.ndf_image.startswith(PNG_MAGIC) and self.ndf_normalize == "none"
+                and decode_ndf_bytes(self.ndf_image, max_pixels=self.max_pixels).max() > 1.0):
+            raise InputError("a float NDF with values above 1 cannot be embedded as PNG with "
+                             "normalize: none; use luminance or per-channel", "ndf.image")
+        return encode_image_uri(self.ndf_image)
 
     def content_id(self) -> str:
         """SHA-256 of the canonical JSON in which images stand as hashes of their pixels."""
@@ -176,7 +188,7 @@ def read_image(value: Any, field: str, base_dir: Path | None) -> bytes:
 
 
 def encode_image_uri(data: bytes) -> str:
-    """Embed image bytes as a data URI (non-PNG NDFs are re-encoded as 16-bit PNG)."""
+    """Embed image bytes as a data URI (.npy/TIFF are re-encoded as 16-bit PNG, peak 1)."""
     if not data.startswith(PNG_MAGIC):
         from .imageio import encode_png16
 

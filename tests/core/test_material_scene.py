@@ -155,3 +155,17 @@ def test_builtin_meshes(name, kwargs, vertices):
 def test_helper_material_defaults():
     material = material_from_ndf(presets.ggx(16, 0.3))
     assert material.tangent_source == "axis" and material.ndf_normalize == "luminance"
+
+
+def test_float_ndf_embeds_as_png_unless_that_would_change_it(tmp_path):
+    np.save(tmp_path / "lobe.npy", presets.beckmann(32, 0.3)[..., 0] * 50)
+    for mode in ("luminance", "none"):
+        (tmp_path / "m.json").write_text(json.dumps(document(ndf={"image": "lobe.npy", "normalize": mode})))
+        material = load_material(tmp_path / "m.json")
+        if mode == "luminance":
+            embedded = parse_material(material.to_json())
+            np.testing.assert_allclose(embedded.normalized_ndf().data, material.normalized_ndf().data,
+                                       rtol=1e-3, atol=1e-3 * material.normalized_ndf().peak)
+        else:
+            with pytest.raises(InputError, match="cannot be embedded"):
+                material.to_json()
