@@ -1,0 +1,7 @@
+"""`python -m ndfshade_server ...` is `ndfshade serve ...`."""
+
+import sys
+
+from .serve import main
+
+sys.exit(main())

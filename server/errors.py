@@ -1,0 +1,74 @@
+"""HTTP errors as JSON ``{"error": message, "field": field}``, one handler per kind of failure."""
+
+from __future__ import annotations
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from pydantic import BaseModel
+from starlette.exceptions import HTTPException as StarletteHTTPException
+
+from ndfshade_core.errors import InputError
+
+
+class ErrorBody(BaseModel):
+    """What every 4xx/5xx answer carries."""
+
+    error: str
+    field: str | None = None
+
+
+class ApiError(Exception):
+    """An HTTP error the routes raise on purpose (unknown id, busy pool, timeout...)."""
+
+    def __init__(self, status: int, message: str, field: str | None = None,
+                 headers: dict[str, str] | None = None) -> None:
+        super().__init__(message)
+        self.status = status
+        self.message = message
+        self.field = field
+        self.headers = headers or {}
+
+
+def error_response(status: int, message: str, field: str | None = None,
+                   headers: dict[str, str] | None = None) -> JSONResponse:
+    """The JSON error answer."""
+    return JSONResponse({"error": message, "field": field}, status_code=status, headers=headers)
+
+
+def not_found(what: str, field: str | None = "id") -> ApiError:
+    """404 for an id that is well formed but not stored."""
+    return ApiError(404, f"no such {what}", field)
+
+
+def install(app: FastAPI) -> None:
+    """Route InputError, validation errors, HTTP errors and ApiError to JSON answers."""
+
+    @app.exception_handler(ApiError)
+    async def _api(_: Request, exc: ApiError) -> JSONResponse:
+        return error_response(exc.status, exc.message, exc.field, exc.headers)
+
+    @app.exception_handler(InputError)
+    async def _input(_: Request, exc: InputError) -> JSONResponse:
+        return error_response(400, exc.message, exc.field)
+
+    @app.exception_handler(RequestValidationError)
+    async def _validation(_: Request, exc: RequestValidationError) -> JSONResponse:
+        first = exc.errors()[0] if exc.errors() else {"msg": "invalid request", "loc": ()}
+        location = [str(part) for part in first.get("loc", ()) if part not in ("query", "path", "body")]
+        return error_response(400, str(first.get("msg", "invalid request")), ".".join(location) or None)
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
+        return error_response(exc.status_code, str(exc.detail).lower() if exc.detail else "error", None,
+                              dict(exc.headers or {}))
+
+
+def responses(*statuses: int) -> dict[int | str, dict]:
+    """OpenAPI `responses` entries documenting the JSON error body for these statuses."""
+    meaning = {400: "Bad input (the message names the field)", 404: "Unknown id or name",
+               413: "Request body over its limit", 503: "Render queue full (see Retry-After) or worker crashed",
+               504: "Render timed out"}
+    documented: dict[int | str, dict] = {"4XX": {"model": ErrorBody, "description": "Client error"}}
+    documented.update({status: {"model": ErrorBody, "description": meaning[status]} for status in statuses})
+    return documented

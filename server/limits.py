@@ -1,0 +1,87 @@
+"""Every bound the server puts on outside input, in one place, configurable by environment.
+
+Defaults (override any of them with an environment variable ``NDFSHADE_<NAME>``, for
+example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malformed value):
+
+| name | default | what it bounds |
+|---|---|---|
+| ``mesh_bytes`` | 64 MiB | a mesh upload (``POST /api/meshes``), counted while the body streams in |
+| ``image_bytes`` | 16 MiB | one image embedded in material JSON (decoded size, checked before decoding) |
+| ``json_bytes`` | 8 MiB | a JSON request body (``POST /api/materials``, ``POST /api/render``), streamed |
+| ``json_depth`` | 32 | nesting depth of a JSON body |
+| ``json_items`` | 10000 | entries in any one JSON array or object |
+| ``name_length`` | 200 | characters in a material name |
+| ``image_pixels`` | 4096² | pixels of an NDF or diffuse texture, checked from the header before decoding |
+| ``triangles`` | 2000000 | triangles in an uploaded mesh |
+| ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
+| ``render_pixels`` | 1024² | width × height of a ``POST /api/render`` image |
+| ``workers`` | 2 | render worker processes (``ndfshade serve --workers N``) |
+| ``queue`` | 32 | render jobs waiting for a worker before the server answers 503 + Retry-After |
+| ``render_timeout_s`` | 60 | seconds one job may run before its worker is killed and replaced (504) |
+
+Bodies over a byte limit get 413 before any parsing; everything else over a limit gets 400
+naming the field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+from typing import Mapping
+
+MIB = 1024 * 1024
+ENV_PREFIX = "NDFSHADE_"
+
+
+@dataclass(frozen=True)
+class Limits:
+    """The server's input bounds; see the module docstring for meanings and defaults."""
+
+    mesh_bytes: int = 64 * MIB
+    image_bytes: int = 16 * MIB
+    json_bytes: int = 8 * MIB
+    json_depth: int = 32
+    json_items: int = 10000
+    name_length: int = 200
+    image_pixels: int = 4096 * 4096
+    triangles: int = 2_000_000
+    thumbnail_min: int = 16
+    thumbnail_max: int = 1024
+    render_pixels: int = 1024 * 1024
+    workers: int = 2
+    queue: int = 32
+    render_timeout_s: float = 60.0
+
+    @classmethod
+    def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Limits":
+        """Defaults, replaced by ``NDFSHADE_<NAME>`` variables, replaced by `overrides` (None = keep)."""
+        environ = os.environ if environ is None else environ
+        values: dict[str, object] = {}
+        for spec in dataclasses.fields(cls):
+            text = environ.get(ENV_PREFIX + spec.name.upper())
+            if text is not None:
+                values[spec.name] = _parse(spec.name, text, float if spec.type == "float" else int)
+        values.update({k: v for k, v in overrides.items() if v is not None})
+        limits = cls(**values)
+        limits.check()
+        return limits
+
+    def check(self) -> None:
+        """Refuse nonsensical settings (zero or negative bounds, inverted thumbnail range)."""
+        for spec in dataclasses.fields(self):
+            if getattr(self, spec.name) <= 0:
+                raise ValueError(f"limit {spec.name} must be positive, got {getattr(self, spec.name)}")
+        if self.thumbnail_min > self.thumbnail_max:
+            raise ValueError("limit thumbnail_min must not exceed thumbnail_max")
+
+    def to_json(self) -> dict[str, float]:
+        """The limits as a JSON object (served at ``GET /api/limits`` for the editor)."""
+        return dataclasses.asdict(self)
+
+
+def _parse(name: str, text: str, kind: type) -> float:
+    try:
+        return kind(text)
+    except ValueError:
+        raise ValueError(f"{ENV_PREFIX}{name.upper()} must be a {kind.__name__}, got {text!r}") from None

@@ -1,0 +1,108 @@
+"""The editor page for `/` and `/m/{id}`: static/index.html with share-preview meta tags injected.
+
+Everything user-supplied (the material name, the request's host) is escaped with
+`html.escape`; the boot data the editor reads goes in a ``<script type="application/json">``
+block (data, not code, so the CSP allows it) with ``<``, ``>`` and ``&`` escaped as JSON
+``\\u`` sequences so no text can close the element. A ``<base href="/">`` keeps the page's
+relative asset paths working under ``/m/``.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+BOOT_ELEMENT_ID = "ndfshade-boot"
+THUMBNAIL_SIZE = 512
+_HEAD_TAG = re.compile(r"<head(\s[^>]*)?>", re.IGNORECASE)
+
+_FALLBACK_PAGE = """<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>ndfshade</title>
+</head>
+<body>
+<h1>ndfshade</h1>
+<p>The editor is not installed in this build (no static/index.html). The API is documented at
+<a href="/docs">/docs</a>.</p>
+</body>
+</html>
+"""
+
+
+def load_template(static_dir: Path) -> str:
+    """The editor's index.html, or a minimal page when the editor is not there."""
+    try:
+        return (static_dir / "index.html").read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return _FALLBACK_PAGE
+
+
+def editor_page(template: str, base_url: str, material_id: str | None = None,
+                material: dict[str, Any] | None = None) -> str:
+    """The page with meta tags and boot data for `material` (or the plain editor when None)."""
+    base = base_url.rstrip("/")
+    tags: list[str] = []
+    boot: dict[str, Any] = {"material_id": material_id}
+    if material_id is not None and material is not None:
+        name = str(material.get("name") or "untitled")
+        image = f"{base}/api/materials/{material_id}/thumbnail.png?size={THUMBNAIL_SIZE}&mesh=sphere&tier=pixel"
+        meta = {
+            "og:type": "website",
+            "og:site_name": "ndfshade",
+            "og:title": name,
+            "og:description": describe(material),
+            "og:image": image,
+            "og:image:width": str(THUMBNAIL_SIZE),
+            "og:image:height": str(THUMBNAIL_SIZE),
+            "og:image:alt": f"{name} on a sphere",
+            "og:url": f"{base}/m/{material_id}",
+        }
+        tags += [f'<meta property="{key}" content="{html.escape(value, quote=True)}">' for key, value in meta.items()]
+        tags += ['<meta name="twitter:card" content="summary_large_image">',
+                 f'<meta name="twitter:title" content="{html.escape(name, quote=True)}">',
+                 f'<meta name="twitter:image" content="{html.escape(image, quote=True)}">',
+                 f'<meta name="description" content="{html.escape(describe(material), quote=True)}">']
+    tags.append(f'<script type="application/json" id="{BOOT_ELEMENT_ID}">{boot_json(boot)}</script>')
+    block = "\n".join(tags) + "\n"
+    if material is not None:
+        template = _retitle(template, f"{material.get('name') or 'untitled'} · ndfshade")
+    template = _insert_base(template)
+    marker = template.lower().find("</head>")
+    if marker < 0:
+        return block + template
+    return template[:marker] + block + template[marker:]
+
+
+def describe(material: dict[str, Any]) -> str:
+    """A one-line description of a material for link previews (plain text; escape before use)."""
+    terms = [term for term in ("shadowing", "fresnel") if material.get(term)]
+    ks = ", ".join(f"{c:.3g}" for c in material.get("ks", []))
+    return (f"A painted-NDF microfacet material (ks {ks}; {' + '.join(terms) or 'no'} terms) "
+            f"— open it in the ndfshade editor.")
+
+
+def boot_json(value: Any) -> str:
+    """JSON safe inside a <script> element: no '<', '>' or '&' characters at all."""
+    text = json.dumps(value, ensure_ascii=True, sort_keys=True)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
+def _insert_base(template: str) -> str:
+    """Put <base href="/"> first in <head>, before any element whose relative URL it must resolve."""
+    head = _HEAD_TAG.search(template)
+    if head is None:
+        return '<base href="/">\n' + template
+    return template[:head.end()] + '\n<base href="/">' + template[head.end():]
+
+
+def _retitle(template: str, title: str) -> str:
+    lower = template.lower()
+    start, end = lower.find("<title>"), lower.find("</title>")
+    if start < 0 or end < start:
+        return template
+    return template[:start] + f"<title>{html.escape(title)}</title>" + template[end + len("</title>"):]

@@ -1,0 +1,71 @@
+"""OpenAPI (JSON Schema) descriptions of the JSON bodies the core validates (documentation only).
+
+The server validates material and scene JSON with the core's parsers, which name the
+offending field; these schemas only document the shapes for /docs and API clients.
+"""
+
+from __future__ import annotations
+
+from ndfshade_core.builtin_meshes import BUILDERS
+from ndfshade_core.material import MATERIAL_FORMAT, TANGENT_SOURCES
+from ndfshade_core.ndf import NORMALIZE_MODES
+from ndfshade_core.ndf.io import ENCODINGS
+from ndfshade_core.scene import MAX_LIGHTS
+from ndfshade_core.shading import TIERS
+
+_VEC3 = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
+_PNG_URI = {"type": "string", "description": "data:image/png;base64,... URI"}
+
+MATERIAL_SCHEMA = {
+    "type": "object",
+    "required": ["format", "ndf"],
+    "additionalProperties": False,
+    "properties": {
+        "format": {"type": "string", "enum": [MATERIAL_FORMAT]},
+        "name": {"type": "string", "maxLength": 200},
+        "ka": _VEC3, "kd": _VEC3, "ks": _VEC3, "f0": _VEC3,
+        "shadowing": {"type": "boolean"},
+        "fresnel": {"type": "boolean"},
+        "ndf": {"type": "object", "required": ["image"], "additionalProperties": False, "properties": {
+            "image": _PNG_URI,
+            "normalize": {"type": "string", "enum": list(NORMALIZE_MODES)},
+            "encoding": {"type": "string", "enum": list(ENCODINGS)}}},
+        "diffuse_texture": {"anyOf": [_PNG_URI, {"type": "null"}]},
+        "tangent": {"type": "object", "additionalProperties": False, "properties": {
+            "source": {"type": "string", "enum": list(TANGENT_SOURCES)}, "axis": _VEC3}},
+    },
+}
+
+_LIGHT = {"type": "object", "additionalProperties": False, "properties": {
+    "type": {"type": "string", "enum": ["directional", "point"]},
+    "direction": _VEC3, "position": _VEC3, "color": _VEC3, "intensity": {"type": "number"}}}
+
+SCENE_SCHEMA = {
+    "type": "object",
+    "additionalProperties": False,
+    "properties": {
+        "mesh": {"type": "object", "description": "{\"builtin\": name, ...parameters} or {\"id\": uploaded mesh id}",
+                 "properties": {"builtin": {"type": "string", "enum": list(BUILDERS)},
+                                "id": {"type": "string", "pattern": "^[0-9a-f]{32}$"}}},
+        "camera": {"type": "object", "additionalProperties": False, "properties": {
+            "eye": _VEC3, "target": _VEC3, "up": _VEC3, "yfov_deg": {"type": "number"}}},
+        "lights": {"type": "array", "items": _LIGHT, "minItems": 1, "maxItems": MAX_LIGHTS},
+        "width": {"type": "integer", "minimum": 1},
+        "height": {"type": "integer", "minimum": 1},
+        "background": _VEC3,
+        "exposure": {"type": "number"},
+    },
+}
+
+RENDER_REQUEST_SCHEMA = {
+    "type": "object",
+    "required": ["scene", "material"],
+    "additionalProperties": False,
+    "properties": {
+        "scene": SCENE_SCHEMA,
+        "material": MATERIAL_SCHEMA,
+        "tier": {"type": "string", "enum": list(TIERS)},
+        "clamp_s": {"type": "boolean"},
+        "vertex_ndf_coords": {"type": "boolean"},
+    },
+}

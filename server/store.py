@@ -1,0 +1,138 @@
+"""The durable store: materials and meshes by content id in one SQLite file (WAL, synchronous=FULL).
+
+A material is kept as its canonical JSON with each embedded image replaced by
+``{"blob": <sha256 of the image bytes>}``; the image bytes live in ``blobs``. Both go in one
+transaction, so a write is either wholly there after a crash or not at all, and a 2xx answer
+is only sent after the commit (fsynced: synchronous=FULL). Rows are never updated: a content
+id names one immutable document, and storing it again is a no-op that reports "already there".
+"""
+
+from __future__ import annotations
+
+import base64
+import hashlib
+import json
+import sqlite3
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from ndfshade_core.material import DATA_URI_PREFIX, Material, canonical_json
+
+SCHEMA = """
+CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL);
+CREATE TABLE IF NOT EXISTS materials (id TEXT PRIMARY KEY, document TEXT NOT NULL, created REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL, data BLOB NOT NULL,
+                                   created REAL NOT NULL);
+"""
+_IMAGE_FIELDS = (("ndf", "image"), ("diffuse_texture",))
+
+
+class Store:
+    """Materials, their images and uploaded meshes under `directory`/store.sqlite3."""
+
+    def __init__(self, directory: str | Path) -> None:
+        self.path = Path(directory) / "store.sqlite3"
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._local = threading.local()
+        with self._connection() as db:
+            db.executescript(SCHEMA)
+
+    def _connection(self) -> sqlite3.Connection:
+        """This thread's connection (sqlite3 connections must stay on one thread)."""
+        db = getattr(self._local, "db", None)
+        if db is None:
+            db = sqlite3.connect(self.path, timeout=30.0, isolation_level=None)
+            db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA synchronous=FULL")
+            self._local.db = db
+        return db
+
+    def put_material(self, material: Material) -> tuple[str, bool]:
+        """Store a validated material; returns (id, True if it was new)."""
+        material_id = material.content_id()
+        document = material.to_json()
+        images: list[bytes] = []
+        for path in _IMAGE_FIELDS:
+            data = _image_bytes(material, path)
+            if data is not None:
+                digest = hashlib.sha256(data).hexdigest()
+                _set(document, path, {"blob": digest})
+                images.append(data)
+        db = self._connection()
+        db.execute("BEGIN IMMEDIATE")
+        try:
+            if db.execute("SELECT 1 FROM materials WHERE id = ?", (material_id,)).fetchone():
+                db.execute("ROLLBACK")
+                return material_id, False
+            for data in images:
+                db.execute("INSERT OR IGNORE INTO blobs (sha256, data) VALUES (?, ?)",
+                           (hashlib.sha256(data).hexdigest(), data))
+            db.execute("INSERT INTO materials (id, document, created) VALUES (?, ?, ?)",
+                       (material_id, canonical_json(document).decode("utf-8"), time.time()))
+            db.execute("COMMIT")
+        except BaseException:
+            db.execute("ROLLBACK")
+            raise
+        return material_id, True
+
+    def material_json(self, material_id: str) -> dict[str, Any] | None:
+        """The stored material JSON with images embedded as data URIs, or None."""
+        row = self._connection().execute("SELECT document FROM materials WHERE id = ?", (material_id,)).fetchone()
+        if row is None:
+            return None
+        document = json.loads(row[0])
+        for path in _IMAGE_FIELDS:
+            reference = _get(document, path)
+            if isinstance(reference, dict):
+                _set(document, path, DATA_URI_PREFIX + base64.b64encode(self._blob(reference["blob"])).decode("ascii"))
+        return document
+
+    def material_image(self, material_id: str, path: tuple[str, ...] = ("ndf", "image")) -> bytes | None:
+        """The bytes of one of a stored material's images (default: the NDF), or None."""
+        row = self._connection().execute("SELECT document FROM materials WHERE id = ?", (material_id,)).fetchone()
+        if row is None:
+            return None
+        reference = _get(json.loads(row[0]), path)
+        return self._blob(reference["blob"]) if isinstance(reference, dict) else None
+
+    def _blob(self, digest: str) -> bytes:
+        row = self._connection().execute("SELECT data FROM blobs WHERE sha256 = ?", (digest,)).fetchone()
+        if row is None:
+            raise LookupError(f"store is missing image blob {digest}")
+        return bytes(row[0])
+
+    def put_mesh(self, mesh_id: str, file_type: str, data: bytes) -> bool:
+        """Store an uploaded mesh file under its content id; True if it was new."""
+        cursor = self._connection().execute(
+            "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, ?, ?)",
+            (mesh_id, file_type, data, time.time()))
+        return cursor.rowcount == 1
+
+    def mesh(self, mesh_id: str) -> tuple[str, bytes] | None:
+        """(file type, file bytes) of an uploaded mesh, or None."""
+        row = self._connection().execute("SELECT file_type, data FROM meshes WHERE id = ?", (mesh_id,)).fetchone()
+        return None if row is None else (row[0], bytes(row[1]))
+
+    def counts(self) -> dict[str, int]:
+        """How many materials, meshes and image blobs are stored."""
+        db = self._connection()
+        return {table: db.execute(f"SELECT COUNT(*) FROM {table}").fetchone()[0]
+                for table in ("materials", "meshes", "blobs")}
+
+
+def _image_bytes(material: Material, path: tuple[str, ...]) -> bytes | None:
+    return material.ndf_image if path == ("ndf", "image") else material.diffuse_texture
+
+
+def _get(document: dict, path: tuple[str, ...]) -> Any:
+    for key in path:
+        document = document.get(key) if isinstance(document, dict) else None
+    return document
+
+
+def _set(document: dict, path: tuple[str, ...], value: Any) -> None:
+    for key in path[:-1]:
+        document = document[key]
+    document[path[-1]] = value

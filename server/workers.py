@@ -1,0 +1,264 @@
+"""A fixed pool of render worker *processes* with a bounded queue, per-job timeouts and respawn.
+
+pyrender on EGL allows one live GL context per process safely (deleting one renderer tears
+down the process-wide EGL display), so each worker is a separate process started with the
+``spawn`` method; it imports pyrender once and keeps its renderer warm for its whole life.
+Jobs and results cross a pipe as plain JSON-like values and bytes, never pickled domain
+objects. One thread in the server feeds each worker. A job that outlives its timeout gets
+its worker killed (JobTimeout, 504); a worker that dies mid-job fails only that job
+(WorkerCrashed, 503); either way the slot starts a fresh worker before taking the next job.
+When the queue is full, `submit` raises PoolBusy with a Retry-After estimate (503).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import concurrent.futures
+import math
+import multiprocessing
+import os
+import queue
+import signal
+import threading
+import time
+from multiprocessing.connection import Connection
+from typing import Any
+
+from ndfshade_core.errors import InputError
+
+STARTUP_TIMEOUT_S = 120.0
+_STOP = object()
+
+
+class PoolBusy(Exception):
+    """The queue is full; try again after `retry_after` seconds."""
+
+    def __init__(self, retry_after: int) -> None:
+        super().__init__(f"render queue is full; retry after {retry_after} s")
+        self.retry_after = retry_after
+
+
+class WorkerCrashed(Exception):
+    """The worker process died while running this job (it has been replaced)."""
+
+
+class JobTimeout(Exception):
+    """The job ran past the per-render timeout (its worker was killed and replaced)."""
+
+
+class JobFailed(Exception):
+    """The job raised an unexpected error inside the worker (the worker lives on)."""
+
+
+class RenderPool:
+    """`size` worker processes fed from one queue of at most `queue_limit` waiting jobs."""
+
+    def __init__(self, size: int, queue_limit: int, timeout_s: float) -> None:
+        self.size = size
+        self.timeout_s = timeout_s
+        self._jobs: queue.Queue = queue.Queue(maxsize=queue_limit)
+        self._context = multiprocessing.get_context("spawn")
+        self._slots = [_Slot(self, index) for index in range(size)]
+        self._lock = threading.Lock()
+        self._closed = False
+        self._busy = 0
+        self._mean_s = 0.5
+        self.completed = 0
+        self.restarts = 0
+        self.last_restart_s: float | None = None
+
+    def start(self) -> None:
+        """Start every worker process and its feeding thread (workers warm up in parallel)."""
+        for slot in self._slots:
+            slot.start()
+
+    def submit(self, kind: str, **payload: Any) -> concurrent.futures.Future:
+        """Queue a job; raises PoolBusy when the queue is full."""
+        future: concurrent.futures.Future = concurrent.futures.Future()
+        if self._closed:
+            raise PoolBusy(1)
+        try:
+            self._jobs.put_nowait(((kind, payload), future))
+        except queue.Full:
+            raise PoolBusy(self.retry_after()) from None
+        return future
+
+    async def run(self, kind: str, **payload: Any) -> Any:
+        """Submit a job and await its result (re-raising what the worker raised)."""
+        return await asyncio.wrap_future(self.submit(kind, **payload))
+
+    def retry_after(self) -> int:
+        """Seconds until a queue slot is likely free: waiting jobs × mean job time / workers."""
+        return max(1, math.ceil((self._jobs.qsize() + 1) * self._mean_s / self.size))
+
+    def stats(self) -> dict[str, Any]:
+        """Pool state for /healthz."""
+        return {"size": self.size, "alive": sum(slot.alive() for slot in self._slots), "busy": self._busy,
+                "queued": self._jobs.qsize(), "completed": self.completed, "restarts": self.restarts,
+                "last_restart_s": self.last_restart_s}
+
+    def close(self) -> None:
+        """Fail waiting jobs, stop the threads and kill the workers."""
+        self._closed = True
+        while True:
+            try:
+                _, future = self._jobs.get_nowait()
+            except queue.Empty:
+                break
+            if future.set_running_or_notify_cancel():
+                future.set_exception(WorkerCrashed("server is shutting down"))
+        for _ in self._slots:
+            self._jobs.put(_STOP)
+        for slot in self._slots:
+            slot.stop()
+
+    def _began(self) -> None:
+        with self._lock:
+            self._busy += 1
+
+    def _ended(self, seconds: float) -> None:
+        with self._lock:
+            self._busy -= 1
+            self.completed += 1
+            self._mean_s = 0.8 * self._mean_s + 0.2 * seconds
+
+    def _restarted(self, seconds: float) -> None:
+        with self._lock:
+            self.restarts += 1
+            self.last_restart_s = round(seconds, 3)
+
+
+class _Slot:
+    """One worker process, the pipe to it, and the server thread that feeds it."""
+
+    def __init__(self, pool: RenderPool, index: int) -> None:
+        self.pool = pool
+        self.index = index
+        self.process: multiprocessing.process.BaseProcess | None = None
+        self.conn: Connection | None = None
+        self.ready = False
+        self.thread = threading.Thread(target=self._loop, name=f"render-slot-{index}", daemon=True)
+
+    def start(self) -> None:
+        self._spawn()
+        self.thread.start()
+
+    def alive(self) -> bool:
+        return self.process is not None and self.process.is_alive()
+
+    def stop(self) -> None:
+        self.thread.join(timeout=5.0)
+        self._kill()
+
+    def _spawn(self) -> None:
+        parent, child = self.pool._context.Pipe()
+        process = self.pool._context.Process(target=worker_main, args=(child,), daemon=True,
+                                             name=f"ndfshade-render-{self.index}")
+        process.start()
+        child.close()
+        self.process, self.conn, self.ready = process, parent, False
+
+    def _kill(self) -> None:
+        if self.process is not None:
+            self.process.kill()
+            self.process.join(timeout=5.0)
+        if self.conn is not None:
+            self.conn.close()
+
+    def _replace(self) -> None:
+        """Kill the current worker and start a fresh one, waiting until it is warm."""
+        began = time.perf_counter()
+        self._kill()
+        if self.pool._closed:
+            return
+        self._spawn()
+        try:
+            self._await_ready()
+        except WorkerCrashed:
+            return  # the next job's _ensure_ready tries again
+        self.pool._restarted(time.perf_counter() - began)
+
+    def _await_ready(self) -> None:
+        assert self.conn is not None
+        try:
+            if self.conn.poll(STARTUP_TIMEOUT_S):
+                message = self.conn.recv()
+                if message[0] == "ready":
+                    self.ready = True
+                    return
+        except (EOFError, OSError):
+            pass
+        raise WorkerCrashed("render worker failed to start")
+
+    def _loop(self) -> None:
+        while True:
+            item = self.pool._jobs.get()
+            if item is _STOP:
+                return
+            job, future = item
+            if not future.set_running_or_notify_cancel():
+                continue
+            began = time.perf_counter()
+            self.pool._began()
+            try:
+                future.set_result(self._run(job))
+            except BaseException as exc:  # noqa: BLE001 - every failure goes back to the waiting request
+                future.set_exception(exc)
+            finally:
+                self.pool._ended(time.perf_counter() - began)
+            if not self.alive():
+                self._replace()  # after answering, so the failed request is not kept waiting
+
+    def _run(self, job: tuple[str, dict]) -> Any:
+        if not self.alive():
+            self._replace()
+        if not self.ready:
+            try:
+                self._await_ready()
+            except WorkerCrashed:
+                self._kill()
+                raise
+        assert self.conn is not None
+        try:
+            self.conn.send(job)
+            if not self.conn.poll(self.pool.timeout_s):
+                self._kill()
+                raise JobTimeout(f"render took longer than {self.pool.timeout_s:g} s and was stopped")
+            reply = self.conn.recv()
+        except (EOFError, OSError):
+            self._kill()
+            raise WorkerCrashed("the render worker died during this job; it has been restarted, "
+                                "try again") from None
+        status = reply[0]
+        if status == "ok":
+            return reply[1]
+        if status == "input":
+            raise InputError(reply[1], reply[2])
+        raise JobFailed(reply[1])
+
+
+def worker_main(conn: Connection) -> None:
+    """Body of a worker process: warm up once, then answer jobs until the pipe closes."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server decides when workers stop
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    from . import jobs
+
+    jobs.warm_up()
+    conn.send(("ready", os.getpid()))
+    while True:
+        try:
+            kind, payload = conn.recv()
+        except (EOFError, OSError):
+            return
+        try:
+            reply: tuple = ("ok", jobs.JOBS[kind](**payload))
+        except InputError as exc:
+            reply = ("input", exc.message, exc.field)
+        except MemoryError:
+            reply = ("error", "out of memory while rendering")
+        except Exception as exc:  # noqa: BLE001 - reported to the request, the worker keeps serving
+            reply = ("error", f"{type(exc).__name__}: {exc}")
+        try:
+            conn.send(reply)
+        except (BrokenPipeError, OSError):
+            return

@@ -1,0 +1,1 @@
+"""Server tests: a real uvicorn process, SQLite store and render worker processes."""

@@ -1,0 +1,102 @@
+"""Fixtures: a real `ndfshade serve` (uvicorn, SQLite, worker processes) on a free loopback port."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import Iterator
+
+import httpx
+import pytest
+
+from ndfshade_core.imageio import encode_png16
+from ndfshade_core.material import Material
+from ndfshade_core.ndf.presets import PRESETS
+
+START_TIMEOUT_S = 60.0
+
+
+class LiveServer:
+    """One server process on `data_dir`; `client` talks to it; `restart()` reuses the data dir."""
+
+    def __init__(self, data_dir: Path, env: dict[str, str] | None = None) -> None:
+        self.data_dir = data_dir
+        self.env = {**os.environ, "PYOPENGL_PLATFORM": "egl", **(env or {})}
+        self.process: subprocess.Popen | None = None
+        self.url = ""
+        self.client = httpx.Client(timeout=120.0)
+
+    def start(self) -> "LiveServer":
+        log = open(self.data_dir.with_name(self.data_dir.name + ".log"), "a")
+        self.process = subprocess.Popen(
+            [sys.executable, "-m", "ndfshade_server", "--port", "0", "--data", str(self.data_dir)],
+            stdout=subprocess.PIPE, stderr=log, text=True, env=self.env)
+        log.close()
+        line = self.process.stdout.readline()
+        if "http://" not in line:
+            self.process.kill()
+            raise RuntimeError(f"server did not print its URL: {line!r}")
+        self.url = line.split("serving ", 1)[1].split(" ", 1)[0].rstrip("/")
+        self.client = httpx.Client(base_url=self.url, timeout=120.0)
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while time.monotonic() < deadline:
+            try:
+                if self.client.get("/healthz").status_code == 200:
+                    return self
+            except httpx.TransportError:
+                time.sleep(0.05)
+        raise RuntimeError("server did not answer /healthz")
+
+    def stop(self) -> None:
+        if self.process is not None and self.process.poll() is None:
+            self.process.send_signal(signal.SIGTERM)
+            try:
+                self.process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        self.client.close()
+
+    def restart(self) -> None:
+        self.stop()
+        self.start()
+
+    def worker_pids(self) -> list[int]:
+        """Pids of the render worker processes (spawned children, not the resource tracker)."""
+        assert self.process is not None
+        pids = []
+        for entry in Path("/proc").iterdir():
+            if not entry.name.isdigit():
+                continue
+            try:
+                stat = (entry / "stat").read_text()
+                cmdline = (entry / "cmdline").read_bytes().replace(b"\0", b" ")
+            except OSError:
+                continue
+            parent = int(stat.rsplit(")", 1)[1].split()[1])
+            if parent == self.process.pid and b"spawn_main" in cmdline and b"resource_tracker" not in cmdline:
+                pids.append(int(entry.name))
+        return pids
+
+
+def start_server(data_dir: Path, **env: str) -> LiveServer:
+    """Start a server with NDFSHADE_* limits from `env` (names without the prefix, e.g. WORKERS="1")."""
+    return LiveServer(data_dir, {f"NDFSHADE_{key.upper()}": value for key, value in env.items()}).start()
+
+
+@pytest.fixture(scope="session")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    """The shared server, with small upload limits so over-limit tests stay cheap."""
+    live = start_server(tmp_path_factory.mktemp("data"), mesh_bytes=str(2 * 1024 * 1024),
+                        json_bytes=str(1024 * 1024), image_bytes=str(256 * 1024), json_depth="16")
+    yield live
+    live.stop()
+
+
+def material_json(preset: str = "beckmann", size: int = 32, **fields: object) -> dict:
+    """Material JSON built the way a client would: a preset NDF as a 16-bit PNG data URI."""
+    return Material(ndf_image=encode_png16(PRESETS[preset](size)), **fields).to_json()

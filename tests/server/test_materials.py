@@ -1,0 +1,125 @@
+"""Materials over HTTP: exact round trip, content ids, images, limits and error answers."""
+
+from __future__ import annotations
+
+import base64
+import json
+
+import httpx
+import pytest
+
+from ndfshade_core.material import DATA_URI_PREFIX, parse_material
+
+from .conftest import LiveServer, material_json
+
+
+def post(server: LiveServer, document: dict) -> httpx.Response:
+    return server.client.post("/api/materials", json=document)
+
+
+def test_store_then_fetch_is_exact(server: LiveServer) -> None:
+    document = material_json("velvet", name="velvet test", kd=(0.1, 0.2, 0.3), shadowing=False)
+    created = post(server, document)
+    assert created.status_code in (200, 201), created.text
+    body = created.json()
+    assert body["url"] == f"/m/{body['id']}"
+    fetched = server.client.get(f"/api/materials/{body['id']}")
+    assert fetched.status_code == 200
+    assert fetched.headers["content-type"] == "application/json"
+    assert fetched.json() == document
+    assert parse_material(fetched.json()) == parse_material(document)
+
+
+def test_id_is_the_content_id_and_reposting_returns_it(server: LiveServer) -> None:
+    document = material_json("ggx", name="same twice")
+    first, second = post(server, document), post(server, document)
+    assert first.json()["id"] == second.json()["id"] == parse_material(document).content_id()
+    assert second.status_code == 200  # already stored: 200, not a second 201
+
+
+def test_a_different_ndf_gets_a_different_id(server: LiveServer) -> None:
+    one = post(server, material_json("beckmann", name="a")).json()["id"]
+    other = post(server, material_json("cosine_power", name="a")).json()["id"]
+    assert one != other
+
+
+def test_ndf_png_is_the_uploaded_bytes(server: LiveServer) -> None:
+    document = material_json("star", size=48)
+    material_id = post(server, document).json()["id"]
+    answer = server.client.get(f"/api/materials/{material_id}/ndf.png")
+    assert answer.status_code == 200 and answer.headers["content-type"] == "image/png"
+    assert answer.content == base64.b64decode(document["ndf"]["image"][len(DATA_URI_PREFIX):])
+
+
+@pytest.mark.parametrize("path", ["/api/materials/{}", "/api/materials/{}/ndf.png",
+                                  "/api/materials/{}/thumbnail.png", "/m/{}"])
+def test_ids_are_checked_before_lookup(server: LiveServer, path: str) -> None:
+    for bad in ("zz", "../../etc/passwd", "A" * 32, "0" * 31, "%2e%2e%2fstore.sqlite3"):
+        answer = server.client.get(path.format(bad))
+        assert answer.status_code in (400, 404), (bad, answer.status_code)
+        assert "error" in answer.json()
+    unknown = server.client.get(path.format("0" * 32))
+    assert unknown.status_code == 404 and unknown.json()["error"] == "no such material"
+
+
+@pytest.mark.parametrize("document, field", [
+    ({"format": "ndfshade.material/9", "ndf": {"image": "x"}}, "format"),
+    ({"format": "ndfshade.material/1"}, "ndf"),
+    ({**material_json(), "ks": [1, 2]}, "ks"),
+    ({**material_json(), "colour": 1}, "colour"),
+    ({**material_json(), "ndf": {"image": "data:image/png;base64,!!!"}}, "ndf.image"),
+    ({**material_json(), "ndf": {"image": "file:///etc/passwd"}}, "ndf.image"),
+    ({**material_json(), "name": "n" * 201}, "name"),
+])
+def test_bad_material_is_400_naming_the_field(server: LiveServer, document: dict, field: str) -> None:
+    before = server.client.get("/healthz").json()
+    answer = post(server, document)
+    assert answer.status_code == 400, answer.text
+    assert answer.json()["field"] == field
+    assert server.client.get("/healthz").json()["status"] == before["status"] == "ok"
+
+
+def test_nan_deep_nesting_and_long_arrays_are_refused(server: LiveServer) -> None:
+    nan = json.dumps(material_json()).replace('"ka": [0.0', '"ka": [NaN')
+    assert server.client.post("/api/materials", content=nan).json()["error"] == "NaN is not a valid JSON number"
+    deep = server.client.post("/api/materials", content="[" * 17 + "]" * 17)
+    assert deep.status_code == 400 and "deeper than 16" in deep.json()["error"]
+    very_deep = server.client.post("/api/materials", content="[" * 100000 + "]" * 100000)
+    assert very_deep.status_code == 400
+    long = server.client.post("/api/materials", json={"format": "ndfshade.material/1", "ka": [0] * 10001})
+    assert long.status_code == 400 and long.json()["field"] == "ka"
+    assert server.client.post("/api/materials", content=b"\xff\xfe").status_code == 400
+
+
+def test_over_limit_bodies_are_413_before_parsing(server: LiveServer) -> None:
+    big = b"x" * (1024 * 1024 + 1)
+    declared = server.client.post("/api/materials", content=big)
+    assert declared.status_code == 413 and declared.json()["field"] == "body"
+    streamed = server.client.post("/api/materials", content=iter([big[:500000], big[500000:]]))
+    assert streamed.status_code == 413
+    assert server.client.get("/healthz").status_code == 200
+
+
+def test_over_limit_image_is_refused_before_decoding(server: LiveServer) -> None:
+    document = material_json()
+    document["ndf"]["image"] = DATA_URI_PREFIX + "A" * (400 * 1024)  # ≈ 300 KiB decoded, limit 256 KiB
+    answer = post(server, document)
+    assert answer.status_code == 400 and answer.json()["field"] == "ndf.image"
+    assert "above the limit" in answer.json()["error"]
+
+
+def test_every_answer_carries_a_csp(server: LiveServer) -> None:
+    for path in ("/healthz", "/api/materials/" + "0" * 32, "/nope", "/", "/openapi.json"):
+        csp = server.client.get(path).headers["content-security-policy"]
+        assert "script-src 'self'" in csp and "'unsafe-inline'" not in csp
+    docs = server.client.get("/docs")
+    assert docs.status_code == 200 and "'sha256-" in docs.headers["content-security-policy"]
+
+
+def test_openapi_documents_the_routes(server: LiveServer) -> None:
+    schema = server.client.get("/openapi.json").json()
+    for path in ("/healthz", "/api/materials", "/api/materials/{material_id}/thumbnail.png", "/api/meshes",
+                 "/api/meshes/{mesh_id}", "/api/builtin-meshes/{name}", "/api/render", "/m/{material_id}"):
+        assert path in schema["paths"], path
+    assert server.client.get("/api/limits").json()["mesh_bytes"] == 2 * 1024 * 1024
+
