@@ -1,0 +1,167 @@
+"""The GL tiers `ndf`, `vertex`, `pixel`: pyrender on headless EGL with the shared GLSL.
+
+`render_gl` returns what every renderer returns (float32 H×W×4, linear RGB + coverage, row 0
+at the top, background where coverage is 0). Each thread keeps one warm `GLRenderer` for the
+life of the process (PLATFORM-NOTES: deleting a renderer breaks every other one), with small
+caches of uploaded meshes, NDF and diffuse textures and linked programs, so repeated renders
+only set uniforms, draw and read back.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Callable, Hashable, TypeVar
+
+from .gl_context import make_current  # sets PYOPENGL_PLATFORM before OpenGL is imported
+
+import numpy as np
+import pyrender
+from pyrender.constants import RenderFlags
+
+from ..material import Material
+from ..meshdata import MeshData
+from ..scene import Scene
+from ..shaders import ShaderVariant, variant_for
+from . import RenderOptions
+from .gl_programs import FrameUniforms, NDFProgramCache
+from .gl_resources import build_gl_mesh, delete_texture, upload_diffuse, upload_ndf
+from .gl_target import FloatTargetRenderer
+
+MESH_CACHE_SIZE = 4
+TEXTURE_CACHE_SIZE = 8
+RENDER_FLAGS = RenderFlags.OFFSCREEN | RenderFlags.SKIP_CULL_FACES
+K = TypeVar("K", bound=Hashable)
+V = TypeVar("V")
+
+
+def render_gl(scene: Scene, material: Material, options: RenderOptions,
+              mesh: MeshData | None = None) -> np.ndarray:
+    """Render in tier ndf, vertex or pixel with this thread's warm renderer."""
+    return warm_renderer().render(scene, material, options, scene.mesh.build() if mesh is None else mesh)
+
+
+def warm_renderer() -> "GLRenderer":
+    """This thread's renderer, created on first use and kept for the life of the process."""
+    renderer = getattr(_local, "renderer", None)
+    if renderer is None or renderer.pid != os.getpid():
+        renderer = _local.renderer = GLRenderer()
+    return renderer
+
+
+_local = threading.local()
+
+
+class LRU(OrderedDict):
+    """A small least-recently-used map that calls `evict(value)` on what it drops."""
+
+    def __init__(self, size: int, evict: Callable[[object], None]) -> None:
+        super().__init__()
+        self.size, self.evict = size, evict
+
+    def get_or_make(self, key: K, make: Callable[[], V]) -> V:
+        if key in self:
+            self.move_to_end(key)
+            return self[key]
+        while len(self) >= self.size:
+            _, value = self.popitem(last=False)
+            self.evict(value)
+        value = self[key] = make()
+        return value
+
+
+@dataclass
+class _MeshEntry:
+    mesh: MeshData                 # kept so its id() stays unique while cached
+    node: pyrender.Node
+    centre: np.ndarray
+    radius: float
+
+
+class GLRenderer:
+    """One EGL context's pyrender renderer with the NDF programs and resource caches."""
+
+    def __init__(self) -> None:
+        make_current()
+        self.pid = os.getpid()
+        self.programs = NDFProgramCache()
+        self.renderer = FloatTargetRenderer(1, 1)
+        self.renderer._program_cache = self.programs
+        self.scene = pyrender.Scene(bg_color=np.zeros(4), ambient_light=np.zeros(3))
+        self.camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=0.5, znear=0.1, zfar=10.0))
+        self.meshes: LRU = LRU(MESH_CACHE_SIZE, lambda entry: self.scene.remove_node(entry.node))
+        self.ndf_textures: LRU = LRU(TEXTURE_CACHE_SIZE, lambda item: delete_texture(item[0]))
+        self.diffuse_textures: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+
+    def render(self, scene: Scene, material: Material, options: RenderOptions, mesh: MeshData) -> np.ndarray:
+        """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera and lights."""
+        make_current()
+        variant = variant_for(scene, material, options, mesh)
+        entry = self._mesh_entry(mesh, variant, material.tangent_axis)
+        for cached in self.meshes.values():
+            cached.node.mesh.is_visible = cached is entry
+        self.programs.variant = variant
+        self.programs.frame = self._frame_uniforms(scene, material, variant, entry)
+        self.renderer.viewport_width, self.renderer.viewport_height = scene.width, scene.height
+        try:
+            image = self.renderer.render(self.scene, RENDER_FLAGS)
+        finally:
+            self.programs.variant = self.programs.frame = None
+        image[image[..., 3] == 0, :3] = scene.background
+        return image
+
+    def _mesh_entry(self, mesh: MeshData, variant: ShaderVariant, axis: tuple[float, float, float]) -> _MeshEntry:
+        attributes = variant.attributes
+        key = (mesh_key(mesh), attributes, axis if "tangent" in attributes else None)
+
+        def make() -> _MeshEntry:
+            node = self.scene.add(build_gl_mesh(mesh, attributes, axis))
+            centre, radius = mesh.bounding_sphere
+            return _MeshEntry(mesh, node, centre, radius)
+
+        return self.meshes.get_or_make(key, make)
+
+    def _frame_uniforms(self, scene: Scene, material: Material, variant: ShaderVariant,
+                        entry: _MeshEntry) -> FrameUniforms:
+        camera = scene.camera
+        near, far = camera.clip_planes(entry.centre, entry.radius)
+        view_projection = camera.projection_matrix(scene.width / scene.height, near, far) @ camera.view_matrix()
+        light_vectors = np.zeros((len(scene.lights), 4))
+        for row, light in zip(light_vectors, scene.lights):
+            vector = np.asarray(light.vector, dtype=np.float64)
+            row[:3], row[3] = (vector / np.linalg.norm(vector), 0.0) if light.type == "directional" else (vector, 1.0)
+        ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
+        ndf_texture, peak = self.ndf_textures.get_or_make(ndf_key, lambda: upload_ndf(material.normalized_ndf()))
+        diffuse = None
+        if variant.diffuse_texture:
+            diffuse = self.diffuse_textures.get_or_make(
+                material.diffuse_texture, lambda: upload_diffuse(material.diffuse_texture_linear()))
+        axis = np.asarray(material.tangent_axis, dtype=np.float64)
+        return FrameUniforms(
+            view_projection=view_projection, eye=np.asarray(camera.eye, dtype=np.float64),
+            light_vectors=light_vectors, light_radiance=np.array([light.radiance for light in scene.lights]),
+            ka=np.asarray(material.ka), kd=np.asarray(material.kd), ks=np.asarray(material.ks),
+            f0=np.asarray(material.f0), tangent_axis=axis / np.linalg.norm(axis),
+            ndf_texture=ndf_texture, ndf_peak=peak, diffuse_texture=diffuse)
+
+
+def mesh_key(mesh: MeshData) -> str:
+    """Content digest of a mesh, so a rebuilt but identical mesh reuses its GPU buffers."""
+    cached = _mesh_digests.get(id(mesh))
+    if cached is not None and cached[0] is mesh:
+        return cached[1]
+    digest = hashlib.blake2b(digest_size=16)
+    for array in (mesh.vertices, mesh.faces, mesh.normals, mesh.uvs):
+        if array is not None:
+            digest.update(str(array.shape).encode())
+            digest.update(np.ascontiguousarray(array).tobytes())
+    if len(_mesh_digests) >= MESH_CACHE_SIZE * 4:
+        _mesh_digests.pop(next(iter(_mesh_digests)))
+    _mesh_digests[id(mesh)] = (mesh, digest.hexdigest())
+    return digest.hexdigest()
+
+
+_mesh_digests: dict[int, tuple[MeshData, str]] = {}

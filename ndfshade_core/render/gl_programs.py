@@ -1,0 +1,138 @@
+"""pyrender's shader-program cache, hooked so its lit pass runs the shared NDF GLSL.
+
+pyrender has no public custom-shader API; the hook that works (PLATFORM-NOTES) replaces
+`renderer._program_cache` with a cache that answers the lit pass (`mesh.vert`/`mesh.frag`)
+with our program while a variant is selected and defers every other pass to pyrender.
+Our program takes its attribute locations from pyrender's `*_LOC` defines (they shift with
+the mesh's attributes), ignores pyrender's own uniforms, and on bind sets the render's
+uniforms and textures, each checked to exist.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from OpenGL import GL
+from pyrender.shader_program import ShaderProgramCache
+
+from ..shaders import ShaderVariant, assemble
+from .gl_program import link_program, uniform_location
+
+NDF_TEXTURE_UNIT = 8       # above pyrender's material textures (units 0, 1, …)
+DIFFUSE_TEXTURE_UNIT = 9
+PYRENDER_LOCATIONS = {"normal": "NORMAL_LOC", "tangent": "TANGENT_LOC", "uv": "TEXCOORD_0_LOC"}
+
+
+@dataclass
+class FrameUniforms:
+    """Everything one render binds: camera, lights, material, textures (float64 in, f32 out)."""
+
+    view_projection: np.ndarray        # 4×4
+    eye: np.ndarray                    # (3,)
+    light_vectors: np.ndarray          # (N, 4): (direction, 0) or (position, 1)
+    light_radiance: np.ndarray         # (N, 3)
+    ka: np.ndarray
+    kd: np.ndarray
+    ks: np.ndarray
+    f0: np.ndarray
+    tangent_axis: np.ndarray           # unit (3,)
+    ndf_texture: int
+    ndf_peak: float
+    diffuse_texture: int | None = None
+
+
+class NDFProgram:
+    """One linked variant, speaking pyrender's program protocol (bind/unbind/set_uniform)."""
+
+    def __init__(self, variant: ShaderVariant, locations: dict[str, int], cache: "NDFProgramCache") -> None:
+        self.variant = variant
+        self.locations = locations
+        self._cache = cache
+        self._program_id: int | None = None
+        self._uniforms: dict[str, int] = {}
+
+    def _in_context(self) -> bool:
+        return self._program_id is not None
+
+    def _add_to_context(self) -> None:
+        self._program_id = link_program(assemble(self.variant, "vertex", self.locations),
+                                        assemble(self.variant, "fragment"))
+        names = ["u_view_projection", "u_eye", "u_light_vector", "u_light_radiance", "u_ka", "u_kd", "u_ks",
+                 "u_ndf", "u_ndf_peak"]
+        names += ["u_f0"] * self.variant.fresnel + ["u_tangent_axis"] * self.variant.anisotropic
+        names += ["u_diffuse_texture"] * self.variant.diffuse_texture
+        self._uniforms = {name: uniform_location(self._program_id, name) for name in names}
+
+    def _bind(self) -> None:
+        GL.glUseProgram(self._program_id)
+        self._set_uniforms(self._cache.frame)
+
+    def _unbind(self) -> None:
+        GL.glUseProgram(0)
+
+    def set_uniform(self, name, value, unsigned=False) -> None:
+        """pyrender's own uniforms (M, V, P, its lights and material) are not ours: ignored."""
+
+    def delete(self) -> None:
+        if self._program_id is not None:
+            GL.glDeleteProgram(self._program_id)
+            self._program_id = None
+
+    def _set_uniforms(self, frame: FrameUniforms) -> None:
+        u = self._uniforms
+        GL.glUniformMatrix4fv(u["u_view_projection"], 1, GL.GL_TRUE, _f32(frame.view_projection))
+        GL.glUniform3fv(u["u_eye"], 1, _f32(frame.eye))
+        count = self.variant.num_lights
+        GL.glUniform4fv(u["u_light_vector"], count, _f32(frame.light_vectors))
+        GL.glUniform3fv(u["u_light_radiance"], count, _f32(frame.light_radiance))
+        for name, value in (("u_ka", frame.ka), ("u_kd", frame.kd), ("u_ks", frame.ks)):
+            GL.glUniform3fv(u[name], 1, _f32(value))
+        if self.variant.fresnel:
+            GL.glUniform3fv(u["u_f0"], 1, _f32(frame.f0))
+        if self.variant.anisotropic:
+            GL.glUniform3fv(u["u_tangent_axis"], 1, _f32(frame.tangent_axis))
+        GL.glUniform1f(u["u_ndf_peak"], float(frame.ndf_peak))
+        _bind_texture(u["u_ndf"], NDF_TEXTURE_UNIT, frame.ndf_texture)
+        if self.variant.diffuse_texture:
+            _bind_texture(u["u_diffuse_texture"], DIFFUSE_TEXTURE_UNIT, frame.diffuse_texture)
+        GL.glActiveTexture(GL.GL_TEXTURE0)
+
+
+def _f32(values) -> np.ndarray:
+    return np.ascontiguousarray(values, dtype=np.float32)
+
+
+def _bind_texture(location: int, unit: int, texture: int | None) -> None:
+    if texture is None:
+        raise RuntimeError("the program reads a texture that was not uploaded")
+    GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
+    GL.glUniform1i(location, unit)
+
+
+class NDFProgramCache(ShaderProgramCache):
+    """pyrender's cache; while `variant` is set, the lit pass gets that variant's program."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.variant: ShaderVariant | None = None
+        self.frame: FrameUniforms | None = None
+        self._ndf_programs: dict[tuple, NDFProgram] = {}
+
+    def get_program(self, vertex_shader, fragment_shader, geometry_shader=None, defines=None):
+        if self.variant is None or vertex_shader != "mesh.vert":
+            return super().get_program(vertex_shader, fragment_shader, geometry_shader, defines)
+        defines = defines or {}
+        locations = {"position": 0}
+        locations.update({name: int(defines[key]) for name, key in PYRENDER_LOCATIONS.items() if key in defines})
+        key = (self.variant, tuple(sorted(locations.items())))
+        if key not in self._ndf_programs:
+            self._ndf_programs[key] = NDFProgram(self.variant, locations, self)
+        return self._ndf_programs[key]
+
+    def clear(self) -> None:
+        for program in self._ndf_programs.values():
+            program.delete()
+        self._ndf_programs = {}
+        super().clear()

@@ -1,0 +1,74 @@
+"""GPU resources for the GL tiers: float textures and meshes holding only the attributes read.
+
+The NDF goes up as p / peak in RGBA32F (linear filtering of float32 is core on desktop GL),
+so the same texels would also fit a half-float texture (DESIGN §2: a single texel of a 512²
+image normalizes to 65536 > 65504); the shader multiplies by the peak uniform. Textures are
+uploaded row 0 first, LINEAR, no mipmaps: the filtering `ndf.sample_bilinear` and the
+reference's diffuse lookup reproduce.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pyrender
+from OpenGL import GL
+
+from ..frame import uv_tangents
+from ..meshdata import MeshData
+from ..ndf import NormalizedNDF
+
+SMALLEST_PEAK = 1e-30
+
+
+def upload_texture(rgb: np.ndarray, wrap: int) -> int:
+    """An RGBA32F texture of H×W×3 values, row 0 first, LINEAR, no mipmaps."""
+    height, width = rgb.shape[:2]
+    texels = np.ones((height, width, 4), dtype=np.float32)
+    texels[..., :3] = rgb
+    texture = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, texels)
+    for parameter, value in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
+                             (GL.GL_TEXTURE_WRAP_S, wrap), (GL.GL_TEXTURE_WRAP_T, wrap),
+                             (GL.GL_TEXTURE_BASE_LEVEL, 0), (GL.GL_TEXTURE_MAX_LEVEL, 0)):
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, parameter, value)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    return texture
+
+
+def upload_ndf(ndf: NormalizedNDF) -> tuple[int, float]:
+    """The NDF texture (texels p / peak, clamped to edge) and its peak."""
+    peak = max(ndf.peak, SMALLEST_PEAK)
+    return upload_texture(ndf.data / peak, GL.GL_CLAMP_TO_EDGE), peak
+
+
+def upload_diffuse(linear_rgb: np.ndarray) -> int:
+    """The diffuse texture (linear RGB, repeat wrap)."""
+    return upload_texture(linear_rgb, GL.GL_REPEAT)
+
+
+def delete_texture(texture: int) -> None:
+    """Free a texture made here."""
+    GL.glDeleteTextures([texture])
+
+
+def build_gl_mesh(mesh: MeshData, attributes: tuple[str, ...], tangent_axis: tuple[float, float, float]) -> pyrender.Mesh:
+    """A pyrender mesh with exactly `attributes` (position, normal, tangent, uv) in float32.
+
+    Tangents are `frame.uv_tangents` (with the material's axis as fallback), sent as pyrender's
+    vec4 with w = 1; the shader reads xyz. No back-face culling (doubleSided).
+    """
+    tangents = texcoords = None
+    if "tangent" in attributes:
+        t = uv_tangents(mesh.vertices, mesh.faces, mesh.normals, mesh.uvs, np.asarray(tangent_axis, dtype=np.float64))
+        tangents = np.concatenate([t, np.ones((len(t), 1))], axis=1).astype(np.float32)
+    if "uv" in attributes:
+        if mesh.uvs is None:
+            raise ValueError("this shader variant reads UVs but the mesh has none")
+        texcoords = mesh.uvs.astype(np.float32)
+    primitive = pyrender.Primitive(
+        positions=mesh.vertices.astype(np.float32), normals=mesh.normals.astype(np.float32),
+        tangents=tangents, texcoord_0=texcoords, indices=mesh.faces.astype(np.uint32),
+        material=pyrender.MetallicRoughnessMaterial(doubleSided=True), mode=pyrender.constants.GLTF.TRIANGLES)
+    return pyrender.Mesh(primitives=[primitive])
