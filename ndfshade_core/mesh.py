@@ -1,0 +1,180 @@
+"""Safe mesh ingest: OBJ, PLY, STL, OFF, GLB and glTF from bytes into `MeshData`.
+
+Order of work, cheapest first: size limit and archive refusal (`mesh_limits`); a header
+check per format that refuses too many triangles or a truncated body before parsing
+(`mesh_headers`, `mesh_gltf`: a glTF/GLB `uri` that is not an embedded base64 `data:` URI
+is refused without being read); then trimesh parses with `process=False` and a resolver
+that refuses every lookup; then numpy validates, merges and fills normals (`mesh_clean`).
+Every refusal is an `InputError` with field "file".
+
+Multi-part files (glTF scenes, OBJ groups) are baked into one mesh with their node
+transforms, like trimesh's `force='mesh'`, but here, because trimesh's own baking drops
+the file's vertex normals. Normals from the file are kept (normalized); UVs are kept when
+every part has them (as trimesh reports them: OpenGL convention, v up). Units and scale
+are never changed: a mesh in millimetres stays in millimetres, so scenes place the camera.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import stat
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .mesh_cache import MeshCache, mesh_id
+from .mesh_clean import clean_mesh
+from .mesh_gltf import check_glb, check_gltf
+from .mesh_headers import Declared, check_obj, check_off, check_ply, check_stl
+from .mesh_limits import FIELD, MeshLimits, check_size, check_triangles, normalize_type, refuse_archive
+from .mesh_packing import pack_mesh, unpack_mesh
+from .meshdata import MeshData
+
+__all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "mesh_id",
+           "cached_mesh", "pack_mesh", "unpack_mesh", "RefusingResolver"]
+
+HEADER_CHECKS = {"ply": check_ply, "stl": check_stl, "off": check_off, "obj": check_obj,
+                 "glb": check_glb, "gltf": check_gltf}
+SHARED_CACHE = MeshCache()
+
+
+class RefusingResolver:
+    """A trimesh resolver whose every lookup refuses: uploads may not name other files or URLs."""
+
+    def get(self, name: str) -> bytes:
+        shown = repr(str(name)[:60])
+        raise InputError(f"the file refers to an external resource ({shown}); only self-contained files are "
+                         "accepted", FIELD)
+
+    __getitem__ = get
+
+    def __contains__(self, name: object) -> bool:
+        return False
+
+    def keys(self) -> list[str]:
+        return []
+
+    def write(self, name: str, data: bytes) -> None:
+        raise InputError("mesh ingest never writes files", FIELD)
+
+    def namespaced(self, namespace: str) -> RefusingResolver:
+        return self
+
+
+def load_mesh_bytes(data: bytes, file_type: str, limits: MeshLimits = MeshLimits()) -> MeshData:
+    """Parse an uploaded mesh of format `file_type` (obj, ply, stl, off, glb, gltf) under `limits`."""
+    kind = normalize_type(file_type)
+    check_size(len(data), limits)
+    refuse_archive(data)
+    declared = HEADER_CHECKS[kind](data, limits)
+    vertices, faces, normals, uvs = _parse(data if isinstance(data, bytes) else bytes(data), kind, limits)
+    if isinstance(declared, Declared) and (len(vertices) != declared.vertices or len(faces) < declared.faces):
+        raise InputError(f"truncated {kind.upper()} file: the header declares {declared.vertices} vertices and "
+                         f"{declared.faces} faces, the file holds {len(vertices)} vertices and "
+                         f"{len(faces)} triangles", FIELD)
+    return clean_mesh(vertices, faces, normals, uvs)
+
+
+def load_mesh_cached(data: bytes, file_type: str, limits: MeshLimits = MeshLimits(),
+                     cache: MeshCache | None = None) -> MeshData:
+    """`load_mesh_bytes` through a bounded in-process LRU keyed by `mesh_id` (and the limits).
+
+    The cached MeshData's arrays are read-only, since every caller shares them.
+    """
+    cache = SHARED_CACHE if cache is None else cache
+    identity = mesh_id(data, file_type)
+    mesh = cache.get(identity, limits)
+    if mesh is None:
+        mesh = cache.put(identity, limits, load_mesh_bytes(data, file_type, limits))
+    return mesh
+
+
+def cached_mesh(identity: str, cache: MeshCache | None = None) -> MeshData | None:
+    """A mesh already loaded through `load_mesh_cached` under any limits, or None."""
+    return (SHARED_CACHE if cache is None else cache).find(identity)
+
+
+def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits()) -> MeshData:
+    """Load a mesh file from disk, its type from the suffix, with the same checks as an upload.
+
+    Only the file itself is read; references inside it (glTF buffers, OBJ mtllib) are not
+    followed, even to files beside it.
+    """
+    path = Path(path)
+    file_type = path.suffix
+    normalize_type(file_type)
+    try:
+        with open(path, "rb") as handle:
+            info = os.fstat(handle.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                raise InputError(f"{path.name} is not a regular file", FIELD)
+            check_size(info.st_size, limits)
+            data = handle.read(limits.max_bytes + 1)
+    except OSError as error:
+        raise InputError(f"cannot read {path.name}: {error.strerror}", FIELD) from None
+    return load_mesh_bytes(data, file_type, limits)
+
+
+def _parse(data: bytes, kind: str, limits: MeshLimits
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """trimesh's parse, every part baked with its transform and concatenated."""
+    import trimesh
+
+    try:
+        scene = trimesh.load_scene(io.BytesIO(data), file_type=kind, resolver=RefusingResolver(), process=False)
+        parts = [(transform, scene.geometry[name]) for transform, name in
+                 (scene.graph[node] for node in scene.graph.nodes_geometry)]
+    except InputError:
+        raise
+    except IndexError as error:
+        raise InputError(f"could not read the {kind.upper()} file: an index is out of range ({error})", FIELD) \
+            from None
+    except Exception as error:  # noqa: BLE001 - any parser failure on untrusted bytes is bad input
+        reason = str(error).strip().splitlines()[0][:160] if str(error).strip() else type(error).__name__
+        raise InputError(f"could not read the {kind.upper()} file: {reason}", FIELD) from None
+    parts = [(transform, mesh) for transform, mesh in parts if isinstance(mesh, trimesh.Trimesh)]
+    faces_total = sum(len(mesh.faces) for _, mesh in parts)
+    if faces_total == 0:
+        raise InputError("the file contains no triangles (an empty mesh or a point cloud)", FIELD)
+    check_triangles(faces_total, limits, declared=False)
+    return _bake([_part(transform, mesh) for transform, mesh in parts])
+
+
+def _part(transform: np.ndarray, mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """One part's arrays moved by its node transform (normals by the inverse transpose)."""
+    vertices = np.asarray(mesh.vertices, dtype=np.float64)
+    faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
+    # Only normals the file supplied (trimesh keeps them in its cache); reading the cache
+    # directly skips trimesh's re-hash of the arrays and never computes anything.
+    loaded = mesh._cache.cache.get("vertex_normals")
+    normals = np.asarray(loaded, np.float64) if np.shape(loaded) == vertices.shape else None
+    uv = getattr(mesh.visual, "uv", None)
+    uvs = np.asarray(uv, np.float64) if uv is not None and np.shape(uv) == (len(vertices), 2) else None
+    transform = np.asarray(transform, dtype=np.float64)
+    if not np.array_equal(transform, np.eye(4)):
+        linear = transform[:3, :3]
+        vertices = vertices @ linear.T + transform[:3, 3]
+        determinant = np.linalg.det(linear)
+        if normals is not None:
+            normals = normals @ np.linalg.inv(linear) if determinant != 0 else None
+        if determinant < 0:
+            faces = faces[:, ::-1]
+    return vertices, faces, normals, uvs
+
+
+def _bake(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]]
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """Concatenate parts; normals missing in some parts become NaN rows (filled later)."""
+    if len(parts) == 1:
+        return parts[0]
+    offsets = np.cumsum([0] + [len(v) for v, _, _, _ in parts[:-1]])
+    vertices = np.concatenate([v for v, _, _, _ in parts])
+    faces = np.concatenate([f + offset for (_, f, _, _), offset in zip(parts, offsets)])
+    normals = None
+    if any(n is not None for _, _, n, _ in parts):
+        normals = np.concatenate([n if n is not None else np.full_like(v, np.nan) for v, _, n, _ in parts])
+    uvs = np.concatenate([u for _, _, _, u in parts]) if all(u is not None for _, _, _, u in parts) else None
+    return vertices, faces, normals, uvs
+

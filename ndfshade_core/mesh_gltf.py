@@ -1,0 +1,126 @@
+"""glTF / GLB checks made on the JSON before trimesh sees the file.
+
+A glTF names its buffers and images by `uri`; trimesh resolves anything that is not a
+base64 `data:` URI through its resolver (by default: files beside the model, or the
+network). Uploads must be self-contained, so every `uri` anywhere in the JSON must be a
+base64 `data:` URI, and the refusing resolver in `mesh.py` backs this up. The accessor
+counts give the triangle count before any buffer is decoded.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+from typing import Any
+
+from .errors import InputError
+from .mesh_limits import FIELD, MeshLimits, check_triangles
+
+GLB_MAGIC = b"glTF"
+GLB_HEADER = struct.Struct("<4sII")
+CHUNK_HEADER = struct.Struct("<II")
+CHUNK_JSON, CHUNK_BIN = 0x4E4F534A, 0x004E4942
+TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN = 4, 5, 6
+
+
+def check_glb(data: bytes, limits: MeshLimits) -> None:
+    """Validate the GLB container and its JSON chunk (uris, triangle count)."""
+    if len(data) < GLB_HEADER.size + CHUNK_HEADER.size or not data.startswith(GLB_MAGIC):
+        raise InputError("not a GLB file (it must start with the 12-byte 'glTF' header)", FIELD)
+    _, version, length = GLB_HEADER.unpack_from(data)
+    if version != 2:
+        raise InputError(f"unsupported GLB version {version} (only glTF 2.0)", FIELD)
+    if length > len(data):
+        raise InputError(f"truncated GLB file: the header declares {length} bytes, the file has {len(data)}", FIELD)
+    chunk_length, chunk_type = CHUNK_HEADER.unpack_from(data, GLB_HEADER.size)
+    start = GLB_HEADER.size + CHUNK_HEADER.size
+    if chunk_type != CHUNK_JSON or start + chunk_length > length:
+        raise InputError("malformed GLB file: the first chunk must be the JSON chunk and fit in the file", FIELD)
+    has_bin = start + chunk_length + CHUNK_HEADER.size <= length and CHUNK_HEADER.unpack_from(
+        data, start + chunk_length)[1] == CHUNK_BIN
+    _check_tree(_parse_json(data[start:start + chunk_length]), limits, has_bin)
+
+
+def check_gltf(data: bytes, limits: MeshLimits) -> None:
+    """Validate a JSON glTF (every buffer must be embedded as a data: URI)."""
+    _check_tree(_parse_json(data), limits, has_bin=False)
+
+
+def _parse_json(raw: bytes) -> dict[str, Any]:
+    try:
+        tree = json.loads(raw.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError) as error:
+        raise InputError(f"malformed glTF JSON: {str(error)[:120]}", FIELD) from None
+    if not isinstance(tree, dict):
+        raise InputError("malformed glTF JSON: the top level must be an object", FIELD)
+    return tree
+
+
+def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool) -> None:
+    _refuse_external(tree)
+    buffers = tree.get("buffers", [])
+    for index, buffer in enumerate(buffers if isinstance(buffers, list) else []):
+        if isinstance(buffer, dict) and "uri" not in buffer and not (index == 0 and has_bin):
+            raise InputError(f"glTF buffers[{index}] has no uri and is not the GLB binary chunk", FIELD)
+    check_triangles(declared_triangles(tree), limits, declared=True)
+
+
+def _refuse_external(tree: dict[str, Any]) -> None:
+    """Every `uri` (buffers, images, extensions) must be a base64 data: URI."""
+    stack: list[tuple[str, Any]] = [("", tree)]
+    while stack:
+        path, node = stack.pop()
+        if isinstance(node, dict):
+            for key, value in node.items():
+                where = f"{path}.{key}" if path else str(key)
+                if key == "uri" and not _embedded(value):
+                    shown = repr(value[:60]) if isinstance(value, str) else type(value).__name__
+                    raise InputError(f"glTF {where} refers to an external resource ({shown}); only embedded "
+                                     "base64 data: URIs are accepted", FIELD)
+                stack.append((where, value))
+        elif isinstance(node, list):
+            stack.extend((f"{path}[{i}]", value) for i, value in enumerate(node))
+
+
+def _embedded(uri: Any) -> bool:
+    if not isinstance(uri, str):
+        return False
+    head = uri[:256].lower()
+    return head.startswith("data:") and ";base64," in head
+
+
+def _count(value: Any) -> int:
+    return value if isinstance(value, int) and not isinstance(value, bool) and value > 0 else 0
+
+
+def _list(tree: dict[str, Any], key: str) -> list[Any]:
+    value = tree.get(key, [])
+    return value if isinstance(value, list) else []
+
+
+def declared_triangles(tree: dict[str, Any]) -> int:
+    """Triangles the accessors declare, each mesh counted once per node that instances it."""
+    accessors = _list(tree, "accessors")
+
+    def accessor_count(index: Any) -> int:
+        valid = isinstance(index, int) and 0 <= index < len(accessors) and isinstance(accessors[index], dict)
+        return _count(accessors[index].get("count")) if valid else 0
+
+    per_mesh = []
+    for mesh in _list(tree, "meshes"):
+        triangles = 0
+        for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
+            if not isinstance(primitive, dict):
+                continue
+            attributes = primitive.get("attributes") if isinstance(primitive.get("attributes"), dict) else {}
+            count = accessor_count(primitive["indices"] if "indices" in primitive else attributes.get("POSITION"))
+            mode = primitive.get("mode", TRIANGLES)
+            triangles += count // 3 if mode == TRIANGLES else max(count - 2, 0) if mode in (
+                TRIANGLE_STRIP, TRIANGLE_FAN) else 0
+        per_mesh.append(triangles)
+    instances = [0] * len(per_mesh)
+    for node in _list(tree, "nodes"):
+        index = node.get("mesh") if isinstance(node, dict) else None
+        if isinstance(index, int) and 0 <= index < len(per_mesh):
+            instances[index] += 1
+    return sum(t * max(n, 1) for t, n in zip(per_mesh, instances))

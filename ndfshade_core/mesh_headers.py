@@ -1,0 +1,141 @@
+"""Cheap pre-parse checks of PLY, STL, OFF and OBJ: declared counts and truncation.
+
+Each reader looks only at a header (or counts a keyword with one C-speed scan) and refuses
+a file that declares more triangles than allowed, or that is too short to hold what its
+header declares, before the parser allocates anything. It returns the declared counts so
+the caller can check the parsed result against them (trimesh silently loads fewer faces
+from a truncated ASCII PLY or OFF).
+"""
+
+from __future__ import annotations
+
+import re
+import struct
+from dataclasses import dataclass
+
+from .errors import InputError
+from .mesh_limits import FIELD, MeshLimits, check_triangles
+
+HEADER_SEARCH_BYTES = 1 << 20
+PLY_SIZES = {"char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 2, "ushort": 2,
+             "uint16": 2, "int": 4, "int32": 4, "uint": 4, "uint32": 4, "float": 4, "float32": 4,
+             "double": 8, "float64": 8}
+PLY_FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
+STL_HEADER_BYTES, STL_TRIANGLE_BYTES = 84, 50
+OBJ_ZERO_INDEX = re.compile(rb"(?m)^f[ \t][^\n]*?(?<=[ \t/])-?0+(?=[/ \t\r\n]|$)")
+
+
+@dataclass(frozen=True)
+class Declared:
+    """Counts a header promises: the parsed mesh must have these vertices and at least these faces."""
+
+    vertices: int
+    faces: int
+
+
+def _truncated(kind: str, declared: str, needed: int, present: int) -> InputError:
+    return InputError(f"truncated {kind} file: the header declares {declared} "
+                      f"(at least {needed} bytes of data) but only {present} bytes follow", FIELD)
+
+
+def _count(token: str, what: str, kind: str) -> int:
+    if not token.isdigit():
+        raise InputError(f"malformed {kind} header: the {what} count {token[:20]!r} is not a whole number", FIELD)
+    return int(token)
+
+
+def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
+    """Read the PLY header; refuse too many faces or a body too short for the declared elements."""
+    if not (data.startswith(b"ply\n") or data.startswith(b"ply\r\n")):
+        raise InputError("not a PLY file (it must start with the line 'ply')", FIELD)
+    match = re.search(rb"end_header[ \t]*\r?\n", data[:HEADER_SEARCH_BYTES])
+    if match is None:
+        raise InputError("malformed PLY header: no end_header line", FIELD)
+    lines = data[:match.start()].decode("ascii", errors="replace").splitlines()[1:]
+    encoding = None
+    elements: list[list] = []   # [name, count, [(item size or None, list count size or None)]]
+    for line in lines:
+        words = line.split()
+        if not words or words[0] in ("comment", "obj_info"):
+            continue
+        if words[0] == "format" and len(words) >= 2 and words[1] in PLY_FORMATS:
+            encoding = words[1]
+        elif words[0] == "element" and len(words) == 3:
+            elements.append([words[1], _count(words[2], words[1], "PLY"), []])
+        elif words[0] == "property" and elements and len(words) == 3 and words[1] in PLY_SIZES:
+            elements[-1][2].append((PLY_SIZES[words[1]], None))
+        elif (words[0] == "property" and elements and len(words) == 5 and words[1] == "list"
+              and words[2] in PLY_SIZES and words[3] in PLY_SIZES):
+            elements[-1][2].append((PLY_SIZES[words[3]], PLY_SIZES[words[2]]))
+        else:
+            raise InputError(f"malformed PLY header line {line.strip()[:40]!r}", FIELD)
+    if encoding is None:
+        raise InputError("malformed PLY header: no 'format ascii|binary_little_endian|binary_big_endian 1.0' line",
+                         FIELD)
+    counts = {name: count for name, count, _ in elements}
+    faces = counts.get("face", 0)
+    check_triangles(faces, limits, declared=True)
+    # Every face list needs at least 3 indices; other lists may be empty.
+    needed_bytes = needed_tokens = 0
+    for name, count, properties in elements:
+        for size, list_size in properties:
+            items = 3 if name == "face" and list_size is not None else 0
+            needed_bytes += count * (size if list_size is None else list_size + items * size)
+            needed_tokens += count * (1 if list_size is None else 1 + items)
+    body = len(data) - match.end()
+    if encoding == "ascii":
+        needed_bytes = max(0, 2 * needed_tokens - 1)   # a digit and a separator per number
+    declared = f"{counts.get('vertex', 0)} vertices and {faces} faces"
+    if body < needed_bytes:
+        raise _truncated("PLY", declared, needed_bytes, body)
+    return Declared(counts.get("vertex", 0), faces) if encoding == "ascii" else None
+
+
+def check_stl(data: bytes, limits: MeshLimits) -> None:
+    """Binary STL: the triangle count in the header; ASCII STL: the number of facets."""
+    declared = struct.unpack_from("<I", data, 80)[0] if len(data) >= STL_HEADER_BYTES else None
+    expected = None if declared is None else STL_HEADER_BYTES + STL_TRIANGLE_BYTES * declared
+    if expected == len(data):
+        check_triangles(declared, limits, declared=True)
+    elif data.lstrip()[:5].lower() == b"solid":
+        check_triangles(data.lower().count(b"endfacet"), limits, declared=True)
+    elif declared is None:
+        raise InputError(f"not an STL file: {len(data)} bytes is shorter than a binary STL header", FIELD)
+    else:
+        check_triangles(declared, limits, declared=True)
+        if len(data) < expected:
+            raise _truncated("binary STL", f"{declared} triangles", expected, len(data))
+        raise InputError(f"malformed binary STL: {declared} triangles need {expected} bytes, the file has "
+                         f"{len(data)}", FIELD)
+
+
+def check_off(data: bytes, limits: MeshLimits) -> Declared:
+    """Read `OFF` / `COFF` and the vertex/face counts; refuse too many faces or too little data."""
+    text = data[:HEADER_SEARCH_BYTES].decode("ascii", errors="replace")
+    tokens: list[str] = []
+    consumed = 0
+    for line in text.splitlines(keepends=True):
+        consumed += len(line)
+        tokens.extend(line.split("#", 1)[0].split())
+        if len(tokens) >= 3:
+            break
+    if not tokens or tokens[0] not in ("OFF", "COFF"):
+        raise InputError("not an OFF file (it must start with OFF or COFF)", FIELD)
+    if len(tokens) < 3:
+        raise InputError("malformed OFF header: no vertex and face counts", FIELD)
+    vertices = _count(tokens[1], "vertex", "OFF")
+    faces = _count(tokens[2], "face", "OFF")
+    check_triangles(faces, limits, declared=True)
+    needed = max(0, 2 * (3 * vertices + 4 * faces) - 1)
+    body = len(data) - consumed
+    if body < needed:
+        raise _truncated("OFF", f"{vertices} vertices and {faces} faces", needed, body)
+    return Declared(vertices, faces)
+
+
+def check_obj(data: bytes, limits: MeshLimits) -> None:
+    """Count `f` lines (each is at least one triangle) and refuse the invalid face index 0."""
+    lines = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
+    check_triangles(lines, limits, declared=True)
+    if OBJ_ZERO_INDEX.search(data):
+        raise InputError("invalid OBJ face index 0 (OBJ indices start at 1)", FIELD)
