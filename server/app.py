@@ -250,12 +250,13 @@ def create_app(config: ServerConfig) -> FastAPI:
         """A float32 render (ndfshade.image/1: header + H×W×4 linear RGB + coverage) in any tier."""
         obj = parse_json(await request.body(), limits)
         request_fields = _render_request(obj)
-        scene = parse_scene(obj["scene"])
+        scene = _nested("scene", parse_scene, obj["scene"])
         if scene.width * scene.height > limits.render_pixels:
             raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
                              "pixels", "scene.width")
         _check_material_size(obj["material"], limits, "material.")
-        material = await run_in_threadpool(parse_material, obj["material"], None, limits.image_pixels)
+        material = await run_in_threadpool(_nested, "material", parse_material, obj["material"], None,
+                                           limits.image_pixels)
         mesh_file = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
         result = await job(None, "render", scene=obj["scene"], material=material.to_json(),
                            max_pixels=limits.image_pixels, mesh_file=mesh_file, **request_fields)
@@ -358,6 +359,14 @@ def _render_request(obj: Any) -> dict[str, Any]:
         raise InputError("applies to tier vertex only", "vertex_ndf_coords")
     RenderOptions(**fields)
     return fields
+
+
+def _nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
+    """Run a core parser on a part of the request, naming fields from the request's top."""
+    try:
+        return parse(*args)
+    except InputError as exc:
+        raise InputError(exc.message, f"{prefix}.{exc.field}" if exc.field else prefix) from None
 
 
 def _mesh_type(filename: str | None) -> str:

@@ -93,7 +93,8 @@ class RenderPool:
 
     def stats(self) -> dict[str, Any]:
         """Pool state for /healthz."""
-        return {"size": self.size, "alive": sum(slot.alive() for slot in self._slots), "busy": self._busy,
+        return {"size": self.size, "alive": sum(slot.alive() for slot in self._slots),
+                "ready": sum(slot.alive() and slot.ready for slot in self._slots), "busy": self._busy,
                 "queued": self._jobs.qsize(), "completed": self.completed, "restarts": self.restarts,
                 "last_restart_s": self.last_restart_s}
 
@@ -147,8 +148,8 @@ class _Slot:
         return self.process is not None and self.process.is_alive()
 
     def stop(self) -> None:
-        self.thread.join(timeout=5.0)
         self._kill()
+        self.thread.join(timeout=5.0)
 
     def _spawn(self) -> None:
         parent, child = self.pool._context.Pipe()
@@ -164,6 +165,7 @@ class _Slot:
             self.process.join(timeout=5.0)
         if self.conn is not None:
             self.conn.close()
+        self.ready = False
 
     def _replace(self) -> None:
         """Kill the current worker and start a fresh one, waiting until it is warm."""
@@ -175,7 +177,7 @@ class _Slot:
         try:
             self._await_ready()
         except WorkerCrashed:
-            return  # the next job's _ensure_ready tries again
+            return  # the next job's _run tries again
         self.pool._restarted(time.perf_counter() - began)
 
     def _await_ready(self) -> None:
@@ -191,6 +193,10 @@ class _Slot:
         raise WorkerCrashed("render worker failed to start")
 
     def _loop(self) -> None:
+        try:
+            self._await_ready()
+        except WorkerCrashed:
+            self._kill()  # the first job starts a fresh one
         while True:
             item = self.pool._jobs.get()
             if item is _STOP:
@@ -227,7 +233,7 @@ class _Slot:
             reply = self.conn.recv()
         except (EOFError, OSError):
             self._kill()
-            raise WorkerCrashed("the render worker died during this job; it has been restarted, "
+            raise WorkerCrashed("the render worker died during this job; it is being restarted, "
                                 "try again") from None
         status = reply[0]
         if status == "ok":

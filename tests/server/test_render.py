@@ -1,0 +1,60 @@
+"""POST /api/render: the float image wire format, equal to the core renderer's own output."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from ndfshade_core.material import parse_material
+from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.scene import parse_scene
+
+from .conftest import LiveServer, material_json
+
+SCENE = {"width": 40, "height": 30, "mesh": {"builtin": "sphere", "subdivisions": 3},
+         "lights": [{"type": "directional", "direction": [1, 1, 1], "intensity": 3.0}],
+         "camera": {"eye": [0, 0.5, 4], "target": [0, 0, 0], "up": [0, 1, 0], "yfov_deg": 30}}
+
+
+def decode_image(body: bytes) -> tuple[dict, np.ndarray]:
+    """Split the ndfshade.image/1 body into its header and H×W×4 float32 pixels."""
+    length = int.from_bytes(body[:4], "little")
+    header = json.loads(body[4:4 + length])
+    pixels = np.frombuffer(body[4 + length:], dtype="<f4")
+    return header, pixels.reshape(header["height"], header["width"], header["channels"])
+
+
+def test_reference_render_matches_the_core_renderer(server: LiveServer) -> None:
+    material = material_json("ggx", kd=(0.3, 0.1, 0.1))
+    answer = server.client.post("/api/render", json={"scene": SCENE, "material": material, "tier": "reference"})
+    assert answer.status_code == 200, answer.text
+    assert answer.headers["content-type"] == "application/octet-stream"
+    header, pixels = decode_image(answer.content)
+    assert {k: header[k] for k in ("format", "width", "height", "channels", "dtype", "tier")} == {
+        "format": "ndfshade.image/1", "width": 40, "height": 30, "channels": 4, "dtype": "float32",
+        "tier": "reference"}
+    assert header["render_ms"] > 0
+    expected = render(parse_scene(SCENE), parse_material(material), RenderOptions(tier="reference"))
+    np.testing.assert_array_equal(pixels, expected)
+    assert 0 < pixels[..., 3].mean() < 1  # some sphere, some background
+
+
+@pytest.mark.parametrize("change, status, field", [
+    ({"tier": "best"}, 400, "tier"),
+    ({"tier": "pixel", "vertex_ndf_coords": True}, 400, "vertex_ndf_coords"),
+    ({"clamp_s": "yes"}, 400, "clamp_s"),
+    ({"extra": 1}, 400, "extra"),
+    ({"scene": {**SCENE, "width": 2048, "height": 2048}}, 400, "scene.width"),
+    ({"scene": {**SCENE, "mesh": {"path": "/etc/passwd"}}}, 400, "scene.mesh.path"),
+    ({"scene": {**SCENE, "mesh": {"id": "0" * 32}}}, 404, "scene.mesh.id"),
+    ({"scene": {**SCENE, "mesh": {"id": "../x"}}}, 400, "scene.mesh.id"),
+    ({"material": {"format": "ndfshade.material/1", "ndf": {"image": "data:image/png;base64,AAAA"}}}, 400,
+     "material.ndf.image"),
+])
+def test_bad_render_requests_are_refused(server: LiveServer, change: dict, status: int, field: str) -> None:
+    body = {"scene": SCENE, "material": material_json(), "tier": "reference", **change}
+    answer = server.client.post("/api/render", json=body)
+    assert answer.status_code == status, answer.text
+    assert answer.json()["field"] == field

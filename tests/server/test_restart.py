@@ -1,0 +1,25 @@
+"""A server restarted on the same data directory serves everything it stored before."""
+
+from __future__ import annotations
+
+import pytest
+
+from .conftest import material_json, start_server
+
+
+def test_restart_serves_everything_stored_before(tmp_path: pytest.TempPathFactory) -> None:
+    live = start_server(tmp_path / "data", workers="1")
+    try:
+        documents = [material_json(preset, name=f"kept {preset}") for preset in ("velvet", "star", "silk")]
+        ids = [live.client.post("/api/materials", json=document).json()["id"] for document in documents]
+        ndf_pngs = [live.client.get(f"/api/materials/{i}/ndf.png").content for i in ids]
+        thumbnail = live.client.get(f"/api/materials/{ids[0]}/thumbnail.png?size=32").content
+        live.restart()
+        for material_id, document, png in zip(ids, documents, ndf_pngs):
+            assert live.client.get(f"/api/materials/{material_id}").json() == document
+            assert live.client.get(f"/api/materials/{material_id}/ndf.png").content == png
+            assert live.client.get(f"/m/{material_id}").status_code == 200
+        assert live.client.get(f"/api/materials/{ids[0]}/thumbnail.png?size=32").content == thumbnail
+        assert live.client.post("/api/materials", json=documents[1]).status_code == 200  # still known
+    finally:
+        live.stop()

@@ -1,0 +1,107 @@
+"""Render worker processes: concurrency, a killed worker, a full queue and a timed-out render."""
+
+from __future__ import annotations
+
+import io
+import os
+import signal
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+from typing import Callable, Iterator
+
+import httpx
+import numpy as np
+import pytest
+from PIL import Image
+
+from .conftest import LiveServer, material_json, start_server
+
+
+def render_request(side: int, tier: str = "reference") -> dict:
+    """A reference render slow enough (side ≥ 512: about a second or more) to interrupt."""
+    return {"scene": {"width": side, "height": side, "mesh": {"builtin": "sphere", "subdivisions": 4}},
+            "material": material_json(), "tier": tier}
+
+
+def wait_for(server: LiveServer, condition: Callable[[dict], bool], seconds: float = 60.0) -> dict:
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        workers = server.client.get("/healthz").json()["workers"]
+        if condition(workers):
+            return workers
+        time.sleep(0.02)
+    raise AssertionError(f"pool never reached the state; last: {workers}")
+
+
+@pytest.fixture(scope="module")
+def pool_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    live = start_server(tmp_path_factory.mktemp("pool"), workers="2")
+    wait_for(live, lambda w: w["ready"] == 2)
+    yield live
+    live.stop()
+
+
+@pytest.fixture(scope="module")
+def tight_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    """One worker, one queue slot, a one-second render timeout."""
+    live = start_server(tmp_path_factory.mktemp("tight"), workers="1", queue="1", render_timeout_s="1.0")
+    wait_for(live, lambda w: w["ready"] == 1)
+    yield live
+    live.stop()
+
+
+def test_workers_are_separate_processes(pool_server: LiveServer) -> None:
+    pids = pool_server.worker_pids()
+    assert len(pids) == 2 and pool_server.process.pid not in pids
+
+
+def test_two_concurrent_thumbnails_for_different_materials(pool_server: LiveServer) -> None:
+    ids = [pool_server.client.post("/api/materials", json=material_json(preset, name=preset)).json()["id"]
+           for preset in ("velvet", "brushed_metal")]
+    with ThreadPoolExecutor(2) as executor:
+        answers = list(executor.map(
+            lambda i: httpx.get(f"{pool_server.url}/api/materials/{i}/thumbnail.png?size=64", timeout=120), ids))
+    assert [a.status_code for a in answers] == [200, 200]
+    images = [np.asarray(Image.open(io.BytesIO(a.content)).convert("RGB")) for a in answers]
+    assert all(image.shape == (64, 64, 3) and image.max() > 32 for image in images)
+    assert not np.array_equal(images[0], images[1])
+
+
+def test_killed_worker_fails_that_request_and_the_next_succeeds(pool_server: LiveServer) -> None:
+    before = pool_server.client.get("/healthz").json()["workers"]
+    with ThreadPoolExecutor(1) as executor:
+        pending = executor.submit(pool_server.client.post, "/api/render", json=render_request(768))
+        wait_for(pool_server, lambda w: w["busy"] >= 1)
+        for pid in pool_server.worker_pids():
+            os.kill(pid, signal.SIGKILL)
+        answer = pending.result()
+    assert answer.status_code == 503, answer.text
+    assert "worker died" in answer.json()["error"] and answer.headers["retry-after"]
+    assert pool_server.client.get("/healthz").status_code == 200
+    again = pool_server.client.post("/api/render", json=render_request(32))
+    assert again.status_code == 200, again.text
+    after = wait_for(pool_server, lambda w: w["ready"] == 2)
+    assert after["restarts"] >= before["restarts"] + 1
+    print(f"worker restart (kill → warm): {after['last_restart_s']} s")
+
+
+def test_full_queue_answers_503_with_retry_after_and_slow_render_504(tight_server: LiveServer) -> None:
+    url = f"{tight_server.url}/api/render"
+    with ThreadPoolExecutor(2) as executor:
+        running = executor.submit(httpx.post, url, json=render_request(768), timeout=120)
+        wait_for(tight_server, lambda w: w["busy"] == 1)
+        queued = executor.submit(httpx.post, url, json=render_request(768), timeout=120)
+        wait_for(tight_server, lambda w: w["queued"] == 1)
+        refused = tight_server.client.post("/api/render", json=render_request(16))
+        assert refused.status_code == 503
+        assert int(refused.headers["retry-after"]) >= 1 and "queue is full" in refused.json()["error"]
+        for answer in (running.result(), queued.result()):
+            assert answer.status_code == 504 and "longer than 1 s" in answer.json()["error"]
+    small = tight_server.client.post("/api/render", json=render_request(16))
+    assert small.status_code == 200, small.text
+
+
+def test_data_dir_holds_all_state(pool_server: LiveServer) -> None:
+    names = {path.name for path in Path(pool_server.data_dir).iterdir()}
+    assert "store.sqlite3" in names and "cache" in names
