@@ -69,11 +69,8 @@ def load_mesh_bytes(data: bytes, file_type: str, limits: MeshLimits = MeshLimits
     check_size(len(data), limits)
     refuse_archive(data)
     declared = HEADER_CHECKS[kind](data, limits)
-    vertices, faces, normals, uvs = _parse(data if isinstance(data, bytes) else bytes(data), kind, limits)
-    if isinstance(declared, Declared) and (len(vertices) != declared.vertices or len(faces) < declared.faces):
-        raise InputError(f"truncated {kind.upper()} file: the header declares {declared.vertices} vertices and "
-                         f"{declared.faces} faces, the file holds {len(vertices)} vertices and "
-                         f"{len(faces)} triangles", FIELD)
+    vertices, faces, normals, uvs = _parse(data if isinstance(data, bytes) else bytes(data), kind, limits,
+                                           declared)
     return clean_mesh(vertices, faces, normals, uvs)
 
 
@@ -117,9 +114,9 @@ def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits
     return load_mesh_bytes(data, file_type, limits)
 
 
-def _parse(data: bytes, kind: str, limits: MeshLimits
+def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
-    """trimesh's parse, every part baked with its transform and concatenated."""
+    """trimesh's parse, checked against the header's counts, every part baked with its transform."""
     import trimesh
 
     try:
@@ -134,8 +131,13 @@ def _parse(data: bytes, kind: str, limits: MeshLimits
     except Exception as error:  # noqa: BLE001 - any parser failure on untrusted bytes is bad input
         reason = str(error).strip().splitlines()[0][:160] if str(error).strip() else type(error).__name__
         raise InputError(f"could not read the {kind.upper()} file: {reason}", FIELD) from None
+    vertices_total = sum(len(getattr(mesh, "vertices", ())) for _, mesh in parts)
     parts = [(transform, mesh) for transform, mesh in parts if isinstance(mesh, trimesh.Trimesh)]
     faces_total = sum(len(mesh.faces) for _, mesh in parts)
+    if declared is not None and (vertices_total != declared.vertices or faces_total < declared.faces):
+        raise InputError(f"truncated or malformed {kind.upper()} file: the header declares {declared.vertices} "
+                         f"vertices and {declared.faces} faces, the file holds {vertices_total} vertices and "
+                         f"{faces_total} triangles", FIELD)
     if faces_total == 0:
         raise InputError("the file contains no triangles (an empty mesh or a point cloud)", FIELD)
     check_triangles(faces_total, limits, declared=False)

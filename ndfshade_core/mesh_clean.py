@@ -53,8 +53,8 @@ def _check_faces(faces: np.ndarray, vertex_count: int) -> None:
     if faces.min() < 0 or faces.max() >= vertex_count:
         bad_face = int(np.flatnonzero(((faces < 0) | (faces >= vertex_count)).any(axis=1))[0])
         bad = [int(i) for i in faces[bad_face] if not 0 <= i < vertex_count][0]
-        raise InputError(f"face {bad_face} refers to vertex {bad}, but the mesh has {vertex_count} vertices",
-                         FIELD)
+        raise InputError(f"face {bad_face} refers to vertex {bad}, out of range for a mesh of "
+                         f"{vertex_count} vertices", FIELD)
 
 
 Cross = tuple[np.ndarray, np.ndarray, np.ndarray]
