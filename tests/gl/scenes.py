@@ -1,0 +1,43 @@
+"""Small materials and scenes for the GL tests (64-96 px, coarse spheres: seconds, not minutes)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ndfshade_core.imageio import encode_png8, encode_png16
+from ndfshade_core.material import Material
+from ndfshade_core.ndf.presets import PRESETS
+from ndfshade_core.scene import Light, MeshSpec, Scene
+
+TWO_LIGHTS = (Light(vector=(1.0, 1.0, 1.0), intensity=2.0),
+              Light(type="point", vector=(-3.0, 1.0, 3.0), color=(0.9, 0.8, 1.0), intensity=1.5))
+
+
+def anisotropic_material(**fields) -> Material:
+    """A tinted-metal GGX lobe stretched along t (anisotropic, so tangents matter)."""
+    values = dict(ka=(0.01, 0.01, 0.02), kd=(0.3, 0.2, 0.1), ks=(1.0, 1.0, 1.0), f0=(1.0, 0.57, 0.57))
+    values.update(fields)
+    return Material(ndf_image=encode_png16(PRESETS["ggx"](96, 0.35, 0.12)), **values)
+
+
+def isotropic_material(**fields) -> Material:
+    """A round Beckmann lobe: `ndf.symmetry.is_isotropic` holds, so no tangents are needed."""
+    return Material(ndf_image=encode_png16(PRESETS["beckmann"](96, 0.25)), kd=(0.2, 0.25, 0.3), **fields)
+
+
+def checker_png(size: int = 8) -> bytes:
+    """An sRGB 8-bit checkerboard for the diffuse texture path."""
+    i, j = np.mgrid[0:size, 0:size]
+    board = np.where(((i + j) % 2 == 0)[..., None], [230, 120, 40], [40, 90, 200]).astype(np.uint8)
+    return encode_png8(board)
+
+
+def sphere_scene(size: int = 64, subdivisions: int = 3, lights=TWO_LIGHTS, **fields) -> Scene:
+    """A unit icosphere seen from +z."""
+    return Scene(mesh=MeshSpec(parameters=(("subdivisions", subdivisions),)), lights=tuple(lights),
+                 width=size, height=size, **fields)
+
+
+def common_coverage(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Pixels both images cover (silhouette pixels may differ by GL's fixed-point edges)."""
+    return (a[..., 3] > 0) & (b[..., 3] > 0)
