@@ -26,6 +26,8 @@ from pydantic import BaseModel
 from ndfshade_core.builtin_meshes import BUILDERS
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_str, require_object
+from ndfshade_core.mesh_limits import FORMATS as MESH_FORMATS
+from ndfshade_core.mesh_limits import normalize_type
 from ndfshade_core.material import DATA_URI_PREFIX, canonical_json, parse_material
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
@@ -42,7 +44,6 @@ from .store import Store
 from .workers import JobFailed, JobTimeout, PoolBusy, RenderPool, WorkerCrashed
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
-MESH_TYPES = ("obj", "ply", "stl", "off", "glb", "gltf")
 MESH_ATTRIBUTES = ("normal", "uv", "tangent")
 GL_TIERS = tuple(tier for tier in TIERS if tier != "reference")
 CACHE_VERSION = 1
@@ -140,11 +141,16 @@ def create_app(config: ServerConfig) -> FastAPI:
             raise errors.not_found("material")
         return document
 
+    def mesh_file(file_type: str, data: bytes) -> dict[str, Any]:
+        """A mesh file as a worker job argument, with the limits it is parsed under."""
+        return {"file_type": file_type, "data": data, "max_bytes": limits.mesh_bytes,
+                "max_triangles": limits.triangles}
+
     async def stored_mesh(mesh_id: str, field_name: str = "id") -> dict[str, Any]:
         found = await run_in_threadpool(store.mesh, mesh_id)
         if found is None:
             raise errors.not_found("mesh", field_name)
-        return {"id": mesh_id, "file_type": found[0], "data": found[1]}
+        return mesh_file(*found)
 
     @app.get("/healthz", tags=["service"])
     async def healthz() -> dict[str, Any]:
@@ -202,7 +208,7 @@ def create_app(config: ServerConfig) -> FastAPI:
     @app.post("/api/meshes", tags=["meshes"], status_code=201, response_model=MeshCreated,
               responses={200: {"model": MeshCreated, "description": "Already stored under this id"},
                          **responses(400, 413, 503, 504)})
-    async def post_mesh(file: Annotated[UploadFile, File(description=f"mesh file: {', '.join(MESH_TYPES)}")]
+    async def post_mesh(file: Annotated[UploadFile, File(description=f"mesh file: {', '.join(MESH_FORMATS)}")]
                         ) -> JSONResponse:
         """Upload a mesh (the file name's extension gives its format); the id is its content id."""
         file_type = _mesh_type(file.filename)
@@ -211,7 +217,7 @@ def create_app(config: ServerConfig) -> FastAPI:
             raise ApiError(413, f"mesh file is larger than the limit of {limits.mesh_bytes} bytes", "file")
         if not data:
             raise InputError("mesh file is empty", "file")
-        info = await job(None, "ingest_mesh", data=data, file_type=file_type, max_triangles=limits.triangles)
+        info = await job(None, "ingest_mesh", mesh_file=mesh_file(file_type, data))
         created = await run_in_threadpool(store.put_mesh, info["id"], file_type, data)
         return JSONResponse(info, status_code=201 if created else 200)
 
@@ -370,11 +376,8 @@ def _nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
 
 
 def _mesh_type(filename: str | None) -> str:
-    suffix = Path(filename or "").suffix.lower().lstrip(".")
-    if suffix not in MESH_TYPES:
-        raise InputError(f"unsupported mesh format {suffix or '(no extension)'!r}; the file name must end in "
-                         f"one of {', '.join('.' + t for t in MESH_TYPES)}", "file")
-    return suffix
+    """The mesh format from the upload's file name extension (archives and unknown types refused)."""
+    return normalize_type(Path(filename or "").suffix)
 
 
 def _attributes(text: str) -> tuple[str, ...]:

@@ -8,19 +8,17 @@ server. Arguments and results are plain JSON-like values and bytes.
 from __future__ import annotations
 
 import time
-from collections import OrderedDict
 from typing import Any, Callable
-
-_MESH_CACHE_SIZE = 4
-_meshes: OrderedDict[str, Any] = OrderedDict()
 
 
 def warm_up() -> None:
-    """Import the heavy modules once per worker (pyrender/EGL, trimesh, the renderers)."""
-    import pyrender  # noqa: F401
+    """Import the heavy modules and create this process's one GL renderer, kept for its life."""
     import trimesh  # noqa: F401
 
-    import ndfshade_core.render  # noqa: F401
+    import ndfshade_core.mesh  # noqa: F401
+    from ndfshade_core.render.gl import warm_renderer
+
+    warm_renderer()
 
 
 def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int) -> bytes:
@@ -31,11 +29,11 @@ def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int) 
     try:
         from ndfshade_core.thumbnails import render_thumbnail
     except ModuleNotFoundError:  # TEMPORARY until the GL helper's thumbnails module lands
-        return _reference_thumbnail(parsed, size, mesh)
+        return _fallback_thumbnail(parsed, size, mesh, tier)
     return render_thumbnail(parsed, size, mesh, tier)
 
 
-def _reference_thumbnail(material: Any, size: int, mesh: str) -> bytes:
+def _fallback_thumbnail(material: Any, size: int, mesh: str, tier: str) -> bytes:
     from ndfshade_core.colour import to_png8
     from ndfshade_core.imageio import encode_png8
     from ndfshade_core.render import RenderOptions
@@ -43,7 +41,7 @@ def _reference_thumbnail(material: Any, size: int, mesh: str) -> bytes:
     from ndfshade_core.scene import MeshSpec, Scene
 
     scene = Scene(mesh=MeshSpec(builtin=mesh, parameters=()), width=size, height=size)
-    image = render_scene(scene, material, RenderOptions(tier="reference"))
+    image = render_scene(scene, material, RenderOptions(tier=tier))
     return encode_png8(to_png8(image[..., :3], scene.exposure))
 
 
@@ -51,7 +49,8 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
            max_pixels: int, mesh_file: dict | None = None) -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "render_ms", "pixels": bytes}``.
 
-    `mesh_file` (``{"id", "file_type", "data"}``) supplies the uploaded mesh a scene names by id.
+    `mesh_file` (``{"file_type", "data", "max_bytes", "max_triangles"}``) supplies the
+    uploaded mesh a scene names by id.
     """
     import numpy as np
 
@@ -72,14 +71,13 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
             "pixels": pixels.tobytes()}
 
 
-def ingest_mesh(data: bytes, file_type: str, max_triangles: int) -> dict:
+def ingest_mesh(mesh_file: dict) -> dict:
     """Validate an uploaded mesh file: ``{"id", "vertex_count", "face_count"}``."""
-    from ndfshade_core.mesh import load_mesh_bytes, mesh_id
+    from ndfshade_core.mesh import mesh_id
 
-    mesh = load_mesh_bytes(data, file_type, max_triangles=max_triangles)
-    identity = mesh_id(mesh)
-    _remember(identity, mesh)
-    return {"id": identity, "vertex_count": int(len(mesh.vertices)), "face_count": int(len(mesh.faces))}
+    mesh = _uploaded_mesh(mesh_file)
+    return {"id": mesh_id(mesh_file["data"], mesh_file["file_type"]), "vertex_count": int(len(mesh.vertices)),
+            "face_count": int(len(mesh.faces))}
 
 
 def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
@@ -99,23 +97,11 @@ def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -
 
 
 def _uploaded_mesh(mesh_file: dict) -> Any:
-    """The MeshData of a stored upload, parsed once per worker (small LRU by mesh id)."""
-    identity = mesh_file["id"]
-    if identity in _meshes:
-        _meshes.move_to_end(identity)
-        return _meshes[identity]
-    from ndfshade_core.mesh import load_mesh_bytes
+    """The MeshData of an upload under the server's limits, parsed once per worker (LRU by content id)."""
+    from ndfshade_core.mesh import MeshLimits, load_mesh_cached
 
-    mesh = load_mesh_bytes(mesh_file["data"], mesh_file["file_type"])
-    _remember(identity, mesh)
-    return mesh
-
-
-def _remember(identity: str, mesh: Any) -> None:
-    _meshes[identity] = mesh
-    _meshes.move_to_end(identity)
-    while len(_meshes) > _MESH_CACHE_SIZE:
-        _meshes.popitem(last=False)
+    limits = MeshLimits(max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"])
+    return load_mesh_cached(mesh_file["data"], mesh_file["file_type"], limits)
 
 
 JOBS: dict[str, Callable[..., Any]] = {

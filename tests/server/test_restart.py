@@ -5,6 +5,7 @@ from __future__ import annotations
 import pytest
 
 from .conftest import material_json, start_server
+from .test_meshes import mesh_file, upload
 
 
 def test_restart_serves_everything_stored_before(tmp_path: pytest.TempPathFactory) -> None:
@@ -14,7 +15,11 @@ def test_restart_serves_everything_stored_before(tmp_path: pytest.TempPathFactor
         ids = [live.client.post("/api/materials", json=document).json()["id"] for document in documents]
         ndf_pngs = [live.client.get(f"/api/materials/{i}/ndf.png").content for i in ids]
         thumbnail = live.client.get(f"/api/materials/{ids[0]}/thumbnail.png?size=32").content
+        mesh_id = upload(live, "ball.off", mesh_file("off")).json()["id"]
+        packed = live.client.get(f"/api/meshes/{mesh_id}?attributes=normal").content
         live.restart()
+        assert live.client.get(f"/api/meshes/{mesh_id}?attributes=normal").content == packed
+        assert live.client.get(f"/api/meshes/{mesh_id}").status_code == 200  # not cached: parsed from the store
         for material_id, document, png in zip(ids, documents, ndf_pngs):
             assert live.client.get(f"/api/materials/{material_id}").json() == document
             assert live.client.get(f"/api/materials/{material_id}/ndf.png").content == png
