@@ -1,0 +1,55 @@
+"""Material thumbnails: one fixed, flattering scene per builtin mesh, rendered on the warm GL
+renderer of the calling thread/process (the server's workers call `render_thumbnail`).
+"""
+
+from __future__ import annotations
+
+import functools
+
+from .camera import Camera
+from .colour import to_png8
+from .errors import InputError
+from .imageio import encode_png8
+from .material import Material
+from .meshdata import MeshData
+from .scene import Light, MeshSpec, Scene
+
+THUMBNAIL_MESHES: dict[str, tuple[MeshSpec, Camera]] = {
+    "sphere": (MeshSpec("sphere", (("subdivisions", 5),)), Camera(eye=(0.0, 0.0, 4.2), yfov_deg=30.0)),
+    "torus": (MeshSpec("torus", ()), Camera(eye=(0.0, 2.2, 2.6), yfov_deg=38.0)),
+    "plane": (MeshSpec("plane", (("segments", 8),)), Camera(eye=(0.0, -2.4, 2.4), yfov_deg=42.0)),
+    "cloth": (MeshSpec("cloth", (("resolution", 160),)), Camera(eye=(0.0, -1.8, 3.0), yfov_deg=44.0)),
+}
+THUMBNAIL_LIGHTS = (Light(vector=(1.0, 1.2, 1.4), intensity=2.5),
+                    Light(vector=(-1.2, 0.2, 0.6), color=(0.85, 0.9, 1.0), intensity=0.6))
+THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
+SIZE_RANGE = (16, 2048)
+THUMBNAIL_TIERS = ("ndf", "vertex", "pixel", "reference")
+
+
+def thumbnail_scene(size: int = 256, mesh: str = "sphere") -> Scene:
+    """The square thumbnail scene for one of the builtin meshes."""
+    if mesh not in THUMBNAIL_MESHES:
+        raise InputError(f"unknown thumbnail mesh {mesh!r} (use one of {', '.join(THUMBNAIL_MESHES)})", "mesh")
+    if not (isinstance(size, int) and SIZE_RANGE[0] <= size <= SIZE_RANGE[1]):
+        raise InputError(f"must be an integer from {SIZE_RANGE[0]} to {SIZE_RANGE[1]}", "size")
+    spec, camera = THUMBNAIL_MESHES[mesh]
+    return Scene(mesh=spec, camera=camera, lights=THUMBNAIL_LIGHTS, width=size, height=size,
+                 background=THUMBNAIL_BACKGROUND)
+
+
+@functools.lru_cache(maxsize=len(THUMBNAIL_MESHES))
+def thumbnail_mesh(mesh: str) -> MeshData:
+    """The builtin mesh, built once per process (the same object keeps GPU buffers warm)."""
+    return THUMBNAIL_MESHES[mesh][0].build()
+
+
+def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = "pixel") -> bytes:
+    """An 8-bit sRGB PNG of `material` on the thumbnail scene."""
+    from .render import RenderOptions, render
+
+    if tier not in THUMBNAIL_TIERS:
+        raise InputError(f"unknown tier {tier!r} (use one of {', '.join(THUMBNAIL_TIERS)})", "tier")
+    scene = thumbnail_scene(size, mesh)
+    image = render(scene, material, RenderOptions(tier=tier), thumbnail_mesh(mesh))
+    return encode_png8(to_png8(image[..., :3], scene.exposure))
