@@ -1,0 +1,113 @@
+"""Byte and triangle limits, checked before parsing where a header states the count.
+
+"Before parsing" is shown by files whose header claims far more triangles than their tiny
+body holds: a parser would fail on the body (or allocate for the claim); the refusal
+names the claimed count and the limit instead.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from ndfshade_core.errors import InputError
+from ndfshade_core.mesh import MeshLimits, load_mesh_bytes
+
+from . import meshbytes as mb
+
+SMALL = MeshLimits(max_triangles=100)
+CLAIM = 10_000_000
+
+
+def refused(data: bytes, kind: str, limits: MeshLimits) -> str:
+    with pytest.raises(InputError) as caught:
+        load_mesh_bytes(data, kind, limits)
+    assert caught.value.field == "file"
+    return caught.value.message
+
+
+def test_defaults() -> None:
+    limits = MeshLimits()
+    assert limits.max_bytes == 64 * 1024 * 1024 and limits.max_triangles == 2_000_000
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        limits.max_bytes = 1   # type: ignore[misc]
+
+
+@pytest.mark.parametrize("kind", mb.FORMATS)
+def test_over_the_byte_limit(kind: str) -> None:
+    data = mb.export(mb.sphere(), kind)
+    limits = MeshLimits(max_bytes=len(data) - 1)
+    assert refused(data, kind, limits) == f"the file is {len(data)} bytes; the limit is {len(data) - 1} bytes"
+    assert len(load_mesh_bytes(data, kind, MeshLimits(max_bytes=len(data))).faces) == 320
+
+
+def _glb_claiming(indices: int) -> bytes:
+    tree, blob = mb.gltf_tree(mb.TRIANGLE, [[0, 1, 2]], buffer_uri=None, declared_indices=indices)
+    return mb.glb(tree, blob)
+
+
+HEADER_CLAIMS = {
+    "ply-binary": ("ply", lambda: mb.ply_binary(mb.TRIANGLE, [[0, 1, 2]], declared_faces=CLAIM)),
+    "ply-ascii": ("ply", lambda: mb.ply_ascii(mb.TRIANGLE, [[0, 1, 2]], declared_faces=CLAIM)),
+    "stl-binary": ("stl", lambda: mb.stl_binary([mb.TRIANGLE], declared=CLAIM)),
+    "off": ("off", lambda: mb.off(mb.TRIANGLE, [[0, 1, 2]], declared_faces=CLAIM)),
+    "glb": ("glb", lambda: _glb_claiming(3 * CLAIM)),
+    "gltf-instanced": ("gltf", lambda: mb.gltf(mb.TRIANGLE, [[0, 1, 2]], nodes=[{"mesh": 0}] * 101)),
+}
+
+
+@pytest.mark.parametrize("sample", sorted(HEADER_CLAIMS))
+def test_triangle_claim_refused_before_parsing(sample: str) -> None:
+    kind, make = HEADER_CLAIMS[sample]
+    data = make()
+    assert len(data) < 4000
+    expected = 101 if sample == "gltf-instanced" else CLAIM
+    assert refused(data, kind, SMALL) == f"the file declares {expected} triangles; the limit is 100"
+
+
+def test_claims_within_the_limit_but_beyond_the_body_are_truncation() -> None:
+    """The same tiny bodies under the default limit: the header check calls them truncated."""
+    for kind, data in [("ply", mb.ply_binary(mb.TRIANGLE, [[0, 1, 2]], declared_faces=1_000_000)),
+                       ("stl", mb.stl_binary([mb.TRIANGLE], declared=1_000_000)),
+                       ("off", mb.off(mb.TRIANGLE, [[0, 1, 2]], declared_faces=1_000_000))]:
+        assert refused(data, kind, MeshLimits()).startswith("truncated")
+
+
+def test_ply_vertex_claim_beyond_the_body_is_truncation() -> None:
+    data = mb.ply_binary(mb.TRIANGLE, [[0, 1, 2]]).replace(b"element vertex 3", b"element vertex 99999999")
+    assert "truncated PLY file: the header declares 99999999 vertices" in refused(data, "ply", MeshLimits())
+
+
+def test_obj_face_lines_counted_before_parsing() -> None:
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0.0]])
+    data = mb.obj(vertices, [[1, 2, 3]] * 101)
+    assert refused(data, "obj", SMALL) == "the file declares 101 triangles; the limit is 100"
+
+
+def test_ascii_stl_facets_counted_before_parsing() -> None:
+    facet = b"facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+    data = b"solid s\n" + facet * 101 + b"endsolid s\n"
+    assert refused(data, "stl", SMALL) == "the file declares 101 triangles; the limit is 100"
+
+
+def test_triangulated_polygons_checked_after_parsing() -> None:
+    """One OBJ line declares one polygon; its 60-gon becomes 58 triangles, counted after the parse."""
+    angles = np.linspace(0, 2 * np.pi, 60, endpoint=False)
+    ring = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
+    data = mb.obj(ring, [list(range(1, 61))] * 2)
+    assert refused(data, "obj", SMALL) == "the mesh has 116 triangles; the limit is 100"
+    assert len(load_mesh_bytes(data, "obj", MeshLimits(max_triangles=116)).faces) == 116
+
+
+def test_exactly_at_the_triangle_limit_loads() -> None:
+    mesh = mb.sphere(1)   # 80 triangles
+    for kind in ("ply", "stl", "glb"):
+        assert len(load_mesh_bytes(mb.export(mesh, kind), kind, MeshLimits(max_triangles=80)).faces) == 80
+        assert "limit is 79" in refused(mb.export(mesh, kind), kind, MeshLimits(max_triangles=79))
+
+
+def test_binary_stl_with_a_wrong_count_is_malformed() -> None:
+    data = mb.stl_binary([mb.TRIANGLE, mb.TRIANGLE + 1]) + b"\0" * 10
+    assert "malformed binary STL: 2 triangles need 184 bytes, the file has 194" in refused(data, "stl", MeshLimits())
