@@ -47,9 +47,9 @@ export async function fetchBuiltinMesh(name, attributes, params = {}) {
   return parseMesh(await (await request(`/api/builtin-meshes/${encodeURIComponent(name)}?${query}`)).arrayBuffer());
 }
 
-/** An uploaded mesh by id. */
-export async function fetchMesh(id, attributes) {
-  const query = new URLSearchParams({ attributes: attributes.join(",") });
+/** An uploaded mesh by id (`params` may carry tangent_axis). */
+export async function fetchMesh(id, attributes, params = {}) {
+  const query = new URLSearchParams({ attributes: attributes.join(","), ...params });
   return parseMesh(await (await request(`/api/meshes/${encodeURIComponent(id)}?${query}`)).arrayBuffer());
 }
 

@@ -39,7 +39,8 @@ test("program assembly follows the documented prelude, chunk order and separator
   const chunks = Object.fromEntries(a.chunks.vertex.concat(a.chunks.fragment).map((n) => [n, `/* ${n} */\n`]));
   const variant = makeVariant({ tier: "vertex", lights: 2, tangentFromUv: true });
   const { vertex, fragment } = assembleProgramSources(chunks, variant);
-  assert.ok(vertex.startsWith(a.version_line + a.precision_block + defineBlock(variant)));
+  assert.ok(vertex.startsWith(a.version_line + defineBlock(variant) + "#define POSITION_LOC 0\n#define NORMAL_LOC 1\n#define TANGENT_LOC 2\n" + a.precision_block));
+  assert.ok(fragment.startsWith(a.version_line + defineBlock(variant) + a.precision_block));
   for (const [source, order] of [[vertex, a.chunks.vertex], [fragment, a.chunks.fragment]]) {
     let at = 0;
     for (const name of order) {
@@ -49,6 +50,5 @@ test("program assembly follows the documented prelude, chunk order and separator
       at = found + block.length;
     }
     assert.equal(at, source.length);
-    assert.match(source, /#define TANGENT_LOC \d+\n/);
   }
 });

@@ -9,7 +9,7 @@ export class GlUnavailable extends Error {}
 
 /** The canvas's WebGL2 context with required extensions enabled, plus the optional timer. */
 export function createContext(canvas) {
-  const gl = canvas.getContext("webgl2", { antialias: false, alpha: false, depth: true, preserveDrawingBuffer: true, powerPreference: "high-performance" });
+  const gl = canvas.getContext("webgl2", { antialias: false, alpha: false, depth: true, powerPreference: "high-performance" });
   if (!gl) throw new GlUnavailable("This browser cannot create a WebGL2 context, which the editor needs. Try a current Chrome, Firefox or Safari with hardware acceleration enabled.");
   for (const name of ["EXT_color_buffer_float", "OES_texture_float_linear"]) {
     if (!gl.getExtension(name)) throw new GlUnavailable(`WebGL2 here lacks ${name}, which the editor needs for float NDF textures and targets.`);

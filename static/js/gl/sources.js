@@ -1,6 +1,5 @@
 /**
- * Program sources from the shared GLSL chunks (static/shaders, see its README): the
- * `#version` line, precision, the variant's `#define` block, then the chunks in order.
+ * Program sources from the shared GLSL chunks (static/shaders, assembled as its README says).
  * Pure string assembly, so node tests check it; `loadChunks` fetches the files.
  */
 
@@ -12,14 +11,17 @@ export const COMMON_CHUNKS = ["variant.glsl", "interface.glsl", "model.glsl"];
 export const STAGE_CHUNKS = { vertex: "ndf.vert", fragment: "ndf.frag" };
 const separator = (name) => `// ---- ${name}\n`;
 
-/** Vertex and fragment sources of a variant from the chunk texts (by file name). */
+/**
+ * Vertex and fragment sources of a variant from the chunk texts (by file name), in the
+ * README's order: version, define block, (vertex only) attribute locations, precision, chunks.
+ */
 export function assembleProgramSources(chunks, variant) {
-  const head = VERSION_LINE + PRECISION_BLOCK + defineBlock(variant) + locationBlock(variant);
-  const stage = (last) => head + [...COMMON_CHUNKS, last].map((name) => separator(name) + chunks[name]).join("");
-  return { vertex: stage(STAGE_CHUNKS.vertex), fragment: stage(STAGE_CHUNKS.fragment) };
+  const stage = (locations, last) => VERSION_LINE + defineBlock(variant) + locations + PRECISION_BLOCK
+    + [...COMMON_CHUNKS, last].map((name) => separator(name) + chunks[name]).join("");
+  return { vertex: stage(locationBlock(variant), STAGE_CHUNKS.vertex), fragment: stage("", STAGE_CHUNKS.fragment) };
 }
 
-/** Fetch every chunk under `base` (e.g. "static/shaders/") into { name: text }. */
+/** Fetch every chunk under `base` (e.g. "/static/shaders/") into { name: text }. */
 export async function loadChunks(base) {
   const names = [...COMMON_CHUNKS, ...Object.values(STAGE_CHUNKS)];
   const texts = await Promise.all(names.map(async (name) => {

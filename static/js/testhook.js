@@ -1,0 +1,86 @@
+/**
+ * `window.ndfshade`: a small API for tests and benchmarks (documented in static/README.md).
+ * It reads float pixels and sets state directly, so tests need not hunt pixels through the
+ * UI; painting and undo are still tested through real mouse events on the page.
+ */
+
+import { toBase64 } from "./material.js";
+import { measureTiers } from "./ui/trade-panel.js";
+
+const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => resolve()));
+
+export function installTestHook(editor) {
+  const hook = {
+    version: 1,
+    /** Resolves once no mesh is loading and a frame has been drawn with the current state. */
+    async idle() {
+      for (let k = 0; k < 600; k++) {
+        if (editor.meshLoad) await editor.meshLoad.promise;
+        await nextFrame();
+        await nextFrame();
+        if (!editor.meshLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh) return editor.frameCount;
+      }
+      throw new Error("editor did not become idle");
+    },
+    /** Fix the canvas's pixel size (e.g. 1280×720 for benchmarks); null restores automatic sizing. */
+    setCanvasSize(width, height) {
+      editor.fixedSize = width ? [width, height] : null;
+      editor.invalidate();
+    },
+    /** A snapshot of the state (plain JSON). */
+    getState() {
+      const n = editor.normalized;
+      return structuredClone({
+        params: editor.params, scene: editor.scene, view: editor.view, render: editor.render,
+        ndf: { width: editor.ndf.width, height: editor.ndf.height },
+        normalization: n ? { scale: n.scale, integral: n.integral, peak: n.peak, error: editor.ndfError } : null,
+        isotropic: editor.isotropic, variant: editor.variant(), frameCount: editor.frameCount,
+        canUndo: editor.history.canUndo, canRedo: editor.history.canRedo,
+        meshVertexCount: editor.renderer.mesh?.vertexCount ?? 0,
+      });
+    },
+    /** Patch the state: { params, scene, view, render } (each a partial object). */
+    setState({ params, scene, view, render } = {}) {
+      if (params) Object.entries(params).forEach(([k, v]) => editor.setParam(k, v));
+      if (scene) {
+        if (scene.mesh?.builtin) editor.setBuiltinMesh(scene.mesh.builtin);
+        const { mesh, lights, ...rest } = scene;
+        editor.scene = { ...editor.scene, ...rest };
+        if (lights) editor.setLights(lights);
+      }
+      if (view) editor.setView({ ...editor.view, ...view });
+      if (render) editor.setRender(render);
+      editor.changed();
+    },
+    loadPreset: (name, params) => editor.loadPreset(name, params),
+    /** Float32 H×W×4 linear RGB + coverage of the current view (row 0 top), base64. */
+    renderFloat(width, height, tier) {
+      const pixels = editor.renderFloat(width, height, tier);
+      return toBase64(new Uint8Array(pixels.buffer));
+    },
+    /** The canvas's displayed 8-bit RGBA pixels (row 0 top), base64; draws a frame first. */
+    readCanvas() {
+      const gl = editor.gl;
+      editor.frame();
+      const { width, height } = editor.canvas;
+      const bottomUp = new Uint8Array(width * height * 4);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+      gl.readPixels(0, 0, width, height, gl.RGBA, gl.UNSIGNED_BYTE, bottomUp);
+      const out = new Uint8Array(bottomUp.length);
+      for (let i = 0; i < height; i++) out.set(bottomUp.subarray((height - 1 - i) * width * 4, (height - i) * width * 4), i * width * 4);
+      return { width, height, base64: toBase64(out) };
+    },
+    /** The NDF bitmap's 16-bit texels (H×W×3), base64. */
+    ndfTexels: () => toBase64(new Uint8Array(editor.ndf.texels.slice().buffer)),
+    /** Client coordinates of a disk point (x, y) on the paint canvas. */
+    ndfToClient: (x, y) => editor.paintPanel.clientPoint(x, y),
+    sceneJson: (width, height) => editor.sceneJson(width, height),
+    materialJson: () => editor.materialJson(),
+    share: () => editor.share(),
+    measureTiers: () => measureTiers(editor),
+    /** Frames drawn so far (paint-latency measurements count these). */
+    frameCount: () => editor.frameCount,
+  };
+  window.ndfshade = hook;
+  window.dispatchEvent(new Event("ndfshade-ready"));
+}

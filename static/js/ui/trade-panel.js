@@ -1,0 +1,77 @@
+/**
+ * The trade panel: for the current scene, each tier's frame time on this device beside its
+ * error against the server's float64 reference of the same view, so the user sees what
+ * speed costs in accuracy for *their* mesh and material.
+ */
+
+import { byId, el, fmt } from "./dom.js";
+import { createFloatTarget } from "../gl/context.js";
+import { timeFrames } from "../gl/timer.js";
+import { TIERS } from "../gl/variant.js";
+import { displayValues, meanAbsRgb, psnr } from "../colour.js";
+import { renderOnServer } from "../api.js";
+
+const ERROR_SIDE = 160;
+
+/** Measure every tier: { tier, ms, psnr, meanAbs } rows plus the sizes used. */
+export async function measureTiers(editor) {
+  const gl = editor.gl;
+  const [width, height] = editor.canvasSize();
+  const target = createFloatTarget(gl, width, height);
+  const times = {};
+  try {
+    for (const tier of TIERS) {
+      const spec = editor.frameSpec(tier);
+      times[tier] = timeFrames(gl, () => editor.renderer.draw(target, spec), 5);
+    }
+  } finally {
+    target.dispose();
+  }
+  const k = ERROR_SIDE / Math.max(width, height);
+  const ew = Math.max(8, Math.round(width * k));
+  const eh = Math.max(8, Math.round(height * k));
+  const reference = await renderOnServer({
+    scene: editor.sceneJson(ew, eh), material: await editor.materialJson(), tier: "reference",
+    clamp_s: editor.render.clampS, vertex_ndf_coords: false,
+  });
+  const refDisplay = displayValues(reference.pixels, editor.scene.exposure);
+  const rows = TIERS.map((tier) => {
+    const pixels = editor.renderFloat(ew, eh, tier);
+    return { tier, ms: times[tier], psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay), meanAbs: meanAbsRgb(pixels, reference.pixels) };
+  });
+  return { rows, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing: "finish" };
+}
+
+export class TradePanel {
+  constructor(editor) {
+    this.editor = editor;
+    this.button = byId("measure");
+    this.button.addEventListener("click", () => this.measure());
+  }
+
+  async measure() {
+    this.button.disabled = true;
+    this.editor.status("measuring tiers…");
+    try {
+      const result = await measureTiers(this.editor);
+      this.show(result);
+      this.editor.status(`measured at ${result.frameSize.join("×")}; errors at ${result.errorSize.join("×")} vs reference (${fmt(result.referenceMs, 3)} ms on the server)`);
+      return result;
+    } catch (error) {
+      this.editor.showError(`Measuring failed: ${error.message}`);
+      this.editor.status("");
+      return null;
+    } finally {
+      this.button.disabled = false;
+    }
+  }
+
+  show({ rows }) {
+    byId("trade-table").tBodies[0].replaceChildren(...rows.map((row) => {
+      const tr = el("tr");
+      tr.append(el("td", {}, row.tier), el("td", {}, `${fmt(row.ms, 3)} ms`),
+        el("td", {}, Number.isFinite(row.psnr) ? `${fmt(row.psnr, 3)} dB` : "exact"), el("td", {}, fmt(row.meanAbs, 3)));
+      return tr;
+    }));
+  }
+}

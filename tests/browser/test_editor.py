@@ -1,0 +1,121 @@
+"""The editor page in real headless Chromium against a real server: it loads cleanly, draws
+every tier, its term switches do what the model says, uploads work and fail readably, and it
+leaves a screenshot for the README."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import display, open_editor
+
+pytestmark = pytest.mark.browser
+SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor.png"
+SIZE = 128
+
+
+def test_page_loads_without_console_errors_and_draws(browser, server_url):
+    editor = open_editor(browser, server_url, canvas=None)
+    try:
+        page = editor.page
+        assert page.is_hidden("#error")
+        state = editor.state()
+        assert state["meshVertexCount"] == 40962
+        assert state["normalization"]["error"] is None
+        shown = page.evaluate("() => window.ndfshade.readCanvas()")
+        import base64
+
+        pixels = np.frombuffer(base64.b64decode(shown["base64"]), np.uint8).reshape(shown["height"], shown["width"], 4)
+        assert pixels[..., :3].std() > 5, "the canvas is blank"
+        assert "ms" in page.text_content("#frame-time")
+        assert "disk integral" in page.text_content("#ndf-readout")
+        SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(SCREENSHOT))
+        assert editor.errors == []
+    finally:
+        editor.context.close()
+
+
+def test_each_tier_renders_and_differs(editor):
+    images = {tier: editor.render_float(SIZE, SIZE, tier) for tier in ("ndf", "vertex", "pixel")}
+    for tier, image in images.items():
+        assert np.isfinite(image).all(), tier
+        assert 0.4 < image[..., 3].mean() < 0.9, f"{tier}: sphere coverage"
+        assert image[..., :3].max() > 0.05, f"{tier}: nothing lit"
+        assert (image[..., :3] >= 0).all(), tier
+    assert np.abs(images["ndf"] - images["pixel"]).max() > 0.01
+    assert np.abs(images["vertex"] - images["pixel"]).max() > 1e-5
+    # the page's own tier selector switches what the canvas shows
+    editor.page.check('input[name="tier"][value="vertex"]')
+    editor.idle()
+    assert editor.state()["render"]["tier"] == "vertex"
+    assert "vertex" in editor.page.text_content("#frame-time")
+
+
+def _specular_only(editor, **params):
+    editor.set_state({"params": {"ka": [0, 0, 0], "kd": [0, 0, 0], **params}})
+    return editor.render_float(SIZE, SIZE, "pixel")
+
+
+def test_fresnel_off_gives_a_neutral_highlight(editor):
+    editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.3, my: 0.3})")
+    tinted = _specular_only(editor, f0=[1.0, 0.4, 0.1], fresnel=True)
+    neutral = _specular_only(editor, f0=[1.0, 0.4, 0.1], fresnel=False)
+    assert editor.state()["variant"]["fresnel"] is False
+    lit = neutral[..., :3].sum(-1) > 1e-3
+    assert lit.sum() > 100
+    on = tinted[lit][:, :3].sum(0)
+    off = neutral[lit][:, :3].sum(0)
+    assert on[2] / on[0] < 0.5, f"Fresnel on should tint the highlight: {on}"
+    assert np.allclose(off / off.max(), 1.0, atol=1e-4), f"Fresnel off should be neutral: {off}"
+
+
+def test_shadowing_off_brightens_grazing_highlights(editor):
+    editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.4, my: 0.4})")
+
+    def gain(direction):
+        editor.set_state({"scene": {"lights": [{"type": "directional", "vector": direction, "color": [1, 1, 1], "intensity": 2}]}})
+        shadowed = _specular_only(editor, shadowing=True, fresnel=False)
+        unshadowed = _specular_only(editor, shadowing=False, fresnel=False)
+        assert (unshadowed[..., :3] >= shadowed[..., :3] - 1e-6).all(), "G ≤ 1, so switching it off never darkens"
+        return unshadowed[..., :3].sum() / shadowed[..., :3].sum()
+
+    grazing = gain([1, 0, -0.3])  # back light: l·v < 0, highlights at grazing angles
+    frontal = gain([0, 0, 1])     # light at the camera: G ≈ 1 almost everywhere
+    assert grazing > 1.1, f"shadowing off should brighten grazing highlights clearly, got ×{grazing:.3f}"
+    assert frontal < 1.01, f"frontal highlights barely change, got ×{frontal:.3f}"
+
+
+def test_mesh_upload_through_the_page_and_a_bad_upload_is_readable(editor, tmp_path):
+    good = tmp_path / "tetra.obj"
+    good.write_text("v 0 0 1\nv 0.94 0 -0.33\nv -0.47 0.82 -0.33\nv -0.47 -0.82 -0.33\n"
+                    "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n")
+    editor.page.set_input_files("#upload-mesh", str(good))
+    editor.page.wait_for_function("() => window.ndfshade.getState().scene.mesh.id !== undefined")
+    editor.idle()
+    state = editor.state()
+    assert state["meshVertexCount"] >= 4
+    assert editor.render_float(SIZE, SIZE)[..., 3].mean() > 0.05
+    assert editor.page.is_hidden("#error")
+
+    bad = tmp_path / "broken.ply"
+    bad.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\nthis is not a mesh\n")
+    editor.page.set_input_files("#upload-mesh", str(bad))
+    editor.page.wait_for_selector("#error:not([hidden])")
+    message = editor.page.text_content("#error-text")
+    assert "broken.ply" in message and len(message) > 30, message
+    assert "<" not in message
+    # the app still works: the previous mesh stays, other tiers render
+    assert editor.state()["scene"]["mesh"]["id"] == state["scene"]["mesh"]["id"]
+    editor.page.check('input[name="tier"][value="ndf"]')
+    editor.idle()
+    assert editor.render_float(SIZE, SIZE)[..., 3].mean() > 0.05
+
+
+def test_names_are_text_not_html(editor):
+    editor.page.fill("#material-name", "<img src=x onerror=alert(1)>")
+    editor.idle()
+    assert editor.page.locator("img[src=x]").count() == 0
+    assert editor.state()["params"]["name"] == "<img src=x onerror=alert(1)>"
