@@ -13,6 +13,8 @@ import re
 import struct
 from dataclasses import dataclass
 
+import numpy as np
+
 from .errors import InputError
 from .mesh_limits import FIELD, MeshLimits, check_triangles
 
@@ -22,7 +24,13 @@ PLY_SIZES = {"char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 
              "double": 8, "float64": 8}
 PLY_FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
 STL_HEADER_BYTES, STL_TRIANGLE_BYTES = 84, 50
-OBJ_ZERO_INDEX = re.compile(rb"(?m)^f[ \t][^\n]*?(?<=[ \t/])-?0+(?=[/ \t\r\n]|$)")
+NEWLINE, ZERO, MINUS = ord("\n"), ord("0"), ord("-")
+OBJ_TOKEN_BEFORE = np.zeros(256, bool)
+OBJ_TOKEN_BEFORE[[ord(" "), ord("\t"), ord("/")]] = True
+OBJ_TOKEN_AFTER = np.zeros(256, bool)
+OBJ_TOKEN_AFTER[[ord(" "), ord("\t"), ord("/"), ord("\r"), NEWLINE]] = True
+OBJ_BLANK = np.zeros(256, bool)
+OBJ_BLANK[[ord(" "), ord("\t")]] = True
 
 
 @dataclass(frozen=True)
@@ -137,5 +145,29 @@ def check_obj(data: bytes, limits: MeshLimits) -> None:
     """Count `f` lines (each is at least one triangle) and refuse the invalid face index 0."""
     lines = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
     check_triangles(lines, limits, declared=True)
-    if OBJ_ZERO_INDEX.search(data):
+    if lines and _obj_zero_index(data):
         raise InputError("invalid OBJ face index 0 (OBJ indices start at 1)", FIELD)
+
+
+def _obj_zero_index(data: bytes) -> bool:
+    """Whether an `f` line holds an index token 0 (or -0, 00): trimesh would wrap it to the last vertex.
+
+    Vectorized over the bytes from the first face line on (OBJ writers put vertices first),
+    since a regular expression over a 40 MB file costs about as much as parsing it.
+    """
+    starts = [i for i in (data.find(b"\nf "), data.find(b"\nf\t")) if i >= 0]
+    first = 0 if data.startswith((b"f ", b"f\t")) else min(starts)
+    text = np.frombuffer(data, np.uint8, offset=first)
+    padded = np.concatenate([np.array([NEWLINE], np.uint8), text, np.array([NEWLINE], np.uint8)])
+    zeros = np.flatnonzero(padded[1:-1] == ZERO) + 1
+    zeros = zeros[OBJ_TOKEN_AFTER[padded[zeros + 1]]]          # a 0 that ends a token
+    before = zeros - 1
+    while (more := padded[before] == ZERO).any():                # back over leading zeros
+        before[more] -= 1
+    before[padded[before] == MINUS] -= 1
+    zeros = before[OBJ_TOKEN_BEFORE[padded[before]]]            # ... and starts one
+    if not len(zeros):
+        return False
+    newlines = np.flatnonzero(padded == NEWLINE)
+    line = newlines[np.searchsorted(newlines, zeros) - 1] + 1
+    return bool(((padded[line] == ord("f")) & OBJ_BLANK[padded[line + 1]]).any())

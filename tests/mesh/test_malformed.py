@@ -148,9 +148,20 @@ def test_out_of_range_negative_index_obj() -> None:
     assert "out of range" in refused(mb.obj(TRI, [[1, 2, -9]]), "obj")
 
 
-def test_zero_index_obj() -> None:
-    assert refused(mb.obj(TRI, [[0, 1, 2]]), "obj") == "invalid OBJ face index 0 (OBJ indices start at 1)"
-    assert "index 0" in refused(b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/0 2/1 3/1\n", "obj")
+VERTICES_OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
+
+
+@pytest.mark.parametrize("face", [b"f 0 1 2", b"f 1 2 -0", b"f 1 2 00", b"f 1/0 2/1 3/1", b"f 1//0 2//1 3//1",
+                                  b"f\t1 2 0\r", b"f 1 2 0 # note"])
+def test_zero_index_obj(face: bytes) -> None:
+    message = refused(VERTICES_OBJ + face + b"\n", "obj")
+    assert message == "invalid OBJ face index 0 (OBJ indices start at 1)"
+
+
+@pytest.mark.parametrize("face", [b"f 1 2 3", b"f 1/1 2/1 3/1", b"f -3 -2 -1", b"f 1//1 2//1 3//1"])
+def test_obj_faces_without_zero_index_load(face: bytes) -> None:
+    """Zeros in vertex lines (and 0-free faces) are not mistaken for a face index 0."""
+    assert len(load_mesh_bytes(VERTICES_OBJ + face + b"\n", "obj").faces) == 1
 
 
 @pytest.mark.parametrize("index", [7, -2])
