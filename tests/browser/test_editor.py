@@ -119,3 +119,25 @@ def test_names_are_text_not_html(editor):
     editor.idle()
     assert editor.page.locator("img[src=x]").count() == 0
     assert editor.state()["params"]["name"] == "<img src=x onerror=alert(1)>"
+
+
+def test_server_unreachable_is_said_in_words(editor):
+    editor.context.route("**/api/materials", lambda route: route.abort())
+    editor.page.click("#share")
+    editor.page.wait_for_selector("#error:not([hidden])")
+    assert "cannot be reached" in editor.page.text_content("#error-text")
+    editor.page.click("#error-close")
+    assert editor.page.is_hidden("#error")
+
+
+def test_missing_webgl2_is_said_in_words(browser, server_url):
+    from conftest import CHROMIUM, LAUNCH_FLAGS
+
+    no_gl = browser.browser_type.launch(executable_path=CHROMIUM, headless=True, args=[*LAUNCH_FLAGS, "--disable-webgl"])
+    try:
+        page = no_gl.new_page()
+        page.goto(server_url)
+        page.wait_for_selector("#error:not([hidden])")
+        assert "WebGL2" in page.text_content("#error-text")
+    finally:
+        no_gl.close()
