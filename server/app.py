@@ -114,6 +114,7 @@ def create_app(config: ServerConfig) -> FastAPI:
             await run_in_threadpool(pool.close)
 
     app = FastAPI(title="ndfshade", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
+                  generate_unique_id_function=lambda route: route.name,
                   description="Paint NDFs, shade meshes, share materials. Errors are JSON "
                               "`{\"error\": message, \"field\": field}`.")
     app.state.store, app.state.pool, app.state.config = store, pool, config
@@ -163,7 +164,10 @@ def create_app(config: ServerConfig) -> FastAPI:
         return limits.to_json()
 
     @app.post("/api/materials", tags=["materials"], status_code=201, response_model=Created,
-              responses={200: {"model": Created, "description": "Already stored under this id"},
+              responses={201: {"links": _links("material_id", "get_material", "get_ndf_png", "get_thumbnail",
+                                               "share_page")},
+                         200: {"model": Created, "description": "Already stored under this id",
+                               "links": _links("material_id", "get_material")},
                          **responses(400, 413)},
               openapi_extra={"requestBody": {"required": True,
                                              "content": {"application/json": {"schema": MATERIAL_SCHEMA}}}})
@@ -206,7 +210,9 @@ def create_app(config: ServerConfig) -> FastAPI:
         return Response(cached, media_type="image/png", headers={"cache-control": "public, max-age=86400"})
 
     @app.post("/api/meshes", tags=["meshes"], status_code=201, response_model=MeshCreated,
-              responses={200: {"model": MeshCreated, "description": "Already stored under this id"},
+              responses={201: {"links": _links("mesh_id", "get_mesh")},
+                         200: {"model": MeshCreated, "description": "Already stored under this id",
+                               "links": _links("mesh_id", "get_mesh")},
                          **responses(400, 413, 503, 504)})
     async def post_mesh(file: Annotated[UploadFile, File(description=f"mesh file: {', '.join(MESH_FORMATS)}")]
                         ) -> JSONResponse:
@@ -294,12 +300,17 @@ def create_app(config: ServerConfig) -> FastAPI:
 
     if config.static_dir.is_dir():
         app.mount("/static", StaticFiles(directory=config.static_dir), name="static")
-        app.mount("/", StaticFiles(directory=config.static_dir), name="assets")
     return app
 
 
 _IMMUTABLE = {"cache-control": "public, max-age=31536000, immutable"}
 _ATTRIBUTES_HELP = "comma list of extra vertex attributes: normal, uv, tangent (position and indices always)"
+
+
+def _links(parameter: str, *operations: str) -> dict[str, dict]:
+    """OpenAPI links: the answer's `id` feeds `parameter` of each operation (for clients and fuzzers)."""
+    return {operation: {"operationId": operation, "parameters": {parameter: "$response.body#/id"}}
+            for operation in operations}
 
 
 def _install_worker_errors(app: FastAPI) -> None:

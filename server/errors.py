@@ -65,10 +65,14 @@ def install(app: FastAPI) -> None:
 
 
 def responses(*statuses: int) -> dict[int | str, dict]:
-    """OpenAPI `responses` entries documenting the JSON error body for these statuses."""
+    """OpenAPI `responses` entries documenting the JSON error body (any 4xx, plus these statuses).
+
+    The content type is spelled out, so routes answering HTML or PNG still document JSON errors.
+    """
     meaning = {400: "Bad input (the message names the field)", 404: "Unknown id or name",
                413: "Request body over its limit", 503: "Render queue full (see Retry-After) or worker crashed",
                504: "Render timed out"}
-    documented: dict[int | str, dict] = {"4XX": {"model": ErrorBody, "description": "Client error"}}
-    documented.update({status: {"model": ErrorBody, "description": meaning[status]} for status in statuses})
+    content = {"application/json": {"schema": ErrorBody.model_json_schema()}}
+    documented: dict[int | str, dict] = {"4XX": {"description": "Client error", "content": content}}
+    documented.update({status: {"description": meaning[status], "content": content} for status in statuses})
     return documented

@@ -3,21 +3,18 @@
 Everything user-supplied (the material name, the request's host) is escaped with
 `html.escape`; the boot data the editor reads goes in a ``<script type="application/json">``
 block (data, not code, so the CSP allows it) with ``<``, ``>`` and ``&`` escaped as JSON
-``\\u`` sequences so no text can close the element. A ``<base href="/">`` keeps the page's
-relative asset paths working under ``/m/``.
+``\\u`` sequences so no text can close the element.
 """
 
 from __future__ import annotations
 
 import html
 import json
-import re
 from pathlib import Path
 from typing import Any
 
 BOOT_ELEMENT_ID = "ndfshade-boot"
 THUMBNAIL_SIZE = 512
-_HEAD_TAG = re.compile(r"<head(\s[^>]*)?>", re.IGNORECASE)
 
 _FALLBACK_PAGE = """<!DOCTYPE html>
 <html lang="en">
@@ -71,7 +68,6 @@ def editor_page(template: str, base_url: str, material_id: str | None = None,
     block = "\n".join(tags) + "\n"
     if material is not None:
         template = _retitle(template, f"{material.get('name') or 'untitled'} · ndfshade")
-    template = _insert_base(template)
     marker = template.lower().find("</head>")
     if marker < 0:
         return block + template
@@ -90,14 +86,6 @@ def boot_json(value: Any) -> str:
     """JSON safe inside a <script> element: no '<', '>' or '&' characters at all."""
     text = json.dumps(value, ensure_ascii=True, sort_keys=True)
     return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
-
-
-def _insert_base(template: str) -> str:
-    """Put <base href="/"> first in <head>, before any element whose relative URL it must resolve."""
-    head = _HEAD_TAG.search(template)
-    if head is None:
-        return '<base href="/">\n' + template
-    return template[:head.end()] + '\n<base href="/">' + template[head.end():]
 
 
 def _retitle(template: str, title: str) -> str:

@@ -7,17 +7,22 @@ offending field; these schemas only document the shapes for /docs and API client
 from __future__ import annotations
 
 from ndfshade_core.builtin_meshes import BUILDERS
-from ndfshade_core.material import MATERIAL_FORMAT, TANGENT_SOURCES
+from ndfshade_core.imageio import encode_png16
+from ndfshade_core.material import MATERIAL_FORMAT, TANGENT_SOURCES, Material
 from ndfshade_core.ndf import NORMALIZE_MODES
 from ndfshade_core.ndf.io import ENCODINGS
+from ndfshade_core.ndf.presets import beckmann
 from ndfshade_core.scene import MAX_LIGHTS
 from ndfshade_core.shading import TIERS
 
 _VEC3 = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
-_PNG_URI = {"type": "string", "description": "data:image/png;base64,... URI"}
+_PNG_URI = {"type": "string", "pattern": "^data:image/png;base64,", "description": "data:image/png;base64,... URI"}
+
+EXAMPLE_MATERIAL = Material(ndf_image=encode_png16(beckmann(8, 0.4)), name="example").to_json()
 
 MATERIAL_SCHEMA = {
     "type": "object",
+    "example": EXAMPLE_MATERIAL,
     "required": ["format", "ndf"],
     "additionalProperties": False,
     "properties": {
@@ -59,6 +64,8 @@ SCENE_SCHEMA = {
 
 RENDER_REQUEST_SCHEMA = {
     "type": "object",
+    "example": {"scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
+                "material": EXAMPLE_MATERIAL, "tier": "reference"},
     "required": ["scene", "material"],
     "additionalProperties": False,
     "properties": {

@@ -110,7 +110,7 @@ def test_thumbnails_are_cached_by_their_parameters(server: LiveServer) -> None:
 
 def test_editor_page_is_served(server: LiveServer) -> None:
     answer = server.client.get("/")
-    assert answer.status_code == 200 and '<base href="/">' in answer.text
+    assert answer.status_code == 200
     parts = PageParts()
     parts.feed(answer.text)
     boot = [t for a, t in parts.scripts if a.get("type") == "application/json"]
