@@ -120,7 +120,9 @@ def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
     import trimesh
 
     try:
-        scene = trimesh.load_scene(io.BytesIO(data), file_type=kind, resolver=RefusingResolver(), process=False)
+        with np.errstate(all="ignore"):   # damaged numbers overflow inside trimesh; the checks below judge them
+            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind, resolver=RefusingResolver(),
+                                       process=False)
         parts = [(transform, scene.geometry[name]) for transform, name in
                  (scene.graph[node] for node in scene.graph.nodes_geometry)]
     except InputError:

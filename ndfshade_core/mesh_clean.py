@@ -37,6 +37,8 @@ def clean_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | No
 
 
 def _check_vertices(vertices: np.ndarray) -> None:
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise InputError("vertices must have three coordinates (x, y, z)", FIELD)
     if not np.isfinite(vertices).all():
         bad = int(np.flatnonzero(~np.isfinite(vertices).all(axis=1))[0])
         raise InputError(f"vertex {bad} has a non-finite coordinate (NaN or infinity)", FIELD)

@@ -93,8 +93,9 @@ def _count(value: Any) -> int:
     return value if isinstance(value, int) and not isinstance(value, bool) and value > 0 else 0
 
 
-def _list(tree: dict[str, Any], key: str) -> list[Any]:
-    value = tree.get(key, [])
+def _list(node: Any, key: str) -> list[Any]:
+    """node[key] when node is an object and that is a list, else []: structure errors are trimesh's to report."""
+    value = node.get(key, []) if isinstance(node, dict) else []
     return value if isinstance(value, list) else []
 
 
@@ -109,7 +110,7 @@ def declared_triangles(tree: dict[str, Any]) -> int:
     per_mesh = []
     for mesh in _list(tree, "meshes"):
         triangles = 0
-        for primitive in (mesh.get("primitives", []) if isinstance(mesh, dict) else []):
+        for primitive in _list(mesh, "primitives"):
             if not isinstance(primitive, dict):
                 continue
             attributes = primitive.get("attributes") if isinstance(primitive.get("attributes"), dict) else {}
