@@ -67,11 +67,10 @@ def load_mesh_bytes(data: bytes, file_type: str, limits: MeshLimits = MeshLimits
     """Parse an uploaded mesh of format `file_type` (obj, ply, stl, off, glb, gltf) under `limits`."""
     kind = normalize_type(file_type)
     check_size(len(data), limits)
+    data = data if isinstance(data, bytes) else bytes(data)
     refuse_archive(data)
     declared = HEADER_CHECKS[kind](data, limits)
-    vertices, faces, normals, uvs = _parse(data if isinstance(data, bytes) else bytes(data), kind, limits,
-                                           declared)
-    return clean_mesh(vertices, faces, normals, uvs)
+    return clean_mesh(*_parse(data, kind, limits, declared))
 
 
 def load_mesh_cached(data: bytes, file_type: str, limits: MeshLimits = MeshLimits(),

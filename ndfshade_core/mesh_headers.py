@@ -22,6 +22,7 @@ HEADER_SEARCH_BYTES = 1 << 20
 PLY_SIZES = {"char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 2, "ushort": 2,
              "uint16": 2, "int": 4, "int32": 4, "uint": 4, "uint32": 4, "float": 4, "float32": 4,
              "double": 8, "float64": 8}
+PLY_INDEX_LISTS = ("vertex_indices", "vertex_index")
 PLY_FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
 STL_HEADER_BYTES, STL_TRIANGLE_BYTES = 84, 50
 NEWLINE, ZERO, MINUS = ord("\n"), ord("0"), ord("-")
@@ -61,7 +62,7 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
         raise InputError("malformed PLY header: no end_header line", FIELD)
     lines = data[:match.start()].decode("ascii", errors="replace").splitlines()[1:]
     encoding = None
-    elements: list[list] = []   # [name, count, [(item size or None, list count size or None)]]
+    elements: list[list] = []   # [name, count, [(property name, item size, list count size or None)]]
     for line in lines:
         words = line.split()
         if not words or words[0] in ("comment", "obj_info"):
@@ -71,10 +72,10 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
         elif words[0] == "element" and len(words) == 3:
             elements.append([words[1], _count(words[2], words[1], "PLY"), []])
         elif words[0] == "property" and elements and len(words) == 3 and words[1] in PLY_SIZES:
-            elements[-1][2].append((PLY_SIZES[words[1]], None))
+            elements[-1][2].append((words[2], PLY_SIZES[words[1]], None))
         elif (words[0] == "property" and elements and len(words) == 5 and words[1] == "list"
               and words[2] in PLY_SIZES and words[3] in PLY_SIZES):
-            elements[-1][2].append((PLY_SIZES[words[3]], PLY_SIZES[words[2]]))
+            elements[-1][2].append((words[4], PLY_SIZES[words[3]], PLY_SIZES[words[2]]))
         else:
             raise InputError(f"malformed PLY header line {line.strip()[:40]!r}", FIELD)
     if encoding is None:
@@ -83,11 +84,11 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
     counts = {name: count for name, count, _ in elements}
     faces = counts.get("face", 0)
     check_triangles(faces, limits, declared=True)
-    # Every face list needs at least 3 indices; other lists may be empty.
+    # A face's vertex index list needs at least 3 entries; other lists may be empty.
     needed_bytes = needed_tokens = 0
     for name, count, properties in elements:
-        for size, list_size in properties:
-            items = 3 if name == "face" and list_size is not None else 0
+        for property_name, size, list_size in properties:
+            items = 3 if name == "face" and list_size is not None and property_name in PLY_INDEX_LISTS else 0
             needed_bytes += count * (size if list_size is None else list_size + items * size)
             needed_tokens += count * (1 if list_size is None else 1 + items)
     body = len(data) - match.end()

@@ -159,3 +159,16 @@ def test_scene_mesh_path_goes_through_ingest(tmp_path) -> None:
     path.write_bytes(mb.export(mb.sphere(), "stl"))
     mesh = MeshSpec(builtin=None, parameters=(), path=path).build()
     assert len(mesh.vertices) == 162
+
+
+def test_ply_with_an_empty_per_face_list_and_crlf_lines() -> None:
+    """Only the vertex index list needs three entries; CRLF header lines are PLY too."""
+    header = mb.ply_header("binary_little_endian", 3, 1).replace(
+        b"end_header\n", b"property list uchar int material_ids\nend_header\n").replace(b"\n", b"\r\n")
+    body = np.asarray(mb.TRIANGLE, "<f4").tobytes() + bytes([3]) + np.array([0, 1, 2], "<i4").tobytes() + b"\0"
+    mesh = load_mesh_bytes(header + body, "ply")
+    assert len(mesh.faces) == 1
+
+
+def test_memoryview_input_is_accepted() -> None:
+    assert len(load_mesh_bytes(memoryview(mb.export(mb.sphere(), "ply")), "ply").faces) == 320
