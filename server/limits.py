@@ -16,7 +16,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
 | ``render_pixels`` | 1024² | width × height of a ``POST /api/render`` image |
 | ``workers`` | 2 | render worker processes (``ndfshade serve --workers N``) |
-| ``queue`` | 32 | render jobs waiting for a worker before the server answers 503 + Retry-After |
+| ``queue`` | 64 | render jobs waiting for a worker before the server answers 503 + Retry-After |
 | ``render_timeout_s`` | 60 | seconds one job may run before its worker is killed and replaced (504) |
 
 Bodies over a byte limit get 413 before any parsing; everything else over a limit gets 400
@@ -50,7 +50,7 @@ class Limits:
     thumbnail_max: int = 1024
     render_pixels: int = 1024 * 1024
     workers: int = 2
-    queue: int = 32
+    queue: int = 64
     render_timeout_s: float = 60.0
 
     @classmethod

@@ -30,7 +30,9 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
     except OSError as exc:
         raise InputError(f"cannot use data directory {str(data)!r}: {exc.strerror or exc}", "--data") from None
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
-    sock = socket.socket(family, socket.SOCK_STREAM)
+    # proto=IPPROTO_TCP matters: asyncio only sets TCP_NODELAY on accepted TCP sockets whose proto
+    # says so, and without it every keep-alive answer waits ~40 ms (Nagle × delayed ACK).
+    sock = socket.socket(family, socket.SOCK_STREAM, socket.IPPROTO_TCP)
     sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
     try:
         sock.bind((host, port))
