@@ -28,12 +28,12 @@ from ..scene import Scene
 from ..shaders import ShaderVariant, variant_for
 from . import RenderOptions
 from .gl_programs import FrameUniforms, NDFProgramCache
-from .gl_resources import build_gl_mesh, delete_texture, upload_diffuse, upload_ndf
+from .gl_resources import build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse, upload_ndf
 from .gl_target import FloatTargetRenderer
 
 MESH_CACHE_SIZE = 4
 TEXTURE_CACHE_SIZE = 8
-RENDER_FLAGS = RenderFlags.OFFSCREEN | RenderFlags.SKIP_CULL_FACES
+RENDER_FLAGS = RenderFlags.OFFSCREEN  # culling is per mesh: `gl_resources.may_cull`
 K = TypeVar("K", bound=Hashable)
 V = TypeVar("V")
 
@@ -79,6 +79,7 @@ class _MeshEntry:
     node: pyrender.Node
     centre: np.ndarray
     radius: float
+    closed_outward: bool
 
 
 class GLRenderer:
@@ -103,6 +104,9 @@ class GLRenderer:
         entry = self._mesh_entry(mesh, variant, material.tangent_axis)
         for cached in self.meshes.values():
             cached.node.mesh.is_visible = cached is entry
+        cull = may_cull(entry.closed_outward, np.asarray(scene.camera.eye), entry.centre, entry.radius)
+        for primitive in entry.node.mesh.primitives:
+            primitive.material.doubleSided = not cull
         self.programs.variant = variant
         self.programs.frame = self._frame_uniforms(scene, material, variant, entry)
         self.renderer.viewport_width, self.renderer.viewport_height = scene.width, scene.height
@@ -120,7 +124,7 @@ class GLRenderer:
         def make() -> _MeshEntry:
             node = self.scene.add(build_gl_mesh(mesh, attributes, axis))
             centre, radius = mesh.bounding_sphere
-            return _MeshEntry(mesh, node, centre, radius)
+            return _MeshEntry(mesh, node, centre, radius, is_closed_outward(mesh))
 
         return self.meshes.get_or_make(key, make)
 

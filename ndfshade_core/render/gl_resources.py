@@ -57,7 +57,7 @@ def build_gl_mesh(mesh: MeshData, attributes: tuple[str, ...], tangent_axis: tup
     """A pyrender mesh with exactly `attributes` (position, normal, tangent, uv) in float32.
 
     Tangents are `frame.uv_tangents` (with the material's axis as fallback), sent as pyrender's
-    vec4 with w = 1; the shader reads xyz. No back-face culling (doubleSided).
+    vec4 with w = 1; the shader reads xyz. Starts double-sided (no culling); see `may_cull`.
     """
     tangents = texcoords = None
     if "tangent" in attributes:
@@ -72,3 +72,31 @@ def build_gl_mesh(mesh: MeshData, attributes: tuple[str, ...], tangent_axis: tup
         tangents=tangents, texcoord_0=texcoords, indices=mesh.faces.astype(np.uint32),
         material=pyrender.MetallicRoughnessMaterial(doubleSided=True), mode=pyrender.constants.GLTF.TRIANGLES)
     return pyrender.Mesh(primitives=[primitive])
+
+
+def is_closed_outward(mesh: MeshData) -> bool:
+    """True for a closed, consistently wound, outward-facing triangle mesh.
+
+    Every directed edge a→b occurs exactly once and its reverse b→a occurs too (watertight
+    and consistently wound), and the signed volume is positive (counter-clockwise seen
+    from outside, GL's front face).
+    """
+    faces = mesh.faces
+    if len(faces) == 0:
+        return False
+    count = np.int64(len(mesh.vertices))
+    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64)
+    forward = edges[:, 0] * count + edges[:, 1]
+    if len(np.unique(forward)) != len(forward):
+        return False
+    if not np.all(np.isin(edges[:, 1] * count + edges[:, 0], forward)):
+        return False
+    v0, v1, v2 = (mesh.vertices[faces[:, k]] for k in range(3))
+    return float(np.einsum("ij,ij->", v0, np.cross(v1, v2))) > 0.0
+
+
+def may_cull(closed_outward: bool, eye: np.ndarray, centre: np.ndarray, radius: float) -> bool:
+    """Whether culling back faces leaves the image unchanged: for a closed outward mesh seen
+    from outside its bounding sphere, the nearest surface along every ray faces the eye, so
+    the reference's no-culling image equals the culled one (and saves the hidden half)."""
+    return closed_outward and float(np.linalg.norm(np.asarray(eye, dtype=np.float64) - centre)) > radius

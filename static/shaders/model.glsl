@@ -12,8 +12,8 @@ const float HALF_VECTOR_MIN_LENGTH = 1e-12;  // shading.HALF_VECTOR_MIN_LENGTH
 
 // shading.normalize: the unit vector; a zero vector stays zero instead of becoming NaN.
 vec3 safeNormalize(vec3 a) {
-    float len = length(a);
-    return len > 0.0 ? a / len : vec3(0.0);
+    float squared = dot(a, a);
+    return squared > 0.0 ? a * inversesqrt(squared) : vec3(0.0);
 }
 
 // scene.Light.directions: unit vector from `position` towards the light, where
@@ -26,8 +26,8 @@ vec3 lightDirection(vec4 lightVector, vec3 position) {
 // (l != -v), else 0.
 vec4 halfVector(vec3 l, vec3 v) {
     vec3 s = l + v;
-    float len = length(s);
-    return len > HALF_VECTOR_MIN_LENGTH ? vec4(s / len, 1.0) : vec4(0.0);
+    float squared = dot(s, s);
+    return squared > HALF_VECTOR_MIN_LENGTH * HALF_VECTOR_MIN_LENGTH ? vec4(s * inversesqrt(squared), 1.0) : vec4(0.0);
 }
 
 // shading.specular_factor's domain: the specular term exists only where h is defined and

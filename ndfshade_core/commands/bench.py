@@ -1,0 +1,63 @@
+"""`ndfshade bench`: the speed/accuracy table of the tiers and their baselines (DESIGN §5)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+from ..errors import InputError
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the `bench` subcommand."""
+    parser = subparsers.add_parser("bench", help="measure the tiers' speed and accuracy",
+                                   description="Time every GL tier and its baselines on fixed scenes and measure "
+                                               "their error against the float64 reference; print a Markdown table.")
+    parser.add_argument("--quick", action="store_true", help="small images and few repeats (a smoke run, < 1 min)")
+    parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")
+    parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown")
+    parser.add_argument("--plot", metavar="FILE", help="also write a PNG plot of error against time")
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the bench, print the table, write the files asked for."""
+    from tqdm import tqdm
+
+    from ..bench import run_bench, to_markdown, write_plot
+    from ..imageio import write_bytes_atomic
+
+    for name in ("json", "markdown", "plot"):
+        target = getattr(args, name)
+        if target and not Path(target).resolve().parent.is_dir():
+            raise InputError(f"folder of {target!r} does not exist", name)
+    with tqdm(total=6, unit="step", file=sys.stderr, leave=False) as bar:
+        def progress(step: str) -> None:
+            bar.set_description(step)
+            bar.update(0 if bar.n == 0 and not bar.desc else 1)
+
+        result = run_bench(quick=args.quick, progress=progress)
+        bar.update(bar.total - bar.n)
+    table = to_markdown(result)
+    print(table, end="")
+    if args.json:
+        write_bytes_atomic(args.json, (json.dumps(_finite(result.to_json()), indent=1) + "\n").encode())
+    if args.markdown:
+        write_bytes_atomic(args.markdown, table.encode())
+    if args.plot:
+        write_plot(result, args.plot)
+    return 0
+
+
+def _finite(value):
+    """JSON has no Infinity: an identical image's PSNR (inf) is written as null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list):
+        return [_finite(item) for item in value]
+    return value
