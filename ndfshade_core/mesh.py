@@ -70,6 +70,8 @@ def load_mesh_bytes(data: bytes, file_type: str, limits: MeshLimits = MeshLimits
     data = data if isinstance(data, bytes) else bytes(data)
     refuse_archive(data)
     declared = HEADER_CHECKS[kind](data, limits)
+    if kind == "obj" and b"\t" in data:
+        data = data.replace(b"\t", b" ")   # OBJ allows any blank; trimesh's parser reads only spaces
     return clean_mesh(*_parse(data, kind, limits, declared))
 
 

@@ -32,6 +32,8 @@ OBJ_TOKEN_AFTER = np.zeros(256, bool)
 OBJ_TOKEN_AFTER[[ord(" "), ord("\t"), ord("/"), ord("\r"), NEWLINE]] = True
 OBJ_BLANK = np.zeros(256, bool)
 OBJ_BLANK[[ord(" "), ord("\t")]] = True
+OBJ_SEPARATOR = OBJ_BLANK.copy()
+OBJ_SEPARATOR[[ord("\r"), NEWLINE]] = True
 
 
 @dataclass(frozen=True)
@@ -143,25 +145,44 @@ def check_off(data: bytes, limits: MeshLimits) -> Declared:
 
 
 def check_obj(data: bytes, limits: MeshLimits) -> None:
-    """Count `f` lines (each is at least one triangle) and refuse the invalid face index 0."""
+    """Count the triangles of the `f` lines (n indices → n − 2) and refuse the invalid face index 0.
+
+    Vectorized over the bytes from the first face line on (OBJ writers put vertices first):
+    a regular expression over a 40 MB file costs about as much as parsing it.
+    """
     lines = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
-    check_triangles(lines, limits, declared=True)
-    if lines and _obj_zero_index(data):
+    check_triangles(lines, limits, declared=True)     # a lower bound, before allocating anything
+    if not lines:
+        return
+    starts = [i for i in (data.find(b"\nf "), data.find(b"\nf\t")) if i >= 0]
+    first = 0 if data.startswith((b"f ", b"f\t")) else min(starts)
+    edge = np.array([NEWLINE], np.uint8)
+    padded = np.concatenate([edge, np.frombuffer(data, np.uint8, offset=first), edge])
+    newlines = np.flatnonzero(padded == NEWLINE)
+    check_triangles(_obj_triangles(padded, newlines), limits, declared=True)
+    if _obj_zero_index(padded, newlines):
         raise InputError("invalid OBJ face index 0 (OBJ indices start at 1)", FIELD)
 
 
-def _obj_zero_index(data: bytes) -> bool:
-    """Whether an `f` line holds an index token 0 (or -0, 00): trimesh would wrap it to the last vertex.
+def _obj_face_lines(padded: np.ndarray, newlines: np.ndarray) -> np.ndarray:
+    """Which lines (between consecutive newlines) are `f` lines."""
+    line_starts = newlines[:-1] + 1
+    after = padded[np.minimum(line_starts + 1, len(padded) - 1)]   # the last "line" is the final newline
+    return (padded[line_starts] == ord("f")) & OBJ_BLANK[after]
 
-    Vectorized over the bytes from the first face line on (OBJ writers put vertices first),
-    since a regular expression over a 40 MB file costs about as much as parsing it.
-    """
-    starts = [i for i in (data.find(b"\nf "), data.find(b"\nf\t")) if i >= 0]
-    first = 0 if data.startswith((b"f ", b"f\t")) else min(starts)
-    text = np.frombuffer(data, np.uint8, offset=first)
-    padded = np.concatenate([np.array([NEWLINE], np.uint8), text, np.array([NEWLINE], np.uint8)])
+
+def _obj_triangles(padded: np.ndarray, newlines: np.ndarray) -> int:
+    """Σ (words − 3) over `f` lines: "f" and n index words make n − 2 triangles (comment words count too)."""
+    separator = OBJ_SEPARATOR[padded]
+    word_starts = separator[:-1] & ~separator[1:]      # [i]: a word starts at i + 1
+    words = np.add.reduceat(word_starts, newlines[:-1], dtype=np.int64)
+    return int(np.maximum(words[_obj_face_lines(padded, newlines)] - 3, 0).sum())
+
+
+def _obj_zero_index(padded: np.ndarray, newlines: np.ndarray) -> bool:
+    """Whether an `f` line holds an index word 0 (or -0, 00): trimesh would wrap it to the last vertex."""
     zeros = np.flatnonzero(padded[1:-1] == ZERO) + 1
-    zeros = zeros[OBJ_TOKEN_AFTER[padded[zeros + 1]]]          # a 0 that ends a token
+    zeros = zeros[OBJ_TOKEN_AFTER[padded[zeros + 1]]]          # a 0 that ends a word
     before = zeros - 1
     while (more := padded[before] == ZERO).any():                # back over leading zeros
         before[more] -= 1
@@ -169,6 +190,5 @@ def _obj_zero_index(data: bytes) -> bool:
     zeros = before[OBJ_TOKEN_BEFORE[padded[before]]]            # ... and starts one
     if not len(zeros):
         return False
-    newlines = np.flatnonzero(padded == NEWLINE)
-    line = newlines[np.searchsorted(newlines, zeros) - 1] + 1
-    return bool(((padded[line] == ord("f")) & OBJ_BLANK[padded[line + 1]]).any())
+    line = np.searchsorted(newlines, zeros) - 1
+    return bool(_obj_face_lines(padded, newlines)[line].any())

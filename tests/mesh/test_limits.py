@@ -92,13 +92,26 @@ def test_ascii_stl_facets_counted_before_parsing() -> None:
     assert refused(data, "stl", SMALL) == "the file declares 101 triangles; the limit is 100"
 
 
-def test_triangulated_polygons_checked_after_parsing() -> None:
-    """One OBJ line declares one polygon; its 60-gon becomes 58 triangles, counted after the parse."""
-    angles = np.linspace(0, 2 * np.pi, 60, endpoint=False)
-    ring = np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
-    data = mb.obj(ring, [list(range(1, 61))] * 2)
-    assert refused(data, "obj", SMALL) == "the mesh has 116 triangles; the limit is 100"
+def _ring(count: int) -> np.ndarray:
+    angles = np.linspace(0, 2 * np.pi, count, endpoint=False)
+    return np.stack([np.cos(angles), np.sin(angles), np.zeros_like(angles)], axis=1)
+
+
+def test_obj_polygons_counted_as_triangles_before_parsing() -> None:
+    """Two 60-gons are 2 × 58 triangles; the OBJ check counts the index words of each `f` line."""
+    data = mb.obj(_ring(60), [list(range(1, 61))] * 2)
+    assert refused(data, "obj", SMALL) == "the file declares 116 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "obj", MeshLimits(max_triangles=116)).faces) == 116
+
+
+def test_ply_polygons_checked_after_parsing() -> None:
+    """A PLY header counts polygons, not triangles: the triangulated total is checked after the parse."""
+    ring = _ring(60)
+    polygon = "60 " + " ".join(map(str, range(60)))
+    data = mb.ply_header("ascii", 60, 2) + ("\n".join(" ".join(map(str, v)) for v in ring) + "\n"
+                                           + f"{polygon}\n{polygon}\n").encode()
+    assert refused(data, "ply", SMALL) == "the mesh has 116 triangles; the limit is 100"
+    assert len(load_mesh_bytes(data, "ply", MeshLimits(max_triangles=116)).faces) == 116
 
 
 def test_exactly_at_the_triangle_limit_loads() -> None:
@@ -111,3 +124,12 @@ def test_exactly_at_the_triangle_limit_loads() -> None:
 def test_binary_stl_with_a_wrong_count_is_malformed() -> None:
     data = mb.stl_binary([mb.TRIANGLE, mb.TRIANGLE + 1]) + b"\0" * 10
     assert "malformed binary STL: 2 triangles need 184 bytes, the file has 194" in refused(data, "stl", MeshLimits())
+
+
+@pytest.mark.parametrize("line, ending", [(b"f 1 2 3 4", b"\n"), (b"f\t1/1/1  2/2/2\t3/3/3 4/4/4 ", b"\r\n"),
+                                          (b"f 1 2 3 4", b"")])
+def test_obj_quads_counted_with_any_spacing(line: bytes, ending: bytes) -> None:
+    square = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
+    data = square + (line + b"\n") * 50 + line + ending       # 51 quads = 102 triangles
+    assert refused(data, "obj", SMALL) == "the file declares 102 triangles; the limit is 100"
+    assert len(load_mesh_bytes(data, "obj", MeshLimits(max_triangles=102)).faces) == 102
