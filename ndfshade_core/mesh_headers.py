@@ -55,24 +55,26 @@ def _count(token: str, what: str, kind: str) -> int:
     return int(token)
 
 
-def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
-    """Read the PLY header; refuse too many faces or a body too short for the declared elements."""
+PlyElement = tuple[str, int, list[tuple[str, int, int | None]]]   # name, count, [(property, size, list size)]
+
+
+def _read_ply_header(data: bytes) -> tuple[str, list[PlyElement], int]:
+    """(encoding, elements, offset of the body) from a PLY header, or a clear refusal."""
     if not (data.startswith(b"ply\n") or data.startswith(b"ply\r\n")):
         raise InputError("not a PLY file (it must start with the line 'ply')", FIELD)
     match = re.search(rb"end_header[ \t]*\r?\n", data[:HEADER_SEARCH_BYTES])
     if match is None:
         raise InputError("malformed PLY header: no end_header line", FIELD)
-    lines = data[:match.start()].decode("ascii", errors="replace").splitlines()[1:]
     encoding = None
-    elements: list[list] = []   # [name, count, [(property name, item size, list count size or None)]]
-    for line in lines:
+    elements: list[PlyElement] = []
+    for line in data[:match.start()].decode("ascii", errors="replace").splitlines()[1:]:
         words = line.split()
         if not words or words[0] in ("comment", "obj_info"):
             continue
         if words[0] == "format" and len(words) >= 2 and words[1] in PLY_FORMATS:
             encoding = words[1]
         elif words[0] == "element" and len(words) == 3:
-            elements.append([words[1], _count(words[2], words[1], "PLY"), []])
+            elements.append((words[1], _count(words[2], words[1], "PLY"), []))
         elif words[0] == "property" and elements and len(words) == 3 and words[1] in PLY_SIZES:
             elements[-1][2].append((words[2], PLY_SIZES[words[1]], None))
         elif (words[0] == "property" and elements and len(words) == 5 and words[1] == "list"
@@ -83,23 +85,40 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
     if encoding is None:
         raise InputError("malformed PLY header: no 'format ascii|binary_little_endian|binary_big_endian 1.0' line",
                          FIELD)
+    return encoding, elements, match.end()
+
+
+def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
+    """Refuse too many faces or a body too short for the declared elements, from the header alone.
+
+    In a binary PLY whose only list is the faces' vertex indices, every index beyond a
+    face's third adds one triangle and a fixed number of bytes, so the body size gives the
+    exact triangle count of polygon faces too.
+    """
+    encoding, elements, body_start = _read_ply_header(data)
     counts = {name: count for name, count, _ in elements}
-    faces = counts.get("face", 0)
+    vertices, faces = counts.get("vertex", 0), counts.get("face", 0)
     check_triangles(faces, limits, declared=True)
     # A face's vertex index list needs at least 3 entries; other lists may be empty.
     needed_bytes = needed_tokens = 0
+    lists = []
     for name, count, properties in elements:
         for property_name, size, list_size in properties:
             items = 3 if name == "face" and list_size is not None and property_name in PLY_INDEX_LISTS else 0
             needed_bytes += count * (size if list_size is None else list_size + items * size)
             needed_tokens += count * (1 if list_size is None else 1 + items)
-    body = len(data) - match.end()
+            if list_size is not None:
+                lists.append((items, size))
+    body = len(data) - body_start
     if encoding == "ascii":
         needed_bytes = max(0, 2 * needed_tokens - 1)   # a digit and a separator per number
-    declared = f"{counts.get('vertex', 0)} vertices and {faces} faces"
     if body < needed_bytes:
-        raise _truncated("PLY", declared, needed_bytes, body)
-    return Declared(counts.get("vertex", 0), faces) if encoding == "ascii" else None
+        raise _truncated("PLY", f"{vertices} vertices and {faces} faces", needed_bytes, body)
+    if encoding == "ascii":
+        return Declared(vertices, faces)
+    if len(lists) == 1 and lists[0][0] == 3:
+        check_triangles(faces + (body - needed_bytes) // lists[0][1], limits, declared=True)
+    return None
 
 
 def check_stl(data: bytes, limits: MeshLimits) -> None:

@@ -133,3 +133,12 @@ def test_obj_quads_counted_with_any_spacing(line: bytes, ending: bytes) -> None:
     data = square + (line + b"\n") * 50 + line + ending       # 51 quads = 102 triangles
     assert refused(data, "obj", SMALL) == "the file declares 102 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "obj", MeshLimits(max_triangles=102)).faces) == 102
+
+
+def test_binary_ply_polygons_counted_from_the_body_size() -> None:
+    """Each index beyond a face's third is 4 more bytes and one more triangle: 2 × 60-gons = 116."""
+    ring = _ring(60).astype("<f4").tobytes()
+    polygon = bytes([60]) + np.arange(60, dtype="<i4").tobytes()
+    data = mb.ply_header("binary_little_endian", 60, 2) + ring + polygon * 2
+    assert refused(data, "ply", SMALL) == "the file declares 116 triangles; the limit is 100"
+    assert len(load_mesh_bytes(data, "ply", MeshLimits(max_triangles=116)).faces) == 116
