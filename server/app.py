@@ -28,10 +28,11 @@ from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_str, require_object
 from ndfshade_core.mesh_limits import FORMATS as MESH_FORMATS
 from ndfshade_core.mesh_limits import normalize_type
-from ndfshade_core.material import DATA_URI_PREFIX, canonical_json, parse_material
+from ndfshade_core.material import DATA_URI_PREFIX, canonical_json
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 from ndfshade_core.shading import TIERS
+from ndfshade_core.thumbnails import THUMBNAIL_MESHES
 
 from . import errors, page
 from .cache import DiskCache
@@ -41,7 +42,8 @@ from .limits import Limits
 from .middleware import CSP, BodyLimit, SecurityHeaders
 from .schemas import MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
 from .store import Store
-from .workers import JobFailed, JobTimeout, PoolBusy, RenderPool, WorkerCrashed
+from .jobs import nested
+from .workers import JobFailed, JobTimeout, PoolBusy, WorkerCrashed, WorkerPool
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 MESH_ATTRIBUTES = ("normal", "uv", "tangent")
@@ -53,6 +55,7 @@ _ID_PATTERN = "^[0-9a-f]{32}$"
 
 ContentId = Annotated[str, PathParam(pattern=_ID_PATTERN, description="content id: 32 lowercase hex digits")]
 MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
+ThumbnailMesh = Literal[tuple(THUMBNAIL_MESHES)]  # type: ignore[valid-type]
 GLTier = Literal[GL_TIERS]  # type: ignore[valid-type]
 _OCTET = {"content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}}}
 _PNG = {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}}}
@@ -98,38 +101,41 @@ class SingleFlight:
 
 
 def create_app(config: ServerConfig) -> FastAPI:
-    """The application; the worker pool starts and stops with its lifespan."""
+    """The application; the worker pools start and stop with its lifespan."""
     limits = config.limits
     store = Store(config.data_dir)
     cache = DiskCache(config.data_dir / "cache")
-    pool = RenderPool(limits.workers, limits.queue, limits.render_timeout_s)
+    pools = {"render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s),
+             "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.ingest_timeout_s)}
     flights = SingleFlight()
 
     @asynccontextmanager
     async def lifespan(_: FastAPI) -> AsyncIterator[None]:
-        pool.start()
+        for pool in pools.values():
+            pool.start()
         try:
             yield
         finally:
-            await run_in_threadpool(pool.close)
+            for pool in pools.values():
+                await run_in_threadpool(pool.close)
 
     app = FastAPI(title="ndfshade", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
                   generate_unique_id_function=lambda route: route.name,
                   description="Paint NDFs, shade meshes, share materials. Errors are JSON "
                               "`{\"error\": message, \"field\": field}`.")
-    app.state.store, app.state.pool, app.state.config = store, pool, config
+    app.state.store, app.state.pools, app.state.config = store, pools, config
     errors.install(app)
     _install_worker_errors(app)
     app.add_middleware(BodyLimit, limit_for=_body_limits(limits))
     app.add_middleware(SecurityHeaders)
 
-    async def job(key: tuple | None, kind: str, **payload: Any) -> Any:
+    async def job(key: tuple | None, role: str, kind: str, **payload: Any) -> Any:
         """Run a worker job, shared with concurrent identical requests, cached on disk if keyed."""
         if key is None:
-            return await pool.run(kind, **payload)
+            return await pools[role].run(kind, **payload)
 
         async def compute() -> Any:
-            result = await pool.run(kind, **payload)
+            result = await pools[role].run(kind, **payload)
             await run_in_threadpool(cache.put, key, result)
             return result
 
@@ -155,8 +161,8 @@ def create_app(config: ServerConfig) -> FastAPI:
 
     @app.get("/healthz", tags=["service"])
     async def healthz() -> dict[str, Any]:
-        """Liveness: 200 while the server answers, with the render pool's state."""
-        return {"status": "ok", "workers": pool.stats()}
+        """Liveness: 200 while the server answers, with the state of the render and ingest pools."""
+        return {"status": "ok", "workers": pools["render"].stats(), "ingest": pools["ingest"].stats()}
 
     @app.get("/api/limits", tags=["service"])
     async def get_limits() -> dict[str, float]:
@@ -175,8 +181,9 @@ def create_app(config: ServerConfig) -> FastAPI:
         """Store a material (images as PNG data URIs); 201 when new, 200 when already stored."""
         obj = parse_json(await request.body(), limits)
         _check_material_size(obj, limits)
-        material = await run_in_threadpool(parse_material, obj, None, limits.image_pixels)
-        material_id, created = await run_in_threadpool(store.put_material, material)
+        ingested = await job(None, "ingest", "ingest_material", material=obj, max_pixels=limits.image_pixels)
+        material_id = ingested["id"]
+        created = await run_in_threadpool(store.put_material, material_id, ingested["document"])
         return JSONResponse({"id": material_id, "url": f"/m/{material_id}"}, status_code=201 if created else 200)
 
     @app.get("/api/materials/{material_id}", tags=["materials"], responses={
@@ -199,13 +206,13 @@ def create_app(config: ServerConfig) -> FastAPI:
              responses={200: _PNG, **responses(400, 404, 503, 504)})
     async def get_thumbnail(material_id: ContentId,
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
-                            mesh: MeshName = "sphere", tier: GLTier = "pixel") -> Response:
+                            mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel") -> Response:
         """A PNG of the material on a builtin mesh, rendered by a GL worker, cached on disk."""
         key = ("thumbnail", CACHE_VERSION, material_id, size, mesh, tier)
         cached = await run_in_threadpool(cache.get, key)
         if cached is None:
             document = await stored_material(material_id)
-            cached = await job(key, "thumbnail", material=document, size=size, mesh=mesh, tier=tier,
+            cached = await job(key, "render", "thumbnail", material=document, size=size, mesh=mesh, tier=tier,
                                max_pixels=limits.image_pixels)
         return Response(cached, media_type="image/png", headers={"cache-control": "public, max-age=86400"})
 
@@ -223,7 +230,7 @@ def create_app(config: ServerConfig) -> FastAPI:
             raise ApiError(413, f"mesh file is larger than the limit of {limits.mesh_bytes} bytes", "file")
         if not data:
             raise InputError("mesh file is empty", "file")
-        info = await job(None, "ingest_mesh", mesh_file=mesh_file(file_type, data))
+        info = await job(None, "ingest", "ingest_mesh", mesh_file=mesh_file(file_type, data))
         created = await run_in_threadpool(store.put_mesh, info["id"], file_type, data)
         return JSONResponse(info, status_code=201 if created else 200)
 
@@ -236,7 +243,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         key = ("packed", CACHE_VERSION, mesh_id, wanted, axis)
         cached = await run_in_threadpool(cache.get, key)
         if cached is None:
-            cached = await job(key, "pack_uploaded", mesh_file=await stored_mesh(mesh_id),
+            cached = await job(key, "ingest", "pack_uploaded", mesh_file=await stored_mesh(mesh_id),
                                attributes=list(wanted), tangent_axis=list(axis))
         return Response(cached, media_type="application/octet-stream", headers=_IMMUTABLE)
 
@@ -251,7 +258,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         wanted, axis = _attributes(attributes), _axis(tangent_axis, attributes)
         spec = _builtin_spec(name, request.query_params)
         key = ("builtin", CACHE_VERSION, tuple(sorted(spec.items())), wanted, axis)
-        data = await job(key, "pack_builtin", mesh=spec, attributes=list(wanted), tangent_axis=list(axis))
+        data = await job(key, "ingest", "pack_builtin", mesh=spec, attributes=list(wanted), tangent_axis=list(axis))
         return Response(data, media_type="application/octet-stream", headers={"cache-control": "public, max-age=3600"})
 
     @app.post("/api/render", tags=["render"], response_class=Response,
@@ -262,15 +269,13 @@ def create_app(config: ServerConfig) -> FastAPI:
         """A float32 render (ndfshade.image/1: header + H×W×4 linear RGB + coverage) in any tier."""
         obj = parse_json(await request.body(), limits)
         request_fields = _render_request(obj)
-        scene = _nested("scene", parse_scene, obj["scene"])
+        scene = nested("scene", parse_scene, obj["scene"])
         if scene.width * scene.height > limits.render_pixels:
             raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
                              "pixels", "scene.width")
         _check_material_size(obj["material"], limits, "material.")
-        material = await run_in_threadpool(_nested, "material", parse_material, obj["material"], None,
-                                           limits.image_pixels)
         mesh_file = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
-        result = await job(None, "render", scene=obj["scene"], material=material.to_json(),
+        result = await job(None, "render", "render", scene=obj["scene"], material=obj["material"],
                            max_pixels=limits.image_pixels, mesh_file=mesh_file, **request_fields)
         header = {"format": IMAGE_FORMAT, "width": result["width"], "height": result["height"], "channels": 4,
                   "dtype": "float32", "tier": request_fields["tier"], "render_ms": result["render_ms"]}
@@ -376,14 +381,6 @@ def _render_request(obj: Any) -> dict[str, Any]:
         raise InputError("applies to tier vertex only", "vertex_ndf_coords")
     RenderOptions(**fields)
     return fields
-
-
-def _nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
-    """Run a core parser on a part of the request, naming fields from the request's top."""
-    try:
-        return parse(*args)
-    except InputError as exc:
-        raise InputError(exc.message, f"{prefix}.{exc.field}" if exc.field else prefix) from None
 
 
 def _mesh_type(filename: str | None) -> str:

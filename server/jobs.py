@@ -1,8 +1,10 @@
-"""The work a render worker process does: thumbnails, float renders, mesh ingest and packing.
+"""The work done in worker processes: decoding uploads, packing meshes, thumbnails, float renders.
 
-These run only inside worker processes (see `workers`), so the server process never imports
-pyrender or trimesh and untrusted mesh bytes are parsed where a crash costs one job, not the
-server. Arguments and results are plain JSON-like values and bytes.
+Two roles (see `workers`): *ingest* workers decode and validate what clients send (material
+images, mesh files) and pack mesh buffers; *render* workers hold one warm GL renderer each and
+draw. Either way the server process never decodes an untrusted image or mesh: a slow decode
+costs a worker (bounded by the job timeout) instead of the server's event loop, and a crash
+costs one job. Arguments and results are plain JSON-like values and bytes.
 """
 
 from __future__ import annotations
@@ -10,65 +12,30 @@ from __future__ import annotations
 import time
 from typing import Any, Callable
 
+from ndfshade_core.errors import InputError
 
-def warm_up() -> None:
-    """Import the heavy modules and create this process's one GL renderer, kept for its life."""
+ROLES = ("ingest", "render")
+
+
+def warm_up(role: str) -> None:
+    """Import what the role needs once per process; render workers also create their GL renderer."""
     import trimesh  # noqa: F401
 
+    import ndfshade_core.material  # noqa: F401
     import ndfshade_core.mesh  # noqa: F401
-    from ndfshade_core.render.gl import warm_renderer
 
-    warm_renderer()
+    if role == "render":
+        from ndfshade_core.render.gl import warm_renderer
+
+        warm_renderer()
 
 
-def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int) -> bytes:
-    """PNG bytes of the material on a builtin mesh, `size`² pixels, rendered in `tier`."""
+def ingest_material(material: dict, max_pixels: int) -> dict:
+    """Validate material JSON (decoding its images): ``{"id": content id, "document": canonical JSON}``."""
     from ndfshade_core.material import parse_material
 
     parsed = parse_material(material, max_pixels=max_pixels)
-    try:
-        from ndfshade_core.thumbnails import render_thumbnail
-    except ModuleNotFoundError:  # TEMPORARY until the GL helper's thumbnails module lands
-        return _fallback_thumbnail(parsed, size, mesh, tier)
-    return render_thumbnail(parsed, size, mesh, tier)
-
-
-def _fallback_thumbnail(material: Any, size: int, mesh: str, tier: str) -> bytes:
-    from ndfshade_core.colour import to_png8
-    from ndfshade_core.imageio import encode_png8
-    from ndfshade_core.render import RenderOptions
-    from ndfshade_core.render import render as render_scene
-    from ndfshade_core.scene import MeshSpec, Scene
-
-    scene = Scene(mesh=MeshSpec(builtin=mesh, parameters=()), width=size, height=size)
-    image = render_scene(scene, material, RenderOptions(tier=tier))
-    return encode_png8(to_png8(image[..., :3], scene.exposure))
-
-
-def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
-           max_pixels: int, mesh_file: dict | None = None) -> dict:
-    """A float32 H×W×4 render: ``{"width", "height", "render_ms", "pixels": bytes}``.
-
-    `mesh_file` (``{"file_type", "data", "max_bytes", "max_triangles"}``) supplies the
-    uploaded mesh a scene names by id.
-    """
-    import numpy as np
-
-    from ndfshade_core.material import parse_material
-    from ndfshade_core.render import RenderOptions
-    from ndfshade_core.render import render as render_scene
-    from ndfshade_core.scene import parse_scene
-
-    parsed_scene = parse_scene(scene)
-    parsed_material = parse_material(material, max_pixels=max_pixels)
-    options = RenderOptions(tier=tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords)
-    mesh = None if mesh_file is None else _uploaded_mesh(mesh_file)
-    began = time.perf_counter()
-    image = render_scene(parsed_scene, parsed_material, options, mesh=mesh)
-    elapsed_ms = (time.perf_counter() - began) * 1000.0
-    pixels = np.ascontiguousarray(image, dtype="<f4")
-    return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "render_ms": round(elapsed_ms, 3),
-            "pixels": pixels.tobytes()}
+    return {"id": parsed.content_id(), "document": parsed.to_json()}
 
 
 def ingest_mesh(mesh_file: dict) -> dict:
@@ -81,7 +48,7 @@ def ingest_mesh(mesh_file: dict) -> dict:
 
 
 def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
-    """Packed buffers (COMMON wire format) of an uploaded mesh."""
+    """Packed buffers (ndfshade.mesh/1) of an uploaded mesh."""
     from ndfshade_core.mesh import pack_mesh
 
     return pack_mesh(_uploaded_mesh(mesh_file), tuple(attributes), tangent_axis=tuple(tangent_axis))
@@ -96,6 +63,48 @@ def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -
     return pack_mesh(built, tuple(attributes), tangent_axis=tuple(tangent_axis))
 
 
+def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int) -> bytes:
+    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier`."""
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.thumbnails import render_thumbnail
+
+    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier)
+
+
+def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
+           max_pixels: int, mesh_file: dict | None = None) -> dict:
+    """A float32 H×W×4 render: ``{"width", "height", "render_ms", "pixels": bytes}``.
+
+    `mesh_file` (``{"file_type", "data", "max_bytes", "max_triangles"}``) supplies the
+    uploaded mesh a scene names by id. Input errors name fields from the request's top.
+    """
+    import numpy as np
+
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.render import RenderOptions
+    from ndfshade_core.render import render as render_scene
+    from ndfshade_core.scene import parse_scene
+
+    parsed_scene = nested("scene", parse_scene, scene)
+    parsed_material = nested("material", parse_material, material, None, max_pixels)
+    options = RenderOptions(tier=tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords)
+    mesh = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    began = time.perf_counter()
+    image = render_scene(parsed_scene, parsed_material, options, mesh=mesh)
+    elapsed_ms = (time.perf_counter() - began) * 1000.0
+    pixels = np.ascontiguousarray(image, dtype="<f4")
+    return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "render_ms": round(elapsed_ms, 3),
+            "pixels": pixels.tobytes()}
+
+
+def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
+    """Run a core parser on one part of a request, naming fields from the request's top."""
+    try:
+        return parse(*args)
+    except InputError as exc:
+        raise InputError(exc.message, f"{prefix}.{exc.field}" if exc.field else prefix) from None
+
+
 def _uploaded_mesh(mesh_file: dict) -> Any:
     """The MeshData of an upload under the server's limits, parsed once per worker (LRU by content id)."""
     from ndfshade_core.mesh import MeshLimits, load_mesh_cached
@@ -104,10 +113,8 @@ def _uploaded_mesh(mesh_file: dict) -> Any:
     return load_mesh_cached(mesh_file["data"], mesh_file["file_type"], limits)
 
 
-JOBS: dict[str, Callable[..., Any]] = {
-    "thumbnail": thumbnail,
-    "render": render,
-    "ingest_mesh": ingest_mesh,
-    "pack_uploaded": pack_uploaded,
-    "pack_builtin": pack_builtin,
+JOBS: dict[str, dict[str, Callable[..., Any]]] = {
+    "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
+               "pack_builtin": pack_builtin},
+    "render": {"thumbnail": thumbnail, "render": render},
 }

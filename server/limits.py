@@ -16,8 +16,10 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
 | ``render_pixels`` | 1024² | width × height of a ``POST /api/render`` image |
 | ``workers`` | 2 | render worker processes (``ndfshade serve --workers N``) |
-| ``queue`` | 64 | render jobs waiting for a worker before the server answers 503 + Retry-After |
-| ``render_timeout_s`` | 60 | seconds one job may run before its worker is killed and replaced (504) |
+| ``ingest_workers`` | 1 | worker processes that decode uploads (material images, meshes) and pack meshes |
+| ``queue`` | 64 | jobs waiting in each pool before the server answers 503 + Retry-After |
+| ``render_timeout_s`` | 60 | seconds a render may run before its worker is killed and replaced (504) |
+| ``ingest_timeout_s`` | 60 | the same for decoding or packing one upload |
 
 Bodies over a byte limit get 413 before any parsing; everything else over a limit gets 400
 naming the field.
@@ -50,8 +52,10 @@ class Limits:
     thumbnail_max: int = 1024
     render_pixels: int = 1024 * 1024
     workers: int = 2
+    ingest_workers: int = 1
     queue: int = 64
     render_timeout_s: float = 60.0
+    ingest_timeout_s: float = 60.0
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Limits":

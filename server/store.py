@@ -10,6 +10,7 @@ id names one immutable document, and storing it again is a no-op that reports "a
 from __future__ import annotations
 
 import base64
+import copy
 import hashlib
 import json
 import sqlite3
@@ -18,7 +19,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ndfshade_core.material import DATA_URI_PREFIX, Material, canonical_json
+from ndfshade_core.material import DATA_URI_PREFIX, canonical_json
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL);
@@ -49,23 +50,22 @@ class Store:
             self._local.db = db
         return db
 
-    def put_material(self, material: Material) -> tuple[str, bool]:
-        """Store a validated material; returns (id, True if it was new)."""
-        material_id = material.content_id()
-        document = material.to_json()
+    def put_material(self, material_id: str, document: dict[str, Any]) -> bool:
+        """Store validated material JSON (`Material.to_json()`) under its content id; True if new."""
+        document = copy.deepcopy(document)
         images: list[bytes] = []
         for path in _IMAGE_FIELDS:
-            data = _image_bytes(material, path)
-            if data is not None:
-                digest = hashlib.sha256(data).hexdigest()
-                _set(document, path, {"blob": digest})
+            uri = _get(document, path)
+            if isinstance(uri, str):
+                data = base64.b64decode(uri[len(DATA_URI_PREFIX):])
+                _set(document, path, {"blob": hashlib.sha256(data).hexdigest()})
                 images.append(data)
         db = self._connection()
         db.execute("BEGIN IMMEDIATE")
         try:
             if db.execute("SELECT 1 FROM materials WHERE id = ?", (material_id,)).fetchone():
                 db.execute("ROLLBACK")
-                return material_id, False
+                return False
             for data in images:
                 db.execute("INSERT OR IGNORE INTO blobs (sha256, data) VALUES (?, ?)",
                            (hashlib.sha256(data).hexdigest(), data))
@@ -75,7 +75,7 @@ class Store:
         except BaseException:
             db.execute("ROLLBACK")
             raise
-        return material_id, True
+        return True
 
     def material_json(self, material_id: str) -> dict[str, Any] | None:
         """The stored material JSON with images embedded as data URIs, or None."""
@@ -120,10 +120,6 @@ class Store:
         db = self._connection()
         return {table: db.execute(f"SELECT COUNT(*) FROM {table}").fetchone()[0]
                 for table in ("materials", "meshes", "blobs")}
-
-
-def _image_bytes(material: Material, path: tuple[str, ...]) -> bytes | None:
-    return material.ndf_image if path == ("ndf", "image") else material.diffuse_texture
 
 
 def _get(document: dict, path: tuple[str, ...]) -> Any:

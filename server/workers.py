@@ -1,8 +1,9 @@
-"""A fixed pool of render worker *processes* with a bounded queue, per-job timeouts and respawn.
+"""Fixed pools of worker *processes* with a bounded queue, per-job timeouts and respawn.
 
-pyrender on EGL allows one live GL context per process safely (deleting one renderer tears
-down the process-wide EGL display), so each worker is a separate process started with the
-``spawn`` method; it imports pyrender once and keeps its renderer warm for its whole life.
+The server runs two pools (roles in `jobs`): render workers and ingest workers. pyrender on
+EGL allows one live GL context per process safely (deleting one renderer tears down the
+process-wide EGL display), so each worker is a separate process started with the ``spawn``
+method; a render worker imports pyrender once and keeps its renderer warm for its whole life.
 Jobs and results cross a pipe as plain JSON-like values and bytes, never pickled domain
 objects. One thread in the server feeds each worker. A job that outlives its timeout gets
 its worker killed (JobTimeout, 504); a worker that dies mid-job fails only that job
@@ -34,7 +35,7 @@ class PoolBusy(Exception):
     """The queue is full; try again after `retry_after` seconds."""
 
     def __init__(self, retry_after: int) -> None:
-        super().__init__(f"render queue is full; retry after {retry_after} s")
+        super().__init__(f"the server is busy (work queue full); retry after {retry_after} s")
         self.retry_after = retry_after
 
 
@@ -43,17 +44,18 @@ class WorkerCrashed(Exception):
 
 
 class JobTimeout(Exception):
-    """The job ran past the per-render timeout (its worker was killed and replaced)."""
+    """The job ran past the per-job timeout (its worker was killed and replaced)."""
 
 
 class JobFailed(Exception):
     """The job raised an unexpected error inside the worker (the worker lives on)."""
 
 
-class RenderPool:
-    """`size` worker processes fed from one queue of at most `queue_limit` waiting jobs."""
+class WorkerPool:
+    """`size` worker processes of one role fed from one queue of at most `queue_limit` waiting jobs."""
 
-    def __init__(self, size: int, queue_limit: int, timeout_s: float) -> None:
+    def __init__(self, role: str, size: int, queue_limit: int, timeout_s: float) -> None:
+        self.role = role
         self.size = size
         self.timeout_s = timeout_s
         self._jobs: queue.Queue = queue.Queue(maxsize=queue_limit)
@@ -138,7 +140,7 @@ class _Slot:
         self.process: multiprocessing.process.BaseProcess | None = None
         self.conn: Connection | None = None
         self.ready = False
-        self.thread = threading.Thread(target=self._loop, name=f"render-slot-{index}", daemon=True)
+        self.thread = threading.Thread(target=self._loop, name=f"{pool.role}-slot-{index}", daemon=True)
 
     def start(self) -> None:
         self._spawn()
@@ -153,8 +155,8 @@ class _Slot:
 
     def _spawn(self) -> None:
         parent, child = self.pool._context.Pipe()
-        process = self.pool._context.Process(target=worker_main, args=(child,), daemon=True,
-                                             name=f"ndfshade-render-{self.index}")
+        process = self.pool._context.Process(target=worker_main, args=(child, self.pool.role), daemon=True,
+                                             name=f"ndfshade-{self.pool.role}-{self.index}")
         process.start()
         child.close()
         self.process, self.conn, self.ready = process, parent, False
@@ -190,7 +192,7 @@ class _Slot:
                     return
         except (EOFError, OSError):
             pass
-        raise WorkerCrashed("render worker failed to start")
+        raise WorkerCrashed(f"{self.pool.role} worker failed to start")
 
     def _loop(self) -> None:
         try:
@@ -207,11 +209,13 @@ class _Slot:
             began = time.perf_counter()
             self.pool._began()
             try:
-                future.set_result(self._run(job))
+                result = self._run(job)
             except BaseException as exc:  # noqa: BLE001 - every failure goes back to the waiting request
-                future.set_exception(exc)
-            finally:
                 self.pool._ended(time.perf_counter() - began)
+                future.set_exception(exc)
+            else:
+                self.pool._ended(time.perf_counter() - began)
+                future.set_result(result)
             if not self.alive():
                 self._replace()  # after answering, so the failed request is not kept waiting
 
@@ -229,11 +233,12 @@ class _Slot:
             self.conn.send(job)
             if not self.conn.poll(self.pool.timeout_s):
                 self._kill()
-                raise JobTimeout(f"render took longer than {self.pool.timeout_s:g} s and was stopped")
+                raise JobTimeout(f"the {self.pool.role} job took longer than {self.pool.timeout_s:g} s and was "
+                                 "stopped")
             reply = self.conn.recv()
         except (EOFError, OSError):
             self._kill()
-            raise WorkerCrashed("the render worker died during this job; it is being restarted, "
+            raise WorkerCrashed(f"the {self.pool.role} worker died during this job; it is being restarted, "
                                 "try again") from None
         status = reply[0]
         if status == "ok":
@@ -243,13 +248,14 @@ class _Slot:
         raise JobFailed(reply[1])
 
 
-def worker_main(conn: Connection) -> None:
+def worker_main(conn: Connection, role: str) -> None:
     """Body of a worker process: warm up once, then answer jobs until the pipe closes."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server decides when workers stop
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     from . import jobs
 
-    jobs.warm_up()
+    jobs.warm_up(role)
+    work = jobs.JOBS[role]
     conn.send(("ready", os.getpid()))
     while True:
         try:
@@ -257,11 +263,11 @@ def worker_main(conn: Connection) -> None:
         except (EOFError, OSError):
             return
         try:
-            reply: tuple = ("ok", jobs.JOBS[kind](**payload))
+            reply: tuple = ("ok", work[kind](**payload))
         except InputError as exc:
             reply = ("input", exc.message, exc.field)
         except MemoryError:
-            reply = ("error", "out of memory while rendering")
+            reply = ("error", "out of memory")
         except Exception as exc:  # noqa: BLE001 - reported to the request, the worker keeps serving
             reply = ("error", f"{type(exc).__name__}: {exc}")
         try:

@@ -53,7 +53,7 @@ def tight_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServe
 
 def test_workers_are_separate_processes(pool_server: LiveServer) -> None:
     pids = pool_server.worker_pids()
-    assert len(pids) == 2 and pool_server.process.pid not in pids
+    assert len(pids) == 2 + 1 and pool_server.process.pid not in pids  # render workers + one ingest worker
 
 
 def test_two_concurrent_thumbnails_for_different_materials(pool_server: LiveServer) -> None:
@@ -95,7 +95,7 @@ def test_full_queue_answers_503_with_retry_after_and_slow_render_504(tight_serve
         wait_for(tight_server, lambda w: w["queued"] == 1)
         refused = tight_server.client.post("/api/render", json=render_request(16))
         assert refused.status_code == 503
-        assert int(refused.headers["retry-after"]) >= 1 and "queue is full" in refused.json()["error"]
+        assert int(refused.headers["retry-after"]) >= 1 and "queue full" in refused.json()["error"]
         for answer in (running.result(), queued.result()):
             assert answer.status_code == 504 and "longer than 1 s" in answer.json()["error"]
     small = tight_server.client.post("/api/render", json=render_request(16))
