@@ -17,9 +17,12 @@ vec3 safeNormalize(vec3 a) {
 }
 
 // scene.Light.directions: unit vector from `position` towards the light, where
-// lightVector is (direction to the light, 0) or (light position, 1).
+// lightVector is (unit direction to the light, 0) or (light position, 1).
 vec3 lightDirection(vec4 lightVector, vec3 position) {
-    return safeNormalize(lightVector.xyz - lightVector.w * position);
+    if (lightVector.w == 0.0) {
+        return lightVector.xyz;  // directional: normalized once, on the CPU
+    }
+    return safeNormalize(lightVector.xyz - position);
 }
 
 // shading.half_vector (DESIGN 1): h = normalize(l + v) in xyz; w = 1 where it is defined
