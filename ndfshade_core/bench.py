@@ -144,7 +144,7 @@ def check_targets(result: BenchResult) -> list[dict[str, Any]]:
         ("pixel tier PSNR on the smooth sphere", _row(result, smooth, "pixel")["psnr_db"], ">=", 45.0, "dB"),
         ("vertex tier PSNR on the smooth sphere", _row(result, smooth, "vertex")["psnr_db"], ">=", 35.0, "dB"),
     ]
-    for scene in sorted({row["scene"] for row in result.rows}, key=[r["scene"] for r in result.rows].index):
+    for scene in dict.fromkeys(row["scene"] for row in result.rows):
         targets.append((f"vertex time / pyrender default shader, {scene}",
                         _row(result, scene, "vertex")["ms"] / _row(result, scene, DEFAULT_SHADER)["ms"], "<=", 1.0, "x"))
         targets.append((f"ndf time / unlit draw, {scene}",
@@ -160,8 +160,9 @@ def check_targets(result: BenchResult) -> list[dict[str, Any]]:
 def to_markdown(result: BenchResult) -> str:
     """The tables and targets as Markdown (what the README shows)."""
     lines = [f"Measured on {result.device}{' (--quick)' if result.settings.quick else ''}; "
-             f"median of {result.settings.repeats} warm renders; errors against the float64 reference "
-             "(PSNR on display values; absolute errors on linear radiance).", "",
+             f"median of {result.settings.repeats} warm renders (reference: one render); errors against the "
+             "float64 reference (PSNR on display values; absolute errors on linear radiance; edge px: pixels "
+             "whose coverage differs).", "",
              "| scene | tier / baseline | ms | × pyrender default | PSNR dB | mean abs | p99 abs | max abs | NaN/Inf | edge px |",
              "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for row in result.rows:

@@ -10,6 +10,8 @@ from pathlib import Path
 
 from ..errors import InputError
 
+BENCH_STEPS = 6  # five scenes, then the CPU rows
+
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `bench` subcommand."""
@@ -34,10 +36,14 @@ def run(args: argparse.Namespace) -> int:
         target = getattr(args, name)
         if target and not Path(target).resolve().parent.is_dir():
             raise InputError(f"folder of {target!r} does not exist", name)
-    with tqdm(total=6, unit="step", file=sys.stderr, leave=False) as bar:
+    with tqdm(total=BENCH_STEPS, unit="step", file=sys.stderr, leave=False) as bar:
+        started: list[str] = []
+
         def progress(step: str) -> None:
+            if started:
+                bar.update(1)
+            started.append(step)
             bar.set_description(step)
-            bar.update(0 if bar.n == 0 and not bar.desc else 1)
 
         result = run_bench(quick=args.quick, progress=progress)
         bar.update(bar.total - bar.n)
