@@ -1,8 +1,8 @@
 """Validate raw mesh arrays and turn them into renderable `MeshData`, in plain numpy.
 
 Rules (DESIGN §6): every coordinate finite with |x| ≤ 1e15; every face index in range;
-faces whose doubled area is below 1e-14 × (bounding-box diagonal)² are dropped as degenerate, and a
-mesh left with none is refused. Bit-identical vertex records (position, plus the file's
+faces whose doubled area is below 1e-14 × (bounding-box diagonal)² are dropped as
+degenerate, and a mesh left with none is refused. Bit-identical vertex records (position, plus the file's
 normal and UV where present) are merged and unreferenced vertices dropped, so an STL's
 per-triangle corners become one smooth surface. Missing or unusable normals are filled with
 area-weighted smooth normals (the sum of adjacent faces' cross products, normalized).

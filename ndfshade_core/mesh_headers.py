@@ -1,10 +1,10 @@
 """Cheap pre-parse checks of PLY, STL, OFF and OBJ: declared counts and truncation.
 
-Each reader looks only at a header (or counts a keyword with one C-speed scan) and refuses
-a file that declares more triangles than allowed, or that is too short to hold what its
-header declares, before the parser allocates anything. It returns the declared counts so
-the caller can check the parsed result against them (trimesh silently loads fewer faces
-from a truncated ASCII PLY or OFF).
+Each reader looks only at a header, or makes one vectorized pass over the bytes (ASCII STL
+facets, OBJ face words), and refuses a file that declares more triangles than allowed, or
+that is too short to hold what its header declares, before the parser runs. PLY and OFF
+readers return the declared counts so the caller can check the parsed result against them
+(trimesh silently loads fewer faces from a truncated ASCII PLY or OFF).
 """
 
 from __future__ import annotations
@@ -127,7 +127,7 @@ def check_stl(data: bytes, limits: MeshLimits) -> None:
     expected = None if declared is None else STL_HEADER_BYTES + STL_TRIANGLE_BYTES * declared
     if expected == len(data):
         check_triangles(declared, limits, declared=True)
-    elif data.lstrip()[:5].lower() == b"solid":
+    elif data[:1024].lstrip()[:5].lower() == b"solid":
         check_triangles(data.lower().count(b"endfacet"), limits, declared=True)
     elif declared is None:
         raise InputError(f"not an STL file: {len(data)} bytes is shorter than a binary STL header", FIELD)

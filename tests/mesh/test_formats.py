@@ -172,3 +172,4 @@ def test_ply_with_an_empty_per_face_list_and_crlf_lines() -> None:
 
 def test_memoryview_input_is_accepted() -> None:
     assert len(load_mesh_bytes(memoryview(mb.export(mb.sphere(), "ply")), "ply").faces) == 320
+
