@@ -33,7 +33,7 @@ from .mesh_packing import pack_mesh, unpack_mesh
 from .meshdata import MeshData
 
 __all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "mesh_id",
-           "cached_mesh", "pack_mesh", "unpack_mesh", "RefusingResolver"]
+           "pack_mesh", "unpack_mesh", "RefusingResolver"]
 
 HEADER_CHECKS = {"ply": check_ply, "stl": check_stl, "off": check_off, "obj": check_obj,
                  "glb": check_glb, "gltf": check_gltf}
@@ -87,11 +87,6 @@ def load_mesh_cached(data: bytes, file_type: str, limits: MeshLimits = MeshLimit
     if mesh is None:
         mesh = cache.put(identity, limits, load_mesh_bytes(data, file_type, limits))
     return mesh
-
-
-def cached_mesh(identity: str, cache: MeshCache | None = None) -> MeshData | None:
-    """A mesh already loaded through `load_mesh_cached` under any limits, or None."""
-    return (SHARED_CACHE if cache is None else cache).find(identity)
 
 
 def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits()) -> MeshData:

@@ -53,15 +53,6 @@ class MeshCache:
                 self._entries.move_to_end((identity, limits))
             return mesh
 
-    def find(self, identity: str) -> MeshData | None:
-        """The cached mesh for this id under any limits, or None."""
-        with self._lock:
-            for (key, limits), mesh in reversed(self._entries.items()):
-                if key == identity:
-                    self._entries.move_to_end((key, limits))
-                    return mesh
-            return None
-
     def put(self, identity: str, limits: MeshLimits, mesh: MeshData) -> MeshData:
         """Store `mesh` (its arrays made read-only) and evict the oldest beyond the bounds."""
         mesh = _frozen(mesh)

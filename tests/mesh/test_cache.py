@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.mesh import MeshCache, MeshLimits, cached_mesh, load_mesh_cached, mesh_id
+from ndfshade_core.mesh import MeshCache, MeshLimits, load_mesh_cached, mesh_id
 
 from . import meshbytes as mb
 
@@ -32,7 +32,7 @@ def test_same_upload_is_parsed_once() -> None:
     data = mb.export(mb.sphere(1), "ply")
     first = load_mesh_cached(data, "ply", cache=cache)
     assert load_mesh_cached(data, "ply", cache=cache) is first
-    assert cached_mesh(mesh_id(data, "ply"), cache=cache) is first
+    assert cache.get(mesh_id(data, "ply"), MeshLimits()) is first
     assert len(cache) == 1
 
 
@@ -67,8 +67,8 @@ def test_least_recently_used_is_evicted_by_count() -> None:
     load_mesh_cached(uploads[1], "ply", cache=cache)
     assert load_mesh_cached(uploads[0], "ply", cache=cache) is first   # now most recent
     load_mesh_cached(uploads[2], "ply", cache=cache)
-    assert cached_mesh(mesh_id(uploads[1], "ply"), cache=cache) is None
-    assert cached_mesh(mesh_id(uploads[0], "ply"), cache=cache) is first
+    assert cache.get(mesh_id(uploads[1], "ply"), MeshLimits()) is None
+    assert cache.get(mesh_id(uploads[0], "ply"), MeshLimits()) is first
     assert len(cache) == 2
 
 
@@ -79,5 +79,5 @@ def test_eviction_by_array_bytes_keeps_the_newest() -> None:
     cache = MeshCache(max_bytes=size)
     load_mesh_cached(small, "ply", cache=cache)
     newest = load_mesh_cached(big, "ply", cache=cache)
-    assert len(cache) == 1 and cached_mesh(mesh_id(big, "ply"), cache=cache) is newest
+    assert len(cache) == 1 and cache.get(mesh_id(big, "ply"), MeshLimits()) is newest
     np.testing.assert_array_equal(newest.vertices, big_mesh.vertices)
