@@ -12,6 +12,8 @@ context; the shipped renderer has its own context and is never deleted (PLATFORM
 
 from __future__ import annotations
 
+from .render import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
+
 import numpy as np
 import pyrender
 from OpenGL import GL

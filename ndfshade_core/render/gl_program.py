@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ctypes
 
+from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 from OpenGL import GL
 
 

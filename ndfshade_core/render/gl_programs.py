@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
+
 import numpy as np
 from OpenGL import GL
 from pyrender.shader_program import ShaderProgramCache

@@ -9,6 +9,8 @@ reference's diffuse lookup reproduce.
 
 from __future__ import annotations
 
+from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
+
 import numpy as np
 import pyrender
 from OpenGL import GL

@@ -8,6 +8,8 @@ colour, unclamped read-back, row 0 at the top.
 
 from __future__ import annotations
 
+from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
+
 import numpy as np
 import pyrender
 from OpenGL import GL
