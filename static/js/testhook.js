@@ -6,6 +6,8 @@
 
 import { toBase64 } from "./material.js";
 import { measureTiers } from "./ui/trade-panel.js";
+import { createFloatTarget } from "./gl/context.js";
+import { timeFrames } from "./gl/timer.js";
 
 const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => resolve()));
 
@@ -80,6 +82,47 @@ export function installTestHook(editor) {
     measureTiers: () => measureTiers(editor),
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
+    /** Median ms of a whole editor frame (tier draw into the float target + display pass), each waited for. */
+    benchFrame(tier, frames = 10) {
+      const [width, height] = editor.canvasSize();
+      const target = createFloatTarget(editor.gl, width, height);
+      try {
+        const spec = editor.frameSpec(tier);
+        return timeFrames(editor.gl, () => {
+          editor.renderer.draw(target, spec);
+          editor.display.draw(target, editor.scene.exposure);
+        }, frames);
+      } finally {
+        target.dispose();
+      }
+    },
+    /**
+     * Start measuring paint latency: for every pointermove of a stroke on the paint canvas,
+     * the number of display frames (requestAnimationFrame batches, told apart by their
+     * timestamps) until and including the one that drew that NDF edit. 1 = the next frame.
+     */
+    startStrokeProbe() {
+      const probe = { stamps: [], pending: [], latencies: [] };
+      const now = () => document.timeline.currentTime;
+      const tick = (stamp) => {
+        probe.stamps.push(stamp);
+        if (!probe.stopped) requestAnimationFrame(tick);
+      };
+      requestAnimationFrame(tick);
+      editor.paintPanel.canvas.addEventListener("pointermove", () => {
+        if (editor.paintPanel.stroke) probe.pending.push({ time: now(), version: editor.ndfVersion });
+      });
+      editor.onFrame(() => {
+        const drawn = now();
+        probe.pending = probe.pending.filter((p) => {
+          if (editor.drawnNdfVersion < p.version) return true;
+          probe.latencies.push(probe.stamps.filter((t) => t > p.time && t < drawn).length + 1);
+          return false;
+        });
+      });
+      hook.strokeLatencies = () => [...probe.latencies];
+      hook.stopStrokeProbe = () => { probe.stopped = true; };
+    },
   };
   window.ndfshade = hook;
   window.dispatchEvent(new Event("ndfshade-ready"));

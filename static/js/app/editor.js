@@ -19,7 +19,7 @@ import { PRESETS } from "../ndf/presets.js";
 import { rawFromDecoded } from "../ndf/io.js";
 import { decodePng } from "../png.js";
 import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, materialFromJson, materialToJson } from "../material.js";
-import { BUILTIN_MESHES, checkViewState, defaultRender, defaultScene, framingView, sceneJson, viewCamera } from "./state.js";
+import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, framingView, sceneJson, viewCamera } from "./state.js";
 
 const SESSION_KEY = "ndfshade.session/1";
 const SAVE_DELAY_MS = 400;
@@ -42,6 +42,8 @@ export class Editor {
     this.ndfError = null;
     this.isotropic = true;
     this.ndfDirty = true;
+    this.ndfVersion = 0;
+    this.drawnNdfVersion = 0;
     this.target = null;
     this.fixedSize = null;
     this.frameCount = 0;
@@ -85,10 +87,24 @@ export class Editor {
     });
   }
 
+  /**
+   * Back faces may be culled when that cannot change the image: a closed, outward-facing
+   * mesh seen from outside its bounding sphere, where the first surface along every ray is
+   * front-facing (the reference renders back faces; here they are never visible).
+   */
+  canCullBackFaces(camera) {
+    const mesh = this.renderer.mesh;
+    if (!mesh || !CLOSED_BUILTINS.has(this.scene.mesh.builtin) || this.meshKeyLoaded !== this.meshKey()) return false;
+    const { centre, radius } = mesh.bounds;
+    return Math.hypot(...camera.eye.map((c, i) => c - centre[i])) > radius * 1.0001;
+  }
+
   frameSpec(tier) {
+    const camera = this.camera();
     return {
       variant: this.variant(tier),
-      camera: this.camera(),
+      cullBackFaces: this.canCullBackFaces(camera),
+      camera,
       lights: this.scene.lights,
       material: this.params,
       background: this.scene.background,
@@ -109,6 +125,7 @@ export class Editor {
   updateNdf() {
     if (!this.ndfDirty) return;
     this.ndfDirty = false;
+    this.uploadedNdfVersion = this.ndfVersion;
     const { width, height } = this.ndf;
     try {
       this.normalized = normalizeNdf(rawTexels(this.ndf), width, height, this.params.normalize);
@@ -145,6 +162,7 @@ export class Editor {
       this.display.draw(this.target, this.scene.exposure);
     });
     this.frameCount += 1;
+    this.drawnNdfVersion = this.uploadedNdfVersion;
     const ms = this.timer.lastMs;
     byId("frame-time").textContent = ms === null ? `${width}×${height}` : `${width}×${height} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${spec.variant.tier}`;
     this.listeners.forEach((fn) => fn(this));
@@ -225,6 +243,7 @@ export class Editor {
   /** The bitmap changed (during a stroke: redraw next frame; final: also save). */
   ndfChanged({ final = false } = {}) {
     this.ndfDirty = true;
+    this.ndfVersion += 1;
     this.paintPanel?.draw(this.ndf);
     this.invalidate();
     if (final) this.changed();

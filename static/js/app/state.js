@@ -14,6 +14,8 @@ export const BUILTIN_MESHES = {
   plane: { segments: 64 },
 };
 export const PITCH_LIMIT = (89 * Math.PI) / 180;
+/** Builtin meshes that are closed with outward, counter-clockwise faces. */
+export const CLOSED_BUILTINS = new Set(["sphere", "torus"]);
 
 /** A fresh scene: the 40k-vertex sphere, one white light up-right-front. */
 export function defaultScene() {

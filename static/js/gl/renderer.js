@@ -129,7 +129,7 @@ export class Renderer {
   /**
    * Draw the mesh into `target` (a float target): frame = { variant, camera {eye, target,
    * up, yfovDeg}, lights [{type, vector, color, intensity}], material {ka, kd, ks, f0,
-   * tangentAxis}, background }. Coverage alpha is 1 on the mesh, 0 elsewhere.
+   * tangentAxis}, background, cullBackFaces }. Coverage alpha is 1 on the mesh, 0 elsewhere.
    */
   draw(target, frame) {
     const gl = this.gl;
@@ -141,7 +141,13 @@ export class Renderer {
     gl.clearDepth(1);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
-    gl.disable(gl.CULL_FACE);
+    if (frame.cullBackFaces) {
+      gl.enable(gl.CULL_FACE);
+      gl.cullFace(gl.BACK);
+      gl.frontFace(gl.CCW);
+    } else {
+      gl.disable(gl.CULL_FACE);
+    }
     gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
     if (!this.mesh) return;
     gl.useProgram(program);

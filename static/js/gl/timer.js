@@ -1,7 +1,16 @@
 /**
  * Frame timing: GPU time from EXT_disjoint_timer_query_webgl2 where offered (results
- * arrive a few frames later), else CPU time to gl.finish() (what the trade panel uses too).
+ * arrive a few frames later), else wall time until the frame is complete. "Complete" is
+ * forced by reading back one pixel: Chromium's gl.finish() returns before a software
+ * (SwiftShader) frame is done, a one-pixel readPixels cannot.
  */
+
+/** Block until everything drawn so far is finished (one-pixel read of the bound framebuffer). */
+export function syncGpu(gl) {
+  const framebuffer = gl.getParameter(gl.READ_FRAMEBUFFER_BINDING);
+  if (framebuffer) gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.FLOAT, new Float32Array(4));
+  else gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, new Uint8Array(4));
+}
 
 export class FrameTimer {
   constructor(gl, timerExt) {
@@ -9,7 +18,7 @@ export class FrameTimer {
     this.ext = timerExt;
     this.pending = [];
     this.lastMs = null;
-    this.kind = timerExt ? "GPU" : "finish";
+    this.kind = timerExt ? "GPU" : "wall";
   }
 
   /** Time `draw()`; returns nothing, updates `lastMs` when a measurement is ready. */
@@ -26,7 +35,7 @@ export class FrameTimer {
     }
     const start = performance.now();
     draw();
-    gl.finish();
+    syncGpu(gl);
     this.lastMs = performance.now() - start;
   }
 
@@ -41,15 +50,15 @@ export class FrameTimer {
   }
 }
 
-/** Median ms of `frames` finish()-timed runs of `draw` after one warm-up run. */
+/** Median wall ms of `frames` runs of `draw`, each waited for, after one warm-up run. */
 export function timeFrames(gl, draw, frames = 5) {
   draw();
-  gl.finish();
+  syncGpu(gl);
   const times = [];
   for (let k = 0; k < frames; k++) {
     const start = performance.now();
     draw();
-    gl.finish();
+    syncGpu(gl);
     times.push(performance.now() - start);
   }
   times.sort((a, b) => a - b);

@@ -39,7 +39,7 @@ export async function measureTiers(editor) {
     const pixels = editor.renderFloat(ew, eh, tier);
     return { tier, ms: times[tier], psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay), meanAbs: meanAbsRgb(pixels, reference.pixels) };
   });
-  return { rows, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing: "finish" };
+  return { rows, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing: "wall, one-pixel read-back" };
 }
 
 export class TradePanel {

@@ -1,0 +1,171 @@
+"""Browser benchmark (not a test): per-tier editor frame time at 1280×720 for the 40k-vertex
+sphere and the cloth mesh beside three.js MeshStandardMaterial on the same mesh, camera and
+resolution in the same Chromium, and paint stroke → updated frame latency in frames.
+
+    npm install --prefix tests/bench_browser     # three.js, this benchmark's only dependency
+    .venv/bin/python tests/bench_browser/bench.py [--frames N] [--json out.json]
+
+Prints a table of median frame times (each frame waited for by a one-pixel read-back) and the ratios tier/three.js. Numbers
+are from one run on one machine; compare ratios, not absolute times.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import httpx
+from playwright.sync_api import sync_playwright
+
+HERE = Path(__file__).resolve().parent
+CHROMIUM = "/usr/bin/chromium"
+FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+         "--disable-component-update", "--disable-sync"]
+MESHES = {"sphere": {"subdivisions": 6}, "cloth": {}}
+TIERS = ("ndf", "vertex", "pixel")
+WIDTH, HEIGHT = 1280, 720
+BASELINE_ORIGIN = "http://three.bench.invalid/"
+
+
+def start_server(data: str) -> tuple[subprocess.Popen, str]:
+    env = {**os.environ, "PYOPENGL_PLATFORM": "egl"}
+    process = subprocess.Popen([sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", data,
+                                "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    for line in process.stdout:
+        match = re.search(r"serving (http://\S+/)", line)
+        if match:
+            url = match.group(1)
+            for _ in range(100):
+                try:
+                    if httpx.get(url + "healthz", timeout=2).status_code == 200:
+                        return process, url
+                except httpx.HTTPError:
+                    time.sleep(0.2)
+    process.kill()
+    raise SystemExit("ndfshade serve did not start")
+
+
+def serve_baseline_files(route) -> None:
+    """Answer the baseline page's requests from this folder (three.js from node_modules)."""
+    relative = route.request.url[len(BASELINE_ORIGIN):].split("?")[0] or "three.html"
+    path = (HERE / relative).resolve()
+    if HERE not in path.parents or not path.is_file():
+        route.fulfill(status=404, body="not found")
+        return
+    kind = "text/html" if path.suffix == ".html" else "text/javascript"
+    route.fulfill(status=200, body=path.read_bytes(), headers={"content-type": kind})
+
+
+NDFS = {"isotropic Beckmann": ("beckmann", {"mx": 0.3, "my": 0.3}),
+        "anisotropic GGX": ("ggx", {"ax": 0.15, "ay": 0.45})}
+
+
+def median(values: list[float]) -> float:
+    ordered = sorted(values)
+    return ordered[len(ordered) // 2]
+
+
+def frame_times(browser, url: str, rounds: int, frames: int) -> dict:
+    """Per mesh: three.js and every (NDF, tier) of the editor, measured in interleaved rounds
+    so load from other processes on the machine hits all of them alike."""
+    editor = browser.new_page(viewport={"width": 1600, "height": 900})
+    editor.goto(url)
+    editor.wait_for_function("() => !!window.ndfshade")
+    editor.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", [WIDTH, HEIGHT])
+    three = browser.new_page(viewport={"width": 1300, "height": 760})
+    three.route(BASELINE_ORIGIN + "**", serve_baseline_files)
+    three.goto(BASELINE_ORIGIN + "three.html")
+    three.wait_for_function("() => window.threeReady === true")
+    results = {}
+    for mesh, params in MESHES.items():
+        query = "&".join(f"{k}={v}" for k, v in params.items())
+        response = httpx.get(f"{url}api/builtin-meshes/{mesh}?attributes=normal&{query}", timeout=120)
+        if response.status_code != 200:
+            raise SystemExit(f"the server could not pack {mesh}: {response.text}")
+        packed = response.content
+        three.evaluate("(b) => window.threeBench.load(b)", base64.b64encode(packed).decode())
+        editor.evaluate("(m) => window.ndfshade.setState({scene: {mesh: {builtin: m}}})", mesh)
+        editor.evaluate("() => window.ndfshade.idle()")
+        samples: dict[str, list[float]] = {"three.js": []}
+        for _ in range(rounds):
+            samples["three.js"].append(three.evaluate("(n) => window.threeBench.time(n)", frames))
+            for label, (preset, preset_params) in NDFS.items():
+                editor.evaluate("([p, q]) => window.ndfshade.loadPreset(p, q)", [preset, preset_params])
+                editor.evaluate("() => window.ndfshade.idle()")
+                for tier in TIERS:
+                    time_ms = editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [tier, frames])
+                    samples.setdefault(f"{label}/{tier}", []).append(time_ms)
+        results[mesh] = {"vertices": editor.evaluate("() => window.ndfshade.getState().meshVertexCount"),
+                         **{key: median(values) for key, values in samples.items()}}
+    latency = stroke_latency(editor)
+    editor.close()
+    three.close()
+    return results, latency
+
+
+def stroke_latency(page) -> dict:
+    """Drag across the paint canvas with the real mouse; frames until each edit is drawn."""
+    page.evaluate("() => window.ndfshade.setState({scene: {mesh: {builtin: 'sphere'}}})")
+    page.evaluate("() => window.ndfshade.idle()")
+    page.evaluate("() => window.ndfshade.startStrokeProbe()")
+    start = page.evaluate("() => window.ndfshade.ndfToClient(-0.5, 0.2)")
+    end = page.evaluate("() => window.ndfshade.ndfToClient(0.5, -0.2)")
+    page.mouse.move(start["x"], start["y"])
+    page.mouse.down()
+    steps = 20
+    for k in range(1, steps + 1):
+        page.mouse.move(start["x"] + (end["x"] - start["x"]) * k / steps, start["y"] + (end["y"] - start["y"]) * k / steps)
+        page.wait_for_timeout(30)
+    page.mouse.up()
+    page.evaluate("() => window.ndfshade.idle()")
+    latencies = page.evaluate("() => window.ndfshade.strokeLatencies()")
+    page.evaluate("() => window.ndfshade.stopStrokeProbe()")
+    latencies.sort()
+    return {"events": len(latencies), "median_frames": latencies[len(latencies) // 2] if latencies else None,
+            "max_frames": max(latencies) if latencies else None}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=5, help="interleaved measurement rounds (median)")
+    parser.add_argument("--frames", type=int, default=3, help="timed frames per measurement (median)")
+    parser.add_argument("--json", type=Path, help="also write the results here")
+    args = parser.parse_args()
+    if not (HERE / "node_modules" / "three" / "build" / "three.module.js").exists():
+        raise SystemExit("three.js is missing: npm install --prefix tests/bench_browser")
+    with tempfile.TemporaryDirectory() as data:
+        process, url = start_server(data)
+        try:
+            with sync_playwright() as playwright:
+                browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+                results, latency = frame_times(browser, url, args.rounds, args.frames)
+                version = browser.version
+                browser.close()
+        finally:
+            process.terminate()
+            process.wait(timeout=15)
+    print(f"Chromium {version}, {WIDTH}×{HEIGHT}, median over {args.rounds} interleaved rounds of "
+          f"{args.frames} waited-for frames; ratio = editor frame / three.js MeshStandardMaterial frame")
+    print(f"{'mesh':7} {'vertices':>8} {'three.js':>9}  {'NDF':18} " + " ".join(f"{t:>16}" for t in TIERS))
+    for mesh, row in results.items():
+        for label in NDFS:
+            cells = " ".join(f"{row[f'{label}/{t}']:7.1f} ms {row[f'{label}/{t}'] / row['three.js']:4.2f}×" for t in TIERS)
+            print(f"{mesh:7} {row['vertices']:>8} {row['three.js']:6.1f} ms  {label:18} {cells}")
+    print(f"paint stroke → updated frame: median {latency['median_frames']} frame(s), "
+          f"max {latency['max_frames']} over {latency['events']} pointer events")
+    if args.json:
+        args.json.write_text(json.dumps({"frame_ms": results, "stroke_latency": latency,
+                                         "width": WIDTH, "height": HEIGHT, "chromium": version}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
