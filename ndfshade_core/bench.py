@@ -10,7 +10,7 @@ with numpy/trimesh. Targets are ratios and dB from this one run.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from statistics import median
 from typing import Any, Callable
 
@@ -100,6 +100,10 @@ def scene_rows(case: BenchScene, settings: Settings) -> list[dict[str, Any]]:
     for label, overrides in TIER_RUNS + term_runs:
         options = RenderOptions(tier=label.split(",")[0], **overrides)
         runs[label] = ("tier", lambda options=options: render_gl(case.scene, case.material, options, case.mesh))
+    if term_runs:  # what the second light costs the ndf tier (no error column: another scene)
+        one_light = replace(case.scene, lights=case.scene.lights[:1])
+        runs["ndf, first light only"] = ("cost", lambda: render_gl(one_light, case.material, RenderOptions(tier="ndf"),
+                                                                   case.mesh))
     for label, baseline in ((DEFAULT_SHADER, DefaultShaderFloat), (SHIPPED_SHADER, DefaultShaderShipped),
                             (UNLIT, UnlitTextureDraw)):
         runs[label] = ("baseline", baseline(case))
