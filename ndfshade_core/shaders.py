@@ -62,8 +62,12 @@ class ShaderVariant:
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
             raise InputError(f"no GL shader for tier {self.tier!r} (use one of {', '.join(GL_TIERS)})", "tier")
-        if not (isinstance(self.num_lights, int) and 1 <= self.num_lights <= MAX_LIGHTS):
+        if not (isinstance(self.num_lights, int) and not isinstance(self.num_lights, bool)
+                and 1 <= self.num_lights <= MAX_LIGHTS):
             raise InputError(f"must be 1 to {MAX_LIGHTS}", "lights")
+        for switch in fields(self):
+            if switch.type in ("bool", bool) and not isinstance(getattr(self, switch.name), bool):
+                raise InputError("must be true or false", switch.name)
         drop_s = self.tier == "ndf"
         normalized = {
             "shadowing": self.shadowing and not drop_s,

@@ -81,7 +81,8 @@ def test_switches_that_cannot_apply_are_normalized_away():
 
 
 @pytest.mark.parametrize("fields, field", [({"tier": "reference"}, "tier"), ({"num_lights": 0}, "lights"),
-                                           ({"num_lights": 5}, "lights"), ({"colour": 1}, "variant")])
+                                           ({"num_lights": 5}, "lights"), ({"colour": 1}, "variant"),
+                                           ({"fresnel": "yes"}, "fresnel"), ({"num_lights": True}, "lights")])
 def test_bad_variants_are_refused_naming_the_field(fields, field):
     with pytest.raises(InputError) as caught:
         ShaderVariant.from_json(fields)
