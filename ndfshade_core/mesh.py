@@ -28,7 +28,8 @@ from .mesh_cache import MeshCache, mesh_id
 from .mesh_clean import clean_mesh
 from .mesh_gltf import check_glb, check_gltf
 from .mesh_headers import Declared, check_obj, check_off, check_ply, check_stl
-from .mesh_limits import FIELD, MeshLimits, check_size, check_triangles, normalize_type, refuse_archive
+from .mesh_limits import (FIELD, MeshLimits, check_parts, check_size, check_triangles, normalize_type,
+                          refuse_archive)
 from .mesh_packing import pack_mesh, unpack_mesh
 from .meshdata import MeshData
 
@@ -129,6 +130,7 @@ def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
     except Exception as error:  # noqa: BLE001 - any parser failure on untrusted bytes is bad input
         reason = str(error).strip().splitlines()[0][:160] if str(error).strip() else type(error).__name__
         raise InputError(f"could not read the {kind.upper()} file: {reason}", FIELD) from None
+    check_parts(len(parts), limits, "mesh parts")
     vertices_total = sum(len(getattr(mesh, "vertices", ())) for _, mesh in parts)
     parts = [(transform, mesh) for transform, mesh in parts if isinstance(mesh, trimesh.Trimesh)]
     faces_total = sum(len(mesh.faces) for _, mesh in parts)

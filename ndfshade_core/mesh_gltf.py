@@ -14,7 +14,7 @@ import struct
 from typing import Any
 
 from .errors import InputError
-from .mesh_limits import FIELD, MeshLimits, check_triangles
+from .mesh_limits import FIELD, MeshLimits, check_parts, check_triangles
 
 GLB_MAGIC = b"glTF"
 GLB_HEADER = struct.Struct("<4sII")
@@ -62,7 +62,10 @@ def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool) -> None
     for index, buffer in enumerate(buffers if isinstance(buffers, list) else []):
         if isinstance(buffer, dict) and "uri" not in buffer and not (index == 0 and has_bin):
             raise InputError(f"glTF buffers[{index}] has no uri and is not the GLB binary chunk", FIELD)
-    check_triangles(declared_triangles(tree), limits, declared=True)
+    check_parts(len(_list(tree, "nodes")), limits, "scene nodes")
+    triangles, parts = declared_triangles(tree)
+    check_parts(parts, limits, "mesh primitive instances")
+    check_triangles(triangles, limits, declared=True)
 
 
 def _refuse_external(tree: dict[str, Any]) -> None:
@@ -99,17 +102,18 @@ def _list(node: Any, key: str) -> list[Any]:
     return value if isinstance(value, list) else []
 
 
-def declared_triangles(tree: dict[str, Any]) -> int:
-    """Triangles the accessors declare, each mesh counted once per node that instances it."""
+def declared_triangles(tree: dict[str, Any]) -> tuple[int, int]:
+    """(triangles, primitive instances) the tree declares, each mesh counted once per node using it."""
     accessors = _list(tree, "accessors")
 
     def accessor_count(index: Any) -> int:
         valid = isinstance(index, int) and 0 <= index < len(accessors) and isinstance(accessors[index], dict)
         return _count(accessors[index].get("count")) if valid else 0
 
-    per_mesh = []
+    per_mesh, primitives = [], []
     for mesh in _list(tree, "meshes"):
         triangles = 0
+        primitives.append(len(_list(mesh, "primitives")))
         for primitive in _list(mesh, "primitives"):
             if not isinstance(primitive, dict):
                 continue
@@ -124,4 +128,5 @@ def declared_triangles(tree: dict[str, Any]) -> int:
         index = node.get("mesh") if isinstance(node, dict) else None
         if isinstance(index, int) and 0 <= index < len(per_mesh):
             instances[index] += 1
-    return sum(t * max(n, 1) for t, n in zip(per_mesh, instances))
+    return (sum(t * max(n, 1) for t, n in zip(per_mesh, instances)),
+            sum(p * max(n, 1) for p, n in zip(primitives, instances)))

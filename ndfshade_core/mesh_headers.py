@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .mesh_limits import FIELD, MeshLimits, check_triangles
+from .mesh_limits import FIELD, MeshLimits, check_parts, check_triangles
 
 HEADER_SEARCH_BYTES = 1 << 20
 PLY_SIZES = {"char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 2, "ushort": 2,
@@ -164,13 +164,14 @@ def check_off(data: bytes, limits: MeshLimits) -> Declared:
 
 
 def check_obj(data: bytes, limits: MeshLimits) -> None:
-    """Count the triangles of the `f` lines (n indices → n − 2) and refuse the invalid face index 0.
+    """Count the triangles of the `f` lines (n indices → n − 2) and the material switches; refuse index 0.
 
     Vectorized over the bytes from the first face line on (OBJ writers put vertices first):
     a regular expression over a 40 MB file costs about as much as parsing it.
     """
     lines = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
     check_triangles(lines, limits, declared=True)     # a lower bound, before allocating anything
+    check_parts(data.count(b"usemtl"), limits, "material switches (usemtl)")
     if not lines:
         return
     starts = [i for i in (data.find(b"\nf "), data.find(b"\nf\t")) if i >= 0]

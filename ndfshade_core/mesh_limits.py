@@ -25,10 +25,16 @@ FIELD = "file"
 
 @dataclass(frozen=True)
 class MeshLimits:
-    """Upload bounds: file size in bytes and triangles after triangulation (and instancing)."""
+    """Upload bounds: file size in bytes, triangles after triangulation (and instancing), and parts.
+
+    A part is a glTF node or primitive instance, or an OBJ material switch (`usemtl`): trimesh
+    spends Python-level work on each (OBJ material groups cost it quadratic time: 4000 took
+    4.6 s here), so a small file could otherwise hold a worker for minutes.
+    """
 
     max_bytes: int = 64 * MIB
     max_triangles: int = 2_000_000
+    max_parts: int = 2000
 
 
 def normalize_type(file_type: str) -> str:
@@ -63,3 +69,9 @@ def check_triangles(count: int, limits: MeshLimits, declared: bool) -> None:
     if count > limits.max_triangles:
         what = "the file declares" if declared else "the mesh has"
         raise InputError(f"{what} {count} triangles; the limit is {limits.max_triangles}", FIELD)
+
+
+def check_parts(count: int, limits: MeshLimits, what: str) -> None:
+    """Refuse more than `limits.max_parts` parts; `what` names them for the message."""
+    if count > limits.max_parts:
+        raise InputError(f"the file has {count} {what}; the limit is {limits.max_parts}", FIELD)

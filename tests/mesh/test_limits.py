@@ -8,6 +8,7 @@ names the claimed count and the limit instead.
 from __future__ import annotations
 
 import dataclasses
+import json
 
 import numpy as np
 import pytest
@@ -31,6 +32,7 @@ def refused(data: bytes, kind: str, limits: MeshLimits) -> str:
 def test_defaults() -> None:
     limits = MeshLimits()
     assert limits.max_bytes == 64 * 1024 * 1024 and limits.max_triangles == 2_000_000
+    assert limits.max_parts == 2000
     with pytest.raises(dataclasses.FrozenInstanceError):
         limits.max_bytes = 1   # type: ignore[misc]
 
@@ -142,3 +144,34 @@ def test_binary_ply_polygons_counted_from_the_body_size() -> None:
     data = mb.ply_header("binary_little_endian", 60, 2) + ring + polygon * 2
     assert refused(data, "ply", SMALL) == "the file declares 116 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "ply", MeshLimits(max_triangles=116)).faces) == 116
+
+
+FEW_PARTS = MeshLimits(max_parts=10)
+
+
+def test_gltf_scene_nodes_counted_before_parsing() -> None:
+    nodes = [{"mesh": 0}] + [{"name": f"empty {i}"} for i in range(10)]
+    assert refused(mb.gltf(mb.TRIANGLE, [[0, 1, 2]], nodes=nodes), "gltf", FEW_PARTS) == \
+        "the file has 11 scene nodes; the limit is 10"
+
+
+def test_gltf_primitive_instances_counted_before_parsing() -> None:
+    tree = json.loads(mb.gltf(mb.TRIANGLE, [[0, 1, 2]], nodes=[{"mesh": 0}] * 4))
+    tree["meshes"][0]["primitives"] *= 3
+    data = json.dumps(tree).encode()
+    assert refused(data, "gltf", FEW_PARTS) == "the file has 12 mesh primitive instances; the limit is 10"
+    assert len(load_mesh_bytes(data, "gltf", MeshLimits(max_parts=12)).faces) == 12
+
+
+def _obj_with_materials(count: int) -> bytes:
+    lines = []
+    for i in range(count):
+        lines += [f"usemtl m{i}", f"v {i} 0 0", f"v {i + 1} 0 0", f"v {i} 1 0", f"f {3 * i + 1} {3 * i + 2} {3 * i + 3}"]
+    return ("\n".join(lines) + "\n").encode()
+
+
+def test_obj_material_switches_counted_before_parsing() -> None:
+    """Each usemtl starts a part (trimesh's cost grows with their square)."""
+    assert refused(_obj_with_materials(11), "obj", FEW_PARTS) == \
+        "the file has 11 material switches (usemtl); the limit is 10"
+    assert len(load_mesh_bytes(_obj_with_materials(10), "obj", FEW_PARTS).faces) == 10
