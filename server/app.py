@@ -104,7 +104,7 @@ def create_app(config: ServerConfig) -> FastAPI:
     """The application; the worker pools start and stop with its lifespan."""
     limits = config.limits
     store = Store(config.data_dir)
-    cache = DiskCache(config.data_dir / "cache")
+    cache = DiskCache(config.data_dir / "cache", limits.cache_bytes)
     pools = {"render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s),
              "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.ingest_timeout_s)}
     flights = SingleFlight()

@@ -20,6 +20,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``queue`` | 64 | jobs waiting in each pool before the server answers 503 + Retry-After |
 | ``render_timeout_s`` | 60 | seconds a render may run before its worker is killed and replaced (504) |
 | ``ingest_timeout_s`` | 60 | the same for decoding or packing one upload |
+| ``cache_bytes`` | 1 GiB | disk used by cached thumbnails and packed meshes (least recently used go first) |
 
 Bodies over a byte limit get 413 before any parsing; everything else over a limit gets 400
 naming the field.
@@ -56,6 +57,7 @@ class Limits:
     queue: int = 64
     render_timeout_s: float = 60.0
     ingest_timeout_s: float = 60.0
+    cache_bytes: int = 1024 * MIB
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Limits":

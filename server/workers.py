@@ -63,7 +63,6 @@ class WorkerPool:
         self._slots = [_Slot(self, index) for index in range(size)]
         self._lock = threading.Lock()
         self._closed = False
-        self._busy = 0
         self._mean_s = 0.5
         self.completed = 0
         self.restarts = 0
@@ -96,7 +95,8 @@ class WorkerPool:
     def stats(self) -> dict[str, Any]:
         """Pool state for /healthz."""
         return {"size": self.size, "alive": sum(slot.alive() for slot in self._slots),
-                "ready": sum(slot.alive() and slot.ready for slot in self._slots), "busy": self._busy,
+                "ready": sum(slot.alive() and slot.ready for slot in self._slots),
+                "busy": sum(slot.busy for slot in self._slots),
                 "queued": self._jobs.qsize(), "completed": self.completed, "restarts": self.restarts,
                 "last_restart_s": self.last_restart_s}
 
@@ -115,13 +115,8 @@ class WorkerPool:
         for slot in self._slots:
             slot.stop()
 
-    def _began(self) -> None:
-        with self._lock:
-            self._busy += 1
-
     def _ended(self, seconds: float) -> None:
         with self._lock:
-            self._busy -= 1
             self.completed += 1
             self._mean_s = 0.8 * self._mean_s + 0.2 * seconds
 
@@ -140,6 +135,7 @@ class _Slot:
         self.process: multiprocessing.process.BaseProcess | None = None
         self.conn: Connection | None = None
         self.ready = False
+        self.busy = False  # a job has been handed to the worker process and not answered yet
         self.thread = threading.Thread(target=self._loop, name=f"{pool.role}-slot-{index}", daemon=True)
 
     def start(self) -> None:
@@ -207,7 +203,6 @@ class _Slot:
             if not future.set_running_or_notify_cancel():
                 continue
             began = time.perf_counter()
-            self.pool._began()
             try:
                 result = self._run(job)
             except BaseException as exc:  # noqa: BLE001 - every failure goes back to the waiting request
@@ -231,6 +226,7 @@ class _Slot:
         assert self.conn is not None
         try:
             self.conn.send(job)
+            self.busy = True
             if not self.conn.poll(self.pool.timeout_s):
                 self._kill()
                 raise JobTimeout(f"the {self.pool.role} job took longer than {self.pool.timeout_s:g} s and was "
@@ -240,6 +236,8 @@ class _Slot:
             self._kill()
             raise WorkerCrashed(f"the {self.pool.role} worker died during this job; it is being restarted, "
                                 "try again") from None
+        finally:
+            self.busy = False
         status = reply[0]
         if status == "ok":
             return reply[1]

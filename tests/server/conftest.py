@@ -18,6 +18,7 @@ from ndfshade_core.material import Material
 from ndfshade_core.ndf.presets import PRESETS
 
 START_TIMEOUT_S = 60.0
+CACHE_BYTES = 256 * 1024
 
 
 class LiveServer:
@@ -90,9 +91,10 @@ def start_server(data_dir: Path, **env: str) -> LiveServer:
 
 @pytest.fixture(scope="session")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
-    """The shared server, with small upload limits so over-limit tests stay cheap."""
+    """The shared server, with small limits so over-limit tests stay cheap."""
     live = start_server(tmp_path_factory.mktemp("data"), mesh_bytes=str(2 * 1024 * 1024),
-                        json_bytes=str(1024 * 1024), image_bytes=str(256 * 1024), json_depth="16")
+                        json_bytes=str(1024 * 1024), image_bytes=str(256 * 1024), json_depth="16",
+                        cache_bytes=str(CACHE_BYTES))
     yield live
     live.stop()
 

@@ -10,7 +10,7 @@ from html.parser import HTMLParser
 import numpy as np
 from PIL import Image
 
-from .conftest import LiveServer, material_json
+from .conftest import CACHE_BYTES, LiveServer, material_json
 
 HOSTILE_NAME = """<img src=x onerror=alert(1)>"'&</title><script>alert(2)</script>"""
 
@@ -106,6 +106,21 @@ def test_thumbnails_are_cached_by_their_parameters(server: LiveServer) -> None:
     assert server.client.get("/healthz").json()["workers"]["completed"] == completed  # served from disk
     other = server.client.get(f"{base}?size=40&mesh=plane&tier=vertex")
     assert decode_png(other.content).shape == (40, 40, 3) and other.content != first.content
+
+
+def test_thumbnail_cache_stays_within_its_budget(server: LiveServer) -> None:
+    material_id = server.client.post("/api/materials", json=material_json("velvet", name="many")).json()["id"]
+    sizes = range(300, 313)
+    served = 0
+    for size in sizes:
+        answer = server.client.get(f"/api/materials/{material_id}/thumbnail.png?size={size}&tier=ndf")
+        assert answer.status_code == 200 and decode_png(answer.content).shape == (size, size, 3)
+        served += len(answer.content)
+    assert served > CACHE_BYTES  # so the cache had to evict
+    held = sum(path.stat().st_size for path in (server.data_dir / "cache").glob("*/*"))
+    assert 0 < held <= CACHE_BYTES
+    first = server.client.get(f"/api/materials/{material_id}/thumbnail.png?size={sizes[0]}&tier=ndf")
+    assert first.status_code == 200  # evicted or not, it is still served
 
 
 def test_editor_page_is_served(server: LiveServer) -> None:
