@@ -14,6 +14,11 @@ import threading
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 _local = threading.local()
+
+
+class GLUnavailableError(RuntimeError):
+    """No EGL context could be made on this machine."""
+
 _KEPT_ALIVE: list[object] = []  # every platform ever made; never collected, never deleted
 
 
@@ -21,10 +26,17 @@ def make_current() -> object:
     """Make this thread's EGL context current (creating it the first time); returns it."""
     platform = getattr(_local, "platform", None)
     if platform is None or getattr(_local, "pid", None) != os.getpid():
-        from pyrender.platforms import egl
+        try:
+            from pyrender.platforms import egl
 
-        platform = egl.EGLPlatform(1, 1, device=egl.get_device_by_index(int(os.environ.get("EGL_DEVICE_ID", "0"))))
-        platform.init_context()
+            device = egl.get_device_by_index(int(os.environ.get("EGL_DEVICE_ID", "0")))
+            platform = egl.EGLPlatform(1, 1, device=device)
+            platform.init_context()
+        except Exception as exc:
+            raise GLUnavailableError(
+                f"headless OpenGL (EGL) is not available ({type(exc).__name__}: {exc}); the GL tiers need "
+                "Mesa's EGL (Debian: libegl1 libgl1-mesa-dri) with PYOPENGL_PLATFORM=egl, or use --tier reference"
+            ) from exc
         _KEPT_ALIVE.append(platform)
         _local.platform, _local.pid = platform, os.getpid()
     platform.make_current()
