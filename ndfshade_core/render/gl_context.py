@@ -14,12 +14,11 @@ import threading
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 _local = threading.local()
+_KEPT_ALIVE: list[object] = []  # every platform ever made; never collected, never deleted
 
 
 class GLUnavailableError(RuntimeError):
     """No EGL context could be made on this machine."""
-
-_KEPT_ALIVE: list[object] = []  # every platform ever made; never collected, never deleted
 
 
 def make_current() -> object:
