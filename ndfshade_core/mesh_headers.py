@@ -32,8 +32,8 @@ OBJ_TOKEN_AFTER = np.zeros(256, bool)
 OBJ_TOKEN_AFTER[[ord(" "), ord("\t"), ord("/"), ord("\r"), NEWLINE]] = True
 OBJ_BLANK = np.zeros(256, bool)
 OBJ_BLANK[[ord(" "), ord("\t")]] = True
-OBJ_SEPARATOR = OBJ_BLANK.copy()
-OBJ_SEPARATOR[[ord("\r"), NEWLINE]] = True
+WORD_SEPARATOR = OBJ_BLANK.copy()
+WORD_SEPARATOR[[ord("\r"), NEWLINE]] = True
 
 
 @dataclass(frozen=True)
@@ -91,9 +91,9 @@ def _read_ply_header(data: bytes) -> tuple[str, list[PlyElement], int]:
 def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
     """Refuse too many faces or a body too short for the declared elements, from the header alone.
 
-    In a binary PLY whose only list is the faces' vertex indices, every index beyond a
-    face's third adds one triangle and a fixed number of bytes, so the body size gives the
-    exact triangle count of polygon faces too.
+    In a PLY whose only list is the faces' vertex indices, every index beyond a face's third
+    adds one triangle and a fixed number of bytes (binary) or one word (ASCII), so the body
+    gives the exact triangle count of polygon faces too.
     """
     encoding, elements, body_start = _read_ply_header(data)
     counts = {name: count for name, count, _ in elements}
@@ -114,11 +114,21 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
         needed_bytes = max(0, 2 * needed_tokens - 1)   # a digit and a separator per number
     if body < needed_bytes:
         raise _truncated("PLY", f"{vertices} vertices and {faces} faces", needed_bytes, body)
+    exact_polygons = len(lists) == 1 and lists[0][0] == 3
     if encoding == "ascii":
+        if exact_polygons:   # likewise one more word per extra index
+            extra = _word_count(np.frombuffer(data, np.uint8, offset=body_start)) - needed_tokens
+            check_triangles(faces + max(extra, 0), limits, declared=True)
         return Declared(vertices, faces)
-    if len(lists) == 1 and lists[0][0] == 3:
+    if exact_polygons:
         check_triangles(faces + (body - needed_bytes) // lists[0][1], limits, declared=True)
     return None
+
+
+def _word_count(text: np.ndarray) -> int:
+    """Blank-separated words in ASCII bytes."""
+    blank = WORD_SEPARATOR[text]
+    return int(np.count_nonzero(blank[:-1] & ~blank[1:])) + int(len(text) > 0 and not blank[0])
 
 
 def check_stl(data: bytes, limits: MeshLimits) -> None:
@@ -193,7 +203,7 @@ def _obj_face_lines(padded: np.ndarray, newlines: np.ndarray) -> np.ndarray:
 
 def _obj_triangles(padded: np.ndarray, newlines: np.ndarray) -> int:
     """Σ (words − 3) over `f` lines: "f" and n index words make n − 2 triangles (comment words count too)."""
-    separator = OBJ_SEPARATOR[padded]
+    separator = WORD_SEPARATOR[padded]
     word_starts = separator[:-1] & ~separator[1:]      # [i]: a word starts at i + 1
     words = np.add.reduceat(word_starts, newlines[:-1], dtype=np.int64)
     return int(np.maximum(words[_obj_face_lines(padded, newlines)] - 3, 0).sum())

@@ -106,14 +106,22 @@ def test_obj_polygons_counted_as_triangles_before_parsing() -> None:
     assert len(load_mesh_bytes(data, "obj", MeshLimits(max_triangles=116)).faces) == 116
 
 
-def test_ply_polygons_checked_after_parsing() -> None:
-    """A PLY header counts polygons, not triangles: the triangulated total is checked after the parse."""
-    ring = _ring(60)
+def test_ascii_ply_polygons_counted_from_the_words() -> None:
+    """Each index beyond a face's third is one more word and one more triangle: 2 × 60-gons = 116."""
     polygon = "60 " + " ".join(map(str, range(60)))
-    data = mb.ply_header("ascii", 60, 2) + ("\n".join(" ".join(map(str, v)) for v in ring) + "\n"
+    data = mb.ply_header("ascii", 60, 2) + ("\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n"
                                            + f"{polygon}\n{polygon}\n").encode()
-    assert refused(data, "ply", SMALL) == "the mesh has 116 triangles; the limit is 100"
+    assert refused(data, "ply", SMALL) == "the file declares 116 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "ply", MeshLimits(max_triangles=116)).faces) == 116
+
+
+def test_polygons_checked_after_parsing() -> None:
+    """An OFF header counts polygons, not triangles: the triangulated total is checked after the parse."""
+    polygon = "60 " + " ".join(map(str, range(60)))
+    data = (f"OFF\n60 2 0\n" + "\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n"
+            + f"{polygon}\n{polygon}\n").encode()
+    assert refused(data, "off", SMALL) == "the mesh has 116 triangles; the limit is 100"
+    assert len(load_mesh_bytes(data, "off", MeshLimits(max_triangles=116)).faces) == 116
 
 
 def test_exactly_at_the_triangle_limit_loads() -> None:
