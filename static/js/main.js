@@ -143,7 +143,7 @@ async function boot() {
   if (!restored) restored = await editor.restoreSession();
   if (!restored) {
     editor.ndf = ndfFromRaw(PRESETS.ggx.make(256, { ax: 0.15, ay: 0.45 }), 256, 256);
-    editor.params = { ...editor.params, name: "brushed silver", kd: [0.08, 0.08, 0.09], f0: [0.95, 0.93, 0.88] };
+    editor.params = { ...editor.params, name: "brushed silver", kd: [0.08, 0.08, 0.09], ks: [0.35, 0.35, 0.35], f0: [0.95, 0.93, 0.88] };
   }
   editor.ndfChanged();
   editor.changed();

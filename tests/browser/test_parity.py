@@ -49,9 +49,32 @@ def test_browser_geometry_is_the_servers(editor, server_url):
     assert disagree.sum() <= 0.01 * disagree.size, f"{disagree.sum()} pixels differ in coverage"
 
 
-@pytest.mark.parametrize("setup", ["anisotropic preset", "isotropic, two lights, vertex NDF coords"])
-def test_browser_matches_server_in_every_tier(editor, server_url, setup):
-    if setup != "anisotropic preset":
+def checker_png(path) -> None:
+    """An sRGB 16×16 two-colour checker (8-bit RGB PNG) for the diffuse texture."""
+    import png
+
+    ij = np.add.outer(np.arange(16) // 4, np.arange(16) // 4) % 2
+    rows = np.where(ij[..., None] == 1, [230, 120, 40], [30, 90, 200]).astype(np.uint8)
+    with open(path, "wb") as handle:
+        png.Writer(16, 16, greyscale=False).write(handle, rows.reshape(16, -1).tolist())
+
+
+SETUPS = ["anisotropic preset", "isotropic, two lights, vertex NDF coords", "torus, diffuse texture, UV tangents"]
+
+
+@pytest.mark.parametrize("setup", SETUPS)
+def test_browser_matches_server_in_every_tier(editor, server_url, setup, tmp_path):
+    if setup == SETUPS[2]:
+        texture = tmp_path / "checker.png"
+        checker_png(texture)
+        editor.page.set_input_files("#diffuse-texture", str(texture))
+        editor.page.select_option("#mesh", "torus")
+        editor.page.select_option("#tangent-source", "uv")
+        editor.set_state({"params": {"kd": [0.6, 0.6, 0.6]}, "view": {"pitch": 0.6}})
+        variant = editor.state()["variant"]
+        assert variant["diffuseTexture"] and variant["tangentFromUv"], variant
+        assert editor.state()["meshVertexCount"] == 129 * 49  # the torus, with uv and tangent buffers
+    if setup == SETUPS[1]:
         editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.25, my: 0.25})")
         editor.set_state({"scene": {"lights": [
             {"type": "directional", "vector": [1, 1, 1], "color": [1, 0.9, 0.8], "intensity": 2},
@@ -67,3 +90,17 @@ def test_browser_matches_server_in_every_tier(editor, server_url, setup):
     results["pixel vs reference"] = psnr(display(editor.render_float(WIDTH, HEIGHT, "pixel"), scene["exposure"]),
                                          display(reference, scene["exposure"]))
     assert all(db >= PARITY_DB for db in results.values()), results
+
+
+def test_trade_panel_measures_every_tier_against_the_reference(editor):
+    editor.page.click("#measure")
+    editor.page.wait_for_selector("#trade-table tbody tr")
+    assert editor.page.locator("#trade-table tbody tr").count() == 3
+    assert editor.page.is_hidden("#error")
+    result = editor.call("() => window.ndfshade.measureTiers()")
+    rows = {row["tier"]: row for row in result["rows"]}
+    assert set(rows) == {"ndf", "vertex", "pixel"}
+    assert all(0 < row["ms"] < 60000 for row in rows.values())
+    assert rows["pixel"]["psnr"] >= PARITY_DB
+    assert rows["ndf"]["psnr"] < rows["pixel"]["psnr"], "dropping S must cost accuracy"
+    assert rows["ndf"]["meanAbs"] > rows["pixel"]["meanAbs"]

@@ -4,11 +4,10 @@
  * intensity. Directions are stored in world space.
  */
 
-import { el, fmt } from "./dom.js";
+import { byId, el, fmt } from "./dom.js";
 import { add, cameraBasis, diskToHemisphere, dot, normalize, scale } from "../math.js";
 import { hexToLinear, linearToHex } from "../colour.js";
 import { MAX_LIGHTS } from "../app/state.js";
-import { byId } from "./dom.js";
 
 const GIZMO = 96;
 
@@ -60,9 +59,15 @@ export class LightsPanel {
     });
     const remove = el("button", { type: "button", disabled: this.editor.scene.lights.length <= 1 }, "remove");
     remove.addEventListener("click", () => editor.setLights(editor.scene.lights.filter((_, i) => i !== index)));
-    const label = el("span", { className: "readout" }, `${light.type} ${light.vector.map((c) => fmt(c, 3)).join(", ")}`);
+    const header = el("div", { className: "light-head" });
+    header.append(el("strong", {}, `light ${index + 1}`), remove);
+    const colourLabel = el("label", {}, "colour ");
+    colourLabel.append(colour);
+    const intensityLabel = el("label", {}, "intensity ");
+    intensityLabel.append(intensity);
+    const direction = el("span", { className: "readout" }, `towards ${light.vector.map((c) => fmt(c, 3)).join(", ")}`);
     const controls = el("div");
-    controls.append(el("strong", {}, `light ${index + 1}`), el("label", {}, "colour "), colour, el("label", {}, "intensity "), intensity, remove, label);
+    controls.append(header, colourLabel, intensityLabel, direction);
     const row = el("div", { className: "light" });
     row.append(gizmo, controls);
     return row;
