@@ -115,7 +115,7 @@ def scene_rows(case: BenchScene, settings: Settings) -> list[dict[str, Any]]:
     rows = [{**common, "kind": "tier", "name": "reference", "ms": reference_ms, **error_stats(reference, reference),
              "edge_pixels": 0}]
     for label, (kind, _) in runs.items():
-        row = {**common, "kind": kind, "name": label, "ms": times[label]}
+        row = {**common, "kind": kind, "name": label, "ms": times[label][0], "cpu_ms": times[label][1]}
         if kind == "tier":
             row.update(error_stats(images[label], reference, case.scene.exposure))
             row["edge_pixels"] = int(np.count_nonzero((images[label][..., 3] > 0) != (reference[..., 3] > 0)))
@@ -123,18 +123,22 @@ def scene_rows(case: BenchScene, settings: Settings) -> list[dict[str, Any]]:
     return rows
 
 
-def round_robin(works: dict[str, Callable[[], object]], settings: Settings) -> dict[str, float]:
-    """Median ms of each work, interleaved: warm-ups first, then one call of each per round."""
+def round_robin(works: dict[str, Callable[[], object]], settings: Settings) -> dict[str, tuple[float, float]]:
+    """Median (wall ms, CPU ms) of each work, interleaved: warm-ups, then one call of each per round.
+
+    CPU time is this process's, all threads (llvmpipe rasterizes in our own threads), so it
+    counts the work done even when other processes load the machine and stretch wall time.
+    """
     for _ in range(settings.warmup):
         for work in works.values():
             work()
-    samples: dict[str, list[float]] = {label: [] for label in works}
+    samples: dict[str, list[tuple[float, float]]] = {label: [] for label in works}
     for _ in range(settings.repeats):
         for label, work in works.items():
-            start = time.perf_counter()
+            wall, cpu = time.perf_counter(), time.process_time()
             work()
-            samples[label].append((time.perf_counter() - start) * 1e3)
-    return {label: median(values) for label, values in samples.items()}
+            samples[label].append(((time.perf_counter() - wall) * 1e3, (time.process_time() - cpu) * 1e3))
+    return {label: (median(v[0] for v in values), median(v[1] for v in values)) for label, values in samples.items()}
 
 
 def _row(result: BenchResult, scene: str, name: str) -> dict[str, Any]:
@@ -148,17 +152,20 @@ def check_targets(result: BenchResult) -> list[dict[str, Any]]:
         ("pixel tier PSNR on the smooth sphere", _row(result, smooth, "pixel")["psnr_db"], ">=", 45.0, "dB"),
         ("vertex tier PSNR on the smooth sphere", _row(result, smooth, "vertex")["psnr_db"], ">=", 35.0, "dB"),
     ]
+    cpu_ratios = {}
     for scene in dict.fromkeys(row["scene"] for row in result.rows):
-        targets.append((f"vertex time / pyrender default shader, {scene}",
-                        _row(result, scene, "vertex")["ms"] / _row(result, scene, DEFAULT_SHADER)["ms"], "<=", 1.0, "x"))
-        targets.append((f"ndf time / unlit draw, {scene}",
-                        _row(result, scene, "ndf")["ms"] / _row(result, scene, UNLIT)["ms"], "<=", 1.2, "x"))
+        for tier, baseline, goal in (("vertex", DEFAULT_SHADER, 1.0), ("ndf", UNLIT, 1.2)):
+            name = f"{tier} time / {'pyrender default shader' if baseline == DEFAULT_SHADER else 'unlit draw'}, {scene}"
+            ours, theirs = _row(result, scene, tier), _row(result, scene, baseline)
+            targets.append((name, ours["ms"] / theirs["ms"], "<=", goal, "x"))
+            cpu_ratios[name] = ours["cpu_ms"] / theirs["cpu_ms"]
     normalization, ingest = result.cpu
     targets.append(("1024² normalization / numpy.sum" if not result.settings.quick else
                     f"{result.settings.normalize_size}² normalization / numpy.sum", normalization["ratio"], "<=", 5.0, "x"))
     targets.append(("PLY ingest / trimesh.load", ingest["ratio"], "<=", 2.0, "x"))
     return [{"target": name, "value": float(value), "goal": f"{op} {goal:g}{unit}", "unit": unit,
-             "met": bool(value >= goal if op == ">=" else value <= goal)} for name, value, op, goal, unit in targets]
+             "met": bool(value >= goal if op == ">=" else value <= goal), "cpu_ratio": cpu_ratios.get(name)}
+            for name, value, op, goal, unit in targets]
 
 
 def to_markdown(result: BenchResult) -> str:
@@ -167,8 +174,9 @@ def to_markdown(result: BenchResult) -> str:
              f"median of {result.settings.repeats} warm renders (reference: one render); errors against the "
              "float64 reference (PSNR on display values; absolute errors on linear radiance; edge px: pixels "
              "whose coverage differs).", "",
-             "| scene | tier / baseline | ms | × pyrender default | PSNR dB | mean abs | p99 abs | max abs | NaN/Inf | edge px |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| scene | tier / baseline | ms | CPU ms | × pyrender default | PSNR dB | mean abs | p99 abs | max abs "
+             "| NaN/Inf | edge px |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for row in result.rows:
         default = _row(result, row["scene"], DEFAULT_SHADER)["ms"]
         scene = f"{row['scene']} ({row['vertices']:,} v, {row['size']})"
@@ -177,12 +185,14 @@ def to_markdown(result: BenchResult) -> str:
                       f"{row['nonfinite']} | {row['edge_pixels']}")
         else:
             errors = "– | – | – | – | – | –"
-        lines.append(f"| {scene} | {row['name']} | {row['ms']:.1f} | {row['ms'] / default:.2f} | {errors} |")
+        cpu = f"{row['cpu_ms']:.1f}" if "cpu_ms" in row else "–"
+        lines.append(f"| {scene} | {row['name']} | {row['ms']:.1f} | {cpu} | {row['ms'] / default:.2f} | {errors} |")
     lines += ["", "| task | ms | baseline | baseline ms | ratio |", "|---|---:|---|---:|---:|"]
     lines += [f"| {row['task']} | {row['ms']:.1f} | {row['baseline']} | {row['baseline_ms']:.2f} | {row['ratio']:.2f} |"
               for row in result.cpu]
-    lines += ["", "| target | measured | goal | met |", "|---|---:|---|---|"]
-    lines += [f"| {t['target']} | {t['value']:.2f}{t['unit'] if t['unit'] != 'dB' else ' dB'} | {t['goal']} | "
+    lines += ["", "| target | measured (wall) | CPU-time ratio | goal | met |", "|---|---:|---:|---|---|"]
+    lines += [f"| {t['target']} | {t['value']:.2f}{t['unit'] if t['unit'] != 'dB' else ' dB'} | "
+              f"{'–' if t['cpu_ratio'] is None else format(t['cpu_ratio'], '.2f') + 'x'} | {t['goal']} | "
               f"{'yes' if t['met'] else '**no**'} |" for t in result.targets]
     return "\n".join(lines) + "\n"
 
