@@ -118,7 +118,7 @@ def test_ascii_ply_polygons_counted_from_the_words() -> None:
 def test_polygons_checked_after_parsing() -> None:
     """An OFF header counts polygons, not triangles: the triangulated total is checked after the parse."""
     polygon = "60 " + " ".join(map(str, range(60)))
-    data = (f"OFF\n60 2 0\n" + "\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n"
+    data = ("OFF\n60 2 0\n" + "\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n"
             + f"{polygon}\n{polygon}\n").encode()
     assert refused(data, "off", SMALL) == "the mesh has 116 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "off", MeshLimits(max_triangles=116)).faces) == 116
@@ -174,7 +174,8 @@ def test_gltf_primitive_instances_counted_before_parsing() -> None:
 def _obj_with_materials(count: int) -> bytes:
     lines = []
     for i in range(count):
-        lines += [f"usemtl m{i}", f"v {i} 0 0", f"v {i + 1} 0 0", f"v {i} 1 0", f"f {3 * i + 1} {3 * i + 2} {3 * i + 3}"]
+        lines += [f"usemtl m{i}", f"v {i} 0 0", f"v {i + 1} 0 0", f"v {i} 1 0",
+                  f"f {3 * i + 1} {3 * i + 2} {3 * i + 3}"]
     return ("\n".join(lines) + "\n").encode()
 
 
