@@ -13,10 +13,11 @@ import signal
 import sqlite3
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import httpx
 import numpy as np
@@ -52,6 +53,8 @@ class LiveServer:
         line = self.process.stdout.readline()
         assert line.startswith(BANNER), f"server did not start: {line!r} (log in {log.name})"
         self.url = line[len(BANNER):].split()[0].rstrip("/")
+        # uvicorn's access log goes to stdout: keep draining it, or a full pipe stalls the server
+        threading.Thread(target=_drain, args=(self.process.stdout, log), daemon=True).start()
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
         while time.monotonic() < deadline:
             try:
@@ -66,15 +69,17 @@ class LiveServer:
         """An HTTP client bound to this server."""
         return httpx.Client(base_url=self.url, timeout=timeout)
 
-    def wait_workers_ready(self, timeout: float = STARTUP_TIMEOUT_S) -> None:
-        """Wait until every render worker process is alive (they warm up after the banner)."""
+    def wait_workers_ready(self, pools: tuple[str, ...] | None = None, timeout: float = STARTUP_TIMEOUT_S) -> None:
+        """Wait until every worker of the named /healthz pools (default: all) has warmed up."""
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            workers = httpx.get(self.url + "/healthz", timeout=5.0).json()["workers"]
-            if workers["alive"] == workers["size"]:
+            health = httpx.get(self.url + "/healthz", timeout=5.0).json()
+            pools_state = [value for key, value in health.items()
+                           if isinstance(value, dict) and "size" in value and (pools is None or key in pools)]
+            if pools_state and all(pool.get("ready", pool["alive"]) == pool["size"] for pool in pools_state):
                 return
-            time.sleep(0.2)
-        raise AssertionError("render workers did not come up")
+            time.sleep(0.1)
+        raise AssertionError("workers did not warm up")
 
     def kill(self) -> None:
         """SIGKILL the server (workers are its children and die with their pipes)."""
@@ -93,18 +98,35 @@ class LiveServer:
             self.kill()
 
     def worker_pids(self) -> list[int]:
-        """PIDs of the render worker processes: spawned children that are not the resource tracker."""
+        """PIDs of the worker processes: spawned children that are not the resource tracker."""
         assert self.process is not None
-        pids: list[int] = []
+        pids: set[int] = set()
         for task in Path(f"/proc/{self.process.pid}/task").iterdir():
             for pid in (task / "children").read_text().split():
                 try:
-                    command = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ")
+                    command = Path(f"/proc/{pid}/cmdline").read_bytes()
                 except OSError:
                     continue
                 if b"spawn_main" in command and b"resource_tracker" not in command:
-                    pids.append(int(pid))
-        return sorted(set(pids))
+                    pids.add(int(pid))
+        return sorted(pids)
+
+    def render_worker_pids(self) -> list[int]:
+        """The render workers among the workers: the processes that hold an EGL context (libEGL mapped)."""
+        found = []
+        for pid in self.worker_pids():
+            try:
+                if b"libEGL" in Path(f"/proc/{pid}/maps").read_bytes():
+                    found.append(pid)
+            except OSError:
+                continue
+        return found
+
+
+def _drain(stream: IO[str], log: IO[bytes]) -> None:
+    for line in stream:
+        log.write(line.encode())
+    log.close()
 
 
 def start_server(data_dir: Path, workers: int = 1, **env: str) -> LiveServer:

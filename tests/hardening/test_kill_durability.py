@@ -1,0 +1,102 @@
+"""kill -9 the server during a stream of material writes: every acknowledged write survives, byte for byte.
+
+Each cycle starts the server on the same data dir, lets WRITERS threads post distinct
+materials, SIGKILLs the server mid-stream, and restarts it. Every write that was answered
+2xx (in any cycle) must then read back as exactly the canonical JSON of what was sent,
+and SQLite must report an intact database. Orphaned render workers must exit on their own.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+import threading
+import time
+from pathlib import Path
+
+import httpx
+from ndfshade_core.material import canonical_json, parse_material
+
+from .live import LiveServer, material_json, ndf_png, start_server
+
+CYCLES = 3
+WRITERS = 4
+KILL_AFTER_S = (0.8, 1.3, 1.8)
+ORPHAN_EXIT_S = 20.0
+
+
+def write_stream(server: LiveServer, prefix: str, stop: threading.Event, acknowledged: dict[str, bytes],
+                 lock: threading.Lock) -> None:
+    """Post distinct materials until the server dies or `stop` is set; record each 2xx answer."""
+    image = ndf_png(16)
+    index = 0
+    with httpx.Client(base_url=server.url, timeout=30.0) as client:
+        while not stop.is_set():
+            document = material_json(name=f"{prefix}-{index}", image=image)
+            index += 1
+            try:
+                response = client.post("/api/materials", json=document)
+            except httpx.TransportError:
+                return  # the server was killed while this request was in flight: not acknowledged
+            assert response.status_code in (200, 201), response.text
+            expected = canonical_json(parse_material(document).to_json())
+            with lock:
+                acknowledged[response.json()["id"]] = expected
+
+
+def alive(pid: int) -> bool:
+    """True while `pid` runs (an exited process awaiting its reaper counts as gone)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state not in ("Z", "X")
+
+
+def kill_cycle(server: LiveServer, cycle: int, acknowledged: dict[str, bytes], lock: threading.Lock) -> int:
+    """Stream writes into `server`, SIGKILL it after KILL_AFTER_S[cycle]; returns the writes acknowledged."""
+    server.wait_workers_ready(("ingest",))  # material writes need only the ingest pool
+    workers = server.worker_pids()
+    before = len(acknowledged)
+    stop = threading.Event()
+    threads = [threading.Thread(target=write_stream, args=(server, f"c{cycle}w{n}", stop, acknowledged, lock))
+               for n in range(WRITERS)]
+    for thread in threads:
+        thread.start()
+    time.sleep(KILL_AFTER_S[cycle])
+    server.kill()
+    stop.set()
+    for thread in threads:
+        thread.join(timeout=60)
+    deadline = time.monotonic() + ORPHAN_EXIT_S
+    while any(alive(pid) for pid in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not any(alive(pid) for pid in workers), f"render workers {workers} outlived the killed server"
+    return len(acknowledged) - before
+
+
+def test_acknowledged_writes_survive_kill_9(tmp_path: Path) -> None:
+    data_dir = tmp_path / "data"
+    acknowledged: dict[str, bytes] = {}
+    lock = threading.Lock()
+    per_cycle: list[int] = []
+    servers: list[LiveServer] = []
+    try:
+        for cycle in range(CYCLES):
+            servers.append(start_server(data_dir, workers=1))
+            per_cycle.append(kill_cycle(servers[-1], cycle, acknowledged, lock))
+        assert all(count > 0 for count in per_cycle), per_cycle
+        db = sqlite3.connect(data_dir / "store.sqlite3")
+        try:
+            assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+        finally:
+            db.close()
+        servers.append(start_server(data_dir, workers=1))
+        with servers[-1].client() as client:
+            for material_id, expected in acknowledged.items():
+                response = client.get(f"/api/materials/{material_id}")
+                assert response.status_code == 200, (material_id, response.text)
+                assert response.content == expected, material_id
+    finally:
+        for server in servers:
+            server.stop()
+    print(f"\nkill -9: {CYCLES} cycles, {len(acknowledged)} acknowledged writes checked (per cycle {per_cycle})")
