@@ -128,12 +128,13 @@ async function boot() {
   new ResizeObserver(() => editor.invalidate()).observe(canvas);
 
   const sharedId = bootMaterialId();
-  let restored = false;
-  if (sharedId) {
+  let restored = sharedId ? await editor.restoreSession(sharedId) : false;
+  if (sharedId && !restored) {
     try {
       await editor.applyMaterial(await fetchMaterial(sharedId));
       const view = decodeViewFragment(location.hash);
       if (view) editor.applyViewState(view);
+      editor.openedFrom = sharedId;
       restored = true;
       editor.status("opened shared material");
     } catch (error) {

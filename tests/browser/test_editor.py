@@ -114,6 +114,38 @@ def test_mesh_upload_through_the_page_and_a_bad_upload_is_readable(editor, tmp_p
     assert editor.render_float(SIZE, SIZE)[..., 3].mean() > 0.05
 
 
+def test_mesh_dropped_on_the_view_is_uploaded(editor):
+    obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0.2\nf 1 2 3\nf 2 4 3\n"
+    editor.call("""(text) => {
+        const data = new DataTransfer();
+        data.items.add(new File([text], "quad.obj", { type: "text/plain" }));
+        const zone = document.getElementById("drop-zone");
+        zone.dispatchEvent(new DragEvent("dragover", { dataTransfer: data, bubbles: true, cancelable: true }));
+        zone.dispatchEvent(new DragEvent("drop", { dataTransfer: data, bubbles: true, cancelable: true }));
+    }""", obj)
+    editor.page.wait_for_function("() => window.ndfshade.getState().scene.mesh.name === 'quad.obj'")
+    editor.idle()
+    assert editor.state()["meshVertexCount"] == 4
+    assert editor.page.is_hidden("#error")
+
+
+def test_orbit_zoom_and_reset_with_the_mouse(editor):
+    box = editor.page.locator("#view").bounding_box()
+    start = editor.state()["view"]
+    editor.page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    editor.page.mouse.down()
+    editor.page.mouse.move(box["x"] + box["width"] / 2 + 80, box["y"] + box["height"] / 2 + 30, steps=4)
+    editor.page.mouse.up()
+    editor.page.mouse.wheel(0, 400)
+    editor.idle()
+    moved = editor.state()["view"]
+    assert moved["yaw"] < start["yaw"] - 0.5 and moved["pitch"] > start["pitch"] + 0.2
+    assert moved["distance"] > start["distance"] * 1.2
+    editor.page.click("#reset-view")
+    editor.idle()
+    assert editor.state()["view"] == start
+
+
 def test_names_are_text_not_html(editor):
     editor.page.fill("#material-name", "<img src=x onerror=alert(1)>")
     editor.idle()

@@ -121,3 +121,20 @@ def test_mirror_symmetry_and_eraser_through_the_panel(editor):
     editor.page.check("#brush-erase")
     paint_stroke(editor)
     assert editor.texels().max() == 0
+
+
+def test_import_png_through_the_file_picker(editor, tmp_path):
+    import png
+
+    rows = np.zeros((32, 32, 3), dtype=np.uint16)
+    rows[10:14, 18:22] = [65535, 30000, 1000]
+    path = tmp_path / "lobe16.png"
+    with open(path, "wb") as handle:
+        png.Writer(32, 32, greyscale=False, bitdepth=16).write(handle, rows.reshape(32, -1).tolist())
+    editor.page.set_input_files("#import-ndf", str(path))
+    editor.page.wait_for_function("() => window.ndfshade.getState().ndf.width === 32")
+    editor.idle()
+    np.testing.assert_array_equal(editor.texels(), rows)
+    state = editor.state()
+    assert state["canUndo"] and state["normalization"]["error"] is None
+    assert abs(state["normalization"]["integral"][0] - (16 * (2 / 32) ** 2 * (0.2126 + 0.7152 * 30000 / 65535 + 0.0722 * 1000 / 65535))) < 1e-9

@@ -51,6 +51,13 @@ def test_share_link_opens_the_same_material_and_view(browser, server_url):
         theirs = reader.render_float(WIDTH, HEIGHT)
         assert psnr(display(theirs, exposure), display(mine, exposure)) >= 50.0
         assert reader.errors == []
+        # edits made after opening the link survive reloading the link
+        reader.set_state({"params": {"ks": [0.1, 0.2, 0.3]}})
+        reader.page.wait_for_function("() => localStorage.getItem('ndfshade.session/1')?.includes('[0.1,0.2,0.3]')")
+        reader.page.reload()
+        reader.page.wait_for_function("() => !!window.ndfshade")
+        reader.idle()
+        assert reader.state()["params"]["ks"] == [0.1, 0.2, 0.3]
     finally:
         reader.context.close()
 

@@ -52,6 +52,7 @@ export class Editor {
     this.meshLoad = null;
     this.saveTimer = null;
     this.listeners = [];
+    this.openedFrom = null;
   }
 
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
@@ -438,19 +439,25 @@ export class Editor {
 
   async saveSession() {
     try {
-      const session = { format: SESSION_KEY, material: await this.materialJson(), ...this.viewState() };
+      const session = { format: SESSION_KEY, openedFrom: this.openedFrom ?? null, material: await this.materialJson(), ...this.viewState() };
       localStorage.setItem(SESSION_KEY, JSON.stringify(session));
     } catch (error) {
       this.status(`not saved locally: ${error.message}`);
     }
   }
 
-  /** Restore the autosaved session; false when there is none (or it is unreadable). */
-  async restoreSession() {
+  /**
+   * Restore the autosaved session; false when there is none (or it is unreadable). With
+   * `sharedId`, only a session that was itself opened from that share link is restored, so
+   * reloading /m/{id} keeps the edits made since, and another link is never overridden.
+   */
+  async restoreSession(sharedId = null) {
     const text = localStorage.getItem(SESSION_KEY);
     if (!text) return false;
     try {
       const session = JSON.parse(text);
+      if (sharedId && session.openedFrom !== sharedId) return false;
+      this.openedFrom = session.openedFrom ?? null;
       await this.applyMaterial(session.material);
       if (session.view) this.applyViewState(session);
       return true;
