@@ -31,6 +31,15 @@ def test_page_loads_without_console_errors_and_draws(browser, server_url):
         assert pixels[..., :3].std() > 5, "the canvas is blank"
         assert "ms" in page.text_content("#frame-time")
         assert "disk integral" in page.text_content("#ndf-readout")
+        assert editor.errors == []
+        # the README's screenshot: the seed's star material (Fig. 5) under two lights
+        editor.call("() => window.ndfshade.loadPreset('star')")
+        editor.set_state({"params": {"name": "star (seed Fig. 5)", "ks": [0.6, 0.6, 0.6], "kd": [0.05, 0.12, 0.06],
+                                     "f0": [0.9, 0.9, 0.9]},
+                          "scene": {"lights": [
+                              {"type": "directional", "vector": [0.6, 0.8, 1], "color": [1, 0.95, 0.9], "intensity": 2.5},
+                              {"type": "directional", "vector": [-1, -0.2, 0.6], "color": [0.4, 0.6, 1], "intensity": 1.2}]},
+                          "view": {"yaw": 0.3, "pitch": 0.15}})
         SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
         page.screenshot(path=str(SCREENSHOT))
         assert editor.errors == []
