@@ -8,25 +8,18 @@ reuses a context on purpose).
 
 from __future__ import annotations
 
-import base64
 import os
 import re
 import subprocess
 import sys
 import time
-from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import pytest
 
-CHROMIUM = "/usr/bin/chromium"
-LAUNCH_FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-SERVER_START_TIMEOUT_S = 60
-VIEWPORT = {"width": 1280, "height": 800}
+from .pages import CHROMIUM, LAUNCH_FLAGS, open_editor
 
-pytestmark = pytest.mark.browser
+SERVER_START_TIMEOUT_S = 60
 
 
 @pytest.fixture(scope="session")
@@ -85,64 +78,9 @@ def browser():
         instance.close()
 
 
-@dataclass
-class Editor:
-    """A page with the editor loaded, plus what its console said."""
-
-    page: object
-    context: object
-    errors: list = field(default_factory=list)
-
-    def call(self, expression: str, *args):
-        """Evaluate a function expression in the page (args passed as JSON)."""
-        return self.page.evaluate(expression, *args)
-
-    def idle(self) -> None:
-        self.page.evaluate("() => window.ndfshade.idle()")
-
-    def state(self) -> dict:
-        return self.page.evaluate("() => window.ndfshade.getState()")
-
-    def set_state(self, patch: dict) -> None:
-        self.page.evaluate("(p) => window.ndfshade.setState(p)", patch)
-        self.idle()
-
-    def render_float(self, width: int, height: int, tier: str | None = None) -> np.ndarray:
-        """Float32 H×W×4 linear RGB + coverage of the current view, row 0 top."""
-        text = self.page.evaluate("([w, h, t]) => window.ndfshade.renderFloat(w, h, t ?? undefined)", [width, height, tier])
-        return np.frombuffer(base64.b64decode(text), dtype=np.float32).reshape(height, width, 4)
-
-    def texels(self) -> np.ndarray:
-        info = self.state()["ndf"]
-        raw = base64.b64decode(self.page.evaluate("() => window.ndfshade.ndfTexels()"))
-        return np.frombuffer(raw, dtype=np.uint16).reshape(info["height"], info["width"], 3)
-
-
-def open_editor(browser, url: str, context=None, canvas=(256, 256)) -> Editor:
-    """Open the editor at `url` in a new context (or `context`), wait until it has drawn."""
-    context = context or browser.new_context(viewport=VIEWPORT)
-    page = context.new_page()
-    editor = Editor(page=page, context=context)
-    page.on("console", lambda message: message.type == "error" and editor.errors.append(message.text))
-    page.on("pageerror", lambda error: editor.errors.append(str(error)))
-    page.goto(url)
-    page.wait_for_function("() => !!window.ndfshade", timeout=30000)
-    if canvas:
-        page.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", list(canvas))
-    editor.idle()
-    return editor
-
-
 @pytest.fixture
 def editor(browser, server_url):
     """A fresh editor page on the server's front page."""
     opened = open_editor(browser, server_url)
     yield opened
     opened.context.close()
-
-
-def display(linear: np.ndarray, exposure: float = 0.0) -> np.ndarray:
-    """Display values of linear RGB (the shared display transform)."""
-    from ndfshade_core.colour import display_values
-
-    return display_values(linear[..., :3], exposure)

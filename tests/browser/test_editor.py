@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import display, open_editor
+from .pages import CHROMIUM, LAUNCH_FLAGS, open_editor
 
 pytestmark = pytest.mark.browser
 SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor.png"
@@ -172,8 +172,6 @@ def test_server_unreachable_is_said_in_words(editor):
 
 
 def test_missing_webgl2_is_said_in_words(browser, server_url):
-    from conftest import CHROMIUM, LAUNCH_FLAGS
-
     no_gl = browser.browser_type.launch(executable_path=CHROMIUM, headless=True, args=[*LAUNCH_FLAGS, "--disable-webgl"])
     try:
         page = no_gl.new_page()

@@ -11,8 +11,9 @@ import httpx
 import numpy as np
 import pytest
 
-from conftest import display
 from ndfshade_core.metrics import psnr
+
+from .pages import display
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80

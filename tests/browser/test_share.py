@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import VIEWPORT, display, open_editor
 from ndfshade_core.metrics import psnr
+
+from .pages import VIEWPORT, display, open_editor
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80
