@@ -180,3 +180,20 @@ def test_missing_webgl2_is_said_in_words(browser, server_url):
         assert "WebGL2" in page.text_content("#error-text")
     finally:
         no_gl.close()
+
+
+def test_light_gizmo_aims_the_light_where_it_is_dragged(editor):
+    editor.page.locator("#lights canvas").first.scroll_into_view_if_needed()
+    gizmo = editor.page.locator("#lights canvas").first.bounding_box()
+    centre_x, centre_y = gizmo["x"] + gizmo["width"] / 2, gizmo["y"] + gizmo["height"] / 2
+    editor.page.mouse.move(centre_x, centre_y)
+    editor.page.mouse.down()
+    editor.page.mouse.move(gizmo["x"] + 4, centre_y, steps=3)  # towards the gizmo's left rim
+    editor.page.mouse.up()
+    editor.idle()
+    direction = np.asarray(editor.state()["scene"]["lights"][0]["vector"])
+    assert direction[0] < -0.7 and abs(direction[1]) < 0.2, direction  # camera at +z: left is world −x
+    assert "towards -" in editor.page.text_content(".light-direction")
+    editor.page.click("#add-light")
+    editor.idle()
+    assert len(editor.state()["scene"]["lights"]) == 2 and editor.state()["variant"]["lights"] == 2

@@ -65,7 +65,8 @@ export class LightsPanel {
     colourLabel.append(colour);
     const intensityLabel = el("label", {}, "intensity ");
     intensityLabel.append(intensity);
-    const direction = el("span", { className: "readout" }, `towards ${light.vector.map((c) => fmt(c, 3)).join(", ")}`);
+    const direction = el("span", { className: "readout light-direction" });
+    direction.dataset.index = String(index);
     const controls = el("div");
     controls.append(header, colourLabel, intensityLabel, direction);
     const row = el("div", { className: "light" });
@@ -81,6 +82,10 @@ export class LightsPanel {
   /** Draw each gizmo: a shaded sphere with the light's direction as a dot (hollow when behind). */
   drawGizmos() {
     const [right, up, backward] = this.basis();
+    this.root.querySelectorAll(".light-direction").forEach((label) => {
+      const light = this.editor.scene.lights[Number(label.dataset.index)];
+      if (light) label.textContent = `${light.type === "point" ? "at" : "towards"} ${light.vector.map((c) => fmt(c, 3)).join(", ")}`;
+    });
     this.root.querySelectorAll("canvas.gizmo").forEach((canvas) => {
       const light = this.editor.scene.lights[Number(canvas.dataset.index)];
       if (!light) return;

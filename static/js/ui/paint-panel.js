@@ -87,16 +87,16 @@ export class PaintPanel {
     for (const [key, { label }] of Object.entries(PRESETS)) preset.append(el("option", { value: key }, label));
     preset.value = "ggx";
     const paramLabels = () => {
-      const anisotropic = preset.value === "beckmann" || preset.value === "ggx";
-      byId("preset-a-label").hidden = !anisotropic && preset.value !== "cosine_power";
-      byId("preset-b-label").hidden = !anisotropic;
+      const lobe = preset.value === "beckmann" || preset.value === "ggx";
+      byId("preset-a-label").hidden = !lobe;
+      byId("preset-b-label").hidden = !lobe;
     };
     preset.addEventListener("change", paramLabels);
     paramLabels();
     byId("apply-preset").addEventListener("click", () => {
       const a = Number(byId("preset-a").value) || 0.3;
       const b = Number(byId("preset-b").value) || a;
-      const params = preset.value === "cosine_power" ? { exponent: a > 1 ? a : 50 } : { mx: a, my: b, ax: a, ay: b };
+      const params = { mx: a, my: b, ax: a, ay: b };
       editor.loadPreset(preset.value, params);
     });
     byId("import-ndf").addEventListener("change", async (event) => {
