@@ -10,6 +10,9 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ndfshade_core.errors import InputError
 
+from .middleware import CSP
+from .workers import JobFailed, JobTimeout, PoolBusy, WorkerCrashed
+
 
 class ErrorBody(BaseModel):
     """What every 4xx/5xx answer carries."""
@@ -42,7 +45,7 @@ def not_found(what: str, field: str | None = "id") -> ApiError:
 
 
 def install(app: FastAPI) -> None:
-    """Route InputError, validation errors, HTTP errors and ApiError to JSON answers."""
+    """Route every failure to a JSON answer: input (400), HTTP (404/405/413), workers (503/504), bugs (500)."""
 
     @app.exception_handler(ApiError)
     async def _api(_: Request, exc: ApiError) -> JSONResponse:
@@ -62,6 +65,27 @@ def install(app: FastAPI) -> None:
     async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
         return error_response(exc.status_code, str(exc.detail).lower() if exc.detail else "error", None,
                               dict(exc.headers or {}))
+
+    @app.exception_handler(PoolBusy)
+    async def _busy(_: Request, exc: PoolBusy) -> JSONResponse:
+        return error_response(503, str(exc), None, {"retry-after": str(exc.retry_after)})
+
+    @app.exception_handler(WorkerCrashed)
+    async def _crashed(_: Request, exc: WorkerCrashed) -> JSONResponse:
+        return error_response(503, str(exc), None, {"retry-after": "1"})
+
+    @app.exception_handler(JobTimeout)
+    async def _timeout(_: Request, exc: JobTimeout) -> JSONResponse:
+        return error_response(504, str(exc))
+
+    @app.exception_handler(JobFailed)
+    async def _failed(_: Request, exc: JobFailed) -> JSONResponse:
+        return error_response(500, f"worker job failed: {exc}")
+
+    @app.exception_handler(Exception)
+    async def _unexpected(_: Request, exc: Exception) -> JSONResponse:
+        # answered by Starlette's outermost middleware, past SecurityHeaders: add the CSP here
+        return error_response(500, f"internal error ({type(exc).__name__})", None, {"content-security-policy": CSP})
 
 
 def responses(*statuses: int) -> dict[int | str, dict]:

@@ -129,7 +129,7 @@ class WorkerPool:
 class _Slot:
     """One worker process, the pipe to it, and the server thread that feeds it."""
 
-    def __init__(self, pool: RenderPool, index: int) -> None:
+    def __init__(self, pool: WorkerPool, index: int) -> None:
         self.pool = pool
         self.index = index
         self.process: multiprocessing.process.BaseProcess | None = None

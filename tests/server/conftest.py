@@ -84,6 +84,22 @@ class LiveServer:
         return pids
 
 
+def kill_and_wait(pids: list[int], seconds: float = 20.0) -> None:
+    """SIGKILL each pid and wait until it has exited (zombie or gone): a dying process can linger."""
+    for pid in pids:
+        os.kill(pid, signal.SIGKILL)
+    deadline = time.monotonic() + seconds
+    for pid in pids:
+        while time.monotonic() < deadline:
+            try:
+                state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+            except (FileNotFoundError, ProcessLookupError):
+                break
+            if state in ("Z", "X"):
+                break
+            time.sleep(0.01)
+
+
 def start_server(data_dir: Path, **env: str) -> LiveServer:
     """Start a server with NDFSHADE_* limits from `env` (names without the prefix, e.g. WORKERS="1")."""
     return LiveServer(data_dir, {f"NDFSHADE_{key.upper()}": value for key, value in env.items()}).start()

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import io
-import os
-import signal
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -15,7 +13,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from .conftest import LiveServer, material_json, start_server
+from .conftest import LiveServer, kill_and_wait, material_json, start_server
 
 
 def render_request(side: int, tier: str = "reference") -> dict:
@@ -73,8 +71,7 @@ def test_killed_worker_fails_that_request_and_the_next_succeeds(pool_server: Liv
     with ThreadPoolExecutor(1) as executor:
         pending = executor.submit(pool_server.client.post, "/api/render", json=render_request(768))
         wait_for(pool_server, lambda w: w["busy"] >= 1)
-        for pid in pool_server.worker_pids():
-            os.kill(pid, signal.SIGKILL)
+        kill_and_wait(pool_server.worker_pids())
         answer = pending.result()
     assert answer.status_code == 503, answer.text
     assert "worker died" in answer.json()["error"] and answer.headers["retry-after"]

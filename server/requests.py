@@ -1,0 +1,125 @@
+"""Reading request parts the core has no parser for: query strings, upload names, size pre-checks.
+
+Each function raises `InputError` naming the field; none decodes an image or a mesh.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+from ndfshade_core.errors import InputError
+from ndfshade_core.fields import read_bool, read_str, read_vec3, require_object
+from ndfshade_core.material import DATA_URI_PREFIX
+from ndfshade_core.mesh_limits import normalize_type
+from ndfshade_core.render import RenderOptions
+from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
+from ndfshade_core.shading import TIERS
+
+from .limits import Limits
+
+MESH_ATTRIBUTES = ("normal", "uv", "tangent")
+MESH_QUERY = ("attributes", "tangent_axis")
+MULTIPART_OVERHEAD = 64 * 1024
+DEFAULT_AXIS = (0.0, 1.0, 0.0)
+
+
+def body_limit_for(limits: Limits) -> Callable[[str, str], int | None]:
+    """Byte limit of a request body by method and path (None: no body is read)."""
+    def limit_for(method: str, path: str) -> int | None:
+        if method in ("GET", "HEAD", "OPTIONS", "DELETE"):
+            return None
+        if path == "/api/meshes":
+            return limits.mesh_bytes + MULTIPART_OVERHEAD
+        return limits.json_bytes
+    return limit_for
+
+
+def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
+    """Name length and embedded image sizes, from the JSON alone (before any image is decoded)."""
+    if not isinstance(obj, dict):
+        return  # the material parser names the problem
+    name = obj.get("name")
+    if isinstance(name, str) and len(name) > limits.name_length:
+        raise InputError(f"is longer than {limits.name_length} characters", f"{prefix}name")
+    ndf = obj.get("ndf")
+    images = {"ndf.image": ndf.get("image") if isinstance(ndf, dict) else None,
+              "diffuse_texture": obj.get("diffuse_texture")}
+    for field_name, uri in images.items():
+        if isinstance(uri, str) and uri.startswith(DATA_URI_PREFIX):
+            decoded = (len(uri) - len(DATA_URI_PREFIX)) * 3 // 4
+            if decoded > limits.image_bytes:
+                raise InputError(f"image is about {decoded} bytes, above the limit of {limits.image_bytes}",
+                                 f"{prefix}{field_name}")
+
+
+def render_options(obj: Any) -> dict[str, Any]:
+    """The top level of a render request: tier and seed-faithful switches (scene/material checked later)."""
+    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords"},
+                   required={"scene", "material"})
+    tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS)
+    fields = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
+              "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords")}
+    if fields["vertex_ndf_coords"] and tier != "vertex":
+        raise InputError("applies to tier vertex only", "vertex_ndf_coords")
+    RenderOptions(**fields)
+    return fields
+
+
+def mesh_type(filename: str | None) -> str:
+    """The mesh format from the upload's file name extension (archives and unknown types refused)."""
+    return normalize_type(Path(filename or "").suffix)
+
+
+def attributes(text: str) -> tuple[str, ...]:
+    """`attributes=normal,uv` → the extra vertex attributes, in the wire format's fixed order."""
+    names = {part.strip() for part in text.split(",") if part.strip()}
+    unknown = sorted(names - set(MESH_ATTRIBUTES))
+    if unknown:
+        raise InputError(f"unknown attribute {unknown[0]!r} (use {', '.join(MESH_ATTRIBUTES)})", "attributes")
+    return tuple(name for name in MESH_ATTRIBUTES if name in names)
+
+
+def tangent_axis(text: str, wanted: tuple[str, ...]) -> tuple[float, float, float]:
+    """`tangent_axis=x,y,z`, read only when tangents are asked for (else the default, for cache keys)."""
+    if "tangent" not in wanted:
+        return DEFAULT_AXIS
+    try:
+        values = [float(part) for part in text.split(",")]
+    except ValueError:
+        raise InputError("must be three comma-separated numbers", "tangent_axis") from None
+    axis = read_vec3(values, "tangent_axis", -1e6, 1e6)
+    if sum(c * c for c in axis) < 1e-12:
+        raise InputError("must not be the zero vector", "tangent_axis")
+    return axis
+
+
+def builtin_spec(name: str, query: Mapping[str, str]) -> dict[str, Any]:
+    """Scene JSON's ``{"builtin": name, ...}`` from query parameters, validated like scene JSON."""
+    allowed = MESH_PARAMETERS[name]
+    spec: dict[str, Any] = {"builtin": name}
+    for key, text in query.items():
+        if key in MESH_QUERY:
+            continue
+        if key not in allowed:
+            raise InputError(f"unknown parameter for {name} (allowed: {', '.join(allowed)})", key)
+        kind = allowed[key][0]
+        try:
+            spec[key] = kind(text)
+        except ValueError:
+            raise InputError(f"must be {'an integer' if kind is int else 'a number'}", key) from None
+    parse_scene({"mesh": spec})
+    return spec
+
+
+def builtin_parameters_openapi() -> list[dict[str, Any]]:
+    """OpenAPI query parameters for every builtin mesh parameter, each naming the meshes it applies to."""
+    meshes: dict[str, list[str]] = {}
+    kinds: dict[str, type] = {}
+    for mesh, parameters in MESH_PARAMETERS.items():
+        for key, (kind, _, _) in parameters.items():
+            meshes.setdefault(key, []).append(mesh)
+            kinds[key] = kind
+    return [{"name": key, "in": "query", "required": False,
+             "schema": {"type": "integer" if kinds[key] is int else "number"},
+             "description": f"parameter of: {', '.join(names)}"} for key, names in meshes.items()]
