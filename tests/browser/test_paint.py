@@ -138,3 +138,19 @@ def test_import_png_through_the_file_picker(editor, tmp_path):
     state = editor.state()
     assert state["canUndo"] and state["normalization"]["error"] is None
     assert abs(state["normalization"]["integral"][0] - (16 * (2 / 32) ** 2 * (0.2126 + 0.7152 * 30000 / 65535 + 0.0722 * 1000 / 65535))) < 1e-9
+
+
+def test_export_png_downloads_the_exact_texels(editor):
+    import io
+
+    import png
+
+    editor.call("() => window.ndfshade.loadPreset('velvet')")
+    editor.idle()
+    with editor.page.expect_download() as download:
+        editor.page.click("#export-ndf")
+    data = open(download.value.path(), "rb").read()
+    width, height, rows, info = png.Reader(file=io.BytesIO(data)).asDirect()
+    assert (info["bitdepth"], info["planes"], info["alpha"]) == (16, 3, False)
+    exported = np.vstack([np.asarray(row, dtype=np.uint16) for row in rows]).reshape(height, width, 3)
+    np.testing.assert_array_equal(exported, editor.texels())

@@ -196,6 +196,7 @@ export class Editor {
     const loadKey = `${key}|${wanted.sort().join(",")}|${this.params.tangentAxis.join(",")}`;
     if (this.meshLoad?.key === loadKey) return this.meshLoad.promise;
     const m = this.scene.mesh;
+    this.status(`loading ${m.id ? m.name || "uploaded mesh" : m.builtin}…`);
     const extra = wanted.includes("tangent") ? { tangent_axis: this.params.tangentAxis.join(",") } : {};
     const promise = (m.id ? api.fetchMesh(m.id, wanted, extra) : api.fetchBuiltinMesh(m.builtin, wanted, { ...m.params, ...extra }))
       .then((mesh) => {

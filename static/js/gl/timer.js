@@ -64,3 +64,25 @@ export function timeFrames(gl, draw, frames = 5) {
   times.sort((a, b) => a - b);
   return times[Math.floor(times.length / 2)];
 }
+
+/**
+ * Median GPU ms of `frames` runs of `draw` measured with EXT_disjoint_timer_query_webgl2
+ * (results arrive asynchronously); null when the GPU reported a disjoint interval.
+ */
+export async function timeFramesGpu(gl, ext, draw, frames = 5) {
+  draw();
+  const queries = [];
+  for (let k = 0; k < frames; k++) {
+    const query = gl.createQuery();
+    gl.beginQuery(ext.TIME_ELAPSED_EXT, query);
+    draw();
+    gl.endQuery(ext.TIME_ELAPSED_EXT);
+    queries.push(query);
+  }
+  const last = queries[queries.length - 1];
+  while (!gl.getQueryParameter(last, gl.QUERY_RESULT_AVAILABLE)) await new Promise((r) => requestAnimationFrame(r));
+  const disjoint = gl.getParameter(ext.GPU_DISJOINT_EXT);
+  const times = queries.map((q) => gl.getQueryParameter(q, gl.QUERY_RESULT) / 1e6).sort((a, b) => a - b);
+  queries.forEach((q) => gl.deleteQuery(q));
+  return disjoint ? null : times[Math.floor(times.length / 2)];
+}

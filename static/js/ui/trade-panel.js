@@ -6,7 +6,7 @@
 
 import { byId, el, fmt } from "./dom.js";
 import { createFloatTarget } from "../gl/context.js";
-import { timeFrames } from "../gl/timer.js";
+import { timeFrames, timeFramesGpu } from "../gl/timer.js";
 import { TIERS } from "../gl/variant.js";
 import { displayValues, meanAbsRgb, psnr } from "../colour.js";
 import { renderOnServer } from "../api.js";
@@ -19,10 +19,15 @@ export async function measureTiers(editor) {
   const [width, height] = editor.canvasSize();
   const target = createFloatTarget(gl, width, height);
   const times = {};
+  const ext = editor.timer.ext;
+  let timing = ext ? "GPU timer query" : "wall, one-pixel read-back";
   try {
     for (const tier of TIERS) {
       const spec = editor.frameSpec(tier);
-      times[tier] = timeFrames(gl, () => editor.renderer.draw(target, spec), 5);
+      const draw = () => editor.renderer.draw(target, spec);
+      const gpu = ext ? await timeFramesGpu(gl, ext, draw, 5) : null;
+      if (ext && gpu === null) timing = "wall, one-pixel read-back (GPU timer was disjoint)";
+      times[tier] = gpu ?? timeFrames(gl, draw, 5);
     }
   } finally {
     target.dispose();
@@ -39,7 +44,7 @@ export async function measureTiers(editor) {
     const pixels = editor.renderFloat(ew, eh, tier);
     return { tier, ms: times[tier], psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay), meanAbs: meanAbsRgb(pixels, reference.pixels) };
   });
-  return { rows, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing: "wall, one-pixel read-back" };
+  return { rows, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
 }
 
 export class TradePanel {
@@ -55,7 +60,7 @@ export class TradePanel {
     try {
       const result = await measureTiers(this.editor);
       this.show(result);
-      this.editor.status(`measured at ${result.frameSize.join("×")}; errors at ${result.errorSize.join("×")} vs reference (${fmt(result.referenceMs, 3)} ms on the server)`);
+      this.editor.status(`measured at ${result.frameSize.join("×")} (${result.timing}); errors at ${result.errorSize.join("×")} vs reference (${fmt(result.referenceMs, 3)} ms on the server)`);
       return result;
     } catch (error) {
       this.editor.showError(`Measuring failed: ${error.message}`);
