@@ -60,7 +60,7 @@ def checker_png(path) -> None:
         png.Writer(16, 16, greyscale=False).write(handle, rows.reshape(16, -1).tolist())
 
 
-SETUPS = ["anisotropic preset", "isotropic, two lights, vertex NDF coords", "torus, diffuse texture, UV tangents"]
+SETUPS = ["anisotropic preset", "isotropic, two lights, vertex NDF coords, clamped S", "torus, diffuse texture, UV tangents"]
 
 
 @pytest.mark.parametrize("setup", SETUPS)
@@ -80,7 +80,7 @@ def test_browser_matches_server_in_every_tier(editor, server_url, setup, tmp_pat
         editor.set_state({"scene": {"lights": [
             {"type": "directional", "vector": [1, 1, 1], "color": [1, 0.9, 0.8], "intensity": 2},
             {"type": "directional", "vector": [-1, 0.2, 0.5], "color": [0.3, 0.5, 1], "intensity": 1.5}]},
-            "view": {"yaw": 0.4, "pitch": 0.3}, "render": {"vertexNdfCoords": True}})
+            "view": {"yaw": 0.4, "pitch": 0.3}, "render": {"vertexNdfCoords": True, "clampS": True}})
         assert editor.state()["variant"]["anisotropic"] is False
     results = {}
     for tier in ("ndf", "vertex", "pixel"):
