@@ -20,13 +20,15 @@ from .live import LiveServer, material_json, ndf_png, start_server
 
 CYCLES = 3
 WRITERS = 4
-KILL_AFTER_S = (0.8, 1.3, 1.8)
+KILL_AFTER_WRITES = (50, 150, 300)  # per cycle: kill once this many writes are acknowledged
+STREAM_TIMEOUT_S = 30.0
 ORPHAN_EXIT_S = 20.0
 
 
 def write_stream(server: LiveServer, prefix: str, stop: threading.Event, acknowledged: dict[str, bytes],
-                 lock: threading.Lock) -> None:
-    """Post distinct materials until the server dies or `stop` is set; record each 2xx answer."""
+                 lock: threading.Lock, interrupted: list[str]) -> None:
+    """Post distinct materials until the server dies or `stop` is set; record each 2xx answer
+    (and, in `interrupted`, the write that was in flight when the server died)."""
     image = ndf_png(16)
     index = 0
     with httpx.Client(base_url=server.url, timeout=30.0) as client:
@@ -36,7 +38,8 @@ def write_stream(server: LiveServer, prefix: str, stop: threading.Event, acknowl
             try:
                 response = client.post("/api/materials", json=document)
             except httpx.TransportError:
-                return  # the server was killed while this request was in flight: not acknowledged
+                interrupted.append(document["name"])  # in flight when the server died: not acknowledged
+                return
             assert response.status_code in (200, 201), response.text
             expected = canonical_json(parse_material(document).to_json())
             with lock:
@@ -52,17 +55,22 @@ def alive(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
-def kill_cycle(server: LiveServer, cycle: int, acknowledged: dict[str, bytes], lock: threading.Lock) -> int:
-    """Stream writes into `server`, SIGKILL it after KILL_AFTER_S[cycle]; returns the writes acknowledged."""
+def kill_cycle(server: LiveServer, cycle: int, acknowledged: dict[str, bytes], lock: threading.Lock,
+               interrupted: list[str]) -> int:
+    """Stream writes into `server`, SIGKILL it once KILL_AFTER_WRITES[cycle] are acknowledged (writes
+    are still in flight then); returns how many writes this cycle acknowledged."""
     server.wait_workers_ready(("ingest",))  # material writes need only the ingest pool
     workers = server.worker_pids()
     before = len(acknowledged)
     stop = threading.Event()
-    threads = [threading.Thread(target=write_stream, args=(server, f"c{cycle}w{n}", stop, acknowledged, lock))
+    threads = [threading.Thread(target=write_stream,
+                                args=(server, f"c{cycle}w{n}", stop, acknowledged, lock, interrupted))
                for n in range(WRITERS)]
     for thread in threads:
         thread.start()
-    time.sleep(KILL_AFTER_S[cycle])
+    deadline = time.monotonic() + STREAM_TIMEOUT_S
+    while len(acknowledged) - before < KILL_AFTER_WRITES[cycle] and time.monotonic() < deadline:
+        time.sleep(0.01)
     server.kill()
     stop.set()
     for thread in threads:
@@ -80,11 +88,13 @@ def test_acknowledged_writes_survive_kill_9(tmp_path: Path) -> None:
     lock = threading.Lock()
     per_cycle: list[int] = []
     servers: list[LiveServer] = []
+    interrupted: list[str] = []
     try:
         for cycle in range(CYCLES):
             servers.append(start_server(data_dir, workers=1))
-            per_cycle.append(kill_cycle(servers[-1], cycle, acknowledged, lock))
-        assert all(count > 0 for count in per_cycle), per_cycle
+            per_cycle.append(kill_cycle(servers[-1], cycle, acknowledged, lock, interrupted))
+        assert all(count >= wanted for count, wanted in zip(per_cycle, KILL_AFTER_WRITES)), per_cycle
+        assert interrupted, "no write was in flight at any kill"
         db = sqlite3.connect(data_dir / "store.sqlite3")
         try:
             assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
@@ -99,4 +109,5 @@ def test_acknowledged_writes_survive_kill_9(tmp_path: Path) -> None:
     finally:
         for server in servers:
             server.stop()
-    print(f"\nkill -9: {CYCLES} cycles, {len(acknowledged)} acknowledged writes checked (per cycle {per_cycle})")
+    print(f"\nkill -9: {CYCLES} cycles, {len(acknowledged)} acknowledged writes checked (per cycle {per_cycle}), "
+          f"{len(interrupted)} writes in flight at the kills")
