@@ -160,9 +160,10 @@ def check_targets(result: BenchResult) -> list[dict[str, Any]]:
             targets.append((name, ours["ms"] / theirs["ms"], "<=", goal, "x"))
             cpu_ratios[name] = ours["cpu_ms"] / theirs["cpu_ms"]
     normalization, ingest = result.cpu
-    targets.append(("1024² normalization / numpy.sum" if not result.settings.quick else
-                    f"{result.settings.normalize_size}² normalization / numpy.sum", normalization["ratio"], "<=", 5.0, "x"))
-    targets.append(("PLY ingest / trimesh.load", ingest["ratio"], "<=", 2.0, "x"))
+    for name, row, goal in ((f"{result.settings.normalize_size}² normalization / numpy.sum", normalization, 5.0),
+                            ("PLY ingest / trimesh.load", ingest, 2.0)):
+        targets.append((name, row["ratio"], "<=", goal, "x"))
+        cpu_ratios[name] = row["cpu_ratio"]
     return [{"target": name, "value": float(value), "goal": f"{op} {goal:g}{unit}", "unit": unit,
              "met": bool(value >= goal if op == ">=" else value <= goal), "cpu_ratio": cpu_ratios.get(name)}
             for name, value, op, goal, unit in targets]
@@ -187,9 +188,10 @@ def to_markdown(result: BenchResult) -> str:
             errors = "– | – | – | – | – | –"
         cpu = f"{row['cpu_ms']:.1f}" if "cpu_ms" in row else "–"
         lines.append(f"| {scene} | {row['name']} | {row['ms']:.1f} | {cpu} | {row['ms'] / default:.2f} | {errors} |")
-    lines += ["", "| task | ms | baseline | baseline ms | ratio |", "|---|---:|---|---:|---:|"]
-    lines += [f"| {row['task']} | {row['ms']:.1f} | {row['baseline']} | {row['baseline_ms']:.2f} | {row['ratio']:.2f} |"
-              for row in result.cpu]
+    lines += ["", "| task | ms | CPU ms | baseline | baseline ms | baseline CPU ms | ratio |",
+              "|---|---:|---:|---|---:|---:|---:|"]
+    lines += [f"| {row['task']} | {row['ms']:.1f} | {row['cpu_ms']:.1f} | {row['baseline']} | {row['baseline_ms']:.2f} | "
+              f"{row['baseline_cpu_ms']:.2f} | {row['ratio']:.2f} |" for row in result.cpu]
     lines += ["", "| target | measured (wall) | CPU-time ratio | goal | met |", "|---|---:|---:|---|---|"]
     lines += [f"| {t['target']} | {t['value']:.2f}{t['unit'] if t['unit'] != 'dB' else ' dB'} | "
               f"{'–' if t['cpu_ratio'] is None else format(t['cpu_ratio'], '.2f') + 'x'} | {t['goal']} | "

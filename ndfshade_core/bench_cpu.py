@@ -10,16 +10,23 @@ from typing import Callable
 import numpy as np
 
 
-def median_seconds(work: Callable[[], object], repeats: int, warmup: int = 1) -> float:
-    """Median wall time of `repeats` calls after `warmup` untimed ones."""
+def median_seconds(work: Callable[[], object], repeats: int, warmup: int = 1) -> tuple[float, float]:
+    """Median (wall, process CPU) seconds of `repeats` calls after `warmup` untimed ones."""
     for _ in range(warmup):
         work()
-    times = []
+    walls, cpus = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        wall, cpu = time.perf_counter(), time.process_time()
         work()
-        times.append(time.perf_counter() - start)
-    return median(times)
+        walls.append(time.perf_counter() - wall)
+        cpus.append(time.process_time() - cpu)
+    return median(walls), median(cpus)
+
+
+def _row(task: str, ours: tuple[float, float], baseline: str, theirs: tuple[float, float]) -> dict:
+    return {"task": task, "ms": ours[0] * 1e3, "cpu_ms": ours[1] * 1e3, "baseline": baseline,
+            "baseline_ms": theirs[0] * 1e3, "baseline_cpu_ms": theirs[1] * 1e3, "ratio": ours[0] / theirs[0],
+            "cpu_ratio": ours[1] / theirs[1] if theirs[1] > 0 else None}
 
 
 def normalization_row(size: int, repeats: int) -> dict:
@@ -30,8 +37,7 @@ def normalization_row(size: int, repeats: int) -> dict:
     raw = beckmann(size, 0.3) * np.array([1.0, 0.8, 0.6])
     ours = median_seconds(lambda: normalize_ndf(raw, "luminance"), repeats)
     baseline = median_seconds(lambda: np.sum(raw), repeats)
-    return {"task": f"NDF normalization, {size}² RGB", "ms": ours * 1e3, "baseline": "numpy.sum",
-            "baseline_ms": baseline * 1e3, "ratio": ours / baseline}
+    return _row(f"NDF normalization, {size}² RGB", ours, "numpy.sum", baseline)
 
 
 def binary_ply(triangles: int) -> bytes:
@@ -57,5 +63,4 @@ def ingest_row(triangles: int, repeats: int) -> dict:
     ours = median_seconds(lambda: load_mesh_bytes(data, "ply"), repeats, warmup=0)
     baseline = median_seconds(lambda: trimesh.load(io.BytesIO(data), file_type="ply", force="mesh"), repeats,
                               warmup=0)
-    return {"task": f"mesh ingest, binary PLY, {count:,} triangles", "ms": ours * 1e3, "baseline": "trimesh.load",
-            "baseline_ms": baseline * 1e3, "ratio": ours / baseline}
+    return _row(f"mesh ingest, binary PLY, {count:,} triangles", ours, "trimesh.load", baseline)
