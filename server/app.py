@@ -10,7 +10,7 @@ shapes and sizes, stores, caches and serves.
 from contextlib import asynccontextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Any, AsyncIterator, Literal
+from typing import Annotated, Any, AsyncIterator, Awaitable, Callable, Literal
 
 from fastapi import FastAPI, File, Query, Request, UploadFile
 from fastapi import Path as PathParam
@@ -105,23 +105,26 @@ def create_app(config: ServerConfig) -> FastAPI:
                   generate_unique_id_function=lambda route: route.name,
                   description="Paint NDFs, shade meshes, share materials. Errors are JSON "
                               "`{\"error\": message, \"field\": field}`.")
-    app.state.store, app.state.pools, app.state.config = store, pools, config
     errors.install(app)
     app.add_middleware(BodyLimit, limit_for=requests.body_limit_for(limits))
     app.add_middleware(SecurityHeaders)
 
-    async def job(key: tuple | None, role: str, kind: str, **payload: Any) -> Any:
-        """Run a worker job, shared with concurrent identical requests, cached on disk if keyed."""
-        if key is None:
-            return await pools[role].run(kind, **payload)
+    async def job(role: str, kind: str, **payload: Any) -> Any:
+        """Run one job in a worker of the `role` pool."""
+        return await pools[role].run(kind, **payload)
 
-        async def compute() -> Any:
-            result = await pools[role].run(kind, **payload)
+    async def cached(key: tuple, make: Callable[[], Awaitable[bytes]]) -> bytes:
+        """Derived bytes from the disk cache, or made once (however many ask at once) and cached."""
+        hit = await run_in_threadpool(cache.get, key)
+        if hit is not None:
+            return hit
+
+        async def compute() -> bytes:
+            result = await make()
             await run_in_threadpool(cache.put, key, result)
             return result
 
-        cached = await run_in_threadpool(cache.get, key)
-        return cached if cached is not None else await flights.run(key, compute)
+        return await flights.run(key, compute)
 
     async def stored_material(material_id: str) -> dict[str, Any]:
         document = await run_in_threadpool(store.material_json, material_id)
@@ -162,7 +165,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         """Store a material (images as PNG data URIs); 201 when new, 200 when already stored."""
         obj = parse_json(await request.body(), limits)
         requests.check_material_size(obj, limits)
-        ingested = await job(None, "ingest", "ingest_material", material=obj, max_pixels=limits.image_pixels)
+        ingested = await job("ingest", "ingest_material", material=obj, max_pixels=limits.image_pixels)
         material_id = ingested["id"]
         created = await run_in_threadpool(store.put_material, material_id, ingested["document"])
         return JSONResponse({"id": material_id, "url": f"/m/{material_id}"}, status_code=201 if created else 200)
@@ -189,13 +192,12 @@ def create_app(config: ServerConfig) -> FastAPI:
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
                             mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel") -> Response:
         """A PNG of the material on a builtin mesh, rendered by a GL worker, cached on disk."""
-        key = ("thumbnail", CACHE_VERSION, material_id, size, mesh, tier)
-        cached = await run_in_threadpool(cache.get, key)
-        if cached is None:
-            document = await stored_material(material_id)
-            cached = await job(key, "render", "thumbnail", material=document, size=size, mesh=mesh, tier=tier,
-                               max_pixels=limits.image_pixels)
-        return Response(cached, media_type="image/png", headers={"cache-control": "public, max-age=86400"})
+        async def make() -> bytes:
+            return await job("render", "thumbnail", material=await stored_material(material_id), size=size,
+                             mesh=mesh, tier=tier, max_pixels=limits.image_pixels)
+
+        data = await cached(("thumbnail", CACHE_VERSION, material_id, size, mesh, tier), make)
+        return Response(data, media_type="image/png", headers={"cache-control": "public, max-age=86400"})
 
     @app.post("/api/meshes", tags=["meshes"], status_code=201, response_model=MeshCreated,
               responses={201: {"links": _links("mesh_id", "get_mesh")},
@@ -211,7 +213,7 @@ def create_app(config: ServerConfig) -> FastAPI:
             raise ApiError(413, f"mesh file is larger than the limit of {limits.mesh_bytes} bytes", "file")
         if not data:
             raise InputError("mesh file is empty", "file")
-        info = await job(None, "ingest", "ingest_mesh", mesh_file=mesh_file(file_type, data))
+        info = await job("ingest", "ingest_mesh", mesh_file=mesh_file(file_type, data))
         created = await run_in_threadpool(store.put_mesh, info["id"], file_type, data)
         return JSONResponse(info, status_code=201 if created else 200)
 
@@ -222,12 +224,13 @@ def create_app(config: ServerConfig) -> FastAPI:
         """Packed vertex/index buffers of an uploaded mesh (ndfshade.mesh/1 wire format)."""
         wanted = requests.attributes(attributes)
         axis = requests.tangent_axis(tangent_axis, wanted)
-        key = ("packed", CACHE_VERSION, mesh_id, wanted, axis)
-        cached = await run_in_threadpool(cache.get, key)
-        if cached is None:
-            cached = await job(key, "ingest", "pack_uploaded", mesh_file=await stored_mesh(mesh_id),
-                               attributes=list(wanted), tangent_axis=list(axis))
-        return Response(cached, media_type="application/octet-stream", headers=_IMMUTABLE)
+
+        async def make() -> bytes:
+            return await job("ingest", "pack_uploaded", mesh_file=await stored_mesh(mesh_id),
+                             attributes=list(wanted), tangent_axis=list(axis))
+
+        data = await cached(("packed", CACHE_VERSION, mesh_id, wanted, axis), make)
+        return Response(data, media_type="application/octet-stream", headers=_IMMUTABLE)
 
     @app.get("/api/builtin-meshes/{name}", tags=["meshes"], response_class=Response,
              responses={200: _OCTET, **responses(400, 404, 503, 504)},
@@ -238,8 +241,11 @@ def create_app(config: ServerConfig) -> FastAPI:
         wanted = requests.attributes(attributes)
         axis = requests.tangent_axis(tangent_axis, wanted)
         spec = requests.builtin_spec(name, request.query_params)
-        key = ("builtin", CACHE_VERSION, tuple(sorted(spec.items())), wanted, axis)
-        data = await job(key, "ingest", "pack_builtin", mesh=spec, attributes=list(wanted), tangent_axis=list(axis))
+
+        async def make() -> bytes:
+            return await job("ingest", "pack_builtin", mesh=spec, attributes=list(wanted), tangent_axis=list(axis))
+
+        data = await cached(("builtin", CACHE_VERSION, tuple(sorted(spec.items())), wanted, axis), make)
         return Response(data, media_type="application/octet-stream", headers={"cache-control": "public, max-age=3600"})
 
     @app.post("/api/render", tags=["render"], response_class=Response,
@@ -256,7 +262,7 @@ def create_app(config: ServerConfig) -> FastAPI:
                              "pixels", "scene.width")
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
-        result = await job(None, "render", "render", scene=obj["scene"], material=obj["material"],
+        result = await job("render", "render", scene=obj["scene"], material=obj["material"],
                            max_pixels=limits.image_pixels, mesh_file=uploaded, **options)
         header = {"format": IMAGE_FORMAT, "width": result["width"], "height": result["height"], "channels": 4,
                   "dtype": "float32", "tier": options["tier"], "render_ms": result["render_ms"]}
@@ -277,11 +283,9 @@ def create_app(config: ServerConfig) -> FastAPI:
         template = await run_in_threadpool(page.load_template, config.static_dir)
         return HTMLResponse(page.editor_page(template, "/"), headers={"cache-control": "no-cache"})
 
-    docs_page = docs_response()
-
     @app.get("/docs", include_in_schema=False)
     async def docs() -> HTMLResponse:
-        return docs_page
+        return docs_response()
 
     if config.static_dir.is_dir():
         app.mount("/static", StaticFiles(directory=config.static_dir), name="static")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
+import logging
 import math
 import multiprocessing
 import os
@@ -29,6 +30,7 @@ from ndfshade_core.errors import InputError
 
 STARTUP_TIMEOUT_S = 120.0
 _STOP = object()
+log = logging.getLogger("ndfshade.workers")
 
 
 class PoolBusy(Exception):
@@ -168,6 +170,7 @@ class _Slot:
     def _replace(self) -> None:
         """Kill the current worker and start a fresh one, waiting until it is warm."""
         began = time.perf_counter()
+        old = self.process.pid if self.process is not None else None
         self._kill()
         if self.pool._closed:
             return
@@ -175,8 +178,11 @@ class _Slot:
         try:
             self._await_ready()
         except WorkerCrashed:
+            log.warning("%s worker %d: replacement for pid %s failed to start", self.pool.role, self.index, old)
             return  # the next job's _run tries again
         self.pool._restarted(time.perf_counter() - began)
+        log.warning("%s worker %d: pid %s replaced by pid %s in %.2f s", self.pool.role, self.index, old,
+                    self.process.pid, time.perf_counter() - began)
 
     def _await_ready(self) -> None:
         assert self.conn is not None
@@ -228,12 +234,16 @@ class _Slot:
             self.conn.send(job)
             self.busy = True
             if not self.conn.poll(self.pool.timeout_s):
+                log.warning("%s worker %d (pid %s): %s job timed out; killing it", self.pool.role, self.index,
+                            self.process.pid, job[0])
                 self._kill()
                 raise JobTimeout(f"the {self.pool.role} job took longer than {self.pool.timeout_s:g} s and was "
                                  "stopped")
             reply = self.conn.recv()
-        except (EOFError, OSError):
+        except (EOFError, OSError) as exc:
             self._kill()
+            log.warning("%s worker %d (pid %s) died during a %s job (%s, exit code %s)", self.pool.role,
+                        self.index, self.process.pid, job[0], type(exc).__name__, self.process.exitcode)
             raise WorkerCrashed(f"the {self.pool.role} worker died during this job; it is being restarted, "
                                 "try again") from None
         finally:

@@ -85,7 +85,12 @@ class LiveServer:
 
 
 def kill_and_wait(pids: list[int], seconds: float = 20.0) -> None:
-    """SIGKILL each pid and wait until it has exited (zombie or gone): a dying process can linger."""
+    """SIGKILL each pid and wait until it has wholly exited.
+
+    A killed multi-threaded process (llvmpipe runs threads) shows its main thread as a zombie
+    while the other threads are still tearing down; only when they are gone too is it dead
+    to its parent, so wait for a zombie with a single task left (or for it to be reaped).
+    """
     for pid in pids:
         os.kill(pid, signal.SIGKILL)
     deadline = time.monotonic() + seconds
@@ -93,9 +98,10 @@ def kill_and_wait(pids: list[int], seconds: float = 20.0) -> None:
         while time.monotonic() < deadline:
             try:
                 state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+                tasks = len(os.listdir(f"/proc/{pid}/task"))
             except (FileNotFoundError, ProcessLookupError):
                 break
-            if state in ("Z", "X"):
+            if state in ("Z", "X") and tasks <= 1:
                 break
             time.sleep(0.01)
 
