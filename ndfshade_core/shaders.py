@@ -16,6 +16,7 @@ GLSL source in `static/shaders/`. A program's source is
 from __future__ import annotations
 
 import functools
+import threading
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping
@@ -135,17 +136,22 @@ def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
 def ndf_is_isotropic(material: "Material") -> bool:
     """Whether the material's normalized NDF allows the isotropic shortcut (cached per NDF)."""
     key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
-    if key not in _ISOTROPY:
+    with _ISOTROPY_LOCK:
+        known = _ISOTROPY.get(key)
+    if known is None:
         from .ndf.symmetry import is_isotropic
 
-        if len(_ISOTROPY) >= _ISOTROPY_CACHE_SIZE:
-            del _ISOTROPY[next(iter(_ISOTROPY))]
-        _ISOTROPY[key] = is_isotropic(material.normalized_ndf().data)
-    return _ISOTROPY[key]
+        known = is_isotropic(material.normalized_ndf().data)
+        with _ISOTROPY_LOCK:
+            if len(_ISOTROPY) >= _ISOTROPY_CACHE_SIZE:
+                del _ISOTROPY[next(iter(_ISOTROPY))]
+            _ISOTROPY[key] = known
+    return known
 
 
 _ISOTROPY: dict[tuple[bytes, str, str], bool] = {}
 _ISOTROPY_CACHE_SIZE = 64
+_ISOTROPY_LOCK = threading.Lock()
 
 
 def location_block(variant: ShaderVariant, locations: Mapping[str, int]) -> str:

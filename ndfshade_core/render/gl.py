@@ -96,6 +96,7 @@ class GLRenderer:
         self.meshes: LRU = LRU(MESH_CACHE_SIZE, lambda entry: self.scene.remove_node(entry.node))
         self.ndf_textures: LRU = LRU(TEXTURE_CACHE_SIZE, lambda item: delete_texture(item[0]))
         self.diffuse_textures: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self._digests: dict[int, tuple[MeshData, str]] = {}
 
     def render(self, scene: Scene, material: Material, options: RenderOptions, mesh: MeshData) -> np.ndarray:
         """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera and lights."""
@@ -119,7 +120,7 @@ class GLRenderer:
 
     def _mesh_entry(self, mesh: MeshData, variant: ShaderVariant, axis: tuple[float, float, float]) -> _MeshEntry:
         attributes = variant.attributes
-        key = (mesh_key(mesh), attributes, axis if "tangent" in attributes else None)
+        key = (self._mesh_key(mesh), attributes, axis if "tangent" in attributes else None)
 
         def make() -> _MeshEntry:
             node = self.scene.add(build_gl_mesh(mesh, attributes, axis))
@@ -152,20 +153,23 @@ class GLRenderer:
             ndf_texture=ndf_texture, ndf_peak=peak, diffuse_texture=diffuse)
 
 
-def mesh_key(mesh: MeshData) -> str:
+    def _mesh_key(self, mesh: MeshData) -> str:
+        """`mesh_digest`, remembered for the last few mesh objects (kept alive so ids stay unique)."""
+        cached = self._digests.get(id(mesh))
+        if cached is not None and cached[0] is mesh:
+            return cached[1]
+        digest = mesh_digest(mesh)
+        if len(self._digests) >= MESH_CACHE_SIZE * 4:
+            self._digests.pop(next(iter(self._digests)))
+        self._digests[id(mesh)] = (mesh, digest)
+        return digest
+
+
+def mesh_digest(mesh: MeshData) -> str:
     """Content digest of a mesh, so a rebuilt but identical mesh reuses its GPU buffers."""
-    cached = _mesh_digests.get(id(mesh))
-    if cached is not None and cached[0] is mesh:
-        return cached[1]
     digest = hashlib.blake2b(digest_size=16)
     for array in (mesh.vertices, mesh.faces, mesh.normals, mesh.uvs):
         if array is not None:
             digest.update(str(array.shape).encode())
             digest.update(np.ascontiguousarray(array).tobytes())
-    if len(_mesh_digests) >= MESH_CACHE_SIZE * 4:
-        _mesh_digests.pop(next(iter(_mesh_digests)))
-    _mesh_digests[id(mesh)] = (mesh, digest.hexdigest())
     return digest.hexdigest()
-
-
-_mesh_digests: dict[int, tuple[MeshData, str]] = {}
