@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import argparse
 import base64
+import collections
 import json
 import os
 import re
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -43,6 +45,8 @@ def start_server(data: str) -> tuple[subprocess.Popen, str]:
         match = re.search(r"serving (http://\S+/)", line)
         if match:
             url = match.group(1)
+            # keep draining the server's log: a full pipe would block the server mid-request
+            threading.Thread(target=lambda: collections.deque(process.stdout, maxlen=0), daemon=True).start()
             for _ in range(100):
                 try:
                     if httpx.get(url + "healthz", timeout=2).status_code == 200:

@@ -8,10 +8,12 @@ reuses a context on purpose).
 
 from __future__ import annotations
 
+import collections
 import os
 import re
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -32,7 +34,7 @@ def server_url(tmp_path_factory):
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     url = None
     deadline = time.monotonic() + SERVER_START_TIMEOUT_S
-    lines = []
+    lines: collections.deque[str] = collections.deque(maxlen=500)
     while time.monotonic() < deadline and url is None:
         line = process.stdout.readline()
         if not line:
@@ -44,6 +46,8 @@ def server_url(tmp_path_factory):
     if url is None:
         process.kill()
         pytest.fail("ndfshade serve did not start:\n" + "".join(lines))
+    # keep draining the server's log: a full pipe would block the server mid-request
+    threading.Thread(target=lambda: lines.extend(process.stdout), daemon=True).start()
     _wait_healthy(url, deadline)
     yield url
     process.terminate()

@@ -66,3 +66,13 @@ def display(linear: np.ndarray, exposure: float = 0.0) -> np.ndarray:
     from ndfshade_core.colour import display_values
 
     return display_values(linear[..., :3], exposure)
+
+
+def checker_png(path) -> None:
+    """An sRGB 16×16 two-colour checker (8-bit RGB PNG) for the diffuse texture."""
+    import png
+
+    ij = np.add.outer(np.arange(16) // 4, np.arange(16) // 4) % 2
+    rows = np.where(ij[..., None] == 1, [230, 120, 40], [30, 90, 200]).astype(np.uint8)
+    with open(path, "wb") as handle:
+        png.Writer(16, 16, greyscale=False).write(handle, rows.reshape(16, -1).tolist())

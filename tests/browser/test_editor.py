@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .pages import CHROMIUM, LAUNCH_FLAGS, open_editor
+from .pages import CHROMIUM, LAUNCH_FLAGS, checker_png, open_editor
 
 pytestmark = pytest.mark.browser
 SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor.png"
@@ -108,6 +108,14 @@ def test_mesh_upload_through_the_page_and_a_bad_upload_is_readable(editor, tmp_p
     assert state["meshVertexCount"] >= 4
     assert editor.render_float(SIZE, SIZE)[..., 3].mean() > 0.05
     assert editor.page.is_hidden("#error")
+    # a diffuse texture on a mesh without UVs is left off, as the server does, and said so
+    checker_png(tmp_path / "checker.png")
+    editor.page.set_input_files("#diffuse-texture", str(tmp_path / "checker.png"))
+    editor.page.wait_for_function("() => document.getElementById('status').textContent.includes('no texture coordinates')")
+    editor.idle()
+    assert editor.state()["variant"]["diffuseTexture"] is False
+    assert editor.page.is_hidden("#error")
+    editor.page.click("#clear-texture")
 
     bad = tmp_path / "broken.ply"
     bad.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 3\nthis is not a mesh\n")

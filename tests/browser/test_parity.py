@@ -13,7 +13,7 @@ import pytest
 
 from ndfshade_core.metrics import psnr
 
-from .pages import display
+from .pages import checker_png, display
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80
@@ -48,16 +48,6 @@ def test_browser_geometry_is_the_servers(editor, server_url):
     disagree = (mine[..., 3] > 0.5) != (reference[..., 3] > 0.5)
     assert 0.3 < (mine[..., 3] > 0.5).mean() < 0.9
     assert disagree.sum() <= 0.01 * disagree.size, f"{disagree.sum()} pixels differ in coverage"
-
-
-def checker_png(path) -> None:
-    """An sRGB 16×16 two-colour checker (8-bit RGB PNG) for the diffuse texture."""
-    import png
-
-    ij = np.add.outer(np.arange(16) // 4, np.arange(16) // 4) % 2
-    rows = np.where(ij[..., None] == 1, [230, 120, 40], [30, 90, 200]).astype(np.uint8)
-    with open(path, "wb") as handle:
-        png.Writer(16, 16, greyscale=False).write(handle, rows.reshape(16, -1).tolist())
 
 
 SETUPS = ["anisotropic preset", "isotropic, two lights, vertex NDF coords, clamped S", "torus, diffuse texture, UV tangents"]

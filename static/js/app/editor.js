@@ -53,6 +53,8 @@ export class Editor {
     this.saveTimer = null;
     this.listeners = [];
     this.openedFrom = null;
+    this.meshesWithoutUv = new Set();
+    this.failedLoadKey = null;
   }
 
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
@@ -80,7 +82,7 @@ export class Editor {
       lights: this.scene.lights.length,
       anisotropic: !this.isotropic,
       tangentFromUv: this.params.tangentSource === "uv",
-      diffuseTexture: Boolean(this.diffuseImage),
+      diffuseTexture: Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey()),
       shadowing: this.params.shadowing,
       fresnel: this.params.fresnel,
       clampS: this.render.clampS,
@@ -195,6 +197,7 @@ export class Editor {
     const wanted = [...attributes].filter((a) => a !== "position");
     const loadKey = `${key}|${wanted.sort().join(",")}|${this.params.tangentAxis.join(",")}`;
     if (this.meshLoad?.key === loadKey) return this.meshLoad.promise;
+    if (this.failedLoadKey === loadKey) return Promise.resolve();
     const m = this.scene.mesh;
     this.status(`loading ${m.id ? m.name || "uploaded mesh" : m.builtin}…`);
     const extra = wanted.includes("tangent") ? { tangent_axis: this.params.tangentAxis.join(",") } : {};
@@ -212,6 +215,14 @@ export class Editor {
       })
       .catch((error) => {
         if (this.meshLoad?.key === loadKey) this.meshLoad = null;
+        if (error.field === "attributes" && wanted.includes("uv")) {
+          // As on the server: a mesh without texture coordinates is drawn without the texture.
+          this.meshesWithoutUv.add(key);
+          this.status("this mesh has no texture coordinates, so the diffuse texture is not applied");
+          this.invalidate();
+          return;
+        }
+        this.failedLoadKey = loadKey;
         this.showError(`Mesh could not be loaded: ${error.message}`);
         if (m.id && this.meshKeyLoaded !== key) this.setBuiltinMesh("sphere");
       });
@@ -220,6 +231,7 @@ export class Editor {
   }
 
   setBuiltinMesh(name) {
+    this.failedLoadKey = null;
     this.scene = { ...this.scene, mesh: { builtin: name, params: { ...BUILTIN_MESHES[name] } } };
     this.changed();
   }
@@ -227,6 +239,7 @@ export class Editor {
   /** Upload a mesh file through the server; a bad file leaves the current mesh in place. */
   async uploadMeshFile(file) {
     this.status(`uploading ${file.name}…`);
+    this.failedLoadKey = null;
     try {
       const info = await api.uploadMesh(file);
       this.clearError();

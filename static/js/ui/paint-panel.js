@@ -11,6 +11,16 @@ import { MAX_VALUE, Stroke, blurNdf, clearNdf } from "../ndf/paint.js";
 import { PRESETS } from "../ndf/presets.js";
 
 const VIEW_SIZE = 384;
+let displayLut = null;
+
+/** 8-bit sRGB display value of every 16-bit linear texel value (built once). */
+function texelDisplayLut() {
+  if (!displayLut) {
+    displayLut = new Uint8ClampedArray(MAX_VALUE + 1);
+    for (let v = 0; v <= MAX_VALUE; v++) displayLut[v] = Math.round(linearToSrgb(v / MAX_VALUE) * 255);
+  }
+  return displayLut;
+}
 const GRID_LIGHT_ANGLES = [30, 60, 90, 120, 150];
 
 export class PaintPanel {
@@ -117,8 +127,9 @@ export class PaintPanel {
       this.image.height = height;
     }
     const pixels = new ImageData(width, height);
+    const lut = texelDisplayLut();
     for (let p = 0; p < width * height; p++) {
-      for (let c = 0; c < 3; c++) pixels.data[p * 4 + c] = Math.round(linearToSrgb(texels[p * 3 + c] / MAX_VALUE) * 255);
+      for (let c = 0; c < 3; c++) pixels.data[p * 4 + c] = lut[texels[p * 3 + c]];
       pixels.data[p * 4 + 3] = 255;
     }
     this.image.getContext("2d").putImageData(pixels, 0, 0);
