@@ -70,7 +70,9 @@ function bindPageControls(editor) {
     zone.classList.remove("dragover");
     byId("drop-hint").hidden = true;
     const file = e.dataTransfer.files[0];
-    if (file) await editor.uploadMeshFile(file);
+    if (!file) return;
+    if (/\.png$/i.test(file.name)) await editor.importNdf(file);
+    else await editor.uploadMeshFile(file);
   });
   byId("share").addEventListener("click", async () => {
     try {

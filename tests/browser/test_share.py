@@ -48,7 +48,7 @@ def test_share_link_opens_the_same_material_and_view(browser, server_url):
         assert state["params"] == original["params"]
         assert state["render"]["tier"] == "vertex" and state["scene"]["lights"] == original["scene"]["lights"]
         assert reader.page.input_value("#material-name") == NAME
-        assert NAME in reader.page.title()  # the server's page title, escaped, not HTML
+        assert NAME in reader.page.title()  # the name as text, not HTML
         theirs = reader.render_float(WIDTH, HEIGHT)
         assert psnr(display(theirs, exposure), display(mine, exposure)) >= 50.0
         assert reader.errors == []

@@ -275,8 +275,16 @@ export class Editor {
   replaceNdf(ndf) {
     this.beginNdfEdit();
     this.ndf = ndf;
-    byId("ndf-size").value = String(ndf.width);
+    this.showNdfSize();
     this.ndfChanged({ final: true });
+  }
+
+  /** Show the bitmap's size in the size selector (adding an entry for an imported size). */
+  showNdfSize() {
+    const select = byId("ndf-size");
+    const label = this.ndf.width === this.ndf.height ? String(this.ndf.width) : `${this.ndf.width}×${this.ndf.height}`;
+    if (![...select.options].some((o) => o.value === label)) select.append(new Option(label, label));
+    select.value = label;
   }
 
   undo() {
@@ -389,6 +397,7 @@ export class Editor {
   /** Something in the state changed: refresh panels, redraw next frame, save soon. */
   changed({ rebuildLights = true } = {}) {
     this.materialPanel?.render(this.params);
+    document.title = `${this.params.name} · ndfshade`;
     if (rebuildLights) this.lightsPanel?.render();
     else this.lightsPanel?.drawGizmos();
     byId("undo").disabled = !this.history.canUndo;
@@ -427,7 +436,7 @@ export class Editor {
     const { params, ndf, diffusePng } = await materialFromJson(json);
     this.params = params;
     this.ndf = ndf;
-    byId("ndf-size").value = String(ndf.width);
+    this.showNdfSize();
     this.history = new History();
     await this.setDiffusePng(diffusePng);
     this.ndfChanged();

@@ -115,7 +115,10 @@ export class PaintPanel {
       if (file) await editor.importNdf(file);
     });
     byId("export-ndf").addEventListener("click", () => editor.exportNdf());
-    byId("ndf-size").addEventListener("change", (event) => editor.resizeNdf(Number(event.target.value)));
+    byId("ndf-size").addEventListener("change", (event) => {
+      const size = Number(event.target.value);
+      if (Number.isInteger(size)) editor.resizeNdf(size);
+    });
     byId("normalize").addEventListener("change", (event) => editor.setParam("normalize", event.target.value));
   }
 
