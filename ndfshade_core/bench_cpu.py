@@ -61,6 +61,5 @@ def ingest_row(triangles: int, repeats: int) -> dict:
     data = binary_ply(triangles)
     count = len(load_mesh_bytes(data, "ply").faces)
     ours = median_seconds(lambda: load_mesh_bytes(data, "ply"), repeats, warmup=0)
-    baseline = median_seconds(lambda: trimesh.load(io.BytesIO(data), file_type="ply", force="mesh"), repeats,
-                              warmup=0)
+    baseline = median_seconds(lambda: trimesh.load(io.BytesIO(data), file_type="ply"), repeats, warmup=0)
     return _row(f"mesh ingest, binary PLY, {count:,} triangles", ours, "trimesh.load", baseline)

@@ -1,7 +1,8 @@
 """The `ndfshade` command line: one module per subcommand under `ndfshade_core.commands`.
 
 Each command module exposes `register(subparsers)` and a `run(args) -> int`. Bad input
-(an `InputError`) becomes one line on stderr and exit status 2.
+(an `InputError`) becomes one line on stderr and exit status 2; a missing capability of
+the machine (`UnavailableError`, e.g. no EGL) one line and status 3.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import argparse
 import importlib
 import sys
 
-from .errors import InputError
+from .errors import InputError, UnavailableError
 
 COMMANDS = ("render", "normalize", "thumbnails", "bench", "serve")
 
@@ -38,6 +39,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as exc:
         print(f"ndfshade {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except UnavailableError as exc:
+        print(f"ndfshade {args.command}: error: {exc}", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print("ndfshade: interrupted", file=sys.stderr)
         return 130

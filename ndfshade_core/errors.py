@@ -17,3 +17,7 @@ class InputError(ValueError):
 
     def __str__(self) -> str:
         return f"{self.field}: {self.message}" if self.field else self.message
+
+
+class UnavailableError(RuntimeError):
+    """Something this machine lacks (e.g. headless EGL for the GL tiers); one line for the user."""

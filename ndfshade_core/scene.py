@@ -7,6 +7,7 @@ color × intensity wherever they shine.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -74,12 +75,22 @@ class MeshSpec:
         if self.mesh_id is not None:
             raise InputError("mesh ids are resolved by the server's mesh store", "mesh.id")
         if self.builtin is not None:
-            from .builtin_meshes import BUILDERS
-
-            return BUILDERS[self.builtin](**dict(self.parameters))
+            return _build_builtin(self.builtin, self.parameters)
         from .mesh import load_mesh_file
 
         return load_mesh_file(self.path)
+
+
+@functools.lru_cache(maxsize=8)
+def _build_builtin(name: str, parameters: tuple[tuple[str, Any], ...]) -> MeshData:
+    """Builtin meshes are deterministic, so one read-only copy per parameter set is shared."""
+    from .builtin_meshes import BUILDERS
+
+    mesh = BUILDERS[name](**dict(parameters))
+    for array in (mesh.vertices, mesh.faces, mesh.normals, mesh.uvs):
+        if array is not None:
+            array.flags.writeable = False
+    return mesh
 
 
 @dataclass(frozen=True)

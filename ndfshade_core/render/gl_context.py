@@ -11,13 +11,15 @@ from __future__ import annotations
 import os
 import threading
 
+from ..errors import UnavailableError
+
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 _local = threading.local()
 _KEPT_ALIVE: list[object] = []  # every platform ever made; never collected, never deleted
 
 
-class GLUnavailableError(RuntimeError):
+class GLUnavailableError(UnavailableError):
     """No EGL context could be made on this machine."""
 
 
