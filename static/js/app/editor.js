@@ -34,6 +34,7 @@ export class Editor {
     this.params = structuredClone(DEFAULT_PARAMETERS);
     this.ndf = blankNdf(256);
     this.diffusePng = null;
+    this.diffuseImage = null;
     this.scene = defaultScene();
     this.view = null;
     this.render = defaultRender();
@@ -43,6 +44,7 @@ export class Editor {
     this.isotropic = true;
     this.ndfDirty = true;
     this.ndfVersion = 0;
+    this.uploadedNdfVersion = 0;
     this.drawnNdfVersion = 0;
     this.target = null;
     this.fixedSize = null;
@@ -50,6 +52,7 @@ export class Editor {
     this.framePending = false;
     this.meshKeyLoaded = null;
     this.meshLoad = null;
+    this.keepViewOnMeshLoad = false;
     this.saveTimer = null;
     this.listeners = [];
     this.openedFrom = null;
