@@ -23,7 +23,7 @@ import queue
 import signal
 import threading
 import time
-from multiprocessing.connection import Connection
+from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from ndfshade_core.errors import InputError
@@ -145,7 +145,8 @@ class _Slot:
         self.thread.start()
 
     def alive(self) -> bool:
-        return self.process is not None and self.process.is_alive()
+        """Whether the worker process runs; watches its sentinel and never reaps, so /healthz may call it."""
+        return self.process is not None and not wait([self.process.sentinel], timeout=0)
 
     def stop(self) -> None:
         self._kill()
