@@ -35,7 +35,7 @@ from .flights import SingleFlight
 from .jobs import nested
 from .jsonbody import parse_json
 from .limits import Limits
-from .middleware import BodyLimit, SecurityHeaders
+from .middleware import BodyLimit, HeadAsGet, SecurityHeaders
 from .schemas import MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
 from .store import Store
 from .workers import WorkerPool
@@ -107,6 +107,7 @@ def create_app(config: ServerConfig) -> FastAPI:
                               "`{\"error\": message, \"field\": field}`.")
     errors.install(app)
     app.add_middleware(BodyLimit, limit_for=requests.body_limit_for(limits))
+    app.add_middleware(HeadAsGet)
     app.add_middleware(SecurityHeaders)
 
     async def job(role: str, kind: str, **payload: Any) -> Any:

@@ -1,4 +1,4 @@
-"""ASGI middleware: request bodies bounded while they stream in, security headers on every answer."""
+"""ASGI middleware: bodies bounded while they stream in, security headers on every answer, HEAD as GET."""
 
 from __future__ import annotations
 
@@ -84,6 +84,24 @@ class SecurityHeaders:
             await send(message)
 
         await self.app(scope, receive, send_with_headers)
+
+
+class HeadAsGet:
+    """Answer HEAD like GET without the body (link-preview bots probe og:image URLs with HEAD)."""
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http" or scope["method"] != "HEAD":
+            return await self.app(scope, receive, send)
+
+        async def send_headers_only(message: Message) -> None:
+            if message["type"] == "http.response.body":
+                message = {**message, "body": b""}
+            await send(message)
+
+        await self.app({**scope, "method": "GET"}, receive, send_headers_only)
 
 
 def _content_length(scope: Scope) -> int | None:

@@ -66,8 +66,11 @@ def test_share_page_has_open_graph_tags(server: LiveServer) -> None:
 
 def test_og_image_answers_a_non_blank_png_of_its_size(server: LiveServer) -> None:
     _, parts, _ = share(server, name="preview")
+    probe = server.client.head(parts.meta["og:image"])
+    assert probe.status_code == 200 and probe.headers["content-type"] == "image/png" and probe.content == b""
     answer = server.client.get(parts.meta["og:image"])
     assert answer.status_code == 200 and answer.headers["content-type"] == "image/png"
+    assert answer.headers["content-length"] == probe.headers["content-length"]
     pixels = decode_png(answer.content)
     size = int(parts.meta["og:image:width"])
     assert pixels.shape == (size, size, 3)
