@@ -119,6 +119,10 @@ async function boot() {
     return;
   }
   const { gl, timer } = context;
+  canvas.addEventListener("webglcontextlost", (event) => {
+    event.preventDefault();
+    showFatal("The WebGL context was lost (the GPU was reset or is short of memory). Your work is saved locally: reload the page to continue.");
+  });
   const editor = new Editor({ gl, timerExt: timer, canvas, renderer: new Renderer(gl, chunks), display: createDisplayPass(gl) });
   editor.paintPanel = new PaintPanel(editor);
   editor.lightsPanel = new LightsPanel(editor);

@@ -69,13 +69,6 @@ export function orbitEye({ target, distance, yaw, pitch }) {
   ];
 }
 
-/** Inverse of orbitEye: the orbit angles and distance of an eye around a target. */
-export function orbitFromEye(eye, target) {
-  const d = sub(eye, target);
-  const distance = length(d);
-  return { target: [...target], distance, yaw: Math.atan2(d[0], d[2]), pitch: Math.asin(Math.max(-1, Math.min(1, d[1] / distance))) };
-}
-
 export const clamp = (x, lo, hi) => Math.min(hi, Math.max(lo, x));
 
 /**

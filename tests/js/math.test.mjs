@@ -35,12 +35,12 @@ test("clip planes enclose the bounding sphere", () => {
   assert.ok(n2 > 0);
 });
 
-test("orbitEye and orbitFromEye are inverse", () => {
+test("orbitEye puts the eye at distance from the target, yaw and pitch as documented", () => {
   const o = { target: [0.1, -0.2, 0.3], distance: 3.5, yaw: 0.7, pitch: -0.4 };
-  const back = m.orbitFromEye(m.orbitEye(o), o.target);
-  near(back.distance, o.distance);
-  near(back.yaw, o.yaw);
-  near(back.pitch, o.pitch);
+  const eye = m.orbitEye(o);
+  near(m.length(m.sub(eye, o.target)), 3.5);
+  near(Math.asin((eye[1] - o.target[1]) / 3.5), -0.4);
+  near(Math.atan2(eye[0] - o.target[0], eye[2] - o.target[2]), 0.7);
   assert.deepEqual(m.orbitEye({ target: [0, 0, 0], distance: 4, yaw: 0, pitch: 0 }).map((c) => Math.round(c * 1e9) / 1e9), [0, 0, 4]);
 });
 

@@ -19,7 +19,7 @@ import { PRESETS } from "../ndf/presets.js";
 import { rawFromDecoded } from "../ndf/io.js";
 import { decodePng } from "../png.js";
 import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, materialFromJson, materialToJson } from "../material.js";
-import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, framingView, sceneJson, viewCamera } from "./state.js";
+import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
 
 const SESSION_KEY = "ndfshade.session/1";
 const SAVE_DELAY_MS = 400;
@@ -497,7 +497,7 @@ export class Editor {
   async share() {
     const json = await this.materialJson();
     const answer = await api.saveMaterial(json);
-    return `${location.origin}/m/${answer.id}#view=${encodeURIComponent(JSON.stringify(this.viewState()))}`;
+    return `${location.origin}/m/${answer.id}${encodeViewFragment(this.viewState())}`;
   }
 
   /** The server's scene JSON of the current view at a size (for POST /api/render). */
