@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Iterator
@@ -21,6 +22,13 @@ START_TIMEOUT_S = 60.0
 CACHE_BYTES = 256 * 1024
 
 
+def _copy_lines(stream, path: Path) -> None:
+    """Append every line of `stream` to the file at `path` until the stream closes."""
+    with open(path, "a") as log:
+        for line in stream:
+            log.write(line)
+
+
 class LiveServer:
     """One server process on `data_dir`; `client` talks to it; `restart()` reuses the data dir."""
 
@@ -32,7 +40,8 @@ class LiveServer:
         self.client = httpx.Client(timeout=120.0)
 
     def start(self) -> "LiveServer":
-        log = open(self.data_dir.with_name(self.data_dir.name + ".log"), "a")
+        log_path = self.data_dir.with_name(self.data_dir.name + ".log")
+        log = open(log_path, "a")
         self.process = subprocess.Popen(
             [sys.executable, "-m", "ndfshade_server", "--port", "0", "--data", str(self.data_dir)],
             stdout=subprocess.PIPE, stderr=log, text=True, env=self.env)
@@ -41,6 +50,8 @@ class LiveServer:
         if "http://" not in line:
             self.process.kill()
             raise RuntimeError(f"server did not print its URL: {line!r}")
+        # Keep draining stdout (uvicorn's access log): a full pipe would block the server.
+        threading.Thread(target=_copy_lines, args=(self.process.stdout, log_path), daemon=True).start()
         self.url = line.split("serving ", 1)[1].split(" ", 1)[0].rstrip("/")
         self.client = httpx.Client(base_url=self.url, timeout=120.0)
         deadline = time.monotonic() + START_TIMEOUT_S
