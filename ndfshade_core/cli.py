@@ -21,13 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ndfshade", description="Paint NDFs, shade meshes, share materials.")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(f"ndfshade_core.commands.{name}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"ndfshade_core.commands.{name}":
-                raise
-            continue  # a command whose module is not installed in this build
-        module.register(subparsers)
+        importlib.import_module(f"ndfshade_core.commands.{name}").register(subparsers)
     return parser
 
 

@@ -59,5 +59,5 @@ def test_errors_are_one_line_and_non_zero(files, args, message):
 
 
 def test_every_subcommand_has_help(files):
-    for command in ("render", "normalize"):
+    for command in ("render", "normalize", "thumbnails", "bench", "serve"):
         assert ndfshade(command, "--help", cwd=files).returncode == 0
