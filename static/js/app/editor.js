@@ -478,9 +478,9 @@ export class Editor {
    * reloading /m/{id} keeps the edits made since, and another link is never overridden.
    */
   async restoreSession(sharedId = null) {
-    const text = localStorage.getItem(SESSION_KEY);
-    if (!text) return false;
     try {
+      const text = localStorage.getItem(SESSION_KEY);
+      if (!text) return false;
       const session = JSON.parse(text);
       if (sharedId && session.openedFrom !== sharedId) return false;
       this.openedFrom = session.openedFrom ?? null;
