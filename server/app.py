@@ -136,7 +136,7 @@ def create_app(config: ServerConfig) -> FastAPI:
     def mesh_file(file_type: str, data: bytes) -> dict[str, Any]:
         """A mesh file as a worker job argument, with the limits it is parsed under."""
         return {"file_type": file_type, "data": data, "max_bytes": limits.mesh_bytes,
-                "max_triangles": limits.triangles}
+                "max_triangles": limits.triangles, "max_parts": limits.mesh_parts}
 
     async def stored_mesh(mesh_id: str, field_name: str = "id") -> dict[str, Any]:
         found = await run_in_threadpool(store.mesh, mesh_id)

@@ -75,7 +75,7 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
            max_pixels: int, mesh_file: dict | None = None) -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "render_ms", "pixels": bytes}``.
 
-    `mesh_file` (``{"file_type", "data", "max_bytes", "max_triangles"}``) supplies the
+    `mesh_file` (``{"file_type", "data", "max_bytes", "max_triangles", "max_parts"}``) supplies the
     uploaded mesh a scene names by id. Input errors name fields from the request's top.
     """
     import numpy as np
@@ -109,7 +109,8 @@ def _uploaded_mesh(mesh_file: dict) -> Any:
     """The MeshData of an upload under the server's limits, parsed once per worker (LRU by content id)."""
     from ndfshade_core.mesh import MeshLimits, load_mesh_cached
 
-    limits = MeshLimits(max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"])
+    limits = MeshLimits(max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"],
+                        max_parts=mesh_file["max_parts"])
     return load_mesh_cached(mesh_file["data"], mesh_file["file_type"], limits)
 
 

@@ -12,7 +12,8 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``json_items`` | 10000 | entries in any one JSON array or object |
 | ``name_length`` | 200 | characters in a material name |
 | ``image_pixels`` | 4096² | pixels of an NDF or diffuse texture, checked from the header before decoding |
-| ``triangles`` | 2000000 | triangles in an uploaded mesh |
+| ``triangles`` | 2000000 | triangles in an uploaded mesh (after triangulation and instancing) |
+| ``mesh_parts`` | 2000 | glTF nodes / primitive instances or OBJ ``usemtl`` switches in a mesh |
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
 | ``render_pixels`` | 1024² | width × height of a ``POST /api/render`` image |
 | ``workers`` | 2 | render worker processes (``ndfshade serve --workers N``) |
@@ -49,6 +50,7 @@ class Limits:
     name_length: int = 200
     image_pixels: int = 4096 * 4096
     triangles: int = 2_000_000
+    mesh_parts: int = 2000
     thumbnail_min: int = 16
     thumbnail_max: int = 1024
     render_pixels: int = 1024 * 1024
