@@ -40,6 +40,9 @@ def test_page_loads_without_console_errors_and_draws(browser, server_url):
                               {"type": "directional", "vector": [0.6, 0.8, 1], "color": [1, 0.95, 0.9], "intensity": 2.5},
                               {"type": "directional", "vector": [-1, -0.2, 0.6], "color": [0.4, 0.6, 1], "intensity": 1.2}]},
                           "view": {"yaw": 0.3, "pitch": 0.15}})
+        # the frame time varies run to run (and is software-GL slow here): leave it out so the
+        # committed image changes only when the editor does
+        page.evaluate("() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }")
         SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
         page.screenshot(path=str(SCREENSHOT))
         assert editor.errors == []
