@@ -83,3 +83,20 @@ export function diskToHemisphere(x, y) {
   }
   return [x, y, Math.sqrt(1 - r2)];
 }
+
+/**
+ * Unit tangent from an axis, as `ndfshade_core.frame.axis_tangents`: t = normalize(a − (a·n)n);
+ * where a ∥ n (|a − (a·n)n|² < 1e-6 |a|²) the world basis vector least aligned with n
+ * (first of x, y, z on ties) stands in for a.
+ */
+export function axisTangent(n, a) {
+  let projected = sub(a, scale(n, dot(a, n)));
+  if (dot(projected, projected) < 1e-6 * dot(a, a)) {
+    const magnitudes = n.map(Math.abs);
+    const k = magnitudes.indexOf(Math.min(...magnitudes));
+    const basis = [0, 0, 0];
+    basis[k] = 1;
+    projected = sub(basis, scale(n, dot(basis, n)));
+  }
+  return normalize(projected);
+}

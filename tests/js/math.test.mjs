@@ -50,3 +50,12 @@ test("disk to hemisphere stays on the unit sphere, rim outside the disk", () => 
   assert.deepEqual(rim, [1, 0, 0]);
   assert.deepEqual(m.normalize([0, 0, 0]), [0, 0, 0]);
 });
+
+test("axisTangent projects the axis and falls back where it is parallel to n", () => {
+  const t = m.axisTangent([0, 0, 1], [0, 2, 0.5]);
+  assert.deepEqual(t.map((c) => Math.round(c * 1e12) / 1e12), [0, 1, 0]);
+  const fallback = m.axisTangent([0, 1, 0], [0, 3, 0]); // a ∥ n: x is least aligned with n (first on ties)
+  assert.deepEqual(fallback.map((c) => Math.round(c * 1e12) / 1e12), [1, 0, 0]);
+  const n = m.normalize([1, 2, 3]);
+  near(m.dot(m.axisTangent(n, [0, 1, 0]), n), 0);
+});

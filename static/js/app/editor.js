@@ -373,6 +373,7 @@ export class Editor {
     this.invalidate();
     this.scheduleSave();
     this.lightsPanel?.drawGizmos();
+    this.paintPanel?.compose();
   }
 
   async setDiffuseFile(file) {
@@ -400,6 +401,7 @@ export class Editor {
   /** Something in the state changed: refresh panels, redraw next frame, save soon. */
   changed({ rebuildLights = true } = {}) {
     this.materialPanel?.render(this.params);
+    this.paintPanel?.compose();
     document.title = `${this.params.name} · ndfshade`;
     if (rebuildLights) this.lightsPanel?.render();
     else this.lightsPanel?.drawGizmos();

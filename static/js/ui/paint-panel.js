@@ -7,7 +7,8 @@
 
 import { byId, el, fmt } from "./dom.js";
 import { hexToLinear, linearToSrgb } from "../colour.js";
-import { MAX_VALUE, Stroke, blurNdf, clearNdf } from "../ndf/paint.js";
+import { MAX_VALUE, Stroke, blurNdf, clearNdf, symmetricPoints } from "../ndf/paint.js";
+import { add, axisTangent, cameraBasis, cross, dot, normalize, sub } from "../math.js";
 import { PRESETS } from "../ndf/presets.js";
 
 const VIEW_SIZE = 384;
@@ -32,6 +33,7 @@ export class PaintPanel {
     this.context = this.canvas.getContext("2d");
     this.image = document.createElement("canvas");
     this.stroke = null;
+    this.hover = null;
     this.bindTools();
     this.bindPointer();
   }
@@ -71,9 +73,17 @@ export class PaintPanel {
       this.editor.ndfChanged();
     });
     this.canvas.addEventListener("pointermove", (event) => {
-      if (!this.stroke) return;
+      this.hover = this.diskPoint(event);
+      if (!this.stroke) {
+        this.compose();
+        return;
+      }
       for (const e of event.getCoalescedEvents ? event.getCoalescedEvents() : [event]) this.stroke.lineTo(...this.diskPoint(e));
       this.editor.ndfChanged();
+    });
+    this.canvas.addEventListener("pointerleave", () => {
+      this.hover = null;
+      this.compose();
     });
     const end = () => {
       if (!this.stroke) return;
@@ -122,7 +132,7 @@ export class PaintPanel {
     byId("normalize").addEventListener("change", (event) => editor.setParam("normalize", event.target.value));
   }
 
-  /** Redraw the disk from the bitmap (sRGB display of the raw texels) plus the grid. */
+  /** Rebuild the disk image from the bitmap (sRGB display of the raw texels), then compose. */
   draw(ndf) {
     const { width, height, texels } = ndf;
     if (this.image.width !== width || this.image.height !== height) {
@@ -136,10 +146,79 @@ export class PaintPanel {
       pixels.data[p * 4 + 3] = 255;
     }
     this.image.getContext("2d").putImageData(pixels, 0, 0);
+    this.compose();
+  }
+
+  /** The disk image with the grid, symmetry guides, light markers and the brush outline. */
+  compose() {
     const g = this.context;
     g.imageSmoothingEnabled = false;
     g.drawImage(this.image, 0, 0, VIEW_SIZE, VIEW_SIZE);
     this.drawGrid(g);
+    this.drawLightMarkers(g);
+    if (this.hover && !this.stroke) this.drawBrush(g, ...this.hover);
+  }
+
+  /** Canvas pixel of a disk point. */
+  static toCanvas(x, y) {
+    return [((x + 1) / 2) * VIEW_SIZE, ((1 - y) / 2) * VIEW_SIZE];
+  }
+
+  /** The brush outline at (x, y) and at every symmetric copy (a ring for rotational). */
+  drawBrush(g, x, y) {
+    const brush = this.brush();
+    const scale = VIEW_SIZE / 2;
+    g.save();
+    g.strokeStyle = brush.erase ? "rgba(255, 90, 90, 0.9)" : "rgba(255, 255, 255, 0.85)";
+    g.setLineDash([3, 3]);
+    if (brush.symmetry === "rotational") {
+      const rho = Math.hypot(x, y);
+      for (const r of [Math.max(0, rho - brush.radius), rho + brush.radius]) {
+        g.beginPath();
+        g.arc(scale, scale, r * scale, 0, 2 * Math.PI);
+        g.stroke();
+      }
+    } else {
+      for (const [px, py] of symmetricPoints(x, y, brush.symmetry, brush.folds)) {
+        const [cx, cy] = PaintPanel.toCanvas(px, py);
+        g.beginPath();
+        g.arc(cx, cy, brush.radius * scale, 0, 2 * Math.PI);
+        g.stroke();
+      }
+    }
+    g.restore();
+  }
+
+  /**
+   * Where each light's highlight falls in the NDF for the surface point facing the viewer
+   * (n = v): h = normalize(l + v) in that point's tangent frame. Painting there moves the
+   * highlight seen at the middle of the mesh.
+   */
+  drawLightMarkers(g) {
+    const editor = this.editor;
+    const camera = editor.camera();
+    const n = cameraBasis(camera.eye, camera.target, camera.up)[2];
+    const t = axisTangent(n, editor.params.tangentAxis);
+    const b = cross(n, t);
+    g.save();
+    g.font = "bold 11px sans-serif";
+    editor.scene.lights.forEach((light, index) => {
+      const l = normalize(light.type === "point" ? sub(light.vector, camera.target) : light.vector);
+      const h = normalize(add(l, n));
+      if (dot(h, n) <= 0 || dot(l, n) <= 0) return;
+      const [cx, cy] = PaintPanel.toCanvas(dot(h, t), dot(h, b));
+      g.strokeStyle = "#000";
+      g.fillStyle = "#ffcc55";
+      g.lineWidth = 3;
+      g.strokeText(`L${index + 1}`, cx + 6, cy - 6);
+      g.fillText(`L${index + 1}`, cx + 6, cy - 6);
+      g.beginPath();
+      g.arc(cx, cy, 4, 0, 2 * Math.PI);
+      g.lineWidth = 2;
+      g.stroke();
+      g.fill();
+    });
+    g.restore();
   }
 
   /** Horizon circle, circles where a view-facing surface puts the highlight of a light at θ from the viewer (r = sin θ/2), axes. */
