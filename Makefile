@@ -5,7 +5,7 @@ PYTHON := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
-.PHONY: setup run test bench system-packages
+.PHONY: setup run test bench bench-browser system-packages
 
 setup: system-packages $(STAMP)
 
@@ -23,7 +23,11 @@ run: setup
 
 test: setup
 	$(VENV)/bin/pytest -q
-	@if [ -d tests/js ]; then node --test tests/js/; fi
+	node --test tests/js/
 
 bench: setup
 	$(VENV)/bin/ndfshade bench --markdown examples/bench/bench.md --json examples/bench/bench.json --plot examples/bench/bench.png
+
+bench-browser: setup
+	npm install --silent --prefix tests/bench_browser
+	$(PYTHON) tests/bench_browser/bench.py
