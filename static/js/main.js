@@ -5,7 +5,6 @@
  */
 
 import { createContext, GlUnavailable } from "./gl/context.js";
-import { createDisplayPass } from "./gl/display.js";
 import { loadChunks } from "./gl/sources.js";
 import { Renderer } from "./gl/renderer.js";
 import { Editor } from "./app/editor.js";
@@ -123,7 +122,7 @@ async function boot() {
     event.preventDefault();
     showFatal("The WebGL context was lost (the GPU was reset or is short of memory). Your work is saved locally: reload the page to continue.");
   });
-  const editor = new Editor({ gl, timerExt: timer, canvas, renderer: new Renderer(gl, chunks), display: createDisplayPass(gl) });
+  const editor = new Editor({ gl, timerExt: timer, canvas, renderer: new Renderer(gl, chunks) });
   editor.paintPanel = new PaintPanel(editor);
   editor.lightsPanel = new LightsPanel(editor);
   editor.materialPanel = new MaterialPanel(editor);

@@ -6,7 +6,6 @@
 
 import { toBase64 } from "./material.js";
 import { measureTiers } from "./ui/trade-panel.js";
-import { createFloatTarget } from "./gl/context.js";
 import { timeFrames } from "./gl/timer.js";
 
 const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => resolve()));
@@ -82,19 +81,11 @@ export function installTestHook(editor) {
     measureTiers: () => measureTiers(editor),
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
-    /** Median ms of a whole editor frame (tier draw into the float target + display pass), each waited for. */
+    /** Median ms of a whole editor frame (the tier drawn straight to the canvas), each waited for. */
     benchFrame(tier, frames = 10) {
       const [width, height] = editor.canvasSize();
-      const target = createFloatTarget(editor.gl, width, height);
-      try {
-        const spec = editor.frameSpec(tier);
-        return timeFrames(editor.gl, () => {
-          editor.renderer.draw(target, spec);
-          editor.display.draw(target, editor.scene.exposure);
-        }, frames);
-      } finally {
-        target.dispose();
-      }
+      const spec = editor.frameSpec(tier);
+      return timeFrames(editor.gl, () => editor.renderer.drawToScreen(width, height, spec, editor.scene.exposure), frames);
     },
     /**
      * Start measuring paint latency: for every pointermove of a stroke on the paint canvas,

@@ -22,3 +22,6 @@ uniform vec3 u_tangent_axis;                // the material's tangent axis (unit
 #ifdef DIFFUSE_TEXTURE
 uniform sampler2D u_diffuse_texture;        // linear RGB kd multiplier, bilinear, repeat
 #endif
+#ifdef DISPLAY_OUTPUT
+uniform float u_display_gain;               // 2^exposure, for output straight to an 8-bit screen
+#endif

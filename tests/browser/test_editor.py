@@ -4,12 +4,13 @@ leaves a screenshot for the README."""
 
 from __future__ import annotations
 
+import base64
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from .pages import CHROMIUM, LAUNCH_FLAGS, checker_png, open_editor
+from .pages import CHROMIUM, LAUNCH_FLAGS, checker_png, display, open_editor
 
 pytestmark = pytest.mark.browser
 SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor.png"
@@ -64,6 +65,17 @@ def test_each_tier_renders_and_differs(editor):
     editor.idle()
     assert editor.state()["render"]["tier"] == "vertex"
     assert "vertex" in editor.page.text_content("#frame-time")
+
+
+@pytest.mark.parametrize("tier,exposure", [("pixel", 0.0), ("vertex", 1.5), ("ndf", -1.0)])
+def test_the_view_shows_the_display_values_of_the_float_render(editor, tier, exposure):
+    """The canvas is drawn in one pass (DISPLAY_OUTPUT); it must equal display(float render)."""
+    editor.set_state({"render": {"tier": tier}, "scene": {"exposure": exposure, "background": [0.05, 0.1, 0.2]}})
+    shown = editor.page.evaluate("() => window.ndfshade.readCanvas()")
+    pixels = np.frombuffer(base64.b64decode(shown["base64"]), dtype=np.uint8).reshape(shown["height"], shown["width"], 4)
+    expected = display(editor.render_float(shown["width"], shown["height"], tier), exposure) * 255
+    difference = np.abs(pixels[..., :3].astype(float) - expected)
+    assert np.percentile(difference, 99.9) <= 1.0 and difference.max() <= 3.0
 
 
 def _specular_only(editor, **params):

@@ -57,3 +57,14 @@ def test_a_bad_define_block_fails_with_the_shaders_own_message(gl_context):
     source = assemble(ShaderVariant(), "fragment").replace("#define ANISOTROPIC 1\n", "")
     with pytest.raises(GLShaderError, match="ANISOTROPIC"):
         link_program(assemble(ShaderVariant(), "vertex", LOCATIONS), source)
+
+
+def test_the_browsers_straight_to_screen_fragment_compiles_as_es(gl_context):
+    """The editor appends `#define DISPLAY_OUTPUT` after the define block (static/shaders/README.md)."""
+    from ndfshade_core.shaders import PRECISION_BLOCK
+
+    for variant in all_variants()[::7]:
+        fragment = assemble(variant, "fragment").replace(PRECISION_BLOCK, "#define DISPLAY_OUTPUT\n" + PRECISION_BLOCK, 1)
+        assert "displayEncode" in fragment
+        program = link_program(assemble(variant, "vertex", LOCATIONS), fragment)
+        GL.glDeleteProgram(program)

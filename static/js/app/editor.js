@@ -25,11 +25,10 @@ const SESSION_KEY = "ndfshade.session/1";
 const SAVE_DELAY_MS = 400;
 
 export class Editor {
-  constructor({ gl, timerExt, canvas, renderer, display }) {
+  constructor({ gl, timerExt, canvas, renderer }) {
     this.gl = gl;
     this.canvas = canvas;
     this.renderer = renderer;
-    this.display = display;
     this.timer = new FrameTimer(gl, timerExt);
     this.params = structuredClone(DEFAULT_PARAMETERS);
     this.ndf = blankNdf(256);
@@ -46,7 +45,6 @@ export class Editor {
     this.ndfVersion = 0;
     this.uploadedNdfVersion = 0;
     this.drawnNdfVersion = 0;
-    this.target = null;
     this.fixedSize = null;
     this.frameCount = 0;
     this.framePending = false;
@@ -157,15 +155,10 @@ export class Editor {
       this.canvas.width = width;
       this.canvas.height = height;
     }
-    if (!this.target || this.target.width !== width || this.target.height !== height) {
-      this.target?.dispose();
-      this.target = createFloatTarget(this.gl, width, height);
-    }
     const spec = this.frameSpec();
     if (!this.renderer.meshServes(spec.variant) || this.meshKeyLoaded !== this.meshKey()) this.ensureMesh();
     this.timer.measure(() => {
-      this.renderer.draw(this.target, spec);
-      this.display.draw(this.target, this.scene.exposure);
+      this.renderer.drawToScreen(width, height, spec, this.scene.exposure);
     });
     this.frameCount += 1;
     this.drawnNdfVersion = this.uploadedNdfVersion;

@@ -1,13 +1,15 @@
 /**
  * The WebGL2 renderer of every tier: programs assembled from the shared GLSL in
- * static/shaders (only the variant's defines, cached per variant), mesh buffers in the
- * server's packed layout, the peak-scaled float NDF texture, and draws into float targets.
+ * static/shaders (only the variant's defines, cached per variant and output), mesh buffers in
+ * the server's packed layout, the peak-scaled float NDF texture; draws into float targets
+ * (linear radiance, for read-back) or straight to the canvas (display values, one pass).
  */
 
 import { linkProgram } from "./context.js";
 import { ATTRIBUTE_LOCATIONS, variantAttributes, variantKey } from "./variant.js";
 import { assembleProgramSources } from "./sources.js";
 import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js";
+import { linearToSrgb } from "../colour.js";
 
 const NDF_UNIT = 0;
 const DIFFUSE_UNIT = 1;
@@ -60,12 +62,12 @@ export class Renderer {
     this.diffuseState = { width: 0, height: 0 };
   }
 
-  /** The linked program of a variant (compiled on first use). */
-  program(variant) {
-    const key = variantKey(variant);
+  /** The linked program of a variant, for float targets or (`display`) the screen; compiled on first use. */
+  program(variant, display = false) {
+    const key = `${variantKey(variant)}|${display ? "display" : "radiance"}`;
     let entry = this.programs.get(key);
     if (!entry) {
-      const { vertex, fragment } = assembleProgramSources(this.chunks, variant);
+      const { vertex, fragment } = assembleProgramSources(this.chunks, variant, { display });
       entry = linkProgram(this.gl, vertex, fragment);
       this.programs.set(key, entry);
     }
@@ -132,12 +134,31 @@ export class Renderer {
    * tangentAxis}, background, cullBackFaces }. Coverage alpha is 1 on the mesh, 0 elsewhere.
    */
   draw(target, frame) {
+    this.drawInto(target.framebuffer, target.width, target.height, frame, null);
+  }
+
+  /**
+   * Draw the mesh straight to the canvas (width × height) in display values: the same
+   * program with DISPLAY_OUTPUT, so no float target and no second pass (the editor's view).
+   */
+  drawToScreen(width, height, frame, exposure) {
+    this.drawInto(null, width, height, frame, 2 ** exposure);
+  }
+
+  /** One draw into `framebuffer`; `gain` (2^exposure) selects display output, null linear radiance. */
+  drawInto(framebuffer, width, height, frame, gain) {
     const gl = this.gl;
     const { variant, camera, lights, material, background } = frame;
-    const { program, uniforms } = this.program(variant);
-    gl.bindFramebuffer(gl.FRAMEBUFFER, target.framebuffer);
-    gl.viewport(0, 0, target.width, target.height);
-    gl.clearColor(background[0], background[1], background[2], 0);
+    const display = gain !== null;
+    const { program, uniforms } = this.program(variant, display);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
+    gl.viewport(0, 0, width, height);
+    if (display) {
+      const [r, g, b] = background.map((c) => linearToSrgb(c * gain));
+      gl.clearColor(r, g, b, 1);
+    } else {
+      gl.clearColor(background[0], background[1], background[2], 0);
+    }
     gl.clearDepth(1);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
@@ -152,7 +173,7 @@ export class Renderer {
     if (!this.mesh) return;
     gl.useProgram(program);
     const [near, far] = clipPlanes(camera.eye, this.mesh.bounds.centre, this.mesh.bounds.radius);
-    const projection = projectionMatrix(camera.yfovDeg, target.width / target.height, near, far);
+    const projection = projectionMatrix(camera.yfovDeg, width / height, near, far);
     const set = (name, fn) => uniforms[name] !== undefined && fn(uniforms[name]);
     set("u_view_projection", (u) => gl.uniformMatrix4fv(u, false, multiply(projection, viewMatrix(camera.eye, camera.target, camera.up))));
     set("u_eye", (u) => gl.uniform3fv(u, camera.eye));
@@ -168,6 +189,7 @@ export class Renderer {
     gl.bindTexture(gl.TEXTURE_2D, this.ndfTexture);
     set("u_ndf", (u) => gl.uniform1i(u, NDF_UNIT));
     set("u_ndf_peak", (u) => gl.uniform1f(u, this.ndfState.peak));
+    if (display) set("u_display_gain", (u) => gl.uniform1f(u, gain));
     if (variant.diffuseTexture && this.diffuseTexture) {
       gl.activeTexture(gl.TEXTURE0 + DIFFUSE_UNIT);
       gl.bindTexture(gl.TEXTURE_2D, this.diffuseTexture);

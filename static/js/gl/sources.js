@@ -11,14 +11,20 @@ export const COMMON_CHUNKS = ["variant.glsl", "interface.glsl", "model.glsl"];
 export const STAGE_CHUNKS = { vertex: "ndf.vert", fragment: "ndf.frag" };
 const separator = (name) => `// ---- ${name}\n`;
 
+export const DISPLAY_OUTPUT_LINE = "#define DISPLAY_OUTPUT\n";
+
 /**
  * Vertex and fragment sources of a variant from the chunk texts (by file name), in the
- * README's order: version, define block, (vertex only) attribute locations, precision, chunks.
+ * README's order: version, define block, (vertex only) attribute locations, (fragment only,
+ * `display`) the straight-to-screen output define, precision, chunks.
  */
-export function assembleProgramSources(chunks, variant) {
-  const stage = (locations, last) => VERSION_LINE + defineBlock(variant) + locations + PRECISION_BLOCK
+export function assembleProgramSources(chunks, variant, { display = false } = {}) {
+  const stage = (target, last) => VERSION_LINE + defineBlock(variant) + target + PRECISION_BLOCK
     + [...COMMON_CHUNKS, last].map((name) => separator(name) + chunks[name]).join("");
-  return { vertex: stage(locationBlock(variant), STAGE_CHUNKS.vertex), fragment: stage("", STAGE_CHUNKS.fragment) };
+  return {
+    vertex: stage(locationBlock(variant), STAGE_CHUNKS.vertex),
+    fragment: stage(display ? DISPLAY_OUTPUT_LINE : "", STAGE_CHUNKS.fragment),
+  };
 }
 
 /** Fetch every chunk under `base` (e.g. "/static/shaders/") into { name: text }. */
