@@ -60,10 +60,6 @@ class DiskCache:
             if self._total > self.max_bytes:
                 self._evict()
 
-    def total_bytes(self) -> int:
-        """Bytes currently held (as tracked since start-up)."""
-        return self._total
-
     def _entries(self) -> list[tuple[float, Path, int]]:
         entries = []
         for path in self.directory.glob("*/*"):

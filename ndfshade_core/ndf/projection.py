@@ -56,11 +56,6 @@ def half_vector_from_xy(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.stack(np.broadcast_arrays(x, y, z), axis=-1)
 
 
-def xy_from_half_vector(h_local: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(x, y) of a local half vector: its components along t and b."""
-    return h_local[..., 0], h_local[..., 1]
-
-
 def texture_coords(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """GL texture coordinates (s, t) of (x, y) for an image uploaded row 0 first.
 
