@@ -91,3 +91,13 @@ test("undo restores the exact previous texels and redo the edit", () => {
   assert.equal(history.undo(redone).texels.every((v) => v === 0), true);
   assert.equal(history.undo({ ...ndf }), null);
 });
+
+test("the page offers exactly the symmetries the paint code implements", async () => {
+  const { readFile } = await import("node:fs/promises");
+  const { SYMMETRIES } = await import("../../static/js/ndf/paint.js");
+  const html = await readFile(new URL("../../static/index.html", import.meta.url), "utf8");
+  const select = html.match(/<select id="symmetry">([\s\S]*?)<\/select>/)[1];
+  const offered = [...select.matchAll(/<option value="([^"]+)"/g)].map((m) => m[1]);
+  assert.deepEqual(offered, SYMMETRIES);
+  for (const mode of SYMMETRIES) assert.ok(symmetricPoints(0.3, 0.2, mode, 6).length >= 1, mode);
+});
