@@ -13,21 +13,30 @@ from .projection import texture_coords
 
 def sample_bilinear(image: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Sample an H×W×C image at disk coordinates (x, y); returns (..., C) float64."""
-    height, width = image.shape[:2]
     s, t = texture_coords(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    return sample_texture(image, s, t, repeat=False)
+
+
+def sample_texture(image: np.ndarray, s: np.ndarray, t: np.ndarray, repeat: bool) -> np.ndarray:
+    """GL LINEAR lookup at texture coordinates (s, t), t = 0 at the first uploaded row.
+
+    Wrapping is CLAMP_TO_EDGE, or REPEAT when `repeat` (diffuse textures).
+    """
+    height, width = image.shape[:2]
     # Texel space: texel j covers [j, j+1), its centre is at j + 0.5.
-    px = s * width - 0.5
-    py = t * height - 0.5
+    px = np.asarray(s, dtype=np.float64) * width - 0.5
+    py = np.asarray(t, dtype=np.float64) * height - 0.5
     x0 = np.floor(px)
     y0 = np.floor(py)
     fx = (px - x0)[..., None]
     fy = (py - y0)[..., None]
     x0 = x0.astype(np.int64)
     y0 = y0.astype(np.int64)
-    c0 = np.clip(x0, 0, width - 1)
-    c1 = np.clip(x0 + 1, 0, width - 1)
-    r0 = np.clip(y0, 0, height - 1)
-    r1 = np.clip(y0 + 1, 0, height - 1)
+    if repeat:
+        c0, c1, r0, r1 = x0 % width, (x0 + 1) % width, y0 % height, (y0 + 1) % height
+    else:
+        c0, c1 = np.clip(x0, 0, width - 1), np.clip(x0 + 1, 0, width - 1)
+        r0, r1 = np.clip(y0, 0, height - 1), np.clip(y0 + 1, 0, height - 1)
     top = image[r0, c0] * (1.0 - fx) + image[r0, c1] * fx
     bottom = image[r1, c0] * (1.0 - fx) + image[r1, c1] * fx
     return top * (1.0 - fy) + bottom * fy

@@ -13,6 +13,7 @@ from ..frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ..material import Material
 from ..meshdata import MeshData
 from ..ndf import sample_bilinear
+from ..ndf.sampling import sample_texture
 from ..raster import rasterize
 from ..scene import Scene
 from ..shading import normalize, radiance
@@ -48,24 +49,11 @@ def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh
     kd = np.asarray(material.kd, dtype=np.float64)
     texture = material.diffuse_texture_linear()
     if texture is not None and mesh.uvs is not None:
-        kd = kd * sample_repeat(texture, gbuffer.interpolate(faces, mesh.uvs))
+        uv = gbuffer.interpolate(faces, mesh.uvs)
+        kd = kd * sample_texture(texture, uv[:, 0], 1.0 - uv[:, 1], repeat=True)  # v = 0: bottom row
 
     ndf = material.normalized_ndf().data
     lights = [(light.directions(positions), light.radiance) for light in scene.lights]
     return radiance(n, t, b, v, lights, np.asarray(material.ka), kd, np.asarray(material.ks),
                     np.asarray(material.f0), lambda x, y: sample_bilinear(ndf, x, y),
                     options.terms(material))
-
-
-def sample_repeat(texture: np.ndarray, uv: np.ndarray) -> np.ndarray:
-    """Bilinear lookup with GL REPEAT wrapping at (u, v); v = 0 is the image's bottom row."""
-    height, width = texture.shape[:2]
-    px = uv[:, 0] * width - 0.5
-    py = (1.0 - uv[:, 1]) * height - 0.5
-    x0, y0 = np.floor(px), np.floor(py)
-    fx, fy = (px - x0)[:, None], (py - y0)[:, None]
-    c0, c1 = x0.astype(np.int64) % width, (x0.astype(np.int64) + 1) % width
-    r0, r1 = y0.astype(np.int64) % height, (y0.astype(np.int64) + 1) % height
-    top = texture[r0, c0] * (1 - fx) + texture[r0, c1] * fx
-    bottom = texture[r1, c0] * (1 - fx) + texture[r1, c1] * fx
-    return top * (1 - fy) + bottom * fy
