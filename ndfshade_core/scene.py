@@ -18,7 +18,7 @@ from .camera import Camera
 from .errors import InputError
 from .fields import read_int, read_number, read_str, read_vec3, require_object
 from .material import read_json_file
-from .meshdata import MeshData
+from .mesh.data import MeshData
 
 MAX_LIGHTS = 4
 MAX_IMAGE_SIDE = 4096
@@ -76,7 +76,7 @@ class MeshSpec:
             raise InputError("mesh ids are resolved by the server's mesh store", "mesh.id")
         if self.builtin is not None:
             return _build_builtin(self.builtin, self.parameters)
-        from .mesh import load_mesh_file
+        from .mesh.ingest import load_mesh_file
 
         return load_mesh_file(self.path)
 
@@ -84,7 +84,7 @@ class MeshSpec:
 @functools.lru_cache(maxsize=8)
 def _build_builtin(name: str, parameters: tuple[tuple[str, Any], ...]) -> MeshData:
     """Builtin meshes are deterministic, so one read-only copy per parameter set is shared."""
-    from .builtin_meshes import BUILDERS
+    from .mesh.builtin import BUILDERS
 
     mesh = BUILDERS[name](**dict(parameters))
     for array in (mesh.vertices, mesh.faces, mesh.normals, mesh.uvs):

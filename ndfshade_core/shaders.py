@@ -21,16 +21,17 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping
 
+from .assets import static_dir
 from .errors import InputError
 from .scene import MAX_LIGHTS
 
 if TYPE_CHECKING:
     from .material import Material
-    from .meshdata import MeshData
-    from .render import RenderOptions
+    from .mesh.data import MeshData
+    from .options import RenderOptions
     from .scene import Scene
 
-SHADER_DIR = Path(__file__).resolve().parent.parent / "static" / "shaders"
+SHADER_DIR = static_dir() / "shaders"
 GL_TIERS = ("ndf", "vertex", "pixel")
 VERSION_LINE = "#version 300 es\n"
 PRECISION_BLOCK = "precision highp float;\nprecision highp int;\nprecision highp sampler2D;\n"

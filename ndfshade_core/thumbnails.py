@@ -11,7 +11,7 @@ from .colour import to_png8
 from .errors import InputError
 from .imageio import encode_png8
 from .material import Material
-from .meshdata import MeshData
+from .mesh.data import MeshData
 from .scene import Light, MeshSpec, Scene
 
 THUMBNAIL_MESHES: dict[str, tuple[MeshSpec, Camera]] = {

@@ -19,10 +19,11 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel
 
-from ndfshade_core.builtin_meshes import BUILDERS
+from ndfshade_core.mesh.builtin import BUILDERS
+from ndfshade_core.assets import static_dir
 from ndfshade_core.errors import InputError
 from ndfshade_core.material import canonical_json
-from ndfshade_core.mesh_limits import FORMATS as MESH_FORMATS
+from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 from ndfshade_core.scene import parse_scene
 from ndfshade_core.shading import TIERS
 from ndfshade_core.thumbnails import THUMBNAIL_MESHES
@@ -40,7 +41,7 @@ from .schemas import MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
 from .store import Store
 from .workers import WorkerPool
 
-STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
+STATIC_DIR = static_dir()
 GL_TIERS = tuple(tier for tier in TIERS if tier != "reference")
 CACHE_VERSION = 1
 IMAGE_FORMAT = "ndfshade.image/1"

@@ -22,7 +22,7 @@ def warm_up(role: str) -> None:
     import trimesh  # noqa: F401
 
     import ndfshade_core.material  # noqa: F401
-    import ndfshade_core.mesh  # noqa: F401
+    import ndfshade_core.mesh.ingest  # noqa: F401
 
     if role == "render":
         from ndfshade_core.render.gl import warm_renderer
@@ -40,7 +40,7 @@ def ingest_material(material: dict, max_pixels: int) -> dict:
 
 def ingest_mesh(mesh_file: dict) -> dict:
     """Validate an uploaded mesh file: ``{"id", "vertex_count", "face_count"}``."""
-    from ndfshade_core.mesh import mesh_id
+    from ndfshade_core.mesh.ingest import mesh_id
 
     mesh = _uploaded_mesh(mesh_file)
     return {"id": mesh_id(mesh_file["data"], mesh_file["file_type"]), "vertex_count": int(len(mesh.vertices)),
@@ -49,14 +49,14 @@ def ingest_mesh(mesh_file: dict) -> dict:
 
 def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
     """Packed buffers (ndfshade.mesh/1) of an uploaded mesh."""
-    from ndfshade_core.mesh import pack_mesh
+    from ndfshade_core.mesh.ingest import pack_mesh
 
     return pack_mesh(_uploaded_mesh(mesh_file), tuple(attributes), tangent_axis=tuple(tangent_axis))
 
 
 def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
     """Packed buffers of a builtin mesh; `mesh` is scene JSON's ``{"builtin": name, ...params}``."""
-    from ndfshade_core.mesh import pack_mesh
+    from ndfshade_core.mesh.ingest import pack_mesh
     from ndfshade_core.scene import parse_scene
 
     built = parse_scene({"mesh": mesh}).mesh.build()
@@ -107,7 +107,7 @@ def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
 
 def _uploaded_mesh(mesh_file: dict) -> Any:
     """The MeshData of an upload under the server's limits, parsed once per worker (LRU by content id)."""
-    from ndfshade_core.mesh import MeshLimits, load_mesh_cached
+    from ndfshade_core.mesh.ingest import MeshLimits, load_mesh_cached
 
     limits = MeshLimits(max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"],
                         max_parts=mesh_file["max_parts"])

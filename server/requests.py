@@ -11,7 +11,7 @@ from typing import Any, Callable, Mapping
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_str, read_vec3, require_object
 from ndfshade_core.material import DATA_URI_PREFIX
-from ndfshade_core.mesh_limits import normalize_type
+from ndfshade_core.mesh.limits import normalize_type
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 from ndfshade_core.shading import TIERS

@@ -6,7 +6,7 @@ offending field; these schemas only document the shapes for /docs and API client
 
 from __future__ import annotations
 
-from ndfshade_core.builtin_meshes import BUILDERS
+from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import MATERIAL_FORMAT, TANGENT_SOURCES, Material
 from ndfshade_core.ndf import NORMALIZE_MODES

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import socket
-import sys
 from pathlib import Path
 
 from ndfshade_core.errors import InputError
@@ -47,9 +46,3 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
     uvicorn.Server(config).run(sockets=[sock])
     return 0
 
-
-def main() -> int:
-    """`python -m ndfshade_server [--host H] [--port P] [--data DIR] [--workers N]`."""
-    from ndfshade_core.cli import main as cli_main
-
-    return cli_main(["serve", *sys.argv[1:]])

@@ -29,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the bench, print the table, write the files asked for."""
     from tqdm import tqdm
 
-    from ..bench import run_bench, to_markdown, write_plot
+    from ..bench.run import run_bench, to_markdown, write_plot
     from ..imageio import write_bytes_atomic
 
     for name in ("json", "markdown", "plot"):

@@ -6,40 +6,14 @@ the top, the scene's background where coverage is 0.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from ..errors import InputError
 from ..material import Material
-from ..meshdata import MeshData
+from ..mesh.data import MeshData
+from ..options import RenderOptions
 from ..scene import Scene
-from ..shading import TIERS, Terms
 
-
-@dataclass(frozen=True)
-class RenderOptions:
-    """What to render beyond scene and material: tier, term overrides, seed-faithful options.
-
-    shadowing/fresnel None keep the material's switches. clamp_s clamps S to [0, 1];
-    vertex_ndf_coords computes the NDF lookup coordinates per vertex (vertex tier only).
-    """
-
-    tier: str = "pixel"
-    shadowing: bool | None = None
-    fresnel: bool | None = None
-    clamp_s: bool = False
-    vertex_ndf_coords: bool = False
-
-    def __post_init__(self) -> None:
-        if self.tier not in TIERS:
-            raise InputError(f"unknown tier {self.tier!r} (use one of {', '.join(TIERS)})", "tier")
-
-    def terms(self, material: Material) -> Terms:
-        """The model terms this render evaluates."""
-        return Terms(shadowing=material.shadowing if self.shadowing is None else self.shadowing,
-                     fresnel=material.fresnel if self.fresnel is None else self.fresnel,
-                     drop_s=self.tier == "ndf", clamp_s=self.clamp_s)
+__all__ = ["RenderOptions", "render"]
 
 
 def render(scene: Scene, material: Material, options: RenderOptions = RenderOptions(),

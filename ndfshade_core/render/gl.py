@@ -23,10 +23,10 @@ import pyrender
 from pyrender.constants import RenderFlags
 
 from ..material import Material
-from ..meshdata import MeshData
+from ..mesh.data import MeshData
 from ..scene import Scene
 from ..shaders import ShaderVariant, variant_for
-from . import RenderOptions
+from ..options import RenderOptions
 from .gl_programs import FrameUniforms, NDFProgramCache
 from .gl_resources import build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse, upload_ndf
 from .gl_target import FloatTargetRenderer

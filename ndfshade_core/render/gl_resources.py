@@ -15,8 +15,8 @@ import numpy as np
 import pyrender
 from OpenGL import GL
 
-from ..frame import uv_tangents
-from ..meshdata import MeshData
+from ..mesh.frame import uv_tangents
+from ..mesh.data import MeshData
 from ..ndf import NormalizedNDF
 
 SMALLEST_PEAK = 1e-30

@@ -9,15 +9,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..frame import axis_tangents, bitangents, t_or_axis, uv_tangents
+from ..mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ..material import Material
-from ..meshdata import MeshData
+from ..mesh.data import MeshData
 from ..ndf import sample_bilinear
 from ..ndf.sampling import sample_texture
 from ..raster import rasterize
 from ..scene import Scene
 from ..shading import normalize, radiance
-from . import RenderOptions
+from ..options import RenderOptions
 
 
 def render_reference(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData) -> np.ndarray:

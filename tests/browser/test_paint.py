@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.camera import Camera
-from ndfshade_core.frame import axis_tangents, bitangents
+from ndfshade_core.mesh.frame import axis_tangents, bitangents
 from ndfshade_core.shading import dot, normalize
 
 pytestmark = pytest.mark.browser

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from ndfshade_core.builtin_meshes import plane, sphere
-from ndfshade_core.frame import axis_tangents, bitangents, uv_tangents
+from ndfshade_core.mesh.builtin import plane, sphere
+from ndfshade_core.mesh.frame import axis_tangents, bitangents, uv_tangents
 
 
 def test_axis_tangents_are_orthonormal_and_follow_the_axis():

@@ -13,7 +13,7 @@ from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import MATERIAL_FORMAT, load_material, parse_material
 from ndfshade_core.ndf import presets
 from ndfshade_core.scene import load_scene, parse_scene, scene_to_json
-from ndfshade_core.builtin_meshes import BUILDERS
+from ndfshade_core.mesh.builtin import BUILDERS
 
 from .helpers import material_from_ndf
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndfshade_core.builtin_meshes import cloth, sphere, torus
+from ndfshade_core.mesh.builtin import cloth, sphere, torus
 from ndfshade_core.camera import Camera
-from ndfshade_core.meshdata import MeshData
+from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render import gl as gl_module
 from ndfshade_core.render.gl_resources import is_closed_outward, may_cull

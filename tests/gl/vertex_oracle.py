@@ -12,9 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ndfshade_core.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
+from ndfshade_core.mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ndfshade_core.material import Material
-from ndfshade_core.meshdata import MeshData
+from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.ndf import sample_bilinear
 from ndfshade_core.raster import rasterize
 from ndfshade_core.render import RenderOptions

@@ -33,7 +33,7 @@ BANNER = "ndfshade: serving "
 
 @dataclass
 class LiveServer:
-    """One `python -m ndfshade_server` process on a free loopback port over `data_dir`."""
+    """One `ndfshade serve` process on a free loopback port over `data_dir`."""
 
     data_dir: Path
     workers: int = 1
@@ -46,7 +46,7 @@ class LiveServer:
         environment = {**os.environ, "PYOPENGL_PLATFORM": "egl", "PYTHONUNBUFFERED": "1", **self.env}
         log = open(self.data_dir.parent / f"{self.data_dir.name}-server.log", "ab")
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "ndfshade_server", "--host", "127.0.0.1", "--port", "0",
+            [sys.executable, "-m", "ndfshade_core.cli", "serve", "--host", "127.0.0.1", "--port", "0",
              "--data", str(self.data_dir), "--workers", str(self.workers)],
             cwd=REPO_ROOT, env=environment, stdout=subprocess.PIPE, stderr=log, text=True)
         assert self.process.stdout is not None

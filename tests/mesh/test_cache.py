@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.mesh import MeshCache, MeshLimits, load_mesh_cached, mesh_id
+from ndfshade_core.mesh.ingest import MeshCache, MeshLimits, load_mesh_cached, mesh_id
 
 from . import meshbytes as mb
 

@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.mesh import RefusingResolver, load_mesh_bytes, load_mesh_file
+from ndfshade_core.mesh.ingest import RefusingResolver, load_mesh_bytes, load_mesh_file
 
 from . import meshbytes as mb
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from ndfshade_core.mesh import load_mesh_bytes, load_mesh_file
-from ndfshade_core.meshdata import MeshData
+from ndfshade_core.mesh.ingest import load_mesh_bytes, load_mesh_file
+from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.scene import MeshSpec
 
 from . import meshbytes as mb

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.mesh import MeshLimits, load_mesh_bytes
+from ndfshade_core.mesh.ingest import MeshLimits, load_mesh_bytes
 
 from . import meshbytes as mb
 

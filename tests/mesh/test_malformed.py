@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.mesh import MeshLimits, load_mesh_bytes, load_mesh_file
+from ndfshade_core.mesh.ingest import MeshLimits, load_mesh_bytes, load_mesh_file
 
 from . import meshbytes as mb
 

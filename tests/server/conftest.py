@@ -32,8 +32,11 @@ def _copy_lines(stream, path: Path) -> None:
 class LiveServer:
     """One server process on `data_dir`; `client` talks to it; `restart()` reuses the data dir."""
 
-    def __init__(self, data_dir: Path, env: dict[str, str] | None = None) -> None:
+    def __init__(self, data_dir: Path, env: dict[str, str] | None = None, python: str = sys.executable,
+                 cwd: Path | None = None) -> None:
         self.data_dir = data_dir
+        self.python = python
+        self.cwd = cwd
         self.env = {**os.environ, "PYOPENGL_PLATFORM": "egl", **(env or {})}
         self.process: subprocess.Popen | None = None
         self.url = ""
@@ -43,8 +46,8 @@ class LiveServer:
         log_path = self.data_dir.with_name(self.data_dir.name + ".log")
         log = open(log_path, "a")
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "ndfshade_server", "--port", "0", "--data", str(self.data_dir)],
-            stdout=subprocess.PIPE, stderr=log, text=True, env=self.env)
+            [self.python, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", str(self.data_dir)],
+            stdout=subprocess.PIPE, stderr=log, text=True, env=self.env, cwd=self.cwd)
         log.close()
         line = self.process.stdout.readline()
         if "http://" not in line:

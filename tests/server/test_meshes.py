@@ -11,7 +11,7 @@ import trimesh
 import trimesh.exchange.gltf
 
 from ndfshade_core.material import parse_material
-from ndfshade_core.mesh import load_mesh_bytes
+from ndfshade_core.mesh.ingest import load_mesh_bytes
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
 

@@ -12,7 +12,7 @@ context; the shipped renderer has its own context and is never deleted (PLATFORM
 
 from __future__ import annotations
 
-from .render import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
+from ..render import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
 import numpy as np
 import pyrender
@@ -20,12 +20,12 @@ from OpenGL import GL
 from pyrender.constants import RenderFlags
 from pyrender.shader_program import ShaderProgramCache
 
-from .bench_scenes import BenchScene
-from .render.gl_context import make_current
-from .render.gl_program import link_program, uniform_location
-from .render.gl_programs import NDF_TEXTURE_UNIT
-from .render.gl_resources import is_closed_outward, may_cull, upload_ndf
-from .render.gl_target import FloatTargetRenderer
+from .scenes import BenchScene
+from ..render.gl_context import make_current
+from ..render.gl_program import link_program, uniform_location
+from ..render.gl_programs import NDF_TEXTURE_UNIT
+from ..render.gl_resources import is_closed_outward, may_cull, upload_ndf
+from ..render.gl_target import FloatTargetRenderer
 
 UNLIT_VERTEX = """#version 300 es
 precision highp float;

@@ -1,10 +1,10 @@
 """Safe mesh ingest: OBJ, PLY, STL, OFF, GLB and glTF from bytes into `MeshData`.
 
-Order of work, cheapest first: size limit and archive refusal (`mesh_limits`); a header
+Order of work, cheapest first: size limit and archive refusal (`limits`); a header
 check per format that refuses too many triangles or a truncated body before parsing
-(`mesh_headers`, `mesh_gltf`: a glTF/GLB `uri` that is not an embedded base64 `data:` URI
+(`headers`, `gltf`: a glTF/GLB `uri` that is not an embedded base64 `data:` URI
 is refused without being read); then trimesh parses with `process=False` and a resolver
-that refuses every lookup; then numpy validates, merges and fills normals (`mesh_clean`).
+that refuses every lookup; then numpy validates, merges and fills normals (`clean`).
 Every refusal is an `InputError` with field "file".
 
 Multi-part files (glTF scenes, OBJ groups) are baked into one mesh with their node
@@ -23,15 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import InputError
-from .mesh_cache import MeshCache, mesh_id
-from .mesh_clean import clean_mesh
-from .mesh_gltf import check_glb, check_gltf
-from .mesh_headers import Declared, check_obj, check_off, check_ply, check_stl
-from .mesh_limits import (FIELD, MeshLimits, check_parts, check_size, check_triangles, normalize_type,
+from ..errors import InputError
+from .cache import MeshCache, mesh_id
+from .clean import clean_mesh
+from .gltf import check_glb, check_gltf
+from .headers import Declared, check_obj, check_off, check_ply, check_stl
+from .limits import (FIELD, MeshLimits, check_parts, check_size, check_triangles, normalize_type,
                           refuse_archive)
-from .mesh_packing import pack_mesh, unpack_mesh
-from .meshdata import MeshData
+from .packing import pack_mesh, unpack_mesh
+from .data import MeshData
 
 __all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "mesh_id",
            "pack_mesh", "unpack_mesh", "RefusingResolver"]

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .meshdata import MeshData
+from .data import MeshData
 
 
 def sphere(subdivisions: int = 5, radius: float = 1.0) -> MeshData:

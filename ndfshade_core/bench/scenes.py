@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .camera import Camera
-from .imageio import encode_png16
-from .material import Material
-from .meshdata import MeshData
-from .ndf.presets import beckmann, ggx
-from .scene import Light, MeshSpec, Scene
+from ..camera import Camera
+from ..imageio import encode_png16
+from ..material import Material
+from ..mesh.data import MeshData
+from ..ndf.presets import beckmann, ggx
+from ..scene import Light, MeshSpec, Scene
 
 FULL_SIZE = 512
 QUICK_SIZE = 128

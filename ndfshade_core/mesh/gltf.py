@@ -13,8 +13,8 @@ import json
 import struct
 from typing import Any
 
-from .errors import InputError
-from .mesh_limits import FIELD, MeshLimits, check_parts, check_triangles
+from ..errors import InputError
+from .limits import FIELD, MeshLimits, check_parts, check_triangles
 
 GLB_MAGIC = b"glTF"
 GLB_HEADER = struct.Struct("<4sII")

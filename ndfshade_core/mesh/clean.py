@@ -13,9 +13,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InputError
-from .meshdata import MeshData
-from .mesh_limits import FIELD
+from ..errors import InputError
+from .data import MeshData
+from .limits import FIELD
 
 MAX_COORDINATE = 1e15
 DEGENERATE_AREA = 1e-14

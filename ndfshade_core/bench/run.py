@@ -1,9 +1,9 @@
 """`ndfshade bench`: the speed/accuracy trade of the tiers, measured in one run (DESIGN §5).
 
-For each fixed scene (`bench_scenes`): the float64 reference once, then every GL tier and
-the GL baselines (`bench_baselines`) timed round-robin (so drift in a shared machine's load
+For each fixed scene (`scenes`): the float64 reference once, then every GL tier and
+the GL baselines (`baselines`) timed round-robin (so drift in a shared machine's load
 hits all alike), medians of warm renders; each tier's error against the reference via
-`metrics.error_stats`. CPU rows (`bench_cpu`) compare NDF normalization and mesh ingest
+`metrics.error_stats`. CPU rows (`cpu`) compare NDF normalization and mesh ingest
 with numpy/trimesh. Targets are ratios and dB from this one run.
 """
 
@@ -16,8 +16,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .bench_scenes import BenchScene, bench_scenes
-from .metrics import error_stats
+from .scenes import BenchScene, bench_scenes
+from ..metrics import error_stats
 
 FORMAT = "ndfshade.bench/1"
 TIER_RUNS = (("ndf", {}), ("vertex", {}), ("pixel", {}))
@@ -65,7 +65,7 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
     """Measure everything; `progress` is told what is being measured."""
     from OpenGL import GL
 
-    from .render.gl import warm_renderer
+    from ..render.gl import warm_renderer
 
     settings = Settings.make(quick)
     warm_renderer()
@@ -76,7 +76,7 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
         result.rows += scene_rows(case, settings)
     if progress:
         progress("NDF normalization and mesh ingest")
-    from .bench_cpu import ingest_row, normalization_row
+    from .cpu import ingest_row, normalization_row
 
     result.cpu = [normalization_row(settings.normalize_size, settings.cpu_repeats * 5),
                   ingest_row(settings.ply_triangles, settings.cpu_repeats)]
@@ -86,10 +86,10 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
 
 def scene_rows(case: BenchScene, settings: Settings) -> list[dict[str, Any]]:
     """Reference, tiers and baselines of one scene."""
-    from .bench_baselines import DefaultShaderFloat, DefaultShaderShipped, UnlitTextureDraw
-    from .render import RenderOptions
-    from .render.gl import render_gl
-    from .render.reference import render_reference
+    from .baselines import DefaultShaderFloat, DefaultShaderShipped, UnlitTextureDraw
+    from ..render import RenderOptions
+    from ..render.gl import render_gl
+    from ..render.reference import render_reference
 
     start = time.perf_counter()
     reference = render_reference(case.scene, case.material, RenderOptions(tier="reference"), case.mesh)

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InputError
-from .mesh_limits import FIELD, MeshLimits, check_parts, check_triangles
+from ..errors import InputError
+from .limits import FIELD, MeshLimits, check_parts, check_triangles
 
 HEADER_SEARCH_BYTES = 1 << 20
 PLY_SIZES = {"char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 2, "ushort": 2,

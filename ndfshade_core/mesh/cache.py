@@ -6,8 +6,8 @@ import hashlib
 import threading
 from collections import OrderedDict
 
-from .meshdata import MeshData
-from .mesh_limits import MIB, MeshLimits, normalize_type
+from .data import MeshData
+from .limits import MIB, MeshLimits, normalize_type
 
 
 def mesh_id(data: bytes, file_type: str) -> str:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .shading import dot, normalize
+from ..shading import dot, normalize
 
 DEGENERATE_SQUARED_LENGTH = 1e-6
 

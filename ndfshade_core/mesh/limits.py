@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .errors import InputError
+from ..errors import InputError
 
 MIB = 1024 * 1024
 FORMATS = ("glb", "gltf", "obj", "off", "ply", "stl")

@@ -31,8 +31,8 @@ def _row(task: str, ours: tuple[float, float], baseline: str, theirs: tuple[floa
 
 def normalization_row(size: int, repeats: int) -> dict:
     """`normalize_ndf` of a size² RGB image beside a plain `numpy.sum` of the same array."""
-    from .ndf import normalize_ndf
-    from .ndf.presets import beckmann
+    from ..ndf import normalize_ndf
+    from ..ndf.presets import beckmann
 
     raw = beckmann(size, 0.3) * np.array([1.0, 0.8, 0.6])
     ours = median_seconds(lambda: normalize_ndf(raw, "luminance"), repeats)
@@ -44,7 +44,7 @@ def binary_ply(triangles: int) -> bytes:
     """A binary PLY of a folded grid with about `triangles` triangles (and no degenerate ones)."""
     import trimesh
 
-    from .builtin_meshes import cloth
+    from ..mesh.builtin import cloth
 
     side = int(np.ceil(np.sqrt(triangles / 2.0))) + 1
     sheet = cloth(resolution=side)
@@ -56,7 +56,7 @@ def ingest_row(triangles: int, repeats: int) -> dict:
     """`mesh.load_mesh_bytes` of a binary PLY beside plain `trimesh.load` of the same bytes."""
     import trimesh
 
-    from .mesh import load_mesh_bytes
+    from ..mesh.ingest import load_mesh_bytes
 
     data = binary_ply(triangles)
     count = len(load_mesh_bytes(data, "ply").faces)

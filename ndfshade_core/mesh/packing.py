@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError
+from ..errors import InputError
 from .frame import uv_tangents
-from .meshdata import MeshData
+from .data import MeshData
 
 FORMAT = "ndfshade.mesh/1"
 OPTIONAL_ATTRIBUTES = ("normal", "uv", "tangent")

@@ -1,0 +1,38 @@
+"""What a render evaluates beyond scene and material: the tier and the term overrides.
+
+Its own module so that shader selection (`shaders`) and the renderers (`render`) both read it
+without importing each other.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .errors import InputError
+from .material import Material
+from .shading import TIERS, Terms
+
+
+@dataclass(frozen=True)
+class RenderOptions:
+    """What to render beyond scene and material: tier, term overrides, seed-faithful options.
+
+    shadowing/fresnel None keep the material's switches. clamp_s clamps S to [0, 1];
+    vertex_ndf_coords computes the NDF lookup coordinates per vertex (vertex tier only).
+    """
+
+    tier: str = "pixel"
+    shadowing: bool | None = None
+    fresnel: bool | None = None
+    clamp_s: bool = False
+    vertex_ndf_coords: bool = False
+
+    def __post_init__(self) -> None:
+        if self.tier not in TIERS:
+            raise InputError(f"unknown tier {self.tier!r} (use one of {', '.join(TIERS)})", "tier")
+
+    def terms(self, material: Material) -> Terms:
+        """The model terms this render evaluates."""
+        return Terms(shadowing=material.shadowing if self.shadowing is None else self.shadowing,
+                     fresnel=material.fresnel if self.fresnel is None else self.fresnel,
+                     drop_s=self.tier == "ndf", clamp_s=self.clamp_s)
