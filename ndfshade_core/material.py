@@ -51,7 +51,7 @@ class Material:
     ndf_encoding: str = "linear"
     diffuse_texture: bytes | None = None
     tangent_source: str = "axis"
-    tangent_axis: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    tangent_axis: tuple[float, float, float] = (-1.0, 0.0, 0.0)
     max_pixels: int = field(default=DEFAULT_MAX_PIXELS, compare=False)
 
     def to_json(self) -> dict[str, Any]:

@@ -53,10 +53,15 @@ export async function fetchMesh(id, attributes, params = {}) {
   return parseMesh(await (await request(`/api/meshes/${encodeURIComponent(id)}?${query}`)).arrayBuffer());
 }
 
-/** Upload a mesh file; resolves to the server's JSON answer (with its `id`). */
-export async function uploadMesh(file) {
+/**
+ * Upload a mesh file with ingest options sent as form fields beside `file` (`up_axis`,
+ * `recenter`, `smooth_angle_deg`, `flip_normals`; absent ones are left to the server);
+ * resolves to the server's JSON answer (with its `id`).
+ */
+export async function uploadMesh(file, options = {}) {
   const form = new FormData();
   form.append("file", file, file.name);
+  for (const [key, value] of Object.entries(options)) if (value !== null && value !== undefined) form.append(key, String(value));
   return (await request("/api/meshes", { method: "POST", body: form })).json();
 }
 

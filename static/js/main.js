@@ -1,14 +1,23 @@
 /**
  * Boot: WebGL2 context (or a message saying why not), shader chunks, the editor and its
- * panels, the initial material (a share link's, else the autosaved session, else a
- * preset), page-level controls, keyboard shortcuts, and the `window.ndfshade` test hook.
+ * panels, the initial draft (a share link opens as its own draft; else this tab's draft,
+ * else the newest draft, else a preset), page-level controls, keyboard shortcuts, and the
+ * `window.ndfshade` test hook.
  */
 
 import { createContext, GlUnavailable } from "./gl/context.js";
 import { loadChunks } from "./gl/sources.js";
 import { Renderer } from "./gl/renderer.js";
 import { Editor } from "./app/editor.js";
-import { decodeViewFragment } from "./app/state.js";
+import { decodeViewFragment, defaultRender, defaultScene, framingView } from "./app/state.js";
+import { LEGACY_SESSION_KEY } from "./app/editor.js";
+import { listDrafts, tabDraftId } from "./app/drafts.js";
+import { History } from "./ndf/history.js";
+import { DEFAULT_PARAMETERS } from "./material.js";
+import { bindChecked, checkNumber } from "./ui/validation.js";
+import { bindDownloads } from "./ui/downloads.js";
+import { bindDraftsMenu, refreshDraftsMenu } from "./ui/drafts-menu.js";
+import { pairSlider } from "./ui/paint-panel.js";
 import { PaintPanel } from "./ui/paint-panel.js";
 import { LightsPanel } from "./ui/lights-panel.js";
 import { MaterialPanel } from "./ui/material-panel.js";
@@ -42,18 +51,62 @@ function bootMaterialId() {
   return match ? match[1] : null;
 }
 
+/** The material a new draft starts with: a brushed-silver anisotropic GGX lobe on the sphere. */
+async function freshDocument(editor) {
+  await editor.applySnapshot({
+    params: { ...structuredClone(DEFAULT_PARAMETERS), name: "brushed silver", kd: [0.08, 0.08, 0.09], ks: [0.35, 0.35, 0.35], f0: [0.95, 0.93, 0.88] },
+    scene: defaultScene(), render: defaultRender(),
+    ndf: ndfFromRaw(PRESETS.ggx.make(256, { ax: 0.45, ay: 0.15 }), 256, 256), diffuse: null,
+  });
+  editor.history = new History();
+  editor.openedFrom = null;
+  editor.view = framingView(editor.renderer.mesh?.bounds ?? { centre: [0, 0, 0], radius: 1 }, 30, editor.aspect());
+  editor.changed();
+}
+
+/** The upload options as form fields (an invalid smoothing angle is marked and stops the upload). */
+const smoothAngle = () => checkNumber(byId("upload-smooth").value, { min: 0, max: 180, optional: true });
+function uploadOptions() {
+  const smooth = smoothAngle();
+  if (smooth.error) return null;
+  return {
+    up_axis: byId("upload-up").value,
+    recenter: byId("upload-recenter").checked,
+    smooth_angle_deg: smooth.value,
+    flip_normals: byId("upload-flip").checked,
+  };
+}
+
+async function uploadWithOptions(editor, file) {
+  const options = uploadOptions();
+  if (!options) {
+    editor.showError("Mesh not uploaded: the smoothing angle is invalid (see the upload options).");
+    return;
+  }
+  await editor.uploadMeshFile(file, options);
+}
+
 function bindPageControls(editor) {
   byId("error-close").addEventListener("click", () => editor.clearError());
   document.querySelectorAll('input[name="tier"]').forEach((radio) => radio.addEventListener("change", () => radio.checked && editor.setRender({ tier: radio.value })));
   byId("clamp-s").addEventListener("change", (e) => editor.setRender({ clampS: e.target.checked }));
   byId("vertex-ndf-coords").addEventListener("change", (e) => editor.setRender({ vertexNdfCoords: e.target.checked }));
   byId("exposure").addEventListener("input", (e) => editor.setExposure(Number(e.target.value)));
-  byId("mesh").addEventListener("change", (e) => e.target.value !== "uploaded" && editor.setBuiltinMesh(e.target.value));
+  pairSlider(byId("exposure"), byId("exposure-value"));
+  byId("mesh").addEventListener("change", (e) => {
+    const value = e.target.value;
+    if (value.startsWith("id:")) editor.selectUploadedMesh(value.slice(3));
+    else editor.setBuiltinMesh(value);
+  });
+  bindChecked(byId("upload-smooth"), (text) => checkNumber(text, { min: 0, max: 180, optional: true }), () => {});
   byId("upload-mesh").addEventListener("change", async (e) => {
     const file = e.target.files[0];
     e.target.value = "";
-    if (file) await editor.uploadMeshFile(file);
+    if (file) await uploadWithOptions(editor, file);
   });
+  byId("help").addEventListener("click", () => byId("help-dialog").showModal());
+  bindDownloads(editor);
+  bindDraftsMenu(editor, freshDocument);
   const zone = byId("drop-zone");
   zone.addEventListener("dragover", (e) => {
     e.preventDefault();
@@ -71,7 +124,7 @@ function bindPageControls(editor) {
     const file = e.dataTransfer.files[0];
     if (!file) return;
     if (/\.png$/i.test(file.name)) await editor.importNdf(file);
-    else await editor.uploadMeshFile(file);
+    else await uploadWithOptions(editor, file);
   });
   byId("share").addEventListener("click", async () => {
     try {
@@ -101,6 +154,40 @@ function bindPageControls(editor) {
   });
 }
 
+/**
+ * Which draft this tab shows: a share link opens as a new draft of its own (unless this tab
+ * already edits a draft of that link: a reload keeps its edits); at `/` this tab's draft,
+ * else the newest draft, else the old single-slot session, else a fresh material.
+ */
+async function openInitialDraft(editor) {
+  const sharedId = bootMaterialId();
+  const mine = tabDraftId();
+  if (sharedId) {
+    const entry = mine && (await listDrafts()).find((d) => d.id === mine);
+    if (entry?.openedFrom === sharedId && (await editor.openDraft(mine))) return;
+    try {
+      await editor.applyMaterial(await fetchMaterial(sharedId));
+      const view = decodeViewFragment(location.hash);
+      if (view) editor.applyViewState(view);
+      await editor.startDraft(sharedId);
+      editor.status("opened shared material as a new draft");
+      return;
+    } catch (error) {
+      editor.showError(`The shared material could not be opened: ${error.message}`);
+    }
+  }
+  if (mine && (await editor.openDraft(mine))) return;
+  const newest = (await listDrafts())[0];
+  if (newest && (await editor.openDraft(newest.id))) return;
+  if (await editor.restoreLegacySession()) {
+    await editor.startDraft(editor.openedFrom);
+    localStorage.removeItem(LEGACY_SESSION_KEY);
+    return;
+  }
+  await freshDocument(editor);
+  await editor.startDraft();
+}
+
 async function boot() {
   const canvas = byId("view");
   let context;
@@ -127,32 +214,16 @@ async function boot() {
   editor.lightsPanel = new LightsPanel(editor);
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
-  editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized, editor.isotropic, editor.ndfError));
+  editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized, editor.isotropic, editor.ndfError, editor.advice));
   bindOrbit(editor, canvas);
   bindPageControls(editor);
   new ResizeObserver(() => editor.invalidate()).observe(canvas);
 
-  const sharedId = bootMaterialId();
-  let restored = sharedId ? await editor.restoreSession(sharedId) : false;
-  if (sharedId && !restored) {
-    try {
-      await editor.applyMaterial(await fetchMaterial(sharedId));
-      const view = decodeViewFragment(location.hash);
-      if (view) editor.applyViewState(view);
-      editor.openedFrom = sharedId;
-      restored = true;
-      editor.status("opened shared material");
-    } catch (error) {
-      editor.showError(`The shared material could not be opened: ${error.message}`);
-    }
-  }
-  if (!restored) restored = await editor.restoreSession();
-  if (!restored) {
-    editor.ndf = ndfFromRaw(PRESETS.ggx.make(256, { ax: 0.15, ay: 0.45 }), 256, 256);
-    editor.params = { ...editor.params, name: "brushed silver", kd: [0.08, 0.08, 0.09], ks: [0.35, 0.35, 0.35], f0: [0.95, 0.93, 0.88] };
-  }
+  await openInitialDraft(editor);
   editor.ndfChanged();
   editor.changed();
+  await editor.saveDraft();
+  await refreshDraftsMenu(editor);
   installTestHook(editor);
 }
 

@@ -1,7 +1,9 @@
 /**
  * The editor's material ↔ material JSON (`ndfshade.material/1`, see
  * `ndfshade_core.material`): the NDF travels as a 16-bit RGB PNG data URI of the painted
- * bitmap, the diffuse texture as the PNG bytes the user gave.
+ * bitmap, the diffuse texture as the PNG or JPEG bytes the user gave ({ bytes, mime }).
+ * A file without `tangent` takes the default axis (-1, 0, 0): right on the disk is right on
+ * the mesh for the default front view; stored materials always carry their axis.
  */
 
 import { decodePng, encodePng } from "./png.js";
@@ -10,6 +12,8 @@ import { MAX_VALUE } from "./ndf/paint.js";
 
 export const MATERIAL_FORMAT = "ndfshade.material/1";
 const DATA_URI_PREFIX = "data:image/png;base64,";
+/** Image types a diffuse texture may have, by the data URI's media type. */
+export const DIFFUSE_TYPES = ["image/png", "image/jpeg"];
 
 /** Default material parameters (those of `Material`), without the NDF bitmap. */
 export const DEFAULT_PARAMETERS = Object.freeze({
@@ -22,7 +26,7 @@ export const DEFAULT_PARAMETERS = Object.freeze({
   fresnel: true,
   normalize: "luminance",
   tangentSource: "axis",
-  tangentAxis: [0, 1, 0],
+  tangentAxis: [-1, 0, 0],
 });
 
 /** Base64 of bytes (browser and node). */
@@ -49,6 +53,23 @@ export function dataUriBytes(uri, field) {
   return fromBase64(uri.slice(DATA_URI_PREFIX.length));
 }
 
+/** The media type of image bytes from their signature (PNG or JPEG), or null. */
+export function imageType(bytes) {
+  if (bytes.length >= 8 && bytes[0] === 0x89 && bytes[1] === 0x50 && bytes[2] === 0x4e && bytes[3] === 0x47) return "image/png";
+  if (bytes.length >= 3 && bytes[0] === 0xff && bytes[1] === 0xd8 && bytes[2] === 0xff) return "image/jpeg";
+  return null;
+}
+
+/** A diffuse texture's data URI ({ bytes, mime }). */
+const diffuseDataUri = ({ bytes, mime }) => `data:${mime};base64,${toBase64(bytes)}`;
+
+/** A diffuse texture data URI (PNG or JPEG) → { bytes, mime }. */
+export function diffuseFromDataUri(uri) {
+  const match = typeof uri === "string" ? /^data:(image\/(?:png|jpeg));base64,/.exec(uri) : null;
+  if (!match) throw new Error("diffuse_texture: expected a data:image/png;base64 or data:image/jpeg;base64 URI");
+  return { bytes: fromBase64(uri.slice(match[0].length)), mime: match[1] };
+}
+
 /** The NDF bitmap as a 16-bit RGB PNG. */
 export const encodeNdfPng = (ndf) => encodePng(ndf.width, ndf.height, 3, 16, ndf.texels);
 
@@ -61,8 +82,8 @@ export async function decodeNdfBitmap(bytes, encoding = "linear") {
   return { width: decoded.width, height: decoded.height, texels };
 }
 
-/** Material JSON for `params` (DEFAULT_PARAMETERS' keys), the bitmap and an optional diffuse PNG. */
-export async function materialToJson(params, ndf, diffusePng = null) {
+/** Material JSON for `params` (DEFAULT_PARAMETERS' keys), the bitmap and an optional diffuse image { bytes, mime }. */
+export async function materialToJson(params, ndf, diffuse = null) {
   return {
     format: MATERIAL_FORMAT,
     name: params.name,
@@ -70,12 +91,12 @@ export async function materialToJson(params, ndf, diffusePng = null) {
     shadowing: params.shadowing,
     fresnel: params.fresnel,
     ndf: { image: pngDataUri(await encodeNdfPng(ndf)), normalize: params.normalize, encoding: "linear" },
-    diffuse_texture: diffusePng ? pngDataUri(diffusePng) : null,
+    diffuse_texture: diffuse ? diffuseDataUri(diffuse) : null,
     tangent: { source: params.tangentSource, axis: [...params.tangentAxis] },
   };
 }
 
-/** Material JSON → { params, ndf, diffusePng } for the editor. */
+/** Material JSON → { params, ndf, diffuse } for the editor. */
 export async function materialFromJson(json) {
   if (!json || json.format !== MATERIAL_FORMAT) throw new Error(`format: expected ${MATERIAL_FORMAT}`);
   const ndfSpec = json.ndf || {};
@@ -90,6 +111,6 @@ export async function materialFromJson(json) {
     tangentAxis: json.tangent?.axis ?? [...d.tangentAxis],
   };
   const ndf = await decodeNdfBitmap(dataUriBytes(ndfSpec.image, "ndf.image"), ndfSpec.encoding ?? "linear");
-  const diffusePng = json.diffuse_texture ? dataUriBytes(json.diffuse_texture, "diffuse_texture") : null;
-  return { params, ndf, diffusePng };
+  const diffuse = json.diffuse_texture ? diffuseFromDataUri(json.diffuse_texture) : null;
+  return { params, ndf, diffuse };
 }

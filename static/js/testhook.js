@@ -38,6 +38,7 @@ export function installTestHook(editor) {
         isotropic: editor.isotropic, variant: editor.variant(), frameCount: editor.frameCount,
         canUndo: editor.history.canUndo, canRedo: editor.history.canRedo,
         meshVertexCount: editor.renderer.mesh?.vertexCount ?? 0,
+        draftId: editor.draftId, openedFrom: editor.openedFrom, warnings: editor.advice.warnings, shareBlock: editor.advice.shareBlock,
       });
     },
     /** Patch the state: { params, scene, view, render } (each a partial object). */
@@ -78,6 +79,8 @@ export function installTestHook(editor) {
     sceneJson: (width, height) => editor.sceneJson(width, height),
     materialJson: () => editor.materialJson(),
     share: () => editor.share(),
+    /** Save the draft now; resolves when it is stored (pending debounced saves included). */
+    saveNow: () => editor.saveDraft(),
     measureTiers: () => measureTiers(editor),
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,

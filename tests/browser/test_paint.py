@@ -16,8 +16,9 @@ BRUSH_RADIUS = 0.08
 STROKE = [(0.30, -0.20), (0.38, -0.20)]
 
 
-def predicted_h_coords(scene: dict) -> tuple[np.ndarray, np.ndarray]:
-    """NDF (x, y) of h at every pixel of the unit sphere (NaN off the sphere), in float64."""
+def predicted_h_coords(scene: dict, axis) -> tuple[np.ndarray, np.ndarray]:
+    """NDF (x, y) of h at every pixel of the unit sphere (NaN off the sphere), in float64,
+    in the frame of the material's tangent axis."""
     cam = scene["camera"]
     camera = Camera(tuple(cam["eye"]), tuple(cam["target"]), tuple(cam["up"]), cam["yfov_deg"])
     rays = camera.pixel_rays(WIDTH, HEIGHT)
@@ -31,7 +32,7 @@ def predicted_h_coords(scene: dict) -> tuple[np.ndarray, np.ndarray]:
     v = normalize(eye - p)
     l = normalize(np.broadcast_to(np.asarray(scene["lights"][0]["direction"], dtype=np.float64), n.shape))
     h = normalize(l + v)
-    t = axis_tangents(n, np.array([0.0, 1.0, 0.0]))
+    t = axis_tangents(n, np.asarray(axis, dtype=np.float64))
     x, y = dot(h, t), dot(h, bitangents(n, t))
     return np.where(hit, x, np.nan), np.where(hit, y, np.nan)
 
@@ -70,7 +71,8 @@ def test_stroke_lights_the_mesh_where_its_half_vectors_say(editor):
     assert state["normalization"]["error"] is None and state["isotropic"] is False
     after = editor.render_float(WIDTH, HEIGHT, "pixel")
     gained = (after[..., :3] - before[..., :3]).sum(-1)
-    x, y = predicted_h_coords(editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT]))
+    x, y = predicted_h_coords(editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT]),
+                              state["params"]["tangentAxis"])
     distance = distance_to_stroke(x, y)
     inside = distance < BRUSH_RADIUS * 1.15  # brush radius plus bilinear filtering of the texels
     assert inside.sum() > 20, "the stroke's h must be visible on the sphere"

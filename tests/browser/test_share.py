@@ -54,7 +54,7 @@ def test_share_link_opens_the_same_material_and_view(browser, server_url):
         assert reader.errors == []
         # edits made after opening the link survive reloading the link
         reader.set_state({"params": {"ks": [0.1, 0.2, 0.3]}})
-        reader.page.wait_for_function("() => localStorage.getItem('ndfshade.session/1')?.includes('[0.1,0.2,0.3]')")
+        reader.call("() => window.ndfshade.saveNow()")  # resolves once the draft is stored
         reader.page.reload()
         reader.page.wait_for_function("() => !!window.ndfshade")
         reader.idle()
@@ -70,8 +70,7 @@ def test_unsaved_work_survives_a_reload(browser, server_url):
         distinctive_state(editor)
         texels = editor.texels()
         before = editor.render_float(WIDTH, HEIGHT)
-        editor.page.wait_for_function("() => localStorage.getItem('ndfshade.session/1')?.includes('silk')")
-        editor.page.wait_for_timeout(600)  # the autosave is debounced
+        editor.call("() => window.ndfshade.saveNow()")  # resolves once the draft is stored
         editor.page.reload()
         editor.page.wait_for_function("() => !!window.ndfshade")
         editor.page.evaluate("() => window.ndfshade.setCanvasSize(256, 256)")

@@ -30,7 +30,7 @@ test("material JSON round-trips parameters and texels", async () => {
   assert.match(json.ndf.image, /^data:image\/png;base64,/);
   assert.equal(json.diffuse_texture, null);
   const back = await materialFromJson(JSON.parse(JSON.stringify(json)));
-  assert.deepEqual(back.params, { ...params, ka: [0, 0, 0], kd: [0.2, 0.2, 0.2], f0: [0.04, 0.04, 0.04], tangentAxis: [0, 1, 0] });
+  assert.deepEqual(back.params, { ...params, ka: [0, 0, 0], kd: [0.2, 0.2, 0.2], f0: [0.04, 0.04, 0.04], tangentAxis: [-1, 0, 0] });
   assert.deepEqual(back.ndf.texels, ndf.texels);
   await assert.rejects(materialFromJson({ format: "other" }), /format/);
 });

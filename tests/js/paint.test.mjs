@@ -1,7 +1,7 @@
 // Paint operations: strokes, symmetry, eraser, blur, clear and undo/redo snapshots.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { blankNdf, Stroke, symmetricPoints, brushFalloff, blurNdf, clearNdf, rawTexels, ndfFromRaw, MAX_VALUE } from "../../static/js/ndf/paint.js";
+import { blankNdf, cloneNdf, Stroke, symmetricPoints, brushFalloff, blurNdf, clearNdf, rawTexels, ndfFromRaw, MAX_VALUE } from "../../static/js/ndf/paint.js";
 import { History } from "../../static/js/ndf/history.js";
 import { columnOf, rowOf } from "../../static/js/ndf/projection.js";
 
@@ -80,10 +80,10 @@ test("ndfFromRaw scales the peak to the full 16-bit range", () => {
 test("undo restores the exact previous texels and redo the edit", () => {
   const ndf = blankNdf(32);
   const history = new History();
-  history.push(ndf);
+  history.record(cloneNdf(ndf));
   new Stroke(ndf, brush).lineTo(0.2, 0.2);
   const painted = ndf.texels.slice();
-  const undone = history.undo(ndf);
+  const undone = history.undo(cloneNdf(ndf));
   assert.ok(undone.texels.every((v) => v === 0));
   const redone = history.redo(undone);
   assert.deepEqual(redone.texels, painted);
@@ -92,11 +92,30 @@ test("undo restores the exact previous texels and redo the edit", () => {
   assert.equal(history.undo({ ...ndf }), null);
 });
 
+test("history merges runs of one keyed edit, drops a cancelled one, and survives storage", () => {
+  const history = new History(3);
+  history.record({ exposure: 0 }, "exposure");
+  history.record({ exposure: 0.5 }, "exposure"); // the same slider drag: one step
+  history.record({ exposure: 1 }, "ks");
+  assert.deepEqual(history.undo({ exposure: 1, ks: 2 }), { exposure: 1 });
+  assert.deepEqual(history.undo({ exposure: 1 }), { exposure: 0 });
+  assert.equal(history.canUndo, false);
+  history.record({ a: 1 });
+  history.record({ a: 2 });
+  assert.deepEqual(history.drop(), { a: 2 });
+  assert.equal(history.canRedo, false, "a dropped edit leaves nothing to redo");
+  for (let k = 0; k < 5; k++) history.record({ k });
+  assert.equal(history.undoStack.length, 3, "the limit holds");
+  const restored = new History(3, structuredClone(history.stored()));
+  assert.deepEqual(restored.undo({ k: 5 }), { k: 4 });
+  assert.ok(restored.canRedo);
+});
+
 test("the page offers exactly the symmetries the paint code implements", async () => {
   const { readFile } = await import("node:fs/promises");
   const { SYMMETRIES } = await import("../../static/js/ndf/paint.js");
   const html = await readFile(new URL("../../static/index.html", import.meta.url), "utf8");
-  const select = html.match(/<select id="symmetry">([\s\S]*?)<\/select>/)[1];
+  const select = html.match(/<select id="symmetry"[^>]*>([\s\S]*?)<\/select>/)[1];
   const offered = [...select.matchAll(/<option value="([^"]+)"/g)].map((m) => m[1]);
   assert.deepEqual(offered, SYMMETRIES);
   for (const mode of SYMMETRIES) assert.ok(symmetricPoints(0.3, 0.2, mode, 6).length >= 1, mode);

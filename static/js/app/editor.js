@@ -2,7 +2,8 @@
  * The editor: owns the material (parameters + NDF bitmap + diffuse texture), scene, view
  * and render options; turns them into frames on demand (one requestAnimationFrame per
  * change, so a paint stroke shows on the next frame); loads meshes with exactly the
- * attributes the current shader variant reads; saves the session to localStorage.
+ * attributes the current shader variant reads; records every material and scene edit for
+ * undo; saves the work as a draft in IndexedDB (`drafts.js`).
  */
 
 import * as api from "../api.js";
@@ -18,11 +19,15 @@ import { History } from "../ndf/history.js";
 import { PRESETS } from "../ndf/presets.js";
 import { rawFromDecoded } from "../ndf/io.js";
 import { decodePng } from "../png.js";
-import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, materialFromJson, materialToJson } from "../material.js";
+import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, imageType, materialFromJson, materialToJson } from "../material.js";
 import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
+import { getDraft, newDraftId, putDraft, setTabDraftId } from "./drafts.js";
+import { ndfWarnings } from "./ndf-warnings.js";
 
-const SESSION_KEY = "ndfshade.session/1";
+/** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
+export const LEGACY_SESSION_KEY = "ndfshade.session/1";
 const SAVE_DELAY_MS = 400;
+const DRAFT_FORMAT = "ndfshade.draft/1";
 
 export class Editor {
   constructor({ gl, timerExt, canvas, renderer }) {
@@ -32,7 +37,7 @@ export class Editor {
     this.timer = new FrameTimer(gl, timerExt);
     this.params = structuredClone(DEFAULT_PARAMETERS);
     this.ndf = blankNdf(256);
-    this.diffusePng = null;
+    this.diffuse = null;
     this.diffuseImage = null;
     this.scene = defaultScene();
     this.view = null;
@@ -54,6 +59,11 @@ export class Editor {
     this.saveTimer = null;
     this.listeners = [];
     this.openedFrom = null;
+    this.draftId = null;
+    this.ndfSnap = null;
+    this.advice = { warnings: [], shareBlock: null };
+    this.uploadedMeshes = new Map();
+    this.savePromise = Promise.resolve();
     this.meshesWithoutUv = new Set();
     this.failedLoadKey = null;
   }
@@ -139,6 +149,7 @@ export class Editor {
       this.normalized = { data: new Float64Array(width * height * 3), peak: 0, scale: [0, 0, 0], integral: [0, 0, 0] };
       this.ndfError = error.message;
     }
+    this.advice = ndfWarnings(this.ndf, this.normalized, this.ndfError, this.params.normalize);
     this.renderer.setNdf(this.normalized, width, height);
   }
 
@@ -203,7 +214,7 @@ export class Editor {
         const isNew = this.meshKeyLoaded !== key;
         this.renderer.setMesh(mesh);
         this.meshKeyLoaded = key;
-        if (isNew && !this.keepViewOnMeshLoad) this.view = framingView(mesh.bounds, this.view?.yfovDeg ?? 30);
+        if (isNew && !this.keepViewOnMeshLoad) this.view = framingView(mesh.bounds, this.view?.yfovDeg ?? 30, this.aspect());
         this.keepViewOnMeshLoad = false;
         this.meshLoad = null;
         this.status(`${m.id ? m.name || "uploaded mesh" : m.builtin}: ${mesh.vertexCount} vertices, ${mesh.indexCount / 3} triangles`);
@@ -226,19 +237,37 @@ export class Editor {
     return promise;
   }
 
-  setBuiltinMesh(name) {
+  /** Width / height of the view (for framing a mesh so that it is never cropped). */
+  aspect() {
+    const [width, height] = this.canvasSize();
+    return width / height;
+  }
+
+  setBuiltinMesh(name, { record = true } = {}) {
+    if (record) this.record();
     this.failedLoadKey = null;
     this.scene = { ...this.scene, mesh: { builtin: name, params: { ...BUILTIN_MESHES[name] } } };
     this.changed();
   }
 
-  /** Upload a mesh file through the server; a bad file leaves the current mesh in place. */
-  async uploadMeshFile(file) {
+  /** Show an uploaded mesh again (the mesh menu lists every mesh uploaded here). */
+  selectUploadedMesh(id) {
+    if (this.scene.mesh.id === id) return;
+    this.record();
+    this.failedLoadKey = null;
+    this.scene = { ...this.scene, mesh: { id, name: this.uploadedMeshes.get(id) ?? id } };
+    this.changed();
+  }
+
+  /** Upload a mesh file through the server (with the upload options); a bad file leaves the current mesh in place. */
+  async uploadMeshFile(file, options = {}) {
     this.status(`uploading ${file.name}…`);
     this.failedLoadKey = null;
     try {
-      const info = await api.uploadMesh(file);
+      const info = await api.uploadMesh(file, options);
       this.clearError();
+      this.record();
+      this.uploadedMeshes.set(info.id, file.name);
       this.scene = { ...this.scene, mesh: { id: info.id, name: file.name } };
       this.changed();
       await this.ensureMesh();
@@ -248,13 +277,59 @@ export class Editor {
     }
   }
 
+  // ---- the edited document and its history ----
+  /**
+   * Everything an edit can change — material parameters, NDF bitmap, diffuse image, scene,
+   * render options — as a snapshot that later edits never mutate (the bitmap is copied once
+   * per version, so parameter edits share it).
+   */
+  snapshot() {
+    if (this.ndfSnap?.version !== this.ndfVersion || this.ndfSnap.ndf.width !== this.ndf.width) this.ndfSnap = { version: this.ndfVersion, ndf: cloneNdf(this.ndf) };
+    return { params: structuredClone(this.params), scene: structuredClone(this.scene), render: { ...this.render }, ndf: this.ndfSnap.ndf, diffuse: this.diffuse };
+  }
+
+  /** Remember the state before an edit (`key` merges consecutive edits of one control). */
+  record(key = null) {
+    this.history.record(this.snapshot(), key);
+  }
+
+  /** Show a snapshot (undo, redo, a draft): the mesh reloads only if it changed. */
+  async applySnapshot(doc) {
+    this.params = structuredClone(doc.params);
+    this.scene = structuredClone(doc.scene);
+    this.render = { ...doc.render };
+    this.ndf = cloneNdf(doc.ndf);
+    this.failedLoadKey = null;
+    if (doc.scene.mesh.id && doc.scene.mesh.name) this.uploadedMeshes.set(doc.scene.mesh.id, doc.scene.mesh.name);
+    if (doc.diffuse !== this.diffuse) await this.setDiffuse(doc.diffuse, { record: false });
+    this.ndfChanged();
+    this.changed();
+  }
+
+  undo() {
+    const previous = this.history.undo(this.snapshot());
+    if (previous) this.applySnapshot(previous);
+  }
+
+  redo() {
+    const next = this.history.redo(this.snapshot());
+    if (next) this.applySnapshot(next);
+  }
+
+  /** Take back the edit just begun without a redo step (a touch that became a pinch). */
+  cancelEdit() {
+    const previous = this.history.drop();
+    if (previous) this.applySnapshot(previous);
+  }
+
   // ---- NDF edits ----
-  beginNdfEdit() { this.history.push(this.ndf); }
+  beginNdfEdit() { this.record(); }
 
   /** The bitmap changed (during a stroke: redraw next frame; final: also save). */
   ndfChanged({ final = false } = {}) {
     this.ndfDirty = true;
     this.ndfVersion += 1;
+    this.showNdfSize();
     this.paintPanel?.draw(this.ndf);
     this.invalidate();
     if (final) this.changed();
@@ -271,7 +346,6 @@ export class Editor {
   replaceNdf(ndf) {
     this.beginNdfEdit();
     this.ndf = ndf;
-    this.showNdfSize();
     this.ndfChanged({ final: true });
   }
 
@@ -281,22 +355,6 @@ export class Editor {
     const label = this.ndf.width === this.ndf.height ? String(this.ndf.width) : `${this.ndf.width}×${this.ndf.height}`;
     if (![...select.options].some((o) => o.value === label)) select.append(new Option(label, label));
     select.value = label;
-  }
-
-  undo() {
-    const previous = this.history.undo(this.ndf);
-    if (previous) {
-      this.ndf = previous;
-      this.ndfChanged({ final: true });
-    }
-  }
-
-  redo() {
-    const next = this.history.redo(this.ndf);
-    if (next) {
-      this.ndf = next;
-      this.ndfChanged({ final: true });
-    }
   }
 
   loadPreset(name, params = {}) {
@@ -340,23 +398,28 @@ export class Editor {
   }
 
   // ---- parameters, lights, render options ----
-  setParam(key, value) {
+  setParam(key, value, { record = true } = {}) {
+    if (record) this.record(`param:${key}`);
     this.params = { ...this.params, [key]: value };
     if (key === "normalize") this.ndfDirty = true;
     this.changed();
   }
 
-  setLights(lights, rebuild = true) {
+  /** Replace the lights; `key` names the control so a drag is one undo step. */
+  setLights(lights, rebuild = true, key = null) {
+    this.record(key);
     this.scene = { ...this.scene, lights };
     this.changed({ rebuildLights: rebuild });
   }
 
   setRender(patch) {
+    this.record(`render:${Object.keys(patch).join(",")}`);
     this.render = { ...this.render, ...patch };
     this.changed();
   }
 
   setExposure(exposure) {
+    this.record("exposure");
     this.scene = { ...this.scene, exposure };
     this.changed();
   }
@@ -369,24 +432,28 @@ export class Editor {
     this.paintPanel?.compose();
   }
 
+  /** A PNG or JPEG file as the diffuse texture (one undoable edit). */
   async setDiffuseFile(file) {
     try {
-      await this.setDiffusePng(new Uint8Array(await file.arrayBuffer()));
+      const bytes = new Uint8Array(await file.arrayBuffer());
+      const mime = imageType(bytes);
+      if (!mime) throw new Error("it is neither a PNG nor a JPEG file");
+      await this.setDiffuse({ bytes, mime });
       this.clearError();
     } catch (error) {
       this.showError(`Diffuse texture ${file.name} could not be read: ${error.message}`);
     }
   }
 
-  /** Set (PNG bytes) or clear (null) the diffuse texture: sRGB decoded to linear, alpha multiplied. */
-  async setDiffusePng(bytes) {
-    if (bytes) {
-      const decoded = await decodePng(bytes);
-      this.diffuseImage = { width: decoded.width, height: decoded.height, texels: rawFromDecoded(decoded, "srgb") };
-    } else {
-      this.diffuseImage = null;
-    }
-    this.diffusePng = bytes;
+  /**
+   * Set ({ bytes, mime }) or clear (null) the diffuse texture: sRGB decoded to linear,
+   * alpha multiplied. PNGs are decoded exactly (png.js); JPEGs by the browser.
+   */
+  async setDiffuse(diffuse, { record = true } = {}) {
+    const image = diffuse ? await decodeDiffuse(diffuse) : null;
+    if (record) this.record();
+    this.diffuseImage = image;
+    this.diffuse = diffuse;
     this.renderer.setDiffuse(this.diffuseImage);
     this.changed();
   }
@@ -399,6 +466,7 @@ export class Editor {
     if (rebuildLights) this.lightsPanel?.render();
     else this.lightsPanel?.drawGizmos();
     byId("undo").disabled = !this.history.canUndo;
+    byId("share").title = this.advice.shareBlock ?? "Save this material on the server and copy a link that reopens it, with this view, anywhere";
     byId("redo").disabled = !this.history.canRedo;
     this.syncRenderControls();
     this.invalidate();
@@ -410,33 +478,33 @@ export class Editor {
     byId("clamp-s").checked = this.render.clampS;
     byId("vertex-ndf-coords").checked = this.render.vertexNdfCoords;
     byId("exposure").value = String(this.scene.exposure);
-    byId("exposure-value").textContent = fmt(this.scene.exposure, 2);
-    const mesh = byId("mesh");
-    if (this.scene.mesh.builtin) mesh.value = this.scene.mesh.builtin;
-    else {
-      let option = mesh.querySelector("option[data-uploaded]");
-      if (!option) {
-        option = document.createElement("option");
-        option.dataset.uploaded = "1";
-        mesh.append(option);
-      }
-      option.value = "uploaded";
-      option.textContent = `uploaded: ${this.scene.mesh.name || this.scene.mesh.id}`;
-      mesh.value = "uploaded";
+    const exposureValue = byId("exposure-value");
+    if (document.activeElement !== exposureValue) exposureValue.value = String(this.scene.exposure);
+    this.syncMeshMenu();
+  }
+
+  /** The mesh menu: the builtins, then every mesh uploaded here (value `id:<id>`), showing the one in use. */
+  syncMeshMenu() {
+    const menu = byId("mesh");
+    const current = this.scene.mesh;
+    if (current.id) this.uploadedMeshes.set(current.id, current.name || this.uploadedMeshes.get(current.id) || current.id);
+    for (const [id, name] of this.uploadedMeshes) {
+      const value = `id:${id}`;
+      if (![...menu.options].some((o) => o.value === value)) menu.append(new Option(`uploaded: ${name}`, value));
     }
+    menu.value = current.id ? `id:${current.id}` : current.builtin;
   }
 
   // ---- material JSON, sessions, sharing ----
-  materialJson() { return materialToJson(this.params, this.ndf, this.diffusePng); }
+  materialJson() { return materialToJson(this.params, this.ndf, this.diffuse); }
 
   /** Apply a material JSON (from the server or storage). */
   async applyMaterial(json) {
-    const { params, ndf, diffusePng } = await materialFromJson(json);
+    const { params, ndf, diffuse } = await materialFromJson(json);
     this.params = params;
     this.ndf = ndf;
-    this.showNdfSize();
     this.history = new History();
-    await this.setDiffusePng(diffusePng);
+    await this.setDiffuse(diffuse, { record: false });
     this.ndfChanged();
     this.changed();
   }
@@ -455,41 +523,73 @@ export class Editor {
 
   scheduleSave() {
     clearTimeout(this.saveTimer);
-    this.saveTimer = setTimeout(() => this.saveSession(), SAVE_DELAY_MS);
+    this.saveTimer = setTimeout(() => this.saveDraft(), SAVE_DELAY_MS);
   }
 
-  async saveSession() {
+  /** Save the draft now (chained, so saves never overtake each other); dispatches `ndfshade-saved`. */
+  saveDraft() {
+    clearTimeout(this.saveTimer);
+    if (!this.draftId) return this.savePromise;
+    const record = {
+      format: DRAFT_FORMAT, id: this.draftId, name: this.params.name, openedFrom: this.openedFrom ?? null,
+      doc: this.snapshot(), view: this.view, history: this.history.stored(),
+    };
+    this.savePromise = this.savePromise.then(() => putDraft(record)).then(() => {
+      window.dispatchEvent(new CustomEvent("ndfshade-saved", { detail: { id: record.id } }));
+    }).catch((error) => this.status(`not saved in this browser: ${error.message}`));
+    return this.savePromise;
+  }
+
+  /** Make this tab edit draft `id` from now on (the current state is saved under it). */
+  adoptDraft(id, openedFrom = null) {
+    this.draftId = id;
+    this.openedFrom = openedFrom;
+    setTabDraftId(id);
+  }
+
+  /** Start a new draft with the current state (a fresh id; the old draft keeps its last save). */
+  async startDraft(openedFrom = null) {
+    this.adoptDraft(newDraftId(), openedFrom);
+    await this.saveDraft();
+  }
+
+  /** Open a stored draft; false when it does not exist or is unreadable. */
+  async openDraft(id) {
     try {
-      const session = { format: SESSION_KEY, openedFrom: this.openedFrom ?? null, material: await this.materialJson(), ...this.viewState() };
-      localStorage.setItem(SESSION_KEY, JSON.stringify(session));
+      const record = await getDraft(id);
+      if (!record || record.format !== DRAFT_FORMAT) return false;
+      this.adoptDraft(record.id, record.openedFrom);
+      await this.applySnapshot(record.doc);
+      this.history = new History(undefined, record.history);
+      if (record.view) this.applyViewState({ scene: record.doc.scene, view: record.view, render: record.doc.render });
+      this.changed();
+      return true;
     } catch (error) {
-      this.status(`not saved locally: ${error.message}`);
+      this.status(`draft ignored: ${error.message}`);
+      return false;
     }
   }
 
-  /**
-   * Restore the autosaved session; false when there is none (or it is unreadable). With
-   * `sharedId`, only a session that was itself opened from that share link is restored, so
-   * reloading /m/{id} keeps the edits made since, and another link is never overridden.
-   */
-  async restoreSession(sharedId = null) {
+  /** The autosaved session of earlier versions, if any (applied; the caller makes it a draft). */
+  async restoreLegacySession() {
     try {
-      const text = localStorage.getItem(SESSION_KEY);
+      const text = localStorage.getItem(LEGACY_SESSION_KEY);
       if (!text) return false;
       const session = JSON.parse(text);
-      if (sharedId && session.openedFrom !== sharedId) return false;
-      this.openedFrom = session.openedFrom ?? null;
       await this.applyMaterial(session.material);
       if (session.view) this.applyViewState(session);
+      this.openedFrom = session.openedFrom ?? null;
       return true;
     } catch (error) {
-      this.status(`local session ignored: ${error.message}`);
+      this.status(`old local session ignored: ${error.message}`);
       return false;
     }
   }
 
   /** Store the material on the server and return the share link (with the view in its fragment). */
   async share() {
+    this.updateNdf();
+    if (this.advice.shareBlock) throw new Error(this.advice.shareBlock);
     const json = await this.materialJson();
     const answer = await api.saveMaterial(json);
     return `${location.origin}/m/${answer.id}${encodeViewFragment(this.viewState())}`;
@@ -502,3 +602,17 @@ export class Editor {
   ndfSnapshot() { return cloneNdf(this.ndf); }
 }
 
+/** Linear RGB texels of a diffuse image: PNGs exactly (png.js), JPEGs through the browser's decoder. */
+async function decodeDiffuse({ bytes, mime }) {
+  if (mime === "image/png") {
+    const decoded = await decodePng(bytes);
+    return { width: decoded.width, height: decoded.height, texels: rawFromDecoded(decoded, "srgb") };
+  }
+  const bitmap = await createImageBitmap(new Blob([bytes], { type: mime }), { colorSpaceConversion: "none", premultiplyAlpha: "none" });
+  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+  const context = canvas.getContext("2d");
+  context.drawImage(bitmap, 0, 0);
+  const { data } = context.getImageData(0, 0, bitmap.width, bitmap.height);
+  bitmap.close();
+  return { width: canvas.width, height: canvas.height, texels: rawFromDecoded({ width: canvas.width, height: canvas.height, channels: 4, maxValue: 255, samples: data }, "srgb") };
+}

@@ -27,9 +27,15 @@ export function defaultScene() {
   };
 }
 
-/** The orbit view that frames a bounding sphere like the server's default camera. */
-export function framingView(bounds, yfovDeg = 30) {
-  return { target: [...bounds.centre], distance: 4 * bounds.radius, yaw: 0, pitch: 0, yfovDeg };
+/**
+ * The orbit view that frames a bounding sphere like the server's default camera (distance
+ * 4 r at 30°); in a view taller than wide (aspect < 1) the camera backs off so that the
+ * narrower horizontal field of view still holds the whole sphere.
+ */
+export function framingView(bounds, yfovDeg = 30, aspect = 1) {
+  const half = (yfovDeg * Math.PI) / 360;
+  const narrowest = Math.min(half, Math.atan(Math.tan(half) * aspect));
+  return { target: [...bounds.centre], distance: (4 * bounds.radius * Math.sin(half)) / Math.sin(narrowest), yaw: 0, pitch: 0, yfovDeg };
 }
 
 export const defaultRender = () => ({ tier: "pixel", clampS: false, vertexNdfCoords: false });

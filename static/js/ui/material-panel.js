@@ -1,13 +1,20 @@
 /**
  * Material coefficients: ka, kd, ks, f0 as a colour picker (sRGB display of the linear
  * value) beside three linear numbers, plus the term switches, tangent source and axis and
- * the optional diffuse texture.
+ * the optional diffuse texture. Invalid numbers are marked and explained beside the field.
  */
 
-import { byId, el, parseVec3 } from "./dom.js";
+import { byId, el } from "./dom.js";
 import { hexToLinear, linearToHex } from "../colour.js";
+import { bindChecked, checkNumber, checkVec3, markField } from "./validation.js";
 
 const COEFFICIENTS = [["ka", 0, 1e6], ["kd", 0, 1e6], ["ks", 0, 1e6], ["f0", 0, 1]];
+const MEANING = {
+  ka: "ambient: light added everywhere, even in shadow",
+  kd: "diffuse colour: the matte base under the highlight",
+  ks: "specular colour: scales the highlight painted in the NDF",
+  f0: "reflectance facing you (Schlick Fresnel): grazing highlights tend to white from it",
+};
 
 export class MaterialPanel {
   constructor(editor) {
@@ -15,32 +22,26 @@ export class MaterialPanel {
     this.inputs = {};
     const grid = byId("material-controls");
     for (const [name, low, high] of COEFFICIENTS) {
-      const picker = el("input", { type: "color", title: `${name} colour` });
-      const numbers = [0, 1, 2].map((c) => el("input", { type: "number", step: "0.01", min: String(low), max: String(high), title: `${name}[${c}]` }));
+      const picker = el("input", { type: "color", title: `${name}, ${MEANING[name]} (picked in sRGB, stored linear)` });
+      const numbers = [0, 1, 2].map((c) => el("input", { type: "number", step: "0.01", min: String(low), max: String(high), id: `${name}-${c}`, title: `${name} ${"RGB"[c]} (linear, ${low} to ${high}): ${MEANING[name]}` }));
       picker.addEventListener("input", () => editor.setParam(name, hexToLinear(picker.value)));
-      numbers.forEach((input) => input.addEventListener("change", () => {
-        const values = numbers.map((n) => Number(n.value));
-        if (values.every((v) => Number.isFinite(v) && v >= low && v <= high)) editor.setParam(name, values);
-        else editor.showError(`${name}: each value must be a number in [${low}, ${high}]`);
-      }));
-      grid.append(el("span", {}, name), picker, ...numbers);
+      const checks = numbers.map((input) => bindChecked(input, (text) => checkNumber(text, { min: low, max: high }), () => {
+        if (checks.every((check) => check())) editor.setParam(name, numbers.map((n) => Number(n.value)));
+      }, { anchor: numbers[2] }));
+      grid.append(el("span", { title: MEANING[name] }, name), picker, ...numbers);
       this.inputs[name] = { picker, numbers };
     }
     byId("fresnel").addEventListener("change", (e) => editor.setParam("fresnel", e.target.checked));
     byId("shadowing").addEventListener("change", (e) => editor.setParam("shadowing", e.target.checked));
     byId("tangent-source").addEventListener("change", (e) => editor.setParam("tangentSource", e.target.value));
-    byId("tangent-axis").addEventListener("change", (e) => {
-      const axis = parseVec3(e.target.value);
-      if (axis && axis.some((c) => c !== 0)) editor.setParam("tangentAxis", axis);
-      else editor.showError("tangent axis: give three numbers, not all zero, e.g. 0, 1, 0");
-    });
+    bindChecked(byId("tangent-axis"), (text) => checkVec3(text, { nonZero: true }), (axis) => editor.setParam("tangentAxis", axis));
     byId("material-name").addEventListener("input", (e) => editor.setParam("name", e.target.value || "untitled"));
     byId("diffuse-texture").addEventListener("change", async (e) => {
       const file = e.target.files[0];
       e.target.value = "";
       if (file) await editor.setDiffuseFile(file);
     });
-    byId("clear-texture").addEventListener("click", () => editor.setDiffusePng(null));
+    byId("clear-texture").addEventListener("click", () => editor.setDiffuse(null));
   }
 
   /** Show the editor's parameters in the controls. */
@@ -48,12 +49,19 @@ export class MaterialPanel {
     for (const [name] of COEFFICIENTS) {
       const { picker, numbers } = this.inputs[name];
       picker.value = linearToHex(params[name]);
-      numbers.forEach((input, c) => { input.value = String(params[name][c]); });
+      numbers.forEach((input, c) => {
+        input.value = String(params[name][c]);
+        markField(input, null);
+      });
     }
     byId("fresnel").checked = params.fresnel;
     byId("shadowing").checked = params.shadowing;
     byId("tangent-source").value = params.tangentSource;
-    byId("tangent-axis").value = params.tangentAxis.join(", ");
+    const axis = byId("tangent-axis");
+    if (document.activeElement !== axis) {
+      axis.value = params.tangentAxis.join(", ");
+      markField(axis, null);
+    }
     byId("normalize").value = params.normalize;
     const name = byId("material-name");
     if (name.value !== params.name) name.value = params.name;

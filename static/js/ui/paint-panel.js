@@ -1,7 +1,8 @@
 /**
- * The NDF paint panel: the disk with horizon circle and light-angle grid, pointer painting
- * through `ndf/paint.js` with symmetry, the tool buttons, presets, import/export, and the
- * live normalization readout. Edits go through `editor.editNdf` so undo and the lit view
+ * The NDF paint panel: the disk with horizon circle, light-angle grid and labelled axes,
+ * zoom/pan (wheel, middle/right drag, pinch) and a big view, pointer painting (mouse, pen,
+ * touch) through `ndf/paint.js` with symmetry, the tool buttons, presets, import/export, and
+ * the live normalization readout with its warnings. Edits go through `editor.editNdf` so undo and the lit view
  * see every change.
  */
 
@@ -10,8 +11,9 @@ import { hexToLinear, linearToSrgb } from "../colour.js";
 import { MAX_VALUE, Stroke, blurNdf, clearNdf, symmetricPoints } from "../ndf/paint.js";
 import { add, axisTangent, cameraBasis, cross, dot, normalize, sub } from "../math.js";
 import { PRESETS } from "../ndf/presets.js";
+import { bindChecked, checkNumber, markField } from "./validation.js";
+import { canvasFromDisk, diskFromCanvas, fitView, panBy, zoomAt } from "./disk-view.js";
 
-const VIEW_SIZE = 384;
 let displayLut = null;
 
 /** 8-bit sRGB display value of every 16-bit linear texel value (built once). */
@@ -23,20 +25,39 @@ function texelDisplayLut() {
   return displayLut;
 }
 const GRID_LIGHT_ANGLES = [30, 60, 90, 120, 150];
+const LABEL_CSS_PX = 12;
 
 export class PaintPanel {
   constructor(editor) {
     this.editor = editor;
     this.canvas = byId("ndf-canvas");
-    this.canvas.width = VIEW_SIZE;
-    this.canvas.height = VIEW_SIZE;
     this.context = this.canvas.getContext("2d");
     this.image = document.createElement("canvas");
     this.stroke = null;
     this.hover = null;
+    this.view = fitView();
+    this.pointers = new Map();
+    this.gesture = null;
     this.bindTools();
     this.bindPointer();
+    this.bindViewControls();
+    new ResizeObserver(() => this.fitBacking()).observe(this.canvas);
+    this.fitBacking();
   }
+
+  /** Match the canvas's pixels to its CSS size (sharp grid and labels at any size). */
+  fitBacking() {
+    const ratio = window.devicePixelRatio || 1;
+    const size = Math.max(64, Math.round((this.canvas.clientWidth || 256) * ratio));
+    if (this.canvas.width !== size) {
+      this.canvas.width = size;
+      this.canvas.height = size;
+    }
+    this.compose();
+  }
+
+  /** Backing pixels per CSS pixel (labels are sized in CSS pixels). */
+  get pixelRatio() { return this.canvas.width / Math.max(1, this.canvas.clientWidth || this.canvas.width); }
 
   /** The brush as the tools say now. */
   brush() {
@@ -51,29 +72,100 @@ export class PaintPanel {
     };
   }
 
-  /** Disk coordinates of a pointer event over the canvas. */
-  diskPoint(event) {
+  /** Canvas fractions (0..1, y down) of a pointer event. */
+  fractions(event) {
     const rect = this.canvas.getBoundingClientRect();
-    return [((event.clientX - rect.left) / rect.width) * 2 - 1, 1 - ((event.clientY - rect.top) / rect.height) * 2];
+    return [(event.clientX - rect.left) / rect.width, (event.clientY - rect.top) / rect.height];
+  }
+
+  /** Disk coordinates of a pointer event over the canvas (through the zoom and pan). */
+  diskPoint(event) {
+    return diskFromCanvas(this.view, ...this.fractions(event));
   }
 
   /** Page (client) coordinates of a disk point: what tests move the mouse to. */
   clientPoint(x, y) {
     const rect = this.canvas.getBoundingClientRect();
-    return { x: rect.left + ((x + 1) / 2) * rect.width, y: rect.top + ((1 - y) / 2) * rect.height };
+    const [fx, fy] = canvasFromDisk(this.view, x, y);
+    return { x: rect.left + fx * rect.width, y: rect.top + fy * rect.height };
   }
 
+  setView(view) {
+    this.view = view;
+    byId("disk-zoom").textContent = `${fmt(view.zoom, 2)}×`;
+    this.compose();
+  }
+
+  bindViewControls() {
+    this.canvas.addEventListener("wheel", (event) => {
+      event.preventDefault();
+      this.setView(zoomAt(this.view, Math.exp(-event.deltaY * 0.002), ...this.fractions(event)));
+    }, { passive: false });
+    this.canvas.addEventListener("contextmenu", (event) => event.preventDefault());
+    byId("disk-zoom-in").addEventListener("click", () => this.setView(zoomAt(this.view, 1.5, 0.5, 0.5)));
+    byId("disk-zoom-out").addEventListener("click", () => this.setView(zoomAt(this.view, 1 / 1.5, 0.5, 0.5)));
+    byId("disk-fit").addEventListener("click", () => this.setView(fitView()));
+    byId("disk-enlarge").addEventListener("click", () => this.toggleBig());
+  }
+
+  /** Move the disk between the panel and the big slot beside the lit view. */
+  toggleBig() {
+    const wrap = byId("disk-wrap");
+    const big = !document.body.classList.contains("disk-big");
+    document.body.classList.toggle("disk-big", big);
+    (big ? byId("big-disk-slot") : byId("disk-home")).append(wrap);
+    byId("big-disk-slot").hidden = !big;
+    byId("disk-enlarge").textContent = big ? "shrink" : "enlarge";
+    byId("disk-enlarge").setAttribute("aria-pressed", String(big));
+  }
+
+  /**
+   * Pointers on the disk: one paints (left button, pen or finger); middle/right button or
+   * Alt-drag pans; two fingers pinch-zoom and pan (a stroke begun by the first finger is
+   * taken back, as it was the start of a gesture, not a dab).
+   */
   bindPointer() {
-    this.canvas.addEventListener("pointerdown", (event) => {
+    const canvas = this.canvas;
+    canvas.addEventListener("pointerdown", (event) => {
+      canvas.setPointerCapture(event.pointerId);
+      this.pointers.set(event.pointerId, this.fractions(event));
+      if (this.pointers.size === 2) {
+        if (this.stroke) {
+          this.stroke = null;
+          this.editor.cancelEdit();
+        }
+        this.gesture = { kind: "pinch", ...this.pinchState() };
+        return;
+      }
+      if (this.pointers.size > 2) return;
+      if (event.button === 1 || event.button === 2 || event.altKey) {
+        this.gesture = { kind: "pan", last: this.fractions(event) };
+        return;
+      }
       if (event.button !== 0) return;
-      this.canvas.setPointerCapture(event.pointerId);
       this.editor.beginNdfEdit();
       this.stroke = new Stroke(this.editor.ndf, this.brush());
       this.stroke.lineTo(...this.diskPoint(event));
       this.editor.ndfChanged();
     });
-    this.canvas.addEventListener("pointermove", (event) => {
+    canvas.addEventListener("pointermove", (event) => {
+      if (this.pointers.has(event.pointerId)) this.pointers.set(event.pointerId, this.fractions(event));
       this.hover = this.diskPoint(event);
+      this.showPointer(this.hover);
+      if (this.gesture?.kind === "pinch" && this.pointers.size === 2) {
+        const now = this.pinchState();
+        let view = panBy(this.view, now.mid[0] - this.gesture.mid[0], now.mid[1] - this.gesture.mid[1]);
+        if (this.gesture.spread > 0) view = zoomAt(view, now.spread / this.gesture.spread, ...now.mid);
+        this.gesture = { kind: "pinch", ...now };
+        this.setView(view);
+        return;
+      }
+      if (this.gesture?.kind === "pan") {
+        const here = this.fractions(event);
+        this.setView(panBy(this.view, here[0] - this.gesture.last[0], here[1] - this.gesture.last[1]));
+        this.gesture.last = here;
+        return;
+      }
       if (!this.stroke) {
         this.compose();
         return;
@@ -81,17 +173,43 @@ export class PaintPanel {
       for (const e of event.getCoalescedEvents ? event.getCoalescedEvents() : [event]) this.stroke.lineTo(...this.diskPoint(e));
       this.editor.ndfChanged();
     });
-    this.canvas.addEventListener("pointerleave", () => {
+    canvas.addEventListener("pointerleave", () => {
       this.hover = null;
+      this.showPointer(null);
       this.compose();
     });
-    const end = () => {
+    const end = (event) => {
+      this.pointers.delete(event.pointerId);
+      if (this.pointers.size === 0) this.gesture = null;
       if (!this.stroke) return;
       this.stroke = null;
       this.editor.ndfChanged({ final: true });
     };
-    this.canvas.addEventListener("pointerup", end);
-    this.canvas.addEventListener("pointercancel", end);
+    canvas.addEventListener("pointerup", end);
+    canvas.addEventListener("pointercancel", end);
+  }
+
+  /** Midpoint and spread of the two pointers of a pinch (canvas fractions). */
+  pinchState() {
+    const [a, b] = [...this.pointers.values()];
+    return { mid: [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2], spread: Math.hypot(a[0] - b[0], a[1] - b[1]) };
+  }
+
+  /** What a dab under the pointer means, in words. */
+  showPointer(point) {
+    const readout = byId("disk-pointer");
+    if (!point) {
+      readout.textContent = "";
+      return;
+    }
+    const [x, y] = point;
+    const r = Math.hypot(x, y);
+    if (r > 1) {
+      readout.textContent = `x ${fmt(x, 2)}, y ${fmt(y, 2)}: outside the disk (no half vector here)`;
+      return;
+    }
+    const tilt = (Math.asin(r) * 180) / Math.PI;
+    readout.textContent = `x ${fmt(x, 2)}, y ${fmt(y, 2)}: facets tilted ${fmt(tilt, 3)}° from the normal; lights the point facing you when the light is ${fmt(2 * tilt, 3)}° off your view`;
   }
 
   bindTools() {
@@ -99,10 +217,14 @@ export class PaintPanel {
     byId("undo").addEventListener("click", () => editor.undo());
     byId("redo").addEventListener("click", () => editor.redo());
     byId("clear").addEventListener("click", () => editor.editNdf((ndf) => clearNdf(ndf)));
+    const sigmaOk = bindChecked(byId("blur-sigma"), (text) => checkNumber(text, { min: 0.3, max: 20 }), () => {});
     byId("blur").addEventListener("click", () => {
-      const sigma = Math.max(0.3, Math.min(20, Number(byId("blur-sigma").value) || 1.5));
-      editor.editNdf((ndf) => blurNdf(ndf, sigma));
+      if (sigmaOk()) editor.editNdf((ndf) => blurNdf(ndf, Number(byId("blur-sigma").value)));
     });
+    bindChecked(byId("folds"), (text) => checkNumber(text, { min: 2, max: 32, integer: true }), () => this.compose());
+    for (const [range, number] of [["brush-size", "brush-size-value"], ["brush-hardness", "brush-hardness-value"], ["brush-opacity", "brush-opacity-value"]]) {
+      pairSlider(byId(range), byId(number), () => this.compose());
+    }
     const preset = byId("preset");
     for (const [key, { label }] of Object.entries(PRESETS)) preset.append(el("option", { value: key }, label));
     preset.value = "ggx";
@@ -113,11 +235,15 @@ export class PaintPanel {
     };
     preset.addEventListener("change", paramLabels);
     paramLabels();
+    const roughness = (text) => checkNumber(text, { min: 0.01, max: 1 });
+    const aOk = bindChecked(byId("preset-a"), roughness, () => {});
+    const bOk = bindChecked(byId("preset-b"), roughness, () => {});
     byId("apply-preset").addEventListener("click", () => {
-      const a = Number(byId("preset-a").value) || 0.3;
-      const b = Number(byId("preset-b").value) || a;
-      const params = { mx: a, my: b, ax: a, ay: b };
-      editor.loadPreset(preset.value, params);
+      const lobe = preset.value === "beckmann" || preset.value === "ggx";
+      if (lobe && !(aOk() & bOk())) return;
+      const a = Number(byId("preset-a").value);
+      const b = Number(byId("preset-b").value);
+      editor.loadPreset(preset.value, { mx: a, my: b, ax: a, ay: b });
     });
     byId("import-ndf").addEventListener("change", async (event) => {
       const file = event.target.files[0];
@@ -149,38 +275,65 @@ export class PaintPanel {
     this.compose();
   }
 
-  /** The disk image with the grid, symmetry guides, light markers and the brush outline. */
+  /** The disk image (through zoom and pan) with the grid, light markers and the brush outline. */
   compose() {
     const g = this.context;
-    g.imageSmoothingEnabled = false;
-    g.drawImage(this.image, 0, 0, VIEW_SIZE, VIEW_SIZE);
+    const size = this.canvas.width;
+    g.fillStyle = "#000";
+    g.fillRect(0, 0, size, size);
+    if (this.image.width > 0) {
+      g.imageSmoothingEnabled = false;
+      const [x0, y0] = this.toCanvas(-1, 1);
+      const [x1, y1] = this.toCanvas(1, -1);
+      g.drawImage(this.image, x0, y0, x1 - x0, y1 - y0);
+    }
     this.drawGrid(g);
     this.drawLightMarkers(g);
-    if (this.hover && !this.stroke) this.drawBrush(g, ...this.hover);
+    if (this.hover) this.drawBrush(g, ...this.hover);
   }
 
   /** Canvas pixel of a disk point. */
-  static toCanvas(x, y) {
-    return [((x + 1) / 2) * VIEW_SIZE, ((1 - y) / 2) * VIEW_SIZE];
+  toCanvas(x, y) {
+    const [fx, fy] = canvasFromDisk(this.view, x, y);
+    return [fx * this.canvas.width, fy * this.canvas.height];
+  }
+
+  /** Canvas pixels per disk unit. */
+  get diskScale() { return (this.canvas.width / 2) * this.view.zoom; }
+
+  /** Text with a dark halo, sized in CSS pixels so it stays legible at any canvas size. */
+  label(g, text, x, y, colour, cssPx = LABEL_CSS_PX, align = "left") {
+    g.save();
+    g.font = `600 ${Math.round(cssPx * this.pixelRatio)}px system-ui, sans-serif`;
+    g.textAlign = align;
+    g.lineJoin = "round";
+    g.lineWidth = 3 * this.pixelRatio;
+    g.strokeStyle = "rgba(0, 0, 0, 0.85)";
+    g.strokeText(text, x, y);
+    g.fillStyle = colour;
+    g.fillText(text, x, y);
+    g.restore();
   }
 
   /** The brush outline at (x, y) and at every symmetric copy (a ring for rotational). */
   drawBrush(g, x, y) {
     const brush = this.brush();
-    const scale = VIEW_SIZE / 2;
+    const scale = this.diskScale;
     g.save();
-    g.strokeStyle = brush.erase ? "rgba(255, 90, 90, 0.9)" : "rgba(255, 255, 255, 0.85)";
-    g.setLineDash([3, 3]);
+    g.lineWidth = Math.max(1, this.pixelRatio);
+    g.strokeStyle = brush.erase ? "rgba(255, 90, 90, 0.95)" : "rgba(255, 255, 255, 0.9)";
+    g.setLineDash([4 * this.pixelRatio, 3 * this.pixelRatio]);
     if (brush.symmetry === "rotational") {
       const rho = Math.hypot(x, y);
+      const [cx, cy] = this.toCanvas(0, 0);
       for (const r of [Math.max(0, rho - brush.radius), rho + brush.radius]) {
         g.beginPath();
-        g.arc(scale, scale, r * scale, 0, 2 * Math.PI);
+        g.arc(cx, cy, r * scale, 0, 2 * Math.PI);
         g.stroke();
       }
     } else {
       for (const [px, py] of symmetricPoints(x, y, brush.symmetry, brush.folds)) {
-        const [cx, cy] = PaintPanel.toCanvas(px, py);
+        const [cx, cy] = this.toCanvas(px, py);
         g.beginPath();
         g.arc(cx, cy, brush.radius * scale, 0, 2 * Math.PI);
         g.stroke();
@@ -200,61 +353,65 @@ export class PaintPanel {
     const n = cameraBasis(camera.eye, camera.target, camera.up)[2];
     const t = axisTangent(n, editor.params.tangentAxis);
     const b = cross(n, t);
+    const k = this.pixelRatio;
     g.save();
-    g.font = "bold 11px sans-serif";
     editor.scene.lights.forEach((light, index) => {
       const l = normalize(light.type === "point" ? sub(light.vector, camera.target) : light.vector);
       const h = normalize(add(l, n));
       if (dot(h, n) <= 0 || dot(l, n) <= 0) return;
-      const [cx, cy] = PaintPanel.toCanvas(dot(h, t), dot(h, b));
+      const [cx, cy] = this.toCanvas(dot(h, t), dot(h, b));
       g.strokeStyle = "#000";
       g.fillStyle = "#ffcc55";
-      g.lineWidth = 3;
-      g.strokeText(`L${index + 1}`, cx + 6, cy - 6);
-      g.fillText(`L${index + 1}`, cx + 6, cy - 6);
       g.beginPath();
-      g.arc(cx, cy, 4, 0, 2 * Math.PI);
-      g.lineWidth = 2;
+      g.arc(cx, cy, 4 * k, 0, 2 * Math.PI);
+      g.lineWidth = 2 * k;
       g.stroke();
       g.fill();
+      this.label(g, `L${index + 1}`, cx + 7 * k, cy - 7 * k, "#ffcc55");
     });
     g.restore();
   }
 
-  /** Horizon circle, circles where a view-facing surface puts the highlight of a light at θ from the viewer (r = sin θ/2), axes. */
+  /** Horizon circle, circles where a view-facing surface puts the highlight of a light at θ from the viewer (r = sin θ/2), axes and their labels. */
   drawGrid(g) {
-    const c = VIEW_SIZE / 2;
+    const size = this.canvas.width;
+    const k = this.pixelRatio;
+    const [cx, cy] = this.toCanvas(0, 0);
+    const scale = this.diskScale;
     g.save();
-    g.lineWidth = 1;
-    g.strokeStyle = "rgba(120, 180, 255, 0.35)";
-    g.fillStyle = "rgba(120, 180, 255, 0.7)";
-    g.font = "10px sans-serif";
+    g.lineWidth = k;
+    g.strokeStyle = "rgba(120, 180, 255, 0.45)";
     for (const angle of GRID_LIGHT_ANGLES) {
-      const r = Math.sin((angle * Math.PI) / 360) * c;
+      const r = Math.sin((angle * Math.PI) / 360) * scale;
       g.beginPath();
-      g.arc(c, c, r, 0, 2 * Math.PI);
+      g.arc(cx, cy, r, 0, 2 * Math.PI);
       g.stroke();
-      g.fillText(`${angle}°`, c + r * 0.707 + 2, c - r * 0.707 - 2);
+      this.label(g, `${angle}°`, cx + r * 0.707 + 3 * k, cy - r * 0.707 - 3 * k, "rgb(150, 200, 255)", 11);
     }
     g.beginPath();
-    g.moveTo(0, c);
-    g.lineTo(VIEW_SIZE, c);
-    g.moveTo(c, 0);
-    g.lineTo(c, VIEW_SIZE);
+    g.moveTo(0, cy);
+    g.lineTo(size, cy);
+    g.moveTo(cx, 0);
+    g.lineTo(cx, size);
     g.stroke();
     g.strokeStyle = "rgba(255, 200, 80, 0.9)";
     g.beginPath();
-    g.arc(c, c, c - 0.5, 0, 2 * Math.PI);
+    g.arc(cx, cy, scale - 0.5, 0, 2 * Math.PI);
     g.stroke();
-    g.fillStyle = "rgba(255, 200, 80, 0.9)";
-    g.fillText("t →", VIEW_SIZE - 26, c - 4);
-    g.fillText("b ↑", c + 4, 12);
+    const gold = "rgb(255, 205, 90)";
+    const [rx] = this.toCanvas(1, 0);
+    const [, ty] = this.toCanvas(0, 1);
+    this.label(g, "x = h·t →", Math.min(rx, size) - 4 * k, cy - 6 * k, gold, LABEL_CSS_PX, "right");
+    this.label(g, "↑ y = h·b", cx + 6 * k, Math.max(ty, 0) + 16 * k, gold);
     g.restore();
   }
 
-  /** Show the normalization result (or its error) and isotropy. */
-  showReadout(result, isotropic, error) {
+  /** Show the normalization result (or its error), isotropy, and the warnings about the NDF. */
+  showReadout(result, isotropic, error, advice = { warnings: [] }) {
     const readout = byId("ndf-readout");
+    const warning = byId("ndf-warning");
+    warning.hidden = advice.warnings.length === 0;
+    warning.textContent = advice.warnings.join(" ");
     if (error) {
       readout.textContent = error;
       return;
@@ -266,3 +423,23 @@ export class PaintPanel {
   }
 }
 
+/**
+ * A range slider with a number field beside it showing its value; typing a valid number
+ * moves the slider (and fires its `input`), an invalid one is marked and explained.
+ */
+export function pairSlider(range, number, onChange = () => {}) {
+  const show = () => {
+    number.value = range.value;
+    markField(number, null);
+  };
+  show();
+  range.addEventListener("input", () => {
+    show();
+    onChange();
+  });
+  bindChecked(number, (text) => checkNumber(text, { min: Number(range.min), max: Number(range.max) }), (value) => {
+    range.value = String(value);
+    range.dispatchEvent(new Event("input", { bubbles: true }));
+    number.value = String(value);
+  }, { live: true });
+}

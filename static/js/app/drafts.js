@@ -1,0 +1,67 @@
+/**
+ * Named drafts in IndexedDB: each draft is one record (material parameters, NDF texels,
+ * diffuse image bytes, scene, view, render options and the undo history) plus a small
+ * entry in a list store for the drafts menu. Which draft a tab edits is kept in
+ * sessionStorage, so a reload continues it and another tab never takes it over.
+ */
+
+const DB_NAME = "ndfshade";
+const DB_VERSION = 1;
+const TAB_KEY = "ndfshade.draft";
+let dbPromise = null;
+
+function database() {
+  dbPromise ??= new Promise((resolve, reject) => {
+    const request = indexedDB.open(DB_NAME, DB_VERSION);
+    request.onupgradeneeded = () => {
+      request.result.createObjectStore("drafts", { keyPath: "id" });
+      request.result.createObjectStore("list", { keyPath: "id" });
+    };
+    request.onsuccess = () => resolve(request.result);
+    request.onerror = () => reject(request.error);
+  });
+  return dbPromise;
+}
+
+function done(transaction) {
+  return new Promise((resolve, reject) => {
+    transaction.oncomplete = () => resolve();
+    transaction.onerror = () => reject(transaction.error);
+    transaction.onabort = () => reject(transaction.error ?? new Error("draft storage aborted"));
+  });
+}
+
+const result = (request) => new Promise((resolve, reject) => {
+  request.onsuccess = () => resolve(request.result);
+  request.onerror = () => reject(request.error);
+});
+
+/** A fresh draft id. */
+export const newDraftId = () => crypto.randomUUID();
+
+/** Store a whole draft record ({ id, name, openedFrom, ... }); stamps `updated`. */
+export async function putDraft(record) {
+  const db = await database();
+  const transaction = db.transaction(["drafts", "list"], "readwrite");
+  const updated = Date.now();
+  transaction.objectStore("drafts").put({ ...record, updated });
+  transaction.objectStore("list").put({ id: record.id, name: record.name, openedFrom: record.openedFrom ?? null, updated });
+  await done(transaction);
+}
+
+/** The draft with this id, or null. */
+export async function getDraft(id) {
+  const db = await database();
+  return (await result(db.transaction("drafts").objectStore("drafts").get(id))) ?? null;
+}
+
+/** All drafts' list entries { id, name, openedFrom, updated }, newest first. */
+export async function listDrafts() {
+  const db = await database();
+  const entries = await result(db.transaction("list").objectStore("list").getAll());
+  return entries.sort((a, b) => b.updated - a.updated);
+}
+
+/** The draft this tab edits (survives reloads of the tab), or null. */
+export const tabDraftId = () => sessionStorage.getItem(TAB_KEY);
+export const setTabDraftId = (id) => sessionStorage.setItem(TAB_KEY, id);
