@@ -59,10 +59,15 @@ export async function fetchMesh(id, attributes, params = {}) {
  * resolves to the server's JSON answer (with its `id`).
  */
 export async function uploadMesh(file, options = {}) {
+  return (await request("/api/meshes", { method: "POST", body: meshUploadForm(file, options) })).json();
+}
+
+/** The multipart form of a mesh upload: `file`, then each option that is set, as text. */
+export function meshUploadForm(file, options = {}) {
   const form = new FormData();
   form.append("file", file, file.name);
   for (const [key, value] of Object.entries(options)) if (value !== null && value !== undefined) form.append(key, String(value));
-  return (await request("/api/meshes", { method: "POST", body: form })).json();
+  return form;
 }
 
 /** Store a material; resolves to the server's JSON answer (with its `id`). */

@@ -69,3 +69,12 @@ test("framing backs off in a portrait view so the sphere fits the narrower width
   const halfWidth = Math.atan(Math.tan(Math.PI / 12) * 0.5);
   assert.ok(Math.asin(1 / portrait.distance) < halfWidth, "the sphere's angular radius fits the horizontal half field");
 });
+
+test("a mesh upload sends its options as form fields beside the file", async () => {
+  const { meshUploadForm } = await import("../../static/js/api.js");
+  const file = new File(["v 0 0 0\n"], "part.obj");
+  const form = meshUploadForm(file, { up_axis: "z", recenter: false, smooth_angle_deg: 40, flip_normals: true });
+  assert.equal(form.get("file").name, "part.obj");
+  assert.deepEqual([form.get("up_axis"), form.get("recenter"), form.get("smooth_angle_deg"), form.get("flip_normals")], ["z", "false", "40", "true"]);
+  assert.equal(meshUploadForm(file, { up_axis: "y", smooth_angle_deg: null }).has("smooth_angle_deg"), false, "no angle: the file's normals are kept");
+});

@@ -79,10 +79,10 @@ export class LightsPanel {
     const colour = el("input", { type: "color", value: linearToHex(light.color), title: "Light colour: tints its highlight and the diffuse light it gives" });
     colour.addEventListener("input", () => update({ color: hexToLinear(colour.value) }, "color"));
     const intensity = el("input", { type: "number", min: "0", max: "1000000", step: "0.1", value: String(light.intensity), title: "Light intensity (0 to 1e6): scales everything this light adds; Li = colour × intensity" });
-    intensity.dataset.fieldId = `light-${index}-intensity`;
+    intensity.id = `light-${index}-intensity`;
     const vectorText = el("input", { type: "text", value: light.vector.map((c) => fmt(c, 4)).join(", "), spellcheck: false,
       title: light.type === "point" ? "Position of the point light in world space (x, y, z)" : "Direction towards the light in world space (x, y, z; any length, not 0, 0, 0)" });
-    vectorText.dataset.fieldId = `light-${index}-vector`;
+    vectorText.id = `light-${index}-vector`;
     vectorText.className = "light-vector";
     const remove = el("button", { type: "button", disabled: this.editor.scene.lights.length <= 1, title: "Remove this light (at least one stays)" }, "remove");
     remove.addEventListener("click", () => editor.setLights(editor.scene.lights.filter((_, i) => i !== index)));
