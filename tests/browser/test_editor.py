@@ -216,7 +216,7 @@ def test_light_gizmo_aims_the_light_where_it_is_dragged(editor):
     editor.idle()
     direction = np.asarray(editor.state()["scene"]["lights"][0]["vector"])
     assert direction[0] < -0.7 and abs(direction[1]) < 0.2, direction  # camera at +z: left is world −x
-    assert "towards -" in editor.page.text_content(".light-direction")
+    assert editor.page.input_value("#light-0-vector").startswith("-")  # the direction field follows the drag
     editor.page.click("#add-light")
     editor.idle()
     assert len(editor.state()["scene"]["lights"]) == 2 and editor.state()["variant"]["lights"] == 2
