@@ -156,15 +156,16 @@ function bindPageControls(editor) {
 
 /**
  * Which draft this tab shows: a share link opens as a new draft of its own (unless this tab
- * already edits a draft of that link: a reload keeps its edits); at `/` this tab's draft,
- * else the newest draft, else the old single-slot session, else a fresh material.
+ * already edits a draft of that link: a reload keeps its edits); at `/` this tab's draft
+ * (a copy of it when another tab holds it, as after "duplicate tab"), else the newest draft
+ * no other tab is editing, else the old single-slot session, else a fresh material.
  */
 async function openInitialDraft(editor) {
   const sharedId = bootMaterialId();
   const mine = tabDraftId();
   if (sharedId) {
     const entry = mine && (await listDrafts()).find((d) => d.id === mine);
-    if (entry?.openedFrom === sharedId && (await editor.openDraft(mine))) return;
+    if (entry?.openedFrom === sharedId && (await editor.openDraft(mine, { asCopy: true }))) return;
     try {
       await editor.applyMaterial(await fetchMaterial(sharedId));
       const view = decodeViewFragment(location.hash);
@@ -176,9 +177,8 @@ async function openInitialDraft(editor) {
       editor.showError(`The shared material could not be opened: ${error.message}`);
     }
   }
-  if (mine && (await editor.openDraft(mine))) return;
-  const newest = (await listDrafts())[0];
-  if (newest && (await editor.openDraft(newest.id))) return;
+  if (mine && (await editor.openDraft(mine, { asCopy: true }))) return;
+  for (const draft of await listDrafts()) if (await editor.openDraft(draft.id)) return;
   if (await editor.restoreLegacySession()) {
     await editor.startDraft(editor.openedFrom);
     localStorage.removeItem(LEGACY_SESSION_KEY);

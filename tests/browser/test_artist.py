@@ -268,6 +268,21 @@ def test_a_share_link_in_another_tab_leaves_the_draft_intact(browser, server_url
         context.close()
 
 
+def test_a_second_tab_at_the_front_page_never_takes_over_the_first_tabs_draft(browser, server_url):
+    context = browser.new_context(viewport=VIEWPORT)
+    try:
+        first = open_editor(browser, server_url, context=context)
+        first.call("() => window.ndfshade.saveNow()")
+        first_draft = first.state()["draftId"]
+        second = open_editor(browser, server_url, context=context)
+        assert second.state()["draftId"] != first_draft
+        first.page.close()  # its lock goes with it: a new tab now continues that draft
+        third = open_editor(browser, server_url, context=context)
+        assert third.state()["draftId"] == first_draft
+    finally:
+        context.close()
+
+
 def test_undo_covers_scene_and_material_edits_and_survives_a_reload(editor):
     start = editor.state()
     texels = editor.texels()

@@ -2,7 +2,9 @@
  * Named drafts in IndexedDB: each draft is one record (material parameters, NDF texels,
  * diffuse image bytes, scene, view, render options and the undo history) plus a small
  * entry in a list store for the drafts menu. Which draft a tab edits is kept in
- * sessionStorage, so a reload continues it and another tab never takes it over.
+ * sessionStorage, so a reload continues it; a tab holds a Web Lock on its draft while it edits
+ * it, so another tab (a second `/`, a duplicated tab) never picks the same draft and
+ * overwrites it.
  */
 
 const DB_NAME = "ndfshade";
@@ -65,3 +67,30 @@ export async function listDrafts() {
 /** The draft this tab edits (survives reloads of the tab), or null. */
 export const tabDraftId = () => sessionStorage.getItem(TAB_KEY);
 export const setTabDraftId = (id) => sessionStorage.setItem(TAB_KEY, id);
+
+const releases = new Map();
+
+/**
+ * Hold the lock of draft `id` for this page (until `releaseDraft` or the page goes away);
+ * false when another tab holds it. Without Web Locks every claim succeeds.
+ */
+export function claimDraft(id) {
+  if (releases.has(id)) return Promise.resolve(true);
+  if (!navigator.locks) return Promise.resolve(true);
+  return new Promise((resolve) => {
+    navigator.locks.request(`ndfshade.draft:${id}`, { ifAvailable: true }, (lock) => {
+      if (!lock) {
+        resolve(false);
+        return undefined;
+      }
+      resolve(true);
+      return new Promise((release) => releases.set(id, release));
+    });
+  });
+}
+
+/** Let go of draft `id` (another tab may then open it). */
+export function releaseDraft(id) {
+  releases.get(id)?.();
+  releases.delete(id);
+}

@@ -21,7 +21,7 @@ import { rawFromDecoded } from "../ndf/io.js";
 import { decodePng } from "../png.js";
 import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, imageType, materialFromJson, materialToJson } from "../material.js";
 import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
-import { getDraft, newDraftId, putDraft, setTabDraftId } from "./drafts.js";
+import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId } from "./drafts.js";
 import { ndfWarnings } from "./ndf-warnings.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
@@ -540,8 +540,9 @@ export class Editor {
     return this.savePromise;
   }
 
-  /** Make this tab edit draft `id` from now on (the current state is saved under it). */
+  /** Make this tab edit draft `id` (already claimed) from now on, letting go of the previous one. */
   adoptDraft(id, openedFrom = null) {
+    if (this.draftId && this.draftId !== id) releaseDraft(this.draftId);
     this.draftId = id;
     this.openedFrom = openedFrom;
     setTabDraftId(id);
@@ -549,16 +550,28 @@ export class Editor {
 
   /** Start a new draft with the current state (a fresh id; the old draft keeps its last save). */
   async startDraft(openedFrom = null) {
-    this.adoptDraft(newDraftId(), openedFrom);
+    const id = newDraftId();
+    await claimDraft(id);
+    this.adoptDraft(id, openedFrom);
     await this.saveDraft();
   }
 
-  /** Open a stored draft; false when it does not exist or is unreadable. */
-  async openDraft(id) {
+  /**
+   * Open a stored draft; false when it does not exist, is unreadable, or another tab edits
+   * it (with `asCopy`, that one opens as a new draft with the same content and history).
+   */
+  async openDraft(id, { asCopy = false } = {}) {
     try {
       const record = await getDraft(id);
       if (!record || record.format !== DRAFT_FORMAT) return false;
-      this.adoptDraft(record.id, record.openedFrom);
+      const mine = await claimDraft(record.id);
+      if (!mine && !asCopy) return false;
+      if (mine) this.adoptDraft(record.id, record.openedFrom);
+      else {
+        const copy = newDraftId();
+        await claimDraft(copy);
+        this.adoptDraft(copy, record.openedFrom);
+      }
       await this.applySnapshot(record.doc);
       this.history = new History(undefined, record.history);
       if (record.view) this.applyViewState({ scene: record.doc.scene, view: record.view, render: record.doc.render });

@@ -22,7 +22,7 @@ export function bindDraftsMenu(editor, fresh) {
   menu.addEventListener("change", async () => {
     const id = menu.value;
     await editor.saveDraft();
-    if (!(await editor.openDraft(id))) editor.showError("That draft could not be opened (it may have been removed in another tab).");
+    if (!(await editor.openDraft(id))) editor.showError("That draft is open in another tab (or was removed): switch to that tab, or start a New draft here.");
     else editor.status(`draft “${editor.params.name}”`);
     await refreshDraftsMenu(editor);
   });
