@@ -392,6 +392,19 @@ def test_touch_paints_orbits_and_pinches(browser, server_url):
         assert phone.texels().max() > 0, "a touch stroke painted nothing"
         assert phone.state()["canUndo"]
 
+        # two fingers on the disk zoom it; the first finger's touch is taken back, not painted
+        painted = phone.texels()
+        mid = disk_client(phone, -0.5, -0.5)
+        touch(cdp, "touchStart", [mid])
+        touch(cdp, "touchStart", [mid, (mid[0] + 30, mid[1])])
+        for k in range(1, 6):
+            touch(cdp, "touchMove", [(mid[0] - 8 * k, mid[1]), (mid[0] + 30 + 8 * k, mid[1])])
+        touch(cdp, "touchEnd", [])
+        phone.idle()
+        assert np.array_equal(phone.texels(), painted), "a pinch left paint behind"
+        assert float(phone.page.text_content("#disk-zoom").rstrip("×")) > 1.5
+        phone.page.click("#disk-fit")
+
         phone.page.evaluate("() => window.scrollTo(0, 0)")
         box = phone.page.locator("#view").bounding_box()
         cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2

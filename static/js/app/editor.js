@@ -231,7 +231,7 @@ export class Editor {
         }
         this.failedLoadKey = loadKey;
         this.showError(`Mesh could not be loaded: ${error.message}`);
-        if (m.id && this.meshKeyLoaded !== key) this.setBuiltinMesh("sphere");
+        if (m.id && this.meshKeyLoaded !== key) this.setBuiltinMesh("sphere", { record: false });
       });
     this.meshLoad = { key: loadKey, promise };
     return promise;
