@@ -163,8 +163,13 @@ function bindPageControls(editor) {
 async function openInitialDraft(editor) {
   const sharedId = bootMaterialId();
   const mine = tabDraftId();
+  // without IndexedDB (some private windows) the editor still works, it just keeps nothing
+  const drafts = await listDrafts().catch((error) => {
+    editor.status(`drafts unavailable in this browser: ${error.message}`);
+    return [];
+  });
   if (sharedId) {
-    const entry = mine && (await listDrafts()).find((d) => d.id === mine);
+    const entry = mine && drafts.find((d) => d.id === mine);
     if (entry?.openedFrom === sharedId && (await editor.openDraft(mine, { asCopy: true }))) return;
     try {
       await editor.applyMaterial(await fetchMaterial(sharedId));
@@ -178,7 +183,7 @@ async function openInitialDraft(editor) {
     }
   }
   if (mine && (await editor.openDraft(mine, { asCopy: true }))) return;
-  for (const draft of await listDrafts()) if (await editor.openDraft(draft.id)) return;
+  for (const draft of drafts) if (await editor.openDraft(draft.id)) return;
   if (await editor.restoreLegacySession()) {
     await editor.startDraft(editor.openedFrom);
     localStorage.removeItem(LEGACY_SESSION_KEY);
@@ -223,7 +228,7 @@ async function boot() {
   editor.ndfChanged();
   editor.changed();
   await editor.saveDraft();
-  await refreshDraftsMenu(editor);
+  await refreshDraftsMenu(editor).catch(() => {});
   installTestHook(editor);
 }
 
