@@ -51,6 +51,8 @@ class Material:
     ndf_encoding: str = "linear"
     diffuse_texture: bytes | None = None
     tangent_source: str = "axis"
+    # t = -x gives b = n x t = -y on a view-facing point of the default camera: a point right of
+    # the NDF's centre (or above it) then lights the mesh right of (above) the centre's highlight
     tangent_axis: tuple[float, float, float] = (-1.0, 0.0, 0.0)
     max_pixels: int = field(default=DEFAULT_MAX_PIXELS, compare=False)
 
