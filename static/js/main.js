@@ -222,7 +222,15 @@ async function boot() {
   editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized, editor.isotropic, editor.ndfError, editor.advice));
   bindOrbit(editor, canvas);
   bindPageControls(editor);
-  new ResizeObserver(() => editor.invalidate()).observe(canvas);
+  // a view that changes shape keeps the mesh framed (a fixed test/bench canvas size keeps its view)
+  const cssAspect = () => canvas.clientWidth / Math.max(1, canvas.clientHeight);
+  let aspect = cssAspect();
+  new ResizeObserver(() => {
+    const before = aspect;
+    aspect = cssAspect();
+    if (!editor.fixedSize && before > 0 && aspect > 0 && aspect !== before) editor.refitView(before);
+    editor.invalidate();
+  }).observe(canvas);
 
   await openInitialDraft(editor);
   editor.ndfChanged();

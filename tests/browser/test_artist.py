@@ -367,6 +367,12 @@ def test_tablet_and_desktop_crop_nothing_and_the_disk_is_large(browser, server_u
                 big = page.page.locator("#ndf-canvas").bounding_box()["width"]
                 print(f"[{width}×{height}] enlarged disk {big:.0f} CSS px")
                 assert big >= 1.4 * info["disk"]
+                page.idle()
+                narrow = layout(page.page)["view"]
+                w, h = (round(v / 4) for v in narrow[:2])
+                coverage = page.render_float(w, h)[..., 3]
+                edges = np.concatenate([coverage[0], coverage[-1], coverage[:, 0], coverage[:, -1]])
+                assert coverage.sum() > 0.1 * w * h and edges.max() == 0, "beside the big disk the mesh is cropped"
         finally:
             context.close()
 

@@ -243,6 +243,17 @@ export class Editor {
     return width / height;
   }
 
+  /**
+   * The view changed shape (window, phone rotation, the big paint disk): scale the camera
+   * distance by what framing needs at the new shape, so the mesh stays as whole as it was.
+   */
+  refitView(previousAspect) {
+    const bounds = this.renderer.mesh?.bounds;
+    if (!this.view || !bounds) return;
+    const needed = (a) => framingView(bounds, this.view.yfovDeg, a).distance;
+    this.setView({ ...this.view, distance: (this.view.distance * needed(this.aspect())) / needed(previousAspect) });
+  }
+
   setBuiltinMesh(name, { record = true } = {}) {
     if (record) this.record();
     this.failedLoadKey = null;
