@@ -283,6 +283,31 @@ def test_a_second_tab_at_the_front_page_never_takes_over_the_first_tabs_draft(br
         context.close()
 
 
+def test_the_old_single_slot_session_becomes_a_draft(browser, server_url):
+    source = open_editor(browser, server_url)
+    try:
+        source.call("() => window.ndfshade.loadPreset('star')")
+        source.page.fill("#material-name", "old session")
+        source.idle()
+        session = source.call("""async () => {
+            const s = window.ndfshade.getState();
+            return { format: "ndfshade.session/1", openedFrom: null, material: await window.ndfshade.materialJson(),
+                     scene: s.scene, view: s.view, render: s.render };
+        }""")
+        texels = source.texels()
+    finally:
+        source.context.close()
+    context = browser.new_context(viewport=VIEWPORT)
+    try:
+        context.add_init_script(f"localStorage.setItem('ndfshade.session/1', {json.dumps(json.dumps(session))})")
+        editor = open_editor(browser, server_url, context=context)
+        assert editor.state()["params"]["name"] == "old session" and editor.state()["draftId"]
+        assert np.array_equal(editor.texels(), texels)
+        assert editor.call("() => localStorage.getItem('ndfshade.session/1')") is None
+    finally:
+        context.close()
+
+
 def test_undo_covers_scene_and_material_edits_and_survives_a_reload(editor):
     start = editor.state()
     texels = editor.texels()
