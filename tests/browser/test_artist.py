@@ -260,10 +260,23 @@ def test_a_share_link_in_another_tab_leaves_the_draft_intact(browser, server_url
         mine.page.wait_for_function("(d) => window.ndfshade.getState().draftId !== d", arg=draft)
         mine.idle()
         assert not np.array_equal(mine.texels(), texels)
+        fresh_draft = mine.state()["draftId"]
         mine.page.select_option("#drafts", draft)
         mine.page.wait_for_function("(d) => window.ndfshade.getState().draftId === d", arg=draft)
         mine.idle()
         assert np.array_equal(mine.texels(), texels)
+        # a draft open in another tab cannot be taken over from the menu
+        mine.page.select_option("#drafts", theirs["draftId"])
+        mine.page.wait_for_selector("#error:not([hidden])")
+        assert "open in another tab" in mine.page.text_content("#error-text")
+        assert mine.state()["draftId"] == draft and np.array_equal(mine.texels(), texels)
+        # delete (after a confirmation) removes the draft and continues with another one
+        mine.page.once("dialog", lambda dialog: dialog.accept())
+        mine.page.click("#delete-draft")
+        mine.page.wait_for_function("(d) => window.ndfshade.getState().draftId && window.ndfshade.getState().draftId !== d", arg=draft)
+        mine.idle()
+        assert mine.state()["draftId"] == fresh_draft
+        mine.page.wait_for_function("(d) => ![...document.querySelectorAll('#drafts option')].some((o) => o.value === d)", arg=draft)
     finally:
         context.close()
 

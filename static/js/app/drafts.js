@@ -51,6 +51,15 @@ export async function putDraft(record) {
   await done(transaction);
 }
 
+/** Remove a draft (record and list entry). */
+export async function deleteDraft(id) {
+  const db = await database();
+  const transaction = db.transaction(["drafts", "list"], "readwrite");
+  transaction.objectStore("drafts").delete(id);
+  transaction.objectStore("list").delete(id);
+  await done(transaction);
+}
+
 /** The draft with this id, or null. */
 export async function getDraft(id) {
   const db = await database();

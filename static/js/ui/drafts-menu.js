@@ -1,11 +1,12 @@
 /**
- * The drafts menu and the New button: lists the drafts in this browser (newest first),
- * switches to another (after saving this one) and starts new ones. The list refreshes
+ * The drafts menu and the New and delete buttons: lists the drafts in this browser (newest
+ * first), switches to another (after saving this one), starts new ones, deletes this one
+ * (after asking) and continues with the newest draft no other tab edits, or a new one. The list refreshes
  * after every save, so renamed drafts show their new name.
  */
 
 import { byId } from "./dom.js";
-import { listDrafts } from "../app/drafts.js";
+import { deleteDraft, listDrafts, releaseDraft } from "../app/drafts.js";
 
 const time = (ms) => new Date(ms).toLocaleString(undefined, { month: "short", day: "numeric", hour: "2-digit", minute: "2-digit" });
 
@@ -31,6 +32,23 @@ export function bindDraftsMenu(editor, fresh) {
     await fresh(editor);
     await editor.startDraft();
     editor.status("new draft");
+    await refreshDraftsMenu(editor);
+  });
+  byId("delete-draft").addEventListener("click", async () => {
+    const id = editor.draftId;
+    if (!id || !window.confirm(`Delete the draft “${editor.params.name}” from this browser? Its undo history goes with it; shared links stay on the server.`)) return;
+    clearTimeout(editor.saveTimer);
+    await editor.savePromise;
+    editor.draftId = null;
+    await deleteDraft(id);
+    releaseDraft(id);
+    let opened = false;
+    for (const draft of await listDrafts()) if ((opened = await editor.openDraft(draft.id))) break;
+    if (!opened) {
+      await fresh(editor);
+      await editor.startDraft();
+    }
+    editor.status("draft deleted");
     await refreshDraftsMenu(editor);
   });
   window.addEventListener("ndfshade-saved", () => refreshDraftsMenu(editor));
