@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import io
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,6 +16,7 @@ from .pages import VIEWPORT, open_editor
 
 pytestmark = pytest.mark.browser
 SIZE = 128
+PHONE_SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor-phone.png"
 
 
 # ---- helpers ---------------------------------------------------------------------------
@@ -382,6 +384,9 @@ def test_phone_layout_puts_a_full_width_view_above_the_panels(browser, server_ur
         assert info["panelsTop"] >= info["view"][2] - 1, "the panels go below the view"
         assert info["overflowing"] == []
         assert phone.errors == []
+        # the README's phone screenshot (the frame time varies run to run: left out)
+        phone.page.evaluate("() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }")
+        phone.page.screenshot(path=str(PHONE_SCREENSHOT))
     finally:
         context.close()
 

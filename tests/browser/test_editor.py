@@ -18,7 +18,8 @@ SIZE = 128
 
 
 def test_page_loads_without_console_errors_and_draws(browser, server_url):
-    editor = open_editor(browser, server_url, canvas=None)
+    # the README's screenshot is taken at 1440×900
+    editor = open_editor(browser, server_url, context=browser.new_context(viewport={"width": 1440, "height": 900}), canvas=None)
     try:
         page = editor.page
         assert page.is_hidden("#error")
