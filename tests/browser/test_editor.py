@@ -18,7 +18,8 @@ SIZE = 128
 
 
 def test_page_loads_without_console_errors_and_draws(browser, server_url):
-    editor = open_editor(browser, server_url, canvas=None)
+    # the README's screenshot is taken at 1440×900
+    editor = open_editor(browser, server_url, context=browser.new_context(viewport={"width": 1440, "height": 900}), canvas=None)
     try:
         page = editor.page
         assert page.is_hidden("#error")
@@ -216,7 +217,7 @@ def test_light_gizmo_aims_the_light_where_it_is_dragged(editor):
     editor.idle()
     direction = np.asarray(editor.state()["scene"]["lights"][0]["vector"])
     assert direction[0] < -0.7 and abs(direction[1]) < 0.2, direction  # camera at +z: left is world −x
-    assert "towards -" in editor.page.text_content(".light-direction")
+    assert editor.page.input_value("#light-0-vector").startswith("-")  # the direction field follows the drag
     editor.page.click("#add-light")
     editor.idle()
     assert len(editor.state()["scene"]["lights"]) == 2 and editor.state()["variant"]["lights"] == 2
