@@ -7,7 +7,7 @@ from __future__ import annotations
 import functools
 
 from .camera import Camera
-from .colour import to_png8
+from .display import DEFAULT_TONE_MAP, check_tone_map
 from .errors import InputError
 from .imageio import encode_png8
 from .material import Material
@@ -20,8 +20,10 @@ THUMBNAIL_MESHES: dict[str, tuple[MeshSpec, Camera]] = {
     "plane": (MeshSpec("plane", (("segments", 8),)), Camera(eye=(0.0, -2.4, 2.4), yfov_deg=42.0)),
     "cloth": (MeshSpec("cloth", (("resolution", 160),)), Camera(eye=(0.0, -1.8, 3.0), yfov_deg=44.0)),
 }
+# Key (upper right, front), cool fill (left), rim (upper left, behind): the editor's default rig.
 THUMBNAIL_LIGHTS = (Light(vector=(1.0, 1.2, 1.4), intensity=2.5),
-                    Light(vector=(-1.2, 0.2, 0.6), color=(0.85, 0.9, 1.0), intensity=0.6))
+                    Light(vector=(-1.2, 0.2, 0.6), color=(0.85, 0.9, 1.0), intensity=0.6),
+                    Light(vector=(-0.6, 0.7, -1.2), intensity=1.5))
 THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
 SIZE_RANGE = (16, 2048)
 THUMBNAIL_TIERS = ("ndf", "vertex", "pixel", "reference")
@@ -44,12 +46,15 @@ def thumbnail_mesh(mesh: str) -> MeshData:
     return THUMBNAIL_MESHES[mesh][0].build()
 
 
-def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = "pixel") -> bytes:
-    """An 8-bit sRGB PNG of `material` on the thumbnail scene."""
+def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = "pixel",
+                     tone_map: str = DEFAULT_TONE_MAP) -> bytes:
+    """An 8-bit sRGB PNG of `material` on the thumbnail scene, through the display pass."""
     from .render import RenderOptions, render
+    from .render.gl_display import display_pixels
 
     if tier not in THUMBNAIL_TIERS:
         raise InputError(f"unknown tier {tier!r} (use one of {', '.join(THUMBNAIL_TIERS)})", "tier")
+    check_tone_map(tone_map)
     scene = thumbnail_scene(size, mesh)
     image = render(scene, material, RenderOptions(tier=tier), thumbnail_mesh(mesh))
-    return encode_png8(to_png8(image[..., :3], scene.exposure))
+    return encode_png8(display_pixels(image, scene.exposure, tone_map))

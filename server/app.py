@@ -26,6 +26,7 @@ from ndfshade_core.material import canonical_json
 from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 from ndfshade_core.scene import parse_scene
 from ndfshade_core.shading import TIERS
+from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ndfshade_core.thumbnails import THUMBNAIL_MESHES
 
 from . import errors, page, requests
@@ -51,6 +52,7 @@ ContentId = Annotated[str, PathParam(pattern=ID_PATTERN, description="content id
 MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
 ThumbnailMesh = Literal[tuple(THUMBNAIL_MESHES)]  # type: ignore[valid-type]
 GLTier = Literal[GL_TIERS]  # type: ignore[valid-type]
+ToneMap = Literal[TONE_MAPS]  # type: ignore[valid-type]
 Attributes = Annotated[str, Query(description="comma list of extra vertex attributes: normal, uv, tangent "
                                               "(position and indices always)")]
 TangentAxis = Annotated[str, Query(description="axis the tangents follow where UVs cannot give them: x,y,z")]
@@ -192,13 +194,14 @@ def create_app(config: ServerConfig) -> FastAPI:
              responses={200: _PNG, **responses(400, 404, 503, 504)})
     async def get_thumbnail(material_id: ContentId,
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
-                            mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel") -> Response:
+                            mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel",
+                            tone_map: ToneMap = DEFAULT_TONE_MAP) -> Response:
         """A PNG of the material on a builtin mesh, rendered by a GL worker, cached on disk."""
         async def make() -> bytes:
             return await job("render", "thumbnail", material=await stored_material(material_id), size=size,
-                             mesh=mesh, tier=tier, max_pixels=limits.image_pixels)
+                             mesh=mesh, tier=tier, max_pixels=limits.image_pixels, tone_map=tone_map)
 
-        data = await cached(("thumbnail", CACHE_VERSION, material_id, size, mesh, tier), make)
+        data = await cached(("thumbnail", CACHE_VERSION, material_id, size, mesh, tier, tone_map), make)
         return Response(data, media_type="image/png", headers={"cache-control": "public, max-age=86400"})
 
     @app.post("/api/meshes", tags=["meshes"], status_code=201, response_model=MeshCreated,

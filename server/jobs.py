@@ -63,12 +63,13 @@ def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -
     return pack_mesh(built, tuple(attributes), tangent_axis=tuple(tangent_axis))
 
 
-def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int) -> bytes:
-    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier`."""
+def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, tone_map: str = "neutral") -> bytes:
+    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier`,
+    shown through `tone_map` (static/shaders/display.glsl)."""
     from ndfshade_core.material import parse_material
     from ndfshade_core.thumbnails import render_thumbnail
 
-    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier)
+    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier, tone_map)
 
 
 def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,

@@ -8,6 +8,7 @@ import time
 
 import numpy as np
 
+from ..display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
 
 
@@ -24,17 +25,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--clamp-s", action="store_true", help="seed-faithful: clamp S(l,v) to [0,1]")
     parser.add_argument("--vertex-ndf-coords", action="store_true",
                         help="seed-faithful: NDF texture coordinates per vertex (vertex tier)")
-    parser.add_argument("--out", required=True, help="display PNG (linear → sRGB, clipped)")
+    parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
+                        help="display transform of the PNG (default: neutral; linear clips, for exact comparisons)")
+    parser.add_argument("--out", required=True, help="display PNG (×2^exposure, tone map, sRGB)")
     parser.add_argument("--raw", help="also write float32 H×W×4 .npy (linear RGB + coverage, row 0 at top)")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Render and write the outputs; prints the time taken."""
-    from ..colour import to_png8
     from ..imageio import encode_png8, write_bytes_atomic
     from ..material import load_material
     from ..render import RenderOptions, render
+    from ..render.gl_display import display_pixels
     from ..scene import load_scene
 
     scene = load_scene(args.scene)
@@ -47,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     image = render(scene, material, options)
     elapsed = time.perf_counter() - start
     try:
-        write_bytes_atomic(args.out, encode_png8(to_png8(image[..., :3], scene.exposure)))
+        write_bytes_atomic(args.out, encode_png8(display_pixels(image, scene.exposure, args.tone_map)))
         if args.raw:
             with open(args.raw, "wb") as handle:
                 np.save(handle, image.astype(np.float32))

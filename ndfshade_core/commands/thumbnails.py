@@ -6,6 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
 
 
@@ -21,6 +22,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES), help="builtin mesh (default: sphere)")
     parser.add_argument("--tier", default="pixel", choices=("ndf", "vertex", "pixel", "reference"),
                         help="speed/accuracy tier (default: pixel)")
+    parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
+                        help="display transform (default: neutral)")
     parser.set_defaults(run=run)
 
 
@@ -42,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     with tqdm(total=len(outputs), unit="material", file=sys.stderr) as progress:
         for source, target in outputs.items():
             try:
-                png = render_thumbnail(load_material(source), args.size, args.mesh, args.tier)
+                png = render_thumbnail(load_material(source), args.size, args.mesh, args.tier, args.tone_map)
                 write_bytes_atomic(target, png)
             except InputError as exc:
                 failures += 1

@@ -2,7 +2,7 @@
 // ks * (specular factor) * p(h) (seed eq. 4). The specular factor S (n.l) is computed here
 // in TIER_PIXEL, comes interpolated from ndf.vert in TIER_VERTEX, and is Li (n.l) in
 // TIER_NDF. Output: linear RGB radiance, alpha 1 (coverage), or with DISPLAY_OUTPUT its
-// display values for an 8-bit screen. Chunk order: README.md.
+// display values for an 8-bit screen (display.glsl, tone mapped). Chunk order: README.md.
 
 in vec3 v_position;
 in vec3 v_normal;
@@ -20,16 +20,6 @@ in vec2 v_ndf_coords[NUM_LIGHTS];
 #endif
 
 out vec4 fragColor;
-
-#ifdef DISPLAY_OUTPUT
-// Output for an 8-bit screen in the same pass: the display transform of
-// ndfshade_core.colour.display_values (x 2^exposure, clip to [0, 1], sRGB encode). Not part
-// of the model: without DISPLAY_OUTPUT the stage writes linear radiance for float targets.
-vec3 displayEncode(vec3 linear) {
-    vec3 c = clamp(linear * u_display_gain, 0.0, 1.0);
-    return mix(c * 12.92, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-}
-#endif
 
 void main() {
     vec3 n = safeNormalize(v_normal);
@@ -76,7 +66,7 @@ void main() {
         }
     }
 #ifdef DISPLAY_OUTPUT
-    fragColor = vec4(displayEncode(colour), 1.0);
+    fragColor = vec4(displayEncode(colour, u_display_gain), 1.0);  // display.glsl
 #else
     fragColor = vec4(colour, 1.0);
 #endif

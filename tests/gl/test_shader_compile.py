@@ -60,11 +60,12 @@ def test_a_bad_define_block_fails_with_the_shaders_own_message(gl_context):
 
 
 def test_the_browsers_straight_to_screen_fragment_compiles_as_es(gl_context):
-    """The editor appends `#define DISPLAY_OUTPUT` after the define block (static/shaders/README.md)."""
-    from ndfshade_core.shaders import PRECISION_BLOCK
+    """The editor's view: `#define DISPLAY_OUTPUT`, a tone-map define and display.glsl before
+    ndf.frag (static/shaders/README.md), for every tone map."""
+    from ndfshade_core.display import TONE_MAPS, straight_to_screen_fragment
 
-    for variant in all_variants()[::7]:
-        fragment = assemble(variant, "fragment").replace(PRECISION_BLOCK, "#define DISPLAY_OUTPUT\n" + PRECISION_BLOCK, 1)
-        assert "displayEncode" in fragment
+    for k, variant in enumerate(all_variants()[::7]):
+        fragment = straight_to_screen_fragment(variant, TONE_MAPS[k % len(TONE_MAPS)])
+        assert "displayEncode(colour, u_display_gain)" in fragment
         program = link_program(assemble(variant, "vertex", LOCATIONS), fragment)
         GL.glDeleteProgram(program)

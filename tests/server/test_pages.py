@@ -111,6 +111,17 @@ def test_thumbnails_are_cached_by_their_parameters(server: LiveServer) -> None:
     assert decode_png(other.content).shape == (40, 40, 3) and other.content != first.content
 
 
+def test_thumbnails_take_a_tone_map(server: LiveServer) -> None:
+    material_id = server.client.post("/api/materials", json=material_json("star", name="toned")).json()["id"]
+    base = f"/api/materials/{material_id}/thumbnail.png?size=40"
+    neutral = server.client.get(base)
+    assert server.client.get(f"{base}&tone_map=neutral").content == neutral.content  # the default
+    linear = server.client.get(f"{base}&tone_map=linear")
+    assert linear.status_code == 200 and linear.content != neutral.content
+    bad = server.client.get(f"{base}&tone_map=filmic")
+    assert bad.status_code in (400, 422) and bad.json()["field"] == "tone_map"
+
+
 def test_thumbnail_cache_stays_within_its_budget(server: LiveServer) -> None:
     material_id = server.client.post("/api/materials", json=material_json("velvet", name="many")).json()["id"]
     sizes = range(300, 313)

@@ -1,0 +1,7 @@
+// display_pass.vert - one triangle covering the viewport (no attributes: corners from
+// gl_VertexID), for display_pass.frag. Chunk order: README.md.
+
+void main() {
+    vec2 corner = vec2(float((gl_VertexID << 1) & 2), float(gl_VertexID & 2));
+    gl_Position = vec4(corner * 2.0 - 1.0, 0.0, 1.0);
+}
