@@ -19,6 +19,7 @@ import { ndfFromRaw } from "./ndf/paint.js";
 import { PRESETS } from "./ndf/presets.js";
 import { fetchMaterial } from "./api.js";
 import { installTestHook } from "./testhook.js";
+import { ViewPaint } from "./app/view-paint.js";
 
 const SHADER_BASE = "/static/shaders/";
 
@@ -48,6 +49,7 @@ function bindPageControls(editor) {
   byId("clamp-s").addEventListener("change", (e) => editor.setRender({ clampS: e.target.checked }));
   byId("vertex-ndf-coords").addEventListener("change", (e) => editor.setRender({ vertexNdfCoords: e.target.checked }));
   byId("exposure").addEventListener("input", (e) => editor.setExposure(Number(e.target.value)));
+  byId("tone-map").addEventListener("change", (e) => editor.setRender({ toneMap: e.target.value }));
   byId("mesh").addEventListener("change", (e) => e.target.value !== "uploaded" && editor.setBuiltinMesh(e.target.value));
   byId("upload-mesh").addEventListener("change", async (e) => {
     const file = e.target.files[0];
@@ -128,6 +130,7 @@ async function boot() {
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
   editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized, editor.isotropic, editor.ndfError));
+  editor.viewPaint = new ViewPaint(editor, canvas);
   bindOrbit(editor, canvas);
   bindPageControls(editor);
   new ResizeObserver(() => editor.invalidate()).observe(canvas);

@@ -7,6 +7,8 @@
 import { toBase64 } from "./material.js";
 import { measureTiers } from "./ui/trade-panel.js";
 import { timeFrames } from "./gl/timer.js";
+import { displayImage } from "./gl/display.js";
+import { contentBox } from "./app/view-paint.js";
 
 const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => resolve()));
 
@@ -113,6 +115,20 @@ export function installTestHook(editor) {
       });
       hook.strokeLatencies = () => [...probe.latencies];
       hook.stopStrokeProbe = () => { probe.stopped = true; };
+    },
+    /**
+     * 8-bit RGBA (base64) of a linear Float32 H×W×4 image (base64, row 0 top) through
+     * display.glsl's tone map after ×2^exposure: the pass the server runs for its PNGs.
+     */
+    displayImage(base64, width, height, toneMap, exposure = 0) {
+      const bytes = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+      const rgba = new Float32Array(bytes.buffer);
+      return toBase64(displayImage(editor.gl, editor.renderer.chunks, rgba, width, height, toneMap, exposure));
+    },
+    /** Client coordinates of the centre of canvas pixel (column j, row i from the top). */
+    viewToClient(j, i) {
+      const { left, top, scale } = contentBox(editor.canvas);
+      return { x: left + (j + 0.5) * scale, y: top + (i + 0.5) * scale };
     },
   };
   window.ndfshade = hook;

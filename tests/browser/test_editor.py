@@ -67,23 +67,13 @@ def test_each_tier_renders_and_differs(editor):
     assert "vertex" in editor.page.text_content("#frame-time")
 
 
-@pytest.mark.parametrize("tier,exposure", [("pixel", 0.0), ("vertex", 1.5), ("ndf", -1.0)])
-def test_the_view_shows_the_display_values_of_the_float_render(editor, tier, exposure):
-    """The canvas is drawn in one pass (DISPLAY_OUTPUT); it must equal display(float render)."""
-    editor.set_state({"render": {"tier": tier}, "scene": {"exposure": exposure, "background": [0.05, 0.1, 0.2]}})
-    shown = editor.page.evaluate("() => window.ndfshade.readCanvas()")
-    pixels = np.frombuffer(base64.b64decode(shown["base64"]), dtype=np.uint8).reshape(shown["height"], shown["width"], 4)
-    expected = display(editor.render_float(shown["width"], shown["height"], tier), exposure) * 255
-    difference = np.abs(pixels[..., :3].astype(float) - expected)
-    assert np.percentile(difference, 99.9) <= 1.0 and difference.max() <= 3.0
-
-
 def _specular_only(editor, **params):
     editor.set_state({"params": {"ka": [0, 0, 0], "kd": [0, 0, 0], **params}})
     return editor.render_float(SIZE, SIZE, "pixel")
 
 
 def test_fresnel_off_gives_a_neutral_highlight(editor):
+    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}]}})
     editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.3, my: 0.3})")
     tinted = _specular_only(editor, f0=[1.0, 0.4, 0.1], fresnel=True)
     neutral = _specular_only(editor, f0=[1.0, 0.4, 0.1], fresnel=False)
@@ -217,6 +207,7 @@ def test_light_gizmo_aims_the_light_where_it_is_dragged(editor):
     direction = np.asarray(editor.state()["scene"]["lights"][0]["vector"])
     assert direction[0] < -0.7 and abs(direction[1]) < 0.2, direction  # camera at +z: left is world −x
     assert "towards -" in editor.page.text_content(".light-direction")
+    count = len(editor.state()["scene"]["lights"])
     editor.page.click("#add-light")
     editor.idle()
-    assert len(editor.state()["scene"]["lights"]) == 2 and editor.state()["variant"]["lights"] == 2
+    assert len(editor.state()["scene"]["lights"]) == count + 1 and editor.state()["variant"]["lights"] == count + 1

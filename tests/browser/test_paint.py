@@ -61,6 +61,8 @@ def paint_stroke(editor) -> None:
 
 
 def test_stroke_lights_the_mesh_where_its_half_vectors_say(editor):
+    # one light, so every new highlight is that light's (predicted_h_coords)
+    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}]}})
     editor.page.click("#clear")
     editor.idle()
     assert editor.state()["normalization"]["error"], "an empty NDF is reported, not divided by"

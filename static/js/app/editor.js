@@ -112,6 +112,7 @@ export class Editor {
       lights: this.scene.lights,
       material: this.params,
       background: this.scene.background,
+      toneMap: this.render.toneMap,
     };
   }
 
@@ -409,6 +410,7 @@ export class Editor {
     document.querySelectorAll('input[name="tier"]').forEach((r) => { r.checked = r.value === this.render.tier; });
     byId("clamp-s").checked = this.render.clampS;
     byId("vertex-ndf-coords").checked = this.render.vertexNdfCoords;
+    byId("tone-map").value = this.render.toneMap;
     byId("exposure").value = String(this.scene.exposure);
     byId("exposure-value").textContent = fmt(this.scene.exposure, 2);
     const mesh = byId("mesh");

@@ -5,6 +5,7 @@
  */
 
 import { clamp, orbitEye } from "../math.js";
+import { TONE_MAPS } from "../gl/sources.js";
 
 export const MAX_LIGHTS = 4;
 export const BUILTIN_MESHES = {
@@ -17,11 +18,21 @@ export const PITCH_LIMIT = (89 * Math.PI) / 180;
 /** Builtin meshes that are closed with outward, counter-clockwise faces. */
 export const CLOSED_BUILTINS = new Set(["sphere", "torus"]);
 
-/** A fresh scene: the 40k-vertex sphere, one white light up-right-front. */
+/**
+ * The default light rig (ndfshade_core.thumbnails.THUMBNAIL_LIGHTS): a key up-right-front, a
+ * cool fill from the left and a rim from behind, so no side of the mesh goes black.
+ */
+export const DEFAULT_LIGHTS = [
+  { type: "directional", vector: [1, 1.2, 1.4], color: [1, 1, 1], intensity: 2.5 },
+  { type: "directional", vector: [-1.2, 0.2, 0.6], color: [0.85, 0.9, 1], intensity: 0.6 },
+  { type: "directional", vector: [-0.6, 0.7, -1.2], color: [1, 1, 1], intensity: 1.5 },
+];
+
+/** A fresh scene: the 40k-vertex sphere under the default rig. */
 export function defaultScene() {
   return {
     mesh: { builtin: "sphere", params: { ...BUILTIN_MESHES.sphere } },
-    lights: [{ type: "directional", vector: [1, 1, 1], color: [1, 1, 1], intensity: 2 }],
+    lights: structuredClone(DEFAULT_LIGHTS),
     background: [0, 0, 0],
     exposure: 0,
   };
@@ -32,7 +43,7 @@ export function framingView(bounds, yfovDeg = 30) {
   return { target: [...bounds.centre], distance: 4 * bounds.radius, yaw: 0, pitch: 0, yfovDeg };
 }
 
-export const defaultRender = () => ({ tier: "pixel", clampS: false, vertexNdfCoords: false });
+export const defaultRender = () => ({ tier: "pixel", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0] });
 
 /** The camera of a view: { eye, target, up, yfovDeg }. */
 export function viewCamera(view) {
@@ -76,7 +87,8 @@ export function checkViewState({ scene, view, render }) {
   if (!isVec3(scene.background) || !Number.isFinite(scene.exposure)) throw new Error("scene: background/exposure malformed");
   if (!view || !isVec3(view.target) || ![view.distance, view.yaw, view.pitch, view.yfovDeg].every(Number.isFinite)) throw new Error("view is malformed");
   if (!render || !["ndf", "vertex", "pixel"].includes(render.tier)) throw new Error("render.tier is unknown");
-  return { scene, view, render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier } };
+  const toneMap = TONE_MAPS.includes(render.toneMap) ? render.toneMap : TONE_MAPS[0];  // older links have none
+  return { scene, view, render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap } };
 }
 
 /** `#view=` fragment of a share link. */

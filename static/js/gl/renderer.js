@@ -2,14 +2,16 @@
  * The WebGL2 renderer of every tier: programs assembled from the shared GLSL in
  * static/shaders (only the variant's defines, cached per variant and output), mesh buffers in
  * the server's packed layout, the peak-scaled float NDF texture; draws into float targets
- * (linear radiance, for read-back) or straight to the canvas (display values, one pass).
+ * (linear radiance, for read-back; or a light's NDF coordinates per pixel, for painting on
+ * the view) or straight to the canvas (display values through a tone map, one pass, over the
+ * look-dev backdrop).
  */
 
 import { linkProgram } from "./context.js";
 import { ATTRIBUTE_LOCATIONS, variantAttributes, variantKey } from "./variant.js";
 import { assembleProgramSources } from "./sources.js";
 import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js";
-import { linearToSrgb } from "../colour.js";
+import { clearToBackdrop } from "./display.js";
 
 const NDF_UNIT = 0;
 const DIFFUSE_UNIT = 1;
@@ -62,12 +64,16 @@ export class Renderer {
     this.diffuseState = { width: 0, height: 0 };
   }
 
-  /** The linked program of a variant, for float targets or (`display`) the screen; compiled on first use. */
-  program(variant, display = false) {
-    const key = `${variantKey(variant)}|${display ? "display" : "radiance"}`;
+  /**
+   * The linked program of a variant, compiled on first use: `output` "radiance" (float
+   * targets), "coords" (view_coords.frag) or a tone map name (straight to the screen).
+   */
+  program(variant, output = "radiance") {
+    const key = `${variantKey(variant)}|${output}`;
     let entry = this.programs.get(key);
     if (!entry) {
-      const { vertex, fragment } = assembleProgramSources(this.chunks, variant, { display });
+      const options = output === "coords" ? { coords: true } : output === "radiance" ? {} : { toneMap: output };
+      const { vertex, fragment } = assembleProgramSources(this.chunks, variant, options);
       entry = linkProgram(this.gl, vertex, fragment);
       this.programs.set(key, entry);
     }
@@ -134,30 +140,40 @@ export class Renderer {
    * tangentAxis}, background, cullBackFaces }. Coverage alpha is 1 on the mesh, 0 elsewhere.
    */
   draw(target, frame) {
-    this.drawInto(target.framebuffer, target.width, target.height, frame, null);
+    this.drawInto(target.framebuffer, target.width, target.height, frame, "radiance");
+  }
+
+  /**
+   * Draw, into a float target, the NDF coordinates (h·t, h·b) of light `lightIndex`'s half
+   * vector per pixel (view_coords.frag; `frame.variant` must be anisotropic), z = 1 where
+   * that light has a specular term, alpha = coverage.
+   */
+  drawCoords(target, frame, lightIndex) {
+    this.drawInto(target.framebuffer, target.width, target.height, { ...frame, background: [0, 0, 0] }, "coords", { lightIndex });
   }
 
   /**
    * Draw the mesh straight to the canvas (width × height) in display values: the same
-   * program with DISPLAY_OUTPUT, so no float target and no second pass (the editor's view).
+   * program with DISPLAY_OUTPUT and `frame.toneMap`'s define, so no float target and no
+   * second pass (the editor's view), over the neutral backdrop.
    */
   drawToScreen(width, height, frame, exposure) {
-    this.drawInto(null, width, height, frame, 2 ** exposure);
+    this.drawInto(null, width, height, frame, frame.toneMap, { gain: 2 ** exposure });
   }
 
-  /** One draw into `framebuffer`; `gain` (2^exposure) selects display output, null linear radiance. */
-  drawInto(framebuffer, width, height, frame, gain) {
+  /** One draw into `framebuffer` with the program for `output` (see `program`). */
+  drawInto(framebuffer, width, height, frame, output, { gain = 1, lightIndex = 0 } = {}) {
     const gl = this.gl;
     const { variant, camera, lights, material, background } = frame;
-    const display = gain !== null;
-    const { program, uniforms } = this.program(variant, display);
+    const display = output !== "radiance" && output !== "coords";
+    const { program, uniforms } = this.program(variant, output);
     gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
     gl.viewport(0, 0, width, height);
     if (display) {
-      const [r, g, b] = background.map((c) => linearToSrgb(c * gain));
-      gl.clearColor(r, g, b, 1);
+      clearToBackdrop(gl, width, height);
     } else {
       gl.clearColor(background[0], background[1], background[2], 0);
+      gl.clear(gl.COLOR_BUFFER_BIT);
     }
     gl.clearDepth(1);
     gl.enable(gl.DEPTH_TEST);
@@ -169,7 +185,7 @@ export class Renderer {
     } else {
       gl.disable(gl.CULL_FACE);
     }
-    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    gl.clear(gl.DEPTH_BUFFER_BIT);
     if (!this.mesh) return;
     gl.useProgram(program);
     const [near, far] = clipPlanes(camera.eye, this.mesh.bounds.centre, this.mesh.bounds.radius);
@@ -190,6 +206,7 @@ export class Renderer {
     set("u_ndf", (u) => gl.uniform1i(u, NDF_UNIT));
     set("u_ndf_peak", (u) => gl.uniform1f(u, this.ndfState.peak));
     if (display) set("u_display_gain", (u) => gl.uniform1f(u, gain));
+    set("u_coords_light", (u) => gl.uniform1i(u, lightIndex));
     if (variant.diffuseTexture && this.diffuseTexture) {
       gl.activeTexture(gl.TEXTURE0 + DIFFUSE_UNIT);
       gl.bindTexture(gl.TEXTURE_2D, this.diffuseTexture);

@@ -9,27 +9,50 @@ export const VERSION_LINE = "#version 300 es\n";
 export const PRECISION_BLOCK = "precision highp float;\nprecision highp int;\nprecision highp sampler2D;\n";
 export const COMMON_CHUNKS = ["variant.glsl", "interface.glsl", "model.glsl"];
 export const STAGE_CHUNKS = { vertex: "ndf.vert", fragment: "ndf.frag" };
+/** The display transform (tone map + sRGB) and the stages that use it or feed painting. */
+export const DISPLAY_CHUNK = "display.glsl";
+export const COORDS_STAGE = "view_coords.frag";
+export const DISPLAY_PASS_CHUNKS = { vertex: ["display_pass.vert"], fragment: [DISPLAY_CHUNK, "display_pass.frag"] };
+/** Tone maps of display.glsl, the first the default (ndfshade_core.display.TONE_MAPS). */
+export const TONE_MAPS = ["neutral", "linear", "aces", "agx"];
 const separator = (name) => `// ---- ${name}\n`;
 
 export const DISPLAY_OUTPUT_LINE = "#define DISPLAY_OUTPUT\n";
 
+/** The define line selecting a tone map in display.glsl. */
+export function toneMapLine(name) {
+  if (!TONE_MAPS.includes(name)) throw new Error(`unknown tone map '${name}' (use one of ${TONE_MAPS.join(", ")})`);
+  return `#define TONE_MAP_${name.toUpperCase()} 1\n`;
+}
+
+const body = (chunks, names) => names.map((name) => separator(name) + chunks[name]).join("");
+
 /**
  * Vertex and fragment sources of a variant from the chunk texts (by file name), in the
  * README's order: version, define block, (vertex only) attribute locations, (fragment only,
- * `display`) the straight-to-screen output define, precision, chunks.
+ * with `toneMap`) the straight-to-screen output defines, precision, chunks. `coords` swaps
+ * ndf.frag for view_coords.frag (NDF coordinates of a light's h per pixel, for painting).
  */
-export function assembleProgramSources(chunks, variant, { display = false } = {}) {
-  const stage = (target, last) => VERSION_LINE + defineBlock(variant) + target + PRECISION_BLOCK
-    + [...COMMON_CHUNKS, last].map((name) => separator(name) + chunks[name]).join("");
+export function assembleProgramSources(chunks, variant, { toneMap = null, coords = false } = {}) {
+  const stage = (target, names) => VERSION_LINE + defineBlock(variant) + target + PRECISION_BLOCK + body(chunks, [...COMMON_CHUNKS, ...names]);
+  const fragment = coords ? [COORDS_STAGE] : toneMap ? [DISPLAY_CHUNK, STAGE_CHUNKS.fragment] : [STAGE_CHUNKS.fragment];
   return {
-    vertex: stage(locationBlock(variant), STAGE_CHUNKS.vertex),
-    fragment: stage(display ? DISPLAY_OUTPUT_LINE : "", STAGE_CHUNKS.fragment),
+    vertex: stage(locationBlock(variant), [STAGE_CHUNKS.vertex]),
+    fragment: stage(toneMap && !coords ? DISPLAY_OUTPUT_LINE + toneMapLine(toneMap) : "", fragment),
+  };
+}
+
+/** Sources of the full-screen display pass (display.glsl over a float texture) for a tone map. */
+export function displayPassSources(chunks, toneMap) {
+  return {
+    vertex: VERSION_LINE + PRECISION_BLOCK + body(chunks, DISPLAY_PASS_CHUNKS.vertex),
+    fragment: VERSION_LINE + toneMapLine(toneMap) + PRECISION_BLOCK + body(chunks, DISPLAY_PASS_CHUNKS.fragment),
   };
 }
 
 /** Fetch every chunk under `base` (e.g. "/static/shaders/") into { name: text }. */
 export async function loadChunks(base) {
-  const names = [...COMMON_CHUNKS, ...Object.values(STAGE_CHUNKS)];
+  const names = [...COMMON_CHUNKS, ...Object.values(STAGE_CHUNKS), COORDS_STAGE, ...DISPLAY_PASS_CHUNKS.vertex, ...DISPLAY_PASS_CHUNKS.fragment];
   const texts = await Promise.all(names.map(async (name) => {
     const response = await fetch(base + name);
     if (!response.ok) throw new Error(`shader ${name} could not be loaded (${response.status})`);

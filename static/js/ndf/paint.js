@@ -106,6 +106,11 @@ export class Stroke {
     this.last = [x, y];
   }
 
+  /** Lift the pen: the next lineTo starts a new line with a dab instead of joining this one. */
+  lift() {
+    this.last = null;
+  }
+
   /** Raise coverage in the box [x0, x1, y0, y1] to fn(px, py) and re-blend those texels. */
   cover([x0, x1, y0, y1], fn) {
     const { width, height, texels } = this.ndf;
