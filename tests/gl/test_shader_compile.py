@@ -69,3 +69,28 @@ def test_the_browsers_straight_to_screen_fragment_compiles_as_es(gl_context):
         assert "displayEncode(colour, u_display_gain)" in fragment
         program = link_program(assemble(variant, "vertex", LOCATIONS), fragment)
         GL.glDeleteProgram(program)
+
+
+def test_the_browsers_view_coordinates_fragment_compiles_as_es(gl_context):
+    """Painting on the view renders view_coords.frag in place of ndf.frag (static/js/gl/sources.js),
+    anisotropic variants only; it links against ndf.vert's outputs in every tier."""
+    from ndfshade_core.shaders import read_chunk
+
+    ndf_frag = "// ---- ndf.frag\n" + read_chunk("ndf.frag")
+    coords = "// ---- view_coords.frag\n" + read_chunk("view_coords.frag")
+    variants = [v for v in all_variants() if v.anisotropic]
+    for variant in variants[::5] + [v for v in variants if v.vertex_ndf_coords][:4]:
+        fragment = assemble(variant, "fragment").replace(ndf_frag, coords)
+        assert "u_coords_light" in fragment
+        program = link_program(assemble(variant, "vertex", LOCATIONS), fragment)
+        GL.glDeleteProgram(program)
+
+
+def test_the_tone_maps_are_display_glsls():
+    import re
+
+    from ndfshade_core.display import TONE_MAPS
+    from ndfshade_core.shaders import read_chunk
+
+    named = re.findall(r"#(?:el)?if defined\(TONE_MAP_(\w+)\)", read_chunk("display.glsl"))
+    assert [name.lower() for name in dict.fromkeys(named)] == list(TONE_MAPS)
