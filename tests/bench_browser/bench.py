@@ -35,6 +35,7 @@ MESHES = {"sphere": {"subdivisions": 6}, "cloth": {}}
 TIERS = ("ndf", "vertex", "pixel")
 WIDTH, HEIGHT = 1280, 720
 BASELINE_ORIGIN = "http://three.bench.invalid/"
+BASELINE_LIGHT = {"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}
 
 
 def start_server(data: str) -> tuple[subprocess.Popen, str]:
@@ -84,6 +85,8 @@ def frame_times(browser, url: str, rounds: int, frames: int) -> dict:
     editor.goto(url)
     editor.wait_for_function("() => !!window.ndfshade")
     editor.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", [WIDTH, HEIGHT])
+    # like for like with three-baseline.js: its one light, and no tone map (three.js' NoToneMapping)
+    editor.evaluate("(l) => window.ndfshade.setState({scene: {lights: [l]}, render: {toneMap: 'linear'}})", BASELINE_LIGHT)
     three = browser.new_page(viewport={"width": 1300, "height": 760})
     three.route(BASELINE_ORIGIN + "**", serve_baseline_files)
     three.goto(BASELINE_ORIGIN + "three.html")
