@@ -99,3 +99,21 @@ def test_drag_paints_and_alt_drag_orbits(editor):
     page.keyboard.up("Alt")
     editor.idle()
     assert editor.state()["view"]["yaw"] != view["yaw"]
+
+
+def test_uv_tangents_are_fetched_before_the_first_dab_on_an_isotropic_ndf(editor):
+    """An isotropic NDF needs no tangents, so the mesh comes without them; the view's frame
+    (tangents from UVs) must still be the one the dab is painted in."""
+    editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.3, my: 0.3})")
+    editor.idle()
+    editor.page.select_option("#tangent-source", "uv")
+    editor.idle()
+    assert not editor.state()["variant"]["tangentFromUv"]  # isotropic: the mesh was not asked for tangents
+    prepare(editor)
+    point = editor.call("([j, i]) => window.ndfshade.viewToClient(j, i)", list(DABS[0]))
+    editor.page.mouse.move(point["x"], point["y"])  # hovering asks for the tangents
+    editor.idle()
+    click_pixel(editor, *DABS[0])
+    assert editor.state()["variant"]["tangentFromUv"]
+    column, row = specular_peak(editor, FRONT)
+    assert np.hypot(column - DABS[0][0], row - DABS[0][1]) <= 3.0

@@ -186,10 +186,10 @@ export class Editor {
     return m.id ? `id:${m.id}` : `builtin:${m.builtin}:${JSON.stringify(m.params)}`;
   }
 
-  /** Load the scene's mesh with the attributes the variant reads (and the ones it has). */
-  ensureMesh() {
+  /** Load the scene's mesh with the attributes the variant reads (and the ones it has, and `more`). */
+  ensureMesh(more = []) {
     const key = this.meshKey();
-    const attributes = new Set(variantAttributes(this.variant()));
+    const attributes = new Set([...variantAttributes(this.variant()), ...more]);
     if (this.meshKeyLoaded === key && this.renderer.mesh) this.renderer.mesh.attributes.forEach((a) => attributes.add(a));
     const wanted = [...attributes].filter((a) => a !== "position");
     const loadKey = `${key}|${wanted.sort().join(",")}|${this.params.tangentAxis.join(",")}`;

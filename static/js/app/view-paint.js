@@ -13,7 +13,7 @@
 import { byId, el } from "../ui/dom.js";
 import { Stroke } from "../ndf/paint.js";
 import { createFloatTarget, readFloatTarget } from "../gl/context.js";
-import { makeVariant } from "../gl/variant.js";
+import { makeVariant, variantAttributes } from "../gl/variant.js";
 
 const STEP_PX = 1.5;  // pointer samples along a move, so the disk path follows the mesh
 
@@ -67,9 +67,18 @@ export class ViewPaint {
     return makeVariant({ ...this.editor.variant(), anisotropic: true, tangentFromUv: this.editor.params.tangentSource === "uv", diffuseTexture: false });
   }
 
-  /** The read-back coordinate image for the current view, light and frame (cached). */
+  /**
+   * The read-back coordinate image for the current view, light and frame (cached), or null
+   * while the mesh still lacks an attribute the frame needs (UV tangents of a mesh loaded for
+   * an isotropic NDF): that load is started, and painting waits for it.
+   */
   coordinates() {
     const editor = this.editor;
+    const variant = this.coordsVariant();
+    if (!editor.renderer.meshServes(variant)) {
+      editor.ensureMesh(variantAttributes(variant));
+      return null;
+    }
     const { width, height } = this.canvas;
     const light = this.lightIndex();
     const key = JSON.stringify([width, height, light, editor.camera(), editor.scene.lights, editor.params.tangentAxis,
@@ -77,7 +86,7 @@ export class ViewPaint {
     if (this.coords?.key === key && this.coords.mesh === editor.renderer.mesh) return this.coords;
     const target = createFloatTarget(editor.gl, width, height);
     try {
-      editor.renderer.drawCoords(target, { ...editor.frameSpec(), variant: this.coordsVariant() }, light);
+      editor.renderer.drawCoords(target, { ...editor.frameSpec(), variant }, light);
       this.coords = { key, mesh: editor.renderer.mesh, width, height, data: readFloatTarget(editor.gl, target) };
     } finally {
       target.dispose();
@@ -93,7 +102,9 @@ export class ViewPaint {
 
   /** Disk point (x, y) under canvas pixel (px, py), or null off the mesh or where the light gives no highlight. */
   diskPointAt(px, py) {
-    const { width, height, data } = this.coordinates();
+    const coords = this.coordinates();
+    if (!coords) return null;
+    const { width, height, data } = coords;
     const j = Math.floor(px);
     const i = Math.floor(py);
     if (i < 0 || j < 0 || i >= height || j >= width) return null;
