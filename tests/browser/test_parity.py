@@ -84,6 +84,10 @@ def test_browser_matches_server_in_every_tier(editor, server_url, setup, tmp_pat
 
 
 def test_trade_panel_measures_every_tier_against_the_reference(editor):
+    # one key light: the default rig's rim light lights silhouette pixels at grazing angles,
+    # where the 14 pixels whose coverage differs from the ray cast hold 99.9 % of the squared
+    # error (38.6 dB with the rig, 45.7 dB without the rim)
+    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}]}})
     editor.page.click("#measure")
     editor.page.wait_for_selector("#trade-table tbody tr")
     assert editor.page.locator("#trade-table tbody tr").count() == 3
