@@ -28,6 +28,7 @@ import { ndfFromRaw } from "./ndf/paint.js";
 import { PRESETS } from "./ndf/presets.js";
 import { fetchMaterial } from "./api.js";
 import { installTestHook } from "./testhook.js";
+import { ViewPaint } from "./app/view-paint.js";
 
 const SHADER_BASE = "/static/shaders/";
 
@@ -93,6 +94,7 @@ function bindPageControls(editor) {
   byId("vertex-ndf-coords").addEventListener("change", (e) => editor.setRender({ vertexNdfCoords: e.target.checked }));
   byId("exposure").addEventListener("input", (e) => editor.setExposure(Number(e.target.value)));
   pairSlider(byId("exposure"), byId("exposure-value"));
+  byId("tone-map").addEventListener("change", (e) => editor.setRender({ toneMap: e.target.value }));
   byId("mesh").addEventListener("change", (e) => {
     const value = e.target.value;
     if (value.startsWith("id:")) editor.selectUploadedMesh(value.slice(3));
@@ -220,6 +222,7 @@ async function boot() {
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
   editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized, editor.isotropic, editor.ndfError, editor.advice));
+  editor.viewPaint = new ViewPaint(editor, canvas);
   bindOrbit(editor, canvas);
   bindPageControls(editor);
   // a view that changes shape keeps the mesh framed (a fixed test/bench canvas size keeps its view)

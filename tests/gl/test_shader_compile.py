@@ -60,11 +60,37 @@ def test_a_bad_define_block_fails_with_the_shaders_own_message(gl_context):
 
 
 def test_the_browsers_straight_to_screen_fragment_compiles_as_es(gl_context):
-    """The editor appends `#define DISPLAY_OUTPUT` after the define block (static/shaders/README.md)."""
-    from ndfshade_core.shaders import PRECISION_BLOCK
+    """The editor's view: `#define DISPLAY_OUTPUT`, a tone-map define and display.glsl before
+    ndf.frag (static/shaders/README.md), for every tone map."""
+    from ndfshade_core.display import TONE_MAPS, straight_to_screen_fragment
 
-    for variant in all_variants()[::7]:
-        fragment = assemble(variant, "fragment").replace(PRECISION_BLOCK, "#define DISPLAY_OUTPUT\n" + PRECISION_BLOCK, 1)
-        assert "displayEncode" in fragment
+    for k, variant in enumerate(all_variants()[::7]):
+        fragment = straight_to_screen_fragment(variant, TONE_MAPS[k % len(TONE_MAPS)])
+        assert "displayEncode(colour, u_display_gain)" in fragment
         program = link_program(assemble(variant, "vertex", LOCATIONS), fragment)
         GL.glDeleteProgram(program)
+
+
+def test_the_browsers_view_coordinates_fragment_compiles_as_es(gl_context):
+    """Painting on the view renders view_coords.frag in place of ndf.frag (static/js/gl/sources.js),
+    anisotropic variants only; it links against ndf.vert's outputs in every tier."""
+    from ndfshade_core.shaders import read_chunk
+
+    ndf_frag = "// ---- ndf.frag\n" + read_chunk("ndf.frag")
+    coords = "// ---- view_coords.frag\n" + read_chunk("view_coords.frag")
+    variants = [v for v in all_variants() if v.anisotropic]
+    for variant in variants[::5] + [v for v in variants if v.vertex_ndf_coords][:4]:
+        fragment = assemble(variant, "fragment").replace(ndf_frag, coords)
+        assert "u_coords_light" in fragment
+        program = link_program(assemble(variant, "vertex", LOCATIONS), fragment)
+        GL.glDeleteProgram(program)
+
+
+def test_the_tone_maps_are_display_glsls():
+    import re
+
+    from ndfshade_core.display import TONE_MAPS
+    from ndfshade_core.shaders import read_chunk
+
+    named = re.findall(r"#(?:el)?if defined\(TONE_MAP_(\w+)\)", read_chunk("display.glsl"))
+    assert [name.lower() for name in dict.fromkeys(named)] == list(TONE_MAPS)

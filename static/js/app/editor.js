@@ -122,6 +122,7 @@ export class Editor {
       lights: this.scene.lights,
       material: this.params,
       background: this.scene.background,
+      toneMap: this.render.toneMap,
     };
   }
 
@@ -196,10 +197,10 @@ export class Editor {
     return m.id ? `id:${m.id}` : `builtin:${m.builtin}:${JSON.stringify(m.params)}`;
   }
 
-  /** Load the scene's mesh with the attributes the variant reads (and the ones it has). */
-  ensureMesh() {
+  /** Load the scene's mesh with the attributes the variant reads (and the ones it has, and `more`). */
+  ensureMesh(more = []) {
     const key = this.meshKey();
-    const attributes = new Set(variantAttributes(this.variant()));
+    const attributes = new Set([...variantAttributes(this.variant()), ...more]);
     if (this.meshKeyLoaded === key && this.renderer.mesh) this.renderer.mesh.attributes.forEach((a) => attributes.add(a));
     const wanted = [...attributes].filter((a) => a !== "position");
     const loadKey = `${key}|${wanted.sort().join(",")}|${this.params.tangentAxis.join(",")}`;
@@ -488,6 +489,7 @@ export class Editor {
     document.querySelectorAll('input[name="tier"]').forEach((r) => { r.checked = r.value === this.render.tier; });
     byId("clamp-s").checked = this.render.clampS;
     byId("vertex-ndf-coords").checked = this.render.vertexNdfCoords;
+    byId("tone-map").value = this.render.toneMap;
     byId("exposure").value = String(this.scene.exposure);
     const exposureValue = byId("exposure-value");
     if (document.activeElement !== exposureValue) exposureValue.value = String(this.scene.exposure);
