@@ -52,6 +52,12 @@ def streak(editor, start, end, steps=12) -> None:
     editor.idle()
 
 
+def key_light_only(editor) -> None:
+    """Keep only the default rig's key light, so each dab makes one highlight to measure."""
+    editor.set_state({"scene": {"lights": editor.state()["scene"]["lights"][:1]}})
+    editor.idle()
+
+
 def clear(editor) -> np.ndarray:
     """Clear the disk; the render then holds no specular light (the baseline)."""
     editor.page.click("#clear")
@@ -79,6 +85,7 @@ def moments(weights: np.ndarray):
 
 def test_a_dab_moves_the_highlight_the_way_it_moves_on_the_disk(editor):
     assert editor.state()["params"]["tangentAxis"] == [-1, 0, 0], "new materials take the screen-aligned axis"
+    key_light_only(editor)
     set_brush(editor, size=0.06)
     baseline = clear(editor)
     dab(editor, 0.0, 0.0)
@@ -97,6 +104,7 @@ def test_a_dab_moves_the_highlight_the_way_it_moves_on_the_disk(editor):
 
 
 def test_a_vertical_streak_gives_a_vertical_highlight(editor):
+    key_light_only(editor)
     set_brush(editor, size=0.04)
     baseline = clear(editor)
     streak(editor, (0.0, -0.3), (0.0, 0.3))
@@ -110,6 +118,7 @@ def test_a_vertical_streak_gives_a_vertical_highlight(editor):
 
 
 def test_mirror_x_mirrors_left_and_right_on_the_mesh(editor):
+    key_light_only(editor)
     set_brush(editor, size=0.06)
     baseline = clear(editor)
     dab(editor, 0.0, 0.0)
@@ -352,7 +361,7 @@ def test_undo_covers_scene_and_material_edits_and_survives_a_reload(editor):
     editor.page.click("#undo")  # light intensity
     editor.idle()
     assert editor.state()["scene"]["lights"] == start["scene"]["lights"]
-    assert editor.page.input_value("#light-0-intensity") == "2"
+    assert float(editor.page.input_value("#light-0-intensity")) == start["scene"]["lights"][0]["intensity"]
     editor.page.click("#redo")
     editor.idle()
     assert editor.state()["scene"]["lights"][0]["intensity"] == 3.5
@@ -525,6 +534,7 @@ def test_material_json_and_view_png_download(editor):
 def test_point_lights_jpeg_textures_and_upload_options(editor, tmp_path):
     from PIL import Image
 
+    key_light_only(editor)
     editor.page.click("#add-point-light")
     editor.idle()
     lights = editor.state()["scene"]["lights"]

@@ -15,8 +15,8 @@ DABS = [(150, 100), (96, 150), (170, 170)]  # (column, row) on the 256² canvas
 
 def prepare(editor, symmetry: str = "none") -> None:
     """Empty NDF, specular only, two lights, small sharp brush, paint-on-view on (by the page's controls)."""
-    editor.page.click("#clear")
     editor.set_state({"params": {"ka": [0, 0, 0], "kd": [0, 0, 0]}, "scene": {"lights": [KEY, FRONT]}})
+    editor.page.click("#clear")  # last, so the undo step before a dab is the clear
     editor.page.evaluate("""(s) => {
         for (const [id, value] of [["brush-size", 0.03], ["brush-hardness", 0], ["brush-opacity", 1]]) {
             document.getElementById(id).value = String(value);
