@@ -36,12 +36,18 @@ WORD_SEPARATOR = OBJ_BLANK.copy()
 WORD_SEPARATOR[[ord("\r"), NEWLINE]] = True
 
 
+PLY_UV_PAIRS = (("texture_u", "texture_v"), ("u", "v"), ("s", "t"))
+OFF_KEYWORDS = ("COFF", "OFF")
+
+
 @dataclass(frozen=True)
 class Declared:
-    """Counts a header promises: the parsed mesh must have these vertices and at least these faces."""
+    """Counts a header promises: the parsed mesh must have at least these faces, and exactly these
+    vertices unless `reindexed` (the parser splits and drops vertices by their texture coordinates)."""
 
     vertices: int
     faces: int
+    reindexed: bool = False
 
 
 def _truncated(kind: str, declared: str, needed: int, present: int) -> InputError:
@@ -119,10 +125,18 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
         if exact_polygons:   # likewise one more word per extra index
             extra = _word_count(np.frombuffer(data, np.uint8, offset=body_start)) - needed_tokens
             check_triangles(faces + max(extra, 0), limits, declared=True)
-        return Declared(vertices, faces)
+        return Declared(vertices, faces, reindexed=_ply_has_uvs(elements))
     if exact_polygons:
         check_triangles(faces + (body - needed_bytes) // lists[0][1], limits, declared=True)
     return None
+
+
+def _ply_has_uvs(elements: list[PlyElement]) -> bool:
+    """Whether trimesh will re-index the vertices: it splits them by per-corner UVs (MeshLab's face
+    `texcoord` list) and drops unreferenced ones when vertices carry UVs (`trimesh.exchange.ply`)."""
+    properties = {name: {p for p, _, _ in props} for name, _, props in elements}
+    vertex, face = properties.get("vertex", set()), properties.get("face", set())
+    return "texcoord" in face or any(u in vertex and v in vertex for u, v in PLY_UV_PAIRS)
 
 
 def _word_count(text: np.ndarray) -> int:
@@ -150,17 +164,29 @@ def check_stl(data: bytes, limits: MeshLimits) -> None:
 
 
 def check_off(data: bytes, limits: MeshLimits) -> Declared:
-    """Read `OFF` / `COFF` and the vertex/face counts; refuse too many faces or too little data."""
+    """Read `OFF` / `COFF` and the vertex/face counts; refuse too many faces or too little data.
+
+    The counts may follow the keyword on its line, even glued to it (`OFF8 6 12`), as
+    trimesh's reader accepts.
+    """
     text = data[:HEADER_SEARCH_BYTES].decode("ascii", errors="replace")
     tokens: list[str] = []
     consumed = 0
     for line in text.splitlines(keepends=True):
         consumed += len(line)
         tokens.extend(line.split("#", 1)[0].split())
+        if tokens and not tokens[0].startswith(OFF_KEYWORDS):
+            break
+        if tokens:
+            keyword = next(k for k in OFF_KEYWORDS if tokens[0].startswith(k))
+            if tokens[0] != keyword and tokens[0][len(keyword):].isdigit():
+                tokens[:1] = [keyword, tokens[0][len(keyword):]]
         if len(tokens) >= 3:
             break
-    if not tokens or tokens[0] not in ("OFF", "COFF"):
-        raise InputError("not an OFF file (it must start with OFF or COFF)", FIELD)
+    if not tokens or tokens[0] not in OFF_KEYWORDS:
+        shown = repr(tokens[0][:20]) if tokens else "nothing"
+        raise InputError(f"not an OFF file: it must start with the keyword OFF or COFF (optionally followed by "
+                         f"the vertex, face and edge counts), not {shown}", FIELD)
     if len(tokens) < 3:
         raise InputError("malformed OFF header: no vertex and face counts", FIELD)
     vertices = _count(tokens[1], "vertex", "OFF")

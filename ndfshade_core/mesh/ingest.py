@@ -134,7 +134,8 @@ def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
     vertices_total = sum(len(getattr(mesh, "vertices", ())) for _, mesh in parts)
     parts = [(transform, mesh) for transform, mesh in parts if isinstance(mesh, trimesh.Trimesh)]
     faces_total = sum(len(mesh.faces) for _, mesh in parts)
-    if declared is not None and (vertices_total != declared.vertices or faces_total < declared.faces):
+    if declared is not None and ((vertices_total != declared.vertices and not declared.reindexed)
+                                 or faces_total < declared.faces):
         raise InputError(f"truncated or malformed {kind.upper()} file: the header declares {declared.vertices} "
                          f"vertices and {declared.faces} faces, the file holds {vertices_total} vertices and "
                          f"{faces_total} triangles", FIELD)

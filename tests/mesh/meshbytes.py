@@ -127,3 +127,25 @@ def glb(tree: dict, blob: bytes | None) -> bytes:
         blob += b"\0" * (-len(blob) % 4)
         chunks += struct.pack("<II", len(blob), 0x004E4942) + blob
     return struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks
+
+
+SQUARE = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 1.0, 0.0], [0.0, 1.0, 0.0]])
+SQUARE_FACES = np.array([[0, 1, 2], [0, 2, 3]])
+# Per-corner UVs as MeshLab writes them: vertex 0 has a different UV in each face (a seam).
+SQUARE_CORNER_UVS = np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], [[0.5, 0.5], [1.0, 1.0], [0.0, 1.0]]])
+
+
+def ply_face_uvs(fmt: str) -> bytes:
+    """Two triangles with a per-face `texcoord` list (MeshLab style), ASCII or little-endian binary."""
+    header = ply_header(fmt, len(SQUARE), len(SQUARE_FACES)).replace(
+        b"end_header", b"property list uchar float texcoord\nend_header").replace(
+        b" 1.0\n", b" 1.0\ncomment TextureFile texture.png\n", 1)
+    if fmt == "ascii":
+        lines = [" ".join(repr(float(c)) for c in v) for v in SQUARE]
+        lines += ["3 " + " ".join(map(str, face)) + " 6 " + " ".join(repr(float(c)) for c in uv.ravel())
+                  for face, uv in zip(SQUARE_FACES, SQUARE_CORNER_UVS)]
+        return header + ("\n".join(lines) + "\n").encode()
+    body = np.asarray(SQUARE, "<f4").tobytes()
+    body += b"".join(struct.pack("<B3iB6f", 3, *map(int, face), 6, *uv.ravel())
+                     for face, uv in zip(SQUARE_FACES, SQUARE_CORNER_UVS))
+    return header + body
