@@ -1,10 +1,13 @@
 """Material thumbnails: one fixed, flattering scene per builtin mesh, rendered on the warm GL
 renderer of the calling thread/process (the server's workers call `render_thumbnail`).
+An uploaded mesh gets the sphere's lights and a camera framing its bounding sphere.
 """
 
 from __future__ import annotations
 
 import functools
+import math
+from dataclasses import replace
 
 from .camera import Camera
 from .colour import to_png8
@@ -25,6 +28,9 @@ THUMBNAIL_LIGHTS = (Light(vector=(1.0, 1.2, 1.4), intensity=2.5),
 THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
 SIZE_RANGE = (16, 2048)
 THUMBNAIL_TIERS = ("ndf", "vertex", "pixel", "reference")
+FRAMING_DIRECTION = (0.0, 0.3, 1.0)   # an uploaded mesh is seen from the front, a little above
+FRAMING_FOV_DEG = 30.0
+FRAMING_MARGIN = 1.08
 
 
 def thumbnail_scene(size: int = 256, mesh: str = "sphere") -> Scene:
@@ -38,18 +44,33 @@ def thumbnail_scene(size: int = 256, mesh: str = "sphere") -> Scene:
                  background=THUMBNAIL_BACKGROUND)
 
 
+def framing_camera(mesh: MeshData) -> Camera:
+    """A camera that sees the whole bounding sphere of `mesh` (Y up), with a small margin."""
+    centre, radius = mesh.bounding_sphere
+    radius = radius if radius > 0 else 1.0
+    distance = FRAMING_MARGIN * radius / math.sin(math.radians(FRAMING_FOV_DEG) / 2)
+    direction = [c / math.hypot(*FRAMING_DIRECTION) for c in FRAMING_DIRECTION]
+    eye = tuple(float(c + distance * d) for c, d in zip(centre, direction))
+    return Camera(eye=eye, target=tuple(float(c) for c in centre), yfov_deg=FRAMING_FOV_DEG)
+
+
 @functools.lru_cache(maxsize=len(THUMBNAIL_MESHES))
 def thumbnail_mesh(mesh: str) -> MeshData:
     """The builtin mesh, built once per process (the same object keeps GPU buffers warm)."""
     return THUMBNAIL_MESHES[mesh][0].build()
 
 
-def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = "pixel") -> bytes:
-    """An 8-bit sRGB PNG of `material` on the thumbnail scene."""
+def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = "pixel",
+                     uploaded: MeshData | None = None) -> bytes:
+    """An 8-bit sRGB PNG of `material` on the thumbnail scene, or on `uploaded` (`mesh` is then its id)."""
     from .render import RenderOptions, render
 
     if tier not in THUMBNAIL_TIERS:
         raise InputError(f"unknown tier {tier!r} (use one of {', '.join(THUMBNAIL_TIERS)})", "tier")
-    scene = thumbnail_scene(size, mesh)
-    image = render(scene, material, RenderOptions(tier=tier), thumbnail_mesh(mesh))
+    if uploaded is None:
+        scene = thumbnail_scene(size, mesh)
+    else:
+        scene = replace(thumbnail_scene(size), mesh=MeshSpec(builtin=None, parameters=(), mesh_id=mesh),
+                        camera=framing_camera(uploaded))
+    image = render(scene, material, RenderOptions(tier=tier), thumbnail_mesh(mesh) if uploaded is None else uploaded)
     return encode_png8(to_png8(image[..., :3], scene.exposure))

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, AsyncIterator, Awaitable, Callable, Literal
 
-from fastapi import FastAPI, File, Query, Request, UploadFile
+from fastapi import FastAPI, File, Form, Query, Request, UploadFile
 from fastapi import Path as PathParam
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import HTMLResponse, JSONResponse, Response
@@ -49,7 +49,9 @@ ID_PATTERN = "^[0-9a-f]{32}$"
 
 ContentId = Annotated[str, PathParam(pattern=ID_PATTERN, description="content id: 32 lowercase hex digits")]
 MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
-ThumbnailMesh = Literal[tuple(THUMBNAIL_MESHES)]  # type: ignore[valid-type]
+ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
+                                    description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
+                                                "uploaded mesh")]
 GLTier = Literal[GL_TIERS]  # type: ignore[valid-type]
 Attributes = Annotated[str, Query(description="comma list of extra vertex attributes: normal, uv, tangent "
                                               "(position and indices always)")]
@@ -57,6 +59,11 @@ TangentAxis = Annotated[str, Query(description="axis the tangents follow where U
 _OCTET = {"content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}}}
 _PNG = {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}}}
 _IMMUTABLE = {"cache-control": "public, max-age=31536000, immutable"}
+_FORM = {"up_axis": "the file's up axis: y (default) or z (rotated to Y-up)",
+         "recenter": "true: move the mesh's centre to the origin and scale it to radius 1 (default false)",
+         "smooth_angle_deg": "0 to 180: recompute normals, smooth across edges bending less than this many degrees, "
+                             "split vertices at sharper ones (default: keep the file's normals)",
+         "flip_normals": "true: reverse the winding and the normals, for inside-out files (default false)"}
 
 
 @dataclass(frozen=True)
@@ -76,11 +83,13 @@ class Created(BaseModel):
 
 
 class MeshCreated(BaseModel):
-    """Answer to a mesh upload."""
+    """Answer to a mesh upload: `resources` are the uploaded files the mesh file uses, `ignored` the others."""
 
     id: str
     vertex_count: int
     face_count: int
+    resources: list[str]
+    ignored: list[str]
 
 
 def create_app(config: ServerConfig) -> FastAPI:
@@ -193,10 +202,12 @@ def create_app(config: ServerConfig) -> FastAPI:
     async def get_thumbnail(material_id: ContentId,
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
                             mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel") -> Response:
-        """A PNG of the material on a builtin mesh, rendered by a GL worker, cached on disk."""
+        """A PNG of the material on a builtin or uploaded mesh, rendered by a GL worker, cached on disk."""
+        uploaded = None if mesh in THUMBNAIL_MESHES else await stored_mesh(mesh, "mesh")
+
         async def make() -> bytes:
             return await job("render", "thumbnail", material=await stored_material(material_id), size=size,
-                             mesh=mesh, tier=tier, max_pixels=limits.image_pixels)
+                             mesh=mesh, tier=tier, max_pixels=limits.image_pixels, mesh_file=uploaded)
 
         data = await cached(("thumbnail", CACHE_VERSION, material_id, size, mesh, tier), make)
         return Response(data, media_type="image/png", headers={"cache-control": "public, max-age=86400"})
@@ -206,24 +217,40 @@ def create_app(config: ServerConfig) -> FastAPI:
                          200: {"model": MeshCreated, "description": "Already stored under this id",
                                "links": _links("mesh_id", "get_mesh")},
                          **responses(400, 413, 503, 504)})
-    async def post_mesh(file: Annotated[UploadFile, File(description=f"mesh file: {', '.join(MESH_FORMATS)}")]
+    async def post_mesh(file: Annotated[list[UploadFile], File(description=f"the mesh file ({', '.join(MESH_FORMATS)}); "
+                                                   "for a glTF, also the files its uris name, as more `file` parts")],
+                        up_axis: Annotated[str | None, Form(description=_FORM["up_axis"])] = None,
+                        recenter: Annotated[str | None, Form(description=_FORM["recenter"])] = None,
+                        smooth_angle_deg: Annotated[str | None, Form(description=_FORM["smooth_angle_deg"])] = None,
+                        flip_normals: Annotated[str | None, Form(description=_FORM["flip_normals"])] = None,
                         ) -> JSONResponse:
-        """Upload a mesh (the file name's extension gives its format); the id is its content id."""
-        file_type = requests.mesh_type(file.filename)
-        data = await file.read()
-        if len(data) > limits.mesh_bytes:
-            raise ApiError(413, f"mesh file is larger than the limit of {limits.mesh_bytes} bytes", "file")
-        if not data:
-            raise InputError("mesh file is empty", "file")
-        info = await job("ingest", "ingest_mesh", mesh_file=mesh_file(file_type, data))
-        created = await run_in_threadpool(store.put_mesh, info["id"], file_type, data)
+        """Upload a mesh (the file name's extension gives its format) with options; the id is its content id.
+
+        Same bytes with other options are another mesh. A glTF's relative uris are resolved only
+        among the uploaded `file` parts, by exact name (relative to the mesh file's folder).
+        """
+        parts = [(part.filename, await part.read()) for part in file]
+        if sum(len(data) for _, data in parts) > limits.mesh_bytes:
+            raise ApiError(413, f"mesh files are larger than the limit of {limits.mesh_bytes} bytes", "file")
+        upload = requests.mesh_upload(parts, {"up_axis": up_axis, "recenter": recenter,
+                                              "smooth_angle_deg": smooth_angle_deg, "flip_normals": flip_normals})
+        info = await job("ingest", "ingest_mesh", mesh_file=mesh_file(*upload.stored()))
+        kept = upload.keeping(info["resources"])
+        created = await run_in_threadpool(store.put_mesh, info["id"], *kept.stored())
+        info["ignored"] = kept.ignored([name for name, _ in parts])
         return JSONResponse(info, status_code=201 if created else 200)
 
     @app.get("/api/meshes/{mesh_id}", tags=["meshes"], response_class=Response,
-             responses={200: _OCTET, **responses(400, 404, 503, 504)})
+             responses={200: {**_OCTET, "headers": {"X-Absent-Attributes": {
+                 "description": "comma list of asked-for attributes the mesh does not have (left out)",
+                 "schema": {"type": "string"}}}}, **responses(400, 404, 503, 504)})
     async def get_mesh(mesh_id: ContentId, attributes: Attributes = "", tangent_axis: TangentAxis = "0,1,0"
                        ) -> Response:
-        """Packed vertex/index buffers of an uploaded mesh (ndfshade.mesh/1 wire format)."""
+        """Packed vertex/index buffers of an uploaded mesh (ndfshade.mesh/1 wire format).
+
+        Asked-for attributes the mesh lacks (`uv` without texture coordinates) are left out and
+        named in the `X-Absent-Attributes` header; the body's header lists those present.
+        """
         wanted = requests.attributes(attributes)
         axis = requests.tangent_axis(tangent_axis, wanted)
 
@@ -232,7 +259,9 @@ def create_app(config: ServerConfig) -> FastAPI:
                              attributes=list(wanted), tangent_axis=list(axis))
 
         data = await cached(("packed", CACHE_VERSION, mesh_id, wanted, axis), make)
-        return Response(data, media_type="application/octet-stream", headers=_IMMUTABLE)
+        absent = requests.absent_attributes(data, wanted)
+        headers = {**_IMMUTABLE, **({"x-absent-attributes": ",".join(absent)} if absent else {})}
+        return Response(data, media_type="application/octet-stream", headers=headers)
 
     @app.get("/api/builtin-meshes/{name}", tags=["meshes"], response_class=Response,
              responses={200: _OCTET, **responses(400, 404, 503, 504)},
@@ -274,8 +303,12 @@ def create_app(config: ServerConfig) -> FastAPI:
 
     @app.get("/m/{material_id}", tags=["pages"], response_class=HTMLResponse, responses=responses(400, 404))
     async def share_page(material_id: ContentId, request: Request) -> HTMLResponse:
-        """The editor opened on a stored material, with Open Graph / Twitter card preview tags."""
-        document = await stored_material(material_id)
+        """The editor opened on a stored material, with Open Graph / Twitter card preview tags; an HTML
+        404 page when no such material is stored."""
+        document = await run_in_threadpool(store.material_json, material_id)
+        if document is None:
+            return HTMLResponse(page.missing_material_page(material_id), status_code=404,
+                                headers={"cache-control": "no-cache"})
         template = await run_in_threadpool(page.load_template, config.static_dir)
         return HTMLResponse(page.editor_page(template, str(request.base_url), material_id, document),
                             headers={"cache-control": "no-cache"})

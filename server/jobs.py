@@ -39,19 +39,21 @@ def ingest_material(material: dict, max_pixels: int) -> dict:
 
 
 def ingest_mesh(mesh_file: dict) -> dict:
-    """Validate an uploaded mesh file: ``{"id", "vertex_count", "face_count"}``."""
-    from ndfshade_core.mesh.ingest import mesh_id
-
-    mesh = _uploaded_mesh(mesh_file)
-    return {"id": mesh_id(mesh_file["data"], mesh_file["file_type"]), "vertex_count": int(len(mesh.vertices)),
-            "face_count": int(len(mesh.faces))}
+    """Validate an upload (`mesh_file` as `_uploaded_mesh` reads it): ``{"id", "vertex_count",
+    "face_count", "resources"}``, where the id covers only the resources the mesh file uses."""
+    mesh, kept = _uploaded_mesh(mesh_file, with_upload=True)
+    return {"id": kept.content_id(), "vertex_count": int(len(mesh.vertices)), "face_count": int(len(mesh.faces)),
+            "resources": [name for name, _ in kept.resources]}
 
 
 def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
-    """Packed buffers (ndfshade.mesh/1) of an uploaded mesh."""
+    """Packed buffers (ndfshade.mesh/1) of an uploaded mesh, with those of `attributes` it has
+    (`uv` is left out of a mesh without texture coordinates; the header lists what is there)."""
     from ndfshade_core.mesh.ingest import pack_mesh
 
-    return pack_mesh(_uploaded_mesh(mesh_file), tuple(attributes), tangent_axis=tuple(tangent_axis))
+    mesh = _uploaded_mesh(mesh_file)
+    present = [name for name in attributes if name != "uv" or mesh.uvs is not None]
+    return pack_mesh(mesh, tuple(present), tangent_axis=tuple(tangent_axis))
 
 
 def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
@@ -63,12 +65,15 @@ def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -
     return pack_mesh(built, tuple(attributes), tangent_axis=tuple(tangent_axis))
 
 
-def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int) -> bytes:
-    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier`."""
+def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, mesh_file: dict | None = None
+              ) -> bytes:
+    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier`; on the
+    uploaded mesh `mesh_file` when given (`mesh` is then its id)."""
     from ndfshade_core.material import parse_material
     from ndfshade_core.thumbnails import render_thumbnail
 
-    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier)
+    uploaded = None if mesh_file is None else nested("mesh", _uploaded_mesh, mesh_file)
+    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier, uploaded)
 
 
 def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
@@ -105,13 +110,20 @@ def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
         raise InputError(exc.message, f"{prefix}.{exc.field}" if exc.field else prefix) from None
 
 
-def _uploaded_mesh(mesh_file: dict) -> Any:
-    """The MeshData of an upload under the server's limits, parsed once per worker (LRU by content id)."""
-    from ndfshade_core.mesh.ingest import MeshLimits, load_mesh_cached
+def _uploaded_mesh(mesh_file: dict, with_upload: bool = False) -> Any:
+    """The MeshData of an upload under the server's limits, parsed once per worker (LRU by content id).
+
+    `mesh_file` is ``{"file_type", "data", "max_bytes", "max_triangles", "max_parts"}`` with type and
+    bytes as the store keeps them (`ndfshade_core.mesh.upload`); `with_upload` also returns the
+    upload, keeping only the resources it used.
+    """
+    from ndfshade_core.mesh.ingest import MeshLimits, load_upload_cached
+    from ndfshade_core.mesh.upload import from_stored
 
     limits = MeshLimits(max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"],
                         max_parts=mesh_file["max_parts"])
-    return load_mesh_cached(mesh_file["data"], mesh_file["file_type"], limits)
+    mesh, kept = load_upload_cached(from_stored(mesh_file["file_type"], mesh_file["data"]), limits)
+    return (mesh, kept) if with_upload else mesh
 
 
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {

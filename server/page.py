@@ -1,4 +1,5 @@
-"""The editor page for `/` and `/m/{id}`: static/index.html with share-preview meta tags injected.
+"""The editor page for `/` and `/m/{id}`: static/index.html with share-preview meta tags injected,
+and the plain 404 page of a share link whose material is not stored.
 
 Everything user-supplied (the material name, the request's host) is escaped with
 `html.escape`; the boot data the editor reads goes in a ``<script type="application/json">``
@@ -29,6 +30,31 @@ _FALLBACK_PAGE = """<!DOCTYPE html>
 </body>
 </html>
 """
+
+
+_MISSING_PAGE = """<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<meta name="robots" content="noindex">
+<title>Material not found · ndfshade</title>
+</head>
+<body>
+<main>
+<h1>This material doesn't exist</h1>
+<p>No material with the id <code>{material_id}</code> is stored here: the link may be mistyped, or the
+material was never saved on this server.</p>
+<p><a href="/">Start a new material</a> in the editor.</p>
+</main>
+</body>
+</html>
+"""
+
+
+def missing_material_page(material_id: str) -> str:
+    """The HTML 404 page of a share link `/m/{id}` whose material is not stored."""
+    return _MISSING_PAGE.format(material_id=html.escape(material_id))
 
 
 def load_template(static_dir: Path) -> str:

@@ -5,13 +5,13 @@ Each function raises `InputError` naming the field; none decodes an image or a m
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_str, read_vec3, require_object
 from ndfshade_core.material import DATA_URI_PREFIX
-from ndfshade_core.mesh.limits import normalize_type
+from ndfshade_core.mesh.packing import packed_header
+from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 from ndfshade_core.shading import TIERS
@@ -66,9 +66,15 @@ def render_options(obj: Any) -> dict[str, Any]:
     return fields
 
 
-def mesh_type(filename: str | None) -> str:
-    """The mesh format from the upload's file name extension (archives and unknown types refused)."""
-    return normalize_type(Path(filename or "").suffix)
+def mesh_upload(parts: list[tuple[str | None, bytes]], fields: Mapping[str, str | None]) -> MeshUpload:
+    """The upload from the form's `file` parts (file name, bytes) and its option fields."""
+    return from_parts(parts, parse_options(fields))
+
+
+def absent_attributes(packed: bytes, wanted: tuple[str, ...]) -> list[str]:
+    """Those of `wanted` that a packed mesh body does not carry (its header lists what it has)."""
+    present = packed_header(packed)[0]["attributes"]
+    return [name for name in wanted if name not in present]
 
 
 def attributes(text: str) -> tuple[str, ...]:

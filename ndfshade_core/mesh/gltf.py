@@ -2,16 +2,21 @@
 
 A glTF names its buffers and images by `uri`; trimesh resolves anything that is not a
 base64 `data:` URI through its resolver (by default: files beside the model, or the
-network). Uploads must be self-contained, so every `uri` anywhere in the JSON must be a
-base64 `data:` URI, and the refusing resolver in `mesh.py` backs this up. The accessor
-counts give the triangle count before any buffer is decoded.
+network). Here a `uri` is either an embedded base64 `data:` URI or a plain relative name
+(no scheme, no absolute or drive path, no `..`, `.`, query or fragment) that, percent-decoded,
+is *exactly* the name of a file uploaded with the model; anything else is refused unread.
+Buffers must be found among the uploaded files; other references (images: materials are
+not used) may be absent. The resolver in `ingest` serves only the buffers named here.
+The accessor counts give the triangle count before any buffer is decoded.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import struct
-from typing import Any
+from typing import Any, Collection
+from urllib.parse import unquote
 
 from ..errors import InputError
 from .limits import FIELD, MeshLimits, check_parts, check_triangles
@@ -21,10 +26,12 @@ GLB_HEADER = struct.Struct("<4sII")
 CHUNK_HEADER = struct.Struct("<II")
 CHUNK_JSON, CHUNK_BIN = 0x4E4F534A, 0x004E4942
 TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN = 4, 5, 6
+SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
 
 
-def check_glb(data: bytes, limits: MeshLimits) -> None:
-    """Validate the GLB container and its JSON chunk (uris, triangle count)."""
+def check_glb(data: bytes, limits: MeshLimits, available: Collection[str] = ()) -> dict[str, str]:
+    """Validate the GLB container and its JSON chunk (uris, triangle count); the buffer uris
+    that name files among `available`, mapped to those names."""
     if len(data) < GLB_HEADER.size + CHUNK_HEADER.size or not data.startswith(GLB_MAGIC):
         raise InputError("not a GLB file (it must start with the 12-byte 'glTF' header)", FIELD)
     _, version, length = GLB_HEADER.unpack_from(data)
@@ -38,12 +45,12 @@ def check_glb(data: bytes, limits: MeshLimits) -> None:
         raise InputError("malformed GLB file: the first chunk must be the JSON chunk and fit in the file", FIELD)
     has_bin = start + chunk_length + CHUNK_HEADER.size <= length and CHUNK_HEADER.unpack_from(
         data, start + chunk_length)[1] == CHUNK_BIN
-    _check_tree(_parse_json(data[start:start + chunk_length]), limits, has_bin)
+    return _check_tree(_parse_json(data[start:start + chunk_length]), limits, has_bin, available)
 
 
-def check_gltf(data: bytes, limits: MeshLimits) -> None:
-    """Validate a JSON glTF (every buffer must be embedded as a data: URI)."""
-    _check_tree(_parse_json(data), limits, has_bin=False)
+def check_gltf(data: bytes, limits: MeshLimits, available: Collection[str] = ()) -> dict[str, str]:
+    """Validate a JSON glTF (every buffer embedded or among `available`), as `check_glb`."""
+    return _check_tree(_parse_json(data), limits, False, available)
 
 
 def _parse_json(raw: bytes) -> dict[str, Any]:
@@ -56,8 +63,9 @@ def _parse_json(raw: bytes) -> dict[str, Any]:
     return tree
 
 
-def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool) -> None:
-    _refuse_external(tree)
+def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool, available: Collection[str]
+                ) -> dict[str, str]:
+    found = _external_buffers(tree, available)
     buffers = tree.get("buffers", [])
     for index, buffer in enumerate(buffers if isinstance(buffers, list) else []):
         if isinstance(buffer, dict) and "uri" not in buffer and not (index == 0 and has_bin):
@@ -66,23 +74,50 @@ def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool) -> None
     triangles, parts = declared_triangles(tree)
     check_parts(parts, limits, "mesh primitive instances")
     check_triangles(triangles, limits, declared=True)
+    return found
 
 
-def _refuse_external(tree: dict[str, Any]) -> None:
-    """Every `uri` (buffers, images, extensions) must be a base64 data: URI."""
+def _external_buffers(tree: dict[str, Any], available: Collection[str]) -> dict[str, str]:
+    """Check every `uri` (buffers, images, extensions); {buffer uri: uploaded file name}."""
+    found: dict[str, str] = {}
     stack: list[tuple[str, Any]] = [("", tree)]
     while stack:
         path, node = stack.pop()
         if isinstance(node, dict):
+            children = []
             for key, value in node.items():
                 where = f"{path}.{key}" if path else str(key)
                 if key == "uri" and not _embedded(value):
+                    name = _relative_name(value)
                     shown = repr(value[:60]) if isinstance(value, str) else type(value).__name__
-                    raise InputError(f"glTF {where} refers to an external resource ({shown}); only embedded "
-                                     "base64 data: URIs are accepted", FIELD)
-                stack.append((where, value))
+                    if name is None:
+                        raise InputError(f"glTF {where} refers to an external resource ({shown}); only embedded "
+                                         "base64 data: URIs and the plain names of files uploaded with the model "
+                                         "are accepted", FIELD)
+                    if name in available:
+                        if where.startswith("buffers["):
+                            found[value] = name
+                    elif where.startswith("buffers["):
+                        raise InputError(f"glTF {where} refers to an external resource ({shown}) that was not "
+                                         f"uploaded: send {name[:80]!r} with the model as another `file` part, "
+                                         "or embed it", FIELD)
+                children.append((where, value))
+            stack.extend(reversed(children))        # depth first, in document order
         elif isinstance(node, list):
-            stack.extend((f"{path}[{i}]", value) for i, value in enumerate(node))
+            stack.extend(reversed([(f"{path}[{i}]", value) for i, value in enumerate(node)]))
+    return found
+
+
+def _relative_name(uri: Any) -> str | None:
+    """The file name a relative-reference `uri` names (percent-decoded), or None if it is not one."""
+    if not isinstance(uri, str) or not uri or len(uri) > 1000 or SCHEME.match(uri) or any(
+            c in uri for c in "?#\\"):
+        return None
+    name = unquote(uri)
+    if (name.startswith("/") or any(ord(c) < 32 or c in "\\:" for c in name)
+            or any(segment in ("", ".", "..") for segment in name.split("/"))):
+        return None
+    return name
 
 
 def _embedded(uri: Any) -> bool:

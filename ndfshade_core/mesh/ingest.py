@@ -2,10 +2,11 @@
 
 Order of work, cheapest first: size limit and archive refusal (`limits`); a header
 check per format that refuses too many triangles or a truncated body before parsing
-(`headers`, `gltf`: a glTF/GLB `uri` that is not an embedded base64 `data:` URI
-is refused without being read); then trimesh parses with `process=False` and a resolver
-that refuses every lookup; then numpy validates, merges and fills normals (`clean`).
-Every refusal is an `InputError` with field "file".
+(`headers`, `gltf`: a glTF/GLB `uri` that is neither an embedded base64 `data:` URI nor
+the exact name of a file uploaded with it is refused without being read); then trimesh
+parses with `process=False` and a resolver that serves only those uploaded buffers and
+refuses every other lookup; then numpy validates, merges and fills normals (`clean`), and
+the upload's options are applied (`adjust`). Every refusal is an `InputError` with field "file".
 
 Multi-part files (glTF scenes, OBJ groups) are baked into one mesh with their node
 transforms, like trimesh's `force='mesh'`, but here, because trimesh's own baking drops
@@ -24,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from .adjust import apply_options
 from .cache import MeshCache, mesh_id
 from .clean import clean_mesh
 from .gltf import check_glb, check_gltf
@@ -32,9 +34,10 @@ from .limits import (FIELD, MeshLimits, check_parts, check_size, check_triangles
                           refuse_archive)
 from .packing import pack_mesh, unpack_mesh
 from .data import MeshData
+from .upload import MeshUpload
 
-__all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "mesh_id",
-           "pack_mesh", "unpack_mesh", "RefusingResolver"]
+__all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "load_upload",
+           "load_upload_cached", "mesh_id", "pack_mesh", "unpack_mesh", "RefusingResolver", "BufferResolver"]
 
 HEADER_CHECKS = {"ply": check_ply, "stl": check_stl, "off": check_off, "obj": check_obj,
                  "glb": check_glb, "gltf": check_gltf}
@@ -64,16 +67,72 @@ class RefusingResolver:
         return self
 
 
+class BufferResolver(RefusingResolver):
+    """Serves exactly the glTF buffer uris `gltf` matched to uploaded files; refuses the rest."""
+
+    def __init__(self, buffers: dict[str, bytes]) -> None:
+        self.buffers = buffers
+
+    def get(self, name: str) -> bytes:
+        if isinstance(name, str) and name in self.buffers:
+            return self.buffers[name]
+        return super().get(name)
+
+    __getitem__ = get
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.buffers
+
+    def keys(self) -> list[str]:
+        return list(self.buffers)
+
+
 def load_mesh_bytes(data: bytes, file_type: str, limits: MeshLimits = MeshLimits()) -> MeshData:
     """Parse an uploaded mesh of format `file_type` (obj, ply, stl, off, glb, gltf) under `limits`."""
-    kind = normalize_type(file_type)
-    check_size(len(data), limits)
-    data = data if isinstance(data, bytes) else bytes(data)
+    return load_upload(MeshUpload(file_type, data), limits)[0]
+
+
+def load_upload(upload: MeshUpload, limits: MeshLimits = MeshLimits()) -> tuple[MeshData, tuple[str, ...]]:
+    """The mesh of an upload with its options applied, and the names of the resources it used."""
+    kind = normalize_type(upload.file_type)
+    check_size(len(upload.data), limits)
+    if upload.total_bytes > limits.max_bytes:
+        raise InputError(f"the files are {upload.total_bytes} bytes together; the limit is {limits.max_bytes} "
+                         "bytes", FIELD)
+    data = upload.data if isinstance(upload.data, bytes) else bytes(upload.data)
     refuse_archive(data)
-    declared = HEADER_CHECKS[kind](data, limits)
+    resources = dict(upload.resources)
+    buffers: dict[str, str] = {}
+    if kind in ("gltf", "glb"):
+        buffers = HEADER_CHECKS[kind](data, limits, resources)
+        declared = None
+    else:
+        declared = HEADER_CHECKS[kind](data, limits)
     if kind == "obj" and b"\t" in data:
         data = data.replace(b"\t", b" ")   # OBJ allows any blank; trimesh's parser reads only spaces
-    return clean_mesh(*_parse(data, kind, limits, declared))
+    for name in set(buffers.values()):
+        refuse_archive(resources[name])
+    resolver = BufferResolver({uri: resources[name] for uri, name in buffers.items()})
+    mesh = clean_mesh(*_parse(data, kind, limits, declared, resolver))
+    if not upload.options.is_default:
+        mesh = apply_options(mesh, upload.options)
+    return mesh, tuple(sorted(set(buffers.values())))
+
+
+def load_upload_cached(upload: MeshUpload, limits: MeshLimits = MeshLimits(), cache: MeshCache | None = None
+                       ) -> tuple[MeshData, MeshUpload]:
+    """`load_upload` through the shared LRU; the upload returned keeps only the resources used.
+
+    Cached under the kept upload's content id, so a stored upload (which holds only what it
+    uses) finds the mesh its ingest parsed.
+    """
+    cache = SHARED_CACHE if cache is None else cache
+    mesh = cache.get(upload.content_id(), limits)
+    if mesh is not None:
+        return mesh, upload
+    mesh, used = load_upload(upload, limits)
+    kept = upload.keeping(used)
+    return cache.put(kept.content_id(), limits, mesh), kept
 
 
 def load_mesh_cached(data: bytes, file_type: str, limits: MeshLimits = MeshLimits(),
@@ -82,12 +141,7 @@ def load_mesh_cached(data: bytes, file_type: str, limits: MeshLimits = MeshLimit
 
     The cached MeshData's arrays are read-only, since every caller shares them.
     """
-    cache = SHARED_CACHE if cache is None else cache
-    identity = mesh_id(data, file_type)
-    mesh = cache.get(identity, limits)
-    if mesh is None:
-        mesh = cache.put(identity, limits, load_mesh_bytes(data, file_type, limits))
-    return mesh
+    return load_upload_cached(MeshUpload(file_type, data), limits, cache)[0]
 
 
 def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits()) -> MeshData:
@@ -111,14 +165,16 @@ def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits
     return load_mesh_bytes(data, file_type, limits)
 
 
-def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
+def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None,
+           resolver: RefusingResolver | None = None
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """trimesh's parse, checked against the header's counts, every part baked with its transform."""
     import trimesh
 
     try:
         with np.errstate(all="ignore"):   # damaged numbers overflow inside trimesh; the checks below judge them
-            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind, resolver=RefusingResolver(),
+            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind,
+                                       resolver=RefusingResolver() if resolver is None else resolver,
                                        process=False)
         parts = [(transform, scene.geometry[name]) for transform, name in
                  (scene.graph[node] for node in scene.graph.nodes_geometry)]

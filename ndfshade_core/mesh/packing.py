@@ -72,19 +72,25 @@ def pack_mesh(mesh: MeshData, attributes: Iterable[str], tangent_axis=(0.0, 1.0,
     return b"".join([LENGTH.pack(len(text)), text, *chunks, indices])
 
 
-def unpack_mesh(data: bytes) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
-    """(header, arrays) of a packed body: attributes as (V, components) float32, "indices" (F, 3) uint32."""
+def packed_header(data: bytes) -> tuple[dict[str, Any], int]:
+    """(header, its length N) of a packed body, without touching the payload."""
     if len(data) < LENGTH.size:
         raise InputError("packed mesh is too short to hold a header", "mesh")
     (length,) = LENGTH.unpack_from(data)
     if LENGTH.size + length > len(data):
         raise InputError("packed mesh header runs past the end of the body", "mesh")
     try:
-        header = json.loads(data[LENGTH.size:LENGTH.size + length].decode("utf-8"))
+        header = json.loads(bytes(data[LENGTH.size:LENGTH.size + length]).decode("utf-8"))
     except (UnicodeDecodeError, ValueError):
         raise InputError("packed mesh header is not JSON", "mesh") from None
     if not isinstance(header, dict) or header.get("format") != FORMAT:
         raise InputError(f"packed mesh format is not {FORMAT}", "mesh")
+    return header, length
+
+
+def unpack_mesh(data: bytes) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """(header, arrays) of a packed body: attributes as (V, components) float32, "indices" (F, 3) uint32."""
+    header, length = packed_header(data)
     payload = memoryview(data)[LENGTH.size + length:]
     count = header["vertex_count"]
 

@@ -97,7 +97,10 @@ def test_gltf_with_an_external_buffer_is_refused(server: LiveServer) -> None:
 def test_attributes_and_ids_are_validated(server: LiveServer) -> None:
     mesh_id = upload(server, "ball.stl", mesh_file("stl")).json()["id"]
     assert server.client.get(f"/api/meshes/{mesh_id}?attributes=colour").json()["field"] == "attributes"
-    assert server.client.get(f"/api/meshes/{mesh_id}?attributes=uv").status_code == 400  # STL has no UVs
+    no_uv = server.client.get(f"/api/meshes/{mesh_id}?attributes=normal,uv")  # STL has no UVs: left out, named
+    assert no_uv.status_code == 200 and no_uv.headers["x-absent-attributes"] == "uv"
+    assert set(unpack(no_uv.content)[1]) == {"position", "normal"}
+    assert "x-absent-attributes" not in server.client.get(f"/api/meshes/{mesh_id}?attributes=normal").headers
     bad_axis = server.client.get(f"/api/meshes/{mesh_id}?attributes=tangent&tangent_axis=0,0,0")
     assert bad_axis.json()["field"] == "tangent_axis"
     assert server.client.get(f"/api/meshes/{'f' * 32}").status_code == 404
