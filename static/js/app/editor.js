@@ -207,17 +207,16 @@ export class Editor {
         this.keepViewOnMeshLoad = false;
         this.meshLoad = null;
         this.status(`${m.id ? m.name || "uploaded mesh" : m.builtin}: ${mesh.vertexCount} vertices, ${mesh.indexCount / 3} triangles`);
+        if (wanted.includes("uv") && !mesh.attributes.uv) {
+          // The server leaves out attributes a mesh lacks (X-Absent-Attributes); as there, a mesh
+          // without texture coordinates is drawn without the diffuse texture.
+          this.meshesWithoutUv.add(key);
+          this.status("this mesh has no texture coordinates, so the diffuse texture is not applied");
+        }
         this.invalidate();
       })
       .catch((error) => {
         if (this.meshLoad?.key === loadKey) this.meshLoad = null;
-        if (error.field === "attributes" && wanted.includes("uv")) {
-          // As on the server: a mesh without texture coordinates is drawn without the texture.
-          this.meshesWithoutUv.add(key);
-          this.status("this mesh has no texture coordinates, so the diffuse texture is not applied");
-          this.invalidate();
-          return;
-        }
         this.failedLoadKey = loadKey;
         this.showError(`Mesh could not be loaded: ${error.message}`);
         if (m.id && this.meshKeyLoaded !== key) this.setBuiltinMesh("sphere");
