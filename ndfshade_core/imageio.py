@@ -1,4 +1,5 @@
-"""Write images: 8-bit display PNGs (Pillow) and exact 16-bit linear PNGs (pypng)."""
+"""Write images: 8-bit display PNGs (Pillow) and exact 16-bit linear PNGs (pypng); read JPEG
+diffuse textures (Pillow), their size checked from the header before any pixel is decoded."""
 
 from __future__ import annotations
 
@@ -8,6 +9,27 @@ from pathlib import Path
 import numpy as np
 import png
 from PIL import Image
+
+from .errors import InputError
+
+JPEG_MAGIC = b"\xff\xd8\xff"
+
+
+def decode_jpeg(data: bytes, max_pixels: int, field: str) -> np.ndarray:
+    """H×W×3 float64 code values in [0, 1] of a JPEG (greyscale and CMYK become RGB; EXIF
+    orientation is ignored, as glTF does for textures)."""
+    try:
+        with Image.open(io.BytesIO(data), formats=["JPEG"]) as image:
+            width, height = image.size
+            if width * height > max_pixels:
+                raise InputError(f"JPEG image is {width}×{height} = {width * height} pixels, above the limit "
+                                 f"of {max_pixels}", field)
+            rgb = np.asarray(image.convert("RGB"))
+    except InputError:
+        raise
+    except Exception as exc:  # Pillow raises several types for corrupt, truncated or huge files
+        raise InputError(f"JPEG could not be decoded: {str(exc)[:160] or type(exc).__name__}", field) from None
+    return rgb.astype(np.float64) / 255.0
 
 
 def encode_png8(rgb8: np.ndarray) -> bytes:

@@ -1,7 +1,8 @@
 """Material JSON (DESIGN §4): validation naming the field, canonical form, content id.
 
 A material file references its images by a path relative to the file or embeds them as
-`data:image/png;base64,` URIs. Once parsed, a `Material` holds the image *bytes*, so it can
+`data:image/png;base64,` URIs; the diffuse texture may also be a JPEG (`data:image/jpeg;base64,`
+or a .jpg path), kept as it came. Once parsed, a `Material` holds the image *bytes*, so it can
 be serialized embedded (for the server and share links) and hashed by content.
 """
 
@@ -18,15 +19,18 @@ from typing import Any
 
 import numpy as np
 
+from .colour import srgb_to_linear
 from .errors import InputError
 from .fields import read_bool, read_str, read_vec3, require_object
 from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
+from .imageio import JPEG_MAGIC, decode_jpeg
 from .ndf.io import DEFAULT_MAX_PIXELS, ENCODINGS, PNG_MAGIC
 
 MATERIAL_FORMAT = "ndfshade.material/1"
 MAX_NAME_LENGTH = 200
 MAX_COEFFICIENT = 1e6
 DATA_URI_PREFIX = "data:image/png;base64,"
+JPEG_URI_PREFIX = "data:image/jpeg;base64,"
 TANGENT_SOURCES = ("axis", "uv")
 
 _TOP_FIELDS = {"format", "name", "ka", "kd", "ks", "f0", "shadowing", "fresnel", "ndf",
@@ -92,6 +96,8 @@ class Material:
         """The diffuse texture decoded from sRGB to linear H×W×3, or None."""
         if self.diffuse_texture is None:
             return None
+        if self.diffuse_texture.startswith(JPEG_MAGIC):
+            return srgb_to_linear(decode_jpeg(self.diffuse_texture, self.max_pixels, "diffuse_texture"))
         return decode_ndf_bytes(self.diffuse_texture, encoding="srgb", max_pixels=self.max_pixels,
                                 field="diffuse_texture")
 
@@ -131,7 +137,7 @@ def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEF
         ndf_normalize=read_str(ndf.get("normalize", defaults.ndf_normalize), "ndf.normalize", 20, NORMALIZE_MODES),
         ndf_encoding=read_str(ndf.get("encoding", defaults.ndf_encoding), "ndf.encoding", 20, ENCODINGS),
         diffuse_texture=None if obj.get("diffuse_texture") is None
-        else read_image(obj["diffuse_texture"], "diffuse_texture", base_dir),
+        else read_image(obj["diffuse_texture"], "diffuse_texture", base_dir, jpeg=True),
         tangent_source=read_str(tangent.get("source", defaults.tangent_source), "tangent.source", 10, TANGENT_SOURCES),
         tangent_axis=_axis(tangent.get("axis", list(defaults.tangent_axis))),
         max_pixels=max_pixels,
@@ -164,22 +170,25 @@ def _reject_constant(name: str) -> None:
     raise InputError(f"{name} is not a valid JSON number")
 
 
-def read_image(value: Any, field: str, base_dir: Path | None) -> bytes:
-    """Image bytes from a PNG data URI or, when `base_dir` is given, a relative path."""
+def read_image(value: Any, field: str, base_dir: Path | None, jpeg: bool = False) -> bytes:
+    """Image bytes from a PNG (or, with `jpeg`, JPEG) data URI or, when `base_dir` is given, a relative path."""
+    kinds = "data:image/png;base64" + (" or data:image/jpeg;base64" if jpeg else "")
     if not isinstance(value, str) or not value:
-        raise InputError("must be a data:image/png;base64 URI or a file path", field)
+        raise InputError(f"must be a {kinds} URI or a file path", field)
     if value.startswith("data:"):
-        if not value.startswith(DATA_URI_PREFIX):
-            raise InputError("only data:image/png;base64, URIs are accepted", field)
+        prefix = next((p for p in (DATA_URI_PREFIX, JPEG_URI_PREFIX)[:1 + jpeg] if value.startswith(p)), None)
+        if prefix is None:
+            raise InputError(f"only {kinds.replace(' or ', ', or ')}, URIs are accepted", field)
         try:
-            data = base64.b64decode(value[len(DATA_URI_PREFIX):], validate=True)
+            data = base64.b64decode(value[len(prefix):], validate=True)
         except (binascii.Error, ValueError):
             raise InputError("data URI is not valid base64", field) from None
-        if not data.startswith(PNG_MAGIC):
-            raise InputError("data URI does not hold a PNG image", field)
+        magic = PNG_MAGIC if prefix == DATA_URI_PREFIX else JPEG_MAGIC
+        if not data.startswith(magic):
+            raise InputError(f"data URI does not hold a {'PNG' if magic is PNG_MAGIC else 'JPEG'} image", field)
         return data
     if base_dir is None or "://" in value or value.startswith(("file:", "http:", "https:")):
-        raise InputError("image references must be embedded data:image/png;base64 URIs here", field)
+        raise InputError(f"image references must be embedded {kinds} URIs here", field)
     path = (base_dir / value)
     try:
         return path.read_bytes()
@@ -187,8 +196,15 @@ def read_image(value: Any, field: str, base_dir: Path | None) -> bytes:
         raise InputError(f"cannot read image {value!r}: {exc.strerror or exc}", field) from None
 
 
+def data_uri_bytes(uri: str) -> bytes:
+    """The bytes of a base64 data URI this module wrote (PNG or JPEG)."""
+    return base64.b64decode(uri[uri.index(",") + 1:])
+
+
 def encode_image_uri(data: bytes) -> str:
-    """Embed image bytes as a data URI (.npy/TIFF are re-encoded as 16-bit PNG, peak 1)."""
+    """Embed image bytes as a data URI (JPEG kept; .npy/TIFF are re-encoded as 16-bit PNG, peak 1)."""
+    if data.startswith(JPEG_MAGIC):
+        return JPEG_URI_PREFIX + base64.b64encode(data).decode("ascii")
     if not data.startswith(PNG_MAGIC):
         from .imageio import encode_png16
 
@@ -203,7 +219,10 @@ def canonical_json(value: Any) -> bytes:
 
 
 def image_content_hash(data: bytes) -> str:
-    """SHA-256 of an image's decoded pixels, so re-compressed PNGs hash the same."""
+    """SHA-256 of an image's decoded pixels, so re-compressed PNGs hash the same; of a JPEG's
+    bytes (its pixels depend on the decoder's version)."""
+    if data.startswith(JPEG_MAGIC):
+        return hashlib.sha256(b"jpeg\0" + data).hexdigest()
     pixels = decode_ndf_bytes(data, max_pixels=2 ** 62)
     digest = hashlib.sha256(f"{pixels.shape}".encode())
     digest.update(np.ascontiguousarray(pixels, dtype="<f8").tobytes())

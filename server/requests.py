@@ -9,7 +9,7 @@ from typing import Any, Callable, Mapping
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_str, read_vec3, require_object
-from ndfshade_core.material import DATA_URI_PREFIX
+from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
 from ndfshade_core.render import RenderOptions
@@ -22,6 +22,7 @@ MESH_ATTRIBUTES = ("normal", "uv", "tangent")
 MESH_QUERY = ("attributes", "tangent_axis")
 MULTIPART_OVERHEAD = 64 * 1024
 DEFAULT_AXIS = (0.0, 1.0, 0.0)
+IMAGE_URI_PREFIXES = (DATA_URI_PREFIX, JPEG_URI_PREFIX)
 
 
 def body_limit_for(limits: Limits) -> Callable[[str, str], int | None]:
@@ -46,8 +47,8 @@ def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
     images = {"ndf.image": ndf.get("image") if isinstance(ndf, dict) else None,
               "diffuse_texture": obj.get("diffuse_texture")}
     for field_name, uri in images.items():
-        if isinstance(uri, str) and uri.startswith(DATA_URI_PREFIX):
-            decoded = (len(uri) - len(DATA_URI_PREFIX)) * 3 // 4
+        if isinstance(uri, str) and uri.startswith(IMAGE_URI_PREFIXES):
+            decoded = (len(uri) - uri.index(",") - 1) * 3 // 4
             if decoded > limits.image_bytes:
                 raise InputError(f"image is about {decoded} bytes, above the limit of {limits.image_bytes}",
                                  f"{prefix}{field_name}")

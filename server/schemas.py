@@ -17,6 +17,7 @@ from ndfshade_core.shading import TIERS
 
 _VEC3 = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
 _PNG_URI = {"type": "string", "pattern": "^data:image/png;base64,", "description": "data:image/png;base64,... URI"}
+_JPEG_URI = {"type": "string", "pattern": "^data:image/jpeg;base64,", "description": "data:image/jpeg;base64,... URI"}
 
 EXAMPLE_MATERIAL = Material(ndf_image=encode_png16(beckmann(8, 0.4)), name="example").to_json()
 
@@ -35,7 +36,7 @@ MATERIAL_SCHEMA = {
             "image": _PNG_URI,
             "normalize": {"type": "string", "enum": list(NORMALIZE_MODES)},
             "encoding": {"type": "string", "enum": list(ENCODINGS)}}},
-        "diffuse_texture": {"anyOf": [_PNG_URI, {"type": "null"}]},
+        "diffuse_texture": {"anyOf": [_PNG_URI, _JPEG_URI, {"type": "null"}]},
         "tangent": {"type": "object", "additionalProperties": False, "properties": {
             "source": {"type": "string", "enum": list(TANGENT_SOURCES)}, "axis": _VEC3}},
     },

@@ -9,7 +9,6 @@ id names one immutable document, and storing it again is a no-op that reports "a
 
 from __future__ import annotations
 
-import base64
 import copy
 import hashlib
 import json
@@ -19,7 +18,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ndfshade_core.material import DATA_URI_PREFIX, canonical_json
+from ndfshade_core.material import canonical_json, data_uri_bytes, encode_image_uri
 
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL);
@@ -57,7 +56,7 @@ class Store:
         for path in _IMAGE_FIELDS:
             uri = _get(document, path)
             if isinstance(uri, str):
-                data = base64.b64decode(uri[len(DATA_URI_PREFIX):])
+                data = data_uri_bytes(uri)
                 _set(document, path, {"blob": hashlib.sha256(data).hexdigest()})
                 images.append(data)
         db = self._connection()
@@ -86,7 +85,7 @@ class Store:
         for path in _IMAGE_FIELDS:
             reference = _get(document, path)
             if isinstance(reference, dict):
-                _set(document, path, DATA_URI_PREFIX + base64.b64encode(self._blob(reference["blob"])).decode("ascii"))
+                _set(document, path, encode_image_uri(self._blob(reference["blob"])))
         return document
 
     def material_image(self, material_id: str, path: tuple[str, ...] = ("ndf", "image")) -> bytes | None:

@@ -59,7 +59,10 @@ def test_ids_are_checked_before_lookup(server: LiveServer, path: str) -> None:
         assert answer.status_code in (400, 404), (bad, answer.status_code)
         assert "error" in answer.json()
     unknown = server.client.get(path.format("0" * 32))
-    assert unknown.status_code == 404 and unknown.json()["error"] == "no such material"
+    if path.startswith("/m/"):   # a share link is opened by people: an HTML page says it is dead
+        assert unknown.status_code == 404 and "doesn't exist" in unknown.text
+    else:
+        assert unknown.status_code == 404 and unknown.json()["error"] == "no such material"
 
 
 @pytest.mark.parametrize("document, field", [
