@@ -27,7 +27,9 @@ def decode_jpeg(data: bytes, max_pixels: int, field: str) -> np.ndarray:
             rgb = np.asarray(image.convert("RGB"))
     except InputError:
         raise
-    except Exception as exc:  # Pillow raises several types for corrupt, truncated or huge files
+    except Image.DecompressionBombError:
+        raise InputError(f"JPEG image is far above the limit of {max_pixels} pixels", field) from None
+    except Exception as exc:  # Pillow raises several types for corrupt or truncated files
         raise InputError(f"JPEG could not be decoded: {str(exc)[:160] or type(exc).__name__}", field) from None
     return rgb.astype(np.float64) / 255.0
 

@@ -112,6 +112,18 @@ def glb(document: dict, binary: bytes | None = None) -> bytes:
     return struct.pack("<4sII", b"glTF", 2, 12 + len(chunks)) + chunks
 
 
+def jpeg_header_bomb(width: int, height: int) -> bytes:
+    """A JPEG that is only a start-of-frame header claiming width×height greyscale pixels."""
+    frame = struct.pack(">BHHB", 8, height, width, 1) + bytes([1, 0x11, 0])
+    return b"\xff\xd8\xff\xc0" + struct.pack(">H", len(frame) + 2) + frame + b"\xff\xd9"
+
+
+def gltf_with_bin(uri: str = "x.bin") -> tuple[bytes, bytes]:
+    """A one-triangle glTF whose buffer is the separate file `uri`, and that file's bytes."""
+    binary = struct.pack("<9f", *(c for v in TRIANGLE for c in v))
+    return gltf_bytes(uri), binary
+
+
 def png_chunk(kind: bytes, data: bytes) -> bytes:
     """One PNG chunk with its CRC."""
     return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))

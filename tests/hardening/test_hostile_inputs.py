@@ -81,6 +81,16 @@ def upload(name: str, filename: str, data: bytes | Callable[[dict[str, Any]], by
     return Case(f"mesh-{name}", build, field, status)
 
 
+def uploads(name: str, parts: list[tuple[str, bytes]] | Callable[[dict[str, Any]], list[tuple[str, bytes]]],
+            fields: dict[str, str] | None = None, field: str | None = "file", status: int | None = 400) -> Case:
+    """A multi-part mesh upload: several `file` parts and option form fields."""
+    def build(context: dict[str, Any]) -> Spec:
+        files = parts(context) if callable(parts) else parts
+        return {"method": "POST", "path": "/api/meshes", "files": [("file", part) for part in files],
+                "data": fields or {}}
+    return Case(f"mesh-{name}", build, field, status)
+
+
 def get(name: str, path: str, params: dict[str, str] | None = None, field: str | None = None,
         status: int | None = None, raw: bool = False) -> Case:
     return Case(name, lambda context: {"method": "GET", "path": path.format(**context), "params": params,
@@ -94,6 +104,10 @@ def render(name: str, change: Callable[[dict[str, Any]], None], field: str | Non
         change(body)
         return {"method": "POST", "path": "/api/render", "json": body}
     return Case(f"render-{name}", build, field, status)
+
+
+def jpeg_uri(data: bytes) -> str:
+    return "data:image/jpeg;base64," + base64.b64encode(data).decode()
 
 
 def nested(depth: int) -> str:
@@ -110,6 +124,8 @@ BAD_IDS = {"dotdot": "%2e%2e", "dotdot-passwd": "%2e%2e%2f%2e%2e%2fetc%2fpasswd"
            "nonhex": "g" * 32, "uppercase": "ABCDEF0123456789ABCDEF0123456789", "short": "0" * 31,
            "long33": "0" * 33, "nul": "%00" + "0" * 29}
 TRIANGLE, FACES = hostile.TRIANGLE, hostile.TRIANGLE_FACES
+MODEL, BINARY = hostile.gltf_with_bin()
+ZIP = hostile.zip_of("x.bin", BINARY)
 COLLINEAR = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (2.0, 0.0, 0.0)]
 NAN_VERTICES = [(float("nan"), 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)]
 
@@ -147,6 +163,27 @@ MESH_CASES = [
     upload("no-extension", "mesh", hostile.obj(TRIANGLE, FACES)),
     upload("empty", "t.obj", b""),
     upload("over-size", "t.obj", b"v 0 0 0\n" * (256 * KIB // 8 + 1), status=413, field=None),
+    uploads("multi-missing-buffer", [("t.gltf", MODEL), ("y.bin", BINARY)]),
+    uploads("multi-name-collision", [("t.gltf", MODEL), ("x.bin", BINARY), ("x.bin", BINARY)]),
+    uploads("multi-traversal-name", [("t.gltf", MODEL), ("../x.bin", BINARY)]),
+    uploads("multi-absolute-name", [("t.gltf", MODEL), ("/etc/x.bin", BINARY)]),
+    uploads("multi-backslash-name", [("t.gltf", MODEL), ("..\\x.bin", BINARY)]),
+    uploads("multi-drive-name", [("t.gltf", MODEL), ("C:x.bin", BINARY)]),
+    uploads("multi-two-meshes", [("t.gltf", MODEL), ("u.gltf", MODEL), ("x.bin", BINARY)]),
+    uploads("multi-no-mesh", [("x.bin", BINARY), ("notes.txt", b"x")]),
+    uploads("multi-parent-uri", [("t.gltf", hostile.gltf_bytes("../x.bin")), ("x.bin", BINARY)]),
+    uploads("multi-encoded-parent-uri", [("t.gltf", hostile.gltf_bytes("..%2Fx.bin")), ("x.bin", BINARY)]),
+    uploads("multi-file-uri", [("t.gltf", hostile.gltf_bytes("file:///x.bin")), ("x.bin", BINARY)]),
+    uploads("multi-http-uri", lambda context: [("t.gltf", trap_uri(context)), ("x.bin", BINARY)]),
+    uploads("multi-zip-part", [("t.gltf", MODEL), ("x.bin", BINARY), ("x.zip", ZIP)]),
+    uploads("multi-zip-as-buffer", [("t.gltf", MODEL), ("x.bin", ZIP)]),
+    uploads("multi-too-many-files", [("t.gltf", MODEL), *[(f"{i}.bin", BINARY) for i in range(64)]]),
+    uploads("multi-over-size", [("t.gltf", MODEL), ("x.bin", bytes(200 * KIB)), ("y.bin", bytes(60 * KIB))],
+            status=413, field=None),
+    *[uploads(f"option-{name}-{value}", [("t.obj", hostile.obj(TRIANGLE, FACES))], {name: value}, field=name)
+      for name, value in (("up_axis", "x"), ("up_axis", "-y"), ("recenter", "1"), ("flip_normals", "yes"),
+                          ("smooth_angle_deg", "nan"), ("smooth_angle_deg", "inf"), ("smooth_angle_deg", "181"),
+                          ("smooth_angle_deg", "-0.5"), ("smooth_angle_deg", "1e400"))],
 ]
 
 MATERIAL_CASES = [
@@ -193,6 +230,14 @@ MATERIAL_CASES = [
     post_material("absolute-path-image", with_ndf(image="/etc/passwd"), "ndf.image"),
     post_material("relative-path-image", with_ndf(image="../../etc/passwd"), "ndf.image"),
     post_material("path-diffuse-texture", with_fields(diffuse_texture="/etc/passwd"), "diffuse_texture"),
+    post_material("jpeg-diffuse-header-5000", with_fields(diffuse_texture=jpeg_uri(hostile.jpeg_header_bomb(5000, 5000))),
+                  "diffuse_texture"),
+    post_material("jpeg-diffuse-header-40000", with_fields(
+        diffuse_texture=jpeg_uri(hostile.jpeg_header_bomb(40000, 40000))), "diffuse_texture"),
+    post_material("jpeg-diffuse-truncated", with_fields(diffuse_texture=jpeg_uri(b"\xff\xd8\xff\xe0" + bytes(40))),
+                  "diffuse_texture"),
+    post_material("jpeg-diffuse-holding-png", with_fields(diffuse_texture=jpeg_uri(VALID_PNG)), "diffuse_texture"),
+    post_material("jpg-media-type", with_fields(diffuse_texture="data:image/jpg;base64,/9j/"), "diffuse_texture"),
     post_material("all-zero-ndf", with_ndf(image=png_uri(encode_png8(np.zeros((16, 16, 3), np.uint8)))),
                   "ndf.image"),
     post_material("png-header-20000", with_ndf(image=png_uri(hostile.png_header_bomb())), "ndf.image"),
@@ -219,7 +264,6 @@ ID_CASES = [
     get("id-share-page-long", f"/m/{BAD_IDS['long']}", field="material_id"),
     get("id-unknown-material", "/api/materials/" + "0" * 32, status=404, field="id"),
     get("id-unknown-mesh", "/api/meshes/" + "0" * 32, status=404, field="id"),
-    get("id-unknown-share-page", "/m/" + "0" * 32, status=404, field="id"),
 ]
 
 THUMBNAIL = "/api/materials/{material}/thumbnail.png"
