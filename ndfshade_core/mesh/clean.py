@@ -83,28 +83,17 @@ def _drop_degenerate(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarra
 
 def _merge(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
            uvs: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
-    """Merge bit-identical vertex records (±0 alike) and drop unreferenced vertices, keeping order.
-
-    Records are grouped by a 64-bit hash and confirmed equal, so a hash collision can only
-    leave two vertices unmerged, never merge different ones.
-    """
+    """Merge bit-identical vertex records (±0 alike, `identical_rows`) and drop unreferenced
+    vertices, keeping order."""
     records = np.ascontiguousarray(np.column_stack([a for a in (vertices, normals, uvs) if a is not None])) + 0.0
-    key = np.zeros(len(records), np.uint64)
-    for column in records.view(np.uint64).T:
-        key = _mix(key ^ column)
+    key = row_keys(records)
     referenced = np.zeros(len(records), bool)
     referenced[faces.ravel()] = True
     if referenced.all() and not (np.diff(np.sort(key)) == 0).any():
         return vertices, faces, normals, uvs          # all keys distinct: nothing to merge
-    order = np.argsort(key, kind="stable")
-    ordered = records[order]
-    first = np.ones(len(records), bool)
-    first[1:] = (key[order][1:] != key[order][:-1]) | (ordered[1:] != ordered[:-1]).any(axis=1)
-    if first.all() and referenced.all():
+    group, representative = identical_rows(records, key)
+    if len(representative) == len(records) and referenced.all():
         return vertices, faces, normals, uvs
-    group = np.empty(len(records), np.int64)
-    group[order] = np.cumsum(first) - 1
-    representative = order[first]                      # first occurrence of each group
     used = np.zeros(len(representative), bool)
     used[group[faces.ravel()]] = True
     kept = np.argsort(representative, kind="stable")
@@ -115,6 +104,29 @@ def _merge(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
     faces = renumber[group[faces]]
     return (vertices[select], faces, None if normals is None else normals[select],
             None if uvs is None else uvs[select])
+
+
+def row_keys(records: np.ndarray) -> np.ndarray:
+    """A 64-bit hash of each row's float64 bits (add 0.0 first so −0 and +0 agree)."""
+    key = np.zeros(len(records), np.uint64)
+    for column in np.ascontiguousarray(records, dtype=np.float64).view(np.uint64).T:
+        key = _mix(key ^ column)
+    return key
+
+
+def identical_rows(records: np.ndarray, key: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(group of each row, first row of each group) for bit-identical rows; groups numbered in key order.
+
+    Rows are grouped by `row_keys` and confirmed equal, so a hash collision can only leave two
+    rows apart, never join different ones.
+    """
+    order = np.argsort(key, kind="stable")
+    ordered = records[order]
+    first = np.ones(len(records), bool)
+    first[1:] = (key[order][1:] != key[order][:-1]) | (ordered[1:] != ordered[:-1]).any(axis=1)
+    group = np.empty(len(records), np.int64)
+    group[order] = np.cumsum(first) - 1
+    return group, order[first]
 
 
 def _mix(z: np.ndarray) -> np.ndarray:
