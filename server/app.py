@@ -301,7 +301,9 @@ def create_app(config: ServerConfig) -> FastAPI:
         return Response(len(head).to_bytes(4, "little") + head + result["pixels"],
                         media_type="application/octet-stream")
 
-    @app.get("/m/{material_id}", tags=["pages"], response_class=HTMLResponse, responses=responses(400, 404))
+    @app.get("/m/{material_id}", tags=["pages"], response_class=HTMLResponse, responses={
+        **responses(400), 404: {"description": "No such material: an HTML page saying so",
+                                "content": {"text/html": {"schema": {"type": "string"}}}}})
     async def share_page(material_id: ContentId, request: Request) -> HTMLResponse:
         """The editor opened on a stored material, with Open Graph / Twitter card preview tags; an HTML
         404 page when no such material is stored."""
