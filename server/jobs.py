@@ -80,7 +80,7 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
            max_pixels: int, mesh_file: dict | None = None) -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "render_ms", "pixels": bytes}``.
 
-    `mesh_file` (``{"file_type", "data", "max_bytes", "max_triangles", "max_parts"}``) supplies the
+    `mesh_file` (as `_uploaded_mesh` reads it) supplies the
     uploaded mesh a scene names by id. Input errors name fields from the request's top.
     """
     import numpy as np

@@ -11,8 +11,15 @@ import trimesh
 import trimesh.exchange.gltf
 from PIL import Image
 
+from ndfshade_core.material import parse_material
+from ndfshade_core.mesh.ingest import load_upload
+from ndfshade_core.mesh.upload import MeshOptions, MeshUpload
+from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.scene import parse_scene
+
 from .conftest import LiveServer, material_json
 from .test_meshes import unpack
+from .test_render import decode_image
 
 BOX = trimesh.creation.box(extents=(1.0, 2.0, 4.0)).export(file_type="ply")
 
@@ -109,3 +116,14 @@ def test_a_dead_share_link_is_an_html_404_page(server: LiveServer) -> None:
     assert answer.status_code == 404 and answer.headers["content-type"].startswith("text/html")
     assert "doesn't exist" in answer.text and 'href="/"' in answer.text
     assert server.client.get("/m/not-an-id").status_code == 400
+
+
+def test_render_of_a_mesh_with_options_matches_the_core(server: LiveServer) -> None:
+    mesh_id = post(server, [("box.ply", BOX)], up_axis="z", smooth_angle_deg="40").json()["id"]
+    scene = {"width": 24, "height": 24, "mesh": {"id": mesh_id}, "camera": {"eye": [3, 4, 9]}}
+    material = material_json("ggx")
+    answer = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "reference"})
+    assert answer.status_code == 200, answer.text
+    expected = render(parse_scene(scene), parse_material(material), RenderOptions(tier="reference"),
+                      mesh=load_upload(MeshUpload("ply", BOX, MeshOptions(up_axis="z", smooth_angle_deg=40.0)))[0])
+    np.testing.assert_array_equal(decode_image(answer.content)[1], expected)
