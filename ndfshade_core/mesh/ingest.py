@@ -165,16 +165,14 @@ def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits
     return load_mesh_bytes(data, file_type, limits)
 
 
-def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None,
-           resolver: RefusingResolver | None = None
+def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None, resolver: RefusingResolver
            ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """trimesh's parse, checked against the header's counts, every part baked with its transform."""
     import trimesh
 
     try:
         with np.errstate(all="ignore"):   # damaged numbers overflow inside trimesh; the checks below judge them
-            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind,
-                                       resolver=RefusingResolver() if resolver is None else resolver,
+            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind, resolver=resolver,
                                        process=False)
         parts = [(transform, scene.geometry[name]) for transform, name in
                  (scene.graph[node] for node in scene.graph.nodes_geometry)]

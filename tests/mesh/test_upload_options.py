@@ -67,7 +67,7 @@ def test_recenter_moves_the_mesh_to_the_unit_sphere() -> None:
     data = mb.export(trimesh.creation.icosphere(2, radius=250.0).apply_translation([1000, -40, 7]), "ply")
     mesh = _load(data, recenter=True)
     centre, radius = mesh.bounding_sphere
-    np.testing.assert_allclose(centre, 0, atol=1e-12) and pytest.approx(radius) == 1.0
+    np.testing.assert_allclose(centre, 0, atol=1e-12)
     assert radius == pytest.approx(1.0)
 
 
