@@ -203,9 +203,8 @@ def create_app(config: ServerConfig) -> FastAPI:
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
                             mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel") -> Response:
         """A PNG of the material on a builtin or uploaded mesh, rendered by a GL worker, cached on disk."""
-        uploaded = None if mesh in THUMBNAIL_MESHES else await stored_mesh(mesh, "mesh")
-
         async def make() -> bytes:
+            uploaded = None if mesh in THUMBNAIL_MESHES else await stored_mesh(mesh, "mesh")
             return await job("render", "thumbnail", material=await stored_material(material_id), size=size,
                              mesh=mesh, tier=tier, max_pixels=limits.image_pixels, mesh_file=uploaded)
 
