@@ -112,3 +112,12 @@ def test_two_parts_of_one_name_and_two_meshes_are_refused() -> None:
 def test_an_archive_posing_as_a_buffer_is_refused() -> None:
     model, _ = _model("model.bin")
     assert "archives" in _refusal([("model.gltf", model), ("model.bin", b"PK\x03\x04" + b"\0" * 64)])
+
+
+def test_other_formats_use_no_uploaded_file() -> None:
+    """An OBJ dropped with its .mtl and texture: the mesh loads, the others are left unread and unused."""
+    upload = from_parts([("ball.obj", mb.obj(mb.TRIANGLE, [[1, 2, 3]], head="mtllib ball.mtl")),
+                         ("ball.mtl", b"newmtl m\nmap_Kd wood.png\n"), ("wood.png", b"not read")], MeshOptions())
+    mesh, used = load_upload(upload)
+    assert len(mesh.faces) == 1 and used == ()
+    assert upload.keeping(used).ignored(["ball.obj", "ball.mtl", "wood.png"]) == ["ball.mtl", "wood.png"]
