@@ -154,11 +154,12 @@ def from_parts(parts: list[tuple[str | None, bytes]], options: MeshOptions) -> M
     meshes = [i for i, name in enumerate(names) if _is_mesh(name)]
     if len(parts) == 1:
         meshes = [0]
-    if len(meshes) != 1:
+    if not meshes:
+        raise InputError(f"none of the uploaded files is a mesh (supported: {', '.join(FORMATS)})", FIELD)
+    if len(meshes) > 1:
         shown = ", ".join(repr(names[i][:60]) for i in meshes[:4])
-        raise InputError(f"several mesh files uploaded together ({shown}); upload one mesh with the files it "
-                         "names" if meshes else "none of the uploaded files is a mesh "
-                         f"(supported: {', '.join(FORMATS)})", FIELD)
+        raise InputError(f"several mesh files uploaded together ({shown}); upload one mesh with the files it names",
+                         FIELD)
     main = meshes[0]
     file_type = normalize_type(PurePosixPath(names[main]).suffix)
     if not parts[main][1]:
