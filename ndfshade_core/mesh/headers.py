@@ -122,9 +122,12 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
         raise _truncated("PLY", f"{vertices} vertices and {faces} faces", needed_bytes, body)
     exact_polygons = len(lists) == 1 and lists[0][0] == 3
     if encoding == "ascii":
+        words = _word_count(np.frombuffer(data, np.uint8, offset=body_start))
+        if words < needed_tokens:
+            raise InputError(f"truncated PLY file: the header declares {vertices} vertices and {faces} faces "
+                             f"(at least {needed_tokens} numbers) but only {words} numbers follow", FIELD)
         if exact_polygons:   # likewise one more word per extra index
-            extra = _word_count(np.frombuffer(data, np.uint8, offset=body_start)) - needed_tokens
-            check_triangles(faces + max(extra, 0), limits, declared=True)
+            check_triangles(faces + words - needed_tokens, limits, declared=True)
         return Declared(vertices, faces, reindexed=_ply_has_uvs(elements))
     if exact_polygons:
         check_triangles(faces + (body - needed_bytes) // lists[0][1], limits, declared=True)

@@ -60,11 +60,13 @@ def test_truncated_binary_ply() -> None:
 
 
 def test_truncated_ascii_ply_declaring_more_faces() -> None:
-    assert "truncated or malformed PLY file" in refused(mb.ply_ascii(TRI, [[0, 1, 2]], declared_faces=2), "ply")
+    message = refused(mb.ply_ascii(TRI, [[0, 1, 2]], declared_faces=2), "ply")
+    assert "truncated PLY file: the header declares 3 vertices and 2 faces (at least 17 numbers)" in message
 
 
 def test_truncated_ascii_ply_cut_mid_face() -> None:
-    assert "truncated or malformed PLY file" in refused(mb.ply_ascii(TRI, [[0, 1, 2]])[:-3], "ply")
+    assert "but only 12 numbers follow" in refused(mb.ply_ascii(TRI, [[0, 1, 2]])[:-3], "ply")
+
 
 
 def test_truncated_off() -> None:

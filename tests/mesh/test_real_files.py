@@ -23,7 +23,7 @@ def test_ply_with_per_face_texture_coordinates_loads_with_its_seam(fmt: str) -> 
 
 def test_truncated_ply_with_per_face_texture_coordinates_is_still_refused() -> None:
     data = mb.ply_face_uvs("ascii")
-    with pytest.raises(InputError, match="PLY file"):
+    with pytest.raises(InputError, match="PLY file"):    # trimesh's parser fails on it (numbers enough)
         load_mesh_bytes(data[:data.rindex(b"\n3 ") + 1], "ply")
 
 
