@@ -1,10 +1,14 @@
-"""NDF normalization: make ∫∫_disk p dx dy = 1 (DESIGN §2), reporting scale and integral.
+"""NDF normalization: ∫ p(h)(n·h) dω = 1 for the p the renderers sample; scale and integral.
 
-Under the orthographic projection dω = dx dy / (n·h), so ∫ p(h)(n·h) dω = 1 is the plain
-disk integral of the texels. Modes:
+Under the orthographic projection of `projection.py`, dω = dx dy / (n·h), so the condition is
+∫_disk p dx dy = 1, taken over the function the renderers actually sample (the bilinear
+interpolant of the texels, 0 outside the disk), exactly, by the weights of `weights.py`.
+Modes:
   luminance   one scale for all channels, from Rec. 709 luminance (keeps a tint);
   per-channel each channel integrates to 1 on its own;
   none        the raw bitmap, as in the seed; brightness comes from ks.
+The largest texel a normalized NDF may hold is MAX_PEAK, so that every GL evaluation stays
+finite in float32 (only `none` can reach it, with a float image of huge values).
 """
 
 from __future__ import annotations
@@ -15,10 +19,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import InputError
-from .projection import disk_mask, disk_row_spans, texel_area
+from .projection import disk_row_spans
+from .weights import disk_weights
 
 LUMINANCE_WEIGHTS = np.array([0.2126, 0.7152, 0.0722])
 NORMALIZE_MODES = ("luminance", "per-channel", "none")
+# ks ≤ 1e6 (material.MAX_COEFFICIENT) times S·(n·l) ≤ Li/(π ε²) ≈ 3.2e13 for Li ≤ 1e6
+# (shading.py) times p ≤ 1e18 is 3.2e37, summed over 4 lights still below float32's 3.4e38.
+MAX_PEAK = 1e18
 
 
 @dataclass(frozen=True)
@@ -26,7 +34,8 @@ class NormalizedNDF:
     """A normalized NDF: H×W×3 float64 texels (0 outside the disk) and how they were made.
 
     `scale` multiplies the raw texels (3 values, equal except in per-channel mode);
-    `integral` is the raw disk integral the scale came from (luminance, or per channel).
+    `integral` is the raw disk integral of the sampled NDF the scale came from (luminance,
+    or per channel).
     """
 
     data: np.ndarray
@@ -43,8 +52,8 @@ class NormalizedNDF:
 def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.image") -> NormalizedNDF:
     """Normalize an H×W or H×W×3 raw NDF; errors name `field`.
 
-    Three passes over the image: a matrix-vector product with the disk mask gives the
-    channel integrals (and propagates any NaN/Inf, anywhere, since 0·Inf is NaN), a min
+    Three passes over the image: a matrix-vector product with the sampling weights gives
+    the channel integrals (and propagates any NaN/Inf, anywhere, since 0·Inf is NaN), a min
     finds negatives, and one scaled copy zeroes the texels outside the disk row by row.
     """
     if mode not in NORMALIZE_MODES:
@@ -58,7 +67,7 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
     height, width = raw.shape[:2]
     flat = np.ascontiguousarray(raw).reshape(-1, 3)
     with np.errstate(invalid="ignore", over="ignore"):
-        channel_sums = (_disk_weights(height, width) @ flat) * texel_area(height, width)
+        channel_sums = _flat_weights(height, width) @ flat
     if not np.all(np.isfinite(channel_sums)):
         raise InputError("NDF image contains NaN or Inf values", field)
     if flat.min() < 0:
@@ -81,12 +90,14 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
     for row, (start, stop) in enumerate(disk_row_spans(height, width)):
         data[row, :start] = 0.0
         data[row, stop:] = 0.0
+    peak = float(data.max())
+    if peak > MAX_PEAK:
+        raise InputError(f"NDF peak {peak:.3g} is above {MAX_PEAK:.0e}, where GL float32 shading would "
+                         f"overflow (normalize: {mode}); use luminance or per-channel, or scale the image", field)
     return NormalizedNDF(data=data, scale=scale, integral=integral, mode=mode)
 
 
 @functools.lru_cache(maxsize=16)
-def _disk_weights(height: int, width: int) -> np.ndarray:
-    """The disk mask as a flat float64 vector, for the integral's matrix-vector product."""
-    weights = disk_mask(height, width).astype(np.float64).ravel()
-    weights.flags.writeable = False
-    return weights
+def _flat_weights(height: int, width: int) -> np.ndarray:
+    """The sampling weights as a flat vector, for the integral's matrix-vector product."""
+    return np.ascontiguousarray(disk_weights(height, width)).ravel()

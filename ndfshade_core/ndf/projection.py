@@ -45,11 +45,6 @@ def disk_row_spans(height: int, width: int) -> tuple[tuple[int, int], ...]:
     return tuple(spans)
 
 
-def texel_area(height: int, width: int) -> float:
-    """Area of one texel in (x, y): (2/W)(2/H), the dx dy of the normalization integral."""
-    return (2.0 / width) * (2.0 / height)
-
-
 def half_vector_from_xy(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Local half vector (x, y, sqrt(1-x²-y²)) for points in the disk (z clamped at 0)."""
     z = np.sqrt(np.clip(1.0 - x * x - y * y, 0.0, None))

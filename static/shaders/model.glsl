@@ -132,10 +132,12 @@ vec2 ndfCoords(vec3 h, vec3 t, vec3 b) {
     return vec2(dot(h, t), dot(h, b));
 }
 #else
-// The isotropic shortcut (ndf.symmetry): p depends on n.h only and is looked up at
-// (sqrt(1 - (n.h)^2), 0); chosen only where ndf.symmetry.is_isotropic holds.
-vec2 ndfCoordsIsotropic(float nh) {
-    return vec2(sqrt(max(1.0 - nh * nh, 0.0)), 0.0);
+// The isotropic shortcut (ndf/symmetry.py): p depends on n.h only and is looked up at
+// (r, 0), r = |n x h| = sin of the angle between n and h. The cross product keeps r exact
+// near h = n, where sqrt(1 - (n.h)^2) loses its digits to cancellation (Filament's
+// D_GGX uses the same form). Chosen only where ndf.symmetry.is_isotropic holds.
+vec2 ndfCoordsIsotropic(vec3 n, vec3 h) {
+    return vec2(length(cross(n, h)), 0.0);
 }
 #endif
 

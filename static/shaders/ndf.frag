@@ -68,7 +68,7 @@ void main() {
 #ifdef ANISOTROPIC
         vec2 xy = ndfCoords(h.xyz, t, b);
 #else
-        vec2 xy = ndfCoordsIsotropic(nh);
+        vec2 xy = ndfCoordsIsotropic(n, h.xyz);
 #endif
 #endif
         if (any(greaterThan(factor, vec3(0.0)))) {

@@ -49,7 +49,7 @@ void main() {
 #ifdef TIER_VERTEX
     vec3 n = safeNormalize(normal);
     vec3 v = safeNormalize(u_eye - position);
-#if defined(NDF_COORDS_PER_VERTEX) && defined(ANISOTROPIC)
+#ifdef NDF_COORDS_PER_VERTEX
 #ifdef TANGENT_FROM_UV
     vec3 t = axisTangent(n, tangentOrAxis(n, tangent, u_tangent_axis));
 #else
@@ -61,12 +61,7 @@ void main() {
         vec3 l = lightDirection(u_light_vector[i], position);
         v_specular[i] = specularFactor(n, l, v, u_light_radiance[i], MATERIAL_F0);
 #ifdef NDF_COORDS_PER_VERTEX
-        vec3 h = halfVector(l, v).xyz;
-#ifdef ANISOTROPIC
-        v_ndf_coords[i] = ndfCoords(h, t, b);
-#else
-        v_ndf_coords[i] = ndfCoordsIsotropic(dot(n, h));
-#endif
+        v_ndf_coords[i] = ndfCoords(halfVector(l, v).xyz, t, b);  // the seed's (h.t, h.b)
 #endif
     }
 #endif

@@ -22,6 +22,9 @@
 #if defined(VERTEX_NDF_COORDS) && !defined(TIER_VERTEX)
 #error VERTEX_NDF_COORDS needs TIER_VERTEX
 #endif
+#if defined(VERTEX_NDF_COORDS) && !defined(ANISOTROPIC)
+#error VERTEX_NDF_COORDS needs ANISOTROPIC (the seed's per-vertex coordinates are h.t, h.b)
+#endif
 #if defined(TIER_NDF) && (defined(SHADOWING) || defined(FRESNEL) || defined(CLAMP_S))
 #error TIER_NDF drops S, so SHADOWING FRESNEL CLAMP_S do not apply
 #endif

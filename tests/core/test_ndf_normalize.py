@@ -4,15 +4,56 @@ import numpy as np
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.ndf import disk_mask, normalize_ndf, pixel_centres, presets, sample_bilinear, texel_area
+from ndfshade_core.ndf import disk_mask, normalize_ndf, pixel_centres, presets, sample_bilinear
+from ndfshade_core.ndf.normalize import LUMINANCE_WEIGHTS, MAX_PEAK
 from ndfshade_core.ndf.projection import half_vector_from_xy, texture_coords
+from ndfshade_core.ndf.weights import disk_weights
+
+from .oracle import bilinear
 
 SHAPES = [(7, 7), (8, 8), (5, 9), (64, 33), (1, 1), (2, 2)]
 
 
 def disk_integral(data: np.ndarray) -> np.ndarray:
+    """Per channel, Σ w·p: the exact disk integral of the bilinear interpolant (weights.py)."""
     h, w = data.shape[:2]
-    return data[disk_mask(h, w)].sum(axis=0) * texel_area(h, w)
+    return np.einsum("ij,ijc->c", disk_weights(h, w), data * disk_mask(h, w)[..., None])
+
+
+def hemisphere_integral(data: np.ndarray, steps: int = 1536) -> float:
+    """∫ p(h) (n·h) dω of the luminance of the *sampled* NDF over the hemisphere.
+
+    Independent of weights.py and of the projection's dω = dx dy / (n·h): a midpoint rule in
+    (θ, φ) with dω = sin θ dθ dφ, p read through the oracle's own bilinear filter (clamp to
+    edge) with the texels outside the disk zeroed, as the renderers see them.
+    """
+    h, w = data.shape[:2]
+    texels = (data * disk_mask(h, w)[..., None]) @ LUMINANCE_WEIGHTS
+    theta = (np.arange(steps) + 0.5) * (np.pi / 2) / steps
+    phi = (np.arange(4 * steps) + 0.5) * (2 * np.pi) / (4 * steps)
+    total = 0.0
+    for row in np.array_split(np.arange(steps), 8):
+        t, p = np.meshgrid(theta[row], phi, indexing="ij")
+        x, y = (np.sin(t) * np.cos(p)).ravel(), (np.sin(t) * np.sin(p)).ravel()
+        value = bilinear(texels[..., None], x, y)[:, 0]
+        total += float((value * (np.cos(t) * np.sin(t)).ravel()).sum())
+    return total * (np.pi / 2 / steps) * (2 * np.pi / (4 * steps))
+
+
+def rim_only(size: int) -> np.ndarray:
+    """Only the outermost ring of disk texels painted: all its mass sits where the
+    interpolant blends with the zeroed outside."""
+    x, y = pixel_centres(size, size)
+    r = np.sqrt(x * x + y * y)
+    return np.repeat(((r <= 1.0) & (r > 1.0 - 2.0 / size)).astype(float)[..., None], 3, axis=2)
+
+
+@pytest.mark.parametrize("size", [32, 128, 256])
+@pytest.mark.parametrize("make", [presets.velvet, rim_only, lambda size: presets.beckmann(size, 0.3)],
+                         ids=["velvet", "rim-only", "beckmann"])
+def test_the_sampled_ndf_integrates_to_one_over_the_hemisphere(make, size):
+    result = normalize_ndf(make(size), "luminance")
+    assert hemisphere_integral(result.data) == pytest.approx(1.0, abs=1e-3)
 
 
 @pytest.mark.parametrize("shape", SHAPES)
@@ -110,12 +151,19 @@ def test_single_texel_normalizes_above_half_float_max():
 
 
 def test_outermost_ring_only_is_valid():
-    h = w = 64
-    x, y = pixel_centres(h, w)
-    r = np.sqrt(x * x + y * y)
-    ring = ((r <= 1.0) & (r > 1.0 - 2.0 / w)).astype(float)
-    result = normalize_ndf(ring)
+    result = normalize_ndf(rim_only(64))
     assert disk_integral(result.data)[0] == pytest.approx(1.0, abs=1e-9)
+
+
+def test_a_huge_none_mode_peak_is_refused_before_gl_overflows_float32():
+    raw = np.zeros((8, 8, 3))
+    raw[4, 4] = 1e300
+    with pytest.raises(InputError) as error:
+        normalize_ndf(raw, "none")
+    assert error.value.field == "ndf.image" and "above 1e+18" in str(error.value)
+    raw[4, 4] = MAX_PEAK
+    assert normalize_ndf(raw, "none").peak == MAX_PEAK
+    assert normalize_ndf(raw * 1e10, "luminance").peak < 1e3   # normalizing modes scale it down
 
 
 @pytest.mark.parametrize("raw,message", [

@@ -50,7 +50,7 @@ def test_the_full_variant_has_every_term():
     ({"shadowing": False}, {"vgrooveShadowing"}),
     ({"tier": "ndf"}, {"sFactor", "schlickFresnel", "vgrooveShadowing", "u_f0", "v_specular"}),
     ({"anisotropic": False}, {"tangent", "v_tangent", "axisTangent", "tangentOrAxis", "u_tangent_axis",
-                              "ndfCoords", "cross"}),
+                              "ndfCoords"}),
     ({"tangent_from_uv": False}, {"tangent", "v_tangent", "tangentOrAxis"}),
     ({"diffuse_texture": False}, {"uv", "v_uv", "u_diffuse_texture"}),
     ({"tier": "vertex", "vertex_ndf_coords": True}, {"v_tangent", "ndfCoordsIsotropic"}),

@@ -77,6 +77,8 @@ def test_switches_that_cannot_apply_are_normalized_away():
     assert ShaderVariant(tier="pixel", vertex_ndf_coords=True).vertex_ndf_coords is False
     isotropic = ShaderVariant(anisotropic=False, tangent_from_uv=True)
     assert isotropic.tangent_from_uv is False and "tangent" not in isotropic.attributes
+    # the seed's per-vertex coordinates are (h·t, h·b): they bring the tangent frame along
+    assert ShaderVariant(tier="vertex", vertex_ndf_coords=True, anisotropic=False).anisotropic is True
     assert ShaderVariant(tier="ndf", shadowing=True) == ShaderVariant(tier="ndf", shadowing=False)
 
 

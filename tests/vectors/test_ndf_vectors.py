@@ -1,9 +1,12 @@
 """The shared NDF normalization vectors: the Python core must reproduce every case.
 
 `ndf_normalization.json` holds PNG inputs (base64) with the decode encoding and
-normalization mode, and the expected scale, integral, peak and a few texels (or the
-expected error). It also holds each preset's texels and isotropy error at 32², so the
-browser's ports of `ndf.presets` and `ndf.symmetry` are checked too. `node --test tests/js/`
+normalization mode, and the expected scale, integral, peak, a few texels and the isotropy
+verdict (or the expected error). Among them a round lobe with one painted glint, which the
+isotropy rule must keep anisotropic, and a rim-only NDF. It also holds each preset's texels
+and isotropy error at 32², so the browser's ports of `ndf.presets` and `ndf.symmetry` are
+checked too. Python and JS agree to RELATIVE_TOLERANCE = 1e-12 (not bit for bit: their
+sums run in different orders). `node --test tests/js/`
 checks the same file against the browser's port in `static/js/ndf/`. Regenerate after a deliberate change with
 `python tests/vectors/test_ndf_vectors.py --write`.
 """
@@ -22,8 +25,9 @@ import pytest
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.ndf import decode_ndf_bytes, normalize_ndf
-from ndfshade_core.ndf.presets import PRESETS
-from ndfshade_core.ndf.symmetry import isotropy_error
+from ndfshade_core.ndf.presets import PRESETS, beckmann
+from ndfshade_core.ndf.projection import pixel_centres
+from ndfshade_core.ndf.symmetry import is_isotropic, isotropy_error
 
 VECTOR_FILE = Path(__file__).with_name("ndf_normalization.json")
 RELATIVE_TOLERANCE = 1e-12
@@ -40,6 +44,28 @@ def _blob(size: int, centre: tuple[float, float], sigma: float, peak: int, colou
     y, x = np.mgrid[0:size, 0:size]
     g = np.exp(-((x - centre[0]) ** 2 + (y - centre[1]) ** 2) / (2 * sigma ** 2))
     return np.round(g[:, :, None] * np.asarray(colour) * peak).astype(np.int64)
+
+
+GLINT_CASE = "round lobe with a painted glint (anisotropic)"
+RIM_CASE = "rim only"
+
+
+def glint_on_lobe(size: int = 128) -> np.ndarray:
+    """A round Beckmann lobe (peak 0.2) plus one sharp glint at the texel centre nearest
+    (0.4, 0.26), about 4× the lobe's peak and under 1 % of its mass: the case a relative-L1
+    isotropy rule erased. Greyscale 16-bit values."""
+    lobe = beckmann(size, 0.35)[..., 0]
+    lobe = lobe / lobe.max() * 0.2
+    x, y = pixel_centres(size, size)
+    j, i = int(round((0.4 + 1) * size / 2 - 0.5)), int(round((1 - 0.26) * size / 2 - 0.5))
+    glint = 0.8 * np.exp(-((x - x[i, j]) ** 2 + (y - y[i, j]) ** 2) / (2 * 0.01 ** 2))
+    return np.round(np.clip(lobe + glint, 0.0, 1.0) * 65535).astype(np.int64)
+
+
+def _rim(size: int = 32) -> np.ndarray:
+    x, y = pixel_centres(size, size)
+    r = np.sqrt(x * x + y * y)
+    return (((r <= 1.0) & (r > 1.0 - 2.0 / size)) * 255).astype(np.int64)
 
 
 def _inputs() -> list[dict]:
@@ -67,6 +93,8 @@ def _inputs() -> list[dict]:
         {"name": "odd 7x5 disk mask", "png": _png(odd, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
         {"name": "single texel of 512x512 (peak 65536)", "png": _png(single, greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
         {"name": "palette with tRNS", "png": _png(palette_indices, palette=palette, bitdepth=8), "encoding": "linear", "mode": "luminance"},
+        {"name": GLINT_CASE, "png": _png(glint_on_lobe(), greyscale=True, bitdepth=16), "encoding": "linear", "mode": "luminance"},
+        {"name": RIM_CASE, "png": _png(_rim(), greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
         {"name": "empty", "png": _png(np.zeros((8, 8), dtype=np.int64), greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
         {"name": "painted only outside the disk", "png": _png(corners, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
         {"name": "per-channel with dead channels", "png": _png(red_only, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "per-channel"},
@@ -92,6 +120,7 @@ def expected_for(case: dict) -> dict:
         "width": result.data.shape[1], "height": result.data.shape[0],
         "scale": list(result.scale), "integral": list(result.integral), "peak": result.peak,
         "texels": [{"row": r, "col": c, "rgb": result.data[r, c].tolist()} for r, c in _probe_texels(result.data)],
+        "isotropy_error": isotropy_error(result.data), "isotropic": is_isotropic(result.data),
     }
 
 
@@ -105,7 +134,7 @@ def preset_vectors() -> dict:
     for name, make in PRESETS.items():
         data = make(PRESET_SIZE)
         out[name] = {"texels": [{"row": r, "col": c, "rgb": data[r, c].tolist()} for r, c in PRESET_TEXELS],
-                     "isotropy_error": isotropy_error(data)}
+                     "isotropy_error": isotropy_error(data), "isotropic": is_isotropic(data)}
     return out
 
 
@@ -129,6 +158,7 @@ VECTORS = json.loads(VECTOR_FILE.read_text()) if VECTOR_FILE.exists() else {"cas
 def test_vector_file_covers_every_case() -> None:
     assert [c["name"] for c in VECTORS["cases"]] == [c["name"] for c in _inputs()]
     assert sum("error" in c["expected"] for c in VECTORS["cases"]) == 3
+    assert all("isotropic" in c["expected"] for c in VECTORS["cases"] if "error" not in c["expected"])
 
 
 @pytest.mark.parametrize("case", VECTORS["cases"], ids=lambda c: c["name"])
@@ -148,6 +178,15 @@ def test_python_core_matches_vector(case: dict) -> None:
     for texel in expected["texels"]:
         got = result.data[texel["row"], texel["col"]]
         assert all(_close(a, b) for a, b in zip(got, texel["rgb"])), texel
+    assert abs(isotropy_error(result.data) - expected["isotropy_error"]) <= 1e-9
+    assert is_isotropic(result.data) == expected["isotropic"]
+
+
+def test_the_glint_keeps_the_tangent_frame_and_a_round_blob_does_not_need_it() -> None:
+    cases = {c["name"]: c["expected"] for c in VECTORS["cases"]}
+    assert cases[GLINT_CASE]["isotropic"] is False and cases[GLINT_CASE]["isotropy_error"] > 0.5
+    assert cases["grey8 none"]["isotropic"] is True          # a round blob centred on a texel
+    assert not VECTORS["presets"]["silk"]["isotropic"]
 
 
 def test_presets_and_isotropy_match_vectors() -> None:
@@ -157,6 +196,7 @@ def test_presets_and_isotropy_match_vectors() -> None:
         for texel in expected["texels"]:
             assert np.allclose(data[texel["row"], texel["col"]], texel["rgb"], rtol=1e-12, atol=0), name
         assert _close(isotropy_error(data), expected["isotropy_error"]), name
+        assert is_isotropic(data) == expected["isotropic"], name
 
 
 if __name__ == "__main__":

@@ -13,23 +13,26 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
  * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords }, with the switches that
  * cannot apply dropped (the ndf tier has no S, so no G, F or clamp; per-vertex NDF
- * coordinates exist only in the vertex tier; UV tangents only for anisotropic NDFs).
+ * coordinates exist only in the vertex tier and imply the tangent frame, being the seed's
+ * projected (h·t, h·b); UV tangents only with the tangent frame).
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
   shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
   const dropS = tier === "ndf";
+  const perVertexCoords = tier === "vertex" && Boolean(vertexNdfCoords);
+  const frame = Boolean(anisotropic) || perVertexCoords;
   return {
     tier,
     lights,
-    anisotropic: Boolean(anisotropic),
-    tangentFromUv: Boolean(anisotropic && tangentFromUv),
+    anisotropic: frame,
+    tangentFromUv: frame && Boolean(tangentFromUv),
     diffuseTexture: Boolean(diffuseTexture),
     shadowing: !dropS && Boolean(shadowing),
     fresnel: !dropS && Boolean(fresnel),
     clampS: !dropS && Boolean(clampS),
-    vertexNdfCoords: tier === "vertex" && Boolean(vertexNdfCoords),
+    vertexNdfCoords: perVertexCoords,
   };
 }
 

@@ -1,13 +1,17 @@
 /**
- * NDF normalization identical to `ndfshade_core.ndf.normalize` (DESIGN §2): texels
- * outside the unit disk are zeroed and the disk integral Σ raw · (2/W)(2/H) is made 1.
+ * NDF normalization identical to `ndfshade_core.ndf.normalize`: texels outside the unit
+ * disk are zeroed and the disk integral of what the renderers sample (the bilinear
+ * interpolant, Σ w · raw with the weights of ./weights.js) is made 1.
  * Modes: luminance (Rec. 709, one scale), per-channel, none. A zero integral is an error.
  */
 
-import { diskMask, texelArea } from "./projection.js";
+import { diskMask } from "./projection.js";
+import { diskWeights } from "./weights.js";
 
 export const LUMINANCE_WEIGHTS = [0.2126, 0.7152, 0.0722];
 export const NORMALIZE_MODES = ["luminance", "per-channel", "none"];
+/** The largest normalized texel: GL float32 shading stays finite below it (see normalize.py). */
+export const MAX_PEAK = 1e18;
 
 /** An NDF that cannot be normalized (empty, a dead channel, bad values), with its field. */
 export class NdfError extends Error {
@@ -20,7 +24,8 @@ export class NdfError extends Error {
 /**
  * Normalize raw linear RGB texels (Float64Array/Float32Array, H×W×3 row-major).
  * Returns { data: Float64Array H×W×3 (0 outside the disk), scale [3], integral [3], mode, peak }.
- * Sums are float64 like numpy's (summation order differs: agreement ~1e-12 relative).
+ * Sums are float64 like numpy's; the summation order differs, so the two agree to a 1e-12
+ * relative tolerance (tests/vectors/ndf_normalization.json), not bit for bit.
  */
 export function normalizeNdf(raw, width, height, mode = "luminance") {
   if (!NORMALIZE_MODES.includes(mode)) {
@@ -28,17 +33,17 @@ export function normalizeNdf(raw, width, height, mode = "luminance") {
   }
   if (raw.length !== width * height * 3) throw new NdfError(`NDF must be ${width}×${height}×3 values, got ${raw.length}`);
   const inside = diskMask(height, width);
+  const weights = diskWeights(height, width);
   const sums = [0, 0, 0];
   for (let p = 0; p < width * height; p++) {
     for (let c = 0; c < 3; c++) {
       const v = raw[p * 3 + c];
       if (!Number.isFinite(v)) throw new NdfError("NDF image contains NaN or Inf values");
       if (v < 0) throw new NdfError("NDF image contains negative values");
-      if (inside[p]) sums[c] += v;
+      if (inside[p]) sums[c] += weights[p] * v;
     }
   }
-  const area = texelArea(height, width);
-  const channelIntegrals = sums.map((s) => s * area);
+  const channelIntegrals = sums;
   let integral;
   let scale;
   if (mode === "per-channel") {
@@ -63,6 +68,9 @@ export function normalizeNdf(raw, width, height, mode = "luminance") {
       data[p * 3 + c] = v;
       if (v > peak) peak = v;
     }
+  }
+  if (peak > MAX_PEAK) {
+    throw new NdfError(`NDF peak ${peak.toPrecision(3)} is above ${MAX_PEAK.toExponential(0)}, where GL float32 shading would overflow (normalize: ${mode}); use luminance or per-channel, or scale the image`);
   }
   return { data, scale, integral, mode, peak };
 }

@@ -28,5 +28,3 @@ export function diskMask(height, width) {
   return mask;
 }
 
-/** Area (2/W)(2/H) of one texel in disk coordinates. */
-export const texelArea = (height, width) => (2 / width) * (2 / height);

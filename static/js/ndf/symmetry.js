@@ -1,18 +1,21 @@
 /**
- * The isotropy rule of `ndfshade_core.ndf.symmetry`: the relative L1 change of the NDF
- * when looked up at (r, 0), r = sqrt(x² + y²). Below 1 % the renderers may drop tangents.
+ * The isotropy rule of `ndfshade_core.ndf.symmetry`: the largest change, relative to the
+ * peak, that looking the NDF up at (r, 0), r = sqrt(x² + y²), makes at any texel centre in
+ * the disk. At most 1 % of the peak and the renderers may drop tangents; a maximum, so a
+ * painted glint taller than that always keeps the tangent frame.
  */
 
 import { centreX, centreY } from "./projection.js";
 import { sampleBilinear } from "./sampling.js";
 
 export const ISOTROPY_TOLERANCE = 0.01;
+export const ISOTROPY_MODES = ["auto", "anisotropic"];
 
-/** Σ_disk |p(x, y) − p(r, 0)| / Σ_disk p for H×W×3 texels (0 for an empty NDF). */
+/** max_disk |p(x, y) − p(r, 0)| / max_disk p for H×W×3 texels (0 for an empty NDF). */
 export function isotropyError(data, width, height) {
   const radial = new Float64Array(3);
-  let diff = 0;
-  let total = 0;
+  let worst = 0;
+  let peak = 0;
   for (let i = 0; i < height; i++) {
     const y = centreY(i, height);
     for (let j = 0; j < width; j++) {
@@ -21,13 +24,17 @@ export function isotropyError(data, width, height) {
       sampleBilinear(data, width, height, 3, Math.sqrt(x * x + y * y), 0, radial);
       for (let c = 0; c < 3; c++) {
         const v = data[(i * width + j) * 3 + c];
-        total += v;
-        diff += Math.abs(v - radial[c]);
+        if (v > peak) peak = v;
+        const d = Math.abs(v - radial[c]);
+        if (d > worst) worst = d;
       }
     }
   }
-  return total > 0 ? diff / total : 0;
+  return peak > 0 ? worst / peak : 0;
 }
 
-/** True when the isotropic shortcut changes the NDF by less than `tolerance`. */
-export const isIsotropic = (data, width, height, tolerance = ISOTROPY_TOLERANCE) => isotropyError(data, width, height) < tolerance;
+/** True when the isotropic shortcut changes no texel by more than `tolerance` × peak. */
+export const isIsotropic = (data, width, height, tolerance = ISOTROPY_TOLERANCE) => isotropyError(data, width, height) <= tolerance;
+
+/** Whether a render needs the tangent frame: the material asks for it, or the NDF is not isotropic. */
+export const needsTangentFrame = (isotropy, isotropicNdf) => isotropy === "anisotropic" || !isotropicNdf;
