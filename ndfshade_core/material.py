@@ -22,6 +22,7 @@ from .errors import InputError
 from .fields import read_bool, read_str, read_vec3, require_object
 from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
 from .ndf.io import DEFAULT_MAX_PIXELS, ENCODINGS, PNG_MAGIC
+from .ndf.symmetry import ISOTROPY_MODES
 
 MATERIAL_FORMAT = "ndfshade.material/1"
 MAX_NAME_LENGTH = 200
@@ -31,7 +32,7 @@ TANGENT_SOURCES = ("axis", "uv")
 
 _TOP_FIELDS = {"format", "name", "ka", "kd", "ks", "f0", "shadowing", "fresnel", "ndf",
                "diffuse_texture", "tangent"}
-_NDF_FIELDS = {"image", "normalize", "encoding"}
+_NDF_FIELDS = {"image", "normalize", "encoding", "isotropy"}
 _TANGENT_FIELDS = {"source", "axis"}
 
 
@@ -49,21 +50,28 @@ class Material:
     fresnel: bool = True
     ndf_normalize: str = "luminance"
     ndf_encoding: str = "linear"
+    ndf_isotropy: str = "auto"
     diffuse_texture: bytes | None = None
     tangent_source: str = "axis"
     tangent_axis: tuple[float, float, float] = (0.0, 1.0, 0.0)
     max_pixels: int = field(default=DEFAULT_MAX_PIXELS, compare=False)
 
     def to_json(self) -> dict[str, Any]:
-        """The material as JSON with every image embedded as a data URI."""
+        """The material as JSON with every image embedded as a data URI.
+
+        `ndf.isotropy` appears only when it is not the default "auto", so materials that never
+        set it keep the content ids they had before the field existed.
+        """
+        ndf = {"image": self._embedded_ndf(), "normalize": self.ndf_normalize, "encoding": self.ndf_encoding}
+        if self.ndf_isotropy != "auto":
+            ndf["isotropy"] = self.ndf_isotropy
         return {
             "format": MATERIAL_FORMAT,
             "name": self.name,
             "ka": list(self.ka), "kd": list(self.kd), "ks": list(self.ks), "f0": list(self.f0),
             "shadowing": self.shadowing,
             "fresnel": self.fresnel,
-            "ndf": {"image": self._embedded_ndf(), "normalize": self.ndf_normalize,
-                    "encoding": self.ndf_encoding},
+            "ndf": ndf,
             "diffuse_texture": None if self.diffuse_texture is None else encode_image_uri(self.diffuse_texture),
             "tangent": {"source": self.tangent_source, "axis": list(self.tangent_axis)},
         }
@@ -130,6 +138,7 @@ def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEF
         fresnel=read_bool(obj.get("fresnel", defaults.fresnel), "fresnel"),
         ndf_normalize=read_str(ndf.get("normalize", defaults.ndf_normalize), "ndf.normalize", 20, NORMALIZE_MODES),
         ndf_encoding=read_str(ndf.get("encoding", defaults.ndf_encoding), "ndf.encoding", 20, ENCODINGS),
+        ndf_isotropy=read_str(ndf.get("isotropy", defaults.ndf_isotropy), "ndf.isotropy", 20, ISOTROPY_MODES),
         diffuse_texture=None if obj.get("diffuse_texture") is None
         else read_image(obj["diffuse_texture"], "diffuse_texture", base_dir),
         tangent_source=read_str(tangent.get("source", defaults.tangent_source), "tangent.source", 10, TANGENT_SOURCES),

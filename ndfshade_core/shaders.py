@@ -48,7 +48,9 @@ class ShaderVariant:
     """What one program evaluates; construction normalizes switches that cannot apply.
 
     tier ndf drops S, so shadowing, fresnel and clamp_s are off there; vertex_ndf_coords
-    exists only in the vertex tier; tangent_from_uv only for an anisotropic NDF.
+    exists only in the vertex tier, and implies the tangent frame (the seed's per-vertex
+    coordinates are the projected (h·t, h·b), whatever the NDF's symmetry); tangent_from_uv
+    only with the tangent frame.
     """
 
     tier: str = "pixel"
@@ -71,12 +73,15 @@ class ShaderVariant:
             if switch.type in ("bool", bool) and not isinstance(getattr(self, switch.name), bool):
                 raise InputError("must be true or false", switch.name)
         drop_s = self.tier == "ndf"
+        vertex_ndf_coords = self.vertex_ndf_coords and self.tier == "vertex"
+        anisotropic = self.anisotropic or vertex_ndf_coords
         normalized = {
             "shadowing": self.shadowing and not drop_s,
             "fresnel": self.fresnel and not drop_s,
             "clamp_s": self.clamp_s and not drop_s,
-            "vertex_ndf_coords": self.vertex_ndf_coords and self.tier == "vertex",
-            "tangent_from_uv": self.tangent_from_uv and self.anisotropic,
+            "vertex_ndf_coords": vertex_ndf_coords,
+            "anisotropic": anisotropic,
+            "tangent_from_uv": self.tangent_from_uv and anisotropic,
         }
         for name, value in normalized.items():
             object.__setattr__(self, name, bool(value))
@@ -116,7 +121,8 @@ def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
                 mesh: "MeshData | None" = None) -> ShaderVariant:
     """The variant a render of `material` on `scene` (and `mesh`) needs.
 
-    Tangents only for an anisotropic NDF (`ndf.symmetry.is_isotropic`); the diffuse texture
+    Tangents for an anisotropic NDF (`ndf.symmetry.is_isotropic`) and for a material whose
+    `ndf.isotropy` is "anisotropic"; the diffuse texture
     path only when the material has one and the mesh has UVs (as the reference tier does).
     """
     terms = options.terms(material)
@@ -128,7 +134,7 @@ def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
         fresnel=terms.fresnel,
         clamp_s=terms.clamp_s,
         vertex_ndf_coords=options.vertex_ndf_coords,
-        anisotropic=not ndf_is_isotropic(material),
+        anisotropic=material.ndf_isotropy == "anisotropic" or not ndf_is_isotropic(material),
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
     )

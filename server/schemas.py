@@ -12,6 +12,7 @@ from ndfshade_core.material import MATERIAL_FORMAT, TANGENT_SOURCES, Material
 from ndfshade_core.ndf import NORMALIZE_MODES
 from ndfshade_core.ndf.io import ENCODINGS
 from ndfshade_core.ndf.presets import beckmann
+from ndfshade_core.ndf.symmetry import ISOTROPY_MODES
 from ndfshade_core.scene import MAX_LIGHTS
 from ndfshade_core.shading import TIERS
 
@@ -34,7 +35,8 @@ MATERIAL_SCHEMA = {
         "ndf": {"type": "object", "required": ["image"], "additionalProperties": False, "properties": {
             "image": _PNG_URI,
             "normalize": {"type": "string", "enum": list(NORMALIZE_MODES)},
-            "encoding": {"type": "string", "enum": list(ENCODINGS)}}},
+            "encoding": {"type": "string", "enum": list(ENCODINGS)},
+            "isotropy": {"type": "string", "enum": list(ISOTROPY_MODES)}}},
         "diffuse_texture": {"anyOf": [_PNG_URI, {"type": "null"}]},
         "tangent": {"type": "object", "additionalProperties": False, "properties": {
             "source": {"type": "string", "enum": list(TANGENT_SOURCES)}, "axis": _VEC3}},

@@ -21,6 +21,7 @@ export const DEFAULT_PARAMETERS = Object.freeze({
   shadowing: true,
   fresnel: true,
   normalize: "luminance",
+  isotropy: "auto",
   tangentSource: "axis",
   tangentAxis: [0, 1, 0],
 });
@@ -69,7 +70,11 @@ export async function materialToJson(params, ndf, diffusePng = null) {
     ka: [...params.ka], kd: [...params.kd], ks: [...params.ks], f0: [...params.f0],
     shadowing: params.shadowing,
     fresnel: params.fresnel,
-    ndf: { image: pngDataUri(await encodeNdfPng(ndf)), normalize: params.normalize, encoding: "linear" },
+    ndf: {
+      image: pngDataUri(await encodeNdfPng(ndf)), normalize: params.normalize, encoding: "linear",
+      // omitted at its default, as the core's Material.to_json does (content ids stay put)
+      ...(params.isotropy && params.isotropy !== "auto" ? { isotropy: params.isotropy } : {}),
+    },
     diffuse_texture: diffusePng ? pngDataUri(diffusePng) : null,
     tangent: { source: params.tangentSource, axis: [...params.tangentAxis] },
   };
@@ -86,6 +91,7 @@ export async function materialFromJson(json) {
     shadowing: json.shadowing ?? d.shadowing,
     fresnel: json.fresnel ?? d.fresnel,
     normalize: ndfSpec.normalize ?? d.normalize,
+    isotropy: ndfSpec.isotropy ?? d.isotropy,
     tangentSource: json.tangent?.source ?? d.tangentSource,
     tangentAxis: json.tangent?.axis ?? [...d.tangentAxis],
   };

@@ -56,6 +56,17 @@ def test_same_pixels_same_id_different_ndf_different_id():
     assert renamed.content_id() != material.content_id()
 
 
+def test_isotropy_override_round_trips_and_its_default_leaves_ids_alone():
+    plain = parse_material(document())
+    auto = parse_material(document(ndf={"image": URI, "isotropy": "auto"}))
+    forced = parse_material(document(ndf={"image": URI, "isotropy": "anisotropic"}))
+    assert plain.ndf_isotropy == auto.ndf_isotropy == "auto" and forced.ndf_isotropy == "anisotropic"
+    # "auto" is omitted from the JSON, so materials saved before the field keep their ids
+    assert "isotropy" not in plain.to_json()["ndf"] and auto.content_id() == plain.content_id()
+    assert forced.to_json()["ndf"]["isotropy"] == "anisotropic" and forced.content_id() != plain.content_id()
+    assert parse_material(json.loads(json.dumps(forced.to_json()))) == forced
+
+
 @pytest.mark.parametrize("overrides,field", [
     ({"colour": 1}, "colour"),
     ({"format": "ndfshade.material/2"}, "format"),
@@ -71,6 +82,8 @@ def test_same_pixels_same_id_different_ndf_different_id():
     ({"ndf": {"image": URI, "extra": 1}}, "ndf.extra"),
     ({"ndf": {"image": URI, "normalize": "max"}}, "ndf.normalize"),
     ({"ndf": {"image": URI, "encoding": "gamma"}}, "ndf.encoding"),
+    ({"ndf": {"image": URI, "isotropy": "isotropic"}}, "ndf.isotropy"),
+    ({"ndf": {"image": URI, "isotropy": True}}, "ndf.isotropy"),
     ({"ndf": {"image": "data:image/gif;base64,AAAA"}}, "ndf.image"),
     ({"ndf": {"image": "data:image/png;base64,@@@"}}, "ndf.image"),
     ({"ndf": {"image": "data:image/png;base64," + base64.b64encode(b"hello").decode()}}, "ndf.image"),

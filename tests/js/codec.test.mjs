@@ -76,3 +76,13 @@ test("float images parse and display values/PSNR behave", () => {
   assert.ok(Math.abs(meanAbsRgb(img.pixels, new Float32Array(8)) - (0.5 + 0.25 + 2) / 6) < 1e-7);
   assert.equal(linearToHex(hexToLinear("#3a7fc0")), "#3a7fc0");
 });
+
+test("ndf.isotropy travels only when it is not the default", async () => {
+  const ndf = blankNdf(8);
+  const plain = await materialToJson({ ...DEFAULT_PARAMETERS }, ndf);
+  assert.equal("isotropy" in plain.ndf, false);
+  const forced = await materialToJson({ ...DEFAULT_PARAMETERS, isotropy: "anisotropic" }, ndf);
+  assert.equal(forced.ndf.isotropy, "anisotropic");
+  assert.equal((await materialFromJson(forced)).params.isotropy, "anisotropic");
+  assert.equal((await materialFromJson(plain)).params.isotropy, "auto");
+});

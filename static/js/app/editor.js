@@ -11,7 +11,7 @@ import { createFloatTarget, readFloatTarget } from "../gl/context.js";
 import { makeVariant, variantAttributes } from "../gl/variant.js";
 import { FrameTimer } from "../gl/timer.js";
 import { normalizeNdf } from "../ndf/normalize.js";
-import { isIsotropic } from "../ndf/symmetry.js";
+import { isIsotropic, needsTangentFrame } from "../ndf/symmetry.js";
 import { rawTexels, ndfFromRaw, blankNdf, cloneNdf } from "../ndf/paint.js";
 import { sampleBilinear } from "../ndf/sampling.js";
 import { History } from "../ndf/history.js";
@@ -81,7 +81,7 @@ export class Editor {
     return makeVariant({
       tier,
       lights: this.scene.lights.length,
-      anisotropic: !this.isotropic,
+      anisotropic: needsTangentFrame(this.params.isotropy, this.isotropic),
       tangentFromUv: this.params.tangentSource === "uv",
       diffuseTexture: Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey()),
       shadowing: this.params.shadowing,

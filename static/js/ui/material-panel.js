@@ -28,6 +28,11 @@ export class MaterialPanel {
     }
     byId("fresnel").addEventListener("change", (e) => editor.setParam("fresnel", e.target.checked));
     byId("shadowing").addEventListener("change", (e) => editor.setParam("shadowing", e.target.checked));
+    // ndf.isotropy: keep the full tangent frame even where the NDF passes the isotropy rule
+    this.anisotropic = el("input", { type: "checkbox", id: "treat-anisotropic" });
+    this.anisotropic.addEventListener("change", (e) => editor.setParam("isotropy", e.target.checked ? "anisotropic" : "auto"));
+    byId("shadowing").parentElement.after(el("label", { title: "ndf.isotropy" }, " treat as anisotropic"));
+    byId("shadowing").parentElement.nextElementSibling.prepend(this.anisotropic);
     byId("tangent-source").addEventListener("change", (e) => editor.setParam("tangentSource", e.target.value));
     byId("tangent-axis").addEventListener("change", (e) => {
       const axis = parseVec3(e.target.value);
@@ -52,6 +57,7 @@ export class MaterialPanel {
     }
     byId("fresnel").checked = params.fresnel;
     byId("shadowing").checked = params.shadowing;
+    this.anisotropic.checked = params.isotropy === "anisotropic";
     byId("tangent-source").value = params.tangentSource;
     byId("tangent-axis").value = params.tangentAxis.join(", ");
     byId("normalize").value = params.normalize;
