@@ -18,9 +18,18 @@ from .oracle import render_sphere, srgb
 REFERENCE = RenderOptions(tier="reference")
 
 
-@pytest.mark.parametrize("size,mx,my", [(256, 0.2, 0.2), (128, 0.15, 0.45)])
-def test_matches_an_independent_evaluation(size, mx, my):
-    material = material_from_ndf(presets.beckmann(256, mx, my), ka=(0.01, 0.01, 0.01), kd=(0.3, 0.2, 0.1),
+def skewed(ndf: np.ndarray) -> np.ndarray:
+    """`ndf` times (1 + 0.5x + 0.35y): mirror-symmetric in neither axis, so a flipped row or
+    column, or b = t × n, changes the image."""
+    x, y = pixel_centres(*ndf.shape[:2])
+    return ndf * (1.0 + 0.5 * x + 0.35 * y)[..., None]
+
+
+@pytest.mark.parametrize("size,ndf", [(256, presets.beckmann(256, 0.2, 0.2)), (128, presets.beckmann(256, 0.15, 0.45)),
+                                      (128, skewed(presets.beckmann(256, 0.15, 0.45)))],
+                         ids=["round", "anisotropic", "asymmetric"])
+def test_matches_an_independent_evaluation(size, ndf):
+    material = material_from_ndf(ndf, ka=(0.01, 0.01, 0.01), kd=(0.3, 0.2, 0.1),
                                  f0=(1.0, 0.57, 0.57), tangent_axis=(0.0, 1.0, 0.0))
     image = render(sphere_scene(size, 6, direction=(1, 1, 1), intensity=2.0), material, REFERENCE)
     expected, hit = render_sphere(material.normalized_ndf().data, size, (1, 1, 1), 2.0, material.ka,
@@ -29,8 +38,9 @@ def test_matches_an_independent_evaluation(size, mx, my):
     assert psnr(ours, srgb(expected)) >= 45.0
     both = hit & (image[..., 3] > 0)
     assert psnr(ours[both], srgb(expected)[both]) >= 70.0   # only tessellation differs
-    relative = np.abs(image[..., :3][both] - expected[both]) / np.maximum(expected[both], 1e-6)
-    assert np.median(relative) <= 0.01
+    # linear radiance, unclipped: the highlight cores above 1 count too
+    relative = np.abs(image[..., :3][both] - expected[both]) / np.maximum(expected[both], 1e-3 * expected.max())
+    assert np.median(relative) <= 1e-3 and np.percentile(relative, 90) <= 1e-2
 
 
 def test_brightest_specular_pixel_is_where_h_equals_n():

@@ -7,6 +7,7 @@ import numpy as np
 from ndfshade_core.imageio import encode_png8, encode_png16
 from ndfshade_core.material import Material
 from ndfshade_core.ndf.presets import PRESETS
+from ndfshade_core.ndf.projection import pixel_centres
 from ndfshade_core.scene import Light, MeshSpec, Scene
 
 TWO_LIGHTS = (Light(vector=(1.0, 1.0, 1.0), intensity=2.0),
@@ -18,6 +19,34 @@ def anisotropic_material(**fields) -> Material:
     values = dict(ka=(0.01, 0.01, 0.02), kd=(0.3, 0.2, 0.1), ks=(1.0, 1.0, 1.0), f0=(1.0, 0.57, 0.57))
     values.update(fields)
     return Material(ndf_image=encode_png16(PRESETS["ggx"](96, 0.35, 0.12)), **values)
+
+
+def asymmetric_material(**fields) -> Material:
+    """The GGX lobe of `anisotropic_material` skewed by (1 + 0.5x + 0.35y): mirror-symmetric
+    in neither x nor y, so a flipped row or column, or b = t × n, changes the image."""
+    x, y = pixel_centres(96, 96)
+    ndf = PRESETS["ggx"](96, 0.35, 0.12) * (1.0 + 0.5 * x + 0.35 * y)[..., None]
+    values = dict(ka=(0.01, 0.01, 0.02), kd=(0.3, 0.2, 0.1), ks=(1.0, 1.0, 1.0), f0=(1.0, 0.57, 0.57))
+    values.update(fields)
+    return Material(ndf_image=encode_png16(ndf), **values)
+
+
+RELATIVE_PERCENTILE = 99.5
+
+
+def linear_relative_error(image: np.ndarray, expected: np.ndarray) -> float:
+    """The 99.5th percentile over common pixels of |a − b| / max(|b|, 1e-3 · max b), linear RGB.
+
+    Unlike PSNR of display values it sees the highlight cores above 1 and the dim pixels
+    alike; float32 GL against the float64 method stays near 1e-5. The percentile leaves
+    out the few pixels on a light's terminator (n·l ≈ EPSILON) or the silhouette where,
+    without G, S is ill-conditioned (1 % from float32 positions alone); every term of the
+    model changes far more pixels than that.
+    """
+    both = common_coverage(image, expected)
+    a = np.asarray(image, np.float64)[both, :3]
+    b = np.asarray(expected, np.float64)[both, :3]
+    return float(np.percentile(np.abs(a - b) / np.maximum(np.abs(b), 1e-3 * b.max()), RELATIVE_PERCENTILE))
 
 
 def isotropic_material(**fields) -> Material:

@@ -2,9 +2,12 @@
 
 pixel → the reference tier; ndf → the reference of the S-dropped model; vertex → the vertex
 oracle (per-vertex factor, interpolated). Shading is compared where both cover a pixel
-(GL's fixed-point edge rule may flip a few silhouette pixels, counted separately). The
-thresholds sit far below float32 agreement (> 100 dB) and far above what a missing or
-wrong term gives (≈ 25 dB), so each test fails on a wrong term.
+(GL's fixed-point edge rule may flip a few silhouette pixels, counted separately), twice:
+PSNR of display values, and the largest relative error of linear, unclipped radiance
+(`scenes.linear_relative_error`), which sees the highlight cores above 1 that display
+values clip. The NDF is mirror-symmetric in neither axis, so a flipped lookup shows. The
+thresholds sit far below float32 agreement (> 100 dB; ≈ 1e-5 relative) and far above what
+a missing or wrong term gives (≈ 25 dB; a Fresnel exponent of 4 is ≈ 4e-3 relative).
 """
 
 from __future__ import annotations
@@ -15,13 +18,16 @@ import pytest
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render.reference import render_reference
+from ndfshade_core.shaders import variant_for
 
-from .scenes import anisotropic_material, checker_png, common_coverage, isotropic_material, sphere_scene
+from .scenes import (anisotropic_material, asymmetric_material, checker_png, common_coverage, isotropic_material,
+                     linear_relative_error, sphere_scene)
 from .vertex_oracle import render_vertex_tier
 
 pytestmark = pytest.mark.gl
 
 AGREEMENT_DB = 80.0
+AGREEMENT_RELATIVE = 1e-3
 MAX_EDGE_PIXELS = 0.004  # fraction of the image whose coverage may differ
 
 
@@ -29,7 +35,12 @@ def compare(image: np.ndarray, expected: np.ndarray) -> dict:
     both = common_coverage(image, expected)
     edge = np.count_nonzero((image[..., 3] > 0) != (expected[..., 3] > 0))
     assert edge <= MAX_EDGE_PIXELS * both.size
-    return error_stats(image[both], expected[both])
+    return {**error_stats(image[both], expected[both]), "max_relative": linear_relative_error(image, expected)}
+
+
+def agrees(stats: dict) -> bool:
+    """Both measures within the float32 bars."""
+    return stats["psnr_db"] > AGREEMENT_DB and stats["max_relative"] < AGREEMENT_RELATIVE
 
 
 @pytest.fixture(scope="module")
@@ -45,11 +56,11 @@ def mesh(scene):
 @pytest.mark.parametrize("shadowing, fresnel, clamp_s", [(True, True, False), (False, True, False),
                                                          (True, False, False), (False, False, True)])
 def test_pixel_tier_matches_the_reference(scene, mesh, shadowing, fresnel, clamp_s):
-    material = anisotropic_material()
+    material = asymmetric_material()
     options = RenderOptions(tier="pixel", shadowing=shadowing, fresnel=fresnel, clamp_s=clamp_s)
     reference = render(scene, material, RenderOptions(tier="reference", shadowing=shadowing, fresnel=fresnel,
                                                       clamp_s=clamp_s), mesh)
-    assert compare(render(scene, material, options, mesh), reference)["psnr_db"] > AGREEMENT_DB
+    assert agrees(compare(render(scene, material, options, mesh), reference))
 
 
 def test_a_wrong_term_fails_the_threshold(scene, mesh):
@@ -60,23 +71,32 @@ def test_a_wrong_term_fails_the_threshold(scene, mesh):
 
 
 def test_pixel_tier_with_uv_tangents_and_diffuse_texture(scene, mesh):
-    material = anisotropic_material(tangent_source="uv", tangent_axis=(0.0, 0.0, 1.0), diffuse_texture=checker_png())
+    material = asymmetric_material(tangent_source="uv", tangent_axis=(0.0, 0.0, 1.0), diffuse_texture=checker_png())
     reference = render(scene, material, RenderOptions(tier="reference"), mesh)
-    assert compare(render(scene, material, RenderOptions(tier="pixel"), mesh), reference)["psnr_db"] > AGREEMENT_DB
+    assert agrees(compare(render(scene, material, RenderOptions(tier="pixel"), mesh), reference))
 
 
 def test_ndf_tier_matches_the_s_dropped_reference(scene, mesh):
-    material = anisotropic_material()
+    material = asymmetric_material()
     expected = render_reference(scene, material, RenderOptions(tier="ndf"), mesh)
-    assert compare(render(scene, material, RenderOptions(tier="ndf"), mesh), expected)["psnr_db"] > AGREEMENT_DB
+    assert agrees(compare(render(scene, material, RenderOptions(tier="ndf"), mesh), expected))
 
 
 @pytest.mark.parametrize("vertex_ndf_coords, tangent_source", [(False, "axis"), (True, "axis"), (True, "uv")])
 def test_vertex_tier_matches_the_vertex_method(scene, mesh, vertex_ndf_coords, tangent_source):
-    material = anisotropic_material(tangent_source=tangent_source)
+    material = asymmetric_material(tangent_source=tangent_source)
     options = RenderOptions(tier="vertex", vertex_ndf_coords=vertex_ndf_coords)
     stats = compare(render(scene, material, options, mesh), render_vertex_tier(scene, material, options, mesh))
-    assert stats["psnr_db"] > AGREEMENT_DB
+    assert agrees(stats)
+
+
+def test_vertex_ndf_coords_with_an_isotropic_ndf_are_the_seeds_projected_h(scene, mesh):
+    # A round lobe would allow the isotropic shortcut, but per-vertex coordinates are the
+    # seed's (h·t, h·b), interpolated: the same method as for any NDF.
+    material = isotropic_material()
+    options = RenderOptions(tier="vertex", vertex_ndf_coords=True)
+    assert variant_for(scene, material, options, mesh).anisotropic
+    assert agrees(compare(render(scene, material, options, mesh), render_vertex_tier(scene, material, options, mesh)))
 
 
 def test_vertex_tier_approximates_the_reference_on_a_smooth_sphere():

@@ -8,6 +8,7 @@ import { decodeNdfPng } from "../../static/js/ndf/io.js";
 import { normalizeNdf, NdfError } from "../../static/js/ndf/normalize.js";
 import { isotropyError, isIsotropic } from "../../static/js/ndf/symmetry.js";
 import { diskWeights } from "../../static/js/ndf/weights.js";
+import { sampleBilinear } from "../../static/js/ndf/sampling.js";
 
 const vectors = JSON.parse(readFileSync(new URL("../vectors/ndf_normalization.json", import.meta.url)));
 const close = (a, b) => Math.abs(a - b) <= vectors.relative_tolerance * Math.max(Math.abs(a), Math.abs(b), 1e-300);
@@ -35,6 +36,10 @@ for (const c of vectors.cases) {
         const got = result.data[(t.row * width + t.col) * 3 + ch];
         assert.ok(close(got, t.rgb[ch]), `texel ${t.row},${t.col}[${ch}] ${got} vs ${t.rgb[ch]}`);
       }
+    }
+    for (const s of e.samples) {
+      const got = sampleBilinear(result.data, width, height, 3, s.x, s.y);
+      got.forEach((v, ch) => assert.ok(close(v, s.rgb[ch]) || Math.abs(v - s.rgb[ch]) < 1e-300, `sample (${s.x}, ${s.y})[${ch}] ${v} vs ${s.rgb[ch]}`));
     }
   });
 }

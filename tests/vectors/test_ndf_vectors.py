@@ -24,7 +24,7 @@ import png
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.ndf import decode_ndf_bytes, normalize_ndf
+from ndfshade_core.ndf import decode_ndf_bytes, normalize_ndf, sample_bilinear
 from ndfshade_core.ndf.presets import PRESETS, beckmann
 from ndfshade_core.ndf.projection import pixel_centres
 from ndfshade_core.ndf.symmetry import is_isotropic, isotropy_error
@@ -121,7 +121,18 @@ def expected_for(case: dict) -> dict:
         "scale": list(result.scale), "integral": list(result.integral), "peak": result.peak,
         "texels": [{"row": r, "col": c, "rgb": result.data[r, c].tolist()} for r, c in _probe_texels(result.data)],
         "isotropy_error": isotropy_error(result.data), "isotropic": is_isotropic(result.data),
+        "samples": _samples(result.data),
     }
+
+
+# Off-axis, mirror-asymmetric points: the browser's bilinear lookup must read the same
+# texels (a flipped row or column would not).
+SAMPLE_POINTS = [(0.31, 0.17), (-0.42, 0.05), (0.1, -0.6), (0.73, 0.52), (-0.2, -0.35), (0.4, 0.26)]
+
+
+def _samples(data: np.ndarray) -> list[dict]:
+    x, y = np.array(SAMPLE_POINTS).T
+    return [{"x": a, "y": b, "rgb": rgb.tolist()} for a, b, rgb in zip(x.tolist(), y.tolist(), sample_bilinear(data, x, y))]
 
 
 PRESET_SIZE = 32
@@ -178,6 +189,9 @@ def test_python_core_matches_vector(case: dict) -> None:
     for texel in expected["texels"]:
         got = result.data[texel["row"], texel["col"]]
         assert all(_close(a, b) for a, b in zip(got, texel["rgb"])), texel
+    for sample in expected["samples"]:
+        got = sample_bilinear(result.data, np.array(sample["x"]), np.array(sample["y"]))
+        assert all(_close(a, b) or abs(a - b) < 1e-300 for a, b in zip(got, sample["rgb"])), sample
     assert abs(isotropy_error(result.data) - expected["isotropy_error"]) <= 1e-9
     assert is_isotropic(result.data) == expected["isotropic"]
 
