@@ -1,9 +1,9 @@
 """SIGKILL a render worker mid-render: that request gets a clear 503, the next one succeeds, the server lives.
 
 The render pool has one worker, so the request after the crash can only succeed on a
-replacement process. A 1024² reference render (seconds on llvmpipe) gives a wide window
-to kill the worker while it is busy. Recovery time is measured from the kill to the first
-successful render that follows it.
+replacement process. The worker is stopped (SIGSTOP) before the render is sent, so it is
+still mid-job when the pool reports it busy and the kill lands: events, not a clock, decide
+the order. Recovery time is measured from the kill to the first successful render after it.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ import httpx
 from .live import material_json, start_server
 
 BUSY_TIMEOUT_S = 30.0
-LONG_RENDER = {"scene": {"mesh": {"builtin": "sphere"}, "width": 1024, "height": 1024}, "tier": "reference"}
+RENDER = {"scene": {"mesh": {"builtin": "sphere"}, "width": 256, "height": 256}, "tier": "reference"}
 
 
 def test_killed_render_worker_fails_only_its_request(tmp_path: Path) -> None:
@@ -34,17 +34,17 @@ def test_killed_render_worker_fails_only_its_request(tmp_path: Path) -> None:
             material_id = stored.json()["id"]
             answer: dict[str, Any] = {}
 
-            def long_render() -> None:
+            def render() -> None:
                 with server.client(timeout=120) as own:
-                    answer["response"] = own.post("/api/render", json={**LONG_RENDER, "material": material_json()})
+                    answer["response"] = own.post("/api/render", json={**RENDER, "material": material_json()})
 
-            worker = threading.Thread(target=long_render)
+            os.kill(victim, signal.SIGSTOP)   # it cannot finish the render before the kill
+            worker = threading.Thread(target=render)
             worker.start()
             deadline = time.monotonic() + BUSY_TIMEOUT_S
             while client.get("/healthz").json()["workers"]["busy"] == 0:
                 assert time.monotonic() < deadline, "the render never started"
                 time.sleep(0.05)
-            time.sleep(0.3)
             os.kill(victim, signal.SIGKILL)
             killed_at = time.monotonic()
             worker.join(timeout=120)

@@ -1,8 +1,16 @@
-"""Render worker processes: concurrency, a killed worker, a full queue and a timed-out render."""
+"""Render worker processes: concurrency, a killed worker, a full queue and a timed-out render.
+
+Where a test needs a render still running at some moment (to kill its worker, or to let it
+time out), it stops the worker processes with SIGSTOP before sending it: a stopped worker
+cannot answer, so the outcome follows from events (the pool reports the job busy), not from
+how long a render takes on this machine.
+"""
 
 from __future__ import annotations
 
 import io
+import os
+import signal
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -17,7 +25,7 @@ from .conftest import LiveServer, kill_and_wait, material_json, start_server
 
 
 def render_request(side: int, tier: str = "reference") -> dict:
-    """A reference render slow enough (side ≥ 512: about a second or more) to interrupt."""
+    """A reference render of a sphere, side × side pixels."""
     return {"scene": {"width": side, "height": side, "mesh": {"builtin": "sphere", "subdivisions": 4}},
             "material": material_json(), "tier": tier}
 
@@ -30,6 +38,15 @@ def wait_for(server: LiveServer, condition: Callable[[dict], bool], seconds: flo
             return workers
         time.sleep(0.02)
     raise AssertionError(f"pool never reached the state; last: {workers}")
+
+
+def signal_all(pids: list[int], signum: int) -> None:
+    """Send `signum` to each pid that still exists."""
+    for pid in pids:
+        try:
+            os.kill(pid, signum)
+        except ProcessLookupError:
+            pass
 
 
 @pytest.fixture(scope="module")
@@ -68,10 +85,12 @@ def test_two_concurrent_thumbnails_for_different_materials(pool_server: LiveServ
 
 def test_killed_worker_fails_that_request_and_the_next_succeeds(pool_server: LiveServer) -> None:
     before = pool_server.client.get("/healthz").json()["workers"]
+    workers = pool_server.worker_pids()
+    signal_all(workers, signal.SIGSTOP)   # the render cannot finish before the kill
     with ThreadPoolExecutor(1) as executor:
-        pending = executor.submit(pool_server.client.post, "/api/render", json=render_request(768))
+        pending = executor.submit(pool_server.client.post, "/api/render", json=render_request(64))
         wait_for(pool_server, lambda w: w["busy"] >= 1)
-        kill_and_wait(pool_server.worker_pids())
+        kill_and_wait(workers)
         answer = pending.result()
     assert answer.status_code == 503, answer.text
     assert "worker died" in answer.json()["error"] and answer.headers["retry-after"]
@@ -85,16 +104,24 @@ def test_killed_worker_fails_that_request_and_the_next_succeeds(pool_server: Liv
 
 def test_full_queue_answers_503_with_retry_after_and_slow_render_504(tight_server: LiveServer) -> None:
     url = f"{tight_server.url}/api/render"
-    with ThreadPoolExecutor(2) as executor:
-        running = executor.submit(httpx.post, url, json=render_request(768), timeout=120)
-        wait_for(tight_server, lambda w: w["busy"] == 1)
-        queued = executor.submit(httpx.post, url, json=render_request(768), timeout=120)
-        wait_for(tight_server, lambda w: w["queued"] == 1)
-        refused = tight_server.client.post("/api/render", json=render_request(16))
-        assert refused.status_code == 503
-        assert int(refused.headers["retry-after"]) >= 1 and "queue full" in refused.json()["error"]
-        for answer in (running.result(), queued.result()):
-            assert answer.status_code == 504 and "longer than 1 s" in answer.json()["error"]
+    workers = tight_server.worker_pids()
+    signal_all(workers, signal.SIGSTOP)   # the first render can only end by the 1 s timeout
+    try:
+        with ThreadPoolExecutor(2) as executor:
+            running = executor.submit(httpx.post, url, json=render_request(64), timeout=120)
+            wait_for(tight_server, lambda w: w["busy"] == 1)
+            queued = executor.submit(httpx.post, url, json=render_request(16), timeout=120)
+            wait_for(tight_server, lambda w: w["queued"] == 1)
+            refused = tight_server.client.post("/api/render", json=render_request(16))
+            assert refused.status_code == 503
+            assert int(refused.headers["retry-after"]) >= 1 and "queue full" in refused.json()["error"]
+            timed_out = running.result()
+            assert timed_out.status_code == 504 and "longer than 1 s" in timed_out.json()["error"]
+            # the stopped worker was killed and replaced; the queued job runs on the new one
+            waited = queued.result()
+            assert waited.status_code == 200, waited.text
+    finally:
+        signal_all(workers, signal.SIGCONT)
     small = tight_server.client.post("/api/render", json=render_request(16))
     assert small.status_code == 200, small.text
 
