@@ -1,4 +1,4 @@
-"""The scene's perspective camera (DESIGN §4): view/projection matrices and pixel rays.
+"""The scene's perspective camera (README.md, "Formats": Scene): view/projection matrices and pixel rays.
 
 Pixel (row i, column j) is sampled at its centre (j + 0.5, i + 0.5), row 0 at the top,
 exactly where GL rasterization samples a single-sample target.

@@ -1,4 +1,4 @@
-"""Material JSON (DESIGN §4): validation naming the field, canonical form, content id.
+"""Material JSON (README.md, "Formats"): validation naming the field, canonical form, content id.
 
 A material file references its images by a path relative to the file or embeds them as
 `data:image/png;base64,` URIs. Once parsed, a `Material` holds the image *bytes*, so it can

@@ -1,4 +1,4 @@
-"""Scene JSON (DESIGN §4): mesh, camera, lights, image size, background, exposure.
+"""Scene JSON (README.md, "Formats"): mesh, camera, lights, image size, background, exposure.
 
 `direction` of a directional light points from the surface towards the light. Point lights
 have no distance falloff (the seed's local-illumination setting); their radiance is

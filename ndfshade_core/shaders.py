@@ -1,4 +1,4 @@
-"""Shader variants (DESIGN §3 "model only what a scene requires") and GLSL source assembly.
+"""Shader variants (static/shaders/README.md, "The define block") and GLSL source assembly.
 
 A `ShaderVariant` says which terms, lights and attributes a render needs; its
 `define_block()` is the only thing that differs between the programs compiled from the one

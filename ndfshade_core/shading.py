@@ -1,4 +1,4 @@
-"""The NDF-shading model of seed eq. 4/5 (DESIGN §1) in vectorized float64 numpy.
+"""The NDF-shading model of seed eq. 4/5 (README.md, "The model") in vectorized float64 numpy.
 
 This module is the single Python home of the model's math; `static/shaders/model.glsl` is
 its single GLSL twin. Every function takes arrays of shape (..., 3) (or (...,) for dot
@@ -106,7 +106,7 @@ def specular_factor(n: np.ndarray, l: np.ndarray, v: np.ndarray, li: np.ndarray,
 
 
 def local_half_vector_xy(h: np.ndarray, t: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """NDF texture coordinates of h: x = h·t, y = h·b (DESIGN §2)."""
+    """NDF texture coordinates of h: x = h·t, y = h·b (seed Fig. 1; `ndf.projection`)."""
     return dot(h, t), dot(h, b)
 
 

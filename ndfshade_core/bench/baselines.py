@@ -7,7 +7,7 @@
   the floor under the ndf tier.
 All cull back faces exactly when the tiers do (`gl_resources.may_cull`), like for like.
 Each owns its pyrender scene and mesh (a mesh is bound to one renderer), in this thread's
-context; the shipped renderer has its own context and is never deleted (PLATFORM-NOTES).
+context; the shipped renderer has its own context and is never deleted (`render.gl_context`).
 """
 
 from __future__ import annotations

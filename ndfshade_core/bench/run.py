@@ -1,4 +1,4 @@
-"""`ndfshade bench`: the speed/accuracy trade of the tiers, measured in one run (DESIGN §5).
+"""`ndfshade bench`: the speed/accuracy trade of the tiers, measured in one run (README.md, "Measured: speed against accuracy").
 
 For each fixed scene (`scenes`): the float64 reference once, then every GL tier and
 the GL baselines (`baselines`) timed round-robin (so drift in a shared machine's load

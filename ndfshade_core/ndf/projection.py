@@ -1,4 +1,4 @@
-"""The orthographic projection of the hemisphere of h onto the NDF image (DESIGN §2).
+"""The orthographic projection of the hemisphere of h onto the NDF image (seed Fig. 1).
 
 x = h·t, y = h·b in [-1, 1]; row 0 is the top (y = +1), column 0 the left (x = -1);
 pixel (i, j) of a W×H image has centre x = (2j+1)/W - 1, y = 1 - (2i+1)/H.

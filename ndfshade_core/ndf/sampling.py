@@ -1,6 +1,6 @@
 """Bilinear NDF lookup with GL's LINEAR + CLAMP_TO_EDGE semantics, in float64.
 
-Every renderer filters the same way (DESIGN §2) so their images agree: the GL tiers use
+Every renderer filters the same way (`gl_resources.upload_texture`, model.glsl) so their images agree: the GL tiers use
 the hardware filter on the same texels, the reference tier uses this function.
 """
 

@@ -2,7 +2,7 @@
 
 `render_gl` returns what every renderer returns (float32 H×W×4, linear RGB + coverage, row 0
 at the top, background where coverage is 0). Each thread keeps one warm `GLRenderer` for the
-life of the process (PLATFORM-NOTES: deleting a renderer breaks every other one), with small
+life of the process (`gl_context`: deleting a renderer breaks every other one), with small
 caches of uploaded meshes, NDF and diffuse textures and linked programs, so repeated renders
 only set uniforms, draw and read back.
 """

@@ -1,6 +1,6 @@
 """Headless GL contexts: one EGL context per thread (and process), made once, never deleted.
 
-PLATFORM-NOTES: an EGL context is bound to the thread that made it current, and deleting
+With pyrender 0.1.45 on Mesa's EGL, a context is bound to the thread that made it current, and deleting
 *any* pyrender context terminates the process-wide EGL display under every other live one.
 So each thread gets its own context on first use and keeps it for the life of the process;
 a forked child makes its own instead of touching the parent's.

@@ -2,7 +2,7 @@
 
 PyOpenGL's `compileProgram` validates against the current state (two sampler types on one
 unit fail) and pyrender's `set_uniform` swallows errors, so programs are linked here and
-uniform locations are checked (PLATFORM-NOTES). Needs a current GL context.
+uniform locations are checked (PyOpenGL 3.1.0, pyrender 0.1.45). Needs a current GL context.
 """
 
 from __future__ import annotations

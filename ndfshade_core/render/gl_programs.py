@@ -1,6 +1,6 @@
 """pyrender's shader-program cache, hooked so its lit pass runs the shared NDF GLSL.
 
-pyrender has no public custom-shader API; the hook that works (PLATFORM-NOTES) replaces
+pyrender has no public custom-shader API; the hook that works (pyrender 0.1.45) replaces
 `renderer._program_cache` with a cache that answers the lit pass (`mesh.vert`/`mesh.frag`)
 with our program while a variant is selected and defers every other pass to pyrender.
 Our program takes its attribute locations from pyrender's `*_LOC` defines (they shift with

@@ -1,7 +1,7 @@
 """GPU resources for the GL tiers: float textures and meshes holding only the attributes read.
 
 The NDF goes up as p / peak in RGBA32F (linear filtering of float32 is core on desktop GL),
-so the same texels would also fit a half-float texture (DESIGN §2: a single texel of a 512²
+so the same texels would also fit a half-float texture (tests/core/test_ndf_normalize.py: a single texel of a 512²
 image normalizes to 65536 > 65504); the shader multiplies by the peak uniform. Textures are
 uploaded row 0 first, LINEAR, no mipmaps: the filtering `ndf.sample_bilinear` and the
 reference's diffuse lookup reproduce.

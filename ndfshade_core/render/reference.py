@@ -1,4 +1,4 @@
-"""The `reference` tier: the model of DESIGN §1 evaluated per pixel in float64.
+"""The `reference` tier: the model of ndfshade_core/shading.py evaluated per pixel in float64.
 
 Visibility and perspective-correct interpolation come from the exact ray-cast G-buffer
 (`raster`); shading from `shading.radiance`; NDF and diffuse texture lookups are bilinear

@@ -1,6 +1,6 @@
 /**
- * The server's binary wire formats (COMMON wire formats): uint32 LE header length N,
- * N bytes of UTF-8 JSON header, then little-endian arrays. Packed meshes
+ * The server's binary wire formats (`ndfshade_core/mesh/packing.py`, `server/app.py`):
+ * uint32 LE header length N, N bytes of UTF-8 JSON header, then little-endian arrays. Packed meshes
  * (`ndfshade.mesh/1`) and float images (`ndfshade.image/1`).
  */
 

@@ -1,6 +1,6 @@
-// model.glsl - the NDF-shading model of DESIGN 1-2 (seed eq. 2-5) in GLSL ES 3.00.
+// model.glsl - the NDF-shading model of seed eq. 2-5 and Fig. 1 (README.md, "The model") in GLSL ES 3.00.
 //
-// The GLSL twin of ndfshade_core/shading.py and ndfshade_core/frame.py and the ONLY GLSL
+// The GLSL twin of ndfshade_core/shading.py and ndfshade_core/mesh/frame.py and the ONLY GLSL
 // home of the model's math; each function names the Python function it mirrors. Guards
 // are the Python ones: the denominators n.l, n.v and h.v are floored at EPSILON; where
 // n.l, n.v or n.h <= 0, or l = -v, the specular term is 0. So no input gives NaN, Inf or a
@@ -25,7 +25,7 @@ vec3 lightDirection(vec4 lightVector, vec3 position) {
     return safeNormalize(lightVector.xyz - position);
 }
 
-// shading.half_vector (DESIGN 1): h = normalize(l + v) in xyz; w = 1 where it is defined
+// shading.half_vector: h = normalize(l + v) in xyz; w = 1 where it is defined
 // (l != -v), else 0.
 vec4 halfVector(vec3 l, vec3 v) {
     vec3 s = l + v;
@@ -104,7 +104,7 @@ vec3 diffuseTerm(vec3 n, vec3 l, vec3 li, vec3 kd) {
 #ifdef ANISOTROPIC
 const float DEGENERATE_SQUARED_LENGTH = 1e-6;  // frame.DEGENERATE_SQUARED_LENGTH
 
-// frame.axis_tangents (DESIGN 2): t = normalize(a - (a.n) n); where a is parallel to n,
+// frame.axis_tangents: t = normalize(a - (a.n) n); where a is parallel to n,
 // the world basis vector least aligned with n (first of x, y, z on ties) replaces a.
 vec3 axisTangent(vec3 n, vec3 a) {
     vec3 p = a - dot(a, n) * n;
@@ -126,7 +126,7 @@ vec3 tangentOrAxis(vec3 n, vec3 t, vec3 a) {
 }
 #endif
 
-// shading.local_half_vector_xy (DESIGN 2): NDF disk coordinates x = h.t, y = h.b, with
+// shading.local_half_vector_xy (seed Fig. 1): NDF disk coordinates x = h.t, y = h.b, with
 // b = n x t (frame.bitangents).
 vec2 ndfCoords(vec3 h, vec3 t, vec3 b) {
     return vec2(dot(h, t), dot(h, b));
@@ -141,13 +141,13 @@ vec2 ndfCoordsIsotropic(vec3 n, vec3 h) {
 }
 #endif
 
-// ndf.projection.texture_coords (DESIGN 2): GL (s, t) = ((x + 1) / 2, (1 - y) / 2) for an
+// ndf.projection.texture_coords: GL (s, t) = ((x + 1) / 2, (1 - y) / 2) for an
 // image uploaded row 0 (y = +1) first.
 vec2 ndfTexcoord(vec2 xy) {
     return vec2(xy.x + 1.0, 1.0 - xy.y) * 0.5;
 }
 
-// ndf.sample_bilinear (DESIGN 2): p at disk coordinates xy from the peak-scaled texture.
+// ndf.sample_bilinear: p at disk coordinates xy from the peak-scaled texture.
 vec3 ndfLookup(sampler2D ndf, float peak, vec2 xy) {
     return textureLod(ndf, ndfTexcoord(xy), 0.0).rgb * peak;
 }

@@ -108,7 +108,7 @@ def test_projection_round_trip():
     h = rng.normal(size=(1000, 3))
     h[:, 2] = np.abs(h[:, 2])
     h /= np.linalg.norm(h, axis=1, keepdims=True)
-    u, v = (h[:, 0] + 1) / 2, (h[:, 1] + 1) / 2     # DESIGN §2
+    u, v = (h[:, 0] + 1) / 2, (h[:, 1] + 1) / 2     # seed Fig. 1
     back = half_vector_from_xy(2 * u - 1, 2 * v - 1)
     np.testing.assert_allclose(back, h, atol=1e-12)
     s, t = texture_coords(h[:, 0], h[:, 1])

@@ -1,4 +1,4 @@
-"""A variant's program holds the code of exactly the terms it uses (DESIGN §3).
+"""A variant's program holds the code of exactly the terms it uses (static/shaders/README.md).
 
 Two views of the same fact: the preprocessed source (what the GLSL compiler sees) lacks
 the functions and inputs of unused terms, and the linked program reports no such active

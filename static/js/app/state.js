@@ -49,7 +49,7 @@ export function zoom(view, delta, radius = 1) {
   return { ...view, distance: clamp(view.distance * Math.exp(delta * 0.001), radius * 1.05, radius * 100) };
 }
 
-/** The server's scene JSON (DESIGN §4) for this state at a given image size. */
+/** The server's scene JSON (README.md, "Formats") for this state at a given image size. */
 export function sceneJson(scene, view, width, height) {
   const camera = viewCamera(view);
   const mesh = scene.mesh.id ? { id: scene.mesh.id } : { builtin: scene.mesh.builtin, ...scene.mesh.params };

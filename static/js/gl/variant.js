@@ -1,6 +1,6 @@
 /**
- * Shader variants: which `#define`s a scene needs (DESIGN §3, "model only what a scene
- * requires") and the vertex attributes that variant reads. Pure: no GL here, so node
+ * Shader variants: which `#define`s a scene needs (static/shaders/README.md, "The define
+ * block") and the vertex attributes that variant reads. Pure: no GL here, so node
  * tests check it against `tests/vectors/shader_variants.json` from the GL side.
  */
 

@@ -1,5 +1,5 @@
 /**
- * The orthographic projection of the hemisphere of h onto the NDF image (DESIGN §2),
+ * The orthographic projection of the hemisphere of h onto the NDF image (seed Fig. 1),
  * as in `ndfshade_core.ndf.projection`: row 0 is the top (y = +1), column 0 the left.
  */
 
