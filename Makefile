@@ -5,7 +5,7 @@ PYTHON := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
-.PHONY: setup run test bench bench-browser system-packages
+.PHONY: setup run test bench bench-browser mutants system-packages
 
 setup: system-packages $(STAMP)
 
@@ -27,6 +27,10 @@ test: setup
 
 bench: setup
 	$(VENV)/bin/ndfshade bench --markdown examples/bench/bench.md --json examples/bench/bench.json --plot examples/bench/bench.png
+
+# Each known-wrong model (tests/mutants/run.py) must fail a core, a GL and a JS test.
+mutants: setup
+	$(PYTHON) tests/mutants/run.py
 
 bench-browser: setup
 	npm install --silent --prefix tests/bench_browser

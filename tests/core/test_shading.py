@@ -161,3 +161,8 @@ def test_radiance_sums_lights_and_adds_ambient_once():
     two = radiance(n, t, b, v, [(l2, np.ones(3))], *args)
     both = radiance(n, t, b, v, [(l1, np.ones(3)), (l2, np.ones(3))], *args)
     np.testing.assert_allclose(both, one + two - 0.05, rtol=1e-12)
+    # ka once, however many lights: without ambient the two lights' sum is 0.05 lower
+    unlit = radiance(n, t, b, v, [(l1, np.ones(3)), (l2, np.ones(3))], np.zeros(3), *args[1:])
+    np.testing.assert_allclose(both - unlit, 0.05, rtol=1e-12)
+    dark = radiance(n, t, b, v, [(l1, np.zeros(3)), (l2, np.zeros(3))], *args)
+    np.testing.assert_allclose(dark, 0.05, rtol=1e-12)

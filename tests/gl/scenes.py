@@ -26,7 +26,8 @@ def asymmetric_material(**fields) -> Material:
     in neither x nor y, so a flipped row or column, or b = t × n, changes the image."""
     x, y = pixel_centres(96, 96)
     ndf = PRESETS["ggx"](96, 0.35, 0.12) * (1.0 + 0.5 * x + 0.35 * y)[..., None]
-    values = dict(ka=(0.01, 0.01, 0.02), kd=(0.3, 0.2, 0.1), ks=(1.0, 1.0, 1.0), f0=(1.0, 0.57, 0.57))
+    # f0 from a metal's red to a dielectric's blue: Fresnel's shape shows in every channel
+    values = dict(ka=(0.01, 0.01, 0.02), kd=(0.3, 0.2, 0.1), ks=(1.0, 1.0, 1.0), f0=(0.95, 0.6, 0.04))
     values.update(fields)
     return Material(ndf_image=encode_png16(ndf), **values)
 

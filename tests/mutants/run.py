@@ -1,0 +1,187 @@
+"""Mutation check of the model: does each known-wrong model fail a test in core, GL and JS?
+
+Each mutant is a small text edit of the model (a factor dropped, a sign flipped). For every
+suite it applies to, the edit is made in a temporary copy of the tree (never the working
+tree) and that suite's model tests run there. The table says how many tests failed and
+the first of them, or SURVIVED. The columns:
+
+  core  the edit in the Python model (ndfshade_core), tests/core and tests/vectors;
+  GL    the edit in the GLSL model (static/shaders), the GL tests, which compare with the
+        Python model; NDF normalization has no GLSL, so its mutant edits the Python code
+        that feeds the GL textures and the GL tests must see its absolute scale;
+  JS    the edit in the browser's ports (static/js/ndf), the node tests; the browser's
+        shading is the same GLSL as the GL column, so only lookup and normalization apply.
+
+An unmutated copy runs first; if a suite fails there, the table would mean nothing, so the
+script stops. Usage: python tests/mutants/run.py [--only NAME] (`make mutants`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+SUITES = {
+    "core": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+             "tests/core/test_shading.py", "tests/core/test_reference.py", "tests/core/test_ndf_normalize.py",
+             "tests/core/test_frame.py", "tests/vectors"],
+    "GL": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
+           "tests/gl/test_closed_form.py", "tests/gl/test_render_tiers.py", "tests/gl/test_isotropy.py",
+           "tests/gl/test_seed_figure3.py"],
+    "JS": ["node", "--test", "tests/js/"],
+}
+
+
+@dataclass(frozen=True)
+class Edit:
+    """Replace every occurrence of `old` by `new` in `path` (which must contain `old`)."""
+
+    path: str
+    old: str
+    new: str
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    edits: dict[str, tuple[Edit, ...]] = field(default_factory=dict)
+
+
+SHADING, MODEL = "ndfshade_core/shading.py", "static/shaders/model.glsl"
+PROJECTION, SAMPLING_JS = "ndfshade_core/ndf/projection.py", "static/js/ndf/sampling.js"
+NORMALIZE, NORMALIZE_JS = "ndfshade_core/ndf/normalize.py", "static/js/ndf/normalize.js"
+# dω = dx dy: normalize ∫ p (n·h) dx dy instead of ∫ p (n·h) dω = ∫ p dx dy
+Z_PY = ("(1.0 - sum(c * c for c in __import__('ndfshade_core.ndf.projection', fromlist=['x'])"
+        ".pixel_centres(height, width))).clip(0).ravel() ** 0.5")
+DOMEGA_PY = Edit(NORMALIZE, "channel_sums = _flat_weights(height, width) @ flat",
+                 f"channel_sums = (_flat_weights(height, width) * {Z_PY}) @ flat")
+
+MUTANTS = [
+    Mutant("G without the 2", {
+        "core": (Edit(SHADING, "np.minimum(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)", "np.minimum(nh * nv / hv, nh * nl / hv)"),),
+        "GL": (Edit(MODEL, "min(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)", "min(nh * nv / hv, nh * nl / hv)"),)}),
+    Mutant("S without pi", {
+        "core": (Edit(SHADING, "denominator = np.pi * np.maximum", "denominator = np.maximum"),),
+        "GL": (Edit(MODEL, "(g / (PI * max(nl, EPSILON)", "(g / (max(nl, EPSILON)"),)}),
+    Mutant("F exponent 4", {
+        "core": (Edit(SHADING, "m ** 5", "m ** 4"),),
+        "GL": (Edit(MODEL, "(m2 * m2 * m)", "(m2 * m2)"),)}),
+    Mutant("diffuse without 1/pi", {
+        "core": (Edit(SHADING, "return kd / np.pi * li", "return kd * li"),),
+        "GL": (Edit(MODEL, "return kd / PI * li", "return kd * li"),)}),
+    Mutant("ambient per light", {
+        "core": (Edit(SHADING, "out += diffuse(n, l, li, kd)", "out += diffuse(n, l, li, kd) + ka"),),
+        "GL": (Edit("static/shaders/ndf.frag", "colour += diffuseTerm(n, l, li, kd);",
+                    "colour += diffuseTerm(n, l, li, kd) + u_ka;"),)}),
+    Mutant("NDF row flip (y -> -y)", {
+        "core": (Edit(PROJECTION, "(1.0 - y) * 0.5", "(1.0 + y) * 0.5"),),
+        "GL": (Edit(MODEL, "vec2(xy.x + 1.0, 1.0 - xy.y)", "vec2(xy.x + 1.0, 1.0 + xy.y)"),),
+        "JS": (Edit(SAMPLING_JS, "((1 - y) / 2) * height", "((1 + y) / 2) * height"),)}),
+    Mutant("NDF column flip (x -> -x)", {
+        "core": (Edit(PROJECTION, "return (x + 1.0) * 0.5", "return (1.0 - x) * 0.5"),),
+        "GL": (Edit(MODEL, "vec2(xy.x + 1.0, 1.0 - xy.y)", "vec2(1.0 - xy.x, 1.0 - xy.y)"),),
+        "JS": (Edit(SAMPLING_JS, "((x + 1) / 2) * width", "((1 - x) / 2) * width"),)}),
+    Mutant("b = t x n", {
+        "core": (Edit("ndfshade_core/mesh/frame.py", "return np.cross(n, t)", "return np.cross(t, n)"),),
+        "GL": (Edit("static/shaders/ndf.frag", "vec3 b = cross(n, t);", "vec3 b = cross(t, n);"),
+               Edit("static/shaders/ndf.vert", "vec3 b = cross(n, t);", "vec3 b = cross(t, n);"))}),
+    Mutant("d omega = dx dy", {
+        "core": (DOMEGA_PY,),
+        "GL": (DOMEGA_PY,),
+        "JS": (Edit(NORMALIZE_JS, "sums[c] += weights[p] * v;",
+                    "sums[c] += weights[p] * v * Math.sqrt(Math.max(0, 1 - ((2 * (p % width) + 1) / width - 1) ** 2 "
+                    "- (1 - (2 * Math.floor(p / width) + 1) / height) ** 2));"),)}),
+]
+
+
+def copy_tree(destination: Path) -> None:
+    """Tracked and untracked-but-not-ignored files, plus `ndfshade_static` → static/ so the
+    copy's shaders, not the editable install's, are what the code loads."""
+    listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True,
+                            capture_output=True).stdout.decode().split("\0")
+    for name in filter(None, listed):
+        source = ROOT / name
+        if source.is_file():
+            target = destination / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(source, target)
+    (destination / "ndfshade_static").symlink_to("static", target_is_directory=True)  # relative: copies keep it
+
+
+def apply(tree: Path, edits: tuple[Edit, ...]) -> None:
+    for edit in edits:
+        path = tree / edit.path
+        text = path.read_text(encoding="utf-8")
+        if edit.old not in text:
+            raise SystemExit(f"mutant edit no longer applies: {edit.old!r} not in {edit.path}")
+        path.write_text(text.replace(edit.old, edit.new), encoding="utf-8")
+
+
+def run_suite(tree: Path, suite: str) -> tuple[bool, str]:
+    """(passed, "N failed, e.g. <first failing test>" or the error's last line)."""
+    env = {**os.environ, "PYTHONPATH": str(tree), "PYOPENGL_PLATFORM": "egl", "PYTHONDONTWRITEBYTECODE": "1"}
+    result = subprocess.run(SUITES[suite], cwd=tree, env=env, capture_output=True, text=True)
+    output = result.stdout + result.stderr
+    if result.returncode == 0:
+        return True, ""
+    failed = re.findall(r"^FAILED (\S+)", output, re.M) or re.findall(r"^not ok \d+ - (.+)$", output, re.M)
+    if not failed:
+        return False, f"exit {result.returncode}: " + output.strip().splitlines()[-1]
+    return False, f"{len(failed)} failed, e.g. {failed[0].split('::')[-1]}"
+
+
+def check_copy_is_used(tree: Path) -> None:
+    probe = ("import ndfshade_core, ndfshade_core.assets as a; "
+             "print(ndfshade_core.__file__); print(a.static_dir())")
+    out = subprocess.run([sys.executable, "-c", probe], cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)},
+                         capture_output=True, text=True, check=True).stdout.split()
+    if not all(Path(p).resolve().is_relative_to(tree.resolve()) for p in out):
+        raise SystemExit(f"the copy would import the installed code, not its own: {out}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", help="run only the mutant whose name contains this text")
+    args = parser.parse_args()
+    mutants = [m for m in MUTANTS if not args.only or args.only in m.name]
+    with tempfile.TemporaryDirectory(prefix="ndfshade-mutants-") as scratch:
+        baseline = Path(scratch) / "baseline"
+        copy_tree(baseline)
+        check_copy_is_used(baseline)
+        for suite in SUITES:
+            passed, detail = run_suite(baseline, suite)
+            if not passed:
+                raise SystemExit(f"the unmutated {suite} suite fails ({detail}); fix that first")
+        rows = []
+        for index, mutant in enumerate(mutants):
+            cells = []
+            for suite in SUITES:
+                if suite not in mutant.edits:
+                    cells.append("n/a")
+                    continue
+                tree = Path(scratch) / f"m{index}-{suite}"
+                shutil.copytree(baseline, tree, symlinks=True)
+                apply(tree, mutant.edits[suite])
+                passed, detail = run_suite(tree, suite)
+                shutil.rmtree(tree)
+                cells.append("SURVIVED" if passed else detail)
+                print(f"{mutant.name:28} {suite:4} {cells[-1]}", file=sys.stderr, flush=True)
+            rows.append((mutant.name, cells))
+    print("| mutant | " + " | ".join(SUITES) + " |")
+    print("|---|" + "---|" * len(SUITES))
+    for name, cells in rows:
+        print(f"| {name} | " + " | ".join(cells) + " |")
+    if any("SURVIVED" in cells for _, cells in rows):
+        sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
