@@ -25,14 +25,20 @@ def skewed(ndf: np.ndarray) -> np.ndarray:
     return ndf * (1.0 + 0.5 * x + 0.35 * y)[..., None]
 
 
-@pytest.mark.parametrize("size,ndf", [(256, presets.beckmann(256, 0.2, 0.2)), (128, presets.beckmann(256, 0.15, 0.45)),
-                                      (128, skewed(presets.beckmann(256, 0.15, 0.45)))],
-                         ids=["round", "anisotropic", "asymmetric"])
-def test_matches_an_independent_evaluation(size, ndf):
+METAL, MIXED = (1.0, 0.57, 0.57), (0.95, 0.6, 0.04)   # MIXED: Fresnel's shape shows in blue
+FRONT, BACK = (1.0, 1.0, 1.0), (-1.0, 0.3, -0.6)     # BACK: h·v ≈ 0.3, where Schlick's exponent matters
+
+
+@pytest.mark.parametrize("size,ndf,f0,light", [(256, presets.beckmann(256, 0.2, 0.2), METAL, FRONT),
+                                               (128, presets.beckmann(256, 0.15, 0.45), METAL, FRONT),
+                                               (128, skewed(presets.beckmann(256, 0.15, 0.45)), MIXED, FRONT),
+                                               (128, skewed(presets.beckmann(256, 0.3, 0.5)), MIXED, BACK)],
+                         ids=["round", "anisotropic", "asymmetric", "asymmetric-back-light"])
+def test_matches_an_independent_evaluation(size, ndf, f0, light):
     material = material_from_ndf(ndf, ka=(0.01, 0.01, 0.01), kd=(0.3, 0.2, 0.1),
-                                 f0=(1.0, 0.57, 0.57), tangent_axis=(0.0, 1.0, 0.0))
-    image = render(sphere_scene(size, 6, direction=(1, 1, 1), intensity=2.0), material, REFERENCE)
-    expected, hit = render_sphere(material.normalized_ndf().data, size, (1, 1, 1), 2.0, material.ka,
+                                 f0=f0, tangent_axis=(0.0, 1.0, 0.0))
+    image = render(sphere_scene(size, 6, direction=light, intensity=2.0), material, REFERENCE)
+    expected, hit = render_sphere(material.normalized_ndf().data, size, light, 2.0, material.ka,
                                   material.kd, material.ks, material.f0)
     ours = display_values(image[..., :3])
     assert psnr(ours, srgb(expected)) >= 45.0
