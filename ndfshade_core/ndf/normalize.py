@@ -90,7 +90,9 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
     for row, (start, stop) in enumerate(disk_row_spans(height, width)):
         data[row, :start] = 0.0
         data[row, stop:] = 0.0
-    peak = float(data.max())
+    # A normalizing mode's peak is at most 1 / (the smallest disk texel's weight), 8.4e6
+    # at 4096²; only `none` keeps raw values, so only it needs the extra pass.
+    peak = float(data.max()) if mode == "none" else 0.0
     if peak > MAX_PEAK:
         raise InputError(f"NDF peak {peak:.3g} is above {MAX_PEAK:.0e}, where GL float32 shading would "
                          f"overflow (normalize: {mode}); use luminance or per-channel, or scale the image", field)
