@@ -49,10 +49,15 @@ def warm_renderer() -> "GLRenderer":
     renderer = getattr(_local, "renderer", None)
     if renderer is None or renderer.pid != os.getpid():
         renderer = _local.renderer = GLRenderer()
+        _KEPT_ALIVE.append(renderer)
     return renderer
 
 
 _local = threading.local()
+# Renderers of finished threads are kept too: pyrender.Renderer.__del__ deletes its GL objects
+# in whatever context is current when the garbage collector runs, and object names are
+# per context, so collecting a dead thread's renderer could delete another thread's VAOs.
+_KEPT_ALIVE: list["GLRenderer"] = []
 
 
 class LRU(OrderedDict):
