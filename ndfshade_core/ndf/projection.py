@@ -1,4 +1,4 @@
-"""The orthographic projection of the hemisphere of h onto the NDF image (DESIGN §2).
+"""The orthographic projection of the hemisphere of h onto the NDF image (seed Fig. 1).
 
 x = h·t, y = h·b in [-1, 1]; row 0 is the top (y = +1), column 0 the left (x = -1);
 pixel (i, j) of a W×H image has centre x = (2j+1)/W - 1, y = 1 - (2i+1)/H.
@@ -43,11 +43,6 @@ def disk_row_spans(height: int, width: int) -> tuple[tuple[int, int], ...]:
         inside = np.flatnonzero(row)
         spans.append((int(inside[0]), int(inside[-1]) + 1) if inside.size else (0, 0))
     return tuple(spans)
-
-
-def texel_area(height: int, width: int) -> float:
-    """Area of one texel in (x, y): (2/W)(2/H), the dx dy of the normalization integral."""
-    return (2.0 / width) * (2.0 / height)
 
 
 def half_vector_from_xy(x: np.ndarray, y: np.ndarray) -> np.ndarray:

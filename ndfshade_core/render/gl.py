@@ -2,7 +2,7 @@
 
 `render_gl` returns what every renderer returns (float32 H×W×4, linear RGB + coverage, row 0
 at the top, background where coverage is 0). Each thread keeps one warm `GLRenderer` for the
-life of the process (PLATFORM-NOTES: deleting a renderer breaks every other one), with small
+life of the process (`gl_context`: deleting a renderer breaks every other one), with small
 caches of uploaded meshes, NDF and diffuse textures and linked programs, so repeated renders
 only set uniforms, draw and read back.
 """
@@ -49,10 +49,15 @@ def warm_renderer() -> "GLRenderer":
     renderer = getattr(_local, "renderer", None)
     if renderer is None or renderer.pid != os.getpid():
         renderer = _local.renderer = GLRenderer()
+        _KEPT_ALIVE.append(renderer)
     return renderer
 
 
 _local = threading.local()
+# Renderers of finished threads are kept too: pyrender.Renderer.__del__ deletes its GL objects
+# in whatever context is current when the garbage collector runs, and object names are
+# per context, so collecting a dead thread's renderer could delete another thread's VAOs.
+_KEPT_ALIVE: list["GLRenderer"] = []
 
 
 class LRU(OrderedDict):

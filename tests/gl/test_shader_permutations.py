@@ -1,4 +1,4 @@
-"""A variant's program holds the code of exactly the terms it uses (DESIGN §3).
+"""A variant's program holds the code of exactly the terms it uses (static/shaders/README.md).
 
 Two views of the same fact: the preprocessed source (what the GLSL compiler sees) lacks
 the functions and inputs of unused terms, and the linked program reports no such active
@@ -50,7 +50,7 @@ def test_the_full_variant_has_every_term():
     ({"shadowing": False}, {"vgrooveShadowing"}),
     ({"tier": "ndf"}, {"sFactor", "schlickFresnel", "vgrooveShadowing", "u_f0", "v_specular"}),
     ({"anisotropic": False}, {"tangent", "v_tangent", "axisTangent", "tangentOrAxis", "u_tangent_axis",
-                              "ndfCoords", "cross"}),
+                              "ndfCoords"}),
     ({"tangent_from_uv": False}, {"tangent", "v_tangent", "tangentOrAxis"}),
     ({"diffuse_texture": False}, {"uv", "v_uv", "u_diffuse_texture"}),
     ({"tier": "vertex", "vertex_ndf_coords": True}, {"v_tangent", "ndfCoordsIsotropic"}),

@@ -33,6 +33,11 @@ export class MaterialPanel {
     }
     byId("fresnel").addEventListener("change", (e) => editor.setParam("fresnel", e.target.checked));
     byId("shadowing").addEventListener("change", (e) => editor.setParam("shadowing", e.target.checked));
+    // ndf.isotropy: keep the full tangent frame even where the NDF passes the isotropy rule
+    this.anisotropic = el("input", { type: "checkbox", id: "treat-anisotropic" });
+    this.anisotropic.addEventListener("change", (e) => editor.setParam("isotropy", e.target.checked ? "anisotropic" : "auto"));
+    byId("shadowing").parentElement.after(el("label", { title: "ndf.isotropy" }, " treat as anisotropic"));
+    byId("shadowing").parentElement.nextElementSibling.prepend(this.anisotropic);
     byId("tangent-source").addEventListener("change", (e) => editor.setParam("tangentSource", e.target.value));
     bindChecked(byId("tangent-axis"), (text) => checkVec3(text, { nonZero: true }), (axis) => editor.setParam("tangentAxis", axis));
     byId("material-name").addEventListener("input", (e) => editor.setParam("name", e.target.value || "untitled"));
@@ -56,6 +61,7 @@ export class MaterialPanel {
     }
     byId("fresnel").checked = params.fresnel;
     byId("shadowing").checked = params.shadowing;
+    this.anisotropic.checked = params.isotropy === "anisotropic";
     byId("tangent-source").value = params.tangentSource;
     const axis = byId("tangent-axis");
     if (document.activeElement !== axis) {
