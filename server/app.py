@@ -16,7 +16,6 @@ from fastapi import FastAPI, File, Query, Request, UploadFile
 from fastapi import Path as PathParam
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import HTMLResponse, JSONResponse, Response
-from fastapi.staticfiles import StaticFiles
 from pydantic import BaseModel
 
 from ndfshade_core.mesh.builtin import BUILDERS
@@ -28,17 +27,19 @@ from ndfshade_core.scene import parse_scene
 from ndfshade_core.shading import TIERS
 from ndfshade_core.thumbnails import THUMBNAIL_MESHES
 
-from . import errors, page, requests
+from . import errors, httpcache, page, requests
+from .bodies import BodyGate
 from .cache import DiskCache
-from .docs import docs_response
+from .docs import ASSETS_DIR, ASSETS_URL, docs_response
 from .errors import ApiError, responses
 from .flights import SingleFlight
+from .httpcache import RevalidatedStaticFiles, etag, not_modified, validators
 from .jobs import nested
 from .jsonbody import parse_json
 from .limits import Limits
-from .middleware import BodyLimit, HeadAsGet, SecurityHeaders
+from .middleware import HeadAsGet, SecurityHeaders
 from .schemas import MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
-from .store import Store
+from .store import Store, StoreFull
 from .workers import WorkerPool
 
 STATIC_DIR = static_dir()
@@ -56,16 +57,23 @@ Attributes = Annotated[str, Query(description="comma list of extra vertex attrib
 TangentAxis = Annotated[str, Query(description="axis the tangents follow where UVs cannot give them: x,y,z")]
 _OCTET = {"content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}}}
 _PNG = {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}}}
-_IMMUTABLE = {"cache-control": "public, max-age=31536000, immutable"}
+_SHAREABLE = {"cross-origin-resource-policy": "cross-origin"}  # images other sites may embed (previews)
+_BUILTIN_CACHE = "public, max-age=3600"
+_NOT_MODIFIED = {304: {"description": "Not modified: If-None-Match named this answer's ETag"}}
 
 
 @dataclass(frozen=True)
 class ServerConfig:
-    """Where the server keeps its state, which editor it serves, and its limits."""
+    """Where the server keeps its state, which editor it serves, its limits, and its public base URL.
+
+    `public_url` (``NDFSHADE_PUBLIC_URL``) is what share pages name in og:url and og:image; when
+    unset they name the address the connection reached, never the client's Host header.
+    """
 
     data_dir: Path
     limits: Limits = field(default_factory=Limits)
     static_dir: Path = STATIC_DIR
+    public_url: str | None = None
 
 
 class Created(BaseModel):
@@ -87,9 +95,11 @@ def create_app(config: ServerConfig) -> FastAPI:
     """The application; the worker pools start and stop with its lifespan."""
     limits = config.limits
     store = Store(config.data_dir)
-    cache = DiskCache(config.data_dir / "cache", limits.cache_bytes)
-    pools = {"render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s),
-             "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.ingest_timeout_s)}
+    cache = DiskCache(config.data_dir / "cache", limits.cache_bytes, limits.disk_reserve_bytes)
+    pools = {"render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s,
+                                  limits.worker_memory_bytes),
+             "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.ingest_timeout_s,
+                                  limits.worker_memory_bytes)}
     flights = SingleFlight()
 
     @asynccontextmanager
@@ -107,7 +117,8 @@ def create_app(config: ServerConfig) -> FastAPI:
                   description="Paint NDFs, shade meshes, share materials. Errors are JSON "
                               "`{\"error\": message, \"field\": field}`.")
     errors.install(app)
-    app.add_middleware(BodyLimit, limit_for=requests.body_limit_for(limits))
+    app.add_middleware(BodyGate, router=app.router, rules=requests.body_rules(limits), uploads=limits.uploads,
+                       body_timeout_s=limits.body_timeout_s)
     app.add_middleware(HeadAsGet)
     app.add_middleware(SecurityHeaders)
 
@@ -123,10 +134,23 @@ def create_app(config: ServerConfig) -> FastAPI:
 
         async def compute() -> bytes:
             result = await make()
-            await run_in_threadpool(cache.put, key, result)
+            await run_in_threadpool(cache.put, key, result)  # not cached on a full disk; served all the same
             return result
 
         return await flights.run(key, compute)
+
+    async def durable(write: Callable[..., bool], *args: Any) -> bool:
+        """A store write; on a full disk the cache gives up room and the write is tried once more."""
+        try:
+            return await run_in_threadpool(write, *args)
+        except StoreFull:
+            if not await run_in_threadpool(cache.make_room, limits.disk_reserve_bytes):
+                raise
+            return await run_in_threadpool(write, *args)
+
+    async def unchanged(request: Request, tag: str, exists: Callable[[str], bool], key: str) -> bool:
+        """Whether a conditional GET names `tag` of a stored id (answer 304 without doing the work)."""
+        return httpcache.matches(request, tag) and await run_in_threadpool(exists, key)
 
     async def stored_material(material_id: str) -> dict[str, Any]:
         document = await run_in_threadpool(store.material_json, material_id)
@@ -160,7 +184,7 @@ def create_app(config: ServerConfig) -> FastAPI:
                                                "share_page")},
                          200: {"model": Created, "description": "Already stored under this id",
                                "links": _links("material_id", "get_material")},
-                         **responses(400, 413)},
+                         **responses(400, 413, 415, 503, 507)},
               openapi_extra={"requestBody": {"required": True,
                                              "content": {"application/json": {"schema": MATERIAL_SCHEMA}}}})
     async def post_material(request: Request) -> JSONResponse:
@@ -169,28 +193,34 @@ def create_app(config: ServerConfig) -> FastAPI:
         requests.check_material_size(obj, limits)
         ingested = await job("ingest", "ingest_material", material=obj, max_pixels=limits.image_pixels)
         material_id = ingested["id"]
-        created = await run_in_threadpool(store.put_material, material_id, ingested["document"])
+        created = await durable(store.put_material, material_id, ingested["document"])
         return JSONResponse({"id": material_id, "url": f"/m/{material_id}"}, status_code=201 if created else 200)
 
     @app.get("/api/materials/{material_id}", tags=["materials"], responses={
-        200: {"content": {"application/json": {"schema": MATERIAL_SCHEMA}}}, **responses(400, 404)})
-    async def get_material(material_id: ContentId) -> Response:
+        200: {"content": {"application/json": {"schema": MATERIAL_SCHEMA}}}, **responses(400, 404), **_NOT_MODIFIED})
+    async def get_material(material_id: ContentId, request: Request) -> Response:
         """The stored material JSON, exactly as stored (canonical, images as data URIs)."""
+        tag = etag("material", material_id)
+        if await unchanged(request, tag, store.has_material, material_id):
+            return not_modified(tag)
         document = await stored_material(material_id)
-        return Response(canonical_json(document), media_type="application/json", headers=_IMMUTABLE)
+        return Response(canonical_json(document), media_type="application/json", headers=validators(tag))
 
     @app.get("/api/materials/{material_id}/ndf.png", tags=["materials"], response_class=Response,
-             responses={200: _PNG, **responses(400, 404)})
-    async def get_ndf_png(material_id: ContentId) -> Response:
+             responses={200: _PNG, **responses(400, 404), **_NOT_MODIFIED})
+    async def get_ndf_png(material_id: ContentId, request: Request) -> Response:
         """The material's NDF image, byte for byte as uploaded."""
+        tag = etag("ndf.png", material_id)
+        if await unchanged(request, tag, store.has_material, material_id):
+            return not_modified(tag)
         data = await run_in_threadpool(store.material_image, material_id)
         if data is None:
             raise errors.not_found("material")
-        return Response(data, media_type="image/png", headers=_IMMUTABLE)
+        return Response(data, media_type="image/png", headers={**validators(tag), **_SHAREABLE})
 
     @app.get("/api/materials/{material_id}/thumbnail.png", tags=["materials"], response_class=Response,
-             responses={200: _PNG, **responses(400, 404, 503, 504)})
-    async def get_thumbnail(material_id: ContentId,
+             responses={200: _PNG, **responses(400, 404, 503, 504), **_NOT_MODIFIED})
+    async def get_thumbnail(material_id: ContentId, request: Request,
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
                             mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel") -> Response:
         """A PNG of the material on a builtin mesh, rendered by a GL worker, cached on disk."""
@@ -198,14 +228,18 @@ def create_app(config: ServerConfig) -> FastAPI:
             return await job("render", "thumbnail", material=await stored_material(material_id), size=size,
                              mesh=mesh, tier=tier, max_pixels=limits.image_pixels)
 
-        data = await cached(("thumbnail", CACHE_VERSION, material_id, size, mesh, tier), make)
-        return Response(data, media_type="image/png", headers={"cache-control": "public, max-age=86400"})
+        key = ("thumbnail", CACHE_VERSION, material_id, size, mesh, tier)
+        tag = etag(*key)
+        if await unchanged(request, tag, store.has_material, material_id):
+            return not_modified(tag)
+        data = await cached(key, make)
+        return Response(data, media_type="image/png", headers={**validators(tag), **_SHAREABLE})
 
     @app.post("/api/meshes", tags=["meshes"], status_code=201, response_model=MeshCreated,
               responses={201: {"links": _links("mesh_id", "get_mesh")},
                          200: {"model": MeshCreated, "description": "Already stored under this id",
                                "links": _links("mesh_id", "get_mesh")},
-                         **responses(400, 413, 503, 504)})
+                         **responses(400, 413, 415, 503, 504, 507)})
     async def post_mesh(file: Annotated[UploadFile, File(description=f"mesh file: {', '.join(MESH_FORMATS)}")]
                         ) -> JSONResponse:
         """Upload a mesh (the file name's extension gives its format); the id is its content id."""
@@ -216,13 +250,13 @@ def create_app(config: ServerConfig) -> FastAPI:
         if not data:
             raise InputError("mesh file is empty", "file")
         info = await job("ingest", "ingest_mesh", mesh_file=mesh_file(file_type, data))
-        created = await run_in_threadpool(store.put_mesh, info["id"], file_type, data)
+        created = await durable(store.put_mesh, info["id"], file_type, data)
         return JSONResponse(info, status_code=201 if created else 200)
 
     @app.get("/api/meshes/{mesh_id}", tags=["meshes"], response_class=Response,
-             responses={200: _OCTET, **responses(400, 404, 503, 504)})
-    async def get_mesh(mesh_id: ContentId, attributes: Attributes = "", tangent_axis: TangentAxis = "0,1,0"
-                       ) -> Response:
+             responses={200: _OCTET, **responses(400, 404, 503, 504), **_NOT_MODIFIED})
+    async def get_mesh(mesh_id: ContentId, request: Request, attributes: Attributes = "",
+                       tangent_axis: TangentAxis = "0,1,0") -> Response:
         """Packed vertex/index buffers of an uploaded mesh (ndfshade.mesh/1 wire format)."""
         wanted = requests.attributes(attributes)
         axis = requests.tangent_axis(tangent_axis, wanted)
@@ -231,11 +265,15 @@ def create_app(config: ServerConfig) -> FastAPI:
             return await job("ingest", "pack_uploaded", mesh_file=await stored_mesh(mesh_id),
                              attributes=list(wanted), tangent_axis=list(axis))
 
-        data = await cached(("packed", CACHE_VERSION, mesh_id, wanted, axis), make)
-        return Response(data, media_type="application/octet-stream", headers=_IMMUTABLE)
+        key = ("packed", CACHE_VERSION, mesh_id, wanted, axis)
+        tag = etag(*key)
+        if await unchanged(request, tag, store.has_mesh, mesh_id):
+            return not_modified(tag)
+        data = await cached(key, make)
+        return Response(data, media_type="application/octet-stream", headers=validators(tag))
 
     @app.get("/api/builtin-meshes/{name}", tags=["meshes"], response_class=Response,
-             responses={200: _OCTET, **responses(400, 404, 503, 504)},
+             responses={200: _OCTET, **responses(400, 404, 503, 504), **_NOT_MODIFIED},
              openapi_extra={"parameters": requests.builtin_parameters_openapi()})
     async def get_builtin_mesh(name: MeshName, request: Request, attributes: Attributes = "",
                                tangent_axis: TangentAxis = "0,1,0") -> Response:
@@ -247,11 +285,15 @@ def create_app(config: ServerConfig) -> FastAPI:
         async def make() -> bytes:
             return await job("ingest", "pack_builtin", mesh=spec, attributes=list(wanted), tangent_axis=list(axis))
 
-        data = await cached(("builtin", CACHE_VERSION, tuple(sorted(spec.items())), wanted, axis), make)
-        return Response(data, media_type="application/octet-stream", headers={"cache-control": "public, max-age=3600"})
+        key = ("builtin", CACHE_VERSION, tuple(sorted(spec.items())), wanted, axis)
+        tag = etag(*key)
+        if httpcache.matches(request, tag):
+            return not_modified(tag, _BUILTIN_CACHE)
+        data = await cached(key, make)
+        return Response(data, media_type="application/octet-stream", headers=validators(tag, _BUILTIN_CACHE))
 
     @app.post("/api/render", tags=["render"], response_class=Response,
-              responses={200: _OCTET, **responses(400, 404, 413, 503, 504)},
+              responses={200: _OCTET, **responses(400, 404, 413, 415, 503, 504)},
               openapi_extra={"requestBody": {"required": True,
                                              "content": {"application/json": {"schema": RENDER_REQUEST_SCHEMA}}}})
     async def post_render(request: Request) -> Response:
@@ -264,7 +306,8 @@ def create_app(config: ServerConfig) -> FastAPI:
                              "pixels", "scene.width")
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
-        result = await job("render", "render", scene=obj["scene"], material=obj["material"],
+        result = await job("render", "render", stoppable=options["tier"] == "reference",
+                           scene=obj["scene"], material=obj["material"],
                            max_pixels=limits.image_pixels, mesh_file=uploaded, **options)
         header = {"format": IMAGE_FORMAT, "width": result["width"], "height": result["height"], "channels": 4,
                   "dtype": "float32", "tier": options["tier"], "render_ms": result["render_ms"]}
@@ -277,7 +320,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         """The editor opened on a stored material, with Open Graph / Twitter card preview tags."""
         document = await stored_material(material_id)
         template = await run_in_threadpool(page.load_template, config.static_dir)
-        return HTMLResponse(page.editor_page(template, str(request.base_url), material_id, document),
+        return HTMLResponse(page.editor_page(template, config.public_url or _reached(request), material_id, document),
                             headers={"cache-control": "no-cache"})
 
     @app.get("/", include_in_schema=False)
@@ -289,9 +332,18 @@ def create_app(config: ServerConfig) -> FastAPI:
     async def docs() -> HTMLResponse:
         return docs_response()
 
+    app.mount(ASSETS_URL, RevalidatedStaticFiles(directory=ASSETS_DIR), name="docs-assets")
     if config.static_dir.is_dir():
-        app.mount("/static", StaticFiles(directory=config.static_dir), name="static")
+        app.mount("/static", RevalidatedStaticFiles(directory=config.static_dir), name="static")
     return app
+
+
+def _reached(request: Request) -> str:
+    """The base URL of the address this connection reached (the listening socket's, not the Host header)."""
+    host, port = request.scope.get("server") or ("127.0.0.1", None)
+    shown = f"[{host}]" if ":" in host else host
+    default = {"http": 80, "https": 443}.get(request.url.scheme)
+    return f"{request.url.scheme}://{shown}" + ("" if port in (None, default) else f":{port}")
 
 
 def _links(parameter: str, *operations: str) -> dict[str, dict]:

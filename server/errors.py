@@ -11,7 +11,8 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from ndfshade_core.errors import InputError
 
 from .middleware import CSP
-from .workers import JobFailed, JobTimeout, PoolBusy, WorkerCrashed
+from .store import StoreFull
+from .workers import JobFailed, JobStopped, JobTimeout, PoolBusy, WorkerCrashed
 
 
 class ErrorBody(BaseModel):
@@ -45,7 +46,8 @@ def not_found(what: str, field: str | None = "id") -> ApiError:
 
 
 def install(app: FastAPI) -> None:
-    """Route every failure to a JSON answer: input (400), HTTP (404/405/413), workers (503/504), bugs (500)."""
+    """Route every failure to a JSON answer: input (400), HTTP (404/405/413), workers (503/504), disk full (507),
+    bugs (500)."""
 
     @app.exception_handler(ApiError)
     async def _api(_: Request, exc: ApiError) -> JSONResponse:
@@ -74,6 +76,14 @@ def install(app: FastAPI) -> None:
     async def _crashed(_: Request, exc: WorkerCrashed) -> JSONResponse:
         return error_response(503, str(exc), None, {"retry-after": "1"})
 
+    @app.exception_handler(JobStopped)
+    async def _stopped(_: Request, exc: JobStopped) -> JSONResponse:
+        return error_response(503, str(exc), None, {"retry-after": "1"})
+
+    @app.exception_handler(StoreFull)
+    async def _full(_: Request, exc: StoreFull) -> JSONResponse:
+        return error_response(507, str(exc), None)
+
     @app.exception_handler(JobTimeout)
     async def _timeout(_: Request, exc: JobTimeout) -> JSONResponse:
         return error_response(504, str(exc))
@@ -94,8 +104,10 @@ def responses(*statuses: int) -> dict[int | str, dict]:
     The content type is spelled out, so routes answering HTML or PNG still document JSON errors.
     """
     meaning = {400: "Bad input (the message names the field)", 404: "Unknown id or name",
-               413: "Request body over its limit", 503: "Render queue full (see Retry-After) or worker crashed",
-               504: "Render timed out"}
+               408: "Request body stopped arriving", 413: "Request body over its limit",
+               415: "Request body of the wrong media type",
+               503: "Queue full or too many uploads at once (see Retry-After), or worker crashed",
+               504: "Render timed out", 507: "The server's disk is full; nothing was stored"}
     content = {"application/json": {"schema": ErrorBody.model_json_schema()}}
     documented: dict[int | str, dict] = {"4XX": {"description": "Client error", "content": content}}
     documented.update({status: {"description": meaning[status], "content": content} for status in statuses})

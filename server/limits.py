@@ -22,6 +22,12 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``render_timeout_s`` | 60 | seconds a render may run before its worker is killed and replaced (504) |
 | ``ingest_timeout_s`` | 60 | the same for decoding or packing one upload |
 | ``cache_bytes`` | 1 GiB | disk used by cached thumbnails and packed meshes (least recently used go first) |
+| ``disk_reserve_bytes`` | 64 MiB | free disk the cache leaves for the store (it evicts, or skips caching, first) |
+| ``uploads`` | 8 | request bodies received at once; more get 503 + Retry-After |
+| ``body_timeout_s`` | 20 | seconds a request body may go without a byte arriving (then 408) |
+| ``header_timeout_s`` | 10 | seconds a connection has to send a complete request head (then it is closed) |
+| ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest is closed |
+| ``worker_memory_bytes`` | 1536 MiB | resident memory past which a worker process is replaced after its job |
 
 Bodies over a byte limit get 413 before any parsing; everything else over a limit gets 400
 naming the field.
@@ -60,6 +66,12 @@ class Limits:
     render_timeout_s: float = 60.0
     ingest_timeout_s: float = 60.0
     cache_bytes: int = 1024 * MIB
+    disk_reserve_bytes: int = 64 * MIB
+    uploads: int = 8
+    body_timeout_s: float = 20.0
+    header_timeout_s: float = 10.0
+    connections: int = 4096
+    worker_memory_bytes: int = 1536 * MIB
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Limits":

@@ -6,7 +6,7 @@ Each function raises `InputError` naming the field; none decodes an image or a m
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Mapping
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_str, read_vec3, require_object
@@ -16,6 +16,7 @@ from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 from ndfshade_core.shading import TIERS
 
+from .bodies import BodyRule
 from .limits import Limits
 
 MESH_ATTRIBUTES = ("normal", "uv", "tangent")
@@ -24,15 +25,11 @@ MULTIPART_OVERHEAD = 64 * 1024
 DEFAULT_AXIS = (0.0, 1.0, 0.0)
 
 
-def body_limit_for(limits: Limits) -> Callable[[str, str], int | None]:
-    """Byte limit of a request body by method and path (None: no body is read)."""
-    def limit_for(method: str, path: str) -> int | None:
-        if method in ("GET", "HEAD", "OPTIONS", "DELETE"):
-            return None
-        if path == "/api/meshes":
-            return limits.mesh_bytes + MULTIPART_OVERHEAD
-        return limits.json_bytes
-    return limit_for
+def body_rules(limits: Limits) -> dict[str, BodyRule]:
+    """The routes that read a request body: byte limit and accepted media types (`bodies.BodyGate`)."""
+    json_body = BodyRule(limits.json_bytes, ("application/json",))
+    return {"/api/materials": json_body, "/api/render": json_body,
+            "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",))}
 
 
 def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:

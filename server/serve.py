@@ -1,14 +1,27 @@
-"""Run the app under uvicorn on a socket bound first, so the printed URL is the real one (port 0 too)."""
+"""Run the app under uvicorn on a socket bound first, so the printed URL is the real one (port 0 too).
+
+Connections are served by `protocol.guarded_protocol` (request-head deadline, connection cap);
+the soft file-descriptor limit is raised to the hard one and the connection cap kept below it,
+so idle sockets cannot make accept() fail. Repeated refusals and asyncio/uvicorn errors are
+logged once per interval.
+"""
 
 from __future__ import annotations
 
+import os
+import resource
 import socket
 from pathlib import Path
+from urllib.parse import urlsplit
 
 from ndfshade_core.errors import InputError
 
 from .app import ServerConfig, create_app
 from .limits import Limits
+from .protocol import guarded_protocol, rate_limit_logs
+
+FD_RESERVE = 256  # descriptors kept for the store, worker pipes, spooled bodies and cache files
+PUBLIC_URL_ENV = "NDFSHADE_PUBLIC_URL"
 
 
 def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./data",
@@ -22,10 +35,11 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
         limits = Limits.from_env(workers=workers)
     except ValueError as exc:
         raise InputError(str(exc)) from None
+    public_url = parse_public_url(os.environ.get(PUBLIC_URL_ENV))
     data = Path(data_dir).resolve()
     try:
         data.mkdir(parents=True, exist_ok=True)
-        app = create_app(ServerConfig(data_dir=data, limits=limits))
+        app = create_app(ServerConfig(data_dir=data, limits=limits, public_url=public_url))
     except OSError as exc:
         raise InputError(f"cannot use data directory {str(data)!r}: {exc.strerror or exc}", "--data") from None
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
@@ -42,7 +56,35 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
     shown_host = f"[{host}]" if family == socket.AF_INET6 else host
     print(f"ndfshade: serving http://{shown_host}:{bound_port}/ (data: {data}, "
           f"{limits.workers} render workers)", flush=True)
-    config = uvicorn.Config(app, log_level="info", timeout_graceful_shutdown=10)
+    max_connections = min(limits.connections, max(16, raise_fd_limit() - FD_RESERVE))
+    protocol = guarded_protocol(limits.header_timeout_s, max_connections)
+    config = uvicorn.Config(app, http=protocol, log_level="info", timeout_graceful_shutdown=10,
+                            timeout_keep_alive=5)
+    rate_limit_logs("ndfshade.connections", "ndfshade.cache", "asyncio", "uvicorn.error")
     uvicorn.Server(config).run(sockets=[sock])
     return 0
+
+
+def raise_fd_limit() -> int:
+    """Raise the soft open-file limit to the hard one (where allowed); the soft limit now in force."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_NOFILE)
+    wanted = hard if hard != resource.RLIM_INFINITY else max(soft, 65536)
+    if wanted > soft:
+        try:
+            resource.setrlimit(resource.RLIMIT_NOFILE, (wanted, hard))
+            soft = wanted
+        except (ValueError, OSError):
+            pass
+    return soft
+
+
+def parse_public_url(text: str | None) -> str | None:
+    """``NDFSHADE_PUBLIC_URL`` checked: an http(s) origin with an optional path, no query or credentials."""
+    if not text:
+        return None
+    parts = urlsplit(text)
+    if parts.scheme not in ("http", "https") or not parts.hostname or parts.query or parts.fragment \
+            or parts.username or parts.password:
+        raise InputError(f"must be an http(s) URL such as https://shade.example.org, got {text!r}", PUBLIC_URL_ENV)
+    return text.rstrip("/")
 

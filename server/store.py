@@ -5,6 +5,7 @@ A material is kept as its canonical JSON with each embedded image replaced by
 transaction, so a write is either wholly there after a crash or not at all, and a 2xx answer
 is only sent after the commit (fsynced: synchronous=FULL). Rows are never updated: a content
 id names one immutable document, and storing it again is a no-op that reports "already there".
+A write that finds the disk full is rolled back whole and raises `StoreFull`.
 """
 
 from __future__ import annotations
@@ -28,6 +29,10 @@ CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL,
                                    created REAL NOT NULL);
 """
 _IMAGE_FIELDS = (("ndf", "image"), ("diffuse_texture",))
+
+
+class StoreFull(Exception):
+    """SQLite found the disk full; the write was rolled back and nothing was stored."""
 
 
 class Store:
@@ -72,8 +77,10 @@ class Store:
             db.execute("INSERT INTO materials (id, document, created) VALUES (?, ?, ?)",
                        (material_id, canonical_json(document).decode("utf-8"), time.time()))
             db.execute("COMMIT")
-        except BaseException:
-            db.execute("ROLLBACK")
+        except BaseException as exc:
+            if db.in_transaction:  # SQLite rolls back by itself on some errors (a full disk among them)
+                db.execute("ROLLBACK")
+            _raise_if_full(exc)
             raise
         return True
 
@@ -105,10 +112,22 @@ class Store:
 
     def put_mesh(self, mesh_id: str, file_type: str, data: bytes) -> bool:
         """Store an uploaded mesh file under its content id; True if it was new."""
-        cursor = self._connection().execute(
-            "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, ?, ?)",
-            (mesh_id, file_type, data, time.time()))
+        try:
+            cursor = self._connection().execute(
+                "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, ?, ?)",
+                (mesh_id, file_type, data, time.time()))
+        except sqlite3.Error as exc:
+            _raise_if_full(exc)
+            raise
         return cursor.rowcount == 1
+
+    def has_material(self, material_id: str) -> bool:
+        """Whether a material is stored under this id (without reading it)."""
+        return self._connection().execute("SELECT 1 FROM materials WHERE id = ?", (material_id,)).fetchone() is not None
+
+    def has_mesh(self, mesh_id: str) -> bool:
+        """Whether a mesh is stored under this id (without reading it)."""
+        return self._connection().execute("SELECT 1 FROM meshes WHERE id = ?", (mesh_id,)).fetchone() is not None
 
     def mesh(self, mesh_id: str) -> tuple[str, bytes] | None:
         """(file type, file bytes) of an uploaded mesh, or None."""
@@ -120,6 +139,11 @@ class Store:
         db = self._connection()
         return {table: db.execute(f"SELECT COUNT(*) FROM {table}").fetchone()[0]
                 for table in ("materials", "meshes", "blobs")}
+
+
+def _raise_if_full(exc: BaseException) -> None:
+    if isinstance(exc, sqlite3.Error) and getattr(exc, "sqlite_errorcode", None) == sqlite3.SQLITE_FULL:
+        raise StoreFull("the server's disk is full: nothing was stored") from exc
 
 
 def _get(document: dict, path: tuple[str, ...]) -> Any:

@@ -9,6 +9,12 @@ objects. One thread in the server feeds each worker. A job that outlives its tim
 its worker killed (JobTimeout, 504); a worker that dies mid-job fails only that job
 (WorkerCrashed, 503); either way the slot starts a fresh worker before taking the next job.
 When the queue is full, `submit` raises PoolBusy with a Retry-After estimate (503).
+
+Abandoned work is dropped: a queued job whose awaiting request is cancelled (its client hung
+up) is skipped, and a running one submitted as `stoppable` (reference-tier renders, seconds
+each) has its worker killed and replaced. A worker whose resident memory has grown past
+`memory_bytes` is replaced after answering its job, so a leak or a fragmented heap from large
+uploads costs a restart instead of the machine.
 """
 
 from __future__ import annotations
@@ -23,14 +29,26 @@ import queue
 import signal
 import threading
 import time
+from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
 from typing import Any
 
 from ndfshade_core.errors import InputError
 
 STARTUP_TIMEOUT_S = 120.0
+ABANDON_POLL_S = 0.05  # how often a running stoppable job is checked for abandonment
 _STOP = object()
 log = logging.getLogger("ndfshade.workers")
+
+
+@dataclass
+class _Job:
+    """One queued job: what to run, where its result goes, and whether it may be stopped midway."""
+
+    work: tuple[str, dict]
+    future: concurrent.futures.Future
+    stoppable: bool = False
+    abandoned: threading.Event = field(default_factory=threading.Event)
 
 
 class PoolBusy(Exception):
@@ -53,13 +71,19 @@ class JobFailed(Exception):
     """The job raised an unexpected error inside the worker (the worker lives on)."""
 
 
+class JobStopped(Exception):
+    """Nobody waited for the running job any more; its worker was killed and replaced."""
+
+
 class WorkerPool:
     """`size` worker processes of one role fed from one queue of at most `queue_limit` waiting jobs."""
 
-    def __init__(self, role: str, size: int, queue_limit: int, timeout_s: float) -> None:
+    def __init__(self, role: str, size: int, queue_limit: int, timeout_s: float,
+                 memory_bytes: int | None = None) -> None:
         self.role = role
         self.size = size
         self.timeout_s = timeout_s
+        self.memory_bytes = memory_bytes
         self._jobs: queue.Queue = queue.Queue(maxsize=queue_limit)
         self._context = multiprocessing.get_context("spawn")
         self._slots = [_Slot(self, index) for index in range(size)]
@@ -67,6 +91,9 @@ class WorkerPool:
         self._closed = False
         self._mean_s = 0.5
         self.completed = 0
+        self.cancelled = 0  # queued jobs dropped because nobody waited for them
+        self.stopped = 0  # running jobs stopped because nobody waited for them
+        self.recycled = 0  # workers replaced for passing the memory mark
         self.restarts = 0
         self.last_restart_s: float | None = None
 
@@ -75,20 +102,29 @@ class WorkerPool:
         for slot in self._slots:
             slot.start()
 
-    def submit(self, kind: str, **payload: Any) -> concurrent.futures.Future:
+    def submit(self, kind: str, stoppable: bool = False, **payload: Any) -> _Job:
         """Queue a job; raises PoolBusy when the queue is full."""
-        future: concurrent.futures.Future = concurrent.futures.Future()
+        job = _Job((kind, payload), concurrent.futures.Future(), stoppable)
         if self._closed:
             raise PoolBusy(1)
         try:
-            self._jobs.put_nowait(((kind, payload), future))
+            self._jobs.put_nowait(job)
         except queue.Full:
             raise PoolBusy(self.retry_after()) from None
-        return future
+        return job
 
-    async def run(self, kind: str, **payload: Any) -> Any:
-        """Submit a job and await its result (re-raising what the worker raised)."""
-        return await asyncio.wrap_future(self.submit(kind, **payload))
+    async def run(self, kind: str, stoppable: bool = False, **payload: Any) -> Any:
+        """Submit a job and await its result (re-raising what the worker raised).
+
+        Cancelling the caller drops the job if it is still queued, and stops it if it is running
+        and `stoppable` (its worker is replaced).
+        """
+        job = self.submit(kind, stoppable, **payload)
+        try:
+            return await asyncio.wrap_future(job.future)  # cancelling this cancels a queued future
+        except asyncio.CancelledError:
+            job.abandoned.set()
+            raise
 
     def retry_after(self) -> int:
         """Seconds until a queue slot is likely free: waiting jobs × mean job time / workers."""
@@ -99,7 +135,8 @@ class WorkerPool:
         return {"size": self.size, "alive": sum(slot.alive() for slot in self._slots),
                 "ready": sum(slot.alive() and slot.ready for slot in self._slots),
                 "busy": sum(slot.busy for slot in self._slots),
-                "queued": self._jobs.qsize(), "completed": self.completed, "restarts": self.restarts,
+                "queued": self._jobs.qsize(), "completed": self.completed, "cancelled": self.cancelled,
+                "stopped": self.stopped, "recycled": self.recycled, "restarts": self.restarts,
                 "last_restart_s": self.last_restart_s}
 
     def close(self) -> None:
@@ -107,11 +144,11 @@ class WorkerPool:
         self._closed = True
         while True:
             try:
-                _, future = self._jobs.get_nowait()
+                job = self._jobs.get_nowait()
             except queue.Empty:
                 break
-            if future.set_running_or_notify_cancel():
-                future.set_exception(WorkerCrashed("server is shutting down"))
+            if job.future.set_running_or_notify_cancel():
+                job.future.set_exception(WorkerCrashed("server is shutting down"))
         for _ in self._slots:
             self._jobs.put(_STOP)
         for slot in self._slots:
@@ -121,6 +158,10 @@ class WorkerPool:
         with self._lock:
             self.completed += 1
             self._mean_s = 0.8 * self._mean_s + 0.2 * seconds
+
+    def _count(self, counter: str) -> None:
+        with self._lock:
+            setattr(self, counter, getattr(self, counter) + 1)
 
     def _restarted(self, seconds: float) -> None:
         with self._lock:
@@ -203,25 +244,58 @@ class _Slot:
         except WorkerCrashed:
             self._kill()  # the first job starts a fresh one
         while True:
-            item = self.pool._jobs.get()
-            if item is _STOP:
+            job = self.pool._jobs.get()
+            if job is _STOP:
                 return
-            job, future = item
-            if not future.set_running_or_notify_cancel():
+            if not job.future.set_running_or_notify_cancel():
+                self.pool._count("cancelled")
                 continue
             began = time.perf_counter()
             try:
                 result = self._run(job)
             except BaseException as exc:  # noqa: BLE001 - every failure goes back to the waiting request
                 self.pool._ended(time.perf_counter() - began)
-                future.set_exception(exc)
+                job.future.set_exception(exc)
             else:
                 self.pool._ended(time.perf_counter() - began)
-                future.set_result(result)
+                job.future.set_result(result)
+            if self.alive() and self._over_memory():
+                self.pool._count("recycled")
+                self._kill()
             if not self.alive():
                 self._replace()  # after answering, so the failed request is not kept waiting
 
-    def _run(self, job: tuple[str, dict]) -> Any:
+    def _over_memory(self) -> bool:
+        """Whether the worker's resident memory is past the pool's mark (read from /proc)."""
+        if self.pool.memory_bytes is None or self.process is None:
+            return False
+        rss = resident_bytes(self.process.pid)
+        if rss is not None and rss > self.pool.memory_bytes:
+            log.warning("%s worker %d (pid %s): %d MiB resident, past the %d MiB mark; replacing it",
+                        self.pool.role, self.index, self.process.pid, rss >> 20, self.pool.memory_bytes >> 20)
+            return True
+        return False
+
+    def _answered(self, job: _Job) -> bool:
+        """Wait for the worker's answer within the timeout; False if the job was abandoned first."""
+        assert self.conn is not None
+        if not job.stoppable:
+            return self.conn.poll(self.pool.timeout_s) or self._timed_out(job)
+        deadline = time.monotonic() + self.pool.timeout_s
+        while not self.conn.poll(ABANDON_POLL_S):
+            if job.abandoned.is_set():
+                return False
+            if time.monotonic() > deadline:
+                return self._timed_out(job)
+        return True
+
+    def _timed_out(self, job: _Job) -> bool:
+        log.warning("%s worker %d (pid %s): %s job timed out; killing it", self.pool.role, self.index,
+                    self.process.pid if self.process else None, job.work[0])
+        self._kill()
+        raise JobTimeout(f"the {self.pool.role} job took longer than {self.pool.timeout_s:g} s and was stopped")
+
+    def _run(self, job: _Job) -> Any:
         if not self.alive():
             self._replace()
         if not self.ready:
@@ -232,19 +306,17 @@ class _Slot:
                 raise
         assert self.conn is not None
         try:
-            self.conn.send(job)
+            self.conn.send(job.work)
             self.busy = True
-            if not self.conn.poll(self.pool.timeout_s):
-                log.warning("%s worker %d (pid %s): %s job timed out; killing it", self.pool.role, self.index,
-                            self.process.pid, job[0])
+            if not self._answered(job):
+                self.pool._count("stopped")
                 self._kill()
-                raise JobTimeout(f"the {self.pool.role} job took longer than {self.pool.timeout_s:g} s and was "
-                                 "stopped")
+                raise JobStopped(f"nobody waits for this {job.work[0]} job any more")
             reply = self.conn.recv()
         except (EOFError, OSError) as exc:
             self._kill()
             log.warning("%s worker %d (pid %s) died during a %s job (%s, exit code %s)", self.pool.role,
-                        self.index, self.process.pid, job[0], type(exc).__name__, self.process.exitcode)
+                        self.index, self.process.pid, job.work[0], type(exc).__name__, self.process.exitcode)
             raise WorkerCrashed(f"the {self.pool.role} worker died during this job; it is being restarted, "
                                 "try again") from None
         finally:
@@ -255,6 +327,17 @@ class _Slot:
         if status == "input":
             raise InputError(reply[1], reply[2])
         raise JobFailed(reply[1])
+
+
+def resident_bytes(pid: int) -> int | None:
+    """A process's resident set size from /proc (None where that cannot be read)."""
+    try:
+        for line in open(f"/proc/{pid}/status", encoding="ascii"):
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) * 1024
+    except (OSError, ValueError):
+        return None
+    return None
 
 
 def worker_main(conn: Connection, role: str) -> None:

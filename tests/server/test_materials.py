@@ -79,25 +79,44 @@ def test_bad_material_is_400_naming_the_field(server: LiveServer, document: dict
     assert server.client.get("/healthz").json()["status"] == before["status"] == "ok"
 
 
+def post_text(server: LiveServer, content: bytes | str | object) -> httpx.Response:
+    """POST a raw JSON body to /api/materials."""
+    return server.client.post("/api/materials", content=content, headers={"content-type": "application/json"})
+
+
 def test_nan_deep_nesting_and_long_arrays_are_refused(server: LiveServer) -> None:
     nan = json.dumps(material_json()).replace('"ka": [0.0', '"ka": [NaN')
-    assert server.client.post("/api/materials", content=nan).json()["error"] == "NaN is not a valid JSON number"
-    deep = server.client.post("/api/materials", content="[" * 17 + "]" * 17)
+    assert post_text(server, nan).json()["error"] == "NaN is not a valid JSON number"
+    deep = post_text(server, "[" * 17 + "]" * 17)
     assert deep.status_code == 400 and "deeper than 16" in deep.json()["error"]
-    very_deep = server.client.post("/api/materials", content="[" * 100000 + "]" * 100000)
+    very_deep = post_text(server, "[" * 100000 + "]" * 100000)
     assert very_deep.status_code == 400
     long = server.client.post("/api/materials", json={"format": "ndfshade.material/1", "ka": [0] * 10001})
     assert long.status_code == 400 and long.json()["field"] == "ka"
-    assert server.client.post("/api/materials", content=b"\xff\xfe").status_code == 400
+    assert post_text(server, b"\xff\xfe").status_code == 400
 
 
 def test_over_limit_bodies_are_413_before_parsing(server: LiveServer) -> None:
     big = b"x" * (1024 * 1024 + 1)
-    declared = server.client.post("/api/materials", content=big)
+    declared = post_text(server, big)
     assert declared.status_code == 413 and declared.json()["field"] == "body"
-    streamed = server.client.post("/api/materials", content=iter([big[:500000], big[500000:]]))
+    streamed = post_text(server, iter([big[:500000], big[500000:]]))
     assert streamed.status_code == 413
     assert server.client.get("/healthz").status_code == 200
+
+
+def test_json_routes_refuse_other_media_types_with_415(server: LiveServer) -> None:
+    """A form or text/plain POST (which any page may send cross-site without a preflight) is refused unread."""
+    body = json.dumps(material_json()).encode()
+    before = server.client.get("/healthz").json()["ingest"]["completed"]
+    for content_type in ("text/plain", "application/x-www-form-urlencoded", "multipart/form-data; boundary=x", None):
+        headers = {} if content_type is None else {"content-type": content_type}
+        answer = server.client.post("/api/materials", content=body, headers=headers)
+        assert answer.status_code == 415 and answer.json()["field"] == "content-type", content_type
+    render = server.client.post("/api/render", content=b"{}", headers={"content-type": "text/plain"})
+    assert render.status_code == 415
+    assert post_text(server, body).status_code in (200, 201)  # the same bytes as JSON are accepted
+    assert server.client.get("/healthz").json()["ingest"]["completed"] == before + 1
 
 
 def test_over_limit_image_is_refused_before_decoding(server: LiveServer) -> None:
