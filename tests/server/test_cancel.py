@@ -1,0 +1,102 @@
+"""Abandoned requests: a queued job nobody waits for is dropped, a running reference render is stopped."""
+
+from __future__ import annotations
+
+import json
+import socket
+import time
+from pathlib import Path
+from typing import Callable
+from urllib.parse import urlsplit
+
+import httpx
+
+from .conftest import LiveServer, material_json, start_server
+from .test_workers import render_request
+
+DROPPED = 64
+
+
+def pool(live: LiveServer) -> dict:
+    return live.client.get("/healthz").json()["workers"]
+
+
+def settle(live: LiveServer, done: Callable[[dict], bool], seconds: float = 60.0) -> dict:
+    """Wait until the render pool's state satisfies `done`."""
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        state = pool(live)
+        if done(state):
+            return state
+        time.sleep(0.05)
+    raise AssertionError(f"render pool did not settle: {state}")
+
+
+def send_and_hold(url: str, method: str, path: str, body: bytes = b"") -> socket.socket:
+    """Send one request on a fresh connection and return the socket unread (closing it abandons the request)."""
+    parts = urlsplit(url)
+    sock = socket.create_connection((parts.hostname, parts.port))
+    head = f"{method} {path} HTTP/1.1\r\nHost: x\r\nContent-Length: {len(body)}\r\n"
+    if body:
+        head += "Content-Type: application/json\r\n"
+    sock.sendall(head.encode() + b"\r\n" + body)
+    return sock
+
+
+def test_dropped_thumbnail_requests_are_not_rendered(tmp_path: Path) -> None:
+    live = start_server(tmp_path / "data", workers="1")
+    try:
+        settle(live, lambda w: w["ready"] == 1)
+        material_id = live.client.post("/api/materials", json=material_json()).json()["id"]
+        before = pool(live)
+        socks = [send_and_hold(live.url, "GET", f"/api/materials/{material_id}/thumbnail.png?size={16 + i}")
+                 for i in range(DROPPED)]
+        settle(live, lambda w: w["busy"] == 1)  # the first is rendering, the rest wait in the queue
+        for sock in socks:
+            sock.close()
+        after = settle(live, lambda w: w["busy"] == 0 and w["queued"] == 0)
+        rendered = after["completed"] - before["completed"]
+        print(f"\n{DROPPED} abandoned thumbnail requests: {rendered} rendered, "
+              f"{after['cancelled'] - before['cancelled']} dropped from the queue")
+        assert rendered <= 4, f"{rendered} renders ran for {DROPPED} abandoned requests"
+        fresh = live.client.get(f"/api/materials/{material_id}/thumbnail.png?size=200")
+        assert fresh.status_code == 200 and fresh.content.startswith(b"\x89PNG")
+    finally:
+        live.stop()
+
+
+def test_a_shared_thumbnail_keeps_rendering_for_the_caller_who_stays(tmp_path: Path) -> None:
+    live = start_server(tmp_path / "data", workers="1")
+    try:
+        settle(live, lambda w: w["ready"] == 1)
+        material_id = live.client.post("/api/materials", json=material_json()).json()["id"]
+        path = f"/api/materials/{material_id}/thumbnail.png?size=300"
+        leaver = send_and_hold(live.url, "GET", path)
+        settle(live, lambda w: w["busy"] == 1)
+        stayer = send_and_hold(live.url, "GET", path)
+        leaver.close()
+        stayer.settimeout(60)
+        assert stayer.recv(64).startswith(b"HTTP/1.1 200")
+        stayer.close()
+    finally:
+        live.stop()
+
+
+def test_abandoned_reference_render_is_stopped(tmp_path: Path) -> None:
+    live = start_server(tmp_path / "data", workers="1")
+    try:
+        settle(live, lambda w: w["ready"] == 1)
+        body = json.dumps(render_request(1024)).encode()
+        socks = [send_and_hold(live.url, "POST", "/api/render", body) for _ in range(3)]
+        settle(live, lambda w: w["busy"] == 1)
+        for sock in socks:
+            sock.close()
+        after = settle(live, lambda w: w["stopped"] == 1 and w["busy"] == 0 and w["queued"] == 0
+                       and w["ready"] == 1)
+        print(f"\n3 abandoned 1024² reference renders: {after['stopped']} stopped mid-render, "
+              f"{after['cancelled']} dropped from the queue, {after['completed']} completed")
+        assert after["completed"] == after["stopped"]  # the stopped one counts as ended; none ran to the end
+        again = httpx.post(live.url + "/api/render", json=render_request(32), timeout=60)
+        assert again.status_code == 200, again.text
+    finally:
+        live.stop()
