@@ -102,3 +102,18 @@ def test_full_queue_answers_503_with_retry_after_and_slow_render_504(tight_serve
 def test_data_dir_holds_all_state(pool_server: LiveServer) -> None:
     names = {path.name for path in Path(pool_server.data_dir).iterdir()}
     assert "store.sqlite3" in names and "cache" in names
+
+
+def test_worker_past_its_memory_mark_is_replaced_after_its_job(tmp_path: Path) -> None:
+    """With a mark below any worker's resident size, every job ends in a recycle, and the next job still works."""
+    live = start_server(tmp_path / "data", workers="1", worker_memory_bytes=str(32 * 1024 * 1024))
+    try:
+        wait_for(live, lambda w: w["ready"] == 1)
+        for side in (16, 24):
+            answer = live.client.post("/api/render", json=render_request(side, "pixel"))
+            assert answer.status_code == 200, answer.text
+        wait_for(live, lambda w: w["recycled"] == 2 and w["ready"] == 1)
+        again = live.client.post("/api/render", json=render_request(16, "pixel"))
+        assert again.status_code == 200, again.text
+    finally:
+        live.stop()
