@@ -29,6 +29,7 @@ CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL,
                                    created REAL NOT NULL);
 """
 _IMAGE_FIELDS = (("ndf", "image"), ("diffuse_texture",))
+BLOB_SLICE = 1024 * 1024
 
 
 class StoreFull(Exception):
@@ -111,15 +112,30 @@ class Store:
         return bytes(row[0])
 
     def put_mesh(self, mesh_id: str, file_type: str, data: bytes) -> bool:
-        """Store an uploaded mesh file under its content id; True if it was new."""
+        """Store an uploaded mesh file under its content id; True if it was new.
+
+        The bytes are written into a zeroblob in slices, so SQLite never takes a whole copy of a
+        large upload in memory.
+        """
+        db = self._connection()
+        db.execute("BEGIN IMMEDIATE")
         try:
-            cursor = self._connection().execute(
-                "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, ?, ?)",
-                (mesh_id, file_type, data, time.time()))
-        except sqlite3.Error as exc:
+            cursor = db.execute(
+                "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, zeroblob(?), ?)",
+                (mesh_id, file_type, len(data), time.time()))
+            created = cursor.rowcount == 1
+            if created:
+                view = memoryview(data)
+                with db.blobopen("meshes", "data", cursor.lastrowid) as blob:
+                    for start in range(0, len(data), BLOB_SLICE):
+                        blob.write(view[start:start + BLOB_SLICE])
+            db.execute("COMMIT")
+        except BaseException as exc:
+            if db.in_transaction:
+                db.execute("ROLLBACK")
             _raise_if_full(exc)
             raise
-        return cursor.rowcount == 1
+        return created
 
     def has_material(self, material_id: str) -> bool:
         """Whether a material is stored under this id (without reading it)."""

@@ -5,7 +5,8 @@ EGL allows one live GL context per process safely (deleting one renderer tears d
 process-wide EGL display), so each worker is a separate process started with the ``spawn``
 method; a render worker imports pyrender once and keeps its renderer warm for its whole life.
 Jobs and results cross a pipe as plain JSON-like values and bytes, never pickled domain
-objects. One thread in the server feeds each worker. A job that outlives its timeout gets
+objects; large byte strings (uploads, pixels) go as separate pipe messages, never copied into a
+pickle (`send_message`). One thread in the server feeds each worker. A job that outlives its timeout gets
 its worker killed (JobTimeout, 504); a worker that dies mid-job fails only that job
 (WorkerCrashed, 503); either way the slot starts a fresh worker before taking the next job.
 When the queue is full, `submit` raises PoolBusy with a Retry-After estimate (503).
@@ -21,10 +22,12 @@ from __future__ import annotations
 
 import asyncio
 import concurrent.futures
+import io
 import logging
 import math
 import multiprocessing
 import os
+import pickle
 import queue
 import signal
 import threading
@@ -36,6 +39,7 @@ from typing import Any
 from ndfshade_core.errors import InputError
 
 STARTUP_TIMEOUT_S = 120.0
+OUT_OF_BAND_BYTES = 256 * 1024  # byte strings from this size cross the pipe outside the pickle
 ABANDON_POLL_S = 0.05  # how often a running stoppable job is checked for abandonment
 _STOP = object()
 log = logging.getLogger("ndfshade.workers")
@@ -306,13 +310,13 @@ class _Slot:
                 raise
         assert self.conn is not None
         try:
-            self.conn.send(job.work)
+            send_message(self.conn, job.work)
             self.busy = True
             if not self._answered(job):
                 self.pool._count("stopped")
                 self._kill()
                 raise JobStopped(f"nobody waits for this {job.work[0]} job any more")
-            reply = self.conn.recv()
+            reply = recv_message(self.conn)
         except (EOFError, OSError) as exc:
             self._kill()
             log.warning("%s worker %d (pid %s) died during a %s job (%s, exit code %s)", self.pool.role,
@@ -327,6 +331,36 @@ class _Slot:
         if status == "input":
             raise InputError(reply[1], reply[2])
         raise JobFailed(reply[1])
+
+
+class _Pickler(pickle.Pickler):
+    """Pickles large `bytes` values as out-of-band buffers (protocol 5), so they are sent without a copy."""
+
+    def reducer_override(self, obj: Any) -> Any:
+        if type(obj) is bytes and len(obj) >= OUT_OF_BAND_BYTES:
+            return _same, (pickle.PickleBuffer(obj),)
+        return NotImplemented
+
+
+def _same(value: Any) -> Any:
+    return value  # unpickled with the out-of-band buffer, which is the received bytes object itself
+
+
+def send_message(conn: Connection, obj: Any) -> None:
+    """Send `obj` as one pickle message followed by one message per large byte string in it."""
+    buffers: list[pickle.PickleBuffer] = []
+    head = io.BytesIO()
+    _Pickler(head, protocol=5, buffer_callback=buffers.append).dump(obj)
+    conn.send_bytes(len(buffers).to_bytes(4, "little") + head.getvalue())
+    for buffer in buffers:
+        conn.send_bytes(buffer.raw())
+
+
+def recv_message(conn: Connection) -> Any:
+    """The object `send_message` sent."""
+    head = conn.recv_bytes()
+    buffers = [conn.recv_bytes() for _ in range(int.from_bytes(head[:4], "little"))]
+    return pickle.loads(memoryview(head)[4:], buffers=buffers)
 
 
 def resident_bytes(pid: int) -> int | None:
@@ -351,7 +385,7 @@ def worker_main(conn: Connection, role: str) -> None:
     conn.send(("ready", os.getpid()))
     while True:
         try:
-            kind, payload = conn.recv()
+            kind, payload = recv_message(conn)
         except (EOFError, OSError):
             return
         try:
@@ -363,6 +397,6 @@ def worker_main(conn: Connection, role: str) -> None:
         except Exception as exc:  # noqa: BLE001 - reported to the request, the worker keeps serving
             reply = ("error", f"{type(exc).__name__}: {exc}")
         try:
-            conn.send(reply)
+            send_message(conn, reply)
         except (BrokenPipeError, OSError):
             return

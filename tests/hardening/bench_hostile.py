@@ -158,6 +158,7 @@ def ply_mesh(seed: int, target_bytes: int) -> bytes:
 def uploads(server: LiveServer, scale: float) -> str:
     meshes = [ply_mesh(seed, int(57 * MIB * scale)) for seed in range(16)]
     answers: list[int | str] = []
+    before = rss_mib(server.process.pid)
 
     def upload(data: bytes) -> None:
         try:
@@ -176,8 +177,9 @@ def uploads(server: LiveServer, scale: float) -> str:
                 thread.join()
     health = httpx.get(server.url + "/healthz").json()["ingest"]
     return (f"16 distinct {len(meshes[0]) / MIB:.0f} MiB PLY uploads, 4 at a time, {time.perf_counter() - began:.0f} s: "
-            f"answers {counts(answers)}; peak RSS server {peak.server_peak:.0f} MiB, workers "
-            f"{peak.worker_peak:.0f} MiB; ingest workers recycled {health['recycled']}×")
+            f"answers {counts(answers)}; peak RSS server {peak.server_peak:.0f} MiB ({before:.0f} before, "
+            f"{rss_mib(server.process.pid):.0f} after), workers {peak.worker_peak:.0f} MiB; ingest workers recycled "
+            f"{health['recycled']}×")
 
 
 def healthz_ms(url: str, count: int) -> list[float]:
