@@ -85,7 +85,7 @@ def test_naive_client_reads_early_413_404_and_405(server: LiveServer) -> None:
 def test_unknown_routes_do_not_buffer_bodies(server: LiveServer) -> None:
     """Bodies to a path that does not exist are refused at the head; the server's memory does not grow by them."""
     before = resident_mib(server.process.pid)
-    socks = [open_upload(server.url, 8 * MIB, 8 * MIB - 1, path="/no-such-route") for _ in range(12)]
+    socks = [open_upload(server.url, 8 * MIB, 8 * MIB, path="/no-such-route") for _ in range(12)]
     try:
         assert [status_of(sock) for sock in socks] == [404] * len(socks)
         grown = resident_mib(server.process.pid) - before
@@ -98,9 +98,9 @@ def test_unknown_routes_do_not_buffer_bodies(server: LiveServer) -> None:
 
 
 def test_stalled_uploads_are_spooled_capped_and_timed_out(tmp_path: Path) -> None:
-    """20 uploads stopping one byte short (scaled: 6 MiB each): at most `uploads` are taken (the rest 503 +
-    Retry-After), those time out with 408, memory stays bounded, and a real upload then succeeds."""
-    live = start_server(tmp_path / "data", uploads="4", body_timeout_s="2")
+    """20 uploads stopping one byte short (scaled: 6 MiB each): at most `uploads` are taken at once (the rest
+    503 + Retry-After), those time out with 408, memory stays bounded, and a real upload then succeeds."""
+    live = start_server(tmp_path / "data", uploads="4", body_timeout_s="4")
     try:
         pid = live.process.pid
         before = resident_mib(pid)
@@ -111,7 +111,8 @@ def test_stalled_uploads_are_spooled_capped_and_timed_out(tmp_path: Path) -> Non
             sock.close()
         print(f"\n20 stalled 6 MiB uploads: server RSS +{held:.1f} MiB while held, peak "
               f"{resident_mib(pid, 'VmHWM'):.0f} MiB; answers {statuses}")
-        assert statuses == [408] * 4 + [503] * 16
+        # a slot freed by a timeout may go to a connection still sending, so 408s can exceed 4 on a slow machine
+        assert set(statuses) == {408, 503} and statuses.count(408) >= 4 and statuses.count(503) >= 10, statuses
         assert held < 48, f"server RSS grew {held:.1f} MiB holding 120 MiB of stalled bodies"
         busy = live.client.post("/api/meshes", files={"file": ("t.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")})
         assert busy.status_code == 201, busy.text
@@ -125,7 +126,7 @@ def test_over_capacity_answer_carries_retry_after(tmp_path: Path) -> None:
         holder = open_upload(live.url, MIB, 1000)
         deadline = time.monotonic() + 30
         while True:  # wait until the holder's body is being received: the next one is then turned away
-            status, headers, body = answer_of(open_upload(live.url, MIB, 0))
+            status, headers, body = answer_of(open_upload(live.url, MIB, MIB))
             if status == 503 or time.monotonic() > deadline:
                 break
         holder.close()

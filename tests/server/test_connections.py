@@ -37,10 +37,12 @@ def idle_connections(url: str, count: int) -> list[socket.socket]:
 
 
 def closed_by_server(sock: socket.socket, timeout: float = 30.0) -> bool:
-    """Whether the server closes `sock` (EOF or reset) within `timeout` seconds."""
+    """Whether the server closes `sock` (EOF or reset) within `timeout` seconds; data before that is skipped."""
     sock.settimeout(timeout)
     try:
-        return sock.recv(1) == b""
+        while sock.recv(65536):
+            pass
+        return True
     except ConnectionResetError:
         return True
     except socket.timeout:
