@@ -56,10 +56,14 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
     shown_host = f"[{host}]" if family == socket.AF_INET6 else host
     print(f"ndfshade: serving http://{shown_host}:{bound_port}/ (data: {data}, "
           f"{limits.workers} render workers)", flush=True)
-    max_connections = min(limits.connections, max(16, raise_fd_limit() - FD_RESERVE))
+    open_files = raise_fd_limit()
+    # asyncio accepts up to `backlog` connections in one go before any is seen by the protocol, so
+    # the cap leaves room for one such burst as well as the reserve
+    backlog = min(2048, max(64, open_files // 8))
+    max_connections = min(limits.connections, max(16, open_files - FD_RESERVE - backlog))
     protocol = guarded_protocol(limits.header_timeout_s, max_connections)
     config = uvicorn.Config(app, http=protocol, log_level="info", timeout_graceful_shutdown=10,
-                            timeout_keep_alive=5)
+                            timeout_keep_alive=5, backlog=backlog)
     rate_limit_logs("ndfshade.connections", "ndfshade.cache", "asyncio", "uvicorn.error")
     uvicorn.Server(config).run(sockets=[sock])
     return 0
