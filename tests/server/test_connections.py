@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import os
 import resource
 import socket
 import statistics
+import subprocess
+import sys
 import time
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -125,3 +128,33 @@ def test_past_the_connection_cap_the_longest_idle_is_closed(tmp_path: Path) -> N
         for sock in socks:
             sock.close()
         live.stop()
+
+
+def test_more_idle_connections_than_open_files_under_ulimit_1024(tmp_path: Path) -> None:
+    """The issue's case: 1100 idle sockets against `ulimit -n 1024` (soft and hard) must not stop /healthz."""
+    raise_open_files(1100 + 256)
+
+    def low_limit() -> None:
+        resource.setrlimit(resource.RLIMIT_NOFILE, (1024, 1024))
+
+    log = tmp_path / "server.log"
+    with open(log, "w") as stderr:
+        process = subprocess.Popen([sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data",
+                                    str(tmp_path / "data")], stdout=subprocess.PIPE, stderr=stderr, text=True,
+                                   preexec_fn=low_limit, env={**os.environ, "PYOPENGL_PLATFORM": "egl"})
+    try:
+        url = process.stdout.readline().split("serving ", 1)[1].split(" ", 1)[0].rstrip("/")
+        wait_warm(url)
+        socks = idle_connections(url, 1100)
+        try:
+            times = healthz_ms(url)
+            print(f"\nulimit -n 1024, 1100 idle connections: /healthz median {statistics.median(times):.1f} ms")
+        finally:
+            for sock in socks:
+                sock.close()
+    finally:
+        process.terminate()
+        process.wait(timeout=30)
+    text = log.read_text()
+    assert "Traceback" not in text and "Too many open files" not in text, text[-2000:]
+    assert "connection limit (640) reached" in text
