@@ -18,7 +18,6 @@ from __future__ import annotations
 import functools
 import threading
 from dataclasses import asdict, dataclass, fields
-from pathlib import Path
 from typing import TYPE_CHECKING, Any, Mapping
 
 from .assets import static_dir

@@ -5,6 +5,7 @@ A material is kept as its canonical JSON with each embedded image replaced by
 transaction, so a write is either wholly there after a crash or not at all, and a 2xx answer
 is only sent after the commit (fsynced: synchronous=FULL). Rows are never updated: a content
 id names one immutable document, and storing it again is a no-op that reports "already there".
+A write that finds the disk full is rolled back whole and raises `StoreFull`.
 """
 
 from __future__ import annotations
@@ -27,6 +28,11 @@ CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL,
                                    created REAL NOT NULL);
 """
 _IMAGE_FIELDS = (("ndf", "image"), ("diffuse_texture",))
+BLOB_SLICE = 1024 * 1024
+
+
+class StoreFull(Exception):
+    """SQLite found the disk full; the write was rolled back and nothing was stored."""
 
 
 class Store:
@@ -71,8 +77,10 @@ class Store:
             db.execute("INSERT INTO materials (id, document, created) VALUES (?, ?, ?)",
                        (material_id, canonical_json(document).decode("utf-8"), time.time()))
             db.execute("COMMIT")
-        except BaseException:
-            db.execute("ROLLBACK")
+        except BaseException as exc:
+            if db.in_transaction:  # SQLite rolls back by itself on some errors (a full disk among them)
+                db.execute("ROLLBACK")
+            _raise_if_full(exc)
             raise
         return True
 
@@ -103,11 +111,38 @@ class Store:
         return bytes(row[0])
 
     def put_mesh(self, mesh_id: str, file_type: str, data: bytes) -> bool:
-        """Store an uploaded mesh file under its content id; True if it was new."""
-        cursor = self._connection().execute(
-            "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, ?, ?)",
-            (mesh_id, file_type, data, time.time()))
-        return cursor.rowcount == 1
+        """Store an uploaded mesh file under its content id; True if it was new.
+
+        The bytes are written into a zeroblob in slices, so SQLite never takes a whole copy of a
+        large upload in memory.
+        """
+        db = self._connection()
+        db.execute("BEGIN IMMEDIATE")
+        try:
+            cursor = db.execute(
+                "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, zeroblob(?), ?)",
+                (mesh_id, file_type, len(data), time.time()))
+            created = cursor.rowcount == 1
+            if created:
+                view = memoryview(data)
+                with db.blobopen("meshes", "data", cursor.lastrowid) as blob:
+                    for start in range(0, len(data), BLOB_SLICE):
+                        blob.write(view[start:start + BLOB_SLICE])
+            db.execute("COMMIT")
+        except BaseException as exc:
+            if db.in_transaction:
+                db.execute("ROLLBACK")
+            _raise_if_full(exc)
+            raise
+        return created
+
+    def has_material(self, material_id: str) -> bool:
+        """Whether a material is stored under this id (without reading it)."""
+        return self._connection().execute("SELECT 1 FROM materials WHERE id = ?", (material_id,)).fetchone() is not None
+
+    def has_mesh(self, mesh_id: str) -> bool:
+        """Whether a mesh is stored under this id (without reading it)."""
+        return self._connection().execute("SELECT 1 FROM meshes WHERE id = ?", (mesh_id,)).fetchone() is not None
 
     def mesh(self, mesh_id: str) -> tuple[str, bytes] | None:
         """(file type, file bytes) of an uploaded mesh, or None."""
@@ -119,6 +154,11 @@ class Store:
         db = self._connection()
         return {table: db.execute(f"SELECT COUNT(*) FROM {table}").fetchone()[0]
                 for table in ("materials", "meshes", "blobs")}
+
+
+def _raise_if_full(exc: BaseException) -> None:
+    if isinstance(exc, sqlite3.Error) and getattr(exc, "sqlite_errorcode", None) == sqlite3.SQLITE_FULL:
+        raise StoreFull("the server's disk is full: nothing was stored") from exc
 
 
 def _get(document: dict, path: tuple[str, ...]) -> Any:
