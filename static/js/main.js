@@ -29,6 +29,7 @@ import { PRESETS } from "./ndf/presets.js";
 import { fetchMaterial } from "./api.js";
 import { installTestHook } from "./testhook.js";
 import { ViewPaint } from "./app/view-paint.js";
+import { needsTangentFrame } from "./ndf/symmetry.js";
 
 const SHADER_BASE = "/static/shaders/";
 
@@ -221,7 +222,9 @@ async function boot() {
   editor.lightsPanel = new LightsPanel(editor);
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
-  editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized, editor.isotropic, editor.ndfError, editor.advice));
+  // the readout names the lookup the renderers use: the override keeps the frame for a round NDF
+  editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized,
+    !needsTangentFrame(editor.params.isotropy, editor.isotropic), editor.ndfError, editor.advice));
   editor.viewPaint = new ViewPaint(editor, canvas);
   bindOrbit(editor, canvas);
   bindPageControls(editor);

@@ -34,9 +34,11 @@ export class MaterialPanel {
     byId("fresnel").addEventListener("change", (e) => editor.setParam("fresnel", e.target.checked));
     byId("shadowing").addEventListener("change", (e) => editor.setParam("shadowing", e.target.checked));
     // ndf.isotropy: keep the full tangent frame even where the NDF passes the isotropy rule
-    this.anisotropic = el("input", { type: "checkbox", id: "treat-anisotropic" });
+    const treatTitle = "Always light the NDF through the full tangent frame, even where it looks round: keeps faint "
+      + "directional detail the isotropic shortcut would smooth away (stored as ndf.isotropy)";
+    this.anisotropic = el("input", { type: "checkbox", id: "treat-anisotropic", title: treatTitle });
     this.anisotropic.addEventListener("change", (e) => editor.setParam("isotropy", e.target.checked ? "anisotropic" : "auto"));
-    byId("shadowing").parentElement.after(el("label", { title: "ndf.isotropy" }, " treat as anisotropic"));
+    byId("shadowing").parentElement.after(el("label", { title: treatTitle }, " treat as anisotropic"));
     byId("shadowing").parentElement.nextElementSibling.prepend(this.anisotropic);
     byId("tangent-source").addEventListener("change", (e) => editor.setParam("tangentSource", e.target.value));
     bindChecked(byId("tangent-axis"), (text) => checkVec3(text, { nonZero: true }), (axis) => editor.setParam("tangentAxis", axis));
