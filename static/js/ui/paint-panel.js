@@ -199,7 +199,7 @@ export class PaintPanel {
   showPointer(point) {
     const readout = byId("disk-pointer");
     if (!point) {
-      readout.textContent = "";
+      readout.textContent = "Point at the disk to see what a dab there does to the highlight.";
       return;
     }
     const [x, y] = point;
