@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import functools
 import threading
-from dataclasses import asdict, dataclass, fields
-from typing import TYPE_CHECKING, Any, Mapping
+from dataclasses import asdict, dataclass, fields, replace
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 from .assets import static_dir
 from .errors import InputError
@@ -49,7 +49,8 @@ class ShaderVariant:
     tier ndf drops S, so shadowing, fresnel and clamp_s are off there; vertex_ndf_coords
     exists only in the vertex tier, and implies the tangent frame (the seed's per-vertex
     coordinates are the projected (h·t, h·b), whatever the NDF's symmetry); tangent_from_uv
-    only with the tangent frame.
+    only with the tangent frame. Without the specular term nothing of S or p(h) is evaluated
+    (no G, F, clamp, NDF coordinates or tangent frame); without the diffuse term no texture.
     """
 
     tier: str = "pixel"
@@ -61,6 +62,9 @@ class ShaderVariant:
     anisotropic: bool = True
     tangent_from_uv: bool = False
     diffuse_texture: bool = False
+    ambient: bool = True
+    diffuse: bool = True
+    specular: bool = True
 
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
@@ -71,9 +75,9 @@ class ShaderVariant:
         for switch in fields(self):
             if switch.type in ("bool", bool) and not isinstance(getattr(self, switch.name), bool):
                 raise InputError("must be true or false", switch.name)
-        drop_s = self.tier == "ndf"
-        vertex_ndf_coords = self.vertex_ndf_coords and self.tier == "vertex"
-        anisotropic = self.anisotropic or vertex_ndf_coords
+        drop_s = self.tier == "ndf" or not self.specular
+        vertex_ndf_coords = self.vertex_ndf_coords and self.tier == "vertex" and self.specular
+        anisotropic = (self.anisotropic or vertex_ndf_coords) and self.specular
         normalized = {
             "shadowing": self.shadowing and not drop_s,
             "fresnel": self.fresnel and not drop_s,
@@ -81,6 +85,7 @@ class ShaderVariant:
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
+            "diffuse_texture": self.diffuse_texture and self.diffuse,
         }
         for name, value in normalized.items():
             object.__setattr__(self, name, bool(value))
@@ -92,7 +97,9 @@ class ShaderVariant:
         switches = [("SHADOWING", self.shadowing), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
                     ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
                     ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
-                    ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture)]
+                    ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
+                    ("NO_AMBIENT", not self.ambient), ("NO_DIFFUSE", not self.diffuse),
+                    ("NO_SPECULAR", not self.specular)]
         lines += [f"#define {name} 1" for name, on in switches if on]
         return "".join(line + "\n" for line in lines)
 
@@ -118,11 +125,33 @@ class ShaderVariant:
 
 def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
                 mesh: "MeshData | None" = None) -> ShaderVariant:
-    """The variant a render of `material` on `scene` (and `mesh`) needs.
+    """The variant a render of `material` on `scene` (and `mesh`) needs (`select_variant`)."""
+    return select_variant(scene, material, options, mesh).variant
+
+
+@dataclass(frozen=True)
+class VariantSelection:
+    """A variant, the scene lights it evaluates (indices into `scene.lights`) and why it dropped terms."""
+
+    variant: ShaderVariant
+    lights: tuple[int, ...]
+    reasons: tuple[str, ...]
+
+
+def select_variant(scene: "Scene", material: "Material", options: "RenderOptions",
+                   mesh: "MeshData | None" = None) -> VariantSelection:
+    """The variant a render needs (`full_variant`), less every term that is exactly 0 (or 1) here (`eliminate`)."""
+    return eliminate(full_variant(scene, material, options, mesh), ka=material.ka, kd=material.kd,
+                     ks=material.ks, f0=material.f0, radiances=[light.radiance for light in scene.lights])
+
+
+def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
+                 mesh: "MeshData | None" = None) -> ShaderVariant:
+    """The variant of the render's switches, every term and light kept.
 
     Tangents for an anisotropic NDF (`ndf.symmetry.is_isotropic`) and for a material whose
-    `ndf.isotropy` is "anisotropic"; the diffuse texture
-    path only when the material has one and the mesh has UVs (as the reference tier does).
+    `ndf.isotropy` is "anisotropic"; the diffuse texture path only when the material has one
+    and the mesh has UVs (as the reference tier does).
     """
     terms = options.terms(material)
     has_uvs = mesh is None or mesh.uvs is not None
@@ -137,6 +166,46 @@ def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
     )
+
+
+def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], ks: Sequence[float],
+              f0: Sequence[float], radiances: Sequence[Sequence[float]]) -> VariantSelection:
+    """`full` without the terms this material and these lights make exact no-ops (README "Exact eliminations").
+
+    Each is a factor that is exactly 1 or a summand that is exactly 0 for every pixel, so the
+    image does not change by a single bit: F = 1 when f0 = (1, 1, 1); kd = 0 zeroes the
+    diffuse term (a texture only multiplies kd); ka = 0 the ambient term; ks = 0 the specular
+    term; a light with Li = colour × intensity = 0 adds 0 to both. One light stays when all are
+    0 (GLSL arrays are never empty), with diffuse and specular off. The shared vectors
+    (`tests/vectors/shader_variants.json`, "selections") pin the result and the reasons.
+    """
+    reasons: list[str] = []
+    lights = tuple(i for i, li in enumerate(radiances) if any(c != 0 for c in li))
+    for i in range(len(radiances)):
+        if i not in lights:
+            reasons.append(f"light {i + 1} dropped: colour × intensity = 0")
+    dark = not lights
+    if dark:
+        lights = (0,)
+    diffuse = full.diffuse and not dark and any(c != 0 for c in kd)
+    specular = full.specular and not dark and any(c != 0 for c in ks)
+    if full.diffuse and not diffuse and not dark:
+        reasons.append("diffuse off: kd = 0" + (" (texture unused)" if full.diffuse_texture else ""))
+    if full.specular and not specular and not dark:
+        reasons.append("specular off: ks = 0")
+    if dark:
+        reasons.append("diffuse and specular off: every light is 0")
+    ambient = full.ambient and any(c != 0 for c in ka)
+    if full.ambient and not ambient:
+        reasons.append("ambient off: ka = 0")
+    fresnel = full.fresnel and any(c != 1 for c in f0)
+    if specular and full.fresnel and not fresnel:
+        reasons.append("Fresnel off: f0 = 1")
+    if specular and not full.anisotropic:
+        reasons.append("tangent frame off: isotropic NDF")
+    variant = replace(full, num_lights=len(lights), ambient=ambient, diffuse=diffuse, specular=specular,
+                      fresnel=fresnel)
+    return VariantSelection(variant, lights, tuple(reasons))
 
 
 def ndf_is_isotropic(material: "Material") -> bool:

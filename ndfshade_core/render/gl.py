@@ -25,7 +25,7 @@ from pyrender.constants import RenderFlags
 from ..material import Material
 from ..mesh.data import MeshData
 from ..scene import Scene
-from ..shaders import ShaderVariant, variant_for
+from ..shaders import ShaderVariant, select_variant
 from ..options import RenderOptions
 from .gl_programs import FrameUniforms, NDFProgramCache
 from .gl_resources import build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse, upload_ndf
@@ -106,7 +106,8 @@ class GLRenderer:
     def render(self, scene: Scene, material: Material, options: RenderOptions, mesh: MeshData) -> np.ndarray:
         """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera and lights."""
         make_current()
-        variant = variant_for(scene, material, options, mesh)
+        selection = select_variant(scene, material, options, mesh)
+        variant = selection.variant
         entry = self._mesh_entry(mesh, variant, material.tangent_axis)
         for cached in self.meshes.values():
             cached.node.mesh.is_visible = cached is entry
@@ -114,7 +115,7 @@ class GLRenderer:
         for primitive in entry.node.mesh.primitives:
             primitive.material.doubleSided = not cull
         self.programs.variant = variant
-        self.programs.frame = self._frame_uniforms(scene, material, variant, entry)
+        self.programs.frame = self._frame_uniforms(scene, material, variant, entry, selection.lights)
         self.renderer.viewport_width, self.renderer.viewport_height = scene.width, scene.height
         try:
             image = self.renderer.render(self.scene, RENDER_FLAGS)
@@ -135,16 +136,19 @@ class GLRenderer:
         return self.meshes.get_or_make(key, make)
 
     def _frame_uniforms(self, scene: Scene, material: Material, variant: ShaderVariant,
-                        entry: _MeshEntry) -> FrameUniforms:
+                        entry: _MeshEntry, kept: tuple[int, ...]) -> FrameUniforms:
         camera = scene.camera
         near, far = camera.clip_planes(entry.centre, entry.radius)
         view_projection = camera.projection_matrix(scene.width / scene.height, near, far) @ camera.view_matrix()
-        light_vectors = np.zeros((len(scene.lights), 4))
-        for row, light in zip(light_vectors, scene.lights):
+        lights = [scene.lights[i] for i in kept]
+        light_vectors = np.zeros((len(lights), 4))
+        for row, light in zip(light_vectors, lights):
             vector = np.asarray(light.vector, dtype=np.float64)
             row[:3], row[3] = (vector / np.linalg.norm(vector), 0.0) if light.type == "directional" else (vector, 1.0)
-        ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
-        ndf_texture, peak = self.ndf_textures.get_or_make(ndf_key, lambda: upload_ndf(material.normalized_ndf()))
+        ndf_texture, peak = None, 0.0
+        if variant.specular:
+            ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
+            ndf_texture, peak = self.ndf_textures.get_or_make(ndf_key, lambda: upload_ndf(material.normalized_ndf()))
         diffuse = None
         if variant.diffuse_texture:
             diffuse = self.diffuse_textures.get_or_make(
@@ -152,7 +156,7 @@ class GLRenderer:
         axis = np.asarray(material.tangent_axis, dtype=np.float64)
         return FrameUniforms(
             view_projection=view_projection, eye=np.asarray(camera.eye, dtype=np.float64),
-            light_vectors=light_vectors, light_radiance=np.array([light.radiance for light in scene.lights]),
+            light_vectors=light_vectors, light_radiance=np.array([light.radiance for light in lights]),
             ka=np.asarray(material.ka), kd=np.asarray(material.kd), ks=np.asarray(material.ks),
             f0=np.asarray(material.f0), tangent_axis=axis / np.linalg.norm(axis),
             ndf_texture=ndf_texture, ndf_peak=peak, diffuse_texture=diffuse)

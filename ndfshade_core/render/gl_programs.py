@@ -32,14 +32,14 @@ class FrameUniforms:
 
     view_projection: np.ndarray        # 4×4
     eye: np.ndarray                    # (3,)
-    light_vectors: np.ndarray          # (N, 4): (direction, 0) or (position, 1)
+    light_vectors: np.ndarray          # (N, 4): (direction, 0) or (position, 1), the variant's lights
     light_radiance: np.ndarray         # (N, 3)
     ka: np.ndarray
     kd: np.ndarray
     ks: np.ndarray
     f0: np.ndarray
     tangent_axis: np.ndarray           # unit (3,)
-    ndf_texture: int
+    ndf_texture: int | None            # None when the variant has no specular term
     ndf_peak: float
     diffuse_texture: int | None = None
 
@@ -60,8 +60,10 @@ class NDFProgram:
     def _add_to_context(self) -> None:
         self._program_id = link_program(assemble(self.variant, "vertex", self.locations),
                                         assemble(self.variant, "fragment"))
-        names = ["u_view_projection", "u_eye", "u_light_vector", "u_light_radiance", "u_ka", "u_kd", "u_ks",
-                 "u_ndf", "u_ndf_peak"]
+        variant = self.variant
+        names = ["u_view_projection"] + ["u_light_vector", "u_light_radiance"] * (variant.diffuse or variant.specular)
+        names += ["u_ka"] * variant.ambient + ["u_kd"] * variant.diffuse
+        names += ["u_eye", "u_ks", "u_ndf", "u_ndf_peak"] * variant.specular
         names += ["u_f0"] * self.variant.fresnel + ["u_tangent_axis"] * self.variant.anisotropic
         names += ["u_diffuse_texture"] * self.variant.diffuse_texture
         self._uniforms = {name: uniform_location(self._program_id, name) for name in names}
@@ -84,18 +86,22 @@ class NDFProgram:
     def _set_uniforms(self, frame: FrameUniforms) -> None:
         u = self._uniforms
         GL.glUniformMatrix4fv(u["u_view_projection"], 1, GL.GL_TRUE, _f32(frame.view_projection))
-        GL.glUniform3fv(u["u_eye"], 1, _f32(frame.eye))
+        if "u_eye" in u:
+            GL.glUniform3fv(u["u_eye"], 1, _f32(frame.eye))
         count = self.variant.num_lights
-        GL.glUniform4fv(u["u_light_vector"], count, _f32(frame.light_vectors))
-        GL.glUniform3fv(u["u_light_radiance"], count, _f32(frame.light_radiance))
+        if "u_light_vector" in u:
+            GL.glUniform4fv(u["u_light_vector"], count, _f32(frame.light_vectors))
+            GL.glUniform3fv(u["u_light_radiance"], count, _f32(frame.light_radiance))
         for name, value in (("u_ka", frame.ka), ("u_kd", frame.kd), ("u_ks", frame.ks)):
-            GL.glUniform3fv(u[name], 1, _f32(value))
+            if name in u:
+                GL.glUniform3fv(u[name], 1, _f32(value))
         if self.variant.fresnel:
             GL.glUniform3fv(u["u_f0"], 1, _f32(frame.f0))
         if self.variant.anisotropic:
             GL.glUniform3fv(u["u_tangent_axis"], 1, _f32(frame.tangent_axis))
-        GL.glUniform1f(u["u_ndf_peak"], float(frame.ndf_peak))
-        _bind_texture(u["u_ndf"], NDF_TEXTURE_UNIT, frame.ndf_texture)
+        if self.variant.specular:
+            GL.glUniform1f(u["u_ndf_peak"], float(frame.ndf_peak))
+            _bind_texture(u["u_ndf"], NDF_TEXTURE_UNIT, frame.ndf_texture)
         if self.variant.diffuse_texture:
             _bind_texture(u["u_diffuse_texture"], DIFFUSE_TEXTURE_UNIT, frame.diffuse_texture)
         GL.glActiveTexture(GL.GL_TEXTURE0)

@@ -5,17 +5,25 @@ uniform mat4 u_view_projection;             // world -> clip (the mesh is in wor
 uniform vec3 u_eye;                         // camera position, world space
 uniform vec4 u_light_vector[NUM_LIGHTS];    // (direction to light, 0) or (position, 1)
 uniform vec3 u_light_radiance[NUM_LIGHTS];  // Li = color * intensity, linear RGB
+#ifndef NO_AMBIENT
 uniform vec3 u_ka;
+#endif
+#ifndef NO_DIFFUSE
 uniform vec3 u_kd;
+#endif
+#ifndef NO_SPECULAR
 uniform vec3 u_ks;
+#endif
 #ifdef FRESNEL
 uniform vec3 u_f0;
 #define MATERIAL_F0 u_f0
 #else
 #define MATERIAL_F0 vec3(1.0)  // not read: F = 1 without FRESNEL
 #endif
+#ifndef NO_SPECULAR
 uniform sampler2D u_ndf;                    // p / peak, linear RGB, bilinear, clamp to edge
 uniform float u_ndf_peak;                   // the NDF's largest texel value
+#endif
 #ifdef ANISOTROPIC
 uniform vec3 u_tangent_axis;                // the material's tangent axis (unit length)
 #endif

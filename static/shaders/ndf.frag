@@ -1,7 +1,8 @@
 // ndf.frag - pixel stage of every tier: ka + sum over lights of the diffuse term and
 // ks * (specular factor) * p(h) (seed eq. 4). The specular factor S (n.l) is computed here
 // in TIER_PIXEL, comes interpolated from ndf.vert in TIER_VERTEX, and is Li (n.l) in
-// TIER_NDF. Output: linear RGB radiance, alpha 1 (coverage), or with DISPLAY_OUTPUT its
+// TIER_NDF; terms the variant leaves out (NO_AMBIENT, NO_DIFFUSE, NO_SPECULAR) are exactly 0
+// for its scene. Output: linear RGB radiance, alpha 1 (coverage), or with DISPLAY_OUTPUT its
 // display values for an 8-bit screen (display.glsl, tone mapped). Chunk order: README.md.
 
 in vec3 v_position;
@@ -12,7 +13,7 @@ in vec3 v_tangent;
 #ifdef DIFFUSE_TEXTURE
 in vec2 v_uv;
 #endif
-#ifdef TIER_VERTEX
+#if defined(TIER_VERTEX) && !defined(NO_SPECULAR)
 in vec3 v_specular[NUM_LIGHTS];
 #ifdef NDF_COORDS_PER_VERTEX
 in vec2 v_ndf_coords[NUM_LIGHTS];
@@ -23,11 +24,15 @@ out vec4 fragColor;
 
 void main() {
     vec3 n = safeNormalize(v_normal);
+#ifndef NO_SPECULAR
     vec3 v = safeNormalize(u_eye - v_position);
+#endif
+#ifndef NO_DIFFUSE
     vec3 kd = u_kd;
 #ifdef DIFFUSE_TEXTURE
     // Texture row 0 is uploaded first and is the top of the image: v = 0 is the bottom.
     kd *= textureLod(u_diffuse_texture, vec2(v_uv.x, 1.0 - v_uv.y), 0.0).rgb;
+#endif
 #endif
 #if defined(ANISOTROPIC) && defined(NDF_COORDS_PER_PIXEL)
 #ifdef TANGENT_FROM_UV
@@ -37,11 +42,19 @@ void main() {
 #endif
     vec3 b = cross(n, t);
 #endif
+#ifdef NO_AMBIENT
+    vec3 colour = vec3(0.0);  // ka = 0: the ambient term is exactly 0
+#else
     vec3 colour = u_ka;
+#endif
+#if !defined(NO_DIFFUSE) || !defined(NO_SPECULAR)
     for (int i = 0; i < NUM_LIGHTS; ++i) {
         vec3 l = lightDirection(u_light_vector[i], v_position);
         vec3 li = u_light_radiance[i];
+#ifndef NO_DIFFUSE
         colour += diffuseTerm(n, l, li, kd);
+#endif
+#ifndef NO_SPECULAR
 #ifdef NDF_COORDS_PER_VERTEX
         // Seed-faithful: interpolated factor times the texture at interpolated coordinates.
         vec3 factor = v_specular[i];
@@ -64,7 +77,9 @@ void main() {
         if (any(greaterThan(factor, vec3(0.0)))) {
             colour += u_ks * factor * ndfLookup(u_ndf, u_ndf_peak, xy);
         }
+#endif
     }
+#endif
 #ifdef DISPLAY_OUTPUT
     fragColor = vec4(displayEncode(colour, u_display_gain), 1.0);  // display.glsl
 #else

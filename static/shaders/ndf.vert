@@ -30,7 +30,7 @@ out vec3 v_tangent;
 #ifdef DIFFUSE_TEXTURE
 out vec2 v_uv;
 #endif
-#ifdef TIER_VERTEX
+#if defined(TIER_VERTEX) && !defined(NO_SPECULAR)
 out vec3 v_specular[NUM_LIGHTS];
 #ifdef NDF_COORDS_PER_VERTEX
 out vec2 v_ndf_coords[NUM_LIGHTS];
@@ -46,7 +46,7 @@ void main() {
 #ifdef DIFFUSE_TEXTURE
     v_uv = uv;
 #endif
-#ifdef TIER_VERTEX
+#if defined(TIER_VERTEX) && !defined(NO_SPECULAR)
     vec3 n = safeNormalize(normal);
     vec3 v = safeNormalize(u_eye - position);
 #ifdef NDF_COORDS_PER_VERTEX

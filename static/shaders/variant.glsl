@@ -28,6 +28,12 @@
 #if defined(TIER_NDF) && (defined(SHADOWING) || defined(FRESNEL) || defined(CLAMP_S))
 #error TIER_NDF drops S, so SHADOWING FRESNEL CLAMP_S do not apply
 #endif
+#if defined(NO_SPECULAR) && (defined(SHADOWING) || defined(FRESNEL) || defined(CLAMP_S) || defined(VERTEX_NDF_COORDS) || defined(ANISOTROPIC))
+#error NO_SPECULAR evaluates no S or p(h), so SHADOWING FRESNEL CLAMP_S VERTEX_NDF_COORDS ANISOTROPIC do not apply
+#endif
+#if defined(NO_DIFFUSE) && defined(DIFFUSE_TEXTURE)
+#error NO_DIFFUSE reads no diffuse texture
+#endif
 
 // Where the NDF lookup coordinates come from: interpolated from the vertices (the seed's
 // per-vertex texture coordinates) or computed from h per pixel.

@@ -15,7 +15,7 @@ import pytest
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.shaders import (ATTRIBUTE_LOCATION_DEFINES, CHUNKS, PRECISION_BLOCK, VERSION_LINE,
-                                   ShaderVariant, assemble)
+                                   ShaderVariant, assemble, eliminate)
 
 VECTOR_FILE = Path(__file__).resolve().parents[1] / "vectors" / "shader_variants.json"
 
@@ -40,6 +40,27 @@ CASE_INPUTS = [
     {"tier": "ndf", "shadowing": True, "fresnel": True, "clamp_s": True, "vertex_ndf_coords": True},
     {"tier": "ndf", "anisotropic": False, "num_lights": 2},
     {"tier": "ndf", "tangent_from_uv": True, "diffuse_texture": True},
+    {"tier": "pixel", "ambient": False, "diffuse": False, "diffuse_texture": True},
+    {"tier": "vertex", "specular": False, "vertex_ndf_coords": True, "tangent_from_uv": True, "clamp_s": True},
+    {"tier": "ndf", "specular": False, "diffuse": False, "ambient": False, "num_lights": 3},
+]
+
+# Exact eliminations (`shaders.eliminate`): the full variant, the material's numbers and the
+# lights' radiance Li → the variant, the lights kept and the reasons, in both languages.
+_BASE = {"ka": [0.01, 0.01, 0.02], "kd": [0.3, 0.2, 0.1], "ks": [1, 1, 1], "f0": [0.9, 0.6, 0.04]}
+SELECTION_INPUTS = [
+    {"full": {}, **_BASE, "radiances": [[2, 2, 2]]},
+    {"full": {}, **_BASE, "f0": [1, 1, 1], "radiances": [[2, 2, 2]]},
+    {"full": {"tier": "ndf"}, **_BASE, "f0": [1, 1, 1], "radiances": [[2, 2, 2]]},
+    {"full": {"fresnel": False}, **_BASE, "f0": [1, 1, 1], "radiances": [[2, 2, 2]]},
+    {"full": {"diffuse_texture": True}, **_BASE, "kd": [0, 0, 0], "radiances": [[1, 0, 0]]},
+    {"full": {"tier": "vertex"}, **_BASE, "kd": [0, 0, 0], "ka": [0, 0, 0], "radiances": [[1, 1, 1]]},
+    {"full": {"tier": "vertex", "vertex_ndf_coords": True, "tangent_from_uv": True}, **_BASE,
+     "ks": [0, 0, 0], "radiances": [[1, 1, 1], [0.5, 0.5, 0.5]]},
+    {"full": {"anisotropic": False}, **_BASE, "radiances": [[0, 0, 0], [1, 1, 1], [0, 0, 0], [0.2, 0, 0.1]]},
+    {"full": {"num_lights": 2, "diffuse_texture": True}, **_BASE, "radiances": [[0, 0, 0], [0, 0, 0]]},
+    {"full": {"tier": "pixel"}, "ka": [0, 0, 0], "kd": [0, 0, 0], "ks": [0, 0, 0], "f0": [1, 1, 1],
+     "radiances": [[1, 1, 1]]},
 ]
 
 
@@ -50,6 +71,14 @@ def build_vectors() -> dict:
         variant = ShaderVariant.from_json(given)
         cases.append({"input": given, "variant": variant.to_json(), "defines": variant.define_block(),
                       "attributes": list(variant.attributes)})
+    selections = []
+    for given in SELECTION_INPUTS:
+        full = ShaderVariant.from_json({**given["full"], "num_lights": len(given["radiances"])})
+        chosen = eliminate(full, ka=given["ka"], kd=given["kd"], ks=given["ks"], f0=given["f0"],
+                           radiances=given["radiances"])
+        selections.append({"input": given, "variant": chosen.variant.to_json(),
+                           "defines": chosen.variant.define_block(), "lights": list(chosen.lights),
+                           "reasons": list(chosen.reasons)})
     return {
         "format": "ndfshade.shader-variants/1",
         "assembly": {"version_line": VERSION_LINE, "precision_block": PRECISION_BLOCK,
@@ -57,6 +86,7 @@ def build_vectors() -> dict:
                      "attribute_location_defines": ATTRIBUTE_LOCATION_DEFINES,
                      "chunk_separator": "// ---- {name}\n"},
         "cases": cases,
+        "selections": selections,
     }
 
 
@@ -80,6 +110,16 @@ def test_switches_that_cannot_apply_are_normalized_away():
     # the seed's per-vertex coordinates are (h·t, h·b): they bring the tangent frame along
     assert ShaderVariant(tier="vertex", vertex_ndf_coords=True, anisotropic=False).anisotropic is True
     assert ShaderVariant(tier="ndf", shadowing=True) == ShaderVariant(tier="ndf", shadowing=False)
+    # without the specular term nothing of S or p(h) remains; without diffuse, no texture
+    bare = ShaderVariant(tier="vertex", specular=False, vertex_ndf_coords=True, tangent_from_uv=True)
+    assert (bare.shadowing, bare.fresnel, bare.vertex_ndf_coords, bare.anisotropic, bare.tangent_from_uv) == (False,) * 5
+    assert ShaderVariant(diffuse=False, diffuse_texture=True).attributes == ("position", "normal")
+
+
+def test_selections_cover_every_elimination_and_reason():
+    reasons = {reason.split(":")[0] for case in build_vectors()["selections"] for reason in case["reasons"]}
+    assert {"Fresnel off", "diffuse off", "ambient off", "specular off", "light 1 dropped",
+            "diffuse and specular off", "tangent frame off"} <= reasons
 
 
 @pytest.mark.parametrize("fields, field", [({"tier": "reference"}, "tier"), ({"num_lights": 0}, "lights"),
