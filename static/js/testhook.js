@@ -37,7 +37,7 @@ export function installTestHook(editor) {
         params: editor.params, scene: editor.scene, view: editor.view, render: editor.render,
         ndf: { width: editor.ndf.width, height: editor.ndf.height },
         normalization: n ? { scale: n.scale, integral: n.integral, peak: n.peak, error: editor.ndfError } : null,
-        isotropic: editor.isotropic, variant: editor.variant(), frameCount: editor.frameCount,
+        isotropic: editor.isotropic, variant: editor.variant(), reasons: editor.selection().reasons, frameCount: editor.frameCount,
         canUndo: editor.history.canUndo, canRedo: editor.history.canRedo,
         meshVertexCount: editor.renderer.mesh?.vertexCount ?? 0,
         draftId: editor.draftId, openedFrom: editor.openedFrom, warnings: editor.advice.warnings, shareBlock: editor.advice.shareBlock,
@@ -57,9 +57,9 @@ export function installTestHook(editor) {
       editor.changed();
     },
     loadPreset: (name, params) => editor.loadPreset(name, params),
-    /** Float32 H×W×4 linear RGB + coverage of the current view (row 0 top), base64. */
-    renderFloat(width, height, tier) {
-      const pixels = editor.renderFloat(width, height, tier);
+    /** Float32 H×W×4 linear RGB + coverage of the current view (row 0 top), base64; `full`: no term eliminated. */
+    renderFloat(width, height, tier, full = false) {
+      const pixels = editor.renderFloat(width, height, tier ?? editor.render.tier, full);
       return toBase64(new Uint8Array(pixels.buffer));
     },
     /** The canvas's displayed 8-bit RGBA pixels (row 0 top), base64; draws a frame first. */

@@ -35,9 +35,10 @@ class Editor:
         self.page.evaluate("(p) => window.ndfshade.setState(p)", patch)
         self.idle()
 
-    def render_float(self, width: int, height: int, tier: str | None = None) -> np.ndarray:
-        """Float32 H×W×4 linear RGB + coverage of the current view, row 0 top."""
-        text = self.page.evaluate("([w, h, t]) => window.ndfshade.renderFloat(w, h, t ?? undefined)", [width, height, tier])
+    def render_float(self, width: int, height: int, tier: str | None = None, full: bool = False) -> np.ndarray:
+        """Float32 H×W×4 linear RGB + coverage of the current view, row 0 top (`full`: no term eliminated)."""
+        text = self.page.evaluate("([w, h, t, f]) => window.ndfshade.renderFloat(w, h, t ?? undefined, f)",
+                                  [width, height, tier, full])
         return np.frombuffer(base64.b64decode(text), dtype=np.float32).reshape(height, width, 4)
 
     def texels(self) -> np.ndarray:

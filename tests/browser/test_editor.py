@@ -87,6 +87,27 @@ def test_fresnel_off_gives_a_neutral_highlight(editor):
     assert np.allclose(off / off.max(), 1.0, atol=1e-4), f"Fresnel off should be neutral: {off}"
 
 
+@pytest.mark.parametrize("params, dark_light, reason", [
+    ({"f0": [1, 1, 1], "ks": [1, 1, 1]}, False, "Fresnel off: f0 = 1"),
+    ({"kd": [0, 0, 0], "ka": [0.02, 0.02, 0.02]}, False, "diffuse off: kd = 0"),
+    ({"ks": [0, 0, 0], "ka": [0.02, 0.02, 0.02]}, False, "specular off: ks = 0"),
+    ({"ka": [0, 0, 0]}, True, "light 1 dropped: colour × intensity = 0"),
+])
+def test_exact_eliminations_leave_the_image_bit_identical_and_say_why(editor, params, dark_light, reason):
+    lights = [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2},
+              {"type": "point", "vector": [-3, 1, 3], "color": [0.5, 0.5, 1], "intensity": 0 if dark_light else 1}]
+    if dark_light:  # first, so that keeping the first n lights instead of the lit ones shows
+        lights.reverse()
+    editor.set_state({"params": params, "scene": {"lights": lights}})
+    assert reason in editor.state()["reasons"]
+    assert reason in editor.page.text_content("#variant-explain")
+    for tier in ("vertex", "pixel"):
+        eliminated = editor.render_float(SIZE, SIZE, tier)
+        full = editor.render_float(SIZE, SIZE, tier, full=True)
+        assert full[..., :3].max() > 0.01
+        assert np.array_equal(eliminated, full), tier
+
+
 def test_shadowing_off_brightens_grazing_highlights(editor):
     editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.4, my: 0.4})")
 

@@ -3,15 +3,19 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { makeVariant, defineBlock, variantAttributes, LOCATION_DEFINES } from "../../static/js/gl/variant.js";
+import { makeVariant, eliminate, defineBlock, variantAttributes, LOCATION_DEFINES } from "../../static/js/gl/variant.js";
 import { assembleProgramSources, VERSION_LINE, PRECISION_BLOCK, COMMON_CHUNKS, STAGE_CHUNKS } from "../../static/js/gl/sources.js";
 
 const vectors = JSON.parse(readFileSync(new URL("../vectors/shader_variants.json", import.meta.url)));
 const fromVectorInput = (input) => makeVariant({
   tier: input.tier, lights: input.num_lights, anisotropic: input.anisotropic, tangentFromUv: input.tangent_from_uv,
   diffuseTexture: input.diffuse_texture, shadowing: input.shadowing, fresnel: input.fresnel, clampS: input.clamp_s,
-  vertexNdfCoords: input.vertex_ndf_coords,
+  vertexNdfCoords: input.vertex_ndf_coords, ambient: input.ambient, diffuse: input.diffuse, specular: input.specular,
 });
+const fields = (variant) => [variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords,
+  variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture, variant.ambient, variant.diffuse, variant.specular];
+const vectorFields = (v) => [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic,
+  v.tangent_from_uv, v.diffuse_texture, v.ambient, v.diffuse, v.specular];
 
 test("the vector file has cases covering every tier", () => {
   assert.ok(vectors.cases.length >= 10);
@@ -23,9 +27,20 @@ for (const c of vectors.cases) {
     const variant = fromVectorInput(c.input);
     assert.equal(defineBlock(variant), c.defines);
     assert.deepEqual(variantAttributes(variant), c.attributes);
-    const v = c.variant;
-    assert.deepEqual([variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords, variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture],
-      [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic, v.tangent_from_uv, v.diffuse_texture]);
+    assert.deepEqual(fields(variant), vectorFields(c.variant));
+  });
+}
+
+test("the vector file has selections", () => assert.ok(vectors.selections.length >= 8));
+
+for (const c of vectors.selections) {
+  test(`elimination ${JSON.stringify(c.input)}`, () => {
+    const { full, ...numbers } = c.input;
+    const selection = eliminate(fromVectorInput({ ...full, num_lights: numbers.radiances.length }), numbers);
+    assert.equal(defineBlock(selection.variant), c.defines);
+    assert.deepEqual(fields(selection.variant), vectorFields(c.variant));
+    assert.deepEqual(selection.lights, c.lights);
+    assert.deepEqual(selection.reasons, c.reasons);
   });
 }
 

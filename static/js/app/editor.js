@@ -9,7 +9,7 @@
 import * as api from "../api.js";
 import { byId, fmt } from "../ui/dom.js";
 import { createFloatTarget, readFloatTarget } from "../gl/context.js";
-import { makeVariant, variantAttributes } from "../gl/variant.js";
+import { eliminate, makeVariant, variantAttributes } from "../gl/variant.js";
 import { FrameTimer } from "../gl/timer.js";
 import { normalizeNdf } from "../ndf/normalize.js";
 import { isIsotropic, needsTangentFrame } from "../ndf/symmetry.js";
@@ -87,7 +87,17 @@ export class Editor {
   }
 
   /** The shader variant the current state needs (tier override for the trade panel/tests). */
-  variant(tier = this.render.tier) {
+  variant(tier = this.render.tier) { return this.selection(tier).variant; }
+
+  /** `fullVariant` less the terms that are exact no-ops here: { variant, lights, reasons } (gl/variant.js `eliminate`). */
+  selection(tier = this.render.tier) {
+    const { ka, kd, ks, f0 } = this.params;
+    const radiances = this.scene.lights.map((l) => l.color.map((c) => c * l.intensity));
+    return eliminate(this.fullVariant(tier), { ka, kd, ks, f0, radiances });
+  }
+
+  /** The variant of the current switches with every term and light kept. */
+  fullVariant(tier = this.render.tier) {
     return makeVariant({
       tier,
       lights: this.scene.lights.length,
@@ -115,11 +125,12 @@ export class Editor {
 
   frameSpec(tier) {
     const camera = this.camera();
+    const selection = this.selection(tier);
     return {
-      variant: this.variant(tier),
+      variant: selection.variant,
       cullBackFaces: this.canCullBackFaces(camera),
       camera,
-      lights: this.scene.lights,
+      lights: selection.lights.map((i) => this.scene.lights[i]),
       material: this.params,
       background: this.scene.background,
       toneMap: this.render.toneMap,
@@ -179,12 +190,16 @@ export class Editor {
     this.listeners.forEach((fn) => fn(this));
   }
 
-  /** Render the current state into a fresh float target and read it back (row 0 top). */
-  renderFloat(width, height, tier = this.render.tier) {
+  /**
+   * Render the current state into a fresh float target and read it back (row 0 top); with
+   * `full`, in the variant that keeps every term and light (for comparing eliminations).
+   */
+  renderFloat(width, height, tier = this.render.tier, full = false) {
     this.updateNdf();
     const target = createFloatTarget(this.gl, width, height);
+    const spec = this.frameSpec(tier);
     try {
-      this.renderer.draw(target, this.frameSpec(tier));
+      this.renderer.draw(target, full ? { ...spec, variant: this.fullVariant(tier), lights: this.scene.lights } : spec);
       return readFloatTarget(this.gl, target);
     } finally {
       target.dispose();

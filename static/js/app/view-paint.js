@@ -62,9 +62,9 @@ export class ViewPaint {
     this.lightMenu.value = String(chosen);
   }
 
-  /** The variant the coordinates are rendered with: the view's, always with a tangent frame. */
+  /** The variant the coordinates are rendered with: the view's, every light kept, always with a tangent frame. */
   coordsVariant() {
-    return makeVariant({ ...this.editor.variant(), anisotropic: true, tangentFromUv: this.editor.params.tangentSource === "uv", diffuseTexture: false });
+    return makeVariant({ ...this.editor.fullVariant(), anisotropic: true, tangentFromUv: this.editor.params.tangentSource === "uv", diffuseTexture: false });
   }
 
   /**
@@ -86,7 +86,7 @@ export class ViewPaint {
     if (this.coords?.key === key && this.coords.mesh === editor.renderer.mesh) return this.coords;
     const target = createFloatTarget(editor.gl, width, height);
     try {
-      editor.renderer.drawCoords(target, { ...editor.frameSpec(), variant }, light);
+      editor.renderer.drawCoords(target, { ...editor.frameSpec(), variant, lights: editor.scene.lights }, light);
       this.coords = { key, mesh: editor.renderer.mesh, width, height, data: readFloatTarget(editor.gl, target) };
     } finally {
       target.dispose();

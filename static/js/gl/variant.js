@@ -11,29 +11,62 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
 
 /**
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
- * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords }, with the switches that
- * cannot apply dropped (the ndf tier has no S, so no G, F or clamp; per-vertex NDF
- * coordinates exist only in the vertex tier and imply the tangent frame, being the seed's
- * projected (h·t, h·b); UV tangents only with the tangent frame).
+ * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular },
+ * with the switches that cannot apply dropped (the ndf tier has no S, so no G, F or clamp;
+ * per-vertex NDF coordinates exist only in the vertex tier and imply the tangent frame, being
+ * the seed's projected (h·t, h·b); UV tangents only with the tangent frame; without the
+ * specular term none of S or p(h); without the diffuse term no texture).
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
-  shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false }) {
+  shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false, ambient = true, diffuse = true, specular = true }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
-  const dropS = tier === "ndf";
-  const perVertexCoords = tier === "vertex" && Boolean(vertexNdfCoords);
-  const frame = Boolean(anisotropic) || perVertexCoords;
+  const hasSpecular = Boolean(specular);
+  const dropS = tier === "ndf" || !hasSpecular;
+  const perVertexCoords = tier === "vertex" && Boolean(vertexNdfCoords) && hasSpecular;
+  const frame = (Boolean(anisotropic) || perVertexCoords) && hasSpecular;
   return {
     tier,
     lights,
     anisotropic: frame,
     tangentFromUv: frame && Boolean(tangentFromUv),
-    diffuseTexture: Boolean(diffuseTexture),
+    diffuseTexture: Boolean(diffuseTexture) && Boolean(diffuse),
     shadowing: !dropS && Boolean(shadowing),
     fresnel: !dropS && Boolean(fresnel),
     clampS: !dropS && Boolean(clampS),
     vertexNdfCoords: perVertexCoords,
+    ambient: Boolean(ambient),
+    diffuse: Boolean(diffuse),
+    specular: hasSpecular,
   };
+}
+
+const nonZero = (values) => values.some((c) => c !== 0);
+
+/**
+ * `full` less the terms these material numbers and light radiances (Li = colour × intensity)
+ * make exact no-ops, as ndfshade_core/shaders.py `eliminate` does (same rules, same reasons;
+ * tests/vectors/shader_variants.json "selections"): F = 1 when f0 = (1, 1, 1), kd = 0, ka = 0,
+ * ks = 0, dark lights. Returns { variant, lights (indices kept), reasons }.
+ */
+export function eliminate(full, { ka, kd, ks, f0, radiances }) {
+  const reasons = [];
+  let lights = radiances.map((li, i) => (nonZero(li) ? i : -1)).filter((i) => i >= 0);
+  radiances.forEach((li, i) => { if (!lights.includes(i)) reasons.push(`light ${i + 1} dropped: colour × intensity = 0`); });
+  const dark = lights.length === 0;
+  if (dark) lights = [0];
+  const diffuse = full.diffuse && !dark && nonZero(kd);
+  const specular = full.specular && !dark && nonZero(ks);
+  if (full.diffuse && !diffuse && !dark) reasons.push(`diffuse off: kd = 0${full.diffuseTexture ? " (texture unused)" : ""}`);
+  if (full.specular && !specular && !dark) reasons.push("specular off: ks = 0");
+  if (dark) reasons.push("diffuse and specular off: every light is 0");
+  const ambient = full.ambient && nonZero(ka);
+  if (full.ambient && !ambient) reasons.push("ambient off: ka = 0");
+  const fresnel = full.fresnel && f0.some((c) => c !== 1);
+  if (specular && full.fresnel && !fresnel) reasons.push("Fresnel off: f0 = 1");
+  if (specular && !full.anisotropic) reasons.push("tangent frame off: isotropic NDF");
+  const variant = makeVariant({ ...full, lights: lights.length, ambient, diffuse, specular, fresnel });
+  return { variant, lights, reasons };
 }
 
 /** The vertex attributes a variant reads, in a fixed order (what to ask the server for). */
@@ -55,6 +88,9 @@ export function variantDefines(variant) {
   defines.push(variant.anisotropic ? "ANISOTROPIC" : "ISOTROPIC");
   if (variant.tangentFromUv) defines.push("TANGENT_FROM_UV");
   if (variant.diffuseTexture) defines.push("DIFFUSE_TEXTURE");
+  if (!variant.ambient) defines.push("NO_AMBIENT");
+  if (!variant.diffuse) defines.push("NO_DIFFUSE");
+  if (!variant.specular) defines.push("NO_SPECULAR");
   return [defines[0], lights, ...defines.slice(1)];
 }
 

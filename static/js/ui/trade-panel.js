@@ -1,7 +1,8 @@
 /**
  * The trade panel: for the current scene, each tier's frame time on this device beside its
  * error against the server's float64 reference of the same view, so the user sees what
- * speed costs in accuracy for *their* mesh and material.
+ * speed costs in accuracy for *their* mesh and material, and which terms the view's shader
+ * leaves out because they are exact no-ops for this scene.
  */
 
 import { byId, el, fmt } from "./dom.js";
@@ -52,6 +53,17 @@ export class TradePanel {
     this.editor = editor;
     this.button = byId("measure");
     this.button.addEventListener("click", () => this.measure());
+    this.explained = null;
+    editor.onFrame(() => this.explain());
+  }
+
+  /** List why the current view's variant left terms out (gl/variant.js `eliminate`), when that changes. */
+  explain() {
+    const reasons = this.editor.selection().reasons;
+    const text = reasons.join("\n");
+    if (text === this.explained) return;
+    this.explained = text;
+    byId("variant-explain").replaceChildren(...(reasons.length ? reasons : ["none: every term contributes"]).map((r) => el("li", {}, r)));
   }
 
   async measure() {
