@@ -145,6 +145,18 @@ def select_variant(scene: "Scene", material: "Material", options: "RenderOptions
                      ks=material.ks, f0=material.f0, radiances=[light.radiance for light in scene.lights])
 
 
+def explain(scene: "Scene", material: "Material", options: "RenderOptions",
+            mesh: "MeshData | None" = None) -> dict[str, list[str]]:
+    """What a render evaluates, for people: the variant's defines (`TIER_PIXEL`, `NUM_LIGHTS 2`, …)
+    and the reason for each term it leaves out; the reference tier evaluates every term (none)."""
+    if options.tier not in GL_TIERS:
+        return {"defines": [], "reasons": []}
+    selection = select_variant(scene, material, options, mesh)
+    defines = [line.removeprefix("#define ") for line in selection.variant.define_block().splitlines()]
+    defines = [define if define.startswith("NUM_LIGHTS") else define.removesuffix(" 1") for define in defines]
+    return {"defines": defines, "reasons": list(selection.reasons)}
+
+
 def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
                  mesh: "MeshData | None" = None) -> ShaderVariant:
     """The variant of the render's switches, every term and light kept.

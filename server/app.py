@@ -342,7 +342,8 @@ def create_app(config: ServerConfig) -> FastAPI:
                            scene=obj["scene"], material=obj["material"],
                            max_pixels=limits.image_pixels, mesh_file=uploaded, **options)
         header = {"format": IMAGE_FORMAT, "width": result["width"], "height": result["height"], "channels": 4,
-                  "dtype": "float32", "tier": options["tier"], "render_ms": result["render_ms"]}
+                  "dtype": "float32", "tier": options["tier"], "render_ms": result["render_ms"],
+                  "variant": result["variant"]}
         head = canonical_json(header)
         return Response(len(head).to_bytes(4, "little") + head + result["pixels"],
                         media_type="application/octet-stream")

@@ -79,7 +79,8 @@ def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, 
 
 def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
            max_pixels: int, mesh_file: dict | None = None) -> dict:
-    """A float32 H×W×4 render: ``{"width", "height", "render_ms", "pixels": bytes}``.
+    """A float32 H×W×4 render: ``{"width", "height", "render_ms", "variant", "pixels": bytes}``,
+    `variant` being `shaders.explain` of it (defines and the reasons for each left-out term).
 
     `mesh_file` (as `_uploaded_mesh` reads it) supplies the
     uploaded mesh a scene names by id. Input errors name fields from the request's top.
@@ -90,17 +91,19 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render import render as render_scene
     from ndfshade_core.scene import parse_scene
+    from ndfshade_core.shaders import explain
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
     options = RenderOptions(tier=tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords)
-    mesh = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
+    mesh = parsed_scene.mesh.build() if uploaded is None else uploaded
     image = render_scene(parsed_scene, parsed_material, options, mesh=mesh)
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")
     return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "render_ms": round(elapsed_ms, 3),
-            "pixels": pixels.tobytes()}
+            "variant": explain(parsed_scene, parsed_material, options, mesh), "pixels": pixels.tobytes()}
 
 
 def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:

@@ -27,6 +27,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="seed-faithful: NDF texture coordinates per vertex (vertex tier)")
     parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
                         help="display transform of the PNG (default: neutral; linear clips, for exact comparisons)")
+    parser.add_argument("--explain", action="store_true",
+                        help="print the shader variant's defines and why it leaves each term out")
     parser.add_argument("--out", required=True, help="display PNG (×2^exposure, tone map, sRGB)")
     parser.add_argument("--raw", help="also write float32 H×W×4 .npy (linear RGB + coverage, row 0 at top)")
     parser.set_defaults(run=run)
@@ -39,6 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from ..render import RenderOptions, render
     from ..render.gl_display import display_pixels
     from ..scene import load_scene
+    from ..shaders import explain
 
     scene = load_scene(args.scene)
     material = load_material(args.material)
@@ -58,7 +61,16 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"cannot write output: {exc.strerror or exc} ({exc.filename})") from None
     print(f"rendered {scene.width}×{scene.height} {args.tier} in {elapsed * 1000:.0f} ms → {args.out}",
           file=sys.stderr)
+    if args.explain:
+        _print_explanation(explain(scene, material, options))
     return 0
+
+
+def _print_explanation(explained: dict[str, list[str]]) -> None:
+    """The variant on one line, then one line per left-out term (stdout)."""
+    print("variant: " + (", ".join(explained["defines"]) or "none (reference: every term, float64)"))
+    for reason in explained["reasons"] or ["nothing left out"]:
+        print(reason)
 
 
 def _switch(value: str | None) -> bool | None:

@@ -27,3 +27,23 @@ def test_raw_output_is_float_and_unclamped(tmp_path, repo_root, tier):
     assert image.dtype == np.float32 and image.shape == (32, 40, 4)
     assert image[..., :3].max() > 100.0 and set(np.unique(image[..., 3])) == {0.0, 1.0}
     assert np.all(image[image[..., 3] == 0, :3] == np.float32(scene["background"]))
+
+
+def test_explain_prints_the_variant_and_why_terms_are_left_out(tmp_path, repo_root, capsys):
+    material = json.loads((repo_root / "examples" / "ggx" / "material.json").read_text())
+    material.update(ka=[0, 0, 0], f0=[1, 1, 1])
+    material["ndf"]["image"] = str(repo_root / "examples" / "ggx" / material["ndf"]["image"])
+    scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
+    scene.update(width=24, height=24, mesh={"builtin": "sphere", "subdivisions": 2})
+    scene["lights"].append({"type": "directional", "direction": [0, 1, 0], "intensity": 0.0})
+    paths = {name: tmp_path / f"{name}.json" for name in ("scene", "material")}
+    paths["scene"].write_text(json.dumps(scene))
+    paths["material"].write_text(json.dumps(material))
+    args = ["render", "--scene", str(paths["scene"]), "--material", str(paths["material"]), "--out", str(tmp_path / "i.png")]
+    assert main(args + ["--tier", "pixel", "--explain"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("variant: TIER_PIXEL, NUM_LIGHTS 1, SHADOWING, ") and "FRESNEL" not in lines[0]
+    assert "NO_AMBIENT" in lines[0]
+    assert {"Fresnel off: f0 = 1", "ambient off: ka = 0", f"light {len(scene['lights'])} dropped: colour × intensity = 0"} <= set(lines)
+    assert main(args + ["--tier", "reference", "--explain"]) == 0
+    assert capsys.readouterr().out.splitlines() == ["variant: none (reference: every term, float64)", "nothing left out"]

@@ -20,7 +20,8 @@ LOCATIONS = {"position": 0, "normal": 1, "tangent": 2, "uv": 3}
 
 
 def all_variants() -> list[ShaderVariant]:
-    """Every distinct variant; the light count cycles through 1..4 so each count compiles."""
+    """Every distinct variant; the light count cycles through 1..4 and the ambient / diffuse /
+    specular eliminations through their 8 combinations, so each count and combination compiles."""
     frames = [(False, False), (True, False), (True, True)]
     seen: dict[ShaderVariant, None] = {}
     products = itertools.product(GL_TIERS, [True, False], [True, False], [False, True], [False, True], frames,
@@ -28,7 +29,8 @@ def all_variants() -> list[ShaderVariant]:
     for index, (tier, shadowing, fresnel, clamp_s, vndf, (aniso, uv_tangent), texture) in enumerate(products):
         seen[ShaderVariant(tier=tier, num_lights=1 + index % 4, shadowing=shadowing, fresnel=fresnel,
                            clamp_s=clamp_s, vertex_ndf_coords=vndf, anisotropic=aniso,
-                           tangent_from_uv=uv_tangent, diffuse_texture=texture)] = None
+                           tangent_from_uv=uv_tangent, diffuse_texture=texture, ambient=bool(index % 8 & 1),
+                           diffuse=bool(index % 8 & 2), specular=bool(index % 8 & 4))] = None
     return list(seen)
 
 
@@ -39,7 +41,9 @@ def test_every_variant_compiles_and_links_as_es(gl_context):
         program = link_program(assemble(variant, "vertex", LOCATIONS), assemble(variant, "fragment"))
         try:
             attributes = active_attributes(program)
-            assert set(attributes) == set(variant.attributes), variant
+            # with neither diffuse nor specular (every light 0) nothing reads the normal
+            unread = set() if variant.diffuse or variant.specular else {"normal"}
+            assert set(attributes) == set(variant.attributes) - unread, variant
             assert all(attributes[name] == LOCATIONS[name] for name in attributes), variant
         finally:
             GL.glDeleteProgram(program)

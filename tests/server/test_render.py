@@ -38,6 +38,18 @@ def test_reference_render_matches_the_core_renderer(server: LiveServer) -> None:
     assert header["render_ms"] > 0
     expected = render(parse_scene(SCENE), parse_material(material), RenderOptions(tier="reference"))
     np.testing.assert_array_equal(pixels, expected)
+    assert header["variant"] == {"defines": [], "reasons": []}
+
+
+def test_gl_render_says_which_terms_its_variant_left_out(server: LiveServer) -> None:
+    material = material_json("ggx", kd=(0, 0, 0), f0=(1, 1, 1))
+    answer = server.client.post("/api/render", json={"scene": SCENE, "material": material, "tier": "vertex"})
+    assert answer.status_code == 200, answer.text
+    header, pixels = decode_image(answer.content)
+    assert header["variant"]["defines"][:2] == ["TIER_VERTEX", "NUM_LIGHTS 1"]
+    assert "NO_DIFFUSE" in header["variant"]["defines"] and "FRESNEL" not in header["variant"]["defines"]
+    assert {"diffuse off: kd = 0", "Fresnel off: f0 = 1"} <= set(header["variant"]["reasons"])
+    assert pixels[..., :3].max() > 0
     assert 0 < pixels[..., 3].mean() < 1  # some sphere, some background
 
 
