@@ -19,6 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                    description="Time every GL tier and its baselines on fixed scenes and measure "
                                                "their error against the float64 reference; print a Markdown table.")
     parser.add_argument("--quick", action="store_true", help="small images and few repeats (a smoke run, < 1 min)")
+    parser.add_argument("--auto", action="store_true",
+                        help="instead: the auto tier against the exhaustive optimum over a scene set and budgets 30/40/50 dB")
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown")
     parser.add_argument("--plot", metavar="FILE", help="also write a PNG plot of error against time")
@@ -36,6 +38,8 @@ def run(args: argparse.Namespace) -> int:
         target = getattr(args, name)
         if target and not Path(target).resolve().parent.is_dir():
             raise InputError(f"folder of {target!r} does not exist", name)
+    if args.auto:
+        return _run_auto(args)
     with tqdm(total=BENCH_STEPS, unit="step", file=sys.stderr, leave=False) as bar:
         started: list[str] = []
 
@@ -55,6 +59,24 @@ def run(args: argparse.Namespace) -> int:
         write_bytes_atomic(args.markdown, table.encode())
     if args.plot:
         write_plot(result, args.plot)
+    return 0
+
+
+def _run_auto(args: argparse.Namespace) -> int:
+    """`--auto`: print auto's choices beside the exhaustive optimum, and the shares."""
+    from ..bench.auto import auto_cases, auto_markdown, run_auto_bench
+    from ..imageio import write_bytes_atomic
+
+    cases = auto_cases()
+    if args.quick:
+        cases = cases[::6]
+    result = run_auto_bench(cases)
+    table = auto_markdown(result)
+    print(table, end="")
+    if args.json:
+        write_bytes_atomic(args.json, (json.dumps(_finite(result), indent=1) + "\n").encode())
+    if args.markdown:
+        write_bytes_atomic(args.markdown, table.encode())
     return 0
 
 

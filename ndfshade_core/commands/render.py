@@ -18,8 +18,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                    description="Render a scene with a material in one tier.")
     parser.add_argument("--scene", required=True, help="scene JSON file")
     parser.add_argument("--material", required=True, help="material JSON file")
-    parser.add_argument("--tier", default="pixel", choices=("ndf", "vertex", "pixel", "reference"),
-                        help="speed/accuracy tier (default: pixel)")
+    parser.add_argument("--tier", default="pixel", choices=("ndf", "vertex", "pixel", "reference", "auto"),
+                        help="speed/accuracy tier (default: pixel); auto: the cheapest GL tier meeting --budget-db")
+    parser.add_argument("--budget-db", type=float, default=40.0,
+                        help="with --tier auto: the PSNR against the reference to meet (default: 40)")
     parser.add_argument("--shadowing", choices=("on", "off"), help="override the material's shadowing switch")
     parser.add_argument("--fresnel", choices=("on", "off"), help="override the material's Fresnel switch")
     parser.add_argument("--clamp-s", action="store_true", help="seed-faithful: clamp S(l,v) to [0,1]")
@@ -45,10 +47,18 @@ def run(args: argparse.Namespace) -> int:
 
     scene = load_scene(args.scene)
     material = load_material(args.material)
-    options = RenderOptions(tier=args.tier, shadowing=_switch(args.shadowing), fresnel=_switch(args.fresnel),
+    options = RenderOptions(tier="pixel" if args.tier == "auto" else args.tier, shadowing=_switch(args.shadowing), fresnel=_switch(args.fresnel),
                             clamp_s=args.clamp_s, vertex_ndf_coords=args.vertex_ndf_coords)
     if options.vertex_ndf_coords and options.tier != "vertex":
         raise InputError("--vertex-ndf-coords applies to --tier vertex only", "vertex_ndf_coords")
+    if args.tier == "auto":
+        from dataclasses import replace
+
+        from ..auto import choose_tier
+
+        choice = choose_tier(scene, material, args.budget_db, options=options)
+        print(f"auto: {choice.reason}", file=sys.stderr)
+        options = replace(options, tier=choice.tier)
     start = time.perf_counter()
     image = render(scene, material, options)
     elapsed = time.perf_counter() - start
@@ -59,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
                 np.save(handle, image.astype(np.float32))
     except OSError as exc:
         raise InputError(f"cannot write output: {exc.strerror or exc} ({exc.filename})") from None
-    print(f"rendered {scene.width}×{scene.height} {args.tier} in {elapsed * 1000:.0f} ms → {args.out}",
+    print(f"rendered {scene.width}×{scene.height} {options.tier} in {elapsed * 1000:.0f} ms → {args.out}",
           file=sys.stderr)
     if args.explain:
         _print_explanation(explain(scene, material, options))

@@ -47,3 +47,18 @@ def test_explain_prints_the_variant_and_why_terms_are_left_out(tmp_path, repo_ro
     assert {"Fresnel off: f0 = 1", "ambient off: ka = 0", f"light {len(scene['lights'])} dropped: colour × intensity = 0"} <= set(lines)
     assert main(args + ["--tier", "reference", "--explain"]) == 0
     assert capsys.readouterr().out.splitlines() == ["variant: none (reference: every term, float64)", "nothing left out"]
+
+
+def test_tier_auto_picks_a_tier_for_the_budget_and_says_why(tmp_path, repo_root, capsys):
+    scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
+    scene.update(width=32, height=32, mesh={"builtin": "sphere", "subdivisions": 2})
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    args = ["render", "--scene", str(tmp_path / "scene.json"), "--material", str(repo_root / "examples" / "ggx" / "material.json"),
+            "--tier", "auto", "--out", str(tmp_path / "i.png")]
+    assert main(args + ["--budget-db", "0"]) == 0
+    assert "auto: ndf: predicted" in capsys.readouterr().err
+    assert main(args + ["--budget-db", "200"]) == 0
+    err = capsys.readouterr().err
+    assert "auto: pixel: no tier meets 200 dB" in err and "rendered 32×32 pixel" in err
+    assert main(args + ["--budget-db", "-3"]) == 2
+    assert "budget_db: must be" in capsys.readouterr().err
