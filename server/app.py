@@ -338,12 +338,14 @@ def create_app(config: ServerConfig) -> FastAPI:
                              "pixels", "scene.width")
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
-        result = await job("render", "render", stoppable=options["tier"] == "reference",
+        result = await job("render", "render", stoppable=options["tier"] in ("reference", "auto"),
                            scene=obj["scene"], material=obj["material"],
                            max_pixels=limits.image_pixels, mesh_file=uploaded, **options)
         header = {"format": IMAGE_FORMAT, "width": result["width"], "height": result["height"], "channels": 4,
-                  "dtype": "float32", "tier": options["tier"], "render_ms": result["render_ms"],
+                  "dtype": "float32", "tier": result["tier"], "render_ms": result["render_ms"],
                   "variant": result["variant"]}
+        if result["auto"] is not None:
+            header["auto"] = result["auto"]
         head = canonical_json(header)
         return Response(len(head).to_bytes(4, "little") + head + result["pixels"],
                         media_type="application/octet-stream")

@@ -78,9 +78,10 @@ def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, 
 
 
 def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
-           max_pixels: int, mesh_file: dict | None = None) -> dict:
-    """A float32 H×W×4 render: ``{"width", "height", "render_ms", "variant", "pixels": bytes}``,
-    `variant` being `shaders.explain` of it (defines and the reasons for each left-out term).
+           max_pixels: int, mesh_file: dict | None = None, budget_db: float | None = None) -> dict:
+    """A float32 H×W×4 render: ``{"width", "height", "tier", "render_ms", "variant", "auto", "pixels": bytes}``,
+    `variant` being `shaders.explain` of it (defines and the reasons for each left-out term);
+    tier "auto" renders in `auto.choose_tier`'s tier for `budget_db`, which `auto` describes (else None).
 
     `mesh_file` (as `_uploaded_mesh` reads it) supplies the
     uploaded mesh a scene names by id. Input errors name fields from the request's top.
@@ -95,15 +96,24 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
-    options = RenderOptions(tier=tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords)
+    options = RenderOptions(tier="pixel" if tier == "auto" else tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords)
     uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
     mesh = parsed_scene.mesh.build() if uploaded is None else uploaded
+    choice = None
+    if tier == "auto":
+        from dataclasses import replace
+
+        from ndfshade_core.auto import choose_tier
+
+        choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options)
+        options = replace(options, tier=choice.tier)
     image = render_scene(parsed_scene, parsed_material, options, mesh=mesh)
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")
-    return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "render_ms": round(elapsed_ms, 3),
-            "variant": explain(parsed_scene, parsed_material, options, mesh), "pixels": pixels.tobytes()}
+    return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "tier": options.tier,
+            "render_ms": round(elapsed_ms, 3), "variant": explain(parsed_scene, parsed_material, options, mesh),
+            "auto": None if choice is None else choice.to_json(), "pixels": pixels.tobytes()}
 
 
 def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:

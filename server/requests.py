@@ -8,7 +8,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.fields import read_bool, read_str, read_vec3, require_object
+from ndfshade_core.fields import read_bool, read_number, read_str, read_vec3, require_object
 from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
@@ -53,14 +53,18 @@ def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
 
 def render_options(obj: Any) -> dict[str, Any]:
     """The top level of a render request: tier and seed-faithful switches (scene/material checked later)."""
-    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords"},
+    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db"},
                    required={"scene", "material"})
-    tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS)
+    tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS + ("auto",))
     fields = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
               "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords")}
     if fields["vertex_ndf_coords"] and tier != "vertex":
         raise InputError("applies to tier vertex only", "vertex_ndf_coords")
-    RenderOptions(**fields)
+    if "budget_db" in obj and tier != "auto":
+        raise InputError("applies to tier auto only", "budget_db")
+    RenderOptions(**{**fields, "tier": "pixel" if tier == "auto" else tier})
+    if tier == "auto":
+        fields["budget_db"] = read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0)
     return fields
 
 

@@ -74,8 +74,10 @@ RENDER_REQUEST_SCHEMA = {
     "properties": {
         "scene": SCENE_SCHEMA,
         "material": MATERIAL_SCHEMA,
-        "tier": {"type": "string", "enum": list(TIERS)},
+        "tier": {"type": "string", "enum": [*TIERS, "auto"]},
         "clamp_s": {"type": "boolean"},
         "vertex_ndf_coords": {"type": "boolean"},
+        "budget_db": {"type": "number", "minimum": 0, "maximum": 1000,
+                      "description": "tier auto only: the PSNR (dB) against the reference to meet; default 40"},
     },
 }

@@ -80,7 +80,7 @@ export async function fetchMaterial(id) {
   return (await request(`/api/materials/${encodeURIComponent(id)}`)).json();
 }
 
-/** A float render by the server: { width, height, tier, renderMs, pixels }. */
+/** A float render by the server: { width, height, tier, renderMs, variant, auto, pixels } (auto: tier "auto"'s choice). */
 export async function renderOnServer(body) {
   return parseImage(await (await request("/api/render", jsonInit(body))).arrayBuffer());
 }

@@ -42,5 +42,6 @@ export function parseImage(buffer) {
   }
   const count = header.width * header.height * 4;
   if (payload.byteLength < count * 4) throw new Error("image payload is truncated");
-  return { width: header.width, height: header.height, tier: header.tier, renderMs: header.render_ms, pixels: new Float32Array(payload.buffer, payload.byteOffset, count) };
+  return { width: header.width, height: header.height, tier: header.tier, renderMs: header.render_ms,
+    variant: header.variant ?? null, auto: header.auto ?? null, pixels: new Float32Array(payload.buffer, payload.byteOffset, count) };
 }

@@ -99,3 +99,11 @@ def test_trade_panel_measures_every_tier_against_the_reference(editor):
     assert rows["pixel"]["psnr"] >= PARITY_DB
     assert rows["ndf"]["psnr"] < rows["pixel"]["psnr"], "dropping S must cost accuracy"
     assert rows["ndf"]["meanAbs"] > rows["pixel"]["meanAbs"]
+    # the server's auto tier for the same view is marked, with its prediction and this measurement
+    auto = result["auto"]
+    assert auto["tier"] in rows and auto["budget_db"] == 40
+    assert rows[auto["tier"]]["psnr"] >= 40, (auto, rows)
+    marked = editor.page.locator("#trade-table tbody tr.auto-choice")
+    assert marked.count() == 1 and marked.text_content().startswith(f"{auto['tier']} ← auto")
+    summary = editor.page.text_content("#auto-explain")
+    assert summary.startswith(f"auto (40 dB budget): {auto['tier']} · predicted ") and "measured here" in summary

@@ -13,6 +13,7 @@ import { displayValues, meanAbsRgb, psnr } from "../colour.js";
 import { renderOnServer } from "../api.js";
 
 const ERROR_SIDE = 160;
+export const AUTO_BUDGET_DB = 40;
 
 /** Measure every tier: { tier, ms, psnr, meanAbs } rows plus the sizes used. */
 export async function measureTiers(editor) {
@@ -45,7 +46,12 @@ export async function measureTiers(editor) {
     const pixels = editor.renderFloat(ew, eh, tier);
     return { tier, ms: times[tier], psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay), meanAbs: meanAbsRgb(pixels, reference.pixels) };
   });
-  return { rows, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
+  // The server's auto tier (ndfshade_core/auto.py) for the same view: its choice and prediction.
+  const auto = (await renderOnServer({
+    scene: editor.sceneJson(ew, eh), material: await editor.materialJson(), tier: "auto", budget_db: AUTO_BUDGET_DB,
+    clamp_s: editor.render.clampS, vertex_ndf_coords: false,
+  })).auto;
+  return { rows, auto, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
 }
 
 export class TradePanel {
@@ -83,12 +89,29 @@ export class TradePanel {
     }
   }
 
-  show({ rows }) {
+  show({ rows, auto }) {
     byId("trade-table").tBodies[0].replaceChildren(...rows.map((row) => {
       const tr = el("tr");
-      tr.append(el("td", {}, row.tier), el("td", {}, `${fmt(row.ms, 3)} ms`),
+      const chosen = auto && auto.tier === row.tier;
+      if (chosen) tr.className = "auto-choice";
+      tr.append(el("td", {}, chosen ? `${row.tier} ← auto` : row.tier), el("td", {}, `${fmt(row.ms, 3)} ms`),
         el("td", {}, Number.isFinite(row.psnr) ? `${fmt(row.psnr, 3)} dB` : "exact"), el("td", {}, fmt(row.meanAbs, 3)));
       return tr;
     }));
+    byId("auto-explain").textContent = auto ? autoSummary(auto, rows) : "";
   }
+}
+
+/** One line on auto's choice: budget, predicted and measured error, what the next-better tier costs here. */
+export function autoSummary(auto, rows) {
+  const row = rows.find((r) => r.tier === auto.tier);
+  const predicted = auto.predicted_db[auto.tier];
+  const confirmed = auto.measured_db[auto.tier];
+  const next = rows[rows.indexOf(row) + 1];
+  const parts = [`auto (${auto.budget_db} dB budget): ${auto.tier}`,
+    predicted == null ? "no prediction" : `predicted ${fmt(predicted, 3)} dB`,
+    ...(confirmed == null ? [] : [`confirmed ${fmt(confirmed, 3)} dB at 64 px`]),
+    `measured here ${Number.isFinite(row.psnr) ? `${fmt(row.psnr, 3)} dB` : "exact"}`,
+    next ? `next-better ${next.tier}: ${fmt(next.ms, 3)} ms (${fmt(next.ms / row.ms, 3)}×)` : "the most accurate GL tier"];
+  return `${parts.join(" · ")}. ${auto.reason}`;
 }
