@@ -101,7 +101,7 @@ def test_exact_eliminations_leave_the_image_bit_identical_and_say_why(editor, pa
     editor.set_state({"params": params, "scene": {"lights": lights}})
     assert reason in editor.state()["reasons"]
     assert reason in editor.page.text_content("#variant-explain")
-    for tier in ("vertex", "pixel"):
+    for tier in ("ndf", "vertex", "pixel"):
         eliminated = editor.render_float(SIZE, SIZE, tier)
         full = editor.render_float(SIZE, SIZE, tier, full=True)
         assert full[..., :3].max() > 0.01
