@@ -26,7 +26,8 @@ from .mesh.frame import axis_tangents, bitangents
 from .metrics import psnr
 from .options import RenderOptions
 from .scene import Scene
-from .shading import Terms, normalize, radiance, specular_factor
+from .ndf import sample_bilinear
+from .shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
 from .shaders import GL_TIERS, ndf_is_isotropic
 
 CONFIRM_DB = 6.0          # predictions this close to the budget are checked by a small render
@@ -99,8 +100,6 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData, options: Rend
     t = axis_tangents(n, axis)
     b = bitangents(n, t)
     ndf = material.normalized_ndf()
-    from .ndf import sample_bilinear
-
     lookup = lambda x, y: sample_bilinear(ndf.data, x, y)  # noqa: E731
     isotropic_lookup = lambda x, y: sample_bilinear(ndf.data, np.hypot(x, y), np.zeros_like(x))  # noqa: E731
     terms = replace(options, tier="pixel").terms(material)
@@ -125,8 +124,6 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData, options: Rend
 
 def _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0, lookup, terms) -> np.ndarray:
     """The vertex tier at the samples: ka + per-pixel diffuse + ks · (S·(n·l) interpolated from the corners) · p(h)."""
-    from .shading import diffuse, half_vector, local_half_vector_xy
-
     corner_positions = mesh.vertices[corners].astype(np.float64)          # (T, 3, 3)
     corner_normals = v_normals[corners]
     corner_v = normalize(eye - corner_positions)

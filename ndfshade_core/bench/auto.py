@@ -14,7 +14,6 @@ from pathlib import Path
 from statistics import median
 from typing import Any
 
-from ..camera import Camera
 from ..imageio import encode_png16
 from ..material import Material, load_material
 from ..mesh.data import MeshData
