@@ -26,6 +26,7 @@ from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
 from .imageio import JPEG_MAGIC, decode_jpeg
 from .ndf.io import DEFAULT_MAX_PIXELS, ENCODINGS, PNG_MAGIC
 from .ndf.symmetry import ISOTROPY_MODES
+from .shading import SPECULAR_CONVENTIONS
 
 MATERIAL_FORMAT = "ndfshade.material/1"
 MAX_NAME_LENGTH = 200
@@ -35,7 +36,7 @@ JPEG_URI_PREFIX = "data:image/jpeg;base64,"
 TANGENT_SOURCES = ("axis", "uv")
 
 _TOP_FIELDS = {"format", "name", "ka", "kd", "ks", "f0", "shadowing", "fresnel", "ndf",
-               "diffuse_texture", "tangent"}
+               "diffuse_texture", "tangent", "specular_convention"}
 _NDF_FIELDS = {"image", "normalize", "encoding", "isotropy"}
 _TANGENT_FIELDS = {"source", "axis"}
 
@@ -52,6 +53,7 @@ class Material:
     f0: tuple[float, float, float] = (0.04, 0.04, 0.04)
     shadowing: bool = True
     fresnel: bool = True
+    specular_convention: str = "seed"
     ndf_normalize: str = "luminance"
     ndf_encoding: str = "linear"
     ndf_isotropy: str = "auto"
@@ -65,13 +67,15 @@ class Material:
     def to_json(self) -> dict[str, Any]:
         """The material as JSON with every image embedded as a data URI.
 
-        `ndf.isotropy` appears only when it is not the default "auto", so materials that never
-        set it keep the content ids they had before the field existed.
+        `ndf.isotropy` and `specular_convention` appear only when they are not their defaults
+        ("auto", "seed"), so materials that never set them keep the content ids they had before
+        the fields existed.
         """
         ndf = {"image": self._embedded_ndf(), "normalize": self.ndf_normalize, "encoding": self.ndf_encoding}
         if self.ndf_isotropy != "auto":
             ndf["isotropy"] = self.ndf_isotropy
-        return {
+        optional = {} if self.specular_convention == "seed" else {"specular_convention": self.specular_convention}
+        return optional | {
             "format": MATERIAL_FORMAT,
             "name": self.name,
             "ka": list(self.ka), "kd": list(self.kd), "ks": list(self.ks), "f0": list(self.f0),
@@ -144,6 +148,8 @@ def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEF
         f0=read_vec3(obj.get("f0", list(defaults.f0)), "f0", 0.0, 1.0),
         shadowing=read_bool(obj.get("shadowing", defaults.shadowing), "shadowing"),
         fresnel=read_bool(obj.get("fresnel", defaults.fresnel), "fresnel"),
+        specular_convention=read_str(obj.get("specular_convention", defaults.specular_convention),
+                                     "specular_convention", 20, tuple(SPECULAR_CONVENTIONS)),
         ndf_normalize=read_str(ndf.get("normalize", defaults.ndf_normalize), "ndf.normalize", 20, NORMALIZE_MODES),
         ndf_encoding=read_str(ndf.get("encoding", defaults.ndf_encoding), "ndf.encoding", 20, ENCODINGS),
         ndf_isotropy=read_str(ndf.get("isotropy", defaults.ndf_isotropy), "ndf.isotropy", 20, ISOTROPY_MODES),

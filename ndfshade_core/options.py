@@ -35,4 +35,5 @@ class RenderOptions:
         """The model terms this render evaluates."""
         return Terms(shadowing=material.shadowing if self.shadowing is None else self.shadowing,
                      fresnel=material.fresnel if self.fresnel is None else self.fresnel,
-                     drop_s=self.tier == "ndf", clamp_s=self.clamp_s)
+                     drop_s=self.tier == "ndf", clamp_s=self.clamp_s,
+                     specular_convention=material.specular_convention)

@@ -61,6 +61,7 @@ class ShaderVariant:
     anisotropic: bool = True
     tangent_from_uv: bool = False
     diffuse_texture: bool = False
+    specular_microfacet: bool = False
 
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
@@ -78,6 +79,7 @@ class ShaderVariant:
             "shadowing": self.shadowing and not drop_s,
             "fresnel": self.fresnel and not drop_s,
             "clamp_s": self.clamp_s and not drop_s,
+            "specular_microfacet": self.specular_microfacet and not drop_s,
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
@@ -92,7 +94,8 @@ class ShaderVariant:
         switches = [("SHADOWING", self.shadowing), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
                     ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
                     ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
-                    ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture)]
+                    ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
+                    ("SPECULAR_MICROFACET", self.specular_microfacet)]
         lines += [f"#define {name} 1" for name, on in switches if on]
         return "".join(line + "\n" for line in lines)
 
@@ -136,6 +139,7 @@ def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
         anisotropic=material.ndf_isotropy == "anisotropic" or not ndf_is_isotropic(material),
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
+        specular_microfacet=terms.specular_convention == "microfacet",
     )
 
 

@@ -5,14 +5,18 @@ its single GLSL twin. Every function takes arrays of shape (..., 3) (or (...,) f
 products), so the same code serves per-vertex and per-pixel evaluation.
 
     Lo = ka + Σ_lights [ (kd/π) Li (n·l) + ks S(l,v) p(h) (n·l) ]
-    S(l,v) = Li G(l,v) F(h·v) / (π (n·l)(n·v))
+    S(l,v) = Li G(l,v) F(h·v) / (c (n·l)(n·v)),  c = π (seed) or 4 (microfacet)
+
+The constant c is the material's `specular_convention`: the seed's eq. 5 has π; the
+microfacet BRDF of Walter et al. 2007 (eq. 20) has 4, under which a normalized NDF with F = G = 1
+reflects exactly what arrives (directional albedo 1 at normal incidence).
 
 Guards, where the model is undefined (the same in GLSL):
   * n·l ≤ 0 → the light adds nothing; n·v ≤ 0 → no specular; n·h ≤ 0 → no specular.
   * l = −v (|l+v| below 1e-12) → h undefined → no specular.
   * The denominators n·l, n·v and h·v are floored at EPSILON = 1e-4 (a cosine of
     89.994°). Above the floor the model is exact; below it S stays finite, bounded by
-    Li/(π ε²), so no renderer produces Inf or NaN for any angle or Li up to 1e6, and every
+    Li/(c ε²), so no renderer produces Inf or NaN for any angle or Li up to 1e6, and every
     term is a product of non-negative factors, so nothing is negative.
 """
 
@@ -26,6 +30,8 @@ import numpy as np
 EPSILON = 1e-4
 HALF_VECTOR_MIN_LENGTH = 1e-12
 TIERS = ("ndf", "vertex", "pixel", "reference")
+SPECULAR_CONVENTIONS = {"seed": np.pi, "microfacet": 4.0}
+"""specular_convention → the constant c of S's denominator (module docstring)."""
 
 NdfLookup = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """p at local disk coordinates (x, y) = (h·t, h·b) → (..., 3) linear RGB."""
@@ -37,13 +43,14 @@ class Terms:
 
     shadowing/fresnel switch G and F (off means 1); drop_s is the `ndf` tier (seed §4.2:
     S dropped, specular = ks Li p(h) n·l); clamp_s clamps S to [0, 1] as fixed-function
-    hardware did (seed §5.1).
+    hardware did (seed §5.1); specular_convention picks S's constant (π or 4).
     """
 
     shadowing: bool = True
     fresnel: bool = True
     drop_s: bool = False
     clamp_s: bool = False
+    specular_convention: str = "seed"
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -80,10 +87,11 @@ def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
 
 def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li: np.ndarray,
              f0: np.ndarray, terms: Terms) -> np.ndarray:
-    """Seed eq. 5: S = Li G F / (π (n·l)(n·v)), denominators floored at EPSILON; (..., 3)."""
+    """Seed eq. 5: S = Li G F / (c (n·l)(n·v)), denominators floored at EPSILON; (..., 3)."""
     g = vgroove_shadowing(nh, nv, nl, hv) if terms.shadowing else np.ones_like(nl)
     f = schlick_fresnel(f0, hv) if terms.fresnel else np.ones(np.shape(nl) + (3,))
-    denominator = np.pi * np.maximum(nl, EPSILON) * np.maximum(nv, EPSILON)
+    c = SPECULAR_CONVENTIONS[terms.specular_convention]
+    denominator = c * np.maximum(nl, EPSILON) * np.maximum(nv, EPSILON)
     s = li * (g / denominator)[..., None] * f
     return np.clip(s, 0.0, 1.0) if terms.clamp_s else s
 

@@ -14,7 +14,7 @@ from ndfshade_core.ndf.io import ENCODINGS
 from ndfshade_core.ndf.presets import beckmann
 from ndfshade_core.ndf.symmetry import ISOTROPY_MODES
 from ndfshade_core.scene import MAX_LIGHTS
-from ndfshade_core.shading import TIERS
+from ndfshade_core.shading import SPECULAR_CONVENTIONS, TIERS
 
 _VEC3 = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
 _PNG_URI = {"type": "string", "pattern": "^data:image/png;base64,", "description": "data:image/png;base64,... URI"}
@@ -33,6 +33,8 @@ MATERIAL_SCHEMA = {
         "ka": _VEC3, "kd": _VEC3, "ks": _VEC3, "f0": _VEC3,
         "shadowing": {"type": "boolean"},
         "fresnel": {"type": "boolean"},
+        "specular_convention": {"type": "string", "enum": list(SPECULAR_CONVENTIONS),
+                                "description": "seed: S = Li G F / (pi n.l n.v) (default); microfacet: 4 for pi"},
         "ndf": {"type": "object", "required": ["image"], "additionalProperties": False, "properties": {
             "image": _PNG_URI,
             "normalize": {"type": "string", "enum": list(NORMALIZE_MODES)},

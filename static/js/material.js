@@ -24,6 +24,7 @@ export const DEFAULT_PARAMETERS = Object.freeze({
   f0: [0.04, 0.04, 0.04],
   shadowing: true,
   fresnel: true,
+  specularConvention: "seed",
   normalize: "luminance",
   isotropy: "auto",
   tangentSource: "axis",
@@ -91,6 +92,8 @@ export async function materialToJson(params, ndf, diffuse = null) {
     ka: [...params.ka], kd: [...params.kd], ks: [...params.ks], f0: [...params.f0],
     shadowing: params.shadowing,
     fresnel: params.fresnel,
+    // omitted at its default, as the core's Material.to_json does (content ids stay put)
+    ...(params.specularConvention && params.specularConvention !== "seed" ? { specular_convention: params.specularConvention } : {}),
     ndf: {
       image: pngDataUri(await encodeNdfPng(ndf)), normalize: params.normalize, encoding: "linear",
       // omitted at its default, as the core's Material.to_json does (content ids stay put)
@@ -111,6 +114,7 @@ export async function materialFromJson(json) {
     ka: json.ka ?? [...d.ka], kd: json.kd ?? [...d.kd], ks: json.ks ?? [...d.ks], f0: json.f0 ?? [...d.f0],
     shadowing: json.shadowing ?? d.shadowing,
     fresnel: json.fresnel ?? d.fresnel,
+    specularConvention: json.specular_convention ?? d.specularConvention,
     normalize: ndfSpec.normalize ?? d.normalize,
     isotropy: ndfSpec.isotropy ?? d.isotropy,
     tangentSource: json.tangent?.source ?? d.tangentSource,

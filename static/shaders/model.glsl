@@ -58,7 +58,14 @@ vec3 schlickFresnel(vec3 f0, float hv) {
 #endif
 
 #ifndef TIER_NDF
-// shading.s_factor, seed eq. 5: S = Li G F / (pi (n.l)(n.v)), both cosines floored at
+// shading.SPECULAR_CONVENTIONS: S's constant c, the seed's pi or the microfacet 4 (Walter et al. 2007).
+#ifdef SPECULAR_MICROFACET
+const float SPECULAR_CONSTANT = 4.0;
+#else
+const float SPECULAR_CONSTANT = PI;
+#endif
+
+// shading.s_factor, seed eq. 5: S = Li G F / (c (n.l)(n.v)), both cosines floored at
 // EPSILON; G = 1 without SHADOWING, F = 1 without FRESNEL; clamped to [0, 1] with CLAMP_S
 // (fixed-function hardware, seed 4.2 and 5.1).
 vec3 sFactor(float nl, float nv, float nh, float hv, vec3 li, vec3 f0) {
@@ -67,7 +74,7 @@ vec3 sFactor(float nl, float nv, float nh, float hv, vec3 li, vec3 f0) {
 #else
     float g = 1.0;
 #endif
-    vec3 s = li * (g / (PI * max(nl, EPSILON) * max(nv, EPSILON)));
+    vec3 s = li * (g / (SPECULAR_CONSTANT * max(nl, EPSILON) * max(nv, EPSILON)));
 #ifdef FRESNEL
     s *= schlickFresnel(f0, hv);
 #endif

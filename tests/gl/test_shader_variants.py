@@ -40,6 +40,9 @@ CASE_INPUTS = [
     {"tier": "ndf", "shadowing": True, "fresnel": True, "clamp_s": True, "vertex_ndf_coords": True},
     {"tier": "ndf", "anisotropic": False, "num_lights": 2},
     {"tier": "ndf", "tangent_from_uv": True, "diffuse_texture": True},
+    {"tier": "pixel", "specular_microfacet": True},
+    {"tier": "vertex", "specular_microfacet": True, "num_lights": 2},
+    {"tier": "ndf", "specular_microfacet": True},
 ]
 
 

@@ -10,7 +10,7 @@ const vectors = JSON.parse(readFileSync(new URL("../vectors/shader_variants.json
 const fromVectorInput = (input) => makeVariant({
   tier: input.tier, lights: input.num_lights, anisotropic: input.anisotropic, tangentFromUv: input.tangent_from_uv,
   diffuseTexture: input.diffuse_texture, shadowing: input.shadowing, fresnel: input.fresnel, clampS: input.clamp_s,
-  vertexNdfCoords: input.vertex_ndf_coords,
+  vertexNdfCoords: input.vertex_ndf_coords, specularMicrofacet: input.specular_microfacet,
 });
 
 test("the vector file has cases covering every tier", () => {
@@ -24,8 +24,8 @@ for (const c of vectors.cases) {
     assert.equal(defineBlock(variant), c.defines);
     assert.deepEqual(variantAttributes(variant), c.attributes);
     const v = c.variant;
-    assert.deepEqual([variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords, variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture],
-      [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic, v.tangent_from_uv, v.diffuse_texture]);
+    assert.deepEqual([variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords, variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture, variant.specularMicrofacet],
+      [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic, v.tangent_from_uv, v.diffuse_texture, v.specular_microfacet]);
   });
 }
 

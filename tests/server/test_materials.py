@@ -73,6 +73,7 @@ def test_ids_are_checked_before_lookup(server: LiveServer, path: str) -> None:
     ({**material_json(), "ndf": {"image": "data:image/png;base64,!!!"}}, "ndf.image"),
     ({**material_json(), "ndf": {"image": "file:///etc/passwd"}}, "ndf.image"),
     ({**material_json(), "name": "n" * 201}, "name"),
+    ({**material_json(), "specular_convention": "walter"}, "specular_convention"),
 ])
 def test_bad_material_is_400_naming_the_field(server: LiveServer, document: dict, field: str) -> None:
     before = server.client.get("/healthz").json()

@@ -98,6 +98,7 @@ export class Editor {
       fresnel: this.params.fresnel,
       clampS: this.render.clampS,
       vertexNdfCoords: this.render.vertexNdfCoords,
+      specularMicrofacet: this.params.specularConvention === "microfacet",
     });
   }
 

@@ -11,13 +11,14 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
 
 /**
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
- * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords }, with the switches that
+ * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, specularMicrofacet }, with the switches that
  * cannot apply dropped (the ndf tier has no S, so no G, F or clamp; per-vertex NDF
  * coordinates exist only in the vertex tier and imply the tangent frame, being the seed's
  * projected (h·t, h·b); UV tangents only with the tangent frame).
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
-  shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false }) {
+  shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false,
+  specularMicrofacet = false }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
   const dropS = tier === "ndf";
@@ -33,6 +34,7 @@ export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, ta
     fresnel: !dropS && Boolean(fresnel),
     clampS: !dropS && Boolean(clampS),
     vertexNdfCoords: perVertexCoords,
+    specularMicrofacet: !dropS && Boolean(specularMicrofacet),
   };
 }
 
@@ -55,6 +57,7 @@ export function variantDefines(variant) {
   defines.push(variant.anisotropic ? "ANISOTROPIC" : "ISOTROPIC");
   if (variant.tangentFromUv) defines.push("TANGENT_FROM_UV");
   if (variant.diffuseTexture) defines.push("DIFFUSE_TEXTURE");
+  if (variant.specularMicrofacet) defines.push("SPECULAR_MICROFACET");
   return [defines[0], lights, ...defines.slice(1)];
 }
 

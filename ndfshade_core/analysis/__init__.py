@@ -1,0 +1,1 @@
+"""Analysis of a painted BRDF: directional albedo and energy (README.md, "Energy")."""

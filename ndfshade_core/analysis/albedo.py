@@ -1,0 +1,109 @@
+"""Directional albedo A(θv) = ∫ f(l,v)(n·l) dl of a material, per RGB channel and term.
+
+The specular integral runs over the half vector on the NDF's own disk (x, y) = (h·t, h·b):
+l = 2(h·v)h − v, dl = 4(h·v) dh (Walter et al. 2007, eq. 14) and dh = dx dy/(n·h) (README.md,
+"Normalization"), so a sharp painted lobe is integrated where its mass is, on a grid whose
+cells are those of the bilinear interpolant split `subdivisions`² ways (exact for p itself).
+The BRDF is `shading.specular_factor` and `shading.diffuse` (Li = 1), nothing re-derived.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import shading
+from ..ndf.sampling import sample_bilinear
+
+DEFAULT_ANGLES_DEG = tuple(float(a) for a in range(90))
+
+
+@dataclass(frozen=True)
+class Albedo:
+    """A(θv) per term: `diffuse` and `specular` are (N, 3) over `angles_deg` (N,)."""
+
+    angles_deg: np.ndarray
+    diffuse: np.ndarray
+    specular: np.ndarray
+
+    @property
+    def total(self) -> np.ndarray:
+        """Diffuse plus specular, (N, 3)."""
+        return self.diffuse + self.specular
+
+    def energy_gain(self) -> tuple[float, float] | None:
+        """(angle in degrees, value) of the largest total A where it exceeds 1, else None."""
+        per_angle = self.total.max(axis=1)
+        k = int(np.argmax(per_angle))
+        return (float(self.angles_deg[k]), float(per_angle[k])) if per_angle[k] > 1.0 else None
+
+    def to_json(self) -> dict:
+        """Plain lists, for the CLI and the shared test vectors."""
+        gain = self.energy_gain()
+        return {"angles_deg": self.angles_deg.tolist(), "diffuse": self.diffuse.tolist(),
+                "specular": self.specular.tolist(),
+                "energy_gain": None if gain is None else {"angle_deg": gain[0], "value": gain[1]}}
+
+
+def disk_grid(height: int, width: int, subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray, float]:
+    """Midpoints (x, y) inside the unit disk of a grid aligned with the texel centres, and dx dy.
+
+    `subdivisions` must be even so that texel centres fall on cell boundaries (the bilinear
+    interpolant is then bilinear inside every cell, where the midpoint rule is exact).
+    """
+    if subdivisions < 2 or subdivisions % 2:
+        raise ValueError("subdivisions must be even and at least 2")
+    xs = -1.0 + (np.arange(width * subdivisions) + 0.5) * 2.0 / (width * subdivisions)
+    ys = 1.0 - (np.arange(height * subdivisions) + 0.5) * 2.0 / (height * subdivisions)
+    x, y = np.meshgrid(xs, ys)
+    inside = x * x + y * y < 1.0
+    return x[inside], y[inside], 4.0 / (width * height * subdivisions ** 2)
+
+
+def view_direction(theta_deg: float, phi_deg: float = 0.0) -> np.ndarray:
+    """Unit v at polar angle θ from n = z and azimuth φ from t = x."""
+    theta, phi = np.radians(theta_deg), np.radians(phi_deg)
+    return np.array([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)])
+
+
+def specular_albedo(ndf: np.ndarray, v: np.ndarray, ks: np.ndarray, f0: np.ndarray, terms: shading.Terms,
+                    subdivisions: int = 2) -> np.ndarray:
+    """∫ ks S(l,v) p(h) (n·l) dl for one unit v in the local frame (n = z, t = x, b = y); (3,)."""
+    x, y, cell = disk_grid(ndf.shape[0], ndf.shape[1], subdivisions)
+    p = sample_bilinear(ndf, x, y)
+    keep = np.any(p > 0, axis=-1)
+    x, y, p = x[keep], y[keep], p[keep]
+    nh = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
+    h = np.stack([x, y, nh], axis=-1)
+    hv = h @ v
+    l = 2.0 * hv[:, None] * h - v
+    n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)
+    vs = np.broadcast_to(v, h.shape)
+    factor = shading.specular_factor(n, l, vs, np.ones(3), np.asarray(f0, dtype=np.float64), terms)
+    # dl = 4 (h·v) dh, dh = dx dy / (n·h): the rim (n·h → 0) carries p·(h·v)/(n·h), kept finite
+    # by the same floor the model uses
+    jacobian = 4.0 * np.maximum(hv, 0.0) / np.maximum(nh, shading.EPSILON)
+    return np.asarray(ks, dtype=np.float64) * np.einsum("ic,i,ic->c", factor, jacobian * cell, p)
+
+
+def diffuse_albedo(kd: np.ndarray, samples: int = 256) -> np.ndarray:
+    """∫ (kd/π)(n·l) dl over the hemisphere by midpoint quadrature in θ (the term has no φ); (3,)."""
+    theta = (np.arange(samples) + 0.5) * (np.pi / 2) / samples
+    l = np.stack([np.sin(theta), np.zeros_like(theta), np.cos(theta)], axis=-1)
+    n = np.broadcast_to([0.0, 0.0, 1.0], l.shape)
+    values = shading.diffuse(n, l, np.ones(3), np.asarray(kd, dtype=np.float64))
+    return 2.0 * np.pi * np.einsum("ic,i->c", values, np.sin(theta)) * (np.pi / 2) / samples
+
+
+def directional_albedo(material, angles_deg=DEFAULT_ANGLES_DEG, phi_deg: float = 0.0,
+                       subdivisions: int = 2) -> Albedo:
+    """A(θv) of a `material.Material` at view azimuth φ (from the tangent), per term and channel."""
+    ndf = material.normalized_ndf().data
+    terms = shading.Terms(shadowing=material.shadowing, fresnel=material.fresnel,
+                          specular_convention=material.specular_convention)
+    angles = np.asarray(angles_deg, dtype=np.float64)
+    specular = np.array([specular_albedo(ndf, view_direction(a, phi_deg), material.ks, material.f0, terms,
+                                         subdivisions) for a in angles])
+    diffuse = np.broadcast_to(diffuse_albedo(material.kd), specular.shape).copy()
+    return Albedo(angles, diffuse, specular)
