@@ -1,0 +1,64 @@
+/**
+ * The model's BRDF at one (l, v) pair in the NDF's own frame (n = z, t = x, b = y), float64,
+ * for the analysis panel's worker (no GL there). It evaluates exactly
+ * `ndfshade_core.shading.specular_factor` and `diffuse` with Li = 1; the shared vector file
+ * tests/vectors/albedo.json holds the two to 1e-9.
+ */
+
+import { sampleBilinear } from "../ndf/sampling.js";
+
+export const EPSILON = 1e-4;                 // shading.EPSILON
+const HALF_VECTOR_MIN_LENGTH = 1e-12;        // shading.HALF_VECTOR_MIN_LENGTH
+/** shading.SPECULAR_CONVENTIONS: S's constant c. */
+export const SPECULAR_CONVENTIONS = { seed: Math.PI, microfacet: 4 };
+
+/**
+ * ks S(l,v) (n·l) per channel into `out` (length 3), without p(h): 0 where the specular term
+ * is undefined. `m`: { ks, f0, shadowing, fresnel, specularConvention }.
+ */
+export function specularFactor(l, v, h, m, out) {
+  const nl = l[2], nv = v[2], nh = h[2];
+  if (!(nl > 0 && nv > 0 && nh > 0)) { out[0] = out[1] = out[2] = 0; return out; }
+  const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
+  const hvFloor = Math.max(hv, EPSILON);
+  const g = m.shadowing ? Math.min(1, Math.min(2 * nh * nv / hvFloor, 2 * nh * nl / hvFloor)) : 1;
+  const c = SPECULAR_CONVENTIONS[m.specularConvention ?? "seed"];
+  const s = g / (c * Math.max(nl, EPSILON) * Math.max(nv, EPSILON)) * Math.max(nl, 0);
+  const q = Math.min(Math.max(1 - hv, 0), 1);
+  const q5 = q * q * q * q * q;
+  for (let ch = 0; ch < 3; ch++) {
+    const f = m.fresnel ? m.f0[ch] + (1 - m.f0[ch]) * q5 : 1;
+    out[ch] = m.ks[ch] * s * f;
+  }
+  return out;
+}
+
+/** h = normalize(l + v) into `out`; false where l = −v (shading.half_vector). */
+export function halfVector(l, v, out) {
+  const x = l[0] + v[0], y = l[1] + v[1], z = l[2] + v[2];
+  const length = Math.hypot(x, y, z);
+  if (!(length > HALF_VECTOR_MIN_LENGTH)) return false;
+  out[0] = x / length; out[1] = y / length; out[2] = z / length;
+  return true;
+}
+
+/**
+ * f(l,v)(n·l) per channel (diffuse + specular, Li = 1) into `out`, terms separately in
+ * `parts` ({ diffuse, specular }, each length 3) when given. `ndf`: { data, width, height }.
+ */
+export function reflected(l, v, ndf, m, out, parts = null) {
+  const nl = Math.max(l[2], 0);
+  const h = [0, 0, 0], spec = [0, 0, 0], p = [0, 0, 0];
+  let defined = halfVector(l, v, h);
+  if (defined) {
+    specularFactor(l, v, h, m, spec);
+    sampleBilinear(ndf.data, ndf.width, ndf.height, 3, h[0], h[1], p);
+  }
+  for (let ch = 0; ch < 3; ch++) {
+    const d = m.kd[ch] / Math.PI * nl;
+    const s = defined ? spec[ch] * p[ch] : 0;
+    out[ch] = d + s;
+    if (parts) { parts.diffuse[ch] = d; parts.specular[ch] = s; }
+  }
+  return out;
+}
