@@ -22,6 +22,7 @@ import { PaintPanel } from "./ui/paint-panel.js";
 import { LightsPanel } from "./ui/lights-panel.js";
 import { MaterialPanel } from "./ui/material-panel.js";
 import { TradePanel } from "./ui/trade-panel.js";
+import { AnalysisPanel } from "./ui/analysis-panel.js";
 import { bindOrbit } from "./ui/orbit.js";
 import { byId } from "./ui/dom.js";
 import { ndfFromRaw } from "./ndf/paint.js";
@@ -221,6 +222,7 @@ async function boot() {
   editor.lightsPanel = new LightsPanel(editor);
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
+  editor.analysisPanel = new AnalysisPanel(editor);
   editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized, editor.isotropic, editor.ndfError, editor.advice));
   editor.viewPaint = new ViewPaint(editor, canvas);
   bindOrbit(editor, canvas);

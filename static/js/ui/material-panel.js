@@ -33,6 +33,7 @@ export class MaterialPanel {
     }
     byId("fresnel").addEventListener("change", (e) => editor.setParam("fresnel", e.target.checked));
     byId("shadowing").addEventListener("change", (e) => editor.setParam("shadowing", e.target.checked));
+    byId("specular-convention").addEventListener("change", (e) => editor.setParam("specularConvention", e.target.value));
     // ndf.isotropy: keep the full tangent frame even where the NDF passes the isotropy rule
     this.anisotropic = el("input", { type: "checkbox", id: "treat-anisotropic" });
     this.anisotropic.addEventListener("change", (e) => editor.setParam("isotropy", e.target.checked ? "anisotropic" : "auto"));
@@ -61,6 +62,7 @@ export class MaterialPanel {
     }
     byId("fresnel").checked = params.fresnel;
     byId("shadowing").checked = params.shadowing;
+    byId("specular-convention").value = params.specularConvention ?? "seed";
     this.anisotropic.checked = params.isotropy === "anisotropic";
     byId("tangent-source").value = params.tangentSource;
     const axis = byId("tangent-axis");

@@ -1,0 +1,39 @@
+/**
+ * The analysis panel's worker (a module worker): lobe slices first, then the directional
+ * albedo, each posted as soon as it is ready, so painting never waits for either.
+ * Request: { id, ndf: { data, width, height }, material, thetaI, phiI }.
+ * Replies: { id, kind: "lobe" | "albedo", result, ms }, or { id, kind: "error", message }.
+ */
+
+import { lobeSlices } from "./lobe.js";
+import { directionalAlbedo } from "./albedo.js";
+
+let latestAlbedo = 0;
+
+self.onmessage = ({ data: request }) => {
+  if (!request.lobeOnly) latestAlbedo = request.id;
+  // a newer request for another NDF or material makes this albedo pointless; a lobe-only
+  // request (the incoming direction moved) leaves it wanted
+  guarded(request.id, () => {
+    const start = performance.now();
+    const lobe = lobeSlices(request.ndf, request.material, request.thetaI, request.phiI);
+    self.postMessage({ id: request.id, kind: "lobe", result: lobe, ms: performance.now() - start });
+    if (request.lobeOnly) return;
+    setTimeout(() => {
+      if (latestAlbedo !== request.id) return;
+      guarded(request.id, () => {
+        const begin = performance.now();
+        const albedo = directionalAlbedo(request.ndf, request.material);
+        self.postMessage({ id: request.id, kind: "albedo", result: albedo, ms: performance.now() - begin });
+      });
+    }, 0);
+  });
+};
+
+function guarded(id, work) {
+  try {
+    work();
+  } catch (error) {
+    self.postMessage({ id, kind: "error", message: error.message });
+  }
+}

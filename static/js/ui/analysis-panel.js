@@ -1,0 +1,191 @@
+/**
+ * The analysis panel: polar lobe plots of f(l,v)(n·l) in the plane of incidence and the
+ * perpendicular plane for a draggable incoming direction, and the directional albedo A(θv)
+ * per channel with an energy-gain warning. All numbers come from a worker
+ * (../analysis/worker.js), so strokes never wait for them; a result for a stale request is
+ * dropped. Each drawn result dispatches `ndfshade-analysis` on window ({ kind, latencyMs }).
+ */
+
+import { byId, el, fmt } from "./dom.js";
+
+const LUMINANCE = [0.2126, 0.7152, 0.0722];
+const CHANNEL_COLOURS = ["#d33", "#2a2", "#36d"];
+/** The page's text colour, so axes and labels read on the dark and the light theme. */
+const ink = (canvas) => getComputedStyle(canvas).color;
+const luminance = (rgb) => rgb[0] * LUMINANCE[0] + rgb[1] * LUMINANCE[1] + rgb[2] * LUMINANCE[2];
+
+export class AnalysisPanel {
+  constructor(editor) {
+    this.editor = editor;
+    this.thetaI = 30;
+    this.phiI = 0;
+    this.requestId = 0;
+    this.sentAt = new Map();
+    this.lastKey = null;
+    this.lobe = null;
+    this.albedo = null;
+    this.latency = { lobe: null, albedo: null };
+    const root = byId("analysis-panel");
+    this.root = root;
+    this.lobeCanvas = el("canvas", { id: "lobe-plot", width: 320, height: 180, title: "f(l,v)(n·l) for the incoming direction (arrow): plane of incidence solid, perpendicular plane dashed. Drag to move the light" });
+    this.albedoCanvas = el("canvas", { id: "albedo-plot", width: 320, height: 150, title: "Directional albedo A(θv) per channel (solid: total, dotted: diffuse); above the grey line at 1 the material reflects more than it receives" });
+    this.theta = el("input", { type: "range", id: "analysis-theta", min: "-89", max: "89", step: "1", value: String(this.thetaI), title: "θi: the incoming direction's angle from the normal" });
+    this.phi = el("input", { type: "range", id: "analysis-phi", min: "0", max: "360", step: "1", value: String(this.phiI), title: "φi: the incoming direction's azimuth from the tangent t (the disk's x)" });
+    this.readout = el("p", { id: "analysis-readout", className: "hint" });
+    this.warning = el("p", { id: "albedo-warning", className: "warning" });
+    this.warning.hidden = true;
+    root.append(this.lobeCanvas,
+      el("label", { className: "slider" }, "θi "), this.theta,
+      el("label", { className: "slider" }, "φi "), this.phi,
+      this.albedoCanvas, this.warning, this.readout);
+    this.theta.previousElementSibling.append(this.theta);
+    this.phi.previousElementSibling.append(this.phi);
+    this.theta.addEventListener("input", () => this.setIncoming(Number(this.theta.value), this.phiI));
+    this.phi.addEventListener("input", () => this.setIncoming(this.thetaI, Number(this.phi.value)));
+    this.bindDrag();
+    this.worker = new Worker(new URL("../analysis/worker.js", import.meta.url), { type: "module" });
+    this.worker.onmessage = ({ data }) => this.receive(data);
+    editor.onFrame(() => this.maybeRequest());
+  }
+
+  setIncoming(thetaI, phiI) {
+    this.thetaI = Math.max(-89, Math.min(89, Math.round(thetaI)));
+    this.phiI = ((Math.round(phiI) % 360) + 360) % 360;
+    this.theta.value = String(this.thetaI);
+    this.phi.value = String(this.phiI);
+    this.maybeRequest();
+  }
+
+  /** Dragging on the lobe plot points the incoming direction at the pointer. */
+  bindDrag() {
+    const aim = (event) => {
+      const box = this.lobeCanvas.getBoundingClientRect();
+      const x = event.clientX - (box.left + box.width / 2);
+      const y = (box.top + box.height * 0.9) - event.clientY;
+      this.setIncoming(Math.atan2(x, Math.max(y, 1e-6)) * 180 / Math.PI, this.phiI);
+    };
+    this.lobeCanvas.addEventListener("pointerdown", (event) => {
+      this.lobeCanvas.setPointerCapture(event.pointerId);
+      aim(event);
+    });
+    this.lobeCanvas.addEventListener("pointermove", (event) => {
+      if (this.lobeCanvas.hasPointerCapture(event.pointerId)) aim(event);
+    });
+  }
+
+  /** The material's terms as the worker reads them. */
+  terms() {
+    const p = this.editor.params;
+    return { kd: p.kd, ks: p.ks, f0: p.f0, shadowing: p.shadowing, fresnel: p.fresnel, specularConvention: p.specularConvention ?? "seed" };
+  }
+
+  /** Post a request when the NDF, the material or the incoming direction changed. */
+  maybeRequest() {
+    const editor = this.editor;
+    if (!editor.normalized || editor.ndfError) {
+      this.readout.textContent = editor.ndfError ? "nothing to analyse: the NDF is empty" : "";
+      return;
+    }
+    const material = this.terms();
+    const key = `${editor.uploadedNdfVersion}:${editor.params.normalize}|${JSON.stringify(material)}|${this.thetaI}|${this.phiI}`;
+    if (key === this.lastKey) return;
+    const lobeOnly = this.lastKey !== null && key.split("|").slice(0, 2).join("|") === this.lastKey.split("|").slice(0, 2).join("|");
+    this.lastKey = key;
+    const id = ++this.requestId;
+    this.root.dataset.requested = String(id);
+    if (!lobeOnly) this.root.dataset.albedoRequested = String(id);
+    this.sentAt.set(id, performance.now());
+    const { width, height } = editor.ndf;
+    this.worker.postMessage({ id, lobeOnly, ndf: { data: editor.normalized.data, width, height }, material, thetaI: this.thetaI, phiI: this.phiI });
+  }
+
+  receive({ id, kind, result, message }) {
+    if (kind === "error") {
+      this.readout.textContent = `analysis failed: ${message}`;
+      return;
+    }
+    const latest = kind === "lobe" ? this.requestId : id;
+    if (id !== latest) return;   // a newer lobe request is on its way
+    const latencyMs = performance.now() - this.sentAt.get(id);
+    this.latency[kind] = latencyMs;
+    if (kind === "lobe") {
+      this.lobe = result;
+      this.drawLobe();
+    } else {
+      this.albedo = result;
+      this.drawAlbedo();
+    }
+    this.root.dataset[kind] = String(id);
+    const delays = Object.entries(this.latency).filter(([, ms]) => ms !== null).map(([name, ms]) => `${name} ${fmt(ms, 3)} ms`);
+    this.readout.textContent = `updated after the change: ${delays.join(", ")}`;
+    window.dispatchEvent(new CustomEvent("ndfshade-analysis", { detail: { kind, latencyMs, id } }));
+  }
+
+  drawLobe() {
+    const c = this.lobeCanvas, g = c.getContext("2d");
+    const { anglesDeg, incidence, perpendicular } = this.lobe;
+    const cx = c.width / 2, cy = c.height * 0.9, radius = Math.min(c.width / 2, c.height * 0.85) - 4;
+    g.clearRect(0, 0, c.width, c.height);
+    g.strokeStyle = "#bbb";
+    g.setLineDash([]);
+    g.beginPath();
+    g.arc(cx, cy, radius, Math.PI, 2 * Math.PI);
+    g.moveTo(cx - radius, cy); g.lineTo(cx + radius, cy);
+    g.stroke();
+    const values = [incidence, perpendicular].map((rows) => rows.map(luminance));
+    const peak = Math.max(1e-300, ...values.flat().filter(Number.isFinite));
+    values.forEach((curve, k) => {
+      g.strokeStyle = k === 0 ? "#c60" : "#06c";
+      g.setLineDash(k === 0 ? [] : [4, 3]);
+      g.beginPath();
+      curve.forEach((value, i) => {
+        const psi = anglesDeg[i] * Math.PI / 180, r = radius * (Number.isFinite(value) ? value : 0) / peak;
+        const x = cx + r * Math.sin(psi), y = cy - r * Math.cos(psi);
+        if (i === 0) g.moveTo(x, y); else g.lineTo(x, y);
+      });
+      g.stroke();
+    });
+    const t = this.thetaI * Math.PI / 180;
+    g.setLineDash([]);
+    g.strokeStyle = ink(c);
+    g.beginPath();
+    g.moveTo(cx + radius * Math.sin(t), cy - radius * Math.cos(t));
+    g.lineTo(cx, cy);
+    g.stroke();
+    g.fillStyle = ink(c);
+    g.fillText(`peak ${fmt(peak, 3)} · θi ${this.thetaI}° φi ${this.phiI}°`, 4, 12);
+  }
+
+  drawAlbedo() {
+    const c = this.albedoCanvas, g = c.getContext("2d");
+    const { anglesDeg, diffuse, specular, energyGain } = this.albedo;
+    const totals = specular.map((s, k) => s.map((x, ch) => x + diffuse[k][ch]));
+    const top = Math.max(1.25, ...totals.flat().filter(Number.isFinite)) * 1.05;
+    const left = 28, bottom = c.height - 14, w = c.width - left - 4, h = bottom - 6;
+    const px = (deg) => left + w * deg / 90, py = (a) => bottom - h * Math.min(a, top) / top;
+    g.clearRect(0, 0, c.width, c.height);
+    g.strokeStyle = "#999";
+    g.setLineDash([2, 2]);
+    g.beginPath(); g.moveTo(left, py(1)); g.lineTo(left + w, py(1)); g.stroke();
+    g.setLineDash([]);
+    g.strokeStyle = ink(c);
+    g.beginPath(); g.moveTo(left, 6); g.lineTo(left, bottom); g.lineTo(left + w, bottom); g.stroke();
+    g.fillStyle = ink(c);
+    g.fillText("1", 4, py(1) + 3);
+    g.fillText("θv 0…90°", left + w - 50, c.height - 2);
+    for (let ch = 0; ch < 3; ch++) {
+      for (const [rows, dash] of [[totals, []], [diffuse, [1, 3]]]) {
+        g.strokeStyle = CHANNEL_COLOURS[ch];
+        g.setLineDash(dash);
+        g.beginPath();
+        rows.forEach((row, k) => (k === 0 ? g.moveTo : g.lineTo).call(g, px(anglesDeg[k]), py(row[ch])));
+        g.stroke();
+      }
+    }
+    g.setLineDash([]);
+    this.warning.hidden = !energyGain;
+    this.warning.textContent = energyGain
+      ? `Energy gain: A = ${fmt(energyGain.value, 3)} at θv = ${energyGain.angleDeg}° (more light leaves than arrives)`
+      : "";
+  }
+}
