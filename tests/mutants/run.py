@@ -32,10 +32,10 @@ ROOT = Path(__file__).resolve().parents[2]
 SUITES = {
     "core": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
              "tests/core/test_shading.py", "tests/core/test_reference.py", "tests/core/test_ndf_normalize.py",
-             "tests/core/test_frame.py", "tests/vectors"],
+             "tests/core/test_frame.py", "tests/core/test_albedo.py", "tests/vectors"],
     "GL": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
            "tests/gl/test_closed_form.py", "tests/gl/test_render_tiers.py", "tests/gl/test_isotropy.py",
-           "tests/gl/test_seed_figure3.py"],
+           "tests/gl/test_seed_figure3.py", "tests/gl/test_albedo_render.py"],
     "JS": ["node", "--test", "tests/js/"],
 }
 
@@ -69,8 +69,11 @@ MUTANTS = [
         "core": (Edit(SHADING, "np.minimum(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)", "np.minimum(nh * nv / hv, nh * nl / hv)"),),
         "GL": (Edit(MODEL, "min(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)", "min(nh * nv / hv, nh * nl / hv)"),)}),
     Mutant("S without pi", {
-        "core": (Edit(SHADING, "denominator = np.pi * np.maximum", "denominator = np.maximum"),),
-        "GL": (Edit(MODEL, "(g / (PI * max(nl, EPSILON)", "(g / (max(nl, EPSILON)"),)}),
+        "core": (Edit(SHADING, "denominator = c * np.maximum", "denominator = np.maximum"),),
+        "GL": (Edit(MODEL, "(g / (SPECULAR_CONSTANT * max(nl, EPSILON)", "(g / (max(nl, EPSILON)"),)}),
+    Mutant("microfacet convention keeps pi", {
+        "core": (Edit(SHADING, '"microfacet": 4.0}', '"microfacet": np.pi}'),),
+        "GL": (Edit(MODEL, "const float SPECULAR_CONSTANT = 4.0;", "const float SPECULAR_CONSTANT = PI;"),)}),
     Mutant("F exponent 4", {
         "core": (Edit(SHADING, "m ** 5", "m ** 4"),),
         "GL": (Edit(MODEL, "(m2 * m2 * m)", "(m2 * m2)"),)}),
