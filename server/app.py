@@ -21,6 +21,7 @@ from pydantic import BaseModel
 from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.assets import static_dir
 from ndfshade_core.errors import InputError
+from ndfshade_core.fields import require_object
 from ndfshade_core.material import canonical_json
 from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 from ndfshade_core.scene import parse_scene
@@ -39,7 +40,7 @@ from .jobs import nested
 from .jsonbody import parse_json
 from .limits import Limits
 from .middleware import HeadAsGet, SecurityHeaders
-from .schemas import MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
+from .schemas import FIT_REQUEST_SCHEMA, MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
 from .store import Store, StoreFull
 from .workers import WorkerPool
 
@@ -346,6 +347,17 @@ def create_app(config: ServerConfig) -> FastAPI:
         head = canonical_json(header)
         return Response(len(head).to_bytes(4, "little") + head + result["pixels"],
                         media_type="application/octet-stream")
+
+    @app.post("/api/fit", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
+              openapi_extra={"requestBody": {"required": True,
+                                             "content": {"application/json": {"schema": FIT_REQUEST_SCHEMA}}}})
+    async def post_fit(request: Request) -> JSONResponse:
+        """Least-squares anisotropic GGX and Beckmann fits (alpha_x, alpha_y, rotation) of a material's NDF,
+        with the relative L2 error of p and the PSNR of a render of each fit against the painting."""
+        obj = parse_json(await request.body(), limits)
+        require_object(obj, "", {"material"}, required={"material"})
+        requests.check_material_size(obj["material"], limits, "material.")
+        return JSONResponse(await job("render", "fit", material=obj["material"], max_pixels=limits.image_pixels))
 
     @app.get("/m/{material_id}", tags=["pages"], response_class=HTMLResponse, responses={
         **responses(400), 404: {"description": "No such material: an HTML page saying so",

@@ -127,8 +127,28 @@ def _uploaded_mesh(mesh_file: dict, with_upload: bool = False) -> Any:
     return (mesh, kept) if with_upload else mesh
 
 
+FIT_RENDER_SIZE = 64
+
+
+def fit(material: dict, max_pixels: int) -> dict:
+    """Anisotropic GGX and Beckmann fits of a material's NDF (`ndfshade_core.analysis.fit`),
+    each with its relative L2 error and the PSNR of a FIT_RENDER_SIZE² reference render of it
+    against the painting (null where the two are identical)."""
+    import math
+
+    from ndfshade_core.analysis.fit import fit_material, render_psnr
+    from ndfshade_core.material import parse_material
+
+    parsed = nested("material", parse_material, material, None, max_pixels)
+    fits = []
+    for result in nested("material", fit_material, parsed):
+        psnr = render_psnr(parsed, result, FIT_RENDER_SIZE)
+        fits.append(result.to_json() | {"render_psnr_db": psnr if math.isfinite(psnr) else None})
+    return {"fits": fits}
+
+
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
                "pack_builtin": pack_builtin},
-    "render": {"thumbnail": thumbnail, "render": render},
+    "render": {"thumbnail": thumbnail, "render": render, "fit": fit},
 }

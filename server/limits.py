@@ -7,7 +7,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 |---|---|---|
 | ``mesh_bytes`` | 64 MiB | a mesh upload (``POST /api/meshes``), counted while the body streams in |
 | ``image_bytes`` | 16 MiB | one image embedded in material JSON (decoded size, checked before decoding) |
-| ``json_bytes`` | 8 MiB | a JSON request body (``POST /api/materials``, ``POST /api/render``), streamed |
+| ``json_bytes`` | 8 MiB | a JSON request body (``POST /api/materials``, ``POST /api/render``, ``POST /api/fit``), streamed |
 | ``json_depth`` | 32 | nesting depth of a JSON body |
 | ``json_items`` | 10000 | entries in any one JSON array or object |
 | ``name_length`` | 200 | characters in a material name |

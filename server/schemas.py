@@ -67,6 +67,14 @@ SCENE_SCHEMA = {
     },
 }
 
+FIT_REQUEST_SCHEMA = {
+    "type": "object",
+    "example": {"material": EXAMPLE_MATERIAL},
+    "required": ["material"],
+    "additionalProperties": False,
+    "properties": {"material": MATERIAL_SCHEMA},
+}
+
 RENDER_REQUEST_SCHEMA = {
     "type": "object",
     "example": {"scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
