@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -97,3 +98,20 @@ def test_specular_convention_field_is_validated_named_and_left_out_at_its_defaul
     with pytest.raises(InputError) as error:
         parse_material(document | {"specular_convention": "walter"})
     assert error.value.field == "specular_convention"
+
+
+def test_cli_albedo_prints_both_conventions_and_warns(tmp_path, capsys):
+    from ndfshade_core.cli import main
+
+    (tmp_path / "ndf.png").write_bytes(encode_png16(beckmann(32, 0.2)))
+    path = tmp_path / "m.json"
+    path.write_text('{"format": "ndfshade.material/1", "ndf": {"image": "ndf.png"}, "kd": [0, 0, 0], '
+                    '"ks": [1, 1, 1], "fresnel": false, "shadowing": false}')
+    assert main(["albedo", str(path), "--angles", "0", "--json"]) == 0
+    seed = json.loads(capsys.readouterr().out)
+    assert seed["specular"][0][0] == pytest.approx(4 / math.pi, abs=1e-3) and seed["energy_gain"]["angle_deg"] == 0
+    assert main(["albedo", str(path), "--angles", "0", "--convention", "microfacet"]) == 0
+    out = capsys.readouterr().out
+    assert "microfacet" in out and "1.0000" in out
+    assert main(["albedo", str(path), "--angles", "0,91"]) == 2
+    assert "--angles" in capsys.readouterr().err
