@@ -8,7 +8,7 @@ products), so the same code serves per-vertex and per-pixel evaluation.
     S(l,v) = Li G(l,v) F(h·v) / (c (n·l)(n·v)),  c = π (seed) or 4 (microfacet)
 
 The constant c is the material's `specular_convention`: the seed's eq. 5 has π; the
-microfacet BRDF of Walter et al. 2007 (eq. 20) has 4, under which a normalized NDF with F = G = 1
+microfacet BRDF of Walter et al. 2007 has 4, under which a normalized NDF with F = G = 1
 reflects exactly what arrives (directional albedo 1 at normal incidence).
 
 Guards, where the model is undefined (the same in GLSL):
