@@ -65,6 +65,7 @@ class ShaderVariant:
     ambient: bool = True
     diffuse: bool = True
     specular: bool = True
+    specular_microfacet: bool = False
 
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
@@ -82,6 +83,7 @@ class ShaderVariant:
             "shadowing": self.shadowing and not drop_s,
             "fresnel": self.fresnel and not drop_s,
             "clamp_s": self.clamp_s and not drop_s,
+            "specular_microfacet": self.specular_microfacet and not drop_s,
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
@@ -99,7 +101,8 @@ class ShaderVariant:
                     ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
                     ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
                     ("NO_AMBIENT", not self.ambient), ("NO_DIFFUSE", not self.diffuse),
-                    ("NO_SPECULAR", not self.specular)]
+                    ("NO_SPECULAR", not self.specular),
+                    ("SPECULAR_MICROFACET", self.specular_microfacet)]
         lines += [f"#define {name} 1" for name, on in switches if on]
         return "".join(line + "\n" for line in lines)
 
@@ -177,6 +180,7 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
         anisotropic=material.ndf_isotropy == "anisotropic" or not ndf_is_isotropic(material),
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
+        specular_microfacet=terms.specular_convention == "microfacet",
     )
 
 

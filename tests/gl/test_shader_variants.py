@@ -43,6 +43,9 @@ CASE_INPUTS = [
     {"tier": "pixel", "ambient": False, "diffuse": False, "diffuse_texture": True},
     {"tier": "vertex", "specular": False, "vertex_ndf_coords": True, "tangent_from_uv": True, "clamp_s": True},
     {"tier": "ndf", "specular": False, "diffuse": False, "ambient": False, "num_lights": 3},
+    {"tier": "pixel", "specular_microfacet": True},
+    {"tier": "vertex", "specular_microfacet": True, "num_lights": 2},
+    {"tier": "ndf", "specular_microfacet": True},
 ]
 
 # Exact eliminations (`shaders.eliminate`): the full variant, the material's numbers and the

@@ -108,6 +108,7 @@ export class Editor {
       fresnel: this.params.fresnel,
       clampS: this.render.clampS,
       vertexNdfCoords: this.render.vertexNdfCoords,
+      specularMicrofacet: this.params.specularConvention === "microfacet",
     });
   }
 

@@ -11,14 +11,15 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
 
 /**
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
- * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular },
+ * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular, specularMicrofacet },
  * with the switches that cannot apply dropped (the ndf tier has no S, so no G, F or clamp;
  * per-vertex NDF coordinates exist only in the vertex tier and imply the tangent frame, being
  * the seed's projected (h·t, h·b); UV tangents only with the tangent frame; without the
  * specular term none of S or p(h); without the diffuse term no texture).
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
-  shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false, ambient = true, diffuse = true, specular = true }) {
+  shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false, ambient = true, diffuse = true, specular = true,
+  specularMicrofacet = false }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
   const hasSpecular = Boolean(specular);
@@ -38,6 +39,7 @@ export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, ta
     ambient: Boolean(ambient),
     diffuse: Boolean(diffuse),
     specular: hasSpecular,
+    specularMicrofacet: !dropS && Boolean(specularMicrofacet),
   };
 }
 
@@ -91,6 +93,7 @@ export function variantDefines(variant) {
   if (!variant.ambient) defines.push("NO_AMBIENT");
   if (!variant.diffuse) defines.push("NO_DIFFUSE");
   if (!variant.specular) defines.push("NO_SPECULAR");
+  if (variant.specularMicrofacet) defines.push("SPECULAR_MICROFACET");
   return [defines[0], lights, ...defines.slice(1)];
 }
 

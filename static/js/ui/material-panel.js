@@ -33,6 +33,7 @@ export class MaterialPanel {
     }
     byId("fresnel").addEventListener("change", (e) => editor.setParam("fresnel", e.target.checked));
     byId("shadowing").addEventListener("change", (e) => editor.setParam("shadowing", e.target.checked));
+    byId("specular-convention").addEventListener("change", (e) => editor.setParam("specularConvention", e.target.value));
     // ndf.isotropy: keep the full tangent frame even where the NDF passes the isotropy rule
     const treatTitle = "Always light the NDF through the full tangent frame, even where it looks round: keeps faint "
       + "directional detail the isotropic shortcut would smooth away (stored as ndf.isotropy)";
@@ -63,6 +64,7 @@ export class MaterialPanel {
     }
     byId("fresnel").checked = params.fresnel;
     byId("shadowing").checked = params.shadowing;
+    byId("specular-convention").value = params.specularConvention ?? "seed";
     this.anisotropic.checked = params.isotropy === "anisotropic";
     byId("tangent-source").value = params.tangentSource;
     const axis = byId("tangent-axis");
