@@ -224,6 +224,9 @@ async function boot() {
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
   editor.analysisPanel = new AnalysisPanel(editor);
+  // the readout names the lookup the renderers use: the override keeps the frame for a round NDF
+  editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized,
+    !needsTangentFrame(editor.params.isotropy, editor.isotropic), editor.ndfError, editor.advice));
   editor.viewPaint = new ViewPaint(editor, canvas);
   bindOrbit(editor, canvas);
   bindPageControls(editor);
