@@ -6,6 +6,8 @@ import hashlib
 import threading
 from collections import OrderedDict
 
+import numpy as np
+
 from .data import MeshData
 from .limits import MIB, MeshLimits, normalize_type
 
@@ -18,8 +20,17 @@ def mesh_id(data: bytes, file_type: str) -> str:
 
 
 def _nbytes(mesh: MeshData) -> int:
-    arrays = (mesh.vertices, mesh.faces, mesh.normals, mesh.uvs)
-    return sum(a.nbytes for a in arrays if a is not None)
+    """Bytes the mesh keeps alive: a view counts the whole buffer it views (trimesh hands out
+    slices of larger arrays), and a buffer shared by several arrays counts once."""
+    held: dict[int, int] = {}
+    for array in (mesh.vertices, mesh.faces, mesh.normals, mesh.uvs):
+        if array is None:
+            continue
+        root = array
+        while isinstance(root.base, np.ndarray):
+            root = root.base
+        held[id(root)] = max(root.nbytes, array.nbytes)
+    return sum(held.values())
 
 
 def _frozen(mesh: MeshData) -> MeshData:

@@ -81,3 +81,19 @@ def test_eviction_by_array_bytes_keeps_the_newest() -> None:
     newest = load_mesh_cached(big, "ply", cache=cache)
     assert len(cache) == 1 and cache.get(mesh_id(big, "ply"), MeshLimits()) is newest
     np.testing.assert_array_equal(newest.vertices, big_mesh.vertices)
+
+
+def test_views_count_the_whole_buffer_they_keep_alive() -> None:
+    """A mesh whose arrays are slices of one big buffer is charged for that buffer, once."""
+    from ndfshade_core.mesh.data import MeshData
+
+    buffer = np.zeros((100_000, 6))                    # 4.8 MB kept alive by two small views
+    mesh = MeshData(vertices=buffer[:3, :3], faces=np.array([[0, 1, 2]]), normals=buffer[:3, 3:])
+    cache = MeshCache(max_bytes=buffer.nbytes + 1000)
+    cache.put("a" * 32, MeshLimits(), mesh)
+    other = MeshData(vertices=np.eye(3), faces=np.array([[0, 1, 2]]), normals=np.eye(3))
+    cache.put("b" * 32, MeshLimits(), other)
+    assert cache.get("a" * 32, MeshLimits()) is mesh, "the shared buffer is counted once, so both fit"
+    cache.put("c" * 32, MeshLimits(), MeshData(vertices=np.zeros((3, 3)), faces=np.array([[0, 1, 2]]),
+                                              normals=np.zeros((2000, 3))[:3]))
+    assert cache.get("a" * 32, MeshLimits()) is None, "counting only the views' own bytes would keep it"
