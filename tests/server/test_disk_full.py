@@ -34,7 +34,11 @@ def small_disk(tmp_path: Path) -> Iterator[Path]:
     mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount_point)],
                              capture_output=True, text=True)
     if mounted.returncode != 0:
-        pytest.skip(f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}")
+        # CI runs as root and must run this test; only a developer's unprivileged checkout may skip it
+        message = f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}"
+        if os.environ.get("CI") or os.geteuid() == 0:
+            pytest.fail(message)
+        pytest.skip(message)
     try:
         yield mount_point
     finally:
