@@ -61,6 +61,17 @@ def disk_grid(height: int, width: int, subdivisions: int = 2) -> tuple[np.ndarra
     return x[inside], y[inside], 4.0 / (width * height * subdivisions ** 2)
 
 
+def half_vectors(ndf: np.ndarray, subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray, float]:
+    """The `disk_grid` points where the NDF has mass, as unit half vectors h (N, 3) in the local
+    frame (n = z), with the sampled p(h) (N, 3) and dx dy."""
+    x, y, cell = disk_grid(ndf.shape[0], ndf.shape[1], subdivisions)
+    p = sample_bilinear(ndf, x, y)
+    keep = np.any(p > 0, axis=-1)
+    x, y, p = x[keep], y[keep], p[keep]
+    h = np.stack([x, y, np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))], axis=-1)
+    return h, p, cell
+
+
 def view_direction(theta_deg: float, phi_deg: float = 0.0) -> np.ndarray:
     """Unit v at polar angle θ from n = z and azimuth φ from t = x."""
     theta, phi = np.radians(theta_deg), np.radians(phi_deg)
@@ -70,12 +81,8 @@ def view_direction(theta_deg: float, phi_deg: float = 0.0) -> np.ndarray:
 def specular_albedo(ndf: np.ndarray, v: np.ndarray, ks: np.ndarray, f0: np.ndarray, terms: shading.Terms,
                     subdivisions: int = 2) -> np.ndarray:
     """∫ ks S(l,v) p(h) (n·l) dl for one unit v in the local frame (n = z, t = x, b = y); (3,)."""
-    x, y, cell = disk_grid(ndf.shape[0], ndf.shape[1], subdivisions)
-    p = sample_bilinear(ndf, x, y)
-    keep = np.any(p > 0, axis=-1)
-    x, y, p = x[keep], y[keep], p[keep]
-    nh = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
-    h = np.stack([x, y, nh], axis=-1)
+    h, p, cell = half_vectors(ndf, subdivisions)
+    nh = h[:, 2]
     hv = h @ v
     l = 2.0 * hv[:, None] * h - v
     n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)

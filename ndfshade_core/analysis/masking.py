@@ -3,7 +3,7 @@
 The form of Ashikhmin, Premože & Shirley 2000, equal to the Smith G1 of that NDF (Heitz 2014, "Understanding the masking-shadowing function
 in microfacet-based BRDFs", through the projected-area identity): the macrosurface's projected
 area towards k over the microsurface's. Integrated on the NDF's disk
-(dω = dx dy/(n·h)) with the grid of `albedo.disk_grid`. Analysis only: the renderers keep the
+(dω = dx dy/(n·h)) with the grid of `albedo.disk_grid` (`albedo.half_vectors`). Analysis only: the renderers keep the
 V-groove G.
 """
 
@@ -12,8 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import shading
-from ..ndf.sampling import sample_bilinear
-from .albedo import disk_grid, view_direction
+from .albedo import half_vectors, view_direction
 
 
 def derived_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: float = 0.0, subdivisions: int = 2) -> np.ndarray:
@@ -21,13 +20,8 @@ def derived_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: float = 0.0, sub
 
     A channel without mass gets G1 = 1 (nothing to mask); a direction with k·n ≤ 0 gets 0.
     """
-    x, y, cell = disk_grid(ndf.shape[0], ndf.shape[1], subdivisions)
-    p = sample_bilinear(ndf, x, y)
-    keep = np.any(p > 0, axis=-1)
-    x, y, p = x[keep], y[keep], p[keep]
-    nh = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
-    h = np.stack([x, y, nh], axis=-1)
-    weight = cell / np.maximum(nh, shading.EPSILON)
+    h, p, cell = half_vectors(ndf, subdivisions)
+    weight = cell / np.maximum(h[:, 2], shading.EPSILON)
     out = []
     for theta in np.atleast_1d(np.asarray(theta_deg, dtype=np.float64)):
         k = view_direction(theta, phi_deg)
