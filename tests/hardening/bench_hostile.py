@@ -39,6 +39,7 @@ import httpx  # noqa: E402
 import numpy as np  # noqa: E402
 
 from tests.hardening.live import LiveServer, material_json, start_server  # noqa: E402
+from tests.server.test_bodies import open_upload  # noqa: E402
 
 MIB = 1024 * 1024
 
@@ -88,17 +89,6 @@ def connect(url: str) -> socket.socket:
     return socket.create_connection((parts.hostname, parts.port))
 
 
-def partial_upload(url: str, path: str, declared: int, sent: int, content_type: str) -> socket.socket:
-    sock = connect(url)
-    sock.sendall(f"POST {path} HTTP/1.1\r\nHost: x\r\nContent-Type: {content_type}\r\n"
-                 f"Content-Length: {declared}\r\n\r\n".encode())
-    block = b"\0" * MIB
-    while sent > 0:
-        sock.sendall(block[:sent])
-        sent -= len(block)
-    return sock
-
-
 def status_of(sock: socket.socket, timeout: float = 120.0) -> int | str:
     sock.settimeout(timeout)
     try:
@@ -116,7 +106,7 @@ def stalled(server: LiveServer, scale: float) -> str:
     declared = int(60 * MIB * scale)
     before = rss_mib(server.process.pid)
     with PeakSampler(server) as peak:
-        socks = [partial_upload(server.url, "/api/meshes", declared, declared - 1, "multipart/form-data; boundary=b")
+        socks = [open_upload(server.url, declared, declared - 1)
                  for _ in range(20)]
         held = rss_mib(server.process.pid)
         statuses = [status_of(sock) for sock in socks]
@@ -130,7 +120,7 @@ def unknown(server: LiveServer, scale: float) -> str:
     size = int(7.9 * MIB * scale)
     before = rss_mib(server.process.pid)
     with PeakSampler(server) as peak:
-        socks = [partial_upload(server.url, "/no-such-route", size, size, "application/octet-stream")
+        socks = [open_upload(server.url, size, size, "/no-such-route", "application/octet-stream")
                  for _ in range(60)]
         statuses = [status_of(sock) for sock in socks]
     for sock in socks:
