@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from .pages import CHROMIUM, LAUNCH_FLAGS, checker_png, display, open_editor
+from .pages import CHROMIUM, LAUNCH_FLAGS, checker_png, open_editor
 
 pytestmark = pytest.mark.browser
 SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor.png"
@@ -27,8 +27,6 @@ def test_page_loads_without_console_errors_and_draws(browser, server_url):
         assert state["meshVertexCount"] == 40962
         assert state["normalization"]["error"] is None
         shown = page.evaluate("() => window.ndfshade.readCanvas()")
-        import base64
-
         pixels = np.frombuffer(base64.b64decode(shown["base64"]), np.uint8).reshape(shown["height"], shown["width"], 4)
         assert pixels[..., :3].std() > 5, "the canvas is blank"
         assert "ms" in page.text_content("#frame-time")
