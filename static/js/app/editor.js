@@ -64,6 +64,7 @@ export class Editor {
     this.advice = { warnings: [], shareBlock: null };
     this.uploadedMeshes = new Map();
     this.savePromise = Promise.resolve();
+    this.savesHeld = false;  // true while a draft is being opened: the state is not yet that draft's
     this.meshesWithoutUv = new Set();
     this.failedLoadKey = null;
   }
@@ -557,7 +558,7 @@ export class Editor {
   /** Save the draft now (chained, so saves never overtake each other); dispatches `ndfshade-saved`. */
   saveDraft() {
     clearTimeout(this.saveTimer);
-    if (!this.draftId) return this.savePromise;
+    if (!this.draftId || this.savesHeld) return this.savePromise;
     const record = {
       format: DRAFT_FORMAT, id: this.draftId, name: this.params.name, openedFrom: this.openedFrom ?? null,
       doc: this.snapshot(), view: this.view, history: this.history.stored(),
@@ -589,6 +590,8 @@ export class Editor {
    * it (with `asCopy`, that one opens as a new draft with the same content and history).
    */
   async openDraft(id, { asCopy = false } = {}) {
+    this.savesHeld = true;  // a save landing between adopting the id and applying the record would overwrite it
+    let opened = false;
     try {
       const record = await getDraft(id);
       if (!record || record.format !== DRAFT_FORMAT) return false;
@@ -603,12 +606,15 @@ export class Editor {
       await this.applySnapshot(record.doc);
       this.history = new History(undefined, record.history);
       if (record.view) this.applyViewState({ scene: record.doc.scene, view: record.view, render: record.doc.render });
-      this.changed();
-      return true;
+      opened = true;
     } catch (error) {
       this.status(`draft ignored: ${error.message}`);
-      return false;
+    } finally {
+      this.savesHeld = false;
+      if (!opened) this.scheduleSave();  // an autosave held back meanwhile still belongs to this draft
     }
+    if (opened) this.changed();          // schedules the save of the opened draft
+    return opened;
   }
 
   /** The autosaved session of earlier versions, if any (applied; the caller makes it a draft). */

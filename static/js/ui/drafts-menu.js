@@ -29,8 +29,10 @@ export function bindDraftsMenu(editor, fresh) {
   });
   byId("new-draft").addEventListener("click", async () => {
     await editor.saveDraft();
-    await fresh(editor);
+    // the new id first: an autosave during `fresh` then lands in the new draft, never the old one
     await editor.startDraft();
+    await fresh(editor);
+    await editor.saveDraft();
     editor.status("new draft");
     await refreshDraftsMenu(editor);
   });
