@@ -44,21 +44,33 @@ def send_and_hold(url: str, method: str, path: str, body: bytes = b"") -> socket
 
 
 def test_dropped_thumbnail_requests_are_not_rendered(tmp_path: Path) -> None:
+    """A long reference render holds the one worker while 64 thumbnail requests queue and hang up.
+
+    The hang-ups are noticed in milliseconds, the render takes seconds: every abandoned job is
+    dropped when the worker reaches it, and the count does not hang on a race between a short
+    render finishing and a disconnect being noticed.
+    """
     live = start_server(tmp_path / "data", workers="1")
     try:
         settle(live, lambda w: w["ready"] == 1)
         material_id = live.client.post("/api/materials", json=material_json()).json()["id"]
         before = pool(live)
+        blocker = send_and_hold(live.url, "POST", "/api/render", json.dumps(render_request(1024)).encode())
+        settle(live, lambda w: w["busy"] == 1)
         socks = [send_and_hold(live.url, "GET", f"/api/materials/{material_id}/thumbnail.png?size={16 + i}")
                  for i in range(DROPPED)]
-        settle(live, lambda w: w["busy"] == 1)  # the first is rendering, the rest wait in the queue
+        settle(live, lambda w: w["queued"] == DROPPED)
         for sock in socks:
             sock.close()
+        blocker.settimeout(120)
+        assert blocker.recv(64).startswith(b"HTTP/1.1 200")
+        blocker.close()
         after = settle(live, lambda w: w["busy"] == 0 and w["queued"] == 0)
-        rendered = after["completed"] - before["completed"]
+        rendered = after["completed"] - before["completed"] - 1  # less the blocking render
         print(f"\n{DROPPED} abandoned thumbnail requests: {rendered} rendered, "
               f"{after['cancelled'] - before['cancelled']} dropped from the queue")
-        assert rendered <= 4, f"{rendered} renders ran for {DROPPED} abandoned requests"
+        assert rendered == 0, f"{rendered} renders ran for {DROPPED} abandoned requests"
+        assert after["cancelled"] - before["cancelled"] == DROPPED
         fresh = live.client.get(f"/api/materials/{material_id}/thumbnail.png?size=200")
         assert fresh.status_code == 200 and fresh.content.startswith(b"\x89PNG")
     finally:
