@@ -29,7 +29,7 @@ from ndfshade_core.shading import TIERS
 from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ndfshade_core.thumbnails import THUMBNAIL_MESHES
 
-from . import errors, httpcache, page, requests
+from . import errors, gallery, httpcache, oembed, page, requests
 from .bodies import BodyGate
 from .cache import DiskCache
 from .docs import ASSETS_DIR, ASSETS_URL, docs_response
@@ -51,6 +51,8 @@ IMAGE_FORMAT = "ndfshade.image/1"
 ID_PATTERN = "^[0-9a-f]{32}$"
 
 ContentId = Annotated[str, PathParam(pattern=ID_PATTERN, description="content id: 32 lowercase hex digits")]
+Cursor = Annotated[str | None, Query(description="the `next_cursor` of the previous page (opaque); absent: the newest")]
+PageLimit = Annotated[int, Query(ge=1, le=gallery.MAX_LIMIT, description="materials per page")]
 MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
 ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
                                     description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
@@ -196,17 +198,46 @@ def create_app(config: ServerConfig) -> FastAPI:
                                                "share_page")},
                          200: {"model": Created, "description": "Already stored under this id",
                                "links": _links("material_id", "get_material")},
-                         **responses(400, 413, 415, 503, 507)},
+                         **responses(400, 404, 413, 415, 503, 507)},
               openapi_extra={"requestBody": {"required": True,
                                              "content": {"application/json": {"schema": MATERIAL_SCHEMA}}}})
-    async def post_material(request: Request) -> JSONResponse:
+    async def post_material(request: Request, parent: Annotated[str | None, Query(
+            pattern=ID_PATTERN, description="the stored material this one was remixed from (kept only when this "
+                                            "material is new: a material keeps its first parent)")] = None,
+                            ) -> JSONResponse:
         """Store a material (images as PNG data URIs); 201 when new, 200 when already stored."""
+        if parent is not None and not await run_in_threadpool(store.has_material, parent):
+            raise errors.not_found("material", "parent")
         obj = parse_json(await request.body(), limits)
         requests.check_material_size(obj, limits)
         ingested = await job("ingest", "ingest_material", material=obj, max_pixels=limits.image_pixels)
         material_id = ingested["id"]
-        created = await durable(store.put_material, material_id, ingested["document"])
+        created = await durable(store.put_material, material_id, ingested["document"], parent)
         return JSONResponse({"id": material_id, "url": f"/m/{material_id}"}, status_code=201 if created else 200)
+
+    async def material_page(cursor: str | None, limit: int, parent: str | None = None) -> dict[str, Any]:
+        """One keyset page of materials newest first (only `parent`'s remixes when given)."""
+        before = None if cursor is None else gallery.decode_cursor(cursor, await run_in_threadpool(store.newest_key))
+        items = await run_in_threadpool(store.materials_page, before, limit + 1, parent)
+        return gallery.page_answer(items, limit)
+
+    @app.get("/api/materials", tags=["materials"], responses=responses(400))
+    async def list_materials(cursor: Cursor = None, limit: PageLimit = gallery.DEFAULT_LIMIT) -> JSONResponse:
+        """Shared materials newest first, a page at a time: `{"materials": [{"id", "name", "created", "parent",
+        "remixes", "url", "thumbnail_url"}], "next_cursor"}` (null on the last page). Paging on with
+        `next_cursor` never repeats or skips a material, whatever is stored meanwhile."""
+        return JSONResponse(await material_page(cursor, limit), headers={"cache-control": "no-cache"})
+
+    @app.get("/api/materials/{material_id}/remixes", tags=["materials"], responses=responses(400, 404))
+    async def list_remixes(material_id: ContentId, cursor: Cursor = None,
+                           limit: PageLimit = gallery.DEFAULT_LIMIT) -> JSONResponse:
+        """The materials remixed from this one (those whose parent it is): `{"id", "count", "materials",
+        "next_cursor"}`, paged like `GET /api/materials`."""
+        if not await run_in_threadpool(store.has_material, material_id):
+            raise errors.not_found("material")
+        answer = await material_page(cursor, limit, material_id)
+        count = (await run_in_threadpool(store.remix_counts, [material_id])).get(material_id, 0)
+        return JSONResponse({"id": material_id, "count": count, **answer}, headers={"cache-control": "no-cache"})
 
     @app.get("/api/materials/{material_id}", tags=["materials"], responses={
         200: {"content": {"application/json": {"schema": MATERIAL_SCHEMA}}}, **responses(400, 404), **_NOT_MODIFIED})
@@ -373,8 +404,54 @@ def create_app(config: ServerConfig) -> FastAPI:
             return HTMLResponse(page.missing_material_page(material_id), status_code=404,
                                 headers={"cache-control": "no-cache"})
         template = await run_in_threadpool(page.load_template, config.static_dir)
-        return HTMLResponse(page.editor_page(template, config.public_url or _reached(request), material_id, document),
+        return HTMLResponse(page.editor_page(template, config.public_url or _reached(request), material_id, document,
+                                             await lineage(material_id)),
                             headers={"cache-control": "no-cache"})
+
+    async def lineage(material_id: str) -> dict[str, Any]:
+        """The parent ({"id", "name"} or None) and remix count of a stored material."""
+        info = await run_in_threadpool(store.material_info, material_id)
+        parent = info and info["parent"] and await run_in_threadpool(store.material_info, info["parent"])
+        count = (await run_in_threadpool(store.remix_counts, [material_id])).get(material_id, 0)
+        return {"parent": {"id": parent["id"], "name": parent["name"]} if parent else None, "remixes": count}
+
+    @app.get("/embed/{material_id}", tags=["pages"], response_class=HTMLResponse, responses={
+        **responses(400), 404: {"description": "No such material: an HTML page saying so",
+                                "content": {"text/html": {"schema": {"type": "string"}}}}})
+    async def embed_page(material_id: ContentId) -> HTMLResponse:
+        """A minimal viewer of a stored material (orbit, no panels) for iframes on any site; the view of a
+        share link rides in the same `#view=` fragment."""
+        if not await run_in_threadpool(store.has_material, material_id):
+            return HTMLResponse(page.missing_material_page(material_id), status_code=404,
+                                headers={"cache-control": "no-cache"})
+        template = await run_in_threadpool(page.load_template, config.static_dir, "embed.html")
+        return HTMLResponse(page.boot_page(template, {"material_id": material_id}),
+                            headers={"cache-control": "no-cache"})
+
+    @app.get("/oembed", tags=["pages"], responses=responses(400, 404))
+    async def get_oembed(request: Request, url: Annotated[str, Query(description="a share link of this server, "
+                                                                                 "`{base}/m/{id}`")],
+                         format: Annotated[str, Query(description="json (the only format served)")] = "json",
+                         maxwidth: Annotated[int | None, Query(ge=1)] = None,
+                         maxheight: Annotated[int | None, Query(ge=1)] = None) -> JSONResponse:
+        """oEmbed 1.0 for a share link: a `rich` answer whose html is an iframe of `/embed/{id}`, at most
+        maxwidth × maxheight, with a thumbnail."""
+        if format != "json":
+            raise ApiError(400, "only format=json is served", "format")
+        base = (config.public_url or _reached(request)).rstrip("/")
+        material_id, fragment = oembed.share_link_id(url, base)
+        info = await run_in_threadpool(store.material_info, material_id)
+        if info is None:
+            raise errors.not_found("material", "url")
+        answer = oembed.rich_answer(base, material_id, fragment, info["name"], maxwidth, maxheight,
+                                    limits.thumbnail_min)
+        return JSONResponse(answer, headers={"access-control-allow-origin": "*"})
+
+    @app.get("/gallery", tags=["pages"], response_class=HTMLResponse)
+    async def gallery_page() -> HTMLResponse:
+        """Shared materials newest first, with thumbnails and names, paged by `GET /api/materials`."""
+        template = await run_in_threadpool(page.load_template, config.static_dir, "gallery.html")
+        return HTMLResponse(template, headers={"cache-control": "no-cache"})
 
     @app.get("/", include_in_schema=False)
     async def editor() -> HTMLResponse:

@@ -1,5 +1,6 @@
-"""The editor page for `/` and `/m/{id}`: static/index.html with share-preview meta tags injected,
-and the plain 404 page of a share link whose material is not stored.
+"""The editor page for `/` and `/m/{id}`: static/index.html with share-preview meta tags, the oEmbed
+discovery link and the material's lineage injected; the gallery and embed pages with their boot
+data; and the plain 404 page of a share link whose material is not stored.
 
 Everything user-supplied (the material name, the request's host) is escaped with
 `html.escape`; the boot data the editor reads goes in a ``<script type="application/json">``
@@ -13,6 +14,7 @@ import html
 import json
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 BOOT_ELEMENT_ID = "ndfshade-boot"
 THUMBNAIL_SIZE = 512
@@ -57,20 +59,35 @@ def missing_material_page(material_id: str) -> str:
     return _MISSING_PAGE.format(material_id=html.escape(material_id))
 
 
-def load_template(static_dir: Path) -> str:
-    """The editor's index.html, or a minimal page when the editor is not there."""
+def load_template(static_dir: Path, name: str = "index.html") -> str:
+    """A page of the editor's static folder (index.html, gallery.html, embed.html), or a minimal page
+    when the editor is not there."""
     try:
-        return (static_dir / "index.html").read_text(encoding="utf-8")
+        return (static_dir / name).read_text(encoding="utf-8")
     except FileNotFoundError:
         return _FALLBACK_PAGE
 
 
+def boot_page(template: str, boot: dict[str, Any], tags: list[str] | None = None) -> str:
+    """`template` with `tags` and the boot data block put before </head>."""
+    block = "\n".join([*(tags or []),
+                       f'<script type="application/json" id="{BOOT_ELEMENT_ID}">{boot_json(boot)}</script>']) + "\n"
+    marker = template.lower().find("</head>")
+    if marker < 0:
+        return block + template
+    return template[:marker] + block + template[marker:]
+
+
 def editor_page(template: str, base_url: str, material_id: str | None = None,
-                material: dict[str, Any] | None = None) -> str:
-    """The page with meta tags and boot data for `material` (or the plain editor when None)."""
+                material: dict[str, Any] | None = None, lineage: dict[str, Any] | None = None) -> str:
+    """The page with meta tags and boot data for `material` (or the plain editor when None).
+
+    `lineage` ({"parent": {"id", "name"} or None, "remixes": count}) goes into the boot data, where
+    the editor shows the parent's link and the remix count.
+    """
     base = base_url.rstrip("/")
     tags: list[str] = []
-    boot: dict[str, Any] = {"material_id": material_id}
+    boot: dict[str, Any] = {"material_id": material_id, **({"lineage": lineage} if lineage is not None else {})}
     if material_id is not None and material is not None:
         name = str(material.get("name") or "untitled")
         image = f"{base}/api/materials/{material_id}/thumbnail.png?size={THUMBNAIL_SIZE}&mesh=sphere&tier=pixel"
@@ -89,15 +106,18 @@ def editor_page(template: str, base_url: str, material_id: str | None = None,
         tags += ['<meta name="twitter:card" content="summary_large_image">',
                  f'<meta name="twitter:title" content="{html.escape(name, quote=True)}">',
                  f'<meta name="twitter:image" content="{html.escape(image, quote=True)}">',
-                 f'<meta name="description" content="{html.escape(describe(material), quote=True)}">']
-    tags.append(f'<script type="application/json" id="{BOOT_ELEMENT_ID}">{boot_json(boot)}</script>')
-    block = "\n".join(tags) + "\n"
+                 f'<meta name="description" content="{html.escape(describe(material), quote=True)}">',
+                 oembed_link(base, material_id, name)]
     if material is not None:
         template = _retitle(template, f"{material.get('name') or 'untitled'} · ndfshade")
-    marker = template.lower().find("</head>")
-    if marker < 0:
-        return block + template
-    return template[:marker] + block + template[marker:]
+    return boot_page(template, boot, tags)
+
+
+def oembed_link(base: str, material_id: str, name: str) -> str:
+    """The oEmbed discovery tag of a share page (https://oembed.com, §4)."""
+    href = f"{base}/oembed?url={quote(f'{base}/m/{material_id}', safe='')}&format=json"
+    return (f'<link rel="alternate" type="application/json+oembed" href="{html.escape(href, quote=True)}" '
+            f'title="{html.escape(name, quote=True)}">')
 
 
 def describe(material: dict[str, Any]) -> str:

@@ -6,6 +6,12 @@ transaction, so a write is either wholly there after a crash or not at all, and 
 is only sent after the commit (fsynced: synchronous=FULL). Rows are never updated: a content
 id names one immutable document, and storing it again is a no-op that reports "already there".
 A write that finds the disk full is rolled back whole and raises `StoreFull`.
+
+Beside each material the store keeps metadata that is not part of its content id: `created`
+(strictly increasing in commit order, so the gallery's keyset on (created, id) never moves an
+existing material) and `parent`, the material it was remixed from, set by the first write of
+that id and never changed. The schema is versioned with `PRAGMA user_version`; opening a store
+runs the missing `MIGRATIONS` in place, in one transaction.
 """
 
 from __future__ import annotations
@@ -21,12 +27,21 @@ from typing import Any
 
 from ndfshade_core.material import canonical_json, data_uri_bytes, encode_image_uri
 
-SCHEMA = """
-CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL);
-CREATE TABLE IF NOT EXISTS materials (id TEXT PRIMARY KEY, document TEXT NOT NULL, created REAL NOT NULL);
-CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL, data BLOB NOT NULL,
-                                   created REAL NOT NULL);
-"""
+# Schema version n is reached by running MIGRATIONS[:n]; a store without a version (user_version 0)
+# may be one made before versioning (version 1's tables, hence IF NOT EXISTS there).
+MIGRATIONS: tuple[tuple[str, ...], ...] = (
+    ("CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL)",
+     "CREATE TABLE IF NOT EXISTS materials (id TEXT PRIMARY KEY, document TEXT NOT NULL, created REAL NOT NULL)",
+     "CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL, data BLOB NOT NULL, "
+     "created REAL NOT NULL)"),
+    # 2: remix lineage, and the indexes the gallery and the remix list page along
+    ("ALTER TABLE materials ADD COLUMN parent TEXT",
+     "CREATE INDEX materials_newest ON materials (created, id)",
+     "CREATE INDEX materials_remixes ON materials (parent, created, id)"),
+)
+# A new material's `created` is the clock, or just after the newest one when the clock is behind
+# (a clock step back must not put a new material behind a gallery cursor).
+CREATED_STEP = 1e-6
 _IMAGE_FIELDS = (("ndf", "image"), ("diffuse_texture",))
 BLOB_SLICE = 1024 * 1024
 
@@ -42,8 +57,26 @@ class Store:
         self.path = Path(directory) / "store.sqlite3"
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._local = threading.local()
-        with self._connection() as db:
-            db.executescript(SCHEMA)
+        self._migrate()
+
+    def _migrate(self) -> None:
+        """Bring the schema to the newest version in place, in one transaction."""
+        db = self._connection()
+        db.execute("BEGIN IMMEDIATE")
+        try:
+            version = db.execute("PRAGMA user_version").fetchone()[0]
+            if version > len(MIGRATIONS):
+                raise RuntimeError(f"{self.path} has schema version {version}, newer than this ndfshade "
+                                   f"({len(MIGRATIONS)})")
+            for statements in MIGRATIONS[version:]:
+                for statement in statements:
+                    db.execute(statement)
+            db.execute(f"PRAGMA user_version = {len(MIGRATIONS)}")
+            db.execute("COMMIT")
+        except BaseException:
+            if db.in_transaction:
+                db.execute("ROLLBACK")
+            raise
 
     def _connection(self) -> sqlite3.Connection:
         """This thread's connection (sqlite3 connections must stay on one thread)."""
@@ -55,8 +88,12 @@ class Store:
             self._local.db = db
         return db
 
-    def put_material(self, material_id: str, document: dict[str, Any]) -> bool:
-        """Store validated material JSON (`Material.to_json()`) under its content id; True if new."""
+    def put_material(self, material_id: str, document: dict[str, Any], parent: str | None = None) -> bool:
+        """Store validated material JSON (`Material.to_json()`) under its content id; True if new.
+
+        `parent` (a stored material's id) is recorded only when the material is new: a material
+        shared again, from whatever parent, keeps the parent of its first write.
+        """
         document = copy.deepcopy(document)
         images: list[bytes] = []
         for path in _IMAGE_FIELDS:
@@ -74,8 +111,9 @@ class Store:
             for data in images:
                 db.execute("INSERT OR IGNORE INTO blobs (sha256, data) VALUES (?, ?)",
                            (hashlib.sha256(data).hexdigest(), data))
-            db.execute("INSERT INTO materials (id, document, created) VALUES (?, ?, ?)",
-                       (material_id, canonical_json(document).decode("utf-8"), time.time()))
+            db.execute("INSERT INTO materials (id, document, created, parent) VALUES (?, ?, "
+                       "MAX(?, COALESCE((SELECT MAX(created) FROM materials), 0) + ?), ?)",
+                       (material_id, canonical_json(document).decode("utf-8"), time.time(), CREATED_STEP, parent))
             db.execute("COMMIT")
         except BaseException as exc:
             if db.in_transaction:  # SQLite rolls back by itself on some errors (a full disk among them)
@@ -149,11 +187,63 @@ class Store:
         row = self._connection().execute("SELECT file_type, data FROM meshes WHERE id = ?", (mesh_id,)).fetchone()
         return None if row is None else (row[0], bytes(row[1]))
 
+    def material_info(self, material_id: str) -> dict[str, Any] | None:
+        """{"id", "name", "created", "parent"} of a stored material (metadata, no images), or None."""
+        row = self._connection().execute(f"SELECT {_INFO} FROM materials WHERE id = ?", (material_id,)).fetchone()
+        return None if row is None else _info(row)
+
+    def newest_key(self) -> tuple[float, str] | None:
+        """(created, id) of the newest material, or None when there is none."""
+        row = self._connection().execute("SELECT created, id FROM materials ORDER BY created DESC, id DESC "
+                                         "LIMIT 1").fetchone()
+        return None if row is None else (row[0], row[1])
+
+    def materials_page(self, before: tuple[float, str] | None, limit: int,
+                       parent: str | None = None) -> list[dict[str, Any]]:
+        """Up to `limit` materials newest first, strictly older than the key `before` (created, id) when
+        given, only remixes of `parent` when given; each with its own remix count.
+
+        A keyset page: rows are never updated or deleted and new ones sort first, so paging on
+        from the last key neither repeats nor skips a material whatever is written meanwhile.
+        """
+        where, arguments = [], []
+        if parent is not None:
+            where.append("parent = ?")
+            arguments.append(parent)
+        if before is not None:
+            where.append("(created, id) < (?, ?)")
+            arguments += list(before)
+        clause = f"WHERE {' AND '.join(where)}" if where else ""
+        db = self._connection()
+        rows = db.execute(f"SELECT {_INFO} FROM materials {clause} ORDER BY created DESC, id DESC LIMIT ?",
+                          (*arguments, limit)).fetchall()
+        items = [_info(row) for row in rows]
+        counts = self.remix_counts([item["id"] for item in items])
+        for item in items:
+            item["remixes"] = counts.get(item["id"], 0)
+        return items
+
+    def remix_counts(self, material_ids: list[str]) -> dict[str, int]:
+        """How many stored materials name each of these ids as their parent (ids without remixes left out)."""
+        if not material_ids:
+            return {}
+        marks = ",".join("?" * len(material_ids))
+        rows = self._connection().execute(f"SELECT parent, COUNT(*) FROM materials WHERE parent IN ({marks}) "
+                                          "GROUP BY parent", material_ids).fetchall()
+        return dict(rows)
+
     def counts(self) -> dict[str, int]:
         """How many materials, meshes and image blobs are stored."""
         db = self._connection()
         return {table: db.execute(f"SELECT COUNT(*) FROM {table}").fetchone()[0]
                 for table in ("materials", "meshes", "blobs")}
+
+
+_INFO = "id, COALESCE(json_extract(document, '$.name'), 'untitled'), created, parent"
+
+
+def _info(row: tuple) -> dict[str, Any]:
+    return {"id": row[0], "name": row[1], "created": row[2], "parent": row[3]}
 
 
 def _raise_if_full(exc: BaseException) -> None:
