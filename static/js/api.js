@@ -70,9 +70,16 @@ export function meshUploadForm(file, options = {}) {
   return form;
 }
 
-/** Store a material; resolves to the server's JSON answer (with its `id`). */
-export async function saveMaterial(materialJson) {
-  return (await request("/api/materials", jsonInit(materialJson))).json();
+/** Store a material, remixed from the stored material `parent` if given; resolves to the server's JSON answer (with its `id`). */
+export async function saveMaterial(materialJson, parent = null) {
+  const query = parent ? `?${new URLSearchParams({ parent })}` : "";
+  return (await request(`/api/materials${query}`, jsonInit(materialJson))).json();
+}
+
+/** A page of shared materials, newest first: { materials, next_cursor } (`cursor` from the previous page). */
+export async function listMaterials(cursor = null, limit = 24) {
+  const query = new URLSearchParams({ limit: String(limit), ...(cursor ? { cursor } : {}) });
+  return (await request(`/api/materials?${query}`)).json();
 }
 
 /** A stored material's JSON by id. */

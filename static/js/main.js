@@ -31,6 +31,7 @@ import { fetchMaterial } from "./api.js";
 import { installTestHook } from "./testhook.js";
 import { ViewPaint } from "./app/view-paint.js";
 import { needsTangentFrame } from "./ndf/symmetry.js";
+import { showLineage } from "./ui/lineage.js";
 
 const SHADER_BASE = "/static/shaders/";
 
@@ -230,6 +231,7 @@ async function boot() {
   editor.viewPaint = new ViewPaint(editor, canvas);
   bindOrbit(editor, canvas);
   bindPageControls(editor);
+  showLineage();
   // a view that changes shape keeps the mesh framed (a fixed test/bench canvas size keeps its view)
   const cssAspect = () => canvas.clientWidth / Math.max(1, canvas.clientHeight);
   let aspect = cssAspect();

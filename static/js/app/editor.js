@@ -9,10 +9,11 @@
 import * as api from "../api.js";
 import { byId, fmt } from "../ui/dom.js";
 import { createFloatTarget, readFloatTarget } from "../gl/context.js";
-import { eliminate, makeVariant, variantAttributes } from "../gl/variant.js";
+import { variantAttributes } from "../gl/variant.js";
+import { selectTerms, stateVariant } from "./view-variant.js";
 import { FrameTimer } from "../gl/timer.js";
 import { normalizeNdf } from "../ndf/normalize.js";
-import { isIsotropic, needsTangentFrame } from "../ndf/symmetry.js";
+import { isIsotropic } from "../ndf/symmetry.js";
 import { rawTexels, ndfFromRaw, blankNdf, cloneNdf } from "../ndf/paint.js";
 import { sampleBilinear } from "../ndf/sampling.js";
 import { History } from "../ndf/history.js";
@@ -92,25 +93,13 @@ export class Editor {
 
   /** `fullVariant` less the terms that are exact no-ops here: { variant, lights, reasons } (gl/variant.js `eliminate`). */
   selection(tier = this.render.tier) {
-    const { ka, kd, ks, f0 } = this.params;
-    const radiances = this.scene.lights.map((l) => l.color.map((c) => c * l.intensity));
-    return eliminate(this.fullVariant(tier), { ka, kd, ks, f0, radiances });
+    return selectTerms(this.fullVariant(tier), this.params, this.scene);
   }
 
   /** The variant of the current switches with every term and light kept. */
   fullVariant(tier = this.render.tier) {
-    return makeVariant({
-      tier,
-      lights: this.scene.lights.length,
-      anisotropic: needsTangentFrame(this.params.isotropy, this.isotropic),
-      tangentFromUv: this.params.tangentSource === "uv",
-      diffuseTexture: Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey()),
-      shadowing: this.params.shadowing,
-      fresnel: this.params.fresnel,
-      clampS: this.render.clampS,
-      vertexNdfCoords: this.render.vertexNdfCoords,
-      specularMicrofacet: this.params.specularConvention === "microfacet",
-    });
+    const diffuseTexture = Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey());
+    return stateVariant({ tier, params: this.params, scene: this.scene, render: this.render, isotropic: this.isotropic, diffuseTexture });
   }
 
   /**
@@ -633,12 +622,23 @@ export class Editor {
     }
   }
 
-  /** Store the material on the server and return the share link (with the view in its fragment). */
+  /**
+   * Store the material on the server and return the share link (with the view in its fragment).
+   * A draft opened from a share link sends that material as the parent (remix lineage); when the
+   * server no longer has it, the material is shared without one.
+   */
   async share() {
     this.updateNdf();
     if (this.advice.shareBlock) throw new Error(this.advice.shareBlock);
     const json = await this.materialJson();
-    const answer = await api.saveMaterial(json);
+    let answer;
+    try {
+      answer = await api.saveMaterial(json, this.openedFrom);
+    } catch (error) {
+      if (!(error instanceof api.ApiError && error.field === "parent")) throw error;
+      answer = await api.saveMaterial(json);
+      this.status("shared without its origin: the material this draft was opened from is not on this server");
+    }
     return `${location.origin}/m/${answer.id}${encodeViewFragment(this.viewState())}`;
   }
 
@@ -650,7 +650,7 @@ export class Editor {
 }
 
 /** Linear RGB texels of a diffuse image: PNGs exactly (png.js), JPEGs through the browser's decoder. */
-async function decodeDiffuse({ bytes, mime }) {
+export async function decodeDiffuse({ bytes, mime }) {
   if (mime === "image/png") {
     const decoded = await decodePng(bytes);
     return { width: decoded.width, height: decoded.height, texels: rawFromDecoded(decoded, "srgb") };

@@ -6,7 +6,12 @@
 import { orbit, zoom, framingView } from "../app/state.js";
 import { byId } from "./dom.js";
 
-export function bindOrbit(editor, canvas) {
+/**
+ * Bind the gestures of `canvas` to a view owner (the editor, or the embed viewer): it has
+ * `view`, `setView(view)`, `aspect()` and `renderer.mesh.bounds`. `resetButton` (default the
+ * editor's *reset view*; null for none) frames the mesh again.
+ */
+export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
   const pointers = new Map();
   let spread = null;
   const radius = () => editor.renderer.mesh?.bounds.radius ?? 1;
@@ -50,5 +55,5 @@ export function bindOrbit(editor, canvas) {
     if (bounds) editor.setView(framingView(bounds, editor.view?.yfovDeg ?? 30, editor.aspect()));
   };
   canvas.addEventListener("dblclick", reset);
-  byId("reset-view").addEventListener("click", reset);
+  resetButton?.addEventListener("click", reset);
 }

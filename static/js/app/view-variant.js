@@ -1,0 +1,31 @@
+/**
+ * The shader variant of a view's state — material parameters, scene, render options — and the
+ * exact eliminations on it (gl/variant.js). Shared by the editor and the embed viewer, so both
+ * draw a material with the same program.
+ */
+
+import { eliminate, makeVariant } from "../gl/variant.js";
+import { needsTangentFrame } from "../ndf/symmetry.js";
+
+/** The variant of the material's switches and the scene's lights at `tier`, every term and light kept. */
+export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture }) {
+  return makeVariant({
+    tier,
+    lights: scene.lights.length,
+    anisotropic: needsTangentFrame(params.isotropy, isotropic),
+    tangentFromUv: params.tangentSource === "uv",
+    diffuseTexture,
+    shadowing: params.shadowing,
+    fresnel: params.fresnel,
+    clampS: render.clampS,
+    vertexNdfCoords: render.vertexNdfCoords,
+    specularMicrofacet: params.specularConvention === "microfacet",
+  });
+}
+
+/** `variant` less the terms that are exact no-ops for these parameters and lights: { variant, lights, reasons }. */
+export function selectTerms(variant, params, scene) {
+  const { ka, kd, ks, f0 } = params;
+  const radiances = scene.lights.map((l) => l.color.map((c) => c * l.intensity));
+  return eliminate(variant, { ka, kd, ks, f0, radiances });
+}
