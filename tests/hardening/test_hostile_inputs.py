@@ -93,8 +93,14 @@ def uploads(name: str, parts: list[tuple[str, bytes]] | Callable[[dict[str, Any]
 
 def get(name: str, path: str, params: dict[str, str] | None = None, field: str | None = None,
         status: int | None = None, raw: bool = False) -> Case:
-    return Case(name, lambda context: {"method": "GET", "path": path.format(**context), "params": params,
-                                       "raw": raw}, field, status)
+    """A GET; `{material}`, `{base}` and `{host}` in the path and the parameter values name the corpus' server."""
+    def build(context: dict[str, Any]) -> Spec:
+        filled = None if params is None else {key: value.replace("{base}", context["base"])
+                                              .replace("{host}", context["host"])
+                                              .replace("{material}", context["material"])
+                                              for key, value in params.items()}
+        return {"method": "GET", "path": path.format(**context), "params": filled, "raw": raw}
+    return Case(name, build, field, status)
 
 
 def render(name: str, change: Callable[[dict[str, Any]], None], field: str | None, status: int = 400) -> Case:
@@ -296,7 +302,42 @@ RENDER_CASES = [
     render("nan-material", lambda body: body["material"].update(kd="NaN"), "material.kd"),
 ]
 
-CASES = MESH_CASES + MATERIAL_CASES + ID_CASES + QUERY_CASES + RENDER_CASES
+SHARE = "{base}/m/{material}"
+GALLERY_CASES = [
+    *[get(f"gallery-limit-{label}", "/api/materials", {"limit": value}, "limit", 400)
+      for label, value in (("0", "0"), ("101", "101"), ("negative", "-5"), ("text", "ten"), ("float", "2.5"),
+                           ("huge", "1" + "0" * 30), ("empty", ""))],
+    *[get(f"gallery-cursor-{label}", "/api/materials", {"cursor": value}, "cursor", 400)
+      for label, value in (("short", "abc"), ("long", "A" * 33), ("not-base64", "!" * 32), ("nul", "\0" * 32),
+                           ("padded", "A" * 30 + "=="), ("sql", "' OR 1=1 --" + "A" * 21),
+                           ("future", "f" * 32), ("nan", "_" * 11 + "A" * 21), ("unicode", "é" * 32))],
+    get("gallery-remixes-cursor-future", "/api/materials/{material}/remixes", {"cursor": "f" * 32}, "cursor", 400),
+    get("gallery-remixes-limit-0", "/api/materials/{material}/remixes", {"limit": "0"}, "limit", 400),
+    get("gallery-remixes-unknown", "/api/materials/" + "0" * 32 + "/remixes", None, "id", 404),
+    get("gallery-remixes-bad-id", "/api/materials/" + "g" * 32 + "/remixes", None, "material_id", 400),
+    Case("material-parent-unknown", lambda _: {"method": "POST", "path": "/api/materials",
+                                               "params": {"parent": "0" * 32}, "json": material_json(name="orphan")},
+         "parent", 404),
+    *[Case(f"material-parent-{label}", lambda _, value=value: {
+        "method": "POST", "path": "/api/materials", "params": {"parent": value}, "json": material_json(name="orphan")},
+        "parent", 400) for label, value in (("short", "0" * 31), ("uppercase", "A" * 32), ("dotdot", "../../x"))],
+    *[get(f"oembed-url-{label}", "/oembed", {"url": url}, "url", 400)
+      for label, url in (("other-host", "https://evil.example/m/{material}"), ("no-scheme", "//evil.example/m/x"),
+                         ("javascript", "javascript:alert(1)"), ("file", "file:///etc/passwd"),
+                         ("data", "data:text/html,<script>alert(1)</script>"),
+                         ("other-path", "{base}/api/materials/{material}"), ("embed-path", "{base}/embed/{material}"),
+                         ("query", SHARE + "?x=1"), ("script-fragment", SHARE + "#<script>alert(1)</script>"),
+                         ("quote-fragment", SHARE + '#view="onload="alert(1)'),
+                         ("userinfo", "http://user:pw@{host}/m/{material}"), ("bad-port", "http://{host}:x/m/y"),
+                         ("traversal", "{base}/m/../m/{material}"), ("long", SHARE + "#view=" + "a" * 9000))],
+    get("oembed-url-unknown-material", "/oembed", {"url": "{base}/m/" + "0" * 32}, "url", 404),
+    get("oembed-url-missing", "/oembed", None, "url", 400),
+    *[get(f"oembed-{name}-{value}", "/oembed", {"url": SHARE, name: value}, name, 400)
+      for name, value in (("format", "xml"), ("format", "JSON"), ("format", ""), ("maxwidth", "0"),
+                          ("maxwidth", "-1"), ("maxwidth", "wide"), ("maxheight", "1e3"), ("maxheight", "nan"))],
+]
+
+CASES = MESH_CASES + MATERIAL_CASES + ID_CASES + QUERY_CASES + RENDER_CASES + GALLERY_CASES
 
 
 @pytest.fixture(scope="module")
@@ -324,7 +365,8 @@ def context(corpus_server: LiveServer, trap: socket.socket) -> dict[str, Any]:
     with corpus_server.client() as client:
         stored = client.post("/api/materials", json=material_json(name="corpus baseline"))
     assert stored.status_code == 201, stored.text
-    return {"material": stored.json()["id"], "trap": trap.getsockname()[1]}
+    return {"material": stored.json()["id"], "trap": trap.getsockname()[1], "base": corpus_server.url,
+            "host": urlsplit(corpus_server.url).netloc}
 
 
 def send(server: LiveServer, spec: Spec) -> tuple[int, dict[str, str], bytes]:
