@@ -139,11 +139,12 @@ function bindPageControls(editor) {
       anchor.textContent = link.split("#")[0];
       anchor.hidden = false;
       editor.clearError();
+      const note = editor.shareNote ? ` — ${editor.shareNote}` : "";
       try {
         await navigator.clipboard.writeText(link);
-        editor.status("link copied");
+        editor.status(`link copied${note}`);
       } catch {
-        editor.status("link ready (copy it from the header)");
+        editor.status(`link ready (copy it from the header)${note}`);
       }
     } catch (error) {
       editor.showError(`Sharing failed: ${error.message}`);

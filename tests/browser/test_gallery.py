@@ -5,6 +5,7 @@ inside a cross-origin iframe (which no other page allows)."""
 from __future__ import annotations
 
 import io
+import json
 import threading
 from contextlib import contextmanager
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -20,7 +21,7 @@ from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
 from ndfshade_core.ndf.presets import PRESETS
 
-from .pages import open_editor
+from .pages import VIEWPORT, open_editor
 
 pytestmark = pytest.mark.browser
 SCREENSHOTS = Path(__file__).resolve().parents[2] / "examples" / "screenshots"
@@ -140,6 +141,30 @@ def other_site(html: str) -> Iterator[str]:
     finally:
         server.shutdown()
         server.server_close()
+
+
+def test_a_draft_whose_origin_is_gone_shares_without_a_parent(browser, server_url):
+    """A draft opened from a share link this server never stored (an old session, another server's
+    link) still shares: the server refuses the parent, the editor shares again without it."""
+    stored = share(server_url, "velvet", "origin elsewhere")
+    material = httpx.get(f"{server_url}api/materials/{stored}", timeout=30).json()
+    material["name"] = "adopted velvet"
+    session = {"format": "ndfshade.session/1", "openedFrom": "0" * 32, "material": material}
+    context = browser.new_context(viewport=VIEWPORT)
+    context.add_init_script(f"localStorage.setItem('ndfshade.session/1', {json.dumps(json.dumps(session))})")
+    try:
+        editor = open_editor(browser, server_url, context=context)
+        assert editor.state()["openedFrom"] == "0" * 32
+        editor.page.click("#share")
+        editor.page.wait_for_selector("#share-link:not([hidden])")
+        shared = editor.page.get_attribute("#share-link", "href").split("/m/")[1].split("#")[0]
+        assert "without its origin" in editor.page.text_content("#status")
+        assert editor.page.is_hidden("#error")
+        assert editor.errors == ["Failed to load resource: the server responded with a status of 404 (Not Found)"]
+        listed = httpx.get(f"{server_url}api/materials", params={"limit": 5}, timeout=30).json()["materials"]
+        assert next(m for m in listed if m["id"] == shared)["parent"] is None
+    finally:
+        context.close()
 
 
 def frame_pixels(locator) -> np.ndarray:

@@ -60,6 +60,7 @@ export class Editor {
     this.saveTimer = null;
     this.listeners = [];
     this.openedFrom = null;
+    this.shareNote = null;  // what the last share did differently (no parent), for the status line
     this.draftId = null;
     this.ndfSnap = null;
     this.advice = { warnings: [], shareBlock: null };
@@ -625,19 +626,20 @@ export class Editor {
   /**
    * Store the material on the server and return the share link (with the view in its fragment).
    * A draft opened from a share link sends that material as the parent (remix lineage); when the
-   * server no longer has it, the material is shared without one.
+   * server no longer has it, the material is shared without one and `shareNote` says so.
    */
   async share() {
     this.updateNdf();
     if (this.advice.shareBlock) throw new Error(this.advice.shareBlock);
     const json = await this.materialJson();
     let answer;
+    this.shareNote = null;
     try {
       answer = await api.saveMaterial(json, this.openedFrom);
     } catch (error) {
       if (!(error instanceof api.ApiError && error.field === "parent")) throw error;
       answer = await api.saveMaterial(json);
-      this.status("shared without its origin: the material this draft was opened from is not on this server");
+      this.shareNote = "shared without its origin: the material this draft was opened from is not on this server";
     }
     return `${location.origin}/m/${answer.id}${encodeViewFragment(this.viewState())}`;
   }
