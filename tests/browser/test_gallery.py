@@ -219,6 +219,10 @@ def test_gallery_shows_thumbnails_and_names(browser, server_url):
                                ".every((img) => img.complete && img.naturalWidth === 256)", timeout=120000)
         assert page.text_content("#gallery li .name") == LOOKS[-1][1]
         page.screenshot(path=str(SCREENSHOTS / "gallery.png"))
+        page.set_viewport_size({"width": 390, "height": 844})  # a phone: two columns, nothing scrolls sideways
+        assert page.evaluate("() => document.documentElement.scrollWidth") <= 390
+        tops = page.eval_on_selector_all("#gallery li", "items => items.slice(0, 3).map((i) => i.offsetTop)")
+        assert tops[0] == tops[1] < tops[2]
         assert errors == []
     finally:
         context.close()
