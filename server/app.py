@@ -431,12 +431,13 @@ def create_app(config: ServerConfig) -> FastAPI:
     @app.get("/oembed", tags=["pages"], responses=responses(400, 404))
     async def get_oembed(request: Request, url: Annotated[str, Query(description="a share link of this server, "
                                                                                  "`{base}/m/{id}`")],
-                         format: Annotated[str, Query(description="json (the only format served)")] = "json",
+                         answer_format: Annotated[str, Query(alias="format",
+                                                             description="json (the only format served)")] = "json",
                          maxwidth: Annotated[int | None, Query(ge=1)] = None,
                          maxheight: Annotated[int | None, Query(ge=1)] = None) -> JSONResponse:
         """oEmbed 1.0 for a share link: a `rich` answer whose html is an iframe of `/embed/{id}`, at most
         maxwidth × maxheight, with a thumbnail."""
-        if format != "json":
+        if answer_format != "json":
             raise ApiError(400, "only format=json is served", "format")
         base = (config.public_url or _reached(request)).rstrip("/")
         material_id, fragment = oembed.share_link_id(url, base)
