@@ -48,8 +48,10 @@ def decode_cursor(text: str, newest: Key | None) -> Key:
 
 
 def listed(item: dict[str, Any]) -> dict[str, Any]:
-    """A material as the gallery lists it: id, name, created, parent, remix count, share and thumbnail URLs."""
-    return {"id": item["id"], "name": item["name"], "created": item["created"], "parent": item["parent"],
+    """A material as the gallery lists it: id, name, created, parent ({"id", "name"} or None), remix count,
+    share and thumbnail URLs."""
+    parent = None if item["parent"] is None else {"id": item["parent"], "name": item["parent_name"]}
+    return {"id": item["id"], "name": item["name"], "created": item["created"], "parent": parent,
             "remixes": item["remixes"], "url": f"/m/{item['id']}",
             "thumbnail_url": f"/api/materials/{item['id']}/thumbnail.png?size={THUMBNAIL_SIZE}"}
 

@@ -189,7 +189,8 @@ class Store:
 
     def material_info(self, material_id: str) -> dict[str, Any] | None:
         """{"id", "name", "created", "parent"} of a stored material (metadata, no images), or None."""
-        row = self._connection().execute(f"SELECT {_INFO} FROM materials WHERE id = ?", (material_id,)).fetchone()
+        row = self._connection().execute(f"SELECT {_info_columns('materials')} FROM materials WHERE id = ?",
+                                         (material_id,)).fetchone()
         return None if row is None else _info(row)
 
     def newest_key(self) -> tuple[float, str] | None:
@@ -201,23 +202,24 @@ class Store:
     def materials_page(self, before: tuple[float, str] | None, limit: int,
                        parent: str | None = None) -> list[dict[str, Any]]:
         """Up to `limit` materials newest first, strictly older than the key `before` (created, id) when
-        given, only remixes of `parent` when given; each with its own remix count.
+        given, only remixes of `parent` when given; each with its parent's name and its own remix count.
 
         A keyset page: rows are never updated or deleted and new ones sort first, so paging on
         from the last key neither repeats nor skips a material whatever is written meanwhile.
         """
         where, arguments = [], []
         if parent is not None:
-            where.append("parent = ?")
+            where.append("m.parent = ?")
             arguments.append(parent)
         if before is not None:
-            where.append("(created, id) < (?, ?)")
+            where.append("(m.created, m.id) < (?, ?)")
             arguments += list(before)
         clause = f"WHERE {' AND '.join(where)}" if where else ""
         db = self._connection()
-        rows = db.execute(f"SELECT {_INFO} FROM materials {clause} ORDER BY created DESC, id DESC LIMIT ?",
-                          (*arguments, limit)).fetchall()
-        items = [_info(row) for row in rows]
+        rows = db.execute(f"SELECT {_info_columns('m')}, {_NAME.format(table='p')} FROM materials m "
+                          f"LEFT JOIN materials p ON p.id = m.parent {clause} "
+                          "ORDER BY m.created DESC, m.id DESC LIMIT ?", (*arguments, limit)).fetchall()
+        items = [{**_info(row), "parent_name": row[4] if row[3] is not None else None} for row in rows]
         counts = self.remix_counts([item["id"] for item in items])
         for item in items:
             item["remixes"] = counts.get(item["id"], 0)
@@ -239,7 +241,12 @@ class Store:
                 for table in ("materials", "meshes", "blobs")}
 
 
-_INFO = "id, COALESCE(json_extract(document, '$.name'), 'untitled'), created, parent"
+_NAME = "COALESCE(json_extract({table}.document, '$.name'), 'untitled')"
+
+
+def _info_columns(table: str) -> str:
+    """The columns `_info` reads, of `table` (a table name or alias)."""
+    return f"{table}.id, {_NAME.format(table=table)}, {table}.created, {table}.parent"
 
 
 def _info(row: tuple) -> dict[str, Any]:

@@ -1,6 +1,6 @@
 /**
  * The gallery page (`/gallery`): shared materials newest first as cards — thumbnail, name,
- * lineage — a page at a time from `GET /api/materials`, the next page behind "more" (the
+ * lineage (the parent's link, the remix count) — a page at a time from `GET /api/materials`, the next page behind "more" (the
  * server's opaque cursor). All text goes in through textContent.
  */
 
@@ -9,22 +9,24 @@ import { byId, el } from "./ui/dom.js";
 
 const PAGE_SIZE = 24;
 
-/** "3 remixes · remix" — the card's second line. */
-function lineageText(material) {
-  const parts = [];
-  if (material.remixes) parts.push(`${material.remixes} remix${material.remixes === 1 ? "" : "es"}`);
-  if (material.parent) parts.push("a remix");
-  parts.push(new Date(material.created * 1000).toLocaleDateString());
-  return parts.join(" · ");
+/** The card's second line: "remix of <parent> · 3 remixes · date" (the parent as a link of its own). */
+function metaLine(material) {
+  const line = el("p", { className: "meta" });
+  if (material.parent) {
+    line.append("remix of ", el("a", { href: `/m/${material.parent.id}`, title: "Open the material this one was remixed from" }, material.parent.name), " · ");
+  }
+  if (material.remixes) line.append(`${material.remixes} remix${material.remixes === 1 ? "" : "es"} · `);
+  line.append(new Date(material.created * 1000).toLocaleDateString());
+  return line;
 }
 
 function card(material) {
   const link = el("a", { href: material.url, title: `Open ${material.name} in the editor` });
   link.append(el("img", { src: material.thumbnail_url, alt: `${material.name} on a sphere`, loading: "lazy", width: 256, height: 256 }),
-    el("span", { className: "name" }, material.name), el("span", { className: "meta" }, lineageText(material)));
+    el("span", { className: "name" }, material.name));
   const item = el("li", { className: "card" });
   item.dataset.id = material.id;
-  item.append(link);
+  item.append(link, metaLine(material));
   return item;
 }
 

@@ -211,14 +211,23 @@ def test_embed_draws_the_material_in_a_cross_origin_iframe(browser, server_url):
 
 
 def test_gallery_shows_thumbnails_and_names(browser, server_url):
-    ids = [share(server_url, preset, name, kd=kd, ks=ks, f0=f0) for preset, name, kd, ks, f0 in LOOKS]
+    ids: list[str] = []
+    remixed_from = {"frost": 3, "teal silk": 4}  # star glint, gold silk
+    for preset, name, kd, ks, f0 in LOOKS:
+        parent = ids[remixed_from[name]] if name in remixed_from else None
+        ids.append(share(server_url, preset, name, kd=kd, ks=ks, f0=f0, parent=parent))
     context, page, errors = open_gallery(browser, server_url, {"width": 1240, "height": 760})
     try:
         assert shown_ids(page)[:12] == ids[::-1]
         page.wait_for_function("() => [...document.querySelectorAll('#gallery img')].slice(0, 12)"
                                ".every((img) => img.complete && img.naturalWidth === 256)", timeout=120000)
         assert page.text_content("#gallery li .name") == LOOKS[-1][1]
-        page.screenshot(path=str(SCREENSHOTS / "gallery.png"))
+        teal = page.locator(f'#gallery li[data-id="{ids[10]}"] .meta a')
+        assert teal.text_content() == "gold silk" and teal.get_attribute("href") == f"/m/{ids[4]}"
+        assert "1 remix" in page.text_content(f'#gallery li[data-id="{ids[4]}"] .meta')
+        bottom = page.evaluate("() => Math.max(...[...document.querySelectorAll('#gallery li')].slice(0, 12)"
+                               ".map((item) => item.getBoundingClientRect().bottom))")
+        page.screenshot(path=str(SCREENSHOTS / "gallery.png"), clip={"x": 0, "y": 0, "width": 1240, "height": bottom + 12})
         page.set_viewport_size({"width": 390, "height": 844})  # a phone: two columns, nothing scrolls sideways
         assert page.evaluate("() => document.documentElement.scrollWidth") <= 390
         tops = page.eval_on_selector_all("#gallery li", "items => items.slice(0, 3).map((i) => i.offsetTop)")

@@ -122,10 +122,11 @@ def test_remixes_record_their_parent_beside_the_content_id(fresh: LiveServer) ->
     assert store(fresh, "remix", parent=other, preset="silk") == remix  # shared again from elsewhere
     remixes = fresh.client.get(f"/api/materials/{original}/remixes").json()
     assert remixes["count"] == 1 and [m["id"] for m in remixes["materials"]] == [remix]
-    assert remixes["materials"][0]["parent"] == original  # the first parent is kept
+    assert remixes["materials"][0]["parent"] == {"id": original, "name": "original"}  # the first parent is kept
     assert fresh.client.get(f"/api/materials/{other}/remixes").json()["count"] == 0
     listed = {m["id"]: m for m in fresh.client.get("/api/materials", params={"limit": 100}).json()["materials"]}
-    assert listed[original]["remixes"] == 1 and listed[remix]["parent"] == original
+    assert listed[original]["remixes"] == 1 and listed[remix]["parent"]["id"] == original
+    assert listed[original]["parent"] is None
     page = fresh.client.get(f"/m/{remix}").text
     assert f'"parent": {{"id": "{original}", "name": "original"}}' in page
 
