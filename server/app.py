@@ -223,9 +223,9 @@ def create_app(config: ServerConfig) -> FastAPI:
 
     @app.get("/api/materials", tags=["materials"], responses=responses(400))
     async def list_materials(cursor: Cursor = None, limit: PageLimit = gallery.DEFAULT_LIMIT) -> JSONResponse:
-        """Shared materials newest first, a page at a time: `{"materials": [{"id", "name", "created", "parent",
-        "remixes", "url", "thumbnail_url"}], "next_cursor"}` (null on the last page). Paging on with
-        `next_cursor` never repeats or skips a material, whatever is stored meanwhile."""
+        """Shared materials newest first, a page at a time: `{"materials": [{"id", "name", "created", "parent"
+        ({"id", "name"} or null), "remixes", "url", "thumbnail_url"}], "next_cursor"}` (null on the last page).
+        Paging on with `next_cursor` never repeats or skips a material, whatever is stored meanwhile."""
         return JSONResponse(await material_page(cursor, limit), headers={"cache-control": "no-cache"})
 
     @app.get("/api/materials/{material_id}/remixes", tags=["materials"], responses=responses(400, 404))
