@@ -202,3 +202,18 @@ def test_only_the_embed_viewer_may_be_framed(fresh: LiveServer) -> None:
     missing = fresh.client.get("/embed/" + "0" * 32)
     assert missing.status_code == 404 and "doesn't exist" in missing.text
     assert fresh.client.get("/embed/nothex").status_code == 400
+
+
+def test_oembed_names_the_public_url_and_accepts_only_its_links(tmp_path) -> None:
+    public = "https://shade.example.org"
+    live = start_server(tmp_path / "data", public_url=public)
+    try:
+        material_id = store(live, "public")
+        body = live.client.get("/oembed", params={"url": f"{public}/m/{material_id}"}).json()
+        assert body["html"].startswith(f'<iframe src="{public}/embed/{material_id}"')
+        assert body["provider_url"] == f"{public}/" and body["thumbnail_url"].startswith(f"{public}/api/")
+        reached = live.client.get("/oembed", params={"url": f"{live.url}/m/{material_id}"})
+        assert reached.status_code == 400 and reached.json()["field"] == "url"
+        assert f'href="{public}/oembed?url=' in live.client.get(f"/m/{material_id}").text
+    finally:
+        live.stop()
