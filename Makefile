@@ -3,11 +3,13 @@
 VENV   := .venv
 PYTHON := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
+# package.json: three.js (served to the three.js material) and the Khronos glTF-Validator (tests)
+NODE_STAMP := node_modules/.installed-$(shell cat package.json package-lock.json | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
 .PHONY: setup run test bench bench-browser mutants system-packages
 
-setup: system-packages $(STAMP)
+setup: system-packages $(STAMP) $(NODE_STAMP)
 
 system-packages:
 	@.ci/install-system-packages
@@ -17,6 +19,10 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m pip install --quiet --upgrade pip
 	$(PYTHON) -m pip install --quiet -e '.[test]'
 	@rm -f $(VENV)/.installed-* && touch $@
+
+$(NODE_STAMP): package.json package-lock.json
+	npm ci --silent --no-audit --no-fund
+	@rm -f node_modules/.installed-* && touch $@
 
 run: setup
 	$(VENV)/bin/ndfshade serve --data data

@@ -55,12 +55,16 @@ MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
 ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
                                     description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
                                                 "uploaded mesh")]
+ExportMesh = Annotated[str, Query(pattern=f"^({'|'.join(BUILDERS)}|[0-9a-f]{{32}})$",
+                                  description=f"a builtin mesh ({', '.join(BUILDERS)}), its parameters as more query "
+                                              "parameters, or the id of an uploaded mesh")]
 GLTier = Literal[GL_TIERS]  # type: ignore[valid-type]
 ToneMap = Literal[TONE_MAPS]  # type: ignore[valid-type]
 Attributes = Annotated[str, Query(description="comma list of extra vertex attributes: normal, uv, tangent "
                                               "(position and indices always)")]
 TangentAxis = Annotated[str, Query(description="axis the tangents follow where UVs cannot give them: x,y,z")]
 _OCTET = {"content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}}}
+_GLB = {"content": {"model/gltf-binary": {"schema": {"type": "string", "format": "binary"}}}}
 _PNG = {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}}}
 _FORM = {"up_axis": "the file's up axis: y (default) or z (rotated to Y-up)",
          "recenter": "true: move the mesh's centre to the origin and scale it to radius 1 (default false)",
@@ -249,6 +253,35 @@ def create_app(config: ServerConfig) -> FastAPI:
             return not_modified(tag)
         data = await cached(key, make)
         return Response(data, media_type="image/png", headers={**validators(tag), **_SHAREABLE})
+
+    @app.get("/api/materials/{material_id}/export.glb", tags=["materials"], response_class=Response,
+             responses={200: _GLB, **responses(400, 404, 503, 504), **_NOT_MODIFIED},
+             openapi_extra={"parameters": requests.builtin_parameters_openapi()})
+    async def get_export_glb(material_id: ContentId, request: Request, mesh: ExportMesh = "sphere") -> Response:
+        """The material on a mesh as glTF 2.0 binary: normals, UVs, tangents, a PBR approximation
+        (KHR_materials_specular, KHR_materials_anisotropy from the GGX fit of the NDF), and the whole
+        ndfshade material in the material's extras (README.md, "glTF export"). Cached on disk."""
+        parameters = {key: value for key, value in request.query_params.items() if key != "mesh"}
+        if mesh in BUILDERS:
+            spec: dict[str, Any] | None = requests.builtin_spec(mesh, parameters)
+        elif parameters:
+            raise InputError("builtin mesh parameters do not apply to an uploaded mesh", next(iter(parameters)))
+        else:
+            spec = None
+
+        async def make() -> bytes:
+            uploaded = None if spec is not None else await stored_mesh(mesh, "mesh")
+            return await job("render", "export_glb", material=await stored_material(material_id),
+                             max_pixels=limits.image_pixels, max_triangles=limits.triangles, mesh=spec,
+                             mesh_file=uploaded)
+
+        key = ("export.glb", CACHE_VERSION, material_id, mesh, tuple(sorted((spec or {}).items())))
+        tag = etag(*key)
+        if await unchanged(request, tag, store.has_material, material_id):
+            return not_modified(tag)
+        data = await cached(key, make)
+        return Response(data, media_type="model/gltf-binary",
+                        headers={**validators(tag), "content-disposition": f'attachment; filename="{material_id}.glb"'})
 
     @app.post("/api/meshes", tags=["meshes"], status_code=201, response_model=MeshCreated,
               responses={201: {"links": _links("mesh_id", "get_mesh")},

@@ -160,8 +160,22 @@ def fit(material: dict, max_pixels: int) -> dict:
     return {"fits": fits}
 
 
+def export_glb(material: dict, max_pixels: int, max_triangles: int, mesh: dict | None = None,
+               mesh_file: dict | None = None) -> bytes:
+    """The .glb of a stored material (`ndfshade_core.exchange.glb`) on the builtin mesh `mesh`
+    (scene JSON's ``{"builtin": name, ...}``) or on the uploaded `mesh_file`; over
+    `max_triangles` it is refused naming `mesh`."""
+    from ndfshade_core.exchange.glb import write_glb
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.scene import parse_scene
+
+    parsed = parse_material(material, max_pixels=max_pixels)
+    built = nested("mesh", _uploaded_mesh, mesh_file) if mesh_file is not None else parse_scene({"mesh": mesh}).mesh.build()
+    return write_glb(parsed, built, max_triangles)
+
+
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
                "pack_builtin": pack_builtin},
-    "render": {"thumbnail": thumbnail, "render": render, "fit": fit},
+    "render": {"thumbnail": thumbnail, "render": render, "fit": fit, "export_glb": export_glb},
 }

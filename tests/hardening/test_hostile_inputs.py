@@ -287,6 +287,17 @@ QUERY_CASES = [
                                                                   "tangent_axis": "0,0,0"}, "tangent_axis", 400),
 ]
 
+EXPORT = "/api/materials/{material}/export.glb"
+EXPORT_CASES = [
+    get("export-mesh-unknown", EXPORT, {"mesh": "teapot"}, "mesh", 400),
+    get("export-mesh-path", EXPORT, {"mesh": "../../etc/passwd"}, "mesh", 400),
+    get("export-mesh-not-stored", EXPORT, {"mesh": "0" * 32}, "mesh", 404),
+    get("export-material-not-stored", "/api/materials/" + "0" * 32 + "/export.glb", None, "id", 404),
+    get("export-subdivisions-99", EXPORT, {"mesh": "sphere", "subdivisions": "99"}, None, 400),
+    get("export-parameter-on-upload", EXPORT, {"mesh": "0" * 32, "radius": "2"}, "radius", 400),
+    get("export-torus-over-triangle-limit", EXPORT, {"mesh": "torus", "segments": "1024", "rings": "1024"}, "mesh", 400),
+]
+
 RENDER_CASES = [
     render("huge-image", lambda body: body["scene"].update(width=100000, height=100000), "scene.width"),
     render("unknown-tier", lambda body: body.update(tier="unknown"), "tier"),
@@ -296,7 +307,7 @@ RENDER_CASES = [
     render("nan-material", lambda body: body["material"].update(kd="NaN"), "material.kd"),
 ]
 
-CASES = MESH_CASES + MATERIAL_CASES + ID_CASES + QUERY_CASES + RENDER_CASES
+CASES = MESH_CASES + MATERIAL_CASES + ID_CASES + QUERY_CASES + EXPORT_CASES + RENDER_CASES
 
 
 @pytest.fixture(scope="module")
