@@ -19,7 +19,7 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from pydantic import BaseModel
 
 from ndfshade_core.mesh.builtin import BUILDERS
-from ndfshade_core.assets import static_dir
+from ndfshade_core.assets import static_dir, three_dir
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import require_object
 from ndfshade_core.material import canonical_json
@@ -421,6 +421,9 @@ def create_app(config: ServerConfig) -> FastAPI:
     app.mount(ASSETS_URL, RevalidatedStaticFiles(directory=ASSETS_DIR), name="docs-assets")
     if config.static_dir.is_dir():
         app.mount("/static", RevalidatedStaticFiles(directory=config.static_dir), name="static")
+    three = three_dir()
+    if three is not None:   # three.js for static/js/three/ndf-material.js and its example page
+        app.mount("/vendor/three", RevalidatedStaticFiles(directory=three), name="three")
     return app
 
 

@@ -80,6 +80,15 @@ export async function fetchMaterial(id) {
   return (await request(`/api/materials/${encodeURIComponent(id)}`)).json();
 }
 
+/**
+ * A stored material on a mesh as glTF 2.0 binary (a Blob): `mesh` is the scene's mesh, an
+ * uploaded one (`{id}`) or a builtin with its parameters (`{builtin, params}`).
+ */
+export async function exportGlb(id, mesh) {
+  const query = new URLSearchParams(mesh.id ? { mesh: mesh.id } : { mesh: mesh.builtin, ...mesh.params });
+  return (await request(`/api/materials/${encodeURIComponent(id)}/export.glb?${query}`)).blob();
+}
+
 /** A float render by the server: { width, height, tier, renderMs, variant, auto, pixels } (auto: tier "auto"'s choice). */
 export async function renderOnServer(body) {
   return parseImage(await (await request("/api/render", jsonInit(body))).arrayBuffer());

@@ -1,8 +1,10 @@
 /**
- * Downloads: the material as JSON, and the lit view as a PNG at a chosen width (drawn by the
- * editor's own frame at that size, so the file shows exactly what the view shows).
+ * Downloads: the material as JSON, the lit view as a PNG at a chosen width (drawn by the
+ * editor's own frame at that size, so the file shows exactly what the view shows), and the
+ * material on the current mesh as glTF 2.0 (.glb), which the server writes from the stored material.
  */
 
+import { exportGlb, saveMaterial } from "../api.js";
 import { byId } from "./dom.js";
 
 /** Save `blob` under `name` through a temporary link. */
@@ -37,6 +39,14 @@ export async function viewPng(editor, width = null) {
   }
 }
 
+/** The material on the view's mesh as a .glb Blob: stored first (as Share does), then exported by the server. */
+export async function materialGlb(editor) {
+  editor.updateNdf();
+  if (editor.advice.shareBlock) throw new Error(editor.advice.shareBlock);
+  const { id } = await saveMaterial(await editor.materialJson());
+  return exportGlb(id, editor.scene.mesh);
+}
+
 export function bindDownloads(editor) {
   byId("download-json").addEventListener("click", async () => {
     const json = await editor.materialJson();
@@ -49,6 +59,16 @@ export function bindDownloads(editor) {
       saveBlob(blob, `${fileStem(editor.params.name)}-${width}x${height}.png`);
     } catch (error) {
       editor.showError(`The view could not be saved as PNG: ${error.message}`);
+    }
+  });
+  byId("download-glb").addEventListener("click", async () => {
+    editor.status("exporting glTF…");
+    try {
+      saveBlob(await materialGlb(editor), `${fileStem(editor.params.name)}.glb`);
+      editor.clearError();
+      editor.status("glTF exported");
+    } catch (error) {
+      editor.showError(`The glTF export failed: ${error.message}`);
     }
   });
 }
