@@ -124,3 +124,18 @@ export async function materialFromJson(json) {
   const diffuse = json.diffuse_texture ? diffuseFromDataUri(json.diffuse_texture) : null;
   return { params, ndf, diffuse };
 }
+
+/** Linear RGB texels of a diffuse image ({ bytes, mime }): PNGs exactly (png.js), JPEGs through the browser's decoder. */
+export async function decodeDiffuseImage({ bytes, mime }) {
+  if (mime === "image/png") {
+    const decoded = await decodePng(bytes);
+    return { width: decoded.width, height: decoded.height, texels: rawFromDecoded(decoded, "srgb") };
+  }
+  const bitmap = await createImageBitmap(new Blob([bytes], { type: mime }), { colorSpaceConversion: "none", premultiplyAlpha: "none" });
+  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
+  const context = canvas.getContext("2d");
+  context.drawImage(bitmap, 0, 0);
+  const { data } = context.getImageData(0, 0, bitmap.width, bitmap.height);
+  bitmap.close();
+  return { width: canvas.width, height: canvas.height, texels: rawFromDecoded({ width: canvas.width, height: canvas.height, channels: 4, maxValue: 255, samples: data }, "srgb") };
+}

@@ -2,6 +2,10 @@
 // does not read one leaves it inactive). Units and formats: README.md.
 
 uniform mat4 u_view_projection;             // world -> clip (the mesh is in world space)
+#ifdef MODEL_MATRIX
+uniform mat4 u_model;                       // object -> world, for hosts whose meshes are not in world space
+uniform mat3 u_model_normal;                // its inverse transpose, for normals
+#endif
 uniform vec3 u_eye;                         // camera position, world space
 uniform vec4 u_light_vector[NUM_LIGHTS];    // (direction to light, 0) or (position, 1)
 uniform vec3 u_light_radiance[NUM_LIGHTS];  // Li = color * intensity, linear RGB

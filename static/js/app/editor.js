@@ -17,9 +17,7 @@ import { rawTexels, ndfFromRaw, blankNdf, cloneNdf } from "../ndf/paint.js";
 import { sampleBilinear } from "../ndf/sampling.js";
 import { History } from "../ndf/history.js";
 import { PRESETS } from "../ndf/presets.js";
-import { rawFromDecoded } from "../ndf/io.js";
-import { decodePng } from "../png.js";
-import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, imageType, materialFromJson, materialToJson } from "../material.js";
+import { DEFAULT_PARAMETERS, decodeDiffuseImage, decodeNdfBitmap, encodeNdfPng, imageType, materialFromJson, materialToJson } from "../material.js";
 import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
 import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId } from "./drafts.js";
 import { ndfWarnings } from "./ndf-warnings.js";
@@ -478,7 +476,7 @@ export class Editor {
    * alpha multiplied. PNGs are decoded exactly (png.js); JPEGs by the browser.
    */
   async setDiffuse(diffuse, { record = true } = {}) {
-    const image = diffuse ? await decodeDiffuse(diffuse) : null;
+    const image = diffuse ? await decodeDiffuseImage(diffuse) : null;
     if (record) this.record();
     this.diffuseImage = image;
     this.diffuse = diffuse;
@@ -647,19 +645,4 @@ export class Editor {
 
   /** A copy of the bitmap (test hook). */
   ndfSnapshot() { return cloneNdf(this.ndf); }
-}
-
-/** Linear RGB texels of a diffuse image: PNGs exactly (png.js), JPEGs through the browser's decoder. */
-async function decodeDiffuse({ bytes, mime }) {
-  if (mime === "image/png") {
-    const decoded = await decodePng(bytes);
-    return { width: decoded.width, height: decoded.height, texels: rawFromDecoded(decoded, "srgb") };
-  }
-  const bitmap = await createImageBitmap(new Blob([bytes], { type: mime }), { colorSpaceConversion: "none", premultiplyAlpha: "none" });
-  const canvas = new OffscreenCanvas(bitmap.width, bitmap.height);
-  const context = canvas.getContext("2d");
-  context.drawImage(bitmap, 0, 0);
-  const { data } = context.getImageData(0, 0, bitmap.width, bitmap.height);
-  bitmap.close();
-  return { width: canvas.width, height: canvas.height, texels: rawFromDecoded({ width: canvas.width, height: canvas.height, channels: 4, maxValue: 255, samples: data }, "srgb") };
 }

@@ -18,6 +18,10 @@ export const TONE_MAPS = ["neutral", "linear", "aces", "agx"];
 const separator = (name) => `// ---- ${name}\n`;
 
 export const DISPLAY_OUTPUT_LINE = "#define DISPLAY_OUTPUT\n";
+/** Vertex stage of a host whose meshes are in object space (three.js): u_model brings them to world space. */
+export const MODEL_MATRIX_LINE = "#define MODEL_MATRIX 1\n";
+/** The chunk name of a host's own display transform (three.js: its tone mapping and output colour space). */
+export const HOST_DISPLAY_CHUNK = "host-display.glsl";
 
 /** The define line selecting a tone map in display.glsl. */
 export function toneMapLine(name) {
@@ -32,13 +36,18 @@ const body = (chunks, names) => names.map((name) => separator(name) + chunks[nam
  * README's order: version, define block, (vertex only) attribute locations, (fragment only,
  * with `toneMap`) the straight-to-screen output defines, precision, chunks. `coords` swaps
  * ndf.frag for view_coords.frag (NDF coordinates of a light's h per pixel, for painting).
+ * A host renderer (static/js/three/ndf-material.js) may ask for `modelMatrix` and bring its own
+ * `displayTransform` (GLSL defining displayEncode) in place of display.glsl's tone maps.
  */
-export function assembleProgramSources(chunks, variant, { toneMap = null, coords = false } = {}) {
-  const stage = (target, names) => VERSION_LINE + defineBlock(variant) + target + PRECISION_BLOCK + body(chunks, [...COMMON_CHUNKS, ...names]);
-  const fragment = coords ? [COORDS_STAGE] : toneMap ? [DISPLAY_CHUNK, STAGE_CHUNKS.fragment] : [STAGE_CHUNKS.fragment];
+export function assembleProgramSources(chunks, variant, { toneMap = null, coords = false, modelMatrix = false, displayTransform = null } = {}) {
+  const all = displayTransform === null ? chunks : { ...chunks, [HOST_DISPLAY_CHUNK]: displayTransform };
+  const stage = (target, names) => VERSION_LINE + defineBlock(variant) + target + PRECISION_BLOCK + body(all, [...COMMON_CHUNKS, ...names]);
+  const display = displayTransform !== null ? HOST_DISPLAY_CHUNK : toneMap ? DISPLAY_CHUNK : null;
+  const fragment = coords ? [COORDS_STAGE] : display ? [display, STAGE_CHUNKS.fragment] : [STAGE_CHUNKS.fragment];
+  const output = coords || !display ? "" : DISPLAY_OUTPUT_LINE + (displayTransform !== null ? "" : toneMapLine(toneMap));
   return {
-    vertex: stage(locationBlock(variant), [STAGE_CHUNKS.vertex]),
-    fragment: stage(toneMap && !coords ? DISPLAY_OUTPUT_LINE + toneMapLine(toneMap) : "", fragment),
+    vertex: stage(locationBlock(variant) + (modelMatrix ? MODEL_MATRIX_LINE : ""), [STAGE_CHUNKS.vertex]),
+    fragment: stage(output, fragment),
   };
 }
 
