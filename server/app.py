@@ -29,7 +29,7 @@ from ndfshade_core.shading import TIERS
 from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ndfshade_core.thumbnails import THUMBNAIL_MESHES
 
-from . import errors, httpcache, page, requests
+from . import errors, examples, httpcache, page, requests
 from .bodies import BodyGate
 from .cache import DiskCache
 from .docs import ASSETS_DIR, ASSETS_URL, docs_response
@@ -413,6 +413,14 @@ def create_app(config: ServerConfig) -> FastAPI:
     async def editor() -> HTMLResponse:
         template = await run_in_threadpool(page.load_template, config.static_dir)
         return HTMLResponse(page.editor_page(template, "/"), headers={"cache-control": "no-cache"})
+
+    @app.get("/examples/three.html", include_in_schema=False)
+    async def three_example() -> HTMLResponse:
+        """An ndfshade material (?m=<id or share link>) on a three.js scene, through NdfMaterial."""
+        found = await run_in_threadpool(examples.three_example, config.static_dir)
+        if found is None or three_dir() is None:
+            raise ApiError(404, "the three.js example needs three.js, which `make setup` installs (npm ci)")
+        return HTMLResponse(found[0], headers={"cache-control": "no-cache", "content-security-policy": found[1]})
 
     @app.get("/docs", include_in_schema=False)
     async def docs() -> HTMLResponse:
