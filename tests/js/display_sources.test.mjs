@@ -2,8 +2,8 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { assembleProgramSources, displayPassSources, DISPLAY_OUTPUT_LINE, PRECISION_BLOCK, TONE_MAPS, VERSION_LINE } from "../../static/js/gl/sources.js";
-import { defineBlock, makeVariant } from "../../static/js/gl/variant.js";
+import { assembleProgramSources, displayPassSources, DISPLAY_OUTPUT_LINE, HOST_DISPLAY_CHUNK, MODEL_MATRIX_LINE, PRECISION_BLOCK, TONE_MAPS, VERSION_LINE } from "../../static/js/gl/sources.js";
+import { defineBlock, locationBlock, makeVariant } from "../../static/js/gl/variant.js";
 
 const names = ["variant.glsl", "interface.glsl", "model.glsl", "ndf.vert", "ndf.frag", "display.glsl", "view_coords.frag", "display_pass.vert", "display_pass.frag"];
 const chunks = Object.fromEntries(names.map((n) => [n, `/* ${n} */\n`]));
@@ -33,4 +33,17 @@ test("the painting program swaps ndf.frag for view_coords.frag; the display pass
   assert.deepEqual(order(pass.vertex), ["display_pass.vert"]);
   assert.deepEqual(order(pass.fragment), ["display.glsl", "display_pass.frag"]);
   assert.ok(pass.fragment.startsWith(VERSION_LINE + "#define TONE_MAP_NEUTRAL 1\n" + PRECISION_BLOCK));
+});
+
+test("a host program (three.js) gets MODEL_MATRIX in the vertex stage and its own display transform for display.glsl", () => {
+  const variant = makeVariant({ lights: 2 });
+  const { vertex, fragment } = assembleProgramSources(chunks, variant, { modelMatrix: true, displayTransform: "/* host */\n" });
+  assert.ok(vertex.includes(locationBlock(variant) + MODEL_MATRIX_LINE + PRECISION_BLOCK));
+  assert.ok(!fragment.includes(MODEL_MATRIX_LINE));
+  assert.ok(fragment.startsWith(VERSION_LINE + defineBlock(variant) + DISPLAY_OUTPUT_LINE + PRECISION_BLOCK));
+  assert.ok(fragment.indexOf(`// ---- ${HOST_DISPLAY_CHUNK}\n/* host */`) < fragment.indexOf("/* ndf.frag */"));
+  assert.ok(!fragment.includes("/* display.glsl */") && !fragment.includes("TONE_MAP_"));
+  const linear = assembleProgramSources(chunks, variant, { modelMatrix: true });
+  assert.deepEqual(order(linear.fragment), ["variant.glsl", "interface.glsl", "model.glsl", "ndf.frag"]);
+  assert.ok(!linear.fragment.includes(DISPLAY_OUTPUT_LINE));
 });
