@@ -162,7 +162,7 @@ def read_glb(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
         if index is None:
             continue
         image = _image_bytes(gltf, blob, index, f"extras.ndfshade.images.{name}")
-        target = document["ndf"] if name == "ndf.image" else document
+        target = document.get("ndf") if name == "ndf.image" else document
         if not isinstance(target, dict):
             raise InputError("must be an object", "extras.ndfshade.material.ndf")
         prefix = "data:image/png;base64," if image.startswith(PNG_MAGIC) else "data:image/jpeg;base64,"

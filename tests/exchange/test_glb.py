@@ -159,6 +159,7 @@ def tampered(change) -> bytes:
     (lambda: tampered(lambda extras: extras["ndfshade"]["images"].update({"ndf.image": 7})),
      "extras.ndfshade.images.ndf.image"),
     (lambda: tampered(lambda extras: extras["ndfshade"]["material"].update(kd=[-1, 0, 0])), "extras.ndfshade.material.kd[0]"),
+    (lambda: tampered(lambda extras: extras["ndfshade"]["material"].pop("ndf")), "extras.ndfshade.material.ndf"),
 ])
 def test_bad_glb_is_refused_naming_the_field(data, field: str) -> None:
     with pytest.raises(InputError) as caught:
