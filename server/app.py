@@ -19,7 +19,7 @@ from fastapi.responses import HTMLResponse, JSONResponse, Response
 from pydantic import BaseModel
 
 from ndfshade_core.mesh.builtin import BUILDERS
-from ndfshade_core.assets import static_dir
+from ndfshade_core.assets import static_dir, three_dir
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import require_object
 from ndfshade_core.material import canonical_json
@@ -29,7 +29,7 @@ from ndfshade_core.shading import TIERS
 from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ndfshade_core.thumbnails import THUMBNAIL_MESHES
 
-from . import errors, gallery, httpcache, oembed, page, requests
+from . import errors, examples, gallery, httpcache, oembed, page, requests
 from .bodies import BodyGate
 from .cache import DiskCache
 from .docs import ASSETS_DIR, ASSETS_URL, docs_response
@@ -57,12 +57,16 @@ MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
 ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
                                     description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
                                                 "uploaded mesh")]
+ExportMesh = Annotated[str, Query(pattern=f"^({'|'.join(BUILDERS)}|[0-9a-f]{{32}})$",
+                                  description=f"a builtin mesh ({', '.join(BUILDERS)}), its parameters as more query "
+                                              "parameters, or the id of an uploaded mesh")]
 GLTier = Literal[GL_TIERS]  # type: ignore[valid-type]
 ToneMap = Literal[TONE_MAPS]  # type: ignore[valid-type]
 Attributes = Annotated[str, Query(description="comma list of extra vertex attributes: normal, uv, tangent "
                                               "(position and indices always)")]
 TangentAxis = Annotated[str, Query(description="axis the tangents follow where UVs cannot give them: x,y,z")]
 _OCTET = {"content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}}}
+_GLB = {"content": {"model/gltf-binary": {"schema": {"type": "string", "format": "binary"}}}}
 _PNG = {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}}}
 _FORM = {"up_axis": "the file's up axis: y (default) or z (rotated to Y-up)",
          "recenter": "true: move the mesh's centre to the origin and scale it to radius 1 (default false)",
@@ -281,6 +285,35 @@ def create_app(config: ServerConfig) -> FastAPI:
         data = await cached(key, make)
         return Response(data, media_type="image/png", headers={**validators(tag), **_SHAREABLE})
 
+    @app.get("/api/materials/{material_id}/export.glb", tags=["materials"], response_class=Response,
+             responses={200: _GLB, **responses(400, 404, 503, 504), **_NOT_MODIFIED},
+             openapi_extra={"parameters": requests.builtin_parameters_openapi()})
+    async def get_export_glb(material_id: ContentId, request: Request, mesh: ExportMesh = "sphere") -> Response:
+        """The material on a mesh as glTF 2.0 binary: normals, UVs, tangents, a PBR approximation
+        (KHR_materials_specular, KHR_materials_anisotropy from the GGX fit of the NDF), and the whole
+        ndfshade material in the material's extras (README.md, "glTF export"). Cached on disk."""
+        parameters = {key: value for key, value in request.query_params.items() if key != "mesh"}
+        if mesh in BUILDERS:
+            spec: dict[str, Any] | None = requests.builtin_spec(mesh, parameters)
+        elif parameters:
+            raise InputError("builtin mesh parameters do not apply to an uploaded mesh", next(iter(parameters)))
+        else:
+            spec = None
+
+        async def make() -> bytes:
+            uploaded = None if spec is not None else await stored_mesh(mesh, "mesh")
+            return await job("render", "export_glb", material=await stored_material(material_id),
+                             max_pixels=limits.image_pixels, max_triangles=limits.triangles, mesh=spec,
+                             mesh_file=uploaded)
+
+        key = ("export.glb", CACHE_VERSION, material_id, mesh, tuple(sorted((spec or {}).items())))
+        tag = etag(*key)
+        if await unchanged(request, tag, store.has_material, material_id):
+            return not_modified(tag)
+        data = await cached(key, make)
+        return Response(data, media_type="model/gltf-binary",
+                        headers={**validators(tag), "content-disposition": f'attachment; filename="{material_id}.glb"'})
+
     @app.post("/api/meshes", tags=["meshes"], status_code=201, response_model=MeshCreated,
               responses={201: {"links": _links("mesh_id", "get_mesh")},
                          200: {"model": MeshCreated, "description": "Already stored under this id",
@@ -459,6 +492,14 @@ def create_app(config: ServerConfig) -> FastAPI:
         template = await run_in_threadpool(page.load_template, config.static_dir)
         return HTMLResponse(page.editor_page(template, "/"), headers={"cache-control": "no-cache"})
 
+    @app.get("/examples/three.html", include_in_schema=False)
+    async def three_example() -> HTMLResponse:
+        """An ndfshade material (?m=<id or share link>) on a three.js scene, through NdfMaterial."""
+        found = await run_in_threadpool(examples.three_example, config.static_dir)
+        if found is None or three_dir() is None:
+            raise ApiError(404, "the three.js example needs three.js, which `make setup` installs (npm ci)")
+        return HTMLResponse(found[0], headers={"cache-control": "no-cache", "content-security-policy": found[1]})
+
     @app.get("/docs", include_in_schema=False)
     async def docs() -> HTMLResponse:
         return docs_response()
@@ -466,6 +507,9 @@ def create_app(config: ServerConfig) -> FastAPI:
     app.mount(ASSETS_URL, RevalidatedStaticFiles(directory=ASSETS_DIR), name="docs-assets")
     if config.static_dir.is_dir():
         app.mount("/static", RevalidatedStaticFiles(directory=config.static_dir), name="static")
+    three = three_dir()
+    if three is not None:   # three.js for static/js/three/ndf-material.js and its example page
+        app.mount("/vendor/three", RevalidatedStaticFiles(directory=three), name="three")
     return app
 
 
