@@ -1,7 +1,8 @@
 """The FastAPI application: the routes of README.md ("HTTP API") over the store, the disk cache and two worker pools.
 
 `create_app(config)` builds an app whose state all lives under ``config.data_dir``:
-``store.sqlite3`` (materials, images, meshes) and ``cache/`` (thumbnails and packed meshes,
+``store.sqlite3`` (materials, images, meshes; or the PostgreSQL database named by
+``NDFSHADE_DATABASE_URL``, see store.py) and ``cache/`` (thumbnails and packed meshes,
 rebuildable, bounded). Untrusted or heavy work runs in worker processes: the *ingest* pool
 decodes uploads and packs meshes, the *render* pool draws. The server process validates
 shapes and sizes, stores, caches and serves.
@@ -125,6 +126,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         finally:
             for pool in pools.values():
                 await run_in_threadpool(pool.close)
+            await run_in_threadpool(store.close)
 
     app = FastAPI(title="ndfshade", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
                   generate_unique_id_function=lambda route: route.name,

@@ -14,11 +14,12 @@ import socket
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from ndfshade_core.errors import InputError
+from ndfshade_core.errors import InputError, UnavailableError
 
 from .app import ServerConfig, create_app
 from .limits import Limits
 from .protocol import guarded_protocol, rate_limit_logs
+from .store import StoreUnavailable
 
 FD_RESERVE = 256  # descriptors kept for the store, worker pipes, spooled bodies and cache files
 PUBLIC_URL_ENV = "NDFSHADE_PUBLIC_URL"
@@ -42,6 +43,8 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
         app = create_app(ServerConfig(data_dir=data, limits=limits, public_url=public_url))
     except OSError as exc:
         raise InputError(f"cannot use data directory {str(data)!r}: {exc.strerror or exc}", "--data") from None
+    except StoreUnavailable as exc:
+        raise UnavailableError(str(exc)) from None
     family = socket.AF_INET6 if ":" in host else socket.AF_INET
     # proto=IPPROTO_TCP matters: asyncio only sets TCP_NODELAY on accepted TCP sockets whose proto
     # says so, and without it every keep-alive answer waits ~40 ms (Nagle × delayed ACK).

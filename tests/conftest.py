@@ -14,3 +14,49 @@ REPO_ROOT = Path(__file__).resolve().parent.parent
 def repo_root() -> Path:
     """The checkout's top folder."""
     return REPO_ROOT
+
+
+BACKENDS = ("sqlite", "postgresql")
+
+
+@pytest.fixture(scope="session")
+def postgres():
+    """A private PostgreSQL (tests/private_postgres.py) for the whole session, started on first use.
+
+    Skipped loudly when Debian's PostgreSQL is not installed on a developer's machine; under CI
+    (CI set) a missing PostgreSQL fails, since `.ci/install-system-packages` installs it.
+    """
+    from private_postgres import PostgresInstance, find_bindir
+
+    bindir = find_bindir()
+    if bindir is None:
+        message = ("PostgreSQL is not installed (no /usr/lib/postgresql/*/bin/initdb): the PostgreSQL store "
+                   "tests DID NOT RUN; install Debian's `postgresql` package (.ci/install-system-packages)")
+        if os.environ.get("CI"):
+            pytest.fail(message)
+        pytest.skip(message)
+    instance = PostgresInstance(bindir)
+    yield instance
+    instance.stop()
+
+
+@pytest.fixture(scope="session", params=BACKENDS)
+def backend(request: pytest.FixtureRequest) -> str:
+    """Each store backend in turn; for PostgreSQL the private instance is started then."""
+    if request.param == "postgresql":
+        request.getfixturevalue("postgres")
+    return request.param
+
+
+@pytest.fixture(scope="session")
+def store_env(request: pytest.FixtureRequest, backend: str):
+    """`store_env(data_dir)`: the environment that points a store or server on `data_dir` at `backend`
+    (on PostgreSQL a database of its own per data directory, so a restart on it finds its data again)."""
+    def environment(data_dir: Path) -> dict[str, str]:
+        if backend == "sqlite":
+            return {}
+        from private_postgres import database_name
+
+        return {"NDFSHADE_DATABASE_URL": request.getfixturevalue("postgres").database(database_name(data_dir))}
+
+    return environment

@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 from ndfshade_core.material import canonical_json
-from ndfshade_server.store import MIGRATIONS, Store
+from ndfshade_server.store import Store
+from ndfshade_server.store_sqlite import MIGRATIONS
 
 from .conftest import material_json
 
