@@ -3,7 +3,8 @@
 Each cycle starts the server on the same data dir, lets WRITERS threads post distinct
 materials, SIGKILLs the server mid-stream, and restarts it. Every write that was answered
 2xx (in any cycle) must then read back as exactly the canonical JSON of what was sent,
-and SQLite must report an intact database. Orphaned render workers must exit on their own.
+and SQLite must report an intact database. Orphaned render workers must exit on their own. Runs on
+each store backend (on PostgreSQL the killed server's open transactions are rolled back by the database).
 """
 
 from __future__ import annotations
@@ -82,8 +83,9 @@ def kill_cycle(server: LiveServer, cycle: int, acknowledged: dict[str, bytes], l
     return len(acknowledged) - before
 
 
-def test_acknowledged_writes_survive_kill_9(tmp_path: Path) -> None:
+def test_acknowledged_writes_survive_kill_9(store_env, tmp_path: Path) -> None:
     data_dir = tmp_path / "data"
+    environment = store_env(data_dir)
     acknowledged: dict[str, bytes] = {}
     lock = threading.Lock()
     per_cycle: list[int] = []
@@ -91,16 +93,17 @@ def test_acknowledged_writes_survive_kill_9(tmp_path: Path) -> None:
     interrupted: list[str] = []
     try:
         for cycle in range(CYCLES):
-            servers.append(start_server(data_dir, workers=1))
+            servers.append(start_server(data_dir, workers=1, **environment))
             per_cycle.append(kill_cycle(servers[-1], cycle, acknowledged, lock, interrupted))
         assert all(count >= wanted for count, wanted in zip(per_cycle, KILL_AFTER_WRITES)), per_cycle
         assert interrupted, "no write was in flight at any kill"
-        db = sqlite3.connect(data_dir / "store.sqlite3")
-        try:
-            assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
-        finally:
-            db.close()
-        servers.append(start_server(data_dir, workers=1))
+        if not environment:  # SQLite: the file itself must be intact
+            db = sqlite3.connect(data_dir / "store.sqlite3")
+            try:
+                assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
+            finally:
+                db.close()
+        servers.append(start_server(data_dir, workers=1, **environment))
         with servers[-1].client() as client:
             for material_id, expected in acknowledged.items():
                 response = client.get(f"/api/materials/{material_id}")

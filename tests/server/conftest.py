@@ -120,17 +120,22 @@ def kill_and_wait(pids: list[int], seconds: float = 20.0) -> None:
             time.sleep(0.01)
 
 
-def start_server(data_dir: Path, **env: str) -> LiveServer:
-    """Start a server with NDFSHADE_* limits from `env` (names without the prefix, e.g. WORKERS="1")."""
-    return LiveServer(data_dir, {f"NDFSHADE_{key.upper()}": value for key, value in env.items()}).start()
+def start_server(data_dir: Path, environment: dict[str, str] | None = None, **env: str) -> LiveServer:
+    """Start a server with NDFSHADE_* limits from `env` (names without the prefix, e.g. WORKERS="1") and
+    `environment` as it is (e.g. the `store_env` fixture's, for the store backend)."""
+    return LiveServer(data_dir, {**(environment or {}),
+                                 **{f"NDFSHADE_{key.upper()}": value for key, value in env.items()}}).start()
+
+
+# The shared server's small limits, so over-limit tests stay cheap.
+SMALL_LIMITS = {"mesh_bytes": str(2 * 1024 * 1024), "json_bytes": str(1024 * 1024), "image_bytes": str(256 * 1024),
+                "json_depth": "16", "cache_bytes": str(CACHE_BYTES)}
 
 
 @pytest.fixture(scope="session")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
-    """The shared server, with small limits so over-limit tests stay cheap."""
-    live = start_server(tmp_path_factory.mktemp("data"), mesh_bytes=str(2 * 1024 * 1024),
-                        json_bytes=str(1024 * 1024), image_bytes=str(256 * 1024), json_depth="16",
-                        cache_bytes=str(CACHE_BYTES))
+    """The shared server (SQLite store), with small limits so over-limit tests stay cheap."""
+    live = start_server(tmp_path_factory.mktemp("data"), **SMALL_LIMITS)
     yield live
     live.stop()
 

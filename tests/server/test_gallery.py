@@ -1,5 +1,5 @@
 """The gallery and remix API over HTTP: keyset pages newest first that stay exact under concurrent
-writes, the cursor and limit refused naming the field, lineage beside content ids (first parent
+writes (on each store backend), the cursor and limit refused naming the field, lineage beside content ids (first parent
 kept), oEmbed for share links, and framing allowed on /embed/* only."""
 
 from __future__ import annotations
@@ -16,9 +16,10 @@ from .conftest import LiveServer, material_json, start_server
 
 
 @pytest.fixture(scope="module")
-def fresh(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
-    """A server of its own, so the gallery holds exactly what these tests stored."""
-    live = start_server(tmp_path_factory.mktemp("gallery"))
+def fresh(store_env, tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    """A server of its own on each store backend, so the gallery holds exactly what these tests stored."""
+    data_dir = tmp_path_factory.mktemp("gallery")
+    live = start_server(data_dir, store_env(data_dir))
     yield live
     live.stop()
 

@@ -1,16 +1,27 @@
-"""Materials over HTTP: exact round trip, content ids, images, limits and error answers."""
+"""Materials over HTTP: exact round trip, content ids, images, limits and error answers; on each store
+backend (a server of this module's own per backend)."""
 
 from __future__ import annotations
 
 import base64
 import json
+from collections.abc import Iterator
 
 import httpx
 import pytest
 
 from ndfshade_core.material import DATA_URI_PREFIX, parse_material
 
-from .conftest import LiveServer, material_json
+from .conftest import SMALL_LIMITS, LiveServer, material_json, start_server
+
+
+@pytest.fixture(scope="module")
+def server(store_env, tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
+    """The shared server's limits, over the store backend of `store_env`."""
+    data_dir = tmp_path_factory.mktemp("materials")
+    live = start_server(data_dir, store_env(data_dir), **SMALL_LIMITS)
+    yield live
+    live.stop()
 
 
 def post(server: LiveServer, document: dict) -> httpx.Response:

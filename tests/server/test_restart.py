@@ -1,4 +1,5 @@
-"""A server restarted on the same data directory serves everything it stored before."""
+"""A server restarted on the same data directory (and database) serves everything it stored before, on each
+store backend."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ from .conftest import material_json, start_server
 from .test_meshes import mesh_file, upload
 
 
-def test_restart_serves_everything_stored_before(tmp_path: pytest.TempPathFactory) -> None:
-    live = start_server(tmp_path / "data", workers="1")
+def test_restart_serves_everything_stored_before(store_env, tmp_path: pytest.TempPathFactory) -> None:
+    environment = store_env(tmp_path / "data")
+    live = start_server(tmp_path / "data", environment, workers="1")
     try:
         documents = [material_json(preset, name=f"kept {preset}") for preset in ("velvet", "star", "silk")]
         ids = [live.client.post("/api/materials", json=document).json()["id"] for document in documents]
@@ -17,6 +19,7 @@ def test_restart_serves_everything_stored_before(tmp_path: pytest.TempPathFactor
         thumbnail = live.client.get(f"/api/materials/{ids[0]}/thumbnail.png?size=32").content
         mesh_id = upload(live, "ball.off", mesh_file("off")).json()["id"]
         packed = live.client.get(f"/api/meshes/{mesh_id}?attributes=normal").content
+        assert (tmp_path / "data" / "store.sqlite3").exists() == (not environment)  # the backend asked for
         live.restart()
         assert live.client.get(f"/api/meshes/{mesh_id}?attributes=normal").content == packed
         assert live.client.get(f"/api/meshes/{mesh_id}").status_code == 200  # not cached: parsed from the store

@@ -91,6 +91,25 @@ def test_created_is_strictly_increasing_across_concurrent_writers(store: Store) 
     assert [m["id"] for m in half] == [m["id"] for m in listed[30:]]
 
 
+def test_a_write_committed_later_sorts_newer(store: Store) -> None:
+    """A writer that computes its `created` while another's transaction is open must not commit a key
+    older than the one the other commits later (a gallery reader between the two commits would page
+    past it): writers are serialised, so the second waits and sorts newer."""
+    other = material_json("star", name="committed second")
+    other_id = parse_material(other).content_id()
+    writer = threading.Thread(target=store.put_material, args=(other_id, other))
+    with store.db.write() as db:
+        db.execute("INSERT INTO materials (id, document, created, parent) VALUES (?, '{}', ?, NULL)",
+                   ("a" * 32, time.time() - 3600))  # an open write with an older clock
+        writer.start()
+        writer.join(timeout=3)  # bounded: a serialised writer is still waiting for the lock here
+        finished_first = not writer.is_alive()
+    writer.join()
+    created = {m["id"]: m["created"] for m in store.materials_page(None, 10)}
+    assert not finished_first, "a second writer committed while another write transaction was open"
+    assert created[other_id] > created["a" * 32]
+
+
 def test_a_new_material_sorts_first_even_when_the_clock_stepped_back(store: Store) -> None:
     first = put(store, "written before the step")
     with store.db.write() as db:
