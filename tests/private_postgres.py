@@ -70,10 +70,30 @@ class PostgresInstance:
                 return self.url(name)
             connection.execute(f'CREATE DATABASE "{name}" STRATEGY = FILE_COPY')  # copies the tiny template at once
         if upgrade:
-            done = subprocess.run([sys.executable, "-m", "ndfshade_core.cli", "db", "upgrade"], capture_output=True,
-                                  text=True, env={**os.environ, "NDFSHADE_DATABASE_URL": self.url(name)})
-            assert done.returncode == 0, done.stderr
+            self._upgrade(name)
         return self.url(name)
+
+    def _upgrade(self, name: str) -> None:
+        """`ndfshade db upgrade` on database `name`, as a deployment runs it."""
+        done = subprocess.run([sys.executable, "-m", "ndfshade_core.cli", "db", "upgrade"], capture_output=True,
+                              text=True, env={**os.environ, "NDFSHADE_DATABASE_URL": self.url(name)})
+        assert done.returncode == 0, done.stderr
+
+    def database_on_disk(self, name: str, directory: Path) -> str:
+        """The URL of a new upgraded database `name` whose tables live in `directory` (a tablespace)."""
+        if self._as_user:
+            shutil.chown(directory, "nobody")
+        with psycopg.connect(self.url(), autocommit=True) as connection:
+            connection.execute(f"CREATE TABLESPACE \"{name}\" LOCATION '{directory}'")
+            connection.execute(f'CREATE DATABASE "{name}" TABLESPACE "{name}" STRATEGY = FILE_COPY')
+        self._upgrade(name)
+        return self.url(name)
+
+    def drop(self, name: str) -> None:
+        """Drop database `name` and the tablespace of that name, if there are."""
+        with psycopg.connect(self.url(), autocommit=True) as connection:
+            connection.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+            connection.execute(f'DROP TABLESPACE IF EXISTS "{name}"')
 
     def stop(self) -> None:
         try:

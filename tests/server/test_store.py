@@ -1,20 +1,25 @@
 """The store on each backend (SQLite, and a private PostgreSQL): exact round trips, "already there",
 first parent kept, `created` strictly increasing under concurrent writers and a clock stepped back;
-and on PostgreSQL the schema moved only by `ndfshade db upgrade`, with one-line CLI errors."""
+and on PostgreSQL the schema moved only by `ndfshade db upgrade`, one-line CLI errors, and a full disk
+refused whole as `StoreFull`."""
 
 from __future__ import annotations
 
+import base64
 import os
+import shutil
 import subprocess
 import sys
 import threading
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from ndfshade_core.material import parse_material
-from ndfshade_server.store import Store, StoreUnavailable
+from ndfshade_core.imageio import encode_png8
+from ndfshade_core.material import DATA_URI_PREFIX, parse_material
+from ndfshade_server.store import Store, StoreFull, StoreUnavailable
 from ndfshade_server.store_postgres import MIGRATIONS as PG_MIGRATIONS
 
 from .conftest import material_json
@@ -151,3 +156,39 @@ def test_a_bad_or_unreachable_database_is_a_one_line_cli_error(url: str, command
     assert done.returncode != 0
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"ndfshade {command[0]}: error:"), done.stderr
+
+
+def test_a_full_disk_on_postgres_is_store_full_and_nothing_is_stored(postgres, tmp_path: Path) -> None:
+    """The database's tables on a 16 MiB tmpfs (a tablespace; the WAL stays on the big disk, where running
+    out would stop PostgreSQL rather than fail one write): a write that cannot extend a table is
+    `StoreFull`, rolled back whole, and the same write succeeds once there is room."""
+    mount_point = postgres.directory / "small"  # where the server's user can reach it
+    mount_point.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount_point)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        message = f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}"
+        if os.environ.get("CI") or os.geteuid() == 0:
+            pytest.fail(message)
+        pytest.skip(message)
+    try:
+        url = postgres.database_on_disk("disk_full", mount_point)
+        store = Store(tmp_path, url)
+        filler = mount_point / "filler"
+        with open(filler, "wb") as stream:  # leave less room than the material's image needs
+            while shutil.disk_usage(mount_point).free > 256 * 1024:
+                stream.write(b"\0" * 64 * 1024)
+        document = {**material_json(name="too big"), "diffuse_texture": DATA_URI_PREFIX
+                    + base64.b64encode(encode_png8(np.random.default_rng(1).integers(0, 256, (600, 600, 3),
+                                                                     dtype=np.uint8))).decode()}  # ≈ 1 MiB of noise
+        with pytest.raises(StoreFull):
+            store.put_material("c" * 32, document)
+        assert store.counts() == {"materials": 0, "meshes": 0, "blobs": 0} and not store.has_material("c" * 32)
+        filler.unlink()
+        assert store.put_material("c" * 32, document) is True
+        assert store.material_json("c" * 32) == document
+        store.close()
+    finally:
+        postgres.drop("disk_full")
+        subprocess.run(["umount", "-l", str(mount_point)], check=False)
+        mount_point.rmdir()
