@@ -1,11 +1,10 @@
 """Schema migrations: a store written by the first schema (no version, no lineage) opens in place,
-keeps every material and image, and gains the gallery's ordering and remix lineage; and that
-ordering survives a clock that steps back."""
+keeps every material and image, and gains the gallery's ordering and remix lineage (a clock that
+steps back is tested on both backends in test_store.py)."""
 
 from __future__ import annotations
 
 import sqlite3
-import time
 from pathlib import Path
 
 import pytest
@@ -74,15 +73,3 @@ def test_a_store_from_a_newer_ndfshade_is_refused_untouched(tmp_path: Path) -> N
         Store(tmp_path)
     columns = [row[1] for row in sqlite3.connect(tmp_path / "store.sqlite3").execute("PRAGMA table_info(materials)")]
     assert "parent" not in columns
-
-
-def test_a_new_material_sorts_first_even_when_the_clock_stepped_back(tmp_path: Path) -> None:
-    store = Store(tmp_path)
-    store.put_material("a" * 32, material_json(name="written before the step"))
-    db = sqlite3.connect(tmp_path / "store.sqlite3")
-    db.execute("UPDATE materials SET created = ?", (time.time() + 3600,))  # as if the clock then went back an hour
-    db.commit()
-    db.close()
-    store.put_material("b" * 32, material_json(name="written after the step"))
-    newest, older = store.materials_page(None, 2)
-    assert (newest["id"], older["id"]) == ("b" * 32, "a" * 32) and newest["created"] > older["created"]
