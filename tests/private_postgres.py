@@ -9,6 +9,7 @@ the schema by `ndfshade db upgrade`, the command a deployment runs.
 from __future__ import annotations
 
 import glob
+import hashlib
 import os
 import shutil
 import socket
@@ -104,6 +105,4 @@ class PostgresInstance:
 
 def database_name(path: Path) -> str:
     """A database name for a test's data directory (unique per directory, within PostgreSQL's 63 bytes)."""
-    import hashlib
-
     return "t" + hashlib.sha256(str(path).encode()).hexdigest()[:40]
