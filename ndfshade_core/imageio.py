@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import png
 from PIL import Image
+from PIL.PngImagePlugin import PngInfo
 
 from .errors import InputError
 
@@ -34,10 +35,13 @@ def decode_jpeg(data: bytes, max_pixels: int, field: str) -> np.ndarray:
     return rgb.astype(np.float64) / 255.0
 
 
-def encode_png8(rgb8: np.ndarray) -> bytes:
-    """PNG bytes of an H×W×3 (or ×4) uint8 image."""
+def encode_png8(rgb8: np.ndarray, text: dict[str, str] | None = None) -> bytes:
+    """PNG bytes of an H×W×3 (or ×4) uint8 image, with `text` as iTXt chunks (UTF-8)."""
     buffer = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(rgb8)).save(buffer, format="PNG")
+    info = PngInfo()
+    for key, value in (text or {}).items():
+        info.add_itxt(key, value)
+    Image.fromarray(np.ascontiguousarray(rgb8)).save(buffer, format="PNG", pnginfo=info)
     return buffer.getvalue()
 
 

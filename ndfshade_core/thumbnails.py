@@ -1,6 +1,8 @@
 """Material thumbnails: one fixed, flattering scene per builtin mesh, rendered on the warm GL
 renderer of the calling thread/process (the server's workers call `render_thumbnail`).
-An uploaded mesh gets the sphere's lights and a camera framing its bounding sphere.
+An uploaded mesh gets the sphere's lights and a camera framing its bounding sphere. The default
+tier is `auto` (`ndfshade_core/auto.py`) at `THUMBNAIL_BUDGET_DB`; its choice is written into
+the PNG as an iTXt chunk (`TIER_CHUNK`), so a cached thumbnail still says which tier drew it.
 """
 
 from __future__ import annotations
@@ -29,7 +31,10 @@ THUMBNAIL_LIGHTS = (Light(vector=(1.0, 1.2, 1.4), intensity=2.5),
                     Light(vector=(-0.6, 0.7, -1.2), intensity=1.5))
 THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
 SIZE_RANGE = (16, 2048)
-THUMBNAIL_TIERS = ("ndf", "vertex", "pixel", "reference")
+THUMBNAIL_TIERS = ("auto", "ndf", "vertex", "pixel", "reference")
+DEFAULT_THUMBNAIL_TIER = "auto"
+THUMBNAIL_BUDGET_DB = 40.0            # the editor's auto budget (static/js/ui/trade-panel.js AUTO_BUDGET_DB)
+TIER_CHUNK = "ndfshade:tier"          # iTXt key of an auto thumbnail: "auto: <tier> (<reason>)"
 FRAMING_DIRECTION = (0.0, 0.3, 1.0)   # an uploaded mesh is seen from the front, a little above
 FRAMING_FOV_DEG = 30.0
 FRAMING_MARGIN = 1.08
@@ -62,10 +67,11 @@ def thumbnail_mesh(mesh: str) -> MeshData:
     return THUMBNAIL_MESHES[mesh][0].build()
 
 
-def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = "pixel",
+def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = DEFAULT_THUMBNAIL_TIER,
                      tone_map: str = DEFAULT_TONE_MAP, uploaded: MeshData | None = None) -> bytes:
     """An 8-bit sRGB PNG of `material` on the thumbnail scene, or on `uploaded` (`mesh` is then its
-    id), through the display pass."""
+    id), through the display pass; tier `auto` renders in `auto.choose_tier`'s tier for this scene and
+    names it in the PNG's `TIER_CHUNK`."""
     from .render import RenderOptions, render
     from .render.gl_display import display_pixels
 
@@ -77,5 +83,12 @@ def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", 
     else:
         scene = replace(thumbnail_scene(size), mesh=MeshSpec(builtin=None, parameters=(), mesh_id=mesh),
                         camera=framing_camera(uploaded))
-    image = render(scene, material, RenderOptions(tier=tier), thumbnail_mesh(mesh) if uploaded is None else uploaded)
-    return encode_png8(display_pixels(image, scene.exposure, tone_map))
+    built = thumbnail_mesh(mesh) if uploaded is None else uploaded
+    text = {}
+    if tier == "auto":
+        from .auto import choose_tier
+
+        choice = choose_tier(scene, material, THUMBNAIL_BUDGET_DB, built)
+        tier, text = choice.tier, {TIER_CHUNK: f"auto: {choice.tier} ({choice.reason})"}
+    image = render(scene, material, RenderOptions(tier=tier), built)
+    return encode_png8(display_pixels(image, scene.exposure, tone_map), text)

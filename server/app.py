@@ -27,7 +27,7 @@ from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 from ndfshade_core.scene import parse_scene
 from ndfshade_core.shading import TIERS
 from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
-from ndfshade_core.thumbnails import THUMBNAIL_MESHES
+from ndfshade_core.thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
 
 from . import errors, httpcache, page, requests
 from .bodies import BodyGate
@@ -40,7 +40,7 @@ from .jobs import nested
 from .jsonbody import parse_json
 from .limits import Limits
 from .middleware import HeadAsGet, SecurityHeaders
-from .schemas import FIT_REQUEST_SCHEMA, MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
+from .schemas import AUTO_REQUEST_SCHEMA, FIT_REQUEST_SCHEMA, MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
 from .store import Store, StoreFull
 from .workers import WorkerPool
 
@@ -56,6 +56,7 @@ ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0
                                     description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
                                                 "uploaded mesh")]
 GLTier = Literal[GL_TIERS]  # type: ignore[valid-type]
+ThumbnailTier = Literal[("auto", *GL_TIERS)]  # type: ignore[valid-type]
 ToneMap = Literal[TONE_MAPS]  # type: ignore[valid-type]
 Attributes = Annotated[str, Query(description="comma list of extra vertex attributes: normal, uv, tangent "
                                               "(position and indices always)")]
@@ -234,16 +235,20 @@ def create_app(config: ServerConfig) -> FastAPI:
              responses={200: _PNG, **responses(400, 404, 503, 504), **_NOT_MODIFIED})
     async def get_thumbnail(material_id: ContentId, request: Request,
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
-                            mesh: ThumbnailMesh = "sphere", tier: GLTier = "pixel",
+                            mesh: ThumbnailMesh = "sphere", tier: ThumbnailTier = DEFAULT_THUMBNAIL_TIER,
                             tone_map: ToneMap = DEFAULT_TONE_MAP) -> Response:
-        """A PNG of the material on a builtin or uploaded mesh, rendered by a GL worker, cached on disk."""
+        """A PNG of the material on a builtin or uploaded mesh, rendered by a GL worker, cached on disk.
+
+        The default tier `auto` is keyed as ``auto@<budget>``: its choice is a function of the key, and
+        the PNG names it (iTXt ``ndfshade:tier``)."""
         async def make() -> bytes:
             uploaded = None if mesh in THUMBNAIL_MESHES else await stored_mesh(mesh, "mesh")
             return await job("render", "thumbnail", material=await stored_material(material_id), size=size,
                              mesh=mesh, tier=tier, max_pixels=limits.image_pixels, tone_map=tone_map,
                              mesh_file=uploaded)
 
-        key = ("thumbnail", CACHE_VERSION, material_id, size, mesh, tier, tone_map)
+        keyed_tier = f"auto@{THUMBNAIL_BUDGET_DB:g}" if tier == "auto" else tier
+        key = ("thumbnail", CACHE_VERSION, material_id, size, mesh, keyed_tier, tone_map)
         tag = etag(*key)
         if await unchanged(request, tag, store.has_material, material_id):
             return not_modified(tag)
@@ -350,6 +355,23 @@ def create_app(config: ServerConfig) -> FastAPI:
         head = canonical_json(header)
         return Response(len(head).to_bytes(4, "little") + head + result["pixels"],
                         media_type="application/octet-stream")
+
+    @app.post("/api/auto", tags=["render"], responses=responses(400, 404, 413, 415, 503, 504),
+              openapi_extra={"requestBody": {"required": True,
+                                             "content": {"application/json": {"schema": AUTO_REQUEST_SCHEMA}}}})
+    async def post_auto(request: Request) -> JSONResponse:
+        """The auto tier's decision for a scene, without the render: the cheapest GL tier meeting
+        `budget_db`, every tier's predicted PSNR, the measured PSNR where confirmed, and why."""
+        obj = parse_json(await request.body(), limits)
+        options = requests.auto_options(obj)
+        scene = nested("scene", parse_scene, obj["scene"])
+        if scene.width * scene.height > limits.render_pixels:
+            raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
+                             "pixels", "scene.width")
+        requests.check_material_size(obj["material"], limits, "material.")
+        uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
+        return JSONResponse(await job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
+                                      max_pixels=limits.image_pixels, mesh_file=uploaded, **options))
 
     @app.post("/api/fit", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
               openapi_extra={"requestBody": {"required": True,

@@ -116,6 +116,22 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
             "auto": None if choice is None else choice.to_json(), "pixels": pixels.tobytes()}
 
 
+def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixels: int,
+         mesh_file: dict | None = None) -> dict:
+    """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`) and the time it took, without rendering the image."""
+    from ndfshade_core.auto import choose_tier
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.render import RenderOptions
+    from ndfshade_core.scene import parse_scene
+
+    parsed_scene = nested("scene", parse_scene, scene)
+    parsed_material = nested("material", parse_material, material, None, max_pixels)
+    mesh = parsed_scene.mesh.build() if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    began = time.perf_counter()
+    choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s))
+    return choice.to_json() | {"decide_ms": round((time.perf_counter() - began) * 1000.0, 3)}
+
+
 def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
     """Run a core parser on one part of a request, naming fields from the request's top."""
     try:
@@ -163,5 +179,5 @@ def fit(material: dict, max_pixels: int) -> dict:
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
                "pack_builtin": pack_builtin},
-    "render": {"thumbnail": thumbnail, "render": render, "fit": fit},
+    "render": {"thumbnail": thumbnail, "render": render, "fit": fit, "auto": auto},
 }

@@ -73,7 +73,7 @@ def editor_page(template: str, base_url: str, material_id: str | None = None,
     boot: dict[str, Any] = {"material_id": material_id}
     if material_id is not None and material is not None:
         name = str(material.get("name") or "untitled")
-        image = f"{base}/api/materials/{material_id}/thumbnail.png?size={THUMBNAIL_SIZE}&mesh=sphere&tier=pixel"
+        image = f"{base}/api/materials/{material_id}/thumbnail.png?size={THUMBNAIL_SIZE}&mesh=sphere&tier=auto"
         meta = {
             "og:type": "website",
             "og:site_name": "ndfshade",

@@ -29,7 +29,7 @@ IMAGE_URI_PREFIXES = (DATA_URI_PREFIX, JPEG_URI_PREFIX)
 def body_rules(limits: Limits) -> dict[str, BodyRule]:
     """The routes that read a request body: byte limit and accepted media types (`bodies.BodyGate`)."""
     json_body = BodyRule(limits.json_bytes, ("application/json",))
-    return {"/api/materials": json_body, "/api/render": json_body, "/api/fit": json_body,
+    return {"/api/materials": json_body, "/api/render": json_body, "/api/fit": json_body, "/api/auto": json_body,
             "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",))}
 
 
@@ -66,6 +66,13 @@ def render_options(obj: Any) -> dict[str, Any]:
     if tier == "auto":
         fields["budget_db"] = read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0)
     return fields
+
+
+def auto_options(obj: Any) -> dict[str, Any]:
+    """The top level of an auto-tier decision request: budget and clamp S (scene/material checked later)."""
+    require_object(obj, "", {"scene", "material", "budget_db", "clamp_s"}, required={"scene", "material"})
+    return {"budget_db": read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0),
+            "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s")}
 
 
 def mesh_upload(parts: list[tuple[str | None, bytes]], fields: Mapping[str, str | None]) -> MeshUpload:

@@ -75,6 +75,21 @@ FIT_REQUEST_SCHEMA = {
     "properties": {"material": MATERIAL_SCHEMA},
 }
 
+AUTO_REQUEST_SCHEMA = {
+    "type": "object",
+    "example": {"scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
+                "material": EXAMPLE_MATERIAL, "budget_db": 40},
+    "required": ["scene", "material"],
+    "additionalProperties": False,
+    "properties": {
+        "scene": SCENE_SCHEMA,
+        "material": MATERIAL_SCHEMA,
+        "clamp_s": {"type": "boolean"},
+        "budget_db": {"type": "number", "minimum": 0, "maximum": 1000,
+                      "description": "the PSNR (dB) against the reference to meet; default 40"},
+    },
+}
+
 RENDER_REQUEST_SCHEMA = {
     "type": "object",
     "example": {"scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},

@@ -12,7 +12,7 @@ from ..errors import InputError
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `thumbnails` subcommand."""
-    from ..thumbnails import THUMBNAIL_MESHES
+    from ..thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_MESHES, THUMBNAIL_TIERS
 
     parser = subparsers.add_parser("thumbnails", help="render material thumbnails",
                                    description="Render a PNG thumbnail of each material (OUT/<name>.png).")
@@ -20,8 +20,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--out", required=True, help="output folder (created if missing)")
     parser.add_argument("--size", type=int, default=256, help="width and height in pixels (default: 256)")
     parser.add_argument("--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES), help="builtin mesh (default: sphere)")
-    parser.add_argument("--tier", default="pixel", choices=("ndf", "vertex", "pixel", "reference"),
-                        help="speed/accuracy tier (default: pixel)")
+    parser.add_argument("--tier", default=DEFAULT_THUMBNAIL_TIER, choices=THUMBNAIL_TIERS,
+                        help="speed/accuracy tier (default: auto, the cheapest GL tier within 40 dB of the reference)")
     parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
                         help="display transform (default: neutral)")
     parser.set_defaults(run=run)

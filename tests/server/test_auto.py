@@ -1,0 +1,60 @@
+"""Against a live server: POST /api/auto (the editor's decision) and `auto` as the thumbnails' default tier."""
+
+from __future__ import annotations
+
+import io
+import re
+
+import numpy as np
+from PIL import Image
+
+from ndfshade_core.auto import choose_tier
+from ndfshade_core.material import parse_material
+from ndfshade_core.scene import parse_scene
+from ndfshade_core.thumbnails import TIER_CHUNK
+
+from .conftest import LiveServer, material_json
+
+SCENE = {"width": 48, "height": 40, "mesh": {"builtin": "sphere", "subdivisions": 2},
+         "lights": [{"type": "directional", "direction": [1, 1, 1], "intensity": 3.0}],
+         "camera": {"eye": [0, 0.5, 4], "target": [0, 0, 0], "up": [0, 1, 0], "yfov_deg": 30}}
+
+
+def test_auto_decides_as_the_core_does_and_names_bad_fields(server: LiveServer) -> None:
+    material = material_json("ggx", kd=(0.2, 0.1, 0.1))
+    answer = server.client.post("/api/auto", json={"scene": SCENE, "material": material, "budget_db": 45})
+    assert answer.status_code == 200, answer.text
+    decided = answer.json()
+    expected = choose_tier(parse_scene(SCENE), parse_material(material), 45.0).to_json()
+    assert {k: decided[k] for k in expected} == expected
+    assert decided["decide_ms"] > 0
+    for body, field in (({"budget_db": -1}, "budget_db"), ({"budget_db": "loud"}, "budget_db"),
+                        ({"clamp_s": "yes"}, "clamp_s"), ({"tier": "pixel"}, "tier")):
+        refused = server.client.post("/api/auto", json={"scene": SCENE, "material": material, **body})
+        assert refused.status_code == 400 and refused.json()["field"] == field, refused.text
+    bad_scene = server.client.post("/api/auto", json={"scene": {**SCENE, "width": -3}, "material": material})
+    assert bad_scene.status_code == 400 and bad_scene.json()["field"].startswith("scene."), bad_scene.text
+    assert server.client.get("/healthz").status_code == 200
+
+
+def _tier_text(png: bytes) -> str | None:
+    return Image.open(io.BytesIO(png)).text.get(TIER_CHUNK)
+
+
+def test_thumbnails_default_to_auto_and_name_its_choice(server: LiveServer) -> None:
+    material_id = server.client.post("/api/materials", json=material_json("ggx", kd=(0.1, 0.1, 0.2))).json()["id"]
+    base = f"/api/materials/{material_id}/thumbnail.png?size=96"
+    default = server.client.get(base)
+    assert default.status_code == 200, default.text
+    text = _tier_text(default.content)
+    assert text is not None, "the default thumbnail does not say it was drawn by the auto tier"
+    chosen = re.match(r"auto: (ndf|vertex|pixel) \(", text).group(1)
+    # One cache entry for the default and tier=auto; another for the tier it resolved to.
+    explicit = server.client.get(base + "&tier=auto")
+    assert explicit.headers["etag"] == default.headers["etag"] and explicit.content == default.content
+    resolved = server.client.get(base + f"&tier={chosen}")
+    assert resolved.headers["etag"] != default.headers["etag"] and _tier_text(resolved.content) is None
+    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(default.content))),
+                                  np.asarray(Image.open(io.BytesIO(resolved.content))))
+    page = server.client.get(f"/m/{material_id}").text
+    assert f"/api/materials/{material_id}/thumbnail.png?size=" in page and "&amp;tier=auto" in page
