@@ -80,6 +80,16 @@ export async function fetchMaterial(id) {
   return (await request(`/api/materials/${encodeURIComponent(id)}`)).json();
 }
 
+/** The server's auto-tier decision for a scene (POST /api/auto): { tier, budget_db, predicted_db, measured_db, reason, decide_ms }. */
+export async function decideTier(body) {
+  return (await request("/api/auto", jsonInit(body))).json();
+}
+
+/** Analytic GGX and Beckmann fits of a material's NDF (POST /api/fit): { fits: [{ model, alpha_x, alpha_y, rotation_deg, relative_l2, render_psnr_db }] }. */
+export async function fitMaterial(material) {
+  return (await request("/api/fit", jsonInit({ material }))).json();
+}
+
 /** A float render by the server: { width, height, tier, renderMs, variant, auto, pixels } (auto: tier "auto"'s choice). */
 export async function renderOnServer(body) {
   return parseImage(await (await request("/api/render", jsonInit(body))).arrayBuffer());

@@ -21,7 +21,8 @@ export function installTestHook(editor) {
         if (editor.meshLoad) await editor.meshLoad.promise;
         await nextFrame();
         await nextFrame();
-        if (!editor.meshLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh) return editor.frameCount;
+        if (editor.autoTier.pending) await editor.autoTier.decide();  // no waiting out the pause: decide now
+        if (!editor.meshLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh && !editor.autoTier.pending) return editor.frameCount;
       }
       throw new Error("editor did not become idle");
     },
@@ -59,7 +60,7 @@ export function installTestHook(editor) {
     loadPreset: (name, params) => editor.loadPreset(name, params),
     /** Float32 H×W×4 linear RGB + coverage of the current view (row 0 top), base64; `full`: no term eliminated. */
     renderFloat(width, height, tier, full = false) {
-      const pixels = editor.renderFloat(width, height, tier ?? editor.render.tier, full);
+      const pixels = editor.renderFloat(width, height, tier ?? editor.tier(), full);
       return toBase64(new Uint8Array(pixels.buffer));
     },
     /** The canvas's displayed 8-bit RGBA pixels (row 0 top), base64; draws a frame first. */
@@ -84,6 +85,11 @@ export function installTestHook(editor) {
     /** Save the draft now; resolves when it is stored (pending debounced saves included). */
     saveNow: () => editor.saveDraft(),
     measureTiers: () => measureTiers(editor),
+    /** The analysis panel's last lobe result ({ anglesDeg, incidence, perpendicular, fit }) and fit answer ({ key, fits | error }). */
+    analysis: () => structuredClone({ lobe: editor.analysisPanel.lobe, fits: editor.analysisPanel.fits }),
+    /** The auto tier's state: its choice (server JSON), the tier drawn, decisions asked for, whether one is pending. */
+    autoTier: () => structuredClone({ choice: editor.autoTier.choice, tier: editor.tier(), requests: editor.autoTier.requests,
+      pending: editor.autoTier.pending, error: editor.autoTier.error }),
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
     /** Median ms of a whole editor frame (the tier drawn straight to the canvas), each waited for. */

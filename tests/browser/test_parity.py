@@ -70,7 +70,7 @@ def test_browser_matches_server_in_every_tier(editor, server_url, setup, tmp_pat
         editor.set_state({"scene": {"lights": [
             {"type": "directional", "vector": [1, 1, 1], "color": [1, 0.9, 0.8], "intensity": 2},
             {"type": "directional", "vector": [-1, 0.2, 0.5], "color": [0.3, 0.5, 1], "intensity": 1.5}]},
-            "view": {"yaw": 0.4, "pitch": 0.3}, "render": {"vertexNdfCoords": True, "clampS": True}})
+            "view": {"yaw": 0.4, "pitch": 0.3}, "render": {"tier": "pixel", "vertexNdfCoords": True, "clampS": True}})
         assert editor.state()["variant"]["anisotropic"] is False
     results = {}
     for tier in ("ndf", "vertex", "pixel"):

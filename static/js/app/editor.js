@@ -23,6 +23,7 @@ import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, imageType, materialF
 import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
 import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId } from "./drafts.js";
 import { ndfWarnings } from "./ndf-warnings.js";
+import { AutoTier } from "./auto-tier.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
@@ -67,6 +68,7 @@ export class Editor {
     this.savesHeld = false;  // true while a draft is being opened: the state is not yet that draft's
     this.meshesWithoutUv = new Set();
     this.failedLoadKey = null;
+    this.autoTier = new AutoTier(this);
   }
 
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
@@ -87,18 +89,21 @@ export class Editor {
     return viewCamera(this.view ?? framingView({ centre: [0, 0, 0], radius: 1 }));
   }
 
+  /** The GL tier the view draws: the render tier, or what `auto` chose for this scene (app/auto-tier.js). */
+  tier() { return this.render.tier === "auto" ? this.autoTier.tier() : this.render.tier; }
+
   /** The shader variant the current state needs (tier override for the trade panel/tests). */
-  variant(tier = this.render.tier) { return this.selection(tier).variant; }
+  variant(tier = this.tier()) { return this.selection(tier).variant; }
 
   /** `fullVariant` less the terms that are exact no-ops here: { variant, lights, reasons } (gl/variant.js `eliminate`). */
-  selection(tier = this.render.tier) {
+  selection(tier = this.tier()) {
     const { ka, kd, ks, f0 } = this.params;
     const radiances = this.scene.lights.map((l) => l.color.map((c) => c * l.intensity));
     return eliminate(this.fullVariant(tier), { ka, kd, ks, f0, radiances });
   }
 
   /** The variant of the current switches with every term and light kept. */
-  fullVariant(tier = this.render.tier) {
+  fullVariant(tier = this.tier()) {
     return makeVariant({
       tier,
       lights: this.scene.lights.length,
@@ -188,7 +193,8 @@ export class Editor {
     this.frameCount += 1;
     this.drawnNdfVersion = this.uploadedNdfVersion;
     const ms = this.timer.lastMs;
-    byId("frame-time").textContent = ms === null ? `${width}×${height}` : `${width}×${height} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${spec.variant.tier}`;
+    byId("frame-time").textContent = ms === null ? `${width}×${height}` : `${width}×${height} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${this.render.tier === "auto" ? "auto → " : ""}${spec.variant.tier}`;
+    byId("auto-choice").textContent = this.render.tier === "auto" ? this.autoTier.describe() : "";
     this.listeners.forEach((fn) => fn(this));
   }
 
@@ -196,7 +202,7 @@ export class Editor {
    * Render the current state into a fresh float target and read it back (row 0 top); with
    * `full`, in the variant that keeps every term and light (for comparing eliminations).
    */
-  renderFloat(width, height, tier = this.render.tier, full = false) {
+  renderFloat(width, height, tier = this.tier(), full = false) {
     this.updateNdf();
     const target = createFloatTarget(this.gl, width, height);
     const spec = this.frameSpec(tier);

@@ -49,7 +49,7 @@ export function framingView(bounds, yfovDeg = 30, aspect = 1) {
   return { target: [...bounds.centre], distance: (4 * bounds.radius * Math.sin(half)) / Math.sin(narrowest), yaw: 0, pitch: 0, yfovDeg };
 }
 
-export const defaultRender = () => ({ tier: "pixel", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0] });
+export const defaultRender = () => ({ tier: "auto", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0] });
 
 /** The camera of a view: { eye, target, up, yfovDeg }. */
 export function viewCamera(view) {
@@ -92,7 +92,7 @@ export function checkViewState({ scene, view, render }) {
   if (!(typeof mesh.id === "string" || mesh.builtin in BUILTIN_MESHES)) throw new Error("scene.mesh: unknown mesh");
   if (!isVec3(scene.background) || !Number.isFinite(scene.exposure)) throw new Error("scene: background/exposure malformed");
   if (!view || !isVec3(view.target) || ![view.distance, view.yaw, view.pitch, view.yfovDeg].every(Number.isFinite)) throw new Error("view is malformed");
-  if (!render || !["ndf", "vertex", "pixel"].includes(render.tier)) throw new Error("render.tier is unknown");
+  if (!render || !["auto", "ndf", "vertex", "pixel"].includes(render.tier)) throw new Error("render.tier is unknown");
   const toneMap = TONE_MAPS.includes(render.toneMap) ? render.toneMap : TONE_MAPS[0];  // older links have none
   return { scene, view, render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap } };
 }

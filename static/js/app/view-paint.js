@@ -82,7 +82,7 @@ export class ViewPaint {
     const { width, height } = this.canvas;
     const light = this.lightIndex();
     const key = JSON.stringify([width, height, light, editor.camera(), editor.scene.lights, editor.params.tangentAxis,
-      editor.params.tangentSource, editor.render.tier, editor.render.vertexNdfCoords]);
+      editor.params.tangentSource, editor.tier(), editor.render.vertexNdfCoords]);
     if (this.coords?.key === key && this.coords.mesh === editor.renderer.mesh) return this.coords;
     const target = createFloatTarget(editor.gl, width, height);
     try {

@@ -1,8 +1,9 @@
 /**
  * The trade panel: for the current scene, each tier's frame time on this device beside its
  * error against the server's float64 reference of the same view, so the user sees what
- * speed costs in accuracy for *their* mesh and material, and which terms the view's shader
- * leaves out because they are exact no-ops for this scene.
+ * speed costs in accuracy for *their* mesh and material; which tier `auto` chose for the scene
+ * (app/auto-tier.js) with its predicted and, once measured, actual error and what the next-better
+ * tier costs; and which terms the view's shader leaves out because they are exact no-ops here.
  */
 
 import { byId, el, fmt } from "./dom.js";
@@ -11,9 +12,7 @@ import { timeFrames, timeFramesGpu } from "../gl/timer.js";
 import { TIERS } from "../gl/variant.js";
 import { displayValues, meanAbsRgb, psnr } from "../colour.js";
 import { renderOnServer } from "../api.js";
-
-const ERROR_SIDE = 160;
-export const AUTO_BUDGET_DB = 40;
+import { choiceError } from "../app/auto-tier.js";
 
 /** Measure every tier: { tier, ms, psnr, meanAbs } rows plus the sizes used. */
 export async function measureTiers(editor) {
@@ -34,9 +33,7 @@ export async function measureTiers(editor) {
   } finally {
     target.dispose();
   }
-  const k = ERROR_SIDE / Math.max(width, height);
-  const ew = Math.max(8, Math.round(width * k));
-  const eh = Math.max(8, Math.round(height * k));
+  const [ew, eh] = editor.autoTier.size();  // the view auto decides on
   const reference = await renderOnServer({
     scene: editor.sceneJson(ew, eh), material: await editor.materialJson(), tier: "reference",
     clamp_s: editor.render.clampS, vertex_ndf_coords: false,
@@ -46,12 +43,10 @@ export async function measureTiers(editor) {
     const pixels = editor.renderFloat(ew, eh, tier);
     return { tier, ms: times[tier], psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay), meanAbs: meanAbsRgb(pixels, reference.pixels) };
   });
-  // The server's auto tier (ndfshade_core/auto.py) for the same view: its choice and prediction.
-  const auto = (await renderOnServer({
-    scene: editor.sceneJson(ew, eh), material: await editor.materialJson(), tier: "auto", budget_db: AUTO_BUDGET_DB,
-    clamp_s: editor.render.clampS, vertex_ndf_coords: false,
-  })).auto;
-  return { rows, auto, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
+  // auto's decision for this very view (ndfshade_core/auto.py), the one the editor draws with
+  const key = editor.autoTier.key();
+  const auto = await editor.autoTier.current();
+  return { rows, auto, key, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
 }
 
 export class TradePanel {
@@ -60,7 +55,9 @@ export class TradePanel {
     this.button = byId("measure");
     this.button.addEventListener("click", () => this.measure());
     this.explained = null;
+    this.measured = null;
     editor.onFrame(() => this.explain());
+    window.addEventListener("ndfshade-auto-decided", () => this.showAuto());
   }
 
   /** List why the current view's variant left terms out (gl/variant.js `eliminate`), when that changes. */
@@ -89,7 +86,16 @@ export class TradePanel {
     }
   }
 
-  show({ rows, auto }) {
+  show(result) {
+    this.measured = result;
+    this.showAuto();
+  }
+
+  /** The table and the auto line: auto's current choice marked; times and measured errors while they are of this scene. */
+  showAuto() {
+    const auto = this.editor.autoTier.choice;
+    const fresh = this.measured && this.measured.key === this.editor.autoTier.decidedKey;
+    const rows = fresh ? this.measured.rows : [];
     byId("trade-table").tBodies[0].replaceChildren(...rows.map((row) => {
       const tr = el("tr");
       const chosen = auto && auto.tier === row.tier;
@@ -98,8 +104,16 @@ export class TradePanel {
         el("td", {}, Number.isFinite(row.psnr) ? `${fmt(row.psnr, 3)} dB` : "exact"), el("td", {}, fmt(row.meanAbs, 3)));
       return tr;
     }));
-    byId("auto-explain").textContent = auto ? autoSummary(auto, rows) : "";
+    byId("auto-explain").textContent = !auto ? "" : fresh ? autoSummary(auto, rows) : autoPrediction(auto);
   }
+}
+
+/** auto's choice before it is measured here: the predicted (or confirmed) error of it and of the next-better tier. */
+export function autoPrediction(auto) {
+  const next = TIERS[TIERS.indexOf(auto.tier) + 1];
+  return [`auto (${auto.budget_db} dB budget): ${auto.tier}`, choiceError(auto, auto.tier),
+    next ? `next-better ${next}: ${choiceError(auto, next)} (measure for its cost here)` : "the most accurate GL tier"].join(" · ") +
+    `. ${auto.reason}`;
 }
 
 /** One line on auto's choice: budget, predicted and measured error, what the next-better tier costs here. */
