@@ -1,11 +1,14 @@
 /**
  * The analysis panel's worker (a module worker): lobe slices first, then the directional
  * albedo, each posted as soon as it is ready, so painting never waits for either.
- * Request: { id, ndf: { data, width, height }, material, thetaI, phiI }.
- * Replies: { id, kind: "lobe" | "albedo", result, ms }, or { id, kind: "error", message }.
+ * Request: { id, ndf: { data, width, height }, material, thetaI, phiI, fit }, `fit` the fitted
+ * parameters to draw over the lobe (or null).
+ * Replies: { id, kind: "lobe" | "albedo", result, ms } (a lobe with `fit`'s slices as `result.fit`),
+ * or { id, kind: "error", message }.
  */
 
 import { lobeSlices } from "./lobe.js";
+import { fittedNdf } from "./fit-overlay.js";
 import { directionalAlbedo } from "./albedo.js";
 
 let latestAlbedo = 0;
@@ -17,6 +20,8 @@ self.onmessage = ({ data: request }) => {
   guarded(request.id, () => {
     const start = performance.now();
     const lobe = lobeSlices(request.ndf, request.material, request.thetaI, request.phiI);
+    const fitNdf = request.fit ? fittedNdf(request.fit, request.ndf.width, request.ndf.height) : null;
+    lobe.fit = fitNdf ? lobeSlices(fitNdf, request.material, request.thetaI, request.phiI) : null;
     self.postMessage({ id: request.id, kind: "lobe", result: lobe, ms: performance.now() - start });
     if (request.lobeOnly) return;
     setTimeout(() => {

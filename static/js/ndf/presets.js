@@ -28,9 +28,20 @@ function grid(size, fn) {
 const grey = (v) => [v, v, v];
 const tint = (v, c) => [v * c[0], v * c[1], v * c[2]];
 
+/**
+ * (x, y) in the lobe's axes when its first axis is turned by `rotationDeg` from t (the
+ * convention of ndfshade_core.analysis.fit, whose fitted parameters the analysis panel draws).
+ */
+function turned(x, y, rotationDeg) {
+  if (!rotationDeg) return [x, y];
+  const r = rotationDeg * Math.PI / 180, c = Math.cos(r), s = Math.sin(r);
+  return [c * x + s * y, -s * x + c * y];
+}
+
 /** Anisotropic Beckmann: exp(−(x²/mx² + y²/my²)/z²) / (π mx my z⁴); 0 where undefined. */
-export function beckmann(size = 256, mx = 0.3, my = mx) {
-  return grid(size, (x, y, z) => {
+export function beckmann(size = 256, mx = 0.3, my = mx, rotationDeg = 0) {
+  return grid(size, (x0, y0, z) => {
+    const [x, y] = turned(x0, y0, rotationDeg);
     const z2 = z * z;
     const p = Math.exp(-(x * x / mx ** 2 + y * y / my ** 2) / z2) / (Math.PI * mx * my * z2 * z2);
     return grey(Number.isFinite(p) ? p : 0);
@@ -38,8 +49,11 @@ export function beckmann(size = 256, mx = 0.3, my = mx) {
 }
 
 /** Anisotropic GGX: 1 / (π ax ay (x²/ax² + y²/ay² + z²)²). */
-export function ggx(size = 256, ax = 0.3, ay = ax) {
-  return grid(size, (x, y, z) => grey(1 / (Math.PI * ax * ay * (x * x / ax ** 2 + y * y / ay ** 2 + z * z) ** 2)));
+export function ggx(size = 256, ax = 0.3, ay = ax, rotationDeg = 0) {
+  return grid(size, (x0, y0, z) => {
+    const [x, y] = turned(x0, y0, rotationDeg);
+    return grey(1 / (Math.PI * ax * ay * (x * x / ax ** 2 + y * y / ay ** 2 + z * z) ** 2));
+  });
 }
 
 /** Normalized Blinn–Phong lobe (e + 2)/(2π) z^e. */

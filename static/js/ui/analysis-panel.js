@@ -4,9 +4,17 @@
  * per channel with an energy-gain warning. All numbers come from a worker
  * (../analysis/worker.js), so strokes never wait for them; a result for a stale request is
  * dropped. Each drawn result dispatches `ndfshade-analysis` on window ({ kind, latencyMs }).
+ * With a fit chosen, the server's analytic GGX or Beckmann fit (POST /api/fit) of the NDF is
+ * asked for once painting pauses, its parameters and errors are listed, and its lobe is drawn
+ * over the painting's.
  */
 
 import { byId, el, fmt } from "./dom.js";
+import { fitMaterial } from "../api.js";
+
+const FIT_DELAY_MS = 600;
+const FIT_COLOUR = "#b3b";
+const MODEL_NAMES = { ggx: "GGX", beckmann: "Beckmann" };
 
 const LUMINANCE = [0.2126, 0.7152, 0.0722];
 const CHANNEL_COLOURS = ["#d33", "#2a2", "#36d"];
@@ -32,12 +40,21 @@ export class AnalysisPanel {
     this.theta = el("input", { type: "range", id: "analysis-theta", min: "-89", max: "89", step: "1", value: String(this.thetaI), title: "θi: the incoming direction's angle from the normal" });
     this.phi = el("input", { type: "range", id: "analysis-phi", min: "0", max: "360", step: "1", value: String(this.phiI), title: "φi: the incoming direction's azimuth from the tangent t (the disk's x)" });
     this.readout = el("p", { id: "analysis-readout", className: "hint" });
+    this.fitModel = el("select", { id: "fit-model", title: "Fit an analytic NDF (anisotropic GGX or Beckmann: αx, αy, rotation) to the painting on the server and draw its lobe over the painting's" });
+    [["", "off"], ["ggx", "GGX"], ["beckmann", "Beckmann"]].forEach(([value, label]) => this.fitModel.append(new Option(label, value)));
+    this.fitReadout = el("p", { id: "fit-readout", className: "hint" });
+    this.fits = null;        // { key, fits } of the last answer, or { key, error }
+    this.fitTimer = null;
+    this.fitAsked = null;
     this.warning = el("p", { id: "albedo-warning", className: "warning" });
     this.warning.hidden = true;
     root.append(this.lobeCanvas,
       el("label", { className: "slider" }, "θi "), this.theta,
       el("label", { className: "slider" }, "φi "), this.phi,
+      el("label", { className: "inline" }, "analytic fit "), this.fitReadout,
       this.albedoCanvas, this.warning, this.readout);
+    this.fitReadout.previousElementSibling.append(this.fitModel);
+    this.fitModel.addEventListener("change", () => { this.showFit(); this.maybeRequest(); });
     this.theta.previousElementSibling.append(this.theta);
     this.phi.previousElementSibling.append(this.phi);
     this.theta.addEventListener("input", () => this.setIncoming(Number(this.theta.value), this.phiI));
@@ -87,7 +104,9 @@ export class AnalysisPanel {
       return;
     }
     const material = this.terms();
-    const key = `${editor.uploadedNdfVersion}:${editor.params.normalize}|${JSON.stringify(material)}|${this.thetaI}|${this.phiI}`;
+    const fit = this.currentFit();
+    const key = `${editor.uploadedNdfVersion}:${editor.params.normalize}|${JSON.stringify(material)}|${this.thetaI}|${this.phiI}|${JSON.stringify(fit)}`;
+    this.scheduleFit();
     if (key === this.lastKey) return;
     const lobeOnly = this.lastKey !== null && key.split("|").slice(0, 2).join("|") === this.lastKey.split("|").slice(0, 2).join("|");
     this.lastKey = key;
@@ -96,7 +115,62 @@ export class AnalysisPanel {
     if (!lobeOnly) this.root.dataset.albedoRequested = String(id);
     this.sentAt.set(id, performance.now());
     const { width, height } = editor.ndf;
-    this.worker.postMessage({ id, lobeOnly, ndf: { data: editor.normalized.data, width, height }, material, thetaI: this.thetaI, phiI: this.phiI });
+    this.worker.postMessage({ id, lobeOnly, ndf: { data: editor.normalized.data, width, height }, material, thetaI: this.thetaI, phiI: this.phiI, fit });
+  }
+
+  /** What a fit depends on: the NDF and the material's terms (the render PSNR uses them). */
+  fitKey() { return `${this.editor.ndfVersion}|${JSON.stringify(this.editor.params)}`; }
+
+  /** The chosen model's fitted parameters when they are of the current NDF, else null. */
+  currentFit() {
+    const model = this.fitModel.value;
+    if (!model || !this.fits?.fits || this.fits.key !== this.fitKey()) return null;
+    return this.fits.fits.find((f) => f.model === model) ?? null;
+  }
+
+  /** With a fit chosen, ask the server for one once the NDF or material stop changing. */
+  scheduleFit() {
+    const key = this.fitKey();
+    if (!this.fitModel.value || this.fits?.key === key || this.fitAsked === key) return;
+    this.fitAsked = key;
+    this.fitReadout.dataset.state = "fitting";
+    this.fitReadout.textContent = "fitting…";
+    clearTimeout(this.fitTimer);
+    this.fitTimer = setTimeout(async () => {
+      let answer;
+      try {
+        answer = { key, fits: (await fitMaterial(await this.editor.materialJson())).fits };
+      } catch (error) {
+        answer = { key, error: error.message };
+      }
+      if (this.fitAsked !== key) return;   // the NDF changed meanwhile: a newer fit is on its way
+      this.fitAsked = null;
+      this.fits = answer;
+      this.showFit();
+      this.maybeRequest();
+    }, FIT_DELAY_MS);
+  }
+
+  /** The fitted parameters and errors of both models (the chosen one first), or why there are none. */
+  showFit() {
+    const model = this.fitModel.value;
+    const readout = this.fitReadout;
+    if (!model) {
+      readout.textContent = "";
+      readout.dataset.state = "off";
+      return;
+    }
+    if (!this.fits || this.fits.key !== this.fitKey()) return;
+    if (this.fits.error) {
+      readout.textContent = `no fit: ${this.fits.error}`;
+      readout.dataset.state = "error";
+      return;
+    }
+    const ordered = [...this.fits.fits].sort((a, b) => (b.model === model) - (a.model === model));
+    readout.textContent = ordered.map((f) => `${MODEL_NAMES[f.model]}: αx ${fmt(f.alpha_x, 3)}, αy ${fmt(f.alpha_y, 3)}, ` +
+      `rotation ${f.rotation_deg.toFixed(1)}° · ‖D − p‖/‖p‖ ${fmt(f.relative_l2, 2)} · render ` +
+      `${f.render_psnr_db === null ? "identical" : `${fmt(f.render_psnr_db, 3)} dB`}`).join("; ");
+    readout.dataset.state = "fitted";
   }
 
   receive({ id, kind, result, message }) {
@@ -133,10 +207,12 @@ export class AnalysisPanel {
     g.moveTo(cx - radius, cy); g.lineTo(cx + radius, cy);
     g.stroke();
     const values = [incidence, perpendicular].map((rows) => rows.map(luminance));
-    const peak = Math.max(1e-300, ...values.flat().filter(Number.isFinite));
-    values.forEach((curve, k) => {
-      g.strokeStyle = k === 0 ? "#c60" : "#06c";
-      g.setLineDash(k === 0 ? [] : [4, 3]);
+    const fitted = this.lobe.fit ? [this.lobe.fit.incidence, this.lobe.fit.perpendicular].map((rows) => rows.map(luminance)) : [];
+    const peak = Math.max(1e-300, ...values.flat().filter(Number.isFinite), ...fitted.flat().filter(Number.isFinite));
+    [...values, ...fitted].forEach((curve, k) => {
+      g.strokeStyle = k >= 2 ? FIT_COLOUR : k === 0 ? "#c60" : "#06c";
+      g.lineWidth = k >= 2 ? 1 : this.lobe.fit ? 2.5 : 1;   // the painting stays visible under a fit that matches it
+      g.setLineDash(k % 2 === 0 ? [] : [4, 3]);
       g.beginPath();
       curve.forEach((value, i) => {
         const psi = anglesDeg[i] * Math.PI / 180, r = radius * (Number.isFinite(value) ? value : 0) / peak;
@@ -145,6 +221,7 @@ export class AnalysisPanel {
       });
       g.stroke();
     });
+    g.lineWidth = 1;
     const t = this.thetaI * Math.PI / 180;
     g.setLineDash([]);
     g.strokeStyle = ink(c);
@@ -154,6 +231,11 @@ export class AnalysisPanel {
     g.stroke();
     g.fillStyle = ink(c);
     g.fillText(`peak ${fmt(peak, 3)} · θi ${this.thetaI}° φi ${this.phiI}°`, 4, 12);
+    const fit = this.lobe.fit && this.currentFit();
+    if (fit) {
+      g.fillStyle = FIT_COLOUR;
+      g.fillText(`fit ${MODEL_NAMES[fit.model]} (‖D − p‖/‖p‖ ${fmt(fit.relative_l2, 2)})`, 4, 26);
+    }
   }
 
   drawAlbedo() {
