@@ -20,7 +20,7 @@ LISTEN = """() => {
 
 
 def plots(editor) -> dict:
-    return editor.call("""() => Object.fromEntries(['lobe-plot', 'albedo-plot'].map((id) => {
+    return editor.call("""() => Object.fromEntries(['lobe-plot', 'albedo-plot', 'halfdiff-plot'].map((id) => {
         const c = document.getElementById(id);
         const pixels = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
         let inked = 0;
@@ -64,6 +64,7 @@ def test_plots_appear_and_change_with_each_stroke(panel_editor):
     after = settled(editor)
     assert after["lobe-plot"]["url"] != before["lobe-plot"]["url"]
     assert after["albedo-plot"]["url"] != before["albedo-plot"]["url"]
+    assert before["halfdiff-plot"]["inked"] >= 128 * 128 and after["halfdiff-plot"]["url"] != before["halfdiff-plot"]["url"]
     print(f"\nanalysis update after a stroke at 256²: lobe {lobe['latencyMs']:.1f} ms"
           + f", albedo {albedo['latencyMs']:.1f} ms")
     assert not editor.errors
@@ -98,3 +99,24 @@ def test_energy_gain_warning_follows_the_specular_convention(panel_editor):
     assert editor.state()["variant"]["specularMicrofacet"] is True
     expect_change(editor, "albedo", lambda: editor.set_state({"params": {"kd": [0, 0, 0], "fresnel": True, "shadowing": True}}))
     assert not warning.is_visible()
+
+
+def test_the_half_difference_image_turns_with_phi_h_only_for_an_anisotropic_ndf(panel_editor):
+    import numpy as np
+
+    editor = panel_editor
+    change, shown_urls = {}, {}
+    for preset, params in (("ggx", {"ax": 0.1, "ay": 0.5}), ("beckmann", {"mx": 0.3, "my": 0.3})):
+        expect_change(editor, "lobe", lambda: editor.call("([n, p]) => window.ndfshade.loadPreset(n, p)", [preset, params]))
+        settled(editor)
+        images = []
+        for phi_h in ("90", "0"):
+            expect_change(editor, "lobe", lambda: editor.page.fill("#analysis-phih", phi_h))
+            shown = settled(editor)["halfdiff-plot"]
+            half_diff = editor.call("() => window.ndfshade.analysis().lobe.halfDiff")
+            assert half_diff["phiH"] == int(phi_h) and half_diff["phiD"] == 90
+            images.append((shown["url"], np.array(half_diff["values"], dtype=float)))
+        shown_urls[preset] = (images[0][0], images[1][0])
+        change[preset] = np.abs(images[0][1] - images[1][1]).max() / images[1][1].max()
+    assert change["ggx"] > 0.3 and change["beckmann"] < 0.02, change
+    assert shown_urls["ggx"][0] != shown_urls["ggx"][1]

@@ -1,14 +1,16 @@
 /**
  * The analysis panel's worker (a module worker): lobe slices first, then the directional
  * albedo, each posted as soon as it is ready, so painting never waits for either.
- * Request: { id, ndf: { data, width, height }, material, thetaI, phiI, fit }, `fit` the fitted
- * parameters to draw over the lobe (or null).
- * Replies: { id, kind: "lobe" | "albedo", result, ms } (a lobe with `fit`'s slices as `result.fit`),
+ * Request: { id, ndf: { data, width, height }, material, thetaI, phiI, phiH, fit }, `fit` the fitted
+ * parameters to draw over the lobe (or null), `phiH` the half azimuth of the θh/θd image.
+ * Replies: { id, kind: "lobe" | "albedo", result, ms } (a lobe with `fit`'s slices as `result.fit`
+ * and the θh/θd image at φd = 90° as `result.halfDiff`),
  * or { id, kind: "error", message }.
  */
 
 import { lobeSlices } from "./lobe.js";
 import { fittedNdf } from "./fit-overlay.js";
+import { halfDiffImage } from "./halfdiff.js";
 import { directionalAlbedo } from "./albedo.js";
 
 let latestAlbedo = 0;
@@ -22,6 +24,7 @@ self.onmessage = ({ data: request }) => {
     const lobe = lobeSlices(request.ndf, request.material, request.thetaI, request.phiI);
     const fitNdf = request.fit ? fittedNdf(request.fit, request.ndf.width, request.ndf.height) : null;
     lobe.fit = fitNdf ? lobeSlices(fitNdf, request.material, request.thetaI, request.phiI) : null;
+    lobe.halfDiff = halfDiffImage(request.ndf, request.material, request.phiH, 90);
     self.postMessage({ id: request.id, kind: "lobe", result: lobe, ms: performance.now() - start });
     if (request.lobeOnly) return;
     setTimeout(() => {

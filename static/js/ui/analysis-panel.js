@@ -4,6 +4,7 @@
  * per channel with an energy-gain warning. All numbers come from a worker
  * (../analysis/worker.js), so strokes never wait for them; a result for a stale request is
  * dropped. Each drawn result dispatches `ndfshade-analysis` on window ({ kind, latencyMs }).
+ * Beside them the θh/θd image (Rusinkiewicz's half/difference angles at φd = 90°, a chosen φh).
  * With a fit chosen, the server's analytic GGX or Beckmann fit (POST /api/fit) of the NDF is
  * asked for once painting pauses, its parameters and errors are listed, and its lobe is drawn
  * over the painting's.
@@ -13,6 +14,7 @@ import { byId, el, fmt } from "./dom.js";
 import { fitMaterial } from "../api.js";
 
 const FIT_DELAY_MS = 600;
+const HALF_DIFF_DECADES = 4;   // the θh/θd image shows log f over this many decades below its peak
 const FIT_COLOUR = "#b3b";
 const MODEL_NAMES = { ggx: "GGX", beckmann: "Beckmann" };
 
@@ -27,6 +29,7 @@ export class AnalysisPanel {
     this.editor = editor;
     this.thetaI = 30;
     this.phiI = 0;
+    this.phiH = 0;
     this.requestId = 0;
     this.sentAt = new Map();
     this.lastKey = null;
@@ -40,6 +43,8 @@ export class AnalysisPanel {
     this.theta = el("input", { type: "range", id: "analysis-theta", min: "-89", max: "89", step: "1", value: String(this.thetaI), title: "θi: the incoming direction's angle from the normal" });
     this.phi = el("input", { type: "range", id: "analysis-phi", min: "0", max: "360", step: "1", value: String(this.phiI), title: "φi: the incoming direction's azimuth from the tangent t (the disk's x)" });
     this.readout = el("p", { id: "analysis-readout", className: "hint" });
+    this.halfDiffCanvas = el("canvas", { id: "halfdiff-plot", width: 320, height: 150, title: "The BRDF f(l,v) over the half angle θh (right) and the difference angle θd (down), Rusinkiewicz's parameterization as BRDF Explorer shows it, at φd = 90° and the chosen φh; brightness log f per channel, from 4 decades below the peak (black) to the peak (white)" });
+    this.phiHalf = el("input", { type: "range", id: "analysis-phih", min: "0", max: "180", step: "1", value: "0", title: "φh: the half vector's azimuth from t for the θh/θd image (an isotropic NDF looks the same at every φh)" });
     this.fitModel = el("select", { id: "fit-model", title: "Fit an analytic NDF (anisotropic GGX or Beckmann: αx, αy, rotation) to the painting on the server and draw its lobe over the painting's" });
     [["", "off"], ["ggx", "GGX"], ["beckmann", "Beckmann"]].forEach(([value, label]) => this.fitModel.append(new Option(label, value)));
     this.fitReadout = el("p", { id: "fit-readout", className: "hint" });
@@ -52,7 +57,10 @@ export class AnalysisPanel {
       el("label", { className: "slider" }, "θi "), this.theta,
       el("label", { className: "slider" }, "φi "), this.phi,
       el("label", { className: "inline" }, "analytic fit "), this.fitReadout,
+      this.halfDiffCanvas, el("label", { className: "slider" }, "φh "), this.phiHalf,
       this.albedoCanvas, this.warning, this.readout);
+    this.phiHalf.previousElementSibling.append(this.phiHalf);
+    this.phiHalf.addEventListener("input", () => { this.phiH = Number(this.phiHalf.value); this.maybeRequest(); });
     this.fitReadout.previousElementSibling.append(this.fitModel);
     this.fitModel.addEventListener("change", () => { this.showFit(); this.maybeRequest(); });
     this.theta.previousElementSibling.append(this.theta);
@@ -105,7 +113,7 @@ export class AnalysisPanel {
     }
     const material = this.terms();
     const fit = this.currentFit();
-    const key = `${editor.uploadedNdfVersion}:${editor.params.normalize}|${JSON.stringify(material)}|${this.thetaI}|${this.phiI}|${JSON.stringify(fit)}`;
+    const key = `${editor.uploadedNdfVersion}:${editor.params.normalize}|${JSON.stringify(material)}|${this.thetaI}|${this.phiI}|${this.phiH}|${JSON.stringify(fit)}`;
     this.scheduleFit();
     if (key === this.lastKey) return;
     const lobeOnly = this.lastKey !== null && key.split("|").slice(0, 2).join("|") === this.lastKey.split("|").slice(0, 2).join("|");
@@ -115,7 +123,7 @@ export class AnalysisPanel {
     if (!lobeOnly) this.root.dataset.albedoRequested = String(id);
     this.sentAt.set(id, performance.now());
     const { width, height } = editor.ndf;
-    this.worker.postMessage({ id, lobeOnly, ndf: { data: editor.normalized.data, width, height }, material, thetaI: this.thetaI, phiI: this.phiI, fit });
+    this.worker.postMessage({ id, lobeOnly, ndf: { data: editor.normalized.data, width, height }, material, thetaI: this.thetaI, phiI: this.phiI, phiH: this.phiH, fit });
   }
 
   /** What a fit depends on: the NDF and the material's terms (the render PSNR uses them). */
@@ -185,6 +193,7 @@ export class AnalysisPanel {
     if (kind === "lobe") {
       this.lobe = result;
       this.drawLobe();
+      this.drawHalfDiff();
     } else {
       this.albedo = result;
       this.drawAlbedo();
@@ -236,6 +245,33 @@ export class AnalysisPanel {
       g.fillStyle = FIT_COLOUR;
       g.fillText(`fit ${MODEL_NAMES[fit.model]} (‖D − p‖/‖p‖ ${fmt(fit.relative_l2, 2)})`, 4, 26);
     }
+  }
+
+  /** The θh/θd image, 64² texels drawn at 2× with its axes. */
+  drawHalfDiff() {
+    const c = this.halfDiffCanvas, g = c.getContext("2d");
+    const { size, values, peak, phiH, phiD } = this.lobe.halfDiff;
+    const image = new ImageData(size, size);
+    for (let k = 0; k < size * size; k++) {
+      for (let ch = 0; ch < 3; ch++) {
+        const decades = peak > 0 && values[3 * k + ch] > 0 ? Math.log10(values[3 * k + ch] / peak) : -Infinity;
+        image.data[4 * k + ch] = 255 * Math.min(1, Math.max(0, 1 + decades / HALF_DIFF_DECADES));
+      }
+      image.data[4 * k + 3] = 255;
+    }
+    const tile = new OffscreenCanvas(size, size);
+    tile.getContext("2d").putImageData(image, 0, 0);
+    const left = 30, top = 6, side = 2 * size;
+    g.clearRect(0, 0, c.width, c.height);
+    g.imageSmoothingEnabled = false;
+    g.drawImage(tile, left, top, side, side);
+    g.fillStyle = ink(c);
+    g.fillText("θd", 4, top + 10);
+    g.fillText("90°", 4, top + side);
+    g.fillText("θh 0…90° →", left, top + side + 12);
+    g.fillText(`f(l,v) at φd ${phiD}°, φh ${phiH}°`, left + side + 8, top + 12);
+    g.fillText(`log f: peak ${fmt(peak, 3)} white,`, left + side + 8, top + 26);
+    g.fillText(`1e-${HALF_DIFF_DECADES} of it black`, left + side + 8, top + 40);
   }
 
   drawAlbedo() {
