@@ -85,8 +85,8 @@ export function installTestHook(editor) {
     /** Save the draft now; resolves when it is stored (pending debounced saves included). */
     saveNow: () => editor.saveDraft(),
     measureTiers: () => measureTiers(editor),
-    /** The analysis panel's last lobe result ({ anglesDeg, incidence, perpendicular, fit }) and fit answer ({ key, fits | error }). */
-    analysis: () => structuredClone({ lobe: editor.analysisPanel.lobe, fits: editor.analysisPanel.fits }),
+    /** The analysis panel's last lobe ({ anglesDeg, incidence, perpendicular, fit, surface }), θh/θd image and fit answer ({ key, fits | error }). */
+    analysis: () => structuredClone({ lobe: editor.analysisPanel.lobe, halfDiff: editor.analysisPanel.halfDiff, fits: editor.analysisPanel.fits }),
     /** The auto tier's state: its choice (server JSON), the tier drawn, decisions asked for, whether one is pending. */
     autoTier: () => structuredClone({ choice: editor.autoTier.choice, tier: editor.tier(), requests: editor.autoTier.requests,
       pending: editor.autoTier.pending, error: editor.autoTier.error }),

@@ -20,7 +20,7 @@ LISTEN = """() => {
 
 
 def plots(editor) -> dict:
-    return editor.call("""() => Object.fromEntries(['lobe-plot', 'albedo-plot', 'halfdiff-plot'].map((id) => {
+    return editor.call("""() => Object.fromEntries(['lobe-plot', 'albedo-plot', 'halfdiff-plot', 'lobe3d-plot'].map((id) => {
         const c = document.getElementById(id);
         const pixels = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
         let inked = 0;
@@ -32,7 +32,8 @@ def plots(editor) -> dict:
 def settled(editor) -> dict:
     """Wait until both plots show the current state (the readout names both delays)."""
     editor.page.wait_for_function("""() => { const d = document.getElementById('analysis-panel').dataset;
-        return d.requested && d.lobe === d.requested && d.albedo === d.albedoRequested; }""", timeout=20000)
+        return d.requested && d.lobe === d.requested && d.halfdiff === d.requested && d.albedo === d.albedoRequested; }""",
+        timeout=20000)
     editor.idle()
     return plots(editor)
 
@@ -65,8 +66,11 @@ def test_plots_appear_and_change_with_each_stroke(panel_editor):
     assert after["lobe-plot"]["url"] != before["lobe-plot"]["url"]
     assert after["albedo-plot"]["url"] != before["albedo-plot"]["url"]
     assert before["halfdiff-plot"]["inked"] >= 128 * 128 and after["halfdiff-plot"]["url"] != before["halfdiff-plot"]["url"]
-    print(f"\nanalysis update after a stroke at 256²: lobe {lobe['latencyMs']:.1f} ms"
-          + f", albedo {albedo['latencyMs']:.1f} ms")
+    assert before["lobe3d-plot"]["inked"] > 500 and after["lobe3d-plot"]["url"] != before["lobe3d-plot"]["url"]
+    half_diff = editor.page.wait_for_function("() => window.analysisResults.find((d) => d.kind === 'halfdiff')",
+                                              timeout=20000).json_value()
+    print(f"\nanalysis update after a stroke at 256²: lobe (slices + 3D) {lobe['latencyMs']:.1f} ms"
+          + f", θh/θd image {half_diff['latencyMs']:.1f} ms, albedo {albedo['latencyMs']:.1f} ms")
     assert not editor.errors
 
 
@@ -84,7 +88,16 @@ def test_dragging_on_the_lobe_plot_moves_the_incoming_direction(panel_editor):
 
     expect_change(editor, "lobe", drag)
     assert int(editor.page.locator("#analysis-theta").input_value()) < -30
-    assert plots(editor)["lobe-plot"]["url"] != before["lobe-plot"]["url"]
+    moved = plots(editor)
+    assert moved["lobe-plot"]["url"] != before["lobe-plot"]["url"]
+    assert moved["lobe3d-plot"]["url"] != before["lobe3d-plot"]["url"]
+    # dragging sideways on the 3D view turns it (no new analysis needed)
+    box3d = editor.page.locator("#lobe3d-plot").bounding_box()
+    editor.page.mouse.move(box3d["x"] + 100, box3d["y"] + 80)
+    editor.page.mouse.down()
+    editor.page.mouse.move(box3d["x"] + 160, box3d["y"] + 80, steps=3)
+    editor.page.mouse.up()
+    assert plots(editor)["lobe3d-plot"]["url"] != moved["lobe3d-plot"]["url"]
 
 
 def test_energy_gain_warning_follows_the_specular_convention(panel_editor):
@@ -111,9 +124,9 @@ def test_the_half_difference_image_turns_with_phi_h_only_for_an_anisotropic_ndf(
         settled(editor)
         images = []
         for phi_h in ("90", "0"):
-            expect_change(editor, "lobe", lambda: editor.page.fill("#analysis-phih", phi_h))
+            expect_change(editor, "halfdiff", lambda: editor.page.fill("#analysis-phih", phi_h))
             shown = settled(editor)["halfdiff-plot"]
-            half_diff = editor.call("() => window.ndfshade.analysis().lobe.halfDiff")
+            half_diff = editor.call("() => window.ndfshade.analysis().halfDiff")
             assert half_diff["phiH"] == int(phi_h) and half_diff["phiD"] == 90
             images.append((shown["url"], np.array(half_diff["values"], dtype=float)))
         shown_urls[preset] = (images[0][0], images[1][0])

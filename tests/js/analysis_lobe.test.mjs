@@ -2,7 +2,7 @@
 // incidence, the mirror peak's place, and finite values for degenerate NDFs at grazing angles.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { lobeSlices, incoming } from "../../static/js/analysis/lobe.js";
+import { lobeSlices, lobeSurface, incoming } from "../../static/js/analysis/lobe.js";
 import { normalizeNdf } from "../../static/js/ndf/normalize.js";
 import { beckmann } from "../../static/js/ndf/presets.js";
 import { sampleBilinear } from "../../static/js/ndf/sampling.js";
@@ -51,4 +51,19 @@ test("single-texel and rim-only NDFs give finite, non-negative lobes at grazing 
       }
     }
   }
+});
+
+test("the 3D lobe's meridians through l's azimuth are the plane-of-incidence slice", () => {
+  const ndf = normalized(beckmann(64, 0.25, 0.4), 64);
+  const m = { ...material, shadowing: true, fresnel: true };
+  const rings = 18, segments = 36;
+  const surface = lobeSurface(ndf, m, 35, 20, rings, segments);
+  const slice = lobeSlices(ndf, m, 35, 20, 2 * rings + 1);   // ψ = −90…90 in 5° steps
+  for (let i = 0; i <= rings; i++) {
+    const towards = surface.values[i * segments];                    // φv = φi, θv = 5 i
+    const away = surface.values[i * segments + segments / 2];        // φv = φi + 180°
+    towards.forEach((value, ch) => assert.ok(Math.abs(value - slice.incidence[rings + i][ch]) <= 1e-9 * Math.max(1, value)));
+    away.forEach((value, ch) => assert.ok(Math.abs(value - slice.incidence[rings - i][ch]) <= 1e-9 * Math.max(1, value)));
+  }
+  for (const v of surface.directions) assert.ok(Math.abs(Math.hypot(...v) - 1) < 1e-12 && v[2] >= -1e-12);
 });

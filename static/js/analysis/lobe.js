@@ -2,7 +2,8 @@
  * Lobe slices for the analysis panel: f(l,v)(n·l) (Li = 1) for a fixed incoming l at (θi, φi)
  * over outgoing v in two planes through n's hemisphere: the plane of incidence (v at signed
  * angle ψ from n towards l's azimuth, l itself at ψ = θi) and the plane through the mirror
- * direction perpendicular to it (v at ψ from the mirror direction).
+ * direction perpendicular to it (v at ψ from the mirror direction); and the whole lobe over
+ * the hemisphere of v for the 3D view.
  */
 
 import { reflected } from "./brdf.js";
@@ -42,4 +43,22 @@ export function lobeSlices(ndf, m, thetaDeg, phiDeg, count = 181) {
   const planes = slicePlanes(thetaDeg, phiDeg, anglesDeg);
   const evaluate = (v) => reflected(l, v, ndf, m, [0, 0, 0]);
   return { anglesDeg, incidence: planes.incidence.map(evaluate), perpendicular: planes.perpendicular.map(evaluate) };
+}
+
+/**
+ * f(l,v)(n·l) per channel over the hemisphere of v for the 3D lobe: rings θv = 90 i / rings
+ * (i = 0…rings), segments φv = 360 j / segments measured from φi (j = 0 is l's azimuth, so
+ * j = 0 and j = segments/2 lie in the plane of incidence). { rings, segments, directions, values }.
+ */
+export function lobeSurface(ndf, m, thetaDeg, phiDeg, rings = 15, segments = 32) {
+  const l = incoming(thetaDeg, phiDeg);
+  const directions = [], values = [];
+  for (let i = 0; i <= rings; i++) {
+    for (let j = 0; j < segments; j++) {
+      const v = incoming(90 * i / rings, phiDeg + 360 * j / segments);
+      directions.push(v);
+      values.push(reflected(l, v, ndf, m, [0, 0, 0]));
+    }
+  }
+  return { rings, segments, directions, values };
 }

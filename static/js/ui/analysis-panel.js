@@ -4,7 +4,8 @@
  * per channel with an energy-gain warning. All numbers come from a worker
  * (../analysis/worker.js), so strokes never wait for them; a result for a stale request is
  * dropped. Each drawn result dispatches `ndfshade-analysis` on window ({ kind, latencyMs }).
- * Beside them the θh/θd image (Rusinkiewicz's half/difference angles at φd = 90°, a chosen φh).
+ * A 3D view of the whole lobe (a wireframe over the hemisphere of v, drag to turn it) and
+ * the θh/θd image (Rusinkiewicz's half/difference angles at φd = 90°, a chosen φh).
  * With a fit chosen, the server's analytic GGX or Beckmann fit (POST /api/fit) of the NDF is
  * asked for once painting pauses, its parameters and errors are listed, and its lobe is drawn
  * over the painting's.
@@ -35,7 +36,8 @@ export class AnalysisPanel {
     this.lastKey = null;
     this.lobe = null;
     this.albedo = null;
-    this.latency = { lobe: null, albedo: null };
+    this.latency = { lobe: null, halfdiff: null, albedo: null };
+    this.halfDiff = null;
     const root = byId("analysis-panel");
     this.root = root;
     this.lobeCanvas = el("canvas", { id: "lobe-plot", width: 320, height: 180, title: "f(l,v)(n·l) for the incoming direction (arrow): plane of incidence solid, perpendicular plane dashed. Drag to move the light" });
@@ -43,6 +45,8 @@ export class AnalysisPanel {
     this.theta = el("input", { type: "range", id: "analysis-theta", min: "-89", max: "89", step: "1", value: String(this.thetaI), title: "θi: the incoming direction's angle from the normal" });
     this.phi = el("input", { type: "range", id: "analysis-phi", min: "0", max: "360", step: "1", value: String(this.phiI), title: "φi: the incoming direction's azimuth from the tangent t (the disk's x)" });
     this.readout = el("p", { id: "analysis-readout", className: "hint" });
+    this.lobe3dCanvas = el("canvas", { id: "lobe3d-plot", width: 320, height: 170, title: "The whole lobe f(l,v)(n·l) over the hemisphere of v (luminance, radius ∝ value) for the incoming direction (arrow); drag sideways to turn the view" });
+    this.turn3d = -60;   // degrees the 3D view is turned about n from l's azimuth
     this.halfDiffCanvas = el("canvas", { id: "halfdiff-plot", width: 320, height: 150, title: "The BRDF f(l,v) over the half angle θh (right) and the difference angle θd (down), Rusinkiewicz's parameterization as BRDF Explorer shows it, at φd = 90° and the chosen φh; brightness log f per channel, from 4 decades below the peak (black) to the peak (white)" });
     this.phiHalf = el("input", { type: "range", id: "analysis-phih", min: "0", max: "180", step: "1", value: "0", title: "φh: the half vector's azimuth from t for the θh/θd image (an isotropic NDF looks the same at every φh)" });
     this.fitModel = el("select", { id: "fit-model", title: "Fit an analytic NDF (anisotropic GGX or Beckmann: αx, αy, rotation) to the painting on the server and draw its lobe over the painting's" });
@@ -55,7 +59,7 @@ export class AnalysisPanel {
     this.warning.hidden = true;
     root.append(this.lobeCanvas,
       el("label", { className: "slider" }, "θi "), this.theta,
-      el("label", { className: "slider" }, "φi "), this.phi,
+      el("label", { className: "slider" }, "φi "), this.phi, this.lobe3dCanvas,
       el("label", { className: "inline" }, "analytic fit "), this.fitReadout,
       this.halfDiffCanvas, el("label", { className: "slider" }, "φh "), this.phiHalf,
       this.albedoCanvas, this.warning, this.readout);
@@ -68,6 +72,7 @@ export class AnalysisPanel {
     this.theta.addEventListener("input", () => this.setIncoming(Number(this.theta.value), this.phiI));
     this.phi.addEventListener("input", () => this.setIncoming(this.thetaI, Number(this.phi.value)));
     this.bindDrag();
+    this.bind3dDrag();
     this.worker = new Worker(new URL("../analysis/worker.js", import.meta.url), { type: "module" });
     this.worker.onmessage = ({ data }) => this.receive(data);
     editor.onFrame(() => this.maybeRequest());
@@ -95,6 +100,21 @@ export class AnalysisPanel {
     });
     this.lobeCanvas.addEventListener("pointermove", (event) => {
       if (this.lobeCanvas.hasPointerCapture(event.pointerId)) aim(event);
+    });
+  }
+
+  /** Dragging sideways on the 3D view turns it about the normal. */
+  bind3dDrag() {
+    let last = null;
+    this.lobe3dCanvas.addEventListener("pointerdown", (event) => {
+      this.lobe3dCanvas.setPointerCapture(event.pointerId);
+      last = event.clientX;
+    });
+    this.lobe3dCanvas.addEventListener("pointermove", (event) => {
+      if (!this.lobe3dCanvas.hasPointerCapture(event.pointerId) || last === null) return;
+      this.turn3d += event.clientX - last;
+      last = event.clientX;
+      if (this.lobe) this.drawLobe3d();
     });
   }
 
@@ -186,13 +206,16 @@ export class AnalysisPanel {
       this.readout.textContent = `analysis failed: ${message}`;
       return;
     }
-    const latest = kind === "lobe" ? this.requestId : id;
+    const latest = kind === "albedo" ? id : this.requestId;
     if (id !== latest) return;   // a newer lobe request is on its way
     const latencyMs = performance.now() - this.sentAt.get(id);
     this.latency[kind] = latencyMs;
     if (kind === "lobe") {
       this.lobe = result;
       this.drawLobe();
+      this.drawLobe3d();
+    } else if (kind === "halfdiff") {
+      this.halfDiff = result;
       this.drawHalfDiff();
     } else {
       this.albedo = result;
@@ -247,10 +270,56 @@ export class AnalysisPanel {
     }
   }
 
+  /**
+   * The lobe over the hemisphere as a wireframe: each direction v scaled by its value over the
+   * peak, seen from 25° above the horizon, turned `turn3d` degrees about n from l's azimuth.
+   */
+  drawLobe3d() {
+    const c = this.lobe3dCanvas, g = c.getContext("2d");
+    const { rings, segments, directions, values } = this.lobe.surface;
+    const lum = values.map((rgb) => (Number.isFinite(luminance(rgb)) ? luminance(rgb) : 0));
+    const peak = Math.max(1e-300, ...lum);
+    const a = (this.turn3d - this.phiI) * Math.PI / 180, e = 25 * Math.PI / 180;
+    const cx = c.width / 2, cy = c.height * 0.7, scale = Math.min(c.width * 0.45, c.height * 0.6);
+    const project = ([x, y, z], r) => {
+      const xr = x * Math.cos(a) - y * Math.sin(a), yr = x * Math.sin(a) + y * Math.cos(a);
+      return [cx + scale * r * xr, cy - scale * r * (z * Math.cos(e) + yr * Math.sin(e))];
+    };
+    g.clearRect(0, 0, c.width, c.height);
+    g.strokeStyle = "#999";
+    g.setLineDash([2, 2]);
+    g.beginPath();
+    for (let j = 0; j <= 64; j++) {
+      const [x, y] = project([Math.cos(j * Math.PI / 32), Math.sin(j * Math.PI / 32), 0], 1);
+      if (j === 0) g.moveTo(x, y); else g.lineTo(x, y);
+    }
+    g.stroke();
+    g.setLineDash([]);
+    const point = (i, j) => project(directions[i * segments + (j % segments)], lum[i * segments + (j % segments)] / peak);
+    g.strokeStyle = "#c60";
+    g.beginPath();
+    for (let i = 1; i <= rings; i++) {       // rings of equal θv
+      for (let j = 0; j <= segments; j++) (j === 0 ? g.moveTo : g.lineTo).apply(g, point(i, j));
+    }
+    for (let j = 0; j < segments; j++) {     // meridians of equal φv
+      for (let i = 0; i <= rings; i++) (i === 0 ? g.moveTo : g.lineTo).apply(g, point(i, j));
+    }
+    g.stroke();
+    const l = [Math.sin(this.thetaI * Math.PI / 180) * Math.cos(this.phiI * Math.PI / 180),
+      Math.sin(this.thetaI * Math.PI / 180) * Math.sin(this.phiI * Math.PI / 180), Math.cos(this.thetaI * Math.PI / 180)];
+    g.strokeStyle = ink(c);
+    g.beginPath();
+    g.moveTo(...project(l, 1));
+    g.lineTo(cx, cy);
+    g.stroke();
+    g.fillStyle = ink(c);
+    g.fillText("3D lobe (drag to turn)", 4, 12);
+  }
+
   /** The θh/θd image, 64² texels drawn at 2× with its axes. */
   drawHalfDiff() {
     const c = this.halfDiffCanvas, g = c.getContext("2d");
-    const { size, values, peak, phiH, phiD } = this.lobe.halfDiff;
+    const { size, values, peak, phiH, phiD } = this.halfDiff;
     const image = new ImageData(size, size);
     for (let k = 0; k < size * size; k++) {
       for (let ch = 0; ch < 3; ch++) {
