@@ -52,6 +52,7 @@ class Material:
     ks: tuple[float, float, float] = (1.0, 1.0, 1.0)
     f0: tuple[float, float, float] = (0.04, 0.04, 0.04)
     shadowing: bool = True
+    masking: str = "vgroove"              # with shadowing: "vgroove" (seed eq. 2) or "ndf" (derived from the NDF)
     fresnel: bool = True
     specular_convention: str = "seed"
     ndf_normalize: str = "luminance"
@@ -79,7 +80,7 @@ class Material:
             "format": MATERIAL_FORMAT,
             "name": self.name,
             "ka": list(self.ka), "kd": list(self.kd), "ks": list(self.ks), "f0": list(self.f0),
-            "shadowing": self.shadowing,
+            "shadowing": "ndf" if self.shadowing and self.masking == "ndf" else self.shadowing,
             "fresnel": self.fresnel,
             "ndf": ndf,
             "diffuse_texture": None if self.diffuse_texture is None else encode_image_uri(self.diffuse_texture),
@@ -106,6 +107,10 @@ class Material:
         """The NDF decoded and normalized as the material asks (cached per material)."""
         return _normalized(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels)
 
+    def masking_table(self) -> tuple[float, ...]:
+        """G1 of this material's NDF by polar angle (`analysis.masking.g1_table`, cached per NDF)."""
+        return _masking_table(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels)
+
     def diffuse_texture_linear(self) -> np.ndarray | None:
         """The diffuse texture decoded from sRGB to linear H×W×3, or None."""
         if self.diffuse_texture is None:
@@ -127,6 +132,25 @@ def _normalized(image: bytes, encoding: str, mode: str, max_pixels: int) -> Norm
     return normalize_ndf(raw, mode)
 
 
+@functools.lru_cache(maxsize=32)
+def _masking_table(image: bytes, encoding: str, mode: str, max_pixels: int) -> tuple[float, ...]:
+    from .analysis.masking import g1_table
+
+    return tuple(float(g) for g in g1_table(_normalized(image, encoding, mode, max_pixels).data))
+
+
+SHADOWING_MODES = {"vgroove": (True, "vgroove"), "ndf": (True, "ndf"), "none": (False, "vgroove")}
+
+
+def _shadowing(value: Any) -> tuple[bool, str]:
+    """`shadowing`: true / "vgroove" (seed eq. 2), "ndf" (derived from the NDF), false / "none"."""
+    if isinstance(value, bool):
+        return value, "vgroove"
+    if isinstance(value, str) and value in SHADOWING_MODES:
+        return SHADOWING_MODES[value]
+    raise InputError(f"must be true, false or one of {', '.join(SHADOWING_MODES)}", "shadowing")
+
+
 def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
     """Validate material JSON; `base_dir=None` refuses image paths (only data URIs).
 
@@ -146,7 +170,8 @@ def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEF
         kd=_coefficient(obj, "kd", defaults.kd),
         ks=_coefficient(obj, "ks", defaults.ks),
         f0=read_vec3(obj.get("f0", list(defaults.f0)), "f0", 0.0, 1.0),
-        shadowing=read_bool(obj.get("shadowing", defaults.shadowing), "shadowing"),
+        shadowing=_shadowing(obj.get("shadowing", defaults.shadowing))[0],
+        masking=_shadowing(obj.get("shadowing", defaults.shadowing))[1],
         fresnel=read_bool(obj.get("fresnel", defaults.fresnel), "fresnel"),
         specular_convention=read_str(obj.get("specular_convention", defaults.specular_convention),
                                      "specular_convention", 20, tuple(SPECULAR_CONVENTIONS)),

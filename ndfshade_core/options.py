@@ -36,4 +36,5 @@ class RenderOptions:
         return Terms(shadowing=material.shadowing if self.shadowing is None else self.shadowing,
                      fresnel=material.fresnel if self.fresnel is None else self.fresnel,
                      drop_s=self.tier == "ndf", clamp_s=self.clamp_s,
-                     specular_convention=material.specular_convention)
+                     specular_convention=material.specular_convention,
+                     masking=material.masking_table() if material.masking == "ndf" else None)

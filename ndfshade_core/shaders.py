@@ -66,6 +66,7 @@ class ShaderVariant:
     diffuse: bool = True
     specular: bool = True
     specular_microfacet: bool = False
+    ndf_masking: bool = False              # G from the NDF's G1 table instead of the V-groove (with shadowing)
 
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
@@ -84,6 +85,7 @@ class ShaderVariant:
             "fresnel": self.fresnel and not drop_s,
             "clamp_s": self.clamp_s and not drop_s,
             "specular_microfacet": self.specular_microfacet and not drop_s,
+            "ndf_masking": self.ndf_masking and self.shadowing and not drop_s,
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
@@ -96,7 +98,7 @@ class ShaderVariant:
         """The `#define` lines selecting this variant, one per line, in a fixed order."""
         names = [f"TIER_{self.tier.upper()}"]
         lines = [f"#define {names[0]} 1", f"#define NUM_LIGHTS {self.num_lights}"]
-        switches = [("SHADOWING", self.shadowing), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
+        switches = [("SHADOWING", self.shadowing and not self.ndf_masking), ("SHADOWING_NDF", self.ndf_masking), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
                     ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
                     ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
                     ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
@@ -181,6 +183,7 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
         specular_microfacet=terms.specular_convention == "microfacet",
+        ndf_masking=terms.masking is not None,
     )
 
 

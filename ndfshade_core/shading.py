@@ -7,6 +7,11 @@ products), so the same code serves per-vertex and per-pixel evaluation.
     Lo = ka + Σ_lights [ (kd/π) Li (n·l) + ks S(l,v) p(h) (n·l) ]
     S(l,v) = Li G(l,v) F(h·v) / (c (n·l)(n·v)),  c = π (seed) or 4 (microfacet)
 
+G is the seed's V-groove term, or with `"shadowing": "ndf"` the masking derived from the painted
+NDF, G = G1(l) G1(v), G1 looked up by polar angle in a table of the material's
+(`analysis.masking.g1_table`; Ashikhmin, Premože & Shirley 2000; Heitz 2014) and interpolated
+linearly in θ between whole degrees.
+
 The constant c is the material's `specular_convention`: the seed's eq. 5 has π; the
 microfacet BRDF of Walter et al. 2007 has 4, under which a normalized NDF with F = G = 1
 reflects exactly what arrives (directional albedo 1 at normal incidence).
@@ -32,6 +37,8 @@ HALF_VECTOR_MIN_LENGTH = 1e-12
 TIERS = ("ndf", "vertex", "pixel", "reference")
 SPECULAR_CONVENTIONS = {"seed": np.pi, "microfacet": 4.0}
 """specular_convention → the constant c of S's denominator (module docstring)."""
+MASKING_ANGLES_DEG = np.arange(91, dtype=np.float64)
+"""The polar angles (degrees) of a masking table: G1 at θ = 0°, 1°, …, 90°."""
 
 NdfLookup = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """p at local disk coordinates (x, y) = (h·t, h·b) → (..., 3) linear RGB."""
@@ -43,7 +50,8 @@ class Terms:
 
     shadowing/fresnel switch G and F (off means 1); drop_s is the `ndf` tier (seed §4.2:
     S dropped, specular = ks Li p(h) n·l); clamp_s clamps S to [0, 1] as fixed-function
-    hardware did (seed §5.1); specular_convention picks S's constant (π or 4).
+    hardware did (seed §5.1); specular_convention picks S's constant (π or 4); masking, when
+    given, is the G1 table (at MASKING_ANGLES_DEG) that replaces the V-groove G.
     """
 
     shadowing: bool = True
@@ -51,6 +59,7 @@ class Terms:
     drop_s: bool = False
     clamp_s: bool = False
     specular_convention: str = "seed"
+    masking: tuple[float, ...] | None = None
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -79,6 +88,14 @@ def vgroove_shadowing(nh: np.ndarray, nv: np.ndarray, nl: np.ndarray, hv: np.nda
     return np.minimum(1.0, np.minimum(2.0 * nh * nv / hv, 2.0 * nh * nl / hv))
 
 
+def ndf_masking(table: tuple[float, ...], cosine: np.ndarray) -> np.ndarray:
+    """G1 at the polar angle acos(cosine), linear in θ between the table's whole degrees."""
+    theta = np.degrees(np.arccos(np.clip(cosine, 0.0, 1.0)))
+    index = np.minimum(np.floor(theta), MASKING_ANGLES_DEG[-1] - 1).astype(int)
+    weights = np.asarray(table, dtype=np.float64)
+    return weights[index] + (theta - index) * (weights[index + 1] - weights[index])
+
+
 def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
     """Seed eq. 3 per RGB channel: f0 + (1 − f0)(1 − h·v)^5."""
     m = np.clip(1.0 - hv, 0.0, 1.0)[..., None]
@@ -88,7 +105,12 @@ def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
 def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li: np.ndarray,
              f0: np.ndarray, terms: Terms) -> np.ndarray:
     """Seed eq. 5: S = Li G F / (c (n·l)(n·v)), denominators floored at EPSILON; (..., 3)."""
-    g = vgroove_shadowing(nh, nv, nl, hv) if terms.shadowing else np.ones_like(nl)
+    if not terms.shadowing:
+        g = np.ones_like(nl)
+    elif terms.masking is not None:
+        g = ndf_masking(terms.masking, nl) * ndf_masking(terms.masking, nv)
+    else:
+        g = vgroove_shadowing(nh, nv, nl, hv)
     f = schlick_fresnel(f0, hv) if terms.fresnel else np.ones(np.shape(nl) + (3,))
     c = SPECULAR_CONVENTIONS[terms.specular_convention]
     denominator = c * np.maximum(nl, EPSILON) * np.maximum(nv, EPSILON)

@@ -31,7 +31,7 @@ MATERIAL_SCHEMA = {
         "format": {"type": "string", "enum": [MATERIAL_FORMAT]},
         "name": {"type": "string", "maxLength": 200},
         "ka": _VEC3, "kd": _VEC3, "ks": _VEC3, "f0": _VEC3,
-        "shadowing": {"type": "boolean"},
+        "shadowing": {"oneOf": [{"type": "boolean"}, {"type": "string", "enum": ["vgroove", "ndf", "none"]}]},
         "fresnel": {"type": "boolean"},
         "specular_convention": {"type": "string", "enum": list(SPECULAR_CONVENTIONS),
                                 "description": "seed: S = Li G F / (pi n.l n.v) (default); microfacet: 4 for pi"},

@@ -107,8 +107,9 @@ def directional_albedo(material, angles_deg=DEFAULT_ANGLES_DEG, phi_deg: float =
                        subdivisions: int = 2) -> Albedo:
     """A(θv) of a `material.Material` at view azimuth φ (from the tangent), per term and channel."""
     ndf = material.normalized_ndf().data
-    terms = shading.Terms(shadowing=material.shadowing, fresnel=material.fresnel,
-                          specular_convention=material.specular_convention)
+    from ..options import RenderOptions
+
+    terms = RenderOptions(tier="reference").terms(material)   # the material's G, F, convention and masking
     angles = np.asarray(angles_deg, dtype=np.float64)
     specular = np.array([specular_albedo(ndf, view_direction(a, phi_deg), material.ks, material.f0, terms,
                                          subdivisions) for a in angles])

@@ -3,8 +3,9 @@
 The form of Ashikhmin, Premože & Shirley 2000, equal to the Smith G1 of that NDF (Heitz 2014, "Understanding the masking-shadowing function
 in microfacet-based BRDFs", through the projected-area identity): the macrosurface's projected
 area towards k over the microsurface's. Integrated on the NDF's disk
-(dω = dx dy/(n·h)) with the grid of `albedo.disk_grid` (`albedo.half_vectors`). Analysis only: the renderers keep the
-V-groove G.
+(dω = dx dy/(n·h)) with the grid of `albedo.disk_grid` (`albedo.half_vectors`). `g1_table` is what
+the renderers use for `"shadowing": "ndf"` (shading.ndf_masking): G1 of the NDF's luminance by
+polar angle, the mean over azimuths.
 """
 
 from __future__ import annotations
@@ -21,13 +22,48 @@ def derived_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: float = 0.0, sub
     A channel without mass gets G1 = 1 (nothing to mask); a direction with k·n ≤ 0 gets 0.
     """
     h, p, cell = half_vectors(ndf, subdivisions)
-    weight = cell / np.maximum(h[:, 2], shading.EPSILON)
-    out = []
-    for theta in np.atleast_1d(np.asarray(theta_deg, dtype=np.float64)):
-        k = view_direction(theta, phi_deg)
-        projected = np.einsum("i,ic->c", np.maximum(h @ k, 0.0) * weight, p)
-        out.append(np.divide(max(k[2], 0.0), projected, out=np.ones(3), where=projected > 0))
-    return np.array(out)
+    weighted = p * (cell / np.maximum(h[:, 2], shading.EPSILON))[:, None]
+    k = np.array([view_direction(theta, phi_deg) for theta in np.atleast_1d(np.asarray(theta_deg, dtype=np.float64))])
+    return _g1(k, _projected_areas(h, weighted, k))
+
+
+def _projected_areas(h: np.ndarray, weighted: np.ndarray, k: np.ndarray, chunk: int = 16) -> np.ndarray:
+    """∫ max(0, k·h) p(h) dω for each row of k (M, 3) by the weights of `half_vectors`; (M, C)."""
+    return np.concatenate([np.maximum(h @ k[i:i + chunk].T, 0.0).T @ weighted for i in range(0, len(k), chunk)])
+
+
+def _g1(k: np.ndarray, projected: np.ndarray) -> np.ndarray:
+    cosine = np.maximum(k[:, 2], 0.0)[:, None]
+    return np.divide(np.broadcast_to(cosine, projected.shape), projected, out=np.ones_like(projected),
+                     where=projected > 0)
+
+
+TABLE_AZIMUTHS = 8   # azimuths averaged per angle of `g1_table` (exact for an isotropic NDF)
+TABLE_BINS = (256, 128)  # (u, z) bins of `g1_table`'s moments
+
+
+def g1_table(ndf: np.ndarray, azimuths: int = TABLE_AZIMUTHS) -> np.ndarray:
+    """G1 of the NDF's Rec. 709 luminance at θ = `shading.MASKING_ANGLES_DEG`, averaged over
+    `azimuths` azimuths; (N,), 1 at θ = 0 for a normalized NDF, 0 at 90°.
+
+    For azimuth φ, k·h = sin θ u + cos θ z with u = h·(cos φ, sin φ, 0): the samples are binned
+    in (u, z) with their weight and weighted means, so each angle costs one pass over the bins
+    (exact where max(0, k·h) is linear over a bin, i.e. everywhere but the bins its zero crosses).
+    """
+    h, p, cell = half_vectors(ndf)
+    w = p @ np.array([0.2126, 0.7152, 0.0722]) * cell / np.maximum(h[:, 2], shading.EPSILON)
+    theta = np.radians(shading.MASKING_ANGLES_DEG)
+    rows = []
+    for phi in np.radians(360.0 * np.arange(azimuths) / azimuths):
+        u = h[:, 0] * np.cos(phi) + h[:, 1] * np.sin(phi)
+        moments = [np.histogram2d(u, h[:, 2], bins=TABLE_BINS, range=((-1, 1), (0, 1)), weights=w * m)[0].ravel()
+                   for m in (1.0, u, h[:, 2])]
+        mass, keep = moments[0], moments[0] > 0
+        mean_u, mean_z = moments[1][keep] / mass[keep], moments[2][keep] / mass[keep]
+        projected = np.maximum(np.outer(np.sin(theta), mean_u) + np.outer(np.cos(theta), mean_z), 0.0) @ mass[keep]
+        cosine = np.maximum(np.cos(theta), 0.0)
+        rows.append(np.divide(cosine, projected, out=np.ones_like(projected), where=projected > 0))
+    return np.mean(rows, axis=0)
 
 
 def smith_beckmann_g1(theta_deg: np.ndarray, alpha: float) -> np.ndarray:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -22,7 +23,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="speed/accuracy tier (default: pixel); auto: the cheapest GL tier meeting --budget-db")
     parser.add_argument("--budget-db", type=float, default=40.0,
                         help="with --tier auto: the PSNR against the reference to meet (default: 40)")
-    parser.add_argument("--shadowing", choices=("on", "off"), help="override the material's shadowing switch")
+    parser.add_argument("--shadowing", choices=("on", "off", "ndf"),
+                        help="override the material's shadowing: on (V-groove), off, or ndf (masking derived from the NDF)")
     parser.add_argument("--fresnel", choices=("on", "off"), help="override the material's Fresnel switch")
     parser.add_argument("--clamp-s", action="store_true", help="seed-faithful: clamp S(l,v) to [0,1]")
     parser.add_argument("--vertex-ndf-coords", action="store_true",
@@ -47,13 +49,13 @@ def run(args: argparse.Namespace) -> int:
 
     scene = load_scene(args.scene)
     material = load_material(args.material)
-    options = RenderOptions(tier="pixel" if args.tier == "auto" else args.tier, shadowing=_switch(args.shadowing), fresnel=_switch(args.fresnel),
+    if args.shadowing == "ndf":
+        material = replace(material, shadowing=True, masking="ndf")
+    options = RenderOptions(tier="pixel" if args.tier == "auto" else args.tier, shadowing=None if args.shadowing == "ndf" else _switch(args.shadowing), fresnel=_switch(args.fresnel),
                             clamp_s=args.clamp_s, vertex_ndf_coords=args.vertex_ndf_coords)
     if options.vertex_ndf_coords and options.tier != "vertex":
         raise InputError("--vertex-ndf-coords applies to --tier vertex only", "vertex_ndf_coords")
     if args.tier == "auto":
-        from dataclasses import replace
-
         from ..auto import choose_tier
 
         choice = choose_tier(scene, material, args.budget_db, options=options)

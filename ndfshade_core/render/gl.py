@@ -159,7 +159,8 @@ class GLRenderer:
             light_vectors=light_vectors, light_radiance=np.array([light.radiance for light in lights]),
             ka=np.asarray(material.ka), kd=np.asarray(material.kd), ks=np.asarray(material.ks),
             f0=np.asarray(material.f0), tangent_axis=axis / np.linalg.norm(axis),
-            ndf_texture=ndf_texture, ndf_peak=peak, diffuse_texture=diffuse)
+            ndf_texture=ndf_texture, ndf_peak=peak, diffuse_texture=diffuse,
+            masking=material.masking_table() if variant.ndf_masking else None)
 
 
     def _mesh_key(self, mesh: MeshData) -> str:

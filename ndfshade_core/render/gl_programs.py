@@ -42,6 +42,7 @@ class FrameUniforms:
     ndf_texture: int | None            # None when the variant has no specular term
     ndf_peak: float
     diffuse_texture: int | None = None
+    masking: tuple[float, ...] | None = None   # G1 table of "shadowing": "ndf" (shading.MASKING_ANGLES_DEG)
 
 
 class NDFProgram:
@@ -65,7 +66,7 @@ class NDFProgram:
         names += ["u_ka"] * variant.ambient + ["u_kd"] * variant.diffuse
         names += ["u_eye", "u_ks", "u_ndf", "u_ndf_peak"] * variant.specular
         names += ["u_f0"] * self.variant.fresnel + ["u_tangent_axis"] * self.variant.anisotropic
-        names += ["u_diffuse_texture"] * self.variant.diffuse_texture
+        names += ["u_diffuse_texture"] * self.variant.diffuse_texture + ["u_g1"] * self.variant.ndf_masking
         self._uniforms = {name: uniform_location(self._program_id, name) for name in names}
 
     def _bind(self) -> None:
@@ -104,6 +105,8 @@ class NDFProgram:
             _bind_texture(u["u_ndf"], NDF_TEXTURE_UNIT, frame.ndf_texture)
         if self.variant.diffuse_texture:
             _bind_texture(u["u_diffuse_texture"], DIFFUSE_TEXTURE_UNIT, frame.diffuse_texture)
+        if self.variant.ndf_masking:
+            GL.glUniform1fv(u["u_g1"], len(frame.masking), _f32(frame.masking))
         GL.glActiveTexture(GL.GL_TEXTURE0)
 
 

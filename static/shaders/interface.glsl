@@ -24,6 +24,9 @@ uniform vec3 u_f0;
 uniform sampler2D u_ndf;                    // p / peak, linear RGB, bilinear, clamp to edge
 uniform float u_ndf_peak;                   // the NDF's largest texel value
 #endif
+#ifdef SHADOWING_NDF
+uniform float u_g1[91];                     // G1 of the NDF at theta = 0..90 degrees (shading.MASKING_ANGLES_DEG)
+#endif
 #ifdef ANISOTROPIC
 uniform vec3 u_tangent_axis;                // the material's tangent axis (unit length)
 #endif

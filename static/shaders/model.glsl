@@ -39,6 +39,16 @@ bool specularDefined(vec4 h, float nl, float nv, float nh) {
     return h.w > 0.0 && nl > 0.0 && nv > 0.0 && nh > 0.0;
 }
 
+#ifdef SHADOWING_NDF
+// shading.ndf_masking: G1 at the polar angle acos(c), linear in theta between whole degrees of
+// the material's table (masking derived from the painted NDF, "shadowing": "ndf").
+float ndfMasking(float c) {
+    float theta = degrees(acos(clamp(c, 0.0, 1.0)));
+    int index = min(int(floor(theta)), 89);
+    return u_g1[index] + (theta - float(index)) * (u_g1[index + 1] - u_g1[index]);
+}
+#endif
+
 #ifdef SHADOWING
 // shading.vgroove_shadowing, seed eq. 2 with the original Torrance-Sparrow 2s:
 // G = min(1, 2 (n.h)(n.v) / (h.v), 2 (n.h)(n.l) / (h.v)), h.v floored at EPSILON.
@@ -69,7 +79,9 @@ const float SPECULAR_CONSTANT = PI;
 // EPSILON; G = 1 without SHADOWING, F = 1 without FRESNEL; clamped to [0, 1] with CLAMP_S
 // (fixed-function hardware, seed 4.2 and 5.1).
 vec3 sFactor(float nl, float nv, float nh, float hv, vec3 li, vec3 f0) {
-#ifdef SHADOWING
+#if defined(SHADOWING_NDF)
+    float g = ndfMasking(nl) * ndfMasking(nv);
+#elif defined(SHADOWING)
     float g = vgrooveShadowing(nh, nv, nl, hv);
 #else
     float g = 1.0;

@@ -25,10 +25,10 @@
 #if defined(VERTEX_NDF_COORDS) && !defined(ANISOTROPIC)
 #error VERTEX_NDF_COORDS needs ANISOTROPIC (the seed's per-vertex coordinates are h.t, h.b)
 #endif
-#if defined(TIER_NDF) && (defined(SHADOWING) || defined(FRESNEL) || defined(CLAMP_S))
+#if defined(TIER_NDF) && (defined(SHADOWING) || defined(SHADOWING_NDF) || defined(FRESNEL) || defined(CLAMP_S))
 #error TIER_NDF drops S, so SHADOWING FRESNEL CLAMP_S do not apply
 #endif
-#if defined(NO_SPECULAR) && (defined(SHADOWING) || defined(FRESNEL) || defined(CLAMP_S) || defined(VERTEX_NDF_COORDS) || defined(ANISOTROPIC))
+#if defined(NO_SPECULAR) && (defined(SHADOWING) || defined(SHADOWING_NDF) || defined(FRESNEL) || defined(CLAMP_S) || defined(VERTEX_NDF_COORDS) || defined(ANISOTROPIC))
 #error NO_SPECULAR evaluates no S or p(h), so SHADOWING FRESNEL CLAMP_S VERTEX_NDF_COORDS ANISOTROPIC do not apply
 #endif
 #if defined(NO_DIFFUSE) && defined(DIFFUSE_TEXTURE)

@@ -1,0 +1,82 @@
+"""`"shadowing": "ndf"`: G = G1(l) G1(v) from the painted NDF's own G1 table, in the float64
+reference (shading.py) and the GL tiers (model.glsl, the table as a uniform array); the default
+V-groove images and content ids unchanged."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from ndfshade_core.analysis.masking import g1_table, smith_beckmann_g1
+from ndfshade_core.colour import display_values
+from ndfshade_core.imageio import encode_png16
+from ndfshade_core.material import Material, parse_material
+from ndfshade_core.metrics import psnr
+from ndfshade_core.ndf.normalize import normalize_ndf
+from ndfshade_core.ndf.presets import PRESETS, beckmann
+from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.scene import Light
+from ndfshade_core.shaders import variant_for
+from ndfshade_core.shading import MASKING_ANGLES_DEG
+
+from .scenes import common_coverage, sphere_scene
+
+pytestmark = pytest.mark.gl
+
+GRAZING = (Light(vector=(1.0, 0.1, 0.15), intensity=3.0), Light(vector=(-0.3, 0.5, 1.0), intensity=1.0))
+
+
+def material(preset: str = "beckmann", **fields) -> Material:
+    return Material(ndf_image=encode_png16(PRESETS[preset](128)), kd=(0.05, 0.05, 0.05), f0=(0.9, 0.6, 0.3), **fields)
+
+
+def test_the_table_of_a_painted_beckmann_ndf_is_smiths_closed_form():
+    for alpha in (0.2, 0.3, 0.5):
+        table = g1_table(normalize_ndf(beckmann(256, alpha), "luminance").data)
+        expected = smith_beckmann_g1(MASKING_ANGLES_DEG[:81], alpha)
+        error = np.max(np.abs(table[:81] / expected - 1))
+        print(f"\nBeckmann α = {alpha}: derived G1 table vs Smith, θ ≤ 80°: max relative error {error:.2e}")
+        assert error < 0.01
+        assert table[90] < 1e-12 and abs(table[0] - 1) < 1e-3
+
+
+def test_shadowing_parses_as_a_mode_and_keeps_the_content_ids_of_booleans():
+    base = material().to_json()
+    for value, mode in ((True, (True, "vgroove")), ("vgroove", (True, "vgroove")), ("ndf", (True, "ndf")),
+                        (False, (False, "vgroove")), ("none", (False, "vgroove"))):
+        parsed = parse_material({**base, "shadowing": value})
+        assert (parsed.shadowing, parsed.masking) == mode
+    assert parse_material({**base, "shadowing": "vgroove"}).content_id() == parse_material(base).content_id()
+    ndf = parse_material({**base, "shadowing": "ndf"})
+    assert ndf.to_json()["shadowing"] == "ndf" and ndf.content_id() != parse_material(base).content_id()
+    from ndfshade_core.errors import InputError
+    with pytest.raises(InputError) as refused:
+        parse_material({**base, "shadowing": "smith"})
+    assert refused.value.field == "shadowing"
+
+
+@pytest.mark.parametrize("tier", ["pixel", "vertex"])
+def test_gl_tiers_follow_the_reference_with_ndf_masking(tier):
+    scene = sphere_scene(96, subdivisions=5, lights=GRAZING)
+    masked = replace(material("ggx"), masking="ndf")
+    assert variant_for(scene, masked, RenderOptions(tier=tier)).define_block().count("SHADOWING_NDF") == 1
+    reference = render(scene, masked, RenderOptions(tier="reference"))
+    image = render(scene, masked, RenderOptions(tier=tier))
+    both = common_coverage(image, reference)
+    agreement = psnr(display_values(image[both][..., :3]), display_values(reference[both][..., :3]))
+    vgroove = render(scene, material("ggx"), RenderOptions(tier="reference"))
+    difference = psnr(display_values(vgroove[both][..., :3]), display_values(reference[both][..., :3]))
+    print(f"\n{tier} vs reference with shadowing ndf: {agreement:.1f} dB; ndf vs V-groove masking (reference): {difference:.1f} dB")
+    assert agreement >= 60.0
+    assert difference < agreement - 15.0, "the masking must change the image"
+
+
+def test_the_default_vgroove_image_is_unchanged():
+    scene = sphere_scene(48, lights=GRAZING)
+    plain = material()
+    for tier in ("pixel", "reference"):
+        explicit = render(scene, replace(plain, masking="vgroove"), RenderOptions(tier=tier))
+        np.testing.assert_array_equal(render(scene, plain, RenderOptions(tier=tier)), explicit)
+    assert "SHADOWING_NDF" not in variant_for(scene, plain, RenderOptions()).define_block()
