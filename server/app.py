@@ -373,6 +373,16 @@ def create_app(config: ServerConfig) -> FastAPI:
         return JSONResponse(await job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
                                       max_pixels=limits.image_pixels, mesh_file=uploaded, **options))
 
+    @app.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
+              openapi_extra={"requestBody": {"required": True,
+                                             "content": {"application/json": {"schema": FIT_REQUEST_SCHEMA}}}})
+    async def post_masking(request: Request) -> JSONResponse:
+        """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90°."""
+        obj = parse_json(await request.body(), limits)
+        require_object(obj, "", {"material"}, required={"material"})
+        requests.check_material_size(obj["material"], limits, "material.")
+        return JSONResponse(await job("render", "masking", material=obj["material"], max_pixels=limits.image_pixels))
+
     @app.post("/api/fit", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
               openapi_extra={"requestBody": {"required": True,
                                              "content": {"application/json": {"schema": FIT_REQUEST_SCHEMA}}}})

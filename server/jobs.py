@@ -132,6 +132,15 @@ def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixel
     return choice.to_json() | {"decide_ms": round((time.perf_counter() - began) * 1000.0, 3)}
 
 
+def masking(material: dict, max_pixels: int) -> dict:
+    """The G1 table of a material's NDF (`Material.masking_table`): ``{"angles_deg", "g1"}``."""
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.shading import MASKING_ANGLES_DEG
+
+    parsed = nested("material", parse_material, material, None, max_pixels)
+    return {"angles_deg": [float(a) for a in MASKING_ANGLES_DEG], "g1": list(parsed.masking_table())}
+
+
 def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
     """Run a core parser on one part of a request, naming fields from the request's top."""
     try:
@@ -179,5 +188,5 @@ def fit(material: dict, max_pixels: int) -> dict:
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
                "pack_builtin": pack_builtin},
-    "render": {"thumbnail": thumbnail, "render": render, "fit": fit, "auto": auto},
+    "render": {"thumbnail": thumbnail, "render": render, "fit": fit, "auto": auto, "masking": masking},
 }

@@ -90,6 +90,11 @@ export async function fitMaterial(material) {
   return (await request("/api/fit", jsonInit({ material }))).json();
 }
 
+/** The G1 table of a material's NDF (POST /api/masking): { angles_deg, g1 } at θ = 0…90°. */
+export async function maskingTable(material) {
+  return (await request("/api/masking", jsonInit({ material }))).json();
+}
+
 /** A float render by the server: { width, height, tier, renderMs, variant, auto, pixels } (auto: tier "auto"'s choice). */
 export async function renderOnServer(body) {
   return parseImage(await (await request("/api/render", jsonInit(body))).arrayBuffer());

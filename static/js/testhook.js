@@ -22,7 +22,8 @@ export function installTestHook(editor) {
         await nextFrame();
         await nextFrame();
         if (editor.autoTier.pending) await editor.autoTier.decide();  // no waiting out the pause: decide now
-        if (!editor.meshLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh && !editor.autoTier.pending) return editor.frameCount;
+        if (!editor.meshLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh && !editor.autoTier.pending
+          && !editor.masking.pending) return editor.frameCount;
       }
       throw new Error("editor did not become idle");
     },
@@ -90,6 +91,9 @@ export function installTestHook(editor) {
     /** The auto tier's state: its choice (server JSON), the tier drawn, decisions asked for, whether one is pending. */
     autoTier: () => structuredClone({ choice: editor.autoTier.choice, tier: editor.tier(), requests: editor.autoTier.requests,
       pending: editor.autoTier.pending, error: editor.autoTier.error }),
+    /** The NDF masking's state: the masking shown ("ndf" | "vgroove"), whether its table is current, A/B flipped. */
+    masking: () => ({ shown: editor.masking.shown(), ready: editor.masking.current() !== null, flipped: editor.masking.flipped,
+      error: editor.masking.error }),
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
     /** Median ms of a whole editor frame (the tier drawn straight to the canvas), each waited for. */

@@ -11,13 +11,13 @@ const fromVectorInput = (input) => makeVariant({
   tier: input.tier, lights: input.num_lights, anisotropic: input.anisotropic, tangentFromUv: input.tangent_from_uv,
   diffuseTexture: input.diffuse_texture, shadowing: input.shadowing, fresnel: input.fresnel, clampS: input.clamp_s,
   vertexNdfCoords: input.vertex_ndf_coords, ambient: input.ambient, diffuse: input.diffuse, specular: input.specular,
-  specularMicrofacet: input.specular_microfacet,
+  specularMicrofacet: input.specular_microfacet, ndfMasking: input.ndf_masking,
 });
 const fields = (variant) => [variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords,
   variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture, variant.ambient, variant.diffuse, variant.specular,
-  variant.specularMicrofacet];
+  variant.specularMicrofacet, variant.ndfMasking];
 const vectorFields = (v) => [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic,
-  v.tangent_from_uv, v.diffuse_texture, v.ambient, v.diffuse, v.specular, v.specular_microfacet];
+  v.tangent_from_uv, v.diffuse_texture, v.ambient, v.diffuse, v.specular, v.specular_microfacet, v.ndf_masking];
 
 test("the vector file has cases covering every tier", () => {
   assert.ok(vectors.cases.length >= 10);

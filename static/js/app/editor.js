@@ -24,6 +24,7 @@ import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, default
 import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId } from "./drafts.js";
 import { ndfWarnings } from "./ndf-warnings.js";
 import { AutoTier } from "./auto-tier.js";
+import { NdfMasking } from "./masking.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
@@ -69,6 +70,7 @@ export class Editor {
     this.meshesWithoutUv = new Set();
     this.failedLoadKey = null;
     this.autoTier = new AutoTier(this);
+    this.masking = new NdfMasking(this);
   }
 
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
@@ -115,6 +117,7 @@ export class Editor {
       clampS: this.render.clampS,
       vertexNdfCoords: this.render.vertexNdfCoords,
       specularMicrofacet: this.params.specularConvention === "microfacet",
+      ndfMasking: this.masking.current() !== null,
     });
   }
 
@@ -141,6 +144,7 @@ export class Editor {
       material: this.params,
       background: this.scene.background,
       toneMap: this.render.toneMap,
+      masking: this.masking.current(),
     };
   }
 
@@ -194,6 +198,7 @@ export class Editor {
     this.drawnNdfVersion = this.uploadedNdfVersion;
     const ms = this.timer.lastMs;
     byId("frame-time").textContent = ms === null ? `${width}×${height}` : `${width}×${height} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${this.render.tier === "auto" ? "auto → " : ""}${spec.variant.tier}`;
+    byId("masking-shown").textContent = this.masking.describe();
     byId("auto-choice").textContent = this.render.tier === "auto" ? this.autoTier.describe() : "";
     this.listeners.forEach((fn) => fn(this));
   }

@@ -164,7 +164,7 @@ export class Renderer {
   /** One draw into `framebuffer` with the program for `output` (see `program`). */
   drawInto(framebuffer, width, height, frame, output, { gain = 1, lightIndex = 0 } = {}) {
     const gl = this.gl;
-    const { variant, camera, lights, material, background } = frame;
+    const { variant, camera, lights, material, background, masking } = frame;
     const display = output !== "radiance" && output !== "coords";
     const { program, uniforms } = this.program(variant, output);
     gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
@@ -205,6 +205,7 @@ export class Renderer {
     gl.bindTexture(gl.TEXTURE_2D, this.ndfTexture);
     set("u_ndf", (u) => gl.uniform1i(u, NDF_UNIT));
     set("u_ndf_peak", (u) => gl.uniform1f(u, this.ndfState.peak));
+    if (variant.ndfMasking) set("u_g1", (u) => gl.uniform1fv(u, masking));
     if (display) set("u_display_gain", (u) => gl.uniform1f(u, gain));
     set("u_coords_light", (u) => gl.uniform1i(u, lightIndex));
     if (variant.diffuseTexture && this.diffuseTexture) {

@@ -11,7 +11,8 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
 
 /**
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
- * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular, specularMicrofacet },
+ * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular, specularMicrofacet,
+ * ndfMasking (G from the NDF's G1 table instead of the V-groove; with shadowing) },
  * with the switches that cannot apply dropped (the ndf tier has no S, so no G, F or clamp;
  * per-vertex NDF coordinates exist only in the vertex tier and imply the tangent frame, being
  * the seed's projected (h·t, h·b); UV tangents only with the tangent frame; without the
@@ -19,7 +20,7 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
   shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false, ambient = true, diffuse = true, specular = true,
-  specularMicrofacet = false }) {
+  specularMicrofacet = false, ndfMasking = false }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
   const hasSpecular = Boolean(specular);
@@ -40,6 +41,7 @@ export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, ta
     diffuse: Boolean(diffuse),
     specular: hasSpecular,
     specularMicrofacet: !dropS && Boolean(specularMicrofacet),
+    ndfMasking: !dropS && Boolean(shadowing) && Boolean(ndfMasking),
   };
 }
 
@@ -83,7 +85,8 @@ export function variantAttributes(variant) {
 export function variantDefines(variant) {
   const defines = [`TIER_${variant.tier.toUpperCase()}`];
   const lights = `NUM_LIGHTS ${variant.lights}`;
-  if (variant.shadowing) defines.push("SHADOWING");
+  if (variant.shadowing && !variant.ndfMasking) defines.push("SHADOWING");
+  if (variant.ndfMasking) defines.push("SHADOWING_NDF");
   if (variant.fresnel) defines.push("FRESNEL");
   if (variant.clampS) defines.push("CLAMP_S");
   if (variant.vertexNdfCoords) defines.push("VERTEX_NDF_COORDS");

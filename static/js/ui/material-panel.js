@@ -32,15 +32,23 @@ export class MaterialPanel {
       this.inputs[name] = { picker, numbers };
     }
     byId("fresnel").addEventListener("change", (e) => editor.setParam("fresnel", e.target.checked));
-    byId("shadowing").addEventListener("change", (e) => editor.setParam("shadowing", e.target.checked));
+    // shadowing: off, or on with the V-groove G (true) or the NDF's own masking ("ndf")
+    const shadowingValue = () => (!byId("shadowing").checked ? false : byId("masking").value === "ndf" ? "ndf" : true);
+    byId("shadowing").addEventListener("change", () => editor.setParam("shadowing", shadowingValue()));
+    byId("masking").addEventListener("change", () => editor.setParam("shadowing", shadowingValue()));
+    byId("masking-ab").addEventListener("click", () => {
+      editor.masking.flipped = !editor.masking.flipped;
+      byId("masking-ab").setAttribute("aria-pressed", String(editor.masking.flipped));
+      editor.invalidate();
+    });
     byId("specular-convention").addEventListener("change", (e) => editor.setParam("specularConvention", e.target.value));
     // ndf.isotropy: keep the full tangent frame even where the NDF passes the isotropy rule
     const treatTitle = "Always light the NDF through the full tangent frame, even where it looks round: keeps faint "
       + "directional detail the isotropic shortcut would smooth away (stored as ndf.isotropy)";
     this.anisotropic = el("input", { type: "checkbox", id: "treat-anisotropic", title: treatTitle });
     this.anisotropic.addEventListener("change", (e) => editor.setParam("isotropy", e.target.checked ? "anisotropic" : "auto"));
-    byId("shadowing").parentElement.after(el("label", { title: treatTitle }, " treat as anisotropic"));
-    byId("shadowing").parentElement.nextElementSibling.prepend(this.anisotropic);
+    byId("masking-shown").after(el("label", { title: treatTitle }, " treat as anisotropic"));
+    byId("masking-shown").nextElementSibling.prepend(this.anisotropic);
     byId("tangent-source").addEventListener("change", (e) => editor.setParam("tangentSource", e.target.value));
     bindChecked(byId("tangent-axis"), (text) => checkVec3(text, { nonZero: true }), (axis) => editor.setParam("tangentAxis", axis));
     byId("material-name").addEventListener("input", (e) => editor.setParam("name", e.target.value || "untitled"));
@@ -63,7 +71,8 @@ export class MaterialPanel {
       });
     }
     byId("fresnel").checked = params.fresnel;
-    byId("shadowing").checked = params.shadowing;
+    byId("shadowing").checked = params.shadowing !== false;
+    if (params.shadowing !== false) byId("masking").value = params.shadowing === "ndf" ? "ndf" : "vgroove";  // off keeps the choice
     byId("specular-convention").value = params.specularConvention ?? "seed";
     this.anisotropic.checked = params.isotropy === "anisotropic";
     byId("tangent-source").value = params.tangentSource;
