@@ -1,0 +1,24 @@
+"""Against a live server: POST /api/masking, the G1 table that `"shadowing": "ndf"` renders with."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ndfshade_core.material import parse_material
+
+from .conftest import LiveServer, material_json
+
+
+def test_masking_table_is_the_cores_and_bad_input_names_the_field(server: LiveServer) -> None:
+    material = material_json("beckmann", size=64)
+    answer = server.client.post("/api/masking", json={"material": material})
+    assert answer.status_code == 200, answer.text
+    body = answer.json()
+    assert body["angles_deg"] == list(range(91))
+    np.testing.assert_allclose(body["g1"], parse_material(material).masking_table(), rtol=0, atol=1e-15)
+    assert abs(body["g1"][0] - 1) < 1e-3 and body["g1"][90] < 1e-12 and np.all(np.diff(body["g1"]) <= 1e-12)
+    for obj, field in (({"material": {**material, "shadowing": "smith"}}, "material.shadowing"),
+                       ({"material": material, "tier": "pixel"}, "tier"), ({}, "material")):
+        refused = server.client.post("/api/masking", json=obj)
+        assert refused.status_code == 400 and refused.json()["field"] == field, refused.text
+    assert server.client.get("/healthz").status_code == 200
