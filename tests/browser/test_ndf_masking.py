@@ -9,6 +9,7 @@ import pytest
 from ndfshade_core.metrics import psnr
 
 from .pages import display
+from .test_analysis_panel import settled
 from .test_parity import server_render
 
 pytestmark = pytest.mark.browser
@@ -31,8 +32,13 @@ def masking(editor) -> dict:
 def test_ndf_masking_matches_the_server_and_the_ab_view_shows_the_v_groove(editor, server_url):
     editor.set_state({"scene": {"lights": GRAZING}, "render": {"tier": "pixel"}})
     vgroove = editor.render_float(WIDTH, HEIGHT)
+    settled(editor)
+    lobe_vgroove = editor.call("() => window.ndfshade.analysis().lobe.incidence")
     editor.page.select_option("#masking", "ndf")
     editor.idle()
+    settled(editor)
+    lobe_ndf = editor.call("() => window.ndfshade.analysis().lobe.incidence")
+    assert np.abs(np.array(lobe_ndf) - np.array(lobe_vgroove)).max() > 1e-3, "the lobe plots must follow the masking"
     state = editor.state()
     assert state["params"]["shadowing"] == "ndf" and masking(editor) == {"shown": "ndf", "ready": True, "flipped": False, "error": None}
     assert state["variant"]["ndfMasking"] is True

@@ -25,7 +25,7 @@ for (const c of vectors.cases) {
     const m = {
       kd: c.material.kd ?? d.kd, ks: c.material.ks ?? d.ks, f0: c.material.f0 ?? d.f0,
       shadowing: c.material.shadowing ?? d.shadowing, fresnel: c.material.fresnel ?? d.fresnel,
-      specularConvention: c.material.specular_convention ?? d.specularConvention,
+      specularConvention: c.material.specular_convention ?? d.specularConvention, masking: c.masking_g1 ?? null,
     };
     const got = directionalAlbedo({ data, width, height }, m, c.expected.angles_deg);
     for (const term of ["diffuse", "specular"]) {

@@ -40,6 +40,7 @@ CASES = [
     ("velvet, seed", presets.velvet(24), {"kd": [0.05, 0.02, 0.02]}),
     ("star, microfacet", presets.star(24), {"specular_convention": "microfacet", "f0": [0.9, 0.9, 0.9]}),
     ("single texel", _single_texel(32), {"fresnel": False}),
+    ("beckmann, masking from the NDF", presets.beckmann(24, 0.35), {"kd": [0.0, 0.0, 0.0], "masking": "ndf"}),
 ]
 
 
@@ -54,9 +55,11 @@ def build_vectors() -> dict:
     """The vector file's content, from the Python core."""
     cases = []
     for name, image, fields in CASES:
-        albedo = directional_albedo(_material(image, fields), angles_deg=ANGLES)
+        material = _material(image, fields)
+        albedo = directional_albedo(material, angles_deg=ANGLES)
+        masking = {"masking_g1": list(material.masking_table())} if material.masking == "ndf" else {}
         cases.append({"name": name, "png_base64": base64.b64encode(encode_png16(image)).decode("ascii"),
-                      "material": fields, "expected": albedo.to_json()})
+                      "material": fields, **masking, "expected": albedo.to_json()})
     return {"format": "ndfshade.albedo-vectors/1", "relative_tolerance": RELATIVE_TOLERANCE, "cases": cases}
 
 

@@ -14,14 +14,16 @@ export const SPECULAR_CONVENTIONS = { seed: Math.PI, microfacet: 4 };
 
 /**
  * ks S(l,v) (n·l) per channel into `out` (length 3), without p(h): 0 where the specular term
- * is undefined. `m`: { ks, f0, shadowing, fresnel, specularConvention }.
+ * is undefined. `m`: { ks, f0, shadowing, fresnel, specularConvention, masking }, `masking` the
+ * G1 table of `"shadowing": "ndf"` (θ = 0…90°) or null for the V-groove G.
  */
 export function specularFactor(l, v, h, m, out) {
   const nl = l[2], nv = v[2], nh = h[2];
   if (!(nl > 0 && nv > 0 && nh > 0)) { out[0] = out[1] = out[2] = 0; return out; }
   const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
   const hvFloor = Math.max(hv, EPSILON);
-  const g = m.shadowing ? Math.min(1, Math.min(2 * nh * nv / hvFloor, 2 * nh * nl / hvFloor)) : 1;
+  const g = !m.shadowing ? 1 : m.masking ? ndfMasking(m.masking, nl) * ndfMasking(m.masking, nv)
+    : Math.min(1, Math.min(2 * nh * nv / hvFloor, 2 * nh * nl / hvFloor));
   const c = SPECULAR_CONVENTIONS[m.specularConvention ?? "seed"];
   const s = g / (c * Math.max(nl, EPSILON) * Math.max(nv, EPSILON)) * Math.max(nl, 0);
   const q = Math.min(Math.max(1 - hv, 0), 1);
@@ -31,6 +33,13 @@ export function specularFactor(l, v, h, m, out) {
     out[ch] = m.ks[ch] * s * f;
   }
   return out;
+}
+
+/** shading.ndf_masking: G1 at the polar angle acos(c), linear in θ between the table's whole degrees. */
+export function ndfMasking(table, c) {
+  const theta = Math.acos(Math.min(Math.max(c, 0), 1)) * 180 / Math.PI;
+  const index = Math.min(Math.floor(theta), table.length - 2);
+  return table[index] + (theta - index) * (table[index + 1] - table[index]);
 }
 
 /** h = normalize(l + v) into `out`; false where l = −v (shading.half_vector). */

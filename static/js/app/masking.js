@@ -39,6 +39,15 @@ export class NdfMasking {
     return null;
   }
 
+  /** The material's own G1 table when it asks for NDF masking and the table is current (whatever the A/B view shows), else null. */
+  materialTable() {
+    if (this.editor.params.shadowing !== "ndf") return null;
+    const key = this.key();
+    if (this.table?.key === key) return this.table.g1;
+    if (this.askedKey !== key) this.ask(key);
+    return null;
+  }
+
   /** True while the view wants NDF masking and draws the V-groove G for lack of a current table. */
   get pending() {
     const key = this.key();

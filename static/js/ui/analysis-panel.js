@@ -121,7 +121,8 @@ export class AnalysisPanel {
   /** The material's terms as the worker reads them. */
   terms() {
     const p = this.editor.params;
-    return { kd: p.kd, ks: p.ks, f0: p.f0, shadowing: p.shadowing, fresnel: p.fresnel, specularConvention: p.specularConvention ?? "seed" };
+    return { kd: p.kd, ks: p.ks, f0: p.f0, shadowing: p.shadowing, fresnel: p.fresnel, specularConvention: p.specularConvention ?? "seed",
+      masking: this.editor.masking.materialTable() };   // "shadowing": "ndf": the G1 table once it is here
   }
 
   /** Post a request when the NDF, the material or the incoming direction changed. */
