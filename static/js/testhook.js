@@ -91,6 +91,8 @@ export function installTestHook(editor) {
     /** The auto tier's state: its choice (server JSON), the tier drawn, decisions asked for, whether one is pending. */
     autoTier: () => structuredClone({ choice: editor.autoTier.choice, tier: editor.tier(), requests: editor.autoTier.requests,
       pending: editor.autoTier.pending, error: editor.autoTier.error }),
+    /** How long scene changes must pause before auto decides again (ms; 400 by default). */
+    setAutoPause: (ms) => { editor.autoTier.pauseMs = ms; },
     /** The NDF masking's state: the masking shown ("ndf" | "vgroove"), whether its table is current, A/B flipped. */
     masking: () => ({ shown: editor.masking.shown(), ready: editor.masking.current() !== null, flipped: editor.masking.flipped,
       error: editor.masking.error }),

@@ -12,7 +12,7 @@ pytestmark = pytest.mark.browser
 CHANGE_EVERY_FRAME = """async (n) => {
     const hook = window.ndfshade;
     const before = hook.autoTier().requests;
-    // a decision that never comes fails the test after 20 s instead of hanging it
+    // a decision that never comes fails the test after 20 s instead of hanging it (after: 0)
     const decided = new Promise((resolve) => {
         window.addEventListener('ndfshade-auto-decided', resolve, {once: true});
         setTimeout(resolve, 20000);
@@ -61,9 +61,13 @@ def test_auto_is_the_default_tier_and_the_view_draws_its_choice(editor):
           f"measured {auto['choice']['measured_db']}, decided in {auto['choice']['decide_ms']} ms; {auto['choice']['reason']}")
 
 
+PAUSE_MS = 3000   # longer than any frame of a loaded machine, so the changes never pause that long
+
+
 def test_changes_on_every_frame_are_decided_once_after_they_pause(editor):
+    editor.call("(ms) => window.ndfshade.setAutoPause(ms)", PAUSE_MS)
     result = editor.call(CHANGE_EVERY_FRAME, 8)
-    assert result["maxGap"] < 400, f"frames {result['maxGap']:.0f} ms apart exceed the pause the decision waits for"
+    assert result["maxGap"] < PAUSE_MS, f"frames {result['maxGap']:.0f} ms apart exceed the pause the decision waits for"
     assert result["during"] == 0, result   # not one decision per frame
     assert result["after"] == 1, result    # one, once the light stopped moving
     editor.idle()

@@ -11,7 +11,8 @@ import { decideTier } from "../api.js";
 export const AUTO_BUDGET_DB = 40;
 export const DECISION_SIDE = 160;   // longest side of the view the server judges (the trade panel's error image)
 const DEBOUNCE_MS = 400;
-const FALLBACK_TIER = "pixel";      // the most accurate GL tier, drawn until auto has an answer
+const FALLBACK_TIER = "pixel";
+const FLOAT32_DB = 130;             // ndfshade_core/auto.py FLOAT32_DB: no GL tier is predicted above it      // the most accurate GL tier, drawn until auto has an answer
 
 export class AutoTier {
   constructor(editor) {
@@ -23,6 +24,7 @@ export class AutoTier {
     this.timer = null;
     this.scheduledKey = null;
     this.inFlight = null;      // { key, promise }
+    this.pauseMs = DEBOUNCE_MS;  // how long changes must pause before a decision
     editor.onFrame(() => this.watch());
   }
 
@@ -51,7 +53,7 @@ export class AutoTier {
     if (key !== this.scheduledKey) {
       clearTimeout(this.timer);
       this.scheduledKey = key;
-      this.timer = setTimeout(() => this.decide(), DEBOUNCE_MS);
+      this.timer = setTimeout(() => this.decide(), this.pauseMs);
     }
   }
 
@@ -105,5 +107,6 @@ export function choiceError(choice, tier) {
   const measured = tier in choice.measured_db;
   const db = measured ? choice.measured_db[tier] : choice.predicted_db[tier];
   if (db === undefined) return "not predicted";
+  if (!measured && db >= FLOAT32_DB) return `predicted ≥ ${FLOAT32_DB} dB (float32)`;
   return `${measured ? "measured" : "predicted"} ${db === null ? "exact" : `${db.toFixed(1)} dB`}`;
 }
