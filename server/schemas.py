@@ -31,7 +31,7 @@ MATERIAL_SCHEMA = {
         "format": {"type": "string", "enum": [MATERIAL_FORMAT]},
         "name": {"type": "string", "maxLength": 200},
         "ka": _VEC3, "kd": _VEC3, "ks": _VEC3, "f0": _VEC3,
-        "shadowing": {"type": "boolean"},
+        "shadowing": {"oneOf": [{"type": "boolean"}, {"type": "string", "enum": ["vgroove", "ndf", "none"]}]},
         "fresnel": {"type": "boolean"},
         "specular_convention": {"type": "string", "enum": list(SPECULAR_CONVENTIONS),
                                 "description": "seed: S = Li G F / (pi n.l n.v) (default); microfacet: 4 for pi"},
@@ -73,6 +73,21 @@ FIT_REQUEST_SCHEMA = {
     "required": ["material"],
     "additionalProperties": False,
     "properties": {"material": MATERIAL_SCHEMA},
+}
+
+AUTO_REQUEST_SCHEMA = {
+    "type": "object",
+    "example": {"scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
+                "material": EXAMPLE_MATERIAL, "budget_db": 40},
+    "required": ["scene", "material"],
+    "additionalProperties": False,
+    "properties": {
+        "scene": SCENE_SCHEMA,
+        "material": MATERIAL_SCHEMA,
+        "clamp_s": {"type": "boolean"},
+        "budget_db": {"type": "number", "minimum": 0, "maximum": 1000,
+                      "description": "the PSNR (dB) against the reference to meet; default 40"},
+    },
 }
 
 RENDER_REQUEST_SCHEMA = {

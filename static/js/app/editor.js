@@ -22,6 +22,8 @@ import { DEFAULT_PARAMETERS, decodeDiffuseImage, decodeNdfBitmap, encodeNdfPng, 
 import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
 import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId } from "./drafts.js";
 import { ndfWarnings } from "./ndf-warnings.js";
+import { AutoTier } from "./auto-tier.js";
+import { NdfMasking } from "./masking.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
@@ -67,6 +69,8 @@ export class Editor {
     this.savesHeld = false;  // true while a draft is being opened: the state is not yet that draft's
     this.meshesWithoutUv = new Set();
     this.failedLoadKey = null;
+    this.autoTier = new AutoTier(this);
+    this.masking = new NdfMasking(this);
   }
 
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
@@ -87,18 +91,22 @@ export class Editor {
     return viewCamera(this.view ?? framingView({ centre: [0, 0, 0], radius: 1 }));
   }
 
+  /** The GL tier the view draws: the render tier, or what `auto` chose for this scene (app/auto-tier.js). */
+  tier() { return this.render.tier === "auto" ? this.autoTier.tier() : this.render.tier; }
+
   /** The shader variant the current state needs (tier override for the trade panel/tests). */
-  variant(tier = this.render.tier) { return this.selection(tier).variant; }
+  variant(tier = this.tier()) { return this.selection(tier).variant; }
 
   /** `fullVariant` less the terms that are exact no-ops here: { variant, lights, reasons } (gl/variant.js `eliminate`). */
-  selection(tier = this.render.tier) {
+  selection(tier = this.tier()) {
     return selectTerms(this.fullVariant(tier), this.params, this.scene);
   }
 
   /** The variant of the current switches with every term and light kept. */
-  fullVariant(tier = this.render.tier) {
+  fullVariant(tier = this.tier()) {
     const diffuseTexture = Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey());
-    return stateVariant({ tier, params: this.params, scene: this.scene, render: this.render, isotropic: this.isotropic, diffuseTexture });
+    return stateVariant({ tier, params: this.params, scene: this.scene, render: this.render, isotropic: this.isotropic,
+      diffuseTexture, ndfMasking: this.masking.current() !== null });
   }
 
   /**
@@ -124,6 +132,7 @@ export class Editor {
       material: this.params,
       background: this.scene.background,
       toneMap: this.render.toneMap,
+      masking: this.masking.current(),
     };
   }
 
@@ -176,7 +185,9 @@ export class Editor {
     this.frameCount += 1;
     this.drawnNdfVersion = this.uploadedNdfVersion;
     const ms = this.timer.lastMs;
-    byId("frame-time").textContent = ms === null ? `${width}×${height}` : `${width}×${height} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${spec.variant.tier}`;
+    byId("frame-time").textContent = ms === null ? `${width}×${height}` : `${width}×${height} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${this.render.tier === "auto" ? "auto → " : ""}${spec.variant.tier}`;
+    byId("masking-shown").textContent = this.masking.describe();
+    byId("auto-choice").textContent = this.render.tier === "auto" ? this.autoTier.describe() : "";
     this.listeners.forEach((fn) => fn(this));
   }
 
@@ -184,7 +195,7 @@ export class Editor {
    * Render the current state into a fresh float target and read it back (row 0 top); with
    * `full`, in the variant that keeps every term and light (for comparing eliminations).
    */
-  renderFloat(width, height, tier = this.render.tier, full = false) {
+  renderFloat(width, height, tier = this.tier(), full = false) {
     this.updateNdf();
     const target = createFloatTarget(this.gl, width, height);
     const spec = this.frameSpec(tier);

@@ -7,8 +7,11 @@
 import { eliminate, makeVariant } from "../gl/variant.js";
 import { needsTangentFrame } from "../ndf/symmetry.js";
 
-/** The variant of the material's switches and the scene's lights at `tier`, every term and light kept. */
-export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture }) {
+/**
+ * The variant of the material's switches and the scene's lights at `tier`, every term and light kept;
+ * `ndfMasking` when the view holds the NDF's G1 table (shadowing "ndf", app/masking.js).
+ */
+export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture, ndfMasking = false }) {
   return makeVariant({
     tier,
     lights: scene.lights.length,
@@ -20,6 +23,7 @@ export function stateVariant({ tier, params, scene, render, isotropic, diffuseTe
     clampS: render.clampS,
     vertexNdfCoords: render.vertexNdfCoords,
     specularMicrofacet: params.specularConvention === "microfacet",
+    ndfMasking,
   });
 }
 
