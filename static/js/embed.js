@@ -88,7 +88,9 @@ async function boot() {
   const scene = shared?.scene ?? defaultScene();
   const render = shared?.render ?? defaultRender();
   const isotropic = isIsotropic(normalized.data, ndf.width, ndf.height);
-  const full = stateVariant({ tier: render.tier, params, scene, render, isotropic, diffuseTexture: Boolean(diffuseImage) });
+  // The embed asks no server for auto's decision (one render-pool job per view); it draws the most exact GL tier.
+  const tier = render.tier === "auto" ? "pixel" : render.tier;
+  const full = stateVariant({ tier, params, scene, render, isotropic, diffuseTexture: Boolean(diffuseImage) });
   const selection = selectTerms(full, params, scene);
   const wanted = variantAttributes(selection.variant).filter((a) => a !== "position");
   const extra = wanted.includes("tangent") ? { tangent_axis: params.tangentAxis.join(",") } : {};
