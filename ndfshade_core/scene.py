@@ -1,4 +1,4 @@
-"""Scene JSON (README.md, "Formats"): mesh, camera, lights, image size, background, exposure.
+"""Scene JSON (README.md, "Formats"): mesh, camera, lights, environment, image size, background, exposure.
 
 `direction` of a directional light points from the surface towards the light. Point lights
 have no distance falloff (the seed's local-illumination setting); their radiance is
@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from .camera import Camera
+from .environment.spec import EnvironmentSpec, environment_to_json, parse_environment
 from .errors import InputError
 from .fields import read_int, read_number, read_str, read_vec3, require_object
 from .material import read_json_file
@@ -104,11 +105,13 @@ class Scene:
     height: int = 256
     background: tuple[float, float, float] = (0.0, 0.0, 0.0)
     exposure: float = 0.0
+    environment: EnvironmentSpec | None = None
 
 
 def parse_scene(obj: Any, base_dir: Path | None = None) -> Scene:
-    """Validate scene JSON; `base_dir=None` refuses mesh paths (server use)."""
-    require_object(obj, "", {"mesh", "camera", "lights", "width", "height", "background", "exposure"})
+    """Validate scene JSON; `base_dir=None` refuses mesh and environment paths (server use)."""
+    require_object(obj, "", {"mesh", "camera", "lights", "width", "height", "background", "exposure",
+                             "environment"})
     defaults = Scene()
     lights = obj.get("lights", None)
     if lights is None:
@@ -125,6 +128,7 @@ def parse_scene(obj: Any, base_dir: Path | None = None) -> Scene:
         height=read_int(obj.get("height", defaults.height), "height", 1, MAX_IMAGE_SIDE),
         background=read_vec3(obj.get("background", list(defaults.background)), "background", 0.0, 1e6),
         exposure=read_number(obj.get("exposure", defaults.exposure), "exposure", -20.0, 20.0),
+        environment=parse_environment(obj.get("environment"), base_dir),
     )
 
 
@@ -135,12 +139,12 @@ def load_scene(path: str | Path) -> Scene:
 
 
 def scene_to_json(scene: Scene) -> dict[str, Any]:
-    """The scene as JSON (mesh paths as given; builtin parameters inline)."""
+    """The scene as JSON (mesh paths as given; builtin parameters inline; no environment: no key)."""
     spec = scene.mesh
     mesh: dict[str, Any] = ({"builtin": spec.builtin, **dict(spec.parameters)} if spec.builtin
                             else {"id": spec.mesh_id} if spec.mesh_id else {"path": str(spec.path)})
     camera = scene.camera
-    return {
+    out: dict[str, Any] = {
         "mesh": mesh,
         "camera": {"eye": list(camera.eye), "target": list(camera.target), "up": list(camera.up),
                    "yfov_deg": camera.yfov_deg},
@@ -150,6 +154,9 @@ def scene_to_json(scene: Scene) -> dict[str, Any]:
         "width": scene.width, "height": scene.height, "background": list(scene.background),
         "exposure": scene.exposure,
     }
+    if scene.environment is not None:
+        out["environment"] = environment_to_json(scene.environment)
+    return out
 
 
 def _mesh(value: Any, base_dir: Path | None) -> MeshSpec:

@@ -1,0 +1,1 @@
+"""Environment lighting: the equirectangular mapping, the scene field, image decoding, builtins."""

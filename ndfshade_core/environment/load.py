@@ -1,0 +1,269 @@
+"""Decode environment images into float32 H×W×3 linear RGB radiance (README.md, "Environment lighting").
+
+Formats are sniffed from their magic bytes: Radiance `.hdr` (RGBE, flat or run-length encoded;
+imagecodecs' RGBE codec), OpenEXR (half or float, scanline or tiled, one part; the OpenEXR
+bindings), `.npy` float arrays, and PNG/JPEG as sRGB-encoded LDR (decoded to linear). Width and
+height are read from the header, and refused above `max_pixels`, before a pixel is decoded.
+NaN or ±Inf pixels and values above MAX_RADIANCE are refused; negative values (filtering
+ringing in HDR files) are clamped to 0, radiance being non-negative. `intensity` is not applied
+here: the renderers multiply by it.
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import io
+import re
+import struct
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..colour import srgb_to_linear
+from ..errors import InputError
+from .spec import DATA_PREFIX, EnvironmentSpec
+
+DEFAULT_MAX_PIXELS = 4096 * 2048
+DEFAULT_MAX_BYTES = 64 * 1024 * 1024
+MAX_RADIANCE = 1e18
+"""Above this a value times intensity (≤ 1e6) and the model's factors could overflow float32."""
+
+FIELD = "environment.image"
+HDR_MAGICS = (b"#?RADIANCE", b"#?RGBE")
+EXR_MAGIC = b"\x76\x2f\x31\x01"
+NPY_MAGIC = b"\x93NUMPY"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+JPEG_MAGIC = b"\xff\xd8\xff"
+HDR_HEADER_MAX = 64 * 1024
+EXR_HEADER_MAX = 1024 * 1024
+RESOLUTION = re.compile(rb"-Y (\d{1,9}) \+X (\d{1,9})")
+
+
+@dataclass(frozen=True)
+class ImageInfo:
+    """What a header says, before decoding: format name and size."""
+
+    format: str
+    width: int
+    height: int
+
+
+def load_radiance(spec: EnvironmentSpec, base_dir: Path | None = None,
+                  max_pixels: int = DEFAULT_MAX_PIXELS, max_bytes: int = DEFAULT_MAX_BYTES) -> np.ndarray:
+    """The environment's radiance E, float32 (H, W, 3) linear RGB, intensity not applied.
+
+    A builtin is generated; an image path resolves against `base_dir` when relative; a `data:`
+    URI is decoded. Uploaded environments (`env:<id>`) live in the server's store, which
+    decodes them itself (`decode_environment_bytes`).
+    """
+    if spec.builtin is not None:
+        from .builtin import builtin_radiance
+
+        return builtin_radiance(spec.builtin)
+    image = spec.image or ""
+    if spec.upload_id is not None:
+        raise InputError("uploaded environments are resolved by the server's store", FIELD)
+    if image.startswith(DATA_PREFIX):
+        data = decode_data_uri(image, max_bytes)
+    else:
+        path = Path(image)
+        if base_dir is not None and not path.is_absolute():
+            path = base_dir / path
+        data = _read_file(path, max_bytes)
+    return decode_environment_bytes(data, max_pixels)
+
+
+def decode_data_uri(uri: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
+    """The bytes of a `data:[<type>];base64,<payload>` URI (the type is not trusted: magic decides)."""
+    head, sep, payload = uri.partition(",")
+    if not sep or not head.endswith(";base64"):
+        raise InputError("a data: URI must be base64 (data:<type>;base64,...)", FIELD)
+    if len(payload) > (max_bytes * 4) // 3 + 4:
+        raise InputError(f"image is larger than the limit of {max_bytes} bytes", FIELD)
+    try:
+        return base64.b64decode(payload, validate=True)
+    except (binascii.Error, ValueError):
+        raise InputError("data: URI is not valid base64", FIELD) from None
+
+
+def decode_environment_bytes(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> np.ndarray:
+    """Decode any supported format's bytes into float32 (H, W, 3) radiance (module docstring)."""
+    info = probe_environment(data, max_pixels)
+    try:
+        if info.format == "hdr":
+            pixels = _decode_hdr(data)
+        elif info.format == "exr":
+            pixels = _decode_exr(data)
+        elif info.format == "npy":
+            pixels = np.load(io.BytesIO(data), allow_pickle=False)
+        elif info.format == "png":
+            from ..ndf.io import decode_ndf_bytes
+
+            return _checked(decode_ndf_bytes(data, encoding="srgb", max_pixels=max_pixels, field=FIELD), info)
+        else:
+            from ..imageio import decode_jpeg
+
+            return _checked(srgb_to_linear(decode_jpeg(data, max_pixels, FIELD)), info)
+    except InputError:
+        raise
+    except Exception as exc:  # the decoders raise several types for corrupt or truncated files
+        raise InputError(f"{info.format.upper()} image could not be decoded: "
+                         f"{str(exc)[:160] or type(exc).__name__}", FIELD) from None
+    return _checked(pixels, info)
+
+
+def probe_environment(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageInfo:
+    """Format and size from the header alone; refuses unknown formats and sizes above the limit."""
+    if data.startswith(HDR_MAGICS):
+        info = _probe_hdr(data)
+    elif data.startswith(EXR_MAGIC):
+        info = _probe_exr(data)
+    elif data.startswith(NPY_MAGIC):
+        info = _probe_npy(data)
+    elif data.startswith(PNG_MAGIC):
+        info = _probe_png(data)
+    elif data.startswith(JPEG_MAGIC):
+        info = _probe_jpeg(data)
+    else:
+        raise InputError("unsupported environment image format (use Radiance .hdr, OpenEXR .exr, "
+                         ".npy, PNG or JPEG)", FIELD)
+    if info.width < 1 or info.height < 1:
+        raise InputError(f"{info.format.upper()} image is empty ({info.width}×{info.height})", FIELD)
+    if info.width * info.height > max_pixels:
+        raise InputError(f"{info.format.upper()} image is {info.width}×{info.height} = "
+                         f"{info.width * info.height} pixels, above the limit of {max_pixels}", FIELD)
+    return info
+
+
+def _read_file(path: Path, max_bytes: int) -> bytes:
+    try:
+        size = path.stat().st_size
+        if size > max_bytes:
+            raise InputError(f"{str(path)!r} is {size} bytes, above the limit of {max_bytes}", FIELD)
+        return path.read_bytes()
+    except OSError as exc:
+        raise InputError(f"cannot read environment image {str(path)!r}: {exc.strerror or exc}", FIELD) from None
+
+
+def _probe_hdr(data: bytes) -> ImageInfo:
+    end = data.find(b"\n\n", 0, HDR_HEADER_MAX)
+    if end < 0:
+        raise InputError("Radiance .hdr header has no end (blank line) in its first 64 KiB", FIELD)
+    for line in data[:end].split(b"\n")[1:]:
+        if line.startswith(b"FORMAT=") and line.strip() != b"FORMAT=32-bit_rle_rgbe":
+            raise InputError(f"Radiance .hdr format {line[7:40].decode('latin-1')!r} is not supported "
+                             "(only 32-bit_rle_rgbe)", FIELD)
+    line_end = data.find(b"\n", end + 2, end + 2 + 64)
+    match = RESOLUTION.fullmatch(data[end + 2:line_end]) if line_end > 0 else None
+    if match is None:
+        raise InputError("Radiance .hdr resolution line must be '-Y <height> +X <width>' "
+                         "(other orientations are not supported)", FIELD)
+    return ImageInfo("hdr", width=int(match.group(2)), height=int(match.group(1)))
+
+
+def _decode_hdr(data: bytes) -> np.ndarray:
+    import imagecodecs
+
+    return imagecodecs.rgbe_decode(data)
+
+
+def _probe_exr(data: bytes) -> ImageInfo:
+    """Walk the header's attributes (OpenEXR file layout: name\\0 type\\0 size value) to dataWindow."""
+    if len(data) < 8:
+        raise InputError("OpenEXR file is truncated in its header", FIELD)
+    flags = struct.unpack_from("<I", data, 4)[0]
+    if flags & 0x1800:
+        raise InputError("OpenEXR deep or multi-part files are not supported", FIELD)
+    offset, window = 8, None
+    while True:
+        name_end = data.find(b"\0", offset, min(offset + 256, EXR_HEADER_MAX))
+        if name_end < 0:
+            raise InputError("OpenEXR header is truncated or malformed", FIELD)
+        if name_end == offset:
+            break
+        type_end = data.find(b"\0", name_end + 1, name_end + 257)
+        if type_end < 0 or type_end + 5 > len(data):
+            raise InputError("OpenEXR header is truncated or malformed", FIELD)
+        size = struct.unpack_from("<i", data, type_end + 1)[0]
+        value = type_end + 5
+        if size < 0 or value + size > len(data):
+            raise InputError("OpenEXR header attribute runs past the end of the file", FIELD)
+        if data[offset:name_end] == b"dataWindow":
+            if data[name_end + 1:type_end] != b"box2i" or size != 16:
+                raise InputError("OpenEXR dataWindow is not a box2i", FIELD)
+            window = struct.unpack_from("<4i", data, value)
+        offset = value + size
+    if window is None:
+        raise InputError("OpenEXR header has no dataWindow", FIELD)
+    x0, y0, x1, y1 = window
+    return ImageInfo("exr", width=x1 - x0 + 1, height=y1 - y0 + 1)
+
+
+def _decode_exr(data: bytes) -> np.ndarray:
+    import OpenEXR
+
+    with OpenEXR.File(io.BytesIO(data)) as exr:
+        channels = exr.channels()
+        for name in ("RGB", "RGBA", "Y"):
+            if name in channels:
+                pixels = np.asarray(channels[name].pixels)
+                break
+        else:
+            raise InputError(f"OpenEXR image has no RGB, RGBA or Y channels (has {', '.join(sorted(channels))[:120]})",
+                             FIELD)
+    if pixels.dtype.kind != "f":
+        raise InputError(f"OpenEXR channels must be half or float, got {pixels.dtype}", FIELD)
+    return pixels
+
+
+def _probe_npy(data: bytes) -> ImageInfo:
+    try:
+        stream = io.BytesIO(data)
+        major, _ = np.lib.format.read_magic(stream)
+        read_header = np.lib.format.read_array_header_1_0 if major == 1 else np.lib.format.read_array_header_2_0
+        shape, _, dtype = read_header(stream)
+    except Exception as exc:
+        raise InputError(f".npy header could not be read: {exc}", FIELD) from None
+    if len(shape) not in (2, 3) or (len(shape) == 3 and shape[2] not in (1, 3, 4)):
+        raise InputError(f".npy environment must be H×W or H×W×{{1,3,4}}, got shape {shape}", FIELD)
+    if dtype.kind != "f":
+        raise InputError(f".npy environment must hold floats (linear radiance), got dtype {dtype}", FIELD)
+    return ImageInfo("npy", width=int(shape[1]), height=int(shape[0]))
+
+
+def _probe_png(data: bytes) -> ImageInfo:
+    if len(data) < 24 or data[12:16] != b"IHDR":
+        raise InputError("PNG image is truncated before its IHDR header", FIELD)
+    width, height = struct.unpack_from(">II", data, 16)
+    return ImageInfo("png", width=width, height=height)
+
+
+def _probe_jpeg(data: bytes) -> ImageInfo:
+    from PIL import Image
+
+    try:
+        with Image.open(io.BytesIO(data), formats=["JPEG"]) as image:
+            width, height = image.size
+    except Exception as exc:
+        raise InputError(f"JPEG header could not be read: {str(exc)[:160] or type(exc).__name__}", FIELD) from None
+    return ImageInfo("jpeg", width=width, height=height)
+
+
+def _checked(pixels: np.ndarray, info: ImageInfo) -> np.ndarray:
+    """(H, W, 3) float32 from any decoded shape; non-finite or huge refused, negatives clamped."""
+    pixels = np.asarray(pixels)
+    if pixels.ndim == 2:
+        pixels = pixels[:, :, None]
+    if pixels.shape[:2] != (info.height, info.width):
+        raise InputError(f"{info.format.upper()} image decoded to {pixels.shape[1]}×{pixels.shape[0]}, "
+                         f"not the {info.width}×{info.height} its header says", FIELD)
+    if pixels.shape[2] == 1:
+        pixels = np.repeat(pixels, 3, axis=2)
+    pixels = pixels[:, :, :3].astype(np.float64)
+    if not np.all(np.isfinite(pixels)):
+        raise InputError("environment image contains NaN or Inf values", FIELD)
+    if pixels.max(initial=0.0) > MAX_RADIANCE:
+        raise InputError(f"environment image has a value above {MAX_RADIANCE:g}", FIELD)
+    return np.ascontiguousarray(np.maximum(pixels, 0.0), dtype=np.float32)

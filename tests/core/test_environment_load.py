@@ -1,0 +1,148 @@
+"""Environment images: every format decodes to the same linear radiance; headers are checked
+before decoding; hostile values are refused or clamped as README.md "Environment lighting" says."""
+
+import base64
+import io
+import json
+
+import imagecodecs
+import numpy as np
+import OpenEXR
+import pytest
+
+from ndfshade_core.colour import srgb_to_linear
+from ndfshade_core.environment.load import decode_environment_bytes, load_radiance, probe_environment
+from ndfshade_core.environment.spec import EnvironmentSpec, parse_environment
+from ndfshade_core.errors import InputError
+from ndfshade_core.imageio import encode_png8
+from ndfshade_core.scene import load_scene, parse_scene, scene_to_json
+
+RNG = np.random.default_rng(12)
+RADIANCE = (RNG.random((6, 12, 3)) * 50).astype(np.float32)
+
+
+def exr_bytes(pixels: np.ndarray, tiled: bool = False) -> bytes:
+    header = {"compression": OpenEXR.ZIP_COMPRESSION,
+              "type": OpenEXR.tiledimage if tiled else OpenEXR.scanlineimage}
+    if tiled:
+        tiles = OpenEXR.TileDescription()
+        tiles.xSize, tiles.ySize, tiles.mode = 4, 4, OpenEXR.ONE_LEVEL
+        header["tiles"] = tiles
+    buffer = io.BytesIO()
+    with OpenEXR.File(header, {"RGB": pixels}) as exr:
+        exr.write(buffer)
+    return buffer.getvalue()
+
+
+def npy_bytes(pixels: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, pixels)
+    return buffer.getvalue()
+
+
+@pytest.mark.parametrize("rle", [False, True])
+def test_radiance_hdr_with_and_without_rle(rle):
+    wide = np.repeat(RADIANCE, 8, axis=1)  # RLE scanlines need a width of 8..32767
+    data = imagecodecs.rgbe_encode(wide, rle=rle)
+    decoded = decode_environment_bytes(data)
+    assert decoded.shape == wide.shape and decoded.dtype == np.float32
+    # RGBE shares one exponent: every channel is within 2^-7 of the pixel's largest one
+    assert np.all(np.abs(decoded - wide) <= wide.max(axis=-1, keepdims=True) / 128)
+
+
+@pytest.mark.parametrize("dtype", [np.float16, np.float32])
+@pytest.mark.parametrize("tiled", [False, True])
+def test_openexr_half_and_float(dtype, tiled):
+    decoded = decode_environment_bytes(exr_bytes(RADIANCE.astype(dtype), tiled))
+    assert np.array_equal(decoded, RADIANCE.astype(dtype).astype(np.float32))
+
+
+def test_npy_png_and_data_uri():
+    assert np.array_equal(decode_environment_bytes(npy_bytes(RADIANCE.astype(np.float64))), RADIANCE)
+    codes = (RNG.random((4, 8, 3)) * 255).astype(np.uint8)
+    decoded = decode_environment_bytes(encode_png8(codes))
+    assert np.allclose(decoded, srgb_to_linear(codes / 255.0), atol=1e-6)
+    uri = "data:image/x-exr;base64," + base64.b64encode(exr_bytes(RADIANCE)).decode()
+    assert np.array_equal(load_radiance(EnvironmentSpec(image=uri)), RADIANCE)
+
+
+def test_scene_field_path_resolves_against_the_scene_file(tmp_path):
+    (tmp_path / "sky.npy").write_bytes(npy_bytes(RADIANCE))
+    (tmp_path / "s.json").write_text(json.dumps({"environment": {"image": "sky.npy", "rotation_deg": 30}}))
+    scene = load_scene(tmp_path / "s.json")
+    assert scene.environment.rotation_deg == 30 and scene.environment.background == "environment"
+    assert np.array_equal(load_radiance(scene.environment), RADIANCE)
+
+
+def test_scene_json_round_trip_and_absent_field():
+    assert "environment" not in scene_to_json(parse_scene({}))
+    scene = parse_scene({"environment": {"builtin": "studio", "intensity": 2, "background": "blurred"}})
+    assert scene_to_json(scene)["environment"] == {"image": None, "builtin": "studio", "intensity": 2.0,
+                                                   "rotation_deg": 0.0, "background": "blurred"}
+    assert parse_scene(scene_to_json(scene)) == scene
+    assert parse_scene({"environment": None}).environment is None
+
+
+@pytest.mark.parametrize("value,field", [
+    ({}, "environment"), ({"builtin": "studio", "image": "a.hdr"}, "environment"),
+    ({"builtin": "beach"}, "environment.builtin"), ({"builtin": "studio", "intensity": -1}, "environment.intensity"),
+    ({"builtin": "studio", "intensity": float("nan")}, "environment.intensity"),
+    ({"builtin": "studio", "rotation_deg": 720}, "environment.rotation_deg"),
+    ({"builtin": "studio", "background": "black"}, "environment.background"),
+    ({"builtin": "studio", "blur": 1}, "environment.blur"), ({"image": 5}, "environment.image"),
+    ({"image": "env:123"}, "environment.image"), ({"image": "sky.hdr"}, "environment.image"),
+    ("studio", "environment"),
+])
+def test_bad_environment_fields_are_named(value, field):
+    with pytest.raises(InputError) as error:
+        parse_scene({"environment": value})  # no base_dir: the server's view, paths refused
+    assert error.value.field == field
+
+
+def test_upload_ids_are_accepted_by_the_parser():
+    spec = parse_environment({"image": "env:" + "ab" * 16})
+    assert spec.upload_id == "ab" * 16
+
+
+def hdr_header(resolution: bytes, fmt: bytes = b"32-bit_rle_rgbe") -> bytes:
+    return b"#?RADIANCE\nFORMAT=" + fmt + b"\n\n" + resolution + b"\n"
+
+
+@pytest.mark.parametrize("data,message", [
+    (hdr_header(b"-Y 100000 +X 200000"), "above the limit"),
+    (hdr_header(b"+Y 4 +X 8"), "orientations"),
+    (hdr_header(b"-Y 4 +X 8", b"32-bit_rle_xyze"), "not supported"),
+    (b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n" + b"X" * 70000, "no end"),
+    (hdr_header(b"-Y 4 +X 16") + b"\x02\x02\x00", "could not be decoded"),  # truncated pixels
+    (b"\x76\x2f\x31\x01\x02\x00\x00\x00dataWindow\0box2i\0\x10\0\0\0" + np.array([0, 0, 99999, 99999], "<i4").tobytes()
+     + b"\0", "above the limit"),
+    (b"\x76\x2f\x31\x01\x02\x00\x00\x00dataWindow\0box2i\0\xff\xff\0\0", "past the end"),
+    (b"\x76\x2f\x31\x01\x02\x10\x00\x00", "multi-part"),
+    (b"GIF89a", "unsupported"),
+])
+def test_hostile_headers_are_refused_before_decoding(data, message):
+    with pytest.raises(InputError, match=message) as error:
+        decode_environment_bytes(data)
+    assert error.value.field == "environment.image"
+
+
+def test_truncated_exr_is_refused():
+    data = exr_bytes(RADIANCE)
+    assert probe_environment(data).width == 12
+    with pytest.raises(InputError, match="could not be decoded"):
+        decode_environment_bytes(data[: len(data) - 40])
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_pixels_are_refused(bad):
+    pixels = RADIANCE.copy()
+    pixels[2, 3, 1] = bad
+    with pytest.raises(InputError, match="NaN or Inf"):
+        decode_environment_bytes(exr_bytes(pixels))
+
+
+def test_negative_pixels_are_clamped_to_zero():
+    pixels = RADIANCE.copy()
+    pixels[1, 1] = -3.0
+    decoded = decode_environment_bytes(npy_bytes(pixels))
+    assert np.all(decoded[1, 1] == 0) and np.array_equal(decoded[0], RADIANCE[0])
