@@ -114,11 +114,13 @@ def parse_scene(obj: Any, base_dir: Path | None = None) -> Scene:
                              "environment"})
     defaults = Scene()
     lights = obj.get("lights", None)
+    environment = parse_environment(obj.get("environment"), base_dir)
+    fewest = 0 if environment is not None else 1  # an environment can light the scene alone
     if lights is None:
         parsed_lights = defaults.lights
     else:
-        if not isinstance(lights, list) or not 1 <= len(lights) <= MAX_LIGHTS:
-            raise InputError(f"must be a list of 1 to {MAX_LIGHTS} lights", "lights")
+        if not isinstance(lights, list) or not fewest <= len(lights) <= MAX_LIGHTS:
+            raise InputError(f"must be a list of {fewest} to {MAX_LIGHTS} lights", "lights")
         parsed_lights = tuple(_light(light, f"lights[{i}]") for i, light in enumerate(lights))
     return Scene(
         mesh=_mesh(obj.get("mesh"), base_dir) if "mesh" in obj else defaults.mesh,
@@ -128,7 +130,7 @@ def parse_scene(obj: Any, base_dir: Path | None = None) -> Scene:
         height=read_int(obj.get("height", defaults.height), "height", 1, MAX_IMAGE_SIDE),
         background=read_vec3(obj.get("background", list(defaults.background)), "background", 0.0, 1e6),
         exposure=read_number(obj.get("exposure", defaults.exposure), "exposure", -20.0, 20.0),
-        environment=parse_environment(obj.get("environment"), base_dir),
+        environment=environment,
     )
 
 

@@ -123,6 +123,14 @@ def diffuse(n: np.ndarray, l: np.ndarray, li: np.ndarray, kd: np.ndarray) -> np.
     return kd / np.pi * li * np.maximum(dot(n, l), 0.0)[..., None]
 
 
+def diffuse_irradiance(irradiance: np.ndarray, kd: np.ndarray) -> np.ndarray:
+    """Seed eq. 4's diffuse term under distributed light: (kd/π) ∫ Li (n·l)⁺ dω, given that integral.
+
+    `diffuse` is the case of one directional light, whose irradiance is Li (n·l)⁺.
+    """
+    return kd / np.pi * irradiance
+
+
 def radiance(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray,
              lights: list[tuple[np.ndarray, np.ndarray]], ka: np.ndarray, kd: np.ndarray,
              ks: np.ndarray, f0: np.ndarray, ndf: NdfLookup, terms: Terms) -> np.ndarray:

@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..environment.lighting import Environment
+from ..errors import InputError
 from ..material import Material
 from ..mesh.data import MeshData
 from ..options import RenderOptions
@@ -17,13 +19,21 @@ __all__ = ["RenderOptions", "render"]
 
 
 def render(scene: Scene, material: Material, options: RenderOptions = RenderOptions(),
-           mesh: MeshData | None = None) -> np.ndarray:
-    """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes)."""
+           mesh: MeshData | None = None, environment: Environment | None = None) -> np.ndarray:
+    """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes) and
+    `environment` the decoding of `scene.environment` (uploaded environments)."""
     mesh = scene.mesh.build() if mesh is None else mesh
+    if scene.environment is not None and environment is None:
+        from ..environment.lighting import resolve_environment
+
+        environment = resolve_environment(scene.environment)
     if options.tier == "reference":
         from .reference import render_reference
 
-        return render_reference(scene, material, options, mesh)
+        return render_reference(scene, material, options, mesh, environment)
+    if environment is not None:  # the GL tiers' environment lighting is not built yet
+        raise InputError(f"environment lighting renders in the reference tier only so far, "
+                         f"not in {options.tier!r}", "environment")
     from .gl import render_gl
 
     return render_gl(scene, material, options, mesh)

@@ -2,13 +2,16 @@
 
 Visibility and perspective-correct interpolation come from the exact ray-cast G-buffer
 (`raster`); shading from `shading.radiance`; NDF and diffuse texture lookups are bilinear
-like the GL samplers. Only tier-independent options apply (term switches, clamp_s).
+like the GL samplers. Only tier-independent options apply (term switches, clamp_s). An
+environment adds its radiance by the quadrature of `environment_quadrature`; uncovered pixels
+then show its background.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..environment.lighting import Environment, quadrature_set
 from ..mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ..material import Material
 from ..mesh.data import MeshData
@@ -18,21 +21,27 @@ from ..raster import rasterize
 from ..scene import Scene
 from ..shading import normalize, radiance
 from ..options import RenderOptions
+from .environment_quadrature import environment_diffuse, environment_specular
 
 
-def render_reference(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData) -> np.ndarray:
+def render_reference(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,
+                     environment: Environment | None = None) -> np.ndarray:
     """Float32 H×W×4: linear RGB and coverage, row 0 at the top."""
     gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
     covered = gbuffer.coverage
     image = np.zeros((scene.height, scene.width, 4))
     image[..., :3] = scene.background
+    if environment is not None and not np.all(covered):
+        rays = scene.camera.pixel_rays(scene.width, scene.height)[~covered]
+        image[~covered, :3] = environment.background_radiance(rays, scene.background)
     if np.any(covered):
-        image[covered, :3] = shade_covered(scene, material, options, mesh, gbuffer)
+        image[covered, :3] = shade_covered(scene, material, options, mesh, gbuffer, environment)
         image[covered, 3] = 1.0
     return image.astype(np.float32)
 
 
-def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, gbuffer) -> np.ndarray:
+def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, gbuffer,
+                  environment: Environment | None = None) -> np.ndarray:
     """Radiance at every covered pixel, shape (N, 3)."""
     faces = mesh.faces
     positions = gbuffer.interpolate(faces, mesh.vertices)
@@ -53,7 +62,15 @@ def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh
         kd = kd * sample_texture(texture, uv[:, 0], 1.0 - uv[:, 1], repeat=True)  # v = 0: bottom row
 
     ndf = material.normalized_ndf().data
+    ks, f0, terms = np.asarray(material.ks), np.asarray(material.f0), options.terms(material)
     lights = [(light.directions(positions), light.radiance) for light in scene.lights]
-    return radiance(n, t, b, v, lights, np.asarray(material.ka), kd, np.asarray(material.ks),
-                    np.asarray(material.f0), lambda x, y: sample_bilinear(ndf, x, y),
-                    options.terms(material))
+    if environment is not None:
+        quadrature = quadrature_set(environment)
+        lights += [(np.broadcast_to(d, n.shape), li)
+                   for d, li in zip(quadrature.sparse_directions, quadrature.sparse_radiance)]
+    out = radiance(n, t, b, v, lights, np.asarray(material.ka), kd, ks, f0,
+                   lambda x, y: sample_bilinear(ndf, x, y), terms)
+    if environment is not None:
+        out += environment_diffuse(n, quadrature, kd)
+        out += environment_specular(n, t, b, v, environment, quadrature, ks, f0, ndf, terms)
+    return out

@@ -81,6 +81,10 @@ def test_scene_json_round_trip_and_absent_field():
                                                    "rotation_deg": 0.0, "background": "blurred"}
     assert parse_scene(scene_to_json(scene)) == scene
     assert parse_scene({"environment": None}).environment is None
+    assert parse_scene({"environment": {"builtin": "sunset"}, "lights": []}).lights == ()
+    with pytest.raises(InputError, match="1 to 4") as error:
+        parse_scene({"lights": []})
+    assert error.value.field == "lights"
 
 
 @pytest.mark.parametrize("value,field", [

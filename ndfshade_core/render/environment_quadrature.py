@@ -1,0 +1,126 @@
+"""The environment's share of the reference tier: deterministic quadrature, float64, no noise.
+
+With the split of `environment.lighting.quadrature_set` (E = smooth + sparse):
+
+* sparse texels (a sun, a hot texel) are directional lights of radiance E Ω from their centres,
+  shaded by `shading.radiance` like the scene's lights (the caller adds them there);
+* diffuse of the smooth part: (kd/π) Σ_k E_k Ω_k (n·l_k)⁺ over a coarse, power-preserving
+  lighting grid (`shading.diffuse_irradiance`);
+* specular of the smooth part: a sum over the normalized NDF's disk, h = x t + y b + z n,
+  l = reflect(v, h) = 2(h·v)h − v, dω_l = 4(h·v) dω_h, dω_h = dx dy/(n·h), E(l) looked up
+  bilinearly and the BRDF from `shading.specular_factor`.
+
+The disk is sampled on a fine grid aligned with the NDF's bilinear cells (at least FINE_SIDE a
+side, midpoints of sub-cells: exact for p itself, as in analysis/albedo.py), summed in blocks:
+each block is one sample of its mass Σ p dx dy at its mass centroid (exact where the rest of the
+integrand is linear over it). Where a block's l lies within a band about the horizon, n·l = 0,
+which cuts the integrand off, its fine samples are used instead. README.md, "Environment
+lighting", gives the convergence checks.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..environment.lighting import Environment, QuadratureSet, sample_equirect
+from ..ndf.sampling import sample_bilinear
+from ..shading import EPSILON, Terms, diffuse_irradiance, dot, specular_factor
+
+PAIRS_PER_CHUNK = 1 << 20
+FINE_SIDE = 256
+BLOCK_SIDE = 64
+HORIZON_BAND = 3.0
+"""Blocks whose n·l is within this many block widths of 0 are refined."""
+LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+
+
+@dataclass(frozen=True, eq=False)
+class NdfQuadrature:
+    """Blocks (S) of the fine disk grid and their C fine samples each; h local (n = z)."""
+
+    local: np.ndarray        # (S, 3) mass centroids
+    mass: np.ndarray         # (S, 3) Σ p dx dy
+    child_local: np.ndarray  # (S, C, 3)
+    child_mass: np.ndarray   # (S, C, 3)
+    width: float             # a block's side in disk units
+
+
+def ndf_quadrature(ndf: np.ndarray, fine_side: int = FINE_SIDE, block_side: int = BLOCK_SIDE) -> NdfQuadrature:
+    """The two-level sample set of an H×W NDF (module docstring); blocks without mass left out."""
+    height, width = ndf.shape[:2]
+    sub = 2 * max(1, -(-fine_side // (2 * max(height, width))))
+    fh, fw = height * sub, width * sub
+    xs = -1.0 + (np.arange(fw) + 0.5) * 2.0 / fw
+    ys = 1.0 - (np.arange(fh) + 0.5) * 2.0 / fh
+    x, y = np.meshgrid(xs, ys)
+    inside = x * x + y * y < 1.0
+    mass = sample_bilinear(ndf, x, y) * (inside * (4.0 / (fh * fw)))[..., None]
+    k = max(1, -(-max(fh, fw) // block_side))
+    rows, cols = -(-fh // k), -(-fw // k)
+    z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
+    fine_local = _blocks(np.stack([x, y, z], axis=-1), k, rows, cols)
+    fine_mass = _blocks(mass, k, rows, cols)
+    weight = fine_mass @ LUMINANCE
+    weight = np.where(weight > 0, weight, fine_mass.sum(axis=-1))
+    total = weight.sum(axis=1)
+    keep = total > 0
+    centre = np.einsum("sc,scj->sj", weight[keep], fine_local[keep, :, :2]) / total[keep, None]
+    local = np.concatenate([centre, np.sqrt(np.maximum(1.0 - (centre ** 2).sum(-1), 0.0))[:, None]], axis=-1)
+    return NdfQuadrature(local, fine_mass[keep].sum(axis=1), fine_local[keep], fine_mass[keep], 2.0 * k / fw)
+
+
+def _blocks(a: np.ndarray, k: int, rows: int, cols: int) -> np.ndarray:
+    """(rows·cols, k², ...) k × k blocks of an (H, W, ...) array, zero-padded at the edges."""
+    padded = np.zeros((rows * k, cols * k) + a.shape[2:])
+    padded[:a.shape[0], :a.shape[1]] = a
+    split = padded.reshape(rows, k, cols, k, *a.shape[2:]).swapaxes(1, 2)
+    return split.reshape(rows * cols, k * k, *a.shape[2:])
+
+
+def environment_specular(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, environment: Environment,
+                         quadrature: QuadratureSet, ks: np.ndarray, f0: np.ndarray, ndf: np.ndarray,
+                         terms: Terms) -> np.ndarray:
+    """ks ∫ E_smooth(l) S(l,v) p(h) (n·l) dω_l per point, (N, 3)."""
+    samples = ndf_quadrature(ndf)
+    out = np.zeros(n.shape)
+    if len(samples.mass) == 0:
+        return out
+    def contributions(index, local, mass):
+        """Per-pair S·(n·l)·E·dω_l·p for points `index` (A,) against samples (A|1, M, 3)."""
+        nn, tt, bb, vv = n[index, None], t[index, None], b[index, None], v[index, None]
+        h = local[..., 0:1] * tt + local[..., 1:2] * bb + local[..., 2:3] * nn
+        hv = dot(h, vv)
+        l = 2.0 * hv[..., None] * h - vv
+        e = environment.intensity * sample_equirect(quadrature.smooth, environment.to_environment_frame(l))
+        jacobian = 4.0 * np.maximum(hv, 0.0) / np.maximum(local[..., 2], EPSILON)
+        return specular_factor(nn, l, vv, e, f0, terms) * mass * jacobian[..., None], dot(nn, l)
+
+    band = HORIZON_BAND * samples.width
+    count = len(samples.mass)
+    step = max(1, PAIRS_PER_CHUNK // count)
+    for start in range(0, len(n), step):
+        index = np.arange(start, min(start + step, len(n)))
+        coarse, nl = contributions(index, samples.local[None], samples.mass[None])
+        near_p, near_s = np.nonzero(np.abs(nl) < band)
+        coarse[near_p, near_s] = 0.0
+        out[index] = coarse.sum(axis=1)
+        children = samples.child_mass.shape[1]
+        fine_step = max(1, PAIRS_PER_CHUNK // children)
+        for first in range(0, len(near_p), fine_step):
+            p, s = near_p[first:first + fine_step], near_s[first:first + fine_step]
+            fine, _ = contributions(index[p], samples.child_local[s], samples.child_mass[s])
+            np.add.at(out, index[p], fine.sum(axis=1))
+    return ks * out
+
+
+def environment_diffuse(n: np.ndarray, quadrature: QuadratureSet, kd: np.ndarray) -> np.ndarray:
+    """(kd/π) Σ_k E_k Ω_k (n·l_k)⁺ over the coarse lighting grid, (N, 3)."""
+    directions, power = quadrature.diffuse_directions, quadrature.diffuse_power
+    irradiance = np.zeros(n.shape)
+    step = max(1, PAIRS_PER_CHUNK // max(1, len(directions)))
+    for start in range(0, len(n), step):
+        cosines = np.maximum(n[start:start + step] @ directions.T, 0.0)
+        irradiance[start:start + step] = cosines @ power
+    return diffuse_irradiance(irradiance, kd)
