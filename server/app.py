@@ -20,6 +20,8 @@ from pydantic import BaseModel
 
 from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.assets import static_dir
+from ndfshade_core.environment.load import FORMAT_NAMES as ENVIRONMENT_FORMATS
+from ndfshade_core.environment.spec import BUILTIN_NAMES as ENVIRONMENT_BUILTINS
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import require_object
 from ndfshade_core.material import canonical_json
@@ -52,6 +54,7 @@ ID_PATTERN = "^[0-9a-f]{32}$"
 
 ContentId = Annotated[str, PathParam(pattern=ID_PATTERN, description="content id: 32 lowercase hex digits")]
 MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
+EnvironmentName = Literal[ENVIRONMENT_BUILTINS]  # type: ignore[valid-type]
 ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
                                     description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
                                                 "uploaded mesh")]
@@ -101,6 +104,16 @@ class MeshCreated(BaseModel):
     face_count: int
     resources: list[str]
     ignored: list[str]
+
+
+class EnvironmentInfo(BaseModel):
+    """An uploaded environment: its id, what its header says, and how a scene names it (`image`)."""
+
+    id: str
+    format: str
+    width: int
+    height: int
+    image: str
 
 
 def create_app(config: ServerConfig) -> FastAPI:
@@ -180,6 +193,12 @@ def create_app(config: ServerConfig) -> FastAPI:
         if found is None:
             raise errors.not_found("mesh", field_name)
         return mesh_file(*found)
+
+    async def stored_environment(environment_id: str, field_name: str = "id") -> bytes:
+        data = await run_in_threadpool(store.environment, environment_id)
+        if data is None:
+            raise errors.not_found("environment", field_name)
+        return data
 
     @app.get("/healthz", tags=["service"])
     async def healthz() -> dict[str, Any]:
@@ -325,6 +344,66 @@ def create_app(config: ServerConfig) -> FastAPI:
         data = await cached(key, make)
         return Response(data, media_type="application/octet-stream", headers=validators(tag, _BUILTIN_CACHE))
 
+    @app.get("/api/environments", tags=["environments"])
+    async def list_environments() -> dict[str, Any]:
+        """The builtin environments (scene `{"builtin": name}`) and the formats an upload may have."""
+        return {"builtins": list(ENVIRONMENT_BUILTINS), "formats": list(ENVIRONMENT_FORMATS),
+                "max_bytes": limits.environment_bytes, "max_pixels": limits.environment_pixels}
+
+    @app.post("/api/environments", tags=["environments"], status_code=201, response_model=EnvironmentInfo,
+              responses={201: {"links": _links("environment_id", "get_environment", "get_environment_radiance")},
+                         200: {"model": EnvironmentInfo, "description": "Already stored under this id"},
+                         **responses(400, 413, 415, 503, 504, 507)})
+    async def post_environment(file: Annotated[UploadFile, File(
+            description=f"an equirectangular image: {', '.join(ENVIRONMENT_FORMATS)} (its bytes decide, not its name)")]
+                               ) -> JSONResponse:
+        """Upload an environment image; the id is the content id of its bytes. Scenes name it as
+        ``{"environment": {"image": "env:<id>"}}``."""
+        data = await file.read()
+        if len(data) > limits.environment_bytes:
+            raise ApiError(413, f"environment file is larger than the limit of {limits.environment_bytes} bytes",
+                           "file")
+        info = await job("ingest", "ingest_environment", data=data, max_pixels=limits.environment_pixels)
+        created = await durable(store.put_environment, info["id"], info, data)
+        return JSONResponse({**info, "image": f"env:{info['id']}"}, status_code=201 if created else 200)
+
+    @app.get("/api/environments/{environment_id}", tags=["environments"], response_model=EnvironmentInfo,
+             responses=responses(400, 404))
+    async def get_environment(environment_id: ContentId) -> JSONResponse:
+        """What is stored under an environment id: format and size (from its header) and its scene name."""
+        info = await run_in_threadpool(store.environment_info, environment_id)
+        if info is None:
+            raise errors.not_found("environment")
+        return JSONResponse({**info, "image": f"env:{environment_id}"})
+
+    @app.get("/api/environments/{environment_id}/radiance", tags=["environments"], response_class=Response,
+             responses={200: _OCTET, **responses(400, 404, 503, 504), **_NOT_MODIFIED})
+    async def get_environment_radiance(environment_id: ContentId, request: Request) -> Response:
+        """The decoded linear radiance (ndfshade.image/1: header, then float32 H×W×3, row 0 at +Y)."""
+        async def make() -> bytes:
+            return await job("ingest", "environment_radiance", data=await stored_environment(environment_id),
+                             max_pixels=limits.environment_pixels)
+
+        key = ("environment", CACHE_VERSION, environment_id)
+        tag = etag(*key)
+        if await unchanged(request, tag, store.has_environment, environment_id):
+            return not_modified(tag)
+        return Response(await cached(key, make), media_type="application/octet-stream", headers=validators(tag))
+
+    @app.get("/api/builtin-environments/{name}/radiance", tags=["environments"], response_class=Response,
+             responses={200: _OCTET, **responses(400, 503, 504), **_NOT_MODIFIED})
+    async def get_builtin_environment_radiance(name: EnvironmentName, request: Request) -> Response:
+        """A builtin environment's radiance in the same format (generated by code, 512×256)."""
+        async def make() -> bytes:
+            return await job("ingest", "environment_radiance", builtin=name, max_pixels=limits.environment_pixels)
+
+        key = ("builtin-environment", CACHE_VERSION, name)
+        tag = etag(*key)
+        if httpcache.matches(request, tag):
+            return not_modified(tag, _BUILTIN_CACHE)
+        return Response(await cached(key, make), media_type="application/octet-stream",
+                        headers=validators(tag, _BUILTIN_CACHE))
+
     @app.post("/api/render", tags=["render"], response_class=Response,
               responses={200: _OCTET, **responses(400, 404, 413, 415, 503, 504)},
               openapi_extra={"requestBody": {"required": True,
@@ -339,9 +418,14 @@ def create_app(config: ServerConfig) -> FastAPI:
                              "pixels", "scene.width")
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
+        environment_id = None if scene.environment is None else scene.environment.upload_id
+        environment_file = {"max_pixels": limits.environment_pixels,
+                            "data": None if environment_id is None else
+                            await stored_environment(environment_id, "scene.environment.image")}
         result = await job("render", "render", stoppable=options["tier"] in ("reference", "auto"),
                            scene=obj["scene"], material=obj["material"],
-                           max_pixels=limits.image_pixels, mesh_file=uploaded, **options)
+                           max_pixels=limits.image_pixels, mesh_file=uploaded, environment_file=environment_file,
+                           **options)
         header = {"format": IMAGE_FORMAT, "width": result["width"], "height": result["height"], "channels": 4,
                   "dtype": "float32", "tier": result["tier"], "render_ms": result["render_ms"],
                   "variant": result["variant"]}

@@ -56,6 +56,39 @@ def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[flo
     return pack_mesh(mesh, tuple(present), tangent_axis=tuple(tangent_axis))
 
 
+def ingest_environment(data: bytes, max_pixels: int) -> dict:
+    """Decode an uploaded environment image whole (so a stored one is known to decode):
+    ``{"id": content id of its bytes, "format", "width", "height"}``."""
+    import hashlib
+
+    from ndfshade_core.environment.load import decode_environment_bytes, probe_environment
+
+    try:
+        info = probe_environment(data, max_pixels)
+        decode_environment_bytes(data, max_pixels)
+    except InputError as exc:
+        raise InputError(exc.message, "file") from None
+    return {"id": hashlib.sha256(data).hexdigest()[:32], "format": info.format, "width": info.width,
+            "height": info.height}
+
+
+def environment_radiance(max_pixels: int, data: bytes | None = None, builtin: str | None = None) -> bytes:
+    """An uploaded (`data`) or builtin environment's radiance packed as ndfshade.image/1: a 4-byte
+    little-endian header length, the JSON header, then float32 H×W×3 linear RGB, row 0 at +Y."""
+    import json
+
+    import numpy as np
+
+    from ndfshade_core.environment.builtin import builtin_radiance
+    from ndfshade_core.environment.load import decode_environment_bytes
+
+    radiance = builtin_radiance(builtin) if data is None else decode_environment_bytes(data, max_pixels)
+    header = json.dumps({"format": "ndfshade.image/1", "width": int(radiance.shape[1]),
+                         "height": int(radiance.shape[0]), "channels": 3, "dtype": "float32"},
+                        sort_keys=True, separators=(",", ":")).encode()
+    return len(header).to_bytes(4, "little") + header + np.ascontiguousarray(radiance, dtype="<f4").tobytes()
+
+
 def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
     """Packed buffers of a builtin mesh; `mesh` is scene JSON's ``{"builtin": name, ...params}``."""
     from ndfshade_core.mesh.ingest import pack_mesh
@@ -78,13 +111,16 @@ def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, 
 
 
 def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
-           max_pixels: int, mesh_file: dict | None = None, budget_db: float | None = None) -> dict:
+           max_pixels: int, mesh_file: dict | None = None, budget_db: float | None = None,
+           environment_file: dict | None = None) -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "tier", "render_ms", "variant", "auto", "pixels": bytes}``,
     `variant` being `shaders.explain` of it (defines and the reasons for each left-out term);
     tier "auto" renders in `auto.choose_tier`'s tier for `budget_db`, which `auto` describes (else None).
 
     `mesh_file` (as `_uploaded_mesh` reads it) supplies the
-    uploaded mesh a scene names by id. Input errors name fields from the request's top.
+    uploaded mesh a scene names by id, `environment_file` (``{"data", "max_pixels"}``; its
+    `max_pixels` also bounds `data:` environments) the uploaded environment. Input errors name
+    fields from the request's top.
     """
     import numpy as np
 
@@ -108,12 +144,26 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
 
         choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options)
         options = replace(options, tier=choice.tier)
-    image = render_scene(parsed_scene, parsed_material, options, mesh=mesh)
+    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
+                                                                       environment_file)
+    image = render_scene(parsed_scene, parsed_material, options, mesh=mesh, environment=environment)
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")
     return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "tier": options.tier,
             "render_ms": round(elapsed_ms, 3), "variant": explain(parsed_scene, parsed_material, options, mesh),
             "auto": None if choice is None else choice.to_json(), "pixels": pixels.tobytes()}
+
+
+def _environment(spec: Any, environment_file: dict | None) -> Any:
+    """The scene's environment decoded under the server's pixel limit (an upload from its stored bytes)."""
+    from ndfshade_core.environment.lighting import resolve_environment
+    from ndfshade_core.environment.load import DEFAULT_MAX_PIXELS, decode_environment_bytes, load_radiance
+
+    max_pixels = (environment_file or {}).get("max_pixels", DEFAULT_MAX_PIXELS)
+    data = (environment_file or {}).get("data")
+    radiance = (decode_environment_bytes(data, max_pixels) if data is not None
+                else load_radiance(spec, max_pixels=max_pixels))
+    return resolve_environment(spec, radiance=radiance)
 
 
 def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
@@ -162,6 +212,7 @@ def fit(material: dict, max_pixels: int) -> dict:
 
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
-               "pack_builtin": pack_builtin},
+               "pack_builtin": pack_builtin, "ingest_environment": ingest_environment,
+               "environment_radiance": environment_radiance},
     "render": {"thumbnail": thumbnail, "render": render, "fit": fit},
 }

@@ -13,6 +13,8 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``name_length`` | 200 | characters in a material name |
 | ``image_pixels`` | 4096² | pixels of an NDF or diffuse texture, checked from the header before decoding |
 | ``triangles`` | 2000000 | triangles in an uploaded mesh (after triangulation and instancing) |
+| ``environment_bytes`` | 64 MiB | an environment upload (``POST /api/environments``), counted while the body streams in |
+| ``environment_pixels`` | 4096 × 2048 | pixels of an environment image, checked from the header before decoding |
 | ``mesh_parts`` | 2000 | glTF nodes / primitive instances or OBJ ``usemtl`` switches in a mesh |
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
 | ``render_pixels`` | 1024² | width × height of a ``POST /api/render`` image |
@@ -57,6 +59,8 @@ class Limits:
     image_pixels: int = 4096 * 4096
     triangles: int = 2_000_000
     mesh_parts: int = 2000
+    environment_bytes: int = 64 * MIB
+    environment_pixels: int = 4096 * 2048
     thumbnail_min: int = 16
     thumbnail_max: int = 1024
     render_pixels: int = 1024 * 1024

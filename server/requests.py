@@ -30,7 +30,8 @@ def body_rules(limits: Limits) -> dict[str, BodyRule]:
     """The routes that read a request body: byte limit and accepted media types (`bodies.BodyGate`)."""
     json_body = BodyRule(limits.json_bytes, ("application/json",))
     return {"/api/materials": json_body, "/api/render": json_body, "/api/fit": json_body,
-            "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",))}
+            "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
+            "/api/environments": BodyRule(limits.environment_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",))}
 
 
 def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:

@@ -1,4 +1,4 @@
-"""The durable store: materials and meshes by content id in one SQLite file (WAL, synchronous=FULL).
+"""The durable store: materials, meshes and environments by content id in one SQLite file (WAL, synchronous=FULL).
 
 A material is kept as its canonical JSON with each embedded image replaced by
 ``{"blob": <sha256 of the image bytes>}``; the image bytes live in ``blobs``. Both go in one
@@ -26,6 +26,8 @@ CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS materials (id TEXT PRIMARY KEY, document TEXT NOT NULL, created REAL NOT NULL);
 CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL, data BLOB NOT NULL,
                                    created REAL NOT NULL);
+CREATE TABLE IF NOT EXISTS environments (id TEXT PRIMARY KEY, format TEXT NOT NULL, width INTEGER NOT NULL,
+                                         height INTEGER NOT NULL, data BLOB NOT NULL, created REAL NOT NULL);
 """
 _IMAGE_FIELDS = (("ndf", "image"), ("diffuse_texture",))
 BLOB_SLICE = 1024 * 1024
@@ -136,6 +138,38 @@ class Store:
             raise
         return created
 
+    def put_environment(self, environment_id: str, info: dict[str, Any], data: bytes) -> bool:
+        """Store an uploaded environment image (its `format`, `width`, `height` as ingest found them); True if new."""
+        db = self._connection()
+        db.execute("BEGIN IMMEDIATE")
+        try:
+            cursor = db.execute(
+                "INSERT OR IGNORE INTO environments (id, format, width, height, data, created) VALUES (?, ?, ?, ?, ?, ?)",
+                (environment_id, info["format"], int(info["width"]), int(info["height"]), data, time.time()))
+            db.execute("COMMIT")
+        except BaseException as exc:
+            if db.in_transaction:
+                db.execute("ROLLBACK")
+            _raise_if_full(exc)
+            raise
+        return cursor.rowcount == 1
+
+    def environment(self, environment_id: str) -> bytes | None:
+        """The bytes of an uploaded environment image, or None."""
+        row = self._connection().execute("SELECT data FROM environments WHERE id = ?", (environment_id,)).fetchone()
+        return None if row is None else bytes(row[0])
+
+    def environment_info(self, environment_id: str) -> dict[str, Any] | None:
+        """``{"id", "format", "width", "height", "bytes"}`` of an uploaded environment, or None."""
+        row = self._connection().execute("SELECT format, width, height, length(data) FROM environments WHERE id = ?",
+                                         (environment_id,)).fetchone()
+        return None if row is None else {"id": environment_id, "format": row[0], "width": row[1], "height": row[2],
+                                         "bytes": row[3]}
+
+    def has_environment(self, environment_id: str) -> bool:
+        """Whether an environment is stored under this id."""
+        return self.environment_info(environment_id) is not None
+
     def has_material(self, material_id: str) -> bool:
         """Whether a material is stored under this id (without reading it)."""
         return self._connection().execute("SELECT 1 FROM materials WHERE id = ?", (material_id,)).fetchone() is not None
@@ -150,10 +184,10 @@ class Store:
         return None if row is None else (row[0], bytes(row[1]))
 
     def counts(self) -> dict[str, int]:
-        """How many materials, meshes and image blobs are stored."""
+        """How many materials, meshes, environments and image blobs are stored."""
         db = self._connection()
         return {table: db.execute(f"SELECT COUNT(*) FROM {table}").fetchone()[0]
-                for table in ("materials", "meshes", "blobs")}
+                for table in ("materials", "meshes", "environments", "blobs")}
 
 
 def _raise_if_full(exc: BaseException) -> None:

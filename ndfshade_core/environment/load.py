@@ -36,6 +36,7 @@ EXR_MAGIC = b"\x76\x2f\x31\x01"
 NPY_MAGIC = b"\x93NUMPY"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 JPEG_MAGIC = b"\xff\xd8\xff"
+FORMAT_NAMES = ("hdr", "exr", "npy", "png", "jpeg")
 HDR_HEADER_MAX = 64 * 1024
 EXR_HEADER_MAX = 1024 * 1024
 RESOLUTION = re.compile(rb"-Y (\d{1,9}) \+X (\d{1,9})")

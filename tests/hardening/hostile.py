@@ -155,3 +155,20 @@ def corrupt_idat(data: bytes) -> bytes:
     for offset in range(start, min(start + 16, len(data) - 12)):
         middle[offset] ^= 0xFF
     return bytes(middle)
+
+
+def hdr(resolution: bytes = b"-Y 4 +X 16", pixels: bytes = b"", fmt: bytes = b"32-bit_rle_rgbe") -> bytes:
+    """A Radiance .hdr: header, resolution line (which may lie about the size) and raw pixel bytes."""
+    return b"#?RADIANCE\nFORMAT=" + fmt + b"\n\n" + resolution + b"\n" + pixels
+
+
+def exr_header(attributes: Sequence[tuple[bytes, bytes, bytes]], flags: int = 2) -> bytes:
+    """The start of an OpenEXR file: magic, version/flags and (name, type, value) attributes, no pixels."""
+    body = b"".join(name + b"\0" + kind + b"\0" + struct.pack("<i", len(value)) + value
+                    for name, kind, value in attributes)
+    return b"\x76\x2f\x31\x01" + struct.pack("<I", flags) + body + b"\0"
+
+
+def exr_window(x0: int, y0: int, x1: int, y1: int) -> tuple[bytes, bytes, bytes]:
+    """A dataWindow attribute (box2i) claiming any size."""
+    return (b"dataWindow", b"box2i", struct.pack("<4i", x0, y0, x1, y1))

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import base64
 import http.client
+import io
 import json
 import socket
 from collections.abc import Callable, Iterator
@@ -27,7 +28,7 @@ from .live import LiveServer, cache_files, material_json, ndf_png, png_uri, star
 
 KIB = 1024
 LIMITS = {"NDFSHADE_MESH_BYTES": str(256 * KIB), "NDFSHADE_JSON_BYTES": str(1024 * KIB),
-          "NDFSHADE_IMAGE_BYTES": str(128 * KIB)}
+          "NDFSHADE_IMAGE_BYTES": str(128 * KIB), "NDFSHADE_ENVIRONMENT_BYTES": str(256 * KIB)}
 PASSWD_MARK = b"root:x:0:0"
 
 Spec = dict[str, Any]
@@ -296,7 +297,104 @@ RENDER_CASES = [
     render("nan-material", lambda body: body["material"].update(kd="NaN"), "material.kd"),
 ]
 
-CASES = MESH_CASES + MATERIAL_CASES + ID_CASES + QUERY_CASES + RENDER_CASES
+def environment(name: str, data: bytes, field: str | None = "file", status: int | None = 400) -> Case:
+    return Case(f"environment-{name}", lambda _: {"method": "POST", "path": "/api/environments",
+                                                  "files": {"file": ("sky.hdr", data)}}, field, status)
+
+
+def exr_of(pixels: np.ndarray) -> bytes:
+    import OpenEXR
+
+    buffer = io.BytesIO()
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
+                      {"RGB": pixels}) as image:
+        image.write(buffer)
+    return buffer.getvalue()
+
+
+def npy_of(array: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return buffer.getvalue()
+
+
+def with_bad_texel(value: float, dtype: type = np.float32) -> np.ndarray:
+    pixels = np.ones((8, 16, 3), dtype)
+    pixels[3, 5, 1] = value
+    return pixels
+
+
+def environment_uri(data: bytes) -> str:
+    return "data:application/octet-stream;base64," + base64.b64encode(data).decode()
+
+
+def render_environment(name: str, value: Any, field: str | None, status: int = 400) -> Case:
+    def change(body: dict[str, Any]) -> None:
+        body["scene"].update(environment=value, lights=[])
+        body["tier"] = "reference"
+    return render(f"environment-{name}", change, field, status)
+
+
+GOOD_EXR = exr_of(np.ones((8, 16, 3), np.float16))
+RLE_HDR = hostile.hdr(b"-Y 4 +X 16", bytes([2, 2, 0, 16]) + bytes([0x88, 0x40]) * 4)  # runs, then cut short
+ENVIRONMENT_CASES = [
+    environment("hdr-truncated-rle", RLE_HDR),
+    environment("hdr-truncated-flat", hostile.hdr(b"-Y 4 +X 16", bytes(4 * 16 * 2))),
+    environment("hdr-huge-dimensions", hostile.hdr(b"-Y 100000 +X 200000")),
+    environment("hdr-lying-small", hostile.hdr(b"-Y 2 +X 8", bytes(4 * 8 * 2 - 3))),
+    environment("hdr-no-header-end", b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n" + b"A" * 70000),
+    environment("hdr-flipped-orientation", hostile.hdr(b"+Y 4 +X 16", bytes(4 * 16 * 4))),
+    environment("hdr-xyze", hostile.hdr(b"-Y 4 +X 16", bytes(4 * 16 * 4), fmt=b"32-bit_rle_xyze")),
+    environment("hdr-zero-size", hostile.hdr(b"-Y 0 +X 16")),
+    environment("exr-truncated", GOOD_EXR[:len(GOOD_EXR) - 24]),
+    environment("exr-header-only", hostile.exr_header([hostile.exr_window(0, 0, 15, 7)])),
+    environment("exr-huge-window", hostile.exr_header([hostile.exr_window(0, 0, 99999, 99999)])),
+    environment("exr-inverted-window", hostile.exr_header([hostile.exr_window(10, 10, 0, 0)])),
+    environment("exr-overflowing-window", hostile.exr_header([hostile.exr_window(-2 ** 31, 0, 2 ** 31 - 1, 0)])),
+    environment("exr-attribute-past-end", hostile.exr_header([hostile.exr_window(0, 0, 3, 3)])[:-10] +
+                b"\xff\xff\x00\x00"),
+    environment("exr-no-window", hostile.exr_header([(b"comment", b"string", b"hello")])),
+    environment("exr-multipart", hostile.exr_header([hostile.exr_window(0, 0, 3, 3)], flags=2 | 0x1000)),
+    environment("exr-nan", exr_of(with_bad_texel(np.nan))),
+    environment("exr-inf", exr_of(with_bad_texel(np.inf, np.float16))),
+    environment("exr-minus-inf", exr_of(with_bad_texel(-np.inf))),
+    environment("npy-nan", npy_of(with_bad_texel(np.nan))),
+    environment("npy-huge-value", npy_of(with_bad_texel(1e30, np.float64))),
+    environment("npy-integers", npy_of(np.ones((8, 16, 3), np.int32))),
+    environment("npy-pickled-objects", npy_of(np.array([[{"a": 1}]], dtype=object))),
+    environment("npy-4d", npy_of(np.ones((2, 8, 16, 3), np.float32))),
+    environment("npy-huge-shape-header", b"\x93NUMPY\x01\x00v\x00{'descr': '<f4', 'fortran_order': False, "
+                b"'shape': (90000, 90000, 3), }" + b" " * 50 + b"\n"),
+    environment("png-header-20000", hostile.png_header_bomb()),
+    environment("png-bomb-20000", hostile.png_real_bomb()),
+    environment("jpeg-header-40000", hostile.jpeg_header_bomb(40000, 40000)),
+    environment("gif", b"GIF89a" + bytes(64)),
+    environment("svg", b"<svg onload=alert(1)>"),
+    environment("empty", b""),
+    environment("over-size", hostile.hdr(b"-Y 4 +X 16", bytes(300 * KIB)), status=413),
+    get("id-environment-nonhex", f"/api/environments/{BAD_IDS['nonhex']}", field="environment_id"),
+    get("id-environment-radiance-long", f"/api/environments/{BAD_IDS['long']}/radiance", field="environment_id"),
+    get("id-unknown-environment", "/api/environments/" + "0" * 32, status=404, field="id"),
+    get("id-unknown-environment-radiance", "/api/environments/" + "0" * 32 + "/radiance", status=404, field="id"),
+    get("query-builtin-environment-unknown", "/api/builtin-environments/beach/radiance", None, "name", 400),
+    render_environment("unknown-upload", {"image": "env:" + "0" * 32}, "scene.environment.image", 404),
+    render_environment("path", {"image": "/etc/passwd"}, "scene.environment.image"),
+    render_environment("file-uri", {"image": "file:///etc/passwd"}, "scene.environment.image"),
+    render_environment("data-uri-nan", {"image": environment_uri(exr_of(with_bad_texel(np.nan)))},
+                       "scene.environment.image"),
+    render_environment("data-uri-huge-header", {"image": environment_uri(hostile.hdr(b"-Y 9000 +X 9000"))},
+                       "scene.environment.image"),
+    render_environment("data-uri-not-base64", {"image": "data:image/x-hdr;base64,@@@"}, "scene.environment.image"),
+    render_environment("both-sources", {"image": "env:" + "0" * 32, "builtin": "studio"}, "scene.environment"),
+    render_environment("unknown-builtin", {"builtin": "beach"}, "scene.environment.builtin"),
+    render_environment("negative-intensity", {"builtin": "studio", "intensity": -1}, "scene.environment.intensity"),
+    render_environment("rotation-out-of-range", {"builtin": "studio", "rotation_deg": 1e9},
+                       "scene.environment.rotation_deg"),
+    render_environment("unknown-background", {"builtin": "studio", "background": "<b>"},
+                       "scene.environment.background"),
+]
+
+CASES = MESH_CASES + MATERIAL_CASES + ID_CASES + QUERY_CASES + RENDER_CASES + ENVIRONMENT_CASES
 
 
 @pytest.fixture(scope="module")
@@ -380,3 +478,7 @@ def test_valid_inputs_still_accepted(corpus_server: LiveServer) -> None:
     assert mesh.json()["face_count"] == 1
     assert material.status_code == 201, material.text
     assert store_counts(corpus_server.data_dir)["meshes"] == 1
+    with corpus_server.client() as client:
+        sky = client.post("/api/environments", files={"file": ("sky.exr", GOOD_EXR)})
+    assert sky.status_code == 201, sky.text
+    assert store_counts(corpus_server.data_dir)["environments"] == 1

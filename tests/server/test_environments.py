@@ -1,0 +1,91 @@
+"""Environment uploads and their use in POST /api/render, against a real server and store."""
+
+from __future__ import annotations
+
+import io
+
+import imagecodecs
+import numpy as np
+import OpenEXR
+
+from ndfshade_core.environment.lighting import Environment
+from ndfshade_core.material import parse_material
+from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.scene import parse_scene
+
+from .conftest import LiveServer, material_json
+from .test_render import decode_image
+
+RNG = np.random.default_rng(5)
+SKY = (RNG.random((16, 32, 3)) * 4).astype(np.float32)
+SCENE = {"width": 24, "height": 24, "mesh": {"builtin": "sphere", "subdivisions": 3}, "lights": []}
+
+
+def exr(pixels: np.ndarray) -> bytes:
+    buffer = io.BytesIO()
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
+                      {"RGB": pixels.astype(np.float16)}) as image:
+        image.write(buffer)
+    return buffer.getvalue()
+
+
+def test_upload_metadata_radiance_and_render(server: LiveServer) -> None:
+    data = exr(SKY)
+    answer = server.client.post("/api/environments", files={"file": ("sky.exr", data)})
+    assert answer.status_code == 201, answer.text
+    info = answer.json()
+    assert (info["format"], info["width"], info["height"]) == ("exr", 32, 16)
+    assert info["image"] == f"env:{info['id']}"
+    again = server.client.post("/api/environments", files={"file": ("other-name.bin", data)})
+    assert again.status_code == 200 and again.json()["id"] == info["id"]
+    stored = server.client.get(f"/api/environments/{info['id']}")
+    assert stored.status_code == 200 and stored.json()["bytes"] == len(data)
+
+    radiance = server.client.get(f"/api/environments/{info['id']}/radiance")
+    header, pixels = decode_image(radiance.content)
+    assert header["channels"] == 3
+    np.testing.assert_array_equal(pixels, SKY.astype(np.float16).astype(np.float32))
+    assert server.client.get(f"/api/environments/{info['id']}/radiance",
+                             headers={"if-none-match": radiance.headers["etag"]}).status_code == 304
+
+    scene = {**SCENE, "environment": {"image": info["image"], "rotation_deg": 40, "intensity": 1.5}}
+    material = material_json("ggx", kd=(0.3, 0.1, 0.1))
+    rendered = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "reference"})
+    assert rendered.status_code == 200, rendered.text
+    _, image = decode_image(rendered.content)
+    stand_in = {**SCENE, "environment": {"builtin": "studio"}}  # replaced by the upload's radiance below
+    expected = render(parse_scene(stand_in), parse_material(material), RenderOptions(tier="reference"),
+                      environment=Environment(SKY.astype(np.float16).astype(np.float32), 1.5, 40.0))
+    np.testing.assert_array_equal(image, expected)
+
+
+def test_builtins_are_listed_and_served(server: LiveServer) -> None:
+    listed = server.client.get("/api/environments").json()
+    assert listed["builtins"] == ["studio", "overcast", "sunset"] and "hdr" in listed["formats"]
+    header, pixels = decode_image(server.client.get("/api/builtin-environments/sunset/radiance").content)
+    assert (header["width"], header["height"]) == (512, 256) and pixels.max() > 1000
+
+
+def test_hdr_upload_and_hostile_ones(server: LiveServer) -> None:
+    hdr = imagecodecs.rgbe_encode(np.repeat(SKY, 4, axis=1), rle=True)
+    assert server.client.post("/api/environments", files={"file": ("a.hdr", hdr)}).status_code == 201
+    for data, words in ((hdr[:len(hdr) // 2], "could not be decoded"),
+                        (b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 90000 +X 90000\n", "above the limit"),
+                        (b"<svg/>", "unsupported")):
+        answer = server.client.post("/api/environments", files={"file": ("x.hdr", data)})
+        assert answer.status_code == 400 and words in answer.json()["error"], answer.text
+        assert answer.json()["field"] == "file"
+    assert server.client.get("/healthz").status_code == 200
+
+
+def test_render_names_a_missing_upload_and_refuses_paths(server: LiveServer) -> None:
+    material = material_json("ggx")
+    missing = server.client.post("/api/render", json={
+        "scene": {**SCENE, "environment": {"image": "env:" + "0" * 32}}, "material": material, "tier": "reference"})
+    assert missing.status_code == 404 and missing.json()["field"] == "scene.environment.image"
+    path = server.client.post("/api/render", json={
+        "scene": {**SCENE, "environment": {"image": "/etc/passwd"}}, "material": material, "tier": "reference"})
+    assert path.status_code == 400 and path.json()["field"] == "scene.environment.image"
+    gl = server.client.post("/api/render", json={
+        "scene": {**SCENE, "environment": {"builtin": "studio"}}, "material": material, "tier": "pixel"})
+    assert gl.status_code == 400 and "reference tier only" in gl.json()["error"]
