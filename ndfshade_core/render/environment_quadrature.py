@@ -10,8 +10,10 @@ With the split of `environment.lighting.quadrature_set` (E = smooth + sparse):
   l = reflect(v, h) = 2(h·v)h − v, dω_l = 4(h·v) dω_h, dω_h = dx dy/(n·h), E(l) looked up
   bilinearly and the BRDF from `shading.specular_factor`.
 
-The disk is sampled on a fine grid aligned with the NDF's bilinear cells (at least FINE_SIDE a
-side, midpoints of sub-cells: exact for p itself, as in analysis/albedo.py), summed in blocks:
+The disk is sampled on a fine grid: an NDF at least FINE_SIDE a side by its texels with the
+exact weights of its bilinear interpolant (ndf/weights.py), a smaller one by the midpoints of
+sub-cells aligned with its bilinear cells (exact for p too, as in analysis/albedo.py). The grid is
+summed in blocks:
 each block is one sample of its mass Σ p dx dy at its mass centroid (exact where the rest of the
 integrand is linear over it). Where a block's l lies within a band about the horizon, n·l = 0,
 which cuts the integrand off, its fine samples are used instead. README.md, "Environment
@@ -25,7 +27,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..environment.lighting import Environment, QuadratureSet, sample_equirect
+from ..ndf.projection import pixel_centres
 from ..ndf.sampling import sample_bilinear
+from ..ndf.weights import disk_weights
 from ..shading import EPSILON, Terms, diffuse_irradiance, dot, specular_factor
 
 PAIRS_PER_CHUNK = 1 << 20
@@ -47,16 +51,20 @@ class NdfQuadrature:
     width: float             # a block's side in disk units
 
 
-def ndf_quadrature(ndf: np.ndarray, fine_side: int = FINE_SIDE, block_side: int = BLOCK_SIDE) -> NdfQuadrature:
-    """The two-level sample set of an H×W NDF (module docstring); blocks without mass left out."""
+def ndf_quadrature(ndf: np.ndarray, fine_side: int | None = None, block_side: int | None = None) -> NdfQuadrature:
+    """The two-level sample set of an H×W NDF (module docstring; default sides FINE_SIDE, BLOCK_SIDE);
+    blocks without mass are left out."""
+    fine_side, block_side = fine_side or FINE_SIDE, block_side or BLOCK_SIDE
     height, width = ndf.shape[:2]
-    sub = 2 * max(1, -(-fine_side // (2 * max(height, width))))
-    fh, fw = height * sub, width * sub
-    xs = -1.0 + (np.arange(fw) + 0.5) * 2.0 / fw
-    ys = 1.0 - (np.arange(fh) + 0.5) * 2.0 / fh
-    x, y = np.meshgrid(xs, ys)
-    inside = x * x + y * y < 1.0
-    mass = sample_bilinear(ndf, x, y) * (inside * (4.0 / (fh * fw)))[..., None]
+    if max(height, width) >= fine_side:  # the texels themselves, with their exact bilinear weights
+        fh, fw = height, width
+        x, y = pixel_centres(height, width)
+        mass = ndf * disk_weights(height, width)[..., None]
+    else:
+        sub = 2 * -(-fine_side // (2 * max(height, width)))
+        fh, fw = height * sub, width * sub
+        x, y = np.meshgrid(-1.0 + (np.arange(fw) + 0.5) * 2.0 / fw, 1.0 - (np.arange(fh) + 0.5) * 2.0 / fh)
+        mass = sample_bilinear(ndf, x, y) * ((x * x + y * y < 1.0) * (4.0 / (fh * fw)))[..., None]
     k = max(1, -(-max(fh, fw) // block_side))
     rows, cols = -(-fh // k), -(-fw // k)
     z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
