@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..ndf.normalize import LUMINANCE_WEIGHTS
 from .mapping import direction_to_uv, rotate_about_y, texel_directions, texel_solid_angles
 from .spec import EnvironmentSpec
 
@@ -26,7 +27,6 @@ SPARSE_RATIO = 20.0
 """A texel whose luminance exceeds this many times the environment's mean is sparse."""
 SPARSE_MAX = 64
 DIFFUSE_GRID_HEIGHT = 64
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,10 +74,10 @@ def sample_equirect(image: np.ndarray, d: np.ndarray) -> np.ndarray:
     fx, fy = (px - x0)[..., None], (py - y0)[..., None]
     x0, y0 = x0.astype(np.int64), y0.astype(np.int64)
     c0, c1 = x0 % width, (x0 + 1) % width
-    r0, r1 = np.clip(y0, 0, height - 1), np.clip(y0 + 1, 0, height - 1)
-    image = np.asarray(image, dtype=np.float64)
-    top = image[r0, c0] * (1.0 - fx) + image[r0, c1] * fx
-    bottom = image[r1, c0] * (1.0 - fx) + image[r1, c1] * fx
+    r0, r1 = np.clip(y0, 0, height - 1) * width, np.clip(y0 + 1, 0, height - 1) * width
+    flat = np.asarray(image, dtype=np.float64).reshape(height * width, -1)
+    top = np.take(flat, r0 + c0, axis=0) * (1.0 - fx) + np.take(flat, r0 + c1, axis=0) * fx
+    bottom = np.take(flat, r1 + c0, axis=0) * (1.0 - fx) + np.take(flat, r1 + c1, axis=0) * fx
     return top * (1.0 - fy) + bottom * fy
 
 
@@ -119,7 +119,7 @@ def quadrature_set(environment: Environment) -> QuadratureSet:
     image = np.asarray(environment.radiance, dtype=np.float64)
     height, width = image.shape[:2]
     omega = texel_solid_angles(height, width)
-    luminance = image @ LUMINANCE
+    luminance = image @ LUMINANCE_WEIGHTS
     mean = float((luminance * omega).sum() / (4.0 * np.pi))
     order = np.argsort(luminance, axis=None)[::-1][:SPARSE_MAX]
     chosen = order[luminance.flat[order] > SPARSE_RATIO * mean] if mean > 0 else order[:0]

@@ -15,8 +15,10 @@ exact weights of its bilinear interpolant (ndf/weights.py), a smaller one by the
 sub-cells aligned with its bilinear cells (exact for p too, as in analysis/albedo.py). The grid is
 summed in blocks:
 each block is one sample of its mass Σ p dx dy at its mass centroid (exact where the rest of the
-integrand is linear over it). Where a block's l lies within a band about the horizon, n·l = 0,
-which cuts the integrand off, its fine samples are used instead. README.md, "Environment
+integrand is linear over it). Where the integrand is not smooth over a block its fine samples are
+used instead: where l lies within a band about the horizon (n·l = 0 cuts the integrand off), and
+where l looks at an edge of E (a texel within a block's footprint whose luminance steps by more
+than ROUGH_STEP × the mean: a sun's glow, a horizon, a soft box). README.md, "Environment
 lighting", gives the convergence checks.
 """
 
@@ -27,6 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..environment.lighting import Environment, QuadratureSet, sample_equirect
+from ..environment.mapping import direction_to_uv
+from ..ndf.normalize import LUMINANCE_WEIGHTS
 from ..ndf.projection import pixel_centres
 from ..ndf.sampling import sample_bilinear
 from ..ndf.weights import disk_weights
@@ -37,7 +41,7 @@ FINE_SIDE = 256
 BLOCK_SIDE = 64
 HORIZON_BAND = 3.0
 """Blocks whose n·l is within this many block widths of 0 are refined."""
-LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
+ROUGH_STEP = 0.25
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,7 +74,7 @@ def ndf_quadrature(ndf: np.ndarray, fine_side: int | None = None, block_side: in
     z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
     fine_local = _blocks(np.stack([x, y, z], axis=-1), k, rows, cols)
     fine_mass = _blocks(mass, k, rows, cols)
-    weight = fine_mass @ LUMINANCE
+    weight = fine_mass @ LUMINANCE_WEIGHTS
     weight = np.where(weight > 0, weight, fine_mass.sum(axis=-1))
     total = weight.sum(axis=1)
     keep = total > 0
@@ -95,32 +99,60 @@ def environment_specular(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndar
     out = np.zeros(n.shape)
     if len(samples.mass) == 0:
         return out
-    def contributions(index, local, mass):
-        """Per-pair S·(n·l)·E·dω_l·p for points `index` (A,) against samples (A|1, M, 3)."""
-        nn, tt, bb, vv = n[index, None], t[index, None], b[index, None], v[index, None]
-        h = local[..., 0:1] * tt + local[..., 1:2] * bb + local[..., 2:3] * nn
-        hv = dot(h, vv)
-        l = 2.0 * hv[..., None] * h - vv
-        e = environment.intensity * sample_equirect(quadrature.smooth, environment.to_environment_frame(l))
-        jacobian = 4.0 * np.maximum(hv, 0.0) / np.maximum(local[..., 2], EPSILON)
-        return specular_factor(nn, l, vv, e, f0, terms) * mass * jacobian[..., None], dot(nn, l)
-
+    frame = (n, t, b, v)
     band = HORIZON_BAND * samples.width
-    count = len(samples.mass)
-    step = max(1, PAIRS_PER_CHUNK // count)
+    rough = _rough_texels(quadrature.smooth, samples.width)
+    step = max(1, PAIRS_PER_CHUNK // len(samples.mass))
+    fine_step = max(1, PAIRS_PER_CHUNK // samples.child_mass.shape[1])
     for start in range(0, len(n), step):
         index = np.arange(start, min(start + step, len(n)))
-        coarse, nl = contributions(index, samples.local[None], samples.mass[None])
-        near_p, near_s = np.nonzero(np.abs(nl) < band)
+        coarse, nl, l = _contributions(frame, index, samples.local[None], samples.mass[None], environment,
+                                       quadrature.smooth, f0, terms)
+        near_p, near_s = np.nonzero((np.abs(nl) < band) | _looks_at(rough, environment.to_environment_frame(l)))
         coarse[near_p, near_s] = 0.0
         out[index] = coarse.sum(axis=1)
-        children = samples.child_mass.shape[1]
-        fine_step = max(1, PAIRS_PER_CHUNK // children)
         for first in range(0, len(near_p), fine_step):
             p, s = near_p[first:first + fine_step], near_s[first:first + fine_step]
-            fine, _ = contributions(index[p], samples.child_local[s], samples.child_mass[s])
+            fine, _, _ = _contributions(frame, index[p], samples.child_local[s], samples.child_mass[s], environment,
+                                     quadrature.smooth, f0, terms)
             np.add.at(out, index[p], fine.sum(axis=1))
     return ks * out
+
+
+def _contributions(frame: tuple[np.ndarray, ...], index: np.ndarray, local: np.ndarray, mass: np.ndarray,
+                   environment: Environment, smooth: np.ndarray, f0: np.ndarray,
+                   terms: Terms) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """S·(n·l)·E(l)·dω_l·p per pair of the points `index` (A,) and samples (A or 1, M, 3), n·l and l."""
+    n, t, b, v = (a[index, None] for a in frame)
+    h = local[..., 0:1] * t + local[..., 1:2] * b + local[..., 2:3] * n
+    hv = dot(h, v)
+    l = 2.0 * hv[..., None] * h - v
+    e = environment.intensity * sample_equirect(smooth, environment.to_environment_frame(l))
+    jacobian = 4.0 * np.maximum(hv, 0.0) / np.maximum(local[..., 2], EPSILON)
+    return specular_factor(n, l, v, e, f0, terms) * mass * jacobian[..., None], dot(n, l), l
+
+
+def _rough_texels(smooth: np.ndarray, block_width: float) -> np.ndarray:
+    """(H, W) bool: texels within a block's footprint in l (about 2 block widths) of a luminance step
+    above ROUGH_STEP × the mean luminance."""
+    from scipy.ndimage import maximum_filter
+
+    height, width = smooth.shape[:2]
+    luminance = smooth @ LUMINANCE_WEIGHTS
+    step = np.maximum(np.abs(luminance - np.roll(luminance, 1, axis=1)),
+                      np.abs(luminance - np.concatenate([luminance[:1], luminance[:-1]])))
+    mean = float(luminance.mean())
+    if mean <= 0:
+        return np.zeros((height, width), bool)
+    radius = int(np.ceil(2.0 * block_width / (np.pi / height)))
+    return maximum_filter(step, size=2 * radius + 1, mode=("nearest", "wrap")) > ROUGH_STEP * mean
+
+
+def _looks_at(mask: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """The mask at the texel each environment-frame direction d (..., 3) falls in."""
+    height, width = mask.shape
+    u, v = direction_to_uv(d)
+    return mask[np.clip((v * height).astype(np.int64), 0, height - 1), (u * width).astype(np.int64) % width]
 
 
 def environment_diffuse(n: np.ndarray, quadrature: QuadratureSet, kd: np.ndarray) -> np.ndarray:

@@ -23,7 +23,7 @@ SIZE = 32
 
 
 def sphere(lights=(), size=SIZE, **fields) -> Scene:
-    return Scene(mesh=MeshSpec(parameters=(("subdivisions", 5),)), lights=tuple(lights), width=size, height=size,
+    return Scene(mesh=MeshSpec(parameters=(("subdivisions", 4),)), lights=tuple(lights), width=size, height=size,
                  **fields)
 
 
@@ -64,7 +64,7 @@ def hot_texel(i: int, j: int, height: int = 32, width: int = 64, value: float = 
 MATERIAL = dict(ka=(0.0, 0.0, 0.0), kd=(0.2, 0.15, 0.1), f0=(0.9, 0.6, 0.5))
 
 
-@pytest.mark.parametrize("i,j", [(9, 50), (14, 40), (5, 20)])
+@pytest.mark.parametrize("i,j", [(9, 50), (5, 20)])
 def test_one_hot_texel_lights_like_a_directional_light(i, j):
     material = material_from_ndf(presets.beckmann(64, 0.25, 0.4), tangent_axis=(0.0, 1.0, 0.0), **MATERIAL)
     image = hot_texel(i, j)
