@@ -416,6 +416,11 @@ def create_app(config: ServerConfig) -> FastAPI:
         if scene.width * scene.height > limits.render_pixels:
             raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
                              "pixels", "scene.width")
+        if scene.environment is not None and options["tier"] == "reference" \
+                and scene.width * scene.height > limits.environment_render_pixels:
+            raise InputError(f"image is {scene.width}×{scene.height}, above the limit of "
+                             f"{limits.environment_render_pixels} pixels for a reference render with an environment",
+                             "scene.width")
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
         environment_id = None if scene.environment is None else scene.environment.upload_id

@@ -15,6 +15,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``triangles`` | 2000000 | triangles in an uploaded mesh (after triangulation and instancing) |
 | ``environment_bytes`` | 64 MiB | an environment upload (``POST /api/environments``), counted while the body streams in |
 | ``environment_pixels`` | 4096 × 2048 | pixels of an environment image, checked from the header before decoding |
+| ``environment_render_pixels`` | 256² | width × height of a reference-tier render with an environment (its quadrature costs pixels × NDF samples) |
 | ``mesh_parts`` | 2000 | glTF nodes / primitive instances or OBJ ``usemtl`` switches in a mesh |
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
 | ``render_pixels`` | 1024² | width × height of a ``POST /api/render`` image |
@@ -61,6 +62,7 @@ class Limits:
     mesh_parts: int = 2000
     environment_bytes: int = 64 * MIB
     environment_pixels: int = 4096 * 2048
+    environment_render_pixels: int = 256 * 256
     thumbnail_min: int = 16
     thumbnail_max: int = 1024
     render_pixels: int = 1024 * 1024

@@ -13,6 +13,7 @@ from ndfshade_core.ndf import NORMALIZE_MODES
 from ndfshade_core.ndf.io import ENCODINGS
 from ndfshade_core.ndf.presets import beckmann
 from ndfshade_core.ndf.symmetry import ISOTROPY_MODES
+from ndfshade_core.environment.spec import BACKGROUNDS, BUILTIN_NAMES
 from ndfshade_core.scene import MAX_LIGHTS
 from ndfshade_core.shading import SPECULAR_CONVENTIONS, TIERS
 
@@ -59,7 +60,17 @@ SCENE_SCHEMA = {
                                 "id": {"type": "string", "pattern": "^[0-9a-f]{32}$"}}},
         "camera": {"type": "object", "additionalProperties": False, "properties": {
             "eye": _VEC3, "target": _VEC3, "up": _VEC3, "yfov_deg": {"type": "number"}}},
-        "lights": {"type": "array", "items": _LIGHT, "minItems": 1, "maxItems": MAX_LIGHTS},
+        "lights": {"type": "array", "items": _LIGHT, "minItems": 0, "maxItems": MAX_LIGHTS,
+                   "description": "1 to 4 lights; 0 to 4 with an environment"},
+        "environment": {"anyOf": [{"type": "null"}, {
+            "type": "object", "additionalProperties": False,
+            "description": "exactly one of image and builtin; image is env:<id> of an upload or a data: URI",
+            "properties": {"image": {"anyOf": [{"type": "string", "pattern": "^(env:[0-9a-f]{32}|data:)"},
+                                               {"type": "null"}]},
+                           "builtin": {"anyOf": [{"type": "string", "enum": list(BUILTIN_NAMES)}, {"type": "null"}]},
+                           "intensity": {"type": "number", "minimum": 0, "maximum": 1e6},
+                           "rotation_deg": {"type": "number", "minimum": -360, "maximum": 360},
+                           "background": {"type": "string", "enum": list(BACKGROUNDS)}}}]},
         "width": {"type": "integer", "minimum": 1},
         "height": {"type": "integer", "minimum": 1},
         "background": _VEC3,

@@ -17,8 +17,8 @@ summed in blocks:
 each block is one sample of its mass Σ p dx dy at its mass centroid (exact where the rest of the
 integrand is linear over it). Where the integrand is not smooth over a block its fine samples are
 used instead: where l lies within a band about the horizon (n·l = 0 cuts the integrand off), and
-where l looks at an edge of E (a texel within a block's footprint whose luminance steps by more
-than ROUGH_STEP × the mean: a sun's glow, a horizon, a soft box). README.md, "Environment
+where l looks at an edge of E (luminance within a block's footprint spanning more than
+ROUGH_STEP × the mean: a sun's glow, a horizon, a soft box). README.md, "Environment
 lighting", gives the convergence checks.
 """
 
@@ -133,19 +133,19 @@ def _contributions(frame: tuple[np.ndarray, ...], index: np.ndarray, local: np.n
 
 
 def _rough_texels(smooth: np.ndarray, block_width: float) -> np.ndarray:
-    """(H, W) bool: texels within a block's footprint in l (about 2 block widths) of a luminance step
-    above ROUGH_STEP × the mean luminance."""
-    from scipy.ndimage import maximum_filter
+    """(H, W) bool: texels whose neighbourhood of a block's footprint in l (about 2 block widths)
+    spans more luminance than ROUGH_STEP × the mean: an edge a block's one sample would alias."""
+    from scipy.ndimage import maximum_filter, minimum_filter
 
     height, width = smooth.shape[:2]
     luminance = smooth @ LUMINANCE_WEIGHTS
-    step = np.maximum(np.abs(luminance - np.roll(luminance, 1, axis=1)),
-                      np.abs(luminance - np.concatenate([luminance[:1], luminance[:-1]])))
     mean = float(luminance.mean())
     if mean <= 0:
         return np.zeros((height, width), bool)
-    radius = int(np.ceil(2.0 * block_width / (np.pi / height)))
-    return maximum_filter(step, size=2 * radius + 1, mode=("nearest", "wrap")) > ROUGH_STEP * mean
+    size = 2 * int(np.ceil(2.0 * block_width / (np.pi / height))) + 1
+    spread = (maximum_filter(luminance, size=size, mode=("nearest", "wrap"))
+              - minimum_filter(luminance, size=size, mode=("nearest", "wrap")))
+    return spread > ROUGH_STEP * mean
 
 
 def _looks_at(mask: np.ndarray, d: np.ndarray) -> np.ndarray:

@@ -328,9 +328,9 @@ def environment_uri(data: bytes) -> str:
     return "data:application/octet-stream;base64," + base64.b64encode(data).decode()
 
 
-def render_environment(name: str, value: Any, field: str | None, status: int = 400) -> Case:
+def render_environment(name: str, value: Any, field: str | None, status: int = 400, **scene: Any) -> Case:
     def change(body: dict[str, Any]) -> None:
-        body["scene"].update(environment=value, lights=[])
+        body["scene"].update(environment=value, lights=[], **scene)
         body["tier"] = "reference"
     return render(f"environment-{name}", change, field, status)
 
@@ -386,6 +386,7 @@ ENVIRONMENT_CASES = [
                        "scene.environment.image"),
     render_environment("data-uri-not-base64", {"image": "data:image/x-hdr;base64,@@@"}, "scene.environment.image"),
     render_environment("both-sources", {"image": "env:" + "0" * 32, "builtin": "studio"}, "scene.environment"),
+    render_environment("reference-over-pixel-limit", {"builtin": "studio"}, "scene.width", width=300, height=300),
     render_environment("unknown-builtin", {"builtin": "beach"}, "scene.environment.builtin"),
     render_environment("negative-intensity", {"builtin": "studio", "intensity": -1}, "scene.environment.intensity"),
     render_environment("rotation-out-of-range", {"builtin": "studio", "rotation_deg": 1e9},
