@@ -1,4 +1,4 @@
-"""The durable store: materials and meshes by content id, in SQLite (the embedded default) or PostgreSQL.
+"""The durable store: materials, meshes and environments by content id, in SQLite (the embedded default) or PostgreSQL.
 
 A material is kept as its canonical JSON with each embedded image replaced by
 ``{"blob": <sha256 of the image bytes>}``; the image bytes live in ``blobs``. Both go in one
@@ -123,6 +123,29 @@ class Store:
         with self.db.write() as db:
             return self.db.insert_mesh(db, mesh_id, file_type, data, time.time())
 
+    def put_environment(self, environment_id: str, info: dict[str, Any], data: bytes) -> bool:
+        """Store an uploaded environment image (its `format`, `width`, `height` as ingest found them); True if new."""
+        with self.db.write() as db:
+            return db.execute("INSERT INTO environments (id, format, width, height, data, created) "
+                              "VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT DO NOTHING",
+                              (environment_id, info["format"], int(info["width"]), int(info["height"]), data,
+                               time.time())).rowcount == 1
+
+    def environment(self, environment_id: str) -> bytes | None:
+        """The bytes of an uploaded environment image, or None."""
+        row = self._one("SELECT data FROM environments WHERE id = ?", (environment_id,))
+        return None if row is None else bytes(row[0])
+
+    def environment_info(self, environment_id: str) -> dict[str, Any] | None:
+        """``{"id", "format", "width", "height", "bytes"}`` of an uploaded environment, or None."""
+        row = self._one("SELECT format, width, height, length(data) FROM environments WHERE id = ?", (environment_id,))
+        return None if row is None else {"id": environment_id, "format": row[0], "width": row[1], "height": row[2],
+                                         "bytes": row[3]}
+
+    def has_environment(self, environment_id: str) -> bool:
+        """Whether an environment is stored under this id."""
+        return self.environment_info(environment_id) is not None
+
     def has_material(self, material_id: str) -> bool:
         """Whether a material is stored under this id (without reading it)."""
         return self._one("SELECT 1 FROM materials WHERE id = ?", (material_id,)) is not None
@@ -181,8 +204,8 @@ class Store:
         return dict(rows)
 
     def counts(self) -> dict[str, int]:
-        """How many materials, meshes and image blobs are stored."""
-        return {table: self._one(f"SELECT COUNT(*) FROM {table}")[0] for table in ("materials", "meshes", "blobs")}
+        """How many materials, meshes, environments and image blobs are stored."""
+        return {table: self._one(f"SELECT COUNT(*) FROM {table}")[0] for table in ("materials", "meshes", "environments", "blobs")}
 
     def _one(self, sql: str, args: tuple = ()) -> tuple | None:
         rows = self.db.read(sql, args)

@@ -32,6 +32,9 @@ MIGRATIONS: Migrations = (
      'created DOUBLE PRECISION NOT NULL)',
      "CREATE INDEX materials_newest ON materials (created, id)",
      "CREATE INDEX materials_remixes ON materials (parent, created, id)"),
+    # 2: uploaded environment images (environment lighting)
+    ('CREATE TABLE environments (id TEXT COLLATE "C" PRIMARY KEY, format TEXT NOT NULL, width INTEGER NOT NULL, '
+     'height INTEGER NOT NULL, data BYTEA NOT NULL, created DOUBLE PRECISION NOT NULL)',),
 )
 WRITE_LOCK = 0x6E646673  # advisory lock keys ("ndfs", "ndfm"): one for writes, one for migrations
 MIGRATE_LOCK = 0x6E64666D

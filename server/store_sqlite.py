@@ -27,6 +27,9 @@ MIGRATIONS: Migrations = (
     ("ALTER TABLE materials ADD COLUMN parent TEXT",
      "CREATE INDEX materials_newest ON materials (created, id)",
      "CREATE INDEX materials_remixes ON materials (parent, created, id)"),
+    # 3: uploaded environment images (environment lighting)
+    ("CREATE TABLE environments (id TEXT PRIMARY KEY, format TEXT NOT NULL, width INTEGER NOT NULL, "
+     "height INTEGER NOT NULL, data BLOB NOT NULL, created REAL NOT NULL)",),
 )
 BLOB_SLICE = 1024 * 1024
 
