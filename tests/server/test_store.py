@@ -52,7 +52,7 @@ def test_round_trip_is_exact_and_a_second_write_is_already_there(store: Store) -
     assert store.material_json("0" * 32) is None and store.material_info("0" * 32) is None
     same_image = material_json("velvet", name="other name")  # same NDF bytes: one blob
     store.put_material(parse_material(same_image).content_id(), same_image)
-    assert store.counts() == {"materials": 2, "meshes": 0, "blobs": 1}
+    assert store.counts() == {"materials": 2, "meshes": 0, "environments": 0, "blobs": 1}
     assert store.material_info(material_id)["name"] == "round trip"
 
 
@@ -71,6 +71,17 @@ def test_meshes_round_trip_byte_identical(store: Store) -> None:
     assert store.put_mesh("a" * 64, "obj", data) is True
     assert store.put_mesh("a" * 64, "obj", b"other") is False
     assert store.mesh("a" * 64) == ("obj", data) and store.has_mesh("a" * 64) and store.mesh("b" * 64) is None
+
+
+def test_environments_round_trip_byte_identical(store: Store) -> None:
+    data = os.urandom(4096)
+    info = {"format": "hdr", "width": 64, "height": 32}
+    assert store.put_environment("e" * 32, info, data) is True
+    assert store.put_environment("e" * 32, info, b"other") is False
+    assert store.environment("e" * 32) == data and store.environment("f" * 32) is None
+    assert store.environment_info("e" * 32) == {"id": "e" * 32, **info, "bytes": len(data)}
+    assert store.has_environment("e" * 32) and not store.has_environment("f" * 32)
+    assert store.counts()["environments"] == 1
 
 
 def test_created_is_strictly_increasing_across_concurrent_writers(store: Store) -> None:
@@ -138,7 +149,7 @@ def test_postgres_schema_moves_only_with_db_upgrade(postgres, tmp_path: Path) ->
     again = db_cli(url, "db", "upgrade")
     assert again.returncode == 0 and f"{len(PG_MIGRATIONS)} -> {len(PG_MIGRATIONS)}" in again.stdout
     store = Store(tmp_path, url)
-    assert store.counts() == {"materials": 0, "meshes": 0, "blobs": 0}
+    assert store.counts() == {"materials": 0, "meshes": 0, "environments": 0, "blobs": 0}
     with store.db.write() as db:
         db.execute("UPDATE ndfshade_schema SET version = ?", (len(PG_MIGRATIONS) + 1,))
     store.close()
@@ -183,7 +194,7 @@ def test_a_full_disk_on_postgres_is_store_full_and_nothing_is_stored(postgres, t
                                                                      dtype=np.uint8))).decode()}  # ≈ 1 MiB of noise
         with pytest.raises(StoreFull):
             store.put_material("c" * 32, document)
-        assert store.counts() == {"materials": 0, "meshes": 0, "blobs": 0} and not store.has_material("c" * 32)
+        assert store.counts() == {"materials": 0, "meshes": 0, "environments": 0, "blobs": 0} and not store.has_material("c" * 32)
         filler.unlink()
         assert store.put_material("c" * 32, document) is True
         assert store.material_json("c" * 32) == document

@@ -41,7 +41,7 @@ def old_store(directory: Path) -> None:
 def test_a_first_schema_store_is_upgraded_in_place(tmp_path: Path) -> None:
     old_store(tmp_path)
     store = Store(tmp_path)
-    assert store.counts() == {"materials": 2, "meshes": 1, "blobs": 1}
+    assert store.counts() == {"materials": 2, "meshes": 1, "environments": 0, "blobs": 1}
     listed = store.materials_page(None, 10)
     assert [(m["name"], m["parent"], m["remixes"]) for m in listed] == [("newer", None, 0), ("older", None, 0)]
     assert store.material_image(f"{0:032x}") == b"\x01\x02"
