@@ -36,7 +36,10 @@ JPEG_URI_PREFIX = "data:image/jpeg;base64,"
 TANGENT_SOURCES = ("axis", "uv")
 
 _TOP_FIELDS = {"format", "name", "ka", "kd", "ks", "f0", "shadowing", "fresnel", "ndf",
-               "diffuse_texture", "tangent", "specular_convention"}
+               "diffuse_texture", "tangent", "specular_convention", "derived"}
+# `derived` is output only: what analysis found (the analytic fit), written by downloads for other
+# tools to read, ignored when a material is read back and never part of its content id.
+_DERIVED_FIELDS = {"fit"}
 _NDF_FIELDS = {"image", "normalize", "encoding", "isotropy"}
 _TANGENT_FIELDS = {"source", "axis"}
 
@@ -162,6 +165,7 @@ def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEF
         raise InputError(f"unsupported format {obj['format']!r} (this is {MATERIAL_FORMAT})", "format")
     ndf = require_object(obj["ndf"], "ndf", _NDF_FIELDS, required={"image"})
     tangent = require_object(obj.get("tangent", {}), "tangent", _TANGENT_FIELDS)
+    require_object(obj.get("derived", {}), "derived", _DERIVED_FIELDS)
     defaults = Material(ndf_image=b"")
     material = Material(
         ndf_image=read_image(ndf["image"], "ndf.image", base_dir),

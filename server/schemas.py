@@ -44,6 +44,9 @@ MATERIAL_SCHEMA = {
         "diffuse_texture": {"anyOf": [_PNG_URI, _JPEG_URI, {"type": "null"}]},
         "tangent": {"type": "object", "additionalProperties": False, "properties": {
             "source": {"type": "string", "enum": list(TANGENT_SOURCES)}, "axis": _VEC3}},
+        "derived": {"type": "object", "additionalProperties": False,
+                    "description": "output only (a download's analytic fits): read past, not stored, not in the id",
+                    "properties": {"fit": {"type": "array", "items": {"type": "object"}}}},
     },
 }
 

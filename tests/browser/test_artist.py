@@ -510,7 +510,8 @@ def test_every_control_has_a_tooltip_and_the_help_explains_the_disk(editor):
 
 # ---- point 10: downloads ------------------------------------------------------------------
 
-def test_material_json_and_view_png_download(editor):
+def test_material_json_and_view_png_download(editor, server_url):
+    import httpx
     import png
 
     with editor.page.expect_download() as download:
@@ -518,6 +519,12 @@ def test_material_json_and_view_png_download(editor):
     material = json.loads(open(download.value.path()).read())
     assert material["format"] == "ndfshade.material/1" and material["tangent"] == {"source": "axis", "axis": [-1, 0, 0]}
     assert material["ndf"]["image"].startswith("data:image/png;base64,")
+    fits = {fit["model"]: fit for fit in material["derived"]["fit"]}
+    assert set(fits) == {"ggx", "beckmann"} and all(fit["relative_l2"] >= 0 for fit in fits.values())
+    shared = httpx.post(server_url + "/api/materials", json=material, timeout=30)
+    without = httpx.post(server_url + "/api/materials", json={k: v for k, v in material.items() if k != "derived"},
+                         timeout=30)
+    assert shared.status_code in (200, 201) and shared.json()["id"] == without.json()["id"]
 
     editor.page.select_option("#png-size", "512")
     with editor.page.expect_download() as download:

@@ -67,8 +67,18 @@ def test_isotropy_override_round_trips_and_its_default_leaves_ids_alone():
     assert parse_material(json.loads(json.dumps(forced.to_json()))) == forced
 
 
+def test_derived_results_are_read_past_and_leave_the_id_alone():
+    plain = parse_material(document())
+    fit = {"ggx": {"alpha_x": 0.3, "alpha_y": 0.3, "rotation_deg": 0.0, "relative_l2": 0.01}}
+    downloaded = parse_material(document(derived={"fit": fit}))
+    assert downloaded == plain and downloaded.content_id() == plain.content_id()
+    assert "derived" not in downloaded.to_json()
+
+
 @pytest.mark.parametrize("overrides,field", [
     ({"colour": 1}, "colour"),
+    ({"derived": []}, "derived"),
+    ({"derived": {"albedo": 1}}, "derived.albedo"),
     ({"format": "ndfshade.material/2"}, "format"),
     ({"ka": [0, 0]}, "ka"),
     ({"kd": [0, "a", 0]}, "kd[1]"),

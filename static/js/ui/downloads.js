@@ -1,10 +1,10 @@
 /**
- * Downloads: the material as JSON, the lit view as a PNG at a chosen width (drawn by the
+ * Downloads: the material as JSON (with its analytic fits under the output-only `derived`), the lit view as a PNG at a chosen width (drawn by the
  * editor's own frame at that size, so the file shows exactly what the view shows), and the
  * material on the current mesh as glTF 2.0 (.glb), which the server writes from the stored material.
  */
 
-import { exportGlb, saveMaterial } from "../api.js";
+import { exportGlb, fitMaterial, saveMaterial } from "../api.js";
 import { byId } from "./dom.js";
 
 /** Save `blob` under `name` through a temporary link. */
@@ -50,6 +50,11 @@ export async function materialGlb(editor) {
 export function bindDownloads(editor) {
   byId("download-json").addEventListener("click", async () => {
     const json = await editor.materialJson();
+    try {
+      json.derived = { fit: (await fitMaterial(json)).fits };
+    } catch (error) {
+      editor.status(`material JSON saved without its analytic fit: ${error.message}`);
+    }
     saveBlob(new Blob([JSON.stringify(json, null, 1)], { type: "application/json" }), `${fileStem(editor.params.name)}.material.json`);
   });
   byId("download-png").addEventListener("click", async () => {
