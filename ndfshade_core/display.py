@@ -9,7 +9,7 @@ Linear radiance becomes 8-bit display values in exactly one GLSL function, `disp
 from __future__ import annotations
 
 from .errors import InputError
-from .shaders import CHUNKS, PRECISION_BLOCK, VERSION_LINE, ShaderVariant, read_chunk
+from .shaders import PRECISION_BLOCK, VERSION_LINE, ShaderVariant, read_chunk, stage_chunks
 
 TONE_MAPS = ("neutral", "linear", "aces", "agx")
 DEFAULT_TONE_MAP = "neutral"
@@ -42,6 +42,6 @@ def display_pass_sources(tone_map: str) -> tuple[str, str]:
 def straight_to_screen_fragment(variant: ShaderVariant, tone_map: str) -> str:
     """The fragment stage the editor draws its view with: the variant's, with `DISPLAY_OUTPUT`,
     the tone-map define and display.glsl before ndf.frag (static/shaders/README.md)."""
-    chunks = CHUNKS["fragment"]
+    chunks = stage_chunks(variant, "fragment")
     return (VERSION_LINE + variant.define_block() + "#define DISPLAY_OUTPUT\n" + tone_map_define(tone_map)
             + PRECISION_BLOCK + _body(chunks[:-1] + (DISPLAY_CHUNK,) + chunks[-1:]))

@@ -8,9 +8,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from .environment.sampling import check_env_samples
 from .errors import InputError
 from .material import Material
 from .shading import TIERS, Terms
+
+
+DEFAULT_ENV_SAMPLES = 64
 
 
 @dataclass(frozen=True)
@@ -19,6 +23,8 @@ class RenderOptions:
 
     shadowing/fresnel None keep the material's switches. clamp_s clamps S to [0, 1];
     vertex_ndf_coords computes the NDF lookup coordinates per vertex (vertex tier only).
+    env_samples is the GL tiers' number of importance samples of the NDF for the environment's
+    specular term (README.md, "Environment lighting"; the default is measured there).
     """
 
     tier: str = "pixel"
@@ -26,8 +32,10 @@ class RenderOptions:
     fresnel: bool | None = None
     clamp_s: bool = False
     vertex_ndf_coords: bool = False
+    env_samples: int = DEFAULT_ENV_SAMPLES
 
     def __post_init__(self) -> None:
+        check_env_samples(self.env_samples)
         if self.tier not in TIERS:
             raise InputError(f"unknown tier {self.tier!r} (use one of {', '.join(TIERS)})", "tier")
 

@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass, fields, replace
 from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 from .assets import static_dir
+from .environment.sampling import check_env_samples
 from .errors import InputError
 from .scene import MAX_LIGHTS
 
@@ -38,6 +39,8 @@ CHUNKS = {
     "vertex": ("variant.glsl", "interface.glsl", "model.glsl", "ndf.vert"),
     "fragment": ("variant.glsl", "interface.glsl", "model.glsl", "ndf.frag"),
 }
+# With ENV, the fragment stage reads the environment after the model (static/shaders/README.md).
+ENVIRONMENT_CHUNKS = ("env_map.glsl", "env.glsl")
 ATTRIBUTE_LOCATION_DEFINES = {"position": "POSITION_LOC", "normal": "NORMAL_LOC",
                               "tangent": "TANGENT_LOC", "uv": "TEXCOORD_0_LOC"}
 
@@ -51,6 +54,8 @@ class ShaderVariant:
     coordinates are the projected (h·t, h·b), whatever the NDF's symmetry); tangent_from_uv
     only with the tangent frame. Without the specular term nothing of S or p(h) is evaluated
     (no G, F, clamp, NDF coordinates or tangent frame); without the diffuse term no texture.
+    The environment (ENV) needs a diffuse or specular term to light; env_samples, the number
+    of NDF samples of its specular term (ENV_SAMPLES), is 0 without one of them.
     """
 
     tier: str = "pixel"
@@ -66,6 +71,8 @@ class ShaderVariant:
     diffuse: bool = True
     specular: bool = True
     specular_microfacet: bool = False
+    environment: bool = False
+    env_samples: int = 0
 
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
@@ -76,6 +83,7 @@ class ShaderVariant:
         for switch in fields(self):
             if switch.type in ("bool", bool) and not isinstance(getattr(self, switch.name), bool):
                 raise InputError("must be true or false", switch.name)
+        check_env_samples(self.env_samples, minimum=0)
         drop_s = self.tier == "ndf" or not self.specular
         vertex_ndf_coords = self.vertex_ndf_coords and self.tier == "vertex" and self.specular
         anisotropic = (self.anisotropic or vertex_ndf_coords) and self.specular
@@ -91,6 +99,9 @@ class ShaderVariant:
         }
         for name, value in normalized.items():
             object.__setattr__(self, name, bool(value))
+        # the environment lights only the diffuse and specular terms; its samples are the specular term's
+        object.__setattr__(self, "environment", self.environment and (self.diffuse or self.specular))
+        object.__setattr__(self, "env_samples", self.env_samples if self.environment and self.specular else 0)
 
     def define_block(self) -> str:
         """The `#define` lines selecting this variant, one per line, in a fixed order."""
@@ -104,6 +115,7 @@ class ShaderVariant:
                     ("NO_SPECULAR", not self.specular),
                     ("SPECULAR_MICROFACET", self.specular_microfacet)]
         lines += [f"#define {name} 1" for name, on in switches if on]
+        lines += ["#define ENV 1"] * self.environment + [f"#define ENV_SAMPLES {self.env_samples}"] * (self.env_samples > 0)
         return "".join(line + "\n" for line in lines)
 
     @property
@@ -144,8 +156,10 @@ class VariantSelection:
 def select_variant(scene: "Scene", material: "Material", options: "RenderOptions",
                    mesh: "MeshData | None" = None) -> VariantSelection:
     """The variant a render needs (`full_variant`), less every term that is exactly 0 (or 1) here (`eliminate`)."""
+    environment = getattr(scene, "environment", None)
     return eliminate(full_variant(scene, material, options, mesh), ka=material.ka, kd=material.kd,
-                     ks=material.ks, f0=material.f0, radiances=[light.radiance for light in scene.lights])
+                     ks=material.ks, f0=material.f0, radiances=[light.radiance for light in scene.lights],
+                     environment_intensity=0.0 if environment is None else environment.intensity)
 
 
 def explain(scene: "Scene", material: "Material", options: "RenderOptions",
@@ -181,18 +195,22 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
         specular_microfacet=terms.specular_convention == "microfacet",
+        environment=getattr(scene, "environment", None) is not None,
+        env_samples=options.env_samples,
     )
 
 
 def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], ks: Sequence[float],
-              f0: Sequence[float], radiances: Sequence[Sequence[float]]) -> VariantSelection:
+              f0: Sequence[float], radiances: Sequence[Sequence[float]],
+              environment_intensity: float = 0.0) -> VariantSelection:
     """`full` without the terms this material and these lights make exact no-ops (README "Exact eliminations").
 
     Each is a factor that is exactly 1 or a summand that is exactly 0 for every pixel, so the
     image does not change by a single bit: F = 1 when f0 = (1, 1, 1); kd = 0 zeroes the
     diffuse term (a texture only multiplies kd); ka = 0 the ambient term; ks = 0 the specular
     term; a light with Li = colour × intensity = 0 adds 0 to both. One light stays when all are
-    0 (GLSL arrays are never empty), with diffuse and specular off. The shared vectors
+    0 (GLSL arrays are never empty), with diffuse and specular off unless an environment lights
+    the scene; an environment of intensity 0 adds 0 and goes. The shared vectors
     (`tests/vectors/shader_variants.json`, "selections") pin the result and the reasons.
     """
     reasons: list[str] = []
@@ -200,9 +218,14 @@ def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], 
     for i in range(len(radiances)):
         if i not in lights:
             reasons.append(f"light {i + 1} dropped: colour × intensity = 0")
-    dark = not lights
-    if dark:
+    environment = full.environment and environment_intensity != 0
+    if full.environment and not environment:
+        reasons.append("environment off: intensity = 0")
+    dark = not lights and not environment
+    if not lights:
         lights = (0,)
+        if environment:
+            reasons.append("every light is 0: the environment alone lights the scene")
     diffuse = full.diffuse and not dark and any(c != 0 for c in kd)
     specular = full.specular and not dark and any(c != 0 for c in ks)
     if full.diffuse and not diffuse and not dark:
@@ -220,7 +243,7 @@ def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], 
     if specular and not full.anisotropic:
         reasons.append("tangent frame off: isotropic NDF")
     variant = replace(full, num_lights=len(lights), ambient=ambient, diffuse=diffuse, specular=specular,
-                      fresnel=fresnel)
+                      fresnel=fresnel, environment=environment)
     return VariantSelection(variant, lights, tuple(reasons))
 
 
@@ -263,6 +286,14 @@ def read_chunk(name: str) -> str:
     return (SHADER_DIR / name).read_text(encoding="ascii")
 
 
+def stage_chunks(variant: ShaderVariant, stage: str) -> tuple[str, ...]:
+    """The chunk files of one stage: `CHUNKS[stage]`, with `ENVIRONMENT_CHUNKS` before ndf.frag when ENV."""
+    chunks = CHUNKS[stage]
+    if stage == "fragment" and variant.environment:
+        return chunks[:-1] + ENVIRONMENT_CHUNKS + chunks[-1:]
+    return chunks
+
+
 def assemble(variant: ShaderVariant, stage: str, locations: Mapping[str, int] | None = None) -> str:
     """The full GLSL ES 3.00 source of one stage ("vertex" or "fragment") of a variant."""
     if stage not in CHUNKS:
@@ -270,5 +301,5 @@ def assemble(variant: ShaderVariant, stage: str, locations: Mapping[str, int] | 
     header = VERSION_LINE + variant.define_block()
     if stage == "vertex":
         header += location_block(variant, locations or {})
-    body = "".join(f"// ---- {name}\n{read_chunk(name)}" for name in CHUNKS[stage])
+    body = "".join(f"// ---- {name}\n{read_chunk(name)}" for name in stage_chunks(variant, stage))
     return header + PRECISION_BLOCK + body

@@ -24,10 +24,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
 from ..ndf.normalize import LUMINANCE_WEIGHTS
 from ..ndf.weights import cell_edges
 
 MAX_ENV_SAMPLES = 1024
+
+
+def check_env_samples(value: object, minimum: int = 1) -> int:
+    """`value` if it is an integer sample count in [minimum, MAX_ENV_SAMPLES], else an error naming env_samples."""
+    if isinstance(value, bool) or not isinstance(value, int) or not minimum <= value <= MAX_ENV_SAMPLES:
+        raise InputError(f"must be an integer from {minimum} to {MAX_ENV_SAMPLES}", "env_samples")
+    return value
 
 
 @dataclass(frozen=True)

@@ -17,8 +17,9 @@ __all__ = ["RenderOptions", "render"]
 
 
 def render(scene: Scene, material: Material, options: RenderOptions = RenderOptions(),
-           mesh: MeshData | None = None) -> np.ndarray:
-    """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes)."""
+           mesh: MeshData | None = None, environment: np.ndarray | None = None) -> np.ndarray:
+    """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes),
+    `environment` the radiance of `scene.environment` (uploaded environments; GL tiers)."""
     mesh = scene.mesh.build() if mesh is None else mesh
     if options.tier == "reference":
         from .reference import render_reference
@@ -26,4 +27,4 @@ def render(scene: Scene, material: Material, options: RenderOptions = RenderOpti
         return render_reference(scene, material, options, mesh)
     from .gl import render_gl
 
-    return render_gl(scene, material, options, mesh)
+    return render_gl(scene, material, options, mesh, environment)

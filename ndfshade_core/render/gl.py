@@ -24,24 +24,34 @@ from pyrender.constants import RenderFlags
 
 from ..material import Material
 from ..mesh.data import MeshData
-from ..scene import Scene
+from ..scene import Light, Scene
 from ..shaders import ShaderVariant, select_variant
 from ..options import RenderOptions
+from ..environment.load import load_radiance
+from ..environment.prefilter import blurred_background_lod
+from ..environment.sampling import ndf_samples
+from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_samples
 from .gl_programs import FrameUniforms, NDFProgramCache
 from .gl_resources import build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse, upload_ndf
 from .gl_target import FloatTargetRenderer
 
 MESH_CACHE_SIZE = 4
 TEXTURE_CACHE_SIZE = 8
+ENVIRONMENT_CACHE_SIZE = 3
 RENDER_FLAGS = RenderFlags.OFFSCREEN  # culling is per mesh: `gl_resources.may_cull`
 K = TypeVar("K", bound=Hashable)
 V = TypeVar("V")
 
 
 def render_gl(scene: Scene, material: Material, options: RenderOptions,
-              mesh: MeshData | None = None) -> np.ndarray:
-    """Render in tier ndf, vertex or pixel with this thread's warm renderer."""
-    return warm_renderer().render(scene, material, options, scene.mesh.build() if mesh is None else mesh)
+              mesh: MeshData | None = None, environment: np.ndarray | None = None) -> np.ndarray:
+    """Render in tier ndf, vertex or pixel with this thread's warm renderer.
+
+    `environment` is the radiance of `scene.environment` where the caller has it (an uploaded
+    one, from the server's store); otherwise it is loaded from the spec (`environment.load`).
+    """
+    return warm_renderer().render(scene, material, options, scene.mesh.build() if mesh is None else mesh,
+                                  environment)
 
 
 def warm_renderer() -> "GLRenderer":
@@ -101,11 +111,19 @@ class GLRenderer:
         self.meshes: LRU = LRU(MESH_CACHE_SIZE, lambda entry: self.scene.remove_node(entry.node))
         self.ndf_textures: LRU = LRU(TEXTURE_CACHE_SIZE, lambda item: delete_texture(item[0]))
         self.diffuse_textures: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self.environments: LRU = LRU(ENVIRONMENT_CACHE_SIZE, lambda textures: textures.delete())
+        self.env_samples: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self._background: BackgroundPass | None = None
         self._digests: dict[int, tuple[MeshData, str]] = {}
 
-    def render(self, scene: Scene, material: Material, options: RenderOptions, mesh: MeshData) -> np.ndarray:
-        """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera and lights."""
+    def render(self, scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,
+               environment: np.ndarray | None = None) -> np.ndarray:
+        """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera, lights and environment."""
         make_current()
+        env_textures = None
+        if scene.environment is not None:
+            env_key, env_radiance = self._environment_source(scene, environment)
+            env_textures = self.environments.get_or_make(env_key, lambda: upload_environment(env_radiance()))
         selection = select_variant(scene, material, options, mesh)
         variant = selection.variant
         entry = self._mesh_entry(mesh, variant, material.tangent_axis)
@@ -115,14 +133,48 @@ class GLRenderer:
         for primitive in entry.node.mesh.primitives:
             primitive.material.doubleSided = not cull
         self.programs.variant = variant
-        self.programs.frame = self._frame_uniforms(scene, material, variant, entry, selection.lights)
+        frame = self.programs.frame = self._frame_uniforms(scene, material, variant, entry, selection.lights)
+        if variant.environment:
+            frame.environment = env_textures
+            frame.env_rotation_deg, frame.env_intensity = scene.environment.rotation_deg, scene.environment.intensity
+        if variant.env_samples:
+            count = variant.env_samples
+            ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize, count)
+            frame.env_samples = self.env_samples.get_or_make(
+                ndf_key, lambda: upload_samples(ndf_samples(material.normalized_ndf().data, count)))
         self.renderer.viewport_width, self.renderer.viewport_height = scene.width, scene.height
         try:
             image = self.renderer.render(self.scene, RENDER_FLAGS)
         finally:
             self.programs.variant = self.programs.frame = None
-        image[image[..., 3] == 0, :3] = scene.background
+        empty = image[..., 3] == 0
+        if env_textures is not None and scene.environment.background != "colour":
+            image[empty, :3] = self._background_image(scene, frame, env_textures)[empty]
+        else:
+            image[empty, :3] = scene.background
         return image
+
+    def _environment_source(self, scene: Scene, radiance: np.ndarray | None) -> tuple[tuple, Callable[[], np.ndarray]]:
+        """A cache key of the scene environment's radiance (builtin name, image, or the given array's
+        digest) and a function that loads it, called only on a cache miss."""
+        spec = scene.environment
+        if radiance is not None:
+            digest = hashlib.blake2b(np.ascontiguousarray(radiance, dtype=np.float32).tobytes(), digest_size=16)
+            return ("radiance", radiance.shape, digest.hexdigest()), lambda: radiance
+        if spec.builtin is not None:
+            key: tuple = ("builtin", spec.builtin)
+        else:
+            key = ("image", hashlib.blake2b(spec.image.encode(), digest_size=16).hexdigest())
+        return key, lambda: load_radiance(spec)
+
+    def _background_image(self, scene: Scene, frame: FrameUniforms, textures: EnvironmentTextures) -> np.ndarray:
+        """What the environment shows behind the mesh: the map itself, or a blurred mip level of it."""
+        if self._background is None:
+            self._background = BackgroundPass()
+        spec = scene.environment
+        lod = 0.0 if spec.background == "environment" else min(blurred_background_lod(textures.width), textures.max_lod)
+        return self._background.run(scene.width, scene.height, frame.view_projection, frame.eye, textures,
+                                    spec.rotation_deg, spec.intensity, lod)
 
     def _mesh_entry(self, mesh: MeshData, variant: ShaderVariant, axis: tuple[float, float, float]) -> _MeshEntry:
         attributes = variant.attributes
@@ -140,7 +192,9 @@ class GLRenderer:
         camera = scene.camera
         near, far = camera.clip_planes(entry.centre, entry.radius)
         view_projection = camera.projection_matrix(scene.width / scene.height, near, far) @ camera.view_matrix()
-        lights = [scene.lights[i] for i in kept]
+        lights = [scene.lights[i] for i in kept if i < len(scene.lights)]
+        if not lights:  # an environment alone: the one placeholder light is dark
+            lights = [Light(intensity=0.0)]
         light_vectors = np.zeros((len(lights), 4))
         for row, light in zip(light_vectors, lights):
             vector = np.asarray(light.vector, dtype=np.float64)

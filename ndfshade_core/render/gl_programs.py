@@ -19,6 +19,8 @@ from OpenGL import GL
 from pyrender.shader_program import ShaderProgramCache
 
 from ..shaders import ShaderVariant, assemble
+from .gl_environment import (ENV_IRRADIANCE_TEXTURE_UNIT, ENV_SAMPLES_TEXTURE_UNIT, ENV_SPARSE_TEXTURE_UNIT,
+                             EnvironmentTextures, bind_environment_map)
 from .gl_program import link_program, uniform_location
 
 NDF_TEXTURE_UNIT = 8       # above pyrender's material textures (units 0, 1, …)
@@ -42,6 +44,10 @@ class FrameUniforms:
     ndf_texture: int | None            # None when the variant has no specular term
     ndf_peak: float
     diffuse_texture: int | None = None
+    environment: EnvironmentTextures | None = None   # with ENV: the map, its mips and irradiance
+    env_rotation_deg: float = 0.0
+    env_intensity: float = 0.0
+    env_samples: int | None = None     # with ENV_SAMPLES: the N×1 NDF sample texture
 
 
 class NDFProgram:
@@ -66,6 +72,9 @@ class NDFProgram:
         names += ["u_eye", "u_ks", "u_ndf", "u_ndf_peak"] * variant.specular
         names += ["u_f0"] * self.variant.fresnel + ["u_tangent_axis"] * self.variant.anisotropic
         names += ["u_diffuse_texture"] * self.variant.diffuse_texture
+        names += ["u_env_rotation", "u_env_intensity", "u_env_sparse", "u_env_sparse_count"] * variant.environment
+        names += ["u_env_irradiance"] * (variant.environment and variant.diffuse)
+        names += ["u_env", "u_env_samples", "u_env_texel_solid_angle", "u_env_max_lod"] * (variant.env_samples > 0)
         self._uniforms = {name: uniform_location(self._program_id, name) for name in names}
 
     def _bind(self) -> None:
@@ -104,6 +113,19 @@ class NDFProgram:
             _bind_texture(u["u_ndf"], NDF_TEXTURE_UNIT, frame.ndf_texture)
         if self.variant.diffuse_texture:
             _bind_texture(u["u_diffuse_texture"], DIFFUSE_TEXTURE_UNIT, frame.diffuse_texture)
+        if self.variant.environment:
+            environment = frame.environment
+            if environment is None:
+                raise RuntimeError("the program reads an environment that was not uploaded")
+            bind_environment_map(u, environment.map, frame.env_rotation_deg, frame.env_intensity)
+            _bind_texture(u["u_env_sparse"], ENV_SPARSE_TEXTURE_UNIT, environment.sparse)
+            GL.glUniform1i(u["u_env_sparse_count"], environment.sparse_count)
+            if "u_env_irradiance" in u:
+                _bind_texture(u["u_env_irradiance"], ENV_IRRADIANCE_TEXTURE_UNIT, environment.irradiance)
+        if self.variant.env_samples:
+            _bind_texture(u["u_env_samples"], ENV_SAMPLES_TEXTURE_UNIT, frame.env_samples)
+            GL.glUniform1f(u["u_env_texel_solid_angle"], frame.environment.texel_solid_angle)
+            GL.glUniform1f(u["u_env_max_lod"], float(frame.environment.max_lod))
         GL.glActiveTexture(GL.GL_TEXTURE0)
 
 

@@ -1,13 +1,13 @@
 // ndf.frag - pixel stage of every tier: ka + sum over lights of the diffuse term and
 // ks * (specular factor) * p(h) (seed eq. 4). The specular factor S (n.l) is computed here
 // in TIER_PIXEL, comes interpolated from ndf.vert in TIER_VERTEX, and is Li (n.l) in
-// TIER_NDF; terms the variant leaves out (NO_AMBIENT, NO_DIFFUSE, NO_SPECULAR) are exactly 0
+// TIER_NDF; with ENV the environment's terms (env.glsl) follow the lights; terms the variant leaves out (NO_AMBIENT, NO_DIFFUSE, NO_SPECULAR) are exactly 0
 // for its scene. Output: linear RGB radiance, alpha 1 (coverage), or with DISPLAY_OUTPUT its
 // display values for an 8-bit screen (display.glsl, tone mapped). Chunk order: README.md.
 
 in vec3 v_position;
 in vec3 v_normal;
-#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+#if defined(TANGENT_FROM_UV) && (defined(NDF_COORDS_PER_PIXEL) || defined(ENV))
 in vec3 v_tangent;
 #endif
 #ifdef DIFFUSE_TEXTURE
@@ -34,7 +34,7 @@ void main() {
     kd *= textureLod(u_diffuse_texture, vec2(v_uv.x, 1.0 - v_uv.y), 0.0).rgb;
 #endif
 #endif
-#if defined(ANISOTROPIC) && defined(NDF_COORDS_PER_PIXEL)
+#if defined(ANISOTROPIC) && (defined(NDF_COORDS_PER_PIXEL) || defined(ENV))
 #ifdef TANGENT_FROM_UV
     vec3 t = axisTangent(n, tangentOrAxis(n, v_tangent, u_tangent_axis));
 #else
@@ -79,6 +79,24 @@ void main() {
         }
 #endif
     }
+#endif
+#ifdef ENV
+    // The environment (env.glsl): the same terms, its sparse texels as lights, the smooth rest
+    // prefiltered (diffuse) and importance sampled (specular). Absent terms pass zeros, unread.
+#ifndef ANISOTROPIC
+    vec3 t = vec3(0.0), b = vec3(0.0);
+#ifdef ENV_SAMPLES
+    envFrame(n, t, b);
+#endif
+#endif
+#ifdef NO_DIFFUSE
+    vec3 kd = vec3(0.0);
+#endif
+#ifdef NO_SPECULAR
+    colour += envShade(n, t, b, vec3(0.0), kd, vec3(0.0));
+#else
+    colour += envShade(n, t, b, v, kd, u_ks);
+#endif
 #endif
 #ifdef DISPLAY_OUTPUT
     fragColor = vec4(displayEncode(colour, u_display_gain), 1.0);  // display.glsl

@@ -24,7 +24,7 @@ layout(location = TEXCOORD_0_LOC) in vec2 uv;
 
 out vec3 v_position;
 out vec3 v_normal;
-#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+#if defined(TANGENT_FROM_UV) && (defined(NDF_COORDS_PER_PIXEL) || defined(ENV))
 out vec3 v_tangent;
 #endif
 #ifdef DIFFUSE_TEXTURE
@@ -40,7 +40,7 @@ out vec2 v_ndf_coords[NUM_LIGHTS];
 void main() {
     v_position = position;
     v_normal = normal;
-#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+#if defined(TANGENT_FROM_UV) && (defined(NDF_COORDS_PER_PIXEL) || defined(ENV))
     v_tangent = tangent;
 #endif
 #ifdef DIFFUSE_TEXTURE

@@ -34,6 +34,12 @@
 #if defined(NO_DIFFUSE) && defined(DIFFUSE_TEXTURE)
 #error NO_DIFFUSE reads no diffuse texture
 #endif
+#if defined(ENV_SAMPLES) && (!defined(ENV) || defined(NO_SPECULAR))
+#error ENV_SAMPLES samples the specular term of the environment: it needs ENV and no NO_SPECULAR
+#endif
+#if defined(ENV_SAMPLES) && (ENV_SAMPLES < 1 || ENV_SAMPLES > 1024)
+#error ENV_SAMPLES must be 1 to 1024
+#endif
 
 // Where the NDF lookup coordinates come from: interpolated from the vertices (the seed's
 // per-vertex texture coordinates) or computed from h per pixel.

@@ -21,7 +21,8 @@ LOCATIONS = {"position": 0, "normal": 1, "tangent": 2, "uv": 3}
 
 def all_variants() -> list[ShaderVariant]:
     """Every distinct variant; the light count cycles through 1..4 and the ambient / diffuse /
-    specular eliminations through their 8 combinations, so each count and combination compiles."""
+    specular eliminations through their 8 combinations, so each count and combination compiles;
+    every third has an environment (with 1 to 64 samples)."""
     frames = [(False, False), (True, False), (True, True)]
     seen: dict[ShaderVariant, None] = {}
     products = itertools.product(GL_TIERS, [True, False], [True, False], [False, True], [False, True], frames,
@@ -30,7 +31,8 @@ def all_variants() -> list[ShaderVariant]:
         seen[ShaderVariant(tier=tier, num_lights=1 + index % 4, shadowing=shadowing, fresnel=fresnel,
                            clamp_s=clamp_s, vertex_ndf_coords=vndf, anisotropic=aniso,
                            tangent_from_uv=uv_tangent, diffuse_texture=texture, ambient=bool(index % 8 & 1),
-                           diffuse=bool(index % 8 & 2), specular=bool(index % 8 & 4))] = None
+                           diffuse=bool(index % 8 & 2), specular=bool(index % 8 & 4),
+                           environment=index % 3 == 0, env_samples=1 + index % 64)] = None
     return list(seen)
 
 

@@ -60,6 +60,25 @@ def test_switching_a_term_off_removes_its_code(change, absent):
     assert not absent & program_identifiers(variant)
 
 
+ENVIRONMENT_NAMES = {"envShade", "envRadiance", "envTexcoord", "u_env", "u_env_irradiance", "u_env_sparse",
+                     "u_env_samples", "envFrame"}
+
+
+def test_no_environment_means_no_environment_code():
+    assert not ENVIRONMENT_NAMES & program_identifiers(FULL)
+    assert not ENVIRONMENT_NAMES & program_identifiers(ShaderVariant(environment=False, env_samples=64))
+
+
+def test_the_environment_brings_its_code_and_samples_only_with_a_specular_term():
+    with_samples = program_identifiers(ShaderVariant(environment=True, env_samples=16))
+    assert {"envShade", "envRadiance", "u_env", "u_env_irradiance", "u_env_sparse", "u_env_samples"} <= with_samples
+    isotropic = program_identifiers(ShaderVariant(environment=True, env_samples=16, anisotropic=False))
+    assert "envFrame" in isotropic and "envFrame" not in with_samples
+    diffuse_only = program_identifiers(ShaderVariant(environment=True, env_samples=16, specular=False))
+    assert {"envShade", "u_env_irradiance"} <= diffuse_only
+    assert not {"u_env_samples", "u_env_texel_solid_angle", "envFrame"} & diffuse_only
+
+
 def test_clamp_s_off_removes_the_clamp():
     source = expand(assemble(ShaderVariant(clamp_s=False), "fragment"))
     assert "clamp(s," not in source.replace(" ", "")

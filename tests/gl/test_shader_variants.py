@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.shaders import (ATTRIBUTE_LOCATION_DEFINES, CHUNKS, PRECISION_BLOCK, VERSION_LINE,
+from ndfshade_core.shaders import (ATTRIBUTE_LOCATION_DEFINES, CHUNKS, ENVIRONMENT_CHUNKS, PRECISION_BLOCK, VERSION_LINE,
                                    ShaderVariant, assemble, eliminate)
 
 VECTOR_FILE = Path(__file__).resolve().parents[1] / "vectors" / "shader_variants.json"
@@ -46,6 +46,12 @@ CASE_INPUTS = [
     {"tier": "pixel", "specular_microfacet": True},
     {"tier": "vertex", "specular_microfacet": True, "num_lights": 2},
     {"tier": "ndf", "specular_microfacet": True},
+    {"tier": "pixel", "environment": True, "env_samples": 64},
+    {"tier": "vertex", "environment": True, "env_samples": 16, "vertex_ndf_coords": True, "tangent_from_uv": True},
+    {"tier": "ndf", "environment": True, "env_samples": 256, "anisotropic": False, "num_lights": 2},
+    {"tier": "pixel", "environment": True, "env_samples": 64, "specular": False},
+    {"tier": "pixel", "environment": True, "env_samples": 64, "specular": False, "diffuse": False},
+    {"tier": "pixel", "environment": False, "env_samples": 64},
 ]
 
 # Exact eliminations (`shaders.eliminate`): the full variant, the material's numbers and the
@@ -64,6 +70,11 @@ SELECTION_INPUTS = [
     {"full": {"num_lights": 2, "diffuse_texture": True}, **_BASE, "radiances": [[0, 0, 0], [0, 0, 0]]},
     {"full": {"tier": "pixel"}, "ka": [0, 0, 0], "kd": [0, 0, 0], "ks": [0, 0, 0], "f0": [1, 1, 1],
      "radiances": [[1, 1, 1]]},
+    {"full": {"environment": True, "env_samples": 32}, **_BASE, "radiances": [[0, 0, 0]], "environment_intensity": 1.5},
+    {"full": {"environment": True, "env_samples": 32}, **_BASE, "radiances": [[1, 1, 1]], "environment_intensity": 0},
+    {"full": {"environment": True, "env_samples": 32}, **_BASE, "radiances": [[0, 0, 0]], "environment_intensity": 0},
+    {"full": {"environment": True, "env_samples": 8}, **_BASE, "ks": [0, 0, 0], "radiances": [[2, 2, 2]],
+     "environment_intensity": 1},
 ]
 
 
@@ -78,7 +89,7 @@ def build_vectors() -> dict:
     for given in SELECTION_INPUTS:
         full = ShaderVariant.from_json({**given["full"], "num_lights": len(given["radiances"])})
         chosen = eliminate(full, ka=given["ka"], kd=given["kd"], ks=given["ks"], f0=given["f0"],
-                           radiances=given["radiances"])
+                           radiances=given["radiances"], environment_intensity=given.get("environment_intensity", 0))
         selections.append({"input": given, "variant": chosen.variant.to_json(),
                            "defines": chosen.variant.define_block(), "lights": list(chosen.lights),
                            "reasons": list(chosen.reasons)})
@@ -86,6 +97,7 @@ def build_vectors() -> dict:
         "format": "ndfshade.shader-variants/1",
         "assembly": {"version_line": VERSION_LINE, "precision_block": PRECISION_BLOCK,
                      "chunks": {stage: list(names) for stage, names in CHUNKS.items()},
+                     "environment_chunks": list(ENVIRONMENT_CHUNKS),
                      "attribute_location_defines": ATTRIBUTE_LOCATION_DEFINES,
                      "chunk_separator": "// ---- {name}\n"},
         "cases": cases,

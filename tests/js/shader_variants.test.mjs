@@ -4,20 +4,20 @@ import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
 import { makeVariant, eliminate, defineBlock, variantAttributes, LOCATION_DEFINES } from "../../static/js/gl/variant.js";
-import { assembleProgramSources, VERSION_LINE, PRECISION_BLOCK, COMMON_CHUNKS, STAGE_CHUNKS } from "../../static/js/gl/sources.js";
+import { assembleProgramSources, VERSION_LINE, PRECISION_BLOCK, COMMON_CHUNKS, STAGE_CHUNKS, ENVIRONMENT_CHUNKS } from "../../static/js/gl/sources.js";
 
 const vectors = JSON.parse(readFileSync(new URL("../vectors/shader_variants.json", import.meta.url)));
 const fromVectorInput = (input) => makeVariant({
   tier: input.tier, lights: input.num_lights, anisotropic: input.anisotropic, tangentFromUv: input.tangent_from_uv,
   diffuseTexture: input.diffuse_texture, shadowing: input.shadowing, fresnel: input.fresnel, clampS: input.clamp_s,
   vertexNdfCoords: input.vertex_ndf_coords, ambient: input.ambient, diffuse: input.diffuse, specular: input.specular,
-  specularMicrofacet: input.specular_microfacet,
+  specularMicrofacet: input.specular_microfacet, environment: input.environment, envSamples: input.env_samples,
 });
 const fields = (variant) => [variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords,
   variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture, variant.ambient, variant.diffuse, variant.specular,
-  variant.specularMicrofacet];
+  variant.specularMicrofacet, variant.environment, variant.envSamples];
 const vectorFields = (v) => [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic,
-  v.tangent_from_uv, v.diffuse_texture, v.ambient, v.diffuse, v.specular, v.specular_microfacet];
+  v.tangent_from_uv, v.diffuse_texture, v.ambient, v.diffuse, v.specular, v.specular_microfacet, v.environment, v.env_samples];
 
 test("the vector file has cases covering every tier", () => {
   assert.ok(vectors.cases.length >= 10);
@@ -37,8 +37,8 @@ test("the vector file has selections", () => assert.ok(vectors.selections.length
 
 for (const c of vectors.selections) {
   test(`elimination ${JSON.stringify(c.input)}`, () => {
-    const { full, ...numbers } = c.input;
-    const selection = eliminate(fromVectorInput({ ...full, num_lights: numbers.radiances.length }), numbers);
+    const { full, environment_intensity: environmentIntensity = 0, ...numbers } = c.input;
+    const selection = eliminate(fromVectorInput({ ...full, num_lights: numbers.radiances.length }), { ...numbers, environmentIntensity });
     assert.equal(defineBlock(selection.variant), c.defines);
     assert.deepEqual(fields(selection.variant), vectorFields(c.variant));
     assert.deepEqual(selection.lights, c.lights);
@@ -68,4 +68,14 @@ test("program assembly follows the documented prelude, chunk order and separator
     }
     assert.equal(at, source.length);
   }
+});
+
+test("an environment variant's fragment stage reads the environment chunks before ndf.frag", () => {
+  const a = vectors.assembly;
+  assert.deepEqual(ENVIRONMENT_CHUNKS, a.environment_chunks);
+  const names = [...a.chunks.fragment, ...a.environment_chunks];
+  const chunks = Object.fromEntries(names.map((n) => [n, `/* ${n} */\n`]));
+  const { fragment } = assembleProgramSources(chunks, makeVariant({ environment: true, envSamples: 8 }));
+  const order = [...a.chunks.fragment.slice(0, -1), ...a.environment_chunks, a.chunks.fragment.at(-1)];
+  assert.ok(fragment.endsWith(order.map((n) => a.chunk_separator.replace("{name}", n) + chunks[n]).join("")));
 });

@@ -9,6 +9,10 @@ export const VERSION_LINE = "#version 300 es\n";
 export const PRECISION_BLOCK = "precision highp float;\nprecision highp int;\nprecision highp sampler2D;\n";
 export const COMMON_CHUNKS = ["variant.glsl", "interface.glsl", "model.glsl"];
 export const STAGE_CHUNKS = { vertex: "ndf.vert", fragment: "ndf.frag" };
+/** With ENV, the fragment stage reads these after the model (ndfshade_core.shaders.ENVIRONMENT_CHUNKS). */
+export const ENVIRONMENT_CHUNKS = ["env_map.glsl", "env.glsl"];
+/** The environment's background pass: display_pass.vert with these (ndfshade_core/render/gl_environment.py). */
+export const BACKGROUND_CHUNKS = ["env_map.glsl", "env_background.frag"];
 /** The display transform (tone map + sRGB) and the stages that use it or feed painting. */
 export const DISPLAY_CHUNK = "display.glsl";
 export const COORDS_STAGE = "view_coords.frag";
@@ -35,7 +39,8 @@ const body = (chunks, names) => names.map((name) => separator(name) + chunks[nam
  */
 export function assembleProgramSources(chunks, variant, { toneMap = null, coords = false } = {}) {
   const stage = (target, names) => VERSION_LINE + defineBlock(variant) + target + PRECISION_BLOCK + body(chunks, [...COMMON_CHUNKS, ...names]);
-  const fragment = coords ? [COORDS_STAGE] : toneMap ? [DISPLAY_CHUNK, STAGE_CHUNKS.fragment] : [STAGE_CHUNKS.fragment];
+  const model = variant.environment ? ENVIRONMENT_CHUNKS : [];
+  const fragment = coords ? [COORDS_STAGE] : toneMap ? [...model, DISPLAY_CHUNK, STAGE_CHUNKS.fragment] : [...model, STAGE_CHUNKS.fragment];
   return {
     vertex: stage(locationBlock(variant), [STAGE_CHUNKS.vertex]),
     fragment: stage(toneMap && !coords ? DISPLAY_OUTPUT_LINE + toneMapLine(toneMap) : "", fragment),
@@ -50,9 +55,18 @@ export function displayPassSources(chunks, toneMap) {
   };
 }
 
+/** Sources of the environment's background pass (the map along each pixel's view ray). */
+export function backgroundPassSources(chunks) {
+  return {
+    vertex: VERSION_LINE + PRECISION_BLOCK + body(chunks, DISPLAY_PASS_CHUNKS.vertex),
+    fragment: VERSION_LINE + PRECISION_BLOCK + body(chunks, BACKGROUND_CHUNKS),
+  };
+}
+
 /** Fetch every chunk under `base` (e.g. "/static/shaders/") into { name: text }. */
 export async function loadChunks(base) {
-  const names = [...COMMON_CHUNKS, ...Object.values(STAGE_CHUNKS), COORDS_STAGE, ...DISPLAY_PASS_CHUNKS.vertex, ...DISPLAY_PASS_CHUNKS.fragment];
+  const names = [...new Set([...COMMON_CHUNKS, ...Object.values(STAGE_CHUNKS), COORDS_STAGE, ...DISPLAY_PASS_CHUNKS.vertex,
+    ...DISPLAY_PASS_CHUNKS.fragment, ...ENVIRONMENT_CHUNKS, ...BACKGROUND_CHUNKS])];
   const texts = await Promise.all(names.map(async (name) => {
     const response = await fetch(base + name);
     if (!response.ok) throw new Error(`shader ${name} could not be loaded (${response.status})`);

@@ -11,17 +11,21 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
 
 /**
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
- * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular, specularMicrofacet },
+ * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular, specularMicrofacet,
+ * environment, envSamples },
  * with the switches that cannot apply dropped (the ndf tier has no S, so no G, F or clamp;
  * per-vertex NDF coordinates exist only in the vertex tier and imply the tangent frame, being
  * the seed's projected (h·t, h·b); UV tangents only with the tangent frame; without the
- * specular term none of S or p(h); without the diffuse term no texture).
+ * specular term none of S or p(h); without the diffuse term no texture; the environment needs
+ * a diffuse or specular term, and its NDF samples (envSamples, 1..1024) the specular term).
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
   shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false, ambient = true, diffuse = true, specular = true,
-  specularMicrofacet = false }) {
+  specularMicrofacet = false, environment = false, envSamples = 0 }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
+  if (!(Number.isInteger(envSamples) && envSamples >= 0 && envSamples <= 1024)) throw new Error(`0 to 1024 environment samples, got ${envSamples}`);
+  const lit = Boolean(environment) && (Boolean(diffuse) || Boolean(specular));
   const hasSpecular = Boolean(specular);
   const dropS = tier === "ndf" || !hasSpecular;
   const perVertexCoords = tier === "vertex" && Boolean(vertexNdfCoords) && hasSpecular;
@@ -40,6 +44,8 @@ export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, ta
     diffuse: Boolean(diffuse),
     specular: hasSpecular,
     specularMicrofacet: !dropS && Boolean(specularMicrofacet),
+    environment: lit,
+    envSamples: lit && hasSpecular ? envSamples : 0,
   };
 }
 
@@ -51,12 +57,17 @@ const nonZero = (values) => values.some((c) => c !== 0);
  * tests/vectors/shader_variants.json "selections"): F = 1 when f0 = (1, 1, 1), kd = 0, ka = 0,
  * ks = 0, dark lights. Returns { variant, lights (indices kept), reasons }.
  */
-export function eliminate(full, { ka, kd, ks, f0, radiances }) {
+export function eliminate(full, { ka, kd, ks, f0, radiances, environmentIntensity = 0 }) {
   const reasons = [];
   let lights = radiances.map((li, i) => (nonZero(li) ? i : -1)).filter((i) => i >= 0);
   radiances.forEach((li, i) => { if (!lights.includes(i)) reasons.push(`light ${i + 1} dropped: colour × intensity = 0`); });
-  const dark = lights.length === 0;
-  if (dark) lights = [0];
+  const environment = full.environment && environmentIntensity !== 0;
+  if (full.environment && !environment) reasons.push("environment off: intensity = 0");
+  const dark = lights.length === 0 && !environment;
+  if (lights.length === 0) {
+    lights = [0];
+    if (environment) reasons.push("every light is 0: the environment alone lights the scene");
+  }
   const diffuse = full.diffuse && !dark && nonZero(kd);
   const specular = full.specular && !dark && nonZero(ks);
   if (full.diffuse && !diffuse && !dark) reasons.push(`diffuse off: kd = 0${full.diffuseTexture ? " (texture unused)" : ""}`);
@@ -67,7 +78,7 @@ export function eliminate(full, { ka, kd, ks, f0, radiances }) {
   const fresnel = full.fresnel && f0.some((c) => c !== 1);
   if (specular && full.fresnel && !fresnel) reasons.push("Fresnel off: f0 = 1");
   if (specular && !full.anisotropic) reasons.push("tangent frame off: isotropic NDF");
-  const variant = makeVariant({ ...full, lights: lights.length, ambient, diffuse, specular, fresnel });
+  const variant = makeVariant({ ...full, lights: lights.length, ambient, diffuse, specular, fresnel, environment });
   return { variant, lights, reasons };
 }
 
@@ -94,6 +105,8 @@ export function variantDefines(variant) {
   if (!variant.diffuse) defines.push("NO_DIFFUSE");
   if (!variant.specular) defines.push("NO_SPECULAR");
   if (variant.specularMicrofacet) defines.push("SPECULAR_MICROFACET");
+  if (variant.environment) defines.push("ENV");
+  if (variant.envSamples > 0) defines.push(`ENV_SAMPLES ${variant.envSamples}`);
   return [defines[0], lights, ...defines.slice(1)];
 }
 

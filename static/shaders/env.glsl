@@ -1,0 +1,99 @@
+// env.glsl - environment lighting (README.md, "Environment lighting"), only in variants with ENV.
+//
+// Uses env_map.glsl (the map as a function of direction). The map is split as the reference
+// tier splits it (ndfshade_core/environment/prefilter.py split_environment): its sparse texels
+// (a sun, a hot texel) are directional lights of radiance E Omega from their centres, shaded
+// like the scene's lights; the smooth rest lights the diffuse term through its prefiltered
+// irradiance and the specular term through filtered importance sampling of the painted NDF
+// (Krivanek & Colbert, GPU Gems 3 ch. 20) with one sample set for every pixel: (x, y, density)
+// drawn from p dx dy (ndfshade_core/environment/sampling.py), h = x t + y b + sqrt(1 - x^2 - y^2) n,
+// l = reflect(-v, h). The estimator of integral E(l) ks S p(h) (n.l) dw_l divides by the density
+// of l, density(x, y) (n.h) / (4 (h.v)), and reads the map at the mip level where one texel
+// covers the sample's share 1 / (N density_l) of the sphere (+1, their bias). In every tier S
+// is evaluated per pixel here (TIER_NDF drops it). The model's terms are model.glsl's
+// (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.
+
+#ifdef ENV
+const int ENV_SPARSE_MAX = 64;             // prefilter.SPARSE_MAX
+
+uniform sampler2D u_env_irradiance;        // irradiance of the smooth part (intensity not applied), bilinear
+uniform sampler2D u_env_sparse;            // ENV_SPARSE_MAX x 2: row 0 direction (environment frame), row 1 E Omega
+uniform int u_env_sparse_count;            // how many sparse texels there are, 0 ... ENV_SPARSE_MAX
+#ifdef ENV_SAMPLES
+uniform sampler2D u_env_samples;           // ENV_SAMPLES x 1: (x, y, density per dx dy, 0), nearest
+uniform float u_env_texel_solid_angle;     // 4 pi / (W H) of the map's level 0
+uniform float u_env_max_lod;               // its last mip level
+#endif
+
+#if defined(ENV_SAMPLES) && !defined(ANISOTROPIC)
+// Any orthonormal frame around n (Duff et al. 2017, "Building an orthonormal basis,
+// revisited"): an isotropic NDF is the same in every one.
+void envFrame(vec3 n, out vec3 t, out vec3 b) {
+    float s = n.z >= 0.0 ? 1.0 : -1.0;
+    float a = -1.0 / (s + n.z);
+    float c = n.x * n.y * a;
+    t = vec3(1.0 + s * n.x * n.x * a, s * c, -s * n.x);
+    b = vec3(c, s + n.y * n.y * a, -n.y);
+}
+#endif
+
+// The environment's diffuse and specular terms at a pixel with normal n, frame (t, b = n x t)
+// (read only with a specular term) and view direction v.
+vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
+    vec3 colour = vec3(0.0);
+#ifndef NO_DIFFUSE
+    // (kd / pi) * irradiance(n): diffuseTerm with the irradiance as Li along l = n
+    vec3 irradiance = textureLod(u_env_irradiance, envTexcoord(envLocal(n)), 0.0).rgb * u_env_intensity;
+    colour += diffuseTerm(n, n, irradiance, kd);
+#endif
+    for (int i = 0; i < ENV_SPARSE_MAX; ++i) {
+        if (i >= u_env_sparse_count) {
+            break;
+        }
+        vec3 l = envWorld(texelFetch(u_env_sparse, ivec2(i, 0), 0).xyz);
+        vec3 li = texelFetch(u_env_sparse, ivec2(i, 1), 0).rgb * u_env_intensity;
+#ifndef NO_DIFFUSE
+        colour += diffuseTerm(n, l, li, kd);
+#endif
+#ifndef NO_SPECULAR
+        vec3 factor = specularFactor(n, l, v, li, MATERIAL_F0);
+        if (any(greaterThan(factor, vec3(0.0)))) {
+#ifdef ANISOTROPIC
+            vec2 xy = ndfCoords(halfVector(l, v).xyz, t, b);
+#else
+            vec2 xy = ndfCoordsIsotropic(n, halfVector(l, v).xyz);
+#endif
+            colour += ks * factor * ndfLookup(u_ndf, u_ndf_peak, xy);
+        }
+#endif
+    }
+#ifdef ENV_SAMPLES
+    vec3 sum = vec3(0.0);
+    float count = float(ENV_SAMPLES);
+    for (int i = 0; i < ENV_SAMPLES; ++i) {
+        vec4 s = texelFetch(u_env_samples, ivec2(i, 0), 0);  // (x, y, density per dx dy, 0)
+        if (s.z <= 0.0) {
+            continue;  // outside the disk: no half vector
+        }
+        float nh = sqrt(max(1.0 - s.x * s.x - s.y * s.y, 0.0));
+        vec3 h = s.x * t + s.y * b + nh * n;
+        float hv = dot(h, v);
+        vec3 l = 2.0 * hv * h - v;
+        vec3 factor = specularFactor(n, l, v, vec3(1.0), MATERIAL_F0);  // S (n.l), or n.l in TIER_NDF
+        if (!any(greaterThan(factor, vec3(0.0)))) {
+            continue;  // also where h.v <= 0, so the density below is positive
+        }
+#ifdef ANISOTROPIC
+        vec3 p = ndfLookup(u_ndf, u_ndf_peak, s.xy);
+#else
+        vec3 p = ndfLookup(u_ndf, u_ndf_peak, ndfCoordsIsotropic(n, h));
+#endif
+        float density = s.z * nh / (4.0 * hv);            // of l, per steradian
+        float lod = clamp(0.5 * log2(1.0 / (count * density * u_env_texel_solid_angle)) + 1.0, 0.0, u_env_max_lod);
+        sum += envRadiance(l, lod) * factor * p / density;
+    }
+    colour += ks * sum / count;
+#endif
+    return colour;
+}
+#endif
