@@ -9,7 +9,8 @@
 // drawn from p dx dy (ndfshade_core/environment/sampling.py), h = x t + y b + sqrt(1 - x^2 - y^2) n,
 // l = reflect(-v, h). The estimator of integral E(l) ks S p(h) (n.l) dw_l divides by the density
 // of l, density(x, y) (n.h) / (4 (h.v)), and reads the map at the mip level where one texel
-// covers the sample's share 1 / (N density_l) of the sphere (+1, their bias). In every tier S
+// covers the sample's share 1 / (N density_l) of the sphere (without their +1 bias, which
+// measured 4-6 dB worse against the reference here: README.md, "Environment lighting"). In every tier S
 // is evaluated per pixel here (TIER_NDF drops it). The model's terms are model.glsl's
 // (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.
 
@@ -89,7 +90,7 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
         vec3 p = ndfLookup(u_ndf, u_ndf_peak, ndfCoordsIsotropic(n, h));
 #endif
         float density = s.z * nh / (4.0 * hv);            // of l, per steradian
-        float lod = clamp(0.5 * log2(1.0 / (count * density * u_env_texel_solid_angle)) + 1.0, 0.0, u_env_max_lod);
+        float lod = clamp(0.5 * log2(1.0 / (count * density * u_env_texel_solid_angle)), 0.0, u_env_max_lod);
         sum += envRadiance(l, lod) * factor * p / density;
     }
     colour += ks * sum / count;
