@@ -12,6 +12,8 @@ from ndfshade_core.fields import read_bool, read_number, read_str, read_vec3, re
 from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
+from ndfshade_core.environment.sampling import check_env_samples
+from ndfshade_core.options import DEFAULT_ENV_SAMPLES
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 from ndfshade_core.shading import TIERS
@@ -53,11 +55,12 @@ def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
 
 def render_options(obj: Any) -> dict[str, Any]:
     """The top level of a render request: tier and seed-faithful switches (scene/material checked later)."""
-    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db"},
+    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples"},
                    required={"scene", "material"})
     tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS + ("auto",))
     fields = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
-              "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords")}
+              "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords"),
+              "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES))}
     if fields["vertex_ndf_coords"] and tier != "vertex":
         raise InputError("applies to tier vertex only", "vertex_ndf_coords")
     if "budget_db" in obj and tier != "auto":

@@ -87,6 +87,8 @@ RENDER_REQUEST_SCHEMA = {
         "tier": {"type": "string", "enum": [*TIERS, "auto"]},
         "clamp_s": {"type": "boolean"},
         "vertex_ndf_coords": {"type": "boolean"},
+        "env_samples": {"type": "integer", "minimum": 1, "maximum": 1024,
+                        "description": "GL tiers: importance samples of the NDF for the environment's specular term; default 64"},
         "budget_db": {"type": "number", "minimum": 0, "maximum": 1000,
                       "description": "tier auto only: the PSNR (dB) against the reference to meet; default 40"},
     },

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
+from ..options import DEFAULT_ENV_SAMPLES
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -27,6 +28,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--clamp-s", action="store_true", help="seed-faithful: clamp S(l,v) to [0,1]")
     parser.add_argument("--vertex-ndf-coords", action="store_true",
                         help="seed-faithful: NDF texture coordinates per vertex (vertex tier)")
+    parser.add_argument("--env-samples", type=int, default=DEFAULT_ENV_SAMPLES,
+                        help=f"GL tiers: NDF importance samples per pixel for the scene's environment (1-1024, "
+                             f"default {DEFAULT_ENV_SAMPLES})")
     parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
                         help="display transform of the PNG (default: neutral; linear clips, for exact comparisons)")
     parser.add_argument("--explain", action="store_true",
@@ -48,7 +52,7 @@ def run(args: argparse.Namespace) -> int:
     scene = load_scene(args.scene)
     material = load_material(args.material)
     options = RenderOptions(tier="pixel" if args.tier == "auto" else args.tier, shadowing=_switch(args.shadowing), fresnel=_switch(args.fresnel),
-                            clamp_s=args.clamp_s, vertex_ndf_coords=args.vertex_ndf_coords)
+                            clamp_s=args.clamp_s, vertex_ndf_coords=args.vertex_ndf_coords, env_samples=args.env_samples)
     if options.vertex_ndf_coords and options.tier != "vertex":
         raise InputError("--vertex-ndf-coords applies to --tier vertex only", "vertex_ndf_coords")
     if args.tier == "auto":

@@ -62,3 +62,21 @@ def test_tier_auto_picks_a_tier_for_the_budget_and_says_why(tmp_path, repo_root,
     assert "auto: pixel: no tier meets 200 dB" in err and "rendered 32×32 pixel" in err
     assert main(args + ["--budget-db", "-3"]) == 2
     assert "budget_db: must be" in capsys.readouterr().err
+
+
+def test_env_samples_reach_the_renderer_and_bad_counts_are_one_line_errors(tmp_path, repo_root, capsys):
+    scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
+    scene.update(width=24, height=24, mesh={"builtin": "sphere", "subdivisions": 2},
+                 environment={"builtin": "studio", "background": "colour"})
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    args = ["render", "--scene", str(tmp_path / "scene.json"), "--material", str(repo_root / "examples" / "ggx" / "material.json"),
+            "--out", str(tmp_path / "i.png"), "--explain"]
+    images = []
+    for count in ("2", "64"):
+        assert main(args + ["--env-samples", count, "--raw", str(tmp_path / f"{count}.npy")]) == 0
+        assert f"ENV_SAMPLES {count}" in capsys.readouterr().out
+        images.append(np.load(tmp_path / f"{count}.npy"))
+    assert not np.array_equal(*images)
+    assert main(args + ["--env-samples", "0"]) != 0
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and "env_samples" in error[0]

@@ -53,10 +53,23 @@ def test_gl_render_says_which_terms_its_variant_left_out(server: LiveServer) -> 
     assert 0 < pixels[..., 3].mean() < 1  # some sphere, some background
 
 
+def test_env_samples_set_the_environments_sample_count(server: LiveServer) -> None:
+    scene = {**SCENE, "environment": {"builtin": "sunset", "background": "colour"}}
+    body = {"scene": scene, "material": material_json("ggx"), "tier": "pixel"}
+    headers = []
+    for count in (4, 32):
+        answer = server.client.post("/api/render", json={**body, "env_samples": count})
+        assert answer.status_code == 200, answer.text
+        headers.append(decode_image(answer.content)[0])
+    assert "ENV_SAMPLES 4" in headers[0]["variant"]["defines"] and "ENV_SAMPLES 32" in headers[1]["variant"]["defines"]
+
+
 @pytest.mark.parametrize("change, status, field", [
     ({"tier": "best"}, 400, "tier"),
     ({"tier": "pixel", "vertex_ndf_coords": True}, 400, "vertex_ndf_coords"),
     ({"clamp_s": "yes"}, 400, "clamp_s"),
+    ({"env_samples": 0}, 400, "env_samples"),
+    ({"env_samples": 4.5}, 400, "env_samples"),
     ({"extra": 1}, 400, "extra"),
     ({"scene": {**SCENE, "width": 2048, "height": 2048}}, 400, "scene.width"),
     ({"scene": {**SCENE, "mesh": {"path": "/etc/passwd"}}}, 400, "scene.mesh.path"),
