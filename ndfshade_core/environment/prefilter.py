@@ -14,10 +14,9 @@ direction of its texels, so a single bright texel (a sun) keeps its exact direct
 I(n) = Σ_blocks R max(n·D, 0) at the texel centres of an IRRADIANCE_HEIGHT × IRRADIANCE_WIDTH
 equirectangular map, read bilinearly by env.glsl.
 
-Split: the few texels far brighter than the map's mean (a sun, a hot texel; at most SPARSE_MAX,
-each above SPARSE_RATIO × the mean luminance) are taken out of the map and shaded as
-directional lights of radiance E Ω from their centres, exactly as the reference tier's
-quadrature does (ndfshade_core/environment/lighting.py); the mips, the irradiance and the
+Split: the few texels far brighter than the map's mean (a sun, a hot texel; the rule of
+`lighting.quadrature_set`, which the reference tier uses) are taken out of the map and shaded
+as directional lights of radiance E Ω from their centres; the mips, the irradiance and the
 importance-sampled specular term use the smooth rest.
 """
 
@@ -26,12 +25,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..ndf.normalize import LUMINANCE_WEIGHTS
+from .lighting import Environment, quadrature_set
 from .mapping import texel_directions, texel_solid_angles
 
 BLOCK_ROWS, BLOCK_COLUMNS = 64, 128
 IRRADIANCE_HEIGHT, IRRADIANCE_WIDTH = 32, 64
-SPARSE_RATIO = 20.0   # a texel brighter than this many times the map's mean luminance is sparse
-SPARSE_MAX = 64       # at most this many sparse texels (the brightest), as in the reference tier
 BLURRED_BACKGROUND_WIDTH = 32  # the "blurred" background reads the level about this many texels wide
 
 
@@ -89,16 +87,8 @@ def blurred_background_lod(width: int) -> float:
 
 
 def split_environment(radiance: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(smooth, directions, power): the map with its sparse texels set to 0, and those texels'
-    centre directions (K, 3) in the environment's frame and E Ω (K, 3), brightest first."""
-    image = np.asarray(radiance, dtype=np.float64)
-    height, width = image.shape[:2]
-    omega = texel_solid_angles(height, width)
-    luminance = image @ LUMINANCE_WEIGHTS
-    mean = float((luminance * omega).sum() / (4.0 * np.pi))
-    order = np.argsort(-luminance, axis=None, kind="stable")[:SPARSE_MAX]
-    chosen = order[luminance.flat[order] > SPARSE_RATIO * mean] if mean > 0 else order[:0]
-    rows, columns = np.unravel_index(chosen, (height, width))
-    smooth = image.copy()
-    smooth[rows, columns] = 0.0
-    return smooth, texel_directions(height, width)[rows, columns], image[rows, columns] * omega[rows, columns][:, None]
+    """(smooth, directions, power): the reference tier's split (`lighting.quadrature_set`) of the
+    map at intensity 1 and no turn: the map with its sparse texels set to 0, and those texels'
+    centre directions (K, 3) in the environment's frame and E Ω (K, 3)."""
+    split = quadrature_set(Environment(radiance=np.asarray(radiance)))
+    return split.smooth, split.sparse_directions, split.sparse_radiance

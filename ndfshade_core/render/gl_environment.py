@@ -18,7 +18,8 @@ import numpy as np
 from OpenGL import GL
 
 from ..display import PASS_CHUNKS
-from ..environment.prefilter import SPARSE_MAX, irradiance_map, mip_chain, split_environment
+from ..environment.lighting import SPARSE_MAX
+from ..environment.prefilter import irradiance_map, mip_chain, split_environment
 from ..shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
 from .gl_program import link_program, uniform_location
 

@@ -15,7 +15,7 @@
 // (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.
 
 #ifdef ENV
-const int ENV_SPARSE_MAX = 64;             // prefilter.SPARSE_MAX
+const int ENV_SPARSE_MAX = 64;             // environment/lighting.py SPARSE_MAX
 
 uniform sampler2D u_env_irradiance;        // irradiance of the smooth part (intensity not applied), bilinear
 uniform sampler2D u_env_sparse;            // ENV_SPARSE_MAX x 2: row 0 direction (environment frame), row 1 E Omega
