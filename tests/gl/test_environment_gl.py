@@ -157,3 +157,26 @@ def test_env_samples_is_validated_and_named():
         with pytest.raises(InputError) as caught:
             RenderOptions(env_samples=bad)
         assert caught.value.field == "env_samples"
+
+
+def _small_sky() -> np.ndarray:
+    """A 32×64 sky: a blue gradient over warm ground, a soft bright patch, and a sparse sun."""
+    direction = texel_directions(32, 64)
+    sky = np.where(direction[..., 1:2] > 0, np.array([0.3, 0.5, 1.0]) * (0.4 + direction[..., 1:2]),
+                   np.array([0.35, 0.25, 0.15]))
+    sky = sky + 4.0 * np.exp(-np.sum((direction - np.array([0.6, 0.5, 0.62])) ** 2, axis=-1) / 0.02)[..., None]
+    sky[9, 20] = (900.0, 700.0, 400.0)
+    return sky.astype(np.float32)
+
+
+@pytest.mark.parametrize("make_material", [asymmetric_material, isotropic_material], ids=["asymmetric", "isotropic"])
+def test_gl_tiers_match_the_reference_under_an_environment(make_material):
+    """Pixel and vertex tiers at 64 samples against the float64 quadrature (sparse sun, smooth sky,
+    turned, scaled, seen in the background): above the 35 dB the default is chosen for."""
+    material = make_material()
+    scene = sphere_scene(40, subdivisions=3, lights=(Light(vector=(1.0, 1.0, 1.0), intensity=0.5),),
+                         environment=EnvironmentSpec(image=npy_uri(_small_sky()), intensity=0.8, rotation_deg=-50.0,
+                                                     background="environment"))
+    reference = render(scene, material, RenderOptions(tier="reference"))
+    for tier in ("pixel", "vertex"):
+        assert error_stats(render(scene, material, RenderOptions(tier=tier, env_samples=64)), reference)["psnr_db"] >= 35.0
