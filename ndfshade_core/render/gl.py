@@ -27,7 +27,7 @@ from ..mesh.data import MeshData
 from ..scene import Light, Scene
 from ..shaders import ShaderVariant, select_variant
 from ..options import RenderOptions
-from ..environment.load import load_radiance
+from ..environment.lighting import Environment, resolve_environment
 from ..environment.prefilter import blurred_background_lod
 from ..environment.sampling import ndf_samples
 from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_samples
@@ -44,12 +44,14 @@ V = TypeVar("V")
 
 
 def render_gl(scene: Scene, material: Material, options: RenderOptions,
-              mesh: MeshData | None = None, environment: np.ndarray | None = None) -> np.ndarray:
+              mesh: MeshData | None = None, environment: Environment | None = None) -> np.ndarray:
     """Render in tier ndf, vertex or pixel with this thread's warm renderer.
 
-    `environment` is the radiance of `scene.environment` where the caller has it (an uploaded
-    one, from the server's store); otherwise it is loaded from the spec (`environment.load`).
+    `environment` is `scene.environment` resolved (`environment.lighting.resolve_environment`,
+    done here when not given).
     """
+    if scene.environment is not None and environment is None:
+        environment = resolve_environment(scene.environment)
     return warm_renderer().render(scene, material, options, scene.mesh.build() if mesh is None else mesh,
                                   environment)
 
@@ -117,13 +119,14 @@ class GLRenderer:
         self._digests: dict[int, tuple[MeshData, str]] = {}
 
     def render(self, scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,
-               environment: np.ndarray | None = None) -> np.ndarray:
+               environment: Environment | None = None) -> np.ndarray:
         """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera, lights and environment."""
         make_current()
         env_textures = None
-        if scene.environment is not None:
-            env_key, env_radiance = self._environment_source(scene, environment)
-            env_textures = self.environments.get_or_make(env_key, lambda: upload_environment(env_radiance()))
+        if environment is not None:
+            radiance = np.ascontiguousarray(environment.radiance, dtype=np.float32)
+            key = (radiance.shape, hashlib.blake2b(radiance.tobytes(), digest_size=16).hexdigest())
+            env_textures = self.environments.get_or_make(key, lambda: upload_environment(radiance))
         selection = select_variant(scene, material, options, mesh)
         variant = selection.variant
         entry = self._mesh_entry(mesh, variant, material.tangent_axis)
@@ -136,7 +139,7 @@ class GLRenderer:
         frame = self.programs.frame = self._frame_uniforms(scene, material, variant, entry, selection.lights)
         if variant.environment:
             frame.environment = env_textures
-            frame.env_rotation_deg, frame.env_intensity = scene.environment.rotation_deg, scene.environment.intensity
+            frame.env_rotation_deg, frame.env_intensity = environment.rotation_deg, environment.intensity
         if variant.env_samples:
             count = variant.env_samples
             ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize, count)
@@ -148,33 +151,21 @@ class GLRenderer:
         finally:
             self.programs.variant = self.programs.frame = None
         empty = image[..., 3] == 0
-        if env_textures is not None and scene.environment.background != "colour":
-            image[empty, :3] = self._background_image(scene, frame, env_textures)[empty]
+        if env_textures is not None and environment.background != "colour":
+            image[empty, :3] = self._background_image(scene, environment, frame, env_textures)[empty]
         else:
             image[empty, :3] = scene.background
         return image
 
-    def _environment_source(self, scene: Scene, radiance: np.ndarray | None) -> tuple[tuple, Callable[[], np.ndarray]]:
-        """A cache key of the scene environment's radiance (builtin name, image, or the given array's
-        digest) and a function that loads it, called only on a cache miss."""
-        spec = scene.environment
-        if radiance is not None:
-            digest = hashlib.blake2b(np.ascontiguousarray(radiance, dtype=np.float32).tobytes(), digest_size=16)
-            return ("radiance", radiance.shape, digest.hexdigest()), lambda: radiance
-        if spec.builtin is not None:
-            key: tuple = ("builtin", spec.builtin)
-        else:
-            key = ("image", hashlib.blake2b(spec.image.encode(), digest_size=16).hexdigest())
-        return key, lambda: load_radiance(spec)
-
-    def _background_image(self, scene: Scene, frame: FrameUniforms, textures: EnvironmentTextures) -> np.ndarray:
+    def _background_image(self, scene: Scene, environment: Environment, frame: FrameUniforms,
+                          textures: EnvironmentTextures) -> np.ndarray:
         """What the environment shows behind the mesh: the map itself, or a blurred mip level of it."""
         if self._background is None:
             self._background = BackgroundPass()
-        spec = scene.environment
-        lod = 0.0 if spec.background == "environment" else min(blurred_background_lod(textures.width), textures.max_lod)
+        lod = 0.0 if environment.background == "environment" else min(blurred_background_lod(textures.width),
+                                                                       textures.max_lod)
         return self._background.run(scene.width, scene.height, frame.view_projection, frame.eye, textures,
-                                    spec.rotation_deg, spec.intensity, lod)
+                                    environment.rotation_deg, environment.intensity, lod)
 
     def _mesh_entry(self, mesh: MeshData, variant: ShaderVariant, axis: tuple[float, float, float]) -> _MeshEntry:
         attributes = variant.attributes
