@@ -4,7 +4,7 @@
  * saying the server cannot be reached.
  */
 
-import { parseImage, parseMesh } from "./wire.js";
+import { parseImage, parseMesh, splitWire } from "./wire.js";
 
 /** A failed request, with the message to show and the field it concerns (if any). */
 export class ApiError extends Error {
@@ -83,4 +83,32 @@ export async function fetchMaterial(id) {
 /** A float render by the server: { width, height, tier, renderMs, variant, auto, pixels } (auto: tier "auto"'s choice). */
 export async function renderOnServer(body) {
   return parseImage(await (await request("/api/render", jsonInit(body))).arrayBuffer());
+}
+
+/** Environment radiance (ndfshade.image/1, float32 H×W×3, row 0 = +Y): { width, height, radiance }. */
+function parseRadiance(buffer) {
+  const { header, payload } = splitWire(buffer);
+  if (header.format !== "ndfshade.image/1" || header.dtype !== "float32" || header.channels !== 3) {
+    throw new Error(`unexpected environment format ${header.format}/${header.dtype}/${header.channels}`);
+  }
+  const count = header.width * header.height * 3;
+  if (payload.byteLength < count * 4) throw new Error("environment payload is truncated");
+  return { width: header.width, height: header.height, radiance: new Float32Array(payload.buffer, payload.byteOffset, count) };
+}
+
+/** A builtin environment's radiance (studio, overcast, sunset). */
+export async function fetchBuiltinEnvironment(name) {
+  return parseRadiance(await (await request(`/api/builtin-environments/${encodeURIComponent(name)}/radiance`)).arrayBuffer());
+}
+
+/** An uploaded environment's decoded radiance by id. */
+export async function fetchEnvironment(id) {
+  return parseRadiance(await (await request(`/api/environments/${encodeURIComponent(id)}/radiance`)).arrayBuffer());
+}
+
+/** Upload an .hdr/.exr/.npy/.png/.jpg environment; resolves to the server's answer ({ id, image: "env:<id>", … }). */
+export async function uploadEnvironment(file) {
+  const form = new FormData();
+  form.append("file", file, file.name);
+  return (await request("/api/environments", { method: "POST", body: form })).json();
 }

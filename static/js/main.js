@@ -20,6 +20,7 @@ import { bindDraftsMenu, refreshDraftsMenu } from "./ui/drafts-menu.js";
 import { pairSlider } from "./ui/paint-panel.js";
 import { PaintPanel } from "./ui/paint-panel.js";
 import { LightsPanel } from "./ui/lights-panel.js";
+import { ENVIRONMENT_FILE, EnvironmentPanel } from "./ui/environment-panel.js";
 import { MaterialPanel } from "./ui/material-panel.js";
 import { TradePanel } from "./ui/trade-panel.js";
 import { AnalysisPanel } from "./ui/analysis-panel.js";
@@ -128,6 +129,7 @@ function bindPageControls(editor) {
     const file = e.dataTransfer.files[0];
     if (!file) return;
     if (/\.png$/i.test(file.name)) await editor.importNdf(file);
+    else if (ENVIRONMENT_FILE.test(file.name)) await editor.environmentPanel.upload(file);
     else await uploadWithOptions(editor, file);
   });
   byId("share").addEventListener("click", async () => {
@@ -221,6 +223,7 @@ async function boot() {
   const editor = new Editor({ gl, timerExt: timer, canvas, renderer: new Renderer(gl, chunks) });
   editor.paintPanel = new PaintPanel(editor);
   editor.lightsPanel = new LightsPanel(editor);
+  editor.environmentPanel = new EnvironmentPanel(editor);
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
   editor.analysisPanel = new AnalysisPanel(editor);

@@ -15,13 +15,14 @@ const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => res
 export function installTestHook(editor) {
   const hook = {
     version: 1,
-    /** Resolves once no mesh is loading and a frame has been drawn with the current state. */
+    /** Resolves once no mesh or environment is loading and a frame has been drawn with the current state. */
     async idle() {
       for (let k = 0; k < 600; k++) {
         if (editor.meshLoad) await editor.meshLoad.promise;
+        if (editor.envLoad) await editor.envLoad.promise;
         await nextFrame();
         await nextFrame();
-        if (!editor.meshLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh) return editor.frameCount;
+        if (!editor.meshLoad && !editor.envLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh) return editor.frameCount;
       }
       throw new Error("editor did not become idle");
     },

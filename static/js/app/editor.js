@@ -20,7 +20,7 @@ import { PRESETS } from "../ndf/presets.js";
 import { rawFromDecoded } from "../ndf/io.js";
 import { decodePng } from "../png.js";
 import { DEFAULT_PARAMETERS, decodeNdfBitmap, encodeNdfPng, imageType, materialFromJson, materialToJson } from "../material.js";
-import { BUILTIN_MESHES, CLOSED_BUILTINS, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
+import { BUILTIN_MESHES, CLOSED_BUILTINS, DEFAULT_ENV_SAMPLES, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
 import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId } from "./drafts.js";
 import { ndfWarnings } from "./ndf-warnings.js";
 
@@ -94,7 +94,8 @@ export class Editor {
   selection(tier = this.render.tier) {
     const { ka, kd, ks, f0 } = this.params;
     const radiances = this.scene.lights.map((l) => l.color.map((c) => c * l.intensity));
-    return eliminate(this.fullVariant(tier), { ka, kd, ks, f0, radiances });
+    const environmentIntensity = this.environmentShown() ? this.scene.environment.intensity : 0;
+    return eliminate(this.fullVariant(tier), { ka, kd, ks, f0, radiances, environmentIntensity });
   }
 
   /** The variant of the current switches with every term and light kept. */
@@ -110,7 +111,57 @@ export class Editor {
       clampS: this.render.clampS,
       vertexNdfCoords: this.render.vertexNdfCoords,
       specularMicrofacet: this.params.specularConvention === "microfacet",
+      environment: this.environmentShown(),
+      envSamples: this.render.envSamples ?? DEFAULT_ENV_SAMPLES,
     });
+  }
+
+  // ---- environment ----
+  /** The key of the scene environment's radiance source, or null without one. */
+  environmentKey() {
+    const e = this.scene.environment;
+    return e ? (e.builtin ? `builtin:${e.builtin}` : e.image) : null;
+  }
+
+  /** True when the scene has an environment and the renderer holds its radiance. */
+  environmentShown() {
+    return Boolean(this.scene.environment) && this.environmentLoaded === this.environmentKey();
+  }
+
+  /** Fetch and upload the scene environment's radiance when its source changed (frames draw without it meanwhile). */
+  ensureEnvironment() {
+    const key = this.environmentKey();
+    if (key === this.environmentLoaded || this.envLoad?.key === key || this.failedEnvironmentKey === key) return;
+    if (!key) {
+      this.renderer.setEnvironment(null);
+      this.environmentLoaded = null;
+      return;
+    }
+    const e = this.scene.environment;
+    this.status(`loading environment ${e.builtin ?? e.image}…`);
+    const promise = (e.builtin ? api.fetchBuiltinEnvironment(e.builtin) : api.fetchEnvironment(e.image.slice("env:".length)))
+      .then(({ width, height, radiance }) => {
+        if (this.envLoad?.key !== key) return;
+        this.renderer.setEnvironment(radiance, width, height);
+        this.environmentLoaded = key;
+        this.envLoad = null;
+        this.status(`environment ${e.builtin ?? e.image}: ${width}×${height}`);
+        this.invalidate();
+      })
+      .catch((error) => {
+        if (this.envLoad?.key === key) this.envLoad = null;
+        this.failedEnvironmentKey = key;
+        this.showError(error.message);
+      });
+    this.envLoad = { key, promise };
+  }
+
+  /** Set the scene's environment (null: none), recorded for undo. */
+  setEnvironment(environment) {
+    this.record("environment");
+    this.scene = { ...this.scene, environment };
+    this.failedEnvironmentKey = null;
+    this.changed();
   }
 
   /**
@@ -136,6 +187,7 @@ export class Editor {
       material: this.params,
       background: this.scene.background,
       toneMap: this.render.toneMap,
+      environment: this.environmentShown() ? this.scene.environment : null,
     };
   }
 
@@ -180,6 +232,7 @@ export class Editor {
       this.canvas.width = width;
       this.canvas.height = height;
     }
+    this.ensureEnvironment();
     const spec = this.frameSpec();
     if (!this.renderer.meshServes(spec.variant) || this.meshKeyLoaded !== this.meshKey()) this.ensureMesh();
     this.timer.measure(() => {
@@ -324,8 +377,8 @@ export class Editor {
   /** Show a snapshot (undo, redo, a draft): the mesh reloads only if it changed. */
   async applySnapshot(doc) {
     this.params = structuredClone(doc.params);
-    this.scene = structuredClone(doc.scene);
-    this.render = { ...doc.render };
+    this.scene = { environment: null, ...structuredClone(doc.scene) };
+    this.render = { envSamples: DEFAULT_ENV_SAMPLES, ...doc.render };
     this.ndf = cloneNdf(doc.ndf);
     this.failedLoadKey = null;
     if (doc.scene.mesh.id && doc.scene.mesh.name) this.uploadedMeshes.set(doc.scene.mesh.id, doc.scene.mesh.name);

@@ -28,6 +28,15 @@ export const DEFAULT_LIGHTS = [
   { type: "directional", vector: [-0.6, 0.7, -1.2], color: [1, 1, 1], intensity: 1.5 },
 ];
 
+/** Builtin environments (ndfshade_core/environment/spec.py BUILTIN_NAMES) and the background modes. */
+export const BUILTIN_ENVIRONMENTS = ["studio", "overcast", "sunset"];
+export const ENVIRONMENT_BACKGROUNDS = ["environment", "blurred", "colour"];
+export const DEFAULT_ENV_SAMPLES = 64;  // ndfshade_core/options.py DEFAULT_ENV_SAMPLES
+
+/** An environment of the scene: a builtin or an uploaded one ("env:<id>"), placed and shown. */
+export const makeEnvironment = ({ builtin = null, image = null, intensity = 1, rotationDeg = 0, background = "environment" } = {}) =>
+  ({ builtin, image, intensity, rotationDeg, background });
+
 /** A fresh scene: the 40k-vertex sphere under the default rig. */
 export function defaultScene() {
   return {
@@ -35,6 +44,7 @@ export function defaultScene() {
     lights: structuredClone(DEFAULT_LIGHTS),
     background: [0, 0, 0],
     exposure: 0,
+    environment: null,
   };
 }
 
@@ -49,7 +59,7 @@ export function framingView(bounds, yfovDeg = 30, aspect = 1) {
   return { target: [...bounds.centre], distance: (4 * bounds.radius * Math.sin(half)) / Math.sin(narrowest), yaw: 0, pitch: 0, yfovDeg };
 }
 
-export const defaultRender = () => ({ tier: "pixel", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0] });
+export const defaultRender = () => ({ tier: "pixel", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0], envSamples: DEFAULT_ENV_SAMPLES });
 
 /** The camera of a view: { eye, target, up, yfovDeg }. */
 export function viewCamera(view) {
@@ -77,7 +87,14 @@ export function sceneJson(scene, view, width, height) {
     width, height,
     background: [...scene.background],
     exposure: scene.exposure,
+    ...(scene.environment ? { environment: environmentJson(scene.environment) } : {}),
   };
+}
+
+/** The scene JSON's `environment` field (README.md, "Environment lighting"). */
+export function environmentJson(environment) {
+  const { builtin, image, intensity, rotationDeg, background } = environment;
+  return { builtin: builtin ?? null, image: image ?? null, intensity, rotation_deg: rotationDeg, background };
 }
 
 const isVec3 = (v) => Array.isArray(v) && v.length === 3 && v.every((c) => Number.isFinite(c));
@@ -94,7 +111,22 @@ export function checkViewState({ scene, view, render }) {
   if (!view || !isVec3(view.target) || ![view.distance, view.yaw, view.pitch, view.yfovDeg].every(Number.isFinite)) throw new Error("view is malformed");
   if (!render || !["ndf", "vertex", "pixel"].includes(render.tier)) throw new Error("render.tier is unknown");
   const toneMap = TONE_MAPS.includes(render.toneMap) ? render.toneMap : TONE_MAPS[0];  // older links have none
-  return { scene, view, render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap } };
+  const environment = scene.environment ? checkEnvironment(scene.environment) : null;  // older links have none
+  const envSamples = render.envSamples ?? DEFAULT_ENV_SAMPLES;
+  if (!(Number.isInteger(envSamples) && envSamples >= 1 && envSamples <= 1024)) throw new Error("render.envSamples: 1 to 1024");
+  return { scene: { ...scene, environment }, view,
+    render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap, envSamples } };
+}
+
+/** Validate an environment of a link or storage; throws naming the field. */
+function checkEnvironment(environment) {
+  const { builtin, image, intensity, rotationDeg, background } = environment;
+  const uploaded = typeof image === "string" && /^env:[0-9a-f]{32}$/.test(image);
+  if (BUILTIN_ENVIRONMENTS.includes(builtin) === uploaded) throw new Error("scene.environment: one builtin or one uploaded image");
+  if (!(Number.isFinite(intensity) && intensity >= 0 && intensity <= 1e6)) throw new Error("scene.environment.intensity is malformed");
+  if (!(Number.isFinite(rotationDeg) && Math.abs(rotationDeg) <= 360)) throw new Error("scene.environment.rotationDeg is malformed");
+  if (!ENVIRONMENT_BACKGROUNDS.includes(background)) throw new Error("scene.environment.background is unknown");
+  return makeEnvironment(environment);
 }
 
 /** `#view=` fragment of a share link. */

@@ -9,12 +9,60 @@
 
 import { linkProgram } from "./context.js";
 import { ATTRIBUTE_LOCATIONS, variantAttributes, variantKey } from "./variant.js";
-import { assembleProgramSources } from "./sources.js";
+import { assembleProgramSources, backgroundPassSources } from "./sources.js";
 import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js";
 import { clearToBackdrop } from "./display.js";
+import { blurredBackgroundLod, irradianceMap, mipChain, splitEnvironment, SPARSE_MAX } from "../env/prefilter.js";
+import { ndfSamples } from "../env/sampling.js";
 
 const NDF_UNIT = 0;
 const DIFFUSE_UNIT = 1;
+// The environment's textures (static/shaders/README.md, "Environment"; ndfshade_core/render/gl_environment.py).
+const ENV_UNIT = 2;
+const ENV_IRRADIANCE_UNIT = 3;
+const ENV_SPARSE_UNIT = 4;
+const ENV_SAMPLES_UNIT = 5;
+
+/** H·W·3 floats → RGBA Float32Array (alpha 1). */
+function rgba(data, count) {
+  const out = new Float32Array(count * 4);
+  for (let k = 0; k < count; k++) {
+    out[4 * k] = data[3 * k];
+    out[4 * k + 1] = data[3 * k + 1];
+    out[4 * k + 2] = data[3 * k + 2];
+    out[4 * k + 3] = 1;
+  }
+  return out;
+}
+
+/** An equirectangular RGBA32F texture (u repeats, v clamps) of the given levels [{width, height, data}]. */
+function equirectTexture(gl, levels) {
+  const texture = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, texture);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+  levels.forEach((level, k) => gl.texImage2D(gl.TEXTURE_2D, k, gl.RGBA32F, level.width, level.height, 0, gl.RGBA, gl.FLOAT,
+    rgba(level.data, level.width * level.height)));
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, levels.length > 1 ? gl.LINEAR_MIPMAP_LINEAR : gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.REPEAT);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_BASE_LEVEL, 0);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAX_LEVEL, levels.length - 1);
+  return texture;
+}
+
+/** A nearest-filtered RGBA32F table of width × height texels. */
+function tableTexture(gl, width, height, texels) {
+  const texture = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, texture);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA32F, width, height, 0, gl.RGBA, gl.FLOAT, texels);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+  return texture;
+}
 
 function multiply(a, b) {
   const out = new Float32Array(16);
@@ -26,6 +74,26 @@ function multiply(a, b) {
     }
   }
   return out;
+}
+
+/** The inverse of a column-major 4×4 matrix (cofactors; the view-projection is never singular). */
+function invert(m) {
+  const [a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23, a30, a31, a32, a33] = m;
+  const b00 = a00 * a11 - a01 * a10, b01 = a00 * a12 - a02 * a10, b02 = a00 * a13 - a03 * a10;
+  const b03 = a01 * a12 - a02 * a11, b04 = a01 * a13 - a03 * a11, b05 = a02 * a13 - a03 * a12;
+  const b06 = a20 * a31 - a21 * a30, b07 = a20 * a32 - a22 * a30, b08 = a20 * a33 - a23 * a30;
+  const b09 = a21 * a32 - a22 * a31, b10 = a21 * a33 - a23 * a31, b11 = a22 * a33 - a23 * a32;
+  const d = 1 / (b00 * b11 - b01 * b10 + b02 * b09 + b03 * b08 - b04 * b07 + b05 * b06);
+  return new Float32Array([
+    (a11 * b11 - a12 * b10 + a13 * b09) * d, (a02 * b10 - a01 * b11 - a03 * b09) * d,
+    (a31 * b05 - a32 * b04 + a33 * b03) * d, (a22 * b04 - a21 * b05 - a23 * b03) * d,
+    (a12 * b08 - a10 * b11 - a13 * b07) * d, (a00 * b11 - a02 * b08 + a03 * b07) * d,
+    (a32 * b02 - a30 * b05 - a33 * b01) * d, (a20 * b05 - a22 * b02 + a23 * b01) * d,
+    (a10 * b10 - a11 * b08 + a13 * b06) * d, (a01 * b08 - a00 * b10 - a03 * b06) * d,
+    (a30 * b04 - a31 * b02 + a33 * b00) * d, (a21 * b02 - a20 * b04 - a23 * b00) * d,
+    (a11 * b07 - a10 * b09 - a12 * b06) * d, (a00 * b09 - a01 * b07 + a02 * b06) * d,
+    (a31 * b01 - a30 * b03 - a32 * b00) * d, (a20 * b03 - a21 * b01 + a22 * b00) * d,
+  ]);
 }
 
 function floatTexture(gl, wrap) {
@@ -62,6 +130,93 @@ export class Renderer {
     this.ndfState = { width: 0, height: 0, peak: 1 };
     this.diffuseTexture = null;
     this.diffuseState = { width: 0, height: 0 };
+    this.environment = null;
+    this.envSamples = null;
+  }
+
+  /**
+   * Set or clear the environment (linear radiance, H·W·3 floats, row 0 = +Y, intensity not
+   * applied): split as the reference does, mips and irradiance of the smooth rest, the whole
+   * map (with mips) for the background. The same steps as ndfshade_core/render/gl_environment.py.
+   */
+  setEnvironment(radiance, width, height) {
+    const gl = this.gl;
+    if (this.environment) {
+      const { map, background, irradiance, sparse } = this.environment;
+      new Set([map, background, irradiance, sparse]).forEach((t) => gl.deleteTexture(t));
+      this.environment = null;
+    }
+    if (!radiance) return;
+    const split = splitEnvironment(radiance, width, height);
+    const levels = mipChain(split.smooth, width, height);
+    const map = equirectTexture(gl, levels);
+    const background = split.count ? equirectTexture(gl, mipChain(radiance, width, height)) : map;
+    const irradiance = equirectTexture(gl, [{ width: 64, height: 32, data: irradianceMap(split.smooth, width, height) }]);
+    const table = new Float32Array(SPARSE_MAX * 2 * 4);
+    for (let n = 0; n < split.count; n++) {
+      for (let c = 0; c < 3; c++) {
+        table[4 * n + c] = split.directions[3 * n + c];
+        table[4 * (SPARSE_MAX + n) + c] = split.power[3 * n + c];
+      }
+    }
+    const sparse = tableTexture(gl, SPARSE_MAX, 2, table);
+    this.environment = { map, background, irradiance, sparse, sparseCount: split.count, width, height, maxLod: levels.length - 1 };
+  }
+
+  /** The NDF sample texture for `count` samples of the current NDF (ndfshade_core/environment/sampling.py). */
+  envSampleTexture(count) {
+    if (this.envSamples && this.envSamples.count === count && this.envSamples.ndf === this.ndfState.normalized) return this.envSamples.texture;
+    if (this.envSamples) this.gl.deleteTexture(this.envSamples.texture);
+    const { normalized, width, height } = this.ndfState;
+    const texture = tableTexture(this.gl, count, 1, ndfSamples(normalized.data, width, height, count));
+    this.envSamples = { count, ndf: normalized, texture };
+    return texture;
+  }
+
+  /**
+   * Draw the environment along each pixel's view ray into the bound framebuffer (alpha 0),
+   * or display values with `toneMap` (env_background.frag).
+   */
+  drawBackground(width, height, frame, toneMap = null, gain = 1) {
+    const gl = this.gl;
+    const env = frame.environment;
+    const key = `background|${toneMap}`;
+    let entry = this.programs.get(key);
+    if (!entry) {
+      const { vertex, fragment } = backgroundPassSources(this.chunks, toneMap);
+      entry = linkProgram(gl, vertex, fragment);
+      entry.vao = gl.createVertexArray();
+      this.programs.set(key, entry);
+    }
+    const { camera } = frame;
+    const [near, far] = clipPlanes(camera.eye, this.mesh.bounds.centre, this.mesh.bounds.radius);
+    const viewProjection = multiply(projectionMatrix(camera.yfovDeg, width / height, near, far), viewMatrix(camera.eye, camera.target, camera.up));
+    gl.disable(gl.DEPTH_TEST);
+    gl.disable(gl.CULL_FACE);
+    gl.useProgram(entry.program);
+    const u = entry.uniforms;
+    gl.uniformMatrix4fv(u.u_inverse_view_projection, false, invert(viewProjection));
+    gl.uniform2f(u.u_viewport, width, height);
+    gl.uniform3fv(u.u_eye, camera.eye);
+    gl.uniform1f(u.u_env_background_lod, env.background === "environment" ? 0 : Math.min(blurredBackgroundLod(this.environment.width), this.environment.maxLod));
+    this.bindEnvironmentMap(u, this.environment.background, env);
+    if (u.u_display_gain !== undefined) gl.uniform1f(u.u_display_gain, gain);
+    gl.bindVertexArray(entry.vao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindVertexArray(null);
+  }
+
+  /** env_map.glsl's uniforms: the map (where read), its turn and intensity. */
+  bindEnvironmentMap(uniforms, texture, env) {
+    const gl = this.gl;
+    const angle = (env.rotationDeg * Math.PI) / 180;
+    if (uniforms.u_env !== undefined) {
+      gl.activeTexture(gl.TEXTURE0 + ENV_UNIT);
+      gl.bindTexture(gl.TEXTURE_2D, texture);
+      gl.uniform1i(uniforms.u_env, ENV_UNIT);
+    }
+    if (uniforms.u_env_rotation !== undefined) gl.uniform2f(uniforms.u_env_rotation, Math.cos(angle), Math.sin(angle));
+    if (uniforms.u_env_intensity !== undefined) gl.uniform1f(uniforms.u_env_intensity, env.intensity);
   }
 
   /**
@@ -121,6 +276,7 @@ export class Renderer {
     for (let k = 0; k < data.length; k++) scaled[k] = data[k] * inverse;
     uploadRgb(this.gl, this.ndfTexture, this.ndfState, width, height, scaled);
     this.ndfState.peak = peak;
+    this.ndfState.normalized = normalized;
   }
 
   /** Set or clear the diffuse texture (linear RGB float texels, row 0 = top of the image). */
@@ -137,7 +293,8 @@ export class Renderer {
   /**
    * Draw the mesh into `target` (a float target): frame = { variant, camera {eye, target,
    * up, yfovDeg}, lights [{type, vector, color, intensity}], material {ka, kd, ks, f0,
-   * tangentAxis}, background, cullBackFaces }. Coverage alpha is 1 on the mesh, 0 elsewhere.
+   * tangentAxis}, background, cullBackFaces, environment {intensity, rotationDeg, background}
+   * or null }. Coverage alpha is 1 on the mesh, 0 elsewhere.
    */
   draw(target, frame) {
     this.drawInto(target.framebuffer, target.width, target.height, frame, "radiance");
@@ -169,12 +326,14 @@ export class Renderer {
     const { program, uniforms } = this.program(variant, output);
     gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
     gl.viewport(0, 0, width, height);
-    if (display) {
+    const behind = frame.environment && this.environment && frame.environment.background !== "colour" && output !== "coords" && this.mesh;
+    if (display && !behind) {
       clearToBackdrop(gl, width, height);
     } else {
       gl.clearColor(background[0], background[1], background[2], 0);
       gl.clear(gl.COLOR_BUFFER_BIT);
     }
+    if (behind) this.drawBackground(width, height, frame, display ? output : null, gain);
     gl.clearDepth(1);
     gl.enable(gl.DEPTH_TEST);
     gl.depthFunc(gl.LESS);
@@ -211,6 +370,24 @@ export class Renderer {
       gl.activeTexture(gl.TEXTURE0 + DIFFUSE_UNIT);
       gl.bindTexture(gl.TEXTURE_2D, this.diffuseTexture);
       set("u_diffuse_texture", (u) => gl.uniform1i(u, DIFFUSE_UNIT));
+    }
+    if (variant.environment && this.environment) {
+      const env = this.environment;
+      this.bindEnvironmentMap(uniforms, env.map, frame.environment);
+      gl.activeTexture(gl.TEXTURE0 + ENV_SPARSE_UNIT);
+      gl.bindTexture(gl.TEXTURE_2D, env.sparse);
+      set("u_env_sparse", (u) => gl.uniform1i(u, ENV_SPARSE_UNIT));
+      set("u_env_sparse_count", (u) => gl.uniform1i(u, env.sparseCount));
+      gl.activeTexture(gl.TEXTURE0 + ENV_IRRADIANCE_UNIT);
+      gl.bindTexture(gl.TEXTURE_2D, env.irradiance);
+      set("u_env_irradiance", (u) => gl.uniform1i(u, ENV_IRRADIANCE_UNIT));
+      if (variant.envSamples > 0) {
+        gl.activeTexture(gl.TEXTURE0 + ENV_SAMPLES_UNIT);
+        gl.bindTexture(gl.TEXTURE_2D, this.envSampleTexture(variant.envSamples));
+        set("u_env_samples", (u) => gl.uniform1i(u, ENV_SAMPLES_UNIT));
+        set("u_env_texel_solid_angle", (u) => gl.uniform1f(u, (4 * Math.PI) / (env.width * env.height)));
+        set("u_env_max_lod", (u) => gl.uniform1f(u, env.maxLod));
+      }
     }
     gl.bindVertexArray(this.mesh.vao);
     gl.drawElements(gl.TRIANGLES, this.mesh.indexCount, gl.UNSIGNED_INT, 0);

@@ -55,11 +55,15 @@ export function displayPassSources(chunks, toneMap) {
   };
 }
 
-/** Sources of the environment's background pass (the map along each pixel's view ray). */
-export function backgroundPassSources(chunks) {
+/**
+ * Sources of the environment's background pass (the map along each pixel's view ray): linear
+ * radiance, or with `toneMap` display values straight to the screen (display.glsl first).
+ */
+export function backgroundPassSources(chunks, toneMap = null) {
+  const output = toneMap ? DISPLAY_OUTPUT_LINE + toneMapLine(toneMap) : "";
   return {
     vertex: VERSION_LINE + PRECISION_BLOCK + body(chunks, DISPLAY_PASS_CHUNKS.vertex),
-    fragment: VERSION_LINE + PRECISION_BLOCK + body(chunks, BACKGROUND_CHUNKS),
+    fragment: VERSION_LINE + output + PRECISION_BLOCK + body(chunks, toneMap ? [DISPLAY_CHUNK, ...BACKGROUND_CHUNKS] : BACKGROUND_CHUNKS),
   };
 }
 

@@ -1,0 +1,71 @@
+/**
+ * The environment panel: builtin or uploaded environment (file input, or a drop of an
+ * .hdr/.exr on the view), intensity, rotation, background, and the NDF sample count. The
+ * radiance is decoded by the server (POST /api/environments, then fetched back as float32).
+ */
+
+import * as api from "../api.js";
+import { byId } from "./dom.js";
+import { makeEnvironment } from "../app/state.js";
+
+/** File names the panel takes as environments when dropped on the view. */
+export const ENVIRONMENT_FILE = /\.(hdr|exr|npy)$/i;
+
+export class EnvironmentPanel {
+  constructor(editor) {
+    this.editor = editor;
+    this.uploaded = new Map();  // "env:<id>" → file name, for the menu
+    byId("environment").addEventListener("change", (e) => {
+      const value = e.target.value;
+      const current = editor.scene.environment ?? makeEnvironment();
+      if (!value) editor.setEnvironment(null);
+      else if (value.startsWith("env:")) editor.setEnvironment({ ...current, builtin: null, image: value });
+      else editor.setEnvironment({ ...current, builtin: value, image: null });
+    });
+    byId("upload-environment").addEventListener("change", async (e) => {
+      const file = e.target.files[0];
+      e.target.value = "";
+      if (file) await this.upload(file);
+    });
+    const patch = (change) => editor.scene.environment && editor.setEnvironment({ ...editor.scene.environment, ...change });
+    byId("environment-intensity").addEventListener("input", (e) => patch({ intensity: Number(e.target.value) }));
+    byId("environment-rotation").addEventListener("input", (e) => patch({ rotationDeg: Number(e.target.value) }));
+    byId("environment-background").addEventListener("change", (e) => patch({ background: e.target.value }));
+    byId("env-samples").addEventListener("change", (e) => editor.setRender({ envSamples: Number(e.target.value) }));
+    editor.onFrame(() => this.render());
+  }
+
+  /** Upload an environment file to the server and light the scene with it. */
+  async upload(file) {
+    const editor = this.editor;
+    editor.status(`uploading ${file.name}…`);
+    try {
+      const info = await api.uploadEnvironment(file);
+      this.uploaded.set(info.image, file.name);
+      editor.clearError();
+      editor.setEnvironment({ ...(editor.scene.environment ?? makeEnvironment()), builtin: null, image: info.image });
+    } catch (error) {
+      editor.showError(`Environment could not be uploaded: ${error.message}`);
+    }
+  }
+
+  /** Show the state in the controls (after undo, a draft, a link). */
+  render() {
+    const e = this.editor.scene.environment;
+    const menu = byId("environment");
+    const value = e ? e.builtin ?? e.image : "";
+    if (value && ![...menu.options].some((o) => o.value === value)) {
+      menu.add(new Option(this.uploaded.get(value) ?? `uploaded ${value.slice(4, 12)}…`, value));
+    }
+    menu.value = value;
+    for (const id of ["environment-intensity", "environment-rotation", "environment-background"]) byId(id).disabled = !e;
+    if (e) {
+      byId("environment-intensity").value = String(e.intensity);
+      byId("environment-intensity-value").textContent = String(e.intensity);
+      byId("environment-rotation").value = String(e.rotationDeg);
+      byId("environment-rotation-value").textContent = `${e.rotationDeg}°`;
+      byId("environment-background").value = e.background;
+    }
+    byId("env-samples").value = String(this.editor.render.envSamples);
+  }
+}

@@ -1,0 +1,88 @@
+"""The editor under an environment: picked from the panel, rendered in WebGL2 with the shared GLSL
+(≥ 40 dB against the server's GL tier of the same environment, tier and sample count), uploaded,
+restored by a share link, and screenshots of every builtin."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ndfshade_core.metrics import psnr
+
+from .pages import display, open_editor
+from .test_parity import server_render
+
+pytestmark = pytest.mark.browser
+WIDTH, HEIGHT = 96, 80
+SHOTS = Path(__file__).resolve().parents[2] / "examples" / "screenshots"
+
+
+def pick(editor, builtin: str, background: str = "environment") -> None:
+    editor.page.select_option("#environment", builtin)
+    editor.page.select_option("#environment-background", background)
+    editor.idle()
+
+
+@pytest.mark.parametrize("tier, samples", [("pixel", 64), ("vertex", 16), ("ndf", 64)])
+def test_browser_matches_server_under_an_environment(editor, server_url, tier, samples):
+    pick(editor, "sunset")
+    editor.page.fill("#environment-rotation", "70")
+    editor.page.dispatch_event("#environment-rotation", "input")
+    editor.set_state({"render": {"envSamples": samples}, "view": {"yaw": 0.5, "pitch": 0.2}})
+    state = editor.state()
+    assert state["variant"]["environment"] and state["variant"]["envSamples"] == samples
+    assert state["scene"]["environment"]["rotationDeg"] == 70
+    scene = editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT])
+    assert scene["environment"] == {"builtin": "sunset", "image": None, "intensity": 1, "rotation_deg": 70,
+                                    "background": "environment"}
+    material = editor.call("() => window.ndfshade.materialJson()")
+    mine = editor.render_float(WIDTH, HEIGHT, tier)
+    theirs = server_render(server_url, {**scene}, material, tier, {**state["render"], "vertexNdfCoords": False})
+    assert 0.2 < (mine[..., 3] > 0).mean() < 0.9
+    assert psnr(display(mine, scene["exposure"]), display(theirs, scene["exposure"])) >= 40.0
+    without = server_render(server_url, {k: v for k, v in scene.items() if k != "environment"}, material, tier,
+                            {**state["render"], "vertexNdfCoords": False})
+    assert psnr(display(without, scene["exposure"]), display(theirs, scene["exposure"])) < 30.0
+
+
+def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(browser, server_url, tmp_path):
+    sky = np.zeros((32, 64, 3), dtype=np.float32)
+    sky[:16] = (0.1, 0.3, 1.0)
+    sky[5, 40] = (400.0, 300.0, 200.0)
+    path = tmp_path / "sky.npy"
+    np.save(path, sky)
+    author = open_editor(browser, server_url)
+    try:
+        before = author.render_float(WIDTH, HEIGHT)
+        author.page.set_input_files("#upload-environment", str(path))
+        author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')")
+        author.idle()
+        environment = author.state()["scene"]["environment"]
+        lit = author.render_float(WIDTH, HEIGHT)
+        assert not np.array_equal(before, lit)
+        author.page.click("#share")
+        author.page.wait_for_selector("#share-link:not([hidden])")
+        link = author.page.get_attribute("#share-link", "href")
+        assert author.errors == []
+    finally:
+        author.context.close()
+    reader = open_editor(browser, link)
+    try:
+        assert reader.state()["scene"]["environment"] == environment
+        assert psnr(display(reader.render_float(WIDTH, HEIGHT)), display(lit)) >= 60.0
+    finally:
+        reader.context.close()
+
+
+def test_screenshots_of_each_builtin(editor):
+    editor.page.evaluate("() => window.ndfshade.setCanvasSize(null)")
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    for name in ("studio", "overcast", "sunset"):
+        pick(editor, name)
+        editor.page.screenshot(path=str(SHOTS / f"environment-{name}.png"))
+        canvas = editor.call("() => window.ndfshade.readCanvas()")
+        assert canvas["width"] > 0
+    assert editor.errors == []
