@@ -21,6 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--quick", action="store_true", help="small images and few repeats (a smoke run, < 1 min)")
     parser.add_argument("--auto", action="store_true",
                         help="instead: the auto tier against the exhaustive optimum over a scene set and budgets 30/40/50 dB")
+    parser.add_argument("--env", action="store_true",
+                        help="instead: environment lighting's error and time against its sample count N (pixel tier)")
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown")
     parser.add_argument("--plot", metavar="FILE", help="also write a PNG plot of error against time")
@@ -40,6 +42,8 @@ def run(args: argparse.Namespace) -> int:
             raise InputError(f"folder of {target!r} does not exist", name)
     if args.auto:
         return _run_auto(args)
+    if args.env:
+        return _run_env(args)
     with tqdm(total=BENCH_STEPS, unit="step", file=sys.stderr, leave=False) as bar:
         started: list[str] = []
 
@@ -77,6 +81,23 @@ def _run_auto(args: argparse.Namespace) -> int:
         write_bytes_atomic(args.json, (json.dumps(_finite(result), indent=1) + "\n").encode())
     if args.markdown:
         write_bytes_atomic(args.markdown, table.encode())
+    return 0
+
+
+def _run_env(args: argparse.Namespace) -> int:
+    """`--env`: PSNR and time per sample count, per case; the targets."""
+    from ..bench.environment import env_markdown, run_env_bench, write_env_plot
+    from ..imageio import write_bytes_atomic
+
+    result = run_env_bench(quick=args.quick, progress=lambda step: print(step, file=sys.stderr, flush=True))
+    table = env_markdown(result)
+    print(table, end="")
+    if args.json:
+        write_bytes_atomic(args.json, (json.dumps(_finite(result), indent=1) + "\n").encode())
+    if args.markdown:
+        write_bytes_atomic(args.markdown, table.encode())
+    if args.plot:
+        write_env_plot(result, args.plot)
     return 0
 
 
