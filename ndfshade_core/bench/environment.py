@@ -66,7 +66,8 @@ def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = 
     targets = []
     for count, floor in ((64, 35.0), (DEFAULT_ENV_SAMPLES, 30.0)):
         worst = min(row["psnr_db"] for row in rows if row["samples"] == count)
-        targets.append({"target": f"N = {count} ≥ {floor:g} dB on every case", "worst_db": worst, "met": worst >= floor})
+        targets.append({"target": f"N = {count} ≥ {floor:g} dB on every case", "worst_db": float(worst),
+                        "met": bool(worst >= floor)})
     return {"format": "ndfshade.bench-env/1", "quick": quick, "rows": rows, "targets": targets}
 
 

@@ -85,4 +85,5 @@ def test_screenshots_of_each_builtin(editor):
         editor.page.screenshot(path=str(SHOTS / f"environment-{name}.png"))
         canvas = editor.call("() => window.ndfshade.readCanvas()")
         assert canvas["width"] > 0
+    editor.page.locator("#environment-panel").screenshot(path=str(SHOTS / "environment-panel.png"))
     assert editor.errors == []
