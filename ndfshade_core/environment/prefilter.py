@@ -1,6 +1,6 @@
 """What the GL tiers read of an environment: the sparse/smooth split, mips, irradiance.
 
-Both are made on the CPU, the same way in Python and in the browser (`static/js/env/prefilter.js`,
+All are made on the CPU, the same way in Python and in the browser (`static/js/env/prefilter.js`,
 checked by `tests/vectors/env_prefilter.json`), so no GL's own mipmap generation (which
 float textures do not always allow in WebGL2) enters the image.
 

@@ -49,7 +49,7 @@ export async function measureTiers(editor) {
   // The server's auto tier (ndfshade_core/auto.py) for the same view: its choice and prediction.
   const auto = (await renderOnServer({
     scene: editor.sceneJson(ew, eh), material: await editor.materialJson(), tier: "auto", budget_db: AUTO_BUDGET_DB,
-    clamp_s: editor.render.clampS, vertex_ndf_coords: false,
+    clamp_s: editor.render.clampS, vertex_ndf_coords: false, env_samples: editor.render.envSamples,
   })).auto;
   return { rows, auto, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
 }
