@@ -26,11 +26,10 @@ DARK = (Light(intensity=0.0),)
 
 
 def env_cases(quick: bool) -> list[tuple[str, Scene, Any]]:
-    """(name, scene, material): sphere (and, unless quick, cloth) × builtins × isotropic, anisotropic."""
+    """(name, scene, material): sphere and cloth × builtins × isotropic, anisotropic (64² quick, else 128²)."""
     size = 64 if quick else 128
-    meshes = {"sphere": (MeshSpec("sphere", (("subdivisions", 5),)), SPHERE_CAMERA)}
-    if not quick:
-        meshes["cloth"] = (MeshSpec("cloth", (("resolution", 160),)), CLOTH_CAMERA)
+    meshes = {"sphere": (MeshSpec("sphere", (("subdivisions", 5),)), SPHERE_CAMERA),
+              "cloth": (MeshSpec("cloth", (("resolution", 160),)), CLOTH_CAMERA)}
     materials = {"isotropic": isotropic_material(), "anisotropic": anisotropic_material()}
     cases = []
     for mesh_name, (spec, camera) in meshes.items():
@@ -92,9 +91,10 @@ def write_env_plot(result: dict[str, Any], path: str) -> None:
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(figsize=(7.5, 4.8), dpi=120)
-    for case in dict.fromkeys(row["case"] for row in result["rows"]):
+    for k, case in enumerate(dict.fromkeys(row["case"] for row in result["rows"])):
         rows = [row for row in result["rows"] if row["case"] == case]
-        axes.plot([row["ms"] for row in rows], [row["psnr_db"] for row in rows], marker="o", label=case)
+        axes.plot([row["ms"] for row in rows], [row["psnr_db"] for row in rows], marker="os"[k % 2],
+                  color=plt.cm.tab20(k % 20), label=case)
     axes.set_xscale("log")
     axes.set_xlabel("median time per frame (ms, log), pixel tier, N = 1 … 256")
     axes.set_ylabel("PSNR vs float64 reference (dB)")
