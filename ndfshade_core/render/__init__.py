@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..environment.lighting import Environment
-from ..errors import InputError
 from ..material import Material
 from ..mesh.data import MeshData
 from ..options import RenderOptions
@@ -37,4 +36,4 @@ def render(scene: Scene, material: Material, options: RenderOptions = RenderOpti
         return render_reference(scene, material, options, mesh, environment)
     from .gl import render_gl
 
-    return render_gl(scene, material, options, mesh)
+    return render_gl(scene, material, options, mesh, environment)

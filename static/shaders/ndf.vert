@@ -25,7 +25,7 @@ layout(location = TEXCOORD_0_LOC) in vec2 uv;
 
 out vec3 v_position;
 out vec3 v_normal;
-#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+#if defined(TANGENT_FROM_UV) && (defined(NDF_COORDS_PER_PIXEL) || defined(ENV))
 out vec3 v_tangent;
 #endif
 #ifdef DIFFUSE_TEXTURE
@@ -55,7 +55,7 @@ void main() {
 #endif
     v_position = world;
     v_normal = worldNormal;
-#if defined(TANGENT_FROM_UV) && defined(NDF_COORDS_PER_PIXEL)
+#if defined(TANGENT_FROM_UV) && (defined(NDF_COORDS_PER_PIXEL) || defined(ENV))
     v_tangent = worldTangent;
 #endif
 #ifdef DIFFUSE_TEXTURE

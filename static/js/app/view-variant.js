@@ -9,9 +9,11 @@ import { needsTangentFrame } from "../ndf/symmetry.js";
 
 /**
  * The variant of the material's switches and the scene's lights at `tier`, every term and light kept;
- * `ndfMasking` when the view holds the NDF's G1 table (shadowing "ndf", app/masking.js).
+ * `ndfMasking` when the view holds the NDF's G1 table (shadowing "ndf", app/masking.js); `environment`
+ * when it holds the scene environment's radiance, sampled `envSamples` times per pixel.
  */
-export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture, ndfMasking = false }) {
+export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture, ndfMasking = false, environment = false,
+  envSamples = 0 }) {
   return makeVariant({
     tier,
     lights: scene.lights.length,
@@ -24,12 +26,14 @@ export function stateVariant({ tier, params, scene, render, isotropic, diffuseTe
     vertexNdfCoords: render.vertexNdfCoords,
     specularMicrofacet: params.specularConvention === "microfacet",
     ndfMasking,
+    environment,
+    envSamples,
   });
 }
 
-/** `variant` less the terms that are exact no-ops for these parameters and lights: { variant, lights, reasons }. */
-export function selectTerms(variant, params, scene) {
+/** `variant` less the terms that are exact no-ops for these parameters, lights and environment: { variant, lights, reasons }. */
+export function selectTerms(variant, params, scene, environmentIntensity = 0) {
   const { ka, kd, ks, f0 } = params;
   const radiances = scene.lights.map((l) => l.color.map((c) => c * l.intensity));
-  return eliminate(variant, { ka, kd, ks, f0, radiances });
+  return eliminate(variant, { ka, kd, ks, f0, radiances, environmentIntensity });
 }
