@@ -9,16 +9,22 @@ projected area, so the predicted MSE is that of the image (uncovered pixels add 
 predicted within `CONFIRM_DB` of the budget is confirmed with a small reference render
 (`CONFIRM_SIDE` px) of the same view. Tiers in cost order: ndf, vertex, pixel (bench: README
 "Measured: speed against accuracy").
+
+With an environment that the specular term samples, auto also picks the smallest sample count N
+of `ENV_SAMPLE_CHOICES`; the float64 reference is then far too slow to confirm with, so the
+sampling error of N is estimated by self-convergence (the GL tier at N against N =
+`ENV_REFERENCE_SAMPLES`, `ENV_CHECK_SIDE` px) and added, as an MSE, to the lights' prediction.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .colour import display_values
+from .environment.lighting import Environment, resolve_environment
 from .errors import InputError
 from .material import Material
 from .mesh.data import MeshData
@@ -28,12 +34,15 @@ from .options import RenderOptions
 from .scene import Scene
 from .ndf import sample_bilinear
 from .shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
-from .shaders import GL_TIERS, ndf_is_isotropic
+from .shaders import GL_TIERS, ndf_is_isotropic, select_variant
 
 CONFIRM_DB = 6.0          # predictions this close to the budget are checked by a small render
 CONFIRM_SIDE = 64         # longest side of the confirming renders
 MAX_TRIANGLES = 6000      # sampled triangles (a fixed-seed subset of larger meshes)
 FLOAT32_DB = 130.0        # no GL tier is predicted above float32's floor (the bench measures 134-137 dB)
+ENV_SAMPLE_CHOICES = (4, 16, 64, 256)   # environment sample counts auto picks from, cheapest first
+ENV_REFERENCE_SAMPLES = 1024            # the self-convergence reference (environment.sampling.MAX_ENV_SAMPLES)
+ENV_CHECK_SIDE = 48                     # longest side of the self-convergence renders
 
 
 @dataclass(frozen=True)
@@ -45,17 +54,23 @@ class AutoChoice:
     predicted_db: dict[str, float]
     measured_db: dict[str, float]
     reason: str
+    env_samples: int | None = None          # the environment's sample count N; None: no sampled environment
+    env_db: dict[str, float] = field(default_factory=dict)  # "tier@N": lights and sampling error combined
 
     def to_json(self) -> dict:
-        """Plain JSON (infinities as null)."""
+        """Plain JSON (infinities as null); `env_db` only with a sampled environment."""
         clean = lambda d: {k: (None if math.isinf(v) else round(v, 2)) for k, v in d.items()}  # noqa: E731
-        return {"tier": self.tier, "budget_db": self.budget_db, "predicted_db": clean(self.predicted_db),
-                "measured_db": clean(self.measured_db), "reason": self.reason}
+        out = {"tier": self.tier, "budget_db": self.budget_db, "predicted_db": clean(self.predicted_db),
+               "measured_db": clean(self.measured_db), "reason": self.reason, "env_samples": self.env_samples}
+        return out | ({"env_db": clean(self.env_db)} if self.env_samples is not None else {})
 
 
 def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshData | None = None,
-                options: RenderOptions = RenderOptions(), confirm: bool = True) -> AutoChoice:
-    """The cheapest of ndf / vertex / pixel meeting `budget_db` PSNR against the reference for this scene."""
+                options: RenderOptions = RenderOptions(), confirm: bool = True,
+                environment: Environment | None = None) -> AutoChoice:
+    """The cheapest of ndf / vertex / pixel (and, with a sampled environment, the smallest N) meeting
+    `budget_db` PSNR against the reference for this scene; `environment` is `scene.environment`
+    resolved, where the caller has it (uploads)."""
     if not (isinstance(budget_db, (int, float)) and math.isfinite(budget_db) and budget_db >= 0):
         raise InputError("must be a finite number of dB, at least 0", "budget_db")
     mesh = scene.mesh.build() if mesh is None else mesh
@@ -64,6 +79,10 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     except InputError as exc:
         return AutoChoice("ndf", budget_db, {}, {}, f"ndf: the NDF cannot be used ({exc}); no tier has a specular term to trade")
     predicted = predict_psnr(scene, material, mesh, options)
+    if scene.environment is not None:
+        if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
+            return _choose_with_environment(scene, material, budget_db, mesh, options, predicted, environment)
+        confirm = False  # the environment lights without samples here, and its reference takes minutes
     measured: dict[str, float] = {}
     for tier in GL_TIERS:
         estimate = predicted[tier]
@@ -79,6 +98,60 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     return AutoChoice("pixel", budget_db, predicted, measured,
                       f"pixel: no tier meets {budget_db:g} dB (best {best}, {_db(measured.get(best, predicted[best]))}); "
                       "pixel is the most accurate GL tier")
+
+
+def _choose_with_environment(scene: Scene, material: Material, budget_db: float, mesh: MeshData,
+                             options: RenderOptions, predicted: dict[str, float],
+                             environment: Environment | None) -> AutoChoice:
+    """The smallest N, then the cheapest tier, whose lights' predicted MSE plus the environment's
+    estimated MSE meets the budget: the sampling error is the tier at N against N =
+    `ENV_REFERENCE_SAMPLES` (self-convergence); the ndf tier adds its dropped S (ndf against pixel
+    at that N). vertex shares pixel's sampling error: the environment's S is per pixel in both."""
+    from .render import render
+
+    environment = resolve_environment(scene.environment) if environment is None else environment
+    small = _small_scene(scene, ENV_CHECK_SIDE)
+    shots: dict[tuple[str, int], np.ndarray] = {}
+
+    def shot(tier: str, n: int) -> np.ndarray:
+        if (tier, n) not in shots:
+            image = render(small, material, replace(options, tier=tier, env_samples=n), mesh, environment)
+            shots[tier, n] = display_values(image[..., :3], scene.exposure)
+        return shots[tier, n]
+
+    def mse(a: np.ndarray, b: np.ndarray) -> float:
+        return float(np.mean((a - b) ** 2))
+
+    top = ENV_REFERENCE_SAMPLES
+    budget_mse = 10.0 ** (-budget_db / 10.0)
+    floor = {tier: 10.0 ** (-predicted[tier] / 10.0) for tier in GL_TIERS}  # the lights' MSE
+    if predicted["ndf"] >= budget_db:
+        floor["ndf"] += mse(shot("ndf", top), shot("pixel", top))  # the environment's S, dropped
+    candidates = [tier for tier in GL_TIERS if floor[tier] <= budget_mse]
+    estimated: dict[str, float] = {}
+    for n in ENV_SAMPLE_CHOICES:
+        for tier in candidates:
+            sampler = "ndf" if tier == "ndf" else "pixel"
+            error = floor[tier] + mse(shot(sampler, n), shot(sampler, top))
+            estimated[f"{tier}@{n}"] = _psnr_of(error)
+            if error <= budget_mse:
+                return AutoChoice(tier, budget_db, predicted, {}, f"{tier}, N = {n}: estimated {_db(estimated[f'{tier}@{n}'])} "
+                                  f"(lights {_db(predicted[tier])}, sampling against N = {top}) ≥ budget {budget_db:g} dB",
+                                  n, estimated)
+    n = ENV_SAMPLE_CHOICES[-1]
+    return AutoChoice("pixel", budget_db, predicted, {}, f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
+                      f"(estimated {_db(estimated.get(f'pixel@{n}', predicted['pixel']))}); the most accurate choice",
+                      n, estimated)
+
+
+def _psnr_of(mse: float) -> float:
+    return FLOAT32_DB if mse <= 0 else min(FLOAT32_DB, 10.0 * math.log10(1.0 / mse))
+
+
+def _small_scene(scene: Scene, side: int) -> Scene:
+    """The same view at longest side `side` px (never enlarged)."""
+    k = min(1.0, side / max(scene.width, scene.height))
+    return replace(scene, width=max(8, round(scene.width * k)), height=max(8, round(scene.height * k)))
 
 
 def _db(value: float) -> str:
@@ -186,8 +259,7 @@ def measure_psnr(scene: Scene, material: Material, mesh: MeshData, options: Rend
     """PSNR of `tier` against the reference in a small render (longest side `CONFIRM_SIDE`) of the same view."""
     from .render import render
 
-    k = min(1.0, CONFIRM_SIDE / max(scene.width, scene.height))
-    small = replace(scene, width=max(8, round(scene.width * k)), height=max(8, round(scene.height * k)))
+    small = _small_scene(scene, CONFIRM_SIDE)
     reference = render(small, material, replace(options, tier="reference"), mesh)
     image = render(small, material, replace(options, tier=tier), mesh)
     return psnr(display_values(image[..., :3], scene.exposure), display_values(reference[..., :3], scene.exposure))

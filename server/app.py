@@ -475,6 +475,13 @@ def create_app(config: ServerConfig) -> FastAPI:
         return Response(await cached(key, make), media_type="application/octet-stream",
                         headers=validators(tag, _BUILTIN_CACHE))
 
+    async def scene_environment_file(scene: Any) -> dict:
+        """`jobs.render`'s `environment_file` for a scene: the pixel limit and an uploaded environment's bytes."""
+        environment_id = None if scene.environment is None else scene.environment.upload_id
+        return {"max_pixels": limits.environment_pixels,
+                "data": None if environment_id is None else
+                await stored_environment(environment_id, "scene.environment.image")}
+
     @app.post("/api/render", tags=["render"], response_class=Response,
               responses={200: _OCTET, **responses(400, 404, 413, 415, 503, 504)},
               openapi_extra={"requestBody": {"required": True,
@@ -494,10 +501,7 @@ def create_app(config: ServerConfig) -> FastAPI:
                              "scene.width")
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
-        environment_id = None if scene.environment is None else scene.environment.upload_id
-        environment_file = {"max_pixels": limits.environment_pixels,
-                            "data": None if environment_id is None else
-                            await stored_environment(environment_id, "scene.environment.image")}
+        environment_file = await scene_environment_file(scene)
         result = await job("render", "render", stoppable=options["tier"] in ("reference", "auto"),
                            scene=obj["scene"], material=obj["material"],
                            max_pixels=limits.image_pixels, mesh_file=uploaded, environment_file=environment_file,
@@ -526,7 +530,8 @@ def create_app(config: ServerConfig) -> FastAPI:
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
         return JSONResponse(await job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
-                                      max_pixels=limits.image_pixels, mesh_file=uploaded, **options))
+                                      max_pixels=limits.image_pixels, mesh_file=uploaded,
+                                      environment_file=await scene_environment_file(scene), **options))
 
     @app.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
               openapi_extra={"requestBody": {"required": True,

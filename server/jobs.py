@@ -138,15 +138,15 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     began = time.perf_counter()
     mesh = parsed_scene.mesh.build() if uploaded is None else uploaded
     choice = None
+    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
+                                                                       environment_file)
     if tier == "auto":
         from dataclasses import replace
 
         from ndfshade_core.auto import choose_tier
 
-        choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options)
-        options = replace(options, tier=choice.tier)
-    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
-                                                                       environment_file)
+        choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
+        options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
     image = render_scene(parsed_scene, parsed_material, options, mesh=mesh, environment=environment)
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")
@@ -156,8 +156,9 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
 
 
 def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixels: int,
-         mesh_file: dict | None = None) -> dict:
-    """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`) and the time it took, without rendering the image."""
+         mesh_file: dict | None = None, environment_file: dict | None = None) -> dict:
+    """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
+    one is sampled) and the time it took, without rendering the image."""
     from ndfshade_core.auto import choose_tier
     from ndfshade_core.material import parse_material
     from ndfshade_core.render import RenderOptions
@@ -167,7 +168,10 @@ def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixel
     parsed_material = nested("material", parse_material, material, None, max_pixels)
     mesh = parsed_scene.mesh.build() if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
-    choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s))
+    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
+                                                                       environment_file)
+    choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s),
+                         environment=environment)
     return choice.to_json() | {"decide_ms": round((time.perf_counter() - began) * 1000.0, 3)}
 
 
