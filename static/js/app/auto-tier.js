@@ -31,6 +31,9 @@ export class AutoTier {
   /** The tier the view draws in while the render tier is `auto`. */
   tier() { return this.choice?.tier ?? FALLBACK_TIER; }
 
+  /** The environment sample count auto chose for the scene (null: no sampled environment, or no answer yet). */
+  envSamples() { return this.choice?.env_samples ?? null; }
+
   /** The size of the decision's view: the canvas's shape, longest side DECISION_SIDE. */
   size() {
     const [width, height] = this.editor.canvasSize();
@@ -98,6 +101,11 @@ export class AutoTier {
     if (this.error) return `auto could not decide (${this.error}); drawing ${FALLBACK_TIER}`;
     if (!this.choice) return `auto: deciding… (drawing ${FALLBACK_TIER})`;
     const c = this.choice;
+    if (c.env_samples != null) {
+      const db = c.env_db?.[`${c.tier}@${c.env_samples}`];
+      const error = db == null ? "estimated" : `predicted ${db.toFixed(1)} dB`;
+      return `auto → ${c.tier}, N = ${c.env_samples}: ${error}, budget ${c.budget_db} dB${this.pending ? " · re-deciding…" : ""}`;
+    }
     return `auto → ${c.tier}: ${choiceError(c, c.tier)}, budget ${c.budget_db} dB${this.pending ? " · re-deciding…" : ""}`;
   }
 }

@@ -108,7 +108,8 @@ export class Editor {
     const diffuseTexture = Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey());
     return stateVariant({ tier, params: this.params, scene: this.scene, render: this.render, isotropic: this.isotropic,
       diffuseTexture, ndfMasking: this.masking.current() !== null, environment: this.environmentShown(),
-      envSamples: this.render.envSamples ?? DEFAULT_ENV_SAMPLES });
+      envSamples: this.render.envSamples === "auto" ? (this.autoTier.envSamples() ?? DEFAULT_ENV_SAMPLES)
+        : (this.render.envSamples ?? DEFAULT_ENV_SAMPLES) });
   }
 
   // ---- environment ----

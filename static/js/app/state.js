@@ -113,7 +113,7 @@ export function checkViewState({ scene, view, render }) {
   const toneMap = TONE_MAPS.includes(render.toneMap) ? render.toneMap : TONE_MAPS[0];  // older links have none
   const environment = scene.environment ? checkEnvironment(scene.environment) : null;  // older links have none
   const envSamples = render.envSamples ?? DEFAULT_ENV_SAMPLES;
-  if (!(Number.isInteger(envSamples) && envSamples >= 1 && envSamples <= 1024)) throw new Error("render.envSamples: 1 to 1024");
+  if (envSamples !== "auto" && !(Number.isInteger(envSamples) && envSamples >= 1 && envSamples <= 1024)) throw new Error("render.envSamples: auto or 1 to 1024");
   return { scene: { ...scene, environment }, view,
     render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap, envSamples } };
 }

@@ -31,7 +31,7 @@ export class EnvironmentPanel {
     byId("environment-intensity").addEventListener("input", (e) => patch({ intensity: Number(e.target.value) }));
     byId("environment-rotation").addEventListener("input", (e) => patch({ rotationDeg: Number(e.target.value) }));
     byId("environment-background").addEventListener("change", (e) => patch({ background: e.target.value }));
-    byId("env-samples").addEventListener("change", (e) => editor.setRender({ envSamples: Number(e.target.value) }));
+    byId("env-samples").addEventListener("change", (e) => editor.setRender({ envSamples: e.target.value === "auto" ? "auto" : Number(e.target.value) }));
     editor.onFrame(() => this.render());
   }
 
