@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 
 import imagecodecs
 import numpy as np
@@ -87,5 +88,9 @@ def test_render_names_a_missing_upload_and_refuses_paths(server: LiveServer) -> 
         "scene": {**SCENE, "environment": {"image": "/etc/passwd"}}, "material": material, "tier": "reference"})
     assert path.status_code == 400 and path.json()["field"] == "scene.environment.image"
     gl = server.client.post("/api/render", json={
-        "scene": {**SCENE, "environment": {"builtin": "studio"}}, "material": material, "tier": "pixel"})
-    assert gl.status_code == 400 and "reference tier only" in gl.json()["error"]
+        "scene": {**SCENE, "environment": {"builtin": "studio"},
+                  "lights": [{"type": "directional", "direction": [0, 0, 1], "intensity": 0.0}]},
+        "material": material, "tier": "pixel"})
+    assert gl.status_code == 200, gl.text  # the GL tiers light with the environment (README "Environment lighting")
+    head = gl.content[4:4 + int.from_bytes(gl.content[:4], "little")]
+    assert "ENV" in json.loads(head)["variant"]["defines"]
