@@ -188,7 +188,7 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
     has_uvs = mesh is None or mesh.uvs is not None
     return ShaderVariant(
         tier=options.tier,
-        num_lights=len(scene.lights),
+        num_lights=max(1, len(scene.lights)),  # an environment alone: one placeholder light, dark (`eliminate`)
         shadowing=terms.shadowing,
         fresnel=terms.fresnel,
         clamp_s=terms.clamp_s,

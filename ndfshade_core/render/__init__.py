@@ -21,10 +21,6 @@ def render(scene: Scene, material: Material, options: RenderOptions = RenderOpti
            mesh: MeshData | None = None, environment: Environment | None = None) -> np.ndarray:
     """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes) and
     `environment` the decoding of `scene.environment` (uploaded environments)."""
-    if options.tier != "reference" and (environment is not None or scene.environment is not None):
-        # the GL tiers' environment lighting is not built yet
-        raise InputError(f"environment lighting renders in the reference tier only so far, "
-                         f"not in {options.tier!r}", "environment")
     mesh = scene.mesh.build() if mesh is None else mesh
     if scene.environment is not None and environment is None:
         from ..environment.lighting import resolve_environment

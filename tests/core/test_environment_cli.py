@@ -30,12 +30,14 @@ def test_reference_render_of_an_environment_beside_the_scene(files):  # noqa: F8
     np.testing.assert_array_equal(np.load(files / "o.npy"), expected)
 
 
-def test_gl_tiers_refuse_an_environment_in_one_line(files):  # noqa: F811
-    (files / "b.json").write_text(json.dumps({"width": 8, "height": 8, "environment": {"builtin": "studio"}}))
-    result = ndfshade("render", "--scene", "b.json", "--material", "m.json", "--tier", "pixel", "--out", "o.png",
-                      cwd=files)
-    assert result.returncode == 2 and "reference tier only" in result.stderr
-    assert len(result.stderr.strip().splitlines()) == 1
+def test_gl_tiers_render_an_environment_from_the_command_line(files):  # noqa: F811
+    (files / "b.json").write_text(json.dumps({"width": 8, "height": 8, "lights": [],
+                                              "environment": {"builtin": "studio"}}))
+    result = ndfshade("render", "--scene", "b.json", "--material", "m.json", "--tier", "pixel", "--env-samples", "16",
+                      "--out", "o.png", "--raw", "o.npy", cwd=files)
+    assert result.returncode == 0, result.stderr
+    image = np.load(files / "o.npy")
+    assert np.isfinite(image).all() and image[..., :3].max() > 0  # lit by the environment alone
 
 
 def test_missing_environment_file_is_named(files):  # noqa: F811

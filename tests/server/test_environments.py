@@ -88,4 +88,4 @@ def test_render_names_a_missing_upload_and_refuses_paths(server: LiveServer) -> 
     assert path.status_code == 400 and path.json()["field"] == "scene.environment.image"
     gl = server.client.post("/api/render", json={
         "scene": {**SCENE, "environment": {"builtin": "studio"}}, "material": material, "tier": "pixel"})
-    assert gl.status_code == 400 and "reference tier only" in gl.json()["error"]
+    assert gl.status_code == 200, gl.text  # the GL tiers light environments too
