@@ -521,8 +521,8 @@ def test_material_json_and_view_png_download(editor, server_url):
     assert material["ndf"]["image"].startswith("data:image/png;base64,")
     fits = {fit["model"]: fit for fit in material["derived"]["fit"]}
     assert set(fits) == {"ggx", "beckmann"} and all(fit["relative_l2"] >= 0 for fit in fits.values())
-    shared = httpx.post(server_url + "/api/materials", json=material, timeout=30)
-    without = httpx.post(server_url + "/api/materials", json={k: v for k, v in material.items() if k != "derived"},
+    shared = httpx.post(server_url + "api/materials", json=material, timeout=30)
+    without = httpx.post(server_url + "api/materials", json={k: v for k, v in material.items() if k != "derived"},
                          timeout=30)
     assert shared.status_code in (200, 201) and shared.json()["id"] == without.json()["id"]
 
