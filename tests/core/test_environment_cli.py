@@ -30,12 +30,15 @@ def test_reference_render_of_an_environment_beside_the_scene(files):  # noqa: F8
     np.testing.assert_array_equal(np.load(files / "o.npy"), expected)
 
 
-def test_gl_tiers_render_an_environment_with_its_sample_count(files):  # noqa: F811
-    (files / "b.json").write_text(json.dumps({"width": 8, "height": 8, "environment": {"builtin": "studio"}}))
-    result = ndfshade("render", "--scene", "b.json", "--material", "m.json", "--tier", "pixel", "--out", "o.png",
-                      "--env-samples", "4", "--explain", cwd=files)
+def test_gl_tiers_render_an_environment_alone_with_its_sample_count(files):  # noqa: F811
+    (files / "b.json").write_text(json.dumps({"width": 8, "height": 8, "lights": [],
+                                              "environment": {"builtin": "studio"}}))
+    result = ndfshade("render", "--scene", "b.json", "--material", "m.json", "--tier", "pixel", "--env-samples", "4",
+                      "--explain", "--out", "o.png", "--raw", "o.npy", cwd=files)
     assert result.returncode == 0, result.stderr
     assert "rendered 8×8 pixel" in result.stderr and "ENV_SAMPLES 4" in result.stdout
+    image = np.load(files / "o.npy")
+    assert np.isfinite(image).all() and image[..., :3].max() > 0  # lit by the environment alone
 
 
 def test_missing_environment_file_is_named(files):  # noqa: F811
