@@ -1,9 +1,10 @@
 """Browser benchmark (not a test): per-tier editor frame time at 1280×720 for the 40k-vertex
 sphere and the cloth mesh beside three.js MeshStandardMaterial on the same mesh, camera and
-resolution in the same Chromium, and paint stroke → updated frame latency in frames.
+resolution in the same Chromium, paint stroke → updated frame latency in frames, and the sphere
+under a builtin environment at N = 16, 64, 256 samples beside MeshPhysicalMaterial with a PMREM.
 
     npm install --prefix tests/bench_browser     # three.js, this benchmark's only dependency
-    .venv/bin/python tests/bench_browser/bench.py [--frames N] [--json out.json]
+    .venv/bin/python tests/bench_browser/bench.py [--frames N] [--json out.json] [--environment-only]
 
 Prints a table of median frame times (each frame waited for by a one-pixel read-back) and the ratios tier/three.js. Numbers
 are from one run on one machine; compare ratios, not absolute times.
@@ -118,6 +119,51 @@ def frame_times(browser, url: str, rounds: int, frames: int) -> dict:
     return results, latency
 
 
+ENV_BUILTIN = "studio"
+ENV_SAMPLES = (16, 64, 256)
+ENV_TIER = "pixel"
+# an isotropic GGX lobe, so that three.js' PMREM (prefiltered for GGX) shows the same lobe: roughness = √α
+ENV_ALPHA = 0.3
+
+
+def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict:
+    """The sphere under a builtin environment and the baseline's light: the editor's pixel tier at each N against
+    three.js MeshPhysicalMaterial with a PMREM of the same radiance, in interleaved rounds."""
+    radiance = httpx.get(f"{url}api/builtin-environments/{ENV_BUILTIN}/radiance", timeout=120)
+    packed = httpx.get(f"{url}api/builtin-meshes/sphere?attributes=normal&subdivisions=6", timeout=120)
+    if radiance.status_code != 200 or packed.status_code != 200:
+        raise SystemExit(f"the server could not send the environment or the sphere: {radiance.text[:200]} {packed.text[:200]}")
+    editor = browser.new_page(viewport={"width": 1600, "height": 900})
+    editor.goto(url)
+    editor.wait_for_function("() => !!window.ndfshade")
+    editor.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", [WIDTH, HEIGHT])
+    # like for like with three.js: the baseline's one light (the editor needs one), no background drawn, no tone map
+    environment = {"builtin": ENV_BUILTIN, "image": None, "intensity": 1, "rotationDeg": 0, "background": "colour"}
+    editor.evaluate("([l, e]) => window.ndfshade.setState({scene: {mesh: {builtin: 'sphere'}, lights: [l], environment: e},"
+                    " render: {toneMap: 'linear', tier: 'pixel'}})", [BASELINE_LIGHT, environment])
+    editor.evaluate("(a) => window.ndfshade.loadPreset('ggx', {ax: a, ay: a})", ENV_ALPHA)
+    editor.evaluate("() => window.ndfshade.idle()")
+    if not editor.evaluate("() => window.ndfshade.getState().variant.environment"):
+        raise SystemExit("the editor did not light the sphere with the environment")
+    three = browser.new_page(viewport={"width": 1300, "height": 760})
+    three.route(BASELINE_ORIGIN + "**", serve_baseline_files)
+    three.goto(BASELINE_ORIGIN + "three.html")
+    three.wait_for_function("() => window.threeReady === true")
+    three.evaluate("(b) => window.threeBench.load(b)", base64.b64encode(packed.content).decode())
+    pmrem_ms = three.evaluate("([b, r]) => window.threeBench.useEnvironment(b, r)",
+                              [base64.b64encode(radiance.content).decode(), ENV_ALPHA ** 0.5])
+    samples: dict[str, list[float]] = {"three.js": []}
+    for _ in range(rounds):
+        samples["three.js"].append(three.evaluate("(n) => window.threeBench.time(n)", frames))
+        for n in ENV_SAMPLES:
+            editor.evaluate("(n) => window.ndfshade.setState({render: {envSamples: n}})", n)
+            editor.evaluate("() => window.ndfshade.idle()")
+            samples.setdefault(n, []).append(editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [ENV_TIER, frames]))
+    editor.close()
+    three.close()
+    return {"pmrem_build_ms": pmrem_ms, **{str(key): median(values) for key, values in samples.items()}}
+
+
 def stroke_latency(page) -> dict:
     """Drag across the paint canvas with the real mouse; frames until each edit is drawn."""
     page.evaluate("() => window.ndfshade.setState({scene: {mesh: {builtin: 'sphere'}}})")
@@ -145,6 +191,7 @@ def main() -> int:
     parser.add_argument("--rounds", type=int, default=5, help="interleaved measurement rounds (median)")
     parser.add_argument("--frames", type=int, default=3, help="timed frames per measurement (median)")
     parser.add_argument("--json", type=Path, help="also write the results here")
+    parser.add_argument("--environment-only", action="store_true", help="only the environment against the PMREM")
     args = parser.parse_args()
     if not (HERE / "node_modules" / "three" / "build" / "three.module.js").exists():
         raise SystemExit("three.js is missing: npm install --prefix tests/bench_browser")
@@ -153,23 +200,33 @@ def main() -> int:
         try:
             with sync_playwright() as playwright:
                 browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
-                results, latency = frame_times(browser, url, args.rounds, args.frames)
+                results, latency = ({}, None) if args.environment_only else frame_times(browser, url, args.rounds, args.frames)
+                env_results = environment_frame_times(browser, url, args.rounds, args.frames)
                 version = browser.version
                 browser.close()
         finally:
             process.terminate()
             process.wait(timeout=15)
     print(f"Chromium {version}, {WIDTH}×{HEIGHT}, median over {args.rounds} interleaved rounds of "
-          f"{args.frames} waited-for frames; ratio = editor frame / three.js MeshStandardMaterial frame")
-    print(f"{'mesh':7} {'vertices':>8} {'three.js':>9}  {'NDF':18} " + " ".join(f"{t:>16}" for t in TIERS))
+          f"{args.frames} waited-for frames")
+    if results:
+        print("ratio = editor frame / three.js MeshStandardMaterial frame")
+        print(f"{'mesh':7} {'vertices':>8} {'three.js':>9}  {'NDF':18} " + " ".join(f"{t:>16}" for t in TIERS))
     for mesh, row in results.items():
         for label in NDFS:
             cells = " ".join(f"{row[f'{label}/{t}']:7.1f} ms {row[f'{label}/{t}'] / row['three.js']:4.2f}×" for t in TIERS)
             print(f"{mesh:7} {row['vertices']:>8} {row['three.js']:6.1f} ms  {label:18} {cells}")
-    print(f"paint stroke → updated frame: median {latency['median_frames']} frame(s), "
-          f"max {latency['max_frames']} over {latency['events']} pointer events")
+    if latency:
+        print(f"paint stroke → updated frame: median {latency['median_frames']} frame(s), "
+              f"max {latency['max_frames']} over {latency['events']} pointer events")
+    print(f"environment '{ENV_BUILTIN}' + the directional light, sphere, isotropic GGX α = {ENV_ALPHA} (three.js roughness {ENV_ALPHA ** 0.5:.3f}); "
+          f"ratio = editor {ENV_TIER} tier frame / three.js MeshPhysicalMaterial + PMREM frame "
+          f"(PMREM built once in {env_results['pmrem_build_ms']:.0f} ms)")
+    print(f"{'N':>5} {'editor':>10} {'three.js':>10} {'ratio':>7}")
+    for n in ENV_SAMPLES:
+        print(f"{n:>5} {env_results[str(n)]:7.1f} ms {env_results['three.js']:7.1f} ms {env_results[str(n)] / env_results['three.js']:6.2f}×")
     if args.json:
-        args.json.write_text(json.dumps({"frame_ms": results, "stroke_latency": latency,
+        args.json.write_text(json.dumps({"frame_ms": results, "stroke_latency": latency, "environment_frame_ms": env_results,
                                          "width": WIDTH, "height": HEIGHT, "chromium": version}, indent=1))
     return 0
 

@@ -1,5 +1,5 @@
 // The baseline a web developer would use instead of ndfshade: three.js MeshStandardMaterial
-// on the same mesh (same packed buffers from the ndfshade server), camera and resolution,
+// (or, under an environment, MeshPhysicalMaterial with a PMREM) on the same mesh (same packed buffers from the ndfshade server), camera and resolution,
 // one directional light, no antialiasing, each frame waited for by a one-pixel read-back
 // (gl.finish() returns early in Chromium's software GL), as the editor's benchmark does.
 import * as THREE from "./node_modules/three/build/three.module.js";
@@ -54,6 +54,47 @@ window.threeBench = {
     current = { geometry, material, scene, camera };
     renderer.render(scene, camera);
     sync();
+  },
+  /**
+   * Light the loaded mesh by an environment as well as the light: MeshPhysicalMaterial of GGX
+   * `roughness` (three.js: α = roughness²) with a PMREM of the radiance (base64 of the
+   * ndfshade.image/1 bytes the editor fetches: uint32 header length, JSON header, float32
+   * H×W×3), no background. Returns the ms of building the PMREM (paid once).
+   */
+  useEnvironment(radianceBase64, roughness) {
+    const bytes = fromBase64(radianceBase64);
+    const n = new DataView(bytes.buffer).getUint32(0, true);
+    const header = JSON.parse(new TextDecoder().decode(bytes.subarray(4, 4 + n)));
+    const rgb = new Float32Array(bytes.slice(4 + n).buffer, 0, header.width * header.height * 3);
+    const rgba = new Float32Array(header.width * header.height * 4);
+    // row 0 of the wire format is +Y; three.js' equirect row 0 is v = 0 (−Y): flip the rows. (Its u
+    // turns the panorama about +Y against ndfshade's mapping, which changes nothing in the cost.)
+    const { width, height } = header;
+    for (let i = 0; i < height; i++) {
+      for (let j = 0; j < width; j++) {
+        const from = 3 * (i * width + j);
+        rgba.set([rgb[from], rgb[from + 1], rgb[from + 2], 1], 4 * ((height - 1 - i) * width + j));
+      }
+    }
+    const equirect = new THREE.DataTexture(rgba, header.width, header.height, THREE.RGBAFormat, THREE.FloatType);
+    equirect.mapping = THREE.EquirectangularReflectionMapping;
+    equirect.colorSpace = THREE.LinearSRGBColorSpace;
+    equirect.magFilter = equirect.minFilter = THREE.LinearFilter;
+    equirect.needsUpdate = true;
+    const start = performance.now();
+    const generator = new THREE.PMREMGenerator(renderer);
+    const pmrem = generator.fromEquirectangular(equirect);
+    sync();
+    const buildMs = performance.now() - start;
+    generator.dispose();
+    equirect.dispose();
+    current.scene.environment = pmrem.texture;
+    current.material.dispose();
+    current.material = new THREE.MeshPhysicalMaterial({ color: 0x333333, roughness, metalness: 0.6 });
+    current.scene.children.find((o) => o.isMesh).material = current.material;
+    renderer.render(current.scene, current.camera);
+    sync();
+    return buildMs;
   },
   /** Median ms of `frames` waited-for renders of the loaded scene. */
   time(frames = 3) {
