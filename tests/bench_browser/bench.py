@@ -4,7 +4,8 @@ resolution in the same Chromium, paint stroke → updated frame latency in frame
 under a builtin environment at N = 16, 64, 256 samples beside MeshPhysicalMaterial with a PMREM.
 
     npm install --prefix tests/bench_browser     # three.js, this benchmark's only dependency
-    .venv/bin/python tests/bench_browser/bench.py [--frames N] [--json out.json] [--environment-only]
+    .venv/bin/python tests/bench_browser/bench.py [--frames N] [--json out.json]
+        [--environment-only] [--env-rounds N]
 
 Prints a table of median frame times (each frame waited for by a one-pixel read-back) and the ratios tier/three.js. Numbers
 are from one run on one machine; compare ratios, not absolute times.
@@ -192,6 +193,9 @@ def main() -> int:
     parser.add_argument("--frames", type=int, default=3, help="timed frames per measurement (median)")
     parser.add_argument("--json", type=Path, help="also write the results here")
     parser.add_argument("--environment-only", action="store_true", help="only the environment against the PMREM")
+    parser.add_argument("--env-rounds", type=int, default=3,
+                        help="interleaved rounds of one frame each under the environment (an N = 256 frame takes "
+                             "tens of seconds in software GL)")
     args = parser.parse_args()
     if not (HERE / "node_modules" / "three" / "build" / "three.module.js").exists():
         raise SystemExit("three.js is missing: npm install --prefix tests/bench_browser")
@@ -201,7 +205,7 @@ def main() -> int:
             with sync_playwright() as playwright:
                 browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
                 results, latency = ({}, None) if args.environment_only else frame_times(browser, url, args.rounds, args.frames)
-                env_results = environment_frame_times(browser, url, args.rounds, args.frames)
+                env_results = environment_frame_times(browser, url, args.env_rounds, 1)
                 version = browser.version
                 browser.close()
         finally:
@@ -222,6 +226,7 @@ def main() -> int:
     print(f"environment '{ENV_BUILTIN}' + the directional light, sphere, isotropic GGX α = {ENV_ALPHA} (three.js roughness {ENV_ALPHA ** 0.5:.3f}); "
           f"ratio = editor {ENV_TIER} tier frame / three.js MeshPhysicalMaterial + PMREM frame "
           f"(PMREM built once in {env_results['pmrem_build_ms']:.0f} ms)")
+    print(f"median over {args.env_rounds} interleaved rounds of 1 waited-for frame")
     print(f"{'N':>5} {'editor':>10} {'three.js':>10} {'ratio':>7}")
     for n in ENV_SAMPLES:
         print(f"{n:>5} {env_results[str(n)]:7.1f} ms {env_results['three.js']:7.1f} ms {env_results[str(n)] / env_results['three.js']:6.2f}×")
