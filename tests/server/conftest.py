@@ -8,6 +8,7 @@ import subprocess
 import sys
 import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
@@ -138,6 +139,27 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
     live = start_server(tmp_path_factory.mktemp("data"), **SMALL_LIMITS)
     yield live
     live.stop()
+
+
+@contextmanager
+def small_tmpfs(mount_point: Path) -> Iterator[Path]:
+    """A 16 MiB tmpfs at `mount_point` (made here), unmounted afterwards: a disk that fills up.
+
+    CI runs as root and must run the tests that need it; only a developer's unprivileged
+    checkout may skip them.
+    """
+    mount_point.mkdir()
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount_point)],
+                             capture_output=True, text=True)
+    if mounted.returncode != 0:
+        message = f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}"
+        if os.environ.get("CI") or os.geteuid() == 0:
+            pytest.fail(message)
+        pytest.skip(message)
+    try:
+        yield mount_point
+    finally:
+        subprocess.run(["umount", "-l", str(mount_point)], check=False)
 
 
 def material_json(preset: str = "beckmann", size: int = 32, **fields: object) -> dict:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import base64
 import os
 import shutil
-import subprocess
 from pathlib import Path
 from typing import Iterator
 
@@ -20,7 +19,7 @@ import pytest
 from ndfshade_core.imageio import encode_png8
 from ndfshade_core.material import MATERIAL_FORMAT
 
-from .conftest import LiveServer, start_server
+from .conftest import LiveServer, small_tmpfs, start_server
 
 MIB = 1024 * 1024
 RESERVE = 3 * MIB
@@ -29,20 +28,8 @@ RESERVE = 3 * MIB
 @pytest.fixture
 def small_disk(tmp_path: Path) -> Iterator[Path]:
     """A 16 MiB tmpfs, unmounted afterwards."""
-    mount_point = tmp_path / "disk"
-    mount_point.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount_point)],
-                             capture_output=True, text=True)
-    if mounted.returncode != 0:
-        # CI runs as root and must run this test; only a developer's unprivileged checkout may skip it
-        message = f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}"
-        if os.environ.get("CI") or os.geteuid() == 0:
-            pytest.fail(message)
-        pytest.skip(message)
-    try:
+    with small_tmpfs(tmp_path / "disk") as mount_point:
         yield mount_point
-    finally:
-        subprocess.run(["umount", "-l", str(mount_point)], check=False)
 
 
 def free_bytes(path: Path) -> int:

@@ -22,7 +22,7 @@ from ndfshade_core.material import DATA_URI_PREFIX, parse_material
 from ndfshade_server.store import Store, StoreFull, StoreUnavailable
 from ndfshade_server.store_postgres import MIGRATIONS as PG_MIGRATIONS
 
-from .conftest import material_json
+from .conftest import material_json, small_tmpfs
 
 WRITERS = 4
 WRITES = 15
@@ -173,33 +173,23 @@ def test_a_full_disk_on_postgres_is_store_full_and_nothing_is_stored(postgres, t
     """The database's tables on a 16 MiB tmpfs (a tablespace; the WAL stays on the big disk, where running
     out would stop PostgreSQL rather than fail one write): a write that cannot extend a table is
     `StoreFull`, rolled back whole, and the same write succeeds once there is room."""
-    mount_point = postgres.directory / "small"  # where the server's user can reach it
-    mount_point.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount_point)],
-                             capture_output=True, text=True)
-    if mounted.returncode != 0:
-        message = f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}"
-        if os.environ.get("CI") or os.geteuid() == 0:
-            pytest.fail(message)
-        pytest.skip(message)
-    try:
-        url = postgres.database_on_disk("disk_full", mount_point)
-        store = Store(tmp_path, url)
-        filler = mount_point / "filler"
-        with open(filler, "wb") as stream:  # leave less room than the material's image needs
-            while shutil.disk_usage(mount_point).free > 256 * 1024:
-                stream.write(b"\0" * 64 * 1024)
-        document = {**material_json(name="too big"), "diffuse_texture": DATA_URI_PREFIX
-                    + base64.b64encode(encode_png8(np.random.default_rng(1).integers(0, 256, (600, 600, 3),
-                                                                     dtype=np.uint8))).decode()}  # ≈ 1 MiB of noise
-        with pytest.raises(StoreFull):
-            store.put_material("c" * 32, document)
-        assert store.counts() == {"materials": 0, "meshes": 0, "environments": 0, "blobs": 0} and not store.has_material("c" * 32)
-        filler.unlink()
-        assert store.put_material("c" * 32, document) is True
-        assert store.material_json("c" * 32) == document
-        store.close()
-    finally:
-        postgres.drop("disk_full")
-        subprocess.run(["umount", "-l", str(mount_point)], check=False)
-        mount_point.rmdir()
+    with small_tmpfs(postgres.directory / "small") as mount_point:  # where the server's user can reach it
+        try:
+            url = postgres.database_on_disk("disk_full", mount_point)
+            store = Store(tmp_path, url)
+            filler = mount_point / "filler"
+            with open(filler, "wb") as stream:  # leave less room than the material's image needs
+                while shutil.disk_usage(mount_point).free > 256 * 1024:
+                    stream.write(b"\0" * 64 * 1024)
+            document = {**material_json(name="too big"), "diffuse_texture": DATA_URI_PREFIX
+                        + base64.b64encode(encode_png8(np.random.default_rng(1).integers(0, 256, (600, 600, 3),
+                                                                         dtype=np.uint8))).decode()}  # ≈ 1 MiB of noise
+            with pytest.raises(StoreFull):
+                store.put_material("c" * 32, document)
+            assert store.counts() == {"materials": 0, "meshes": 0, "environments": 0, "blobs": 0} and not store.has_material("c" * 32)
+            filler.unlink()
+            assert store.put_material("c" * 32, document) is True
+            assert store.material_json("c" * 32) == document
+            store.close()
+        finally:
+            postgres.drop("disk_full")
