@@ -16,6 +16,7 @@ import numpy as np
 from OpenGL import GL
 
 from ..display import DEFAULT_TONE_MAP, display_pass_sources
+from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
 
 IMAGE_TEXTURE_UNIT = 10  # above pyrender's material textures and the NDF/diffuse units
@@ -52,8 +53,6 @@ class _DisplayProgram:
         height, width = rgb.shape[:2]
         texels = np.ascontiguousarray(rgb)
         texture = GL.glGenTextures(1)
-        colour = GL.glGenRenderbuffers(1)
-        framebuffer = GL.glGenFramebuffers(1)
         try:
             GL.glActiveTexture(GL.GL_TEXTURE0 + IMAGE_TEXTURE_UNIT)
             GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
@@ -61,30 +60,11 @@ class _DisplayProgram:
             GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGB32F, width, height, 0, GL.GL_RGB, GL.GL_FLOAT, texels)
             for parameter in (GL.GL_TEXTURE_MIN_FILTER, GL.GL_TEXTURE_MAG_FILTER):
                 GL.glTexParameteri(GL.GL_TEXTURE_2D, parameter, GL.GL_NEAREST)
-            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, colour)
-            GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA8, width, height)
-            GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, framebuffer)
-            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, colour)
-            status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
-            if status != GL.GL_FRAMEBUFFER_COMPLETE:
-                raise RuntimeError(f"display target {width}x{height} is incomplete (status {status:#x})")
-            GL.glViewport(0, 0, width, height)
-            for capability in (GL.GL_DEPTH_TEST, GL.GL_CULL_FACE, GL.GL_BLEND, GL.GL_SCISSOR_TEST):
-                GL.glDisable(capability)
             GL.glUseProgram(self.program)
             GL.glUniform1i(self.image_location, IMAGE_TEXTURE_UNIT)
             GL.glUniform1f(self.gain_location, gain)
-            GL.glBindVertexArray(self.vao)
-            GL.glDrawArrays(GL.GL_TRIANGLES, 0, 3)
-            GL.glBindVertexArray(0)
-            GL.glUseProgram(0)
-            GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-            pixels = np.empty((height, width, 4), dtype=np.uint8)
-            GL.glReadPixels(0, 0, width, height, GL.GL_RGBA, GL.GL_UNSIGNED_BYTE, pixels)
+            pixels = draw_fullscreen(self.vao, width, height, GL.GL_RGBA8, "display")
         finally:
-            GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-            GL.glDeleteFramebuffers(1, [framebuffer])
-            GL.glDeleteRenderbuffers(1, [colour])
             GL.glDeleteTextures([texture])
             GL.glActiveTexture(GL.GL_TEXTURE0)
         return pixels[..., :3].copy()

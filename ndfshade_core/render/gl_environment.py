@@ -21,6 +21,7 @@ from ..display import PASS_CHUNKS
 from ..environment.lighting import SPARSE_MAX
 from ..environment.prefilter import irradiance_map, mip_chain, split_environment
 from ..shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
+from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
 
 ENV_TEXTURE_UNIT = 11            # above the NDF (8), diffuse (9) and display (10) units
@@ -146,19 +147,7 @@ class BackgroundPass:
     def run(self, width: int, height: int, view_projection: np.ndarray, eye: np.ndarray,
             textures: EnvironmentTextures, rotation_deg: float, intensity: float, lod: float) -> np.ndarray:
         """Float32 H×W×3 radiance seen behind the mesh, row 0 at the top."""
-        colour = GL.glGenRenderbuffers(1)
-        framebuffer = GL.glGenFramebuffers(1)
         try:
-            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, colour)
-            GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA32F, width, height)
-            GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, framebuffer)
-            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, colour)
-            status = GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER)
-            if status != GL.GL_FRAMEBUFFER_COMPLETE:
-                raise RuntimeError(f"background target {width}x{height} is incomplete (status {status:#x})")
-            GL.glViewport(0, 0, width, height)
-            for capability in (GL.GL_DEPTH_TEST, GL.GL_CULL_FACE, GL.GL_BLEND, GL.GL_SCISSOR_TEST):
-                GL.glDisable(capability)
             GL.glUseProgram(self.program)
             u = self.locations
             bind_environment_map(u, textures.background, rotation_deg, intensity)
@@ -167,16 +156,7 @@ class BackgroundPass:
             GL.glUniform2f(u["u_viewport"], float(width), float(height))
             GL.glUniform3fv(u["u_eye"], 1, np.ascontiguousarray(eye, dtype=np.float32))
             GL.glUniform1f(u["u_env_background_lod"], float(lod))
-            GL.glBindVertexArray(self.vao)
-            GL.glDrawArrays(GL.GL_TRIANGLES, 0, 3)
-            GL.glBindVertexArray(0)
-            GL.glUseProgram(0)
-            GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 4)
-            pixels = np.empty((height, width, 4), dtype=np.float32)
-            GL.glReadPixels(0, 0, width, height, GL.GL_RGBA, GL.GL_FLOAT, pixels)
+            pixels = draw_fullscreen(self.vao, width, height, GL.GL_RGBA32F, "background")
         finally:
-            GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, 0)
-            GL.glDeleteFramebuffers(1, [framebuffer])
-            GL.glDeleteRenderbuffers(1, [colour])
             GL.glActiveTexture(GL.GL_TEXTURE0)
         return np.ascontiguousarray(pixels[::-1, :, :3])
