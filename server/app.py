@@ -475,6 +475,12 @@ def create_app(config: ServerConfig) -> FastAPI:
         return Response(await cached(key, make), media_type="application/octet-stream",
                         headers=validators(tag, _BUILTIN_CACHE))
 
+    def check_render_size(scene: Any) -> None:
+        """A scene's image within the `render_pixels` limit, else a 400 naming `scene.width`."""
+        if scene.width * scene.height > limits.render_pixels:
+            raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
+                             "pixels", "scene.width")
+
     async def scene_environment_file(scene: Any) -> dict:
         """`jobs.render`'s `environment_file` for a scene: the pixel limit and an uploaded environment's bytes."""
         environment_id = None if scene.environment is None else scene.environment.upload_id
@@ -491,9 +497,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         obj = parse_json(await request.body(), limits)
         options = requests.render_options(obj)
         scene = nested("scene", parse_scene, obj["scene"])
-        if scene.width * scene.height > limits.render_pixels:
-            raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
-                             "pixels", "scene.width")
+        check_render_size(scene)
         if scene.environment is not None and options["tier"] == "reference" \
                 and scene.width * scene.height > limits.environment_render_pixels:
             raise InputError(f"image is {scene.width}×{scene.height}, above the limit of "
@@ -524,9 +528,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         obj = parse_json(await request.body(), limits)
         options = requests.auto_options(obj)
         scene = nested("scene", parse_scene, obj["scene"])
-        if scene.width * scene.height > limits.render_pixels:
-            raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
-                             "pixels", "scene.width")
+        check_render_size(scene)
         requests.check_material_size(obj["material"], limits, "material.")
         uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
         return JSONResponse(await job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
