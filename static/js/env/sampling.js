@@ -8,17 +8,9 @@
  */
 
 import { LUMINANCE_WEIGHTS } from "../ndf/normalize.js";
+import { cellEdges } from "../ndf/weights.js";
 
 export const MAX_ENV_SAMPLES = 1024;
-
-/** [-1, c_0, …, c_{n-1}, 1]: texel centres along one axis with the image's borders (ndf/weights.py cell_edges). */
-function cellEdges(count) {
-  const edges = new Float64Array(count + 2);
-  edges[0] = -1;
-  for (let k = 0; k < count; k++) edges[k + 1] = (2 * k + 1) / count - 1;
-  edges[count + 1] = 1;
-  return edges;
-}
 
 const clampIndex = (i, n) => Math.min(Math.max(i, 0), n - 1);
 

@@ -15,8 +15,8 @@ const GAUSS_NODES = [-0.9602898564975362, -0.7966664774136267, -0.52553240991632
 const GAUSS_WEIGHTS = [0.10122853629037706, 0.22238103445337443, 0.3137066458778869, 0.36268378337836166,
   0.36268378337836166, 0.3137066458778869, 0.22238103445337443, 0.10122853629037706];
 
-/** [-1, c_0, …, c_{n-1}, 1]: texel centres along one axis with the image's borders. */
-function cellEdges(count) {
+/** [-1, c_0, …, c_{n-1}, 1]: texel centres along one axis with the image's borders (ndf/weights.py cell_edges). */
+export function cellEdges(count) {
   const edges = new Float64Array(count + 2);
   edges[0] = -1;
   for (let k = 0; k < count; k++) edges[k + 1] = (2 * k + 1) / count - 1;
