@@ -184,7 +184,7 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData, options: Rend
     tiers = {"pixel": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, terms),
              "ndf": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, replace(terms, drop_s=True)),
              "vertex": _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0,
-                                    pixel_lookup, terms)}
+                                    pixel_lookup, terms, axis)}
     reference_display = display_values(reference, scene.exposure)
     total = scene.width * scene.height
     out = {}
@@ -195,11 +195,14 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData, options: Rend
     return out
 
 
-def _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0, lookup, terms) -> np.ndarray:
+def _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0, lookup, terms,
+                 axis) -> np.ndarray:
     """The vertex tier at the samples: ka + per-pixel diffuse + ks · (S·(n·l) interpolated from the corners) · p(h)."""
     corner_positions = mesh.vertices[corners].astype(np.float64)          # (T, 3, 3)
     corner_normals = v_normals[corners]
     corner_v = normalize(eye - corner_positions)
+    corner_t = axis_tangents(corner_normals, axis)
+    corner_b = bitangents(corner_normals, corner_t)
     positions = np.einsum("tk,tkc->tc", bary, corner_positions)
     out = np.broadcast_to(ka, n.shape).copy()
     for light in scene.lights:
@@ -207,7 +210,7 @@ def _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd,
         li = light.radiance
         out += diffuse(n, l, li, kd)
         corner_l = light.directions(corner_positions.reshape(-1, 3)).reshape(corner_positions.shape)
-        corner_factor = specular_factor(corner_normals, corner_l, corner_v, li, f0, terms)
+        corner_factor = specular_factor(corner_normals, corner_l, corner_v, li, f0, terms, corner_t, corner_b)
         factor = np.einsum("tk,tkc->tc", bary, corner_factor)
         defined = np.any(specular_factor(n, l, v, np.ones(3), np.ones(3), Terms(drop_s=True)) > 0, axis=-1)
         lit = defined & np.any(factor > 0, axis=-1)

@@ -110,9 +110,14 @@ class Material:
         """The NDF decoded and normalized as the material asks (cached per material)."""
         return _normalized(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels)
 
-    def masking_table(self) -> tuple[float, ...]:
-        """G1 of this material's NDF by polar angle (`analysis.masking.g1_table`, cached per NDF)."""
-        return _masking_table(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels)
+    def masking_table(self) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
+        """G1 of this material's NDF (cached per NDF): by polar angle (`analysis.masking.g1_table`)
+        where the renderers take the NDF as isotropic, else by polar angle and azimuth in the
+        tangent frame (`g1_table_by_azimuth`; the same choice as the shaders' tangent frame)."""
+        from .shaders import ndf_is_isotropic
+
+        by_azimuth = self.ndf_isotropy == "anisotropic" or not ndf_is_isotropic(self)
+        return _masking_table(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels, by_azimuth)
 
     def diffuse_texture_linear(self) -> np.ndarray | None:
         """The diffuse texture decoded from sRGB to linear H×W×3, or None."""
@@ -136,10 +141,14 @@ def _normalized(image: bytes, encoding: str, mode: str, max_pixels: int) -> Norm
 
 
 @functools.lru_cache(maxsize=32)
-def _masking_table(image: bytes, encoding: str, mode: str, max_pixels: int) -> tuple[float, ...]:
-    from .analysis.masking import g1_table
+def _masking_table(image: bytes, encoding: str, mode: str, max_pixels: int,
+                   by_azimuth: bool) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
+    from .analysis.masking import g1_table, g1_table_by_azimuth
 
-    return tuple(float(g) for g in g1_table(_normalized(image, encoding, mode, max_pixels).data))
+    ndf = _normalized(image, encoding, mode, max_pixels).data
+    if by_azimuth:
+        return tuple(tuple(float(g) for g in row) for row in g1_table_by_azimuth(ndf))
+    return tuple(float(g) for g in g1_table(ndf))
 
 
 SHADOWING_MODES = {"vgroove": (True, "vgroove"), "ndf": (True, "ndf"), "none": (False, "vgroove")}

@@ -24,6 +24,7 @@ from .assets import static_dir
 from .environment.sampling import check_env_samples
 from .errors import InputError
 from .scene import MAX_LIGHTS
+from .shading import masking_by_azimuth
 
 if TYPE_CHECKING:
     from .material import Material
@@ -52,7 +53,7 @@ class ShaderVariant:
     tier ndf drops S, so shadowing, fresnel and clamp_s are off there; vertex_ndf_coords
     exists only in the vertex tier, and implies the tangent frame (the seed's per-vertex
     coordinates are the projected (h·t, h·b), whatever the NDF's symmetry); tangent_from_uv
-    only with the tangent frame. Without the specular term nothing of S or p(h) is evaluated
+    only with the tangent frame, as masking_by_azimuth (the G1 table of NDF masking by azimuth). Without the specular term nothing of S or p(h) is evaluated
     (no G, F, clamp, NDF coordinates or tangent frame); without the diffuse term no texture.
     The environment (ENV) needs a diffuse or specular term to light; env_samples, the number
     of NDF samples of its specular term (ENV_SAMPLES), is 0 without one of them.
@@ -72,6 +73,7 @@ class ShaderVariant:
     specular: bool = True
     specular_microfacet: bool = False
     ndf_masking: bool = False              # G from the NDF's G1 table instead of the V-groove (with shadowing)
+    masking_by_azimuth: bool = False       # that table by polar angle and azimuth (an anisotropic NDF; with the tangent frame)
     environment: bool = False
     env_samples: int = 0
 
@@ -94,6 +96,7 @@ class ShaderVariant:
             "clamp_s": self.clamp_s and not drop_s,
             "specular_microfacet": self.specular_microfacet and not drop_s,
             "ndf_masking": self.ndf_masking and self.shadowing and not drop_s,
+            "masking_by_azimuth": self.masking_by_azimuth and self.ndf_masking and self.shadowing and not drop_s and anisotropic,
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
@@ -109,7 +112,8 @@ class ShaderVariant:
         """The `#define` lines selecting this variant, one per line, in a fixed order."""
         names = [f"TIER_{self.tier.upper()}"]
         lines = [f"#define {names[0]} 1", f"#define NUM_LIGHTS {self.num_lights}"]
-        switches = [("SHADOWING", self.shadowing and not self.ndf_masking), ("SHADOWING_NDF", self.ndf_masking), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
+        switches = [("SHADOWING", self.shadowing and not self.ndf_masking), ("SHADOWING_NDF", self.ndf_masking),
+                    ("MASKING_BY_AZIMUTH", self.masking_by_azimuth), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
                     ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
                     ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
                     ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
@@ -198,6 +202,7 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
         specular_microfacet=terms.specular_convention == "microfacet",
         ndf_masking=terms.masking is not None,
+        masking_by_azimuth=masking_by_azimuth(terms.masking),
         environment=getattr(scene, "environment", None) is not None,
         env_samples=options.env_samples,
     )

@@ -8,9 +8,11 @@ products), so the same code serves per-vertex and per-pixel evaluation.
     S(l,v) = Li G(l,v) F(h·v) / (c (n·l)(n·v)),  c = π (seed) or 4 (microfacet)
 
 G is the seed's V-groove term, or with `"shadowing": "ndf"` the masking derived from the painted
-NDF, G = G1(l) G1(v), G1 looked up by polar angle in a table of the material's
-(`analysis.masking.g1_table`; Ashikhmin, Premože & Shirley 2000; Heitz 2014) and interpolated
-linearly in θ between whole degrees.
+NDF, G = G1(l) G1(v) (Ashikhmin, Premože & Shirley 2000; Heitz 2014), G1 looked up in a table of
+the material's: for an isotropic NDF by polar angle θ (`analysis.masking.g1_table`), interpolated
+linearly in θ between whole degrees; for an anisotropic one by θ and the azimuth φ of the
+direction in the tangent frame, φ = atan2(k·b, k·t) (`analysis.masking.g1_table_by_azimuth`),
+bilinear in θ (whole degrees) and φ (steps of 360°/MASKING_AZIMUTHS, wrapping at 360°).
 
 The constant c is the material's `specular_convention`: the seed's eq. 5 has π; the
 microfacet BRDF of Walter et al. 2007 has 4, under which a normalized NDF with F = G = 1
@@ -39,6 +41,8 @@ SPECULAR_CONVENTIONS = {"seed": np.pi, "microfacet": 4.0}
 """specular_convention → the constant c of S's denominator (module docstring)."""
 MASKING_ANGLES_DEG = np.arange(91, dtype=np.float64)
 """The polar angles (degrees) of a masking table: G1 at θ = 0°, 1°, …, 90°."""
+MASKING_AZIMUTHS = 36
+"""Columns of an anisotropic NDF's masking table: G1 at φ = 0°, 10°, …, 350° from t towards b."""
 
 NdfLookup = Callable[[np.ndarray, np.ndarray], np.ndarray]
 """p at local disk coordinates (x, y) = (h·t, h·b) → (..., 3) linear RGB."""
@@ -51,7 +55,8 @@ class Terms:
     shadowing/fresnel switch G and F (off means 1); drop_s is the `ndf` tier (seed §4.2:
     S dropped, specular = ks Li p(h) n·l); clamp_s clamps S to [0, 1] as fixed-function
     hardware did (seed §5.1); specular_convention picks S's constant (π or 4); masking, when
-    given, is the G1 table (at MASKING_ANGLES_DEG) that replaces the V-groove G.
+    given, is the G1 table that replaces the V-groove G: 91 values (at MASKING_ANGLES_DEG), or
+    91 rows (θ) of MASKING_AZIMUTHS values (φ) for an anisotropic NDF (`masking_by_azimuth`).
     """
 
     shadowing: bool = True
@@ -59,7 +64,7 @@ class Terms:
     drop_s: bool = False
     clamp_s: bool = False
     specular_convention: str = "seed"
-    masking: tuple[float, ...] | None = None
+    masking: tuple[float, ...] | tuple[tuple[float, ...], ...] | None = None
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -88,12 +93,33 @@ def vgroove_shadowing(nh: np.ndarray, nv: np.ndarray, nl: np.ndarray, hv: np.nda
     return np.minimum(1.0, np.minimum(2.0 * nh * nv / hv, 2.0 * nh * nl / hv))
 
 
-def ndf_masking(table: tuple[float, ...], cosine: np.ndarray) -> np.ndarray:
-    """G1 at the polar angle acos(cosine), linear in θ between the table's whole degrees."""
+def masking_by_azimuth(table: tuple | None) -> bool:
+    """Whether a G1 table is by polar angle and azimuth (rows of values) rather than by angle alone."""
+    return table is not None and np.ndim(table) == 2
+
+
+def masking_azimuth(k: np.ndarray, t: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The azimuth of k in the tangent frame, atan2(k·b, k·t) in degrees in [0, 360); 0 along n."""
+    return np.degrees(np.arctan2(dot(k, b), dot(k, t))) % 360.0
+
+
+def ndf_masking(table: tuple, cosine: np.ndarray, azimuth_deg: np.ndarray | None = None) -> np.ndarray:
+    """G1 at the polar angle acos(cosine), linear in θ between the table's whole degrees; for a
+    table by azimuth also linear in φ (`azimuth_deg`) between its columns, the last wrapping to the first."""
     theta = np.degrees(np.arccos(np.clip(cosine, 0.0, 1.0)))
     index = np.minimum(np.floor(theta), MASKING_ANGLES_DEG[-1] - 1).astype(int)
     weights = np.asarray(table, dtype=np.float64)
-    return weights[index] + (theta - index) * (weights[index + 1] - weights[index])
+    if weights.ndim == 2:
+        count = weights.shape[1]
+        step = np.asarray(azimuth_deg, dtype=np.float64) * (count / 360.0)
+        column = np.floor(step)
+        left, right = column.astype(int) % count, (column.astype(int) + 1) % count
+        fraction = step - column
+        weights = [weights[rows, left] + fraction * (weights[rows, right] - weights[rows, left])
+                   for rows in (index, index + 1)]
+    else:
+        weights = [weights[index], weights[index + 1]]
+    return weights[0] + (theta - index) * (weights[1] - weights[0])
 
 
 def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
@@ -103,12 +129,16 @@ def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
 
 
 def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li: np.ndarray,
-             f0: np.ndarray, terms: Terms) -> np.ndarray:
-    """Seed eq. 5: S = Li G F / (c (n·l)(n·v)), denominators floored at EPSILON; (..., 3)."""
+             f0: np.ndarray, terms: Terms, azimuths: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """Seed eq. 5: S = Li G F / (c (n·l)(n·v)), denominators floored at EPSILON; (..., 3).
+
+    `azimuths` (of l and v, `masking_azimuth`) are read by a G1 table by azimuth only.
+    """
     if not terms.shadowing:
         g = np.ones_like(nl)
     elif terms.masking is not None:
-        g = ndf_masking(terms.masking, nl) * ndf_masking(terms.masking, nv)
+        phi_l, phi_v = azimuths if masking_by_azimuth(terms.masking) else (None, None)
+        g = ndf_masking(terms.masking, nl, phi_l) * ndf_masking(terms.masking, nv, phi_v)
     else:
         g = vgroove_shadowing(nh, nv, nl, hv)
     f = schlick_fresnel(f0, hv) if terms.fresnel else np.ones(np.shape(nl) + (3,))
@@ -119,11 +149,12 @@ def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li:
 
 
 def specular_factor(n: np.ndarray, l: np.ndarray, v: np.ndarray, li: np.ndarray, f0: np.ndarray,
-                    terms: Terms) -> np.ndarray:
+                    terms: Terms, t: np.ndarray | None = None, b: np.ndarray | None = None) -> np.ndarray:
     """Everything of the specular term but ks and p(h): S·(n·l), or Li·(n·l) with S dropped.
 
     This is what the vertex tier computes per vertex and interpolates; it is 0 wherever the
-    specular term is undefined.
+    specular term is undefined. The tangent frame (t, b) is read only by a G1 table by azimuth,
+    which needs it.
     """
     h, defined = half_vector(l, v)
     nl, nv, nh, hv = dot(n, l), dot(n, v), dot(n, h), dot(h, v)
@@ -131,7 +162,12 @@ def specular_factor(n: np.ndarray, l: np.ndarray, v: np.ndarray, li: np.ndarray,
     if terms.drop_s:
         factor = li * np.maximum(nl, 0.0)[..., None]
     else:
-        factor = s_factor(nl, nv, nh, hv, li, f0, terms) * np.maximum(nl, 0.0)[..., None]
+        azimuths = None
+        if terms.shadowing and masking_by_azimuth(terms.masking):
+            if t is None or b is None:
+                raise ValueError("a G1 table by azimuth needs the tangent frame (t, b)")
+            azimuths = (masking_azimuth(l, t, b), masking_azimuth(v, t, b))
+        factor = s_factor(nl, nv, nh, hv, li, f0, terms, azimuths) * np.maximum(nl, 0.0)[..., None]
     return np.where(valid[..., None], factor, 0.0)
 
 
@@ -164,7 +200,7 @@ def radiance(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray,
     out = np.broadcast_to(np.asarray(ka, dtype=np.float64), n.shape).copy()
     for l, li in lights:
         out += diffuse(n, l, li, kd)
-        factor = specular_factor(n, l, v, li, f0, terms)
+        factor = specular_factor(n, l, v, li, f0, terms, t, b)
         lit = np.any(factor > 0, axis=-1)
         if not np.any(lit):
             continue

@@ -539,7 +539,7 @@ def create_app(config: ServerConfig) -> FastAPI:
               openapi_extra={"requestBody": {"required": True,
                                              "content": {"application/json": {"schema": FIT_REQUEST_SCHEMA}}}})
     async def post_masking(request: Request) -> JSONResponse:
-        """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90°."""
+        """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth for an anisotropic NDF)."""
         obj = parse_json(await request.body(), limits)
         require_object(obj, "", {"material"}, required={"material"})
         requests.check_material_size(obj["material"], limits, "material.")

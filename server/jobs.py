@@ -176,12 +176,19 @@ def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixel
 
 
 def masking(material: dict, max_pixels: int) -> dict:
-    """The G1 table of a material's NDF (`Material.masking_table`): ``{"angles_deg", "g1"}``."""
+    """The G1 table of a material's NDF (`Material.masking_table`): ``{"angles_deg", "g1"}``; for an
+    anisotropic NDF also ``"azimuths_deg"`` and ``"g1_by_azimuth"`` (rows by angle), ``g1`` then their mean."""
     from ndfshade_core.material import parse_material
-    from ndfshade_core.shading import MASKING_ANGLES_DEG
+    from ndfshade_core.shading import MASKING_ANGLES_DEG, masking_by_azimuth
 
     parsed = nested("material", parse_material, material, None, max_pixels)
-    return {"angles_deg": [float(a) for a in MASKING_ANGLES_DEG], "g1": list(parsed.masking_table())}
+    table = parsed.masking_table()
+    answer = {"angles_deg": [float(a) for a in MASKING_ANGLES_DEG]}
+    if not masking_by_azimuth(table):
+        return answer | {"g1": list(table)}
+    count = len(table[0])
+    return answer | {"g1": [sum(row) / count for row in table], "azimuths_deg": [360.0 * j / count for j in range(count)],
+                     "g1_by_azimuth": [list(row) for row in table]}
 def _environment(spec: Any, environment_file: dict | None) -> Any:
     """The scene's environment decoded under the server's pixel limit (an upload from its stored bytes)."""
     from ndfshade_core.environment.lighting import resolve_environment

@@ -87,7 +87,8 @@ def specular_albedo(ndf: np.ndarray, v: np.ndarray, ks: np.ndarray, f0: np.ndarr
     l = 2.0 * hv[:, None] * h - v
     n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)
     vs = np.broadcast_to(v, h.shape)
-    factor = shading.specular_factor(n, l, vs, np.ones(3), np.asarray(f0, dtype=np.float64), terms)
+    t, b = np.broadcast_to([1.0, 0.0, 0.0], h.shape), np.broadcast_to([0.0, 1.0, 0.0], h.shape)
+    factor = shading.specular_factor(n, l, vs, np.ones(3), np.asarray(f0, dtype=np.float64), terms, t, b)
     # dl = 4 (h·v) dh, dh = dx dy / (n·h): the rim (n·h → 0) carries p·(h·v)/(n·h), kept finite
     # by the same floor the model uses
     jacobian = 4.0 * np.maximum(hv, 0.0) / np.maximum(nh, shading.EPSILON)

@@ -5,7 +5,8 @@ in microfacet-based BRDFs", through the projected-area identity): the macrosurfa
 area towards k over the microsurface's. Integrated on the NDF's disk
 (dω = dx dy/(n·h)) with the grid of `albedo.disk_grid` (`albedo.half_vectors`). `g1_table` is what
 the renderers use for `"shadowing": "ndf"` (shading.ndf_masking): G1 of the NDF's luminance by
-polar angle, the mean over azimuths.
+polar angle, the mean over azimuths, for an isotropic NDF; `g1_table_by_azimuth`, by polar angle and
+azimuth in the tangent frame, for an anisotropic one.
 """
 
 from __future__ import annotations
@@ -44,7 +45,20 @@ TABLE_BINS = (256, 128)  # (u, z) bins of `g1_table`'s moments
 
 def g1_table(ndf: np.ndarray, azimuths: int = TABLE_AZIMUTHS) -> np.ndarray:
     """G1 of the NDF's Rec. 709 luminance at θ = `shading.MASKING_ANGLES_DEG`, averaged over
-    `azimuths` azimuths; (N,), 1 at θ = 0 for a normalized NDF, 0 at 90°.
+    `azimuths` azimuths; (N,), 1 at θ = 0 for a normalized NDF, 0 at 90°. The table of an
+    isotropic NDF (`g1_table_by_azimuth` holds the anisotropic one's)."""
+    return np.mean(_g1_by_azimuth(ndf, 360.0 * np.arange(azimuths) / azimuths), axis=0)
+
+
+def g1_table_by_azimuth(ndf: np.ndarray, azimuths: int = shading.MASKING_AZIMUTHS) -> np.ndarray:
+    """G1 of the NDF's luminance at θ = `shading.MASKING_ANGLES_DEG` (rows) and azimuth
+    φ = 360° j / `azimuths` from t towards b (columns); (91, azimuths). The table of an anisotropic
+    NDF, read by `shading.ndf_masking` (bilinear in θ and φ, φ wrapping)."""
+    return _g1_by_azimuth(ndf, 360.0 * np.arange(azimuths) / azimuths).T
+
+
+def _g1_by_azimuth(ndf: np.ndarray, azimuths_deg: np.ndarray) -> np.ndarray:
+    """G1 of the NDF's luminance at each azimuth (rows) and θ = `shading.MASKING_ANGLES_DEG` (columns).
 
     For azimuth φ, k·h = sin θ u + cos θ z with u = h·(cos φ, sin φ, 0): the samples are binned
     in (u, z) with their weight and weighted means, so each angle costs one pass over the bins
@@ -52,21 +66,38 @@ def g1_table(ndf: np.ndarray, azimuths: int = TABLE_AZIMUTHS) -> np.ndarray:
     """
     h, p, cell = half_vectors(ndf)
     w = p @ np.array([0.2126, 0.7152, 0.0722]) * cell / np.maximum(h[:, 2], shading.EPSILON)
+    keep = w > 0
+    h, w = h[keep], w[keep]
     theta = np.radians(shading.MASKING_ANGLES_DEG)
+    cosine = np.maximum(np.cos(theta), 0.0)
+    trig = np.stack([np.sin(theta), np.cos(theta)], axis=-1)
+    z_bin = np.minimum((h[:, 2] * TABLE_BINS[1]).astype(int), TABLE_BINS[1] - 1)
+    wz = w * h[:, 2]
+    size = TABLE_BINS[0] * TABLE_BINS[1]
     rows = []
-    for phi in np.radians(360.0 * np.arange(azimuths) / azimuths):
+    for phi in np.radians(azimuths_deg):
         u = h[:, 0] * np.cos(phi) + h[:, 1] * np.sin(phi)
-        moments = [np.histogram2d(u, h[:, 2], bins=TABLE_BINS, range=((-1, 1), (0, 1)), weights=w * m)[0].ravel()
-                   for m in (1.0, u, h[:, 2])]
+        u_bin = np.clip(((u + 1.0) * (TABLE_BINS[0] / 2)).astype(int), 0, TABLE_BINS[0] - 1)
+        bins = u_bin * TABLE_BINS[1] + z_bin
+        moments = [np.bincount(bins, weights=m, minlength=size) for m in (w, w * u, wz)]
         mass, keep = moments[0], moments[0] > 0
-        mean_u, mean_z = moments[1][keep] / mass[keep], moments[2][keep] / mass[keep]
-        projected = np.maximum(np.outer(np.sin(theta), mean_u) + np.outer(np.cos(theta), mean_z), 0.0) @ mass[keep]
-        cosine = np.maximum(np.cos(theta), 0.0)
+        means = np.stack([moments[1][keep], moments[2][keep]]) / mass[keep]
+        k_dot_h = trig @ means
+        projected = np.maximum(k_dot_h, 0.0, out=k_dot_h) @ mass[keep]
         rows.append(np.divide(cosine, projected, out=np.ones_like(projected), where=projected > 0))
-    return np.mean(rows, axis=0)
+    return np.array(rows)
 
 
-def smith_beckmann_g1(theta_deg: np.ndarray, alpha: float) -> np.ndarray:
+def smith_beckmann_g1_anisotropic(theta_deg: np.ndarray, phi_deg: np.ndarray, alpha_x: float, alpha_y: float,
+                                  rotation_deg: float = 0.0) -> np.ndarray:
+    """The closed-form Smith G1 of an anisotropic Beckmann NDF (αx along t turned by `rotation_deg`):
+    the isotropic form with α = √(cos²φ' αx² + sin²φ' αy²), φ' = φ − rotation (Heitz 2014, eq. 80)."""
+    turned = np.radians(np.asarray(phi_deg, dtype=np.float64) - rotation_deg)
+    alpha = np.sqrt((np.cos(turned) * alpha_x) ** 2 + (np.sin(turned) * alpha_y) ** 2)
+    return smith_beckmann_g1(theta_deg, alpha)
+
+
+def smith_beckmann_g1(theta_deg: np.ndarray, alpha: float | np.ndarray) -> np.ndarray:
     """The closed-form Smith G1 of an isotropic Beckmann NDF, 1/(1 + Λ) with
     Λ = (erf(a) − 1)/2 + exp(−a²)/(2a√π), a = 1/(α tan θ) (Walter et al. 2007; Heitz 2014)."""
     from scipy.special import erf

@@ -129,7 +129,7 @@ def _contributions(frame: tuple[np.ndarray, ...], index: np.ndarray, local: np.n
     l = 2.0 * hv[..., None] * h - v
     e = environment.intensity * sample_equirect(smooth, environment.to_environment_frame(l))
     jacobian = 4.0 * np.maximum(hv, 0.0) / np.maximum(local[..., 2], EPSILON)
-    return specular_factor(n, l, v, e, f0, terms) * mass * jacobian[..., None], dot(n, l), l
+    return specular_factor(n, l, v, e, f0, terms, t, b) * mass * jacobian[..., None], dot(n, l), l
 
 
 def _rough_texels(smooth: np.ndarray, block_width: float) -> np.ndarray:

@@ -32,7 +32,8 @@ from ..environment.prefilter import blurred_background_lod
 from ..environment.sampling import ndf_samples
 from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_samples
 from .gl_programs import FrameUniforms, NDFProgramCache
-from .gl_resources import build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse, upload_ndf
+from .gl_resources import (build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse,
+                           upload_masking_table, upload_ndf)
 from .gl_target import FloatTargetRenderer
 
 MESH_CACHE_SIZE = 4
@@ -115,6 +116,7 @@ class GLRenderer:
         self.diffuse_textures: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
         self.environments: LRU = LRU(ENVIRONMENT_CACHE_SIZE, lambda textures: textures.delete())
         self.env_samples: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self.masking_tables: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
         self._background: BackgroundPass | None = None
         self._digests: dict[int, tuple[MeshData, str]] = {}
 
@@ -198,6 +200,12 @@ class GLRenderer:
         if variant.diffuse_texture:
             diffuse = self.diffuse_textures.get_or_make(
                 material.diffuse_texture, lambda: upload_diffuse(material.diffuse_texture_linear()))
+        masking, masking_texture = None, None
+        if variant.masking_by_azimuth:
+            ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
+            masking_texture = self.masking_tables.get_or_make(ndf_key, lambda: upload_masking_table(material.masking_table()))
+        elif variant.ndf_masking:
+            masking = material.masking_table()
         axis = np.asarray(material.tangent_axis, dtype=np.float64)
         return FrameUniforms(
             view_projection=view_projection, eye=np.asarray(camera.eye, dtype=np.float64),
@@ -205,7 +213,7 @@ class GLRenderer:
             ka=np.asarray(material.ka), kd=np.asarray(material.kd), ks=np.asarray(material.ks),
             f0=np.asarray(material.f0), tangent_axis=axis / np.linalg.norm(axis),
             ndf_texture=ndf_texture, ndf_peak=peak, diffuse_texture=diffuse,
-            masking=material.masking_table() if variant.ndf_masking else None)
+            masking=masking, masking_texture=masking_texture)
 
 
     def _mesh_key(self, mesh: MeshData) -> str:

@@ -25,6 +25,7 @@ from .gl_program import link_program, uniform_location
 
 NDF_TEXTURE_UNIT = 8       # above pyrender's material textures (units 0, 1, …)
 DIFFUSE_TEXTURE_UNIT = 9
+MASKING_TEXTURE_UNIT = 15  # above the display (10) and environment (11–14) units
 PYRENDER_LOCATIONS = {"normal": "NORMAL_LOC", "tangent": "TANGENT_LOC", "uv": "TEXCOORD_0_LOC"}
 
 
@@ -45,6 +46,7 @@ class FrameUniforms:
     ndf_peak: float
     diffuse_texture: int | None = None
     masking: tuple[float, ...] | None = None   # G1 table of "shadowing": "ndf" (shading.MASKING_ANGLES_DEG)
+    masking_texture: int | None = None         # with MASKING_BY_AZIMUTH: that table by azimuth (R32F)
     environment: EnvironmentTextures | None = None   # with ENV: the map, its mips and irradiance
     env_rotation_deg: float = 0.0
     env_intensity: float = 0.0
@@ -72,7 +74,8 @@ class NDFProgram:
         names += ["u_ka"] * variant.ambient + ["u_kd"] * variant.diffuse
         names += ["u_eye", "u_ks", "u_ndf", "u_ndf_peak"] * variant.specular
         names += ["u_f0"] * self.variant.fresnel + ["u_tangent_axis"] * self.variant.anisotropic
-        names += ["u_diffuse_texture"] * self.variant.diffuse_texture + ["u_g1"] * self.variant.ndf_masking
+        names += ["u_diffuse_texture"] * self.variant.diffuse_texture + ["u_g1"] * (variant.ndf_masking and not variant.masking_by_azimuth)
+        names += ["u_g1_table"] * variant.masking_by_azimuth
         names += ["u_env_rotation", "u_env_intensity", "u_env_sparse", "u_env_sparse_count"] * variant.environment
         names += ["u_env_irradiance"] * (variant.environment and variant.diffuse)
         names += ["u_env", "u_env_samples", "u_env_texel_solid_angle", "u_env_max_lod"] * (variant.env_samples > 0)
@@ -114,7 +117,9 @@ class NDFProgram:
             _bind_texture(u["u_ndf"], NDF_TEXTURE_UNIT, frame.ndf_texture)
         if self.variant.diffuse_texture:
             _bind_texture(u["u_diffuse_texture"], DIFFUSE_TEXTURE_UNIT, frame.diffuse_texture)
-        if self.variant.ndf_masking:
+        if self.variant.masking_by_azimuth:
+            _bind_texture(u["u_g1_table"], MASKING_TEXTURE_UNIT, frame.masking_texture)
+        elif self.variant.ndf_masking:
             GL.glUniform1fv(u["u_g1"], len(frame.masking), _f32(frame.masking))
         if self.variant.environment:
             environment = frame.environment

@@ -50,6 +50,22 @@ def upload_diffuse(linear_rgb: np.ndarray) -> int:
     return upload_texture(linear_rgb, GL.GL_REPEAT)
 
 
+def upload_masking_table(table: tuple[tuple[float, ...], ...]) -> int:
+    """The G1 table by azimuth (`shading.ndf_masking`) as an R32F texture: row i θ = i°, column j
+    φ = 360° j / width; NEAREST, since the shader interpolates from `texelFetch`es itself."""
+    texels = np.ascontiguousarray(table, dtype=np.float32)
+    texture = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, texels.shape[1], texels.shape[0], 0, GL.GL_RED, GL.GL_FLOAT, texels)
+    for parameter, value in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
+                             (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
+                             (GL.GL_TEXTURE_BASE_LEVEL, 0), (GL.GL_TEXTURE_MAX_LEVEL, 0)):
+        GL.glTexParameteri(GL.GL_TEXTURE_2D, parameter, value)
+    GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
+    return texture
+
+
 def delete_texture(texture: int) -> None:
     """Free a texture made here."""
     GL.glDeleteTextures([texture])

@@ -97,6 +97,11 @@ export function installTestHook(editor) {
     /** The NDF masking's state: the masking shown ("ndf" | "vgroove"), whether its table is current, A/B flipped. */
     masking: () => ({ shown: editor.masking.shown(), ready: editor.masking.current() !== null, flipped: editor.masking.flipped,
       error: editor.masking.error }),
+    /** [rows, columns] of the G1 table the view holds ([91, 1] by θ alone), or null. */
+    maskingTableShape: () => {
+      const table = editor.masking.current();
+      return table === null ? null : [table.length, Array.isArray(table[0]) ? table[0].length : 1];
+    },
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
     /** Median ms of a whole editor frame (the tier drawn straight to the canvas), each waited for. */

@@ -57,7 +57,7 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
         colour += diffuseTerm(n, l, li, kd);
 #endif
 #ifndef NO_SPECULAR
-        vec3 factor = specularFactor(n, l, v, li, MATERIAL_F0);
+        vec3 factor = specularFactor(n, t, b, l, v, li, MATERIAL_F0);
         if (any(greaterThan(factor, vec3(0.0)))) {
 #ifdef ANISOTROPIC
             vec2 xy = ndfCoords(halfVector(l, v).xyz, t, b);
@@ -80,7 +80,7 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
         vec3 h = s.x * t + s.y * b + nh * n;
         float hv = dot(h, v);
         vec3 l = 2.0 * hv * h - v;
-        vec3 factor = specularFactor(n, l, v, vec3(1.0), MATERIAL_F0);  // S (n.l), or n.l in TIER_NDF
+        vec3 factor = specularFactor(n, t, b, l, v, vec3(1.0), MATERIAL_F0);  // S (n.l), or n.l in TIER_NDF
         if (!any(greaterThan(factor, vec3(0.0)))) {
             continue;  // also where h.v <= 0, so the density below is positive
         }

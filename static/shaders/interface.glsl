@@ -28,7 +28,9 @@ uniform vec3 u_f0;
 uniform sampler2D u_ndf;                    // p / peak, linear RGB, bilinear, clamp to edge
 uniform float u_ndf_peak;                   // the NDF's largest texel value
 #endif
-#ifdef SHADOWING_NDF
+#ifdef MASKING_BY_AZIMUTH
+uniform highp sampler2D u_g1_table;         // R32F, G1 of the NDF at azimuth 360 j / width degrees (column j), theta = i degrees (row i); texelFetch
+#elif defined(SHADOWING_NDF)
 uniform float u_g1[91];                     // G1 of the NDF at theta = 0..90 degrees (shading.MASKING_ANGLES_DEG)
 #endif
 #ifdef ANISOTROPIC

@@ -39,7 +39,38 @@ bool specularDefined(vec4 h, float nl, float nv, float nh) {
     return h.w > 0.0 && nl > 0.0 && nv > 0.0 && nh > 0.0;
 }
 
-#ifdef SHADOWING_NDF
+#ifdef MASKING_BY_AZIMUTH
+// shading.masking_azimuth: the azimuth of k in the tangent frame, atan2(k.b, k.t) in degrees in
+// [0, 360); 0 along n (where atan is undefined and every column of the table is the same).
+float maskingAzimuth(vec3 k, vec3 t, vec3 b) {
+    float x = dot(k, t);
+    float y = dot(k, b);
+    if (x == 0.0 && y == 0.0) {
+        return 0.0;
+    }
+    float phi = degrees(atan(y, x));
+    return phi < 0.0 ? phi + 360.0 : phi;
+}
+
+// shading.ndf_masking for a table by azimuth (an anisotropic NDF): G1 at the polar angle acos(c)
+// and azimuth phi, bilinear between whole degrees of theta (rows) and the columns (360 / width
+// degrees apart, the last wrapping to the first), by texelFetch so the rule is exact.
+float ndfMaskingByAzimuth(float c, float phi) {
+    float theta = degrees(acos(clamp(c, 0.0, 1.0)));
+    int index = min(int(floor(theta)), 89);
+    int count = textureSize(u_g1_table, 0).x;
+    float step = phi * (float(count) / 360.0);
+    float column = floor(step);
+    int left = int(column) % count;
+    int right = (int(column) + 1) % count;
+    float fraction = step - column;
+    float g0 = texelFetch(u_g1_table, ivec2(left, index), 0).r;
+    float g1 = texelFetch(u_g1_table, ivec2(left, index + 1), 0).r;
+    g0 += fraction * (texelFetch(u_g1_table, ivec2(right, index), 0).r - g0);
+    g1 += fraction * (texelFetch(u_g1_table, ivec2(right, index + 1), 0).r - g1);
+    return g0 + (theta - float(index)) * (g1 - g0);
+}
+#elif defined(SHADOWING_NDF)
 // shading.ndf_masking: G1 at the polar angle acos(c), linear in theta between whole degrees of
 // the material's table (masking derived from the painted NDF, "shadowing": "ndf").
 float ndfMasking(float c) {
@@ -77,9 +108,11 @@ const float SPECULAR_CONSTANT = PI;
 
 // shading.s_factor, seed eq. 5: S = Li G F / (c (n.l)(n.v)), both cosines floored at
 // EPSILON; G = 1 without SHADOWING, F = 1 without FRESNEL; clamped to [0, 1] with CLAMP_S
-// (fixed-function hardware, seed 4.2 and 5.1).
-vec3 sFactor(float nl, float nv, float nh, float hv, vec3 li, vec3 f0) {
-#if defined(SHADOWING_NDF)
+// (fixed-function hardware, seed 4.2 and 5.1). azimuths (of l, v) are read with MASKING_BY_AZIMUTH only.
+vec3 sFactor(float nl, float nv, float nh, float hv, vec2 azimuths, vec3 li, vec3 f0) {
+#if defined(MASKING_BY_AZIMUTH)
+    float g = ndfMaskingByAzimuth(nl, azimuths.x) * ndfMaskingByAzimuth(nv, azimuths.y);
+#elif defined(SHADOWING_NDF)
     float g = ndfMasking(nl) * ndfMasking(nv);
 #elif defined(SHADOWING)
     float g = vgrooveShadowing(nh, nv, nl, hv);
@@ -99,8 +132,9 @@ vec3 sFactor(float nl, float nv, float nh, float hv, vec3 li, vec3 f0) {
 
 // shading.specular_factor: everything of seed eq. 4's specular term but ks and p(h):
 // S (n.l), or Li (n.l) with S dropped (TIER_NDF, seed 4.2); 0 where the term is undefined.
-// This is what TIER_VERTEX computes per vertex and interpolates.
-vec3 specularFactor(vec3 n, vec3 l, vec3 v, vec3 li, vec3 f0) {
+// This is what TIER_VERTEX computes per vertex and interpolates. The tangent frame (t, b) is
+// read only by MASKING_BY_AZIMUTH (callers without one pass zeros).
+vec3 specularFactor(vec3 n, vec3 t, vec3 b, vec3 l, vec3 v, vec3 li, vec3 f0) {
     vec4 h = halfVector(l, v);
     float nl = dot(n, l);
     float nv = dot(n, v);
@@ -111,7 +145,12 @@ vec3 specularFactor(vec3 n, vec3 l, vec3 v, vec3 li, vec3 f0) {
 #ifdef TIER_NDF
     return li * nl;
 #else
-    return sFactor(nl, nv, nh, dot(h.xyz, v), li, f0) * nl;
+#ifdef MASKING_BY_AZIMUTH
+    vec2 azimuths = vec2(maskingAzimuth(l, t, b), maskingAzimuth(v, t, b));
+#else
+    vec2 azimuths = vec2(0.0);
+#endif
+    return sFactor(nl, nv, nh, dot(h.xyz, v), azimuths, li, f0) * nl;
 #endif
 }
 

@@ -66,7 +66,11 @@ void main() {
         // The interpolated factor, masked where this pixel has no specular term.
         vec3 factor = specularDefined(h, dot(n, l), dot(n, v), nh) ? v_specular[i] : vec3(0.0);
 #else
-        vec3 factor = specularFactor(n, l, v, li, MATERIAL_F0);
+#ifdef ANISOTROPIC
+        vec3 factor = specularFactor(n, t, b, l, v, li, MATERIAL_F0);
+#else
+        vec3 factor = specularFactor(n, vec3(0.0), vec3(0.0), l, v, li, MATERIAL_F0);  // no tangent frame
+#endif
 #endif
 #ifdef ANISOTROPIC
         vec2 xy = ndfCoords(h.xyz, t, b);

@@ -64,17 +64,19 @@ void main() {
 #if defined(TIER_VERTEX) && !defined(NO_SPECULAR)
     vec3 n = safeNormalize(worldNormal);
     vec3 v = safeNormalize(u_eye - world);
-#ifdef NDF_COORDS_PER_VERTEX
+#if defined(NDF_COORDS_PER_VERTEX) || defined(MASKING_BY_AZIMUTH)
 #ifdef TANGENT_FROM_UV
     vec3 t = axisTangent(n, tangentOrAxis(n, worldTangent, u_tangent_axis));
 #else
     vec3 t = axisTangent(n, u_tangent_axis);
 #endif
     vec3 b = cross(n, t);
+#else
+    vec3 t = vec3(0.0), b = vec3(0.0);  // no tangent frame: nothing here reads one
 #endif
     for (int i = 0; i < NUM_LIGHTS; ++i) {
         vec3 l = lightDirection(u_light_vector[i], world);
-        v_specular[i] = specularFactor(n, l, v, u_light_radiance[i], MATERIAL_F0);
+        v_specular[i] = specularFactor(n, t, b, l, v, u_light_radiance[i], MATERIAL_F0);
 #ifdef NDF_COORDS_PER_VERTEX
         v_ndf_coords[i] = ndfCoords(halfVector(l, v).xyz, t, b);  // the seed's (h.t, h.b)
 #endif

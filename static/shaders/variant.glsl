@@ -31,6 +31,9 @@
 #if defined(NO_SPECULAR) && (defined(SHADOWING) || defined(SHADOWING_NDF) || defined(FRESNEL) || defined(CLAMP_S) || defined(VERTEX_NDF_COORDS) || defined(ANISOTROPIC))
 #error NO_SPECULAR evaluates no S or p(h), so SHADOWING FRESNEL CLAMP_S VERTEX_NDF_COORDS ANISOTROPIC do not apply
 #endif
+#if defined(MASKING_BY_AZIMUTH) && (!defined(SHADOWING_NDF) || !defined(ANISOTROPIC))
+#error MASKING_BY_AZIMUTH is the G1 table of SHADOWING_NDF by azimuth in the tangent frame: it needs both
+#endif
 #if defined(NO_DIFFUSE) && defined(DIFFUSE_TEXTURE)
 #error NO_DIFFUSE reads no diffuse texture
 #endif

@@ -14,7 +14,8 @@ from .test_parity import server_render
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80
-AGREEMENT_DB = 55.0   # where both cover a pixel: measured 67.4 dB; a wrong table (√G1) gives 39.8
+AGREEMENT_DB = 55.0   # where both cover a pixel: measured 67.7 dB with the default (anisotropic) lobe's table by azimuth;
+# a wrong table (√G1) gave 39.8, the table by θ only 41.7
 GRAZING = [{"type": "directional", "vector": [1, 0.15, 0.2], "color": [1, 1, 1], "intensity": 3},
            {"type": "directional", "vector": [-0.4, 0.6, 1], "color": [1, 1, 1], "intensity": 1}]
 
@@ -42,6 +43,9 @@ def test_ndf_masking_matches_the_server_and_the_ab_view_shows_the_v_groove(edito
     state = editor.state()
     assert state["params"]["shadowing"] == "ndf" and masking(editor) == {"shown": "ndf", "ready": True, "flipped": False, "error": None}
     assert state["variant"]["ndfMasking"] is True
+    # the default GGX lobe is anisotropic: its G1 table is by azimuth, drawn from the R32F texture
+    assert state["variant"]["maskingByAzimuth"] is True
+    assert editor.call("() => window.ndfshade.maskingTableShape()") == [91, 36]
     material = editor.call("() => window.ndfshade.materialJson()")
     assert material["shadowing"] == "ndf"
     scene = editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT])

@@ -1,6 +1,6 @@
 """`"shadowing": "ndf"`: G = G1(l) G1(v) from the painted NDF's own G1 table, in the float64
-reference (shading.py) and the GL tiers (model.glsl, the table as a uniform array); the default
-V-groove images and content ids unchanged."""
+reference (shading.py) and the GL tiers (model.glsl, the table as a uniform array, or for an
+anisotropic NDF by azimuth as an R32F texture); the default V-groove images and content ids unchanged."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from ndfshade_core import shading
+from ndfshade_core.analysis.fit import Fit, fitted_bitmap
 from ndfshade_core.analysis.masking import g1_table, smith_beckmann_g1
 from ndfshade_core.colour import display_values
 from ndfshade_core.imageio import encode_png16
@@ -25,6 +27,7 @@ from .scenes import common_coverage, sphere_scene
 
 pytestmark = pytest.mark.gl
 
+AZIMUTH_AGREEMENT_DB = 55.0
 GRAZING = (Light(vector=(1.0, 0.1, 0.15), intensity=3.0), Light(vector=(-0.3, 0.5, 1.0), intensity=1.0))
 
 
@@ -80,3 +83,36 @@ def test_the_default_vgroove_image_is_unchanged():
         explicit = render(scene, replace(plain, masking="vgroove"), RenderOptions(tier=tier))
         np.testing.assert_array_equal(render(scene, plain, RenderOptions(tier=tier)), explicit)
     assert "SHADOWING_NDF" not in variant_for(scene, plain, RenderOptions()).define_block()
+
+
+class ThetaOnlyMasking(RenderOptions):
+    """The renders' options with the anisotropic NDF's G1 table replaced by the isotropic one
+    (by θ only, the mean over azimuths, `g1_table`): what G was before the table by azimuth."""
+
+    def terms(self, material: Material):
+        return replace(super().terms(material), masking=tuple(g1_table(material.normalized_ndf().data)))
+
+
+def anisotropic_masked() -> Material:
+    """A rough rotated anisotropic Beckmann lobe (αx 0.7, αy 0.15, axes at 30° from t) with NDF masking."""
+    bitmap = fitted_bitmap(Fit("beckmann", 0.7, 0.15, 30.0, 0.0), 96, 96)
+    return Material(ndf_image=encode_png16(bitmap), kd=(0.05, 0.05, 0.05), f0=(0.9, 0.6, 0.3), masking="ndf")
+
+
+@pytest.mark.parametrize("tier", ["pixel", "vertex"])
+def test_gl_tiers_follow_the_reference_with_masking_by_azimuth(tier):
+    scene = sphere_scene(64, subdivisions=5, lights=GRAZING)
+    masked = anisotropic_masked()
+    assert shading.masking_by_azimuth(masked.masking_table())
+    block = variant_for(scene, masked, RenderOptions(tier=tier)).define_block()
+    assert "#define SHADOWING_NDF 1\n#define MASKING_BY_AZIMUTH 1\n" in block
+    reference = render(scene, masked, RenderOptions(tier="reference"))
+    image = render(scene, masked, RenderOptions(tier=tier))
+    both = common_coverage(image, reference)
+    agreement = psnr(display_values(image[both][..., :3]), display_values(reference[both][..., :3]))
+    theta_only = render(scene, masked, ThetaOnlyMasking(tier="reference"))
+    difference = psnr(display_values(theta_only[both][..., :3]), display_values(reference[both][..., :3]))
+    print(f"\n{tier} vs reference, G1 table by azimuth: {agreement:.1f} dB; the table by θ only vs by azimuth "
+          f"(reference): {difference:.1f} dB")
+    assert agreement >= AZIMUTH_AGREEMENT_DB
+    assert difference < AZIMUTH_AGREEMENT_DB - 10.0, "dropping the azimuth must fail the bound"

@@ -52,7 +52,7 @@ def render_vertex_tier(scene: Scene, material: Material, options: RenderOptions,
         li = light.radiance
         l, vertex_l = light.directions(position), light.directions(mesh.vertices)
         colour += diffuse(n, l, li, np.asarray(material.kd))
-        factor = gbuffer.interpolate(faces, specular_factor(vertex_n, vertex_l, vertex_v, li, f0, terms))
+        factor = gbuffer.interpolate(faces, specular_factor(vertex_n, vertex_l, vertex_v, li, f0, terms, vertex_t, vertex_b))
         if options.vertex_ndf_coords:
             h_vertex, _ = half_vector(vertex_l, vertex_v)
             x, y = local_half_vector_xy(h_vertex, vertex_t, vertex_b)

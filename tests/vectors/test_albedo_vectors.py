@@ -41,6 +41,10 @@ CASES = [
     ("star, microfacet", presets.star(24), {"specular_convention": "microfacet", "f0": [0.9, 0.9, 0.9]}),
     ("single texel", _single_texel(32), {"fresnel": False}),
     ("beckmann, masking from the NDF", presets.beckmann(24, 0.35), {"kd": [0.0, 0.0, 0.0], "masking": "ndf"}),
+    # the isotropy rule (ndf.symmetry.is_isotropic) passes this one: its G1 table is by θ alone
+    ("isotropic beckmann, masking from the NDF by θ", presets.beckmann(24, 0.5), {"kd": [0.0, 0.0, 0.0], "masking": "ndf"}),
+    ("anisotropic ggx, masking from the NDF by azimuth", presets.ggx(24, 0.6, 0.12),
+     {"kd": [0.0, 0.0, 0.0], "masking": "ndf", "fresnel": False}),
 ]
 
 

@@ -15,14 +15,15 @@ export const SPECULAR_CONVENTIONS = { seed: Math.PI, microfacet: 4 };
 /**
  * ks S(l,v) (n·l) per channel into `out` (length 3), without p(h): 0 where the specular term
  * is undefined. `m`: { ks, f0, shadowing, fresnel, specularConvention, masking }, `masking` the
- * G1 table of `"shadowing": "ndf"` (θ = 0…90°) or null for the V-groove G.
+ * G1 table of `"shadowing": "ndf"` (θ = 0…90°; for an anisotropic NDF 91 rows by azimuth) or null
+ * for the V-groove G.
  */
 export function specularFactor(l, v, h, m, out) {
   const nl = l[2], nv = v[2], nh = h[2];
   if (!(nl > 0 && nv > 0 && nh > 0)) { out[0] = out[1] = out[2] = 0; return out; }
   const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
   const hvFloor = Math.max(hv, EPSILON);
-  const g = !m.shadowing ? 1 : m.masking ? ndfMasking(m.masking, nl) * ndfMasking(m.masking, nv)
+  const g = !m.shadowing ? 1 : m.masking ? ndfMasking(m.masking, nl, maskingAzimuth(l)) * ndfMasking(m.masking, nv, maskingAzimuth(v))
     : Math.min(1, Math.min(2 * nh * nv / hvFloor, 2 * nh * nl / hvFloor));
   const c = SPECULAR_CONVENTIONS[m.specularConvention ?? "seed"];
   const s = g / (c * Math.max(nl, EPSILON) * Math.max(nv, EPSILON)) * Math.max(nl, 0);
@@ -35,11 +36,28 @@ export function specularFactor(l, v, h, m, out) {
   return out;
 }
 
-/** shading.ndf_masking: G1 at the polar angle acos(c), linear in θ between the table's whole degrees. */
-export function ndfMasking(table, c) {
+/** shading.masking_azimuth in this frame: atan2(k·b, k·t) in degrees in [0, 360). */
+export function maskingAzimuth(k) {
+  return (((Math.atan2(k[1], k[0]) * 180) / Math.PI) % 360 + 360) % 360;
+}
+
+/**
+ * shading.ndf_masking: G1 at the polar angle acos(c), linear in θ between the table's whole degrees;
+ * for a table by azimuth (rows of columns 360°/width apart) also linear in φ, the last column wrapping to the first.
+ */
+export function ndfMasking(table, c, azimuthDeg = 0) {
   const theta = Math.acos(Math.min(Math.max(c, 0), 1)) * 180 / Math.PI;
   const index = Math.min(Math.floor(theta), table.length - 2);
-  return table[index] + (theta - index) * (table[index + 1] - table[index]);
+  let g0 = table[index], g1 = table[index + 1];
+  if (Array.isArray(g0)) {
+    const count = g0.length;
+    const step = azimuthDeg * (count / 360);
+    const column = Math.floor(step);
+    const left = column % count, right = (column + 1) % count, fraction = step - column;
+    g0 = table[index][left] + fraction * (table[index][right] - table[index][left]);
+    g1 = table[index + 1][left] + fraction * (table[index + 1][right] - table[index + 1][left]);
+  }
+  return g0 + (theta - index) * (g1 - g0);
 }
 
 /** h = normalize(l + v) into `out`; false where l = −v (shading.half_vector). */

@@ -106,8 +106,9 @@ export class Editor {
   /** The variant of the current switches with every term and light kept. */
   fullVariant(tier = this.tier()) {
     const diffuseTexture = Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey());
+    const masking = this.masking.current();
     return stateVariant({ tier, params: this.params, scene: this.scene, render: this.render, isotropic: this.isotropic,
-      diffuseTexture, ndfMasking: this.masking.current() !== null, environment: this.environmentShown(),
+      diffuseTexture, ndfMasking: masking !== null, maskingByAzimuth: Array.isArray(masking?.[0]), environment: this.environmentShown(),
       envSamples: this.render.envSamples === "auto" ? (this.autoTier.envSamples() ?? DEFAULT_ENV_SAMPLES)
         : (this.render.envSamples ?? DEFAULT_ENV_SAMPLES) });
   }

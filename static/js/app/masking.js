@@ -1,7 +1,8 @@
 /**
- * The editor's `"shadowing": "ndf"`: the painted NDF's G1 table (θ = 0…90°), which the server
- * computes (`POST /api/masking`, ndfshade_core/analysis/masking.py `g1_table`) and the GL
- * tiers read as the `u_g1` uniform array (static/shaders/model.glsl `ndfMasking`); asked for
+ * The editor's `"shadowing": "ndf"`: the painted NDF's G1 table (θ = 0…90°; for an anisotropic NDF
+ * 91 rows by azimuth), which the server computes (`POST /api/masking`, ndfshade_core/analysis/masking.py
+ * `g1_table`, `g1_table_by_azimuth`) and the GL tiers read as the `u_g1` uniform array or the
+ * `u_g1_table` texture (static/shaders/model.glsl `ndfMasking`, `ndfMaskingByAzimuth`); asked for
  * again once the NDF stops changing. While a table is missing or stale the view draws the
  * V-groove G and says so. `flipped` is the A/B view: the other masking, in the view only.
  */
@@ -13,7 +14,7 @@ const DELAY_MS = 400;
 export class NdfMasking {
   constructor(editor) {
     this.editor = editor;
-    this.table = null;       // { key, g1 } of the last answer
+    this.table = null;       // { key, g1 } of the last answer: g1 by θ, or rows by azimuth (anisotropic NDF)
     this.askedKey = null;
     this.timer = null;
     this.error = null;       // why the table of `failedKey` could not be had
@@ -30,7 +31,7 @@ export class NdfMasking {
     return this.flipped ? (own === "ndf" ? "vgroove" : "ndf") : own;
   }
 
-  /** The G1 values for the current NDF when the view shows NDF masking and they are ready, else null. */
+  /** The G1 table for the current NDF (by θ, or rows by azimuth) when the view shows NDF masking and it is ready, else null. */
   current() {
     if (!this.editor.params.shadowing || this.shown() !== "ndf") return null;
     const key = this.key();
@@ -60,7 +61,7 @@ export class NdfMasking {
     this.timer = setTimeout(async () => {
       try {
         const answer = await maskingTable(await this.editor.materialJson());
-        if (this.askedKey === key) Object.assign(this, { table: { key, g1: answer.g1 }, error: null, failedKey: null });
+        if (this.askedKey === key) Object.assign(this, { table: { key, g1: answer.g1_by_azimuth ?? answer.g1 }, error: null, failedKey: null });
       } catch (error) {
         if (this.askedKey === key) Object.assign(this, { error: error.message, failedKey: key });
       }

@@ -9,10 +9,12 @@ import { needsTangentFrame } from "../ndf/symmetry.js";
 
 /**
  * The variant of the material's switches and the scene's lights at `tier`, every term and light kept;
- * `ndfMasking` when the view holds the NDF's G1 table (shadowing "ndf", app/masking.js); `environment`
+ * `ndfMasking` when the view holds the NDF's G1 table (shadowing "ndf", app/masking.js), `maskingByAzimuth`
+ * when that table is by azimuth (an anisotropic NDF); `environment`
  * when it holds the scene environment's radiance, sampled `envSamples` times per pixel.
  */
-export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture, ndfMasking = false, environment = false,
+export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture, ndfMasking = false,
+  maskingByAzimuth = false, environment = false,
   envSamples = 0 }) {
   return makeVariant({
     tier,
@@ -26,6 +28,7 @@ export function stateVariant({ tier, params, scene, render, isotropic, diffuseTe
     vertexNdfCoords: render.vertexNdfCoords,
     specularMicrofacet: params.specularConvention === "microfacet",
     ndfMasking,
+    maskingByAzimuth,
     environment,
     envSamples,
   });

@@ -22,6 +22,22 @@ const ENV_UNIT = 2;
 const ENV_IRRADIANCE_UNIT = 3;
 const ENV_SPARSE_UNIT = 4;
 const ENV_SAMPLES_UNIT = 5;
+const MASKING_UNIT = 6;   // the G1 table by azimuth (ndfshade_core/render/gl_resources.py upload_masking_table)
+
+/** A G1 table by azimuth (91 rows) as an R32F texture, row i θ = i°, column j φ = 360° j / width; NEAREST (the shader interpolates). */
+function maskingTexture(gl, rows) {
+  const width = rows[0].length;
+  const texture = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_2D, texture);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.R32F, width, rows.length, 0, gl.RED, gl.FLOAT, new Float32Array(rows.flat()));
+  for (const [name, value] of [[gl.TEXTURE_MIN_FILTER, gl.NEAREST], [gl.TEXTURE_MAG_FILTER, gl.NEAREST],
+    [gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE], [gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE]]) gl.texParameteri(gl.TEXTURE_2D, name, value);
+  return texture;
+}
+
+/** G1 by θ alone: the table, or the mean of each row of a table by azimuth (what /api/masking calls g1). */
+const maskingByTheta = (table) => (Array.isArray(table[0]) ? table.map((row) => row.reduce((a, b) => a + b, 0) / row.length) : table);
 
 /** H·W·3 floats → RGBA Float32Array (alpha 1). */
 function rgba(data, count) {
@@ -132,6 +148,7 @@ export class Renderer {
     this.diffuseState = { width: 0, height: 0 };
     this.environment = null;
     this.envSamples = null;
+    this.masking = null;       // { rows, texture } of the last G1 table by azimuth
   }
 
   /**
@@ -161,6 +178,14 @@ export class Renderer {
     }
     const sparse = tableTexture(gl, SPARSE_MAX, 2, table);
     this.environment = { map, background, irradiance, sparse, sparseCount: split.count, width, height, maxLod: levels.length - 1 };
+  }
+
+  /** The texture of a G1 table by azimuth, made once per table. */
+  maskingTable(rows) {
+    if (this.masking?.rows === rows) return this.masking.texture;
+    if (this.masking) this.gl.deleteTexture(this.masking.texture);
+    this.masking = { rows, texture: maskingTexture(this.gl, rows) };
+    return this.masking.texture;
   }
 
   /** The NDF sample texture for `count` samples of the current NDF (ndfshade_core/environment/sampling.py). */
@@ -364,7 +389,13 @@ export class Renderer {
     gl.bindTexture(gl.TEXTURE_2D, this.ndfTexture);
     set("u_ndf", (u) => gl.uniform1i(u, NDF_UNIT));
     set("u_ndf_peak", (u) => gl.uniform1f(u, this.ndfState.peak));
-    if (variant.ndfMasking) set("u_g1", (u) => gl.uniform1fv(u, masking));
+    if (variant.maskingByAzimuth) {
+      gl.activeTexture(gl.TEXTURE0 + MASKING_UNIT);
+      gl.bindTexture(gl.TEXTURE_2D, this.maskingTable(masking));
+      set("u_g1_table", (u) => gl.uniform1i(u, MASKING_UNIT));
+    } else if (variant.ndfMasking) {
+      set("u_g1", (u) => gl.uniform1fv(u, maskingByTheta(masking)));
+    }
     if (display) set("u_display_gain", (u) => gl.uniform1f(u, gain));
     set("u_coords_light", (u) => gl.uniform1i(u, lightIndex));
     if (variant.diffuseTexture && this.diffuseTexture) {

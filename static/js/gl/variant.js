@@ -12,7 +12,8 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
 /**
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
  * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular, specularMicrofacet,
- * ndfMasking (G from the NDF's G1 table instead of the V-groove; with shadowing), environment, envSamples },
+ * ndfMasking (G from the NDF's G1 table instead of the V-groove; with shadowing), maskingByAzimuth (that
+ * table by polar angle and azimuth, for an anisotropic NDF; with the tangent frame), environment, envSamples },
  * with the switches that cannot apply dropped (the ndf tier has no S, so no G, F or clamp;
  * per-vertex NDF coordinates exist only in the vertex tier and imply the tangent frame, being
  * the seed's projected (h·t, h·b); UV tangents only with the tangent frame; without the
@@ -21,7 +22,7 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
   shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false, ambient = true, diffuse = true, specular = true,
-  specularMicrofacet = false, ndfMasking = false, environment = false, envSamples = 0 }) {
+  specularMicrofacet = false, ndfMasking = false, maskingByAzimuth = false, environment = false, envSamples = 0 }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
   if (!(Number.isInteger(envSamples) && envSamples >= 0 && envSamples <= 1024)) throw new Error(`0 to 1024 environment samples, got ${envSamples}`);
@@ -45,6 +46,7 @@ export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, ta
     specular: hasSpecular,
     specularMicrofacet: !dropS && Boolean(specularMicrofacet),
     ndfMasking: !dropS && Boolean(shadowing) && Boolean(ndfMasking),
+    maskingByAzimuth: !dropS && Boolean(shadowing) && Boolean(ndfMasking) && Boolean(maskingByAzimuth) && frame,
     environment: lit,
     envSamples: lit && hasSpecular ? envSamples : 0,
   };
@@ -97,6 +99,7 @@ export function variantDefines(variant) {
   const lights = `NUM_LIGHTS ${variant.lights}`;
   if (variant.shadowing && !variant.ndfMasking) defines.push("SHADOWING");
   if (variant.ndfMasking) defines.push("SHADOWING_NDF");
+  if (variant.maskingByAzimuth) defines.push("MASKING_BY_AZIMUTH");
   if (variant.fresnel) defines.push("FRESNEL");
   if (variant.clampS) defines.push("CLAMP_S");
   if (variant.vertexNdfCoords) defines.push("VERTEX_NDF_COORDS");
