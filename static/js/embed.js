@@ -2,6 +2,8 @@
  * The embed viewer (`/embed/{id}`, for iframes): a stored material lit on its mesh with the
  * editor's renderer and shaders, orbit and zoom through `ui/orbit.js`, no panels. The view of a
  * share link rides in the same `#view=` fragment; without one, the editor's default scene.
+ * `"shadowing": "ndf"` draws the NDF's own masking from the server's G1 table (POST /api/masking),
+ * the V-groove G only where that table cannot be had (`data-masking` on <html> says which).
  * Dispatches `ndfshade-embed-ready` (and sets `data-ready` on <html>) once a frame is drawn, and
  * counts frames in `data-frames`, for tests.
  */
@@ -12,7 +14,8 @@ import { Renderer } from "./gl/renderer.js";
 import { variantAttributes } from "./gl/variant.js";
 import { decodeViewFragment, defaultRender, defaultScene, framingView, viewCamera } from "./app/state.js";
 import { selectTerms, stateVariant } from "./app/view-variant.js";
-import { fetchBuiltinMesh, fetchMaterial, fetchMesh } from "./api.js";
+import { fetchBuiltinMesh, fetchMaterial, fetchMesh, maskingTable } from "./api.js";
+import { isByAzimuth, maskingTableOf } from "./gl/masking-table.js";
 import { decodeDiffuseImage, materialFromJson } from "./material.js";
 import { normalizeNdf } from "./ndf/normalize.js";
 import { rawTexels } from "./ndf/paint.js";
@@ -60,7 +63,7 @@ class EmbedViewer {
     const { variant, lights } = this.selection;
     this.renderer.drawToScreen(width, height, {
       variant, lights: lights.map((i) => this.scene.lights[i]), camera: viewCamera(this.view), material: this.params,
-      background: this.scene.background, toneMap: this.render.toneMap, cullBackFaces: false,
+      background: this.scene.background, toneMap: this.render.toneMap, cullBackFaces: false, masking: this.masking,
     }, this.scene.exposure);
     this.frames = (this.frames ?? 0) + 1;
     document.documentElement.dataset.frames = String(this.frames);
@@ -68,6 +71,16 @@ class EmbedViewer {
       document.documentElement.dataset.ready = "true";
       window.dispatchEvent(new CustomEvent("ndfshade-embed-ready"));
     }
+  }
+}
+
+/** The G1 table of `"shadowing": "ndf"` from the server, or null (then the V-groove G) where it cannot be had. */
+async function ndfMasking(json) {
+  try {
+    return maskingTableOf(await maskingTable(json));
+  } catch (error) {
+    console.warn(`NDF masking unavailable, drawing the V-groove G: ${error.message}`);
+    return null;
   }
 }
 
@@ -90,7 +103,10 @@ async function boot() {
   const isotropic = isIsotropic(normalized.data, ndf.width, ndf.height);
   // The embed asks no server for auto's decision (one render-pool job per view); it draws the most exact GL tier.
   const tier = render.tier === "auto" ? "pixel" : render.tier;
-  const full = stateVariant({ tier, params, scene, render, isotropic, diffuseTexture: Boolean(diffuseImage) });
+  const masking = params.shadowing === "ndf" ? await ndfMasking(json) : null;
+  document.documentElement.dataset.masking = masking ? "ndf" : params.shadowing ? "vgroove" : "none";
+  const full = stateVariant({ tier, params, scene, render, isotropic, diffuseTexture: Boolean(diffuseImage),
+    ndfMasking: masking !== null, maskingByAzimuth: isByAzimuth(masking) });
   const selection = selectTerms(full, params, scene);
   const wanted = variantAttributes(selection.variant).filter((a) => a !== "position");
   const extra = wanted.includes("tangent") ? { tangent_axis: params.tangentAxis.join(",") } : {};
@@ -100,7 +116,7 @@ async function boot() {
   canvas.width = Math.max(1, canvas.clientWidth);
   canvas.height = Math.max(1, canvas.clientHeight);
   const view = shared?.view ?? framingView(mesh.bounds, 30, canvas.width / canvas.height);
-  const viewer = new EmbedViewer(gl, canvas, renderer, { params, selection }, { scene, render, view });
+  const viewer = new EmbedViewer(gl, canvas, renderer, { params, selection, masking }, { scene, render, view });
   bindOrbit(viewer, canvas, null);
   new ResizeObserver(() => viewer.invalidate()).observe(canvas);
   viewer.invalidate();

@@ -44,7 +44,8 @@ def three_render(page, scene: dict, material: dict, options: dict) -> tuple[np.n
 
 
 SETUPS = ["default material and rig", "isotropic, point light, clamped S, vertex NDF coords",
-          "torus moved by its object transform, UV tangents, no shadowing"]
+          "torus moved by its object transform, UV tangents, no shadowing",
+          "masking from the anisotropic NDF, by azimuth, grazing lights"]
 
 
 @pytest.mark.parametrize("setup", SETUPS)
@@ -60,6 +61,13 @@ def test_three_material_matches_the_editor(editor, harness, setup) -> None:
         editor.page.select_option("#mesh", "torus")
         editor.page.select_option("#tangent-source", "uv")
         editor.set_state({"params": {"shadowing": False}, "view": {"pitch": 0.6}})
+    if setup == SETUPS[3]:
+        editor.set_state({"scene": {"lights": [
+            {"type": "directional", "vector": [1, 0.15, 0.2], "color": [1, 1, 1], "intensity": 3},
+            {"type": "directional", "vector": [-0.4, 0.6, 1], "color": [1, 1, 1], "intensity": 1}]}})
+        editor.page.select_option("#masking", "ndf")
+        editor.page.wait_for_function("() => window.ndfshade.masking().ready === true", timeout=60000)
+        assert editor.call("() => window.ndfshade.maskingTableShape()") == [91, 36]
     material = editor.call("() => window.ndfshade.materialJson()")
     render = editor.state()["render"]
     scene = editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT])
@@ -75,6 +83,8 @@ def test_three_material_matches_the_editor(editor, harness, setup) -> None:
         results[tier] = psnr(display(theirs, scene["exposure"]), display(mine, scene["exposure"]))
         if tier == render["tier"]:
             assert variant == editor_variant, (variant, editor_variant)
+        if setup == SETUPS[3] and tier != "ndf":
+            assert variant["maskingByAzimuth"] is True, variant
     print(f"\nthree.js NdfMaterial vs editor, {setup}: " + ", ".join(f"{t} {db:.1f} dB" for t, db in results.items()))
     assert errors == []
     assert all(db >= PARITY_DB for db in results.values()), results

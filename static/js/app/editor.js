@@ -24,6 +24,7 @@ import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId
 import { ndfWarnings } from "./ndf-warnings.js";
 import { AutoTier } from "./auto-tier.js";
 import { NdfMasking } from "./masking.js";
+import { isByAzimuth } from "../gl/masking-table.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
@@ -108,7 +109,7 @@ export class Editor {
     const diffuseTexture = Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey());
     const masking = this.masking.current();
     return stateVariant({ tier, params: this.params, scene: this.scene, render: this.render, isotropic: this.isotropic,
-      diffuseTexture, ndfMasking: masking !== null, maskingByAzimuth: Array.isArray(masking?.[0]), environment: this.environmentShown(),
+      diffuseTexture, ndfMasking: masking !== null, maskingByAzimuth: isByAzimuth(masking), environment: this.environmentShown(),
       envSamples: this.render.envSamples === "auto" ? (this.autoTier.envSamples() ?? DEFAULT_ENV_SAMPLES)
         : (this.render.envSamples ?? DEFAULT_ENV_SAMPLES) });
   }

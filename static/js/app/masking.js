@@ -8,6 +8,7 @@
  */
 
 import { maskingTable } from "../api.js";
+import { maskingTableOf } from "../gl/masking-table.js";
 
 const DELAY_MS = 400;
 
@@ -61,7 +62,7 @@ export class NdfMasking {
     this.timer = setTimeout(async () => {
       try {
         const answer = await maskingTable(await this.editor.materialJson());
-        if (this.askedKey === key) Object.assign(this, { table: { key, g1: answer.g1_by_azimuth ?? answer.g1 }, error: null, failedKey: null });
+        if (this.askedKey === key) Object.assign(this, { table: { key, g1: maskingTableOf(answer) }, error: null, failedKey: null });
       } catch (error) {
         if (this.askedKey === key) Object.assign(this, { error: error.message, failedKey: key });
       }

@@ -14,6 +14,7 @@ import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js"
 import { clearToBackdrop } from "./display.js";
 import { blurredBackgroundLod, irradianceMap, mipChain, splitEnvironment, SPARSE_MAX } from "../env/prefilter.js";
 import { ndfSamples } from "../env/sampling.js";
+import { maskingByTheta, maskingTexels } from "./masking-table.js";
 
 const NDF_UNIT = 0;
 const DIFFUSE_UNIT = 1;
@@ -24,20 +25,17 @@ const ENV_SPARSE_UNIT = 4;
 const ENV_SAMPLES_UNIT = 5;
 const MASKING_UNIT = 6;   // the G1 table by azimuth (ndfshade_core/render/gl_resources.py upload_masking_table)
 
-/** A G1 table by azimuth (91 rows) as an R32F texture, row i θ = i°, column j φ = 360° j / width; NEAREST (the shader interpolates). */
+/** A G1 table by azimuth as an R32F texture (gl/masking-table.js `maskingTexels`); NEAREST (the shader interpolates). */
 function maskingTexture(gl, rows) {
-  const width = rows[0].length;
+  const { width, height, data } = maskingTexels(rows);
   const texture = gl.createTexture();
   gl.bindTexture(gl.TEXTURE_2D, texture);
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
-  gl.texImage2D(gl.TEXTURE_2D, 0, gl.R32F, width, rows.length, 0, gl.RED, gl.FLOAT, new Float32Array(rows.flat()));
+  gl.texImage2D(gl.TEXTURE_2D, 0, gl.R32F, width, height, 0, gl.RED, gl.FLOAT, data);
   for (const [name, value] of [[gl.TEXTURE_MIN_FILTER, gl.NEAREST], [gl.TEXTURE_MAG_FILTER, gl.NEAREST],
     [gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE], [gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE]]) gl.texParameteri(gl.TEXTURE_2D, name, value);
   return texture;
 }
-
-/** G1 by θ alone: the table, or the mean of each row of a table by azimuth (what /api/masking calls g1). */
-const maskingByTheta = (table) => (Array.isArray(table[0]) ? table.map((row) => row.reduce((a, b) => a + b, 0) / row.length) : table);
 
 /** H·W·3 floats → RGBA Float32Array (alpha 1). */
 function rgba(data, count) {

@@ -8,6 +8,9 @@
  * colour space when it draws to the screen (linear radiance into render targets, as three's
  * own materials do). The tier ("ndf", "vertex": S per vertex, "pixel") and the term switches
  * (shadowing, fresnel, clampS, vertexNdfCoords) are properties, read at every draw.
+ * `"shadowing": "ndf"` (masking derived from the NDF) reads the NDF's G1 table: `options.masking` (an
+ * /api/masking answer), else POST /api/masking at `options.server` (default: the material URL's
+ * origin, or this page's for JSON); `load` rejects when neither gives one, rather than draw the V-groove.
  *
  * three.js is a peer import ("three", resolved by the page's import map); no build step.
  *
@@ -23,6 +26,7 @@ import { decodeDiffuseImage, materialFromJson } from "../material.js";
 import { normalizeNdf } from "../ndf/normalize.js";
 import { rawTexels } from "../ndf/paint.js";
 import { isIsotropic, needsTangentFrame } from "../ndf/symmetry.js";
+import { isByAzimuth, maskingByTheta, maskingTableOf, maskingTexels } from "../gl/masking-table.js";
 
 const MAX_LIGHTS = 4;
 const SHADERS_URL = new URL("../../shaders/", import.meta.url).href;
@@ -56,6 +60,35 @@ async function materialJsonFrom(source) {
   const response = await fetch(target);
   if (!response.ok) throw new Error(`the material at ${target} could not be loaded (${response.status})`);
   return response.json();
+}
+
+/** The G1 table of `"shadowing": "ndf"` (gl/masking-table.js): from `given` (an /api/masking answer) or the server. */
+async function maskingFor(json, source, { masking: given, server } = {}) {
+  if (given) return maskingTableOf(given);
+  const origin = server ?? (typeof source === "string" ? new URL(source, location.href).origin : location.origin);
+  const target = new URL("/api/masking", origin);
+  let response;
+  try {
+    response = await fetch(target, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify({ material: json }) });
+  } catch (error) {
+    response = { ok: false, status: error.message };
+  }
+  if (!response.ok) {
+    throw new Error(`"shadowing": "ndf" needs the NDF's G1 table: ${target} answered ${response.status}; pass options.masking (an /api/masking answer) or options.server`);
+  }
+  return maskingTableOf(await response.json());
+}
+
+/** A table by azimuth as an R32F DataTexture (row i θ = i°), NEAREST: the shader interpolates from texelFetch. */
+function maskingTexture(rows) {
+  const { width, height, data } = maskingTexels(rows);
+  const texture = new THREE.DataTexture(data, width, height, THREE.RedFormat, THREE.FloatType, THREE.UVMapping,
+    THREE.ClampToEdgeWrapping, THREE.ClampToEdgeWrapping, THREE.NearestFilter, THREE.NearestFilter);
+  texture.internalFormat = "R32F";
+  texture.generateMipmaps = false;
+  texture.flipY = false;
+  texture.needsUpdate = true;
+  return texture;
 }
 
 /** A float RGBA DataTexture of H×W×3 texels (row 0 first, no flip), bilinear, no mipmaps. */
@@ -94,18 +127,23 @@ function sceneLights(scene) {
 export class NdfMaterial extends THREE.RawShaderMaterial {
   /**
    * A material from ndfshade material JSON or a URL of one (a share link works); `options`
-   * sets the tier and the switches (defaults: the material's own terms, pixel tier).
+   * sets the tier and the switches (defaults: the material's own terms, pixel tier), and for
+   * `"shadowing": "ndf"` where its G1 table comes from (`masking`, `server`; see above).
    */
   static async load(source, options = {}) {
     chunks ??= loadChunks(SHADERS_URL);
     const json = await materialJsonFrom(source);
     const { params, ndf, diffuse } = await materialFromJson(json);
     const image = diffuse ? await decodeDiffuseImage(diffuse) : null;
-    return new NdfMaterial(await chunks, params, ndf, image, options);
+    const masking = params.shadowing === "ndf" ? await maskingFor(json, source, options) : null;
+    return new NdfMaterial(await chunks, params, ndf, image, { ...options, masking });
   }
 
-  /** Use `NdfMaterial.load`; this takes the decoded parts (material.js `materialFromJson`). */
-  constructor(shaderChunks, params, ndf, diffuseImage, { tier = "pixel", clampS = false, vertexNdfCoords = false } = {}) {
+  /**
+   * Use `NdfMaterial.load`; this takes the decoded parts (material.js `materialFromJson`) and, for
+   * `shadowing` "ndf", the G1 table (`masking`: by θ, or rows by azimuth).
+   */
+  constructor(shaderChunks, params, ndf, diffuseImage, { tier = "pixel", clampS = false, vertexNdfCoords = false, masking = null } = {}) {
     // three writes the version line itself (before its SHADER_TYPE/SHADER_NAME defines); ndfshade
     // culls no face that could change the image
     super({ side: THREE.DoubleSide, glslVersion: THREE.GLSL3 });
@@ -115,7 +153,8 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
     this.tier = tier;
     this.clampS = clampS;
     this.vertexNdfCoords = vertexNdfCoords;
-    this.shadowing = params.shadowing;
+    this.shadowing = params.shadowing;   // true (V-groove), "ndf" (with a table), false
+    this.masking = masking;
     this.fresnel = params.fresnel;
     const normalized = normalizeNdf(rawTexels(ndf), ndf.width, ndf.height, params.normalize);
     this.isotropic = isIsotropic(normalized.data, ndf.width, ndf.height);
@@ -133,6 +172,8 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
       u_diffuse_texture: { value: diffuseImage && floatTexture(diffuseImage.width, diffuseImage.height, diffuseImage.texels, 1,
         THREE.RepeatWrapping) },
       u_display_gain: { value: 1 },
+      u_g1: { value: masking ? maskingByTheta(masking) : [] },
+      u_g1_table: { value: isByAzimuth(masking) ? maskingTexture(masking) : null },
     };
     this.programKey = null;
     this.lastVariant = null;
@@ -148,8 +189,9 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
       tier: this.tier, lights: lights.length, anisotropic: needsTangentFrame(p.isotropy, this.isotropic),
       tangentFromUv: p.tangentSource === "uv" && geometry.hasAttribute("tangent"),
       diffuseTexture: Boolean(this.diffuseImage) && geometry.hasAttribute("uv"),
-      shadowing: this.shadowing, fresnel: this.fresnel, clampS: this.clampS, vertexNdfCoords: this.vertexNdfCoords,
+      shadowing: Boolean(this.shadowing), fresnel: this.fresnel, clampS: this.clampS, vertexNdfCoords: this.vertexNdfCoords,
       specularMicrofacet: p.specularConvention === "microfacet",
+      ndfMasking: this.shadowing === "ndf" && this.masking !== null, maskingByAzimuth: isByAzimuth(this.masking),
     });
     return eliminate(full, { ka: p.ka, kd: p.kd, ks: p.ks, f0: p.f0, radiances: lights.map((l) => l.radiance) });
   }
@@ -184,6 +226,7 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
   dispose() {
     this.uniforms.u_ndf.value.dispose();
     this.uniforms.u_diffuse_texture.value?.dispose();
+    this.uniforms.u_g1_table.value?.dispose();
     super.dispose();
   }
 }
