@@ -61,8 +61,10 @@ def _g1_by_azimuth(ndf: np.ndarray, azimuths_deg: np.ndarray) -> np.ndarray:
     """G1 of the NDF's luminance at each azimuth (rows) and θ = `shading.MASKING_ANGLES_DEG` (columns).
 
     For azimuth φ, k·h = sin θ u + cos θ z with u = h·(cos φ, sin φ, 0): the samples are binned
-    in (u, z) with their weight and weighted means, so each angle costs one pass over the bins
-    (exact where max(0, k·h) is linear over a bin, i.e. everywhere but the bins its zero crosses).
+    in (u, z) with their weight and weighted means (exact where max(0, k·h) is linear over a bin,
+    i.e. everywhere but the bins its zero crosses). A bin faces k while θ is below its cut-off
+    atan2(z, −u) (always where u ≥ 0), so the bins sorted by cut-off and their cumulative moments
+    give every angle's ∫ max(0, k·h) p dω by one search.
     """
     h, p, cell = half_vectors(ndf)
     w = p @ np.array([0.2126, 0.7152, 0.0722]) * cell / np.maximum(h[:, 2], shading.EPSILON)
@@ -70,7 +72,6 @@ def _g1_by_azimuth(ndf: np.ndarray, azimuths_deg: np.ndarray) -> np.ndarray:
     h, w = h[keep], w[keep]
     theta = np.radians(shading.MASKING_ANGLES_DEG)
     cosine = np.maximum(np.cos(theta), 0.0)
-    trig = np.stack([np.sin(theta), np.cos(theta)], axis=-1)
     z_bin = np.minimum((h[:, 2] * TABLE_BINS[1]).astype(int), TABLE_BINS[1] - 1)
     wz = w * h[:, 2]
     size = TABLE_BINS[0] * TABLE_BINS[1]
@@ -80,10 +81,15 @@ def _g1_by_azimuth(ndf: np.ndarray, azimuths_deg: np.ndarray) -> np.ndarray:
         u_bin = np.clip(((u + 1.0) * (TABLE_BINS[0] / 2)).astype(int), 0, TABLE_BINS[0] - 1)
         bins = u_bin * TABLE_BINS[1] + z_bin
         moments = [np.bincount(bins, weights=m, minlength=size) for m in (w, w * u, wz)]
-        mass, keep = moments[0], moments[0] > 0
-        means = np.stack([moments[1][keep], moments[2][keep]]) / mass[keep]
-        k_dot_h = trig @ means
-        projected = np.maximum(k_dot_h, 0.0, out=k_dot_h) @ mass[keep]
+        keep = moments[0] > 0
+        mu, mz = moments[1][keep], moments[2][keep]
+        ahead = mu >= 0
+        cut = np.arctan2(mz[~ahead], -mu[~ahead])
+        order = np.argsort(cut)
+        tails = [np.append(np.cumsum(m[~ahead][order][::-1])[::-1], 0.0) for m in (mu, mz)]
+        facing = np.searchsorted(cut[order], theta, side="right")   # the first bin with a cut-off above θ
+        projected = (np.sin(theta) * (mu[ahead].sum() + tails[0][facing])
+                     + np.cos(theta) * (mz[ahead].sum() + tails[1][facing]))
         rows.append(np.divide(cosine, projected, out=np.ones_like(projected), where=projected > 0))
     return np.array(rows)
 

@@ -50,6 +50,7 @@ CASE_INPUTS = [
     {"tier": "vertex", "ndf_masking": True, "masking_by_azimuth": True, "tangent_from_uv": True},
     {"tier": "pixel", "ndf_masking": True, "masking_by_azimuth": True, "anisotropic": False},
     {"tier": "vertex", "masking_by_azimuth": True, "environment": True, "env_samples": 16},
+    {"tier": "pixel", "ndf_masking": True, "masking_by_azimuth": True, "environment": True, "env_samples": 16},
     {"tier": "ndf", "specular": False, "diffuse": False, "ambient": False, "num_lights": 3},
     {"tier": "pixel", "specular_microfacet": True},
     {"tier": "vertex", "specular_microfacet": True, "num_lights": 2},
