@@ -97,3 +97,16 @@ def test_linked_programs_agree(gl_context):
     attributes, uniforms = linked_interface(ShaderVariant(fresnel=False, anisotropic=False))
     assert attributes == {"position", "normal"}
     assert not {"u_f0", "u_tangent_axis", "u_diffuse_texture"} & uniforms
+
+
+def test_ndf_masking_brings_only_its_own_table():
+    """Isotropic NDFs keep the 91-angle uniform; only an anisotropic NDF's table by azimuth brings the
+    texture, the azimuth and (in the vertex tier) the per-vertex tangent frame."""
+    by_theta = ShaderVariant(ndf_masking=True, anisotropic=False)
+    by_azimuth = ShaderVariant(tier="vertex", ndf_masking=True, masking_by_azimuth=True)
+    table_code = {"u_g1_table", "ndfMaskingByAzimuth", "maskingAzimuth"}
+    assert {"u_g1", "ndfMasking"} <= program_identifiers(by_theta) and not table_code & program_identifiers(by_theta)
+    assert table_code <= program_identifiers(by_azimuth) and not {"u_g1", "ndfMasking"} & program_identifiers(by_azimuth)
+    assert "u_g1_table" in linked_interface(by_azimuth)[1] and "u_g1" in linked_interface(by_theta)[1]
+    # the tangent frame alone (VERTEX_NDF_COORDS on an isotropic NDF) keeps the table by θ
+    assert not table_code & program_identifiers(ShaderVariant(tier="vertex", ndf_masking=True, vertex_ndf_coords=True))
