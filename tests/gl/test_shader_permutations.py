@@ -99,7 +99,7 @@ def test_linked_programs_agree(gl_context):
     assert not {"u_f0", "u_tangent_axis", "u_diffuse_texture"} & uniforms
 
 
-def test_ndf_masking_brings_only_its_own_table():
+def test_ndf_masking_brings_only_its_own_table(gl_context):
     """Isotropic NDFs keep the 91-angle uniform; only an anisotropic NDF's table by azimuth brings the
     texture, the azimuth and (in the vertex tier) the per-vertex tangent frame."""
     by_theta = ShaderVariant(ndf_masking=True, anisotropic=False)
