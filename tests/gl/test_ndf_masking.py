@@ -27,7 +27,10 @@ from .scenes import common_coverage, sphere_scene
 
 pytestmark = pytest.mark.gl
 
-AZIMUTH_AGREEMENT_DB = 55.0
+# GL against the reference with the table by azimuth, per tier. Measured: pixel 94.2 dB, vertex 62.6 dB
+# (axis tangents) and 63.6 dB (UV tangents); a shader reading only the φ = 0 column gave 52.8 / 52.6 dB,
+# the vertex tier's G1 from the axis frame where the material asks for UV tangents 57.8 dB.
+AZIMUTH_AGREEMENT_DB = {"pixel": 80.0, "vertex": 60.0}
 GRAZING = (Light(vector=(1.0, 0.1, 0.15), intensity=3.0), Light(vector=(-0.3, 0.5, 1.0), intensity=1.0))
 
 
@@ -93,16 +96,17 @@ class ThetaOnlyMasking(RenderOptions):
         return replace(super().terms(material), masking=tuple(g1_table(material.normalized_ndf().data)))
 
 
-def anisotropic_masked() -> Material:
+def anisotropic_masked(**fields) -> Material:
     """A rough rotated anisotropic Beckmann lobe (αx 0.7, αy 0.15, axes at 30° from t) with NDF masking."""
     bitmap = fitted_bitmap(Fit("beckmann", 0.7, 0.15, 30.0, 0.0), 96, 96)
-    return Material(ndf_image=encode_png16(bitmap), kd=(0.05, 0.05, 0.05), f0=(0.9, 0.6, 0.3), masking="ndf")
+    return Material(ndf_image=encode_png16(bitmap), kd=(0.05, 0.05, 0.05), f0=(0.9, 0.6, 0.3), masking="ndf", **fields)
 
 
-@pytest.mark.parametrize("tier", ["pixel", "vertex"])
-def test_gl_tiers_follow_the_reference_with_masking_by_azimuth(tier):
+@pytest.mark.parametrize("tier, tangents", [("pixel", "axis"), ("vertex", "axis"), ("vertex", "uv")])
+def test_gl_tiers_follow_the_reference_with_masking_by_azimuth(tier, tangents):
+    """The vertex tier's G1 reads the azimuth in its per-vertex frame: from the axis, or the mesh's UV tangents."""
     scene = sphere_scene(64, subdivisions=5, lights=GRAZING)
-    masked = anisotropic_masked()
+    masked = anisotropic_masked(tangent_source=tangents)
     assert shading.masking_by_azimuth(masked.masking_table())
     block = variant_for(scene, masked, RenderOptions(tier=tier)).define_block()
     assert "#define SHADOWING_NDF 1\n#define MASKING_BY_AZIMUTH 1\n" in block
@@ -112,7 +116,7 @@ def test_gl_tiers_follow_the_reference_with_masking_by_azimuth(tier):
     agreement = psnr(display_values(image[both][..., :3]), display_values(reference[both][..., :3]))
     theta_only = render(scene, masked, ThetaOnlyMasking(tier="reference"))
     difference = psnr(display_values(theta_only[both][..., :3]), display_values(reference[both][..., :3]))
-    print(f"\n{tier} vs reference, G1 table by azimuth: {agreement:.1f} dB; the table by θ only vs by azimuth "
+    print(f"\n{tier} ({tangents} tangents) vs reference, G1 table by azimuth: {agreement:.1f} dB; the table by θ only vs by azimuth "
           f"(reference): {difference:.1f} dB")
-    assert agreement >= AZIMUTH_AGREEMENT_DB
-    assert difference < AZIMUTH_AGREEMENT_DB - 10.0, "dropping the azimuth must fail the bound"
+    assert agreement >= AZIMUTH_AGREEMENT_DB[tier]
+    assert difference < AZIMUTH_AGREEMENT_DB[tier] - 10.0, "dropping the azimuth must fail the bound"
