@@ -23,8 +23,13 @@ export function specularFactor(l, v, h, m, out) {
   if (!(nl > 0 && nv > 0 && nh > 0)) { out[0] = out[1] = out[2] = 0; return out; }
   const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
   const hvFloor = Math.max(hv, EPSILON);
-  const g = !m.shadowing ? 1 : m.masking ? ndfMasking(m.masking, nl, maskingAzimuth(l)) * ndfMasking(m.masking, nv, maskingAzimuth(v))
-    : Math.min(1, Math.min(2 * nh * nv / hvFloor, 2 * nh * nl / hvFloor));
+  let g = 1;
+  if (m.shadowing && m.masking) {
+    const byAzimuth = Array.isArray(m.masking[0]);   // the azimuths are read by a table by azimuth only
+    g = ndfMasking(m.masking, nl, byAzimuth ? maskingAzimuth(l) : 0) * ndfMasking(m.masking, nv, byAzimuth ? maskingAzimuth(v) : 0);
+  } else if (m.shadowing) {
+    g = Math.min(1, Math.min(2 * nh * nv / hvFloor, 2 * nh * nl / hvFloor));
+  }
   const c = SPECULAR_CONVENTIONS[m.specularConvention ?? "seed"];
   const s = g / (c * Math.max(nl, EPSILON) * Math.max(nv, EPSILON)) * Math.max(nl, 0);
   const q = Math.min(Math.max(1 - hv, 0), 1);
