@@ -13,7 +13,7 @@ import sys
 
 from .errors import InputError, UnavailableError
 
-COMMANDS = ("render", "normalize", "thumbnails", "bench", "serve", "fit", "albedo", "export", "db")
+COMMANDS = ("render", "normalize", "thumbnails", "bench", "serve", "fit", "albedo", "export", "db", "worker")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -34,7 +34,7 @@ from ndfshade_core.thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_BUDGET_DB
 
 from . import errors, examples, gallery, httpcache, oembed, page, requests
 from .bodies import BodyGate
-from .cache import DiskCache
+from .cache import DiskCache, key_digest
 from .docs import ASSETS_DIR, ASSETS_URL, docs_response
 from .errors import ApiError, responses
 from .flights import SingleFlight
@@ -44,7 +44,9 @@ from .jsonbody import parse_json
 from .limits import Limits
 from .middleware import HeadAsGet, SecurityHeaders
 from .schemas import AUTO_REQUEST_SCHEMA, FIT_REQUEST_SCHEMA, MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
-from .store import Store, StoreFull
+from .queue_client import JobQueue
+from .shared_cache import SharedCache
+from .store import Store, StoreFull, store_url
 from .workers import WorkerPool
 
 STATIC_DIR = static_dir()
@@ -129,21 +131,32 @@ def create_app(config: ServerConfig) -> FastAPI:
     limits = config.limits
     store = Store(config.data_dir)
     cache = DiskCache(config.data_dir / "cache", limits.cache_bytes, limits.disk_reserve_bytes)
-    pools = {"render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s,
-                                  limits.worker_memory_bytes),
-             "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.ingest_timeout_s,
-                                  limits.worker_memory_bytes)}
+    url = store_url()
+    # PostgreSQL: jobs on the shared queue and derived bytes in the shared table (README.md, "Deployment");
+    # SQLite: the embedded worker pools, and the disk cache alone
+    queue, shared = (JobQueue(url, limits), SharedCache(url)) if url else (None, None)
+    pools = {} if queue else {
+        "render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s,
+                             limits.worker_memory_bytes),
+        "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.ingest_timeout_s,
+                             limits.worker_memory_bytes)}
     flights = SingleFlight()
 
     @asynccontextmanager
     async def lifespan(_: FastAPI) -> AsyncIterator[None]:
         for pool in pools.values():
             pool.start()
+        if queue:
+            await queue.start()
+            await shared.open()
         try:
             yield
         finally:
             for pool in pools.values():
                 await run_in_threadpool(pool.close)
+            if queue:
+                await queue.close()
+                await shared.close()
             await run_in_threadpool(store.close)
 
     app = FastAPI(title="ndfshade", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
@@ -157,8 +170,8 @@ def create_app(config: ServerConfig) -> FastAPI:
     app.add_middleware(SecurityHeaders)
 
     async def job(role: str, kind: str, **payload: Any) -> Any:
-        """Run one job in a worker of the `role` pool."""
-        return await pools[role].run(kind, **payload)
+        """Run one job in a worker of the `role` pool, or of the role's queue."""
+        return await (queue.run(role, kind, **payload) if queue else pools[role].run(kind, **payload))
 
     async def cached(key: tuple, make: Callable[[], Awaitable[bytes]]) -> bytes:
         """Derived bytes from the disk cache, or made once (however many ask at once) and cached."""
@@ -167,7 +180,7 @@ def create_app(config: ServerConfig) -> FastAPI:
             return hit
 
         async def compute() -> bytes:
-            result = await make()
+            result = await (shared.get_or_make(key_digest(key), make) if shared else make())
             await run_in_threadpool(cache.put, key, result)  # not cached on a full disk; served all the same
             return result
 
@@ -212,6 +225,8 @@ def create_app(config: ServerConfig) -> FastAPI:
     @app.get("/healthz", tags=["service"])
     async def healthz() -> dict[str, Any]:
         """Liveness: 200 while the server answers, with the state of the render and ingest pools."""
+        if queue:
+            return {"status": "ok", "queue": await queue.stats()}
         return {"status": "ok", "workers": pools["render"].stats(), "ingest": pools["ingest"].stats()}
 
     @app.get("/api/limits", tags=["service"])

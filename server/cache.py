@@ -24,6 +24,11 @@ DISK_FULL_ERRNOS = (errno.ENOSPC, errno.EDQUOT)
 log = logging.getLogger("ndfshade.cache")
 
 
+def key_digest(key: tuple) -> str:
+    """The content address of a derived result: the SHA-256 of its key (validated parts, never raw text)."""
+    return hashlib.sha256(repr(key).encode("utf-8")).hexdigest()
+
+
 class DiskCache:
     """Bytes by key under `directory`, one file per entry, at most `max_bytes` in all."""
 
@@ -36,7 +41,7 @@ class DiskCache:
         self._total = sum(size for _, _, size in self._entries())
 
     def _path(self, key: tuple) -> Path:
-        digest = hashlib.sha256(repr(key).encode("utf-8")).hexdigest()
+        digest = key_digest(key)
         return self.directory / digest[:2] / digest
 
     def get(self, key: tuple) -> bytes | None:

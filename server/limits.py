@@ -31,6 +31,8 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``header_timeout_s`` | 10 | seconds a connection has to send a complete request head (then it is closed) |
 | ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest is closed |
 | ``worker_memory_bytes`` | 1536 MiB | resident memory past which a worker process is replaced after its job |
+| ``worker_heartbeat_s`` | 5 | with the job queue (PostgreSQL): seconds between a queue worker's heartbeats, and between sweeps |
+| ``worker_stalled_s`` | 20 | seconds without a heartbeat after which a queue worker counts as dead and its job is retried |
 
 Bodies over a byte limit get 413 before any parsing; everything else over a limit gets 400
 naming the field.
@@ -78,6 +80,8 @@ class Limits:
     header_timeout_s: float = 10.0
     connections: int = 4096
     worker_memory_bytes: int = 1536 * MIB
+    worker_heartbeat_s: float = 5.0
+    worker_stalled_s: float = 20.0
 
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Limits":

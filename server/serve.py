@@ -19,7 +19,7 @@ from ndfshade_core.errors import InputError, UnavailableError
 from .app import ServerConfig, create_app
 from .limits import Limits
 from .protocol import guarded_protocol, rate_limit_logs
-from .store import StoreUnavailable
+from .store import StoreUnavailable, store_url
 
 FD_RESERVE = 256  # descriptors kept for the store, worker pipes, spooled bodies and cache files
 PUBLIC_URL_ENV = "NDFSHADE_PUBLIC_URL"
@@ -57,8 +57,8 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
         raise InputError(f"cannot listen on {host}:{port}: {exc.strerror or exc}", "--port") from None
     bound_port = sock.getsockname()[1]
     shown_host = f"[{host}]" if family == socket.AF_INET6 else host
-    print(f"ndfshade: serving http://{shown_host}:{bound_port}/ (data: {data}, "
-          f"{limits.workers} render workers)", flush=True)
+    jobs = "jobs on the PostgreSQL queue" if store_url() else f"{limits.workers} render workers"
+    print(f"ndfshade: serving http://{shown_host}:{bound_port}/ (data: {data}, {jobs})", flush=True)
     open_files = raise_fd_limit()
     # asyncio accepts up to `backlog` connections in one go before any is seen by the protocol, so
     # the cap leaves room for one such burst as well as the reserve

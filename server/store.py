@@ -30,7 +30,7 @@ from ndfshade_core.material import canonical_json, data_uri_bytes, encode_image_
 
 from .store_sql import Database, StoreFull, StoreUnavailable
 
-__all__ = ["Store", "StoreFull", "StoreUnavailable", "DATABASE_URL_ENV", "open_database"]
+__all__ = ["Store", "StoreFull", "StoreUnavailable", "DATABASE_URL_ENV", "open_database", "store_url"]
 DATABASE_URL_ENV = "NDFSHADE_DATABASE_URL"
 
 # A new material's `created` is the clock, or just after the newest one when the clock is behind
@@ -56,12 +56,17 @@ def open_database(directory: str | Path, url: str | None = None, migrate: bool =
     return PostgresDatabase(url, migrate=migrate)
 
 
+def store_url() -> str | None:
+    """The PostgreSQL URL of ``NDFSHADE_DATABASE_URL``, or None for the embedded SQLite store."""
+    return os.environ.get(DATABASE_URL_ENV) or None
+
+
 class Store:
     """Materials, their images and uploaded meshes: under `directory`/store.sqlite3, or in the
     PostgreSQL database of `url` (default: ``NDFSHADE_DATABASE_URL``)."""
 
     def __init__(self, directory: str | Path, url: str | None = None) -> None:
-        self.db = open_database(directory, url if url is not None else os.environ.get(DATABASE_URL_ENV))
+        self.db = open_database(directory, url if url is not None else store_url())
 
     def close(self) -> None:
         """Release the backend's connections."""

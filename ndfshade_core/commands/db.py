@@ -29,8 +29,14 @@ def run(args: argparse.Namespace) -> int:
         database = open_database(args.data, url, migrate=True)
         before, after = database.upgrade()
         database.close()
+        if url:  # the job queue lives in the same database (ndfshade_server.jobqueue)
+            from ndfshade_server.jobqueue import upgrade
+
+            queue_before, queue_after = upgrade(url)
     except StoreUnavailable as exc:
         raise UnavailableError(str(exc)) from None
     where = "PostgreSQL" if url else f"{args.data}/store.sqlite3"
     print(f"ndfshade db: schema version {before} -> {after} ({where})")
+    if url:
+        print(f"ndfshade db: job queue schema version {queue_before} -> {queue_after} (PostgreSQL)")
     return 0

@@ -74,6 +74,8 @@ class LiveServer:
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             health = httpx.get(self.url + "/healthz", timeout=5.0).json()
+            if "queue" in health and health["queue"]["workers"] > 0:
+                return  # PostgreSQL: the jobs go to `ndfshade worker` processes of their own
             pools_state = [value for key, value in health.items()
                            if isinstance(value, dict) and "size" in value and (pools is None or key in pools)]
             if pools_state and all(pool.get("ready", pool["alive"]) == pool["size"] for pool in pools_state):

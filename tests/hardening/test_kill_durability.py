@@ -9,12 +9,14 @@ each store backend (on PostgreSQL the killed server's open transactions are roll
 
 from __future__ import annotations
 
+import os
 import sqlite3
 import threading
 import time
 from pathlib import Path
 
 import httpx
+from queue_workers import start_workers
 from ndfshade_core.material import canonical_json, parse_material
 
 from .live import LiveServer, material_json, ndf_png, start_server
@@ -91,6 +93,8 @@ def test_acknowledged_writes_survive_kill_9(store_env, tmp_path: Path) -> None:
     per_cycle: list[int] = []
     servers: list[LiveServer] = []
     interrupted: list[str] = []
+    # PostgreSQL: ingest jobs go to a queue worker, which outlives the killed servers
+    queue_workers = start_workers(("ingest",), {**os.environ, **environment}, tmp_path) if environment else []
     try:
         for cycle in range(CYCLES):
             servers.append(start_server(data_dir, workers=1, **environment))
@@ -112,5 +116,7 @@ def test_acknowledged_writes_survive_kill_9(store_env, tmp_path: Path) -> None:
     finally:
         for server in servers:
             server.stop()
+        for worker in queue_workers:
+            worker.stop()
     print(f"\nkill -9: {CYCLES} cycles, {len(acknowledged)} acknowledged writes checked (per cycle {per_cycle}), "
           f"{len(interrupted)} writes in flight at the kills")

@@ -14,6 +14,7 @@ from typing import Iterator
 
 import httpx
 import pytest
+from queue_workers import QueueWorker
 
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
@@ -31,10 +32,14 @@ def _copy_lines(stream, path: Path) -> None:
 
 
 class LiveServer:
-    """One server process on `data_dir`; `client` talks to it; `restart()` reuses the data dir."""
+    """One server process on `data_dir`; `client` talks to it; `restart()` reuses the data dir.
+
+    On PostgreSQL (NDFSHADE_DATABASE_URL in `env`) the server's jobs go through the queue, so it
+    starts `queue_workers` (default: one render and one ingest worker) of its own beside it.
+    """
 
     def __init__(self, data_dir: Path, env: dict[str, str] | None = None, python: str = sys.executable,
-                 cwd: Path | None = None) -> None:
+                 cwd: Path | None = None, queue_workers: tuple[str, ...] = ("render", "ingest")) -> None:
         self.data_dir = data_dir
         self.python = python
         self.cwd = cwd
@@ -42,8 +47,14 @@ class LiveServer:
         self.process: subprocess.Popen | None = None
         self.url = ""
         self.client = httpx.Client(timeout=120.0)
+        self.queue_workers = [QueueWorker(role, self.env, data_dir.with_name(f"{data_dir.name}.{role}.log"))
+                              for role in queue_workers] if self.env.get("NDFSHADE_DATABASE_URL") else []
 
     def start(self) -> "LiveServer":
+        stopped = [worker.launch() for worker in self.queue_workers
+                   if worker.process is None or worker.process.poll() is not None]
+        for worker in stopped:
+            worker.ready()
         log_path = self.data_dir.with_name(self.data_dir.name + ".log")
         log = open(log_path, "a")
         self.process = subprocess.Popen(
@@ -67,7 +78,7 @@ class LiveServer:
                 time.sleep(0.05)
         raise RuntimeError("server did not answer /healthz")
 
-    def stop(self) -> None:
+    def stop(self, keep_workers: bool = False) -> None:
         if self.process is not None and self.process.poll() is None:
             self.process.send_signal(signal.SIGTERM)
             try:
@@ -76,9 +87,12 @@ class LiveServer:
                 self.process.kill()
                 self.process.wait()
         self.client.close()
+        if not keep_workers:
+            for worker in self.queue_workers:
+                worker.stop()
 
     def restart(self) -> None:
-        self.stop()
+        self.stop(keep_workers=True)
         self.start()
 
     def worker_pids(self) -> list[int]:

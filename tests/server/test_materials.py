@@ -120,10 +120,16 @@ def test_over_limit_bodies_are_413_before_parsing(server: LiveServer) -> None:
     assert server.client.get("/healthz").status_code == 200
 
 
+def ingest_jobs_done(server: LiveServer) -> int:
+    """Ingest jobs answered so far: by the server's pool (SQLite), or on the database's queue (PostgreSQL)."""
+    health = server.client.get("/healthz").json()
+    return health["queue"]["jobs"]["ingest"].get("succeeded", 0) if "queue" in health else health["ingest"]["completed"]
+
+
 def test_json_routes_refuse_other_media_types_with_415(server: LiveServer) -> None:
     """A form or text/plain POST (which any page may send cross-site without a preflight) is refused unread."""
     body = json.dumps(material_json()).encode()
-    before = server.client.get("/healthz").json()["ingest"]["completed"]
+    before = ingest_jobs_done(server)
     for content_type in ("text/plain", "application/x-www-form-urlencoded", "multipart/form-data; boundary=x", None):
         headers = {} if content_type is None else {"content-type": content_type}
         answer = server.client.post("/api/materials", content=body, headers=headers)
@@ -131,7 +137,7 @@ def test_json_routes_refuse_other_media_types_with_415(server: LiveServer) -> No
     render = server.client.post("/api/render", content=b"{}", headers={"content-type": "text/plain"})
     assert render.status_code == 415
     assert post_text(server, body).status_code in (200, 201)  # the same bytes as JSON are accepted
-    assert server.client.get("/healthz").json()["ingest"]["completed"] == before + 1
+    assert ingest_jobs_done(server) == before + 1
 
 
 def test_over_limit_image_is_refused_before_decoding(server: LiveServer) -> None:

@@ -1,0 +1,159 @@
+"""The app server's side of the job queue (`jobqueue`): submit a job and await its result.
+
+`JobQueue.run` has the worker pools' contract (`workers.WorkerPool.run`): the result, or the
+worker's InputError, JobFailed for an error inside the job or a job that killed its workers,
+JobTimeout past the deadline, PoolBusy (503 + Retry-After) when the role's queue is full. A
+LISTEN connection wakes the waiting request when the worker's NOTIFY arrives; every
+`RECHECK_S` a waiter also reads its row, so a notification lost with a dropped connection costs
+a delay, never an answer. A request that goes away deletes its row, so a job not yet started is
+skipped by the worker that takes it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import math
+import time
+import uuid
+from typing import Any
+
+from psycopg import AsyncConnection
+from psycopg_pool import AsyncConnectionPool
+
+from ndfshade_core.errors import InputError
+
+from . import jobqueue
+from .limits import Limits
+from .workers import JobFailed, JobTimeout, PoolBusy
+
+RECHECK_S = 1.0
+log = logging.getLogger("ndfshade.queue")
+
+
+class JobQueue:
+    """Jobs of both roles on the PostgreSQL queue at `url`; `start()` and `close()` inside the event loop."""
+
+    def __init__(self, url: str, limits: Limits) -> None:
+        jobqueue.check_schema(url)
+        self.url = url
+        self.limits = limits
+        self.app = jobqueue.make_app(url)
+        self.pool = AsyncConnectionPool(url, min_size=1, max_size=16, open=False, kwargs={"autocommit": True})
+        self._waiting: dict[str, asyncio.Event] = {}
+        self._tasks: list[asyncio.Task] = []
+
+    async def start(self) -> None:
+        """Open the connections and start listening and sweeping."""
+        await self.pool.open()
+        await self.app.open_async()
+        self._tasks = [asyncio.create_task(self._listen()), asyncio.create_task(self._sweeping())]
+
+    async def close(self) -> None:
+        for task in self._tasks:
+            task.cancel()
+        for task in self._tasks:
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await task
+        await self.app.close_async()
+        await self.pool.close()
+
+    async def run(self, role: str, kind: str, stoppable: bool = False, **payload: Any) -> Any:
+        """Queue a `kind` job of `role` and await its result. (`stoppable` is the pools' notion: a job
+        here is dropped if not started when its request goes away, never stopped midway.)"""
+        del stoppable
+        await self._refuse_when_full(role)
+        job_id = uuid.uuid4().hex
+        woken = self._waiting[job_id] = asyncio.Event()
+        try:
+            async with self.pool.connection() as connection:
+                await connection.execute("INSERT INTO ndfshade_jobs (id, role, kind, payload, created) "
+                                         "VALUES (%s, %s, %s, %s, %s)",
+                                         (job_id, role, kind, jobqueue.encode(payload), time.time()))
+            await self.app.configure_task(jobqueue.task_name(role), queue=role).defer_async(id=job_id, kind=kind)
+            result = await self._result(job_id, woken, self._deadline(role))
+        finally:
+            del self._waiting[job_id]
+            await asyncio.shield(self._forget(job_id))
+        if "ok" in result:
+            return result["ok"]
+        if "input" in result:
+            raise InputError(*result["input"])
+        raise JobFailed(result["error"])
+
+    def _deadline(self, role: str) -> float:
+        """How long a request waits: each attempt's run time and the time to notice its worker died."""
+        timeout = self.limits.render_timeout_s if role == "render" else self.limits.ingest_timeout_s
+        return time.monotonic() + jobqueue.MAX_ATTEMPTS * (timeout + self.limits.worker_stalled_s
+                                                          + self.limits.worker_heartbeat_s)
+
+    async def _result(self, job_id: str, woken: asyncio.Event, deadline: float) -> dict[str, Any]:
+        while True:
+            async with self.pool.connection() as connection:
+                row = await (await connection.execute("SELECT result FROM ndfshade_jobs WHERE id = %s",
+                                                      (job_id,))).fetchone()
+            if row is not None and row[0] is not None:
+                return jobqueue.decode(row[0])
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise JobTimeout("the job was not answered in time (no worker took it, or it ran too long)")
+            with contextlib.suppress(asyncio.TimeoutError):
+                await asyncio.wait_for(woken.wait(), min(RECHECK_S, left))
+            woken.clear()
+
+    async def _forget(self, job_id: str) -> None:
+        async with self.pool.connection() as connection:
+            await connection.execute("DELETE FROM ndfshade_jobs WHERE id = %s", (job_id,))
+
+    async def _refuse_when_full(self, role: str) -> None:
+        """PoolBusy when `queue` jobs of the role already wait, with Retry-After from the waiting count."""
+        async with self.pool.connection() as connection:
+            waiting, workers = await (await connection.execute(
+                "SELECT (SELECT count(*) FROM procrastinate_jobs WHERE queue_name = %s AND status = 'todo'), "
+                "(SELECT count(*) FROM procrastinate_workers)", (role,))).fetchone()
+        if waiting >= self.limits.queue:
+            raise PoolBusy(max(1, math.ceil(waiting / max(1, workers))))
+
+    async def stats(self) -> dict[str, dict[str, int]]:
+        """Jobs per role and status, and the workers with a live heartbeat, for /healthz."""
+        async with self.pool.connection() as connection:
+            rows = await (await connection.execute(
+                "SELECT queue_name, status::text, count(*) FROM procrastinate_jobs GROUP BY 1, 2")).fetchall()
+            workers = (await (await connection.execute(
+                "SELECT count(*) FROM procrastinate_workers WHERE last_heartbeat > now() - make_interval(secs => %s)",
+                (self.limits.worker_stalled_s,))).fetchone())[0]
+        answer: dict[str, dict[str, int]] = {role: {} for role in jobqueue.ROLES}
+        for queue, status, count in rows:
+            answer.setdefault(queue, {})[status] = count
+        return {"workers": workers, "jobs": answer}
+
+    async def _listen(self) -> None:
+        """Wake waiters on NOTIFY; on a lost connection, wake them all (they re-read) and reconnect."""
+        while True:
+            try:
+                async with await AsyncConnection.connect(self.url, autocommit=True) as connection:
+                    await connection.execute(f"LISTEN {jobqueue.CHANNEL}")
+                    self._wake_all()
+                    async for note in connection.notifies():
+                        woken = self._waiting.get(note.payload)
+                        if woken is not None:
+                            woken.set()
+            except asyncio.CancelledError:
+                raise
+            except Exception as exc:  # noqa: BLE001 - the database went away; try again
+                log.warning("queue: LISTEN connection lost (%s); reconnecting", exc)
+                self._wake_all()
+                await asyncio.sleep(RECHECK_S)
+
+    def _wake_all(self) -> None:
+        for woken in self._waiting.values():
+            woken.set()
+
+    async def _sweeping(self) -> None:
+        while True:
+            await asyncio.sleep(self.limits.worker_heartbeat_s)
+            try:
+                await jobqueue.sweep(self.app, self.pool, self.limits.worker_stalled_s)
+            except Exception:  # noqa: BLE001 - tried again next beat
+                log.exception("queue: sweep failed")

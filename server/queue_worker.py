@@ -1,0 +1,87 @@
+"""`ndfshade worker --role ROLE`: one process that takes the role's jobs off the PostgreSQL queue.
+
+The process warms up once (`jobs.warm_up`: a render worker creates its one pyrender EGL context)
+and runs every job on that same thread, since an EGL context is current on one thread only; the
+procrastinate worker's event loop stays free meanwhile to send heartbeats. One job at a time: run
+as many processes as there are cores (or GPUs) to use. A job whose row is gone was abandoned by its
+app server and is skipped. Every worker also runs the sweep (`jobqueue.sweep`), so a dead
+worker's job is retried as long as any process of the deployment is up.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import concurrent.futures
+import functools
+import logging
+import os
+import socket
+from typing import Any
+
+from psycopg_pool import AsyncConnectionPool
+
+from ndfshade_core.errors import InputError
+
+from . import jobqueue
+from .jobs import JOBS, warm_up
+from .limits import Limits
+
+log = logging.getLogger("ndfshade.worker")
+
+
+def run_worker(role: str, url: str, limits: Limits) -> int:
+    """Warm up, print ``ndfshade: ROLE worker ready (pid N)``, and take jobs until SIGINT/SIGTERM."""
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+    jobqueue.check_schema(url)
+    executor = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"{role}-job")
+    executor.submit(warm_up, role).result()
+    asyncio.run(_serve(role, url, limits, executor))
+    return 0
+
+
+async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futures.Executor) -> None:
+    app = jobqueue.make_app(url)
+    pool = AsyncConnectionPool(url, min_size=1, max_size=2, open=False, kwargs={"autocommit": True})
+    await pool.open()
+    name = f"{role}@{socket.gethostname()}:{os.getpid()}"
+    work = JOBS[role]
+
+    @app.task(name=jobqueue.task_name(role), queue=role, pass_context=True)
+    async def take(context: Any, id: str, kind: str) -> None:  # noqa: A002 - procrastinate passes kwargs by name
+        async with pool.connection() as connection:
+            row = await (await connection.execute(
+                "UPDATE ndfshade_jobs SET worker = %s, attempt = %s WHERE id = %s RETURNING payload",
+                (name, context.job.attempts + 1, id))).fetchone()
+        if row is None:
+            return  # its app server gave up on it (client gone, timeout) and deleted the row
+        payload = jobqueue.decode(row[0])
+        try:
+            value = await asyncio.get_running_loop().run_in_executor(executor, functools.partial(work[kind], **payload))
+            result: dict[str, Any] = {"ok": value}
+        except InputError as exc:
+            result = {"input": [exc.message, exc.field]}
+        except MemoryError:
+            result = {"error": "out of memory"}
+        except Exception as exc:  # noqa: BLE001 - reported to the request, the worker keeps serving
+            result = {"error": f"{type(exc).__name__}: {exc}"}
+        async with pool.connection() as connection:
+            await jobqueue.finish(connection, id, result)
+
+    async def sweeping() -> None:
+        while True:
+            await asyncio.sleep(limits.worker_heartbeat_s)
+            try:
+                await jobqueue.sweep(app, pool, limits.worker_stalled_s)
+            except Exception:  # noqa: BLE001 - a failed sweep is tried again next beat
+                log.exception("sweep failed")
+
+    async with app.open_async():
+        sweeper = asyncio.create_task(sweeping())
+        print(f"ndfshade: {role} worker ready (pid {os.getpid()})", flush=True)
+        try:
+            await app.run_worker_async(queues=[role], name=name, concurrency=1,
+                                       update_heartbeat_interval=limits.worker_heartbeat_s,
+                                       stalled_worker_timeout=limits.worker_stalled_s)
+        finally:
+            sweeper.cancel()
+            await pool.close()
