@@ -40,7 +40,7 @@ class JobQueue:
         self.url = url
         self.limits = limits
         self.app = jobqueue.make_app(url)
-        self.pool = AsyncConnectionPool(url, min_size=1, max_size=16, open=False, kwargs={"autocommit": True})
+        self.pool = AsyncConnectionPool(url, min_size=1, max_size=8, open=False, kwargs={"autocommit": True})
         self._waiting: dict[str, asyncio.Event] = {}
         self._tasks: list[asyncio.Task] = []
 

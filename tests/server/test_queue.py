@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import concurrent.futures
 import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 from typing import Iterator
@@ -162,3 +164,14 @@ def test_a_herd_of_one_new_thumbnail_on_two_servers_renders_it_once(fresh: Deplo
     assert len({answer.content for answer in answers}) == 1
     assert fresh.sql(count)[0][0] - before == 1
     assert fresh.sql("SELECT count(*) FROM ndfshade_derived") != [(0,)]
+
+
+def test_a_worker_without_a_ready_queue_is_a_one_line_error(postgres) -> None:
+    for url, reason in (("", "needs NDFSHADE_DATABASE_URL"),
+                        ("postgresql://ndfshade@127.0.0.1:1/none", "cannot connect to the database"),
+                        (postgres.database("no_queue", upgrade=False), "run `ndfshade db upgrade`")):
+        done = subprocess.run([sys.executable, "-m", "ndfshade_core.cli", "worker", "--role", "render"],
+                              env={**os.environ, "NDFSHADE_DATABASE_URL": url}, capture_output=True, text=True,
+                              timeout=120)
+        lines = done.stderr.strip().splitlines()
+        assert done.returncode != 0 and len(lines) == 1 and reason in lines[0], done.stderr
