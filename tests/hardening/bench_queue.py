@@ -3,13 +3,15 @@
 
     .venv/bin/python -m tests.hardening.bench_queue [--requests 800] [--renders 24]
 
-1. cached thumbnail throughput through 1 app server, then through 2 (clients spread over them);
-2. uncached thumbnail renders with 1 render worker, then with 2;
-3. the fault run: 64 concurrent thumbnail requests (16 new materials, 4 requests each) and 200 material
-   writes against 2 app servers, 2 render workers and 1 ingest worker; one app server and one render
-   worker are killed with SIGKILL midway. Clients retry a refused connection on the other server and a
-   503 after its Retry-After. It then checks every acknowledged write reads back byte for byte, and
-   that the queue is drained (no job waiting or running).
+1. cached thumbnail throughput through 1 app server, then through 2 (clients spread over them),
+   alternated 3 times, medians;
+2. uncached thumbnail renders with 2 render workers, then with 1 (both warmed up first);
+3. the fault run: 64 concurrent thumbnail requests (512 px in the auto tier, as og:image; 16 new
+   materials, 4 requests each) and 200 material writes against 2 app servers, 2 render workers and
+   1 ingest worker; midway, one app server and the render worker running a job are killed with
+   SIGKILL. Clients retry a refused connection on the other server and a 503 after its Retry-After.
+   Then every acknowledged write must read back byte for byte, and the queue must be drained (no
+   job waiting or running).
 
 Prints each figure and the ratios of one run.
 """
@@ -40,7 +42,6 @@ from tests.queue_workers import start_workers  # noqa: E402
 
 CLIENTS = 8
 REPEATS = 3
-TONE_MAPS = ("aces", "neutral", "reinhard")
 QUEUE_ENV = {"NDFSHADE_WORKER_HEARTBEAT_S": "0.5", "NDFSHADE_WORKER_STALLED_S": "3"}
 
 
@@ -61,7 +62,8 @@ def throughput(urls: list[str], paths: list[str], clients: int = CLIENTS) -> flo
     def run(index: int) -> None:
         with httpx.Client(base_url=urls[index % len(urls)], timeout=120.0) as client:
             for path in chunks[index]:
-                assert client.get(path).status_code == 200
+                answer = client.get(path)
+                assert answer.status_code == 200, (path, answer.text)
 
     began = time.perf_counter()
     with ThreadPoolExecutor(clients) as pool:
@@ -92,20 +94,17 @@ def scale_out(url: str, directory: Path, requests: int, renders: int, env: dict[
         print(f"cached thumbnail (median of {REPEATS}): 1 app server {one:.0f}/s, 2 app servers {two:.0f}/s, "
               f"ratio {two / one:.2f}")
 
-        def uncached(run: int) -> list[str]:
-            return [f"/api/materials/{material_id}/thumbnail.png?size={96 + n}&tier=pixel&tone_map={TONE_MAPS[run]}"
+        def uncached(run: int) -> list[str]:  # distinct sizes each run: none is cached
+            return [f"/api/materials/{material_id}/thumbnail.png?size={96 + run * renders + n}&tier=pixel"
                     for n in range(renders)]
 
-        singles, doubles = [throughput([apps[0].url], uncached(0), clients=8)], []
-        extra = start_workers(("render",), env, directory)
-        workers += extra
-        doubles.append(throughput([apps[0].url], uncached(1), clients=8))
-        extra[0].stop()
-        singles.append(throughput([apps[0].url], uncached(2), clients=8))
-        single, double = statistics.median(singles), statistics.median(doubles)
-        print(f"uncached renders (size 96-{95 + renders} px, pixel tier): 1 render worker "
-              f"{', '.join(f'{x:.2f}' for x in singles)}/s, 2 render workers {double:.2f}/s, "
-              f"ratio {double / single:.2f} (against the median of the 1-worker runs)")
+        workers += start_workers(("render",), env, directory)
+        throughput([apps[0].url], uncached(0), clients=8)  # both workers compile their shader variants
+        double = throughput([apps[0].url], uncached(1), clients=8)
+        workers.pop().stop()
+        single = throughput([apps[0].url], uncached(2), clients=8)
+        print(f"uncached renders ({renders} thumbnails of 96-{95 + 3 * renders} px, pixel tier, 8 clients): "
+              f"1 render worker {single:.2f}/s, 2 render workers {double:.2f}/s, ratio {double / single:.2f}")
     finally:
         for app in apps:
             app.stop()
@@ -159,7 +158,7 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
         answered: list[float] = []
 
         def thumbnail(n: int) -> None:
-            answer = client.send(n, "GET", f"/api/materials/{fresh[n % 16]}/thumbnail.png?size=160&tier=pixel")
+            answer = client.send(n, "GET", f"/api/materials/{fresh[n % 16]}/thumbnail.png?size=512")
             thumbnails.append(answer.status_code)
             answered.append(time.time())
 
@@ -174,13 +173,15 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
         began = time.time()
         with ThreadPoolExecutor(64 + 8) as pool:
             futures = [pool.submit(thumbnail, n) for n in range(64)] + [pool.submit(write, n) for n in range(200)]
-            while len(acknowledged) < 50:
-                time.sleep(0.01)
+            with psycopg.connect(url, autocommit=True) as watch:
+                busy = None
+                while len(acknowledged) < 50 or busy is None:  # midway, with a render job running
+                    time.sleep(0.01)
+                    busy = watch.execute("SELECT worker FROM ndfshade_jobs WHERE role = 'render' AND worker IS NOT "
+                                         "NULL AND result IS NULL LIMIT 1").fetchone()
             killed_at = time.time()
             apps[0].kill()
-            busy = psycopg.connect(url, autocommit=True).execute(
-                "SELECT worker FROM ndfshade_jobs WHERE role = 'render' AND worker IS NOT NULL LIMIT 1").fetchone()
-            victim = next((w for w in workers if busy and w.process.pid == int(busy[0].rsplit(":", 1)[1])), workers[0])
+            victim = next(w for w in workers if w.process.pid == int(busy[0].rsplit(":", 1)[1]))
             os.kill(victim.process.pid, signal.SIGKILL)
             for future in futures:
                 future.result()
@@ -191,7 +192,7 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
             waiting = connection.execute("SELECT count(*) FROM procrastinate_jobs WHERE status IN ('todo', 'doing')"
                                          ).fetchone()[0]
             retried = connection.execute(
-                "SELECT count(*), extract(epoch FROM max(e.at)) FROM procrastinate_jobs j JOIN procrastinate_events e "
+                "SELECT count(*), extract(epoch FROM max(e.at))::float8 FROM procrastinate_jobs j JOIN procrastinate_events e "
                 "ON e.job_id = j.id AND e.type = 'succeeded' WHERE j.attempts > 1").fetchone()
             failed = connection.execute("SELECT count(*) FROM procrastinate_jobs WHERE status = 'failed'").fetchone()[0]
         gaps = [later - earlier for earlier, later in zip(sorted(answered), sorted(answered)[1:]) if later > killed_at]
