@@ -4,8 +4,10 @@
 ``store.sqlite3`` (materials, images, meshes; or the PostgreSQL database named by
 ``NDFSHADE_DATABASE_URL``, see store.py) and ``cache/`` (thumbnails and packed meshes,
 rebuildable, bounded). Untrusted or heavy work runs in worker processes: the *ingest* pool
-decodes uploads and packs meshes, the *render* pool draws. The server process validates
-shapes and sizes, stores, caches and serves.
+decodes uploads and packs meshes, the *render* pool draws; on PostgreSQL both go instead to
+`ndfshade worker` processes through the job queue (`queue_client`), and derived bytes are shared
+with the other app servers (`shared_cache`). The server process validates shapes and sizes,
+stores, caches and serves.
 """
 
 from contextlib import asynccontextmanager
@@ -224,7 +226,8 @@ def create_app(config: ServerConfig) -> FastAPI:
 
     @app.get("/healthz", tags=["service"])
     async def healthz() -> dict[str, Any]:
-        """Liveness: 200 while the server answers, with the state of the render and ingest pools."""
+        """Liveness: 200 while the server answers, with the state of the render and ingest pools (with the
+        PostgreSQL job queue: workers with a live heartbeat, and jobs per role and status)."""
         if queue:
             return {"status": "ok", "queue": await queue.stats()}
         return {"status": "ok", "workers": pools["render"].stats(), "ingest": pools["ingest"].stats()}
