@@ -192,8 +192,9 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
             waiting = connection.execute("SELECT count(*) FROM procrastinate_jobs WHERE status IN ('todo', 'doing')"
                                          ).fetchone()[0]
             retried = connection.execute(
-                "SELECT count(*), extract(epoch FROM max(e.at))::float8 FROM procrastinate_jobs j JOIN procrastinate_events e "
-                "ON e.job_id = j.id AND e.type = 'succeeded' WHERE j.attempts > 1").fetchone()
+                "SELECT count(*), extract(epoch FROM max(e.at))::float8 FROM procrastinate_jobs j "
+                "JOIN procrastinate_events e ON e.job_id = j.id AND e.type = 'succeeded' WHERE j.attempts > 1"
+            ).fetchone()
             failed = connection.execute("SELECT count(*) FROM procrastinate_jobs WHERE status = 'failed'").fetchone()[0]
         gaps = [later - earlier for earlier, later in zip(sorted(answered), sorted(answered)[1:]) if later > killed_at]
         print(f"fault run: {64 + 200} requests (64 thumbnails, 16 of them new materials ×4, and 200 writes); "

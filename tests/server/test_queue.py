@@ -155,7 +155,8 @@ def test_a_poison_job_fails_with_its_reason_after_its_attempts(fresh: Deployment
 
 def test_a_herd_of_one_new_thumbnail_on_two_servers_renders_it_once(fresh: Deployment) -> None:
     material_id = fresh.servers[0].client.post("/api/materials", json=material_json("silk", name="herd")).json()["id"]
-    count = "SELECT count(*) FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' AND args->>'kind' = 'thumbnail'"
+    count = ("SELECT count(*) FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
+             "AND args->>'kind' = 'thumbnail'")
     before = fresh.sql(count)[0][0]
     path = f"/api/materials/{material_id}/thumbnail.png?size=64"
     with concurrent.futures.ThreadPoolExecutor(HERD) as pool:
