@@ -14,6 +14,7 @@ This module holds what both sides share: the schema, the procrastinate app, the 
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import time
 from typing import Any
@@ -26,6 +27,7 @@ from procrastinate.jobs import Status
 from psycopg import AsyncConnection
 from psycopg_pool import AsyncConnectionPool
 
+from .limits import Limits
 from .store_sql import Migrations, StoreUnavailable, pending
 
 ROLES = ("render", "ingest")
@@ -33,6 +35,7 @@ MAX_ATTEMPTS = 2  # a job whose worker dies is retried once, on whichever worker
 CHANNEL = "ndfshade_job_done"
 SWEEP_LOCK = 0x6E646671  # advisory lock key ("ndfq"): one sweep at a time across every host
 ABANDONED_AFTER_S = 3600.0  # job rows nobody collected (their app server died) are deleted after this
+PRUNE_EVERY_S = 600.0
 MIGRATIONS: Migrations = (
     ('CREATE TABLE ndfshade_jobs (id TEXT COLLATE "C" PRIMARY KEY, role TEXT NOT NULL, kind TEXT NOT NULL, '
      'payload BYTEA NOT NULL, result BYTEA, worker TEXT, attempt INTEGER NOT NULL DEFAULT 0, '
@@ -111,10 +114,11 @@ async def finish(connection: AsyncConnection, job_id: str, result: dict[str, Any
         await connection.execute("SELECT pg_notify(%s, %s)", (CHANNEL, job_id))
 
 
-async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: float) -> int:
+async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: float, prune: bool = False) -> int:
     """Retry the jobs of workers without a heartbeat for `stalled_s`, or fail those out of attempts;
     the number handled. One sweep runs at a time on the database (a session advisory lock), so no
-    job is retried twice; any app server or worker may run it."""
+    job is retried twice; any app server or worker may run it. `prune` also deletes finished jobs
+    (succeeded after an hour, failed after a day) and job rows nobody collected."""
     async with pool.connection() as connection:
         if not (await (await connection.execute("SELECT pg_try_advisory_lock(%s)", (SWEEP_LOCK,))).fetchone())[0]:
             return 0
@@ -135,8 +139,26 @@ async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: fl
                 await finish(connection, job.task_kwargs["id"], {"error": (
                     f"the {role} worker died during this job on each of its {MAX_ATTEMPTS} attempts; "
                     "it is not tried again")})
-            await connection.execute("DELETE FROM ndfshade_jobs WHERE created < %s",
-                                     (time.time() - ABANDONED_AFTER_S,))
+            if prune:
+                await connection.execute("DELETE FROM ndfshade_jobs WHERE created < %s",
+                                         (time.time() - ABANDONED_AFTER_S,))
+                await app.job_manager.delete_old_jobs(nb_hours=1)
+                await app.job_manager.delete_old_jobs(nb_hours=24, include_failed=True)
             return handled
         finally:
             await connection.execute("SELECT pg_advisory_unlock(%s)", (SWEEP_LOCK,))
+
+
+async def sweep_forever(app: procrastinate.App, pool: AsyncConnectionPool, limits: Limits) -> None:
+    """`sweep` every `worker_heartbeat_s` until cancelled, pruning every PRUNE_EVERY_S; a failed sweep
+    is tried again at the next beat."""
+    pruned = time.monotonic()
+    while True:
+        await asyncio.sleep(limits.worker_heartbeat_s)
+        prune = time.monotonic() - pruned > PRUNE_EVERY_S
+        try:
+            await sweep(app, pool, limits.worker_stalled_s, prune)
+        except Exception:  # noqa: BLE001 - the database may be away for a moment
+            log.exception("queue: sweep failed")
+        else:
+            pruned = time.monotonic() if prune else pruned

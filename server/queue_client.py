@@ -48,7 +48,7 @@ class JobQueue:
         """Open the connections and start listening and sweeping."""
         await self.pool.open()
         await self.app.open_async()
-        self._tasks = [asyncio.create_task(self._listen()), asyncio.create_task(self._sweeping())]
+        self._tasks = [asyncio.create_task(self._listen()), asyncio.create_task(jobqueue.sweep_forever(self.app, self.pool, self.limits))]
 
     async def close(self) -> None:
         for task in self._tasks:
@@ -149,11 +149,3 @@ class JobQueue:
     def _wake_all(self) -> None:
         for woken in self._waiting.values():
             woken.set()
-
-    async def _sweeping(self) -> None:
-        while True:
-            await asyncio.sleep(self.limits.worker_heartbeat_s)
-            try:
-                await jobqueue.sweep(self.app, self.pool, self.limits.worker_stalled_s)
-            except Exception:  # noqa: BLE001 - tried again next beat
-                log.exception("queue: sweep failed")

@@ -13,7 +13,6 @@ from __future__ import annotations
 import asyncio
 import concurrent.futures
 import functools
-import logging
 import os
 import socket
 from typing import Any
@@ -25,8 +24,6 @@ from ndfshade_core.errors import InputError
 from . import jobqueue
 from .jobs import JOBS, warm_up
 from .limits import Limits
-
-log = logging.getLogger("ndfshade.worker")
 
 
 def run_worker(role: str, url: str, limits: Limits) -> int:
@@ -67,16 +64,8 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
         async with pool.connection() as connection:
             await jobqueue.finish(connection, id, result)
 
-    async def sweeping() -> None:
-        while True:
-            await asyncio.sleep(limits.worker_heartbeat_s)
-            try:
-                await jobqueue.sweep(app, pool, limits.worker_stalled_s)
-            except Exception:  # noqa: BLE001 - a failed sweep is tried again next beat
-                log.exception("sweep failed")
-
     async with app.open_async():
-        sweeper = asyncio.create_task(sweeping())
+        sweeper = asyncio.create_task(jobqueue.sweep_forever(app, pool, limits))
         print(f"ndfshade: {role} worker ready (pid {os.getpid()})", flush=True)
         try:
             await app.run_worker_async(queues=[role], name=name, concurrency=1,

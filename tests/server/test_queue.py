@@ -6,6 +6,7 @@ Every test ends with the queue drained: no procrastinate job waiting or running,
 
 from __future__ import annotations
 
+import asyncio
 import concurrent.futures
 import os
 import subprocess
@@ -176,3 +177,24 @@ def test_a_worker_without_a_ready_queue_is_a_one_line_error(postgres) -> None:
                               timeout=120)
         lines = done.stderr.strip().splitlines()
         assert done.returncode != 0 and len(lines) == 1 and reason in lines[0], done.stderr
+
+
+def test_pruning_deletes_finished_jobs_after_their_time(fresh: Deployment) -> None:
+    """Jobs aged past an hour: the succeeded ones go, a failed one stays for its day (the poison test's)."""
+    from psycopg_pool import AsyncConnectionPool
+
+    from ndfshade_server import jobqueue
+
+    fresh.sql("UPDATE procrastinate_events SET at = at - interval '2 hours' RETURNING 1")
+
+    async def sweep() -> int:
+        pool = AsyncConnectionPool(fresh.url, open=False, kwargs={"autocommit": True})
+        await pool.open()
+        app = jobqueue.make_app(fresh.url)
+        async with app.open_async():
+            handled = await jobqueue.sweep(app, pool, stalled_s=3.0, prune=True)
+        await pool.close()
+        return handled
+
+    assert asyncio.run(sweep()) == 0
+    assert fresh.sql("SELECT status::text, count(*) FROM procrastinate_jobs GROUP BY 1") == [("failed", 1)]
