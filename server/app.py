@@ -46,8 +46,6 @@ from .jsonbody import parse_json
 from .limits import Limits
 from .middleware import HeadAsGet, SecurityHeaders
 from .schemas import AUTO_REQUEST_SCHEMA, FIT_REQUEST_SCHEMA, MATERIAL_SCHEMA, RENDER_REQUEST_SCHEMA
-from .queue_client import JobQueue
-from .shared_cache import SharedCache
 from .store import Store, StoreFull, store_url
 from .workers import WorkerPool
 
@@ -136,7 +134,7 @@ def create_app(config: ServerConfig) -> FastAPI:
     url = store_url()
     # PostgreSQL: jobs on the shared queue and derived bytes in the shared table (README.md, "Deployment");
     # SQLite: the embedded worker pools, and the disk cache alone
-    queue, shared = (JobQueue(url, limits), SharedCache(url)) if url else (None, None)
+    queue, shared = _shared_services(url, limits) if url else (None, None)
     pools = {} if queue else {
         "render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s,
                              limits.worker_memory_bytes),
@@ -659,6 +657,15 @@ def create_app(config: ServerConfig) -> FastAPI:
     if three is not None:   # three.js for static/js/three/ndf-material.js and its example page
         app.mount("/vendor/three", RevalidatedStaticFiles(directory=three), name="three")
     return app
+
+
+def _shared_services(url: str, limits: Limits) -> tuple[Any, Any]:
+    """The job queue and the shared derived-bytes table on the database at `url` (imported here: the
+    embedded server never loads procrastinate)."""
+    from .queue_client import JobQueue
+    from .shared_cache import SharedCache
+
+    return JobQueue(url, limits), SharedCache(url)
 
 
 def _reached(request: Request) -> str:
