@@ -25,6 +25,7 @@ import numpy as np
 
 from .colour import display_values
 from .environment.lighting import Environment, resolve_environment
+from .environment.sampling import check_env_samples
 from .errors import InputError
 from .material import Material
 from .mesh.data import MeshData
@@ -67,10 +68,10 @@ class AutoChoice:
 
 def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshData | None = None,
                 options: RenderOptions = RenderOptions(), confirm: bool = True,
-                environment: Environment | None = None) -> AutoChoice:
+                environment: Environment | None = None, env_samples: int | None = None) -> AutoChoice:
     """The cheapest of ndf / vertex / pixel (and, with a sampled environment, the smallest N) meeting
     `budget_db` PSNR against the reference for this scene; `environment` is `scene.environment`
-    resolved, where the caller has it (uploads)."""
+    resolved, where the caller has it (uploads); `env_samples` fixes N (only the tier is chosen)."""
     if not (isinstance(budget_db, (int, float)) and math.isfinite(budget_db) and budget_db >= 0):
         raise InputError("must be a finite number of dB, at least 0", "budget_db")
     mesh = scene.mesh.build() if mesh is None else mesh
@@ -81,7 +82,8 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     predicted = predict_psnr(scene, material, mesh, options)
     if scene.environment is not None:
         if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
-            return _choose_with_environment(scene, material, budget_db, mesh, options, predicted, environment)
+            choices = ENV_SAMPLE_CHOICES if env_samples is None else (check_env_samples(env_samples),)
+            return _choose_with_environment(scene, material, budget_db, mesh, options, predicted, environment, choices)
         confirm = False  # the environment lights without samples here, and its reference takes minutes
     measured: dict[str, float] = {}
     for tier in GL_TIERS:
@@ -102,8 +104,8 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
 
 def _choose_with_environment(scene: Scene, material: Material, budget_db: float, mesh: MeshData,
                              options: RenderOptions, predicted: dict[str, float],
-                             environment: Environment | None) -> AutoChoice:
-    """The smallest N, then the cheapest tier, whose lights' predicted MSE plus the environment's
+                             environment: Environment | None, choices: tuple[int, ...]) -> AutoChoice:
+    """The smallest N of `choices`, then the cheapest tier, whose lights' predicted MSE plus the environment's
     estimated MSE meets the budget: the sampling error is the tier at N against N =
     `ENV_REFERENCE_SAMPLES` (self-convergence); the ndf tier adds its dropped S (ndf against pixel
     at that N). vertex shares pixel's sampling error: the environment's S is per pixel in both."""
@@ -129,7 +131,7 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
         floor["ndf"] += mse(shot("ndf", top), shot("pixel", top))  # the environment's S, dropped
     candidates = [tier for tier in GL_TIERS if floor[tier] <= budget_mse]
     estimated: dict[str, float] = {}
-    for n in ENV_SAMPLE_CHOICES:
+    for n in choices:
         for tier in candidates:
             sampler = "ndf" if tier == "ndf" else "pixel"
             error = floor[tier] + mse(shot(sampler, n), shot(sampler, top))
@@ -138,7 +140,7 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
                 return AutoChoice(tier, budget_db, predicted, {}, f"{tier}, N = {n}: estimated {_db(estimated[f'{tier}@{n}'])} "
                                   f"(lights {_db(predicted[tier])}, sampling against N = {top}) ≥ budget {budget_db:g} dB",
                                   n, estimated)
-    n = ENV_SAMPLE_CHOICES[-1]
+    n = choices[-1]
     return AutoChoice("pixel", budget_db, predicted, {}, f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
                       f"(estimated {_db(estimated.get(f'pixel@{n}', predicted['pixel']))}); the most accurate choice",
                       n, estimated)

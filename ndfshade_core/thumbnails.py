@@ -1,8 +1,10 @@
 """Material thumbnails: one fixed, flattering scene per builtin mesh, rendered on the warm GL
 renderer of the calling thread/process (the server's workers call `render_thumbnail`).
-An uploaded mesh gets the sphere's lights and a camera framing its bounding sphere. The default
-tier is `auto` (`ndfshade_core/auto.py`) at `THUMBNAIL_BUDGET_DB`; its choice is written into
-the PNG as an iTXt chunk (`TIER_CHUNK`), so a cached thumbnail still says which tier drew it.
+An uploaded mesh gets the sphere's lights and a camera framing its bounding sphere. Every scene is
+lit by the key/fill/rim rig and the builtin studio environment (`THUMBNAIL_ENVIRONMENT`). The
+default tier is `auto` (`ndfshade_core/auto.py`) at `THUMBNAIL_BUDGET_DB`, which also picks the
+environment's sample count N unless `env_samples` is given; the choice and N are written into the
+PNG as iTXt chunks (`TIER_CHUNK`, `SAMPLES_CHUNK`), so a cached thumbnail still says what drew it.
 """
 
 from __future__ import annotations
@@ -13,6 +15,8 @@ from dataclasses import replace
 
 from .camera import Camera
 from .display import DEFAULT_TONE_MAP, check_tone_map
+from .environment.sampling import check_env_samples
+from .environment.spec import EnvironmentSpec
 from .errors import InputError
 from .imageio import encode_png8
 from .material import Material
@@ -30,11 +34,16 @@ THUMBNAIL_LIGHTS = (Light(vector=(1.0, 1.2, 1.4), intensity=2.5),
                     Light(vector=(-1.2, 0.2, 0.6), color=(0.85, 0.9, 1.0), intensity=0.6),
                     Light(vector=(-0.6, 0.7, -1.2), intensity=1.5))
 THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
+# The studio at 0.35 beside the rig: metals get soft boxes to reflect while the rig's highlights,
+# which show the painted lobe's shape, stay on top; the backdrop stays the plain dark colour.
+THUMBNAIL_ENVIRONMENT = EnvironmentSpec(builtin="studio", intensity=0.35, background="colour")
+SCENE_VERSION = 2                     # the thumbnail scene's version (server cache keys); 2: the studio environment
 SIZE_RANGE = (16, 2048)
 THUMBNAIL_TIERS = ("auto", "ndf", "vertex", "pixel", "reference")
 DEFAULT_THUMBNAIL_TIER = "auto"
 THUMBNAIL_BUDGET_DB = 40.0            # the editor's auto budget (static/js/ui/trade-panel.js AUTO_BUDGET_DB)
 TIER_CHUNK = "ndfshade:tier"          # iTXt key of an auto thumbnail: "auto: <tier> (<reason>)"
+SAMPLES_CHUNK = "ndfshade:env_samples"  # iTXt key: the environment's sample count N drawn with ("auto: N" when auto chose)
 FRAMING_DIRECTION = (0.0, 0.3, 1.0)   # an uploaded mesh is seen from the front, a little above
 FRAMING_FOV_DEG = 30.0
 FRAMING_MARGIN = 1.08
@@ -48,7 +57,7 @@ def thumbnail_scene(size: int = 256, mesh: str = "sphere") -> Scene:
         raise InputError(f"must be an integer from {SIZE_RANGE[0]} to {SIZE_RANGE[1]}", "size")
     spec, camera = THUMBNAIL_MESHES[mesh]
     return Scene(mesh=spec, camera=camera, lights=THUMBNAIL_LIGHTS, width=size, height=size,
-                 background=THUMBNAIL_BACKGROUND)
+                 background=THUMBNAIL_BACKGROUND, environment=THUMBNAIL_ENVIRONMENT)
 
 
 def framing_camera(mesh: MeshData) -> Camera:
@@ -68,27 +77,39 @@ def thumbnail_mesh(mesh: str) -> MeshData:
 
 
 def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = DEFAULT_THUMBNAIL_TIER,
-                     tone_map: str = DEFAULT_TONE_MAP, uploaded: MeshData | None = None) -> bytes:
+                     tone_map: str = DEFAULT_TONE_MAP, uploaded: MeshData | None = None,
+                     env_samples: int | None = None) -> bytes:
     """An 8-bit sRGB PNG of `material` on the thumbnail scene, or on `uploaded` (`mesh` is then its
-    id), through the display pass; tier `auto` renders in `auto.choose_tier`'s tier for this scene and
-    names it in the PNG's `TIER_CHUNK`."""
+    id), through the display pass; tier `auto` renders in `auto.choose_tier`'s tier (and N, unless
+    `env_samples` fixes it) for this scene and names it in the PNG's `TIER_CHUNK`. Without auto, N
+    is `env_samples` or the default; the N drawn with is in `SAMPLES_CHUNK`."""
+    from .options import DEFAULT_ENV_SAMPLES
     from .render import RenderOptions, render
     from .render.gl_display import display_pixels
+    from .shaders import select_variant
 
     if tier not in THUMBNAIL_TIERS:
         raise InputError(f"unknown tier {tier!r} (use one of {', '.join(THUMBNAIL_TIERS)})", "tier")
     check_tone_map(tone_map)
+    if env_samples is not None:
+        check_env_samples(env_samples)
     if uploaded is None:
         scene = thumbnail_scene(size, mesh)
     else:
         scene = replace(thumbnail_scene(size), mesh=MeshSpec(builtin=None, parameters=(), mesh_id=mesh),
                         camera=framing_camera(uploaded))
     built = thumbnail_mesh(mesh) if uploaded is None else uploaded
+    options = RenderOptions(tier="pixel" if tier == "auto" else tier, env_samples=env_samples or DEFAULT_ENV_SAMPLES)
     text = {}
     if tier == "auto":
         from .auto import choose_tier
 
-        choice = choose_tier(scene, material, THUMBNAIL_BUDGET_DB, built)
-        tier, text = choice.tier, {TIER_CHUNK: f"auto: {choice.tier} ({choice.reason})"}
-    image = render(scene, material, RenderOptions(tier=tier), built)
+        choice = choose_tier(scene, material, THUMBNAIL_BUDGET_DB, built, env_samples=env_samples)
+        text = {TIER_CHUNK: f"auto: {choice.tier} ({choice.reason})"}
+        options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
+        if env_samples is None and choice.env_samples is not None:
+            text[SAMPLES_CHUNK] = f"auto: {choice.env_samples}"
+    if options.tier != "reference" and select_variant(scene, material, options, built).variant.env_samples:
+        text.setdefault(SAMPLES_CHUNK, str(options.env_samples))
+    image = render(scene, material, options, built)
     return encode_png8(display_pixels(image, scene.exposure, tone_map), text)

@@ -30,7 +30,9 @@ from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 from ndfshade_core.scene import parse_scene
 from ndfshade_core.shading import TIERS
 from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
-from ndfshade_core.thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
+from ndfshade_core.environment.sampling import MAX_ENV_SAMPLES
+from ndfshade_core.options import DEFAULT_ENV_SAMPLES
+from ndfshade_core.thumbnails import DEFAULT_THUMBNAIL_TIER, SCENE_VERSION, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
 
 from . import errors, examples, gallery, httpcache, oembed, page, requests
 from .bodies import BodyGate
@@ -292,19 +294,23 @@ def create_app(config: ServerConfig) -> FastAPI:
     async def get_thumbnail(material_id: ContentId, request: Request,
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
                             mesh: ThumbnailMesh = "sphere", tier: ThumbnailTier = DEFAULT_THUMBNAIL_TIER,
-                            tone_map: ToneMap = DEFAULT_TONE_MAP) -> Response:
-        """A PNG of the material on a builtin or uploaded mesh, rendered by a GL worker, cached on disk.
+                            tone_map: ToneMap = DEFAULT_TONE_MAP,
+                            env_samples: Annotated[int | None, Query(ge=1, le=MAX_ENV_SAMPLES)] = None) -> Response:
+        """A PNG of the material on a builtin or uploaded mesh under the rig and the studio environment,
+        rendered by a GL worker, cached on disk.
 
-        The default tier `auto` is keyed as ``auto@<budget>``: its choice is a function of the key, and
-        the PNG names it (iTXt ``ndfshade:tier``)."""
+        The default tier `auto` is keyed as ``auto@<budget>``: its choice (and the environment's N,
+        unless `env_samples` is given) is a function of the key, and the PNG names it (iTXt
+        ``ndfshade:tier``, ``ndfshade:env_samples``). The key holds the thumbnail scene's version."""
         async def make() -> bytes:
             uploaded = None if mesh in THUMBNAIL_MESHES else await stored_mesh(mesh, "mesh")
             return await job("render", "thumbnail", material=await stored_material(material_id), size=size,
                              mesh=mesh, tier=tier, max_pixels=limits.image_pixels, tone_map=tone_map,
-                             mesh_file=uploaded)
+                             mesh_file=uploaded, env_samples=env_samples)
 
         keyed_tier = f"auto@{THUMBNAIL_BUDGET_DB:g}" if tier == "auto" else tier
-        key = ("thumbnail", CACHE_VERSION, material_id, size, mesh, keyed_tier, tone_map)
+        keyed_samples = env_samples or ("auto" if tier == "auto" else DEFAULT_ENV_SAMPLES)
+        key = ("thumbnail", CACHE_VERSION, SCENE_VERSION, material_id, size, mesh, keyed_tier, tone_map, keyed_samples)
         tag = etag(*key)
         if await unchanged(request, tag, store.has_material, material_id):
             return not_modified(tag)

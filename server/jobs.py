@@ -99,15 +99,16 @@ def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -
 
 
 def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, tone_map: str = "neutral",
-              mesh_file: dict | None = None) -> bytes:
-    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier`, shown
-    through `tone_map` (static/shaders/display.glsl); on the uploaded mesh `mesh_file` when given
-    (`mesh` is then its id)."""
+              mesh_file: dict | None = None, env_samples: int | None = None) -> bytes:
+    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier` with the
+    environment's `env_samples` (None: auto's or the default), shown through `tone_map`
+    (static/shaders/display.glsl); on the uploaded mesh `mesh_file` when given (`mesh` is then its id)."""
     from ndfshade_core.material import parse_material
     from ndfshade_core.thumbnails import render_thumbnail
 
     uploaded = None if mesh_file is None else nested("mesh", _uploaded_mesh, mesh_file)
-    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier, tone_map, uploaded)
+    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier, tone_map, uploaded,
+                            env_samples)
 
 
 def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,

@@ -24,6 +24,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="speed/accuracy tier (default: auto, the cheapest GL tier within 40 dB of the reference)")
     parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
                         help="display transform (default: neutral)")
+    parser.add_argument("--env-samples", type=int, default=None, metavar="N",
+                        help="the studio environment's sample count (default: auto's choice, else 64)")
     parser.set_defaults(run=run)
 
 
@@ -31,11 +33,14 @@ def run(args: argparse.Namespace) -> int:
     """Render every material; a bad one is reported and skipped. Exit 2 if any failed."""
     from tqdm import tqdm
 
+    from ..environment.sampling import check_env_samples
     from ..imageio import write_bytes_atomic
     from ..material import load_material
     from ..thumbnails import render_thumbnail, thumbnail_scene
 
     thumbnail_scene(args.size, args.mesh)  # validates size and mesh before any work
+    if args.env_samples is not None:
+        check_env_samples(args.env_samples)
     outputs = output_paths(args.materials, Path(args.out))
     try:
         Path(args.out).mkdir(parents=True, exist_ok=True)
@@ -45,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
     with tqdm(total=len(outputs), unit="material", file=sys.stderr) as progress:
         for source, target in outputs.items():
             try:
-                png = render_thumbnail(load_material(source), args.size, args.mesh, args.tier, args.tone_map)
+                png = render_thumbnail(load_material(source), args.size, args.mesh, args.tier, args.tone_map,
+                                       env_samples=args.env_samples)
                 write_bytes_atomic(target, png)
             except InputError as exc:
                 failures += 1

@@ -11,7 +11,7 @@ from PIL import Image
 from ndfshade_core.auto import choose_tier
 from ndfshade_core.material import parse_material
 from ndfshade_core.scene import parse_scene
-from ndfshade_core.thumbnails import TIER_CHUNK
+from ndfshade_core.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
 
 from .conftest import LiveServer, material_json
 
@@ -52,7 +52,8 @@ def test_thumbnails_default_to_auto_and_name_its_choice(server: LiveServer) -> N
     # One cache entry for the default and tier=auto; another for the tier it resolved to.
     explicit = server.client.get(base + "&tier=auto")
     assert explicit.headers["etag"] == default.headers["etag"] and explicit.content == default.content
-    resolved = server.client.get(base + f"&tier={chosen}")
+    samples = Image.open(io.BytesIO(default.content)).text[SAMPLES_CHUNK]  # "auto: N", the studio's N
+    resolved = server.client.get(base + f"&tier={chosen}&env_samples={samples.removeprefix('auto: ')}")
     assert resolved.headers["etag"] != default.headers["etag"] and _tier_text(resolved.content) is None
     np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(default.content))),
                                   np.asarray(Image.open(io.BytesIO(resolved.content))))
