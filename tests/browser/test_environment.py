@@ -5,6 +5,7 @@ restored by a share link, and screenshots of every builtin."""
 from __future__ import annotations
 
 import io
+import re
 from pathlib import Path
 
 import numpy as np
@@ -86,4 +87,32 @@ def test_screenshots_of_each_builtin(editor):
         canvas = editor.call("() => window.ndfshade.readCanvas()")
         assert canvas["width"] > 0
     editor.page.locator("#environment-panel").screenshot(path=str(SHOTS / "environment-panel.png"))
+    assert editor.errors == []
+
+
+def test_trade_panel_charts_the_sample_count_only_under_an_environment(editor):
+    editor.call("() => window.ndfshade.setCanvasSize(64, 64)")
+    editor.page.click("#measure")
+    editor.page.wait_for_selector("#trade-table tbody tr.auto-choice")
+    assert editor.page.locator("#env-trade").is_hidden()
+    assert editor.page.locator("#env-trade svg").count() == 0
+    pick(editor, "overcast", "blurred")
+    editor.page.wait_for_function("() => window.ndfshade.getState().variant.envSamples > 0")
+    editor.page.click("#measure")
+    editor.page.wait_for_selector("#measure:disabled")
+    editor.page.wait_for_selector("#measure:enabled", timeout=180_000)  # done, or failed (then errors say why)
+    assert editor.page.locator("#error").is_hidden(), editor.page.text_content("#error-text")
+    assert editor.page.locator("#env-trade svg").count() == 1
+    points = editor.page.locator("#env-trade .point")
+    assert [int(points.nth(k).get_attribute("data-n")) for k in range(points.count())] == [1, 4, 16, 64, 256]
+    current = editor.page.get_attribute("#env-trade .point.current", "data-n")
+    assert int(current) == editor.state()["variant"]["envSamples"]
+    labels = editor.page.text_content("#env-trade svg")
+    assert all(f"N={n}" in labels for n in (1, 4, 16, 64, 256)) and "(now)" in labels
+    titles = [points.nth(k).locator("title").text_content() for k in range(points.count())]
+    db = [float(re.search(r"ms, ([\d.]+) dB", t).group(1)) for t in titles]
+    assert db[-1] > db[0] + 5 and all(b > a - 1 for a, b in zip(db, db[1:])), titles  # more samples, less error
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    editor.page.locator("#trade-panel").scroll_into_view_if_needed()
+    editor.page.locator("#trade-panel").screenshot(path=str(SHOTS / "environment-trade-chart.png"))
     assert editor.errors == []

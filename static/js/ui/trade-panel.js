@@ -3,7 +3,8 @@
  * error against the server's float64 reference of the same view, so the user sees what
  * speed costs in accuracy for *their* mesh and material; which tier `auto` chose for the scene
  * (app/auto-tier.js) with its predicted and, once measured, actual error and what the next-better
- * tier costs; and which terms the view's shader leaves out because they are exact no-ops here.
+ * tier costs; which terms the view's shader leaves out because they are exact no-ops here; and,
+ * under a sampled environment, the sample count's trade (ui/env-trade.js).
  */
 
 import { byId, el, fmt } from "./dom.js";
@@ -13,6 +14,7 @@ import { TIERS } from "../gl/variant.js";
 import { displayValues, meanAbsRgb, psnr } from "../colour.js";
 import { renderOnServer } from "../api.js";
 import { choiceError } from "../app/auto-tier.js";
+import { ENV_ERROR_SIDE, envTradeCaption, envTradeChart, measureEnvTrade } from "./env-trade.js";
 
 /** Measure every tier: { tier, ms, psnr, meanAbs } rows plus the sizes used. */
 export async function measureTiers(editor) {
@@ -33,7 +35,9 @@ export async function measureTiers(editor) {
   } finally {
     target.dispose();
   }
-  const [ew, eh] = editor.autoTier.size();  // the view auto decides on
+  const sampled = editor.selection().variant.envSamples > 0;
+  // the view auto decides on; under a sampled environment a smaller one (its reference costs pixels × NDF blocks)
+  const [ew, eh] = sampled ? shrink(editor.autoTier.size(), ENV_ERROR_SIDE) : editor.autoTier.size();
   const reference = await renderOnServer({
     scene: editor.sceneJson(ew, eh), material: await editor.materialJson(), tier: "reference",
     clamp_s: editor.render.clampS, vertex_ndf_coords: false,
@@ -43,10 +47,18 @@ export async function measureTiers(editor) {
     const pixels = editor.renderFloat(ew, eh, tier);
     return { tier, ms: times[tier], psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay), meanAbs: meanAbsRgb(pixels, reference.pixels) };
   });
+  const env = sampled ? { tier: editor.tier(), current: editor.selection().variant.envSamples,
+    points: measureEnvTrade(editor, editor.tier(), refDisplay, [ew, eh], [width, height]) } : null;
   // auto's decision for this very view (ndfshade_core/auto.py), the one the editor draws with
   const key = editor.autoTier.key();
   const auto = await editor.autoTier.current();
-  return { rows, auto, key, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
+  return { rows, auto, key, env, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };
+}
+
+/** `size` scaled so its longest side is at most `side`. */
+function shrink([width, height], side) {
+  const k = Math.min(1, side / Math.max(width, height));
+  return [Math.max(8, Math.round(width * k)), Math.max(8, Math.round(height * k))];
 }
 
 export class TradePanel {
@@ -105,6 +117,10 @@ export class TradePanel {
       return tr;
     }));
     byId("auto-explain").textContent = !auto ? "" : fresh ? autoSummary(auto, rows) : autoPrediction(auto);
+    const figure = byId("env-trade");
+    const env = fresh ? this.measured.env : null;
+    figure.hidden = !env;
+    figure.replaceChildren(...(env ? [envTradeChart(env), envTradeCaption(env, this.measured.errorSize, this.measured.frameSize)] : []));
   }
 }
 
