@@ -22,8 +22,10 @@ SHOTS = Path(__file__).resolve().parents[2] / "examples" / "screenshots"
 
 
 def pick(editor, builtin: str, background: str = "environment") -> None:
+    """Choose the environment and its background in the panel (a background already shown is left)."""
     editor.page.select_option("#environment", builtin)
-    editor.page.select_option("#environment-background", background)
+    if editor.page.input_value("#environment-background") != background:
+        editor.page.select_option("#environment-background", background)
     editor.idle()
 
 
@@ -55,8 +57,9 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
     sky[5, 40] = (400.0, 300.0, 200.0)
     path = tmp_path / "sky.npy"
     np.save(path, sky)
-    author = open_editor(browser, server_url)
+    author = open_editor(browser, server_url, canvas=(64, 64))
     try:
+        author.set_state({"render": {"tier": "pixel"}})  # a fixed tier: no auto decisions under the new sky
         before = author.render_float(WIDTH, HEIGHT)
         author.page.set_input_files("#upload-environment", str(path))
         author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')")
@@ -70,15 +73,18 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
         assert author.errors == []
     finally:
         author.context.close()
-    reader = open_editor(browser, link)
+    reader = open_editor(browser, link, canvas=(64, 64))
     try:
-        assert reader.state()["scene"]["environment"] == environment
+        assert reader.state()["scene"]["environment"] == environment and reader.state()["render"]["tier"] == "pixel"
         assert psnr(display(reader.render_float(WIDTH, HEIGHT)), display(lit)) >= 60.0
     finally:
         reader.context.close()
 
 
 def test_screenshots_of_each_builtin(editor):
+    # vertex at N = 64, what auto picks for this scene in the studio ("The auto tier"), without a
+    # decision per environment
+    editor.set_state({"render": {"tier": "vertex"}})
     editor.page.evaluate("() => window.ndfshade.setCanvasSize(null)")
     SHOTS.mkdir(parents=True, exist_ok=True)
     for name in ("studio", "overcast", "sunset"):

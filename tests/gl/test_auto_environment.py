@@ -24,8 +24,8 @@ DARK = (Light(intensity=0.0),)
 
 
 def test_sample_count_estimate_tracks_the_reference():
-    # 24 px: below the self-convergence side, so estimate and measurement see the same pixels
-    scene = sphere_scene(24, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin="overcast"))
+    # 16 px: below the self-convergence side, so estimate and measurement see the same pixels
+    scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin="overcast"))
     material = anisotropic_material()
     mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
     choice = choose_tier(scene, material, 40.0, mesh, environment=environment)

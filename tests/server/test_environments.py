@@ -17,8 +17,11 @@ from ndfshade_core.scene import parse_scene
 from .conftest import LiveServer, material_json
 from .test_render import decode_image
 
-RNG = np.random.default_rng(5)
-SKY = (RNG.random((16, 32, 3)) * 4).astype(np.float32)
+# A smooth, asymmetric sky: the reference refines its quadrature wherever the map has edges, which
+# a noise map has everywhere (a 24 px render took minutes); rotated, every texel still shows.
+ROWS, COLS = np.mgrid[0:16, 0:32]
+SKY = (1.0 + 0.4 * np.sin(2 * np.pi * (COLS + 0.5) / 32)[..., None] * np.array([1.0, 0.6, 0.3])
+       + 0.3 * np.cos(np.pi * (ROWS + 0.5) / 16)[..., None]).astype(np.float32)
 SCENE = {"width": 24, "height": 24, "mesh": {"builtin": "sphere", "subdivisions": 3}, "lights": []}
 
 
@@ -49,12 +52,14 @@ def test_upload_metadata_radiance_and_render(server: LiveServer) -> None:
     assert server.client.get(f"/api/environments/{info['id']}/radiance",
                              headers={"if-none-match": radiance.headers["etag"]}).status_code == 304
 
-    scene = {**SCENE, "environment": {"image": info["image"], "rotation_deg": 40, "intensity": 1.5}}
+    # 16 px: the reference's quadrature costs pixels x NDF blocks, and this compares two of them exactly
+    scene = {**SCENE, "width": 16, "height": 16,
+             "environment": {"image": info["image"], "rotation_deg": 40, "intensity": 1.5}}
     material = material_json("ggx", kd=(0.3, 0.1, 0.1))
     rendered = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "reference"})
     assert rendered.status_code == 200, rendered.text
     _, image = decode_image(rendered.content)
-    stand_in = {**SCENE, "environment": {"builtin": "studio"}}  # replaced by the upload's radiance below
+    stand_in = {**scene, "environment": {"builtin": "studio"}}  # replaced by the upload's radiance below
     expected = render(parse_scene(stand_in), parse_material(material), RenderOptions(tier="reference"),
                       environment=Environment(SKY.astype(np.float16).astype(np.float32), 1.5, 40.0))
     np.testing.assert_array_equal(image, expected)
