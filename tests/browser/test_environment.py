@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from ndfshade_core.metrics import psnr
 
@@ -62,7 +63,8 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
         author.set_state({"render": {"tier": "pixel"}})  # a fixed tier: no auto decisions under the new sky
         before = author.render_float(WIDTH, HEIGHT)
         author.page.set_input_files("#upload-environment", str(path))
-        author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')")
+        author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')",
+                                      timeout=90_000)  # the first upload starts the server's ingest worker
         author.idle()
         environment = author.state()["scene"]["environment"]
         lit = author.render_float(WIDTH, HEIGHT)
@@ -89,9 +91,12 @@ def test_screenshots_of_each_builtin(editor):
     SHOTS.mkdir(parents=True, exist_ok=True)
     for name in ("studio", "overcast", "sunset"):
         pick(editor, name)
-        editor.page.screenshot(path=str(SHOTS / f"environment-{name}.png"))
-        canvas = editor.call("() => window.ndfshade.readCanvas()")
-        assert canvas["width"] > 0
+        shot = editor.page.screenshot(path=str(SHOTS / f"environment-{name}.png"))
+        # the view in the screenshot itself (reading the canvas back would draw a frame more)
+        box = editor.page.locator("#view").bounding_box()
+        view = np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"))[
+            int(box["y"]):int(box["y"] + box["height"]), int(box["x"]):int(box["x"] + box["width"])]
+        assert view.max() > 150 and view.std() > 10, name  # lit and not flat
     editor.page.locator("#environment-panel").screenshot(path=str(SHOTS / "environment-panel.png"))
     assert editor.errors == []
 
