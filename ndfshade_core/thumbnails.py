@@ -37,6 +37,7 @@ THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
 # The studio at 0.35 beside the rig: metals get soft boxes to reflect while the rig's highlights,
 # which show the painted lobe's shape, stay on top; the backdrop stays the plain dark colour.
 THUMBNAIL_ENVIRONMENT = EnvironmentSpec(builtin="studio", intensity=0.35, background="colour")
+MAX_ENV_SAMPLES = 256                 # a thumbnail's N at most: auto's largest choice (1024² at N = 1024 takes minutes)
 SCENE_VERSION = 2                     # the thumbnail scene's version (server cache keys); 2: the studio environment
 SIZE_RANGE = (16, 2048)
 THUMBNAIL_TIERS = ("auto", "ndf", "vertex", "pixel", "reference")
@@ -58,6 +59,14 @@ def thumbnail_scene(size: int = 256, mesh: str = "sphere") -> Scene:
     spec, camera = THUMBNAIL_MESHES[mesh]
     return Scene(mesh=spec, camera=camera, lights=THUMBNAIL_LIGHTS, width=size, height=size,
                  background=THUMBNAIL_BACKGROUND, environment=THUMBNAIL_ENVIRONMENT)
+
+
+def check_thumbnail_samples(value: object) -> int:
+    """`value` if it is a thumbnail's sample count N (1 to MAX_ENV_SAMPLES), else an error naming env_samples."""
+    check_env_samples(value)
+    if value > MAX_ENV_SAMPLES:
+        raise InputError(f"must be an integer from 1 to {MAX_ENV_SAMPLES} for a thumbnail", "env_samples")
+    return value
 
 
 def framing_camera(mesh: MeshData) -> Camera:
@@ -92,7 +101,7 @@ def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", 
         raise InputError(f"unknown tier {tier!r} (use one of {', '.join(THUMBNAIL_TIERS)})", "tier")
     check_tone_map(tone_map)
     if env_samples is not None:
-        check_env_samples(env_samples)
+        check_thumbnail_samples(env_samples)
     if uploaded is None:
         scene = thumbnail_scene(size, mesh)
     else:

@@ -30,9 +30,9 @@ from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 from ndfshade_core.scene import parse_scene
 from ndfshade_core.shading import TIERS
 from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
-from ndfshade_core.environment.sampling import MAX_ENV_SAMPLES
 from ndfshade_core.options import DEFAULT_ENV_SAMPLES
 from ndfshade_core.thumbnails import DEFAULT_THUMBNAIL_TIER, SCENE_VERSION, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
+from ndfshade_core.thumbnails import MAX_ENV_SAMPLES as THUMBNAIL_ENV_SAMPLES
 
 from . import errors, examples, gallery, httpcache, oembed, page, requests
 from .bodies import BodyGate
@@ -295,7 +295,7 @@ def create_app(config: ServerConfig) -> FastAPI:
                             size: Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)] = 256,
                             mesh: ThumbnailMesh = "sphere", tier: ThumbnailTier = DEFAULT_THUMBNAIL_TIER,
                             tone_map: ToneMap = DEFAULT_TONE_MAP,
-                            env_samples: Annotated[int | None, Query(ge=1, le=MAX_ENV_SAMPLES)] = None) -> Response:
+                            env_samples: Annotated[int | None, Query(ge=1, le=THUMBNAIL_ENV_SAMPLES)] = None) -> Response:
         """A PNG of the material on a builtin or uploaded mesh under the rig and the studio environment,
         rendered by a GL worker, cached on disk.
 

@@ -33,14 +33,13 @@ def run(args: argparse.Namespace) -> int:
     """Render every material; a bad one is reported and skipped. Exit 2 if any failed."""
     from tqdm import tqdm
 
-    from ..environment.sampling import check_env_samples
     from ..imageio import write_bytes_atomic
     from ..material import load_material
-    from ..thumbnails import render_thumbnail, thumbnail_scene
+    from ..thumbnails import check_thumbnail_samples, render_thumbnail, thumbnail_scene
 
     thumbnail_scene(args.size, args.mesh)  # validates size and mesh before any work
     if args.env_samples is not None:
-        check_env_samples(args.env_samples)
+        check_thumbnail_samples(args.env_samples)
     outputs = output_paths(args.materials, Path(args.out))
     try:
         Path(args.out).mkdir(parents=True, exist_ok=True)

@@ -43,7 +43,7 @@ def test_thumbnails_sample_the_studio_and_name_their_n(server: LiveServer) -> No
 
 def test_bad_env_samples_are_refused_naming_the_field(server: LiveServer) -> None:
     material_id = server.client.post("/api/materials", json=material_json("beckmann")).json()["id"]
-    for value in ("0", "1025", "many", "2.5"):
+    for value in ("0", "257", "many", "2.5"):
         refused = server.client.get(f"/api/materials/{material_id}/thumbnail.png?size=32&env_samples={value}")
         assert refused.status_code == 400 and refused.json()["field"] == "env_samples", refused.text
     assert server.client.get("/healthz").status_code == 200
