@@ -3,7 +3,9 @@ which N drew them; the thumbnail scene's version keeps bytes cached under the ol
 
 from __future__ import annotations
 
+import html
 import io
+import re
 
 import numpy as np
 from PIL import Image
@@ -34,6 +36,13 @@ def test_thumbnails_sample_the_studio_and_name_their_n(server: LiveServer) -> No
     assert image.text[SAMPLES_CHUNK] == "16" and "N = 16" in image.text[TIER_CHUNK]
     assert fixed.headers["etag"] not in (default.headers["etag"], old)
     assert server.client.get(base + "&env_samples=16").headers["etag"] == fixed.headers["etag"]
+
+    # the share page's preview (og:image) is that default thumbnail, studio and all
+    page = server.client.get(f"/m/{material_id}").text
+    preview = html.unescape(re.search(r'property="og:image" content="([^"]+)"', page).group(1))
+    assert "env_samples" not in preview
+    path = "/" + preview.split("://", 1)[1].split("/", 1)[1]
+    assert _png(server.client.get(path)).text[SAMPLES_CHUNK].startswith("auto: ")
 
     few, many = (_png(server.client.get(base + f"&tier=pixel&env_samples={n}")) for n in (1, 256))
     assert few.text[SAMPLES_CHUNK] == "1" and TIER_CHUNK not in few.text
