@@ -281,6 +281,8 @@ QUERY_CASES = [
     get("query-mesh-path", THUMBNAIL, {"mesh": "../../etc/passwd"}, "mesh", 400),
     get("query-tier-unknown", THUMBNAIL, {"tier": "unknown"}, "tier", 400),
     get("query-tier-reference", THUMBNAIL, {"tier": "reference"}, "tier", 400),
+    *[get(f"query-env-samples-{value}", THUMBNAIL, {"env_samples": value}, "env_samples", 400)
+      for value in ("0", "257", "-1", "abc", "1e3", "64.5", "")],
     get("query-builtin-unknown", "/api/builtin-meshes/teapot", None, "name", 400),
     get("query-builtin-subdivisions-99", "/api/builtin-meshes/sphere", {"subdivisions": "99"}, None, 400),
     get("query-builtin-subdivisions-abc", "/api/builtin-meshes/sphere", {"subdivisions": "abc"}, "subdivisions", 400),
