@@ -5,10 +5,12 @@ restored by a share link, and screenshots of every builtin."""
 from __future__ import annotations
 
 import io
+import re
 from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from ndfshade_core.metrics import psnr
 
@@ -21,8 +23,10 @@ SHOTS = Path(__file__).resolve().parents[2] / "examples" / "screenshots"
 
 
 def pick(editor, builtin: str, background: str = "environment") -> None:
+    """Choose the environment and its background in the panel (a background already shown is left)."""
     editor.page.select_option("#environment", builtin)
-    editor.page.select_option("#environment-background", background)
+    if editor.page.input_value("#environment-background") != background:
+        editor.page.select_option("#environment-background", background)
     editor.idle()
 
 
@@ -54,11 +58,13 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
     sky[5, 40] = (400.0, 300.0, 200.0)
     path = tmp_path / "sky.npy"
     np.save(path, sky)
-    author = open_editor(browser, server_url)
+    author = open_editor(browser, server_url, canvas=(64, 64))
     try:
+        author.set_state({"render": {"tier": "pixel"}})  # a fixed tier: no auto decisions under the new sky
         before = author.render_float(WIDTH, HEIGHT)
         author.page.set_input_files("#upload-environment", str(path))
-        author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')")
+        author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')",
+                                      timeout=90_000)  # the first upload starts the server's ingest worker
         author.idle()
         environment = author.state()["scene"]["environment"]
         lit = author.render_float(WIDTH, HEIGHT)
@@ -69,21 +75,55 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
         assert author.errors == []
     finally:
         author.context.close()
-    reader = open_editor(browser, link)
+    reader = open_editor(browser, link, canvas=(64, 64))
     try:
-        assert reader.state()["scene"]["environment"] == environment
+        assert reader.state()["scene"]["environment"] == environment and reader.state()["render"]["tier"] == "pixel"
         assert psnr(display(reader.render_float(WIDTH, HEIGHT)), display(lit)) >= 60.0
     finally:
         reader.context.close()
 
 
 def test_screenshots_of_each_builtin(editor):
+    # vertex at N = 64, what auto picks for this scene in the studio ("The auto tier"), without a
+    # decision per environment
+    editor.set_state({"render": {"tier": "vertex"}})
     editor.page.evaluate("() => window.ndfshade.setCanvasSize(null)")
     SHOTS.mkdir(parents=True, exist_ok=True)
     for name in ("studio", "overcast", "sunset"):
         pick(editor, name)
-        editor.page.screenshot(path=str(SHOTS / f"environment-{name}.png"))
-        canvas = editor.call("() => window.ndfshade.readCanvas()")
-        assert canvas["width"] > 0
+        shot = editor.page.screenshot(path=str(SHOTS / f"environment-{name}.png"))
+        # the view in the screenshot itself (reading the canvas back would draw a frame more)
+        box = editor.page.locator("#view").bounding_box()
+        view = np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"))[
+            int(box["y"]):int(box["y"] + box["height"]), int(box["x"]):int(box["x"] + box["width"])]
+        assert view.max() > 150 and view.std() > 10, name  # lit and not flat
     editor.page.locator("#environment-panel").screenshot(path=str(SHOTS / "environment-panel.png"))
+    assert editor.errors == []
+
+
+def test_trade_panel_charts_the_sample_count_only_under_an_environment(editor):
+    editor.call("() => window.ndfshade.setCanvasSize(64, 64)")
+    editor.page.click("#measure")
+    editor.page.wait_for_selector("#trade-table tbody tr.auto-choice")
+    assert editor.page.locator("#env-trade").is_hidden()
+    assert editor.page.locator("#env-trade svg").count() == 0
+    pick(editor, "overcast", "blurred")
+    editor.page.wait_for_function("() => window.ndfshade.getState().variant.envSamples > 0")
+    editor.page.click("#measure")
+    editor.page.wait_for_selector("#measure:disabled")
+    editor.page.wait_for_selector("#measure:enabled", timeout=180_000)  # done, or failed (then errors say why)
+    assert editor.page.locator("#error").is_hidden(), editor.page.text_content("#error-text")
+    assert editor.page.locator("#env-trade svg").count() == 1
+    points = editor.page.locator("#env-trade .point")
+    assert [int(points.nth(k).get_attribute("data-n")) for k in range(points.count())] == [1, 4, 16, 64, 256]
+    current = editor.page.get_attribute("#env-trade .point.current", "data-n")
+    assert int(current) == editor.state()["variant"]["envSamples"]
+    labels = editor.page.text_content("#env-trade svg")
+    assert all(f"N={n}" in labels for n in (1, 4, 16, 64, 256)) and "(now)" in labels
+    titles = [points.nth(k).locator("title").text_content() for k in range(points.count())]
+    db = [float(re.search(r"ms, ([\d.]+) dB", t).group(1)) for t in titles]
+    assert db[-1] > db[0] + 5 and all(b > a - 1 for a, b in zip(db, db[1:])), titles  # more samples, less error
+    SHOTS.mkdir(parents=True, exist_ok=True)
+    editor.page.locator("#trade-panel").scroll_into_view_if_needed()
+    editor.page.locator("#trade-panel").screenshot(path=str(SHOTS / "environment-trade-chart.png"))
     assert editor.errors == []
