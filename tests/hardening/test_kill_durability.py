@@ -21,7 +21,10 @@ from .live import LiveServer, material_json, ndf_png, start_server
 
 CYCLES = 3
 WRITERS = 4
-KILL_AFTER_WRITES = (50, 150, 300)  # per cycle: kill once this many writes are acknowledged
+# per cycle: kill once this many writes are acknowledged. WRITERS writes are in flight at every kill whatever
+# the count, so a few dozen per cycle catch a lost or torn write as well as hundreds; the counts grow so
+# each kill finds a bigger store than the last.
+KILL_AFTER_WRITES = (25, 50, 100)
 STREAM_TIMEOUT_S = 30.0
 ORPHAN_EXIT_S = 20.0
 
