@@ -46,20 +46,22 @@ def specular_peak(editor, light: dict) -> tuple[int, int]:
     return int(column), int(row)
 
 
-@pytest.mark.parametrize("dab", DABS)
-def test_a_dab_on_the_mesh_puts_the_lights_highlight_under_the_brush(editor, dab, capsys):
-    prepare(editor)
-    click_pixel(editor, *dab)
-    state = editor.state()
-    assert state["normalization"]["error"] is None and state["canUndo"], "the dab painted the NDF as one edit"
-    column, row = specular_peak(editor, FRONT)
-    distance = float(np.hypot(column - dab[0], row - dab[1]))
-    with capsys.disabled():
-        print(f"\ndab at {dab}: L2's specular maximum at {(column, row)}, {distance:.2f} px away")
-    assert distance <= 3.0
-    # the other light's highlight of the same disk point lies elsewhere: the menu chose L2
-    other = specular_peak(editor, KEY)
-    assert np.hypot(other[0] - dab[0], other[1] - dab[1]) > 10
+def test_a_dab_on_the_mesh_puts_the_lights_highlight_under_the_brush(editor, capsys):
+    """Each of DABS on one page (off-centre both ways, so a flipped or swapped axis misses), the NDF
+    cleared before each, so no dab lights another's pixel."""
+    for dab in DABS:
+        prepare(editor)
+        click_pixel(editor, *dab)
+        state = editor.state()
+        assert state["normalization"]["error"] is None and state["canUndo"], f"dab {dab} painted the NDF as one edit"
+        column, row = specular_peak(editor, FRONT)
+        distance = float(np.hypot(column - dab[0], row - dab[1]))
+        with capsys.disabled():
+            print(f"\ndab at {dab}: L2's specular maximum at {(column, row)}, {distance:.2f} px away")
+        assert distance <= 3.0, dab
+        # the other light's highlight of the same disk point lies elsewhere: the menu chose L2
+        other = specular_peak(editor, KEY)
+        assert np.hypot(other[0] - dab[0], other[1] - dab[1]) > 10, dab
 
 
 def test_symmetry_undo_and_the_background(editor):
