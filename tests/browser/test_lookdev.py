@@ -48,21 +48,25 @@ def test_python_and_browser_display_agree_for_every_tone_map(editor, capsys):
         print("\nbrowser vs server display pass, max |difference| in 1/255:", worst)
 
 
-@pytest.mark.parametrize("tone_map,exposure", [("neutral", 0.0), ("linear", 0.0), ("aces", 1.0), ("agx", -0.5)])
-def test_the_view_is_the_display_pass_of_the_float_render_over_the_backdrop(editor, tone_map, exposure):
-    editor.page.select_option("#tone-map", tone_map)
-    editor.set_state({"scene": {"exposure": exposure}})
-    assert editor.state()["render"]["toneMap"] == tone_map
-    shown = canvas_pixels(editor)
-    floats = editor.render_float(shown.shape[1], shown.shape[0])
-    covered = floats[..., 3] > 0
-    expected = display_pixels(floats, exposure, tone_map).astype(int)
-    difference = np.abs(shown - expected)[covered]
-    assert np.percentile(difference, 99.9) <= 1 and difference.max() <= 3
-    # off the mesh: a neutral grey gradient, lighter at the top, whatever the scene background
-    backdrop = shown[~covered]
-    assert np.abs(backdrop - backdrop.mean(-1, keepdims=True)).max() <= 3, "grey"
-    assert shown[0, 0].mean() > shown[-1, 0].mean() + 20 > 40
+SETTINGS = [("neutral", 0.0), ("linear", 0.0), ("aces", 1.0), ("agx", -0.5)]
+
+
+def test_the_view_is_the_display_pass_of_the_float_render_over_the_backdrop(editor):
+    """Each (tone map, exposure) of SETTINGS in turn on one page: the first fresh, the rest after a change."""
+    for tone_map, exposure in SETTINGS:
+        editor.page.select_option("#tone-map", tone_map)
+        editor.set_state({"scene": {"exposure": exposure}})
+        assert editor.state()["render"]["toneMap"] == tone_map
+        shown = canvas_pixels(editor)
+        floats = editor.render_float(shown.shape[1], shown.shape[0])
+        covered = floats[..., 3] > 0
+        expected = display_pixels(floats, exposure, tone_map).astype(int)
+        difference = np.abs(shown - expected)[covered]
+        assert np.percentile(difference, 99.9) <= 1 and difference.max() <= 3, tone_map
+        # off the mesh: a neutral grey gradient, lighter at the top, whatever the scene background
+        backdrop = shown[~covered]
+        assert np.abs(backdrop - backdrop.mean(-1, keepdims=True)).max() <= 3, ("grey", tone_map)
+        assert shown[0, 0].mean() > shown[-1, 0].mean() + 20 > 40, tone_map
 
 
 def test_highlights_roll_off_instead_of_clipping(editor):
