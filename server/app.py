@@ -10,6 +10,7 @@ with the other app servers (`shared_cache`). The server process validates shapes
 stores, caches and serves.
 """
 
+import hashlib
 from contextlib import asynccontextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -546,16 +547,26 @@ def create_app(config: ServerConfig) -> FastAPI:
                                              "content": {"application/json": {"schema": AUTO_REQUEST_SCHEMA}}}})
     async def post_auto(request: Request) -> JSONResponse:
         """The auto tier's decision for a scene, without the render: the cheapest GL tier meeting
-        `budget_db`, every tier's predicted PSNR, the measured PSNR where confirmed, and why."""
+        `budget_db`, every tier's predicted PSNR, the measured PSNR where confirmed, and why.
+
+        The decision is a function of the request (meshes and environments are named by content
+        id), so it is derived bytes like a thumbnail: cached under the digest of the request's
+        canonical JSON, made once however many views of one material ask at once."""
         obj = parse_json(await request.body(), limits)
         options = requests.auto_options(obj)
         scene = nested("scene", parse_scene, obj["scene"])
         check_render_size(scene)
         requests.check_material_size(obj["material"], limits, "material.")
-        uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
-        return JSONResponse(await job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
-                                      max_pixels=limits.image_pixels, mesh_file=uploaded,
-                                      environment_file=await scene_environment_file(scene), **options))
+
+        async def make() -> bytes:
+            uploaded = None if scene.mesh.mesh_id is None else await stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
+            decision = await job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
+                                 max_pixels=limits.image_pixels, mesh_file=uploaded,
+                                 environment_file=await scene_environment_file(scene), **options)
+            return JSONResponse(decision).body
+
+        key = ("auto", CACHE_VERSION, hashlib.sha256(canonical_json(obj)).hexdigest())
+        return Response(await cached(key, make), media_type="application/json")
 
     @app.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
               openapi_extra={"requestBody": {"required": True,

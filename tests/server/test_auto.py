@@ -37,6 +37,20 @@ def test_auto_decides_as_the_core_does_and_names_bad_fields(server: LiveServer) 
     assert server.client.get("/healthz").status_code == 200
 
 
+def test_a_repeated_decision_is_served_from_the_cache(server: LiveServer) -> None:
+    """Every view of a material asks for the same decision; only the first runs a render job."""
+    body = {"scene": SCENE, "material": material_json("ggx", kd=(0.3, 0.1, 0.1)), "budget_db": 42}
+    first = server.client.post("/api/auto", json=body)
+    assert first.status_code == 200, first.text
+    completed = server.client.get("/healthz").json()["workers"]["completed"]
+    again = [server.client.post("/api/auto", json=body) for _ in range(3)]
+    assert all(answer.content == first.content for answer in again)
+    assert server.client.get("/healthz").json()["workers"]["completed"] == completed
+    other = server.client.post("/api/auto", json={**body, "budget_db": 43})
+    assert other.status_code == 200 and other.json()["budget_db"] == 43
+    assert server.client.get("/healthz").json()["workers"]["completed"] == completed + 1
+
+
 def _tier_text(png: bytes) -> str | None:
     return Image.open(io.BytesIO(png)).text.get(TIER_CHUNK)
 
