@@ -227,6 +227,10 @@ def test_gallery_shows_thumbnails_and_names(browser, server_url):
         assert "1 remix" in page.text_content(f'#gallery li[data-id="{ids[4]}"] .meta')
         bottom = page.evaluate("() => Math.max(...[...document.querySelectorAll('#gallery li')].slice(0, 12)"
                                ".map((item) => item.getBoundingClientRect().bottom))")
+        # other tests' materials may share the rows of the screenshot: it waits for their thumbnails too
+        page.wait_for_function("(bottom) => [...document.querySelectorAll('#gallery img')]"
+                               ".filter((img) => img.getBoundingClientRect().top < bottom)"
+                               ".every((img) => img.complete && img.naturalWidth === 256)", arg=bottom, timeout=120000)
         page.screenshot(path=str(SCREENSHOTS / "gallery.png"), clip={"x": 0, "y": 0, "width": 1240, "height": bottom + 12})
         page.set_viewport_size({"width": 390, "height": 844})  # a phone: two columns, nothing scrolls sideways
         assert page.evaluate("() => document.documentElement.scrollWidth") <= 390
