@@ -5,7 +5,7 @@
  */
 
 import { sampleBilinear } from "../ndf/sampling.js";
-import { EPSILON, specularFactor } from "./brdf.js";
+import { EPSILON, specularFactor, viewMasking } from "./brdf.js";
 
 export const DEFAULT_ANGLES_DEG = Array.from({ length: 90 }, (_, i) => i);
 
@@ -36,13 +36,14 @@ export function viewDirection(thetaDeg, phiDeg = 0) {
 /** ∫ ks S p (n·l) dl for one v (albedo.specular_albedo), from `diskSamples`; [3]. */
 export function specularAlbedo(samples, v, m) {
   const sum = [0, 0, 0], factor = [0, 0, 0], h = [0, 0, 0], l = [0, 0, 0];
+  const viewG1 = viewMasking(m, v);   // the same for every l
   for (let k = 0; k < samples.x.length; k++) {
     const x = samples.x[k], y = samples.y[k];
     const nh = Math.sqrt(Math.max(1 - x * x - y * y, 0));
     h[0] = x; h[1] = y; h[2] = nh;
     const hv = x * v[0] + y * v[1] + nh * v[2];
     l[0] = 2 * hv * x - v[0]; l[1] = 2 * hv * y - v[1]; l[2] = 2 * hv * nh - v[2];
-    specularFactor(l, v, h, m, factor);
+    specularFactor(l, v, h, m, factor, viewG1);
     const jacobian = 4 * Math.max(hv, 0) / Math.max(nh, EPSILON) * samples.cell;
     for (let ch = 0; ch < 3; ch++) sum[ch] += factor[ch] * jacobian * samples.p[k * 3 + ch];
   }

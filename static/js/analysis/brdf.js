@@ -16,17 +16,16 @@ export const SPECULAR_CONVENTIONS = { seed: Math.PI, microfacet: 4 };
  * ks S(l,v) (n·l) per channel into `out` (length 3), without p(h): 0 where the specular term
  * is undefined. `m`: { ks, f0, shadowing, fresnel, specularConvention, masking }, `masking` the
  * G1 table of `"shadowing": "ndf"` (θ = 0…90°; for an anisotropic NDF 91 rows by azimuth) or null
- * for the V-groove G.
+ * for the V-groove G. `viewG1`: G1(v) from `viewMasking`, where the caller holds v fixed.
  */
-export function specularFactor(l, v, h, m, out) {
+export function specularFactor(l, v, h, m, out, viewG1 = null) {
   const nl = l[2], nv = v[2], nh = h[2];
   if (!(nl > 0 && nv > 0 && nh > 0)) { out[0] = out[1] = out[2] = 0; return out; }
   const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
   const hvFloor = Math.max(hv, EPSILON);
   let g = 1;
   if (m.shadowing && m.masking) {
-    const byAzimuth = Array.isArray(m.masking[0]);   // the azimuths are read by a table by azimuth only
-    g = ndfMasking(m.masking, nl, byAzimuth ? maskingAzimuth(l) : 0) * ndfMasking(m.masking, nv, byAzimuth ? maskingAzimuth(v) : 0);
+    g = tableMasking(m.masking, l) * (viewG1 ?? tableMasking(m.masking, v));
   } else if (m.shadowing) {
     g = Math.min(1, Math.min(2 * nh * nv / hvFloor, 2 * nh * nl / hvFloor));
   }
@@ -39,6 +38,18 @@ export function specularFactor(l, v, h, m, out) {
     out[ch] = m.ks[ch] * s * f;
   }
   return out;
+}
+
+/**
+ * G1(k) from the NDF masking table of `m` (the azimuth is read by a table by azimuth only); 1
+ * without one. An integral over l for one v (albedo) passes G1(v) to `specularFactor` once.
+ */
+export function viewMasking(m, k) {
+  return m.shadowing && m.masking ? tableMasking(m.masking, k) : 1;
+}
+
+function tableMasking(table, k) {
+  return ndfMasking(table, k[2], Array.isArray(table[0]) ? maskingAzimuth(k) : 0);
 }
 
 /** shading.masking_azimuth in this frame: atan2(k·b, k·t) in degrees in [0, 360). */
