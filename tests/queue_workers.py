@@ -22,6 +22,17 @@ def _copy_lines(stream, path: Path) -> None:
             log.write(line)
 
 
+def stop_process(process: subprocess.Popen | None, timeout_s: float = 20) -> None:
+    """SIGTERM a running process, as a host shutting down would; SIGKILL it if it is not gone in `timeout_s`."""
+    if process is not None and process.poll() is None:
+        process.send_signal(signal.SIGTERM)
+        try:
+            process.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
 class QueueWorker:
     """One `ndfshade worker --role ROLE` process on the job queue of `env`'s database."""
 
@@ -59,12 +70,6 @@ class QueueWorker:
         self.process.wait()
 
     def stop(self) -> None:
-        if self.process is not None and self.process.poll() is None:
-            self.process.send_signal(signal.SIGTERM)
-            try:
-                self.process.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+        stop_process(self.process)
 
 

@@ -34,7 +34,6 @@ def run(args: argparse.Namespace) -> int:
     from tqdm import tqdm
 
     from ..bench.run import run_bench, to_markdown, write_plot
-    from ..imageio import write_bytes_atomic
 
     for name in ("json", "markdown", "plot"):
         target = getattr(args, name)
@@ -55,12 +54,7 @@ def run(args: argparse.Namespace) -> int:
 
         result = run_bench(quick=args.quick, progress=progress)
         bar.update(bar.total - bar.n)
-    table = to_markdown(result)
-    print(table, end="")
-    if args.json:
-        write_bytes_atomic(args.json, (json.dumps(_finite(result.to_json()), indent=1) + "\n").encode())
-    if args.markdown:
-        write_bytes_atomic(args.markdown, table.encode())
+    _report(args, result.to_json(), to_markdown(result))
     if args.plot:
         write_plot(result, args.plot)
     return 0
@@ -69,36 +63,35 @@ def run(args: argparse.Namespace) -> int:
 def _run_auto(args: argparse.Namespace) -> int:
     """`--auto`: print auto's choices beside the exhaustive optimum, and the shares."""
     from ..bench.auto import auto_cases, auto_markdown, run_auto_bench
-    from ..imageio import write_bytes_atomic
 
     cases = auto_cases()
     if args.quick:
         cases = cases[::6]
     result = run_auto_bench(cases)
-    table = auto_markdown(result)
-    print(table, end="")
-    if args.json:
-        write_bytes_atomic(args.json, (json.dumps(_finite(result), indent=1) + "\n").encode())
-    if args.markdown:
-        write_bytes_atomic(args.markdown, table.encode())
+    _report(args, result, auto_markdown(result))
     return 0
 
 
 def _run_env(args: argparse.Namespace) -> int:
     """`--env`: PSNR and time per sample count, per case; the targets."""
     from ..bench.environment import env_markdown, run_env_bench, write_env_plot
-    from ..imageio import write_bytes_atomic
 
     result = run_env_bench(quick=args.quick, progress=lambda step: print(step, file=sys.stderr, flush=True))
-    table = env_markdown(result)
+    _report(args, result, env_markdown(result))
+    if args.plot:
+        write_env_plot(result, args.plot)
+    return 0
+
+
+def _report(args: argparse.Namespace, result: dict, table: str) -> None:
+    """Print the Markdown table; write it and the JSON results where `--markdown` / `--json` ask."""
+    from ..imageio import write_bytes_atomic
+
     print(table, end="")
     if args.json:
         write_bytes_atomic(args.json, (json.dumps(_finite(result), indent=1) + "\n").encode())
     if args.markdown:
         write_bytes_atomic(args.markdown, table.encode())
-    if args.plot:
-        write_env_plot(result, args.plot)
-    return 0
 
 
 def _finite(value):

@@ -14,7 +14,7 @@ from typing import Iterator
 
 import httpx
 import pytest
-from queue_workers import QueueWorker
+from queue_workers import QueueWorker, stop_process
 
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
@@ -79,13 +79,7 @@ class LiveServer:
         raise RuntimeError("server did not answer /healthz")
 
     def stop(self, keep_workers: bool = False) -> None:
-        if self.process is not None and self.process.poll() is None:
-            self.process.send_signal(signal.SIGTERM)
-            try:
-                self.process.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                self.process.kill()
-                self.process.wait()
+        stop_process(self.process)
         self.client.close()
         if not keep_workers:
             for worker in self.queue_workers:
