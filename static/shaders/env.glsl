@@ -8,9 +8,10 @@
 // (Krivanek & Colbert, GPU Gems 3 ch. 20) with one sample set for every pixel: (x, y, density)
 // drawn from p dx dy (ndfshade_core/environment/sampling.py), h = x t + y b + sqrt(1 - x^2 - y^2) n,
 // l = reflect(-v, h). The estimator of integral E(l) ks S p(h) (n.l) dw_l divides by the density
-// of l, density(x, y) (n.h) / (4 (h.v)), and reads the map at the mip level where one texel
-// covers the sample's share 1 / (N density_l) of the sphere (without their +1 bias, which
-// measured 4-6 dB worse against the reference here: README.md, "Environment lighting"). In every tier S
+// of l, density(x, y) (n.h) / (4 (h.v)), and reads the map at the mip level where one texel spans
+// the shorter side of the sample's share of the sphere (its disk cell mapped through dl/dx, dl/dy;
+// their level spans its area, which blurs a stretched footprint across: README.md, "Environment
+// lighting", says what each measured against the reference). In every tier S
 // is evaluated per pixel here (TIER_NDF drops it). The model's terms are model.glsl's
 // (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.
 
@@ -90,7 +91,12 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
         vec3 p = ndfLookup(u_ndf, u_ndf_peak, ndfCoordsIsotropic(n, h));
 #endif
         float density = s.z * nh / (4.0 * hv);            // of l, per steradian
-        float lod = clamp(0.5 * log2(1.0 / (count * density * u_env_texel_solid_angle)), 0.0, u_env_max_lod);
+        // The sample's share of the disk, a square of side 1 / sqrt(N density) at (x, y), seen from l:
+        // its sides are dl/dx and dl/dy times that side, dl = 2 ((dh.v) h + (h.v) dh). The level is
+        // the shorter side's, so the lobe's narrow direction is not blurred past the samples' spacing.
+        vec3 dhx = t - (s.x / nh) * n, dhy = b - (s.y / nh) * n;
+        float shorter = 2.0 * min(length(dot(dhx, v) * h + hv * dhx), length(dot(dhy, v) * h + hv * dhy));
+        float lod = clamp(log2(shorter * inversesqrt(count * s.z * u_env_texel_solid_angle)), 0.0, u_env_max_lod);
         sum += envRadiance(l, lod) * factor * p / density;
     }
     colour += ks * sum / count;

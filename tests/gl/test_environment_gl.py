@@ -180,3 +180,15 @@ def test_gl_tiers_match_the_reference_under_an_environment(make_material):
     reference = render(scene, material, RenderOptions(tier="reference"))
     for tier in ("pixel", "vertex"):
         assert error_stats(render(scene, material, RenderOptions(tier=tier, env_samples=64)), reference)["psnr_db"] >= 35.0
+
+
+def test_a_stretched_lobe_under_the_studio_meets_35_db_at_64_samples():
+    """The issue's N = 64 target on its hardest case: the studio's soft boxes in a GGX lobe
+    stretched 0.15 × 0.4. The mip level spans the shorter side of each sample's footprint
+    (env.glsl); the level of its area, which blurs the lobe across, measured 34.9 dB here."""
+    material = Material(ndf_image=encode_png16(PRESETS["ggx"](32, 0.15, 0.4)), kd=(0.1, 0.1, 0.1),
+                        f0=(1.0, 0.57, 0.57), tangent_axis=(1.0, 0.0, 0.0))
+    scene = sphere_scene(32, subdivisions=4, lights=DARK,
+                         environment=EnvironmentSpec(builtin="studio", background="colour"))
+    reference = render(scene, material, RenderOptions(tier="reference"))
+    assert error_stats(render(scene, material, RenderOptions(tier="pixel", env_samples=64)), reference)["psnr_db"] >= 35.0
