@@ -111,6 +111,10 @@ function bindPageControls(editor) {
     if (file) await uploadWithOptions(editor, file);
   });
   byId("help").addEventListener("click", () => byId("help-dialog").showModal());
+  byId("more-toggle").addEventListener("click", (e) => {
+    const open = e.currentTarget.closest(".bar").classList.toggle("more-open");
+    e.currentTarget.setAttribute("aria-expanded", String(open));
+  });
   bindDownloads(editor);
   bindDraftsMenu(editor, freshDocument);
   const zone = byId("drop-zone");

@@ -392,6 +392,16 @@ def test_phone_layout_puts_a_full_width_view_above_the_panels(browser, server_ur
         assert info["scrollWidth"] <= info["innerWidth"]
         assert info["panelsTop"] >= info["view"][2] - 1, "the panels go below the view"
         assert info["overflowing"] == []
+        # the gallery, downloads and help fold behind ⋯, so the bar leaves the view most of the screen
+        header = lambda: phone.page.evaluate("() => document.querySelector('header.bar').getBoundingClientRect().height")  # noqa: E731
+        folded = header()
+        assert folded <= 110 and not phone.page.is_visible("#download-png"), folded
+        phone.page.click("#more-toggle")
+        assert phone.page.is_visible("#download-png") and phone.page.is_visible("#help")
+        assert layout(phone.page)["overflowing"] == [] and phone.page.get_attribute("#more-toggle", "aria-expanded") == "true"
+        print(f"[phone 390×844] header {folded:.0f} CSS px, {header():.0f} with ⋯ open")
+        phone.page.click("#more-toggle")
+        assert not phone.page.is_visible("#download-png")
         assert phone.errors == []
         # the README's phone screenshot (the frame time varies run to run: left out)
         phone.page.evaluate("() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }")
