@@ -60,7 +60,7 @@ async function load(source) {
   const next = await NdfMaterial.load(source || (await presetJson()), { tier: byId("tier").value });
   material?.dispose();
   material = next;
-  byId("shadowing").checked = material.shadowing;
+  byId("shadowing").checked = Boolean(material.shadowing);
   byId("fresnel").checked = material.fresnel;
   objects.forEach((object) => { object.material = material; });
   status(`${material.params.name}`);
@@ -85,8 +85,10 @@ byId("load").addEventListener("submit", (event) => {
   load(/^[0-9a-f]{32}$/.test(text) ? `/m/${text}` : text).catch((error) => status(`could not load: ${error.message}`));
 });
 byId("tier").addEventListener("change", () => { if (material) { material.tier = byId("tier").value; draw(); } });
+// shadowing back on is the NDF's own masking where the material has its table, else the V-groove
+const switchedOn = { shadowing: () => (material.masking ? "ndf" : true), fresnel: () => true };
 for (const name of ["shadowing", "fresnel"]) {
-  byId(name).addEventListener("change", () => { if (material) { material[name] = byId(name).checked; draw(); } });
+  byId(name).addEventListener("change", () => { if (material) { material[name] = byId(name).checked && switchedOn[name](); draw(); } });
 }
 byId("tone-map").addEventListener("change", () => { renderer.toneMapping = THREE[`${byId("tone-map").value}ToneMapping`]; draw(); });
 controls.addEventListener("change", draw);

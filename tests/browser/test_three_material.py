@@ -37,10 +37,15 @@ def harness(editor, server_url):
     page.close()
 
 
-def three_render(page, scene: dict, material: dict, options: dict) -> tuple[np.ndarray, dict]:
+def three_answer(page, scene: dict, material: dict, options: dict) -> dict:
     answer = page.evaluate("([s, m, o, w, h]) => window.threeRender(s, m, o, w, h)", [scene, material, options, WIDTH, HEIGHT])
-    pixels = np.frombuffer(base64.b64decode(answer["pixels"]), dtype=np.float32).reshape(HEIGHT, WIDTH, 4)
-    return pixels, answer["variant"]
+    answer["pixels"] = np.frombuffer(base64.b64decode(answer["pixels"]), dtype=np.float32).reshape(HEIGHT, WIDTH, 4)
+    return answer
+
+
+def three_render(page, scene: dict, material: dict, options: dict) -> tuple[np.ndarray, dict]:
+    answer = three_answer(page, scene, material, options)
+    return answer["pixels"], answer["variant"]
 
 
 SETUPS = ["default material and rig", "isotropic, point light, clamped S, vertex NDF coords",
@@ -88,3 +93,24 @@ def test_three_material_matches_the_editor(editor, harness, setup) -> None:
     print(f"\nthree.js NdfMaterial vs editor, {setup}: " + ", ".join(f"{t} {db:.1f} dB" for t, db in results.items()))
     assert errors == []
     assert all(db >= PARITY_DB for db in results.values()), results
+
+
+def test_a_loaded_material_switches_to_ndf_masking_only_with_its_table(editor, harness) -> None:
+    """Setting `shadowing = "ndf"` on a V-groove material throws (it has no G1 table to draw);
+    `useNdfMasking()` fetches the table and then draws what the editor draws with "ndf"."""
+    page, errors = harness
+    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [1, 0.15, 0.2], "color": [1, 1, 1], "intensity": 3}]}})
+    editor.page.select_option("#masking", "ndf")
+    editor.page.wait_for_function("() => window.ndfshade.masking().ready === true", timeout=60000)
+    material = editor.call("() => window.ndfshade.materialJson()")
+    scene = editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT])
+    mine = editor.render_float(WIDTH, HEIGHT, "pixel")
+    answer = three_answer(page, scene, {**material, "shadowing": True}, {"tier": "pixel", "switchToNdfMasking": True})
+    assert errors == [], "\n".join(errors)
+    assert answer["refused"] and "useNdfMasking" in answer["refused"], answer["refused"]
+    assert answer["variant"]["ndfMasking"] is True and answer["variant"]["maskingByAzimuth"] is True, answer["variant"]
+    switched = psnr(display(answer["pixels"], scene["exposure"]), display(mine, scene["exposure"]))
+    vgroove = psnr(display(three_render(page, scene, {**material, "shadowing": True}, {"tier": "pixel"})[0], scene["exposure"]),
+                   display(mine, scene["exposure"]))
+    print(f"\nthree.js switched to NDF masking vs editor: {switched:.1f} dB (left on the V-groove: {vgroove:.1f} dB)")
+    assert switched >= PARITY_DB and switched > vgroove + 5.0, (switched, vgroove)

@@ -11,6 +11,8 @@
  * `"shadowing": "ndf"` (masking derived from the NDF) reads the NDF's G1 table: `options.masking` (an
  * /api/masking answer), else POST /api/masking at `options.server` (default: the material URL's
  * origin, or this page's for JSON); `load` rejects when neither gives one, rather than draw the V-groove.
+ * A loaded material switches to it with `await material.useNdfMasking(options)`; setting the
+ * `shadowing` property to "ndf" without a table throws, for the same reason.
  *
  * three.js is a peer import ("three", resolved by the page's import map); no build step.
  *
@@ -136,7 +138,37 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
     const { params, ndf, diffuse } = await materialFromJson(json);
     const image = diffuse ? await decodeDiffuseImage(diffuse) : null;
     const masking = params.shadowing === "ndf" ? await maskingFor(json, source, options) : null;
-    return new NdfMaterial(await chunks, params, ndf, image, { ...options, masking });
+    const material = new NdfMaterial(await chunks, params, ndf, image, { ...options, masking });
+    material.loadedFrom = { json, source };
+    return material;
+  }
+
+  /** Draw `"shadowing": "ndf"` from now on: the G1 table as `load` gets it (`options.masking`, `options.server`). */
+  async useNdfMasking(options = {}) {
+    const { json = null, source = null } = this.loadedFrom ?? {};
+    this.masking = await maskingFor(json, source, options);
+    this.shadowing = "ndf";
+  }
+
+  /** true (V-groove), "ndf" (needs `masking`: see `useNdfMasking`) or false; read at every draw. */
+  get shadowing() { return this.shadowingTerm; }
+
+  set shadowing(value) {
+    if (value === "ndf" && !this.masking) {
+      throw new Error('"shadowing": "ndf" needs the NDF\'s G1 table: use await material.useNdfMasking(), or load the material with it');
+    }
+    this.shadowingTerm = value;
+  }
+
+  /** The G1 table of `"shadowing": "ndf"` (by θ, or rows by azimuth), or null; sets the shader's uniforms. */
+  get masking() { return this.maskingTable; }
+
+  set masking(table) {
+    if (!table && this.shadowingTerm === "ndf") throw new Error('"shadowing": "ndf" is drawn from this table: set shadowing first');
+    this.uniforms.u_g1_table.value?.dispose();
+    this.maskingTable = table;
+    this.uniforms.u_g1.value = table ? maskingByTheta(table) : [];
+    this.uniforms.u_g1_table.value = isByAzimuth(table) ? maskingTexture(table) : null;
   }
 
   /**
@@ -153,8 +185,6 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
     this.tier = tier;
     this.clampS = clampS;
     this.vertexNdfCoords = vertexNdfCoords;
-    this.shadowing = params.shadowing;   // true (V-groove), "ndf" (with a table), false
-    this.masking = masking;
     this.fresnel = params.fresnel;
     const normalized = normalizeNdf(rawTexels(ndf), ndf.width, ndf.height, params.normalize);
     this.isotropic = isIsotropic(normalized.data, ndf.width, ndf.height);
@@ -172,9 +202,11 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
       u_diffuse_texture: { value: diffuseImage && floatTexture(diffuseImage.width, diffuseImage.height, diffuseImage.texels, 1,
         THREE.RepeatWrapping) },
       u_display_gain: { value: 1 },
-      u_g1: { value: masking ? maskingByTheta(masking) : [] },
-      u_g1_table: { value: isByAzimuth(masking) ? maskingTexture(masking) : null },
+      u_g1: { value: [] },
+      u_g1_table: { value: null },
     };
+    this.masking = masking;
+    this.shadowing = params.shadowing;
     this.programKey = null;
     this.lastVariant = null;
   }
@@ -191,7 +223,7 @@ export class NdfMaterial extends THREE.RawShaderMaterial {
       diffuseTexture: Boolean(this.diffuseImage) && geometry.hasAttribute("uv"),
       shadowing: Boolean(this.shadowing), fresnel: this.fresnel, clampS: this.clampS, vertexNdfCoords: this.vertexNdfCoords,
       specularMicrofacet: p.specularConvention === "microfacet",
-      ndfMasking: this.shadowing === "ndf" && this.masking !== null, maskingByAzimuth: isByAzimuth(this.masking),
+      ndfMasking: this.shadowing === "ndf", maskingByAzimuth: isByAzimuth(this.masking),
     });
     return eliminate(full, { ka: p.ka, kd: p.kd, ks: p.ks, f0: p.f0, radiances: lights.map((l) => l.radiance) });
   }

@@ -16,11 +16,22 @@ function base64(bytes) {
 
 // `moved`: the mesh's geometry is stored in an object space (the inverse of a rotation and a
 // translation) and the Mesh carries that transform, so the world-space mesh is the editor's.
-window.threeRender = async (sceneJson, materialJson, { moved = false, ...options }, width, height) => {
+// `switchToNdfMasking`: the material is loaded as it is, then switched with `useNdfMasking` (what
+// setting the property alone answered comes back as `refused`).
+window.threeRender = async (sceneJson, materialJson, { moved = false, switchToNdfMasking = false, ...options }, width, height) => {
   const { builtin, ...params } = sceneJson.mesh;
   const axis = (materialJson.tangent?.axis ?? [-1, 0, 0]).join(",");
   const packed = await fetchBuiltinMesh(builtin, ["normal", "uv", "tangent"], { ...params, tangent_axis: axis });
   const material = await NdfMaterial.load(materialJson, options);
+  let refused = null;
+  if (switchToNdfMasking) {
+    try {
+      material.shadowing = "ndf";
+    } catch (error) {
+      refused = error.message;
+    }
+    await material.useNdfMasking();
+  }
   const scene = new THREE.Scene();
   const geometry = geometryFromPackedMesh(packed);
   const mesh = new THREE.Mesh(geometry, material);
@@ -56,6 +67,6 @@ window.threeRender = async (sceneJson, materialJson, { moved = false, ...options
   const variant = material.lastVariant;
   material.dispose();
   output.dispose();
-  return { pixels: base64(new Uint8Array(flipped.buffer)), variant };
+  return { pixels: base64(new Uint8Array(flipped.buffer)), variant, refused };
 };
 window.harnessReady = true;
