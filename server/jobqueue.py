@@ -107,7 +107,8 @@ def _version(connection: psycopg.Connection) -> int:
 
 
 async def finish(connection: AsyncConnection, job_id: str, result: dict[str, Any]) -> None:
-    """Write a job's result (``{"ok": value}``, ``{"input": [message, field]}`` or ``{"error": message}``)
+    """Write a job's result (``{"ok": value}``, ``{"input": [message, field]}``, ``{"timeout": message}``
+    or ``{"error": message}``)
     and wake whoever waits for it, in one transaction."""
     async with connection.transaction():
         await connection.execute("UPDATE ndfshade_jobs SET result = %s WHERE id = %s", (encode(result), job_id))

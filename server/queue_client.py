@@ -2,7 +2,7 @@
 
 `JobQueue.run` has the worker pools' contract (`workers.WorkerPool.run`): the result, or the
 worker's InputError, JobFailed for an error inside the job or a job that killed its workers,
-JobTimeout past the deadline, PoolBusy (503 + Retry-After) when the role's queue is full. A
+JobTimeout for a job that outlived its timeout on the worker, or past the deadline, PoolBusy (503 + Retry-After) when the role's queue is full. A
 LISTEN connection wakes the waiting request when the worker's NOTIFY arrives; every
 `RECHECK_S` a waiter also reads its row, so a notification lost with a dropped connection costs
 a delay, never an answer. A request that goes away deletes its row, so a job not yet started is
@@ -80,6 +80,8 @@ class JobQueue:
             return result["ok"]
         if "input" in result:
             raise InputError(*result["input"])
+        if "timeout" in result:
+            raise JobTimeout(result["timeout"])
         raise JobFailed(result["error"])
 
     def _deadline(self, role: str) -> float:

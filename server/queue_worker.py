@@ -6,6 +6,11 @@ procrastinate worker's event loop stays free meanwhile to send heartbeats. One j
 as many processes as there are cores (or GPUs) to use. A job whose row is gone was abandoned by its
 app server and is skipped. Every worker also runs the sweep (`jobqueue.sweep`), so a dead
 worker's job is retried as long as any process of the deployment is up.
+
+A job past the role's timeout (`render_timeout_s`, `ingest_timeout_s`) is answered as the pools
+answer one (a timeout, 504) and, since its thread cannot be stopped, the worker then leaves the
+queue and exits with HUNG_JOB_EXIT (75, EX_TEMPFAIL) for its supervisor to start it again, as a
+pool replaces a killed worker.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ import concurrent.futures
 import functools
 import os
 import socket
+import sys
 from typing import Any
 
 from psycopg_pool import AsyncConnectionPool
@@ -26,22 +32,32 @@ from .jobs import JOBS, warm_up
 from .limits import Limits
 
 
+HUNG_JOB_EXIT = 75  # EX_TEMPFAIL: a job outlived its timeout and still holds the one job thread
+
+
 def run_worker(role: str, url: str, limits: Limits) -> int:
-    """Warm up, print ``ndfshade: ROLE worker ready (pid N)``, and take jobs until SIGINT/SIGTERM."""
+    """Warm up, print ``ndfshade: ROLE worker ready (pid N)``, and take jobs until SIGINT/SIGTERM
+    (0) or until a job outlives its timeout (then the process ends at once with HUNG_JOB_EXIT)."""
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     jobqueue.check_schema(url)
     executor = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"{role}-job")
     executor.submit(warm_up, role).result()
-    asyncio.run(_serve(role, url, limits, executor))
+    if asyncio.run(_serve(role, url, limits, executor)):
+        print(f"ndfshade: the {role} worker stops: a job outlived its timeout and holds its thread; "
+              "start the worker again (a supervisor does)", file=sys.stderr, flush=True)
+        os._exit(HUNG_JOB_EXIT)  # the stuck thread would block an orderly exit
     return 0
 
 
-async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futures.Executor) -> None:
+async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futures.Executor) -> bool:
+    """Take jobs until stopped; True if a job hung (the worker must restart)."""
     app = jobqueue.make_app(url)
     pool = AsyncConnectionPool(url, min_size=1, max_size=2, open=False, kwargs={"autocommit": True})
     await pool.open()
     name = f"{role}@{socket.gethostname()}:{os.getpid()}"
     work = JOBS[role]
+    timeout_s = limits.render_timeout_s if role == "render" else limits.ingest_timeout_s
+    hung = asyncio.Event()
 
     @app.task(name=jobqueue.task_name(role), queue=role, pass_context=True)
     async def take(context: Any, id: str, kind: str) -> None:  # noqa: A002 - procrastinate passes kwargs by name
@@ -52,9 +68,13 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
         if row is None:
             return  # its app server gave up on it (client gone, timeout) and deleted the row
         payload = jobqueue.decode(row[0])
+        running = asyncio.get_running_loop().run_in_executor(executor, functools.partial(work[kind], **payload))
         try:
-            value = await asyncio.get_running_loop().run_in_executor(executor, functools.partial(work[kind], **payload))
+            value = await asyncio.wait_for(asyncio.shield(running), timeout_s)
             result: dict[str, Any] = {"ok": value}
+        except TimeoutError:
+            result = {"timeout": f"the {role} job took longer than {timeout_s:g} s and was stopped"}
+            hung.set()
         except InputError as exc:
             result = {"input": [exc.message, exc.field]}
         except MemoryError:
@@ -66,11 +86,18 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
 
     async with app.open_async():
         sweeper = asyncio.create_task(jobqueue.sweep_forever(app, pool, limits))
+        taking = asyncio.create_task(app.run_worker_async(queues=[role], name=name, concurrency=1,
+                                                          update_heartbeat_interval=limits.worker_heartbeat_s,
+                                                          stalled_worker_timeout=limits.worker_stalled_s))
         print(f"ndfshade: {role} worker ready (pid {os.getpid()})", flush=True)
+        stuck = asyncio.create_task(hung.wait())
         try:
-            await app.run_worker_async(queues=[role], name=name, concurrency=1,
-                                       update_heartbeat_interval=limits.worker_heartbeat_s,
-                                       stalled_worker_timeout=limits.worker_stalled_s)
+            await asyncio.wait({taking, stuck}, return_when=asyncio.FIRST_COMPLETED)
+            if hung.is_set():
+                taking.cancel()  # procrastinate leaves the queue in order: the hung job is already answered
+            await asyncio.gather(taking, return_exceptions=True)
         finally:
+            stuck.cancel()
             sweeper.cancel()
             await pool.close()
+    return hung.is_set()

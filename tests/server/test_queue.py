@@ -154,6 +154,28 @@ def test_a_poison_job_fails_with_its_reason_after_its_attempts(fresh: Deployment
                      "ORDER BY id DESC LIMIT 1") == [(2, "failed")]
 
 
+def test_a_job_past_its_timeout_is_a_504_and_its_worker_restarts(fresh: Deployment) -> None:
+    """The one render worker left has a 1 s render timeout: the long reference render is answered
+    504 as the embedded pools answer it, the worker leaves the queue and exits 75 for its
+    supervisor (the next test's fixture starts the two regular render workers again)."""
+    kill_and_wait([worker.process.pid for worker in fresh.workers if worker.role == "render"])
+    short = QueueWorker("render", {**fresh.env, "NDFSHADE_RENDER_TIMEOUT_S": "1"}, fresh.directory / "worker-short.log").start()
+    fresh.workers[0] = short
+    began = time.monotonic()
+    # a reference render in the studio environment: seconds of quadrature
+    scene = {**SCENE, "width": 48, "height": 48, "environment": {"builtin": "studio"}}
+    response = fresh.servers[0].client.post("/api/render", json={"scene": scene, "tier": "reference",
+                                                                 "material": material_json("ggx", name="too long")})
+    assert response.status_code == 504, response.text[:300]
+    assert "the render job took longer than 1 s and was stopped" in response.json()["error"]
+    assert short.process.wait(timeout=30) == 75
+    assert time.monotonic() - began < 30
+    assert "start the worker again" in short.log_path.read_text()
+    # answered, so finished on the queue (not left running for the sweep to retry on another worker)
+    assert fresh.sql("SELECT attempts, status::text FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
+                     "ORDER BY id DESC LIMIT 1") == [(1, "succeeded")]
+
+
 def test_a_herd_of_one_new_thumbnail_on_two_servers_renders_it_once(fresh: Deployment) -> None:
     material_id = fresh.servers[0].client.post("/api/materials", json=material_json("silk", name="herd")).json()["id"]
     count = ("SELECT count(*) FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
