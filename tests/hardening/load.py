@@ -81,7 +81,9 @@ def percentile(sorted_values: list[float], q: float) -> float:
 def plan(url: str, thumbnails: int, writes: int, thumbnail_materials: int = 16) -> list[Request]:
     """Store `thumbnail_materials` materials, then list `thumbnails` distinct thumbnail requests
     (material × size, so no two share a cache entry) followed by `writes` distinct material posts
-    (so with concurrency ≥ `thumbnails` every thumbnail request is in flight at once)."""
+    (so with concurrency ≥ `thumbnails` every thumbnail request is in flight at once). Thumbnails
+    sample the studio environment 4 times, not 64: the load is on the server's queues and store,
+    and llvmpipe's sampling would only lengthen every render alike."""
     image = ndf_png(16)
     ids = []
     with httpx.Client(base_url=url, timeout=60.0) as client:
@@ -91,7 +93,7 @@ def plan(url: str, thumbnails: int, writes: int, thumbnail_materials: int = 16) 
             response.raise_for_status()
             ids.append(response.json()["id"])
     renders = [Request("thumbnail", "GET", f"/api/materials/{ids[i % len(ids)]}/thumbnail.png",
-                       params={"size": THUMBNAIL_SIZES[(i // len(ids)) % len(THUMBNAIL_SIZES)], "tier": "pixel"})
+                       params={"size": THUMBNAIL_SIZES[(i // len(ids)) % len(THUMBNAIL_SIZES)], "tier": "pixel", "env_samples": 4})
                for i in range(thumbnails)]
     posts = [Request("write", "POST", "/api/materials", json=material_json(name=f"load-write-{i}", image=image))
              for i in range(writes)]
