@@ -69,7 +69,7 @@ def test_full_disk_is_507_and_the_cache_gives_way(small_disk: Path) -> None:
         # Thumbnails stop caching before they eat into the reserve: the cache evicts, every answer is served.
         fill(small_disk, "filler-1", leave=RESERVE + MIB)
         for size in range(300, 324):
-            answer = live.client.get(f"/api/materials/{material_id}/thumbnail.png?size={size}")
+            answer = live.client.get(f"/api/materials/{material_id}/thumbnail.png?size={size}&tier=pixel&env_samples=4")
             assert answer.status_code == 200 and answer.content.startswith(b"\x89PNG")
         assert free_bytes(small_disk) >= RESERVE - 256 * 1024, free_bytes(small_disk)
         assert 0 < cached_files(live) < 24  # some evicted to keep the reserve
@@ -83,7 +83,7 @@ def test_full_disk_is_507_and_the_cache_gives_way(small_disk: Path) -> None:
 
         # Full again: a thumbnail that cannot be cached is served all the same.
         fill(small_disk, "filler-3")
-        uncached = live.client.get(f"/api/materials/{material_id}/thumbnail.png?size=123")
+        uncached = live.client.get(f"/api/materials/{material_id}/thumbnail.png?size=123&tier=pixel&env_samples=4")
         assert uncached.status_code == 200 and uncached.content.startswith(b"\x89PNG")
 
         # Nothing left to evict: the store's writes are refused with 507 naming the cause.
