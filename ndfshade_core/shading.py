@@ -113,8 +113,8 @@ def ndf_masking(table: tuple, cosine: np.ndarray, azimuth_deg: np.ndarray | None
         count = weights.shape[1]
         step = np.asarray(azimuth_deg, dtype=np.float64) * (count / 360.0)
         column = np.floor(step)
-        left, right = column.astype(int) % count, (column.astype(int) + 1) % count
-        fraction = step - column
+        left = column.astype(int) % count
+        right, fraction = (left + 1) % count, step - column
         weights = [weights[rows, left] + fraction * (weights[rows, right] - weights[rows, left])
                    for rows in (index, index + 1)]
     else:

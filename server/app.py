@@ -139,9 +139,9 @@ def create_app(config: ServerConfig) -> FastAPI:
     # SQLite: the embedded worker pools, and the disk cache alone
     queue, shared = _shared_services(url, limits) if url else (None, None)
     pools = {} if queue else {
-        "render": WorkerPool("render", limits.workers, limits.queue, limits.render_timeout_s,
+        "render": WorkerPool("render", limits.workers, limits.queue, limits.job_timeout_s("render"),
                              limits.worker_memory_bytes),
-        "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.ingest_timeout_s,
+        "ingest": WorkerPool("ingest", limits.ingest_workers, limits.queue, limits.job_timeout_s("ingest"),
                              limits.worker_memory_bytes)}
     flights = SingleFlight()
 

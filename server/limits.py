@@ -83,6 +83,10 @@ class Limits:
     worker_heartbeat_s: float = 5.0
     worker_stalled_s: float = 20.0
 
+    def job_timeout_s(self, role: str) -> float:
+        """How long one job of `role` ("render" or "ingest") may run: `render_timeout_s` or `ingest_timeout_s`."""
+        return self.render_timeout_s if role == "render" else self.ingest_timeout_s
+
     @classmethod
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Limits":
         """Defaults, replaced by ``NDFSHADE_<NAME>`` variables, replaced by `overrides` (None = keep)."""

@@ -2,10 +2,10 @@
 
 `JobQueue.run` has the worker pools' contract (`workers.WorkerPool.run`): the result, or the
 worker's InputError, JobFailed for an error inside the job or a job that killed its workers,
-JobTimeout for a job that outlived its timeout on the worker, or past the deadline, PoolBusy (503 + Retry-After) when the role's queue is full. A
-LISTEN connection wakes the waiting request when the worker's NOTIFY arrives; every
-`RECHECK_S` a waiter also reads its row, so a notification lost with a dropped connection costs
-a delay, never an answer. A request that goes away deletes its row, so a job not yet started is
+JobTimeout for a job that outlived its timeout on its worker or was not answered by the deadline,
+PoolBusy (503 + Retry-After) when the role's queue is full. A LISTEN connection wakes the
+waiting request when the worker's NOTIFY arrives; every `RECHECK_S` a waiter also reads its row,
+so a notification lost with a dropped connection costs a delay, never an answer. A request that goes away deletes its row, so a job not yet started is
 skipped by the worker that takes it.
 """
 
@@ -86,9 +86,9 @@ class JobQueue:
 
     def _deadline(self, role: str) -> float:
         """How long a request waits: each attempt's run time and the time to notice its worker died."""
-        timeout = self.limits.render_timeout_s if role == "render" else self.limits.ingest_timeout_s
-        return time.monotonic() + jobqueue.MAX_ATTEMPTS * (timeout + self.limits.worker_stalled_s
-                                                          + self.limits.worker_heartbeat_s)
+        limits = self.limits
+        return time.monotonic() + jobqueue.MAX_ATTEMPTS * (limits.job_timeout_s(role) + limits.worker_stalled_s
+                                                          + limits.worker_heartbeat_s)
 
     async def _result(self, job_id: str, woken: asyncio.Event, deadline: float) -> dict[str, Any]:
         while True:

@@ -56,7 +56,7 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
     await pool.open()
     name = f"{role}@{socket.gethostname()}:{os.getpid()}"
     work = JOBS[role]
-    timeout_s = limits.render_timeout_s if role == "render" else limits.ingest_timeout_s
+    timeout_s = limits.job_timeout_s(role)
     hung = asyncio.Event()
 
     @app.task(name=jobqueue.task_name(role), queue=role, pass_context=True)
