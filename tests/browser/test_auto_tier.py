@@ -97,6 +97,20 @@ def test_each_kind_of_scene_change_is_decided_again(editor):
     assert auto_state(editor)["requests"] == before
 
 
+def test_a_cleared_disk_is_not_sent_for_a_decision(editor):
+    """An empty NDF has nothing to decide and the server would refuse it: the editor asks nothing,
+    says why, and decides again once there is paint."""
+    before = auto_state(editor)["requests"]
+    editor.page.click("#clear")
+    editor.idle()
+    assert auto_state(editor)["requests"] == before
+    assert "NDF is empty" in editor.page.text_content("#auto-choice")
+    editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.3, my: 0.3})")
+    editor.idle()
+    assert auto_state(editor)["requests"] == before + 1 and auto_state(editor)["choice"] is not None
+    assert editor.errors == []
+
+
 def test_trade_panel_marks_autos_choice_and_forgets_measurements_of_another_scene(editor):
     editor.page.click("#measure")
     editor.page.wait_for_selector("#trade-table tbody tr.auto-choice")

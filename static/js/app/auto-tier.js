@@ -71,6 +71,13 @@ export class AutoTier {
     if (key === this.decidedKey) return this.choice;
     if (this.inFlight?.key === key) return this.inFlight.promise;
     const e = this.editor;
+    e.updateNdf();
+    if (e.ndfError) {  // an empty NDF: nothing to decide, and the server would refuse the material
+      Object.assign(this, { choice: null, decidedKey: key, error: e.ndfError });
+      window.dispatchEvent(new CustomEvent("ndfshade-auto-decided", { detail: { choice: null, error: this.error } }));
+      e.invalidate();
+      return null;
+    }
     this.requests += 1;
     const promise = (async () => {
       try {
