@@ -4,6 +4,8 @@ and the trade panel marks the choice with its predicted and measured error."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -85,6 +87,8 @@ def test_each_kind_of_scene_change_is_decided_again(editor):
 
     decided_after(lambda: editor.set_state({"scene": {"lights": [
         {"type": "directional", "vector": [-1, 0.3, 0.2], "color": [1, 1, 1], "intensity": 3}]}}))
+    # the torus arrives late, as over a slow network: it is decided once, for the view it is framed in
+    editor.page.route("**/api/builtin-meshes/torus*", lambda route: (time.sleep(0.8), route.continue_()))
     decided_after(lambda: editor.page.select_option("#mesh", "torus"))
     decided_after(lambda: editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.3, my: 0.3})"))
     # no specular term: every tier is the same image, so auto takes the cheapest, and the view follows

@@ -48,9 +48,12 @@ export class AutoTier {
       Boolean(e.diffuse), e.render.clampS]);
   }
 
-  /** After each frame: a scene that differs from the decided one is decided again once changes pause. */
+  /**
+   * After each frame: a scene that differs from the decided one is decided again once changes pause.
+   * Not while a mesh loads: a new mesh is framed anew when it arrives, which changes the view decided on.
+   */
   watch() {
-    if (this.editor.render.tier !== "auto" || !this.editor.renderer.mesh) return;
+    if (this.editor.render.tier !== "auto" || !this.editor.renderer.mesh || this.editor.meshLoad) return;
     const key = this.key();
     if (key === this.decidedKey || key === this.inFlight?.key) return;
     if (key !== this.scheduledKey) {
