@@ -128,6 +128,7 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     from ndfshade_core.material import parse_material
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render import render as render_scene
+    from ndfshade_core.render.radiance_bound import check_radiance_bound
     from ndfshade_core.scene import parse_scene
     from ndfshade_core.shaders import explain
 
@@ -141,6 +142,7 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     choice = None
     environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
                                                                        environment_file)
+    nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
     if tier == "auto":
         from dataclasses import replace
 

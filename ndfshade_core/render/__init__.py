@@ -13,6 +13,7 @@ from ..material import Material
 from ..mesh.data import MeshData
 from ..options import RenderOptions
 from ..scene import Scene
+from .radiance_bound import check_radiance_bound
 
 __all__ = ["RenderOptions", "render"]
 
@@ -20,12 +21,14 @@ __all__ = ["RenderOptions", "render"]
 def render(scene: Scene, material: Material, options: RenderOptions = RenderOptions(),
            mesh: MeshData | None = None, environment: Environment | None = None) -> np.ndarray:
     """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes) and
-    `environment` the decoding of `scene.environment` (uploaded environments)."""
+    `environment` the decoding of `scene.environment` (uploaded environments). A scene whose radiance
+    times the material's ks and NDF peak could overflow float32 is refused (`radiance_bound`)."""
     mesh = scene.mesh.build() if mesh is None else mesh
     if scene.environment is not None and environment is None:
         from ..environment.lighting import resolve_environment
 
         environment = resolve_environment(scene.environment)
+    check_radiance_bound(scene, material, environment)
     if options.tier == "reference":
         from .reference import render_reference
 

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import base64
+import io
 import json
 
 import numpy as np
 import pytest
 
-from ndfshade_core.material import parse_material
+from ndfshade_core.imageio import encode_png16
+from ndfshade_core.material import Material, parse_material
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
 
@@ -98,3 +101,19 @@ def test_tier_auto_renders_in_the_chosen_tier_and_says_why(server: LiveServer) -
                         ({"tier": "auto", "budget_db": "loud"}, "budget_db")):
         refused = server.client.post("/api/render", json={"scene": SCENE, "material": material, **body})
         assert refused.status_code == 400 and refused.json()["field"] == field, refused.text
+
+
+def test_radiance_beyond_float32_is_refused_naming_the_scenes_field(server: LiveServer) -> None:
+    # each value within its own range; together (E 1e18 × intensity 1e6 × ks 1e6 × a one-texel NDF's
+    # peak 65 536) beyond what float32 shading holds (render/radiance_bound.py)
+    ndf = np.zeros((512, 512, 3))
+    ndf[255, 256] = 1.0
+    material = Material(ndf_image=encode_png16(ndf), ks=(1e6, 1e6, 1e6)).to_json()
+    buffer = io.BytesIO()
+    np.save(buffer, np.full((4, 8, 3), 1e18, dtype=np.float32))
+    uri = "data:application/octet-stream;base64," + base64.b64encode(buffer.getvalue()).decode()
+    scene = {**SCENE, "environment": {"image": uri, "intensity": 1e6}}
+    answer = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "pixel"})
+    assert answer.status_code == 400, answer.text
+    assert answer.json()["field"] == "scene.environment.intensity" and "float32" in answer.json()["error"]
+    assert server.client.get("/healthz").status_code == 200
