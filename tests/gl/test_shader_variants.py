@@ -84,6 +84,11 @@ SELECTION_INPUTS = [
     {"full": {"environment": True, "env_samples": 32}, **_BASE, "radiances": [[0, 0, 0]], "environment_intensity": 0},
     {"full": {"environment": True, "env_samples": 8}, **_BASE, "ks": [0, 0, 0], "radiances": [[2, 2, 2]],
      "environment_intensity": 1},
+    # nearly but not exactly off: nothing may go (a rule of "close enough" is not exact)
+    {"full": {}, **_BASE, "f0": [0.99, 0.99, 0.99], "radiances": [[2, 2, 2]]},
+    {"full": {}, **_BASE, "f0": [1, 1, 0.999999], "radiances": [[2, 2, 2]]},
+    {"full": {"environment": True, "env_samples": 8}, "ka": [1e-6, 0, 0], "kd": [0, 1e-6, 0], "ks": [0, 0, 1e-6],
+     "f0": [0.9, 0.6, 0.04], "radiances": [[1e-6, 0, 0], [0, 0, 1e-9]], "environment_intensity": 1e-6},
 ]
 
 
