@@ -1,19 +1,23 @@
 """The `auto` tier: the cheapest GL tier whose error against the reference meets a PSNR budget.
 
-Predicted first from cheap statistics — the model (`shading.radiance`, float64) evaluated at a
-sample of points on the visible triangles (centroid and edge midpoints), once per pixel-tier
-rule and once as each cheaper tier computes it: the ndf tier without S, the vertex tier with
-S·(n·l) interpolated from the triangle's corners, the pixel tier with the isotropic lookup
-where it takes it. Each sample's squared display-value error is weighted by its triangle's
-projected area, so the predicted MSE is that of the image (uncovered pixels add 0). A tier
-predicted within `CONFIRM_DB` of the budget is confirmed with a small reference render
-(`CONFIRM_SIDE` px) of the same view. Tiers in cost order: ndf, vertex, pixel (bench: README
-"Measured: speed against accuracy").
+Predicted first from cheap statistics — the model (`shading.radiance`, float64) evaluated at
+points on the visible parts of the front-facing triangles (`screen_samples`: clipped to the view,
+split where large, centroid and edge midpoints), once per pixel-tier rule and once as each cheaper
+tier computes it: the ndf tier without S, the vertex tier with S·(n·l) interpolated from the
+triangle's corners, the pixel tier with the isotropic lookup where it takes it. Each sample's
+squared display-value error is weighted by the screen area it stands for, so the predicted MSE is
+that of the image (uncovered pixels add 0). A tier predicted within `CONFIRM_DB` of the budget, or
+not predicted at all (nothing on screen to sample), is confirmed with a small reference render
+(`CONFIRM_SIDE` px) of the same view, lit by the scene's lights alone. Tiers in cost order: ndf,
+vertex, pixel (bench: README "Measured: speed against accuracy").
 
 With an environment that the specular term samples, auto also picks the smallest sample count N
-of `ENV_SAMPLE_CHOICES`; the float64 reference is then far too slow to confirm with, so the
-sampling error of N is estimated by self-convergence (the GL tier at N against N =
-`ENV_REFERENCE_SAMPLES`, `ENV_CHECK_SIDE` px) and added, as an MSE, to the lights' prediction.
+of `ENV_SAMPLE_CHOICES`; the sampling error of N is estimated by self-convergence (the GL tier at N
+against N = `ENV_REFERENCE_SAMPLES`, `ENV_CHECK_SIDE` px) and added, as an MSE, to the lights'
+part (predicted, or confirmed as above). Self-convergence cannot see a difference between GL and
+the reference that does not shrink with N, so an estimate within `TIGHT_DB` of the budget is
+measured against the float64 reference at `REFERENCE_SIDE` px (its quadrature costs pixels × NDF
+blocks, seconds there) before it is accepted.
 """
 
 from __future__ import annotations
@@ -34,21 +38,25 @@ from .metrics import psnr
 from .options import RenderOptions
 from .scene import Scene
 from .ndf import sample_bilinear
+from .screen_samples import screen_samples
 from .shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
 from .shaders import GL_TIERS, ndf_is_isotropic, select_variant
 
 CONFIRM_DB = 6.0          # predictions this close to the budget are checked by a small render
 CONFIRM_SIDE = 64         # longest side of the confirming renders
-MAX_TRIANGLES = 6000      # sampled triangles (a fixed-seed subset of larger meshes)
 FLOAT32_DB = 130.0        # no GL tier is predicted above float32's floor (the bench measures 134-137 dB)
 ENV_SAMPLE_CHOICES = (4, 16, 64, 256)   # environment sample counts auto picks from, cheapest first
 ENV_REFERENCE_SAMPLES = 1024            # the self-convergence reference (environment.sampling.MAX_ENV_SAMPLES)
 ENV_CHECK_SIDE = 48                     # longest side of the self-convergence renders
+TIGHT_DB = 3.0            # an environment estimate this close above the budget is measured against the reference
+REFERENCE_SIDE = 16       # longest side of that measurement (the reference under an environment: 2-4 s here)
 
 
 @dataclass(frozen=True)
 class AutoChoice:
-    """The tier auto picked, every tier's predicted PSNR (dB), the measured PSNR where confirmed, and why."""
+    """The tier auto picked, every tier's predicted PSNR (dB; empty when nothing could be sampled), the
+    measured PSNR where confirmed ("vertex": the lights' part at `CONFIRM_SIDE`, "vertex@16": the whole
+    image with N = 16 against the reference at `REFERENCE_SIDE`), and why."""
 
     tier: str
     budget_db: float
@@ -67,8 +75,8 @@ class AutoChoice:
 
 
 def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshData | None = None,
-                options: RenderOptions = RenderOptions(), confirm: bool = True,
-                environment: Environment | None = None, env_samples: int | None = None) -> AutoChoice:
+                options: RenderOptions = RenderOptions(), environment: Environment | None = None,
+                env_samples: int | None = None) -> AutoChoice:
     """The cheapest of ndf / vertex / pixel (and, with a sampled environment, the smallest N) meeting
     `budget_db` PSNR against the reference for this scene; `environment` is `scene.environment`
     resolved, where the caller has it (uploads); `env_samples` fixes N (only the tier is chosen)."""
@@ -80,44 +88,92 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     except InputError as exc:
         return AutoChoice("ndf", budget_db, {}, {}, f"ndf: the NDF cannot be used ({exc}); no tier has a specular term to trade")
     predicted = predict_psnr(scene, material, mesh, options)
-    if scene.environment is not None:
-        if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
-            choices = ENV_SAMPLE_CHOICES if env_samples is None else (check_env_samples(env_samples),)
-            return _choose_with_environment(scene, material, budget_db, mesh, options, predicted, environment, choices)
-        confirm = False  # the environment lights without samples here, and its reference takes minutes
+    checks = _Checks(scene, material, mesh, options, environment)
+    if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
+        choices = ENV_SAMPLE_CHOICES if env_samples is None else (check_env_samples(env_samples),)
+        return _choose_with_environment(scene, material, budget_db, predicted, checks, choices)
+    # no environment, one of intensity 0 (it adds nothing), or one with nothing to sample (ks = 0: every
+    # tier renders it alike): the lights' part decides
     measured: dict[str, float] = {}
     for tier in GL_TIERS:
-        estimate = predicted[tier]
-        if estimate >= budget_db + CONFIRM_DB:
-            return AutoChoice(tier, budget_db, predicted, measured,
-                              f"{tier}: predicted {_db(estimate)} ≥ budget {budget_db:g} dB + {CONFIRM_DB:g}")
-        if confirm and estimate >= budget_db - CONFIRM_DB:
-            measured[tier] = measure_psnr(scene, material, mesh, options, tier)
+        estimate = predicted.get(tier)
+        if _confirm(estimate, budget_db):
+            measured[tier] = checks.lights(tier)
             if measured[tier] >= budget_db:
                 return AutoChoice(tier, budget_db, predicted, measured,
-                                  f"{tier}: predicted {_db(estimate)}, measured {_db(measured[tier])} ≥ budget {budget_db:g} dB")
-    best = max(GL_TIERS, key=lambda t: measured.get(t, predicted[t]))
+                                  f"{tier}: {_predicted(estimate)}, measured {_db(measured[tier])} ≥ budget {budget_db:g} dB")
+        elif estimate >= budget_db:
+            return AutoChoice(tier, budget_db, predicted, measured,
+                              f"{tier}: predicted {_db(estimate)} ≥ budget {budget_db:g} dB + {CONFIRM_DB:g}")
+    best = max(GL_TIERS, key=lambda t: measured.get(t, predicted.get(t, -math.inf)))
     return AutoChoice("pixel", budget_db, predicted, measured,
-                      f"pixel: no tier meets {budget_db:g} dB (best {best}, {_db(measured.get(best, predicted[best]))}); "
+                      f"pixel: no tier meets {budget_db:g} dB (best {best}, {_db(measured.get(best, predicted.get(best)))}); "
                       "pixel is the most accurate GL tier")
 
 
-def _choose_with_environment(scene: Scene, material: Material, budget_db: float, mesh: MeshData,
-                             options: RenderOptions, predicted: dict[str, float],
-                             environment: Environment | None, choices: tuple[int, ...]) -> AutoChoice:
-    """The smallest N of `choices`, then the cheapest tier, whose lights' predicted MSE plus the environment's
-    estimated MSE meets the budget: the sampling error is the tier at N against N =
-    `ENV_REFERENCE_SAMPLES` (self-convergence); the ndf tier adds its dropped S (ndf against pixel
-    at that N). vertex shares pixel's sampling error: the environment's S is per pixel in both."""
+def _confirm(estimate: float | None, budget_db: float) -> bool:
+    """Whether a predicted PSNR is too close to the budget to trust (or missing: nothing was sampled)."""
+    return estimate is None or budget_db - CONFIRM_DB <= estimate < budget_db + CONFIRM_DB
+
+
+def _predicted(estimate: float | None) -> str:
+    return "not predicted (no triangle on screen to sample)" if estimate is None else f"predicted {_db(estimate)}"
+
+
+class _Checks:
+    """The confirming renders of one decision; each reference is rendered once and shared by the tiers."""
+
+    def __init__(self, scene: Scene, material: Material, mesh: MeshData, options: RenderOptions,
+                 environment: Environment | None) -> None:
+        self.scene, self.material, self.mesh, self.options = scene, material, mesh, options
+        self.environment = environment
+        self.references: dict[str, np.ndarray] = {}
+
+    def lights(self, tier: str) -> float:
+        """PSNR of `tier` against the reference on the scene lit by its lights alone (the environment
+        left out), at longest side `CONFIRM_SIDE`: what `predict_psnr` predicts."""
+        small = replace(_small_scene(self.scene, CONFIRM_SIDE), environment=None)
+        return self._psnr("lights", small, replace(self.options, tier=tier), None)
+
+    def whole(self, tier: str, n: int) -> float:
+        """PSNR of `tier` with N = `n` environment samples against the reference, the whole image
+        (lights and environment), at longest side `REFERENCE_SIDE`."""
+        small = _small_scene(self.scene, REFERENCE_SIDE)
+        return self._psnr("whole", small, replace(self.options, tier=tier, env_samples=n), self.environment_map())
+
+    def environment_map(self) -> Environment:
+        """The scene's environment, decoded once."""
+        if self.environment is None:
+            self.environment = resolve_environment(self.scene.environment)
+        return self.environment
+
+    def _psnr(self, key: str, small: Scene, options: RenderOptions, environment: Environment | None) -> float:
+        from .render import render
+
+        display = lambda image: display_values(image[..., :3], self.scene.exposure)  # noqa: E731
+        if key not in self.references:
+            self.references[key] = display(render(small, self.material, replace(options, tier="reference"),
+                                                  self.mesh, environment))
+        return psnr(display(render(small, self.material, options, self.mesh, environment)), self.references[key])
+
+
+def _choose_with_environment(scene: Scene, material: Material, budget_db: float, predicted: dict[str, float],
+                             checks: _Checks, choices: tuple[int, ...]) -> AutoChoice:
+    """The smallest N of `choices`, then the cheapest tier, whose lights' MSE plus the environment's
+    estimated MSE meets the budget. The lights' part is predicted, or rendered (`_Checks.lights`) where
+    `_confirm` says; the sampling error is the tier at N against N = `ENV_REFERENCE_SAMPLES`
+    (self-convergence); the ndf tier adds its dropped S (ndf against pixel at that N). vertex shares
+    pixel's sampling error: the environment's S is per pixel in both. An estimate less than `TIGHT_DB`
+    above the budget is accepted only if the reference measurement (`_Checks.whole`) meets it too."""
     from .render import render
 
-    environment = resolve_environment(scene.environment) if environment is None else environment
+    environment = checks.environment_map()
     small = _small_scene(scene, ENV_CHECK_SIDE)
     shots: dict[tuple[str, int], np.ndarray] = {}
 
     def shot(tier: str, n: int) -> np.ndarray:
         if (tier, n) not in shots:
-            image = render(small, material, replace(options, tier=tier, env_samples=n), mesh, environment)
+            image = render(small, material, replace(checks.options, tier=tier, env_samples=n), checks.mesh, environment)
             shots[tier, n] = display_values(image[..., :3], scene.exposure)
         return shots[tier, n]
 
@@ -126,23 +182,34 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
 
     top = ENV_REFERENCE_SAMPLES
     budget_mse = 10.0 ** (-budget_db / 10.0)
-    floor = {tier: 10.0 ** (-predicted[tier] / 10.0) for tier in GL_TIERS}  # the lights' MSE
-    if predicted["ndf"] >= budget_db:
+    measured: dict[str, float] = {}
+    lights_db: dict[str, float] = {}
+    for tier in GL_TIERS:
+        if _confirm(predicted.get(tier), budget_db):
+            measured[tier] = checks.lights(tier)
+        lights_db[tier] = measured.get(tier, predicted.get(tier))
+    floor = {tier: 10.0 ** (-lights_db[tier] / 10.0) for tier in GL_TIERS}  # the lights' MSE
+    if lights_db["ndf"] >= budget_db:
         floor["ndf"] += mse(shot("ndf", top), shot("pixel", top))  # the environment's S, dropped
     candidates = [tier for tier in GL_TIERS if floor[tier] <= budget_mse]
     estimated: dict[str, float] = {}
     for n in choices:
         for tier in candidates:
             sampler = "ndf" if tier == "ndf" else "pixel"
-            error = floor[tier] + mse(shot(sampler, n), shot(sampler, top))
-            estimated[f"{tier}@{n}"] = _psnr_of(error)
-            if error <= budget_mse:
-                return AutoChoice(tier, budget_db, predicted, {}, f"{tier}, N = {n}: estimated {_db(estimated[f'{tier}@{n}'])} "
-                                  f"(lights {_db(predicted[tier])}, sampling against N = {top}) ≥ budget {budget_db:g} dB",
-                                  n, estimated)
+            key = f"{tier}@{n}"
+            estimated[key] = _psnr_of(floor[tier] + mse(shot(sampler, n), shot(sampler, top)))
+            if estimated[key] < budget_db:
+                continue
+            why = f"{tier}, N = {n}: estimated {_db(estimated[key])} (lights {_db(lights_db[tier])}, sampling against N = {top})"
+            if estimated[key] < budget_db + TIGHT_DB:
+                measured[key] = checks.whole(tier, n)
+                if measured[key] < budget_db:
+                    continue
+                why += f", measured {_db(measured[key])} against the reference at {REFERENCE_SIDE} px"
+            return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", n, estimated)
     n = choices[-1]
-    return AutoChoice("pixel", budget_db, predicted, {}, f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
-                      f"(estimated {_db(estimated.get(f'pixel@{n}', predicted['pixel']))}); the most accurate choice",
+    return AutoChoice("pixel", budget_db, predicted, measured, f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
+                      f"(estimated {_db(estimated.get(f'pixel@{n}', lights_db['pixel']))}); the most accurate choice",
                       n, estimated)
 
 
@@ -161,10 +228,11 @@ def _db(value: float) -> str:
 
 
 def predict_psnr(scene: Scene, material: Material, mesh: MeshData, options: RenderOptions = RenderOptions()) -> dict[str, float]:
-    """Predicted display PSNR of each GL tier against the reference, from samples on the visible triangles."""
-    samples = _samples(scene, mesh)
+    """Predicted display PSNR of each GL tier against the reference (the scene's lights; an environment is
+    estimated apart), from samples on the visible triangles; empty when there is nothing to sample."""
+    samples = screen_samples(scene, mesh)
     if samples is None:
-        return {tier: FLOAT32_DB for tier in GL_TIERS}
+        return {}
     weights, corners, bary = samples
     v_normals = normalize(mesh.normals.astype(np.float64))
     positions = np.einsum("tk,tkc->tc", bary, mesh.vertices[corners].astype(np.float64))
@@ -221,50 +289,3 @@ def _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd,
             x, y = local_half_vector_xy(h, t[lit], b[lit])
             out[lit] += ks * factor[lit] * lookup(x, y)
     return out
-
-
-def _samples(scene: Scene, mesh: MeshData):
-    """(projected pixel area per sample, triangle corner indices per sample, barycentrics) over the
-    front-facing, on-screen triangles: 4 samples each (centroid, edge midpoints), a fixed-seed subset."""
-    camera = scene.camera
-    centre, radius = mesh.bounding_sphere
-    near, far = camera.clip_planes(centre, radius)
-    matrix = camera.projection_matrix(scene.width / scene.height, near, far) @ camera.view_matrix()
-    vertices = mesh.vertices.astype(np.float64)
-    clip = np.c_[vertices, np.ones(len(vertices))] @ matrix.T
-    w = clip[:, 3]
-    ok = w > 1e-9
-    screen = np.zeros((len(vertices), 2))
-    screen[ok] = clip[ok, :2] / w[ok, None] * 0.5 * np.array([scene.width, scene.height])
-    faces = mesh.faces
-    if len(faces) > MAX_TRIANGLES:
-        faces = faces[np.random.default_rng(0).choice(len(faces), MAX_TRIANGLES, replace=False)]
-        scale = len(mesh.faces) / MAX_TRIANGLES
-    else:
-        scale = 1.0
-    a, bb, c = (screen[faces[:, k]] for k in range(3))
-    area = 0.5 * ((bb[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (bb[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
-    visible = ok[faces].all(axis=1) & (np.abs(area) > 0)
-    centroid = vertices[faces].mean(axis=1)
-    face_normal = np.mean(normalize(mesh.normals.astype(np.float64))[faces], axis=1)
-    visible &= np.einsum("tc,tc->t", face_normal, np.asarray(camera.eye) - centroid) > 0
-    inside = np.all(np.abs(np.stack([a, bb, c], 1)) <= np.array([scene.width, scene.height]) * 0.5, axis=(1, 2))
-    visible &= inside
-    faces, area = faces[visible], np.abs(area[visible]) * scale
-    if len(faces) == 0:
-        return None
-    pattern = np.array([[1 / 3, 1 / 3, 1 / 3], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]])
-    corners = np.repeat(faces, len(pattern), axis=0)
-    bary = np.tile(pattern, (len(faces), 1))
-    weights = np.repeat(area / len(pattern), len(pattern))
-    return weights, corners, bary
-
-
-def measure_psnr(scene: Scene, material: Material, mesh: MeshData, options: RenderOptions, tier: str) -> float:
-    """PSNR of `tier` against the reference in a small render (longest side `CONFIRM_SIDE`) of the same view."""
-    from .render import render
-
-    small = _small_scene(scene, CONFIRM_SIDE)
-    reference = render(small, material, replace(options, tier="reference"), mesh)
-    image = render(small, material, replace(options, tier=tier), mesh)
-    return psnr(display_values(image[..., :3], scene.exposure), display_values(reference[..., :3], scene.exposure))

@@ -1,6 +1,8 @@
 """The auto tier under an environment (`auto.choose_tier`, README.md "The auto tier"): the sample
 count's self-convergence estimate tracks the error measured against the float64 reference, the
-choice is the smallest N meeting the budget, and scenes without a sampled environment get no N."""
+choice is the smallest N meeting the budget, the lights' part near the budget is rendered, an
+estimate just above the budget is measured against the reference, and scenes without a sampled
+environment get no N."""
 
 from __future__ import annotations
 
@@ -8,13 +10,14 @@ from dataclasses import replace
 
 import pytest
 
-from ndfshade_core.auto import ENV_SAMPLE_CHOICES, choose_tier
+from ndfshade_core.auto import ENV_SAMPLE_CHOICES, TIGHT_DB, choose_tier
+from ndfshade_core.camera import Camera
 from ndfshade_core.colour import display_values
 from ndfshade_core.environment.lighting import resolve_environment
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.metrics import psnr
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light
+from ndfshade_core.scene import Light, MeshSpec, Scene
 
 from .scenes import anisotropic_material, isotropic_material, sphere_scene
 
@@ -53,3 +56,43 @@ def test_no_sample_count_without_a_sampled_environment():
     lit = replace(scene, environment=EnvironmentSpec(builtin="sunset"))
     diffuse_only = choose_tier(lit, isotropic_material(ks=(0.0, 0.0, 0.0)), 40.0)
     assert diffuse_only.env_samples is None and diffuse_only.tier == "ndf"
+
+
+def _whole_psnr(scene, material, choice) -> float:
+    """The chosen tier at the chosen N against the float64 reference, the whole image (lights and environment)."""
+    mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
+    display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
+    reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
+    options = RenderOptions(tier=choice.tier, env_samples=choice.env_samples)
+    return psnr(display(render(scene, material, options, mesh, environment)), reference)
+
+
+def test_the_lights_part_is_confirmed_under_an_environment():
+    # the 2-triangle plane seen close up (every corner off screen), a key light and the overcast sky, 16 px
+    scene = Scene(mesh=MeshSpec("plane", ()), camera=Camera(eye=(0.0, -0.6, 1.0)), lights=(Light(vector=(1.0, 1.0, 1.0), intensity=2.0),),
+                  width=16, height=16, environment=EnvironmentSpec(builtin="overcast"))
+    material = isotropic_material()
+    choice = choose_tier(scene, material, 40.0)
+    # vertex's lights' part is predicted 34.4 dB, within CONFIRM_DB of 40, so it is rendered (without the sky)
+    lights_only = replace(scene, environment=None)
+    mesh = scene.mesh.build()
+    reference = render(lights_only, material, RenderOptions(tier="reference"), mesh)
+    vertex = psnr(*(display_values(image[..., :3], scene.exposure) for image in
+                    (render(lights_only, material, RenderOptions(tier="vertex"), mesh), reference)))
+    assert choice.measured_db["vertex"] == pytest.approx(vertex, abs=1e-6) and vertex < 40.0
+    # before: predicted 130 dB (no triangle wholly on screen), so vertex at N = 4, measured 37.0 dB
+    assert choice.tier == "pixel" and _whole_psnr(scene, material, choice) >= 40.0
+
+
+def test_a_tight_estimate_is_measured_against_the_reference():
+    # 16 px (= REFERENCE_SIDE): the reference measurement sees the whole image. Self-convergence
+    # estimates pixel at N = 64 at 63.3 dB, within TIGHT_DB of 63; the reference measures 62.6
+    scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin="overcast"))
+    material = isotropic_material()
+    budget = 63.0
+    choice = choose_tier(scene, material, budget)
+    tight = {key for key, db in choice.env_db.items() if budget <= db < budget + TIGHT_DB}
+    assert tight and tight <= set(choice.measured_db)
+    # before: pixel at N = 64 on the estimate alone, 62.6 dB; now N = 256 (estimated 73.5, measured 71.5)
+    assert _whole_psnr(scene, material, choice) >= budget and "no tier" not in choice.reason, choice.reason
+
