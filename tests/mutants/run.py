@@ -8,7 +8,8 @@ the first of them, or SURVIVED. The columns:
   core  the edit in the Python model (ndfshade_core), tests/core and tests/vectors;
   GL    the edit in the GLSL model (static/shaders), the GL tests, which compare with the
         Python model; NDF normalization has no GLSL, so its mutant edits the Python code
-        that feeds the GL textures and the GL tests must see its absolute scale;
+        that feeds the GL textures and the GL tests must see its absolute scale; the auto
+        tier's mutant edits auto.py, whose tests render;
   JS    the edit in the browser's ports (static/js/ndf), the node tests; the browser's
         shading is the same GLSL as the GL column, so only lookup and normalization apply.
 
@@ -32,10 +33,12 @@ ROOT = Path(__file__).resolve().parents[2]
 SUITES = {
     "core": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
              "tests/core/test_shading.py", "tests/core/test_reference.py", "tests/core/test_ndf_normalize.py",
-             "tests/core/test_frame.py", "tests/core/test_albedo.py", "tests/vectors"],
+             "tests/core/test_frame.py", "tests/core/test_albedo.py", "tests/vectors",
+             "tests/gl/test_shader_variants.py"],
     "GL": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
            "tests/gl/test_closed_form.py", "tests/gl/test_render_tiers.py", "tests/gl/test_isotropy.py",
-           "tests/gl/test_seed_figure3.py", "tests/gl/test_albedo_render.py"],
+           "tests/gl/test_seed_figure3.py", "tests/gl/test_albedo_render.py",
+           "tests/gl/test_environment_estimator.py", "tests/gl/test_auto_tier.py"],
     "JS": ["node", "--test", "tests/js/"],
 }
 
@@ -58,6 +61,8 @@ class Mutant:
 SHADING, MODEL = "ndfshade_core/shading.py", "static/shaders/model.glsl"
 PROJECTION, SAMPLING_JS = "ndfshade_core/ndf/projection.py", "static/js/ndf/sampling.js"
 NORMALIZE, NORMALIZE_JS = "ndfshade_core/ndf/normalize.py", "static/js/ndf/normalize.js"
+AUTO = "ndfshade_core/auto.py"
+SHADERS, VARIANT_JS, ENV_GLSL = "ndfshade_core/shaders.py", "static/js/gl/variant.js", "static/shaders/env.glsl"
 # dω = dx dy: normalize ∫ p (n·h) dx dy instead of ∫ p (n·h) dω = ∫ p dx dy
 Z_PY = ("(1.0 - sum(c * c for c in __import__('ndfshade_core.ndf.projection', fromlist=['x'])"
         ".pixel_centres(height, width))).clip(0).ravel() ** 0.5")
@@ -102,6 +107,24 @@ MUTANTS = [
         "JS": (Edit(NORMALIZE_JS, "sums[c] += weights[p] * v;",
                     "sums[c] += weights[p] * v * Math.sqrt(Math.max(0, 1 - ((2 * (p % width) + 1) / width - 1) ** 2 "
                     "- (1 - (2 * Math.floor(p / width) + 1) / height) ** 2));"),)}),
+    # issue 28, item 8: the outside review's survivors
+    Mutant("Fresnel dropped when f0 >= 0.98", {
+        "core": (Edit(SHADERS, "any(c != 1 for c in f0)", "any(c < 0.98 for c in f0)"),),
+        "JS": (Edit(VARIANT_JS, "f0.some((c) => c !== 1)", "f0.some((c) => c < 0.98)"),)}),
+    Mutant("lights and coefficients <= 1e-3 dropped", {
+        "core": (Edit(SHADERS, "c != 0 for c in", "c > 1e-3 for c in"),
+                 Edit(SHADERS, "environment_intensity != 0", "environment_intensity > 1e-3")),
+        "JS": (Edit(VARIANT_JS, "(c) => c !== 0", "(c) => c > 1e-3"),
+               Edit(VARIANT_JS, "environmentIntensity !== 0", "environmentIntensity > 1e-3"))}),
+    Mutant("environment sample sum over N + 1", {
+        "GL": (Edit(ENV_GLSL, "colour += ks * sum / count;", "colour += ks * sum / (count + 1.0);"),)}),
+    Mutant("irradiance read unturned", {
+        "GL": (Edit(ENV_GLSL, "envTexcoord(envLocal(n))", "envTexcoord(n)"),)}),
+    # auto trusts every prediction, and a view with nothing sampled reads 130 dB (the old blind spot)
+    Mutant("auto never confirming", {
+        "GL": (Edit(AUTO, "return estimate is None or budget_db - CONFIRM_DB <= estimate < budget_db + CONFIRM_DB",
+                    "return False"),
+               Edit(AUTO, "elif estimate >= budget_db:", "elif (130.0 if estimate is None else estimate) >= budget_db:"))}),
 ]
 
 
