@@ -1,12 +1,25 @@
-"""Masking derived from the painted NDF: G1(k) = (k·n) / ∫ max(0, k·h) p(h) dω.
+"""Masking derived from the painted NDF: Smith's G1(k) = 1 / (1 + Λ(k)) with
 
-The form of Ashikhmin, Premože & Shirley 2000, equal to the Smith G1 of that NDF (Heitz 2014, "Understanding the masking-shadowing function
-in microfacet-based BRDFs", through the projected-area identity): the macrosurface's projected
-area towards k over the microsurface's. Integrated on the NDF's disk
-(dω = dx dy/(n·h)) with the grid of `albedo.disk_grid` (`albedo.half_vectors`). `g1_table` is what
-the renderers use for `"shadowing": "ndf"` (shading.ndf_masking): G1 of the NDF's luminance by
-polar angle, the mean over azimuths, for an isotropic NDF; `g1_table_by_azimuth`, by polar angle and
-azimuth in the tangent frame, for an anisotropic one.
+    Λ(k) = ∫ max(0, −k·h) p(h) dω / ((k·n) ∫ (n·h) p(h) dω),
+
+the projected area of the microfacets facing away from k over that of the macrosurface (Heitz
+2014, "Understanding the masking-shadowing function in microfacet-based BRDFs", eq. 72 and §5),
+so 0 ≤ G1 ≤ 1 for every NDF; θ = 90° (k·n = 0) gets 0, a direction no facet faces away from 1.
+
+Dividing by the NDF's projected mass ∫ (n·h) p dω (1 for a normalized NDF) makes masking a
+property of the NDF's shape, not its scale (it matters for `"normalize": "none"`): G1 is the Smith
+G1 of the NDF scaled to unit projected area. For an NDF whose mean microfacet normal is n (zero mean
+slope, every centred lobe) this equals the form of Ashikhmin, Premože & Shirley 2000,
+(k·n) / ∫ max(0, k·h) p dω, through the projected-area identity ∫ (k·h) p dω = k·n. For an
+off-centre NDF (a lobe painted away from n) the identity fails: that older form then exceeds 1
+(1.51 at 30° for a lobe 30° off n), while here masking comes from the facets facing away from k
+only and never exceeds 1, but the BRDF no longer conserves energy in the Smith sense.
+
+Integrated on the NDF's disk (dω = dx dy/(n·h)) with the grid of `albedo.disk_grid`
+(`albedo.half_vectors`). `g1_table` is what the renderers use for `"shadowing": "ndf"`
+(shading.ndf_masking): G1 of the NDF's luminance by polar angle, the mean over azimuths, for an
+isotropic NDF; `g1_table_by_azimuth`, by polar angle and azimuth in the tangent frame, for an
+anisotropic one.
 """
 
 from __future__ import annotations
@@ -17,26 +30,37 @@ from .. import shading
 from .albedo import half_vectors, view_direction
 
 
-def derived_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: float = 0.0, subdivisions: int = 2) -> np.ndarray:
-    """G1 per direction at polar angles θ (degrees, from n) and azimuth φ, per RGB channel; (N, 3).
+CHUNK = 16   # directions per matrix product of `derived_g1` (bounds its memory)
 
-    A channel without mass gets G1 = 1 (nothing to mask); a direction with k·n ≤ 0 gets 0.
+
+def derived_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: float = 0.0, subdivisions: int = 2) -> np.ndarray:
+    """Smith's G1 (module docstring) at polar angles θ (degrees, from n) and azimuth φ, per RGB channel; (N, 3).
+
+    A channel without mass gets G1 = 1 (nothing to mask); a direction with θ ≥ 90° gets 0.
     """
     h, p, cell = half_vectors(ndf, subdivisions)
-    weighted = p * (cell / np.maximum(h[:, 2], shading.EPSILON))[:, None]
-    k = np.array([view_direction(theta, phi_deg) for theta in np.atleast_1d(np.asarray(theta_deg, dtype=np.float64))])
-    return _g1(k, _projected_areas(h, weighted, k))
+    weighted = p * (cell / np.maximum(h[:, 2], shading.EPSILON))[:, None]   # p dω
+    theta = np.atleast_1d(np.asarray(theta_deg, dtype=np.float64))
+    k = np.array([view_direction(angle, phi_deg) for angle in theta])
+    away = np.concatenate([np.maximum(-(h @ k[i:i + CHUNK].T), 0.0).T @ weighted for i in range(0, len(k), CHUNK)])
+    return smith_g1(_cosines(theta)[:, None], away, h[:, 2] @ weighted)
 
 
-def _projected_areas(h: np.ndarray, weighted: np.ndarray, k: np.ndarray, chunk: int = 16) -> np.ndarray:
-    """∫ max(0, k·h) p(h) dω for each row of k (M, 3) by the weights of `half_vectors`; (M, C)."""
-    return np.concatenate([np.maximum(h @ k[i:i + chunk].T, 0.0).T @ weighted for i in range(0, len(k), chunk)])
+def _cosines(theta_deg: np.ndarray) -> np.ndarray:
+    """k·n at polar angles θ (degrees): exactly 0 from the horizon θ = 90° on (cos 90° is 6e-17 in floats)."""
+    return np.where(theta_deg < 90.0, np.cos(np.radians(theta_deg)), 0.0)
 
 
-def _g1(k: np.ndarray, projected: np.ndarray) -> np.ndarray:
-    cosine = np.maximum(k[:, 2], 0.0)[:, None]
-    return np.divide(np.broadcast_to(cosine, projected.shape), projected, out=np.ones_like(projected),
-                     where=projected > 0)
+def smith_g1(cosine: np.ndarray, away: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """1 / (1 + Λ), Λ = away / (cosine · mass), as cosine·mass / (cosine·mass + away) (no division by 0).
+
+    `away` = ∫ max(0, −k·h) p dω (clamped at 0: a binned estimate can fall below it), `mass` =
+    ∫ (n·h) p dω, `cosine` = k·n; broadcast together. 0 where cosine is 0, 1 where there is no mass.
+    """
+    scaled = np.maximum(cosine, 0.0) * mass
+    denominator = scaled + np.maximum(away, 0.0)
+    g1 = np.divide(scaled, denominator, out=np.zeros(np.shape(denominator)), where=denominator > 0)
+    return np.where(np.asarray(mass) > 0, g1, 1.0)
 
 
 TABLE_AZIMUTHS = 8   # azimuths averaged per angle of `g1_table` (exact for an isotropic NDF)
@@ -45,7 +69,7 @@ TABLE_BINS = (256, 128)  # (u, z) bins of `g1_table`'s moments
 
 def g1_table(ndf: np.ndarray, azimuths: int = TABLE_AZIMUTHS) -> np.ndarray:
     """G1 of the NDF's Rec. 709 luminance at θ = `shading.MASKING_ANGLES_DEG`, averaged over
-    `azimuths` azimuths; (N,), 1 at θ = 0 for a normalized NDF, 0 at 90°. The table of an
+    `azimuths` azimuths; (N,), in [0, 1]: 1 at θ = 0, 0 at 90°. The table of an
     isotropic NDF (`g1_table_by_azimuth` holds the anisotropic one's)."""
     return np.mean(_g1_by_azimuth(ndf, 360.0 * np.arange(azimuths) / azimuths), axis=0)
 
@@ -64,16 +88,18 @@ def _g1_by_azimuth(ndf: np.ndarray, azimuths_deg: np.ndarray) -> np.ndarray:
     in (u, z) with their weight and weighted means (exact where max(0, k·h) is linear over a bin,
     i.e. everywhere but the bins its zero crosses). A bin faces k while θ is below its cut-off
     atan2(z, −u) (always where u ≥ 0), so the bins sorted by cut-off and their cumulative moments
-    give every angle's ∫ max(0, k·h) p dω by one search.
+    give every angle's ∫ max(0, k·h) p dω by one search; the part facing away from k is that minus
+    the total ∫ (k·h) p dω = sin θ Σ w u + cos θ Σ w z, exact from the samples' moments.
     """
     h, p, cell = half_vectors(ndf)
     w = p @ np.array([0.2126, 0.7152, 0.0722]) * cell / np.maximum(h[:, 2], shading.EPSILON)
     keep = w > 0
     h, w = h[keep], w[keep]
     theta = np.radians(shading.MASKING_ANGLES_DEG)
-    cosine = np.maximum(np.cos(theta), 0.0)
+    cosine = _cosines(shading.MASKING_ANGLES_DEG)
     z_bin = np.minimum((h[:, 2] * TABLE_BINS[1]).astype(int), TABLE_BINS[1] - 1)
     wz = w * h[:, 2]
+    mass = wz.sum()
     size = TABLE_BINS[0] * TABLE_BINS[1]
     rows = []
     for phi in np.radians(azimuths_deg):
@@ -90,7 +116,9 @@ def _g1_by_azimuth(ndf: np.ndarray, azimuths_deg: np.ndarray) -> np.ndarray:
         facing = np.searchsorted(cut[order], theta, side="right")   # the first bin with a cut-off above θ
         projected = (np.sin(theta) * (mu[ahead].sum() + tails[0][facing])
                      + np.cos(theta) * (mz[ahead].sum() + tails[1][facing]))
-        rows.append(np.divide(cosine, projected, out=np.ones_like(projected), where=projected > 0))
+        # ∫ max(0, −k·h) p dω = ∫ max(0, k·h) p dω − ∫ (k·h) p dω, the last exact from the totals
+        away = projected - (np.sin(theta) * mu.sum() + np.cos(theta) * mass)
+        rows.append(smith_g1(cosine, away, mass))
     return np.array(rows)
 
 

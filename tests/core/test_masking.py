@@ -1,4 +1,5 @@
-"""Masking derived from the painted NDF against the closed-form Smith G1 of Beckmann."""
+"""Masking derived from the painted NDF against the closed-form Smith G1 of Beckmann, and for an
+off-centre NDF against a brute-force quadrature of Smith's 1/(1 + Λ)."""
 
 from __future__ import annotations
 
@@ -11,6 +12,8 @@ from ndfshade_core.analysis.masking import (derived_g1, g1_table, g1_table_by_az
 from ndfshade_core.shading import MASKING_ANGLES_DEG, MASKING_AZIMUTHS, ndf_masking
 from ndfshade_core.ndf.normalize import normalize_ndf
 from ndfshade_core.ndf.presets import beckmann
+from ndfshade_core.ndf.projection import pixel_centres
+from ndfshade_core.ndf.sampling import sample_bilinear
 from .test_albedo import single_texel
 from .test_ndf_normalize import rim_only
 
@@ -60,3 +63,56 @@ def test_the_table_by_azimuth_is_read_bilinearly_and_wraps_at_360_degrees():
     expected = [table[10, 1], (table[10, 3] + table[10, 0]) / 2, half[0], table[10, 0], (table[10, 0] + table[10, 1]) / 2]
     np.testing.assert_allclose(got[[0, 1, 2, 4]], np.array(expected)[[0, 1, 2, 4]], rtol=1e-12)
     assert abs(got[3] - table[10, 0]) < 1e-4 * abs(table[10, 3] - table[10, 0])
+
+
+def off_centre_lobe(size: int = 128, tilt_deg: float = 30.0, sigma: float = 0.05) -> np.ndarray:
+    """A Gaussian lobe on the NDF disk around the h tilted `tilt_deg` from n towards t (x = sin tilt):
+    an NDF whose mean microfacet normal is not n (the review's of issue 28)."""
+    x, y = pixel_centres(size, size)
+    lobe = np.exp(-((x - np.sin(np.radians(tilt_deg))) ** 2 + y ** 2) / (2.0 * sigma ** 2))
+    return np.repeat(lobe[..., None], 3, axis=2)
+
+
+def brute_force_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: np.ndarray, steps: int = 400) -> np.ndarray:
+    """Smith's G1 = 1/(1 + Λ), Λ = ∫ max(0, −k·h) p dω / ((k·n) ∫ (n·h) p dω), of channel 0 at the
+    directions (θ, φ) (degrees, broadcast), by the midpoint rule over the hemisphere in spherical
+    coordinates of h (dω = sin θh dθh dφh): neither the disk grid nor the bins of `analysis.masking`."""
+    step = (np.pi / 2) / steps
+    th, ph = np.meshgrid((np.arange(steps) + 0.5) * step, (np.arange(4 * steps) + 0.5) * step, indexing="ij")
+    h = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], axis=-1).reshape(-1, 3)
+    p = sample_bilinear(ndf, h[:, 0], h[:, 1])[:, 0] * (np.sin(th) * step * step).ravel()
+    keep = p > 1e-12 * p.max()      # the lobe's tail below that changes nothing here
+    h, p = h[keep], p[keep]
+    theta, phi = np.broadcast_arrays(np.radians(theta_deg), np.radians(phi_deg))
+    k = np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)], axis=-1).reshape(-1, 3)
+    away = np.maximum(-(h @ k.T), 0.0).T @ p
+    return (1.0 / (1.0 + away / (k[:, 2] * (p @ h[:, 2])))).reshape(theta.shape)
+
+
+def test_g1_of_an_off_centre_ndf_is_at_most_one_and_smiths_by_brute_force():
+    """The review's lobe 30° towards t (σ 0.05, 128²): the old form (k·n)/∫ max(0, k·h) p dω put 1 520
+    of 3 276 table entries above 1 (G1(30°, φ 180°) = 1.51, 3.27 at 50°, 6.0e21 at 89°); Smith's G1 there
+    is 1 to 1e-9 at 30° (the lobe's facets face k up to θ = 60°), 0.9999 at 50°, 0.030 at 89°."""
+    ndf = normalize_ndf(off_centre_lobe(), "luminance").data
+    table = g1_table_by_azimuth(ndf)
+    assert np.all(table >= 0.0) and np.all(table <= 1.0)
+    columns = np.array([0, 9, 18, 21, 27])     # φ = 0°, 90°, 180°, 210°, 270°
+    theta = MASKING_ANGLES_DEG[:90]
+    expected = brute_force_g1(ndf, theta[:, None], 10.0 * columns[None])
+    errors = np.max(np.abs(table[:90, columns] - expected), axis=0)
+    print("\noff-centre lobe, table vs brute-force Smith G1, max |error| by φ: "
+          + ", ".join(f"{10 * c}° {e:.1e}" for c, e in zip(columns, errors)))
+    assert np.max(errors) < 2e-3
+    away = expected[:, 2]   # φ = 180°: k on the far side of n from the lobe
+    assert abs(away[30] - 1.0) < 1e-9 and away[50] > 0.999 and away[89] < 0.05, "no facet faces away from k below 60°"
+    assert np.max(np.abs(derived_g1(ndf, theta, 180.0) - away[:, None])) < 2e-3
+
+
+def test_g1_is_a_property_of_the_ndfs_shape_not_its_scale():
+    """Λ is divided by the NDF's projected mass ∫ (n·h) p dω: an unnormalized NDF (`"normalize": "none"`)
+    masks as its normalized self."""
+    raw = off_centre_lobe(96)
+    theta = np.array([0.0, 40.0, 70.0, 85.0, 89.0])
+    normalized = normalize_ndf(raw, "luminance").data
+    np.testing.assert_allclose(derived_g1(7.0 * raw, theta, 180.0), derived_g1(normalized, theta, 180.0), rtol=1e-12)
+    np.testing.assert_allclose(g1_table_by_azimuth(0.01 * raw), g1_table_by_azimuth(normalized), rtol=1e-9, atol=1e-15)
