@@ -105,10 +105,13 @@ def masking_azimuth(k: np.ndarray, t: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def ndf_masking(table: tuple, cosine: np.ndarray, azimuth_deg: np.ndarray | None = None) -> np.ndarray:
     """G1 at the polar angle acos(cosine), linear in θ between the table's whole degrees; for a
-    table by azimuth also linear in φ (`azimuth_deg`) between its columns, the last wrapping to the first."""
+    table by azimuth also linear in φ (`azimuth_deg`) between its columns, the last wrapping to the first.
+
+    The table's values are clamped to [0, 1] as read: a table from elsewhere (an older server's G1,
+    above 1 for an off-centre NDF) keeps G ≤ 1 and G·Li finite."""
     theta = np.degrees(np.arccos(np.clip(cosine, 0.0, 1.0)))
     index = np.minimum(np.floor(theta), MASKING_ANGLES_DEG[-1] - 1).astype(int)
-    weights = np.asarray(table, dtype=np.float64)
+    weights = np.clip(np.asarray(table, dtype=np.float64), 0.0, 1.0)
     if weights.ndim == 2:
         count = weights.shape[1]
         step = np.asarray(azimuth_deg, dtype=np.float64) * (count / 360.0)

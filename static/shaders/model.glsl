@@ -52,6 +52,12 @@ float maskingAzimuth(vec3 k, vec3 t, vec3 b) {
     return phi < 0.0 ? phi + 360.0 : phi;
 }
 
+// One value of the G1 table by azimuth, clamped to [0, 1] as read (shading.ndf_masking): a table
+// from elsewhere above 1 would make G1(l) G1(v) Li overflow to Inf, and Inf * p = NaN.
+float g1Texel(int column, int row) {
+    return clamp(texelFetch(u_g1_table, ivec2(column, row), 0).r, 0.0, 1.0);
+}
+
 // shading.ndf_masking for a table by azimuth (an anisotropic NDF): G1 at the polar angle acos(c)
 // and azimuth phi, bilinear between whole degrees of theta (rows) and the columns (360 / width
 // degrees apart, the last wrapping to the first), by texelFetch so the rule is exact.
@@ -64,19 +70,21 @@ float ndfMaskingByAzimuth(float c, float phi) {
     int left = int(column) % count;
     int right = (int(column) + 1) % count;
     float fraction = step - column;
-    float g0 = texelFetch(u_g1_table, ivec2(left, index), 0).r;
-    float g1 = texelFetch(u_g1_table, ivec2(left, index + 1), 0).r;
-    g0 += fraction * (texelFetch(u_g1_table, ivec2(right, index), 0).r - g0);
-    g1 += fraction * (texelFetch(u_g1_table, ivec2(right, index + 1), 0).r - g1);
+    float g0 = g1Texel(left, index);
+    float g1 = g1Texel(left, index + 1);
+    g0 += fraction * (g1Texel(right, index) - g0);
+    g1 += fraction * (g1Texel(right, index + 1) - g1);
     return g0 + (theta - float(index)) * (g1 - g0);
 }
 #elif defined(SHADOWING_NDF)
 // shading.ndf_masking: G1 at the polar angle acos(c), linear in theta between whole degrees of
-// the material's table (masking derived from the painted NDF, "shadowing": "ndf").
+// the material's table (masking derived from the painted NDF, "shadowing": "ndf"), its values
+// clamped to [0, 1] as read.
 float ndfMasking(float c) {
     float theta = degrees(acos(clamp(c, 0.0, 1.0)));
     int index = min(int(floor(theta)), 89);
-    return u_g1[index] + (theta - float(index)) * (u_g1[index + 1] - u_g1[index]);
+    float g0 = clamp(u_g1[index], 0.0, 1.0);
+    return g0 + (theta - float(index)) * (clamp(u_g1[index + 1], 0.0, 1.0) - g0);
 }
 #endif
 

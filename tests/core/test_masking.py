@@ -55,7 +55,7 @@ def test_the_table_by_azimuth_of_a_rotated_anisotropic_beckmann_ndf_is_smiths_cl
 
 
 def test_the_table_by_azimuth_is_read_bilinearly_and_wraps_at_360_degrees():
-    table = np.arange(91 * 4, dtype=np.float64).reshape(91, 4) ** 1.5   # 4 columns: 0°, 90°, 180°, 270°
+    table = (np.arange(91 * 4, dtype=np.float64).reshape(91, 4) / (91 * 4)) ** 1.5   # 4 columns: 0°, 90°, 180°, 270°
     rows = tuple(map(tuple, table))
     cosine = np.cos(np.radians([10.0, 10.0, 10.5, 10.0, 10.0]))
     got = ndf_masking(rows, cosine, np.array([90.0, 315.0, 0.0, 359.999999, 45.0]))
@@ -63,6 +63,16 @@ def test_the_table_by_azimuth_is_read_bilinearly_and_wraps_at_360_degrees():
     expected = [table[10, 1], (table[10, 3] + table[10, 0]) / 2, half[0], table[10, 0], (table[10, 0] + table[10, 1]) / 2]
     np.testing.assert_allclose(got[[0, 1, 2, 4]], np.array(expected)[[0, 1, 2, 4]], rtol=1e-12)
     assert abs(got[3] - table[10, 0]) < 1e-4 * abs(table[10, 3] - table[10, 0])
+
+
+def test_a_table_is_read_clamped_to_zero_and_one():
+    """A G1 table from elsewhere (an old server's, with values above 1) keeps G ≤ 1: each value is
+    clamped as read, before interpolation (model.glsl and brdf.js read it the same way)."""
+    by_theta = tuple(np.where(np.arange(91) % 2 == 0, 3.0, -1.0))        # 3, -1, 3, … read as 1, 0, 1, …
+    cosine = np.cos(np.radians([10.0, 10.25, 11.0]))
+    np.testing.assert_allclose(ndf_masking(by_theta, cosine), [1.0, 0.75, 0.0], atol=1e-12)
+    by_azimuth = tuple(tuple(row) for row in np.full((91, 4), 6e21))
+    np.testing.assert_array_equal(ndf_masking(by_azimuth, cosine, np.array([0.0, 100.0, 300.0])), 1.0)
 
 
 def off_centre_lobe(size: int = 128, tilt_deg: float = 30.0, sigma: float = 0.05) -> np.ndarray:

@@ -4,7 +4,8 @@ anisotropic NDF by azimuth as an R32F texture); the default V-groove images and 
 
 from __future__ import annotations
 
-from dataclasses import replace
+import io
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
@@ -18,8 +19,9 @@ from ndfshade_core.material import Material, parse_material
 from ndfshade_core.metrics import psnr
 from ndfshade_core.ndf.normalize import normalize_ndf
 from ndfshade_core.ndf.presets import PRESETS, beckmann
+from ndfshade_core.ndf.projection import pixel_centres
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light
+from ndfshade_core.scene import Light, Scene
 from ndfshade_core.shaders import variant_for
 from ndfshade_core.shading import MASKING_ANGLES_DEG
 
@@ -120,3 +122,64 @@ def test_gl_tiers_follow_the_reference_with_masking_by_azimuth(tier, tangents):
           f"(reference): {difference:.1f} dB")
     assert agreement >= AZIMUTH_AGREEMENT_DB[tier]
     assert difference < AZIMUTH_AGREEMENT_DB[tier] - 10.0, "dropping the azimuth must fail the bound"
+
+
+def off_centre_material(tilt_deg: float = 30.0, **fields) -> Material:
+    """The review's NDF of issue 28: a Gaussian lobe (σ 0.05, 128²) around the h tilted `tilt_deg` from n
+    towards t, whose mean normal is not n; float32 .npy (as 16-bit PNG its tail quantizes to 0 and the old
+    G1 table peaked at 1e10, not 6e21), NDF masking, tangent axis (0, 0, −1)."""
+    x, y = pixel_centres(128, 128)
+    lobe = np.exp(-((x - np.sin(np.radians(tilt_deg))) ** 2 + y ** 2) / (2.0 * 0.05 ** 2))
+    buffer = io.BytesIO()
+    np.save(buffer, np.repeat(lobe[..., None], 3, axis=2).astype(np.float32))
+    return Material(ndf_image=buffer.getvalue(), masking="ndf", tangent_axis=(0.0, 0.0, -1.0), **fields)
+
+
+def bad_pixels(image: np.ndarray) -> int:
+    """Pixels with a NaN, Inf or negative channel."""
+    rgb = image[..., :3]
+    return int(np.sum(~np.all(np.isfinite(rgb) & (rgb >= 0.0), axis=-1)))
+
+
+@pytest.mark.parametrize("tier", ["pixel", "vertex"])
+def test_an_off_centre_ndf_with_huge_grazing_light_gives_no_nan(tier):
+    """The review's scene (256² sphere, light (0, 0.03, 1) at 1e6) and a second light (0.06, 0, 1):
+    before Smith's G1, G1(l) G1(v) Li overflowed float32 on the silhouette (G1 up to 6e21) and
+    Inf × p(h) = 0 gave NaN: 6 pixels in the pixel tier, 2 in the vertex tier (llvmpipe)."""
+    scene = Scene(lights=(Light(vector=(0.0, 0.03, 1.0), intensity=1e6), Light(vector=(0.06, 0.0, 1.0), intensity=1e6)))
+    material = off_centre_material()
+    assert shading.masking_by_azimuth(material.masking_table())
+    image = render(scene, material, RenderOptions(tier=tier))
+    assert (image[..., 3] > 0).sum() > 10000
+    assert bad_pixels(image) == 0
+
+
+FOREIGN_G1 = 1e20   # G1(l) G1(v) = 1e40 is Inf in float32
+
+
+class ForeignTable(Material):
+    """A material whose G1 table holds FOREIGN_G1 everywhere (in the shape of its own table): a table
+    made elsewhere, as three.js's options.masking takes an /api/masking answer of any server."""
+
+    def masking_table(self):
+        own = super().masking_table()
+        if shading.masking_by_azimuth(own):
+            return tuple(tuple(FOREIGN_G1 for _ in row) for row in own)
+        return (FOREIGN_G1,) * len(own)
+
+
+@pytest.mark.parametrize("table", ["by-theta", "by-azimuth"])
+@pytest.mark.parametrize("tier", ["pixel", "vertex", "reference"])
+def test_a_g1_table_above_one_reads_as_one(tier, table):
+    """The table's values are clamped to [0, 1] as read (shading.ndf_masking, model.glsl ndfMasking and
+    ndfMaskingByAzimuth): a table of 1e20 renders as G = 1, the image without shadowing; unclamped, G was
+    Inf in float32 and every lit pixel Inf or NaN. (The NDF by azimuth, tilted 25°, is this test's own:
+    the renderer caches that table's texture by NDF.)"""
+    base = material(masking="ndf") if table == "by-theta" else off_centre_material(25.0)
+    foreign = ForeignTable(**{f.name: getattr(base, f.name) for f in fields(Material)})
+    assert shading.masking_by_azimuth(foreign.masking_table()) == (table == "by-azimuth")
+    scene = sphere_scene(64, lights=GRAZING)
+    image = render(scene, foreign, RenderOptions(tier=tier))
+    unshadowed = render(scene, base, RenderOptions(tier=tier, shadowing=False))
+    assert bad_pixels(image) == 0
+    np.testing.assert_allclose(image, unshadowed, rtol=1e-5, atol=1e-6 * unshadowed.max())

@@ -60,18 +60,24 @@ export function maskingAzimuth(k) {
 /**
  * shading.ndf_masking: G1 at the polar angle acos(c), linear in θ between the table's whole degrees;
  * for a table by azimuth (rows of columns 360°/width apart) also linear in φ, the last column wrapping to the first.
+ * The table's values are clamped to [0, 1] as read (a table from elsewhere keeps G ≤ 1).
  */
 export function ndfMasking(table, c, azimuthDeg = 0) {
   const theta = Math.acos(Math.min(Math.max(c, 0), 1)) * 180 / Math.PI;
   const index = Math.min(Math.floor(theta), table.length - 2);
+  const unit = (g) => Math.min(Math.max(g, 0), 1);
   let g0 = table[index], g1 = table[index + 1];
   if (Array.isArray(g0)) {
     const count = g0.length;
     const step = azimuthDeg * (count / 360);
     const column = Math.floor(step);
     const left = column % count, right = (column + 1) % count, fraction = step - column;
-    g0 = table[index][left] + fraction * (table[index][right] - table[index][left]);
-    g1 = table[index + 1][left] + fraction * (table[index + 1][right] - table[index + 1][left]);
+    const at = (row, col) => unit(table[row][col]);
+    g0 = at(index, left) + fraction * (at(index, right) - at(index, left));
+    g1 = at(index + 1, left) + fraction * (at(index + 1, right) - at(index + 1, left));
+  } else {
+    g0 = unit(g0);
+    g1 = unit(g1);
   }
   return g0 + (theta - index) * (g1 - g0);
 }
