@@ -34,11 +34,11 @@ SUITES = {
     "core": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
              "tests/core/test_shading.py", "tests/core/test_reference.py", "tests/core/test_ndf_normalize.py",
              "tests/core/test_frame.py", "tests/core/test_albedo.py", "tests/vectors",
-             "tests/gl/test_shader_variants.py"],
+             "tests/gl/test_shader_variants.py", "tests/core/test_masking.py"],
     "GL": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
            "tests/gl/test_closed_form.py", "tests/gl/test_render_tiers.py", "tests/gl/test_isotropy.py",
            "tests/gl/test_seed_figure3.py", "tests/gl/test_albedo_render.py",
-           "tests/gl/test_environment_estimator.py", "tests/gl/test_auto_tier.py"],
+           "tests/gl/test_environment_estimator.py", "tests/gl/test_auto_tier.py", "tests/gl/test_ndf_masking.py"],
     "JS": ["node", "--test", "tests/js/"],
 }
 
@@ -61,7 +61,8 @@ class Mutant:
 SHADING, MODEL = "ndfshade_core/shading.py", "static/shaders/model.glsl"
 PROJECTION, SAMPLING_JS = "ndfshade_core/ndf/projection.py", "static/js/ndf/sampling.js"
 NORMALIZE, NORMALIZE_JS = "ndfshade_core/ndf/normalize.py", "static/js/ndf/normalize.js"
-AUTO = "ndfshade_core/auto.py"
+AUTO, MASKING = "ndfshade_core/auto.py", "ndfshade_core/analysis/masking.py"
+BRDF_JS = "static/js/analysis/brdf.js"
 SHADERS, VARIANT_JS, ENV_GLSL = "ndfshade_core/shaders.py", "static/js/gl/variant.js", "static/shaders/env.glsl"
 # dω = dx dy: normalize ∫ p (n·h) dx dy instead of ∫ p (n·h) dω = ∫ p dx dy
 Z_PY = ("(1.0 - sum(c * c for c in __import__('ndfshade_core.ndf.projection', fromlist=['x'])"
@@ -120,6 +121,18 @@ MUTANTS = [
         "GL": (Edit(ENV_GLSL, "colour += ks * sum / count;", "colour += ks * sum / (count + 1.0);"),)}),
     Mutant("irradiance read unturned", {
         "GL": (Edit(ENV_GLSL, "envTexcoord(envLocal(n))", "envTexcoord(n)"),)}),
+    # G1 = cos θ / ∫ max(0, k·h) p dω, the form before Smith's 1/(1+Λ): above 1 for an off-centre NDF
+    Mutant("masking by the facing projected area", {
+        "core": (Edit(MASKING, "away = projected - (np.sin(theta) * mu.sum() + np.cos(theta) * mass)",
+                      "away = projected - np.cos(theta) * mass"),)}),
+    Mutant("G1 table read unclamped", {
+        "core": (Edit(SHADING, "np.clip(np.asarray(table, dtype=np.float64), 0.0, 1.0)",
+                      "np.asarray(table, dtype=np.float64)"),),
+        "GL": (Edit(MODEL, "clamp(texelFetch(u_g1_table, ivec2(column, row), 0).r, 0.0, 1.0)",
+                    "texelFetch(u_g1_table, ivec2(column, row), 0).r"),
+               Edit(MODEL, "clamp(u_g1[index], 0.0, 1.0)", "u_g1[index]"),
+               Edit(MODEL, "clamp(u_g1[index + 1], 0.0, 1.0)", "u_g1[index + 1]")),
+        "JS": (Edit(BRDF_JS, "const unit = (g) => Math.min(Math.max(g, 0), 1);", "const unit = (g) => g;"),)}),
     # auto trusts every prediction, and a view with nothing sampled reads 130 dB (the old blind spot)
     Mutant("auto never confirming", {
         "GL": (Edit(AUTO, "return estimate is None or budget_db - CONFIRM_DB <= estimate < budget_db + CONFIRM_DB",
@@ -175,9 +188,9 @@ def check_copy_is_used(tree: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", help="run only the mutant whose name contains this text")
+    parser.add_argument("--only", action="append", help="run only the mutants whose names contain this text (repeatable)")
     args = parser.parse_args()
-    mutants = [m for m in MUTANTS if not args.only or args.only in m.name]
+    mutants = [m for m in MUTANTS if not args.only or any(text in m.name for text in args.only)]
     with tempfile.TemporaryDirectory(prefix="ndfshade-mutants-") as scratch:
         baseline = Path(scratch) / "baseline"
         copy_tree(baseline)
