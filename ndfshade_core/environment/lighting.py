@@ -6,9 +6,16 @@ the poles' rows), so the reference and the GL tiers light with the same function
 the same way.
 
 For the reference tier's quadrature (ndfshade_core/render/reference.py) E is split exactly
-into a *sparse* part, the few texels far brighter than the mean (a sun, a hot texel), each taken
-as a directional light of radiance E Ω from its centre, and the smooth rest, looked up
-bilinearly or summed on a coarse lighting grid.
+into a *sparse* part, the bilinear interpolant of the few texels far brighter than the mean (a
+sun, a hot texel), each a tent over its 2×2 texel neighbourhood, and the smooth rest, looked up
+bilinearly or summed on a coarse lighting grid. The sparse part is integrated as an area
+source (`sparse_area_lights`): sub-texel directional lights of E_sparse × their exact solid
+angle. The GL tiers take each sparse texel as one light of E Ω from its centre (`QuadratureSet`'s
+`sparse_*`, the same lights at one sub-texel per texel).
+
+A map coarser than a lighting grid is first `supersampled`: E evaluated at sub-texel centres,
+so a coarse map's power is spread over the sphere where E puts it, not gathered at its few
+texel centres.
 """
 
 from __future__ import annotations
@@ -19,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..ndf.normalize import LUMINANCE_WEIGHTS
-from .mapping import direction_to_uv, rotate_about_y, texel_directions, texel_solid_angles
+from .mapping import direction_to_uv, rotate_about_y, texel_directions, texel_solid_angles, uv_to_direction
 from .spec import EnvironmentSpec
 
 BLUR_WIDTH = 32
@@ -37,6 +44,11 @@ class Environment:
     intensity: float = 1.0
     rotation_deg: float = 0.0
     background: str = "environment"
+
+    @property
+    def dark(self) -> bool:
+        """Intensity 0 or an all-zero map: the environment adds exactly 0 to every pixel it lights."""
+        return self.intensity == 0 or not np.any(self.radiance)
 
     def to_environment_frame(self, d: np.ndarray) -> np.ndarray:
         """World directions → the image's frame (`mapping`: turned by −rotation_deg)."""
@@ -67,9 +79,13 @@ def resolve_environment(spec: EnvironmentSpec, base_dir: Path | None = None,
 
 def sample_equirect(image: np.ndarray, d: np.ndarray) -> np.ndarray:
     """Bilinear lookup of an equirectangular image at environment-frame directions, (..., 3) float64."""
+    return bilinear_uv(image, *direction_to_uv(d))
+
+
+def bilinear_uv(image: np.ndarray, u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """E at (u, v): the bilinear interpolant of the texels (u wraps, v clamps), (..., 3) float64."""
     height, width = image.shape[:2]
-    u, v = direction_to_uv(d)
-    px, py = u * width - 0.5, v * height - 0.5
+    px, py = np.asarray(u) * width - 0.5, np.asarray(v) * height - 0.5
     x0, y0 = np.floor(px), np.floor(py)
     fx, fy = (px - x0)[..., None], (py - y0)[..., None]
     x0, y0 = x0.astype(np.int64), y0.astype(np.int64)
@@ -90,6 +106,30 @@ def area_resample(image: np.ndarray, height: int, width: int) -> np.ndarray:
     cols = _overlaps(source_w, width)
     coarse_power = np.einsum("Jj,Ijc->IJc", cols, np.einsum("Ii,ijc->Ijc", rows, power))
     return coarse_power / texel_solid_angles(height, width)[..., None]
+
+
+def supersampled(image: np.ndarray, min_height: int, min_width: int) -> np.ndarray:
+    """E at the sub-texel centres of an (a H) × (b W) equirectangular grid, (aH, bW, 3) float64.
+
+    a (b) is 1 where H ≥ min_height (W ≥ min_width), else the smallest even factor reaching it:
+    even, so the sub-texel edges include the texel centres and E is linear across each sub-texel
+    in u. A map at least that fine comes back as it is (float64).
+    """
+    height, width = image.shape[:2]
+    rows, cols = _factor(height, min_height), _factor(width, min_width)
+    if rows == cols == 1:
+        return np.asarray(image, dtype=np.float64)
+    u = (np.arange(width * cols) + 0.5) / (width * cols)
+    v = (np.arange(height * rows) + 0.5) / (height * rows)
+    return bilinear_uv(image, u[None, :], v[:, None])
+
+
+def _factor(size: int, minimum: int) -> int:
+    """1 if size ≥ minimum, else the smallest even k with k · size ≥ minimum."""
+    if size >= minimum:
+        return 1
+    k = -(-minimum // size)
+    return k + k % 2
 
 
 def blurred_radiance(image: np.ndarray) -> np.ndarray:
@@ -129,12 +169,42 @@ def quadrature_set(environment: Environment) -> QuadratureSet:
     rotate = environment.rotation_deg
     sparse_directions = rotate_about_y(texel_directions(height, width)[rows, cols], rotate)
     sparse_radiance = environment.intensity * image[rows, cols] * omega[rows, cols][:, None]
-    grid_h = min(DIFFUSE_GRID_HEIGHT, height)
-    grid_w = min(2 * grid_h, width)
-    coarse = area_resample(smooth, grid_h, grid_w) * texel_solid_angles(grid_h, grid_w)[..., None]
+    fine = supersampled(smooth, DIFFUSE_GRID_HEIGHT, 2 * DIFFUSE_GRID_HEIGHT)
+    grid_h = min(DIFFUSE_GRID_HEIGHT, fine.shape[0])
+    grid_w = min(2 * grid_h, fine.shape[1])
+    coarse = area_resample(fine, grid_h, grid_w) * texel_solid_angles(grid_h, grid_w)[..., None]
     diffuse_directions = rotate_about_y(texel_directions(grid_h, grid_w), rotate).reshape(-1, 3)
     return QuadratureSet(sparse_directions, sparse_radiance, smooth, diffuse_directions,
                          environment.intensity * coarse.reshape(-1, 3))
+
+
+def sparse_area_lights(environment: Environment, quadrature: QuadratureSet,
+                       subdivisions: int) -> tuple[np.ndarray, np.ndarray]:
+    """(directions (L, 3) world, radiance (L, 3)): the sparse part of intensity × E as an area source.
+
+    E_sparse, the bilinear interpolant of the sparse texels alone (each a tent over its 2×2
+    texel neighbourhood), is evaluated at the centres of `subdivisions`² sub-texels of every
+    texel within one of a sparse texel; each is a directional light of intensity × E_sparse × its
+    exact solid angle (those where E_sparse is 0 are left out). With one subdivision these are
+    the sparse texels' centres with E Ω, the split's own lights (`QuadratureSet.sparse_*`).
+    """
+    sparse = np.asarray(environment.radiance, dtype=np.float64) - quadrature.smooth
+    height, width = sparse.shape[:2]
+    rows, cols = np.nonzero(np.any(sparse > 0, axis=-1))
+    if len(rows) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    k = subdivisions
+    offsets = np.arange(-k, 2 * k)  # the sub-texels of the texels before, at and after, per axis
+    fine_rows = np.clip(rows[:, None] * k + offsets[None, :], 0, height * k - 1)
+    fine_cols = (cols[:, None] * k + offsets[None, :]) % (width * k)
+    pairs = np.unique(np.stack(np.broadcast_arrays(fine_rows[:, :, None], fine_cols[:, None, :]), axis=-1)
+                      .reshape(-1, 2), axis=0)
+    u, v = (pairs[:, 1] + 0.5) / (width * k), (pairs[:, 0] + 0.5) / (height * k)
+    value = bilinear_uv(sparse, u, v)
+    power = value * texel_solid_angles(height * k, width * k)[pairs[:, 0], 0][:, None]
+    lit = np.any(power > 0, axis=-1)
+    directions = rotate_about_y(uv_to_direction(u[lit], v[lit]), environment.rotation_deg)
+    return directions, environment.intensity * power[lit]
 
 
 def _overlaps(fine: int, coarse: int) -> np.ndarray:

@@ -8,7 +8,10 @@ Mip chain: level k+1 is level k halved (GL's sizes, floor(w/2) × floor(h/2), at
 texel the mean of its 2×2 block (a trailing odd row or column is dropped).
 
 Irradiance: I(n) = ∫ E(l) max(n·l, 0) dω_l, the diffuse term being kd/π · intensity · I(n).
-E is first summed into at most BLOCK_ROWS × BLOCK_COLUMNS blocks of whole texels, each block
+A map coarser than the blocks (fewer than BLOCK_ROWS rows or BLOCK_COLUMNS columns) is first
+`lighting.supersampled` to at least that grid, E (the bilinear interpolant) at sub-texel
+centres, so its power lies where E puts it (a 1×1 map is then uniform, not one block at the
+horizon). E is then summed into at most BLOCK_ROWS × BLOCK_COLUMNS blocks of whole texels, each block
 its radiant sum R = Σ E Ω (Ω the exact texel solid angles) at the luminance-weighted mean
 direction of its texels, so a single bright texel (a sun) keeps its exact direction; then
 I(n) = Σ_blocks R max(n·D, 0) at the texel centres of an IRRADIANCE_HEIGHT × IRRADIANCE_WIDTH
@@ -25,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..ndf.normalize import LUMINANCE_WEIGHTS
-from .lighting import Environment, quadrature_set
+from .lighting import Environment, quadrature_set, supersampled
 from .mapping import texel_directions, texel_solid_angles
 
 BLOCK_ROWS, BLOCK_COLUMNS = 64, 128
@@ -56,7 +59,7 @@ def block_edges(count: int, blocks: int) -> np.ndarray:
 
 def irradiance_blocks(radiance: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(R, D): radiant sums (B, 3) and unit mean directions (B, 3) of the map's blocks with light."""
-    radiance = np.asarray(radiance, dtype=np.float64)
+    radiance = supersampled(radiance, BLOCK_ROWS, BLOCK_COLUMNS)
     height, width = radiance.shape[:2]
     solid = texel_solid_angles(height, width)
     weighted = radiance * solid[..., None]

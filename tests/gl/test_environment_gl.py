@@ -81,6 +81,18 @@ def test_a_constant_environment_lights_the_diffuse_term_with_pi_times_its_radian
                                rtol=2e-3)
 
 
+@pytest.mark.parametrize("shape", [(1, 1), (8, 1), (1, 8), (2, 4), (3, 5), (7, 3), (5, 9), (32, 64)],
+                         ids=lambda s: f"{s[0]}x{s[1]}")
+def test_a_uniform_map_of_any_size_lights_the_diffuse_term_to_kd(shape):
+    """E = 1, kd = 1, ks = 0 in the pixel tier: 1 at every pixel to 1e-3 for every size the loader
+    takes (the irradiance map integrates the bilinear E: `prefilter.irradiance_map`)."""
+    material = Material(ndf_image=encode_png16(PRESETS["beckmann"](16, 0.3)), ka=(0, 0, 0), kd=(1, 1, 1), ks=(0, 0, 0))
+    environment = EnvironmentSpec(image=npy_uri(np.ones(shape + (3,))), background="colour")
+    image = render(sphere_scene(32, lights=DARK, environment=environment), material, RenderOptions(tier="pixel"))
+    covered = image[..., 3] > 0
+    np.testing.assert_allclose(image[covered, :3], 1.0, atol=1e-3)
+
+
 def test_white_furnace_specular_matches_the_directional_albedo():
     """E = 1, kd = 0, G = F = 1: each pixel is the specular albedo A(θv) (analysis.albedo, an
     independent quadrature over the NDF's disk); 256 samples within 1 % on average."""

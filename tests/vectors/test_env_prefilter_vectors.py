@@ -29,7 +29,9 @@ def _inputs() -> dict[str, np.ndarray]:
     sky[6, 3] = (200.0, 150.0, 100.0)    # sparse too
     odd = generator.uniform(0.0, 2.0, (5, 9, 3))
     smooth = np.linspace(0.1, 1.0, 6 * 12 * 3).reshape(6, 12, 3)
-    return {"random 8x16 with two suns": sky, "odd 5x9": odd, "smooth ramp 6x12 (no sparse texel)": smooth}
+    coarse = {f"coarse {h}x{w} (supersampled)": generator.uniform(0.5, 1.5, (h, w, 3))
+              for h, w in ((1, 1), (8, 1), (1, 8), (2, 4), (3, 5))}
+    return {"random 8x16 with two suns": sky, "odd 5x9": odd, **coarse, "smooth ramp 6x12 (no sparse texel)": smooth}
 
 
 def build_vectors() -> dict:

@@ -3,7 +3,8 @@
  * step for step (tests/vectors/env_prefilter.json holds both to the same numbers): the split
  * of the reference tier (`lighting.quadrature_set`: the brightest texels, at most SPARSE_MAX,
  * above SPARSE_RATIO × the mean luminance, become directional lights of radiance E Ω), the
- * mip chain (2×2 means, GL's sizes) and the irradiance map of the smooth rest.
+ * mip chain (2×2 means, GL's sizes) and the irradiance map of the smooth rest (a map coarser
+ * than the blocks supersampled first, as `lighting.supersampled`).
  */
 
 import { LUMINANCE_WEIGHTS } from "../ndf/normalize.js";
@@ -82,8 +83,54 @@ export function mipChain(data, width, height) {
 /** Start indices of `blocks` runs of whole texels covering `count`: floor(k · count / blocks). */
 const blockEdges = (count, blocks) => Array.from({ length: blocks }, (_, k) => Math.floor((k * count) / blocks));
 
+/** [r, g, b] of the map's bilinear interpolant at (u, v): u wraps, v clamps (`lighting.bilinear_uv`). */
+function bilinearUV(data, width, height, u, v) {
+  const px = u * width - 0.5;
+  const py = v * height - 0.5;
+  const x0 = Math.floor(px);
+  const y0 = Math.floor(py);
+  const fx = px - x0;
+  const fy = py - y0;
+  const c0 = ((x0 % width) + width) % width;
+  const c1 = (((x0 + 1) % width) + width) % width;
+  const r0 = Math.min(Math.max(y0, 0), height - 1) * width;
+  const r1 = Math.min(Math.max(y0 + 1, 0), height - 1) * width;
+  const out = [0, 0, 0];
+  for (let c = 0; c < 3; c++) {
+    const top = data[3 * (r0 + c0) + c] * (1 - fx) + data[3 * (r0 + c1) + c] * fx;
+    const bottom = data[3 * (r1 + c0) + c] * (1 - fx) + data[3 * (r1 + c1) + c] * fx;
+    out[c] = top * (1 - fy) + bottom * fy;
+  }
+  return out;
+}
+
+/** 1 if size ≥ minimum, else the smallest even k with k · size ≥ minimum (`lighting._factor`). */
+const factor = (size, minimum) => {
+  if (size >= minimum) return 1;
+  const k = Math.ceil(minimum / size);
+  return k + (k % 2);
+};
+
+/**
+ * { data, width, height }: the map, or where it is coarser than minHeight × minWidth, its bilinear
+ * interpolant at the sub-texel centres of a grid at least that fine (`lighting.supersampled`).
+ */
+export function supersampled(data, width, height, minHeight, minWidth) {
+  const rows = factor(height, minHeight);
+  const cols = factor(width, minWidth);
+  if (rows === 1 && cols === 1) return { data: Float64Array.from(data), width, height };
+  const w = width * cols;
+  const h = height * rows;
+  const out = new Float64Array(h * w * 3);
+  for (let i = 0; i < h; i++) {
+    for (let j = 0; j < w; j++) out.set(bilinearUV(data, width, height, (j + 0.5) / w, (i + 0.5) / h), (i * w + j) * 3);
+  }
+  return { data: out, width: w, height: h };
+}
+
 /** IRRADIANCE_HEIGHT·IRRADIANCE_WIDTH·3 Float64Array: the irradiance of the map (intensity not applied). */
-export function irradianceMap(data, width, height) {
+export function irradianceMap(source, sourceWidth, sourceHeight) {
+  const { data, width, height } = supersampled(source, sourceWidth, sourceHeight, BLOCK_ROWS, BLOCK_COLUMNS);
   const omega = rowSolidAngles(height, width);
   const centres = texelDirections(height, width);
   const rows = blockEdges(height, Math.min(height, BLOCK_ROWS));
