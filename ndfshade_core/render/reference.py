@@ -64,6 +64,8 @@ def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh
     ndf = material.normalized_ndf().data
     ks, f0, terms = np.asarray(material.ks), np.asarray(material.f0), options.terms(material)
     lights = [(light.directions(positions), light.radiance) for light in scene.lights]
+    if environment is not None and environment.dark:
+        environment = None  # it adds exactly 0: skip its quadrature, as the GL variants drop ENV
     if environment is not None:
         quadrature = quadrature_set(environment)
         lights += [(np.broadcast_to(d, n.shape), li)

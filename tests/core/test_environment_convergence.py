@@ -46,3 +46,24 @@ def test_a_uniform_map_of_any_size_lights_the_diffuse_term_to_kd(shape):
     image = render(sphere(12, environment), material, REFERENCE)
     covered = image[..., 3] > 0
     np.testing.assert_allclose(image[covered, :3], 1.0, atol=COARSE_TOLERANCE)
+
+
+@pytest.mark.parametrize("dark", [dict(builtin="studio", intensity=0.0), dict(image=npy_uri(np.zeros((16, 32, 3))))],
+                         ids=["intensity 0", "all-zero map"])
+def test_an_environment_that_adds_nothing_is_skipped_bit_for_bit(dark, monkeypatch):
+    """Intensity 0 or an all-zero map: the image is the one without an environment, bit for bit,
+    and none of its quadrature runs (it cost 177 s against 8.3 s for the same image, issue 28)."""
+    from ndfshade_core.render import reference
+
+    material = material_from_ndf(presets.beckmann(32, 0.2), kd=(0.3, 0.2, 0.1))
+    lit = Scene(mesh=MeshSpec(parameters=(("subdivisions", 3),)), width=16, height=16)
+    plain = render(lit, material, REFERENCE)
+
+    def fail(*_args, **_kwargs):
+        raise AssertionError("the environment's quadrature ran for an environment that adds nothing")
+
+    for name in ("quadrature_set", "environment_diffuse", "environment_specular"):
+        monkeypatch.setattr(reference, name, fail)
+    environment = EnvironmentSpec(background="colour", **dark)
+    assert np.array_equal(render(Scene(mesh=lit.mesh, width=16, height=16, environment=environment), material,
+                                 REFERENCE), plain)
