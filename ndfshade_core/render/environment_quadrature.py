@@ -2,8 +2,11 @@
 
 With the split of `environment.lighting.quadrature_set` (E = smooth + sparse):
 
-* sparse texels (a sun, a hot texel) are directional lights of radiance E Ω from their centres,
-  shaded by `shading.radiance` like the scene's lights (the caller adds them there);
+* sparse texels (a sun, a hot texel) are an area source, the bilinear tents of their texels,
+  integrated by sub-texel directional lights (`lighting.sparse_area_lights`) shaded by
+  `shading.radiance` like the scene's lights (the caller adds them there); the sub-texels are
+  at most a quarter of the NDF's texel, seen in l, apart (`sparse_subdivisions`), so a lobe as
+  sharp as the painted NDF can be is resolved across the sun;
 * diffuse of the smooth part: (kd/π) Σ_k E_k Ω_k (n·l_k)⁺ over a coarse, power-preserving
   lighting grid (`shading.diffuse_irradiance`);
 * specular of the smooth part: a sum over the normalized NDF's disk, h = x t + y b + z n,
@@ -42,6 +45,9 @@ BLOCK_SIDE = 64
 HORIZON_BAND = 3.0
 """Blocks whose n·l is within this many block widths of 0 are refined."""
 ROUGH_STEP = 0.25
+SPARSE_SPACING = 0.125
+"""Sub-texels of a sparse texel are at most this fraction of the NDF texel's width in l apart."""
+SPARSE_MAX_SUBDIVISIONS = 16
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,6 +59,23 @@ class NdfQuadrature:
     child_local: np.ndarray  # (S, C, 3)
     child_mass: np.ndarray   # (S, C, 3)
     width: float             # a block's side in disk units
+
+
+def sparse_subdivisions(ndf_shape: tuple[int, int], environment_shape: tuple[int, int]) -> int:
+    """Sub-texels per side of an environment texel for `lighting.sparse_area_lights`.
+
+    p is the bilinear interpolant of texels 2/N apart on the disk, about 2/N rad in h at its
+    centre and 4/N in l = reflect(v, h): no lobe varies faster. The texel's widest side
+    (π/H in v, 2π/W in u at the equator) is cut until sub-texels are SPARSE_SPACING of that
+    apart: 1 (the texel's centre, a point light) where the NDF's texel in l is at least 1/SPARSE_SPACING
+    texels wide, else an even count (E is then linear across each sub-texel), at most
+    SPARSE_MAX_SUBDIVISIONS.
+    """
+    ndf_step = 4.0 / max(ndf_shape)
+    height, width = environment_shape
+    texel = max(np.pi / height, 2.0 * np.pi / width)
+    k = int(np.ceil(texel / (SPARSE_SPACING * ndf_step) - 1e-9))
+    return 1 if k <= 1 else min(SPARSE_MAX_SUBDIVISIONS, k + k % 2)
 
 
 def ndf_quadrature(ndf: np.ndarray, fine_side: int | None = None, block_side: int | None = None) -> NdfQuadrature:

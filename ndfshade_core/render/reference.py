@@ -3,15 +3,16 @@
 Visibility and perspective-correct interpolation come from the exact ray-cast G-buffer
 (`raster`); shading from `shading.radiance`; NDF and diffuse texture lookups are bilinear
 like the GL samplers. Only tier-independent options apply (term switches, clamp_s). An
-environment adds its radiance by the quadrature of `environment_quadrature`; uncovered pixels
-then show its background.
+environment adds its radiance by the quadrature of `environment_quadrature` (its sparse texels
+as area sources of sub-texel lights); uncovered pixels then show its background. One that adds
+nothing (intensity 0, an all-zero map) is skipped, as the GL variants drop it.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..environment.lighting import Environment, quadrature_set
+from ..environment.lighting import Environment, quadrature_set, sparse_area_lights
 from ..mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ..material import Material
 from ..mesh.data import MeshData
@@ -21,7 +22,7 @@ from ..raster import rasterize
 from ..scene import Scene
 from ..shading import normalize, radiance
 from ..options import RenderOptions
-from .environment_quadrature import environment_diffuse, environment_specular
+from .environment_quadrature import environment_diffuse, environment_specular, sparse_subdivisions
 
 
 def render_reference(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,
@@ -61,15 +62,25 @@ def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh
         uv = gbuffer.interpolate(faces, mesh.uvs)
         kd = kd * sample_texture(texture, uv[:, 0], 1.0 - uv[:, 1], repeat=True)  # v = 0: bottom row
 
+    lights = [(light.directions(positions), light.radiance) for light in scene.lights]
+    return shade_points(n, t, b, v, kd, material, options, lights, environment)
+
+
+def shade_points(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, kd: np.ndarray, material: Material,
+                 options: RenderOptions, lights: list[tuple[np.ndarray, np.ndarray]],
+                 environment: Environment | None = None) -> np.ndarray:
+    """Radiance (N, 3) at points of normal n, frame (t, b), view v and diffuse colour kd, lit by
+    `lights` ((l, Li) pairs, as `shading.radiance` takes them) and the environment."""
     ndf = material.normalized_ndf().data
     ks, f0, terms = np.asarray(material.ks), np.asarray(material.f0), options.terms(material)
-    lights = [(light.directions(positions), light.radiance) for light in scene.lights]
+    lights = list(lights)
     if environment is not None and environment.dark:
         environment = None  # it adds exactly 0: skip its quadrature, as the GL variants drop ENV
     if environment is not None:
         quadrature = quadrature_set(environment)
+        subdivisions = sparse_subdivisions(ndf.shape[:2], environment.radiance.shape[:2])
         lights += [(np.broadcast_to(d, n.shape), li)
-                   for d, li in zip(quadrature.sparse_directions, quadrature.sparse_radiance)]
+                   for d, li in zip(*sparse_area_lights(environment, quadrature, subdivisions))]
     out = radiance(n, t, b, v, lights, np.asarray(material.ka), kd, ks, f0,
                    lambda x, y: sample_bilinear(ndf, x, y), terms)
     if environment is not None:

@@ -11,10 +11,16 @@ import io
 import numpy as np
 import pytest
 
+from ndfshade_core.environment.builtin import builtin_radiance
+from ndfshade_core.environment.lighting import Environment, sample_equirect
+from ndfshade_core.environment.mapping import texel_directions
 from ndfshade_core.environment.spec import EnvironmentSpec
-from ndfshade_core.ndf import presets
+from ndfshade_core.mesh.frame import axis_tangents, bitangents
+from ndfshade_core.ndf import presets, sample_bilinear
 from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.render.reference import shade_points
 from ndfshade_core.scene import MeshSpec, Scene
+from ndfshade_core.shading import normalize, specular_factor
 
 from .helpers import material_from_ndf
 
@@ -67,3 +73,54 @@ def test_an_environment_that_adds_nothing_is_skipped_bit_for_bit(dark, monkeypat
     environment = EnvironmentSpec(background="colour", **dark)
     assert np.array_equal(render(Scene(mesh=lit.mesh, width=16, height=16, environment=environment), material,
                                  REFERENCE), plain)
+
+
+def brute_force_specular(radiance: np.ndarray, ndf: np.ndarray, n, t, b, v, f0, terms, side: int) -> np.ndarray:
+    """∫ E(l) S(l,v) p(h) (n·l) dω_l at one point by the midpoint rule on a side × side grid over the
+    box of the disk where p > 0 (one texel of margin), E the whole map's bilinear interpolant (no
+    split, no blocks): h = x t + y b + z n, l = reflect(v, h), dω_l = 4 (h·v) dx dy / z."""
+    lum = ndf.sum(axis=-1)
+    rows, cols = np.nonzero(lum > 0)
+    height, width = lum.shape
+    x0, x1 = -1 + 2 * (cols.min() - 1) / width, -1 + 2 * (cols.max() + 2) / width
+    y0, y1 = 1 - 2 * (rows.max() + 2) / height, 1 - 2 * (rows.min() - 1) / height
+    x, y = np.meshgrid(x0 + (np.arange(side) + 0.5) * (x1 - x0) / side, y0 + (np.arange(side) + 0.5) * (y1 - y0) / side)
+    x, y = x.ravel(), y.ravel()
+    z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
+    h = x[:, None] * t + y[:, None] * b + z[:, None] * n
+    hv = h @ v
+    l = 2.0 * hv[:, None] * h - v
+    every = lambda a: np.broadcast_to(a, l.shape)  # noqa: E731
+    factor = specular_factor(every(n), l, every(v), sample_equirect(radiance, l), f0, terms, every(t), every(b))
+    weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(z, 1e-12) * (x1 - x0) * (y1 - y0) / side ** 2
+    return (factor * sample_bilinear(ndf, x, y) * weight[:, None]).sum(axis=0)
+
+
+SUN_TOLERANCE = 1e-3
+"""Measured: within 3e-4 of the brute force at these points (1.3e-3 at worst among 15 more, in
+the lobe's tail); the sun as a point light from its texels' centres was 1.2–3.4 % high."""
+
+
+def test_a_sharp_lobe_that_sees_the_sun_matches_an_independent_quadrature():
+    """Sunset, Beckmann m = 0.02 at 256² (the painted NDF's sharpest scale is its texel): points
+    whose mirror direction is on the sun, beside it and in the lobe's flank, two views."""
+    sunset = builtin_radiance("sunset")
+    lum = sunset.sum(axis=-1)
+    sun = texel_directions(*sunset.shape[:2])[np.unravel_index(np.argmax(lum), lum.shape)]
+    material = material_from_ndf(presets.beckmann(256, 0.02), ka=(0, 0, 0), kd=(0, 0, 0), f0=(0.9, 0.6, 0.5))
+    side = normalize(np.cross(sun, [0.0, 1.0, 0.0]))
+    up = np.cross(side, sun)
+    points = []
+    for view_deg, offset, towards in ((80, 0.0, side), (80, 0.01, up), (80, 0.04, side), (150, 0.005, side)):
+        v = normalize(np.cos(np.radians(view_deg)) * sun + np.sin(np.radians(view_deg)) * up)
+        points.append((normalize(normalize(sun + offset * towards) + v), v))
+    n, v = (np.array(a) for a in zip(*points))
+    t = axis_tangents(n, np.array([1.0, 0.0, 0.0]))
+    b = bitangents(n, t)
+    ours = shade_points(n, t, b, v, np.zeros(3), material, REFERENCE, [], Environment(sunset))
+    ndf, terms, f0 = material.normalized_ndf().data, REFERENCE.terms(material), np.asarray(material.f0)
+    for k in range(len(n)):
+        coarse, fine = (brute_force_specular(sunset, ndf, n[k], t[k], b[k], v[k], f0, terms, g) for g in (600, 1200))
+        assert np.max(np.abs(coarse - fine) / fine) < 1e-4  # the brute force itself has converged
+        assert fine[0] > 100  # the sun is in the lobe
+        assert np.max(np.abs(ours[k] - fine) / fine) < SUN_TOLERANCE, (k, ours[k], fine)

@@ -53,3 +53,17 @@ def test_no_sample_count_without_a_sampled_environment():
     lit = replace(scene, environment=EnvironmentSpec(builtin="sunset"))
     diffuse_only = choose_tier(lit, isotropic_material(ks=(0.0, 0.0, 0.0)), 40.0)
     assert diffuse_only.env_samples is None and diffuse_only.tier == "ndf"
+
+
+def test_the_largest_sample_count_is_estimated_against_a_larger_one():
+    """N = 256 fixed: its sampling error is measured against N = 1024 (`ENV_REFERENCE_SAMPLES`), so the
+    estimate tracks the float64 reference; against itself it would read as no error at all."""
+    scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin="studio"))
+    material = anisotropic_material()
+    mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
+    choice = choose_tier(scene, material, 200.0, mesh, environment=environment, env_samples=256)
+    display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
+    reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
+    measured = psnr(display(render(scene, material, RenderOptions(tier="pixel", env_samples=256), mesh, environment)),
+                    reference)
+    assert abs(choice.env_db["pixel@256"] - measured) < 6.0, (choice.env_db, measured)
