@@ -96,3 +96,16 @@ def test_a_tight_estimate_is_measured_against_the_reference():
     # before: pixel at N = 64 on the estimate alone, 62.6 dB; now N = 256 (estimated 73.5, measured 71.5)
     assert _whole_psnr(scene, material, choice) >= budget and "no tier" not in choice.reason, choice.reason
 
+def test_the_largest_sample_count_is_estimated_against_a_larger_one():
+    """N = 256 fixed: its sampling error is measured against N = 1024 (`ENV_REFERENCE_SAMPLES`), so the
+    estimate tracks the float64 reference; against itself it would read as no error at all."""
+    scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin="studio"))
+    material = anisotropic_material()
+    mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
+    choice = choose_tier(scene, material, 120.0, mesh, environment=environment, env_samples=256)
+    display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
+    reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
+    measured = psnr(display(render(scene, material, RenderOptions(tier="pixel", env_samples=256), mesh, environment)),
+                    reference)
+    estimated = choice.env_db.get("pixel@256")  # absent when read as error-free (no estimate is finite)
+    assert estimated is not None and abs(estimated - measured) < 6.0, (choice.env_db, measured)

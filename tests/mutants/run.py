@@ -34,11 +34,14 @@ SUITES = {
     "core": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
              "tests/core/test_shading.py", "tests/core/test_reference.py", "tests/core/test_ndf_normalize.py",
              "tests/core/test_frame.py", "tests/core/test_albedo.py", "tests/vectors",
-             "tests/gl/test_shader_variants.py", "tests/core/test_masking.py"],
+             "tests/gl/test_shader_variants.py", "tests/core/test_masking.py",
+             "tests/core/test_environment_lighting.py", "tests/core/test_environment_convergence.py"],
     "GL": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
            "tests/gl/test_closed_form.py", "tests/gl/test_render_tiers.py", "tests/gl/test_isotropy.py",
            "tests/gl/test_seed_figure3.py", "tests/gl/test_albedo_render.py",
-           "tests/gl/test_environment_estimator.py", "tests/gl/test_auto_tier.py", "tests/gl/test_ndf_masking.py"],
+           "tests/gl/test_environment_estimator.py", "tests/gl/test_auto_tier.py", "tests/gl/test_ndf_masking.py",
+           "tests/gl/test_auto_environment.py",
+           "tests/gl/test_environment_gl.py::test_a_uniform_map_of_any_size_lights_the_diffuse_term_to_kd"],
     "JS": ["node", "--test", "tests/js/"],
 }
 
@@ -63,6 +66,9 @@ PROJECTION, SAMPLING_JS = "ndfshade_core/ndf/projection.py", "static/js/ndf/samp
 NORMALIZE, NORMALIZE_JS = "ndfshade_core/ndf/normalize.py", "static/js/ndf/normalize.js"
 AUTO, MASKING = "ndfshade_core/auto.py", "ndfshade_core/analysis/masking.py"
 BRDF_JS = "static/js/analysis/brdf.js"
+LIGHTING, PREFILTER, PREFILTER_JS = ("ndfshade_core/environment/lighting.py", "ndfshade_core/environment/prefilter.py",
+                                     "static/js/env/prefilter.js")
+QUADRATURE = "ndfshade_core/render/environment_quadrature.py"
 SHADERS, VARIANT_JS, ENV_GLSL = "ndfshade_core/shaders.py", "static/js/gl/variant.js", "static/shaders/env.glsl"
 # dω = dx dy: normalize ∫ p (n·h) dx dy instead of ∫ p (n·h) dω = ∫ p dx dy
 Z_PY = ("(1.0 - sum(c * c for c in __import__('ndfshade_core.ndf.projection', fromlist=['x'])"
@@ -133,6 +139,19 @@ MUTANTS = [
                Edit(MODEL, "clamp(u_g1[index], 0.0, 1.0)", "u_g1[index]"),
                Edit(MODEL, "clamp(u_g1[index + 1], 0.0, 1.0)", "u_g1[index + 1]")),
         "JS": (Edit(BRDF_JS, "const unit = (g) => Math.min(Math.max(g, 0), 1);", "const unit = (g) => g;"),)}),
+    # issue 28, items 3-4: a coarse map's power at its texel centres, a sun as a point light
+    Mutant("coarse map not supersampled", {
+        "core": (Edit(LIGHTING, "fine = supersampled(smooth, DIFFUSE_GRID_HEIGHT, 2 * DIFFUSE_GRID_HEIGHT)",
+                      "fine = np.asarray(smooth, dtype=np.float64)"),
+                 Edit(PREFILTER, "radiance = supersampled(radiance, BLOCK_ROWS, BLOCK_COLUMNS)",
+                      "radiance = np.asarray(radiance, dtype=np.float64)")),
+        "GL": (Edit(PREFILTER, "radiance = supersampled(radiance, BLOCK_ROWS, BLOCK_COLUMNS)",
+                    "radiance = np.asarray(radiance, dtype=np.float64)"),),
+        "JS": (Edit(PREFILTER_JS, "if (size >= minimum) return 1;", "return 1;"),)}),
+    Mutant("sparse texels as point lights", {
+        "core": (Edit(QUADRATURE, "return 1 if k <= 1 else min(SPARSE_MAX_SUBDIVISIONS, k + k % 2)", "return 1"),)}),
+    Mutant("environment reference N cut from 1024 to 256", {
+        "GL": (Edit(AUTO, "ENV_REFERENCE_SAMPLES = 1024 ", "ENV_REFERENCE_SAMPLES = 256  "),)}),
     # auto trusts every prediction, and a view with nothing sampled reads 130 dB (the old blind spot)
     Mutant("auto never confirming", {
         "GL": (Edit(AUTO, "return estimate is None or budget_db - CONFIRM_DB <= estimate < budget_db + CONFIRM_DB",
