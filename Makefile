@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 NODE_STAMP := node_modules/.installed-$(shell cat package.json package-lock.json | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
-.PHONY: setup run test bench bench-browser mutants system-packages
+.PHONY: setup run test test-fast screenshots bench bench-browser mutants system-packages
 
 setup: system-packages $(STAMP) $(NODE_STAMP)
 
@@ -30,6 +30,18 @@ run: setup
 test: setup
 	$(VENV)/bin/pytest -q
 	node --test tests/js/
+
+# The inner loop: everything but the GL (pyrender) and browser tests.
+test-fast: setup
+	$(VENV)/bin/pytest -q -m "not gl and not browser"
+	node --test tests/js/
+
+# The README's screenshots (examples/screenshots), retaken by the browser tests that show them;
+# a plain test run saves them to a scratch folder instead, leaving the tree clean.
+screenshots: setup
+	NDFSHADE_SCREENSHOTS=1 $(VENV)/bin/pytest -q -p no:cacheprovider tests/browser/test_editor.py \
+		tests/browser/test_gallery.py tests/browser/test_environment.py tests/browser/test_artist.py \
+		tests/browser/test_three_example.py tests/browser/test_gltf_export.py
 
 bench: setup
 	$(VENV)/bin/ndfshade bench --markdown examples/bench/bench.md --json examples/bench/bench.json --plot examples/bench/bench.png

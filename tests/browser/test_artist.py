@@ -7,16 +7,15 @@ from __future__ import annotations
 
 import io
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from .pages import VIEWPORT, open_editor
+from .screenshots import screenshot_path
 
 pytestmark = pytest.mark.browser
 SIZE = 128
-PHONE_SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor-phone.png"
 
 
 # ---- helpers ---------------------------------------------------------------------------
@@ -405,7 +404,7 @@ def test_phone_layout_puts_a_full_width_view_above_the_panels(browser, server_ur
         assert phone.errors == []
         # the README's phone screenshot (the frame time varies run to run: left out)
         phone.page.evaluate("() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }")
-        phone.page.screenshot(path=str(PHONE_SCREENSHOT))
+        phone.page.screenshot(path=str(screenshot_path("editor-phone.png")))
     finally:
         context.close()
 

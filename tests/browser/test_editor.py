@@ -1,19 +1,18 @@
 """The editor page in real headless Chromium against a real server: it loads cleanly, draws
 every tier, its term switches do what the model says, uploads work and fail readably, and it
-leaves a screenshot for the README."""
+saves a screenshot (the README's, under `make screenshots`)."""
 
 from __future__ import annotations
 
 import base64
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from .pages import CHROMIUM, LAUNCH_FLAGS, checker_png, open_editor
+from .screenshots import screenshot_path
 
 pytestmark = pytest.mark.browser
-SCREENSHOT = Path(__file__).resolve().parents[2] / "examples" / "screenshots" / "editor.png"
 SIZE = 128
 
 
@@ -43,8 +42,7 @@ def test_page_loads_without_console_errors_and_draws(browser, server_url):
         # the frame time varies run to run (and is software-GL slow here): leave it out so the
         # committed image changes only when the editor does
         page.evaluate("() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }")
-        SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-        page.screenshot(path=str(SCREENSHOT))
+        page.screenshot(path=str(screenshot_path("editor.png")))
         assert editor.errors == []
     finally:
         editor.context.close()

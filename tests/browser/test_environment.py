@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import io
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,10 +15,10 @@ from ndfshade_core.metrics import psnr
 
 from .pages import display, open_editor
 from .test_parity import server_render
+from .screenshots import screenshot_path
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80
-SHOTS = Path(__file__).resolve().parents[2] / "examples" / "screenshots"
 
 
 def pick(editor, builtin: str, background: str = "environment") -> None:
@@ -88,16 +87,15 @@ def test_screenshots_of_each_builtin(editor):
     # decision per environment
     editor.set_state({"render": {"tier": "vertex"}})
     editor.page.evaluate("() => window.ndfshade.setCanvasSize(null)")
-    SHOTS.mkdir(parents=True, exist_ok=True)
     for name in ("studio", "overcast", "sunset"):
         pick(editor, name)
-        shot = editor.page.screenshot(path=str(SHOTS / f"environment-{name}.png"))
+        shot = editor.page.screenshot(path=str(screenshot_path(f"environment-{name}.png")))
         # the view in the screenshot itself (reading the canvas back would draw a frame more)
         box = editor.page.locator("#view").bounding_box()
         view = np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"))[
             int(box["y"]):int(box["y"] + box["height"]), int(box["x"]):int(box["x"] + box["width"])]
         assert view.max() > 150 and view.std() > 10, name  # lit and not flat
-    editor.page.locator("#environment-panel").screenshot(path=str(SHOTS / "environment-panel.png"))
+    editor.page.locator("#environment-panel").screenshot(path=str(screenshot_path("environment-panel.png")))
     assert editor.errors == []
 
 
@@ -123,7 +121,6 @@ def test_trade_panel_charts_the_sample_count_only_under_an_environment(editor):
     titles = [points.nth(k).locator("title").text_content() for k in range(points.count())]
     db = [float(re.search(r"ms, ([\d.]+) dB", t).group(1)) for t in titles]
     assert db[-1] > db[0] + 5 and all(b > a - 1 for a, b in zip(db, db[1:])), titles  # more samples, less error
-    SHOTS.mkdir(parents=True, exist_ok=True)
     editor.page.locator("#trade-panel").scroll_into_view_if_needed()
-    editor.page.locator("#trade-panel").screenshot(path=str(SHOTS / "environment-trade-chart.png"))
+    editor.page.locator("#trade-panel").screenshot(path=str(screenshot_path("environment-trade-chart.png")))
     assert editor.errors == []

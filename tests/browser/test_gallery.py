@@ -9,7 +9,6 @@ import json
 import threading
 from contextlib import contextmanager
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
-from pathlib import Path
 from typing import Iterator
 
 import httpx
@@ -22,9 +21,9 @@ from ndfshade_core.material import Material
 from ndfshade_core.ndf.presets import PRESETS
 
 from .pages import VIEWPORT, open_editor
+from .screenshots import screenshot_path
 
 pytestmark = pytest.mark.browser
-SCREENSHOTS = Path(__file__).resolve().parents[2] / "examples" / "screenshots"
 LOOKS = [("beckmann", "satin grey", (0.18, 0.18, 0.2), (0.9, 0.9, 0.9), (0.04, 0.04, 0.04)),
          ("ggx", "brushed silver", (0.08, 0.08, 0.09), (0.35, 0.35, 0.35), (0.95, 0.93, 0.88)),
          ("velvet", "red velvet", (0.35, 0.02, 0.04), (0.9, 0.3, 0.3), (0.04, 0.04, 0.04)),
@@ -107,7 +106,7 @@ def test_a_shared_change_of_an_opened_material_links_its_parent(browser, server_
         parent = reader.page.locator("#lineage-parent")
         assert parent.get_attribute("href") == f"/m/{original}" and parent.text_content() == "original silk"
         assert reader.page.text_content("#lineage-remixes") == "0 remixes"
-        reader.page.screenshot(path=str(SCREENSHOTS / "remix.png"))
+        reader.page.screenshot(path=str(screenshot_path("remix.png")))
         reader.page.click("#lineage-parent")
         reader.page.wait_for_url(f"**/m/{original}")
         reader.page.wait_for_selector("#lineage:not([hidden])")
@@ -192,7 +191,7 @@ def test_embed_draws_the_material_in_a_cross_origin_iframe(browser, server_url):
             lit = np.abs(pixels - backdrop).sum(axis=2) > 30
             assert lit.mean() > 0.15, f"only {lit.mean():.1%} of the frame differs from the backdrop"
             assert pixels.max() - pixels[lit].min() > 100  # a highlight, not a flat disc
-            page.screenshot(path=str(SCREENSHOTS / "embed.png"))
+            page.screenshot(path=str(screenshot_path("embed.png")))
 
             frames = int(embed.evaluate("() => document.documentElement.dataset.frames"))
             box = page.locator("#embed").bounding_box()
@@ -231,7 +230,7 @@ def test_gallery_shows_thumbnails_and_names(browser, server_url):
         page.wait_for_function("(bottom) => [...document.querySelectorAll('#gallery img')]"
                                ".filter((img) => img.getBoundingClientRect().top < bottom)"
                                ".every((img) => img.complete && img.naturalWidth === 256)", arg=bottom, timeout=120000)
-        page.screenshot(path=str(SCREENSHOTS / "gallery.png"), clip={"x": 0, "y": 0, "width": 1240, "height": bottom + 12})
+        page.screenshot(path=str(screenshot_path("gallery.png")), clip={"x": 0, "y": 0, "width": 1240, "height": bottom + 12})
         page.set_viewport_size({"width": 390, "height": 844})  # a phone: two columns, nothing scrolls sideways
         assert page.evaluate("() => document.documentElement.scrollWidth") <= 390
         tops = page.eval_on_selector_all("#gallery li", "items => items.slice(0, 3).map((i) => i.offsetTop)")

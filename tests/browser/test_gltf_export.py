@@ -16,10 +16,10 @@ from ndfshade_core.exchange.glb import read_glb
 from ndfshade_core.material import load_material, parse_material
 
 from exchange.helpers import validate
+from .screenshots import screenshot_path
 
 ROOT = Path(__file__).resolve().parents[2]
 VIEWER = Path(__file__).with_name("gltf")
-SCREENSHOT = ROOT / "examples" / "screenshots" / "gltf-three.png"
 SHOWN = ("brushed-metal", "ggx", "silk", "star")
 
 
@@ -60,7 +60,8 @@ def test_three_gltf_loader_loads_and_draws_the_exports(browser, server_url) -> N
     page.goto(server_url + "gltf-viewer/viewer.html")
     page.wait_for_function("() => window.viewerReady === true", timeout=60000)
     found = page.evaluate("([urls, labels]) => window.viewGlbs(urls, labels)", [urls, list(SHOWN)])
-    page.locator("#c").screenshot(path=str(SCREENSHOT))
+    shot = screenshot_path("gltf-three.png")
+    page.locator("#c").screenshot(path=str(shot))
     page.close()
     assert errors == []
 
@@ -77,7 +78,7 @@ def test_three_gltf_loader_loads_and_draws_the_exports(browser, server_url) -> N
         assert loaded["extras"]["content_id"] == material_id     # the ndfshade material reaches userData
         assert loaded["hasMap"] == (loaded["label"] == "star")  # star's diffuse texture is its base colour map
 
-    pixels = np.asarray(Image.open(SCREENSHOT).convert("RGB"), dtype=np.float64)
+    pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=np.float64)
     background = pixels[2, 2]
     width = pixels.shape[1]
     for i, name in enumerate(SHOWN):   # each sphere covers its slot and is lit

@@ -14,9 +14,9 @@ from PIL import Image
 from ndfshade_core.material import load_material
 
 from .pages import VIEWPORT
+from .screenshots import screenshot_path
 
 ROOT = Path(__file__).resolve().parents[2]
-SCREENSHOT = ROOT / "examples" / "screenshots" / "three-example.png"
 
 
 def canvas_pixels(page) -> np.ndarray:
@@ -37,7 +37,7 @@ def test_example_page_shows_a_shared_material(browser, server_url) -> None:
     page.evaluate("() => window.threeExample.ready")
     assert page.evaluate("() => window.threeExample.material.params.name") == "silk"
     assert page.text_content("#status") == "silk"
-    page.locator("#view").screenshot(path=str(SCREENSHOT))
+    page.locator("#view").screenshot(path=str(screenshot_path("three-example.png")))
     neutral = canvas_pixels(page)
     assert (np.abs(neutral - neutral[2, 2]).max(axis=2) > 10).mean() > 0.05, "the objects are not drawn"
 
