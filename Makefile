@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 NODE_STAMP := node_modules/.installed-$(shell cat package.json package-lock.json | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
-.PHONY: setup run test test-fast screenshots bench bench-browser mutants system-packages
+.PHONY: setup run test test-fast docs screenshots bench bench-browser mutants system-packages
 
 setup: system-packages $(STAMP) $(NODE_STAMP)
 
@@ -27,9 +27,13 @@ $(NODE_STAMP): package.json package-lock.json
 run: setup
 	$(VENV)/bin/ndfshade serve --data data
 
-test: setup
+test: setup docs
 	$(VENV)/bin/pytest -q
 	node --test tests/js/
+
+# The manual (docs/, mkdocs-material) into site/; a broken link or reference fails the build.
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet --site-dir site
 
 # The inner loop: everything but the GL (pyrender) and browser tests.
 test-fast: setup
