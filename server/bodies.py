@@ -19,9 +19,9 @@ import asyncio
 import json
 import tempfile
 from dataclasses import dataclass
-from typing import IO
+from typing import IO, Iterable, Iterator
 
-from starlette.routing import Match, Router
+from starlette.routing import BaseRoute, Match, Router
 
 from .cache import DISK_FULL_ERRNOS
 from .middleware import ASGIApp, Message, Receive, Scope, Send
@@ -104,7 +104,7 @@ class BodyGate:
     def _rule(self, scope: Scope) -> BodyRule:
         """The body rule of the route this request matches; refuses unknown paths, methods, body-less routes."""
         allowed: list[str] = []
-        for route in self.router.routes:
+        for route in flat_routes(self.router.routes):
             match, _ = route.matches(scope)
             if match is Match.FULL:
                 rule = self.rules.get(getattr(route, "path", ""))
@@ -142,6 +142,14 @@ class BodyGate:
                 raise
             if not message.get("more_body", False):
                 return size
+
+
+def flat_routes(routes: Iterable[BaseRoute]) -> Iterator[BaseRoute]:
+    """The routes themselves, included routers opened: FastAPI from 0.16x keeps an included router
+    as one entry holding it (`original_router`, no prefix here), where older ones copied its routes in."""
+    for route in routes:
+        included = getattr(route, "original_router", None)
+        yield from flat_routes(included.routes) if included is not None else (route,)
 
 
 async def _answer_early(refused: _Refused, receive: Receive, send: Send, idle_s: float) -> None:

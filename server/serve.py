@@ -16,7 +16,8 @@ from urllib.parse import urlsplit
 
 from ndfshade_core.errors import InputError, UnavailableError
 
-from .app import ServerConfig, create_app
+from .app import create_app
+from .config import ServerConfig
 from .limits import Limits
 from .protocol import guarded_protocol, rate_limit_logs
 from .store import StoreUnavailable, store_url

@@ -11,7 +11,7 @@ import numpy as np
 from PIL import Image
 
 from ndfshade_core.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
-from ndfshade_server.app import CACHE_VERSION
+from ndfshade_server.cache import CACHE_VERSION
 from ndfshade_server.httpcache import etag
 
 from .conftest import LiveServer, material_json

@@ -1,0 +1,1 @@
+"""The HTTP routes, one `APIRouter` module per resource; `ndfshade_server.app` includes them in this order."""

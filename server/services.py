@@ -1,0 +1,137 @@
+"""The state every route shares (store, disk cache, worker pools or job queue, single flights), and its dependency.
+
+One `Services` is opened per app and kept on ``app.state``; routes take it as the `Shared`
+dependency. Its methods are what routes need of that state: run a job, derive cached bytes
+once, write durably on a nearly full disk, read a stored id or answer 404 naming the field.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Awaitable, Callable
+
+from fastapi import Depends, Request
+from fastapi.concurrency import run_in_threadpool
+
+from . import errors, httpcache
+from .cache import DiskCache, key_digest
+from .config import ServerConfig
+from .flights import SingleFlight
+from .limits import Limits
+from .store import Store, StoreFull, store_url
+from .workers import WorkerPool
+
+
+class Services:
+    """The shared state of one app, all of it under ``config.data_dir`` (or the database of ``NDFSHADE_DATABASE_URL``).
+
+    On PostgreSQL, jobs go to the shared queue and derived bytes to the shared table (README.md,
+    "Deployment"); on SQLite, to the embedded worker pools and the disk cache alone.
+    """
+
+    def __init__(self, config: ServerConfig) -> None:
+        limits = self.limits = config.limits
+        self.config = config
+        self.store = Store(config.data_dir)
+        self.cache = DiskCache(config.data_dir / "cache", limits.cache_bytes, limits.disk_reserve_bytes)
+        url = store_url()
+        self.queue, self.shared = _shared_services(url, limits) if url else (None, None)
+        self.pools = {} if self.queue else {
+            role: WorkerPool(role, size, limits.queue, limits.job_timeout_s(role), limits.worker_memory_bytes)
+            for role, size in (("render", limits.workers), ("ingest", limits.ingest_workers))}
+        self.flights = SingleFlight()
+
+    async def start(self) -> None:
+        """Start the worker pools, or connect to the job queue and the shared table."""
+        for pool in self.pools.values():
+            pool.start()
+        if self.queue:
+            await self.queue.start()
+            await self.shared.open()
+
+    async def close(self) -> None:
+        """Stop the pools (or disconnect), then close the store."""
+        for pool in self.pools.values():
+            await run_in_threadpool(pool.close)
+        if self.queue:
+            await self.queue.close()
+            await self.shared.close()
+        await run_in_threadpool(self.store.close)
+
+    async def health(self) -> dict[str, Any]:
+        """The state of the render and ingest pools, or of the job queue."""
+        if self.queue:
+            return {"status": "ok", "queue": await self.queue.stats()}
+        return {"status": "ok", "workers": self.pools["render"].stats(), "ingest": self.pools["ingest"].stats()}
+
+    async def job(self, role: str, kind: str, **payload: Any) -> Any:
+        """Run one job in a worker of the `role` pool, or of the role's queue."""
+        return await (self.queue.run(role, kind, **payload) if self.queue else self.pools[role].run(kind, **payload))
+
+    async def cached(self, key: tuple, make: Callable[[], Awaitable[bytes]]) -> bytes:
+        """Derived bytes from the disk cache, or made once (however many ask at once) and cached."""
+        hit = await run_in_threadpool(self.cache.get, key)
+        if hit is not None:
+            return hit
+
+        async def compute() -> bytes:
+            result = await (self.shared.get_or_make(key_digest(key), make) if self.shared else make())
+            await run_in_threadpool(self.cache.put, key, result)  # not cached on a full disk; served all the same
+            return result
+
+        return await self.flights.run(key, compute)
+
+    async def durable(self, write: Callable[..., bool], *args: Any) -> bool:
+        """A store write; on a full disk the cache gives up room and the write is tried once more."""
+        try:
+            return await run_in_threadpool(write, *args)
+        except StoreFull:
+            if not await run_in_threadpool(self.cache.make_room, self.limits.disk_reserve_bytes):
+                raise
+            return await run_in_threadpool(write, *args)
+
+    async def unchanged(self, request: Request, tag: str, exists: Callable[[str], bool], key: str) -> bool:
+        """Whether a conditional GET names `tag` of a stored id (answer 304 without doing the work)."""
+        return httpcache.matches(request, tag) and await run_in_threadpool(exists, key)
+
+    async def stored_material(self, material_id: str) -> dict[str, Any]:
+        """A stored material's JSON, or 404."""
+        document = await run_in_threadpool(self.store.material_json, material_id)
+        if document is None:
+            raise errors.not_found("material")
+        return document
+
+    def mesh_file(self, file_type: str, data: bytes) -> dict[str, Any]:
+        """A mesh file as a worker job argument, with the limits it is parsed under."""
+        return {"file_type": file_type, "data": data, "max_bytes": self.limits.mesh_bytes,
+                "max_triangles": self.limits.triangles, "max_parts": self.limits.mesh_parts}
+
+    async def stored_mesh(self, mesh_id: str, field_name: str = "id") -> dict[str, Any]:
+        """A stored mesh as a job argument (`mesh_file`), or 404 naming `field_name`."""
+        found = await run_in_threadpool(self.store.mesh, mesh_id)
+        if found is None:
+            raise errors.not_found("mesh", field_name)
+        return self.mesh_file(*found)
+
+    async def stored_environment(self, environment_id: str, field_name: str = "id") -> bytes:
+        """A stored environment's bytes, or 404 naming `field_name`."""
+        data = await run_in_threadpool(self.store.environment, environment_id)
+        if data is None:
+            raise errors.not_found("environment", field_name)
+        return data
+
+
+def _shared_services(url: str, limits: Limits) -> tuple[Any, Any]:
+    """The job queue and the shared derived-bytes table on the database at `url` (imported here: the
+    embedded server never loads procrastinate)."""
+    from .queue_client import JobQueue
+    from .shared_cache import SharedCache
+
+    return JobQueue(url, limits), SharedCache(url)
+
+
+def services(request: Request) -> Services:
+    """The app's `Services` (a FastAPI dependency)."""
+    return request.app.state.services
+
+
+Shared = Annotated[Services, Depends(services)]
