@@ -1,4 +1,4 @@
-"""`ndfshade worker` processes for tests on the PostgreSQL job queue (server/jobqueue.py)."""
+"""`ndfshade worker` processes for tests on the PostgreSQL job queue (ndfshade_server/queue/database.py)."""
 
 from __future__ import annotations
 

@@ -29,8 +29,8 @@ def run(args: argparse.Namespace) -> int:
         database = open_database(args.data, url, migrate=True)
         before, after = database.upgrade()
         database.close()
-        if url:  # the job queue lives in the same database (ndfshade_server.jobqueue)
-            from ndfshade_server.jobqueue import upgrade
+        if url:  # the job queue lives in the same database (ndfshade_server.queue.database)
+            from ndfshade_server.queue.database import upgrade
 
             queue_before, queue_after = upgrade(url)
     except StoreUnavailable as exc:

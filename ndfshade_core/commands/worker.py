@@ -21,7 +21,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Take jobs until stopped (Ctrl-C or SIGTERM)."""
     from ndfshade_server.limits import Limits
-    from ndfshade_server.queue_worker import run_worker
+    from ndfshade_server.queue.worker import run_worker
     from ndfshade_server.store import StoreUnavailable, store_url
 
     url = store_url()

@@ -23,7 +23,7 @@ if __package__ in (None, ""):  # run as a file: make `tests.hardening` importabl
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
 
 from ndfshade_core.material import parse_material  # noqa: E402
-from ndfshade_server.gallery import encode_cursor  # noqa: E402
+from ndfshade_server.pages.gallery import encode_cursor  # noqa: E402
 from ndfshade_server.store import Store  # noqa: E402
 from tests.hardening.live import material_json, ndf_png, start_server  # noqa: E402
 

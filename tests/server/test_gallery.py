@@ -10,7 +10,7 @@ from urllib.parse import quote
 
 import pytest
 
-from ndfshade_server.gallery import encode_cursor
+from ndfshade_server.pages.gallery import encode_cursor
 
 from .conftest import LiveServer, material_json, start_server
 

@@ -1,4 +1,4 @@
-"""The job queue (server/jobqueue.py) against the private PostgreSQL: two app servers, real `ndfshade worker`
+"""The job queue (ndfshade_server/queue/database.py) against the private PostgreSQL: two app servers, real `ndfshade worker`
 processes, kill -9 of a worker mid-job, a poison job, and a thundering herd of one new thumbnail.
 
 Every test ends with the queue drained: no procrastinate job waiting or running, no job row left.
@@ -205,16 +205,16 @@ def test_pruning_deletes_finished_jobs_after_their_time(fresh: Deployment) -> No
     """Jobs aged past an hour: the succeeded ones go, a failed one stays for its day (the poison test's)."""
     from psycopg_pool import AsyncConnectionPool
 
-    from ndfshade_server import jobqueue
+    from ndfshade_server.queue import database
 
     fresh.sql("UPDATE procrastinate_events SET at = at - interval '2 hours' RETURNING 1")
 
     async def sweep() -> int:
         pool = AsyncConnectionPool(fresh.url, open=False, kwargs={"autocommit": True})
         await pool.open()
-        app = jobqueue.make_app(fresh.url)
+        app = database.make_app(fresh.url)
         async with app.open_async():
-            handled = await jobqueue.sweep(app, pool, stalled_s=3.0, prune=True)
+            handled = await database.sweep(app, pool, stalled_s=3.0, prune=True)
         await pool.close()
         return handled
 

@@ -20,7 +20,7 @@ import pytest
 from ndfshade_core.imageio import encode_png8
 from ndfshade_core.material import DATA_URI_PREFIX, parse_material
 from ndfshade_server.store import Store, StoreFull, StoreUnavailable
-from ndfshade_server.store_postgres import MIGRATIONS as PG_MIGRATIONS
+from ndfshade_server.store.postgres import MIGRATIONS as PG_MIGRATIONS
 
 from .conftest import material_json, small_tmpfs
 

@@ -11,11 +11,11 @@ import pytest
 
 from ndfshade_core.material import canonical_json
 from ndfshade_server.store import Store
-from ndfshade_server.store_sqlite import MIGRATIONS
+from ndfshade_server.store.sqlite import MIGRATIONS
 
 from .conftest import material_json
 
-# The schema every store had before versioning (server/store.py's SCHEMA of that time), verbatim.
+# The schema every store had before versioning (the store's SCHEMA of that time), verbatim.
 FIRST_SCHEMA = """
 CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL);
 CREATE TABLE IF NOT EXISTS materials (id TEXT PRIMARY KEY, document TEXT NOT NULL, created REAL NOT NULL);

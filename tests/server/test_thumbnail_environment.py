@@ -11,8 +11,8 @@ import numpy as np
 from PIL import Image
 
 from ndfshade_core.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
-from ndfshade_server.cache import CACHE_VERSION
-from ndfshade_server.httpcache import etag
+from ndfshade_server.cache.disk import CACHE_VERSION
+from ndfshade_server.http.caching import etag
 
 from .conftest import LiveServer, material_json
 

@@ -10,7 +10,7 @@ A write that finds the disk full is rolled back whole and raises `StoreFull`.
 Beside each material the store keeps metadata that is not part of its content id: `created`
 (strictly increasing in commit order, so the gallery's keyset on (created, id) never moves an
 existing material) and `parent`, the material it was remixed from, set by the first write of
-that id and never changed. Both backends serialise writers (see `store_sqlite`, `store_postgres`),
+that id and never changed. Both backends serialise writers (see `store.sqlite`, `store.postgres`),
 which is what makes both rules hold; the SQL here is shared, with `?` placeholders.
 `NDFSHADE_DATABASE_URL=postgresql://...` picks PostgreSQL; unset, the store is
 ``store.sqlite3`` under the data directory.
@@ -28,7 +28,7 @@ from typing import Any
 
 from ndfshade_core.material import canonical_json, data_uri_bytes, encode_image_uri
 
-from .store_sql import Database, StoreFull, StoreUnavailable
+from .sql import Database, StoreFull, StoreUnavailable
 
 __all__ = ["Store", "StoreFull", "StoreUnavailable", "DATABASE_URL_ENV", "open_database", "store_url"]
 DATABASE_URL_ENV = "NDFSHADE_DATABASE_URL"
@@ -46,12 +46,12 @@ def open_database(directory: str | Path, url: str | None = None, migrate: bool =
     every app server, so its schema moves only with `ndfshade db upgrade` (`migrate=True`).
     """
     if not url:
-        from .store_sqlite import SqliteDatabase
+        from .sqlite import SqliteDatabase
 
         return SqliteDatabase(directory)
     if not url.startswith(("postgresql://", "postgres://")):
         raise StoreUnavailable(f"{DATABASE_URL_ENV} must be a postgresql:// URL")
-    from .store_postgres import PostgresDatabase
+    from .postgres import PostgresDatabase
 
     return PostgresDatabase(url, migrate=migrate)
 

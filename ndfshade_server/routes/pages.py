@@ -10,9 +10,10 @@ from fastapi.responses import HTMLResponse, JSONResponse
 
 from ndfshade_core.assets import three_dir
 
-from .. import errors, examples, oembed, page
-from ..docs import docs_response
-from ..errors import ApiError, responses
+from ..http import errors
+from ..http.errors import ApiError, responses
+from ..pages import examples, oembed, templates
+from ..pages.docs import docs_response
 from ..services import Services, Shared
 from .answers import HTML_404, NO_CACHE
 from .params import ContentId
@@ -45,9 +46,9 @@ async def share_page(material_id: ContentId, request: Request, shared: Shared) -
     config = shared.config
     document = await run_in_threadpool(shared.store.material_json, material_id)
     if document is None:
-        return HTMLResponse(page.missing_material_page(material_id), status_code=404, headers=NO_CACHE)
-    template = await run_in_threadpool(page.load_template, config.static_dir)
-    return HTMLResponse(page.editor_page(template, config.public_url or _reached(request), material_id, document,
+        return HTMLResponse(templates.missing_material_page(material_id), status_code=404, headers=NO_CACHE)
+    template = await run_in_threadpool(templates.load_template, config.static_dir)
+    return HTMLResponse(templates.editor_page(template, config.public_url or _reached(request), material_id, document,
                                          await lineage(shared, material_id)),
                         headers=NO_CACHE)
 
@@ -58,9 +59,9 @@ async def embed_page(material_id: ContentId, shared: Shared) -> HTMLResponse:
     """A minimal viewer of a stored material (orbit, no panels) for iframes on any site; the view of a
     share link rides in the same `#view=` fragment."""
     if not await run_in_threadpool(shared.store.has_material, material_id):
-        return HTMLResponse(page.missing_material_page(material_id), status_code=404, headers=NO_CACHE)
-    template = await run_in_threadpool(page.load_template, shared.config.static_dir, "embed.html")
-    return HTMLResponse(page.boot_page(template, {"material_id": material_id}), headers=NO_CACHE)
+        return HTMLResponse(templates.missing_material_page(material_id), status_code=404, headers=NO_CACHE)
+    template = await run_in_threadpool(templates.load_template, shared.config.static_dir, "embed.html")
+    return HTMLResponse(templates.boot_page(template, {"material_id": material_id}), headers=NO_CACHE)
 
 
 @router.get("/oembed", tags=["pages"], responses=responses(400, 404))
@@ -87,15 +88,15 @@ async def get_oembed(request: Request, shared: Shared,
 @router.get("/gallery", tags=["pages"], response_class=HTMLResponse)
 async def gallery_page(shared: Shared) -> HTMLResponse:
     """Shared materials newest first, with thumbnails and names, paged by `GET /api/materials`."""
-    template = await run_in_threadpool(page.load_template, shared.config.static_dir, "gallery.html")
+    template = await run_in_threadpool(templates.load_template, shared.config.static_dir, "gallery.html")
     return HTMLResponse(template, headers=NO_CACHE)
 
 
 @router.get("/", include_in_schema=False)
 async def editor(shared: Shared) -> HTMLResponse:
     """The editor, on a fresh material."""
-    template = await run_in_threadpool(page.load_template, shared.config.static_dir)
-    return HTMLResponse(page.editor_page(template, "/"), headers=NO_CACHE)
+    template = await run_in_threadpool(templates.load_template, shared.config.static_dir)
+    return HTMLResponse(templates.editor_page(template, "/"), headers=NO_CACHE)
 
 
 @router.get("/examples/three.html", include_in_schema=False)

@@ -10,10 +10,10 @@ from pydantic import BaseModel
 
 from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 
-from .. import httpcache, requests
-from ..cache import CACHE_VERSION
-from ..errors import ApiError, responses
-from ..httpcache import etag, not_modified, validators
+from ..cache.disk import CACHE_VERSION
+from ..http import caching, requests
+from ..http.caching import etag, not_modified, validators
+from ..http.errors import ApiError, responses
 from ..services import Shared
 from .answers import BUILTIN_CACHE, NOT_MODIFIED, OCTET, links
 from .params import Attributes, ContentId, MeshName, TangentAxis
@@ -112,7 +112,7 @@ async def get_builtin_mesh(name: MeshName, request: Request, shared: Shared, att
 
     key = ("builtin", CACHE_VERSION, tuple(sorted(spec.items())), wanted, axis)
     tag = etag(*key)
-    if httpcache.matches(request, tag):
+    if caching.matches(request, tag):
         return not_modified(tag, BUILTIN_CACHE)
     data = await shared.cached(key, make)
     return Response(data, media_type="application/octet-stream", headers=validators(tag, BUILTIN_CACHE))

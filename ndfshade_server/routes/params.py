@@ -12,7 +12,7 @@ from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.shading import TIERS
 from ndfshade_core.thumbnails import THUMBNAIL_MESHES
 
-from .. import gallery
+from ..pages import gallery
 
 GL_TIERS = tuple(tier for tier in TIERS if tier != "reference")
 ID_PATTERN = "^[0-9a-f]{32}$"

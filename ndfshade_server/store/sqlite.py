@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from .store_sql import Migrations, StoreFull, pending
+from .sql import Migrations, StoreFull, pending
 
 # Schema version n is reached by running MIGRATIONS[:n]; a store without a version (user_version 0)
 # may be one made before versioning (version 1's tables, hence IF NOT EXISTS there).

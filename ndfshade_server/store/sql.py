@@ -1,6 +1,6 @@
 """What the store's two SQL backends share: the errors they raise and the versioned-migration rule.
 
-Each backend (`store_sqlite`, `store_postgres`) keeps its own DDL as a tuple of versions, version n
+Each backend (`sqlite`, `postgres`) keeps its own DDL as a tuple of versions, version n
 reached by running the first n; the rule for which to run is here, once.
 """
 

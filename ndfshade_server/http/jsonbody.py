@@ -7,7 +7,7 @@ from typing import Any
 
 from ndfshade_core.errors import InputError
 
-from .limits import Limits
+from ..limits import Limits
 
 
 def parse_json(body: bytes, limits: Limits) -> Any:

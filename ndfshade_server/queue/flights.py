@@ -23,7 +23,7 @@ class SingleFlight:
         """The result of `factory()` for `key`, started now or already under way.
 
         One caller hanging up does not cancel the work the others wait for; when the last one
-        leaves, the work is cancelled (a queued job is dropped, see `workers`).
+        leaves, the work is cancelled (a queued job is dropped, see `pool`).
         """
         flight = self._running.get(key)
         if flight is None:

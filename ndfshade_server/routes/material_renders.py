@@ -17,10 +17,10 @@ from ndfshade_core.options import DEFAULT_ENV_SAMPLES
 from ndfshade_core.thumbnails import DEFAULT_THUMBNAIL_TIER, SCENE_VERSION, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
 from ndfshade_core.thumbnails import MAX_ENV_SAMPLES as THUMBNAIL_ENV_SAMPLES
 
-from .. import requests
-from ..cache import CACHE_VERSION
-from ..errors import responses
-from ..httpcache import etag, not_modified, validators
+from ..cache.disk import CACHE_VERSION
+from ..http import requests
+from ..http.caching import etag, not_modified, validators
+from ..http.errors import responses
 from ..limits import Limits
 from ..services import Shared
 from .answers import GLB, NOT_MODIFIED, PNG, SHAREABLE

@@ -1,7 +1,7 @@
 """Derived bytes (thumbnails, packed meshes, exports) shared by every app server through PostgreSQL.
 
-Each app server keeps its own bounded disk cache (`cache.DiskCache`, per node); behind it is the
-``ndfshade_derived`` table, keyed by the same content-addressed digest (`cache.key_digest`), so a
+Each app server keeps its own bounded disk cache (`cache.disk.DiskCache`, per node); behind it is the
+``ndfshade_derived`` table, keyed by the same content-addressed digest (`cache.disk.key_digest`), so a
 thumbnail one server rendered is served by all. Single flight across servers: the server that
 misses takes a transaction-scoped advisory lock on the digest before asking a worker, and the
 others wait on that lock and then find the row; a server that dies releases its lock with its

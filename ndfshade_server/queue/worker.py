@@ -4,7 +4,7 @@ The process warms up once (`jobs.warm_up`: a render worker creates its one pyren
 and runs every job on that same thread, since an EGL context is current on one thread only; the
 procrastinate worker's event loop stays free meanwhile to send heartbeats. One job at a time: run
 as many processes as there are cores (or GPUs) to use. A job whose row is gone was abandoned by its
-app server and is skipped. Every worker also runs the sweep (`jobqueue.sweep`), so a dead
+app server and is skipped. Every worker also runs the sweep (`database.sweep`), so a dead
 worker's job is retried as long as any process of the deployment is up.
 
 A job past the role's timeout (`render_timeout_s`, `ingest_timeout_s`) is answered as the pools
@@ -27,9 +27,9 @@ from psycopg_pool import AsyncConnectionPool
 
 from ndfshade_core.errors import InputError
 
-from . import jobqueue
+from ..limits import Limits
+from . import database
 from .jobs import JOBS, warm_up
-from .limits import Limits
 
 
 HUNG_JOB_EXIT = 75  # EX_TEMPFAIL: a job outlived its timeout and still holds the one job thread
@@ -39,7 +39,7 @@ def run_worker(role: str, url: str, limits: Limits) -> int:
     """Warm up, print ``ndfshade: ROLE worker ready (pid N)``, and take jobs until SIGINT/SIGTERM
     (0) or until a job outlives its timeout (then the process ends at once with HUNG_JOB_EXIT)."""
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-    jobqueue.check_schema(url)
+    database.check_schema(url)
     executor = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"{role}-job")
     executor.submit(warm_up, role).result()
     if asyncio.run(_serve(role, url, limits, executor)):
@@ -51,7 +51,7 @@ def run_worker(role: str, url: str, limits: Limits) -> int:
 
 async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futures.Executor) -> bool:
     """Take jobs until stopped; True if a job hung (the worker must restart)."""
-    app = jobqueue.make_app(url)
+    app = database.make_app(url)
     pool = AsyncConnectionPool(url, min_size=1, max_size=2, open=False, kwargs={"autocommit": True})
     await pool.open()
     name = f"{role}@{socket.gethostname()}:{os.getpid()}"
@@ -59,7 +59,7 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
     timeout_s = limits.job_timeout_s(role)
     hung = asyncio.Event()
 
-    @app.task(name=jobqueue.task_name(role), queue=role, pass_context=True)
+    @app.task(name=database.task_name(role), queue=role, pass_context=True)
     async def take(context: Any, id: str, kind: str) -> None:  # noqa: A002 - procrastinate passes kwargs by name
         async with pool.connection() as connection:
             row = await (await connection.execute(
@@ -67,7 +67,7 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
                 (name, context.job.attempts + 1, id))).fetchone()
         if row is None:
             return  # its app server gave up on it (client gone, timeout) and deleted the row
-        payload = jobqueue.decode(row[0])
+        payload = database.decode(row[0])
         running = asyncio.get_running_loop().run_in_executor(executor, functools.partial(work[kind], **payload))
         try:
             value = await asyncio.wait_for(asyncio.shield(running), timeout_s)
@@ -82,10 +82,10 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
         except Exception as exc:  # noqa: BLE001 - reported to the request, the worker keeps serving
             result = {"error": f"{type(exc).__name__}: {exc}"}
         async with pool.connection() as connection:
-            await jobqueue.finish(connection, id, result)
+            await database.finish(connection, id, result)
 
     async with app.open_async():
-        sweeper = asyncio.create_task(jobqueue.sweep_forever(app, pool, limits))
+        sweeper = asyncio.create_task(database.sweep_forever(app, pool, limits))
         taking = asyncio.create_task(app.run_worker_async(queues=[role], name=name, concurrency=1,
                                                           update_heartbeat_interval=limits.worker_heartbeat_s,
                                                           stalled_worker_timeout=limits.worker_stalled_s))

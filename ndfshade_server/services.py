@@ -12,13 +12,13 @@ from typing import Annotated, Any, Awaitable, Callable
 from fastapi import Depends, Request
 from fastapi.concurrency import run_in_threadpool
 
-from . import errors, httpcache
-from .cache import DiskCache, key_digest
+from .cache.disk import DiskCache, key_digest
 from .config import ServerConfig
-from .flights import SingleFlight
+from .http import caching, errors
 from .limits import Limits
+from .queue.flights import SingleFlight
+from .queue.pool import WorkerPool
 from .store import Store, StoreFull, store_url
-from .workers import WorkerPool
 
 
 class Services:
@@ -91,7 +91,7 @@ class Services:
 
     async def unchanged(self, request: Request, tag: str, exists: Callable[[str], bool], key: str) -> bool:
         """Whether a conditional GET names `tag` of a stored id (answer 304 without doing the work)."""
-        return httpcache.matches(request, tag) and await run_in_threadpool(exists, key)
+        return caching.matches(request, tag) and await run_in_threadpool(exists, key)
 
     async def stored_material(self, material_id: str) -> dict[str, Any]:
         """A stored material's JSON, or 404."""
@@ -123,8 +123,8 @@ class Services:
 def _shared_services(url: str, limits: Limits) -> tuple[Any, Any]:
     """The job queue and the shared derived-bytes table on the database at `url` (imported here: the
     embedded server never loads procrastinate)."""
-    from .queue_client import JobQueue
-    from .shared_cache import SharedCache
+    from .queue.client import JobQueue
+    from .cache.shared import SharedCache
 
     return JobQueue(url, limits), SharedCache(url)
 

@@ -11,11 +11,12 @@ from pydantic import BaseModel
 
 from ndfshade_core.material import canonical_json
 
-from .. import errors, gallery, requests
-from ..errors import responses
-from ..httpcache import etag, not_modified, validators
-from ..jsonbody import parse_json
-from ..schemas import MATERIAL_SCHEMA
+from ..http import errors, requests
+from ..http.caching import etag, not_modified, validators
+from ..http.errors import responses
+from ..http.jsonbody import parse_json
+from ..http.schemas import MATERIAL_SCHEMA
+from ..pages import gallery
 from ..services import Services, Shared
 from .answers import NO_CACHE, NOT_MODIFIED, PNG, SHAREABLE, links
 from .params import ID_PATTERN, ContentId, Cursor, PageLimit

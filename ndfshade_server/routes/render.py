@@ -13,13 +13,13 @@ from ndfshade_core.fields import require_object
 from ndfshade_core.material import canonical_json
 from ndfshade_core.scene import parse_scene
 
-from .. import requests
-from ..cache import CACHE_VERSION
-from ..errors import responses
-from ..jobs import nested
-from ..jsonbody import parse_json
+from ..cache.disk import CACHE_VERSION
+from ..http import requests
+from ..http.errors import responses
+from ..http.jsonbody import parse_json
+from ..http.schemas import AUTO_REQUEST_SCHEMA, FIT_REQUEST_SCHEMA, RENDER_REQUEST_SCHEMA
 from ..limits import Limits
-from ..schemas import AUTO_REQUEST_SCHEMA, FIT_REQUEST_SCHEMA, RENDER_REQUEST_SCHEMA
+from ..queue.jobs import nested
 from ..services import Services, Shared
 from .answers import OCTET
 
@@ -41,7 +41,7 @@ def check_render_size(scene: Any, limits: Limits) -> None:
 
 
 async def scene_environment_file(shared: Services, scene: Any) -> dict:
-    """`jobs.render`'s `environment_file` for a scene: the pixel limit and an uploaded environment's bytes."""
+    """`queue.jobs.render`'s `environment_file` for a scene: the pixel limit and an uploaded environment's bytes."""
     environment_id = None if scene.environment is None else scene.environment.upload_id
     return {"max_pixels": shared.limits.environment_pixels,
             "data": None if environment_id is None else
@@ -49,7 +49,7 @@ async def scene_environment_file(shared: Services, scene: Any) -> dict:
 
 
 async def scene_mesh_file(shared: Services, scene: Any) -> dict[str, Any] | None:
-    """`jobs.render`'s `mesh_file` for a scene: an uploaded mesh's file, None for a builtin mesh."""
+    """`queue.jobs.render`'s `mesh_file` for a scene: an uploaded mesh's file, None for a builtin mesh."""
     return None if scene.mesh.mesh_id is None else await shared.stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
 
 

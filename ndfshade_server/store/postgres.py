@@ -22,7 +22,7 @@ from typing import Any
 import psycopg
 from psycopg_pool import ConnectionPool
 
-from .store_sql import Migrations, StoreFull, StoreUnavailable, pending
+from .sql import Migrations, StoreFull, StoreUnavailable, pending
 
 MIGRATIONS: Migrations = (
     ('CREATE TABLE blobs (sha256 TEXT COLLATE "C" PRIMARY KEY, data BYTEA NOT NULL)',

@@ -10,9 +10,9 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from ndfshade_core.errors import InputError
 
+from ..queue.pool import JobFailed, JobStopped, JobTimeout, PoolBusy, WorkerCrashed
+from ..store import StoreFull
 from .middleware import CSP
-from .store import StoreFull
-from .workers import JobFailed, JobStopped, JobTimeout, PoolBusy, WorkerCrashed
 
 
 class ErrorBody(BaseModel):

@@ -12,10 +12,10 @@ from pydantic import BaseModel
 from ndfshade_core.environment.load import FORMAT_NAMES as ENVIRONMENT_FORMATS
 from ndfshade_core.environment.spec import BUILTIN_NAMES as ENVIRONMENT_BUILTINS
 
-from .. import errors, httpcache
-from ..cache import CACHE_VERSION
-from ..errors import ApiError, responses
-from ..httpcache import etag, not_modified, validators
+from ..cache.disk import CACHE_VERSION
+from ..http import caching, errors
+from ..http.caching import etag, not_modified, validators
+from ..http.errors import ApiError, responses
 from ..services import Shared
 from .answers import BUILTIN_CACHE, NOT_MODIFIED, OCTET, links
 from .params import ContentId, EnvironmentName
@@ -93,7 +93,7 @@ async def get_builtin_environment_radiance(name: EnvironmentName, request: Reque
 
     key = ("builtin-environment", CACHE_VERSION, name)
     tag = etag(*key)
-    if httpcache.matches(request, tag):
+    if caching.matches(request, tag):
         return not_modified(tag, BUILTIN_CACHE)
     return Response(await shared.cached(key, make), media_type="application/octet-stream",
                     headers=validators(tag, BUILTIN_CACHE))

@@ -1,6 +1,6 @@
 """The work done in worker processes: decoding uploads, packing meshes, thumbnails, float renders.
 
-Two roles (see `workers`): *ingest* workers decode and validate what clients send (material
+Two roles (see `pool`): *ingest* workers decode and validate what clients send (material
 images, mesh files) and pack mesh buffers; *render* workers hold one warm GL renderer each and
 draw. Either way the server process never decodes an untrusted image or mesh: a slow decode
 costs a worker (bounded by the job timeout) instead of the server's event loop, and a crash

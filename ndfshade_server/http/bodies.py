@@ -10,7 +10,7 @@ drain a bounded amount of the body before the connection closes, so a client tha
 whole body before reading (Python's urllib) reads the JSON error instead of a reset.
 
 With the body in, the app runs as a task that is cancelled when the client hangs up, so
-work nobody waits for any more is dropped (`flights`, `workers` carry the cancellation on).
+work nobody waits for any more is dropped (`queue.flights`, `queue.pool` carry the cancellation on).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from typing import IO, Iterable, Iterator
 
 from starlette.routing import BaseRoute, Match, Router
 
-from .cache import DISK_FULL_ERRNOS
+from ..cache.disk import DISK_FULL_ERRNOS
 from .middleware import ASGIApp, Message, Receive, Scope, Send
 
 SPOOL_BYTES = 1024 * 1024  # bodies past this go to a temporary file

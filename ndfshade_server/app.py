@@ -2,11 +2,11 @@
 
 `create_app(config)` builds an app whose state all lives under ``config.data_dir``:
 ``store.sqlite3`` (materials, images, meshes; or the PostgreSQL database named by
-``NDFSHADE_DATABASE_URL``, see store.py) and ``cache/`` (thumbnails and packed meshes,
+``NDFSHADE_DATABASE_URL``, see `store`) and ``cache/`` (thumbnails and packed meshes,
 rebuildable, bounded). Untrusted or heavy work runs in worker processes: the *ingest* pool
 decodes uploads and packs meshes, the *render* pool draws; on PostgreSQL both go instead to
-`ndfshade worker` processes through the job queue (`queue_client`), and derived bytes are shared
-with the other app servers (`shared_cache`). The server process validates shapes and sizes,
+`ndfshade worker` processes through the job queue (`queue.client`), and derived bytes are shared
+with the other app servers (`cache.shared`). The server process validates shapes and sizes,
 stores, caches and serves. The routes live in `routes/`, one module per resource; the state
 they share is `services.Services`.
 """
@@ -20,12 +20,12 @@ from fastapi import FastAPI
 
 from ndfshade_core.assets import three_dir
 
-from . import errors, requests
-from .bodies import BodyGate
 from .config import ServerConfig
-from .docs import ASSETS_DIR, ASSETS_URL
-from .httpcache import RevalidatedStaticFiles
-from .middleware import HeadAsGet, SecurityHeaders
+from .http import errors, requests
+from .http.bodies import BodyGate
+from .http.caching import RevalidatedStaticFiles
+from .http.middleware import HeadAsGet, SecurityHeaders
+from .pages.docs import ASSETS_DIR, ASSETS_URL
 from .routes import environments, material_renders, materials, meshes, pages, render, service
 from .services import Services
 

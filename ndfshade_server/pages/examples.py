@@ -10,7 +10,7 @@ import hashlib
 import re
 from pathlib import Path
 
-from .middleware import CSP
+from ..http.middleware import CSP
 
 _IMPORT_MAP = re.compile(r'<script type="importmap">(.*?)</script>', re.S)
 

@@ -4,7 +4,7 @@ With ``NDFSHADE_DATABASE_URL`` set, app servers do not run worker pools: each jo
 ``ndfshade_jobs`` (its arguments, later its result, msgpack-encoded so bytes stay bytes) and one
 procrastinate job on the queue named after the role, which an ``ndfshade worker --role ROLE``
 anywhere takes. The worker writes the result into the row and sends ``NOTIFY ndfshade_job_done``
-with the row's id in the same transaction; the app server that asked is LISTENing (`queue_client`).
+with the row's id in the same transaction; the app server that asked is LISTENing (`client`).
 Procrastinate gives the queue itself: LISTEN/NOTIFY wake-ups, and heartbeats of workers, from
 which `sweep` finds the jobs of a dead worker and retries each at most once more (`MAX_ATTEMPTS`);
 a job whose worker died on every attempt is failed with a message saying so (a poison job).
@@ -27,8 +27,8 @@ from procrastinate.jobs import Status
 from psycopg import AsyncConnection
 from psycopg_pool import AsyncConnectionPool
 
-from .limits import Limits
-from .store_sql import Migrations, StoreUnavailable, pending
+from ..limits import Limits
+from ..store.sql import Migrations, StoreUnavailable, pending
 
 ROLES = ("render", "ingest")
 MAX_ATTEMPTS = 2  # a job whose worker dies is retried once, on whichever worker takes it
@@ -69,7 +69,7 @@ def decode(data: bytes) -> Any:
 def upgrade(url: str) -> tuple[int, int]:
     """Install procrastinate's schema where it is missing and run the job tables' migrations, in one
     transaction under the migration lock; (version before, after) of the job tables."""
-    from .store_postgres import MIGRATE_LOCK
+    from ..store.postgres import MIGRATE_LOCK
 
     with psycopg.connect(url, autocommit=True) as connection, connection.transaction():
         connection.execute("SELECT pg_advisory_xact_lock(%s)", (MIGRATE_LOCK,))

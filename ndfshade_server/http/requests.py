@@ -18,8 +18,8 @@ from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 from ndfshade_core.shading import TIERS
 
+from ..limits import Limits
 from .bodies import BodyRule
-from .limits import Limits
 
 MESH_ATTRIBUTES = ("normal", "uv", "tangent")
 MESH_QUERY = ("attributes", "tangent_axis")

@@ -1,6 +1,6 @@
-"""The app server's side of the job queue (`jobqueue`): submit a job and await its result.
+"""The app server's side of the job queue (`database`): submit a job and await its result.
 
-`JobQueue.run` has the worker pools' contract (`workers.WorkerPool.run`): the result, or the
+`JobQueue.run` has the worker pools' contract (`pool.WorkerPool.run`): the result, or the
 worker's InputError, JobFailed for an error inside the job or a job that killed its workers,
 JobTimeout for a job that outlived its timeout on its worker or was not answered by the deadline,
 PoolBusy (503 + Retry-After) when the role's queue is full. A LISTEN connection wakes the
@@ -24,9 +24,9 @@ from psycopg_pool import AsyncConnectionPool
 
 from ndfshade_core.errors import InputError
 
-from . import jobqueue
-from .limits import Limits
-from .workers import JobFailed, JobTimeout, PoolBusy
+from ..limits import Limits
+from . import database
+from .pool import JobFailed, JobTimeout, PoolBusy
 
 RECHECK_S = 1.0
 log = logging.getLogger("ndfshade.queue")
@@ -36,10 +36,10 @@ class JobQueue:
     """Jobs of both roles on the PostgreSQL queue at `url`; `start()` and `close()` inside the event loop."""
 
     def __init__(self, url: str, limits: Limits) -> None:
-        jobqueue.check_schema(url)
+        database.check_schema(url)
         self.url = url
         self.limits = limits
-        self.app = jobqueue.make_app(url)
+        self.app = database.make_app(url)
         self.pool = AsyncConnectionPool(url, min_size=1, max_size=8, open=False, kwargs={"autocommit": True})
         self._waiting: dict[str, asyncio.Event] = {}
         self._tasks: list[asyncio.Task] = []
@@ -48,7 +48,7 @@ class JobQueue:
         """Open the connections and start listening and sweeping."""
         await self.pool.open()
         await self.app.open_async()
-        self._tasks = [asyncio.create_task(self._listen()), asyncio.create_task(jobqueue.sweep_forever(self.app, self.pool, self.limits))]
+        self._tasks = [asyncio.create_task(self._listen()), asyncio.create_task(database.sweep_forever(self.app, self.pool, self.limits))]
 
     async def close(self) -> None:
         for task in self._tasks:
@@ -70,8 +70,8 @@ class JobQueue:
             async with self.pool.connection() as connection:
                 await connection.execute("INSERT INTO ndfshade_jobs (id, role, kind, payload, created) "
                                          "VALUES (%s, %s, %s, %s, %s)",
-                                         (job_id, role, kind, jobqueue.encode(payload), time.time()))
-            await self.app.configure_task(jobqueue.task_name(role), queue=role).defer_async(id=job_id, kind=kind)
+                                         (job_id, role, kind, database.encode(payload), time.time()))
+            await self.app.configure_task(database.task_name(role), queue=role).defer_async(id=job_id, kind=kind)
             result = await self._result(job_id, woken, self._deadline(role))
         finally:
             del self._waiting[job_id]
@@ -87,7 +87,7 @@ class JobQueue:
     def _deadline(self, role: str) -> float:
         """How long a request waits: each attempt's run time and the time to notice its worker died."""
         limits = self.limits
-        return time.monotonic() + jobqueue.MAX_ATTEMPTS * (limits.job_timeout_s(role) + limits.worker_stalled_s
+        return time.monotonic() + database.MAX_ATTEMPTS * (limits.job_timeout_s(role) + limits.worker_stalled_s
                                                           + limits.worker_heartbeat_s)
 
     async def _result(self, job_id: str, woken: asyncio.Event, deadline: float) -> dict[str, Any]:
@@ -96,7 +96,7 @@ class JobQueue:
                 row = await (await connection.execute("SELECT result FROM ndfshade_jobs WHERE id = %s",
                                                       (job_id,))).fetchone()
             if row is not None and row[0] is not None:
-                return jobqueue.decode(row[0])
+                return database.decode(row[0])
             left = deadline - time.monotonic()
             if left <= 0:
                 raise JobTimeout("the job was not answered in time (no worker took it, or it ran too long)")
@@ -125,7 +125,7 @@ class JobQueue:
             workers = (await (await connection.execute(
                 "SELECT count(*) FROM procrastinate_workers WHERE last_heartbeat > now() - make_interval(secs => %s)",
                 (self.limits.worker_stalled_s,))).fetchone())[0]
-        answer: dict[str, dict[str, int]] = {role: {} for role in jobqueue.ROLES}
+        answer: dict[str, dict[str, int]] = {role: {} for role in database.ROLES}
         for queue, status, count in rows:
             answer.setdefault(queue, {})[status] = count
         return {"workers": workers, "jobs": answer}
@@ -135,7 +135,7 @@ class JobQueue:
         while True:
             try:
                 async with await AsyncConnection.connect(self.url, autocommit=True) as connection:
-                    await connection.execute(f"LISTEN {jobqueue.CHANNEL}")
+                    await connection.execute(f"LISTEN {database.CHANNEL}")
                     self._wake_all()
                     async for note in connection.notifies():
                         woken = self._waiting.get(note.payload)

@@ -1,6 +1,6 @@
 """Run the app under uvicorn on a socket bound first, so the printed URL is the real one (port 0 too).
 
-Connections are served by `protocol.guarded_protocol` (request-head deadline, connection cap);
+Connections are served by `http.protocol.guarded_protocol` (request-head deadline, connection cap);
 the soft file-descriptor limit is raised to the hard one and the connection cap kept below it,
 so idle sockets cannot make accept() fail. Repeated refusals and asyncio/uvicorn errors are
 logged once per interval.
@@ -18,8 +18,8 @@ from ndfshade_core.errors import InputError, UnavailableError
 
 from .app import create_app
 from .config import ServerConfig
+from .http.protocol import guarded_protocol, rate_limit_logs
 from .limits import Limits
-from .protocol import guarded_protocol, rate_limit_logs
 from .store import StoreUnavailable, store_url
 
 FD_RESERVE = 256  # descriptors kept for the store, worker pipes, spooled bodies and cache files
