@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from ..errors import UnavailableError
+from ndfshade_core.errors import UnavailableError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -22,15 +22,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Apply the missing migrations and print ``ndfshade db: schema version A -> B (where)``."""
-    from ndfshade_server.store import DATABASE_URL_ENV, StoreUnavailable, open_database
+    from ..store import DATABASE_URL_ENV, StoreUnavailable, open_database
 
     url = os.environ.get(DATABASE_URL_ENV)
     try:
         database = open_database(args.data, url, migrate=True)
         before, after = database.upgrade()
         database.close()
-        if url:  # the job queue lives in the same database (ndfshade_server.queue.database)
-            from ndfshade_server.queue.database import upgrade
+        if url:  # the job queue lives in the same database (queue.database)
+            from ..queue.database import upgrade
 
             queue_before, queue_after = upgrade(url)
     except StoreUnavailable as exc:

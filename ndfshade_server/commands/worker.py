@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 
-from ..errors import InputError, UnavailableError
+from ndfshade_core.errors import InputError, UnavailableError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -20,9 +20,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Take jobs until stopped (Ctrl-C or SIGTERM)."""
-    from ndfshade_server.limits import Limits
-    from ndfshade_server.queue.worker import run_worker
-    from ndfshade_server.store import StoreUnavailable, store_url
+    from ..limits import Limits
+    from ..queue.worker import run_worker
+    from ..store import StoreUnavailable, store_url
 
     url = store_url()
     if not url or not url.startswith(("postgresql://", "postgres://")):

@@ -20,6 +20,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Start the server; returns when it is stopped (Ctrl-C or SIGTERM)."""
-    from ndfshade_server.serve import serve
+    from ..serve import serve
 
     return serve(host=args.host, port=args.port, data_dir=args.data, workers=args.workers)
