@@ -1,1 +1,2 @@
-"""The HTTP routes, one `APIRouter` module per resource; `ndfshade_server.app` includes them in this order."""
+"""The HTTP routes, one `APIRouter` module per resource; `app.create_app` includes them in the order the
+OpenAPI document lists them (service, materials, material renders, meshes, environments, render, pages)."""
