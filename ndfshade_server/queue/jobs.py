@@ -1,0 +1,271 @@
+"""The work done in worker processes: decoding uploads, packing meshes, thumbnails, float renders.
+
+Two roles (see `pool`): *ingest* workers decode and validate what clients send (material
+images, mesh files) and pack mesh buffers; *render* workers hold one warm GL renderer each and
+draw. Either way the server process never decodes an untrusted image or mesh: a slow decode
+costs a worker (bounded by the job timeout) instead of the server's event loop, and a crash
+costs one job. Arguments and results are plain JSON-like values and bytes.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Callable
+
+from ndfshade_core.errors import InputError
+
+ROLES = ("ingest", "render")
+
+
+def warm_up(role: str) -> None:
+    """Import what the role needs once per process; render workers also create their GL renderer."""
+    import trimesh  # noqa: F401
+
+    import ndfshade_core.material  # noqa: F401
+    import ndfshade_core.mesh.ingest  # noqa: F401
+
+    if role == "render":
+        from ndfshade_core.render.gl import warm_renderer
+
+        warm_renderer()
+
+
+def ingest_material(material: dict, max_pixels: int) -> dict:
+    """Validate material JSON (decoding its images): ``{"id": content id, "document": canonical JSON}``."""
+    from ndfshade_core.material import parse_material
+
+    parsed = parse_material(material, max_pixels=max_pixels)
+    return {"id": parsed.content_id(), "document": parsed.to_json()}
+
+
+def ingest_mesh(mesh_file: dict) -> dict:
+    """Validate an upload (`mesh_file` as `_uploaded_mesh` reads it): ``{"id", "vertex_count",
+    "face_count", "resources"}``, where the id covers only the resources the mesh file uses."""
+    mesh, kept = _uploaded_mesh(mesh_file, with_upload=True)
+    return {"id": kept.content_id(), "vertex_count": int(len(mesh.vertices)), "face_count": int(len(mesh.faces)),
+            "resources": [name for name, _ in kept.resources]}
+
+
+def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
+    """Packed buffers (ndfshade.mesh/1) of an uploaded mesh, with those of `attributes` it has
+    (`uv` is left out of a mesh without texture coordinates; the header lists what is there)."""
+    from ndfshade_core.mesh.ingest import pack_mesh
+
+    mesh = _uploaded_mesh(mesh_file)
+    present = [name for name in attributes if name != "uv" or mesh.uvs is not None]
+    return pack_mesh(mesh, tuple(present), tangent_axis=tuple(tangent_axis))
+
+
+def ingest_environment(data: bytes, max_pixels: int) -> dict:
+    """Decode an uploaded environment image whole (so a stored one is known to decode):
+    ``{"id": content id of its bytes, "format", "width", "height"}``."""
+    import hashlib
+
+    from ndfshade_core.environment.load import decode_environment_bytes, probe_environment
+
+    try:
+        info = probe_environment(data, max_pixels)
+        decode_environment_bytes(data, max_pixels)
+    except InputError as exc:
+        raise InputError(exc.message, "file") from None
+    return {"id": hashlib.sha256(data).hexdigest()[:32], "format": info.format, "width": info.width,
+            "height": info.height}
+
+
+def environment_radiance(max_pixels: int, data: bytes | None = None, builtin: str | None = None) -> bytes:
+    """An uploaded (`data`) or builtin environment's radiance packed as ndfshade.image/1: a 4-byte
+    little-endian header length, the JSON header, then float32 H×W×3 linear RGB, row 0 at +Y."""
+    import json
+
+    import numpy as np
+
+    from ndfshade_core.environment.builtin import builtin_radiance
+    from ndfshade_core.environment.load import decode_environment_bytes
+
+    radiance = builtin_radiance(builtin) if data is None else decode_environment_bytes(data, max_pixels)
+    header = json.dumps({"format": "ndfshade.image/1", "width": int(radiance.shape[1]),
+                         "height": int(radiance.shape[0]), "channels": 3, "dtype": "float32"},
+                        sort_keys=True, separators=(",", ":")).encode()
+    return len(header).to_bytes(4, "little") + header + np.ascontiguousarray(radiance, dtype="<f4").tobytes()
+
+
+def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
+    """Packed buffers of a builtin mesh; `mesh` is scene JSON's ``{"builtin": name, ...params}``."""
+    from ndfshade_core.mesh.ingest import pack_mesh
+    from ndfshade_core.scene import parse_scene
+
+    built = parse_scene({"mesh": mesh}).mesh.build()
+    return pack_mesh(built, tuple(attributes), tangent_axis=tuple(tangent_axis))
+
+
+def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, tone_map: str = "neutral",
+              mesh_file: dict | None = None, env_samples: int | None = None) -> bytes:
+    """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier` with the
+    environment's `env_samples` (None: auto's or the default), shown through `tone_map`
+    (static/shaders/display.glsl); on the uploaded mesh `mesh_file` when given (`mesh` is then its id)."""
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.thumbnails import render_thumbnail
+
+    uploaded = None if mesh_file is None else nested("mesh", _uploaded_mesh, mesh_file)
+    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier, tone_map, uploaded,
+                            env_samples)
+
+
+def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
+           max_pixels: int, mesh_file: dict | None = None, budget_db: float | None = None,
+           environment_file: dict | None = None, env_samples: int = 64) -> dict:
+    """A float32 H×W×4 render: ``{"width", "height", "tier", "render_ms", "variant", "auto", "pixels": bytes}``,
+    `variant` being `shaders.explain` of it (defines and the reasons for each left-out term);
+    tier "auto" renders in `auto.choose_tier`'s tier for `budget_db`, which `auto` describes (else None).
+
+    `mesh_file` (as `_uploaded_mesh` reads it) supplies the
+    uploaded mesh a scene names by id, `environment_file` (``{"data", "max_pixels"}``; its
+    `max_pixels` also bounds `data:` environments) the uploaded environment. Input errors name
+    fields from the request's top.
+    """
+    import numpy as np
+
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.render import RenderOptions
+    from ndfshade_core.render import render as render_scene
+    from ndfshade_core.render.radiance_bound import check_radiance_bound
+    from ndfshade_core.scene import parse_scene
+    from ndfshade_core.shaders import explain
+
+    parsed_scene = nested("scene", parse_scene, scene)
+    parsed_material = nested("material", parse_material, material, None, max_pixels)
+    options = RenderOptions(tier="pixel" if tier == "auto" else tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords,
+                            env_samples=env_samples)
+    uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    began = time.perf_counter()
+    mesh = parsed_scene.mesh.build() if uploaded is None else uploaded
+    choice = None
+    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
+                                                                       environment_file)
+    nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
+    if tier == "auto":
+        from dataclasses import replace
+
+        from ndfshade_core.auto import choose_tier
+
+        choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
+        options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
+    image = render_scene(parsed_scene, parsed_material, options, mesh=mesh, environment=environment)
+    elapsed_ms = (time.perf_counter() - began) * 1000.0
+    pixels = np.ascontiguousarray(image, dtype="<f4")
+    return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "tier": options.tier,
+            "render_ms": round(elapsed_ms, 3), "variant": explain(parsed_scene, parsed_material, options, mesh),
+            "auto": None if choice is None else choice.to_json(), "pixels": pixels.tobytes()}
+
+
+def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixels: int,
+         mesh_file: dict | None = None, environment_file: dict | None = None) -> dict:
+    """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
+    one is sampled) and the time it took, without rendering the image."""
+    from ndfshade_core.auto import choose_tier
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.render import RenderOptions
+    from ndfshade_core.scene import parse_scene
+
+    parsed_scene = nested("scene", parse_scene, scene)
+    parsed_material = nested("material", parse_material, material, None, max_pixels)
+    mesh = parsed_scene.mesh.build() if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    began = time.perf_counter()
+    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
+                                                                       environment_file)
+    choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s),
+                         environment=environment)
+    return choice.to_json() | {"decide_ms": round((time.perf_counter() - began) * 1000.0, 3)}
+
+
+def masking(material: dict, max_pixels: int) -> dict:
+    """The G1 table of a material's NDF (`Material.masking_table`): ``{"angles_deg", "g1"}``; for an
+    anisotropic NDF also ``"azimuths_deg"`` and ``"g1_by_azimuth"`` (rows by angle), ``g1`` then their mean."""
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.shading import MASKING_ANGLES_DEG, masking_by_azimuth
+
+    parsed = nested("material", parse_material, material, None, max_pixels)
+    table = parsed.masking_table()
+    answer = {"angles_deg": [float(a) for a in MASKING_ANGLES_DEG]}
+    if not masking_by_azimuth(table):
+        return answer | {"g1": list(table)}
+    count = len(table[0])
+    return answer | {"g1": [sum(row) / count for row in table], "azimuths_deg": [360.0 * j / count for j in range(count)],
+                     "g1_by_azimuth": [list(row) for row in table]}
+def _environment(spec: Any, environment_file: dict | None) -> Any:
+    """The scene's environment decoded under the server's pixel limit (an upload from its stored bytes)."""
+    from ndfshade_core.environment.lighting import resolve_environment
+    from ndfshade_core.environment.load import DEFAULT_MAX_PIXELS, decode_environment_bytes, load_radiance
+
+    max_pixels = (environment_file or {}).get("max_pixels", DEFAULT_MAX_PIXELS)
+    data = (environment_file or {}).get("data")
+    radiance = (decode_environment_bytes(data, max_pixels) if data is not None
+                else load_radiance(spec, max_pixels=max_pixels))
+    return resolve_environment(spec, radiance=radiance)
+
+
+def nested(prefix: str, parse: Callable[..., Any], *args: Any) -> Any:
+    """Run a core parser on one part of a request, naming fields from the request's top."""
+    try:
+        return parse(*args)
+    except InputError as exc:
+        raise InputError(exc.message, f"{prefix}.{exc.field}" if exc.field else prefix) from None
+
+
+def _uploaded_mesh(mesh_file: dict, with_upload: bool = False) -> Any:
+    """The MeshData of an upload under the server's limits, parsed once per worker (LRU by content id).
+
+    `mesh_file` is ``{"file_type", "data", "max_bytes", "max_triangles", "max_parts"}`` with type and
+    bytes as the store keeps them (`ndfshade_core.mesh.upload`); `with_upload` also returns the
+    upload, keeping only the resources it used.
+    """
+    from ndfshade_core.mesh.ingest import MeshLimits, load_upload_cached
+    from ndfshade_core.mesh.upload import from_stored
+
+    limits = MeshLimits(max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"],
+                        max_parts=mesh_file["max_parts"])
+    mesh, kept = load_upload_cached(from_stored(mesh_file["file_type"], mesh_file["data"]), limits)
+    return (mesh, kept) if with_upload else mesh
+
+
+FIT_RENDER_SIZE = 64
+
+
+def fit(material: dict, max_pixels: int) -> dict:
+    """Anisotropic GGX and Beckmann fits of a material's NDF (`ndfshade_core.analysis.fit`),
+    each with its relative L2 error and the PSNR of a FIT_RENDER_SIZE² reference render of it
+    against the painting (null where the two are identical)."""
+    import math
+
+    from ndfshade_core.analysis.fit import fit_material, render_psnr
+    from ndfshade_core.material import parse_material
+
+    parsed = nested("material", parse_material, material, None, max_pixels)
+    fits = []
+    for result in nested("material", fit_material, parsed):
+        psnr = render_psnr(parsed, result, FIT_RENDER_SIZE)
+        fits.append(result.to_json() | {"render_psnr_db": psnr if math.isfinite(psnr) else None})
+    return {"fits": fits}
+
+
+def export_glb(material: dict, max_pixels: int, max_triangles: int, mesh: dict | None = None,
+               mesh_file: dict | None = None) -> bytes:
+    """The .glb of a stored material (`ndfshade_core.exchange.glb`) on the builtin mesh `mesh`
+    (scene JSON's ``{"builtin": name, ...}``) or on the uploaded `mesh_file`; over
+    `max_triangles` it is refused naming `mesh`."""
+    from ndfshade_core.exchange.glb import write_glb
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.scene import parse_scene
+
+    parsed = parse_material(material, max_pixels=max_pixels)
+    built = nested("mesh", _uploaded_mesh, mesh_file) if mesh_file is not None else parse_scene({"mesh": mesh}).mesh.build()
+    return write_glb(parsed, built, max_triangles)
+
+
+JOBS: dict[str, dict[str, Callable[..., Any]]] = {
+    "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
+               "pack_builtin": pack_builtin, "ingest_environment": ingest_environment,
+               "environment_radiance": environment_radiance},
+    "render": {"thumbnail": thumbnail, "render": render, "fit": fit, "auto": auto, "masking": masking,
+               "export_glb": export_glb},
+}
