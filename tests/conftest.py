@@ -10,14 +10,16 @@ os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SERIAL_FILES = ("hardening/test_load.py", "hardening/test_kill_durability.py", "hardening/test_worker_crash.py",
                 "server/test_connections.py", "server/test_disk_full.py")
-"""Files whose tests measure load, kill processes or fill a disk: under xdist (`--dist loadgroup`)
-they all run on one worker, one after another, never beside each other."""
+"""Files whose tests measure load, kill processes or fill a disk: under xdist they all run on one
+worker, one after another, never two of them beside each other."""
 
 
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Under xdist (`--dist loadgroup`) a file's tests stay together on one worker, in order, as
+    its module-scoped servers and browsers expect; the serial files share one group."""
     for item in items:
-        if item.path.as_posix().endswith(SERIAL_FILES):
-            item.add_marker(pytest.mark.xdist_group("serial"))
+        path = item.path.as_posix()
+        item.add_marker(pytest.mark.xdist_group("serial" if path.endswith(SERIAL_FILES) else path))
 
 
 @pytest.fixture(scope="session")

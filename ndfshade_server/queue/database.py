@@ -115,14 +115,16 @@ async def finish(connection: AsyncConnection, job_id: str, result: dict[str, Any
         await connection.execute("SELECT pg_notify(%s, %s)", (CHANNEL, job_id))
 
 
-async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: float, prune: bool = False) -> int:
+async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: float,
+                prune: bool = False) -> int | None:
     """Retry the jobs of workers without a heartbeat for `stalled_s`, or fail those out of attempts;
-    the number handled. One sweep runs at a time on the database (a session advisory lock), so no
-    job is retried twice; any app server or worker may run it. `prune` also deletes finished jobs
-    (succeeded after an hour, failed after a day) and job rows nobody collected."""
+    the number handled, or None when another sweep was running. One sweep runs at a time on the
+    database (a session advisory lock), so no job is retried twice; any app server or worker may
+    run it. `prune` also deletes finished jobs (succeeded after an hour, failed after a day) and
+    job rows nobody collected."""
     async with pool.connection() as connection:
         if not (await (await connection.execute("SELECT pg_try_advisory_lock(%s)", (SWEEP_LOCK,))).fetchone())[0]:
-            return 0
+            return None
         try:
             handled = 0
             for job in await app.job_manager.get_stalled_jobs(seconds_since_heartbeat=stalled_s):

@@ -210,11 +210,17 @@ def test_pruning_deletes_finished_jobs_after_their_time(fresh: Deployment) -> No
     fresh.sql("UPDATE procrastinate_events SET at = at - interval '2 hours' RETURNING 1")
 
     async def sweep() -> int:
+        """One pruning sweep of our own: the deployment's sweepers take the lock every beat, so wait our turn."""
         pool = AsyncConnectionPool(fresh.url, open=False, kwargs={"autocommit": True})
         await pool.open()
         app = database.make_app(fresh.url)
         async with app.open_async():
-            handled = await database.sweep(app, pool, stalled_s=3.0, prune=True)
+            handled = None
+            for _ in range(200):
+                handled = await database.sweep(app, pool, stalled_s=3.0, prune=True)
+                if handled is not None:
+                    break
+                await asyncio.sleep(0.05)
         await pool.close()
         return handled
 
