@@ -15,7 +15,25 @@ export class ApiError extends Error {
   }
 }
 
-async function request(path, init = {}) {
+let requestTracker = () => () => {};
+
+/**
+ * Have `track(path)` called as each request starts; it returns the function called when the
+ * request has ended, body read (the editor's busy indicator).
+ */
+export function trackRequests(track) { requestTracker = track; }
+
+/** Fetch `path` and return `read(response)` (the body), tracked from the start to the body's end. */
+async function request(path, init = {}, read = (response) => response) {
+  const done = requestTracker(path);
+  try {
+    return await read(await respond(path, init));
+  } finally {
+    done();
+  }
+}
+
+async function respond(path, init) {
   let response;
   try {
     response = await fetch(path, init);
@@ -44,13 +62,13 @@ const jsonInit = (body) => ({ method: "POST", headers: { "content-type": "applic
 /** A builtin mesh with the vertex attributes asked for (comma list of normal, uv, tangent). */
 export async function fetchBuiltinMesh(name, attributes, params = {}) {
   const query = new URLSearchParams({ attributes: attributes.join(","), ...params });
-  return parseMesh(await (await request(`/api/builtin-meshes/${encodeURIComponent(name)}?${query}`)).arrayBuffer());
+  return parseMesh(await request(`/api/builtin-meshes/${encodeURIComponent(name)}?${query}`, {}, (r) => r.arrayBuffer()));
 }
 
 /** An uploaded mesh by id (`params` may carry tangent_axis). */
 export async function fetchMesh(id, attributes, params = {}) {
   const query = new URLSearchParams({ attributes: attributes.join(","), ...params });
-  return parseMesh(await (await request(`/api/meshes/${encodeURIComponent(id)}?${query}`)).arrayBuffer());
+  return parseMesh(await request(`/api/meshes/${encodeURIComponent(id)}?${query}`, {}, (r) => r.arrayBuffer()));
 }
 
 /**
@@ -59,7 +77,7 @@ export async function fetchMesh(id, attributes, params = {}) {
  * resolves to the server's JSON answer (with its `id`).
  */
 export async function uploadMesh(file, options = {}) {
-  return (await request("/api/meshes", { method: "POST", body: meshUploadForm(file, options) })).json();
+  return request("/api/meshes", { method: "POST", body: meshUploadForm(file, options) }, (r) => r.json());
 }
 
 /** The multipart form of a mesh upload: `file`, then each option that is set, as text. */
@@ -73,18 +91,18 @@ export function meshUploadForm(file, options = {}) {
 /** Store a material, remixed from the stored material `parent` if given; resolves to the server's JSON answer (with its `id`). */
 export async function saveMaterial(materialJson, parent = null) {
   const query = parent ? `?${new URLSearchParams({ parent })}` : "";
-  return (await request(`/api/materials${query}`, jsonInit(materialJson))).json();
+  return request(`/api/materials${query}`, jsonInit(materialJson), (r) => r.json());
 }
 
 /** A page of shared materials, newest first: { materials, next_cursor } (`cursor` from the previous page). */
 export async function listMaterials(cursor = null, limit = 24) {
   const query = new URLSearchParams({ limit: String(limit), ...(cursor ? { cursor } : {}) });
-  return (await request(`/api/materials?${query}`)).json();
+  return request(`/api/materials?${query}`, {}, (r) => r.json());
 }
 
 /** A stored material's JSON by id. */
 export async function fetchMaterial(id) {
-  return (await request(`/api/materials/${encodeURIComponent(id)}`)).json();
+  return request(`/api/materials/${encodeURIComponent(id)}`, {}, (r) => r.json());
 }
 
 /**
@@ -93,27 +111,27 @@ export async function fetchMaterial(id) {
  */
 export async function exportGlb(id, mesh) {
   const query = new URLSearchParams(mesh.id ? { mesh: mesh.id } : { mesh: mesh.builtin, ...mesh.params });
-  return (await request(`/api/materials/${encodeURIComponent(id)}/export.glb?${query}`)).blob();
+  return request(`/api/materials/${encodeURIComponent(id)}/export.glb?${query}`, {}, (r) => r.blob());
 }
 
 /** The server's auto-tier decision for a scene (POST /api/auto): { tier, budget_db, predicted_db, measured_db, reason, decide_ms }. */
 export async function decideTier(body) {
-  return (await request("/api/auto", jsonInit(body))).json();
+  return request("/api/auto", jsonInit(body), (r) => r.json());
 }
 
 /** Analytic GGX and Beckmann fits of a material's NDF (POST /api/fit): { fits: [{ model, alpha_x, alpha_y, rotation_deg, relative_l2, render_psnr_db }] }. */
 export async function fitMaterial(material) {
-  return (await request("/api/fit", jsonInit({ material }))).json();
+  return request("/api/fit", jsonInit({ material }), (r) => r.json());
 }
 
 /** The G1 table of a material's NDF (POST /api/masking): { angles_deg, g1 } at θ = 0…90°. */
 export async function maskingTable(material) {
-  return (await request("/api/masking", jsonInit({ material }))).json();
+  return request("/api/masking", jsonInit({ material }), (r) => r.json());
 }
 
 /** A float render by the server: { width, height, tier, renderMs, variant, auto, pixels } (auto: tier "auto"'s choice). */
 export async function renderOnServer(body) {
-  return parseImage(await (await request("/api/render", jsonInit(body))).arrayBuffer());
+  return parseImage(await request("/api/render", jsonInit(body), (r) => r.arrayBuffer()));
 }
 
 /** Environment radiance (ndfshade.image/1, float32 H×W×3, row 0 = +Y): { width, height, radiance }. */
@@ -129,17 +147,17 @@ function parseRadiance(buffer) {
 
 /** A builtin environment's radiance (studio, overcast, sunset). */
 export async function fetchBuiltinEnvironment(name) {
-  return parseRadiance(await (await request(`/api/builtin-environments/${encodeURIComponent(name)}/radiance`)).arrayBuffer());
+  return parseRadiance(await request(`/api/builtin-environments/${encodeURIComponent(name)}/radiance`, {}, (r) => r.arrayBuffer()));
 }
 
 /** An uploaded environment's decoded radiance by id. */
 export async function fetchEnvironment(id) {
-  return parseRadiance(await (await request(`/api/environments/${encodeURIComponent(id)}/radiance`)).arrayBuffer());
+  return parseRadiance(await request(`/api/environments/${encodeURIComponent(id)}/radiance`, {}, (r) => r.arrayBuffer()));
 }
 
 /** Upload an .hdr/.exr/.npy/.png/.jpg environment; resolves to the server's answer ({ id, image: "env:<id>", … }). */
 export async function uploadEnvironment(file) {
   const form = new FormData();
   form.append("file", file, file.name);
-  return (await request("/api/environments", { method: "POST", body: form })).json();
+  return request("/api/environments", { method: "POST", body: form }, (r) => r.json());
 }

@@ -9,7 +9,7 @@ import { createContext, GlUnavailable } from "./gl/context.js";
 import { loadChunks } from "./gl/sources.js";
 import { Renderer } from "./gl/renderer.js";
 import { Editor } from "./app/editor.js";
-import { decodeViewFragment, defaultRender, defaultScene, framingView } from "./app/state.js";
+import { FRAME_BUDGET_RANGE_MS, decodeViewFragment, defaultRender, defaultScene, framingView } from "./app/state.js";
 import { LEGACY_SESSION_KEY } from "./app/editor.js";
 import { listDrafts, tabDraftId } from "./app/drafts.js";
 import { History } from "./ndf/history.js";
@@ -28,7 +28,7 @@ import { bindOrbit } from "./ui/orbit.js";
 import { byId } from "./ui/dom.js";
 import { ndfFromRaw } from "./ndf/paint.js";
 import { PRESETS } from "./ndf/presets.js";
-import { fetchMaterial } from "./api.js";
+import { fetchMaterial, trackRequests } from "./api.js";
 import { installTestHook } from "./testhook.js";
 import { ViewPaint } from "./app/view-paint.js";
 import { needsTangentFrame } from "./ndf/symmetry.js";
@@ -99,6 +99,7 @@ function bindPageControls(editor) {
   byId("exposure").addEventListener("input", (e) => editor.setExposure(Number(e.target.value)));
   pairSlider(byId("exposure"), byId("exposure-value"));
   byId("tone-map").addEventListener("change", (e) => editor.setRender({ toneMap: e.target.value }));
+  bindChecked(byId("frame-budget"), (text) => checkNumber(text, FRAME_BUDGET_RANGE_MS), (ms) => editor.setRender({ frameBudgetMs: ms }));
   byId("mesh").addEventListener("change", (e) => {
     const value = e.target.value;
     if (value.startsWith("id:")) editor.selectUploadedMesh(value.slice(3));
@@ -227,6 +228,7 @@ async function boot() {
     showFatal("The WebGL context was lost (the GPU was reset or is short of memory). Your work is saved locally: reload the page to continue.");
   });
   const editor = new Editor({ gl, timerExt: timer, canvas, renderer: new Renderer(gl, chunks) });
+  trackRequests((path) => editor.busy.begin(path));
   editor.paintPanel = new PaintPanel(editor);
   editor.lightsPanel = new LightsPanel(editor);
   editor.environmentPanel = new EnvironmentPanel(editor);

@@ -11,20 +11,26 @@ import { displayImage } from "./gl/display.js";
 import { contentBox } from "./app/view-paint.js";
 
 const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => resolve()));
+const pause = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
+const FRAME_WAIT_MS = 10;
 
 export function installTestHook(editor) {
   const hook = {
     version: 1,
-    /** Resolves once no mesh or environment is loading and a frame has been drawn with the current state. */
+    /**
+     * Resolves once no mesh or environment is loading and a frame has been drawn with the
+     * current state and is complete (its time shown), at full resolution unless a drag goes on.
+     */
     async idle() {
       for (let k = 0; k < 600; k++) {
         if (editor.meshLoad) await editor.meshLoad.promise;
         if (editor.envLoad) await editor.envLoad.promise;
+        while (editor.timer.pending) await pause(FRAME_WAIT_MS);  // a slow frame in flight does not use up the tries
         await nextFrame();
         await nextFrame();
         if (editor.autoTier.pending) await editor.autoTier.decide();  // no waiting out the pause: decide now
         if (!editor.meshLoad && !editor.envLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh && !editor.autoTier.pending
-          && !editor.masking.pending) return editor.frameCount;
+          && !editor.masking.pending && !editor.timer.pending && (editor.drawn.scale === 1 || editor.drag.active)) return editor.frameCount;
       }
       throw new Error("editor did not become idle");
     },
@@ -104,6 +110,25 @@ export function installTestHook(editor) {
     },
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
+    /** The last completed frame's time in ms, as the overlay shows it (GPU or wall; null before one completed). */
+    lastFrameMs: () => editor.timer.lastMs,
+    /** The last frame drawn: { width, height, fullWidth, fullHeight, scale, tier, envSamples, ndfVersion }. */
+    drawnFrame: () => structuredClone(editor.drawn),
+    /**
+     * Start recording frames as they complete ({ count, ms, scale, width, height, ndfVersion })
+     * and the paint canvas's pointer moves during a stroke ({ version: the NDF edit it made,
+     * completed: frames complete by then, points: its coalesced events }); `frameTrace()` returns both.
+     */
+    startFrameTrace() {
+      const trace = { completions: [], moves: [] };
+      editor.onFrameComplete((info, ms) => {
+        trace.completions.push({ count: editor.framesCompleted, ms, scale: info.scale, width: info.width, height: info.height, ndfVersion: info.ndfVersion });
+      });
+      editor.paintPanel.canvas.addEventListener("pointermove", (event) => {  // after the panel's own listener: the edit is made
+        if (editor.paintPanel.stroke) trace.moves.push({ version: editor.ndfVersion, completed: editor.framesCompleted, points: event.getCoalescedEvents().length });
+      });
+      hook.frameTrace = () => structuredClone(trace);
+    },
     /** Median ms of a whole editor frame (the tier drawn straight to the canvas), each waited for. */
     benchFrame(tier, frames = 10) {
       const [width, height] = editor.canvasSize();
@@ -148,7 +173,7 @@ export function installTestHook(editor) {
     },
     /** Client coordinates of the centre of canvas pixel (column j, row i from the top). */
     viewToClient(j, i) {
-      const { left, top, scale } = contentBox(editor.canvas);
+      const { left, top, scale } = contentBox(editor.canvas, ...editor.canvasSize());
       return { x: left + (j + 0.5) * scale, y: top + (i + 0.5) * scale };
     },
   };

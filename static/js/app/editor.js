@@ -1,7 +1,11 @@
 /**
  * The editor: owns the material (parameters + NDF bitmap + diffuse texture), scene, view
  * and render options; turns them into frames on demand (one requestAnimationFrame per
- * change, so a paint stroke shows on the next frame); loads meshes with exactly the
+ * change, so a paint stroke shows on the next frame), never waiting for one: a frame is
+ * drawn only once the previous one is complete (its fence polled, gl/timer.js), so input
+ * arriving meanwhile is merged into the next frame; while the user drags, frames are drawn
+ * at the resolution scale that holds the frame budget (app/resolution-scale.js) and the
+ * full-resolution frame follows when the drag ends; loads meshes with exactly the
  * attributes the current shader variant reads; records every material and scene edit for
  * undo; saves the work as a draft in IndexedDB (`drafts.js`).
  */
@@ -12,6 +16,9 @@ import { createFloatTarget, readFloatTarget } from "../gl/context.js";
 import { variantAttributes } from "../gl/variant.js";
 import { selectTerms, stateVariant } from "./view-variant.js";
 import { FrameTimer } from "../gl/timer.js";
+import { BusyIndicator } from "../ui/busy.js";
+import { DragWatch } from "../ui/drag-watch.js";
+import { ResolutionScale } from "./resolution-scale.js";
 import { normalizeNdf } from "../ndf/normalize.js";
 import { isIsotropic } from "../ndf/symmetry.js";
 import { rawTexels, ndfFromRaw, blankNdf, cloneNdf } from "../ndf/paint.js";
@@ -30,6 +37,7 @@ import { isByAzimuth } from "../gl/masking-table.js";
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
 const SAVE_DELAY_MS = 400;
 const DRAFT_FORMAT = "ndfshade.draft/1";
+const FRAME_POLL_MS = 4;  // how often an incomplete frame's fence is looked at
 
 export class Editor {
   constructor({ gl, timerExt, canvas, renderer }) {
@@ -37,6 +45,14 @@ export class Editor {
     this.canvas = canvas;
     this.renderer = renderer;
     this.timer = new FrameTimer(gl, timerExt);
+    this.busy = new BusyIndicator(byId("busy"));
+    this.frameWatch = null;   // the timeout polling the frames in flight
+    this.afterFrames = null;  // what runs once no frame is in flight (the next frame's request)
+    this.drawn = null;        // the last frame drawn: { width, height, fullWidth, fullHeight, scale, tier, envSamples, ndfVersion }
+    this.framesCompleted = 0;
+    this.completedListeners = [];
+    this.resolution = new ResolutionScale();
+    this.drag = new DragWatch(window, () => { if (this.drawn && this.drawn.scale < 1) this.invalidate(); });
     this.params = structuredClone(DEFAULT_PARAMETERS);
     this.ndf = blankNdf(256);
     this.diffuse = null;
@@ -77,6 +93,9 @@ export class Editor {
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
   onFrame(fn) { this.listeners.push(fn); }
 
+  /** Register fn(info, ms) called as each frame is seen complete (info as in `drawn`; ms null when unknown). */
+  onFrameComplete(fn) { this.completedListeners.push(fn); }
+
   // ---- messages ----
   showError(message) {
     byId("error-text").textContent = message;
@@ -85,7 +104,12 @@ export class Editor {
 
   clearError() { byId("error").hidden = true; }
 
-  status(message) { byId("status").textContent = message; }
+  /** One line of status (cut short with an ellipsis where the bar has no room; the whole text is its tooltip). */
+  status(message) {
+    const status = byId("status");
+    status.textContent = message;
+    status.title = message;
+  }
 
   // ---- derived state ----
   camera() {
@@ -191,13 +215,55 @@ export class Editor {
   }
 
   // ---- frames ----
+  /** Draw a frame soon: on the next animation frame, or the first one after the frame in flight completes. */
   invalidate() {
     if (this.framePending) return;
     this.framePending = true;
-    requestAnimationFrame(() => {
+    const request = () => requestAnimationFrame(() => {
       this.framePending = false;
       this.frame();
     });
+    if (this.timer.pending) this.afterFrames = request;
+    else request();
+  }
+
+  /**
+   * Poll the frames in flight until none is: learn each one's cost per pixel, show its time,
+   * keep the busy indicator current, then run `afterFrames`.
+   */
+  watchFrames() {
+    if (this.frameWatch !== null) return;
+    const tick = () => {
+      this.frameWatch = null;
+      const completed = this.timer.poll();
+      for (const { info, ms } of completed) {
+        this.resolution.note(ms, info.width * info.height);
+        this.framesCompleted += 1;
+        this.completedListeners.forEach((fn) => fn(info, ms));
+      }
+      if (completed.length) this.showFrameTime();
+      this.busy.frame(this.timer.inFlightSince);
+      if (this.timer.pending) {
+        this.frameWatch = setTimeout(tick, FRAME_POLL_MS);
+        return;
+      }
+      const next = this.afterFrames;
+      this.afterFrames = null;
+      next?.();
+    };
+    this.frameWatch = setTimeout(tick, FRAME_POLL_MS);
+  }
+
+  /**
+   * The frame-time overlay, of the last completed frame (the last drawn before one completed):
+   * its size and resolution scale, its time, the tier and environment samples it drew with.
+   */
+  showFrameTime() {
+    const { width, height, fullWidth, fullHeight, scale, tier, envSamples } = this.timer.lastInfo ?? this.drawn;
+    const ms = this.timer.lastMs;
+    const size = scale < 1 ? `${width}×${height} (scale ${fmt(scale, 2)} of ${fullWidth}×${fullHeight} while dragging)` : `${width}×${height}`;
+    const drew = `${this.render.tier === "auto" ? "auto → " : ""}${tier}${envSamples > 0 ? `, N = ${envSamples}` : ""}`;
+    byId("frame-time").textContent = ms === null ? size : `${size} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${drew}`;
   }
 
   /** Normalize and upload the NDF if it changed; decide isotropy (tangents or not). */
@@ -224,9 +290,17 @@ export class Editor {
     return [Math.max(1, Math.round(this.canvas.clientWidth * ratio)), Math.max(1, Math.round(this.canvas.clientHeight * ratio))];
   }
 
+  /** The resolution scale of the next frame: 1, or while the user drags the one that holds the frame budget. */
+  frameScale(pixels) {
+    return this.drag.active ? this.resolution.scale(pixels, this.render.frameBudgetMs) : 1;
+  }
+
   frame() {
     this.updateNdf();
-    const [width, height] = this.canvasSize();
+    const [fullWidth, fullHeight] = this.canvasSize();
+    const scale = this.frameScale(fullWidth * fullHeight);
+    const width = Math.max(1, Math.round(fullWidth * scale));
+    const height = Math.max(1, Math.round(fullHeight * scale));
     if (this.canvas.width !== width || this.canvas.height !== height) {
       this.canvas.width = width;
       this.canvas.height = height;
@@ -234,13 +308,15 @@ export class Editor {
     this.ensureEnvironment();
     const spec = this.frameSpec();
     if (!this.renderer.meshServes(spec.variant) || this.meshKeyLoaded !== this.meshKey()) this.ensureMesh();
+    this.drawn = { width, height, fullWidth, fullHeight, scale, tier: spec.variant.tier, envSamples: spec.variant.envSamples,
+      ndfVersion: this.uploadedNdfVersion };
     this.timer.measure(() => {
       this.renderer.drawToScreen(width, height, spec, this.scene.exposure);
-    });
+    }, this.drawn);
+    this.watchFrames();
     this.frameCount += 1;
     this.drawnNdfVersion = this.uploadedNdfVersion;
-    const ms = this.timer.lastMs;
-    byId("frame-time").textContent = ms === null ? `${width}×${height}` : `${width}×${height} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${this.render.tier === "auto" ? "auto → " : ""}${spec.variant.tier}`;
+    this.showFrameTime();
     byId("masking-shown").textContent = this.masking.describe();
     byId("auto-choice").textContent = this.render.tier === "auto" ? this.autoTier.describe() : "";
     this.listeners.forEach((fn) => fn(this));
@@ -379,7 +455,7 @@ export class Editor {
   async applySnapshot(doc) {
     this.params = structuredClone(doc.params);
     this.scene = { environment: null, ...structuredClone(doc.scene) };
-    this.render = { envSamples: DEFAULT_ENV_SAMPLES, ...doc.render };
+    this.render = { ...defaultRender(), ...doc.render };  // drafts of earlier versions lack newer options
     this.ndf = cloneNdf(doc.ndf);
     this.failedLoadKey = null;
     if (doc.scene.mesh.id && doc.scene.mesh.name) this.uploadedMeshes.set(doc.scene.mesh.id, doc.scene.mesh.name);
@@ -412,7 +488,7 @@ export class Editor {
     this.ndfDirty = true;
     this.ndfVersion += 1;
     this.showNdfSize();
-    this.paintPanel?.draw(this.ndf);
+    this.paintPanel?.scheduleDraw();
     this.invalidate();
     if (final) this.changed();
   }
@@ -561,6 +637,8 @@ export class Editor {
     byId("vertex-ndf-coords").checked = this.render.vertexNdfCoords;
     byId("tone-map").value = this.render.toneMap;
     byId("exposure").value = String(this.scene.exposure);
+    const budget = byId("frame-budget");
+    if (document.activeElement !== budget) budget.value = String(this.render.frameBudgetMs);
     const exposureValue = byId("exposure-value");
     if (document.activeElement !== exposureValue) exposureValue.value = String(this.scene.exposure);
     this.syncMeshMenu();

@@ -6,6 +6,7 @@
 
 import { clamp, orbitEye } from "../math.js";
 import { TONE_MAPS } from "../gl/sources.js";
+import { DEFAULT_FRAME_BUDGET_MS } from "./resolution-scale.js";
 
 export const MAX_LIGHTS = 4;
 export const BUILTIN_MESHES = {
@@ -59,7 +60,11 @@ export function framingView(bounds, yfovDeg = 30, aspect = 1) {
   return { target: [...bounds.centre], distance: (4 * bounds.radius * Math.sin(half)) / Math.sin(narrowest), yaw: 0, pitch: 0, yfovDeg };
 }
 
-export const defaultRender = () => ({ tier: "auto", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0], envSamples: DEFAULT_ENV_SAMPLES });
+/** The frame budget while dragging (ms): the editor lowers the resolution during a drag to hold it. */
+export const FRAME_BUDGET_RANGE_MS = { min: 5, max: 2000 };
+
+export const defaultRender = () => ({ tier: "auto", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0], envSamples: DEFAULT_ENV_SAMPLES,
+  frameBudgetMs: DEFAULT_FRAME_BUDGET_MS });
 
 /** The camera of a view: { eye, target, up, yfovDeg }. */
 export function viewCamera(view) {
@@ -114,8 +119,11 @@ export function checkViewState({ scene, view, render }) {
   const environment = scene.environment ? checkEnvironment(scene.environment) : null;  // older links have none
   const envSamples = render.envSamples ?? DEFAULT_ENV_SAMPLES;
   if (envSamples !== "auto" && !(Number.isInteger(envSamples) && envSamples >= 1 && envSamples <= 1024)) throw new Error("render.envSamples: auto or 1 to 1024");
+  const frameBudgetMs = render.frameBudgetMs ?? DEFAULT_FRAME_BUDGET_MS;  // older links and drafts have none
+  const { min, max } = FRAME_BUDGET_RANGE_MS;
+  if (!(Number.isFinite(frameBudgetMs) && frameBudgetMs >= min && frameBudgetMs <= max)) throw new Error(`render.frameBudgetMs: ${min} to ${max}`);
   return { scene: { ...scene, environment }, view,
-    render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap, envSamples } };
+    render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap, envSamples, frameBudgetMs } };
 }
 
 /** Validate an environment of a link or storage; throws naming the field. */

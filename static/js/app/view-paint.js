@@ -10,18 +10,22 @@
  * While the pointer is over the mesh, the paint panel outlines the brush where it will land.
  */
 
-import { byId, el } from "../ui/dom.js";
+import { byId, coalescedEvents, el } from "../ui/dom.js";
 import { Stroke } from "../ndf/paint.js";
 import { createFloatTarget, readFloatTarget } from "../gl/context.js";
 import { makeVariant, variantAttributes } from "../gl/variant.js";
 
 const STEP_PX = 1.5;  // pointer samples along a move, so the disk path follows the mesh
 
-/** Where the canvas's pixels are drawn on the page (its CSS box, letterboxed by object-fit: contain). */
-export function contentBox(canvas) {
+/**
+ * Where a width×height image fills the canvas on the page (its CSS box, letterboxed by
+ * object-fit: contain); the editor passes its full-resolution size, which a frame drawn at
+ * a lower resolution while dragging covers the same way.
+ */
+export function contentBox(canvas, width = canvas.width, height = canvas.height) {
   const rect = canvas.getBoundingClientRect();
-  const scale = Math.min(rect.width / canvas.width, rect.height / canvas.height);
-  return { left: rect.left + (rect.width - canvas.width * scale) / 2, top: rect.top + (rect.height - canvas.height * scale) / 2, scale };
+  const scale = Math.min(rect.width / width, rect.height / height);
+  return { left: rect.left + (rect.width - width * scale) / 2, top: rect.top + (rect.height - height * scale) / 2, scale };
 }
 
 export class ViewPaint {
@@ -79,7 +83,7 @@ export class ViewPaint {
       editor.ensureMesh(variantAttributes(variant));
       return null;
     }
-    const { width, height } = this.canvas;
+    const [width, height] = editor.canvasSize();  // full resolution, whatever scale the frames are drawn at during a stroke
     const light = this.lightIndex();
     const key = JSON.stringify([width, height, light, editor.camera(), editor.scene.lights, editor.params.tangentAxis,
       editor.params.tangentSource, editor.tier(), editor.render.vertexNdfCoords]);
@@ -96,7 +100,7 @@ export class ViewPaint {
 
   /** Canvas pixel coordinates of a client point. */
   pixelOf(clientX, clientY) {
-    const { left, top, scale } = contentBox(this.canvas);
+    const { left, top, scale } = contentBox(this.canvas, ...this.editor.canvasSize());
     return [(clientX - left) / scale, (clientY - top) / scale];
   }
 
@@ -137,7 +141,7 @@ export class ViewPaint {
       return;
     }
     event.stopImmediatePropagation();
-    for (const e of event.getCoalescedEvents ? event.getCoalescedEvents() : [event]) this.paintTo(this.pixelOf(e.clientX, e.clientY));
+    for (const e of coalescedEvents(event)) this.paintTo(this.pixelOf(e.clientX, e.clientY));
   }
 
   /** Continue the stroke to a canvas pixel: sample the way there, paint each disk point, lift over gaps. */

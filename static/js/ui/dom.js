@@ -26,3 +26,13 @@ export function parseVec3(text) {
 
 /** Format a number compactly for a readout. */
 export const fmt = (x, digits = 4) => (Number.isFinite(x) ? Number(x.toPrecision(digits)).toString() : String(x));
+
+/**
+ * The moves a pointermove stands for: its coalesced events (every position since the last
+ * move dispatched, when moves arrive faster than frames), or the event itself where the
+ * list is empty (an untrusted event) or unsupported.
+ */
+export function coalescedEvents(event) {
+  const list = event.getCoalescedEvents?.() ?? [];
+  return list.length ? list : [event];
+}

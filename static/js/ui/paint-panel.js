@@ -6,7 +6,7 @@
  * see every change.
  */
 
-import { byId, el, fmt } from "./dom.js";
+import { byId, coalescedEvents, el, fmt } from "./dom.js";
 import { hexToLinear, linearToSrgb } from "../colour.js";
 import { MAX_VALUE, Stroke, blurNdf, clearNdf, symmetricPoints } from "../ndf/paint.js";
 import { add, axisTangent, cameraBasis, cross, dot, normalize, sub } from "../math.js";
@@ -35,6 +35,7 @@ export class PaintPanel {
     this.image = document.createElement("canvas");
     this.stroke = null;
     this.hover = null;
+    this.drawPending = false;
     this.view = fitView();
     this.pointers = new Map();
     this.gesture = null;
@@ -170,7 +171,7 @@ export class PaintPanel {
         this.compose();
         return;
       }
-      for (const e of event.getCoalescedEvents ? event.getCoalescedEvents() : [event]) this.stroke.lineTo(...this.diskPoint(e));
+      for (const e of coalescedEvents(event)) this.stroke.lineTo(...this.diskPoint(e));  // every point, one frame
       this.editor.ndfChanged();
     });
     canvas.addEventListener("pointerleave", () => {
@@ -256,6 +257,16 @@ export class PaintPanel {
       if (Number.isInteger(size)) editor.resizeNdf(size);
     });
     byId("normalize").addEventListener("change", (event) => editor.setParam("normalize", event.target.value));
+  }
+
+  /** Redraw the disk from the editor's bitmap on the next animation frame (a burst of edits costs one redraw). */
+  scheduleDraw() {
+    if (this.drawPending) return;
+    this.drawPending = true;
+    requestAnimationFrame(() => {
+      this.drawPending = false;
+      this.draw(this.editor.ndf);
+    });
   }
 
   /** Rebuild the disk image from the bitmap (sRGB display of the raw texels), then compose. */
