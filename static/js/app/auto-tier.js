@@ -106,17 +106,26 @@ export class AutoTier {
     return this.key() === this.decidedKey ? this.choice : this.decide();
   }
 
-  /** One line for the tier control: what auto draws and its error against the budget. */
-  describe() {
+  /**
+   * One line for the tier control: what auto chose, its error against the budget, and under
+   * a sampled environment the N the view really draws with (`drawnSamples`, the variant's:
+   * the samples menu's value unless that is `auto`), with that N's predicted error.
+   */
+  describe(drawnSamples = 0) {
     if (this.error) return `auto could not decide (${this.error}); drawing ${FALLBACK_TIER}`;
     if (!this.choice) return `auto: deciding… (drawing ${FALLBACK_TIER})`;
     const c = this.choice;
-    if (c.env_samples != null) {
-      const db = c.env_db?.[`${c.tier}@${c.env_samples}`];
-      const error = db == null ? "estimated" : `predicted ${db.toFixed(1)} dB`;
-      return `auto → ${c.tier}, N = ${c.env_samples}: ${error}, budget ${c.budget_db} dB${this.pending ? " · re-deciding…" : ""}`;
+    const again = this.pending ? " · re-deciding…" : "";
+    if (c.env_samples != null && drawnSamples > 0) {
+      const error = (n) => {
+        const db = c.env_db?.[`${c.tier}@${n}`];
+        return db == null ? "error not predicted" : `predicted ${db.toFixed(1)} dB`;
+      };
+      if (drawnSamples === c.env_samples) return `auto → ${c.tier}, N = ${drawnSamples}: ${error(drawnSamples)}, budget ${c.budget_db} dB${again}`;
+      return `auto → ${c.tier}, drawn with N = ${drawnSamples} (the samples menu): ${error(drawnSamples)}; `
+        + `auto's N = ${c.env_samples}: ${error(c.env_samples)}, budget ${c.budget_db} dB${again}`;
     }
-    return `auto → ${c.tier}: ${choiceError(c, c.tier)}, budget ${c.budget_db} dB${this.pending ? " · re-deciding…" : ""}`;
+    return `auto → ${c.tier}: ${choiceError(c, c.tier)}, budget ${c.budget_db} dB${again}`;
   }
 }
 

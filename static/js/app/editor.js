@@ -266,6 +266,15 @@ export class Editor {
     byId("frame-time").textContent = ms === null ? size : `${size} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${drew}`;
   }
 
+  /**
+   * The tier line: what the view draws with `variant` — auto's choice and its error, or the
+   * fixed tier — and under a sampled environment the N it really uses.
+   */
+  describeDrawn(variant) {
+    if (this.render.tier === "auto") return this.autoTier.describe(variant.envSamples);
+    return variant.envSamples > 0 ? `drawing ${variant.tier}, environment sampled with N = ${variant.envSamples}` : "";
+  }
+
   /** Normalize and upload the NDF if it changed; decide isotropy (tangents or not). */
   updateNdf() {
     if (!this.ndfDirty) return;
@@ -318,7 +327,7 @@ export class Editor {
     this.drawnNdfVersion = this.uploadedNdfVersion;
     this.showFrameTime();
     byId("masking-shown").textContent = this.masking.describe();
-    byId("auto-choice").textContent = this.render.tier === "auto" ? this.autoTier.describe() : "";
+    byId("auto-choice").textContent = this.describeDrawn(spec.variant);
     this.listeners.forEach((fn) => fn(this));
   }
 
