@@ -132,7 +132,10 @@ export function autoPrediction(auto) {
     `. ${auto.reason}`;
 }
 
-/** One line on auto's choice: budget, predicted and measured error, what the next-better tier costs here. */
+/**
+ * One line on auto's choice: budget, predicted and measured error, what the next-better tier
+ * costs here, and in words when the error measured here misses the budget, by how much.
+ */
 export function autoSummary(auto, rows) {
   const row = rows.find((r) => r.tier === auto.tier);
   const predicted = auto.predicted_db[auto.tier];
@@ -143,5 +146,14 @@ export function autoSummary(auto, rows) {
     ...(confirmed == null ? [] : [`confirmed ${fmt(confirmed, 3)} dB at 64 px`]),
     `measured here ${Number.isFinite(row.psnr) ? `${fmt(row.psnr, 3)} dB` : "exact"}`,
     next ? `next-better ${next.tier}: ${fmt(next.ms, 3)} ms (${fmt(next.ms / row.ms, 3)}×)` : "the most accurate GL tier"];
-  return `${parts.join(" · ")}. ${auto.reason}`;
+  return `${parts.join(" · ")}. ${budgetVerdict(auto, row, next)}${auto.reason}`;
+}
+
+/** "" when `row` (auto's tier, measured here) meets the budget; else how far short it falls and how the next-better tier fares. */
+export function budgetVerdict(auto, row, next) {
+  if (!(Number.isFinite(row.psnr) && row.psnr < auto.budget_db)) return "";
+  const measuredDb = (r) => (Number.isFinite(r.psnr) ? `${fmt(r.psnr, 3)} dB` : "exact");
+  const fallback = !next ? "no GL tier is more accurate"
+    : `${next.tier} measures ${measuredDb(next)} here, ${!Number.isFinite(next.psnr) || next.psnr >= auto.budget_db ? "within" : "also short of"} the budget`;
+  return `Budget missed as measured here: ${auto.tier} is ${fmt(auto.budget_db - row.psnr, 3)} dB short of ${auto.budget_db} dB; ${fallback}. `;
 }
