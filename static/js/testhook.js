@@ -30,7 +30,7 @@ export function installTestHook(editor) {
         await nextFrame();
         if (editor.autoTier.pending) await editor.autoTier.decide();  // no waiting out the pause: decide now
         if (!editor.meshLoad && !editor.envLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh && !editor.autoTier.pending
-          && !editor.masking.pending && !editor.timer.pending && (editor.drawn.scale === 1 || editor.drag.active)) return editor.frameCount;
+          && !editor.masking.pending && !editor.timer.pending && (editor.drawn?.scale === 1 || editor.drag.active)) return editor.frameCount;
       }
       throw new Error("editor did not become idle");
     },
