@@ -29,7 +29,7 @@ import { byId } from "./ui/dom.js";
 import { ndfFromRaw } from "./ndf/paint.js";
 import { PRESETS } from "./ndf/presets.js";
 import { fetchMaterial, trackRequests } from "./api.js";
-import { installTestHook } from "./testhook.js";
+import { applyPresetCanvasSize, installTestHook } from "./testhook.js";
 import { ViewPaint } from "./app/view-paint.js";
 import { needsTangentFrame } from "./ndf/symmetry.js";
 import { showLineage } from "./ui/lineage.js";
@@ -252,6 +252,7 @@ async function boot() {
     editor.invalidate();
   }).observe(canvas);
 
+  applyPresetCanvasSize(editor);
   await openInitialDraft(editor);
   editor.ndfChanged();
   editor.changed();

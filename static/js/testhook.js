@@ -14,6 +14,16 @@ const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => res
 const pause = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 const FRAME_WAIT_MS = 10;
 
+/**
+ * A canvas size a test fixed before the page loaded (`window.ndfshadeCanvasSize = [w, h]` from an
+ * init script), applied before the first frame: a slow first frame at the window's size (seconds
+ * under an environment in software GL) would otherwise come before the test can shrink it.
+ */
+export function applyPresetCanvasSize(editor) {
+  const preset = window.ndfshadeCanvasSize;
+  if (Array.isArray(preset) && preset.length === 2) editor.fixedSize = [preset[0], preset[1]];
+}
+
 export function installTestHook(editor) {
   const hook = {
     version: 1,

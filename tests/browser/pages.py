@@ -54,10 +54,10 @@ def open_editor(browser, url: str, context=None, canvas=(256, 256)) -> Editor:
     editor = Editor(page=page, context=context)
     page.on("console", lambda message: message.type == "error" and editor.errors.append(message.text))
     page.on("pageerror", lambda error: editor.errors.append(str(error)))
+    if canvas:  # fixed before the first frame, which would otherwise be drawn at the window's size
+        page.add_init_script(f"window.ndfshadeCanvasSize = [{int(canvas[0])}, {int(canvas[1])}];")
     page.goto(url)
-    page.wait_for_function("() => !!window.ndfshade", timeout=30000)
-    if canvas:
-        page.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", list(canvas))
+    page.wait_for_function("() => !!window.ndfshade", timeout=60000)
     editor.idle()
     return editor
 
