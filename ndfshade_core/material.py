@@ -23,9 +23,10 @@ from .colour import srgb_to_linear
 from .errors import InputError
 from .fields import read_bool, read_str, read_vec3, require_object
 from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
-from .imageio import JPEG_MAGIC, decode_jpeg
+from .imageio import JPEG_MAGIC, decode_jpeg, encode_png16
 from .ndf.io import DEFAULT_MAX_PIXELS, ENCODINGS, PNG_MAGIC
-from .ndf.symmetry import ISOTROPY_MODES
+from .ndf.masking import g1_table, g1_table_by_azimuth
+from .ndf.symmetry import ISOTROPY_MODES, is_isotropic
 from .shading import SPECULAR_CONVENTIONS
 
 MATERIAL_FORMAT = "ndfshade.material/1"
@@ -110,13 +111,17 @@ class Material:
         """The NDF decoded and normalized as the material asks (cached per material)."""
         return _normalized(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels)
 
+    def uses_isotropic_shortcut(self) -> bool:
+        """Whether the renderers skip the tangent frame (cached per NDF): `ndf.isotropy` is "auto"
+        and the normalized NDF passes `ndf.symmetry.is_isotropic`."""
+        return self.ndf_isotropy == "auto" and _isotropic(self.ndf_image, self.ndf_encoding, self.ndf_normalize,
+                                                          self.max_pixels)
+
     def masking_table(self) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
-        """G1 of this material's NDF (cached per NDF): by polar angle (`analysis.masking.g1_table`)
+        """G1 of this material's NDF (cached per NDF): by polar angle (`ndf.masking.g1_table`)
         where the renderers take the NDF as isotropic, else by polar angle and azimuth in the
         tangent frame (`g1_table_by_azimuth`; the same choice as the shaders' tangent frame)."""
-        from .shaders import ndf_is_isotropic
-
-        by_azimuth = self.ndf_isotropy == "anisotropic" or not ndf_is_isotropic(self)
+        by_azimuth = not self.uses_isotropic_shortcut()
         return _masking_table(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels, by_azimuth)
 
     def diffuse_texture_linear(self) -> np.ndarray | None:
@@ -140,11 +145,14 @@ def _normalized(image: bytes, encoding: str, mode: str, max_pixels: int) -> Norm
     return normalize_ndf(raw, mode)
 
 
+@functools.lru_cache(maxsize=64)
+def _isotropic(image: bytes, encoding: str, mode: str, max_pixels: int) -> bool:
+    return is_isotropic(_normalized(image, encoding, mode, max_pixels).data)
+
+
 @functools.lru_cache(maxsize=32)
 def _masking_table(image: bytes, encoding: str, mode: str, max_pixels: int,
                    by_azimuth: bool) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
-    from .analysis.masking import g1_table, g1_table_by_azimuth
-
     ndf = _normalized(image, encoding, mode, max_pixels).data
     if by_azimuth:
         return tuple(tuple(float(g) for g in row) for row in g1_table_by_azimuth(ndf))
@@ -261,8 +269,6 @@ def encode_image_uri(data: bytes) -> str:
     if data.startswith(JPEG_MAGIC):
         return JPEG_URI_PREFIX + base64.b64encode(data).decode("ascii")
     if not data.startswith(PNG_MAGIC):
-        from .imageio import encode_png16
-
         data = encode_png16(decode_ndf_bytes(data))
     return DATA_URI_PREFIX + base64.b64encode(data).decode("ascii")
 

@@ -7,19 +7,17 @@ color × intensity wherever they shine.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .camera import Camera
 from .environment.spec import EnvironmentSpec, environment_to_json, parse_environment
 from .errors import InputError
 from .fields import read_int, read_number, read_str, read_vec3, require_object
 from .material import read_json_file
-from .mesh.data import MeshData
+from .shading import normalize
 
 MAX_LIGHTS = 4
 MAX_IMAGE_SIDE = 4096
@@ -32,6 +30,17 @@ MESH_PARAMETERS: dict[str, dict[str, tuple[type, float, float]]] = {
     "plane": {"size": (float, 1e-3, 1e3), "segments": (int, 1, 1024)},
     "cloth": {"resolution": (int, 2, 1024), "size": (float, 1e-3, 1e3)},
 }
+
+
+@dataclass(frozen=True)
+class Camera:
+    """Look-at perspective camera with vertical field of view in degrees (its matrices and pixel
+    rays: `render.camera`)."""
+
+    eye: tuple[float, float, float] = (0.0, 0.0, 4.0)
+    target: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] = (0.0, 1.0, 0.0)
+    yfov_deg: float = 30.0
 
 
 @dataclass(frozen=True)
@@ -53,45 +62,18 @@ class Light:
         if self.type == "directional":
             d = np.asarray(self.vector, dtype=np.float64)
             return np.broadcast_to(d / np.linalg.norm(d), positions.shape)
-        from .shading import normalize
-
         return normalize(np.asarray(self.vector, dtype=np.float64) - positions)
 
 
 @dataclass(frozen=True)
 class MeshSpec:
-    """A builtin mesh with parameters, a mesh file path, or the id of an uploaded mesh."""
+    """A builtin mesh with parameters, a mesh file path, or the id of an uploaded mesh
+    (`mesh.build.build_mesh` makes the mesh)."""
 
     builtin: str | None = "sphere"
     parameters: tuple[tuple[str, Any], ...] = (("subdivisions", 5),)
     path: Path | None = None
     mesh_id: str | None = None
-
-    def build(self) -> MeshData:
-        """The mesh, built or loaded (files go through the guarded ingest of `mesh`).
-
-        Uploaded meshes (`mesh_id`) live in the server's store, which resolves them and
-        passes the mesh to the renderer itself.
-        """
-        if self.mesh_id is not None:
-            raise InputError("mesh ids are resolved by the server's mesh store", "mesh.id")
-        if self.builtin is not None:
-            return _build_builtin(self.builtin, self.parameters)
-        from .mesh.ingest import load_mesh_file
-
-        return load_mesh_file(self.path)
-
-
-@functools.lru_cache(maxsize=8)
-def _build_builtin(name: str, parameters: tuple[tuple[str, Any], ...]) -> MeshData:
-    """Builtin meshes are deterministic, so one read-only copy per parameter set is shared."""
-    from .mesh.builtin import BUILDERS
-
-    mesh = BUILDERS[name](**dict(parameters))
-    for array in (mesh.vertices, mesh.faces, mesh.normals, mesh.uvs):
-        if array is not None:
-            array.flags.writeable = False
-    return mesh
 
 
 @dataclass(frozen=True)

@@ -9,9 +9,9 @@ products), so the same code serves per-vertex and per-pixel evaluation.
 
 G is the seed's V-groove term, or with `"shadowing": "ndf"` the masking derived from the painted
 NDF, G = G1(l) G1(v) (Ashikhmin, Premože & Shirley 2000; Heitz 2014), G1 looked up in a table of
-the material's: for an isotropic NDF by polar angle θ (`analysis.masking.g1_table`), interpolated
+the material's: for an isotropic NDF by polar angle θ (`ndf.masking.g1_table`), interpolated
 linearly in θ between whole degrees; for an anisotropic one by θ and the azimuth φ of the
-direction in the tangent frame, φ = atan2(k·b, k·t) (`analysis.masking.g1_table_by_azimuth`),
+direction in the tangent frame, φ = atan2(k·b, k·t) (`ndf.masking.g1_table_by_azimuth`),
 bilinear in θ (whole degrees) and φ (steps of 360°/MASKING_AZIMUTHS, wrapping at 360°).
 
 The constant c is the material's `specular_convention`: the seed's eq. 5 has π; the

@@ -32,10 +32,10 @@ from ndfshade_core.material import canonical_json
 from ndfshade_core.mesh.limits import FORMATS as MESH_FORMATS
 from ndfshade_core.scene import parse_scene
 from ndfshade_core.shading import TIERS
-from ndfshade_core.display import DEFAULT_TONE_MAP, TONE_MAPS
+from ndfshade_core.render.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ndfshade_core.options import DEFAULT_ENV_SAMPLES
-from ndfshade_core.thumbnails import DEFAULT_THUMBNAIL_TIER, SCENE_VERSION, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
-from ndfshade_core.thumbnails import MAX_ENV_SAMPLES as THUMBNAIL_ENV_SAMPLES
+from ndfshade_core.render.thumbnails import DEFAULT_THUMBNAIL_TIER, SCENE_VERSION, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
+from ndfshade_core.render.thumbnails import MAX_ENV_SAMPLES as THUMBNAIL_ENV_SAMPLES
 
 from . import errors, examples, gallery, httpcache, oembed, page, requests
 from .bodies import BodyGate

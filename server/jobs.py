@@ -92,9 +92,10 @@ def environment_radiance(max_pixels: int, data: bytes | None = None, builtin: st
 def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
     """Packed buffers of a builtin mesh; `mesh` is scene JSON's ``{"builtin": name, ...params}``."""
     from ndfshade_core.mesh.ingest import pack_mesh
+    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.scene import parse_scene
 
-    built = parse_scene({"mesh": mesh}).mesh.build()
+    built = build_mesh(parse_scene({"mesh": mesh}).mesh)
     return pack_mesh(built, tuple(attributes), tangent_axis=tuple(tangent_axis))
 
 
@@ -104,7 +105,7 @@ def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, 
     environment's `env_samples` (None: auto's or the default), shown through `tone_map`
     (static/shaders/display.glsl); on the uploaded mesh `mesh_file` when given (`mesh` is then its id)."""
     from ndfshade_core.material import parse_material
-    from ndfshade_core.thumbnails import render_thumbnail
+    from ndfshade_core.render.thumbnails import render_thumbnail
 
     uploaded = None if mesh_file is None else nested("mesh", _uploaded_mesh, mesh_file)
     return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier, tone_map, uploaded,
@@ -129,8 +130,9 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render import render as render_scene
     from ndfshade_core.render.radiance_bound import check_radiance_bound
+    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.scene import parse_scene
-    from ndfshade_core.shaders import explain
+    from ndfshade_core.render.shaders import explain
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
@@ -138,7 +140,7 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
                             env_samples=env_samples)
     uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
-    mesh = parsed_scene.mesh.build() if uploaded is None else uploaded
+    mesh = build_mesh(parsed_scene.mesh) if uploaded is None else uploaded
     choice = None
     environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
                                                                        environment_file)
@@ -146,7 +148,7 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     if tier == "auto":
         from dataclasses import replace
 
-        from ndfshade_core.auto import choose_tier
+        from ndfshade_core.render.auto import choose_tier
 
         choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
         options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
@@ -162,14 +164,15 @@ def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixel
          mesh_file: dict | None = None, environment_file: dict | None = None) -> dict:
     """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
     one is sampled) and the time it took, without rendering the image."""
-    from ndfshade_core.auto import choose_tier
+    from ndfshade_core.render.auto import choose_tier
     from ndfshade_core.material import parse_material
     from ndfshade_core.render import RenderOptions
+    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.scene import parse_scene
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
-    mesh = parsed_scene.mesh.build() if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    mesh = build_mesh(parsed_scene.mesh) if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
     environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
                                                                        environment_file)
@@ -255,10 +258,11 @@ def export_glb(material: dict, max_pixels: int, max_triangles: int, mesh: dict |
     `max_triangles` it is refused naming `mesh`."""
     from ndfshade_core.exchange.glb import write_glb
     from ndfshade_core.material import parse_material
+    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.scene import parse_scene
 
     parsed = parse_material(material, max_pixels=max_pixels)
-    built = nested("mesh", _uploaded_mesh, mesh_file) if mesh_file is not None else parse_scene({"mesh": mesh}).mesh.build()
+    built = nested("mesh", _uploaded_mesh, mesh_file) if mesh_file is not None else build_mesh(parse_scene({"mesh": mesh}).mesh)
     return write_glb(parsed, built, max_triangles)
 
 

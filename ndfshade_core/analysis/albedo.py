@@ -2,7 +2,7 @@
 
 The specular integral runs over the half vector on the NDF's own disk (x, y) = (h·t, h·b):
 l = 2(h·v)h − v, dl = 4(h·v) dh (the reflection Jacobian of Walter et al. 2007) and dh = dx dy/(n·h) (README.md,
-"Normalization"), so a sharp painted lobe is integrated where its mass is, on a grid whose
+"Normalization"), so a sharp painted lobe is integrated where its mass is, on a grid (`ndf.disk`) whose
 cells are those of the bilinear interpolant split `subdivisions`² ways (exact for p itself).
 The BRDF is `shading.specular_factor` and `shading.diffuse` (Li = 1), nothing re-derived.
 """
@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import shading
-from ..ndf.sampling import sample_bilinear
+from ..ndf.disk import half_vectors, view_direction
+from ..options import RenderOptions
 
 DEFAULT_ANGLES_DEG = tuple(float(a) for a in range(90))
 
@@ -44,38 +45,6 @@ class Albedo:
         return {"angles_deg": self.angles_deg.tolist(), "diffuse": self.diffuse.tolist(),
                 "specular": self.specular.tolist(),
                 "energy_gain": None if gain is None else {"angle_deg": gain[0], "value": gain[1]}}
-
-
-def disk_grid(height: int, width: int, subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray, float]:
-    """Midpoints (x, y) inside the unit disk of a grid aligned with the texel centres, and dx dy.
-
-    `subdivisions` must be even so that texel centres fall on cell boundaries (the bilinear
-    interpolant is then bilinear inside every cell, where the midpoint rule is exact).
-    """
-    if subdivisions < 2 or subdivisions % 2:
-        raise ValueError("subdivisions must be even and at least 2")
-    xs = -1.0 + (np.arange(width * subdivisions) + 0.5) * 2.0 / (width * subdivisions)
-    ys = 1.0 - (np.arange(height * subdivisions) + 0.5) * 2.0 / (height * subdivisions)
-    x, y = np.meshgrid(xs, ys)
-    inside = x * x + y * y < 1.0
-    return x[inside], y[inside], 4.0 / (width * height * subdivisions ** 2)
-
-
-def half_vectors(ndf: np.ndarray, subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray, float]:
-    """The `disk_grid` points where the NDF has mass, as unit half vectors h (N, 3) in the local
-    frame (n = z), with the sampled p(h) (N, 3) and dx dy."""
-    x, y, cell = disk_grid(ndf.shape[0], ndf.shape[1], subdivisions)
-    p = sample_bilinear(ndf, x, y)
-    keep = np.any(p > 0, axis=-1)
-    x, y, p = x[keep], y[keep], p[keep]
-    h = np.stack([x, y, np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))], axis=-1)
-    return h, p, cell
-
-
-def view_direction(theta_deg: float, phi_deg: float = 0.0) -> np.ndarray:
-    """Unit v at polar angle θ from n = z and azimuth φ from t = x."""
-    theta, phi = np.radians(theta_deg), np.radians(phi_deg)
-    return np.array([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)])
 
 
 def specular_albedo(ndf: np.ndarray, v: np.ndarray, ks: np.ndarray, f0: np.ndarray, terms: shading.Terms,
@@ -108,8 +77,6 @@ def directional_albedo(material, angles_deg=DEFAULT_ANGLES_DEG, phi_deg: float =
                        subdivisions: int = 2) -> Albedo:
     """A(θv) of a `material.Material` at view azimuth φ (from the tangent), per term and channel."""
     ndf = material.normalized_ndf().data
-    from ..options import RenderOptions
-
     terms = RenderOptions(tier="reference").terms(material)   # the material's G, F, convention and masking
     angles = np.asarray(angles_deg, dtype=np.float64)
     specular = np.array([specular_albedo(ndf, view_direction(a, phi_deg), material.ks, material.f0, terms,

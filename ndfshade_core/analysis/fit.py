@@ -9,13 +9,19 @@ region reflective) over log α and the rotation, started from the slope covarian
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import least_squares
 
+from ..colour import display_values
 from ..errors import InputError
+from ..imageio import encode_png16
+from ..metrics import psnr
 from ..ndf.projection import disk_mask, pixel_centres
+from ..options import RenderOptions
+from ..render import render
+from ..scene import Scene
 
 MODELS = ("ggx", "beckmann")
 LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
@@ -112,15 +118,6 @@ def fitted_bitmap(fit: Fit, height: int, width: int) -> np.ndarray:
 def render_psnr(material, fit: Fit, size: int = 96) -> float:
     """PSNR (dB, display values) of a reference render of the fitted NDF against the painted
     one: the material's own terms and tint-free luminance, on the default sphere and lights."""
-    from dataclasses import replace
-
-    from ..colour import display_values
-    from ..imageio import encode_png16
-    from ..metrics import psnr
-    from ..options import RenderOptions
-    from ..render import render
-    from ..scene import Scene
-
     ndf = material.normalized_ndf().data
     grey = np.repeat((ndf @ LUMINANCE)[..., None], 3, axis=2)
     scene = Scene(width=size, height=size)

@@ -16,11 +16,14 @@ from typing import Any
 
 from ..imageio import encode_png16
 from ..material import Material, load_material
+from ..mesh.build import build_mesh
 from ..mesh.data import MeshData
 from ..metrics import error_stats
 from ..ndf.presets import beckmann, ggx
 from ..scene import Light, MeshSpec, Scene
-from ..shaders import GL_TIERS
+from ..render import RenderOptions, render
+from ..render.auto import choose_tier
+from ..render.shaders import GL_TIERS
 from .scenes import BACKGROUND, CLOTH_CAMERA, FILL_LIGHT, GRAZING_LIGHT, KEY_LIGHT, SPHERE_CAMERA
 
 BUDGETS = (30.0, 40.0, 50.0)
@@ -46,7 +49,7 @@ def auto_cases() -> list[AutoCase]:
     and (in a checkout, from examples/) the seed's velvet: 36 scenes, 3 budgets each."""
     meshes = {"sphere": MeshSpec("sphere", (("subdivisions", 5),)), "coarse sphere": MeshSpec("sphere", (("subdivisions", 2),)),
               "torus": MeshSpec("torus", ()), "cloth": MeshSpec("cloth", (("resolution", 160),))}
-    built = {name: spec.build() for name, spec in meshes.items()}
+    built = {name: build_mesh(spec) for name, spec in meshes.items()}
     lights = {"key+fill": (KEY_LIGHT, FILL_LIGHT), "grazing": (GRAZING_LIGHT,), "back": RIM_PAIR}
     materials = {"beckmann": Material(ndf_image=encode_png16(beckmann(128, 0.2)), kd=(0.1, 0.1, 0.1), f0=(1.0, 0.57, 0.57)),
                  "aniso ggx": Material(ndf_image=encode_png16(ggx(128, 0.15, 0.4)), kd=(0.1, 0.1, 0.1),
@@ -65,9 +68,6 @@ def auto_cases() -> list[AutoCase]:
 
 def run_auto_bench(cases: list[AutoCase], budgets=BUDGETS) -> dict[str, Any]:
     """Every case's exhaustive tiers and auto's choice per budget, and the summary ratios."""
-    from ..auto import choose_tier
-    from ..render import RenderOptions, render
-
     rows = []
     for case in cases:
         reference = render(case.scene, case.material, RenderOptions(tier="reference"), case.mesh)

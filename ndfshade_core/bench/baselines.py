@@ -21,6 +21,8 @@ from pyrender.constants import RenderFlags
 from pyrender.shader_program import ShaderProgramCache
 
 from .scenes import BenchScene
+from ..render.camera import clip_planes, projection_matrix, view_matrix
+from ..render.camera import pose as camera_pose
 from ..render.gl_context import make_current
 from ..render.gl_program import link_program, uniform_location
 from ..render.gl_programs import NDF_TEXTURE_UNIT
@@ -59,11 +61,11 @@ def pyrender_scene(case: BenchScene) -> pyrender.Scene:
     primitive = pyrender.Primitive(positions=mesh.vertices.astype(np.float32), normals=mesh.normals.astype(np.float32),
                                    indices=mesh.faces.astype(np.uint32), mode=pyrender.constants.GLTF.TRIANGLES,
                                    material=pyrender.MetallicRoughnessMaterial(doubleSided=not cull))
-    near, far = camera.clip_planes(centre, radius)
+    near, far = clip_planes(camera, centre, radius)
     scene = pyrender.Scene(bg_color=np.zeros(4), ambient_light=np.full(3, 0.02))
     scene.add(pyrender.Mesh(primitives=[primitive]))
     scene.add(pyrender.PerspectiveCamera(yfov=np.radians(camera.yfov_deg), znear=near, zfar=far,
-                                         aspectRatio=case.scene.width / case.scene.height), pose=camera.pose())
+                                         aspectRatio=case.scene.width / case.scene.height), pose=camera_pose(camera))
     for light in case.scene.lights:
         pose = np.eye(4)
         direction = np.asarray(light.vector, dtype=np.float64)  # towards the light; pyrender shines along −z
@@ -112,8 +114,8 @@ class UnlitTextureDraw:
         self.scene = pyrender_scene(case)
         self.renderer = FloatTargetRenderer(case.scene.width, case.scene.height)
         camera, mesh = case.scene.camera, case.mesh
-        near, far = camera.clip_planes(*mesh.bounding_sphere)
-        view_projection = camera.projection_matrix(case.scene.width / case.scene.height, near, far) @ camera.view_matrix()
+        near, far = clip_planes(camera, *mesh.bounding_sphere)
+        view_projection = projection_matrix(camera, case.scene.width / case.scene.height, near, far) @ view_matrix(camera)
         texture, _ = upload_ndf(case.material.normalized_ndf())
         self.renderer._program_cache = _UnlitCache(view_projection, texture)
 

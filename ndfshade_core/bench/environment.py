@@ -15,6 +15,7 @@ from typing import Any, Callable
 
 from ..environment.lighting import resolve_environment
 from ..environment.spec import BUILTIN_NAMES, EnvironmentSpec
+from ..mesh.build import build_mesh
 from ..metrics import error_stats
 from ..options import DEFAULT_ENV_SAMPLES, RenderOptions
 from ..render import render
@@ -48,7 +49,7 @@ def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = 
     for name, scene, material in env_cases(quick):
         if progress:
             progress(name)
-        mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
+        mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
         began = time.perf_counter()
         reference = render(scene, material, RenderOptions(tier="reference"), mesh, environment)
         reference_ms = (time.perf_counter() - began) * 1000.0

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..camera import Camera
 from ..imageio import encode_png16
 from ..material import Material
+from ..mesh.build import build_mesh
 from ..mesh.data import MeshData
 from ..ndf.presets import beckmann, ggx
-from ..scene import Light, MeshSpec, Scene
+from ..scene import Camera, Light, MeshSpec, Scene
 
 FULL_SIZE = 512
 QUICK_SIZE = 128
@@ -54,7 +54,7 @@ def bench_scenes(quick: bool) -> list[BenchScene]:
     smooth = MeshSpec("sphere", (("subdivisions", 6),))
     coarse = MeshSpec("sphere", (("subdivisions", 3),))
     cloth = MeshSpec("cloth", (("resolution", 320),))
-    meshes = {spec: spec.build() for spec in (smooth, coarse, cloth)}
+    meshes = {spec: build_mesh(spec) for spec in (smooth, coarse, cloth)}
 
     def case(name: str, spec: MeshSpec, lights: tuple[Light, ...], material: Material,
              camera: Camera = SPHERE_CAMERA) -> BenchScene:

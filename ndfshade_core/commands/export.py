@@ -29,6 +29,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..exchange.glb import read_glb, write_glb
     from ..material import load_material
+    from ..mesh.build import build_mesh
     from ..scene import parse_scene
 
     out = Path(args.out)
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
     material = load_material(args.material)
     spec = {"builtin": args.mesh} if args.mesh in MESH_PARAMETERS else {"path": str(Path(args.mesh).resolve())}
     try:
-        mesh = parse_scene({"mesh": spec}, base_dir=Path.cwd()).mesh.build()
+        mesh = build_mesh(parse_scene({"mesh": spec}, base_dir=Path.cwd()).mesh)
     except InputError as exc:
         raise InputError(exc.message, "--mesh") from None
     data = write_glb(material, mesh)

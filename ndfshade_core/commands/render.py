@@ -9,7 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..display import DEFAULT_TONE_MAP, TONE_MAPS
+from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
 from ..options import DEFAULT_ENV_SAMPLES
 
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     from ..render import RenderOptions, render
     from ..render.gl_display import display_pixels
     from ..scene import load_scene
-    from ..shaders import explain
+    from ..render.shaders import explain
 
     scene = load_scene(args.scene)
     material = load_material(args.material)
@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     if options.vertex_ndf_coords and options.tier != "vertex":
         raise InputError("--vertex-ndf-coords applies to --tier vertex only", "vertex_ndf_coords")
     if args.tier == "auto":
-        from ..auto import choose_tier
+        from ..render.auto import choose_tier
 
         choice = choose_tier(scene, material, args.budget_db, options=options)
         print(f"auto: {choice.reason}", file=sys.stderr)

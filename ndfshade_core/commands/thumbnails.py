@@ -6,13 +6,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..display import DEFAULT_TONE_MAP, TONE_MAPS
+from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `thumbnails` subcommand."""
-    from ..thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_MESHES, THUMBNAIL_TIERS
+    from ..render.thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_MESHES, THUMBNAIL_TIERS
 
     parser = subparsers.add_parser("thumbnails", help="render material thumbnails",
                                    description="Render a PNG thumbnail of each material (OUT/<name>.png).")
@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..imageio import write_bytes_atomic
     from ..material import load_material
-    from ..thumbnails import check_thumbnail_samples, render_thumbnail, thumbnail_scene
+    from ..render.thumbnails import check_thumbnail_samples, render_thumbnail, thumbnail_scene
 
     thumbnail_scene(args.size, args.mesh)  # validates size and mesh before any work
     if args.env_samples is not None:

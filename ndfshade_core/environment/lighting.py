@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..ndf.normalize import LUMINANCE_WEIGHTS
+from .load import load_radiance
 from .mapping import direction_to_uv, rotate_about_y, texel_directions, texel_solid_angles, uv_to_direction
 from .spec import EnvironmentSpec
 
@@ -70,8 +71,6 @@ def resolve_environment(spec: EnvironmentSpec, base_dir: Path | None = None,
                         radiance: np.ndarray | None = None) -> Environment:
     """The spec with its radiance decoded (`radiance` given: an upload the server decoded)."""
     if radiance is None:
-        from .load import load_radiance
-
         radiance = load_radiance(spec, base_dir)
     return Environment(radiance=radiance, intensity=spec.intensity, rotation_deg=spec.rotation_deg,
                        background=spec.background)

@@ -23,6 +23,9 @@ import numpy as np
 
 from ..colour import srgb_to_linear
 from ..errors import InputError
+from ..imageio import decode_jpeg
+from ..ndf.io import decode_ndf_bytes
+from .builtin import builtin_radiance
 from .spec import DATA_PREFIX, EnvironmentSpec
 
 DEFAULT_MAX_PIXELS = 4096 * 2048
@@ -60,8 +63,6 @@ def load_radiance(spec: EnvironmentSpec, base_dir: Path | None = None,
     decodes them itself (`decode_environment_bytes`).
     """
     if spec.builtin is not None:
-        from .builtin import builtin_radiance
-
         return builtin_radiance(spec.builtin)
     image = spec.image or ""
     if spec.upload_id is not None:
@@ -100,12 +101,8 @@ def decode_environment_bytes(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) 
         elif info.format == "npy":
             pixels = np.load(io.BytesIO(data), allow_pickle=False)
         elif info.format == "png":
-            from ..ndf.io import decode_ndf_bytes
-
             return _checked(decode_ndf_bytes(data, encoding="srgb", max_pixels=max_pixels, field=FIELD), info)
         else:
-            from ..imageio import decode_jpeg
-
             return _checked(srgb_to_linear(decode_jpeg(data, max_pixels, FIELD)), info)
     except InputError:
         raise

@@ -23,7 +23,6 @@ from ..material import Material, data_uri_bytes, parse_material
 from ..mesh.data import MeshData
 from ..mesh.frame import axis_tangents, uv_tangents
 from ..ndf.io import DEFAULT_MAX_PIXELS, PNG_MAGIC
-from ..shaders import ndf_is_isotropic
 from .pbr import PbrApproximation, approximate
 
 EXTRAS_KEY = "ndfshade"
@@ -94,10 +93,10 @@ def _material(pbr: PbrApproximation, name: str, texture: int | None, extras: dic
 
 def write_glb(material: Material, mesh: MeshData, max_triangles: int | None = None) -> bytes:
     """The .glb of `material` on `mesh` (refused, naming `mesh`, above `max_triangles`). An NDF
-    the renderers treat as isotropic (`shaders.ndf_is_isotropic`) gets no anisotropy."""
+    the renderers treat as isotropic (`Material.uses_isotropic_shortcut`) gets no anisotropy."""
     if max_triangles is not None and len(mesh.faces) > max_triangles:
         raise InputError(f"the mesh has {len(mesh.faces)} triangles, above the export limit of {max_triangles}", "mesh")
-    pbr = approximate(material, material.ndf_isotropy == "auto" and ndf_is_isotropic(material))
+    pbr = approximate(material, material.uses_isotropic_shortcut())
     gltf = pygltflib.GLTF2(asset=pygltflib.Asset(version="2.0", generator=GENERATOR))
     buffer = _Buffer(gltf)
     attributes = pygltflib.Attributes(

@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..environment.lighting import Environment
+from ..environment.lighting import Environment, resolve_environment
 from ..material import Material
+from ..mesh.build import build_mesh
 from ..mesh.data import MeshData
 from ..options import RenderOptions
 from ..scene import Scene
 from .radiance_bound import check_radiance_bound
+from .reference import render_reference
 
 __all__ = ["RenderOptions", "render"]
 
@@ -23,16 +25,12 @@ def render(scene: Scene, material: Material, options: RenderOptions = RenderOpti
     """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes) and
     `environment` the decoding of `scene.environment` (uploaded environments). A scene whose radiance
     times the material's ks and NDF peak could overflow float32 is refused (`radiance_bound`)."""
-    mesh = scene.mesh.build() if mesh is None else mesh
+    mesh = build_mesh(scene.mesh) if mesh is None else mesh
     if scene.environment is not None and environment is None:
-        from ..environment.lighting import resolve_environment
-
         environment = resolve_environment(scene.environment)
     check_radiance_bound(scene, material, environment)
     if options.tier == "reference":
-        from .reference import render_reference
-
         return render_reference(scene, material, options, mesh, environment)
-    from .gl import render_gl
+    from .gl import render_gl   # imported at the first GL render: pyrender and OpenGL load only then
 
     return render_gl(scene, material, options, mesh, environment)

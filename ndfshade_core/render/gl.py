@@ -16,6 +16,7 @@ from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Callable, Hashable, TypeVar
 
+from ..mesh.build import build_mesh
 from .gl_context import make_current  # sets PYOPENGL_PLATFORM before OpenGL is imported
 
 import numpy as np
@@ -25,11 +26,12 @@ from pyrender.constants import RenderFlags
 from ..material import Material
 from ..mesh.data import MeshData
 from ..scene import Light, Scene
-from ..shaders import ShaderVariant, select_variant
+from .shaders import ShaderVariant, select_variant
 from ..options import RenderOptions
 from ..environment.lighting import Environment, resolve_environment
 from ..environment.prefilter import blurred_background_lod
 from ..environment.sampling import ndf_samples
+from .camera import clip_planes, projection_matrix, view_matrix
 from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_samples
 from .gl_programs import FrameUniforms, NDFProgramCache
 from .gl_resources import (build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse,
@@ -53,7 +55,7 @@ def render_gl(scene: Scene, material: Material, options: RenderOptions,
     """
     if scene.environment is not None and environment is None:
         environment = resolve_environment(scene.environment)
-    return warm_renderer().render(scene, material, options, scene.mesh.build() if mesh is None else mesh,
+    return warm_renderer().render(scene, material, options, build_mesh(scene.mesh) if mesh is None else mesh,
                                   environment)
 
 
@@ -183,8 +185,8 @@ class GLRenderer:
     def _frame_uniforms(self, scene: Scene, material: Material, variant: ShaderVariant,
                         entry: _MeshEntry, kept: tuple[int, ...]) -> FrameUniforms:
         camera = scene.camera
-        near, far = camera.clip_planes(entry.centre, entry.radius)
-        view_projection = camera.projection_matrix(scene.width / scene.height, near, far) @ camera.view_matrix()
+        near, far = clip_planes(camera, entry.centre, entry.radius)
+        view_projection = projection_matrix(camera, scene.width / scene.height, near, far) @ view_matrix(camera)
         lights = [scene.lights[i] for i in kept if i < len(scene.lights)]
         if not lights:  # an environment alone: the one placeholder light is dark
             lights = [Light(intensity=0.0)]

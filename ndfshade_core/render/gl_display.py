@@ -15,7 +15,7 @@ from .gl_context import make_current  # sets PYOPENGL_PLATFORM before OpenGL is 
 import numpy as np
 from OpenGL import GL
 
-from ..display import DEFAULT_TONE_MAP, display_pass_sources
+from .display import DEFAULT_TONE_MAP, display_pass_sources
 from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
 

@@ -17,10 +17,10 @@ from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first impo
 import numpy as np
 from OpenGL import GL
 
-from ..display import PASS_CHUNKS
+from .display import PASS_CHUNKS
 from ..environment.lighting import SPARSE_MAX
 from ..environment.prefilter import irradiance_map, mip_chain, split_environment
-from ..shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
+from .shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
 from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
 

@@ -18,7 +18,7 @@ import numpy as np
 from OpenGL import GL
 from pyrender.shader_program import ShaderProgramCache
 
-from ..shaders import ShaderVariant, assemble
+from .shaders import ShaderVariant, assemble
 from .gl_environment import (ENV_IRRADIANCE_TEXTURE_UNIT, ENV_SAMPLES_TEXTURE_UNIT, ENV_SPARSE_TEXTURE_UNIT,
                              EnvironmentTextures, bind_environment_map)
 from .gl_program import link_program, uniform_location

@@ -18,10 +18,11 @@ from ..material import Material
 from ..mesh.data import MeshData
 from ..ndf import sample_bilinear
 from ..ndf.sampling import sample_texture
-from ..raster import rasterize
 from ..scene import Scene
 from ..shading import normalize, radiance
 from ..options import RenderOptions
+from .camera import pixel_rays
+from .raster import rasterize
 from .environment_quadrature import environment_diffuse, environment_specular, sparse_subdivisions
 
 
@@ -33,7 +34,7 @@ def render_reference(scene: Scene, material: Material, options: RenderOptions, m
     image = np.zeros((scene.height, scene.width, 4))
     image[..., :3] = scene.background
     if environment is not None and not np.all(covered):
-        rays = scene.camera.pixel_rays(scene.width, scene.height)[~covered]
+        rays = pixel_rays(scene.camera, scene.width, scene.height)[~covered]
         image[~covered, :3] = environment.background_radiance(rays, scene.background)
     if np.any(covered):
         image[covered, :3] = shade_covered(scene, material, options, mesh, gbuffer, environment)

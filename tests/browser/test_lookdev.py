@@ -9,7 +9,7 @@ import base64
 import numpy as np
 import pytest
 
-from ndfshade_core.display import TONE_MAPS
+from ndfshade_core.render.display import TONE_MAPS
 from ndfshade_core.render.gl_display import display_pixels
 
 pytestmark = pytest.mark.browser

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndfshade_core.camera import Camera
+from ndfshade_core.render.camera import pixel_rays
+from ndfshade_core.scene import Camera
 from ndfshade_core.mesh.frame import axis_tangents, bitangents
 from ndfshade_core.shading import dot, normalize
 
@@ -21,7 +22,7 @@ def predicted_h_coords(scene: dict, axis) -> tuple[np.ndarray, np.ndarray]:
     in the frame of the material's tangent axis."""
     cam = scene["camera"]
     camera = Camera(tuple(cam["eye"]), tuple(cam["target"]), tuple(cam["up"]), cam["yfov_deg"])
-    rays = camera.pixel_rays(WIDTH, HEIGHT)
+    rays = pixel_rays(camera, WIDTH, HEIGHT)
     eye = np.asarray(cam["eye"], dtype=np.float64)
     b = dot(rays, np.broadcast_to(eye, rays.shape))
     disc = b * b - (eye @ eye - 1.0)

@@ -9,9 +9,10 @@ import pytest
 from ndfshade_core.analysis.albedo import directional_albedo
 from ndfshade_core.colour import display_values
 from ndfshade_core.environment.lighting import Environment
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import psnr
 from ndfshade_core.ndf import presets
-from ndfshade_core.raster import rasterize
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import Light, MeshSpec, Scene
 from ndfshade_core.shading import normalize
@@ -33,7 +34,7 @@ def test_white_furnace_equals_the_directional_albedo(convention):
                                  shadowing=False, specular_convention=convention)
     scene = sphere()
     image = render(scene, material, REFERENCE, environment=Environment(np.ones((32, 64, 3), np.float32)))
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, SIZE, SIZE)
     n = normalize(gbuffer.interpolate(mesh.faces, mesh.normals))
     v = normalize(np.asarray(scene.camera.eye) - gbuffer.interpolate(mesh.faces, mesh.vertices))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.analysis.fit import Fit, fitted_bitmap
-from ndfshade_core.analysis.masking import (derived_g1, g1_table, g1_table_by_azimuth, smith_beckmann_g1,
+from ndfshade_core.ndf.masking import (derived_g1, g1_table, g1_table_by_azimuth, smith_beckmann_g1,
                                             smith_beckmann_g1_anisotropic)
 from ndfshade_core.shading import MASKING_ANGLES_DEG, MASKING_AZIMUTHS, ndf_masking
 from ndfshade_core.ndf.normalize import normalize_ndf
@@ -86,7 +86,7 @@ def off_centre_lobe(size: int = 128, tilt_deg: float = 30.0, sigma: float = 0.05
 def brute_force_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: np.ndarray, steps: int = 400) -> np.ndarray:
     """Smith's G1 = 1/(1 + Λ), Λ = ∫ max(0, −k·h) p dω / ((k·n) ∫ (n·h) p dω), of channel 0 at the
     directions (θ, φ) (degrees, broadcast), by the midpoint rule over the hemisphere in spherical
-    coordinates of h (dω = sin θh dθh dφh): neither the disk grid nor the bins of `analysis.masking`."""
+    coordinates of h (dω = sin θh dθh dφh): neither the disk grid nor the bins of `ndf.masking`."""
     step = (np.pi / 2) / steps
     th, ph = np.meshgrid((np.arange(steps) + 0.5) * step, (np.arange(4 * steps) + 0.5) * step, indexing="ij")
     h = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], axis=-1).reshape(-1, 3)

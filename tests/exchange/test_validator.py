@@ -8,6 +8,7 @@ import pytest
 
 from ndfshade_core.exchange.glb import write_glb
 from ndfshade_core.material import load_material
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.ndf import presets
 from ndfshade_core.scene import MeshSpec
@@ -22,12 +23,12 @@ BUILTINS = {"sphere": MeshSpec(), "torus": MeshSpec("torus", ()), "plane": MeshS
 def test_exported_examples_pass_the_khronos_validator(tmp_path) -> None:
     paths = []
     for mesh_name, spec in BUILTINS.items():
-        mesh = spec.build()
+        mesh = build_mesh(spec)
         for example in EXAMPLES:
             path = tmp_path / f"{example.parent.name}-{mesh_name}.glb"
             path.write_bytes(write_glb(load_material(example), mesh))
             paths.append(path)
-    sphere = BUILTINS["sphere"].build()
+    sphere = build_mesh(BUILTINS["sphere"])
     bare = MeshData(sphere.vertices, sphere.faces, sphere.normals, None)
     variants = {"jpeg-texture": (material_from_ndf(presets.silk(64), diffuse_texture=jpeg_bytes(), ka=(0.2, 0.1, 0.0)), sphere),
                 "no-uvs-texture": (material_from_ndf(presets.beckmann(32, 0.3), diffuse_texture=jpeg_bytes()), bare),
@@ -51,7 +52,7 @@ def test_exported_examples_pass_the_khronos_validator(tmp_path) -> None:
 
 def test_validator_catches_a_broken_file(tmp_path) -> None:
     """Control: the same run reports errors for a file that breaks the rules (a tangent with w = 0)."""
-    data = bytearray(write_glb(material_from_ndf(presets.beckmann(32, 0.3)), BUILTINS["sphere"].build()))
+    data = bytearray(write_glb(material_from_ndf(presets.beckmann(32, 0.3)), build_mesh(BUILTINS["sphere"])))
     import pygltflib
 
     gltf = pygltflib.GLTF2.load_from_bytes(bytes(data))

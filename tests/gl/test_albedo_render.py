@@ -14,7 +14,8 @@ import math
 import numpy as np
 import pytest
 
-from ndfshade_core.camera import Camera
+from ndfshade_core.render.camera import pixel_rays
+from ndfshade_core.scene import Camera
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
 from ndfshade_core.ndf.presets import beckmann
@@ -34,7 +35,7 @@ def measured_albedo(tier: str, convention: str) -> float:
     scene = Scene(mesh=MeshSpec(builtin="plane", parameters=(("size", SIZE),)), camera=camera,
                   lights=(Light(vector=(0.0, 0.0, 1.0)),), width=PIXELS, height=PIXELS)
     image = render(scene, material, RenderOptions(tier=tier))
-    rays = camera.pixel_rays(PIXELS, PIXELS)
+    rays = pixel_rays(camera, PIXELS, PIXELS)
     hits = np.asarray(camera.eye) + rays / -rays[..., 2:3]
     r = np.sqrt(hits[..., 0] ** 2 + hits[..., 1] ** 2 + 1.0)
     cell = (SIZE / PIXELS) ** 2

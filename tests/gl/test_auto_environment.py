@@ -10,8 +10,9 @@ from dataclasses import replace
 
 import pytest
 
-from ndfshade_core.auto import ENV_SAMPLE_CHOICES, TIGHT_DB, choose_tier
-from ndfshade_core.camera import Camera
+from ndfshade_core.render.auto import ENV_SAMPLE_CHOICES, TIGHT_DB, choose_tier
+from ndfshade_core.mesh.build import build_mesh
+from ndfshade_core.scene import Camera
 from ndfshade_core.colour import display_values
 from ndfshade_core.environment.lighting import resolve_environment
 from ndfshade_core.environment.spec import EnvironmentSpec
@@ -30,7 +31,7 @@ def test_sample_count_estimate_tracks_the_reference():
     # 16 px: below the self-convergence side, so estimate and measurement see the same pixels
     scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin="overcast"))
     material = anisotropic_material()
-    mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
+    mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
     choice = choose_tier(scene, material, 40.0, mesh, environment=environment)
     assert choice.env_samples in ENV_SAMPLE_CHOICES and f"N = {choice.env_samples}" in choice.reason
     assert choice.to_json()["env_samples"] == choice.env_samples
@@ -60,7 +61,7 @@ def test_no_sample_count_without_a_sampled_environment():
 
 def _whole_psnr(scene, material, choice) -> float:
     """The chosen tier at the chosen N against the float64 reference, the whole image (lights and environment)."""
-    mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
+    mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
     display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
     reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
     options = RenderOptions(tier=choice.tier, env_samples=choice.env_samples)
@@ -75,7 +76,7 @@ def test_the_lights_part_is_confirmed_under_an_environment():
     choice = choose_tier(scene, material, 40.0)
     # vertex's lights' part is predicted 34.4 dB, within CONFIRM_DB of 40, so it is rendered (without the sky)
     lights_only = replace(scene, environment=None)
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     reference = render(lights_only, material, RenderOptions(tier="reference"), mesh)
     vertex = psnr(*(display_values(image[..., :3], scene.exposure) for image in
                     (render(lights_only, material, RenderOptions(tier="vertex"), mesh), reference)))
@@ -101,7 +102,7 @@ def test_the_largest_sample_count_is_estimated_against_a_larger_one():
     estimate tracks the float64 reference; against itself it would read as no error at all."""
     scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin="studio"))
     material = anisotropic_material()
-    mesh, environment = scene.mesh.build(), resolve_environment(scene.environment)
+    mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
     choice = choose_tier(scene, material, 120.0, mesh, environment=environment, env_samples=256)
     display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
     reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))

@@ -12,8 +12,9 @@ import pytest
 
 from dataclasses import replace
 
-from ndfshade_core.auto import CONFIRM_DB, FLOAT32_DB, choose_tier, predict_psnr
-from ndfshade_core.camera import Camera
+from ndfshade_core.render.auto import CONFIRM_DB, FLOAT32_DB, choose_tier, predict_psnr
+from ndfshade_core.mesh.build import build_mesh
+from ndfshade_core.scene import Camera
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.errors import InputError
 from ndfshade_core.material import Material
@@ -34,7 +35,7 @@ CLOSE_UPS = {"plane": Scene(mesh=MeshSpec("plane", ()), camera=Camera(eye=(0.0, 
 
 
 def _measured(scene, material, tier) -> float:
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     reference = render(scene, material, RenderOptions(tier="reference"), mesh)
     return error_stats(render(scene, material, RenderOptions(tier=tier), mesh), reference)["psnr_db"]
 
@@ -42,7 +43,7 @@ def _measured(scene, material, tier) -> float:
 @pytest.mark.parametrize("name", CLOSE_UPS)
 def test_close_ups_are_predicted_from_the_triangles_clipped_to_the_screen(name):
     scene, material = CLOSE_UPS[name], isotropic_material()
-    predicted = predict_psnr(scene, material, scene.mesh.build())
+    predicted = predict_psnr(scene, material, build_mesh(scene.mesh))
     measured = {tier: _measured(scene, material, tier) for tier in ("ndf", "vertex", "pixel")}
     # before clipping: nothing on screen to sample, so 130 dB for every tier (measured ndf 7.1 / 10.4 dB)
     for tier in ("ndf", "vertex"):
@@ -70,7 +71,7 @@ NEAR_THE_BUDGET = {"accepted": (sphere_scene(64, subdivisions=2), anisotropic_ma
 @pytest.mark.parametrize("case", NEAR_THE_BUDGET)
 def test_a_prediction_near_the_budget_is_confirmed_by_rendering(case, environment):
     scene, material, budget, expected = NEAR_THE_BUDGET[case]
-    predicted = predict_psnr(scene, material, scene.mesh.build())["vertex"]
+    predicted = predict_psnr(scene, material, build_mesh(scene.mesh))["vertex"]
     assert budget <= predicted < budget + CONFIRM_DB
     # an environment of intensity 0 adds nothing (GL compiles it out), so it must not switch confirmation off
     choice = choose_tier(replace(scene, environment=environment), material, budget)
@@ -82,7 +83,7 @@ def test_a_prediction_near_the_budget_is_confirmed_by_rendering(case, environmen
 def test_predictions_order_the_tiers_as_measured(subdivisions, lights):
     scene = sphere_scene(64, subdivisions=subdivisions, lights=lights)
     material = isotropic_material()
-    predicted = predict_psnr(scene, material, scene.mesh.build())
+    predicted = predict_psnr(scene, material, build_mesh(scene.mesh))
     measured = {tier: _measured(scene, material, tier) for tier in ("ndf", "vertex")}
     assert predicted["ndf"] < predicted["vertex"] <= predicted["pixel"] <= FLOAT32_DB
     # the ndf tier's model error and a coarse mesh's vertex error are predicted to a few dB
@@ -127,7 +128,7 @@ def test_the_auto_bench_sets_choices_beside_the_exhaustive_optimum():
     from ndfshade_core.bench.auto import AutoCase, auto_markdown, run_auto_bench
 
     scene = sphere_scene(32, subdivisions=2, lights=GRAZING)
-    result = run_auto_bench([AutoCase("tiny", scene, isotropic_material(), scene.mesh.build())], budgets=(0.0, 200.0))
+    result = run_auto_bench([AutoCase("tiny", scene, isotropic_material(), build_mesh(scene.mesh))], budgets=(0.0, 200.0))
     easy, impossible = result["rows"]
     assert easy["auto"]["tier"] == "ndf" and easy["met"] and easy["optimum"] is not None
     assert impossible["optimum"] is None and not impossible["met"] and impossible["time_ratio"] is None

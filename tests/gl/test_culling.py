@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.mesh.builtin import cloth, sphere, torus
-from ndfshade_core.camera import Camera
+from ndfshade_core.scene import Camera
 from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render import gl as gl_module
@@ -32,7 +33,7 @@ def test_closedness_rule():
 @pytest.mark.parametrize("tier", ["ndf", "vertex", "pixel"])
 def test_culled_image_equals_the_unculled_one(monkeypatch, tier):
     scene, material = sphere_scene(), anisotropic_material()
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     culled = render(scene, material, RenderOptions(tier=tier), mesh)
     entry = next(reversed(gl_module.warm_renderer().meshes.values()))  # the mesh just drawn
     assert not any(primitive.material.doubleSided for primitive in entry.node.mesh.primitives)

@@ -9,11 +9,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from ndfshade_core.raster import rasterize
+from ndfshade_core.mesh.build import build_mesh
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, gl, render
 from ndfshade_core.render.reference import shade_covered
 from ndfshade_core.scene import Light
-from ndfshade_core.shaders import VariantSelection, assemble, full_variant, select_variant
+from ndfshade_core.render.shaders import VariantSelection, assemble, full_variant, select_variant
 
 from .glsl_preprocess import expand, identifiers
 from .scenes import TWO_LIGHTS, anisotropic_material, checker_png, sphere_scene
@@ -48,8 +49,8 @@ def test_gl_image_is_bit_identical_without_the_term(monkeypatch, tier, name, fie
     scene = sphere_scene(48, lights=lights)
     material = anisotropic_material(**fields)
     options = RenderOptions(tier=tier)
-    selection = select_variant(scene, material, options, scene.mesh.build())
-    full = full_variant(scene, material, options, scene.mesh.build())
+    selection = select_variant(scene, material, options, build_mesh(scene.mesh))
+    full = full_variant(scene, material, options, build_mesh(scene.mesh))
     if tier != "ndf" or name != "fresnel":  # the ndf tier has no F to drop
         assert reason in selection.reasons
         assert selection.variant != full
@@ -101,7 +102,7 @@ def test_reference_agrees_to_float64_rounding(name, fields, lights, reason, gone
     gives the same float64 image to rounding (ka, kd, ks = 0 multiply to exact zeros)."""
     scene = sphere_scene(40, lights=lights)
     material = anisotropic_material(**fields)
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
     full = shade_covered(scene, material, RenderOptions(tier="reference"), mesh, gbuffer)  # float64
     selection = select_variant(scene, material, RenderOptions(tier="pixel"))

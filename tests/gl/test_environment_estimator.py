@@ -11,10 +11,11 @@ from ndfshade_core.environment.sampling import ndf_samples
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.ndf.presets import PRESETS
 from ndfshade_core.ndf.sampling import sample_bilinear
-from ndfshade_core.raster import rasterize
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.shading import dot, specular_factor
 
@@ -44,7 +45,7 @@ def test_the_specular_estimator_is_the_mean_over_the_sample_set(count):
     # E = 1 everywhere, so every mip level reads 1 and the pixel is exactly the estimator's value
     material = beckmann(kd=(0.0, 0.0, 0.0), f0=(0.3, 0.3, 0.3))
     scene = sphere_scene(48, subdivisions=4, lights=DARK, environment=_uniform())
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
     position = gbuffer.interpolate(mesh.faces, mesh.vertices)
     n = gbuffer.interpolate(mesh.faces, mesh.normals)

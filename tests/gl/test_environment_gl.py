@@ -15,9 +15,10 @@ from ndfshade_core.environment.mapping import rotate_about_y, texel_directions, 
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.ndf.presets import PRESETS
-from ndfshade_core.raster import rasterize
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import Light
 
@@ -99,7 +100,7 @@ def test_white_furnace_specular_matches_the_directional_albedo():
     material = Material(ndf_image=encode_png16(PRESETS["beckmann"](96, 0.25)), ka=(0, 0, 0), kd=(0, 0, 0),
                         shadowing=False, fresnel=False)
     scene = sphere_scene(64, subdivisions=4, lights=DARK, environment=_uniform())
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
     position = gbuffer.interpolate(mesh.faces, mesh.vertices)
     normal = position / np.linalg.norm(position, axis=1, keepdims=True)

@@ -8,7 +8,8 @@ import io
 import numpy as np
 import pytest
 
-from ndfshade_core.camera import Camera
+from ndfshade_core.mesh.build import build_mesh
+from ndfshade_core.scene import Camera
 from ndfshade_core.errors import InputError
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
@@ -36,7 +37,7 @@ def single_texel_material() -> Material:
 
 def test_float_read_back_keeps_values_far_above_one():
     scene = sphere_scene(lights=(Light(vector=(0.0, 0.0, 1.0), intensity=1000.0),))
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     material = anisotropic_material()
     image = render(scene, material, RenderOptions(tier="pixel"), mesh)
     reference = render(scene, material, RenderOptions(tier="reference"), mesh)

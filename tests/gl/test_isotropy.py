@@ -17,10 +17,11 @@ import pytest
 
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.ndf import disk_mask, pixel_centres, sample_bilinear
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import Light
-from ndfshade_core.shaders import variant_for
+from ndfshade_core.render.shaders import variant_for
 
 from ndfshade_core.render.reference import render_reference
 
@@ -49,7 +50,7 @@ def radial_version(material: Material) -> Material:
 @pytest.fixture(scope="module")
 def glint_scene():
     scene = sphere_scene(size=128, subdivisions=4, lights=(Light(vector=(0.4, 0.5, 1.0), intensity=2.0),))
-    return scene, scene.mesh.build()
+    return scene, build_mesh(scene.mesh)
 
 
 def expected_image(scene, material: Material, options: RenderOptions, mesh) -> np.ndarray:
@@ -78,7 +79,7 @@ def test_a_painted_glint_survives_every_gl_tier(glint_scene, tier):
 
 def test_treat_as_anisotropic_keeps_the_frame_for_a_round_lobe():
     scene = sphere_scene()
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     material = isotropic_material()
     options = RenderOptions(tier="pixel")
     assert not variant_for(scene, material, options, mesh).anisotropic

@@ -12,7 +12,7 @@ import pytest
 
 from ndfshade_core import shading
 from ndfshade_core.analysis.fit import Fit, fitted_bitmap
-from ndfshade_core.analysis.masking import g1_table, smith_beckmann_g1
+from ndfshade_core.ndf.masking import g1_table, smith_beckmann_g1
 from ndfshade_core.colour import display_values
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
@@ -22,7 +22,7 @@ from ndfshade_core.ndf.presets import PRESETS, beckmann
 from ndfshade_core.ndf.projection import pixel_centres
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import Light, Scene
-from ndfshade_core.shaders import variant_for
+from ndfshade_core.render.shaders import variant_for
 from ndfshade_core.shading import MASKING_ANGLES_DEG
 
 from .scenes import common_coverage, sphere_scene

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndfshade_core.camera import Camera
+from ndfshade_core.scene import Camera
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.errors import InputError
 from ndfshade_core.material import Material

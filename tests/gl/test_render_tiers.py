@@ -15,10 +15,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render.reference import render_reference
-from ndfshade_core.shaders import variant_for
+from ndfshade_core.render.shaders import variant_for
 
 from .scenes import (anisotropic_material, asymmetric_material, checker_png, common_coverage, isotropic_material,
                      linear_relative_error, sphere_scene)
@@ -50,7 +51,7 @@ def scene():
 
 @pytest.fixture(scope="module")
 def mesh(scene):
-    return scene.mesh.build()
+    return build_mesh(scene.mesh)
 
 
 @pytest.mark.parametrize("shadowing, fresnel, clamp_s", [(True, True, False), (False, True, False),
@@ -101,7 +102,7 @@ def test_vertex_ndf_coords_with_an_isotropic_ndf_are_the_seeds_projected_h(scene
 
 def test_vertex_tier_approximates_the_reference_on_a_smooth_sphere():
     scene = sphere_scene(size=96, subdivisions=5)
-    mesh = scene.mesh.build()
+    mesh = build_mesh(scene.mesh)
     material = anisotropic_material()
     reference = render(scene, material, RenderOptions(tier="reference"), mesh)
     assert compare(render(scene, material, RenderOptions(tier="vertex"), mesh), reference)["psnr_db"] > 35.0

@@ -12,7 +12,7 @@ import pytest
 from OpenGL import GL
 
 from ndfshade_core.render.gl_program import GLShaderError, active_attributes, link_program
-from ndfshade_core.shaders import GL_TIERS, ShaderVariant, assemble
+from ndfshade_core.render.shaders import GL_TIERS, ShaderVariant, assemble
 
 pytestmark = pytest.mark.gl
 
@@ -68,7 +68,7 @@ def test_a_bad_define_block_fails_with_the_shaders_own_message(gl_context):
 def test_the_browsers_straight_to_screen_fragment_compiles_as_es(gl_context):
     """The editor's view: `#define DISPLAY_OUTPUT`, a tone-map define and display.glsl before
     ndf.frag (static/shaders/README.md), for every tone map."""
-    from ndfshade_core.display import TONE_MAPS, straight_to_screen_fragment
+    from ndfshade_core.render.display import TONE_MAPS, straight_to_screen_fragment
 
     for k, variant in enumerate(all_variants()[::7]):
         fragment = straight_to_screen_fragment(variant, TONE_MAPS[k % len(TONE_MAPS)])
@@ -80,7 +80,7 @@ def test_the_browsers_straight_to_screen_fragment_compiles_as_es(gl_context):
 def test_the_browsers_view_coordinates_fragment_compiles_as_es(gl_context):
     """Painting on the view renders view_coords.frag in place of ndf.frag (static/js/gl/sources.js),
     anisotropic variants only; it links against ndf.vert's outputs in every tier."""
-    from ndfshade_core.shaders import read_chunk
+    from ndfshade_core.render.shaders import read_chunk
 
     ndf_frag = "// ---- ndf.frag\n" + read_chunk("ndf.frag")
     coords = "// ---- view_coords.frag\n" + read_chunk("view_coords.frag")
@@ -95,8 +95,8 @@ def test_the_browsers_view_coordinates_fragment_compiles_as_es(gl_context):
 def test_the_tone_maps_are_display_glsls():
     import re
 
-    from ndfshade_core.display import TONE_MAPS
-    from ndfshade_core.shaders import read_chunk
+    from ndfshade_core.render.display import TONE_MAPS
+    from ndfshade_core.render.shaders import read_chunk
 
     named = re.findall(r"#(?:el)?if defined\(TONE_MAP_(\w+)\)", read_chunk("display.glsl"))
     assert [name.lower() for name in dict.fromkeys(named)] == list(TONE_MAPS)

@@ -11,7 +11,7 @@ import pytest
 from OpenGL import GL
 
 from ndfshade_core.render.gl_program import active_attributes, active_uniforms, link_program
-from ndfshade_core.shaders import ShaderVariant, assemble
+from ndfshade_core.render.shaders import ShaderVariant, assemble
 
 from .glsl_preprocess import expand, identifiers
 

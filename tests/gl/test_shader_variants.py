@@ -1,6 +1,6 @@
 """The shared shader-variant vectors: variant description → exact `#define` block.
 
-`tests/vectors/shader_variants.json` is written by this module from `ndfshade_core.shaders`
+`tests/vectors/shader_variants.json` is written by this module from `ndfshade_core.render.shaders`
 (`python tests/gl/test_shader_variants.py --write` after a deliberate change); the
 browser's JS assembler is checked against the same file by its node test.
 """
@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.shaders import (ATTRIBUTE_LOCATION_DEFINES, CHUNKS, ENVIRONMENT_CHUNKS, PRECISION_BLOCK, VERSION_LINE,
+from ndfshade_core.render.shaders import (ATTRIBUTE_LOCATION_DEFINES, CHUNKS, ENVIRONMENT_CHUNKS, PRECISION_BLOCK, VERSION_LINE,
                                    ShaderVariant, assemble, eliminate)
 
 VECTOR_FILE = Path(__file__).resolve().parents[1] / "vectors" / "shader_variants.json"
@@ -176,7 +176,7 @@ def test_program_source_order_is_version_defines_locations_precision_chunks():
 
 
 def test_glsl_files_are_ascii_for_webgl():
-    from ndfshade_core.shaders import SHADER_DIR
+    from ndfshade_core.render.shaders import SHADER_DIR
 
     for path in sorted(SHADER_DIR.iterdir()):
         if path.suffix in (".glsl", ".vert", ".frag"):

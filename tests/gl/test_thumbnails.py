@@ -11,7 +11,7 @@ from PIL import Image
 
 from ndfshade_core.cli import main
 from ndfshade_core.errors import InputError
-from ndfshade_core.thumbnails import render_thumbnail, thumbnail_scene
+from ndfshade_core.render.thumbnails import render_thumbnail, thumbnail_scene
 
 from .scenes import anisotropic_material
 

@@ -16,7 +16,7 @@ from ndfshade_core.mesh.frame import axis_tangents, bitangents, t_or_axis, uv_ta
 from ndfshade_core.material import Material
 from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.ndf import sample_bilinear
-from ndfshade_core.raster import rasterize
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import Scene
 from ndfshade_core.shading import diffuse, dot, half_vector, local_half_vector_xy, normalize, specular_factor

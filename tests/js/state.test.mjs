@@ -10,7 +10,7 @@ test("scene JSON has the server's fields and the framing camera of the default s
   assert.deepEqual(json.camera.target, [0, 0, 0]);
   assert.ok(json.camera.eye.every((c, i) => Math.abs(c - [0, 0, 4][i]) < 1e-12));
   assert.equal(json.camera.yfov_deg, 30);
-  // key, fill and rim: the rig of the server's thumbnails (ndfshade_core/thumbnails.py)
+  // key, fill and rim: the rig of the server's thumbnails (ndfshade_core/render/thumbnails.py)
   assert.deepEqual(json.lights, [
     { type: "directional", direction: [1, 1.2, 1.4], color: [1, 1, 1], intensity: 2.5 },
     { type: "directional", direction: [-1.2, 0.2, 0.6], color: [0.85, 0.9, 1], intensity: 0.6 },

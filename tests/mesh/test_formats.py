@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.mesh.ingest import load_mesh_bytes, load_mesh_file
 from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.scene import MeshSpec
@@ -157,7 +158,7 @@ def test_load_mesh_file_takes_the_type_from_the_suffix(tmp_path) -> None:
 def test_scene_mesh_path_goes_through_ingest(tmp_path) -> None:
     path = tmp_path / "ball.stl"
     path.write_bytes(mb.export(mb.sphere(), "stl"))
-    mesh = MeshSpec(builtin=None, parameters=(), path=path).build()
+    mesh = build_mesh(MeshSpec(builtin=None, parameters=(), path=path))
     assert len(mesh.vertices) == 162
 
 

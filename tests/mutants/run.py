@@ -64,12 +64,12 @@ class Mutant:
 SHADING, MODEL = "ndfshade_core/shading.py", "static/shaders/model.glsl"
 PROJECTION, SAMPLING_JS = "ndfshade_core/ndf/projection.py", "static/js/ndf/sampling.js"
 NORMALIZE, NORMALIZE_JS = "ndfshade_core/ndf/normalize.py", "static/js/ndf/normalize.js"
-AUTO, MASKING = "ndfshade_core/auto.py", "ndfshade_core/analysis/masking.py"
+AUTO, MASKING = "ndfshade_core/render/auto.py", "ndfshade_core/ndf/masking.py"
 BRDF_JS = "static/js/analysis/brdf.js"
 LIGHTING, PREFILTER, PREFILTER_JS = ("ndfshade_core/environment/lighting.py", "ndfshade_core/environment/prefilter.py",
                                      "static/js/env/prefilter.js")
 QUADRATURE = "ndfshade_core/render/environment_quadrature.py"
-SHADERS, VARIANT_JS, ENV_GLSL = "ndfshade_core/shaders.py", "static/js/gl/variant.js", "static/shaders/env.glsl"
+SHADERS, VARIANT_JS, ENV_GLSL = "ndfshade_core/render/shaders.py", "static/js/gl/variant.js", "static/shaders/env.glsl"
 # dω = dx dy: normalize ∫ p (n·h) dx dy instead of ∫ p (n·h) dω = ∫ p dx dy
 Z_PY = ("(1.0 - sum(c * c for c in __import__('ndfshade_core.ndf.projection', fromlist=['x'])"
         ".pixel_centres(height, width))).clip(0).ravel() ** 0.5")

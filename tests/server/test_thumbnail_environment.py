@@ -10,7 +10,7 @@ import re
 import numpy as np
 from PIL import Image
 
-from ndfshade_core.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
+from ndfshade_core.render.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
 from ndfshade_server.app import CACHE_VERSION
 from ndfshade_server.httpcache import etag
 

@@ -27,20 +27,22 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from .colour import display_values
-from .environment.lighting import Environment, resolve_environment
-from .environment.sampling import check_env_samples
-from .errors import InputError
-from .material import Material
-from .mesh.data import MeshData
-from .mesh.frame import axis_tangents, bitangents
-from .metrics import psnr
-from .options import RenderOptions
-from .scene import Scene
-from .ndf import sample_bilinear
+from ..colour import display_values
+from ..environment.lighting import Environment, resolve_environment
+from ..environment.sampling import check_env_samples
+from ..errors import InputError
+from ..material import Material
+from ..mesh.build import build_mesh
+from ..mesh.data import MeshData
+from ..mesh.frame import axis_tangents, bitangents
+from ..metrics import psnr
+from ..options import RenderOptions
+from ..scene import Scene
+from ..ndf import sample_bilinear
+from . import render
 from .screen_samples import screen_samples
-from .shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
-from .shaders import GL_TIERS, ndf_is_isotropic, select_variant
+from ..shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
+from .shaders import GL_TIERS, select_variant
 
 CONFIRM_DB = 6.0          # predictions this close to the budget are checked by a small render
 CONFIRM_SIDE = 64         # longest side of the confirming renders
@@ -82,7 +84,7 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     resolved, where the caller has it (uploads); `env_samples` fixes N (only the tier is chosen)."""
     if not (isinstance(budget_db, (int, float)) and math.isfinite(budget_db) and budget_db >= 0):
         raise InputError("must be a finite number of dB, at least 0", "budget_db")
-    mesh = scene.mesh.build() if mesh is None else mesh
+    mesh = build_mesh(scene.mesh) if mesh is None else mesh
     try:
         material.normalized_ndf()
     except InputError as exc:
@@ -148,8 +150,6 @@ class _Checks:
         return self.environment
 
     def _psnr(self, key: str, small: Scene, options: RenderOptions, environment: Environment | None) -> float:
-        from .render import render
-
         display = lambda image: display_values(image[..., :3], self.scene.exposure)  # noqa: E731
         if key not in self.references:
             self.references[key] = display(render(small, self.material, replace(options, tier="reference"),
@@ -165,8 +165,6 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
     (self-convergence); the ndf tier adds its dropped S (ndf against pixel at that N). vertex shares
     pixel's sampling error: the environment's S is per pixel in both. An estimate less than `TIGHT_DB`
     above the budget is accepted only if the reference measurement (`_Checks.whole`) meets it too."""
-    from .render import render
-
     environment = checks.environment_map()
     small = _small_scene(scene, ENV_CHECK_SIDE)
     shots: dict[tuple[str, int], np.ndarray] = {}
@@ -249,7 +247,7 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData, options: Rend
     ka, kd, ks, f0 = (np.asarray(c, dtype=np.float64) for c in (material.ka, material.kd, material.ks, material.f0))
     lights = [(light.directions(positions), light.radiance) for light in scene.lights]
     reference = radiance(n, t, b, v, lights, ka, kd, ks, f0, lookup, terms)
-    isotropic = material.ndf_isotropy == "auto" and ndf_is_isotropic(material)
+    isotropic = material.uses_isotropic_shortcut()
     pixel_lookup = isotropic_lookup if isotropic else lookup
     tiers = {"pixel": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, terms),
              "ndf": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, replace(terms, drop_s=True)),

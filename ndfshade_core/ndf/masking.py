@@ -15,8 +15,8 @@ off-centre NDF (a lobe painted away from n) the identity fails: that older form 
 (1.51 at 30° for a lobe 30° off n), while here masking comes from the facets facing away from k
 only and never exceeds 1, but the BRDF no longer conserves energy in the Smith sense.
 
-Integrated on the NDF's disk (dω = dx dy/(n·h)) with the grid of `albedo.disk_grid`
-(`albedo.half_vectors`). `g1_table` is what the renderers use for `"shadowing": "ndf"`
+Integrated on the NDF's disk (dω = dx dy/(n·h)) with the grid of `disk.disk_grid`
+(`disk.half_vectors`). `g1_table` is what the renderers use for `"shadowing": "ndf"`
 (shading.ndf_masking): G1 of the NDF's luminance by polar angle, the mean over azimuths, for an
 isotropic NDF; `g1_table_by_azimuth`, by polar angle and azimuth in the tangent frame, for an
 anisotropic one.
@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import shading
-from .albedo import half_vectors, view_direction
+from .disk import half_vectors, view_direction
 
 
 CHUNK = 16   # directions per matrix product of `derived_g1` (bounds its memory)

@@ -8,7 +8,7 @@ Linear radiance becomes 8-bit display values in exactly one GLSL function, `disp
 
 from __future__ import annotations
 
-from .errors import InputError
+from ..errors import InputError
 from .shaders import PRECISION_BLOCK, VERSION_LINE, ShaderVariant, read_chunk, stage_chunks
 
 TONE_MAPS = ("neutral", "linear", "aces", "agx")

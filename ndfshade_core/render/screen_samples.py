@@ -16,9 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .mesh.data import MeshData
-from .scene import Scene
-from .shading import normalize
+from ..mesh.data import MeshData
+from ..scene import Scene
+from ..shading import normalize
+from .camera import clip_planes, projection_matrix, view_matrix
 
 MAX_TRIANGLES = 6000   # sampled triangles (a fixed-seed subset of larger meshes)
 SPLIT_FRACTION = 64    # no sampled triangle covers more than 1/64 of the screen (a full-screen one: 8 × 8 splits)
@@ -32,8 +33,8 @@ def screen_samples(scene: Scene, mesh: MeshData) -> tuple[np.ndarray, np.ndarray
     (S, 3)) over the front-facing triangles' parts inside the view; None when nothing is covered."""
     camera = scene.camera
     centre, radius = mesh.bounding_sphere
-    near, far = camera.clip_planes(centre, radius)
-    matrix = camera.projection_matrix(scene.width / scene.height, near, far) @ camera.view_matrix()
+    near, far = clip_planes(camera, centre, radius)
+    matrix = projection_matrix(camera, scene.width / scene.height, near, far) @ view_matrix(camera)
     vertices = mesh.vertices.astype(np.float64)
     clip = np.c_[vertices, np.ones(len(vertices))] @ matrix.T
     faces = mesh.faces

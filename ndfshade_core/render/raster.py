@@ -13,7 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .camera import Camera
+from ..scene import Camera
+from .camera import basis
 
 CANDIDATES_PER_CHUNK = 2_000_000
 BARYCENTRIC_TOLERANCE = 1e-12
@@ -41,7 +42,7 @@ class GBuffer:
 
 def rasterize(vertices: np.ndarray, faces: np.ndarray, camera: Camera, width: int, height: int) -> GBuffer:
     """Ray-cast every pixel centre against the triangles it may hit."""
-    right, up, backward = camera.basis()
+    right, up, backward = basis(camera)
     eye = np.asarray(camera.eye, dtype=np.float64)
     # Camera-space vertices: x right, y up, looking down −z.
     relative = np.asarray(vertices, dtype=np.float64) - eye

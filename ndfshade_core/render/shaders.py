@@ -16,21 +16,17 @@ GLSL source in `static/shaders/`. A program's source is
 from __future__ import annotations
 
 import functools
-import threading
 from dataclasses import asdict, dataclass, fields, replace
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
-from .assets import static_dir
-from .environment.sampling import check_env_samples
-from .errors import InputError
-from .scene import MAX_LIGHTS
-from .shading import masking_by_azimuth
-
-if TYPE_CHECKING:
-    from .material import Material
-    from .mesh.data import MeshData
-    from .options import RenderOptions
-    from .scene import Scene
+from ..assets import static_dir
+from ..environment.sampling import check_env_samples
+from ..errors import InputError
+from ..material import Material
+from ..mesh.data import MeshData
+from ..options import RenderOptions
+from ..scene import MAX_LIGHTS, Scene
+from ..shading import masking_by_azimuth
 
 SHADER_DIR = static_dir() / "shaders"
 GL_TIERS = ("ndf", "vertex", "pixel")
@@ -144,8 +140,8 @@ class ShaderVariant:
         return cls(**obj)
 
 
-def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
-                mesh: "MeshData | None" = None) -> ShaderVariant:
+def variant_for(scene: Scene, material: Material, options: RenderOptions,
+                mesh: MeshData | None = None) -> ShaderVariant:
     """The variant a render of `material` on `scene` (and `mesh`) needs (`select_variant`)."""
     return select_variant(scene, material, options, mesh).variant
 
@@ -159,8 +155,8 @@ class VariantSelection:
     reasons: tuple[str, ...]
 
 
-def select_variant(scene: "Scene", material: "Material", options: "RenderOptions",
-                   mesh: "MeshData | None" = None) -> VariantSelection:
+def select_variant(scene: Scene, material: Material, options: RenderOptions,
+                   mesh: MeshData | None = None) -> VariantSelection:
     """The variant a render needs (`full_variant`), less every term that is exactly 0 (or 1) here (`eliminate`)."""
     environment = getattr(scene, "environment", None)
     return eliminate(full_variant(scene, material, options, mesh), ka=material.ka, kd=material.kd,
@@ -168,8 +164,8 @@ def select_variant(scene: "Scene", material: "Material", options: "RenderOptions
                      environment_intensity=0.0 if environment is None else environment.intensity)
 
 
-def explain(scene: "Scene", material: "Material", options: "RenderOptions",
-            mesh: "MeshData | None" = None) -> dict[str, list[str]]:
+def explain(scene: Scene, material: Material, options: RenderOptions,
+            mesh: MeshData | None = None) -> dict[str, list[str]]:
     """What a render evaluates, for people: the variant's defines (`TIER_PIXEL`, `NUM_LIGHTS 2`, …)
     and the reason for each term it leaves out; the reference tier evaluates every term (none)."""
     if options.tier not in GL_TIERS:
@@ -180,13 +176,13 @@ def explain(scene: "Scene", material: "Material", options: "RenderOptions",
     return {"defines": defines, "reasons": list(selection.reasons)}
 
 
-def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
-                 mesh: "MeshData | None" = None) -> ShaderVariant:
+def full_variant(scene: Scene, material: Material, options: RenderOptions,
+                 mesh: MeshData | None = None) -> ShaderVariant:
     """The variant of the render's switches, every term and light kept.
 
-    Tangents for an anisotropic NDF (`ndf.symmetry.is_isotropic`) and for a material whose
-    `ndf.isotropy` is "anisotropic"; the diffuse texture path only when the material has one
-    and the mesh has UVs (as the reference tier does).
+    Tangents unless the material takes the isotropic shortcut (`Material.uses_isotropic_shortcut`);
+    the diffuse texture path only when the material has one and the mesh has UVs (as the reference
+    tier does).
     """
     terms = options.terms(material)
     has_uvs = mesh is None or mesh.uvs is not None
@@ -197,7 +193,7 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
         fresnel=terms.fresnel,
         clamp_s=terms.clamp_s,
         vertex_ndf_coords=options.vertex_ndf_coords,
-        anisotropic=material.ndf_isotropy == "anisotropic" or not ndf_is_isotropic(material),
+        anisotropic=not material.uses_isotropic_shortcut(),
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
         specular_microfacet=terms.specular_convention == "microfacet",
@@ -253,27 +249,6 @@ def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], 
     variant = replace(full, num_lights=len(lights), ambient=ambient, diffuse=diffuse, specular=specular,
                       fresnel=fresnel, environment=environment)
     return VariantSelection(variant, lights, tuple(reasons))
-
-
-def ndf_is_isotropic(material: "Material") -> bool:
-    """Whether the material's normalized NDF allows the isotropic shortcut (cached per NDF)."""
-    key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
-    with _ISOTROPY_LOCK:
-        known = _ISOTROPY.get(key)
-    if known is None:
-        from .ndf.symmetry import is_isotropic
-
-        known = is_isotropic(material.normalized_ndf().data)
-        with _ISOTROPY_LOCK:
-            if len(_ISOTROPY) >= _ISOTROPY_CACHE_SIZE:
-                del _ISOTROPY[next(iter(_ISOTROPY))]
-            _ISOTROPY[key] = known
-    return known
-
-
-_ISOTROPY: dict[tuple[bytes, str, str], bool] = {}
-_ISOTROPY_CACHE_SIZE = 64
-_ISOTROPY_LOCK = threading.Lock()
 
 
 def location_block(variant: ShaderVariant, locations: Mapping[str, int]) -> str:

@@ -2,7 +2,7 @@
 renderer of the calling thread/process (the server's workers call `render_thumbnail`).
 An uploaded mesh gets the sphere's lights and a camera framing its bounding sphere. Every scene is
 lit by the key/fill/rim rig and the builtin studio environment (`THUMBNAIL_ENVIRONMENT`). The
-default tier is `auto` (`ndfshade_core/auto.py`) at `THUMBNAIL_BUDGET_DB`, which also picks the
+default tier is `auto` (`ndfshade_core/render/auto.py`) at `THUMBNAIL_BUDGET_DB`, which also picks the
 environment's sample count N unless `env_samples` is given; the choice and N are written into the
 PNG as iTXt chunks (`TIER_CHUNK`, `SAMPLES_CHUNK`), so a cached thumbnail still says what drew it.
 """
@@ -13,15 +13,19 @@ import functools
 import math
 from dataclasses import replace
 
-from .camera import Camera
+from ..environment.sampling import check_env_samples
+from ..environment.spec import EnvironmentSpec
+from ..errors import InputError
+from ..imageio import encode_png8
+from ..material import Material
+from ..mesh.build import build_mesh
+from ..mesh.data import MeshData
+from ..options import DEFAULT_ENV_SAMPLES, RenderOptions
+from ..scene import Camera, Light, MeshSpec, Scene
+from . import render
+from .auto import choose_tier
 from .display import DEFAULT_TONE_MAP, check_tone_map
-from .environment.sampling import check_env_samples
-from .environment.spec import EnvironmentSpec
-from .errors import InputError
-from .imageio import encode_png8
-from .material import Material
-from .mesh.data import MeshData
-from .scene import Light, MeshSpec, Scene
+from .shaders import select_variant
 
 THUMBNAIL_MESHES: dict[str, tuple[MeshSpec, Camera]] = {
     "sphere": (MeshSpec("sphere", (("subdivisions", 5),)), Camera(eye=(0.0, 0.0, 4.2), yfov_deg=30.0)),
@@ -82,7 +86,7 @@ def framing_camera(mesh: MeshData) -> Camera:
 @functools.lru_cache(maxsize=len(THUMBNAIL_MESHES))
 def thumbnail_mesh(mesh: str) -> MeshData:
     """The builtin mesh, built once per process (the same object keeps GPU buffers warm)."""
-    return THUMBNAIL_MESHES[mesh][0].build()
+    return build_mesh(THUMBNAIL_MESHES[mesh][0])
 
 
 def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = DEFAULT_THUMBNAIL_TIER,
@@ -92,10 +96,7 @@ def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", 
     id), through the display pass; tier `auto` renders in `auto.choose_tier`'s tier (and N, unless
     `env_samples` fixes it) for this scene and names it in the PNG's `TIER_CHUNK`. Without auto, N
     is `env_samples` or the default; the N drawn with is in `SAMPLES_CHUNK`."""
-    from .options import DEFAULT_ENV_SAMPLES
-    from .render import RenderOptions, render
-    from .render.gl_display import display_pixels
-    from .shaders import select_variant
+    from .gl_display import display_pixels   # loads OpenGL: only when a thumbnail is drawn
 
     if tier not in THUMBNAIL_TIERS:
         raise InputError(f"unknown tier {tier!r} (use one of {', '.join(THUMBNAIL_TIERS)})", "tier")
@@ -111,8 +112,6 @@ def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", 
     options = RenderOptions(tier="pixel" if tier == "auto" else tier, env_samples=env_samples or DEFAULT_ENV_SAMPLES)
     text = {}
     if tier == "auto":
-        from .auto import choose_tier
-
         choice = choose_tier(scene, material, THUMBNAIL_BUDGET_DB, built, env_samples=env_samples)
         text = {TIER_CHUNK: f"auto: {choice.tier} ({choice.reason})"}
         options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
