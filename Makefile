@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 NODE_STAMP := node_modules/.installed-$(shell cat package.json package-lock.json | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
-.PHONY: setup run test bench bench-browser mutants system-packages
+.PHONY: setup run test lint bench bench-browser mutants system-packages
 
 setup: system-packages $(STAMP) $(NODE_STAMP)
 
@@ -30,6 +30,11 @@ run: setup
 test: setup
 	$(VENV)/bin/pytest -q
 	node --test tests/js/
+
+# The core's import contracts (pyproject.toml, [tool.importlinter]): layers, the model's forbidden
+# imports, no cycles, no server
+lint: setup
+	$(VENV)/bin/lint-imports
 
 bench: setup
 	$(VENV)/bin/ndfshade bench --markdown examples/bench/bench.md --json examples/bench/bench.json --plot examples/bench/bench.png
