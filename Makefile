@@ -32,9 +32,10 @@ test: setup
 	node --test tests/js/
 
 # The core's import contracts (pyproject.toml, [tool.importlinter]): layers, the model's forbidden
-# imports, no cycles, no server
+# imports, no cycles, no server; then ruff check of the core ([tool.ruff])
 lint: setup
 	$(VENV)/bin/lint-imports
+	$(VENV)/bin/ruff check ndfshade_core
 
 bench: setup
 	$(VENV)/bin/ndfshade bench --markdown examples/bench/bench.md --json examples/bench/bench.json --plot examples/bench/bench.png

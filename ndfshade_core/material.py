@@ -22,8 +22,8 @@ import numpy as np
 from .colour import srgb_to_linear
 from .errors import InputError
 from .fields import read_bool, read_str, read_vec3, require_object
-from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
 from .imageio import JPEG_MAGIC, decode_jpeg, encode_png16
+from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
 from .ndf.io import DEFAULT_MAX_PIXELS, ENCODINGS, PNG_MAGIC
 from .ndf.masking import g1_table, g1_table_by_azimuth
 from .ndf.symmetry import ISOTROPY_MODES, is_isotropic

@@ -13,7 +13,6 @@ from .errors import InputError
 from .material import Material
 from .shading import TIERS, Terms
 
-
 DEFAULT_ENV_SAMPLES = 64
 
 

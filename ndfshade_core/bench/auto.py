@@ -20,10 +20,10 @@ from ..mesh.build import build_mesh
 from ..mesh.data import MeshData
 from ..metrics import error_stats
 from ..ndf.presets import beckmann, ggx
-from ..scene import Light, MeshSpec, Scene
 from ..render import RenderOptions, render
 from ..render.auto import choose_tier
 from ..render.shaders import GL_TIERS
+from ..scene import Light, MeshSpec, Scene
 from .scenes import BACKGROUND, CLOTH_CAMERA, FILL_LIGHT, GRAZING_LIGHT, KEY_LIGHT, SPHERE_CAMERA
 
 BUDGETS = (30.0, 40.0, 50.0)
@@ -47,11 +47,13 @@ class AutoCase:
 def auto_cases() -> list[AutoCase]:
     """Sphere (smooth, coarse), torus, cloth × key+fill, grazing, back lights × isotropic, anisotropic
     and (in a checkout, from examples/) the seed's velvet: 36 scenes, 3 budgets each."""
-    meshes = {"sphere": MeshSpec("sphere", (("subdivisions", 5),)), "coarse sphere": MeshSpec("sphere", (("subdivisions", 2),)),
+    meshes = {"sphere": MeshSpec("sphere", (("subdivisions", 5),)),
+              "coarse sphere": MeshSpec("sphere", (("subdivisions", 2),)),
               "torus": MeshSpec("torus", ()), "cloth": MeshSpec("cloth", (("resolution", 160),))}
     built = {name: build_mesh(spec) for name, spec in meshes.items()}
     lights = {"key+fill": (KEY_LIGHT, FILL_LIGHT), "grazing": (GRAZING_LIGHT,), "back": RIM_PAIR}
-    materials = {"beckmann": Material(ndf_image=encode_png16(beckmann(128, 0.2)), kd=(0.1, 0.1, 0.1), f0=(1.0, 0.57, 0.57)),
+    materials = {"beckmann": Material(ndf_image=encode_png16(beckmann(128, 0.2)), kd=(0.1, 0.1, 0.1),
+                                      f0=(1.0, 0.57, 0.57)),
                  "aniso ggx": Material(ndf_image=encode_png16(ggx(128, 0.15, 0.4)), kd=(0.1, 0.1, 0.1),
                                        f0=(1.0, 0.57, 0.57), tangent_axis=(1.0, 0.0, 0.0))}
     if EXAMPLES.is_dir():
@@ -80,7 +82,8 @@ def run_auto_bench(cases: list[AutoCase], budgets=BUDGETS) -> dict[str, Any]:
                 start = time.perf_counter()
                 render(case.scene, case.material, options, case.mesh)
                 times.append((time.perf_counter() - start) * 1e3)
-            tiers[tier] = {"ms": median(times), "psnr_db": error_stats(image, reference, case.scene.exposure)["psnr_db"]}
+            psnr_db = error_stats(image, reference, case.scene.exposure)["psnr_db"]
+            tiers[tier] = {"ms": median(times), "psnr_db": psnr_db}
         for budget in budgets:
             start = time.perf_counter()
             choice = choose_tier(case.scene, case.material, budget, mesh=case.mesh)
@@ -102,7 +105,8 @@ def run_auto_bench(cases: list[AutoCase], budgets=BUDGETS) -> dict[str, Any]:
 
 def auto_markdown(result: dict[str, Any]) -> str:
     """The table of auto's choices beside the exhaustive optimum, then the two ratios."""
-    lines = ["| scene | budget | ndf dB / ms | vertex dB / ms | pixel dB / ms | optimum | auto | auto predicted | met |",
+    lines = ["| scene | budget | ndf dB / ms | vertex dB / ms | pixel dB / ms | optimum | auto | auto predicted "
+             "| met |",
              "|---|---:|---:|---:|---:|---|---|---:|---|"]
     for row in result["rows"]:
         cells = [f"{row['tiers'][t]['psnr_db']:.1f} / {row['tiers'][t]['ms']:.1f}" for t in GL_TIERS]
@@ -111,11 +115,13 @@ def auto_markdown(result: dict[str, Any]) -> str:
         shown = "—" if predicted is None else f"{predicted:.1f}"
         if auto["tier"] in auto["measured_db"]:
             shown += f" (measured {auto['measured_db'][auto['tier']]:.1f})"
+        met = "yes" if row["met"] else "**no**"
         lines.append(f"| {row['scene']} | {row['budget_db']:g} | " + " | ".join(cells)
-                     + f" | {row['optimum'] or 'none'} | {auto['tier']} | {shown} | {'yes' if row['met'] else '**no**'} |")
+                     + f" | {row['optimum'] or 'none'} | {auto['tier']} | {shown} | {met} |")
     ratio = result["median_time_ratio"]
     lines += ["", f"auto met the budget in {result['met_share']:.1%} of {result['cases']} cases (target ≥ 95%; "
               f"{result['met_share_feasible']:.1%} of the {result['feasible_cases']} where some tier meets it); "
               f"chose the exhaustive optimum in {result['same_as_optimum']:.1%}; median time ratio to the cheapest "
-              f"tier meeting the budget {ratio:.2f}× (target ≤ 1.1×)" if ratio is not None else "no tier met any budget"]
+              f"tier meeting the budget {ratio:.2f}× (target ≤ 1.1×)"
+              if ratio is not None else "no tier met any budget"]
     return "\n".join(lines) + "\n"

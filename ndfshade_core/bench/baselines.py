@@ -14,13 +14,14 @@ from __future__ import annotations
 
 from ..render import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
+# isort: split
+
 import numpy as np
 import pyrender
 from OpenGL import GL
 from pyrender.constants import RenderFlags
 from pyrender.shader_program import ShaderProgramCache
 
-from .scenes import BenchScene
 from ..render.camera import clip_planes, projection_matrix, view_matrix
 from ..render.camera import pose as camera_pose
 from ..render.gl_context import make_current
@@ -28,6 +29,7 @@ from ..render.gl_program import link_program, uniform_location
 from ..render.gl_programs import NDF_TEXTURE_UNIT
 from ..render.gl_resources import is_closed_outward, may_cull, upload_ndf
 from ..render.gl_target import FloatTargetRenderer
+from .scenes import BenchScene
 
 UNLIT_VERTEX = """#version 300 es
 precision highp float;
@@ -115,7 +117,8 @@ class UnlitTextureDraw:
         self.renderer = FloatTargetRenderer(case.scene.width, case.scene.height)
         camera, mesh = case.scene.camera, case.mesh
         near, far = clip_planes(camera, *mesh.bounding_sphere)
-        view_projection = projection_matrix(camera, case.scene.width / case.scene.height, near, far) @ view_matrix(camera)
+        aspect = case.scene.width / case.scene.height
+        view_projection = projection_matrix(camera, aspect, near, far) @ view_matrix(camera)
         texture, _ = upload_ndf(case.material.normalized_ndf())
         self.renderer._program_cache = _UnlitCache(view_projection, texture)
 

@@ -80,7 +80,8 @@ def env_markdown(result: dict[str, Any]) -> str:
         cells = " | ".join(f"{rows[n]['psnr_db']:.1f} dB / {rows[n]['ms']:.0f} ms" for n in SAMPLE_COUNTS)
         lines.append(f"| {case} | {rows[SAMPLE_COUNTS[0]]['reference_ms']:.0f} | {cells} |\n")
     lines.append("\n")
-    lines += [f"- {t['target']}: worst {t['worst_db']:.1f} dB, {'met' if t['met'] else 'NOT met'}\n" for t in result["targets"]]
+    lines += [f"- {t['target']}: worst {t['worst_db']:.1f} dB, {'met' if t['met'] else 'NOT met'}\n"
+              for t in result["targets"]]
     return "".join(lines)
 
 

@@ -1,4 +1,5 @@
-"""`ndfshade bench`: the speed/accuracy trade of the tiers, measured in one run (README.md, "Measured: speed against accuracy").
+"""`ndfshade bench`: the speed/accuracy trade of the tiers, measured in one run (README.md, "Measured:
+speed against accuracy").
 
 For each fixed scene (`scenes`): the float64 reference once, then every GL tier and
 the GL baselines (`baselines`) timed round-robin (so drift in a shared machine's load
@@ -16,8 +17,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .scenes import BenchScene, bench_scenes
 from ..metrics import error_stats
+from .scenes import BenchScene, bench_scenes
 
 FORMAT = "ndfshade.bench/1"
 TIER_RUNS = (("ndf", {}), ("vertex", {}), ("pixel", {}))
@@ -86,10 +87,10 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
 
 def scene_rows(case: BenchScene, settings: Settings) -> list[dict[str, Any]]:
     """Reference, tiers and baselines of one scene."""
-    from .baselines import DefaultShaderFloat, DefaultShaderShipped, UnlitTextureDraw
     from ..render import RenderOptions
     from ..render.gl import render_gl
     from ..render.reference import render_reference
+    from .baselines import DefaultShaderFloat, DefaultShaderShipped, UnlitTextureDraw
 
     start = time.perf_counter()
     reference = render_reference(case.scene, case.material, RenderOptions(tier="reference"), case.mesh)
@@ -190,8 +191,8 @@ def to_markdown(result: BenchResult) -> str:
         lines.append(f"| {scene} | {row['name']} | {row['ms']:.1f} | {cpu} | {row['ms'] / default:.2f} | {errors} |")
     lines += ["", "| task | ms | CPU ms | baseline | baseline ms | baseline CPU ms | ratio |",
               "|---|---:|---:|---|---:|---:|---:|"]
-    lines += [f"| {row['task']} | {row['ms']:.1f} | {row['cpu_ms']:.1f} | {row['baseline']} | {row['baseline_ms']:.2f} | "
-              f"{row['baseline_cpu_ms']:.2f} | {row['ratio']:.2f} |" for row in result.cpu]
+    lines += [f"| {row['task']} | {row['ms']:.1f} | {row['cpu_ms']:.1f} | {row['baseline']} "
+              f"| {row['baseline_ms']:.2f} | {row['baseline_cpu_ms']:.2f} | {row['ratio']:.2f} |" for row in result.cpu]
     lines += ["", "| target | measured (wall) | CPU-time ratio | goal | met |", "|---|---:|---:|---|---|"]
     lines += [f"| {t['target']} | {t['value']:.2f}{t['unit'] if t['unit'] != 'dB' else ' dB'} | "
               f"{'–' if t['cpu_ratio'] is None else format(t['cpu_ratio'], '.2f') + 'x'} | {t['goal']} | "

@@ -1,4 +1,5 @@
-"""`ndfshade bench`: the speed/accuracy table of the tiers and their baselines (README.md, "Measured: speed against accuracy")."""
+"""`ndfshade bench`: the speed/accuracy table of the tiers and their baselines (README.md, "Measured:
+speed against accuracy")."""
 
 from __future__ import annotations
 
@@ -20,7 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                                "their error against the float64 reference; print a Markdown table.")
     parser.add_argument("--quick", action="store_true", help="small images and few repeats (a smoke run, < 1 min)")
     parser.add_argument("--auto", action="store_true",
-                        help="instead: the auto tier against the exhaustive optimum over a scene set and budgets 30/40/50 dB")
+                        help="instead: the auto tier against the exhaustive optimum over a scene set and "
+                             "budgets 30/40/50 dB")
     parser.add_argument("--env", action="store_true",
                         help="instead: environment lighting's error and time against its sample count N (pixel tier)")
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")

@@ -18,7 +18,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                                "--restore, read such a .glb and write the material JSON back.")
     parser.add_argument("material", help="material JSON file (with --restore: the .glb to read)")
     parser.add_argument("--mesh", default="sphere",
-                        help=f"a builtin mesh ({', '.join(MESH_PARAMETERS)}) or a mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
+                        help=f"a builtin mesh ({', '.join(MESH_PARAMETERS)}) or a mesh file "
+                             "(OBJ, PLY, STL, OFF, GLB, glTF)")
     parser.add_argument("--restore", action="store_true", help="read a .glb and write its ndfshade material JSON")
     parser.add_argument("--out", required=True, help="the .glb to write (with --restore: the material JSON)")
     parser.set_defaults(run=run)

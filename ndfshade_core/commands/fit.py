@@ -32,7 +32,8 @@ def run(args: argparse.Namespace) -> int:
         raise InputError("must be 0 to 1024", "--render-size")
     material = load_material(args.material)
     fits = fit_material(material, MODELS if args.model == "all" else (args.model,))
-    rows = [fit.to_json() | ({"render_psnr_db": render_psnr(material, fit, args.render_size)} if args.render_size else {})
+    rows = [fit.to_json()
+            | ({"render_psnr_db": render_psnr(material, fit, args.render_size)} if args.render_size else {})
             for fit in fits]
     if args.json:
         print(json.dumps({"material": material.name, "fits": rows}, indent=1))

@@ -9,9 +9,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
 from ..options import DEFAULT_ENV_SAMPLES
+from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -25,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--budget-db", type=float, default=40.0,
                         help="with --tier auto: the PSNR against the reference to meet (default: 40)")
     parser.add_argument("--shadowing", choices=("on", "off", "ndf"),
-                        help="override the material's shadowing: on (V-groove), off, or ndf (masking derived from the NDF)")
+                        help="override the material's shadowing: on (V-groove), off, or ndf "
+                             "(masking derived from the NDF)")
     parser.add_argument("--fresnel", choices=("on", "off"), help="override the material's Fresnel switch")
     parser.add_argument("--clamp-s", action="store_true", help="seed-faithful: clamp S(l,v) to [0,1]")
     parser.add_argument("--vertex-ndf-coords", action="store_true",
@@ -48,8 +49,8 @@ def run(args: argparse.Namespace) -> int:
     from ..material import load_material
     from ..render import RenderOptions, render
     from ..render.gl_display import display_pixels
-    from ..scene import load_scene
     from ..render.shaders import explain
+    from ..scene import load_scene
 
     scene = load_scene(args.scene)
     material = load_material(args.material)

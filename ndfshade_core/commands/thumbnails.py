@@ -6,8 +6,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
+from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -19,7 +19,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("materials", nargs="+", metavar="MATERIAL", help="material JSON files")
     parser.add_argument("--out", required=True, help="output folder (created if missing)")
     parser.add_argument("--size", type=int, default=256, help="width and height in pixels (default: 256)")
-    parser.add_argument("--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES), help="builtin mesh (default: sphere)")
+    parser.add_argument("--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES),
+                        help="builtin mesh (default: sphere)")
     parser.add_argument("--tier", default=DEFAULT_THUMBNAIL_TIER, choices=THUMBNAIL_TIERS,
                         help="speed/accuracy tier (default: auto, the cheapest GL tier within 40 dB of the reference)")
     parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,

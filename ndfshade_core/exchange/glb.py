@@ -85,7 +85,8 @@ def _material(pbr: PbrApproximation, name: str, texture: int | None, extras: dic
                                                   "anisotropyRotation": pbr.anisotropy_rotation}
     core = pygltflib.PbrMetallicRoughness(baseColorFactor=[*pbr.base_color, 1.0], metallicFactor=pbr.metallic,
                                           roughnessFactor=pbr.roughness,
-                                          baseColorTexture=None if texture is None else pygltflib.TextureInfo(index=texture))
+                                          baseColorTexture=None if texture is None
+                                          else pygltflib.TextureInfo(index=texture))
     emissive = list(pbr.emissive) if any(pbr.emissive) else None
     return pygltflib.Material(name=name, pbrMetallicRoughness=core, extensions=extensions, extras=extras,
                               emissiveFactor=emissive)
@@ -150,9 +151,10 @@ def read_glb(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
         raise InputError(f"not a readable glTF binary (.glb) file: {exc}", "file") from None
     if gltf is None:
         raise InputError("not a readable glTF binary (.glb) file", "file")
-    found = next((m.extras[EXTRAS_KEY] for m in gltf.materials if isinstance(m.extras, dict) and EXTRAS_KEY in m.extras),
-                 None)
-    if not isinstance(found, dict) or not isinstance(found.get("material"), dict) or not isinstance(found.get("images"), dict):
+    found = next((m.extras[EXTRAS_KEY] for m in gltf.materials
+                  if isinstance(m.extras, dict) and EXTRAS_KEY in m.extras), None)
+    if (not isinstance(found, dict) or not isinstance(found.get("material"), dict)
+            or not isinstance(found.get("images"), dict)):
         raise InputError("the file carries no ndfshade material (materials[].extras.ndfshade)", "extras.ndfshade")
     document = found["material"]
     blob = gltf.binary_blob() or b""

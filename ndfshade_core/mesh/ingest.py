@@ -28,12 +28,11 @@ from ..errors import InputError
 from .adjust import apply_options
 from .cache import MeshCache, mesh_id
 from .clean import clean_mesh
+from .data import MeshData
 from .gltf import check_glb, check_gltf
 from .headers import Declared, check_obj, check_off, check_ply, check_stl
-from .limits import (FIELD, MeshLimits, check_parts, check_size, check_triangles, normalize_type,
-                          refuse_archive)
+from .limits import FIELD, MeshLimits, check_parts, check_size, check_triangles, normalize_type, refuse_archive
 from .packing import pack_mesh, unpack_mesh
-from .data import MeshData
 from .upload import MeshUpload
 
 __all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "load_upload",

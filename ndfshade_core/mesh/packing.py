@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .frame import uv_tangents
 from .data import MeshData
+from .frame import uv_tangents
 
 FORMAT = "ndfshade.mesh/1"
 OPTIONAL_ATTRIBUTES = ("normal", "uv", "tangent")

@@ -29,7 +29,6 @@ import numpy as np
 from .. import shading
 from .disk import half_vectors, view_direction
 
-
 CHUNK = 16   # directions per matrix product of `derived_g1` (bounds its memory)
 
 

@@ -31,6 +31,6 @@ def render(scene: Scene, material: Material, options: RenderOptions = RenderOpti
     check_radiance_bound(scene, material, environment)
     if options.tier == "reference":
         return render_reference(scene, material, options, mesh, environment)
-    from .gl import render_gl   # imported at the first GL render: pyrender and OpenGL load only then
+    from .gl import render_gl  # imported at the first GL render: pyrender and OpenGL load only then
 
     return render_gl(scene, material, options, mesh, environment)

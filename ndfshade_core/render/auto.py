@@ -36,12 +36,12 @@ from ..mesh.build import build_mesh
 from ..mesh.data import MeshData
 from ..mesh.frame import axis_tangents, bitangents
 from ..metrics import psnr
+from ..ndf import sample_bilinear
 from ..options import RenderOptions
 from ..scene import Scene
-from ..ndf import sample_bilinear
+from ..shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
 from . import render
 from .screen_samples import screen_samples
-from ..shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
 from .shaders import GL_TIERS, select_variant
 
 CONFIRM_DB = 6.0          # predictions this close to the budget are checked by a small render
@@ -88,7 +88,8 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     try:
         material.normalized_ndf()
     except InputError as exc:
-        return AutoChoice("ndf", budget_db, {}, {}, f"ndf: the NDF cannot be used ({exc}); no tier has a specular term to trade")
+        return AutoChoice("ndf", budget_db, {}, {},
+                          f"ndf: the NDF cannot be used ({exc}); no tier has a specular term to trade")
     predicted = predict_psnr(scene, material, mesh, options)
     checks = _Checks(scene, material, mesh, options, environment)
     if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
@@ -102,14 +103,15 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
         if _confirm(estimate, budget_db):
             measured[tier] = checks.lights(tier)
             if measured[tier] >= budget_db:
-                return AutoChoice(tier, budget_db, predicted, measured,
-                                  f"{tier}: {_predicted(estimate)}, measured {_db(measured[tier])} ≥ budget {budget_db:g} dB")
+                return AutoChoice(tier, budget_db, predicted, measured, f"{tier}: {_predicted(estimate)}, "
+                                  f"measured {_db(measured[tier])} ≥ budget {budget_db:g} dB")
         elif estimate >= budget_db:
             return AutoChoice(tier, budget_db, predicted, measured,
                               f"{tier}: predicted {_db(estimate)} ≥ budget {budget_db:g} dB + {CONFIRM_DB:g}")
     best = max(GL_TIERS, key=lambda t: measured.get(t, predicted.get(t, -math.inf)))
     return AutoChoice("pixel", budget_db, predicted, measured,
-                      f"pixel: no tier meets {budget_db:g} dB (best {best}, {_db(measured.get(best, predicted.get(best)))}); "
+                      f"pixel: no tier meets {budget_db:g} dB "
+                      f"(best {best}, {_db(measured.get(best, predicted.get(best)))}); "
                       "pixel is the most accurate GL tier")
 
 
@@ -198,7 +200,8 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
             estimated[key] = _psnr_of(floor[tier] + mse(shot(sampler, n), shot(sampler, top)))
             if estimated[key] < budget_db:
                 continue
-            why = f"{tier}, N = {n}: estimated {_db(estimated[key])} (lights {_db(lights_db[tier])}, sampling against N = {top})"
+            why = (f"{tier}, N = {n}: estimated {_db(estimated[key])} "
+                   f"(lights {_db(lights_db[tier])}, sampling against N = {top})")
             if estimated[key] < budget_db + TIGHT_DB:
                 measured[key] = checks.whole(tier, n)
                 if measured[key] < budget_db:
@@ -206,7 +209,8 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
                 why += f", measured {_db(measured[key])} against the reference at {REFERENCE_SIDE} px"
             return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", n, estimated)
     n = choices[-1]
-    return AutoChoice("pixel", budget_db, predicted, measured, f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
+    return AutoChoice("pixel", budget_db, predicted, measured,
+                      f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
                       f"(estimated {_db(estimated.get(f'pixel@{n}', lights_db['pixel']))}); the most accurate choice",
                       n, estimated)
 
@@ -225,7 +229,8 @@ def _db(value: float) -> str:
     return "exact" if math.isinf(value) else f"{value:.1f} dB"
 
 
-def predict_psnr(scene: Scene, material: Material, mesh: MeshData, options: RenderOptions = RenderOptions()) -> dict[str, float]:
+def predict_psnr(scene: Scene, material: Material, mesh: MeshData,
+                 options: RenderOptions = RenderOptions()) -> dict[str, float]:
     """Predicted display PSNR of each GL tier against the reference (the scene's lights; an environment is
     estimated apart), from samples on the visible triangles; empty when there is nothing to sample."""
     samples = screen_samples(scene, mesh)

@@ -16,27 +16,36 @@ from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Callable, Hashable, TypeVar
 
-from ..mesh.build import build_mesh
 from .gl_context import make_current  # sets PYOPENGL_PLATFORM before OpenGL is imported
+
+# isort: split
 
 import numpy as np
 import pyrender
 from pyrender.constants import RenderFlags
 
-from ..material import Material
-from ..mesh.data import MeshData
-from ..scene import Light, Scene
-from .shaders import ShaderVariant, select_variant
-from ..options import RenderOptions
 from ..environment.lighting import Environment, resolve_environment
 from ..environment.prefilter import blurred_background_lod
 from ..environment.sampling import ndf_samples
+from ..material import Material
+from ..mesh.build import build_mesh
+from ..mesh.data import MeshData
+from ..options import RenderOptions
+from ..scene import Light, Scene
 from .camera import clip_planes, projection_matrix, view_matrix
 from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_samples
 from .gl_programs import FrameUniforms, NDFProgramCache
-from .gl_resources import (build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse,
-                           upload_masking_table, upload_ndf)
+from .gl_resources import (
+    build_gl_mesh,
+    delete_texture,
+    is_closed_outward,
+    may_cull,
+    upload_diffuse,
+    upload_masking_table,
+    upload_ndf,
+)
 from .gl_target import FloatTargetRenderer
+from .shaders import ShaderVariant, select_variant
 
 MESH_CACHE_SIZE = 4
 TEXTURE_CACHE_SIZE = 8
@@ -205,7 +214,8 @@ class GLRenderer:
         masking, masking_texture = None, None
         if variant.masking_by_azimuth:
             ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
-            masking_texture = self.masking_tables.get_or_make(ndf_key, lambda: upload_masking_table(material.masking_table()))
+            masking_texture = self.masking_tables.get_or_make(
+                ndf_key, lambda: upload_masking_table(material.masking_table()))
         elif variant.ndf_masking:
             masking = material.masking_table()
         axis = np.asarray(material.tangent_axis, dtype=np.float64)

@@ -12,6 +12,8 @@ import threading
 
 from .gl_context import make_current  # sets PYOPENGL_PLATFORM before OpenGL is imported
 
+# isort: split
+
 import numpy as np
 from OpenGL import GL
 

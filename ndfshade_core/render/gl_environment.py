@@ -14,15 +14,17 @@ from dataclasses import dataclass
 
 from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
+# isort: split
+
 import numpy as np
 from OpenGL import GL
 
-from .display import PASS_CHUNKS
 from ..environment.lighting import SPARSE_MAX
 from ..environment.prefilter import irradiance_map, mip_chain, split_environment
-from .shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
+from .display import PASS_CHUNKS
 from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
+from .shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
 
 ENV_TEXTURE_UNIT = 11            # above the NDF (8), diffuse (9) and display (10) units
 ENV_IRRADIANCE_TEXTURE_UNIT = 12

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
+# isort: split
+
 import numpy as np
 from OpenGL import GL
 

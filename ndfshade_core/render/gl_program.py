@@ -10,6 +10,8 @@ from __future__ import annotations
 import ctypes
 
 from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
+
+# isort: split
 from OpenGL import GL
 
 

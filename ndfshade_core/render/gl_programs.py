@@ -14,14 +14,21 @@ from dataclasses import dataclass
 
 from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
+# isort: split
+
 import numpy as np
 from OpenGL import GL
 from pyrender.shader_program import ShaderProgramCache
 
-from .shaders import ShaderVariant, assemble
-from .gl_environment import (ENV_IRRADIANCE_TEXTURE_UNIT, ENV_SAMPLES_TEXTURE_UNIT, ENV_SPARSE_TEXTURE_UNIT,
-                             EnvironmentTextures, bind_environment_map)
+from .gl_environment import (
+    ENV_IRRADIANCE_TEXTURE_UNIT,
+    ENV_SAMPLES_TEXTURE_UNIT,
+    ENV_SPARSE_TEXTURE_UNIT,
+    EnvironmentTextures,
+    bind_environment_map,
+)
 from .gl_program import link_program, uniform_location
+from .shaders import ShaderVariant, assemble
 
 NDF_TEXTURE_UNIT = 8       # above pyrender's material textures (units 0, 1, …)
 DIFFUSE_TEXTURE_UNIT = 9
@@ -74,7 +81,8 @@ class NDFProgram:
         names += ["u_ka"] * variant.ambient + ["u_kd"] * variant.diffuse
         names += ["u_eye", "u_ks", "u_ndf", "u_ndf_peak"] * variant.specular
         names += ["u_f0"] * self.variant.fresnel + ["u_tangent_axis"] * self.variant.anisotropic
-        names += ["u_diffuse_texture"] * self.variant.diffuse_texture + ["u_g1"] * (variant.ndf_masking and not variant.masking_by_azimuth)
+        names += ["u_diffuse_texture"] * self.variant.diffuse_texture
+        names += ["u_g1"] * (variant.ndf_masking and not variant.masking_by_azimuth)
         names += ["u_g1_table"] * variant.masking_by_azimuth
         names += ["u_env_rotation", "u_env_intensity", "u_env_sparse", "u_env_sparse_count"] * variant.environment
         names += ["u_env_irradiance"] * (variant.environment and variant.diffuse)

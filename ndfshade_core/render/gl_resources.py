@@ -11,12 +11,14 @@ from __future__ import annotations
 
 from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
+# isort: split
+
 import numpy as np
 import pyrender
 from OpenGL import GL
 
-from ..mesh.frame import uv_tangents
 from ..mesh.data import MeshData
+from ..mesh.frame import uv_tangents
 from ..ndf import NormalizedNDF
 
 SMALLEST_PEAK = 1e-30
@@ -57,7 +59,8 @@ def upload_masking_table(table: tuple[tuple[float, ...], ...]) -> int:
     texture = GL.glGenTextures(1)
     GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
     GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, texels.shape[1], texels.shape[0], 0, GL.GL_RED, GL.GL_FLOAT, texels)
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, texels.shape[1], texels.shape[0], 0, GL.GL_RED, GL.GL_FLOAT,
+                    texels)
     for parameter, value in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
                              (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
                              (GL.GL_TEXTURE_BASE_LEVEL, 0), (GL.GL_TEXTURE_MAX_LEVEL, 0)):
@@ -71,7 +74,8 @@ def delete_texture(texture: int) -> None:
     GL.glDeleteTextures([texture])
 
 
-def build_gl_mesh(mesh: MeshData, attributes: tuple[str, ...], tangent_axis: tuple[float, float, float]) -> pyrender.Mesh:
+def build_gl_mesh(mesh: MeshData, attributes: tuple[str, ...],
+                  tangent_axis: tuple[float, float, float]) -> pyrender.Mesh:
     """A pyrender mesh with exactly `attributes` (position, normal, tangent, uv) in float32.
 
     Tangents are `frame.uv_tangents` (with the material's axis as fallback), sent as pyrender's

@@ -1,14 +1,16 @@
 """A pyrender renderer that draws into a single-sample RGBA32F target and reads floats back.
 
 pyrender only offers 8-bit RGBA renderbuffers (with 4× MSAA) read as GL_UNSIGNED_BYTE, which
-clamps radiance to [0, 1] (pyrender 0.1.45; tests/gl/test_extremes.py reads 1000+ back). This subclass replaces the main framebuffer's
-configure/read/delete steps: one sample per pixel (what the tiers are compared at), float32
-colour, unclamped read-back, row 0 at the top.
+clamps radiance to [0, 1] (pyrender 0.1.45; tests/gl/test_extremes.py reads 1000+ back). This
+subclass replaces the main framebuffer's configure/read/delete steps: one sample per pixel (what
+the tiers are compared at), float32 colour, unclamped read-back, row 0 at the top.
 """
 
 from __future__ import annotations
 
 from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
+
+# isort: split
 
 import numpy as np
 import pyrender

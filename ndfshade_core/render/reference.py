@@ -13,17 +13,17 @@ from __future__ import annotations
 import numpy as np
 
 from ..environment.lighting import Environment, quadrature_set, sparse_area_lights
-from ..mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ..material import Material
 from ..mesh.data import MeshData
+from ..mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ..ndf import sample_bilinear
 from ..ndf.sampling import sample_texture
+from ..options import RenderOptions
 from ..scene import Scene
 from ..shading import normalize, radiance
-from ..options import RenderOptions
 from .camera import pixel_rays
-from .raster import rasterize
 from .environment_quadrature import environment_diffuse, environment_specular, sparse_subdivisions
+from .raster import rasterize
 
 
 def render_reference(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,

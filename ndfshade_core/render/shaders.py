@@ -49,8 +49,9 @@ class ShaderVariant:
     tier ndf drops S, so shadowing, fresnel and clamp_s are off there; vertex_ndf_coords
     exists only in the vertex tier, and implies the tangent frame (the seed's per-vertex
     coordinates are the projected (h·t, h·b), whatever the NDF's symmetry); tangent_from_uv
-    only with the tangent frame, as masking_by_azimuth (the G1 table of NDF masking by azimuth). Without the specular term nothing of S or p(h) is evaluated
-    (no G, F, clamp, NDF coordinates or tangent frame); without the diffuse term no texture.
+    only with the tangent frame, as masking_by_azimuth (the G1 table of NDF masking by azimuth).
+    Without the specular term nothing of S or p(h) is evaluated (no G, F, clamp, NDF coordinates
+    or tangent frame); without the diffuse term no texture.
     The environment (ENV) needs a diffuse or specular term to light; env_samples, the number
     of NDF samples of its specular term (ENV_SAMPLES), is 0 without one of them.
     """
@@ -69,7 +70,7 @@ class ShaderVariant:
     specular: bool = True
     specular_microfacet: bool = False
     ndf_masking: bool = False              # G from the NDF's G1 table instead of the V-groove (with shadowing)
-    masking_by_azimuth: bool = False       # that table by polar angle and azimuth (an anisotropic NDF; with the tangent frame)
+    masking_by_azimuth: bool = False       # that table by polar angle and azimuth (anisotropic NDF, tangent frame)
     environment: bool = False
     env_samples: int = 0
 
@@ -92,7 +93,8 @@ class ShaderVariant:
             "clamp_s": self.clamp_s and not drop_s,
             "specular_microfacet": self.specular_microfacet and not drop_s,
             "ndf_masking": self.ndf_masking and self.shadowing and not drop_s,
-            "masking_by_azimuth": self.masking_by_azimuth and self.ndf_masking and self.shadowing and not drop_s and anisotropic,
+            "masking_by_azimuth": (self.masking_by_azimuth and self.ndf_masking and self.shadowing and not drop_s
+                                   and anisotropic),
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
@@ -109,7 +111,8 @@ class ShaderVariant:
         names = [f"TIER_{self.tier.upper()}"]
         lines = [f"#define {names[0]} 1", f"#define NUM_LIGHTS {self.num_lights}"]
         switches = [("SHADOWING", self.shadowing and not self.ndf_masking), ("SHADOWING_NDF", self.ndf_masking),
-                    ("MASKING_BY_AZIMUTH", self.masking_by_azimuth), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
+                    ("MASKING_BY_AZIMUTH", self.masking_by_azimuth), ("FRESNEL", self.fresnel),
+                    ("CLAMP_S", self.clamp_s),
                     ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
                     ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
                     ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
@@ -117,7 +120,8 @@ class ShaderVariant:
                     ("NO_SPECULAR", not self.specular),
                     ("SPECULAR_MICROFACET", self.specular_microfacet)]
         lines += [f"#define {name} 1" for name, on in switches if on]
-        lines += ["#define ENV 1"] * self.environment + [f"#define ENV_SAMPLES {self.env_samples}"] * (self.env_samples > 0)
+        lines += ["#define ENV 1"] * self.environment
+        lines += [f"#define ENV_SAMPLES {self.env_samples}"] * (self.env_samples > 0)
         return "".join(line + "\n" for line in lines)
 
     @property

@@ -48,7 +48,8 @@ THUMBNAIL_TIERS = ("auto", "ndf", "vertex", "pixel", "reference")
 DEFAULT_THUMBNAIL_TIER = "auto"
 THUMBNAIL_BUDGET_DB = 40.0            # the editor's auto budget (static/js/ui/trade-panel.js AUTO_BUDGET_DB)
 TIER_CHUNK = "ndfshade:tier"          # iTXt key of an auto thumbnail: "auto: <tier> (<reason>)"
-SAMPLES_CHUNK = "ndfshade:env_samples"  # iTXt key: the environment's sample count N drawn with ("auto: N" when auto chose)
+# iTXt key: the environment's sample count N drawn with ("auto: N" when auto chose)
+SAMPLES_CHUNK = "ndfshade:env_samples"
 FRAMING_DIRECTION = (0.0, 0.3, 1.0)   # an uploaded mesh is seen from the front, a little above
 FRAMING_FOV_DEG = 30.0
 FRAMING_MARGIN = 1.08
@@ -96,7 +97,7 @@ def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", 
     id), through the display pass; tier `auto` renders in `auto.choose_tier`'s tier (and N, unless
     `env_samples` fixes it) for this scene and names it in the PNG's `TIER_CHUNK`. Without auto, N
     is `env_samples` or the default; the N drawn with is in `SAMPLES_CHUNK`."""
-    from .gl_display import display_pixels   # loads OpenGL: only when a thumbnail is drawn
+    from .gl_display import display_pixels  # loads OpenGL: only when a thumbnail is drawn
 
     if tier not in THUMBNAIL_TIERS:
         raise InputError(f"unknown tier {tier!r} (use one of {', '.join(THUMBNAIL_TIERS)})", "tier")
