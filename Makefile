@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 NODE_STAMP := node_modules/.installed-$(shell cat package.json package-lock.json | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
-.PHONY: setup run test lint bench bench-browser mutants system-packages
+.PHONY: setup run test test-fast lint docs screenshots bench bench-browser mutants system-packages
 
 setup: system-packages $(STAMP) $(NODE_STAMP)
 
@@ -27,7 +27,7 @@ $(NODE_STAMP): package.json package-lock.json
 run: setup
 	$(VENV)/bin/ndfshade serve --data data
 
-test: setup
+test: setup docs
 	$(VENV)/bin/pytest -q
 	node --test tests/js/
 
@@ -36,6 +36,22 @@ test: setup
 lint: setup
 	$(VENV)/bin/lint-imports
 	$(VENV)/bin/ruff check ndfshade_core
+
+# The manual (docs/, mkdocs-material) into site/; a broken link or reference fails the build.
+docs: setup
+	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet --site-dir site
+
+# The inner loop: everything but the GL (pyrender) and browser tests.
+test-fast: setup
+	$(VENV)/bin/pytest -q -m "not gl and not browser"
+	node --test tests/js/
+
+# The README's screenshots (examples/screenshots), retaken by the browser tests that show them;
+# a plain test run saves them to a scratch folder instead, leaving the tree clean.
+screenshots: setup
+	NDFSHADE_SCREENSHOTS=1 $(VENV)/bin/pytest -q -p no:cacheprovider tests/browser/test_editor.py \
+		tests/browser/test_gallery.py tests/browser/test_environment.py tests/browser/test_artist.py \
+		tests/browser/test_three_example.py tests/browser/test_gltf_export.py
 
 bench: setup
 	$(VENV)/bin/ndfshade bench --markdown examples/bench/bench.md --json examples/bench/bench.json --plot examples/bench/bench.png
