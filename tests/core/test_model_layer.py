@@ -1,6 +1,7 @@
 """The model layer (shading, ndf/, material, scene, options) stands alone: importing it loads no
-renderer, analysis or mesh code, no GL and no server (README "Layers"; `make lint` checks the same
-statically). Each import runs in a fresh interpreter, so modules other tests loaded do not count."""
+renderer, analysis or mesh code, no GL and no server (docs/architecture.md, "Layers"; `make lint`
+checks the same statically). Each import runs in a fresh interpreter, so modules other tests loaded
+do not count."""
 
 import json
 import subprocess
