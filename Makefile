@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed-$(shell cat pyproject.toml | cksum | cut -d' ' -f1)
 NODE_STAMP := node_modules/.installed-$(shell cat package.json package-lock.json | cksum | cut -d' ' -f1)
 export PYOPENGL_PLATFORM := egl
 
-.PHONY: setup run test test-fast docs screenshots bench bench-browser mutants system-packages
+.PHONY: setup run test test-fast lint docs screenshots bench bench-browser mutants system-packages
 
 setup: system-packages $(STAMP) $(NODE_STAMP)
 
@@ -30,6 +30,12 @@ run: setup
 test: setup docs
 	$(VENV)/bin/pytest -q
 	node --test tests/js/
+
+# The core's import contracts (pyproject.toml, [tool.importlinter]): layers, the model's forbidden
+# imports, no cycles, no server; then ruff check of the core ([tool.ruff])
+lint: setup
+	$(VENV)/bin/lint-imports
+	$(VENV)/bin/ruff check ndfshade_core
 
 # The manual (docs/, mkdocs-material) into site/; a broken link or reference fails the build.
 docs: setup

@@ -18,7 +18,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                                                "--restore, read such a .glb and write the material JSON back.")
     parser.add_argument("material", help="material JSON file (with --restore: the .glb to read)")
     parser.add_argument("--mesh", default="sphere",
-                        help=f"a builtin mesh ({', '.join(MESH_PARAMETERS)}) or a mesh file (OBJ, PLY, STL, OFF, GLB, glTF)")
+                        help=f"a builtin mesh ({', '.join(MESH_PARAMETERS)}) or a mesh file "
+                             "(OBJ, PLY, STL, OFF, GLB, glTF)")
     parser.add_argument("--restore", action="store_true", help="read a .glb and write its ndfshade material JSON")
     parser.add_argument("--out", required=True, help="the .glb to write (with --restore: the material JSON)")
     parser.set_defaults(run=run)
@@ -29,6 +30,7 @@ def run(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..exchange.glb import read_glb, write_glb
     from ..material import load_material
+    from ..mesh.build import build_mesh
     from ..scene import parse_scene
 
     out = Path(args.out)
@@ -44,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
     material = load_material(args.material)
     spec = {"builtin": args.mesh} if args.mesh in MESH_PARAMETERS else {"path": str(Path(args.mesh).resolve())}
     try:
-        mesh = parse_scene({"mesh": spec}, base_dir=Path.cwd()).mesh.build()
+        mesh = build_mesh(parse_scene({"mesh": spec}, base_dir=Path.cwd()).mesh)
     except InputError as exc:
         raise InputError(exc.message, "--mesh") from None
     data = write_glb(material, mesh)

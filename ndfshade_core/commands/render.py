@@ -9,9 +9,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
 from ..options import DEFAULT_ENV_SAMPLES
+from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -25,7 +25,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--budget-db", type=float, default=40.0,
                         help="with --tier auto: the PSNR against the reference to meet (default: 40)")
     parser.add_argument("--shadowing", choices=("on", "off", "ndf"),
-                        help="override the material's shadowing: on (V-groove), off, or ndf (masking derived from the NDF)")
+                        help="override the material's shadowing: on (V-groove), off, or ndf "
+                             "(masking derived from the NDF)")
     parser.add_argument("--fresnel", choices=("on", "off"), help="override the material's Fresnel switch")
     parser.add_argument("--clamp-s", action="store_true", help="seed-faithful: clamp S(l,v) to [0,1]")
     parser.add_argument("--vertex-ndf-coords", action="store_true",
@@ -48,8 +49,8 @@ def run(args: argparse.Namespace) -> int:
     from ..material import load_material
     from ..render import RenderOptions, render
     from ..render.gl_display import display_pixels
+    from ..render.shaders import explain
     from ..scene import load_scene
-    from ..shaders import explain
 
     scene = load_scene(args.scene)
     material = load_material(args.material)
@@ -62,7 +63,7 @@ def run(args: argparse.Namespace) -> int:
     if options.vertex_ndf_coords and options.tier != "vertex":
         raise InputError("--vertex-ndf-coords applies to --tier vertex only", "vertex_ndf_coords")
     if args.tier == "auto":
-        from ..auto import choose_tier
+        from ..render.auto import choose_tier
 
         choice = choose_tier(scene, material, args.budget_db, options=options)
         print(f"auto: {choice.reason}", file=sys.stderr)

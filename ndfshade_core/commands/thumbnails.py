@@ -6,20 +6,21 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
+from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `thumbnails` subcommand."""
-    from ..thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_MESHES, THUMBNAIL_TIERS
+    from ..render.thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_MESHES, THUMBNAIL_TIERS
 
     parser = subparsers.add_parser("thumbnails", help="render material thumbnails",
                                    description="Render a PNG thumbnail of each material (OUT/<name>.png).")
     parser.add_argument("materials", nargs="+", metavar="MATERIAL", help="material JSON files")
     parser.add_argument("--out", required=True, help="output folder (created if missing)")
     parser.add_argument("--size", type=int, default=256, help="width and height in pixels (default: 256)")
-    parser.add_argument("--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES), help="builtin mesh (default: sphere)")
+    parser.add_argument("--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES),
+                        help="builtin mesh (default: sphere)")
     parser.add_argument("--tier", default=DEFAULT_THUMBNAIL_TIER, choices=THUMBNAIL_TIERS,
                         help="speed/accuracy tier (default: auto, the cheapest GL tier within 40 dB of the reference)")
     parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
@@ -35,7 +36,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ..imageio import write_bytes_atomic
     from ..material import load_material
-    from ..thumbnails import check_thumbnail_samples, render_thumbnail, thumbnail_scene
+    from ..render.thumbnails import check_thumbnail_samples, render_thumbnail, thumbnail_scene
 
     thumbnail_scene(args.size, args.mesh)  # validates size and mesh before any work
     if args.env_samples is not None:

@@ -23,7 +23,6 @@ from ..material import Material, data_uri_bytes, parse_material
 from ..mesh.data import MeshData
 from ..mesh.frame import axis_tangents, uv_tangents
 from ..ndf.io import DEFAULT_MAX_PIXELS, PNG_MAGIC
-from ..shaders import ndf_is_isotropic
 from .pbr import PbrApproximation, approximate
 
 EXTRAS_KEY = "ndfshade"
@@ -86,7 +85,8 @@ def _material(pbr: PbrApproximation, name: str, texture: int | None, extras: dic
                                                   "anisotropyRotation": pbr.anisotropy_rotation}
     core = pygltflib.PbrMetallicRoughness(baseColorFactor=[*pbr.base_color, 1.0], metallicFactor=pbr.metallic,
                                           roughnessFactor=pbr.roughness,
-                                          baseColorTexture=None if texture is None else pygltflib.TextureInfo(index=texture))
+                                          baseColorTexture=None if texture is None
+                                          else pygltflib.TextureInfo(index=texture))
     emissive = list(pbr.emissive) if any(pbr.emissive) else None
     return pygltflib.Material(name=name, pbrMetallicRoughness=core, extensions=extensions, extras=extras,
                               emissiveFactor=emissive)
@@ -94,10 +94,10 @@ def _material(pbr: PbrApproximation, name: str, texture: int | None, extras: dic
 
 def write_glb(material: Material, mesh: MeshData, max_triangles: int | None = None) -> bytes:
     """The .glb of `material` on `mesh` (refused, naming `mesh`, above `max_triangles`). An NDF
-    the renderers treat as isotropic (`shaders.ndf_is_isotropic`) gets no anisotropy."""
+    the renderers treat as isotropic (`Material.uses_isotropic_shortcut`) gets no anisotropy."""
     if max_triangles is not None and len(mesh.faces) > max_triangles:
         raise InputError(f"the mesh has {len(mesh.faces)} triangles, above the export limit of {max_triangles}", "mesh")
-    pbr = approximate(material, material.ndf_isotropy == "auto" and ndf_is_isotropic(material))
+    pbr = approximate(material, material.uses_isotropic_shortcut())
     gltf = pygltflib.GLTF2(asset=pygltflib.Asset(version="2.0", generator=GENERATOR))
     buffer = _Buffer(gltf)
     attributes = pygltflib.Attributes(
@@ -151,9 +151,10 @@ def read_glb(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
         raise InputError(f"not a readable glTF binary (.glb) file: {exc}", "file") from None
     if gltf is None:
         raise InputError("not a readable glTF binary (.glb) file", "file")
-    found = next((m.extras[EXTRAS_KEY] for m in gltf.materials if isinstance(m.extras, dict) and EXTRAS_KEY in m.extras),
-                 None)
-    if not isinstance(found, dict) or not isinstance(found.get("material"), dict) or not isinstance(found.get("images"), dict):
+    found = next((m.extras[EXTRAS_KEY] for m in gltf.materials
+                  if isinstance(m.extras, dict) and EXTRAS_KEY in m.extras), None)
+    if (not isinstance(found, dict) or not isinstance(found.get("material"), dict)
+            or not isinstance(found.get("images"), dict)):
         raise InputError("the file carries no ndfshade material (materials[].extras.ndfshade)", "extras.ndfshade")
     document = found["material"]
     blob = gltf.binary_blob() or b""

@@ -6,11 +6,11 @@ from typing import Annotated, Literal
 
 from fastapi import Path, Query
 
-from ndfshade_core.display import TONE_MAPS
+from ndfshade_core.render.display import TONE_MAPS
 from ndfshade_core.environment.spec import BUILTIN_NAMES as ENVIRONMENT_BUILTINS
 from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.shading import TIERS
-from ndfshade_core.thumbnails import THUMBNAIL_MESHES
+from ndfshade_core.render.thumbnails import THUMBNAIL_MESHES
 
 from ..pages import gallery
 

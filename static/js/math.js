@@ -1,6 +1,6 @@
 /**
  * Small vector and matrix helpers (column-major Float32Array mat4, as WebGL wants).
- * The camera matrices mirror `ndfshade_core.camera.Camera` exactly, so the browser and
+ * The camera matrices mirror `ndfshade_core.render.camera` exactly, so the browser and
  * the server rasterize the same pixels.
  */
 
@@ -19,14 +19,14 @@ export function normalize(a) {
   return len > 0 ? scale(a, 1 / len) : [0, 0, 0];
 }
 
-/** Camera right, true up and backward axes (Camera.basis). */
+/** Camera right, true up and backward axes (render.camera.basis). */
 export function cameraBasis(eye, target, up) {
   const backward = normalize(sub(eye, target));
   const right = normalize(cross(up, backward));
   return [right, cross(backward, right), backward];
 }
 
-/** World-to-camera matrix, the inverse of Camera.pose(), column-major. */
+/** World-to-camera matrix, the inverse of render.camera.pose(), column-major. */
 export function viewMatrix(eye, target, up) {
   const [r, u, b] = cameraBasis(eye, target, up);
   return new Float32Array([

@@ -1,6 +1,6 @@
 /**
  * The editor's `auto` tier: which GL tier meets the error budget for the scene on screen,
- * decided by the server (`POST /api/auto`, ndfshade_core/auto.py: float64 prediction, a
+ * decided by the server (`POST /api/auto`, ndfshade_core/render/auto.py: float64 prediction, a
  * small reference render where the prediction is close) and decided again when the scene
  * changes — mesh, lights, material or NDF, camera, exposure — once the changes pause
  * (DEBOUNCE_MS), never per frame. Until the first answer the view draws `pixel`.
@@ -12,7 +12,7 @@ export const AUTO_BUDGET_DB = 40;
 export const DECISION_SIDE = 160;   // longest side of the view the server judges (the trade panel's error image)
 const DEBOUNCE_MS = 400;
 const FALLBACK_TIER = "pixel";
-const FLOAT32_DB = 130;             // ndfshade_core/auto.py FLOAT32_DB: no GL tier is predicted above it      // the most accurate GL tier, drawn until auto has an answer
+const FLOAT32_DB = 130;             // ndfshade_core/render/auto.py FLOAT32_DB: no GL tier is predicted above it      // the most accurate GL tier, drawn until auto has an answer
 
 export class AutoTier {
   constructor(editor) {

@@ -1,6 +1,6 @@
 /**
  * The editor's `"shadowing": "ndf"`: the painted NDF's G1 table (θ = 0…90°; for an anisotropic NDF
- * 91 rows by azimuth), which the server computes (`POST /api/masking`, ndfshade_core/analysis/masking.py
+ * 91 rows by azimuth), which the server computes (`POST /api/masking`, ndfshade_core/ndf/masking.py
  * `g1_table`, `g1_table_by_azimuth`) and the GL tiers read as the `u_g1` uniform array or the
  * `u_g1_table` texture (static/shaders/model.glsl `ndfMasking`, `ndfMaskingByAzimuth`); asked for
  * again once the NDF stops changing. While a table is missing or stale the view draws the

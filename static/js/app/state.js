@@ -20,7 +20,7 @@ export const PITCH_LIMIT = (89 * Math.PI) / 180;
 export const CLOSED_BUILTINS = new Set(["sphere", "torus"]);
 
 /**
- * The default light rig (ndfshade_core.thumbnails.THUMBNAIL_LIGHTS): a key up-right-front, a
+ * The default light rig (ndfshade_core.render.thumbnails.THUMBNAIL_LIGHTS): a key up-right-front, a
  * cool fill from the left and a rim from behind, so no side of the mesh goes black.
  */
 export const DEFAULT_LIGHTS = [

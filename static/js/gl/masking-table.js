@@ -1,5 +1,5 @@
 /**
- * The G1 table of `"shadowing": "ndf"` (POST /api/masking; ndfshade_core/analysis/masking.py) as the
+ * The G1 table of `"shadowing": "ndf"` (POST /api/masking; ndfshade_core/ndf/masking.py) as the
  * shaders read it: by θ alone (91 values, the `u_g1` uniform array) or, for an anisotropic NDF, 91
  * rows by azimuth (the R32F `u_g1_table` texture, static/shaders/model.glsl `ndfMaskingByAzimuth`).
  */

@@ -9,7 +9,7 @@ export const VERSION_LINE = "#version 300 es\n";
 export const PRECISION_BLOCK = "precision highp float;\nprecision highp int;\nprecision highp sampler2D;\n";
 export const COMMON_CHUNKS = ["variant.glsl", "interface.glsl", "model.glsl"];
 export const STAGE_CHUNKS = { vertex: "ndf.vert", fragment: "ndf.frag" };
-/** With ENV, the fragment stage reads these after the model (ndfshade_core.shaders.ENVIRONMENT_CHUNKS). */
+/** With ENV, the fragment stage reads these after the model (ndfshade_core.render.shaders.ENVIRONMENT_CHUNKS). */
 export const ENVIRONMENT_CHUNKS = ["env_map.glsl", "env.glsl"];
 /** The environment's background pass: display_pass.vert with these (ndfshade_core/render/gl_environment.py). */
 export const BACKGROUND_CHUNKS = ["env_map.glsl", "env_background.frag"];
@@ -17,7 +17,7 @@ export const BACKGROUND_CHUNKS = ["env_map.glsl", "env_background.frag"];
 export const DISPLAY_CHUNK = "display.glsl";
 export const COORDS_STAGE = "view_coords.frag";
 export const DISPLAY_PASS_CHUNKS = { vertex: ["display_pass.vert"], fragment: [DISPLAY_CHUNK, "display_pass.frag"] };
-/** Tone maps of display.glsl, the first the default (ndfshade_core.display.TONE_MAPS). */
+/** Tone maps of display.glsl, the first the default (ndfshade_core.render.display.TONE_MAPS). */
 export const TONE_MAPS = ["neutral", "linear", "aces", "agx"];
 const separator = (name) => `// ---- ${name}\n`;
 

@@ -56,7 +56,7 @@ const nonZero = (values) => values.some((c) => c !== 0);
 
 /**
  * `full` less the terms these material numbers and light radiances (Li = colour × intensity)
- * make exact no-ops, as ndfshade_core/shaders.py `eliminate` does (same rules, same reasons;
+ * make exact no-ops, as ndfshade_core/render/shaders.py `eliminate` does (same rules, same reasons;
  * tests/vectors/shader_variants.json "selections"): F = 1 when f0 = (1, 1, 1), kd = 0, ka = 0,
  * ks = 0, dark lights. Returns { variant, lights (indices kept), reasons }.
  */

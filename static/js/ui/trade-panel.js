@@ -49,7 +49,7 @@ export async function measureTiers(editor) {
   });
   const env = sampled ? { tier: editor.tier(), current: editor.selection().variant.envSamples,
     points: measureEnvTrade(editor, editor.tier(), refDisplay, [ew, eh], [width, height]) } : null;
-  // auto's decision for this very view (ndfshade_core/auto.py), the one the editor draws with
+  // auto's decision for this very view (ndfshade_core/render/auto.py), the one the editor draws with
   const key = editor.autoTier.key();
   const auto = await editor.autoTier.current();
   return { rows, auto, key, env, frameSize: [width, height], errorSize: [ew, eh], referenceMs: reference.renderMs, timing };

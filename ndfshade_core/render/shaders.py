@@ -16,21 +16,17 @@ GLSL source in `static/shaders/`. A program's source is
 from __future__ import annotations
 
 import functools
-import threading
 from dataclasses import asdict, dataclass, fields, replace
-from typing import TYPE_CHECKING, Any, Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
-from .assets import static_dir
-from .environment.sampling import check_env_samples
-from .errors import InputError
-from .scene import MAX_LIGHTS
-from .shading import masking_by_azimuth
-
-if TYPE_CHECKING:
-    from .material import Material
-    from .mesh.data import MeshData
-    from .options import RenderOptions
-    from .scene import Scene
+from ..assets import static_dir
+from ..environment.sampling import check_env_samples
+from ..errors import InputError
+from ..material import Material
+from ..mesh.data import MeshData
+from ..options import RenderOptions
+from ..scene import MAX_LIGHTS, Scene
+from ..shading import masking_by_azimuth
 
 SHADER_DIR = static_dir() / "shaders"
 GL_TIERS = ("ndf", "vertex", "pixel")
@@ -53,8 +49,9 @@ class ShaderVariant:
     tier ndf drops S, so shadowing, fresnel and clamp_s are off there; vertex_ndf_coords
     exists only in the vertex tier, and implies the tangent frame (the seed's per-vertex
     coordinates are the projected (h·t, h·b), whatever the NDF's symmetry); tangent_from_uv
-    only with the tangent frame, as masking_by_azimuth (the G1 table of NDF masking by azimuth). Without the specular term nothing of S or p(h) is evaluated
-    (no G, F, clamp, NDF coordinates or tangent frame); without the diffuse term no texture.
+    only with the tangent frame, as masking_by_azimuth (the G1 table of NDF masking by azimuth).
+    Without the specular term nothing of S or p(h) is evaluated (no G, F, clamp, NDF coordinates
+    or tangent frame); without the diffuse term no texture.
     The environment (ENV) needs a diffuse or specular term to light; env_samples, the number
     of NDF samples of its specular term (ENV_SAMPLES), is 0 without one of them.
     """
@@ -73,7 +70,7 @@ class ShaderVariant:
     specular: bool = True
     specular_microfacet: bool = False
     ndf_masking: bool = False              # G from the NDF's G1 table instead of the V-groove (with shadowing)
-    masking_by_azimuth: bool = False       # that table by polar angle and azimuth (an anisotropic NDF; with the tangent frame)
+    masking_by_azimuth: bool = False       # that table by polar angle and azimuth (anisotropic NDF, tangent frame)
     environment: bool = False
     env_samples: int = 0
 
@@ -96,7 +93,8 @@ class ShaderVariant:
             "clamp_s": self.clamp_s and not drop_s,
             "specular_microfacet": self.specular_microfacet and not drop_s,
             "ndf_masking": self.ndf_masking and self.shadowing and not drop_s,
-            "masking_by_azimuth": self.masking_by_azimuth and self.ndf_masking and self.shadowing and not drop_s and anisotropic,
+            "masking_by_azimuth": (self.masking_by_azimuth and self.ndf_masking and self.shadowing and not drop_s
+                                   and anisotropic),
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
@@ -113,7 +111,8 @@ class ShaderVariant:
         names = [f"TIER_{self.tier.upper()}"]
         lines = [f"#define {names[0]} 1", f"#define NUM_LIGHTS {self.num_lights}"]
         switches = [("SHADOWING", self.shadowing and not self.ndf_masking), ("SHADOWING_NDF", self.ndf_masking),
-                    ("MASKING_BY_AZIMUTH", self.masking_by_azimuth), ("FRESNEL", self.fresnel), ("CLAMP_S", self.clamp_s),
+                    ("MASKING_BY_AZIMUTH", self.masking_by_azimuth), ("FRESNEL", self.fresnel),
+                    ("CLAMP_S", self.clamp_s),
                     ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
                     ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
                     ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
@@ -121,7 +120,8 @@ class ShaderVariant:
                     ("NO_SPECULAR", not self.specular),
                     ("SPECULAR_MICROFACET", self.specular_microfacet)]
         lines += [f"#define {name} 1" for name, on in switches if on]
-        lines += ["#define ENV 1"] * self.environment + [f"#define ENV_SAMPLES {self.env_samples}"] * (self.env_samples > 0)
+        lines += ["#define ENV 1"] * self.environment
+        lines += [f"#define ENV_SAMPLES {self.env_samples}"] * (self.env_samples > 0)
         return "".join(line + "\n" for line in lines)
 
     @property
@@ -144,8 +144,8 @@ class ShaderVariant:
         return cls(**obj)
 
 
-def variant_for(scene: "Scene", material: "Material", options: "RenderOptions",
-                mesh: "MeshData | None" = None) -> ShaderVariant:
+def variant_for(scene: Scene, material: Material, options: RenderOptions,
+                mesh: MeshData | None = None) -> ShaderVariant:
     """The variant a render of `material` on `scene` (and `mesh`) needs (`select_variant`)."""
     return select_variant(scene, material, options, mesh).variant
 
@@ -159,8 +159,8 @@ class VariantSelection:
     reasons: tuple[str, ...]
 
 
-def select_variant(scene: "Scene", material: "Material", options: "RenderOptions",
-                   mesh: "MeshData | None" = None) -> VariantSelection:
+def select_variant(scene: Scene, material: Material, options: RenderOptions,
+                   mesh: MeshData | None = None) -> VariantSelection:
     """The variant a render needs (`full_variant`), less every term that is exactly 0 (or 1) here (`eliminate`)."""
     environment = getattr(scene, "environment", None)
     return eliminate(full_variant(scene, material, options, mesh), ka=material.ka, kd=material.kd,
@@ -168,8 +168,8 @@ def select_variant(scene: "Scene", material: "Material", options: "RenderOptions
                      environment_intensity=0.0 if environment is None else environment.intensity)
 
 
-def explain(scene: "Scene", material: "Material", options: "RenderOptions",
-            mesh: "MeshData | None" = None) -> dict[str, list[str]]:
+def explain(scene: Scene, material: Material, options: RenderOptions,
+            mesh: MeshData | None = None) -> dict[str, list[str]]:
     """What a render evaluates, for people: the variant's defines (`TIER_PIXEL`, `NUM_LIGHTS 2`, …)
     and the reason for each term it leaves out; the reference tier evaluates every term (none)."""
     if options.tier not in GL_TIERS:
@@ -180,13 +180,13 @@ def explain(scene: "Scene", material: "Material", options: "RenderOptions",
     return {"defines": defines, "reasons": list(selection.reasons)}
 
 
-def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
-                 mesh: "MeshData | None" = None) -> ShaderVariant:
+def full_variant(scene: Scene, material: Material, options: RenderOptions,
+                 mesh: MeshData | None = None) -> ShaderVariant:
     """The variant of the render's switches, every term and light kept.
 
-    Tangents for an anisotropic NDF (`ndf.symmetry.is_isotropic`) and for a material whose
-    `ndf.isotropy` is "anisotropic"; the diffuse texture path only when the material has one
-    and the mesh has UVs (as the reference tier does).
+    Tangents unless the material takes the isotropic shortcut (`Material.uses_isotropic_shortcut`);
+    the diffuse texture path only when the material has one and the mesh has UVs (as the reference
+    tier does).
     """
     terms = options.terms(material)
     has_uvs = mesh is None or mesh.uvs is not None
@@ -197,7 +197,7 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
         fresnel=terms.fresnel,
         clamp_s=terms.clamp_s,
         vertex_ndf_coords=options.vertex_ndf_coords,
-        anisotropic=material.ndf_isotropy == "anisotropic" or not ndf_is_isotropic(material),
+        anisotropic=not material.uses_isotropic_shortcut(),
         tangent_from_uv=material.tangent_source == "uv",
         diffuse_texture=material.diffuse_texture is not None and has_uvs,
         specular_microfacet=terms.specular_convention == "microfacet",
@@ -253,27 +253,6 @@ def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], 
     variant = replace(full, num_lights=len(lights), ambient=ambient, diffuse=diffuse, specular=specular,
                       fresnel=fresnel, environment=environment)
     return VariantSelection(variant, lights, tuple(reasons))
-
-
-def ndf_is_isotropic(material: "Material") -> bool:
-    """Whether the material's normalized NDF allows the isotropic shortcut (cached per NDF)."""
-    key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
-    with _ISOTROPY_LOCK:
-        known = _ISOTROPY.get(key)
-    if known is None:
-        from .ndf.symmetry import is_isotropic
-
-        known = is_isotropic(material.normalized_ndf().data)
-        with _ISOTROPY_LOCK:
-            if len(_ISOTROPY) >= _ISOTROPY_CACHE_SIZE:
-                del _ISOTROPY[next(iter(_ISOTROPY))]
-            _ISOTROPY[key] = known
-    return known
-
-
-_ISOTROPY: dict[tuple[bytes, str, str], bool] = {}
-_ISOTROPY_CACHE_SIZE = 64
-_ISOTROPY_LOCK = threading.Lock()
 
 
 def location_block(variant: ShaderVariant, locations: Mapping[str, int]) -> str:
