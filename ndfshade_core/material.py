@@ -1,4 +1,4 @@
-"""Material JSON (README.md, "Formats"): validation naming the field, canonical form, content id.
+"""Material JSON (docs/formats.md, "Formats"): validation naming the field, canonical form, content id.
 
 A material file references its images by a path relative to the file or embeds them as
 `data:image/png;base64,` URIs; the diffuse texture may also be a JPEG (`data:image/jpeg;base64,`

@@ -23,7 +23,7 @@ class RenderOptions:
     shadowing/fresnel None keep the material's switches. clamp_s clamps S to [0, 1];
     vertex_ndf_coords computes the NDF lookup coordinates per vertex (vertex tier only).
     env_samples is the GL tiers' number of importance samples of the NDF for the environment's
-    specular term (README.md, "Environment lighting"; the default is measured there).
+    specular term (docs/environment.md, "Environment lighting"; the default is measured there).
     """
 
     tier: str = "pixel"

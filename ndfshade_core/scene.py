@@ -1,4 +1,4 @@
-"""Scene JSON (README.md, "Formats"): mesh, camera, lights, environment, image size, background, exposure.
+"""Scene JSON (docs/formats.md, "Formats"): mesh, camera, lights, environment, image size, background, exposure.
 
 `direction` of a directional light points from the surface towards the light. Point lights
 have no distance falloff (the seed's local-illumination setting); their radiance is

@@ -1,4 +1,4 @@
-"""The NDF-shading model of seed eq. 4/5 (README.md, "The model") in vectorized float64 numpy.
+"""The NDF-shading model of seed eq. 4/5 (docs/model.md, "The model") in vectorized float64 numpy.
 
 This module is the single Python home of the model's math; `static/shaders/model.glsl` is
 its single GLSL twin. Every function takes arrays of shape (..., 3) (or (...,) for dot

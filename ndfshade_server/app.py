@@ -1,4 +1,4 @@
-"""The FastAPI application: the routes of README.md ("HTTP API") over the store, the disk cache and two worker pools.
+"""The FastAPI application: the routes of docs/api.md ("HTTP API") over the store, the disk cache and two worker pools.
 
 `create_app(config)` builds an app whose state all lives under ``config.data_dir``:
 ``store.sqlite3`` (materials, images, meshes; or the PostgreSQL database named by

@@ -24,7 +24,7 @@ from .store import Store, StoreFull, store_url
 class Services:
     """The shared state of one app, all of it under ``config.data_dir`` (or the database of ``NDFSHADE_DATABASE_URL``).
 
-    On PostgreSQL, jobs go to the shared queue and derived bytes to the shared table (README.md,
+    On PostgreSQL, jobs go to the shared queue and derived bytes to the shared table (docs/deployment.md,
     "Deployment"); on SQLite, to the embedded worker pools and the disk cache alone.
     """
 

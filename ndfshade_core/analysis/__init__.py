@@ -1,1 +1,1 @@
-"""Analysis of a painted BRDF: directional albedo and energy (README.md, "Energy")."""
+"""Analysis of a painted BRDF: directional albedo and energy (docs/model.md, "Energy")."""

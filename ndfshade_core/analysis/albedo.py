@@ -1,7 +1,7 @@
 """Directional albedo A(θv) = ∫ f(l,v)(n·l) dl of a material, per RGB channel and term.
 
 The specular integral runs over the half vector on the NDF's own disk (x, y) = (h·t, h·b):
-l = 2(h·v)h − v, dl = 4(h·v) dh (the reflection Jacobian of Walter et al. 2007) and dh = dx dy/(n·h) (README.md,
+l = 2(h·v)h − v, dl = 4(h·v) dh (the reflection Jacobian of Walter et al. 2007) and dh = dx dy/(n·h) (docs/model.md,
 "Normalization"), so a sharp painted lobe is integrated where its mass is, on a grid (`ndf.disk`) whose
 cells are those of the bilinear interpolant split `subdivisions`² ways (exact for p itself).
 The BRDF is `shading.specular_factor` and `shading.diffuse` (Li = 1), nothing re-derived.

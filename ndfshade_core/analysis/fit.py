@@ -1,7 +1,7 @@
 """Least-squares fit of anisotropic GGX and Beckmann NDFs (αx, αy, rotation) to a painted NDF.
 
 The target is the normalized NDF's Rec. 709 luminance at the texel centres inside the disk,
-where an analytic D normalized as ∫ D (n·h) dω = 1 is compared directly (README.md,
+where an analytic D normalized as ∫ D (n·h) dω = 1 is compared directly (docs/model.md,
 "Normalization": that is the disk integral of p). The residual is D − p in those samples;
 the error reported is the relative L2 ‖D − p‖ / ‖p‖. scipy.optimize.least_squares (trust
 region reflective) over log α and the rotation, started from the slope covariance of p.

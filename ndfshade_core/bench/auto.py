@@ -3,7 +3,7 @@
 For each scene every GL tier is timed (median of warm renders) and measured against the
 float64 reference; for each budget auto's choice (`auto.choose_tier`) stands beside the
 cheapest tier that meets it. Printed: the share of cases where auto met the budget and the
-median of auto's render time over the cheapest meeting tier's (README.md, "The auto tier").
+median of auto's render time over the cheapest meeting tier's (docs/tiers.md, "The auto tier").
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 For the sphere and the cloth under each builtin environment (no lights), with the bench's
 isotropic and anisotropic materials: the float64 reference once, then the pixel tier at
 N ∈ SAMPLE_COUNTS, each the median of warm renders, with its PSNR against the reference
-(`metrics.error_stats`). Targets (README.md, "Environment lighting"): N = 64 within 35 dB of
+(`metrics.error_stats`). Targets (docs/environment.md, "Environment lighting"): N = 64 within 35 dB of
 the reference on every builtin, the default N within 30 dB.
 """
 

@@ -1,4 +1,4 @@
-"""`ndfshade bench`: the speed/accuracy trade of the tiers, measured in one run (README.md, "Measured:
+"""`ndfshade bench`: the speed/accuracy trade of the tiers, measured in one run (docs/measurements.md, "Measured:
 speed against accuracy").
 
 For each fixed scene (`scenes`): the float64 reference once, then every GL tier and
@@ -171,7 +171,7 @@ def check_targets(result: BenchResult) -> list[dict[str, Any]]:
 
 
 def to_markdown(result: BenchResult) -> str:
-    """The tables and targets as Markdown (what the README shows)."""
+    """The tables and targets as Markdown (what docs/measurements.md shows)."""
     lines = [f"Measured on {result.device}{' (--quick)' if result.settings.quick else ''}; "
              f"median of {result.settings.repeats} warm renders (reference: one render); errors against the "
              "float64 reference (PSNR on display values; absolute errors on linear radiance; edge px: pixels "

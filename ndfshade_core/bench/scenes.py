@@ -1,4 +1,4 @@
-"""The fixed scenes of `ndfshade bench` (README.md, "Measured: speed against accuracy"), built once per run.
+"""The fixed scenes of `ndfshade bench` (docs/measurements.md, "Measured: speed against accuracy"), built once per run.
 
 Smooth sphere (40962 vertices), coarse sphere (642), the cloth (102400), a grazing light on
 the smooth sphere, and an anisotropic NDF on it; square images (512² full, smaller quick).

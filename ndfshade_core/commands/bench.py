@@ -1,4 +1,4 @@
-"""`ndfshade bench`: the speed/accuracy table of the tiers and their baselines (README.md, "Measured:
+"""`ndfshade bench`: the speed/accuracy table of the tiers and their baselines (docs/measurements.md, "Measured:
 speed against accuracy")."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Decode environment images into float32 H×W×3 linear RGB radiance (README.md, "Environment lighting").
+"""Decode environment images into float32 H×W×3 linear RGB radiance (docs/environment.md, "Environment lighting").
 
 Formats are sniffed from their magic bytes: Radiance `.hdr` (RGBE, flat or run-length encoded;
 imagecodecs' RGBE codec), OpenEXR (half or float, scanline or tiled, one part; the OpenEXR

@@ -1,4 +1,4 @@
-"""The equirectangular environment mapping (README.md, "Environment lighting"), +Y up.
+"""The equirectangular environment mapping (docs/environment.md, "Environment lighting"), +Y up.
 
     u = 0.5 + atan2(d.x, −d.z) / (2π),   v = acos(d.y) / π
 

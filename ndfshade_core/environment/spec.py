@@ -1,4 +1,4 @@
-"""The scene's optional `"environment"` field (README.md, "Environment lighting"), validated.
+"""The scene's optional `"environment"` field (docs/environment.md, "Environment lighting"), validated.
 
     {"image": PATH | "data:..." | "env:<id>" | null, "builtin": NAME | null,
      "intensity": 1.0, "rotation_deg": 0, "background": "environment" | "blurred" | "colour"}

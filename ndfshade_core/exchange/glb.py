@@ -31,7 +31,7 @@ GENERATOR = "ndfshade"
 
 
 def vertex_tangents(material: Material, mesh: MeshData) -> np.ndarray:
-    """Per-vertex unit tangents by the material's rule (README.md, "Formats": tangent)."""
+    """Per-vertex unit tangents by the material's rule (docs/formats.md, "Formats": tangent)."""
     axis = np.asarray(material.tangent_axis, dtype=np.float64)
     if material.tangent_source == "uv":
         return uv_tangents(mesh.vertices, mesh.faces, mesh.normals, mesh.uvs, axis)

@@ -1,4 +1,4 @@
-"""The standard glTF PBR approximation of an ndfshade material (README.md, "glTF export").
+"""The standard glTF PBR approximation of an ndfshade material (docs/export.md, "glTF export").
 
 Roughness and anisotropy come from the anisotropic GGX fit of the painted NDF
 (`analysis.fit`): glTF's GGX has alpha = roughness² along the bitangent-side axis and

@@ -1,6 +1,6 @@
 """Validate raw mesh arrays and turn them into renderable `MeshData`, in plain numpy.
 
-Rules (README.md, "Limits"): every coordinate finite with |x| ≤ 1e15; every face index in range;
+Rules (docs/limits.md, "Limits"): every coordinate finite with |x| ≤ 1e15; every face index in range;
 faces whose doubled area is below 1e-14 × (bounding-box diagonal)² are dropped as
 degenerate, and a mesh left with none is refused. Bit-identical vertex records (position, plus the file's
 normal and UV where present) are merged and unreferenced vertices dropped, so an STL's

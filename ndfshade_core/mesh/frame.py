@@ -1,4 +1,4 @@
-"""Tangent frames for anisotropic NDFs (README.md, "Formats": tangent), identical in numpy and GLSL.
+"""Tangent frames for anisotropic NDFs (docs/formats.md, "Formats": tangent), identical in numpy and GLSL.
 
 From an axis: t = normalize(a − (a·n)n). Where a ∥ n (|a − (a·n)n|² < 1e-6) the axis is
 replaced, deterministically, by the world basis vector least aligned with n (first of x, y,

@@ -1,4 +1,4 @@
-"""The packed mesh wire format `ndfshade.mesh/1` (README.md, "HTTP API"; decoded by static/js/wire.js).
+"""The packed mesh wire format `ndfshade.mesh/1` (docs/api.md, "HTTP API"; decoded by static/js/wire.js).
 
 Body: uint32 LE N, N bytes of UTF-8 JSON header, payload. The payload holds float32
 position (always), then the requested normal / uv / tangent, then uint32 indices, all

@@ -9,7 +9,7 @@ squared display-value error is weighted by the screen area it stands for, so the
 that of the image (uncovered pixels add 0). A tier predicted within `CONFIRM_DB` of the budget, or
 not predicted at all (nothing on screen to sample), is confirmed with a small reference render
 (`CONFIRM_SIDE` px) of the same view, lit by the scene's lights alone. Tiers in cost order: ndf,
-vertex, pixel (bench: README "Measured: speed against accuracy").
+vertex, pixel (bench: docs/measurements.md "Measured: speed against accuracy").
 
 With an environment that the specular term samples, auto also picks the smallest sample count N
 of `ENV_SAMPLE_CHOICES`; the sampling error of N is estimated by self-convergence (the GL tier at N

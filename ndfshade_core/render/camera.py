@@ -1,4 +1,4 @@
-"""The scene's perspective camera (`scene.Camera`, README.md "Formats": Scene) as the renderers use
+"""The scene's perspective camera (`scene.Camera`, docs/formats.md "Formats": Scene) as the renderers use
 it: view/projection matrices and pixel rays.
 
 Pixel (row i, column j) is sampled at its centre (j + 0.5, i + 0.5), row 0 at the top,

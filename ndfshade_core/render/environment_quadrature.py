@@ -21,7 +21,7 @@ each block is one sample of its mass Σ p dx dy at its mass centroid (exact wher
 integrand is linear over it). Where the integrand is not smooth over a block its fine samples are
 used instead: where l lies within a band about the horizon (n·l = 0 cuts the integrand off), and
 where l looks at an edge of E (luminance within a block's footprint spanning more than
-ROUGH_STEP × the mean: a sun's glow, a horizon, a soft box). README.md, "Environment
+ROUGH_STEP × the mean: a sun's glow, a horizon, a soft box). docs/environment.md, "Environment
 lighting", gives the convergence checks.
 """
 

@@ -1,6 +1,6 @@
 """The environment on GL: its textures (map with mips, irradiance, NDF samples) and the background pass.
 
-Textures follow static/shaders/README.md ("Environment"): the smooth map (and the whole map,
+Textures follow static/shaders/docs/environment.md ("Environment"): the smooth map (and the whole map,
 for the background) as RGBA32F with the CPU-made mip chain of `environment.prefilter`
 (desktop GL filters float32; u repeats, v clamps), LINEAR_MIPMAP_LINEAR, read with textureLod;
 the irradiance map RGBA32F, LINEAR; the sparse texels and the NDF samples small RGBA32F tables

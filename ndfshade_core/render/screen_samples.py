@@ -1,5 +1,5 @@
 """Points on the visible part of a mesh's front-facing triangles, each weighted by the screen area it
-stands for: the samples of the auto tier's prediction (`auto.predict_psnr`, README "The auto tier").
+stands for: the samples of the auto tier's prediction (`auto.predict_psnr`, docs/tiers.md "The auto tier").
 
 Triangles are clipped to the view frustum in homogeneous clip space (the four sides and the near
 plane; the far plane already encloses the mesh's bounding sphere), so a triangle with corners off

@@ -211,7 +211,7 @@ def full_variant(scene: Scene, material: Material, options: RenderOptions,
 def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], ks: Sequence[float],
               f0: Sequence[float], radiances: Sequence[Sequence[float]],
               environment_intensity: float = 0.0) -> VariantSelection:
-    """`full` without the terms this material and these lights make exact no-ops (README "Exact eliminations").
+    """`full` without the terms this material and these lights make exact no-ops (docs/tiers.md "Exact eliminations").
 
     Each is a factor that is exactly 1 or a summand that is exactly 0 for every pixel, so the
     image does not change by a single bit: F = 1 when f0 = (1, 1, 1); kd = 0 zeroes the

@@ -70,7 +70,7 @@ async def get_export_glb(material_id: ContentId, request: Request, shared: Share
                          mesh: ExportMesh = "sphere") -> Response:
     """The material on a mesh as glTF 2.0 binary: normals, UVs, tangents, a PBR approximation
     (KHR_materials_specular, KHR_materials_anisotropy from the GGX fit of the NDF), and the whole
-    ndfshade material in the material's extras (README.md, "glTF export"). Cached on disk."""
+    ndfshade material in the material's extras (docs/export.md, "glTF export"). Cached on disk."""
     parameters = {key: value for key, value in request.query_params.items() if key != "mesh"}
     if mesh in BUILDERS:
         spec: dict[str, Any] | None = requests.builtin_spec(mesh, parameters)

@@ -1,4 +1,4 @@
-// env.glsl - environment lighting (README.md, "Environment lighting"), only in variants with ENV.
+// env.glsl - environment lighting (docs/environment.md, "Environment lighting"), only in variants with ENV.
 //
 // Uses env_map.glsl (the map as a function of direction). The map is split as the reference
 // tier splits it (ndfshade_core/environment/prefilter.py split_environment): its sparse texels
@@ -10,7 +10,7 @@
 // l = reflect(-v, h). The estimator of integral E(l) ks S p(h) (n.l) dw_l divides by the density
 // of l, density(x, y) (n.h) / (4 (h.v)), and reads the map at the mip level where one texel spans
 // the shorter side of the sample's share of the sphere (its disk cell mapped through dl/dx, dl/dy;
-// their level spans its area, which blurs a stretched footprint across: README.md, "Environment
+// their level spans its area, which blurs a stretched footprint across: docs/environment.md, "Environment
 // lighting", says what each measured against the reference). In every tier S
 // is evaluated per pixel here (TIER_NDF drops it). The model's terms are model.glsl's
 // (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.

@@ -1,4 +1,4 @@
-// model.glsl - the NDF-shading model of seed eq. 2-5 and Fig. 1 (README.md, "The model") in GLSL ES 3.00.
+// model.glsl - the NDF-shading model of seed eq. 2-5 and Fig. 1 (docs/model.md, "The model") in GLSL ES 3.00.
 //
 // The GLSL twin of ndfshade_core/shading.py and ndfshade_core/mesh/frame.py and the ONLY GLSL
 // home of the model's math; each function names the Python function it mirrors. Guards

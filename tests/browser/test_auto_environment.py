@@ -1,5 +1,5 @@
 """The editor's auto tier under an environment: the tier text names the sample count N the server
-chose, and the samples menu's `auto` draws with it (README.md, "The auto tier")."""
+chose, and the samples menu's `auto` draws with it (docs/tiers.md, "The auto tier")."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """An independent, deliberately plain evaluation of the seed's model on an exact sphere.
 
-Written from the seed's eq. 2-5 and README.md ("The model") without calling ndfshade's model, frame or sampling code, so the
+Written from the seed's eq. 2-5 and docs/model.md ("The model") without calling ndfshade's model, frame or sampling code, so the
 reference renderer is checked against a second implementation, not against itself.
 """
 

@@ -1,5 +1,5 @@
 """Environment images: every format decodes to the same linear radiance; headers are checked
-before decoding; hostile values are refused or clamped as README.md "Environment lighting" says."""
+before decoding; hostile values are refused or clamped as docs/environment.md "Environment lighting" says."""
 
 import base64
 import io

@@ -1,4 +1,4 @@
-"""The equirectangular mapping of README.md "Environment lighting", checked against the issue's
+"""The equirectangular mapping of docs/environment.md "Environment lighting", checked against the issue's
 formulas written out independently here, and the builtins' determinism."""
 
 import math

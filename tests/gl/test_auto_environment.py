@@ -1,4 +1,4 @@
-"""The auto tier under an environment (`auto.choose_tier`, README.md "The auto tier"): the sample
+"""The auto tier under an environment (`auto.choose_tier`, docs/tiers.md "The auto tier"): the sample
 count's self-convergence estimate tracks the error measured against the float64 reference, the
 choice is the smallest N meeting the budget, the lights' part near the budget is rendered, an
 estimate just above the budget is measured against the reference, and scenes without a sampled

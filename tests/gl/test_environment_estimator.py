@@ -1,4 +1,4 @@
-"""The GL environment terms against float64 evaluations of the same formulas (README.md,
+"""The GL environment terms against float64 evaluations of the same formulas (docs/environment.md,
 "Environment lighting in the GL tiers"): the specular estimator (1/N) Σ E S(n·l) p / density over the
 one sample set, and the diffuse term's irradiance under a turned environment."""
 

@@ -1,4 +1,4 @@
-"""The GL tiers under an environment (README.md, "Environment lighting"): a hot texel lights like
+"""The GL tiers under an environment (docs/environment.md, "Environment lighting"): a hot texel lights like
 a directional light, constant environments give the closed forms, backgrounds and the
 elimination of a dark environment behave, all through the real pyrender/EGL renderer."""
 

@@ -1,6 +1,6 @@
 """The `vertex` tier in float64 numpy, on the reference's exact G-buffer.
 
-What README.md ("Shading conventions") defines: `shading.specular_factor` per vertex per light (vertex normal,
+What docs/model.md ("Shading conventions") defines: `shading.specular_factor` per vertex per light (vertex normal,
 per-vertex l and v), interpolated perspective-correctly; diffuse and p(h) per pixel, the
 factor masked where the pixel's own specular term is undefined. With `vertex_ndf_coords`
 the NDF coordinates of h are computed per vertex too, interpolated, and nothing is masked.

@@ -1,5 +1,5 @@
 """Against a live server: with an environment, `POST /api/auto` and `POST /api/render` tier auto
-return the sample count N auto chose, and the render is drawn with it (README.md, "The auto tier")."""
+return the sample count N auto chose, and the render is drawn with it (docs/tiers.md, "The auto tier")."""
 
 from __future__ import annotations
 

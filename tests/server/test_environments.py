@@ -94,6 +94,6 @@ def test_render_names_a_missing_upload_and_refuses_paths(server: LiveServer) -> 
     assert path.status_code == 400 and path.json()["field"] == "scene.environment.image"
     gl = server.client.post("/api/render", json={
         "scene": {**SCENE, "environment": {"builtin": "studio"}}, "material": material, "tier": "pixel"})
-    assert gl.status_code == 200, gl.text  # the GL tiers light with the environment alone (README "Environment lighting")
+    assert gl.status_code == 200, gl.text  # the GL tiers light with the environment alone (docs/environment.md "Environment lighting")
     head = gl.content[4:4 + int.from_bytes(gl.content[:4], "little")]
     assert "ENV" in json.loads(head)["variant"]["defines"]

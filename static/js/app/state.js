@@ -81,7 +81,7 @@ export function zoom(view, delta, radius = 1) {
   return { ...view, distance: clamp(view.distance * Math.exp(delta * 0.001), radius * 1.05, radius * 100) };
 }
 
-/** The server's scene JSON (README.md, "Formats") for this state at a given image size. */
+/** The server's scene JSON (docs/formats.md, "Formats") for this state at a given image size. */
 export function sceneJson(scene, view, width, height) {
   const camera = viewCamera(view);
   const mesh = scene.mesh.id ? { id: scene.mesh.id } : { builtin: scene.mesh.builtin, ...scene.mesh.params };
@@ -96,7 +96,7 @@ export function sceneJson(scene, view, width, height) {
   };
 }
 
-/** The scene JSON's `environment` field (README.md, "Environment lighting"). */
+/** The scene JSON's `environment` field (docs/environment.md, "Environment lighting"). */
 export function environmentJson(environment) {
   const { builtin, image, intensity, rotationDeg, background } = environment;
   return { builtin: builtin ?? null, image: image ?? null, intensity, rotation_deg: rotationDeg, background };

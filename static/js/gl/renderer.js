@@ -18,7 +18,7 @@ import { maskingByTheta, maskingTexels } from "./masking-table.js";
 
 const NDF_UNIT = 0;
 const DIFFUSE_UNIT = 1;
-// The environment's textures (static/shaders/README.md, "Environment"; ndfshade_core/render/gl_environment.py).
+// The environment's textures (static/shaders/docs/environment.md, "Environment"; ndfshade_core/render/gl_environment.py).
 const ENV_UNIT = 2;
 const ENV_IRRADIANCE_UNIT = 3;
 const ENV_SPARSE_UNIT = 4;

@@ -1,5 +1,5 @@
 /**
- * NdfMaterial: an ndfshade material (a painted NDF, README.md "The model") as a three.js
+ * NdfMaterial: an ndfshade material (a painted NDF, docs/model.md "The model") as a three.js
  * material. It runs the shared GLSL of static/shaders (model.glsl and the tier stages, the
  * same sources the editor and the server compile, assembled by ../gl/sources.js) as a
  * RawShaderMaterial, lit by the scene's DirectionalLights and PointLights (at most four, in

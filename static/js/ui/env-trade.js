@@ -11,7 +11,7 @@ import { timeFrames } from "../gl/timer.js";
 import { displayValues, psnr } from "../colour.js";
 
 export const CHART_SAMPLES = [1, 4, 16, 64, 256];
-export const ENV_ERROR_SIDE = 32;   // the reference's quadrature costs pixels × NDF blocks (README, "Environment lighting")
+export const ENV_ERROR_SIDE = 32;   // the reference's quadrature costs pixels × NDF blocks (docs/environment.md, "Environment lighting")
 const CHART_FRAMES = 1;             // timed frames per N after a warm-up (N = 256 in software GL takes seconds)
 const SVG = "http://www.w3.org/2000/svg";
 const W = 280, H = 150, PAD = { left: 38, right: 26, top: 10, bottom: 30 };
