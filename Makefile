@@ -27,8 +27,11 @@ $(NODE_STAMP): package.json package-lock.json
 run: setup
 	$(VENV)/bin/ndfshade serve --data data
 
+# The whole suite, TEST_WORKERS files at a time (pytest-xdist; each file on one worker, the load,
+# kill, connection and disk-full files on one worker together: tests/conftest.py).
+TEST_WORKERS ?= 3
 test: setup docs
-	$(VENV)/bin/pytest -q
+	$(VENV)/bin/pytest -q -n $(TEST_WORKERS) --dist loadgroup
 	node --test tests/js/
 
 # The core's import contracts (pyproject.toml, [tool.importlinter]): layers, the model's forbidden
@@ -41,9 +44,10 @@ lint: setup
 docs: setup
 	NO_MKDOCS_2_WARNING=1 $(VENV)/bin/mkdocs build --strict --quiet --site-dir site
 
-# The inner loop: everything but the GL (pyrender) and browser tests.
+# The inner loop (about a minute): the model, NDFs, vectors, meshes and glTF exchange without GL,
+# servers or a browser, on every core; then the JS unit tests.
 test-fast: setup
-	$(VENV)/bin/pytest -q -m "not gl and not browser"
+	$(VENV)/bin/pytest -q -p no:cacheprovider -n auto -m "not gl and not browser" tests/core tests/vectors tests/mesh tests/exchange
 	node --test tests/js/
 
 # The README's screenshots (examples/screenshots), retaken by the browser tests that show them;
