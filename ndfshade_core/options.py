@@ -15,6 +15,7 @@ from .shading import TIERS, Terms
 
 
 DEFAULT_ENV_SAMPLES = 64
+ENV_METHODS = ("sampled", "prefiltered")
 
 
 @dataclass(frozen=True)
@@ -24,7 +25,9 @@ class RenderOptions:
     shadowing/fresnel None keep the material's switches. clamp_s clamps S to [0, 1];
     vertex_ndf_coords computes the NDF lookup coordinates per vertex (vertex tier only).
     env_samples is the GL tiers' number of importance samples of the NDF for the environment's
-    specular term (README.md, "Environment lighting"; the default is measured there).
+    specular term (README.md, "Environment lighting"; the default is measured there);
+    env_method picks how the GL tiers light that term: "sampled" (those N samples per pixel)
+    or "prefiltered" (a split sum built once per NDF and environment, docs/environment.md).
     """
 
     tier: str = "pixel"
@@ -33,9 +36,13 @@ class RenderOptions:
     clamp_s: bool = False
     vertex_ndf_coords: bool = False
     env_samples: int = DEFAULT_ENV_SAMPLES
+    env_method: str = "sampled"
 
     def __post_init__(self) -> None:
         check_env_samples(self.env_samples)
+        if self.env_method not in ENV_METHODS:
+            raise InputError(f"unknown environment method {self.env_method!r} (use one of {', '.join(ENV_METHODS)})",
+                             "env_method")
         if self.tier not in TIERS:
             raise InputError(f"unknown tier {self.tier!r} (use one of {', '.join(TIERS)})", "tier")
 

@@ -56,7 +56,8 @@ class ShaderVariant:
     only with the tangent frame, as masking_by_azimuth (the G1 table of NDF masking by azimuth). Without the specular term nothing of S or p(h) is evaluated
     (no G, F, clamp, NDF coordinates or tangent frame); without the diffuse term no texture.
     The environment (ENV) needs a diffuse or specular term to light; env_samples, the number
-    of NDF samples of its specular term (ENV_SAMPLES), is 0 without one of them.
+    of NDF samples of its specular term (ENV_SAMPLES), is 0 without one of them, and 0 with
+    env_prefiltered (ENV_PREFILTERED: that term as a split sum, `environment/prefiltered.py`).
     """
 
     tier: str = "pixel"
@@ -76,6 +77,7 @@ class ShaderVariant:
     masking_by_azimuth: bool = False       # that table by polar angle and azimuth (an anisotropic NDF; with the tangent frame)
     environment: bool = False
     env_samples: int = 0
+    env_prefiltered: bool = False
 
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
@@ -106,7 +108,9 @@ class ShaderVariant:
             object.__setattr__(self, name, bool(value))
         # the environment lights only the diffuse and specular terms; its samples are the specular term's
         object.__setattr__(self, "environment", self.environment and (self.diffuse or self.specular))
-        object.__setattr__(self, "env_samples", self.env_samples if self.environment and self.specular else 0)
+        env_specular = self.environment and self.specular
+        object.__setattr__(self, "env_prefiltered", self.env_prefiltered and env_specular)
+        object.__setattr__(self, "env_samples", self.env_samples if env_specular and not self.env_prefiltered else 0)
 
     def define_block(self) -> str:
         """The `#define` lines selecting this variant, one per line, in a fixed order."""
@@ -122,6 +126,7 @@ class ShaderVariant:
                     ("SPECULAR_MICROFACET", self.specular_microfacet)]
         lines += [f"#define {name} 1" for name, on in switches if on]
         lines += ["#define ENV 1"] * self.environment + [f"#define ENV_SAMPLES {self.env_samples}"] * (self.env_samples > 0)
+        lines += ["#define ENV_PREFILTERED 1"] * self.env_prefiltered
         return "".join(line + "\n" for line in lines)
 
     @property
@@ -205,6 +210,7 @@ def full_variant(scene: "Scene", material: "Material", options: "RenderOptions",
         masking_by_azimuth=masking_by_azimuth(terms.masking),
         environment=getattr(scene, "environment", None) is not None,
         env_samples=options.env_samples,
+        env_prefiltered=options.env_method == "prefiltered",
     )
 
 

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..display import DEFAULT_TONE_MAP, TONE_MAPS
 from ..errors import InputError
-from ..options import DEFAULT_ENV_SAMPLES
+from ..options import DEFAULT_ENV_SAMPLES, ENV_METHODS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -33,6 +33,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--env-samples", type=int, default=DEFAULT_ENV_SAMPLES,
                         help=f"GL tiers: NDF importance samples per pixel for the scene's environment (1-1024, "
                              f"default {DEFAULT_ENV_SAMPLES})")
+    parser.add_argument("--env-method", default="sampled", choices=ENV_METHODS,
+                        help="GL tiers: the environment's specular term by importance samples per pixel (sampled, "
+                             "default) or by a split sum built once per NDF and environment (prefiltered)")
     parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
                         help="display transform of the PNG (default: neutral; linear clips, for exact comparisons)")
     parser.add_argument("--explain", action="store_true",
@@ -58,7 +61,8 @@ def run(args: argparse.Namespace) -> int:
     options = RenderOptions(tier="pixel" if args.tier == "auto" else args.tier,
                             shadowing=None if args.shadowing == "ndf" else _switch(args.shadowing),
                             fresnel=_switch(args.fresnel), clamp_s=args.clamp_s,
-                            vertex_ndf_coords=args.vertex_ndf_coords, env_samples=args.env_samples)
+                            vertex_ndf_coords=args.vertex_ndf_coords, env_samples=args.env_samples,
+                            env_method=args.env_method)
     if options.vertex_ndf_coords and options.tier != "vertex":
         raise InputError("--vertex-ndf-coords applies to --tier vertex only", "vertex_ndf_coords")
     if args.tier == "auto":

@@ -29,8 +29,10 @@ from ..shaders import ShaderVariant, select_variant
 from ..options import RenderOptions
 from ..environment.lighting import Environment, resolve_environment
 from ..environment.prefilter import blurred_background_lod
+from ..environment.mapping import rotate_about_y
+from ..environment.prefiltered import directional_table, prefiltered_map
 from ..environment.sampling import ndf_samples
-from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_samples
+from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_prefiltered, upload_samples
 from .gl_programs import FrameUniforms, NDFProgramCache
 from .gl_resources import (build_gl_mesh, delete_texture, is_closed_outward, may_cull, upload_diffuse,
                            upload_masking_table, upload_ndf)
@@ -116,6 +118,7 @@ class GLRenderer:
         self.diffuse_textures: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
         self.environments: LRU = LRU(ENVIRONMENT_CACHE_SIZE, lambda textures: textures.delete())
         self.env_samples: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self.env_prefiltered: LRU = LRU(TEXTURE_CACHE_SIZE, lambda pair: [delete_texture(t) for t in pair])
         self.masking_tables: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
         self._background: BackgroundPass | None = None
         self._digests: dict[int, tuple[MeshData, str]] = {}
@@ -124,10 +127,10 @@ class GLRenderer:
                environment: Environment | None = None) -> np.ndarray:
         """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera, lights and environment."""
         make_current()
-        env_textures = None
+        env_textures, env_key = None, None
         if environment is not None:
             radiance = np.ascontiguousarray(environment.radiance, dtype=np.float32)
-            key = (radiance.shape, hashlib.blake2b(radiance.tobytes(), digest_size=16).hexdigest())
+            key = env_key = (radiance.shape, hashlib.blake2b(radiance.tobytes(), digest_size=16).hexdigest())
             env_textures = self.environments.get_or_make(key, lambda: upload_environment(radiance))
         selection = select_variant(scene, material, options, mesh)
         variant = selection.variant
@@ -147,6 +150,8 @@ class GLRenderer:
             ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize, count)
             frame.env_samples = self.env_samples.get_or_make(
                 ndf_key, lambda: upload_samples(ndf_samples(material.normalized_ndf().data, count)))
+        if variant.env_prefiltered:
+            frame.env_prefiltered = self._prefiltered(material, options, variant, environment, env_key, env_textures)
         self.renderer.viewport_width, self.renderer.viewport_height = scene.width, scene.height
         try:
             image = self.renderer.render(self.scene, RENDER_FLAGS)
@@ -158,6 +163,27 @@ class GLRenderer:
         else:
             image[empty, :3] = scene.background
         return image
+
+    def _prefiltered(self, material: Material, options: RenderOptions, variant: ShaderVariant,
+                     environment: Environment, env_key: tuple, textures: EnvironmentTextures) -> tuple[int, int]:
+        """The (M, D) textures of `environment.prefiltered` for this NDF, environment and terms, cached.
+
+        An anisotropic lobe is laid out by the tangent axis in the environment's frame, so M
+        depends on the turn there; D on the terms (G, masking, S convention, tier) but not E.
+        """
+        axis = None
+        if variant.anisotropic:
+            axis = tuple(rotate_about_y(np.asarray(material.tangent_axis, dtype=np.float64), -environment.rotation_deg))
+        terms = options.terms(material)
+        key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize, env_key, axis, variant.anisotropic,
+               terms)
+
+        def build() -> tuple[int, int]:
+            ndf = material.normalized_ndf().data
+            return upload_prefiltered(prefiltered_map(textures.smooth, ndf, axis),
+                                      directional_table(ndf, terms, variant.anisotropic))
+
+        return self.env_prefiltered.get_or_make(key, build)
 
     def _background_image(self, scene: Scene, environment: Environment, frame: FrameUniforms,
                           textures: EnvironmentTextures) -> np.ndarray:

@@ -28,17 +28,20 @@ ENV_TEXTURE_UNIT = 11            # above the NDF (8), diffuse (9) and display (1
 ENV_IRRADIANCE_TEXTURE_UNIT = 12
 ENV_SAMPLES_TEXTURE_UNIT = 13
 ENV_SPARSE_TEXTURE_UNIT = 14
+ENV_PREFILTERED_TEXTURE_UNIT = 13    # ENV_PREFILTERED replaces ENV_SAMPLES, so it takes that unit
+ENV_DIRECTIONAL_TEXTURE_UNIT = 11    # and the map's: its program reads no u_env
 BACKGROUND_CHUNKS = ("env_map.glsl", "env_background.frag")
 
 
 @dataclass(frozen=True)
 class EnvironmentTextures:
     """An uploaded environment (`prefilter.split_environment`): the smooth map (with mips) that
-    lights the mesh, its irradiance, the sparse texels (SPARSE_MAX × 2: directions, E Ω) and
+    lights the mesh, its irradiance, the smooth map's texels (for `prefiltered`), the sparse texels (SPARSE_MAX × 2: directions, E Ω) and
     their count, the whole map (with mips) for the background, level-0 size and last level."""
 
     map: int
     irradiance: int
+    smooth: np.ndarray
     sparse: int
     sparse_count: int
     background: int
@@ -101,8 +104,19 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
     sparse_texture = upload_samples(sparse)
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     height, width = radiance.shape[:2]
-    return EnvironmentTextures(texture, irradiance_texture, sparse_texture, len(directions), background,
+    return EnvironmentTextures(texture, irradiance_texture, smooth, sparse_texture, len(directions), background,
                                width, height, levels - 1)
+
+
+def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
+    """(M, D) of `environment.prefiltered`: M an equirectangular RGBA32F texture, LINEAR (u repeats,
+    v clamps), D (cosines × azimuths × 2 × 3) a nearest RGBA32F table, A's columns then B's."""
+    texture = _new_texture(_equirect_parameters(GL.GL_LINEAR, 1))
+    height, width = mean.shape[:2]
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean))
+    rows = np.zeros((table.shape[0], 2 * table.shape[1], 4), dtype=np.float32)
+    rows[..., :3] = np.concatenate([table[:, :, 0], table[:, :, 1]], axis=1)
+    return texture, upload_samples(rows)
 
 
 def upload_samples(samples: np.ndarray) -> int:

@@ -19,8 +19,9 @@ from OpenGL import GL
 from pyrender.shader_program import ShaderProgramCache
 
 from ..shaders import ShaderVariant, assemble
-from .gl_environment import (ENV_IRRADIANCE_TEXTURE_UNIT, ENV_SAMPLES_TEXTURE_UNIT, ENV_SPARSE_TEXTURE_UNIT,
-                             EnvironmentTextures, bind_environment_map)
+from .gl_environment import (ENV_DIRECTIONAL_TEXTURE_UNIT, ENV_IRRADIANCE_TEXTURE_UNIT, ENV_PREFILTERED_TEXTURE_UNIT,
+                             ENV_SAMPLES_TEXTURE_UNIT, ENV_SPARSE_TEXTURE_UNIT, EnvironmentTextures,
+                             bind_environment_map)
 from .gl_program import link_program, uniform_location
 
 NDF_TEXTURE_UNIT = 8       # above pyrender's material textures (units 0, 1, …)
@@ -51,6 +52,7 @@ class FrameUniforms:
     env_rotation_deg: float = 0.0
     env_intensity: float = 0.0
     env_samples: int | None = None     # with ENV_SAMPLES: the N×1 NDF sample texture
+    env_prefiltered: tuple[int, int] | None = None   # with ENV_PREFILTERED: (M, D) textures
 
 
 class NDFProgram:
@@ -79,6 +81,7 @@ class NDFProgram:
         names += ["u_env_rotation", "u_env_intensity", "u_env_sparse", "u_env_sparse_count"] * variant.environment
         names += ["u_env_irradiance"] * (variant.environment and variant.diffuse)
         names += ["u_env", "u_env_samples", "u_env_texel_solid_angle", "u_env_max_lod"] * (variant.env_samples > 0)
+        names += ["u_env_prefiltered", "u_env_directional"] * variant.env_prefiltered
         self._uniforms = {name: uniform_location(self._program_id, name) for name in names}
 
     def _bind(self) -> None:
@@ -134,6 +137,11 @@ class NDFProgram:
             _bind_texture(u["u_env_samples"], ENV_SAMPLES_TEXTURE_UNIT, frame.env_samples)
             GL.glUniform1f(u["u_env_texel_solid_angle"], frame.environment.texel_solid_angle)
             GL.glUniform1f(u["u_env_max_lod"], float(frame.environment.max_lod))
+        if self.variant.env_prefiltered:
+            if frame.env_prefiltered is None:
+                raise RuntimeError("the program reads a prefiltered environment that was not built")
+            _bind_texture(u["u_env_prefiltered"], ENV_PREFILTERED_TEXTURE_UNIT, frame.env_prefiltered[0])
+            _bind_texture(u["u_env_directional"], ENV_DIRECTIONAL_TEXTURE_UNIT, frame.env_prefiltered[1])
         GL.glActiveTexture(GL.GL_TEXTURE0)
 
 

@@ -14,6 +14,12 @@
 // lighting", says what each measured against the reference). In every tier S
 // is evaluated per pixel here (TIER_NDF drops it). The model's terms are model.glsl's
 // (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.
+//
+// With ENV_PREFILTERED instead of ENV_SAMPLES the smooth part's specular term is the split sum
+// of ndfshade_core/environment/prefiltered.py: ks M(R) (f0 A + (1 - f0) B), R = reflect(-v, n),
+// M the painted lobe's mean of E around R (an equirectangular map in the environment's frame,
+// bilinear), A and B the directional table over n.v (and the view's azimuth from t when
+// ANISOTROPIC), read bilinearly by texelFetch. A few fetches, independent of N.
 
 #ifdef ENV
 const int ENV_SPARSE_MAX = 64;             // environment/lighting.py SPARSE_MAX
@@ -25,6 +31,38 @@ uniform int u_env_sparse_count;            // how many sparse texels there are, 
 uniform sampler2D u_env_samples;           // ENV_SAMPLES x 1: (x, y, density per dx dy, 0), nearest
 uniform float u_env_texel_solid_angle;     // 4 pi / (W H) of the map's level 0
 uniform float u_env_max_lod;               // its last mip level
+#endif
+#ifdef ENV_PREFILTERED
+uniform sampler2D u_env_prefiltered;       // M: W x W/2, environment frame, intensity not applied, bilinear (u repeats)
+uniform sampler2D u_env_directional;       // cosines x (2 azimuths): A in columns [0, azimuths), B in [azimuths, 2 azimuths), nearest
+
+// A (x) and B (y, per channel: .rgb of each) at n.v = c and view azimuth phi (radians, from t):
+// bilinear between rows at c = (i + 1/2) / rows (clamped) and columns at phi = 2 pi j / azimuths (wrapping).
+void envDirectional(float c, float phi, out vec3 a, out vec3 b) {
+    ivec2 size = textureSize(u_env_directional, 0);
+    int azimuths = size.x / 2;
+    float row = clamp(c * float(size.y) - 0.5, 0.0, float(size.y - 1));
+    int r0 = int(floor(row));
+    int r1 = min(r0 + 1, size.y - 1);
+    float fr = row - float(r0);
+    float column = phi * (float(azimuths) / (2.0 * ENV_PI));
+    float c0f = floor(column);
+    float fc = column - c0f;
+    int c0 = int(c0f) % azimuths;
+    int c1 = (c0 + 1) % azimuths;
+    for (int k = 0; k < 2; ++k) {
+        int o = k * azimuths;
+        vec3 top = mix(texelFetch(u_env_directional, ivec2(o + c0, r0), 0).rgb,
+                       texelFetch(u_env_directional, ivec2(o + c1, r0), 0).rgb, fc);
+        vec3 bottom = mix(texelFetch(u_env_directional, ivec2(o + c0, r1), 0).rgb,
+                          texelFetch(u_env_directional, ivec2(o + c1, r1), 0).rgb, fc);
+        if (k == 0) {
+            a = mix(top, bottom, fr);
+        } else {
+            b = mix(top, bottom, fr);
+        }
+    }
+}
 #endif
 
 #if defined(ENV_SAMPLES) && !defined(ANISOTROPIC)
@@ -100,6 +138,27 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
         sum += envRadiance(l, lod) * factor * p / density;
     }
     colour += ks * sum / count;
+#endif
+#ifdef ENV_PREFILTERED
+    float nv = dot(n, v);
+    if (nv > 0.0) {
+        vec3 r = 2.0 * nv * n - v;
+#ifdef ANISOTROPIC
+        float phi = atan(dot(v, b), dot(v, t));
+        phi = phi < 0.0 ? phi + 2.0 * ENV_PI : phi;
+#else
+        float phi = 0.0;
+#endif
+        vec3 a, bias;
+        envDirectional(nv, phi, a, bias);
+#ifdef FRESNEL
+        vec3 directional = MATERIAL_F0 * a + (1.0 - MATERIAL_F0) * bias;
+#else
+        vec3 directional = a;
+#endif
+        vec3 mean = textureLod(u_env_prefiltered, envTexcoord(envLocal(r)), 0.0).rgb * u_env_intensity;
+        colour += ks * mean * directional;
+    }
 #endif
     return colour;
 }

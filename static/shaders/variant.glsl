@@ -40,6 +40,9 @@
 #if defined(ENV_SAMPLES) && (!defined(ENV) || defined(NO_SPECULAR))
 #error ENV_SAMPLES samples the specular term of the environment: it needs ENV and no NO_SPECULAR
 #endif
+#if defined(ENV_PREFILTERED) && (!defined(ENV) || defined(NO_SPECULAR) || defined(ENV_SAMPLES))
+#error ENV_PREFILTERED is the specular term of the environment in place of ENV_SAMPLES: it needs ENV, no NO_SPECULAR, no ENV_SAMPLES
+#endif
 #if defined(ENV_SAMPLES) && (ENV_SAMPLES < 1 || ENV_SAMPLES > 1024)
 #error ENV_SAMPLES must be 1 to 1024
 #endif

@@ -61,6 +61,10 @@ CASE_INPUTS = [
     {"tier": "pixel", "environment": True, "env_samples": 64, "specular": False},
     {"tier": "pixel", "environment": True, "env_samples": 64, "specular": False, "diffuse": False},
     {"tier": "pixel", "environment": False, "env_samples": 64},
+    {"tier": "pixel", "environment": True, "env_samples": 64, "env_prefiltered": True},
+    {"tier": "ndf", "environment": True, "env_prefiltered": True, "anisotropic": False},
+    {"tier": "vertex", "environment": True, "env_samples": 16, "env_prefiltered": True, "specular": False},
+    {"tier": "pixel", "environment": False, "env_prefiltered": True},
 ]
 
 # Exact eliminations (`shaders.eliminate`): the full variant, the material's numbers and the

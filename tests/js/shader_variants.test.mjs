@@ -13,13 +13,14 @@ const fromVectorInput = (input) => makeVariant({
   vertexNdfCoords: input.vertex_ndf_coords, ambient: input.ambient, diffuse: input.diffuse, specular: input.specular,
   specularMicrofacet: input.specular_microfacet, ndfMasking: input.ndf_masking,
   maskingByAzimuth: input.masking_by_azimuth, environment: input.environment, envSamples: input.env_samples,
+  envPrefiltered: input.env_prefiltered,
 });
 const fields = (variant) => [variant.tier, variant.lights, variant.shadowing, variant.fresnel, variant.clampS, variant.vertexNdfCoords,
   variant.anisotropic, variant.tangentFromUv, variant.diffuseTexture, variant.ambient, variant.diffuse, variant.specular,
-  variant.specularMicrofacet, variant.ndfMasking, variant.maskingByAzimuth, variant.environment, variant.envSamples];
+  variant.specularMicrofacet, variant.ndfMasking, variant.maskingByAzimuth, variant.environment, variant.envSamples, variant.envPrefiltered];
 const vectorFields = (v) => [v.tier, v.num_lights, v.shadowing, v.fresnel, v.clamp_s, v.vertex_ndf_coords, v.anisotropic,
   v.tangent_from_uv, v.diffuse_texture, v.ambient, v.diffuse, v.specular, v.specular_microfacet, v.ndf_masking, v.masking_by_azimuth,
-  v.environment, v.env_samples];
+  v.environment, v.env_samples, v.env_prefiltered];
 
 test("the vector file has cases covering every tier", () => {
   assert.ok(vectors.cases.length >= 10);

@@ -13,21 +13,25 @@ export const ATTRIBUTE_LOCATIONS = { position: 0, normal: 1, tangent: 2, uv: 3 }
  * The variant for a render: { tier, lights (1..4), anisotropic, tangentFromUv,
  * diffuseTexture, shadowing, fresnel, clampS, vertexNdfCoords, ambient, diffuse, specular, specularMicrofacet,
  * ndfMasking (G from the NDF's G1 table instead of the V-groove; with shadowing), maskingByAzimuth (that
- * table by polar angle and azimuth, for an anisotropic NDF; with the tangent frame), environment, envSamples },
+ * table by polar angle and azimuth, for an anisotropic NDF; with the tangent frame), environment, envSamples,
+ * envPrefiltered },
  * with the switches that cannot apply dropped (the ndf tier has no S, so no G, F or clamp;
  * per-vertex NDF coordinates exist only in the vertex tier and imply the tangent frame, being
  * the seed's projected (h·t, h·b); UV tangents only with the tangent frame; without the
  * specular term none of S or p(h); without the diffuse term no texture; the environment needs
- * a diffuse or specular term, and its NDF samples (envSamples, 1..1024) the specular term).
+ * a diffuse or specular term, and its NDF samples (envSamples, 1..1024) the specular term, or its
+ * split sum (envPrefiltered, ndfshade_core/environment/prefiltered.py) in their place).
  */
 export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, tangentFromUv = false, diffuseTexture = false,
   shadowing = true, fresnel = true, clampS = false, vertexNdfCoords = false, ambient = true, diffuse = true, specular = true,
-  specularMicrofacet = false, ndfMasking = false, maskingByAzimuth = false, environment = false, envSamples = 0 }) {
+  specularMicrofacet = false, ndfMasking = false, maskingByAzimuth = false, environment = false, envSamples = 0,
+  envPrefiltered = false }) {
   if (!TIERS.includes(tier)) throw new Error(`unknown tier '${tier}'`);
   if (!(lights >= 1 && lights <= 4)) throw new Error(`1 to 4 lights, got ${lights}`);
   if (!(Number.isInteger(envSamples) && envSamples >= 0 && envSamples <= 1024)) throw new Error(`0 to 1024 environment samples, got ${envSamples}`);
   const lit = Boolean(environment) && (Boolean(diffuse) || Boolean(specular));
   const hasSpecular = Boolean(specular);
+  const prefiltered = lit && hasSpecular && Boolean(envPrefiltered);
   const dropS = tier === "ndf" || !hasSpecular;
   const perVertexCoords = tier === "vertex" && Boolean(vertexNdfCoords) && hasSpecular;
   const frame = (Boolean(anisotropic) || perVertexCoords) && hasSpecular;
@@ -48,7 +52,8 @@ export function makeVariant({ tier = "pixel", lights = 1, anisotropic = true, ta
     ndfMasking: !dropS && Boolean(shadowing) && Boolean(ndfMasking),
     maskingByAzimuth: !dropS && Boolean(shadowing) && Boolean(ndfMasking) && Boolean(maskingByAzimuth) && frame,
     environment: lit,
-    envSamples: lit && hasSpecular ? envSamples : 0,
+    envSamples: lit && hasSpecular && !prefiltered ? envSamples : 0,
+    envPrefiltered: prefiltered,
   };
 }
 
@@ -112,6 +117,7 @@ export function variantDefines(variant) {
   if (variant.specularMicrofacet) defines.push("SPECULAR_MICROFACET");
   if (variant.environment) defines.push("ENV");
   if (variant.envSamples > 0) defines.push(`ENV_SAMPLES ${variant.envSamples}`);
+  if (variant.envPrefiltered) defines.push("ENV_PREFILTERED");
   return [defines[0], lights, ...defines.slice(1)];
 }
 

@@ -1,0 +1,172 @@
+"""The `prefiltered` environment method: a split sum (Karis 2013) for the *painted* lobe.
+
+The specular term of the smooth environment at a pixel (normal n, view v) is
+
+    L(v) = ks ∫ E(l) S(l, v) p(h) (n·l) dω_l,
+
+which `sampled` estimates per pixel with N samples. `prefiltered` splits it into two factors,
+each built once per NDF (and environment) on the CPU, so a pixel pays a few fetches:
+
+    L(v) ≈ ks × M(R) × D(v),   R = reflect(−v, n),
+    M(R)  = ∫ E(l) p(h) dx dy / ∫ p(h) dx dy   over the disk where n·l > 0, with n = v = R,
+    D(v)  = ∫ S p (n·l) dω_l = f0 A(v) + (1 − f0) B(v)   (Schlick: F = f0 + (1 − f0)(1 − h·v)⁵).
+
+M (`prefiltered_map`) is the mean of E over the painted lobe seen at normal incidence: at
+n = v, dω_l = 4 dx dy and S (n·l) is G F / (c n·v), so without G and F the lobe's weight is
+p dx dy itself; its samples are the sampling module's (the exact bilinear CDF, a Hammersley
+set) and E is read at the mip level `sampled` would use for that many samples. For an
+anisotropic NDF the lobe around R is laid out in the frame the tangent axis gives at normal R
+(`frame.axis_tangents`). D (`directional_table`) is the directional albedo of the specular term
+with the scene's G, masking and S convention, A with F = 1 and B with F = (1 − h·v)⁵, over
+n·v (and the view's azimuth in the tangent frame for an anisotropic NDF), integrated by
+importance samples of p.
+
+The split is exact for a constant E (the white furnace: M = E, D is the albedo) and, without
+G and F, at normal view. It is an approximation elsewhere: it assumes the lobe around R keeps
+its normal-incidence shape, which grazing views stretch and clip at the horizon; the
+anisotropic lobe's frame at R is not the pixel's transported frame away from normal view; and
+E is averaged independently of S (a sharp glint under a strong G or F is only as good as the
+product of means). The sparse texels (a sun) stay directional lights, exactly as in `sampled`.
+`static/js/env/prefiltered.js` ports both builds; `tests/vectors/env_prefiltered.json` holds them together.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from .. import shading
+from ..mesh.frame import axis_tangents
+from ..ndf.sampling import sample_bilinear
+from .lighting import bilinear_uv
+from .mapping import direction_to_uv, texel_directions
+from .prefilter import mip_chain
+from .sampling import build_tables, draw_samples
+
+MAP_SAMPLES = 128            # lobe samples per texel of M
+MAP_WIDTHS = (64, 128, 256)  # M is W × W/2; the narrowest with a texel under half the lobe's narrower width
+TABLE_SAMPLES = 2048         # importance samples per entry of D
+TABLE_COSINES = 32           # rows of D at n·v = (i + ½) / TABLE_COSINES
+TABLE_AZIMUTHS = 16          # columns of D at φ_v = 2π j / TABLE_AZIMUTHS (an anisotropic NDF; else 1)
+
+
+def lobe_width(samples: np.ndarray) -> float:
+    """The lobe's narrower width (radians) of l around R for samples (x, y, density): 2 × 1.4826 ×
+    the smaller median of |x| and |y| (a Gaussian's σ from its median; robust to GGX's tails)."""
+    inside = samples[:, 2] > 0
+    narrower = min(np.median(np.abs(samples[inside, 0])), np.median(np.abs(samples[inside, 1])))
+    return float(2.0 * 1.4826 * narrower)
+
+
+def map_width(samples: np.ndarray) -> int:
+    """M's width: the smallest of MAP_WIDTHS whose texel (2π / W) is at most half the lobe's width."""
+    for width in MAP_WIDTHS:
+        if 2.0 * np.pi / width <= 0.5 * lobe_width(samples):
+            return width
+    return MAP_WIDTHS[-1]
+
+
+def lobe_samples(samples: np.ndarray, ndf_data: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(l, weight, shorter) of MAP_SAMPLES lobe samples (x, y, density) at n = v = (0, 0, 1).
+
+    l (K, 3) the reflected directions, weight (K, 3) p / density (0 outside the disk or below
+    the horizon), shorter (K,) the shorter side of each sample's footprint on the sphere of l
+    divided by √(K density), as env.glsl's level rule reads it at v = n.
+    """
+    x, y, density = samples[:, 0], samples[:, 1], samples[:, 2]
+    z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
+    l = np.stack([2.0 * z * x, 2.0 * z * y, 2.0 * z * z - 1.0], axis=-1)
+    keep = (density > 0) & (l[:, 2] > 0)
+    p = sample_bilinear(ndf_data, x, y)
+    weight = np.where(keep[:, None], p / np.where(keep, density, 1.0)[:, None], 0.0)
+    # env.glsl: dl = 2 ((dh·v) h + (h·v) dh), dh/dx = t − (x/z) n, dh/dy = b − (y/z) n, here v = n
+    safe_z = np.where(keep, z, 1.0)
+    h = np.stack([x, y, z], axis=-1)
+    dhx = np.stack([np.ones_like(x), np.zeros_like(x), -x / safe_z], axis=-1)
+    dhy = np.stack([np.zeros_like(x), np.ones_like(x), -y / safe_z], axis=-1)
+    side_x = np.linalg.norm(dhx[:, 2:3] * h + z[:, None] * dhx, axis=-1)
+    side_y = np.linalg.norm(dhy[:, 2:3] * h + z[:, None] * dhy, axis=-1)
+    shorter = 2.0 * np.minimum(side_x, side_y) / np.sqrt(MAP_SAMPLES * np.where(keep, density, 1.0))
+    return l, weight, shorter
+
+
+def isotropic_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """env.glsl's envFrame (Duff et al. 2017) for unit normals (..., 3)."""
+    s = np.where(n[..., 2] >= 0, 1.0, -1.0)
+    a = -1.0 / (s + n[..., 2])
+    c = n[..., 0] * n[..., 1] * a
+    t = np.stack([1.0 + s * n[..., 0] ** 2 * a, s * c, -s * n[..., 0]], axis=-1)
+    b = np.stack([c, s + n[..., 1] ** 2 * a, -n[..., 1]], axis=-1)
+    return t, b
+
+
+def mip_lookup(levels: list[np.ndarray], d: np.ndarray, lod: float) -> np.ndarray:
+    """E at environment-frame directions d (..., 3) at fractional mip `lod` (GL's LINEAR_MIPMAP_LINEAR)."""
+    lod = float(np.clip(lod, 0.0, len(levels) - 1))
+    low = int(np.floor(lod))
+    u, v = direction_to_uv(d)
+    value = bilinear_uv(levels[low], u, v)
+    fraction = lod - low
+    if fraction > 0:
+        value = value + fraction * (bilinear_uv(levels[low + 1], u, v) - value)
+    return value
+
+
+def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.ndarray | None = None) -> np.ndarray:
+    """M, (W/2) × W × 3 float64 equirectangular in the environment's frame (intensity not applied).
+
+    `smooth` is the map less its sparse texels (`prefilter.split_environment`); `tangent_axis`
+    (in the environment's frame) lays out an anisotropic lobe, None an isotropic one.
+    """
+    samples = draw_samples(build_tables(ndf_data), MAP_SAMPLES)
+    l, weight, shorter = lobe_samples(samples, ndf_data)
+    width = map_width(samples)
+    normals = texel_directions(width // 2, width)
+    if tangent_axis is None:
+        t, b = isotropic_frame(normals)
+    else:
+        t = axis_tangents(normals, np.asarray(tangent_axis, dtype=np.float64))
+        b = np.cross(normals, t)
+    levels = mip_chain(smooth)
+    texel_solid_angle = 4.0 * np.pi / (smooth.shape[0] * smooth.shape[1])
+    total = np.zeros(normals.shape)
+    for k in np.flatnonzero(np.any(weight > 0, axis=-1)):
+        direction = l[k, 0] * t + l[k, 1] * b + l[k, 2] * normals
+        lod = np.log2(shorter[k] / np.sqrt(texel_solid_angle))
+        total += mip_lookup(levels, direction, lod) * weight[k]
+    return total / weight.sum(axis=0)
+
+
+def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: bool) -> np.ndarray:
+    """D's factors, TABLE_COSINES × azimuths × 2 × 3: [..., 0, :] = A (F = 1), [..., 1, :] = B (F = (1 − h·v)⁵).
+
+    Entry (i, j) is at n·v = (i + ½)/TABLE_COSINES and view azimuth 2πj/azimuths from t (one
+    azimuth, φ = 0, for an isotropic NDF), in the local frame n = z, t = x, b = y.
+    """
+    samples = draw_samples(build_tables(ndf_data), TABLE_SAMPLES)
+    x, y, density = samples[:, 0], samples[:, 1], samples[:, 2]
+    keep = density > 0
+    x, y, density = x[keep], y[keep], density[keep]
+    h = np.stack([x, y, np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))], axis=-1)
+    p = sample_bilinear(ndf_data, x, y)
+    no_fresnel = replace(terms, fresnel=False)
+    azimuths = TABLE_AZIMUTHS if anisotropic else 1
+    table = np.zeros((TABLE_COSINES, azimuths, 2, 3))
+    n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)
+    t, b = np.broadcast_to([1.0, 0.0, 0.0], h.shape), np.broadcast_to([0.0, 1.0, 0.0], h.shape)
+    for i in range(TABLE_COSINES):
+        cosine = (i + 0.5) / TABLE_COSINES
+        sine = np.sqrt(1.0 - cosine * cosine)
+        for j in range(azimuths):
+            phi = 2.0 * np.pi * j / azimuths
+            v = np.array([sine * np.cos(phi), sine * np.sin(phi), cosine])
+            hv = h @ v
+            l = 2.0 * hv[:, None] * h - v
+            factor = shading.specular_factor(n, l, np.broadcast_to(v, h.shape), np.ones(3), np.ones(3), no_fresnel, t, b)
+            # dω_l = 4 (h·v) dx dy / (n·h), n·h floored as albedo.py floors it; over the density per dx dy
+            weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(h[:, 2], shading.EPSILON) / density
+            contribution = factor * p * weight[:, None]
+            table[i, j, 0] = contribution.sum(axis=0) / TABLE_SAMPLES
+            table[i, j, 1] = (contribution * (np.clip(1.0 - hv, 0.0, 1.0) ** 5)[:, None]).sum(axis=0) / TABLE_SAMPLES
+    return table
