@@ -7,7 +7,7 @@ The specular term of the smooth environment at a pixel (normal n, view v) is
 which `sampled` estimates per pixel with N samples. `prefiltered` splits it into two factors,
 each built once per NDF (and environment) on the CPU, so a pixel pays a few fetches:
 
-    L(v) ≈ ks × M(R) × D(v),   R = reflect(−v, n),
+    L(v) ≈ ks × M(C(v)) × D(v),   C(v) ≈ R = reflect(−v, n),
     M(R)  = ∫ E(l) p(h) dx dy / ∫ p(h) dx dy   over the disk where n·l > 0, with n = v = R,
     D(v)  = ∫ S p (n·l) dω_l = f0 A(v) + (1 − f0) B(v)   (Schlick: F = f0 + (1 − f0)(1 − h·v)⁵).
 
@@ -19,7 +19,8 @@ anisotropic NDF the lobe around R is laid out in the frame the tangent axis give
 (`frame.axis_tangents`). D (`directional_table`) is the directional albedo of the specular term
 with the scene's G, masking and S convention, A with F = 1 and B with F = (1 − h·v)⁵, over
 n·v (and the view's azimuth in the tangent frame for an anisotropic NDF), integrated by
-importance samples of p.
+importance samples of p; with it the lobe's centroid C(v) (its mean direction of l, weighted by
+S p (n·l)), where M is read: R at normal view, pulled towards n at grazing views.
 
 The split is exact for a constant E (the white furnace: M = E, D is the albedo) and, without
 G and F, at normal view. It is an approximation elsewhere: it assumes the lobe around R keeps
@@ -38,13 +39,14 @@ import numpy as np
 
 from .. import shading
 from ..mesh.frame import axis_tangents
+from ..ndf.normalize import LUMINANCE_WEIGHTS
 from ..ndf.sampling import sample_bilinear
 from .lighting import bilinear_uv
 from .mapping import direction_to_uv, texel_directions
 from .prefilter import mip_chain
 from .sampling import build_tables, draw_samples
 
-MAP_SAMPLES = 128            # lobe samples per texel of M
+MAP_SAMPLES = 512            # lobe samples per texel of M
 MAP_WIDTHS = (64, 128, 256)  # M is W × W/2; the narrowest with a texel under half the lobe's narrower width
 TABLE_SAMPLES = 2048         # importance samples per entry of D
 TABLE_COSINES = 32           # rows of D at n·v = (i + ½) / TABLE_COSINES
@@ -139,7 +141,10 @@ def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.n
 
 
 def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: bool) -> np.ndarray:
-    """D's factors, TABLE_COSINES × azimuths × 2 × 3: [..., 0, :] = A (F = 1), [..., 1, :] = B (F = (1 − h·v)⁵).
+    """D's factors and the lobe's centroid, TABLE_COSINES × azimuths × 3 × 3: [..., 0, :] = A (F = 1),
+    [..., 1, :] = B (F = (1 − h·v)⁵), [..., 2, :] = the unit mean direction of l weighted by the
+    luminance of S p (n·l) (t, b, n components), where M is read: grazing views pull it from R
+    towards n (the off-specular peak), which a lookup at R misses.
 
     Entry (i, j) is at n·v = (i + ½)/TABLE_COSINES and view azimuth 2πj/azimuths from t (one
     azimuth, φ = 0, for an isotropic NDF), in the local frame n = z, t = x, b = y.
@@ -152,7 +157,7 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
     p = sample_bilinear(ndf_data, x, y)
     no_fresnel = replace(terms, fresnel=False)
     azimuths = TABLE_AZIMUTHS if anisotropic else 1
-    table = np.zeros((TABLE_COSINES, azimuths, 2, 3))
+    table = np.zeros((TABLE_COSINES, azimuths, 3, 3))
     n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)
     t, b = np.broadcast_to([1.0, 0.0, 0.0], h.shape), np.broadcast_to([0.0, 1.0, 0.0], h.shape)
     for i in range(TABLE_COSINES):
@@ -169,4 +174,7 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
             contribution = factor * p * weight[:, None]
             table[i, j, 0] = contribution.sum(axis=0) / TABLE_SAMPLES
             table[i, j, 1] = (contribution * (np.clip(1.0 - hv, 0.0, 1.0) ** 5)[:, None]).sum(axis=0) / TABLE_SAMPLES
+            centroid = (contribution @ LUMINANCE_WEIGHTS) @ l
+            length = np.linalg.norm(centroid)
+            table[i, j, 2] = centroid / length if length > 0 else 2.0 * cosine * np.array([0.0, 0.0, 1.0]) - v
     return table

@@ -110,12 +110,12 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
 
 def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
     """(M, D) of `environment.prefiltered`: M an equirectangular RGBA32F texture, LINEAR (u repeats,
-    v clamps), D (cosines × azimuths × 2 × 3) a nearest RGBA32F table, A's columns then B's."""
+    v clamps), D (cosines × azimuths × 3 × 3) a nearest RGBA32F table, A's columns, B's, the centroid's."""
     texture = _new_texture(_equirect_parameters(GL.GL_LINEAR, 1))
     height, width = mean.shape[:2]
     GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean))
-    rows = np.zeros((table.shape[0], 2 * table.shape[1], 4), dtype=np.float32)
-    rows[..., :3] = np.concatenate([table[:, :, 0], table[:, :, 1]], axis=1)
+    rows = np.zeros((table.shape[0], 3 * table.shape[1], 4), dtype=np.float32)
+    rows[..., :3] = np.concatenate([table[:, :, 0], table[:, :, 1], table[:, :, 2]], axis=1)
     return texture, upload_samples(rows)
 
 

@@ -16,10 +16,11 @@
 // (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.
 //
 // With ENV_PREFILTERED instead of ENV_SAMPLES the smooth part's specular term is the split sum
-// of ndfshade_core/environment/prefiltered.py: ks M(R) (f0 A + (1 - f0) B), R = reflect(-v, n),
-// M the painted lobe's mean of E around R (an equirectangular map in the environment's frame,
-// bilinear), A and B the directional table over n.v (and the view's azimuth from t when
-// ANISOTROPIC), read bilinearly by texelFetch. A few fetches, independent of N.
+// of ndfshade_core/environment/prefiltered.py: ks M(C) (f0 A + (1 - f0) B), M the painted lobe's
+// mean of E around a direction (an equirectangular map in the environment's frame, bilinear), read
+// at the lobe's centroid C (R = reflect(-v, n) at normal view, nearer n at grazing ones); A, B and C
+// from the directional table over n.v (and the view's azimuth from t when ANISOTROPIC), read
+// bilinearly by texelFetch. A few fetches, independent of N.
 
 #ifdef ENV
 const int ENV_SPARSE_MAX = 64;             // environment/lighting.py SPARSE_MAX
@@ -34,34 +35,25 @@ uniform float u_env_max_lod;               // its last mip level
 #endif
 #ifdef ENV_PREFILTERED
 uniform sampler2D u_env_prefiltered;       // M: W x W/2, environment frame, intensity not applied, bilinear (u repeats)
-uniform sampler2D u_env_directional;       // cosines x (2 azimuths): A in columns [0, azimuths), B in [azimuths, 2 azimuths), nearest
+uniform sampler2D u_env_directional;       // cosines x (3 azimuths): A, B, the lobe's centroid (t, b, n), one block each, nearest
 
-// A (x) and B (y, per channel: .rgb of each) at n.v = c and view azimuth phi (radians, from t):
-// bilinear between rows at c = (i + 1/2) / rows (clamped) and columns at phi = 2 pi j / azimuths (wrapping).
-void envDirectional(float c, float phi, out vec3 a, out vec3 b) {
+// One of u_env_directional's blocks at n.v = c and view azimuth phi (radians, from t): bilinear
+// between rows at c = (i + 1/2) / rows (clamped) and columns at phi = 2 pi j / azimuths (wrapping).
+vec3 envDirectional(int block, float c, float phi) {
     ivec2 size = textureSize(u_env_directional, 0);
-    int azimuths = size.x / 2;
+    int azimuths = size.x / 3;
     float row = clamp(c * float(size.y) - 0.5, 0.0, float(size.y - 1));
     int r0 = int(floor(row));
     int r1 = min(r0 + 1, size.y - 1);
-    float fr = row - float(r0);
     float column = phi * (float(azimuths) / (2.0 * ENV_PI));
-    float c0f = floor(column);
-    float fc = column - c0f;
-    int c0 = int(c0f) % azimuths;
-    int c1 = (c0 + 1) % azimuths;
-    for (int k = 0; k < 2; ++k) {
-        int o = k * azimuths;
-        vec3 top = mix(texelFetch(u_env_directional, ivec2(o + c0, r0), 0).rgb,
-                       texelFetch(u_env_directional, ivec2(o + c1, r0), 0).rgb, fc);
-        vec3 bottom = mix(texelFetch(u_env_directional, ivec2(o + c0, r1), 0).rgb,
-                          texelFetch(u_env_directional, ivec2(o + c1, r1), 0).rgb, fc);
-        if (k == 0) {
-            a = mix(top, bottom, fr);
-        } else {
-            b = mix(top, bottom, fr);
-        }
-    }
+    float first = floor(column);
+    int c0 = int(first) % azimuths + block * azimuths;
+    int c1 = (int(first) + 1) % azimuths + block * azimuths;
+    vec3 top = mix(texelFetch(u_env_directional, ivec2(c0, r0), 0).rgb, texelFetch(u_env_directional, ivec2(c1, r0), 0).rgb,
+                   column - first);
+    vec3 bottom = mix(texelFetch(u_env_directional, ivec2(c0, r1), 0).rgb, texelFetch(u_env_directional, ivec2(c1, r1), 0).rgb,
+                      column - first);
+    return mix(top, bottom, row - float(r0));
 }
 #endif
 
@@ -146,17 +138,22 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
 #ifdef ANISOTROPIC
         float phi = atan(dot(v, b), dot(v, t));
         phi = phi < 0.0 ? phi + 2.0 * ENV_PI : phi;
+        vec3 along = t, across = b;
 #else
-        float phi = 0.0;
+        float phi = 0.0;  // the table's one azimuth: v in the plane of t = along, b = across
+        vec3 tangential = v - nv * n;
+        float length2 = dot(tangential, tangential);
+        vec3 along = length2 > 0.0 ? tangential * inversesqrt(length2) : vec3(0.0), across = vec3(0.0);
 #endif
-        vec3 a, bias;
-        envDirectional(nv, phi, a, bias);
+        vec3 mean_l = envDirectional(2, nv, phi);  // the lobe's centroid ("centroid" is reserved)
+        vec3 l = safeNormalize(mean_l.x * along + mean_l.y * across + mean_l.z * n);
+        l = dot(l, l) > 0.0 ? l : r;
 #ifdef FRESNEL
-        vec3 directional = MATERIAL_F0 * a + (1.0 - MATERIAL_F0) * bias;
+        vec3 directional = MATERIAL_F0 * envDirectional(0, nv, phi) + (1.0 - MATERIAL_F0) * envDirectional(1, nv, phi);
 #else
-        vec3 directional = a;
+        vec3 directional = envDirectional(0, nv, phi);
 #endif
-        vec3 mean = textureLod(u_env_prefiltered, envTexcoord(envLocal(r)), 0.0).rgb * u_env_intensity;
+        vec3 mean = textureLod(u_env_prefiltered, envTexcoord(envLocal(l)), 0.0).rgb * u_env_intensity;
         colour += ks * mean * directional;
     }
 #endif
