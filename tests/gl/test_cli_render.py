@@ -80,3 +80,21 @@ def test_env_samples_reach_the_renderer_and_bad_counts_are_one_line_errors(tmp_p
     assert main(args + ["--env-samples", "0"]) != 0
     error = capsys.readouterr().err.strip().splitlines()
     assert len(error) == 1 and "env_samples" in error[0]
+
+
+def test_env_method_prefiltered_reaches_the_renderer_and_a_bad_method_is_refused(tmp_path, repo_root, capsys):
+    scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
+    scene.update(width=24, height=24, mesh={"builtin": "sphere", "subdivisions": 2},
+                 environment={"builtin": "studio", "background": "colour"})
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    args = ["render", "--scene", str(tmp_path / "scene.json"), "--material", str(repo_root / "examples" / "ggx" / "material.json"),
+            "--out", str(tmp_path / "i.png"), "--explain"]
+    images = []
+    for method in ("sampled", "prefiltered"):
+        assert main(args + ["--env-method", method, "--raw", str(tmp_path / f"{method}.npy")]) == 0
+        out = capsys.readouterr().out
+        assert ("ENV_PREFILTERED" in out) == (method == "prefiltered") and ("ENV_SAMPLES" in out) == (method == "sampled")
+        images.append(np.load(tmp_path / f"{method}.npy"))
+    assert not np.array_equal(*images)
+    with pytest.raises(SystemExit):
+        main(args + ["--env-method", "mixed"])

@@ -89,38 +89,42 @@ def test_prefiltered_against_the_reference_on_the_builtins(builtin):
         assert measured >= FLOORS_DB[(builtin, name)]
 
 
-def _broken_psnr(monkeypatch, builtin: str, name: str, break_samples) -> tuple[float, float]:
-    """(intact, broken) PSNR against the reference with `break_samples` applied to the map's lobe samples."""
+def _broken_psnr(monkeypatch, builtin: str, name: str, attribute: str, broken) -> tuple[float, float]:
+    """(intact, broken) PSNR against the reference with `prefiltered.<attribute>` replaced by broken(original)."""
     scene, material = _builtin_scene(builtin), _material(name)
     reference = render(scene, material, RenderOptions(tier="reference"))
     warm_renderer().env_prefiltered.clear()
     intact = error_stats(render(scene, material, PREFILTERED), reference)["psnr_db"]
-    draw = prefiltered.draw_samples
-    monkeypatch.setattr(prefiltered, "draw_samples", lambda tables, count: break_samples(draw(tables, count)))
+    monkeypatch.setattr(prefiltered, attribute, broken(getattr(prefiltered, attribute)))
     warm_renderer().env_prefiltered.clear()
-    broken = error_stats(render(scene, material, PREFILTERED), reference)["psnr_db"]
+    broken_db = error_stats(render(scene, material, PREFILTERED), reference)["psnr_db"]
     monkeypatch.undo()
     warm_renderer().env_prefiltered.clear()
-    print(f"{builtin}, {name}: intact {intact:.1f} dB, broken {broken:.1f} dB")
-    return intact, broken
+    print(f"{builtin}, {name}: intact {intact:.1f} dB, broken {broken_db:.1f} dB")
+    return intact, broken_db
 
 
 def test_a_wrong_lobe_width_fails(monkeypatch):
     """Samples of a lobe 1.5 × wider (M and D both built from them) lose several dB on the overcast."""
-    def wider(samples):
-        samples = samples.copy()
-        samples[:, :2] *= 1.5
-        samples[np.sum(samples[:, :2] ** 2, axis=1) >= 1.0, 2] = 0.0
-        return samples
+    def wider(draw):
+        def draw_wider(tables, count):
+            samples = draw(tables, count).copy()
+            samples[:, :2] *= 1.5
+            samples[np.sum(samples[:, :2] ** 2, axis=1) >= 1.0, 2] = 0.0
+            return samples
+        return draw_wider
 
-    intact, broken = _broken_psnr(monkeypatch, "overcast", "beckmann 0.2", wider)
+    intact, broken = _broken_psnr(monkeypatch, "overcast", "beckmann 0.2", "draw_samples", wider)
     assert intact >= FLOORS_DB[("overcast", "beckmann 0.2")] and broken < intact - 3.0
 
 
 def test_a_swapped_anisotropy_axis_fails(monkeypatch):
-    """The stretched lobe laid out along b instead of t loses several dB on the sunset."""
-    intact, broken = _broken_psnr(monkeypatch, "sunset", "anisotropic 0.1 x 0.4", lambda s: s[:, [1, 0, 2]])
-    assert intact >= FLOORS_DB[("sunset", "anisotropic 0.1 x 0.4")] and broken < intact - 3.0
+    """M's stretched lobe laid out along b instead of t (the tangent turned by 90° about R) loses
+    dB on the studio, whose soft boxes run both ways (measured 21.0 -> 16.1; the sunset's
+    horizontal bands hardly tell the axes apart: 34.1 -> 33.1)."""
+    intact, broken = _broken_psnr(monkeypatch, "studio", "anisotropic 0.1 x 0.4", "axis_tangents",
+                                  lambda tangents: lambda n, axis: np.cross(n, tangents(n, axis)))
+    assert intact >= FLOORS_DB[("studio", "anisotropic 0.1 x 0.4")] and broken < intact - 3.0
 
 
 def test_env_method_is_validated_and_named():
