@@ -22,7 +22,7 @@ LOCATIONS = {"position": 0, "normal": 1, "tangent": 2, "uv": 3}
 def all_variants() -> list[ShaderVariant]:
     """Every distinct variant; the light count cycles through 1..4 and the ambient / diffuse /
     specular eliminations through their 8 combinations, so each count and combination compiles;
-    every third has an environment (with 1 to 64 samples)."""
+    every third has an environment (with 1 to 64 samples, or prefiltered every second time)."""
     frames = [(False, False), (True, False), (True, True)]
     seen: dict[ShaderVariant, None] = {}
     products = itertools.product(GL_TIERS, [True, False], [True, False], [False, True], [False, True], frames,
@@ -32,7 +32,8 @@ def all_variants() -> list[ShaderVariant]:
                            clamp_s=clamp_s, vertex_ndf_coords=vndf, anisotropic=aniso,
                            tangent_from_uv=uv_tangent, diffuse_texture=texture, ambient=bool(index % 8 & 1),
                            diffuse=bool(index % 8 & 2), specular=bool(index % 8 & 4),
-                           environment=index % 3 == 0, env_samples=1 + index % 64)] = None
+                           environment=index % 3 == 0, env_samples=1 + index % 64,
+                           env_prefiltered=index % 6 == 0)] = None
     return list(seen)
 
 

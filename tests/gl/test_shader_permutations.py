@@ -79,6 +79,13 @@ def test_the_environment_brings_its_code_and_samples_only_with_a_specular_term()
     assert not {"u_env_samples", "u_env_texel_solid_angle", "envFrame"} & diffuse_only
 
 
+def test_prefiltered_reads_its_map_and_table_instead_of_samples():
+    prefiltered = program_identifiers(ShaderVariant(environment=True, env_samples=16, env_prefiltered=True))
+    assert {"envShade", "u_env_prefiltered", "u_env_directional", "envDirectional"} <= prefiltered
+    assert not {"u_env_samples", "u_env_texel_solid_angle"} & prefiltered
+    assert "u_env_prefiltered" not in program_identifiers(ShaderVariant(environment=True, env_samples=16))
+
+
 def test_clamp_s_off_removes_the_clamp():
     source = expand(assemble(ShaderVariant(clamp_s=False), "fragment"))
     assert "clamp(s," not in source.replace(" ", "")
