@@ -84,7 +84,7 @@ export function mipChain(data, width, height) {
 const blockEdges = (count, blocks) => Array.from({ length: blocks }, (_, k) => Math.floor((k * count) / blocks));
 
 /** [r, g, b] of the map's bilinear interpolant at (u, v): u wraps, v clamps (`lighting.bilinear_uv`). */
-function bilinearUV(data, width, height, u, v) {
+export function bilinearUV(data, width, height, u, v) {
   const px = u * width - 0.5;
   const py = v * height - 0.5;
   const x0 = Math.floor(px);

@@ -1,0 +1,177 @@
+/**
+ * The `prefiltered` environment method's two builds, the port of
+ * ndfshade_core/environment/prefiltered.py step for step (tests/vectors/env_prefiltered.json
+ * holds both to the same numbers): M, the painted lobe's mean of E around each direction of an
+ * equirectangular map, and the directional table of A, B and the lobe's centroid over n·v (and the
+ * view's azimuth for an anisotropic NDF). docs/environment.md, "Prefiltered environment", says
+ * what the split sum approximates.
+ */
+
+import { LUMINANCE_WEIGHTS } from "../ndf/normalize.js";
+import { sampleBilinear } from "../ndf/sampling.js";
+import { EPSILON, specularFactor } from "../analysis/brdf.js";
+import { axisTangent } from "../math.js";
+import { bilinearUV, mipChain } from "./prefilter.js";
+import { texelDirections } from "./mapping.js";
+import { buildTables, drawSamples } from "./sampling.js";
+
+export const MAP_SAMPLES = 512;
+export const MAP_WIDTHS = [64, 128, 256];
+export const TABLE_SAMPLES = 2048;
+export const TABLE_COSINES = 32;
+export const TABLE_AZIMUTHS = 16;
+
+const median = (values) => {
+  const sorted = Float64Array.from(values).sort();
+  const middle = sorted.length >> 1;
+  return sorted.length % 2 ? sorted[middle] : (sorted[middle - 1] + sorted[middle]) / 2;
+};
+
+/** The lobe's narrower width (radians) from samples (x, y, density): 2 × 1.4826 × the smaller median of |x|, |y|. */
+export function lobeWidth(samples) {
+  const xs = [], ys = [];
+  for (let k = 0; k < samples.length / 3; k++) {
+    if (samples[3 * k + 2] > 0) { xs.push(Math.abs(samples[3 * k])); ys.push(Math.abs(samples[3 * k + 1])); }
+  }
+  return 2 * 1.4826 * Math.min(median(xs), median(ys));
+}
+
+/** M's width: the smallest of MAP_WIDTHS whose texel (2π / W) is at most half the lobe's width. */
+export function mapWidth(samples) {
+  const width = lobeWidth(samples);
+  return MAP_WIDTHS.find((w) => 2 * Math.PI / w <= 0.5 * width) ?? MAP_WIDTHS.at(-1);
+}
+
+/** env.glsl's envFrame (Duff et al. 2017): [t, b] around unit n. */
+function isotropicFrame(n) {
+  const s = n[2] >= 0 ? 1 : -1;
+  const a = -1 / (s + n[2]);
+  const c = n[0] * n[1] * a;
+  return [[1 + s * n[0] * n[0] * a, s * c, -s * n[0]], [c, s + n[1] * n[1] * a, -n[1]]];
+}
+
+/** E at environment-frame direction d at fractional mip `lod` (GL's LINEAR_MIPMAP_LINEAR), into `out`. */
+function mipLookup(levels, d, lod, out) {
+  const level = Math.min(Math.max(lod, 0), levels.length - 1);
+  const low = Math.floor(level);
+  const length = Math.hypot(d[0], d[1], d[2]);
+  const u = 0.5 + Math.atan2(d[0], -d[2]) / (2 * Math.PI);
+  const v = Math.acos(Math.min(Math.max(length > 0 ? d[1] / length : 0, -1), 1)) / Math.PI;
+  const value = bilinearUV(levels[low].data, levels[low].width, levels[low].height, u, v);
+  const fraction = level - low;
+  if (fraction > 0) {
+    const next = bilinearUV(levels[low + 1].data, levels[low + 1].width, levels[low + 1].height, u, v);
+    for (let c = 0; c < 3; c++) value[c] += fraction * (next[c] - value[c]);
+  }
+  out[0] = value[0]; out[1] = value[1]; out[2] = value[2];
+}
+
+/**
+ * M: { width, height, data (H·W·3 Float64Array) }, environment frame, intensity not applied.
+ * `smooth` is the map less its sparse texels ({ data, width, height }); `ndf` { data, width,
+ * height } normalized; `tangentAxis` (environment frame) lays out an anisotropic lobe, null an isotropic one.
+ */
+export function prefilteredMap(smooth, ndf, tangentAxis = null) {
+  const samples = drawSamples(buildTables(ndf.data, ndf.width, ndf.height), MAP_SAMPLES);
+  const lobe = [];
+  const weightSum = [0, 0, 0];
+  const p = [0, 0, 0];
+  for (let k = 0; k < MAP_SAMPLES; k++) {
+    const x = samples[3 * k], y = samples[3 * k + 1], density = samples[3 * k + 2];
+    const z = Math.sqrt(Math.max(1 - x * x - y * y, 0));
+    const l = [2 * z * x, 2 * z * y, 2 * z * z - 1];
+    if (!(density > 0 && l[2] > 0)) continue;
+    sampleBilinear(ndf.data, ndf.width, ndf.height, 3, x, y, p);
+    const weight = [p[0] / density, p[1] / density, p[2] / density];
+    if (!(weight[0] > 0 || weight[1] > 0 || weight[2] > 0)) continue;
+    // env.glsl's footprint at v = n: dl = 2 ((dh·v) h + (h·v) dh), dh/dx = t − (x/z) n, dh/dy = b − (y/z) n
+    const sideX = Math.hypot(-x / z * x + z, -x / z * y, -x / z * z + z * (-x / z));
+    const sideY = Math.hypot(-y / z * x, -y / z * y + z, -y / z * z + z * (-y / z));
+    const shorter = 2 * Math.min(sideX, sideY) / Math.sqrt(MAP_SAMPLES * density);
+    lobe.push({ l, weight, shorter });
+    for (let c = 0; c < 3; c++) weightSum[c] += weight[c];
+  }
+  const width = mapWidth(samples), height = width / 2;
+  const normals = texelDirections(height, width);
+  const levels = mipChain(smooth.data, smooth.width, smooth.height);
+  const texelSolidAngle = 4 * Math.PI / (smooth.width * smooth.height);
+  const data = new Float64Array(width * height * 3);
+  const value = [0, 0, 0], d = [0, 0, 0];
+  for (let i = 0; i < width * height; i++) {
+    const n = [normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]];
+    let t, b;
+    if (tangentAxis) {
+      t = axisTangent(n, tangentAxis);
+      b = [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]];
+    } else {
+      [t, b] = isotropicFrame(n);
+    }
+    const total = [0, 0, 0];
+    for (const { l, weight, shorter } of lobe) {
+      for (let c = 0; c < 3; c++) d[c] = l[0] * t[c] + l[1] * b[c] + l[2] * n[c];
+      mipLookup(levels, d, Math.log2(shorter / Math.sqrt(texelSolidAngle)), value);
+      for (let c = 0; c < 3; c++) total[c] += value[c] * weight[c];
+    }
+    for (let c = 0; c < 3; c++) data[3 * i + c] = total[c] / weightSum[c];
+  }
+  return { width, height, data };
+}
+
+/**
+ * The directional table: Float64Array TABLE_COSINES × azimuths × 3 × 3 (A with F = 1, B with
+ * F = (1 − h·v)⁵, the lobe's unit centroid (t, b, n)), rows at n·v = (i + ½)/TABLE_COSINES,
+ * columns at φ_v = 2πj/azimuths (one, φ = 0, for an isotropic NDF). `terms`: { shadowing,
+ * specularConvention, masking (the G1 table or null), dropS (the ndf tier) }.
+ */
+export function directionalTable(ndf, terms, anisotropic) {
+  const samples = drawSamples(buildTables(ndf.data, ndf.width, ndf.height), TABLE_SAMPLES);
+  const kept = [];
+  for (let k = 0; k < TABLE_SAMPLES; k++) {
+    const x = samples[3 * k], y = samples[3 * k + 1], density = samples[3 * k + 2];
+    if (!(density > 0)) continue;
+    const p = sampleBilinear(ndf.data, ndf.width, ndf.height, 3, x, y);
+    kept.push({ h: [x, y, Math.sqrt(Math.max(1 - x * x - y * y, 0))], p, density });
+  }
+  const m = { ks: [1, 1, 1], f0: [1, 1, 1], fresnel: false, shadowing: terms.shadowing,
+    specularConvention: terms.specularConvention, masking: terms.masking ?? null };
+  const azimuths = anisotropic ? TABLE_AZIMUTHS : 1;
+  const table = new Float64Array(TABLE_COSINES * azimuths * 9);
+  const factor = [0, 0, 0], l = [0, 0, 0];
+  for (let i = 0; i < TABLE_COSINES; i++) {
+    const cosine = (i + 0.5) / TABLE_COSINES;
+    const sine = Math.sqrt(1 - cosine * cosine);
+    for (let j = 0; j < azimuths; j++) {
+      const phi = 2 * Math.PI * j / azimuths;
+      const v = [sine * Math.cos(phi), sine * Math.sin(phi), cosine];
+      const a = [0, 0, 0], bias = [0, 0, 0], centroid = [0, 0, 0];
+      for (const { h, p, density } of kept) {
+        const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
+        for (let c = 0; c < 3; c++) l[c] = 2 * hv * h[c] - v[c];
+        if (terms.dropS) {
+          const nl = l[2] > 0 && v[2] > 0 && h[2] > 0 ? l[2] : 0;
+          factor[0] = factor[1] = factor[2] = nl;
+        } else {
+          specularFactor(l, v, h, m, factor);
+        }
+        const weight = 4 * Math.max(hv, 0) / Math.max(h[2], EPSILON) / density;
+        const fresnel = Math.min(Math.max(1 - hv, 0), 1) ** 5;
+        let luminance = 0;
+        for (let c = 0; c < 3; c++) {
+          const contribution = factor[c] * p[c] * weight;
+          a[c] += contribution;
+          bias[c] += contribution * fresnel;
+          luminance += contribution * LUMINANCE_WEIGHTS[c];
+        }
+        for (let c = 0; c < 3; c++) centroid[c] += luminance * l[c];
+      }
+      const o = (i * azimuths + j) * 9;
+      const length = Math.hypot(...centroid);
+      for (let c = 0; c < 3; c++) {
+        table[o + c] = a[c] / TABLE_SAMPLES;
+        table[o + 3 + c] = bias[c] / TABLE_SAMPLES;
+        table[o + 6 + c] = length > 0 ? centroid[c] / length : (c === 2 ? cosine : -v[c]);
+      }
+    }
+  }
+  return table;
+}
