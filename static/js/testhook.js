@@ -8,6 +8,9 @@ import { toBase64 } from "./material.js";
 import { measureTiers } from "./ui/trade-panel.js";
 import { timeFrames } from "./gl/timer.js";
 import { displayImage } from "./gl/display.js";
+import { createFloatTarget, readFloatTarget } from "./gl/context.js";
+import { makeVariant } from "./gl/variant.js";
+import { PrefilteredBuilder } from "./env/prefiltered-builder.js";
 import { contentBox } from "./app/view-paint.js";
 
 const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => resolve()));
@@ -64,6 +67,37 @@ export function installTestHook(editor) {
     renderFloat(width, height, tier, full = false) {
       const pixels = editor.renderFloat(width, height, tier ?? editor.tier(), full);
       return toBase64(new Uint8Array(pixels.buffer));
+    },
+    /**
+     * { pixels (base64 float32 H×W×4, as renderFloat), ms }: the current view drawn with the
+     * `prefiltered` environment method, its M and table built in the worker (ms: that build), as
+     * ndfshade_core/render/gl.py builds them (the tangent axis turned into the environment's frame).
+     */
+    async renderFloatPrefiltered(width, height, tier) {
+      editor.updateNdf();
+      const spec = editor.frameSpec(tier ?? editor.tier());
+      const variant = makeVariant({ ...spec.variant, envPrefiltered: true });
+      const { normalized, width: ndfWidth, height: ndfHeight } = editor.renderer.ndfState;
+      const angle = -(spec.environment.rotationDeg * Math.PI) / 180, [ax, ay, az] = spec.material.tangentAxis;
+      const builder = new PrefilteredBuilder();
+      try {
+        const built = await builder.build({
+          smooth: editor.renderer.environment.smooth, ndf: { data: normalized.data, width: ndfWidth, height: ndfHeight },
+          tangentAxis: variant.anisotropic ? [Math.cos(angle) * ax + Math.sin(angle) * az, ay, -Math.sin(angle) * ax + Math.cos(angle) * az] : null,
+          terms: { shadowing: variant.shadowing, specularConvention: variant.specularMicrofacet ? "microfacet" : "seed",
+            masking: spec.masking ?? null, dropS: variant.tier === "ndf" },
+        });
+        editor.renderer.setPrefiltered(built);
+        const target = createFloatTarget(editor.gl, width, height);
+        try {
+          editor.renderer.draw(target, { ...spec, variant });
+          return { pixels: toBase64(new Uint8Array(readFloatTarget(editor.gl, target).buffer)), ms: built.ms };
+        } finally {
+          target.dispose();
+        }
+      } finally {
+        builder.terminate();
+      }
     },
     /** The canvas's displayed 8-bit RGBA pixels (row 0 top), base64; draws a frame first. */
     readCanvas() {

@@ -14,6 +14,7 @@ import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js"
 import { clearToBackdrop } from "./display.js";
 import { blurredBackgroundLod, irradianceMap, mipChain, splitEnvironment, SPARSE_MAX } from "../env/prefilter.js";
 import { ndfSamples } from "../env/sampling.js";
+import { directionalTexels } from "../env/prefiltered.js";
 import { maskingByTheta, maskingTexels } from "./masking-table.js";
 
 const NDF_UNIT = 0;
@@ -24,6 +25,8 @@ const ENV_IRRADIANCE_UNIT = 3;
 const ENV_SPARSE_UNIT = 4;
 const ENV_SAMPLES_UNIT = 5;
 const MASKING_UNIT = 6;   // the G1 table by azimuth (ndfshade_core/render/gl_resources.py upload_masking_table)
+const ENV_PREFILTERED_UNIT = 5;   // ENV_PREFILTERED's M, in place of ENV_SAMPLES (a variant has one or the other)
+const ENV_DIRECTIONAL_UNIT = 7;   // and its directional table
 
 /** A G1 table by azimuth as an R32F texture (gl/masking-table.js `maskingTexels`); NEAREST (the shader interpolates). */
 function maskingTexture(gl, rows) {
@@ -146,6 +149,7 @@ export class Renderer {
     this.diffuseState = { width: 0, height: 0 };
     this.environment = null;
     this.envSamples = null;
+    this.prefiltered = null;   // { map, table } textures of `setPrefiltered`
     this.masking = null;       // { rows, texture } of the last G1 table by azimuth
   }
 
@@ -175,7 +179,27 @@ export class Renderer {
       }
     }
     const sparse = tableTexture(gl, SPARSE_MAX, 2, table);
-    this.environment = { map, background, irradiance, sparse, sparseCount: split.count, width, height, maxLod: levels.length - 1 };
+    this.environment = { map, background, irradiance, sparse, sparseCount: split.count, width, height, maxLod: levels.length - 1,
+      smooth: { data: split.smooth, width, height } };
+    this.setPrefiltered(null);
+  }
+
+  /**
+   * Set or clear what ENV_PREFILTERED variants read: `built` = { map {width, height, data}, table,
+   * azimuths } from env/prefiltered.js (`prefilteredMap`, `directionalTable`; built off the main
+   * thread by env/prefiltered-builder.js from `environment.smooth` and the NDF). Cleared with each
+   * environment; the caller rebuilds it after each change of the NDF, the environment or the terms.
+   */
+  setPrefiltered(built) {
+    const gl = this.gl;
+    if (this.prefiltered) {
+      gl.deleteTexture(this.prefiltered.map);
+      gl.deleteTexture(this.prefiltered.table);
+      this.prefiltered = null;
+    }
+    if (!built) return;
+    const { width, height, data } = directionalTexels(built.table, built.azimuths);
+    this.prefiltered = { map: equirectTexture(gl, [built.map]), table: tableTexture(gl, width, height, data) };
   }
 
   /** The texture of a G1 table by azimuth, made once per table. */
@@ -417,6 +441,15 @@ export class Renderer {
         set("u_env_samples", (u) => gl.uniform1i(u, ENV_SAMPLES_UNIT));
         set("u_env_texel_solid_angle", (u) => gl.uniform1f(u, (4 * Math.PI) / (env.width * env.height)));
         set("u_env_max_lod", (u) => gl.uniform1f(u, env.maxLod));
+      }
+      if (variant.envPrefiltered) {
+        if (!this.prefiltered) throw new Error("the prefiltered environment is not built yet (Renderer.setPrefiltered)");
+        gl.activeTexture(gl.TEXTURE0 + ENV_PREFILTERED_UNIT);
+        gl.bindTexture(gl.TEXTURE_2D, this.prefiltered.map);
+        set("u_env_prefiltered", (u) => gl.uniform1i(u, ENV_PREFILTERED_UNIT));
+        gl.activeTexture(gl.TEXTURE0 + ENV_DIRECTIONAL_UNIT);
+        gl.bindTexture(gl.TEXTURE_2D, this.prefiltered.table);
+        set("u_env_directional", (u) => gl.uniform1i(u, ENV_DIRECTIONAL_UNIT));
       }
     }
     gl.bindVertexArray(this.mesh.vao);
