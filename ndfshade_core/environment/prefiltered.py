@@ -49,7 +49,7 @@ from .sampling import build_tables, draw_samples
 MAP_SAMPLES = 512            # lobe samples per texel of M
 MAP_WIDTHS = (64, 128, 256)  # M is W × W/2; the narrowest with a texel under half the lobe's narrower width
 TABLE_SAMPLES = 2048         # importance samples per entry of D
-TABLE_COSINES = 32           # rows of D at n·v = (i + ½) / TABLE_COSINES
+TABLE_ANGLES = 32            # rows of D at θv = (i + ½)/TABLE_ANGLES × 90° (uniform in angle, so C is exact near n)
 TABLE_AZIMUTHS = 16          # columns of D at φ_v = 2π j / TABLE_AZIMUTHS (an anisotropic NDF; else 1)
 
 
@@ -141,12 +141,12 @@ def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.n
 
 
 def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: bool) -> np.ndarray:
-    """D's factors and the lobe's centroid, TABLE_COSINES × azimuths × 3 × 3: [..., 0, :] = A (F = 1),
+    """D's factors and the lobe's centroid, TABLE_ANGLES × azimuths × 3 × 3: [..., 0, :] = A (F = 1),
     [..., 1, :] = B (F = (1 − h·v)⁵), [..., 2, :] = the unit mean direction of l weighted by the
     luminance of S p (n·l) (t, b, n components), where M is read: grazing views pull it from R
     towards n (the off-specular peak), which a lookup at R misses.
 
-    Entry (i, j) is at n·v = (i + ½)/TABLE_COSINES and view azimuth 2πj/azimuths from t (one
+    Entry (i, j) is at θv = (i + ½)/TABLE_ANGLES × 90° and view azimuth 2πj/azimuths from t (one
     azimuth, φ = 0, for an isotropic NDF), in the local frame n = z, t = x, b = y.
     """
     samples = draw_samples(build_tables(ndf_data), TABLE_SAMPLES)
@@ -157,11 +157,11 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
     p = sample_bilinear(ndf_data, x, y)
     no_fresnel = replace(terms, fresnel=False)
     azimuths = TABLE_AZIMUTHS if anisotropic else 1
-    table = np.zeros((TABLE_COSINES, azimuths, 3, 3))
+    table = np.zeros((TABLE_ANGLES, azimuths, 3, 3))
     n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)
     t, b = np.broadcast_to([1.0, 0.0, 0.0], h.shape), np.broadcast_to([0.0, 1.0, 0.0], h.shape)
-    for i in range(TABLE_COSINES):
-        cosine = (i + 0.5) / TABLE_COSINES
+    for i in range(TABLE_ANGLES):
+        cosine = np.cos((i + 0.5) / TABLE_ANGLES * np.pi / 2)
         sine = np.sqrt(1.0 - cosine * cosine)
         for j in range(azimuths):
             phi = 2.0 * np.pi * j / azimuths

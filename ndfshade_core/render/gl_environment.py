@@ -110,7 +110,7 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
 
 def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
     """(M, D) of `environment.prefiltered`: M an equirectangular RGBA32F texture, LINEAR (u repeats,
-    v clamps), D (cosines × azimuths × 3 × 3) a nearest RGBA32F table, A's columns, B's, the centroid's."""
+    v clamps), D (view angles × azimuths × 3 × 3) a nearest RGBA32F table, A's columns, B's, the centroid's."""
     texture = _new_texture(_equirect_parameters(GL.GL_LINEAR, 1))
     height, width = mean.shape[:2]
     GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean))

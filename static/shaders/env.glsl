@@ -19,7 +19,7 @@
 // of ndfshade_core/environment/prefiltered.py: ks M(C) (f0 A + (1 - f0) B), M the painted lobe's
 // mean of E around a direction (an equirectangular map in the environment's frame, bilinear), read
 // at the lobe's centroid C (R = reflect(-v, n) at normal view, nearer n at grazing ones); A, B and C
-// from the directional table over n.v (and the view's azimuth from t when ANISOTROPIC), read
+// from the directional table over the view angle (and the view's azimuth from t when ANISOTROPIC), read
 // bilinearly by texelFetch. A few fetches, independent of N.
 
 #ifdef ENV
@@ -35,14 +35,14 @@ uniform float u_env_max_lod;               // its last mip level
 #endif
 #ifdef ENV_PREFILTERED
 uniform sampler2D u_env_prefiltered;       // M: W x W/2, environment frame, intensity not applied, bilinear (u repeats)
-uniform sampler2D u_env_directional;       // cosines x (3 azimuths): A, B, the lobe's centroid (t, b, n), one block each, nearest
+uniform sampler2D u_env_directional;       // view angles x (3 azimuths): A, B, the lobe's centroid (t, b, n), one block each, nearest
 
 // One of u_env_directional's blocks at n.v = c and view azimuth phi (radians, from t): bilinear
-// between rows at c = (i + 1/2) / rows (clamped) and columns at phi = 2 pi j / azimuths (wrapping).
+// between rows at theta_v = (i + 1/2) / rows * 90 deg (clamped) and columns at phi = 2 pi j / azimuths (wrapping).
 vec3 envDirectional(int block, float c, float phi) {
     ivec2 size = textureSize(u_env_directional, 0);
     int azimuths = size.x / 3;
-    float row = clamp(c * float(size.y) - 0.5, 0.0, float(size.y - 1));
+    float row = clamp(acos(clamp(c, 0.0, 1.0)) * (2.0 / ENV_PI) * float(size.y) - 0.5, 0.0, float(size.y - 1));
     int r0 = int(floor(row));
     int r1 = min(r0 + 1, size.y - 1);
     float column = phi * (float(azimuths) / (2.0 * ENV_PI));

@@ -32,7 +32,7 @@ NDFS = {"beckmann 0.2": ("beckmann", (0.2,)), "beckmann 0.05": ("beckmann", (0.0
 # Measured on this machine (32² sphere, 64² NDFs, kd = 0.1, copper f0, no lights); asserted a
 # little below. Isotropic reaches 35 dB only on the smooth overcast; the studio's soft-box edges and
 # the sunset's horizon are where the split sum fails (docs/environment.md).
-FLOORS_DB = {("overcast", "beckmann 0.2"): 35.0, ("overcast", "beckmann 0.05"): 41.0,
+FLOORS_DB = {("overcast", "beckmann 0.2"): 35.0, ("overcast", "beckmann 0.05"): 43.0,
              ("studio", "beckmann 0.2"): 27.0, ("studio", "beckmann 0.05"): 32.0,
              ("sunset", "beckmann 0.2"): 32.0, ("sunset", "beckmann 0.05"): 36.0,
              ("studio", "anisotropic 0.1 x 0.4"): 19.0, ("overcast", "anisotropic 0.1 x 0.4"): 32.0,

@@ -18,7 +18,7 @@ import { buildTables, drawSamples } from "./sampling.js";
 export const MAP_SAMPLES = 512;
 export const MAP_WIDTHS = [64, 128, 256];
 export const TABLE_SAMPLES = 2048;
-export const TABLE_COSINES = 32;
+export const TABLE_ANGLES = 32;
 export const TABLE_AZIMUTHS = 16;
 
 const median = (values) => {
@@ -118,8 +118,8 @@ export function prefilteredMap(smooth, ndf, tangentAxis = null) {
 }
 
 /**
- * The directional table: Float64Array TABLE_COSINES × azimuths × 3 × 3 (A with F = 1, B with
- * F = (1 − h·v)⁵, the lobe's unit centroid (t, b, n)), rows at n·v = (i + ½)/TABLE_COSINES,
+ * The directional table: Float64Array TABLE_ANGLES × azimuths × 3 × 3 (A with F = 1, B with
+ * F = (1 − h·v)⁵, the lobe's unit centroid (t, b, n)), rows at θv = (i + ½)/TABLE_ANGLES × 90°,
  * columns at φ_v = 2πj/azimuths (one, φ = 0, for an isotropic NDF). `terms`: { shadowing,
  * specularConvention, masking (the G1 table or null), dropS (the ndf tier) }.
  */
@@ -135,10 +135,10 @@ export function directionalTable(ndf, terms, anisotropic) {
   const m = { ks: [1, 1, 1], f0: [1, 1, 1], fresnel: false, shadowing: terms.shadowing,
     specularConvention: terms.specularConvention, masking: terms.masking ?? null };
   const azimuths = anisotropic ? TABLE_AZIMUTHS : 1;
-  const table = new Float64Array(TABLE_COSINES * azimuths * 9);
+  const table = new Float64Array(TABLE_ANGLES * azimuths * 9);
   const factor = [0, 0, 0], l = [0, 0, 0];
-  for (let i = 0; i < TABLE_COSINES; i++) {
-    const cosine = (i + 0.5) / TABLE_COSINES;
+  for (let i = 0; i < TABLE_ANGLES; i++) {
+    const cosine = Math.cos((i + 0.5) / TABLE_ANGLES * Math.PI / 2);
     const sine = Math.sqrt(1 - cosine * cosine);
     for (let j = 0; j < azimuths; j++) {
       const phi = 2 * Math.PI * j / azimuths;
@@ -177,12 +177,12 @@ export function directionalTable(ndf, terms, anisotropic) {
 }
 
 /**
- * The table as the GL texture's texels: { width: 3 × azimuths, height: TABLE_COSINES, data
+ * The table as the GL texture's texels: { width: 3 × azimuths, height: TABLE_ANGLES, data
  * (Float32Array RGBA) }, A's columns, then B's, then the centroid's (env.glsl envDirectional;
  * ndfshade_core/render/gl_environment.py upload_prefiltered lays it out the same way).
  */
 export function directionalTexels(table, azimuths) {
-  const width = 3 * azimuths, height = TABLE_COSINES;
+  const width = 3 * azimuths, height = TABLE_ANGLES;
   const data = new Float32Array(width * height * 4);
   for (let i = 0; i < height; i++) {
     for (let block = 0; block < 3; block++) {
