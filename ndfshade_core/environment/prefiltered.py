@@ -46,7 +46,8 @@ from .mapping import direction_to_uv, texel_directions
 from .prefilter import mip_chain
 from .sampling import build_tables, draw_samples
 
-MAP_SAMPLES = 512            # lobe samples per texel of M
+MAP_SAMPLES = 256            # lobe samples per texel of each level of M
+MAP_SCALES = (1.0, 2.0 ** -0.5, 0.5, 2.0 ** -1.5)  # M's levels: the lobe narrowed by s, read where n·v = s²
 MAP_WIDTHS = (64, 128, 256)  # M is W × W/2; the narrowest with a texel under half the lobe's narrower width
 TABLE_SAMPLES = 2048         # importance samples per entry of D
 TABLE_ANGLES = 32            # rows of D at θv = (i + ½)/TABLE_ANGLES × 90° (uniform in angle, so C is exact near n)
@@ -69,19 +70,20 @@ def map_width(samples: np.ndarray) -> int:
     return MAP_WIDTHS[-1]
 
 
-def lobe_samples(samples: np.ndarray, ndf_data: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(l, weight, shorter) of MAP_SAMPLES lobe samples (x, y, density) at n = v = (0, 0, 1).
+def lobe_samples(samples: np.ndarray, ndf_data: np.ndarray, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(l, weight, shorter) of MAP_SAMPLES lobe samples (x, y, density) at n = v = (0, 0, 1), the
+    lobe narrowed by `scale` (its samples at (s x, s y), of density density / s², same weights).
 
     l (K, 3) the reflected directions, weight (K, 3) p / density (0 outside the disk or below
     the horizon), shorter (K,) the shorter side of each sample's footprint on the sphere of l
     divided by √(K density), as env.glsl's level rule reads it at v = n.
     """
-    x, y, density = samples[:, 0], samples[:, 1], samples[:, 2]
+    p = sample_bilinear(ndf_data, samples[:, 0], samples[:, 1])
+    x, y, density = scale * samples[:, 0], scale * samples[:, 1], samples[:, 2] / (scale * scale)
     z = np.sqrt(np.maximum(1.0 - x * x - y * y, 0.0))
     l = np.stack([2.0 * z * x, 2.0 * z * y, 2.0 * z * z - 1.0], axis=-1)
     keep = (density > 0) & (l[:, 2] > 0)
-    p = sample_bilinear(ndf_data, x, y)
-    weight = np.where(keep[:, None], p / np.where(keep, density, 1.0)[:, None], 0.0)
+    weight = np.where(keep[:, None], p / np.where(keep, samples[:, 2], 1.0)[:, None], 0.0)
     # env.glsl: dl = 2 ((dh·v) h + (h·v) dh), dh/dx = t − (x/z) n, dh/dy = b − (y/z) n, here v = n
     safe_z = np.where(keep, z, 1.0)
     h = np.stack([x, y, z], axis=-1)
@@ -116,13 +118,16 @@ def mip_lookup(levels: list[np.ndarray], d: np.ndarray, lod: float) -> np.ndarra
 
 
 def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.ndarray | None = None) -> np.ndarray:
-    """M, (W/2) × W × 3 float64 equirectangular in the environment's frame (intensity not applied).
+    """M, len(MAP_SCALES) levels of (W/2) × W × 3 stacked by rows (level k at rows k W/2 …), float64
+    equirectangular in the environment's frame (intensity not applied).
 
-    `smooth` is the map less its sparse texels (`prefilter.split_environment`); `tangent_axis`
-    (in the environment's frame) lays out an anisotropic lobe, None an isotropic one.
+    Level k is the mean of E over the lobe narrowed by MAP_SCALES[k]: at a view angle θv the
+    reflected lobe narrows across the plane of incidence by cos θv, so env.glsl reads the level
+    whose lobe has that solid angle, s² = n·v. `smooth` is the map less its sparse texels
+    (`prefilter.split_environment`); `tangent_axis` (in the environment's frame) lays out an
+    anisotropic lobe, None an isotropic one.
     """
     samples = draw_samples(build_tables(ndf_data), MAP_SAMPLES)
-    l, weight, shorter = lobe_samples(samples, ndf_data)
     width = map_width(samples)
     normals = texel_directions(width // 2, width)
     if tangent_axis is None:
@@ -132,12 +137,16 @@ def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.n
         b = np.cross(normals, t)
     levels = mip_chain(smooth)
     texel_solid_angle = 4.0 * np.pi / (smooth.shape[0] * smooth.shape[1])
-    total = np.zeros(normals.shape)
-    for k in np.flatnonzero(np.any(weight > 0, axis=-1)):
-        direction = l[k, 0] * t + l[k, 1] * b + l[k, 2] * normals
-        lod = np.log2(shorter[k] / np.sqrt(texel_solid_angle))
-        total += mip_lookup(levels, direction, lod) * weight[k]
-    return total / weight.sum(axis=0)
+    stacked = []
+    for scale in MAP_SCALES:
+        l, weight, shorter = lobe_samples(samples, ndf_data, scale)
+        total = np.zeros(normals.shape)
+        for k in np.flatnonzero(np.any(weight > 0, axis=-1)):
+            direction = l[k, 0] * t + l[k, 1] * b + l[k, 2] * normals
+            lod = np.log2(shorter[k] / np.sqrt(texel_solid_angle))
+            total += mip_lookup(levels, direction, lod) * weight[k]
+        stacked.append(total / weight.sum(axis=0))
+    return np.concatenate(stacked, axis=0)
 
 
 def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: bool) -> np.ndarray:

@@ -153,7 +153,18 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
 #else
         vec3 directional = envDirectional(0, nv, phi);
 #endif
-        vec3 mean = textureLod(u_env_prefiltered, envTexcoord(envLocal(l)), 0.0).rgb * u_env_intensity;
+        // M's level (rows stacked, prefiltered.py MAP_SCALES): the lobe narrowed by s, s^2 = n.v, so
+        // level -log2(n.v); v clamped to the level's texel centres so no level bleeds into the next
+        const float ENV_PREFILTERED_LEVELS = 4.0;
+        float level = clamp(-log2(max(nv, 1e-4)), 0.0, ENV_PREFILTERED_LEVELS - 1.0);
+        float below = floor(level);
+        float above = min(below + 1.0, ENV_PREFILTERED_LEVELS - 1.0);
+        vec2 uv = envTexcoord(envLocal(l));
+        float rows = float(textureSize(u_env_prefiltered, 0).y) / ENV_PREFILTERED_LEVELS;
+        float inside = clamp(uv.y, 0.5 / rows, 1.0 - 0.5 / rows);
+        vec3 mean = mix(textureLod(u_env_prefiltered, vec2(uv.x, (below + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
+                        textureLod(u_env_prefiltered, vec2(uv.x, (above + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
+                        level - below) * u_env_intensity;
         colour += ks * mean * directional;
     }
 #endif

@@ -30,13 +30,13 @@ PREFILTERED = RenderOptions(tier="pixel", env_method="prefiltered")
 NDFS = {"beckmann 0.2": ("beckmann", (0.2,)), "beckmann 0.05": ("beckmann", (0.05,)),
         "anisotropic 0.1 x 0.4": ("ggx", (0.1, 0.4))}
 # Measured on this machine (32² sphere, 64² NDFs, kd = 0.1, copper f0, no lights); asserted a
-# little below. Isotropic reaches 35 dB only on the smooth overcast; the studio's soft-box edges and
-# the sunset's horizon are where the split sum fails (docs/environment.md).
-FLOORS_DB = {("overcast", "beckmann 0.2"): 35.0, ("overcast", "beckmann 0.05"): 43.0,
-             ("studio", "beckmann 0.2"): 27.0, ("studio", "beckmann 0.05"): 32.0,
-             ("sunset", "beckmann 0.2"): 32.0, ("sunset", "beckmann 0.05"): 36.0,
-             ("studio", "anisotropic 0.1 x 0.4"): 19.0, ("overcast", "anisotropic 0.1 x 0.4"): 32.0,
-             ("sunset", "anisotropic 0.1 x 0.4"): 32.0}
+# little below. Isotropic reaches 35 dB everywhere but the studio with Beckmann 0.2 (33.2 dB); the
+# anisotropic lobe under the studio's soft boxes is where the split sum fails (docs/environment.md).
+FLOORS_DB = {("overcast", "beckmann 0.2"): 43.0, ("overcast", "beckmann 0.05"): 49.0,
+             ("studio", "beckmann 0.2"): 32.0, ("studio", "beckmann 0.05"): 36.0,
+             ("sunset", "beckmann 0.2"): 39.5, ("sunset", "beckmann 0.05"): 44.5,
+             ("studio", "anisotropic 0.1 x 0.4"): 20.0, ("overcast", "anisotropic 0.1 x 0.4"): 35.0,
+             ("sunset", "anisotropic 0.1 x 0.4"): 35.0}
 
 
 def _material(name: str) -> Material:

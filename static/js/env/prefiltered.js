@@ -15,7 +15,8 @@ import { bilinearUV, mipChain } from "./prefilter.js";
 import { texelDirections } from "./mapping.js";
 import { buildTables, drawSamples } from "./sampling.js";
 
-export const MAP_SAMPLES = 512;
+export const MAP_SAMPLES = 256;
+export const MAP_SCALES = [1, 2 ** -0.5, 0.5, 2 ** -1.5];
 export const MAP_WIDTHS = [64, 128, 256];
 export const TABLE_SAMPLES = 2048;
 export const TABLE_ANGLES = 32;
@@ -67,22 +68,21 @@ function mipLookup(levels, d, lod, out) {
 }
 
 /**
- * M: { width, height, data (H·W·3 Float64Array) }, environment frame, intensity not applied.
- * `smooth` is the map less its sparse texels ({ data, width, height }); `ndf` { data, width,
- * height } normalized; `tangentAxis` (environment frame) lays out an anisotropic lobe, null an isotropic one.
+ * The lobe samples at n = v = z narrowed by `scale` (at (s x, s y), density / s², same weights):
+ * [{ l, weight [3], shorter }] and the sum of the weights (prefiltered.py lobe_samples).
  */
-export function prefilteredMap(smooth, ndf, tangentAxis = null) {
-  const samples = drawSamples(buildTables(ndf.data, ndf.width, ndf.height), MAP_SAMPLES);
+function lobeSamples(samples, ndf, scale) {
   const lobe = [];
   const weightSum = [0, 0, 0];
   const p = [0, 0, 0];
   for (let k = 0; k < MAP_SAMPLES; k++) {
-    const x = samples[3 * k], y = samples[3 * k + 1], density = samples[3 * k + 2];
+    const original = samples[3 * k + 2];
+    const x = scale * samples[3 * k], y = scale * samples[3 * k + 1], density = original / (scale * scale);
     const z = Math.sqrt(Math.max(1 - x * x - y * y, 0));
     const l = [2 * z * x, 2 * z * y, 2 * z * z - 1];
     if (!(density > 0 && l[2] > 0)) continue;
-    sampleBilinear(ndf.data, ndf.width, ndf.height, 3, x, y, p);
-    const weight = [p[0] / density, p[1] / density, p[2] / density];
+    sampleBilinear(ndf.data, ndf.width, ndf.height, 3, samples[3 * k], samples[3 * k + 1], p);
+    const weight = [p[0] / original, p[1] / original, p[2] / original];
     if (!(weight[0] > 0 || weight[1] > 0 || weight[2] > 0)) continue;
     // env.glsl's footprint at v = n: dl = 2 ((dh·v) h + (h·v) dh), dh/dx = t − (x/z) n, dh/dy = b − (y/z) n
     const sideX = Math.hypot(-x / z * x + z, -x / z * y, -x / z * z + z * (-x / z));
@@ -91,30 +91,47 @@ export function prefilteredMap(smooth, ndf, tangentAxis = null) {
     lobe.push({ l, weight, shorter });
     for (let c = 0; c < 3; c++) weightSum[c] += weight[c];
   }
-  const width = mapWidth(samples), height = width / 2;
-  const normals = texelDirections(height, width);
+  return { lobe, weightSum };
+}
+
+/**
+ * M: { width, height, data (H·W·3 Float64Array) }, MAP_SCALES.length levels of W/2 rows stacked
+ * (level k the lobe narrowed by MAP_SCALES[k]), environment frame, intensity not applied.
+ * `smooth` is the map less its sparse texels ({ data, width, height }); `ndf` { data, width,
+ * height } normalized; `tangentAxis` (environment frame) lays out an anisotropic lobe, null an isotropic one.
+ */
+export function prefilteredMap(smooth, ndf, tangentAxis = null) {
+  const samples = drawSamples(buildTables(ndf.data, ndf.width, ndf.height), MAP_SAMPLES);
+  const width = mapWidth(samples), rows = width / 2;
+  const normals = texelDirections(rows, width);
+  const frames = [];
+  for (let i = 0; i < width * rows; i++) {
+    const n = [normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]];
+    if (tangentAxis) {
+      const t = axisTangent(n, tangentAxis);
+      frames.push([n, t, [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]]]);
+    } else {
+      frames.push([n, ...isotropicFrame(n)]);
+    }
+  }
   const levels = mipChain(smooth.data, smooth.width, smooth.height);
   const texelSolidAngle = 4 * Math.PI / (smooth.width * smooth.height);
-  const data = new Float64Array(width * height * 3);
+  const data = new Float64Array(MAP_SCALES.length * width * rows * 3);
   const value = [0, 0, 0], d = [0, 0, 0];
-  for (let i = 0; i < width * height; i++) {
-    const n = [normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]];
-    let t, b;
-    if (tangentAxis) {
-      t = axisTangent(n, tangentAxis);
-      b = [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]];
-    } else {
-      [t, b] = isotropicFrame(n);
+  MAP_SCALES.forEach((scale, level) => {
+    const { lobe, weightSum } = lobeSamples(samples, ndf, scale);
+    for (let i = 0; i < width * rows; i++) {
+      const [n, t, b] = frames[i];
+      const total = [0, 0, 0];
+      for (const { l, weight, shorter } of lobe) {
+        for (let c = 0; c < 3; c++) d[c] = l[0] * t[c] + l[1] * b[c] + l[2] * n[c];
+        mipLookup(levels, d, Math.log2(shorter / Math.sqrt(texelSolidAngle)), value);
+        for (let c = 0; c < 3; c++) total[c] += value[c] * weight[c];
+      }
+      for (let c = 0; c < 3; c++) data[(level * width * rows + i) * 3 + c] = total[c] / weightSum[c];
     }
-    const total = [0, 0, 0];
-    for (const { l, weight, shorter } of lobe) {
-      for (let c = 0; c < 3; c++) d[c] = l[0] * t[c] + l[1] * b[c] + l[2] * n[c];
-      mipLookup(levels, d, Math.log2(shorter / Math.sqrt(texelSolidAngle)), value);
-      for (let c = 0; c < 3; c++) total[c] += value[c] * weight[c];
-    }
-    for (let c = 0; c < 3; c++) data[3 * i + c] = total[c] / weightSum[c];
-  }
-  return { width, height, data };
+  });
+  return { width, height: MAP_SCALES.length * rows, data };
 }
 
 /**
