@@ -16,15 +16,18 @@ n = v, dω_l = 4 dx dy and S (n·l) is G F / (c n·v), so without G and F the lo
 p dx dy itself; its samples are the sampling module's (the exact bilinear CDF, a Hammersley
 set) and E is read at the mip level `sampled` would use for that many samples. For an
 anisotropic NDF the lobe around R is laid out in the frame the tangent axis gives at normal R
-(`frame.axis_tangents`). D (`directional_table`) is the directional albedo of the specular term
+(`frame.axis_tangents`). M has levels of the lobe narrowed by s (MAP_SCALES), read at s² = n·v:
+an oblique view's reflected lobe narrows across the plane of incidence by cos θv, and the level
+of that solid angle stands in for it. D (`directional_table`) is the directional albedo of the specular term
 with the scene's G, masking and S convention, A with F = 1 and B with F = (1 − h·v)⁵, over
-n·v (and the view's azimuth in the tangent frame for an anisotropic NDF), integrated by
+the view angle (and its azimuth in the tangent frame for an anisotropic NDF), integrated by
 importance samples of p; with it the lobe's centroid C(v) (its mean direction of l, weighted by
 S p (n·l)), where M is read: R at normal view, pulled towards n at grazing views.
 
 The split is exact for a constant E (the white furnace: M = E, D is the albedo) and, without
 G and F, at normal view. It is an approximation elsewhere: it assumes the lobe around R keeps
-its normal-incidence shape, which grazing views stretch and clip at the horizon; the
+its normal-incidence shape but for the levels' isotropic narrowing, where grazing views narrow
+it one way only and clip it at the horizon; the
 anisotropic lobe's frame at R is not the pixel's transported frame away from normal view; and
 E is averaged independently of S (a sharp glint under a strong G or F is only as good as the
 product of means). The sparse texels (a sun) stay directional lights, exactly as in `sampled`.
