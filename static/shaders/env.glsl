@@ -14,6 +14,13 @@
 // lighting", says what each measured against the reference). In every tier S
 // is evaluated per pixel here (TIER_NDF drops it). The model's terms are model.glsl's
 // (specularFactor, ndfLookup, diffuseTerm): nothing of the model is repeated here.
+//
+// With ENV_PREFILTERED instead of ENV_SAMPLES the smooth part's specular term is the split sum
+// of ndfshade_core/render/env_prefiltered.py: ks M(C) (f0 A + (1 - f0) B), M the painted lobe's
+// mean of E around a direction (an equirectangular map in the environment's frame, bilinear), read
+// at the lobe's centroid C (R = reflect(-v, n) at normal view, nearer n at grazing ones); A, B and C
+// from the directional table over the view angle (and the view's azimuth from t when ANISOTROPIC), read
+// bilinearly by texelFetch. A few fetches, independent of N.
 
 #ifdef ENV
 const int ENV_SPARSE_MAX = 64;             // environment/lighting.py SPARSE_MAX
@@ -25,6 +32,29 @@ uniform int u_env_sparse_count;            // how many sparse texels there are, 
 uniform sampler2D u_env_samples;           // ENV_SAMPLES x 1: (x, y, density per dx dy, 0), nearest
 uniform float u_env_texel_solid_angle;     // 4 pi / (W H) of the map's level 0
 uniform float u_env_max_lod;               // its last mip level
+#endif
+#ifdef ENV_PREFILTERED
+uniform sampler2D u_env_prefiltered;       // M: W x W/2, environment frame, intensity not applied, bilinear (u repeats)
+uniform sampler2D u_env_directional;       // view angles x (3 azimuths): A, B, the lobe's centroid (t, b, n), one block each, nearest
+
+// One of u_env_directional's blocks at n.v = c and view azimuth phi (radians, from t): bilinear
+// between rows at theta_v = (i + 1/2) / rows * 90 deg (clamped) and columns at phi = 2 pi j / azimuths (wrapping).
+vec3 envDirectional(int block, float c, float phi) {
+    ivec2 size = textureSize(u_env_directional, 0);
+    int azimuths = size.x / 3;
+    float row = clamp(acos(clamp(c, 0.0, 1.0)) * (2.0 / ENV_PI) * float(size.y) - 0.5, 0.0, float(size.y - 1));
+    int r0 = int(floor(row));
+    int r1 = min(r0 + 1, size.y - 1);
+    float column = phi * (float(azimuths) / (2.0 * ENV_PI));
+    float first = floor(column);
+    int c0 = int(first) % azimuths + block * azimuths;
+    int c1 = (int(first) + 1) % azimuths + block * azimuths;
+    vec3 top = mix(texelFetch(u_env_directional, ivec2(c0, r0), 0).rgb, texelFetch(u_env_directional, ivec2(c1, r0), 0).rgb,
+                   column - first);
+    vec3 bottom = mix(texelFetch(u_env_directional, ivec2(c0, r1), 0).rgb, texelFetch(u_env_directional, ivec2(c1, r1), 0).rgb,
+                      column - first);
+    return mix(top, bottom, row - float(r0));
+}
 #endif
 
 #if defined(ENV_SAMPLES) && !defined(ANISOTROPIC)
@@ -100,6 +130,43 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
         sum += envRadiance(l, lod) * factor * p / density;
     }
     colour += ks * sum / count;
+#endif
+#ifdef ENV_PREFILTERED
+    float nv = dot(n, v);
+    if (nv > 0.0) {
+        vec3 r = 2.0 * nv * n - v;
+#ifdef ANISOTROPIC
+        float phi = atan(dot(v, b), dot(v, t));
+        phi = phi < 0.0 ? phi + 2.0 * ENV_PI : phi;
+        vec3 along = t, across = b;
+#else
+        float phi = 0.0;  // the table's one azimuth: v in the plane of t = along, b = across
+        vec3 tangential = v - nv * n;
+        float length2 = dot(tangential, tangential);
+        vec3 along = length2 > 0.0 ? tangential * inversesqrt(length2) : vec3(0.0), across = vec3(0.0);
+#endif
+        vec3 mean_l = envDirectional(2, nv, phi);  // the lobe's centroid ("centroid" is reserved)
+        vec3 l = safeNormalize(mean_l.x * along + mean_l.y * across + mean_l.z * n);
+        l = dot(l, l) > 0.0 ? l : r;
+#ifdef FRESNEL
+        vec3 directional = MATERIAL_F0 * envDirectional(0, nv, phi) + (1.0 - MATERIAL_F0) * envDirectional(1, nv, phi);
+#else
+        vec3 directional = envDirectional(0, nv, phi);
+#endif
+        // M's level (rows stacked, prefiltered.py MAP_SCALES): the lobe narrowed by s, s^2 = n.v, so
+        // level -log2(n.v); v clamped to the level's texel centres so no level bleeds into the next
+        const float ENV_PREFILTERED_LEVELS = 4.0;
+        float level = clamp(-log2(max(nv, 1e-4)), 0.0, ENV_PREFILTERED_LEVELS - 1.0);
+        float below = floor(level);
+        float above = min(below + 1.0, ENV_PREFILTERED_LEVELS - 1.0);
+        vec2 uv = envTexcoord(envLocal(l));
+        float rows = float(textureSize(u_env_prefiltered, 0).y) / ENV_PREFILTERED_LEVELS;
+        float inside = clamp(uv.y, 0.5 / rows, 1.0 - 0.5 / rows);
+        vec3 mean = mix(textureLod(u_env_prefiltered, vec2(uv.x, (below + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
+                        textureLod(u_env_prefiltered, vec2(uv.x, (above + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
+                        level - below) * u_env_intensity;
+        colour += ks * mean * directional;
+    }
 #endif
     return colour;
 }
