@@ -13,7 +13,7 @@ from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
 from ndfshade_core.environment.sampling import check_env_samples
-from ndfshade_core.options import DEFAULT_ENV_SAMPLES
+from ndfshade_core.options import DEFAULT_ENV_SAMPLES, ENV_METHODS
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 from ndfshade_core.shading import TIERS
@@ -57,16 +57,19 @@ def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
 
 def render_options(obj: Any) -> dict[str, Any]:
     """The top level of a render request: tier and seed-faithful switches (scene/material checked later)."""
-    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples"},
-                   required={"scene", "material"})
+    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples",
+                             "env_method"}, required={"scene", "material"})
     tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS + ("auto",))
     fields = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
               "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords"),
-              "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES))}
+              "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES)),
+              "env_method": read_str(obj.get("env_method", ENV_METHODS[0]), "env_method", 20, ENV_METHODS)}
     if fields["vertex_ndf_coords"] and tier != "vertex":
         raise InputError("applies to tier vertex only", "vertex_ndf_coords")
     if "budget_db" in obj and tier != "auto":
         raise InputError("applies to tier auto only", "budget_db")
+    if fields["env_method"] != "sampled" and tier == "auto":
+        raise InputError("applies to a fixed tier only (auto predicts the sampled method's error)", "env_method")
     RenderOptions(**{**fields, "tier": "pixel" if tier == "auto" else tier})
     if tier == "auto":
         fields["budget_db"] = read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0)

@@ -118,6 +118,9 @@ RENDER_REQUEST_SCHEMA = {
         "vertex_ndf_coords": {"type": "boolean"},
         "env_samples": {"type": "integer", "minimum": 1, "maximum": 1024,
                         "description": "GL tiers: importance samples of the NDF for the environment's specular term; default 64"},
+        "env_method": {"type": "string", "enum": ["sampled", "prefiltered"],
+                       "description": "GL tiers: the environment's specular term by N importance samples per pixel "
+                                      "(sampled, the default) or a split sum of the painted lobe (prefiltered)"},
         "budget_db": {"type": "number", "minimum": 0, "maximum": 1000,
                       "description": "tier auto only: the PSNR (dB) against the reference to meet; default 40"},
     },

@@ -114,7 +114,7 @@ def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, 
 
 def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
            max_pixels: int, mesh_file: dict | None = None, budget_db: float | None = None,
-           environment_file: dict | None = None, env_samples: int = 64) -> dict:
+           environment_file: dict | None = None, env_samples: int = 64, env_method: str = "sampled") -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "tier", "render_ms", "variant", "auto", "pixels": bytes}``,
     `variant` being `shaders.explain` of it (defines and the reasons for each left-out term);
     tier "auto" renders in `auto.choose_tier`'s tier for `budget_db`, which `auto` describes (else None).
@@ -137,7 +137,7 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
     options = RenderOptions(tier="pixel" if tier == "auto" else tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords,
-                            env_samples=env_samples)
+                            env_samples=env_samples, env_method=env_method)
     uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
     mesh = build_mesh(parsed_scene.mesh) if uploaded is None else uploaded
