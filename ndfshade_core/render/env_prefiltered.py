@@ -73,7 +73,8 @@ def map_width(samples: np.ndarray) -> int:
     return MAP_WIDTHS[-1]
 
 
-def lobe_samples(samples: np.ndarray, ndf_data: np.ndarray, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def lobe_samples(samples: np.ndarray, ndf_data: np.ndarray,
+                 scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(l, weight, shorter) of MAP_SAMPLES lobe samples (x, y, density) at n = v = (0, 0, 1), the
     lobe narrowed by `scale` (its samples at (s x, s y), of density density / s², same weights).
 
@@ -180,7 +181,8 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
             v = np.array([sine * np.cos(phi), sine * np.sin(phi), cosine])
             hv = h @ v
             l = 2.0 * hv[:, None] * h - v
-            factor = shading.specular_factor(n, l, np.broadcast_to(v, h.shape), np.ones(3), np.ones(3), no_fresnel, t, b)
+            factor = shading.specular_factor(n, l, np.broadcast_to(v, h.shape), np.ones(3), np.ones(3),
+                                             no_fresnel, t, b)
             # dω_l = 4 (h·v) dx dy / (n·h), n·h floored as albedo.py floors it; over the density per dx dy
             weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(h[:, 2], shading.EPSILON) / density
             contribution = factor * p * weight[:, None]

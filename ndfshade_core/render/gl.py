@@ -25,9 +25,8 @@ import pyrender
 from pyrender.constants import RenderFlags
 
 from ..environment.lighting import Environment, resolve_environment
-from ..environment.prefilter import blurred_background_lod
 from ..environment.mapping import rotate_about_y
-from .env_prefiltered import directional_table, prefiltered_map
+from ..environment.prefilter import blurred_background_lod
 from ..environment.sampling import ndf_samples
 from ..material import Material
 from ..mesh.build import build_mesh
@@ -35,6 +34,7 @@ from ..mesh.data import MeshData
 from ..options import RenderOptions
 from ..scene import Light, Scene
 from .camera import clip_planes, projection_matrix, view_matrix
+from .env_prefiltered import directional_table, prefiltered_map
 from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_prefiltered, upload_samples
 from .gl_programs import FrameUniforms, NDFProgramCache
 from .gl_resources import (

@@ -38,8 +38,9 @@ BACKGROUND_CHUNKS = ("env_map.glsl", "env_background.frag")
 @dataclass(frozen=True)
 class EnvironmentTextures:
     """An uploaded environment (`prefilter.split_environment`): the smooth map (with mips) that
-    lights the mesh, its irradiance, the smooth map's texels (for `prefiltered`), the sparse texels (SPARSE_MAX × 2: directions, E Ω) and
-    their count, the whole map (with mips) for the background, level-0 size and last level."""
+    lights the mesh, its irradiance, the smooth map's texels (for `prefiltered`), the sparse texels
+    (SPARSE_MAX × 2: directions, E Ω) and their count, the whole map (with mips) for the
+    background, level-0 size and last level."""
 
     map: int
     irradiance: int
