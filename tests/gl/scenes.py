@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from ndfshade_core.analysis.albedo import specular_albedo
 from ndfshade_core.imageio import encode_png8, encode_png16
 from ndfshade_core.material import Material
+from ndfshade_core.mesh.build import build_mesh
+from ndfshade_core.ndf.disk import view_direction
 from ndfshade_core.ndf.presets import PRESETS
 from ndfshade_core.ndf.projection import pixel_centres
+from ndfshade_core.options import RenderOptions
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.scene import Light, MeshSpec, Scene
 
 TWO_LIGHTS = (Light(vector=(1.0, 1.0, 1.0), intensity=2.0),
@@ -71,3 +76,21 @@ def sphere_scene(size: int = 64, subdivisions: int = 3, lights=TWO_LIGHTS, **fie
 def common_coverage(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Pixels both images cover (silhouette pixels may differ by GL's fixed-point edges)."""
     return (a[..., 3] > 0) & (b[..., 3] > 0)
+
+
+def furnace_albedo(scene: Scene, material: Material) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(coverage mask, θv in degrees, specular albedo A(θv)) of a white-furnace scene's covered pixels:
+    the ray-cast view angle of each and `analysis.albedo` (an independent quadrature over the NDF's
+    disk) interpolated from whole degrees, what E = 1 with kd = 0, G = F = 1 must render."""
+    mesh = build_mesh(scene.mesh)
+    gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
+    position = gbuffer.interpolate(mesh.faces, mesh.vertices)
+    normal = position / np.linalg.norm(position, axis=1, keepdims=True)
+    view = np.asarray(scene.camera.eye) - position
+    view /= np.linalg.norm(view, axis=1, keepdims=True)
+    theta = np.degrees(np.arccos(np.clip(np.sum(normal * view, axis=1), -1.0, 1.0)))
+    angles = np.arange(0.0, 90.0)
+    terms = RenderOptions().terms(material)
+    albedo = [specular_albedo(material.normalized_ndf().data, view_direction(a), np.ones(3), np.ones(3), terms)[0]
+              for a in angles]
+    return gbuffer.coverage, theta, np.interp(theta, angles, albedo)

@@ -64,13 +64,18 @@ def test_tier_auto_picks_a_tier_for_the_budget_and_says_why(tmp_path, repo_root,
     assert "budget_db: must be" in capsys.readouterr().err
 
 
-def test_env_samples_reach_the_renderer_and_bad_counts_are_one_line_errors(tmp_path, repo_root, capsys):
+def studio_render_args(tmp_path, repo_root) -> list[str]:
+    """`ndfshade render --explain` arguments for the ggx example on a 24² sphere under the studio."""
     scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
     scene.update(width=24, height=24, mesh={"builtin": "sphere", "subdivisions": 2},
                  environment={"builtin": "studio", "background": "colour"})
     (tmp_path / "scene.json").write_text(json.dumps(scene))
-    args = ["render", "--scene", str(tmp_path / "scene.json"), "--material", str(repo_root / "examples" / "ggx" / "material.json"),
-            "--out", str(tmp_path / "i.png"), "--explain"]
+    return ["render", "--scene", str(tmp_path / "scene.json"), "--material",
+            str(repo_root / "examples" / "ggx" / "material.json"), "--out", str(tmp_path / "i.png"), "--explain"]
+
+
+def test_env_samples_reach_the_renderer_and_bad_counts_are_one_line_errors(tmp_path, repo_root, capsys):
+    args = studio_render_args(tmp_path, repo_root)
     images = []
     for count in ("2", "64"):
         assert main(args + ["--env-samples", count, "--raw", str(tmp_path / f"{count}.npy")]) == 0
@@ -83,12 +88,7 @@ def test_env_samples_reach_the_renderer_and_bad_counts_are_one_line_errors(tmp_p
 
 
 def test_env_method_prefiltered_reaches_the_renderer_and_a_bad_method_is_refused(tmp_path, repo_root, capsys):
-    scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
-    scene.update(width=24, height=24, mesh={"builtin": "sphere", "subdivisions": 2},
-                 environment={"builtin": "studio", "background": "colour"})
-    (tmp_path / "scene.json").write_text(json.dumps(scene))
-    args = ["render", "--scene", str(tmp_path / "scene.json"), "--material", str(repo_root / "examples" / "ggx" / "material.json"),
-            "--out", str(tmp_path / "i.png"), "--explain"]
+    args = studio_render_args(tmp_path, repo_root)
     images = []
     for method in ("sampled", "prefiltered"):
         assert main(args + ["--env-method", method, "--raw", str(tmp_path / f"{method}.npy")]) == 0

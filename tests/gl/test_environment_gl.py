@@ -10,19 +10,16 @@ import io
 import numpy as np
 import pytest
 
-from ndfshade_core.analysis.albedo import specular_albedo, view_direction
 from ndfshade_core.environment.mapping import rotate_about_y, texel_directions, texel_solid_angles
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
-from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.ndf.presets import PRESETS
-from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import Light
 
-from .scenes import anisotropic_material, asymmetric_material, isotropic_material, sphere_scene
+from .scenes import anisotropic_material, asymmetric_material, furnace_albedo, isotropic_material, sphere_scene
 
 pytestmark = pytest.mark.gl
 
@@ -100,21 +97,10 @@ def test_white_furnace_specular_matches_the_directional_albedo():
     material = Material(ndf_image=encode_png16(PRESETS["beckmann"](96, 0.25)), ka=(0, 0, 0), kd=(0, 0, 0),
                         shadowing=False, fresnel=False)
     scene = sphere_scene(64, subdivisions=4, lights=DARK, environment=_uniform())
-    mesh = build_mesh(scene.mesh)
-    gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
-    position = gbuffer.interpolate(mesh.faces, mesh.vertices)
-    normal = position / np.linalg.norm(position, axis=1, keepdims=True)
-    view = np.asarray(scene.camera.eye) - position
-    view /= np.linalg.norm(view, axis=1, keepdims=True)
-    theta = np.degrees(np.arccos(np.clip(np.sum(normal * view, axis=1), -1.0, 1.0)))
-    angles = np.arange(0.0, 90.0)
-    terms = RenderOptions().terms(material)
-    albedo = [specular_albedo(material.normalized_ndf().data, view_direction(a), np.ones(3), np.ones(3), terms)[0]
-              for a in angles]
-    expected = np.interp(theta, angles, albedo)
+    coverage, theta, expected = furnace_albedo(scene, material)
     image = render(scene, material, RenderOptions(env_samples=256))
     inside = theta < 75.0
-    relative = np.abs(image[gbuffer.coverage, 0][inside] - expected[inside]) / expected[inside]
+    relative = np.abs(image[coverage, 0][inside] - expected[inside]) / expected[inside]
     assert relative.mean() < 0.01
     assert np.percentile(relative, 95) < 0.03
 

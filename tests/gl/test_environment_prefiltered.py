@@ -7,22 +7,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndfshade_core.analysis.albedo import specular_albedo
-from ndfshade_core.ndf.disk import view_direction
 from ndfshade_core.render import env_prefiltered as prefiltered
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.errors import InputError
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
-from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.ndf.presets import PRESETS
-from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render.gl import warm_renderer
 from ndfshade_core.scene import Light
 
-from .scenes import sphere_scene
+from .scenes import furnace_albedo, sphere_scene
 from .test_environment_gl import npy_uri
 
 pytestmark = pytest.mark.gl
@@ -59,21 +55,10 @@ def test_white_furnace_prefiltered_equals_the_directional_albedo():
                         shadowing=False, fresnel=False)
     scene = sphere_scene(64, subdivisions=4, lights=DARK,
                          environment=EnvironmentSpec(image=npy_uri(np.ones((8, 16, 3), np.float32)), background="colour"))
-    mesh = build_mesh(scene.mesh)
-    gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
-    position = gbuffer.interpolate(mesh.faces, mesh.vertices)
-    normal = position / np.linalg.norm(position, axis=1, keepdims=True)
-    view = np.asarray(scene.camera.eye) - position
-    view /= np.linalg.norm(view, axis=1, keepdims=True)
-    theta = np.degrees(np.arccos(np.clip(np.sum(normal * view, axis=1), -1.0, 1.0)))
-    angles = np.arange(0.0, 90.0)
-    terms = RenderOptions().terms(material)
-    albedo = [specular_albedo(material.normalized_ndf().data, view_direction(a), np.ones(3), np.ones(3), terms)[0]
-              for a in angles]
-    expected = np.interp(theta, angles, albedo)
+    coverage, theta, expected = furnace_albedo(scene, material)
     image = render(scene, material, PREFILTERED)
     inside = theta < 75.0
-    relative = np.abs(image[gbuffer.coverage, 0][inside] - expected[inside]) / expected[inside]
+    relative = np.abs(image[coverage, 0][inside] - expected[inside]) / expected[inside]
     print(f"white furnace: mean {relative.mean():.4f}, max {relative.max():.4f}")
     assert relative.max() < 0.01
 
