@@ -98,7 +98,7 @@ async function boot() {
   const diffuseImage = diffuse ? await decodeDiffuseImage(diffuse) : null;
   renderer.setDiffuse(diffuseImage);
   const shared = decodeViewFragment(location.hash);
-  const scene = shared?.scene ?? defaultScene();
+  const scene = shared?.scene ?? defaultScene(null);
   const render = shared?.render ?? defaultRender();
   const isotropic = isIsotropic(normalized.data, ndf.width, ndf.height);
   // The embed asks no server for auto's decision (one render-pool job per view); it draws the most exact GL tier.

@@ -56,11 +56,14 @@ function bootMaterialId() {
   return match ? match[1] : null;
 }
 
-/** The material a new draft starts with: a brushed-silver anisotropic GGX lobe on the sphere. */
+/**
+ * The material a new draft starts with: a brushed-silver anisotropic GGX lobe on the sphere, under
+ * the studio (`window.ndfshadeLightsOnly`, set by a test's init script: lights only).
+ */
 async function freshDocument(editor) {
   await editor.applySnapshot({
     params: { ...structuredClone(DEFAULT_PARAMETERS), name: "brushed silver", kd: [0.08, 0.08, 0.09], ks: [0.35, 0.35, 0.35], f0: [0.95, 0.93, 0.88] },
-    scene: defaultScene(), render: defaultRender(),
+    scene: defaultScene(window.ndfshadeLightsOnly ? null : undefined), render: defaultRender(),
     ndf: ndfFromRaw(PRESETS.ggx.make(256, { ax: 0.45, ay: 0.15 }), 256, 256), diffuse: null,
   });
   editor.history = new History();

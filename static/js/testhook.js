@@ -11,6 +11,7 @@ import { displayImage } from "./gl/display.js";
 import { createFloatTarget, readFloatTarget } from "./gl/context.js";
 import { makeVariant } from "./gl/variant.js";
 import { PrefilteredBuilder } from "./env/prefiltered-builder.js";
+import { prefilterRequest } from "./app/prefiltered-view.js";
 import { contentBox } from "./app/view-paint.js";
 
 const nextFrame = () => new Promise((resolve) => requestAnimationFrame(() => resolve()));
@@ -93,16 +94,10 @@ export function installTestHook(editor) {
       editor.updateNdf();
       const spec = editor.frameSpec(tier ?? editor.tier());
       const variant = makeVariant({ ...spec.variant, envPrefiltered: true });
-      const { normalized, width: ndfWidth, height: ndfHeight } = editor.renderer.ndfState;
-      const angle = -(spec.environment.rotationDeg * Math.PI) / 180, [ax, ay, az] = spec.material.tangentAxis;
+      const request = prefilterRequest({ ...spec, variant }, editor.renderer.ndfState, editor.renderer.environment);
       const builder = new PrefilteredBuilder();
       try {
-        const built = await builder.build({
-          smooth: editor.renderer.environment.smooth, ndf: { data: normalized.data, width: ndfWidth, height: ndfHeight },
-          tangentAxis: variant.anisotropic ? [Math.cos(angle) * ax + Math.sin(angle) * az, ay, -Math.sin(angle) * ax + Math.cos(angle) * az] : null,
-          terms: { shadowing: variant.shadowing, specularConvention: variant.specularMicrofacet ? "microfacet" : "seed",
-            masking: spec.masking ?? null, dropS: variant.tier === "ndf" },
-        });
+        const built = await builder.build(request);
         editor.renderer.setPrefiltered(built);
         const target = createFloatTarget(editor.gl, width, height);
         try {
@@ -152,11 +147,17 @@ export function installTestHook(editor) {
       const table = editor.masking.current();
       return table === null ? null : [table.length, Array.isArray(table[0]) ? table[0].length : 1];
     },
+    /** The view's prefiltered build: { builds (completed), drawable, current (the held build is the drawn lobe's), ms }. */
+    prefilter: () => {
+      const spec = editor.frameSpec();
+      return { builds: editor.prefilter.builds, drawable: editor.prefilter.drawable(), current: editor.prefilter.isCurrent(spec),
+        ms: editor.prefilter.lastMs, error: editor.prefilter.error };
+    },
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
     /** The last completed frame's time in ms, as the overlay shows it (GPU or wall; null before one completed). */
     lastFrameMs: () => editor.timer.lastMs,
-    /** The last frame drawn: { width, height, fullWidth, fullHeight, scale, tier, envSamples, ndfVersion }. */
+    /** The last frame drawn: { width, height, fullWidth, fullHeight, scale, tier, envSamples, envPrefiltered, ndfVersion }. */
     drawnFrame: () => structuredClone(editor.drawn),
     /**
      * Start recording frames as they complete ({ count, ms, scale, width, height, ndfVersion })

@@ -125,11 +125,14 @@ ENV_SAMPLES = (16, 64, 256)
 ENV_TIER = "pixel"
 # an isotropic GGX lobe, so that three.js' PMREM (prefiltered for GGX) shows the same lobe: roughness = √α
 ENV_ALPHA = 0.3
+# the view holds the prefiltered build of the lobe it draws (app/prefiltered-view.js)
+PREFILTER_CURRENT = "() => { const p = window.ndfshade.prefilter(); return p.drawable && p.current; }"
 
 
 def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict:
-    """The sphere under a builtin environment and the baseline's light: the editor's pixel tier at each N against
-    three.js MeshPhysicalMaterial with a PMREM of the same radiance, in interleaved rounds."""
+    """The sphere under a builtin environment and the baseline's light: the editor's pixel tier at each N and
+    prefiltered, and lights only, against three.js MeshPhysicalMaterial with a PMREM of the same radiance, in
+    interleaved rounds."""
     radiance = httpx.get(f"{url}api/builtin-environments/{ENV_BUILTIN}/radiance", timeout=120)
     packed = httpx.get(f"{url}api/builtin-meshes/sphere?attributes=normal&subdivisions=6", timeout=120)
     if radiance.status_code != 200 or packed.status_code != 200:
@@ -157,9 +160,19 @@ def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict
     for _ in range(rounds):
         samples["three.js"].append(three.evaluate("(n) => window.threeBench.time(n)", frames))
         for n in ENV_SAMPLES:
-            editor.evaluate("(n) => window.ndfshade.setState({render: {envSamples: n}})", n)
+            editor.evaluate("(n) => window.ndfshade.setState({render: {envSamples: n, envMethod: 'sampled'}})", n)
             editor.evaluate("() => window.ndfshade.idle()")
             samples.setdefault(n, []).append(editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [ENV_TIER, frames]))
+        editor.evaluate("() => window.ndfshade.setState({render: {envMethod: 'prefiltered'}})")
+        editor.wait_for_function(PREFILTER_CURRENT, timeout=120_000)
+        editor.evaluate("() => window.ndfshade.idle()")
+        samples.setdefault("prefiltered", []).append(editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [ENV_TIER, frames]))
+        samples.setdefault("build", []).append(editor.evaluate("() => window.ndfshade.prefilter().ms"))
+        editor.evaluate("() => window.ndfshade.setState({scene: {environment: null}})")
+        editor.evaluate("() => window.ndfshade.idle()")
+        samples.setdefault("lights only", []).append(editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [ENV_TIER, frames]))
+        editor.evaluate("(e) => window.ndfshade.setState({scene: {environment: e}})", environment)
+        editor.evaluate("() => window.ndfshade.idle()")
     editor.close()
     three.close()
     return {"pmrem_build_ms": pmrem_ms, **{str(key): median(values) for key, values in samples.items()}}
@@ -228,8 +241,12 @@ def main() -> int:
           f"(PMREM built once in {env_results['pmrem_build_ms']:.0f} ms)")
     print(f"median over {args.env_rounds} interleaved rounds of 1 waited-for frame")
     print(f"{'N':>5} {'editor':>10} {'three.js':>10} {'ratio':>7}")
+    three_ms, lights_ms = env_results["three.js"], env_results["lights only"]
     for n in ENV_SAMPLES:
-        print(f"{n:>5} {env_results[str(n)]:7.1f} ms {env_results['three.js']:7.1f} ms {env_results[str(n)] / env_results['three.js']:6.2f}×")
+        print(f"{n:>5} {env_results[str(n)]:7.1f} ms {three_ms:7.1f} ms {env_results[str(n)] / three_ms:6.2f}×")
+    prefiltered = env_results["prefiltered"]
+    print(f"prefiltered {prefiltered:7.1f} ms: {prefiltered / three_ms:.2f}× three.js, {prefiltered / lights_ms:.2f}× the "
+          f"lights-only frame ({lights_ms:.1f} ms); its build after a stroke {env_results['build']:.0f} ms (worker)")
     if args.json:
         args.json.write_text(json.dumps({"frame_ms": results, "stroke_latency": latency, "environment_frame_ms": env_results,
                                          "width": WIDTH, "height": HEIGHT, "chromium": version}, indent=1))

@@ -47,8 +47,10 @@ class Editor:
         return np.frombuffer(raw, dtype=np.uint16).reshape(info["height"], info["width"], 3)
 
 
-def open_editor(browser, url: str, context=None, canvas=(256, 256)) -> Editor:
-    """Open the editor at `url` in a new context (or `context`), wait until it has drawn."""
+def open_editor(browser, url: str, context=None, canvas=(256, 256), environment: bool = False) -> Editor:
+    """Open the editor at `url` in a new context (or `context`), wait until it has drawn. A new
+    draft opens lights only (most tests compare with lights-only renders) unless `environment`:
+    then under the studio, as a user's does."""
     context = context or browser.new_context(viewport=VIEWPORT)
     page = context.new_page()
     editor = Editor(page=page, context=context)
@@ -56,6 +58,8 @@ def open_editor(browser, url: str, context=None, canvas=(256, 256)) -> Editor:
     page.on("pageerror", lambda error: editor.errors.append(str(error)))
     if canvas:  # fixed before the first frame, which would otherwise be drawn at the window's size
         page.add_init_script(f"window.ndfshadeCanvasSize = [{int(canvas[0])}, {int(canvas[1])}];")
+    if not environment:
+        page.add_init_script("window.ndfshadeLightsOnly = true;")
     page.goto(url)
     page.wait_for_function("() => !!window.ndfshade", timeout=60000)
     editor.idle()

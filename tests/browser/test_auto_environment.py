@@ -13,6 +13,7 @@ DECIDED_WITH_N = """() => { const a = window.ndfshade.autoTier();
 
 def test_auto_names_its_sample_count_and_draws_with_it(editor):
     editor.page.select_option("#environment", "studio")
+    editor.page.select_option("#env-method", "sampled")
     editor.page.select_option("#env-samples", "auto")
     editor.page.wait_for_function(DECIDED_WITH_N, timeout=90000)
     editor.idle()
@@ -30,6 +31,7 @@ def test_the_tier_line_names_the_n_the_view_draws_with(editor):
     """With a fixed N in the samples menu the view draws that N, whatever auto would choose: the tier
     line and the overlay say the N drawn (and auto's own N beside it where they differ)."""
     editor.page.select_option("#environment", "studio")
+    editor.page.select_option("#env-method", "sampled")
     editor.page.select_option("#env-samples", "4")
     editor.page.wait_for_function(DECIDED_WITH_N, timeout=90000)
     editor.idle()

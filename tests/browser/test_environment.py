@@ -21,9 +21,11 @@ pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80
 
 
-def pick(editor, builtin: str, background: str = "environment") -> None:
-    """Choose the environment and its background in the panel (a background already shown is left)."""
+def pick(editor, builtin: str, background: str = "environment", method: str = "sampled") -> None:
+    """Choose the environment, its background and method in the panel (a background already shown
+    is left); `sampled`, which these tests compare with the server's, unless `method` says otherwise."""
     editor.page.select_option("#environment", builtin)
+    editor.page.select_option("#env-method", method)
     if editor.page.input_value("#environment-background") != background:
         editor.page.select_option("#environment-background", background)
     editor.idle()

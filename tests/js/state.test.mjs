@@ -1,7 +1,7 @@
 // Editor state: scene JSON for the server, view fragments of share links, orbit limits.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { defaultScene, defaultRender, framingView, sceneJson, encodeViewFragment, decodeViewFragment, orbit, zoom, PITCH_LIMIT } from "../../static/js/app/state.js";
+import { checkViewState, defaultScene, defaultRender, framingView, sceneJson, encodeViewFragment, decodeViewFragment, orbit, zoom, PITCH_LIMIT } from "../../static/js/app/state.js";
 
 test("scene JSON has the server's fields and the framing camera of the default scene", () => {
   const view = framingView({ centre: [0, 0, 0], radius: 1 });
@@ -36,4 +36,17 @@ test("orbit clamps pitch and zoom clamps distance", () => {
   assert.ok(Math.abs(orbit(view, 100, 0).yaw + 1) < 1e-12);
   assert.equal(zoom(view, -1e6, 1).distance, 1.05);
   assert.ok(zoom(view, 100, 1).distance > view.distance);
+});
+
+test("a new scene opens under the thumbnails' studio, and the render's method defaults to prefiltered", () => {
+  assert.deepEqual(defaultScene().environment, { builtin: "studio", image: null, intensity: 0.35, rotationDeg: 0, background: "colour" });
+  assert.equal(defaultScene(null).environment, null);
+  assert.equal(defaultRender().envMethod, "prefiltered");
+  const view = framingView({ centre: [0, 0, 0], radius: 1 });
+  const { envMethod, ...older } = defaultRender();  // links and drafts from before the method
+  assert.equal(envMethod, "prefiltered");
+  const opened = checkViewState({ scene: defaultScene(), view, render: older });
+  assert.equal(opened.render.envMethod, "prefiltered");
+  assert.equal(checkViewState({ scene: defaultScene(), view, render: { ...older, envMethod: "sampled" } }).render.envMethod, "sampled");
+  assert.throws(() => checkViewState({ scene: defaultScene(), view, render: { ...older, envMethod: "pmrem" } }), /render.envMethod/);
 });

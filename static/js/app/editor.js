@@ -32,6 +32,7 @@ import { ndfWarnings } from "./ndf-warnings.js";
 import { AutoTier } from "./auto-tier.js";
 import { NdfMasking } from "./masking.js";
 import { isByAzimuth } from "../gl/masking-table.js";
+import { INTERIM_ENV_SAMPLES, PrefilteredView } from "./prefiltered-view.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
@@ -48,7 +49,7 @@ export class Editor {
     this.busy = new BusyIndicator(byId("busy"));
     this.frameWatch = null;   // the timeout polling the frames in flight
     this.afterFrames = null;  // what runs once no frame is in flight (the next frame's request)
-    this.drawn = null;        // the last frame drawn: { width, height, fullWidth, fullHeight, scale, tier, envSamples, ndfVersion }
+    this.drawn = null;        // the last frame drawn: { width, height, fullWidth, fullHeight, scale, tier, envSamples, envPrefiltered, ndfVersion }
     this.framesCompleted = 0;
     this.completedListeners = [];
     this.resolution = new ResolutionScale();
@@ -57,7 +58,7 @@ export class Editor {
     this.ndf = blankNdf(256);
     this.diffuse = null;
     this.diffuseImage = null;
-    this.scene = defaultScene();
+    this.scene = defaultScene(null);
     this.view = null;
     this.render = defaultRender();
     this.history = new History();
@@ -88,6 +89,7 @@ export class Editor {
     this.failedLoadKey = null;
     this.autoTier = new AutoTier(this);
     this.masking = new NdfMasking(this);
+    this.prefilter = new PrefilteredView(this);
   }
 
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
@@ -128,14 +130,20 @@ export class Editor {
     return selectTerms(this.fullVariant(tier), this.params, this.scene, environmentIntensity);
   }
 
-  /** The variant of the current switches with every term and light kept. */
+  /**
+   * The variant of the current switches with every term and light kept. Under the `prefiltered`
+   * method it reads the renderer's build, or until one arrives samples the environment at
+   * INTERIM_ENV_SAMPLES (app/prefiltered-view.js).
+   */
   fullVariant(tier = this.tier()) {
     const diffuseTexture = Boolean(this.diffuseImage) && !this.meshesWithoutUv.has(this.meshKey());
     const masking = this.masking.current();
+    const chosen = this.render.envSamples === "auto" ? (this.autoTier.envSamples() ?? DEFAULT_ENV_SAMPLES)
+      : (this.render.envSamples ?? DEFAULT_ENV_SAMPLES);
+    const prefiltered = this.render.envMethod === "prefiltered";
     return stateVariant({ tier, params: this.params, scene: this.scene, render: this.render, isotropic: this.isotropic,
       diffuseTexture, ndfMasking: masking !== null, maskingByAzimuth: isByAzimuth(masking), environment: this.environmentShown(),
-      envSamples: this.render.envSamples === "auto" ? (this.autoTier.envSamples() ?? DEFAULT_ENV_SAMPLES)
-        : (this.render.envSamples ?? DEFAULT_ENV_SAMPLES) });
+      envSamples: prefiltered ? Math.min(chosen, INTERIM_ENV_SAMPLES) : chosen, envPrefiltered: this.prefilter.drawable() });
   }
 
   // ---- environment ----
@@ -259,10 +267,11 @@ export class Editor {
    * its size and resolution scale, its time, the tier and environment samples it drew with.
    */
   showFrameTime() {
-    const { width, height, fullWidth, fullHeight, scale, tier, envSamples } = this.timer.lastInfo ?? this.drawn;
+    const { width, height, fullWidth, fullHeight, scale, tier, envSamples, envPrefiltered } = this.timer.lastInfo ?? this.drawn;
     const ms = this.timer.lastMs;
     const size = scale < 1 ? `${width}×${height} (scale ${fmt(scale, 2)} of ${fullWidth}×${fullHeight} while dragging)` : `${width}×${height}`;
-    const drew = `${this.render.tier === "auto" ? "auto → " : ""}${tier}${envSamples > 0 ? `, N = ${envSamples}` : ""}`;
+    const method = envPrefiltered ? ", prefiltered" : envSamples > 0 ? `, N = ${envSamples}` : "";
+    const drew = `${this.render.tier === "auto" ? "auto → " : ""}${tier}${method}`;
     byId("frame-time").textContent = ms === null ? size : `${size} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${drew}`;
   }
 
@@ -270,9 +279,13 @@ export class Editor {
    * The tier line: what the view draws with `variant` — auto's choice and its error, or the
    * fixed tier — and under a sampled environment the N it really uses.
    */
-  describeDrawn(variant) {
-    if (this.render.tier === "auto") return this.autoTier.describe(variant.envSamples);
-    return variant.envSamples > 0 ? `drawing ${variant.tier}, environment sampled with N = ${variant.envSamples}` : "";
+  describeDrawn(variant, spec) {
+    const environment = this.prefilter.describe(variant, spec);
+    if (this.render.tier === "auto") {
+      const sampled = this.render.envMethod === "prefiltered" ? 0 : variant.envSamples;  // auto's N is not drawn then
+      return [this.autoTier.describe(sampled), environment].filter(Boolean).join(" · ");
+    }
+    return environment ? `drawing ${variant.tier}, ${environment}` : "";
   }
 
   /** Normalize and upload the NDF if it changed; decide isotropy (tangents or not). */
@@ -317,8 +330,9 @@ export class Editor {
     this.ensureEnvironment();
     const spec = this.frameSpec();
     if (!this.renderer.meshServes(spec.variant) || this.meshKeyLoaded !== this.meshKey()) this.ensureMesh();
+    this.prefilter.ensure(spec);
     this.drawn = { width, height, fullWidth, fullHeight, scale, tier: spec.variant.tier, envSamples: spec.variant.envSamples,
-      ndfVersion: this.uploadedNdfVersion };
+      envPrefiltered: spec.variant.envPrefiltered, ndfVersion: this.uploadedNdfVersion };
     this.timer.measure(() => {
       this.renderer.drawToScreen(width, height, spec, this.scene.exposure);
     }, this.drawn);
@@ -327,7 +341,7 @@ export class Editor {
     this.drawnNdfVersion = this.uploadedNdfVersion;
     this.showFrameTime();
     byId("masking-shown").textContent = this.masking.describe();
-    byId("auto-choice").textContent = this.describeDrawn(spec.variant);
+    byId("auto-choice").textContent = this.describeDrawn(spec.variant, spec);
     this.listeners.forEach((fn) => fn(this));
   }
 

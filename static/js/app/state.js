@@ -33,19 +33,28 @@ export const DEFAULT_LIGHTS = [
 export const BUILTIN_ENVIRONMENTS = ["studio", "overcast", "sunset"];
 export const ENVIRONMENT_BACKGROUNDS = ["environment", "blurred", "colour"];
 export const DEFAULT_ENV_SAMPLES = 64;  // ndfshade_core/options.py DEFAULT_ENV_SAMPLES
+/** How the view lights the environment's specular term (docs/environment.md): a split sum of the painted lobe, or N samples. */
+export const ENV_METHODS = ["prefiltered", "sampled"];
 
 /** An environment of the scene: a builtin or an uploaded one ("env:<id>"), placed and shown. */
 export const makeEnvironment = ({ builtin = null, image = null, intensity = 1, rotationDeg = 0, background = "environment" } = {}) =>
   ({ builtin, image, intensity, rotationDeg, background });
 
-/** A fresh scene: the 40k-vertex sphere under the default rig. */
-export function defaultScene() {
+/**
+ * The environment a new draft opens under (ndfshade_core.render.thumbnails.THUMBNAIL_ENVIRONMENT):
+ * the studio at 0.35 beside the rig, the backdrop the scene's colour, so the editor shows what the
+ * material's thumbnail and link previews show.
+ */
+export const DEFAULT_ENVIRONMENT = Object.freeze(makeEnvironment({ builtin: "studio", intensity: 0.35, background: "colour" }));
+
+/** A fresh scene: the 40k-vertex sphere under the default rig and `environment` (null: lights only). */
+export function defaultScene(environment = DEFAULT_ENVIRONMENT) {
   return {
     mesh: { builtin: "sphere", params: { ...BUILTIN_MESHES.sphere } },
     lights: structuredClone(DEFAULT_LIGHTS),
     background: [0, 0, 0],
     exposure: 0,
-    environment: null,
+    environment: environment && { ...environment },
   };
 }
 
@@ -64,7 +73,7 @@ export function framingView(bounds, yfovDeg = 30, aspect = 1) {
 export const FRAME_BUDGET_RANGE_MS = { min: 5, max: 2000 };
 
 export const defaultRender = () => ({ tier: "auto", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0], envSamples: DEFAULT_ENV_SAMPLES,
-  frameBudgetMs: DEFAULT_FRAME_BUDGET_MS });
+  envMethod: ENV_METHODS[0], frameBudgetMs: DEFAULT_FRAME_BUDGET_MS });
 
 /** The camera of a view: { eye, target, up, yfovDeg }. */
 export function viewCamera(view) {
@@ -119,11 +128,13 @@ export function checkViewState({ scene, view, render }) {
   const environment = scene.environment ? checkEnvironment(scene.environment) : null;  // older links have none
   const envSamples = render.envSamples ?? DEFAULT_ENV_SAMPLES;
   if (envSamples !== "auto" && !(Number.isInteger(envSamples) && envSamples >= 1 && envSamples <= 1024)) throw new Error("render.envSamples: auto or 1 to 1024");
+  const envMethod = render.envMethod ?? ENV_METHODS[0];  // older links and drafts have none
+  if (!ENV_METHODS.includes(envMethod)) throw new Error(`render.envMethod: one of ${ENV_METHODS.join(", ")}`);
   const frameBudgetMs = render.frameBudgetMs ?? DEFAULT_FRAME_BUDGET_MS;  // older links and drafts have none
   const { min, max } = FRAME_BUDGET_RANGE_MS;
   if (!(Number.isFinite(frameBudgetMs) && frameBudgetMs >= min && frameBudgetMs <= max)) throw new Error(`render.frameBudgetMs: ${min} to ${max}`);
   return { scene: { ...scene, environment }, view,
-    render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap, envSamples, frameBudgetMs } };
+    render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap, envSamples, envMethod, frameBudgetMs } };
 }
 
 /** Validate an environment of a link or storage; throws naming the field. */

@@ -11,11 +11,12 @@ import { needsTangentFrame } from "../ndf/symmetry.js";
  * The variant of the material's switches and the scene's lights at `tier`, every term and light kept;
  * `ndfMasking` when the view holds the NDF's G1 table (shadowing "ndf", app/masking.js), `maskingByAzimuth`
  * when that table is by azimuth (an anisotropic NDF); `environment`
- * when it holds the scene environment's radiance, sampled `envSamples` times per pixel.
+ * when it holds the scene environment's radiance, sampled `envSamples` times per pixel, or read from its
+ * prefiltered build (`envPrefiltered`, app/prefiltered-view.js).
  */
 export function stateVariant({ tier, params, scene, render, isotropic, diffuseTexture, ndfMasking = false,
   maskingByAzimuth = false, environment = false,
-  envSamples = 0 }) {
+  envSamples = 0, envPrefiltered = false }) {
   return makeVariant({
     tier,
     lights: scene.lights.length,
@@ -31,6 +32,7 @@ export function stateVariant({ tier, params, scene, render, isotropic, diffuseTe
     maskingByAzimuth,
     environment,
     envSamples,
+    envPrefiltered,
   });
 }
 

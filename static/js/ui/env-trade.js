@@ -1,8 +1,9 @@
 /**
- * The environment's sample-count trade in the trade panel: for a scene whose environment is
- * importance-sampled, the drawn tier at N = 1, 4, 16, 64, 256 — frame time on this device
- * against PSNR against the server's float64 reference of the same small view (the one the
- * tier table measures with) — as a small chart with a log time axis and the current N marked.
+ * The environment's sample-count trade in the trade panel: for a scene lit by an environment,
+ * the drawn tier at N = 1, 4, 16, 64, 256 and, when the view holds the prefiltered build of the
+ * lobe it draws, `prefiltered` — frame time on this device against PSNR against the server's
+ * float64 reference of the same small view (the one the tier table measures with) — as a small
+ * chart with a log time axis and what the view draws now marked.
  */
 
 import { el, fmt } from "./dom.js";
@@ -11,39 +12,44 @@ import { timeFrames } from "../gl/timer.js";
 import { displayValues, psnr } from "../colour.js";
 
 export const CHART_SAMPLES = [1, 4, 16, 64, 256];
+/** The chart's `n` of the prefiltered method's point. */
+export const PREFILTERED = "prefiltered";
 export const ENV_ERROR_SIDE = 32;   // the reference's quadrature costs pixels × NDF blocks (docs/environment.md, "Environment lighting")
 const CHART_FRAMES = 1;             // timed frames per N after a warm-up (N = 256 in software GL takes seconds)
 const SVG = "http://www.w3.org/2000/svg";
 const W = 280, H = 150, PAD = { left: 38, right: 26, top: 10, bottom: 30 };
 
 /**
- * Time and measure `tier` at each N of CHART_SAMPLES: [{ n, ms, psnr }]. `refDisplay` is the
- * reference's display values at `errorSize`; frames are timed at `frameSize`.
+ * Time and measure `tier` at each N of CHART_SAMPLES, and prefiltered where the view holds the
+ * current lobe's build: [{ n, ms, psnr }]. `refDisplay` is the reference's display values at
+ * `errorSize`; frames are timed at `frameSize`.
  */
 export function measureEnvTrade(editor, tier, refDisplay, errorSize, frameSize) {
-  const gl = editor.gl;
   const base = editor.frameSpec(tier);
-  const points = [];
-  for (const n of CHART_SAMPLES) {
-    const spec = { ...base, variant: { ...base.variant, envSamples: n } };
-    const small = createFloatTarget(gl, ...errorSize);
-    let pixels;
-    try {
-      editor.renderer.draw(small, spec);
-      pixels = readFloatTarget(gl, small);
-    } finally {
-      small.dispose();
-    }
-    const frame = createFloatTarget(gl, ...frameSize);
-    let ms;
-    try {
-      ms = timeFrames(gl, () => editor.renderer.draw(frame, spec), CHART_FRAMES);
-    } finally {
-      frame.dispose();
-    }
-    points.push({ n, ms, psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay) });
+  const methods = CHART_SAMPLES.map((n) => [n, { ...base.variant, envSamples: n, envPrefiltered: false }]);
+  if (editor.prefilter.isCurrent(base)) methods.push([PREFILTERED, { ...base.variant, envSamples: 0, envPrefiltered: true }]);
+  return methods.map(([n, variant]) => measureMethod(editor, { ...base, variant }, n, refDisplay, errorSize, frameSize));
+}
+
+/** { n, ms, psnr } of one frame spec: its image at `errorSize` against the reference, its time at `frameSize`. */
+function measureMethod(editor, spec, n, refDisplay, errorSize, frameSize) {
+  const gl = editor.gl;
+  const small = createFloatTarget(gl, ...errorSize);
+  let pixels;
+  try {
+    editor.renderer.draw(small, spec);
+    pixels = readFloatTarget(gl, small);
+  } finally {
+    small.dispose();
   }
-  return points;
+  const frame = createFloatTarget(gl, ...frameSize);
+  let ms;
+  try {
+    ms = timeFrames(gl, () => editor.renderer.draw(frame, spec), CHART_FRAMES);
+  } finally {
+    frame.dispose();
+  }
+  return { n, ms, psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay) };
 }
 
 function svg(tag, attributes, text = null) {
@@ -76,13 +82,18 @@ export function envTradeChart(trade) {
   chart.append(svg("text", { x: (PAD.left + W - PAD.right) / 2, y: H - 4, "text-anchor": "middle" }, "frame time (log)"),
     svg("text", { x: 10, y: PAD.top + (H - PAD.top - PAD.bottom) / 2, "text-anchor": "middle",
       transform: `rotate(-90 10 ${PAD.top + (H - PAD.top - PAD.bottom) / 2})` }, "PSNR dB"));
-  chart.append(svg("polyline", { points: points.map((p) => `${x(Math.log10(p.ms))},${y(p.psnr)}`).join(" "), class: "trend" }));
+  const sampled = points.filter((p) => p.n !== PREFILTERED);
+  chart.append(svg("polyline", { points: sampled.map((p) => `${x(Math.log10(p.ms))},${y(p.psnr)}`).join(" "), class: "trend" }));
   for (const p of points) {
     const current = p.n === trade.current;
-    const group = svg("g", { class: current ? "point current" : "point", "data-n": p.n });
-    group.append(svg("circle", { cx: x(Math.log10(p.ms)), cy: y(p.psnr), r: current ? 5 : 3 }),
-      svg("text", { x: x(Math.log10(p.ms)) + 6, y: y(p.psnr) - 5 }, current ? `N=${p.n} (now)` : `N=${p.n}`),
-      svg("title", {}, `N = ${p.n}: ${fmt(p.ms, 3)} ms, ${fmt(p.psnr, 3)} dB`));
+    const prefiltered = p.n === PREFILTERED;
+    const [cx, cy] = [x(Math.log10(p.ms)), y(p.psnr)];
+    const name = prefiltered ? "prefiltered" : `N=${p.n}`;
+    const group = svg("g", { class: `${prefiltered ? "point prefiltered" : "point"}${current ? " current" : ""}`, "data-n": p.n });
+    const r = current ? 5 : 3;
+    group.append(prefiltered ? svg("rect", { x: cx - r, y: cy - r, width: 2 * r, height: 2 * r }) : svg("circle", { cx, cy, r }),
+      svg("text", { x: cx + 6, y: cy - 5 }, current ? `${name} (now)` : name),
+      svg("title", {}, `${prefiltered ? "prefiltered" : `N = ${p.n}`}: ${fmt(p.ms, 3)} ms, ${fmt(p.psnr, 3)} dB`));
     chart.append(group);
   }
   return chart;
@@ -91,5 +102,6 @@ export function envTradeChart(trade) {
 /** The chart's caption: what was measured and where. */
 export function envTradeCaption(trade, errorSize, frameSize) {
   return el("figcaption", {}, `Environment samples N, ${trade.tier} tier: PSNR against the reference at ${errorSize.join("×")}, ` +
-    `frame time at ${frameSize.join("×")} (one frame after a warm-up). Ringed: the N drawn now (${trade.current}).`);
+    `frame time at ${frameSize.join("×")} (one frame after a warm-up); the square is the prefiltered method, when the view holds `
+    + `its build. Ringed: what the view draws now (${trade.current === PREFILTERED ? "prefiltered" : `N = ${trade.current}`}).`);
 }

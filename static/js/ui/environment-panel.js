@@ -1,6 +1,7 @@
 /**
  * The environment panel: builtin or uploaded environment (file input, or a drop of an
- * .hdr/.exr on the view), intensity, rotation, background, and the NDF sample count. The
+ * .hdr/.exr on the view), intensity, rotation, background, the method (prefiltered or sampled) and
+ * the sampled method's NDF sample count. The
  * radiance is decoded by the server (POST /api/environments, then fetched back as float32).
  */
 
@@ -31,6 +32,7 @@ export class EnvironmentPanel {
     byId("environment-intensity").addEventListener("input", (e) => patch({ intensity: Number(e.target.value) }));
     byId("environment-rotation").addEventListener("input", (e) => patch({ rotationDeg: Number(e.target.value) }));
     byId("environment-background").addEventListener("change", (e) => patch({ background: e.target.value }));
+    byId("env-method").addEventListener("change", (e) => editor.setRender({ envMethod: e.target.value }));
     byId("env-samples").addEventListener("change", (e) => editor.setRender({ envSamples: e.target.value === "auto" ? "auto" : Number(e.target.value) }));
     editor.onFrame(() => this.render());
   }
@@ -58,7 +60,7 @@ export class EnvironmentPanel {
       menu.add(new Option(this.uploaded.get(value) ?? `uploaded ${value.slice(4, 12)}…`, value));
     }
     menu.value = value;
-    for (const id of ["environment-intensity", "environment-rotation", "environment-background"]) byId(id).disabled = !e;
+    for (const id of ["environment-intensity", "environment-rotation", "environment-background", "env-method"]) byId(id).disabled = !e;
     if (e) {
       byId("environment-intensity").value = String(e.intensity);
       byId("environment-intensity-value").textContent = String(e.intensity);
@@ -66,6 +68,8 @@ export class EnvironmentPanel {
       byId("environment-rotation-value").textContent = `${e.rotationDeg}°`;
       byId("environment-background").value = e.background;
     }
+    byId("env-method").value = this.editor.render.envMethod;
     byId("env-samples").value = String(this.editor.render.envSamples);
+    byId("env-samples").disabled = !e || this.editor.render.envMethod !== "sampled";
   }
 }

@@ -4,7 +4,7 @@
  * speed costs in accuracy for *their* mesh and material; which tier `auto` chose for the scene
  * (app/auto-tier.js) with its predicted and, once measured, actual error and what the next-better
  * tier costs; which terms the view's shader leaves out because they are exact no-ops here; and,
- * under a sampled environment, the sample count's trade (ui/env-trade.js).
+ * under an environment, the sample count's trade and the prefiltered method's (ui/env-trade.js).
  */
 
 import { byId, el, fmt } from "./dom.js";
@@ -14,7 +14,7 @@ import { TIERS } from "../gl/variant.js";
 import { displayValues, meanAbsRgb, psnr } from "../colour.js";
 import { renderOnServer } from "../api.js";
 import { choiceError } from "../app/auto-tier.js";
-import { ENV_ERROR_SIDE, envTradeCaption, envTradeChart, measureEnvTrade } from "./env-trade.js";
+import { ENV_ERROR_SIDE, PREFILTERED, envTradeCaption, envTradeChart, measureEnvTrade } from "./env-trade.js";
 
 /** Measure every tier: { tier, ms, psnr, meanAbs } rows plus the sizes used. */
 export async function measureTiers(editor) {
@@ -35,7 +35,8 @@ export async function measureTiers(editor) {
   } finally {
     target.dispose();
   }
-  const sampled = editor.selection().variant.envSamples > 0;
+  const drawn = editor.selection().variant;
+  const sampled = drawn.envSamples > 0 || drawn.envPrefiltered;  // the environment's specular term is lit
   // the view auto decides on; under a sampled environment a smaller one (its reference costs pixels × NDF blocks)
   const [ew, eh] = sampled ? shrink(editor.autoTier.size(), ENV_ERROR_SIDE) : editor.autoTier.size();
   const reference = await renderOnServer({
@@ -47,7 +48,7 @@ export async function measureTiers(editor) {
     const pixels = editor.renderFloat(ew, eh, tier);
     return { tier, ms: times[tier], psnr: psnr(displayValues(pixels, editor.scene.exposure), refDisplay), meanAbs: meanAbsRgb(pixels, reference.pixels) };
   });
-  const env = sampled ? { tier: editor.tier(), current: editor.selection().variant.envSamples,
+  const env = sampled ? { tier: editor.tier(), current: drawn.envPrefiltered ? PREFILTERED : drawn.envSamples,
     points: measureEnvTrade(editor, editor.tier(), refDisplay, [ew, eh], [width, height]) } : null;
   // auto's decision for this very view (ndfshade_core/render/auto.py), the one the editor draws with
   const key = editor.autoTier.key();

@@ -1,0 +1,116 @@
+"""The editor opens lit like its previews (docs/editor.md): a new draft's first view is under the
+thumbnails' studio and rig, drawn `prefiltered` once the worker has built the lobe, and matches the
+same material's thumbnail at the same size and camera."""
+
+from __future__ import annotations
+
+import base64
+import io
+import math
+import re
+
+import httpx
+import numpy as np
+import pytest
+from PIL import Image
+
+from ndfshade_core.metrics import psnr
+
+from .pages import open_editor
+from .screenshots import screenshot_path
+
+pytestmark = pytest.mark.browser
+SIZE = 128
+PREFILTER_CURRENT = "() => { const p = window.ndfshade.prefilter(); return p.drawable && p.current; }"
+# ndfshade_core.render.thumbnails: the sphere's camera and the studio beside the rig
+THUMBNAIL_VIEW = {"target": [0, 0, 0], "distance": 4.2, "yaw": 0, "pitch": 0, "yfovDeg": 30}
+THUMBNAIL_ENVIRONMENT = {"builtin": "studio", "image": None, "intensity": 0.35, "rotationDeg": 0,
+                         "background": "colour"}
+
+
+def sphere_interior(size: int, distance: float, yfov_deg: float, inset_px: float = 3.0) -> np.ndarray:
+    """Pixels inside the unit sphere's silhouette seen from `distance`, `inset_px` away from it."""
+    radius = math.tan(math.asin(1 / distance)) / math.tan(math.radians(yfov_deg) / 2) * size / 2
+    j, i = np.meshgrid(np.arange(size) + 0.5, np.arange(size) + 0.5)
+    return np.hypot(j - size / 2, i - size / 2) < radius - inset_px
+
+
+def test_a_new_draft_opens_under_the_studio_like_its_thumbnail(browser, server_url):
+    editor = open_editor(browser, server_url, canvas=(SIZE, SIZE), environment=True)
+    try:
+        assert editor.state()["scene"]["environment"] == THUMBNAIL_ENVIRONMENT
+        editor.page.wait_for_function(PREFILTER_CURRENT, timeout=180_000)
+        editor.set_state({"view": THUMBNAIL_VIEW})
+        state = editor.state()
+        assert state["variant"]["environment"] and state["variant"]["envPrefiltered"], state["variant"]
+        assert "environment prefiltered" in editor.page.text_content("#auto-choice")
+        assert "prefiltered" in editor.page.text_content("#frame-time")
+        shot = editor.call("() => window.ndfshade.readCanvas()")
+        shown = np.frombuffer(base64.b64decode(shot["base64"]), dtype=np.uint8).reshape(SIZE, SIZE, 4)[..., :3]
+        created = httpx.post(server_url + "api/materials", json=editor.call("() => window.ndfshade.materialJson()"),
+                             timeout=60)
+        assert created.status_code == 201, created.text
+        thumbnail = httpx.get(f"{server_url}api/materials/{created.json()['id']}/thumbnail.png",
+                              params={"size": SIZE}, timeout=300)
+        assert thumbnail.status_code == 200, thumbnail.text
+        previewed = np.asarray(Image.open(io.BytesIO(thumbnail.content)).convert("RGB"))
+        inside = sphere_interior(SIZE, THUMBNAIL_VIEW["distance"], THUMBNAIL_VIEW["yfovDeg"])
+        db = psnr(shown[inside].astype(float) / 255, previewed[inside].astype(float) / 255)
+        print(f"\neditor's first view (prefiltered) against the thumbnail: {db:.1f} dB on {inside.sum()} pixels")
+        side_by_side = np.concatenate([shown, previewed], axis=1)
+        Image.fromarray(side_by_side).save(screenshot_path("default-view-vs-thumbnail.png"))
+        assert db >= 35.0
+        assert editor.errors == []
+    finally:
+        editor.context.close()
+
+
+def test_the_environment_can_be_switched_off_and_the_method_chosen(browser, server_url):
+    editor = open_editor(browser, server_url, canvas=(64, 64), environment=True)
+    try:
+        editor.page.wait_for_function(PREFILTER_CURRENT, timeout=180_000)
+        editor.page.select_option("#env-method", "sampled")
+        editor.idle()
+        variant = editor.state()["variant"]
+        assert not variant["envPrefiltered"] and variant["envSamples"] == 64
+        assert editor.page.is_enabled("#env-samples")
+        assert "N = 64" in editor.page.text_content("#frame-time")
+        editor.page.select_option("#env-method", "prefiltered")
+        editor.idle()
+        assert editor.state()["variant"]["envPrefiltered"] and editor.page.is_disabled("#env-samples")
+        editor.page.select_option("#environment", "")
+        editor.idle()
+        variant = editor.state()["variant"]
+        assert not variant["environment"] and not variant["envPrefiltered"] and variant["envSamples"] == 0
+        assert editor.state()["scene"]["environment"] is None
+        assert editor.errors == []
+    finally:
+        editor.context.close()
+
+
+def test_the_trade_chart_measures_the_prefiltered_method_beside_the_sample_counts(browser, server_url, capsys):
+    editor = open_editor(browser, server_url, canvas=(64, 64), environment=True)
+    try:
+        editor.page.wait_for_function(PREFILTER_CURRENT, timeout=180_000)
+        editor.idle()
+        editor.page.click("#measure")
+        editor.page.wait_for_selector("#measure:disabled")
+        editor.page.wait_for_selector("#measure:enabled", timeout=300_000)
+        assert editor.page.locator("#error").is_hidden(), editor.page.text_content("#error-text")
+        points = editor.page.locator("#env-trade .point")
+        ns = [points.nth(k).get_attribute("data-n") for k in range(points.count())]
+        assert ns == ["1", "4", "16", "64", "256", "prefiltered"]
+        square = editor.page.locator("#env-trade .point.prefiltered.current rect")
+        assert square.count() == 1, "the prefiltered point is a square, marked as what the view draws"
+        titles = [points.nth(k).locator("title").text_content() for k in range(points.count())]
+        measured = [tuple(float(v) for v in re.search(r"([\d.]+) ms, ([\d.]+) dB", t).groups()) for t in titles]
+        (ms_256, _), (ms_pre, db_pre) = measured[4], measured[5]
+        with capsys.disabled():
+            print("\n[trade] studio, default material, 64² frames: " + ", ".join(titles))
+        assert db_pre >= 25.0, titles        # the split sum under the studio's soft boxes (docs/environment.md)
+        assert ms_pre < ms_256, titles       # a few fetches against 256 samples
+        assert "prefiltered (now)" in editor.page.text_content("#env-trade svg")
+        editor.page.locator("#env-trade").screenshot(path=str(screenshot_path("environment-trade-prefiltered.png")))
+        assert editor.errors == []
+    finally:
+        editor.context.close()
