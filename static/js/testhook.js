@@ -153,6 +153,15 @@ export function installTestHook(editor) {
       return { builds: editor.prefilter.builds, drawable: editor.prefilter.drawable(), current: editor.prefilter.isCurrent(spec),
         ms: editor.prefilter.lastMs, error: editor.prefilter.error };
     },
+    /** Progressive refinement: { available, samples (a pixel, so far), passes, shown (the view shows the accumulation) }. */
+    progressive: () => ({ available: editor.progressive.available, samples: editor.progressive.samples(),
+      passes: editor.progressive.passes, shown: editor.progressive.shown(), refining: editor.progressive.spec !== null }),
+    /** { samples, pixels }: the accumulated float image (base64 float32 H×W×4, row 0 top, as renderFloat), or null before a pass. */
+    readAccumulated: () => {
+      const { target, passes } = editor.progressive;
+      if (!target || !passes) return null;
+      return { samples: editor.progressive.samples(), pixels: toBase64(new Uint8Array(readFloatTarget(editor.gl, target).buffer)) };
+    },
     /** Frames drawn so far (paint-latency measurements count these). */
     frameCount: () => editor.frameCount,
     /** The last completed frame's time in ms, as the overlay shows it (GPU or wall; null before one completed). */

@@ -8,6 +8,7 @@ import base64
 import io
 import math
 import re
+import time
 
 import httpx
 import numpy as np
@@ -16,8 +17,9 @@ from PIL import Image
 
 from ndfshade_core.metrics import psnr
 
-from .pages import open_editor
+from .pages import display, open_editor
 from .screenshots import screenshot_path
+from .test_parity import server_render
 
 pytestmark = pytest.mark.browser
 SIZE = 128
@@ -111,6 +113,45 @@ def test_the_trade_chart_measures_the_prefiltered_method_beside_the_sample_count
         assert ms_pre < ms_256, titles       # a few fetches against 256 samples
         assert "prefiltered (now)" in editor.page.text_content("#env-trade svg")
         editor.page.locator("#env-trade").screenshot(path=str(screenshot_path("environment-trade-prefiltered.png")))
+        assert editor.errors == []
+    finally:
+        editor.context.close()
+
+
+def test_progressive_refinement_converges_toward_the_reference_and_restarts_on_an_edit(browser, server_url, capsys):
+    """While nothing changes the view accumulates sampled passes (rotated sample sets) into a float
+    target: it ends closer to the float64 reference than the prefiltered frame it started from, and
+    an edit starts it again from that frame."""
+    side = 40
+    editor = open_editor(browser, server_url, canvas=(side, side), environment=True)
+    try:
+        assert editor.call("() => window.ndfshade.progressive()")["available"], "EXT_float_blend is missing"
+        editor.page.wait_for_function(PREFILTER_CURRENT, timeout=180_000)
+        editor.page.uncheck("#env-progressive")  # held while the reference renders, so the curve starts at 8 samples
+        editor.idle()
+        assert not editor.call("() => window.ndfshade.progressive()")["refining"]
+        scene = editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [side, side])
+        material = editor.call("() => window.ndfshade.materialJson()")
+        reference = server_render(server_url, scene, material, "reference", editor.state()["render"])
+        prefiltered = editor.render_float(side, side)
+        covered = reference[..., 3] > 0
+        error = lambda image: psnr(display(image)[covered], display(reference)[covered])  # noqa: E731
+        editor.page.check("#env-progressive")
+        curve, started = [], time.monotonic()
+        for wanted in (8, 64, 256, 1024):
+            editor.page.wait_for_function(f"() => window.ndfshade.progressive().samples >= {wanted}", timeout=300_000)
+            read = editor.call("() => window.ndfshade.readAccumulated()")
+            image = np.frombuffer(base64.b64decode(read["pixels"]), dtype=np.float32).reshape(side, side, 4)
+            curve.append((read["samples"], error(image), time.monotonic() - started))
+        with capsys.disabled():
+            print(f"\n[progressive] {side}² studio sphere, prefiltered frame {error(prefiltered):.1f} dB; accumulated: "
+                  + ", ".join(f"{n} samples {db:.1f} dB ({s:.1f} s)" for n, db, s in curve)
+                  + f"; {curve[-1][0] * covered.sum() / curve[-1][2] / 1e6:.2f} M samples/s")
+        assert curve[-1][1] >= 40.0 and curve[-1][1] >= error(prefiltered) + 3, curve
+        assert curve[-1][1] > curve[0][1] + 5, curve
+        assert "refined: 1024 samples" in editor.page.text_content("#frame-time")
+        editor.call("() => window.ndfshade.setState({params: {ks: [0.3, 0.3, 0.3]}})")  # an edit: it had stopped at 1 024
+        editor.page.wait_for_function("() => window.ndfshade.progressive().samples < 1024", timeout=60_000)
         assert editor.errors == []
     finally:
         editor.context.close()

@@ -33,6 +33,7 @@ import { AutoTier } from "./auto-tier.js";
 import { NdfMasking } from "./masking.js";
 import { isByAzimuth } from "../gl/masking-table.js";
 import { INTERIM_ENV_SAMPLES, PrefilteredView } from "./prefiltered-view.js";
+import { Progressive } from "./progressive.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
@@ -90,6 +91,7 @@ export class Editor {
     this.autoTier = new AutoTier(this);
     this.masking = new NdfMasking(this);
     this.prefilter = new PrefilteredView(this);
+    this.progressive = new Progressive(this);
   }
 
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
@@ -245,6 +247,7 @@ export class Editor {
       this.frameWatch = null;
       const completed = this.timer.poll();
       for (const { info, ms } of completed) {
+        if (info.progressive) continue;  // a refinement pass: not a frame of the view's cost or a test's trace
         this.resolution.note(ms, info.width * info.height);
         this.framesCompleted += 1;
         this.completedListeners.forEach((fn) => fn(info, ms));
@@ -257,7 +260,8 @@ export class Editor {
       }
       const next = this.afterFrames;
       this.afterFrames = null;
-      next?.();
+      if (next) next();
+      else this.progressive.schedule();
     };
     this.frameWatch = setTimeout(tick, FRAME_POLL_MS);
   }
@@ -272,7 +276,9 @@ export class Editor {
     const size = scale < 1 ? `${width}×${height} (scale ${fmt(scale, 2)} of ${fullWidth}×${fullHeight} while dragging)` : `${width}×${height}`;
     const method = envPrefiltered ? ", prefiltered" : envSamples > 0 ? `, N = ${envSamples}` : "";
     const drew = `${this.render.tier === "auto" ? "auto → " : ""}${tier}${method}`;
-    byId("frame-time").textContent = ms === null ? size : `${size} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${drew}`;
+    const info = this.timer.lastInfo;
+    const refined = info?.progressive ? ` · ${info.shown ? "refined" : "refining"}: ${info.progressive} samples` : "";
+    byId("frame-time").textContent = ms === null ? size : `${size} · ${fmt(ms, 3)} ms (${this.timer.kind}) · ${drew}${refined}`;
   }
 
   /**
@@ -337,6 +343,7 @@ export class Editor {
       this.renderer.drawToScreen(width, height, spec, this.scene.exposure);
     }, this.drawn);
     this.watchFrames();
+    this.progressive.restart(spec, width, height, scale === 1);
     this.frameCount += 1;
     this.drawnNdfVersion = this.uploadedNdfVersion;
     this.showFrameTime();

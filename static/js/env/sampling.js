@@ -92,8 +92,8 @@ function firstAbove(cdf, start, n, target) {
 const clamp01 = (t) => Math.min(Math.max(t, 0), 1);
 
 /** N×3 Float64Array (x, y, density per dx dy; 0 outside the disk): the Hammersley set through the tables. */
-export function drawSamples(tables, count) {
-  const xi = hammersley(count);
+export function drawSamples(tables, count, offset = [0, 0]) {
+  const xi = rotated(hammersley(count), offset);
   const cw = tables.width + 1;
   const out = new Float64Array(count * 3);
   for (let i = 0; i < count; i++) {
@@ -124,9 +124,19 @@ export function drawSamples(tables, count) {
   return out;
 }
 
-/** The GL sample texture's texels: Float32Array N×4 (x, y, density, 0). */
-export function ndfSamples(data, width, height, count) {
-  const samples = drawSamples(buildTables(data, width, height), count);
+/**
+ * The points `xi` (x0, y0, x1, y1, …) shifted by `offset` modulo 1 (a Cranley–Patterson rotation):
+ * another stratified set of the same quality, so sets drawn with different offsets average to
+ * the integral (progressive refinement); offset [0, 0] leaves them as they are.
+ */
+function rotated(xi, [du, dv]) {
+  if (du === 0 && dv === 0) return xi;
+  return xi.map((value, k) => (value + (k % 2 ? dv : du)) % 1);
+}
+
+/** The GL sample texture's texels: Float32Array N×4 (x, y, density, 0), the Hammersley set rotated by `offset`. */
+export function ndfSamples(data, width, height, count, offset = [0, 0]) {
+  const samples = drawSamples(buildTables(data, width, height), count, offset);
   const texels = new Float32Array(count * 4);
   for (let i = 0; i < count; i++) {
     texels[4 * i] = samples[3 * i];

@@ -9,7 +9,7 @@
 
 import { linkProgram } from "./context.js";
 import { ATTRIBUTE_LOCATIONS, variantAttributes, variantKey } from "./variant.js";
-import { assembleProgramSources, backgroundPassSources } from "./sources.js";
+import { assembleProgramSources, backgroundPassSources, displayPassSources } from "./sources.js";
 import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js";
 import { clearToBackdrop } from "./display.js";
 import { blurredBackgroundLod, irradianceMap, mipChain, splitEnvironment, SPARSE_MAX } from "../env/prefilter.js";
@@ -210,13 +210,17 @@ export class Renderer {
     return this.masking.texture;
   }
 
-  /** The NDF sample texture for `count` samples of the current NDF (ndfshade_core/environment/sampling.py). */
-  envSampleTexture(count) {
-    if (this.envSamples && this.envSamples.count === count && this.envSamples.ndf === this.ndfState.normalized) return this.envSamples.texture;
-    if (this.envSamples) this.gl.deleteTexture(this.envSamples.texture);
+  /**
+   * The NDF sample texture for `count` samples of the current NDF (ndfshade_core/environment/sampling.py),
+   * the Hammersley set rotated by `offset` (progressive refinement's passes; [0, 0] otherwise).
+   */
+  envSampleTexture(count, offset = [0, 0]) {
+    const held = this.envSamples;
+    if (held && held.count === count && held.ndf === this.ndfState.normalized && held.offset.every((v, i) => v === offset[i])) return held.texture;
+    if (held) this.gl.deleteTexture(held.texture);
     const { normalized, width, height } = this.ndfState;
-    const texture = tableTexture(this.gl, count, 1, ndfSamples(normalized.data, width, height, count));
-    this.envSamples = { count, ndf: normalized, texture };
+    const texture = tableTexture(this.gl, count, 1, ndfSamples(normalized.data, width, height, count, offset));
+    this.envSamples = { count, ndf: normalized, offset: [...offset], texture };
     return texture;
   }
 
@@ -348,6 +352,59 @@ export class Renderer {
   }
 
   /**
+   * One pass of progressive refinement into the float target `accumulated`: `frame` (a sampled
+   * variant) with the sample set rotated by `pass.offset` and the mip level of `pass.samples`
+   * samples in all, blended in with weight `pass.weight` (1 / passes so far: the running mean;
+   * EXT_float_blend), so no second target and no read-back.
+   */
+  accumulate(accumulated, frame, pass) {
+    const gl = this.gl;
+    gl.enable(gl.BLEND);
+    gl.blendColor(0, 0, 0, pass.weight);
+    gl.blendFunc(gl.CONSTANT_ALPHA, gl.ONE_MINUS_CONSTANT_ALPHA);
+    try {
+      this.drawInto(accumulated.framebuffer, accumulated.width, accumulated.height, frame, "radiance", { pass });
+    } finally {
+      gl.disable(gl.BLEND);
+    }
+  }
+
+  /**
+   * Show the float image `accumulated` (radiance, coverage alpha) on the canvas: the backdrop or
+   * the environment behind, as `drawToScreen` draws them, then its covered pixels through the
+   * display pass (display_pass.frag with COVERED_ONLY).
+   */
+  showAccumulated(accumulated, frame, exposure) {
+    const gl = this.gl;
+    const { width, height } = accumulated;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.viewport(0, 0, width, height);
+    if (frame.environment && this.environment && frame.environment.background !== "colour" && this.mesh) {
+      this.drawBackground(width, height, frame, frame.toneMap, 2 ** exposure);
+    } else {
+      clearToBackdrop(gl, width, height);
+    }
+    const key = `accumulated|${frame.toneMap}`;
+    let entry = this.programs.get(key);
+    if (!entry) {
+      const { vertex, fragment } = displayPassSources(this.chunks, frame.toneMap, { coveredOnly: true });
+      entry = linkProgram(gl, vertex, fragment);
+      entry.vao = gl.createVertexArray();
+      this.programs.set(key, entry);
+    }
+    gl.disable(gl.DEPTH_TEST);
+    gl.disable(gl.CULL_FACE);
+    gl.useProgram(entry.program);
+    gl.activeTexture(gl.TEXTURE0);
+    gl.bindTexture(gl.TEXTURE_2D, accumulated.texture);
+    gl.uniform1i(entry.uniforms.u_image, 0);
+    gl.uniform1f(entry.uniforms.u_display_gain, 2 ** exposure);
+    gl.bindVertexArray(entry.vao);
+    gl.drawArrays(gl.TRIANGLES, 0, 3);
+    gl.bindVertexArray(null);
+  }
+
+  /**
    * Draw, into a float target, the NDF coordinates (h·t, h·b) of light `lightIndex`'s half
    * vector per pixel (view_coords.frag; `frame.variant` must be anisotropic), z = 1 where
    * that light has a specular term, alpha = coverage.
@@ -366,7 +423,7 @@ export class Renderer {
   }
 
   /** One draw into `framebuffer` with the program for `output` (see `program`). */
-  drawInto(framebuffer, width, height, frame, output, { gain = 1, lightIndex = 0 } = {}) {
+  drawInto(framebuffer, width, height, frame, output, { gain = 1, lightIndex = 0, pass = null } = {}) {
     const gl = this.gl;
     const { variant, camera, lights, material, background, masking } = frame;
     const display = output !== "radiance" && output !== "coords";
@@ -374,7 +431,9 @@ export class Renderer {
     gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
     gl.viewport(0, 0, width, height);
     const behind = frame.environment && this.environment && frame.environment.background !== "colour" && output !== "coords" && this.mesh;
-    if (display && !behind) {
+    if (pass) {
+      // a refinement pass blends into what the target holds: nothing cleared but depth
+    } else if (display && !behind) {
       clearToBackdrop(gl, width, height);
     } else {
       gl.clearColor(background[0], background[1], background[2], 0);
@@ -437,9 +496,12 @@ export class Renderer {
       set("u_env_irradiance", (u) => gl.uniform1i(u, ENV_IRRADIANCE_UNIT));
       if (variant.envSamples > 0) {
         gl.activeTexture(gl.TEXTURE0 + ENV_SAMPLES_UNIT);
-        gl.bindTexture(gl.TEXTURE_2D, this.envSampleTexture(variant.envSamples));
+        gl.bindTexture(gl.TEXTURE_2D, this.envSampleTexture(variant.envSamples, pass?.offset));
         set("u_env_samples", (u) => gl.uniform1i(u, ENV_SAMPLES_UNIT));
-        set("u_env_texel_solid_angle", (u) => gl.uniform1f(u, (4 * Math.PI) / (env.width * env.height)));
+        // the mip level follows the samples' spacing, log2 of 1/sqrt(N Ω p): a pass of progressive
+        // refinement reads the level of all its passes' samples (N × passes), as if Ω were that much larger
+        const spread = pass ? pass.samples / variant.envSamples : 1;
+        set("u_env_texel_solid_angle", (u) => gl.uniform1f(u, (spread * 4 * Math.PI) / (env.width * env.height)));
         set("u_env_max_lod", (u) => gl.uniform1f(u, env.maxLod));
       }
       if (variant.envPrefiltered) {

@@ -22,6 +22,8 @@ export const TONE_MAPS = ["neutral", "linear", "aces", "agx"];
 const separator = (name) => `// ---- ${name}\n`;
 
 export const DISPLAY_OUTPUT_LINE = "#define DISPLAY_OUTPUT\n";
+/** The display pass shows only covered texels (alpha > 0), over what the canvas holds (progressive refinement). */
+const COVERED_ONLY_LINE = "#define COVERED_ONLY\n";
 /** Vertex stage of a host whose meshes are in object space (three.js): u_model brings them to world space. */
 export const MODEL_MATRIX_LINE = "#define MODEL_MATRIX 1\n";
 /** The chunk name of a host's own display transform (three.js: its tone mapping and output colour space). */
@@ -57,10 +59,11 @@ export function assembleProgramSources(chunks, variant, { toneMap = null, coords
 }
 
 /** Sources of the full-screen display pass (display.glsl over a float texture) for a tone map. */
-export function displayPassSources(chunks, toneMap) {
+export function displayPassSources(chunks, toneMap, { coveredOnly = false } = {}) {
   return {
     vertex: VERSION_LINE + PRECISION_BLOCK + body(chunks, DISPLAY_PASS_CHUNKS.vertex),
-    fragment: VERSION_LINE + toneMapLine(toneMap) + PRECISION_BLOCK + body(chunks, DISPLAY_PASS_CHUNKS.fragment),
+    fragment: VERSION_LINE + toneMapLine(toneMap) + (coveredOnly ? COVERED_ONLY_LINE : "") + PRECISION_BLOCK
+      + body(chunks, DISPLAY_PASS_CHUNKS.fragment),
   };
 }
 

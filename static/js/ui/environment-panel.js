@@ -1,7 +1,7 @@
 /**
  * The environment panel: builtin or uploaded environment (file input, or a drop of an
- * .hdr/.exr on the view), intensity, rotation, background, the method (prefiltered or sampled) and
- * the sampled method's NDF sample count. The
+ * .hdr/.exr on the view), intensity, rotation, background, the method (prefiltered or sampled),
+ * the sampled method's NDF sample count and progressive refinement. The
  * radiance is decoded by the server (POST /api/environments, then fetched back as float32).
  */
 
@@ -33,6 +33,7 @@ export class EnvironmentPanel {
     byId("environment-rotation").addEventListener("input", (e) => patch({ rotationDeg: Number(e.target.value) }));
     byId("environment-background").addEventListener("change", (e) => patch({ background: e.target.value }));
     byId("env-method").addEventListener("change", (e) => editor.setRender({ envMethod: e.target.value }));
+    byId("env-progressive").addEventListener("change", (e) => editor.setRender({ progressive: e.target.checked }));
     byId("env-samples").addEventListener("change", (e) => editor.setRender({ envSamples: e.target.value === "auto" ? "auto" : Number(e.target.value) }));
     editor.onFrame(() => this.render());
   }
@@ -69,6 +70,8 @@ export class EnvironmentPanel {
       byId("environment-background").value = e.background;
     }
     byId("env-method").value = this.editor.render.envMethod;
+    byId("env-progressive").checked = this.editor.render.progressive;
+    byId("env-progressive").disabled = !e || !this.editor.progressive.available;
     byId("env-samples").value = String(this.editor.render.envSamples);
     byId("env-samples").disabled = !e || this.editor.render.envMethod !== "sampled";
   }
