@@ -1,10 +1,13 @@
-"""`ndfshade bench --env`: the environment's sample count N traded against its error.
+"""`ndfshade bench --env`: the environment's sample count N, and the prefiltered method, traded
+against its error.
 
 For the sphere and the cloth under each builtin environment (no lights), with the bench's
 isotropic and anisotropic materials: the float64 reference once, then the pixel tier at
-N ∈ SAMPLE_COUNTS, each the median of warm renders, with its PSNR against the reference
-(`metrics.error_stats`). Targets (docs/environment.md, "Environment lighting"): N = 64 within 35 dB of
-the reference on every builtin, the default N within 30 dB.
+N ∈ SAMPLE_COUNTS and with `env_method` prefiltered, each the median of warm renders, with its PSNR
+against the reference (`metrics.error_stats`); the prefiltered method's first render also builds
+its map and table, so cold minus warm is that build. Targets (docs/environment.md, "Environment
+lighting"): N = 64 within 35 dB of the reference on every builtin, the default N within 30 dB;
+prefiltered ≥ 30 dB on every case and ≥ 35 dB on the isotropic ones.
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ from ..scene import Light, MeshSpec, Scene
 from .scenes import CLOTH_CAMERA, SPHERE_CAMERA, anisotropic_material, isotropic_material
 
 SAMPLE_COUNTS = (1, 4, 16, 64, 256)
+PREFILTERED = "prefiltered"  # a row's `samples` for the prefiltered method
 DARK = (Light(intensity=0.0),)
 
 
@@ -42,43 +46,69 @@ def env_cases(quick: bool) -> list[tuple[str, Scene, Any]]:
     return cases
 
 
-def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
-    """Every case's reference time and, per N, the median time and PSNR; and the targets."""
+def _timed(scene: Scene, material: Any, options: RenderOptions, mesh: Any, environment: Any,
+           repeats: int) -> tuple[Any, float, float]:
+    """(image, first render's ms, median ms of `repeats` warm renders)."""
+    began = time.perf_counter()
+    image = render(scene, material, options, mesh, environment)  # upload, compile (and the prefiltered build)
+    cold_ms = (time.perf_counter() - began) * 1000.0
+    times = []
+    for _ in range(repeats):
+        began = time.perf_counter()
+        image = render(scene, material, options, mesh, environment)
+        times.append((time.perf_counter() - began) * 1000.0)
+    return image, cold_ms, median(times)
+
+
+def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = None,
+                  cases: list[tuple[str, Scene, Any]] | None = None) -> dict[str, Any]:
+    """Every case's reference time and, per N and for prefiltered, the median time and PSNR; and the
+    targets. `cases` replaces `env_cases(quick)` (a test's one small case)."""
     repeats = 3 if quick else 5
     rows = []
-    for name, scene, material in env_cases(quick):
+    for name, scene, material in cases if cases is not None else env_cases(quick):
         if progress:
             progress(name)
         mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
         began = time.perf_counter()
         reference = render(scene, material, RenderOptions(tier="reference"), mesh, environment)
         reference_ms = (time.perf_counter() - began) * 1000.0
-        for count in SAMPLE_COUNTS:
-            options = RenderOptions(tier="pixel", env_samples=count)
-            image = render(scene, material, options, mesh, environment)  # warm: upload and compile
-            times = []
-            for _ in range(repeats):
-                began = time.perf_counter()
-                image = render(scene, material, options, mesh, environment)
-                times.append((time.perf_counter() - began) * 1000.0)
-            rows.append({"case": name, "samples": count, "ms": median(times), "reference_ms": reference_ms,
-                         "psnr_db": error_stats(image, reference)["psnr_db"]})
+        for count in (*SAMPLE_COUNTS, PREFILTERED):
+            options = (RenderOptions(tier="pixel", env_method=PREFILTERED) if count == PREFILTERED
+                       else RenderOptions(tier="pixel", env_samples=count))
+            image, cold_ms, ms = _timed(scene, material, options, mesh, environment, repeats)
+            row = {"case": name, "samples": count, "ms": ms, "reference_ms": reference_ms,
+                   "psnr_db": error_stats(image, reference)["psnr_db"]}
+            if count == PREFILTERED:
+                row["build_ms"] = max(cold_ms - ms, 0.0)
+            rows.append(row)
     targets = []
     for count, floor in ((64, 35.0), (DEFAULT_ENV_SAMPLES, 30.0)):
         worst = min(row["psnr_db"] for row in rows if row["samples"] == count)
         targets.append({"target": f"N = {count} ≥ {floor:g} dB on every case", "worst_db": float(worst),
                         "met": bool(worst >= floor)})
-    return {"format": "ndfshade.bench-env/1", "quick": quick, "rows": rows, "targets": targets}
+    for label, floor in (("every", 30.0), ("isotropic", 35.0)):
+        chosen = [row["psnr_db"] for row in rows if row["samples"] == PREFILTERED
+                  and (label == "every" or row["case"].endswith("isotropic"))]
+        if chosen:
+            worst = min(chosen)
+            targets.append({"target": f"prefiltered ≥ {floor:g} dB on {label} case", "worst_db": float(worst),
+                            "met": bool(worst >= floor)})
+    return {"format": "ndfshade.bench-env/2", "quick": quick, "rows": rows, "targets": targets}
 
 
 def env_markdown(result: dict[str, Any]) -> str:
-    """One row per case: PSNR / ms at each N, then the targets."""
-    head = "| case | reference ms | " + " | ".join(f"N = {n}" for n in SAMPLE_COUNTS) + " |\n"
-    lines = [head, "|---|---:|" + "---:|" * len(SAMPLE_COUNTS) + "\n"]
+    """One row per case: PSNR / ms at each N and prefiltered (its build, its time against N = 64's); the targets."""
+    columns = (*SAMPLE_COUNTS, PREFILTERED)
+    head = ("| case | reference ms | " + " | ".join(f"N = {n}" for n in SAMPLE_COUNTS)
+            + " | prefiltered | prefiltered build | prefiltered / N = 64 time |\n")
+    lines = [head, "|---|---:|" + "---:|" * (len(columns) + 2) + "\n"]
     for case in dict.fromkeys(row["case"] for row in result["rows"]):
         rows = {row["samples"]: row for row in result["rows"] if row["case"] == case}
-        cells = " | ".join(f"{rows[n]['psnr_db']:.1f} dB / {rows[n]['ms']:.0f} ms" for n in SAMPLE_COUNTS)
-        lines.append(f"| {case} | {rows[SAMPLE_COUNTS[0]]['reference_ms']:.0f} | {cells} |\n")
+        cells = " | ".join(f"{rows[n]['psnr_db']:.1f} dB / {rows[n]['ms']:.0f} ms" for n in columns)
+        pre = rows[PREFILTERED]
+        lines.append(f"| {case} | {rows[SAMPLE_COUNTS[0]]['reference_ms']:.0f} | {cells} | {pre['build_ms']:.0f} ms | "
+                     f"{pre['ms'] / rows[64]['ms']:.2f}× |\n")
     lines.append("\n")
     lines += [f"- {t['target']}: worst {t['worst_db']:.1f} dB, {'met' if t['met'] else 'NOT met'}\n"
               for t in result["targets"]]
@@ -94,11 +124,15 @@ def write_env_plot(result: dict[str, Any], path: str) -> None:
 
     figure, axes = plt.subplots(figsize=(7.5, 4.8), dpi=120)
     for k, case in enumerate(dict.fromkeys(row["case"] for row in result["rows"])):
-        rows = [row for row in result["rows"] if row["case"] == case]
+        rows = [row for row in result["rows"] if row["case"] == case and row["samples"] != PREFILTERED]
+        colour = plt.cm.tab20(k % 20)
         axes.plot([row["ms"] for row in rows], [row["psnr_db"] for row in rows], marker="os"[k % 2],
-                  color=plt.cm.tab20(k % 20), label=case)
+                  color=colour, label=case)
+        for row in result["rows"]:
+            if row["case"] == case and row["samples"] == PREFILTERED:  # the prefiltered method: a star beside its line
+                axes.plot([row["ms"]], [row["psnr_db"]], marker="*", markersize=11, color=colour, linestyle="none")
     axes.set_xscale("log")
-    axes.set_xlabel("median time per frame (ms, log), pixel tier, N = 1 … 256")
+    axes.set_xlabel("median time per frame (ms, log), pixel tier, N = 1 … 256; ★ prefiltered")
     axes.set_ylabel("PSNR vs float64 reference (dB)")
     axes.set_title("environment lighting: error against time")
     axes.grid(True, which="both", alpha=0.3)

@@ -39,3 +39,24 @@ def test_quick_bench_writes_every_table(tmp_path, capsys):
     table = paths["markdown"].read_text()
     assert table == capsys.readouterr().out and "| smooth sphere" in table
     assert Image.open(paths["plot"]).size[0] > 300
+
+
+def test_the_environment_bench_measures_prefiltered_beside_each_sample_count(tmp_path):
+    from ndfshade_core.bench.environment import PREFILTERED, SAMPLE_COUNTS, env_markdown, run_env_bench, write_env_plot
+    from ndfshade_core.bench.scenes import SPHERE_CAMERA, isotropic_material
+    from ndfshade_core.environment.spec import EnvironmentSpec
+    from ndfshade_core.scene import Light, MeshSpec, Scene
+
+    scene = Scene(mesh=MeshSpec("sphere", (("subdivisions", 3),)), camera=SPHERE_CAMERA, lights=(Light(intensity=0.0),),
+                  width=24, height=24, environment=EnvironmentSpec(builtin="overcast", background="environment"))
+    result = run_env_bench(quick=True, cases=[("tiny sphere, overcast, isotropic", scene, isotropic_material())])
+    assert [row["samples"] for row in result["rows"]] == [*SAMPLE_COUNTS, PREFILTERED]
+    prefiltered = result["rows"][-1]
+    assert prefiltered["build_ms"] >= 0 and prefiltered["ms"] > 0 and 20 < prefiltered["psnr_db"] < 200
+    assert {t["target"] for t in result["targets"]} >= {"prefiltered ≥ 30 dB on every case",
+                                                       "prefiltered ≥ 35 dB on isotropic case"}
+    table = env_markdown(result)
+    assert "| prefiltered | prefiltered build | prefiltered / N = 64 time |" in table
+    assert f"{prefiltered['psnr_db']:.1f} dB" in table
+    write_env_plot(result, tmp_path / "env.png")
+    assert Image.open(tmp_path / "env.png").size[0] > 100
