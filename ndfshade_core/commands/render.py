@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
 
         choice = choose_tier(scene, material, args.budget_db, options=options)
         print(f"auto: {choice.reason}", file=sys.stderr)
-        options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
+        options = choice.applied(options)
     start = time.perf_counter()
     image = render(scene, material, options)
     elapsed = time.perf_counter() - start

@@ -17,7 +17,10 @@ against N = `ENV_REFERENCE_SAMPLES`, `ENV_CHECK_SIDE` px) and added, as an MSE, 
 part (predicted, or confirmed as above). Self-convergence cannot see a difference between GL and
 the reference that does not shrink with N, so an estimate within `TIGHT_DB` of the budget is
 measured against the float64 reference at `REFERENCE_SIDE` px (its quadrature costs pixels × NDF
-blocks, seconds there) before it is accepted.
+blocks, seconds there) before it is accepted. Before any N it tries the `prefiltered` method
+(`env_method`, a few fetches a pixel whatever N): its error is a bias that N = 1024 does not share,
+so it is estimated the same way and, near the budget, measured against the reference too; auto
+chooses it wherever it meets the budget, and samples where it does not (a sharp glint, say).
 """
 
 from __future__ import annotations
@@ -48,6 +51,7 @@ CONFIRM_DB = 6.0          # predictions this close to the budget are checked by 
 CONFIRM_SIDE = 64         # longest side of the confirming renders
 FLOAT32_DB = 130.0        # no GL tier is predicted above float32's floor (the bench measures 134-137 dB)
 ENV_SAMPLE_CHOICES = (4, 16, 64, 256)   # environment sample counts auto picks from, cheapest first
+PREFILTERED = "prefiltered"             # the env_method auto tries before any N (and its `choices` entry)
 ENV_REFERENCE_SAMPLES = 1024            # the self-convergence reference (environment.sampling.MAX_ENV_SAMPLES)
 ENV_CHECK_SIDE = 48                     # longest side of the self-convergence renders
 TIGHT_DB = 3.0            # an environment estimate this close above the budget is measured against the reference
@@ -65,15 +69,22 @@ class AutoChoice:
     predicted_db: dict[str, float]
     measured_db: dict[str, float]
     reason: str
-    env_samples: int | None = None          # the environment's sample count N; None: no sampled environment
-    env_db: dict[str, float] = field(default_factory=dict)  # "tier@N": lights and sampling error combined
+    env_samples: int | None = None          # the environment's sample count N; None: none sampled (or prefiltered)
+    env_db: dict[str, float] = field(default_factory=dict)  # "tier@N", "tier@prefiltered": lights and environment
+    env_method: str = "sampled"             # how the environment's specular term is lit: "sampled" or "prefiltered"
 
     def to_json(self) -> dict:
-        """Plain JSON (infinities as null); `env_db` only with a sampled environment."""
+        """Plain JSON (infinities as null); `env_db` only where an environment's specular term was traded."""
         clean = lambda d: {k: (None if math.isinf(v) else round(v, 2)) for k, v in d.items()}  # noqa: E731
         out = {"tier": self.tier, "budget_db": self.budget_db, "predicted_db": clean(self.predicted_db),
-               "measured_db": clean(self.measured_db), "reason": self.reason, "env_samples": self.env_samples}
-        return out | ({"env_db": clean(self.env_db)} if self.env_samples is not None else {})
+               "measured_db": clean(self.measured_db), "reason": self.reason, "env_samples": self.env_samples,
+               "env_method": self.env_method}
+        return out | ({"env_db": clean(self.env_db)} if self.env_db else {})
+
+    def applied(self, options: RenderOptions) -> RenderOptions:
+        """`options` rendering what auto chose: its tier, its environment method and N (where it chose one)."""
+        return replace(options, tier=self.tier, env_samples=self.env_samples or options.env_samples,
+                       env_method=self.env_method)
 
 
 def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshData | None = None,
@@ -93,7 +104,8 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     predicted = predict_psnr(scene, material, mesh, options)
     checks = _Checks(scene, material, mesh, options, environment)
     if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
-        choices = ENV_SAMPLE_CHOICES if env_samples is None else (check_env_samples(env_samples),)
+        # N fixed by the caller: sampled at that N; else prefiltered first, then N from the cheapest
+        choices = (PREFILTERED, *ENV_SAMPLE_CHOICES) if env_samples is None else (check_env_samples(env_samples),)
         return _choose_with_environment(scene, material, budget_db, predicted, checks, choices)
     # no environment, one of intensity 0 (it adds nothing), or one with nothing to sample (ks = 0: every
     # tier renders it alike): the lights' part decides
@@ -139,11 +151,11 @@ class _Checks:
         small = replace(_small_scene(self.scene, CONFIRM_SIDE), environment=None)
         return self._psnr("lights", small, replace(self.options, tier=tier), None)
 
-    def whole(self, tier: str, n: int) -> float:
-        """PSNR of `tier` with N = `n` environment samples against the reference, the whole image
-        (lights and environment), at longest side `REFERENCE_SIDE`."""
+    def whole(self, tier: str, n: int | str) -> float:
+        """PSNR of `tier` with N = `n` environment samples (or `PREFILTERED`) against the reference, the
+        whole image (lights and environment), at longest side `REFERENCE_SIDE`."""
         small = _small_scene(self.scene, REFERENCE_SIDE)
-        return self._psnr("whole", small, replace(self.options, tier=tier, env_samples=n), self.environment_map())
+        return self._psnr("whole", small, _environment_options(self.options, tier, n), self.environment_map())
 
     def environment_map(self) -> Environment:
         """The scene's environment, decoded once."""
@@ -160,20 +172,20 @@ class _Checks:
 
 
 def _choose_with_environment(scene: Scene, material: Material, budget_db: float, predicted: dict[str, float],
-                             checks: _Checks, choices: tuple[int, ...]) -> AutoChoice:
-    """The smallest N of `choices`, then the cheapest tier, whose lights' MSE plus the environment's
-    estimated MSE meets the budget. The lights' part is predicted, or rendered (`_Checks.lights`) where
+                             checks: _Checks, choices: tuple[int | str, ...]) -> AutoChoice:
+    """The first of `choices` (`PREFILTERED`, then N from the smallest), then the cheapest tier, whose
+    lights' MSE plus the environment's estimated MSE meets the budget. The lights' part is predicted, or rendered (`_Checks.lights`) where
     `_confirm` says; the sampling error is the tier at N against N = `ENV_REFERENCE_SAMPLES`
     (self-convergence); the ndf tier adds its dropped S (ndf against pixel at that N). vertex shares
     pixel's sampling error: the environment's S is per pixel in both. An estimate less than `TIGHT_DB`
     above the budget is accepted only if the reference measurement (`_Checks.whole`) meets it too."""
     environment = checks.environment_map()
     small = _small_scene(scene, ENV_CHECK_SIDE)
-    shots: dict[tuple[str, int], np.ndarray] = {}
+    shots: dict[tuple[str, int | str], np.ndarray] = {}
 
-    def shot(tier: str, n: int) -> np.ndarray:
+    def shot(tier: str, n: int | str) -> np.ndarray:
         if (tier, n) not in shots:
-            image = render(small, material, replace(checks.options, tier=tier, env_samples=n), checks.mesh, environment)
+            image = render(small, material, _environment_options(checks.options, tier, n), checks.mesh, environment)
             shots[tier, n] = display_values(image[..., :3], scene.exposure)
         return shots[tier, n]
 
@@ -200,19 +212,30 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
             estimated[key] = _psnr_of(floor[tier] + mse(shot(sampler, n), shot(sampler, top)))
             if estimated[key] < budget_db:
                 continue
-            why = (f"{tier}, N = {n}: estimated {_db(estimated[key])} "
-                   f"(lights {_db(lights_db[tier])}, sampling against N = {top})")
+            method = "prefiltered" if n == PREFILTERED else f"N = {n}"
+            why = (f"{tier}, {method}: estimated {_db(estimated[key])} "
+                   f"(lights {_db(lights_db[tier])}, environment against N = {top})")
             if estimated[key] < budget_db + TIGHT_DB:
                 measured[key] = checks.whole(tier, n)
                 if measured[key] < budget_db:
                     continue
                 why += f", measured {_db(measured[key])} against the reference at {REFERENCE_SIDE} px"
+            if n == PREFILTERED:
+                return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", None,
+                                  estimated, PREFILTERED)
             return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", n, estimated)
     n = choices[-1]
     return AutoChoice("pixel", budget_db, predicted, measured,
                       f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
                       f"(estimated {_db(estimated.get(f'pixel@{n}', lights_db['pixel']))}); the most accurate choice",
                       n, estimated)
+
+
+def _environment_options(options: RenderOptions, tier: str, n: int | str) -> RenderOptions:
+    """`options` at `tier` with the environment sampled N = `n` times, or prefiltered (`n` = `PREFILTERED`)."""
+    if n == PREFILTERED:
+        return replace(options, tier=tier, env_method=PREFILTERED)
+    return replace(options, tier=tier, env_samples=n, env_method="sampled")
 
 
 def _psnr_of(mse: float) -> float:

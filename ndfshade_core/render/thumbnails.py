@@ -4,7 +4,8 @@ An uploaded mesh gets the sphere's lights and a camera framing its bounding sphe
 lit by the key/fill/rim rig and the builtin studio environment (`THUMBNAIL_ENVIRONMENT`). The
 default tier is `auto` (`ndfshade_core/render/auto.py`) at `THUMBNAIL_BUDGET_DB`, which also picks the
 environment's sample count N unless `env_samples` is given; the choice and N are written into the
-PNG as iTXt chunks (`TIER_CHUNK`, `SAMPLES_CHUNK`), so a cached thumbnail still says what drew it.
+PNG as iTXt chunks (`TIER_CHUNK`, `SAMPLES_CHUNK`: the N, or "auto: prefiltered" where auto lit the
+environment by the split sum), so a cached thumbnail still says what drew it.
 """
 
 from __future__ import annotations
@@ -42,7 +43,8 @@ THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
 # which show the painted lobe's shape, stay on top; the backdrop stays the plain dark colour.
 THUMBNAIL_ENVIRONMENT = EnvironmentSpec(builtin="studio", intensity=0.35, background="colour")
 MAX_ENV_SAMPLES = 256                 # a thumbnail's N at most: auto's largest choice (1024² at N = 1024 takes minutes)
-SCENE_VERSION = 2                     # the thumbnail scene's version (server cache keys); 2: the studio environment
+SCENE_VERSION = 3                     # the thumbnail scene's version (server cache keys); 2: the studio environment,
+                                      # 3: auto may light it prefiltered
 SIZE_RANGE = (16, 2048)
 THUMBNAIL_TIERS = ("auto", "ndf", "vertex", "pixel", "reference")
 DEFAULT_THUMBNAIL_TIER = "auto"
@@ -115,8 +117,10 @@ def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", 
     if tier == "auto":
         choice = choose_tier(scene, material, THUMBNAIL_BUDGET_DB, built, env_samples=env_samples)
         text = {TIER_CHUNK: f"auto: {choice.tier} ({choice.reason})"}
-        options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
-        if env_samples is None and choice.env_samples is not None:
+        options = choice.applied(options)
+        if env_samples is None and choice.env_method == "prefiltered":
+            text[SAMPLES_CHUNK] = "auto: prefiltered"
+        elif env_samples is None and choice.env_samples is not None:
             text[SAMPLES_CHUNK] = f"auto: {choice.env_samples}"
     if options.tier != "reference" and select_variant(scene, material, options, built).variant.env_samples:
         text.setdefault(SAMPLES_CHUNK, str(options.env_samples))

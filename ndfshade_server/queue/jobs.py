@@ -146,12 +146,10 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
                                                                        environment_file)
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
     if tier == "auto":
-        from dataclasses import replace
-
         from ndfshade_core.render.auto import choose_tier
 
         choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
-        options = replace(options, tier=choice.tier, env_samples=choice.env_samples or options.env_samples)
+        options = choice.applied(options)
     image = render_scene(parsed_scene, parsed_material, options, mesh=mesh, environment=environment)
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")

@@ -10,15 +10,14 @@ from dataclasses import replace
 
 import pytest
 
-from ndfshade_core.render.auto import ENV_SAMPLE_CHOICES, TIGHT_DB, choose_tier
-from ndfshade_core.mesh.build import build_mesh
-from ndfshade_core.scene import Camera
 from ndfshade_core.colour import display_values
 from ndfshade_core.environment.lighting import resolve_environment
 from ndfshade_core.environment.spec import EnvironmentSpec
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import psnr
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light, MeshSpec, Scene
+from ndfshade_core.render.auto import ENV_SAMPLE_CHOICES, PREFILTERED, TIGHT_DB, choose_tier
+from ndfshade_core.scene import Camera, Light, MeshSpec, Scene
 
 from .scenes import anisotropic_material, isotropic_material, sphere_scene
 
@@ -40,13 +39,49 @@ def test_sample_count_estimate_tracks_the_reference():
     measured = {}
     for key, estimate in choice.env_db.items():
         tier, n = key.split("@")
-        image = render(scene, material, RenderOptions(tier=tier, env_samples=int(n)), mesh, environment)
+        options = (RenderOptions(tier=tier, env_method=n) if n == PREFILTERED
+                   else RenderOptions(tier=tier, env_samples=int(n)))
+        image = render(scene, material, options, mesh, environment)
         measured[key] = psnr(display(image), reference)
         assert abs(estimate - measured[key]) < 3.0, (key, estimate, measured[key])
     assert measured[f"{choice.tier}@{choice.env_samples}"] >= 40.0 - 1.0
-    # every smaller N was tried first and estimated below the budget
+    # prefiltered and every smaller N were tried first and estimated below the budget
     smaller = [n for n in ENV_SAMPLE_CHOICES if n < choice.env_samples]
-    assert all(choice.env_db[f"pixel@{n}"] < 40.0 for n in smaller)
+    assert all(choice.env_db[f"pixel@{n}"] < 40.0 for n in [PREFILTERED, *smaller])
+
+
+def glint_material():
+    """A sharp anisotropic GGX glint (0.3 × 0.04): under the sunset's bright sky, what the split sum misses."""
+    from ndfshade_core.imageio import encode_png16
+    from ndfshade_core.ndf.presets import PRESETS
+
+    return replace(anisotropic_material(), ndf_image=encode_png16(PRESETS["ggx"](96, 0.3, 0.04)))
+
+
+@pytest.mark.parametrize("builtin, lobe, method",
+                         [("overcast", "round", "prefiltered"), ("sunset", "glint", "sampled")])
+def test_auto_chooses_prefiltered_where_it_meets_the_budget_and_samples_where_it_does_not(builtin, lobe, method):
+    material = isotropic_material() if lobe == "round" else glint_material()
+    scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin=builtin))
+    mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
+    choice = choose_tier(scene, material, 40.0, mesh, environment=environment)
+    display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
+    reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
+    prefiltered = psnr(display(render(scene, material, RenderOptions(tier="pixel", env_method=PREFILTERED), mesh,
+                                      environment)), reference)
+    estimate = choice.env_db[f"pixel@{PREFILTERED}"] if "pixel@prefiltered" in choice.env_db else None
+    print(f"\n{builtin}: auto → {choice.tier}, {choice.env_method}, N = {choice.env_samples}; prefiltered "
+          f"estimated {estimate}, measured {prefiltered:.1f} dB; {choice.reason}")
+    assert choice.env_method == method, choice.reason
+    assert choice.to_json()["env_method"] == method
+    if method == "prefiltered":
+        assert choice.env_samples is None and "prefiltered" in choice.reason
+        assert prefiltered >= 40.0 - 1.0  # what auto accepted holds against the reference
+        options = choice.applied(RenderOptions())
+        assert options.env_method == PREFILTERED and options.tier == choice.tier
+    else:
+        assert choice.env_samples in ENV_SAMPLE_CHOICES and prefiltered < 40.0  # rejected, and rightly
+        assert choice.env_db[f"pixel@{PREFILTERED}"] < 40.0
 
 
 def test_no_sample_count_without_a_sampled_environment():
@@ -60,11 +95,11 @@ def test_no_sample_count_without_a_sampled_environment():
 
 
 def _whole_psnr(scene, material, choice) -> float:
-    """The chosen tier at the chosen N against the float64 reference, the whole image (lights and environment)."""
+    """The chosen tier, method and N against the float64 reference, the whole image (lights and environment)."""
     mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
     display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
     reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
-    options = RenderOptions(tier=choice.tier, env_samples=choice.env_samples)
+    options = choice.applied(RenderOptions())
     return psnr(display(render(scene, material, options, mesh, environment)), reference)
 
 

@@ -26,7 +26,7 @@ def test_thumbnails_sample_the_studio_and_name_their_n(server: LiveServer) -> No
     material_id = server.client.post("/api/materials", json=material_json("ggx", f0=(0.9, 0.6, 0.5))).json()["id"]
     base = f"/api/materials/{material_id}/thumbnail.png?size=48"
     default = server.client.get(base)
-    assert _png(default).text[SAMPLES_CHUNK] in {"auto: 4", "auto: 16", "auto: 64", "auto: 256"}
+    assert _png(default).text[SAMPLES_CHUNK] in {"auto: prefiltered", "auto: 4", "auto: 16", "auto: 64", "auto: 256"}
     # The key the thumbnail had before the studio lit it must not name these bytes.
     old = etag("thumbnail", CACHE_VERSION, material_id, 48, "sphere", "auto@40", "neutral")
     assert default.headers["etag"] != old
