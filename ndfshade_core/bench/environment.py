@@ -5,7 +5,8 @@ For the sphere and the cloth under each builtin environment (no lights), with th
 isotropic and anisotropic materials: the float64 reference once, then the pixel tier at
 N ∈ SAMPLE_COUNTS and with `env_method` prefiltered, each the median of warm renders, with its PSNR
 against the reference (`metrics.error_stats`); the prefiltered method's first render also builds
-its map and table, so cold minus warm is that build. Targets (docs/environment.md, "Environment
+its map and table, so cold minus warm is that build (about 0 where an earlier case built the same
+NDF and environment: the build is cached by content). Targets (docs/environment.md, "Environment
 lighting"): N = 64 within 35 dB of the reference on every builtin, the default N within 30 dB;
 prefiltered ≥ 30 dB on every case and ≥ 35 dB on the isotropic ones.
 """
@@ -82,6 +83,12 @@ def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = 
             if count == PREFILTERED:
                 row["build_ms"] = max(cold_ms - ms, 0.0)
             rows.append(row)
+    return {"format": "ndfshade.bench-env/2", "quick": quick, "rows": rows, "targets": env_targets(rows)}
+
+
+def env_targets(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The targets over the bench's rows: N = 64 and the default N on every case; prefiltered on
+    every case and on the isotropic ones (a case named "…, isotropic")."""
     targets = []
     for count, floor in ((64, 35.0), (DEFAULT_ENV_SAMPLES, 30.0)):
         worst = min(row["psnr_db"] for row in rows if row["samples"] == count)
@@ -89,12 +96,12 @@ def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = 
                         "met": bool(worst >= floor)})
     for label, floor in (("every", 30.0), ("isotropic", 35.0)):
         chosen = [row["psnr_db"] for row in rows if row["samples"] == PREFILTERED
-                  and (label == "every" or row["case"].endswith("isotropic"))]
+                  and (label == "every" or row["case"].endswith(", isotropic"))]
         if chosen:
             worst = min(chosen)
             targets.append({"target": f"prefiltered ≥ {floor:g} dB on {label} case", "worst_db": float(worst),
                             "met": bool(worst >= floor)})
-    return {"format": "ndfshade.bench-env/2", "quick": quick, "rows": rows, "targets": targets}
+    return targets
 
 
 def env_markdown(result: dict[str, Any]) -> str:

@@ -60,3 +60,15 @@ def test_the_environment_bench_measures_prefiltered_beside_each_sample_count(tmp
     assert f"{prefiltered['psnr_db']:.1f} dB" in table
     write_env_plot(result, tmp_path / "env.png")
     assert Image.open(tmp_path / "env.png").size[0] > 100
+
+
+def test_the_environment_targets_judge_prefiltered_on_the_isotropic_cases_alone():
+    from ndfshade_core.bench.environment import PREFILTERED, env_targets
+
+    rows = [{"case": f"sphere, studio, {lobe}", "samples": n, "psnr_db": db}
+            for lobe, pre in (("isotropic", 36.0), ("anisotropic", 24.0))
+            for n, db in ((64, 40.0), (PREFILTERED, pre))]
+    worst = {t["target"]: (t["worst_db"], t["met"]) for t in env_targets(rows)}
+    assert worst["prefiltered ≥ 35 dB on isotropic case"] == (36.0, True)  # "anisotropic" ends in "isotropic" too
+    assert worst["prefiltered ≥ 30 dB on every case"] == (24.0, False)
+    assert worst["N = 64 ≥ 35 dB on every case"] == (40.0, True)

@@ -109,13 +109,21 @@ export class AutoTier {
   /**
    * One line for the tier control: what auto chose, its error against the budget, and under
    * a sampled environment the N the view really draws with (`drawnSamples`, the variant's:
-   * the samples menu's value unless that is `auto`), with that N's predicted error.
+   * the samples menu's value unless that is `auto`), with that N's predicted error; drawn
+   * prefiltered (`drawnPrefiltered`), that method's predicted error and whether it meets the budget.
    */
-  describe(drawnSamples = 0) {
+  describe(drawnSamples = 0, drawnPrefiltered = false) {
     if (this.error) return `auto could not decide (${this.error}); drawing ${FALLBACK_TIER}`;
     if (!this.choice) return `auto: deciding… (drawing ${FALLBACK_TIER})`;
     const c = this.choice;
     const again = this.pending ? " · re-deciding…" : "";
+    if (drawnPrefiltered && (c.env_method === "prefiltered" || c.env_db?.[`${c.tier}@prefiltered`] != null)) {
+      const db = c.env_db?.[`${c.tier}@prefiltered`];
+      const error = db == null ? "error not predicted" : `predicted ${db.toFixed(1)} dB`;
+      if (c.env_method === "prefiltered") return `auto → ${c.tier}, prefiltered: ${error}, budget ${c.budget_db} dB${again}`;
+      return `auto → ${c.tier}, drawn prefiltered (the method menu): ${error}, under the budget ${c.budget_db} dB; `
+        + `auto would sample N = ${c.env_samples}${again}`;
+    }
     if (c.env_samples != null && drawnSamples > 0) {
       const error = (n) => {
         const db = c.env_db?.[`${c.tier}@${n}`];

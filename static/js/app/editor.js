@@ -289,7 +289,7 @@ export class Editor {
     const environment = this.prefilter.describe(variant, spec);
     if (this.render.tier === "auto") {
       const sampled = this.render.envMethod === "prefiltered" ? 0 : variant.envSamples;  // auto's N is not drawn then
-      return [this.autoTier.describe(sampled), environment].filter(Boolean).join(" · ");
+      return [this.autoTier.describe(sampled, variant.envPrefiltered), environment].filter(Boolean).join(" · ");
     }
     return environment ? `drawing ${variant.tier}, ${environment}` : "";
   }

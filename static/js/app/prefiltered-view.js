@@ -105,8 +105,7 @@ export class PrefilteredView {
   describe(variant, spec) {
     if (variant.envPrefiltered) {
       const time = this.lastMs === null ? "" : `, built in ${Math.round(this.lastMs)} ms`;
-      return this.isCurrent(spec) ? `environment prefiltered (split sum${time}; auto predicts the sampled method)`
-        : "environment prefiltered (rebuilding for the new lobe…)";
+      return this.isCurrent(spec) ? `environment prefiltered (split sum${time})` : "environment prefiltered (rebuilding for the new lobe…)";
     }
     if (variant.envSamples <= 0) return "";
     return this.wanted(spec) ? `environment sampled with N = ${variant.envSamples} until the prefilter is built`
