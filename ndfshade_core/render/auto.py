@@ -174,8 +174,8 @@ class _Checks:
 def _choose_with_environment(scene: Scene, material: Material, budget_db: float, predicted: dict[str, float],
                              checks: _Checks, choices: tuple[int | str, ...]) -> AutoChoice:
     """The first of `choices` (`PREFILTERED`, then N from the smallest), then the cheapest tier, whose
-    lights' MSE plus the environment's estimated MSE meets the budget. The lights' part is predicted, or rendered (`_Checks.lights`) where
-    `_confirm` says; the sampling error is the tier at N against N = `ENV_REFERENCE_SAMPLES`
+    lights' MSE plus the environment's estimated MSE meets the budget. The lights' part is predicted,
+    or rendered (`_Checks.lights`) where `_confirm` says; the sampling error is the tier at N against N = `ENV_REFERENCE_SAMPLES`
     (self-convergence); the ndf tier adds its dropped S (ndf against pixel at that N). vertex shares
     pixel's sampling error: the environment's S is per pixel in both. An estimate less than `TIGHT_DB`
     above the budget is accepted only if the reference measurement (`_Checks.whole`) meets it too."""
