@@ -175,10 +175,11 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
                              checks: _Checks, choices: tuple[int | str, ...]) -> AutoChoice:
     """The first of `choices` (`PREFILTERED`, then N from the smallest), then the cheapest tier, whose
     lights' MSE plus the environment's estimated MSE meets the budget. The lights' part is predicted,
-    or rendered (`_Checks.lights`) where `_confirm` says; the sampling error is the tier at N against N = `ENV_REFERENCE_SAMPLES`
-    (self-convergence); the ndf tier adds its dropped S (ndf against pixel at that N). vertex shares
-    pixel's sampling error: the environment's S is per pixel in both. An estimate less than `TIGHT_DB`
-    above the budget is accepted only if the reference measurement (`_Checks.whole`) meets it too."""
+    or rendered (`_Checks.lights`) where `_confirm` says; the environment's error is the tier at N
+    (or prefiltered) against N = `ENV_REFERENCE_SAMPLES` (self-convergence); the ndf tier adds its
+    dropped S (ndf against pixel at that N). vertex shares pixel's sampling error: the environment's S
+    is per pixel in both. An estimate less than `TIGHT_DB` above the budget is accepted only if the
+    reference measurement (`_Checks.whole`) meets it too."""
     environment = checks.environment_map()
     small = _small_scene(scene, ENV_CHECK_SIDE)
     shots: dict[tuple[str, int | str], np.ndarray] = {}
