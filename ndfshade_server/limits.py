@@ -15,6 +15,8 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``triangles`` | 2000000 | triangles in an uploaded mesh (after triangulation and instancing) |
 | ``environment_bytes`` | 64 MiB | an environment upload (``POST /api/environments``), counted while the body streams in |
 | ``environment_pixels`` | 4096 × 2048 | pixels of an environment image, checked from the header before decoding |
+| ``environment_sample_bytes`` | 256 MiB | all of an OpenEXR environment's channels × pixels × bytes per sample, from its header before decoding (only R, G, B or Y are then decoded) |
+| ``environment_pixels_per_byte`` | 64 | pixels an environment may decode to per byte of its file, past a free 512² (decode amplification: a 3 KB 1-bit PNG may not claim 4096 × 2048) |
 | ``environment_render_pixels`` | 256² | width × height of a reference-tier render with an environment (its quadrature costs pixels × NDF samples) |
 | ``mesh_parts`` | 2000 | glTF nodes / primitive instances or OBJ ``usemtl`` switches in a mesh |
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
@@ -64,6 +66,8 @@ class Limits:
     mesh_parts: int = 2000
     environment_bytes: int = 64 * MIB
     environment_pixels: int = 4096 * 2048
+    environment_sample_bytes: int = 256 * MIB
+    environment_pixels_per_byte: int = 64
     environment_render_pixels: int = 256 * 256
     thumbnail_min: int = 16
     thumbnail_max: int = 1024
@@ -82,6 +86,11 @@ class Limits:
     worker_memory_bytes: int = 1536 * MIB
     worker_heartbeat_s: float = 5.0
     worker_stalled_s: float = 20.0
+
+    def environment_decoding(self) -> dict[str, int]:
+        """The bounds `ndfshade_core.environment.load.decode_environment_bytes` takes, as its keyword arguments."""
+        return {"max_pixels": self.environment_pixels, "max_sample_bytes": self.environment_sample_bytes,
+                "pixels_per_byte": self.environment_pixels_per_byte}
 
     def job_timeout_s(self, role: str) -> float:
         """How long one job of `role` ("render" or "ingest") may run: `render_timeout_s` or `ingest_timeout_s`."""

@@ -2,8 +2,12 @@
 
 Formats are sniffed from their magic bytes: Radiance `.hdr` (RGBE, flat or run-length encoded;
 imagecodecs' RGBE codec), OpenEXR (half or float, scanline or tiled, one part; the OpenEXR
-bindings), `.npy` float arrays, and PNG/JPEG as sRGB-encoded LDR (decoded to linear). Width and
-height are read from the header, and refused above `max_pixels`, before a pixel is decoded.
+bindings, reading only the R, G, B or Y channels), `.npy` float arrays, and PNG/JPEG as
+sRGB-encoded LDR (decoded to linear). Width and height (and an EXR's channel list) are read from
+the header before a pixel is decoded, and refused above `max_pixels`, above `max_sample_bytes`
+(all of an EXR's channels × pixels × bytes per sample: what its decoder works through) and, where
+`pixels_per_byte` is given, above that many pixels per byte of the file (decode amplification,
+past a free `AMPLIFICATION_FREE_PIXELS`).
 NaN or ±Inf pixels and values above MAX_RADIANCE are refused; negative values (filtering
 ringing in HDR files) are clamped to 0, radiance being non-negative. `intensity` is not applied
 here: the renderers multiply by it.
@@ -30,6 +34,8 @@ from .spec import DATA_PREFIX, EnvironmentSpec
 
 DEFAULT_MAX_PIXELS = 4096 * 2048
 DEFAULT_MAX_BYTES = 64 * 1024 * 1024
+AMPLIFICATION_FREE_PIXELS = 512 * 512
+"""Pixels any file may decode to whatever its size (a small constant sky is a fair upload)."""
 MAX_RADIANCE = 1e18
 """Above this a value times intensity (≤ 1e6) and the model's factors could overflow float32."""
 
@@ -42,25 +48,46 @@ JPEG_MAGIC = b"\xff\xd8\xff"
 FORMAT_NAMES = ("hdr", "exr", "npy", "png", "jpeg")
 HDR_HEADER_MAX = 64 * 1024
 EXR_HEADER_MAX = 1024 * 1024
+EXR_SAMPLE_BYTES = {0: 4, 1: 2, 2: 4}
+"""Bytes per sample of the OpenEXR pixel types UINT, HALF and FLOAT."""
+EXR_USED_CHANNELS = (("R", "G", "B"), ("Y",))
 RESOLUTION = re.compile(rb"-Y (\d{1,9}) \+X (\d{1,9})")
 
 
 @dataclass(frozen=True)
+class ExrChannel:
+    """One entry of an OpenEXR header's channel list."""
+
+    name: str
+    pixel_type: int
+    x_sampling: int
+    y_sampling: int
+
+
+@dataclass(frozen=True)
 class ImageInfo:
-    """What a header says, before decoding: format name and size."""
+    """What a header says, before decoding: format name, size and (OpenEXR) the channel list."""
 
     format: str
     width: int
     height: int
+    channels: tuple[ExrChannel, ...] = ()
+
+    def sample_bytes(self) -> int:
+        """Bytes of all the channels' samples (OpenEXR; 0 for the other formats, whose channels are few)."""
+        return sum(EXR_SAMPLE_BYTES.get(c.pixel_type, 4) * (self.width // max(c.x_sampling, 1))
+                   * (self.height // max(c.y_sampling, 1)) for c in self.channels)
 
 
 def load_radiance(spec: EnvironmentSpec, base_dir: Path | None = None,
-                  max_pixels: int = DEFAULT_MAX_PIXELS, max_bytes: int = DEFAULT_MAX_BYTES) -> np.ndarray:
+                  max_pixels: int = DEFAULT_MAX_PIXELS, max_bytes: int = DEFAULT_MAX_BYTES,
+                  decoding: dict | None = None) -> np.ndarray:
     """The environment's radiance E, float32 (H, W, 3) linear RGB, intensity not applied.
 
     A builtin is generated; an image path resolves against `base_dir` when relative; a `data:`
-    URI is decoded. Uploaded environments (`env:<id>`) live in the server's store, which
-    decodes them itself (`decode_environment_bytes`).
+    URI is decoded. `decoding` (`decode_environment_bytes`' keyword bounds) replaces `max_pixels`.
+    Uploaded environments (`env:<id>`) live in the server's store, which decodes them itself
+    (`decode_environment_bytes`).
     """
     if spec.builtin is not None:
         return builtin_radiance(spec.builtin)
@@ -74,7 +101,7 @@ def load_radiance(spec: EnvironmentSpec, base_dir: Path | None = None,
         if base_dir is not None and not path.is_absolute():
             path = base_dir / path
         data = _read_file(path, max_bytes)
-    return decode_environment_bytes(data, max_pixels)
+    return decode_environment_bytes(data, **(decoding or {"max_pixels": max_pixels}))
 
 
 def decode_data_uri(uri: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
@@ -90,14 +117,15 @@ def decode_data_uri(uri: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
         raise InputError("data: URI is not valid base64", FIELD) from None
 
 
-def decode_environment_bytes(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> np.ndarray:
+def decode_environment_bytes(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS, *,
+                             max_sample_bytes: int | None = None, pixels_per_byte: int | None = None) -> np.ndarray:
     """Decode any supported format's bytes into float32 (H, W, 3) radiance (module docstring)."""
-    info = probe_environment(data, max_pixels)
+    info = probe_environment(data, max_pixels, max_sample_bytes=max_sample_bytes, pixels_per_byte=pixels_per_byte)
     try:
         if info.format == "hdr":
             pixels = _decode_hdr(data)
         elif info.format == "exr":
-            pixels = _decode_exr(data)
+            pixels = _decode_exr(data, info)
         elif info.format == "npy":
             pixels = np.load(io.BytesIO(data), allow_pickle=False)
         elif info.format == "png":
@@ -112,8 +140,9 @@ def decode_environment_bytes(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) 
     return _checked(pixels, info)
 
 
-def probe_environment(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> ImageInfo:
-    """Format and size from the header alone; refuses unknown formats and sizes above the limit."""
+def probe_environment(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS, *, max_sample_bytes: int | None = None,
+                      pixels_per_byte: int | None = None) -> ImageInfo:
+    """Format and size from the header alone; refuses unknown formats and sizes above the limits."""
     if data.startswith(HDR_MAGICS):
         info = _probe_hdr(data)
     elif data.startswith(EXR_MAGIC):
@@ -132,6 +161,16 @@ def probe_environment(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> Imag
     if info.width * info.height > max_pixels:
         raise InputError(f"{info.format.upper()} image is {info.width}×{info.height} = "
                          f"{info.width * info.height} pixels, above the limit of {max_pixels}", FIELD)
+    if max_sample_bytes is not None and info.sample_bytes() > max_sample_bytes:
+        raise InputError(f"OpenEXR image has {len(info.channels)} channels of {info.width}×{info.height} pixels: "
+                         f"{info.sample_bytes()} bytes of samples to decode, above the limit of {max_sample_bytes}",
+                         FIELD)
+    if pixels_per_byte is not None:
+        allowed = max(AMPLIFICATION_FREE_PIXELS, pixels_per_byte * len(data))
+        if info.width * info.height > allowed:
+            raise InputError(f"{info.format.upper()} image of {len(data)} bytes claims {info.width}×{info.height} "
+                             f"pixels: more than {pixels_per_byte} pixels per byte of file (at most {allowed} "
+                             "pixels for a file of this size)", FIELD)
     return info
 
 
@@ -174,7 +213,7 @@ def _probe_exr(data: bytes) -> ImageInfo:
     flags = struct.unpack_from("<I", data, 4)[0]
     if flags & 0x1800:
         raise InputError("OpenEXR deep or multi-part files are not supported", FIELD)
-    offset, window = 8, None
+    offset, window, channels = 8, None, ()
     while True:
         name_end = data.find(b"\0", offset, min(offset + 256, EXR_HEADER_MAX))
         if name_end < 0:
@@ -192,28 +231,57 @@ def _probe_exr(data: bytes) -> ImageInfo:
             if data[name_end + 1:type_end] != b"box2i" or size != 16:
                 raise InputError("OpenEXR dataWindow is not a box2i", FIELD)
             window = struct.unpack_from("<4i", data, value)
+        elif data[offset:name_end] == b"channels":
+            if data[name_end + 1:type_end] != b"chlist":
+                raise InputError("OpenEXR channels attribute is not a chlist", FIELD)
+            channels = _exr_channels(data[value:value + size])
         offset = value + size
     if window is None:
         raise InputError("OpenEXR header has no dataWindow", FIELD)
     x0, y0, x1, y1 = window
-    return ImageInfo("exr", width=x1 - x0 + 1, height=y1 - y0 + 1)
+    return ImageInfo("exr", width=x1 - x0 + 1, height=y1 - y0 + 1, channels=channels)
 
 
-def _decode_exr(data: bytes) -> np.ndarray:
+def _exr_channels(chlist: bytes) -> tuple[ExrChannel, ...]:
+    """Parse a chlist value: per channel name\\0, int32 pixel type, uint8 pLinear, 3 reserved, int32 x/y sampling."""
+    channels, offset = [], 0
+    while offset < len(chlist) and chlist[offset] != 0:
+        name_end = chlist.find(b"\0", offset, offset + 256)
+        if name_end < 0 or name_end + 17 > len(chlist):
+            raise InputError("OpenEXR channel list is truncated or malformed", FIELD)
+        pixel_type, _, x_sampling, y_sampling = struct.unpack_from("<iI2i", chlist, name_end + 1)
+        channels.append(ExrChannel(chlist[offset:name_end].decode("latin-1"), pixel_type, x_sampling, y_sampling))
+        offset = name_end + 17
+    return tuple(channels)
+
+
+def _decode_exr(data: bytes, info: ImageInfo) -> np.ndarray:
+    """Decode only the channels used (R, G, B, else Y): a file's other channels cost no memory.
+
+    The binding's `File` decodes every channel; its `InputFile` (kept for compatibility)
+    fills a frame buffer of the named channels alone."""
     import OpenEXR
 
-    with OpenEXR.File(io.BytesIO(data)) as exr:
-        channels = exr.channels()
-        for name in ("RGB", "RGBA", "Y"):
-            if name in channels:
-                pixels = np.asarray(channels[name].pixels)
-                break
-        else:
-            raise InputError(f"OpenEXR image has no RGB, RGBA or Y channels (has {', '.join(sorted(channels))[:120]})",
-                             FIELD)
-    if pixels.dtype.kind != "f":
-        raise InputError(f"OpenEXR channels must be half or float, got {pixels.dtype}", FIELD)
-    return pixels
+    by_name = {channel.name: channel for channel in info.channels}
+    names = next((group for group in EXR_USED_CHANNELS if all(name in by_name for name in group)), None)
+    if names is None:
+        listed = ", ".join(sorted(by_name))[:120]
+        raise InputError(f"OpenEXR image has no R, G, B or Y channels (has {listed or 'none'})", FIELD)
+    for name in names:
+        channel = by_name[name]
+        if channel.pixel_type not in (1, 2):
+            raise InputError(f"OpenEXR channel {name} must be half or float, got UINT", FIELD)
+        if (channel.x_sampling, channel.y_sampling) != (1, 1):
+            raise InputError(f"OpenEXR channel {name} is subsampled ({channel.x_sampling}×{channel.y_sampling}); "
+                             "only full-resolution channels are supported", FIELD)
+    exr = OpenEXR.InputFile(io.BytesIO(data))
+    try:
+        planes = exr.channels(list(names))
+    finally:
+        exr.close()
+    dtypes = [np.float16 if by_name[name].pixel_type == 1 else np.float32 for name in names]
+    return np.stack([np.frombuffer(plane, dtype).reshape(info.height, info.width)
+                     for plane, dtype in zip(planes, dtypes)], axis=-1)
 
 
 def _probe_npy(data: bytes) -> ImageInfo:

@@ -56,23 +56,23 @@ def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[flo
     return pack_mesh(mesh, tuple(present), tangent_axis=tuple(tangent_axis))
 
 
-def ingest_environment(data: bytes, max_pixels: int) -> dict:
-    """Decode an uploaded environment image whole (so a stored one is known to decode):
-    ``{"id": content id of its bytes, "format", "width", "height"}``."""
+def ingest_environment(data: bytes, decoding: dict) -> dict:
+    """Decode an uploaded environment image whole under `decoding` (`Limits.environment_decoding`), so a
+    stored one is known to decode: ``{"id": content id of its bytes, "format", "width", "height"}``."""
     import hashlib
 
     from ndfshade_core.environment.load import decode_environment_bytes, probe_environment
 
     try:
-        info = probe_environment(data, max_pixels)
-        decode_environment_bytes(data, max_pixels)
+        info = probe_environment(data, **decoding)
+        decode_environment_bytes(data, **decoding)
     except InputError as exc:
         raise InputError(exc.message, "file") from None
     return {"id": hashlib.sha256(data).hexdigest()[:32], "format": info.format, "width": info.width,
             "height": info.height}
 
 
-def environment_radiance(max_pixels: int, data: bytes | None = None, builtin: str | None = None) -> bytes:
+def environment_radiance(decoding: dict, data: bytes | None = None, builtin: str | None = None) -> bytes:
     """An uploaded (`data`) or builtin environment's radiance packed as ndfshade.image/1: a 4-byte
     little-endian header length, the JSON header, then float32 H×W×3 linear RGB, row 0 at +Y."""
     import json
@@ -82,7 +82,7 @@ def environment_radiance(max_pixels: int, data: bytes | None = None, builtin: st
     from ndfshade_core.environment.builtin import builtin_radiance
     from ndfshade_core.environment.load import decode_environment_bytes
 
-    radiance = builtin_radiance(builtin) if data is None else decode_environment_bytes(data, max_pixels)
+    radiance = builtin_radiance(builtin) if data is None else decode_environment_bytes(data, **decoding)
     header = json.dumps({"format": "ndfshade.image/1", "width": int(radiance.shape[1]),
                          "height": int(radiance.shape[0]), "channels": 3, "dtype": "float32"},
                         sort_keys=True, separators=(",", ":")).encode()
@@ -120,8 +120,8 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     tier "auto" renders in `auto.choose_tier`'s tier for `budget_db`, which `auto` describes (else None).
 
     `mesh_file` (as `_uploaded_mesh` reads it) supplies the
-    uploaded mesh a scene names by id, `environment_file` (``{"data", "max_pixels"}``; its
-    `max_pixels` also bounds `data:` environments) the uploaded environment. Input errors name
+    uploaded mesh a scene names by id, `environment_file` (``{"data", "decoding"}``, `decoding` being
+    `Limits.environment_decoding`, which also bounds `data:` environments) the uploaded environment. Input errors name
     fields from the request's top.
     """
     import numpy as np
@@ -196,14 +196,14 @@ def masking(material: dict, max_pixels: int) -> dict:
     return answer | {"g1": [sum(row) / count for row in table], "azimuths_deg": [360.0 * j / count for j in range(count)],
                      "g1_by_azimuth": [list(row) for row in table]}
 def _environment(spec: Any, environment_file: dict | None) -> Any:
-    """The scene's environment decoded under the server's pixel limit (an upload from its stored bytes)."""
+    """The scene's environment decoded under the server's limits (an upload from its stored bytes)."""
     from ndfshade_core.environment.lighting import resolve_environment
-    from ndfshade_core.environment.load import DEFAULT_MAX_PIXELS, decode_environment_bytes, load_radiance
+    from ndfshade_core.environment.load import decode_environment_bytes, load_radiance
 
-    max_pixels = (environment_file or {}).get("max_pixels", DEFAULT_MAX_PIXELS)
+    decoding = (environment_file or {}).get("decoding", {})
     data = (environment_file or {}).get("data")
-    radiance = (decode_environment_bytes(data, max_pixels) if data is not None
-                else load_radiance(spec, max_pixels=max_pixels))
+    radiance = (decode_environment_bytes(data, **decoding) if data is not None
+                else load_radiance(spec, decoding=decoding))
     return resolve_environment(spec, radiance=radiance)
 
 

@@ -41,9 +41,9 @@ def check_render_size(scene: Any, limits: Limits) -> None:
 
 
 async def scene_environment_file(shared: Services, scene: Any) -> dict:
-    """`queue.jobs.render`'s `environment_file` for a scene: the pixel limit and an uploaded environment's bytes."""
+    """`queue.jobs.render`'s `environment_file` for a scene: the decoding limits and an uploaded environment's bytes."""
     environment_id = None if scene.environment is None else scene.environment.upload_id
-    return {"max_pixels": shared.limits.environment_pixels,
+    return {"decoding": shared.limits.environment_decoding(),
             "data": None if environment_id is None else
             await shared.stored_environment(environment_id, "scene.environment.image")}
 

@@ -150,3 +150,72 @@ def test_negative_pixels_are_clamped_to_zero():
     pixels[1, 1] = -3.0
     decoded = decode_environment_bytes(npy_bytes(pixels))
     assert np.all(decoded[1, 1] == 0) and np.array_equal(decoded[0], RADIANCE[0])
+
+
+def exr_of_channels(channels: dict[str, np.ndarray]) -> bytes:
+    buffer = io.BytesIO()
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, channels) as exr:
+        exr.write(buffer)
+    return buffer.getvalue()
+
+
+def test_exr_decodes_only_the_channels_it_uses():
+    """64 extra float channels (render passes) cost no memory: only R, G and B are decoded."""
+    import tracemalloc
+
+    height, width = 128, 256
+    extra = {f"aov{i:02d}": np.zeros((height, width), np.float32) for i in range(64)}
+    data = exr_of_channels({"RGB": np.full((height, width, 3), 2.5, np.float32), **extra})
+    tracemalloc.start()
+    try:
+        decoded = decode_environment_bytes(data)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert decoded.shape == (height, width, 3) and np.all(decoded == 2.5)
+    assert peak < 10 * decoded.nbytes, f"peak {peak} bytes for a {decoded.nbytes}-byte image"  # all 67: ≈ 22×
+
+
+def test_exr_luminance_only_is_grey():
+    plane = np.ascontiguousarray(RADIANCE[..., 1])  # the binding writes a strided view wrongly
+    decoded = decode_environment_bytes(exr_of_channels({"Y": plane, "other": np.zeros_like(plane)}))
+    assert np.array_equal(decoded, np.repeat(plane[..., None], 3, axis=2))
+
+
+def exr_claiming(channels: int, width: int = 2048, height: int = 1024, pixel_type: int = 2,
+                 sampling: tuple[int, int] = (1, 1)) -> bytes:
+    """An OpenEXR header (no pixels) whose channel list names `channels` channels."""
+    names = ["R", "G", "B"] + [f"c{i:03d}" for i in range(channels - 3)]
+    chlist = b"".join(name.encode() + b"\0" + np.array([pixel_type, 0, *sampling], "<i4").tobytes()
+                      for name in names) + b"\0"
+    window = np.array([0, 0, width - 1, height - 1], "<i4").tobytes()
+    return (b"\x76\x2f\x31\x01\x02\x00\x00\x00" + b"channels\0chlist\0" + np.int32(len(chlist)).tobytes() + chlist
+            + b"dataWindow\0box2i\0\x10\0\0\0" + window + b"\0")
+
+
+def test_exr_channel_bomb_is_refused_from_its_header():
+    """256 float channels of 2048×1024 is 2 GiB of samples: refused before the decoder is called."""
+    info = probe_environment(exr_claiming(256))
+    assert len(info.channels) == 256 and info.sample_bytes() == 256 * 4 * 2048 * 1024
+    with pytest.raises(InputError, match="bytes of samples to decode, above the limit") as error:
+        decode_environment_bytes(exr_claiming(256), max_sample_bytes=256 * 2 ** 20)
+    assert error.value.field == "environment.image"
+    assert probe_environment(exr_claiming(4, pixel_type=1), max_sample_bytes=256 * 2 ** 20).width == 2048
+
+
+def test_exr_subsampled_channel_is_refused():
+    data = exr_claiming(3, width=8, height=4, sampling=(2, 2))
+    with pytest.raises(InputError, match="subsampled"):
+        decode_environment_bytes(data)
+
+
+def test_decode_amplification_is_bounded_per_byte_of_file():
+    """An 8 kB black PNG may not claim 4096×2048 pixels; small images pass whatever their size."""
+    bomb = encode_png8(np.zeros((2048, 4096), np.uint8))
+    assert len(bomb) < 16 * 1024
+    with pytest.raises(InputError, match="pixels per byte of file") as error:
+        probe_environment(bomb, pixels_per_byte=64)
+    assert error.value.field == "environment.image"
+    assert probe_environment(bomb).width == 4096  # no bound unless asked (local files, the CLI)
+    small = encode_png8(np.zeros((256, 512), np.uint8))
+    assert decode_environment_bytes(small, pixels_per_byte=64).shape == (256, 512, 3)

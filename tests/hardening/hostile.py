@@ -142,10 +142,15 @@ def png_header_bomb(side: int = 20000) -> bytes:
 
 def png_real_bomb(side: int = 20000) -> bytes:
     """A genuine decompression bomb: side×side 1-bit zeros (≈ 50 MB raw), a few tens of kB compressed."""
-    row = b"\0" * (1 + (side + 7) // 8)
+    return png_black_1bit(side, side)
+
+
+def png_black_1bit(width: int, height: int) -> bytes:
+    """A valid width×height 1-bit black PNG: 4096×2048 is ≈ 3 kB (decode amplification)."""
+    row = b"\0" * (1 + (width + 7) // 8)
     compressor = zlib.compressobj(9)
-    payload = b"".join(compressor.compress(row) for _ in range(side)) + compressor.flush()
-    return png(side, side, payload, bit_depth=1)
+    payload = b"".join(compressor.compress(row) for _ in range(height)) + compressor.flush()
+    return png(width, height, payload, bit_depth=1)
 
 
 def corrupt_idat(data: bytes) -> bytes:

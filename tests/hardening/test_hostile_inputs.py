@@ -28,7 +28,8 @@ from .live import LiveServer, cache_files, material_json, ndf_png, png_uri, star
 
 KIB = 1024
 LIMITS = {"NDFSHADE_MESH_BYTES": str(256 * KIB), "NDFSHADE_JSON_BYTES": str(1024 * KIB),
-          "NDFSHADE_IMAGE_BYTES": str(128 * KIB), "NDFSHADE_ENVIRONMENT_BYTES": str(256 * KIB)}
+          "NDFSHADE_IMAGE_BYTES": str(128 * KIB), "NDFSHADE_ENVIRONMENT_BYTES": str(256 * KIB),
+          "NDFSHADE_ENVIRONMENT_SAMPLE_BYTES": str(1024 * KIB)}
 PASSWD_MARK = b"root:x:0:0"
 
 Spec = dict[str, Any]
@@ -366,6 +367,18 @@ def exr_of(pixels: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
+def exr_with_channels(count: int, width: int = 256, height: int = 128) -> bytes:
+    """A valid float EXR holding R, G, B and `count` − 3 more channels (8 MiB of samples at 64: over the corpus' 1 MiB)."""
+    import OpenEXR
+
+    planes = {"RGB": np.ones((height, width, 3), np.float32),
+              **{f"pass{i:03d}": np.zeros((height, width), np.float32) for i in range(count - 3)}}
+    buffer = io.BytesIO()
+    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, planes) as image:
+        image.write(buffer)
+    return buffer.getvalue()
+
+
 def npy_of(array: np.ndarray) -> bytes:
     buffer = io.BytesIO()
     np.save(buffer, array)
@@ -409,6 +422,7 @@ ENVIRONMENT_CASES = [
                 b"\xff\xff\x00\x00"),
     environment("exr-no-window", hostile.exr_header([(b"comment", b"string", b"hello")])),
     environment("exr-multipart", hostile.exr_header([hostile.exr_window(0, 0, 3, 3)], flags=2 | 0x1000)),
+    environment("exr-channel-bomb", exr_with_channels(64)),
     environment("exr-nan", exr_of(with_bad_texel(np.nan))),
     environment("exr-inf", exr_of(with_bad_texel(np.inf, np.float16))),
     environment("exr-minus-inf", exr_of(with_bad_texel(-np.inf))),
@@ -421,6 +435,7 @@ ENVIRONMENT_CASES = [
                 b"'shape': (90000, 90000, 3), }" + b" " * 50 + b"\n"),
     environment("png-header-20000", hostile.png_header_bomb()),
     environment("png-bomb-20000", hostile.png_real_bomb()),
+    environment("png-amplification-4096x2048", hostile.png_black_1bit(4096, 2048)),
     environment("jpeg-header-40000", hostile.jpeg_header_bomb(40000, 40000)),
     environment("gif", b"GIF89a" + bytes(64)),
     environment("svg", b"<svg onload=alert(1)>"),
