@@ -26,6 +26,7 @@ from .imageio import JPEG_MAGIC, decode_jpeg, encode_png16
 from .ndf import NORMALIZE_MODES, NormalizedNDF, decode_ndf_bytes, normalize_ndf
 from .ndf.io import DEFAULT_MAX_PIXELS, ENCODINGS, PNG_MAGIC
 from .ndf.masking import g1_table, g1_table_by_azimuth
+from .ndf.resample import for_analysis
 from .ndf.symmetry import ISOTROPY_MODES, is_isotropic
 from .shading import SPECULAR_CONVENTIONS
 
@@ -120,7 +121,8 @@ class Material:
     def masking_table(self) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
         """G1 of this material's NDF (cached per NDF): by polar angle (`ndf.masking.g1_table`)
         where the renderers take the NDF as isotropic, else by polar angle and azimuth in the
-        tangent frame (`g1_table_by_azimuth`; the same choice as the shaders' tangent frame)."""
+        tangent frame (`g1_table_by_azimuth`; the same choice as the shaders' tangent frame);
+        from the NDF at `ndf.resample.for_analysis`' size."""
         by_azimuth = not self.uses_isotropic_shortcut()
         return _masking_table(self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels, by_azimuth)
 
@@ -153,7 +155,7 @@ def _isotropic(image: bytes, encoding: str, mode: str, max_pixels: int) -> bool:
 @functools.lru_cache(maxsize=32)
 def _masking_table(image: bytes, encoding: str, mode: str, max_pixels: int,
                    by_azimuth: bool) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
-    ndf = _normalized(image, encoding, mode, max_pixels).data
+    ndf = for_analysis(_normalized(image, encoding, mode, max_pixels).data)
     if by_azimuth:
         return tuple(tuple(float(g) for g in row) for row in g1_table_by_azimuth(ndf))
     return tuple(float(g) for g in g1_table(ndf))

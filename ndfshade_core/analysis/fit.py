@@ -19,6 +19,7 @@ from ..errors import InputError
 from ..imageio import encode_png16
 from ..metrics import psnr
 from ..ndf.projection import disk_mask, pixel_centres
+from ..ndf.resample import for_analysis
 from ..options import RenderOptions
 from ..render import render
 from ..scene import Scene
@@ -102,8 +103,8 @@ def fit_ndf(ndf: np.ndarray, model: str) -> Fit:
 
 
 def fit_material(material, models=MODELS) -> list[Fit]:
-    """Fits of each model to a `material.Material`'s normalized NDF."""
-    ndf = material.normalized_ndf().data
+    """Fits of each model to a `material.Material`'s normalized NDF (`ndf.resample.for_analysis` of it)."""
+    ndf = for_analysis(material.normalized_ndf().data)
     return [fit_ndf(ndf, model) for model in models]
 
 
@@ -117,8 +118,9 @@ def fitted_bitmap(fit: Fit, height: int, width: int) -> np.ndarray:
 
 def render_psnr(material, fit: Fit, size: int = 96) -> float:
     """PSNR (dB, display values) of a reference render of the fitted NDF against the painted
-    one: the material's own terms and tint-free luminance, on the default sphere and lights."""
-    ndf = material.normalized_ndf().data
+    one: the material's own terms and tint-free luminance, on the default sphere and lights (both
+    NDFs at `ndf.resample.for_analysis`' size)."""
+    ndf = for_analysis(material.normalized_ndf().data)
     grey = np.repeat((ndf @ LUMINANCE)[..., None], 3, axis=2)
     scene = Scene(width=size, height=size)
     images = [render(scene, replace(material, ndf_image=encode_png16(image / image.max()), ndf_normalize="luminance"),

@@ -21,7 +21,7 @@ import threading
 from pathlib import Path
 
 DISK_FULL_ERRNOS = (errno.ENOSPC, errno.EDQUOT)
-CACHE_VERSION = 1  # the first part of every derived-bytes key (and ETag): bump it to drop all derived bytes
+CACHE_VERSION = 2  # the first part of every derived-bytes key (and ETag): bump it to drop all derived bytes
 log = logging.getLogger("ndfshade.cache")
 
 

@@ -111,13 +111,23 @@ async def post_auto(request: Request, shared: Shared) -> JSONResponse:
     return Response(await shared.cached(key, make), media_type="application/json")
 
 
-async def _material_job(request: Request, shared: Services, kind: str) -> JSONResponse:
-    """A render-pool job of one material (`{"material": ...}` bodies), answered as its JSON result."""
+async def _material_job(request: Request, shared: Services, kind: str) -> Response:
+    """A render-pool job of one material (`{"material": ...}` bodies), answered as its JSON result.
+
+    The answer is a function of the material alone, so it is cached like a thumbnail under the
+    digest of the material's canonical JSON and made once however many ask at once; the job is
+    stoppable, so one nobody waits for any more gives its worker back."""
     obj = parse_json(await request.body(), shared.limits)
     require_object(obj, "", {"material"}, required={"material"})
     requests.check_material_size(obj["material"], shared.limits, "material.")
-    return JSONResponse(await shared.job("render", kind, material=obj["material"],
-                                         max_pixels=shared.limits.image_pixels))
+
+    async def make() -> bytes:
+        result = await shared.job("render", kind, stoppable=True, material=obj["material"],
+                                  max_pixels=shared.limits.image_pixels)
+        return JSONResponse(result).body
+
+    key = (kind, CACHE_VERSION, hashlib.sha256(canonical_json(obj["material"])).hexdigest())
+    return Response(await shared.cached(key, make), media_type="application/json")
 
 
 @router.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
