@@ -30,6 +30,7 @@ from .cache import MeshCache, mesh_id
 from .clean import clean_mesh
 from .data import MeshData
 from .gltf import check_glb, check_gltf
+from .gltf_nodes import flatten_scene
 from .headers import Declared, check_obj, check_off, check_ply, check_stl
 from .limits import FIELD, MeshLimits, check_parts, check_size, check_triangles, normalize_type, refuse_archive
 from .packing import pack_mesh, unpack_mesh
@@ -104,6 +105,7 @@ def load_upload(upload: MeshUpload, limits: MeshLimits = MeshLimits()) -> tuple[
     buffers: dict[str, str] = {}
     if kind in ("gltf", "glb"):
         buffers = HEADER_CHECKS[kind](data, limits, resources)
+        data = flatten_scene(data, kind)
         declared = None
     else:
         declared = HEADER_CHECKS[kind](data, limits)

@@ -177,3 +177,11 @@ def exr_header(attributes: Sequence[tuple[bytes, bytes, bytes]], flags: int = 2)
 def exr_window(x0: int, y0: int, x1: int, y1: int) -> tuple[bytes, bytes, bytes]:
     """A dataWindow attribute (box2i) claiming any size."""
     return (b"dataWindow", b"box2i", struct.pack("<4i", x0, y0, x1, y1))
+
+
+def glb_node_chain(depth: int, translation: float = 0.001) -> bytes:
+    """A GLB whose one triangle hangs below a parent chain `depth` nodes deep, each moving it by `translation` in x."""
+    document = gltf()
+    document["nodes"] = [{"children": [i + 1], "translation": [translation, 0, 0]} for i in range(depth - 1)]
+    document["nodes"].append({"mesh": 0, "translation": [translation, 0, 0]})
+    return glb(document, struct.pack("<9f", *(c for v in TRIANGLE for c in v)))
