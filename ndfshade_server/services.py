@@ -7,6 +7,7 @@ once, write durably on a nearly full disk, read a stored id or answer 404 naming
 
 from __future__ import annotations
 
+import shutil
 from typing import Annotated, Any, Awaitable, Callable
 
 from fastapi import Depends, Request
@@ -39,6 +40,7 @@ class Services:
             role: WorkerPool(role, size, limits.queue, limits.job_timeout_s(role), limits.worker_memory_bytes)
             for role, size in (("render", limits.workers), ("ingest", limits.ingest_workers))}
         self.flights = SingleFlight()
+        self.store_full = False  # the last store write was refused for a full disk (507)
 
     async def start(self) -> None:
         """Start the worker pools, or connect to the job queue and the shared table."""
@@ -58,10 +60,30 @@ class Services:
         await run_in_threadpool(self.store.close)
 
     async def health(self) -> dict[str, Any]:
-        """The state of the render and ingest pools, or of the job queue."""
+        """The state of the render and ingest pools, or of the job queue, and `problems`: what is degraded
+        (status "degraded"; the server still answers, so /healthz stays 200)."""
+        problems = await run_in_threadpool(self._disk_problems)
         if self.queue:
-            return {"status": "ok", "queue": await self.queue.stats()}
-        return {"status": "ok", "workers": self.pools["render"].stats(), "ingest": self.pools["ingest"].stats()}
+            state: dict[str, Any] = {"queue": await self.queue.stats()}
+        else:
+            state = {"workers": self.pools["render"].stats(), "ingest": self.pools["ingest"].stats()}
+            problems += [f"no {role} worker process is alive" for role, pool in self.pools.items()
+                         if pool.stats()["alive"] == 0]
+        return {"status": "degraded" if problems else "ok", "problems": problems, **state}
+
+    def _disk_problems(self) -> list[str]:
+        """A write refused for a full disk (until a write succeeds again), and free disk below the reserve."""
+        problems = []
+        if self.store_full:
+            problems.append("the store's disk is full: the last write was refused (507)")
+        try:
+            free = shutil.disk_usage(self.config.data_dir).free
+        except OSError:
+            return problems
+        if free < self.limits.disk_reserve_bytes:
+            problems.append(f"free disk under the data directory is {free} bytes, below the reserve of "
+                            f"{self.limits.disk_reserve_bytes}")
+        return problems
 
     async def job(self, role: str, kind: str, **payload: Any) -> Any:
         """Run one job in a worker of the `role` pool, or of the role's queue."""
@@ -81,7 +103,17 @@ class Services:
         return await self.flights.run(key, compute)
 
     async def durable(self, write: Callable[..., bool], *args: Any) -> bool:
-        """A store write; on a full disk the cache gives up room and the write is tried once more."""
+        """A store write; on a full disk the cache gives up room and the write is tried once more.
+        A write refused (507) marks the store full for /healthz until one succeeds."""
+        try:
+            written = await self._write_once_more_on_full(write, *args)
+        except StoreFull:
+            self.store_full = True
+            raise
+        self.store_full = False
+        return written
+
+    async def _write_once_more_on_full(self, write: Callable[..., bool], *args: Any) -> bool:
         try:
             return await run_in_threadpool(write, *args)
         except StoreFull:

@@ -103,7 +103,6 @@ class BodyGate:
 
     def _rule(self, scope: Scope) -> BodyRule:
         """The body rule of the route this request matches; refuses unknown paths, methods, body-less routes."""
-        allowed: list[str] = []
         for route in flat_routes(self.router.routes):
             match, _ = route.matches(scope)
             if match is Match.FULL:
@@ -111,10 +110,9 @@ class BodyGate:
                 if rule is None:
                     raise _Refused(413, f"{scope['method']} {scope['path']} takes no request body")
                 return rule
-            if match is Match.PARTIAL:
-                allowed += sorted(getattr(route, "methods", ()) or ())
+        allowed = allowed_methods(self.router.routes, scope)
         if allowed:
-            raise _Refused(405, "method not allowed", None, headers={"allow": ", ".join(allowed)})
+            raise _Refused(405, "method not allowed", None, headers={"allow": allowed})
         raise _Refused(404, "not found", None)
 
     async def _receive(self, receive: Receive, spool: IO[bytes], limit: int) -> int | None:
@@ -142,6 +140,19 @@ class BodyGate:
                 raise
             if not message.get("more_body", False):
                 return size
+
+
+def allowed_methods(routes: Iterable[BaseRoute], scope: Scope) -> str:
+    """The `Allow` header for the request's path: the methods of every route on it (HEAD with GET,
+    which `middleware.HeadAsGet` answers); empty when no route has the path. Starlette's own 405
+    names only the first route's methods (`POST` on /api/materials, whose GET is another route)."""
+    methods: set[str] = set()
+    for route in flat_routes(routes):
+        if route.matches(scope)[0] is not Match.NONE:  # PARTIAL: the path matches, the method does not
+            methods |= set(getattr(route, "methods", ()) or ())
+    if "GET" in methods:
+        methods.add("HEAD")
+    return ", ".join(sorted(methods))
 
 
 def flat_routes(routes: Iterable[BaseRoute]) -> Iterator[BaseRoute]:

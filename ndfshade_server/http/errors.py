@@ -12,6 +12,7 @@ from ndfshade_core.errors import InputError
 
 from ..queue.pool import JobFailed, JobStopped, JobTimeout, PoolBusy, WorkerCrashed
 from ..store import StoreFull
+from .bodies import allowed_methods
 from .middleware import CSP
 
 
@@ -64,9 +65,12 @@ def install(app: FastAPI) -> None:
         return error_response(400, str(first.get("msg", "invalid request")), ".".join(location) or None)
 
     @app.exception_handler(StarletteHTTPException)
-    async def _http(_: Request, exc: StarletteHTTPException) -> JSONResponse:
-        return error_response(exc.status_code, str(exc.detail).lower() if exc.detail else "error", None,
-                              dict(exc.headers or {}))
+    async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+        headers = dict(exc.headers or {})
+        if exc.status_code == 405:
+            headers = {name: value for name, value in headers.items() if name.lower() != "allow"}
+            headers["allow"] = allowed_methods(request.app.router.routes, request.scope)
+        return error_response(exc.status_code, str(exc.detail).lower() if exc.detail else "error", None, headers)
 
     @app.exception_handler(PoolBusy)
     async def _busy(_: Request, exc: PoolBusy) -> JSONResponse:

@@ -10,6 +10,8 @@ import urllib.request
 from pathlib import Path
 from urllib.parse import urlsplit
 
+import pytest
+
 from .conftest import LiveServer, material_json, start_server
 
 MIB = 1024 * 1024
@@ -80,6 +82,22 @@ def test_naive_client_reads_early_413_404_and_405(server: LiveServer) -> None:
     assert status == 405 and "error" in answer
     status, answer = urllib_post(server.url + "/api/meshes", b"x" * (3 * MIB), "multipart/form-data; boundary=b")
     assert status == 413 and answer["field"] == "body"
+
+
+@pytest.mark.parametrize("method, path, body, allow", [
+    ("DELETE", "/api/materials", None, "GET, HEAD, POST"),   # no body: answered by the router
+    ("PUT", "/api/materials", b"{}", "GET, HEAD, POST"),     # a body: refused at the head (BodyGate)
+    ("DELETE", "/healthz", None, "GET, HEAD"),
+    ("PATCH", "/api/meshes", b"x", "POST"),
+])
+def test_405_allow_names_every_method_of_the_path(server: LiveServer, method: str, path: str, body: bytes | None,
+                                                  allow: str) -> None:
+    """Issue 23 item 9: /api/materials' 405 said `Allow: POST`, leaving out its GET (another route)."""
+    answer = server.client.request(method, path, content=body,
+                                   headers={"content-type": "application/json"} if body else {})
+    assert answer.status_code == 405, answer.text
+    assert answer.headers["allow"] == allow
+    assert answer.json()["error"] == "method not allowed"
 
 
 def test_unknown_routes_do_not_buffer_bodies(server: LiveServer) -> None:

@@ -97,7 +97,10 @@ def test_full_disk_is_507_and_the_cache_gives_way(small_disk: Path) -> None:
         print(f"\ndisk full: writes answered {answers}; the last said {answer.json()}")
         assert answer.status_code == 507, answers
         assert answer.json() == {"error": "the server's disk is full: nothing was stored", "field": None}
-        assert live.client.get("/healthz").status_code == 200
+        health = live.client.get("/healthz")
+        assert health.status_code == 200  # still live: reads are served
+        assert health.json()["status"] == "degraded", health.json()
+        assert any("disk is full" in problem for problem in health.json()["problems"]), health.json()
         assert live.client.get(f"/api/materials/{material_id}").status_code == 200
         assert live.client.get(f"/api/materials/{second.json()['id']}").status_code == 200
 
@@ -106,5 +109,7 @@ def test_full_disk_is_507_and_the_cache_gives_way(small_disk: Path) -> None:
             filler.unlink()
         retried = live.client.post("/api/materials", json=noisy_material(len(answers) + 1))
         assert retried.status_code == 201, retried.text
+        assert live.client.get("/healthz").json() | {"workers": None, "ingest": None} == {
+            "status": "ok", "problems": [], "workers": None, "ingest": None}
     finally:
         live.stop()
