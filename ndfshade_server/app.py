@@ -22,7 +22,7 @@ from ndfshade_core.assets import three_dir
 
 from .config import ServerConfig
 from .http import errors, requests
-from .http.bodies import BodyGate
+from .http.bodies import BodyGate, BodyPace
 from .http.caching import RevalidatedStaticFiles
 from .http.middleware import HeadAsGet, SecurityHeaders
 from .pages.docs import ASSETS_DIR, ASSETS_URL
@@ -51,8 +51,10 @@ def create_app(config: ServerConfig) -> FastAPI:
                    environments.router, render.router, pages.router):
         app.include_router(router)
     errors.install(app)
-    app.add_middleware(BodyGate, router=app.router, rules=requests.body_rules(config.limits),
-                       uploads=config.limits.uploads, body_timeout_s=config.limits.body_timeout_s)
+    limits = config.limits
+    app.add_middleware(BodyGate, router=app.router, rules=requests.body_rules(limits),
+                       slots={"upload": limits.uploads, "json": limits.json_bodies},
+                       pace=BodyPace(limits.body_timeout_s, limits.body_min_rate, limits.body_deadline_s))
     app.add_middleware(HeadAsGet)
     app.add_middleware(SecurityHeaders)
     app.mount(ASSETS_URL, RevalidatedStaticFiles(directory=ASSETS_DIR), name="docs-assets")

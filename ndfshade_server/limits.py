@@ -28,8 +28,11 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``ingest_timeout_s`` | 60 | the same for decoding or packing one upload |
 | ``cache_bytes`` | 1 GiB | disk used by cached thumbnails and packed meshes (least recently used go first) |
 | ``disk_reserve_bytes`` | 64 MiB | free disk the cache leaves for the store (it evicts, or skips caching, first) |
-| ``uploads`` | 8 | request bodies received at once; more get 503 + Retry-After |
+| ``uploads`` | 8 | mesh and environment upload bodies received at once; more get 503 + Retry-After |
+| ``json_bodies`` | 8 | JSON request bodies received at once, in slots of their own (slow uploads cannot starve material writes) |
 | ``body_timeout_s`` | 20 | seconds a request body may go without a byte arriving (then 408) |
+| ``body_min_rate`` | 16384 | bytes per second a request body must average once it has taken ``body_timeout_s`` (then 408) |
+| ``body_deadline_s`` | 600 | seconds a request body may take in all (then 408) |
 | ``header_timeout_s`` | 10 | seconds a connection has to send a complete request head (then it is closed) |
 | ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest is closed |
 | ``worker_memory_bytes`` | 1536 MiB | resident memory past which a worker process is replaced after its job |
@@ -80,7 +83,10 @@ class Limits:
     cache_bytes: int = 1024 * MIB
     disk_reserve_bytes: int = 64 * MIB
     uploads: int = 8
+    json_bodies: int = 8
     body_timeout_s: float = 20.0
+    body_min_rate: int = 16 * 1024
+    body_deadline_s: float = 600.0
     header_timeout_s: float = 10.0
     connections: int = 4096
     worker_memory_bytes: int = 1536 * MIB

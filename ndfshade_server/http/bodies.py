@@ -2,10 +2,13 @@
 
 `BodyGate` (ASGI middleware) matches the route first, so a body sent to an unknown path (404),
 with the wrong method (405) or to a route that takes none (413) is refused without being read;
-a body route checks the Content-Type (415) and the declared Content-Length (413). At most
-`uploads` bodies are received at once (503 + Retry-After beyond). A body streams into a
-temporary file past `SPOOL_BYTES`, so memory stays bounded however many arrive, and one that
-goes `body_timeout_s` without a byte is answered 408. Early answers go out at once and then
+a body route checks the Content-Type (415) and the declared Content-Length (413). Bodies are
+received in slots per kind (`BodyRule.slots`: file uploads, JSON), at most `slots[kind]` at once
+(503 + Retry-After beyond), so slow mesh uploads cannot starve material writes. A body streams
+into a temporary file past `SPOOL_BYTES`, so memory stays bounded however many arrive; one that
+goes `body_timeout_s` without a byte, that averages less than `body_min_rate` bytes/s past its
+first `body_timeout_s`, or that takes more than `body_deadline_s` in all is answered 408 (a
+trickle of one byte every few seconds cannot hold a slot for long). Early answers go out at once and then
 drain a bounded amount of the body before the connection closes, so a client that sends its
 whole body before reading (Python's urllib) reads the JSON error instead of a reset.
 
@@ -35,10 +38,25 @@ RETRY_AFTER_S = 5
 
 @dataclass(frozen=True)
 class BodyRule:
-    """A route that reads a body: its byte limit and the media types it accepts."""
+    """A route that reads a body: its byte limit, the media types it accepts, and the kind of slot it takes."""
 
     limit: int
     media_types: tuple[str, ...]
+    slots: str = "upload"
+
+
+@dataclass(frozen=True)
+class BodyPace:
+    """How slowly a body may arrive: the longest gap between bytes, the least mean rate past the
+    first gap's length, and the longest time in all."""
+
+    timeout_s: float
+    min_rate: float
+    deadline_s: float
+
+    def allowed_s(self, size: int) -> float:
+        """Seconds a body may have taken when `size` bytes of it have arrived."""
+        return min(self.deadline_s, self.timeout_s + size / self.min_rate)
 
 
 class _Refused(Exception):
@@ -54,14 +72,14 @@ class _Refused(Exception):
 class BodyGate:
     """Check, bound and spool request bodies; run the app cancellable on disconnect (module docstring)."""
 
-    def __init__(self, app: ASGIApp, router: Router, rules: dict[str, BodyRule], uploads: int,
-                 body_timeout_s: float) -> None:
+    def __init__(self, app: ASGIApp, router: Router, rules: dict[str, BodyRule], slots: dict[str, int],
+                 pace: BodyPace) -> None:
         self.app = app
         self.router = router
         self.rules = rules
-        self.uploads = uploads
-        self.body_timeout_s = body_timeout_s
-        self.receiving = 0
+        self.slots = slots
+        self.pace = pace
+        self.receiving = {kind: 0 for kind in slots}
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -71,7 +89,7 @@ class BodyGate:
             try:
                 size = await self._take_body(scope, receive, spool)
             except _Refused as refused:
-                return await _answer_early(refused, receive, send, self.body_timeout_s)
+                return await _answer_early(refused, receive, send, self.pace.timeout_s)
             if size is None:
                 return  # the client went away while sending
             spool.seek(0)
@@ -92,14 +110,16 @@ class BodyGate:
                            "content-type")
         if declared is not None and declared.isdigit() and int(declared) > rule.limit:
             raise _Refused(413, f"request body is larger than the limit of {rule.limit} bytes")
-        if self.receiving >= self.uploads:
-            raise _Refused(503, f"the server is receiving {self.uploads} uploads already; retry after "
+        kind = rule.slots
+        if self.receiving[kind] >= self.slots[kind]:
+            noun = "uploads" if kind == "upload" else f"{kind} bodies"
+            raise _Refused(503, f"the server is receiving {self.slots[kind]} {noun} already; retry after "
                                 f"{RETRY_AFTER_S} s", None, headers={"retry-after": str(RETRY_AFTER_S)})
-        self.receiving += 1
+        self.receiving[kind] += 1
         try:
             return await self._receive(receive, spool, rule.limit)
         finally:
-            self.receiving -= 1
+            self.receiving[kind] -= 1
 
     def _rule(self, scope: Scope) -> BodyRule:
         """The body rule of the route this request matches; refuses unknown paths, methods, body-less routes."""
@@ -116,14 +136,20 @@ class BodyGate:
         raise _Refused(404, "not found", None)
 
     async def _receive(self, receive: Receive, spool: IO[bytes], limit: int) -> int | None:
-        """Copy body chunks into `spool` up to `limit` bytes, each within the body timeout."""
-        size = 0
+        """Copy body chunks into `spool` up to `limit` bytes, each within the body timeout and the
+        whole at the pace's rate and deadline."""
+        loop = asyncio.get_running_loop()
+        began, size = loop.time(), 0
         while True:
+            left = began + self.pace.allowed_s(size) - loop.time()
+            wait = min(self.pace.timeout_s, left)
             try:
-                message = await asyncio.wait_for(receive(), self.body_timeout_s)
+                if wait <= 0:
+                    raise asyncio.TimeoutError
+                message = await asyncio.wait_for(receive(), wait)
             except asyncio.TimeoutError:
-                raise _Refused(408, f"request body stopped arriving (nothing for {self.body_timeout_s:g} s)",
-                               drain=False) from None
+                # a body still trickling in is drained (bounded) so its client reads the 408, not a reset
+                raise _Refused(408, self._too_slow(wait, size), drain=wait < self.pace.timeout_s) from None
             if message["type"] == "http.disconnect":
                 return None
             chunk = message.get("body", b"")
@@ -140,6 +166,16 @@ class BodyGate:
                 raise
             if not message.get("more_body", False):
                 return size
+
+
+    def _too_slow(self, waited: float, size: int) -> str:
+        """Why a body was cut off: a gap, its total time, or its mean rate."""
+        if waited >= self.pace.timeout_s:
+            return f"request body stopped arriving (nothing for {self.pace.timeout_s:g} s)"
+        if self.pace.allowed_s(size) >= self.pace.deadline_s:
+            return f"request body took longer than {self.pace.deadline_s:g} s in all"
+        return (f"request body arrives slower than {self.pace.min_rate:g} bytes/s ({size} bytes in "
+                f"{self.pace.allowed_s(size):.0f} s)")
 
 
 def allowed_methods(routes: Iterable[BaseRoute], scope: Scope) -> str:

@@ -30,7 +30,7 @@ IMAGE_URI_PREFIXES = (DATA_URI_PREFIX, JPEG_URI_PREFIX)
 
 def body_rules(limits: Limits) -> dict[str, BodyRule]:
     """The routes that read a request body: byte limit and accepted media types (`bodies.BodyGate`)."""
-    json_body = BodyRule(limits.json_bytes, ("application/json",))
+    json_body = BodyRule(limits.json_bytes, ("application/json",), "json")
     return {"/api/materials": json_body, "/api/render": json_body, "/api/fit": json_body, "/api/auto": json_body,
             "/api/masking": json_body,
             "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
