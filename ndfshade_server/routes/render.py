@@ -132,14 +132,14 @@ async def _material_job(request: Request, shared: Services, kind: str) -> Respon
 
 @router.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
              openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
-async def post_masking(request: Request, shared: Shared) -> JSONResponse:
+async def post_masking(request: Request, shared: Shared) -> Response:
     """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth for an anisotropic NDF)."""
     return await _material_job(request, shared, "masking")
 
 
 @router.post("/api/fit", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
              openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
-async def post_fit(request: Request, shared: Shared) -> JSONResponse:
+async def post_fit(request: Request, shared: Shared) -> Response:
     """Least-squares anisotropic GGX and Beckmann fits (alpha_x, alpha_y, rotation) of a material's NDF,
     with the relative L2 error of p and the PSNR of a render of each fit against the painting."""
     return await _material_job(request, shared, "fit")

@@ -8,7 +8,6 @@ import socket
 import time
 import tracemalloc
 from collections.abc import Iterator
-from pathlib import Path
 from urllib.parse import urlsplit
 
 import numpy as np
