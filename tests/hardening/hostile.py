@@ -185,3 +185,10 @@ def glb_node_chain(depth: int, translation: float = 0.001) -> bytes:
     document["nodes"] = [{"children": [i + 1], "translation": [translation, 0, 0]} for i in range(depth - 1)]
     document["nodes"].append({"mesh": 0, "translation": [translation, 0, 0]})
     return glb(document, struct.pack("<9f", *(c for v in TRIANGLE for c in v)))
+
+
+def glb_node_cycle() -> bytes:
+    """A GLB whose two nodes are each other's child (glTF nodes must form trees)."""
+    document = gltf()
+    document["nodes"] = [{"children": [1], "mesh": 0}, {"children": [0]}]
+    return glb(document, struct.pack("<9f", *(c for v in TRIANGLE for c in v)))

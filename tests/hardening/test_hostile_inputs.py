@@ -166,6 +166,7 @@ MESH_CASES = [
                               image_uri="file:///etc/passwd")),
     upload("glb-external-buffer", "t.glb", hostile.glb(hostile.gltf("/etc/passwd"))),
     upload("glb-truncated", "t.glb", hostile.glb(hostile.gltf(), bytes(36))[:30]),
+    upload("glb-node-cycle", "t.glb", hostile.glb_node_cycle()),
     upload("gltf-not-json", "t.gltf", b"{\"asset\": "),
     upload("unknown-extension", "t.fbx", hostile.obj(TRIANGLE, FACES)),
     upload("no-extension", "mesh", hostile.obj(TRIANGLE, FACES)),
