@@ -15,6 +15,8 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``triangles`` | 2000000 | triangles in an uploaded mesh (after triangulation and instancing) |
 | ``environment_bytes`` | 64 MiB | an environment upload (``POST /api/environments``), counted while the body streams in |
 | ``environment_pixels`` | 4096 × 2048 | pixels of an environment image, checked from the header before decoding |
+| ``environment_sample_bytes`` | 256 MiB | all of an OpenEXR environment's channels × pixels × bytes per sample, from its header before decoding (only R, G, B or Y are then decoded) |
+| ``environment_pixels_per_byte`` | 64 | pixels an environment may decode to per byte of its file, past a free 512² (decode amplification: a 3 KB 1-bit PNG may not claim 4096 × 2048) |
 | ``environment_render_pixels`` | 256² | width × height of a reference-tier render with an environment (its quadrature costs pixels × NDF samples) |
 | ``mesh_parts`` | 2000 | glTF nodes / primitive instances or OBJ ``usemtl`` switches in a mesh |
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
@@ -26,8 +28,11 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``ingest_timeout_s`` | 60 | the same for decoding or packing one upload |
 | ``cache_bytes`` | 1 GiB | disk used by cached thumbnails and packed meshes (least recently used go first) |
 | ``disk_reserve_bytes`` | 64 MiB | free disk the cache leaves for the store (it evicts, or skips caching, first) |
-| ``uploads`` | 8 | request bodies received at once; more get 503 + Retry-After |
+| ``uploads`` | 8 | mesh and environment upload bodies received at once; more get 503 + Retry-After |
+| ``json_bodies`` | 8 | JSON request bodies received at once, in slots of their own (slow uploads cannot starve material writes) |
 | ``body_timeout_s`` | 20 | seconds a request body may go without a byte arriving (then 408) |
+| ``body_min_rate`` | 16384 | bytes per second a request body must average once it has taken ``body_timeout_s`` (then 408) |
+| ``body_deadline_s`` | 600 | seconds a request body may take in all (then 408) |
 | ``header_timeout_s`` | 10 | seconds a connection has to send a complete request head (then it is closed) |
 | ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest is closed |
 | ``worker_memory_bytes`` | 1536 MiB | resident memory past which a worker process is replaced after its job |
@@ -64,6 +69,8 @@ class Limits:
     mesh_parts: int = 2000
     environment_bytes: int = 64 * MIB
     environment_pixels: int = 4096 * 2048
+    environment_sample_bytes: int = 256 * MIB
+    environment_pixels_per_byte: int = 64
     environment_render_pixels: int = 256 * 256
     thumbnail_min: int = 16
     thumbnail_max: int = 1024
@@ -76,12 +83,20 @@ class Limits:
     cache_bytes: int = 1024 * MIB
     disk_reserve_bytes: int = 64 * MIB
     uploads: int = 8
+    json_bodies: int = 8
     body_timeout_s: float = 20.0
+    body_min_rate: int = 16 * 1024
+    body_deadline_s: float = 600.0
     header_timeout_s: float = 10.0
     connections: int = 4096
     worker_memory_bytes: int = 1536 * MIB
     worker_heartbeat_s: float = 5.0
     worker_stalled_s: float = 20.0
+
+    def environment_decoding(self) -> dict[str, int]:
+        """The bounds `ndfshade_core.environment.load.decode_environment_bytes` takes, as its keyword arguments."""
+        return {"max_pixels": self.environment_pixels, "max_sample_bytes": self.environment_sample_bytes,
+                "pixels_per_byte": self.environment_pixels_per_byte}
 
     def job_timeout_s(self, role: str) -> float:
         """How long one job of `role` ("render" or "ingest") may run: `render_timeout_s` or `ingest_timeout_s`."""

@@ -41,9 +41,9 @@ def check_render_size(scene: Any, limits: Limits) -> None:
 
 
 async def scene_environment_file(shared: Services, scene: Any) -> dict:
-    """`queue.jobs.render`'s `environment_file` for a scene: the pixel limit and an uploaded environment's bytes."""
+    """`queue.jobs.render`'s `environment_file` for a scene: the decoding limits and an uploaded environment's bytes."""
     environment_id = None if scene.environment is None else scene.environment.upload_id
-    return {"max_pixels": shared.limits.environment_pixels,
+    return {"decoding": shared.limits.environment_decoding(),
             "data": None if environment_id is None else
             await shared.stored_environment(environment_id, "scene.environment.image")}
 
@@ -111,25 +111,35 @@ async def post_auto(request: Request, shared: Shared) -> JSONResponse:
     return Response(await shared.cached(key, make), media_type="application/json")
 
 
-async def _material_job(request: Request, shared: Services, kind: str) -> JSONResponse:
-    """A render-pool job of one material (`{"material": ...}` bodies), answered as its JSON result."""
+async def _material_job(request: Request, shared: Services, kind: str) -> Response:
+    """A render-pool job of one material (`{"material": ...}` bodies), answered as its JSON result.
+
+    The answer is a function of the material alone, so it is cached like a thumbnail under the
+    digest of the material's canonical JSON and made once however many ask at once; the job is
+    stoppable, so one nobody waits for any more gives its worker back."""
     obj = parse_json(await request.body(), shared.limits)
     require_object(obj, "", {"material"}, required={"material"})
     requests.check_material_size(obj["material"], shared.limits, "material.")
-    return JSONResponse(await shared.job("render", kind, material=obj["material"],
-                                         max_pixels=shared.limits.image_pixels))
+
+    async def make() -> bytes:
+        result = await shared.job("render", kind, stoppable=True, material=obj["material"],
+                                  max_pixels=shared.limits.image_pixels)
+        return JSONResponse(result).body
+
+    key = (kind, CACHE_VERSION, hashlib.sha256(canonical_json(obj["material"])).hexdigest())
+    return Response(await shared.cached(key, make), media_type="application/json")
 
 
 @router.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
              openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
-async def post_masking(request: Request, shared: Shared) -> JSONResponse:
+async def post_masking(request: Request, shared: Shared) -> Response:
     """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth for an anisotropic NDF)."""
     return await _material_job(request, shared, "masking")
 
 
 @router.post("/api/fit", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
              openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
-async def post_fit(request: Request, shared: Shared) -> JSONResponse:
+async def post_fit(request: Request, shared: Shared) -> Response:
     """Least-squares anisotropic GGX and Beckmann fits (alpha_x, alpha_y, rotation) of a material's NDF,
     with the relative L2 error of p and the PSNR of a render of each fit against the painting."""
     return await _material_job(request, shared, "fit")

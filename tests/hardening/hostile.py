@@ -142,10 +142,15 @@ def png_header_bomb(side: int = 20000) -> bytes:
 
 def png_real_bomb(side: int = 20000) -> bytes:
     """A genuine decompression bomb: side×side 1-bit zeros (≈ 50 MB raw), a few tens of kB compressed."""
-    row = b"\0" * (1 + (side + 7) // 8)
+    return png_black_1bit(side, side)
+
+
+def png_black_1bit(width: int, height: int) -> bytes:
+    """A valid width×height 1-bit black PNG: 4096×2048 is ≈ 3 kB (decode amplification)."""
+    row = b"\0" * (1 + (width + 7) // 8)
     compressor = zlib.compressobj(9)
-    payload = b"".join(compressor.compress(row) for _ in range(side)) + compressor.flush()
-    return png(side, side, payload, bit_depth=1)
+    payload = b"".join(compressor.compress(row) for _ in range(height)) + compressor.flush()
+    return png(width, height, payload, bit_depth=1)
 
 
 def corrupt_idat(data: bytes) -> bytes:
@@ -172,3 +177,18 @@ def exr_header(attributes: Sequence[tuple[bytes, bytes, bytes]], flags: int = 2)
 def exr_window(x0: int, y0: int, x1: int, y1: int) -> tuple[bytes, bytes, bytes]:
     """A dataWindow attribute (box2i) claiming any size."""
     return (b"dataWindow", b"box2i", struct.pack("<4i", x0, y0, x1, y1))
+
+
+def glb_node_chain(depth: int, translation: float = 0.001) -> bytes:
+    """A GLB whose one triangle hangs below a parent chain `depth` nodes deep, each moving it by `translation` in x."""
+    document = gltf()
+    document["nodes"] = [{"children": [i + 1], "translation": [translation, 0, 0]} for i in range(depth - 1)]
+    document["nodes"].append({"mesh": 0, "translation": [translation, 0, 0]})
+    return glb(document, struct.pack("<9f", *(c for v in TRIANGLE for c in v)))
+
+
+def glb_node_cycle() -> bytes:
+    """A GLB whose two nodes are each other's child (glTF nodes must form trees)."""
+    document = gltf()
+    document["nodes"] = [{"children": [1], "mesh": 0}, {"children": [0]}]
+    return glb(document, struct.pack("<9f", *(c for v in TRIANGLE for c in v)))
