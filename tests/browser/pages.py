@@ -11,6 +11,8 @@ CHROMIUM = "/usr/bin/chromium"
 LAUNCH_FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
 VIEWPORT = {"width": 1280, "height": 800}
+# the view draws the prefiltered build of the lobe it shows (not N = 16 while one is built)
+PREFILTER_CURRENT = "() => { const p = window.ndfshade.prefilter(); return p.drawable && p.current; }"
 
 
 @dataclass
@@ -33,6 +35,11 @@ class Editor:
 
     def set_state(self, patch: dict) -> None:
         self.page.evaluate("(p) => window.ndfshade.setState(p)", patch)
+        self.idle()
+
+    def wait_prefiltered(self, timeout_ms: int = 180_000) -> None:
+        """Until the view holds the prefiltered build of the lobe it draws (app/prefiltered-view.js), then idle."""
+        self.page.wait_for_function(PREFILTER_CURRENT, timeout=timeout_ms)
         self.idle()
 
     def render_float(self, width: int, height: int, tier: str | None = None, full: bool = False) -> np.ndarray:

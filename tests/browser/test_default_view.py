@@ -17,13 +17,12 @@ from PIL import Image
 
 from ndfshade_core.metrics import psnr
 
-from .pages import display, open_editor
+from .pages import PREFILTER_CURRENT, display, open_editor
 from .screenshots import screenshot_path
 from .test_parity import server_render
 
 pytestmark = pytest.mark.browser
 SIZE = 128
-PREFILTER_CURRENT = "() => { const p = window.ndfshade.prefilter(); return p.drawable && p.current; }"
 # ndfshade_core.render.thumbnails: the sphere's camera and the studio beside the rig
 THUMBNAIL_VIEW = {"target": [0, 0, 0], "distance": 4.2, "yaw": 0, "pitch": 0, "yfovDeg": 30}
 THUMBNAIL_ENVIRONMENT = {"builtin": "studio", "image": None, "intensity": 0.35, "rotationDeg": 0,
@@ -150,7 +149,8 @@ def test_progressive_refinement_converges_toward_the_reference_and_restarts_on_a
         assert curve[-1][1] >= 40.0 and curve[-1][1] >= error(prefiltered) + 3, curve
         assert curve[-1][1] > curve[0][1] + 5, curve
         assert "refined: 1024 samples" in editor.page.text_content("#frame-time")
-        editor.call("() => window.ndfshade.setState({params: {ks: [0.3, 0.3, 0.3]}})")  # an edit: it had stopped at 1 024
+        # an edit: it had stopped at 1 024, and starts again
+        editor.call("() => window.ndfshade.setState({params: {ks: [0.3, 0.3, 0.3]}})")
         editor.page.wait_for_function("() => window.ndfshade.progressive().samples < 1024", timeout=60_000)
         assert editor.errors == []
     finally:

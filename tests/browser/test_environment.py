@@ -66,7 +66,7 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
         author.page.set_input_files("#upload-environment", str(path))
         author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')",
                                       timeout=90_000)  # the first upload starts the server's ingest worker
-        author.idle()
+        author.wait_prefiltered()  # the default method: its build, not the N = 16 drawn until it lands
         environment = author.state()["scene"]["environment"]
         lit = author.render_float(WIDTH, HEIGHT)
         assert not np.array_equal(before, lit)
@@ -78,6 +78,7 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
         author.context.close()
     reader = open_editor(browser, link, canvas=(64, 64))
     try:
+        reader.wait_prefiltered()
         assert reader.state()["scene"]["environment"] == environment and reader.state()["render"]["tier"] == "pixel"
         assert psnr(display(reader.render_float(WIDTH, HEIGHT)), display(lit)) >= 60.0
     finally:
