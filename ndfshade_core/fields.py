@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Collection
 from typing import Any
 
 from .errors import InputError
 
 
-def require_object(value: Any, field: str, allowed: set[str], required: set[str] = frozenset()) -> dict:
+def require_object(value: Any, field: str, allowed: set[str], required: Collection[str] = ()) -> dict:
     """`value` must be a JSON object with only `allowed` keys and all `required` keys."""
     if not isinstance(value, dict):
         raise InputError(f"must be an object, got {type_name(value)}", field or None)

@@ -160,11 +160,12 @@ def _mesh(value: Any, base_dir: Path | None) -> MeshSpec:
     name = read_str(value.get("builtin"), "mesh.builtin", 20, tuple(MESH_PARAMETERS))
     allowed = MESH_PARAMETERS[name]
     require_object(value, "mesh", {"builtin", *allowed})
-    parameters = []
+    parameters: list[tuple[str, float]] = []
     for key, (kind, low, high) in allowed.items():
         if key in value:
-            reader = read_int if kind is int else read_number
-            parameters.append((key, reader(value[key], f"mesh.{key}", low, high)))
+            number = (read_int(value[key], f"mesh.{key}", int(low), int(high)) if kind is int
+                      else read_number(value[key], f"mesh.{key}", low, high))
+            parameters.append((key, number))
     return MeshSpec(builtin=name, parameters=tuple(parameters))
 
 
@@ -189,7 +190,7 @@ def _light(value: Any, field_name: str) -> Light:
     kind = value.get("type", "directional") if isinstance(value, dict) else None
     key = "direction" if kind == "directional" else "position"
     require_object(value, field_name, {"type", key, "color", "intensity"})
-    read_str(kind, f"{field_name}.type", 20, LIGHT_TYPES)
+    kind = read_str(kind, f"{field_name}.type", 20, LIGHT_TYPES)
     vector = read_vec3(value.get(key, [0.0, 0.0, 1.0]), f"{field_name}.{key}", -1e6, 1e6)
     if kind == "directional" and sum(c * c for c in vector) < 1e-18:
         raise InputError("must not be the zero vector", f"{field_name}.direction")

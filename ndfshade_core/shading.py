@@ -118,11 +118,11 @@ def ndf_masking(table: tuple, cosine: np.ndarray, azimuth_deg: np.ndarray | None
         column = np.floor(step)
         left = column.astype(int) % count
         right, fraction = (left + 1) % count, step - column
-        weights = [weights[rows, left] + fraction * (weights[rows, right] - weights[rows, left])
-                   for rows in (index, index + 1)]
+        below, above = (weights[rows, left] + fraction * (weights[rows, right] - weights[rows, left])
+                        for rows in (index, index + 1))
     else:
-        weights = [weights[index], weights[index + 1]]
-    return weights[0] + (theta - index) * (weights[1] - weights[0])
+        below, above = weights[index], weights[index + 1]
+    return below + (theta - index) * (above - below)
 
 
 def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
@@ -140,7 +140,12 @@ def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li:
     if not terms.shadowing:
         g = np.ones_like(nl)
     elif terms.masking is not None:
-        phi_l, phi_v = azimuths if masking_by_azimuth(terms.masking) else (None, None)
+        phi_l: np.ndarray | None = None
+        phi_v: np.ndarray | None = None
+        if masking_by_azimuth(terms.masking):
+            if azimuths is None:
+                raise ValueError("a G1 table by azimuth needs the azimuths of l and v")
+            phi_l, phi_v = azimuths
         g = ndf_masking(terms.masking, nl, phi_l) * ndf_masking(terms.masking, nv, phi_v)
     else:
         g = vgroove_shadowing(nh, nv, nl, hv)

@@ -43,7 +43,7 @@ from __future__ import annotations
 import dataclasses
 import os
 from dataclasses import dataclass
-from typing import Mapping
+from typing import Any, Mapping
 
 MIB = 1024 * 1024
 ENV_PREFIX = "NDFSHADE_"
@@ -91,7 +91,7 @@ class Limits:
     def from_env(cls, environ: Mapping[str, str] | None = None, **overrides: object) -> "Limits":
         """Defaults, replaced by ``NDFSHADE_<NAME>`` variables, replaced by `overrides` (None = keep)."""
         environ = os.environ if environ is None else environ
-        values: dict[str, object] = {}
+        values: dict[str, Any] = {}
         for spec in dataclasses.fields(cls):
             text = environ.get(ENV_PREFIX + spec.name.upper())
             if text is not None:

@@ -7,7 +7,7 @@ once, write durably on a nearly full disk, read a stored id or answer 404 naming
 
 from __future__ import annotations
 
-from typing import Annotated, Any, Awaitable, Callable
+from typing import TYPE_CHECKING, Annotated, Any, Awaitable, Callable
 
 from fastapi import Depends, Request
 from fastapi.concurrency import run_in_threadpool
@@ -19,6 +19,10 @@ from .limits import Limits
 from .queue.flights import SingleFlight
 from .queue.pool import WorkerPool
 from .store import Store, StoreFull, store_url
+
+if TYPE_CHECKING:  # imported where they are made: the embedded server never loads procrastinate
+    from .cache.shared import SharedCache
+    from .queue.client import JobQueue
 
 
 class Services:
@@ -34,6 +38,8 @@ class Services:
         self.store = Store(config.data_dir)
         self.cache = DiskCache(config.data_dir / "cache", limits.cache_bytes, limits.disk_reserve_bytes)
         url = store_url()
+        self.queue: JobQueue | None
+        self.shared: SharedCache | None
         self.queue, self.shared = _shared_services(url, limits) if url else (None, None)
         self.pools = {} if self.queue else {
             role: WorkerPool(role, size, limits.queue, limits.job_timeout_s(role), limits.worker_memory_bytes)
@@ -44,7 +50,7 @@ class Services:
         """Start the worker pools, or connect to the job queue and the shared table."""
         for pool in self.pools.values():
             pool.start()
-        if self.queue:
+        if self.queue and self.shared:
             await self.queue.start()
             await self.shared.open()
 
@@ -52,7 +58,7 @@ class Services:
         """Stop the pools (or disconnect), then close the store."""
         for pool in self.pools.values():
             await run_in_threadpool(pool.close)
-        if self.queue:
+        if self.queue and self.shared:
             await self.queue.close()
             await self.shared.close()
         await run_in_threadpool(self.store.close)
@@ -120,7 +126,7 @@ class Services:
         return data
 
 
-def _shared_services(url: str, limits: Limits) -> tuple[Any, Any]:
+def _shared_services(url: str, limits: Limits) -> tuple[JobQueue, SharedCache]:
     """The job queue and the shared derived-bytes table on the database at `url` (imported here: the
     embedded server never loads procrastinate)."""
     from .queue.client import JobQueue

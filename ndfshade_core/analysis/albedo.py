@@ -12,8 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .. import shading
+from ..material import Material
 from ..ndf.disk import half_vectors, view_direction
 from ..options import RenderOptions
 
@@ -73,13 +75,13 @@ def diffuse_albedo(kd: np.ndarray, samples: int = 256) -> np.ndarray:
     return 2.0 * np.pi * np.einsum("ic,i->c", values, np.sin(theta)) * (np.pi / 2) / samples
 
 
-def directional_albedo(material, angles_deg=DEFAULT_ANGLES_DEG, phi_deg: float = 0.0,
+def directional_albedo(material: Material, angles_deg: ArrayLike = DEFAULT_ANGLES_DEG, phi_deg: float = 0.0,
                        subdivisions: int = 2) -> Albedo:
-    """A(θv) of a `material.Material` at view azimuth φ (from the tangent), per term and channel."""
+    """A(θv) of a material at view azimuth φ (from the tangent), per term and channel."""
     ndf = material.normalized_ndf().data
     terms = RenderOptions(tier="reference").terms(material)   # the material's G, F, convention and masking
     angles = np.asarray(angles_deg, dtype=np.float64)
-    specular = np.array([specular_albedo(ndf, view_direction(a, phi_deg), material.ks, material.f0, terms,
-                                         subdivisions) for a in angles])
-    diffuse = np.broadcast_to(diffuse_albedo(material.kd), specular.shape).copy()
+    ks, f0 = np.asarray(material.ks, dtype=np.float64), np.asarray(material.f0, dtype=np.float64)
+    specular = np.array([specular_albedo(ndf, view_direction(a, phi_deg), ks, f0, terms, subdivisions) for a in angles])
+    diffuse = np.broadcast_to(diffuse_albedo(np.asarray(material.kd, dtype=np.float64)), specular.shape).copy()
     return Albedo(angles, diffuse, specular)

@@ -9,6 +9,7 @@ region reflective) over log α and the rotation, started from the slope covarian
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -17,6 +18,7 @@ from scipy.optimize import least_squares
 from ..colour import display_values
 from ..errors import InputError
 from ..imageio import encode_png16
+from ..material import Material
 from ..metrics import psnr
 from ..ndf.projection import disk_mask, pixel_centres
 from ..options import RenderOptions
@@ -101,8 +103,8 @@ def fit_ndf(ndf: np.ndarray, model: str) -> Fit:
     return Fit(model, ax, ay, rotation_deg, float(np.sqrt(np.sum(residual(result.x) ** 2))))
 
 
-def fit_material(material, models=MODELS) -> list[Fit]:
-    """Fits of each model to a `material.Material`'s normalized NDF."""
+def fit_material(material: Material, models: Iterable[str] = MODELS) -> list[Fit]:
+    """Fits of each model to a material's normalized NDF."""
     ndf = material.normalized_ndf().data
     return [fit_ndf(ndf, model) for model in models]
 
@@ -115,7 +117,7 @@ def fitted_bitmap(fit: Fit, height: int, width: int) -> np.ndarray:
     return np.repeat(d[..., None], 3, axis=2)
 
 
-def render_psnr(material, fit: Fit, size: int = 96) -> float:
+def render_psnr(material: Material, fit: Fit, size: int = 96) -> float:
     """PSNR (dB, display values) of a reference render of the fitted NDF against the painted
     one: the material's own terms and tint-free luminance, on the default sphere and lights."""
     ndf = material.normalized_ndf().data

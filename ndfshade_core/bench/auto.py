@@ -68,9 +68,9 @@ def auto_cases() -> list[AutoCase]:
     return cases
 
 
-def run_auto_bench(cases: list[AutoCase], budgets=BUDGETS) -> dict[str, Any]:
+def run_auto_bench(cases: list[AutoCase], budgets: tuple[float, ...] = BUDGETS) -> dict[str, Any]:
     """Every case's exhaustive tiers and auto's choice per budget, and the summary ratios."""
-    rows = []
+    rows: list[dict[str, Any]] = []
     for case in cases:
         reference = render(case.scene, case.material, RenderOptions(tier="reference"), case.mesh)
         tiers = {}

@@ -12,6 +12,8 @@ context; the shipped renderer has its own context and is never deleted (`render.
 
 from __future__ import annotations
 
+from typing import Any
+
 from ..render import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
 # isort: split
@@ -136,11 +138,12 @@ class _UnlitCache(ShaderProgramCache):
         self.texture = texture
         self.program_id: int | None = None
 
-    def get_program(self, vertex_shader, fragment_shader, geometry_shader=None, defines=None):
+    def get_program(self, vertex_shader: str, fragment_shader: str, geometry_shader: str | None = None,
+                    defines: dict[str, str] | None = None) -> Any:
         if vertex_shader != "mesh.vert":
             return super().get_program(vertex_shader, fragment_shader, geometry_shader, defines)
         if self.program_id is None:
-            source = UNLIT_VERTEX.replace("NORMAL_LOC", str(int(defines["NORMAL_LOC"])))
+            source = UNLIT_VERTEX.replace("NORMAL_LOC", str(int((defines or {})["NORMAL_LOC"])))
             self.program_id = link_program(source, UNLIT_FRAGMENT)
             self.locations = {name: uniform_location(self.program_id, name) for name in ("u_view_projection", "u_ndf")}
         return self
@@ -159,5 +162,5 @@ class _UnlitCache(ShaderProgramCache):
     def _unbind(self) -> None:
         GL.glUseProgram(0)
 
-    def set_uniform(self, name, value, unsigned=False) -> None:
+    def set_uniform(self, name: str, value: object, unsigned: bool = False) -> None:
         """pyrender's uniforms do not apply to the unlit program."""

@@ -49,7 +49,10 @@ def binary_ply(triangles: int) -> bytes:
     side = int(np.ceil(np.sqrt(triangles / 2.0))) + 1
     sheet = cloth(resolution=side)
     mesh = trimesh.Trimesh(sheet.vertices, sheet.faces, process=False)
-    return mesh.export(file_type="ply", encoding="binary")
+    exported = mesh.export(file_type="ply", encoding="binary")
+    if not isinstance(exported, bytes):
+        raise TypeError(f"trimesh exported a binary PLY as {type(exported).__name__}, not bytes")
+    return exported
 
 
 def ingest_row(triangles: int, repeats: int) -> dict:

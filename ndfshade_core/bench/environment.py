@@ -45,10 +45,12 @@ def env_cases(quick: bool) -> list[tuple[str, Scene, Any]]:
 def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = None) -> dict[str, Any]:
     """Every case's reference time and, per N, the median time and PSNR; and the targets."""
     repeats = 3 if quick else 5
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name, scene, material in env_cases(quick):
         if progress:
             progress(name)
+        if scene.environment is None:
+            raise ValueError(f"environment bench case {name!r} has no environment")
         mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
         began = time.perf_counter()
         reference = render(scene, material, RenderOptions(tier="reference"), mesh, environment)

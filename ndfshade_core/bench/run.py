@@ -10,6 +10,7 @@ with numpy/trimesh. Targets are ratios and dB from this one run.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field, replace
 from statistics import median
@@ -21,7 +22,7 @@ from ..metrics import error_stats
 from .scenes import BenchScene, bench_scenes
 
 FORMAT = "ndfshade.bench/1"
-TIER_RUNS = (("ndf", {}), ("vertex", {}), ("pixel", {}))
+TIER_RUNS: tuple[tuple[str, dict[str, Any]], ...] = (("ndf", {}), ("vertex", {}), ("pixel", {}))
 TERM_COST_RUNS = (("pixel, no shadowing", {"shadowing": False}), ("pixel, no Fresnel", {"fresnel": False}),
                   ("vertex, seed NDF coords", {"vertex_ndf_coords": True}))
 DEFAULT_SHADER = "pyrender default shader (1 spp, float)"
@@ -100,7 +101,7 @@ def scene_rows(case: BenchScene, settings: Settings) -> list[dict[str, Any]]:
     term_runs = TERM_COST_RUNS if case.name == "smooth sphere" else ()
     for label, overrides in TIER_RUNS + term_runs:
         options = RenderOptions(tier=label.split(",")[0], **overrides)
-        runs[label] = ("tier", lambda options=options: render_gl(case.scene, case.material, options, case.mesh))
+        runs[label] = ("tier", functools.partial(render_gl, case.scene, case.material, options, case.mesh))
     if term_runs:  # what the second light costs the ndf tier (no error column: another scene)
         one_light = replace(case.scene, lights=case.scene.lights[:1])
         runs["ndf, first light only"] = ("cost", lambda: render_gl(one_light, case.material, RenderOptions(tier="ndf"),

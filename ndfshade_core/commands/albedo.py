@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Iterable
 
 from ..shading import SPECULAR_CONVENTIONS
 
@@ -34,7 +35,7 @@ def _angles(text: str) -> list[float]:
     return angles
 
 
-def _rgb(values) -> str:
+def _rgb(values: Iterable[float]) -> str:
     return " ".join(f"{x:.4f}" for x in values)
 
 

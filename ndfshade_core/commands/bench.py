@@ -96,7 +96,7 @@ def _report(args: argparse.Namespace, result: dict, table: str) -> None:
         write_bytes_atomic(args.markdown, table.encode())
 
 
-def _finite(value):
+def _finite(value: object) -> object:
     """JSON has no Infinity: an identical image's PSNR (inf) is written as null."""
     if isinstance(value, float) and not math.isfinite(value):
         return None

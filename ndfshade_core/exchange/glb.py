@@ -77,7 +77,7 @@ def _unit_f32(vectors: np.ndarray) -> np.ndarray:
 
 def _material(pbr: PbrApproximation, name: str, texture: int | None, extras: dict[str, Any]) -> pygltflib.Material:
     extensions: dict[str, Any] = {}
-    if pbr.specular_factor is not None:
+    if pbr.specular_factor is not None and pbr.specular_color is not None:
         extensions["KHR_materials_specular"] = {"specularFactor": pbr.specular_factor,
                                                 "specularColorFactor": list(pbr.specular_color)}
     if pbr.anisotropic():

@@ -57,8 +57,13 @@ def roughness_and_anisotropy(fit: Fit) -> tuple[float, float, float]:
     return math.sqrt(alpha_b), min(strength, 1.0), math.radians(fit.rotation_deg)
 
 
+def _triple(values: np.ndarray) -> tuple[float, float, float]:
+    red, green, blue = (float(c) for c in values)
+    return red, green, blue
+
+
 def _clamp01(values: np.ndarray) -> tuple[float, float, float]:
-    return tuple(float(c) for c in np.clip(values, 0.0, 1.0))
+    return _triple(np.clip(values, 0.0, 1.0))
 
 
 def approximate(material: Material, isotropic: bool) -> PbrApproximation:
@@ -77,7 +82,7 @@ def approximate(material: Material, isotropic: bool) -> PbrApproximation:
         base, metallic, factor, colour = _clamp01(reflectance), 1.0, None, None
     else:
         factor = min(1.0, float(ks.max()))
-        colour = tuple(float(c) for c in (reflectance / (DIELECTRIC_F0 * factor) if factor > 0 else np.ones(3)))
+        colour = _triple(reflectance / (DIELECTRIC_F0 * factor) if factor > 0 else np.ones(3))
         base, metallic = _clamp01(kd), 0.0
     return PbrApproximation(base, metallic, roughness, strength, rotation, factor, colour,
                             _clamp01(np.asarray(material.ka)), fit)

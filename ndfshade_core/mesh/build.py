@@ -20,6 +20,8 @@ def build_mesh(spec: MeshSpec) -> MeshData:
         raise InputError("mesh ids are resolved by the server's mesh store", "mesh.id")
     if spec.builtin is not None:
         return _build_builtin(spec.builtin, spec.parameters)
+    if spec.path is None:
+        raise InputError("names no builtin mesh, file or uploaded mesh", "mesh")
     return load_mesh_file(spec.path)
 
 

@@ -6,6 +6,8 @@ processing. Parameters are validated where the scene is parsed (`scene.MESH_PARA
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from .data import MeshData
@@ -81,4 +83,4 @@ def cloth(resolution: int = 320, size: float = 2.0) -> MeshData:
                     uvs.reshape(-1, 2))
 
 
-BUILDERS = {"sphere": sphere, "torus": torus, "plane": plane, "cloth": cloth}
+BUILDERS: dict[str, Callable[..., MeshData]] = {"sphere": sphere, "torus": torus, "plane": plane, "cloth": cloth}

@@ -152,7 +152,9 @@ def declared_triangles(tree: dict[str, Any]) -> tuple[int, int]:
         for primitive in _list(mesh, "primitives"):
             if not isinstance(primitive, dict):
                 continue
-            attributes = primitive.get("attributes") if isinstance(primitive.get("attributes"), dict) else {}
+            attributes = primitive.get("attributes")
+            if not isinstance(attributes, dict):
+                attributes = {}
             count = accessor_count(primitive["indices"] if "indices" in primitive else attributes.get("POSITION"))
             mode = primitive.get("mode", TRIANGLES)
             triangles += count // 3 if mode == TRIANGLES else max(count - 2, 0) if mode in (

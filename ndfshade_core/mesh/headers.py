@@ -150,9 +150,9 @@ def _word_count(text: np.ndarray) -> int:
 
 def check_stl(data: bytes, limits: MeshLimits) -> None:
     """Binary STL: the triangle count in the header; ASCII STL: the number of facets."""
-    declared = struct.unpack_from("<I", data, 80)[0] if len(data) >= STL_HEADER_BYTES else None
-    expected = None if declared is None else STL_HEADER_BYTES + STL_TRIANGLE_BYTES * declared
-    if expected == len(data):
+    declared: int | None = struct.unpack_from("<I", data, 80)[0] if len(data) >= STL_HEADER_BYTES else None
+    expected = 0 if declared is None else STL_HEADER_BYTES + STL_TRIANGLE_BYTES * declared
+    if declared is not None and expected == len(data):
         check_triangles(declared, limits, declared=True)
     elif data[:1024].lstrip()[:5].lower() == b"solid":
         check_triangles(data.lower().count(b"endfacet"), limits, declared=True)

@@ -21,6 +21,7 @@ import io
 import os
 import stat
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Callable, cast
 
 import numpy as np
 
@@ -35,10 +36,13 @@ from .limits import FIELD, MeshLimits, check_parts, check_size, check_triangles,
 from .packing import pack_mesh, unpack_mesh
 from .upload import MeshUpload
 
+if TYPE_CHECKING:   # imported where it parses: trimesh takes a second to load
+    import trimesh
+
 __all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "load_upload",
            "load_upload_cached", "mesh_id", "pack_mesh", "unpack_mesh", "RefusingResolver", "BufferResolver"]
 
-HEADER_CHECKS = {"ply": check_ply, "stl": check_stl, "off": check_off, "obj": check_obj,
+HEADER_CHECKS: dict[str, Callable[..., Any]] = {"ply": check_ply, "stl": check_stl, "off": check_off, "obj": check_obj,
                  "glb": check_glb, "gltf": check_gltf}
 SHARED_CACHE = MeshCache()
 
@@ -171,7 +175,8 @@ def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
 
     try:
         with np.errstate(all="ignore"):   # damaged numbers overflow inside trimesh; the checks below judge them
-            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind, resolver=resolver,
+            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind,
+                                       resolver=cast("trimesh.resolvers.Resolver", resolver),  # duck-typed
                                        process=False)
         parts = [(transform, scene.geometry[name]) for transform, name in
                  (scene.graph[node] for node in scene.graph.nodes_geometry)]
@@ -198,14 +203,15 @@ def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
     return _bake([_part(transform, mesh) for transform, mesh in parts])
 
 
-def _part(transform: np.ndarray, mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def _part(transform: np.ndarray, mesh: trimesh.Trimesh
+          ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """One part's arrays moved by its node transform (normals by the inverse transpose)."""
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
     # Only normals the file supplied (trimesh keeps them in its cache); reading the cache
     # directly skips trimesh's re-hash of the arrays and never computes anything.
     loaded = mesh._cache.cache.get("vertex_normals")
-    normals = np.asarray(loaded, np.float64) if np.shape(loaded) == vertices.shape else None
+    normals = np.asarray(loaded, np.float64) if loaded is not None and np.shape(loaded) == vertices.shape else None
     uv = getattr(mesh.visual, "uv", None)
     uvs = np.asarray(uv, np.float64) if uv is not None and np.shape(uv) == (len(vertices), 2) else None
     transform = np.asarray(transform, dtype=np.float64)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import struct
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -36,7 +36,7 @@ def requested_attributes(attributes: Iterable[str]) -> tuple[str, ...]:
     return tuple(name for name in OPTIONAL_ATTRIBUTES if name in names)
 
 
-def pack_mesh(mesh: MeshData, attributes: Iterable[str], tangent_axis=(0.0, 1.0, 0.0)) -> bytes:
+def pack_mesh(mesh: MeshData, attributes: Iterable[str], tangent_axis: Sequence[float] = (0.0, 1.0, 0.0)) -> bytes:
     """The wire body for `mesh` with position, indices and exactly the requested attributes.
 
     "tangent" is `frame.uv_tangents` (UV-based, the axis rule where UVs cannot give one);
@@ -53,6 +53,7 @@ def pack_mesh(mesh: MeshData, attributes: Iterable[str], tangent_axis=(0.0, 1.0,
         if name == "normal":
             arrays[name] = mesh.normals
         elif name == "uv":
+            assert mesh.uvs is not None  # refused above
             arrays[name] = mesh.uvs
         else:
             arrays[name] = uv_tangents(mesh.vertices, mesh.faces, mesh.normals, mesh.uvs, axis)

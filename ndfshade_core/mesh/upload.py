@@ -52,17 +52,20 @@ def parse_options(fields: Mapping[str, str | None]) -> MeshOptions:
 
     def boolean(name: str) -> bool:
         value = text(name)
-        if value is not None and value not in BOOLEANS:
+        if value is None:
+            return False
+        if value not in BOOLEANS:
             raise InputError("must be true or false", name)
-        return BOOLEANS.get(value, False)
+        return BOOLEANS[value]
 
     up_axis = text("up_axis") or "y"
     if up_axis not in UP_AXES:
         raise InputError("must be y or z (the file's up axis)", "up_axis")
-    angle = text("smooth_angle_deg")
-    if angle is not None:
+    angle_text = text("smooth_angle_deg")
+    angle: float | None = None
+    if angle_text is not None:
         try:
-            angle = float(angle)
+            angle = float(angle_text)
         except ValueError:
             raise InputError("must be a number of degrees from 0 to 180", "smooth_angle_deg") from None
         if not (math.isfinite(angle) and 0.0 <= angle <= 180.0):

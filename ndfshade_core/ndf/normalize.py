@@ -77,8 +77,9 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
             dead = ", ".join("RGB"[c] for c in np.flatnonzero(channel_sums <= 0))
             raise InputError(f"NDF channel {dead} is zero inside the disk; per-channel "
                              "normalization needs every channel painted (or use luminance)", field)
-        integral = tuple(float(s) for s in channel_sums)
-        scale = tuple(1.0 / s for s in integral)
+        red, green, blue = (float(s) for s in channel_sums)
+        integral = (red, green, blue)
+        scale = (1.0 / red, 1.0 / green, 1.0 / blue)
     else:
         luminance_integral = float(channel_sums @ LUMINANCE_WEIGHTS)
         if not luminance_integral > 0:

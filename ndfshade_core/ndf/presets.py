@@ -20,7 +20,7 @@ def _grid(size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return x, y, z, inside
 
 
-def _rgb(values: np.ndarray, inside: np.ndarray, colour=(1.0, 1.0, 1.0)) -> np.ndarray:
+def _rgb(values: np.ndarray, inside: np.ndarray, colour: tuple[float, float, float] = (1.0, 1.0, 1.0)) -> np.ndarray:
     values = np.where(inside, values, 0.0)
     return values[:, :, None] * np.asarray(colour, dtype=np.float64)
 

@@ -39,7 +39,7 @@ from ..metrics import psnr
 from ..ndf import sample_bilinear
 from ..options import RenderOptions
 from ..scene import Scene
-from ..shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
+from ..shading import NdfLookup, Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
 from . import render
 from .screen_samples import screen_samples
 from .shaders import GL_TIERS, select_variant
@@ -105,13 +105,13 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
             if measured[tier] >= budget_db:
                 return AutoChoice(tier, budget_db, predicted, measured, f"{tier}: {_predicted(estimate)}, "
                                   f"measured {_db(measured[tier])} ≥ budget {budget_db:g} dB")
-        elif estimate >= budget_db:
+        elif estimate is not None and estimate >= budget_db:
             return AutoChoice(tier, budget_db, predicted, measured,
                               f"{tier}: predicted {_db(estimate)} ≥ budget {budget_db:g} dB + {CONFIRM_DB:g}")
     best = max(GL_TIERS, key=lambda t: measured.get(t, predicted.get(t, -math.inf)))
     return AutoChoice("pixel", budget_db, predicted, measured,
                       f"pixel: no tier meets {budget_db:g} dB "
-                      f"(best {best}, {_db(measured.get(best, predicted.get(best)))}); "
+                      f"(best {best}, {_db(measured.get(best, predicted.get(best, -math.inf)))}); "
                       "pixel is the most accurate GL tier")
 
 
@@ -148,6 +148,8 @@ class _Checks:
     def environment_map(self) -> Environment:
         """The scene's environment, decoded once."""
         if self.environment is None:
+            if self.scene.environment is None:
+                raise ValueError("the scene has no environment to check against")
             self.environment = resolve_environment(self.scene.environment)
         return self.environment
 
@@ -187,7 +189,7 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
     for tier in GL_TIERS:
         if _confirm(predicted.get(tier), budget_db):
             measured[tier] = checks.lights(tier)
-        lights_db[tier] = measured.get(tier, predicted.get(tier))
+        lights_db[tier] = measured[tier] if tier in measured else predicted[tier]
     floor = {tier: 10.0 ** (-lights_db[tier] / 10.0) for tier in GL_TIERS}  # the lights' MSE
     if lights_db["ndf"] >= budget_db:
         floor["ndf"] += mse(shot("ndf", top), shot("pixel", top))  # the environment's S, dropped
@@ -268,8 +270,10 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData,
     return out
 
 
-def _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0, lookup, terms,
-                 axis) -> np.ndarray:
+def _vertex_tier(mesh: MeshData, corners: np.ndarray, bary: np.ndarray, v_normals: np.ndarray, eye: np.ndarray,
+                 n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, scene: Scene, ka: np.ndarray,
+                 kd: np.ndarray, ks: np.ndarray, f0: np.ndarray, lookup: NdfLookup, terms: Terms,
+                 axis: np.ndarray) -> np.ndarray:
     """The vertex tier at the samples: ka + per-pixel diffuse + ks · (S·(n·l) interpolated from the corners) · p(h)."""
     corner_positions = mesh.vertices[corners].astype(np.float64)          # (T, 3, 3)
     corner_normals = v_normals[corners]

@@ -14,7 +14,7 @@ import os
 import threading
 from collections import OrderedDict
 from dataclasses import dataclass
-from typing import Callable, Hashable, TypeVar
+from typing import Callable, Hashable, TypeVar, cast
 
 from .gl_context import make_current  # sets PYOPENGL_PLATFORM before OpenGL is imported
 
@@ -86,10 +86,10 @@ _local = threading.local()
 _KEPT_ALIVE: list["GLRenderer"] = []
 
 
-class LRU(OrderedDict):
+class LRU(OrderedDict[Hashable, V]):
     """A small least-recently-used map that calls `evict(value)` on what it drops."""
 
-    def __init__(self, size: int, evict: Callable[[object], None]) -> None:
+    def __init__(self, size: int, evict: Callable[[V], None]) -> None:
         super().__init__()
         self.size, self.evict = size, evict
 
@@ -113,6 +113,23 @@ class _MeshEntry:
     closed_outward: bool
 
 
+AzimuthTable = tuple[tuple[float, ...], ...]
+PolarTable = tuple[float, ...]
+"""`Material.masking_table`'s two shapes: the variant's MASKING_BY_AZIMUTH says which one it is."""
+
+
+def _present(value: V | None, what: str) -> V:
+    """`value`, which the shader variant reads and so the material must have."""
+    if value is None:
+        raise RuntimeError(f"the shader variant reads {what} that the material does not have")
+    return value
+
+
+def _delete_pair(textures: tuple[int, int]) -> None:
+    for texture in textures:
+        delete_texture(texture)
+
+
 class GLRenderer:
     """One EGL context's pyrender renderer with the NDF programs and resource caches."""
 
@@ -124,13 +141,13 @@ class GLRenderer:
         self.renderer._program_cache = self.programs
         self.scene = pyrender.Scene(bg_color=np.zeros(4), ambient_light=np.zeros(3))
         self.camera_node = self.scene.add(pyrender.PerspectiveCamera(yfov=0.5, znear=0.1, zfar=10.0))
-        self.meshes: LRU = LRU(MESH_CACHE_SIZE, lambda entry: self.scene.remove_node(entry.node))
-        self.ndf_textures: LRU = LRU(TEXTURE_CACHE_SIZE, lambda item: delete_texture(item[0]))
-        self.diffuse_textures: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
-        self.environments: LRU = LRU(ENVIRONMENT_CACHE_SIZE, lambda textures: textures.delete())
-        self.env_samples: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
-        self.env_prefiltered: LRU = LRU(TEXTURE_CACHE_SIZE, lambda pair: [delete_texture(t) for t in pair])
-        self.masking_tables: LRU = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self.meshes: LRU[_MeshEntry] = LRU(MESH_CACHE_SIZE, lambda entry: self.scene.remove_node(entry.node))
+        self.ndf_textures: LRU[tuple[int, float]] = LRU(TEXTURE_CACHE_SIZE, lambda item: delete_texture(item[0]))
+        self.diffuse_textures: LRU[int] = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self.environments: LRU[EnvironmentTextures] = LRU(ENVIRONMENT_CACHE_SIZE, lambda textures: textures.delete())
+        self.env_samples: LRU[int] = LRU(TEXTURE_CACHE_SIZE, delete_texture)
+        self.env_prefiltered: LRU[tuple[int, int]] = LRU(TEXTURE_CACHE_SIZE, _delete_pair)
+        self.masking_tables: LRU[int] = LRU(TEXTURE_CACHE_SIZE, delete_texture)
         self._background: BackgroundPass | None = None
         self._digests: dict[int, tuple[MeshData, str]] = {}
 
@@ -153,7 +170,7 @@ class GLRenderer:
             primitive.material.doubleSided = not cull
         self.programs.variant = variant
         frame = self.programs.frame = self._frame_uniforms(scene, material, variant, entry, selection.lights)
-        if variant.environment:
+        if variant.environment and environment is not None:  # else the program's bind says what is missing
             frame.environment = env_textures
             frame.env_rotation_deg, frame.env_intensity = environment.rotation_deg, environment.intensity
         if variant.env_samples:
@@ -161,7 +178,7 @@ class GLRenderer:
             ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize, count)
             frame.env_samples = self.env_samples.get_or_make(
                 ndf_key, lambda: upload_samples(ndf_samples(material.normalized_ndf().data, count)))
-        if variant.env_prefiltered:
+        if variant.env_prefiltered and environment is not None and env_key is not None and env_textures is not None:
             frame.env_prefiltered = self._prefiltered(material, options, variant, environment, env_key, env_textures)
         self.renderer.viewport_width, self.renderer.viewport_height = scene.width, scene.height
         try:
@@ -169,7 +186,7 @@ class GLRenderer:
         finally:
             self.programs.variant = self.programs.frame = None
         empty = image[..., 3] == 0
-        if env_textures is not None and environment.background != "colour":
+        if environment is not None and env_textures is not None and environment.background != "colour":
             image[empty, :3] = self._background_image(scene, environment, frame, env_textures)[empty]
         else:
             image[empty, :3] = scene.background
@@ -191,7 +208,7 @@ class GLRenderer:
 
         def build() -> tuple[int, int]:
             ndf = material.normalized_ndf().data
-            return upload_prefiltered(prefiltered_map(textures.smooth, ndf, axis),
+            return upload_prefiltered(prefiltered_map(textures.smooth, ndf, None if axis is None else np.asarray(axis)),
                                       directional_table(ndf, terms, variant.anisotropic))
 
         return self.env_prefiltered.get_or_make(key, build)
@@ -236,14 +253,15 @@ class GLRenderer:
         diffuse = None
         if variant.diffuse_texture:
             diffuse = self.diffuse_textures.get_or_make(
-                material.diffuse_texture, lambda: upload_diffuse(material.diffuse_texture_linear()))
+                material.diffuse_texture,
+                lambda: upload_diffuse(_present(material.diffuse_texture_linear(), "a diffuse texture")))
         masking, masking_texture = None, None
         if variant.masking_by_azimuth:
             ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
             masking_texture = self.masking_tables.get_or_make(
-                ndf_key, lambda: upload_masking_table(material.masking_table()))
+                ndf_key, lambda: upload_masking_table(cast(AzimuthTable, material.masking_table())))
         elif variant.ndf_masking:
-            masking = material.masking_table()
+            masking = cast(PolarTable, material.masking_table())
         axis = np.asarray(material.tangent_axis, dtype=np.float64)
         return FrameUniforms(
             view_projection=view_projection, eye=np.asarray(camera.eye, dtype=np.float64),

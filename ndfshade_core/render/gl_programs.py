@@ -11,12 +11,14 @@ uniforms and textures, each checked to exist.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from . import gl_context  # noqa: F401  (selects EGL before OpenGL is first imported)
 
 # isort: split
 
 import numpy as np
+from numpy.typing import ArrayLike
 from OpenGL import GL
 from pyrender.shader_program import ShaderProgramCache
 
@@ -95,12 +97,14 @@ class NDFProgram:
 
     def _bind(self) -> None:
         GL.glUseProgram(self._program_id)
+        if self._cache.frame is None:
+            raise RuntimeError("the program was bound before the frame's uniforms were set")
         self._set_uniforms(self._cache.frame)
 
     def _unbind(self) -> None:
         GL.glUseProgram(0)
 
-    def set_uniform(self, name, value, unsigned=False) -> None:
+    def set_uniform(self, name: str, value: object, unsigned: bool = False) -> None:
         """pyrender's own uniforms (M, V, P, its lights and material) are not ours: ignored."""
 
     def delete(self) -> None:
@@ -132,6 +136,8 @@ class NDFProgram:
         if self.variant.masking_by_azimuth:
             _bind_texture(u["u_g1_table"], MASKING_TEXTURE_UNIT, frame.masking_texture)
         elif self.variant.ndf_masking:
+            if frame.masking is None:
+                raise RuntimeError("the program reads a G1 table that was not given")
             GL.glUniform1fv(u["u_g1"], len(frame.masking), _f32(frame.masking))
         if self.variant.environment:
             environment = frame.environment
@@ -143,6 +149,8 @@ class NDFProgram:
             if "u_env_irradiance" in u:
                 _bind_texture(u["u_env_irradiance"], ENV_IRRADIANCE_TEXTURE_UNIT, environment.irradiance)
         if self.variant.env_samples:
+            if frame.environment is None:
+                raise RuntimeError("the program samples an environment that was not uploaded")
             _bind_texture(u["u_env_samples"], ENV_SAMPLES_TEXTURE_UNIT, frame.env_samples)
             GL.glUniform1f(u["u_env_texel_solid_angle"], frame.environment.texel_solid_angle)
             GL.glUniform1f(u["u_env_max_lod"], float(frame.environment.max_lod))
@@ -154,7 +162,7 @@ class NDFProgram:
         GL.glActiveTexture(GL.GL_TEXTURE0)
 
 
-def _f32(values) -> np.ndarray:
+def _f32(values: ArrayLike) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=np.float32)
 
 
@@ -175,7 +183,8 @@ class NDFProgramCache(ShaderProgramCache):
         self.frame: FrameUniforms | None = None
         self._ndf_programs: dict[tuple, NDFProgram] = {}
 
-    def get_program(self, vertex_shader, fragment_shader, geometry_shader=None, defines=None):
+    def get_program(self, vertex_shader: str, fragment_shader: str, geometry_shader: str | None = None,
+                    defines: dict[str, str] | None = None) -> Any:
         if self.variant is None or vertex_shader != "mesh.vert":
             return super().get_program(vertex_shader, fragment_shader, geometry_shader, defines)
         defines = defines or {}

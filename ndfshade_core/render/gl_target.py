@@ -20,6 +20,12 @@ from OpenGL import GL
 class FloatTargetRenderer(pyrender.renderer.Renderer):
     """pyrender's renderer with a float, single-sample main framebuffer."""
 
+    # pyrender's own attributes (set in its __init__), as this subclass uses them
+    _main_fb: int | None
+    _main_cb: int | None
+    _main_db: int | None
+    _main_fb_dims: tuple[int, int] | tuple[None, None]
+
     def _configure_main_framebuffer(self) -> None:
         size = (self.viewport_width, self.viewport_height)
         if self._main_fb is not None and self._main_fb_dims != size:
@@ -49,9 +55,11 @@ class FloatTargetRenderer(pyrender.renderer.Renderer):
         self._main_fb_ms = self._main_cb_ms = self._main_db_ms = None
         self._main_fb_dims = (None, None)
 
-    def _read_main_framebuffer(self, scene, flags) -> np.ndarray:
+    def _read_main_framebuffer(self, scene: pyrender.Scene, flags: int) -> np.ndarray:
         """The colour target as float32 H×W×4, row 0 at the top, values unclamped."""
         width, height = self._main_fb_dims
+        if width is None or height is None:
+            raise RuntimeError("the float render target was read before it was configured")
         GL.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self._main_fb)
         GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 4)

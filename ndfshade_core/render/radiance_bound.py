@@ -45,7 +45,7 @@ def check_radiance_bound(scene: Scene, material: Material, environment: Environm
     peak = material.normalized_ndf().peak
     if ks * peak * radiance <= MAX_RADIANCE_PRODUCT:
         return
-    field = max(sources, key=sources.get)
+    field = max(sources, key=sources.__getitem__)
     raise InputError(f"radiance {radiance:.3g} × NDF peak {peak:.3g} × ks {ks:.3g} = {radiance * peak * ks:.3g} is "
                      f"above {MAX_RADIANCE_PRODUCT:.0e}, where float32 shading overflows; lower the light or "
                      "environment intensity, ks, or normalize the NDF", field)

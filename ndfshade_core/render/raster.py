@@ -9,6 +9,7 @@ barycentrics and depth; the nearest hit per pixel wins. One sample per pixel, no
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -102,7 +103,7 @@ def rasterize(vertices: np.ndarray, faces: np.ndarray, camera: Camera, width: in
                    best.reshape(height, width))
 
 
-def _chunks(counts: np.ndarray):
+def _chunks(counts: np.ndarray) -> Iterator[np.ndarray]:
     """Triangle index arrays whose candidate totals stay near CANDIDATES_PER_CHUNK."""
     nonempty = np.flatnonzero(counts)
     if nonempty.size == 0:

@@ -23,7 +23,7 @@ from ..scene import Scene
 from ..shading import normalize, radiance
 from .camera import pixel_rays
 from .environment_quadrature import environment_diffuse, environment_specular, sparse_subdivisions
-from .raster import rasterize
+from .raster import GBuffer, rasterize
 
 
 def render_reference(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,
@@ -42,7 +42,7 @@ def render_reference(scene: Scene, material: Material, options: RenderOptions, m
     return image.astype(np.float32)
 
 
-def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, gbuffer,
+def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, gbuffer: GBuffer,
                   environment: Environment | None = None) -> np.ndarray:
     """Radiance at every covered pixel, shape (N, 3)."""
     faces = mesh.faces

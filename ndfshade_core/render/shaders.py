@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import asdict, dataclass, fields, replace
-from typing import Any, Mapping, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 from ..assets import static_dir
 from ..environment.sampling import check_env_samples
@@ -215,7 +215,7 @@ def full_variant(scene: Scene, material: Material, options: RenderOptions,
 
 
 def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], ks: Sequence[float],
-              f0: Sequence[float], radiances: Sequence[Sequence[float]],
+              f0: Sequence[float], radiances: Sequence[Iterable[float]],
               environment_intensity: float = 0.0) -> VariantSelection:
     """`full` without the terms this material and these lights make exact no-ops (docs/tiers.md "Exact eliminations").
 

@@ -68,10 +68,10 @@ def thumbnail_scene(size: int = 256, mesh: str = "sphere") -> Scene:
 
 def check_thumbnail_samples(value: object) -> int:
     """`value` if it is a thumbnail's sample count N (1 to MAX_ENV_SAMPLES), else an error naming env_samples."""
-    check_env_samples(value)
-    if value > MAX_ENV_SAMPLES:
+    count = check_env_samples(value)
+    if count > MAX_ENV_SAMPLES:
         raise InputError(f"must be an integer from 1 to {MAX_ENV_SAMPLES} for a thumbnail", "env_samples")
-    return value
+    return count
 
 
 def framing_camera(mesh: MeshData) -> Camera:
@@ -80,8 +80,9 @@ def framing_camera(mesh: MeshData) -> Camera:
     radius = radius if radius > 0 else 1.0
     distance = FRAMING_MARGIN * radius / math.sin(math.radians(FRAMING_FOV_DEG) / 2)
     direction = [c / math.hypot(*FRAMING_DIRECTION) for c in FRAMING_DIRECTION]
-    eye = tuple(float(c + distance * d) for c, d in zip(centre, direction))
-    return Camera(eye=eye, target=tuple(float(c) for c in centre), yfov_deg=FRAMING_FOV_DEG)
+    x, y, z = (float(c + distance * d) for c, d in zip(centre, direction))
+    target = (float(centre[0]), float(centre[1]), float(centre[2]))
+    return Camera(eye=(x, y, z), target=target, yfov_deg=FRAMING_FOV_DEG)
 
 
 @functools.lru_cache(maxsize=len(THUMBNAIL_MESHES))

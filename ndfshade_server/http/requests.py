@@ -60,7 +60,7 @@ def render_options(obj: Any) -> dict[str, Any]:
     require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples",
                              "env_method"}, required={"scene", "material"})
     tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS + ("auto",))
-    fields = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
+    fields: dict[str, Any] = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
               "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords"),
               "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES)),
               "env_method": read_str(obj.get("env_method", ENV_METHODS[0]), "env_method", 20, ENV_METHODS)}

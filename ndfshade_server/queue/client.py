@@ -25,6 +25,7 @@ from psycopg_pool import AsyncConnectionPool
 from ndfshade_core.errors import InputError
 
 from ..limits import Limits
+from ..store.sql import only_row
 from . import database
 from .pool import JobFailed, JobTimeout, PoolBusy
 
@@ -111,9 +112,9 @@ class JobQueue:
     async def _refuse_when_full(self, role: str) -> None:
         """PoolBusy when `queue` jobs of the role already wait, with Retry-After from the waiting count."""
         async with self.pool.connection() as connection:
-            waiting, workers = await (await connection.execute(
+            waiting, workers = only_row(await (await connection.execute(
                 "SELECT (SELECT count(*) FROM procrastinate_jobs WHERE queue_name = %s AND status = 'todo'), "
-                "(SELECT count(*) FROM procrastinate_workers)", (role,))).fetchone()
+                "(SELECT count(*) FROM procrastinate_workers)", (role,))).fetchone())
         if waiting >= self.limits.queue:
             raise PoolBusy(max(1, math.ceil(waiting / max(1, workers))))
 
@@ -122,7 +123,7 @@ class JobQueue:
         async with self.pool.connection() as connection:
             rows = await (await connection.execute(
                 "SELECT queue_name, status::text, count(*) FROM procrastinate_jobs GROUP BY 1, 2")).fetchall()
-            workers = (await (await connection.execute(
+            workers = only_row(await (await connection.execute(
                 "SELECT count(*) FROM procrastinate_workers WHERE last_heartbeat > now() - make_interval(secs => %s)",
                 (self.limits.worker_stalled_s,))).fetchone())[0]
         answer: dict[str, dict[str, int]] = {role: {} for role in database.ROLES}

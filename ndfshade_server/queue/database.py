@@ -28,7 +28,7 @@ from psycopg import AsyncConnection
 from psycopg_pool import AsyncConnectionPool
 
 from ..limits import Limits
-from ..store.sql import Migrations, StoreUnavailable, pending
+from ..store.sql import Migrations, StoreUnavailable, only_row, pending
 
 ROLES = ("render", "ingest")
 MAX_ATTEMPTS = 2  # a job whose worker dies is retried once, on whichever worker takes it
@@ -73,7 +73,7 @@ def upgrade(url: str) -> tuple[int, int]:
 
     with psycopg.connect(url, autocommit=True) as connection, connection.transaction():
         connection.execute("SELECT pg_advisory_xact_lock(%s)", (MIGRATE_LOCK,))
-        if connection.execute("SELECT to_regclass('procrastinate_jobs')").fetchone()[0] is None:
+        if only_row(connection.execute("SELECT to_regclass('procrastinate_jobs')").fetchone())[0] is None:
             connection.execute(SchemaManager.get_schema())
         connection.execute("CREATE TABLE IF NOT EXISTS ndfshade_queue_schema (version INTEGER NOT NULL)")
         version = _version(connection)
@@ -90,7 +90,7 @@ def check_schema(url: str) -> None:
     try:
         with psycopg.connect(url, autocommit=True, connect_timeout=10) as connection:
             version = _version(connection)
-            installed = connection.execute("SELECT to_regclass('procrastinate_jobs')").fetchone()[0]
+            installed = only_row(connection.execute("SELECT to_regclass('procrastinate_jobs')").fetchone())[0]
     except psycopg.OperationalError as exc:
         raise StoreUnavailable(f"cannot connect to the database: {str(exc).strip().splitlines()[-1]}") from None
     if version != len(MIGRATIONS) or installed is None:
@@ -100,7 +100,7 @@ def check_schema(url: str) -> None:
 
 
 def _version(connection: psycopg.Connection) -> int:
-    if connection.execute("SELECT to_regclass('ndfshade_queue_schema')").fetchone()[0] is None:
+    if only_row(connection.execute("SELECT to_regclass('ndfshade_queue_schema')").fetchone())[0] is None:
         return 0
     row = connection.execute("SELECT version FROM ndfshade_queue_schema").fetchone()
     return 0 if row is None else row[0]
@@ -123,7 +123,7 @@ async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: fl
     run it. `prune` also deletes finished jobs (succeeded after an hour, failed after a day) and
     job rows nobody collected."""
     async with pool.connection() as connection:
-        if not (await (await connection.execute("SELECT pg_try_advisory_lock(%s)", (SWEEP_LOCK,))).fetchone())[0]:
+        if not only_row(await (await connection.execute("SELECT pg_try_advisory_lock(%s)", (SWEEP_LOCK,))).fetchone())[0]:
             return None
         try:
             handled = 0
@@ -139,7 +139,7 @@ async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: fl
                 log.warning("%s job %s: its worker died on each of %d attempts; failing it", role, job.id,
                             MAX_ATTEMPTS)
                 await app.job_manager.finish_job(job, Status.FAILED, delete_job=False)
-                await finish(connection, job.task_kwargs["id"], {"error": (
+                await finish(connection, str(job.task_kwargs["id"]), {"error": (
                     f"the {role} worker died during this job on each of its {MAX_ATTEMPTS} attempts; "
                     "it is not tried again")})
             if prune:

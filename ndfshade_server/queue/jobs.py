@@ -53,7 +53,7 @@ def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[flo
 
     mesh = _uploaded_mesh(mesh_file)
     present = [name for name in attributes if name != "uv" or mesh.uvs is not None]
-    return pack_mesh(mesh, tuple(present), tangent_axis=tuple(tangent_axis))
+    return pack_mesh(mesh, tuple(present), tangent_axis=tangent_axis)
 
 
 def ingest_environment(data: bytes, max_pixels: int) -> dict:
@@ -82,7 +82,12 @@ def environment_radiance(max_pixels: int, data: bytes | None = None, builtin: st
     from ndfshade_core.environment.builtin import builtin_radiance
     from ndfshade_core.environment.load import decode_environment_bytes
 
-    radiance = builtin_radiance(builtin) if data is None else decode_environment_bytes(data, max_pixels)
+    if data is not None:
+        radiance = decode_environment_bytes(data, max_pixels)
+    elif builtin is not None:
+        radiance = builtin_radiance(builtin)
+    else:
+        raise ValueError("an environment job needs the uploaded bytes or a builtin's name")
     header = json.dumps({"format": "ndfshade.image/1", "width": int(radiance.shape[1]),
                          "height": int(radiance.shape[0]), "channels": 3, "dtype": "float32"},
                         sort_keys=True, separators=(",", ":")).encode()
@@ -96,7 +101,7 @@ def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -
     from ndfshade_core.scene import parse_scene
 
     built = build_mesh(parse_scene({"mesh": mesh}).mesh)
-    return pack_mesh(built, tuple(attributes), tangent_axis=tuple(tangent_axis))
+    return pack_mesh(built, tuple(attributes), tangent_axis=tangent_axis)
 
 
 def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, tone_map: str = "neutral",
@@ -147,6 +152,9 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
     if tier == "auto":
         from dataclasses import replace
+
+        if budget_db is None:
+            raise ValueError("tier auto needs budget_db (requests.auto_options sets it)")
 
         from ndfshade_core.render.auto import choose_tier
 

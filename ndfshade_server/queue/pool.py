@@ -205,6 +205,10 @@ class _Slot:
         child.close()
         self.process, self.conn, self.ready = process, parent, False
 
+    def _pid(self) -> int | None:
+        """The current worker's pid, for logs (None before the first start)."""
+        return self.process.pid if self.process is not None else None
+
     def _kill(self) -> None:
         if self.process is not None:
             self.process.kill()
@@ -216,7 +220,7 @@ class _Slot:
     def _replace(self) -> None:
         """Kill the current worker and start a fresh one, waiting until it is warm."""
         began = time.perf_counter()
-        old = self.process.pid if self.process is not None else None
+        old = self._pid()
         self._kill()
         if self.pool._closed:
             return
@@ -228,7 +232,7 @@ class _Slot:
             return  # the next job's _run tries again
         self.pool._restarted(time.perf_counter() - began)
         log.warning("%s worker %d: pid %s replaced by pid %s in %.2f s", self.pool.role, self.index, old,
-                    self.process.pid, time.perf_counter() - began)
+                    self._pid(), time.perf_counter() - began)
 
     def _await_ready(self) -> None:
         assert self.conn is not None
@@ -271,12 +275,13 @@ class _Slot:
 
     def _over_memory(self) -> bool:
         """Whether the worker's resident memory is past the pool's mark (read from /proc)."""
-        if self.pool.memory_bytes is None or self.process is None:
+        pid = self._pid()
+        if self.pool.memory_bytes is None or pid is None:
             return False
-        rss = resident_bytes(self.process.pid)
+        rss = resident_bytes(pid)
         if rss is not None and rss > self.pool.memory_bytes:
             log.warning("%s worker %d (pid %s): %d MiB resident, past the %d MiB mark; replacing it",
-                        self.pool.role, self.index, self.process.pid, rss >> 20, self.pool.memory_bytes >> 20)
+                        self.pool.role, self.index, pid, rss >> 20, self.pool.memory_bytes >> 20)
             return True
         return False
 
@@ -295,7 +300,7 @@ class _Slot:
 
     def _timed_out(self, job: _Job) -> bool:
         log.warning("%s worker %d (pid %s): %s job timed out; killing it", self.pool.role, self.index,
-                    self.process.pid if self.process else None, job.work[0])
+                    self._pid(), job.work[0])
         self._kill()
         raise JobTimeout(f"the {self.pool.role} job took longer than {self.pool.timeout_s:g} s and was stopped")
 
@@ -320,7 +325,8 @@ class _Slot:
         except (EOFError, OSError) as exc:
             self._kill()
             log.warning("%s worker %d (pid %s) died during a %s job (%s, exit code %s)", self.pool.role,
-                        self.index, self.process.pid, job.work[0], type(exc).__name__, self.process.exitcode)
+                        self.index, self._pid(), job.work[0], type(exc).__name__,
+                        self.process.exitcode if self.process is not None else None)
             raise WorkerCrashed(f"the {self.pool.role} worker died during this job; it is being restarted, "
                                 "try again") from None
         finally:

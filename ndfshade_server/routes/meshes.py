@@ -65,7 +65,7 @@ async def post_mesh(shared: Shared,
     info = await shared.job("ingest", "ingest_mesh", mesh_file=shared.mesh_file(*upload.stored()))
     kept = upload.keeping(info["resources"])
     created = await shared.durable(shared.store.put_mesh, info["id"], *kept.stored())
-    info["ignored"] = kept.ignored([name for name, _ in parts])
+    info["ignored"] = kept.ignored([name for name, _ in parts if name is not None])
     return JSONResponse(info, status_code=201 if created else 200)
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
 from fastapi import Path, Query
 
@@ -20,8 +20,12 @@ ID_PATTERN = "^[0-9a-f]{32}$"
 ContentId = Annotated[str, Path(pattern=ID_PATTERN, description="content id: 32 lowercase hex digits")]
 Cursor = Annotated[str | None, Query(description="the `next_cursor` of the previous page (opaque); absent: the newest")]
 PageLimit = Annotated[int, Query(ge=1, le=gallery.MAX_LIMIT, description="materials per page")]
-MeshName = Literal[tuple(BUILDERS)]  # type: ignore[valid-type]
-EnvironmentName = Literal[ENVIRONMENT_BUILTINS]  # type: ignore[valid-type]
+if TYPE_CHECKING:  # the checker sees strings; at run time FastAPI's Literal validates and documents the names
+    MeshName = str
+    EnvironmentName = str
+else:
+    MeshName = Literal[tuple(BUILDERS)]
+    EnvironmentName = Literal[ENVIRONMENT_BUILTINS]
 ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
                                     description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
                                                 "uploaded mesh")]

@@ -86,7 +86,7 @@ async def post_render(request: Request, shared: Shared) -> Response:
 
 @router.post("/api/auto", tags=["render"], responses=responses(400, 404, 413, 415, 503, 504),
              openapi_extra=_json_body(AUTO_REQUEST_SCHEMA))
-async def post_auto(request: Request, shared: Shared) -> JSONResponse:
+async def post_auto(request: Request, shared: Shared) -> Response:
     """The auto tier's decision for a scene, without the render: the cheapest GL tier meeting
     `budget_db`, every tier's predicted PSNR, the measured PSNR where confirmed, and why.
 
@@ -105,7 +105,7 @@ async def post_auto(request: Request, shared: Shared) -> JSONResponse:
         decision = await shared.job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
                                     max_pixels=limits.image_pixels, mesh_file=uploaded,
                                     environment_file=await scene_environment_file(shared, scene), **options)
-        return JSONResponse(decision).body
+        return bytes(JSONResponse(decision).body)
 
     key = ("auto", CACHE_VERSION, hashlib.sha256(canonical_json(obj)).hexdigest())
     return Response(await shared.cached(key, make), media_type="application/json")

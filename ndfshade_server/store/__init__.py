@@ -28,7 +28,7 @@ from typing import Any
 
 from ndfshade_core.material import canonical_json, data_uri_bytes, encode_image_uri
 
-from .sql import Database, StoreFull, StoreUnavailable
+from .sql import Database, StoreFull, StoreUnavailable, only_row
 
 __all__ = ["Store", "StoreFull", "StoreUnavailable", "DATABASE_URL_ENV", "open_database", "store_url"]
 DATABASE_URL_ENV = "NDFSHADE_DATABASE_URL"
@@ -39,7 +39,7 @@ CREATED_STEP = 1e-6
 _IMAGE_FIELDS = (("ndf", "image"), ("diffuse_texture",))
 
 
-def open_database(directory: str | Path, url: str | None = None, migrate: bool = False) -> Database:
+def open_database(directory: str | Path, url: str | None = None, migrate: bool = False) -> Database[Any]:
     """The backend for `url` (a postgresql:// URL), else SQLite under `directory`.
 
     SQLite migrates in place when opened (the embedded store has one user); PostgreSQL is shared by
@@ -182,7 +182,8 @@ class Store:
         A keyset page: rows are never updated or deleted and new ones sort first, so paging on
         from the last key neither repeats nor skips a material whatever is written meanwhile.
         """
-        where, arguments = [], []
+        where: list[str] = []
+        arguments: list[Any] = []
         if parent is not None:
             where.append("m.parent = ?")
             arguments.append(parent)
@@ -210,7 +211,7 @@ class Store:
 
     def counts(self) -> dict[str, int]:
         """How many materials, meshes, environments and image blobs are stored."""
-        return {table: self._one(f"SELECT COUNT(*) FROM {table}")[0] for table in ("materials", "meshes", "environments", "blobs")}
+        return {table: only_row(self._one(f"SELECT COUNT(*) FROM {table}"))[0] for table in ("materials", "meshes", "environments", "blobs")}
 
     def _one(self, sql: str, args: tuple = ()) -> tuple | None:
         rows = self.db.read(sql, args)
@@ -230,9 +231,10 @@ def _info(row: tuple) -> dict[str, Any]:
 
 
 def _get(document: dict, path: tuple[str, ...]) -> Any:
+    value: Any = document
     for key in path:
-        document = document.get(key) if isinstance(document, dict) else None
-    return document
+        value = value.get(key) if isinstance(value, dict) else None
+    return value
 
 
 def _set(document: dict, path: tuple[str, ...], value: Any) -> None:

@@ -22,7 +22,7 @@ from typing import Any
 import psycopg
 from psycopg_pool import ConnectionPool
 
-from .sql import Migrations, StoreFull, StoreUnavailable, pending
+from .sql import Migrations, StoreFull, StoreUnavailable, only_row, pending
 
 MIGRATIONS: Migrations = (
     ('CREATE TABLE blobs (sha256 TEXT COLLATE "C" PRIMARY KEY, data BYTEA NOT NULL)',
@@ -116,6 +116,6 @@ class PostgresDatabase:
 
 def _version(writer: _Marks) -> int:
     """The schema version recorded in the database; 0 for an empty one."""
-    exists = writer.execute("SELECT to_regclass('ndfshade_schema')").fetchone()[0]
+    exists = only_row(writer.execute("SELECT to_regclass('ndfshade_schema')").fetchone())[0]
     row = writer.execute("SELECT version FROM ndfshade_schema").fetchone() if exists else None
     return 0 if row is None else row[0]

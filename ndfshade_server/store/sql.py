@@ -7,7 +7,7 @@ reached by running the first n; the rule for which to run is here, once.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any, ContextManager, Protocol
+from typing import Any, ContextManager, Protocol, TypeVar
 
 Migrations = tuple[tuple[str, ...], ...]
 
@@ -18,6 +18,13 @@ class StoreFull(Exception):
 
 class StoreUnavailable(RuntimeError):
     """The store cannot be used as it is: unreachable, or its schema is not the one this ndfshade knows."""
+
+
+def only_row(row: tuple | None) -> tuple:
+    """The row of a query that always returns one (an aggregate, a function call); fetchone's None there is a bug."""
+    if row is None:
+        raise RuntimeError("a query that always returns a row returned none")
+    return row
 
 
 class Cursor(Protocol):
@@ -34,7 +41,11 @@ class Writer(Protocol):
     def execute(self, sql: str, args: Sequence[Any] = ()) -> Cursor: ...
 
 
-class Database(Protocol):
+WriterT = TypeVar("WriterT")
+"""A backend's own write handle (sqlite3's connection, PostgreSQL's `?`-marks adapter), which speaks `Writer`."""
+
+
+class Database(Protocol[WriterT]):
     """A backend: reads, serialised write transactions, and its dialect's few differing expressions."""
 
     greatest: str   # the scalar maximum of two values: MAX (SQLite), GREATEST (PostgreSQL)
@@ -42,9 +53,9 @@ class Database(Protocol):
 
     def read(self, sql: str, args: Sequence[Any] = ()) -> list[tuple]: ...
 
-    def write(self) -> ContextManager[Writer]: ...
+    def write(self) -> ContextManager[WriterT]: ...
 
-    def insert_mesh(self, writer: Writer, mesh_id: str, file_type: str, data: bytes, created: float) -> bool: ...
+    def insert_mesh(self, writer: WriterT, mesh_id: str, file_type: str, data: bytes, created: float) -> bool: ...
 
     def upgrade(self) -> tuple[int, int]: ...
 

@@ -92,6 +92,7 @@ class SqliteDatabase:
                                 "VALUES (?, ?, zeroblob(?), ?)", (mesh_id, file_type, len(data), created))
         if cursor.rowcount != 1:
             return False
+        assert cursor.lastrowid is not None  # the row this INSERT just made
         view = memoryview(data)
         with writer.blobopen("meshes", "data", cursor.lastrowid) as blob:
             for start in range(0, len(data), BLOB_SLICE):

@@ -156,7 +156,8 @@ MUTANTS = [
     Mutant("auto never confirming", {
         "GL": (Edit(AUTO, "return estimate is None or budget_db - CONFIRM_DB <= estimate < budget_db + CONFIRM_DB",
                     "return False"),
-               Edit(AUTO, "elif estimate >= budget_db:", "elif (130.0 if estimate is None else estimate) >= budget_db:"))}),
+               Edit(AUTO, "elif estimate is not None and estimate >= budget_db:",
+                    "elif (130.0 if estimate is None else estimate) >= budget_db:"))}),
 ]
 
 
