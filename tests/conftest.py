@@ -23,6 +23,23 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 
 
 @pytest.fixture(scope="session")
+def browser():
+    """One headless Chromium per session (per xdist worker), launched when a test first needs it;
+    each test opens its own context on it, so no state passes between tests.
+
+    Playwright's sync API keeps its event loop marked as running in this thread from then on: code
+    beside it runs coroutines with `async_run.run_coroutine` (a thread of their own)."""
+    from browser.pages import CHROMIUM, LAUNCH_FLAGS
+    from playwright.sync_api import sync_playwright
+
+    assert Path(CHROMIUM).exists(), f"{CHROMIUM} is missing (apt-get install chromium)"
+    with sync_playwright() as playwright:
+        instance = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=LAUNCH_FLAGS)
+        yield instance
+        instance.close()
+
+
+@pytest.fixture(scope="session")
 def repo_root() -> Path:
     """The checkout's top folder."""
     return REPO_ROOT

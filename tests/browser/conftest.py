@@ -1,7 +1,7 @@
 """Fixtures for the browser suite: a real `ndfshade serve` on a free loopback port with a
 temporary data directory, and Debian's headless Chromium driven by Playwright.
 
-One server per session and one browser per test module keep the suite fast; every test
+One server and one browser (tests/conftest.py) per session keep the suite fast; every test
 opens its own page (a fresh browser context, so localStorage starts empty unless a test
 reuses a context on purpose).
 """
@@ -15,11 +15,10 @@ import subprocess
 import sys
 import threading
 import time
-from pathlib import Path
 
 import pytest
 
-from .pages import CHROMIUM, LAUNCH_FLAGS, open_editor
+from .pages import open_editor
 
 SERVER_START_TIMEOUT_S = 60
 
@@ -68,18 +67,6 @@ def _wait_healthy(url: str, deadline: float) -> None:
             pass
         time.sleep(0.2)
     pytest.fail("server never became healthy")
-
-
-@pytest.fixture(scope="module")
-def browser():
-    """One headless Chromium per test module."""
-    from playwright.sync_api import sync_playwright
-
-    assert Path(CHROMIUM).exists(), f"{CHROMIUM} is missing (apt-get install chromium)"
-    with sync_playwright() as playwright:
-        instance = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=LAUNCH_FLAGS)
-        yield instance
-        instance.close()
 
 
 @pytest.fixture

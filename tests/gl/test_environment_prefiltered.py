@@ -4,10 +4,11 @@ on the builtins (PSNRs printed), and the prefilter broken on purpose."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
-from ndfshade_core.render import env_prefiltered as prefiltered
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.errors import InputError
 from ndfshade_core.imageio import encode_png16
@@ -15,6 +16,7 @@ from ndfshade_core.material import Material
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.ndf.presets import PRESETS
 from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.render import env_prefiltered as prefiltered
 from ndfshade_core.render.gl import warm_renderer
 from ndfshade_core.scene import Light
 
@@ -45,7 +47,18 @@ def _material(name: str) -> Material:
 
 
 def _builtin_scene(builtin: str):
-    return sphere_scene(32, subdivisions=4, lights=DARK, environment=EnvironmentSpec(builtin=builtin, background="colour"))
+    return sphere_scene(
+        32, subdivisions=4, lights=DARK, environment=EnvironmentSpec(builtin=builtin, background="colour")
+    )
+
+
+@functools.cache
+def _reference(builtin: str, name: str) -> np.ndarray:
+    """The float64 reference of `_material(name)` on the builtin's scene, rendered once for the module
+    (the broken-prefilter tests compare with the same ones as the floors do); read-only."""
+    image = render(_builtin_scene(builtin), _material(name), RenderOptions(tier="reference"))
+    image.flags.writeable = False
+    return image
 
 
 def test_white_furnace_prefiltered_equals_the_directional_albedo():
@@ -53,8 +66,12 @@ def test_white_furnace_prefiltered_equals_the_directional_albedo():
     analysis/albedo.py (an independent grid quadrature over the disk): within 1 % below 75°."""
     material = Material(ndf_image=encode_png16(PRESETS["beckmann"](96, 0.25)), ka=(0, 0, 0), kd=(0, 0, 0),
                         shadowing=False, fresnel=False)
-    scene = sphere_scene(64, subdivisions=4, lights=DARK,
-                         environment=EnvironmentSpec(image=npy_uri(np.ones((8, 16, 3), np.float32)), background="colour"))
+    scene = sphere_scene(
+        64,
+        subdivisions=4,
+        lights=DARK,
+        environment=EnvironmentSpec(image=npy_uri(np.ones((8, 16, 3), np.float32)), background="colour"),
+    )
     coverage, theta, expected = furnace_albedo(scene, material)
     image = render(scene, material, PREFILTERED)
     inside = theta < 75.0
@@ -69,9 +86,11 @@ def test_prefiltered_against_the_reference_on_the_builtins(builtin):
     scene = _builtin_scene(builtin)
     for name in NDFS:
         material = _material(name)
-        reference = render(scene, material, RenderOptions(tier="reference"))
+        reference = _reference(builtin, name)
         measured = error_stats(render(scene, material, PREFILTERED), reference)["psnr_db"]
-        sampled = error_stats(render(scene, material, RenderOptions(tier="pixel", env_samples=64)), reference)["psnr_db"]
+        sampled = error_stats(render(scene, material, RenderOptions(tier="pixel", env_samples=64)), reference)[
+            "psnr_db"
+        ]
         print(f"{builtin}, {name}: prefiltered {measured:.1f} dB, sampled N = 64 {sampled:.1f} dB")
         assert measured >= FLOORS_DB[(builtin, name)]
 
@@ -79,7 +98,7 @@ def test_prefiltered_against_the_reference_on_the_builtins(builtin):
 def _broken_psnr(monkeypatch, builtin: str, name: str, attribute: str, broken) -> tuple[float, float]:
     """(intact, broken) PSNR against the reference with `prefiltered.<attribute>` replaced by broken(original)."""
     scene, material = _builtin_scene(builtin), _material(name)
-    reference = render(scene, material, RenderOptions(tier="reference"))
+    reference = _reference(builtin, name)
     warm_renderer().env_prefiltered.clear()
     intact = error_stats(render(scene, material, PREFILTERED), reference)["psnr_db"]
     monkeypatch.setattr(prefiltered, attribute, broken(getattr(prefiltered, attribute)))

@@ -13,7 +13,6 @@ import pytest
 
 from .live import LiveServer, material_json
 
-CHROMIUM = "/usr/bin/chromium"
 RAW_MARKUP = ("<img src=x", "<script>alert", "<svg onload")
 HOSTILE_NAMES = ['<img src=x onerror=alert(1)>', '"><script>alert(1)</script>', "</script><svg onload=alert(1)>"]
 
@@ -64,27 +63,23 @@ def test_hostile_name_is_escaped_in_share_page(live_server: LiveServer, stored: 
 
 
 @pytest.mark.browser
-def test_share_page_of_hostile_name_opens_no_dialog(live_server: LiveServer, stored: dict[str, str]) -> None:
+def test_share_page_of_hostile_name_opens_no_dialog(live_server: LiveServer, stored: dict[str, str],
+                                                  browser) -> None:
     """Chromium opens /m/{id} for each hostile name: no dialog, no CSP violation, the name shows as text."""
-    from playwright.sync_api import sync_playwright
-
     dialogs: list[str] = []
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox"])
+    for name, material_id in stored.items():
+        page = browser.new_page()  # a context of its own
+        violations: list[str] = []
+        page.on("dialog", lambda dialog: (dialogs.append(dialog.message), dialog.dismiss()))
+        page.on("console", lambda message: "Content Security Policy" in message.text
+                and violations.append(message.text))
         try:
-            for name, material_id in stored.items():
-                page = browser.new_page()
-                violations: list[str] = []
-                page.on("dialog", lambda dialog: (dialogs.append(dialog.message), dialog.dismiss()))
-                page.on("console", lambda message: "Content Security Policy" in message.text
-                        and violations.append(message.text))
-                page.goto(f"{live_server.url}/m/{material_id}")
-                page.wait_for_function("() => !!window.ndfshade", timeout=30000)
-                page.wait_for_timeout(300)
-                assert name in page.title()
-                assert page.locator("img[src=x]").count() == 0 and page.locator("svg[onload]").count() == 0
-                assert not violations, violations
-                page.close()
+            page.goto(f"{live_server.url}/m/{material_id}")
+            page.wait_for_function("() => !!window.ndfshade", timeout=30000)
+            page.wait_for_timeout(300)
+            assert name in page.title()
+            assert page.locator("img[src=x]").count() == 0 and page.locator("svg[onload]").count() == 0
+            assert not violations, violations
         finally:
-            browser.close()
+            page.context.close()
     assert dialogs == []

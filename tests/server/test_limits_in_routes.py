@@ -3,10 +3,10 @@ accept and in the OpenAPI document (the app in process over a real SQLite store;
 
 from __future__ import annotations
 
-import asyncio
 from pathlib import Path
 
 import httpx
+from async_run import run_coroutine
 
 from ndfshade_server.app import create_app
 from ndfshade_server.config import ServerConfig
@@ -32,4 +32,4 @@ async def _check_bounds(data_dir: Path, low: int, high: int) -> None:
 
 def test_thumbnail_size_bounds_are_the_servers_limits(tmp_path: Path) -> None:
     for low, high in ((16, 1024), (32, 64)):
-        asyncio.run(_check_bounds(tmp_path / f"{low}-{high}", low, high))
+        run_coroutine(_check_bounds(tmp_path / f"{low}-{high}", low, high))

@@ -1,5 +1,5 @@
-"""The job queue (ndfshade_server/queue/database.py) against the private PostgreSQL: two app servers, real `ndfshade worker`
-processes, kill -9 of a worker mid-job, a poison job, and a thundering herd of one new thumbnail.
+"""The job queue (ndfshade_server/queue/database.py) against the private PostgreSQL: two app servers, real
+`ndfshade worker` processes, kill -9 of a worker mid-job, a poison job, and a thundering herd of one new thumbnail.
 
 Every test ends with the queue drained: no procrastinate job waiting or running, no job row left.
 """
@@ -17,6 +17,7 @@ from typing import Iterator
 
 import psycopg
 import pytest
+from async_run import run_coroutine
 from queue_workers import QueueWorker, start_workers
 
 from .conftest import LiveServer, kill_and_wait, material_json
@@ -159,7 +160,9 @@ def test_a_job_past_its_timeout_is_a_504_and_its_worker_restarts(fresh: Deployme
     504 as the embedded pools answer it, the worker leaves the queue and exits 75 for its
     supervisor (the next test's fixture starts the two regular render workers again)."""
     kill_and_wait([worker.process.pid for worker in fresh.workers if worker.role == "render"])
-    short = QueueWorker("render", {**fresh.env, "NDFSHADE_RENDER_TIMEOUT_S": "1"}, fresh.directory / "worker-short.log").start()
+    short = QueueWorker(
+        "render", {**fresh.env, "NDFSHADE_RENDER_TIMEOUT_S": "1"}, fresh.directory / "worker-short.log"
+    ).start()
     fresh.workers[0] = short
     began = time.monotonic()
     # a reference render in the studio environment: seconds of quadrature
@@ -224,5 +227,5 @@ def test_pruning_deletes_finished_jobs_after_their_time(fresh: Deployment) -> No
         await pool.close()
         return handled
 
-    assert asyncio.run(sweep()) == 0
+    assert run_coroutine(sweep()) == 0
     assert fresh.sql("SELECT status::text, count(*) FROM procrastinate_jobs GROUP BY 1") == [("failed", 1)]
