@@ -129,8 +129,8 @@ class Services:
 def _shared_services(url: str, limits: Limits) -> tuple[JobQueue, SharedCache]:
     """The job queue and the shared derived-bytes table on the database at `url` (imported here: the
     embedded server never loads procrastinate)."""
-    from .queue.client import JobQueue
     from .cache.shared import SharedCache
+    from .queue.client import JobQueue
 
     return JobQueue(url, limits), SharedCache(url)
 

@@ -7,12 +7,12 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from ndfshade_core.environment.sampling import check_env_samples
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_number, read_str, read_vec3, require_object
 from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
-from ndfshade_core.environment.sampling import check_env_samples
 from ndfshade_core.options import DEFAULT_ENV_SAMPLES, ENV_METHODS
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene

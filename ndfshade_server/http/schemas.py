@@ -6,14 +6,14 @@ offending field; these schemas only document the shapes for /docs and API client
 
 from __future__ import annotations
 
-from ndfshade_core.mesh.builtin import BUILDERS
+from ndfshade_core.environment.spec import BACKGROUNDS, BUILTIN_NAMES
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import MATERIAL_FORMAT, TANGENT_SOURCES, Material
+from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.ndf import NORMALIZE_MODES
 from ndfshade_core.ndf.io import ENCODINGS
 from ndfshade_core.ndf.presets import beckmann
 from ndfshade_core.ndf.symmetry import ISOTROPY_MODES
-from ndfshade_core.environment.spec import BACKGROUNDS, BUILTIN_NAMES
 from ndfshade_core.scene import MAX_LIGHTS
 from ndfshade_core.shading import SPECULAR_CONVENTIONS, TIERS
 
@@ -106,8 +106,11 @@ AUTO_REQUEST_SCHEMA = {
 
 RENDER_REQUEST_SCHEMA = {
     "type": "object",
-    "example": {"scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
-                "material": EXAMPLE_MATERIAL, "tier": "reference"},
+    "example": {
+        "scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
+        "material": EXAMPLE_MATERIAL,
+        "tier": "reference",
+    },
     "required": ["scene", "material"],
     "additionalProperties": False,
     "properties": {
@@ -116,12 +119,23 @@ RENDER_REQUEST_SCHEMA = {
         "tier": {"type": "string", "enum": [*TIERS, "auto"]},
         "clamp_s": {"type": "boolean"},
         "vertex_ndf_coords": {"type": "boolean"},
-        "env_samples": {"type": "integer", "minimum": 1, "maximum": 1024,
-                        "description": "GL tiers: importance samples of the NDF for the environment's specular term; default 64"},
-        "env_method": {"type": "string", "enum": ["sampled", "prefiltered"],
-                       "description": "GL tiers: the environment's specular term by N importance samples per pixel "
-                                      "(sampled, the default) or a split sum of the painted lobe (prefiltered)"},
-        "budget_db": {"type": "number", "minimum": 0, "maximum": 1000,
-                      "description": "tier auto only: the PSNR (dB) against the reference to meet; default 40"},
+        "env_samples": {
+            "type": "integer",
+            "minimum": 1,
+            "maximum": 1024,
+            "description": "GL tiers: importance samples of the NDF for the environment's specular term; default 64",
+        },
+        "env_method": {
+            "type": "string",
+            "enum": ["sampled", "prefiltered"],
+            "description": "GL tiers: the environment's specular term by N importance samples per pixel "
+            "(sampled, the default) or a split sum of the painted lobe (prefiltered)",
+        },
+        "budget_db": {
+            "type": "number",
+            "minimum": 0,
+            "maximum": 1000,
+            "description": "tier auto only: the PSNR (dB) against the reference to meet; default 40",
+        },
     },
 }

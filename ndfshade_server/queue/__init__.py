@@ -1,1 +1,2 @@
-"""Work off the request path: the embedded worker pools, the PostgreSQL job queue and its workers, the jobs, single flights."""
+"""Work off the request path: the embedded worker pools, the PostgreSQL job queue and its workers, the jobs,
+single flights."""

@@ -5,8 +5,8 @@ worker's InputError, JobFailed for an error inside the job or a job that killed 
 JobTimeout for a job that outlived its timeout on its worker or was not answered by the deadline,
 PoolBusy (503 + Retry-After) when the role's queue is full. A LISTEN connection wakes the
 waiting request when the worker's NOTIFY arrives; every `RECHECK_S` a waiter also reads its row,
-so a notification lost with a dropped connection costs a delay, never an answer. A request that goes away deletes its row, so a job not yet started is
-skipped by the worker that takes it.
+so a notification lost with a dropped connection costs a delay, never an answer. A request that goes away
+deletes its row, so a job not yet started is skipped by the worker that takes it.
 """
 
 from __future__ import annotations
@@ -49,7 +49,10 @@ class JobQueue:
         """Open the connections and start listening and sweeping."""
         await self.pool.open()
         await self.app.open_async()
-        self._tasks = [asyncio.create_task(self._listen()), asyncio.create_task(database.sweep_forever(self.app, self.pool, self.limits))]
+        self._tasks = [
+            asyncio.create_task(self._listen()),
+            asyncio.create_task(database.sweep_forever(self.app, self.pool, self.limits)),
+        ]
 
     async def close(self) -> None:
         for task in self._tasks:

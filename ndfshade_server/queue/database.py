@@ -21,9 +21,9 @@ from typing import Any
 
 import msgpack
 import procrastinate
-from procrastinate.schema import SchemaManager
 import psycopg
 from procrastinate.jobs import Status
+from procrastinate.schema import SchemaManager
 from psycopg import AsyncConnection
 from psycopg_pool import AsyncConnectionPool
 
@@ -123,7 +123,9 @@ async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: fl
     run it. `prune` also deletes finished jobs (succeeded after an hour, failed after a day) and
     job rows nobody collected."""
     async with pool.connection() as connection:
-        if not only_row(await (await connection.execute("SELECT pg_try_advisory_lock(%s)", (SWEEP_LOCK,))).fetchone())[0]:
+        if not only_row(await (await connection.execute("SELECT pg_try_advisory_lock(%s)", (SWEEP_LOCK,))).fetchone())[
+            0
+        ]:
             return None
         try:
             handled = 0

@@ -96,8 +96,8 @@ def environment_radiance(max_pixels: int, data: bytes | None = None, builtin: st
 
 def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
     """Packed buffers of a builtin mesh; `mesh` is scene JSON's ``{"builtin": name, ...params}``."""
-    from ndfshade_core.mesh.ingest import pack_mesh
     from ndfshade_core.mesh.build import build_mesh
+    from ndfshade_core.mesh.ingest import pack_mesh
     from ndfshade_core.scene import parse_scene
 
     built = build_mesh(parse_scene({"mesh": mesh}).mesh)
@@ -132,17 +132,22 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     import numpy as np
 
     from ndfshade_core.material import parse_material
+    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render import render as render_scene
     from ndfshade_core.render.radiance_bound import check_radiance_bound
-    from ndfshade_core.mesh.build import build_mesh
-    from ndfshade_core.scene import parse_scene
     from ndfshade_core.render.shaders import explain
+    from ndfshade_core.scene import parse_scene
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
-    options = RenderOptions(tier="pixel" if tier == "auto" else tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords,
-                            env_samples=env_samples, env_method=env_method)
+    options = RenderOptions(
+        tier="pixel" if tier == "auto" else tier,
+        clamp_s=clamp_s,
+        vertex_ndf_coords=vertex_ndf_coords,
+        env_samples=env_samples,
+        env_method=env_method,
+    )
     uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
     mesh = build_mesh(parsed_scene.mesh) if uploaded is None else uploaded
@@ -172,10 +177,10 @@ def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixel
          mesh_file: dict | None = None, environment_file: dict | None = None) -> dict:
     """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
     one is sampled) and the time it took, without rendering the image."""
-    from ndfshade_core.render.auto import choose_tier
     from ndfshade_core.material import parse_material
-    from ndfshade_core.render import RenderOptions
     from ndfshade_core.mesh.build import build_mesh
+    from ndfshade_core.render import RenderOptions
+    from ndfshade_core.render.auto import choose_tier
     from ndfshade_core.scene import parse_scene
 
     parsed_scene = nested("scene", parse_scene, scene)
@@ -201,8 +206,11 @@ def masking(material: dict, max_pixels: int) -> dict:
     if not masking_by_azimuth(table):
         return answer | {"g1": list(table)}
     count = len(table[0])
-    return answer | {"g1": [sum(row) / count for row in table], "azimuths_deg": [360.0 * j / count for j in range(count)],
-                     "g1_by_azimuth": [list(row) for row in table]}
+    return answer | {
+        "g1": [sum(row) / count for row in table],
+        "azimuths_deg": [360.0 * j / count for j in range(count)],
+        "g1_by_azimuth": [list(row) for row in table],
+    }
 def _environment(spec: Any, environment_file: dict | None) -> Any:
     """The scene's environment decoded under the server's pixel limit (an upload from its stored bytes)."""
     from ndfshade_core.environment.lighting import resolve_environment
@@ -270,7 +278,11 @@ def export_glb(material: dict, max_pixels: int, max_triangles: int, mesh: dict |
     from ndfshade_core.scene import parse_scene
 
     parsed = parse_material(material, max_pixels=max_pixels)
-    built = nested("mesh", _uploaded_mesh, mesh_file) if mesh_file is not None else build_mesh(parse_scene({"mesh": mesh}).mesh)
+    built = (
+        nested("mesh", _uploaded_mesh, mesh_file)
+        if mesh_file is not None
+        else build_mesh(parse_scene({"mesh": mesh}).mesh)
+    )
     return write_glb(parsed, built, max_triangles)
 
 

@@ -31,7 +31,6 @@ from ..limits import Limits
 from . import database
 from .jobs import JOBS, warm_up
 
-
 HUNG_JOB_EXIT = 75  # EX_TEMPFAIL: a job outlived its timeout and still holds the one job thread
 
 

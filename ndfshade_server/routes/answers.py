@@ -9,7 +9,9 @@ GLB = {"content": {"model/gltf-binary": {"schema": {"type": "string", "format": 
 PNG = {"content": {"image/png": {"schema": {"type": "string", "format": "binary"}}}}
 HTML_404 = {"description": "No such material: an HTML page saying so",
             "content": {"text/html": {"schema": {"type": "string"}}}}
-NOT_MODIFIED: dict[int | str, dict[str, Any]] = {304: {"description": "Not modified: If-None-Match named this answer's ETag"}}
+NOT_MODIFIED: dict[int | str, dict[str, Any]] = {
+    304: {"description": "Not modified: If-None-Match named this answer's ETag"}
+}
 SHAREABLE = {"cross-origin-resource-policy": "cross-origin"}  # images other sites may embed (previews)
 BUILTIN_CACHE = "public, max-age=3600"
 NO_CACHE = {"cache-control": "no-cache"}

@@ -10,10 +10,10 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Query, Request
 from fastapi.responses import Response
 
-from ndfshade_core.render.display import DEFAULT_TONE_MAP
 from ndfshade_core.errors import InputError
 from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.options import DEFAULT_ENV_SAMPLES
+from ndfshade_core.render.display import DEFAULT_TONE_MAP
 from ndfshade_core.render.thumbnails import DEFAULT_THUMBNAIL_TIER, SCENE_VERSION, THUMBNAIL_BUDGET_DB, THUMBNAIL_MESHES
 from ndfshade_core.render.thumbnails import MAX_ENV_SAMPLES as THUMBNAIL_ENV_SAMPLES
 

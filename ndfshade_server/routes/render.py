@@ -123,7 +123,8 @@ async def _material_job(request: Request, shared: Services, kind: str) -> JSONRe
 @router.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
              openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
 async def post_masking(request: Request, shared: Shared) -> JSONResponse:
-    """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth for an anisotropic NDF)."""
+    """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth
+    for an anisotropic NDF)."""
     return await _material_job(request, shared, "masking")
 
 

@@ -211,7 +211,10 @@ class Store:
 
     def counts(self) -> dict[str, int]:
         """How many materials, meshes, environments and image blobs are stored."""
-        return {table: only_row(self._one(f"SELECT COUNT(*) FROM {table}"))[0] for table in ("materials", "meshes", "environments", "blobs")}
+        return {
+            table: only_row(self._one(f"SELECT COUNT(*) FROM {table}"))[0]
+            for table in ("materials", "meshes", "environments", "blobs")
+        }
 
     def _one(self, sql: str, args: tuple = ()) -> tuple | None:
         rows = self.db.read(sql, args)

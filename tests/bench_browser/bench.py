@@ -7,8 +7,8 @@ under a builtin environment at N = 16, 64, 256 samples beside MeshPhysicalMateri
     .venv/bin/python tests/bench_browser/bench.py [--frames N] [--json out.json]
         [--environment-only] [--env-rounds N]
 
-Prints a table of median frame times (each frame waited for by a one-pixel read-back) and the ratios tier/three.js. Numbers
-are from one run on one machine; compare ratios, not absolute times.
+Prints a table of median frame times (each frame waited for by a one-pixel read-back) and the ratios
+tier/three.js. Numbers are from one run on one machine; compare ratios, not absolute times.
 """
 
 from __future__ import annotations
@@ -88,7 +88,9 @@ def frame_times(browser, url: str, rounds: int, frames: int) -> dict:
     editor.wait_for_function("() => !!window.ndfshade")
     editor.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", [WIDTH, HEIGHT])
     # like for like with three-baseline.js: its one light, and no tone map (three.js' NoToneMapping)
-    editor.evaluate("(l) => window.ndfshade.setState({scene: {lights: [l]}, render: {toneMap: 'linear'}})", BASELINE_LIGHT)
+    editor.evaluate(
+        "(l) => window.ndfshade.setState({scene: {lights: [l]}, render: {toneMap: 'linear'}})", BASELINE_LIGHT
+    )
     three = browser.new_page(viewport={"width": 1300, "height": 760})
     three.route(BASELINE_ORIGIN + "**", serve_baseline_files)
     three.goto(BASELINE_ORIGIN + "three.html")
@@ -133,15 +135,20 @@ def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict
     radiance = httpx.get(f"{url}api/builtin-environments/{ENV_BUILTIN}/radiance", timeout=120)
     packed = httpx.get(f"{url}api/builtin-meshes/sphere?attributes=normal&subdivisions=6", timeout=120)
     if radiance.status_code != 200 or packed.status_code != 200:
-        raise SystemExit(f"the server could not send the environment or the sphere: {radiance.text[:200]} {packed.text[:200]}")
+        raise SystemExit(
+            f"the server could not send the environment or the sphere: {radiance.text[:200]} {packed.text[:200]}"
+        )
     editor = browser.new_page(viewport={"width": 1600, "height": 900})
     editor.goto(url)
     editor.wait_for_function("() => !!window.ndfshade")
     editor.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", [WIDTH, HEIGHT])
     # like for like with three.js: the baseline's one light (the editor needs one), no background drawn, no tone map
     environment = {"builtin": ENV_BUILTIN, "image": None, "intensity": 1, "rotationDeg": 0, "background": "colour"}
-    editor.evaluate("([l, e]) => window.ndfshade.setState({scene: {mesh: {builtin: 'sphere'}, lights: [l], environment: e},"
-                    " render: {toneMap: 'linear', tier: 'pixel'}})", [BASELINE_LIGHT, environment])
+    editor.evaluate(
+        "([l, e]) => window.ndfshade.setState({scene: {mesh: {builtin: 'sphere'}, lights: [l], environment: e},"
+        " render: {toneMap: 'linear', tier: 'pixel'}})",
+        [BASELINE_LIGHT, environment],
+    )
     editor.evaluate("(a) => window.ndfshade.loadPreset('ggx', {ax: a, ay: a})", ENV_ALPHA)
     editor.evaluate("() => window.ndfshade.idle()")
     if not editor.evaluate("() => window.ndfshade.getState().variant.environment"):
@@ -159,7 +166,9 @@ def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict
         for n in ENV_SAMPLES:
             editor.evaluate("(n) => window.ndfshade.setState({render: {envSamples: n}})", n)
             editor.evaluate("() => window.ndfshade.idle()")
-            samples.setdefault(n, []).append(editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [ENV_TIER, frames]))
+            samples.setdefault(n, []).append(
+                editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [ENV_TIER, frames])
+            )
     editor.close()
     three.close()
     return {"pmrem_build_ms": pmrem_ms, **{str(key): median(values) for key, values in samples.items()}}
@@ -176,7 +185,9 @@ def stroke_latency(page) -> dict:
     page.mouse.down()
     steps = 20
     for k in range(1, steps + 1):
-        page.mouse.move(start["x"] + (end["x"] - start["x"]) * k / steps, start["y"] + (end["y"] - start["y"]) * k / steps)
+        page.mouse.move(
+            start["x"] + (end["x"] - start["x"]) * k / steps, start["y"] + (end["y"] - start["y"]) * k / steps
+        )
         page.wait_for_timeout(30)
     page.mouse.up()
     page.evaluate("() => window.ndfshade.idle()")
@@ -204,7 +215,9 @@ def main() -> int:
         try:
             with sync_playwright() as playwright:
                 browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
-                results, latency = ({}, None) if args.environment_only else frame_times(browser, url, args.rounds, args.frames)
+                results, latency = (
+                    ({}, None) if args.environment_only else frame_times(browser, url, args.rounds, args.frames)
+                )
                 env_results = environment_frame_times(browser, url, args.env_rounds, 1)
                 version = browser.version
                 browser.close()
@@ -218,21 +231,40 @@ def main() -> int:
         print(f"{'mesh':7} {'vertices':>8} {'three.js':>9}  {'NDF':18} " + " ".join(f"{t:>16}" for t in TIERS))
     for mesh, row in results.items():
         for label in NDFS:
-            cells = " ".join(f"{row[f'{label}/{t}']:7.1f} ms {row[f'{label}/{t}'] / row['three.js']:4.2f}×" for t in TIERS)
+            cells = " ".join(
+                f"{row[f'{label}/{t}']:7.1f} ms {row[f'{label}/{t}'] / row['three.js']:4.2f}×" for t in TIERS
+            )
             print(f"{mesh:7} {row['vertices']:>8} {row['three.js']:6.1f} ms  {label:18} {cells}")
     if latency:
         print(f"paint stroke → updated frame: median {latency['median_frames']} frame(s), "
               f"max {latency['max_frames']} over {latency['events']} pointer events")
-    print(f"environment '{ENV_BUILTIN}' + the directional light, sphere, isotropic GGX α = {ENV_ALPHA} (three.js roughness {ENV_ALPHA ** 0.5:.3f}); "
-          f"ratio = editor {ENV_TIER} tier frame / three.js MeshPhysicalMaterial + PMREM frame "
-          f"(PMREM built once in {env_results['pmrem_build_ms']:.0f} ms)")
+    print(
+        f"environment '{ENV_BUILTIN}' + the directional light, sphere, isotropic GGX α = {ENV_ALPHA} "
+        f"(three.js roughness {ENV_ALPHA**0.5:.3f}); "
+        f"ratio = editor {ENV_TIER} tier frame / three.js MeshPhysicalMaterial + PMREM frame "
+        f"(PMREM built once in {env_results['pmrem_build_ms']:.0f} ms)"
+    )
     print(f"median over {args.env_rounds} interleaved rounds of 1 waited-for frame")
     print(f"{'N':>5} {'editor':>10} {'three.js':>10} {'ratio':>7}")
     for n in ENV_SAMPLES:
-        print(f"{n:>5} {env_results[str(n)]:7.1f} ms {env_results['three.js']:7.1f} ms {env_results[str(n)] / env_results['three.js']:6.2f}×")
+        print(
+            f"{n:>5} {env_results[str(n)]:7.1f} ms {env_results['three.js']:7.1f} ms "
+            f"{env_results[str(n)] / env_results['three.js']:6.2f}×"
+        )
     if args.json:
-        args.json.write_text(json.dumps({"frame_ms": results, "stroke_latency": latency, "environment_frame_ms": env_results,
-                                         "width": WIDTH, "height": HEIGHT, "chromium": version}, indent=1))
+        args.json.write_text(
+            json.dumps(
+                {
+                    "frame_ms": results,
+                    "stroke_latency": latency,
+                    "environment_frame_ms": env_results,
+                    "width": WIDTH,
+                    "height": HEIGHT,
+                    "chromium": version,
+                },
+                indent=1,
+            )
+        )
     return 0
 
 

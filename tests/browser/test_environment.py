@@ -14,8 +14,8 @@ from PIL import Image
 from ndfshade_core.metrics import psnr
 
 from .pages import display, open_editor
-from .test_parity import server_render
 from .screenshots import screenshot_path
+from .test_parity import server_render
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80

@@ -4,18 +4,17 @@ npm package) loads the seed examples' exports and draws them (examples/screensho
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
 import httpx
 import numpy as np
+from exchange.helpers import validate
 from PIL import Image
 
 from ndfshade_core.exchange.glb import read_glb
 from ndfshade_core.material import load_material, parse_material
 
-from exchange.helpers import validate
 from .screenshots import screenshot_path
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -6,9 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from ndfshade_core.mesh.frame import axis_tangents, bitangents
 from ndfshade_core.render.camera import pixel_rays
 from ndfshade_core.scene import Camera
-from ndfshade_core.mesh.frame import axis_tangents, bitangents
 from ndfshade_core.shading import dot, normalize
 
 pytestmark = pytest.mark.browser

@@ -1,7 +1,7 @@
 """An independent, deliberately plain evaluation of the seed's model on an exact sphere.
 
-Written from the seed's eq. 2-5 and docs/model.md ("The model") without calling ndfshade's model, frame or sampling code, so the
-reference renderer is checked against a second implementation, not against itself.
+Written from the seed's eq. 2-5 and docs/model.md ("The model") without calling ndfshade's model, frame or
+sampling code, so the reference renderer is checked against a second implementation, not against itself.
 """
 
 from __future__ import annotations
@@ -64,7 +64,10 @@ def render_sphere(ndf: np.ndarray, size: int, light_dir, li: float, ka, kd, ks, 
         S = li * g[:, None] * f / (math.pi * nl * nv)[:, None]
     spec = np.nan_to_num(np.asarray(ks) * S * p_h * nl[:, None])
     lit = (nl > 0) & (nv > 0)
-    out = np.asarray(ka, float) + np.where(lit[:, None], np.asarray(kd) / math.pi * li * nl[:, None] + spec,
-                                           np.where((nl > 0)[:, None], np.asarray(kd) / math.pi * li * np.maximum(nl, 0)[:, None], 0))
+    out = np.asarray(ka, float) + np.where(
+        lit[:, None],
+        np.asarray(kd) / math.pi * li * nl[:, None] + spec,
+        np.where((nl > 0)[:, None], np.asarray(kd) / math.pi * li * np.maximum(nl, 0)[:, None], 0),
+    )
     out = np.where(hit[:, None], out, 0.0)
     return out.reshape(size, size, 3), hit.reshape(size, size)

@@ -15,6 +15,7 @@ from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, content_id, parse_material
 from ndfshade_core.ndf.presets import beckmann
 from ndfshade_core.ndf.sampling import sample_bilinear
+
 from .test_ndf_normalize import rim_only
 
 

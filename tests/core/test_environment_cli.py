@@ -1,8 +1,6 @@
 """`ndfshade render` with a scene environment: an image beside the scene file, or a builtin."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 

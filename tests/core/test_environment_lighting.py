@@ -4,8 +4,15 @@ import numpy as np
 import pytest
 
 from ndfshade_core.environment.builtin import builtin_radiance
-from ndfshade_core.environment.lighting import (Environment, area_resample, blurred_radiance, quadrature_set,
-                                                sample_equirect, sparse_area_lights, supersampled)
+from ndfshade_core.environment.lighting import (
+    Environment,
+    area_resample,
+    blurred_radiance,
+    quadrature_set,
+    sample_equirect,
+    sparse_area_lights,
+    supersampled,
+)
 from ndfshade_core.environment.mapping import texel_directions, texel_solid_angles
 
 RNG = np.random.default_rng(7)

@@ -7,8 +7,7 @@ import numpy as np
 import pytest
 
 from ndfshade_core.environment.builtin import builtin_radiance
-from ndfshade_core.environment.mapping import (direction_to_uv, rotate_about_y, texel_directions,
-                                               texel_solid_angles)
+from ndfshade_core.environment.mapping import direction_to_uv, rotate_about_y, texel_directions, texel_solid_angles
 from ndfshade_core.environment.spec import BUILTIN_NAMES
 
 

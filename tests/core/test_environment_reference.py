@@ -12,8 +12,8 @@ from ndfshade_core.environment.lighting import Environment
 from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import psnr
 from ndfshade_core.ndf import presets
-from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.scene import Light, MeshSpec, Scene
 from ndfshade_core.shading import normalize
 

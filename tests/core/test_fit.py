@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from ndfshade_core.analysis.fit import analytic_ndf, fit_ndf, fitted_bitmap, Fit
+from ndfshade_core.analysis.fit import Fit, analytic_ndf, fit_ndf, fitted_bitmap
 from ndfshade_core.cli import main
 from ndfshade_core.errors import InputError
 from ndfshade_core.imageio import encode_png16

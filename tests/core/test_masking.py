@@ -7,13 +7,19 @@ import numpy as np
 import pytest
 
 from ndfshade_core.analysis.fit import Fit, fitted_bitmap
-from ndfshade_core.ndf.masking import (derived_g1, g1_table, g1_table_by_azimuth, smith_beckmann_g1,
-                                            smith_beckmann_g1_anisotropic)
-from ndfshade_core.shading import MASKING_ANGLES_DEG, MASKING_AZIMUTHS, ndf_masking
+from ndfshade_core.ndf.masking import (
+    derived_g1,
+    g1_table,
+    g1_table_by_azimuth,
+    smith_beckmann_g1,
+    smith_beckmann_g1_anisotropic,
+)
 from ndfshade_core.ndf.normalize import normalize_ndf
 from ndfshade_core.ndf.presets import beckmann
 from ndfshade_core.ndf.projection import pixel_centres
 from ndfshade_core.ndf.sampling import sample_bilinear
+from ndfshade_core.shading import MASKING_ANGLES_DEG, MASKING_AZIMUTHS, ndf_masking
+
 from .test_albedo import single_texel
 from .test_ndf_normalize import rim_only
 
@@ -60,7 +66,13 @@ def test_the_table_by_azimuth_is_read_bilinearly_and_wraps_at_360_degrees():
     cosine = np.cos(np.radians([10.0, 10.0, 10.5, 10.0, 10.0]))
     got = ndf_masking(rows, cosine, np.array([90.0, 315.0, 0.0, 359.999999, 45.0]))
     half = (table[10] + table[11]) / 2
-    expected = [table[10, 1], (table[10, 3] + table[10, 0]) / 2, half[0], table[10, 0], (table[10, 0] + table[10, 1]) / 2]
+    expected = [
+        table[10, 1],
+        (table[10, 3] + table[10, 0]) / 2,
+        half[0],
+        table[10, 0],
+        (table[10, 0] + table[10, 1]) / 2,
+    ]
     np.testing.assert_allclose(got[[0, 1, 2, 4]], np.array(expected)[[0, 1, 2, 4]], rtol=1e-12)
     assert abs(got[3] - table[10, 0]) < 1e-4 * abs(table[10, 3] - table[10, 0])
 

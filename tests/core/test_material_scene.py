@@ -5,15 +5,15 @@ import io
 import json
 
 import numpy as np
-import pytest
 import png
+import pytest
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import MATERIAL_FORMAT, load_material, parse_material
+from ndfshade_core.mesh.builtin import BUILDERS
 from ndfshade_core.ndf import presets
 from ndfshade_core.scene import load_scene, parse_scene, scene_to_json
-from ndfshade_core.mesh.builtin import BUILDERS
 
 from .helpers import material_from_ndf
 
@@ -133,27 +133,38 @@ def test_bad_json_file_is_one_line(tmp_path):
 
 
 def test_scene_defaults_and_round_trip(tmp_path):
-    scene = parse_scene({"mesh": {"builtin": "sphere", "subdivisions": 6},
-                         "lights": [{"type": "directional", "direction": [1, 1, 1], "color": [1, 1, 1], "intensity": 2.0}],
-                         "width": 256, "height": 128})
+    scene = parse_scene(
+        {
+            "mesh": {"builtin": "sphere", "subdivisions": 6},
+            "lights": [{"type": "directional", "direction": [1, 1, 1], "color": [1, 1, 1], "intensity": 2.0}],
+            "width": 256,
+            "height": 128,
+        }
+    )
     assert parse_scene(scene_to_json(scene)) == scene
     (tmp_path / "s.json").write_text(json.dumps(scene_to_json(scene)))
     assert load_scene(tmp_path / "s.json") == scene
 
 
-@pytest.mark.parametrize("obj,field", [
-    ({"width": 0}, "width"), ({"height": 5000}, "height"), ({"lights": []}, "lights"),
-    ({"lights": [{"type": "spot"}]}, "lights[0].type"),
-    ({"lights": [{"direction": [0, 0, 0]}]}, "lights[0].direction"),
-    ({"lights": [{"direction": [0, 0, 1], "intensity": 2e6}]}, "lights[0].intensity"),
-    ({"mesh": {"builtin": "teapot"}}, "mesh.builtin"), ({"mesh": {"builtin": "sphere", "subdivisions": 9}}, "mesh.subdivisions"),
-    ({"mesh": {"builtin": "sphere", "radius": 1, "size": 2}}, "mesh.size"),
-    ({"camera": {"eye": [0, 0, 0], "target": [0, 0, 0]}}, "camera.target"),
-    ({"camera": {"up": [0, 0, 1]}}, "camera.up"),
-    ({"camera": {"yfov_deg": 180}}, "camera.yfov_deg"),
-    ({"mesh": {"path": "x.obj"}}, "mesh.path"),
-    ({"fog": 1}, "fog"),
-])
+@pytest.mark.parametrize(
+    "obj,field",
+    [
+        ({"width": 0}, "width"),
+        ({"height": 5000}, "height"),
+        ({"lights": []}, "lights"),
+        ({"lights": [{"type": "spot"}]}, "lights[0].type"),
+        ({"lights": [{"direction": [0, 0, 0]}]}, "lights[0].direction"),
+        ({"lights": [{"direction": [0, 0, 1], "intensity": 2e6}]}, "lights[0].intensity"),
+        ({"mesh": {"builtin": "teapot"}}, "mesh.builtin"),
+        ({"mesh": {"builtin": "sphere", "subdivisions": 9}}, "mesh.subdivisions"),
+        ({"mesh": {"builtin": "sphere", "radius": 1, "size": 2}}, "mesh.size"),
+        ({"camera": {"eye": [0, 0, 0], "target": [0, 0, 0]}}, "camera.target"),
+        ({"camera": {"up": [0, 0, 1]}}, "camera.up"),
+        ({"camera": {"yfov_deg": 180}}, "camera.yfov_deg"),
+        ({"mesh": {"path": "x.obj"}}, "mesh.path"),
+        ({"fog": 1}, "fog"),
+    ],
+)
 def test_scene_validation_names_the_field(obj, field):
     with pytest.raises(InputError) as error:
         parse_scene(obj)

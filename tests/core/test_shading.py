@@ -6,8 +6,16 @@ import math
 import numpy as np
 import pytest
 
-from ndfshade_core.shading import (EPSILON, Terms, half_vector, radiance, s_factor, schlick_fresnel,
-                                   specular_factor, vgroove_shadowing)
+from ndfshade_core.shading import (
+    EPSILON,
+    Terms,
+    half_vector,
+    radiance,
+    s_factor,
+    schlick_fresnel,
+    specular_factor,
+    vgroove_shadowing,
+)
 
 N = np.array([0.0, 0.0, 1.0])
 
@@ -129,7 +137,9 @@ def test_h_dot_v_to_zero_and_l_equals_minus_v():
     v = np.array([-math.sqrt(1 - c * c), 0.0, c])
     factor = specular_factor(N, l, v, np.full(3, 1e6), np.zeros(3), Terms())
     assert np.all(np.isfinite(factor)) and np.all(factor >= 0)
-    exactly_opposite = specular_factor(N, np.array([1.0, 0, 0]), np.array([-1.0, 0, 0]), np.ones(3), np.zeros(3), Terms())
+    exactly_opposite = specular_factor(
+        N, np.array([1.0, 0, 0]), np.array([-1.0, 0, 0]), np.ones(3), np.zeros(3), Terms()
+    )
     np.testing.assert_array_equal(exactly_opposite, 0.0)
     h, defined = half_vector(np.array([0.0, 0.6, 0.8]), np.array([0.0, -0.6, -0.8]))
     assert not defined and np.all(np.isfinite(h))
@@ -143,7 +153,10 @@ def test_radiance_with_delta_ndf_and_huge_light_is_finite():
     l = np.tile(direction(89.9999), (500, 1))
     t = np.tile([1.0, 0, 0], (500, 1))
     b = np.tile([0.0, 1, 0], (500, 1))
-    delta = lambda x, y: np.where((np.abs(x) < 1e-2) & (np.abs(y) < 1e-2), 65536.0 * 1e3, 0.0)[..., None] * np.ones(3)
+
+    def delta(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.where((np.abs(x) < 1e-2) & (np.abs(y) < 1e-2), 65536.0 * 1e3, 0.0)[..., None] * np.ones(3)
+
     for terms in (Terms(), Terms(shadowing=False), Terms(shadowing=False, fresnel=False)):
         out = radiance(n, t, b, v, [(l, np.full(3, 1e6))], np.zeros(3), np.full(3, 0.5), np.ones(3),
                        np.ones(3), delta, terms)
@@ -155,7 +168,10 @@ def test_radiance_sums_lights_and_adds_ambient_once():
     t, b = np.array([[1.0, 0, 0]]), np.array([[0.0, 1, 0]])
     v = np.array([N])
     l1, l2 = np.array([direction(30)]), np.array([direction(50, 90)])
-    flat = lambda x, y: np.full(np.shape(x) + (3,), 0.3)
+
+    def flat(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.full(np.shape(x) + (3,), 0.3)
+
     args = (np.full(3, 0.05), np.full(3, 0.4), np.full(3, 0.7), np.full(3, 0.9), flat, Terms())
     one = radiance(n, t, b, v, [(l1, np.ones(3))], *args)
     two = radiance(n, t, b, v, [(l2, np.ones(3))], *args)

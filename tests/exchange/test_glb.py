@@ -123,8 +123,9 @@ def test_isotropic_ndf_has_no_anisotropy_and_dielectric_f0_is_specular() -> None
 
 
 def test_metal_f0_with_no_diffuse_is_metallic() -> None:
-    gltf = pygltflib.GLTF2.load_from_bytes(write_glb(load_material(EXAMPLES[0].parent.parent / "brushed-metal/material.json"),
-                                                     SMALL_SPHERE))
+    gltf = pygltflib.GLTF2.load_from_bytes(
+        write_glb(load_material(EXAMPLES[0].parent.parent / "brushed-metal/material.json"), SMALL_SPHERE)
+    )
     core = gltf.materials[0].pbrMetallicRoughness
     assert core.metallicFactor == 1.0 and core.baseColorFactor == pytest.approx([0.91, 0.92, 0.92, 1.0])
     assert "KHR_materials_specular" not in gltf.materials[0].extensions
@@ -151,16 +152,24 @@ def tampered(change) -> bytes:
     return b"".join(gltf.save_to_bytes())
 
 
-@pytest.mark.parametrize("data, field", [
-    (b"not a glb at all", "file"),
-    (b"glTF" + bytes(20), "file"),
-    (lambda: tampered(lambda extras: extras.clear()), "extras.ndfshade"),
-    (lambda: tampered(lambda extras: extras["ndfshade"].update(content_id="0" * 32)), "extras.ndfshade.content_id"),
-    (lambda: tampered(lambda extras: extras["ndfshade"]["images"].update({"ndf.image": 7})),
-     "extras.ndfshade.images.ndf.image"),
-    (lambda: tampered(lambda extras: extras["ndfshade"]["material"].update(kd=[-1, 0, 0])), "extras.ndfshade.material.kd[0]"),
-    (lambda: tampered(lambda extras: extras["ndfshade"]["material"].pop("ndf")), "extras.ndfshade.material.ndf"),
-])
+@pytest.mark.parametrize(
+    "data, field",
+    [
+        (b"not a glb at all", "file"),
+        (b"glTF" + bytes(20), "file"),
+        (lambda: tampered(lambda extras: extras.clear()), "extras.ndfshade"),
+        (lambda: tampered(lambda extras: extras["ndfshade"].update(content_id="0" * 32)), "extras.ndfshade.content_id"),
+        (
+            lambda: tampered(lambda extras: extras["ndfshade"]["images"].update({"ndf.image": 7})),
+            "extras.ndfshade.images.ndf.image",
+        ),
+        (
+            lambda: tampered(lambda extras: extras["ndfshade"]["material"].update(kd=[-1, 0, 0])),
+            "extras.ndfshade.material.kd[0]",
+        ),
+        (lambda: tampered(lambda extras: extras["ndfshade"]["material"].pop("ndf")), "extras.ndfshade.material.ndf"),
+    ],
+)
 def test_bad_glb_is_refused_naming_the_field(data, field: str) -> None:
     with pytest.raises(InputError) as caught:
         read_glb(data() if callable(data) else data)

@@ -4,8 +4,6 @@ examples on every builtin mesh, and the variants the export branches on, with 0 
 
 from __future__ import annotations
 
-import pytest
-
 from ndfshade_core.exchange.glb import write_glb
 from ndfshade_core.material import load_material
 from ndfshade_core.mesh.build import build_mesh
@@ -30,9 +28,11 @@ def test_exported_examples_pass_the_khronos_validator(tmp_path) -> None:
             paths.append(path)
     sphere = build_mesh(BUILTINS["sphere"])
     bare = MeshData(sphere.vertices, sphere.faces, sphere.normals, None)
-    variants = {"jpeg-texture": (material_from_ndf(presets.silk(64), diffuse_texture=jpeg_bytes(), ka=(0.2, 0.1, 0.0)), sphere),
-                "no-uvs-texture": (material_from_ndf(presets.beckmann(32, 0.3), diffuse_texture=jpeg_bytes()), bare),
-                "no-specular": (material_from_ndf(presets.ggx(64, 0.3, 0.1), ks=(0.0, 0.0, 0.0)), sphere)}
+    variants = {
+        "jpeg-texture": (material_from_ndf(presets.silk(64), diffuse_texture=jpeg_bytes(), ka=(0.2, 0.1, 0.0)), sphere),
+        "no-uvs-texture": (material_from_ndf(presets.beckmann(32, 0.3), diffuse_texture=jpeg_bytes()), bare),
+        "no-specular": (material_from_ndf(presets.ggx(64, 0.3, 0.1), ks=(0.0, 0.0, 0.0)), sphere),
+    }
     for name, (material, mesh) in variants.items():
         path = tmp_path / f"{name}.glb"
         path.write_bytes(write_glb(material, mesh))

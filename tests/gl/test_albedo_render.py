@@ -14,13 +14,12 @@ import math
 import numpy as np
 import pytest
 
-from ndfshade_core.render.camera import pixel_rays
-from ndfshade_core.scene import Camera
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material
 from ndfshade_core.ndf.presets import beckmann
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light, MeshSpec, Scene
+from ndfshade_core.render.camera import pixel_rays
+from ndfshade_core.scene import Camera, Light, MeshSpec, Scene
 
 pytestmark = pytest.mark.gl
 

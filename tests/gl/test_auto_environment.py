@@ -10,15 +10,14 @@ from dataclasses import replace
 
 import pytest
 
-from ndfshade_core.render.auto import ENV_SAMPLE_CHOICES, TIGHT_DB, choose_tier
-from ndfshade_core.mesh.build import build_mesh
-from ndfshade_core.scene import Camera
 from ndfshade_core.colour import display_values
 from ndfshade_core.environment.lighting import resolve_environment
 from ndfshade_core.environment.spec import EnvironmentSpec
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import psnr
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light, MeshSpec, Scene
+from ndfshade_core.render.auto import ENV_SAMPLE_CHOICES, TIGHT_DB, choose_tier
+from ndfshade_core.scene import Camera, Light, MeshSpec, Scene
 
 from .scenes import anisotropic_material, isotropic_material, sphere_scene
 
@@ -70,8 +69,14 @@ def _whole_psnr(scene, material, choice) -> float:
 
 def test_the_lights_part_is_confirmed_under_an_environment():
     # the 2-triangle plane seen close up (every corner off screen), a key light and the overcast sky, 16 px
-    scene = Scene(mesh=MeshSpec("plane", ()), camera=Camera(eye=(0.0, -0.6, 1.0)), lights=(Light(vector=(1.0, 1.0, 1.0), intensity=2.0),),
-                  width=16, height=16, environment=EnvironmentSpec(builtin="overcast"))
+    scene = Scene(
+        mesh=MeshSpec("plane", ()),
+        camera=Camera(eye=(0.0, -0.6, 1.0)),
+        lights=(Light(vector=(1.0, 1.0, 1.0), intensity=2.0),),
+        width=16,
+        height=16,
+        environment=EnvironmentSpec(builtin="overcast"),
+    )
     material = isotropic_material()
     choice = choose_tier(scene, material, 40.0)
     # vertex's lights' part is predicted 34.4 dB, within CONFIRM_DB of 40, so it is rendered (without the sky)

@@ -6,32 +6,35 @@ be predicted, and a valid tier with a reason at the extremes."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from dataclasses import replace
-
-from ndfshade_core.render.auto import CONFIRM_DB, FLOAT32_DB, choose_tier, predict_psnr
-from ndfshade_core.mesh.build import build_mesh
-from ndfshade_core.scene import Camera
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.errors import InputError
 from ndfshade_core.material import Material
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light, MeshSpec, Scene
+from ndfshade_core.render.auto import CONFIRM_DB, FLOAT32_DB, choose_tier, predict_psnr
+from ndfshade_core.scene import Camera, Light, MeshSpec, Scene
 
 from .scenes import TWO_LIGHTS, anisotropic_material, isotropic_material, sphere_scene
 
 pytestmark = pytest.mark.gl
 
 GRAZING = (Light(vector=(1.0, 0.15, 0.08), intensity=3.0),)
-BACK = (Light(vector=(0.2, 0.3, -1.0), intensity=3.0), Light(vector=(-1.0, 0.1, 0.05), color=(0.8, 0.9, 1.0), intensity=2.0))
+BACK = (
+    Light(vector=(0.2, 0.3, -1.0), intensity=3.0),
+    Light(vector=(-1.0, 0.1, 0.05), color=(0.8, 0.9, 1.0), intensity=2.0),
+)
 KEY = (Light(vector=(1.0, 1.0, 1.0), intensity=2.0),)
 # every triangle has a corner off screen: the 2-triangle plane from 1.17 away, a 320-triangle sphere from 0.3
-CLOSE_UPS = {"plane": Scene(mesh=MeshSpec("plane", ()), camera=Camera(eye=(0.0, -0.6, 1.0)), lights=KEY, width=64, height=64),
-             "coarse sphere": replace(sphere_scene(64, subdivisions=2, lights=KEY), camera=Camera(eye=(0.0, 0.0, 1.3)))}
+CLOSE_UPS = {
+    "plane": Scene(mesh=MeshSpec("plane", ()), camera=Camera(eye=(0.0, -0.6, 1.0)), lights=KEY, width=64, height=64),
+    "coarse sphere": replace(sphere_scene(64, subdivisions=2, lights=KEY), camera=Camera(eye=(0.0, 0.0, 1.3))),
+}
 
 
 def _measured(scene, material, tier) -> float:
@@ -54,7 +57,9 @@ def test_close_ups_are_predicted_from_the_triangles_clipped_to_the_screen(name):
 
 def test_a_view_with_nothing_to_sample_is_measured_not_predicted():
     # the camera looks away from the sphere: no triangle is covered, so no PSNR is predicted
-    scene = replace(sphere_scene(32, subdivisions=2, lights=KEY), camera=Camera(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 8.0)))
+    scene = replace(
+        sphere_scene(32, subdivisions=2, lights=KEY), camera=Camera(eye=(0.0, 0.0, 4.0), target=(0.0, 0.0, 8.0))
+    )
     choice = choose_tier(scene, isotropic_material(), 40.0)
     assert choice.predicted_db == {}
     assert choice.tier == "ndf" and math.isinf(choice.measured_db["ndf"]) and "not predicted" in choice.reason
@@ -67,7 +72,9 @@ NEAR_THE_BUDGET = {"accepted": (sphere_scene(64, subdivisions=2), anisotropic_ma
                    "refused": (sphere_scene(64, subdivisions=3, lights=BACK), anisotropic_material(), 38.5, "pixel")}
 
 
-@pytest.mark.parametrize("environment", [None, EnvironmentSpec(builtin="overcast", intensity=0.0)], ids=["none", "intensity 0"])
+@pytest.mark.parametrize(
+    "environment", [None, EnvironmentSpec(builtin="overcast", intensity=0.0)], ids=["none", "intensity 0"]
+)
 @pytest.mark.parametrize("case", NEAR_THE_BUDGET)
 def test_a_prediction_near_the_budget_is_confirmed_by_rendering(case, environment):
     scene, material, budget, expected = NEAR_THE_BUDGET[case]
@@ -128,7 +135,9 @@ def test_the_auto_bench_sets_choices_beside_the_exhaustive_optimum():
     from ndfshade_core.bench.auto import AutoCase, auto_markdown, run_auto_bench
 
     scene = sphere_scene(32, subdivisions=2, lights=GRAZING)
-    result = run_auto_bench([AutoCase("tiny", scene, isotropic_material(), build_mesh(scene.mesh))], budgets=(0.0, 200.0))
+    result = run_auto_bench(
+        [AutoCase("tiny", scene, isotropic_material(), build_mesh(scene.mesh))], budgets=(0.0, 200.0)
+    )
     easy, impossible = result["rows"]
     assert easy["auto"]["tier"] == "ndf" and easy["met"] and easy["optimum"] is not None
     assert impossible["optimum"] is None and not impossible["met"] and impossible["time_ratio"] is None

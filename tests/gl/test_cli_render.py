@@ -20,8 +20,21 @@ def test_raw_output_is_float_and_unclamped(tmp_path, repo_root, tier):
     scene_path = tmp_path / "scene.json"
     scene_path.write_text(json.dumps(scene))
     raw = tmp_path / "image.npy"
-    status = main(["render", "--scene", str(scene_path), "--material", str(repo_root / "examples" / "ggx" / "material.json"),
-                   "--tier", tier, "--out", str(tmp_path / "image.png"), "--raw", str(raw)])
+    status = main(
+        [
+            "render",
+            "--scene",
+            str(scene_path),
+            "--material",
+            str(repo_root / "examples" / "ggx" / "material.json"),
+            "--tier",
+            tier,
+            "--out",
+            str(tmp_path / "image.png"),
+            "--raw",
+            str(raw),
+        ]
+    )
     assert status == 0
     image = np.load(raw)
     assert image.dtype == np.float32 and image.shape == (32, 40, 4)
@@ -39,22 +52,46 @@ def test_explain_prints_the_variant_and_why_terms_are_left_out(tmp_path, repo_ro
     paths = {name: tmp_path / f"{name}.json" for name in ("scene", "material")}
     paths["scene"].write_text(json.dumps(scene))
     paths["material"].write_text(json.dumps(material))
-    args = ["render", "--scene", str(paths["scene"]), "--material", str(paths["material"]), "--out", str(tmp_path / "i.png")]
+    args = [
+        "render",
+        "--scene",
+        str(paths["scene"]),
+        "--material",
+        str(paths["material"]),
+        "--out",
+        str(tmp_path / "i.png"),
+    ]
     assert main(args + ["--tier", "pixel", "--explain"]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("variant: TIER_PIXEL, NUM_LIGHTS 1, SHADOWING, ") and "FRESNEL" not in lines[0]
     assert "NO_AMBIENT" in lines[0]
-    assert {"Fresnel off: f0 = 1", "ambient off: ka = 0", f"light {len(scene['lights'])} dropped: colour × intensity = 0"} <= set(lines)
+    assert {
+        "Fresnel off: f0 = 1",
+        "ambient off: ka = 0",
+        f"light {len(scene['lights'])} dropped: colour × intensity = 0",
+    } <= set(lines)
     assert main(args + ["--tier", "reference", "--explain"]) == 0
-    assert capsys.readouterr().out.splitlines() == ["variant: none (reference: every term, float64)", "nothing left out"]
+    assert capsys.readouterr().out.splitlines() == [
+        "variant: none (reference: every term, float64)",
+        "nothing left out",
+    ]
 
 
 def test_tier_auto_picks_a_tier_for_the_budget_and_says_why(tmp_path, repo_root, capsys):
     scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
     scene.update(width=32, height=32, mesh={"builtin": "sphere", "subdivisions": 2})
     (tmp_path / "scene.json").write_text(json.dumps(scene))
-    args = ["render", "--scene", str(tmp_path / "scene.json"), "--material", str(repo_root / "examples" / "ggx" / "material.json"),
-            "--tier", "auto", "--out", str(tmp_path / "i.png")]
+    args = [
+        "render",
+        "--scene",
+        str(tmp_path / "scene.json"),
+        "--material",
+        str(repo_root / "examples" / "ggx" / "material.json"),
+        "--tier",
+        "auto",
+        "--out",
+        str(tmp_path / "i.png"),
+    ]
     assert main(args + ["--budget-db", "0"]) == 0
     assert "auto: ndf: predicted" in capsys.readouterr().err
     assert main(args + ["--budget-db", "200"]) == 0
@@ -93,7 +130,9 @@ def test_env_method_prefiltered_reaches_the_renderer_and_a_bad_method_is_refused
     for method in ("sampled", "prefiltered"):
         assert main(args + ["--env-method", method, "--raw", str(tmp_path / f"{method}.npy")]) == 0
         out = capsys.readouterr().out
-        assert ("ENV_PREFILTERED" in out) == (method == "prefiltered") and ("ENV_SAMPLES" in out) == (method == "sampled")
+        assert ("ENV_PREFILTERED" in out) == (method == "prefiltered") and ("ENV_SAMPLES" in out) == (
+            method == "sampled"
+        )
         images.append(np.load(tmp_path / f"{method}.npy"))
     assert not np.array_equal(*images)
     with pytest.raises(SystemExit):

@@ -7,11 +7,11 @@ import pytest
 
 from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.mesh.builtin import cloth, sphere, torus
-from ndfshade_core.scene import Camera
 from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render import gl as gl_module
 from ndfshade_core.render.gl_resources import is_closed_outward, may_cull
+from ndfshade_core.scene import Camera
 
 from .scenes import anisotropic_material, sphere_scene
 

@@ -13,8 +13,8 @@ from PIL import Image
 
 from ndfshade_core.cli import main
 from ndfshade_core.colour import srgb_to_linear, to_png8
-from ndfshade_core.render.display import TONE_MAPS, display_pass_sources
 from ndfshade_core.errors import InputError
+from ndfshade_core.render.display import TONE_MAPS, display_pass_sources
 from ndfshade_core.render.gl_display import display_pixels
 from ndfshade_core.render.thumbnails import render_thumbnail
 

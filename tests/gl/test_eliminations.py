@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from ndfshade_core.mesh.build import build_mesh
-from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, gl, render
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render.reference import shade_covered
-from ndfshade_core.scene import Light
 from ndfshade_core.render.shaders import VariantSelection, assemble, full_variant, select_variant
+from ndfshade_core.scene import Light
 
 from .glsl_preprocess import expand, identifiers
 from .scenes import TWO_LIGHTS, anisotropic_material, checker_png, sphere_scene

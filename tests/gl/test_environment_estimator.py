@@ -15,8 +15,8 @@ from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.metrics import error_stats
 from ndfshade_core.ndf.presets import PRESETS
 from ndfshade_core.ndf.sampling import sample_bilinear
-from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.shading import dot, specular_factor
 
 from .scenes import sphere_scene
@@ -81,8 +81,12 @@ def test_the_specular_estimator_is_the_mean_over_the_sample_set(count):
 def test_the_diffuse_term_turns_with_the_environment():
     # kd = 1, nothing else: the irradiance map must be read in the environment's turned frame
     material = beckmann(kd=(1.0, 1.0, 1.0), ks=(0.0, 0.0, 0.0))
-    scenes = [sphere_scene(48, lights=DARK, environment=EnvironmentSpec(builtin="studio", rotation_deg=rotation,
-                                                                        background="colour")) for rotation in (0.0, 70.0)]
+    scenes = [
+        sphere_scene(
+            48, lights=DARK, environment=EnvironmentSpec(builtin="studio", rotation_deg=rotation, background="colour")
+        )
+        for rotation in (0.0, 70.0)
+    ]
     still, turned = (render(scene, material, RenderOptions(tier="pixel")) for scene in scenes)
     assert error_stats(still, turned)["psnr_db"] < 30.0     # the turn shows
     reference = render(scenes[1], material, RenderOptions(tier="reference"))

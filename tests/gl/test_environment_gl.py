@@ -178,7 +178,9 @@ def test_gl_tiers_match_the_reference_under_an_environment(make_material):
                                                      background="environment"))
     reference = render(scene, material, RenderOptions(tier="reference"))
     for tier in ("pixel", "vertex"):
-        assert error_stats(render(scene, material, RenderOptions(tier=tier, env_samples=64)), reference)["psnr_db"] >= 35.0
+        assert (
+            error_stats(render(scene, material, RenderOptions(tier=tier, env_samples=64)), reference)["psnr_db"] >= 35.0
+        )
 
 
 def test_a_stretched_lobe_under_the_studio_meets_35_db_at_64_samples():
@@ -190,4 +192,6 @@ def test_a_stretched_lobe_under_the_studio_meets_35_db_at_64_samples():
     scene = sphere_scene(32, subdivisions=4, lights=DARK,
                          environment=EnvironmentSpec(builtin="studio", background="colour"))
     reference = render(scene, material, RenderOptions(tier="reference"))
-    assert error_stats(render(scene, material, RenderOptions(tier="pixel", env_samples=64)), reference)["psnr_db"] >= 35.0
+    assert (
+        error_stats(render(scene, material, RenderOptions(tier="pixel", env_samples=64)), reference)["psnr_db"] >= 35.0
+    )

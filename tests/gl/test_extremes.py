@@ -8,14 +8,13 @@ import io
 import numpy as np
 import pytest
 
-from ndfshade_core.mesh.build import build_mesh
-from ndfshade_core.scene import Camera
 from ndfshade_core.errors import InputError
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
+from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.ndf.normalize import MAX_PEAK
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light, MeshSpec, Scene
+from ndfshade_core.scene import Camera, Light, MeshSpec, Scene
 
 from .scenes import anisotropic_material, common_coverage, sphere_scene
 

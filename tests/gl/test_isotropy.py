@@ -20,10 +20,9 @@ from ndfshade_core.material import Material
 from ndfshade_core.mesh.build import build_mesh
 from ndfshade_core.ndf import disk_mask, pixel_centres, sample_bilinear
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light
-from ndfshade_core.render.shaders import variant_for
-
 from ndfshade_core.render.reference import render_reference
+from ndfshade_core.render.shaders import variant_for
+from ndfshade_core.scene import Light
 
 from .scenes import isotropic_material, linear_relative_error, sphere_scene
 from .vertex_oracle import render_vertex_tier

@@ -12,17 +12,17 @@ import pytest
 
 from ndfshade_core import shading
 from ndfshade_core.analysis.fit import Fit, fitted_bitmap
-from ndfshade_core.ndf.masking import g1_table, smith_beckmann_g1
 from ndfshade_core.colour import display_values
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
 from ndfshade_core.metrics import psnr
+from ndfshade_core.ndf.masking import g1_table, smith_beckmann_g1
 from ndfshade_core.ndf.normalize import normalize_ndf
 from ndfshade_core.ndf.presets import PRESETS, beckmann
 from ndfshade_core.ndf.projection import pixel_centres
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light, Scene
 from ndfshade_core.render.shaders import variant_for
+from ndfshade_core.scene import Light, Scene
 from ndfshade_core.shading import MASKING_ANGLES_DEG
 
 from .scenes import common_coverage, sphere_scene
@@ -76,7 +76,10 @@ def test_gl_tiers_follow_the_reference_with_ndf_masking(tier):
     agreement = psnr(display_values(image[both][..., :3]), display_values(reference[both][..., :3]))
     vgroove = render(scene, material("ggx"), RenderOptions(tier="reference"))
     difference = psnr(display_values(vgroove[both][..., :3]), display_values(reference[both][..., :3]))
-    print(f"\n{tier} vs reference with shadowing ndf: {agreement:.1f} dB; ndf vs V-groove masking (reference): {difference:.1f} dB")
+    print(
+        f"\n{tier} vs reference with shadowing ndf: {agreement:.1f} dB; "
+        f"ndf vs V-groove masking (reference): {difference:.1f} dB"
+    )
     assert agreement >= 60.0
     assert difference < agreement - 15.0, "the masking must change the image"
 
@@ -118,8 +121,11 @@ def test_gl_tiers_follow_the_reference_with_masking_by_azimuth(tier, tangents):
     agreement = psnr(display_values(image[both][..., :3]), display_values(reference[both][..., :3]))
     theta_only = render(scene, masked, ThetaOnlyMasking(tier="reference"))
     difference = psnr(display_values(theta_only[both][..., :3]), display_values(reference[both][..., :3]))
-    print(f"\n{tier} ({tangents} tangents) vs reference, G1 table by azimuth: {agreement:.1f} dB; the table by θ only vs by azimuth "
-          f"(reference): {difference:.1f} dB")
+    print(
+        f"\n{tier} ({tangents} tangents) vs reference, G1 table by azimuth: {agreement:.1f} dB; "
+        "the table by θ only vs by azimuth "
+        f"(reference): {difference:.1f} dB"
+    )
     assert agreement >= AZIMUTH_AGREEMENT_DB[tier]
     assert difference < AZIMUTH_AGREEMENT_DB[tier] - 10.0, "dropping the azimuth must fail the bound"
 

@@ -6,13 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from ndfshade_core.scene import Camera
 from ndfshade_core.environment.spec import EnvironmentSpec
 from ndfshade_core.errors import InputError
 from ndfshade_core.material import Material
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render.radiance_bound import MAX_RADIANCE_PRODUCT
-from ndfshade_core.scene import Light
+from ndfshade_core.scene import Camera, Light
 
 from .scenes import sphere_scene
 from .test_environment_gl import npy_uri

@@ -21,8 +21,15 @@ from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.render.reference import render_reference
 from ndfshade_core.render.shaders import variant_for
 
-from .scenes import (anisotropic_material, asymmetric_material, checker_png, common_coverage, isotropic_material,
-                     linear_relative_error, sphere_scene)
+from .scenes import (
+    anisotropic_material,
+    asymmetric_material,
+    checker_png,
+    common_coverage,
+    isotropic_material,
+    linear_relative_error,
+    sphere_scene,
+)
 from .vertex_oracle import render_vertex_tier
 
 pytestmark = pytest.mark.gl

@@ -113,7 +113,9 @@ def test_ndf_masking_brings_only_its_own_table(gl_context):
     by_azimuth = ShaderVariant(tier="vertex", ndf_masking=True, masking_by_azimuth=True)
     table_code = {"u_g1_table", "ndfMaskingByAzimuth", "maskingAzimuth"}
     assert {"u_g1", "ndfMasking"} <= program_identifiers(by_theta) and not table_code & program_identifiers(by_theta)
-    assert table_code <= program_identifiers(by_azimuth) and not {"u_g1", "ndfMasking"} & program_identifiers(by_azimuth)
+    assert table_code <= program_identifiers(by_azimuth) and not {"u_g1", "ndfMasking"} & program_identifiers(
+        by_azimuth
+    )
     assert "u_g1_table" in linked_interface(by_azimuth)[1] and "u_g1" in linked_interface(by_theta)[1]
     # the tangent frame alone (VERTEX_NDF_COORDS on an isotropic NDF) keeps the table by θ
     assert not table_code & program_identifiers(ShaderVariant(tier="vertex", ndf_masking=True, vertex_ndf_coords=True))

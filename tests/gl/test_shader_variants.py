@@ -14,8 +14,16 @@ from pathlib import Path
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.render.shaders import (ATTRIBUTE_LOCATION_DEFINES, CHUNKS, ENVIRONMENT_CHUNKS, PRECISION_BLOCK, VERSION_LINE,
-                                   ShaderVariant, assemble, eliminate)
+from ndfshade_core.render.shaders import (
+    ATTRIBUTE_LOCATION_DEFINES,
+    CHUNKS,
+    ENVIRONMENT_CHUNKS,
+    PRECISION_BLOCK,
+    VERSION_LINE,
+    ShaderVariant,
+    assemble,
+    eliminate,
+)
 
 VECTOR_FILE = Path(__file__).resolve().parents[1] / "vectors" / "shader_variants.json"
 
@@ -145,7 +153,9 @@ def test_switches_that_cannot_apply_are_normalized_away():
     assert ShaderVariant(tier="ndf", shadowing=True) == ShaderVariant(tier="ndf", shadowing=False)
     # without the specular term nothing of S or p(h) remains; without diffuse, no texture
     bare = ShaderVariant(tier="vertex", specular=False, vertex_ndf_coords=True, tangent_from_uv=True)
-    assert (bare.shadowing, bare.fresnel, bare.vertex_ndf_coords, bare.anisotropic, bare.tangent_from_uv) == (False,) * 5
+    assert (bare.shadowing, bare.fresnel, bare.vertex_ndf_coords, bare.anisotropic, bare.tangent_from_uv) == (
+        False,
+    ) * 5
     assert ShaderVariant(diffuse=False, diffuse_texture=True).attributes == ("position", "normal")
 
 

@@ -43,7 +43,10 @@ def test_another_thread_gets_its_own_working_renderer():
 
     def work() -> None:
         try:
-            results["image"], results["renderer"] = render(scene, material, RenderOptions(tier="vertex")), warm_renderer()
+            results["image"], results["renderer"] = (
+                render(scene, material, RenderOptions(tier="vertex")),
+                warm_renderer(),
+            )
         except Exception as exc:  # reported below, with the thread's error
             results["error"] = exc
 

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ndfshade_core.mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ndfshade_core.material import Material
 from ndfshade_core.mesh.data import MeshData
+from ndfshade_core.mesh.frame import axis_tangents, bitangents, t_or_axis, uv_tangents
 from ndfshade_core.ndf import sample_bilinear
-from ndfshade_core.render.raster import rasterize
 from ndfshade_core.render import RenderOptions
+from ndfshade_core.render.raster import rasterize
 from ndfshade_core.scene import Scene
 from ndfshade_core.shading import diffuse, dot, half_vector, local_half_vector_xy, normalize, specular_factor
 
@@ -52,7 +52,9 @@ def render_vertex_tier(scene: Scene, material: Material, options: RenderOptions,
         li = light.radiance
         l, vertex_l = light.directions(position), light.directions(mesh.vertices)
         colour += diffuse(n, l, li, np.asarray(material.kd))
-        factor = gbuffer.interpolate(faces, specular_factor(vertex_n, vertex_l, vertex_v, li, f0, terms, vertex_t, vertex_b))
+        factor = gbuffer.interpolate(
+            faces, specular_factor(vertex_n, vertex_l, vertex_v, li, f0, terms, vertex_t, vertex_b)
+        )
         if options.vertex_ndf_coords:
             h_vertex, _ = half_vector(vertex_l, vertex_v)
             x, y = local_half_vector_xy(h_vertex, vertex_t, vertex_b)

@@ -166,10 +166,12 @@ def uploads(server: LiveServer, scale: float) -> str:
             for thread in threads:
                 thread.join()
     health = httpx.get(server.url + "/healthz").json()["ingest"]
-    return (f"16 distinct {len(meshes[0]) / MIB:.0f} MiB PLY uploads, 4 at a time, {time.perf_counter() - began:.0f} s: "
-            f"answers {counts(answers)}; peak RSS server {peak.server_peak:.0f} MiB ({before:.0f} before, "
-            f"{rss_mib(server.process.pid):.0f} after), workers {peak.worker_peak:.0f} MiB; ingest workers recycled "
-            f"{health['recycled']}×")
+    return (
+        f"16 distinct {len(meshes[0]) / MIB:.0f} MiB PLY uploads, 4 at a time, {time.perf_counter() - began:.0f} s: "
+        f"answers {counts(answers)}; peak RSS server {peak.server_peak:.0f} MiB ({before:.0f} before, "
+        f"{rss_mib(server.process.pid):.0f} after), workers {peak.worker_peak:.0f} MiB; ingest workers recycled "
+        f"{health['recycled']}×"
+    )
 
 
 def healthz_ms(url: str, count: int) -> list[float]:

@@ -59,8 +59,11 @@ def main() -> int:
                            for name, store in stores.items()}
                 for name, (writes, reads) in results.items():
                     print(f"{name:10s} {threads} thread(s): {writes:7.0f} writes/s {reads:7.0f} reads/s")
-                print(f"postgresql/sqlite {threads} thread(s): writes x{results['postgresql'][0] / results['sqlite'][0]:.2f}"
-                      f", reads x{results['postgresql'][1] / results['sqlite'][1]:.2f}")
+                print(
+                    f"postgresql/sqlite {threads} thread(s): "
+                    f"writes x{results['postgresql'][0] / results['sqlite'][0]:.2f}"
+                    f", reads x{results['postgresql'][1] / results['sqlite'][1]:.2f}"
+                )
             for store in stores.values():
                 store.close()
     finally:

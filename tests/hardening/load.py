@@ -92,9 +92,15 @@ def plan(url: str, thumbnails: int, writes: int, thumbnail_materials: int = 16) 
                                                                         kd=(0.1 + 0.05 * index, 0.2, 0.3)))
             response.raise_for_status()
             ids.append(response.json()["id"])
-    renders = [Request("thumbnail", "GET", f"/api/materials/{ids[i % len(ids)]}/thumbnail.png",
-                       params={"size": THUMBNAIL_SIZES[(i // len(ids)) % len(THUMBNAIL_SIZES)], "tier": "pixel", "env_samples": 4})
-               for i in range(thumbnails)]
+    renders = [
+        Request(
+            "thumbnail",
+            "GET",
+            f"/api/materials/{ids[i % len(ids)]}/thumbnail.png",
+            params={"size": THUMBNAIL_SIZES[(i // len(ids)) % len(THUMBNAIL_SIZES)], "tier": "pixel", "env_samples": 4},
+        )
+        for i in range(thumbnails)
+    ]
     posts = [Request("write", "POST", "/api/materials", json=material_json(name=f"load-write-{i}", image=image))
              for i in range(writes)]
     return renders + posts

@@ -194,15 +194,20 @@ MESH_CASES = [
 ]
 
 MATERIAL_CASES = [
-    post_material_text("nan-literal", json.dumps(with_fields(ka=[0, 0, 0])).replace("[0, 0, 0]", "[NaN, 0, 0]")
-                       .encode(), "body"),
-    post_material_text("infinity-literal", json.dumps(with_fields(ks=[1, 1, 1])).replace("[1, 1, 1]",
-                                                                                         "[Infinity, 1, 1]")
-                       .encode(), "body"),
-    post_material_text("overflowing-number", json.dumps(with_fields(ks=[1, 1, 1])).replace("[1, 1, 1]",
-                                                                                           "[1e999, 1, 1]")
-                       .encode(), "ks[0]"),
-    post_material_text("not-json", b"{\"format\": ", "body"),
+    post_material_text(
+        "nan-literal", json.dumps(with_fields(ka=[0, 0, 0])).replace("[0, 0, 0]", "[NaN, 0, 0]").encode(), "body"
+    ),
+    post_material_text(
+        "infinity-literal",
+        json.dumps(with_fields(ks=[1, 1, 1])).replace("[1, 1, 1]", "[Infinity, 1, 1]").encode(),
+        "body",
+    ),
+    post_material_text(
+        "overflowing-number",
+        json.dumps(with_fields(ks=[1, 1, 1])).replace("[1, 1, 1]", "[1e999, 1, 1]").encode(),
+        "ks[0]",
+    ),
+    post_material_text("not-json", b'{"format": ', "body"),
     post_material_text("not-utf8", b"\xff\xfe{}", "body"),
     post_material_text("empty-body", b"", "body"),
     post_material("array-body", [1, 2, 3], None),
@@ -225,35 +230,57 @@ MATERIAL_CASES = [
     post_material_text("nesting-1000", json.dumps(with_fields(ka="@")).replace('"@"', nested(1000)).encode(), None),
     post_material("name-too-long", with_fields(name="x" * 201), "name"),
     post_material("non-png-data-uri", with_ndf(image=png_uri(b"GIF89a" + bytes(64))), "ndf.image"),
-    post_material("jpeg-data-uri", with_ndf(image="data:image/jpeg;base64," + base64.b64encode(b"\xff\xd8\xff")
-                                            .decode()), "ndf.image"),
-    post_material("svg-data-uri", with_ndf(image="data:image/svg+xml;base64," +
-                                           base64.b64encode(b"<svg onload=alert(1)>").decode()), "ndf.image"),
+    post_material(
+        "jpeg-data-uri",
+        with_ndf(image="data:image/jpeg;base64," + base64.b64encode(b"\xff\xd8\xff").decode()),
+        "ndf.image",
+    ),
+    post_material(
+        "svg-data-uri",
+        with_ndf(image="data:image/svg+xml;base64," + base64.b64encode(b"<svg onload=alert(1)>").decode()),
+        "ndf.image",
+    ),
     post_material("invalid-base64", with_ndf(image="data:image/png;base64,@@@@"), "ndf.image"),
-    post_material("truncated-png", with_ndf(image=png_uri(VALID_PNG[:len(VALID_PNG) // 2])), "ndf.image"),
+    post_material("truncated-png", with_ndf(image=png_uri(VALID_PNG[: len(VALID_PNG) // 2])), "ndf.image"),
     post_material("corrupt-png", with_ndf(image=png_uri(hostile.corrupt_idat(VALID_PNG))), "ndf.image"),
     post_material("file-uri-image", with_ndf(image="file:///etc/passwd"), "ndf.image"),
     post_material("http-uri-image", with_ndf(image="http://127.0.0.1:9/x.png"), "ndf.image"),
     post_material("absolute-path-image", with_ndf(image="/etc/passwd"), "ndf.image"),
     post_material("relative-path-image", with_ndf(image="../../etc/passwd"), "ndf.image"),
     post_material("path-diffuse-texture", with_fields(diffuse_texture="/etc/passwd"), "diffuse_texture"),
-    post_material("jpeg-diffuse-header-5000", with_fields(diffuse_texture=jpeg_uri(hostile.jpeg_header_bomb(5000, 5000))),
-                  "diffuse_texture"),
-    post_material("jpeg-diffuse-header-40000", with_fields(
-        diffuse_texture=jpeg_uri(hostile.jpeg_header_bomb(40000, 40000))), "diffuse_texture"),
-    post_material("jpeg-diffuse-truncated", with_fields(diffuse_texture=jpeg_uri(b"\xff\xd8\xff\xe0" + bytes(40))),
-                  "diffuse_texture"),
+    post_material(
+        "jpeg-diffuse-header-5000",
+        with_fields(diffuse_texture=jpeg_uri(hostile.jpeg_header_bomb(5000, 5000))),
+        "diffuse_texture",
+    ),
+    post_material(
+        "jpeg-diffuse-header-40000",
+        with_fields(diffuse_texture=jpeg_uri(hostile.jpeg_header_bomb(40000, 40000))),
+        "diffuse_texture",
+    ),
+    post_material(
+        "jpeg-diffuse-truncated",
+        with_fields(diffuse_texture=jpeg_uri(b"\xff\xd8\xff\xe0" + bytes(40))),
+        "diffuse_texture",
+    ),
     post_material("jpeg-diffuse-holding-png", with_fields(diffuse_texture=jpeg_uri(VALID_PNG)), "diffuse_texture"),
     post_material("jpg-media-type", with_fields(diffuse_texture="data:image/jpg;base64,/9j/"), "diffuse_texture"),
-    post_material("all-zero-ndf", with_ndf(image=png_uri(encode_png8(np.zeros((16, 16, 3), np.uint8)))),
-                  "ndf.image"),
+    post_material("all-zero-ndf", with_ndf(image=png_uri(encode_png8(np.zeros((16, 16, 3), np.uint8)))), "ndf.image"),
     post_material("png-header-20000", with_ndf(image=png_uri(hostile.png_header_bomb())), "ndf.image"),
     post_material("png-bomb-20000", with_ndf(image=png_uri(hostile.png_real_bomb())), "ndf.image"),
     post_material("image-over-limit", with_ndf(image=png_uri(VALID_PNG + bytes(200 * KIB))), "ndf.image"),
-    Case("material-declared-length-over-limit",
-         lambda _: {"method": "POST", "path": "/api/materials", "content": b"{}", "raw": True,
-                    "headers": {"content-type": "application/json", "content-length": str(10 ** 12)}},
-         "body", 413),
+    Case(
+        "material-declared-length-over-limit",
+        lambda _: {
+            "method": "POST",
+            "path": "/api/materials",
+            "content": b"{}",
+            "raw": True,
+            "headers": {"content-type": "application/json", "content-length": str(10**12)},
+        },
+        "body",
+        413,
+    ),
     post_material_text("body-over-limit", json.dumps(with_fields(name="x" * (1100 * KIB))).encode(), "body", 413),
 ]
 
@@ -304,7 +331,9 @@ EXPORT_CASES = [
     get("export-material-not-stored", "/api/materials/" + "0" * 32 + "/export.glb", None, "id", 404),
     get("export-subdivisions-99", EXPORT, {"mesh": "sphere", "subdivisions": "99"}, None, 400),
     get("export-parameter-on-upload", EXPORT, {"mesh": "0" * 32, "radius": "2"}, "radius", 400),
-    get("export-torus-over-triangle-limit", EXPORT, {"mesh": "torus", "segments": "1024", "rings": "1024"}, "mesh", 400),
+    get(
+        "export-torus-over-triangle-limit", EXPORT, {"mesh": "torus", "segments": "1024", "rings": "1024"}, "mesh", 400
+    ),
 ]
 
 RENDER_CASES = [

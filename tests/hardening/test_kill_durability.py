@@ -17,6 +17,7 @@ from pathlib import Path
 
 import httpx
 from queue_workers import start_workers
+
 from ndfshade_core.material import canonical_json, parse_material
 
 from .live import LiveServer, material_json, ndf_png, start_server

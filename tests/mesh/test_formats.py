@@ -10,8 +10,8 @@ import pytest
 import trimesh
 
 from ndfshade_core.mesh.build import build_mesh
-from ndfshade_core.mesh.ingest import load_mesh_bytes, load_mesh_file
 from ndfshade_core.mesh.data import MeshData
+from ndfshade_core.mesh.ingest import load_mesh_bytes, load_mesh_file
 from ndfshade_core.scene import MeshSpec
 
 from . import meshbytes as mb

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.mesh.ingest import load_mesh_bytes
 from ndfshade_core.mesh.data import MeshData
+from ndfshade_core.mesh.ingest import load_mesh_bytes
 
 from . import meshbytes as mb
 

@@ -8,11 +8,11 @@ import struct
 import numpy as np
 import pytest
 
-from ndfshade_core.mesh.builtin import sphere, torus
 from ndfshade_core.errors import InputError
+from ndfshade_core.mesh.builtin import sphere, torus
+from ndfshade_core.mesh.data import MeshData
 from ndfshade_core.mesh.frame import uv_tangents
 from ndfshade_core.mesh.ingest import load_mesh_bytes, pack_mesh, unpack_mesh
-from ndfshade_core.mesh.data import MeshData
 
 from . import meshbytes as mb
 

@@ -77,87 +77,211 @@ DOMEGA_PY = Edit(NORMALIZE, "channel_sums = _flat_weights(height, width) @ flat"
                  f"channel_sums = (_flat_weights(height, width) * {Z_PY}) @ flat")
 
 MUTANTS = [
-    Mutant("G without the 2", {
-        "core": (Edit(SHADING, "np.minimum(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)", "np.minimum(nh * nv / hv, nh * nl / hv)"),),
-        "GL": (Edit(MODEL, "min(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)", "min(nh * nv / hv, nh * nl / hv)"),)}),
-    Mutant("S without pi", {
-        "core": (Edit(SHADING, "denominator = c * np.maximum", "denominator = np.maximum"),),
-        "GL": (Edit(MODEL, "(g / (SPECULAR_CONSTANT * max(nl, EPSILON)", "(g / (max(nl, EPSILON)"),)}),
-    Mutant("microfacet convention keeps pi", {
-        "core": (Edit(SHADING, '"microfacet": 4.0}', '"microfacet": np.pi}'),),
-        "GL": (Edit(MODEL, "const float SPECULAR_CONSTANT = 4.0;", "const float SPECULAR_CONSTANT = PI;"),)}),
-    Mutant("F exponent 4", {
-        "core": (Edit(SHADING, "m ** 5", "m ** 4"),),
-        "GL": (Edit(MODEL, "(m2 * m2 * m)", "(m2 * m2)"),)}),
-    Mutant("diffuse without 1/pi", {
-        "core": (Edit(SHADING, "return kd / np.pi * li", "return kd * li"),),
-        "GL": (Edit(MODEL, "return kd / PI * li", "return kd * li"),)}),
-    Mutant("ambient per light", {
-        "core": (Edit(SHADING, "out += diffuse(n, l, li, kd)", "out += diffuse(n, l, li, kd) + ka"),),
-        "GL": (Edit("static/shaders/ndf.frag", "colour += diffuseTerm(n, l, li, kd);",
-                    "colour += diffuseTerm(n, l, li, kd) + u_ka;"),)}),
-    Mutant("NDF row flip (y -> -y)", {
-        "core": (Edit(PROJECTION, "(1.0 - y) * 0.5", "(1.0 + y) * 0.5"),),
-        "GL": (Edit(MODEL, "vec2(xy.x + 1.0, 1.0 - xy.y)", "vec2(xy.x + 1.0, 1.0 + xy.y)"),),
-        "JS": (Edit(SAMPLING_JS, "((1 - y) / 2) * height", "((1 + y) / 2) * height"),)}),
-    Mutant("NDF column flip (x -> -x)", {
-        "core": (Edit(PROJECTION, "return (x + 1.0) * 0.5", "return (1.0 - x) * 0.5"),),
-        "GL": (Edit(MODEL, "vec2(xy.x + 1.0, 1.0 - xy.y)", "vec2(1.0 - xy.x, 1.0 - xy.y)"),),
-        "JS": (Edit(SAMPLING_JS, "((x + 1) / 2) * width", "((1 - x) / 2) * width"),)}),
-    Mutant("b = t x n", {
-        "core": (Edit("ndfshade_core/mesh/frame.py", "return np.cross(n, t)", "return np.cross(t, n)"),),
-        "GL": (Edit("static/shaders/ndf.frag", "vec3 b = cross(n, t);", "vec3 b = cross(t, n);"),
-               Edit("static/shaders/ndf.vert", "vec3 b = cross(n, t);", "vec3 b = cross(t, n);"))}),
-    Mutant("d omega = dx dy", {
-        "core": (DOMEGA_PY,),
-        "GL": (DOMEGA_PY,),
-        "JS": (Edit(NORMALIZE_JS, "sums[c] += weights[p] * v;",
+    Mutant(
+        "G without the 2",
+        {
+            "core": (
+                Edit(
+                    SHADING,
+                    "np.minimum(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)",
+                    "np.minimum(nh * nv / hv, nh * nl / hv)",
+                ),
+            ),
+            "GL": (Edit(MODEL, "min(2.0 * nh * nv / hv, 2.0 * nh * nl / hv)", "min(nh * nv / hv, nh * nl / hv)"),),
+        },
+    ),
+    Mutant(
+        "S without pi",
+        {
+            "core": (Edit(SHADING, "denominator = c * np.maximum", "denominator = np.maximum"),),
+            "GL": (Edit(MODEL, "(g / (SPECULAR_CONSTANT * max(nl, EPSILON)", "(g / (max(nl, EPSILON)"),),
+        },
+    ),
+    Mutant(
+        "microfacet convention keeps pi",
+        {
+            "core": (Edit(SHADING, '"microfacet": 4.0}', '"microfacet": np.pi}'),),
+            "GL": (Edit(MODEL, "const float SPECULAR_CONSTANT = 4.0;", "const float SPECULAR_CONSTANT = PI;"),),
+        },
+    ),
+    Mutant(
+        "F exponent 4",
+        {"core": (Edit(SHADING, "m ** 5", "m ** 4"),), "GL": (Edit(MODEL, "(m2 * m2 * m)", "(m2 * m2)"),)},
+    ),
+    Mutant(
+        "diffuse without 1/pi",
+        {
+            "core": (Edit(SHADING, "return kd / np.pi * li", "return kd * li"),),
+            "GL": (Edit(MODEL, "return kd / PI * li", "return kd * li"),),
+        },
+    ),
+    Mutant(
+        "ambient per light",
+        {
+            "core": (Edit(SHADING, "out += diffuse(n, l, li, kd)", "out += diffuse(n, l, li, kd) + ka"),),
+            "GL": (
+                Edit(
+                    "static/shaders/ndf.frag",
+                    "colour += diffuseTerm(n, l, li, kd);",
+                    "colour += diffuseTerm(n, l, li, kd) + u_ka;",
+                ),
+            ),
+        },
+    ),
+    Mutant(
+        "NDF row flip (y -> -y)",
+        {
+            "core": (Edit(PROJECTION, "(1.0 - y) * 0.5", "(1.0 + y) * 0.5"),),
+            "GL": (Edit(MODEL, "vec2(xy.x + 1.0, 1.0 - xy.y)", "vec2(xy.x + 1.0, 1.0 + xy.y)"),),
+            "JS": (Edit(SAMPLING_JS, "((1 - y) / 2) * height", "((1 + y) / 2) * height"),),
+        },
+    ),
+    Mutant(
+        "NDF column flip (x -> -x)",
+        {
+            "core": (Edit(PROJECTION, "return (x + 1.0) * 0.5", "return (1.0 - x) * 0.5"),),
+            "GL": (Edit(MODEL, "vec2(xy.x + 1.0, 1.0 - xy.y)", "vec2(1.0 - xy.x, 1.0 - xy.y)"),),
+            "JS": (Edit(SAMPLING_JS, "((x + 1) / 2) * width", "((1 - x) / 2) * width"),),
+        },
+    ),
+    Mutant(
+        "b = t x n",
+        {
+            "core": (Edit("ndfshade_core/mesh/frame.py", "return np.cross(n, t)", "return np.cross(t, n)"),),
+            "GL": (
+                Edit("static/shaders/ndf.frag", "vec3 b = cross(n, t);", "vec3 b = cross(t, n);"),
+                Edit("static/shaders/ndf.vert", "vec3 b = cross(n, t);", "vec3 b = cross(t, n);"),
+            ),
+        },
+    ),
+    Mutant(
+        "d omega = dx dy",
+        {
+            "core": (DOMEGA_PY,),
+            "GL": (DOMEGA_PY,),
+            "JS": (
+                Edit(
+                    NORMALIZE_JS,
+                    "sums[c] += weights[p] * v;",
                     "sums[c] += weights[p] * v * Math.sqrt(Math.max(0, 1 - ((2 * (p % width) + 1) / width - 1) ** 2 "
-                    "- (1 - (2 * Math.floor(p / width) + 1) / height) ** 2));"),)}),
+                    "- (1 - (2 * Math.floor(p / width) + 1) / height) ** 2));",
+                ),
+            ),
+        },
+    ),
     # issue 28, item 8: the outside review's survivors
-    Mutant("Fresnel dropped when f0 >= 0.98", {
-        "core": (Edit(SHADERS, "any(c != 1 for c in f0)", "any(c < 0.98 for c in f0)"),),
-        "JS": (Edit(VARIANT_JS, "f0.some((c) => c !== 1)", "f0.some((c) => c < 0.98)"),)}),
-    Mutant("lights and coefficients <= 1e-3 dropped", {
-        "core": (Edit(SHADERS, "c != 0 for c in", "c > 1e-3 for c in"),
-                 Edit(SHADERS, "environment_intensity != 0", "environment_intensity > 1e-3")),
-        "JS": (Edit(VARIANT_JS, "(c) => c !== 0", "(c) => c > 1e-3"),
-               Edit(VARIANT_JS, "environmentIntensity !== 0", "environmentIntensity > 1e-3"))}),
-    Mutant("environment sample sum over N + 1", {
-        "GL": (Edit(ENV_GLSL, "colour += ks * sum / count;", "colour += ks * sum / (count + 1.0);"),)}),
-    Mutant("irradiance read unturned", {
-        "GL": (Edit(ENV_GLSL, "envTexcoord(envLocal(n))", "envTexcoord(n)"),)}),
+    Mutant(
+        "Fresnel dropped when f0 >= 0.98",
+        {
+            "core": (Edit(SHADERS, "any(c != 1 for c in f0)", "any(c < 0.98 for c in f0)"),),
+            "JS": (Edit(VARIANT_JS, "f0.some((c) => c !== 1)", "f0.some((c) => c < 0.98)"),),
+        },
+    ),
+    Mutant(
+        "lights and coefficients <= 1e-3 dropped",
+        {
+            "core": (
+                Edit(SHADERS, "c != 0 for c in", "c > 1e-3 for c in"),
+                Edit(SHADERS, "environment_intensity != 0", "environment_intensity > 1e-3"),
+            ),
+            "JS": (
+                Edit(VARIANT_JS, "(c) => c !== 0", "(c) => c > 1e-3"),
+                Edit(VARIANT_JS, "environmentIntensity !== 0", "environmentIntensity > 1e-3"),
+            ),
+        },
+    ),
+    Mutant(
+        "environment sample sum over N + 1",
+        {"GL": (Edit(ENV_GLSL, "colour += ks * sum / count;", "colour += ks * sum / (count + 1.0);"),)},
+    ),
+    Mutant("irradiance read unturned", {"GL": (Edit(ENV_GLSL, "envTexcoord(envLocal(n))", "envTexcoord(n)"),)}),
     # G1 = cos θ / ∫ max(0, k·h) p dω, the form before Smith's 1/(1+Λ): above 1 for an off-centre NDF
-    Mutant("masking by the facing projected area", {
-        "core": (Edit(MASKING, "away = projected - (np.sin(theta) * mu.sum() + np.cos(theta) * mass)",
-                      "away = projected - np.cos(theta) * mass"),)}),
-    Mutant("G1 table read unclamped", {
-        "core": (Edit(SHADING, "np.clip(np.asarray(table, dtype=np.float64), 0.0, 1.0)",
-                      "np.asarray(table, dtype=np.float64)"),),
-        "GL": (Edit(MODEL, "clamp(texelFetch(u_g1_table, ivec2(column, row), 0).r, 0.0, 1.0)",
-                    "texelFetch(u_g1_table, ivec2(column, row), 0).r"),
-               Edit(MODEL, "clamp(u_g1[index], 0.0, 1.0)", "u_g1[index]"),
-               Edit(MODEL, "clamp(u_g1[index + 1], 0.0, 1.0)", "u_g1[index + 1]")),
-        "JS": (Edit(BRDF_JS, "const unit = (g) => Math.min(Math.max(g, 0), 1);", "const unit = (g) => g;"),)}),
+    Mutant(
+        "masking by the facing projected area",
+        {
+            "core": (
+                Edit(
+                    MASKING,
+                    "away = projected - (np.sin(theta) * mu.sum() + np.cos(theta) * mass)",
+                    "away = projected - np.cos(theta) * mass",
+                ),
+            )
+        },
+    ),
+    Mutant(
+        "G1 table read unclamped",
+        {
+            "core": (
+                Edit(
+                    SHADING,
+                    "np.clip(np.asarray(table, dtype=np.float64), 0.0, 1.0)",
+                    "np.asarray(table, dtype=np.float64)",
+                ),
+            ),
+            "GL": (
+                Edit(
+                    MODEL,
+                    "clamp(texelFetch(u_g1_table, ivec2(column, row), 0).r, 0.0, 1.0)",
+                    "texelFetch(u_g1_table, ivec2(column, row), 0).r",
+                ),
+                Edit(MODEL, "clamp(u_g1[index], 0.0, 1.0)", "u_g1[index]"),
+                Edit(MODEL, "clamp(u_g1[index + 1], 0.0, 1.0)", "u_g1[index + 1]"),
+            ),
+            "JS": (Edit(BRDF_JS, "const unit = (g) => Math.min(Math.max(g, 0), 1);", "const unit = (g) => g;"),),
+        },
+    ),
     # issue 28, items 3-4: a coarse map's power at its texel centres, a sun as a point light
-    Mutant("coarse map not supersampled", {
-        "core": (Edit(LIGHTING, "fine = supersampled(smooth, DIFFUSE_GRID_HEIGHT, 2 * DIFFUSE_GRID_HEIGHT)",
-                      "fine = np.asarray(smooth, dtype=np.float64)"),
-                 Edit(PREFILTER, "radiance = supersampled(radiance, BLOCK_ROWS, BLOCK_COLUMNS)",
-                      "radiance = np.asarray(radiance, dtype=np.float64)")),
-        "GL": (Edit(PREFILTER, "radiance = supersampled(radiance, BLOCK_ROWS, BLOCK_COLUMNS)",
-                    "radiance = np.asarray(radiance, dtype=np.float64)"),),
-        "JS": (Edit(PREFILTER_JS, "if (size >= minimum) return 1;", "return 1;"),)}),
-    Mutant("sparse texels as point lights", {
-        "core": (Edit(QUADRATURE, "return 1 if k <= 1 else min(SPARSE_MAX_SUBDIVISIONS, k + k % 2)", "return 1"),)}),
-    Mutant("environment reference N cut from 1024 to 256", {
-        "GL": (Edit(AUTO, "ENV_REFERENCE_SAMPLES = 1024 ", "ENV_REFERENCE_SAMPLES = 256  "),)}),
+    Mutant(
+        "coarse map not supersampled",
+        {
+            "core": (
+                Edit(
+                    LIGHTING,
+                    "fine = supersampled(smooth, DIFFUSE_GRID_HEIGHT, 2 * DIFFUSE_GRID_HEIGHT)",
+                    "fine = np.asarray(smooth, dtype=np.float64)",
+                ),
+                Edit(
+                    PREFILTER,
+                    "radiance = supersampled(radiance, BLOCK_ROWS, BLOCK_COLUMNS)",
+                    "radiance = np.asarray(radiance, dtype=np.float64)",
+                ),
+            ),
+            "GL": (
+                Edit(
+                    PREFILTER,
+                    "radiance = supersampled(radiance, BLOCK_ROWS, BLOCK_COLUMNS)",
+                    "radiance = np.asarray(radiance, dtype=np.float64)",
+                ),
+            ),
+            "JS": (Edit(PREFILTER_JS, "if (size >= minimum) return 1;", "return 1;"),),
+        },
+    ),
+    Mutant(
+        "sparse texels as point lights",
+        {"core": (Edit(QUADRATURE, "return 1 if k <= 1 else min(SPARSE_MAX_SUBDIVISIONS, k + k % 2)", "return 1"),)},
+    ),
+    Mutant(
+        "environment reference N cut from 1024 to 256",
+        {"GL": (Edit(AUTO, "ENV_REFERENCE_SAMPLES = 1024 ", "ENV_REFERENCE_SAMPLES = 256  "),)},
+    ),
     # auto trusts every prediction, and a view with nothing sampled reads 130 dB (the old blind spot)
-    Mutant("auto never confirming", {
-        "GL": (Edit(AUTO, "return estimate is None or budget_db - CONFIRM_DB <= estimate < budget_db + CONFIRM_DB",
-                    "return False"),
-               Edit(AUTO, "elif estimate is not None and estimate >= budget_db:",
-                    "elif (130.0 if estimate is None else estimate) >= budget_db:"))}),
+    Mutant(
+        "auto never confirming",
+        {
+            "GL": (
+                Edit(
+                    AUTO,
+                    "return estimate is None or budget_db - CONFIRM_DB <= estimate < budget_db + CONFIRM_DB",
+                    "return False",
+                ),
+                Edit(
+                    AUTO,
+                    "elif estimate is not None and estimate >= budget_db:",
+                    "elif (130.0 if estimate is None else estimate) >= budget_db:",
+                ),
+            )
+        },
+    ),
 ]
 
 
@@ -208,7 +332,9 @@ def check_copy_is_used(tree: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--only", action="append", help="run only the mutants whose names contain this text (repeatable)")
+    parser.add_argument(
+        "--only", action="append", help="run only the mutants whose names contain this text (repeatable)"
+    )
     args = parser.parse_args()
     mutants = [m for m in MUTANTS if not args.only or any(text in m.name for text in args.only)]
     with tempfile.TemporaryDirectory(prefix="ndfshade-mutants-") as scratch:

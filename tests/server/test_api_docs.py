@@ -22,7 +22,9 @@ def test_every_route_is_documented_and_every_documented_route_exists(server: Liv
     served = {f"{method.upper()} {_shape(path)}" for path, item in schema["paths"].items()
               for method in item if method in METHODS}
     page = (repo_root / API_PAGE).read_text()
-    documented = {f"{method} {_shape(path)}" for method, path in re.findall(r"`(GET|POST|PUT|PATCH|DELETE) (/[^`?\s]*)", page)}
+    documented = {
+        f"{method} {_shape(path)}" for method, path in re.findall(r"`(GET|POST|PUT|PATCH|DELETE) (/[^`?\s]*)", page)
+    }
     assert served - documented == set(), "routes missing from docs/api.md"
     files = {route for route in documented - served if route.startswith("GET ") and "{}" not in route}
     assert documented - served - files == set(), "docs/api.md documents routes that are not served"

@@ -8,10 +8,10 @@ import re
 import numpy as np
 from PIL import Image
 
-from ndfshade_core.render.auto import choose_tier
 from ndfshade_core.material import parse_material
-from ndfshade_core.scene import parse_scene
+from ndfshade_core.render.auto import choose_tier
 from ndfshade_core.render.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
+from ndfshade_core.scene import parse_scene
 
 from .conftest import LiveServer, material_json
 

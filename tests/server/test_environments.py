@@ -94,7 +94,9 @@ def test_render_names_a_missing_upload_and_refuses_paths(server: LiveServer) -> 
     assert path.status_code == 400 and path.json()["field"] == "scene.environment.image"
     gl = server.client.post("/api/render", json={
         "scene": {**SCENE, "environment": {"builtin": "studio"}}, "material": material, "tier": "pixel"})
-    assert gl.status_code == 200, gl.text  # the GL tiers light with the environment alone (docs/environment.md "Environment lighting")
+    assert gl.status_code == 200, (
+        gl.text
+    )  # the GL tiers light with the environment alone (docs/environment.md "Environment lighting")
     head = gl.content[4:4 + int.from_bytes(gl.content[:4], "little")]
     assert "ENV" in json.loads(head)["variant"]["defines"]
 
@@ -111,7 +113,9 @@ def test_env_method_prefiltered_is_rendered_as_the_core_renders_it(server: LiveS
         assert answer.status_code == 200, answer.text
         header, images[method] = decode_image(answer.content)
         assert ("ENV_PREFILTERED" in header["variant"]["defines"]) == (method == "prefiltered")
-    expected = render(parse_scene(scene), parse_material(material), RenderOptions(tier="pixel", env_method="prefiltered"))
+    expected = render(
+        parse_scene(scene), parse_material(material), RenderOptions(tier="pixel", env_method="prefiltered")
+    )
     np.testing.assert_allclose(images["prefiltered"], expected, atol=1e-5)
     assert not np.allclose(images["prefiltered"], images["sampled"], atol=1e-3)
     for body in ({"tier": "pixel", "env_method": "mipmapped"}, {"tier": "auto", "env_method": "prefiltered"}):

@@ -69,6 +69,9 @@ def test_mesh_over_the_triangle_limit_is_refused(tmp_path) -> None:
         over = server.client.get(EXPORT.format(material_id), params={"mesh": "sphere", "subdivisions": "3"})
         assert over.status_code == 400, over.text
         assert over.json()["field"] == "mesh" and "1280 triangles" in over.json()["error"]
-        assert server.client.get(EXPORT.format(material_id), params={"mesh": "sphere", "subdivisions": "2"}).status_code == 200
+        assert (
+            server.client.get(EXPORT.format(material_id), params={"mesh": "sphere", "subdivisions": "2"}).status_code
+            == 200
+        )
     finally:
         server.stop()

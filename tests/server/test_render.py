@@ -90,15 +90,20 @@ def test_bad_render_requests_are_refused(server: LiveServer, change: dict, statu
 
 def test_tier_auto_renders_in_the_chosen_tier_and_says_why(server: LiveServer) -> None:
     material = material_json("beckmann", kd=(0.1, 0.1, 0.1))
-    answer = server.client.post("/api/render", json={"scene": SCENE, "material": material, "tier": "auto", "budget_db": 0})
+    answer = server.client.post(
+        "/api/render", json={"scene": SCENE, "material": material, "tier": "auto", "budget_db": 0}
+    )
     assert answer.status_code == 200, answer.text
     header, pixels = decode_image(answer.content)
     assert header["tier"] == "ndf" and header["auto"]["tier"] == "ndf" and header["auto"]["budget_db"] == 0
     assert header["auto"]["reason"].startswith("ndf: predicted")
     expected = render(parse_scene(SCENE), parse_material(material), RenderOptions(tier="ndf"))
     np.testing.assert_array_equal(pixels, expected)
-    for body, field in (({"tier": "auto", "budget_db": -1}, "budget_db"), ({"tier": "pixel", "budget_db": 40}, "budget_db"),
-                        ({"tier": "auto", "budget_db": "loud"}, "budget_db")):
+    for body, field in (
+        ({"tier": "auto", "budget_db": -1}, "budget_db"),
+        ({"tier": "pixel", "budget_db": 40}, "budget_db"),
+        ({"tier": "auto", "budget_db": "loud"}, "budget_db"),
+    ):
         refused = server.client.post("/api/render", json={"scene": SCENE, "material": material, **body})
         assert refused.status_code == 400 and refused.json()["field"] == field, refused.text
 

@@ -88,7 +88,9 @@ def test_created_is_strictly_increasing_across_concurrent_writers(store: Store) 
     order: dict[str, list[str]] = {}
 
     def write(writer: int) -> None:
-        order[writer] = [put(store, f"w{writer} #{n}", ("ggx", "velvet", "star", "silk")[writer]) for n in range(WRITES)]
+        order[writer] = [
+            put(store, f"w{writer} #{n}", ("ggx", "velvet", "star", "silk")[writer]) for n in range(WRITES)
+        ]
 
     threads = [threading.Thread(target=write, args=(n,)) for n in range(WRITERS)]
     for thread in threads:
@@ -186,7 +188,12 @@ def test_a_full_disk_on_postgres_is_store_full_and_nothing_is_stored(postgres, t
                                                                          dtype=np.uint8))).decode()}  # ≈ 1 MiB of noise
             with pytest.raises(StoreFull):
                 store.put_material("c" * 32, document)
-            assert store.counts() == {"materials": 0, "meshes": 0, "environments": 0, "blobs": 0} and not store.has_material("c" * 32)
+            assert store.counts() == {
+                "materials": 0,
+                "meshes": 0,
+                "environments": 0,
+                "blobs": 0,
+            } and not store.has_material("c" * 32)
             filler.unlink()
             assert store.put_material("c" * 32, document) is True
             assert store.material_json("c" * 32) == document

@@ -33,18 +33,31 @@ def _single_texel(size: int) -> np.ndarray:
 
 
 CASES = [
-    ("beckmann, microfacet, no G or F", presets.beckmann(24, 0.25),
-     {"kd": [0.0, 0.0, 0.0], "shadowing": False, "fresnel": False, "specular_convention": "microfacet"}),
-    ("tinted anisotropic ggx, per channel, all terms", presets.ggx(20, 0.4, 0.15) * np.array([1.0, 0.5, 0.2]),
-     {"kd": [0.1, 0.2, 0.3], "ks": [0.9, 0.8, 0.7], "f0": [0.6, 0.3, 0.9], "normalize": "per-channel"}),
+    (
+        "beckmann, microfacet, no G or F",
+        presets.beckmann(24, 0.25),
+        {"kd": [0.0, 0.0, 0.0], "shadowing": False, "fresnel": False, "specular_convention": "microfacet"},
+    ),
+    (
+        "tinted anisotropic ggx, per channel, all terms",
+        presets.ggx(20, 0.4, 0.15) * np.array([1.0, 0.5, 0.2]),
+        {"kd": [0.1, 0.2, 0.3], "ks": [0.9, 0.8, 0.7], "f0": [0.6, 0.3, 0.9], "normalize": "per-channel"},
+    ),
     ("velvet, seed", presets.velvet(24), {"kd": [0.05, 0.02, 0.02]}),
     ("star, microfacet", presets.star(24), {"specular_convention": "microfacet", "f0": [0.9, 0.9, 0.9]}),
     ("single texel", _single_texel(32), {"fresnel": False}),
     ("beckmann, masking from the NDF", presets.beckmann(24, 0.35), {"kd": [0.0, 0.0, 0.0], "masking": "ndf"}),
     # the isotropy rule (ndf.symmetry.is_isotropic) passes this one: its G1 table is by θ alone
-    ("isotropic beckmann, masking from the NDF by θ", presets.beckmann(24, 0.5), {"kd": [0.0, 0.0, 0.0], "masking": "ndf"}),
-    ("anisotropic ggx, masking from the NDF by azimuth", presets.ggx(24, 0.6, 0.12),
-     {"kd": [0.0, 0.0, 0.0], "masking": "ndf", "fresnel": False}),
+    (
+        "isotropic beckmann, masking from the NDF by θ",
+        presets.beckmann(24, 0.5),
+        {"kd": [0.0, 0.0, 0.0], "masking": "ndf"},
+    ),
+    (
+        "anisotropic ggx, masking from the NDF by azimuth",
+        presets.ggx(24, 0.6, 0.12),
+        {"kd": [0.0, 0.0, 0.0], "masking": "ndf", "fresnel": False},
+    ),
 ]
 
 

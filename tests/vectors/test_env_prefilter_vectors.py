@@ -74,7 +74,9 @@ def test_python_prefilter_matches_the_vector(case: dict) -> None:
     _assert_close(directions.ravel(), expected["directions"])
     _assert_close(power.ravel(), expected["power"])
     levels = mip_chain(radiance)
-    assert [(level.shape[1], level.shape[0]) for level in levels] == [(m["width"], m["height"]) for m in expected["mips"]]
+    assert [(level.shape[1], level.shape[0]) for level in levels] == [
+        (m["width"], m["height"]) for m in expected["mips"]
+    ]
     for level, wanted in zip(levels, expected["mips"]):
         _assert_close(level.ravel(), wanted["data"])
     _assert_close(irradiance_map(smooth).ravel(), expected["irradiance"])

@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from ndfshade_core.render.env_prefiltered import directional_table, prefiltered_map
 from ndfshade_core.ndf.normalize import normalize_ndf
 from ndfshade_core.ndf.presets import PRESETS
+from ndfshade_core.render.env_prefiltered import directional_table, prefiltered_map
 from ndfshade_core.shading import Terms
 
 VECTOR_FILE = Path(__file__).with_name("env_prefiltered.json")

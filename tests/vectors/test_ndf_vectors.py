@@ -85,19 +85,74 @@ def _inputs() -> list[dict]:
     palette_indices = (np.arange(64).reshape(8, 8) % 3).astype(np.int64)
     palette = [(255, 0, 0, 255), (10, 200, 30, 128), (40, 40, 250, 0)]
     return [
-        {"name": "rgb8 tinted blob, luminance", "png": _png(rgb8, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": "rgba8 alpha multiplies", "png": _png(rgba8, greyscale=False, alpha=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": "rgb16 per-channel", "png": _png(rgb16, greyscale=False, bitdepth=16), "encoding": "linear", "mode": "per-channel"},
+        {
+            "name": "rgb8 tinted blob, luminance",
+            "png": _png(rgb8, greyscale=False, bitdepth=8),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
+        {
+            "name": "rgba8 alpha multiplies",
+            "png": _png(rgba8, greyscale=False, alpha=True, bitdepth=8),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
+        {
+            "name": "rgb16 per-channel",
+            "png": _png(rgb16, greyscale=False, bitdepth=16),
+            "encoding": "linear",
+            "mode": "per-channel",
+        },
         {"name": "grey8 none", "png": _png(grey8, greyscale=True, bitdepth=8), "encoding": "linear", "mode": "none"},
-        {"name": "rgb8 srgb encoding", "png": _png(rgb8, greyscale=False, bitdepth=8), "encoding": "srgb", "mode": "luminance"},
-        {"name": "odd 7x5 disk mask", "png": _png(odd, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": "single texel of 512x512 (peak 65536)", "png": _png(single, greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": "palette with tRNS", "png": _png(palette_indices, palette=palette, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": GLINT_CASE, "png": _png(glint_on_lobe(), greyscale=True, bitdepth=16), "encoding": "linear", "mode": "luminance"},
+        {
+            "name": "rgb8 srgb encoding",
+            "png": _png(rgb8, greyscale=False, bitdepth=8),
+            "encoding": "srgb",
+            "mode": "luminance",
+        },
+        {
+            "name": "odd 7x5 disk mask",
+            "png": _png(odd, greyscale=False, bitdepth=8),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
+        {
+            "name": "single texel of 512x512 (peak 65536)",
+            "png": _png(single, greyscale=True, bitdepth=8),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
+        {
+            "name": "palette with tRNS",
+            "png": _png(palette_indices, palette=palette, bitdepth=8),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
+        {
+            "name": GLINT_CASE,
+            "png": _png(glint_on_lobe(), greyscale=True, bitdepth=16),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
         {"name": RIM_CASE, "png": _png(_rim(), greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": "empty", "png": _png(np.zeros((8, 8), dtype=np.int64), greyscale=True, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": "painted only outside the disk", "png": _png(corners, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "luminance"},
-        {"name": "per-channel with dead channels", "png": _png(red_only, greyscale=False, bitdepth=8), "encoding": "linear", "mode": "per-channel"},
+        {
+            "name": "empty",
+            "png": _png(np.zeros((8, 8), dtype=np.int64), greyscale=True, bitdepth=8),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
+        {
+            "name": "painted only outside the disk",
+            "png": _png(corners, greyscale=False, bitdepth=8),
+            "encoding": "linear",
+            "mode": "luminance",
+        },
+        {
+            "name": "per-channel with dead channels",
+            "png": _png(red_only, greyscale=False, bitdepth=8),
+            "encoding": "linear",
+            "mode": "per-channel",
+        },
     ]
 
 
@@ -132,7 +187,9 @@ SAMPLE_POINTS = [(0.31, 0.17), (-0.42, 0.05), (0.1, -0.6), (0.73, 0.52), (-0.2, 
 
 def _samples(data: np.ndarray) -> list[dict]:
     x, y = np.array(SAMPLE_POINTS).T
-    return [{"x": a, "y": b, "rgb": rgb.tolist()} for a, b, rgb in zip(x.tolist(), y.tolist(), sample_bilinear(data, x, y))]
+    return [
+        {"x": a, "y": b, "rgb": rgb.tolist()} for a, b, rgb in zip(x.tolist(), y.tolist(), sample_bilinear(data, x, y))
+    ]
 
 
 PRESET_SIZE = 32
