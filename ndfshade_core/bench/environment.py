@@ -66,16 +66,18 @@ def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = 
     """Every case's reference time and, per N and for prefiltered, the median time and PSNR; and the
     targets. `cases` replaces `env_cases(quick)` (a test's one small case)."""
     repeats = 3 if quick else 5
-    rows = []
+    rows: list[dict[str, Any]] = []
     for name, scene, material in cases if cases is not None else env_cases(quick):
         if progress:
             progress(name)
+        if scene.environment is None:
+            raise ValueError(f"environment bench case {name!r} has no environment")
         mesh, environment = build_mesh(scene.mesh), resolve_environment(scene.environment)
         began = time.perf_counter()
         reference = render(scene, material, RenderOptions(tier="reference"), mesh, environment)
         reference_ms = (time.perf_counter() - began) * 1000.0
         for count in (*SAMPLE_COUNTS, PREFILTERED):
-            options = (RenderOptions(tier="pixel", env_method=PREFILTERED) if count == PREFILTERED
+            options = (RenderOptions(tier="pixel", env_method=count) if isinstance(count, str)
                        else RenderOptions(tier="pixel", env_samples=count))
             image, cold_ms, ms = _timed(scene, material, options, mesh, environment, repeats)
             row = {"case": name, "samples": count, "ms": ms, "reference_ms": reference_ms,

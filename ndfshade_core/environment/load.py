@@ -213,7 +213,8 @@ def _probe_exr(data: bytes) -> ImageInfo:
     flags = struct.unpack_from("<I", data, 4)[0]
     if flags & 0x1800:
         raise InputError("OpenEXR deep or multi-part files are not supported", FIELD)
-    offset, window, channels = 8, None, ()
+    offset, window = 8, None
+    channels: tuple[ExrChannel, ...] = ()
     while True:
         name_end = data.find(b"\0", offset, min(offset + 256, EXR_HEADER_MAX))
         if name_end < 0:

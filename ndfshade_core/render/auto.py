@@ -42,7 +42,7 @@ from ..metrics import psnr
 from ..ndf import sample_bilinear
 from ..options import RenderOptions
 from ..scene import Scene
-from ..shading import Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
+from ..shading import NdfLookup, Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
 from . import render
 from .screen_samples import screen_samples
 from .shaders import GL_TIERS, select_variant
@@ -117,13 +117,13 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
             if measured[tier] >= budget_db:
                 return AutoChoice(tier, budget_db, predicted, measured, f"{tier}: {_predicted(estimate)}, "
                                   f"measured {_db(measured[tier])} ≥ budget {budget_db:g} dB")
-        elif estimate >= budget_db:
+        elif estimate is not None and estimate >= budget_db:
             return AutoChoice(tier, budget_db, predicted, measured,
                               f"{tier}: predicted {_db(estimate)} ≥ budget {budget_db:g} dB + {CONFIRM_DB:g}")
     best = max(GL_TIERS, key=lambda t: measured.get(t, predicted.get(t, -math.inf)))
     return AutoChoice("pixel", budget_db, predicted, measured,
                       f"pixel: no tier meets {budget_db:g} dB "
-                      f"(best {best}, {_db(measured.get(best, predicted.get(best)))}); "
+                      f"(best {best}, {_db(measured.get(best, predicted.get(best, -math.inf)))}); "
                       "pixel is the most accurate GL tier")
 
 
@@ -160,6 +160,8 @@ class _Checks:
     def environment_map(self) -> Environment:
         """The scene's environment, decoded once."""
         if self.environment is None:
+            if self.scene.environment is None:
+                raise ValueError("the scene has no environment to check against")
             self.environment = resolve_environment(self.scene.environment)
         return self.environment
 
@@ -200,7 +202,7 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
     for tier in GL_TIERS:
         if _confirm(predicted.get(tier), budget_db):
             measured[tier] = checks.lights(tier)
-        lights_db[tier] = measured.get(tier, predicted.get(tier))
+        lights_db[tier] = measured[tier] if tier in measured else predicted[tier]
     floor = {tier: 10.0 ** (-lights_db[tier] / 10.0) for tier in GL_TIERS}  # the lights' MSE
     if lights_db["ndf"] >= budget_db:
         floor["ndf"] += mse(shot("ndf", top), shot("pixel", top))  # the environment's S, dropped
@@ -221,11 +223,12 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
                 if measured[key] < budget_db:
                     continue
                 why += f", measured {_db(measured[key])} against the reference at {REFERENCE_SIDE} px"
-            if n == PREFILTERED:
+            if isinstance(n, str):  # PREFILTERED: no N
                 return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", None,
                                   estimated, PREFILTERED)
             return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", n, estimated)
     n = choices[-1]
+    assert isinstance(n, int), "the last choice is a sample count"
     return AutoChoice("pixel", budget_db, predicted, measured,
                       f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
                       f"(estimated {_db(estimated.get(f'pixel@{n}', lights_db['pixel']))}); the most accurate choice",
@@ -234,8 +237,8 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
 
 def _environment_options(options: RenderOptions, tier: str, n: int | str) -> RenderOptions:
     """`options` at `tier` with the environment sampled N = `n` times, or prefiltered (`n` = `PREFILTERED`)."""
-    if n == PREFILTERED:
-        return replace(options, tier=tier, env_method=PREFILTERED)
+    if isinstance(n, str):
+        return replace(options, tier=tier, env_method=n)
     return replace(options, tier=tier, env_samples=n, env_method="sampled")
 
 
@@ -292,8 +295,10 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData,
     return out
 
 
-def _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0, lookup, terms,
-                 axis) -> np.ndarray:
+def _vertex_tier(mesh: MeshData, corners: np.ndarray, bary: np.ndarray, v_normals: np.ndarray, eye: np.ndarray,
+                 n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, scene: Scene, ka: np.ndarray,
+                 kd: np.ndarray, ks: np.ndarray, f0: np.ndarray, lookup: NdfLookup, terms: Terms,
+                 axis: np.ndarray) -> np.ndarray:
     """The vertex tier at the samples: ka + per-pixel diffuse + ks · (S·(n·l) interpolated from the corners) · p(h)."""
     corner_positions = mesh.vertices[corners].astype(np.float64)          # (T, 3, 3)
     corner_normals = v_normals[corners]

@@ -69,7 +69,7 @@ def install(app: FastAPI) -> None:
         headers = dict(exc.headers or {})
         if exc.status_code == 405:
             headers = {name: value for name, value in headers.items() if name.lower() != "allow"}
-            headers["allow"] = allowed_methods(request.app.router.routes, request.scope)
+            headers["allow"] = allowed_methods(request.app.router.routes, dict(request.scope))
         return error_response(exc.status_code, str(exc.detail).lower() if exc.detail else "error", None, headers)
 
     @app.exception_handler(PoolBusy)

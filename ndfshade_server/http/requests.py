@@ -7,12 +7,12 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
+from ndfshade_core.environment.sampling import check_env_samples
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_number, read_str, read_vec3, require_object
 from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
-from ndfshade_core.environment.sampling import check_env_samples
 from ndfshade_core.options import DEFAULT_ENV_SAMPLES, ENV_METHODS
 from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
@@ -60,7 +60,7 @@ def render_options(obj: Any) -> dict[str, Any]:
     require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples",
                              "env_method"}, required={"scene", "material"})
     tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS + ("auto",))
-    fields = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
+    fields: dict[str, Any] = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
               "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords"),
               "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES)),
               "env_method": read_str(obj.get("env_method", ENV_METHODS[0]), "env_method", 20, ENV_METHODS)}

@@ -5,8 +5,8 @@ worker's InputError, JobFailed for an error inside the job or a job that killed 
 JobTimeout for a job that outlived its timeout on its worker or was not answered by the deadline,
 PoolBusy (503 + Retry-After) when the role's queue is full. A LISTEN connection wakes the
 waiting request when the worker's NOTIFY arrives; every `RECHECK_S` a waiter also reads its row,
-so a notification lost with a dropped connection costs a delay, never an answer. A request that goes away deletes its row, so a job not yet started is
-skipped by the worker that takes it.
+so a notification lost with a dropped connection costs a delay, never an answer. A request that goes away
+deletes its row, so a job not yet started is skipped by the worker that takes it.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from psycopg_pool import AsyncConnectionPool
 from ndfshade_core.errors import InputError
 
 from ..limits import Limits
+from ..store.sql import only_row
 from . import database
 from .pool import JobFailed, JobTimeout, PoolBusy
 
@@ -48,7 +49,10 @@ class JobQueue:
         """Open the connections and start listening and sweeping."""
         await self.pool.open()
         await self.app.open_async()
-        self._tasks = [asyncio.create_task(self._listen()), asyncio.create_task(database.sweep_forever(self.app, self.pool, self.limits))]
+        self._tasks = [
+            asyncio.create_task(self._listen()),
+            asyncio.create_task(database.sweep_forever(self.app, self.pool, self.limits)),
+        ]
 
     async def close(self) -> None:
         for task in self._tasks:
@@ -111,9 +115,9 @@ class JobQueue:
     async def _refuse_when_full(self, role: str) -> None:
         """PoolBusy when `queue` jobs of the role already wait, with Retry-After from the waiting count."""
         async with self.pool.connection() as connection:
-            waiting, workers = await (await connection.execute(
+            waiting, workers = only_row(await (await connection.execute(
                 "SELECT (SELECT count(*) FROM procrastinate_jobs WHERE queue_name = %s AND status = 'todo'), "
-                "(SELECT count(*) FROM procrastinate_workers)", (role,))).fetchone()
+                "(SELECT count(*) FROM procrastinate_workers)", (role,))).fetchone())
         if waiting >= self.limits.queue:
             raise PoolBusy(max(1, math.ceil(waiting / max(1, workers))))
 
@@ -122,7 +126,7 @@ class JobQueue:
         async with self.pool.connection() as connection:
             rows = await (await connection.execute(
                 "SELECT queue_name, status::text, count(*) FROM procrastinate_jobs GROUP BY 1, 2")).fetchall()
-            workers = (await (await connection.execute(
+            workers = only_row(await (await connection.execute(
                 "SELECT count(*) FROM procrastinate_workers WHERE last_heartbeat > now() - make_interval(secs => %s)",
                 (self.limits.worker_stalled_s,))).fetchone())[0]
         answer: dict[str, dict[str, int]] = {role: {} for role in database.ROLES}

@@ -53,7 +53,7 @@ def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[flo
 
     mesh = _uploaded_mesh(mesh_file)
     present = [name for name in attributes if name != "uv" or mesh.uvs is not None]
-    return pack_mesh(mesh, tuple(present), tangent_axis=tuple(tangent_axis))
+    return pack_mesh(mesh, tuple(present), tangent_axis=tangent_axis)
 
 
 def ingest_environment(data: bytes, decoding: dict) -> dict:
@@ -82,7 +82,12 @@ def environment_radiance(decoding: dict, data: bytes | None = None, builtin: str
     from ndfshade_core.environment.builtin import builtin_radiance
     from ndfshade_core.environment.load import decode_environment_bytes
 
-    radiance = builtin_radiance(builtin) if data is None else decode_environment_bytes(data, **decoding)
+    if data is not None:
+        radiance = decode_environment_bytes(data, **decoding)
+    elif builtin is not None:
+        radiance = builtin_radiance(builtin)
+    else:
+        raise ValueError("an environment job needs the uploaded bytes or a builtin's name")
     header = json.dumps({"format": "ndfshade.image/1", "width": int(radiance.shape[1]),
                          "height": int(radiance.shape[0]), "channels": 3, "dtype": "float32"},
                         sort_keys=True, separators=(",", ":")).encode()
@@ -91,12 +96,12 @@ def environment_radiance(decoding: dict, data: bytes | None = None, builtin: str
 
 def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
     """Packed buffers of a builtin mesh; `mesh` is scene JSON's ``{"builtin": name, ...params}``."""
-    from ndfshade_core.mesh.ingest import pack_mesh
     from ndfshade_core.mesh.build import build_mesh
+    from ndfshade_core.mesh.ingest import pack_mesh
     from ndfshade_core.scene import parse_scene
 
     built = build_mesh(parse_scene({"mesh": mesh}).mesh)
-    return pack_mesh(built, tuple(attributes), tangent_axis=tuple(tangent_axis))
+    return pack_mesh(built, tuple(attributes), tangent_axis=tangent_axis)
 
 
 def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, tone_map: str = "neutral",
@@ -127,17 +132,22 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     import numpy as np
 
     from ndfshade_core.material import parse_material
+    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render import render as render_scene
     from ndfshade_core.render.radiance_bound import check_radiance_bound
-    from ndfshade_core.mesh.build import build_mesh
-    from ndfshade_core.scene import parse_scene
     from ndfshade_core.render.shaders import explain
+    from ndfshade_core.scene import parse_scene
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
-    options = RenderOptions(tier="pixel" if tier == "auto" else tier, clamp_s=clamp_s, vertex_ndf_coords=vertex_ndf_coords,
-                            env_samples=env_samples, env_method=env_method)
+    options = RenderOptions(
+        tier="pixel" if tier == "auto" else tier,
+        clamp_s=clamp_s,
+        vertex_ndf_coords=vertex_ndf_coords,
+        env_samples=env_samples,
+        env_method=env_method,
+    )
     uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
     mesh = build_mesh(parsed_scene.mesh) if uploaded is None else uploaded
@@ -146,6 +156,8 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
                                                                        environment_file)
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
     if tier == "auto":
+        if budget_db is None:
+            raise ValueError("tier auto needs budget_db (requests.auto_options sets it)")
         from ndfshade_core.render.auto import choose_tier
 
         choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
@@ -162,10 +174,10 @@ def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixel
          mesh_file: dict | None = None, environment_file: dict | None = None) -> dict:
     """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
     one is sampled) and the time it took, without rendering the image."""
-    from ndfshade_core.render.auto import choose_tier
     from ndfshade_core.material import parse_material
-    from ndfshade_core.render import RenderOptions
     from ndfshade_core.mesh.build import build_mesh
+    from ndfshade_core.render import RenderOptions
+    from ndfshade_core.render.auto import choose_tier
     from ndfshade_core.scene import parse_scene
 
     parsed_scene = nested("scene", parse_scene, scene)
@@ -191,8 +203,11 @@ def masking(material: dict, max_pixels: int) -> dict:
     if not masking_by_azimuth(table):
         return answer | {"g1": list(table)}
     count = len(table[0])
-    return answer | {"g1": [sum(row) / count for row in table], "azimuths_deg": [360.0 * j / count for j in range(count)],
-                     "g1_by_azimuth": [list(row) for row in table]}
+    return answer | {
+        "g1": [sum(row) / count for row in table],
+        "azimuths_deg": [360.0 * j / count for j in range(count)],
+        "g1_by_azimuth": [list(row) for row in table],
+    }
 def _environment(spec: Any, environment_file: dict | None) -> Any:
     """The scene's environment decoded under the server's limits (an upload from its stored bytes)."""
     from ndfshade_core.environment.lighting import resolve_environment
@@ -260,7 +275,11 @@ def export_glb(material: dict, max_pixels: int, max_triangles: int, mesh: dict |
     from ndfshade_core.scene import parse_scene
 
     parsed = parse_material(material, max_pixels=max_pixels)
-    built = nested("mesh", _uploaded_mesh, mesh_file) if mesh_file is not None else build_mesh(parse_scene({"mesh": mesh}).mesh)
+    built = (
+        nested("mesh", _uploaded_mesh, mesh_file)
+        if mesh_file is not None
+        else build_mesh(parse_scene({"mesh": mesh}).mesh)
+    )
     return write_glb(parsed, built, max_triangles)
 
 

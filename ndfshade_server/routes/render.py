@@ -86,7 +86,7 @@ async def post_render(request: Request, shared: Shared) -> Response:
 
 @router.post("/api/auto", tags=["render"], responses=responses(400, 404, 413, 415, 503, 504),
              openapi_extra=_json_body(AUTO_REQUEST_SCHEMA))
-async def post_auto(request: Request, shared: Shared) -> JSONResponse:
+async def post_auto(request: Request, shared: Shared) -> Response:
     """The auto tier's decision for a scene, without the render: the cheapest GL tier meeting
     `budget_db`, every tier's predicted PSNR, the measured PSNR where confirmed, and why.
 
@@ -105,7 +105,7 @@ async def post_auto(request: Request, shared: Shared) -> JSONResponse:
         decision = await shared.job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
                                     max_pixels=limits.image_pixels, mesh_file=uploaded,
                                     environment_file=await scene_environment_file(shared, scene), **options)
-        return JSONResponse(decision).body
+        return bytes(JSONResponse(decision).body)
 
     key = ("auto", CACHE_VERSION, hashlib.sha256(canonical_json(obj)).hexdigest())
     return Response(await shared.cached(key, make), media_type="application/json")
@@ -124,7 +124,7 @@ async def _material_job(request: Request, shared: Services, kind: str) -> Respon
     async def make() -> bytes:
         result = await shared.job("render", kind, stoppable=True, material=obj["material"],
                                   max_pixels=shared.limits.image_pixels)
-        return JSONResponse(result).body
+        return bytes(JSONResponse(result).body)
 
     key = (kind, CACHE_VERSION, hashlib.sha256(canonical_json(obj["material"])).hexdigest())
     return Response(await shared.cached(key, make), media_type="application/json")
@@ -133,7 +133,8 @@ async def _material_job(request: Request, shared: Services, kind: str) -> Respon
 @router.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
              openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
 async def post_masking(request: Request, shared: Shared) -> Response:
-    """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth for an anisotropic NDF)."""
+    """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth
+    for an anisotropic NDF)."""
     return await _material_job(request, shared, "masking")
 
 

@@ -105,8 +105,14 @@ def _whole_psnr(scene, material, choice) -> float:
 
 def test_the_lights_part_is_confirmed_under_an_environment():
     # the 2-triangle plane seen close up (every corner off screen), a key light and the overcast sky, 16 px
-    scene = Scene(mesh=MeshSpec("plane", ()), camera=Camera(eye=(0.0, -0.6, 1.0)), lights=(Light(vector=(1.0, 1.0, 1.0), intensity=2.0),),
-                  width=16, height=16, environment=EnvironmentSpec(builtin="overcast"))
+    scene = Scene(
+        mesh=MeshSpec("plane", ()),
+        camera=Camera(eye=(0.0, -0.6, 1.0)),
+        lights=(Light(vector=(1.0, 1.0, 1.0), intensity=2.0),),
+        width=16,
+        height=16,
+        environment=EnvironmentSpec(builtin="overcast"),
+    )
     material = isotropic_material()
     choice = choose_tier(scene, material, 40.0)
     # vertex's lights' part is predicted 34.4 dB, within CONFIRM_DB of 40, so it is rendered (without the sky)
