@@ -50,7 +50,7 @@ def test_a_new_draft_opens_under_the_studio_like_its_thumbnail(browser, server_u
         shown = np.frombuffer(base64.b64decode(shot["base64"]), dtype=np.uint8).reshape(SIZE, SIZE, 4)[..., :3]
         created = httpx.post(server_url + "api/materials", json=editor.call("() => window.ndfshade.materialJson()"),
                              timeout=60)
-        assert created.status_code == 201, created.text
+        assert created.status_code in (200, 201), created.text  # 200: the same material was shared before
         thumbnail = httpx.get(f"{server_url}api/materials/{created.json()['id']}/thumbnail.png",
                               params={"size": SIZE}, timeout=300)
         assert thumbnail.status_code == 200, thumbnail.text

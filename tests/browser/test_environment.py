@@ -88,7 +88,7 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
 def test_screenshots_of_each_builtin(editor):
     # vertex at N = 64, what auto picks for this scene in the studio ("The auto tier"), without a
     # decision per environment
-    editor.set_state({"render": {"tier": "vertex"}})
+    editor.set_state({"render": {"tier": "vertex", "progressive": False}})  # the look of each builtin, not its refinement
     editor.page.evaluate("() => window.ndfshade.setCanvasSize(null)")
     for name in ("studio", "overcast", "sunset"):
         pick(editor, name)

@@ -66,10 +66,15 @@ def test_thumbnails_default_to_auto_and_name_its_choice(server: LiveServer) -> N
     # One cache entry for the default and tier=auto; another for the tier it resolved to.
     explicit = server.client.get(base + "&tier=auto")
     assert explicit.headers["etag"] == default.headers["etag"] and explicit.content == default.content
-    samples = Image.open(io.BytesIO(default.content)).text[SAMPLES_CHUNK]  # "auto: N", the studio's N
-    resolved = server.client.get(base + f"&tier={chosen}&env_samples={samples.removeprefix('auto: ')}")
-    assert resolved.headers["etag"] != default.headers["etag"] and _tier_text(resolved.content) is None
-    np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(default.content))),
-                                  np.asarray(Image.open(io.BytesIO(resolved.content))))
+    samples = Image.open(io.BytesIO(default.content)).text[SAMPLES_CHUNK]  # "auto: N" or "auto: prefiltered"
+    if samples == "auto: prefiltered":  # the split sum met the budget: no N, and no query fixes the method
+        assert "prefiltered" in text
+        resolved = server.client.get(base + f"&tier={chosen}")
+        assert resolved.status_code == 200 and resolved.headers["etag"] != default.headers["etag"]
+    else:
+        resolved = server.client.get(base + f"&tier={chosen}&env_samples={samples.removeprefix('auto: ')}")
+        assert resolved.headers["etag"] != default.headers["etag"] and _tier_text(resolved.content) is None
+        np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(default.content))),
+                                      np.asarray(Image.open(io.BytesIO(resolved.content))))
     page = server.client.get(f"/m/{material_id}").text
     assert f"/api/materials/{material_id}/thumbnail.png?size=" in page and "&amp;tier=auto" in page

@@ -17,13 +17,17 @@ def test_auto_returns_and_renders_with_its_sample_count(server: LiveServer) -> N
     material = material_json("ggx")
     decided = server.client.post("/api/auto", json={"scene": SCENE, "material": material, "budget_db": 35})
     assert decided.status_code == 200, decided.text
-    n = decided.json()["env_samples"]
-    assert n in (4, 16, 64, 256) and f"N = {n}" in decided.json()["reason"]
+    n, method = decided.json()["env_samples"], decided.json()["env_method"]
+    if method == "prefiltered":  # the split sum met the budget: no N
+        assert n is None and "prefiltered" in decided.json()["reason"]
+    else:
+        assert method == "sampled" and n in (4, 16, 64, 256) and f"N = {n}" in decided.json()["reason"]
     rendered = server.client.post("/api/render", json={"scene": SCENE, "material": material, "tier": "auto",
                                                         "budget_db": 35, "env_samples": 1})
     assert rendered.status_code == 200, rendered.text
     length = int.from_bytes(rendered.content[:4], "little")
     header = json.loads(rendered.content[4:4 + length])
-    assert header["auto"]["env_samples"] == n
-    assert f"ENV_SAMPLES {n}" in header["variant"]["defines"]  # the request's 1 gave way to auto's N
+    assert header["auto"]["env_samples"] == n and header["auto"]["env_method"] == method
+    drawn = "ENV_PREFILTERED" if method == "prefiltered" else f"ENV_SAMPLES {n}"
+    assert drawn in header["variant"]["defines"]  # the request's 1 gave way to auto's choice
     assert server.client.get("/healthz").status_code == 200
