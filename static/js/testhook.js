@@ -33,18 +33,19 @@ export function installTestHook(editor) {
     version: 1,
     /**
      * Resolves once no mesh or environment is loading and a frame has been drawn with the
-     * current state and is complete (its time shown), at full resolution unless a drag goes on.
+     * current state and is complete (its time shown), at full resolution unless a drag goes on;
+     * progressive refinement may go on (its passes are not frames of a new state).
      */
     async idle() {
       for (let k = 0; k < 600; k++) {
         if (editor.meshLoad) await editor.meshLoad.promise;
         if (editor.envLoad) await editor.envLoad.promise;
-        while (editor.timer.pending) await pause(FRAME_WAIT_MS);  // a slow frame in flight does not use up the tries
+        while (editor.frameInFlight()) await pause(FRAME_WAIT_MS);  // a slow frame in flight does not use up the tries
         await nextFrame();
         await nextFrame();
         if (editor.autoTier.pending) await editor.autoTier.decide();  // no waiting out the pause: decide now
         if (!editor.meshLoad && !editor.envLoad && !editor.framePending && !editor.ndfDirty && editor.renderer.mesh && !editor.autoTier.pending
-          && !editor.masking.pending && !editor.timer.pending && (editor.drawn?.scale === 1 || editor.drag.active)) return editor.frameCount;
+          && !editor.masking.pending && !editor.frameInFlight() && (editor.drawn?.scale === 1 || editor.drag.active)) return editor.frameCount;
       }
       throw new Error("editor did not become idle");
     },

@@ -94,6 +94,9 @@ export class Editor {
     this.progressive = new Progressive(this);
   }
 
+  /** True while a frame of the view (not a refinement pass, app/progressive.js) is on the GPU. */
+  frameInFlight() { return this.timer.frames.some((frame) => !frame.info?.progressive); }
+
   /** Register fn(editor) called after every frame (panels refresh readouts there). */
   onFrame(fn) { this.listeners.push(fn); }
 

@@ -73,7 +73,7 @@ export function framingView(bounds, yfovDeg = 30, aspect = 1) {
 export const FRAME_BUDGET_RANGE_MS = { min: 5, max: 2000 };
 
 export const defaultRender = () => ({ tier: "auto", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0], envSamples: DEFAULT_ENV_SAMPLES,
-  envMethod: ENV_METHODS[0], progressive: true, frameBudgetMs: DEFAULT_FRAME_BUDGET_MS });
+  envMethod: ENV_METHODS[0], progressive: false, frameBudgetMs: DEFAULT_FRAME_BUDGET_MS });
 
 /** The camera of a view: { eye, target, up, yfovDeg }. */
 export function viewCamera(view) {
@@ -135,7 +135,7 @@ export function checkViewState({ scene, view, render }) {
   if (!(Number.isFinite(frameBudgetMs) && frameBudgetMs >= min && frameBudgetMs <= max)) throw new Error(`render.frameBudgetMs: ${min} to ${max}`);
   return { scene: { ...scene, environment }, view,
     render: { clampS: Boolean(render.clampS), vertexNdfCoords: Boolean(render.vertexNdfCoords), tier: render.tier, toneMap, envSamples, envMethod,
-      progressive: Boolean(render.progressive ?? true), frameBudgetMs } };
+      progressive: Boolean(render.progressive), frameBudgetMs } };
 }
 
 /** Validate an environment of a link or storage; throws naming the field. */
