@@ -134,9 +134,13 @@ function rotated(xi, [du, dv]) {
   return xi.map((value, k) => (value + (k % 2 ? dv : du)) % 1);
 }
 
-/** The GL sample texture's texels: Float32Array N×4 (x, y, density, 0), the Hammersley set rotated by `offset`. */
-export function ndfSamples(data, width, height, count, offset = [0, 0]) {
-  const samples = drawSamples(buildTables(data, width, height), count, offset);
+/**
+ * The GL sample texture's texels: Float32Array N×4 (x, y, density, 0), the Hammersley set rotated
+ * by `offset`, drawn through `tables` (`buildTables` of the NDF: built once per NDF by the caller
+ * that draws many sets of one NDF, progressive refinement's passes).
+ */
+export function ndfSamples(data, width, height, count, offset = [0, 0], tables = buildTables(data, width, height)) {
+  const samples = drawSamples(tables, count, offset);
   const texels = new Float32Array(count * 4);
   for (let i = 0; i < count; i++) {
     texels[4 * i] = samples[3 * i];

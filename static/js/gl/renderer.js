@@ -13,7 +13,7 @@ import { assembleProgramSources, backgroundPassSources, displayPassSources } fro
 import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js";
 import { clearToBackdrop } from "./display.js";
 import { blurredBackgroundLod, irradianceMap, mipChain, splitEnvironment, SPARSE_MAX } from "../env/prefilter.js";
-import { ndfSamples } from "../env/sampling.js";
+import { buildTables, ndfSamples } from "../env/sampling.js";
 import { directionalTexels } from "../env/prefiltered.js";
 import { maskingByTheta, maskingTexels } from "./masking-table.js";
 
@@ -149,6 +149,7 @@ export class Renderer {
     this.diffuseState = { width: 0, height: 0 };
     this.environment = null;
     this.envSamples = null;
+    this.sampleTables = null;  // { ndf, tables }: the CDF tables of the NDF the samples are drawn from, built once per NDF
     this.prefiltered = null;   // { map, table } textures of `setPrefiltered`
     this.masking = null;       // { rows, texture } of the last G1 table by azimuth
   }
@@ -219,7 +220,9 @@ export class Renderer {
     if (held && held.count === count && held.ndf === this.ndfState.normalized && held.offset.every((v, i) => v === offset[i])) return held.texture;
     if (held) this.gl.deleteTexture(held.texture);
     const { normalized, width, height } = this.ndfState;
-    const texture = tableTexture(this.gl, count, 1, ndfSamples(normalized.data, width, height, count, offset));
+    if (this.sampleTables?.ndf !== normalized) this.sampleTables = { ndf: normalized, tables: buildTables(normalized.data, width, height) };
+    const texels = ndfSamples(normalized.data, width, height, count, offset, this.sampleTables.tables);
+    const texture = tableTexture(this.gl, count, 1, texels);
     this.envSamples = { count, ndf: normalized, offset: [...offset], texture };
     return texture;
   }
