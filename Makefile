@@ -35,11 +35,13 @@ test: setup docs
 	node --test tests/js/
 
 # The core's import contracts (pyproject.toml, [tool.importlinter]): layers, the model's forbidden
-# imports, no cycles, no server; ruff check of the core, the server and the tests ([tool.ruff]);
+# imports, no cycles, no server; ruff check and ruff format --check of the core, the server and the
+# tests ([tool.ruff]);
 # mypy of the core and the server ([tool.mypy]: every function annotated, every body checked).
 lint: setup
 	$(VENV)/bin/lint-imports
 	$(VENV)/bin/ruff check ndfshade_core ndfshade_server tests
+	$(VENV)/bin/ruff format --check ndfshade_core ndfshade_server tests
 	$(VENV)/bin/mypy
 
 # The manual (docs/, mkdocs-material) into site/; a broken link or reference fails the build.

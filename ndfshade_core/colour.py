@@ -19,7 +19,7 @@ def linear_to_srgb(linear: np.ndarray) -> np.ndarray:
 
 def display_values(linear_rgb: np.ndarray, exposure: float = 0.0) -> np.ndarray:
     """Display transform shared by every renderer: scale by 2^exposure, clip, sRGB encode."""
-    return linear_to_srgb(np.asarray(linear_rgb, dtype=np.float64) * (2.0 ** exposure))
+    return linear_to_srgb(np.asarray(linear_rgb, dtype=np.float64) * (2.0**exposure))
 
 
 def to_png8(linear_rgb: np.ndarray, exposure: float = 0.0) -> np.ndarray:

@@ -79,5 +79,12 @@ def join(parent: str, key: str) -> str:
 
 def type_name(value: Any) -> str:
     """JSON name of a Python value's type, for messages."""
-    return {dict: "object", list: "array", str: "string", bool: "boolean", int: "number",
-            float: "number", type(None): "null"}.get(type(value), type(value).__name__)
+    return {
+        dict: "object",
+        list: "array",
+        str: "string",
+        bool: "boolean",
+        int: "number",
+        float: "number",
+        type(None): "null",
+    }.get(type(value), type(value).__name__)

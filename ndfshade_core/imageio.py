@@ -23,8 +23,9 @@ def decode_jpeg(data: bytes, max_pixels: int, field: str) -> np.ndarray:
         with Image.open(io.BytesIO(data), formats=["JPEG"]) as image:
             width, height = image.size
             if width * height > max_pixels:
-                raise InputError(f"JPEG image is {width}×{height} = {width * height} pixels, above the limit "
-                                 f"of {max_pixels}", field)
+                raise InputError(
+                    f"JPEG image is {width}×{height} = {width * height} pixels, above the limit of {max_pixels}", field
+                )
             rgb = np.asarray(image.convert("RGB"))
     except InputError:
         raise

@@ -37,8 +37,21 @@ DATA_URI_PREFIX = "data:image/png;base64,"
 JPEG_URI_PREFIX = "data:image/jpeg;base64,"
 TANGENT_SOURCES = ("axis", "uv")
 
-_TOP_FIELDS = {"format", "name", "ka", "kd", "ks", "f0", "shadowing", "fresnel", "ndf",
-               "diffuse_texture", "tangent", "specular_convention", "derived"}
+_TOP_FIELDS = {
+    "format",
+    "name",
+    "ka",
+    "kd",
+    "ks",
+    "f0",
+    "shadowing",
+    "fresnel",
+    "ndf",
+    "diffuse_texture",
+    "tangent",
+    "specular_convention",
+    "derived",
+}
 # `derived` is output only: what analysis found (the analytic fit), written by downloads for other
 # tools to read, ignored when a material is read back and never part of its content id.
 _DERIVED_FIELDS = {"fit"}
@@ -57,7 +70,7 @@ class Material:
     ks: tuple[float, float, float] = (1.0, 1.0, 1.0)
     f0: tuple[float, float, float] = (0.04, 0.04, 0.04)
     shadowing: bool = True
-    masking: str = "vgroove"              # with shadowing: "vgroove" (seed eq. 2) or "ndf" (derived from the NDF)
+    masking: str = "vgroove"  # with shadowing: "vgroove" (seed eq. 2) or "ndf" (derived from the NDF)
     fresnel: bool = True
     specular_convention: str = "seed"
     ndf_normalize: str = "luminance"
@@ -84,7 +97,10 @@ class Material:
         return optional | {
             "format": MATERIAL_FORMAT,
             "name": self.name,
-            "ka": list(self.ka), "kd": list(self.kd), "ks": list(self.ks), "f0": list(self.f0),
+            "ka": list(self.ka),
+            "kd": list(self.kd),
+            "ks": list(self.ks),
+            "f0": list(self.f0),
             "shadowing": "ndf" if self.shadowing and self.masking == "ndf" else self.shadowing,
             "fresnel": self.fresnel,
             "ndf": ndf,
@@ -98,10 +114,16 @@ class Material:
         That rescaling cancels in luminance/per-channel normalization but would change a
         `none` material's brightness, so such a material is refused rather than altered.
         """
-        if (not self.ndf_image.startswith(PNG_MAGIC) and self.ndf_normalize == "none"
-                and decode_ndf_bytes(self.ndf_image, max_pixels=self.max_pixels).max() > 1.0):
-            raise InputError("a float NDF with values above 1 cannot be embedded as PNG with "
-                             "normalize: none; use luminance or per-channel", "ndf.image")
+        if (
+            not self.ndf_image.startswith(PNG_MAGIC)
+            and self.ndf_normalize == "none"
+            and decode_ndf_bytes(self.ndf_image, max_pixels=self.max_pixels).max() > 1.0
+        ):
+            raise InputError(
+                "a float NDF with values above 1 cannot be embedded as PNG with "
+                "normalize: none; use luminance or per-channel",
+                "ndf.image",
+            )
         return encode_image_uri(self.ndf_image)
 
     def content_id(self) -> str:
@@ -115,8 +137,9 @@ class Material:
     def uses_isotropic_shortcut(self) -> bool:
         """Whether the renderers skip the tangent frame (cached per NDF): `ndf.isotropy` is "auto"
         and the normalized NDF passes `ndf.symmetry.is_isotropic`."""
-        return self.ndf_isotropy == "auto" and _isotropic(self.ndf_image, self.ndf_encoding, self.ndf_normalize,
-                                                          self.max_pixels)
+        return self.ndf_isotropy == "auto" and _isotropic(
+            self.ndf_image, self.ndf_encoding, self.ndf_normalize, self.max_pixels
+        )
 
     def masking_table(self) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
         """G1 of this material's NDF (cached per NDF): by polar angle (`ndf.masking.g1_table`)
@@ -132,13 +155,17 @@ class Material:
             return None
         if self.diffuse_texture.startswith(JPEG_MAGIC):
             return srgb_to_linear(decode_jpeg(self.diffuse_texture, self.max_pixels, "diffuse_texture"))
-        return decode_ndf_bytes(self.diffuse_texture, encoding="srgb", max_pixels=self.max_pixels,
-                                field="diffuse_texture")
+        return decode_ndf_bytes(
+            self.diffuse_texture, encoding="srgb", max_pixels=self.max_pixels, field="diffuse_texture"
+        )
 
     def with_terms(self, shadowing: bool | None = None, fresnel: bool | None = None) -> "Material":
         """A copy with the term switches overridden where given."""
-        return replace(self, shadowing=self.shadowing if shadowing is None else shadowing,
-                       fresnel=self.fresnel if fresnel is None else fresnel)
+        return replace(
+            self,
+            shadowing=self.shadowing if shadowing is None else shadowing,
+            fresnel=self.fresnel if fresnel is None else fresnel,
+        )
 
 
 @functools.lru_cache(maxsize=32)
@@ -153,8 +180,9 @@ def _isotropic(image: bytes, encoding: str, mode: str, max_pixels: int) -> bool:
 
 
 @functools.lru_cache(maxsize=32)
-def _masking_table(image: bytes, encoding: str, mode: str, max_pixels: int,
-                   by_azimuth: bool) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
+def _masking_table(
+    image: bytes, encoding: str, mode: str, max_pixels: int, by_azimuth: bool
+) -> tuple[float, ...] | tuple[tuple[float, ...], ...]:
     ndf = for_analysis(_normalized(image, encoding, mode, max_pixels).data)
     if by_azimuth:
         return tuple(tuple(float(g) for g in row) for row in g1_table_by_azimuth(ndf))
@@ -196,12 +224,17 @@ def parse_material(obj: Any, base_dir: Path | None = None, max_pixels: int = DEF
         shadowing=_shadowing(obj.get("shadowing", defaults.shadowing))[0],
         masking=_shadowing(obj.get("shadowing", defaults.shadowing))[1],
         fresnel=read_bool(obj.get("fresnel", defaults.fresnel), "fresnel"),
-        specular_convention=read_str(obj.get("specular_convention", defaults.specular_convention),
-                                     "specular_convention", 20, tuple(SPECULAR_CONVENTIONS)),
+        specular_convention=read_str(
+            obj.get("specular_convention", defaults.specular_convention),
+            "specular_convention",
+            20,
+            tuple(SPECULAR_CONVENTIONS),
+        ),
         ndf_normalize=read_str(ndf.get("normalize", defaults.ndf_normalize), "ndf.normalize", 20, NORMALIZE_MODES),
         ndf_encoding=read_str(ndf.get("encoding", defaults.ndf_encoding), "ndf.encoding", 20, ENCODINGS),
         ndf_isotropy=read_str(ndf.get("isotropy", defaults.ndf_isotropy), "ndf.isotropy", 20, ISOTROPY_MODES),
-        diffuse_texture=None if obj.get("diffuse_texture") is None
+        diffuse_texture=None
+        if obj.get("diffuse_texture") is None
         else read_image(obj["diffuse_texture"], "diffuse_texture", base_dir, jpeg=True),
         tangent_source=read_str(tangent.get("source", defaults.tangent_source), "tangent.source", 10, TANGENT_SOURCES),
         tangent_axis=_axis(tangent.get("axis", list(defaults.tangent_axis))),
@@ -241,11 +274,11 @@ def read_image(value: Any, field: str, base_dir: Path | None, jpeg: bool = False
     if not isinstance(value, str) or not value:
         raise InputError(f"must be a {kinds} URI or a file path", field)
     if value.startswith("data:"):
-        prefix = next((p for p in (DATA_URI_PREFIX, JPEG_URI_PREFIX)[:1 + jpeg] if value.startswith(p)), None)
+        prefix = next((p for p in (DATA_URI_PREFIX, JPEG_URI_PREFIX)[: 1 + jpeg] if value.startswith(p)), None)
         if prefix is None:
             raise InputError(f"only {kinds.replace(' or ', ', or ')}, URIs are accepted", field)
         try:
-            data = base64.b64decode(value[len(prefix):], validate=True)
+            data = base64.b64decode(value[len(prefix) :], validate=True)
         except (binascii.Error, ValueError):
             raise InputError("data URI is not valid base64", field) from None
         magic = PNG_MAGIC if prefix == DATA_URI_PREFIX else JPEG_MAGIC
@@ -254,7 +287,7 @@ def read_image(value: Any, field: str, base_dir: Path | None, jpeg: bool = False
         return data
     if base_dir is None or "://" in value or value.startswith(("file:", "http:", "https:")):
         raise InputError(f"image references must be embedded {kinds} URIs here", field)
-    path = (base_dir / value)
+    path = base_dir / value
     try:
         return path.read_bytes()
     except OSError as exc:
@@ -263,7 +296,7 @@ def read_image(value: Any, field: str, base_dir: Path | None, jpeg: bool = False
 
 def data_uri_bytes(uri: str) -> bytes:
     """The bytes of a base64 data URI this module wrote (PNG or JPEG)."""
-    return base64.b64decode(uri[uri.index(",") + 1:])
+    return base64.b64decode(uri[uri.index(",") + 1 :])
 
 
 def encode_image_uri(data: bytes) -> str:
@@ -277,8 +310,7 @@ def encode_image_uri(data: bytes) -> str:
 
 def canonical_json(value: Any) -> bytes:
     """Deterministic JSON bytes: sorted keys, no spaces, UTF-8, floats in repr form."""
-    return json.dumps(value, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                      allow_nan=False).encode("utf-8")
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
 
 
 def image_content_hash(data: bytes) -> str:
@@ -286,7 +318,7 @@ def image_content_hash(data: bytes) -> str:
     bytes (its pixels depend on the decoder's version)."""
     if data.startswith(JPEG_MAGIC):
         return hashlib.sha256(b"jpeg\0" + data).hexdigest()
-    pixels = decode_ndf_bytes(data, max_pixels=2 ** 62)
+    pixels = decode_ndf_bytes(data, max_pixels=2**62)
     digest = hashlib.sha256(f"{pixels.shape}".encode())
     digest.update(np.ascontiguousarray(pixels, dtype="<f8").tobytes())
     return digest.hexdigest()

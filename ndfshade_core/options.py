@@ -40,15 +40,19 @@ class RenderOptions:
     def __post_init__(self) -> None:
         check_env_samples(self.env_samples)
         if self.env_method not in ENV_METHODS:
-            raise InputError(f"unknown environment method {self.env_method!r} (use one of {', '.join(ENV_METHODS)})",
-                             "env_method")
+            raise InputError(
+                f"unknown environment method {self.env_method!r} (use one of {', '.join(ENV_METHODS)})", "env_method"
+            )
         if self.tier not in TIERS:
             raise InputError(f"unknown tier {self.tier!r} (use one of {', '.join(TIERS)})", "tier")
 
     def terms(self, material: Material) -> Terms:
         """The model terms this render evaluates."""
-        return Terms(shadowing=material.shadowing if self.shadowing is None else self.shadowing,
-                     fresnel=material.fresnel if self.fresnel is None else self.fresnel,
-                     drop_s=self.tier == "ndf", clamp_s=self.clamp_s,
-                     specular_convention=material.specular_convention,
-                     masking=material.masking_table() if material.masking == "ndf" else None)
+        return Terms(
+            shadowing=material.shadowing if self.shadowing is None else self.shadowing,
+            fresnel=material.fresnel if self.fresnel is None else self.fresnel,
+            drop_s=self.tier == "ndf",
+            clamp_s=self.clamp_s,
+            specular_convention=material.specular_convention,
+            masking=material.masking_table() if material.masking == "ndf" else None,
+        )

@@ -25,8 +25,12 @@ MAX_INTENSITY = 1e6
 LIGHT_TYPES = ("directional", "point")
 MESH_PARAMETERS: dict[str, dict[str, tuple[type, float, float]]] = {
     "sphere": {"subdivisions": (int, 0, 7), "radius": (float, 1e-3, 1e3)},
-    "torus": {"major_radius": (float, 1e-3, 1e3), "minor_radius": (float, 1e-3, 1e3),
-              "segments": (int, 3, 1024), "rings": (int, 3, 1024)},
+    "torus": {
+        "major_radius": (float, 1e-3, 1e3),
+        "minor_radius": (float, 1e-3, 1e3),
+        "segments": (int, 3, 1024),
+        "rings": (int, 3, 1024),
+    },
     "plane": {"size": (float, 1e-3, 1e3), "segments": (int, 1, 1024)},
     "cloth": {"resolution": (int, 2, 1024), "size": (float, 1e-3, 1e3)},
 }
@@ -92,8 +96,7 @@ class Scene:
 
 def parse_scene(obj: Any, base_dir: Path | None = None) -> Scene:
     """Validate scene JSON; `base_dir=None` refuses mesh and environment paths (server use)."""
-    require_object(obj, "", {"mesh", "camera", "lights", "width", "height", "background", "exposure",
-                             "environment"})
+    require_object(obj, "", {"mesh", "camera", "lights", "width", "height", "background", "exposure", "environment"})
     defaults = Scene()
     lights = obj.get("lights", None)
     environment = parse_environment(obj.get("environment"), base_dir)
@@ -125,17 +128,34 @@ def load_scene(path: str | Path) -> Scene:
 def scene_to_json(scene: Scene) -> dict[str, Any]:
     """The scene as JSON (mesh paths as given; builtin parameters inline; no environment: no key)."""
     spec = scene.mesh
-    mesh: dict[str, Any] = ({"builtin": spec.builtin, **dict(spec.parameters)} if spec.builtin
-                            else {"id": spec.mesh_id} if spec.mesh_id else {"path": str(spec.path)})
+    mesh: dict[str, Any] = (
+        {"builtin": spec.builtin, **dict(spec.parameters)}
+        if spec.builtin
+        else {"id": spec.mesh_id}
+        if spec.mesh_id
+        else {"path": str(spec.path)}
+    )
     camera = scene.camera
     out: dict[str, Any] = {
         "mesh": mesh,
-        "camera": {"eye": list(camera.eye), "target": list(camera.target), "up": list(camera.up),
-                   "yfov_deg": camera.yfov_deg},
-        "lights": [{"type": light.type, ("direction" if light.type == "directional" else "position"):
-                    list(light.vector), "color": list(light.color), "intensity": light.intensity}
-                   for light in scene.lights],
-        "width": scene.width, "height": scene.height, "background": list(scene.background),
+        "camera": {
+            "eye": list(camera.eye),
+            "target": list(camera.target),
+            "up": list(camera.up),
+            "yfov_deg": camera.yfov_deg,
+        },
+        "lights": [
+            {
+                "type": light.type,
+                ("direction" if light.type == "directional" else "position"): list(light.vector),
+                "color": list(light.color),
+                "intensity": light.intensity,
+            }
+            for light in scene.lights
+        ],
+        "width": scene.width,
+        "height": scene.height,
+        "background": list(scene.background),
         "exposure": scene.exposure,
     }
     if scene.environment is not None:
@@ -163,8 +183,11 @@ def _mesh(value: Any, base_dir: Path | None) -> MeshSpec:
     parameters: list[tuple[str, float]] = []
     for key, (kind, low, high) in allowed.items():
         if key in value:
-            number = (read_int(value[key], f"mesh.{key}", int(low), int(high)) if kind is int
-                      else read_number(value[key], f"mesh.{key}", low, high))
+            number = (
+                read_int(value[key], f"mesh.{key}", int(low), int(high))
+                if kind is int
+                else read_number(value[key], f"mesh.{key}", low, high)
+            )
             parameters.append((key, number))
     return MeshSpec(builtin=name, parameters=tuple(parameters))
 
@@ -194,6 +217,9 @@ def _light(value: Any, field_name: str) -> Light:
     vector = read_vec3(value.get(key, [0.0, 0.0, 1.0]), f"{field_name}.{key}", -1e6, 1e6)
     if kind == "directional" and sum(c * c for c in vector) < 1e-18:
         raise InputError("must not be the zero vector", f"{field_name}.direction")
-    return Light(type=kind, vector=vector,
-                 color=read_vec3(value.get("color", [1.0, 1.0, 1.0]), f"{field_name}.color", 0.0, 1e6),
-                 intensity=read_number(value.get("intensity", 1.0), f"{field_name}.intensity", 0.0, MAX_INTENSITY))
+    return Light(
+        type=kind,
+        vector=vector,
+        color=read_vec3(value.get("color", [1.0, 1.0, 1.0]), f"{field_name}.color", 0.0, 1e6),
+        intensity=read_number(value.get("intensity", 1.0), f"{field_name}.intensity", 0.0, MAX_INTENSITY),
+    )

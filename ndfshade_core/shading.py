@@ -118,8 +118,9 @@ def ndf_masking(table: tuple, cosine: np.ndarray, azimuth_deg: np.ndarray | None
         column = np.floor(step)
         left = column.astype(int) % count
         right, fraction = (left + 1) % count, step - column
-        below, above = (weights[rows, left] + fraction * (weights[rows, right] - weights[rows, left])
-                        for rows in (index, index + 1))
+        below, above = (
+            weights[rows, left] + fraction * (weights[rows, right] - weights[rows, left]) for rows in (index, index + 1)
+        )
     else:
         below, above = weights[index], weights[index + 1]
     return below + (theta - index) * (above - below)
@@ -128,11 +129,19 @@ def ndf_masking(table: tuple, cosine: np.ndarray, azimuth_deg: np.ndarray | None
 def schlick_fresnel(f0: np.ndarray, hv: np.ndarray) -> np.ndarray:
     """Seed eq. 3 per RGB channel: f0 + (1 − f0)(1 − h·v)^5."""
     m = np.clip(1.0 - hv, 0.0, 1.0)[..., None]
-    return f0 + (1.0 - f0) * m ** 5
+    return f0 + (1.0 - f0) * m**5
 
 
-def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li: np.ndarray,
-             f0: np.ndarray, terms: Terms, azimuths: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+def s_factor(
+    nl: np.ndarray,
+    nv: np.ndarray,
+    nh: np.ndarray,
+    hv: np.ndarray,
+    li: np.ndarray,
+    f0: np.ndarray,
+    terms: Terms,
+    azimuths: tuple[np.ndarray, np.ndarray] | None = None,
+) -> np.ndarray:
     """Seed eq. 5: S = Li G F / (c (n·l)(n·v)), denominators floored at EPSILON; (..., 3).
 
     `azimuths` (of l and v, `masking_azimuth`) are read by a G1 table by azimuth only.
@@ -156,8 +165,16 @@ def s_factor(nl: np.ndarray, nv: np.ndarray, nh: np.ndarray, hv: np.ndarray, li:
     return np.clip(s, 0.0, 1.0) if terms.clamp_s else s
 
 
-def specular_factor(n: np.ndarray, l: np.ndarray, v: np.ndarray, li: np.ndarray, f0: np.ndarray,
-                    terms: Terms, t: np.ndarray | None = None, b: np.ndarray | None = None) -> np.ndarray:
+def specular_factor(
+    n: np.ndarray,
+    l: np.ndarray,
+    v: np.ndarray,
+    li: np.ndarray,
+    f0: np.ndarray,
+    terms: Terms,
+    t: np.ndarray | None = None,
+    b: np.ndarray | None = None,
+) -> np.ndarray:
     """Everything of the specular term but ks and p(h): S·(n·l), or Li·(n·l) with S dropped.
 
     This is what the vertex tier computes per vertex and interpolates; it is 0 wherever the
@@ -197,9 +214,19 @@ def diffuse_irradiance(irradiance: np.ndarray, kd: np.ndarray) -> np.ndarray:
     return kd / np.pi * irradiance
 
 
-def radiance(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray,
-             lights: list[tuple[np.ndarray, np.ndarray]], ka: np.ndarray, kd: np.ndarray,
-             ks: np.ndarray, f0: np.ndarray, ndf: NdfLookup, terms: Terms) -> np.ndarray:
+def radiance(
+    n: np.ndarray,
+    t: np.ndarray,
+    b: np.ndarray,
+    v: np.ndarray,
+    lights: list[tuple[np.ndarray, np.ndarray]],
+    ka: np.ndarray,
+    kd: np.ndarray,
+    ks: np.ndarray,
+    f0: np.ndarray,
+    ndf: NdfLookup,
+    terms: Terms,
+) -> np.ndarray:
     """Seed eq. 4 summed over lights, everything per element (the `pixel`/`reference` tiers).
 
     `lights` holds (l, Li) pairs: l the unit direction towards the light, shaped like n,

@@ -42,25 +42,41 @@ def create_app(config: ServerConfig) -> FastAPI:
         finally:
             await services.close()
 
-    app = FastAPI(title="ndfshade", version="1", lifespan=lifespan, docs_url=None, redoc_url=None,
-                  generate_unique_id_function=lambda route: route.name,
-                  description="Paint NDFs, shade meshes, share materials. Errors are JSON "
-                              "`{\"error\": message, \"field\": field}`.")
+    app = FastAPI(
+        title="ndfshade",
+        version="1",
+        lifespan=lifespan,
+        docs_url=None,
+        redoc_url=None,
+        generate_unique_id_function=lambda route: route.name,
+        description='Paint NDFs, shade meshes, share materials. Errors are JSON `{"error": message, "field": field}`.',
+    )
     app.state.services = services
-    for router in (service.router, materials.router, material_renders.router(config.limits), meshes.router,
-                   environments.router, render.router, pages.router):
+    for router in (
+        service.router,
+        materials.router,
+        material_renders.router(config.limits),
+        meshes.router,
+        environments.router,
+        render.router,
+        pages.router,
+    ):
         app.include_router(router)
     errors.install(app)
     limits = config.limits
-    app.add_middleware(BodyGate, router=app.router, rules=requests.body_rules(limits),
-                       slots={"upload": limits.uploads, "json": limits.json_bodies},
-                       pace=BodyPace(limits.body_timeout_s, limits.body_min_rate, limits.body_deadline_s))
+    app.add_middleware(
+        BodyGate,
+        router=app.router,
+        rules=requests.body_rules(limits),
+        slots={"upload": limits.uploads, "json": limits.json_bodies},
+        pace=BodyPace(limits.body_timeout_s, limits.body_min_rate, limits.body_deadline_s),
+    )
     app.add_middleware(HeadAsGet)
     app.add_middleware(SecurityHeaders)
     app.mount(ASSETS_URL, RevalidatedStaticFiles(directory=ASSETS_DIR), name="docs-assets")
     if config.static_dir.is_dir():
         app.mount("/static", RevalidatedStaticFiles(directory=config.static_dir), name="static")
     three = three_dir()
-    if three is not None:   # three.js for static/js/three/ndf-material.js and its example page
+    if three is not None:  # three.js for static/js/three/ndf-material.js and its example page
         app.mount("/vendor/three", RevalidatedStaticFiles(directory=three), name="three")
     return app

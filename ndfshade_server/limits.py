@@ -95,8 +95,11 @@ class Limits:
 
     def environment_decoding(self) -> dict[str, int]:
         """The bounds `ndfshade_core.environment.load.decode_environment_bytes` takes, as its keyword arguments."""
-        return {"max_pixels": self.environment_pixels, "max_sample_bytes": self.environment_sample_bytes,
-                "pixels_per_byte": self.environment_pixels_per_byte}
+        return {
+            "max_pixels": self.environment_pixels,
+            "max_sample_bytes": self.environment_sample_bytes,
+            "pixels_per_byte": self.environment_pixels_per_byte,
+        }
 
     def job_timeout_s(self, role: str) -> float:
         """How long one job of `role` ("render" or "ingest") may run: `render_timeout_s` or `ingest_timeout_s`."""

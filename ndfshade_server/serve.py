@@ -26,8 +26,9 @@ FD_RESERVE = 256  # descriptors kept for the store, worker pipes, spooled bodies
 PUBLIC_URL_ENV = "NDFSHADE_PUBLIC_URL"
 
 
-def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./data",
-          workers: int | None = None) -> int:
+def serve(
+    host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./data", workers: int | None = None
+) -> int:
     """Bind, print ``ndfshade: serving http://HOST:PORT/ (data: DIR)``, and serve until stopped."""
     import uvicorn
 
@@ -66,8 +67,9 @@ def serve(host: str = "127.0.0.1", port: int = 8000, data_dir: str | Path = "./d
     backlog = min(2048, max(64, open_files // 8))
     max_connections = min(limits.connections, max(16, open_files - FD_RESERVE - backlog))
     protocol = guarded_protocol(limits.header_timeout_s, max_connections)
-    config = uvicorn.Config(app, http=protocol, log_level="info", timeout_graceful_shutdown=10,
-                            timeout_keep_alive=5, backlog=backlog)
+    config = uvicorn.Config(
+        app, http=protocol, log_level="info", timeout_graceful_shutdown=10, timeout_keep_alive=5, backlog=backlog
+    )
     rate_limit_logs("ndfshade.connections", "ndfshade.cache", "asyncio", "uvicorn.error")
     uvicorn.Server(config).run(sockets=[sock])
     return 0
@@ -91,8 +93,13 @@ def parse_public_url(text: str | None) -> str | None:
     if not text:
         return None
     parts = urlsplit(text)
-    if parts.scheme not in ("http", "https") or not parts.hostname or parts.query or parts.fragment \
-            or parts.username or parts.password:
+    if (
+        parts.scheme not in ("http", "https")
+        or not parts.hostname
+        or parts.query
+        or parts.fragment
+        or parts.username
+        or parts.password
+    ):
         raise InputError(f"must be an http(s) URL such as https://shade.example.org, got {text!r}", PUBLIC_URL_ENV)
     return text.rstrip("/")
-

@@ -42,9 +42,14 @@ class Services:
         self.queue: JobQueue | None
         self.shared: SharedCache | None
         self.queue, self.shared = _shared_services(url, limits) if url else (None, None)
-        self.pools = {} if self.queue else {
-            role: WorkerPool(role, size, limits.queue, limits.job_timeout_s(role), limits.worker_memory_bytes)
-            for role, size in (("render", limits.workers), ("ingest", limits.ingest_workers))}
+        self.pools = (
+            {}
+            if self.queue
+            else {
+                role: WorkerPool(role, size, limits.queue, limits.job_timeout_s(role), limits.worker_memory_bytes)
+                for role, size in (("render", limits.workers), ("ingest", limits.ingest_workers))
+            }
+        )
         self.flights = SingleFlight()
         self.store_full = False  # the last store write was refused for a full disk (507)
 
@@ -73,8 +78,9 @@ class Services:
             state: dict[str, Any] = {"queue": await self.queue.stats()}
         else:
             state = {"workers": self.pools["render"].stats(), "ingest": self.pools["ingest"].stats()}
-            problems += [f"no {role} worker process is alive" for role, pool in self.pools.items()
-                         if pool.stats()["alive"] == 0]
+            problems += [
+                f"no {role} worker process is alive" for role, pool in self.pools.items() if pool.stats()["alive"] == 0
+            ]
         return {"status": "degraded" if problems else "ok", "problems": problems, **state}
 
     def _disk_problems(self) -> list[str]:
@@ -87,8 +93,10 @@ class Services:
         except OSError:
             return problems
         if free < self.limits.disk_reserve_bytes:
-            problems.append(f"free disk under the data directory is {free} bytes, below the reserve of "
-                            f"{self.limits.disk_reserve_bytes}")
+            problems.append(
+                f"free disk under the data directory is {free} bytes, below the reserve of "
+                f"{self.limits.disk_reserve_bytes}"
+            )
         return problems
 
     async def job(self, role: str, kind: str, **payload: Any) -> Any:
@@ -140,8 +148,13 @@ class Services:
 
     def mesh_file(self, file_type: str, data: bytes) -> dict[str, Any]:
         """A mesh file as a worker job argument, with the limits it is parsed under."""
-        return {"file_type": file_type, "data": data, "max_bytes": self.limits.mesh_bytes,
-                "max_triangles": self.limits.triangles, "max_parts": self.limits.mesh_parts}
+        return {
+            "file_type": file_type,
+            "data": data,
+            "max_bytes": self.limits.mesh_bytes,
+            "max_triangles": self.limits.triangles,
+            "max_parts": self.limits.mesh_parts,
+        }
 
     async def stored_mesh(self, mesh_id: str, field_name: str = "id") -> dict[str, Any]:
         """A stored mesh as a job argument (`mesh_file`), or 404 naming `field_name`."""

@@ -8,8 +8,13 @@ import pytest
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
-SERIAL_FILES = ("hardening/test_load.py", "hardening/test_kill_durability.py", "hardening/test_worker_crash.py",
-                "server/test_connections.py", "server/test_disk_full.py")
+SERIAL_FILES = (
+    "hardening/test_load.py",
+    "hardening/test_kill_durability.py",
+    "hardening/test_worker_crash.py",
+    "server/test_connections.py",
+    "server/test_disk_full.py",
+)
 """Files whose tests measure load, kill processes or fill a disk: under xdist they all run on one
 worker, one after another, never two of them beside each other."""
 
@@ -59,8 +64,10 @@ def postgres():
 
     bindir = find_bindir()
     if bindir is None:
-        message = ("PostgreSQL is not installed (no /usr/lib/postgresql/*/bin/initdb): the PostgreSQL store "
-                   "tests DID NOT RUN; install Debian's `postgresql` package (.ci/install-system-packages)")
+        message = (
+            "PostgreSQL is not installed (no /usr/lib/postgresql/*/bin/initdb): the PostgreSQL store "
+            "tests DID NOT RUN; install Debian's `postgresql` package (.ci/install-system-packages)"
+        )
         if os.environ.get("CI"):
             pytest.fail(message)
         pytest.skip(message)
@@ -81,6 +88,7 @@ def backend(request: pytest.FixtureRequest) -> str:
 def store_env(request: pytest.FixtureRequest, backend: str):
     """`store_env(data_dir)`: the environment that points a store or server on `data_dir` at `backend`
     (on PostgreSQL a database of its own per data directory, so a restart on it finds its data again)."""
+
     def environment(data_dir: Path) -> dict[str, str]:
         if backend == "sqlite":
             return {}

@@ -26,8 +26,12 @@ SUPERUSER = "ndfshade"
 
 def find_bindir() -> Path | None:
     """The newest Debian PostgreSQL bin directory holding initdb and pg_ctl, or None."""
-    found = [Path(path) for pattern in SEARCH for path in glob.glob(pattern)
-             if (Path(path) / "initdb").exists() and (Path(path) / "pg_ctl").exists()]
+    found = [
+        Path(path)
+        for pattern in SEARCH
+        for path in glob.glob(pattern)
+        if (Path(path) / "initdb").exists() and (Path(path) / "pg_ctl").exists()
+    ]
     return max(found, key=lambda path: int(path.parent.name), default=None)
 
 
@@ -50,16 +54,29 @@ class PostgresInstance:
             shutil.chown(self.directory, "nobody")
         self.data = self.directory / "cluster"
         self._run("initdb", "-D", str(self.data), "-U", SUPERUSER, "--auth=trust", "--locale=C", "-E", "UTF8")
-        self._run("pg_ctl", "start", "-w", "-t", "60", "-D", str(self.data), "-l", str(self.directory / "log"),
-                  "-o", f"-c listen_addresses=127.0.0.1 -p {self.port} -k {self.directory} -c max_connections=300")
+        self._run(
+            "pg_ctl",
+            "start",
+            "-w",
+            "-t",
+            "60",
+            "-D",
+            str(self.data),
+            "-l",
+            str(self.directory / "log"),
+            "-o",
+            f"-c listen_addresses=127.0.0.1 -p {self.port} -k {self.directory} -c max_connections=300",
+        )
 
     def _run(self, program: str, *args: str) -> None:
-        done = subprocess.run([*self._as_user, str(self.bindir / program), *args], capture_output=True, text=True,
-                              cwd=self.directory)
+        done = subprocess.run(
+            [*self._as_user, str(self.bindir / program), *args], capture_output=True, text=True, cwd=self.directory
+        )
         if done.returncode != 0:
             log = self.directory / "log"
-            raise RuntimeError(f"{program} failed: {done.stderr.strip()}"
-                               f"{log.read_text()[-2000:] if log.exists() else ''}")
+            raise RuntimeError(
+                f"{program} failed: {done.stderr.strip()}{log.read_text()[-2000:] if log.exists() else ''}"
+            )
 
     def url(self, database: str = "postgres") -> str:
         return f"postgresql://{SUPERUSER}@127.0.0.1:{self.port}/{database}"
@@ -76,8 +93,12 @@ class PostgresInstance:
 
     def _upgrade(self, name: str) -> None:
         """`ndfshade db upgrade` on database `name`, as a deployment runs it."""
-        done = subprocess.run([sys.executable, "-m", "ndfshade_core.cli", "db", "upgrade"], capture_output=True,
-                              text=True, env={**os.environ, "NDFSHADE_DATABASE_URL": self.url(name)})
+        done = subprocess.run(
+            [sys.executable, "-m", "ndfshade_core.cli", "db", "upgrade"],
+            capture_output=True,
+            text=True,
+            env={**os.environ, "NDFSHADE_DATABASE_URL": self.url(name)},
+        )
         assert done.returncode == 0, done.stderr
 
     def database_on_disk(self, name: str, directory: Path) -> str:

@@ -11,8 +11,9 @@ from pathlib import Path
 
 def start_workers(roles: tuple[str, ...], env: dict[str, str], log_dir: Path) -> list["QueueWorker"]:
     """One started worker per role (a role twice: two workers), warming up side by side."""
-    workers = [QueueWorker(role, env, log_dir / f"worker-{index}-{role}.log").launch()
-               for index, role in enumerate(roles)]
+    workers = [
+        QueueWorker(role, env, log_dir / f"worker-{index}-{role}.log").launch() for index, role in enumerate(roles)
+    ]
     return [worker.ready() for worker in workers]
 
 
@@ -49,8 +50,13 @@ class QueueWorker:
     def launch(self) -> "QueueWorker":
         """Start the process (warming up takes a while: `ready` waits for it)."""
         with open(self.log_path, "a") as log:
-            self.process = subprocess.Popen([sys.executable, "-m", "ndfshade_core.cli", "worker", "--role", self.role],
-                                            stdout=subprocess.PIPE, stderr=log, text=True, env=self.env)
+            self.process = subprocess.Popen(
+                [sys.executable, "-m", "ndfshade_core.cli", "worker", "--role", self.role],
+                stdout=subprocess.PIPE,
+                stderr=log,
+                text=True,
+                env=self.env,
+            )
         return self
 
     def ready(self) -> "QueueWorker":
@@ -71,5 +77,3 @@ class QueueWorker:
 
     def stop(self) -> None:
         stop_process(self.process)
-
-

@@ -44,13 +44,17 @@ class Albedo:
     def to_json(self) -> dict:
         """Plain lists, for the CLI and the shared test vectors."""
         gain = self.energy_gain()
-        return {"angles_deg": self.angles_deg.tolist(), "diffuse": self.diffuse.tolist(),
-                "specular": self.specular.tolist(),
-                "energy_gain": None if gain is None else {"angle_deg": gain[0], "value": gain[1]}}
+        return {
+            "angles_deg": self.angles_deg.tolist(),
+            "diffuse": self.diffuse.tolist(),
+            "specular": self.specular.tolist(),
+            "energy_gain": None if gain is None else {"angle_deg": gain[0], "value": gain[1]},
+        }
 
 
-def specular_albedo(ndf: np.ndarray, v: np.ndarray, ks: np.ndarray, f0: np.ndarray, terms: shading.Terms,
-                    subdivisions: int = 2) -> np.ndarray:
+def specular_albedo(
+    ndf: np.ndarray, v: np.ndarray, ks: np.ndarray, f0: np.ndarray, terms: shading.Terms, subdivisions: int = 2
+) -> np.ndarray:
     """∫ ks S(l,v) p(h) (n·l) dl for one unit v in the local frame (n = z, t = x, b = y); (3,)."""
     h, p, cell = half_vectors(ndf, subdivisions)
     nh = h[:, 2]
@@ -75,11 +79,12 @@ def diffuse_albedo(kd: np.ndarray, samples: int = 256) -> np.ndarray:
     return 2.0 * np.pi * np.einsum("ic,i->c", values, np.sin(theta)) * (np.pi / 2) / samples
 
 
-def directional_albedo(material: Material, angles_deg: ArrayLike = DEFAULT_ANGLES_DEG, phi_deg: float = 0.0,
-                       subdivisions: int = 2) -> Albedo:
+def directional_albedo(
+    material: Material, angles_deg: ArrayLike = DEFAULT_ANGLES_DEG, phi_deg: float = 0.0, subdivisions: int = 2
+) -> Albedo:
     """A(θv) of a material at view azimuth φ (from the tangent), per term and channel."""
     ndf = material.normalized_ndf().data
-    terms = RenderOptions(tier="reference").terms(material)   # the material's G, F, convention and masking
+    terms = RenderOptions(tier="reference").terms(material)  # the material's G, F, convention and masking
     angles = np.asarray(angles_deg, dtype=np.float64)
     ks, f0 = np.asarray(material.ks, dtype=np.float64), np.asarray(material.f0, dtype=np.float64)
     specular = np.array([specular_albedo(ndf, view_direction(a, phi_deg), ks, f0, terms, subdivisions) for a in angles])

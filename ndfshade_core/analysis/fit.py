@@ -31,8 +31,7 @@ LUMINANCE = np.array([0.2126, 0.7152, 0.0722])
 ALPHA_BOUNDS = (1e-3, 10.0)
 
 
-def analytic_ndf(model: str, x: np.ndarray, y: np.ndarray, ax: float, ay: float,
-                 rotation: float = 0.0) -> np.ndarray:
+def analytic_ndf(model: str, x: np.ndarray, y: np.ndarray, ax: float, ay: float, rotation: float = 0.0) -> np.ndarray:
     """D at disk coordinates (x, y) = (h·t, h·b); αx along the tangent turned by `rotation` (radians)."""
     c, s = np.cos(rotation), np.sin(rotation)
     u, w = c * x + s * y, -s * x + c * y
@@ -56,8 +55,13 @@ class Fit:
     relative_l2: float
 
     def to_json(self) -> dict:
-        return {"model": self.model, "alpha_x": self.alpha_x, "alpha_y": self.alpha_y,
-                "rotation_deg": self.rotation_deg, "relative_l2": self.relative_l2}
+        return {
+            "model": self.model,
+            "alpha_x": self.alpha_x,
+            "alpha_y": self.alpha_y,
+            "rotation_deg": self.rotation_deg,
+            "relative_l2": self.relative_l2,
+        }
 
 
 def _samples(ndf: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -93,10 +97,15 @@ def fit_ndf(ndf: np.ndarray, model: str) -> Fit:
         return (analytic_ndf(model, x, y, np.exp(q[0]), np.exp(q[1]), q[2]) - p) / norm
 
     low, high = np.log(ALPHA_BOUNDS)
-    result = least_squares(residual, _start(x, y, p), bounds=([low, low, -np.pi], [high, high, np.pi]),
-                           x_scale=[0.3, 0.3, 0.3], method="trf")
+    result = least_squares(
+        residual,
+        _start(x, y, p),
+        bounds=([low, low, -np.pi], [high, high, np.pi]),
+        x_scale=[0.3, 0.3, 0.3],
+        method="trf",
+    )
     ax, ay, rotation = float(np.exp(result.x[0])), float(np.exp(result.x[1])), float(result.x[2])
-    if ay > ax:   # report αx ≥ αy with the rotation of the αx axis, in (−90°, 90°]
+    if ay > ax:  # report αx ≥ αy with the rotation of the αx axis, in (−90°, 90°]
         ax, ay, rotation = ay, ax, rotation + np.pi / 2
     rotation_deg = float((np.degrees(rotation) + 90.0) % 180.0 - 90.0)
     if rotation_deg == -90.0:
@@ -125,7 +134,12 @@ def render_psnr(material: Material, fit: Fit, size: int = 96) -> float:
     ndf = for_analysis(material.normalized_ndf().data)
     grey = np.repeat((ndf @ LUMINANCE)[..., None], 3, axis=2)
     scene = Scene(width=size, height=size)
-    images = [render(scene, replace(material, ndf_image=encode_png16(image / image.max()), ndf_normalize="luminance"),
-                     RenderOptions(tier="reference"))
-              for image in (grey, fitted_bitmap(fit, *ndf.shape[:2]))]
+    images = [
+        render(
+            scene,
+            replace(material, ndf_image=encode_png16(image / image.max()), ndf_normalize="luminance"),
+            RenderOptions(tier="reference"),
+        )
+        for image in (grey, fitted_bitmap(fit, *ndf.shape[:2]))
+    ]
     return psnr(display_values(images[0][..., :3]), display_values(images[1][..., :3]))

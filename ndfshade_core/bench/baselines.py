@@ -62,14 +62,22 @@ def pyrender_scene(case: BenchScene) -> pyrender.Scene:
     mesh, camera = case.mesh, case.scene.camera
     centre, radius = mesh.bounding_sphere
     cull = may_cull(is_closed_outward(mesh), np.asarray(camera.eye), centre, radius)
-    primitive = pyrender.Primitive(positions=mesh.vertices.astype(np.float32), normals=mesh.normals.astype(np.float32),
-                                   indices=mesh.faces.astype(np.uint32), mode=pyrender.constants.GLTF.TRIANGLES,
-                                   material=pyrender.MetallicRoughnessMaterial(doubleSided=not cull))
+    primitive = pyrender.Primitive(
+        positions=mesh.vertices.astype(np.float32),
+        normals=mesh.normals.astype(np.float32),
+        indices=mesh.faces.astype(np.uint32),
+        mode=pyrender.constants.GLTF.TRIANGLES,
+        material=pyrender.MetallicRoughnessMaterial(doubleSided=not cull),
+    )
     near, far = clip_planes(camera, centre, radius)
     scene = pyrender.Scene(bg_color=np.zeros(4), ambient_light=np.full(3, 0.02))
     scene.add(pyrender.Mesh(primitives=[primitive]))
-    scene.add(pyrender.PerspectiveCamera(yfov=np.radians(camera.yfov_deg), znear=near, zfar=far,
-                                         aspectRatio=case.scene.width / case.scene.height), pose=camera_pose(camera))
+    scene.add(
+        pyrender.PerspectiveCamera(
+            yfov=np.radians(camera.yfov_deg), znear=near, zfar=far, aspectRatio=case.scene.width / case.scene.height
+        ),
+        pose=camera_pose(camera),
+    )
     for light in case.scene.lights:
         pose = np.eye(4)
         direction = np.asarray(light.vector, dtype=np.float64)  # towards the light; pyrender shines along −z
@@ -138,8 +146,13 @@ class _UnlitCache(ShaderProgramCache):
         self.texture = texture
         self.program_id: int | None = None
 
-    def get_program(self, vertex_shader: str, fragment_shader: str, geometry_shader: str | None = None,
-                    defines: dict[str, str] | None = None) -> Any:
+    def get_program(
+        self,
+        vertex_shader: str,
+        fragment_shader: str,
+        geometry_shader: str | None = None,
+        defines: dict[str, str] | None = None,
+    ) -> Any:
         if vertex_shader != "mesh.vert":
             return super().get_program(vertex_shader, fragment_shader, geometry_shader, defines)
         if self.program_id is None:

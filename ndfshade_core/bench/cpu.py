@@ -24,9 +24,16 @@ def median_seconds(work: Callable[[], object], repeats: int, warmup: int = 1) ->
 
 
 def _row(task: str, ours: tuple[float, float], baseline: str, theirs: tuple[float, float]) -> dict:
-    return {"task": task, "ms": ours[0] * 1e3, "cpu_ms": ours[1] * 1e3, "baseline": baseline,
-            "baseline_ms": theirs[0] * 1e3, "baseline_cpu_ms": theirs[1] * 1e3, "ratio": ours[0] / theirs[0],
-            "cpu_ratio": ours[1] / theirs[1] if theirs[1] > 0 else None}
+    return {
+        "task": task,
+        "ms": ours[0] * 1e3,
+        "cpu_ms": ours[1] * 1e3,
+        "baseline": baseline,
+        "baseline_ms": theirs[0] * 1e3,
+        "baseline_cpu_ms": theirs[1] * 1e3,
+        "ratio": ours[0] / theirs[0],
+        "cpu_ratio": ours[1] / theirs[1] if theirs[1] > 0 else None,
+    }
 
 
 def normalization_row(size: int, repeats: int) -> dict:

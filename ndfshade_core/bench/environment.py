@@ -34,21 +34,30 @@ DARK = (Light(intensity=0.0),)
 def env_cases(quick: bool) -> list[tuple[str, Scene, Any]]:
     """(name, scene, material): sphere and cloth × builtins × isotropic, anisotropic (64² quick, else 128²)."""
     size = 64 if quick else 128
-    meshes = {"sphere": (MeshSpec("sphere", (("subdivisions", 5),)), SPHERE_CAMERA),
-              "cloth": (MeshSpec("cloth", (("resolution", 160),)), CLOTH_CAMERA)}
+    meshes = {
+        "sphere": (MeshSpec("sphere", (("subdivisions", 5),)), SPHERE_CAMERA),
+        "cloth": (MeshSpec("cloth", (("resolution", 160),)), CLOTH_CAMERA),
+    }
     materials = {"isotropic": isotropic_material(), "anisotropic": anisotropic_material()}
     cases = []
     for mesh_name, (spec, camera) in meshes.items():
         for builtin in BUILTIN_NAMES:
             for material_name, material in materials.items():
-                scene = Scene(mesh=spec, camera=camera, lights=DARK, width=size, height=size,
-                              environment=EnvironmentSpec(builtin=builtin, background="environment"))
+                scene = Scene(
+                    mesh=spec,
+                    camera=camera,
+                    lights=DARK,
+                    width=size,
+                    height=size,
+                    environment=EnvironmentSpec(builtin=builtin, background="environment"),
+                )
                 cases.append((f"{mesh_name}, {builtin}, {material_name}", scene, material))
     return cases
 
 
-def _timed(scene: Scene, material: Any, options: RenderOptions, mesh: Any, environment: Any,
-           repeats: int) -> tuple[Any, float, float]:
+def _timed(
+    scene: Scene, material: Any, options: RenderOptions, mesh: Any, environment: Any, repeats: int
+) -> tuple[Any, float, float]:
     """(image, first render's ms, median ms of `repeats` warm renders)."""
     began = time.perf_counter()
     image = render(scene, material, options, mesh, environment)  # upload, compile (and the prefiltered build)
@@ -61,8 +70,11 @@ def _timed(scene: Scene, material: Any, options: RenderOptions, mesh: Any, envir
     return image, cold_ms, median(times)
 
 
-def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = None,
-                  cases: list[tuple[str, Scene, Any]] | None = None) -> dict[str, Any]:
+def run_env_bench(
+    quick: bool = False,
+    progress: Callable[[str], None] | None = None,
+    cases: list[tuple[str, Scene, Any]] | None = None,
+) -> dict[str, Any]:
     """Every case's reference time and, per N and for prefiltered, the median time and PSNR; and the
     targets. `cases` replaces `env_cases(quick)` (a test's one small case)."""
     repeats = 3 if quick else 5
@@ -77,11 +89,19 @@ def run_env_bench(quick: bool = False, progress: Callable[[str], None] | None = 
         reference = render(scene, material, RenderOptions(tier="reference"), mesh, environment)
         reference_ms = (time.perf_counter() - began) * 1000.0
         for count in (*SAMPLE_COUNTS, PREFILTERED):
-            options = (RenderOptions(tier="pixel", env_method=count) if isinstance(count, str)
-                       else RenderOptions(tier="pixel", env_samples=count))
+            options = (
+                RenderOptions(tier="pixel", env_method=count)
+                if isinstance(count, str)
+                else RenderOptions(tier="pixel", env_samples=count)
+            )
             image, cold_ms, ms = _timed(scene, material, options, mesh, environment, repeats)
-            row = {"case": name, "samples": count, "ms": ms, "reference_ms": reference_ms,
-                   "psnr_db": error_stats(image, reference)["psnr_db"]}
+            row = {
+                "case": name,
+                "samples": count,
+                "ms": ms,
+                "reference_ms": reference_ms,
+                "psnr_db": error_stats(image, reference)["psnr_db"],
+            }
             if count == PREFILTERED:
                 row["build_ms"] = max(cold_ms - ms, 0.0)
             rows.append(row)
@@ -94,33 +114,53 @@ def env_targets(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     targets = []
     for count, floor in ((64, 35.0), (DEFAULT_ENV_SAMPLES, 30.0)):
         worst = min(row["psnr_db"] for row in rows if row["samples"] == count)
-        targets.append({"target": f"N = {count} ≥ {floor:g} dB on every case", "worst_db": float(worst),
-                        "met": bool(worst >= floor)})
+        targets.append(
+            {
+                "target": f"N = {count} ≥ {floor:g} dB on every case",
+                "worst_db": float(worst),
+                "met": bool(worst >= floor),
+            }
+        )
     for label, floor in (("every", 30.0), ("isotropic", 35.0)):
-        chosen = [row["psnr_db"] for row in rows if row["samples"] == PREFILTERED
-                  and (label == "every" or row["case"].endswith(", isotropic"))]
+        chosen = [
+            row["psnr_db"]
+            for row in rows
+            if row["samples"] == PREFILTERED and (label == "every" or row["case"].endswith(", isotropic"))
+        ]
         if chosen:
             worst = min(chosen)
-            targets.append({"target": f"prefiltered ≥ {floor:g} dB on {label} case", "worst_db": float(worst),
-                            "met": bool(worst >= floor)})
+            targets.append(
+                {
+                    "target": f"prefiltered ≥ {floor:g} dB on {label} case",
+                    "worst_db": float(worst),
+                    "met": bool(worst >= floor),
+                }
+            )
     return targets
 
 
 def env_markdown(result: dict[str, Any]) -> str:
     """One row per case: PSNR / ms at each N and prefiltered (its build, its time against N = 64's); the targets."""
     columns = (*SAMPLE_COUNTS, PREFILTERED)
-    head = ("| case | reference ms | " + " | ".join(f"N = {n}" for n in SAMPLE_COUNTS)
-            + " | prefiltered | prefiltered build | prefiltered / N = 64 time |\n")
+    head = (
+        "| case | reference ms | "
+        + " | ".join(f"N = {n}" for n in SAMPLE_COUNTS)
+        + " | prefiltered | prefiltered build | prefiltered / N = 64 time |\n"
+    )
     lines = [head, "|---|---:|" + "---:|" * (len(columns) + 2) + "\n"]
     for case in dict.fromkeys(row["case"] for row in result["rows"]):
         rows = {row["samples"]: row for row in result["rows"] if row["case"] == case}
         cells = " | ".join(f"{rows[n]['psnr_db']:.1f} dB / {rows[n]['ms']:.0f} ms" for n in columns)
         pre = rows[PREFILTERED]
-        lines.append(f"| {case} | {rows[SAMPLE_COUNTS[0]]['reference_ms']:.0f} | {cells} | {pre['build_ms']:.0f} ms | "
-                     f"{pre['ms'] / rows[64]['ms']:.2f}× |\n")
+        lines.append(
+            f"| {case} | {rows[SAMPLE_COUNTS[0]]['reference_ms']:.0f} | {cells} | {pre['build_ms']:.0f} ms | "
+            f"{pre['ms'] / rows[64]['ms']:.2f}× |\n"
+        )
     lines.append("\n")
-    lines += [f"- {t['target']}: worst {t['worst_db']:.1f} dB, {'met' if t['met'] else 'NOT met'}\n"
-              for t in result["targets"]]
+    lines += [
+        f"- {t['target']}: worst {t['worst_db']:.1f} dB, {'met' if t['met'] else 'NOT met'}\n"
+        for t in result["targets"]
+    ]
     return "".join(lines)
 
 
@@ -135,8 +175,9 @@ def write_env_plot(result: dict[str, Any], path: str) -> None:
     for k, case in enumerate(dict.fromkeys(row["case"] for row in result["rows"])):
         rows = [row for row in result["rows"] if row["case"] == case and row["samples"] != PREFILTERED]
         colour = plt.cm.tab20(k % 20)
-        axes.plot([row["ms"] for row in rows], [row["psnr_db"] for row in rows], marker="os"[k % 2],
-                  color=colour, label=case)
+        axes.plot(
+            [row["ms"] for row in rows], [row["psnr_db"] for row in rows], marker="os"[k % 2], color=colour, label=case
+        )
         for row in result["rows"]:
             if row["case"] == case and row["samples"] == PREFILTERED:  # the prefiltered method: a star beside its line
                 axes.plot([row["ms"]], [row["psnr_db"]], marker="*", markersize=11, color=colour, linestyle="none")

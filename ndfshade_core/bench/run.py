@@ -23,8 +23,11 @@ from .scenes import BenchScene, bench_scenes
 
 FORMAT = "ndfshade.bench/1"
 TIER_RUNS: tuple[tuple[str, dict[str, Any]], ...] = (("ndf", {}), ("vertex", {}), ("pixel", {}))
-TERM_COST_RUNS = (("pixel, no shadowing", {"shadowing": False}), ("pixel, no Fresnel", {"fresnel": False}),
-                  ("vertex, seed NDF coords", {"vertex_ndf_coords": True}))
+TERM_COST_RUNS = (
+    ("pixel, no shadowing", {"shadowing": False}),
+    ("pixel, no Fresnel", {"fresnel": False}),
+    ("vertex, seed NDF coords", {"vertex_ndf_coords": True}),
+)
 DEFAULT_SHADER = "pyrender default shader (1 spp, float)"
 SHIPPED_SHADER = "pyrender default shader (as shipped: 4x MSAA, RGBA8)"
 UNLIT = "unlit one-texture-fetch draw"
@@ -59,8 +62,15 @@ class BenchResult:
     targets: list[dict[str, Any]] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
-        return {"format": FORMAT, "quick": self.settings.quick, "repeats": self.settings.repeats,
-                "device": self.device, "rows": self.rows, "cpu": self.cpu, "targets": self.targets}
+        return {
+            "format": FORMAT,
+            "quick": self.settings.quick,
+            "repeats": self.settings.repeats,
+            "device": self.device,
+            "rows": self.rows,
+            "cpu": self.cpu,
+            "targets": self.targets,
+        }
 
 
 def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None) -> BenchResult:
@@ -80,8 +90,10 @@ def run_bench(quick: bool = False, progress: Callable[[str], None] | None = None
         progress("NDF normalization and mesh ingest")
     from .cpu import ingest_row, normalization_row
 
-    result.cpu = [normalization_row(settings.normalize_size, settings.cpu_repeats * 5),
-                  ingest_row(settings.ply_triangles, settings.cpu_repeats)]
+    result.cpu = [
+        normalization_row(settings.normalize_size, settings.cpu_repeats * 5),
+        ingest_row(settings.ply_triangles, settings.cpu_repeats),
+    ]
     result.targets = check_targets(result)
     return result
 
@@ -104,18 +116,35 @@ def scene_rows(case: BenchScene, settings: Settings) -> list[dict[str, Any]]:
         runs[label] = ("tier", functools.partial(render_gl, case.scene, case.material, options, case.mesh))
     if term_runs:  # what the second light costs the ndf tier (no error column: another scene)
         one_light = replace(case.scene, lights=case.scene.lights[:1])
-        runs["ndf, first light only"] = ("cost", lambda: render_gl(one_light, case.material, RenderOptions(tier="ndf"),
-                                                                   case.mesh))
-    for label, baseline in ((DEFAULT_SHADER, DefaultShaderFloat), (SHIPPED_SHADER, DefaultShaderShipped),
-                            (UNLIT, UnlitTextureDraw)):
+        runs["ndf, first light only"] = (
+            "cost",
+            lambda: render_gl(one_light, case.material, RenderOptions(tier="ndf"), case.mesh),
+        )
+    for label, baseline in (
+        (DEFAULT_SHADER, DefaultShaderFloat),
+        (SHIPPED_SHADER, DefaultShaderShipped),
+        (UNLIT, UnlitTextureDraw),
+    ):
         runs[label] = ("baseline", baseline(case))
     images = {label: work() for label, (_, work) in runs.items()}
     times = round_robin({label: work for label, (_, work) in runs.items()}, settings)
 
-    common = {"scene": case.name, "vertices": len(case.mesh.vertices), "triangles": len(case.mesh.faces),
-              "size": f"{case.scene.width}x{case.scene.height}"}
-    rows = [{**common, "kind": "tier", "name": "reference", "ms": reference_ms, **error_stats(reference, reference),
-             "edge_pixels": 0}]
+    common = {
+        "scene": case.name,
+        "vertices": len(case.mesh.vertices),
+        "triangles": len(case.mesh.faces),
+        "size": f"{case.scene.width}x{case.scene.height}",
+    }
+    rows = [
+        {
+            **common,
+            "kind": "tier",
+            "name": "reference",
+            "ms": reference_ms,
+            **error_stats(reference, reference),
+            "edge_pixels": 0,
+        }
+    ]
     for label, (kind, _) in runs.items():
         row = {**common, "kind": kind, "name": label, "ms": times[label][0], "cpu_ms": times[label][1]}
         if kind == "tier":
@@ -162,42 +191,66 @@ def check_targets(result: BenchResult) -> list[dict[str, Any]]:
             targets.append((name, ours["ms"] / theirs["ms"], "<=", goal, "x"))
             cpu_ratios[name] = ours["cpu_ms"] / theirs["cpu_ms"]
     normalization, ingest = result.cpu
-    for name, row, goal in ((f"{result.settings.normalize_size}² normalization / numpy.sum", normalization, 5.0),
-                            ("PLY ingest / trimesh.load", ingest, 2.0)):
+    for name, row, goal in (
+        (f"{result.settings.normalize_size}² normalization / numpy.sum", normalization, 5.0),
+        ("PLY ingest / trimesh.load", ingest, 2.0),
+    ):
         targets.append((name, row["ratio"], "<=", goal, "x"))
         cpu_ratios[name] = row["cpu_ratio"]
-    return [{"target": name, "value": float(value), "goal": f"{op} {goal:g}{unit}", "unit": unit,
-             "met": bool(value >= goal if op == ">=" else value <= goal), "cpu_ratio": cpu_ratios.get(name)}
-            for name, value, op, goal, unit in targets]
+    return [
+        {
+            "target": name,
+            "value": float(value),
+            "goal": f"{op} {goal:g}{unit}",
+            "unit": unit,
+            "met": bool(value >= goal if op == ">=" else value <= goal),
+            "cpu_ratio": cpu_ratios.get(name),
+        }
+        for name, value, op, goal, unit in targets
+    ]
 
 
 def to_markdown(result: BenchResult) -> str:
     """The tables and targets as Markdown (what docs/measurements.md shows)."""
-    lines = [f"Measured on {result.device}{' (--quick)' if result.settings.quick else ''}; "
-             f"median of {result.settings.repeats} warm renders (reference: one render); errors against the "
-             "float64 reference (PSNR on display values; absolute errors on linear radiance; edge px: pixels "
-             "whose coverage differs).", "",
-             "| scene | tier / baseline | ms | CPU ms | × pyrender default | PSNR dB | mean abs | p99 abs | max abs "
-             "| NaN/Inf | edge px |",
-             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    lines = [
+        f"Measured on {result.device}{' (--quick)' if result.settings.quick else ''}; "
+        f"median of {result.settings.repeats} warm renders (reference: one render); errors against the "
+        "float64 reference (PSNR on display values; absolute errors on linear radiance; edge px: pixels "
+        "whose coverage differs).",
+        "",
+        "| scene | tier / baseline | ms | CPU ms | × pyrender default | PSNR dB | mean abs | p99 abs | max abs "
+        "| NaN/Inf | edge px |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
     for row in result.rows:
         default = _row(result, row["scene"], DEFAULT_SHADER)["ms"]
         scene = f"{row['scene']} ({row['vertices']:,} v, {row['size']})"
         if "psnr_db" in row:
-            errors = (f"{row['psnr_db']:.1f} | {row['mean_abs']:.2e} | {row['p99_abs']:.2e} | {row['max_abs']:.2e} | "
-                      f"{row['nonfinite']} | {row['edge_pixels']}")
+            errors = (
+                f"{row['psnr_db']:.1f} | {row['mean_abs']:.2e} | {row['p99_abs']:.2e} | {row['max_abs']:.2e} | "
+                f"{row['nonfinite']} | {row['edge_pixels']}"
+            )
         else:
             errors = "– | – | – | – | – | –"
         cpu = f"{row['cpu_ms']:.1f}" if "cpu_ms" in row else "–"
         lines.append(f"| {scene} | {row['name']} | {row['ms']:.1f} | {cpu} | {row['ms'] / default:.2f} | {errors} |")
-    lines += ["", "| task | ms | CPU ms | baseline | baseline ms | baseline CPU ms | ratio |",
-              "|---|---:|---:|---|---:|---:|---:|"]
-    lines += [f"| {row['task']} | {row['ms']:.1f} | {row['cpu_ms']:.1f} | {row['baseline']} "
-              f"| {row['baseline_ms']:.2f} | {row['baseline_cpu_ms']:.2f} | {row['ratio']:.2f} |" for row in result.cpu]
+    lines += [
+        "",
+        "| task | ms | CPU ms | baseline | baseline ms | baseline CPU ms | ratio |",
+        "|---|---:|---:|---|---:|---:|---:|",
+    ]
+    lines += [
+        f"| {row['task']} | {row['ms']:.1f} | {row['cpu_ms']:.1f} | {row['baseline']} "
+        f"| {row['baseline_ms']:.2f} | {row['baseline_cpu_ms']:.2f} | {row['ratio']:.2f} |"
+        for row in result.cpu
+    ]
     lines += ["", "| target | measured (wall) | CPU-time ratio | goal | met |", "|---|---:|---:|---|---|"]
-    lines += [f"| {t['target']} | {t['value']:.2f}{t['unit'] if t['unit'] != 'dB' else ' dB'} | "
-              f"{'–' if t['cpu_ratio'] is None else format(t['cpu_ratio'], '.2f') + 'x'} | {t['goal']} | "
-              f"{'yes' if t['met'] else '**no**'} |" for t in result.targets]
+    lines += [
+        f"| {t['target']} | {t['value']:.2f}{t['unit'] if t['unit'] != 'dB' else ' dB'} | "
+        f"{'–' if t['cpu_ratio'] is None else format(t['cpu_ratio'], '.2f') + 'x'} | {t['goal']} | "
+        f"{'yes' if t['met'] else '**no**'} |"
+        for t in result.targets
+    ]
     return "\n".join(lines) + "\n"
 
 

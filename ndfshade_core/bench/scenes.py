@@ -38,14 +38,20 @@ class BenchScene:
 
 def isotropic_material() -> Material:
     """A tinted-metal Beckmann lobe (seed Fig. 3's f0): isotropic, so no tangents."""
-    return Material(ndf_image=encode_png16(beckmann(NDF_SIZE, 0.2)), name="beckmann",
-                    kd=(0.1, 0.1, 0.1), f0=(1.0, 0.57, 0.57))
+    return Material(
+        ndf_image=encode_png16(beckmann(NDF_SIZE, 0.2)), name="beckmann", kd=(0.1, 0.1, 0.1), f0=(1.0, 0.57, 0.57)
+    )
 
 
 def anisotropic_material() -> Material:
     """A GGX lobe stretched along the tangent axis (needs the tangent frame)."""
-    return Material(ndf_image=encode_png16(ggx(NDF_SIZE, 0.15, 0.4)), name="anisotropic ggx",
-                    kd=(0.1, 0.1, 0.1), f0=(1.0, 0.57, 0.57), tangent_axis=(1.0, 0.0, 0.0))
+    return Material(
+        ndf_image=encode_png16(ggx(NDF_SIZE, 0.15, 0.4)),
+        name="anisotropic ggx",
+        kd=(0.1, 0.1, 0.1),
+        f0=(1.0, 0.57, 0.57),
+        tangent_axis=(1.0, 0.0, 0.0),
+    )
 
 
 def bench_scenes(quick: bool) -> list[BenchScene]:
@@ -56,8 +62,9 @@ def bench_scenes(quick: bool) -> list[BenchScene]:
     cloth = MeshSpec("cloth", (("resolution", 320),))
     meshes = {spec: build_mesh(spec) for spec in (smooth, coarse, cloth)}
 
-    def case(name: str, spec: MeshSpec, lights: tuple[Light, ...], material: Material,
-             camera: Camera = SPHERE_CAMERA) -> BenchScene:
+    def case(
+        name: str, spec: MeshSpec, lights: tuple[Light, ...], material: Material, camera: Camera = SPHERE_CAMERA
+    ) -> BenchScene:
         scene = Scene(mesh=spec, camera=camera, lights=lights, width=size, height=size, background=BACKGROUND)
         return BenchScene(name, scene, material, meshes[spec])
 

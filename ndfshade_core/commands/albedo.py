@@ -11,12 +11,16 @@ from ..shading import SPECULAR_CONVENTIONS
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `albedo` subcommand."""
-    parser = subparsers.add_parser("albedo", help="directional albedo and energy of a material",
-                                   description="A(theta_v) = integral of f(l,v)(n.l) dl per RGB channel and term, "
-                                               "and the angle and value where it exceeds 1 (energy gain).")
+    parser = subparsers.add_parser(
+        "albedo",
+        help="directional albedo and energy of a material",
+        description="A(theta_v) = integral of f(l,v)(n.l) dl per RGB channel and term, "
+        "and the angle and value where it exceeds 1 (energy gain).",
+    )
     parser.add_argument("material", help="material JSON file")
-    parser.add_argument("--convention", choices=tuple(SPECULAR_CONVENTIONS),
-                        help="override the material's specular_convention")
+    parser.add_argument(
+        "--convention", choices=tuple(SPECULAR_CONVENTIONS), help="override the material's specular_convention"
+    )
     parser.add_argument("--angles", default="0,20,40,60,80,89", help="view angles in degrees, comma-separated, 0 to 90")
     parser.add_argument("--phi", type=float, default=0.0, help="view azimuth from the tangent, degrees")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")

@@ -16,15 +16,23 @@ BENCH_STEPS = 6  # five scenes, then the CPU rows
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `bench` subcommand."""
-    parser = subparsers.add_parser("bench", help="measure the tiers' speed and accuracy",
-                                   description="Time every GL tier and its baselines on fixed scenes and measure "
-                                               "their error against the float64 reference; print a Markdown table.")
+    parser = subparsers.add_parser(
+        "bench",
+        help="measure the tiers' speed and accuracy",
+        description="Time every GL tier and its baselines on fixed scenes and measure "
+        "their error against the float64 reference; print a Markdown table.",
+    )
     parser.add_argument("--quick", action="store_true", help="small images and few repeats (a smoke run, < 1 min)")
-    parser.add_argument("--auto", action="store_true",
-                        help="instead: the auto tier against the exhaustive optimum over a scene set and "
-                             "budgets 30/40/50 dB")
-    parser.add_argument("--env", action="store_true",
-                        help="instead: environment lighting's error and time against its sample count N (pixel tier)")
+    parser.add_argument(
+        "--auto",
+        action="store_true",
+        help="instead: the auto tier against the exhaustive optimum over a scene set and budgets 30/40/50 dB",
+    )
+    parser.add_argument(
+        "--env",
+        action="store_true",
+        help="instead: environment lighting's error and time against its sample count N (pixel tier)",
+    )
     parser.add_argument("--json", metavar="FILE", help="also write the results as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown")
     parser.add_argument("--plot", metavar="FILE", help="also write a PNG plot of error against time")

@@ -11,15 +11,20 @@ from ..scene import MESH_PARAMETERS
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `export` subcommand."""
-    parser = subparsers.add_parser("export", help="write a material on a mesh as glTF 2.0 (.glb)",
-                                   description="The mesh with normals, UVs and tangents and a PBR approximation of the "
-                                               "material (roughness and KHR_materials_anisotropy from the GGX fit of "
-                                               "the NDF); the whole material rides in the material's extras. With "
-                                               "--restore, read such a .glb and write the material JSON back.")
+    parser = subparsers.add_parser(
+        "export",
+        help="write a material on a mesh as glTF 2.0 (.glb)",
+        description="The mesh with normals, UVs and tangents and a PBR approximation of the "
+        "material (roughness and KHR_materials_anisotropy from the GGX fit of "
+        "the NDF); the whole material rides in the material's extras. With "
+        "--restore, read such a .glb and write the material JSON back.",
+    )
     parser.add_argument("material", help="material JSON file (with --restore: the .glb to read)")
-    parser.add_argument("--mesh", default="sphere",
-                        help=f"a builtin mesh ({', '.join(MESH_PARAMETERS)}) or a mesh file "
-                             "(OBJ, PLY, STL, OFF, GLB, glTF)")
+    parser.add_argument(
+        "--mesh",
+        default="sphere",
+        help=f"a builtin mesh ({', '.join(MESH_PARAMETERS)}) or a mesh file (OBJ, PLY, STL, OFF, GLB, glTF)",
+    )
     parser.add_argument("--restore", action="store_true", help="read a .glb and write its ndfshade material JSON")
     parser.add_argument("--out", required=True, help="the .glb to write (with --restore: the material JSON)")
     parser.set_defaults(run=run)
@@ -51,8 +56,10 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(exc.message, "--mesh") from None
     data = write_glb(material, mesh)
     _write(out, data)
-    print(f"{out}: {len(data)} bytes, {len(mesh.vertices)} vertices, {len(mesh.faces)} triangles, "
-          f"material id {material.content_id()}")
+    print(
+        f"{out}: {len(data)} bytes, {len(mesh.vertices)} vertices, {len(mesh.faces)} triangles, "
+        f"material id {material.content_id()}"
+    )
     return 0
 
 

@@ -11,8 +11,9 @@ from ..errors import InputError
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `normalize` subcommand."""
-    parser = subparsers.add_parser("normalize", help="normalize an NDF image",
-                                   description="Normalize an NDF bitmap so ∫∫_disk p dx dy = 1.")
+    parser = subparsers.add_parser(
+        "normalize", help="normalize an NDF image", description="Normalize an NDF bitmap so ∫∫_disk p dx dy = 1."
+    )
     parser.add_argument("image", help="NDF image (PNG 8/16-bit, .npy, TIFF)")
     parser.add_argument("--mode", default="luminance", choices=("luminance", "per-channel", "none"))
     parser.add_argument("--encoding", default="linear", choices=("linear", "srgb"))

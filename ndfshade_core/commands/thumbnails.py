@@ -14,19 +14,33 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `thumbnails` subcommand."""
     from ..render.thumbnails import DEFAULT_THUMBNAIL_TIER, THUMBNAIL_MESHES, THUMBNAIL_TIERS
 
-    parser = subparsers.add_parser("thumbnails", help="render material thumbnails",
-                                   description="Render a PNG thumbnail of each material (OUT/<name>.png).")
+    parser = subparsers.add_parser(
+        "thumbnails",
+        help="render material thumbnails",
+        description="Render a PNG thumbnail of each material (OUT/<name>.png).",
+    )
     parser.add_argument("materials", nargs="+", metavar="MATERIAL", help="material JSON files")
     parser.add_argument("--out", required=True, help="output folder (created if missing)")
     parser.add_argument("--size", type=int, default=256, help="width and height in pixels (default: 256)")
-    parser.add_argument("--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES),
-                        help="builtin mesh (default: sphere)")
-    parser.add_argument("--tier", default=DEFAULT_THUMBNAIL_TIER, choices=THUMBNAIL_TIERS,
-                        help="speed/accuracy tier (default: auto, the cheapest GL tier within 40 dB of the reference)")
-    parser.add_argument("--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS,
-                        help="display transform (default: neutral)")
-    parser.add_argument("--env-samples", type=int, default=None, metavar="N",
-                        help="the studio environment's sample count (default: auto's choice, else 64)")
+    parser.add_argument(
+        "--mesh", default="sphere", choices=tuple(THUMBNAIL_MESHES), help="builtin mesh (default: sphere)"
+    )
+    parser.add_argument(
+        "--tier",
+        default=DEFAULT_THUMBNAIL_TIER,
+        choices=THUMBNAIL_TIERS,
+        help="speed/accuracy tier (default: auto, the cheapest GL tier within 40 dB of the reference)",
+    )
+    parser.add_argument(
+        "--tone-map", default=DEFAULT_TONE_MAP, choices=TONE_MAPS, help="display transform (default: neutral)"
+    )
+    parser.add_argument(
+        "--env-samples",
+        type=int,
+        default=None,
+        metavar="N",
+        help="the studio environment's sample count (default: auto's choice, else 64)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -50,8 +64,9 @@ def run(args: argparse.Namespace) -> int:
     with tqdm(total=len(outputs), unit="material", file=sys.stderr) as progress:
         for source, target in outputs.items():
             try:
-                png = render_thumbnail(load_material(source), args.size, args.mesh, args.tier, args.tone_map,
-                                       env_samples=args.env_samples)
+                png = render_thumbnail(
+                    load_material(source), args.size, args.mesh, args.tier, args.tone_map, env_samples=args.env_samples
+                )
                 write_bytes_atomic(target, png)
             except InputError as exc:
                 failures += 1
@@ -74,8 +89,7 @@ def output_paths(materials: list[str], out: Path) -> dict[str, Path]:
         name = path.parent.name if path.stem == "material" and path.parent.name else path.stem
         target = out / f"{name}.png"
         if target in taken and taken[target] != source:
-            raise InputError(f"{taken[target]} and {source} would both be written to {target}; rename one",
-                             "materials")
+            raise InputError(f"{taken[target]} and {source} would both be written to {target}; rename one", "materials")
         taken[target] = source
         outputs[source] = target
     return outputs

@@ -41,8 +41,7 @@ def _generate(name: str) -> np.ndarray:
 
 def _angles(d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(azimuth φ, elevation) in degrees of directions (..., 3)."""
-    return (np.degrees(np.arctan2(d[..., 0], -d[..., 2])),
-            np.degrees(np.arcsin(np.clip(d[..., 1], -1.0, 1.0))))
+    return (np.degrees(np.arctan2(d[..., 0], -d[..., 2])), np.degrees(np.arcsin(np.clip(d[..., 1], -1.0, 1.0))))
 
 
 def _smoothstep(edge0: float, edge1: float, x: np.ndarray) -> np.ndarray:
@@ -50,22 +49,26 @@ def _smoothstep(edge0: float, edge1: float, x: np.ndarray) -> np.ndarray:
     return t * t * (3.0 - 2.0 * t)
 
 
-def _softbox(d: np.ndarray, azimuth: float, elevation: float, half_width: float, half_height: float,
-             soft: float = 3.0) -> np.ndarray:
+def _softbox(
+    d: np.ndarray, azimuth: float, elevation: float, half_width: float, half_height: float, soft: float = 3.0
+) -> np.ndarray:
     """1 inside an angular rectangle centred at (azimuth, elevation), easing to 0 over `soft` degrees."""
     phi, el = _angles(d)
     dphi = (phi - azimuth + 180.0) % 360.0 - 180.0
     across = np.abs(dphi) * np.cos(np.radians(el))
-    return (_smoothstep(half_width + soft, half_width, across)
-            * _smoothstep(half_height + soft, half_height, np.abs(el - elevation)))
+    return _smoothstep(half_width + soft, half_width, across) * _smoothstep(
+        half_height + soft, half_height, np.abs(el - elevation)
+    )
 
 
 def _studio(d: np.ndarray) -> np.ndarray:
     y = d[..., 1]
     grey = (0.025 + 0.02 * np.clip(y, 0.0, 1.0))[..., None] * np.array([1.0, 1.0, 1.0])
-    boxes = (6.0 * _softbox(d, -140.0, 30.0, 14.0, 18.0)[..., None] * np.array([1.0, 0.97, 0.92])
-             + 2.5 * _softbox(d, 125.0, 15.0, 10.0, 22.0)[..., None] * np.array([0.92, 0.96, 1.0])
-             + 4.0 * _softbox(d, 0.0, 72.0, 40.0, 6.0)[..., None])
+    boxes = (
+        6.0 * _softbox(d, -140.0, 30.0, 14.0, 18.0)[..., None] * np.array([1.0, 0.97, 0.92])
+        + 2.5 * _softbox(d, 125.0, 15.0, 10.0, 22.0)[..., None] * np.array([0.92, 0.96, 1.0])
+        + 4.0 * _softbox(d, 0.0, 72.0, 40.0, 6.0)[..., None]
+    )
     return grey + boxes
 
 

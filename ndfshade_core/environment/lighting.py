@@ -67,13 +67,15 @@ class Environment:
         return self.intensity * sample_equirect(image, self.to_environment_frame(d))
 
 
-def resolve_environment(spec: EnvironmentSpec, base_dir: Path | None = None,
-                        radiance: np.ndarray | None = None) -> Environment:
+def resolve_environment(
+    spec: EnvironmentSpec, base_dir: Path | None = None, radiance: np.ndarray | None = None
+) -> Environment:
     """The spec with its radiance decoded (`radiance` given: an upload the server decoded)."""
     if radiance is None:
         radiance = load_radiance(spec, base_dir)
-    return Environment(radiance=radiance, intensity=spec.intensity, rotation_deg=spec.rotation_deg,
-                       background=spec.background)
+    return Environment(
+        radiance=radiance, intensity=spec.intensity, rotation_deg=spec.rotation_deg, background=spec.background
+    )
 
 
 def sample_equirect(image: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -173,12 +175,14 @@ def quadrature_set(environment: Environment) -> QuadratureSet:
     grid_w = min(2 * grid_h, fine.shape[1])
     coarse = area_resample(fine, grid_h, grid_w) * texel_solid_angles(grid_h, grid_w)[..., None]
     diffuse_directions = rotate_about_y(texel_directions(grid_h, grid_w), rotate).reshape(-1, 3)
-    return QuadratureSet(sparse_directions, sparse_radiance, smooth, diffuse_directions,
-                         environment.intensity * coarse.reshape(-1, 3))
+    return QuadratureSet(
+        sparse_directions, sparse_radiance, smooth, diffuse_directions, environment.intensity * coarse.reshape(-1, 3)
+    )
 
 
-def sparse_area_lights(environment: Environment, quadrature: QuadratureSet,
-                       subdivisions: int) -> tuple[np.ndarray, np.ndarray]:
+def sparse_area_lights(
+    environment: Environment, quadrature: QuadratureSet, subdivisions: int
+) -> tuple[np.ndarray, np.ndarray]:
     """(directions (L, 3) world, radiance (L, 3)): the sparse part of intensity × E as an area source.
 
     E_sparse, the bilinear interpolant of the sparse texels alone (each a tent over its 2×2
@@ -196,8 +200,9 @@ def sparse_area_lights(environment: Environment, quadrature: QuadratureSet,
     offsets = np.arange(-k, 2 * k)  # the sub-texels of the texels before, at and after, per axis
     fine_rows = np.clip(rows[:, None] * k + offsets[None, :], 0, height * k - 1)
     fine_cols = (cols[:, None] * k + offsets[None, :]) % (width * k)
-    pairs = np.unique(np.stack(np.broadcast_arrays(fine_rows[:, :, None], fine_cols[:, None, :]), axis=-1)
-                      .reshape(-1, 2), axis=0)
+    pairs = np.unique(
+        np.stack(np.broadcast_arrays(fine_rows[:, :, None], fine_cols[:, None, :]), axis=-1).reshape(-1, 2), axis=0
+    )
     u, v = (pairs[:, 1] + 0.5) / (width * k), (pairs[:, 0] + 0.5) / (height * k)
     value = bilinear_uv(sparse, u, v)
     power = value * texel_solid_angles(height * k, width * k)[pairs[:, 0], 0][:, None]

@@ -75,13 +75,21 @@ class ImageInfo:
 
     def sample_bytes(self) -> int:
         """Bytes of all the channels' samples (OpenEXR; 0 for the other formats, whose channels are few)."""
-        return sum(EXR_SAMPLE_BYTES.get(c.pixel_type, 4) * (self.width // max(c.x_sampling, 1))
-                   * (self.height // max(c.y_sampling, 1)) for c in self.channels)
+        return sum(
+            EXR_SAMPLE_BYTES.get(c.pixel_type, 4)
+            * (self.width // max(c.x_sampling, 1))
+            * (self.height // max(c.y_sampling, 1))
+            for c in self.channels
+        )
 
 
-def load_radiance(spec: EnvironmentSpec, base_dir: Path | None = None,
-                  max_pixels: int = DEFAULT_MAX_PIXELS, max_bytes: int = DEFAULT_MAX_BYTES,
-                  decoding: dict | None = None) -> np.ndarray:
+def load_radiance(
+    spec: EnvironmentSpec,
+    base_dir: Path | None = None,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+    max_bytes: int = DEFAULT_MAX_BYTES,
+    decoding: dict | None = None,
+) -> np.ndarray:
     """The environment's radiance E, float32 (H, W, 3) linear RGB, intensity not applied.
 
     A builtin is generated; an image path resolves against `base_dir` when relative; a `data:`
@@ -117,8 +125,13 @@ def decode_data_uri(uri: str, max_bytes: int = DEFAULT_MAX_BYTES) -> bytes:
         raise InputError("data: URI is not valid base64", FIELD) from None
 
 
-def decode_environment_bytes(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS, *,
-                             max_sample_bytes: int | None = None, pixels_per_byte: int | None = None) -> np.ndarray:
+def decode_environment_bytes(
+    data: bytes,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+    *,
+    max_sample_bytes: int | None = None,
+    pixels_per_byte: int | None = None,
+) -> np.ndarray:
     """Decode any supported format's bytes into float32 (H, W, 3) radiance (module docstring)."""
     info = probe_environment(data, max_pixels, max_sample_bytes=max_sample_bytes, pixels_per_byte=pixels_per_byte)
     try:
@@ -135,13 +148,19 @@ def decode_environment_bytes(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS, 
     except InputError:
         raise
     except Exception as exc:  # the decoders raise several types for corrupt or truncated files
-        raise InputError(f"{info.format.upper()} image could not be decoded: "
-                         f"{str(exc)[:160] or type(exc).__name__}", FIELD) from None
+        raise InputError(
+            f"{info.format.upper()} image could not be decoded: {str(exc)[:160] or type(exc).__name__}", FIELD
+        ) from None
     return _checked(pixels, info)
 
 
-def probe_environment(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS, *, max_sample_bytes: int | None = None,
-                      pixels_per_byte: int | None = None) -> ImageInfo:
+def probe_environment(
+    data: bytes,
+    max_pixels: int = DEFAULT_MAX_PIXELS,
+    *,
+    max_sample_bytes: int | None = None,
+    pixels_per_byte: int | None = None,
+) -> ImageInfo:
     """Format and size from the header alone; refuses unknown formats and sizes above the limits."""
     if data.startswith(HDR_MAGICS):
         info = _probe_hdr(data)
@@ -154,23 +173,32 @@ def probe_environment(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS, *, max_
     elif data.startswith(JPEG_MAGIC):
         info = _probe_jpeg(data)
     else:
-        raise InputError("unsupported environment image format (use Radiance .hdr, OpenEXR .exr, "
-                         ".npy, PNG or JPEG)", FIELD)
+        raise InputError(
+            "unsupported environment image format (use Radiance .hdr, OpenEXR .exr, .npy, PNG or JPEG)", FIELD
+        )
     if info.width < 1 or info.height < 1:
         raise InputError(f"{info.format.upper()} image is empty ({info.width}×{info.height})", FIELD)
     if info.width * info.height > max_pixels:
-        raise InputError(f"{info.format.upper()} image is {info.width}×{info.height} = "
-                         f"{info.width * info.height} pixels, above the limit of {max_pixels}", FIELD)
+        raise InputError(
+            f"{info.format.upper()} image is {info.width}×{info.height} = "
+            f"{info.width * info.height} pixels, above the limit of {max_pixels}",
+            FIELD,
+        )
     if max_sample_bytes is not None and info.sample_bytes() > max_sample_bytes:
-        raise InputError(f"OpenEXR image has {len(info.channels)} channels of {info.width}×{info.height} pixels: "
-                         f"{info.sample_bytes()} bytes of samples to decode, above the limit of {max_sample_bytes}",
-                         FIELD)
+        raise InputError(
+            f"OpenEXR image has {len(info.channels)} channels of {info.width}×{info.height} pixels: "
+            f"{info.sample_bytes()} bytes of samples to decode, above the limit of {max_sample_bytes}",
+            FIELD,
+        )
     if pixels_per_byte is not None:
         allowed = max(AMPLIFICATION_FREE_PIXELS, pixels_per_byte * len(data))
         if info.width * info.height > allowed:
-            raise InputError(f"{info.format.upper()} image of {len(data)} bytes claims {info.width}×{info.height} "
-                             f"pixels: more than {pixels_per_byte} pixels per byte of file (at most {allowed} "
-                             "pixels for a file of this size)", FIELD)
+            raise InputError(
+                f"{info.format.upper()} image of {len(data)} bytes claims {info.width}×{info.height} "
+                f"pixels: more than {pixels_per_byte} pixels per byte of file (at most {allowed} "
+                "pixels for a file of this size)",
+                FIELD,
+            )
     return info
 
 
@@ -190,13 +218,16 @@ def _probe_hdr(data: bytes) -> ImageInfo:
         raise InputError("Radiance .hdr header has no end (blank line) in its first 64 KiB", FIELD)
     for line in data[:end].split(b"\n")[1:]:
         if line.startswith(b"FORMAT=") and line.strip() != b"FORMAT=32-bit_rle_rgbe":
-            raise InputError(f"Radiance .hdr format {line[7:40].decode('latin-1')!r} is not supported "
-                             "(only 32-bit_rle_rgbe)", FIELD)
+            raise InputError(
+                f"Radiance .hdr format {line[7:40].decode('latin-1')!r} is not supported (only 32-bit_rle_rgbe)", FIELD
+            )
     line_end = data.find(b"\n", end + 2, end + 2 + 64)
-    match = RESOLUTION.fullmatch(data[end + 2:line_end]) if line_end > 0 else None
+    match = RESOLUTION.fullmatch(data[end + 2 : line_end]) if line_end > 0 else None
     if match is None:
-        raise InputError("Radiance .hdr resolution line must be '-Y <height> +X <width>' "
-                         "(other orientations are not supported)", FIELD)
+        raise InputError(
+            "Radiance .hdr resolution line must be '-Y <height> +X <width>' (other orientations are not supported)",
+            FIELD,
+        )
     return ImageInfo("hdr", width=int(match.group(2)), height=int(match.group(1)))
 
 
@@ -229,13 +260,13 @@ def _probe_exr(data: bytes) -> ImageInfo:
         if size < 0 or value + size > len(data):
             raise InputError("OpenEXR header attribute runs past the end of the file", FIELD)
         if data[offset:name_end] == b"dataWindow":
-            if data[name_end + 1:type_end] != b"box2i" or size != 16:
+            if data[name_end + 1 : type_end] != b"box2i" or size != 16:
                 raise InputError("OpenEXR dataWindow is not a box2i", FIELD)
             window = struct.unpack_from("<4i", data, value)
         elif data[offset:name_end] == b"channels":
-            if data[name_end + 1:type_end] != b"chlist":
+            if data[name_end + 1 : type_end] != b"chlist":
                 raise InputError("OpenEXR channels attribute is not a chlist", FIELD)
-            channels = _exr_channels(data[value:value + size])
+            channels = _exr_channels(data[value : value + size])
         offset = value + size
     if window is None:
         raise InputError("OpenEXR header has no dataWindow", FIELD)
@@ -273,16 +304,20 @@ def _decode_exr(data: bytes, info: ImageInfo) -> np.ndarray:
         if channel.pixel_type not in (1, 2):
             raise InputError(f"OpenEXR channel {name} must be half or float, got UINT", FIELD)
         if (channel.x_sampling, channel.y_sampling) != (1, 1):
-            raise InputError(f"OpenEXR channel {name} is subsampled ({channel.x_sampling}×{channel.y_sampling}); "
-                             "only full-resolution channels are supported", FIELD)
+            raise InputError(
+                f"OpenEXR channel {name} is subsampled ({channel.x_sampling}×{channel.y_sampling}); "
+                "only full-resolution channels are supported",
+                FIELD,
+            )
     exr = OpenEXR.InputFile(io.BytesIO(data))
     try:
         planes = exr.channels(list(names))
     finally:
         exr.close()
     dtypes = [np.float16 if by_name[name].pixel_type == 1 else np.float32 for name in names]
-    return np.stack([np.frombuffer(plane, dtype).reshape(info.height, info.width)
-                     for plane, dtype in zip(planes, dtypes)], axis=-1)
+    return np.stack(
+        [np.frombuffer(plane, dtype).reshape(info.height, info.width) for plane, dtype in zip(planes, dtypes)], axis=-1
+    )
 
 
 def _probe_npy(data: bytes) -> ImageInfo:
@@ -324,8 +359,11 @@ def _checked(pixels: np.ndarray, info: ImageInfo) -> np.ndarray:
     if pixels.ndim == 2:
         pixels = pixels[:, :, None]
     if pixels.shape[:2] != (info.height, info.width):
-        raise InputError(f"{info.format.upper()} image decoded to {pixels.shape[1]}×{pixels.shape[0]}, "
-                         f"not the {info.width}×{info.height} its header says", FIELD)
+        raise InputError(
+            f"{info.format.upper()} image decoded to {pixels.shape[1]}×{pixels.shape[0]}, "
+            f"not the {info.width}×{info.height} its header says",
+            FIELD,
+        )
     if pixels.shape[2] == 1:
         pixels = np.repeat(pixels, 3, axis=2)
     pixels = pixels[:, :, :3].astype(np.float64)

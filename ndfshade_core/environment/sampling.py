@@ -62,8 +62,10 @@ def build_tables(ndf_data: np.ndarray) -> SamplingTables:
     x_edges, u_edges = cell_edges(width), cell_edges(height)
     rows = np.clip(np.arange(height + 1) - 1, 0, height - 1), np.clip(np.arange(height + 1), 0, height - 1)
     cols = np.clip(np.arange(width + 1) - 1, 0, width - 1), np.clip(np.arange(width + 1), 0, width - 1)
-    corners = np.stack([lum[rows[0]][:, cols[0]], lum[rows[0]][:, cols[1]],
-                        lum[rows[1]][:, cols[0]], lum[rows[1]][:, cols[1]]], axis=-1)
+    corners = np.stack(
+        [lum[rows[0]][:, cols[0]], lum[rows[0]][:, cols[1]], lum[rows[1]][:, cols[0]], lum[rows[1]][:, cols[1]]],
+        axis=-1,
+    )
     area = np.diff(u_edges)[:, None] * np.diff(x_edges)[None, :]
     mass = area * (((corners[..., 0] + corners[..., 1]) + (corners[..., 2] + corners[..., 3])) * 0.25)
     column_cdf = np.cumsum(mass, axis=1)

@@ -41,7 +41,7 @@ class EnvironmentSpec:
     def upload_id(self) -> str | None:
         """The content id of an uploaded environment (`env:<id>`), else None."""
         if self.image is not None and self.image.startswith(UPLOAD_PREFIX):
-            return self.image[len(UPLOAD_PREFIX):]
+            return self.image[len(UPLOAD_PREFIX) :]
         return None
 
 
@@ -58,7 +58,8 @@ def parse_environment(value: Any, base_dir: Path | None = None) -> EnvironmentSp
     else:
         image = _image(read_str(image, f"{FIELD}.image", MAX_IMAGE_STRING), base_dir)
     return EnvironmentSpec(
-        image=image, builtin=builtin,
+        image=image,
+        builtin=builtin,
         intensity=read_number(value.get("intensity", 1.0), f"{FIELD}.intensity", 0.0, MAX_INTENSITY),
         rotation_deg=read_number(value.get("rotation_deg", 0.0), f"{FIELD}.rotation_deg", -360.0, 360.0),
         background=read_str(value.get("background", "environment"), f"{FIELD}.background", 20, BACKGROUNDS),
@@ -67,14 +68,19 @@ def parse_environment(value: Any, base_dir: Path | None = None) -> EnvironmentSp
 
 def environment_to_json(spec: EnvironmentSpec) -> dict[str, Any]:
     """Canonical JSON of the field: every key written, the unused source as null."""
-    return {"image": spec.image, "builtin": spec.builtin, "intensity": spec.intensity,
-            "rotation_deg": spec.rotation_deg, "background": spec.background}
+    return {
+        "image": spec.image,
+        "builtin": spec.builtin,
+        "intensity": spec.intensity,
+        "rotation_deg": spec.rotation_deg,
+        "background": spec.background,
+    }
 
 
 def _image(image: str, base_dir: Path | None) -> str:
     field = f"{FIELD}.image"
     if image.startswith(UPLOAD_PREFIX):
-        digits = image[len(UPLOAD_PREFIX):]
+        digits = image[len(UPLOAD_PREFIX) :]
         if len(digits) != 32 or any(c not in "0123456789abcdef" for c in digits):
             raise InputError("must be env: and a 32-digit lowercase hex environment id", field)
         return image
@@ -83,6 +89,9 @@ def _image(image: str, base_dir: Path | None) -> str:
     if not image:
         raise InputError("must not be empty", field)
     if base_dir is None:
-        raise InputError("environment files must be uploaded (POST /api/environments) and named as "
-                         "env:<id>, or sent as a data: URI, not referenced by path", field)
+        raise InputError(
+            "environment files must be uploaded (POST /api/environments) and named as "
+            "env:<id>, or sent as a data: URI, not referenced by path",
+            field,
+        )
     return str(base_dir / image)

@@ -47,8 +47,9 @@ class _Buffer:
 
     def view(self, data: bytes, target: int | None = None) -> int:
         self.blob.extend(b"\0" * (-len(self.blob) % 4))
-        self.gltf.bufferViews.append(pygltflib.BufferView(buffer=0, byteOffset=len(self.blob), byteLength=len(data),
-                                                          target=target))
+        self.gltf.bufferViews.append(
+            pygltflib.BufferView(buffer=0, byteOffset=len(self.blob), byteLength=len(data), target=target)
+        )
         self.blob.extend(data)
         return len(self.gltf.bufferViews) - 1
 
@@ -59,8 +60,9 @@ class _Buffer:
             array, component, target = array.astype("<f4"), pygltflib.FLOAT, pygltflib.ARRAY_BUFFER
         view = self.view(np.ascontiguousarray(array).tobytes(), target)
         extent = {"min": array.min(axis=0).tolist(), "max": array.max(axis=0).tolist()} if bounds else {}
-        self.gltf.accessors.append(pygltflib.Accessor(bufferView=view, componentType=component, count=len(array),
-                                                      type=kind, **extent))
+        self.gltf.accessors.append(
+            pygltflib.Accessor(bufferView=view, componentType=component, count=len(array), type=kind, **extent)
+        )
         return len(self.gltf.accessors) - 1
 
     def image(self, data: bytes) -> int:
@@ -78,18 +80,25 @@ def _unit_f32(vectors: np.ndarray) -> np.ndarray:
 def _material(pbr: PbrApproximation, name: str, texture: int | None, extras: dict[str, Any]) -> pygltflib.Material:
     extensions: dict[str, Any] = {}
     if pbr.specular_factor is not None and pbr.specular_color is not None:
-        extensions["KHR_materials_specular"] = {"specularFactor": pbr.specular_factor,
-                                                "specularColorFactor": list(pbr.specular_color)}
+        extensions["KHR_materials_specular"] = {
+            "specularFactor": pbr.specular_factor,
+            "specularColorFactor": list(pbr.specular_color),
+        }
     if pbr.anisotropic():
-        extensions["KHR_materials_anisotropy"] = {"anisotropyStrength": pbr.anisotropy_strength,
-                                                  "anisotropyRotation": pbr.anisotropy_rotation}
-    core = pygltflib.PbrMetallicRoughness(baseColorFactor=[*pbr.base_color, 1.0], metallicFactor=pbr.metallic,
-                                          roughnessFactor=pbr.roughness,
-                                          baseColorTexture=None if texture is None
-                                          else pygltflib.TextureInfo(index=texture))
+        extensions["KHR_materials_anisotropy"] = {
+            "anisotropyStrength": pbr.anisotropy_strength,
+            "anisotropyRotation": pbr.anisotropy_rotation,
+        }
+    core = pygltflib.PbrMetallicRoughness(
+        baseColorFactor=[*pbr.base_color, 1.0],
+        metallicFactor=pbr.metallic,
+        roughnessFactor=pbr.roughness,
+        baseColorTexture=None if texture is None else pygltflib.TextureInfo(index=texture),
+    )
     emissive = list(pbr.emissive) if any(pbr.emissive) else None
-    return pygltflib.Material(name=name, pbrMetallicRoughness=core, extensions=extensions, extras=extras,
-                              emissiveFactor=emissive)
+    return pygltflib.Material(
+        name=name, pbrMetallicRoughness=core, extensions=extensions, extras=extras, emissiveFactor=emissive
+    )
 
 
 def write_glb(material: Material, mesh: MeshData, max_triangles: int | None = None) -> bytes:
@@ -103,31 +112,57 @@ def write_glb(material: Material, mesh: MeshData, max_triangles: int | None = No
     attributes = pygltflib.Attributes(
         POSITION=buffer.accessor(mesh.vertices, pygltflib.VEC3, bounds=True),
         NORMAL=buffer.accessor(_unit_f32(mesh.normals), pygltflib.VEC3),
-        TANGENT=buffer.accessor(np.concatenate([_unit_f32(vertex_tangents(material, mesh)),
-                                                np.ones((len(mesh.vertices), 1), np.float32)], axis=1), pygltflib.VEC4))
+        TANGENT=buffer.accessor(
+            np.concatenate(
+                [_unit_f32(vertex_tangents(material, mesh)), np.ones((len(mesh.vertices), 1), np.float32)], axis=1
+            ),
+            pygltflib.VEC4,
+        ),
+    )
     if mesh.uvs is not None:
-        attributes.TEXCOORD_0 = buffer.accessor(np.stack([mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]], axis=1),
-                                                pygltflib.VEC2)
+        attributes.TEXCOORD_0 = buffer.accessor(
+            np.stack([mesh.uvs[:, 0], 1.0 - mesh.uvs[:, 1]], axis=1), pygltflib.VEC2
+        )
     indices = buffer.accessor(mesh.faces.reshape(-1).astype(np.uint32), pygltflib.SCALAR)
 
     document = material.to_json()
-    images: dict[str, int | None] = {"ndf.image": buffer.image(data_uri_bytes(document["ndf"]["image"])),
-                                     "diffuse_texture": None}
+    images: dict[str, int | None] = {
+        "ndf.image": buffer.image(data_uri_bytes(document["ndf"]["image"])),
+        "diffuse_texture": None,
+    }
     document["ndf"]["image"] = None
     texture = None
     if material.diffuse_texture is not None:
         images["diffuse_texture"] = buffer.image(data_uri_bytes(document["diffuse_texture"]))
         document["diffuse_texture"] = None
-        if mesh.uvs is not None:   # without UVs the texture cannot be mapped; it still rides in extras
-            gltf.samplers.append(pygltflib.Sampler(magFilter=pygltflib.LINEAR, minFilter=pygltflib.LINEAR,
-                                                   wrapS=pygltflib.REPEAT, wrapT=pygltflib.REPEAT))
+        if mesh.uvs is not None:  # without UVs the texture cannot be mapped; it still rides in extras
+            gltf.samplers.append(
+                pygltflib.Sampler(
+                    magFilter=pygltflib.LINEAR,
+                    minFilter=pygltflib.LINEAR,
+                    wrapS=pygltflib.REPEAT,
+                    wrapT=pygltflib.REPEAT,
+                )
+            )
             gltf.textures.append(pygltflib.Texture(sampler=0, source=images["diffuse_texture"]))
             texture = 0
-    extras = {EXTRAS_KEY: {"material": document, "images": images, "content_id": material.content_id(),
-                           "fit": pbr.fit.to_json()}}
+    extras = {
+        EXTRAS_KEY: {
+            "material": document,
+            "images": images,
+            "content_id": material.content_id(),
+            "fit": pbr.fit.to_json(),
+        }
+    }
     gltf.materials.append(_material(pbr, material.name, texture, extras))
-    gltf.meshes.append(pygltflib.Mesh(name=material.name, primitives=[
-        pygltflib.Primitive(attributes=attributes, indices=indices, material=0, mode=pygltflib.TRIANGLES)]))
+    gltf.meshes.append(
+        pygltflib.Mesh(
+            name=material.name,
+            primitives=[
+                pygltflib.Primitive(attributes=attributes, indices=indices, material=0, mode=pygltflib.TRIANGLES)
+            ],
+        )
+    )
     gltf.nodes.append(pygltflib.Node(mesh=0, name=material.name))
     gltf.scenes.append(pygltflib.Scene(nodes=[0]))
     gltf.scene = 0
@@ -151,10 +186,14 @@ def read_glb(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
         raise InputError(f"not a readable glTF binary (.glb) file: {exc}", "file") from None
     if gltf is None:
         raise InputError("not a readable glTF binary (.glb) file", "file")
-    found = next((m.extras[EXTRAS_KEY] for m in gltf.materials
-                  if isinstance(m.extras, dict) and EXTRAS_KEY in m.extras), None)
-    if (not isinstance(found, dict) or not isinstance(found.get("material"), dict)
-            or not isinstance(found.get("images"), dict)):
+    found = next(
+        (m.extras[EXTRAS_KEY] for m in gltf.materials if isinstance(m.extras, dict) and EXTRAS_KEY in m.extras), None
+    )
+    if (
+        not isinstance(found, dict)
+        or not isinstance(found.get("material"), dict)
+        or not isinstance(found.get("images"), dict)
+    ):
         raise InputError("the file carries no ndfshade material (materials[].extras.ndfshade)", "extras.ndfshade")
     document = found["material"]
     blob = gltf.binary_blob() or b""
@@ -170,8 +209,10 @@ def read_glb(data: bytes, max_pixels: int = DEFAULT_MAX_PIXELS) -> Material:
         target["image" if name == "ndf.image" else "diffuse_texture"] = prefix + base64.b64encode(image).decode("ascii")
     material = _parse_nested(document, max_pixels)
     if found.get("content_id") is not None and material.content_id() != found["content_id"]:
-        raise InputError(f"the restored material's id {material.content_id()} is not the exported "
-                         f"{found['content_id']!r}", "extras.ndfshade.content_id")
+        raise InputError(
+            f"the restored material's id {material.content_id()} is not the exported {found['content_id']!r}",
+            "extras.ndfshade.content_id",
+        )
     return material
 
 
@@ -182,7 +223,7 @@ def _image_bytes(gltf: pygltflib.GLTF2, blob: bytes, index: Any, field: str) -> 
     start = view.byteOffset or 0
     if start + view.byteLength > len(blob):
         raise InputError("the image's buffer view lies outside the buffer", field)
-    return bytes(blob[start:start + view.byteLength])
+    return bytes(blob[start : start + view.byteLength])
 
 
 def _parse_nested(document: dict, max_pixels: int) -> Material:
@@ -191,4 +232,3 @@ def _parse_nested(document: dict, max_pixels: int) -> Material:
     except InputError as exc:
         field = "extras.ndfshade.material" + (f".{exc.field}" if exc.field else "")
         raise InputError(exc.message, field) from None
-

@@ -25,7 +25,7 @@ import numpy as np
 from ..analysis.fit import LUMINANCE, Fit, fit_ndf
 from ..material import Material
 
-DIELECTRIC_F0 = 0.04        # glTF's F0 for ior 1.5, which specularColorFactor scales
+DIELECTRIC_F0 = 0.04  # glTF's F0 for ior 1.5, which specularColorFactor scales
 METAL_F0_LUMINANCE = 0.5
 METAL_DIFFUSE_RATIO = 0.1
 
@@ -38,8 +38,8 @@ class PbrApproximation:
     metallic: float
     roughness: float
     anisotropy_strength: float
-    anisotropy_rotation: float          # radians, from the tangent towards the bitangent
-    specular_factor: float | None       # None: metallic, KHR_materials_specular not needed
+    anisotropy_rotation: float  # radians, from the tangent towards the bitangent
+    specular_factor: float | None  # None: metallic, KHR_materials_specular not needed
     specular_color: tuple[float, float, float] | None
     emissive: tuple[float, float, float]
     fit: Fit
@@ -84,5 +84,6 @@ def approximate(material: Material, isotropic: bool) -> PbrApproximation:
         factor = min(1.0, float(ks.max()))
         colour = _triple(reflectance / (DIELECTRIC_F0 * factor) if factor > 0 else np.ones(3))
         base, metallic = _clamp01(kd), 0.0
-    return PbrApproximation(base, metallic, roughness, strength, rotation, factor, colour,
-                            _clamp01(np.asarray(material.ka)), fit)
+    return PbrApproximation(
+        base, metallic, roughness, strength, rotation, factor, colour, _clamp01(np.asarray(material.ka)), fit
+    )

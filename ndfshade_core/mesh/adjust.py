@@ -28,6 +28,5 @@ def apply_options(mesh: MeshData, options: MeshOptions) -> MeshData:
         mesh = smooth_by_angle(mesh, options.smooth_angle_deg)
     if options.recenter:
         centre, radius = mesh.bounding_sphere
-        mesh = MeshData((mesh.vertices - centre) / (radius if radius > 0 else 1.0), mesh.faces, mesh.normals,
-                        mesh.uvs)
+        mesh = MeshData((mesh.vertices - centre) / (radius if radius > 0 else 1.0), mesh.faces, mesh.normals, mesh.uvs)
     return mesh

@@ -20,8 +20,13 @@ def sphere(subdivisions: int = 5, radius: float = 1.0) -> MeshData:
     ico = trimesh.creation.icosphere(subdivisions=subdivisions, radius=1.0)
     normals = np.asarray(ico.vertices, dtype=np.float64)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    uvs = np.stack([0.5 + np.arctan2(normals[:, 0], normals[:, 2]) / (2 * np.pi),
-                    0.5 + np.arcsin(np.clip(normals[:, 1], -1, 1)) / np.pi], axis=1)
+    uvs = np.stack(
+        [
+            0.5 + np.arctan2(normals[:, 0], normals[:, 2]) / (2 * np.pi),
+            0.5 + np.arcsin(np.clip(normals[:, 1], -1, 1)) / np.pi,
+        ],
+        axis=1,
+    )
     return MeshData(normals * radius, np.asarray(ico.faces, dtype=np.int64), normals, uvs)
 
 
@@ -33,8 +38,7 @@ def _grid_faces(rows: int, cols: int) -> np.ndarray:
     return np.concatenate([np.stack([a, b, d + 1], 1), np.stack([a, d + 1, d], 1)]).astype(np.int64)
 
 
-def torus(major_radius: float = 0.8, minor_radius: float = 0.35, segments: int = 128,
-          rings: int = 48) -> MeshData:
+def torus(major_radius: float = 0.8, minor_radius: float = 0.35, segments: int = 128, rings: int = 48) -> MeshData:
     """Torus around the y axis; seam vertices are duplicated so UVs run 0..1."""
     u = np.linspace(0.0, 1.0, segments + 1)
     v = np.linspace(0.0, 1.0, rings + 1)
@@ -44,8 +48,12 @@ def torus(major_radius: float = 0.8, minor_radius: float = 0.35, segments: int =
     centres = np.stack([major_radius * np.cos(phi), np.zeros_like(phi), major_radius * np.sin(phi)], -1)
     vertices = centres + minor_radius * normals
     faces = _grid_faces(segments + 1, rings + 1)  # counter-clockwise seen from outside
-    return MeshData(vertices.reshape(-1, 3), np.ascontiguousarray(faces), normals.reshape(-1, 3),
-                    np.stack([uu, vv], -1).reshape(-1, 2))
+    return MeshData(
+        vertices.reshape(-1, 3),
+        np.ascontiguousarray(faces),
+        normals.reshape(-1, 3),
+        np.stack([uu, vv], -1).reshape(-1, 2),
+    )
 
 
 def plane(size: float = 2.0, segments: int = 1) -> MeshData:
@@ -56,8 +64,7 @@ def plane(size: float = 2.0, segments: int = 1) -> MeshData:
     vertices = np.stack([(uu - 0.5) * size, (0.5 - vv) * size, np.zeros_like(uu)], -1).reshape(-1, 3)
     normals = np.tile([0.0, 0.0, 1.0], (n * n, 1))
     faces = _grid_faces(n, n)[:, ::-1]
-    return MeshData(vertices, np.ascontiguousarray(faces), normals,
-                    np.stack([uu, 1.0 - vv], -1).reshape(-1, 2))
+    return MeshData(vertices, np.ascontiguousarray(faces), normals, np.stack([uu, 1.0 - vv], -1).reshape(-1, 2))
 
 
 def cloth_height(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -79,8 +86,7 @@ def cloth(resolution: int = 320, size: float = 2.0) -> MeshData:
     vertices = np.stack([xx, yy, z], -1)
     uvs = np.stack([(xx / size) + 0.5, (yy / size) + 0.5], -1)
     faces = _grid_faces(resolution, resolution)[:, ::-1]
-    return MeshData(vertices.reshape(-1, 3), np.ascontiguousarray(faces), normals.reshape(-1, 3),
-                    uvs.reshape(-1, 2))
+    return MeshData(vertices.reshape(-1, 3), np.ascontiguousarray(faces), normals.reshape(-1, 3), uvs.reshape(-1, 2))
 
 
 BUILDERS: dict[str, Callable[..., MeshData]] = {"sphere": sphere, "torus": torus, "plane": plane, "cloth": cloth}

@@ -19,12 +19,10 @@ from .limits import FIELD
 
 MAX_COORDINATE = 1e15
 DEGENERATE_AREA = 1e-14
-MIX = (np.uint64(30), np.uint64(0xBF58476D1CE4E5B9), np.uint64(27), np.uint64(0x94D049BB133111EB),
-       np.uint64(31))
+MIX = (np.uint64(30), np.uint64(0xBF58476D1CE4E5B9), np.uint64(27), np.uint64(0x94D049BB133111EB), np.uint64(31))
 
 
-def clean_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
-               uvs: np.ndarray | None) -> MeshData:
+def clean_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None, uvs: np.ndarray | None) -> MeshData:
     """Validated, merged MeshData; `normals` rows that are NaN (or absent) get smooth normals."""
     _check_vertices(vertices)
     _check_faces(faces, len(vertices))
@@ -45,8 +43,9 @@ def _check_vertices(vertices: np.ndarray) -> None:
     if len(vertices) and np.abs(vertices).max() > MAX_COORDINATE:
         magnitude = np.abs(vertices).max(axis=1)
         bad = int(np.argmax(magnitude > MAX_COORDINATE))
-        raise InputError(f"vertex {bad} has a coordinate of magnitude {magnitude[bad]:.3g}; "
-                         f"the limit is {MAX_COORDINATE:.0e}", FIELD)
+        raise InputError(
+            f"vertex {bad} has a coordinate of magnitude {magnitude[bad]:.3g}; the limit is {MAX_COORDINATE:.0e}", FIELD
+        )
 
 
 def _check_faces(faces: np.ndarray, vertex_count: int) -> None:
@@ -55,8 +54,9 @@ def _check_faces(faces: np.ndarray, vertex_count: int) -> None:
     if faces.min() < 0 or faces.max() >= vertex_count:
         bad_face = int(np.flatnonzero(((faces < 0) | (faces >= vertex_count)).any(axis=1))[0])
         bad = [int(i) for i in faces[bad_face] if not 0 <= i < vertex_count][0]
-        raise InputError(f"face {bad_face} refers to vertex {bad}, out of range for a mesh of "
-                         f"{vertex_count} vertices", FIELD)
+        raise InputError(
+            f"face {bad_face} refers to vertex {bad}, out of range for a mesh of {vertex_count} vertices", FIELD
+        )
 
 
 Cross = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -64,7 +64,7 @@ Cross = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 def _face_cross(vertices: np.ndarray, faces: np.ndarray) -> Cross:
     """Components of (p1 − p0) × (p2 − p0) per face: twice the area along the winding normal."""
-    x, y, z = (np.ascontiguousarray(vertices[:, k])[faces] for k in range(3))   # (F, 3) each
+    x, y, z = (np.ascontiguousarray(vertices[:, k])[faces] for k in range(3))  # (F, 3) each
     ex1, ey1, ez1 = x[:, 1] - x[:, 0], y[:, 1] - y[:, 0], z[:, 1] - z[:, 0]
     ex2, ey2, ez2 = x[:, 2] - x[:, 0], y[:, 2] - y[:, 0], z[:, 2] - z[:, 0]
     return ey1 * ez2 - ez1 * ey2, ez1 * ex2 - ex1 * ez2, ex1 * ey2 - ey1 * ex2
@@ -81,8 +81,9 @@ def _drop_degenerate(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarra
     return faces[keep], (cross[0][keep], cross[1][keep], cross[2][keep])
 
 
-def _merge(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
-           uvs: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def _merge(
+    vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None, uvs: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """Merge bit-identical vertex records (±0 alike, `identical_rows`) and drop unreferenced
     vertices, keeping order."""
     records = np.ascontiguousarray(np.column_stack([a for a in (vertices, normals, uvs) if a is not None])) + 0.0
@@ -90,20 +91,19 @@ def _merge(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
     referenced = np.zeros(len(records), bool)
     referenced[faces.ravel()] = True
     if referenced.all() and not (np.diff(np.sort(key)) == 0).any():
-        return vertices, faces, normals, uvs          # all keys distinct: nothing to merge
+        return vertices, faces, normals, uvs  # all keys distinct: nothing to merge
     group, representative = identical_rows(records, key)
     if len(representative) == len(records) and referenced.all():
         return vertices, faces, normals, uvs
     used = np.zeros(len(representative), bool)
     used[group[faces.ravel()]] = True
     kept = np.argsort(representative, kind="stable")
-    kept = kept[used[kept]]                            # groups in order of first appearance
+    kept = kept[used[kept]]  # groups in order of first appearance
     renumber = np.full(len(representative), -1, np.int64)
     renumber[kept] = np.arange(len(kept))
     select = representative[kept]
     faces = renumber[group[faces]]
-    return (vertices[select], faces, None if normals is None else normals[select],
-            None if uvs is None else uvs[select])
+    return (vertices[select], faces, None if normals is None else normals[select], None if uvs is None else uvs[select])
 
 
 def row_keys(records: np.ndarray) -> np.ndarray:
@@ -136,8 +136,7 @@ def _mix(z: np.ndarray) -> np.ndarray:
     return z ^ (z >> MIX[4])
 
 
-def _fill_normals(vertices: np.ndarray, faces: np.ndarray, cross: Cross,
-                  normals: np.ndarray | None) -> np.ndarray:
+def _fill_normals(vertices: np.ndarray, faces: np.ndarray, cross: Cross, normals: np.ndarray | None) -> np.ndarray:
     """The file's normals (normalized) where usable, else area-weighted smooth normals."""
     given = None
     if normals is not None:

@@ -11,10 +11,10 @@ import numpy as np
 class MeshData:
     """Indexed triangles with per-vertex unit normals (and UVs when the mesh has them)."""
 
-    vertices: np.ndarray            # (V, 3) float64
-    faces: np.ndarray               # (F, 3) int64
-    normals: np.ndarray             # (V, 3) float64, unit length
-    uvs: np.ndarray | None = None   # (V, 2) float64
+    vertices: np.ndarray  # (V, 3) float64
+    faces: np.ndarray  # (F, 3) int64
+    normals: np.ndarray  # (V, 3) float64, unit length
+    uvs: np.ndarray | None = None  # (V, 2) float64
 
     @property
     def bounding_sphere(self) -> tuple[np.ndarray, float]:

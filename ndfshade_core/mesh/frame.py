@@ -42,8 +42,9 @@ def t_or_axis(n: np.ndarray, t: np.ndarray, fallback_axis: np.ndarray) -> np.nda
     return np.where(usable[..., None], t, np.broadcast_to(np.asarray(fallback_axis, float), t.shape))
 
 
-def uv_tangents(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, uvs: np.ndarray | None,
-                fallback_axis: np.ndarray) -> np.ndarray:
+def uv_tangents(
+    vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, uvs: np.ndarray | None, fallback_axis: np.ndarray
+) -> np.ndarray:
     """Per-vertex unit tangents along +u from UVs; the axis rule where UVs cannot give one."""
     accumulated = np.zeros_like(normals)
     if uvs is not None:

@@ -43,9 +43,11 @@ def check_glb(data: bytes, limits: MeshLimits, available: Collection[str] = ()) 
     start = GLB_HEADER.size + CHUNK_HEADER.size
     if chunk_type != CHUNK_JSON or start + chunk_length > length:
         raise InputError("malformed GLB file: the first chunk must be the JSON chunk and fit in the file", FIELD)
-    has_bin = start + chunk_length + CHUNK_HEADER.size <= length and CHUNK_HEADER.unpack_from(
-        data, start + chunk_length)[1] == CHUNK_BIN
-    return _check_tree(_parse_json(data[start:start + chunk_length]), limits, has_bin, available)
+    has_bin = (
+        start + chunk_length + CHUNK_HEADER.size <= length
+        and CHUNK_HEADER.unpack_from(data, start + chunk_length)[1] == CHUNK_BIN
+    )
+    return _check_tree(_parse_json(data[start : start + chunk_length]), limits, has_bin, available)
 
 
 def check_gltf(data: bytes, limits: MeshLimits, available: Collection[str] = ()) -> dict[str, str]:
@@ -63,8 +65,7 @@ def _parse_json(raw: bytes) -> dict[str, Any]:
     return tree
 
 
-def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool, available: Collection[str]
-                ) -> dict[str, str]:
+def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool, available: Collection[str]) -> dict[str, str]:
     found = _external_buffers(tree, available)
     buffers = tree.get("buffers", [])
     for index, buffer in enumerate(buffers if isinstance(buffers, list) else []):
@@ -91,18 +92,24 @@ def _external_buffers(tree: dict[str, Any], available: Collection[str]) -> dict[
                     name = _relative_name(value)
                     shown = repr(value[:60]) if isinstance(value, str) else type(value).__name__
                     if name is None:
-                        raise InputError(f"glTF {where} refers to an external resource ({shown}); only embedded "
-                                         "base64 data: URIs and the plain names of files uploaded with the model "
-                                         "are accepted", FIELD)
+                        raise InputError(
+                            f"glTF {where} refers to an external resource ({shown}); only embedded "
+                            "base64 data: URIs and the plain names of files uploaded with the model "
+                            "are accepted",
+                            FIELD,
+                        )
                     if name in available:
                         if where.startswith("buffers["):
                             found[value] = name
                     elif where.startswith("buffers["):
-                        raise InputError(f"glTF {where} refers to an external resource ({shown}) that was not "
-                                         f"uploaded: send {name[:80]!r} with the model as another `file` part, "
-                                         "or embed it", FIELD)
+                        raise InputError(
+                            f"glTF {where} refers to an external resource ({shown}) that was not "
+                            f"uploaded: send {name[:80]!r} with the model as another `file` part, "
+                            "or embed it",
+                            FIELD,
+                        )
                 children.append((where, value))
-            stack.extend(reversed(children))        # depth first, in document order
+            stack.extend(reversed(children))  # depth first, in document order
         elif isinstance(node, list):
             stack.extend(reversed([(f"{path}[{i}]", value) for i, value in enumerate(node)]))
     return found
@@ -110,12 +117,14 @@ def _external_buffers(tree: dict[str, Any], available: Collection[str]) -> dict[
 
 def _relative_name(uri: Any) -> str | None:
     """The file name a relative-reference `uri` names (percent-decoded), or None if it is not one."""
-    if not isinstance(uri, str) or not uri or len(uri) > 1000 or SCHEME.match(uri) or any(
-            c in uri for c in "?#\\"):
+    if not isinstance(uri, str) or not uri or len(uri) > 1000 or SCHEME.match(uri) or any(c in uri for c in "?#\\"):
         return None
     name = unquote(uri)
-    if (name.startswith("/") or any(ord(c) < 32 or c in "\\:" for c in name)
-            or any(segment in ("", ".", "..") for segment in name.split("/"))):
+    if (
+        name.startswith("/")
+        or any(ord(c) < 32 or c in "\\:" for c in name)
+        or any(segment in ("", ".", "..") for segment in name.split("/"))
+    ):
         return None
     return name
 
@@ -157,13 +166,16 @@ def declared_triangles(tree: dict[str, Any]) -> tuple[int, int]:
                 attributes = {}
             count = accessor_count(primitive["indices"] if "indices" in primitive else attributes.get("POSITION"))
             mode = primitive.get("mode", TRIANGLES)
-            triangles += count // 3 if mode == TRIANGLES else max(count - 2, 0) if mode in (
-                TRIANGLE_STRIP, TRIANGLE_FAN) else 0
+            triangles += (
+                count // 3 if mode == TRIANGLES else max(count - 2, 0) if mode in (TRIANGLE_STRIP, TRIANGLE_FAN) else 0
+            )
         per_mesh.append(triangles)
     instances = [0] * len(per_mesh)
     for node in _list(tree, "nodes"):
         index = node.get("mesh") if isinstance(node, dict) else None
         if isinstance(index, int) and 0 <= index < len(per_mesh):
             instances[index] += 1
-    return (sum(t * max(n, 1) for t, n in zip(per_mesh, instances)),
-            sum(p * max(n, 1) for p, n in zip(primitives, instances)))
+    return (
+        sum(t * max(n, 1) for t, n in zip(per_mesh, instances)),
+        sum(p * max(n, 1) for p, n in zip(primitives, instances)),
+    )

@@ -30,12 +30,11 @@ def flatten_scene(data: bytes, kind: str) -> bytes:
     json_length = int.from_bytes(data[12:16], "little")
     end = GLB_HEADER_BYTES + CHUNK_HEADER_BYTES + json_length
     total = int.from_bytes(data[8:12], "little")
-    text = json.dumps(flatten_tree(json.loads(data[GLB_HEADER_BYTES + CHUNK_HEADER_BYTES:end].decode("utf-8"))))
+    text = json.dumps(flatten_tree(json.loads(data[GLB_HEADER_BYTES + CHUNK_HEADER_BYTES : end].decode("utf-8"))))
     chunk = text.encode() + b" " * (-len(text.encode()) % 4)
     rest = data[end:total]
     length = GLB_HEADER_BYTES + CHUNK_HEADER_BYTES + len(chunk) + len(rest)
-    return (data[:8] + length.to_bytes(4, "little") + len(chunk).to_bytes(4, "little") + data[16:20] + chunk
-            + rest)
+    return data[:8] + length.to_bytes(4, "little") + len(chunk).to_bytes(4, "little") + data[16:20] + chunk + rest
 
 
 def flatten_tree(tree: dict[str, Any]) -> dict[str, Any]:
@@ -56,8 +55,11 @@ def flatten_tree(tree: dict[str, Any]) -> dict[str, Any]:
         if not _is_index(node_index, len(nodes)) or not isinstance(nodes[node_index], dict):
             raise InputError(f"glTF scene refers to node {node_index!r}, which does not exist", FIELD)
         if reached[node_index]:
-            raise InputError(f"glTF node {node_index} is reached twice from the scene (a cycle or a shared child): "
-                             "glTF nodes must form trees", FIELD)
+            raise InputError(
+                f"glTF node {node_index} is reached twice from the scene (a cycle or a shared child): "
+                "glTF nodes must form trees",
+                FIELD,
+            )
         reached[node_index] = True
         node = nodes[node_index]
         world = parent @ _local_matrix(node, node_index)
@@ -92,16 +94,21 @@ def _rotation(quaternion: list[float]) -> np.ndarray:
     if norm < 1e-12:
         return matrix
     x, y, z, w = q * math.sqrt(2.0 / norm)
-    matrix[:3, :3] = [[1 - y * y - z * z, x * y - z * w, x * z + y * w],
-                      [x * y + z * w, 1 - x * x - z * z, y * z - x * w],
-                      [x * z - y * w, y * z + x * w, 1 - x * x - y * y]]
+    matrix[:3, :3] = [
+        [1 - y * y - z * z, x * y - z * w, x * z + y * w],
+        [x * y + z * w, 1 - x * x - z * z, y * z - x * w],
+        [x * z - y * w, y * z + x * w, 1 - x * x - y * y],
+    ]
     return matrix
 
 
 def _numbers(node: dict[str, Any], key: str, count: int, index: int) -> list[float]:
     value = node[key]
-    if (not isinstance(value, list) or len(value) != count
-            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)):
+    if (
+        not isinstance(value, list)
+        or len(value) != count
+        or not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value)
+    ):
         raise InputError(f"glTF nodes[{index}].{key} must be {count} finite numbers", FIELD)
     return [float(v) for v in value]
 

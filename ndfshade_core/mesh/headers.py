@@ -19,9 +19,24 @@ from ..errors import InputError
 from .limits import FIELD, MeshLimits, check_parts, check_triangles
 
 HEADER_SEARCH_BYTES = 1 << 20
-PLY_SIZES = {"char": 1, "int8": 1, "uchar": 1, "uint8": 1, "short": 2, "int16": 2, "ushort": 2,
-             "uint16": 2, "int": 4, "int32": 4, "uint": 4, "uint32": 4, "float": 4, "float32": 4,
-             "double": 8, "float64": 8}
+PLY_SIZES = {
+    "char": 1,
+    "int8": 1,
+    "uchar": 1,
+    "uint8": 1,
+    "short": 2,
+    "int16": 2,
+    "ushort": 2,
+    "uint16": 2,
+    "int": 4,
+    "int32": 4,
+    "uint": 4,
+    "uint32": 4,
+    "float": 4,
+    "float32": 4,
+    "double": 8,
+    "float64": 8,
+}
 PLY_INDEX_LISTS = ("vertex_indices", "vertex_index")
 PLY_FORMATS = ("ascii", "binary_little_endian", "binary_big_endian")
 STL_HEADER_BYTES, STL_TRIANGLE_BYTES = 84, 50
@@ -51,8 +66,11 @@ class Declared:
 
 
 def _truncated(kind: str, declared: str, needed: int, present: int) -> InputError:
-    return InputError(f"truncated {kind} file: the header declares {declared} "
-                      f"(at least {needed} bytes of data) but only {present} bytes follow", FIELD)
+    return InputError(
+        f"truncated {kind} file: the header declares {declared} "
+        f"(at least {needed} bytes of data) but only {present} bytes follow",
+        FIELD,
+    )
 
 
 def _count(token: str, what: str, kind: str) -> int:
@@ -61,7 +79,7 @@ def _count(token: str, what: str, kind: str) -> int:
     return int(token)
 
 
-PlyElement = tuple[str, int, list[tuple[str, int, int | None]]]   # name, count, [(property, size, list size)]
+PlyElement = tuple[str, int, list[tuple[str, int, int | None]]]  # name, count, [(property, size, list size)]
 
 
 def _read_ply_header(data: bytes) -> tuple[str, list[PlyElement], int]:
@@ -73,7 +91,7 @@ def _read_ply_header(data: bytes) -> tuple[str, list[PlyElement], int]:
         raise InputError("malformed PLY header: no end_header line", FIELD)
     encoding = None
     elements: list[PlyElement] = []
-    for line in data[:match.start()].decode("ascii", errors="replace").splitlines()[1:]:
+    for line in data[: match.start()].decode("ascii", errors="replace").splitlines()[1:]:
         words = line.split()
         if not words or words[0] in ("comment", "obj_info"):
             continue
@@ -83,14 +101,21 @@ def _read_ply_header(data: bytes) -> tuple[str, list[PlyElement], int]:
             elements.append((words[1], _count(words[2], words[1], "PLY"), []))
         elif words[0] == "property" and elements and len(words) == 3 and words[1] in PLY_SIZES:
             elements[-1][2].append((words[2], PLY_SIZES[words[1]], None))
-        elif (words[0] == "property" and elements and len(words) == 5 and words[1] == "list"
-              and words[2] in PLY_SIZES and words[3] in PLY_SIZES):
+        elif (
+            words[0] == "property"
+            and elements
+            and len(words) == 5
+            and words[1] == "list"
+            and words[2] in PLY_SIZES
+            and words[3] in PLY_SIZES
+        ):
             elements[-1][2].append((words[4], PLY_SIZES[words[3]], PLY_SIZES[words[2]]))
         else:
             raise InputError(f"malformed PLY header line {line.strip()[:40]!r}", FIELD)
     if encoding is None:
-        raise InputError("malformed PLY header: no 'format ascii|binary_little_endian|binary_big_endian 1.0' line",
-                         FIELD)
+        raise InputError(
+            "malformed PLY header: no 'format ascii|binary_little_endian|binary_big_endian 1.0' line", FIELD
+        )
     return encoding, elements, match.end()
 
 
@@ -117,16 +142,19 @@ def check_ply(data: bytes, limits: MeshLimits) -> Declared | None:
                 lists.append((items, size))
     body = len(data) - body_start
     if encoding == "ascii":
-        needed_bytes = max(0, 2 * needed_tokens - 1)   # a digit and a separator per number
+        needed_bytes = max(0, 2 * needed_tokens - 1)  # a digit and a separator per number
     if body < needed_bytes:
         raise _truncated("PLY", f"{vertices} vertices and {faces} faces", needed_bytes, body)
     exact_polygons = len(lists) == 1 and lists[0][0] == 3
     if encoding == "ascii":
         words = _word_count(np.frombuffer(data, np.uint8, offset=body_start))
         if words < needed_tokens:
-            raise InputError(f"truncated PLY file: the header declares {vertices} vertices and {faces} faces "
-                             f"(at least {needed_tokens} numbers) but only {words} numbers follow", FIELD)
-        if exact_polygons:   # likewise one more word per extra index
+            raise InputError(
+                f"truncated PLY file: the header declares {vertices} vertices and {faces} faces "
+                f"(at least {needed_tokens} numbers) but only {words} numbers follow",
+                FIELD,
+            )
+        if exact_polygons:  # likewise one more word per extra index
             check_triangles(faces + words - needed_tokens, limits, declared=True)
         return Declared(vertices, faces, reindexed=_ply_has_uvs(elements))
     if exact_polygons:
@@ -162,8 +190,9 @@ def check_stl(data: bytes, limits: MeshLimits) -> None:
         check_triangles(declared, limits, declared=True)
         if len(data) < expected:
             raise _truncated("binary STL", f"{declared} triangles", expected, len(data))
-        raise InputError(f"malformed binary STL: {declared} triangles need {expected} bytes, the file has "
-                         f"{len(data)}", FIELD)
+        raise InputError(
+            f"malformed binary STL: {declared} triangles need {expected} bytes, the file has {len(data)}", FIELD
+        )
 
 
 def check_off(data: bytes, limits: MeshLimits) -> Declared:
@@ -182,14 +211,17 @@ def check_off(data: bytes, limits: MeshLimits) -> Declared:
             break
         if tokens:
             keyword = next(k for k in OFF_KEYWORDS if tokens[0].startswith(k))
-            if tokens[0] != keyword and tokens[0][len(keyword):].isdigit():
-                tokens[:1] = [keyword, tokens[0][len(keyword):]]
+            if tokens[0] != keyword and tokens[0][len(keyword) :].isdigit():
+                tokens[:1] = [keyword, tokens[0][len(keyword) :]]
         if len(tokens) >= 3:
             break
     if not tokens or tokens[0] not in OFF_KEYWORDS:
         shown = repr(tokens[0][:20]) if tokens else "nothing"
-        raise InputError(f"not an OFF file: it must start with the keyword OFF or COFF (optionally followed by "
-                         f"the vertex, face and edge counts), not {shown}", FIELD)
+        raise InputError(
+            f"not an OFF file: it must start with the keyword OFF or COFF (optionally followed by "
+            f"the vertex, face and edge counts), not {shown}",
+            FIELD,
+        )
     if len(tokens) < 3:
         raise InputError("malformed OFF header: no vertex and face counts", FIELD)
     vertices = _count(tokens[1], "vertex", "OFF")
@@ -209,7 +241,7 @@ def check_obj(data: bytes, limits: MeshLimits) -> None:
     a regular expression over a 40 MB file costs about as much as parsing it.
     """
     lines = data.count(b"\nf ") + data.count(b"\nf\t") + data.startswith((b"f ", b"f\t"))
-    check_triangles(lines, limits, declared=True)     # a lower bound, before allocating anything
+    check_triangles(lines, limits, declared=True)  # a lower bound, before allocating anything
     check_parts(data.count(b"usemtl"), limits, "material switches (usemtl)")
     if not lines:
         return
@@ -226,14 +258,14 @@ def check_obj(data: bytes, limits: MeshLimits) -> None:
 def _obj_face_lines(padded: np.ndarray, newlines: np.ndarray) -> np.ndarray:
     """Which lines (between consecutive newlines) are `f` lines."""
     line_starts = newlines[:-1] + 1
-    after = padded[np.minimum(line_starts + 1, len(padded) - 1)]   # the last "line" is the final newline
+    after = padded[np.minimum(line_starts + 1, len(padded) - 1)]  # the last "line" is the final newline
     return (padded[line_starts] == ord("f")) & OBJ_BLANK[after]
 
 
 def _obj_triangles(padded: np.ndarray, newlines: np.ndarray) -> int:
     """Σ (words − 3) over `f` lines: "f" and n index words make n − 2 triangles (comment words count too)."""
     separator = WORD_SEPARATOR[padded]
-    word_starts = separator[:-1] & ~separator[1:]      # [i]: a word starts at i + 1
+    word_starts = separator[:-1] & ~separator[1:]  # [i]: a word starts at i + 1
     words = np.add.reduceat(word_starts, newlines[:-1], dtype=np.int64)
     return int(np.maximum(words[_obj_face_lines(padded, newlines)] - 3, 0).sum())
 
@@ -241,12 +273,12 @@ def _obj_triangles(padded: np.ndarray, newlines: np.ndarray) -> int:
 def _obj_zero_index(padded: np.ndarray, newlines: np.ndarray) -> bool:
     """Whether an `f` line holds an index word 0 (or -0, 00): trimesh would wrap it to the last vertex."""
     zeros = np.flatnonzero(padded[1:-1] == ZERO) + 1
-    zeros = zeros[OBJ_TOKEN_AFTER[padded[zeros + 1]]]          # a 0 that ends a word
+    zeros = zeros[OBJ_TOKEN_AFTER[padded[zeros + 1]]]  # a 0 that ends a word
     before = zeros - 1
-    while (more := padded[before] == ZERO).any():                # back over leading zeros
+    while (more := padded[before] == ZERO).any():  # back over leading zeros
         before[more] -= 1
     before[padded[before] == MINUS] -= 1
-    zeros = before[OBJ_TOKEN_BEFORE[padded[before]]]            # ... and starts one
+    zeros = before[OBJ_TOKEN_BEFORE[padded[before]]]  # ... and starts one
     if not len(zeros):
         return False
     line = np.searchsorted(newlines, zeros) - 1

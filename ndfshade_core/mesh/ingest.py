@@ -37,14 +37,32 @@ from .limits import FIELD, MeshLimits, check_parts, check_size, check_triangles,
 from .packing import pack_mesh, unpack_mesh
 from .upload import MeshUpload
 
-if TYPE_CHECKING:   # imported where it parses: trimesh takes a second to load
+if TYPE_CHECKING:  # imported where it parses: trimesh takes a second to load
     import trimesh
 
-__all__ = ["MeshLimits", "MeshCache", "load_mesh_bytes", "load_mesh_file", "load_mesh_cached", "load_upload",
-           "load_upload_cached", "mesh_id", "pack_mesh", "unpack_mesh", "RefusingResolver", "BufferResolver"]
+__all__ = [
+    "MeshLimits",
+    "MeshCache",
+    "load_mesh_bytes",
+    "load_mesh_file",
+    "load_mesh_cached",
+    "load_upload",
+    "load_upload_cached",
+    "mesh_id",
+    "pack_mesh",
+    "unpack_mesh",
+    "RefusingResolver",
+    "BufferResolver",
+]
 
-HEADER_CHECKS: dict[str, Callable[..., Any]] = {"ply": check_ply, "stl": check_stl, "off": check_off, "obj": check_obj,
-                 "glb": check_glb, "gltf": check_gltf}
+HEADER_CHECKS: dict[str, Callable[..., Any]] = {
+    "ply": check_ply,
+    "stl": check_stl,
+    "off": check_off,
+    "obj": check_obj,
+    "glb": check_glb,
+    "gltf": check_gltf,
+}
 SHARED_CACHE = MeshCache()
 
 
@@ -53,8 +71,9 @@ class RefusingResolver:
 
     def get(self, name: str) -> bytes:
         shown = repr(str(name)[:60])
-        raise InputError(f"the file refers to an external resource ({shown}); only self-contained files are "
-                         "accepted", FIELD)
+        raise InputError(
+            f"the file refers to an external resource ({shown}); only self-contained files are accepted", FIELD
+        )
 
     __getitem__ = get
 
@@ -101,8 +120,9 @@ def load_upload(upload: MeshUpload, limits: MeshLimits = MeshLimits()) -> tuple[
     kind = normalize_type(upload.file_type)
     check_size(len(upload.data), limits)
     if upload.total_bytes > limits.max_bytes:
-        raise InputError(f"the files are {upload.total_bytes} bytes together; the limit is {limits.max_bytes} "
-                         "bytes", FIELD)
+        raise InputError(
+            f"the files are {upload.total_bytes} bytes together; the limit is {limits.max_bytes} bytes", FIELD
+        )
     data = upload.data if isinstance(upload.data, bytes) else bytes(upload.data)
     refuse_archive(data)
     resources = dict(upload.resources)
@@ -114,7 +134,7 @@ def load_upload(upload: MeshUpload, limits: MeshLimits = MeshLimits()) -> tuple[
     else:
         declared = HEADER_CHECKS[kind](data, limits)
     if kind == "obj" and b"\t" in data:
-        data = data.replace(b"\t", b" ")   # OBJ allows any blank; trimesh's parser reads only spaces
+        data = data.replace(b"\t", b" ")  # OBJ allows any blank; trimesh's parser reads only spaces
     for name in set(buffers.values()):
         refuse_archive(resources[name])
     resolver = BufferResolver({uri: resources[name] for uri, name in buffers.items()})
@@ -124,8 +144,9 @@ def load_upload(upload: MeshUpload, limits: MeshLimits = MeshLimits()) -> tuple[
     return mesh, tuple(sorted(set(buffers.values())))
 
 
-def load_upload_cached(upload: MeshUpload, limits: MeshLimits = MeshLimits(), cache: MeshCache | None = None
-                       ) -> tuple[MeshData, MeshUpload]:
+def load_upload_cached(
+    upload: MeshUpload, limits: MeshLimits = MeshLimits(), cache: MeshCache | None = None
+) -> tuple[MeshData, MeshUpload]:
     """`load_upload` through the shared LRU; the upload returned keeps only the resources used.
 
     Cached under the kept upload's content id, so a stored upload (which holds only what it
@@ -140,8 +161,9 @@ def load_upload_cached(upload: MeshUpload, limits: MeshLimits = MeshLimits(), ca
     return cache.put(kept.content_id(), limits, mesh), kept
 
 
-def load_mesh_cached(data: bytes, file_type: str, limits: MeshLimits = MeshLimits(),
-                     cache: MeshCache | None = None) -> MeshData:
+def load_mesh_cached(
+    data: bytes, file_type: str, limits: MeshLimits = MeshLimits(), cache: MeshCache | None = None
+) -> MeshData:
     """`load_mesh_bytes` through a bounded in-process LRU keyed by `mesh_id` (and the limits).
 
     The cached MeshData's arrays are read-only, since every caller shares them.
@@ -170,23 +192,28 @@ def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits
     return load_mesh_bytes(data, file_type, limits)
 
 
-def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None, resolver: RefusingResolver
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def _parse(
+    data: bytes, kind: str, limits: MeshLimits, declared: Declared | None, resolver: RefusingResolver
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """trimesh's parse, checked against the header's counts, every part baked with its transform."""
     import trimesh
 
     try:
-        with np.errstate(all="ignore"):   # damaged numbers overflow inside trimesh; the checks below judge them
-            scene = trimesh.load_scene(io.BytesIO(data), file_type=kind,
-                                       resolver=cast("trimesh.resolvers.Resolver", resolver),  # duck-typed
-                                       process=False)
-        parts = [(transform, scene.geometry[name]) for transform, name in
-                 (scene.graph[node] for node in scene.graph.nodes_geometry)]
+        with np.errstate(all="ignore"):  # damaged numbers overflow inside trimesh; the checks below judge them
+            scene = trimesh.load_scene(
+                io.BytesIO(data),
+                file_type=kind,
+                resolver=cast("trimesh.resolvers.Resolver", resolver),  # duck-typed
+                process=False,
+            )
+        parts = [
+            (transform, scene.geometry[name])
+            for transform, name in (scene.graph[node] for node in scene.graph.nodes_geometry)
+        ]
     except InputError:
         raise
     except IndexError as error:
-        raise InputError(f"could not read the {kind.upper()} file: an index is out of range ({error})", FIELD) \
-            from None
+        raise InputError(f"could not read the {kind.upper()} file: an index is out of range ({error})", FIELD) from None
     except Exception as error:  # noqa: BLE001 - any parser failure on untrusted bytes is bad input
         reason = str(error).strip().splitlines()[0][:160] if str(error).strip() else type(error).__name__
         raise InputError(f"could not read the {kind.upper()} file: {reason}", FIELD) from None
@@ -194,19 +221,24 @@ def _parse(data: bytes, kind: str, limits: MeshLimits, declared: Declared | None
     vertices_total = sum(len(getattr(mesh, "vertices", ())) for _, mesh in parts)
     parts = [(transform, mesh) for transform, mesh in parts if isinstance(mesh, trimesh.Trimesh)]
     faces_total = sum(len(mesh.faces) for _, mesh in parts)
-    if declared is not None and ((vertices_total != declared.vertices and not declared.reindexed)
-                                 or faces_total < declared.faces):
-        raise InputError(f"truncated or malformed {kind.upper()} file: the header declares {declared.vertices} "
-                         f"vertices and {declared.faces} faces, the file holds {vertices_total} vertices and "
-                         f"{faces_total} triangles", FIELD)
+    if declared is not None and (
+        (vertices_total != declared.vertices and not declared.reindexed) or faces_total < declared.faces
+    ):
+        raise InputError(
+            f"truncated or malformed {kind.upper()} file: the header declares {declared.vertices} "
+            f"vertices and {declared.faces} faces, the file holds {vertices_total} vertices and "
+            f"{faces_total} triangles",
+            FIELD,
+        )
     if faces_total == 0:
         raise InputError("the file contains no triangles (an empty mesh or a point cloud)", FIELD)
     check_triangles(faces_total, limits, declared=False)
     return _bake([_part(transform, mesh) for transform, mesh in parts])
 
 
-def _part(transform: np.ndarray, mesh: trimesh.Trimesh
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def _part(
+    transform: np.ndarray, mesh: trimesh.Trimesh
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """One part's arrays moved by its node transform (normals by the inverse transpose)."""
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64).reshape(-1, 3)
@@ -228,8 +260,9 @@ def _part(transform: np.ndarray, mesh: trimesh.Trimesh
     return vertices, faces, normals, uvs
 
 
-def _bake(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]]
-          ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def _bake(
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]],
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """Concatenate parts; normals missing in some parts become NaN rows (filled later)."""
     if len(parts) == 1:
         return parts[0]
@@ -241,4 +274,3 @@ def _bake(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarra
         normals = np.concatenate([n if n is not None else np.full_like(v, np.nan) for v, _, n, _ in parts])
     uvs = np.concatenate([u for _, _, _, u in parts]) if all(u is not None for _, _, _, u in parts) else None
     return vertices, faces, normals, uvs
-

@@ -15,9 +15,15 @@ FORMATS = ("glb", "gltf", "obj", "off", "ply", "stl")
 ARCHIVE_TYPES = frozenset({"zip", "gz", "tgz", "tar", "tar.gz", "tar.bz2", "bz2", "xz", "7z", "rar", "zst"})
 # (signature, offset, name): compressed or archived data is refused whatever the declared type.
 ARCHIVE_SIGNATURES = (
-    (b"PK\x03\x04", 0, "zip"), (b"PK\x05\x06", 0, "zip"), (b"PK\x07\x08", 0, "zip"),
-    (b"\x1f\x8b", 0, "gzip"), (b"BZh", 0, "bzip2"), (b"\xfd7zXZ\x00", 0, "xz"),
-    (b"7z\xbc\xaf\x27\x1c", 0, "7z"), (b"Rar!\x1a\x07", 0, "rar"), (b"\x28\xb5\x2f\xfd", 0, "zstd"),
+    (b"PK\x03\x04", 0, "zip"),
+    (b"PK\x05\x06", 0, "zip"),
+    (b"PK\x07\x08", 0, "zip"),
+    (b"\x1f\x8b", 0, "gzip"),
+    (b"BZh", 0, "bzip2"),
+    (b"\xfd7zXZ\x00", 0, "xz"),
+    (b"7z\xbc\xaf\x27\x1c", 0, "7z"),
+    (b"Rar!\x1a\x07", 0, "rar"),
+    (b"\x28\xb5\x2f\xfd", 0, "zstd"),
     (b"ustar", 257, "tar"),
 )
 FIELD = "file"
@@ -59,9 +65,8 @@ def check_size(size: int, limits: MeshLimits) -> None:
 def refuse_archive(data: bytes) -> None:
     """Refuse zip/gzip/tar/... content even when it is declared as a mesh format."""
     for signature, offset, name in ARCHIVE_SIGNATURES:
-        if data[offset:offset + len(signature)] == signature:
-            raise InputError(f"archives are not accepted (this is {name} data); upload the mesh file itself",
-                             FIELD)
+        if data[offset : offset + len(signature)] == signature:
+            raise InputError(f"archives are not accepted (this is {name} data); upload the mesh file itself", FIELD)
 
 
 def check_triangles(count: int, limits: MeshLimits, declared: bool) -> None:

@@ -31,8 +31,9 @@ def requested_attributes(attributes: Iterable[str]) -> tuple[str, ...]:
     names = {str(name).strip() for name in attributes} - {"", "position"}
     unknown = sorted(names - set(OPTIONAL_ATTRIBUTES))
     if unknown:
-        raise InputError(f"unknown attribute {unknown[0][:40]!r} (choose from {', '.join(OPTIONAL_ATTRIBUTES)})",
-                         "attributes")
+        raise InputError(
+            f"unknown attribute {unknown[0][:40]!r} (choose from {', '.join(OPTIONAL_ATTRIBUTES)})", "attributes"
+        )
     return tuple(name for name in OPTIONAL_ATTRIBUTES if name in names)
 
 
@@ -65,9 +66,14 @@ def pack_mesh(mesh: MeshData, attributes: Iterable[str], tangent_axis: Sequence[
         offset += len(chunk)
     indices = np.ascontiguousarray(mesh.faces, dtype="<u4").tobytes()
     centre, radius = mesh.bounding_sphere
-    header = {"format": FORMAT, "vertex_count": int(len(mesh.vertices)), "index_count": int(mesh.faces.size),
-              "attributes": described, "indices": {"offset": offset, "type": "uint32"},
-              "bounds": {"centre": [float(c) for c in centre], "radius": float(radius)}}
+    header = {
+        "format": FORMAT,
+        "vertex_count": int(len(mesh.vertices)),
+        "index_count": int(mesh.faces.size),
+        "attributes": described,
+        "indices": {"offset": offset, "type": "uint32"},
+        "bounds": {"centre": [float(c) for c in centre], "radius": float(radius)},
+    }
     text = json.dumps(header, separators=(",", ":")).encode("utf-8")
     text += b" " * (-(LENGTH.size + len(text)) % 4)
     return b"".join([LENGTH.pack(len(text)), text, *chunks, indices])
@@ -81,7 +87,7 @@ def packed_header(data: bytes) -> tuple[dict[str, Any], int]:
     if LENGTH.size + length > len(data):
         raise InputError("packed mesh header runs past the end of the body", "mesh")
     try:
-        header = json.loads(bytes(data[LENGTH.size:LENGTH.size + length]).decode("utf-8"))
+        header = json.loads(bytes(data[LENGTH.size : LENGTH.size + length]).decode("utf-8"))
     except (UnicodeDecodeError, ValueError):
         raise InputError("packed mesh header is not JSON", "mesh") from None
     if not isinstance(header, dict) or header.get("format") != FORMAT:
@@ -92,16 +98,17 @@ def packed_header(data: bytes) -> tuple[dict[str, Any], int]:
 def unpack_mesh(data: bytes) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """(header, arrays) of a packed body: attributes as (V, components) float32, "indices" (F, 3) uint32."""
     header, length = packed_header(data)
-    payload = memoryview(data)[LENGTH.size + length:]
+    payload = memoryview(data)[LENGTH.size + length :]
     count = header["vertex_count"]
 
     def view(offset: int, dtype: str, shape: tuple[int, int]) -> np.ndarray:
         size = shape[0] * shape[1] * 4
         if offset % 4 or offset + size > len(payload):
             raise InputError("packed mesh array does not fit in the payload", "mesh")
-        return np.frombuffer(payload[offset:offset + size], dtype=dtype).reshape(shape)
+        return np.frombuffer(payload[offset : offset + size], dtype=dtype).reshape(shape)
 
-    arrays = {name: view(spec["offset"], "<f4", (count, spec["components"]))
-              for name, spec in header["attributes"].items()}
+    arrays = {
+        name: view(spec["offset"], "<f4", (count, spec["components"])) for name, spec in header["attributes"].items()
+    }
     arrays["indices"] = view(header["indices"]["offset"], "<u4", (header["index_count"] // 3, 3))
     return header, arrays

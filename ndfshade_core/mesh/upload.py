@@ -34,10 +34,10 @@ LENGTH = struct.Struct("<I")
 class MeshOptions:
     """How an upload is adjusted after parsing (see `adjust.apply_options`)."""
 
-    up_axis: str = "y"                     # "z": the file is Z-up; rotate it to the Y-up of scenes
-    recenter: bool = False                 # move the bounding-box centre to the origin, radius 1
+    up_axis: str = "y"  # "z": the file is Z-up; rotate it to the Y-up of scenes
+    recenter: bool = False  # move the bounding-box centre to the origin, radius 1
     smooth_angle_deg: float | None = None  # recompute normals, smoothing edges bending less than this
-    flip_normals: bool = False             # reverse the winding and the normals (inside-out files)
+    flip_normals: bool = False  # reverse the winding and the normals (inside-out files)
 
     @property
     def is_default(self) -> bool:
@@ -46,6 +46,7 @@ class MeshOptions:
 
 def parse_options(fields: Mapping[str, str | None]) -> MeshOptions:
     """Options from form-field strings (absent or empty fields keep their defaults)."""
+
     def text(name: str) -> str | None:
         value = fields.get(name)
         return None if value is None or str(value).strip() == "" else str(value).strip().lower()
@@ -80,8 +81,8 @@ class MeshUpload:
     file_type: str
     data: bytes
     options: MeshOptions = MeshOptions()
-    resources: tuple[tuple[str, bytes], ...] = ()   # (name relative to the mesh file's folder, bytes), sorted
-    name: str = field(default="", compare=False)    # the mesh file's upload name (not part of the content)
+    resources: tuple[tuple[str, bytes], ...] = ()  # (name relative to the mesh file's folder, bytes), sorted
+    name: str = field(default="", compare=False)  # the mesh file's upload name (not part of the content)
 
     @property
     def plain(self) -> bool:
@@ -102,11 +103,18 @@ class MeshUpload:
         """(type, bytes) as the store keeps them: the file itself when plain, else a bundle."""
         if self.plain:
             return normalize_type(self.file_type), self.data
-        header = json.dumps({"type": normalize_type(self.file_type), "options": asdict(self.options),
-                             "resources": [[name, len(data)] for name, data in self.resources]},
-                            sort_keys=True, separators=(",", ":")).encode("utf-8")
-        return BUNDLE_TYPE, b"".join([LENGTH.pack(len(header)), header, self.data,
-                                      *(data for _, data in self.resources)])
+        header = json.dumps(
+            {
+                "type": normalize_type(self.file_type),
+                "options": asdict(self.options),
+                "resources": [[name, len(data)] for name, data in self.resources],
+            },
+            sort_keys=True,
+            separators=(",", ":"),
+        ).encode("utf-8")
+        return BUNDLE_TYPE, b"".join(
+            [LENGTH.pack(len(header)), header, self.data, *(data for _, data in self.resources)]
+        )
 
     def content_id(self) -> str:
         """The mesh id: `mesh_id` of the file when plain, else SHA-256 over the bundle."""
@@ -127,16 +135,16 @@ def from_stored(file_type: str, data: bytes) -> MeshUpload:
     if file_type != BUNDLE_TYPE:
         return MeshUpload(file_type, data)
     (length,) = LENGTH.unpack_from(data)
-    header = json.loads(data[LENGTH.size:LENGTH.size + length])
+    header = json.loads(data[LENGTH.size : LENGTH.size + length])
     offset = LENGTH.size + length
     sizes = [size for _, size in header["resources"]]
     main_size = len(data) - offset - sum(sizes)
     resources, position = [], offset + main_size
     for name, size in header["resources"]:
-        resources.append((name, data[position:position + size]))
+        resources.append((name, data[position : position + size]))
         position += size
     options = header["options"]
-    return MeshUpload(header["type"], data[offset:offset + main_size], MeshOptions(**options), tuple(resources))
+    return MeshUpload(header["type"], data[offset : offset + main_size], MeshOptions(**options), tuple(resources))
 
 
 def from_parts(parts: list[tuple[str | None, bytes]], options: MeshOptions) -> MeshUpload:
@@ -161,8 +169,9 @@ def from_parts(parts: list[tuple[str | None, bytes]], options: MeshOptions) -> M
         raise InputError(f"none of the uploaded files is a mesh (supported: {', '.join(FORMATS)})", FIELD)
     if len(meshes) > 1:
         shown = ", ".join(repr(names[i][:60]) for i in meshes[:4])
-        raise InputError(f"several mesh files uploaded together ({shown}); upload one mesh with the files it names",
-                         FIELD)
+        raise InputError(
+            f"several mesh files uploaded together ({shown}); upload one mesh with the files it names", FIELD
+        )
     main = meshes[0]
     file_type = normalize_type(PurePosixPath(names[main]).suffix)
     if not parts[main][1]:
@@ -179,7 +188,7 @@ def from_parts(parts: list[tuple[str | None, bytes]], options: MeshOptions) -> M
 def _is_mesh(name: str) -> bool:
     suffix = PurePosixPath(name).suffix.lower().lstrip(".")
     if suffix in ARCHIVE_TYPES:
-        normalize_type(suffix)   # archives are refused with their own message
+        normalize_type(suffix)  # archives are refused with their own message
     return suffix in FORMATS
 
 
@@ -187,11 +196,18 @@ def _checked_name(name: str | None, count: int) -> str:
     """A part's file name as a safe relative path; a lone file may be unnamed or oddly named."""
     text = "" if name is None else str(name)
     segments = text.split("/")
-    unsafe = (not text or len(text) > MAX_NAME_LENGTH or any(ord(c) < 32 or c in "\\:" for c in text)
-              or any(segment in ("", ".", "..") for segment in segments))
+    unsafe = (
+        not text
+        or len(text) > MAX_NAME_LENGTH
+        or any(ord(c) < 32 or c in "\\:" for c in text)
+        or any(segment in ("", ".", "..") for segment in segments)
+    )
     if unsafe and count == 1:
         return PurePosixPath(text.replace("\\", "/")).name or "upload"
     if unsafe:
-        raise InputError(f"uploaded file name {text[:80]!r} is not a plain relative name (no '..', no "
-                         "absolute or drive paths, no backslashes)", FIELD)
+        raise InputError(
+            f"uploaded file name {text[:80]!r} is not a plain relative name (no '..', no "
+            "absolute or drive paths, no backslashes)",
+            FIELD,
+        )
     return text

@@ -11,7 +11,15 @@ from .projection import disk_mask, half_vector_from_xy, pixel_centres
 from .sampling import sample_bilinear
 
 __all__ = [
-    "load_ndf", "decode_ndf_bytes", "NormalizedNDF", "normalize_ndf", "LUMINANCE_WEIGHTS",
-    "NORMALIZE_MODES", "disk_mask", "pixel_centres", "half_vector_from_xy",
-    "sample_bilinear", "presets",
+    "load_ndf",
+    "decode_ndf_bytes",
+    "NormalizedNDF",
+    "normalize_ndf",
+    "LUMINANCE_WEIGHTS",
+    "NORMALIZE_MODES",
+    "disk_mask",
+    "pixel_centres",
+    "half_vector_from_xy",
+    "sample_bilinear",
+    "presets",
 ]

@@ -22,7 +22,7 @@ def disk_grid(height: int, width: int, subdivisions: int = 2) -> tuple[np.ndarra
     ys = 1.0 - (np.arange(height * subdivisions) + 0.5) * 2.0 / (height * subdivisions)
     x, y = np.meshgrid(xs, ys)
     inside = x * x + y * y < 1.0
-    return x[inside], y[inside], 4.0 / (width * height * subdivisions ** 2)
+    return x[inside], y[inside], 4.0 / (width * height * subdivisions**2)
 
 
 def half_vectors(ndf: np.ndarray, subdivisions: int = 2) -> tuple[np.ndarray, np.ndarray, float]:

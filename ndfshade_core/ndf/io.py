@@ -25,8 +25,9 @@ NPY_MAGIC = b"\x93NUMPY"
 TIFF_MAGICS = (b"II*\x00", b"MM\x00*")
 
 
-def load_ndf(path: str | Path, encoding: str = "linear", max_pixels: int = DEFAULT_MAX_PIXELS,
-             field: str = "ndf.image") -> np.ndarray:
+def load_ndf(
+    path: str | Path, encoding: str = "linear", max_pixels: int = DEFAULT_MAX_PIXELS, field: str = "ndf.image"
+) -> np.ndarray:
     """Load an NDF image file as raw linear float64 H×W×3."""
     try:
         data = Path(path).read_bytes()
@@ -35,8 +36,9 @@ def load_ndf(path: str | Path, encoding: str = "linear", max_pixels: int = DEFAU
     return decode_ndf_bytes(data, encoding=encoding, max_pixels=max_pixels, field=field)
 
 
-def decode_ndf_bytes(data: bytes, encoding: str = "linear", max_pixels: int = DEFAULT_MAX_PIXELS,
-                     field: str = "ndf.image") -> np.ndarray:
+def decode_ndf_bytes(
+    data: bytes, encoding: str = "linear", max_pixels: int = DEFAULT_MAX_PIXELS, field: str = "ndf.image"
+) -> np.ndarray:
     """Decode PNG, .npy or TIFF bytes into raw linear float64 H×W×3 (alpha multiplied in)."""
     if encoding not in ENCODINGS:
         raise InputError(f"unknown encoding {encoding!r} (use linear or srgb)", "ndf.encoding")
@@ -64,8 +66,9 @@ def _check_size(height: int, width: int, max_pixels: int, field: str) -> None:
     if height < 1 or width < 1:
         raise InputError(f"NDF image is empty ({width}×{height})", field)
     if height * width > max_pixels:
-        raise InputError(f"NDF image is {width}×{height} = {width * height} pixels, above the limit "
-                         f"of {max_pixels}", field)
+        raise InputError(
+            f"NDF image is {width}×{height} = {width * height} pixels, above the limit of {max_pixels}", field
+        )
 
 
 def _decode_png(data: bytes, max_pixels: int, field: str) -> tuple[np.ndarray, bool]:
@@ -89,8 +92,7 @@ def _decode_npy(data: bytes, max_pixels: int, field: str) -> tuple[np.ndarray, b
     try:
         stream = io.BytesIO(data)
         major, _ = np.lib.format.read_magic(stream)
-        read_header = (np.lib.format.read_array_header_1_0 if major == 1
-                       else np.lib.format.read_array_header_2_0)
+        read_header = np.lib.format.read_array_header_1_0 if major == 1 else np.lib.format.read_array_header_2_0
         shape, _, dtype = read_header(stream)  # header only: no pixel is read yet
     except Exception as exc:
         raise InputError(f".npy header could not be read: {exc}", field) from None

@@ -29,7 +29,7 @@ import numpy as np
 from .. import shading
 from .disk import half_vectors, view_direction
 
-CHUNK = 16   # directions per matrix product of `derived_g1` (bounds its memory)
+CHUNK = 16  # directions per matrix product of `derived_g1` (bounds its memory)
 
 
 def derived_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: float = 0.0, subdivisions: int = 2) -> np.ndarray:
@@ -38,10 +38,10 @@ def derived_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: float = 0.0, sub
     A channel without mass gets G1 = 1 (nothing to mask); a direction with θ ≥ 90° gets 0.
     """
     h, p, cell = half_vectors(ndf, subdivisions)
-    weighted = p * (cell / np.maximum(h[:, 2], shading.EPSILON))[:, None]   # p dω
+    weighted = p * (cell / np.maximum(h[:, 2], shading.EPSILON))[:, None]  # p dω
     theta = np.atleast_1d(np.asarray(theta_deg, dtype=np.float64))
     k = np.array([view_direction(angle, phi_deg) for angle in theta])
-    away = np.concatenate([np.maximum(-(h @ k[i:i + CHUNK].T), 0.0).T @ weighted for i in range(0, len(k), CHUNK)])
+    away = np.concatenate([np.maximum(-(h @ k[i : i + CHUNK].T), 0.0).T @ weighted for i in range(0, len(k), CHUNK)])
     return smith_g1(_cosines(theta)[:, None], away, h[:, 2] @ weighted)
 
 
@@ -62,7 +62,7 @@ def smith_g1(cosine: np.ndarray, away: np.ndarray, mass: np.ndarray) -> np.ndarr
     return np.where(np.asarray(mass) > 0, g1, 1.0)
 
 
-TABLE_AZIMUTHS = 8   # azimuths averaged per angle of `g1_table` (exact for an isotropic NDF)
+TABLE_AZIMUTHS = 8  # azimuths averaged per angle of `g1_table` (exact for an isotropic NDF)
 TABLE_BINS = (256, 128)  # (u, z) bins of `g1_table`'s moments
 
 
@@ -112,17 +112,19 @@ def _g1_by_azimuth(ndf: np.ndarray, azimuths_deg: np.ndarray) -> np.ndarray:
         cut = np.arctan2(mz[~ahead], -mu[~ahead])
         order = np.argsort(cut)
         tails = [np.append(np.cumsum(m[~ahead][order][::-1])[::-1], 0.0) for m in (mu, mz)]
-        facing = np.searchsorted(cut[order], theta, side="right")   # the first bin with a cut-off above θ
-        projected = (np.sin(theta) * (mu[ahead].sum() + tails[0][facing])
-                     + np.cos(theta) * (mz[ahead].sum() + tails[1][facing]))
+        facing = np.searchsorted(cut[order], theta, side="right")  # the first bin with a cut-off above θ
+        projected = np.sin(theta) * (mu[ahead].sum() + tails[0][facing]) + np.cos(theta) * (
+            mz[ahead].sum() + tails[1][facing]
+        )
         # ∫ max(0, −k·h) p dω = ∫ max(0, k·h) p dω − ∫ (k·h) p dω, the last exact from the totals
         away = projected - (np.sin(theta) * mu.sum() + np.cos(theta) * mass)
         rows.append(smith_g1(cosine, away, mass))
     return np.array(rows)
 
 
-def smith_beckmann_g1_anisotropic(theta_deg: np.ndarray, phi_deg: np.ndarray, alpha_x: float, alpha_y: float,
-                                  rotation_deg: float = 0.0) -> np.ndarray:
+def smith_beckmann_g1_anisotropic(
+    theta_deg: np.ndarray, phi_deg: np.ndarray, alpha_x: float, alpha_y: float, rotation_deg: float = 0.0
+) -> np.ndarray:
     """The closed-form Smith G1 of an anisotropic Beckmann NDF (αx along t turned by `rotation_deg`):
     the isotropic form with α = √(cos²φ' αx² + sin²φ' αy²), φ' = φ − rotation (Heitz 2014, eq. 80)."""
     turned = np.radians(np.asarray(phi_deg, dtype=np.float64) - rotation_deg)

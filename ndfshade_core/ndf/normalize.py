@@ -57,8 +57,9 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
     finds negatives, and one scaled copy zeroes the texels outside the disk row by row.
     """
     if mode not in NORMALIZE_MODES:
-        raise InputError(f"unknown normalization mode {mode!r} (use one of {', '.join(NORMALIZE_MODES)})",
-                         "ndf.normalize")
+        raise InputError(
+            f"unknown normalization mode {mode!r} (use one of {', '.join(NORMALIZE_MODES)})", "ndf.normalize"
+        )
     raw = np.asarray(raw, dtype=np.float64)
     if raw.ndim == 2:
         raw = np.repeat(raw[:, :, None], 3, axis=2)
@@ -75,16 +76,18 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
     if mode == "per-channel":
         if np.any(channel_sums <= 0):
             dead = ", ".join("RGB"[c] for c in np.flatnonzero(channel_sums <= 0))
-            raise InputError(f"NDF channel {dead} is zero inside the disk; per-channel "
-                             "normalization needs every channel painted (or use luminance)", field)
+            raise InputError(
+                f"NDF channel {dead} is zero inside the disk; per-channel "
+                "normalization needs every channel painted (or use luminance)",
+                field,
+            )
         red, green, blue = (float(s) for s in channel_sums)
         integral = (red, green, blue)
         scale = (1.0 / red, 1.0 / green, 1.0 / blue)
     else:
         luminance_integral = float(channel_sums @ LUMINANCE_WEIGHTS)
         if not luminance_integral > 0:
-            raise InputError("NDF is empty: its integral over the unit disk is 0 "
-                             "(paint inside the circle)", field)
+            raise InputError("NDF is empty: its integral over the unit disk is 0 (paint inside the circle)", field)
         integral = (luminance_integral,) * 3
         scale = (1.0 / luminance_integral,) * 3 if mode == "luminance" else (1.0, 1.0, 1.0)
     data = raw * scale[0] if scale[0] == scale[1] == scale[2] else raw * np.array(scale)
@@ -95,8 +98,11 @@ def normalize_ndf(raw: np.ndarray, mode: str = "luminance", field: str = "ndf.im
     # at 4096²; only `none` keeps raw values, so only it needs the extra pass.
     peak = float(data.max()) if mode == "none" else 0.0
     if peak > MAX_PEAK:
-        raise InputError(f"NDF peak {peak:.3g} is above {MAX_PEAK:.0e}, where GL float32 shading would "
-                         f"overflow (normalize: {mode}); use luminance or per-channel, or scale the image", field)
+        raise InputError(
+            f"NDF peak {peak:.3g} is above {MAX_PEAK:.0e}, where GL float32 shading would "
+            f"overflow (normalize: {mode}); use luminance or per-channel, or scale the image",
+            field,
+        )
     return NormalizedNDF(data=data, scale=scale, integral=integral, mode=mode)
 
 

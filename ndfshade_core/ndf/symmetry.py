@@ -48,8 +48,9 @@ def _radial_profile(centre_row: np.ndarray, r: np.ndarray) -> np.ndarray:
     clamped 1-D interpolation."""
     width = centre_row.shape[0]
     columns = (r + 1.0) * 0.5 * width - 0.5
-    return np.stack([np.interp(columns, np.arange(width), centre_row[:, c]) for c in range(centre_row.shape[1])],
-                    axis=-1)
+    return np.stack(
+        [np.interp(columns, np.arange(width), centre_row[:, c]) for c in range(centre_row.shape[1])], axis=-1
+    )
 
 
 def is_isotropic(data: np.ndarray, tolerance: float = ISOTROPY_TOLERANCE) -> bool:

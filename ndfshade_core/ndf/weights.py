@@ -24,10 +24,30 @@ import numpy as np
 from .projection import disk_mask
 
 # 8-point Gauss–Legendre on [-1, 1]; the same literals as static/js/ndf/weights.js.
-GAUSS_NODES = np.array([-0.9602898564975362, -0.7966664774136267, -0.525532409916329, -0.18343464249564978,
-                        0.18343464249564978, 0.525532409916329, 0.7966664774136267, 0.9602898564975362])
-GAUSS_WEIGHTS = np.array([0.10122853629037706, 0.22238103445337443, 0.3137066458778869, 0.36268378337836166,
-                          0.36268378337836166, 0.3137066458778869, 0.22238103445337443, 0.10122853629037706])
+GAUSS_NODES = np.array(
+    [
+        -0.9602898564975362,
+        -0.7966664774136267,
+        -0.525532409916329,
+        -0.18343464249564978,
+        0.18343464249564978,
+        0.525532409916329,
+        0.7966664774136267,
+        0.9602898564975362,
+    ]
+)
+GAUSS_WEIGHTS = np.array(
+    [
+        0.10122853629037706,
+        0.22238103445337443,
+        0.3137066458778869,
+        0.36268378337836166,
+        0.36268378337836166,
+        0.3137066458778869,
+        0.22238103445337443,
+        0.10122853629037706,
+    ]
+)
 
 
 def cell_edges(count: int) -> np.ndarray:
@@ -57,8 +77,8 @@ def _disk_weights(height: int, width: int) -> np.ndarray:
         u0, u1 = eu[k], eu[k + 1]
         near_u = 0.0 if u0 <= 0 <= u1 else min(abs(u0), abs(u1))
         far_u = max(abs(u0), abs(u1))
-        inside = far_x ** 2 + far_u ** 2 <= 1.0
-        crossing = (near_x ** 2 + near_u ** 2 < 1.0) & ~inside
+        inside = far_x**2 + far_u**2 <= 1.0
+        crossing = (near_x**2 + near_u**2 < 1.0) & ~inside
         area = (x1 - x0) * (u1 - u0)
         # ∫∫ 1, fx, fu, fx·fu over cell ∩ disk, with fx, fu the cell's bilinear fractions
         m00 = np.where(inside, area, 0.0)
@@ -68,8 +88,7 @@ def _disk_weights(height: int, width: int) -> np.ndarray:
             for moment, value in zip((m00, m10, m01, m11), q):
                 moment[crossing] = value
         row_low, row_high = max(k - 1, 0), min(k, height - 1)
-        weights[row_low] += (np.bincount(col_low, m00 - m10 - m01 + m11, width)
-                             + np.bincount(col_high, m10 - m11, width))
+        weights[row_low] += np.bincount(col_low, m00 - m10 - m01 + m11, width) + np.bincount(col_high, m10 - m11, width)
         weights[row_high] += np.bincount(col_low, m01 - m11, width) + np.bincount(col_high, m11, width)
     weights[~disk_mask(height, width)] = 0.0
     weights.flags.writeable = False
@@ -83,14 +102,19 @@ def _crossing_moments(x0: np.ndarray, x1: np.ndarray, u0: float, u1: float) -> t
     kinks are where cos θ = |x0| or |x1|, so the θ-range is split there.
     """
     theta_a, theta_b = np.arcsin(max(u0, -1.0)), np.arcsin(min(u1, 1.0))
-    kinks = np.stack([np.arccos(np.abs(x0)), -np.arccos(np.abs(x0)),
-                      np.arccos(np.abs(x1)), -np.arccos(np.abs(x1))], axis=1)
-    points = np.sort(np.concatenate([np.full((len(x0), 1), theta_a), np.full((len(x0), 1), theta_b),
-                                     np.clip(kinks, theta_a, theta_b)], axis=1), axis=1)
+    kinks = np.stack(
+        [np.arccos(np.abs(x0)), -np.arccos(np.abs(x0)), np.arccos(np.abs(x1)), -np.arccos(np.abs(x1))], axis=1
+    )
+    points = np.sort(
+        np.concatenate(
+            [np.full((len(x0), 1), theta_a), np.full((len(x0), 1), theta_b), np.clip(kinks, theta_a, theta_b)], axis=1
+        ),
+        axis=1,
+    )
     mid = (points[:, 1:] + points[:, :-1]) / 2.0
     half = (points[:, 1:] - points[:, :-1]) / 2.0
     theta = mid[..., None] + half[..., None] * GAUSS_NODES
-    weight = half[..., None] * GAUSS_WEIGHTS * np.cos(theta)          # dθ weight × du/dθ
+    weight = half[..., None] * GAUSS_WEIGHTS * np.cos(theta)  # dθ weight × du/dθ
     half_width = np.cos(theta)
     lo, hi = x0[:, None, None], x1[:, None, None]
     a = np.maximum(lo, -half_width)
@@ -99,5 +123,9 @@ def _crossing_moments(x0: np.ndarray, x1: np.ndarray, u0: float, u1: float) -> t
     first = np.where(length > 0, ((b - lo) ** 2 - (a - lo) ** 2) / (2.0 * (hi - lo)), 0.0)  # ∫ fx dx
     fu = (np.sin(theta) - u0) / (u1 - u0)
     axes = (1, 2)
-    return ((weight * length).sum(axes), (weight * first).sum(axes),
-            (weight * fu * length).sum(axes), (weight * fu * first).sum(axes))
+    return (
+        (weight * length).sum(axes),
+        (weight * first).sum(axes),
+        (weight * fu * length).sum(axes),
+        (weight * fu * first).sum(axes),
+    )

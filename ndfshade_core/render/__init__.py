@@ -20,8 +20,13 @@ from .reference import render_reference
 __all__ = ["RenderOptions", "render"]
 
 
-def render(scene: Scene, material: Material, options: RenderOptions = RenderOptions(),
-           mesh: MeshData | None = None, environment: Environment | None = None) -> np.ndarray:
+def render(
+    scene: Scene,
+    material: Material,
+    options: RenderOptions = RenderOptions(),
+    mesh: MeshData | None = None,
+    environment: Environment | None = None,
+) -> np.ndarray:
     """Render a scene in the requested tier; `mesh` overrides `scene.mesh` (uploaded meshes) and
     `environment` the decoding of `scene.environment` (uploaded environments). A scene whose radiance
     times the material's ks and NDF peak could overflow float32 is refused (`radiance_bound`)."""

@@ -47,15 +47,15 @@ from . import render
 from .screen_samples import screen_samples
 from .shaders import GL_TIERS, select_variant
 
-CONFIRM_DB = 6.0          # predictions this close to the budget are checked by a small render
-CONFIRM_SIDE = 64         # longest side of the confirming renders
-FLOAT32_DB = 130.0        # no GL tier is predicted above float32's floor (the bench measures 134-137 dB)
-ENV_SAMPLE_CHOICES = (4, 16, 64, 256)   # environment sample counts auto picks from, cheapest first
-PREFILTERED = "prefiltered"             # the env_method auto tries before any N (and its `choices` entry)
-ENV_REFERENCE_SAMPLES = 1024            # the self-convergence reference (environment.sampling.MAX_ENV_SAMPLES)
-ENV_CHECK_SIDE = 48                     # longest side of the self-convergence renders
-TIGHT_DB = 3.0            # an environment estimate this close above the budget is measured against the reference
-REFERENCE_SIDE = 16       # longest side of that measurement (the reference under an environment: 2-4 s here)
+CONFIRM_DB = 6.0  # predictions this close to the budget are checked by a small render
+CONFIRM_SIDE = 64  # longest side of the confirming renders
+FLOAT32_DB = 130.0  # no GL tier is predicted above float32's floor (the bench measures 134-137 dB)
+ENV_SAMPLE_CHOICES = (4, 16, 64, 256)  # environment sample counts auto picks from, cheapest first
+PREFILTERED = "prefiltered"  # the env_method auto tries before any N (and its `choices` entry)
+ENV_REFERENCE_SAMPLES = 1024  # the self-convergence reference (environment.sampling.MAX_ENV_SAMPLES)
+ENV_CHECK_SIDE = 48  # longest side of the self-convergence renders
+TIGHT_DB = 3.0  # an environment estimate this close above the budget is measured against the reference
+REFERENCE_SIDE = 16  # longest side of that measurement (the reference under an environment: 2-4 s here)
 
 
 @dataclass(frozen=True)
@@ -69,27 +69,40 @@ class AutoChoice:
     predicted_db: dict[str, float]
     measured_db: dict[str, float]
     reason: str
-    env_samples: int | None = None          # the environment's sample count N; None: none sampled (or prefiltered)
+    env_samples: int | None = None  # the environment's sample count N; None: none sampled (or prefiltered)
     env_db: dict[str, float] = field(default_factory=dict)  # "tier@N", "tier@prefiltered": lights and environment
-    env_method: str = "sampled"             # how the environment's specular term is lit: "sampled" or "prefiltered"
+    env_method: str = "sampled"  # how the environment's specular term is lit: "sampled" or "prefiltered"
 
     def to_json(self) -> dict:
         """Plain JSON (infinities as null); `env_db` only where an environment's specular term was traded."""
         clean = lambda d: {k: (None if math.isinf(v) else round(v, 2)) for k, v in d.items()}  # noqa: E731
-        out = {"tier": self.tier, "budget_db": self.budget_db, "predicted_db": clean(self.predicted_db),
-               "measured_db": clean(self.measured_db), "reason": self.reason, "env_samples": self.env_samples,
-               "env_method": self.env_method}
+        out = {
+            "tier": self.tier,
+            "budget_db": self.budget_db,
+            "predicted_db": clean(self.predicted_db),
+            "measured_db": clean(self.measured_db),
+            "reason": self.reason,
+            "env_samples": self.env_samples,
+            "env_method": self.env_method,
+        }
         return out | ({"env_db": clean(self.env_db)} if self.env_db else {})
 
     def applied(self, options: RenderOptions) -> RenderOptions:
         """`options` rendering what auto chose: its tier, its environment method and N (where it chose one)."""
-        return replace(options, tier=self.tier, env_samples=self.env_samples or options.env_samples,
-                       env_method=self.env_method)
+        return replace(
+            options, tier=self.tier, env_samples=self.env_samples or options.env_samples, env_method=self.env_method
+        )
 
 
-def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshData | None = None,
-                options: RenderOptions = RenderOptions(), environment: Environment | None = None,
-                env_samples: int | None = None) -> AutoChoice:
+def choose_tier(
+    scene: Scene,
+    material: Material,
+    budget_db: float,
+    mesh: MeshData | None = None,
+    options: RenderOptions = RenderOptions(),
+    environment: Environment | None = None,
+    env_samples: int | None = None,
+) -> AutoChoice:
     """The cheapest of ndf / vertex / pixel (and, with a sampled environment, the smallest N) meeting
     `budget_db` PSNR against the reference for this scene; `environment` is `scene.environment`
     resolved, where the caller has it (uploads); `env_samples` fixes N (only the tier is chosen)."""
@@ -99,8 +112,9 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
     try:
         material.normalized_ndf()
     except InputError as exc:
-        return AutoChoice("ndf", budget_db, {}, {},
-                          f"ndf: the NDF cannot be used ({exc}); no tier has a specular term to trade")
+        return AutoChoice(
+            "ndf", budget_db, {}, {}, f"ndf: the NDF cannot be used ({exc}); no tier has a specular term to trade"
+        )
     predicted = predict_psnr(scene, material, mesh, options)
     checks = _Checks(scene, material, mesh, options, environment)
     if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
@@ -115,16 +129,31 @@ def choose_tier(scene: Scene, material: Material, budget_db: float, mesh: MeshDa
         if _confirm(estimate, budget_db):
             measured[tier] = checks.lights(tier)
             if measured[tier] >= budget_db:
-                return AutoChoice(tier, budget_db, predicted, measured, f"{tier}: {_predicted(estimate)}, "
-                                  f"measured {_db(measured[tier])} ≥ budget {budget_db:g} dB")
+                return AutoChoice(
+                    tier,
+                    budget_db,
+                    predicted,
+                    measured,
+                    f"{tier}: {_predicted(estimate)}, measured {_db(measured[tier])} ≥ budget {budget_db:g} dB",
+                )
         elif estimate is not None and estimate >= budget_db:
-            return AutoChoice(tier, budget_db, predicted, measured,
-                              f"{tier}: predicted {_db(estimate)} ≥ budget {budget_db:g} dB + {CONFIRM_DB:g}")
+            return AutoChoice(
+                tier,
+                budget_db,
+                predicted,
+                measured,
+                f"{tier}: predicted {_db(estimate)} ≥ budget {budget_db:g} dB + {CONFIRM_DB:g}",
+            )
     best = max(GL_TIERS, key=lambda t: measured.get(t, predicted.get(t, -math.inf)))
-    return AutoChoice("pixel", budget_db, predicted, measured,
-                      f"pixel: no tier meets {budget_db:g} dB "
-                      f"(best {best}, {_db(measured.get(best, predicted.get(best, -math.inf)))}); "
-                      "pixel is the most accurate GL tier")
+    return AutoChoice(
+        "pixel",
+        budget_db,
+        predicted,
+        measured,
+        f"pixel: no tier meets {budget_db:g} dB "
+        f"(best {best}, {_db(measured.get(best, predicted.get(best, -math.inf)))}); "
+        "pixel is the most accurate GL tier",
+    )
 
 
 def _confirm(estimate: float | None, budget_db: float) -> bool:
@@ -139,8 +168,9 @@ def _predicted(estimate: float | None) -> str:
 class _Checks:
     """The confirming renders of one decision; each reference is rendered once and shared by the tiers."""
 
-    def __init__(self, scene: Scene, material: Material, mesh: MeshData, options: RenderOptions,
-                 environment: Environment | None) -> None:
+    def __init__(
+        self, scene: Scene, material: Material, mesh: MeshData, options: RenderOptions, environment: Environment | None
+    ) -> None:
         self.scene, self.material, self.mesh, self.options = scene, material, mesh, options
         self.environment = environment
         self.references: dict[str, np.ndarray] = {}
@@ -168,13 +198,20 @@ class _Checks:
     def _psnr(self, key: str, small: Scene, options: RenderOptions, environment: Environment | None) -> float:
         display = lambda image: display_values(image[..., :3], self.scene.exposure)  # noqa: E731
         if key not in self.references:
-            self.references[key] = display(render(small, self.material, replace(options, tier="reference"),
-                                                  self.mesh, environment))
+            self.references[key] = display(
+                render(small, self.material, replace(options, tier="reference"), self.mesh, environment)
+            )
         return psnr(display(render(small, self.material, options, self.mesh, environment)), self.references[key])
 
 
-def _choose_with_environment(scene: Scene, material: Material, budget_db: float, predicted: dict[str, float],
-                             checks: _Checks, choices: tuple[int | str, ...]) -> AutoChoice:
+def _choose_with_environment(
+    scene: Scene,
+    material: Material,
+    budget_db: float,
+    predicted: dict[str, float],
+    checks: _Checks,
+    choices: tuple[int | str, ...],
+) -> AutoChoice:
     """The first of `choices` (`PREFILTERED`, then N from the smallest), then the cheapest tier, whose
     lights' MSE plus the environment's estimated MSE meets the budget. The lights' part is predicted,
     or rendered (`_Checks.lights`) where `_confirm` says; the environment's error is the tier at N
@@ -216,23 +253,39 @@ def _choose_with_environment(scene: Scene, material: Material, budget_db: float,
             if estimated[key] < budget_db:
                 continue
             method = "prefiltered" if n == PREFILTERED else f"N = {n}"
-            why = (f"{tier}, {method}: estimated {_db(estimated[key])} "
-                   f"(lights {_db(lights_db[tier])}, environment against N = {top})")
+            why = (
+                f"{tier}, {method}: estimated {_db(estimated[key])} "
+                f"(lights {_db(lights_db[tier])}, environment against N = {top})"
+            )
             if estimated[key] < budget_db + TIGHT_DB:
                 measured[key] = checks.whole(tier, n)
                 if measured[key] < budget_db:
                     continue
                 why += f", measured {_db(measured[key])} against the reference at {REFERENCE_SIDE} px"
             if isinstance(n, str):  # PREFILTERED: no N
-                return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", None,
-                                  estimated, PREFILTERED)
+                return AutoChoice(
+                    tier,
+                    budget_db,
+                    predicted,
+                    measured,
+                    f"{why} ≥ budget {budget_db:g} dB",
+                    None,
+                    estimated,
+                    PREFILTERED,
+                )
             return AutoChoice(tier, budget_db, predicted, measured, f"{why} ≥ budget {budget_db:g} dB", n, estimated)
     n = choices[-1]
     assert isinstance(n, int), "the last choice is a sample count"
-    return AutoChoice("pixel", budget_db, predicted, measured,
-                      f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
-                      f"(estimated {_db(estimated.get(f'pixel@{n}', lights_db['pixel']))}); the most accurate choice",
-                      n, estimated)
+    return AutoChoice(
+        "pixel",
+        budget_db,
+        predicted,
+        measured,
+        f"pixel, N = {n}: no tier and N up to {n} meets {budget_db:g} dB "
+        f"(estimated {_db(estimated.get(f'pixel@{n}', lights_db['pixel']))}); the most accurate choice",
+        n,
+        estimated,
+    )
 
 
 def _environment_options(options: RenderOptions, tier: str, n: int | str) -> RenderOptions:
@@ -256,8 +309,9 @@ def _db(value: float) -> str:
     return "exact" if math.isinf(value) else f"{value:.1f} dB"
 
 
-def predict_psnr(scene: Scene, material: Material, mesh: MeshData,
-                 options: RenderOptions = RenderOptions()) -> dict[str, float]:
+def predict_psnr(
+    scene: Scene, material: Material, mesh: MeshData, options: RenderOptions = RenderOptions()
+) -> dict[str, float]:
     """Predicted display PSNR of each GL tier against the reference (the scene's lights; an environment is
     estimated apart), from samples on the visible triangles; empty when there is nothing to sample."""
     samples = screen_samples(scene, mesh)
@@ -281,10 +335,13 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData,
     reference = radiance(n, t, b, v, lights, ka, kd, ks, f0, lookup, terms)
     isotropic = material.uses_isotropic_shortcut()
     pixel_lookup = isotropic_lookup if isotropic else lookup
-    tiers = {"pixel": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, terms),
-             "ndf": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, replace(terms, drop_s=True)),
-             "vertex": _vertex_tier(mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0,
-                                    pixel_lookup, terms, axis)}
+    tiers = {
+        "pixel": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, terms),
+        "ndf": radiance(n, t, b, v, lights, ka, kd, ks, f0, pixel_lookup, replace(terms, drop_s=True)),
+        "vertex": _vertex_tier(
+            mesh, corners, bary, v_normals, eye, n, t, b, v, scene, ka, kd, ks, f0, pixel_lookup, terms, axis
+        ),
+    }
     reference_display = display_values(reference, scene.exposure)
     total = scene.width * scene.height
     out = {}
@@ -295,12 +352,27 @@ def predict_psnr(scene: Scene, material: Material, mesh: MeshData,
     return out
 
 
-def _vertex_tier(mesh: MeshData, corners: np.ndarray, bary: np.ndarray, v_normals: np.ndarray, eye: np.ndarray,
-                 n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, scene: Scene, ka: np.ndarray,
-                 kd: np.ndarray, ks: np.ndarray, f0: np.ndarray, lookup: NdfLookup, terms: Terms,
-                 axis: np.ndarray) -> np.ndarray:
+def _vertex_tier(
+    mesh: MeshData,
+    corners: np.ndarray,
+    bary: np.ndarray,
+    v_normals: np.ndarray,
+    eye: np.ndarray,
+    n: np.ndarray,
+    t: np.ndarray,
+    b: np.ndarray,
+    v: np.ndarray,
+    scene: Scene,
+    ka: np.ndarray,
+    kd: np.ndarray,
+    ks: np.ndarray,
+    f0: np.ndarray,
+    lookup: NdfLookup,
+    terms: Terms,
+    axis: np.ndarray,
+) -> np.ndarray:
     """The vertex tier at the samples: ka + per-pixel diffuse + ks · (S·(n·l) interpolated from the corners) · p(h)."""
-    corner_positions = mesh.vertices[corners].astype(np.float64)          # (T, 3, 3)
+    corner_positions = mesh.vertices[corners].astype(np.float64)  # (T, 3, 3)
     corner_normals = v_normals[corners]
     corner_v = normalize(eye - corner_positions)
     corner_t = axis_tangents(corner_normals, axis)

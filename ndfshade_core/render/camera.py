@@ -41,12 +41,14 @@ def view_matrix(camera: Camera) -> np.ndarray:
 def projection_matrix(camera: Camera, aspect: float, near: float, far: float) -> np.ndarray:
     """OpenGL perspective projection for width/height `aspect`."""
     f = 1.0 / math.tan(math.radians(camera.yfov_deg) / 2.0)
-    return np.array([
-        [f / aspect, 0.0, 0.0, 0.0],
-        [0.0, f, 0.0, 0.0],
-        [0.0, 0.0, (far + near) / (near - far), 2.0 * far * near / (near - far)],
-        [0.0, 0.0, -1.0, 0.0],
-    ])
+    return np.array(
+        [
+            [f / aspect, 0.0, 0.0, 0.0],
+            [0.0, f, 0.0, 0.0],
+            [0.0, 0.0, (far + near) / (near - far), 2.0 * far * near / (near - far)],
+            [0.0, 0.0, -1.0, 0.0],
+        ]
+    )
 
 
 def clip_planes(camera: Camera, centre: np.ndarray, radius: float) -> tuple[float, float]:
@@ -64,5 +66,5 @@ def pixel_rays(camera: Camera, width: int, height: int) -> np.ndarray:
     x = (2.0 * (np.arange(width) + 0.5) / width - 1.0) * tan_half * aspect
     y = (1.0 - 2.0 * (np.arange(height) + 0.5) / height) * tan_half
     right, true_up, backward = basis(camera)
-    rays = (x[None, :, None] * right + y[:, None, None] * true_up - backward)
+    rays = x[None, :, None] * right + y[:, None, None] * true_up - backward
     return rays / np.linalg.norm(rays, axis=-1, keepdims=True)

@@ -35,13 +35,21 @@ def _body(names: tuple[str, ...]) -> str:
 
 def display_pass_sources(tone_map: str) -> tuple[str, str]:
     """Vertex and fragment source of the full-screen display pass for one tone map."""
-    return (VERSION_LINE + PRECISION_BLOCK + _body(PASS_CHUNKS["vertex"]),
-            VERSION_LINE + tone_map_define(tone_map) + PRECISION_BLOCK + _body(PASS_CHUNKS["fragment"]))
+    return (
+        VERSION_LINE + PRECISION_BLOCK + _body(PASS_CHUNKS["vertex"]),
+        VERSION_LINE + tone_map_define(tone_map) + PRECISION_BLOCK + _body(PASS_CHUNKS["fragment"]),
+    )
 
 
 def straight_to_screen_fragment(variant: ShaderVariant, tone_map: str) -> str:
     """The fragment stage the editor draws its view with: the variant's, with `DISPLAY_OUTPUT`,
     the tone-map define and display.glsl before ndf.frag (static/shaders/README.md)."""
     chunks = stage_chunks(variant, "fragment")
-    return (VERSION_LINE + variant.define_block() + "#define DISPLAY_OUTPUT\n" + tone_map_define(tone_map)
-            + PRECISION_BLOCK + _body(chunks[:-1] + (DISPLAY_CHUNK,) + chunks[-1:]))
+    return (
+        VERSION_LINE
+        + variant.define_block()
+        + "#define DISPLAY_OUTPUT\n"
+        + tone_map_define(tone_map)
+        + PRECISION_BLOCK
+        + _body(chunks[:-1] + (DISPLAY_CHUNK,) + chunks[-1:])
+    )

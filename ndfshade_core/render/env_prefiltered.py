@@ -49,12 +49,12 @@ from ..mesh.frame import axis_tangents
 from ..ndf.normalize import LUMINANCE_WEIGHTS
 from ..ndf.sampling import sample_bilinear
 
-MAP_SAMPLES = 256            # lobe samples per texel of each level of M
-MAP_SCALES = (1.0, 2.0 ** -0.5, 0.5, 2.0 ** -1.5)  # M's levels: the lobe narrowed by s, read where n·v = s²
+MAP_SAMPLES = 256  # lobe samples per texel of each level of M
+MAP_SCALES = (1.0, 2.0**-0.5, 0.5, 2.0**-1.5)  # M's levels: the lobe narrowed by s, read where n·v = s²
 MAP_WIDTHS = (64, 128, 256)  # M is W × W/2; the narrowest with a texel under half the lobe's narrower width
-TABLE_SAMPLES = 2048         # importance samples per entry of D
-TABLE_ANGLES = 32            # rows of D at θv = (i + ½)/TABLE_ANGLES × 90° (uniform in angle, so C is exact near n)
-TABLE_AZIMUTHS = 16          # columns of D at φ_v = 2π j / TABLE_AZIMUTHS (an anisotropic NDF; else 1)
+TABLE_SAMPLES = 2048  # importance samples per entry of D
+TABLE_ANGLES = 32  # rows of D at θv = (i + ½)/TABLE_ANGLES × 90° (uniform in angle, so C is exact near n)
+TABLE_AZIMUTHS = 16  # columns of D at φ_v = 2π j / TABLE_AZIMUTHS (an anisotropic NDF; else 1)
 
 
 def lobe_width(samples: np.ndarray) -> float:
@@ -73,8 +73,9 @@ def map_width(samples: np.ndarray) -> int:
     return MAP_WIDTHS[-1]
 
 
-def lobe_samples(samples: np.ndarray, ndf_data: np.ndarray,
-                 scale: float = 1.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def lobe_samples(
+    samples: np.ndarray, ndf_data: np.ndarray, scale: float = 1.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(l, weight, shorter) of MAP_SAMPLES lobe samples (x, y, density) at n = v = (0, 0, 1), the
     lobe narrowed by `scale` (its samples at (s x, s y), of density density / s², same weights).
 
@@ -181,8 +182,9 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
             v = np.array([sine * np.cos(phi), sine * np.sin(phi), cosine])
             hv = h @ v
             l = 2.0 * hv[:, None] * h - v
-            factor = shading.specular_factor(n, l, np.broadcast_to(v, h.shape), np.ones(3), np.ones(3),
-                                             no_fresnel, t, b)
+            factor = shading.specular_factor(
+                n, l, np.broadcast_to(v, h.shape), np.ones(3), np.ones(3), no_fresnel, t, b
+            )
             # dω_l = 4 (h·v) dx dy / (n·h), n·h floored as albedo.py floors it; over the density per dx dy
             weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(h[:, 2], shading.EPSILON) / density
             contribution = factor * p * weight[:, None]

@@ -54,11 +54,11 @@ SPARSE_MAX_SUBDIVISIONS = 16
 class NdfQuadrature:
     """Blocks (S) of the fine disk grid and their C fine samples each; h local (n = z)."""
 
-    local: np.ndarray        # (S, 3) mass centroids
-    mass: np.ndarray         # (S, 3) Σ p dx dy
+    local: np.ndarray  # (S, 3) mass centroids
+    mass: np.ndarray  # (S, 3) Σ p dx dy
     child_local: np.ndarray  # (S, C, 3)
-    child_mass: np.ndarray   # (S, C, 3)
-    width: float             # a block's side in disk units
+    child_mass: np.ndarray  # (S, C, 3)
+    width: float  # a block's side in disk units
 
 
 def sparse_subdivisions(ndf_shape: tuple[int, int], environment_shape: tuple[int, int]) -> int:
@@ -102,21 +102,30 @@ def ndf_quadrature(ndf: np.ndarray, fine_side: int | None = None, block_side: in
     total = weight.sum(axis=1)
     keep = total > 0
     centre = np.einsum("sc,scj->sj", weight[keep], fine_local[keep, :, :2]) / total[keep, None]
-    local = np.concatenate([centre, np.sqrt(np.maximum(1.0 - (centre ** 2).sum(-1), 0.0))[:, None]], axis=-1)
+    local = np.concatenate([centre, np.sqrt(np.maximum(1.0 - (centre**2).sum(-1), 0.0))[:, None]], axis=-1)
     return NdfQuadrature(local, fine_mass[keep].sum(axis=1), fine_local[keep], fine_mass[keep], 2.0 * k / fw)
 
 
 def _blocks(a: np.ndarray, k: int, rows: int, cols: int) -> np.ndarray:
     """(rows·cols, k², ...) k × k blocks of an (H, W, ...) array, zero-padded at the edges."""
     padded = np.zeros((rows * k, cols * k) + a.shape[2:])
-    padded[:a.shape[0], :a.shape[1]] = a
+    padded[: a.shape[0], : a.shape[1]] = a
     split = padded.reshape(rows, k, cols, k, *a.shape[2:]).swapaxes(1, 2)
     return split.reshape(rows * cols, k * k, *a.shape[2:])
 
 
-def environment_specular(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, environment: Environment,
-                         quadrature: QuadratureSet, ks: np.ndarray, f0: np.ndarray, ndf: np.ndarray,
-                         terms: Terms) -> np.ndarray:
+def environment_specular(
+    n: np.ndarray,
+    t: np.ndarray,
+    b: np.ndarray,
+    v: np.ndarray,
+    environment: Environment,
+    quadrature: QuadratureSet,
+    ks: np.ndarray,
+    f0: np.ndarray,
+    ndf: np.ndarray,
+    terms: Terms,
+) -> np.ndarray:
     """ks ∫ E_smooth(l) S(l,v) p(h) (n·l) dω_l per point, (N, 3)."""
     samples = ndf_quadrature(ndf)
     out = np.zeros(n.shape)
@@ -129,22 +138,38 @@ def environment_specular(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndar
     fine_step = max(1, PAIRS_PER_CHUNK // samples.child_mass.shape[1])
     for start in range(0, len(n), step):
         index = np.arange(start, min(start + step, len(n)))
-        coarse, nl, l = _contributions(frame, index, samples.local[None], samples.mass[None], environment,
-                                       quadrature.smooth, f0, terms)
+        coarse, nl, l = _contributions(
+            frame, index, samples.local[None], samples.mass[None], environment, quadrature.smooth, f0, terms
+        )
         near_p, near_s = np.nonzero((np.abs(nl) < band) | _looks_at(rough, environment.to_environment_frame(l)))
         coarse[near_p, near_s] = 0.0
         out[index] = coarse.sum(axis=1)
         for first in range(0, len(near_p), fine_step):
-            p, s = near_p[first:first + fine_step], near_s[first:first + fine_step]
-            fine, _, _ = _contributions(frame, index[p], samples.child_local[s], samples.child_mass[s], environment,
-                                     quadrature.smooth, f0, terms)
+            p, s = near_p[first : first + fine_step], near_s[first : first + fine_step]
+            fine, _, _ = _contributions(
+                frame,
+                index[p],
+                samples.child_local[s],
+                samples.child_mass[s],
+                environment,
+                quadrature.smooth,
+                f0,
+                terms,
+            )
             np.add.at(out, index[p], fine.sum(axis=1))
     return ks * out
 
 
-def _contributions(frame: tuple[np.ndarray, ...], index: np.ndarray, local: np.ndarray, mass: np.ndarray,
-                   environment: Environment, smooth: np.ndarray, f0: np.ndarray,
-                   terms: Terms) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _contributions(
+    frame: tuple[np.ndarray, ...],
+    index: np.ndarray,
+    local: np.ndarray,
+    mass: np.ndarray,
+    environment: Environment,
+    smooth: np.ndarray,
+    f0: np.ndarray,
+    terms: Terms,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """S·(n·l)·E(l)·dω_l·p per pair of the points `index` (A,) and samples (A or 1, M, 3), n·l and l."""
     n, t, b, v = (a[index, None] for a in frame)
     h = local[..., 0:1] * t + local[..., 1:2] * b + local[..., 2:3] * n
@@ -166,8 +191,9 @@ def _rough_texels(smooth: np.ndarray, block_width: float) -> np.ndarray:
     if mean <= 0:
         return np.zeros((height, width), bool)
     size = 2 * int(np.ceil(2.0 * block_width / (np.pi / height))) + 1
-    spread = (maximum_filter(luminance, size=size, mode=("nearest", "wrap"))
-              - minimum_filter(luminance, size=size, mode=("nearest", "wrap")))
+    spread = maximum_filter(luminance, size=size, mode=("nearest", "wrap")) - minimum_filter(
+        luminance, size=size, mode=("nearest", "wrap")
+    )
     return spread > ROUGH_STEP * mean
 
 
@@ -184,6 +210,6 @@ def environment_diffuse(n: np.ndarray, quadrature: QuadratureSet, kd: np.ndarray
     irradiance = np.zeros(n.shape)
     step = max(1, PAIRS_PER_CHUNK // max(1, len(directions)))
     for start in range(0, len(n), step):
-        cosines = np.maximum(n[start:start + step] @ directions.T, 0.0)
-        irradiance[start:start + step] = cosines @ power
+        cosines = np.maximum(n[start : start + step] @ directions.T, 0.0)
+        irradiance[start : start + step] = cosines @ power
     return diffuse_irradiance(irradiance, kd)

@@ -57,8 +57,13 @@ K = TypeVar("K", bound=Hashable)
 V = TypeVar("V")
 
 
-def render_gl(scene: Scene, material: Material, options: RenderOptions,
-              mesh: MeshData | None = None, environment: Environment | None = None) -> np.ndarray:
+def render_gl(
+    scene: Scene,
+    material: Material,
+    options: RenderOptions,
+    mesh: MeshData | None = None,
+    environment: Environment | None = None,
+) -> np.ndarray:
     """Render in tier ndf, vertex or pixel with this thread's warm renderer.
 
     `environment` is `scene.environment` resolved (`environment.lighting.resolve_environment`,
@@ -66,8 +71,9 @@ def render_gl(scene: Scene, material: Material, options: RenderOptions,
     """
     if scene.environment is not None and environment is None:
         environment = resolve_environment(scene.environment)
-    return warm_renderer().render(scene, material, options, build_mesh(scene.mesh) if mesh is None else mesh,
-                                  environment)
+    return warm_renderer().render(
+        scene, material, options, build_mesh(scene.mesh) if mesh is None else mesh, environment
+    )
 
 
 def warm_renderer() -> "GLRenderer":
@@ -106,7 +112,7 @@ class LRU(OrderedDict[Hashable, V]):
 
 @dataclass
 class _MeshEntry:
-    mesh: MeshData                 # kept so its id() stays unique while cached
+    mesh: MeshData  # kept so its id() stays unique while cached
     node: pyrender.Node
     centre: np.ndarray
     radius: float
@@ -151,8 +157,14 @@ class GLRenderer:
         self._background: BackgroundPass | None = None
         self._digests: dict[int, tuple[MeshData, str]] = {}
 
-    def render(self, scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,
-               environment: Environment | None = None) -> np.ndarray:
+    def render(
+        self,
+        scene: Scene,
+        material: Material,
+        options: RenderOptions,
+        mesh: MeshData,
+        environment: Environment | None = None,
+    ) -> np.ndarray:
         """Float32 H×W×4 image of `mesh` with `material` under `scene`'s camera, lights and environment."""
         make_current()
         env_textures, env_key = None, None
@@ -177,7 +189,8 @@ class GLRenderer:
             count = variant.env_samples
             ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize, count)
             frame.env_samples = self.env_samples.get_or_make(
-                ndf_key, lambda: upload_samples(ndf_samples(material.normalized_ndf().data, count)))
+                ndf_key, lambda: upload_samples(ndf_samples(material.normalized_ndf().data, count))
+            )
         if variant.env_prefiltered and environment is not None and env_key is not None and env_textures is not None:
             frame.env_prefiltered = self._prefiltered(material, options, variant, environment, env_key, env_textures)
         self.renderer.viewport_width, self.renderer.viewport_height = scene.width, scene.height
@@ -192,8 +205,15 @@ class GLRenderer:
             image[empty, :3] = scene.background
         return image
 
-    def _prefiltered(self, material: Material, options: RenderOptions, variant: ShaderVariant,
-                     environment: Environment, env_key: tuple, textures: EnvironmentTextures) -> tuple[int, int]:
+    def _prefiltered(
+        self,
+        material: Material,
+        options: RenderOptions,
+        variant: ShaderVariant,
+        environment: Environment,
+        env_key: tuple,
+        textures: EnvironmentTextures,
+    ) -> tuple[int, int]:
         """The (M, D) textures of `render.env_prefiltered` for this NDF, environment and terms, cached.
 
         An anisotropic lobe is laid out by the tangent axis in the environment's frame, so M
@@ -203,25 +223,46 @@ class GLRenderer:
         if variant.anisotropic:
             axis = tuple(rotate_about_y(np.asarray(material.tangent_axis, dtype=np.float64), -environment.rotation_deg))
         terms = options.terms(material)
-        key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize, env_key, axis, variant.anisotropic,
-               terms)
+        key = (
+            material.ndf_image,
+            material.ndf_encoding,
+            material.ndf_normalize,
+            env_key,
+            axis,
+            variant.anisotropic,
+            terms,
+        )
 
         def build() -> tuple[int, int]:
             ndf = material.normalized_ndf().data
-            return upload_prefiltered(prefiltered_map(textures.smooth, ndf, None if axis is None else np.asarray(axis)),
-                                      directional_table(ndf, terms, variant.anisotropic))
+            return upload_prefiltered(
+                prefiltered_map(textures.smooth, ndf, None if axis is None else np.asarray(axis)),
+                directional_table(ndf, terms, variant.anisotropic),
+            )
 
         return self.env_prefiltered.get_or_make(key, build)
 
-    def _background_image(self, scene: Scene, environment: Environment, frame: FrameUniforms,
-                          textures: EnvironmentTextures) -> np.ndarray:
+    def _background_image(
+        self, scene: Scene, environment: Environment, frame: FrameUniforms, textures: EnvironmentTextures
+    ) -> np.ndarray:
         """What the environment shows behind the mesh: the map itself, or a blurred mip level of it."""
         if self._background is None:
             self._background = BackgroundPass()
-        lod = 0.0 if environment.background == "environment" else min(blurred_background_lod(textures.width),
-                                                                       textures.max_lod)
-        return self._background.run(scene.width, scene.height, frame.view_projection, frame.eye, textures,
-                                    environment.rotation_deg, environment.intensity, lod)
+        lod = (
+            0.0
+            if environment.background == "environment"
+            else min(blurred_background_lod(textures.width), textures.max_lod)
+        )
+        return self._background.run(
+            scene.width,
+            scene.height,
+            frame.view_projection,
+            frame.eye,
+            textures,
+            environment.rotation_deg,
+            environment.intensity,
+            lod,
+        )
 
     def _mesh_entry(self, mesh: MeshData, variant: ShaderVariant, axis: tuple[float, float, float]) -> _MeshEntry:
         attributes = variant.attributes
@@ -234,8 +275,9 @@ class GLRenderer:
 
         return self.meshes.get_or_make(key, make)
 
-    def _frame_uniforms(self, scene: Scene, material: Material, variant: ShaderVariant,
-                        entry: _MeshEntry, kept: tuple[int, ...]) -> FrameUniforms:
+    def _frame_uniforms(
+        self, scene: Scene, material: Material, variant: ShaderVariant, entry: _MeshEntry, kept: tuple[int, ...]
+    ) -> FrameUniforms:
         camera = scene.camera
         near, far = clip_planes(camera, entry.centre, entry.radius)
         view_projection = projection_matrix(camera, scene.width / scene.height, near, far) @ view_matrix(camera)
@@ -254,23 +296,33 @@ class GLRenderer:
         if variant.diffuse_texture:
             diffuse = self.diffuse_textures.get_or_make(
                 material.diffuse_texture,
-                lambda: upload_diffuse(_present(material.diffuse_texture_linear(), "a diffuse texture")))
+                lambda: upload_diffuse(_present(material.diffuse_texture_linear(), "a diffuse texture")),
+            )
         masking, masking_texture = None, None
         if variant.masking_by_azimuth:
             ndf_key = (material.ndf_image, material.ndf_encoding, material.ndf_normalize)
             masking_texture = self.masking_tables.get_or_make(
-                ndf_key, lambda: upload_masking_table(cast(AzimuthTable, material.masking_table())))
+                ndf_key, lambda: upload_masking_table(cast(AzimuthTable, material.masking_table()))
+            )
         elif variant.ndf_masking:
             masking = cast(PolarTable, material.masking_table())
         axis = np.asarray(material.tangent_axis, dtype=np.float64)
         return FrameUniforms(
-            view_projection=view_projection, eye=np.asarray(camera.eye, dtype=np.float64),
-            light_vectors=light_vectors, light_radiance=np.array([light.radiance for light in lights]),
-            ka=np.asarray(material.ka), kd=np.asarray(material.kd), ks=np.asarray(material.ks),
-            f0=np.asarray(material.f0), tangent_axis=axis / np.linalg.norm(axis),
-            ndf_texture=ndf_texture, ndf_peak=peak, diffuse_texture=diffuse,
-            masking=masking, masking_texture=masking_texture)
-
+            view_projection=view_projection,
+            eye=np.asarray(camera.eye, dtype=np.float64),
+            light_vectors=light_vectors,
+            light_radiance=np.array([light.radiance for light in lights]),
+            ka=np.asarray(material.ka),
+            kd=np.asarray(material.kd),
+            ks=np.asarray(material.ks),
+            f0=np.asarray(material.f0),
+            tangent_axis=axis / np.linalg.norm(axis),
+            ndf_texture=ndf_texture,
+            ndf_peak=peak,
+            diffuse_texture=diffuse,
+            masking=masking,
+            masking_texture=masking_texture,
+        )
 
     def _mesh_key(self, mesh: MeshData) -> str:
         """`mesh_digest`, remembered for the last few mesh objects (kept alive so ids stay unique)."""

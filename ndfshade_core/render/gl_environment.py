@@ -26,12 +26,12 @@ from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
 from .shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
 
-ENV_TEXTURE_UNIT = 11            # above the NDF (8), diffuse (9) and display (10) units
+ENV_TEXTURE_UNIT = 11  # above the NDF (8), diffuse (9) and display (10) units
 ENV_IRRADIANCE_TEXTURE_UNIT = 12
 ENV_SAMPLES_TEXTURE_UNIT = 13
 ENV_SPARSE_TEXTURE_UNIT = 14
-ENV_PREFILTERED_TEXTURE_UNIT = 13    # ENV_PREFILTERED replaces ENV_SAMPLES, so it takes that unit
-ENV_DIRECTIONAL_TEXTURE_UNIT = 11    # and the map's: its program reads no u_env
+ENV_PREFILTERED_TEXTURE_UNIT = 13  # ENV_PREFILTERED replaces ENV_SAMPLES, so it takes that unit
+ENV_DIRECTIONAL_TEXTURE_UNIT = 11  # and the map's: its program reads no u_env
 BACKGROUND_CHUNKS = ("env_map.glsl", "env_background.frag")
 
 
@@ -77,9 +77,14 @@ def _new_texture(parameters: tuple[tuple[int, int], ...]) -> int:
 
 
 def _equirect_parameters(filter_min: int, levels: int) -> tuple[tuple[int, int], ...]:
-    return ((GL.GL_TEXTURE_MIN_FILTER, filter_min), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
-            (GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
-            (GL.GL_TEXTURE_BASE_LEVEL, 0), (GL.GL_TEXTURE_MAX_LEVEL, levels - 1))
+    return (
+        (GL.GL_TEXTURE_MIN_FILTER, filter_min),
+        (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
+        (GL.GL_TEXTURE_WRAP_S, GL.GL_REPEAT),
+        (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
+        (GL.GL_TEXTURE_BASE_LEVEL, 0),
+        (GL.GL_TEXTURE_MAX_LEVEL, levels - 1),
+    )
 
 
 def _upload_mipmapped(radiance: np.ndarray) -> tuple[int, int]:
@@ -102,13 +107,14 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
     height, width = irradiance.shape[:2]
     GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(irradiance))
     sparse = np.zeros((2, SPARSE_MAX, 4), dtype=np.float32)
-    sparse[0, :len(directions), :3] = directions
-    sparse[1, :len(power), :3] = power
+    sparse[0, : len(directions), :3] = directions
+    sparse[1, : len(power), :3] = power
     sparse_texture = upload_samples(sparse)
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     height, width = radiance.shape[:2]
-    return EnvironmentTextures(texture, irradiance_texture, smooth, sparse_texture, len(directions), background,
-                               width, height, levels - 1)
+    return EnvironmentTextures(
+        texture, irradiance_texture, smooth, sparse_texture, len(directions), background, width, height, levels - 1
+    )
 
 
 def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
@@ -125,17 +131,26 @@ def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
 def upload_samples(samples: np.ndarray) -> int:
     """A small float table as a nearest-filtered RGBA32F texture: N×4 (one row) or R×N×4."""
     texels = np.ascontiguousarray(samples, dtype=np.float32).reshape(-1, np.shape(samples)[-2], 4)
-    texture = _new_texture(((GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
-                            (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
-                            (GL.GL_TEXTURE_BASE_LEVEL, 0), (GL.GL_TEXTURE_MAX_LEVEL, 0)))
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, texels.shape[1], texels.shape[0], 0, GL.GL_RGBA, GL.GL_FLOAT,
-                    texels)
+    texture = _new_texture(
+        (
+            (GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST),
+            (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
+            (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE),
+            (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
+            (GL.GL_TEXTURE_BASE_LEVEL, 0),
+            (GL.GL_TEXTURE_MAX_LEVEL, 0),
+        )
+    )
+    GL.glTexImage2D(
+        GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, texels.shape[1], texels.shape[0], 0, GL.GL_RGBA, GL.GL_FLOAT, texels
+    )
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     return texture
 
 
-def bind_environment_map(program_locations: dict[str, int], texture: int,
-                         rotation_deg: float, intensity: float) -> None:
+def bind_environment_map(
+    program_locations: dict[str, int], texture: int, rotation_deg: float, intensity: float
+) -> None:
     """Set env_map.glsl's uniforms of the bound program: u_env where it reads the map (the
     diffuse term alone reads only rotation and intensity), u_env_rotation, u_env_intensity."""
     angle = np.radians(rotation_deg)
@@ -150,26 +165,49 @@ def bind_environment_map(program_locations: dict[str, int], texture: int,
 class BackgroundPass:
     """The linked background program (display_pass.vert + env_map.glsl env_background.frag)."""
 
-    NAMES = ("u_env", "u_env_rotation", "u_env_intensity", "u_inverse_view_projection", "u_viewport", "u_eye",
-             "u_env_background_lod")
+    NAMES = (
+        "u_env",
+        "u_env_rotation",
+        "u_env_intensity",
+        "u_inverse_view_projection",
+        "u_viewport",
+        "u_eye",
+        "u_env_background_lod",
+    )
 
     def __init__(self) -> None:
         body = "".join(f"// ---- {name}\n{read_chunk(name)}" for name in BACKGROUND_CHUNKS)
-        vertex = VERSION_LINE + PRECISION_BLOCK + "".join(f"// ---- {name}\n{read_chunk(name)}"
-                                                           for name in PASS_CHUNKS["vertex"])
+        vertex = (
+            VERSION_LINE
+            + PRECISION_BLOCK
+            + "".join(f"// ---- {name}\n{read_chunk(name)}" for name in PASS_CHUNKS["vertex"])
+        )
         self.program = link_program(vertex, VERSION_LINE + PRECISION_BLOCK + body)
         self.locations = {name: uniform_location(self.program, name) for name in self.NAMES}
         self.vao = GL.glGenVertexArrays(1)
 
-    def run(self, width: int, height: int, view_projection: np.ndarray, eye: np.ndarray,
-            textures: EnvironmentTextures, rotation_deg: float, intensity: float, lod: float) -> np.ndarray:
+    def run(
+        self,
+        width: int,
+        height: int,
+        view_projection: np.ndarray,
+        eye: np.ndarray,
+        textures: EnvironmentTextures,
+        rotation_deg: float,
+        intensity: float,
+        lod: float,
+    ) -> np.ndarray:
         """Float32 H×W×3 radiance seen behind the mesh, row 0 at the top."""
         try:
             GL.glUseProgram(self.program)
             u = self.locations
             bind_environment_map(u, textures.background, rotation_deg, intensity)
-            GL.glUniformMatrix4fv(u["u_inverse_view_projection"], 1, GL.GL_TRUE,
-                                  np.ascontiguousarray(np.linalg.inv(view_projection), dtype=np.float32))
+            GL.glUniformMatrix4fv(
+                u["u_inverse_view_projection"],
+                1,
+                GL.GL_TRUE,
+                np.ascontiguousarray(np.linalg.inv(view_projection), dtype=np.float32),
+            )
             GL.glUniform2f(u["u_viewport"], float(width), float(height))
             GL.glUniform3fv(u["u_eye"], 1, np.ascontiguousarray(eye, dtype=np.float32))
             GL.glUniform1f(u["u_env_background_lod"], float(lod))

@@ -34,7 +34,7 @@ from .gl_environment import (
 from .gl_program import link_program, uniform_location
 from .shaders import ShaderVariant, assemble
 
-NDF_TEXTURE_UNIT = 8       # above pyrender's material textures (units 0, 1, …)
+NDF_TEXTURE_UNIT = 8  # above pyrender's material textures (units 0, 1, …)
 DIFFUSE_TEXTURE_UNIT = 9
 MASKING_TEXTURE_UNIT = 15  # above the display (10) and environment (11–14) units
 PYRENDER_LOCATIONS = {"normal": "NORMAL_LOC", "tangent": "TANGENT_LOC", "uv": "TEXCOORD_0_LOC"}
@@ -44,25 +44,25 @@ PYRENDER_LOCATIONS = {"normal": "NORMAL_LOC", "tangent": "TANGENT_LOC", "uv": "T
 class FrameUniforms:
     """Everything one render binds: camera, lights, material, textures (float64 in, f32 out)."""
 
-    view_projection: np.ndarray        # 4×4
-    eye: np.ndarray                    # (3,)
-    light_vectors: np.ndarray          # (N, 4): (direction, 0) or (position, 1), the variant's lights
-    light_radiance: np.ndarray         # (N, 3)
+    view_projection: np.ndarray  # 4×4
+    eye: np.ndarray  # (3,)
+    light_vectors: np.ndarray  # (N, 4): (direction, 0) or (position, 1), the variant's lights
+    light_radiance: np.ndarray  # (N, 3)
     ka: np.ndarray
     kd: np.ndarray
     ks: np.ndarray
     f0: np.ndarray
-    tangent_axis: np.ndarray           # unit (3,)
-    ndf_texture: int | None            # None when the variant has no specular term
+    tangent_axis: np.ndarray  # unit (3,)
+    ndf_texture: int | None  # None when the variant has no specular term
     ndf_peak: float
     diffuse_texture: int | None = None
-    masking: tuple[float, ...] | None = None   # G1 table of "shadowing": "ndf" (shading.MASKING_ANGLES_DEG)
-    masking_texture: int | None = None         # with MASKING_BY_AZIMUTH: that table by azimuth (R32F)
-    environment: EnvironmentTextures | None = None   # with ENV: the map, its mips and irradiance
+    masking: tuple[float, ...] | None = None  # G1 table of "shadowing": "ndf" (shading.MASKING_ANGLES_DEG)
+    masking_texture: int | None = None  # with MASKING_BY_AZIMUTH: that table by azimuth (R32F)
+    environment: EnvironmentTextures | None = None  # with ENV: the map, its mips and irradiance
     env_rotation_deg: float = 0.0
     env_intensity: float = 0.0
-    env_samples: int | None = None     # with ENV_SAMPLES: the N×1 NDF sample texture
-    env_prefiltered: tuple[int, int] | None = None   # with ENV_PREFILTERED: (M, D) textures
+    env_samples: int | None = None  # with ENV_SAMPLES: the N×1 NDF sample texture
+    env_prefiltered: tuple[int, int] | None = None  # with ENV_PREFILTERED: (M, D) textures
 
 
 class NDFProgram:
@@ -79,8 +79,9 @@ class NDFProgram:
         return self._program_id is not None
 
     def _add_to_context(self) -> None:
-        self._program_id = link_program(assemble(self.variant, "vertex", self.locations),
-                                        assemble(self.variant, "fragment"))
+        self._program_id = link_program(
+            assemble(self.variant, "vertex", self.locations), assemble(self.variant, "fragment")
+        )
         variant = self.variant
         names = ["u_view_projection"] + ["u_light_vector", "u_light_radiance"] * (variant.diffuse or variant.specular)
         names += ["u_ka"] * variant.ambient + ["u_kd"] * variant.diffuse
@@ -183,8 +184,13 @@ class NDFProgramCache(ShaderProgramCache):
         self.frame: FrameUniforms | None = None
         self._ndf_programs: dict[tuple, NDFProgram] = {}
 
-    def get_program(self, vertex_shader: str, fragment_shader: str, geometry_shader: str | None = None,
-                    defines: dict[str, str] | None = None) -> Any:
+    def get_program(
+        self,
+        vertex_shader: str,
+        fragment_shader: str,
+        geometry_shader: str | None = None,
+        defines: dict[str, str] | None = None,
+    ) -> Any:
         if self.variant is None or vertex_shader != "mesh.vert":
             return super().get_program(vertex_shader, fragment_shader, geometry_shader, defines)
         defines = defines or {}

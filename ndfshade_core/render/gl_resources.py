@@ -33,9 +33,14 @@ def upload_texture(rgb: np.ndarray, wrap: int) -> int:
     GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
     GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
     GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, texels)
-    for parameter, value in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
-                             (GL.GL_TEXTURE_WRAP_S, wrap), (GL.GL_TEXTURE_WRAP_T, wrap),
-                             (GL.GL_TEXTURE_BASE_LEVEL, 0), (GL.GL_TEXTURE_MAX_LEVEL, 0)):
+    for parameter, value in (
+        (GL.GL_TEXTURE_MIN_FILTER, GL.GL_LINEAR),
+        (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
+        (GL.GL_TEXTURE_WRAP_S, wrap),
+        (GL.GL_TEXTURE_WRAP_T, wrap),
+        (GL.GL_TEXTURE_BASE_LEVEL, 0),
+        (GL.GL_TEXTURE_MAX_LEVEL, 0),
+    ):
         GL.glTexParameteri(GL.GL_TEXTURE_2D, parameter, value)
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     return texture
@@ -59,11 +64,17 @@ def upload_masking_table(table: tuple[tuple[float, ...], ...]) -> int:
     texture = GL.glGenTextures(1)
     GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
     GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_R32F, texels.shape[1], texels.shape[0], 0, GL.GL_RED, GL.GL_FLOAT,
-                    texels)
-    for parameter, value in ((GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST), (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
-                             (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE), (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
-                             (GL.GL_TEXTURE_BASE_LEVEL, 0), (GL.GL_TEXTURE_MAX_LEVEL, 0)):
+    GL.glTexImage2D(
+        GL.GL_TEXTURE_2D, 0, GL.GL_R32F, texels.shape[1], texels.shape[0], 0, GL.GL_RED, GL.GL_FLOAT, texels
+    )
+    for parameter, value in (
+        (GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST),
+        (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
+        (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE),
+        (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
+        (GL.GL_TEXTURE_BASE_LEVEL, 0),
+        (GL.GL_TEXTURE_MAX_LEVEL, 0),
+    ):
         GL.glTexParameteri(GL.GL_TEXTURE_2D, parameter, value)
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     return texture
@@ -74,8 +85,9 @@ def delete_texture(texture: int) -> None:
     GL.glDeleteTextures([texture])
 
 
-def build_gl_mesh(mesh: MeshData, attributes: tuple[str, ...],
-                  tangent_axis: tuple[float, float, float]) -> pyrender.Mesh:
+def build_gl_mesh(
+    mesh: MeshData, attributes: tuple[str, ...], tangent_axis: tuple[float, float, float]
+) -> pyrender.Mesh:
     """A pyrender mesh with exactly `attributes` (position, normal, tangent, uv) in float32.
 
     Tangents are `frame.uv_tangents` (with the material's axis as fallback), sent as pyrender's
@@ -90,9 +102,14 @@ def build_gl_mesh(mesh: MeshData, attributes: tuple[str, ...],
             raise ValueError("this shader variant reads UVs but the mesh has none")
         texcoords = mesh.uvs.astype(np.float32)
     primitive = pyrender.Primitive(
-        positions=mesh.vertices.astype(np.float32), normals=mesh.normals.astype(np.float32),
-        tangents=tangents, texcoord_0=texcoords, indices=mesh.faces.astype(np.uint32),
-        material=pyrender.MetallicRoughnessMaterial(doubleSided=True), mode=pyrender.constants.GLTF.TRIANGLES)
+        positions=mesh.vertices.astype(np.float32),
+        normals=mesh.normals.astype(np.float32),
+        tangents=tangents,
+        texcoord_0=texcoords,
+        indices=mesh.faces.astype(np.uint32),
+        material=pyrender.MetallicRoughnessMaterial(doubleSided=True),
+        mode=pyrender.constants.GLTF.TRIANGLES,
+    )
     return pyrender.Mesh(primitives=[primitive])
 
 

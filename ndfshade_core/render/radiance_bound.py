@@ -33,8 +33,9 @@ MAX_RADIANCE_PRODUCT = 1e32
 
 def check_radiance_bound(scene: Scene, material: Material, environment: Environment | None) -> None:
     """Raise InputError when max(1, ks) × NDF peak × the scene's radiance exceeds MAX_RADIANCE_PRODUCT."""
-    sources = {f"lights[{i}].intensity": float(max(light.color)) * light.intensity
-               for i, light in enumerate(scene.lights)}
+    sources = {
+        f"lights[{i}].intensity": float(max(light.color)) * light.intensity for i, light in enumerate(scene.lights)
+    }
     if environment is not None:
         brightest = float(np.max(environment.radiance, initial=0.0))
         sources["environment.intensity"] = 4.0 * np.pi * brightest * environment.intensity
@@ -46,6 +47,9 @@ def check_radiance_bound(scene: Scene, material: Material, environment: Environm
     if ks * peak * radiance <= MAX_RADIANCE_PRODUCT:
         return
     field = max(sources, key=sources.__getitem__)
-    raise InputError(f"radiance {radiance:.3g} × NDF peak {peak:.3g} × ks {ks:.3g} = {radiance * peak * ks:.3g} is "
-                     f"above {MAX_RADIANCE_PRODUCT:.0e}, where float32 shading overflows; lower the light or "
-                     "environment intensity, ks, or normalize the NDF", field)
+    raise InputError(
+        f"radiance {radiance:.3g} × NDF peak {peak:.3g} × ks {ks:.3g} = {radiance * peak * ks:.3g} is "
+        f"above {MAX_RADIANCE_PRODUCT:.0e}, where float32 shading overflows; lower the light or "
+        "environment intensity, ks, or normalize the NDF",
+        field,
+    )

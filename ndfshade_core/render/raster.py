@@ -25,9 +25,9 @@ BARYCENTRIC_TOLERANCE = 1e-12
 class GBuffer:
     """Per-pixel hit: triangle index (−1 = background), barycentrics (w0, w1, w2), distance."""
 
-    triangle: np.ndarray      # (H, W) int64
-    barycentric: np.ndarray   # (H, W, 3) float64
-    distance: np.ndarray      # (H, W) float64, along the unit ray
+    triangle: np.ndarray  # (H, W) int64
+    barycentric: np.ndarray  # (H, W, 3) float64
+    distance: np.ndarray  # (H, W) float64, along the unit ray
 
     @property
     def coverage(self) -> np.ndarray:
@@ -37,7 +37,7 @@ class GBuffer:
     def interpolate(self, faces: np.ndarray, attribute: np.ndarray) -> np.ndarray:
         """Per-vertex attribute interpolated at the covered pixels, shape (covered, C)."""
         covered = self.coverage
-        corners = attribute[faces[self.triangle[covered]]]          # (N, 3, C)
+        corners = attribute[faces[self.triangle[covered]]]  # (N, 3, C)
         return np.einsum("nk,nkc->nc", self.barycentric[covered], corners)
 
 
@@ -51,7 +51,7 @@ def rasterize(vertices: np.ndarray, faces: np.ndarray, camera: Camera, width: in
     tan_half = math.tan(math.radians(camera.yfov_deg) / 2.0)
     aspect = width / height
 
-    triangles = cam[faces]                                            # (F, 3, 3)
+    triangles = cam[faces]  # (F, 3, 3)
     depth = -triangles[..., 2]
     in_front = np.all(depth > 1e-12, axis=1)
     safe_depth = np.where(depth > 1e-12, depth, 1.0)
@@ -99,8 +99,9 @@ def rasterize(vertices: np.ndarray, faces: np.ndarray, camera: Camera, width: in
 
     barycentric = np.concatenate([1.0 - best_bary.sum(axis=1, keepdims=True), best_bary], axis=1)
     barycentric[best_triangle < 0] = 0.0
-    return GBuffer(best_triangle.reshape(height, width), barycentric.reshape(height, width, 3),
-                   best.reshape(height, width))
+    return GBuffer(
+        best_triangle.reshape(height, width), barycentric.reshape(height, width, 3), best.reshape(height, width)
+    )
 
 
 def _chunks(counts: np.ndarray) -> Iterator[np.ndarray]:

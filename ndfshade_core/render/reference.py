@@ -26,8 +26,9 @@ from .environment_quadrature import environment_diffuse, environment_specular, s
 from .raster import GBuffer, rasterize
 
 
-def render_reference(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData,
-                     environment: Environment | None = None) -> np.ndarray:
+def render_reference(
+    scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, environment: Environment | None = None
+) -> np.ndarray:
     """Float32 H×W×4: linear RGB and coverage, row 0 at the top."""
     gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
     covered = gbuffer.coverage
@@ -42,8 +43,14 @@ def render_reference(scene: Scene, material: Material, options: RenderOptions, m
     return image.astype(np.float32)
 
 
-def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, gbuffer: GBuffer,
-                  environment: Environment | None = None) -> np.ndarray:
+def shade_covered(
+    scene: Scene,
+    material: Material,
+    options: RenderOptions,
+    mesh: MeshData,
+    gbuffer: GBuffer,
+    environment: Environment | None = None,
+) -> np.ndarray:
     """Radiance at every covered pixel, shape (N, 3)."""
     faces = mesh.faces
     positions = gbuffer.interpolate(faces, mesh.vertices)
@@ -67,9 +74,17 @@ def shade_covered(scene: Scene, material: Material, options: RenderOptions, mesh
     return shade_points(n, t, b, v, kd, material, options, lights, environment)
 
 
-def shade_points(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, kd: np.ndarray, material: Material,
-                 options: RenderOptions, lights: list[tuple[np.ndarray, np.ndarray]],
-                 environment: Environment | None = None) -> np.ndarray:
+def shade_points(
+    n: np.ndarray,
+    t: np.ndarray,
+    b: np.ndarray,
+    v: np.ndarray,
+    kd: np.ndarray,
+    material: Material,
+    options: RenderOptions,
+    lights: list[tuple[np.ndarray, np.ndarray]],
+    environment: Environment | None = None,
+) -> np.ndarray:
     """Radiance (N, 3) at points of normal n, frame (t, b), view v and diffuse colour kd, lit by
     `lights` ((l, Li) pairs, as `shading.radiance` takes them) and the environment."""
     ndf = material.normalized_ndf().data
@@ -80,10 +95,13 @@ def shade_points(n: np.ndarray, t: np.ndarray, b: np.ndarray, v: np.ndarray, kd:
     if environment is not None:
         quadrature = quadrature_set(environment)
         subdivisions = sparse_subdivisions(ndf.shape[:2], environment.radiance.shape[:2])
-        lights += [(np.broadcast_to(d, n.shape), li)
-                   for d, li in zip(*sparse_area_lights(environment, quadrature, subdivisions))]
-    out = radiance(n, t, b, v, lights, np.asarray(material.ka), kd, ks, f0,
-                   lambda x, y: sample_bilinear(ndf, x, y), terms)
+        lights += [
+            (np.broadcast_to(d, n.shape), li)
+            for d, li in zip(*sparse_area_lights(environment, quadrature, subdivisions))
+        ]
+    out = radiance(
+        n, t, b, v, lights, np.asarray(material.ka), kd, ks, f0, lambda x, y: sample_bilinear(ndf, x, y), terms
+    )
     if environment is not None:
         out += environment_diffuse(n, quadrature, kd)
         out += environment_specular(n, t, b, v, environment, quadrature, ks, f0, ndf, terms)

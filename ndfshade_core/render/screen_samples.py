@@ -21,8 +21,8 @@ from ..scene import Scene
 from ..shading import normalize
 from .camera import clip_planes, projection_matrix, view_matrix
 
-MAX_TRIANGLES = 6000   # sampled triangles (a fixed-seed subset of larger meshes)
-SPLIT_FRACTION = 64    # no sampled triangle covers more than 1/64 of the screen (a full-screen one: 8 × 8 splits)
+MAX_TRIANGLES = 6000  # sampled triangles (a fixed-seed subset of larger meshes)
+SPLIT_FRACTION = 64  # no sampled triangle covers more than 1/64 of the screen (a full-screen one: 8 × 8 splits)
 # inside the frustum: plane · (x, y, z, w) ≥ 0 (left, right, bottom, top, near)
 _PLANES = np.array([[1.0, 0, 0, 1], [-1.0, 0, 0, 1], [0, 1.0, 0, 1], [0, -1.0, 0, 1], [0, 0, 1.0, 1]])
 _PATTERN = np.array([[1 / 3, 1 / 3, 1 / 3], [0.5, 0.5, 0.0], [0.0, 0.5, 0.5], [0.5, 0.0, 0.5]])
@@ -69,7 +69,7 @@ def screen_samples(scene: Scene, mesh: MeshData) -> tuple[np.ndarray, np.ndarray
 def _clip(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The parts of triangles (T, 3, 4 clip coordinates) inside the frustum, as triangles: (the index of
     each piece's triangle (P,), its corners' barycentrics (P, 3, 3))."""
-    distance = corners @ _PLANES.T                                   # (T, 3 corners, 5 planes)
+    distance = corners @ _PLANES.T  # (T, 3 corners, 5 planes)
     inside = np.all(distance >= 0, axis=(1, 2))
     crossing = ~inside & ~np.any(np.all(distance < 0, axis=1), axis=1)
     faces, barys = [np.flatnonzero(inside)], [np.broadcast_to(np.eye(3), (int(inside.sum()), 3, 3))]

@@ -38,8 +38,12 @@ CHUNKS = {
 }
 # With ENV, the fragment stage reads the environment after the model (static/shaders/README.md).
 ENVIRONMENT_CHUNKS = ("env_map.glsl", "env.glsl")
-ATTRIBUTE_LOCATION_DEFINES = {"position": "POSITION_LOC", "normal": "NORMAL_LOC",
-                              "tangent": "TANGENT_LOC", "uv": "TEXCOORD_0_LOC"}
+ATTRIBUTE_LOCATION_DEFINES = {
+    "position": "POSITION_LOC",
+    "normal": "NORMAL_LOC",
+    "tangent": "TANGENT_LOC",
+    "uv": "TEXCOORD_0_LOC",
+}
 
 
 @dataclass(frozen=True)
@@ -70,8 +74,8 @@ class ShaderVariant:
     diffuse: bool = True
     specular: bool = True
     specular_microfacet: bool = False
-    ndf_masking: bool = False              # G from the NDF's G1 table instead of the V-groove (with shadowing)
-    masking_by_azimuth: bool = False       # that table by polar angle and azimuth (anisotropic NDF, tangent frame)
+    ndf_masking: bool = False  # G from the NDF's G1 table instead of the V-groove (with shadowing)
+    masking_by_azimuth: bool = False  # that table by polar angle and azimuth (anisotropic NDF, tangent frame)
     environment: bool = False
     env_samples: int = 0
     env_prefiltered: bool = False
@@ -79,8 +83,11 @@ class ShaderVariant:
     def __post_init__(self) -> None:
         if self.tier not in GL_TIERS:
             raise InputError(f"no GL shader for tier {self.tier!r} (use one of {', '.join(GL_TIERS)})", "tier")
-        if not (isinstance(self.num_lights, int) and not isinstance(self.num_lights, bool)
-                and 1 <= self.num_lights <= MAX_LIGHTS):
+        if not (
+            isinstance(self.num_lights, int)
+            and not isinstance(self.num_lights, bool)
+            and 1 <= self.num_lights <= MAX_LIGHTS
+        ):
             raise InputError(f"must be 1 to {MAX_LIGHTS}", "lights")
         for switch in fields(self):
             if switch.type in ("bool", bool) and not isinstance(getattr(self, switch.name), bool):
@@ -95,8 +102,9 @@ class ShaderVariant:
             "clamp_s": self.clamp_s and not drop_s,
             "specular_microfacet": self.specular_microfacet and not drop_s,
             "ndf_masking": self.ndf_masking and self.shadowing and not drop_s,
-            "masking_by_azimuth": (self.masking_by_azimuth and self.ndf_masking and self.shadowing and not drop_s
-                                   and anisotropic),
+            "masking_by_azimuth": (
+                self.masking_by_azimuth and self.ndf_masking and self.shadowing and not drop_s and anisotropic
+            ),
             "vertex_ndf_coords": vertex_ndf_coords,
             "anisotropic": anisotropic,
             "tangent_from_uv": self.tangent_from_uv and anisotropic,
@@ -114,15 +122,22 @@ class ShaderVariant:
         """The `#define` lines selecting this variant, one per line, in a fixed order."""
         names = [f"TIER_{self.tier.upper()}"]
         lines = [f"#define {names[0]} 1", f"#define NUM_LIGHTS {self.num_lights}"]
-        switches = [("SHADOWING", self.shadowing and not self.ndf_masking), ("SHADOWING_NDF", self.ndf_masking),
-                    ("MASKING_BY_AZIMUTH", self.masking_by_azimuth), ("FRESNEL", self.fresnel),
-                    ("CLAMP_S", self.clamp_s),
-                    ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
-                    ("ANISOTROPIC", self.anisotropic), ("ISOTROPIC", not self.anisotropic),
-                    ("TANGENT_FROM_UV", self.tangent_from_uv), ("DIFFUSE_TEXTURE", self.diffuse_texture),
-                    ("NO_AMBIENT", not self.ambient), ("NO_DIFFUSE", not self.diffuse),
-                    ("NO_SPECULAR", not self.specular),
-                    ("SPECULAR_MICROFACET", self.specular_microfacet)]
+        switches = [
+            ("SHADOWING", self.shadowing and not self.ndf_masking),
+            ("SHADOWING_NDF", self.ndf_masking),
+            ("MASKING_BY_AZIMUTH", self.masking_by_azimuth),
+            ("FRESNEL", self.fresnel),
+            ("CLAMP_S", self.clamp_s),
+            ("VERTEX_NDF_COORDS", self.vertex_ndf_coords),
+            ("ANISOTROPIC", self.anisotropic),
+            ("ISOTROPIC", not self.anisotropic),
+            ("TANGENT_FROM_UV", self.tangent_from_uv),
+            ("DIFFUSE_TEXTURE", self.diffuse_texture),
+            ("NO_AMBIENT", not self.ambient),
+            ("NO_DIFFUSE", not self.diffuse),
+            ("NO_SPECULAR", not self.specular),
+            ("SPECULAR_MICROFACET", self.specular_microfacet),
+        ]
         lines += [f"#define {name} 1" for name, on in switches if on]
         lines += ["#define ENV 1"] * self.environment
         lines += [f"#define ENV_SAMPLES {self.env_samples}"] * (self.env_samples > 0)
@@ -132,8 +147,11 @@ class ShaderVariant:
     @property
     def attributes(self) -> tuple[str, ...]:
         """Vertex attributes the program reads (names as in `mesh.pack_mesh`)."""
-        return (("position", "normal") + (("tangent",) if self.tangent_from_uv else ())
-                + (("uv",) if self.diffuse_texture else ()))
+        return (
+            ("position", "normal")
+            + (("tangent",) if self.tangent_from_uv else ())
+            + (("uv",) if self.diffuse_texture else ())
+        )
 
     def to_json(self) -> dict[str, Any]:
         """The variant as a JSON object (the keys of the shared test vectors)."""
@@ -149,8 +167,9 @@ class ShaderVariant:
         return cls(**obj)
 
 
-def variant_for(scene: Scene, material: Material, options: RenderOptions,
-                mesh: MeshData | None = None) -> ShaderVariant:
+def variant_for(
+    scene: Scene, material: Material, options: RenderOptions, mesh: MeshData | None = None
+) -> ShaderVariant:
     """The variant a render of `material` on `scene` (and `mesh`) needs (`select_variant`)."""
     return select_variant(scene, material, options, mesh).variant
 
@@ -164,17 +183,25 @@ class VariantSelection:
     reasons: tuple[str, ...]
 
 
-def select_variant(scene: Scene, material: Material, options: RenderOptions,
-                   mesh: MeshData | None = None) -> VariantSelection:
+def select_variant(
+    scene: Scene, material: Material, options: RenderOptions, mesh: MeshData | None = None
+) -> VariantSelection:
     """The variant a render needs (`full_variant`), less every term that is exactly 0 (or 1) here (`eliminate`)."""
     environment = getattr(scene, "environment", None)
-    return eliminate(full_variant(scene, material, options, mesh), ka=material.ka, kd=material.kd,
-                     ks=material.ks, f0=material.f0, radiances=[light.radiance for light in scene.lights],
-                     environment_intensity=0.0 if environment is None else environment.intensity)
+    return eliminate(
+        full_variant(scene, material, options, mesh),
+        ka=material.ka,
+        kd=material.kd,
+        ks=material.ks,
+        f0=material.f0,
+        radiances=[light.radiance for light in scene.lights],
+        environment_intensity=0.0 if environment is None else environment.intensity,
+    )
 
 
-def explain(scene: Scene, material: Material, options: RenderOptions,
-            mesh: MeshData | None = None) -> dict[str, list[str]]:
+def explain(
+    scene: Scene, material: Material, options: RenderOptions, mesh: MeshData | None = None
+) -> dict[str, list[str]]:
     """What a render evaluates, for people: the variant's defines (`TIER_PIXEL`, `NUM_LIGHTS 2`, …)
     and the reason for each term it leaves out; the reference tier evaluates every term (none)."""
     if options.tier not in GL_TIERS:
@@ -185,8 +212,9 @@ def explain(scene: Scene, material: Material, options: RenderOptions,
     return {"defines": defines, "reasons": list(selection.reasons)}
 
 
-def full_variant(scene: Scene, material: Material, options: RenderOptions,
-                 mesh: MeshData | None = None) -> ShaderVariant:
+def full_variant(
+    scene: Scene, material: Material, options: RenderOptions, mesh: MeshData | None = None
+) -> ShaderVariant:
     """The variant of the render's switches, every term and light kept.
 
     Tangents unless the material takes the isotropic shortcut (`Material.uses_isotropic_shortcut`);
@@ -214,9 +242,16 @@ def full_variant(scene: Scene, material: Material, options: RenderOptions,
     )
 
 
-def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], ks: Sequence[float],
-              f0: Sequence[float], radiances: Sequence[Iterable[float]],
-              environment_intensity: float = 0.0) -> VariantSelection:
+def eliminate(
+    full: ShaderVariant,
+    *,
+    ka: Sequence[float],
+    kd: Sequence[float],
+    ks: Sequence[float],
+    f0: Sequence[float],
+    radiances: Sequence[Iterable[float]],
+    environment_intensity: float = 0.0,
+) -> VariantSelection:
     """`full` without the terms this material and these lights make exact no-ops (docs/tiers.md "Exact eliminations").
 
     Each is a factor that is exactly 1 or a summand that is exactly 0 for every pixel, so the
@@ -256,8 +291,15 @@ def eliminate(full: ShaderVariant, *, ka: Sequence[float], kd: Sequence[float], 
         reasons.append("Fresnel off: f0 = 1")
     if specular and not full.anisotropic:
         reasons.append("tangent frame off: isotropic NDF")
-    variant = replace(full, num_lights=len(lights), ambient=ambient, diffuse=diffuse, specular=specular,
-                      fresnel=fresnel, environment=environment)
+    variant = replace(
+        full,
+        num_lights=len(lights),
+        ambient=ambient,
+        diffuse=diffuse,
+        specular=specular,
+        fresnel=fresnel,
+        environment=environment,
+    )
     return VariantSelection(variant, lights, tuple(reasons))
 
 
@@ -269,8 +311,9 @@ def location_block(variant: ShaderVariant, locations: Mapping[str, int]) -> str:
     missing = [name for name in variant.attributes if name not in locations]
     if missing:
         raise ValueError(f"no attribute location for {', '.join(missing)}")
-    return "".join(f"#define {ATTRIBUTE_LOCATION_DEFINES[name]} {int(locations[name])}\n"
-                   for name in variant.attributes)
+    return "".join(
+        f"#define {ATTRIBUTE_LOCATION_DEFINES[name]} {int(locations[name])}\n" for name in variant.attributes
+    )
 
 
 @functools.lru_cache(maxsize=None)

@@ -35,24 +35,26 @@ THUMBNAIL_MESHES: dict[str, tuple[MeshSpec, Camera]] = {
     "cloth": (MeshSpec("cloth", (("resolution", 160),)), Camera(eye=(0.0, -1.8, 3.0), yfov_deg=44.0)),
 }
 # Key (upper right, front), cool fill (left), rim (upper left, behind): the editor's default rig.
-THUMBNAIL_LIGHTS = (Light(vector=(1.0, 1.2, 1.4), intensity=2.5),
-                    Light(vector=(-1.2, 0.2, 0.6), color=(0.85, 0.9, 1.0), intensity=0.6),
-                    Light(vector=(-0.6, 0.7, -1.2), intensity=1.5))
+THUMBNAIL_LIGHTS = (
+    Light(vector=(1.0, 1.2, 1.4), intensity=2.5),
+    Light(vector=(-1.2, 0.2, 0.6), color=(0.85, 0.9, 1.0), intensity=0.6),
+    Light(vector=(-0.6, 0.7, -1.2), intensity=1.5),
+)
 THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
 # The studio at 0.35 beside the rig: metals get soft boxes to reflect while the rig's highlights,
 # which show the painted lobe's shape, stay on top; the backdrop stays the plain dark colour.
 THUMBNAIL_ENVIRONMENT = EnvironmentSpec(builtin="studio", intensity=0.35, background="colour")
-MAX_ENV_SAMPLES = 256                 # a thumbnail's N at most: auto's largest choice (1024² at N = 1024 takes minutes)
-SCENE_VERSION = 3                     # the thumbnail scene's version (server cache keys); 2: the studio environment,
-                                      # 3: auto may light it prefiltered
+MAX_ENV_SAMPLES = 256  # a thumbnail's N at most: auto's largest choice (1024² at N = 1024 takes minutes)
+SCENE_VERSION = 3  # the thumbnail scene's version (server cache keys); 2: the studio environment,
+# 3: auto may light it prefiltered
 SIZE_RANGE = (16, 2048)
 THUMBNAIL_TIERS = ("auto", "ndf", "vertex", "pixel", "reference")
 DEFAULT_THUMBNAIL_TIER = "auto"
-THUMBNAIL_BUDGET_DB = 40.0            # the editor's auto budget (static/js/ui/trade-panel.js AUTO_BUDGET_DB)
-TIER_CHUNK = "ndfshade:tier"          # iTXt key of an auto thumbnail: "auto: <tier> (<reason>)"
+THUMBNAIL_BUDGET_DB = 40.0  # the editor's auto budget (static/js/ui/trade-panel.js AUTO_BUDGET_DB)
+TIER_CHUNK = "ndfshade:tier"  # iTXt key of an auto thumbnail: "auto: <tier> (<reason>)"
 # iTXt key: the environment's sample count N drawn with ("auto: N" when auto chose)
 SAMPLES_CHUNK = "ndfshade:env_samples"
-FRAMING_DIRECTION = (0.0, 0.3, 1.0)   # an uploaded mesh is seen from the front, a little above
+FRAMING_DIRECTION = (0.0, 0.3, 1.0)  # an uploaded mesh is seen from the front, a little above
 FRAMING_FOV_DEG = 30.0
 FRAMING_MARGIN = 1.08
 
@@ -64,8 +66,15 @@ def thumbnail_scene(size: int = 256, mesh: str = "sphere") -> Scene:
     if not (isinstance(size, int) and SIZE_RANGE[0] <= size <= SIZE_RANGE[1]):
         raise InputError(f"must be an integer from {SIZE_RANGE[0]} to {SIZE_RANGE[1]}", "size")
     spec, camera = THUMBNAIL_MESHES[mesh]
-    return Scene(mesh=spec, camera=camera, lights=THUMBNAIL_LIGHTS, width=size, height=size,
-                 background=THUMBNAIL_BACKGROUND, environment=THUMBNAIL_ENVIRONMENT)
+    return Scene(
+        mesh=spec,
+        camera=camera,
+        lights=THUMBNAIL_LIGHTS,
+        width=size,
+        height=size,
+        background=THUMBNAIL_BACKGROUND,
+        environment=THUMBNAIL_ENVIRONMENT,
+    )
 
 
 def check_thumbnail_samples(value: object) -> int:
@@ -93,9 +102,15 @@ def thumbnail_mesh(mesh: str) -> MeshData:
     return build_mesh(THUMBNAIL_MESHES[mesh][0])
 
 
-def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", tier: str = DEFAULT_THUMBNAIL_TIER,
-                     tone_map: str = DEFAULT_TONE_MAP, uploaded: MeshData | None = None,
-                     env_samples: int | None = None) -> bytes:
+def render_thumbnail(
+    material: Material,
+    size: int = 256,
+    mesh: str = "sphere",
+    tier: str = DEFAULT_THUMBNAIL_TIER,
+    tone_map: str = DEFAULT_TONE_MAP,
+    uploaded: MeshData | None = None,
+    env_samples: int | None = None,
+) -> bytes:
     """An 8-bit sRGB PNG of `material` on the thumbnail scene, or on `uploaded` (`mesh` is then its
     id), through the display pass; tier `auto` renders in `auto.choose_tier`'s tier (and N, unless
     `env_samples` fixes it) for this scene and names it in the PNG's `TIER_CHUNK`. Without auto, N
@@ -110,8 +125,11 @@ def render_thumbnail(material: Material, size: int = 256, mesh: str = "sphere", 
     if uploaded is None:
         scene = thumbnail_scene(size, mesh)
     else:
-        scene = replace(thumbnail_scene(size), mesh=MeshSpec(builtin=None, parameters=(), mesh_id=mesh),
-                        camera=framing_camera(uploaded))
+        scene = replace(
+            thumbnail_scene(size),
+            mesh=MeshSpec(builtin=None, parameters=(), mesh_id=mesh),
+            camera=framing_camera(uploaded),
+        )
     built = thumbnail_mesh(mesh) if uploaded is None else uploaded
     options = RenderOptions(tier="pixel" if tier == "auto" else tier, env_samples=env_samples or DEFAULT_ENV_SAMPLES)
     text = {}

@@ -28,8 +28,7 @@ class SharedCache:
     """The shared table on the database at `url`; `open()` and `close()` inside the event loop."""
 
     def __init__(self, url: str) -> None:
-        self.pool = AsyncConnectionPool(url, min_size=1, max_size=CONNECTIONS, open=False,
-                                        kwargs={"autocommit": True})
+        self.pool = AsyncConnectionPool(url, min_size=1, max_size=CONNECTIONS, open=False, kwargs={"autocommit": True})
         self._makers = asyncio.Semaphore(MAKERS)
 
     async def open(self) -> None:
@@ -53,23 +52,27 @@ class SharedCache:
 
     async def _get(self, digest: str) -> bytes | None:
         async with self.pool.connection() as connection:
-            found = await (await connection.execute("SELECT data FROM ndfshade_derived WHERE key = %s",
-                                                    (digest,))).fetchone()
+            found = await (
+                await connection.execute("SELECT data FROM ndfshade_derived WHERE key = %s", (digest,))
+            ).fetchone()
         return None if found is None else bytes(found[0])
 
     async def _locked(self, connection: AsyncConnection, digest: str, make: Callable[[], Awaitable[bytes]]) -> bytes:
         """Under the digest's advisory lock: the row another server made meanwhile, else made and stored."""
         async with connection.transaction():
             await connection.execute("SELECT pg_advisory_xact_lock(hashtextextended(%s, 0))", (digest,))
-            found = await (await connection.execute("SELECT data FROM ndfshade_derived WHERE key = %s",
-                                                    (digest,))).fetchone()
+            found = await (
+                await connection.execute("SELECT data FROM ndfshade_derived WHERE key = %s", (digest,))
+            ).fetchone()
             if found is not None:
                 return bytes(found[0])
             data = await make()
             try:
                 async with connection.transaction():  # a savepoint: a full disk rolls back only this
-                    await connection.execute("INSERT INTO ndfshade_derived (key, data, created) VALUES (%s, %s, %s) "
-                                             "ON CONFLICT DO NOTHING", (digest, data, time.time()))
+                    await connection.execute(
+                        "INSERT INTO ndfshade_derived (key, data, created) VALUES (%s, %s, %s) ON CONFLICT DO NOTHING",
+                        (digest, data, time.time()),
+                    )
             except psycopg.errors.DiskFull:
                 log.warning("shared cache: the database's disk is full; answer served unshared")
             return data

@@ -11,9 +11,12 @@ from ndfshade_core.errors import UnavailableError
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `db` subcommand and its `upgrade` action."""
-    parser = subparsers.add_parser("db", help="manage the store's database",
-                                   description="Manage the store's database: PostgreSQL when "
-                                               "NDFSHADE_DATABASE_URL is set, else store.sqlite3 under --data.")
+    parser = subparsers.add_parser(
+        "db",
+        help="manage the store's database",
+        description="Manage the store's database: PostgreSQL when "
+        "NDFSHADE_DATABASE_URL is set, else store.sqlite3 under --data.",
+    )
     actions = parser.add_subparsers(dest="action", required=True, metavar="ACTION")
     upgrade = actions.add_parser("upgrade", help="run the schema migrations this ndfshade has and the store lacks")
     upgrade.add_argument("--data", default="./data", help="data directory of the SQLite store (default: ./data)")

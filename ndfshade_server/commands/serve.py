@@ -7,14 +7,18 @@ import argparse
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `serve` subcommand."""
-    parser = subparsers.add_parser("serve", help="run the web app and API",
-                                   description="Serve the editor, the JSON API and share links. All state "
-                                               "(SQLite store, thumbnail cache) lives under --data.")
+    parser = subparsers.add_parser(
+        "serve",
+        help="run the web app and API",
+        description="Serve the editor, the JSON API and share links. All state "
+        "(SQLite store, thumbnail cache) lives under --data.",
+    )
     parser.add_argument("--host", default="127.0.0.1", help="address to listen on (default: 127.0.0.1)")
     parser.add_argument("--port", type=int, default=8000, help="port (default: 8000; 0 picks a free one)")
     parser.add_argument("--data", default="./data", help="data directory (default: ./data)")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="render worker processes (default: NDFSHADE_WORKERS or 2)")
+    parser.add_argument(
+        "--workers", type=int, default=None, help="render worker processes (default: NDFSHADE_WORKERS or 2)"
+    )
     parser.set_defaults(run=run)
 
 

@@ -10,10 +10,13 @@ from ndfshade_core.errors import InputError, UnavailableError
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the `worker` subcommand."""
-    parser = subparsers.add_parser("worker", help="take render or ingest jobs off the shared job queue",
-                                   description="Run one worker process of a role against the PostgreSQL "
-                                               "database at NDFSHADE_DATABASE_URL (the app servers' job queue). "
-                                               "A render worker keeps one warm GL context; run one per core.")
+    parser = subparsers.add_parser(
+        "worker",
+        help="take render or ingest jobs off the shared job queue",
+        description="Run one worker process of a role against the PostgreSQL "
+        "database at NDFSHADE_DATABASE_URL (the app servers' job queue). "
+        "A render worker keeps one warm GL context; run one per core.",
+    )
     parser.add_argument("--role", required=True, choices=("render", "ingest"), help="which jobs to take")
     parser.set_defaults(run=run)
 
@@ -26,8 +29,9 @@ def run(args: argparse.Namespace) -> int:
 
     url = store_url()
     if not url or not url.startswith(("postgresql://", "postgres://")):
-        raise InputError("needs NDFSHADE_DATABASE_URL=postgresql://...: the job queue lives in PostgreSQL",
-                         "NDFSHADE_DATABASE_URL")
+        raise InputError(
+            "needs NDFSHADE_DATABASE_URL=postgresql://...: the job queue lives in PostgreSQL", "NDFSHADE_DATABASE_URL"
+        )
     try:
         limits = Limits.from_env()
     except ValueError as exc:

@@ -62,8 +62,14 @@ class BodyPace:
 class _Refused(Exception):
     """An answer given before the app runs."""
 
-    def __init__(self, status: int, message: str, field: str | None = "body", drain: bool = True,
-                 headers: dict[str, str] | None = None) -> None:
+    def __init__(
+        self,
+        status: int,
+        message: str,
+        field: str | None = "body",
+        drain: bool = True,
+        headers: dict[str, str] | None = None,
+    ) -> None:
         super().__init__(message)
         self.status, self.message, self.field, self.drain = status, message, field, drain
         self.headers = headers or {}
@@ -72,8 +78,9 @@ class _Refused(Exception):
 class BodyGate:
     """Check, bound and spool request bodies; run the app cancellable on disconnect (module docstring)."""
 
-    def __init__(self, app: ASGIApp, router: Router, rules: dict[str, BodyRule], slots: dict[str, int],
-                 pace: BodyPace) -> None:
+    def __init__(
+        self, app: ASGIApp, router: Router, rules: dict[str, BodyRule], slots: dict[str, int], pace: BodyPace
+    ) -> None:
         self.app = app
         self.router = router
         self.rules = rules
@@ -106,15 +113,22 @@ class BodyGate:
         rule = self._rule(scope)
         media_type = (_header(scope, b"content-type") or b"").split(b";")[0].strip().lower().decode("latin-1")
         if media_type not in rule.media_types:
-            raise _Refused(415, f"request body must be {' or '.join(rule.media_types)}, not {media_type or 'untyped'}",
-                           "content-type")
+            raise _Refused(
+                415,
+                f"request body must be {' or '.join(rule.media_types)}, not {media_type or 'untyped'}",
+                "content-type",
+            )
         if declared is not None and declared.isdigit() and int(declared) > rule.limit:
             raise _Refused(413, f"request body is larger than the limit of {rule.limit} bytes")
         kind = rule.slots
         if self.receiving[kind] >= self.slots[kind]:
             noun = "uploads" if kind == "upload" else f"{kind} bodies"
-            raise _Refused(503, f"the server is receiving {self.slots[kind]} {noun} already; retry after "
-                                f"{RETRY_AFTER_S} s", None, headers={"retry-after": str(RETRY_AFTER_S)})
+            raise _Refused(
+                503,
+                f"the server is receiving {self.slots[kind]} {noun} already; retry after {RETRY_AFTER_S} s",
+                None,
+                headers={"retry-after": str(RETRY_AFTER_S)},
+            )
         self.receiving[kind] += 1
         try:
             return await self._receive(receive, spool, rule.limit)
@@ -167,15 +181,16 @@ class BodyGate:
             if not message.get("more_body", False):
                 return size
 
-
     def _too_slow(self, waited: float, size: int) -> str:
         """Why a body was cut off: a gap, its total time, or its mean rate."""
         if waited >= self.pace.timeout_s:
             return f"request body stopped arriving (nothing for {self.pace.timeout_s:g} s)"
         if self.pace.allowed_s(size) >= self.pace.deadline_s:
             return f"request body took longer than {self.pace.deadline_s:g} s in all"
-        return (f"request body arrives slower than {self.pace.min_rate:g} bytes/s ({size} bytes in "
-                f"{self.pace.allowed_s(size):.0f} s)")
+        return (
+            f"request body arrives slower than {self.pace.min_rate:g} bytes/s ({size} bytes in "
+            f"{self.pace.allowed_s(size):.0f} s)"
+        )
 
 
 def allowed_methods(routes: Iterable[BaseRoute], scope: Scope) -> str:
@@ -202,8 +217,12 @@ def flat_routes(routes: Iterable[BaseRoute]) -> Iterator[BaseRoute]:
 async def _answer_early(refused: _Refused, receive: Receive, send: Send, idle_s: float) -> None:
     """Send the JSON error at once, then drain a bounded amount of body before the connection closes."""
     body = json.dumps({"error": refused.message, "field": refused.field}).encode()
-    headers = [(b"content-type", b"application/json"), (b"content-length", str(len(body)).encode()),
-               (b"connection", b"close"), *((k.encode(), v.encode()) for k, v in refused.headers.items())]
+    headers = [
+        (b"content-type", b"application/json"),
+        (b"content-length", str(len(body)).encode()),
+        (b"connection", b"close"),
+        *((k.encode(), v.encode()) for k, v in refused.headers.items()),
+    ]
     await send({"type": "http.response.start", "status": refused.status, "headers": headers})
     await send({"type": "http.response.body", "body": body, "more_body": True})
     if refused.drain:
@@ -226,8 +245,9 @@ async def _drain(receive: Receive, idle_s: float) -> None:
         dropped += len(message.get("body", b""))
 
 
-async def _run_cancellable(app: ASGIApp, scope: Scope, receive: Receive, send: Send, spool: IO[bytes],
-                           size: int) -> None:
+async def _run_cancellable(
+    app: ASGIApp, scope: Scope, receive: Receive, send: Send, spool: IO[bytes], size: int
+) -> None:
     """Run the app on the spooled body; cancel it if the client disconnects before the answer is sent."""
     gone = asyncio.Event()
     answered = False
@@ -279,4 +299,3 @@ def _header(scope: Scope, name: bytes) -> bytes | None:
         if key.lower() == name:
             return value
     return None
-

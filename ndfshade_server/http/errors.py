@@ -26,8 +26,9 @@ class ErrorBody(BaseModel):
 class ApiError(Exception):
     """An HTTP error the routes raise on purpose (unknown id, busy pool, timeout...)."""
 
-    def __init__(self, status: int, message: str, field: str | None = None,
-                 headers: dict[str, str] | None = None) -> None:
+    def __init__(
+        self, status: int, message: str, field: str | None = None, headers: dict[str, str] | None = None
+    ) -> None:
         super().__init__(message)
         self.status = status
         self.message = message
@@ -35,8 +36,9 @@ class ApiError(Exception):
         self.headers = headers or {}
 
 
-def error_response(status: int, message: str, field: str | None = None,
-                   headers: dict[str, str] | None = None) -> JSONResponse:
+def error_response(
+    status: int, message: str, field: str | None = None, headers: dict[str, str] | None = None
+) -> JSONResponse:
     """The JSON error answer."""
     return JSONResponse({"error": message, "field": field}, status_code=status, headers=headers)
 
@@ -107,11 +109,16 @@ def responses(*statuses: int) -> dict[int | str, dict]:
 
     The content type is spelled out, so routes answering HTML or PNG still document JSON errors.
     """
-    meaning = {400: "Bad input (the message names the field)", 404: "Unknown id or name",
-               408: "Request body stopped arriving", 413: "Request body over its limit",
-               415: "Request body of the wrong media type",
-               503: "Queue full or too many uploads at once (see Retry-After), or worker crashed",
-               504: "Render timed out", 507: "The server's disk is full; nothing was stored"}
+    meaning = {
+        400: "Bad input (the message names the field)",
+        404: "Unknown id or name",
+        408: "Request body stopped arriving",
+        413: "Request body over its limit",
+        415: "Request body of the wrong media type",
+        503: "Queue full or too many uploads at once (see Retry-After), or worker crashed",
+        504: "Render timed out",
+        507: "The server's disk is full; nothing was stored",
+    }
     content = {"application/json": {"schema": ErrorBody.model_json_schema()}}
     documented: dict[int | str, dict] = {"4XX": {"description": "Client error", "content": content}}
     documented.update({status: {"description": meaning[status], "content": content} for status in statuses})

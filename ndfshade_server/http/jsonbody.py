@@ -19,8 +19,9 @@ def parse_json(body: bytes, limits: Limits) -> Any:
     try:
         value = json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
-        raise InputError(f"request body is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}",
-                         "body") from None
+        raise InputError(
+            f"request body is not valid JSON: {exc.msg} at line {exc.lineno} column {exc.colno}", "body"
+        ) from None
     except RecursionError:
         raise InputError(f"JSON nesting is deeper than {limits.json_depth}", "body") from None
     check_shape(value, limits)

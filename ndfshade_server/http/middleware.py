@@ -10,9 +10,11 @@ Receive = Callable[[], Awaitable[Message]]
 Send = Callable[[Message], Awaitable[None]]
 ASGIApp = Callable[[Scope, Receive, Send], Awaitable[None]]
 
-_POLICY = ("default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
-           "connect-src 'self'; worker-src 'self' blob:; object-src 'none'; base-uri 'none'; "
-           "frame-ancestors {ancestors}; form-action 'self'")
+_POLICY = (
+    "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
+    "connect-src 'self'; worker-src 'self' blob:; object-src 'none'; base-uri 'none'; "
+    "frame-ancestors {ancestors}; form-action 'self'"
+)
 CSP = _POLICY.format(ancestors="'none'")
 # The embed viewer (/embed/{id}) is the one page meant to be framed, by any site.
 EMBED_PREFIX = "/embed/"
@@ -29,8 +31,11 @@ DEFAULT_HEADERS = (
     (b"cross-origin-opener-policy", b"same-origin"),
     (b"cross-origin-resource-policy", b"same-origin"),
 )
-EMBED_HEADERS = tuple((name, b"cross-origin" if name == b"cross-origin-resource-policy" else value)
-                      for name, value in DEFAULT_HEADERS if name != b"x-frame-options")
+EMBED_HEADERS = tuple(
+    (name, b"cross-origin" if name == b"cross-origin-resource-policy" else value)
+    for name, value in DEFAULT_HEADERS
+    if name != b"x-frame-options"
+)
 
 
 class SecurityHeaders:
@@ -51,8 +56,11 @@ class SecurityHeaders:
             if message["type"] == "http.response.start":
                 headers = list(message.get("headers", []))
                 names = {name.lower() for name, _ in headers}
-                headers += [(name, value) for name, value in ((b"content-security-policy", policy.encode()),
-                                                              *defaults) if name not in names]
+                headers += [
+                    (name, value)
+                    for name, value in ((b"content-security-policy", policy.encode()), *defaults)
+                    if name not in names
+                ]
                 message = {**message, "headers": headers}
             await send(message)
 
@@ -75,4 +83,3 @@ class HeadAsGet:
             await send(message)
 
         await self.app({**scope, "method": "GET"}, receive, send_headers_only)
-

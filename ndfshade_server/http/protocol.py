@@ -63,8 +63,7 @@ def guarded_protocol(header_timeout_s: float, max_connections: int) -> type[H11P
             self._track()
             if len(self.connections) > max_connections:
                 oldest = next(iter(waiting), self)
-                log.warning("connection limit (%d) reached: closing the connection idle longest",
-                            max_connections)
+                log.warning("connection limit (%d) reached: closing the connection idle longest", max_connections)
                 oldest._close()
 
         def connection_lost(self, exc: Exception | None) -> None:

@@ -31,10 +31,15 @@ IMAGE_URI_PREFIXES = (DATA_URI_PREFIX, JPEG_URI_PREFIX)
 def body_rules(limits: Limits) -> dict[str, BodyRule]:
     """The routes that read a request body: byte limit and accepted media types (`bodies.BodyGate`)."""
     json_body = BodyRule(limits.json_bytes, ("application/json",), "json")
-    return {"/api/materials": json_body, "/api/render": json_body, "/api/fit": json_body, "/api/auto": json_body,
-            "/api/masking": json_body,
-            "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
-            "/api/environments": BodyRule(limits.environment_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",))}
+    return {
+        "/api/materials": json_body,
+        "/api/render": json_body,
+        "/api/fit": json_body,
+        "/api/auto": json_body,
+        "/api/masking": json_body,
+        "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
+        "/api/environments": BodyRule(limits.environment_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
+    }
 
 
 def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
@@ -45,25 +50,35 @@ def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
     if isinstance(name, str) and len(name) > limits.name_length:
         raise InputError(f"is longer than {limits.name_length} characters", f"{prefix}name")
     ndf = obj.get("ndf")
-    images = {"ndf.image": ndf.get("image") if isinstance(ndf, dict) else None,
-              "diffuse_texture": obj.get("diffuse_texture")}
+    images = {
+        "ndf.image": ndf.get("image") if isinstance(ndf, dict) else None,
+        "diffuse_texture": obj.get("diffuse_texture"),
+    }
     for field_name, uri in images.items():
         if isinstance(uri, str) and uri.startswith(IMAGE_URI_PREFIXES):
             decoded = (len(uri) - uri.index(",") - 1) * 3 // 4
             if decoded > limits.image_bytes:
-                raise InputError(f"image is about {decoded} bytes, above the limit of {limits.image_bytes}",
-                                 f"{prefix}{field_name}")
+                raise InputError(
+                    f"image is about {decoded} bytes, above the limit of {limits.image_bytes}", f"{prefix}{field_name}"
+                )
 
 
 def render_options(obj: Any) -> dict[str, Any]:
     """The top level of a render request: tier and seed-faithful switches (scene/material checked later)."""
-    require_object(obj, "", {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples",
-                             "env_method"}, required={"scene", "material"})
+    require_object(
+        obj,
+        "",
+        {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples", "env_method"},
+        required={"scene", "material"},
+    )
     tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS + ("auto",))
-    fields: dict[str, Any] = {"tier": tier, "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
-              "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords"),
-              "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES)),
-              "env_method": read_str(obj.get("env_method", ENV_METHODS[0]), "env_method", 20, ENV_METHODS)}
+    fields: dict[str, Any] = {
+        "tier": tier,
+        "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
+        "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords"),
+        "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES)),
+        "env_method": read_str(obj.get("env_method", ENV_METHODS[0]), "env_method", 20, ENV_METHODS),
+    }
     if fields["vertex_ndf_coords"] and tier != "vertex":
         raise InputError("applies to tier vertex only", "vertex_ndf_coords")
     if "budget_db" in obj and tier != "auto":
@@ -79,8 +94,10 @@ def render_options(obj: Any) -> dict[str, Any]:
 def auto_options(obj: Any) -> dict[str, Any]:
     """The top level of an auto-tier decision request: budget and clamp S (scene/material checked later)."""
     require_object(obj, "", {"scene", "material", "budget_db", "clamp_s"}, required={"scene", "material"})
-    return {"budget_db": read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0),
-            "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s")}
+    return {
+        "budget_db": read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0),
+        "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
+    }
 
 
 def mesh_upload(parts: list[tuple[str | None, bytes]], fields: Mapping[str, str | None]) -> MeshUpload:
@@ -143,6 +160,13 @@ def builtin_parameters_openapi() -> list[dict[str, Any]]:
         for key, (kind, _, _) in parameters.items():
             meshes.setdefault(key, []).append(mesh)
             kinds[key] = kind
-    return [{"name": key, "in": "query", "required": False,
-             "schema": {"type": "integer" if kinds[key] is int else "number"},
-             "description": f"parameter of: {', '.join(names)}"} for key, names in meshes.items()]
+    return [
+        {
+            "name": key,
+            "in": "query",
+            "required": False,
+            "schema": {"type": "integer" if kinds[key] is int else "number"},
+            "description": f"parameter of: {', '.join(names)}",
+        }
+        for key, names in meshes.items()
+    ]

@@ -31,49 +31,98 @@ MATERIAL_SCHEMA = {
     "properties": {
         "format": {"type": "string", "enum": [MATERIAL_FORMAT]},
         "name": {"type": "string", "maxLength": 200},
-        "ka": _VEC3, "kd": _VEC3, "ks": _VEC3, "f0": _VEC3,
+        "ka": _VEC3,
+        "kd": _VEC3,
+        "ks": _VEC3,
+        "f0": _VEC3,
         "shadowing": {"oneOf": [{"type": "boolean"}, {"type": "string", "enum": ["vgroove", "ndf", "none"]}]},
         "fresnel": {"type": "boolean"},
-        "specular_convention": {"type": "string", "enum": list(SPECULAR_CONVENTIONS),
-                                "description": "seed: S = Li G F / (pi n.l n.v) (default); microfacet: 4 for pi"},
-        "ndf": {"type": "object", "required": ["image"], "additionalProperties": False, "properties": {
-            "image": _PNG_URI,
-            "normalize": {"type": "string", "enum": list(NORMALIZE_MODES)},
-            "encoding": {"type": "string", "enum": list(ENCODINGS)},
-            "isotropy": {"type": "string", "enum": list(ISOTROPY_MODES)}}},
+        "specular_convention": {
+            "type": "string",
+            "enum": list(SPECULAR_CONVENTIONS),
+            "description": "seed: S = Li G F / (pi n.l n.v) (default); microfacet: 4 for pi",
+        },
+        "ndf": {
+            "type": "object",
+            "required": ["image"],
+            "additionalProperties": False,
+            "properties": {
+                "image": _PNG_URI,
+                "normalize": {"type": "string", "enum": list(NORMALIZE_MODES)},
+                "encoding": {"type": "string", "enum": list(ENCODINGS)},
+                "isotropy": {"type": "string", "enum": list(ISOTROPY_MODES)},
+            },
+        },
         "diffuse_texture": {"anyOf": [_PNG_URI, _JPEG_URI, {"type": "null"}]},
-        "tangent": {"type": "object", "additionalProperties": False, "properties": {
-            "source": {"type": "string", "enum": list(TANGENT_SOURCES)}, "axis": _VEC3}},
-        "derived": {"type": "object", "additionalProperties": False,
-                    "description": "output only (a download's analytic fits): read past, not stored, not in the id",
-                    "properties": {"fit": {"type": "array", "items": {"type": "object"}}}},
+        "tangent": {
+            "type": "object",
+            "additionalProperties": False,
+            "properties": {"source": {"type": "string", "enum": list(TANGENT_SOURCES)}, "axis": _VEC3},
+        },
+        "derived": {
+            "type": "object",
+            "additionalProperties": False,
+            "description": "output only (a download's analytic fits): read past, not stored, not in the id",
+            "properties": {"fit": {"type": "array", "items": {"type": "object"}}},
+        },
     },
 }
 
-_LIGHT = {"type": "object", "additionalProperties": False, "properties": {
-    "type": {"type": "string", "enum": ["directional", "point"]},
-    "direction": _VEC3, "position": _VEC3, "color": _VEC3, "intensity": {"type": "number"}}}
+_LIGHT = {
+    "type": "object",
+    "additionalProperties": False,
+    "properties": {
+        "type": {"type": "string", "enum": ["directional", "point"]},
+        "direction": _VEC3,
+        "position": _VEC3,
+        "color": _VEC3,
+        "intensity": {"type": "number"},
+    },
+}
 
 SCENE_SCHEMA = {
     "type": "object",
     "additionalProperties": False,
     "properties": {
-        "mesh": {"type": "object", "description": "{\"builtin\": name, ...parameters} or {\"id\": uploaded mesh id}",
-                 "properties": {"builtin": {"type": "string", "enum": list(BUILDERS)},
-                                "id": {"type": "string", "pattern": "^[0-9a-f]{32}$"}}},
-        "camera": {"type": "object", "additionalProperties": False, "properties": {
-            "eye": _VEC3, "target": _VEC3, "up": _VEC3, "yfov_deg": {"type": "number"}}},
-        "lights": {"type": "array", "items": _LIGHT, "minItems": 0, "maxItems": MAX_LIGHTS,
-                   "description": "1 to 4 lights; 0 to 4 with an environment"},
-        "environment": {"anyOf": [{"type": "null"}, {
-            "type": "object", "additionalProperties": False,
-            "description": "exactly one of image and builtin; image is env:<id> of an upload or a data: URI",
-            "properties": {"image": {"anyOf": [{"type": "string", "pattern": "^(env:[0-9a-f]{32}|data:)"},
-                                               {"type": "null"}]},
-                           "builtin": {"anyOf": [{"type": "string", "enum": list(BUILTIN_NAMES)}, {"type": "null"}]},
-                           "intensity": {"type": "number", "minimum": 0, "maximum": 1e6},
-                           "rotation_deg": {"type": "number", "minimum": -360, "maximum": 360},
-                           "background": {"type": "string", "enum": list(BACKGROUNDS)}}}]},
+        "mesh": {
+            "type": "object",
+            "description": '{"builtin": name, ...parameters} or {"id": uploaded mesh id}',
+            "properties": {
+                "builtin": {"type": "string", "enum": list(BUILDERS)},
+                "id": {"type": "string", "pattern": "^[0-9a-f]{32}$"},
+            },
+        },
+        "camera": {
+            "type": "object",
+            "additionalProperties": False,
+            "properties": {"eye": _VEC3, "target": _VEC3, "up": _VEC3, "yfov_deg": {"type": "number"}},
+        },
+        "lights": {
+            "type": "array",
+            "items": _LIGHT,
+            "minItems": 0,
+            "maxItems": MAX_LIGHTS,
+            "description": "1 to 4 lights; 0 to 4 with an environment",
+        },
+        "environment": {
+            "anyOf": [
+                {"type": "null"},
+                {
+                    "type": "object",
+                    "additionalProperties": False,
+                    "description": "exactly one of image and builtin; image is env:<id> of an upload or a data: URI",
+                    "properties": {
+                        "image": {
+                            "anyOf": [{"type": "string", "pattern": "^(env:[0-9a-f]{32}|data:)"}, {"type": "null"}]
+                        },
+                        "builtin": {"anyOf": [{"type": "string", "enum": list(BUILTIN_NAMES)}, {"type": "null"}]},
+                        "intensity": {"type": "number", "minimum": 0, "maximum": 1e6},
+                        "rotation_deg": {"type": "number", "minimum": -360, "maximum": 360},
+                        "background": {"type": "string", "enum": list(BACKGROUNDS)},
+                    },
+                },
+            ]
+        },
         "width": {"type": "integer", "minimum": 1},
         "height": {"type": "integer", "minimum": 1},
         "background": _VEC3,
@@ -91,16 +140,23 @@ FIT_REQUEST_SCHEMA = {
 
 AUTO_REQUEST_SCHEMA = {
     "type": "object",
-    "example": {"scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
-                "material": EXAMPLE_MATERIAL, "budget_db": 40},
+    "example": {
+        "scene": {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}},
+        "material": EXAMPLE_MATERIAL,
+        "budget_db": 40,
+    },
     "required": ["scene", "material"],
     "additionalProperties": False,
     "properties": {
         "scene": SCENE_SCHEMA,
         "material": MATERIAL_SCHEMA,
         "clamp_s": {"type": "boolean"},
-        "budget_db": {"type": "number", "minimum": 0, "maximum": 1000,
-                      "description": "the PSNR (dB) against the reference to meet; default 40"},
+        "budget_db": {
+            "type": "number",
+            "minimum": 0,
+            "maximum": 1000,
+            "description": "the PSNR (dB) against the reference to meet; default 40",
+        },
     },
 }
 

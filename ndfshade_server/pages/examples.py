@@ -21,6 +21,7 @@ def three_example(static_dir: Path) -> tuple[str, str] | None:
         text = (static_dir / "examples" / "three.html").read_text(encoding="utf-8")
     except FileNotFoundError:
         return None
-    digest = "".join(f" 'sha256-{base64.b64encode(hashlib.sha256(m.encode()).digest()).decode()}'"
-                     for m in _IMPORT_MAP.findall(text))
+    digest = "".join(
+        f" 'sha256-{base64.b64encode(hashlib.sha256(m.encode()).digest()).decode()}'" for m in _IMPORT_MAP.findall(text)
+    )
     return text, CSP.replace("script-src 'self'", "script-src 'self'" + digest, 1)

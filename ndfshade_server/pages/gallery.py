@@ -51,14 +51,22 @@ def listed(item: dict[str, Any]) -> dict[str, Any]:
     """A material as the gallery lists it: id, name, created, parent ({"id", "name"} or None), remix count,
     share and thumbnail URLs."""
     parent = None if item["parent"] is None else {"id": item["parent"], "name": item["parent_name"]}
-    return {"id": item["id"], "name": item["name"], "created": item["created"], "parent": parent,
-            "remixes": item["remixes"], "url": f"/m/{item['id']}",
-            "thumbnail_url": f"/api/materials/{item['id']}/thumbnail.png?size={THUMBNAIL_SIZE}"}
+    return {
+        "id": item["id"],
+        "name": item["name"],
+        "created": item["created"],
+        "parent": parent,
+        "remixes": item["remixes"],
+        "url": f"/m/{item['id']}",
+        "thumbnail_url": f"/api/materials/{item['id']}/thumbnail.png?size={THUMBNAIL_SIZE}",
+    }
 
 
 def page_answer(items: list[dict[str, Any]], limit: int) -> dict[str, Any]:
     """The answer for a page fetched with `limit + 1` rows: the first `limit`, and the cursor of the next page."""
     shown = items[:limit]
     more = len(items) > limit
-    return {"materials": [listed(item) for item in shown],
-            "next_cursor": encode_cursor((shown[-1]["created"], shown[-1]["id"])) if more else None}
+    return {
+        "materials": [listed(item) for item in shown],
+        "next_cursor": encode_cursor((shown[-1]["created"], shown[-1]["id"])) if more else None,
+    }

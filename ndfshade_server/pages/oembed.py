@@ -32,8 +32,11 @@ def share_link_id(url: str, base: str) -> tuple[str, str]:
         port, our_port = parts.port, ours.port
     except ValueError as exc:
         raise InputError("is not a URL", "url") from exc
-    if (parts.scheme, parts.hostname, port) != (ours.scheme, ours.hostname, our_port) or parts.username \
-            or parts.password:
+    if (
+        (parts.scheme, parts.hostname, port) != (ours.scheme, ours.hostname, our_port)
+        or parts.username
+        or parts.password
+    ):
         raise InputError(f"is not a share link of this server (expected {base}/m/<id>)", "url")
     match = _SHARE_PATH.match(parts.path)
     if match is None or parts.query:
@@ -50,17 +53,35 @@ def frame_size(maxwidth: int | None, maxheight: int | None) -> tuple[int, int]:
     return max(1, int(DEFAULT_WIDTH * scale)), max(1, int(DEFAULT_HEIGHT * scale))
 
 
-def rich_answer(base: str, material_id: str, fragment: str, name: str, maxwidth: int | None,
-                maxheight: int | None, thumbnail_min: int) -> dict[str, Any]:
+def rich_answer(
+    base: str,
+    material_id: str,
+    fragment: str,
+    name: str,
+    maxwidth: int | None,
+    maxheight: int | None,
+    thumbnail_min: int,
+) -> dict[str, Any]:
     """The oEmbed 1.0 `rich` answer: an iframe of the embed viewer, its size and a square thumbnail
     (the frame's smaller side, within [thumbnail_min, 512])."""
     width, height = frame_size(maxwidth, maxheight)
     src = f"{base}/embed/{material_id}" + (f"#{fragment}" if fragment else "")
-    frame = (f'<iframe src="{html.escape(src, quote=True)}" width="{width}" height="{height}" '
-             f'title="{html.escape(name, quote=True)} · ndfshade" style="border:0" loading="lazy" '
-             'allow="fullscreen"></iframe>')
+    frame = (
+        f'<iframe src="{html.escape(src, quote=True)}" width="{width}" height="{height}" '
+        f'title="{html.escape(name, quote=True)} · ndfshade" style="border:0" loading="lazy" '
+        'allow="fullscreen"></iframe>'
+    )
     thumbnail = max(thumbnail_min, min(THUMBNAIL_MAX, width, height))
-    return {"version": "1.0", "type": "rich", "provider_name": "ndfshade", "provider_url": f"{base}/",
-            "title": name, "html": frame, "width": width, "height": height,
-            "thumbnail_url": f"{base}/api/materials/{material_id}/thumbnail.png?size={thumbnail}",
-            "thumbnail_width": thumbnail, "thumbnail_height": thumbnail}
+    return {
+        "version": "1.0",
+        "type": "rich",
+        "provider_name": "ndfshade",
+        "provider_url": f"{base}/",
+        "title": name,
+        "html": frame,
+        "width": width,
+        "height": height,
+        "thumbnail_url": f"{base}/api/materials/{material_id}/thumbnail.png?size={thumbnail}",
+        "thumbnail_width": thumbnail,
+        "thumbnail_height": thumbnail,
+    }

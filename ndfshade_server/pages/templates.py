@@ -70,16 +70,23 @@ def load_template(static_dir: Path, name: str = "index.html") -> str:
 
 def boot_page(template: str, boot: dict[str, Any], tags: list[str] | None = None) -> str:
     """`template` with `tags` and the boot data block put before </head>."""
-    block = "\n".join([*(tags or []),
-                       f'<script type="application/json" id="{BOOT_ELEMENT_ID}">{boot_json(boot)}</script>']) + "\n"
+    block = (
+        "\n".join([*(tags or []), f'<script type="application/json" id="{BOOT_ELEMENT_ID}">{boot_json(boot)}</script>'])
+        + "\n"
+    )
     marker = template.lower().find("</head>")
     if marker < 0:
         return block + template
     return template[:marker] + block + template[marker:]
 
 
-def editor_page(template: str, base_url: str, material_id: str | None = None,
-                material: dict[str, Any] | None = None, lineage: dict[str, Any] | None = None) -> str:
+def editor_page(
+    template: str,
+    base_url: str,
+    material_id: str | None = None,
+    material: dict[str, Any] | None = None,
+    lineage: dict[str, Any] | None = None,
+) -> str:
     """The page with meta tags and boot data for `material` (or the plain editor when None).
 
     `lineage` ({"parent": {"id", "name"} or None, "remixes": count}) goes into the boot data, where
@@ -103,11 +110,13 @@ def editor_page(template: str, base_url: str, material_id: str | None = None,
             "og:url": f"{base}/m/{material_id}",
         }
         tags += [f'<meta property="{key}" content="{html.escape(value, quote=True)}">' for key, value in meta.items()]
-        tags += ['<meta name="twitter:card" content="summary_large_image">',
-                 f'<meta name="twitter:title" content="{html.escape(name, quote=True)}">',
-                 f'<meta name="twitter:image" content="{html.escape(image, quote=True)}">',
-                 f'<meta name="description" content="{html.escape(describe(material), quote=True)}">',
-                 oembed_link(base, material_id, name)]
+        tags += [
+            '<meta name="twitter:card" content="summary_large_image">',
+            f'<meta name="twitter:title" content="{html.escape(name, quote=True)}">',
+            f'<meta name="twitter:image" content="{html.escape(image, quote=True)}">',
+            f'<meta name="description" content="{html.escape(describe(material), quote=True)}">',
+            oembed_link(base, material_id, name),
+        ]
     if material is not None:
         template = _retitle(template, f"{material.get('name') or 'untitled'} · ndfshade")
     return boot_page(template, boot, tags)
@@ -116,16 +125,20 @@ def editor_page(template: str, base_url: str, material_id: str | None = None,
 def oembed_link(base: str, material_id: str, name: str) -> str:
     """The oEmbed discovery tag of a share page (https://oembed.com, §4)."""
     href = f"{base}/oembed?url={quote(f'{base}/m/{material_id}', safe='')}&format=json"
-    return (f'<link rel="alternate" type="application/json+oembed" href="{html.escape(href, quote=True)}" '
-            f'title="{html.escape(name, quote=True)}">')
+    return (
+        f'<link rel="alternate" type="application/json+oembed" href="{html.escape(href, quote=True)}" '
+        f'title="{html.escape(name, quote=True)}">'
+    )
 
 
 def describe(material: dict[str, Any]) -> str:
     """A one-line description of a material for link previews (plain text; escape before use)."""
     terms = [term for term in ("shadowing", "fresnel") if material.get(term)]
     ks = ", ".join(f"{c:.3g}" for c in material.get("ks", []))
-    return (f"A painted-NDF microfacet material (ks {ks}; {' + '.join(terms) or 'no'} terms) "
-            f"— open it in the ndfshade editor.")
+    return (
+        f"A painted-NDF microfacet material (ks {ks}; {' + '.join(terms) or 'no'} terms) "
+        f"— open it in the ndfshade editor."
+    )
 
 
 def boot_json(value: Any) -> str:
@@ -139,4 +152,4 @@ def _retitle(template: str, title: str) -> str:
     start, end = lower.find("<title>"), lower.find("</title>")
     if start < 0 or end < start:
         return template
-    return template[:start] + f"<title>{html.escape(title)}</title>" + template[end + len("</title>"):]
+    return template[:start] + f"<title>{html.escape(title)}</title>" + template[end + len("</title>") :]

@@ -72,9 +72,10 @@ class JobQueue:
         woken = self._waiting[job_id] = asyncio.Event()
         try:
             async with self.pool.connection() as connection:
-                await connection.execute("INSERT INTO ndfshade_jobs (id, role, kind, payload, created) "
-                                         "VALUES (%s, %s, %s, %s, %s)",
-                                         (job_id, role, kind, database.encode(payload), time.time()))
+                await connection.execute(
+                    "INSERT INTO ndfshade_jobs (id, role, kind, payload, created) VALUES (%s, %s, %s, %s, %s)",
+                    (job_id, role, kind, database.encode(payload), time.time()),
+                )
             await self.app.configure_task(database.task_name(role), queue=role).defer_async(id=job_id, kind=kind)
             result = await self._result(job_id, woken, self._deadline(role))
         finally:
@@ -91,14 +92,16 @@ class JobQueue:
     def _deadline(self, role: str) -> float:
         """How long a request waits: each attempt's run time and the time to notice its worker died."""
         limits = self.limits
-        return time.monotonic() + database.MAX_ATTEMPTS * (limits.job_timeout_s(role) + limits.worker_stalled_s
-                                                          + limits.worker_heartbeat_s)
+        return time.monotonic() + database.MAX_ATTEMPTS * (
+            limits.job_timeout_s(role) + limits.worker_stalled_s + limits.worker_heartbeat_s
+        )
 
     async def _result(self, job_id: str, woken: asyncio.Event, deadline: float) -> dict[str, Any]:
         while True:
             async with self.pool.connection() as connection:
-                row = await (await connection.execute("SELECT result FROM ndfshade_jobs WHERE id = %s",
-                                                      (job_id,))).fetchone()
+                row = await (
+                    await connection.execute("SELECT result FROM ndfshade_jobs WHERE id = %s", (job_id,))
+                ).fetchone()
             if row is not None and row[0] is not None:
                 return database.decode(row[0])
             left = deadline - time.monotonic()
@@ -115,20 +118,35 @@ class JobQueue:
     async def _refuse_when_full(self, role: str) -> None:
         """PoolBusy when `queue` jobs of the role already wait, with Retry-After from the waiting count."""
         async with self.pool.connection() as connection:
-            waiting, workers = only_row(await (await connection.execute(
-                "SELECT (SELECT count(*) FROM procrastinate_jobs WHERE queue_name = %s AND status = 'todo'), "
-                "(SELECT count(*) FROM procrastinate_workers)", (role,))).fetchone())
+            waiting, workers = only_row(
+                await (
+                    await connection.execute(
+                        "SELECT (SELECT count(*) FROM procrastinate_jobs WHERE queue_name = %s AND status = 'todo'), "
+                        "(SELECT count(*) FROM procrastinate_workers)",
+                        (role,),
+                    )
+                ).fetchone()
+            )
         if waiting >= self.limits.queue:
             raise PoolBusy(max(1, math.ceil(waiting / max(1, workers))))
 
     async def stats(self) -> dict[str, dict[str, int]]:
         """Jobs per role and status, and the workers with a live heartbeat, for /healthz."""
         async with self.pool.connection() as connection:
-            rows = await (await connection.execute(
-                "SELECT queue_name, status::text, count(*) FROM procrastinate_jobs GROUP BY 1, 2")).fetchall()
-            workers = only_row(await (await connection.execute(
-                "SELECT count(*) FROM procrastinate_workers WHERE last_heartbeat > now() - make_interval(secs => %s)",
-                (self.limits.worker_stalled_s,))).fetchone())[0]
+            rows = await (
+                await connection.execute(
+                    "SELECT queue_name, status::text, count(*) FROM procrastinate_jobs GROUP BY 1, 2"
+                )
+            ).fetchall()
+            workers = only_row(
+                await (
+                    await connection.execute(
+                        "SELECT count(*) FROM procrastinate_workers"
+                        " WHERE last_heartbeat > now() - make_interval(secs => %s)",
+                        (self.limits.worker_stalled_s,),
+                    )
+                ).fetchone()
+            )[0]
         answer: dict[str, dict[str, int]] = {role: {} for role in database.ROLES}
         for queue, status, count in rows:
             answer.setdefault(queue, {})[status] = count

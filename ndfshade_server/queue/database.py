@@ -37,11 +37,13 @@ SWEEP_LOCK = 0x6E646671  # advisory lock key ("ndfq"): one sweep at a time acros
 ABANDONED_AFTER_S = 3600.0  # job rows nobody collected (their app server died) are deleted after this
 PRUNE_EVERY_S = 600.0
 MIGRATIONS: Migrations = (
-    ('CREATE TABLE ndfshade_jobs (id TEXT COLLATE "C" PRIMARY KEY, role TEXT NOT NULL, kind TEXT NOT NULL, '
-     'payload BYTEA NOT NULL, result BYTEA, worker TEXT, attempt INTEGER NOT NULL DEFAULT 0, '
-     'created DOUBLE PRECISION NOT NULL)',
-     'CREATE TABLE ndfshade_derived (key TEXT COLLATE "C" PRIMARY KEY, data BYTEA NOT NULL, '
-     'created DOUBLE PRECISION NOT NULL)'),
+    (
+        'CREATE TABLE ndfshade_jobs (id TEXT COLLATE "C" PRIMARY KEY, role TEXT NOT NULL, kind TEXT NOT NULL, '
+        "payload BYTEA NOT NULL, result BYTEA, worker TEXT, attempt INTEGER NOT NULL DEFAULT 0, "
+        "created DOUBLE PRECISION NOT NULL)",
+        'CREATE TABLE ndfshade_derived (key TEXT COLLATE "C" PRIMARY KEY, data BYTEA NOT NULL, '
+        "created DOUBLE PRECISION NOT NULL)",
+    ),
 )
 log = logging.getLogger("ndfshade.queue")
 
@@ -95,8 +97,10 @@ def check_schema(url: str) -> None:
         raise StoreUnavailable(f"cannot connect to the database: {str(exc).strip().splitlines()[-1]}") from None
     if version != len(MIGRATIONS) or installed is None:
         pending(version, MIGRATIONS, "the job queue")
-        raise StoreUnavailable(f"the job queue has schema version {version}, this ndfshade needs "
-                               f"{len(MIGRATIONS)}: run `ndfshade db upgrade`")
+        raise StoreUnavailable(
+            f"the job queue has schema version {version}, this ndfshade needs "
+            f"{len(MIGRATIONS)}: run `ndfshade db upgrade`"
+        )
 
 
 def _version(connection: psycopg.Connection) -> int:
@@ -115,8 +119,7 @@ async def finish(connection: AsyncConnection, job_id: str, result: dict[str, Any
         await connection.execute("SELECT pg_notify(%s, %s)", (CHANNEL, job_id))
 
 
-async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: float,
-                prune: bool = False) -> int | None:
+async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: float, prune: bool = False) -> int | None:
     """Retry the jobs of workers without a heartbeat for `stalled_s`, or fail those out of attempts;
     the number handled, or None when another sweep was running. One sweep runs at a time on the
     database (a session advisory lock), so no job is retried twice; any app server or worker may
@@ -138,15 +141,22 @@ async def sweep(app: procrastinate.App, pool: AsyncConnectionPool, stalled_s: fl
                     log.warning("%s job %s: its worker stopped sending heartbeats; retrying it", role, job.id)
                     await app.job_manager.retry_job(job)
                     continue
-                log.warning("%s job %s: its worker died on each of %d attempts; failing it", role, job.id,
-                            MAX_ATTEMPTS)
+                log.warning("%s job %s: its worker died on each of %d attempts; failing it", role, job.id, MAX_ATTEMPTS)
                 await app.job_manager.finish_job(job, Status.FAILED, delete_job=False)
-                await finish(connection, str(job.task_kwargs["id"]), {"error": (
-                    f"the {role} worker died during this job on each of its {MAX_ATTEMPTS} attempts; "
-                    "it is not tried again")})
+                await finish(
+                    connection,
+                    str(job.task_kwargs["id"]),
+                    {
+                        "error": (
+                            f"the {role} worker died during this job on each of its {MAX_ATTEMPTS} attempts; "
+                            "it is not tried again"
+                        )
+                    },
+                )
             if prune:
-                await connection.execute("DELETE FROM ndfshade_jobs WHERE created < %s",
-                                         (time.time() - ABANDONED_AFTER_S,))
+                await connection.execute(
+                    "DELETE FROM ndfshade_jobs WHERE created < %s", (time.time() - ABANDONED_AFTER_S,)
+                )
                 await app.job_manager.delete_old_jobs(nb_hours=1)
                 await app.job_manager.delete_old_jobs(nb_hours=24, include_failed=True)
             return handled

@@ -42,8 +42,12 @@ def ingest_mesh(mesh_file: dict) -> dict:
     """Validate an upload (`mesh_file` as `_uploaded_mesh` reads it): ``{"id", "vertex_count",
     "face_count", "resources"}``, where the id covers only the resources the mesh file uses."""
     mesh, kept = _uploaded_mesh(mesh_file, with_upload=True)
-    return {"id": kept.content_id(), "vertex_count": int(len(mesh.vertices)), "face_count": int(len(mesh.faces)),
-            "resources": [name for name, _ in kept.resources]}
+    return {
+        "id": kept.content_id(),
+        "vertex_count": int(len(mesh.vertices)),
+        "face_count": int(len(mesh.faces)),
+        "resources": [name for name, _ in kept.resources],
+    }
 
 
 def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
@@ -68,8 +72,12 @@ def ingest_environment(data: bytes, decoding: dict) -> dict:
         decode_environment_bytes(data, **decoding)
     except InputError as exc:
         raise InputError(exc.message, "file") from None
-    return {"id": hashlib.sha256(data).hexdigest()[:32], "format": info.format, "width": info.width,
-            "height": info.height}
+    return {
+        "id": hashlib.sha256(data).hexdigest()[:32],
+        "format": info.format,
+        "width": info.width,
+        "height": info.height,
+    }
 
 
 def environment_radiance(decoding: dict, data: bytes | None = None, builtin: str | None = None) -> bytes:
@@ -88,9 +96,17 @@ def environment_radiance(decoding: dict, data: bytes | None = None, builtin: str
         radiance = builtin_radiance(builtin)
     else:
         raise ValueError("an environment job needs the uploaded bytes or a builtin's name")
-    header = json.dumps({"format": "ndfshade.image/1", "width": int(radiance.shape[1]),
-                         "height": int(radiance.shape[0]), "channels": 3, "dtype": "float32"},
-                        sort_keys=True, separators=(",", ":")).encode()
+    header = json.dumps(
+        {
+            "format": "ndfshade.image/1",
+            "width": int(radiance.shape[1]),
+            "height": int(radiance.shape[0]),
+            "channels": 3,
+            "dtype": "float32",
+        },
+        sort_keys=True,
+        separators=(",", ":"),
+    ).encode()
     return len(header).to_bytes(4, "little") + header + np.ascontiguousarray(radiance, dtype="<f4").tobytes()
 
 
@@ -104,8 +120,16 @@ def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -
     return pack_mesh(built, tuple(attributes), tangent_axis=tangent_axis)
 
 
-def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, tone_map: str = "neutral",
-              mesh_file: dict | None = None, env_samples: int | None = None) -> bytes:
+def thumbnail(
+    material: dict,
+    size: int,
+    mesh: str,
+    tier: str,
+    max_pixels: int,
+    tone_map: str = "neutral",
+    mesh_file: dict | None = None,
+    env_samples: int | None = None,
+) -> bytes:
     """PNG bytes of a stored material on a thumbnail scene, `size`² pixels, rendered in `tier` with the
     environment's `env_samples` (None: auto's or the default), shown through `tone_map`
     (static/shaders/display.glsl); on the uploaded mesh `mesh_file` when given (`mesh` is then its id)."""
@@ -113,13 +137,24 @@ def thumbnail(material: dict, size: int, mesh: str, tier: str, max_pixels: int, 
     from ndfshade_core.render.thumbnails import render_thumbnail
 
     uploaded = None if mesh_file is None else nested("mesh", _uploaded_mesh, mesh_file)
-    return render_thumbnail(parse_material(material, max_pixels=max_pixels), size, mesh, tier, tone_map, uploaded,
-                            env_samples)
+    return render_thumbnail(
+        parse_material(material, max_pixels=max_pixels), size, mesh, tier, tone_map, uploaded, env_samples
+    )
 
 
-def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coords: bool,
-           max_pixels: int, mesh_file: dict | None = None, budget_db: float | None = None,
-           environment_file: dict | None = None, env_samples: int = 64, env_method: str = "sampled") -> dict:
+def render(
+    scene: dict,
+    material: dict,
+    tier: str,
+    clamp_s: bool,
+    vertex_ndf_coords: bool,
+    max_pixels: int,
+    mesh_file: dict | None = None,
+    budget_db: float | None = None,
+    environment_file: dict | None = None,
+    env_samples: int = 64,
+    env_method: str = "sampled",
+) -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "tier", "render_ms", "variant", "auto", "pixels": bytes}``,
     `variant` being `shaders.explain` of it (defines and the reasons for each left-out term);
     tier "auto" renders in `auto.choose_tier`'s tier for `budget_db`, which `auto` describes (else None).
@@ -152,8 +187,11 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     began = time.perf_counter()
     mesh = build_mesh(parsed_scene.mesh) if uploaded is None else uploaded
     choice = None
-    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
-                                                                       environment_file)
+    environment = (
+        None
+        if parsed_scene.environment is None
+        else nested("scene", _environment, parsed_scene.environment, environment_file)
+    )
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
     if tier == "auto":
         if budget_db is None:
@@ -165,13 +203,26 @@ def render(scene: dict, material: dict, tier: str, clamp_s: bool, vertex_ndf_coo
     image = render_scene(parsed_scene, parsed_material, options, mesh=mesh, environment=environment)
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")
-    return {"width": int(pixels.shape[1]), "height": int(pixels.shape[0]), "tier": options.tier,
-            "render_ms": round(elapsed_ms, 3), "variant": explain(parsed_scene, parsed_material, options, mesh),
-            "auto": None if choice is None else choice.to_json(), "pixels": pixels.tobytes()}
+    return {
+        "width": int(pixels.shape[1]),
+        "height": int(pixels.shape[0]),
+        "tier": options.tier,
+        "render_ms": round(elapsed_ms, 3),
+        "variant": explain(parsed_scene, parsed_material, options, mesh),
+        "auto": None if choice is None else choice.to_json(),
+        "pixels": pixels.tobytes(),
+    }
 
 
-def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixels: int,
-         mesh_file: dict | None = None, environment_file: dict | None = None) -> dict:
+def auto(
+    scene: dict,
+    material: dict,
+    budget_db: float,
+    clamp_s: bool,
+    max_pixels: int,
+    mesh_file: dict | None = None,
+    environment_file: dict | None = None,
+) -> dict:
     """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
     one is sampled) and the time it took, without rendering the image."""
     from ndfshade_core.material import parse_material
@@ -184,10 +235,14 @@ def auto(scene: dict, material: dict, budget_db: float, clamp_s: bool, max_pixel
     parsed_material = nested("material", parse_material, material, None, max_pixels)
     mesh = build_mesh(parsed_scene.mesh) if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
-    environment = None if parsed_scene.environment is None else nested("scene", _environment, parsed_scene.environment,
-                                                                       environment_file)
-    choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s),
-                         environment=environment)
+    environment = (
+        None
+        if parsed_scene.environment is None
+        else nested("scene", _environment, parsed_scene.environment, environment_file)
+    )
+    choice = choose_tier(
+        parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s), environment=environment
+    )
     return choice.to_json() | {"decide_ms": round((time.perf_counter() - began) * 1000.0, 3)}
 
 
@@ -208,6 +263,8 @@ def masking(material: dict, max_pixels: int) -> dict:
         "azimuths_deg": [360.0 * j / count for j in range(count)],
         "g1_by_azimuth": [list(row) for row in table],
     }
+
+
 def _environment(spec: Any, environment_file: dict | None) -> Any:
     """The scene's environment decoded under the server's limits (an upload from its stored bytes)."""
     from ndfshade_core.environment.lighting import resolve_environment
@@ -215,8 +272,9 @@ def _environment(spec: Any, environment_file: dict | None) -> Any:
 
     decoding = (environment_file or {}).get("decoding", {})
     data = (environment_file or {}).get("data")
-    radiance = (decode_environment_bytes(data, **decoding) if data is not None
-                else load_radiance(spec, decoding=decoding))
+    radiance = (
+        decode_environment_bytes(data, **decoding) if data is not None else load_radiance(spec, decoding=decoding)
+    )
     return resolve_environment(spec, radiance=radiance)
 
 
@@ -238,8 +296,9 @@ def _uploaded_mesh(mesh_file: dict, with_upload: bool = False) -> Any:
     from ndfshade_core.mesh.ingest import MeshLimits, load_upload_cached
     from ndfshade_core.mesh.upload import from_stored
 
-    limits = MeshLimits(max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"],
-                        max_parts=mesh_file["max_parts"])
+    limits = MeshLimits(
+        max_bytes=mesh_file["max_bytes"], max_triangles=mesh_file["max_triangles"], max_parts=mesh_file["max_parts"]
+    )
     mesh, kept = load_upload_cached(from_stored(mesh_file["file_type"], mesh_file["data"]), limits)
     return (mesh, kept) if with_upload else mesh
 
@@ -264,8 +323,9 @@ def fit(material: dict, max_pixels: int) -> dict:
     return {"fits": fits}
 
 
-def export_glb(material: dict, max_pixels: int, max_triangles: int, mesh: dict | None = None,
-               mesh_file: dict | None = None) -> bytes:
+def export_glb(
+    material: dict, max_pixels: int, max_triangles: int, mesh: dict | None = None, mesh_file: dict | None = None
+) -> bytes:
     """The .glb of a stored material (`ndfshade_core.exchange.glb`) on the builtin mesh `mesh`
     (scene JSON's ``{"builtin": name, ...}``) or on the uploaded `mesh_file`; over
     `max_triangles` it is refused naming `mesh`."""
@@ -284,9 +344,20 @@ def export_glb(material: dict, max_pixels: int, max_triangles: int, mesh: dict |
 
 
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
-    "ingest": {"ingest_material": ingest_material, "ingest_mesh": ingest_mesh, "pack_uploaded": pack_uploaded,
-               "pack_builtin": pack_builtin, "ingest_environment": ingest_environment,
-               "environment_radiance": environment_radiance},
-    "render": {"thumbnail": thumbnail, "render": render, "fit": fit, "auto": auto, "masking": masking,
-               "export_glb": export_glb},
+    "ingest": {
+        "ingest_material": ingest_material,
+        "ingest_mesh": ingest_mesh,
+        "pack_uploaded": pack_uploaded,
+        "pack_builtin": pack_builtin,
+        "ingest_environment": ingest_environment,
+        "environment_radiance": environment_radiance,
+    },
+    "render": {
+        "thumbnail": thumbnail,
+        "render": render,
+        "fit": fit,
+        "auto": auto,
+        "masking": masking,
+        "export_glb": export_glb,
+    },
 }

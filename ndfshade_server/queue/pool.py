@@ -82,8 +82,9 @@ class JobStopped(Exception):
 class WorkerPool:
     """`size` worker processes of one role fed from one queue of at most `queue_limit` waiting jobs."""
 
-    def __init__(self, role: str, size: int, queue_limit: int, timeout_s: float,
-                 memory_bytes: int | None = None) -> None:
+    def __init__(
+        self, role: str, size: int, queue_limit: int, timeout_s: float, memory_bytes: int | None = None
+    ) -> None:
         self.role = role
         self.size = size
         self.timeout_s = timeout_s
@@ -136,12 +137,19 @@ class WorkerPool:
 
     def stats(self) -> dict[str, Any]:
         """Pool state for /healthz."""
-        return {"size": self.size, "alive": sum(slot.alive() for slot in self._slots),
-                "ready": sum(slot.alive() and slot.ready for slot in self._slots),
-                "busy": sum(slot.busy for slot in self._slots),
-                "queued": self._jobs.qsize(), "completed": self.completed, "cancelled": self.cancelled,
-                "stopped": self.stopped, "recycled": self.recycled, "restarts": self.restarts,
-                "last_restart_s": self.last_restart_s}
+        return {
+            "size": self.size,
+            "alive": sum(slot.alive() for slot in self._slots),
+            "ready": sum(slot.alive() and slot.ready for slot in self._slots),
+            "busy": sum(slot.busy for slot in self._slots),
+            "queued": self._jobs.qsize(),
+            "completed": self.completed,
+            "cancelled": self.cancelled,
+            "stopped": self.stopped,
+            "recycled": self.recycled,
+            "restarts": self.restarts,
+            "last_restart_s": self.last_restart_s,
+        }
 
     def close(self) -> None:
         """Fail waiting jobs, stop the threads and kill the workers."""
@@ -199,8 +207,12 @@ class _Slot:
 
     def _spawn(self) -> None:
         parent, child = self.pool._context.Pipe()
-        process = self.pool._context.Process(target=worker_main, args=(child, self.pool.role), daemon=True,
-                                             name=f"ndfshade-{self.pool.role}-{self.index}")
+        process = self.pool._context.Process(
+            target=worker_main,
+            args=(child, self.pool.role),
+            daemon=True,
+            name=f"ndfshade-{self.pool.role}-{self.index}",
+        )
         process.start()
         child.close()
         self.process, self.conn, self.ready = process, parent, False
@@ -231,8 +243,14 @@ class _Slot:
             log.warning("%s worker %d: replacement for pid %s failed to start", self.pool.role, self.index, old)
             return  # the next job's _run tries again
         self.pool._restarted(time.perf_counter() - began)
-        log.warning("%s worker %d: pid %s replaced by pid %s in %.2f s", self.pool.role, self.index, old,
-                    self._pid(), time.perf_counter() - began)
+        log.warning(
+            "%s worker %d: pid %s replaced by pid %s in %.2f s",
+            self.pool.role,
+            self.index,
+            old,
+            self._pid(),
+            time.perf_counter() - began,
+        )
 
     def _await_ready(self) -> None:
         assert self.conn is not None
@@ -280,8 +298,14 @@ class _Slot:
             return False
         rss = resident_bytes(pid)
         if rss is not None and rss > self.pool.memory_bytes:
-            log.warning("%s worker %d (pid %s): %d MiB resident, past the %d MiB mark; replacing it",
-                        self.pool.role, self.index, pid, rss >> 20, self.pool.memory_bytes >> 20)
+            log.warning(
+                "%s worker %d (pid %s): %d MiB resident, past the %d MiB mark; replacing it",
+                self.pool.role,
+                self.index,
+                pid,
+                rss >> 20,
+                self.pool.memory_bytes >> 20,
+            )
             return True
         return False
 
@@ -299,8 +323,9 @@ class _Slot:
         return True
 
     def _timed_out(self, job: _Job) -> bool:
-        log.warning("%s worker %d (pid %s): %s job timed out; killing it", self.pool.role, self.index,
-                    self._pid(), job.work[0])
+        log.warning(
+            "%s worker %d (pid %s): %s job timed out; killing it", self.pool.role, self.index, self._pid(), job.work[0]
+        )
         self._kill()
         raise JobTimeout(f"the {self.pool.role} job took longer than {self.pool.timeout_s:g} s and was stopped")
 
@@ -324,11 +349,18 @@ class _Slot:
             reply = recv_message(self.conn)
         except (EOFError, OSError) as exc:
             self._kill()
-            log.warning("%s worker %d (pid %s) died during a %s job (%s, exit code %s)", self.pool.role,
-                        self.index, self._pid(), job.work[0], type(exc).__name__,
-                        self.process.exitcode if self.process is not None else None)
-            raise WorkerCrashed(f"the {self.pool.role} worker died during this job; it is being restarted, "
-                                "try again") from None
+            log.warning(
+                "%s worker %d (pid %s) died during a %s job (%s, exit code %s)",
+                self.pool.role,
+                self.index,
+                self._pid(),
+                job.work[0],
+                type(exc).__name__,
+                self.process.exitcode if self.process is not None else None,
+            )
+            raise WorkerCrashed(
+                f"the {self.pool.role} worker died during this job; it is being restarted, try again"
+            ) from None
         finally:
             self.busy = False
         status = reply[0]

@@ -42,8 +42,12 @@ def run_worker(role: str, url: str, limits: Limits) -> int:
     executor = concurrent.futures.ThreadPoolExecutor(max_workers=1, thread_name_prefix=f"{role}-job")
     executor.submit(warm_up, role).result()
     if asyncio.run(_serve(role, url, limits, executor)):
-        print(f"ndfshade: the {role} worker stops: a job outlived its timeout and holds its thread; "
-              "start the worker again (a supervisor does)", file=sys.stderr, flush=True)
+        print(
+            f"ndfshade: the {role} worker stops: a job outlived its timeout and holds its thread; "
+            "start the worker again (a supervisor does)",
+            file=sys.stderr,
+            flush=True,
+        )
         os._exit(HUNG_JOB_EXIT)  # the stuck thread would block an orderly exit
     return 0
 
@@ -61,9 +65,12 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
     @app.task(name=database.task_name(role), queue=role, pass_context=True)
     async def take(context: Any, id: str, kind: str) -> None:  # noqa: A002 - procrastinate passes kwargs by name
         async with pool.connection() as connection:
-            row = await (await connection.execute(
-                "UPDATE ndfshade_jobs SET worker = %s, attempt = %s WHERE id = %s RETURNING payload",
-                (name, context.job.attempts + 1, id))).fetchone()
+            row = await (
+                await connection.execute(
+                    "UPDATE ndfshade_jobs SET worker = %s, attempt = %s WHERE id = %s RETURNING payload",
+                    (name, context.job.attempts + 1, id),
+                )
+            ).fetchone()
         if row is None:
             return  # its app server gave up on it (client gone, timeout) and deleted the row
         payload = database.decode(row[0])
@@ -85,9 +92,15 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
 
     async with app.open_async():
         sweeper = asyncio.create_task(database.sweep_forever(app, pool, limits))
-        taking = asyncio.create_task(app.run_worker_async(queues=[role], name=name, concurrency=1,
-                                                          update_heartbeat_interval=limits.worker_heartbeat_s,
-                                                          stalled_worker_timeout=limits.worker_stalled_s))
+        taking = asyncio.create_task(
+            app.run_worker_async(
+                queues=[role],
+                name=name,
+                concurrency=1,
+                update_heartbeat_interval=limits.worker_heartbeat_s,
+                stalled_worker_timeout=limits.worker_stalled_s,
+            )
+        )
         print(f"ndfshade: {role} worker ready (pid {os.getpid()})", flush=True)
         stuck = asyncio.create_task(hung.wait())
         try:

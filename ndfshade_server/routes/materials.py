@@ -31,18 +31,33 @@ class Created(BaseModel):
     url: str
 
 
-@router.post("/api/materials", status_code=201, response_model=Created,
-             responses={201: {"links": links("material_id", "get_material", "get_ndf_png", "get_thumbnail",
-                                             "share_page")},
-                        200: {"model": Created, "description": "Already stored under this id",
-                              "links": links("material_id", "get_material")},
-                        **responses(400, 404, 413, 415, 503, 507)},
-             openapi_extra={"requestBody": {"required": True,
-                                            "content": {"application/json": {"schema": MATERIAL_SCHEMA}}}})
-async def post_material(request: Request, shared: Shared, parent: Annotated[str | None, Query(
-        pattern=ID_PATTERN, description="the stored material this one was remixed from (kept only when this "
-                                        "material is new: a material keeps its first parent)")] = None,
-                        ) -> JSONResponse:
+@router.post(
+    "/api/materials",
+    status_code=201,
+    response_model=Created,
+    responses={
+        201: {"links": links("material_id", "get_material", "get_ndf_png", "get_thumbnail", "share_page")},
+        200: {
+            "model": Created,
+            "description": "Already stored under this id",
+            "links": links("material_id", "get_material"),
+        },
+        **responses(400, 404, 413, 415, 503, 507),
+    },
+    openapi_extra={"requestBody": {"required": True, "content": {"application/json": {"schema": MATERIAL_SCHEMA}}}},
+)
+async def post_material(
+    request: Request,
+    shared: Shared,
+    parent: Annotated[
+        str | None,
+        Query(
+            pattern=ID_PATTERN,
+            description="the stored material this one was remixed from (kept only when this "
+            "material is new: a material keeps its first parent)",
+        ),
+    ] = None,
+) -> JSONResponse:
     """Store a material (images as PNG data URIs); 201 when new, 200 when already stored."""
     limits, store = shared.limits, shared.store
     if parent is not None and not await run_in_threadpool(store.has_material, parent):
@@ -64,8 +79,9 @@ async def material_page(shared: Services, cursor: str | None, limit: int, parent
 
 
 @router.get("/api/materials", responses=responses(400))
-async def list_materials(shared: Shared, cursor: Cursor = None, limit: PageLimit = gallery.DEFAULT_LIMIT
-                         ) -> JSONResponse:
+async def list_materials(
+    shared: Shared, cursor: Cursor = None, limit: PageLimit = gallery.DEFAULT_LIMIT
+) -> JSONResponse:
     """Shared materials newest first, a page at a time: `{"materials": [{"id", "name", "created", "parent"
     ({"id", "name"} or null), "remixes", "url", "thumbnail_url"}], "next_cursor"}` (null on the last page).
     Paging on with `next_cursor` never repeats or skips a material, whatever is stored meanwhile."""
@@ -73,8 +89,9 @@ async def list_materials(shared: Shared, cursor: Cursor = None, limit: PageLimit
 
 
 @router.get("/api/materials/{material_id}/remixes", responses=responses(400, 404))
-async def list_remixes(material_id: ContentId, shared: Shared, cursor: Cursor = None,
-                       limit: PageLimit = gallery.DEFAULT_LIMIT) -> JSONResponse:
+async def list_remixes(
+    material_id: ContentId, shared: Shared, cursor: Cursor = None, limit: PageLimit = gallery.DEFAULT_LIMIT
+) -> JSONResponse:
     """The materials remixed from this one (those whose parent it is): `{"id", "count", "materials",
     "next_cursor"}`, paged like `GET /api/materials`."""
     if not await run_in_threadpool(shared.store.has_material, material_id):
@@ -84,8 +101,14 @@ async def list_remixes(material_id: ContentId, shared: Shared, cursor: Cursor = 
     return JSONResponse({"id": material_id, "count": count, **answer}, headers=NO_CACHE)
 
 
-@router.get("/api/materials/{material_id}", responses={
-    200: {"content": {"application/json": {"schema": MATERIAL_SCHEMA}}}, **responses(400, 404), **NOT_MODIFIED})
+@router.get(
+    "/api/materials/{material_id}",
+    responses={
+        200: {"content": {"application/json": {"schema": MATERIAL_SCHEMA}}},
+        **responses(400, 404),
+        **NOT_MODIFIED,
+    },
+)
 async def get_material(material_id: ContentId, request: Request, shared: Shared) -> Response:
     """The stored material JSON, exactly as stored (canonical, images as data URIs)."""
     tag = etag("material", material_id)
@@ -95,8 +118,11 @@ async def get_material(material_id: ContentId, request: Request, shared: Shared)
     return Response(canonical_json(document), media_type="application/json", headers=validators(tag))
 
 
-@router.get("/api/materials/{material_id}/ndf.png", response_class=Response,
-            responses={200: PNG, **responses(400, 404), **NOT_MODIFIED})
+@router.get(
+    "/api/materials/{material_id}/ndf.png",
+    response_class=Response,
+    responses={200: PNG, **responses(400, 404), **NOT_MODIFIED},
+)
 async def get_ndf_png(material_id: ContentId, request: Request, shared: Shared) -> Response:
     """The material's NDF image, byte for byte as uploaded."""
     tag = etag("ndf.png", material_id)

@@ -38,8 +38,9 @@ async def lineage(shared: Services, material_id: str) -> dict[str, Any]:
     return {"parent": {"id": parent["id"], "name": parent["name"]} if parent else None, "remixes": count}
 
 
-@router.get("/m/{material_id}", tags=["pages"], response_class=HTMLResponse,
-            responses={**responses(400), 404: HTML_404})
+@router.get(
+    "/m/{material_id}", tags=["pages"], response_class=HTMLResponse, responses={**responses(400), 404: HTML_404}
+)
 async def share_page(material_id: ContentId, request: Request, shared: Shared) -> HTMLResponse:
     """The editor opened on a stored material, with Open Graph / Twitter card preview tags; an HTML
     404 page when no such material is stored."""
@@ -48,13 +49,17 @@ async def share_page(material_id: ContentId, request: Request, shared: Shared) -
     if document is None:
         return HTMLResponse(templates.missing_material_page(material_id), status_code=404, headers=NO_CACHE)
     template = await run_in_threadpool(templates.load_template, config.static_dir)
-    return HTMLResponse(templates.editor_page(template, config.public_url or _reached(request), material_id, document,
-                                         await lineage(shared, material_id)),
-                        headers=NO_CACHE)
+    return HTMLResponse(
+        templates.editor_page(
+            template, config.public_url or _reached(request), material_id, document, await lineage(shared, material_id)
+        ),
+        headers=NO_CACHE,
+    )
 
 
-@router.get("/embed/{material_id}", tags=["pages"], response_class=HTMLResponse,
-            responses={**responses(400), 404: HTML_404})
+@router.get(
+    "/embed/{material_id}", tags=["pages"], response_class=HTMLResponse, responses={**responses(400), 404: HTML_404}
+)
 async def embed_page(material_id: ContentId, shared: Shared) -> HTMLResponse:
     """A minimal viewer of a stored material (orbit, no panels) for iframes on any site; the view of a
     share link rides in the same `#view=` fragment."""
@@ -65,12 +70,14 @@ async def embed_page(material_id: ContentId, shared: Shared) -> HTMLResponse:
 
 
 @router.get("/oembed", tags=["pages"], responses=responses(400, 404))
-async def get_oembed(request: Request, shared: Shared,
-                     url: Annotated[str, Query(description="a share link of this server, `{base}/m/{id}`")],
-                     answer_format: Annotated[str, Query(alias="format",
-                                                         description="json (the only format served)")] = "json",
-                     maxwidth: Annotated[int | None, Query(ge=1)] = None,
-                     maxheight: Annotated[int | None, Query(ge=1)] = None) -> JSONResponse:
+async def get_oembed(
+    request: Request,
+    shared: Shared,
+    url: Annotated[str, Query(description="a share link of this server, `{base}/m/{id}`")],
+    answer_format: Annotated[str, Query(alias="format", description="json (the only format served)")] = "json",
+    maxwidth: Annotated[int | None, Query(ge=1)] = None,
+    maxheight: Annotated[int | None, Query(ge=1)] = None,
+) -> JSONResponse:
     """oEmbed 1.0 for a share link: a `rich` answer whose html is an iframe of `/embed/{id}`, at most
     maxwidth × maxheight, with a thumbnail."""
     if answer_format != "json":
@@ -80,8 +87,9 @@ async def get_oembed(request: Request, shared: Shared,
     info = await run_in_threadpool(shared.store.material_info, material_id)
     if info is None:
         raise errors.not_found("material", "url")
-    answer = oembed.rich_answer(base, material_id, fragment, info["name"], maxwidth, maxheight,
-                                shared.limits.thumbnail_min)
+    answer = oembed.rich_answer(
+        base, material_id, fragment, info["name"], maxwidth, maxheight, shared.limits.thumbnail_min
+    )
     return JSONResponse(answer, headers={"access-control-allow-origin": "*"})
 
 

@@ -30,12 +30,22 @@ else:
     EnvironmentName = Literal[ENVIRONMENT_BUILTINS]
     ThumbnailTier = Literal[("auto", *GL_TIERS)]
     ToneMap = Literal[TONE_MAPS]
-ThumbnailMesh = Annotated[str, Query(pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
-                                    description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an "
-                                                "uploaded mesh")]
-ExportMesh = Annotated[str, Query(pattern=f"^({'|'.join(BUILDERS)}|[0-9a-f]{{32}})$",
-                                  description=f"a builtin mesh ({', '.join(BUILDERS)}), its parameters as more query "
-                                              "parameters, or the id of an uploaded mesh")]
-Attributes = Annotated[str, Query(description="comma list of extra vertex attributes: normal, uv, tangent "
-                                              "(position and indices always)")]
+ThumbnailMesh = Annotated[
+    str,
+    Query(
+        pattern=f"^({'|'.join(THUMBNAIL_MESHES)}|[0-9a-f]{{32}})$",
+        description=f"a builtin mesh ({', '.join(THUMBNAIL_MESHES)}) or the id of an uploaded mesh",
+    ),
+]
+ExportMesh = Annotated[
+    str,
+    Query(
+        pattern=f"^({'|'.join(BUILDERS)}|[0-9a-f]{{32}})$",
+        description=f"a builtin mesh ({', '.join(BUILDERS)}), its parameters as more query "
+        "parameters, or the id of an uploaded mesh",
+    ),
+]
+Attributes = Annotated[
+    str, Query(description="comma list of extra vertex attributes: normal, uv, tangent (position and indices always)")
+]
 TangentAxis = Annotated[str, Query(description="axis the tangents follow where UVs cannot give them: x,y,z")]

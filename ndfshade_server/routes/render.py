@@ -36,16 +36,20 @@ def _json_body(schema: dict) -> dict:
 def check_render_size(scene: Any, limits: Limits) -> None:
     """A scene's image within the `render_pixels` limit, else a 400 naming `scene.width`."""
     if scene.width * scene.height > limits.render_pixels:
-        raise InputError(f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} "
-                         "pixels", "scene.width")
+        raise InputError(
+            f"image is {scene.width}×{scene.height}, above the limit of {limits.render_pixels} pixels", "scene.width"
+        )
 
 
 async def scene_environment_file(shared: Services, scene: Any) -> dict:
     """`queue.jobs.render`'s `environment_file` for a scene: the decoding limits and an uploaded environment's bytes."""
     environment_id = None if scene.environment is None else scene.environment.upload_id
-    return {"decoding": shared.limits.environment_decoding(),
-            "data": None if environment_id is None else
-            await shared.stored_environment(environment_id, "scene.environment.image")}
+    return {
+        "decoding": shared.limits.environment_decoding(),
+        "data": None
+        if environment_id is None
+        else await shared.stored_environment(environment_id, "scene.environment.image"),
+    }
 
 
 async def scene_mesh_file(shared: Services, scene: Any) -> dict[str, Any] | None:
@@ -53,9 +57,13 @@ async def scene_mesh_file(shared: Services, scene: Any) -> dict[str, Any] | None
     return None if scene.mesh.mesh_id is None else await shared.stored_mesh(scene.mesh.mesh_id, "scene.mesh.id")
 
 
-@router.post("/api/render", tags=["render"], response_class=Response,
-             responses={200: OCTET, **responses(400, 404, 413, 415, 503, 504)},
-             openapi_extra=_json_body(RENDER_REQUEST_SCHEMA))
+@router.post(
+    "/api/render",
+    tags=["render"],
+    response_class=Response,
+    responses={200: OCTET, **responses(400, 404, 413, 415, 503, 504)},
+    openapi_extra=_json_body(RENDER_REQUEST_SCHEMA),
+)
 async def post_render(request: Request, shared: Shared) -> Response:
     """A float32 render (ndfshade.image/1: header + H×W×4 linear RGB + coverage) in any tier."""
     limits = shared.limits
@@ -63,29 +71,52 @@ async def post_render(request: Request, shared: Shared) -> Response:
     options = requests.render_options(obj)
     scene = nested("scene", parse_scene, obj["scene"])
     check_render_size(scene, limits)
-    if scene.environment is not None and options["tier"] == "reference" \
-            and scene.width * scene.height > limits.environment_render_pixels:
-        raise InputError(f"image is {scene.width}×{scene.height}, above the limit of "
-                         f"{limits.environment_render_pixels} pixels for a reference render with an environment",
-                         "scene.width")
+    if (
+        scene.environment is not None
+        and options["tier"] == "reference"
+        and scene.width * scene.height > limits.environment_render_pixels
+    ):
+        raise InputError(
+            f"image is {scene.width}×{scene.height}, above the limit of "
+            f"{limits.environment_render_pixels} pixels for a reference render with an environment",
+            "scene.width",
+        )
     requests.check_material_size(obj["material"], limits, "material.")
     uploaded = await scene_mesh_file(shared, scene)
     environment_file = await scene_environment_file(shared, scene)
-    result = await shared.job("render", "render", stoppable=options["tier"] in ("reference", "auto"),
-                              scene=obj["scene"], material=obj["material"],
-                              max_pixels=limits.image_pixels, mesh_file=uploaded, environment_file=environment_file,
-                              **options)
-    header = {"format": IMAGE_FORMAT, "width": result["width"], "height": result["height"], "channels": 4,
-              "dtype": "float32", "tier": result["tier"], "render_ms": result["render_ms"],
-              "variant": result["variant"]}
+    result = await shared.job(
+        "render",
+        "render",
+        stoppable=options["tier"] in ("reference", "auto"),
+        scene=obj["scene"],
+        material=obj["material"],
+        max_pixels=limits.image_pixels,
+        mesh_file=uploaded,
+        environment_file=environment_file,
+        **options,
+    )
+    header = {
+        "format": IMAGE_FORMAT,
+        "width": result["width"],
+        "height": result["height"],
+        "channels": 4,
+        "dtype": "float32",
+        "tier": result["tier"],
+        "render_ms": result["render_ms"],
+        "variant": result["variant"],
+    }
     if result["auto"] is not None:
         header["auto"] = result["auto"]
     head = canonical_json(header)
     return Response(len(head).to_bytes(4, "little") + head + result["pixels"], media_type="application/octet-stream")
 
 
-@router.post("/api/auto", tags=["render"], responses=responses(400, 404, 413, 415, 503, 504),
-             openapi_extra=_json_body(AUTO_REQUEST_SCHEMA))
+@router.post(
+    "/api/auto",
+    tags=["render"],
+    responses=responses(400, 404, 413, 415, 503, 504),
+    openapi_extra=_json_body(AUTO_REQUEST_SCHEMA),
+)
 async def post_auto(request: Request, shared: Shared) -> Response:
     """The auto tier's decision for a scene, without the render: the cheapest GL tier meeting
     `budget_db`, every tier's predicted PSNR, the measured PSNR where confirmed, and why.
@@ -102,9 +133,17 @@ async def post_auto(request: Request, shared: Shared) -> Response:
 
     async def make() -> bytes:
         uploaded = await scene_mesh_file(shared, scene)
-        decision = await shared.job("render", "auto", stoppable=True, scene=obj["scene"], material=obj["material"],
-                                    max_pixels=limits.image_pixels, mesh_file=uploaded,
-                                    environment_file=await scene_environment_file(shared, scene), **options)
+        decision = await shared.job(
+            "render",
+            "auto",
+            stoppable=True,
+            scene=obj["scene"],
+            material=obj["material"],
+            max_pixels=limits.image_pixels,
+            mesh_file=uploaded,
+            environment_file=await scene_environment_file(shared, scene),
+            **options,
+        )
         return bytes(JSONResponse(decision).body)
 
     key = ("auto", CACHE_VERSION, hashlib.sha256(canonical_json(obj)).hexdigest())
@@ -122,24 +161,33 @@ async def _material_job(request: Request, shared: Services, kind: str) -> Respon
     requests.check_material_size(obj["material"], shared.limits, "material.")
 
     async def make() -> bytes:
-        result = await shared.job("render", kind, stoppable=True, material=obj["material"],
-                                  max_pixels=shared.limits.image_pixels)
+        result = await shared.job(
+            "render", kind, stoppable=True, material=obj["material"], max_pixels=shared.limits.image_pixels
+        )
         return bytes(JSONResponse(result).body)
 
     key = (kind, CACHE_VERSION, hashlib.sha256(canonical_json(obj["material"])).hexdigest())
     return Response(await shared.cached(key, make), media_type="application/json")
 
 
-@router.post("/api/masking", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
-             openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
+@router.post(
+    "/api/masking",
+    tags=["analysis"],
+    responses=responses(400, 413, 415, 503, 504),
+    openapi_extra=_json_body(FIT_REQUEST_SCHEMA),
+)
 async def post_masking(request: Request, shared: Shared) -> Response:
     """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth
     for an anisotropic NDF)."""
     return await _material_job(request, shared, "masking")
 
 
-@router.post("/api/fit", tags=["analysis"], responses=responses(400, 413, 415, 503, 504),
-             openapi_extra=_json_body(FIT_REQUEST_SCHEMA))
+@router.post(
+    "/api/fit",
+    tags=["analysis"],
+    responses=responses(400, 413, 415, 503, 504),
+    openapi_extra=_json_body(FIT_REQUEST_SCHEMA),
+)
 async def post_fit(request: Request, shared: Shared) -> Response:
     """Least-squares anisotropic GGX and Beckmann fits (alpha_x, alpha_y, rotation) of a material's NDF,
     with the relative L2 error of p and the PSNR of a render of each fit against the painting."""

@@ -90,11 +90,15 @@ class Store:
             if db.execute("SELECT 1 FROM materials WHERE id = ?", (material_id,)).fetchone():
                 return False
             for data in images:
-                db.execute("INSERT INTO blobs (sha256, data) VALUES (?, ?) ON CONFLICT DO NOTHING",
-                           (hashlib.sha256(data).hexdigest(), data))
-            db.execute(f"INSERT INTO materials (id, document, created, parent) VALUES (?, ?, {self.db.greatest}"
-                       "(?, COALESCE((SELECT MAX(created) FROM materials), 0) + ?), ?)",
-                       (material_id, canonical_json(document).decode("utf-8"), time.time(), CREATED_STEP, parent))
+                db.execute(
+                    "INSERT INTO blobs (sha256, data) VALUES (?, ?) ON CONFLICT DO NOTHING",
+                    (hashlib.sha256(data).hexdigest(), data),
+                )
+            db.execute(
+                f"INSERT INTO materials (id, document, created, parent) VALUES (?, ?, {self.db.greatest}"
+                "(?, COALESCE((SELECT MAX(created) FROM materials), 0) + ?), ?)",
+                (material_id, canonical_json(document).decode("utf-8"), time.time(), CREATED_STEP, parent),
+            )
         return True
 
     def material_json(self, material_id: str) -> dict[str, Any] | None:
@@ -131,10 +135,14 @@ class Store:
     def put_environment(self, environment_id: str, info: dict[str, Any], data: bytes) -> bool:
         """Store an uploaded environment image (its `format`, `width`, `height` as ingest found them); True if new."""
         with self.db.write() as db:
-            return db.execute("INSERT INTO environments (id, format, width, height, data, created) "
-                              "VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT DO NOTHING",
-                              (environment_id, info["format"], int(info["width"]), int(info["height"]), data,
-                               time.time())).rowcount == 1
+            return (
+                db.execute(
+                    "INSERT INTO environments (id, format, width, height, data, created) "
+                    "VALUES (?, ?, ?, ?, ?, ?) ON CONFLICT DO NOTHING",
+                    (environment_id, info["format"], int(info["width"]), int(info["height"]), data, time.time()),
+                ).rowcount
+                == 1
+            )
 
     def environment(self, environment_id: str) -> bytes | None:
         """The bytes of an uploaded environment image, or None."""
@@ -144,8 +152,11 @@ class Store:
     def environment_info(self, environment_id: str) -> dict[str, Any] | None:
         """``{"id", "format", "width", "height", "bytes"}`` of an uploaded environment, or None."""
         row = self._one("SELECT format, width, height, length(data) FROM environments WHERE id = ?", (environment_id,))
-        return None if row is None else {"id": environment_id, "format": row[0], "width": row[1], "height": row[2],
-                                         "bytes": row[3]}
+        return (
+            None
+            if row is None
+            else {"id": environment_id, "format": row[0], "width": row[1], "height": row[2], "bytes": row[3]}
+        )
 
     def has_environment(self, environment_id: str) -> bool:
         """Whether an environment is stored under this id."""
@@ -174,8 +185,9 @@ class Store:
         row = self._one("SELECT created, id FROM materials ORDER BY created DESC, id DESC LIMIT 1")
         return None if row is None else (row[0], row[1])
 
-    def materials_page(self, before: tuple[float, str] | None, limit: int,
-                       parent: str | None = None) -> list[dict[str, Any]]:
+    def materials_page(
+        self, before: tuple[float, str] | None, limit: int, parent: str | None = None
+    ) -> list[dict[str, Any]]:
         """Up to `limit` materials newest first, strictly older than the key `before` (created, id) when
         given, only remixes of `parent` when given; each with its parent's name and its own remix count.
 
@@ -191,9 +203,12 @@ class Store:
             where.append("(m.created, m.id) < (?, ?)")
             arguments += list(before)
         clause = f"WHERE {' AND '.join(where)}" if where else ""
-        rows = self.db.read(f"SELECT {self._info_columns('m')}, {self._name('p')} FROM materials m "
-                            f"LEFT JOIN materials p ON p.id = m.parent {clause} "
-                            "ORDER BY m.created DESC, m.id DESC LIMIT ?", (*arguments, limit))
+        rows = self.db.read(
+            f"SELECT {self._info_columns('m')}, {self._name('p')} FROM materials m "
+            f"LEFT JOIN materials p ON p.id = m.parent {clause} "
+            "ORDER BY m.created DESC, m.id DESC LIMIT ?",
+            (*arguments, limit),
+        )
         items = [{**_info(row), "parent_name": row[4] if row[3] is not None else None} for row in rows]
         counts = self.remix_counts([item["id"] for item in items])
         for item in items:
@@ -205,8 +220,9 @@ class Store:
         if not material_ids:
             return {}
         marks = ",".join("?" * len(material_ids))
-        rows = self.db.read(f"SELECT parent, COUNT(*) FROM materials WHERE parent IN ({marks}) GROUP BY parent",
-                            material_ids)
+        rows = self.db.read(
+            f"SELECT parent, COUNT(*) FROM materials WHERE parent IN ({marks}) GROUP BY parent", material_ids
+        )
         return dict(rows)
 
     def counts(self) -> dict[str, int]:

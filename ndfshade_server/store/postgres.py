@@ -25,16 +25,20 @@ from psycopg_pool import ConnectionPool
 from .sql import Migrations, StoreFull, StoreUnavailable, only_row, pending
 
 MIGRATIONS: Migrations = (
-    ('CREATE TABLE blobs (sha256 TEXT COLLATE "C" PRIMARY KEY, data BYTEA NOT NULL)',
-     'CREATE TABLE materials (id TEXT COLLATE "C" PRIMARY KEY, document TEXT NOT NULL, '
-     'created DOUBLE PRECISION NOT NULL, parent TEXT COLLATE "C")',
-     'CREATE TABLE meshes (id TEXT COLLATE "C" PRIMARY KEY, file_type TEXT NOT NULL, data BYTEA NOT NULL, '
-     'created DOUBLE PRECISION NOT NULL)',
-     "CREATE INDEX materials_newest ON materials (created, id)",
-     "CREATE INDEX materials_remixes ON materials (parent, created, id)"),
+    (
+        'CREATE TABLE blobs (sha256 TEXT COLLATE "C" PRIMARY KEY, data BYTEA NOT NULL)',
+        'CREATE TABLE materials (id TEXT COLLATE "C" PRIMARY KEY, document TEXT NOT NULL, '
+        'created DOUBLE PRECISION NOT NULL, parent TEXT COLLATE "C")',
+        'CREATE TABLE meshes (id TEXT COLLATE "C" PRIMARY KEY, file_type TEXT NOT NULL, data BYTEA NOT NULL, '
+        "created DOUBLE PRECISION NOT NULL)",
+        "CREATE INDEX materials_newest ON materials (created, id)",
+        "CREATE INDEX materials_remixes ON materials (parent, created, id)",
+    ),
     # 2: uploaded environment images (environment lighting)
-    ('CREATE TABLE environments (id TEXT COLLATE "C" PRIMARY KEY, format TEXT NOT NULL, width INTEGER NOT NULL, '
-     'height INTEGER NOT NULL, data BYTEA NOT NULL, created DOUBLE PRECISION NOT NULL)',),
+    (
+        'CREATE TABLE environments (id TEXT COLLATE "C" PRIMARY KEY, format TEXT NOT NULL, width INTEGER NOT NULL, '
+        "height INTEGER NOT NULL, data BYTEA NOT NULL, created DOUBLE PRECISION NOT NULL)",
+    ),
 )
 WRITE_LOCK = 0x6E646673  # advisory lock keys ("ndfs", "ndfm"): one for writes, one for migrations
 MIGRATE_LOCK = 0x6E64666D
@@ -64,10 +68,18 @@ class PostgresDatabase:
             version = _version(_Marks(connection))
         if version != len(MIGRATIONS) and not migrate:
             pending(version, MIGRATIONS, "the database")  # refuses a newer schema with its own message
-            raise StoreUnavailable(f"the database has schema version {version}, this ndfshade needs "
-                                   f"{len(MIGRATIONS)}: run `ndfshade db upgrade`")
-        self.pool = ConnectionPool(url, min_size=1, max_size=POOL_MAX, open=True, name="ndfshade-store",
-                                   kwargs={"autocommit": True, "connect_timeout": CONNECT_TIMEOUT_S})
+            raise StoreUnavailable(
+                f"the database has schema version {version}, this ndfshade needs "
+                f"{len(MIGRATIONS)}: run `ndfshade db upgrade`"
+            )
+        self.pool = ConnectionPool(
+            url,
+            min_size=1,
+            max_size=POOL_MAX,
+            open=True,
+            name="ndfshade-store",
+            kwargs={"autocommit": True, "connect_timeout": CONNECT_TIMEOUT_S},
+        )
 
     def _connect(self) -> psycopg.Connection:
         try:
@@ -107,8 +119,13 @@ class PostgresDatabase:
 
     def insert_mesh(self, writer: _Marks, mesh_id: str, file_type: str, data: bytes, created: float) -> bool:
         """Insert a mesh unless its id is there (bytes are sent as one binary parameter)."""
-        return writer.execute("INSERT INTO meshes (id, file_type, data, created) VALUES (?, ?, ?, ?) "
-                              "ON CONFLICT DO NOTHING", (mesh_id, file_type, data, created)).rowcount == 1
+        return (
+            writer.execute(
+                "INSERT INTO meshes (id, file_type, data, created) VALUES (?, ?, ?, ?) ON CONFLICT DO NOTHING",
+                (mesh_id, file_type, data, created),
+            ).rowcount
+            == 1
+        )
 
     def close(self) -> None:
         self.pool.close()

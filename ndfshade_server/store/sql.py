@@ -48,8 +48,8 @@ WriterT = TypeVar("WriterT")
 class Database(Protocol[WriterT]):
     """A backend: reads, serialised write transactions, and its dialect's few differing expressions."""
 
-    greatest: str   # the scalar maximum of two values: MAX (SQLite), GREATEST (PostgreSQL)
-    name_sql: str   # a material's name from its document, formatted with {table}
+    greatest: str  # the scalar maximum of two values: MAX (SQLite), GREATEST (PostgreSQL)
+    name_sql: str  # a material's name from its document, formatted with {table}
 
     def read(self, sql: str, args: Sequence[Any] = ()) -> list[tuple]: ...
 

@@ -19,17 +19,23 @@ from .sql import Migrations, StoreFull, pending
 # Schema version n is reached by running MIGRATIONS[:n]; a store without a version (user_version 0)
 # may be one made before versioning (version 1's tables, hence IF NOT EXISTS there).
 MIGRATIONS: Migrations = (
-    ("CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL)",
-     "CREATE TABLE IF NOT EXISTS materials (id TEXT PRIMARY KEY, document TEXT NOT NULL, created REAL NOT NULL)",
-     "CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL, data BLOB NOT NULL, "
-     "created REAL NOT NULL)"),
+    (
+        "CREATE TABLE IF NOT EXISTS blobs (sha256 TEXT PRIMARY KEY, data BLOB NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS materials (id TEXT PRIMARY KEY, document TEXT NOT NULL, created REAL NOT NULL)",
+        "CREATE TABLE IF NOT EXISTS meshes (id TEXT PRIMARY KEY, file_type TEXT NOT NULL, data BLOB NOT NULL, "
+        "created REAL NOT NULL)",
+    ),
     # 2: remix lineage, and the indexes the gallery and the remix list page along
-    ("ALTER TABLE materials ADD COLUMN parent TEXT",
-     "CREATE INDEX materials_newest ON materials (created, id)",
-     "CREATE INDEX materials_remixes ON materials (parent, created, id)"),
+    (
+        "ALTER TABLE materials ADD COLUMN parent TEXT",
+        "CREATE INDEX materials_newest ON materials (created, id)",
+        "CREATE INDEX materials_remixes ON materials (parent, created, id)",
+    ),
     # 3: uploaded environment images (environment lighting)
-    ("CREATE TABLE environments (id TEXT PRIMARY KEY, format TEXT NOT NULL, width INTEGER NOT NULL, "
-     "height INTEGER NOT NULL, data BLOB NOT NULL, created REAL NOT NULL)",),
+    (
+        "CREATE TABLE environments (id TEXT PRIMARY KEY, format TEXT NOT NULL, width INTEGER NOT NULL, "
+        "height INTEGER NOT NULL, data BLOB NOT NULL, created REAL NOT NULL)",
+    ),
 )
 BLOB_SLICE = 1024 * 1024
 
@@ -84,19 +90,22 @@ class SqliteDatabase:
                 raise StoreFull("the server's disk is full: nothing was stored") from exc
             raise
 
-    def insert_mesh(self, writer: sqlite3.Connection, mesh_id: str, file_type: str, data: bytes,
-                    created: float) -> bool:
+    def insert_mesh(
+        self, writer: sqlite3.Connection, mesh_id: str, file_type: str, data: bytes, created: float
+    ) -> bool:
         """Insert a mesh unless its id is there; the bytes go into a zeroblob in slices, so SQLite never
         takes a whole copy of a large upload in memory."""
-        cursor = writer.execute("INSERT OR IGNORE INTO meshes (id, file_type, data, created) "
-                                "VALUES (?, ?, zeroblob(?), ?)", (mesh_id, file_type, len(data), created))
+        cursor = writer.execute(
+            "INSERT OR IGNORE INTO meshes (id, file_type, data, created) VALUES (?, ?, zeroblob(?), ?)",
+            (mesh_id, file_type, len(data), created),
+        )
         if cursor.rowcount != 1:
             return False
         assert cursor.lastrowid is not None  # the row this INSERT just made
         view = memoryview(data)
         with writer.blobopen("meshes", "data", cursor.lastrowid) as blob:
             for start in range(0, len(data), BLOB_SLICE):
-                blob.write(view[start:start + BLOB_SLICE])
+                blob.write(view[start : start + BLOB_SLICE])
         return True
 
     def close(self) -> None:

@@ -31,8 +31,15 @@ from playwright.sync_api import sync_playwright
 
 HERE = Path(__file__).resolve().parent
 CHROMIUM = "/usr/bin/chromium"
-FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync"]
+FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 MESHES = {"sphere": {"subdivisions": 6}, "cloth": {}}
 TIERS = ("ndf", "vertex", "pixel")
 WIDTH, HEIGHT = 1280, 720
@@ -42,8 +49,13 @@ BASELINE_LIGHT = {"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1]
 
 def start_server(data: str) -> tuple[subprocess.Popen, str]:
     env = {**os.environ, "PYOPENGL_PLATFORM": "egl"}
-    process = subprocess.Popen([sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", data,
-                                "--workers", "1"], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    process = subprocess.Popen(
+        [sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", data, "--workers", "1"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+    )
     for line in process.stdout:
         match = re.search(r"serving (http://\S+/)", line)
         if match:
@@ -62,7 +74,7 @@ def start_server(data: str) -> tuple[subprocess.Popen, str]:
 
 def serve_baseline_files(route) -> None:
     """Answer the baseline page's requests from this folder (three.js from node_modules)."""
-    relative = route.request.url[len(BASELINE_ORIGIN):].split("?")[0] or "three.html"
+    relative = route.request.url[len(BASELINE_ORIGIN) :].split("?")[0] or "three.html"
     path = (HERE / relative).resolve()
     if HERE not in path.parents or not path.is_file():
         route.fulfill(status=404, body="not found")
@@ -71,8 +83,10 @@ def serve_baseline_files(route) -> None:
     route.fulfill(status=200, body=path.read_bytes(), headers={"content-type": kind})
 
 
-NDFS = {"isotropic Beckmann": ("beckmann", {"mx": 0.3, "my": 0.3}),
-        "anisotropic GGX": ("ggx", {"ax": 0.15, "ay": 0.45})}
+NDFS = {
+    "isotropic Beckmann": ("beckmann", {"mx": 0.3, "my": 0.3}),
+    "anisotropic GGX": ("ggx", {"ax": 0.15, "ay": 0.45}),
+}
 
 
 def median(values: list[float]) -> float:
@@ -114,8 +128,10 @@ def frame_times(browser, url: str, rounds: int, frames: int) -> dict:
                 for tier in TIERS:
                     time_ms = editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [tier, frames])
                     samples.setdefault(f"{label}/{tier}", []).append(time_ms)
-        results[mesh] = {"vertices": editor.evaluate("() => window.ndfshade.getState().meshVertexCount"),
-                         **{key: median(values) for key, values in samples.items()}}
+        results[mesh] = {
+            "vertices": editor.evaluate("() => window.ndfshade.getState().meshVertexCount"),
+            **{key: median(values) for key, values in samples.items()},
+        }
     latency = stroke_latency(editor)
     editor.close()
     three.close()
@@ -161,8 +177,10 @@ def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict
     three.goto(BASELINE_ORIGIN + "three.html")
     three.wait_for_function("() => window.threeReady === true")
     three.evaluate("(b) => window.threeBench.load(b)", base64.b64encode(packed.content).decode())
-    pmrem_ms = three.evaluate("([b, r]) => window.threeBench.useEnvironment(b, r)",
-                              [base64.b64encode(radiance.content).decode(), ENV_ALPHA ** 0.5])
+    pmrem_ms = three.evaluate(
+        "([b, r]) => window.threeBench.useEnvironment(b, r)",
+        [base64.b64encode(radiance.content).decode(), ENV_ALPHA**0.5],
+    )
     samples: dict[str, list[float]] = {"three.js": []}
     for _ in range(rounds):
         samples["three.js"].append(three.evaluate("(n) => window.threeBench.time(n)", frames))
@@ -211,8 +229,11 @@ def stroke_latency(page) -> dict:
     latencies = page.evaluate("() => window.ndfshade.strokeLatencies()")
     page.evaluate("() => window.ndfshade.stopStrokeProbe()")
     latencies.sort()
-    return {"events": len(latencies), "median_frames": latencies[len(latencies) // 2] if latencies else None,
-            "max_frames": max(latencies) if latencies else None}
+    return {
+        "events": len(latencies),
+        "median_frames": latencies[len(latencies) // 2] if latencies else None,
+        "max_frames": max(latencies) if latencies else None,
+    }
 
 
 def main() -> int:
@@ -221,9 +242,13 @@ def main() -> int:
     parser.add_argument("--frames", type=int, default=3, help="timed frames per measurement (median)")
     parser.add_argument("--json", type=Path, help="also write the results here")
     parser.add_argument("--environment-only", action="store_true", help="only the environment against the PMREM")
-    parser.add_argument("--env-rounds", type=int, default=3,
-                        help="interleaved rounds of one frame each under the environment (an N = 256 frame takes "
-                             "tens of seconds in software GL)")
+    parser.add_argument(
+        "--env-rounds",
+        type=int,
+        default=3,
+        help="interleaved rounds of one frame each under the environment (an N = 256 frame takes "
+        "tens of seconds in software GL)",
+    )
     args = parser.parse_args()
     if not (HERE / "node_modules" / "three" / "build" / "three.module.js").exists():
         raise SystemExit("three.js is missing: npm install --prefix tests/bench_browser")
@@ -241,8 +266,10 @@ def main() -> int:
         finally:
             process.terminate()
             process.wait(timeout=15)
-    print(f"Chromium {version}, {WIDTH}×{HEIGHT}, median over {args.rounds} interleaved rounds of "
-          f"{args.frames} waited-for frames")
+    print(
+        f"Chromium {version}, {WIDTH}×{HEIGHT}, median over {args.rounds} interleaved rounds of "
+        f"{args.frames} waited-for frames"
+    )
     if results:
         print("ratio = editor frame / three.js MeshStandardMaterial frame")
         print(f"{'mesh':7} {'vertices':>8} {'three.js':>9}  {'NDF':18} " + " ".join(f"{t:>16}" for t in TIERS))
@@ -253,8 +280,10 @@ def main() -> int:
             )
             print(f"{mesh:7} {row['vertices']:>8} {row['three.js']:6.1f} ms  {label:18} {cells}")
     if latency:
-        print(f"paint stroke → updated frame: median {latency['median_frames']} frame(s), "
-              f"max {latency['max_frames']} over {latency['events']} pointer events")
+        print(
+            f"paint stroke → updated frame: median {latency['median_frames']} frame(s), "
+            f"max {latency['max_frames']} over {latency['events']} pointer events"
+        )
     print(
         f"environment '{ENV_BUILTIN}' + the directional light, sphere, isotropic GGX α = {ENV_ALPHA} "
         f"(three.js roughness {ENV_ALPHA**0.5:.3f}); "
@@ -267,9 +296,11 @@ def main() -> int:
     for n in ENV_SAMPLES:
         print(f"{n:>5} {env_results[str(n)]:7.1f} ms {three_ms:7.1f} ms {env_results[str(n)] / three_ms:6.2f}×")
     prefiltered = env_results["prefiltered"]
-    print(f"prefiltered {prefiltered:7.1f} ms: {prefiltered / three_ms:.2f}× three.js, "
-          f"{prefiltered / lights_ms:.2f}× the lights-only frame ({lights_ms:.1f} ms); "
-          f"its build after a stroke {env_results['build']:.0f} ms (worker)")
+    print(
+        f"prefiltered {prefiltered:7.1f} ms: {prefiltered / three_ms:.2f}× three.js, "
+        f"{prefiltered / lights_ms:.2f}× the lights-only frame ({lights_ms:.1f} ms); "
+        f"its build after a stroke {env_results['build']:.0f} ms (worker)"
+    )
     if args.json:
         args.json.write_text(
             json.dumps(

@@ -28,9 +28,26 @@ def server_url(tmp_path_factory):
     """Base URL of a live server (its own data dir, one render worker)."""
     data = tmp_path_factory.mktemp("ndfshade-data")
     env = {**os.environ, "PYOPENGL_PLATFORM": "egl"}
-    process = subprocess.Popen([sys.executable, "-m", "ndfshade_core.cli", "serve", "--host", "127.0.0.1",
-                                "--port", "0", "--data", str(data), "--workers", "1"],
-                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "ndfshade_core.cli",
+            "serve",
+            "--host",
+            "127.0.0.1",
+            "--port",
+            "0",
+            "--data",
+            str(data),
+            "--workers",
+            "1",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        env=env,
+    )
     url = None
     deadline = time.monotonic() + SERVER_START_TIMEOUT_S
     lines: collections.deque[str] = collections.deque(maxlen=500)

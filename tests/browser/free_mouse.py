@@ -14,7 +14,10 @@ from .pages import CHROMIUM, LAUNCH_FLAGS
 # --disable-gpu the compositor is software and Chromium reads every WebGL frame back to present
 # it, blocking the page's main thread for the whole frame whatever the page does.
 GPU_COMPOSITING_FLAGS = [flag for flag in LAUNCH_FLAGS if flag != "--disable-gpu"] + [
-    "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"]
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--ignore-gpu-blocklist",
+]
 
 
 async def drag(page, points, interval_s: float, before_release=None) -> None:

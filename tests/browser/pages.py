@@ -8,8 +8,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 CHROMIUM = "/usr/bin/chromium"
-LAUNCH_FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+LAUNCH_FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
 VIEWPORT = {"width": 1280, "height": 800}
 # the view draws the prefiltered build of the lobe it shows (not N = 16 while one is built)
 PREFILTER_CURRENT = "() => { const p = window.ndfshade.prefilter(); return p.drawable && p.current; }"
@@ -44,8 +51,9 @@ class Editor:
 
     def render_float(self, width: int, height: int, tier: str | None = None, full: bool = False) -> np.ndarray:
         """Float32 H×W×4 linear RGB + coverage of the current view, row 0 top (`full`: no term eliminated)."""
-        text = self.page.evaluate("([w, h, t, f]) => window.ndfshade.renderFloat(w, h, t ?? undefined, f)",
-                                  [width, height, tier, full])
+        text = self.page.evaluate(
+            "([w, h, t, f]) => window.ndfshade.renderFloat(w, h, t ?? undefined, f)", [width, height, tier, full]
+        )
         return np.frombuffer(base64.b64decode(text), dtype=np.float32).reshape(height, width, 4)
 
     def texels(self) -> np.ndarray:

@@ -31,9 +31,11 @@ def plots(editor) -> dict:
 
 def settled(editor) -> dict:
     """Wait until both plots show the current state (the readout names both delays)."""
-    editor.page.wait_for_function("""() => { const d = document.getElementById('analysis-panel').dataset;
+    editor.page.wait_for_function(
+        """() => { const d = document.getElementById('analysis-panel').dataset;
         return d.requested && d.lobe === d.requested && d.halfdiff === d.requested && d.albedo === d.albedoRequested; }""",
-        timeout=20000)
+        timeout=20000,
+    )
     editor.idle()
     return plots(editor)
 
@@ -49,8 +51,9 @@ def expect_change(editor, kind: str, action) -> dict:
     """Run `action` and wait for the worker's next `kind` result to be drawn."""
     editor.call(LISTEN)
     action()
-    found = editor.page.wait_for_function("(kind) => window.analysisResults.find((d) => d.kind === kind)", arg=kind,
-                                          timeout=20000)
+    found = editor.page.wait_for_function(
+        "(kind) => window.analysisResults.find((d) => d.kind === kind)", arg=kind, timeout=20000
+    )
     return found.json_value()
 
 
@@ -60,17 +63,24 @@ def test_plots_appear_and_change_with_each_stroke(panel_editor):
     assert before["lobe-plot"]["inked"] > 200 and before["albedo-plot"]["inked"] > 200
     assert editor.state()["ndf"]["width"] == 256
     lobe = expect_change(editor, "lobe", lambda: paint_stroke(editor))
-    albedo = editor.page.wait_for_function("() => window.analysisResults.filter((d) => d.kind === 'albedo').at(-1)",
-                                           timeout=20000).json_value()
+    albedo = editor.page.wait_for_function(
+        "() => window.analysisResults.filter((d) => d.kind === 'albedo').at(-1)", timeout=20000
+    ).json_value()
     after = settled(editor)
     assert after["lobe-plot"]["url"] != before["lobe-plot"]["url"]
     assert after["albedo-plot"]["url"] != before["albedo-plot"]["url"]
-    assert before["halfdiff-plot"]["inked"] >= 128 * 128 and after["halfdiff-plot"]["url"] != before["halfdiff-plot"]["url"]
+    assert (
+        before["halfdiff-plot"]["inked"] >= 128 * 128
+        and after["halfdiff-plot"]["url"] != before["halfdiff-plot"]["url"]
+    )
     assert before["lobe3d-plot"]["inked"] > 500 and after["lobe3d-plot"]["url"] != before["lobe3d-plot"]["url"]
-    half_diff = editor.page.wait_for_function("() => window.analysisResults.find((d) => d.kind === 'halfdiff')",
-                                              timeout=20000).json_value()
-    print(f"\nanalysis update after a stroke at 256²: lobe (slices + 3D) {lobe['latencyMs']:.1f} ms"
-          + f", θh/θd image {half_diff['latencyMs']:.1f} ms, albedo {albedo['latencyMs']:.1f} ms")
+    half_diff = editor.page.wait_for_function(
+        "() => window.analysisResults.find((d) => d.kind === 'halfdiff')", timeout=20000
+    ).json_value()
+    print(
+        f"\nanalysis update after a stroke at 256²: lobe (slices + 3D) {lobe['latencyMs']:.1f} ms"
+        + f", θh/θd image {half_diff['latencyMs']:.1f} ms, albedo {albedo['latencyMs']:.1f} ms"
+    )
     assert not editor.errors
 
 
@@ -103,14 +113,21 @@ def test_dragging_on_the_lobe_plot_moves_the_incoming_direction(panel_editor):
 def test_energy_gain_warning_follows_the_specular_convention(panel_editor):
     editor = panel_editor
     settled(editor)
-    expect_change(editor, "albedo", lambda: editor.set_state(
-        {"params": {"ks": [1, 1, 1], "kd": [0.2, 0.2, 0.2], "fresnel": False, "shadowing": False}}))
+    expect_change(
+        editor,
+        "albedo",
+        lambda: editor.set_state(
+            {"params": {"ks": [1, 1, 1], "kd": [0.2, 0.2, 0.2], "fresnel": False, "shadowing": False}}
+        ),
+    )
     warning = editor.page.locator("#albedo-warning")
     assert warning.is_visible() and "θv" in warning.text_content()
     expect_change(editor, "albedo", lambda: editor.page.select_option("#specular-convention", "microfacet"))
     assert editor.state()["params"]["specularConvention"] == "microfacet"
     assert editor.state()["variant"]["specularMicrofacet"] is True
-    expect_change(editor, "albedo", lambda: editor.set_state({"params": {"kd": [0, 0, 0], "fresnel": True, "shadowing": True}}))
+    expect_change(
+        editor, "albedo", lambda: editor.set_state({"params": {"kd": [0, 0, 0], "fresnel": True, "shadowing": True}})
+    )
     assert not warning.is_visible()
 
 
@@ -120,7 +137,9 @@ def test_the_half_difference_image_turns_with_phi_h_only_for_an_anisotropic_ndf(
     editor = panel_editor
     change, shown_urls = {}, {}
     for preset, params in (("ggx", {"ax": 0.1, "ay": 0.5}), ("beckmann", {"mx": 0.3, "my": 0.3})):
-        expect_change(editor, "lobe", lambda: editor.call("([n, p]) => window.ndfshade.loadPreset(n, p)", [preset, params]))
+        expect_change(
+            editor, "lobe", lambda: editor.call("([n, p]) => window.ndfshade.loadPreset(n, p)", [preset, params])
+        )
         settled(editor)
         images = []
         for phi_h in ("90", "0"):

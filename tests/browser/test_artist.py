@@ -20,9 +20,14 @@ SIZE = 128
 
 # ---- helpers ---------------------------------------------------------------------------
 
+
 def set_brush(editor, size=0.06, hardness=1.0, opacity=1.0) -> None:
     """Type the brush settings into the number fields beside the sliders."""
-    for field, value in (("brush-size-value", size), ("brush-hardness-value", hardness), ("brush-opacity-value", opacity)):
+    for field, value in (
+        ("brush-size-value", size),
+        ("brush-hardness-value", hardness),
+        ("brush-opacity-value", opacity),
+    ):
         editor.page.fill(f"#{field}", str(value))
         editor.page.press(f"#{field}", "Tab")
 
@@ -71,7 +76,7 @@ def gain(editor, baseline) -> np.ndarray:
 
 def moments(weights: np.ndarray):
     """Centroid (x right, y down, in pixels) and standard deviations of a weight image."""
-    ys, xs = np.mgrid[0:weights.shape[0], 0:weights.shape[1]]
+    ys, xs = np.mgrid[0 : weights.shape[0], 0 : weights.shape[1]]
     total = weights.sum()
     assert total > 0, "no highlight at all"
     cx, cy = (xs * weights).sum() / total, (ys * weights).sum() / total
@@ -81,6 +86,7 @@ def moments(weights: np.ndarray):
 
 
 # ---- point 1: what you paint is where it shows ------------------------------------------
+
 
 def test_a_dab_moves_the_highlight_the_way_it_moves_on_the_disk(editor):
     assert editor.state()["params"]["tangentAxis"] == [-1, 0, 0], "new materials take the screen-aligned axis"
@@ -96,8 +102,10 @@ def test_a_dab_moves_the_highlight_the_way_it_moves_on_the_disk(editor):
     dab(editor, 0.0, 0.3)
     cxu, cyu, _, _ = moments(gain(editor, baseline))
     right, up = (cxr - cx0, cyr - cy0), (cxu - cx0, cyu - cy0)
-    print(f"\n[orientation] {SIZE}² render: dab right of centre moves the highlight by (dx, dy) = "
-          f"({right[0]:+.1f}, {right[1]:+.1f}) px; dab above centre by ({up[0]:+.1f}, {up[1]:+.1f}) px (y down)")
+    print(
+        f"\n[orientation] {SIZE}² render: dab right of centre moves the highlight by (dx, dy) = "
+        f"({right[0]:+.1f}, {right[1]:+.1f}) px; dab above centre by ({up[0]:+.1f}, {up[1]:+.1f}) px (y down)"
+    )
     assert right[0] > 5 and abs(right[1]) < right[0] / 2, right
     assert -up[1] > 5 and abs(up[0]) < -up[1] / 2, up
 
@@ -127,12 +135,14 @@ def test_mirror_x_mirrors_left_and_right_on_the_mesh(editor):
     dab(editor, 0.35, 0.0)
     weights = gain(editor, baseline)
     left, right = weights.copy(), weights.copy()
-    left[:, int(round(cx0)):] = 0
-    right[:, :int(round(cx0))] = 0
+    left[:, int(round(cx0)) :] = 0
+    right[:, : int(round(cx0))] = 0
     lx, ly, _, _ = moments(left)
     rx, ry, _, _ = moments(right)
-    print(f"\n[mirror-x] the two highlights lie at x = {lx:.1f} and {rx:.1f} px (centre dab {cx0:.1f}), "
-          f"rows {ly:.1f} and {ry:.1f} (centre dab {cy0:.1f})")
+    print(
+        f"\n[mirror-x] the two highlights lie at x = {lx:.1f} and {rx:.1f} px (centre dab {cx0:.1f}), "
+        f"rows {ly:.1f} and {ry:.1f} (centre dab {cy0:.1f})"
+    )
     assert rx - lx > 20
     assert abs(ly - ry) < (rx - lx) / 4 and abs((ly + ry) / 2 - cy0) < 6
     assert 0.3 < left.sum() / weights.sum() < 0.7
@@ -189,8 +199,9 @@ def test_menus_show_the_state_in_use(editor, tmp_path):
     assert editor.state()["ndf"]["width"] == 256 and editor.page.input_value("#ndf-size") == "256"
 
     mesh = tmp_path / "tetra.obj"
-    mesh.write_text("v 0 0 1\nv 0.94 0 -0.33\nv -0.47 0.82 -0.33\nv -0.47 -0.82 -0.33\n"
-                    "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n")
+    mesh.write_text(
+        "v 0 0 1\nv 0.94 0 -0.33\nv -0.47 0.82 -0.33\nv -0.47 -0.82 -0.33\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n"
+    )
     editor.page.set_input_files("#upload-mesh", str(mesh))
     editor.page.wait_for_function("() => window.ndfshade.getState().scene.mesh.id !== undefined")
     mesh_id = editor.state()["scene"]["mesh"]["id"]
@@ -238,6 +249,7 @@ def test_a_residue_ndf_is_warned_about_and_an_empty_one_is_not_shared(editor, tm
 
 # ---- point 5: work is never lost ----------------------------------------------------------
 
+
 def test_a_share_link_in_another_tab_leaves_the_draft_intact(browser, server_url):
     context = browser.new_context(viewport=VIEWPORT)
     try:
@@ -283,10 +295,14 @@ def test_a_share_link_in_another_tab_leaves_the_draft_intact(browser, server_url
         # delete (after a confirmation) removes the draft and continues with another one
         mine.page.once("dialog", lambda dialog: dialog.accept())
         mine.page.click("#delete-draft")
-        mine.page.wait_for_function("(d) => window.ndfshade.getState().draftId && window.ndfshade.getState().draftId !== d", arg=draft)
+        mine.page.wait_for_function(
+            "(d) => window.ndfshade.getState().draftId && window.ndfshade.getState().draftId !== d", arg=draft
+        )
         mine.idle()
         assert mine.state()["draftId"] == fresh_draft
-        mine.page.wait_for_function("(d) => ![...document.querySelectorAll('#drafts option')].some((o) => o.value === d)", arg=draft)
+        mine.page.wait_for_function(
+            "(d) => ![...document.querySelectorAll('#drafts option')].some((o) => o.value === d)", arg=draft
+        )
     finally:
         context.close()
 
@@ -368,6 +384,7 @@ def test_undo_covers_scene_and_material_edits_and_survives_a_reload(editor):
 
 # ---- point 6: phone, tablet, touch --------------------------------------------------------
 
+
 def layout(page):
     return page.evaluate("""() => {
         const view = document.getElementById('view').getBoundingClientRect();
@@ -385,25 +402,35 @@ def test_phone_layout_puts_a_full_width_view_above_the_panels(browser, server_ur
     try:
         phone = open_editor(browser, server_url, context=context, canvas=None)
         info = layout(phone.page)
-        print(f"\n[phone 390×844] lit view {info['view'][0]:.0f}×{info['view'][1]:.0f} CSS px = "
-              f"{info['view'][0] / info['innerWidth']:.0%} of the width; scrollWidth {info['scrollWidth']} / innerWidth {info['innerWidth']}")
+        print(
+            f"\n[phone 390×844] lit view {info['view'][0]:.0f}×{info['view'][1]:.0f} CSS px = "
+            f"{info['view'][0] / info['innerWidth']:.0%} of the width; scrollWidth {info['scrollWidth']} / innerWidth {info['innerWidth']}"
+        )
         assert info["view"][0] >= 0.9 * info["innerWidth"]
         assert info["scrollWidth"] <= info["innerWidth"]
         assert info["panelsTop"] >= info["view"][2] - 1, "the panels go below the view"
         assert info["overflowing"] == []
+
         # the gallery, downloads and help fold behind ⋯, so the bar leaves the view most of the screen
-        header = lambda: phone.page.evaluate("() => document.querySelector('header.bar').getBoundingClientRect().height")  # noqa: E731
+        def header() -> float:
+            return phone.page.evaluate("() => document.querySelector('header.bar').getBoundingClientRect().height")
+
         folded = header()
         assert folded <= 110 and not phone.page.is_visible("#download-png"), folded
         phone.page.click("#more-toggle")
         assert phone.page.is_visible("#download-png") and phone.page.is_visible("#help")
-        assert layout(phone.page)["overflowing"] == [] and phone.page.get_attribute("#more-toggle", "aria-expanded") == "true"
+        assert (
+            layout(phone.page)["overflowing"] == []
+            and phone.page.get_attribute("#more-toggle", "aria-expanded") == "true"
+        )
         print(f"[phone 390×844] header {folded:.0f} CSS px, {header():.0f} with ⋯ open")
         phone.page.click("#more-toggle")
         assert not phone.page.is_visible("#download-png")
         assert phone.errors == []
         # the README's phone screenshot (the frame time varies run to run: left out)
-        phone.page.evaluate("() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }")
+        phone.page.evaluate(
+            "() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }"
+        )
         phone.page.screenshot(path=str(screenshot_path("editor-phone.png")))
     finally:
         context.close()
@@ -421,7 +448,9 @@ def test_tablet_and_desktop_crop_nothing_and_the_disk_is_large(browser, server_u
             assert coverage.sum() > 0.2 * w * h
             edges = np.concatenate([coverage[0], coverage[-1], coverage[:, 0], coverage[:, -1]])
             assert edges.max() == 0, f"{width}×{height}: the mesh touches the view's edge (cropped)"
-            print(f"\n[{width}×{height}] lit view {info['view'][0]:.0f}×{info['view'][1]:.0f}, paint disk {info['disk']:.0f} CSS px")
+            print(
+                f"\n[{width}×{height}] lit view {info['view'][0]:.0f}×{info['view'][1]:.0f}, paint disk {info['disk']:.0f} CSS px"
+            )
             if width == 1440:
                 assert info["disk"] >= 360
                 page.page.click("#disk-enlarge")
@@ -439,7 +468,10 @@ def test_tablet_and_desktop_crop_nothing_and_the_disk_is_large(browser, server_u
 
 
 def touch(cdp, kind, points):
-    cdp.send("Input.dispatchTouchEvent", {"type": kind, "touchPoints": [{"x": x, "y": y, "id": i} for i, (x, y) in enumerate(points)]})
+    cdp.send(
+        "Input.dispatchTouchEvent",
+        {"type": kind, "touchPoints": [{"x": x, "y": y, "id": i} for i, (x, y) in enumerate(points)]},
+    )
 
 
 def test_touch_paints_orbits_and_pinches(browser, server_url):
@@ -495,6 +527,7 @@ def test_touch_paints_orbits_and_pinches(browser, server_url):
 
 # ---- point 8: help ------------------------------------------------------------------------
 
+
 def test_every_control_has_a_tooltip_and_the_help_explains_the_disk(editor):
     editor.page.click("#add-point-light")
     editor.idle()
@@ -519,6 +552,7 @@ def test_every_control_has_a_tooltip_and_the_help_explains_the_disk(editor):
 
 # ---- point 10: downloads ------------------------------------------------------------------
 
+
 def test_material_json_and_view_png_download(editor, server_url):
     import httpx
     import png
@@ -531,8 +565,9 @@ def test_material_json_and_view_png_download(editor, server_url):
     fits = {fit["model"]: fit for fit in material["derived"]["fit"]}
     assert set(fits) == {"ggx", "beckmann"} and all(fit["relative_l2"] >= 0 for fit in fits.values())
     shared = httpx.post(server_url + "api/materials", json=material, timeout=30)
-    without = httpx.post(server_url + "api/materials", json={k: v for k, v in material.items() if k != "derived"},
-                         timeout=30)
+    without = httpx.post(
+        server_url + "api/materials", json={k: v for k, v in material.items() if k != "derived"}, timeout=30
+    )
     assert shared.status_code in (200, 201) and shared.json()["id"] == without.json()["id"]
 
     editor.page.select_option("#png-size", "512")
@@ -546,6 +581,7 @@ def test_material_json_and_view_png_download(editor, server_url):
 
 
 # ---- point 9, editor side: point lights, JPEG textures, upload options -------------------------
+
 
 def test_point_lights_jpeg_textures_and_upload_options(editor, tmp_path):
     from PIL import Image

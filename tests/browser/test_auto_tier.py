@@ -58,20 +58,26 @@ def test_auto_is_the_default_tier_and_the_view_draws_its_choice(editor):
     assert np.abs(drawn - editor.render_float(64, 64, other)).max() > 1e-4
     # before any measurement the trade panel already names the choice and the next-better tier
     summary = editor.page.text_content("#auto-explain")
-    assert summary.startswith(f"auto (40 dB budget): {chosen} · ") and ("next-better" in summary or chosen == "pixel"), summary
-    print(f"\ndefault editor scene: auto → {chosen}; predicted {auto['choice']['predicted_db']}, "
-          f"measured {auto['choice']['measured_db']}, decided in {auto['choice']['decide_ms']} ms; {auto['choice']['reason']}")
+    assert summary.startswith(f"auto (40 dB budget): {chosen} · ") and (
+        "next-better" in summary or chosen == "pixel"
+    ), summary
+    print(
+        f"\ndefault editor scene: auto → {chosen}; predicted {auto['choice']['predicted_db']}, "
+        f"measured {auto['choice']['measured_db']}, decided in {auto['choice']['decide_ms']} ms; {auto['choice']['reason']}"
+    )
 
 
-PAUSE_MS = 3000   # longer than any frame of a loaded machine, so the changes never pause that long
+PAUSE_MS = 3000  # longer than any frame of a loaded machine, so the changes never pause that long
 
 
 def test_changes_on_every_frame_are_decided_once_after_they_pause(editor):
     editor.call("(ms) => window.ndfshade.setAutoPause(ms)", PAUSE_MS)
     result = editor.call(CHANGE_EVERY_FRAME, 8)
-    assert result["maxGap"] < PAUSE_MS, f"frames {result['maxGap']:.0f} ms apart exceed the pause the decision waits for"
-    assert result["during"] == 0, result   # not one decision per frame
-    assert result["after"] == 1, result    # one, once the light stopped moving
+    assert result["maxGap"] < PAUSE_MS, (
+        f"frames {result['maxGap']:.0f} ms apart exceed the pause the decision waits for"
+    )
+    assert result["during"] == 0, result  # not one decision per frame
+    assert result["after"] == 1, result  # one, once the light stopped moving
     editor.idle()
     assert not auto_state(editor)["pending"]
 
@@ -85,8 +91,15 @@ def test_each_kind_of_scene_change_is_decided_again(editor):
         assert after["requests"] == before + 1 and not after["pending"], after
         return after
 
-    decided_after(lambda: editor.set_state({"scene": {"lights": [
-        {"type": "directional", "vector": [-1, 0.3, 0.2], "color": [1, 1, 1], "intensity": 3}]}}))
+    decided_after(
+        lambda: editor.set_state(
+            {
+                "scene": {
+                    "lights": [{"type": "directional", "vector": [-1, 0.3, 0.2], "color": [1, 1, 1], "intensity": 3}]
+                }
+            }
+        )
+    )
     # the torus arrives late, as over a slow network: it is decided once, for the view it is framed in
     editor.page.route("**/api/builtin-meshes/torus*", lambda route: (time.sleep(0.8), route.continue_()))
     decided_after(lambda: editor.page.select_option("#mesh", "torus"))
@@ -123,6 +136,8 @@ def test_trade_panel_marks_autos_choice_and_forgets_measurements_of_another_scen
     assert marked.startswith(f"{chosen} ← auto")
     summary = editor.page.text_content("#auto-explain")
     assert "measured here" in summary and ("ms (" in summary or chosen == "pixel"), summary
-    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [0.2, 1, 1], "color": [1, 1, 1], "intensity": 2}]}})
+    editor.set_state(
+        {"scene": {"lights": [{"type": "directional", "vector": [0.2, 1, 1], "color": [1, 1, 1], "intensity": 2}]}}
+    )
     assert editor.page.locator("#trade-table tbody tr").count() == 0
     assert "measured here" not in editor.page.text_content("#auto-explain")

@@ -25,8 +25,13 @@ pytestmark = pytest.mark.browser
 SIZE = 128
 # ndfshade_core.render.thumbnails: the sphere's camera and the studio beside the rig
 THUMBNAIL_VIEW = {"target": [0, 0, 0], "distance": 4.2, "yaw": 0, "pitch": 0, "yfovDeg": 30}
-THUMBNAIL_ENVIRONMENT = {"builtin": "studio", "image": None, "intensity": 0.35, "rotationDeg": 0,
-                         "background": "colour"}
+THUMBNAIL_ENVIRONMENT = {
+    "builtin": "studio",
+    "image": None,
+    "intensity": 0.35,
+    "rotationDeg": 0,
+    "background": "colour",
+}
 
 
 def sphere_interior(size: int, distance: float, yfov_deg: float, inset_px: float = 3.0) -> np.ndarray:
@@ -48,11 +53,13 @@ def test_a_new_draft_opens_under_the_studio_like_its_thumbnail(browser, server_u
         assert "prefiltered" in editor.page.text_content("#frame-time")
         shot = editor.call("() => window.ndfshade.readCanvas()")
         shown = np.frombuffer(base64.b64decode(shot["base64"]), dtype=np.uint8).reshape(SIZE, SIZE, 4)[..., :3]
-        created = httpx.post(server_url + "api/materials", json=editor.call("() => window.ndfshade.materialJson()"),
-                             timeout=60)
+        created = httpx.post(
+            server_url + "api/materials", json=editor.call("() => window.ndfshade.materialJson()"), timeout=60
+        )
         assert created.status_code in (200, 201), created.text  # 200: the same material was shared before
-        thumbnail = httpx.get(f"{server_url}api/materials/{created.json()['id']}/thumbnail.png",
-                              params={"size": SIZE}, timeout=300)
+        thumbnail = httpx.get(
+            f"{server_url}api/materials/{created.json()['id']}/thumbnail.png", params={"size": SIZE}, timeout=300
+        )
         assert thumbnail.status_code == 200, thumbnail.text
         previewed = np.asarray(Image.open(io.BytesIO(thumbnail.content)).convert("RGB"))
         inside = sphere_interior(SIZE, THUMBNAIL_VIEW["distance"], THUMBNAIL_VIEW["yfovDeg"])
@@ -108,8 +115,8 @@ def test_the_trade_chart_measures_the_prefiltered_method_beside_the_sample_count
         (ms_256, _), (ms_pre, db_pre) = measured[4], measured[5]
         with capsys.disabled():
             print("\n[trade] studio, default material, 64² frames: " + ", ".join(titles))
-        assert db_pre >= 25.0, titles        # the split sum under the studio's soft boxes (docs/environment.md)
-        assert ms_pre < ms_256, titles       # a few fetches against 256 samples
+        assert db_pre >= 25.0, titles  # the split sum under the studio's soft boxes (docs/environment.md)
+        assert ms_pre < ms_256, titles  # a few fetches against 256 samples
         assert "prefiltered (now)" in editor.page.text_content("#env-trade svg")
         editor.page.locator("#env-trade").screenshot(path=str(screenshot_path("environment-trade-prefiltered.png")))
         assert editor.errors == []
@@ -143,9 +150,11 @@ def test_progressive_refinement_converges_toward_the_reference_and_restarts_on_a
             image = np.frombuffer(base64.b64decode(read["pixels"]), dtype=np.float32).reshape(side, side, 4)
             curve.append((read["samples"], error(image), time.monotonic() - started))
         with capsys.disabled():
-            print(f"\n[progressive] {side}² studio sphere, prefiltered frame {error(prefiltered):.1f} dB; accumulated: "
-                  + ", ".join(f"{n} samples {db:.1f} dB ({s:.1f} s)" for n, db, s in curve)
-                  + f"; {curve[-1][0] * covered.sum() / curve[-1][2] / 1e6:.2f} M samples/s")
+            print(
+                f"\n[progressive] {side}² studio sphere, prefiltered frame {error(prefiltered):.1f} dB; accumulated: "
+                + ", ".join(f"{n} samples {db:.1f} dB ({s:.1f} s)" for n, db, s in curve)
+                + f"; {curve[-1][0] * covered.sum() / curve[-1][2] / 1e6:.2f} M samples/s"
+            )
         assert curve[-1][1] >= 40.0 and curve[-1][1] >= error(prefiltered) + 3, curve
         assert curve[-1][1] > curve[0][1] + 5, curve
         assert "refined: 1024 samples" in editor.page.text_content("#frame-time")

@@ -18,7 +18,9 @@ SIZE = 128
 
 def test_page_loads_without_console_errors_and_draws(browser, server_url):
     # the README's screenshot is taken at 1440×900
-    editor = open_editor(browser, server_url, context=browser.new_context(viewport={"width": 1440, "height": 900}), canvas=None)
+    editor = open_editor(
+        browser, server_url, context=browser.new_context(viewport={"width": 1440, "height": 900}), canvas=None
+    )
     try:
         page = editor.page
         assert page.is_hidden("#error")
@@ -33,15 +35,28 @@ def test_page_loads_without_console_errors_and_draws(browser, server_url):
         assert editor.errors == []
         # the README's screenshot: the seed's star material (Fig. 5) under two lights
         editor.call("() => window.ndfshade.loadPreset('star')")
-        editor.set_state({"params": {"name": "star (seed Fig. 5)", "ks": [0.6, 0.6, 0.6], "kd": [0.05, 0.12, 0.06],
-                                     "f0": [0.9, 0.9, 0.9]},
-                          "scene": {"lights": [
-                              {"type": "directional", "vector": [0.6, 0.8, 1], "color": [1, 0.95, 0.9], "intensity": 2.5},
-                              {"type": "directional", "vector": [-1, -0.2, 0.6], "color": [0.4, 0.6, 1], "intensity": 1.2}]},
-                          "view": {"yaw": 0.3, "pitch": 0.15}})
+        editor.set_state(
+            {
+                "params": {
+                    "name": "star (seed Fig. 5)",
+                    "ks": [0.6, 0.6, 0.6],
+                    "kd": [0.05, 0.12, 0.06],
+                    "f0": [0.9, 0.9, 0.9],
+                },
+                "scene": {
+                    "lights": [
+                        {"type": "directional", "vector": [0.6, 0.8, 1], "color": [1, 0.95, 0.9], "intensity": 2.5},
+                        {"type": "directional", "vector": [-1, -0.2, 0.6], "color": [0.4, 0.6, 1], "intensity": 1.2},
+                    ]
+                },
+                "view": {"yaw": 0.3, "pitch": 0.15},
+            }
+        )
         # the frame time varies run to run (and is software-GL slow here): leave it out so the
         # committed image changes only when the editor does
-        page.evaluate("() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }")
+        page.evaluate(
+            "() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }"
+        )
         page.screenshot(path=str(screenshot_path("editor.png")))
         assert editor.errors == []
     finally:
@@ -70,7 +85,9 @@ def _specular_only(editor, **params):
 
 
 def test_fresnel_off_gives_a_neutral_highlight(editor):
-    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}]}})
+    editor.set_state(
+        {"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}]}}
+    )
     editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.3, my: 0.3})")
     tinted = _specular_only(editor, f0=[1.0, 0.4, 0.1], fresnel=True)
     neutral = _specular_only(editor, f0=[1.0, 0.4, 0.1], fresnel=False)
@@ -83,15 +100,20 @@ def test_fresnel_off_gives_a_neutral_highlight(editor):
     assert np.allclose(off / off.max(), 1.0, atol=1e-4), f"Fresnel off should be neutral: {off}"
 
 
-@pytest.mark.parametrize("params, dark_light, reason", [
-    ({"f0": [1, 1, 1], "ks": [1, 1, 1]}, False, "Fresnel off: f0 = 1"),
-    ({"kd": [0, 0, 0], "ka": [0.02, 0.02, 0.02]}, False, "diffuse off: kd = 0"),
-    ({"ks": [0, 0, 0], "ka": [0.02, 0.02, 0.02]}, False, "specular off: ks = 0"),
-    ({"ka": [0, 0, 0]}, True, "light 1 dropped: colour × intensity = 0"),
-])
+@pytest.mark.parametrize(
+    "params, dark_light, reason",
+    [
+        ({"f0": [1, 1, 1], "ks": [1, 1, 1]}, False, "Fresnel off: f0 = 1"),
+        ({"kd": [0, 0, 0], "ka": [0.02, 0.02, 0.02]}, False, "diffuse off: kd = 0"),
+        ({"ks": [0, 0, 0], "ka": [0.02, 0.02, 0.02]}, False, "specular off: ks = 0"),
+        ({"ka": [0, 0, 0]}, True, "light 1 dropped: colour × intensity = 0"),
+    ],
+)
 def test_exact_eliminations_leave_the_image_bit_identical_and_say_why(editor, params, dark_light, reason):
-    lights = [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2},
-              {"type": "point", "vector": [-3, 1, 3], "color": [0.5, 0.5, 1], "intensity": 0 if dark_light else 1}]
+    lights = [
+        {"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2},
+        {"type": "point", "vector": [-3, 1, 3], "color": [0.5, 0.5, 1], "intensity": 0 if dark_light else 1},
+    ]
     if dark_light:  # first, so that keeping the first n lights instead of the lit ones shows
         lights.reverse()
     editor.set_state({"params": params, "scene": {"lights": lights}})
@@ -108,22 +130,25 @@ def test_shadowing_off_brightens_grazing_highlights(editor):
     editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.4, my: 0.4})")
 
     def gain(direction):
-        editor.set_state({"scene": {"lights": [{"type": "directional", "vector": direction, "color": [1, 1, 1], "intensity": 2}]}})
+        editor.set_state(
+            {"scene": {"lights": [{"type": "directional", "vector": direction, "color": [1, 1, 1], "intensity": 2}]}}
+        )
         shadowed = _specular_only(editor, shadowing=True, fresnel=False)
         unshadowed = _specular_only(editor, shadowing=False, fresnel=False)
         assert (unshadowed[..., :3] >= shadowed[..., :3] - 1e-6).all(), "G ≤ 1, so switching it off never darkens"
         return unshadowed[..., :3].sum() / shadowed[..., :3].sum()
 
     grazing = gain([1, 0, -0.3])  # back light: l·v < 0, highlights at grazing angles
-    frontal = gain([0, 0, 1])     # light at the camera: G ≈ 1 almost everywhere
+    frontal = gain([0, 0, 1])  # light at the camera: G ≈ 1 almost everywhere
     assert grazing > 1.1, f"shadowing off should brighten grazing highlights clearly, got ×{grazing:.3f}"
     assert frontal < 1.01, f"frontal highlights barely change, got ×{frontal:.3f}"
 
 
 def test_mesh_upload_through_the_page_and_a_bad_upload_is_readable(editor, tmp_path):
     good = tmp_path / "tetra.obj"
-    good.write_text("v 0 0 1\nv 0.94 0 -0.33\nv -0.47 0.82 -0.33\nv -0.47 -0.82 -0.33\n"
-                    "f 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n")
+    good.write_text(
+        "v 0 0 1\nv 0.94 0 -0.33\nv -0.47 0.82 -0.33\nv -0.47 -0.82 -0.33\nf 1 2 3\nf 1 3 4\nf 1 4 2\nf 2 4 3\n"
+    )
     editor.page.set_input_files("#upload-mesh", str(good))
     editor.page.wait_for_function("() => window.ndfshade.getState().scene.mesh.id !== undefined")
     editor.idle()
@@ -134,7 +159,9 @@ def test_mesh_upload_through_the_page_and_a_bad_upload_is_readable(editor, tmp_p
     # a diffuse texture on a mesh without UVs is left off, as the server does, and said so
     checker_png(tmp_path / "checker.png")
     editor.page.set_input_files("#diffuse-texture", str(tmp_path / "checker.png"))
-    editor.page.wait_for_function("() => document.getElementById('status').textContent.includes('no texture coordinates')")
+    editor.page.wait_for_function(
+        "() => document.getElementById('status').textContent.includes('no texture coordinates')"
+    )
     editor.idle()
     assert editor.state()["variant"]["diffuseTexture"] is False
     assert editor.page.is_hidden("#error")
@@ -156,13 +183,16 @@ def test_mesh_upload_through_the_page_and_a_bad_upload_is_readable(editor, tmp_p
 
 def test_mesh_dropped_on_the_view_is_uploaded(editor):
     obj = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0.2\nf 1 2 3\nf 2 4 3\n"
-    editor.call("""(text) => {
+    editor.call(
+        """(text) => {
         const data = new DataTransfer();
         data.items.add(new File([text], "quad.obj", { type: "text/plain" }));
         const zone = document.getElementById("drop-zone");
         zone.dispatchEvent(new DragEvent("dragover", { dataTransfer: data, bubbles: true, cancelable: true }));
         zone.dispatchEvent(new DragEvent("drop", { dataTransfer: data, bubbles: true, cancelable: true }));
-    }""", obj)
+    }""",
+        obj,
+    )
     editor.page.wait_for_function("() => window.ndfshade.getState().scene.mesh.name === 'quad.obj'")
     editor.idle()
     assert editor.state()["meshVertexCount"] == 4
@@ -203,7 +233,9 @@ def test_server_unreachable_is_said_in_words(editor):
 
 
 def test_missing_webgl2_is_said_in_words(browser, server_url):
-    no_gl = browser.browser_type.launch(executable_path=CHROMIUM, headless=True, args=[*LAUNCH_FLAGS, "--disable-webgl"])
+    no_gl = browser.browser_type.launch(
+        executable_path=CHROMIUM, headless=True, args=[*LAUNCH_FLAGS, "--disable-webgl"]
+    )
     try:
         page = no_gl.new_page()
         page.goto(server_url)

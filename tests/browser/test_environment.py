@@ -41,15 +41,25 @@ def test_browser_matches_server_under_an_environment(editor, server_url, tier, s
     assert state["variant"]["environment"] and state["variant"]["envSamples"] == samples
     assert state["scene"]["environment"]["rotationDeg"] == 70
     scene = editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT])
-    assert scene["environment"] == {"builtin": "sunset", "image": None, "intensity": 1, "rotation_deg": 70,
-                                    "background": "environment"}
+    assert scene["environment"] == {
+        "builtin": "sunset",
+        "image": None,
+        "intensity": 1,
+        "rotation_deg": 70,
+        "background": "environment",
+    }
     material = editor.call("() => window.ndfshade.materialJson()")
     mine = editor.render_float(WIDTH, HEIGHT, tier)
     theirs = server_render(server_url, {**scene}, material, tier, {**state["render"], "vertexNdfCoords": False})
     assert 0.2 < (mine[..., 3] > 0).mean() < 0.9
     assert psnr(display(mine, scene["exposure"]), display(theirs, scene["exposure"])) >= 40.0
-    without = server_render(server_url, {k: v for k, v in scene.items() if k != "environment"}, material, tier,
-                            {**state["render"], "vertexNdfCoords": False})
+    without = server_render(
+        server_url,
+        {k: v for k, v in scene.items() if k != "environment"},
+        material,
+        tier,
+        {**state["render"], "vertexNdfCoords": False},
+    )
     assert psnr(display(without, scene["exposure"]), display(theirs, scene["exposure"])) < 30.0
 
 
@@ -64,8 +74,9 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
         author.set_state({"render": {"tier": "pixel"}})  # a fixed tier: no auto decisions under the new sky
         before = author.render_float(WIDTH, HEIGHT)
         author.page.set_input_files("#upload-environment", str(path))
-        author.page.wait_for_function("() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')",
-                                      timeout=90_000)  # the first upload starts the server's ingest worker
+        author.page.wait_for_function(
+            "() => window.ndfshade.getState().scene.environment?.image?.startsWith('env:')", timeout=90_000
+        )  # the first upload starts the server's ingest worker
         author.wait_prefiltered()  # the default method: its build, not the N = 16 drawn until it lands
         environment = author.state()["scene"]["environment"]
         lit = author.render_float(WIDTH, HEIGHT)
@@ -88,7 +99,9 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
 def test_screenshots_of_each_builtin(editor):
     # vertex at N = 64, what auto picks for this scene in the studio ("The auto tier"), without a
     # decision per environment
-    editor.set_state({"render": {"tier": "vertex", "progressive": False}})  # the look of each builtin, not its refinement
+    editor.set_state(
+        {"render": {"tier": "vertex", "progressive": False}}
+    )  # the look of each builtin, not its refinement
     editor.page.evaluate("() => window.ndfshade.setCanvasSize(null)")
     for name in ("studio", "overcast", "sunset"):
         pick(editor, name)
@@ -96,7 +109,8 @@ def test_screenshots_of_each_builtin(editor):
         # the view in the screenshot itself (reading the canvas back would draw a frame more)
         box = editor.page.locator("#view").bounding_box()
         view = np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"))[
-            int(box["y"]):int(box["y"] + box["height"]), int(box["x"]):int(box["x"] + box["width"])]
+            int(box["y"]) : int(box["y"] + box["height"]), int(box["x"]) : int(box["x"] + box["width"])
+        ]
         assert view.max() > 150 and view.std() > 10, name  # lit and not flat
     editor.page.locator("#environment-panel").screenshot(path=str(screenshot_path("environment-panel.png")))
     assert editor.errors == []

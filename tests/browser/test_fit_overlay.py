@@ -17,8 +17,11 @@ FIT_INK = "[...document.getElementById('lobe-plot').getContext('2d').getImageDat
 def fitted(editor, model: str) -> dict:
     """Choose `model` and wait until the lobe drawn carries its fit for the current NDF."""
     editor.page.select_option("#fit-model", model)
-    editor.page.wait_for_function("""() => document.getElementById('fit-readout').dataset.state !== 'fitting'
-        && window.ndfshade.analysis().lobe?.fit""", timeout=60000)
+    editor.page.wait_for_function(
+        """() => document.getElementById('fit-readout').dataset.state !== 'fitting'
+        && window.ndfshade.analysis().lobe?.fit""",
+        timeout=60000,
+    )
     editor.idle()
     return editor.call("() => window.ndfshade.analysis()")
 
@@ -26,7 +29,14 @@ def fitted(editor, model: str) -> dict:
 def magenta_pixels(editor) -> int:
     """Pixels of the lobe plot in the fit's colour (#b3b)."""
     data = np.array(editor.call(f"() => {FIT_INK}"), dtype=int).reshape(-1, 4)
-    return int(np.sum((np.abs(data[:, 0] - 0xbb) < 30) & (data[:, 1] < 0x60) & (np.abs(data[:, 2] - 0xbb) < 30) & (data[:, 3] > 128)))
+    return int(
+        np.sum(
+            (np.abs(data[:, 0] - 0xBB) < 30)
+            & (data[:, 1] < 0x60)
+            & (np.abs(data[:, 2] - 0xBB) < 30)
+            & (data[:, 3] > 128)
+        )
+    )
 
 
 def curves(lobe: dict) -> tuple[np.ndarray, np.ndarray]:
@@ -42,7 +52,11 @@ def test_an_analytic_lobe_is_fitted_back_and_its_overlay_lies_on_the_painting(ed
     assert magenta_pixels(editor) == 0
     result = fitted(editor, "ggx")
     ggx = next(f for f in result["fits"]["fits"] if f["model"] == "ggx")
-    assert abs(ggx["alpha_x"] - 0.45) < 0.01 and abs(ggx["alpha_y"] - 0.15) < 0.01 and abs(abs(ggx["rotation_deg"]) - 90) < 1, ggx
+    assert (
+        abs(ggx["alpha_x"] - 0.45) < 0.01
+        and abs(ggx["alpha_y"] - 0.15) < 0.01
+        and abs(abs(ggx["rotation_deg"]) - 90) < 1
+    ), ggx
     painted, fit = curves(result["lobe"])
     assert np.max(np.abs(fit - painted)) < 0.02 * painted.max(), "the fit's lobe is not the painting's"
     readout = editor.page.text_content("#fit-readout")

@@ -122,8 +122,14 @@ async def free_strokes(page):
     await page.evaluate("() => window.ndfshade.idle()")
     trace = await page.evaluate("() => window.ndfshade.frameTrace()")
     size = await page.evaluate("() => window.ndfshade.getState().ndf")
-    return {"drawn": drawn, "texels": texels, "fast_trace": fast_trace, "trace": trace, "ndf": size,
-            "overlay": await page.text_content("#frame-time")}
+    return {
+        "drawn": drawn,
+        "texels": texels,
+        "fast_trace": fast_trace,
+        "trace": trace,
+        "ndf": size,
+        "overlay": await page.text_content("#frame-time"),
+    }
 
 
 def test_a_fast_stroke_is_drawn_in_few_frames_and_paints_every_point(browser, server_url, capsys):
@@ -150,12 +156,15 @@ def test_a_fast_stroke_is_drawn_in_few_frames_and_paints_every_point(browser, se
     events = [m["points"] for m in fast["fast_trace"]["moves"]]
     waits = latencies(fast["trace"])
     with capsys.disabled():
-        print(f"\n[stroke] {moves} moves at 125 Hz on the page-sized view ({fast['overlay']}): {fast['drawn']} frames drawn, "
-              f"pointer events with {events} coalesced points; the reference drew {slow_drawn} frames")
+        print(
+            f"\n[stroke] {moves} moves at 125 Hz on the page-sized view ({fast['overlay']}): {fast['drawn']} frames drawn, "
+            f"pointer events with {events} coalesced points; the reference drew {slow_drawn} frames"
+        )
         print(f"[stroke] frames until shown, {len(waits)} points: median {float(np.median(waits))}, max {max(waits)}")
     assert fast_texels.max() > 0
-    assert np.array_equal(fast_texels, slow_texels), \
+    assert np.array_equal(fast_texels, slow_texels), (
         f"{int((fast_texels != slow_texels).any(-1).sum())} texels differ from the slow stroke's: coalesced points were lost"
+    )
     assert slow_drawn >= moves, "the reference stroke drew every move"
     assert fast["drawn"] <= 35 and fast["drawn"] <= moves // 3, f"{fast['drawn']} frames for {moves} moves"
     assert len(waits) >= 20
@@ -173,14 +182,21 @@ async def orbit_drags(page):
 
     async def look():
         mid["drawn"] = await page.evaluate("() => window.ndfshade.drawnFrame()")
-        mid["buffer"] = await page.evaluate("() => [document.getElementById('view').width, document.getElementById('view').height]")
+        mid["buffer"] = await page.evaluate(
+            "() => [document.getElementById('view').width, document.getElementById('view').height]"
+        )
         mid["overlay"] = await page.text_content("#frame-time")
 
     await drag(page, points, 0.016, before_release=look)
     await page.evaluate("() => window.ndfshade.idle()")
-    result = {"mid": mid, "trace": await page.evaluate("() => window.ndfshade.frameTrace()"),
-              "after": await page.evaluate("() => window.ndfshade.drawnFrame()"),
-              "buffer": await page.evaluate("() => [document.getElementById('view').width, document.getElementById('view').height]")}
+    result = {
+        "mid": mid,
+        "trace": await page.evaluate("() => window.ndfshade.frameTrace()"),
+        "after": await page.evaluate("() => window.ndfshade.drawnFrame()"),
+        "buffer": await page.evaluate(
+            "() => [document.getElementById('view').width, document.getElementById('view').height]"
+        ),
+    }
     await page.fill("#frame-budget", "2000")
     await page.press("#frame-budget", "Enter")
     await page.evaluate("() => window.ndfshade.idle()")
@@ -192,8 +208,10 @@ async def orbit_drags(page):
     await page.reload()
     await page.wait_for_function("() => !!window.ndfshade")
     await page.evaluate("() => window.ndfshade.idle()")
-    result["reloaded"] = {"field": await page.input_value("#frame-budget"),
-                          "state": (await page.evaluate("() => window.ndfshade.getState()"))["render"].get("frameBudgetMs")}
+    result["reloaded"] = {
+        "field": await page.input_value("#frame-budget"),
+        "state": (await page.evaluate("() => window.ndfshade.getState()"))["render"].get("frameBudgetMs"),
+    }
     return result
 
 
@@ -202,15 +220,23 @@ def test_a_drag_draws_at_the_scale_that_holds_the_budget_then_at_full_resolution
     mid, trace, after = result["mid"], result["trace"]["completions"], result["after"]
     during = [c for c in trace if c["scale"] < 1]
     with capsys.disabled():
-        print(f"\n[lod] mid-drag buffer {mid['buffer']} of {mid['drawn']['fullWidth']}×{mid['drawn']['fullHeight']} "
-              f"({mid['overlay']}); frames (ms, scale): {[(round(c['ms'] or 0), c['scale']) for c in trace]}")
+        print(
+            f"\n[lod] mid-drag buffer {mid['buffer']} of {mid['drawn']['fullWidth']}×{mid['drawn']['fullHeight']} "
+            f"({mid['overlay']}); frames (ms, scale): {[(round(c['ms'] or 0), c['scale']) for c in trace]}"
+        )
         print(f"[lod] with a 2000 ms budget: {[(round(c['ms'] or 0), c['scale']) for c in result['generous']]}")
-    assert mid["drawn"]["scale"] < 1 and mid["buffer"][0] < mid["drawn"]["fullWidth"], "the drag drew at full resolution"
+    assert mid["drawn"]["scale"] < 1 and mid["buffer"][0] < mid["drawn"]["fullWidth"], (
+        "the drag drew at full resolution"
+    )
     assert "scale" in mid["overlay"], "the overlay names the scale in use"
     assert during and all(c["width"] < after["fullWidth"] for c in during)
-    assert after["scale"] == 1 and result["buffer"] == [after["fullWidth"], after["fullHeight"]], "no full-resolution frame after the drag"
+    assert after["scale"] == 1 and result["buffer"] == [after["fullWidth"], after["fullHeight"]], (
+        "no full-resolution frame after the drag"
+    )
     assert trace[-1]["scale"] == 1
-    assert result["generous"] and all(c["scale"] == 1 for c in result["generous"]), "a budget the frames meet keeps full resolution"
+    assert result["generous"] and all(c["scale"] == 1 for c in result["generous"]), (
+        "a budget the frames meet keeps full resolution"
+    )
     assert result["reloaded"] == {"field": "2000", "state": 2000}, "the budget is kept with the draft"
 
 
@@ -232,7 +258,10 @@ async def busy_moments(page):
     await page.evaluate(WATCH_BUSY)
     await page.evaluate("() => window.ndfshade.setState({scene: {exposure: 0.5}})")  # not a drag: full resolution
     await page.evaluate("() => window.ndfshade.idle()")
-    result = {"frame_ms": await page.evaluate("() => window.ndfshade.lastFrameMs()"), "frame": await page.evaluate("() => window.__busy")}
+    result = {
+        "frame_ms": await page.evaluate("() => window.ndfshade.lastFrameMs()"),
+        "frame": await page.evaluate("() => window.__busy"),
+    }
     await page.evaluate("() => window.ndfshade.setCanvasSize(64, 64)")
     await page.evaluate("() => window.ndfshade.idle()")
     await page.evaluate(WATCH_BUSY)

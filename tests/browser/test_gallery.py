@@ -24,26 +24,36 @@ from .pages import VIEWPORT, open_editor
 from .screenshots import screenshot_path
 
 pytestmark = pytest.mark.browser
-LOOKS = [("beckmann", "satin grey", (0.18, 0.18, 0.2), (0.9, 0.9, 0.9), (0.04, 0.04, 0.04)),
-         ("ggx", "brushed silver", (0.08, 0.08, 0.09), (0.35, 0.35, 0.35), (0.95, 0.93, 0.88)),
-         ("velvet", "red velvet", (0.35, 0.02, 0.04), (0.9, 0.3, 0.3), (0.04, 0.04, 0.04)),
-         ("star", "star glint", (0.02, 0.05, 0.12), (1, 1, 1), (0.6, 0.6, 0.6)),
-         ("silk", "gold silk", (0.2, 0.12, 0.02), (0.8, 0.6, 0.3), (0.9, 0.7, 0.3)),
-         ("brushed_metal", "brushed copper", (0.05, 0.02, 0.01), (0.6, 0.4, 0.3), (0.95, 0.64, 0.54)),
-         ("cosine_power", "blue lacquer", (0.02, 0.06, 0.25), (0.8, 0.8, 0.8), (0.05, 0.05, 0.05)),
-         ("ggx", "green anodized", (0.02, 0.12, 0.04), (0.4, 0.7, 0.4), (0.3, 0.8, 0.4)),
-         ("velvet", "plum velvet", (0.15, 0.02, 0.2), (0.7, 0.3, 0.9), (0.04, 0.04, 0.04)),
-         ("star", "frost", (0.3, 0.35, 0.4), (0.6, 0.8, 1.0), (0.2, 0.2, 0.2)),
-         ("silk", "teal silk", (0.02, 0.15, 0.15), (0.3, 0.8, 0.8), (0.5, 0.9, 0.9)),
-         ("beckmann", "warm plastic", (0.45, 0.2, 0.05), (0.6, 0.6, 0.6), (0.04, 0.04, 0.04))]
+LOOKS = [
+    ("beckmann", "satin grey", (0.18, 0.18, 0.2), (0.9, 0.9, 0.9), (0.04, 0.04, 0.04)),
+    ("ggx", "brushed silver", (0.08, 0.08, 0.09), (0.35, 0.35, 0.35), (0.95, 0.93, 0.88)),
+    ("velvet", "red velvet", (0.35, 0.02, 0.04), (0.9, 0.3, 0.3), (0.04, 0.04, 0.04)),
+    ("star", "star glint", (0.02, 0.05, 0.12), (1, 1, 1), (0.6, 0.6, 0.6)),
+    ("silk", "gold silk", (0.2, 0.12, 0.02), (0.8, 0.6, 0.3), (0.9, 0.7, 0.3)),
+    ("brushed_metal", "brushed copper", (0.05, 0.02, 0.01), (0.6, 0.4, 0.3), (0.95, 0.64, 0.54)),
+    ("cosine_power", "blue lacquer", (0.02, 0.06, 0.25), (0.8, 0.8, 0.8), (0.05, 0.05, 0.05)),
+    ("ggx", "green anodized", (0.02, 0.12, 0.04), (0.4, 0.7, 0.4), (0.3, 0.8, 0.4)),
+    ("velvet", "plum velvet", (0.15, 0.02, 0.2), (0.7, 0.3, 0.9), (0.04, 0.04, 0.04)),
+    ("star", "frost", (0.3, 0.35, 0.4), (0.6, 0.8, 1.0), (0.2, 0.2, 0.2)),
+    ("silk", "teal silk", (0.02, 0.15, 0.15), (0.3, 0.8, 0.8), (0.5, 0.9, 0.9)),
+    ("beckmann", "warm plastic", (0.45, 0.2, 0.05), (0.6, 0.6, 0.6), (0.04, 0.04, 0.04)),
+]
 
 
-def share(server_url: str, preset: str, name: str, kd=(0.2, 0.2, 0.2), ks=(1, 1, 1), f0=(0.04, 0.04, 0.04),
-          parent: str | None = None) -> str:
+def share(
+    server_url: str,
+    preset: str,
+    name: str,
+    kd=(0.2, 0.2, 0.2),
+    ks=(1, 1, 1),
+    f0=(0.04, 0.04, 0.04),
+    parent: str | None = None,
+) -> str:
     """Store a material over HTTP (as the editor's Share does) and return its id."""
     document = Material(ndf_image=encode_png16(PRESETS[preset](64)), name=name, kd=kd, ks=ks, f0=f0).to_json()
-    answer = httpx.post(server_url + "api/materials", json=document, params={"parent": parent} if parent else None,
-                        timeout=60)
+    answer = httpx.post(
+        server_url + "api/materials", json=document, params={"parent": parent} if parent else None, timeout=60
+    )
     assert answer.status_code == 201, answer.text
     return answer.json()["id"]
 
@@ -171,13 +181,16 @@ def frame_pixels(locator) -> np.ndarray:
 
 
 def test_embed_draws_the_material_in_a_cross_origin_iframe(browser, server_url):
-    material = share(server_url, "ggx", "embedded silver", kd=(0.08, 0.08, 0.09), ks=(0.35, 0.35, 0.35),
-                     f0=(0.95, 0.93, 0.88))
+    material = share(
+        server_url, "ggx", "embedded silver", kd=(0.08, 0.08, 0.09), ks=(0.35, 0.35, 0.35), f0=(0.95, 0.93, 0.88)
+    )
     context = browser.new_context(viewport={"width": 900, "height": 560})
-    host = (f'<!doctype html><title>a blog</title><body style="font:15px sans-serif;margin:24px">'
-            f'<h1>Someone else\'s page</h1><p>An ndfshade embed, from another origin:</p>'
-            f'<iframe id="embed" src="{server_url}embed/{material}" width="480" height="360" style="border:0">'
-            f'</iframe><iframe id="editor" src="{server_url}m/{material}" width="200" height="120"></iframe>')
+    host = (
+        f'<!doctype html><title>a blog</title><body style="font:15px sans-serif;margin:24px">'
+        f"<h1>Someone else's page</h1><p>An ndfshade embed, from another origin:</p>"
+        f'<iframe id="embed" src="{server_url}embed/{material}" width="480" height="360" style="border:0">'
+        f'</iframe><iframe id="editor" src="{server_url}m/{material}" width="200" height="120"></iframe>'
+    )
     page = context.new_page()
     errors: list[str] = []
     page.on("pageerror", lambda error: errors.append(str(error)))
@@ -202,7 +215,9 @@ def test_embed_draws_the_material_in_a_cross_origin_iframe(browser, server_url):
             embed.wait_for_function("(n) => Number(document.documentElement.dataset.frames) > n", arg=frames)
             assert np.abs(frame_pixels(page.locator("#embed")) - pixels).mean() > 1.0, "orbit did not move the view"
 
-            editor_frame = next(frame for frame in page.frames if "/m/" in frame.url or frame.url.startswith("chrome-error"))
+            editor_frame = next(
+                frame for frame in page.frames if "/m/" in frame.url or frame.url.startswith("chrome-error")
+            )
             assert editor_frame.evaluate("() => document.getElementById('view') === null")  # framing refused
             assert errors == []
         finally:
@@ -218,19 +233,30 @@ def test_gallery_shows_thumbnails_and_names(browser, server_url):
     context, page, errors = open_gallery(browser, server_url, {"width": 1240, "height": 760})
     try:
         assert shown_ids(page)[:12] == ids[::-1]
-        page.wait_for_function("() => [...document.querySelectorAll('#gallery img')].slice(0, 12)"
-                               ".every((img) => img.complete && img.naturalWidth === 256)", timeout=120000)
+        page.wait_for_function(
+            "() => [...document.querySelectorAll('#gallery img')].slice(0, 12)"
+            ".every((img) => img.complete && img.naturalWidth === 256)",
+            timeout=120000,
+        )
         assert page.text_content("#gallery li .name") == LOOKS[-1][1]
         teal = page.locator(f'#gallery li[data-id="{ids[10]}"] .meta a')
         assert teal.text_content() == "gold silk" and teal.get_attribute("href") == f"/m/{ids[4]}"
         assert "1 remix" in page.text_content(f'#gallery li[data-id="{ids[4]}"] .meta')
-        bottom = page.evaluate("() => Math.max(...[...document.querySelectorAll('#gallery li')].slice(0, 12)"
-                               ".map((item) => item.getBoundingClientRect().bottom))")
+        bottom = page.evaluate(
+            "() => Math.max(...[...document.querySelectorAll('#gallery li')].slice(0, 12)"
+            ".map((item) => item.getBoundingClientRect().bottom))"
+        )
         # other tests' materials may share the rows of the screenshot: it waits for their thumbnails too
-        page.wait_for_function("(bottom) => [...document.querySelectorAll('#gallery img')]"
-                               ".filter((img) => img.getBoundingClientRect().top < bottom)"
-                               ".every((img) => img.complete && img.naturalWidth === 256)", arg=bottom, timeout=120000)
-        page.screenshot(path=str(screenshot_path("gallery.png")), clip={"x": 0, "y": 0, "width": 1240, "height": bottom + 12})
+        page.wait_for_function(
+            "(bottom) => [...document.querySelectorAll('#gallery img')]"
+            ".filter((img) => img.getBoundingClientRect().top < bottom)"
+            ".every((img) => img.complete && img.naturalWidth === 256)",
+            arg=bottom,
+            timeout=120000,
+        )
+        page.screenshot(
+            path=str(screenshot_path("gallery.png")), clip={"x": 0, "y": 0, "width": 1240, "height": bottom + 12}
+        )
         page.set_viewport_size({"width": 390, "height": 844})  # a phone: two columns, nothing scrolls sideways
         assert page.evaluate("() => document.documentElement.scrollWidth") <= 390
         tops = page.eval_on_selector_all("#gallery li", "items => items.slice(0, 3).map((i) => i.offsetTop)")

@@ -47,8 +47,9 @@ def serve_viewer(route) -> None:
 def test_three_gltf_loader_loads_and_draws_the_exports(browser, server_url) -> None:
     urls, ids = [], []
     for name in SHOWN:
-        material_id = httpx.post(server_url + "api/materials",
-                                 json=load_material(ROOT / "examples" / name / "material.json").to_json()).json()["id"]
+        material_id = httpx.post(
+            server_url + "api/materials", json=load_material(ROOT / "examples" / name / "material.json").to_json()
+        ).json()["id"]
         ids.append(material_id)
         urls.append(f"{server_url}api/materials/{material_id}/export.glb?mesh=sphere")
     page = browser.new_page(viewport={"width": 1100, "height": 400})
@@ -74,15 +75,17 @@ def test_three_gltf_loader_loads_and_draws_the_exports(browser, server_url) -> N
         assert loaded["attributes"] == ["normal", "position", "tangent", "uv"]
         assert math.isclose(loaded["roughness"], written.pbrMetallicRoughness.roughnessFactor, rel_tol=1e-6)
         assert math.isclose(loaded["anisotropy"], anisotropy.get("anisotropyStrength", 0.0), rel_tol=1e-6)
-        assert loaded["extras"]["content_id"] == material_id     # the ndfshade material reaches userData
+        assert loaded["extras"]["content_id"] == material_id  # the ndfshade material reaches userData
         assert loaded["hasMap"] == (loaded["label"] == "star")  # star's diffuse texture is its base colour map
 
     pixels = np.asarray(Image.open(shot).convert("RGB"), dtype=np.float64)
     background = pixels[2, 2]
     width = pixels.shape[1]
-    for i, name in enumerate(SHOWN):   # each sphere covers its slot and is lit
-        centre = int(width / 2 + (i - (len(SHOWN) - 1) / 2) * 2.3 / (2 * 10 * math.tan(math.radians(12))) * pixels.shape[0])
-        slot = pixels[:, centre - 30:centre + 30]
+    for i, name in enumerate(SHOWN):  # each sphere covers its slot and is lit
+        centre = int(
+            width / 2 + (i - (len(SHOWN) - 1) / 2) * 2.3 / (2 * 10 * math.tan(math.radians(12))) * pixels.shape[0]
+        )
+        slot = pixels[:, centre - 30 : centre + 30]
         covered = np.abs(slot - background).max(axis=2) > 8
         assert covered.mean() > 0.3, (name, covered.mean())
         assert slot.max() > 150, (name, slot.max())

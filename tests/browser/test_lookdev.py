@@ -37,8 +37,10 @@ def test_python_and_browser_display_agree_for_every_tone_map(editor, capsys):
     worst = {}
     for tone_map in TONE_MAPS:
         for exposure in (0.0, 1.5):
-            text = editor.call("([b, w, h, t, e]) => window.ndfshade.displayImage(b, w, h, t, e)",
-                               [base64.b64encode(image.tobytes()).decode(), width, height, tone_map, exposure])
+            text = editor.call(
+                "([b, w, h, t, e]) => window.ndfshade.displayImage(b, w, h, t, e)",
+                [base64.b64encode(image.tobytes()).decode(), width, height, tone_map, exposure],
+            )
             browser = np.frombuffer(base64.b64decode(text), dtype=np.uint8).reshape(height, width, 4)[..., :3]
             server = display_pixels(image, exposure, tone_map)
             difference = np.abs(browser.astype(int) - server.astype(int))
@@ -71,7 +73,9 @@ def test_the_view_is_the_display_pass_of_the_float_render_over_the_backdrop(edit
 
 def test_highlights_roll_off_instead_of_clipping(editor):
     editor.call("() => window.ndfshade.loadPreset('beckmann', {mx: 0.2, my: 0.2})")
-    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 8}]}})
+    editor.set_state(
+        {"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 8}]}}
+    )
     white = {}
     for tone_map in ("linear", "neutral"):
         editor.page.select_option("#tone-map", tone_map)

@@ -14,10 +14,14 @@ from .test_parity import server_render
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80
-AGREEMENT_DB = 55.0   # where both cover a pixel: measured 67.7 dB with the default (anisotropic) lobe's table by azimuth;
+AGREEMENT_DB = (
+    55.0  # where both cover a pixel: measured 67.7 dB with the default (anisotropic) lobe's table by azimuth;
+)
 # a wrong table (√G1) gave 39.8, the table by θ only 41.7
-GRAZING = [{"type": "directional", "vector": [1, 0.15, 0.2], "color": [1, 1, 1], "intensity": 3},
-           {"type": "directional", "vector": [-0.4, 0.6, 1], "color": [1, 1, 1], "intensity": 1}]
+GRAZING = [
+    {"type": "directional", "vector": [1, 0.15, 0.2], "color": [1, 1, 1], "intensity": 3},
+    {"type": "directional", "vector": [-0.4, 0.6, 1], "color": [1, 1, 1], "intensity": 1},
+]
 
 
 def covered_psnr(a: np.ndarray, b: np.ndarray, exposure: float) -> float:
@@ -41,7 +45,12 @@ def test_ndf_masking_matches_the_server_and_the_ab_view_shows_the_v_groove(edito
     lobe_ndf = editor.call("() => window.ndfshade.analysis().lobe.incidence")
     assert np.abs(np.array(lobe_ndf) - np.array(lobe_vgroove)).max() > 1e-3, "the lobe plots must follow the masking"
     state = editor.state()
-    assert state["params"]["shadowing"] == "ndf" and masking(editor) == {"shown": "ndf", "ready": True, "flipped": False, "error": None}
+    assert state["params"]["shadowing"] == "ndf" and masking(editor) == {
+        "shown": "ndf",
+        "ready": True,
+        "flipped": False,
+        "error": None,
+    }
     assert state["variant"]["ndfMasking"] is True
     # the default GGX lobe is anisotropic: its G1 table is by azimuth, drawn from the R32F texture
     assert state["variant"]["maskingByAzimuth"] is True

@@ -48,11 +48,14 @@ def distance_to_stroke(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 def paint_stroke(editor) -> None:
     """Drag the left button along STROKE on the NDF canvas, as a user would."""
     page = editor.page
-    page.evaluate("""(r) => {
+    page.evaluate(
+        """(r) => {
         for (const [id, value] of [["brush-size", r], ["brush-hardness", 1], ["brush-opacity", 1]]) {
             document.getElementById(id).value = String(value);
         }
-    }""", BRUSH_RADIUS)
+    }""",
+        BRUSH_RADIUS,
+    )
     start = page.evaluate("([x, y]) => window.ndfshade.ndfToClient(x, y)", list(STROKE[0]))
     end = page.evaluate("([x, y]) => window.ndfshade.ndfToClient(x, y)", list(STROKE[1]))
     page.mouse.move(start["x"], start["y"])
@@ -64,7 +67,9 @@ def paint_stroke(editor) -> None:
 
 def test_stroke_lights_the_mesh_where_its_half_vectors_say(editor):
     # one light, so every new highlight is that light's (predicted_h_coords)
-    editor.set_state({"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}]}})
+    editor.set_state(
+        {"scene": {"lights": [{"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}]}}
+    )
     editor.page.click("#clear")
     editor.idle()
     assert editor.state()["normalization"]["error"], "an empty NDF is reported, not divided by"
@@ -74,8 +79,9 @@ def test_stroke_lights_the_mesh_where_its_half_vectors_say(editor):
     assert state["normalization"]["error"] is None and state["isotropic"] is False
     after = editor.render_float(WIDTH, HEIGHT, "pixel")
     gained = (after[..., :3] - before[..., :3]).sum(-1)
-    x, y = predicted_h_coords(editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT]),
-                              state["params"]["tangentAxis"])
+    x, y = predicted_h_coords(
+        editor.call("([w, h]) => window.ndfshade.sceneJson(w, h)", [WIDTH, HEIGHT]), state["params"]["tangentAxis"]
+    )
     distance = distance_to_stroke(x, y)
     inside = distance < BRUSH_RADIUS * 1.15  # brush radius plus bilinear filtering of the texels
     assert inside.sum() > 20, "the stroke's h must be visible on the sphere"
@@ -142,7 +148,13 @@ def test_import_png_through_the_file_picker(editor, tmp_path):
     np.testing.assert_array_equal(editor.texels(), rows)
     state = editor.state()
     assert state["canUndo"] and state["normalization"]["error"] is None
-    assert abs(state["normalization"]["integral"][0] - (16 * (2 / 32) ** 2 * (0.2126 + 0.7152 * 30000 / 65535 + 0.0722 * 1000 / 65535))) < 1e-9
+    assert (
+        abs(
+            state["normalization"]["integral"][0]
+            - (16 * (2 / 32) ** 2 * (0.2126 + 0.7152 * 30000 / 65535 + 0.0722 * 1000 / 65535))
+        )
+        < 1e-9
+    )
 
 
 def test_export_png_downloads_the_exact_texels(editor):

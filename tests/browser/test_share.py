@@ -12,20 +12,26 @@ from .pages import VIEWPORT, display, open_editor
 
 pytestmark = pytest.mark.browser
 WIDTH, HEIGHT = 96, 80
-NAME = "silk <b>&</b> \"quotes\""
+NAME = 'silk <b>&</b> "quotes"'
 
 
 def distinctive_state(editor) -> None:
     editor.call("() => window.ndfshade.loadPreset('silk')")
     editor.page.fill("#material-name", NAME)
-    editor.set_state({
-        "params": {"ks": [0.8, 0.7, 0.6], "f0": [0.9, 0.6, 0.3], "kd": [0.1, 0.05, 0.02]},
-        "scene": {"lights": [{"type": "directional", "vector": [0.5, 1, 1], "color": [1, 0.9, 0.8], "intensity": 3},
-                             {"type": "directional", "vector": [-1, -0.3, 0.6], "color": [0.2, 0.4, 1], "intensity": 1}],
-                  "exposure": 0.5},
-        "view": {"yaw": 0.6, "pitch": -0.25},
-        "render": {"tier": "vertex"},
-    })
+    editor.set_state(
+        {
+            "params": {"ks": [0.8, 0.7, 0.6], "f0": [0.9, 0.6, 0.3], "kd": [0.1, 0.05, 0.02]},
+            "scene": {
+                "lights": [
+                    {"type": "directional", "vector": [0.5, 1, 1], "color": [1, 0.9, 0.8], "intensity": 3},
+                    {"type": "directional", "vector": [-1, -0.3, 0.6], "color": [0.2, 0.4, 1], "intensity": 1},
+                ],
+                "exposure": 0.5,
+            },
+            "view": {"yaw": 0.6, "pitch": -0.25},
+            "render": {"tier": "vertex"},
+        }
+    )
 
 
 def test_share_link_opens_the_same_material_and_view(browser, server_url):

@@ -53,6 +53,6 @@ def test_example_page_shows_a_shared_material(browser, server_url) -> None:
     page.close()
     assert errors == [], errors
     previous = neutral
-    for name, image in looks.items():   # every change redraws the view differently
+    for name, image in looks.items():  # every change redraws the view differently
         assert np.abs(image - previous).max() > 10, name
         previous = image

@@ -17,12 +17,15 @@ def prepare(editor, symmetry: str = "none") -> None:
     """Empty NDF, specular only, two lights, small sharp brush, paint-on-view on (by the page's controls)."""
     editor.set_state({"params": {"ka": [0, 0, 0], "kd": [0, 0, 0]}, "scene": {"lights": [KEY, FRONT]}})
     editor.page.click("#clear")  # last, so the undo step before a dab is the clear
-    editor.page.evaluate("""(s) => {
+    editor.page.evaluate(
+        """(s) => {
         for (const [id, value] of [["brush-size", 0.03], ["brush-hardness", 0], ["brush-opacity", 1]]) {
             document.getElementById(id).value = String(value);
         }
         document.getElementById("symmetry").value = s;
-    }""", symmetry)
+    }""",
+        symmetry,
+    )
     editor.page.check("#view-paint")
     editor.page.select_option("#view-paint-light", "1")  # L2
     editor.idle()

@@ -14,8 +14,14 @@ def material_from_ndf(ndf: np.ndarray, **fields) -> Material:
     return Material(ndf_image=encode_png16(ndf), **fields)
 
 
-def sphere_scene(size: int = 64, subdivisions: int = 4, direction=(1.0, 1.0, 1.0), intensity: float = 2.0,
-                 **fields) -> Scene:
+def sphere_scene(
+    size: int = 64, subdivisions: int = 4, direction=(1.0, 1.0, 1.0), intensity: float = 2.0, **fields
+) -> Scene:
     """A sphere lit by one directional light, seen from +z."""
-    return Scene(mesh=MeshSpec(parameters=(("subdivisions", subdivisions),)),
-                 lights=(Light(vector=tuple(direction), intensity=intensity),), width=size, height=size, **fields)
+    return Scene(
+        mesh=MeshSpec(parameters=(("subdivisions", subdivisions),)),
+        lights=(Light(vector=tuple(direction), intensity=intensity),),
+        width=size,
+        height=size,
+        **fields,
+    )

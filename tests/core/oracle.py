@@ -25,12 +25,24 @@ def bilinear(img: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
     a, b = (fj - j0)[:, None], (fi - i0)[:, None]
     J0, J1 = np.clip(j0, 0, w - 1), np.clip(j0 + 1, 0, w - 1)
     I0, I1 = np.clip(i0, 0, h - 1), np.clip(i0 + 1, 0, h - 1)
-    return (img[I0, J0] * (1 - a) * (1 - b) + img[I0, J1] * a * (1 - b)
-            + img[I1, J0] * (1 - a) * b + img[I1, J1] * a * b)
+    return img[I0, J0] * (1 - a) * (1 - b) + img[I0, J1] * a * (1 - b) + img[I1, J0] * (1 - a) * b + img[I1, J1] * a * b
 
 
-def render_sphere(ndf: np.ndarray, size: int, light_dir, li: float, ka, kd, ks, f0, axis=(0.0, 1.0, 0.0),
-                  eye=(0.0, 0.0, 4.0), yfov_deg=30.0, shadowing=True, fresnel=True) -> tuple[np.ndarray, np.ndarray]:
+def render_sphere(
+    ndf: np.ndarray,
+    size: int,
+    light_dir,
+    li: float,
+    ka,
+    kd,
+    ks,
+    f0,
+    axis=(0.0, 1.0, 0.0),
+    eye=(0.0, 0.0, 4.0),
+    yfov_deg=30.0,
+    shadowing=True,
+    fresnel=True,
+) -> tuple[np.ndarray, np.ndarray]:
     """Linear RGB image and coverage of a unit sphere at the origin, camera on +z looking at it."""
     eye = np.asarray(eye, float)
     tan_half = math.tan(math.radians(yfov_deg) / 2)

@@ -43,8 +43,19 @@ def hemisphere_albedo(m: Material, theta_deg: float, samples: int = 600) -> np.n
     v = np.broadcast_to(view_direction(theta_deg), l.shape)
     ndf = m.normalized_ndf().data
     terms = shading.Terms(shadowing=m.shadowing, fresnel=m.fresnel, specular_convention=m.specular_convention)
-    lo = shading.radiance(n, t, b, v, [(l, np.ones(3))], np.zeros(3), np.asarray(m.kd), np.asarray(m.ks),
-                          np.asarray(m.f0), lambda x, y: sample_bilinear(ndf, x, y), terms)
+    lo = shading.radiance(
+        n,
+        t,
+        b,
+        v,
+        [(l, np.ones(3))],
+        np.zeros(3),
+        np.asarray(m.kd),
+        np.asarray(m.ks),
+        np.asarray(m.f0),
+        lambda x, y: sample_bilinear(ndf, x, y),
+        terms,
+    )
     weight = (np.sin(tt) * (np.pi / 2) / samples * np.pi / samples).reshape(-1)
     return np.einsum("ic,i->c", lo, weight)
 
@@ -68,8 +79,9 @@ def test_energy_gain_is_reported_with_angle_and_value_and_not_for_a_passive_mate
     angle, value = gaining.energy_gain()
     assert value == pytest.approx(gaining.total.max()) and value > 1.0
     assert angle in (0.0, 30.0) and gaining.to_json()["energy_gain"]["value"] == value
-    passive = directional_albedo(material(beckmann(32, 0.2), specular_convention="microfacet"),
-                                 angles_deg=[0.0, 45.0, 80.0])
+    passive = directional_albedo(
+        material(beckmann(32, 0.2), specular_convention="microfacet"), angles_deg=[0.0, 45.0, 80.0]
+    )
     assert passive.energy_gain() is None and passive.to_json()["energy_gain"] is None
 
 
@@ -106,8 +118,10 @@ def test_cli_albedo_prints_both_conventions_and_warns(tmp_path, capsys):
 
     (tmp_path / "ndf.png").write_bytes(encode_png16(beckmann(32, 0.2)))
     path = tmp_path / "m.json"
-    path.write_text('{"format": "ndfshade.material/1", "ndf": {"image": "ndf.png"}, "kd": [0, 0, 0], '
-                    '"ks": [1, 1, 1], "fresnel": false, "shadowing": false}')
+    path.write_text(
+        '{"format": "ndfshade.material/1", "ndf": {"image": "ndf.png"}, "kd": [0, 0, 0], '
+        '"ks": [1, 1, 1], "fresnel": false, "shadowing": false}'
+    )
     assert main(["albedo", str(path), "--angles", "0", "--json"]) == 0
     seed = json.loads(capsys.readouterr().out)
     assert seed["specular"][0][0] == pytest.approx(4 / math.pi, abs=1e-3) and seed["energy_gain"]["angle_deg"] == 0

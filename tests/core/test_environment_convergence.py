@@ -39,8 +39,13 @@ def npy_uri(radiance: np.ndarray) -> str:
 
 
 def sphere(size: int, environment: EnvironmentSpec | None, subdivisions: int = 3) -> Scene:
-    return Scene(mesh=MeshSpec(parameters=(("subdivisions", subdivisions),)), lights=(), width=size, height=size,
-                 environment=environment)
+    return Scene(
+        mesh=MeshSpec(parameters=(("subdivisions", subdivisions),)),
+        lights=(),
+        width=size,
+        height=size,
+        environment=environment,
+    )
 
 
 @pytest.mark.parametrize("shape", COARSE_SHAPES, ids=lambda s: f"{s[0]}x{s[1]}")
@@ -54,8 +59,11 @@ def test_a_uniform_map_of_any_size_lights_the_diffuse_term_to_kd(shape):
     np.testing.assert_allclose(image[covered, :3], 1.0, atol=COARSE_TOLERANCE)
 
 
-@pytest.mark.parametrize("dark", [dict(builtin="studio", intensity=0.0), dict(image=npy_uri(np.zeros((16, 32, 3))))],
-                         ids=["intensity 0", "all-zero map"])
+@pytest.mark.parametrize(
+    "dark",
+    [dict(builtin="studio", intensity=0.0), dict(image=npy_uri(np.zeros((16, 32, 3))))],
+    ids=["intensity 0", "all-zero map"],
+)
 def test_an_environment_that_adds_nothing_is_skipped_bit_for_bit(dark, monkeypatch):
     """Intensity 0 or an all-zero map: the image is the one without an environment, bit for bit,
     and none of its quadrature runs (it cost 177 s against 8.3 s for the same image, issue 28)."""
@@ -71,8 +79,9 @@ def test_an_environment_that_adds_nothing_is_skipped_bit_for_bit(dark, monkeypat
     for name in ("quadrature_set", "environment_diffuse", "environment_specular"):
         monkeypatch.setattr(reference, name, fail)
     environment = EnvironmentSpec(background="colour", **dark)
-    assert np.array_equal(render(Scene(mesh=lit.mesh, width=16, height=16, environment=environment), material,
-                                 REFERENCE), plain)
+    assert np.array_equal(
+        render(Scene(mesh=lit.mesh, width=16, height=16, environment=environment), material, REFERENCE), plain
+    )
 
 
 def brute_force_specular(radiance: np.ndarray, ndf: np.ndarray, n, t, b, v, f0, terms, side: int) -> np.ndarray:
@@ -92,7 +101,7 @@ def brute_force_specular(radiance: np.ndarray, ndf: np.ndarray, n, t, b, v, f0, 
     l = 2.0 * hv[:, None] * h - v
     every = lambda a: np.broadcast_to(a, l.shape)  # noqa: E731
     factor = specular_factor(every(n), l, every(v), sample_equirect(radiance, l), f0, terms, every(t), every(b))
-    weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(z, 1e-12) * (x1 - x0) * (y1 - y0) / side ** 2
+    weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(z, 1e-12) * (x1 - x0) * (y1 - y0) / side**2
     return (factor * sample_bilinear(ndf, x, y) * weight[:, None]).sum(axis=0)
 
 

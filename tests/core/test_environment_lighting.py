@@ -53,8 +53,13 @@ def test_sparse_split_is_exact_and_finds_the_sun():
     np.testing.assert_allclose(split.diffuse_power.sum(axis=0), 2.0 * power(split.smooth), rtol=1e-9)
     brightest = np.unravel_index(np.argmax(sunset.sum(-1)), sunset.shape[:2])
     d = texel_directions(*sunset.shape[:2])[brightest]
-    turned = np.array([d[0] * np.cos(np.pi / 6) + d[2] * np.sin(np.pi / 6), d[1],
-                       -d[0] * np.sin(np.pi / 6) + d[2] * np.cos(np.pi / 6)])
+    turned = np.array(
+        [
+            d[0] * np.cos(np.pi / 6) + d[2] * np.sin(np.pi / 6),
+            d[1],
+            -d[0] * np.sin(np.pi / 6) + d[2] * np.cos(np.pi / 6),
+        ]
+    )
     assert np.min(np.linalg.norm(split.sparse_directions - turned, axis=1)) < 1e-12
 
 

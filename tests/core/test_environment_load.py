@@ -22,8 +22,7 @@ RADIANCE = (RNG.random((6, 12, 3)) * 50).astype(np.float32)
 
 
 def exr_bytes(pixels: np.ndarray, tiled: bool = False) -> bytes:
-    header = {"compression": OpenEXR.ZIP_COMPRESSION,
-              "type": OpenEXR.tiledimage if tiled else OpenEXR.scanlineimage}
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.tiledimage if tiled else OpenEXR.scanlineimage}
     if tiled:
         tiles = OpenEXR.TileDescription()
         tiles.xSize, tiles.ySize, tiles.mode = 4, 4, OpenEXR.ONE_LEVEL
@@ -77,8 +76,13 @@ def test_scene_field_path_resolves_against_the_scene_file(tmp_path):
 def test_scene_json_round_trip_and_absent_field():
     assert "environment" not in scene_to_json(parse_scene({}))
     scene = parse_scene({"environment": {"builtin": "studio", "intensity": 2, "background": "blurred"}})
-    assert scene_to_json(scene)["environment"] == {"image": None, "builtin": "studio", "intensity": 2.0,
-                                                   "rotation_deg": 0.0, "background": "blurred"}
+    assert scene_to_json(scene)["environment"] == {
+        "image": None,
+        "builtin": "studio",
+        "intensity": 2.0,
+        "rotation_deg": 0.0,
+        "background": "blurred",
+    }
     assert parse_scene(scene_to_json(scene)) == scene
     assert parse_scene({"environment": None}).environment is None
     assert parse_scene({"environment": {"builtin": "sunset"}, "lights": []}).lights == ()
@@ -87,16 +91,23 @@ def test_scene_json_round_trip_and_absent_field():
     assert error.value.field == "lights"
 
 
-@pytest.mark.parametrize("value,field", [
-    ({}, "environment"), ({"builtin": "studio", "image": "a.hdr"}, "environment"),
-    ({"builtin": "beach"}, "environment.builtin"), ({"builtin": "studio", "intensity": -1}, "environment.intensity"),
-    ({"builtin": "studio", "intensity": float("nan")}, "environment.intensity"),
-    ({"builtin": "studio", "rotation_deg": 720}, "environment.rotation_deg"),
-    ({"builtin": "studio", "background": "black"}, "environment.background"),
-    ({"builtin": "studio", "blur": 1}, "environment.blur"), ({"image": 5}, "environment.image"),
-    ({"image": "env:123"}, "environment.image"), ({"image": "sky.hdr"}, "environment.image"),
-    ("studio", "environment"),
-])
+@pytest.mark.parametrize(
+    "value,field",
+    [
+        ({}, "environment"),
+        ({"builtin": "studio", "image": "a.hdr"}, "environment"),
+        ({"builtin": "beach"}, "environment.builtin"),
+        ({"builtin": "studio", "intensity": -1}, "environment.intensity"),
+        ({"builtin": "studio", "intensity": float("nan")}, "environment.intensity"),
+        ({"builtin": "studio", "rotation_deg": 720}, "environment.rotation_deg"),
+        ({"builtin": "studio", "background": "black"}, "environment.background"),
+        ({"builtin": "studio", "blur": 1}, "environment.blur"),
+        ({"image": 5}, "environment.image"),
+        ({"image": "env:123"}, "environment.image"),
+        ({"image": "sky.hdr"}, "environment.image"),
+        ("studio", "environment"),
+    ],
+)
 def test_bad_environment_fields_are_named(value, field):
     with pytest.raises(InputError) as error:
         parse_scene({"environment": value})  # no base_dir: the server's view, paths refused
@@ -112,18 +123,25 @@ def hdr_header(resolution: bytes, fmt: bytes = b"32-bit_rle_rgbe") -> bytes:
     return b"#?RADIANCE\nFORMAT=" + fmt + b"\n\n" + resolution + b"\n"
 
 
-@pytest.mark.parametrize("data,message", [
-    (hdr_header(b"-Y 100000 +X 200000"), "above the limit"),
-    (hdr_header(b"+Y 4 +X 8"), "orientations"),
-    (hdr_header(b"-Y 4 +X 8", b"32-bit_rle_xyze"), "not supported"),
-    (b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n" + b"X" * 70000, "no end"),
-    (hdr_header(b"-Y 4 +X 16") + b"\x02\x02\x00", "could not be decoded"),  # truncated pixels
-    (b"\x76\x2f\x31\x01\x02\x00\x00\x00dataWindow\0box2i\0\x10\0\0\0" + np.array([0, 0, 99999, 99999], "<i4").tobytes()
-     + b"\0", "above the limit"),
-    (b"\x76\x2f\x31\x01\x02\x00\x00\x00dataWindow\0box2i\0\xff\xff\0\0", "past the end"),
-    (b"\x76\x2f\x31\x01\x02\x10\x00\x00", "multi-part"),
-    (b"GIF89a", "unsupported"),
-])
+@pytest.mark.parametrize(
+    "data,message",
+    [
+        (hdr_header(b"-Y 100000 +X 200000"), "above the limit"),
+        (hdr_header(b"+Y 4 +X 8"), "orientations"),
+        (hdr_header(b"-Y 4 +X 8", b"32-bit_rle_xyze"), "not supported"),
+        (b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n" + b"X" * 70000, "no end"),
+        (hdr_header(b"-Y 4 +X 16") + b"\x02\x02\x00", "could not be decoded"),  # truncated pixels
+        (
+            b"\x76\x2f\x31\x01\x02\x00\x00\x00dataWindow\0box2i\0\x10\0\0\0"
+            + np.array([0, 0, 99999, 99999], "<i4").tobytes()
+            + b"\0",
+            "above the limit",
+        ),
+        (b"\x76\x2f\x31\x01\x02\x00\x00\x00dataWindow\0box2i\0\xff\xff\0\0", "past the end"),
+        (b"\x76\x2f\x31\x01\x02\x10\x00\x00", "multi-part"),
+        (b"GIF89a", "unsupported"),
+    ],
+)
 def test_hostile_headers_are_refused_before_decoding(data, message):
     with pytest.raises(InputError, match=message) as error:
         decode_environment_bytes(data)
@@ -182,15 +200,25 @@ def test_exr_luminance_only_is_grey():
     assert np.array_equal(decoded, np.repeat(plane[..., None], 3, axis=2))
 
 
-def exr_claiming(channels: int, width: int = 2048, height: int = 1024, pixel_type: int = 2,
-                 sampling: tuple[int, int] = (1, 1)) -> bytes:
+def exr_claiming(
+    channels: int, width: int = 2048, height: int = 1024, pixel_type: int = 2, sampling: tuple[int, int] = (1, 1)
+) -> bytes:
     """An OpenEXR header (no pixels) whose channel list names `channels` channels."""
     names = ["R", "G", "B"] + [f"c{i:03d}" for i in range(channels - 3)]
-    chlist = b"".join(name.encode() + b"\0" + np.array([pixel_type, 0, *sampling], "<i4").tobytes()
-                      for name in names) + b"\0"
+    chlist = (
+        b"".join(name.encode() + b"\0" + np.array([pixel_type, 0, *sampling], "<i4").tobytes() for name in names)
+        + b"\0"
+    )
     window = np.array([0, 0, width - 1, height - 1], "<i4").tobytes()
-    return (b"\x76\x2f\x31\x01\x02\x00\x00\x00" + b"channels\0chlist\0" + np.int32(len(chlist)).tobytes() + chlist
-            + b"dataWindow\0box2i\0\x10\0\0\0" + window + b"\0")
+    return (
+        b"\x76\x2f\x31\x01\x02\x00\x00\x00"
+        + b"channels\0chlist\0"
+        + np.int32(len(chlist)).tobytes()
+        + chlist
+        + b"dataWindow\0box2i\0\x10\0\0\0"
+        + window
+        + b"\0"
+    )
 
 
 def test_exr_channel_bomb_is_refused_from_its_header():
@@ -198,9 +226,9 @@ def test_exr_channel_bomb_is_refused_from_its_header():
     info = probe_environment(exr_claiming(256))
     assert len(info.channels) == 256 and info.sample_bytes() == 256 * 4 * 2048 * 1024
     with pytest.raises(InputError, match="bytes of samples to decode, above the limit") as error:
-        decode_environment_bytes(exr_claiming(256), max_sample_bytes=256 * 2 ** 20)
+        decode_environment_bytes(exr_claiming(256), max_sample_bytes=256 * 2**20)
     assert error.value.field == "environment.image"
-    assert probe_environment(exr_claiming(4, pixel_type=1), max_sample_bytes=256 * 2 ** 20).width == 2048
+    assert probe_environment(exr_claiming(4, pixel_type=1), max_sample_bytes=256 * 2**20).width == 2048
 
 
 def test_exr_subsampled_channel_is_refused():

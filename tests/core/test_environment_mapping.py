@@ -20,8 +20,13 @@ def test_texel_centres_map_back_to_their_uv():
 
 def test_landmarks_of_the_mapping():
     # u = 0.5 + atan2(x, -z)/(2π), v = acos(y)/π, by hand for the axes.
-    cases = {(0, 1, 0): (None, 0.0), (0, -1, 0): (None, 1.0), (0, 0, -1): (0.5, 0.5),
-             (1, 0, 0): (0.75, 0.5), (-1, 0, 0): (0.25, 0.5)}
+    cases = {
+        (0, 1, 0): (None, 0.0),
+        (0, -1, 0): (None, 1.0),
+        (0, 0, -1): (0.5, 0.5),
+        (1, 0, 0): (0.75, 0.5),
+        (-1, 0, 0): (0.25, 0.5),
+    }
     for d, (u_expected, v_expected) in cases.items():
         u, v = direction_to_uv(np.array(d, dtype=float))
         assert v == pytest.approx(v_expected, abs=1e-12)

@@ -24,14 +24,21 @@ SIZE = 32
 
 
 def sphere(lights=(), size=SIZE, **fields) -> Scene:
-    return Scene(mesh=MeshSpec(parameters=(("subdivisions", 4),)), lights=tuple(lights), width=size, height=size,
-                 **fields)
+    return Scene(
+        mesh=MeshSpec(parameters=(("subdivisions", 4),)), lights=tuple(lights), width=size, height=size, **fields
+    )
 
 
 @pytest.mark.parametrize("convention", ["seed", "microfacet"])
 def test_white_furnace_equals_the_directional_albedo(convention):
-    material = material_from_ndf(presets.beckmann(64, 0.3), kd=(0, 0, 0), ks=(1, 1, 1), fresnel=False,
-                                 shadowing=False, specular_convention=convention)
+    material = material_from_ndf(
+        presets.beckmann(64, 0.3),
+        kd=(0, 0, 0),
+        ks=(1, 1, 1),
+        fresnel=False,
+        shadowing=False,
+        specular_convention=convention,
+    )
     scene = sphere()
     image = render(scene, material, REFERENCE, environment=Environment(np.ones((32, 64, 3), np.float32)))
     mesh = build_mesh(scene.mesh)
@@ -70,8 +77,11 @@ def test_one_hot_texel_lights_like_a_directional_light(i, j):
     material = material_from_ndf(presets.beckmann(64, 0.25, 0.4), tangent_axis=(0.0, 1.0, 0.0), **MATERIAL)
     image = hot_texel(i, j)
     lit = render(sphere(), material, REFERENCE, environment=Environment(image))
-    light = Light(vector=tuple(texel_direction(i, j, 32, 64)), color=(1.0, 0.8, 0.6),
-                  intensity=500.0 * texel_solid_angle(i, 32, 64))
+    light = Light(
+        vector=tuple(texel_direction(i, j, 32, 64)),
+        color=(1.0, 0.8, 0.6),
+        intensity=500.0 * texel_solid_angle(i, 32, 64),
+    )
     expected = render(sphere([light]), material, REFERENCE)
     assert expected[..., :3].max() > 0.05  # the light reaches the visible side
     # the texel is an area source (its bilinear tent, 11° across) seen by a lobe about 30° wide: close
@@ -89,7 +99,7 @@ def test_rotation_turns_the_environment_counter_clockwise_seen_from_above():
     expected = render(sphere([light]), material, REFERENCE)
     assert psnr(display_values(rotated[..., :3]), display_values(expected[..., :3])) >= 45.0
     brightness = rotated[..., :3].sum(axis=-1)
-    assert brightness[:, SIZE // 2:].sum() > 20 * brightness[:, :SIZE // 2].sum()  # lit from the right (+X)
+    assert brightness[:, SIZE // 2 :].sum() > 20 * brightness[:, : SIZE // 2].sum()  # lit from the right (+X)
 
 
 def test_background_shows_the_environment_the_right_way_round():

@@ -31,7 +31,7 @@ def test_derived_g1_of_beckmann_matches_smith_within_one_percent_to_80_degrees(a
     ndf = normalize_ndf(beckmann(size, alpha), "luminance").data
     derived = derived_g1(ndf, ANGLES)
     np.testing.assert_allclose(derived, np.repeat(smith_beckmann_g1(ANGLES, alpha)[:, None], 3, axis=1), rtol=0.01)
-    assert derived[-1, 0] < derived[0, 0] - 0.03   # the test would see masking vanish
+    assert derived[-1, 0] < derived[0, 0] - 0.03  # the test would see masking vanish
 
 
 @pytest.mark.parametrize("make", [lambda: single_texel(256), lambda: rim_only(64)], ids=["single-texel", "rim-only"])
@@ -54,14 +54,16 @@ def test_the_table_by_azimuth_of_a_rotated_anisotropic_beckmann_ndf_is_smiths_cl
     between = ndf_masking(tuple(map(tuple, table)), np.cos(np.radians(theta)), phi)
     between_error = np.max(np.abs(between / smith_beckmann_g1_anisotropic(theta, phi, ax, ay, rotation) - 1))
     theta_only = np.max(np.abs(g1_table(ndf)[:81, None] / nodes - 1))
-    print(f"\nanisotropic Beckmann, θ ≤ 80°: table nodes {node_error:.1e}, between nodes {between_error:.1e}, "
-          f"the table by θ only {theta_only:.1e} (max relative error against Smith)")
+    print(
+        f"\nanisotropic Beckmann, θ ≤ 80°: table nodes {node_error:.1e}, between nodes {between_error:.1e}, "
+        f"the table by θ only {theta_only:.1e} (max relative error against Smith)"
+    )
     assert node_error < 0.01 and between_error < 0.01
     assert theta_only > 0.05, "the closed form must tell the azimuths apart"
 
 
 def test_the_table_by_azimuth_is_read_bilinearly_and_wraps_at_360_degrees():
-    table = (np.arange(91 * 4, dtype=np.float64).reshape(91, 4) / (91 * 4)) ** 1.5   # 4 columns: 0°, 90°, 180°, 270°
+    table = (np.arange(91 * 4, dtype=np.float64).reshape(91, 4) / (91 * 4)) ** 1.5  # 4 columns: 0°, 90°, 180°, 270°
     rows = tuple(map(tuple, table))
     cosine = np.cos(np.radians([10.0, 10.0, 10.5, 10.0, 10.0]))
     got = ndf_masking(rows, cosine, np.array([90.0, 315.0, 0.0, 359.999999, 45.0]))
@@ -80,7 +82,7 @@ def test_the_table_by_azimuth_is_read_bilinearly_and_wraps_at_360_degrees():
 def test_a_table_is_read_clamped_to_zero_and_one():
     """A G1 table from elsewhere (an old server's, with values above 1) keeps G ≤ 1: each value is
     clamped as read, before interpolation (model.glsl and brdf.js read it the same way)."""
-    by_theta = tuple(np.where(np.arange(91) % 2 == 0, 3.0, -1.0))        # 3, -1, 3, … read as 1, 0, 1, …
+    by_theta = tuple(np.where(np.arange(91) % 2 == 0, 3.0, -1.0))  # 3, -1, 3, … read as 1, 0, 1, …
     cosine = np.cos(np.radians([10.0, 10.25, 11.0]))
     np.testing.assert_allclose(ndf_masking(by_theta, cosine), [1.0, 0.75, 0.0], atol=1e-12)
     by_azimuth = tuple(tuple(row) for row in np.full((91, 4), 6e21))
@@ -91,7 +93,7 @@ def off_centre_lobe(size: int = 128, tilt_deg: float = 30.0, sigma: float = 0.05
     """A Gaussian lobe on the NDF disk around the h tilted `tilt_deg` from n towards t (x = sin tilt):
     an NDF whose mean microfacet normal is not n (the review's of issue 28)."""
     x, y = pixel_centres(size, size)
-    lobe = np.exp(-((x - np.sin(np.radians(tilt_deg))) ** 2 + y ** 2) / (2.0 * sigma ** 2))
+    lobe = np.exp(-((x - np.sin(np.radians(tilt_deg))) ** 2 + y**2) / (2.0 * sigma**2))
     return np.repeat(lobe[..., None], 3, axis=2)
 
 
@@ -103,7 +105,7 @@ def brute_force_g1(ndf: np.ndarray, theta_deg: np.ndarray, phi_deg: np.ndarray, 
     th, ph = np.meshgrid((np.arange(steps) + 0.5) * step, (np.arange(4 * steps) + 0.5) * step, indexing="ij")
     h = np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph), np.cos(th)], axis=-1).reshape(-1, 3)
     p = sample_bilinear(ndf, h[:, 0], h[:, 1])[:, 0] * (np.sin(th) * step * step).ravel()
-    keep = p > 1e-12 * p.max()      # the lobe's tail below that changes nothing here
+    keep = p > 1e-12 * p.max()  # the lobe's tail below that changes nothing here
     h, p = h[keep], p[keep]
     theta, phi = np.broadcast_arrays(np.radians(theta_deg), np.radians(phi_deg))
     k = np.stack([np.sin(theta) * np.cos(phi), np.sin(theta) * np.sin(phi), np.cos(theta)], axis=-1).reshape(-1, 3)
@@ -118,14 +120,16 @@ def test_g1_of_an_off_centre_ndf_is_at_most_one_and_smiths_by_brute_force():
     ndf = normalize_ndf(off_centre_lobe(), "luminance").data
     table = g1_table_by_azimuth(ndf)
     assert np.all(table >= 0.0) and np.all(table <= 1.0)
-    columns = np.array([0, 9, 18, 21, 27])     # φ = 0°, 90°, 180°, 210°, 270°
+    columns = np.array([0, 9, 18, 21, 27])  # φ = 0°, 90°, 180°, 210°, 270°
     theta = MASKING_ANGLES_DEG[:90]
     expected = brute_force_g1(ndf, theta[:, None], 10.0 * columns[None])
     errors = np.max(np.abs(table[:90, columns] - expected), axis=0)
-    print("\noff-centre lobe, table vs brute-force Smith G1, max |error| by φ: "
-          + ", ".join(f"{10 * c}° {e:.1e}" for c, e in zip(columns, errors)))
+    print(
+        "\noff-centre lobe, table vs brute-force Smith G1, max |error| by φ: "
+        + ", ".join(f"{10 * c}° {e:.1e}" for c, e in zip(columns, errors))
+    )
     assert np.max(errors) < 2e-3
-    away = expected[:, 2]   # φ = 180°: k on the far side of n from the lobe
+    away = expected[:, 2]  # φ = 180°: k on the far side of n from the lobe
     assert abs(away[30] - 1.0) < 1e-9 and away[50] > 0.999 and away[89] < 0.05, "no facet faces away from k below 60°"
     assert np.max(np.abs(derived_g1(ndf, theta, 180.0) - away[:, None])) < 2e-3
 

@@ -22,10 +22,19 @@ URI = "data:image/png;base64," + base64.b64encode(PNG).decode()
 
 
 def document(**overrides):
-    base = {"format": MATERIAL_FORMAT, "name": "test", "ka": [0, 0, 0], "kd": [0.5, 0.5, 0.5], "ks": [1, 1, 1],
-            "f0": [1, 0.57, 0.57], "shadowing": True, "fresnel": True,
-            "ndf": {"image": URI, "normalize": "luminance", "encoding": "linear"},
-            "diffuse_texture": None, "tangent": {"source": "axis", "axis": [0, 1, 0]}}
+    base = {
+        "format": MATERIAL_FORMAT,
+        "name": "test",
+        "ka": [0, 0, 0],
+        "kd": [0.5, 0.5, 0.5],
+        "ks": [1, 1, 1],
+        "f0": [1, 0.57, 0.57],
+        "shadowing": True,
+        "fresnel": True,
+        "ndf": {"image": URI, "normalize": "luminance", "encoding": "linear"},
+        "diffuse_texture": None,
+        "tangent": {"source": "axis", "axis": [0, 1, 0]},
+    }
     base.update(overrides)
     return base
 
@@ -46,11 +55,17 @@ def test_same_pixels_same_id_different_ndf_different_id():
     recompressed = io.BytesIO()
     png.Writer(width, height, greyscale=False, bitdepth=16, compression=1).write(recompressed, rows)
     assert recompressed.getvalue() != PNG
-    other_bytes = parse_material(document(ndf={"image": "data:image/png;base64," + base64.b64encode(
-        recompressed.getvalue()).decode()}))
+    other_bytes = parse_material(
+        document(ndf={"image": "data:image/png;base64," + base64.b64encode(recompressed.getvalue()).decode()})
+    )
     assert other_bytes.content_id() == material.content_id()
-    different = parse_material(document(ndf={"image": "data:image/png;base64," + base64.b64encode(
-        encode_png16(presets.beckmann(32, 0.31))).decode()}))
+    different = parse_material(
+        document(
+            ndf={
+                "image": "data:image/png;base64," + base64.b64encode(encode_png16(presets.beckmann(32, 0.31))).decode()
+            }
+        )
+    )
     assert different.content_id() != material.content_id()
     renamed = parse_material(document(name="other"))
     assert renamed.content_id() != material.content_id()
@@ -75,36 +90,39 @@ def test_derived_results_are_read_past_and_leave_the_id_alone():
     assert "derived" not in downloaded.to_json()
 
 
-@pytest.mark.parametrize("overrides,field", [
-    ({"colour": 1}, "colour"),
-    ({"derived": []}, "derived"),
-    ({"derived": {"albedo": 1}}, "derived.albedo"),
-    ({"format": "ndfshade.material/2"}, "format"),
-    ({"ka": [0, 0]}, "ka"),
-    ({"kd": [0, "a", 0]}, "kd[1]"),
-    ({"ks": [0, float("nan"), 0]}, "ks[1]"),
-    ({"ks": [0, float("inf"), 0]}, "ks[1]"),
-    ({"f0": [1.5, 0, 0]}, "f0[0]"),
-    ({"kd": [-0.1, 0, 0]}, "kd[0]"),
-    ({"shadowing": "yes"}, "shadowing"),
-    ({"name": 5}, "name"),
-    ({"name": "x" * 201}, "name"),
-    ({"ndf": {"image": URI, "extra": 1}}, "ndf.extra"),
-    ({"ndf": {"image": URI, "normalize": "max"}}, "ndf.normalize"),
-    ({"ndf": {"image": URI, "encoding": "gamma"}}, "ndf.encoding"),
-    ({"ndf": {"image": URI, "isotropy": "isotropic"}}, "ndf.isotropy"),
-    ({"ndf": {"image": URI, "isotropy": True}}, "ndf.isotropy"),
-    ({"ndf": {"image": "data:image/gif;base64,AAAA"}}, "ndf.image"),
-    ({"ndf": {"image": "data:image/png;base64,@@@"}}, "ndf.image"),
-    ({"ndf": {"image": "data:image/png;base64," + base64.b64encode(b"hello").decode()}}, "ndf.image"),
-    ({"ndf": {"image": "file:///etc/passwd"}}, "ndf.image"),
-    ({"ndf": {"image": "http://example.com/x.png"}}, "ndf.image"),
-    ({"ndf": {"image": "/etc/passwd"}}, "ndf.image"),
-    ({"ndf": {}}, "ndf.image"),
-    ({"tangent": {"source": "normal"}}, "tangent.source"),
-    ({"tangent": {"axis": [0, 0, 0]}}, "tangent.axis"),
-    ({"diffuse_texture": 3}, "diffuse_texture"),
-])
+@pytest.mark.parametrize(
+    "overrides,field",
+    [
+        ({"colour": 1}, "colour"),
+        ({"derived": []}, "derived"),
+        ({"derived": {"albedo": 1}}, "derived.albedo"),
+        ({"format": "ndfshade.material/2"}, "format"),
+        ({"ka": [0, 0]}, "ka"),
+        ({"kd": [0, "a", 0]}, "kd[1]"),
+        ({"ks": [0, float("nan"), 0]}, "ks[1]"),
+        ({"ks": [0, float("inf"), 0]}, "ks[1]"),
+        ({"f0": [1.5, 0, 0]}, "f0[0]"),
+        ({"kd": [-0.1, 0, 0]}, "kd[0]"),
+        ({"shadowing": "yes"}, "shadowing"),
+        ({"name": 5}, "name"),
+        ({"name": "x" * 201}, "name"),
+        ({"ndf": {"image": URI, "extra": 1}}, "ndf.extra"),
+        ({"ndf": {"image": URI, "normalize": "max"}}, "ndf.normalize"),
+        ({"ndf": {"image": URI, "encoding": "gamma"}}, "ndf.encoding"),
+        ({"ndf": {"image": URI, "isotropy": "isotropic"}}, "ndf.isotropy"),
+        ({"ndf": {"image": URI, "isotropy": True}}, "ndf.isotropy"),
+        ({"ndf": {"image": "data:image/gif;base64,AAAA"}}, "ndf.image"),
+        ({"ndf": {"image": "data:image/png;base64,@@@"}}, "ndf.image"),
+        ({"ndf": {"image": "data:image/png;base64," + base64.b64encode(b"hello").decode()}}, "ndf.image"),
+        ({"ndf": {"image": "file:///etc/passwd"}}, "ndf.image"),
+        ({"ndf": {"image": "http://example.com/x.png"}}, "ndf.image"),
+        ({"ndf": {"image": "/etc/passwd"}}, "ndf.image"),
+        ({"ndf": {}}, "ndf.image"),
+        ({"tangent": {"source": "normal"}}, "tangent.source"),
+        ({"tangent": {"axis": [0, 0, 0]}}, "tangent.axis"),
+        ({"diffuse_texture": 3}, "diffuse_texture"),
+    ],
+)
 def test_validation_names_the_field(overrides, field):
     with pytest.raises(InputError) as error:
         parse_material(document(**overrides))
@@ -171,10 +189,16 @@ def test_scene_validation_names_the_field(obj, field):
     assert error.value.field == field
 
 
-@pytest.mark.parametrize("name,kwargs,vertices", [
-    ("sphere", {"subdivisions": 3}, 642), ("sphere", {"subdivisions": 6}, 40962),
-    ("torus", {}, 129 * 49), ("plane", {"segments": 4}, 25), ("cloth", {}, 102400),
-])
+@pytest.mark.parametrize(
+    "name,kwargs,vertices",
+    [
+        ("sphere", {"subdivisions": 3}, 642),
+        ("sphere", {"subdivisions": 6}, 40962),
+        ("torus", {}, 129 * 49),
+        ("plane", {"segments": 4}, 25),
+        ("cloth", {}, 102400),
+    ],
+)
 def test_builtin_meshes(name, kwargs, vertices):
     mesh = BUILDERS[name](**kwargs)
     assert mesh.vertices.shape == (vertices, 3)
@@ -198,8 +222,12 @@ def test_float_ndf_embeds_as_png_unless_that_would_change_it(tmp_path):
         material = load_material(tmp_path / "m.json")
         if mode == "luminance":
             embedded = parse_material(material.to_json())
-            np.testing.assert_allclose(embedded.normalized_ndf().data, material.normalized_ndf().data,
-                                       rtol=1e-3, atol=1e-3 * material.normalized_ndf().peak)
+            np.testing.assert_allclose(
+                embedded.normalized_ndf().data,
+                material.normalized_ndf().data,
+                rtol=1e-3,
+                atol=1e-3 * material.normalized_ndf().peak,
+            )
         else:
             with pytest.raises(InputError, match="cannot be embedded"):
                 material.to_json()

@@ -9,11 +9,25 @@ import sys
 
 import pytest
 
-MODEL = ("ndfshade_core.shading", "ndfshade_core.ndf", "ndfshade_core.material", "ndfshade_core.scene",
-         "ndfshade_core.options")
-ABOVE_THE_MODEL = ("ndfshade_core.render", "ndfshade_core.analysis", "ndfshade_core.mesh", "ndfshade_core.bench",
-                   "ndfshade_core.commands", "ndfshade_core.exchange", "ndfshade_server",
-                   "trimesh", "pyrender", "OpenGL")
+MODEL = (
+    "ndfshade_core.shading",
+    "ndfshade_core.ndf",
+    "ndfshade_core.material",
+    "ndfshade_core.scene",
+    "ndfshade_core.options",
+)
+ABOVE_THE_MODEL = (
+    "ndfshade_core.render",
+    "ndfshade_core.analysis",
+    "ndfshade_core.mesh",
+    "ndfshade_core.bench",
+    "ndfshade_core.commands",
+    "ndfshade_core.exchange",
+    "ndfshade_server",
+    "trimesh",
+    "pyrender",
+    "OpenGL",
+)
 
 
 def modules_loaded_by(module: str) -> list[str]:

@@ -16,8 +16,7 @@ def png_bytes(array: np.ndarray, bitdepth: int, mode: str) -> bytes:
     buffer = io.BytesIO()
     height, width = array.shape[:2]
     planes = {"L": 1, "LA": 2, "RGB": 3, "RGBA": 4}[mode]
-    writer = png.Writer(width, height, greyscale=mode in ("L", "LA"), alpha=mode in ("LA", "RGBA"),
-                        bitdepth=bitdepth)
+    writer = png.Writer(width, height, greyscale=mode in ("L", "LA"), alpha=mode in ("LA", "RGBA"), bitdepth=bitdepth)
     rows = array.reshape(height, width * planes).astype(np.uint8 if bitdepth <= 8 else np.uint16)
     writer.write(buffer, rows)
     return buffer.getvalue()
@@ -26,7 +25,7 @@ def png_bytes(array: np.ndarray, bitdepth: int, mode: str) -> bytes:
 @pytest.mark.parametrize("bitdepth", [8, 16])
 @pytest.mark.parametrize("mode", ["L", "RGB"])
 def test_png_values_are_exact(bitdepth, mode):
-    top = 2 ** bitdepth - 1
+    top = 2**bitdepth - 1
     planes = 1 if mode == "L" else 3
     values = np.random.default_rng(0).integers(0, top + 1, size=(5, 7, planes)).astype(np.uint16)
     decoded = decode_ndf_bytes(png_bytes(values, bitdepth, mode))
@@ -84,11 +83,14 @@ def test_npy_limit_and_nan():
         decode_ndf_bytes(buffer.getvalue())
 
 
-@pytest.mark.parametrize("data,message", [
-    (b"GIF89a....", "unsupported NDF image format"),
-    (b"", "unsupported NDF image format"),
-    (b"\x89PNG\r\n\x1a\n\x00\x00", "PNG could not be decoded"),
-])
+@pytest.mark.parametrize(
+    "data,message",
+    [
+        (b"GIF89a....", "unsupported NDF image format"),
+        (b"", "unsupported NDF image format"),
+        (b"\x89PNG\r\n\x1a\n\x00\x00", "PNG could not be decoded"),
+    ],
+)
 def test_bad_files(data, message):
     with pytest.raises(InputError, match=message):
         decode_ndf_bytes(data)

@@ -49,8 +49,9 @@ def rim_only(size: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("size", [32, 128, 256])
-@pytest.mark.parametrize("make", [presets.velvet, rim_only, lambda size: presets.beckmann(size, 0.3)],
-                         ids=["velvet", "rim-only", "beckmann"])
+@pytest.mark.parametrize(
+    "make", [presets.velvet, rim_only, lambda size: presets.beckmann(size, 0.3)], ids=["velvet", "rim-only", "beckmann"]
+)
 def test_the_sampled_ndf_integrates_to_one_over_the_hemisphere(make, size):
     result = normalize_ndf(make(size), "luminance")
     assert hemisphere_integral(result.data) == pytest.approx(1.0, abs=1e-3)
@@ -108,7 +109,7 @@ def test_projection_round_trip():
     h = rng.normal(size=(1000, 3))
     h[:, 2] = np.abs(h[:, 2])
     h /= np.linalg.norm(h, axis=1, keepdims=True)
-    u, v = (h[:, 0] + 1) / 2, (h[:, 1] + 1) / 2     # seed Fig. 1
+    u, v = (h[:, 0] + 1) / 2, (h[:, 1] + 1) / 2  # seed Fig. 1
     back = half_vector_from_xy(2 * u - 1, 2 * v - 1)
     np.testing.assert_allclose(back, h, atol=1e-12)
     s, t = texture_coords(h[:, 0], h[:, 1])
@@ -116,10 +117,17 @@ def test_projection_round_trip():
     np.testing.assert_allclose(t, 1 - v)  # the image's first row (top, y=+1) is uploaded at t = 0
 
 
-@pytest.mark.parametrize("make", [
-    lambda: presets.beckmann(256, 0.3), lambda: presets.beckmann(256, 0.15), lambda: presets.beckmann(256, 0.2, 0.45),
-    lambda: presets.ggx(256, 0.2), lambda: presets.ggx(256, 0.15, 0.3), lambda: presets.cosine_power(256, 40),
-])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: presets.beckmann(256, 0.3),
+        lambda: presets.beckmann(256, 0.15),
+        lambda: presets.beckmann(256, 0.2, 0.45),
+        lambda: presets.ggx(256, 0.2),
+        lambda: presets.ggx(256, 0.15, 0.3),
+        lambda: presets.cosine_power(256, 40),
+    ],
+)
 def test_analytic_presets_integrate_to_one_before_normalization(make):
     data = make()
     assert disk_integral(data)[0] == pytest.approx(1.0, abs=1e-3)
@@ -163,16 +171,19 @@ def test_a_huge_none_mode_peak_is_refused_before_gl_overflows_float32():
     assert error.value.field == "ndf.image" and "above 1e+18" in str(error.value)
     raw[4, 4] = MAX_PEAK
     assert normalize_ndf(raw, "none").peak == MAX_PEAK
-    assert normalize_ndf(raw * 1e10, "luminance").peak < 1e3   # normalizing modes scale it down
+    assert normalize_ndf(raw * 1e10, "luminance").peak < 1e3  # normalizing modes scale it down
 
 
-@pytest.mark.parametrize("raw,message", [
-    (np.zeros((8, 8, 3)), "integral over the unit disk is 0"),
-    ((~disk_mask(8, 8)).astype(float), "integral over the unit disk is 0"),   # painted outside only
-    (np.full((8, 8, 3), np.nan), "NaN or Inf"),
-    (np.full((8, 8, 3), np.inf), "NaN or Inf"),
-    (-np.ones((8, 8, 3)), "negative"),
-])
+@pytest.mark.parametrize(
+    "raw,message",
+    [
+        (np.zeros((8, 8, 3)), "integral over the unit disk is 0"),
+        ((~disk_mask(8, 8)).astype(float), "integral over the unit disk is 0"),  # painted outside only
+        (np.full((8, 8, 3), np.nan), "NaN or Inf"),
+        (np.full((8, 8, 3), np.inf), "NaN or Inf"),
+        (-np.ones((8, 8, 3)), "negative"),
+    ],
+)
 def test_bad_ndfs_give_one_clear_line(raw, message):
     with pytest.raises(InputError) as error:
         normalize_ndf(raw)
@@ -183,7 +194,7 @@ def test_bad_ndfs_give_one_clear_line(raw, message):
 @pytest.mark.parametrize("bad", [np.nan, np.inf])
 def test_non_finite_texels_outside_the_disk_are_caught_too(bad):
     raw = np.ones((8, 8, 3))
-    raw[0, 0, 2] = bad   # a corner texel, outside the disk
+    raw[0, 0, 2] = bad  # a corner texel, outside the disk
     with pytest.raises(InputError, match="NaN or Inf"):
         normalize_ndf(raw)
 

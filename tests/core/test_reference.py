@@ -25,25 +25,30 @@ def skewed(ndf: np.ndarray) -> np.ndarray:
     return ndf * (1.0 + 0.5 * x + 0.35 * y)[..., None]
 
 
-METAL, MIXED = (1.0, 0.57, 0.57), (0.95, 0.6, 0.04)   # MIXED: Fresnel's shape shows in blue
-FRONT, BACK = (1.0, 1.0, 1.0), (-1.0, 0.3, -0.6)     # BACK: h·v ≈ 0.3, where Schlick's exponent matters
+METAL, MIXED = (1.0, 0.57, 0.57), (0.95, 0.6, 0.04)  # MIXED: Fresnel's shape shows in blue
+FRONT, BACK = (1.0, 1.0, 1.0), (-1.0, 0.3, -0.6)  # BACK: h·v ≈ 0.3, where Schlick's exponent matters
 
 
-@pytest.mark.parametrize("size,ndf,f0,light", [(256, presets.beckmann(256, 0.2, 0.2), METAL, FRONT),
-                                               (128, presets.beckmann(256, 0.15, 0.45), METAL, FRONT),
-                                               (128, skewed(presets.beckmann(256, 0.15, 0.45)), MIXED, FRONT),
-                                               (128, skewed(presets.beckmann(256, 0.3, 0.5)), MIXED, BACK)],
-                         ids=["round", "anisotropic", "asymmetric", "asymmetric-back-light"])
+@pytest.mark.parametrize(
+    "size,ndf,f0,light",
+    [
+        (256, presets.beckmann(256, 0.2, 0.2), METAL, FRONT),
+        (128, presets.beckmann(256, 0.15, 0.45), METAL, FRONT),
+        (128, skewed(presets.beckmann(256, 0.15, 0.45)), MIXED, FRONT),
+        (128, skewed(presets.beckmann(256, 0.3, 0.5)), MIXED, BACK),
+    ],
+    ids=["round", "anisotropic", "asymmetric", "asymmetric-back-light"],
+)
 def test_matches_an_independent_evaluation(size, ndf, f0, light):
-    material = material_from_ndf(ndf, ka=(0.01, 0.01, 0.01), kd=(0.3, 0.2, 0.1),
-                                 f0=f0, tangent_axis=(0.0, 1.0, 0.0))
+    material = material_from_ndf(ndf, ka=(0.01, 0.01, 0.01), kd=(0.3, 0.2, 0.1), f0=f0, tangent_axis=(0.0, 1.0, 0.0))
     image = render(sphere_scene(size, 6, direction=light, intensity=2.0), material, REFERENCE)
-    expected, hit = render_sphere(material.normalized_ndf().data, size, light, 2.0, material.ka,
-                                  material.kd, material.ks, material.f0)
+    expected, hit = render_sphere(
+        material.normalized_ndf().data, size, light, 2.0, material.ka, material.kd, material.ks, material.f0
+    )
     ours = display_values(image[..., :3])
     assert psnr(ours, srgb(expected)) >= 45.0
     both = hit & (image[..., 3] > 0)
-    assert psnr(ours[both], srgb(expected)[both]) >= 70.0   # only tessellation differs
+    assert psnr(ours[both], srgb(expected)[both]) >= 70.0  # only tessellation differs
     # linear radiance, unclipped: the highlight cores above 1 count too
     relative = np.abs(image[..., :3][both] - expected[both]) / np.maximum(expected[both], 1e-3 * expected.max())
     assert np.median(relative) <= 1e-3 and np.percentile(relative, 90) <= 1e-2
@@ -113,14 +118,23 @@ def outer_ring(size=128):
     return np.repeat(((r <= 1) & (r > 1 - 2.0 / size)).astype(float)[..., None], 3, axis=2)
 
 
-@pytest.mark.parametrize("ndf,direction,intensity,f0,shadowing,fresnel,tier", [
-    (ndf, d, li, f0, g, f, tier)
-    for (ndf, d, li), f0, (g, f), tier in itertools.product(
-        [(single_texel(), (0.2, 0.1, 1.0), 1e6), (outer_ring(), (1.0, 0.0, 1e-4), 1e6),
-         (presets.beckmann(64, 0.1), (0.0, 1.0, 1e-9), 1e6), (presets.beckmann(64, 0.1), (-1.0, 0.0, -0.1), 1.0)],
-        [(0.0, 0.0, 0.0), (1.0, 1.0, 1.0)], [(True, True), (False, True), (True, False), (False, False)],
-        ["reference"])
-])
+@pytest.mark.parametrize(
+    "ndf,direction,intensity,f0,shadowing,fresnel,tier",
+    [
+        (ndf, d, li, f0, g, f, tier)
+        for (ndf, d, li), f0, (g, f), tier in itertools.product(
+            [
+                (single_texel(), (0.2, 0.1, 1.0), 1e6),
+                (outer_ring(), (1.0, 0.0, 1e-4), 1e6),
+                (presets.beckmann(64, 0.1), (0.0, 1.0, 1e-9), 1e6),
+                (presets.beckmann(64, 0.1), (-1.0, 0.0, -0.1), 1.0),
+            ],
+            [(0.0, 0.0, 0.0), (1.0, 1.0, 1.0)],
+            [(True, True), (False, True), (True, False), (False, False)],
+            ["reference"],
+        )
+    ],
+)
 def test_extreme_scenes_are_finite_and_non_negative(ndf, direction, intensity, f0, shadowing, fresnel, tier):
     material = material_from_ndf(ndf, f0=f0, shadowing=shadowing, fresnel=fresnel)
     image = render(sphere_scene(48, 3, direction=direction, intensity=intensity), material, RenderOptions(tier=tier))
@@ -147,12 +161,17 @@ def test_diffuse_texture_is_looked_up_by_uv():
     from ndfshade_core.imageio import encode_png8
 
     texture = np.zeros((2, 8, 3), dtype=np.uint8)
-    texture[:, :4] = (255, 0, 0)     # left half red
-    texture[:, 4:] = (0, 255, 0)     # right half green
-    material = material_from_ndf(presets.beckmann(64, 0.3), kd=(1, 1, 1), ks=(0, 0, 0),
-                                 diffuse_texture=encode_png8(texture))
-    scene = Scene(mesh=MeshSpec(builtin="plane", parameters=()), lights=(Light(vector=(0, 0, 1), intensity=3.0),),
-                  width=32, height=32)
+    texture[:, :4] = (255, 0, 0)  # left half red
+    texture[:, 4:] = (0, 255, 0)  # right half green
+    material = material_from_ndf(
+        presets.beckmann(64, 0.3), kd=(1, 1, 1), ks=(0, 0, 0), diffuse_texture=encode_png8(texture)
+    )
+    scene = Scene(
+        mesh=MeshSpec(builtin="plane", parameters=()),
+        lights=(Light(vector=(0, 0, 1), intensity=3.0),),
+        width=32,
+        height=32,
+    )
     image = render(scene, material, REFERENCE)
-    left, right = image[16, 10, :3], image[16, 21, :3]   # u ≈ 0.3 and 0.7
+    left, right = image[16, 10, :3], image[16, 21, :3]  # u ≈ 0.3 and 0.7
     assert left[0] > 10 * left[1] and right[1] > 10 * right[0]

@@ -128,7 +128,7 @@ def test_extremes_are_finite_and_non_negative(terms):
     below = (l @ N <= 0) | (v @ N <= 0)
     assert np.all(factor[below] == 0)
     # bounded by the documented floor: S ≤ Li / (π ε²)
-    assert np.all(factor <= 1e6 / (math.pi * EPSILON ** 2) + 1e-6)
+    assert np.all(factor <= 1e6 / (math.pi * EPSILON**2) + 1e-6)
 
 
 def test_h_dot_v_to_zero_and_l_equals_minus_v():
@@ -158,8 +158,9 @@ def test_radiance_with_delta_ndf_and_huge_light_is_finite():
         return np.where((np.abs(x) < 1e-2) & (np.abs(y) < 1e-2), 65536.0 * 1e3, 0.0)[..., None] * np.ones(3)
 
     for terms in (Terms(), Terms(shadowing=False), Terms(shadowing=False, fresnel=False)):
-        out = radiance(n, t, b, v, [(l, np.full(3, 1e6))], np.zeros(3), np.full(3, 0.5), np.ones(3),
-                       np.ones(3), delta, terms)
+        out = radiance(
+            n, t, b, v, [(l, np.full(3, 1e6))], np.zeros(3), np.full(3, 0.5), np.ones(3), np.ones(3), delta, terms
+        )
         assert np.all(np.isfinite(out)) and np.all(out >= 0)
 
 

@@ -20,8 +20,9 @@ def validate(paths: list[Path]) -> list[dict]:
     node = shutil.which("node")
     assert node is not None, "node is missing (make setup installs it)"
     assert (ROOT / "node_modules" / "gltf-validator").is_dir(), "npm gltf-validator is missing: run make setup"
-    result = subprocess.run([node, str(VALIDATOR_SCRIPT), *map(str, paths)], capture_output=True, text=True,
-                            timeout=300, cwd=ROOT)
+    result = subprocess.run(
+        [node, str(VALIDATOR_SCRIPT), *map(str, paths)], capture_output=True, text=True, timeout=300, cwd=ROOT
+    )
     assert result.returncode == 0, result.stderr
     return [json.loads(line) for line in result.stdout.splitlines()]
 

@@ -12,8 +12,9 @@ from .helpers import EXAMPLES, validate
 
 
 def ndfshade(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "ndfshade_core.cli", *args], cwd=cwd, capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "ndfshade_core.cli", *args], cwd=cwd, capture_output=True, text=True, timeout=120
+    )
 
 
 def test_export_then_restore_gives_the_same_material(tmp_path) -> None:
@@ -38,9 +39,11 @@ def test_export_on_a_mesh_file(tmp_path) -> None:
 
 def test_bad_input_is_one_line_and_status_2(tmp_path) -> None:
     (tmp_path / "junk.glb").write_bytes(b"junk")
-    for args, field in [(("export", str(EXAMPLES[0]), "--mesh", "missing.obj", "--out", "x.glb"), "--mesh"),
-                        (("export", "junk.glb", "--restore", "--out", "x.json"), "file"),
-                        (("export", str(EXAMPLES[0]), "--out", "no/such/dir/x.glb"), "--out")]:
+    for args, field in [
+        (("export", str(EXAMPLES[0]), "--mesh", "missing.obj", "--out", "x.glb"), "--mesh"),
+        (("export", "junk.glb", "--restore", "--out", "x.json"), "file"),
+        (("export", str(EXAMPLES[0]), "--out", "no/such/dir/x.glb"), "--out"),
+    ]:
         result = ndfshade(*args, cwd=tmp_path)
         assert result.returncode == 2, result
         assert result.stderr.count("\n") == 1 and f"error: {field}:" in result.stderr, result.stderr

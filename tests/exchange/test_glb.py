@@ -27,7 +27,7 @@ SMALL_SPHERE = sphere(3)
 
 def accessor(gltf: pygltflib.GLTF2, index: int, columns: int) -> np.ndarray:
     view = gltf.bufferViews[gltf.accessors[index].bufferView]
-    data = gltf.binary_blob()[view.byteOffset:view.byteOffset + view.byteLength]
+    data = gltf.binary_blob()[view.byteOffset : view.byteOffset + view.byteLength]
     dtype = "<u4" if gltf.accessors[index].componentType == pygltflib.UNSIGNED_INT else "<f4"
     return np.frombuffer(data, dtype=dtype).reshape(-1, columns)
 
@@ -47,8 +47,14 @@ def test_round_trip_restores_the_example_exactly(path) -> None:
 
 
 def test_round_trip_keeps_a_jpeg_texture_and_the_optional_fields() -> None:
-    material = material_from_ndf(presets.silk(64), diffuse_texture=jpeg_bytes(), specular_convention="microfacet",
-                                 ndf_isotropy="anisotropic", tangent_source="uv", name="jpeg ünïcode")
+    material = material_from_ndf(
+        presets.silk(64),
+        diffuse_texture=jpeg_bytes(),
+        specular_convention="microfacet",
+        ndf_isotropy="anisotropic",
+        tangent_source="uv",
+        name="jpeg ünïcode",
+    )
     data = write_glb(material, SMALL_SPHERE)
     restored = read_glb(data)
     assert canonical_json(restored.to_json()) == canonical_json(material.to_json())
@@ -70,8 +76,8 @@ def test_mesh_attributes_are_the_renderers() -> None:
     np.testing.assert_allclose(normals, SMALL_SPHERE.normals, atol=1e-6)
     np.testing.assert_array_equal(faces, SMALL_SPHERE.faces)
     np.testing.assert_allclose(tangents[:, :3], vertex_tangents(material, SMALL_SPHERE), atol=1e-6)
-    assert np.all(tangents[:, 3] == 1.0)   # glTF's bitangent cross(n, t)·w is ndfshade's b = n × t
-    np.testing.assert_allclose(uvs[:, 1], 1.0 - SMALL_SPHERE.uvs[:, 1], atol=1e-6)   # glTF's v runs down
+    assert np.all(tangents[:, 3] == 1.0)  # glTF's bitangent cross(n, t)·w is ndfshade's b = n × t
+    np.testing.assert_allclose(uvs[:, 1], 1.0 - SMALL_SPHERE.uvs[:, 1], atol=1e-6)  # glTF's v runs down
     assert gltf.accessors[attributes.POSITION].min == pytest.approx(positions.min(axis=0).tolist())
 
 
@@ -80,15 +86,17 @@ def spec_ggx(x: np.ndarray, y: np.ndarray, roughness: float, strength: float, ro
     alpha = roughness * roughness
     at, ab = alpha + (1.0 - alpha) * strength * strength, alpha
     c, s = math.cos(rotation), math.sin(rotation)
-    t_dot_h, b_dot_h = c * x + s * y, -s * x + c * y     # anisotropicB = cross(n, anisotropicT)
+    t_dot_h, b_dot_h = c * x + s * y, -s * x + c * y  # anisotropicB = cross(n, anisotropicT)
     n_dot_h = np.sqrt(1.0 - x * x - y * y)
     a2 = at * ab
     f2 = (ab * t_dot_h) ** 2 + (at * b_dot_h) ** 2 + (a2 * n_dot_h) ** 2
     return a2 * (a2 / f2) ** 2 / np.pi
 
 
-@pytest.mark.parametrize("ax, ay, rotation_deg", [(0.15, 0.35, 0.0), (0.35, 0.15, 0.0), (0.5, 0.05, 0.0),
-                                                  (0.4, 0.1, 30.0), (0.4, 0.1, -60.0)])
+@pytest.mark.parametrize(
+    "ax, ay, rotation_deg",
+    [(0.15, 0.35, 0.0), (0.35, 0.15, 0.0), (0.5, 0.05, 0.0), (0.4, 0.1, 30.0), (0.4, 0.1, -60.0)],
+)
 def test_exported_roughness_and_anisotropy_are_the_fitted_ggx(ax: float, ay: float, rotation_deg: float) -> None:
     painted = fitted_bitmap(Fit("ggx", ax, ay, rotation_deg, 0.0), 128, 128)
     material = material_from_ndf(painted, f0=(0.04, 0.04, 0.04))
@@ -107,8 +115,9 @@ def test_exported_roughness_and_anisotropy_are_the_fitted_ggx(ax: float, ay: flo
 
 
 def test_isotropic_ndf_has_no_anisotropy_and_dielectric_f0_is_specular() -> None:
-    material = material_from_ndf(presets.beckmann(64, 0.3), f0=(0.08, 0.04, 0.02), ks=(0.5, 0.5, 0.5),
-                                 kd=(0.3, 0.2, 0.1), ka=(0.1, 0.0, 0.0))
+    material = material_from_ndf(
+        presets.beckmann(64, 0.3), f0=(0.08, 0.04, 0.02), ks=(0.5, 0.5, 0.5), kd=(0.3, 0.2, 0.1), ka=(0.1, 0.0, 0.0)
+    )
     gltf = pygltflib.GLTF2.load_from_bytes(write_glb(material, SMALL_SPHERE))
     mat = gltf.materials[0]
     assert "KHR_materials_anisotropy" not in mat.extensions
@@ -174,4 +183,4 @@ def test_bad_glb_is_refused_naming_the_field(data, field: str) -> None:
     with pytest.raises(InputError) as caught:
         read_glb(data() if callable(data) else data)
     assert caught.value.field == field, caught.value
-    json.dumps({"error": caught.value.message})   # a one-line, JSON-able message
+    json.dumps({"error": caught.value.message})  # a one-line, JSON-able message

@@ -14,8 +14,12 @@ from ndfshade_core.scene import MeshSpec
 from .helpers import EXAMPLES, material_from_ndf, validate
 from .test_glb import jpeg_bytes
 
-BUILTINS = {"sphere": MeshSpec(), "torus": MeshSpec("torus", ()), "plane": MeshSpec("plane", (("segments", 8),)),
-            "cloth": MeshSpec("cloth", (("resolution", 40),))}
+BUILTINS = {
+    "sphere": MeshSpec(),
+    "torus": MeshSpec("torus", ()),
+    "plane": MeshSpec("plane", (("segments", 8),)),
+    "cloth": MeshSpec("cloth", (("resolution", 40),)),
+}
 
 
 def test_exported_examples_pass_the_khronos_validator(tmp_path) -> None:
@@ -42,11 +46,16 @@ def test_exported_examples_pass_the_khronos_validator(tmp_path) -> None:
     assert len(reports) == len(paths)
     for report in reports:
         codes = sorted({m["code"] for m in report["messages"]})
-        print(f"{report['path'].rsplit('/', 1)[-1]:34s} validator {report['validatorVersion']}: "
-              f"{report['numErrors']} errors, {report['numWarnings']} warnings, {report['numInfos']} infos "
-              f"{codes}")
-    bad = [(r["path"], [m for m in r["messages"] if m["severity"] <= 1]) for r in reports
-           if r["numErrors"] or r["numWarnings"]]
+        print(
+            f"{report['path'].rsplit('/', 1)[-1]:34s} validator {report['validatorVersion']}: "
+            f"{report['numErrors']} errors, {report['numWarnings']} warnings, {report['numInfos']} infos "
+            f"{codes}"
+        )
+    bad = [
+        (r["path"], [m for m in r["messages"] if m["severity"] <= 1])
+        for r in reports
+        if r["numErrors"] or r["numWarnings"]
+    ]
     assert not bad, bad
 
 
@@ -58,7 +67,7 @@ def test_validator_catches_a_broken_file(tmp_path) -> None:
     gltf = pygltflib.GLTF2.load_from_bytes(bytes(data))
     view = gltf.bufferViews[gltf.accessors[gltf.meshes[0].primitives[0].attributes.TANGENT].bufferView]
     blob = bytearray(gltf.binary_blob())
-    blob[view.byteOffset + 12:view.byteOffset + 16] = bytes(4)   # first tangent's w = 0.0
+    blob[view.byteOffset + 12 : view.byteOffset + 16] = bytes(4)  # first tangent's w = 0.0
     gltf.set_binary_blob(bytes(blob))
     path = tmp_path / "broken.glb"
     path.write_bytes(b"".join(gltf.save_to_bytes()))

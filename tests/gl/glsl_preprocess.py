@@ -16,8 +16,9 @@ def expand(source: str) -> str:
     cpp = shutil.which("cpp")
     assert cpp, "the C preprocessor `cpp` (gcc) is needed to expand GLSL in tests"
     body = "\n".join(line for line in source.splitlines() if not line.startswith("#version"))
-    result = subprocess.run([cpp, "-P", "-undef", "-nostdinc", "-x", "c", "-"], input=body,
-                            capture_output=True, text=True, check=True)
+    result = subprocess.run(
+        [cpp, "-P", "-undef", "-nostdinc", "-x", "c", "-"], input=body, capture_output=True, text=True, check=True
+    )
     return result.stdout
 
 

@@ -15,8 +15,10 @@ from ndfshade_core.options import RenderOptions
 from ndfshade_core.render.raster import rasterize
 from ndfshade_core.scene import Light, MeshSpec, Scene
 
-TWO_LIGHTS = (Light(vector=(1.0, 1.0, 1.0), intensity=2.0),
-              Light(type="point", vector=(-3.0, 1.0, 3.0), color=(0.9, 0.8, 1.0), intensity=1.5))
+TWO_LIGHTS = (
+    Light(vector=(1.0, 1.0, 1.0), intensity=2.0),
+    Light(type="point", vector=(-3.0, 1.0, 3.0), color=(0.9, 0.8, 1.0), intensity=1.5),
+)
 
 
 def anisotropic_material(**fields) -> Material:
@@ -69,8 +71,13 @@ def checker_png(size: int = 8) -> bytes:
 
 def sphere_scene(size: int = 64, subdivisions: int = 3, lights=TWO_LIGHTS, **fields) -> Scene:
     """A unit icosphere seen from +z."""
-    return Scene(mesh=MeshSpec(parameters=(("subdivisions", subdivisions),)), lights=tuple(lights),
-                 width=size, height=size, **fields)
+    return Scene(
+        mesh=MeshSpec(parameters=(("subdivisions", subdivisions),)),
+        lights=tuple(lights),
+        width=size,
+        height=size,
+        **fields,
+    )
 
 
 def common_coverage(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -91,6 +98,8 @@ def furnace_albedo(scene: Scene, material: Material) -> tuple[np.ndarray, np.nda
     theta = np.degrees(np.arccos(np.clip(np.sum(normal * view, axis=1), -1.0, 1.0)))
     angles = np.arange(0.0, 90.0)
     terms = RenderOptions().terms(material)
-    albedo = [specular_albedo(material.normalized_ndf().data, view_direction(a), np.ones(3), np.ones(3), terms)[0]
-              for a in angles]
+    albedo = [
+        specular_albedo(material.normalized_ndf().data, view_direction(a), np.ones(3), np.ones(3), terms)[0]
+        for a in angles
+    ]
     return gbuffer.coverage, theta, np.interp(theta, angles, albedo)

@@ -28,17 +28,29 @@ EXPECTED = {"microfacet": 1.0, "seed": 4.0 / math.pi}
 
 
 def measured_albedo(tier: str, convention: str) -> float:
-    material = Material(ndf_image=encode_png16(beckmann(128, 0.2)), ka=(0.0,) * 3, kd=(0.0,) * 3,
-                        ks=(1.0,) * 3, shadowing=False, fresnel=False, specular_convention=convention)
+    material = Material(
+        ndf_image=encode_png16(beckmann(128, 0.2)),
+        ka=(0.0,) * 3,
+        kd=(0.0,) * 3,
+        ks=(1.0,) * 3,
+        shadowing=False,
+        fresnel=False,
+        specular_convention=convention,
+    )
     camera = Camera(eye=(0.0, 0.0, 1.0), yfov_deg=math.degrees(2 * math.atan(SIZE / 2)))
-    scene = Scene(mesh=MeshSpec(builtin="plane", parameters=(("size", SIZE),)), camera=camera,
-                  lights=(Light(vector=(0.0, 0.0, 1.0)),), width=PIXELS, height=PIXELS)
+    scene = Scene(
+        mesh=MeshSpec(builtin="plane", parameters=(("size", SIZE),)),
+        camera=camera,
+        lights=(Light(vector=(0.0, 0.0, 1.0)),),
+        width=PIXELS,
+        height=PIXELS,
+    )
     image = render(scene, material, RenderOptions(tier=tier))
     rays = pixel_rays(camera, PIXELS, PIXELS)
     hits = np.asarray(camera.eye) + rays / -rays[..., 2:3]
     r = np.sqrt(hits[..., 0] ** 2 + hits[..., 1] ** 2 + 1.0)
     cell = (SIZE / PIXELS) ** 2
-    return float(np.sum(image[..., 0] * image[..., 3] * cell / r ** 4))
+    return float(np.sum(image[..., 0] * image[..., 3] * cell / r**4))
 
 
 @pytest.mark.parametrize("tier", ["reference", "pixel"])

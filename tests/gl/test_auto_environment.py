@@ -39,8 +39,9 @@ def test_sample_count_estimate_tracks_the_reference():
     measured = {}
     for key, estimate in choice.env_db.items():
         tier, n = key.split("@")
-        options = (RenderOptions(tier=tier, env_method=n) if n == PREFILTERED
-                   else RenderOptions(tier=tier, env_samples=int(n)))
+        options = (
+            RenderOptions(tier=tier, env_method=n) if n == PREFILTERED else RenderOptions(tier=tier, env_samples=int(n))
+        )
         image = render(scene, material, options, mesh, environment)
         measured[key] = psnr(display(image), reference)
         assert abs(estimate - measured[key]) < 3.0, (key, estimate, measured[key])
@@ -58,8 +59,9 @@ def glint_material():
     return replace(anisotropic_material(), ndf_image=encode_png16(PRESETS["ggx"](96, 0.3, 0.04)))
 
 
-@pytest.mark.parametrize("builtin, lobe, method",
-                         [("overcast", "round", "prefiltered"), ("sunset", "glint", "sampled")])
+@pytest.mark.parametrize(
+    "builtin, lobe, method", [("overcast", "round", "prefiltered"), ("sunset", "glint", "sampled")]
+)
 def test_auto_chooses_prefiltered_where_it_meets_the_budget_and_samples_where_it_does_not(builtin, lobe, method):
     material = isotropic_material() if lobe == "round" else glint_material()
     scene = sphere_scene(16, subdivisions=3, lights=DARK, environment=EnvironmentSpec(builtin=builtin))
@@ -67,11 +69,15 @@ def test_auto_chooses_prefiltered_where_it_meets_the_budget_and_samples_where_it
     choice = choose_tier(scene, material, 40.0, mesh, environment=environment)
     display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
     reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
-    prefiltered = psnr(display(render(scene, material, RenderOptions(tier="pixel", env_method=PREFILTERED), mesh,
-                                      environment)), reference)
+    prefiltered = psnr(
+        display(render(scene, material, RenderOptions(tier="pixel", env_method=PREFILTERED), mesh, environment)),
+        reference,
+    )
     estimate = choice.env_db[f"pixel@{PREFILTERED}"] if "pixel@prefiltered" in choice.env_db else None
-    print(f"\n{builtin}: auto → {choice.tier}, {choice.env_method}, N = {choice.env_samples}; prefiltered "
-          f"estimated {estimate}, measured {prefiltered:.1f} dB; {choice.reason}")
+    print(
+        f"\n{builtin}: auto → {choice.tier}, {choice.env_method}, N = {choice.env_samples}; prefiltered "
+        f"estimated {estimate}, measured {prefiltered:.1f} dB; {choice.reason}"
+    )
     assert choice.env_method == method, choice.reason
     assert choice.to_json()["env_method"] == method
     if method == "prefiltered":
@@ -119,8 +125,12 @@ def test_the_lights_part_is_confirmed_under_an_environment():
     lights_only = replace(scene, environment=None)
     mesh = build_mesh(scene.mesh)
     reference = render(lights_only, material, RenderOptions(tier="reference"), mesh)
-    vertex = psnr(*(display_values(image[..., :3], scene.exposure) for image in
-                    (render(lights_only, material, RenderOptions(tier="vertex"), mesh), reference)))
+    vertex = psnr(
+        *(
+            display_values(image[..., :3], scene.exposure)
+            for image in (render(lights_only, material, RenderOptions(tier="vertex"), mesh), reference)
+        )
+    )
     assert choice.measured_db["vertex"] == pytest.approx(vertex, abs=1e-6) and vertex < 40.0
     # before: predicted 130 dB (no triangle wholly on screen), so vertex at N = 4, measured 37.0 dB
     assert choice.tier == "pixel" and _whole_psnr(scene, material, choice) >= 40.0
@@ -138,6 +148,7 @@ def test_a_tight_estimate_is_measured_against_the_reference():
     # before: pixel at N = 64 on the estimate alone, 62.6 dB; now N = 256 (estimated 73.5, measured 71.5)
     assert _whole_psnr(scene, material, choice) >= budget and "no tier" not in choice.reason, choice.reason
 
+
 def test_the_largest_sample_count_is_estimated_against_a_larger_one():
     """N = 256 fixed: its sampling error is measured against N = 1024 (`ENV_REFERENCE_SAMPLES`), so the
     estimate tracks the float64 reference; against itself it would read as no error at all."""
@@ -147,7 +158,8 @@ def test_the_largest_sample_count_is_estimated_against_a_larger_one():
     choice = choose_tier(scene, material, 120.0, mesh, environment=environment, env_samples=256)
     display = lambda image: display_values(image[..., :3], scene.exposure)  # noqa: E731
     reference = display(render(scene, material, RenderOptions(tier="reference"), mesh, environment))
-    measured = psnr(display(render(scene, material, RenderOptions(tier="pixel", env_samples=256), mesh, environment)),
-                    reference)
+    measured = psnr(
+        display(render(scene, material, RenderOptions(tier="pixel", env_samples=256), mesh, environment)), reference
+    )
     estimated = choice.env_db.get("pixel@256")  # absent when read as error-free (no estimate is finite)
     assert estimated is not None and abs(estimated - measured) < 6.0, (choice.env_db, measured)

@@ -68,8 +68,10 @@ def test_a_view_with_nothing_to_sample_is_measured_not_predicted():
 # (scene, material, budget, the tier confirmation gives): vertex is predicted within CONFIRM_DB of the budget
 # in both; its 64 px render (the whole image here) accepts it in the first (predicted 50.2, measured 50.8 dB
 # ≥ 48) and refuses it in the second (predicted 39.7, measured 37.7 dB < 38.5)
-NEAR_THE_BUDGET = {"accepted": (sphere_scene(64, subdivisions=2), anisotropic_material(), 48.0, "vertex"),
-                   "refused": (sphere_scene(64, subdivisions=3, lights=BACK), anisotropic_material(), 38.5, "pixel")}
+NEAR_THE_BUDGET = {
+    "accepted": (sphere_scene(64, subdivisions=2), anisotropic_material(), 48.0, "vertex"),
+    "refused": (sphere_scene(64, subdivisions=3, lights=BACK), anisotropic_material(), 38.5, "pixel"),
+}
 
 
 @pytest.mark.parametrize(

@@ -104,11 +104,23 @@ def test_tier_auto_picks_a_tier_for_the_budget_and_says_why(tmp_path, repo_root,
 def studio_render_args(tmp_path, repo_root) -> list[str]:
     """`ndfshade render --explain` arguments for the ggx example on a 24² sphere under the studio."""
     scene = json.loads((repo_root / "examples" / "ggx" / "scene.json").read_text())
-    scene.update(width=24, height=24, mesh={"builtin": "sphere", "subdivisions": 2},
-                 environment={"builtin": "studio", "background": "colour"})
+    scene.update(
+        width=24,
+        height=24,
+        mesh={"builtin": "sphere", "subdivisions": 2},
+        environment={"builtin": "studio", "background": "colour"},
+    )
     (tmp_path / "scene.json").write_text(json.dumps(scene))
-    return ["render", "--scene", str(tmp_path / "scene.json"), "--material",
-            str(repo_root / "examples" / "ggx" / "material.json"), "--out", str(tmp_path / "i.png"), "--explain"]
+    return [
+        "render",
+        "--scene",
+        str(tmp_path / "scene.json"),
+        "--material",
+        str(repo_root / "examples" / "ggx" / "material.json"),
+        "--out",
+        str(tmp_path / "i.png"),
+        "--explain",
+    ]
 
 
 def test_env_samples_reach_the_renderer_and_bad_counts_are_one_line_errors(tmp_path, repo_root, capsys):

@@ -27,7 +27,7 @@ KA, KD, KS, F0, LI = 0.02, 0.3, 0.8, 0.5, 1.5
 
 
 def expected_centre(tier: str, lights: int) -> float:
-    p0 = 1.0 / (math.pi * ROUGHNESS ** 2)
+    p0 = 1.0 / (math.pi * ROUGHNESS**2)
     specular = KS * LI * p0 * (1.0 if tier == "ndf" else F0 / math.pi)
     return KA + lights * (KD / math.pi * LI + specular)
 
@@ -36,9 +36,14 @@ def expected_centre(tier: str, lights: int) -> float:
 @pytest.mark.parametrize("lights", [1, 2])
 def test_centre_pixel_matches_eq_4_in_closed_form(tier, lights):
     # odd size: the lobe's centre is a texel centre, so p(0) is exact up to normalization
-    material = Material(ndf_image=encode_png16(beckmann(255, ROUGHNESS)), ka=(KA,) * 3, kd=(KD,) * 3,
-                        ks=(KS,) * 3, f0=(F0,) * 3)
-    scene = Scene(mesh=MeshSpec(builtin="plane", parameters=()), width=65, height=65,
-                  lights=tuple(Light(vector=(0.0, 0.0, 1.0), intensity=LI) for _ in range(lights)))
+    material = Material(
+        ndf_image=encode_png16(beckmann(255, ROUGHNESS)), ka=(KA,) * 3, kd=(KD,) * 3, ks=(KS,) * 3, f0=(F0,) * 3
+    )
+    scene = Scene(
+        mesh=MeshSpec(builtin="plane", parameters=()),
+        width=65,
+        height=65,
+        lights=tuple(Light(vector=(0.0, 0.0, 1.0), intensity=LI) for _ in range(lights)),
+    )
     centre = render(scene, material, RenderOptions(tier=tier))[32, 32, :3]
     np.testing.assert_allclose(centre, expected_centre(tier, lights), rtol=2e-3)

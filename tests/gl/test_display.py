@@ -90,8 +90,24 @@ def test_thumbnails_and_cli_use_the_tone_map(tmp_path, repo_root, capsys):
     outputs = {}
     for tone_map in ("neutral", "agx"):
         out = tmp_path / f"{tone_map}.png"
-        assert main(["render", "--scene", str(scene_path), "--material", material, "--tone-map", tone_map,
-                     "--out", str(out), "--raw", str(tmp_path / "raw.npy")]) == 0
+        assert (
+            main(
+                [
+                    "render",
+                    "--scene",
+                    str(scene_path),
+                    "--material",
+                    material,
+                    "--tone-map",
+                    tone_map,
+                    "--out",
+                    str(out),
+                    "--raw",
+                    str(tmp_path / "raw.npy"),
+                ]
+            )
+            == 0
+        )
         outputs[tone_map] = np.asarray(Image.open(out))
     raw = np.load(tmp_path / "raw.npy")
     assert np.array_equal(outputs["agx"], display_pixels(raw, scene.get("exposure", 0.0), "agx"))

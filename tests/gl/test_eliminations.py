@@ -28,14 +28,29 @@ BLACK = Light(type="point", vector=(2.0, -1.0, 3.0), color=(0.0, 0.0, 0.0), inte
 CASES = [
     ("fresnel", {"f0": (1.0, 1.0, 1.0)}, TWO_LIGHTS, "Fresnel off: f0 = 1", {"schlickFresnel", "u_f0"}),
     ("diffuse", {"kd": (0.0, 0.0, 0.0)}, TWO_LIGHTS, "diffuse off: kd = 0", {"diffuseTerm", "u_kd"}),
-    ("diffuse with texture", {"kd": (0.0, 0.0, 0.0), "diffuse_texture": checker_png()}, TWO_LIGHTS,
-     "diffuse off: kd = 0 (texture unused)", {"diffuseTerm", "u_kd", "u_diffuse_texture"}),
+    (
+        "diffuse with texture",
+        {"kd": (0.0, 0.0, 0.0), "diffuse_texture": checker_png()},
+        TWO_LIGHTS,
+        "diffuse off: kd = 0 (texture unused)",
+        {"diffuseTerm", "u_kd", "u_diffuse_texture"},
+    ),
     ("ambient", {"ka": (0.0, 0.0, 0.0)}, TWO_LIGHTS, "ambient off: ka = 0", {"u_ka"}),
-    ("specular", {"ks": (0.0, 0.0, 0.0)}, TWO_LIGHTS, "specular off: ks = 0",
-     {"ndfLookup", "specularFactor", "u_ks", "u_ndf", "v_specular", "u_tangent_axis"}),
+    (
+        "specular",
+        {"ks": (0.0, 0.0, 0.0)},
+        TWO_LIGHTS,
+        "specular off: ks = 0",
+        {"ndfLookup", "specularFactor", "u_ks", "u_ndf", "v_specular", "u_tangent_axis"},
+    ),
     ("dark lights", {}, (DARK, TWO_LIGHTS[0], BLACK), "light 3 dropped: colour × intensity = 0", set()),
-    ("every light dark", {}, (DARK, BLACK), "diffuse and specular off: every light is 0",
-     {"diffuseTerm", "ndfLookup", "u_kd", "u_ks"}),
+    (
+        "every light dark",
+        {},
+        (DARK, BLACK),
+        "diffuse and specular off: every light is 0",
+        {"diffuseTerm", "ndfLookup", "u_kd", "u_ks"},
+    ),
 ]
 
 
@@ -80,7 +95,7 @@ def _evaluated(source: str) -> set[str]:
         while depth:
             depth += {"{": 1, "}": -1}.get(code[end], 0)
             end += 1
-        bodies[match.group(1)] = identifiers(code[match.end():end])
+        bodies[match.group(1)] = identifiers(code[match.end() : end])
     reached, todo = set(), ["main"]
     while todo:
         name = todo.pop()
@@ -107,7 +122,8 @@ def test_reference_agrees_to_float64_rounding(name, fields, lights, reason, gone
     full = shade_covered(scene, material, RenderOptions(tier="reference"), mesh, gbuffer)  # float64
     selection = select_variant(scene, material, RenderOptions(tier="pixel"))
     reduced_scene = replace(scene, lights=tuple(scene.lights[i] for i in selection.lights))
-    reduced = shade_covered(reduced_scene, material,
-                            RenderOptions(tier="reference", fresnel=selection.variant.fresnel), mesh, gbuffer)
+    reduced = shade_covered(
+        reduced_scene, material, RenderOptions(tier="reference", fresnel=selection.variant.fresnel), mesh, gbuffer
+    )
     assert full.dtype == np.float64 and full.max() > 0
     assert np.max(np.abs(full - reduced) / np.maximum(np.abs(full), 1e-300)) <= 1e-12

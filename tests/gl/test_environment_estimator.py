@@ -88,6 +88,6 @@ def test_the_diffuse_term_turns_with_the_environment():
         for rotation in (0.0, 70.0)
     ]
     still, turned = (render(scene, material, RenderOptions(tier="pixel")) for scene in scenes)
-    assert error_stats(still, turned)["psnr_db"] < 30.0     # the turn shows
+    assert error_stats(still, turned)["psnr_db"] < 30.0  # the turn shows
     reference = render(scenes[1], material, RenderOptions(tier="reference"))
     assert error_stats(turned, reference)["psnr_db"] >= 40.0

@@ -27,23 +27,33 @@ pytestmark = pytest.mark.gl
 
 DARK = (Light(intensity=0.0),)
 PREFILTERED = RenderOptions(tier="pixel", env_method="prefiltered")
-NDFS = {"beckmann 0.2": ("beckmann", (0.2,)), "beckmann 0.05": ("beckmann", (0.05,)),
-        "anisotropic 0.1 x 0.4": ("ggx", (0.1, 0.4))}
+NDFS = {
+    "beckmann 0.2": ("beckmann", (0.2,)),
+    "beckmann 0.05": ("beckmann", (0.05,)),
+    "anisotropic 0.1 x 0.4": ("ggx", (0.1, 0.4)),
+}
 # Measured on this machine (32² sphere, 64² NDFs, kd = 0.1, copper f0, no lights); asserted a
 # little below. Isotropic reaches 35 dB everywhere but the studio with Beckmann 0.2 (33.2 dB); the
 # anisotropic lobe under the studio's soft boxes is where the split sum fails (docs/environment.md).
-FLOORS_DB = {("overcast", "beckmann 0.2"): 43.0, ("overcast", "beckmann 0.05"): 49.0,
-             ("studio", "beckmann 0.2"): 32.0, ("studio", "beckmann 0.05"): 36.0,
-             ("sunset", "beckmann 0.2"): 39.5, ("sunset", "beckmann 0.05"): 44.5,
-             ("studio", "anisotropic 0.1 x 0.4"): 20.0, ("overcast", "anisotropic 0.1 x 0.4"): 35.0,
-             ("sunset", "anisotropic 0.1 x 0.4"): 35.0}
+FLOORS_DB = {
+    ("overcast", "beckmann 0.2"): 43.0,
+    ("overcast", "beckmann 0.05"): 49.0,
+    ("studio", "beckmann 0.2"): 32.0,
+    ("studio", "beckmann 0.05"): 36.0,
+    ("sunset", "beckmann 0.2"): 39.5,
+    ("sunset", "beckmann 0.05"): 44.5,
+    ("studio", "anisotropic 0.1 x 0.4"): 20.0,
+    ("overcast", "anisotropic 0.1 x 0.4"): 35.0,
+    ("sunset", "anisotropic 0.1 x 0.4"): 35.0,
+}
 
 
 def _material(name: str) -> Material:
     preset, parameters = NDFS[name]
     axis = {"tangent_axis": (1.0, 0.0, 0.0)} if len(parameters) > 1 else {}
-    return Material(ndf_image=encode_png16(PRESETS[preset](64, *parameters)), kd=(0.1, 0.1, 0.1),
-                    f0=(1.0, 0.57, 0.57), **axis)
+    return Material(
+        ndf_image=encode_png16(PRESETS[preset](64, *parameters)), kd=(0.1, 0.1, 0.1), f0=(1.0, 0.57, 0.57), **axis
+    )
 
 
 def _builtin_scene(builtin: str):
@@ -64,8 +74,13 @@ def _reference(builtin: str, name: str) -> np.ndarray:
 def test_white_furnace_prefiltered_equals_the_directional_albedo():
     """E = 1, kd = 0, G = F = 1: M = 1 exactly, so each pixel is D(n·v), the albedo of
     analysis/albedo.py (an independent grid quadrature over the disk): within 1 % below 75°."""
-    material = Material(ndf_image=encode_png16(PRESETS["beckmann"](96, 0.25)), ka=(0, 0, 0), kd=(0, 0, 0),
-                        shadowing=False, fresnel=False)
+    material = Material(
+        ndf_image=encode_png16(PRESETS["beckmann"](96, 0.25)),
+        ka=(0, 0, 0),
+        kd=(0, 0, 0),
+        shadowing=False,
+        fresnel=False,
+    )
     scene = sphere_scene(
         64,
         subdivisions=4,
@@ -112,12 +127,14 @@ def _broken_psnr(monkeypatch, builtin: str, name: str, attribute: str, broken) -
 
 def test_a_wrong_lobe_width_fails(monkeypatch):
     """Samples of a lobe 1.5 × wider (M and D both built from them) lose several dB on the overcast."""
+
     def wider(draw):
         def draw_wider(tables, count):
             samples = draw(tables, count).copy()
             samples[:, :2] *= 1.5
             samples[np.sum(samples[:, :2] ** 2, axis=1) >= 1.0, 2] = 0.0
             return samples
+
         return draw_wider
 
     intact, broken = _broken_psnr(monkeypatch, "overcast", "beckmann 0.2", "draw_samples", wider)
@@ -128,8 +145,13 @@ def test_a_swapped_anisotropy_axis_fails(monkeypatch):
     """M's stretched lobe laid out along b instead of t (the tangent turned by 90° about R) loses
     dB on the studio, whose soft boxes run both ways (measured 21.0 -> 16.1; the sunset's
     horizontal bands hardly tell the axes apart: 34.1 -> 33.1)."""
-    intact, broken = _broken_psnr(monkeypatch, "studio", "anisotropic 0.1 x 0.4", "axis_tangents",
-                                  lambda tangents: lambda n, axis: np.cross(n, tangents(n, axis)))
+    intact, broken = _broken_psnr(
+        monkeypatch,
+        "studio",
+        "anisotropic 0.1 x 0.4",
+        "axis_tangents",
+        lambda tangents: lambda n, axis: np.cross(n, tangents(n, axis)),
+    )
     assert intact >= FLOORS_DB[("studio", "anisotropic 0.1 x 0.4")] and broken < intact - 3.0
 
 

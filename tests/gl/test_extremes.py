@@ -20,9 +20,13 @@ from .scenes import anisotropic_material, common_coverage, sphere_scene
 
 pytestmark = pytest.mark.gl
 
-GL_OPTIONS = [RenderOptions(tier="ndf"), RenderOptions(tier="vertex"),
-              RenderOptions(tier="vertex", vertex_ndf_coords=True), RenderOptions(tier="pixel"),
-              RenderOptions(tier="pixel", shadowing=False, fresnel=False)]
+GL_OPTIONS = [
+    RenderOptions(tier="ndf"),
+    RenderOptions(tier="vertex"),
+    RenderOptions(tier="vertex", vertex_ndf_coords=True),
+    RenderOptions(tier="pixel"),
+    RenderOptions(tier="pixel", shadowing=False, fresnel=False),
+]
 
 
 def single_texel_material() -> Material:
@@ -47,8 +51,12 @@ def test_float_read_back_keeps_values_far_above_one():
 
 @pytest.mark.parametrize("options", GL_OPTIONS, ids=lambda o: f"{o.tier}-{o.vertex_ndf_coords}-{o.fresnel}")
 def test_delta_ndf_and_huge_light_stay_finite_and_non_negative(options):
-    scene = sphere_scene(lights=(Light(vector=(0.3, 0.2, 1.0), intensity=1e6),
-                                 Light(type="point", vector=(0.0, 0.0, -3.0), intensity=1e6)))
+    scene = sphere_scene(
+        lights=(
+            Light(vector=(0.3, 0.2, 1.0), intensity=1e6),
+            Light(type="point", vector=(0.0, 0.0, -3.0), intensity=1e6),
+        )
+    )
     image = render(scene, single_texel_material(), options)
     assert np.all(np.isfinite(image)) and np.all(image >= 0.0)
 
@@ -57,24 +65,31 @@ def test_delta_ndf_and_huge_light_stay_finite_and_non_negative(options):
 def test_the_delta_peak_is_not_lost(options):
     # A plane facing the camera, lit from the camera: the centre pixel has h = n exactly, so
     # its lookup lands on the lit texel (bilinear weight 1/4 at the texel corner (0, 0)).
-    scene = Scene(mesh=MeshSpec(builtin="plane", parameters=()), lights=(Light(vector=(0.0, 0.0, 1.0), intensity=1e6),),
-                  width=65, height=65)
+    scene = Scene(
+        mesh=MeshSpec(builtin="plane", parameters=()),
+        lights=(Light(vector=(0.0, 0.0, 1.0), intensity=1e6),),
+        width=65,
+        height=65,
+    )
     material = single_texel_material()
     image = render(scene, material, options)
     assert np.all(np.isfinite(image)) and np.all(image >= 0.0)
     assert image[32, 32, :3].min() > 1e7
     if options.tier == "pixel":
-        reference = render(scene, material, RenderOptions(tier="reference", shadowing=options.shadowing,
-                                                          fresnel=options.fresnel))
+        reference = render(
+            scene, material, RenderOptions(tier="reference", shadowing=options.shadowing, fresnel=options.fresnel)
+        )
         assert np.allclose(image[32, 32, :3], reference[32, 32, :3], rtol=1e-3)
 
 
 @pytest.mark.parametrize("options", GL_OPTIONS, ids=lambda o: f"{o.tier}-{o.vertex_ndf_coords}-{o.fresnel}")
 def test_grazing_light_and_view_give_no_nan_along_the_silhouette(options):
     # Light perpendicular to the view, skimming the silhouette; the camera close and wide.
-    scene = sphere_scene(size=96, lights=(Light(vector=(1.0, 0.0, 1e-4), intensity=1e6),
-                                          Light(vector=(-1.0, 1e-3, 0.0), intensity=3.0)),
-                         camera=Camera(eye=(0.0, 0.0, 1.6), yfov_deg=100.0))
+    scene = sphere_scene(
+        size=96,
+        lights=(Light(vector=(1.0, 0.0, 1e-4), intensity=1e6), Light(vector=(-1.0, 1e-3, 0.0), intensity=3.0)),
+        camera=Camera(eye=(0.0, 0.0, 1.6), yfov_deg=100.0),
+    )
     image = render(scene, anisotropic_material(), options)
     covered = image[..., 3] > 0
     assert covered.any() and not covered.all()
@@ -112,9 +127,12 @@ def test_a_none_mode_float_ndf_beyond_the_peak_bound_is_refused_naming_the_field
 def test_the_largest_allowed_none_mode_peak_stays_finite_with_huge_ks_and_light(options):
     material = float_none_material(float(np.float32(MAX_PEAK)))
     assert material.normalized_ndf().peak <= MAX_PEAK
-    scene = Scene(mesh=MeshSpec(builtin="plane", parameters=()), lights=(Light(vector=(0.0, 0.0, 1.0), intensity=1e6),
-                                                                         Light(vector=(0.3, 0.0, 1.0), intensity=1e6)),
-                  width=65, height=65)
+    scene = Scene(
+        mesh=MeshSpec(builtin="plane", parameters=()),
+        lights=(Light(vector=(0.0, 0.0, 1.0), intensity=1e6), Light(vector=(0.3, 0.0, 1.0), intensity=1e6)),
+        width=65,
+        height=65,
+    )
     image = render(scene, material, options)
     assert np.all(np.isfinite(image)) and np.all(image >= 0.0)
-    assert image[32, 32, :3].min() > 1e20   # the huge texel is seen, not flushed
+    assert image[32, 32, :3].min() > 1e20  # the huge texel is seen, not flushed

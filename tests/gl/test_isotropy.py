@@ -68,7 +68,7 @@ def test_a_painted_glint_survives_every_gl_tier(glint_scene, tier):
     reference = render(scene, material, RenderOptions(tier="reference"), mesh)
     without_glint = render(scene, radial_version(material), RenderOptions(tier="reference"), mesh)
     gain = reference[..., :3].sum(-1) - without_glint[..., :3].sum(-1)
-    row, col = np.unravel_index(np.argmax(gain), gain.shape)   # the glint pixel
+    row, col = np.unravel_index(np.argmax(gain), gain.shape)  # the glint pixel
     assert reference[row, col, :3].sum() > 5 * without_glint[row, col, :3].sum()
     image = render(scene, material, options, mesh)
     expected = expected_image(scene, material, options, mesh)

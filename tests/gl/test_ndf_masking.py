@@ -52,14 +52,20 @@ def test_the_table_of_a_painted_beckmann_ndf_is_smiths_closed_form():
 
 def test_shadowing_parses_as_a_mode_and_keeps_the_content_ids_of_booleans():
     base = material().to_json()
-    for value, mode in ((True, (True, "vgroove")), ("vgroove", (True, "vgroove")), ("ndf", (True, "ndf")),
-                        (False, (False, "vgroove")), ("none", (False, "vgroove"))):
+    for value, mode in (
+        (True, (True, "vgroove")),
+        ("vgroove", (True, "vgroove")),
+        ("ndf", (True, "ndf")),
+        (False, (False, "vgroove")),
+        ("none", (False, "vgroove")),
+    ):
         parsed = parse_material({**base, "shadowing": value})
         assert (parsed.shadowing, parsed.masking) == mode
     assert parse_material({**base, "shadowing": "vgroove"}).content_id() == parse_material(base).content_id()
     ndf = parse_material({**base, "shadowing": "ndf"})
     assert ndf.to_json()["shadowing"] == "ndf" and ndf.content_id() != parse_material(base).content_id()
     from ndfshade_core.errors import InputError
+
     with pytest.raises(InputError) as refused:
         parse_material({**base, "shadowing": "smith"})
     assert refused.value.field == "shadowing"
@@ -135,7 +141,7 @@ def off_centre_material(tilt_deg: float = 30.0, **fields) -> Material:
     towards t, whose mean normal is not n; float32 .npy (as 16-bit PNG its tail quantizes to 0 and the old
     G1 table peaked at 1e10, not 6e21), NDF masking, tangent axis (0, 0, −1)."""
     x, y = pixel_centres(128, 128)
-    lobe = np.exp(-((x - np.sin(np.radians(tilt_deg))) ** 2 + y ** 2) / (2.0 * 0.05 ** 2))
+    lobe = np.exp(-((x - np.sin(np.radians(tilt_deg))) ** 2 + y**2) / (2.0 * 0.05**2))
     buffer = io.BytesIO()
     np.save(buffer, np.repeat(lobe[..., None], 3, axis=2).astype(np.float32))
     return Material(ndf_image=buffer.getvalue(), masking="ndf", tangent_axis=(0.0, 0.0, -1.0), **fields)
@@ -160,7 +166,7 @@ def test_an_off_centre_ndf_with_huge_grazing_light_gives_no_nan(tier):
     assert bad_pixels(image) == 0
 
 
-FOREIGN_G1 = 1e20   # G1(l) G1(v) = 1e40 is Inf in float32
+FOREIGN_G1 = 1e20  # G1(l) G1(v) = 1e40 is Inf in float32
 
 
 class ForeignTable(Material):

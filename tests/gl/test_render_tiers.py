@@ -61,13 +61,16 @@ def mesh(scene):
     return build_mesh(scene.mesh)
 
 
-@pytest.mark.parametrize("shadowing, fresnel, clamp_s", [(True, True, False), (False, True, False),
-                                                         (True, False, False), (False, False, True)])
+@pytest.mark.parametrize(
+    "shadowing, fresnel, clamp_s",
+    [(True, True, False), (False, True, False), (True, False, False), (False, False, True)],
+)
 def test_pixel_tier_matches_the_reference(scene, mesh, shadowing, fresnel, clamp_s):
     material = asymmetric_material()
     options = RenderOptions(tier="pixel", shadowing=shadowing, fresnel=fresnel, clamp_s=clamp_s)
-    reference = render(scene, material, RenderOptions(tier="reference", shadowing=shadowing, fresnel=fresnel,
-                                                      clamp_s=clamp_s), mesh)
+    reference = render(
+        scene, material, RenderOptions(tier="reference", shadowing=shadowing, fresnel=fresnel, clamp_s=clamp_s), mesh
+    )
     assert agrees(compare(render(scene, material, options, mesh), reference))
 
 

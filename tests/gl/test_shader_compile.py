@@ -25,15 +25,29 @@ def all_variants() -> list[ShaderVariant]:
     every third has an environment (with 1 to 64 samples, or prefiltered every second time)."""
     frames = [(False, False), (True, False), (True, True)]
     seen: dict[ShaderVariant, None] = {}
-    products = itertools.product(GL_TIERS, [True, False], [True, False], [False, True], [False, True], frames,
-                                 [False, True])
+    products = itertools.product(
+        GL_TIERS, [True, False], [True, False], [False, True], [False, True], frames, [False, True]
+    )
     for index, (tier, shadowing, fresnel, clamp_s, vndf, (aniso, uv_tangent), texture) in enumerate(products):
-        seen[ShaderVariant(tier=tier, num_lights=1 + index % 4, shadowing=shadowing, fresnel=fresnel,
-                           clamp_s=clamp_s, vertex_ndf_coords=vndf, anisotropic=aniso,
-                           tangent_from_uv=uv_tangent, diffuse_texture=texture, ambient=bool(index % 8 & 1),
-                           diffuse=bool(index % 8 & 2), specular=bool(index % 8 & 4),
-                           environment=index % 3 == 0, env_samples=1 + index % 64,
-                           env_prefiltered=index % 6 == 0)] = None
+        seen[
+            ShaderVariant(
+                tier=tier,
+                num_lights=1 + index % 4,
+                shadowing=shadowing,
+                fresnel=fresnel,
+                clamp_s=clamp_s,
+                vertex_ndf_coords=vndf,
+                anisotropic=aniso,
+                tangent_from_uv=uv_tangent,
+                diffuse_texture=texture,
+                ambient=bool(index % 8 & 1),
+                diffuse=bool(index % 8 & 2),
+                specular=bool(index % 8 & 4),
+                environment=index % 3 == 0,
+                env_samples=1 + index % 64,
+                env_prefiltered=index % 6 == 0,
+            )
+        ] = None
     return list(seen)
 
 

@@ -22,8 +22,9 @@ LOCATIONS = {"position": 0, "normal": 1, "tangent": 2, "uv": 3}
 
 def program_identifiers(variant: ShaderVariant) -> set[str]:
     """Identifiers of both stages after preprocessing."""
-    return (identifiers(expand(assemble(variant, "vertex", LOCATIONS)))
-            | identifiers(expand(assemble(variant, "fragment"))))
+    return identifiers(expand(assemble(variant, "vertex", LOCATIONS))) | identifiers(
+        expand(assemble(variant, "fragment"))
+    )
 
 
 def linked_interface(variant: ShaderVariant) -> tuple[set[str], set[str]]:
@@ -35,33 +36,58 @@ def linked_interface(variant: ShaderVariant) -> tuple[set[str], set[str]]:
         GL.glDeleteProgram(program)
 
 
-FULL = ShaderVariant(tier="pixel", shadowing=True, fresnel=True, clamp_s=True, tangent_from_uv=True,
-                     diffuse_texture=True)
+FULL = ShaderVariant(
+    tier="pixel", shadowing=True, fresnel=True, clamp_s=True, tangent_from_uv=True, diffuse_texture=True
+)
 
 
 def test_the_full_variant_has_every_term():
     names = program_identifiers(FULL)
-    assert {"vgrooveShadowing", "schlickFresnel", "sFactor", "u_f0", "axisTangent", "tangentOrAxis",
-            "tangent", "uv", "u_diffuse_texture", "ndfCoords", "clamp"} <= names
+    assert {
+        "vgrooveShadowing",
+        "schlickFresnel",
+        "sFactor",
+        "u_f0",
+        "axisTangent",
+        "tangentOrAxis",
+        "tangent",
+        "uv",
+        "u_diffuse_texture",
+        "ndfCoords",
+        "clamp",
+    } <= names
 
 
-@pytest.mark.parametrize("change, absent", [
-    ({"fresnel": False}, {"schlickFresnel", "u_f0"}),
-    ({"shadowing": False}, {"vgrooveShadowing"}),
-    ({"tier": "ndf"}, {"sFactor", "schlickFresnel", "vgrooveShadowing", "u_f0", "v_specular"}),
-    ({"anisotropic": False}, {"tangent", "v_tangent", "axisTangent", "tangentOrAxis", "u_tangent_axis",
-                              "ndfCoords"}),
-    ({"tangent_from_uv": False}, {"tangent", "v_tangent", "tangentOrAxis"}),
-    ({"diffuse_texture": False}, {"uv", "v_uv", "u_diffuse_texture"}),
-    ({"tier": "vertex", "vertex_ndf_coords": True}, {"v_tangent", "ndfCoordsIsotropic"}),
-])
+@pytest.mark.parametrize(
+    "change, absent",
+    [
+        ({"fresnel": False}, {"schlickFresnel", "u_f0"}),
+        ({"shadowing": False}, {"vgrooveShadowing"}),
+        ({"tier": "ndf"}, {"sFactor", "schlickFresnel", "vgrooveShadowing", "u_f0", "v_specular"}),
+        (
+            {"anisotropic": False},
+            {"tangent", "v_tangent", "axisTangent", "tangentOrAxis", "u_tangent_axis", "ndfCoords"},
+        ),
+        ({"tangent_from_uv": False}, {"tangent", "v_tangent", "tangentOrAxis"}),
+        ({"diffuse_texture": False}, {"uv", "v_uv", "u_diffuse_texture"}),
+        ({"tier": "vertex", "vertex_ndf_coords": True}, {"v_tangent", "ndfCoordsIsotropic"}),
+    ],
+)
 def test_switching_a_term_off_removes_its_code(change, absent):
     variant = ShaderVariant(**{**FULL.to_json(), **change})
     assert not absent & program_identifiers(variant)
 
 
-ENVIRONMENT_NAMES = {"envShade", "envRadiance", "envTexcoord", "u_env", "u_env_irradiance", "u_env_sparse",
-                     "u_env_samples", "envFrame"}
+ENVIRONMENT_NAMES = {
+    "envShade",
+    "envRadiance",
+    "envTexcoord",
+    "u_env",
+    "u_env_irradiance",
+    "u_env_sparse",
+    "u_env_samples",
+    "envFrame",
+}
 
 
 def test_no_environment_means_no_environment_code():

@@ -85,22 +85,44 @@ SELECTION_INPUTS = [
     {"full": {"fresnel": False}, **_BASE, "f0": [1, 1, 1], "radiances": [[2, 2, 2]]},
     {"full": {"diffuse_texture": True}, **_BASE, "kd": [0, 0, 0], "radiances": [[1, 0, 0]]},
     {"full": {"tier": "vertex"}, **_BASE, "kd": [0, 0, 0], "ka": [0, 0, 0], "radiances": [[1, 1, 1]]},
-    {"full": {"tier": "vertex", "vertex_ndf_coords": True, "tangent_from_uv": True}, **_BASE,
-     "ks": [0, 0, 0], "radiances": [[1, 1, 1], [0.5, 0.5, 0.5]]},
+    {
+        "full": {"tier": "vertex", "vertex_ndf_coords": True, "tangent_from_uv": True},
+        **_BASE,
+        "ks": [0, 0, 0],
+        "radiances": [[1, 1, 1], [0.5, 0.5, 0.5]],
+    },
     {"full": {"anisotropic": False}, **_BASE, "radiances": [[0, 0, 0], [1, 1, 1], [0, 0, 0], [0.2, 0, 0.1]]},
     {"full": {"num_lights": 2, "diffuse_texture": True}, **_BASE, "radiances": [[0, 0, 0], [0, 0, 0]]},
-    {"full": {"tier": "pixel"}, "ka": [0, 0, 0], "kd": [0, 0, 0], "ks": [0, 0, 0], "f0": [1, 1, 1],
-     "radiances": [[1, 1, 1]]},
+    {
+        "full": {"tier": "pixel"},
+        "ka": [0, 0, 0],
+        "kd": [0, 0, 0],
+        "ks": [0, 0, 0],
+        "f0": [1, 1, 1],
+        "radiances": [[1, 1, 1]],
+    },
     {"full": {"environment": True, "env_samples": 32}, **_BASE, "radiances": [[0, 0, 0]], "environment_intensity": 1.5},
     {"full": {"environment": True, "env_samples": 32}, **_BASE, "radiances": [[1, 1, 1]], "environment_intensity": 0},
     {"full": {"environment": True, "env_samples": 32}, **_BASE, "radiances": [[0, 0, 0]], "environment_intensity": 0},
-    {"full": {"environment": True, "env_samples": 8}, **_BASE, "ks": [0, 0, 0], "radiances": [[2, 2, 2]],
-     "environment_intensity": 1},
+    {
+        "full": {"environment": True, "env_samples": 8},
+        **_BASE,
+        "ks": [0, 0, 0],
+        "radiances": [[2, 2, 2]],
+        "environment_intensity": 1,
+    },
     # nearly but not exactly off: nothing may go (a rule of "close enough" is not exact)
     {"full": {}, **_BASE, "f0": [0.99, 0.99, 0.99], "radiances": [[2, 2, 2]]},
     {"full": {}, **_BASE, "f0": [1, 1, 0.999999], "radiances": [[2, 2, 2]]},
-    {"full": {"environment": True, "env_samples": 8}, "ka": [1e-6, 0, 0], "kd": [0, 1e-6, 0], "ks": [0, 0, 1e-6],
-     "f0": [0.9, 0.6, 0.04], "radiances": [[1e-6, 0, 0], [0, 0, 1e-9]], "environment_intensity": 1e-6},
+    {
+        "full": {"environment": True, "env_samples": 8},
+        "ka": [1e-6, 0, 0],
+        "kd": [0, 1e-6, 0],
+        "ks": [0, 0, 1e-6],
+        "f0": [0.9, 0.6, 0.04],
+        "radiances": [[1e-6, 0, 0], [0, 0, 1e-9]],
+        "environment_intensity": 1e-6,
+    },
 ]
 
 
@@ -109,23 +131,45 @@ def build_vectors() -> dict:
     cases = []
     for given in CASE_INPUTS:
         variant = ShaderVariant.from_json(given)
-        cases.append({"input": given, "variant": variant.to_json(), "defines": variant.define_block(),
-                      "attributes": list(variant.attributes)})
+        cases.append(
+            {
+                "input": given,
+                "variant": variant.to_json(),
+                "defines": variant.define_block(),
+                "attributes": list(variant.attributes),
+            }
+        )
     selections = []
     for given in SELECTION_INPUTS:
         full = ShaderVariant.from_json({**given["full"], "num_lights": len(given["radiances"])})
-        chosen = eliminate(full, ka=given["ka"], kd=given["kd"], ks=given["ks"], f0=given["f0"],
-                           radiances=given["radiances"], environment_intensity=given.get("environment_intensity", 0))
-        selections.append({"input": given, "variant": chosen.variant.to_json(),
-                           "defines": chosen.variant.define_block(), "lights": list(chosen.lights),
-                           "reasons": list(chosen.reasons)})
+        chosen = eliminate(
+            full,
+            ka=given["ka"],
+            kd=given["kd"],
+            ks=given["ks"],
+            f0=given["f0"],
+            radiances=given["radiances"],
+            environment_intensity=given.get("environment_intensity", 0),
+        )
+        selections.append(
+            {
+                "input": given,
+                "variant": chosen.variant.to_json(),
+                "defines": chosen.variant.define_block(),
+                "lights": list(chosen.lights),
+                "reasons": list(chosen.reasons),
+            }
+        )
     return {
         "format": "ndfshade.shader-variants/1",
-        "assembly": {"version_line": VERSION_LINE, "precision_block": PRECISION_BLOCK,
-                     "chunks": {stage: list(names) for stage, names in CHUNKS.items()},
-                     "environment_chunks": list(ENVIRONMENT_CHUNKS),
-                     "attribute_location_defines": ATTRIBUTE_LOCATION_DEFINES,
-                     "chunk_separator": "// ---- {name}\n"},
+        "assembly": {
+            "version_line": VERSION_LINE,
+            "precision_block": PRECISION_BLOCK,
+            "chunks": {stage: list(names) for stage, names in CHUNKS.items()},
+            "environment_chunks": list(ENVIRONMENT_CHUNKS),
+            "attribute_location_defines": ATTRIBUTE_LOCATION_DEFINES,
+            "chunk_separator": "// ---- {name}\n",
+        },
         "cases": cases,
         "selections": selections,
     }
@@ -137,8 +181,10 @@ def test_vector_file_matches_the_python_assembler():
 
 def test_define_block_text_is_exact():
     variant = ShaderVariant(tier="vertex", num_lights=2, fresnel=False, vertex_ndf_coords=True, tangent_from_uv=True)
-    assert variant.define_block() == ("#define TIER_VERTEX 1\n#define NUM_LIGHTS 2\n#define SHADOWING 1\n"
-                                      "#define VERTEX_NDF_COORDS 1\n#define ANISOTROPIC 1\n#define TANGENT_FROM_UV 1\n")
+    assert variant.define_block() == (
+        "#define TIER_VERTEX 1\n#define NUM_LIGHTS 2\n#define SHADOWING 1\n"
+        "#define VERTEX_NDF_COORDS 1\n#define ANISOTROPIC 1\n#define TANGENT_FROM_UV 1\n"
+    )
     assert variant.attributes == ("position", "normal", "tangent")
 
 
@@ -161,13 +207,28 @@ def test_switches_that_cannot_apply_are_normalized_away():
 
 def test_selections_cover_every_elimination_and_reason():
     reasons = {reason.split(":")[0] for case in build_vectors()["selections"] for reason in case["reasons"]}
-    assert {"Fresnel off", "diffuse off", "ambient off", "specular off", "light 1 dropped",
-            "diffuse and specular off", "tangent frame off"} <= reasons
+    assert {
+        "Fresnel off",
+        "diffuse off",
+        "ambient off",
+        "specular off",
+        "light 1 dropped",
+        "diffuse and specular off",
+        "tangent frame off",
+    } <= reasons
 
 
-@pytest.mark.parametrize("fields, field", [({"tier": "reference"}, "tier"), ({"num_lights": 0}, "lights"),
-                                           ({"num_lights": 5}, "lights"), ({"colour": 1}, "variant"),
-                                           ({"fresnel": "yes"}, "fresnel"), ({"num_lights": True}, "lights")])
+@pytest.mark.parametrize(
+    "fields, field",
+    [
+        ({"tier": "reference"}, "tier"),
+        ({"num_lights": 0}, "lights"),
+        ({"num_lights": 5}, "lights"),
+        ({"colour": 1}, "variant"),
+        ({"fresnel": "yes"}, "fresnel"),
+        ({"num_lights": True}, "lights"),
+    ],
+)
 def test_bad_variants_are_refused_naming_the_field(fields, field):
     with pytest.raises(InputError) as caught:
         ShaderVariant.from_json(fields)
@@ -181,8 +242,11 @@ def test_program_source_order_is_version_defines_locations_precision_chunks():
     assert lines[0] == "#version 300 es"
     defines_end = 1 + len(variant.define_block().splitlines())
     assert "\n".join(lines[1:defines_end]) + "\n" == variant.define_block()
-    assert lines[defines_end:defines_end + 3] == ["#define POSITION_LOC 0", "#define NORMAL_LOC 1",
-                                                  "#define TEXCOORD_0_LOC 5"]
+    assert lines[defines_end : defines_end + 3] == [
+        "#define POSITION_LOC 0",
+        "#define NORMAL_LOC 1",
+        "#define TEXCOORD_0_LOC 5",
+    ]
     assert lines[defines_end + 3] == "precision highp float;"
     assert "#define POSITION_LOC" not in assemble(variant, "fragment")
     with pytest.raises(ValueError, match="uv"):

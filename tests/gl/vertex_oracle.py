@@ -37,8 +37,11 @@ def render_vertex_tier(scene: Scene, material: Material, options: RenderOptions,
     eye = np.asarray(scene.camera.eye, dtype=np.float64)
     ks, f0 = np.asarray(material.ks), np.asarray(material.f0)
     ndf = material.normalized_ndf().data
-    uv_t = (uv_tangents(mesh.vertices, faces, mesh.normals, mesh.uvs, np.asarray(material.tangent_axis, float))
-            if material.tangent_source == "uv" else None)
+    uv_t = (
+        uv_tangents(mesh.vertices, faces, mesh.normals, mesh.uvs, np.asarray(material.tangent_axis, float))
+        if material.tangent_source == "uv"
+        else None
+    )
 
     position = gbuffer.interpolate(faces, mesh.vertices)
     n = normalize(gbuffer.interpolate(faces, mesh.normals))

@@ -75,14 +75,17 @@ def main(argv: list[str] | None = None) -> int:
                 for _ in range(20):  # warm the connection and SQLite's page cache
                     timed(client, "/api/materials", {"limit": 24})
                 rows = {
-                    "first page, limit 24": [timed(client, "/api/materials", {"limit": 24})
-                                             for _ in range(args.requests)],
-                    "random cursor, limit 24": [timed(client, "/api/materials",
-                                                      {"limit": 24, "cursor": encode_cursor(rng.choice(keys))})
-                                                for _ in range(args.requests)],
-                    "random cursor, limit 100": [timed(client, "/api/materials",
-                                                       {"limit": 100, "cursor": encode_cursor(rng.choice(keys))})
-                                                 for _ in range(args.requests)],
+                    "first page, limit 24": [
+                        timed(client, "/api/materials", {"limit": 24}) for _ in range(args.requests)
+                    ],
+                    "random cursor, limit 24": [
+                        timed(client, "/api/materials", {"limit": 24, "cursor": encode_cursor(rng.choice(keys))})
+                        for _ in range(args.requests)
+                    ],
+                    "random cursor, limit 100": [
+                        timed(client, "/api/materials", {"limit": 100, "cursor": encode_cursor(rng.choice(keys))})
+                        for _ in range(args.requests)
+                    ],
                 }
                 walk, cursor = [], None
                 while True:

@@ -106,27 +106,29 @@ def stalled(server: LiveServer, scale: float) -> str:
     declared = int(60 * MIB * scale)
     before = rss_mib(server.process.pid)
     with PeakSampler(server) as peak:
-        socks = [open_upload(server.url, declared, declared - 1)
-                 for _ in range(20)]
+        socks = [open_upload(server.url, declared, declared - 1) for _ in range(20)]
         held = rss_mib(server.process.pid)
         statuses = [status_of(sock) for sock in socks]
     for sock in socks:
         sock.close()
-    return (f"20 stalled {declared / MIB:.0f} MiB uploads: server RSS {before:.0f} MiB before, {held:.0f} MiB "
-            f"holding them, peak {peak.server_peak:.0f} MiB; answers {counts(statuses)}")
+    return (
+        f"20 stalled {declared / MIB:.0f} MiB uploads: server RSS {before:.0f} MiB before, {held:.0f} MiB "
+        f"holding them, peak {peak.server_peak:.0f} MiB; answers {counts(statuses)}"
+    )
 
 
 def unknown(server: LiveServer, scale: float) -> str:
     size = int(7.9 * MIB * scale)
     before = rss_mib(server.process.pid)
     with PeakSampler(server) as peak:
-        socks = [open_upload(server.url, size, size, "/no-such-route", "application/octet-stream")
-                 for _ in range(60)]
+        socks = [open_upload(server.url, size, size, "/no-such-route", "application/octet-stream") for _ in range(60)]
         statuses = [status_of(sock) for sock in socks]
     for sock in socks:
         sock.close()
-    return (f"60 × {size / MIB:.1f} MiB to /no-such-route: server RSS {before:.0f} → peak {peak.server_peak:.0f} MiB; "
-            f"answers {counts(statuses)}")
+    return (
+        f"60 × {size / MIB:.1f} MiB to /no-such-route: server RSS {before:.0f} → peak {peak.server_peak:.0f} MiB; "
+        f"answers {counts(statuses)}"
+    )
 
 
 def ply_mesh(seed: int, target_bytes: int) -> bytes:
@@ -134,10 +136,12 @@ def ply_mesh(seed: int, target_bytes: int) -> bytes:
     rng = np.random.default_rng(seed)
     vertices = max(3, target_bytes * 3 // 4 // 48)
     faces = max(1, (target_bytes - vertices * 48) // 13)
-    head = (f"ply\nformat binary_little_endian 1.0\nelement vertex {vertices}\n"
-            "property double x\nproperty double y\nproperty double z\n"
-            "property double nx\nproperty double ny\nproperty double nz\n"
-            f"element face {faces}\nproperty list uchar int vertex_indices\nend_header\n").encode()
+    head = (
+        f"ply\nformat binary_little_endian 1.0\nelement vertex {vertices}\n"
+        "property double x\nproperty double y\nproperty double z\n"
+        "property double nx\nproperty double ny\nproperty double nz\n"
+        f"element face {faces}\nproperty list uchar int vertex_indices\nend_header\n"
+    ).encode()
     points = rng.standard_normal((vertices, 6))
     corners = rng.integers(0, vertices, (faces, 3), dtype="<i4")
     face_rows = np.zeros(faces, dtype=[("n", "u1"), ("v", "<i4", 3)])
@@ -160,7 +164,7 @@ def uploads(server: LiveServer, scale: float) -> str:
     began = time.perf_counter()
     with PeakSampler(server) as peak:
         for start in range(0, len(meshes), 4):
-            threads = [threading.Thread(target=upload, args=(data,)) for data in meshes[start:start + 4]]
+            threads = [threading.Thread(target=upload, args=(data,)) for data in meshes[start : start + 4]]
             for thread in threads:
                 thread.start()
             for thread in threads:
@@ -198,8 +202,10 @@ def idle(server: LiveServer, scale: float) -> str:
     held = sorted(healthz_ms(server.url, 100))
     for sock in socks:
         sock.close()
-    return (f"/healthz on fresh connections: median {statistics.median(alone):.1f} ms alone; with 2000 idle "
-            f"connections median {statistics.median(held):.1f} ms, p99 {held[98]:.1f} ms, max {held[-1]:.1f} ms")
+    return (
+        f"/healthz on fresh connections: median {statistics.median(alone):.1f} ms alone; with 2000 idle "
+        f"connections median {statistics.median(held):.1f} ms, p99 {held[98]:.1f} ms, max {held[-1]:.1f} ms"
+    )
 
 
 def wait_pool(server: LiveServer, done: Callable[[dict], bool], seconds: float = 300.0) -> dict:
@@ -232,19 +238,24 @@ def abandoned(server: LiveServer, scale: float) -> str:
     fresh = httpx.get(f"{server.url}/api/materials/{material_id}/thumbnail.png?size=500", timeout=300)
     fresh_s = time.perf_counter() - began
     assert fresh.status_code == 200
-    render = {"scene": {"width": 1024, "height": 1024, "mesh": {"builtin": "sphere", "subdivisions": 4}},
-              "material": material_json(name="ref"), "tier": "reference"}
+    render = {
+        "scene": {"width": 1024, "height": 1024, "mesh": {"builtin": "sphere", "subdivisions": 4}},
+        "material": material_json(name="ref"),
+        "tier": "reference",
+    }
     socks = [send(server, "POST", "/api/render", json.dumps(render).encode()) for _ in range(12)]
     wait_pool(server, lambda w: w["busy"] >= 1)
     dropped_at = time.perf_counter()
     for sock in socks:
         sock.close()
     final = wait_pool(server, lambda w: w["busy"] == 0 and w["queued"] == 0 and w["ready"] == w["size"])
-    return (f"64 abandoned thumbnails: {after['completed'] - before['completed']} rendered, "
-            f"{after['cancelled'] - before['cancelled']} dropped queued; next uncached thumbnail {fresh_s:.2f} s. "
-            f"12 abandoned 1024² reference renders: workers idle and warm {time.perf_counter() - dropped_at:.1f} s "
-            f"after the drop ({final['stopped']} stopped mid-render, {final['cancelled'] - after['cancelled']} "
-            "dropped queued)")
+    return (
+        f"64 abandoned thumbnails: {after['completed'] - before['completed']} rendered, "
+        f"{after['cancelled'] - before['cancelled']} dropped queued; next uncached thumbnail {fresh_s:.2f} s. "
+        f"12 abandoned 1024² reference renders: workers idle and warm {time.perf_counter() - dropped_at:.1f} s "
+        f"after the drop ({final['stopped']} stopped mid-render, {final['cancelled'] - after['cancelled']} "
+        "dropped queued)"
+    )
 
 
 def conditional(server: LiveServer, scale: float) -> str:
@@ -257,8 +268,13 @@ def conditional(server: LiveServer, scale: float) -> str:
 
 
 PARTS: dict[str, Callable[[LiveServer, float], str]] = {
-    "stalled": stalled, "unknown": unknown, "uploads": uploads, "idle": idle, "abandoned": abandoned,
-    "conditional": conditional}
+    "stalled": stalled,
+    "unknown": unknown,
+    "uploads": uploads,
+    "idle": idle,
+    "abandoned": abandoned,
+    "conditional": conditional,
+}
 
 
 def servers(scratch: Path, names: list[str]) -> Iterator[tuple[str, LiveServer]]:

@@ -44,14 +44,18 @@ def main(argv: list[str] | None = None) -> int:
             if server is not None:
                 server.stop()
     failed = sum(1 for _, final in result.finals if final is None or final.status_code >= 300)
-    print(f"ndfshade load: {args.thumbnails} thumbnails + {args.writes} writes, concurrency {args.concurrency}, "
-          f"{result.wall_s:.2f} s wall, {failed} failed, "
-          f"{sum(1 for _, f in result.finals if f is not None and f.status_code < 300) / result.wall_s:.1f} "
-          "successful requests/s overall (per-kind req/s below are over the same wall time)")
+    print(
+        f"ndfshade load: {args.thumbnails} thumbnails + {args.writes} writes, concurrency {args.concurrency}, "
+        f"{result.wall_s:.2f} s wall, {failed} failed, "
+        f"{sum(1 for _, f in result.finals if f is not None and f.status_code < 300) / result.wall_s:.1f} "
+        "successful requests/s overall (per-kind req/s below are over the same wall time)"
+    )
     print(f"{'kind':<10} {'requests':>8} {'attempts':>8} {'503s':>6} {'req/s':>8} {'p50 ms':>8} {'p99 ms':>8}")
     for kind, row in result.summary().items():
-        print(f"{kind:<10} {row['requests']:>8} {row['attempts']:>8} {row['busy_503']:>6} "
-              f"{row['throughput_per_s']:>8.1f} {row['p50_ms']:>8.1f} {row['p99_ms']:>8.1f}")
+        print(
+            f"{kind:<10} {row['requests']:>8} {row['attempts']:>8} {row['busy_503']:>6} "
+            f"{row['throughput_per_s']:>8.1f} {row['p50_ms']:>8.1f} {row['p99_ms']:>8.1f}"
+        )
     return 1 if failed else 0
 
 

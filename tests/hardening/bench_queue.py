@@ -91,20 +91,26 @@ def scale_out(url: str, directory: Path, requests: int, renders: int, env: dict[
             ones.append(throughput([apps[0].url], [path] * requests))
             twos.append(throughput([app.url for app in apps], [path] * requests))
         one, two = statistics.median(ones), statistics.median(twos)
-        print(f"cached thumbnail (median of {REPEATS}): 1 app server {one:.0f}/s, 2 app servers {two:.0f}/s, "
-              f"ratio {two / one:.2f}")
+        print(
+            f"cached thumbnail (median of {REPEATS}): 1 app server {one:.0f}/s, 2 app servers {two:.0f}/s, "
+            f"ratio {two / one:.2f}"
+        )
 
         def uncached(run: int) -> list[str]:  # distinct sizes each run: none is cached
-            return [f"/api/materials/{material_id}/thumbnail.png?size={96 + run * renders + n}&tier=pixel"
-                    for n in range(renders)]
+            return [
+                f"/api/materials/{material_id}/thumbnail.png?size={96 + run * renders + n}&tier=pixel"
+                for n in range(renders)
+            ]
 
         workers += start_workers(("render",), env, directory)
         throughput([apps[0].url], uncached(0), clients=8)  # both workers compile their shader variants
         double = throughput([apps[0].url], uncached(1), clients=8)
         workers.pop().stop()
         single = throughput([apps[0].url], uncached(2), clients=8)
-        print(f"uncached renders ({renders} thumbnails of 96-{95 + 3 * renders} px, pixel tier, 8 clients): "
-              f"1 render worker {single:.2f}/s, 2 render workers {double:.2f}/s, ratio {double / single:.2f}")
+        print(
+            f"uncached renders ({renders} thumbnails of 96-{95 + 3 * renders} px, pixel tier, 8 clients): "
+            f"1 render worker {single:.2f}/s, 2 render workers {double:.2f}/s, ratio {double / single:.2f}"
+        )
     finally:
         for app in apps:
             app.stop()
@@ -150,8 +156,10 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
     image = ndf_png(16)
     try:
         with apps[1].client() as setup:
-            fresh = [post_material(setup, material_json(name=f"fault-{n}", image=image, kd=(0.1 * (n % 8), 0.2, 0.3)))
-                     for n in range(16)]
+            fresh = [
+                post_material(setup, material_json(name=f"fault-{n}", image=image, kd=(0.1 * (n % 8), 0.2, 0.3)))
+                for n in range(16)
+            ]
         acknowledged: dict[str, bytes] = {}
         lock = threading.Lock()
         thumbnails: list[int] = []
@@ -177,8 +185,10 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
                 busy = None
                 while len(acknowledged) < 50 or busy is None:  # midway, with a render job running
                     time.sleep(0.01)
-                    busy = watch.execute("SELECT worker FROM ndfshade_jobs WHERE role = 'render' AND worker IS NOT "
-                                         "NULL AND result IS NULL LIMIT 1").fetchone()
+                    busy = watch.execute(
+                        "SELECT worker FROM ndfshade_jobs WHERE role = 'render' AND worker IS NOT "
+                        "NULL AND result IS NULL LIMIT 1"
+                    ).fetchone()
             killed_at = time.time()
             apps[0].kill()
             victim = next(w for w in workers if w.process.pid == int(busy[0].rsplit(":", 1)[1]))
@@ -189,22 +199,25 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
         survivor = apps[1].client()
         lost = [i for i, expected in acknowledged.items() if survivor.get(f"/api/materials/{i}").content != expected]
         with psycopg.connect(url, autocommit=True) as connection:
-            waiting = connection.execute("SELECT count(*) FROM procrastinate_jobs WHERE status IN ('todo', 'doing')"
-                                         ).fetchone()[0]
+            waiting = connection.execute(
+                "SELECT count(*) FROM procrastinate_jobs WHERE status IN ('todo', 'doing')"
+            ).fetchone()[0]
             retried = connection.execute(
                 "SELECT count(*), extract(epoch FROM max(e.at))::float8 FROM procrastinate_jobs j "
                 "JOIN procrastinate_events e ON e.job_id = j.id AND e.type = 'succeeded' WHERE j.attempts > 1"
             ).fetchone()
             failed = connection.execute("SELECT count(*) FROM procrastinate_jobs WHERE status = 'failed'").fetchone()[0]
         gaps = [later - earlier for earlier, later in zip(sorted(answered), sorted(answered)[1:]) if later > killed_at]
-        print(f"fault run: {64 + 200} requests (64 thumbnails, 16 of them new materials ×4, and 200 writes); "
-              f"{thumbnails.count(200)} thumbnails answered 200, {len(acknowledged)} writes acknowledged, {len(lost)} "
-              f"lost; retried by the client: {client.refused} refused connections, {client.busy} 503 + Retry-After; "
-              f"{client.other} other errors; jobs of the killed worker retried and answered: {retried[0]} "
-              f"({(retried[1] or killed_at) - killed_at:.1f} s after the kills), failed: {failed}; jobs waiting or "
-              f"running afterwards: {waiting}; {finished - began:.1f} s in all, the last answer "
-              f"{finished - killed_at:.1f} s after the kills, longest pause between answers after them "
-              f"{max(gaps, default=0):.1f} s; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+        print(
+            f"fault run: {64 + 200} requests (64 thumbnails, 16 of them new materials ×4, and 200 writes); "
+            f"{thumbnails.count(200)} thumbnails answered 200, {len(acknowledged)} writes acknowledged, {len(lost)} "
+            f"lost; retried by the client: {client.refused} refused connections, {client.busy} 503 + Retry-After; "
+            f"{client.other} other errors; jobs of the killed worker retried and answered: {retried[0]} "
+            f"({(retried[1] or killed_at) - killed_at:.1f} s after the kills), failed: {failed}; jobs waiting or "
+            f"running afterwards: {waiting}; {finished - began:.1f} s in all, the last answer "
+            f"{finished - killed_at:.1f} s after the kills, longest pause between answers after them "
+            f"{max(gaps, default=0):.1f} s; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"
+        )
         assert not lost and waiting == 0 and thumbnails.count(200) == 64
     finally:
         for app in apps:

@@ -55,8 +55,9 @@ def main() -> int:
         with tempfile.TemporaryDirectory() as directory:
             stores = {"sqlite": Store(directory, ""), "postgresql": Store(directory, postgres.database("bench"))}
             for threads in (int(t) for t in args.threads.split(",")):
-                results = {name: run(store, f"{name}-{threads}", args.writes, threads)
-                           for name, store in stores.items()}
+                results = {
+                    name: run(store, f"{name}-{threads}", args.writes, threads) for name, store in stores.items()
+                }
                 for name, (writes, reads) in results.items():
                     print(f"{name:10s} {threads} thread(s): {writes:7.0f} writes/s {reads:7.0f} reads/s")
                 print(

@@ -40,9 +40,17 @@ def off(vertices: Sequence[Vertex], faces: Sequence[Face], declared: tuple[int, 
 def ply_ascii(vertices: Sequence[Vertex], faces: Sequence[Face], declared: tuple[int, int] | None = None) -> bytes:
     """ASCII PLY; `declared` (vertices, faces) may claim more than is written."""
     count = declared or (len(vertices), len(faces))
-    header = ["ply", "format ascii 1.0", f"element vertex {count[0]}", "property float x", "property float y",
-              "property float z", f"element face {count[1]}", "property list uchar int vertex_indices",
-              "end_header"]
+    header = [
+        "ply",
+        "format ascii 1.0",
+        f"element vertex {count[0]}",
+        "property float x",
+        "property float y",
+        "property float z",
+        f"element face {count[1]}",
+        "property list uchar int vertex_indices",
+        "end_header",
+    ]
     body = [" ".join(str(c) for c in v) for v in vertices]
     body += [f"{len(f)} {' '.join(str(i) for i in f)}" for f in faces]
     return ("\n".join(header + body) + "\n").encode()
@@ -51,9 +59,11 @@ def ply_ascii(vertices: Sequence[Vertex], faces: Sequence[Face], declared: tuple
 def ply_binary(vertices: Sequence[Vertex], faces: Sequence[Face], declared: tuple[int, int] | None = None) -> bytes:
     """Little-endian binary PLY; `declared` may claim more elements than the payload holds."""
     count = declared or (len(vertices), len(faces))
-    header = ("ply\nformat binary_little_endian 1.0\n"
-              f"element vertex {count[0]}\nproperty float x\nproperty float y\nproperty float z\n"
-              f"element face {count[1]}\nproperty list uchar int vertex_indices\nend_header\n").encode()
+    header = (
+        "ply\nformat binary_little_endian 1.0\n"
+        f"element vertex {count[0]}\nproperty float x\nproperty float y\nproperty float z\n"
+        f"element face {count[1]}\nproperty list uchar int vertex_indices\nend_header\n"
+    ).encode()
     payload = b"".join(struct.pack("<3f", *v) for v in vertices)
     payload += b"".join(struct.pack("<B3i", 3, *f) for f in faces)
     return header + payload
@@ -61,10 +71,14 @@ def ply_binary(vertices: Sequence[Vertex], faces: Sequence[Face], declared: tupl
 
 def stl_binary(triangles: Sequence[Sequence[Vertex]], declared: int | None = None) -> bytes:
     """Binary STL; `declared` may claim more triangles than are written."""
-    body = b"".join(struct.pack("<3f", 0, 0, 1) + b"".join(struct.pack("<3f", *v) for v in t) + b"\0\0"
-                    for t in triangles)
-    return b"ndfshade hostile".ljust(80, b" ") + struct.pack("<I", declared if declared is not None
-                                                             else len(triangles)) + body
+    body = b"".join(
+        struct.pack("<3f", 0, 0, 1) + b"".join(struct.pack("<3f", *v) for v in t) + b"\0\0" for t in triangles
+    )
+    return (
+        b"ndfshade hostile".ljust(80, b" ")
+        + struct.pack("<I", declared if declared is not None else len(triangles))
+        + body
+    )
 
 
 def stl_ascii_truncated() -> bytes:
@@ -83,10 +97,14 @@ def zip_of(name: str, data: bytes) -> bytes:
 def gltf(buffer_uri: str | None = None, image_uri: str | None = None) -> dict:
     """A one-triangle glTF 2.0 document whose buffer (and optionally an image) lives at a URI."""
     document: dict = {
-        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
         "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                       "min": [0, 0, 0], "max": [1, 1, 0]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}
+        ],
         "bufferViews": [{"buffer": 0, "byteLength": 36}],
         "buffers": [{"byteLength": 36, **({"uri": buffer_uri} if buffer_uri is not None else {})}],
     }
@@ -169,8 +187,9 @@ def hdr(resolution: bytes = b"-Y 4 +X 16", pixels: bytes = b"", fmt: bytes = b"3
 
 def exr_header(attributes: Sequence[tuple[bytes, bytes, bytes]], flags: int = 2) -> bytes:
     """The start of an OpenEXR file: magic, version/flags and (name, type, value) attributes, no pixels."""
-    body = b"".join(name + b"\0" + kind + b"\0" + struct.pack("<i", len(value)) + value
-                    for name, kind, value in attributes)
+    body = b"".join(
+        name + b"\0" + kind + b"\0" + struct.pack("<i", len(value)) + value for name, kind, value in attributes
+    )
     return b"\x76\x2f\x31\x01" + struct.pack("<I", flags) + body + b"\0"
 
 

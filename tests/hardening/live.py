@@ -46,13 +46,30 @@ class LiveServer:
         environment = {**os.environ, "PYOPENGL_PLATFORM": "egl", "PYTHONUNBUFFERED": "1", **self.env}
         log = open(self.data_dir.parent / f"{self.data_dir.name}-server.log", "ab")
         self.process = subprocess.Popen(
-            [sys.executable, "-m", "ndfshade_core.cli", "serve", "--host", "127.0.0.1", "--port", "0",
-             "--data", str(self.data_dir), "--workers", str(self.workers)],
-            cwd=REPO_ROOT, env=environment, stdout=subprocess.PIPE, stderr=log, text=True)
+            [
+                sys.executable,
+                "-m",
+                "ndfshade_core.cli",
+                "serve",
+                "--host",
+                "127.0.0.1",
+                "--port",
+                "0",
+                "--data",
+                str(self.data_dir),
+                "--workers",
+                str(self.workers),
+            ],
+            cwd=REPO_ROOT,
+            env=environment,
+            stdout=subprocess.PIPE,
+            stderr=log,
+            text=True,
+        )
         assert self.process.stdout is not None
         line = self.process.stdout.readline()
         assert line.startswith(BANNER), f"server did not start: {line!r} (log in {log.name})"
-        self.url = line[len(BANNER):].split()[0].rstrip("/")
+        self.url = line[len(BANNER) :].split()[0].rstrip("/")
         # uvicorn's access log goes to stdout: keep draining it, or a full pipe stalls the server
         threading.Thread(target=_drain, args=(self.process.stdout, log), daemon=True).start()
         deadline = time.monotonic() + STARTUP_TIMEOUT_S
@@ -76,8 +93,11 @@ class LiveServer:
             health = httpx.get(self.url + "/healthz", timeout=5.0).json()
             if "queue" in health and health["queue"]["workers"] > 0:
                 return  # PostgreSQL: the jobs go to `ndfshade worker` processes of their own
-            pools_state = [value for key, value in health.items()
-                           if isinstance(value, dict) and "size" in value and (pools is None or key in pools)]
+            pools_state = [
+                value
+                for key, value in health.items()
+                if isinstance(value, dict) and "size" in value and (pools is None or key in pools)
+            ]
             if pools_state and all(pool.get("ready", pool["alive"]) == pool["size"] for pool in pools_state):
                 return
             time.sleep(0.1)
@@ -164,11 +184,14 @@ def ndf_png(size: int = 16, roughness: float = 0.3) -> bytes:
     return encode_png8(np.clip(np.rint(image / image.max() * 255.0), 0, 255).astype(np.uint8))
 
 
-def material_json(name: str = "test", kd: tuple[float, float, float] = (0.2, 0.2, 0.2),
-                  image: bytes | None = None, **overrides: Any) -> dict[str, Any]:
+def material_json(
+    name: str = "test", kd: tuple[float, float, float] = (0.2, 0.2, 0.2), image: bytes | None = None, **overrides: Any
+) -> dict[str, Any]:
     """A valid material JSON document; distinct names or kd give distinct content ids."""
     document: dict[str, Any] = {
-        "format": MATERIAL_FORMAT, "name": name, "kd": list(kd),
+        "format": MATERIAL_FORMAT,
+        "name": name,
+        "kd": list(kd),
         "ndf": {"image": png_uri(image if image is not None else ndf_png())},
     }
     document.update(overrides)

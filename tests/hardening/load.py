@@ -65,7 +65,8 @@ class Result:
                 "attempts": sum(1 for a in self.attempts if a.kind == kind),
                 "busy_503": sum(1 for a in self.attempts if a.kind == kind and a.status == 503),
                 "throughput_per_s": len(done) / self.wall_s if self.wall_s else 0.0,
-                "p50_ms": 1000 * percentile(done, 50), "p99_ms": 1000 * percentile(done, 99),
+                "p50_ms": 1000 * percentile(done, 50),
+                "p99_ms": 1000 * percentile(done, 99),
             }
         return report
 
@@ -88,8 +89,10 @@ def plan(url: str, thumbnails: int, writes: int, thumbnail_materials: int = 16) 
     ids = []
     with httpx.Client(base_url=url, timeout=60.0) as client:
         for index in range(thumbnail_materials):
-            response = client.post("/api/materials", json=material_json(name=f"load-thumb-{index}", image=image,
-                                                                        kd=(0.1 + 0.05 * index, 0.2, 0.3)))
+            response = client.post(
+                "/api/materials",
+                json=material_json(name=f"load-thumb-{index}", image=image, kd=(0.1 + 0.05 * index, 0.2, 0.3)),
+            )
             response.raise_for_status()
             ids.append(response.json()["id"])
     renders = [
@@ -101,8 +104,10 @@ def plan(url: str, thumbnails: int, writes: int, thumbnail_materials: int = 16) 
         )
         for i in range(thumbnails)
     ]
-    posts = [Request("write", "POST", "/api/materials", json=material_json(name=f"load-write-{i}", image=image))
-             for i in range(writes)]
+    posts = [
+        Request("write", "POST", "/api/materials", json=material_json(name=f"load-write-{i}", image=image))
+        for i in range(writes)
+    ]
     return renders + posts
 
 
@@ -114,13 +119,19 @@ def run(url: str, requests: list[Request], concurrency: int, deadline_s: float) 
     limits = httpx.Limits(max_connections=concurrency, max_keepalive_connections=concurrency)
 
     with httpx.Client(base_url=url, timeout=deadline_s, limits=limits) as client:
+
         def one(request: Request) -> None:
             response: httpx.Response | None = None
             while time.monotonic() - start < deadline_s:
                 began = time.monotonic()
                 response = client.request(request.method, request.path, params=request.params, json=request.json)
-                attempt = Attempt(request.kind, response.status_code, time.monotonic() - began,
-                                  response.headers.get("retry-after"), _is_json_error(response))
+                attempt = Attempt(
+                    request.kind,
+                    response.status_code,
+                    time.monotonic() - began,
+                    response.headers.get("retry-after"),
+                    _is_json_error(response),
+                )
                 with lock:
                     result.attempts.append(attempt)
                 if response.status_code != 503 or attempt.retry_after is None:
@@ -146,4 +157,3 @@ def _is_json_error(response: httpx.Response) -> bool:
     except ValueError:
         return False
     return isinstance(body, dict) and isinstance(body.get("error"), str)
-

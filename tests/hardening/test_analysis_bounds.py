@@ -22,8 +22,10 @@ from .live import LiveServer, start_server
 
 def anisotropic(size: int) -> Material:
     """An anisotropic GGX painting (tabled by azimuth, the costlier masking) at size²."""
-    return parse_material(Material(ndf_image=encode_png16(ggx(size, 0.5, 0.12)), shadowing=True,
-                                   masking="ndf").to_json(), max_pixels=4096 * 4096)
+    return parse_material(
+        Material(ndf_image=encode_png16(ggx(size, 0.5, 0.12)), shadowing=True, masking="ndf").to_json(),
+        max_pixels=4096 * 4096,
+    )
 
 
 def masking_peak(size: int) -> int:
@@ -43,7 +45,7 @@ def masking_peak(size: int) -> int:
 def test_masking_of_a_large_ndf_costs_what_512_does() -> None:
     """A 2048² NDF's G1 table is computed from 512² (before: every texel, 4×4 samples each: ≈ 16× the memory)."""
     small, large = masking_peak(512), masking_peak(2048)
-    print(f"\nmasking table peak: 512² {small / 2 ** 20:.0f} MiB, 2048² {large / 2 ** 20:.0f} MiB")
+    print(f"\nmasking table peak: 512² {small / 2**20:.0f} MiB, 2048² {large / 2**20:.0f} MiB")
     assert large < 1.5 * small
 
 
@@ -97,8 +99,11 @@ def test_an_abandoned_fit_gives_its_worker_back(server: LiveServer) -> None:
     body = json.dumps({"material": Material(ndf_image=encode_png16(ggx(512, 0.4, 0.1))).to_json()}).encode()
     parts = urlsplit(server.url)
     sock = socket.create_connection((parts.hostname, parts.port))
-    sock.sendall(f"POST /api/fit HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                 f"Content-Length: {len(body)}\r\n\r\n".encode() + body)
+    sock.sendall(
+        f"POST /api/fit HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+        f"Content-Length: {len(body)}\r\n\r\n".encode()
+        + body
+    )
     settle(server, lambda w: w["busy"] == 1)
     sock.close()
     after = settle(server, lambda w: w["stopped"] > before["stopped"] and w["busy"] == 0 and w["ready"] >= 1)

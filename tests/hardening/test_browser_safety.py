@@ -14,7 +14,7 @@ import pytest
 from .live import LiveServer, material_json
 
 RAW_MARKUP = ("<img src=x", "<script>alert", "<svg onload")
-HOSTILE_NAMES = ['<img src=x onerror=alert(1)>', '"><script>alert(1)</script>', "</script><svg onload=alert(1)>"]
+HOSTILE_NAMES = ["<img src=x onerror=alert(1)>", '"><script>alert(1)</script>', "</script><svg onload=alert(1)>"]
 
 
 @pytest.fixture(scope="module")
@@ -33,9 +33,20 @@ def directives(header: str) -> dict[str, list[str]]:
     return {part.split()[0]: part.split()[1:] for part in header.split(";") if part.strip()}
 
 
-@pytest.mark.parametrize("path", ["/", "/m/{id}", "/api/materials/{id}", "/api/materials/{id}/ndf.png",
-                                  "/healthz", "/api/limits", "/openapi.json", "/api/materials/" + "0" * 32,
-                                  "/api/materials/not-an-id"])
+@pytest.mark.parametrize(
+    "path",
+    [
+        "/",
+        "/m/{id}",
+        "/api/materials/{id}",
+        "/api/materials/{id}/ndf.png",
+        "/healthz",
+        "/api/limits",
+        "/openapi.json",
+        "/api/materials/" + "0" * 32,
+        "/api/materials/not-an-id",
+    ],
+)
 def test_csp_on_every_answer(live_server: LiveServer, stored: dict[str, str], path: str) -> None:
     with live_server.client() as client:
         response = client.get(path.format(id=stored[HOSTILE_NAMES[0]]))
@@ -57,22 +68,25 @@ def test_hostile_name_is_escaped_in_share_page(live_server: LiveServer, stored: 
     assert name not in text
     assert not [marker for marker in RAW_MARKUP if marker in text.lower()]
     assert html.escape(name) in text  # e.g. in og:title and <title>
-    executable = [attrs for attrs in re.findall(r"<script([^>]*)>", text, re.IGNORECASE)
-                  if 'type="application/json"' not in attrs and "src=" not in attrs]
+    executable = [
+        attrs
+        for attrs in re.findall(r"<script([^>]*)>", text, re.IGNORECASE)
+        if 'type="application/json"' not in attrs and "src=" not in attrs
+    ]
     assert not executable, "inline scripts would be blocked by the CSP and must not exist"
 
 
 @pytest.mark.browser
-def test_share_page_of_hostile_name_opens_no_dialog(live_server: LiveServer, stored: dict[str, str],
-                                                  browser) -> None:
+def test_share_page_of_hostile_name_opens_no_dialog(live_server: LiveServer, stored: dict[str, str], browser) -> None:
     """Chromium opens /m/{id} for each hostile name: no dialog, no CSP violation, the name shows as text."""
     dialogs: list[str] = []
     for name, material_id in stored.items():
         page = browser.new_page()  # a context of its own
         violations: list[str] = []
         page.on("dialog", lambda dialog: (dialogs.append(dialog.message), dialog.dismiss()))
-        page.on("console", lambda message: "Content Security Policy" in message.text
-                and violations.append(message.text))
+        page.on(
+            "console", lambda message: "Content Security Policy" in message.text and violations.append(message.text)
+        )
         try:
             page.goto(f"{live_server.url}/m/{material_id}")
             page.wait_for_function("() => !!window.ndfshade", timeout=30000)

@@ -27,9 +27,13 @@ from . import hostile
 from .live import LiveServer, cache_files, material_json, ndf_png, png_uri, start_server, store_counts
 
 KIB = 1024
-LIMITS = {"NDFSHADE_MESH_BYTES": str(256 * KIB), "NDFSHADE_JSON_BYTES": str(1024 * KIB),
-          "NDFSHADE_IMAGE_BYTES": str(128 * KIB), "NDFSHADE_ENVIRONMENT_BYTES": str(256 * KIB),
-          "NDFSHADE_ENVIRONMENT_SAMPLE_BYTES": str(1024 * KIB)}
+LIMITS = {
+    "NDFSHADE_MESH_BYTES": str(256 * KIB),
+    "NDFSHADE_JSON_BYTES": str(1024 * KIB),
+    "NDFSHADE_IMAGE_BYTES": str(128 * KIB),
+    "NDFSHADE_ENVIRONMENT_BYTES": str(256 * KIB),
+    "NDFSHADE_ENVIRONMENT_SAMPLE_BYTES": str(1024 * KIB),
+}
 PASSWD_MARK = b"root:x:0:0"
 
 Spec = dict[str, Any]
@@ -49,13 +53,23 @@ class Case:
 
 
 def post_material(name: str, document: Any, field: str | None, status: int | None = 400) -> Case:
-    return Case(f"material-{name}", lambda _: {"method": "POST", "path": "/api/materials", "json": document},
-                field, status)
+    return Case(
+        f"material-{name}", lambda _: {"method": "POST", "path": "/api/materials", "json": document}, field, status
+    )
 
 
 def post_material_text(name: str, text: bytes, field: str | None, status: int | None = 400) -> Case:
-    return Case(f"material-{name}", lambda _: {"method": "POST", "path": "/api/materials", "content": text,
-                                               "headers": {"content-type": "application/json"}}, field, status)
+    return Case(
+        f"material-{name}",
+        lambda _: {
+            "method": "POST",
+            "path": "/api/materials",
+            "content": text,
+            "headers": {"content-type": "application/json"},
+        },
+        field,
+        status,
+    )
 
 
 def with_fields(**fields: Any) -> dict[str, Any]:
@@ -75,42 +89,77 @@ def with_ndf(**fields: Any) -> dict[str, Any]:
     return document
 
 
-def upload(name: str, filename: str, data: bytes | Callable[[dict[str, Any]], bytes],
-           status: int | None = None, field: str | None = "file") -> Case:
+def upload(
+    name: str,
+    filename: str,
+    data: bytes | Callable[[dict[str, Any]], bytes],
+    status: int | None = None,
+    field: str | None = "file",
+) -> Case:
     def build(context: dict[str, Any]) -> Spec:
         payload = data(context) if callable(data) else data
         return {"method": "POST", "path": "/api/meshes", "files": {"file": (filename, payload)}}
+
     return Case(f"mesh-{name}", build, field, status)
 
 
-def uploads(name: str, parts: list[tuple[str, bytes]] | Callable[[dict[str, Any]], list[tuple[str, bytes]]],
-            fields: dict[str, str] | None = None, field: str | None = "file", status: int | None = 400) -> Case:
+def uploads(
+    name: str,
+    parts: list[tuple[str, bytes]] | Callable[[dict[str, Any]], list[tuple[str, bytes]]],
+    fields: dict[str, str] | None = None,
+    field: str | None = "file",
+    status: int | None = 400,
+) -> Case:
     """A multi-part mesh upload: several `file` parts and option form fields."""
+
     def build(context: dict[str, Any]) -> Spec:
         files = parts(context) if callable(parts) else parts
-        return {"method": "POST", "path": "/api/meshes", "files": [("file", part) for part in files],
-                "data": fields or {}}
+        return {
+            "method": "POST",
+            "path": "/api/meshes",
+            "files": [("file", part) for part in files],
+            "data": fields or {},
+        }
+
     return Case(f"mesh-{name}", build, field, status)
 
 
-def get(name: str, path: str, params: dict[str, str] | None = None, field: str | None = None,
-        status: int | None = None, raw: bool = False) -> Case:
+def get(
+    name: str,
+    path: str,
+    params: dict[str, str] | None = None,
+    field: str | None = None,
+    status: int | None = None,
+    raw: bool = False,
+) -> Case:
     """A GET; `{material}`, `{base}` and `{host}` in the path and the parameter values name the corpus' server."""
+
     def build(context: dict[str, Any]) -> Spec:
-        filled = None if params is None else {key: value.replace("{base}", context["base"])
-                                              .replace("{host}", context["host"])
-                                              .replace("{material}", context["material"])
-                                              for key, value in params.items()}
+        filled = (
+            None
+            if params is None
+            else {
+                key: value.replace("{base}", context["base"])
+                .replace("{host}", context["host"])
+                .replace("{material}", context["material"])
+                for key, value in params.items()
+            }
+        )
         return {"method": "GET", "path": path.format(**context), "params": filled, "raw": raw}
+
     return Case(name, build, field, status)
 
 
 def render(name: str, change: Callable[[dict[str, Any]], None], field: str | None, status: int = 400) -> Case:
     def build(_: dict[str, Any]) -> Spec:
-        body = {"scene": {"mesh": {"builtin": "sphere"}, "width": 32, "height": 32},
-                "material": material_json(name="render"), "tier": "pixel"}
+        body = {
+            "scene": {"mesh": {"builtin": "sphere"}, "width": 32, "height": 32},
+            "material": material_json(name="render"),
+            "tier": "pixel",
+        }
         change(body)
         return {"method": "POST", "path": "/api/render", "json": body}
+
     return Case(f"render-{name}", build, field, status)
 
 
@@ -128,9 +177,16 @@ def trap_uri(context: dict[str, Any]) -> bytes:
 
 
 VALID_PNG = ndf_png(32)
-BAD_IDS = {"dotdot": "%2e%2e", "dotdot-passwd": "%2e%2e%2f%2e%2e%2fetc%2fpasswd", "long": "a" * 1000,
-           "nonhex": "g" * 32, "uppercase": "ABCDEF0123456789ABCDEF0123456789", "short": "0" * 31,
-           "long33": "0" * 33, "nul": "%00" + "0" * 29}
+BAD_IDS = {
+    "dotdot": "%2e%2e",
+    "dotdot-passwd": "%2e%2e%2f%2e%2e%2fetc%2fpasswd",
+    "long": "a" * 1000,
+    "nonhex": "g" * 32,
+    "uppercase": "ABCDEF0123456789ABCDEF0123456789",
+    "short": "0" * 31,
+    "long33": "0" * 33,
+    "nul": "%00" + "0" * 29,
+}
 TRIANGLE, FACES = hostile.TRIANGLE, hostile.TRIANGLE_FACES
 MODEL, BINARY = hostile.gltf_with_bin()
 ZIP = hostile.zip_of("x.bin", BINARY)
@@ -161,13 +217,18 @@ MESH_CASES = [
     upload("gltf-absolute-path", "t.gltf", hostile.gltf_bytes("/etc/passwd")),
     upload("gltf-parent-path", "t.gltf", hostile.gltf_bytes("../secret.bin")),
     upload("gltf-http-uri", "t.gltf", trap_uri),
-    upload("gltf-image-file-uri", "t.gltf",
-           hostile.gltf_bytes("data:application/octet-stream;base64," + base64.b64encode(bytes(36)).decode(),
-                              image_uri="file:///etc/passwd")),
+    upload(
+        "gltf-image-file-uri",
+        "t.gltf",
+        hostile.gltf_bytes(
+            "data:application/octet-stream;base64," + base64.b64encode(bytes(36)).decode(),
+            image_uri="file:///etc/passwd",
+        ),
+    ),
     upload("glb-external-buffer", "t.glb", hostile.glb(hostile.gltf("/etc/passwd"))),
     upload("glb-truncated", "t.glb", hostile.glb(hostile.gltf(), bytes(36))[:30]),
     upload("glb-node-cycle", "t.glb", hostile.glb_node_cycle()),
-    upload("gltf-not-json", "t.gltf", b"{\"asset\": "),
+    upload("gltf-not-json", "t.gltf", b'{"asset": '),
     upload("unknown-extension", "t.fbx", hostile.obj(TRIANGLE, FACES)),
     upload("no-extension", "mesh", hostile.obj(TRIANGLE, FACES)),
     upload("empty", "t.obj", b""),
@@ -187,12 +248,26 @@ MESH_CASES = [
     uploads("multi-zip-part", [("t.gltf", MODEL), ("x.bin", BINARY), ("x.zip", ZIP)]),
     uploads("multi-zip-as-buffer", [("t.gltf", MODEL), ("x.bin", ZIP)]),
     uploads("multi-too-many-files", [("t.gltf", MODEL), *[(f"{i}.bin", BINARY) for i in range(64)]]),
-    uploads("multi-over-size", [("t.gltf", MODEL), ("x.bin", bytes(200 * KIB)), ("y.bin", bytes(60 * KIB))],
-            status=413, field=None),
-    *[uploads(f"option-{name}-{value}", [("t.obj", hostile.obj(TRIANGLE, FACES))], {name: value}, field=name)
-      for name, value in (("up_axis", "x"), ("up_axis", "-y"), ("recenter", "1"), ("flip_normals", "yes"),
-                          ("smooth_angle_deg", "nan"), ("smooth_angle_deg", "inf"), ("smooth_angle_deg", "181"),
-                          ("smooth_angle_deg", "-0.5"), ("smooth_angle_deg", "1e400"))],
+    uploads(
+        "multi-over-size",
+        [("t.gltf", MODEL), ("x.bin", bytes(200 * KIB)), ("y.bin", bytes(60 * KIB))],
+        status=413,
+        field=None,
+    ),
+    *[
+        uploads(f"option-{name}-{value}", [("t.obj", hostile.obj(TRIANGLE, FACES))], {name: value}, field=name)
+        for name, value in (
+            ("up_axis", "x"),
+            ("up_axis", "-y"),
+            ("recenter", "1"),
+            ("flip_normals", "yes"),
+            ("smooth_angle_deg", "nan"),
+            ("smooth_angle_deg", "inf"),
+            ("smooth_angle_deg", "181"),
+            ("smooth_angle_deg", "-0.5"),
+            ("smooth_angle_deg", "1e400"),
+        )
+    ],
 ]
 
 MATERIAL_CASES = [
@@ -290,8 +365,10 @@ ID_CASES = [
     get("id-literal-dotdot", "/api/materials/../../etc/passwd", raw=True),
     get("id-static-dotdot", "/static/../../../../etc/passwd", raw=True),
     get("id-static-encoded-dotdot", "/static/..%2f..%2f..%2f..%2fetc%2fpasswd", raw=True),
-    *[get(f"id-material-{label}", f"/api/materials/{bad}", raw=True, field=None if "%2f" in bad else "material_id")
-      for label, bad in BAD_IDS.items()],
+    *[
+        get(f"id-material-{label}", f"/api/materials/{bad}", raw=True, field=None if "%2f" in bad else "material_id")
+        for label, bad in BAD_IDS.items()
+    ],
     get("id-ndf-png-nonhex", f"/api/materials/{BAD_IDS['nonhex']}/ndf.png", field="material_id"),
     get("id-thumbnail-uppercase", f"/api/materials/{BAD_IDS['uppercase']}/thumbnail.png", field="material_id"),
     get("id-mesh-dotdot", f"/api/meshes/{BAD_IDS['dotdot']}", raw=True, field="mesh_id"),
@@ -304,14 +381,18 @@ ID_CASES = [
 
 THUMBNAIL = "/api/materials/{material}/thumbnail.png"
 QUERY_CASES = [
-    *[get(f"query-size-{value}", THUMBNAIL, {"size": value}, "size", 400)
-      for value in ("0", "15", "1025", "-1", "abc", "1e3", "256.5", "")],
+    *[
+        get(f"query-size-{value}", THUMBNAIL, {"size": value}, "size", 400)
+        for value in ("0", "15", "1025", "-1", "abc", "1e3", "256.5", "")
+    ],
     get("query-mesh-unknown", THUMBNAIL, {"mesh": "unknown"}, "mesh", 400),
     get("query-mesh-path", THUMBNAIL, {"mesh": "../../etc/passwd"}, "mesh", 400),
     get("query-tier-unknown", THUMBNAIL, {"tier": "unknown"}, "tier", 400),
     get("query-tier-reference", THUMBNAIL, {"tier": "reference"}, "tier", 400),
-    *[get(f"query-env-samples-{value}", THUMBNAIL, {"env_samples": value}, "env_samples", 400)
-      for value in ("0", "257", "-1", "abc", "1e3", "64.5", "")],
+    *[
+        get(f"query-env-samples-{value}", THUMBNAIL, {"env_samples": value}, "env_samples", 400)
+        for value in ("0", "257", "-1", "abc", "1e3", "64.5", "")
+    ],
     get("query-builtin-unknown", "/api/builtin-meshes/teapot", None, "name", 400),
     get("query-builtin-subdivisions-99", "/api/builtin-meshes/sphere", {"subdivisions": "99"}, None, 400),
     get("query-builtin-subdivisions-abc", "/api/builtin-meshes/sphere", {"subdivisions": "abc"}, "subdivisions", 400),
@@ -319,10 +400,20 @@ QUERY_CASES = [
     get("query-builtin-cloth-huge", "/api/builtin-meshes/cloth", {"resolution": "100000"}, None, 400),
     get("query-builtin-unknown-param", "/api/builtin-meshes/sphere", {"evil": "1"}, "evil", 400),
     get("query-attributes-unknown", "/api/builtin-meshes/sphere", {"attributes": "evil"}, "attributes", 400),
-    get("query-tangent-axis-nan", "/api/builtin-meshes/sphere", {"attributes": "tangent",
-                                                                 "tangent_axis": "nan,0,0"}, None, 400),
-    get("query-tangent-axis-zero", "/api/builtin-meshes/sphere", {"attributes": "tangent",
-                                                                  "tangent_axis": "0,0,0"}, "tangent_axis", 400),
+    get(
+        "query-tangent-axis-nan",
+        "/api/builtin-meshes/sphere",
+        {"attributes": "tangent", "tangent_axis": "nan,0,0"},
+        None,
+        400,
+    ),
+    get(
+        "query-tangent-axis-zero",
+        "/api/builtin-meshes/sphere",
+        {"attributes": "tangent", "tangent_axis": "0,0,0"},
+        "tangent_axis",
+        400,
+    ),
 ]
 
 EXPORT = "/api/materials/{material}/export.glb"
@@ -349,50 +440,114 @@ RENDER_CASES = [
 
 SHARE = "{base}/m/{material}"
 GALLERY_CASES = [
-    *[get(f"gallery-limit-{label}", "/api/materials", {"limit": value}, "limit", 400)
-      for label, value in (("0", "0"), ("101", "101"), ("negative", "-5"), ("text", "ten"), ("float", "2.5"),
-                           ("huge", "1" + "0" * 30), ("empty", ""))],
-    *[get(f"gallery-cursor-{label}", "/api/materials", {"cursor": value}, "cursor", 400)
-      for label, value in (("short", "abc"), ("long", "A" * 33), ("not-base64", "!" * 32), ("nul", "\0" * 32),
-                           ("padded", "A" * 30 + "=="), ("sql", "' OR 1=1 --" + "A" * 21),
-                           ("future", "f" * 32), ("nan", "_" * 11 + "A" * 21), ("unicode", "é" * 32))],
+    *[
+        get(f"gallery-limit-{label}", "/api/materials", {"limit": value}, "limit", 400)
+        for label, value in (
+            ("0", "0"),
+            ("101", "101"),
+            ("negative", "-5"),
+            ("text", "ten"),
+            ("float", "2.5"),
+            ("huge", "1" + "0" * 30),
+            ("empty", ""),
+        )
+    ],
+    *[
+        get(f"gallery-cursor-{label}", "/api/materials", {"cursor": value}, "cursor", 400)
+        for label, value in (
+            ("short", "abc"),
+            ("long", "A" * 33),
+            ("not-base64", "!" * 32),
+            ("nul", "\0" * 32),
+            ("padded", "A" * 30 + "=="),
+            ("sql", "' OR 1=1 --" + "A" * 21),
+            ("future", "f" * 32),
+            ("nan", "_" * 11 + "A" * 21),
+            ("unicode", "é" * 32),
+        )
+    ],
     get("gallery-remixes-cursor-future", "/api/materials/{material}/remixes", {"cursor": "f" * 32}, "cursor", 400),
     get("gallery-remixes-limit-0", "/api/materials/{material}/remixes", {"limit": "0"}, "limit", 400),
     get("gallery-remixes-unknown", "/api/materials/" + "0" * 32 + "/remixes", None, "id", 404),
     get("gallery-remixes-bad-id", "/api/materials/" + "g" * 32 + "/remixes", None, "material_id", 400),
-    Case("material-parent-unknown", lambda _: {"method": "POST", "path": "/api/materials",
-                                               "params": {"parent": "0" * 32}, "json": material_json(name="orphan")},
-         "parent", 404),
-    *[Case(f"material-parent-{label}", lambda _, value=value: {
-        "method": "POST", "path": "/api/materials", "params": {"parent": value}, "json": material_json(name="orphan")},
-        "parent", 400) for label, value in (("short", "0" * 31), ("uppercase", "A" * 32), ("dotdot", "../../x"))],
-    *[get(f"oembed-url-{label}", "/oembed", {"url": url}, "url", 400)
-      for label, url in (("other-host", "https://evil.example/m/{material}"), ("no-scheme", "//evil.example/m/x"),
-                         ("javascript", "javascript:alert(1)"), ("file", "file:///etc/passwd"),
-                         ("data", "data:text/html,<script>alert(1)</script>"),
-                         ("other-path", "{base}/api/materials/{material}"), ("embed-path", "{base}/embed/{material}"),
-                         ("query", SHARE + "?x=1"), ("script-fragment", SHARE + "#<script>alert(1)</script>"),
-                         ("quote-fragment", SHARE + '#view="onload="alert(1)'),
-                         ("userinfo", "http://user:pw@{host}/m/{material}"), ("bad-port", "http://{host}:x/m/y"),
-                         ("traversal", "{base}/m/../m/{material}"), ("long", SHARE + "#view=" + "a" * 9000))],
+    Case(
+        "material-parent-unknown",
+        lambda _: {
+            "method": "POST",
+            "path": "/api/materials",
+            "params": {"parent": "0" * 32},
+            "json": material_json(name="orphan"),
+        },
+        "parent",
+        404,
+    ),
+    *[
+        Case(
+            f"material-parent-{label}",
+            lambda _, value=value: {
+                "method": "POST",
+                "path": "/api/materials",
+                "params": {"parent": value},
+                "json": material_json(name="orphan"),
+            },
+            "parent",
+            400,
+        )
+        for label, value in (("short", "0" * 31), ("uppercase", "A" * 32), ("dotdot", "../../x"))
+    ],
+    *[
+        get(f"oembed-url-{label}", "/oembed", {"url": url}, "url", 400)
+        for label, url in (
+            ("other-host", "https://evil.example/m/{material}"),
+            ("no-scheme", "//evil.example/m/x"),
+            ("javascript", "javascript:alert(1)"),
+            ("file", "file:///etc/passwd"),
+            ("data", "data:text/html,<script>alert(1)</script>"),
+            ("other-path", "{base}/api/materials/{material}"),
+            ("embed-path", "{base}/embed/{material}"),
+            ("query", SHARE + "?x=1"),
+            ("script-fragment", SHARE + "#<script>alert(1)</script>"),
+            ("quote-fragment", SHARE + '#view="onload="alert(1)'),
+            ("userinfo", "http://user:pw@{host}/m/{material}"),
+            ("bad-port", "http://{host}:x/m/y"),
+            ("traversal", "{base}/m/../m/{material}"),
+            ("long", SHARE + "#view=" + "a" * 9000),
+        )
+    ],
     get("oembed-url-unknown-material", "/oembed", {"url": "{base}/m/" + "0" * 32}, "url", 404),
     get("oembed-url-missing", "/oembed", None, "url", 400),
-    *[get(f"oembed-{name}-{value}", "/oembed", {"url": SHARE, name: value}, name, 400)
-      for name, value in (("format", "xml"), ("format", "JSON"), ("format", ""), ("maxwidth", "0"),
-                          ("maxwidth", "-1"), ("maxwidth", "wide"), ("maxheight", "1e3"), ("maxheight", "nan"))],
+    *[
+        get(f"oembed-{name}-{value}", "/oembed", {"url": SHARE, name: value}, name, 400)
+        for name, value in (
+            ("format", "xml"),
+            ("format", "JSON"),
+            ("format", ""),
+            ("maxwidth", "0"),
+            ("maxwidth", "-1"),
+            ("maxwidth", "wide"),
+            ("maxheight", "1e3"),
+            ("maxheight", "nan"),
+        )
+    ],
 ]
 
+
 def environment(name: str, data: bytes, field: str | None = "file", status: int | None = 400) -> Case:
-    return Case(f"environment-{name}", lambda _: {"method": "POST", "path": "/api/environments",
-                                                  "files": {"file": ("sky.hdr", data)}}, field, status)
+    return Case(
+        f"environment-{name}",
+        lambda _: {"method": "POST", "path": "/api/environments", "files": {"file": ("sky.hdr", data)}},
+        field,
+        status,
+    )
 
 
 def exr_of(pixels: np.ndarray) -> bytes:
     import OpenEXR
 
     buffer = io.BytesIO()
-    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
-                      {"RGB": pixels}) as image:
+    with OpenEXR.File(
+        {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, {"RGB": pixels}
+    ) as image:
         image.write(buffer)
     return buffer.getvalue()
 
@@ -402,8 +557,10 @@ def exr_with_channels(count: int, width: int = 256, height: int = 128) -> bytes:
     corpus' 1 MiB)."""
     import OpenEXR
 
-    planes = {"RGB": np.ones((height, width, 3), np.float32),
-              **{f"pass{i:03d}": np.zeros((height, width), np.float32) for i in range(count - 3)}}
+    planes = {
+        "RGB": np.ones((height, width, 3), np.float32),
+        **{f"pass{i:03d}": np.zeros((height, width), np.float32) for i in range(count - 3)},
+    }
     buffer = io.BytesIO()
     with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, planes) as image:
         image.write(buffer)
@@ -430,6 +587,7 @@ def render_environment(name: str, value: Any, field: str | None, status: int = 4
     def change(body: dict[str, Any]) -> None:
         body["scene"].update(environment=value, lights=[], **scene)
         body["tier"] = "reference"
+
     return render(f"environment-{name}", change, field, status)
 
 
@@ -444,13 +602,14 @@ ENVIRONMENT_CASES = [
     environment("hdr-flipped-orientation", hostile.hdr(b"+Y 4 +X 16", bytes(4 * 16 * 4))),
     environment("hdr-xyze", hostile.hdr(b"-Y 4 +X 16", bytes(4 * 16 * 4), fmt=b"32-bit_rle_xyze")),
     environment("hdr-zero-size", hostile.hdr(b"-Y 0 +X 16")),
-    environment("exr-truncated", GOOD_EXR[:len(GOOD_EXR) - 24]),
+    environment("exr-truncated", GOOD_EXR[: len(GOOD_EXR) - 24]),
     environment("exr-header-only", hostile.exr_header([hostile.exr_window(0, 0, 15, 7)])),
     environment("exr-huge-window", hostile.exr_header([hostile.exr_window(0, 0, 99999, 99999)])),
     environment("exr-inverted-window", hostile.exr_header([hostile.exr_window(10, 10, 0, 0)])),
-    environment("exr-overflowing-window", hostile.exr_header([hostile.exr_window(-2 ** 31, 0, 2 ** 31 - 1, 0)])),
-    environment("exr-attribute-past-end", hostile.exr_header([hostile.exr_window(0, 0, 3, 3)])[:-10] +
-                b"\xff\xff\x00\x00"),
+    environment("exr-overflowing-window", hostile.exr_header([hostile.exr_window(-(2**31), 0, 2**31 - 1, 0)])),
+    environment(
+        "exr-attribute-past-end", hostile.exr_header([hostile.exr_window(0, 0, 3, 3)])[:-10] + b"\xff\xff\x00\x00"
+    ),
     environment("exr-no-window", hostile.exr_header([(b"comment", b"string", b"hello")])),
     environment("exr-multipart", hostile.exr_header([hostile.exr_window(0, 0, 3, 3)], flags=2 | 0x1000)),
     environment("exr-channel-bomb", exr_with_channels(64)),
@@ -462,8 +621,11 @@ ENVIRONMENT_CASES = [
     environment("npy-integers", npy_of(np.ones((8, 16, 3), np.int32))),
     environment("npy-pickled-objects", npy_of(np.array([[{"a": 1}]], dtype=object))),
     environment("npy-4d", npy_of(np.ones((2, 8, 16, 3), np.float32))),
-    environment("npy-huge-shape-header", b"\x93NUMPY\x01\x00v\x00{'descr': '<f4', 'fortran_order': False, "
-                b"'shape': (90000, 90000, 3), }" + b" " * 50 + b"\n"),
+    environment(
+        "npy-huge-shape-header",
+        b"\x93NUMPY\x01\x00v\x00{'descr': '<f4', 'fortran_order': False, "
+        b"'shape': (90000, 90000, 3), }" + b" " * 50 + b"\n",
+    ),
     environment("png-header-20000", hostile.png_header_bomb()),
     environment("png-bomb-20000", hostile.png_real_bomb()),
     environment("png-amplification-4096x2048", hostile.png_black_1bit(4096, 2048)),
@@ -480,23 +642,35 @@ ENVIRONMENT_CASES = [
     render_environment("unknown-upload", {"image": "env:" + "0" * 32}, "scene.environment.image", 404),
     render_environment("path", {"image": "/etc/passwd"}, "scene.environment.image"),
     render_environment("file-uri", {"image": "file:///etc/passwd"}, "scene.environment.image"),
-    render_environment("data-uri-nan", {"image": environment_uri(exr_of(with_bad_texel(np.nan)))},
-                       "scene.environment.image"),
-    render_environment("data-uri-huge-header", {"image": environment_uri(hostile.hdr(b"-Y 9000 +X 9000"))},
-                       "scene.environment.image"),
+    render_environment(
+        "data-uri-nan", {"image": environment_uri(exr_of(with_bad_texel(np.nan)))}, "scene.environment.image"
+    ),
+    render_environment(
+        "data-uri-huge-header", {"image": environment_uri(hostile.hdr(b"-Y 9000 +X 9000"))}, "scene.environment.image"
+    ),
     render_environment("data-uri-not-base64", {"image": "data:image/x-hdr;base64,@@@"}, "scene.environment.image"),
     render_environment("both-sources", {"image": "env:" + "0" * 32, "builtin": "studio"}, "scene.environment"),
     render_environment("reference-over-pixel-limit", {"builtin": "studio"}, "scene.width", width=300, height=300),
     render_environment("unknown-builtin", {"builtin": "beach"}, "scene.environment.builtin"),
     render_environment("negative-intensity", {"builtin": "studio", "intensity": -1}, "scene.environment.intensity"),
-    render_environment("rotation-out-of-range", {"builtin": "studio", "rotation_deg": 1e9},
-                       "scene.environment.rotation_deg"),
-    render_environment("unknown-background", {"builtin": "studio", "background": "<b>"},
-                       "scene.environment.background"),
+    render_environment(
+        "rotation-out-of-range", {"builtin": "studio", "rotation_deg": 1e9}, "scene.environment.rotation_deg"
+    ),
+    render_environment(
+        "unknown-background", {"builtin": "studio", "background": "<b>"}, "scene.environment.background"
+    ),
 ]
 
-CASES = (MESH_CASES + MATERIAL_CASES + ID_CASES + QUERY_CASES + EXPORT_CASES + RENDER_CASES + GALLERY_CASES
-         + ENVIRONMENT_CASES)
+CASES = (
+    MESH_CASES
+    + MATERIAL_CASES
+    + ID_CASES
+    + QUERY_CASES
+    + EXPORT_CASES
+    + RENDER_CASES
+    + GALLERY_CASES
+    + ENVIRONMENT_CASES
+)
 
 
 @pytest.fixture(scope="module")
@@ -524,8 +698,12 @@ def context(corpus_server: LiveServer, trap: socket.socket) -> dict[str, Any]:
     with corpus_server.client() as client:
         stored = client.post("/api/materials", json=material_json(name="corpus baseline"))
     assert stored.status_code == 201, stored.text
-    return {"material": stored.json()["id"], "trap": trap.getsockname()[1], "base": corpus_server.url,
-            "host": urlsplit(corpus_server.url).netloc}
+    return {
+        "material": stored.json()["id"],
+        "trap": trap.getsockname()[1],
+        "base": corpus_server.url,
+        "host": urlsplit(corpus_server.url).netloc,
+    }
 
 
 def send(server: LiveServer, spec: Spec) -> tuple[int, dict[str, str], bytes]:
@@ -534,8 +712,7 @@ def send(server: LiveServer, spec: Spec) -> tuple[int, dict[str, str], bytes]:
         parts = urlsplit(server.url)
         connection = http.client.HTTPConnection(parts.hostname, parts.port, timeout=60)
         try:
-            connection.request(spec["method"], spec["path"], body=spec.get("content"),
-                               headers=spec.get("headers", {}))
+            connection.request(spec["method"], spec["path"], body=spec.get("content"), headers=spec.get("headers", {}))
             response = connection.getresponse()
             return response.status, {k.lower(): v for k, v in response.getheaders()}, response.read()
         finally:
@@ -552,8 +729,9 @@ def test_corpus_is_large_enough() -> None:
 
 
 @pytest.mark.parametrize("case", CASES, ids=str)
-def test_hostile_input_is_refused(case: Case, corpus_server: LiveServer, context: dict[str, Any],
-                                  trap: socket.socket) -> None:
+def test_hostile_input_is_refused(
+    case: Case, corpus_server: LiveServer, context: dict[str, Any], trap: socket.socket
+) -> None:
     before = store_counts(corpus_server.data_dir), cache_files(corpus_server.data_dir)
     status, headers, body = send(corpus_server, case.build(context))
 

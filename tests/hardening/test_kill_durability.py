@@ -32,8 +32,14 @@ STREAM_TIMEOUT_S = 30.0
 ORPHAN_EXIT_S = 20.0
 
 
-def write_stream(server: LiveServer, prefix: str, stop: threading.Event, acknowledged: dict[str, bytes],
-                 lock: threading.Lock, interrupted: list[str]) -> None:
+def write_stream(
+    server: LiveServer,
+    prefix: str,
+    stop: threading.Event,
+    acknowledged: dict[str, bytes],
+    lock: threading.Lock,
+    interrupted: list[str],
+) -> None:
     """Post distinct materials until the server dies or `stop` is set; record each 2xx answer
     (and, in `interrupted`, the write that was in flight when the server died)."""
     image = ndf_png(16)
@@ -62,17 +68,19 @@ def alive(pid: int) -> bool:
     return state not in ("Z", "X")
 
 
-def kill_cycle(server: LiveServer, cycle: int, acknowledged: dict[str, bytes], lock: threading.Lock,
-               interrupted: list[str]) -> int:
+def kill_cycle(
+    server: LiveServer, cycle: int, acknowledged: dict[str, bytes], lock: threading.Lock, interrupted: list[str]
+) -> int:
     """Stream writes into `server`, SIGKILL it once KILL_AFTER_WRITES[cycle] are acknowledged (writes
     are still in flight then); returns how many writes this cycle acknowledged."""
     server.wait_workers_ready(("ingest",))  # material writes need only the ingest pool
     workers = server.worker_pids()
     before = len(acknowledged)
     stop = threading.Event()
-    threads = [threading.Thread(target=write_stream,
-                                args=(server, f"c{cycle}w{n}", stop, acknowledged, lock, interrupted))
-               for n in range(WRITERS)]
+    threads = [
+        threading.Thread(target=write_stream, args=(server, f"c{cycle}w{n}", stop, acknowledged, lock, interrupted))
+        for n in range(WRITERS)
+    ]
     for thread in threads:
         thread.start()
     deadline = time.monotonic() + STREAM_TIMEOUT_S
@@ -122,5 +130,7 @@ def test_acknowledged_writes_survive_kill_9(store_env, tmp_path: Path) -> None:
             server.stop()
         for worker in queue_workers:
             worker.stop()
-    print(f"\nkill -9: {CYCLES} cycles, {len(acknowledged)} acknowledged writes checked (per cycle {per_cycle}), "
-          f"{len(interrupted)} writes in flight at the kills")
+    print(
+        f"\nkill -9: {CYCLES} cycles, {len(acknowledged)} acknowledged writes checked (per cycle {per_cycle}), "
+        f"{len(interrupted)} writes in flight at the kills"
+    )

@@ -34,8 +34,11 @@ def test_concurrent_thumbnails_and_writes(tmp_path: Path) -> None:
         busy = [a for a in result.attempts if a.status == 503]
         assert all(a.retry_after is not None and int(a.retry_after) >= 1 and a.json_error for a in busy), busy[:5]
         assert len(result.finals) == THUMBNAILS + WRITES
-        unfinished = [(r.path, None if f is None else f.status_code) for r, f in result.finals
-                      if f is None or f.status_code >= 300]
+        unfinished = [
+            (r.path, None if f is None else f.status_code)
+            for r, f in result.finals
+            if f is None or f.status_code >= 300
+        ]
         assert not unfinished, f"{len(unfinished)} requests did not succeed within {DEADLINE_S} s: {unfinished[:5]}"
 
         with httpx.Client(base_url=server.url, timeout=30) as client:
@@ -66,7 +69,9 @@ def test_full_render_queue_answers_503_with_retry_after(tmp_path: Path) -> None:
         assert all(a.retry_after is not None and int(a.retry_after) >= 1 and a.json_error for a in busy), busy[:5]
         assert not [a for a in result.attempts if a.status >= 300 and a.status != 503]
         assert all(final is not None and final.status_code == 200 for _, final in result.finals)
-        print(f"\nbackpressure: {len(busy)} × 503 over {len(result.attempts)} attempts, all 64 answered in "
-              f"{result.wall_s:.1f} s")
+        print(
+            f"\nbackpressure: {len(busy)} × 503 over {len(result.attempts)} attempts, all 64 answered in "
+            f"{result.wall_s:.1f} s"
+        )
     finally:
         server.stop()

@@ -30,8 +30,13 @@ from .live import LiveServer, start_server
 
 MAX_EXAMPLES = 25
 REQUEST_TIMEOUT_S = 30
-CHECKS = [not_a_server_error, status_code_conformance, content_type_conformance, response_headers_conformance,
-          response_schema_conformance]
+CHECKS = [
+    not_a_server_error,
+    status_code_conformance,
+    content_type_conformance,
+    response_headers_conformance,
+    response_schema_conformance,
+]
 EXAMPLES: Counter[str] = Counter()
 
 
@@ -52,8 +57,14 @@ def fuzz(operation: APIOperation, mode: GenerationMode) -> None:
     """Run up to MAX_EXAMPLES generated requests of one operation through every check."""
 
     @given(case=operation.as_strategy(generation_mode=mode))
-    @settings(max_examples=MAX_EXAMPLES, deadline=None, database=None, derandomize=True,
-              phases=[Phase.explicit, Phase.generate], suppress_health_check=list(HealthCheck))
+    @settings(
+        max_examples=MAX_EXAMPLES,
+        deadline=None,
+        database=None,
+        derandomize=True,
+        phases=[Phase.explicit, Phase.generate],
+        suppress_health_check=list(HealthCheck),
+    )
     def run(case: schemathesis.Case) -> None:
         EXAMPLES[f"{operation.label} [{mode.value}]"] += 1
         case.call_and_validate(checks=CHECKS, timeout=REQUEST_TIMEOUT_S)

@@ -24,8 +24,11 @@ def start_body(url: str, path: str, content_type: str, declared: int, first: byt
     """A connection that has sent a request head declaring `declared` body bytes, and `first` of them."""
     parts = urlsplit(url)
     sock = socket.create_connection((parts.hostname, parts.port))
-    sock.sendall(f"POST {path} HTTP/1.1\r\nHost: x\r\nContent-Type: {content_type}\r\n"
-                 f"Content-Length: {declared}\r\n\r\n".encode() + first)
+    sock.sendall(
+        f"POST {path} HTTP/1.1\r\nHost: x\r\nContent-Type: {content_type}\r\n"
+        f"Content-Length: {declared}\r\n\r\n".encode()
+        + first
+    )
     return sock
 
 
@@ -54,11 +57,16 @@ def trickle_until_answered(url: str, path: str, declared: int, seconds: float) -
         sock.close()
 
 
-@pytest.mark.parametrize("limits, message", [
-    ({"NDFSHADE_BODY_TIMEOUT_S": "2", "NDFSHADE_BODY_MIN_RATE": "1024"}, "slower than 1024 bytes/s"),
-    ({"NDFSHADE_BODY_TIMEOUT_S": "2", "NDFSHADE_BODY_MIN_RATE": "1", "NDFSHADE_BODY_DEADLINE_S": "4"},
-     "took longer than 4 s in all"),
-])
+@pytest.mark.parametrize(
+    "limits, message",
+    [
+        ({"NDFSHADE_BODY_TIMEOUT_S": "2", "NDFSHADE_BODY_MIN_RATE": "1024"}, "slower than 1024 bytes/s"),
+        (
+            {"NDFSHADE_BODY_TIMEOUT_S": "2", "NDFSHADE_BODY_MIN_RATE": "1", "NDFSHADE_BODY_DEADLINE_S": "4"},
+            "took longer than 4 s in all",
+        ),
+    ],
+)
 def test_a_trickled_body_is_cut_off(tmp_path: Path, limits: dict[str, str], message: str) -> None:
     """20 bytes/s never trips the 2 s gap timeout; the rate floor or the total deadline does."""
     live = start_server(tmp_path / "data", **limits)
@@ -84,8 +92,9 @@ def test_slow_uploads_do_not_starve_json_writes(tmp_path: Path) -> None:
                 break
         assert status == 503 and "2 uploads" in error, error
         with live.client() as client:
-            written = [client.post("/api/materials", json=material_json(name=f"write {i}")).status_code
-                       for i in range(5)]
+            written = [
+                client.post("/api/materials", json=material_json(name=f"write {i}")).status_code for i in range(5)
+            ]
         for holder in holders:
             holder.close()
         assert written == [201] * 5, written

@@ -38,7 +38,7 @@ def test_killed_render_worker_fails_only_its_request(tmp_path: Path) -> None:
                 with server.client(timeout=120) as own:
                     answer["response"] = own.post("/api/render", json={**RENDER, "material": material_json()})
 
-            os.kill(victim, signal.SIGSTOP)   # it cannot finish the render before the kill
+            os.kill(victim, signal.SIGSTOP)  # it cannot finish the render before the kill
             worker = threading.Thread(target=render)
             worker.start()
             deadline = time.monotonic() + BUSY_TIMEOUT_S
@@ -63,7 +63,9 @@ def test_killed_render_worker_fails_only_its_request(tmp_path: Path) -> None:
         replacements = server.render_worker_pids()
         assert victim not in replacements and len(replacements) == 1
         assert health["restarts"] == 1 and health["alive"] == 1
-        print(f"\nworker crash: recovered in {recovery_s:.2f} s (kill → next render answered 200; "
-              f"pool respawn {health['last_restart_s']} s)")
+        print(
+            f"\nworker crash: recovered in {recovery_s:.2f} s (kill → next render answered 200; "
+            f"pool respawn {health['last_restart_s']} s)"
+        )
     finally:
         server.stop()

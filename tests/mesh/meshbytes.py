@@ -31,24 +31,30 @@ def export(mesh: trimesh.Trimesh, file_type: str, **options) -> bytes:
 
 
 def ply_header(fmt: str, vertices: int, faces: int, extra_vertex_properties: str = "") -> bytes:
-    return (f"ply\nformat {fmt} 1.0\nelement vertex {vertices}\nproperty float x\nproperty float y\n"
-            f"property float z\n{extra_vertex_properties}element face {faces}\n"
-            "property list uchar int vertex_indices\nend_header\n").encode()
+    return (
+        f"ply\nformat {fmt} 1.0\nelement vertex {vertices}\nproperty float x\nproperty float y\n"
+        f"property float z\n{extra_vertex_properties}element face {faces}\n"
+        "property list uchar int vertex_indices\nend_header\n"
+    ).encode()
 
 
 def ply_binary(vertices: np.ndarray, faces: np.ndarray, declared_faces: int | None = None) -> bytes:
     """Little-endian binary PLY of float32 vertices and int32 triangles."""
     body = np.asarray(vertices, "<f4").tobytes()
     body += b"".join(struct.pack("<B3i", 3, *map(int, face)) for face in faces)
-    return ply_header("binary_little_endian", len(vertices), len(faces) if declared_faces is None
-                      else declared_faces) + body
+    return (
+        ply_header("binary_little_endian", len(vertices), len(faces) if declared_faces is None else declared_faces)
+        + body
+    )
 
 
 def ply_ascii(vertices: np.ndarray, faces: np.ndarray, declared_faces: int | None = None) -> bytes:
     lines = [" ".join(repr(float(c)) for c in v) for v in vertices]
     lines += ["3 " + " ".join(str(int(i)) for i in face) for face in faces]
-    return ply_header("ascii", len(vertices), len(faces) if declared_faces is None else declared_faces) + \
-        ("\n".join(lines) + "\n").encode()
+    return (
+        ply_header("ascii", len(vertices), len(faces) if declared_faces is None else declared_faces)
+        + ("\n".join(lines) + "\n").encode()
+    )
 
 
 def obj(vertices: np.ndarray, faces: np.ndarray, head: str = "") -> bytes:
@@ -73,9 +79,14 @@ def stl_binary(triangles: np.ndarray, declared: int | None = None) -> bytes:
     return b"binary stl written by the ndfshade tests".ljust(80, b" ") + struct.pack("<I", count) + records
 
 
-def gltf_tree(vertices: np.ndarray, faces: np.ndarray, buffer_uri: str | None,
-              normals: np.ndarray | None = None, nodes: list[dict] | None = None,
-              declared_indices: int | None = None) -> tuple[dict, bytes]:
+def gltf_tree(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    buffer_uri: str | None,
+    normals: np.ndarray | None = None,
+    nodes: list[dict] | None = None,
+    declared_indices: int | None = None,
+) -> tuple[dict, bytes]:
     """A glTF 2.0 JSON tree with one mesh, and its binary buffer (float32 attributes, uint32 indices).
 
     `buffer_uri=None` leaves the uri out (the GLB binary chunk); `nodes` default to one plain node.
@@ -83,12 +94,26 @@ def gltf_tree(vertices: np.ndarray, faces: np.ndarray, buffer_uri: str | None,
     positions = np.asarray(vertices, "<f4").tobytes()
     indices = np.asarray(faces, "<u4").tobytes()
     blob = positions + indices
-    views = [{"buffer": 0, "byteOffset": 0, "byteLength": len(positions)},
-             {"buffer": 0, "byteOffset": len(positions), "byteLength": len(indices)}]
-    accessors = [{"bufferView": 0, "componentType": 5126, "count": len(vertices), "type": "VEC3",
-                  "min": np.min(vertices, 0).tolist(), "max": np.max(vertices, 0).tolist()},
-                 {"bufferView": 1, "componentType": 5125, "type": "SCALAR",
-                  "count": int(np.size(faces)) if declared_indices is None else declared_indices}]
+    views = [
+        {"buffer": 0, "byteOffset": 0, "byteLength": len(positions)},
+        {"buffer": 0, "byteOffset": len(positions), "byteLength": len(indices)},
+    ]
+    accessors = [
+        {
+            "bufferView": 0,
+            "componentType": 5126,
+            "count": len(vertices),
+            "type": "VEC3",
+            "min": np.min(vertices, 0).tolist(),
+            "max": np.max(vertices, 0).tolist(),
+        },
+        {
+            "bufferView": 1,
+            "componentType": 5125,
+            "type": "SCALAR",
+            "count": int(np.size(faces)) if declared_indices is None else declared_indices,
+        },
+    ]
     attributes = {"POSITION": 0}
     if normals is not None:
         extra = np.asarray(normals, "<f4").tobytes()
@@ -99,10 +124,15 @@ def gltf_tree(vertices: np.ndarray, faces: np.ndarray, buffer_uri: str | None,
     buffer = {"byteLength": len(blob)}
     if buffer_uri is not None:
         buffer["uri"] = buffer_uri
-    tree = {"asset": {"version": "2.0"}, "scene": 0,
-            "nodes": nodes if nodes is not None else [{"mesh": 0}],
-            "meshes": [{"primitives": [{"attributes": attributes, "indices": 1, "mode": 4}]}],
-            "accessors": accessors, "bufferViews": views, "buffers": [buffer]}
+    tree = {
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "nodes": nodes if nodes is not None else [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": attributes, "indices": 1, "mode": 4}]}],
+        "accessors": accessors,
+        "bufferViews": views,
+        "buffers": [buffer],
+    }
     tree["scenes"] = [{"nodes": list(range(len(tree["nodes"])))}]
     return tree, blob
 
@@ -137,15 +167,20 @@ SQUARE_CORNER_UVS = np.array([[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], [[0.5, 0.5],
 
 def ply_face_uvs(fmt: str) -> bytes:
     """Two triangles with a per-face `texcoord` list (MeshLab style), ASCII or little-endian binary."""
-    header = ply_header(fmt, len(SQUARE), len(SQUARE_FACES)).replace(
-        b"end_header", b"property list uchar float texcoord\nend_header").replace(
-        b" 1.0\n", b" 1.0\ncomment TextureFile texture.png\n", 1)
+    header = (
+        ply_header(fmt, len(SQUARE), len(SQUARE_FACES))
+        .replace(b"end_header", b"property list uchar float texcoord\nend_header")
+        .replace(b" 1.0\n", b" 1.0\ncomment TextureFile texture.png\n", 1)
+    )
     if fmt == "ascii":
         lines = [" ".join(repr(float(c)) for c in v) for v in SQUARE]
-        lines += ["3 " + " ".join(map(str, face)) + " 6 " + " ".join(repr(float(c)) for c in uv.ravel())
-                  for face, uv in zip(SQUARE_FACES, SQUARE_CORNER_UVS)]
+        lines += [
+            "3 " + " ".join(map(str, face)) + " 6 " + " ".join(repr(float(c)) for c in uv.ravel())
+            for face, uv in zip(SQUARE_FACES, SQUARE_CORNER_UVS)
+        ]
         return header + ("\n".join(lines) + "\n").encode()
     body = np.asarray(SQUARE, "<f4").tobytes()
-    body += b"".join(struct.pack("<B3iB6f", 3, *map(int, face), 6, *uv.ravel())
-                     for face, uv in zip(SQUARE_FACES, SQUARE_CORNER_UVS))
+    body += b"".join(
+        struct.pack("<B3iB6f", 3, *map(int, face), 6, *uv.ravel()) for face, uv in zip(SQUARE_FACES, SQUARE_CORNER_UVS)
+    )
     return header + body

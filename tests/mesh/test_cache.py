@@ -47,7 +47,7 @@ def test_cached_arrays_are_read_only() -> None:
 def test_limits_are_part_of_the_key() -> None:
     """A mesh accepted under loose limits is not handed out under stricter ones."""
     cache = MeshCache()
-    data = mb.export(mb.sphere(1), "ply")     # 80 triangles
+    data = mb.export(mb.sphere(1), "ply")  # 80 triangles
     load_mesh_cached(data, "ply", cache=cache)
     with pytest.raises(InputError, match="limit is 10"):
         load_mesh_cached(data, "ply", MeshLimits(max_triangles=10), cache=cache)
@@ -65,7 +65,7 @@ def test_least_recently_used_is_evicted_by_count() -> None:
     uploads = [mb.export(mb.sphere(s), "ply") for s in (0, 1, 2)]
     first = load_mesh_cached(uploads[0], "ply", cache=cache)
     load_mesh_cached(uploads[1], "ply", cache=cache)
-    assert load_mesh_cached(uploads[0], "ply", cache=cache) is first   # now most recent
+    assert load_mesh_cached(uploads[0], "ply", cache=cache) is first  # now most recent
     load_mesh_cached(uploads[2], "ply", cache=cache)
     assert cache.get(mesh_id(uploads[1], "ply"), MeshLimits()) is None
     assert cache.get(mesh_id(uploads[0], "ply"), MeshLimits()) is first
@@ -87,13 +87,16 @@ def test_views_count_the_whole_buffer_they_keep_alive() -> None:
     """A mesh whose arrays are slices of one big buffer is charged for that buffer, once."""
     from ndfshade_core.mesh.data import MeshData
 
-    buffer = np.zeros((100_000, 6))                    # 4.8 MB kept alive by two small views
+    buffer = np.zeros((100_000, 6))  # 4.8 MB kept alive by two small views
     mesh = MeshData(vertices=buffer[:3, :3], faces=np.array([[0, 1, 2]]), normals=buffer[:3, 3:])
     cache = MeshCache(max_bytes=buffer.nbytes + 1000)
     cache.put("a" * 32, MeshLimits(), mesh)
     other = MeshData(vertices=np.eye(3), faces=np.array([[0, 1, 2]]), normals=np.eye(3))
     cache.put("b" * 32, MeshLimits(), other)
     assert cache.get("a" * 32, MeshLimits()) is mesh, "the shared buffer is counted once, so both fit"
-    cache.put("c" * 32, MeshLimits(), MeshData(vertices=np.zeros((3, 3)), faces=np.array([[0, 1, 2]]),
-                                              normals=np.zeros((2000, 3))[:3]))
+    cache.put(
+        "c" * 32,
+        MeshLimits(),
+        MeshData(vertices=np.zeros((3, 3)), faces=np.array([[0, 1, 2]]), normals=np.zeros((2000, 3))[:3]),
+    )
     assert cache.get("a" * 32, MeshLimits()) is None, "counting only the views' own bytes would keep it"

@@ -87,8 +87,9 @@ URI_KINDS = ["absolute", "file-url", "parent", "bare"]
 
 
 def _uri(kind: str, target: Path) -> str:
-    return {"absolute": str(target), "file-url": target.as_uri(), "parent": f"../{target.name}",
-            "bare": target.name}[kind]
+    return {"absolute": str(target), "file-url": target.as_uri(), "parent": f"../{target.name}", "bare": target.name}[
+        kind
+    ]
 
 
 @pytest.mark.parametrize("container", [_gltf_with_buffer_uri, _glb_with_buffer_uri])
@@ -122,9 +123,17 @@ def test_bare_name_of_a_real_valid_buffer_beside_the_model_is_refused(tmp_path: 
     assert "'x.bin'" in message
 
 
-@pytest.mark.parametrize("uri", ["http://127.0.0.1:9/x.bin", "https://example.invalid/x.bin",
-                                 "HTTP://127.0.0.1:9/base64,AAAA", "data:application/octet-stream,%00%00",
-                                 "//host/share/x.bin", "C:\\models\\x.bin"])
+@pytest.mark.parametrize(
+    "uri",
+    [
+        "http://127.0.0.1:9/x.bin",
+        "https://example.invalid/x.bin",
+        "HTTP://127.0.0.1:9/base64,AAAA",
+        "data:application/octet-stream,%00%00",
+        "//host/share/x.bin",
+        "C:\\models\\x.bin",
+    ],
+)
 def test_remote_and_odd_buffer_uris_refused(uri: str) -> None:
     _expect_refusal(lambda: load_mesh_bytes(_gltf_with_buffer_uri(uri), "gltf"))
     _expect_refusal(lambda: load_mesh_bytes(_glb_with_buffer_uri(uri), "glb"))
@@ -170,8 +179,11 @@ def test_ply_texture_comment_is_not_followed(tmp_path: Path) -> None:
 
 def test_refusing_resolver_refuses_every_lookup() -> None:
     resolver = RefusingResolver()
-    for lookup in (lambda: resolver.get("a.bin"), lambda: resolver["/etc/passwd"],
-                   lambda: resolver.write("out.bin", b"x")):
+    for lookup in (
+        lambda: resolver.get("a.bin"),
+        lambda: resolver["/etc/passwd"],
+        lambda: resolver.write("out.bin", b"x"),
+    ):
         with pytest.raises(InputError):
             lookup()
     assert "a.bin" not in resolver and list(resolver.keys()) == []

@@ -61,26 +61,27 @@ def test_stl_corners_merge_into_a_smooth_surface() -> None:
     mesh = load_mesh_bytes(mb.export(source, "stl"), "stl")
     assert len(mesh.vertices) == len(source.vertices)
     # Smooth, not faceted: every vertex normal is close to radial (a face normal is up to ~10° off).
-    assert np.einsum("ij,ij->i", mesh.normals, mesh.vertices / np.linalg.norm(mesh.vertices, axis=1,
-                                                                               keepdims=True)).min() > 0.999
+    assert (
+        np.einsum("ij,ij->i", mesh.normals, mesh.vertices / np.linalg.norm(mesh.vertices, axis=1, keepdims=True)).min()
+        > 0.999
+    )
 
 
 def test_file_normals_are_kept_and_normalized() -> None:
     vertices = mb.TRIANGLE
-    normals = np.array([[0, 0, 2.0], [0, 0.6, 0.8], [0.6, 0, 0.8]])   # first not unit length
+    normals = np.array([[0, 0, 2.0], [0, 0.6, 0.8], [0.6, 0, 0.8]])  # first not unit length
     lines = [f"v {' '.join(map(str, v))}" for v in vertices] + [f"vn {' '.join(map(str, n))}" for n in normals]
     data = ("\n".join(lines) + "\nf 1//1 2//2 3//3\n").encode()
     mesh = load_mesh_bytes(data, "obj")
-    np.testing.assert_allclose(mesh.normals, normals / np.linalg.norm(normals, axis=1, keepdims=True),
-                               atol=1e-12)
+    np.testing.assert_allclose(mesh.normals, normals / np.linalg.norm(normals, axis=1, keepdims=True), atol=1e-12)
 
 
 def test_missing_normals_are_area_weighted() -> None:
     """Two faces at a shared vertex: a big one along +z and a small one along +x."""
     vertices = np.array([[0, 0, 0], [4, 0, 0], [0, 4, 0], [0, 0, -1], [0, 1, 0.0]])
-    faces = np.array([[0, 1, 2], [0, 3, 4]])      # areas 8 (+z) and 0.5 (+x)
+    faces = np.array([[0, 1, 2], [0, 3, 4]])  # areas 8 (+z) and 0.5 (+x)
     mesh = load_mesh_bytes(mb.ply_binary(vertices, faces), "ply")
-    expected = np.array([0.5 * 2, 0, 8.0 * 2])    # cross products are twice the areas
+    expected = np.array([0.5 * 2, 0, 8.0 * 2])  # cross products are twice the areas
     np.testing.assert_allclose(mesh.normals[0], expected / np.linalg.norm(expected), atol=1e-7)
 
 
@@ -110,8 +111,10 @@ def test_polygons_are_triangulated() -> None:
 
 
 def test_gltf_nodes_are_baked_with_their_transforms() -> None:
-    nodes = [{"mesh": 0, "translation": [5.0, 0.0, 0.0], "scale": [2.0, 2.0, 2.0]},
-             {"mesh": 0, "translation": [0.0, -3.0, 0.0]}]
+    nodes = [
+        {"mesh": 0, "translation": [5.0, 0.0, 0.0], "scale": [2.0, 2.0, 2.0]},
+        {"mesh": 0, "translation": [0.0, -3.0, 0.0]},
+    ]
     mesh = load_mesh_bytes(mb.gltf(mb.TRIANGLE, [[0, 1, 2]], nodes=nodes), "gltf")
     assert len(mesh.faces) == 2
     expected = np.concatenate([mb.TRIANGLE * 2 + [5, 0, 0], mb.TRIANGLE + [0, -3, 0]])
@@ -164,8 +167,11 @@ def test_scene_mesh_path_goes_through_ingest(tmp_path) -> None:
 
 def test_ply_with_an_empty_per_face_list_and_crlf_lines() -> None:
     """Only the vertex index list needs three entries; CRLF header lines are PLY too."""
-    header = mb.ply_header("binary_little_endian", 3, 1).replace(
-        b"end_header\n", b"property list uchar int material_ids\nend_header\n").replace(b"\n", b"\r\n")
+    header = (
+        mb.ply_header("binary_little_endian", 3, 1)
+        .replace(b"end_header\n", b"property list uchar int material_ids\nend_header\n")
+        .replace(b"\n", b"\r\n")
+    )
     body = np.asarray(mb.TRIANGLE, "<f4").tobytes() + bytes([3]) + np.array([0, 1, 2], "<i4").tobytes() + b"\0"
     mesh = load_mesh_bytes(header + body, "ply")
     assert len(mesh.faces) == 1
@@ -173,4 +179,3 @@ def test_ply_with_an_empty_per_face_list_and_crlf_lines() -> None:
 
 def test_memoryview_input_is_accepted() -> None:
     assert len(load_mesh_bytes(memoryview(mb.export(mb.sphere(), "ply")), "ply").faces) == 320
-

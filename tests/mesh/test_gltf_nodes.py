@@ -18,11 +18,18 @@ TRIANGLE = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)]
 
 
 def document(nodes: list[dict], roots: list[int]) -> dict:
-    return {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": roots}], "nodes": nodes,
-            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
-                           "min": [0, 0, 0], "max": [1, 1, 0]}],
-            "bufferViews": [{"buffer": 0, "byteLength": 36}], "buffers": [{"byteLength": 36}]}
+    return {
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": roots}],
+        "nodes": nodes,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}
+        ],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [{"byteLength": 36}],
+    }
 
 
 def glb(tree: dict) -> bytes:
@@ -62,9 +69,20 @@ def random_tree(rng: np.random.Generator, count: int = 40) -> dict:
 def test_flattened_tree_puts_every_triangle_where_trimesh_does(seed: int) -> None:
     tree = random_tree(np.random.default_rng(seed))
     scene = trimesh.load_scene(io.BytesIO(glb(tree)), file_type="glb", process=False)
-    expected = sorted(map(tuple, np.round(np.concatenate([
-        trimesh.transform_points(scene.geometry[name].vertices, transform)
-        for transform, name in (scene.graph[node] for node in scene.graph.nodes_geometry)]), 9)))
+    expected = sorted(
+        map(
+            tuple,
+            np.round(
+                np.concatenate(
+                    [
+                        trimesh.transform_points(scene.geometry[name].vertices, transform)
+                        for transform, name in (scene.graph[node] for node in scene.graph.nodes_geometry)
+                    ]
+                ),
+                9,
+            ),
+        )
+    )
     flat = flatten_tree(tree)
     assert all(set(node) == {"mesh", "matrix"} for node in flat["nodes"])
     assert len(flat["nodes"]) == sum("mesh" in node for node in tree["nodes"])
@@ -77,21 +95,25 @@ def test_flattened_tree_puts_every_triangle_where_trimesh_does(seed: int) -> Non
 def test_a_deep_chain_is_baked_in_one_pass() -> None:
     depth = 2000
     nodes = [{"children": [i + 1], "translation": [0.001, 0, 0]} for i in range(depth - 1)] + [
-        {"mesh": 0, "translation": [0.001, 0, 0]}]
+        {"mesh": 0, "translation": [0.001, 0, 0]}
+    ]
     flat = flatten_tree(document(nodes, [0]))
     assert len(flat["nodes"]) == 1 and flat["nodes"][0]["matrix"][12] == pytest.approx(2.0)
     mesh = load_mesh_bytes(flatten_scene(glb(document(nodes, [0])), "glb"), "glb")
     assert float(np.max(mesh.vertices[:, 0])) == pytest.approx(3.0)
 
 
-@pytest.mark.parametrize("nodes, roots, message", [
-    ([{"children": [1]}, {"children": [0], "mesh": 0}], [0], "reached twice"),
-    ([{"children": [2]}, {"children": [2]}, {"mesh": 0}], [0, 1], "reached twice"),
-    ([{"children": [5]}], [0], "does not exist"),
-    ([{"mesh": 0, "translation": [0, "x", 0]}], [0], r"nodes\[0\].translation must be 3 finite numbers"),
-    ([{"mesh": 0, "matrix": [1] * 15}], [0], "must be 16 finite numbers"),
-    ([{"mesh": 0, "children": 3}], [0], "must be a list"),
-])
+@pytest.mark.parametrize(
+    "nodes, roots, message",
+    [
+        ([{"children": [1]}, {"children": [0], "mesh": 0}], [0], "reached twice"),
+        ([{"children": [2]}, {"children": [2]}, {"mesh": 0}], [0, 1], "reached twice"),
+        ([{"children": [5]}], [0], "does not exist"),
+        ([{"mesh": 0, "translation": [0, "x", 0]}], [0], r"nodes\[0\].translation must be 3 finite numbers"),
+        ([{"mesh": 0, "matrix": [1] * 15}], [0], "must be 16 finite numbers"),
+        ([{"mesh": 0, "children": 3}], [0], "must be a list"),
+    ],
+)
 def test_malformed_trees_are_refused_naming_the_node(nodes: list, roots: list, message: str) -> None:
     with pytest.raises(InputError, match=message) as error:
         load_mesh_bytes(glb(document(nodes, roots)), "glb")

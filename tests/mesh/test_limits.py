@@ -34,7 +34,7 @@ def test_defaults() -> None:
     assert limits.max_bytes == 64 * 1024 * 1024 and limits.max_triangles == 2_000_000
     assert limits.max_parts == 2000
     with pytest.raises(dataclasses.FrozenInstanceError):
-        limits.max_bytes = 1   # type: ignore[misc]
+        limits.max_bytes = 1  # type: ignore[misc]
 
 
 @pytest.mark.parametrize("kind", mb.FORMATS)
@@ -71,9 +71,11 @@ def test_triangle_claim_refused_before_parsing(sample: str) -> None:
 
 def test_claims_within_the_limit_but_beyond_the_body_are_truncation() -> None:
     """The same tiny bodies under the default limit: the header check calls them truncated."""
-    for kind, data in [("ply", mb.ply_binary(mb.TRIANGLE, [[0, 1, 2]], declared_faces=1_000_000)),
-                       ("stl", mb.stl_binary([mb.TRIANGLE], declared=1_000_000)),
-                       ("off", mb.off(mb.TRIANGLE, [[0, 1, 2]], declared_faces=1_000_000))]:
+    for kind, data in [
+        ("ply", mb.ply_binary(mb.TRIANGLE, [[0, 1, 2]], declared_faces=1_000_000)),
+        ("stl", mb.stl_binary([mb.TRIANGLE], declared=1_000_000)),
+        ("off", mb.off(mb.TRIANGLE, [[0, 1, 2]], declared_faces=1_000_000)),
+    ]:
         assert refused(data, kind, MeshLimits()).startswith("truncated")
 
 
@@ -109,8 +111,10 @@ def test_obj_polygons_counted_as_triangles_before_parsing() -> None:
 def test_ascii_ply_polygons_counted_from_the_words() -> None:
     """Each index beyond a face's third is one more word and one more triangle: 2 × 60-gons = 116."""
     polygon = "60 " + " ".join(map(str, range(60)))
-    data = mb.ply_header("ascii", 60, 2) + ("\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n"
-                                           + f"{polygon}\n{polygon}\n").encode()
+    data = (
+        mb.ply_header("ascii", 60, 2)
+        + ("\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n" + f"{polygon}\n{polygon}\n").encode()
+    )
     assert refused(data, "ply", SMALL) == "the file declares 116 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "ply", MeshLimits(max_triangles=116)).faces) == 116
 
@@ -118,14 +122,15 @@ def test_ascii_ply_polygons_counted_from_the_words() -> None:
 def test_polygons_checked_after_parsing() -> None:
     """An OFF header counts polygons, not triangles: the triangulated total is checked after the parse."""
     polygon = "60 " + " ".join(map(str, range(60)))
-    data = ("OFF\n60 2 0\n" + "\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n"
-            + f"{polygon}\n{polygon}\n").encode()
+    data = (
+        "OFF\n60 2 0\n" + "\n".join(" ".join(map(str, v)) for v in _ring(60)) + "\n" + f"{polygon}\n{polygon}\n"
+    ).encode()
     assert refused(data, "off", SMALL) == "the mesh has 116 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "off", MeshLimits(max_triangles=116)).faces) == 116
 
 
 def test_exactly_at_the_triangle_limit_loads() -> None:
-    mesh = mb.sphere(1)   # 80 triangles
+    mesh = mb.sphere(1)  # 80 triangles
     for kind in ("ply", "stl", "glb"):
         assert len(load_mesh_bytes(mb.export(mesh, kind), kind, MeshLimits(max_triangles=80)).faces) == 80
         assert "limit is 79" in refused(mb.export(mesh, kind), kind, MeshLimits(max_triangles=79))
@@ -136,11 +141,12 @@ def test_binary_stl_with_a_wrong_count_is_malformed() -> None:
     assert "malformed binary STL: 2 triangles need 184 bytes, the file has 194" in refused(data, "stl", MeshLimits())
 
 
-@pytest.mark.parametrize("line, ending", [(b"f 1 2 3 4", b"\n"), (b"f\t1/1/1  2/2/2\t3/3/3 4/4/4 ", b"\r\n"),
-                                          (b"f 1 2 3 4", b"")])
+@pytest.mark.parametrize(
+    "line, ending", [(b"f 1 2 3 4", b"\n"), (b"f\t1/1/1  2/2/2\t3/3/3 4/4/4 ", b"\r\n"), (b"f 1 2 3 4", b"")]
+)
 def test_obj_quads_counted_with_any_spacing(line: bytes, ending: bytes) -> None:
     square = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n"
-    data = square + (line + b"\n") * 50 + line + ending       # 51 quads = 102 triangles
+    data = square + (line + b"\n") * 50 + line + ending  # 51 quads = 102 triangles
     assert refused(data, "obj", SMALL) == "the file declares 102 triangles; the limit is 100"
     assert len(load_mesh_bytes(data, "obj", MeshLimits(max_triangles=102)).faces) == 102
 
@@ -159,8 +165,10 @@ FEW_PARTS = MeshLimits(max_parts=10)
 
 def test_gltf_scene_nodes_counted_before_parsing() -> None:
     nodes = [{"mesh": 0}] + [{"name": f"empty {i}"} for i in range(10)]
-    assert refused(mb.gltf(mb.TRIANGLE, [[0, 1, 2]], nodes=nodes), "gltf", FEW_PARTS) == \
-        "the file has 11 scene nodes; the limit is 10"
+    assert (
+        refused(mb.gltf(mb.TRIANGLE, [[0, 1, 2]], nodes=nodes), "gltf", FEW_PARTS)
+        == "the file has 11 scene nodes; the limit is 10"
+    )
 
 
 def test_gltf_primitive_instances_counted_before_parsing() -> None:
@@ -174,13 +182,20 @@ def test_gltf_primitive_instances_counted_before_parsing() -> None:
 def _obj_with_materials(count: int) -> bytes:
     lines = []
     for i in range(count):
-        lines += [f"usemtl m{i}", f"v {i} 0 0", f"v {i + 1} 0 0", f"v {i} 1 0",
-                  f"f {3 * i + 1} {3 * i + 2} {3 * i + 3}"]
+        lines += [
+            f"usemtl m{i}",
+            f"v {i} 0 0",
+            f"v {i + 1} 0 0",
+            f"v {i} 1 0",
+            f"f {3 * i + 1} {3 * i + 2} {3 * i + 3}",
+        ]
     return ("\n".join(lines) + "\n").encode()
 
 
 def test_obj_material_switches_counted_before_parsing() -> None:
     """Each usemtl starts a part (trimesh's cost grows with their square)."""
-    assert refused(_obj_with_materials(11), "obj", FEW_PARTS) == \
-        "the file has 11 material switches (usemtl); the limit is 10"
+    assert (
+        refused(_obj_with_materials(11), "obj", FEW_PARTS)
+        == "the file has 11 material switches (usemtl); the limit is 10"
+    )
     assert len(load_mesh_bytes(_obj_with_materials(10), "obj", FEW_PARTS).faces) == 10

@@ -50,8 +50,9 @@ def test_zip_archive_refused(declared: str) -> None:
 
 
 def test_gzip_compressed_mesh_refused() -> None:
-    assert "archives are not accepted (this is gzip data)" in refused(gzip.compress(mb.export(mb.sphere(), "ply")),
-                                                                      "ply")
+    assert "archives are not accepted (this is gzip data)" in refused(
+        gzip.compress(mb.export(mb.sphere(), "ply")), "ply"
+    )
 
 
 def test_truncated_binary_ply() -> None:
@@ -68,7 +69,6 @@ def test_truncated_ascii_ply_cut_mid_face() -> None:
     assert "but only 12 numbers follow" in refused(mb.ply_ascii(TRI, [[0, 1, 2]])[:-3], "ply")
 
 
-
 def test_truncated_off() -> None:
     assert "truncated or malformed OFF file" in refused(mb.off(TRI, [[0, 1, 2]], declared_faces=3), "off")
 
@@ -83,20 +83,27 @@ def test_truncated_glb() -> None:
     assert "truncated GLB file" in refused(mb.glb(tree, blob)[:-8], "glb")
 
 
-@pytest.mark.parametrize("kind, data, expected", [
-    ("ply", b"solid x\nendsolid\n", "not a PLY file"),
-    ("ply", b"ply\nformat ascii 1.0\nelement vertex 3\n", "no end_header"),
-    ("ply", b"ply\nelement vertex 3\nproperty float x\nend_header\n0\n0\n0\n", "no 'format"),
-    ("ply", b"ply\nformat ascii 1.0\nelement vertex three\nend_header\n", "not a whole number"),
-    ("ply", b"ply\nformat ascii 1.0\nelement vertex 3\nproperty quaternion x\nend_header\n", "malformed PLY header"),
-    ("off", b"OBJ\n3 1 0\n", "not an OFF file"),
-    ("off", b"OFF\n3\n", "no vertex and face counts"),
-    ("stl", b"tiny", "shorter than a binary STL header"),
-    ("glb", b"glTX" + bytes(30), "not a GLB file"),
-    ("gltf", b"{\"asset\": ", "malformed glTF JSON"),
-    ("gltf", b"[1, 2]", "top level must be an object"),
-    ("gltf", b"[" * 100000 + b"]" * 100000, "malformed glTF JSON"),
-])
+@pytest.mark.parametrize(
+    "kind, data, expected",
+    [
+        ("ply", b"solid x\nendsolid\n", "not a PLY file"),
+        ("ply", b"ply\nformat ascii 1.0\nelement vertex 3\n", "no end_header"),
+        ("ply", b"ply\nelement vertex 3\nproperty float x\nend_header\n0\n0\n0\n", "no 'format"),
+        ("ply", b"ply\nformat ascii 1.0\nelement vertex three\nend_header\n", "not a whole number"),
+        (
+            "ply",
+            b"ply\nformat ascii 1.0\nelement vertex 3\nproperty quaternion x\nend_header\n",
+            "malformed PLY header",
+        ),
+        ("off", b"OBJ\n3 1 0\n", "not an OFF file"),
+        ("off", b"OFF\n3\n", "no vertex and face counts"),
+        ("stl", b"tiny", "shorter than a binary STL header"),
+        ("glb", b"glTX" + bytes(30), "not a GLB file"),
+        ("gltf", b'{"asset": ', "malformed glTF JSON"),
+        ("gltf", b"[1, 2]", "top level must be an object"),
+        ("gltf", b"[" * 100000 + b"]" * 100000, "malformed glTF JSON"),
+    ],
+)
 def test_not_the_declared_format(kind: str, data: bytes, expected: str) -> None:
     assert expected in refused(data, kind)
 
@@ -115,16 +122,19 @@ def test_glb_buffer_without_binary_chunk() -> None:
 
 def test_gltf_that_trimesh_cannot_read() -> None:
     tree = json.loads(mb.gltf(TRI, [[0, 1, 2]]))
-    tree["meshes"][0]["primitives"][0]["indices"] = 7      # no such accessor
+    tree["meshes"][0]["primitives"][0]["indices"] = 7  # no such accessor
     assert refused(json.dumps(tree).encode(), "gltf").startswith("could not read the GLTF file")
 
 
-@pytest.mark.parametrize("kind, make", [
-    ("obj", lambda v: mb.obj(v, [[1, 2, 3]])),
-    ("ply", lambda v: mb.ply_binary(v, [[0, 1, 2]])),
-    ("off", lambda v: mb.off(v, [[0, 1, 2]])),
-    ("glb", lambda v: mb.glb(*mb.gltf_tree(v, [[0, 1, 2]], buffer_uri=None))),
-])
+@pytest.mark.parametrize(
+    "kind, make",
+    [
+        ("obj", lambda v: mb.obj(v, [[1, 2, 3]])),
+        ("ply", lambda v: mb.ply_binary(v, [[0, 1, 2]])),
+        ("off", lambda v: mb.off(v, [[0, 1, 2]])),
+        ("glb", lambda v: mb.glb(*mb.gltf_tree(v, [[0, 1, 2]], buffer_uri=None))),
+    ],
+)
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_non_finite_vertex(kind: str, make, bad: float) -> None:
     vertices = TRI.copy()
@@ -132,10 +142,13 @@ def test_non_finite_vertex(kind: str, make, bad: float) -> None:
     assert refused(make(vertices), kind) == "vertex 1 has a non-finite coordinate (NaN or infinity)"
 
 
-@pytest.mark.parametrize("kind, make", [
-    ("obj", lambda v: mb.obj(v, [[1, 2, 3]])),
-    ("ply", lambda v: mb.ply_ascii(v, [[0, 1, 2]])),
-])
+@pytest.mark.parametrize(
+    "kind, make",
+    [
+        ("obj", lambda v: mb.obj(v, [[1, 2, 3]])),
+        ("ply", lambda v: mb.ply_ascii(v, [[0, 1, 2]])),
+    ],
+)
 def test_overflowing_vertex(kind: str, make) -> None:
     vertices = TRI.copy()
     vertices[2, 0] = -3e20
@@ -153,8 +166,10 @@ def test_out_of_range_negative_index_obj() -> None:
 VERTICES_OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvn 0 0 1\n"
 
 
-@pytest.mark.parametrize("face", [b"f 0 1 2", b"f 1 2 -0", b"f 1 2 00", b"f 1/0 2/1 3/1", b"f 1//0 2//1 3//1",
-                                  b"f\t1 2 0\r", b"f 1 2 0 # note"])
+@pytest.mark.parametrize(
+    "face",
+    [b"f 0 1 2", b"f 1 2 -0", b"f 1 2 00", b"f 1/0 2/1 3/1", b"f 1//0 2//1 3//1", b"f\t1 2 0\r", b"f 1 2 0 # note"],
+)
 def test_zero_index_obj(face: bytes) -> None:
     message = refused(VERTICES_OBJ + face + b"\n", "obj")
     assert message == "invalid OBJ face index 0 (OBJ indices start at 1)"
@@ -183,7 +198,7 @@ def test_out_of_range_index_gltf() -> None:
 NO_FACES = {
     "obj": b"v 0 0 0\nv 1 0 0\nv 0 1 0\n",
     "ply": b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
-           b"end_header\n0 0 0\n1 0 0\n0 1 0\n",
+    b"end_header\n0 0 0\n1 0 0\n0 1 0\n",
     "off": b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n",
     "stl": b"solid empty\nendsolid empty\n",
 }
@@ -198,14 +213,17 @@ def test_obj_of_garbage_has_no_faces() -> None:
     assert "contains no triangles" in refused(b"\x00\x01garbage\xff\n" * 10, "obj")
 
 
-@pytest.mark.parametrize("kind, make", [
-    ("obj", lambda v, f: mb.obj(v, f + 1)),
-    ("ply", lambda v, f: mb.ply_binary(v, f)),
-    ("stl", lambda v, f: mb.stl_binary(v[f])),
-])
+@pytest.mark.parametrize(
+    "kind, make",
+    [
+        ("obj", lambda v, f: mb.obj(v, f + 1)),
+        ("ply", lambda v, f: mb.ply_binary(v, f)),
+        ("stl", lambda v, f: mb.stl_binary(v[f])),
+    ],
+)
 def test_only_degenerate_faces(kind: str, make) -> None:
     collinear = np.array([[0, 0, 0], [1, 1, 1], [2, 2, 2], [0.1, 0.3, 0.7]])
-    faces = np.array([[0, 1, 2], [3, 3, 1], [1, 1, 1]])   # collinear, repeated index, single point
+    faces = np.array([[0, 1, 2], [3, 3, 1], [1, 1, 1]])  # collinear, repeated index, single point
     assert refused(make(collinear, faces), kind) == "all 3 faces are degenerate (zero area)"
 
 
@@ -232,6 +250,6 @@ def test_load_mesh_file_refuses_directories_and_missing_files(tmp_path) -> None:
 def test_load_mesh_file_checks_the_size_before_reading(tmp_path) -> None:
     path = tmp_path / "huge.ply"
     with open(path, "wb") as handle:
-        handle.truncate(65 * 1024 * 1024)           # sparse: nothing to read, but too large
+        handle.truncate(65 * 1024 * 1024)  # sparse: nothing to read, but too large
     with pytest.raises(InputError, match="the limit is 67108864 bytes"):
         load_mesh_file(path)

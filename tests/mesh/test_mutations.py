@@ -35,12 +35,12 @@ def _damage(data: bytes, rng: random.Random) -> bytes:
         elif choice < 0.5:
             out[at:at] = rng.choice([b"0", b"-", b"\n", b" 9999999", b"nan", b"1e308", b"/"])
         elif choice < 0.7:
-            del out[at:at + rng.randint(1, 64)]
+            del out[at : at + rng.randint(1, 64)]
         elif choice < 0.8:
             del out[at:]
         else:
             source = rng.randrange(len(out) + 1)
-            out[at:at] = out[source:source + rng.randint(1, 200)]
+            out[at:at] = out[source : source + rng.randint(1, 200)]
     return bytes(out)
 
 
@@ -65,8 +65,10 @@ def _load(data: bytes, kind: str) -> str:
 def test_damaged_bytes(seed: int) -> None:
     rng = random.Random(seed)
     samples = _samples()
-    outcomes = [_load(_damage(samples[name], rng), name.split("-")[0])
-                for name in (rng.choice(sorted(samples)) for _ in range(CASES))]
+    outcomes = [
+        _load(_damage(samples[name], rng), name.split("-")[0])
+        for name in (rng.choice(sorted(samples)) for _ in range(CASES))
+    ]
     assert "refused" in outcomes
 
 
@@ -81,8 +83,32 @@ def _paths(node, prefix=()):
             yield from _paths(value, prefix + (index,))
 
 
-JSON_VALUES = [0, -1, 1, 2, 3, 5, 7, 10**12, 2**32, 1.5, "x", "", None, True, [], {}, [0, 1],
-               5121, 5123, 5125, 5126, "VEC2", "MAT4", "SCALAR"]
+JSON_VALUES = [
+    0,
+    -1,
+    1,
+    2,
+    3,
+    5,
+    7,
+    10**12,
+    2**32,
+    1.5,
+    "x",
+    "",
+    None,
+    True,
+    [],
+    {},
+    [0, 1],
+    5121,
+    5123,
+    5125,
+    5126,
+    "VEC2",
+    "MAT4",
+    "SCALAR",
+]
 
 
 @pytest.mark.parametrize("seed", [1, 2])

@@ -19,11 +19,12 @@ from . import meshbytes as mb
 
 def _raw_header(body: bytes) -> dict:
     (length,) = struct.unpack_from("<I", body)
-    return json.loads(body[4:4 + length])
+    return json.loads(body[4 : 4 + length])
 
 
-@pytest.mark.parametrize("attributes", [(), ("normal",), ("uv",), ("tangent",), ("normal", "uv", "tangent"),
-                                        ("tangent", "normal")])
+@pytest.mark.parametrize(
+    "attributes", [(), ("normal",), ("uv",), ("tangent",), ("normal", "uv", "tangent"), ("tangent", "normal")]
+)
 def test_round_trip_holds_exactly_the_requested_attributes(attributes: tuple[str, ...]) -> None:
     mesh = torus(segments=16, rings=8)
     header, arrays = unpack_mesh(pack_mesh(mesh, attributes))
@@ -47,7 +48,7 @@ def test_header_matches_the_wire_format() -> None:
     body = pack_mesh(mesh, ["normal", "uv", "tangent"])
     header = _raw_header(body)
     payload_start = 4 + struct.unpack_from("<I", body)[0]
-    assert payload_start % 4 == 0                      # arrays can be viewed in place in the body
+    assert payload_start % 4 == 0  # arrays can be viewed in place in the body
     layout = [("position", 3), ("normal", 3), ("uv", 2), ("tangent", 3)]
     offset = 0
     for name, components in layout:
@@ -115,7 +116,12 @@ def test_axis_tangents_follow_the_axis_without_uvs() -> None:
 
 def test_unpack_refuses_malformed_bodies() -> None:
     body = pack_mesh(sphere(subdivisions=1), ["normal"])
-    for bad in (b"", body[:10], struct.pack("<I", 4) + b"nope", body[:-4],
-                struct.pack("<I", 16) + b'{"format": "x"}' + b" "):
+    for bad in (
+        b"",
+        body[:10],
+        struct.pack("<I", 4) + b"nope",
+        body[:-4],
+        struct.pack("<I", 16) + b'{"format": "x"}' + b" ",
+    ):
         with pytest.raises(InputError):
             unpack_mesh(bad)

@@ -15,16 +15,16 @@ from . import meshbytes as mb
 def test_ply_with_per_face_texture_coordinates_loads_with_its_seam(fmt: str) -> None:
     mesh = load_mesh_bytes(mb.ply_face_uvs(fmt), "ply")
     assert len(mesh.faces) == 2
-    assert len(mesh.vertices) == 5          # vertex 0 is split by its two UVs
-    corners = mesh.uvs[mesh.faces]          # (F, 3, 2): every corner keeps the UV the file gave it
+    assert len(mesh.vertices) == 5  # vertex 0 is split by its two UVs
+    corners = mesh.uvs[mesh.faces]  # (F, 3, 2): every corner keeps the UV the file gave it
     np.testing.assert_allclose(corners, mb.SQUARE_CORNER_UVS, atol=1e-7)
     np.testing.assert_allclose(mesh.vertices[mesh.faces], mb.SQUARE[mb.SQUARE_FACES], atol=1e-7)
 
 
 def test_truncated_ply_with_per_face_texture_coordinates_is_still_refused() -> None:
     data = mb.ply_face_uvs("ascii")
-    with pytest.raises(InputError, match="PLY file"):    # trimesh's parser fails on it (numbers enough)
-        load_mesh_bytes(data[:data.rindex(b"\n3 ") + 1], "ply")
+    with pytest.raises(InputError, match="PLY file"):  # trimesh's parser fails on it (numbers enough)
+        load_mesh_bytes(data[: data.rindex(b"\n3 ") + 1], "ply")
 
 
 CUBE = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)

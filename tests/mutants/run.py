@@ -31,17 +31,42 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 SUITES = {
-    "core": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-             "tests/core/test_shading.py", "tests/core/test_reference.py", "tests/core/test_ndf_normalize.py",
-             "tests/core/test_frame.py", "tests/core/test_albedo.py", "tests/vectors",
-             "tests/gl/test_shader_variants.py", "tests/core/test_masking.py",
-             "tests/core/test_environment_lighting.py", "tests/core/test_environment_convergence.py"],
-    "GL": [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-           "tests/gl/test_closed_form.py", "tests/gl/test_render_tiers.py", "tests/gl/test_isotropy.py",
-           "tests/gl/test_seed_figure3.py", "tests/gl/test_albedo_render.py",
-           "tests/gl/test_environment_estimator.py", "tests/gl/test_auto_tier.py", "tests/gl/test_ndf_masking.py",
-           "tests/gl/test_auto_environment.py",
-           "tests/gl/test_environment_gl.py::test_a_uniform_map_of_any_size_lights_the_diffuse_term_to_kd"],
+    "core": [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "tests/core/test_shading.py",
+        "tests/core/test_reference.py",
+        "tests/core/test_ndf_normalize.py",
+        "tests/core/test_frame.py",
+        "tests/core/test_albedo.py",
+        "tests/vectors",
+        "tests/gl/test_shader_variants.py",
+        "tests/core/test_masking.py",
+        "tests/core/test_environment_lighting.py",
+        "tests/core/test_environment_convergence.py",
+    ],
+    "GL": [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "tests/gl/test_closed_form.py",
+        "tests/gl/test_render_tiers.py",
+        "tests/gl/test_isotropy.py",
+        "tests/gl/test_seed_figure3.py",
+        "tests/gl/test_albedo_render.py",
+        "tests/gl/test_environment_estimator.py",
+        "tests/gl/test_auto_tier.py",
+        "tests/gl/test_ndf_masking.py",
+        "tests/gl/test_auto_environment.py",
+        "tests/gl/test_environment_gl.py::test_a_uniform_map_of_any_size_lights_the_diffuse_term_to_kd",
+    ],
     "JS": ["node", "--test", "tests/js/"],
 }
 
@@ -66,15 +91,23 @@ PROJECTION, SAMPLING_JS = "ndfshade_core/ndf/projection.py", "static/js/ndf/samp
 NORMALIZE, NORMALIZE_JS = "ndfshade_core/ndf/normalize.py", "static/js/ndf/normalize.js"
 AUTO, MASKING = "ndfshade_core/render/auto.py", "ndfshade_core/ndf/masking.py"
 BRDF_JS = "static/js/analysis/brdf.js"
-LIGHTING, PREFILTER, PREFILTER_JS = ("ndfshade_core/environment/lighting.py", "ndfshade_core/environment/prefilter.py",
-                                     "static/js/env/prefilter.js")
+LIGHTING, PREFILTER, PREFILTER_JS = (
+    "ndfshade_core/environment/lighting.py",
+    "ndfshade_core/environment/prefilter.py",
+    "static/js/env/prefilter.js",
+)
 QUADRATURE = "ndfshade_core/render/environment_quadrature.py"
 SHADERS, VARIANT_JS, ENV_GLSL = "ndfshade_core/render/shaders.py", "static/js/gl/variant.js", "static/shaders/env.glsl"
 # dω = dx dy: normalize ∫ p (n·h) dx dy instead of ∫ p (n·h) dω = ∫ p dx dy
-Z_PY = ("(1.0 - sum(c * c for c in __import__('ndfshade_core.ndf.projection', fromlist=['x'])"
-        ".pixel_centres(height, width))).clip(0).ravel() ** 0.5")
-DOMEGA_PY = Edit(NORMALIZE, "channel_sums = _flat_weights(height, width) @ flat",
-                 f"channel_sums = (_flat_weights(height, width) * {Z_PY}) @ flat")
+Z_PY = (
+    "(1.0 - sum(c * c for c in __import__('ndfshade_core.ndf.projection', fromlist=['x'])"
+    ".pixel_centres(height, width))).clip(0).ravel() ** 0.5"
+)
+DOMEGA_PY = Edit(
+    NORMALIZE,
+    "channel_sums = _flat_weights(height, width) @ flat",
+    f"channel_sums = (_flat_weights(height, width) * {Z_PY}) @ flat",
+)
 
 MUTANTS = [
     Mutant(
@@ -288,8 +321,13 @@ MUTANTS = [
 def copy_tree(destination: Path) -> None:
     """Tracked and untracked-but-not-ignored files, plus `ndfshade_static` → static/ so the
     copy's shaders, not the editable install's, are what the code loads."""
-    listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True,
-                            capture_output=True).stdout.decode().split("\0")
+    listed = (
+        subprocess.run(
+            ["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=ROOT, check=True, capture_output=True
+        )
+        .stdout.decode()
+        .split("\0")
+    )
     for name in filter(None, listed):
         source = ROOT / name
         if source.is_file():
@@ -322,10 +360,15 @@ def run_suite(tree: Path, suite: str) -> tuple[bool, str]:
 
 
 def check_copy_is_used(tree: Path) -> None:
-    probe = ("import ndfshade_core, ndfshade_core.assets as a; "
-             "print(ndfshade_core.__file__); print(a.static_dir())")
-    out = subprocess.run([sys.executable, "-c", probe], cwd=tree, env={**os.environ, "PYTHONPATH": str(tree)},
-                         capture_output=True, text=True, check=True).stdout.split()
+    probe = "import ndfshade_core, ndfshade_core.assets as a; print(ndfshade_core.__file__); print(a.static_dir())"
+    out = subprocess.run(
+        [sys.executable, "-c", probe],
+        cwd=tree,
+        env={**os.environ, "PYTHONPATH": str(tree)},
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split()
     if not all(Path(p).resolve().is_relative_to(tree.resolve()) for p in out):
         raise SystemExit(f"the copy would import the installed code, not its own: {out}")
 

@@ -38,8 +38,14 @@ class LiveServer:
     starts `queue_workers` (default: one render and one ingest worker) of its own beside it.
     """
 
-    def __init__(self, data_dir: Path, env: dict[str, str] | None = None, python: str = sys.executable,
-                 cwd: Path | None = None, queue_workers: tuple[str, ...] = ("render", "ingest")) -> None:
+    def __init__(
+        self,
+        data_dir: Path,
+        env: dict[str, str] | None = None,
+        python: str = sys.executable,
+        cwd: Path | None = None,
+        queue_workers: tuple[str, ...] = ("render", "ingest"),
+    ) -> None:
         self.data_dir = data_dir
         self.python = python
         self.cwd = cwd
@@ -47,19 +53,30 @@ class LiveServer:
         self.process: subprocess.Popen | None = None
         self.url = ""
         self.client = httpx.Client(timeout=120.0)
-        self.queue_workers = [QueueWorker(role, self.env, data_dir.with_name(f"{data_dir.name}.{role}.log"))
-                              for role in queue_workers] if self.env.get("NDFSHADE_DATABASE_URL") else []
+        self.queue_workers = (
+            [QueueWorker(role, self.env, data_dir.with_name(f"{data_dir.name}.{role}.log")) for role in queue_workers]
+            if self.env.get("NDFSHADE_DATABASE_URL")
+            else []
+        )
 
     def start(self) -> "LiveServer":
-        stopped = [worker.launch() for worker in self.queue_workers
-                   if worker.process is None or worker.process.poll() is not None]
+        stopped = [
+            worker.launch()
+            for worker in self.queue_workers
+            if worker.process is None or worker.process.poll() is not None
+        ]
         for worker in stopped:
             worker.ready()
         log_path = self.data_dir.with_name(self.data_dir.name + ".log")
         log = open(log_path, "a")
         self.process = subprocess.Popen(
             [self.python, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", str(self.data_dir)],
-            stdout=subprocess.PIPE, stderr=log, text=True, env=self.env, cwd=self.cwd)
+            stdout=subprocess.PIPE,
+            stderr=log,
+            text=True,
+            env=self.env,
+            cwd=self.cwd,
+        )
         log.close()
         line = self.process.stdout.readline()
         if "http://" not in line:
@@ -132,13 +149,19 @@ def kill_and_wait(pids: list[int], seconds: float = 20.0) -> None:
 def start_server(data_dir: Path, environment: dict[str, str] | None = None, **env: str) -> LiveServer:
     """Start a server with NDFSHADE_* limits from `env` (names without the prefix, e.g. WORKERS="1") and
     `environment` as it is (e.g. the `store_env` fixture's, for the store backend)."""
-    return LiveServer(data_dir, {**(environment or {}),
-                                 **{f"NDFSHADE_{key.upper()}": value for key, value in env.items()}}).start()
+    return LiveServer(
+        data_dir, {**(environment or {}), **{f"NDFSHADE_{key.upper()}": value for key, value in env.items()}}
+    ).start()
 
 
 # The shared server's small limits, so over-limit tests stay cheap.
-SMALL_LIMITS = {"mesh_bytes": str(2 * 1024 * 1024), "json_bytes": str(1024 * 1024), "image_bytes": str(256 * 1024),
-                "json_depth": "16", "cache_bytes": str(CACHE_BYTES)}
+SMALL_LIMITS = {
+    "mesh_bytes": str(2 * 1024 * 1024),
+    "json_bytes": str(1024 * 1024),
+    "image_bytes": str(256 * 1024),
+    "json_depth": "16",
+    "cache_bytes": str(CACHE_BYTES),
+}
 
 
 @pytest.fixture(scope="session")
@@ -157,8 +180,9 @@ def small_tmpfs(mount_point: Path) -> Iterator[Path]:
     checkout may skip them.
     """
     mount_point.mkdir()
-    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount_point)],
-                             capture_output=True, text=True)
+    mounted = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=16m", "tmpfs", str(mount_point)], capture_output=True, text=True
+    )
     if mounted.returncode != 0:
         message = f"cannot mount a tmpfs here (needs root): {mounted.stderr.strip()}"
         if os.environ.get("CI") or os.geteuid() == 0:

@@ -19,8 +19,12 @@ def _shape(path: str) -> str:
 
 def test_every_route_is_documented_and_every_documented_route_exists(server: LiveServer, repo_root) -> None:
     schema = server.client.get("/openapi.json").json()
-    served = {f"{method.upper()} {_shape(path)}" for path, item in schema["paths"].items()
-              for method in item if method in METHODS}
+    served = {
+        f"{method.upper()} {_shape(path)}"
+        for path, item in schema["paths"].items()
+        for method in item
+        if method in METHODS
+    }
     page = (repo_root / API_PAGE).read_text()
     documented = {
         f"{method} {_shape(path)}" for method, path in re.findall(r"`(GET|POST|PUT|PATCH|DELETE) (/[^`?\s]*)", page)

@@ -15,9 +15,13 @@ from ndfshade_core.scene import parse_scene
 
 from .conftest import LiveServer, material_json
 
-SCENE = {"width": 48, "height": 40, "mesh": {"builtin": "sphere", "subdivisions": 2},
-         "lights": [{"type": "directional", "direction": [1, 1, 1], "intensity": 3.0}],
-         "camera": {"eye": [0, 0.5, 4], "target": [0, 0, 0], "up": [0, 1, 0], "yfov_deg": 30}}
+SCENE = {
+    "width": 48,
+    "height": 40,
+    "mesh": {"builtin": "sphere", "subdivisions": 2},
+    "lights": [{"type": "directional", "direction": [1, 1, 1], "intensity": 3.0}],
+    "camera": {"eye": [0, 0.5, 4], "target": [0, 0, 0], "up": [0, 1, 0], "yfov_deg": 30},
+}
 
 
 def test_auto_decides_as_the_core_does_and_names_bad_fields(server: LiveServer) -> None:
@@ -28,8 +32,12 @@ def test_auto_decides_as_the_core_does_and_names_bad_fields(server: LiveServer) 
     expected = choose_tier(parse_scene(SCENE), parse_material(material), 45.0).to_json()
     assert {k: decided[k] for k in expected} == expected
     assert decided["decide_ms"] > 0
-    for body, field in (({"budget_db": -1}, "budget_db"), ({"budget_db": "loud"}, "budget_db"),
-                        ({"clamp_s": "yes"}, "clamp_s"), ({"tier": "pixel"}, "tier")):
+    for body, field in (
+        ({"budget_db": -1}, "budget_db"),
+        ({"budget_db": "loud"}, "budget_db"),
+        ({"clamp_s": "yes"}, "clamp_s"),
+        ({"tier": "pixel"}, "tier"),
+    ):
         refused = server.client.post("/api/auto", json={"scene": SCENE, "material": material, **body})
         assert refused.status_code == 400 and refused.json()["field"] == field, refused.text
     bad_scene = server.client.post("/api/auto", json={"scene": {**SCENE, "width": -3}, "material": material})
@@ -74,7 +82,8 @@ def test_thumbnails_default_to_auto_and_name_its_choice(server: LiveServer) -> N
     else:
         resolved = server.client.get(base + f"&tier={chosen}&env_samples={samples.removeprefix('auto: ')}")
         assert resolved.headers["etag"] != default.headers["etag"] and _tier_text(resolved.content) is None
-        np.testing.assert_array_equal(np.asarray(Image.open(io.BytesIO(default.content))),
-                                      np.asarray(Image.open(io.BytesIO(resolved.content))))
+        np.testing.assert_array_equal(
+            np.asarray(Image.open(io.BytesIO(default.content))), np.asarray(Image.open(io.BytesIO(resolved.content)))
+        )
     page = server.client.get(f"/m/{material_id}").text
     assert f"/api/materials/{material_id}/thumbnail.png?size=" in page and "&amp;tier=auto" in page

@@ -35,13 +35,16 @@ def urllib_post(url: str, body: bytes, content_type: str = "application/json") -
         return error.code, json.loads(error.read())
 
 
-def open_upload(url: str, declared: int, sent: int, path: str = "/api/meshes",
-                content_type: str = "multipart/form-data; boundary=b") -> socket.socket:
+def open_upload(
+    url: str, declared: int, sent: int, path: str = "/api/meshes", content_type: str = "multipart/form-data; boundary=b"
+) -> socket.socket:
     """A connection that declares a `declared`-byte body, sends `sent` bytes of it and stops."""
     parts = urlsplit(url)
     sock = socket.create_connection((parts.hostname, parts.port))
-    sock.sendall(f"POST {path} HTTP/1.1\r\nHost: x\r\nContent-Type: {content_type}\r\n"
-                 f"Content-Length: {declared}\r\n\r\n".encode())
+    sock.sendall(
+        f"POST {path} HTTP/1.1\r\nHost: x\r\nContent-Type: {content_type}\r\n"
+        f"Content-Length: {declared}\r\n\r\n".encode()
+    )
     chunk = b"\0" * MIB
     while sent > 0:
         sock.sendall(chunk[:sent])
@@ -84,17 +87,22 @@ def test_naive_client_reads_early_413_404_and_405(server: LiveServer) -> None:
     assert status == 413 and answer["field"] == "body"
 
 
-@pytest.mark.parametrize("method, path, body, allow", [
-    ("DELETE", "/api/materials", None, "GET, HEAD, POST"),   # no body: answered by the router
-    ("PUT", "/api/materials", b"{}", "GET, HEAD, POST"),     # a body: refused at the head (BodyGate)
-    ("DELETE", "/healthz", None, "GET, HEAD"),
-    ("PATCH", "/api/meshes", b"x", "POST"),
-])
-def test_405_allow_names_every_method_of_the_path(server: LiveServer, method: str, path: str, body: bytes | None,
-                                                  allow: str) -> None:
+@pytest.mark.parametrize(
+    "method, path, body, allow",
+    [
+        ("DELETE", "/api/materials", None, "GET, HEAD, POST"),  # no body: answered by the router
+        ("PUT", "/api/materials", b"{}", "GET, HEAD, POST"),  # a body: refused at the head (BodyGate)
+        ("DELETE", "/healthz", None, "GET, HEAD"),
+        ("PATCH", "/api/meshes", b"x", "POST"),
+    ],
+)
+def test_405_allow_names_every_method_of_the_path(
+    server: LiveServer, method: str, path: str, body: bytes | None, allow: str
+) -> None:
     """Issue 23 item 9: /api/materials' 405 said `Allow: POST`, leaving out its GET (another route)."""
-    answer = server.client.request(method, path, content=body,
-                                   headers={"content-type": "application/json"} if body else {})
+    answer = server.client.request(
+        method, path, content=body, headers={"content-type": "application/json"} if body else {}
+    )
     assert answer.status_code == 405, answer.text
     assert answer.headers["allow"] == allow
     assert answer.json()["error"] == "method not allowed"
@@ -127,8 +135,10 @@ def test_stalled_uploads_are_spooled_capped_and_timed_out(tmp_path: Path) -> Non
         statuses = sorted(status_of(sock) for sock in socks)
         for sock in socks:
             sock.close()
-        print(f"\n20 stalled 6 MiB uploads: server RSS +{held:.1f} MiB while held, peak "
-              f"{resident_mib(pid, 'VmHWM'):.0f} MiB; answers {statuses}")
+        print(
+            f"\n20 stalled 6 MiB uploads: server RSS +{held:.1f} MiB while held, peak "
+            f"{resident_mib(pid, 'VmHWM'):.0f} MiB; answers {statuses}"
+        )
         # a slot freed by a timeout may go to a connection still sending, so 408s can exceed 4 on a slow machine
         assert set(statuses) == {408, 503} and statuses.count(408) >= 4 and statuses.count(503) >= 10, statuses
         assert held < 48, f"server RSS grew {held:.1f} MiB holding 120 MiB of stalled bodies"

@@ -64,8 +64,10 @@ def test_dropped_thumbnail_requests_are_not_rendered(live: LiveServer) -> None:
     before = pool(live)
     blocker = send_and_hold(live.url, "POST", "/api/render", json.dumps(render_request(1024)).encode())
     settle(live, lambda w: w["busy"] == 1)
-    socks = [send_and_hold(live.url, "GET", f"/api/materials/{material_id}/thumbnail.png?size={16 + i}")
-             for i in range(DROPPED)]
+    socks = [
+        send_and_hold(live.url, "GET", f"/api/materials/{material_id}/thumbnail.png?size={16 + i}")
+        for i in range(DROPPED)
+    ]
     settle(live, lambda w: w["queued"] == DROPPED)
     for sock in socks:
         sock.close()
@@ -74,8 +76,10 @@ def test_dropped_thumbnail_requests_are_not_rendered(live: LiveServer) -> None:
     blocker.close()
     after = settle(live, lambda w: w["busy"] == 0 and w["queued"] == 0)
     rendered = after["completed"] - before["completed"] - 1  # less the blocking render
-    print(f"\n{DROPPED} abandoned thumbnail requests: {rendered} rendered, "
-          f"{after['cancelled'] - before['cancelled']} dropped from the queue")
+    print(
+        f"\n{DROPPED} abandoned thumbnail requests: {rendered} rendered, "
+        f"{after['cancelled'] - before['cancelled']} dropped from the queue"
+    )
     assert rendered == 0, f"{rendered} renders ran for {DROPPED} abandoned requests"
     assert after["cancelled"] - before["cancelled"] == DROPPED
     fresh = live.client.get(f"/api/materials/{material_id}/thumbnail.png?size=200")
@@ -102,11 +106,15 @@ def test_abandoned_reference_render_is_stopped(live: LiveServer) -> None:
     settle(live, lambda w: w["busy"] == 1)
     for sock in socks:
         sock.close()
-    after = settle(live, lambda w: w["stopped"] - before["stopped"] == 1 and w["busy"] == 0 and w["queued"] == 0
-                   and w["ready"] == 1)
+    after = settle(
+        live,
+        lambda w: w["stopped"] - before["stopped"] == 1 and w["busy"] == 0 and w["queued"] == 0 and w["ready"] == 1,
+    )
     stopped, completed = after["stopped"] - before["stopped"], after["completed"] - before["completed"]
-    print(f"\n3 abandoned 1024² reference renders: {stopped} stopped mid-render, "
-          f"{after['cancelled'] - before['cancelled']} dropped from the queue, {completed} completed")
+    print(
+        f"\n3 abandoned 1024² reference renders: {stopped} stopped mid-render, "
+        f"{after['cancelled'] - before['cancelled']} dropped from the queue, {completed} completed"
+    )
     assert completed == stopped  # the stopped one counts as ended; none ran to the end
     again = httpx.post(live.url + "/api/render", json=render_request(32), timeout=60)
     assert again.status_code == 200, again.text

@@ -89,8 +89,10 @@ def test_healthz_answers_with_2000_idle_connections(tmp_path: Path) -> None:
     socks = idle_connections(live.url, IDLE)
     try:
         times = healthz_ms(live.url)
-        print(f"\n/healthz on a fresh connection: median {statistics.median(alone):.1f} ms alone, "
-              f"{statistics.median(times):.1f} ms (max {max(times):.1f}) with {IDLE} idle connections open")
+        print(
+            f"\n/healthz on a fresh connection: median {statistics.median(alone):.1f} ms alone, "
+            f"{statistics.median(times):.1f} ms (max {max(times):.1f}) with {IDLE} idle connections open"
+        )
         assert not any(closed_by_server(sock, 0.001) for sock in socks[-100:])  # under the cap, all are kept
     finally:
         for sock in socks:
@@ -139,9 +141,14 @@ def test_more_idle_connections_than_open_files_under_ulimit_1024(tmp_path: Path)
 
     log = tmp_path / "server.log"
     with open(log, "w") as stderr:
-        process = subprocess.Popen([sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data",
-                                    str(tmp_path / "data")], stdout=subprocess.PIPE, stderr=stderr, text=True,
-                                   preexec_fn=low_limit, env={**os.environ, "PYOPENGL_PLATFORM": "egl"})
+        process = subprocess.Popen(
+            [sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", str(tmp_path / "data")],
+            stdout=subprocess.PIPE,
+            stderr=stderr,
+            text=True,
+            preexec_fn=low_limit,
+            env={**os.environ, "PYOPENGL_PLATFORM": "egl"},
+        )
     try:
         url = process.stdout.readline().split("serving ", 1)[1].split(" ", 1)[0].rstrip("/")
         wait_warm(url)

@@ -110,6 +110,10 @@ def test_full_disk_is_507_and_the_cache_gives_way(small_disk: Path) -> None:
         retried = live.client.post("/api/materials", json=noisy_material(len(answers) + 1))
         assert retried.status_code == 201, retried.text
         assert live.client.get("/healthz").json() | {"workers": None, "ingest": None} == {
-            "status": "ok", "problems": [], "workers": None, "ingest": None}
+            "status": "ok",
+            "problems": [],
+            "workers": None,
+            "ingest": None,
+        }
     finally:
         live.stop()

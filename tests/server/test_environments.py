@@ -20,15 +20,19 @@ from .test_render import decode_image
 # A smooth, asymmetric sky: the reference refines its quadrature wherever the map has edges, which
 # a noise map has everywhere (a 24 px render took minutes); rotated, every texel still shows.
 ROWS, COLS = np.mgrid[0:16, 0:32]
-SKY = (1.0 + 0.4 * np.sin(2 * np.pi * (COLS + 0.5) / 32)[..., None] * np.array([1.0, 0.6, 0.3])
-       + 0.3 * np.cos(np.pi * (ROWS + 0.5) / 16)[..., None]).astype(np.float32)
+SKY = (
+    1.0
+    + 0.4 * np.sin(2 * np.pi * (COLS + 0.5) / 32)[..., None] * np.array([1.0, 0.6, 0.3])
+    + 0.3 * np.cos(np.pi * (ROWS + 0.5) / 16)[..., None]
+).astype(np.float32)
 SCENE = {"width": 24, "height": 24, "mesh": {"builtin": "sphere", "subdivisions": 3}, "lights": []}
 
 
 def exr(pixels: np.ndarray) -> bytes:
     buffer = io.BytesIO()
-    with OpenEXR.File({"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage},
-                      {"RGB": pixels.astype(np.float16)}) as image:
+    with OpenEXR.File(
+        {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}, {"RGB": pixels.astype(np.float16)}
+    ) as image:
         image.write(buffer)
     return buffer.getvalue()
 
@@ -49,19 +53,31 @@ def test_upload_metadata_radiance_and_render(server: LiveServer) -> None:
     header, pixels = decode_image(radiance.content)
     assert header["channels"] == 3
     np.testing.assert_array_equal(pixels, SKY.astype(np.float16).astype(np.float32))
-    assert server.client.get(f"/api/environments/{info['id']}/radiance",
-                             headers={"if-none-match": radiance.headers["etag"]}).status_code == 304
+    assert (
+        server.client.get(
+            f"/api/environments/{info['id']}/radiance", headers={"if-none-match": radiance.headers["etag"]}
+        ).status_code
+        == 304
+    )
 
     # 16 px: the reference's quadrature costs pixels x NDF blocks, and this compares two of them exactly
-    scene = {**SCENE, "width": 16, "height": 16,
-             "environment": {"image": info["image"], "rotation_deg": 40, "intensity": 1.5}}
+    scene = {
+        **SCENE,
+        "width": 16,
+        "height": 16,
+        "environment": {"image": info["image"], "rotation_deg": 40, "intensity": 1.5},
+    }
     material = material_json("ggx", kd=(0.3, 0.1, 0.1))
     rendered = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "reference"})
     assert rendered.status_code == 200, rendered.text
     _, image = decode_image(rendered.content)
     stand_in = {**scene, "environment": {"builtin": "studio"}}  # replaced by the upload's radiance below
-    expected = render(parse_scene(stand_in), parse_material(material), RenderOptions(tier="reference"),
-                      environment=Environment(SKY.astype(np.float16).astype(np.float32), 1.5, 40.0))
+    expected = render(
+        parse_scene(stand_in),
+        parse_material(material),
+        RenderOptions(tier="reference"),
+        environment=Environment(SKY.astype(np.float16).astype(np.float32), 1.5, 40.0),
+    )
     np.testing.assert_array_equal(image, expected)
 
 
@@ -75,9 +91,11 @@ def test_builtins_are_listed_and_served(server: LiveServer) -> None:
 def test_hdr_upload_and_hostile_ones(server: LiveServer) -> None:
     hdr = imagecodecs.rgbe_encode(np.repeat(SKY, 4, axis=1), rle=True)
     assert server.client.post("/api/environments", files={"file": ("a.hdr", hdr)}).status_code == 201
-    for data, words in ((hdr[:len(hdr) // 2], "could not be decoded"),
-                        (b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 90000 +X 90000\n", "above the limit"),
-                        (b"<svg/>", "unsupported")):
+    for data, words in (
+        (hdr[: len(hdr) // 2], "could not be decoded"),
+        (b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 90000 +X 90000\n", "above the limit"),
+        (b"<svg/>", "unsupported"),
+    ):
         answer = server.client.post("/api/environments", files={"file": ("x.hdr", data)})
         assert answer.status_code == 400 and words in answer.json()["error"], answer.text
         assert answer.json()["field"] == "file"
@@ -86,18 +104,28 @@ def test_hdr_upload_and_hostile_ones(server: LiveServer) -> None:
 
 def test_render_names_a_missing_upload_and_refuses_paths(server: LiveServer) -> None:
     material = material_json("ggx")
-    missing = server.client.post("/api/render", json={
-        "scene": {**SCENE, "environment": {"image": "env:" + "0" * 32}}, "material": material, "tier": "reference"})
+    missing = server.client.post(
+        "/api/render",
+        json={
+            "scene": {**SCENE, "environment": {"image": "env:" + "0" * 32}},
+            "material": material,
+            "tier": "reference",
+        },
+    )
     assert missing.status_code == 404 and missing.json()["field"] == "scene.environment.image"
-    path = server.client.post("/api/render", json={
-        "scene": {**SCENE, "environment": {"image": "/etc/passwd"}}, "material": material, "tier": "reference"})
+    path = server.client.post(
+        "/api/render",
+        json={"scene": {**SCENE, "environment": {"image": "/etc/passwd"}}, "material": material, "tier": "reference"},
+    )
     assert path.status_code == 400 and path.json()["field"] == "scene.environment.image"
-    gl = server.client.post("/api/render", json={
-        "scene": {**SCENE, "environment": {"builtin": "studio"}}, "material": material, "tier": "pixel"})
+    gl = server.client.post(
+        "/api/render",
+        json={"scene": {**SCENE, "environment": {"builtin": "studio"}}, "material": material, "tier": "pixel"},
+    )
     assert gl.status_code == 200, (
         gl.text
     )  # the GL tiers light with the environment alone (docs/environment.md "Environment lighting")
-    head = gl.content[4:4 + int.from_bytes(gl.content[:4], "little")]
+    head = gl.content[4 : 4 + int.from_bytes(gl.content[:4], "little")]
     assert "ENV" in json.loads(head)["variant"]["defines"]
 
 
@@ -108,8 +136,9 @@ def test_env_method_prefiltered_is_rendered_as_the_core_renders_it(server: LiveS
     scene = {**SCENE, "environment": {"builtin": "studio"}}
     images = {}
     for method in ("sampled", "prefiltered"):
-        answer = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "pixel",
-                                                         "env_method": method})
+        answer = server.client.post(
+            "/api/render", json={"scene": scene, "material": material, "tier": "pixel", "env_method": method}
+        )
         assert answer.status_code == 200, answer.text
         header, images[method] = decode_image(answer.content)
         assert ("ENV_PREFILTERED" in header["variant"]["defines"]) == (method == "prefiltered")

@@ -32,8 +32,11 @@ def test_export_restores_the_stored_material(server: LiveServer) -> None:
     assert canonical_json(restored.to_json()) == server.client.get(f"/api/materials/{material_id}").content
     gltf = pygltflib.GLTF2.load_from_bytes(answer.content)
     assert gltf.accessors[gltf.meshes[0].primitives[0].attributes.POSITION].count == 33 * 13
-    again = server.client.get(EXPORT.format(material_id), params={"mesh": "torus", "segments": "32", "rings": "12"},
-                              headers={"if-none-match": answer.headers["etag"]})
+    again = server.client.get(
+        EXPORT.format(material_id),
+        params={"mesh": "torus", "segments": "32", "rings": "12"},
+        headers={"if-none-match": answer.headers["etag"]},
+    )
     assert again.status_code == 304
 
 
@@ -42,19 +45,22 @@ def test_export_on_an_uploaded_mesh(server: LiveServer) -> None:
     answer = server.client.get(EXPORT.format(stored(server)), params={"mesh": mesh_id})
     assert answer.status_code == 200, answer.text
     gltf = pygltflib.GLTF2.load_from_bytes(answer.content)
-    assert gltf.accessors[gltf.meshes[0].primitives[0].indices].count == 3 * 320   # icosphere(2)
+    assert gltf.accessors[gltf.meshes[0].primitives[0].indices].count == 3 * 320  # icosphere(2)
 
 
-@pytest.mark.parametrize("material, params, status, field", [
-    ("0" * 32, {}, 404, "id"),
-    ("ABC", {}, 400, "material_id"),
-    (None, {"mesh": "0" * 32}, 404, "mesh"),
-    (None, {"mesh": "teapot"}, 400, "mesh"),
-    (None, {"mesh": "../../etc/passwd"}, 400, "mesh"),
-    (None, {"mesh": "sphere", "subdivisions": "abc"}, 400, "subdivisions"),
-    (None, {"mesh": "sphere", "evil": "1"}, 400, "evil"),
-    (None, {"mesh": "1" * 32, "subdivisions": "3"}, 400, "subdivisions"),
-])
+@pytest.mark.parametrize(
+    "material, params, status, field",
+    [
+        ("0" * 32, {}, 404, "id"),
+        ("ABC", {}, 400, "material_id"),
+        (None, {"mesh": "0" * 32}, 404, "mesh"),
+        (None, {"mesh": "teapot"}, 400, "mesh"),
+        (None, {"mesh": "../../etc/passwd"}, 400, "mesh"),
+        (None, {"mesh": "sphere", "subdivisions": "abc"}, 400, "subdivisions"),
+        (None, {"mesh": "sphere", "evil": "1"}, 400, "evil"),
+        (None, {"mesh": "1" * 32, "subdivisions": "3"}, 400, "subdivisions"),
+    ],
+)
 def test_bad_export_is_4xx_naming_the_field(server: LiveServer, material, params, status: int, field: str) -> None:
     answer = server.client.get(EXPORT.format(material or stored(server)), params=params)
     assert answer.status_code == status, answer.text

@@ -16,11 +16,14 @@ def test_fit_returns_both_models_with_their_errors(server: LiveServer) -> None:
     assert fits["ggx"]["render_psnr_db"] is None or fits["ggx"]["render_psnr_db"] > fits["beckmann"]["render_psnr_db"]
 
 
-@pytest.mark.parametrize("body, field", [
-    ({}, "material"),
-    ({"material": {"format": "ndfshade.material/1"}}, "material.ndf"),
-    ({"material": {"format": "ndfshade.material/1", "ndf": {"image": "x"}}, "extra": 1}, "extra"),
-])
+@pytest.mark.parametrize(
+    "body, field",
+    [
+        ({}, "material"),
+        ({"material": {"format": "ndfshade.material/1"}}, "material.ndf"),
+        ({"material": {"format": "ndfshade.material/1", "ndf": {"image": "x"}}, "extra": 1}, "extra"),
+    ],
+)
 def test_bad_fit_request_is_400_naming_the_field(server: LiveServer, body: dict, field: str) -> None:
     answer = server.client.post("/api/fit", json=body)
     assert answer.status_code == 400, answer.text

@@ -25,8 +25,9 @@ def fresh(store_env, tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveS
 
 
 def store(server: LiveServer, name: str, parent: str | None = None, preset: str = "beckmann") -> str:
-    answer = server.client.post("/api/materials", json=material_json(preset, name=name),
-                                params={"parent": parent} if parent else None)
+    answer = server.client.post(
+        "/api/materials", json=material_json(preset, name=name), params={"parent": parent} if parent else None
+    )
     assert answer.status_code in (200, 201), answer.text
     return answer.json()["id"]
 
@@ -95,11 +96,20 @@ def test_paging_is_stable_under_concurrent_writes(fresh: LiveServer) -> None:
     assert [m["id"] for m in newest] == written[::-1]  # the concurrent writes sort first, in commit order
 
 
-@pytest.mark.parametrize("params, field", [
-    ({"limit": "0"}, "limit"), ({"limit": "101"}, "limit"), ({"limit": "ten"}, "limit"), ({"limit": "-1"}, "limit"),
-    ({"cursor": "x"}, "cursor"), ({"cursor": "!" * 32}, "cursor"), ({"cursor": "A" * 31}, "cursor"),
-    ({"cursor": "_" * 32}, "cursor"), ({"cursor": "f" * 32}, "cursor"),
-])
+@pytest.mark.parametrize(
+    "params, field",
+    [
+        ({"limit": "0"}, "limit"),
+        ({"limit": "101"}, "limit"),
+        ({"limit": "ten"}, "limit"),
+        ({"limit": "-1"}, "limit"),
+        ({"cursor": "x"}, "cursor"),
+        ({"cursor": "!" * 32}, "cursor"),
+        ({"cursor": "A" * 31}, "cursor"),
+        ({"cursor": "_" * 32}, "cursor"),
+        ({"cursor": "f" * 32}, "cursor"),
+    ],
+)
 def test_bad_paging_is_400_naming_the_field(fresh: LiveServer, params: dict, field: str) -> None:
     answer = fresh.client.get("/api/materials", params=params)
     assert answer.status_code == 400 and answer.json()["field"] == field, answer.text
@@ -135,8 +145,9 @@ def test_remixes_record_their_parent_beside_the_content_id(fresh: LiveServer) ->
 def test_a_bad_parent_is_refused_and_nothing_is_stored(fresh: LiveServer) -> None:
     total = len(every_page(fresh, 100))
     for parent, status in (("0" * 32, 404), ("zz", 400), ("A" * 32, 400)):
-        answer = fresh.client.post("/api/materials", json=material_json("velvet", name="orphan"),
-                                   params={"parent": parent})
+        answer = fresh.client.post(
+            "/api/materials", json=material_json("velvet", name="orphan"), params={"parent": parent}
+        )
         assert answer.status_code == status and answer.json()["field"] == "parent", answer.text
     assert len(every_page(fresh, 100)) == total
     assert fresh.client.get("/api/materials/" + "0" * 32 + "/remixes").status_code == 404
@@ -164,23 +175,33 @@ def test_oembed_answers_share_links_with_the_embed_iframe(fresh: LiveServer) -> 
     assert 'type="application/json+oembed"' in page and discovery in page
 
 
-@pytest.mark.parametrize("url, field, status", [
-    ("https://evil.example/m/{id}", "url", 400), ("{base}/m/{id}?x=1", "url", 400), ("{base}/embed/{id}", "url", 400),
-    ("{base}/m/{id}#<script>", "url", 400), ("{base}/m/" + "0" * 32, "url", 404), ("not a url", "url", 400),
-    ("{scheme}://user@{netloc}/m/{id}", "url", 400), ("{base}:99999/m/{id}", "url", 400),
-    ("javascript:alert(1)", "url", 400),
-])
-def test_oembed_refuses_urls_that_are_not_our_share_links(fresh: LiveServer, url: str, field: str,
-                                                          status: int) -> None:
+@pytest.mark.parametrize(
+    "url, field, status",
+    [
+        ("https://evil.example/m/{id}", "url", 400),
+        ("{base}/m/{id}?x=1", "url", 400),
+        ("{base}/embed/{id}", "url", 400),
+        ("{base}/m/{id}#<script>", "url", 400),
+        ("{base}/m/" + "0" * 32, "url", 404),
+        ("not a url", "url", 400),
+        ("{scheme}://user@{netloc}/m/{id}", "url", 400),
+        ("{base}:99999/m/{id}", "url", 400),
+        ("javascript:alert(1)", "url", 400),
+    ],
+)
+def test_oembed_refuses_urls_that_are_not_our_share_links(fresh: LiveServer, url: str, field: str, status: int) -> None:
     material_id = store(fresh, "target")
     scheme, netloc = fresh.url.split("://")
-    answer = fresh.client.get("/oembed", params={"url": url.format(base=fresh.url, id=material_id, scheme=scheme,
-                                                                   netloc=netloc)})
+    answer = fresh.client.get(
+        "/oembed", params={"url": url.format(base=fresh.url, id=material_id, scheme=scheme, netloc=netloc)}
+    )
     assert answer.status_code == status and answer.json()["field"] == field, answer.text
 
 
-@pytest.mark.parametrize("params, field", [({"format": "xml"}, "format"), ({"maxwidth": "0"}, "maxwidth"),
-                                           ({"maxheight": "wide"}, "maxheight"), ({}, "url")])
+@pytest.mark.parametrize(
+    "params, field",
+    [({"format": "xml"}, "format"), ({"maxwidth": "0"}, "maxwidth"), ({"maxheight": "wide"}, "maxheight"), ({}, "url")],
+)
 def test_oembed_bad_parameters_name_the_field(fresh: LiveServer, params: dict, field: str) -> None:
     if field != "url":
         params = {"url": f"{fresh.url}/m/{store(fresh, 'p')}", **params}
@@ -195,8 +216,14 @@ def test_only_the_embed_viewer_may_be_framed(fresh: LiveServer) -> None:
     assert "frame-ancestors *" in embed.headers["content-security-policy"]
     assert "x-frame-options" not in embed.headers
     assert "script-src 'self'" in embed.headers["content-security-policy"]
-    for path in (f"/m/{material_id}", "/gallery", "/", "/oembed", f"/api/materials/{material_id}",
-                 "/static/embed.html"):
+    for path in (
+        f"/m/{material_id}",
+        "/gallery",
+        "/",
+        "/oembed",
+        f"/api/materials/{material_id}",
+        "/static/embed.html",
+    ):
         headers = fresh.client.get(path).headers
         assert headers["x-frame-options"] == "DENY", path
         assert "frame-ancestors 'none'" in headers["content-security-policy"], path

@@ -33,9 +33,13 @@ def revalidated(server: LiveServer, path: str) -> tuple[httpx.Response, list[htt
 def test_content_addressed_answers_have_strong_etags_and_304(server: LiveServer) -> None:
     material_id = stored(server, "etag")
     mesh = server.client.post("/api/meshes", files={"file": ("t.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")})
-    paths = [f"/api/materials/{material_id}", f"/api/materials/{material_id}/ndf.png",
-             f"/api/materials/{material_id}/thumbnail.png?size=48", f"/api/meshes/{mesh.json()['id']}",
-             "/api/builtin-meshes/sphere?subdivisions=2"]
+    paths = [
+        f"/api/materials/{material_id}",
+        f"/api/materials/{material_id}/ndf.png",
+        f"/api/materials/{material_id}/thumbnail.png?size=48",
+        f"/api/meshes/{mesh.json()['id']}",
+        "/api/builtin-meshes/sphere?subdivisions=2",
+    ]
     not_modified = total = 0
     for path in paths:
         first, again = revalidated(server, path)
@@ -109,9 +113,13 @@ def test_public_url_names_the_share_links(tmp_path: Path) -> None:
 
 
 def test_bad_public_url_is_a_one_line_error(tmp_path: Path) -> None:
-    result = subprocess.run([sys.executable, "-m", "ndfshade_core.cli", "serve", "--data", str(tmp_path / "d")],
-                            capture_output=True, text=True, timeout=60,
-                            env={**os.environ, "NDFSHADE_PUBLIC_URL": "javascript:alert(1)"})
+    result = subprocess.run(
+        [sys.executable, "-m", "ndfshade_core.cli", "serve", "--data", str(tmp_path / "d")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env={**os.environ, "NDFSHADE_PUBLIC_URL": "javascript:alert(1)"},
+    )
     assert result.returncode == 2
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "NDFSHADE_PUBLIC_URL" in lines[0]

@@ -18,10 +18,13 @@ def test_masking_table_is_the_cores_and_bad_input_names_the_field(server: LiveSe
     body = answer.json()
     assert body["angles_deg"] == list(range(91))
     np.testing.assert_allclose(body["g1"], parse_material(material).masking_table(), rtol=0, atol=1e-15)
-    assert "g1_by_azimuth" not in body   # an isotropic NDF: by θ alone
+    assert "g1_by_azimuth" not in body  # an isotropic NDF: by θ alone
     assert abs(body["g1"][0] - 1) < 1e-3 and body["g1"][90] < 1e-12 and np.all(np.diff(body["g1"]) <= 1e-12)
-    for obj, field in (({"material": {**material, "shadowing": "smith"}}, "material.shadowing"),
-                       ({"material": material, "tier": "pixel"}, "tier"), ({}, "material")):
+    for obj, field in (
+        ({"material": {**material, "shadowing": "smith"}}, "material.shadowing"),
+        ({"material": material, "tier": "pixel"}, "tier"),
+        ({}, "material"),
+    ):
         refused = server.client.post("/api/masking", json=obj)
         assert refused.status_code == 400 and refused.json()["field"] == field, refused.text
     assert server.client.get("/healthz").status_code == 200

@@ -59,33 +59,37 @@ def test_ndf_png_is_the_uploaded_bytes(server: LiveServer) -> None:
     material_id = post(server, document).json()["id"]
     answer = server.client.get(f"/api/materials/{material_id}/ndf.png")
     assert answer.status_code == 200 and answer.headers["content-type"] == "image/png"
-    assert answer.content == base64.b64decode(document["ndf"]["image"][len(DATA_URI_PREFIX):])
+    assert answer.content == base64.b64decode(document["ndf"]["image"][len(DATA_URI_PREFIX) :])
 
 
-@pytest.mark.parametrize("path", ["/api/materials/{}", "/api/materials/{}/ndf.png",
-                                  "/api/materials/{}/thumbnail.png", "/m/{}"])
+@pytest.mark.parametrize(
+    "path", ["/api/materials/{}", "/api/materials/{}/ndf.png", "/api/materials/{}/thumbnail.png", "/m/{}"]
+)
 def test_ids_are_checked_before_lookup(server: LiveServer, path: str) -> None:
     for bad in ("zz", "../../etc/passwd", "A" * 32, "0" * 31, "%2e%2e%2fstore.sqlite3"):
         answer = server.client.get(path.format(bad))
         assert answer.status_code in (400, 404), (bad, answer.status_code)
         assert "error" in answer.json()
     unknown = server.client.get(path.format("0" * 32))
-    if path.startswith("/m/"):   # a share link is opened by people: an HTML page says it is dead
+    if path.startswith("/m/"):  # a share link is opened by people: an HTML page says it is dead
         assert unknown.status_code == 404 and "doesn't exist" in unknown.text
     else:
         assert unknown.status_code == 404 and unknown.json()["error"] == "no such material"
 
 
-@pytest.mark.parametrize("document, field", [
-    ({"format": "ndfshade.material/9", "ndf": {"image": "x"}}, "format"),
-    ({"format": "ndfshade.material/1"}, "ndf"),
-    ({**material_json(), "ks": [1, 2]}, "ks"),
-    ({**material_json(), "colour": 1}, "colour"),
-    ({**material_json(), "ndf": {"image": "data:image/png;base64,!!!"}}, "ndf.image"),
-    ({**material_json(), "ndf": {"image": "file:///etc/passwd"}}, "ndf.image"),
-    ({**material_json(), "name": "n" * 201}, "name"),
-    ({**material_json(), "specular_convention": "walter"}, "specular_convention"),
-])
+@pytest.mark.parametrize(
+    "document, field",
+    [
+        ({"format": "ndfshade.material/9", "ndf": {"image": "x"}}, "format"),
+        ({"format": "ndfshade.material/1"}, "ndf"),
+        ({**material_json(), "ks": [1, 2]}, "ks"),
+        ({**material_json(), "colour": 1}, "colour"),
+        ({**material_json(), "ndf": {"image": "data:image/png;base64,!!!"}}, "ndf.image"),
+        ({**material_json(), "ndf": {"image": "file:///etc/passwd"}}, "ndf.image"),
+        ({**material_json(), "name": "n" * 201}, "name"),
+        ({**material_json(), "specular_convention": "walter"}, "specular_convention"),
+    ],
+)
 def test_bad_material_is_400_naming_the_field(server: LiveServer, document: dict, field: str) -> None:
     before = server.client.get("/healthz").json()
     answer = post(server, document)
@@ -158,8 +162,15 @@ def test_every_answer_carries_a_csp(server: LiveServer) -> None:
 
 def test_openapi_documents_the_routes(server: LiveServer) -> None:
     schema = server.client.get("/openapi.json").json()
-    for path in ("/healthz", "/api/materials", "/api/materials/{material_id}/thumbnail.png", "/api/meshes",
-                 "/api/meshes/{mesh_id}", "/api/builtin-meshes/{name}", "/api/render", "/m/{material_id}"):
+    for path in (
+        "/healthz",
+        "/api/materials",
+        "/api/materials/{material_id}/thumbnail.png",
+        "/api/meshes",
+        "/api/meshes/{mesh_id}",
+        "/api/builtin-meshes/{name}",
+        "/api/render",
+        "/m/{material_id}",
+    ):
         assert path in schema["paths"], path
     assert server.client.get("/api/limits").json()["mesh_bytes"] == 2 * 1024 * 1024
-

@@ -25,8 +25,9 @@ BOX = trimesh.creation.box(extents=(1.0, 2.0, 4.0)).export(file_type="ply")
 
 
 def post(server: LiveServer, files: list[tuple[str, bytes]], **fields: str):
-    return server.client.post("/api/meshes", files=[("file", (name, data, "application/octet-stream"))
-                                                    for name, data in files], data=fields)
+    return server.client.post(
+        "/api/meshes", files=[("file", (name, data, "application/octet-stream")) for name, data in files], data=fields
+    )
 
 
 def packed(server: LiveServer, mesh_id: str) -> tuple[dict, dict[str, np.ndarray], np.ndarray]:
@@ -44,15 +45,23 @@ def test_options_change_the_mesh_and_its_id(server: LiveServer) -> None:
     assert post(server, [("again.ply", BOX)], **options).json()["id"] == adjusted.json()["id"]
     header, arrays, indices = packed(server, adjusted.json()["id"])
     extent = np.ptp(arrays["position"], axis=0)
-    np.testing.assert_allclose(extent / extent.max(), [0.25, 1.0, 0.5], atol=1e-6)     # z-up box stood up
+    np.testing.assert_allclose(extent / extent.max(), [0.25, 1.0, 0.5], atol=1e-6)  # z-up box stood up
     assert header["bounds"]["radius"] == pytest.approx(1.0) and np.allclose(header["bounds"]["centre"], 0)
     centroids = arrays["position"][indices.reshape(-1, 3)].mean(axis=1)
     facing = (arrays["normal"][indices.reshape(-1, 3)[:, 0]] * centroids).sum(axis=1)
-    assert (facing < 0).all()                                                          # flipped: normals inwards
+    assert (facing < 0).all()  # flipped: normals inwards
 
 
-@pytest.mark.parametrize("field, value", [("up_axis", "x"), ("recenter", "maybe"), ("smooth_angle_deg", "190"),
-                                          ("smooth_angle_deg", "abc"), ("flip_normals", "2")])
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("up_axis", "x"),
+        ("recenter", "maybe"),
+        ("smooth_angle_deg", "190"),
+        ("smooth_angle_deg", "abc"),
+        ("flip_normals", "2"),
+    ],
+)
 def test_bad_option_values_are_refused_naming_the_field(server: LiveServer, field: str, value: str) -> None:
     answer = post(server, [("box.ply", BOX)], **{field: value})
     assert answer.status_code == 400 and answer.json()["field"] == field, answer.text
@@ -76,26 +85,29 @@ def test_gltf_with_its_bin_uploads_renders_and_thumbnails(server: LiveServer) ->
     assert body["resources"] == ["ball.bin"] and body["ignored"] == ["readme.txt"] and body["face_count"] == 320
     _, arrays, _ = packed(server, body["id"])
     np.testing.assert_allclose(np.linalg.norm(arrays["position"], axis=1), 1.0, atol=1e-6)
-    assert post(server, [("ball.gltf", model), ("ball.bin", blob)]).json()["id"] == body["id"]   # same content
+    assert post(server, [("ball.gltf", model), ("ball.bin", blob)]).json()["id"] == body["id"]  # same content
     material = server.client.post("/api/materials", json=material_json("ggx")).json()["id"]
     thumbnail = server.client.get(f"/api/materials/{material}/thumbnail.png?size=64&mesh={body['id']}")
     assert thumbnail.status_code == 200 and thumbnail.headers["content-type"] == "image/png"
     image = np.asarray(Image.open(io.BytesIO(thumbnail.content)).convert("RGB"), float)
     background = image[0, 0]
     covered = np.abs(image - background).sum(axis=2) > 6
-    assert 0.2 < covered.mean() < 0.9 and covered[32, 32]                               # the ball, framed
+    assert 0.2 < covered.mean() < 0.9 and covered[32, 32]  # the ball, framed
     for query, status in ((f"mesh={'0' * 32}", 404), ("mesh=teapot", 400), ("mesh=ABC", 400)):
         refused = server.client.get(f"/api/materials/{material}/thumbnail.png?{query}")
         assert refused.status_code == status and refused.json()["field"] == "mesh", query
 
 
-@pytest.mark.parametrize("parts, message", [
-    ([("ball.gltf", None)], "'ball.bin'"),                                              # missing part
-    ([("ball.gltf", None), ("ball.bin", None), ("ball.bin", None)], "two uploaded files are named 'ball.bin'"),
-    ([("ball.gltf", None), ("../ball.bin", None)], "not a plain relative name"),
-    ([("ball.gltf", None), ("/tmp/ball.bin", None)], "not a plain relative name"),
-    ([("ball.gltf", None), ("ball.bin", None), ("other.gltf", None)], "several mesh files"),
-])
+@pytest.mark.parametrize(
+    "parts, message",
+    [
+        ([("ball.gltf", None)], "'ball.bin'"),  # missing part
+        ([("ball.gltf", None), ("ball.bin", None), ("ball.bin", None)], "two uploaded files are named 'ball.bin'"),
+        ([("ball.gltf", None), ("../ball.bin", None)], "not a plain relative name"),
+        ([("ball.gltf", None), ("/tmp/ball.bin", None)], "not a plain relative name"),
+        ([("ball.gltf", None), ("ball.bin", None), ("other.gltf", None)], "several mesh files"),
+    ],
+)
 def test_hostile_multi_file_uploads_are_refused(server: LiveServer, parts, message: str) -> None:
     model, blob = _gltf_with_bin()
     files = [(name, model if name.endswith(".gltf") else blob) for name, _ in parts]
@@ -124,6 +136,10 @@ def test_render_of_a_mesh_with_options_matches_the_core(server: LiveServer) -> N
     material = material_json("ggx")
     answer = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "reference"})
     assert answer.status_code == 200, answer.text
-    expected = render(parse_scene(scene), parse_material(material), RenderOptions(tier="reference"),
-                      mesh=load_upload(MeshUpload("ply", BOX, MeshOptions(up_axis="z", smooth_angle_deg=40.0)))[0])
+    expected = render(
+        parse_scene(scene),
+        parse_material(material),
+        RenderOptions(tier="reference"),
+        mesh=load_upload(MeshUpload("ply", BOX, MeshOptions(up_axis="z", smooth_angle_deg=40.0)))[0],
+    )
     np.testing.assert_array_equal(decode_image(answer.content)[1], expected)

@@ -37,11 +37,13 @@ def upload(server: LiveServer, name: str, data: bytes):
 def unpack(body: bytes) -> tuple[dict, dict[str, np.ndarray], np.ndarray]:
     """Decode the ndfshade.mesh/1 wire format: header, float32 attributes, uint32 indices."""
     length = int.from_bytes(body[:4], "little")
-    header = json.loads(body[4:4 + length])
-    payload = body[4 + length:]
+    header = json.loads(body[4 : 4 + length])
+    payload = body[4 + length :]
     count = header["vertex_count"]
-    arrays = {name: np.frombuffer(payload, "<f4", count * spec["components"], spec["offset"]).reshape(count, -1)
-              for name, spec in header["attributes"].items()}
+    arrays = {
+        name: np.frombuffer(payload, "<f4", count * spec["components"], spec["offset"]).reshape(count, -1)
+        for name, spec in header["attributes"].items()
+    }
     indices = np.frombuffer(payload, "<u4", header["index_count"], header["indices"]["offset"])
     return header, arrays, indices
 
@@ -70,15 +72,18 @@ def test_reupload_returns_the_same_id(server: LiveServer) -> None:
     assert first.json()["id"] == second.json()["id"] and second.status_code == 200
 
 
-@pytest.mark.parametrize("name, data, status", [
-    ("ball.xyz", b"solid x", 400),
-    ("ball", b"solid x", 400),
-    ("ball.zip", b"PK\x03\x04rest", 400),
-    ("ball.ply", b"ply\nformat binary_little_endian 1.0\nelement vertex 99999999\nend_header\n", 400),
-    ("ball.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n", 400),  # no faces
-    ("ball.stl", b"", 400),
-    ("ball.ply", b"x" * (2 * 1024 * 1024 + 1), 413),
-])
+@pytest.mark.parametrize(
+    "name, data, status",
+    [
+        ("ball.xyz", b"solid x", 400),
+        ("ball", b"solid x", 400),
+        ("ball.zip", b"PK\x03\x04rest", 400),
+        ("ball.ply", b"ply\nformat binary_little_endian 1.0\nelement vertex 99999999\nend_header\n", 400),
+        ("ball.obj", b"v 0 0 0\nv 1 0 0\nv 0 1 0\n", 400),  # no faces
+        ("ball.stl", b"", 400),
+        ("ball.ply", b"x" * (2 * 1024 * 1024 + 1), 413),
+    ],
+)
 def test_bad_uploads_are_refused_with_a_message(server: LiveServer, name: str, data: bytes, status: int) -> None:
     answer = upload(server, name, data)
     assert answer.status_code == status, answer.text
@@ -115,8 +120,12 @@ def test_builtin_meshes_are_packed_with_their_parameters(server: LiveServer) -> 
     np.testing.assert_allclose(np.linalg.norm(arrays["position"], axis=1), 1.0, atol=1e-6)
     plane = unpack(server.client.get("/api/builtin-meshes/plane?segments=3").content)[0]
     assert plane["vertex_count"] == 16 and set(plane["attributes"]) == {"position"}
-    for query, field in (("/sphere?subdivisions=99", "mesh.subdivisions"), ("/sphere?segments=3", "segments"),
-                         ("/sphere?subdivisions=two", "subdivisions"), ("/teapot", "name")):
+    for query, field in (
+        ("/sphere?subdivisions=99", "mesh.subdivisions"),
+        ("/sphere?segments=3", "segments"),
+        ("/sphere?subdivisions=two", "subdivisions"),
+        ("/teapot", "name"),
+    ):
         refused = server.client.get(f"/api/builtin-meshes{query}")
         assert refused.status_code == 400 and refused.json()["field"] == field, query
 
@@ -129,8 +138,9 @@ def test_render_of_an_uploaded_mesh_matches_the_core(server: LiveServer) -> None
     answer = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "reference"})
     assert answer.status_code == 200, answer.text
     _, pixels = decode_image(answer.content)
-    expected = render(parse_scene(scene), parse_material(material), RenderOptions(tier="reference"),
-                      mesh=load_mesh_bytes(data, "glb"))
+    expected = render(
+        parse_scene(scene), parse_material(material), RenderOptions(tier="reference"), mesh=load_mesh_bytes(data, "glb")
+    )
     np.testing.assert_array_equal(pixels, expected)
     gl = server.client.post("/api/render", json={"scene": scene, "material": material, "tier": "pixel"})
     assert gl.status_code == 200 and decode_image(gl.content)[1][..., 3].max() == 1.0

@@ -91,8 +91,14 @@ def test_user_text_is_escaped(server: LiveServer) -> None:
 def test_thumbnail_parameters_are_validated(server: LiveServer) -> None:
     material_id = server.client.post("/api/materials", json=material_json()).json()["id"]
     base = f"/api/materials/{material_id}/thumbnail.png"
-    for query, field in (("size=8", "size"), ("size=2048", "size"), ("size=abc", "size"),
-                         ("mesh=teapot", "mesh"), ("tier=reference", "tier"), ("tier=%3Cb%3E", "tier")):
+    for query, field in (
+        ("size=8", "size"),
+        ("size=2048", "size"),
+        ("size=abc", "size"),
+        ("mesh=teapot", "mesh"),
+        ("tier=reference", "tier"),
+        ("tier=%3Cb%3E", "tier"),
+    ):
         answer = server.client.get(f"{base}?{query}")
         assert answer.status_code == 400, query
         assert answer.json()["field"] == field

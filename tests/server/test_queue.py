@@ -38,8 +38,10 @@ class Deployment:
         self.directory = directory
         self.env = {**os.environ, "PYOPENGL_PLATFORM": "egl", "NDFSHADE_DATABASE_URL": url, **QUEUE_ENV}
         self.workers = start_workers(("render", "render", "ingest"), self.env, directory)
-        self.servers = [LiveServer(directory / f"app{index}", {"NDFSHADE_DATABASE_URL": url, **QUEUE_ENV},
-                                   queue_workers=()).start() for index in range(2)]
+        self.servers = [
+            LiveServer(directory / f"app{index}", {"NDFSHADE_DATABASE_URL": url, **QUEUE_ENV}, queue_workers=()).start()
+            for index in range(2)
+        ]
 
     def sql(self, query: str, args: tuple = ()) -> list[tuple]:
         with psycopg.connect(self.url, autocommit=True) as connection:
@@ -47,8 +49,7 @@ class Deployment:
 
     def worker_of(self, job_row_id: str) -> tuple[int, int] | None:
         """(pid, attempt) of the worker running a job row, once one has taken it."""
-        rows = self.sql("SELECT worker, attempt FROM ndfshade_jobs WHERE id = %s AND worker IS NOT NULL",
-                        (job_row_id,))
+        rows = self.sql("SELECT worker, attempt FROM ndfshade_jobs WHERE id = %s AND worker IS NOT NULL", (job_row_id,))
         return (int(rows[0][0].rsplit(":", 1)[1]), rows[0][1]) if rows else None
 
     def replace_dead_workers(self) -> None:
@@ -101,9 +102,9 @@ def pixels(answer: bytes) -> tuple[dict, bytes]:
     import json
 
     length = int.from_bytes(answer[:4], "little")
-    header = json.loads(answer[4:4 + length])
+    header = json.loads(answer[4 : 4 + length])
     header.pop("render_ms")
-    return header, answer[4 + length:]
+    return header, answer[4 + length :]
 
 
 def test_queue_answers_equal_the_embedded_pools_byte_for_byte(fresh: Deployment, server: LiveServer) -> None:
@@ -112,8 +113,11 @@ def test_queue_answers_equal_the_embedded_pools_byte_for_byte(fresh: Deployment,
     ids = {live.client.post("/api/materials", json=material).json()["id"] for live in (*fresh.servers, server)}
     assert len(ids) == 1
     material_id = ids.pop()
-    for path in (f"/api/materials/{material_id}", f"/api/materials/{material_id}/thumbnail.png?size=48&tier=pixel",
-                 "/api/builtin-meshes/sphere?attributes=normal,uv"):
+    for path in (
+        f"/api/materials/{material_id}",
+        f"/api/materials/{material_id}/thumbnail.png?size=48&tier=pixel",
+        "/api/builtin-meshes/sphere?attributes=normal,uv",
+    ):
         answers = [live.client.get(path) for live in (*fresh.servers, server)]
         assert [answer.status_code for answer in answers] == [200] * 3, path
         assert answers[0].content == answers[1].content == answers[2].content, path
@@ -136,8 +140,10 @@ def test_a_job_whose_worker_is_killed_is_retried_on_another(fresh: Deployment) -
     assert response.status_code == 200, response.text
     again = fresh.servers[1].client.post("/api/render", json=render_body(material))
     assert pixels(response.content) == pixels(again.content)
-    assert fresh.sql("SELECT attempts, status::text FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
-                     "ORDER BY id DESC LIMIT 2") == [(1, "succeeded"), (2, "succeeded")]  # finished runs
+    assert fresh.sql(
+        "SELECT attempts, status::text FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
+        "ORDER BY id DESC LIMIT 2"
+    ) == [(1, "succeeded"), (2, "succeeded")]  # finished runs
 
 
 def test_a_poison_job_fails_with_its_reason_after_its_attempts(fresh: Deployment) -> None:
@@ -149,10 +155,13 @@ def test_a_poison_job_fails_with_its_reason_after_its_attempts(fresh: Deployment
             kill_and_wait([pid])  # this job kills every worker that takes it
         response = answer.result()
     assert response.status_code == 500
-    assert response.json()["error"] == ("worker job failed: the render worker died during this job on each of its "
-                                        "2 attempts; it is not tried again")
-    assert fresh.sql("SELECT attempts, status::text FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
-                     "ORDER BY id DESC LIMIT 1") == [(2, "failed")]
+    assert response.json()["error"] == (
+        "worker job failed: the render worker died during this job on each of its 2 attempts; it is not tried again"
+    )
+    assert fresh.sql(
+        "SELECT attempts, status::text FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
+        "ORDER BY id DESC LIMIT 1"
+    ) == [(2, "failed")]
 
 
 def test_a_job_past_its_timeout_is_a_504_and_its_worker_restarts(fresh: Deployment) -> None:
@@ -167,22 +176,26 @@ def test_a_job_past_its_timeout_is_a_504_and_its_worker_restarts(fresh: Deployme
     began = time.monotonic()
     # a reference render in the studio environment: seconds of quadrature
     scene = {**SCENE, "width": 48, "height": 48, "environment": {"builtin": "studio"}}
-    response = fresh.servers[0].client.post("/api/render", json={"scene": scene, "tier": "reference",
-                                                                 "material": material_json("ggx", name="too long")})
+    response = fresh.servers[0].client.post(
+        "/api/render", json={"scene": scene, "tier": "reference", "material": material_json("ggx", name="too long")}
+    )
     assert response.status_code == 504, response.text[:300]
     assert "the render job took longer than 1 s and was stopped" in response.json()["error"]
     assert short.process.wait(timeout=30) == 75
     assert time.monotonic() - began < 30
     assert "start the worker again" in short.log_path.read_text()
     # answered, so finished on the queue (not left running for the sweep to retry on another worker)
-    assert fresh.sql("SELECT attempts, status::text FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
-                     "ORDER BY id DESC LIMIT 1") == [(1, "succeeded")]
+    assert fresh.sql(
+        "SELECT attempts, status::text FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
+        "ORDER BY id DESC LIMIT 1"
+    ) == [(1, "succeeded")]
 
 
 def test_a_herd_of_one_new_thumbnail_on_two_servers_renders_it_once(fresh: Deployment) -> None:
     material_id = fresh.servers[0].client.post("/api/materials", json=material_json("silk", name="herd")).json()["id"]
-    count = ("SELECT count(*) FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' "
-             "AND args->>'kind' = 'thumbnail'")
+    count = (
+        "SELECT count(*) FROM procrastinate_jobs WHERE task_name = 'ndfshade.render' AND args->>'kind' = 'thumbnail'"
+    )
     before = fresh.sql(count)[0][0]
     path = f"/api/materials/{material_id}/thumbnail.png?size=64"
     with concurrent.futures.ThreadPoolExecutor(HERD) as pool:
@@ -194,12 +207,18 @@ def test_a_herd_of_one_new_thumbnail_on_two_servers_renders_it_once(fresh: Deplo
 
 
 def test_a_worker_without_a_ready_queue_is_a_one_line_error(postgres) -> None:
-    for url, reason in (("", "needs NDFSHADE_DATABASE_URL"),
-                        ("postgresql://ndfshade@127.0.0.1:1/none", "cannot connect to the database"),
-                        (postgres.database("no_queue", upgrade=False), "run `ndfshade db upgrade`")):
-        done = subprocess.run([sys.executable, "-m", "ndfshade_core.cli", "worker", "--role", "render"],
-                              env={**os.environ, "NDFSHADE_DATABASE_URL": url}, capture_output=True, text=True,
-                              timeout=120)
+    for url, reason in (
+        ("", "needs NDFSHADE_DATABASE_URL"),
+        ("postgresql://ndfshade@127.0.0.1:1/none", "cannot connect to the database"),
+        (postgres.database("no_queue", upgrade=False), "run `ndfshade db upgrade`"),
+    ):
+        done = subprocess.run(
+            [sys.executable, "-m", "ndfshade_core.cli", "worker", "--role", "render"],
+            env={**os.environ, "NDFSHADE_DATABASE_URL": url},
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
         lines = done.stderr.strip().splitlines()
         assert done.returncode != 0 and len(lines) == 1 and reason in lines[0], done.stderr
 

@@ -16,16 +16,20 @@ from ndfshade_core.scene import parse_scene
 
 from .conftest import LiveServer, material_json
 
-SCENE = {"width": 40, "height": 30, "mesh": {"builtin": "sphere", "subdivisions": 3},
-         "lights": [{"type": "directional", "direction": [1, 1, 1], "intensity": 3.0}],
-         "camera": {"eye": [0, 0.5, 4], "target": [0, 0, 0], "up": [0, 1, 0], "yfov_deg": 30}}
+SCENE = {
+    "width": 40,
+    "height": 30,
+    "mesh": {"builtin": "sphere", "subdivisions": 3},
+    "lights": [{"type": "directional", "direction": [1, 1, 1], "intensity": 3.0}],
+    "camera": {"eye": [0, 0.5, 4], "target": [0, 0, 0], "up": [0, 1, 0], "yfov_deg": 30},
+}
 
 
 def decode_image(body: bytes) -> tuple[dict, np.ndarray]:
     """Split the ndfshade.image/1 body into its header and H×W×4 float32 pixels."""
     length = int.from_bytes(body[:4], "little")
-    header = json.loads(body[4:4 + length])
-    pixels = np.frombuffer(body[4 + length:], dtype="<f4")
+    header = json.loads(body[4 : 4 + length])
+    pixels = np.frombuffer(body[4 + length :], dtype="<f4")
     return header, pixels.reshape(header["height"], header["width"], header["channels"])
 
 
@@ -36,8 +40,13 @@ def test_reference_render_matches_the_core_renderer(server: LiveServer) -> None:
     assert answer.headers["content-type"] == "application/octet-stream"
     header, pixels = decode_image(answer.content)
     assert {k: header[k] for k in ("format", "width", "height", "channels", "dtype", "tier")} == {
-        "format": "ndfshade.image/1", "width": 40, "height": 30, "channels": 4, "dtype": "float32",
-        "tier": "reference"}
+        "format": "ndfshade.image/1",
+        "width": 40,
+        "height": 30,
+        "channels": 4,
+        "dtype": "float32",
+        "tier": "reference",
+    }
     assert header["render_ms"] > 0
     expected = render(parse_scene(SCENE), parse_material(material), RenderOptions(tier="reference"))
     np.testing.assert_array_equal(pixels, expected)
@@ -67,20 +76,26 @@ def test_env_samples_set_the_environments_sample_count(server: LiveServer) -> No
     assert "ENV_SAMPLES 4" in headers[0]["variant"]["defines"] and "ENV_SAMPLES 32" in headers[1]["variant"]["defines"]
 
 
-@pytest.mark.parametrize("change, status, field", [
-    ({"tier": "best"}, 400, "tier"),
-    ({"tier": "pixel", "vertex_ndf_coords": True}, 400, "vertex_ndf_coords"),
-    ({"clamp_s": "yes"}, 400, "clamp_s"),
-    ({"env_samples": 0}, 400, "env_samples"),
-    ({"env_samples": 4.5}, 400, "env_samples"),
-    ({"extra": 1}, 400, "extra"),
-    ({"scene": {**SCENE, "width": 2048, "height": 2048}}, 400, "scene.width"),
-    ({"scene": {**SCENE, "mesh": {"path": "/etc/passwd"}}}, 400, "scene.mesh.path"),
-    ({"scene": {**SCENE, "mesh": {"id": "0" * 32}}}, 404, "scene.mesh.id"),
-    ({"scene": {**SCENE, "mesh": {"id": "../x"}}}, 400, "scene.mesh.id"),
-    ({"material": {"format": "ndfshade.material/1", "ndf": {"image": "data:image/png;base64,AAAA"}}}, 400,
-     "material.ndf.image"),
-])
+@pytest.mark.parametrize(
+    "change, status, field",
+    [
+        ({"tier": "best"}, 400, "tier"),
+        ({"tier": "pixel", "vertex_ndf_coords": True}, 400, "vertex_ndf_coords"),
+        ({"clamp_s": "yes"}, 400, "clamp_s"),
+        ({"env_samples": 0}, 400, "env_samples"),
+        ({"env_samples": 4.5}, 400, "env_samples"),
+        ({"extra": 1}, 400, "extra"),
+        ({"scene": {**SCENE, "width": 2048, "height": 2048}}, 400, "scene.width"),
+        ({"scene": {**SCENE, "mesh": {"path": "/etc/passwd"}}}, 400, "scene.mesh.path"),
+        ({"scene": {**SCENE, "mesh": {"id": "0" * 32}}}, 404, "scene.mesh.id"),
+        ({"scene": {**SCENE, "mesh": {"id": "../x"}}}, 400, "scene.mesh.id"),
+        (
+            {"material": {"format": "ndfshade.material/1", "ndf": {"image": "data:image/png;base64,AAAA"}}},
+            400,
+            "material.ndf.image",
+        ),
+    ],
+)
 def test_bad_render_requests_are_refused(server: LiveServer, change: dict, status: int, field: str) -> None:
     body = {"scene": SCENE, "material": material_json(), "tier": "reference", **change}
     answer = server.client.post("/api/render", json=body)

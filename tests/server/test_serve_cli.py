@@ -8,8 +8,9 @@ from pathlib import Path
 
 
 def serve(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "ndfshade_core.cli", "serve", *args], capture_output=True,
-                          text=True, timeout=60)
+    return subprocess.run(
+        [sys.executable, "-m", "ndfshade_core.cli", "serve", *args], capture_output=True, text=True, timeout=60
+    )
 
 
 def test_help_names_the_options() -> None:
@@ -23,9 +24,11 @@ def test_bad_arguments_are_one_line_errors(tmp_path: Path) -> None:
     not_a_dir = tmp_path / "file"
     not_a_dir.write_text("x")
     data = str(tmp_path / "data")
-    cases = ((["--workers", "0", "--data", data], "--workers"),
-             (["--data", str(not_a_dir)], "--data"),
-             (["--host", "192.0.2.1", "--port", "1", "--data", data], "--port"))  # an address not ours
+    cases = (
+        (["--workers", "0", "--data", data], "--workers"),
+        (["--data", str(not_a_dir)], "--data"),
+        (["--host", "192.0.2.1", "--port", "1", "--data", data], "--port"),
+    )  # an address not ours
     for args, option in cases:
         result = serve(*args)
         assert result.returncode == 2, (args, result.stderr)

@@ -117,8 +117,10 @@ def test_a_write_committed_later_sorts_newer(store: Store) -> None:
     other_id = parse_material(other).content_id()
     writer = threading.Thread(target=store.put_material, args=(other_id, other))
     with store.db.write() as db:
-        db.execute("INSERT INTO materials (id, document, created, parent) VALUES (?, '{}', ?, NULL)",
-                   ("a" * 32, time.time() - 3600))  # an open write with an older clock
+        db.execute(
+            "INSERT INTO materials (id, document, created, parent) VALUES (?, '{}', ?, NULL)",
+            ("a" * 32, time.time() - 3600),
+        )  # an open write with an older clock
         writer.start()
         writer.join(timeout=3)  # bounded: a serialised writer is still waiting for the lock here
         finished_first = not writer.is_alive()
@@ -138,8 +140,13 @@ def test_a_new_material_sorts_first_even_when_the_clock_stepped_back(store: Stor
 
 
 def db_cli(url: str, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "ndfshade_core.cli", *args], capture_output=True, text=True,
-                          env={**os.environ, "NDFSHADE_DATABASE_URL": url}, timeout=60)
+    return subprocess.run(
+        [sys.executable, "-m", "ndfshade_core.cli", *args],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "NDFSHADE_DATABASE_URL": url},
+        timeout=60,
+    )
 
 
 def test_postgres_schema_moves_only_with_db_upgrade(postgres, tmp_path: Path) -> None:
@@ -163,8 +170,9 @@ def test_postgres_schema_moves_only_with_db_upgrade(postgres, tmp_path: Path) ->
 
 @pytest.mark.parametrize("url", ["postgresql://ndfshade@127.0.0.1:1/none", "postgresql://%zz@/", "mysql://x/y"])
 @pytest.mark.parametrize("command", [("db", "upgrade"), ("serve", "--port", "0")])
-def test_a_bad_or_unreachable_database_is_a_one_line_cli_error(url: str, command: tuple[str, ...],
-                                                               tmp_path: Path) -> None:
+def test_a_bad_or_unreachable_database_is_a_one_line_cli_error(
+    url: str, command: tuple[str, ...], tmp_path: Path
+) -> None:
     done = db_cli(url, *command, "--data", str(tmp_path))
     assert done.returncode != 0
     lines = done.stderr.strip().splitlines()
@@ -183,9 +191,13 @@ def test_a_full_disk_on_postgres_is_store_full_and_nothing_is_stored(postgres, t
             with open(filler, "wb") as stream:  # leave less room than the material's image needs
                 while shutil.disk_usage(mount_point).free > 256 * 1024:
                     stream.write(b"\0" * 64 * 1024)
-            document = {**material_json(name="too big"), "diffuse_texture": DATA_URI_PREFIX
-                        + base64.b64encode(encode_png8(np.random.default_rng(1).integers(0, 256, (600, 600, 3),
-                                                                         dtype=np.uint8))).decode()}  # ≈ 1 MiB of noise
+            document = {
+                **material_json(name="too big"),
+                "diffuse_texture": DATA_URI_PREFIX
+                + base64.b64encode(
+                    encode_png8(np.random.default_rng(1).integers(0, 256, (600, 600, 3), dtype=np.uint8))
+                ).decode(),
+            }  # ≈ 1 MiB of noise
             with pytest.raises(StoreFull):
                 store.put_material("c" * 32, document)
             assert store.counts() == {

@@ -31,8 +31,10 @@ def old_store(directory: Path) -> None:
     db.execute("INSERT INTO blobs VALUES ('ab', x'0102')")
     for index, name in enumerate(("older", "newer")):
         document = {**material_json(name=name), "ndf": {"image": {"blob": "ab"}}}
-        db.execute("INSERT INTO materials VALUES (?, ?, ?)", (f"{index:032x}", canonical_json(document).decode(),
-                                                              1000.0 + index))
+        db.execute(
+            "INSERT INTO materials VALUES (?, ?, ?)",
+            (f"{index:032x}", canonical_json(document).decode(), 1000.0 + index),
+        )
     db.execute("INSERT INTO meshes VALUES ('m', 'obj', x'00', 1.0)")
     db.commit()
     db.close()

@@ -35,7 +35,7 @@ def test_jpeg_diffuse_texture_is_stored_as_sent_and_rendered(server: LiveServer)
 
 def test_jpeg_over_the_pixel_limit_or_broken_is_refused(server: LiveServer) -> None:
     limit = server.client.get("/api/limits").json()["image_pixels"]
-    side = int(limit ** 0.5) + 1
+    side = int(limit**0.5) + 1
     for uri, message in (
         (jpeg_uri((side, side), flat=True), "above the limit"),
         (jpeg_uri((8, 8))[:-40], "JPEG could not"),

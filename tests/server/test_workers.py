@@ -26,8 +26,11 @@ from .conftest import LiveServer, kill_and_wait, material_json, start_server
 
 def render_request(side: int, tier: str = "reference") -> dict:
     """A reference render of a sphere, side × side pixels."""
-    return {"scene": {"width": side, "height": side, "mesh": {"builtin": "sphere", "subdivisions": 4}},
-            "material": material_json(), "tier": tier}
+    return {
+        "scene": {"width": side, "height": side, "mesh": {"builtin": "sphere", "subdivisions": 4}},
+        "material": material_json(),
+        "tier": tier,
+    }
 
 
 def wait_for(server: LiveServer, condition: Callable[[dict], bool], seconds: float = 60.0) -> dict:
@@ -72,11 +75,16 @@ def test_workers_are_separate_processes(pool_server: LiveServer) -> None:
 
 
 def test_two_concurrent_thumbnails_for_different_materials(pool_server: LiveServer) -> None:
-    ids = [pool_server.client.post("/api/materials", json=material_json(preset, name=preset)).json()["id"]
-           for preset in ("velvet", "brushed_metal")]
+    ids = [
+        pool_server.client.post("/api/materials", json=material_json(preset, name=preset)).json()["id"]
+        for preset in ("velvet", "brushed_metal")
+    ]
     with ThreadPoolExecutor(2) as executor:
-        answers = list(executor.map(
-            lambda i: httpx.get(f"{pool_server.url}/api/materials/{i}/thumbnail.png?size=64", timeout=120), ids))
+        answers = list(
+            executor.map(
+                lambda i: httpx.get(f"{pool_server.url}/api/materials/{i}/thumbnail.png?size=64", timeout=120), ids
+            )
+        )
     assert [a.status_code for a in answers] == [200, 200]
     images = [np.asarray(Image.open(io.BytesIO(a.content)).convert("RGB")) for a in answers]
     assert all(image.shape == (64, 64, 3) and image.max() > 32 for image in images)
@@ -86,7 +94,7 @@ def test_two_concurrent_thumbnails_for_different_materials(pool_server: LiveServ
 def test_killed_worker_fails_that_request_and_the_next_succeeds(pool_server: LiveServer) -> None:
     before = pool_server.client.get("/healthz").json()["workers"]
     workers = pool_server.worker_pids()
-    signal_all(workers, signal.SIGSTOP)   # the render cannot finish before the kill
+    signal_all(workers, signal.SIGSTOP)  # the render cannot finish before the kill
     with ThreadPoolExecutor(1) as executor:
         pending = executor.submit(pool_server.client.post, "/api/render", json=render_request(64))
         wait_for(pool_server, lambda w: w["busy"] >= 1)
@@ -105,7 +113,7 @@ def test_killed_worker_fails_that_request_and_the_next_succeeds(pool_server: Liv
 def test_full_queue_answers_503_with_retry_after_and_slow_render_504(tight_server: LiveServer) -> None:
     url = f"{tight_server.url}/api/render"
     workers = tight_server.worker_pids()
-    signal_all(workers, signal.SIGSTOP)   # the first render can only end by the 1 s timeout
+    signal_all(workers, signal.SIGSTOP)  # the first render can only end by the 1 s timeout
     try:
         with ThreadPoolExecutor(2) as executor:
             running = executor.submit(httpx.post, url, json=render_request(64), timeout=120)

@@ -75,8 +75,15 @@ def build_vectors() -> dict:
         material = _material(image, fields)
         albedo = directional_albedo(material, angles_deg=ANGLES)
         masking = {"masking_g1": list(material.masking_table())} if material.masking == "ndf" else {}
-        cases.append({"name": name, "png_base64": base64.b64encode(encode_png16(image)).decode("ascii"),
-                      "material": fields, **masking, "expected": albedo.to_json()})
+        cases.append(
+            {
+                "name": name,
+                "png_base64": base64.b64encode(encode_png16(image)).decode("ascii"),
+                "material": fields,
+                **masking,
+                "expected": albedo.to_json(),
+            }
+        )
     return {"format": "ndfshade.albedo-vectors/1", "relative_tolerance": RELATIVE_TOLERANCE, "cases": cases}
 
 
@@ -86,8 +93,9 @@ def test_vector_file_matches_the_python_core() -> None:
     assert [c["name"] for c in stored["cases"]] == [c["name"] for c in fresh["cases"]]
     for old, new in zip(stored["cases"], fresh["cases"]):
         for term in ("diffuse", "specular"):
-            np.testing.assert_allclose(new["expected"][term], old["expected"][term], rtol=RELATIVE_TOLERANCE,
-                                       atol=1e-300, err_msg=old["name"])
+            np.testing.assert_allclose(
+                new["expected"][term], old["expected"][term], rtol=RELATIVE_TOLERANCE, atol=1e-300, err_msg=old["name"]
+            )
         assert (old["expected"]["energy_gain"] is None) == (new["expected"]["energy_gain"] is None)
 
 

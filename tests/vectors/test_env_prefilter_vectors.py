@@ -25,12 +25,14 @@ RELATIVE_TOLERANCE = 1e-12
 def _inputs() -> dict[str, np.ndarray]:
     generator = np.random.default_rng(12)
     sky = generator.uniform(0.0, 1.0, (8, 16, 3))
-    sky[2, 11] = (300.0, 250.0, 200.0)   # sparse
-    sky[6, 3] = (200.0, 150.0, 100.0)    # sparse too
+    sky[2, 11] = (300.0, 250.0, 200.0)  # sparse
+    sky[6, 3] = (200.0, 150.0, 100.0)  # sparse too
     odd = generator.uniform(0.0, 2.0, (5, 9, 3))
     smooth = np.linspace(0.1, 1.0, 6 * 12 * 3).reshape(6, 12, 3)
-    coarse = {f"coarse {h}x{w} (supersampled)": generator.uniform(0.5, 1.5, (h, w, 3))
-              for h, w in ((1, 1), (8, 1), (1, 8), (2, 4), (3, 5))}
+    coarse = {
+        f"coarse {h}x{w} (supersampled)": generator.uniform(0.5, 1.5, (h, w, 3))
+        for h, w in ((1, 1), (8, 1), (1, 8), (2, 4), (3, 5))
+    }
     return {"random 8x16 with two suns": sky, "odd 5x9": odd, **coarse, "smooth ramp 6x12 (no sparse texel)": smooth}
 
 
@@ -38,14 +40,24 @@ def build_vectors() -> dict:
     cases = []
     for name, radiance in _inputs().items():
         smooth, directions, power = split_environment(radiance)
-        cases.append({
-            "name": name, "height": radiance.shape[0], "width": radiance.shape[1], "data": radiance.ravel().tolist(),
-            "expected": {"smooth": smooth.ravel().tolist(), "directions": directions.ravel().tolist(),
-                         "power": power.ravel().tolist(),
-                         "mips": [{"width": level.shape[1], "height": level.shape[0], "data": level.ravel().tolist()}
-                                  for level in mip_chain(radiance)],
-                         "irradiance": irradiance_map(smooth).ravel().tolist()},
-        })
+        cases.append(
+            {
+                "name": name,
+                "height": radiance.shape[0],
+                "width": radiance.shape[1],
+                "data": radiance.ravel().tolist(),
+                "expected": {
+                    "smooth": smooth.ravel().tolist(),
+                    "directions": directions.ravel().tolist(),
+                    "power": power.ravel().tolist(),
+                    "mips": [
+                        {"width": level.shape[1], "height": level.shape[0], "data": level.ravel().tolist()}
+                        for level in mip_chain(radiance)
+                    ],
+                    "irradiance": irradiance_map(smooth).ravel().tolist(),
+                },
+            }
+        )
     return {"format": "ndfshade env prefilter vectors 1", "relative_tolerance": RELATIVE_TOLERANCE, "cases": cases}
 
 

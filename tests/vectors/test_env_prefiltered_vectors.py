@@ -27,13 +27,20 @@ def _ndfs() -> dict[str, tuple[np.ndarray, tuple[float, float, float] | None]]:
     """Normalized NDFs by name, with the tangent axis (environment frame) of an anisotropic one."""
     x = np.linspace(-1.0, 1.0, 24)
     tint = np.stack([np.ones(24 * 24), 0.8 + 0.2 * np.tile(x, 24), np.full(24 * 24, 0.6)], axis=-1).reshape(24, 24, 3)
-    return {"beckmann 0.3 (16², isotropic)": (normalize_ndf(PRESETS["beckmann"](16, 0.3)).data, None),
-            "ggx 0.15 x 0.45 (24², tinted, anisotropic)": (normalize_ndf(PRESETS["ggx"](24, 0.15, 0.45) * tint).data,
-                                                           (0.6, 0.0, 0.8))}
+    return {
+        "beckmann 0.3 (16², isotropic)": (normalize_ndf(PRESETS["beckmann"](16, 0.3)).data, None),
+        "ggx 0.15 x 0.45 (24², tinted, anisotropic)": (
+            normalize_ndf(PRESETS["ggx"](24, 0.15, 0.45) * tint).data,
+            (0.6, 0.0, 0.8),
+        ),
+    }
 
 
-TERMS = {"v-groove, seed": Terms(), "no G, microfacet": Terms(shadowing=False, specular_convention="microfacet"),
-         "S dropped (ndf tier)": Terms(shadowing=False, fresnel=False, drop_s=True)}
+TERMS = {
+    "v-groove, seed": Terms(),
+    "no G, microfacet": Terms(shadowing=False, specular_convention="microfacet"),
+    "S dropped (ndf tier)": Terms(shadowing=False, fresnel=False, drop_s=True),
+}
 
 
 def _smooth_map() -> np.ndarray:
@@ -42,8 +49,12 @@ def _smooth_map() -> np.ndarray:
 
 
 def _terms_json(terms: Terms) -> dict:
-    return {"shadowing": terms.shadowing, "specularConvention": terms.specular_convention, "masking": None,
-            "dropS": terms.drop_s}
+    return {
+        "shadowing": terms.shadowing,
+        "specularConvention": terms.specular_convention,
+        "masking": None,
+        "dropS": terms.drop_s,
+    }
 
 
 def build_vectors() -> dict:
@@ -52,15 +63,33 @@ def build_vectors() -> dict:
     for name, (ndf, axis) in _ndfs().items():
         mean = prefiltered_map(smooth, ndf, axis)
         ndf_json = {"width": ndf.shape[1], "height": ndf.shape[0], "data": ndf.ravel().tolist()}
-        maps.append({"name": name, "ndf": ndf_json, "tangent_axis": axis, "width": mean.shape[1],
-                     "height": mean.shape[0], "expected": mean.ravel().tolist()})
+        maps.append(
+            {
+                "name": name,
+                "ndf": ndf_json,
+                "tangent_axis": axis,
+                "width": mean.shape[1],
+                "height": mean.shape[0],
+                "expected": mean.ravel().tolist(),
+            }
+        )
         for terms_name, terms in TERMS.items():
-            tables.append({"name": f"{name}, {terms_name}", "ndf": ndf_json, "terms": _terms_json(terms),
-                           "anisotropic": axis is not None,
-                           "expected": directional_table(ndf, terms, axis is not None).ravel().tolist()})
-    return {"format": "ndfshade env prefiltered vectors 1", "relative_tolerance": RELATIVE_TOLERANCE,
-            "smooth": {"width": smooth.shape[1], "height": smooth.shape[0], "data": smooth.ravel().tolist()},
-            "maps": maps, "tables": tables}
+            tables.append(
+                {
+                    "name": f"{name}, {terms_name}",
+                    "ndf": ndf_json,
+                    "terms": _terms_json(terms),
+                    "anisotropic": axis is not None,
+                    "expected": directional_table(ndf, terms, axis is not None).ravel().tolist(),
+                }
+            )
+    return {
+        "format": "ndfshade env prefiltered vectors 1",
+        "relative_tolerance": RELATIVE_TOLERANCE,
+        "smooth": {"width": smooth.shape[1], "height": smooth.shape[0], "data": smooth.ravel().tolist()},
+        "maps": maps,
+        "tables": tables,
+    }
 
 
 VECTORS = json.loads(VECTOR_FILE.read_text()) if VECTOR_FILE.exists() else {"maps": [], "tables": []}

@@ -45,14 +45,26 @@ def build_vectors() -> dict:
     cases = []
     for name, data in _inputs().items():
         tables = build_tables(data)
-        cases.append({
-            "name": name, "height": data.shape[0], "width": data.shape[1], "data": data.ravel().tolist(),
-            "expected": {"total": tables.total, "row_cdf": tables.row_cdf.tolist(),
-                         "column_cdf": tables.column_cdf.ravel().tolist(),
-                         "samples": {str(n): draw_samples(tables, n).ravel().tolist() for n in SAMPLE_COUNTS}},
-        })
-    return {"format": "ndfshade env sampling vectors 1", "relative_tolerance": RELATIVE_TOLERANCE,
-            "hammersley_16": hammersley(16).ravel().tolist(), "cases": cases}
+        cases.append(
+            {
+                "name": name,
+                "height": data.shape[0],
+                "width": data.shape[1],
+                "data": data.ravel().tolist(),
+                "expected": {
+                    "total": tables.total,
+                    "row_cdf": tables.row_cdf.tolist(),
+                    "column_cdf": tables.column_cdf.ravel().tolist(),
+                    "samples": {str(n): draw_samples(tables, n).ravel().tolist() for n in SAMPLE_COUNTS},
+                },
+            }
+        )
+    return {
+        "format": "ndfshade env sampling vectors 1",
+        "relative_tolerance": RELATIVE_TOLERANCE,
+        "hammersley_16": hammersley(16).ravel().tolist(),
+        "cases": cases,
+    }
 
 
 def _assert_close(got, expected) -> None:

@@ -42,7 +42,7 @@ def _png(rows: np.ndarray, **kwargs) -> bytes:
 
 def _blob(size: int, centre: tuple[float, float], sigma: float, peak: int, colour=(1.0, 1.0, 1.0)) -> np.ndarray:
     y, x = np.mgrid[0:size, 0:size]
-    g = np.exp(-((x - centre[0]) ** 2 + (y - centre[1]) ** 2) / (2 * sigma ** 2))
+    g = np.exp(-((x - centre[0]) ** 2 + (y - centre[1]) ** 2) / (2 * sigma**2))
     return np.round(g[:, :, None] * np.asarray(colour) * peak).astype(np.int64)
 
 
@@ -58,7 +58,7 @@ def glint_on_lobe(size: int = 128) -> np.ndarray:
     lobe = lobe / lobe.max() * 0.2
     x, y = pixel_centres(size, size)
     j, i = int(round((0.4 + 1) * size / 2 - 0.5)), int(round((1 - 0.26) * size / 2 - 0.5))
-    glint = 0.8 * np.exp(-((x - x[i, j]) ** 2 + (y - y[i, j]) ** 2) / (2 * 0.01 ** 2))
+    glint = 0.8 * np.exp(-((x - x[i, j]) ** 2 + (y - y[i, j]) ** 2) / (2 * 0.01**2))
     return np.round(np.clip(lobe + glint, 0.0, 1.0) * 65535).astype(np.int64)
 
 
@@ -160,8 +160,13 @@ def _probe_texels(data: np.ndarray) -> list[list[int]]:
     """Where to compare texels: the peak, the centre, a corner and two fixed spots."""
     height, width = data.shape[:2]
     peak = np.unravel_index(np.argmax(data[:, :, 1]), data.shape[:2])
-    spots = {(int(peak[0]), int(peak[1])), (height // 2, width // 2), (0, 0),
-             (height // 3, (2 * width) // 3), ((3 * height) // 4, width // 4)}
+    spots = {
+        (int(peak[0]), int(peak[1])),
+        (height // 2, width // 2),
+        (0, 0),
+        (height // 3, (2 * width) // 3),
+        ((3 * height) // 4, width // 4),
+    }
     return [list(s) for s in sorted(spots)]
 
 
@@ -172,10 +177,14 @@ def expected_for(case: dict) -> dict:
     except InputError as exc:
         return {"error": exc.message, "field": exc.field}
     return {
-        "width": result.data.shape[1], "height": result.data.shape[0],
-        "scale": list(result.scale), "integral": list(result.integral), "peak": result.peak,
+        "width": result.data.shape[1],
+        "height": result.data.shape[0],
+        "scale": list(result.scale),
+        "integral": list(result.integral),
+        "peak": result.peak,
         "texels": [{"row": r, "col": c, "rgb": result.data[r, c].tolist()} for r, c in _probe_texels(result.data)],
-        "isotropy_error": isotropy_error(result.data), "isotropic": is_isotropic(result.data),
+        "isotropy_error": isotropy_error(result.data),
+        "isotropic": is_isotropic(result.data),
         "samples": _samples(result.data),
     }
 
@@ -201,8 +210,11 @@ def preset_vectors() -> dict:
     out = {}
     for name, make in PRESETS.items():
         data = make(PRESET_SIZE)
-        out[name] = {"texels": [{"row": r, "col": c, "rgb": data[r, c].tolist()} for r, c in PRESET_TEXELS],
-                     "isotropy_error": isotropy_error(data), "isotropic": is_isotropic(data)}
+        out[name] = {
+            "texels": [{"row": r, "col": c, "rgb": data[r, c].tolist()} for r, c in PRESET_TEXELS],
+            "isotropy_error": isotropy_error(data),
+            "isotropic": is_isotropic(data),
+        }
     return out
 
 
@@ -210,10 +222,22 @@ def build_vectors() -> dict:
     """The whole vector file as JSON-ready data."""
     cases = []
     for case in _inputs():
-        cases.append({"name": case["name"], "png_base64": base64.b64encode(case["png"]).decode("ascii"),
-                      "encoding": case["encoding"], "mode": case["mode"], "expected": expected_for(case)})
-    return {"format": "ndfshade.ndf-vectors/1", "relative_tolerance": RELATIVE_TOLERANCE, "cases": cases,
-            "preset_size": PRESET_SIZE, "presets": preset_vectors()}
+        cases.append(
+            {
+                "name": case["name"],
+                "png_base64": base64.b64encode(case["png"]).decode("ascii"),
+                "encoding": case["encoding"],
+                "mode": case["mode"],
+                "expected": expected_for(case),
+            }
+        )
+    return {
+        "format": "ndfshade.ndf-vectors/1",
+        "relative_tolerance": RELATIVE_TOLERANCE,
+        "cases": cases,
+        "preset_size": PRESET_SIZE,
+        "presets": preset_vectors(),
+    }
 
 
 def _close(a: float, b: float) -> bool:
@@ -256,7 +280,7 @@ def test_python_core_matches_vector(case: dict) -> None:
 def test_the_glint_keeps_the_tangent_frame_and_a_round_blob_does_not_need_it() -> None:
     cases = {c["name"]: c["expected"] for c in VECTORS["cases"]}
     assert cases[GLINT_CASE]["isotropic"] is False and cases[GLINT_CASE]["isotropy_error"] > 0.5
-    assert cases["grey8 none"]["isotropic"] is True          # a round blob centred on a texel
+    assert cases["grey8 none"]["isotropic"] is True  # a round blob centred on a texel
     assert not VECTORS["presets"]["silk"]["isotropic"]
 
 
