@@ -15,10 +15,11 @@ from __future__ import annotations
 import json
 import re
 import struct
-from typing import Any, Collection
+from typing import Any, Callable, Collection
 from urllib.parse import unquote
 
 from ..errors import InputError
+from .gltf_decode import is_meshopt_fallback
 from .limits import FIELD, MeshLimits, check_parts, check_triangles
 
 GLB_MAGIC = b"glTF"
@@ -50,6 +51,25 @@ def check_glb(data: bytes, limits: MeshLimits, available: Collection[str] = ()) 
     return _check_tree(_parse_json(data[start : start + chunk_length]), limits, has_bin, available)
 
 
+def rewrite_json(data: bytes, kind: str, change: Callable[[dict[str, Any], bytes | None], dict[str, Any]]) -> bytes:
+    """The glTF or GLB (already checked) with its JSON replaced by `change(tree, GLB binary chunk or None)`."""
+    if kind == "gltf":
+        return json.dumps(change(json.loads(data.decode("utf-8")), None)).encode()
+    json_length = int.from_bytes(data[12:16], "little")
+    end = GLB_HEADER.size + CHUNK_HEADER.size + json_length
+    total = int.from_bytes(data[8:12], "little")
+    binary = None
+    if end + CHUNK_HEADER.size <= total:
+        bin_length, bin_type = CHUNK_HEADER.unpack_from(data, end)
+        if bin_type == CHUNK_BIN:
+            binary = data[end + CHUNK_HEADER.size : min(end + CHUNK_HEADER.size + bin_length, total)]
+    text = json.dumps(change(json.loads(data[GLB_HEADER.size + CHUNK_HEADER.size : end].decode("utf-8")), binary))
+    chunk = text.encode() + b" " * (-len(text.encode()) % 4)
+    rest = data[end:total]
+    length = GLB_HEADER.size + CHUNK_HEADER.size + len(chunk) + len(rest)
+    return data[:8] + length.to_bytes(4, "little") + len(chunk).to_bytes(4, "little") + data[16:20] + chunk + rest
+
+
 def check_gltf(data: bytes, limits: MeshLimits, available: Collection[str] = ()) -> dict[str, str]:
     """Validate a JSON glTF (every buffer embedded or among `available`), as `check_glb`."""
     return _check_tree(_parse_json(data), limits, False, available)
@@ -69,7 +89,12 @@ def _check_tree(tree: dict[str, Any], limits: MeshLimits, has_bin: bool, availab
     found = _external_buffers(tree, available)
     buffers = tree.get("buffers", [])
     for index, buffer in enumerate(buffers if isinstance(buffers, list) else []):
-        if isinstance(buffer, dict) and "uri" not in buffer and not (index == 0 and has_bin):
+        if (
+            isinstance(buffer, dict)
+            and "uri" not in buffer
+            and not (index == 0 and has_bin)
+            and not is_meshopt_fallback(buffer)
+        ):
             raise InputError(f"glTF buffers[{index}] has no uri and is not the GLB binary chunk", FIELD)
     check_parts(len(_list(tree, "nodes")), limits, "scene nodes")
     triangles, parts = declared_triangles(tree)

@@ -11,30 +11,19 @@ nodes form trees.
 
 from __future__ import annotations
 
-import json
 import math
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
+from .gltf import rewrite_json
 from .limits import FIELD
-
-GLB_HEADER_BYTES, CHUNK_HEADER_BYTES = 12, 8
 
 
 def flatten_scene(data: bytes, kind: str) -> bytes:
     """The glTF (`kind` "gltf") or GLB (`kind` "glb", already checked by `gltf.check_glb`) with its scene flattened."""
-    if kind == "gltf":
-        return json.dumps(flatten_tree(json.loads(data.decode("utf-8")))).encode()
-    json_length = int.from_bytes(data[12:16], "little")
-    end = GLB_HEADER_BYTES + CHUNK_HEADER_BYTES + json_length
-    total = int.from_bytes(data[8:12], "little")
-    text = json.dumps(flatten_tree(json.loads(data[GLB_HEADER_BYTES + CHUNK_HEADER_BYTES : end].decode("utf-8"))))
-    chunk = text.encode() + b" " * (-len(text.encode()) % 4)
-    rest = data[end:total]
-    length = GLB_HEADER_BYTES + CHUNK_HEADER_BYTES + len(chunk) + len(rest)
-    return data[:8] + length.to_bytes(4, "little") + len(chunk).to_bytes(4, "little") + data[16:20] + chunk + rest
+    return rewrite_json(data, kind, lambda tree, _: flatten_tree(tree))
 
 
 def flatten_tree(tree: dict[str, Any]) -> dict[str, Any]:

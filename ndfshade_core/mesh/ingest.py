@@ -30,8 +30,9 @@ from .adjust import apply_options
 from .cache import MeshCache, mesh_id
 from .clean import clean_mesh
 from .data import MeshData
-from .gltf import check_glb, check_gltf
-from .gltf_nodes import flatten_scene
+from .gltf import check_glb, check_gltf, rewrite_json
+from .gltf_decode import decode_buffer, decode_tree, needs_decoding
+from .gltf_nodes import flatten_tree
 from .headers import Declared, check_obj, check_off, check_ply, check_stl
 from .limits import FIELD, MeshLimits, check_parts, check_size, check_triangles, normalize_type, refuse_archive
 from .packing import pack_mesh, unpack_mesh
@@ -129,7 +130,8 @@ def load_upload(upload: MeshUpload, limits: MeshLimits = MeshLimits()) -> tuple[
     buffers: dict[str, str] = {}
     if kind in ("gltf", "glb"):
         buffers = HEADER_CHECKS[kind](data, limits, resources)
-        data = flatten_scene(data, kind)
+        external = {uri: resources[name] for uri, name in buffers.items()}
+        data = rewrite_json(data, kind, lambda tree, binary: flatten_tree(_decoded(tree, binary, external, limits)))
         declared = None
     else:
         declared = HEADER_CHECKS[kind](data, limits)
@@ -190,6 +192,15 @@ def load_mesh_file(path: str | os.PathLike[str], limits: MeshLimits = MeshLimits
     except OSError as error:
         raise InputError(f"cannot read {path.name}: {error.strerror}", FIELD) from None
     return load_mesh_bytes(data, file_type, limits)
+
+
+def _decoded(
+    tree: dict[str, Any], binary: bytes | None, external: dict[str, bytes], limits: MeshLimits
+) -> dict[str, Any]:
+    """The tree with its compressed, sparse and normalized data made plain (`gltf_decode`)."""
+    if not needs_decoding(tree):
+        return tree
+    return decode_tree(tree, lambda index: decode_buffer(tree, index, binary, external), limits)
 
 
 def _parse(
