@@ -31,8 +31,12 @@ def decode_jpeg(data: bytes, max_pixels: int, field: str) -> np.ndarray:
         raise
     except Image.DecompressionBombError:
         raise InputError(f"JPEG image is far above the limit of {max_pixels} pixels", field) from None
-    except Exception as exc:  # Pillow raises several types for corrupt or truncated files
-        raise InputError(f"JPEG could not be decoded: {str(exc)[:160] or type(exc).__name__}", field) from None
+    except Exception:  # Pillow raises several types for corrupt or truncated files; its text is not for users
+        raise InputError(
+            "JPEG could not be decoded: the file is damaged or truncated (its markers or compressed data end "
+            "early or are corrupt)",
+            field,
+        ) from None
     return rgb.astype(np.float64) / 255.0
 
 

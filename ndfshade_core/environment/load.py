@@ -2,8 +2,11 @@
 
 Formats are sniffed from their magic bytes: Radiance `.hdr` (RGBE, flat or run-length encoded;
 imagecodecs' RGBE codec), OpenEXR (half or float, scanline or tiled, one part; the OpenEXR
-bindings, reading only the R, G, B or Y channels), `.npy` float arrays, and PNG/JPEG as
-sRGB-encoded LDR (decoded to linear). Width and height (and an EXR's channel list) are read from
+bindings, reading only the R, G, B or the Y, RY, BY channels, its chromaticities converted to
+Rec. 709 and luminance/chroma to RGB by `exr_colour`, a cube map made equirectangular by
+`cubemap`), `.npy` float arrays, and PNG/JPEG as sRGB-encoded LDR (decoded to linear). Cube
+crosses and strips are refused (`cubemap.check_layout`); a decoder's failure is refused in words
+(`DAMAGED`), never with its own text. Width and height (and an EXR's channel list) are read from
 the header before a pixel is decoded, and refused above `max_pixels`, above `max_sample_bytes`
 (all of an EXR's channels × pixels × bytes per sample: what its decoder works through) and, where
 `pixels_per_byte` is given, above that many pixels per byte of the file (decode amplification,
@@ -30,6 +33,8 @@ from ..errors import InputError
 from ..imageio import decode_jpeg
 from ..ndf.io import decode_ndf_bytes
 from .builtin import builtin_radiance
+from .cubemap import check_layout, cube_to_equirect
+from .exr_colour import luminance_chroma_to_rgb, to_rec709
 from .spec import DATA_PREFIX, EnvironmentSpec
 
 DEFAULT_MAX_PIXELS = 4096 * 2048
@@ -46,11 +51,24 @@ NPY_MAGIC = b"\x93NUMPY"
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 JPEG_MAGIC = b"\xff\xd8\xff"
 FORMAT_NAMES = ("hdr", "exr", "npy", "png", "jpeg")
+DAMAGED = {
+    "hdr": "Radiance .hdr image could not be decoded: its pixel data is damaged or truncated (the "
+    "run-length encoded scanlines end early or do not decode)",
+    "exr": "OpenEXR image could not be decoded: its pixel data is damaged or truncated (the line or tile "
+    "offsets point outside the file, or a compressed block does not decompress)",
+    "npy": ".npy array could not be decoded: its data is damaged or shorter than its header's shape says",
+    "png": "PNG image could not be decoded: the file is damaged or truncated",
+    "jpeg": "JPEG image could not be decoded: the file is damaged or truncated",
+}
+"""What a refusal says when a format's decoder fails on a file whose header was sound (no library text)."""
 HDR_HEADER_MAX = 64 * 1024
 EXR_HEADER_MAX = 1024 * 1024
 EXR_SAMPLE_BYTES = {0: 4, 1: 2, 2: 4}
 """Bytes per sample of the OpenEXR pixel types UINT, HALF and FLOAT."""
-EXR_USED_CHANNELS = (("R", "G", "B"), ("Y",))
+EXR_USED_CHANNELS = (("R", "G", "B"), ("Y", "RY", "BY"), ("Y",))
+EXR_CHROMA = ("RY", "BY")
+"""Luminance/chroma channels, the only ones that may be subsampled (OpenEXR's YC mode halves them)."""
+EXR_ENVMAP_CUBE = 1
 RESOLUTION = re.compile(rb"-Y (\d{1,9}) \+X (\d{1,9})")
 
 
@@ -72,6 +90,8 @@ class ImageInfo:
     width: int
     height: int
     channels: tuple[ExrChannel, ...] = ()
+    chromaticities: tuple[float, ...] | None = None  # OpenEXR: primaries and white, CIE xy
+    envmap: int | None = None  # OpenEXR: 0 lat-long, 1 cube map
 
     def sample_bytes(self) -> int:
         """Bytes of all the channels' samples (OpenEXR; 0 for the other formats, whose channels are few)."""
@@ -138,20 +158,22 @@ def decode_environment_bytes(
         if info.format == "hdr":
             pixels = _decode_hdr(data)
         elif info.format == "exr":
-            pixels = _decode_exr(data, info)
+            pixels = to_rec709(_decode_exr(data, info), info.chromaticities)
         elif info.format == "npy":
             pixels = np.load(io.BytesIO(data), allow_pickle=False)
         elif info.format == "png":
-            return _checked(decode_ndf_bytes(data, encoding="srgb", max_pixels=max_pixels, field=FIELD), info)
+            pixels = decode_ndf_bytes(data, encoding="srgb", max_pixels=max_pixels, field=FIELD)
         else:
-            return _checked(srgb_to_linear(decode_jpeg(data, max_pixels, FIELD)), info)
+            pixels = srgb_to_linear(decode_jpeg(data, max_pixels, FIELD))
     except InputError:
         raise
-    except Exception as exc:  # the decoders raise several types for corrupt or truncated files
-        raise InputError(
-            f"{info.format.upper()} image could not be decoded: {str(exc)[:160] or type(exc).__name__}", FIELD
-        ) from None
-    return _checked(pixels, info)
+    except Exception:  # the decoders raise several types for corrupt or truncated files
+        raise InputError(DAMAGED[info.format], FIELD) from None
+    radiance = _checked(pixels, info)
+    if info.envmap == EXR_ENVMAP_CUBE:
+        return np.ascontiguousarray(cube_to_equirect(radiance), dtype=np.float32)
+    check_layout(radiance, info.format)
+    return radiance
 
 
 def probe_environment(
@@ -244,8 +266,9 @@ def _probe_exr(data: bytes) -> ImageInfo:
     flags = struct.unpack_from("<I", data, 4)[0]
     if flags & 0x1800:
         raise InputError("OpenEXR deep or multi-part files are not supported", FIELD)
-    offset, window = 8, None
+    offset, window, envmap = 8, None, None
     channels: tuple[ExrChannel, ...] = ()
+    chromaticities: tuple[float, ...] | None = None
     while True:
         name_end = data.find(b"\0", offset, min(offset + 256, EXR_HEADER_MAX))
         if name_end < 0:
@@ -263,6 +286,12 @@ def _probe_exr(data: bytes) -> ImageInfo:
             if data[name_end + 1 : type_end] != b"box2i" or size != 16:
                 raise InputError("OpenEXR dataWindow is not a box2i", FIELD)
             window = struct.unpack_from("<4i", data, value)
+        elif data[offset:name_end] == b"chromaticities" and data[name_end + 1 : type_end] == b"chromaticities":
+            if size != 32:
+                raise InputError("OpenEXR chromaticities attribute is not 8 floats", FIELD)
+            chromaticities = struct.unpack_from("<8f", data, value)
+        elif data[offset:name_end] == b"envmap" and data[name_end + 1 : type_end] == b"envmap" and size == 1:
+            envmap = data[value]
         elif data[offset:name_end] == b"channels":
             if data[name_end + 1 : type_end] != b"chlist":
                 raise InputError("OpenEXR channels attribute is not a chlist", FIELD)
@@ -271,7 +300,9 @@ def _probe_exr(data: bytes) -> ImageInfo:
     if window is None:
         raise InputError("OpenEXR header has no dataWindow", FIELD)
     x0, y0, x1, y1 = window
-    return ImageInfo("exr", width=x1 - x0 + 1, height=y1 - y0 + 1, channels=channels)
+    if envmap is not None and envmap > EXR_ENVMAP_CUBE:
+        raise InputError(f"OpenEXR envmap attribute {envmap} is neither lat-long (0) nor cube (1)", FIELD)
+    return ImageInfo("exr", x1 - x0 + 1, y1 - y0 + 1, channels, chromaticities, envmap)
 
 
 def _exr_channels(chlist: bytes) -> tuple[ExrChannel, ...]:
@@ -288,10 +319,11 @@ def _exr_channels(chlist: bytes) -> tuple[ExrChannel, ...]:
 
 
 def _decode_exr(data: bytes, info: ImageInfo) -> np.ndarray:
-    """Decode only the channels used (R, G, B, else Y): a file's other channels cost no memory.
+    """RGB of the file's primaries from only the channels used (R, G, B; else Y, RY, BY; else Y).
 
-    The binding's `File` decodes every channel; its `InputFile` (kept for compatibility)
-    fills a frame buffer of the named channels alone."""
+    The binding's `File` decodes every channel; its `InputFile` (kept for compatibility) fills a
+    frame buffer of the named channels alone, but only at full resolution, so a luminance/chroma
+    file with subsampled chroma is read by `File` (its channel count was bounded from the header)."""
     import OpenEXR
 
     by_name = {channel.name: channel for channel in info.channels}
@@ -303,21 +335,29 @@ def _decode_exr(data: bytes, info: ImageInfo) -> np.ndarray:
         channel = by_name[name]
         if channel.pixel_type not in (1, 2):
             raise InputError(f"OpenEXR channel {name} must be half or float, got UINT", FIELD)
-        if (channel.x_sampling, channel.y_sampling) != (1, 1):
+        if (channel.x_sampling, channel.y_sampling) != (1, 1) and name not in EXR_CHROMA:
             raise InputError(
                 f"OpenEXR channel {name} is subsampled ({channel.x_sampling}×{channel.y_sampling}); "
-                "only full-resolution channels are supported",
+                "only chroma (RY, BY) may be",
                 FIELD,
             )
-    exr = OpenEXR.InputFile(io.BytesIO(data))
-    try:
-        planes = exr.channels(list(names))
-    finally:
-        exr.close()
-    dtypes = [np.float16 if by_name[name].pixel_type == 1 else np.float32 for name in names]
-    return np.stack(
-        [np.frombuffer(plane, dtype).reshape(info.height, info.width) for plane, dtype in zip(planes, dtypes)], axis=-1
-    )
+    if any((by_name[name].x_sampling, by_name[name].y_sampling) != (1, 1) for name in names):
+        with OpenEXR.File(io.BytesIO(data), separate_channels=True) as exr:
+            found = exr.channels()
+            planes = [np.asarray(found[name].pixels) for name in names]
+    else:
+        exr = OpenEXR.InputFile(io.BytesIO(data))
+        try:
+            raw = exr.channels(list(names))
+        finally:
+            exr.close()
+        dtypes = [np.float16 if by_name[name].pixel_type == 1 else np.float32 for name in names]
+        planes = [np.frombuffer(plane, dtype).reshape(info.height, info.width) for plane, dtype in zip(raw, dtypes)]
+    if names == ("Y", "RY", "BY"):
+        return luminance_chroma_to_rgb(planes[0], planes[1], planes[2], info.chromaticities)
+    if names == ("Y",):
+        return planes[0]
+    return np.stack(planes, axis=-1)
 
 
 def _probe_npy(data: bytes) -> ImageInfo:

@@ -78,8 +78,18 @@ def check_gltf(data: bytes, limits: MeshLimits, available: Collection[str] = ())
 def _parse_json(raw: bytes) -> dict[str, Any]:
     try:
         tree = json.loads(raw.decode("utf-8"))
-    except (UnicodeDecodeError, ValueError, RecursionError) as error:
-        raise InputError(f"malformed glTF JSON: {str(error)[:120]}", FIELD) from None
+    except UnicodeDecodeError as error:
+        raise InputError(
+            f"malformed glTF JSON: the file is not UTF-8 text (byte 0x{raw[error.start]:02x} at offset "
+            f"{error.start} is not part of a UTF-8 character); is it a GLB or another format named .gltf?",
+            FIELD,
+        ) from None
+    except json.JSONDecodeError as error:
+        raise InputError(
+            f"malformed glTF JSON at line {error.lineno}, column {error.colno}: {error.msg[:80].lower()}", FIELD
+        ) from None
+    except RecursionError:
+        raise InputError("malformed glTF JSON: its objects or lists are nested too deeply", FIELD) from None
     if not isinstance(tree, dict):
         raise InputError("malformed glTF JSON: the top level must be an object", FIELD)
     return tree

@@ -81,8 +81,12 @@ def _decode_png(data: bytes, max_pixels: int, field: str) -> tuple[np.ndarray, b
         flat = np.vstack([np.asarray(row, dtype=dtype) for row in rows])
     except InputError:
         raise
-    except Exception as exc:  # pypng raises several types for corrupt or truncated files
-        raise InputError(f"PNG could not be decoded: {exc}", field) from None
+    except Exception:  # pypng raises several types for corrupt or truncated files; its text is not for users
+        raise InputError(
+            "PNG could not be decoded: the file is damaged or truncated (a chunk is cut short or fails its "
+            "checksum, or the compressed pixels do not decompress)",
+            field,
+        ) from None
     planes = info["planes"]
     pixels = flat.reshape(height, width, planes).astype(np.float64) / float(2 ** info["bitdepth"] - 1)
     return pixels, bool(info["alpha"])

@@ -62,21 +62,24 @@ def pack_uploaded(mesh_file: dict, attributes: list[str], tangent_axis: list[flo
 
 def ingest_environment(data: bytes, decoding: dict) -> dict:
     """Decode an uploaded environment image whole under `decoding` (`Limits.environment_decoding`), so a
-    stored one is known to decode: ``{"id": content id of its bytes, "format", "width", "height"}``."""
+    stored one is known to decode: ``{"id": content id of its bytes, "format", "width", "height",
+    "warnings"}``, the size that of the equirectangular radiance (a cube map's is not its file's)."""
     import hashlib
 
+    from ndfshade_core.environment.cubemap import layout_warnings
     from ndfshade_core.environment.load import decode_environment_bytes, probe_environment
 
     try:
         info = probe_environment(data, **decoding)
-        decode_environment_bytes(data, **decoding)
+        height, width = decode_environment_bytes(data, **decoding).shape[:2]
     except InputError as exc:
         raise InputError(exc.message, "file") from None
     return {
         "id": hashlib.sha256(data).hexdigest()[:32],
         "format": info.format,
-        "width": info.width,
-        "height": info.height,
+        "width": width,
+        "height": height,
+        "warnings": layout_warnings(width, height),
     }
 
 

@@ -9,6 +9,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel
 
+from ndfshade_core.environment.cubemap import layout_warnings
 from ndfshade_core.environment.load import FORMAT_NAMES as ENVIRONMENT_FORMATS
 from ndfshade_core.environment.spec import BUILTIN_NAMES as ENVIRONMENT_BUILTINS
 
@@ -24,13 +25,15 @@ router = APIRouter(tags=["environments"])
 
 
 class EnvironmentInfo(BaseModel):
-    """An uploaded environment: its id, what its header says, and how a scene names it (`image`)."""
+    """An uploaded environment: its id, format, radiance size, how a scene names it (`image`), and
+    warnings for the uploader (an image read as a panorama that is not 2:1)."""
 
     id: str
     format: str
     width: int
     height: int
     image: str
+    warnings: list[str] = []
 
 
 @router.get("/api/environments")
@@ -76,11 +79,12 @@ async def post_environment(
 
 @router.get("/api/environments/{environment_id}", response_model=EnvironmentInfo, responses=responses(400, 404))
 async def get_environment(environment_id: ContentId, shared: Shared) -> JSONResponse:
-    """What is stored under an environment id: format and size (from its header) and its scene name."""
+    """What is stored under an environment id: format, radiance size, its scene name and warnings."""
     info = await run_in_threadpool(shared.store.environment_info, environment_id)
     if info is None:
         raise errors.not_found("environment")
-    return JSONResponse({**info, "image": f"env:{environment_id}"})
+    warnings = layout_warnings(info["width"], info["height"])
+    return JSONResponse({**info, "image": f"env:{environment_id}", "warnings": warnings})
 
 
 @router.get(

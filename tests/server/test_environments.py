@@ -81,6 +81,20 @@ def test_upload_metadata_radiance_and_render(server: LiveServer) -> None:
     np.testing.assert_array_equal(image, expected)
 
 
+def test_cube_maps_answer_their_panorama_size_and_other_aspects_a_warning(server: LiveServer) -> None:
+    buffer = io.BytesIO()
+    cube = np.ones((6 * 8, 8, 3), np.float16)
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage, "envmap": OpenEXR.ENVMAP_CUBE}
+    with OpenEXR.File(header, {"RGB": cube}) as image:
+        image.write(buffer)
+    answer = server.client.post("/api/environments", files={"file": ("cube.exr", buffer.getvalue())})
+    assert answer.status_code == 201, answer.text
+    assert (answer.json()["width"], answer.json()["height"], answer.json()["warnings"]) == (32, 16, [])
+    square = server.client.post("/api/environments", files={"file": ("square.exr", exr(SKY[:, :16]))})
+    assert square.status_code == 201 and "not 2:1" in square.json()["warnings"][0], square.text
+    assert "not 2:1" in server.client.get(f"/api/environments/{square.json()['id']}").json()["warnings"][0]
+
+
 def test_builtins_are_listed_and_served(server: LiveServer) -> None:
     listed = server.client.get("/api/environments").json()
     assert listed["builtins"] == ["studio", "overcast", "sunset"] and "hdr" in listed["formats"]

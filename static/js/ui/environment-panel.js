@@ -38,7 +38,7 @@ export class EnvironmentPanel {
     editor.onFrame(() => this.render());
   }
 
-  /** Upload an environment file to the server and light the scene with it. */
+  /** Upload an environment file to the server and light the scene with it (its warnings shown in the message bar). */
   async upload(file) {
     const editor = this.editor;
     editor.status(`uploading ${file.name}…`);
@@ -47,6 +47,7 @@ export class EnvironmentPanel {
       this.uploaded.set(info.image, file.name);
       editor.clearError();
       editor.setEnvironment({ ...(editor.scene.environment ?? makeEnvironment()), builtin: null, image: info.image });
+      if (info.warnings?.length) editor.showError(`Environment ${file.name} loaded, but ${info.warnings.join(" ")}`);
     } catch (error) {
       editor.showError(`Environment could not be uploaded: ${error.message}`);
     }
