@@ -139,7 +139,8 @@ def _external_buffers(tree: dict[str, Any], available: Collection[str]) -> dict[
                     elif where.startswith("buffers["):
                         raise InputError(
                             f"glTF {where} refers to an external resource ({shown}) that was not "
-                            f"uploaded: send {name[:80]!r} with the model as another `file` part, "
+                            f"uploaded: send {name[:80]!r} with the model as another `file` part (in the "
+                            "editor: choose or drop it together with the model, or drop their folder), "
                             "or embed it",
                             FIELD,
                         )

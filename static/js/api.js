@@ -72,18 +72,19 @@ export async function fetchMesh(id, attributes, params = {}) {
 }
 
 /**
- * Upload a mesh file with ingest options sent as form fields beside `file` (`up_axis`,
- * `recenter`, `smooth_angle_deg`, `flip_normals`; absent ones are left to the server);
- * resolves to the server's JSON answer (with its `id`).
+ * Upload a mesh file (or `{ name, file }` parts: the mesh and the files its glTF names) with
+ * ingest options sent as form fields beside `file` (`up_axis`, `recenter`, `smooth_angle_deg`,
+ * `flip_normals`; absent ones are left to the server); resolves to the server's JSON answer (with its `id`).
  */
-export async function uploadMesh(file, options = {}) {
-  return request("/api/meshes", { method: "POST", body: meshUploadForm(file, options) }, (r) => r.json());
+export async function uploadMesh(files, options = {}) {
+  return request("/api/meshes", { method: "POST", body: meshUploadForm(files, options) }, (r) => r.json());
 }
 
-/** The multipart form of a mesh upload: `file`, then each option that is set, as text. */
-export function meshUploadForm(file, options = {}) {
+/** The multipart form of a mesh upload: a `file` part per file (named with its folder path), then each option that is set, as text. */
+export function meshUploadForm(files, options = {}) {
   const form = new FormData();
-  form.append("file", file, file.name);
+  const parts = files instanceof Blob ? [{ name: files.name, file: files }] : files;
+  for (const { name, file } of parts) form.append("file", file, name);
   for (const [key, value] of Object.entries(options)) if (value !== null && value !== undefined) form.append(key, String(value));
   return form;
 }

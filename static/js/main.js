@@ -26,6 +26,7 @@ import { TradePanel } from "./ui/trade-panel.js";
 import { AnalysisPanel } from "./ui/analysis-panel.js";
 import { bindOrbit } from "./ui/orbit.js";
 import { byId } from "./ui/dom.js";
+import { droppedParts, pickedParts } from "./ui/mesh-files.js";
 import { ndfFromRaw } from "./ndf/paint.js";
 import { PRESETS } from "./ndf/presets.js";
 import { fetchMaterial, trackRequests } from "./api.js";
@@ -85,13 +86,13 @@ function uploadOptions() {
   };
 }
 
-async function uploadWithOptions(editor, file) {
+async function uploadWithOptions(editor, parts) {
   const options = uploadOptions();
   if (!options) {
     editor.showError("Mesh not uploaded: the smoothing angle is invalid (see the upload options).");
     return;
   }
-  await editor.uploadMeshFile(file, options);
+  await editor.uploadMeshFiles(parts, options);
 }
 
 function bindPageControls(editor) {
@@ -110,9 +111,9 @@ function bindPageControls(editor) {
   });
   bindChecked(byId("upload-smooth"), (text) => checkNumber(text, { min: 0, max: 180, optional: true }), () => {});
   byId("upload-mesh").addEventListener("change", async (e) => {
-    const file = e.target.files[0];
+    const parts = pickedParts(e.target.files);
     e.target.value = "";
-    if (file) await uploadWithOptions(editor, file);
+    if (parts.length) await uploadWithOptions(editor, parts);
   });
   byId("help").addEventListener("click", () => byId("help-dialog").showModal());
   byId("more-toggle").addEventListener("click", (e) => {
@@ -135,11 +136,13 @@ function bindPageControls(editor) {
     e.preventDefault();
     zone.classList.remove("dragover");
     byId("drop-hint").hidden = true;
-    const file = e.dataTransfer.files[0];
-    if (!file) return;
-    if (/\.png$/i.test(file.name)) await editor.importNdf(file);
+    const parts = await droppedParts(e.dataTransfer);
+    if (!parts.length) return;
+    const file = parts[0].file;
+    if (parts.length > 1 || parts[0].name.includes("/")) await uploadWithOptions(editor, parts); // a glTF with its files, or a folder
+    else if (/\.png$/i.test(file.name)) await editor.importNdf(file);
     else if (ENVIRONMENT_FILE.test(file.name)) await editor.environmentPanel.upload(file);
-    else await uploadWithOptions(editor, file);
+    else await uploadWithOptions(editor, parts);
   });
   byId("share").addEventListener("click", async () => {
     try {

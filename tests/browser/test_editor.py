@@ -5,6 +5,7 @@ saves a screenshot (the README's, under `make screenshots`)."""
 from __future__ import annotations
 
 import base64
+import json
 
 import numpy as np
 import pytest
@@ -14,6 +15,8 @@ from .screenshots import screenshot_path
 
 pytestmark = pytest.mark.browser
 SIZE = 128
+TETRAHEDRON = np.array([[0, 0, 1], [0.94, 0, -0.33], [-0.47, 0.82, -0.33], [-0.47, -0.82, -0.33]])
+TETRAHEDRON_FACES = np.array([[0, 1, 2], [0, 2, 3], [0, 3, 1], [1, 3, 2]])
 
 
 def test_page_loads_without_console_errors_and_draws(browser, server_url):
@@ -197,6 +200,38 @@ def test_mesh_dropped_on_the_view_is_uploaded(editor):
     editor.idle()
     assert editor.state()["meshVertexCount"] == 4
     assert editor.page.is_hidden("#error")
+
+
+def test_a_gltf_uploads_with_its_bin_from_the_picker(editor, tmp_path):
+    """Several files chosen at once go up as one upload: the .gltf finds the .bin beside it."""
+    positions, indices = TETRAHEDRON.astype("<f4").tobytes(), TETRAHEDRON_FACES.astype("<u4").tobytes()
+    blob = positions + indices
+    tree = {
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 4, "type": "VEC3"},
+            {"bufferView": 1, "componentType": 5125, "count": 12, "type": "SCALAR"},
+        ],
+        "bufferViews": [
+            {"buffer": 0, "byteLength": len(positions)},
+            {"buffer": 0, "byteOffset": len(positions), "byteLength": len(indices)},
+        ],
+        "buffers": [{"uri": "model.bin", "byteLength": len(blob)}],
+    }
+    (tmp_path / "model.gltf").write_text(json.dumps(tree))
+    (tmp_path / "model.bin").write_bytes(blob)
+    editor.page.set_input_files("#upload-mesh", str(tmp_path / "model.gltf"))  # alone: the error says what to do
+    editor.page.wait_for_selector("#error:not([hidden])")
+    assert "choose or drop it together with the model" in editor.page.text_content("#error-text")
+    editor.page.set_input_files("#upload-mesh", [str(tmp_path / "model.bin"), str(tmp_path / "model.gltf")])
+    editor.page.wait_for_function("() => window.ndfshade.getState().scene.mesh.name === 'model.gltf'")
+    editor.idle()
+    assert editor.state()["meshVertexCount"] >= 4
+    assert editor.page.is_hidden("#error")
+    assert editor.render_float(SIZE, SIZE)[..., 3].mean() > 0.05
 
 
 def test_orbit_zoom_and_reset_with_the_mouse(editor):

@@ -12,6 +12,7 @@
 
 import * as api from "../api.js";
 import { byId, fmt } from "../ui/dom.js";
+import { meshPartName } from "../ui/mesh-files.js";
 import { createFloatTarget, readFloatTarget } from "../gl/context.js";
 import { variantAttributes } from "../gl/variant.js";
 import { selectTerms, stateVariant } from "./view-variant.js";
@@ -450,21 +451,25 @@ export class Editor {
     this.changed();
   }
 
-  /** Upload a mesh file through the server (with the upload options); a bad file leaves the current mesh in place. */
-  async uploadMeshFile(file, options = {}) {
-    this.status(`uploading ${file.name}…`);
+  /**
+   * Upload a mesh through the server (with the upload options): `parts` are `{ name, file }`, the
+   * mesh file and the files its glTF names (`ui/mesh-files.js`); a bad file leaves the current mesh in place.
+   */
+  async uploadMeshFiles(parts, options = {}) {
+    const name = meshPartName(parts);
+    this.status(`uploading ${name}${parts.length > 1 ? ` with ${parts.length - 1} more file(s)` : ""}…`);
     this.failedLoadKey = null;
     try {
-      const info = await api.uploadMesh(file, options);
+      const info = await api.uploadMesh(parts, options);
       this.clearError();
       this.record();
-      this.uploadedMeshes.set(info.id, file.name);
-      this.scene = { ...this.scene, mesh: { id: info.id, name: file.name } };
+      this.uploadedMeshes.set(info.id, name);
+      this.scene = { ...this.scene, mesh: { id: info.id, name } };
       this.changed();
       await this.ensureMesh();
     } catch (error) {
       this.status("");
-      this.showError(`Mesh upload failed (${file.name}): ${error.message}`);
+      this.showError(`Mesh upload failed (${name}): ${error.message}`);
     }
   }
 
