@@ -16,6 +16,7 @@ from fastapi.concurrency import run_in_threadpool
 from .cache.disk import DiskCache, key_digest
 from .config import ServerConfig
 from .http import caching, errors
+from .http.streaming import ByteBudget, StreamedAnswer, cached_answer
 from .limits import Limits
 from .queue.flights import SingleFlight
 from .queue.pool import WorkerPool
@@ -51,6 +52,7 @@ class Services:
             }
         )
         self.flights = SingleFlight()
+        self.answer_budget = ByteBudget(limits.answer_bytes_in_flight)  # bytes of streamed answers in memory
         self.store_full = False  # the last store write was refused for a full disk (507)
 
     async def start(self) -> None:
@@ -115,6 +117,21 @@ class Services:
             return result
 
         return await self.flights.run(key, compute)
+
+    async def streamed(
+        self, key: tuple, make: Callable[[], Awaitable[bytes]], media_type: str, headers: dict[str, str]
+    ) -> StreamedAnswer:
+        """`cached` bytes as an answer streamed from the cache file, chunk by chunk (`http.streaming`)."""
+        limits = self.limits
+        return await cached_answer(
+            lambda: self.cache.open(key),
+            lambda: self.cached(key, make),
+            self.answer_budget,
+            limits.answer_chunk_bytes,
+            limits.send_timeout_s,
+            media_type,
+            headers,
+        )
 
     async def durable(self, write: Callable[..., bool], *args: Any) -> bool:
         """A store write; on a full disk the cache gives up room and the write is tried once more.

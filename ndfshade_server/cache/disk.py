@@ -19,6 +19,7 @@ import shutil
 import tempfile
 import threading
 from pathlib import Path
+from typing import BinaryIO
 
 DISK_FULL_ERRNOS = (errno.ENOSPC, errno.EDQUOT)
 CACHE_VERSION = 2  # the first part of every derived-bytes key (and ETag): bump it to drop all derived bytes
@@ -54,6 +55,21 @@ class DiskCache:
         except FileNotFoundError:
             return None
         return data
+
+    def open(self, key: tuple) -> BinaryIO | None:
+        """The cached entry opened for reading (marking it recently used), or None: for streaming it.
+
+        An open file stays readable when eviction or a rewrite of the key replaces its name."""
+        path = self._path(key)
+        try:
+            handle = open(path, "rb")
+        except FileNotFoundError:
+            return None
+        try:
+            os.utime(path)
+        except FileNotFoundError:
+            pass  # evicted just now: the open file still holds its bytes
+        return handle
 
     def put(self, key: tuple, data: bytes) -> bool:
         """Store `data` under `key` atomically within the budget and the disk reserve; False if not stored."""

@@ -93,7 +93,8 @@ async def get_environment(environment_id: ContentId, shared: Shared) -> JSONResp
     responses={200: OCTET, **responses(400, 404, 503, 504), **NOT_MODIFIED},
 )
 async def get_environment_radiance(environment_id: ContentId, request: Request, shared: Shared) -> Response:
-    """The decoded linear radiance (ndfshade.image/1: header, then float32 H×W×3, row 0 at +Y)."""
+    """The decoded linear radiance (ndfshade.image/1: header, then float32 H×W×3, row 0 at +Y), streamed
+    from the cache in chunks (`http.streaming`: a client that stops reading is cut off, not buffered for)."""
 
     async def make() -> bytes:
         return await shared.job(
@@ -107,7 +108,7 @@ async def get_environment_radiance(environment_id: ContentId, request: Request, 
     tag = etag(*key)
     if await shared.unchanged(request, tag, shared.store.has_environment, environment_id):
         return not_modified(tag)
-    return Response(await shared.cached(key, make), media_type="application/octet-stream", headers=validators(tag))
+    return await shared.streamed(key, make, "application/octet-stream", validators(tag))
 
 
 @router.get(
@@ -127,6 +128,4 @@ async def get_builtin_environment_radiance(name: EnvironmentName, request: Reque
     tag = etag(*key)
     if caching.matches(request, tag):
         return not_modified(tag, BUILTIN_CACHE)
-    return Response(
-        await shared.cached(key, make), media_type="application/octet-stream", headers=validators(tag, BUILTIN_CACHE)
-    )
+    return await shared.streamed(key, make, "application/octet-stream", validators(tag, BUILTIN_CACHE))
