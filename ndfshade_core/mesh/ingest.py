@@ -20,6 +20,7 @@ from __future__ import annotations
 import io
 import os
 import stat
+import struct
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Callable, cast
 
@@ -223,11 +224,8 @@ def _parse(
         ]
     except InputError:
         raise
-    except IndexError as error:
-        raise InputError(f"could not read the {kind.upper()} file: an index is out of range ({error})", FIELD) from None
     except Exception as error:  # noqa: BLE001 - any parser failure on untrusted bytes is bad input
-        reason = str(error).strip().splitlines()[0][:160] if str(error).strip() else type(error).__name__
-        raise InputError(f"could not read the {kind.upper()} file: {reason}", FIELD) from None
+        raise InputError(f"could not read the {kind.upper()} file: {_parser_failure(error)}", FIELD) from None
     check_parts(len(parts), limits, "mesh parts")
     vertices_total = sum(len(getattr(mesh, "vertices", ())) for _, mesh in parts)
     parts = [(transform, mesh) for transform, mesh in parts if isinstance(mesh, trimesh.Trimesh)]
@@ -245,6 +243,28 @@ def _parse(
         raise InputError("the file contains no triangles (an empty mesh or a point cloud)", FIELD)
     check_triangles(faces_total, limits, declared=False)
     return _bake([_part(transform, mesh) for transform, mesh in parts])
+
+
+def _parser_failure(error: Exception) -> str:
+    """What a parser's exception says about the file, in words (its own text only where it is words)."""
+    if isinstance(error, KeyError):
+        return (
+            f"a required field {str(error.args[0])[:60]!r} is missing" if error.args else "a required field is missing"
+        )
+    if isinstance(error, IndexError):
+        return "an index (of a vertex, accessor, view or buffer) is out of range"
+    if isinstance(error, UnicodeDecodeError):
+        return "its text is not UTF-8 or ASCII"
+    if isinstance(error, NameError):  # trimesh's reader meets a file without views or accessors
+        return "it is incomplete: a mesh names data (accessors, views, buffers) the file does not hold"
+    if isinstance(error, (TypeError, AttributeError)):
+        return "a field has the wrong type (a number, list or object where another is expected)"
+    if isinstance(error, (struct.error, EOFError)):
+        return "it ends before the data its header declares"
+    if isinstance(error, AssertionError):
+        return "its declared sizes do not match its data (a view or accessor runs past its buffer)"
+    text = str(error).strip().splitlines()[0][:160] if str(error).strip() else ""
+    return f"it is malformed ({text})" if text else "it is malformed"
 
 
 def _part(

@@ -8,6 +8,7 @@ refusals): `RGBE_ReadPixels_RLE returned READ_ERROR` (imagecodecs), `Invalid par
 from __future__ import annotations
 
 import io
+import json
 
 import imagecodecs
 import numpy as np
@@ -19,7 +20,7 @@ from ndfshade_core.errors import InputError
 from ndfshade_core.imageio import encode_png8
 from ndfshade_core.mesh.ingest import load_mesh_bytes
 
-LIBRARY_TEXT = ("RGBE_", "READ_ERROR", "Invalid part", "Unable to", "codec", "Errno", "Traceback", "chunk type")
+LIBRARY_TEXT = ("RGBE_", "READ_ERROR", "Invalid part", "Unable to", "codec", "Errno", "Traceback", "local variable")
 SKY = np.random.default_rng(6).uniform(0.1, 9.0, (32, 64, 3)).astype(np.float32)
 
 
@@ -66,3 +67,28 @@ def test_a_gltf_that_is_not_text_is_refused_in_words() -> None:
 
 def test_malformed_gltf_json_names_the_place() -> None:
     assert "at line 2, column 2" in refusal(lambda: load_mesh_bytes(b'{"asset": {"version": "2.0"}\n}}', "gltf"))
+
+
+PRIMITIVE = {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}]}
+PRIMITIVE["meshes"] = [{"primitives": [{"attributes": {"POSITION": 0}}]}]
+
+
+@pytest.mark.parametrize(
+    ("extra", "words"),
+    [
+        ({}, "it is incomplete: a mesh names data (accessors, views, buffers) the file does not hold"),
+        (
+            {
+                "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+                "bufferViews": [{"buffer": 0, "byteLength": 360}],
+                "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64," + "A" * 48}],
+            },
+            "its declared sizes do not match its data",
+        ),
+    ],
+    ids=["no-accessors", "view-past-its-buffer"],
+)
+def test_gltf_parser_failures_are_said_in_words(extra: dict, words: str) -> None:
+    """trimesh said `cannot access local variable 'access'` and gave a bare AssertionError here."""
+    data = json.dumps({**PRIMITIVE, **extra}).encode()
+    assert words in refusal(lambda: load_mesh_bytes(data, "gltf"))
