@@ -96,6 +96,16 @@ def test_an_uploaded_environment_lights_the_view_and_a_share_link_restores_it(br
         reader.context.close()
 
 
+def test_an_environment_that_is_not_2_to_1_loads_with_its_warning_shown(editor, tmp_path):
+    path = tmp_path / "photo.npy"
+    np.save(path, np.full((24, 32, 3), 0.5, np.float32))
+    editor.page.set_input_files("#upload-environment", str(path))
+    editor.page.wait_for_selector("#error:not([hidden])", timeout=90_000)  # the ingest worker may be cold
+    message = editor.page.text_content("#error-text")
+    assert "photo.npy loaded, but the image is 32×24, not 2:1" in message, message
+    assert editor.state()["scene"]["environment"]["image"].startswith("env:")
+
+
 def test_screenshots_of_each_builtin(editor):
     # vertex at N = 64, what auto picks for this scene in the studio ("The auto tier"), without a
     # decision per environment
