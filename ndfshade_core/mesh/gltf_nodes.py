@@ -17,13 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .gltf import rewrite_json
 from .limits import FIELD
-
-
-def flatten_scene(data: bytes, kind: str) -> bytes:
-    """The glTF (`kind` "gltf") or GLB (`kind` "glb", already checked by `gltf.check_glb`) with its scene flattened."""
-    return rewrite_json(data, kind, lambda tree, _: flatten_tree(tree))
 
 
 def flatten_tree(tree: dict[str, Any]) -> dict[str, Any]:

@@ -3,7 +3,9 @@
 Order of work, cheapest first: size limit and archive refusal (`limits`); a header
 check per format that refuses too many triangles or a truncated body before parsing
 (`headers`, `gltf`: a glTF/GLB `uri` that is neither an embedded base64 `data:` URI nor
-the exact name of a file uploaded with it is refused without being read); then trimesh
+the exact name of a file uploaded with it is refused without being read); a glTF's Draco,
+meshopt, sparse and normalized data is decoded (`gltf_decode`) and its node tree flattened
+(`gltf_nodes`) in a rewrite of its JSON; then trimesh
 parses with `process=False` and a resolver that serves only those uploaded buffers and
 refuses every other lookup; then numpy validates, merges and fills normals (`clean`), and
 the upload's options are applied (`adjust`). Every refusal is an `InputError` with field "file".

@@ -11,7 +11,8 @@ import pytest
 import trimesh
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.mesh.gltf_nodes import flatten_scene, flatten_tree
+from ndfshade_core.mesh.gltf import rewrite_json
+from ndfshade_core.mesh.gltf_nodes import flatten_tree
 from ndfshade_core.mesh.ingest import load_mesh_bytes
 
 TRIANGLE = [(0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)]
@@ -99,7 +100,7 @@ def test_a_deep_chain_is_baked_in_one_pass() -> None:
     ]
     flat = flatten_tree(document(nodes, [0]))
     assert len(flat["nodes"]) == 1 and flat["nodes"][0]["matrix"][12] == pytest.approx(2.0)
-    mesh = load_mesh_bytes(flatten_scene(glb(document(nodes, [0])), "glb"), "glb")
+    mesh = load_mesh_bytes(rewrite_json(glb(document(nodes, [0])), "glb", lambda tree, _: flatten_tree(tree)), "glb")
     assert float(np.max(mesh.vertices[:, 0])) == pytest.approx(3.0)
 
 
