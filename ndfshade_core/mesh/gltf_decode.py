@@ -36,11 +36,19 @@ MESHOPT_FILTERS = ("NONE", "OCTAHEDRAL", "QUATERNION", "EXPONENTIAL", "COLOR")
 
 
 def needs_decoding(tree: dict[str, Any]) -> bool:
-    """Whether the tree holds anything `decode_tree` rewrites (most files do not: they pass untouched)."""
-    used = tree.get("extensionsUsed")
-    if isinstance(used, list) and (DRACO in used or MESHOPT in used):
-        return True
-    return any(isinstance(a, dict) and ("sparse" in a or a.get("normalized") is True) for a in _list(tree, "accessors"))
+    """Whether the tree holds anything `decode_tree` rewrites (most files do not: they pass untouched).
+
+    Looked for where it is, not in `extensionsUsed`, which a file may leave out."""
+    views = any(isinstance(v, dict) and MESHOPT in _dict(v, "extensions") for v in _list(tree, "bufferViews"))
+    primitives = any(
+        isinstance(p, dict) and DRACO in _dict(p, "extensions")
+        for mesh in _list(tree, "meshes")
+        for p in _list(mesh, "primitives")
+    )
+    accessors = any(
+        isinstance(a, dict) and ("sparse" in a or a.get("normalized") is True) for a in _list(tree, "accessors")
+    )
+    return views or primitives or accessors
 
 
 def decode_tree(tree: dict[str, Any], buffer: Callable[[int], bytes], limits: MeshLimits) -> dict[str, Any]:
@@ -49,11 +57,11 @@ def decode_tree(tree: dict[str, Any], buffer: Callable[[int], bytes], limits: Me
     `buffer(i)` gives the bytes of `buffers[i]` (the GLB chunk, an embedded URI or an uploaded file)."""
     writer = _Writer(tree, buffer, limits.max_triangles * DECODED_BYTES_PER_TRIANGLE)
     for index, view in enumerate(_list(tree, "bufferViews")):
-        if isinstance(view, dict) and MESHOPT in (view.get("extensions") or {}):
+        if isinstance(view, dict) and MESHOPT in _dict(view, "extensions"):
             writer.decode_meshopt_view(index, view)
     for mesh_index, mesh in enumerate(_list(tree, "meshes")):
         for primitive in _list(mesh, "primitives"):
-            if isinstance(primitive, dict) and DRACO in (primitive.get("extensions") or {}):
+            if isinstance(primitive, dict) and DRACO in _dict(primitive, "extensions"):
                 writer.decode_draco_primitive(mesh_index, primitive)
     for index, accessor in enumerate(_list(tree, "accessors")):
         if isinstance(accessor, dict) and ("sparse" in accessor or accessor.get("normalized") is True):
@@ -312,6 +320,11 @@ def decode_buffer(tree: dict[str, Any], index: int, binary: bytes | None, extern
 def _list(node: Any, key: str) -> list[Any]:
     value = node.get(key, []) if isinstance(node, dict) else []
     return value if isinstance(value, list) else []
+
+
+def _dict(node: dict[str, Any], key: str) -> dict[str, Any]:
+    value = node.get(key)
+    return value if isinstance(value, dict) else {}
 
 
 def _count(value: Any) -> int:

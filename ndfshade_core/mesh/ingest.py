@@ -203,7 +203,16 @@ def _decoded(
     """The tree with its compressed, sparse and normalized data made plain (`gltf_decode`)."""
     if not needs_decoding(tree):
         return tree
-    return decode_tree(tree, lambda index: decode_buffer(tree, index, binary, external), limits)
+    try:
+        return decode_tree(tree, lambda index: decode_buffer(tree, index, binary, external), limits)
+    except InputError:
+        raise
+    except Exception:  # noqa: BLE001 - a field of the wrong kind in untrusted JSON is bad input, not a crash
+        raise InputError(
+            "malformed glTF: its Draco, meshopt, sparse or normalized accessor data does not follow the glTF "
+            "specification (a field is missing or of the wrong type)",
+            FIELD,
+        ) from None
 
 
 def _parse(

@@ -277,3 +277,47 @@ def test_decoded_bytes_are_bounded_before_meshopt_runs() -> None:
     tree["bufferViews"][0]["extensions"]["EXT_meshopt_compression"]["count"] = 10**9
     with pytest.raises(InputError, match="decodes to more data than the triangle limit allows"):
         load_mesh_bytes(json.dumps(tree).encode(), "gltf", MeshLimits(max_triangles=10_000))
+
+
+def mutations(tree: dict, seed: int, count: int):
+    """`count` copies of `tree`, each with one to three fields (uris kept) set to a hostile value."""
+    values = [None, -1, 0, 1, 10**12, "x", [], {}, True, 2.5, "NONE", "ATTRIBUTES"]
+    rng = np.random.default_rng(seed)
+
+    def fields(node, path=()):
+        items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
+        for key, value in items:
+            if key != "uri":
+                yield (*path, key)
+                yield from fields(value, (*path, key))
+
+    paths = list(fields(tree))
+    for _ in range(count):
+        mutated = json.loads(json.dumps(tree))
+        for _ in range(rng.integers(1, 4)):
+            *parents, last = paths[rng.integers(len(paths))]
+            node = mutated
+            try:
+                for key in parents:
+                    node = node[key]
+                node[last] = values[rng.integers(len(values))]
+            except (KeyError, IndexError, TypeError):
+                pass  # an earlier mutation removed the path
+        yield mutated
+
+
+@pytest.mark.parametrize("kind", ["draco", "meshopt"])
+def test_mutated_compressed_files_are_refused_or_loaded_never_crash(kind: str) -> None:
+    """Hostile field values in the extensions and accessors give InputError (400), not a server error."""
+    if kind == "meshopt":
+        tree, blob = json.loads(meshopt_gltf(tall_sphere())), None
+    else:
+        data, blob = draco_glb(tall_sphere())
+        tree = json.loads(data[20 : 20 + int.from_bytes(data[12:16], "little")])
+    for mutated in mutations(tree, seed=23, count=150):
+        try:
+            load_mesh_bytes(
+                json.dumps(mutated).encode() if blob is None else glb(mutated, blob), "gltf" if blob is None else "glb"
+            )
+        except InputError:
+            pass
