@@ -34,7 +34,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``body_min_rate`` | 16384 | bytes per second a request body must average once it has taken ``body_timeout_s`` (then 408) |
 | ``body_deadline_s`` | 600 | seconds a request body may take in all (then 408) |
 | ``header_timeout_s`` | 10 | seconds a connection has to send a complete request head (then it is closed) |
-| ``send_timeout_s`` | 30 | seconds a client may take to accept the next chunk of a streamed answer (environment radiance; then the connection is closed) |
+| ``send_timeout_s`` | 30 | seconds a client may take to accept the next chunk of a streamed answer (environment radiance, packed meshes; then the connection is closed) |
 | ``answer_chunk_bytes`` | 256 KiB | bytes of a streamed answer read from the cache at a time: about what one connection holds in memory |
 | ``answer_bytes_in_flight`` | 64 MiB | streamed-answer bytes read but not yet handed to the network, all connections together |
 | ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest is closed |

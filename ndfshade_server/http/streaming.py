@@ -7,7 +7,8 @@ at a time. uvicorn's `send` waits while the transport is over its high-water mar
 holds at most about one chunk; a chunk is read only once the server-wide `answer_bytes_in_flight`
 budget has room for it, so all connections together hold at most that; and a chunk the client does
 not take within `send_timeout_s` (or a budget that stays full that long) closes the connection.
-An answer the cache could not keep (a full disk) is streamed the same way from memory.
+An answer the cache could not keep (a full disk) is streamed the same way from memory. Environment
+radiance and packed meshes are answered so.
 """
 
 from __future__ import annotations
@@ -85,6 +86,12 @@ class StreamedAnswer(Response):
         finally:
             if not isinstance(self.source, bytes):
                 await run_in_threadpool(self.source.close)
+
+    async def peek(self, size: int) -> bytes:
+        """The answer's first `size` bytes (a header to read), leaving the stream where it is."""
+        if isinstance(self.source, bytes):
+            return self.source[:size]
+        return await run_in_threadpool(os.pread, self.source.fileno(), size, 0)
 
     async def _read(self, offset: int, size: int) -> bytes:
         if isinstance(self.source, bytes):

@@ -19,6 +19,8 @@ from .answers import BUILTIN_CACHE, NOT_MODIFIED, OCTET, links
 from .params import Attributes, ContentId, MeshName, TangentAxis
 
 router = APIRouter(tags=["meshes"])
+PACKED_HEADER_PEEK = 64 * 1024
+"""Bytes read ahead of a streamed packed mesh for its header (a short JSON: the attribute list and counts)."""
 
 _FORM = {
     "up_axis": "the file's up axis: y (default) or z (rotated to Y-up)",
@@ -133,10 +135,11 @@ async def get_mesh(
     tag = etag(*key)
     if await shared.unchanged(request, tag, shared.store.has_mesh, mesh_id):
         return not_modified(tag)
-    data = await shared.cached(key, make)
-    absent = requests.absent_attributes(data, wanted)
-    headers = {**validators(tag), **({"x-absent-attributes": ",".join(absent)} if absent else {})}
-    return Response(data, media_type="application/octet-stream", headers=headers)
+    answer = await shared.streamed(key, make, "application/octet-stream", validators(tag))
+    absent = requests.absent_attributes(await answer.peek(PACKED_HEADER_PEEK), wanted)
+    if absent:
+        answer.headers["x-absent-attributes"] = ",".join(absent)
+    return answer
 
 
 @router.get(
@@ -160,5 +163,4 @@ async def get_builtin_mesh(
     tag = etag(*key)
     if caching.matches(request, tag):
         return not_modified(tag, BUILTIN_CACHE)
-    data = await shared.cached(key, make)
-    return Response(data, media_type="application/octet-stream", headers=validators(tag, BUILTIN_CACHE))
+    return await shared.streamed(key, make, "application/octet-stream", validators(tag, BUILTIN_CACHE))
