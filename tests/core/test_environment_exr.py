@@ -84,6 +84,19 @@ def test_xyz_chromaticities_become_rec709() -> None:
     assert relative_error(xyz, rgb) > 0.1  # what ignoring the attribute gave
 
 
+PROPHOTO = (0.7347, 0.2653, 0.1596, 0.8404, 0.0366, 0.0001, 0.3457, 0.3585)
+PROPHOTO_TO_XYZ = np.array([[0.7977, 0.1352, 0.0313], [0.2880, 0.7119, 0.0001], [0.0, 0.0, 0.8249]])  # published, D50
+
+
+def test_prophoto_chromaticities_become_rec709() -> None:
+    """A ProPhoto-primaries file (as OpenEXR's Carrots.exr): through XYZ into Rec. 709, no adaptation."""
+    prophoto = RNG.uniform(0.2, 1.0, (8, 16, 3))
+    expected = np.maximum(prophoto @ (np.linalg.inv(SRGB_TO_XYZ) @ PROPHOTO_TO_XYZ).T, 0.0)
+    decoded = decode_environment_bytes(exr({"RGB": (prophoto.astype(np.float32), 1)}, chromaticities=PROPHOTO))
+    assert np.abs(decoded - expected).max() < 3e-3  # the published matrix has 4 digits
+    assert np.abs(prophoto - expected).max() > 0.1  # what ignoring the attribute gave
+
+
 def test_rec709_chromaticities_change_nothing() -> None:
     rgb = RNG.uniform(0.05, 3.0, (8, 16, 3)).astype(np.float32)
     rec709 = (0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290)
