@@ -11,7 +11,7 @@ import { Renderer } from "./gl/renderer.js";
 import { Editor } from "./app/editor.js";
 import { FRAME_BUDGET_RANGE_MS, decodeViewFragment, defaultRender, defaultScene, framingView } from "./app/state.js";
 import { LEGACY_SESSION_KEY } from "./app/editor.js";
-import { listDrafts, tabDraftId } from "./app/drafts.js";
+import { isUntouchedLink, listDrafts, pruneUntouchedLinks, tabDraftId } from "./app/drafts.js";
 import { History } from "./ndf/history.js";
 import { DEFAULT_PARAMETERS } from "./material.js";
 import { bindChecked, checkNumber } from "./ui/validation.js";
@@ -25,6 +25,8 @@ import { MaterialPanel } from "./ui/material-panel.js";
 import { TradePanel } from "./ui/trade-panel.js";
 import { AnalysisPanel } from "./ui/analysis-panel.js";
 import { bindOrbit } from "./ui/orbit.js";
+import { BrushMemory } from "./ui/brush-memory.js";
+import { bindShortcuts } from "./ui/shortcuts.js";
 import { byId } from "./ui/dom.js";
 import { ndfFromRaw } from "./ndf/paint.js";
 import { PRESETS } from "./ndf/presets.js";
@@ -160,19 +162,26 @@ function bindPageControls(editor) {
       editor.showError(`Sharing failed: ${error.message}`);
     }
   });
-  document.addEventListener("keydown", (e) => {
-    if (!(e.ctrlKey || e.metaKey) || e.target.matches?.("input[type=text], input[type=number], textarea")) return;
-    const key = e.key.toLowerCase();
-    if (key === "z" && !e.shiftKey) editor.undo();
-    else if ((key === "z" && e.shiftKey) || key === "y") editor.redo();
-    else return;
-    e.preventDefault();
+}
+
+/**
+ * The tab's address and lineage line follow the draft it shows: `/m/<id>` for a draft opened
+ * from the link to <id> (its lineage only where the page was served for it), `/` for one's own,
+ * so a reload stays on the draft the tab was on.
+ */
+function followDraft(bootId) {
+  window.addEventListener("ndfshade-draft", ({ detail }) => {
+    const path = detail.openedFrom ? `/m/${detail.openedFrom}` : "/";
+    if (location.pathname !== path) history.replaceState(history.state, "", path);
+    const lineage = byId("lineage");
+    lineage.hidden = detail.openedFrom !== bootId || !lineage.childElementCount;
   });
 }
 
 /**
  * Which draft this tab shows: a share link opens as a new draft of its own (unless this tab
- * already edits a draft of that link: a reload keeps its edits); at `/` this tab's draft
+ * already edits a draft of that link: a reload keeps its edits; or an untouched draft of it from
+ * an earlier visit is free: that one again); at `/` this tab's draft
  * (a copy of it when another tab holds it, as after "duplicate tab"), else the newest draft
  * no other tab is editing, else the old single-slot session, else a fresh material.
  */
@@ -187,6 +196,14 @@ async function openInitialDraft(editor) {
   if (sharedId) {
     const entry = mine && drafts.find((d) => d.id === mine);
     if (entry?.openedFrom === sharedId && (await editor.openDraft(mine, { asCopy: true }))) return;
+    // the same link visited before and left as it was: that draft again, not one more copy
+    const earlier = drafts.find((d) => d.openedFrom === sharedId && isUntouchedLink(d));
+    if (earlier && (await editor.openDraft(earlier.id))) {
+      const view = decodeViewFragment(location.hash);
+      if (view) editor.applyViewState(view);
+      editor.status("opened shared material (as on your last visit)");
+      return;
+    }
     try {
       await editor.applyMaterial(await fetchMaterial(sharedId));
       const view = decodeViewFragment(location.hash);
@@ -244,6 +261,9 @@ async function boot() {
   editor.viewPaint = new ViewPaint(editor, canvas);
   bindOrbit(editor, canvas);
   bindPageControls(editor);
+  const brush = new BrushMemory();
+  brush.bind();
+  bindShortcuts(editor, brush);
   showLineage();
   // a view that changes shape keeps the mesh framed (a fixed test/bench canvas size keeps its view)
   const cssAspect = () => canvas.clientWidth / Math.max(1, canvas.clientHeight);
@@ -256,7 +276,9 @@ async function boot() {
   }).observe(canvas);
 
   applyPresetCanvasSize(editor);
+  followDraft(bootMaterialId());
   await openInitialDraft(editor);
+  await pruneUntouchedLinks(editor.draftId).catch(() => 0);  // without IndexedDB nothing was kept
   editor.ndfChanged();
   editor.changed();
   await editor.saveDraft();

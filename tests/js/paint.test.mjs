@@ -2,7 +2,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { blankNdf, cloneNdf, Stroke, symmetricPoints, brushFalloff, blurNdf, clearNdf, rawTexels, ndfFromRaw, MAX_VALUE } from "../../static/js/ndf/paint.js";
-import { History } from "../../static/js/ndf/history.js";
+import { History, MERGE_WINDOW_MS } from "../../static/js/ndf/history.js";
 import { columnOf, rowOf } from "../../static/js/ndf/projection.js";
 
 const brush = { radius: 0.1, hardness: 0.5, opacity: 1, colour: [1, 1, 1] };
@@ -109,6 +109,18 @@ test("history merges runs of one keyed edit, drops a cancelled one, and survives
   const restored = new History(3, structuredClone(history.stored()));
   assert.deepEqual(restored.undo({ k: 5 }), { k: 4 });
   assert.ok(restored.canRedo);
+});
+
+test("history merges one control's edits only while they follow each other closely", () => {
+  const history = new History();
+  history.record({ step: 0 }, "environment:intensity", 0);
+  history.record({ step: 1 }, "environment:intensity", MERGE_WINDOW_MS); // still the same drag
+  history.record({ step: 2 }, "environment:intensity", 3 * MERGE_WINDOW_MS); // after a pause: a new step
+  history.record({ step: 3 }, "environment:rotation", 3 * MERGE_WINDOW_MS + 10); // another control
+  assert.deepEqual(history.undo({ step: 4 }), { step: 3 });
+  assert.deepEqual(history.undo({ step: 3 }), { step: 2 });
+  assert.deepEqual(history.undo({ step: 2 }), { step: 0 });
+  assert.equal(history.canUndo, false);
 });
 
 test("the page offers exactly the symmetries the paint code implements", async () => {

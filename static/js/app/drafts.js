@@ -41,14 +41,34 @@ const result = (request) => new Promise((resolve, reject) => {
 /** A fresh draft id. */
 export const newDraftId = () => crypto.randomUUID();
 
-/** Store a whole draft record ({ id, name, openedFrom, ... }); stamps `updated`. */
+/** Store a whole draft record ({ id, name, openedFrom, edited, ... }); stamps `updated`. */
 export async function putDraft(record) {
   const db = await database();
   const transaction = db.transaction(["drafts", "list"], "readwrite");
   const updated = Date.now();
   transaction.objectStore("drafts").put({ ...record, updated });
-  transaction.objectStore("list").put({ id: record.id, name: record.name, openedFrom: record.openedFrom ?? null, updated });
+  transaction.objectStore("list").put({
+    id: record.id, name: record.name, openedFrom: record.openedFrom ?? null, edited: Boolean(record.edited), updated,
+  });
   await done(transaction);
+}
+
+/** A draft opened from a share link and never edited: only a copy of what the server keeps. */
+export const isUntouchedLink = (entry) => Boolean(entry.openedFrom) && entry.edited === false;
+
+/**
+ * Delete the untouched link drafts (`isUntouchedLink`) no tab is showing, but `keep`: a link
+ * visited and left as it was is not kept past the visit. Returns how many went.
+ */
+export async function pruneUntouchedLinks(keep) {
+  let pruned = 0;
+  for (const entry of await listDrafts()) {
+    if (entry.id === keep || !isUntouchedLink(entry) || !(await claimDraft(entry.id))) continue;
+    await deleteDraft(entry.id);
+    releaseDraft(entry.id);
+    pruned++;
+  }
+  return pruned;
 }
 
 /** Remove a draft (record and list entry). */

@@ -34,6 +34,7 @@ import { NdfMasking } from "./masking.js";
 import { isByAzimuth } from "../gl/masking-table.js";
 import { INTERIM_ENV_SAMPLES, PrefilteredView } from "./prefiltered-view.js";
 import { Progressive } from "./progressive.js";
+import { FileNames } from "./file-names.js";
 
 /** The autosaved session of earlier versions (one localStorage slot); imported once as a draft. */
 export const LEGACY_SESSION_KEY = "ndfshade.session/1";
@@ -84,6 +85,8 @@ export class Editor {
     this.ndfSnap = null;
     this.advice = { warnings: [], shareBlock: null };
     this.uploadedMeshes = new Map();
+    this.fileNames = new FileNames();
+    this.statusCause = null;
     this.savePromise = Promise.resolve();
     this.savesHeld = false;  // true while a draft is being opened: the state is not yet that draft's
     this.meshesWithoutUv = new Set();
@@ -111,12 +114,25 @@ export class Editor {
 
   clearError() { byId("error").hidden = true; }
 
-  /** One line of status (cut short with an ellipsis where the bar has no room; the whole text is its tooltip). */
-  status(message) {
+  /**
+   * One line of status (cut short with an ellipsis where the bar has no room; the whole text is
+   * its tooltip). `cause` names what the line reports (an upload, the environment's load), so
+   * `endStatus(cause)` takes it away when that ends, and no line outlives its cause.
+   */
+  status(message, cause = null) {
     const status = byId("status");
     status.textContent = message;
     status.title = message;
+    this.statusCause = cause;
   }
+
+  /** Clear the status line if it still reports `cause`. */
+  endStatus(cause) {
+    if (this.statusCause === cause) this.status("");
+  }
+
+  /** What the artist calls the environment `e`: the builtin's name or the uploaded file's. */
+  environmentName(e) { return e.builtin ?? this.fileNames.name(e.image, "uploaded environment"); }
 
   // ---- derived state ----
   camera() {
@@ -173,29 +189,32 @@ export class Editor {
       return;
     }
     const e = this.scene.environment;
-    this.status(`loading environment ${e.builtin ?? e.image}…`);
+    this.status(`loading environment ${this.environmentName(e)}…`, "environment");
     const promise = (e.builtin ? api.fetchBuiltinEnvironment(e.builtin) : api.fetchEnvironment(e.image.slice("env:".length)))
       .then(({ width, height, radiance }) => {
         if (this.envLoad?.key !== key) return;
         this.renderer.setEnvironment(radiance, width, height);
         this.environmentLoaded = key;
         this.envLoad = null;
-        this.status(`environment ${e.builtin ?? e.image}: ${width}×${height}`);
+        this.status(`environment ${this.environmentName(e)}: ${width}×${height}`, "environment");
         this.invalidate();
       })
       .catch((error) => {
         if (this.envLoad?.key === key) this.envLoad = null;
         this.failedEnvironmentKey = key;
+        this.endStatus("environment");
         this.showError(error.message);
       });
     this.envLoad = { key, promise };
   }
 
-  /** Set the scene's environment (null: none), recorded for undo. */
-  setEnvironment(environment) {
-    this.record("environment");
+  /** Set the scene's environment (null: none), recorded for undo; `control` names what changed it
+   * (`environment:source`, `:intensity`, …), so only a run of one control's edits is one undo step. */
+  setEnvironment(environment, control = "environment:source") {
+    this.record(control);
     this.scene = { ...this.scene, environment };
     this.failedEnvironmentKey = null;
+    if (!environment) this.endStatus("environment");
     this.changed();
   }
 
@@ -387,7 +406,7 @@ export class Editor {
     if (this.meshLoad?.key === loadKey) return this.meshLoad.promise;
     if (this.failedLoadKey === loadKey) return Promise.resolve();
     const m = this.scene.mesh;
-    this.status(`loading ${m.id ? m.name || "uploaded mesh" : m.builtin}…`);
+    this.status(`loading ${m.id ? m.name || "uploaded mesh" : m.builtin}…`, "mesh");
     const extra = wanted.includes("tangent") ? { tangent_axis: this.params.tangentAxis.join(",") } : {};
     const promise = (m.id ? api.fetchMesh(m.id, wanted, extra) : api.fetchBuiltinMesh(m.builtin, wanted, { ...m.params, ...extra }))
       .then((mesh) => {
@@ -398,7 +417,7 @@ export class Editor {
         if (isNew && !this.keepViewOnMeshLoad) this.view = framingView(mesh.bounds, this.view?.yfovDeg ?? 30, this.aspect());
         this.keepViewOnMeshLoad = false;
         this.meshLoad = null;
-        this.status(`${m.id ? m.name || "uploaded mesh" : m.builtin}: ${mesh.vertexCount} vertices, ${mesh.indexCount / 3} triangles`);
+        this.status(`${m.id ? m.name || "uploaded mesh" : m.builtin}: ${mesh.vertexCount} vertices, ${mesh.indexCount / 3} triangles`, "mesh");
         if (wanted.includes("uv") && !mesh.attributes.uv) {
           // The server leaves out attributes a mesh lacks (X-Absent-Attributes); as there, a mesh
           // without texture coordinates is drawn without the diffuse texture.
@@ -410,6 +429,7 @@ export class Editor {
       .catch((error) => {
         if (this.meshLoad?.key === loadKey) this.meshLoad = null;
         this.failedLoadKey = loadKey;
+        this.endStatus("mesh");
         this.showError(`Mesh could not be loaded: ${error.message}`);
         if (m.id && this.meshKeyLoaded !== key) this.setBuiltinMesh("sphere", { record: false });
       });
@@ -726,7 +746,7 @@ export class Editor {
     if (!this.draftId || this.savesHeld) return this.savePromise;
     const record = {
       format: DRAFT_FORMAT, id: this.draftId, name: this.params.name, openedFrom: this.openedFrom ?? null,
-      doc: this.snapshot(), view: this.view, history: this.history.stored(),
+      edited: this.history.canUndo || this.history.canRedo, doc: this.snapshot(), view: this.view, history: this.history.stored(),
     };
     this.savePromise = this.savePromise.then(() => putDraft(record)).then(() => {
       window.dispatchEvent(new CustomEvent("ndfshade-saved", { detail: { id: record.id } }));
@@ -734,12 +754,16 @@ export class Editor {
     return this.savePromise;
   }
 
-  /** Make this tab edit draft `id` (already claimed) from now on, letting go of the previous one. */
+  /**
+   * Make this tab edit draft `id` (already claimed) from now on, letting go of the previous one;
+   * `ndfshade-draft` tells the page, whose address and header follow the draft shown.
+   */
   adoptDraft(id, openedFrom = null) {
     if (this.draftId && this.draftId !== id) releaseDraft(this.draftId);
     this.draftId = id;
     this.openedFrom = openedFrom;
     setTabDraftId(id);
+    window.dispatchEvent(new CustomEvent("ndfshade-draft", { detail: { id, openedFrom } }));
   }
 
   /** Start a new draft with the current state (a fresh id; the old draft keeps its last save). */

@@ -2,9 +2,13 @@
  * Undo/redo by whole snapshots of the edited state (the editor stores material, scene,
  * render options and the NDF bitmap; a 256² bitmap is 384 KiB, 40 levels kept). Snapshots
  * are stored as given, so the caller hands in copies it will not mutate. Consecutive edits
- * with the same non-null key (one slider being dragged, a name being typed) are one step.
- * The stacks are plain data, so a draft can store them and undo survives a reload.
+ * with the same non-null key (one slider being dragged, a name being typed) are one step while
+ * each follows the last within MERGE_WINDOW_MS; a pause, or an edit of another control, starts a
+ * new one. The stacks are plain data, so a draft can store them and undo survives a reload.
  */
+
+/** How long (ms) after an edit a further edit of the same control still joins its undo step. */
+export const MERGE_WINDOW_MS = 1000;
 
 export class History {
   constructor(limit = 40, stored = null) {
@@ -12,12 +16,17 @@ export class History {
     this.undoStack = stored ? [...stored.undo].slice(-limit) : [];
     this.redoStack = stored ? [...stored.redo].slice(-limit) : [];
     this.lastKey = null;
+    this.lastTime = -Infinity;
   }
 
-  /** Remember `state` as it is *before* an edit; `key` merges runs of the same kind of edit. */
-  record(state, key = null) {
-    const merge = key !== null && key === this.lastKey && this.undoStack.length > 0;
+  /**
+   * Remember `state` as it is *before* an edit; `key` names the control, and an edit of the same
+   * control within MERGE_WINDOW_MS of the previous one (`now`, ms) joins its step.
+   */
+  record(state, key = null, now = Date.now()) {
+    const merge = key !== null && key === this.lastKey && now - this.lastTime <= MERGE_WINDOW_MS && this.undoStack.length > 0;
     this.lastKey = key;
+    this.lastTime = now;
     this.redoStack = [];
     if (merge) return;
     this.undoStack.push(state);

@@ -23,6 +23,8 @@ const LUMINANCE = [0.2126, 0.7152, 0.0722];
 const CHANNEL_COLOURS = ["#d33", "#2a2", "#36d"];
 /** The page's text colour, so axes and labels read on the dark and the light theme. */
 const ink = (canvas) => getComputedStyle(canvas).color;
+const EMPTY = "empty";  // lastKey while the disk is empty
+
 const luminance = (rgb) => rgb[0] * LUMINANCE[0] + rgb[1] * LUMINANCE[1] + rgb[2] * LUMINANCE[2];
 
 export class AnalysisPanel {
@@ -33,7 +35,9 @@ export class AnalysisPanel {
     this.phiH = 0;
     this.requestId = 0;
     this.sentAt = new Map();
+    this.sentVersion = new Map();   // request id → the painting's version (editor.uploadedNdfVersion) it describes
     this.lastKey = null;
+    this.staleUpTo = 0;       // answers to requests up to this id describe a painting since cleared
     this.lobe = null;
     this.albedo = null;
     this.latency = { lobe: null, halfdiff: null, albedo: null };
@@ -128,8 +132,9 @@ export class AnalysisPanel {
   /** Post a request when the NDF, the material or the incoming direction changed. */
   maybeRequest() {
     const editor = this.editor;
-    if (!editor.normalized || editor.ndfError) {
-      this.readout.textContent = editor.ndfError ? "nothing to analyse: the NDF is empty" : "";
+    if (!editor.normalized) return;
+    if (editor.ndfError) {
+      this.showEmpty();
       return;
     }
     const material = this.terms();
@@ -143,8 +148,37 @@ export class AnalysisPanel {
     this.root.dataset.requested = String(id);
     if (!lobeOnly) this.root.dataset.albedoRequested = String(id);
     this.sentAt.set(id, performance.now());
+    this.sentVersion.set(id, editor.uploadedNdfVersion);
     const { width, height } = editor.ndf;
     this.worker.postMessage({ id, lobeOnly, ndf: { data: editor.normalized.data, width, height }, material, thetaI: this.thetaI, phiI: this.phiI, phiH: this.phiH, fit });
+  }
+
+  /**
+   * An empty disk: every plot cleared and saying so, the fit and the energy warning withdrawn
+   * (they described the painting before), and answers still on their way ignored.
+   */
+  showEmpty() {
+    if (this.lastKey === EMPTY) return;
+    this.lastKey = EMPTY;
+    this.staleUpTo = this.requestId;
+    this.lobe = this.albedo = this.halfDiff = null;
+    for (const canvas of [this.lobeCanvas, this.lobe3dCanvas, this.halfDiffCanvas, this.albedoCanvas]) {
+      const g = canvas.getContext("2d");
+      g.clearRect(0, 0, canvas.width, canvas.height);
+      g.fillStyle = ink(canvas);
+      g.textAlign = "center";
+      g.fillText("empty NDF: paint a lobe on the disk", canvas.width / 2, canvas.height / 2);
+      g.textAlign = "start";
+    }
+    this.warning.hidden = true;
+    this.warning.textContent = "";
+    clearTimeout(this.fitTimer);
+    this.fitAsked = null;
+    this.fits = null;
+    this.fitReadout.textContent = this.fitModel.value ? "no fit: the NDF is empty" : "";
+    this.fitReadout.dataset.state = this.fitModel.value ? "empty" : "off";
+    this.readout.textContent = `empty NDF (painting v${this.editor.uploadedNdfVersion}): nothing to analyse`;
+    this.root.dataset.state = "empty";
   }
 
   /** What a fit depends on: the NDF and the material's terms (the render PSNR uses them). */
@@ -203,6 +237,7 @@ export class AnalysisPanel {
   }
 
   receive({ id, kind, result, message }) {
+    if (id <= this.staleUpTo) return;   // asked before the disk was cleared
     if (kind === "error") {
       this.readout.textContent = `analysis failed: ${message}`;
       return;
@@ -223,8 +258,9 @@ export class AnalysisPanel {
       this.drawAlbedo();
     }
     this.root.dataset[kind] = String(id);
+    this.root.dataset.state = "painted";
     const delays = Object.entries(this.latency).filter(([, ms]) => ms !== null).map(([name, ms]) => `${name} ${fmt(ms, 3)} ms`);
-    this.readout.textContent = `updated after the change: ${delays.join(", ")}`;
+    this.readout.textContent = `painting v${this.sentVersion.get(id)}, updated after the change: ${delays.join(", ")}`;
     window.dispatchEvent(new CustomEvent("ndfshade-analysis", { detail: { kind, latencyMs, id } }));
   }
 

@@ -5,15 +5,21 @@
  * after every save, so renamed drafts show their new name.
  */
 
-import { byId } from "./dom.js";
-import { deleteDraft, listDrafts, releaseDraft } from "../app/drafts.js";
+import { byId, el } from "./dom.js";
+import { deleteDraft, isUntouchedLink, listDrafts, releaseDraft } from "../app/drafts.js";
 
 const time = (ms) => new Date(ms).toLocaleString(undefined, { month: "short", day: "numeric", hour: "2-digit", minute: "2-digit" });
 
+/** The menu: one's own drafts (and edited remixes of links), then the links opened and left as they were, under their own heading. */
 export async function refreshDraftsMenu(editor) {
   const menu = byId("drafts");
   const drafts = await listDrafts();
-  menu.replaceChildren(...drafts.map((d) => new Option(`${d.name}${d.openedFrom ? " (link)" : ""} · ${time(d.updated)}`, d.id)));
+  const option = (d) => new Option(`${d.name}${d.openedFrom ? " (link)" : ""} · edited ${time(d.updated)}`, d.id);
+  const links = drafts.filter(isUntouchedLink);
+  const own = drafts.filter((d) => !isUntouchedLink(d)).map(option);
+  const group = el("optgroup", { label: "opened links (not edited)" });
+  group.append(...links.map(option));
+  menu.replaceChildren(...own, ...(links.length ? [group] : []));
   if (editor.draftId) menu.value = editor.draftId;
 }
 

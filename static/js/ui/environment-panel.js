@@ -15,7 +15,6 @@ export const ENVIRONMENT_FILE = /\.(hdr|exr|npy)$/i;
 export class EnvironmentPanel {
   constructor(editor) {
     this.editor = editor;
-    this.uploaded = new Map();  // "env:<id>" → file name, for the menu
     byId("environment").addEventListener("change", (e) => {
       const value = e.target.value;
       const current = editor.scene.environment ?? makeEnvironment();
@@ -28,10 +27,11 @@ export class EnvironmentPanel {
       e.target.value = "";
       if (file) await this.upload(file);
     });
-    const patch = (change) => editor.scene.environment && editor.setEnvironment({ ...editor.scene.environment, ...change });
-    byId("environment-intensity").addEventListener("input", (e) => patch({ intensity: Number(e.target.value) }));
-    byId("environment-rotation").addEventListener("input", (e) => patch({ rotationDeg: Number(e.target.value) }));
-    byId("environment-background").addEventListener("change", (e) => patch({ background: e.target.value }));
+    const patch = (control, change) =>
+      editor.scene.environment && editor.setEnvironment({ ...editor.scene.environment, ...change }, `environment:${control}`);
+    byId("environment-intensity").addEventListener("input", (e) => patch("intensity", { intensity: Number(e.target.value) }));
+    byId("environment-rotation").addEventListener("input", (e) => patch("rotation", { rotationDeg: Number(e.target.value) }));
+    byId("environment-background").addEventListener("change", (e) => patch("background", { background: e.target.value }));
     byId("env-method").addEventListener("change", (e) => editor.setRender({ envMethod: e.target.value }));
     byId("env-progressive").addEventListener("change", (e) => editor.setRender({ progressive: e.target.checked }));
     byId("env-samples").addEventListener("change", (e) => editor.setRender({ envSamples: e.target.value === "auto" ? "auto" : Number(e.target.value) }));
@@ -41,14 +41,16 @@ export class EnvironmentPanel {
   /** Upload an environment file to the server and light the scene with it. */
   async upload(file) {
     const editor = this.editor;
-    editor.status(`uploading ${file.name}…`);
+    editor.status(`uploading ${file.name}…`, "environment-upload");
     try {
       const info = await api.uploadEnvironment(file);
-      this.uploaded.set(info.image, file.name);
+      editor.fileNames.remember(info.image, file.name);
+      editor.endStatus("environment-upload");
       editor.clearError();
       editor.setEnvironment({ ...(editor.scene.environment ?? makeEnvironment()), builtin: null, image: info.image });
     } catch (error) {
-      editor.showError(`Environment could not be uploaded: ${error.message}`);
+      editor.endStatus("environment-upload");
+      editor.showError(`Environment could not be uploaded (${file.name}): ${error.message}`);
     }
   }
 
@@ -58,7 +60,7 @@ export class EnvironmentPanel {
     const menu = byId("environment");
     const value = e ? e.builtin ?? e.image : "";
     if (value && ![...menu.options].some((o) => o.value === value)) {
-      menu.add(new Option(this.uploaded.get(value) ?? `uploaded ${value.slice(4, 12)}…`, value));
+      menu.add(new Option(this.editor.environmentName(e), value));
     }
     menu.value = value;
     for (const id of ["environment-intensity", "environment-rotation", "environment-background", "env-method"]) byId(id).disabled = !e;
