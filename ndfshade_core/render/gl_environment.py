@@ -119,22 +119,25 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
 
 def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
     """(M, D) of `render.env_prefiltered`: M an equirectangular RGBA32F texture, LINEAR (u repeats,
-    v clamps), D (view angles × azimuths × 3 × 3) a nearest RGBA32F table, A's columns, B's, the centroid's."""
+    v clamps), D (view angles × azimuths × 3 × 3) a LINEAR RGBA32F table, A's columns, B's, the
+    centroid's, each block's first column repeated after its last (so one bilinear fetch per block
+    wraps the azimuth; env.glsl envDirectional)."""
     texture = _new_texture(_equirect_parameters(GL.GL_LINEAR, 1))
     height, width = mean.shape[:2]
     GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean))
-    rows = np.zeros((table.shape[0], 3 * table.shape[1], 4), dtype=np.float32)
-    rows[..., :3] = np.concatenate([table[:, :, 0], table[:, :, 1], table[:, :, 2]], axis=1)
-    return texture, upload_samples(rows)
+    wrapped = np.concatenate([table, table[:, :1]], axis=1)
+    rows = np.zeros((table.shape[0], 3 * wrapped.shape[1], 4), dtype=np.float32)
+    rows[..., :3] = np.concatenate([wrapped[:, :, 0], wrapped[:, :, 1], wrapped[:, :, 2]], axis=1)
+    return texture, upload_samples(rows, GL.GL_LINEAR)
 
 
-def upload_samples(samples: np.ndarray) -> int:
-    """A small float table as a nearest-filtered RGBA32F texture: N×4 (one row) or R×N×4."""
+def upload_samples(samples: np.ndarray, filtering: int = GL.GL_NEAREST) -> int:
+    """A small float table as a clamped RGBA32F texture, nearest-filtered unless `filtering`: N×4 (one row) or R×N×4."""
     texels = np.ascontiguousarray(samples, dtype=np.float32).reshape(-1, np.shape(samples)[-2], 4)
     texture = _new_texture(
         (
-            (GL.GL_TEXTURE_MIN_FILTER, GL.GL_NEAREST),
-            (GL.GL_TEXTURE_MAG_FILTER, GL.GL_NEAREST),
+            (GL.GL_TEXTURE_MIN_FILTER, filtering),
+            (GL.GL_TEXTURE_MAG_FILTER, filtering),
             (GL.GL_TEXTURE_WRAP_S, GL.GL_CLAMP_TO_EDGE),
             (GL.GL_TEXTURE_WRAP_T, GL.GL_CLAMP_TO_EDGE),
             (GL.GL_TEXTURE_BASE_LEVEL, 0),

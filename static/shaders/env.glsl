@@ -19,8 +19,8 @@
 // of ndfshade_core/render/env_prefiltered.py: ks M(C) (f0 A + (1 - f0) B), M the painted lobe's
 // mean of E around a direction (an equirectangular map in the environment's frame, bilinear), read
 // at the lobe's centroid C (R = reflect(-v, n) at normal view, nearer n at grazing ones); A, B and C
-// from the directional table over the view angle (and the view's azimuth from t when ANISOTROPIC), read
-// bilinearly by texelFetch. A few fetches, independent of N.
+// from the directional table over the view angle (and the view's azimuth from t when ANISOTROPIC), one
+// bilinear fetch each. A few fetches, independent of N.
 
 #ifdef ENV
 const int ENV_SPARSE_MAX = 64;             // environment/lighting.py SPARSE_MAX
@@ -35,25 +35,17 @@ uniform float u_env_max_lod;               // its last mip level
 #endif
 #ifdef ENV_PREFILTERED
 uniform sampler2D u_env_prefiltered;       // M: W x W/2, environment frame, intensity not applied, bilinear (u repeats)
-uniform sampler2D u_env_directional;       // view angles x (3 azimuths): A, B, the lobe's centroid (t, b, n), one block each, nearest
+uniform sampler2D u_env_directional;       // view angles x 3 (azimuths + 1): A, B, the lobe's centroid (t, b, n), one block each, bilinear
 
-// One of u_env_directional's blocks at n.v = c and view azimuth phi (radians, from t): bilinear
-// between rows at theta_v = (i + 1/2) / rows * 90 deg (clamped) and columns at phi = 2 pi j / azimuths (wrapping).
+// One of u_env_directional's blocks at n.v = c and view azimuth phi (radians, from t): one
+// bilinear fetch between rows at theta_v = (i + 1/2) / rows * 90 deg (clamped) and columns at
+// phi = 2 pi j / azimuths, each block's first column repeated after its last, so phi wraps inside it.
 vec3 envDirectional(int block, float c, float phi) {
-    ivec2 size = textureSize(u_env_directional, 0);
-    int azimuths = size.x / 3;
-    float row = clamp(acos(clamp(c, 0.0, 1.0)) * (2.0 / ENV_PI) * float(size.y) - 0.5, 0.0, float(size.y - 1));
-    int r0 = int(floor(row));
-    int r1 = min(r0 + 1, size.y - 1);
-    float column = phi * (float(azimuths) / (2.0 * ENV_PI));
-    float first = floor(column);
-    int c0 = int(first) % azimuths + block * azimuths;
-    int c1 = (int(first) + 1) % azimuths + block * azimuths;
-    vec3 top = mix(texelFetch(u_env_directional, ivec2(c0, r0), 0).rgb, texelFetch(u_env_directional, ivec2(c1, r0), 0).rgb,
-                   column - first);
-    vec3 bottom = mix(texelFetch(u_env_directional, ivec2(c0, r1), 0).rgb, texelFetch(u_env_directional, ivec2(c1, r1), 0).rgb,
-                      column - first);
-    return mix(top, bottom, row - float(r0));
+    vec2 size = vec2(textureSize(u_env_directional, 0));
+    float columns = size.x / 3.0;  // azimuths + 1
+    float row = clamp(acos(clamp(c, 0.0, 1.0)) * (2.0 / ENV_PI) * size.y, 0.5, size.y - 0.5);
+    float column = phi * ((columns - 1.0) / (2.0 * ENV_PI)) + 0.5;
+    return textureLod(u_env_directional, vec2((float(block) * columns + column) / size.x, row / size.y), 0.0).rgb;
 }
 #endif
 

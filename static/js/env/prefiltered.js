@@ -194,18 +194,19 @@ export function directionalTable(ndf, terms, anisotropic) {
 }
 
 /**
- * The table as the GL texture's texels: { width: 3 × azimuths, height: TABLE_ANGLES, data
- * (Float32Array RGBA) }, A's columns, then B's, then the centroid's (env.glsl envDirectional;
- * ndfshade_core/render/gl_environment.py upload_prefiltered lays it out the same way).
+ * The table as the GL texture's texels: { width: 3 × (azimuths + 1), height: TABLE_ANGLES, data
+ * (Float32Array RGBA) }, A's columns, then B's, then the centroid's, each block's first column
+ * repeated after its last so the GL's bilinear filter wraps the azimuth inside the block
+ * (env.glsl envDirectional; ndfshade_core/render/gl_environment.py upload_prefiltered lays it out the same way).
  */
 export function directionalTexels(table, azimuths) {
-  const width = 3 * azimuths, height = TABLE_ANGLES;
+  const block = azimuths + 1, width = 3 * block, height = TABLE_ANGLES;
   const data = new Float32Array(width * height * 4);
   for (let i = 0; i < height; i++) {
-    for (let block = 0; block < 3; block++) {
-      for (let j = 0; j < azimuths; j++) {
-        const o = ((i * width) + block * azimuths + j) * 4;
-        for (let c = 0; c < 3; c++) data[o + c] = table[(i * azimuths + j) * 9 + block * 3 + c];
+    for (let b = 0; b < 3; b++) {
+      for (let j = 0; j <= azimuths; j++) {
+        const o = ((i * width) + b * block + j) * 4;
+        for (let c = 0; c < 3; c++) data[o + c] = table[(i * azimuths + (j % azimuths)) * 9 + b * 3 + c];
       }
     }
   }

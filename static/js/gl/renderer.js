@@ -68,14 +68,14 @@ function equirectTexture(gl, levels) {
   return texture;
 }
 
-/** A nearest-filtered RGBA32F table of width × height texels. */
-function tableTexture(gl, width, height, texels) {
+/** An RGBA32F table of width × height texels, clamped, nearest-filtered unless `filter` (gl.LINEAR). */
+function tableTexture(gl, width, height, texels, filter = gl.NEAREST) {
   const texture = gl.createTexture();
   gl.bindTexture(gl.TEXTURE_2D, texture);
   gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
   gl.texImage2D(gl.TEXTURE_2D, 0, gl.RGBA32F, width, height, 0, gl.RGBA, gl.FLOAT, texels);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, gl.NEAREST);
-  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, gl.NEAREST);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MIN_FILTER, filter);
+  gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAG_FILTER, filter);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_S, gl.CLAMP_TO_EDGE);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
   return texture;
@@ -200,7 +200,7 @@ export class Renderer {
     }
     if (!built) return;
     const { width, height, data } = directionalTexels(built.table, built.azimuths);
-    this.prefiltered = { map: equirectTexture(gl, [built.map]), table: tableTexture(gl, width, height, data) };
+    this.prefiltered = { map: equirectTexture(gl, [built.map]), table: tableTexture(gl, width, height, data, gl.LINEAR) };
   }
 
   /** The texture of a G1 table by azimuth, made once per table. */
