@@ -163,3 +163,30 @@ def test_the_address_follows_the_draft_and_untouched_links_are_not_kept(browser,
         assert from_link not in ids and own in ids
     finally:
         context.close()
+
+
+def test_shift_drag_on_the_view_turns_the_environment_and_a_plain_drag_orbits(editor):
+    page = editor.page
+    page.select_option("#environment", "studio")
+    editor.idle()
+    view = editor.state()["view"]
+    box = page.locator("#view").bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.keyboard.down("Shift")
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + 60, y, steps=6)
+    page.mouse.up()
+    page.keyboard.up("Shift")
+    editor.idle()
+    assert environment(editor)["rotationDeg"] == 30, "0.5° per pixel sideways"
+    assert page.input_value("#environment-rotation") == "30"
+    assert editor.state()["view"]["yaw"] == view["yaw"], "Shift + drag orbited the camera"
+    page.mouse.move(x, y)
+    page.mouse.down()
+    page.mouse.move(x + 60, y, steps=6)
+    page.mouse.up()
+    editor.idle()
+    assert editor.state()["view"]["yaw"] != view["yaw"] and environment(editor)["rotationDeg"] == 30
+    press(editor, "Control+z")
+    assert environment(editor)["rotationDeg"] == 0, "the turn is one undo step"

@@ -209,9 +209,10 @@ export class Editor {
   }
 
   /** Set the scene's environment (null: none), recorded for undo; `control` names what changed it
-   * (`environment:source`, `:intensity`, …), so only a run of one control's edits is one undo step. */
-  setEnvironment(environment, control = "environment:source") {
-    this.record(control);
+   * (`environment:source`, `:intensity`, …), so only a run of one control's edits is one undo step
+   * (a gesture records its first change only: it is one step however long it takes). */
+  setEnvironment(environment, control = "environment:source", { record = true } = {}) {
+    if (record) this.record(control);
     this.scene = { ...this.scene, environment };
     this.failedEnvironmentKey = null;
     if (!environment) this.endStatus("environment");

@@ -1,10 +1,16 @@
 /**
- * Orbit (one-pointer drag: mouse, pen or finger), zoom (wheel, or two-finger pinch) and
- * reset (double-click or button) of the lit view, all through pointer events.
+ * Orbit (one-pointer drag: mouse, pen or finger), zoom (wheel, or two-finger pinch), turning the
+ * environment (Shift + drag sideways, as in Substance) and reset (double-click or button) of the
+ * lit view, all through pointer events.
  */
 
 import { orbit, zoom, framingView } from "../app/state.js";
 import { byId } from "./dom.js";
+
+export const ENV_TURN_DEG_PER_PX = 0.5;  // Shift + drag: the environment turns this much per pixel sideways
+
+/** `degrees` wrapped into the rotation field's range, −180 … 180, whole degrees. */
+export const wrapDegrees = (degrees) => Math.round(((((degrees + 180) % 360) + 360) % 360) - 180);
 
 /**
  * Bind the gestures of `canvas` to a view owner (the editor, or the embed viewer): it has
@@ -14,6 +20,7 @@ import { byId } from "./dom.js";
 export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
   const pointers = new Map();
   let spread = null;
+  let turning = false;  // this Shift + drag has turned the environment (one undo step per gesture)
   const radius = () => editor.renderer.mesh?.bounds.radius ?? 1;
   const pinchSpread = () => {
     const [a, b] = [...pointers.values()];
@@ -24,7 +31,7 @@ export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
     canvas.setPointerCapture(event.pointerId);
     pointers.set(event.pointerId, [event.clientX, event.clientY]);
     spread = pointers.size === 2 ? pinchSpread() : null;
-    canvas.style.cursor = "grabbing";
+    canvas.style.cursor = event.shiftKey && editor.scene?.environment ? "ew-resize" : "grabbing";
   });
   canvas.addEventListener("pointermove", (event) => {
     const last = pointers.get(event.pointerId);
@@ -35,6 +42,13 @@ export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
       // spreading the fingers apart by a factor f brings the camera f times closer
       if (now > 0) editor.setView(zoom(editor.view, -Math.log(now / spread) * 1000, radius()));
       spread = now;
+    } else if (pointers.size === 1 && event.shiftKey && editor.scene?.environment && editor.setEnvironment) {
+      const environment = editor.scene.environment;
+      const rotationDeg = wrapDegrees(environment.rotationDeg + (event.clientX - last[0]) * ENV_TURN_DEG_PER_PX);
+      if (rotationDeg !== environment.rotationDeg) {
+        editor.setEnvironment({ ...environment, rotationDeg }, "environment:rotation", { record: !turning });
+        turning = true;
+      } else pointers.set(event.pointerId, last);  // under a whole degree: the motion adds up until it is one
     } else if (pointers.size === 1) {
       editor.setView(orbit(editor.view, event.clientX - last[0], event.clientY - last[1]));
     }
@@ -42,6 +56,7 @@ export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
   const end = (event) => {
     pointers.delete(event.pointerId);
     spread = null;
+    turning = false;
     if (!pointers.size) canvas.style.cursor = "";
   };
   canvas.addEventListener("pointerup", end);
