@@ -99,19 +99,25 @@ def sample_linear(xi: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def draw_samples(tables: SamplingTables, count: int) -> np.ndarray:
-    """count×3 (x, y, density): the Hammersley set pushed through the tables.
+    """count×3 (x, y, density): the Hammersley set pushed through the tables (`invert`)."""
+    return invert(tables, hammersley(count))
+
+
+def invert(tables: SamplingTables, xi: np.ndarray) -> np.ndarray:
+    """N×3 (x, y, density) of the points xi (N×2 in [0, 1)²) pushed through the tables.
 
     density = lum(p(x, y)) / total, the probability density per dx dy; 0 outside the disk.
+    The path tracer's BSDF (`pathtrace.bsdf`) draws its half vectors here from random xi.
     """
-    xi = hammersley(count)
+    count = len(xi)
     # The first row (then cell) whose cumulative mass exceeds the target: its own mass is > 0.
     target = xi[:, 0] * tables.total
-    row = np.searchsorted(tables.row_cdf, target, side="right")
+    row = np.minimum(np.searchsorted(tables.row_cdf, target, side="right"), len(tables.row_cdf) - 1)
     below = np.where(row > 0, tables.row_cdf[np.maximum(row - 1, 0)], 0.0)
     xi_u = np.clip((target - below) / (tables.row_cdf[row] - below), 0.0, 1.0)
     cdf = tables.column_cdf[row]
     column_target = xi[:, 1] * cdf[:, -1]
-    column = (cdf <= column_target[:, None]).sum(axis=1)
+    column = np.minimum((cdf <= column_target[:, None]).sum(axis=1), cdf.shape[1] - 1)
     picked = np.arange(count)
     left = np.where(column > 0, cdf[picked, np.maximum(column - 1, 0)], 0.0)
     xi_x = np.clip((column_target - left) / (cdf[picked, column] - left), 0.0, 1.0)
@@ -125,6 +131,22 @@ def draw_samples(tables: SamplingTables, count: int) -> np.ndarray:
     value = (1.0 - fu) * ((1.0 - fx) * a + fx * b) + fu * ((1.0 - fx) * c + fx * d)
     density = np.where(x * x + y * y < 1.0, value / tables.total, 0.0)
     return np.stack([x, y, density], axis=1)
+
+
+def density(tables: SamplingTables, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """The density per dx dy with which `invert` draws the disk point (x, y): the tables'
+    bilinear luminance there over their total, 0 outside the unit disk; shaped like x."""
+    x, y = np.broadcast_arrays(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    u = -y
+    column = np.clip(np.searchsorted(tables.x_edges, x, side="right") - 1, 0, len(tables.x_edges) - 2)
+    row = np.clip(np.searchsorted(tables.u_edges, u, side="right") - 1, 0, len(tables.u_edges) - 2)
+    x0, x1 = tables.x_edges[column], tables.x_edges[column + 1]
+    u0, u1 = tables.u_edges[row], tables.u_edges[row + 1]
+    fx = np.clip((x - x0) / (x1 - x0), 0.0, 1.0)
+    fu = np.clip((u - u0) / (u1 - u0), 0.0, 1.0)
+    a, b, c, d = np.moveaxis(tables.corners[row, column], -1, 0)
+    value = (1.0 - fu) * ((1.0 - fx) * a + fx * b) + fu * ((1.0 - fx) * c + fx * d)
+    return np.where(x * x + y * y < 1.0, value / tables.total, 0.0)
 
 
 def ndf_samples(ndf_data: np.ndarray, count: int) -> np.ndarray:

@@ -1,0 +1,132 @@
+"""The `pathtraced` tier: the scene path traced by Mitsuba 3 with the painted BSDF, float output
+like every tier (H×W×4 linear RGB and coverage, row 0 at the top).
+
+Rays leave the eye through every pixel's centre (`render.camera.pixel_rays`, as the reference
+samples), so the tiers see the same points; Mitsuba's `path` integrator (multiple importance
+sampling of the emitters and the BSDF) estimates the radiance of covered pixels with `spp` paths
+of at most `max_depth` vertices each (2: direct light only). Uncovered pixels show what the
+reference shows (the background colour or the environment's background), without noise.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..environment.lighting import Environment, resolve_environment
+from ..errors import InputError
+from ..material import Material
+from ..mesh.build import build_mesh
+from ..mesh.data import MeshData
+from ..options import RenderOptions
+from ..render.camera import pixel_rays
+from ..render.radiance_bound import check_radiance_bound
+from ..scene import Scene
+from .bsdf import register
+from .scene import environment_bitmap, scene_description, write_scene_files
+
+DEFAULT_SPP = 64
+DEFAULT_MAX_DEPTH = 8
+MAX_SPP = 1 << 16
+MAX_DEPTH = 64
+RAYS_PER_PASS = 1 << 20
+Progress = Callable[[int, int], None]
+"""Called after every pass with (samples per pixel done, samples per pixel asked)."""
+
+
+def render_pathtraced(
+    scene: Scene,
+    material: Material,
+    options: RenderOptions = RenderOptions(),
+    spp: int = DEFAULT_SPP,
+    max_depth: int = DEFAULT_MAX_DEPTH,
+    mesh: MeshData | None = None,
+    environment: Environment | None = None,
+    progress: Progress | None = None,
+    seed: int = 0,
+) -> np.ndarray:
+    """Float32 H×W×4 (module docstring); `mesh` and `environment` as `render.render` takes them."""
+    if not 1 <= spp <= MAX_SPP:
+        raise InputError(f"must be from 1 to {MAX_SPP}", "spp")
+    if not 1 <= max_depth <= MAX_DEPTH:
+        raise InputError(f"must be from 1 to {MAX_DEPTH}", "max_depth")
+    if material.tangent_source != "axis":
+        raise InputError("the pathtraced tier takes the tangent from the axis (uv tangents: not yet)", "tangent")
+    mesh = build_mesh(scene.mesh) if mesh is None else mesh
+    if scene.environment is not None and environment is None:
+        environment = resolve_environment(scene.environment)
+    check_radiance_bound(scene, material, environment)
+    variant = register()
+    import mitsuba as mi
+
+    rays = pixel_rays(scene.camera, scene.width, scene.height).reshape(-1, 3)
+    eye = np.asarray(scene.camera.eye, dtype=np.float64)
+    with tempfile.TemporaryDirectory(prefix="ndfshade-pathtrace-") as scratch:
+        folder = Path(scratch)
+        write_scene_files(folder, material, mesh)
+        bitmap = None if environment is None else mi.Bitmap(environment_bitmap(environment))
+        description = scene_description(folder, scene, material, options, mesh, environment, bitmap)
+        mitsuba_scene = mi.load_dict(description)
+        integrator = mi.load_dict({"type": "path", "max_depth": max_depth})
+        trace = _trace_scalar if variant.startswith("scalar") else _trace_vectorised
+        covered, radiance = trace(mitsuba_scene, integrator, eye, rays, spp, seed, progress)
+    image = np.zeros((scene.height * scene.width, 4))
+    image[:, :3] = scene.background
+    if environment is not None and not np.all(covered):
+        image[~covered, :3] = environment.background_radiance(rays[~covered], scene.background)
+    image[covered, :3] = radiance
+    image[covered, 3] = 1.0
+    return image.reshape(scene.height, scene.width, 4).astype(np.float32)
+
+
+def _trace_vectorised(
+    mitsuba_scene, integrator, eye: np.ndarray, rays: np.ndarray, spp: int, seed: int, progress: Progress | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """(covered (P,), mean radiance (C, 3) of the covered pixels): whole wavefronts per pass."""
+    import mitsuba as mi
+
+    def ray_batch(directions: np.ndarray):
+        origin = np.broadcast_to(eye, directions.shape).T.astype(np.float32)
+        return mi.Ray3f(mi.Point3f(*origin), mi.Vector3f(*directions.T.astype(np.float32)))
+
+    covered = np.asarray(mitsuba_scene.ray_test(ray_batch(rays)), dtype=bool).reshape(-1)
+    hit = rays[covered]
+    total = np.zeros((len(hit), 3))
+    per_pass = max(1, min(spp, RAYS_PER_PASS // max(1, len(hit))))
+    sampler = mi.load_dict({"type": "independent"})
+    done = 0
+    while done < spp and len(hit):
+        count = min(per_pass, spp - done)
+        batch = np.repeat(hit, count, axis=0)
+        sampler.seed(seed * MAX_SPP + done, len(batch))
+        value, _, _ = integrator.sample(mitsuba_scene, sampler, ray_batch(batch))
+        total += np.asarray(value, dtype=np.float64).reshape(3, -1).T.reshape(len(hit), count, 3).sum(axis=1)
+        done += count
+        if progress is not None:
+            progress(done, spp)
+    return covered, total / spp
+
+
+def _trace_scalar(
+    mitsuba_scene, integrator, eye: np.ndarray, rays: np.ndarray, spp: int, seed: int, progress: Progress | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The same in `scalar_rgb`: one path at a time, a pass per sample."""
+    import mitsuba as mi
+
+    origin = mi.Point3f(*eye)
+    all_rays = [mi.Ray3f(origin, mi.Vector3f(*d)) for d in rays]
+    covered = np.array([bool(mitsuba_scene.ray_test(ray)) for ray in all_rays])
+    hit = [ray for ray, inside in zip(all_rays, covered) if inside]
+    total = np.zeros((len(hit), 3))
+    sampler = mi.load_dict({"type": "independent"})
+    sampler.seed(seed)
+    for done in range(1, spp + 1):
+        for index, ray in enumerate(hit):
+            value, _, _ = integrator.sample(mitsuba_scene, sampler, ray)
+            total[index] += np.asarray(value, dtype=np.float64).reshape(3)
+        if progress is not None:
+            progress(done, spp)
+    return covered, total / spp
