@@ -6,6 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
+from ..pathtrace.defaults import DEFAULT_MAX_DEPTH, DEFAULT_SPP
 from ..scene import MESH_PARAMETERS
 
 
@@ -26,7 +27,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"a builtin mesh ({', '.join(MESH_PARAMETERS)}) or a mesh file (OBJ, PLY, STL, OFF, GLB, glTF)",
     )
     parser.add_argument("--restore", action="store_true", help="read a .glb and write its ndfshade material JSON")
-    parser.add_argument("--out", required=True, help="the .glb to write (with --restore: the material JSON)")
+    parser.add_argument("--out", help="the .glb to write (with --restore: the material JSON)")
+    parser.add_argument(
+        "--mitsuba",
+        metavar="DIR",
+        help="instead of a .glb, write a Mitsuba 3 scene folder: mesh, material and NDF texture, scene.py and "
+        "render.py (python DIR/render.py renders it)",
+    )
+    parser.add_argument("--scene", help="with --mitsuba: the scene JSON (camera, lights, environment) to export")
+    parser.add_argument("--spp", type=int, default=DEFAULT_SPP, help=f"with --mitsuba: paths per pixel ({DEFAULT_SPP})")
+    parser.add_argument(
+        "--max-depth", type=int, default=DEFAULT_MAX_DEPTH, help=f"with --mitsuba: path length ({DEFAULT_MAX_DEPTH})"
+    )
     parser.set_defaults(run=run)
 
 
@@ -38,6 +50,10 @@ def run(args: argparse.Namespace) -> int:
     from ..mesh.build import build_mesh
     from ..scene import parse_scene
 
+    if args.mitsuba is not None:
+        return _export_mitsuba(args)
+    if args.out is None:
+        raise InputError("--out is required (or --mitsuba DIR)", "--out")
     out = Path(args.out)
     if args.restore:
         try:
@@ -70,3 +86,37 @@ def _write(path: Path, data: bytes) -> None:
         path.write_bytes(data)
     except OSError as exc:
         raise InputError(f"cannot write {str(path)!r}: {exc.strerror or exc}", "--out") from None
+
+
+def _export_mitsuba(args: argparse.Namespace) -> int:
+    """`--mitsuba DIR`: the material on the mesh (or in the scene of --scene) as a Mitsuba 3 folder."""
+    from dataclasses import replace
+
+    from ..environment.lighting import resolve_environment
+    from ..errors import InputError
+    from ..material import load_material
+    from ..mesh.build import build_mesh
+    from ..options import RenderOptions
+    from ..pathtrace.export import export_mitsuba
+    from ..scene import Scene, load_scene, parse_scene
+
+    material = load_material(args.material)
+    scene = load_scene(args.scene) if args.scene else Scene()
+    if args.scene is None or args.mesh != "sphere":
+        spec = {"builtin": args.mesh} if args.mesh in MESH_PARAMETERS else {"path": str(Path(args.mesh).resolve())}
+        try:
+            scene = replace(scene, mesh=parse_scene({"mesh": spec}, base_dir=Path.cwd()).mesh)
+        except InputError as exc:
+            raise InputError(exc.message, "--mesh") from None
+    if material.tangent_source != "axis":
+        raise InputError("the Mitsuba BSDF takes the tangent from the axis (uv tangents: not yet)", "tangent")
+    environment = None if scene.environment is None else resolve_environment(scene.environment)
+    folder = Path(args.mitsuba)
+    try:
+        written = export_mitsuba(
+            folder, scene, material, RenderOptions(), build_mesh(scene.mesh), environment, args.spp, args.max_depth
+        )
+    except OSError as exc:
+        raise InputError(f"cannot write {str(folder)!r}: {exc.strerror or exc}", "--mitsuba") from None
+    print(f"{folder}: {', '.join(path.name for path in written)}; render with: python {folder / 'render.py'}")
+    return 0

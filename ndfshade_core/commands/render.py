@@ -11,6 +11,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..options import DEFAULT_ENV_SAMPLES, ENV_METHODS
+from ..pathtrace.defaults import DEFAULT_MAX_DEPTH, DEFAULT_SPP
 from ..render.display import DEFAULT_TONE_MAP, TONE_MAPS
 
 
@@ -24,8 +25,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument(
         "--tier",
         default="pixel",
-        choices=("ndf", "vertex", "pixel", "reference", "auto"),
-        help="speed/accuracy tier (default: pixel); auto: the cheapest GL tier meeting --budget-db",
+        choices=("ndf", "vertex", "pixel", "reference", "auto", "pathtraced"),
+        help="speed/accuracy tier (default: pixel); auto: the cheapest GL tier meeting --budget-db; "
+        "pathtraced: Mitsuba 3 path tracing (interreflection, shadows)",
+    )
+    parser.add_argument(
+        "--spp",
+        type=int,
+        default=DEFAULT_SPP,
+        help=f"with --tier pathtraced: paths per pixel (default {DEFAULT_SPP})",
+    )
+    parser.add_argument(
+        "--max-depth",
+        type=int,
+        default=DEFAULT_MAX_DEPTH,
+        help=f"with --tier pathtraced: path vertices at most, 2 = direct light only (default {DEFAULT_MAX_DEPTH})",
     )
     parser.add_argument(
         "--budget-db",
@@ -87,7 +101,7 @@ def run(args: argparse.Namespace) -> int:
     if args.shadowing == "ndf":
         material = replace(material, shadowing=True, masking="ndf")
     options = RenderOptions(
-        tier="pixel" if args.tier == "auto" else args.tier,
+        tier="pixel" if args.tier == "auto" else "reference" if args.tier == "pathtraced" else args.tier,
         shadowing=None if args.shadowing == "ndf" else _switch(args.shadowing),
         fresnel=_switch(args.fresnel),
         clamp_s=args.clamp_s,
@@ -104,8 +118,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"auto: {choice.reason}", file=sys.stderr)
         options = choice.applied(options)
     start = time.perf_counter()
-    image = render(scene, material, options)
+    if args.tier == "pathtraced":
+        from ..pathtrace.render import render_pathtraced
+
+        image = render_pathtraced(scene, material, options, spp=args.spp, max_depth=args.max_depth)
+    else:
+        image = render(scene, material, options)
     elapsed = time.perf_counter() - start
+    shown_tier = args.tier if args.tier == "pathtraced" else options.tier
     try:
         write_bytes_atomic(args.out, encode_png8(display_pixels(image, scene.exposure, args.tone_map)))
         if args.raw:
@@ -114,7 +134,8 @@ def run(args: argparse.Namespace) -> int:
     except OSError as exc:
         raise InputError(f"cannot write output: {exc.strerror or exc} ({exc.filename})") from None
     print(
-        f"rendered {scene.width}×{scene.height} {options.tier} in {elapsed * 1000:.0f} ms → {args.out}", file=sys.stderr
+        f"rendered {scene.width}×{scene.height} {shown_tier} in {elapsed * 1000:.0f} ms → {args.out}",
+        file=sys.stderr,
     )
     if args.explain:
         _print_explanation(explain(scene, material, options))

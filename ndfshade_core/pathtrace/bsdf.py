@@ -63,7 +63,7 @@ def _plugin_class(variant: str) -> type:
     def colours(values: np.ndarray) -> Any:
         return mi.Color3f(*(floats(np.ascontiguousarray(channel)) for channel in values.T))
 
-    class NdfShadeBSDF(mi.BSDF):  # type: ignore[misc, valid-type]
+    class NdfShadeBSDF(mi.BSDF):
         """The model of ndfshade_core/shading.py with the painted NDF (module docstring)."""
 
         def __init__(self, props: Any) -> None:
@@ -99,7 +99,9 @@ def _plugin_class(variant: str) -> type:
             uv = _vectors(si.uv, count, 2) if self.lobes.texture is not None else None
             return t, bitangents(n, t), uv
 
-        def _directions(self, si: Any, wo: Any) -> tuple[np.ndarray, ...]:
+        def _directions(
+            self, si: Any, wo: Any
+        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
             """v, l, t, b (N, 3) in the shading frame and the uvs."""
             count = max(dr.width(si), dr.width(wo))
             t, b, uv = self._frame(si, count)
@@ -127,7 +129,7 @@ def _plugin_class(variant: str) -> type:
             value = self.lobes.value(v, l, t, b, uv)
             weight = np.where((pdf > 0)[:, None], value / np.where(pdf > 0, pdf, 1.0)[:, None], 0.0)
             specular = pick < self.lobes.specular_weight
-            sample = mi.BSDFSample3f() if scalar else dr.zeros(mi.BSDFSample3f, count)
+            sample: Any = mi.BSDFSample3f() if scalar else dr.zeros(mi.BSDFSample3f, count)
             sample.wo = mi.Vector3f(*(floats(np.ascontiguousarray(c)) for c in l.T))
             sample.pdf = floats(pdf)
             sample.eta = 1.0

@@ -44,7 +44,9 @@ class PaintedLobes:
             return self.kd
         return self.kd * sample_texture(self.texture, uv[:, 0], 1.0 - uv[:, 1], repeat=True)
 
-    def value(self, v: np.ndarray, l: np.ndarray, t: np.ndarray, b: np.ndarray, uv: np.ndarray | None = None):
+    def value(
+        self, v: np.ndarray, l: np.ndarray, t: np.ndarray, b: np.ndarray, uv: np.ndarray | None = None
+    ) -> np.ndarray:
         """f(l, v)(n·l) per pair, (N, 3): what the model reflects towards v of unit light from l."""
         n = np.broadcast_to(NORMAL, v.shape)
         out = diffuse(n, l, np.ones(3), self.diffuse_colour(uv))

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import tempfile
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
 import numpy as np
 
@@ -26,12 +26,9 @@ from ..render.camera import pixel_rays
 from ..render.radiance_bound import check_radiance_bound
 from ..scene import Scene
 from .bsdf import register
-from .scene import environment_bitmap, scene_description, write_scene_files
+from .defaults import DEFAULT_MAX_DEPTH, DEFAULT_SPP, MAX_DEPTH, MAX_SPP
+from .scene import resolve, scene_description, write_scene_files
 
-DEFAULT_SPP = 64
-DEFAULT_MAX_DEPTH = 8
-MAX_SPP = 1 << 16
-MAX_DEPTH = 64
 RAYS_PER_PASS = 1 << 20
 Progress = Callable[[int, int], None]
 """Called after every pass with (samples per pixel done, samples per pixel asked)."""
@@ -66,10 +63,9 @@ def render_pathtraced(
     eye = np.asarray(scene.camera.eye, dtype=np.float64)
     with tempfile.TemporaryDirectory(prefix="ndfshade-pathtrace-") as scratch:
         folder = Path(scratch)
-        write_scene_files(folder, material, mesh)
-        bitmap = None if environment is None else mi.Bitmap(environment_bitmap(environment))
-        description = scene_description(folder, scene, material, options, mesh, environment, bitmap)
-        mitsuba_scene = mi.load_dict(description)
+        write_scene_files(folder, material, mesh, environment)
+        description = scene_description(scene, material, options, mesh, environment)
+        mitsuba_scene = mi.load_dict(resolve(description, folder))
         integrator = mi.load_dict({"type": "path", "max_depth": max_depth})
         trace = _trace_scalar if variant.startswith("scalar") else _trace_vectorised
         covered, radiance = trace(mitsuba_scene, integrator, eye, rays, spp, seed, progress)
@@ -83,12 +79,18 @@ def render_pathtraced(
 
 
 def _trace_vectorised(
-    mitsuba_scene, integrator, eye: np.ndarray, rays: np.ndarray, spp: int, seed: int, progress: Progress | None
+    mitsuba_scene: Any,
+    integrator: Any,
+    eye: np.ndarray,
+    rays: np.ndarray,
+    spp: int,
+    seed: int,
+    progress: Progress | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(covered (P,), mean radiance (C, 3) of the covered pixels): whole wavefronts per pass."""
     import mitsuba as mi
 
-    def ray_batch(directions: np.ndarray):
+    def ray_batch(directions: np.ndarray) -> Any:
         origin = np.broadcast_to(eye, directions.shape).T.astype(np.float32)
         return mi.Ray3f(mi.Point3f(*origin), mi.Vector3f(*directions.T.astype(np.float32)))
 
@@ -111,7 +113,13 @@ def _trace_vectorised(
 
 
 def _trace_scalar(
-    mitsuba_scene, integrator, eye: np.ndarray, rays: np.ndarray, spp: int, seed: int, progress: Progress | None
+    mitsuba_scene: Any,
+    integrator: Any,
+    eye: np.ndarray,
+    rays: np.ndarray,
+    spp: int,
+    seed: int,
+    progress: Progress | None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The same in `scalar_rgb`: one path at a time, a pass per sample."""
     import mitsuba as mi

@@ -1,4 +1,8 @@
-"""Our scene as a Mitsuba 3 scene description (a `load_dict` dictionary), file by file.
+"""Our scene as a Mitsuba 3 scene description (a `load_dict` dictionary) and the files it names.
+
+The description holds placeholders for what is not plain data (`File`, a file of the scene's
+folder; `Turn`, `LookAt`, transforms): `resolve` makes them Mitsuba's objects, and their repr
+is the Python that makes them, so `ndfshade export --mitsuba` writes the same dictionary as code.
 
 * The mesh is written as binary PLY (positions, the mesh's own normals, UVs), so Mitsuba
   interpolates exactly the normals the reference does.
@@ -19,19 +23,70 @@
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..environment.lighting import Environment, bilinear_uv
-from ..material import Material
+from ..material import Material, data_uri_bytes
 from ..mesh.data import MeshData
 from ..options import RenderOptions
 from ..scene import Light, Scene
 from .bsdf import PLUGIN
 
-MESH_FILE, MATERIAL_FILE = "mesh.ply", "material.json"
+MESH_FILE, MATERIAL_FILE, NDF_FILE, ENVIRONMENT_FILE = "mesh.ply", "material.json", "ndf.png", "environment.exr"
+
+
+@dataclass(frozen=True)
+class File:
+    """A file of the scene's folder (the exported code names the folder FOLDER)."""
+
+    name: str
+
+    def __repr__(self) -> str:
+        return f"str(FOLDER / {self.name!r})"
+
+
+@dataclass(frozen=True)
+class Turn:
+    """A turn about +Y by `degrees`, right-handed."""
+
+    degrees: float
+
+    def __repr__(self) -> str:
+        return f"mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], {self.degrees!r})"
+
+
+@dataclass(frozen=True)
+class LookAt:
+    """A camera placed at `eye` looking at `target`."""
+
+    eye: tuple[float, ...]
+    target: tuple[float, ...]
+    up: tuple[float, ...]
+
+    def __repr__(self) -> str:
+        eye, target, up = (list(v) for v in (self.eye, self.target, self.up))
+        return f"mi.ScalarTransform4f().look_at(origin={eye!r}, target={target!r}, up={up!r})"
+
+
+def resolve(description: Any, folder: Path) -> Any:
+    """The description with its placeholders made Mitsuba's (paths under `folder`, transforms)."""
+    import mitsuba as mi
+
+    if isinstance(description, dict):
+        return {key: resolve(value, folder) for key, value in description.items()}
+    if isinstance(description, File):
+        return str(folder / description.name)
+    if isinstance(description, Turn):
+        return mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], description.degrees)
+    if isinstance(description, LookAt):
+        return mi.ScalarTransform4f().look_at(
+            origin=list(description.eye), target=list(description.target), up=list(description.up)
+        )
+    return description
 
 
 def write_ply(path: Path, mesh: MeshData) -> None:
@@ -53,10 +108,18 @@ def write_ply(path: Path, mesh: MeshData) -> None:
     path.write_bytes(("\n".join(header) + "\n").encode("ascii") + vertices.tobytes() + faces.tobytes())
 
 
-def write_scene_files(folder: Path, material: Material, mesh: MeshData) -> None:
-    """The mesh (PLY) and the material (JSON, images embedded) the scene description names."""
+def write_scene_files(folder: Path, material: Material, mesh: MeshData, environment: Environment | None) -> None:
+    """The files the description names: the mesh (PLY), the material (JSON) with its NDF beside it
+    (PNG), and the environment on Mitsuba's grid (OpenEXR, `environment_bitmap`)."""
     write_ply(folder / MESH_FILE, mesh)
-    (folder / MATERIAL_FILE).write_text(json.dumps(material.to_json()), encoding="utf-8")
+    document = material.to_json()
+    (folder / NDF_FILE).write_bytes(data_uri_bytes(document["ndf"]["image"]))
+    document["ndf"]["image"] = NDF_FILE
+    (folder / MATERIAL_FILE).write_text(json.dumps(document, indent=1), encoding="utf-8")
+    if environment is not None and not environment.dark:
+        import mitsuba as mi
+
+        mi.Bitmap(environment_bitmap(environment)).write(str(folder / ENVIRONMENT_FILE))
 
 
 def environment_bitmap(environment: Environment) -> np.ndarray:
@@ -72,30 +135,23 @@ def environment_rotation(environment: Environment) -> float:
     return environment.rotation_deg + 180.0
 
 
-def point_intensity(light: Light, mesh: MeshData) -> np.ndarray:
+def point_intensity(light: Light, mesh: MeshData) -> list[float]:
     """Li r² (RGB): a 1/r² point emitter that gives Li at the mesh's centre."""
     centre = (mesh.vertices.min(axis=0) + mesh.vertices.max(axis=0)) / 2.0
-    return light.radiance * float(np.sum((np.asarray(light.vector) - centre) ** 2))
+    return (light.radiance * float(np.sum((np.asarray(light.vector) - centre) ** 2))).tolist()
 
 
 def scene_description(
-    folder: Path,
-    scene: Scene,
-    material: Material,
-    options: RenderOptions,
-    mesh: MeshData,
-    environment: Environment | None,
-    bitmap: Any = None,
+    scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, environment: Environment | None
 ) -> dict[str, Any]:
-    """The `load_dict` dictionary of the files in `folder` (`write_scene_files`); `bitmap` is the
-    environment's `environment_bitmap` as a Mitsuba Bitmap."""
-    bsdf: dict[str, Any] = {"type": PLUGIN, "material": str(folder / MATERIAL_FILE)}
+    """The scene's shape, BSDF and emitters over the files of `write_scene_files` (module docstring)."""
+    bsdf: dict[str, Any] = {"type": PLUGIN, "material": File(MATERIAL_FILE)}
     for key in ("shadowing", "fresnel"):
         if getattr(options, key) is not None:
             bsdf[key] = bool(getattr(options, key))
-    shape: dict[str, Any] = {"type": "ply", "filename": str(folder / MESH_FILE), "bsdf": bsdf}
+    shape: dict[str, Any] = {"type": "ply", "filename": File(MESH_FILE), "bsdf": bsdf}
     if any(c > 0 for c in material.ka):
-        shape["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": list(material.ka)}}
+        shape["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": [float(c) for c in material.ka]}}
     out: dict[str, Any] = {"type": "scene", "mesh": shape}
     for index, light in enumerate(scene.lights):
         if light.type == "directional":
@@ -108,21 +164,32 @@ def scene_description(
         else:
             out[f"light{index}"] = {
                 "type": "point",
-                "position": list(light.vector),
-                "intensity": {"type": "rgb", "value": point_intensity(light, mesh).tolist()},
+                "position": [float(c) for c in light.vector],
+                "intensity": {"type": "rgb", "value": point_intensity(light, mesh)},
             }
     if environment is not None and not environment.dark:
-        out["environment"] = environment_emitter(environment, bitmap)
+        out["environment"] = environment_emitter(environment)
     return out
 
 
-def environment_emitter(environment: Environment, bitmap: Any) -> dict[str, Any]:
-    """The `envmap` of the environment (module docstring) from its `environment_bitmap` as a Mitsuba Bitmap."""
-    import mitsuba as mi
-
+def environment_emitter(environment: Environment) -> dict[str, Any]:
+    """The `envmap` of the environment (module docstring) over its file `ENVIRONMENT_FILE`."""
     return {
         "type": "envmap",
-        "bitmap": bitmap,
+        "filename": File(ENVIRONMENT_FILE),
         "scale": float(environment.intensity),
-        "to_world": mi.ScalarTransform4f().rotate([0.0, 1.0, 0.0], environment_rotation(environment)),
+        "to_world": Turn(environment_rotation(environment)),
+    }
+
+
+def sensor_description(scene: Scene, spp: int) -> dict[str, Any]:
+    """Our camera as a `perspective` sensor with an HDR film of the scene's size (for export)."""
+    camera = scene.camera
+    return {
+        "type": "perspective",
+        "fov": float(camera.yfov_deg),
+        "fov_axis": "y",
+        "to_world": LookAt(tuple(camera.eye), tuple(camera.target), tuple(camera.up)),
+        "film": {"type": "hdrfilm", "width": scene.width, "height": scene.height, "rfilter": {"type": "box"}},
+        "sampler": {"type": "independent", "sample_count": spp},
     }

@@ -11,7 +11,8 @@ the first of them, or SURVIVED. The columns:
         that feeds the GL textures and the GL tests must see its absolute scale; the auto
         tier's mutant edits auto.py, whose tests render;
   JS    the edit in the browser's ports (static/js/ndf), the node tests; the browser's
-        shading is the same GLSL as the GL column, so only lookup and normalization apply.
+        shading is the same GLSL as the GL column, so only lookup and normalization apply;
+  pathtraced  the edit in the reference's own code, the path tracer's cross-check against it.
 
 An unmutated copy runs first; if a suite fails there, the table would mean nothing, so the
 script stops. Usage: python tests/mutants/run.py [--only NAME] (`make mutants`).
@@ -68,6 +69,16 @@ SUITES = {
         "tests/gl/test_environment_gl.py::test_a_uniform_map_of_any_size_lights_the_diffuse_term_to_kd",
     ],
     "JS": ["node", "--test", "tests/js/"],
+    # the path tracer (Mitsuba 3, the same model through its BSDF) cross-checks the reference's own integrals
+    "pathtraced": [
+        sys.executable,
+        "-m",
+        "pytest",
+        "-q",
+        "-p",
+        "no:cacheprovider",
+        "tests/pathtrace/test_crosscheck.py",
+    ],
 }
 
 
@@ -287,6 +298,15 @@ MUTANTS = [
                 ),
             ),
             "JS": (Edit(PREFILTER_JS, "if (size >= minimum) return 1;", "return 1;"),),
+        },
+    ),
+    # issue 26: the reference's reflection Jacobian dω_l = 4(h·v) dω_h halved; only an independent renderer sees it
+    Mutant(
+        "environment reflection Jacobian 2(h.v)",
+        {
+            "pathtraced": (
+                Edit(QUADRATURE, "jacobian = 4.0 * np.maximum(hv, 0.0)", "jacobian = 2.0 * np.maximum(hv, 0.0)"),
+            )
         },
     ),
     Mutant(

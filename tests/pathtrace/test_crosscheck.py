@@ -62,10 +62,21 @@ def test_direct_light_of_the_studio_environment_agrees_with_the_reference():
     scene = replace(
         sphere_scene(32, subdivisions=4), lights=(), environment=EnvironmentSpec(builtin="studio", rotation_deg=40.0)
     )
-    traced = render_pathtraced(scene, material, spp=128, max_depth=2)
+    traced = render_pathtraced(scene, material, spp=256, max_depth=2)
     value = covered_psnr(traced, render(scene, material, REFERENCE))
-    print(f"\nstudio: {value:.1f} dB at 128 spp")
-    assert value >= 30.0
+    print(f"\nstudio: {value:.1f} dB at 256 spp")
+    assert value >= 36.0  # the issue asks 30; measured 38.7, and 33.2 with the reference's Jacobian halved
+
+
+def test_direct_light_of_a_uniform_environment_agrees_with_the_reference():
+    """No sparse texel: the reference's whole specular term comes from its NDF-disk quadrature."""
+    material = MATERIALS["anisotropic, NDF masking, microfacet"]()
+    scene = replace(sphere_scene(32, subdivisions=4), lights=())
+    environment = Environment(np.full((16, 32, 3), 0.8, np.float32))
+    traced = render_pathtraced(scene, material, spp=256, max_depth=2, environment=environment)
+    value = covered_psnr(traced, render(scene, material, REFERENCE, environment=environment))
+    print(f"\nuniform environment: {value:.1f} dB at 256 spp")
+    assert value >= 35.0
 
 
 def test_white_furnace_reflects_the_directional_albedo():
@@ -89,10 +100,10 @@ def test_white_furnace_reflects_the_directional_albedo():
     assert measured.mean() == pytest.approx(expected.mean(), rel=0.01)
 
 
-def test_mitsubas_envmap_shows_our_environment_where_we_do():
+def test_mitsubas_envmap_shows_our_environment_where_we_do(tmp_path):
     """A hot texel on a dim map, turned by 30°: the envmap's radiance equals our lookup everywhere."""
     from ndfshade_core.pathtrace.bsdf import register
-    from ndfshade_core.pathtrace.scene import environment_bitmap, environment_emitter
+    from ndfshade_core.pathtrace.scene import ENVIRONMENT_FILE, environment_bitmap, environment_emitter, resolve
 
     register()
     import drjit as dr
@@ -101,7 +112,8 @@ def test_mitsubas_envmap_shows_our_environment_where_we_do():
     radiance = np.full((16, 32, 3), 0.1, np.float32)
     radiance[5, 11] = (50.0, 20.0, 5.0)
     environment = Environment(radiance, intensity=2.0, rotation_deg=30.0)
-    emitter = mi.load_dict(environment_emitter(environment, mi.Bitmap(environment_bitmap(environment))))
+    mi.Bitmap(environment_bitmap(environment)).write(str(tmp_path / ENVIRONMENT_FILE))
+    emitter = mi.load_dict(resolve(environment_emitter(environment), tmp_path))
     hot = rotate_about_y(texel_directions(16, 32)[5, 11], 30.0)
     rng = np.random.default_rng(3)
     directions = normalize(np.concatenate([hot[None], rng.normal(size=(2000, 3))]))
