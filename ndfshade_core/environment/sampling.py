@@ -109,18 +109,16 @@ def invert(tables: SamplingTables, xi: np.ndarray) -> np.ndarray:
     density = lum(p(x, y)) / total, the probability density per dx dy; 0 outside the disk.
     The path tracer's BSDF (`pathtrace.bsdf`) draws its half vectors here from random xi.
     """
-    count = len(xi)
     # The first row (then cell) whose cumulative mass exceeds the target: its own mass is > 0.
     target = xi[:, 0] * tables.total
     row = np.minimum(np.searchsorted(tables.row_cdf, target, side="right"), len(tables.row_cdf) - 1)
     below = np.where(row > 0, tables.row_cdf[np.maximum(row - 1, 0)], 0.0)
     xi_u = np.clip((target - below) / (tables.row_cdf[row] - below), 0.0, 1.0)
-    cdf = tables.column_cdf[row]
-    column_target = xi[:, 1] * cdf[:, -1]
-    column = np.minimum((cdf <= column_target[:, None]).sum(axis=1), cdf.shape[1] - 1)
-    picked = np.arange(count)
-    left = np.where(column > 0, cdf[picked, np.maximum(column - 1, 0)], 0.0)
-    xi_x = np.clip((column_target - left) / (cdf[picked, column] - left), 0.0, 1.0)
+    cdf = tables.column_cdf
+    column_target = xi[:, 1] * cdf[row, -1]
+    column = np.minimum(_count_at_most(cdf, row, column_target), cdf.shape[1] - 1)
+    left = np.where(column > 0, cdf[row, np.maximum(column - 1, 0)], 0.0)
+    xi_x = np.clip((column_target - left) / (cdf[row, column] - left), 0.0, 1.0)
     a, b, c, d = np.moveaxis(tables.corners[row, column], -1, 0)
     fu = sample_linear(xi_u, a + b, c + d)
     fx = sample_linear(xi_x, (1.0 - fu) * a + fu * c, (1.0 - fu) * b + fu * d)
@@ -131,6 +129,19 @@ def invert(tables: SamplingTables, xi: np.ndarray) -> np.ndarray:
     value = (1.0 - fu) * ((1.0 - fx) * a + fx * b) + fu * ((1.0 - fx) * c + fx * d)
     density = np.where(x * x + y * y < 1.0, value / tables.total, 0.0)
     return np.stack([x, y, density], axis=1)
+
+
+def _count_at_most(cdf: np.ndarray, row: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """Per sample, how many entries of the non-decreasing cdf[row] are ≤ target: a binary search of
+    all samples at once (log₂ W steps, where comparing whole rows costs N × W)."""
+    low, high = np.zeros(len(row), dtype=np.int64), np.full(len(row), cdf.shape[1], dtype=np.int64)
+    while np.any(low < high):
+        middle = (low + high) // 2
+        open_ = low < high
+        at_most = cdf[row, np.minimum(middle, cdf.shape[1] - 1)] <= target
+        low = np.where(open_ & at_most, middle + 1, low)
+        high = np.where(open_ & ~at_most, middle, high)
+    return low
 
 
 def density(tables: SamplingTables, x: np.ndarray, y: np.ndarray) -> np.ndarray:
