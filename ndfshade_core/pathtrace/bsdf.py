@@ -103,7 +103,7 @@ def _plugin_class(variant: str) -> type:
             self, si: Any, wo: Any
         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
             """v, l, t, b (N, 3) in the shading frame and the uvs."""
-            count = max(dr.width(si), dr.width(wo))
+            count = 1 if scalar else max(dr.width(si), dr.width(wo))
             t, b, uv = self._frame(si, count)
             return _vectors(si.wi, count), _vectors(wo, count), t, b, uv
 
@@ -120,7 +120,7 @@ def _plugin_class(variant: str) -> type:
             return colours(self.lobes.value(v, l, t, b, uv)), floats(self.lobes.pdf(v, l, t, b))
 
         def sample(self, ctx: Any, si: Any, sample1: Any, sample2: Any, active: Any = True) -> tuple[Any, Any]:
-            count = max(dr.width(si), dr.width(sample1), dr.width(sample2))
+            count = 1 if scalar else max(dr.width(si), dr.width(sample1), dr.width(sample2))
             t, b, uv = self._frame(si, count)
             v = _vectors(si.wi, count)
             pick = _floats(sample1, count)
