@@ -4,8 +4,8 @@ Parameters: `material`, the path of a material JSON file; `shadowing` and `fresn
 optional) override the material's G and F switches as `ndfshade render --shadowing/--fresnel`
 do. The plugin is glue: it turns Mitsuba's arrays into numpy, asks `lobes.PaintedLobes` (the
 model's own functions) for values, densities and samples, and hands the results back. The
-tangent t is the material's (`mesh.frame`): the axis projected into the shading frame, or with
-`"tangent": {"source": "uv"}` the mesh's `vertex_tangent` attribute where the shape has it.
+tangent t is the material's axis projected into the shading frame (`mesh.frame`); UV tangents
+are not supported yet (the pathtraced tier and the export refuse such materials).
 """
 
 from __future__ import annotations
@@ -16,13 +16,12 @@ from typing import Any
 import numpy as np
 
 from ..material import load_material
-from ..mesh.frame import axis_tangents, bitangents, t_or_axis
+from ..mesh.frame import axis_tangents, bitangents
 from ..options import RenderOptions
 from .lobes import NORMAL, PaintedLobes
 from .variant import select_variant
 
 PLUGIN = "ndfshade"
-TANGENT_ATTRIBUTE = "vertex_tangent"
 
 
 def register() -> str:
@@ -89,12 +88,6 @@ def _plugin_class(variant: str) -> type:
                 frame = [np.where(bare[:, None], np.eye(3)[k], frame[k]) for k in range(3)]
             n = np.broadcast_to(NORMAL, (count, 3))
             axis = np.stack([frame[k] @ self.axis for k in range(3)], axis=-1)
-            if self.material.tangent_source == "uv" and si.shape is not None:
-                shape_has = si.shape.has_attribute(TANGENT_ATTRIBUTE)
-                if np.all(np.asarray(shape_has, dtype=bool)):
-                    world = _vectors(si.shape.eval_attribute_3(TANGENT_ATTRIBUTE, si), count)
-                    local = np.stack([np.einsum("ij,ij->i", frame[k], world) for k in range(3)], axis=-1)
-                    axis = t_or_axis(n, local, axis)
             t = axis_tangents(n, axis)
             uv = _vectors(si.uv, count, 2) if self.lobes.texture is not None else None
             return t, bitangents(n, t), uv
