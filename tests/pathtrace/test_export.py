@@ -12,6 +12,7 @@ import numpy as np
 from ndfshade_core.colour import display_values
 from ndfshade_core.material import load_material
 from ndfshade_core.metrics import psnr
+from ndfshade_core.pathtrace.bsdf import register
 from ndfshade_core.pathtrace.render import render_pathtraced
 from ndfshade_core.scene import load_scene
 
@@ -35,6 +36,7 @@ def test_the_exported_runner_renders_what_the_pathtraced_tier_does(tmp_path):
     assert {"mesh.ply", "material.json", "ndf.png", "scene.py", "render.py"} <= {p.name for p in folder.iterdir()}
     subprocess.run([sys.executable, str(folder / "render.py")], check=True, capture_output=True, cwd=tmp_path)
 
+    register()  # the variant before any Mitsuba type is used here
     import mitsuba as mi
 
     theirs = np.asarray(mi.Bitmap(str(folder / "render.exr")), dtype=np.float64)[..., :3]
