@@ -231,7 +231,7 @@ export class AnalysisPanel {
     }
     const ordered = [...this.fits.fits].sort((a, b) => (b.model === model) - (a.model === model));
     readout.textContent = ordered.map((f) => `${MODEL_NAMES[f.model]}: αx ${fmt(f.alpha_x, 3)}, αy ${fmt(f.alpha_y, 3)}, ` +
-      `rotation ${f.rotation_deg.toFixed(1)}° · ‖D − p‖/‖p‖ ${fmt(f.relative_l2, 2)} · render ` +
+      `rotation ${f.rotation_deg.toFixed(1)}° · misfit ${fmt(f.relative_l2, 2)} (‖D − p‖/‖p‖) · render ` +
       `${f.render_psnr_db === null ? "identical" : `${fmt(f.render_psnr_db, 3)} dB`}`).join("; ");
     readout.dataset.state = "fitted";
   }
@@ -303,7 +303,7 @@ export class AnalysisPanel {
     const fit = this.lobe.fit && this.currentFit();
     if (fit) {
       g.fillStyle = FIT_COLOUR;
-      g.fillText(`fit ${MODEL_NAMES[fit.model]} (‖D − p‖/‖p‖ ${fmt(fit.relative_l2, 2)})`, 4, 26);
+      g.fillText(`fit ${MODEL_NAMES[fit.model]} (misfit ${fmt(fit.relative_l2, 2)})`, 4, 26);
     }
   }
 

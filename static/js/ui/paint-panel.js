@@ -412,8 +412,8 @@ export class PaintPanel {
     const gold = "rgb(255, 205, 90)";
     const [rx] = this.toCanvas(1, 0);
     const [, ty] = this.toCanvas(0, 1);
-    this.label(g, "x = h·t →", Math.min(rx, size) - 4 * k, cy - 6 * k, gold, LABEL_CSS_PX, "right");
-    this.label(g, "↑ y = h·b", cx + 6 * k, Math.max(ty, 0) + 16 * k, gold);
+    this.label(g, "along the tangent →", Math.min(rx, size) - 4 * k, cy - 6 * k, gold, LABEL_CSS_PX, "right");
+    this.label(g, "↑ across", cx + 6 * k, Math.max(ty, 0) + 16 * k, gold);
     g.restore();
   }
 
