@@ -7,6 +7,7 @@ import asyncio
 from pathlib import Path
 
 import pytest
+from async_run import run_coroutine
 
 from ndfshade_server.http.streaming import ByteBudget, StreamedAnswer
 
@@ -21,7 +22,7 @@ def run(streamed: StreamedAnswer, send) -> None:
     async def receive() -> dict:
         return {"type": "http.disconnect"}
 
-    asyncio.run(streamed({"type": "http", "method": "GET"}, receive, send))
+    run_coroutine(streamed({"type": "http", "method": "GET"}, receive, send))
 
 
 def test_an_answer_goes_out_in_chunks_from_its_file(tmp_path: Path) -> None:
@@ -68,4 +69,4 @@ def test_the_budget_holds_bytes_in_flight_across_answers() -> None:
         await waiter
         assert budget.free == 5
 
-    asyncio.run(scenario())
+    run_coroutine(scenario())
