@@ -16,7 +16,7 @@ from importlib.metadata import EntryPoint, entry_points
 
 from .errors import InputError, UnavailableError
 
-COMMANDS = ("render", "normalize", "thumbnails", "bench", "fit", "albedo", "export")
+COMMANDS = ("render", "normalize", "thumbnails", "bench", "fit", "albedo", "export", "infer")
 COMMAND_GROUP = "ndfshade.commands"
 
 

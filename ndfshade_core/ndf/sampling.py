@@ -22,14 +22,38 @@ def sample_texture(image: np.ndarray, s: np.ndarray, t: np.ndarray, repeat: bool
 
     Wrapping is CLAMP_TO_EDGE, or REPEAT when `repeat` (diffuse textures).
     """
-    height, width = image.shape[:2]
+    c0, c1, r0, r1, fx, fy = _corners(image.shape[0], image.shape[1], s, t, repeat)
+    fx, fy = fx[..., None], fy[..., None]
+    top = image[r0, c0] * (1.0 - fx) + image[r0, c1] * fx
+    bottom = image[r1, c0] * (1.0 - fx) + image[r1, c1] * fx
+    return top * (1.0 - fy) + bottom * fy
+
+
+def bilinear_taps(height: int, width: int, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four texels `sample_bilinear` reads at disk coordinates (x, y) and their weights.
+
+    Returns flat texel indices (row × width + column) and weights, both (..., 4), so that
+    sample_bilinear(image, x, y) = Σ weights · image.reshape(-1, C)[indices]: the lookup as a linear
+    map of the texels (`infer` solves for them). Clamped taps may repeat an index.
+    """
+    s, t = texture_coords(np.asarray(x, dtype=np.float64), np.asarray(y, dtype=np.float64))
+    c0, c1, r0, r1, fx, fy = _corners(height, width, s, t, repeat=False)
+    indices = np.stack([r0 * width + c0, r0 * width + c1, r1 * width + c0, r1 * width + c1], axis=-1)
+    weights = np.stack([(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy], axis=-1)
+    return indices, weights
+
+
+def _corners(
+    height: int, width: int, s: np.ndarray, t: np.ndarray, repeat: bool
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """GL LINEAR's two columns, two rows and fractions (fx, fy) at texture coordinates (s, t)."""
     # Texel space: texel j covers [j, j+1), its centre is at j + 0.5.
     px = np.asarray(s, dtype=np.float64) * width - 0.5
     py = np.asarray(t, dtype=np.float64) * height - 0.5
     x0 = np.floor(px)
     y0 = np.floor(py)
-    fx = (px - x0)[..., None]
-    fy = (py - y0)[..., None]
+    fx = px - x0
+    fy = py - y0
     x0 = x0.astype(np.int64)
     y0 = y0.astype(np.int64)
     if repeat:
@@ -37,6 +61,4 @@ def sample_texture(image: np.ndarray, s: np.ndarray, t: np.ndarray, repeat: bool
     else:
         c0, c1 = np.clip(x0, 0, width - 1), np.clip(x0 + 1, 0, width - 1)
         r0, r1 = np.clip(y0, 0, height - 1), np.clip(y0 + 1, 0, height - 1)
-    top = image[r0, c0] * (1.0 - fx) + image[r0, c1] * fx
-    bottom = image[r1, c0] * (1.0 - fx) + image[r1, c1] * fx
-    return top * (1.0 - fy) + bottom * fy
+    return c0, c1, r0, r1, fx, fy

@@ -10,6 +10,8 @@ nothing (intensity 0, an all-zero map) is skipped, as the GL variants drop it.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..environment.lighting import Environment, quadrature_set, sparse_area_lights
@@ -43,6 +45,19 @@ def render_reference(
     return image.astype(np.float32)
 
 
+@dataclass(frozen=True)
+class SurfacePoints:
+    """What the model needs at each covered pixel: normal, tangent frame and view, (N, 3) each; the
+    diffuse colour, (3,) or (N, 3) with a texture; the (l, Li) pairs of the scene's lights there."""
+
+    n: np.ndarray
+    t: np.ndarray
+    b: np.ndarray
+    v: np.ndarray
+    kd: np.ndarray
+    lights: list[tuple[np.ndarray, np.ndarray]]
+
+
 def shade_covered(
     scene: Scene,
     material: Material,
@@ -52,6 +67,14 @@ def shade_covered(
     environment: Environment | None = None,
 ) -> np.ndarray:
     """Radiance at every covered pixel, shape (N, 3)."""
+    points = surface_points(scene, material, mesh, gbuffer)
+    return shade_points(
+        points.n, points.t, points.b, points.v, points.kd, material, options, points.lights, environment
+    )
+
+
+def surface_points(scene: Scene, material: Material, mesh: MeshData, gbuffer: GBuffer) -> SurfacePoints:
+    """The geometry, frame, diffuse colour and lights at every covered pixel (row-major order)."""
     faces = mesh.faces
     positions = gbuffer.interpolate(faces, mesh.vertices)
     n = normalize(gbuffer.interpolate(faces, mesh.normals))
@@ -71,7 +94,7 @@ def shade_covered(
         kd = kd * sample_texture(texture, uv[:, 0], 1.0 - uv[:, 1], repeat=True)  # v = 0: bottom row
 
     lights = [(light.directions(positions), light.radiance) for light in scene.lights]
-    return shade_points(n, t, b, v, kd, material, options, lights, environment)
+    return SurfacePoints(n, t, b, v, kd, lights)
 
 
 def shade_points(

@@ -1,0 +1,70 @@
+"""Non-negative least squares for the NDF texels with a smoothness prior.
+
+Per channel: minimize ‖A p − r‖² + λ² ‖D p‖² subject to p ≥ 0 (`system`: A, r; D the neighbour
+differences, whose normal matrix is the disk's graph Laplacian), by scipy's bounded sparse least
+squares, solved on its normal equations (AᵀA + λ²L) p = Aᵀr by an active set: solve on the free
+texels (sparse LU), clamp the negative ones to 0 and free the clamped ones whose gradient points
+inwards, until no texel changes sides (Lawson–Hanson's conditions, in blocks). λ = smooth × the RMS norm of A's columns
+over the texels the image sees, so `smooth` is relative and independent of the image's brightness
+and of the NDF's size (docs/model.md, "Paint by example", gives the default and why).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sparse
+from scipy.sparse.linalg import spsolve
+
+from .system import LinearSystem, difference_operator
+
+DEFAULT_SMOOTH = 0.01
+MAX_ACTIVE_SET_ROUNDS = 60
+SEEN_WEIGHT = 0.5
+"""A texel is constrained by the image when pixels' bilinear weights on it sum to at least this."""
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The texels inside the disk per channel (3, unknowns), the λ used, the data residual
+    ‖A p − r‖ / ‖r‖ over every channel, and which texels the image constrains."""
+
+    texels: np.ndarray
+    smooth_weight: float
+    relative_residual: float
+    constrained: np.ndarray
+
+
+def solve(system: LinearSystem, smooth: float = DEFAULT_SMOOTH) -> Solution:
+    """Solve every channel; `smooth` is the relative weight of the prior (module docstring)."""
+    constrained = system.seen >= SEEN_WEIGHT
+    differences = difference_operator(system.unknowns)
+    column_norms = np.sqrt(np.asarray(sum(m.multiply(m).sum(axis=0) for m in system.matrices)).ravel() / 3.0)
+    scale = float(np.sqrt(np.mean(column_norms[constrained] ** 2))) if np.any(constrained) else 1.0
+    weight = smooth * scale
+    laplacian = (differences.T @ differences) * weight**2
+    texels, residual, total = [], 0.0, 0.0
+    for matrix, rhs in zip(system.matrices, system.rhs):
+        x = nonnegative_solve((matrix.T @ matrix + laplacian).tocsc(), matrix.T @ rhs)
+        texels.append(x)
+        residual += float(np.sum((matrix @ x - rhs) ** 2))
+        total += float(np.sum(rhs**2))
+    return Solution(np.array(texels), weight, float(np.sqrt(residual / max(total, 1e-300))), constrained)
+
+
+def nonnegative_solve(normal: sparse.csc_matrix, rhs: np.ndarray) -> np.ndarray:
+    """argmin ½ xᵀ N x − rhsᵀ x over x ≥ 0 for a symmetric positive definite N, by a blocked active set."""
+    free = np.ones(len(rhs), dtype=bool)
+    x = np.zeros(len(rhs))
+    for _ in range(MAX_ACTIVE_SET_ROUNDS):
+        x = np.zeros(len(rhs))
+        if np.any(free):
+            x[free] = np.atleast_1d(spsolve(normal[free][:, free].tocsc(), rhs[free]))
+        negative = free & (x < 0)
+        gradient = normal @ np.maximum(x, 0.0) - rhs
+        entering = ~free & (gradient < -1e-12 * max(float(np.abs(rhs).max()), 1e-300))
+        if not np.any(negative) and not np.any(entering):
+            break
+        free = (free & ~negative) | entering
+    return np.maximum(x, 0.0)
