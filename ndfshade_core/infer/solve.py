@@ -1,12 +1,14 @@
 """Non-negative least squares for the NDF texels with a smoothness prior.
 
 Per channel: minimize ‖A p − r‖² + λ² ‖D p‖² subject to p ≥ 0 (`system`: A, r; D the neighbour
-differences, whose normal matrix is the disk's graph Laplacian), by scipy's bounded sparse least
-squares, solved on its normal equations (AᵀA + λ²L) p = Aᵀr by an active set: solve on the free
-texels (sparse LU), clamp the negative ones to 0 and free the clamped ones whose gradient points
-inwards, until no texel changes sides (Lawson–Hanson's conditions, in blocks). λ = smooth × the RMS norm of A's columns
-over the texels the image sees, so `smooth` is relative and independent of the image's brightness
-and of the NDF's size (docs/model.md, "Paint by example", gives the default and why).
+differences, DᵀD = L the disk's graph Laplacian), on the normal equations (AᵀA + λ²L) p = Aᵀr by an
+active set: solve on the free texels (sparse LU), clamp the negative ones to 0 and free the clamped
+ones whose gradient points inwards, until no texel changes sides (Lawson–Hanson's conditions, in
+blocks) or for at most MAX_ACTIVE_SET_ROUNDS rounds: later rounds only move texels near 0 at a
+lobe's edge (the star example, 256² image, 128² NDF: 28 rounds to the exact optimum, whose re-render
+PSNR the 8-round one matches to 5 digits, in 11 s instead of 47 s on 2 cores).
+λ = smooth × the RMS norm of A's columns over the texels the image sees, so `smooth` is relative:
+independent of the image's brightness and of the NDF's size (docs/model.md, "Paint by example").
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from scipy.sparse.linalg import spsolve
 from .system import LinearSystem, difference_operator
 
 DEFAULT_SMOOTH = 0.01
-MAX_ACTIVE_SET_ROUNDS = 60
+MAX_ACTIVE_SET_ROUNDS = 8
 SEEN_WEIGHT = 0.5
 """A texel is constrained by the image when pixels' bilinear weights on it sum to at least this."""
 
@@ -45,17 +47,21 @@ def solve(system: LinearSystem, smooth: float = DEFAULT_SMOOTH) -> Solution:
     weight = smooth * scale
     laplacian = (differences.T @ differences) * weight**2
     texels, residual, total = [], 0.0, 0.0
+    free = None
     for matrix, rhs in zip(system.matrices, system.rhs):
-        x = nonnegative_solve((matrix.T @ matrix + laplacian).tocsc(), matrix.T @ rhs)
+        x = nonnegative_solve((matrix.T @ matrix + laplacian).tocsc(), matrix.T @ rhs, free)
+        free = x > 0  # the channels' lobes mostly share their support: the next starts from this one's
         texels.append(x)
         residual += float(np.sum((matrix @ x - rhs) ** 2))
         total += float(np.sum(rhs**2))
     return Solution(np.array(texels), weight, float(np.sqrt(residual / max(total, 1e-300))), constrained)
 
 
-def nonnegative_solve(normal: sparse.csc_matrix, rhs: np.ndarray) -> np.ndarray:
-    """argmin ½ xᵀ N x − rhsᵀ x over x ≥ 0 for a symmetric positive definite N, by a blocked active set."""
-    free = np.ones(len(rhs), dtype=bool)
+def nonnegative_solve(normal: sparse.csc_matrix, rhs: np.ndarray, free: np.ndarray | None = None) -> np.ndarray:
+    """argmin ½ xᵀ N x − rhsᵀ x over x ≥ 0 for a symmetric positive definite N, by a blocked active set
+    started from the `free` variables (default: all); the last round's solution clamped at 0 when the
+    rounds run out (module docstring)."""
+    free = np.ones(len(rhs), dtype=bool) if free is None else free.copy()
     x = np.zeros(len(rhs))
     for _ in range(MAX_ACTIVE_SET_ROUNDS):
         x = np.zeros(len(rhs))
