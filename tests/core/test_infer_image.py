@@ -4,6 +4,7 @@ recovered from the image and re-rendered (docs/model.md, "Paint by example", sta
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -164,9 +165,23 @@ def test_cli_refuses_a_mask_that_selects_nothing(files, capsys) -> None:
 
 def test_cli_refuses_an_image_without_highlight(files, capsys) -> None:
     material, _ = _example("star")
-    from dataclasses import replace
 
     diffuse_only = render(SCENE, replace(material, ks=(0.0, 0.0, 0.0)), RenderOptions(tier="reference"))
     np.save(files / "matte.npy", diffuse_only)
     assert _infer(files, "--image", str(files / "matte.npy")) == 2
     assert "image: has no highlight" in capsys.readouterr().err
+
+
+def test_masking_derived_from_the_ndf_is_solved_for_too() -> None:
+    """With `"shadowing": "ndf"` G depends on p; the repeated solve still reproduces the image
+    (measured: 46.0 dB and L2 0.015 for the anisotropic GGX; one round alone, G from the given
+    material's NDF, a flat 32² disk here: 26.2 dB and 0.19)."""
+    ndf, fields = EXAMPLES["anisotropic-ggx"]
+    material = Material(ndf_image=encode_png16(ndf), masking="ndf", **fields)
+    image = render(SCENE, material, RenderOptions(tier="reference"))
+    start = replace(material, ndf_image=encode_png16(np.ones((SIZE, SIZE, 3))))
+    result = infer_from_image(
+        SCENE, start, Target(image[..., :3].astype(np.float64), image[..., 3] > 0.5, 0), size=SIZE
+    )
+    assert result.psnr_db >= 35.0
+    assert _constrained_l2(material, result) <= 0.05
