@@ -102,6 +102,8 @@ def _from_image(args: argparse.Namespace) -> tuple[dict, "Material"]:
 
 
 def _from_merl(args: argparse.Namespace) -> tuple[dict, "Material"]:
+    import numpy as np
+
     from ..infer.measured import infer_from_merl
     from ..infer.merl import load_merl
     from ..material import load_material
@@ -116,5 +118,5 @@ def _from_merl(args: argparse.Namespace) -> tuple[dict, "Material"]:
         "relative residual": result.relative_residual,
         "kd": ", ".join(f"{k:.5g}" for k in result.material.kd),
         "ks": ", ".join(f"{k:.5g}" for k in result.material.ks),
-    } | {f"{fit.model} alpha": fit.alpha_x for fit in result.fits}
+    } | {f"{fit.model} alpha": float(np.sqrt(fit.alpha_x * fit.alpha_y)) for fit in result.fits}
     return report, result.material

@@ -68,7 +68,9 @@ def infer_from_image(
     covered = gbuffer.coverage
     if mask is not None and not np.any(mask & covered):
         raise InputError("selects no pixel of the mesh (white selects; the mesh must be under it)", "mask")
-    used = covered & target.usable & (True if mask is None else mask)
+    used = covered & target.usable
+    if mask is not None:
+        used &= mask
     if not np.any(used):
         raise InputError("no usable pixel on the mesh (alpha 0 or clipped everywhere under the mask)", "image")
     points = _subset(surface_points(scene, material, mesh, gbuffer), used[covered])

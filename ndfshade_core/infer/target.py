@@ -4,6 +4,7 @@ A float image is taken as linear radiance; an H×W×4 `.npy` (what `render --raw
 its alpha (> 0.5) the pixels to use. PNG and JPEG are taken as display values of the scene written
 with the linear tone map (`render --tone-map linear`): decoded from sRGB, divided by 2^exposure, and
 their clipped pixels (a channel at the top code) left out, since clipping hides the true radiance.
+A PNG's alpha is no mask (it is multiplied into the colour, as for every PNG here): use `--mask`.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..colour import srgb_to_linear
-from ..environment.load import NPY_MAGIC, decode_environment_bytes
+from ..environment.load import EXR_MAGIC, HDR_MAGICS, NPY_MAGIC, decode_environment_bytes
 from ..errors import InputError
 
 MAX_TARGET_BYTES = 512 * 1024 * 1024
@@ -41,7 +42,7 @@ def load_target(path: str | Path, height: int, width: int, exposure: float = 0.0
         display = False
     else:
         pixels = _decode(data, MAX_DECODED_PIXELS, field)
-        display = not data.startswith((b"#?", b"\x76\x2f\x31\x01"))  # PNG/JPEG are display values
+        display = not data.startswith((*HDR_MAGICS, EXR_MAGIC))  # PNG and JPEG hold display values
     if pixels.shape[:2] != (height, width):
         raise InputError(
             f"is {pixels.shape[1]}×{pixels.shape[0]}, the scene renders {width}×{height} (render the "

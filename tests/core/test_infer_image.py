@@ -185,3 +185,15 @@ def test_masking_derived_from_the_ndf_is_solved_for_too() -> None:
     )
     assert result.psnr_db >= 35.0
     assert _constrained_l2(material, result) <= 0.05
+
+
+def test_cli_reads_openexr(files, capsys) -> None:
+    """A float OpenEXR target (what other tools write) is read as linear radiance, all its pixels used."""
+    from .test_environment_load import exr_bytes
+
+    image = np.load(files / "target.npy")
+    (files / "target.exr").write_bytes(exr_bytes(np.ascontiguousarray(image[..., :3], dtype=np.float32)))
+    assert _infer(files, "--image", str(files / "target.exr"), "--json") == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["pixels clipped (left out)"] == 0
+    assert report["re-render PSNR (dB, reference tier, used pixels)"] >= 35.0
