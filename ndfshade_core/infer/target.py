@@ -35,8 +35,12 @@ class Target:
 
 
 def load_target(path: str | Path, height: int, width: int, exposure: float = 0.0, field: str = "image") -> Target:
-    """Read and check the target against the scene's size; errors name `field`."""
-    data = _read(path, field)
+    """Read and check the target file against the scene's size; errors name `field`."""
+    return decode_target(_read(path, field), height, width, exposure, field)
+
+
+def decode_target(data: bytes, height: int, width: int, exposure: float = 0.0, field: str = "image") -> Target:
+    """Decode and check the target's bytes against the scene's size (module docstring)."""
     if data.startswith(NPY_MAGIC):
         pixels = _load_npy(data, field)
         display = False
@@ -60,7 +64,11 @@ def load_target(path: str | Path, height: int, width: int, exposure: float = 0.0
 
 def load_mask(path: str | Path, height: int, width: int, field: str = "mask") -> np.ndarray:
     """H×W bool of the pixels to use: white (≥ 0.5 in every decoded channel's mean) selects."""
-    data = _read(path, field)
+    return decode_mask(_read(path, field), height, width, field)
+
+
+def decode_mask(data: bytes, height: int, width: int, field: str = "mask") -> np.ndarray:
+    """`load_mask` of a mask's bytes."""
     pixels = _load_npy(data, field) if data.startswith(NPY_MAGIC) else _decode(data, MAX_DECODED_PIXELS, field)
     if pixels.shape[:2] != (height, width):
         raise InputError(f"is {pixels.shape[1]}×{pixels.shape[0]}, the scene renders {width}×{height}", field)

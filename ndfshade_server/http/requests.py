@@ -37,6 +37,7 @@ def body_rules(limits: Limits) -> dict[str, BodyRule]:
         "/api/fit": json_body,
         "/api/auto": json_body,
         "/api/masking": json_body,
+        "/api/infer": json_body,
         "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
         "/api/environments": BodyRule(limits.environment_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
     }

@@ -343,6 +343,35 @@ def export_glb(
     return write_glb(parsed, built, max_triangles)
 
 
+def infer(
+    scene: dict, material: dict, image: bytes, mask: bytes | None, size: int, smooth: float, max_pixels: int
+) -> dict:
+    """Paint by example (`ndfshade_core.infer.image`): the material whose NDF makes the reference tier
+    reproduce `image` (a target's file bytes) of `scene`, with the solve's report."""
+    from ndfshade_core.infer.image import infer_from_image
+    from ndfshade_core.infer.target import decode_mask, decode_target
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.scene import parse_scene
+
+    parsed_scene = nested("scene", parse_scene, scene)
+    parsed = nested("material", parse_material, material, None, max_pixels)
+    target = decode_target(image, parsed_scene.height, parsed_scene.width, parsed_scene.exposure)
+    selected = None if mask is None else decode_mask(mask, parsed_scene.height, parsed_scene.width)
+    result = infer_from_image(parsed_scene, parsed, target, selected, size, smooth)
+    return {
+        "material": result.material.to_json(),
+        "report": {
+            "pixels_used": result.used_pixels,
+            "pixels_clipped": result.clipped_pixels,
+            "relative_residual": result.solution.relative_residual,
+            "smooth": smooth,
+            "disk_fraction_constrained": result.disk_fraction,
+            "texels_filled": result.filled_texels,
+            "psnr_db": result.psnr_db,
+        },
+    }
+
+
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {
         "ingest_material": ingest_material,
@@ -359,5 +388,6 @@ JOBS: dict[str, dict[str, Callable[..., Any]]] = {
         "auto": auto,
         "masking": masking,
         "export_glb": export_glb,
+        "infer": infer,
     },
 }

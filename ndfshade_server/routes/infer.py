@@ -1,0 +1,102 @@
+"""POST /api/infer: paint by example over HTTP, the NDF that explains a target image of a scene
+(docs/model.md, "Paint by example"), solved in the render pool."""
+
+from __future__ import annotations
+
+import base64
+import binascii
+from typing import Any
+
+from fastapi import APIRouter, Request
+from fastapi.responses import JSONResponse
+
+from ndfshade_core.errors import InputError
+from ndfshade_core.fields import read_int, read_number, require_object
+from ndfshade_core.infer.solve import DEFAULT_SMOOTH
+from ndfshade_core.scene import parse_scene
+
+from ..http import requests
+from ..http.errors import responses
+from ..http.jsonbody import parse_json
+from ..http.schemas import MATERIAL_SCHEMA, SCENE_SCHEMA
+from ..queue.jobs import nested
+from ..services import Shared
+
+MAX_PIXELS = 256 * 256
+"""Width × height of a target (the solve's rows; its time grows with them and the NDF's texels)."""
+MAX_SIZE = 128
+"""Side of the recovered NDF."""
+DEFAULT_SIZE = 64
+FIELDS = {"scene", "material", "image", "mask", "size", "smooth"}
+TARGET_TYPES = "data:image/png, data:image/jpeg, data:image/x-exr, data:image/vnd.radiance or data:application/x-npy"
+
+INFER_REQUEST_SCHEMA = {
+    "type": "object",
+    "required": ["scene", "material", "image"],
+    "additionalProperties": False,
+    "properties": {
+        "scene": SCENE_SCHEMA,
+        "material": MATERIAL_SCHEMA,
+        "image": {
+            "type": "string",
+            "description": f"the target as a base64 data URI ({TARGET_TYPES}; the bytes' magic decides), "
+            f"of the scene's size, at most {MAX_PIXELS} pixels",
+        },
+        "mask": {"type": "string", "description": "a base64 data URI (PNG or .npy): white pixels are used"},
+        "size": {"type": "integer", "minimum": 8, "maximum": MAX_SIZE, "description": f"default {DEFAULT_SIZE}"},
+        "smooth": {"type": "number", "minimum": 0, "maximum": 1000, "description": f"default {DEFAULT_SMOOTH}"},
+    },
+}
+
+router = APIRouter()
+
+
+@router.post(
+    "/api/infer",
+    tags=["analysis"],
+    responses=responses(400, 413, 415, 503, 504),
+    openapi_extra={
+        "requestBody": {"required": True, "content": {"application/json": {"schema": INFER_REQUEST_SCHEMA}}}
+    },
+)
+async def post_infer(request: Request, shared: Shared) -> JSONResponse:
+    """The material whose NDF makes the reference tier reproduce `image` of `scene` (`ndfshade infer`):
+    `{"material", "report": {"pixels_used", "pixels_clipped", "relative_residual", "smooth",
+    "disk_fraction_constrained", "texels_filled", "psnr_db"}}`. Builtin meshes, no environment."""
+    limits = shared.limits
+    obj = parse_json(await request.body(), limits)
+    require_object(obj, "", FIELDS, required={"scene", "material", "image"})
+    scene = nested("scene", parse_scene, obj["scene"])
+    if scene.mesh.builtin is None:
+        raise InputError("infer takes a builtin mesh", "scene.mesh")
+    if scene.width * scene.height > MAX_PIXELS:
+        raise InputError(
+            f"image is {scene.width}×{scene.height}, above the limit of {MAX_PIXELS} pixels", "scene.width"
+        )
+    requests.check_material_size(obj["material"], limits, "material.")
+    result = await shared.job(
+        "render",
+        "infer",
+        stoppable=True,
+        scene=obj["scene"],
+        material=obj["material"],
+        image=_data_uri(obj["image"], "image"),
+        mask=None if obj.get("mask") is None else _data_uri(obj["mask"], "mask"),
+        size=read_int(obj.get("size", DEFAULT_SIZE), "size", 8, MAX_SIZE),
+        smooth=read_number(obj.get("smooth", DEFAULT_SMOOTH), "smooth", 0.0, 1000.0),
+        max_pixels=limits.image_pixels,
+    )
+    return JSONResponse(result)
+
+
+def _data_uri(value: Any, field: str) -> bytes:
+    """The bytes of a base64 data URI (its media type is not trusted: the decoder reads the magic)."""
+    if not isinstance(value, str) or not value.startswith("data:"):
+        raise InputError(f"must be a base64 data URI ({TARGET_TYPES})", field)
+    head, sep, payload = value.partition(",")
+    if not sep or not head.endswith(";base64"):
+        raise InputError("a data: URI must be base64 (data:<type>;base64,...)", field)
+    try:
+        return base64.b64decode(payload, validate=True)
+    except (binascii.Error, ValueError):
+        raise InputError("is not valid base64", field) from None

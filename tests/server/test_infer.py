@@ -1,0 +1,61 @@
+"""POST /api/infer: paint by example over HTTP, and its error answers."""
+
+from __future__ import annotations
+
+import base64
+import io
+
+import numpy as np
+import pytest
+
+from ndfshade_core.imageio import encode_png16
+from ndfshade_core.material import Material, parse_material
+from ndfshade_core.ndf import presets
+from ndfshade_core.render import RenderOptions, render
+from ndfshade_core.scene import parse_scene
+
+from .conftest import LiveServer
+
+SCENE = {"mesh": {"builtin": "sphere", "subdivisions": 4}, "width": 48, "height": 48}
+
+
+def _npy_uri(array: np.ndarray) -> str:
+    buffer = io.BytesIO()
+    np.save(buffer, array)
+    return "data:application/x-npy;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+@pytest.fixture(scope="module")
+def target() -> tuple[dict, str]:
+    material = Material(ndf_image=encode_png16(presets.ggx(32, 0.2, 0.4)), kd=(0.1, 0.1, 0.1))
+    image = render(parse_scene(SCENE), material, RenderOptions(tier="reference"))
+    return material.to_json(), _npy_uri(image)
+
+
+def test_infer_answers_a_material_that_re_renders_the_target(server: LiveServer, target) -> None:
+    material, image = target
+    answer = server.client.post(
+        "/api/infer", json={"scene": SCENE, "material": material, "image": image, "size": 32}, timeout=120
+    )
+    assert answer.status_code == 200, answer.text
+    body = answer.json()
+    assert body["report"]["psnr_db"] >= 35.0
+    assert 0.5 < body["report"]["disk_fraction_constrained"] <= 1.0
+    parse_material(body["material"])
+
+
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        ({"image": "not a uri"}, "image"),
+        ({"image": _npy_uri(np.zeros((8, 8, 3), np.float32))}, "image"),
+        ({"size": 4096}, "size"),
+        ({"scene": SCENE | {"width": 1024, "height": 1024}}, "scene.width"),
+        ({"extra": 1}, "extra"),
+    ],
+)
+def test_bad_infer_request_is_400_naming_the_field(server: LiveServer, target, change: dict, field: str) -> None:
+    material, image = target
+    answer = server.client.post("/api/infer", json={"scene": SCENE, "material": material, "image": image} | change)
+    assert answer.status_code == 400, answer.text
+    assert answer.json()["field"] == field
