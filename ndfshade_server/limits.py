@@ -21,6 +21,8 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``mesh_parts`` | 2000 | glTF nodes / primitive instances or OBJ ``usemtl`` switches in a mesh |
 | ``thumbnail_min`` / ``thumbnail_max`` | 16 / 1024 | thumbnail side in pixels |
 | ``render_pixels`` | 1024² | width × height of a ``POST /api/render`` image |
+| ``infer_pixels`` | 256² | width × height of a ``POST /api/infer`` target (the solve's rows) |
+| ``infer_ndf_size`` | 128 | side of the NDF ``POST /api/infer`` solves for (its unknowns grow as its square) |
 | ``workers`` | 2 | render worker processes (``ndfshade serve --workers N``) |
 | ``ingest_workers`` | 1 | worker processes that decode uploads (material images, meshes) and pack meshes |
 | ``queue`` | 64 | jobs waiting in each pool before the server answers 503 + Retry-After |
@@ -75,6 +77,8 @@ class Limits:
     thumbnail_min: int = 16
     thumbnail_max: int = 1024
     render_pixels: int = 1024 * 1024
+    infer_pixels: int = 256 * 256
+    infer_ndf_size: int = 128
     workers: int = 2
     ingest_workers: int = 1
     queue: int = 64

@@ -22,10 +22,6 @@ from ..http.schemas import MATERIAL_SCHEMA, SCENE_SCHEMA
 from ..queue.jobs import nested
 from ..services import Shared
 
-MAX_PIXELS = 256 * 256
-"""Width × height of a target (the solve's rows; its time grows with them and the NDF's texels)."""
-MAX_SIZE = 128
-"""Side of the recovered NDF."""
 DEFAULT_SIZE = 64
 FIELDS = {"scene", "material", "image", "mask", "size", "smooth"}
 TARGET_TYPES = "data:image/png, data:image/jpeg, data:image/x-exr, data:image/vnd.radiance or data:application/x-npy"
@@ -40,10 +36,10 @@ INFER_REQUEST_SCHEMA = {
         "image": {
             "type": "string",
             "description": f"the target as a base64 data URI ({TARGET_TYPES}; the bytes' magic decides), "
-            f"of the scene's size, at most {MAX_PIXELS} pixels",
+            "of the scene's size, at most `infer_pixels` pixels (docs: Limits)",
         },
         "mask": {"type": "string", "description": "a base64 data URI (PNG or .npy): white pixels are used"},
-        "size": {"type": "integer", "minimum": 8, "maximum": MAX_SIZE, "description": f"default {DEFAULT_SIZE}"},
+        "size": {"type": "integer", "minimum": 8, "description": f"default {DEFAULT_SIZE}, at most `infer_ndf_size`"},
         "smooth": {"type": "number", "minimum": 0, "maximum": 1000, "description": f"default {DEFAULT_SMOOTH}"},
     },
 }
@@ -69,9 +65,9 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
     scene = nested("scene", parse_scene, obj["scene"])
     if scene.mesh.builtin is None:
         raise InputError("infer takes a builtin mesh", "scene.mesh")
-    if scene.width * scene.height > MAX_PIXELS:
+    if scene.width * scene.height > limits.infer_pixels:
         raise InputError(
-            f"image is {scene.width}×{scene.height}, above the limit of {MAX_PIXELS} pixels", "scene.width"
+            f"image is {scene.width}×{scene.height}, above the limit of {limits.infer_pixels} pixels", "scene.width"
         )
     requests.check_material_size(obj["material"], limits, "material.")
     result = await shared.job(
@@ -82,7 +78,7 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
         material=obj["material"],
         image=_data_uri(obj["image"], "image"),
         mask=None if obj.get("mask") is None else _data_uri(obj["mask"], "mask"),
-        size=read_int(obj.get("size", DEFAULT_SIZE), "size", 8, MAX_SIZE),
+        size=read_int(obj.get("size", DEFAULT_SIZE), "size", 8, limits.infer_ndf_size),
         smooth=read_number(obj.get("smooth", DEFAULT_SMOOTH), "smooth", 0.0, 1000.0),
         max_pixels=limits.image_pixels,
     )
