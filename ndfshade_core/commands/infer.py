@@ -8,6 +8,8 @@ import json
 import sys
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from ..errors import InputError
 
 if TYPE_CHECKING:
@@ -36,6 +38,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--material",
         help="material JSON giving ka, kd, ks, f0 and the switches (its NDF is replaced); required with "
         "--image; with --merl its f0, switches and convention (default: microfacet, V-groove, Fresnel f0 0.04)",
+    )
+    parser.add_argument(
+        "--sphere",
+        help="CX,CY,R: the target is a photo of a sphere, this circle (pixels, from the top left) around it; "
+        "the scene's directional lights light it in view space (x right, y up, z to the camera), its mesh "
+        "and camera are not used, the image may have any size",
     )
     parser.add_argument("--mask", help="PNG or .npy of the scene's size: white pixels are used (with --image)")
     parser.add_argument("--size", type=int, default=128, help="side of the recovered NDF bitmap (8-1024, default 128)")
@@ -84,10 +92,15 @@ def _from_image(args: argparse.Namespace) -> tuple[dict, "Material"]:
         raise InputError("is required with --image", "--material")
     scene = load_scene(args.scene)
     material = load_material(args.material)
-    target = load_target(args.image, scene.height, scene.width, scene.exposure)
-    mask = None if args.mask is None else load_mask(args.mask, scene.height, scene.width)
+    sphere = None if args.sphere is None else _circle(args.sphere)
+    if sphere is None:
+        target = load_target(args.image, scene.height, scene.width, scene.exposure)
+    else:
+        target = load_target(args.image, None, None, scene.exposure)
+    height, width = target.radiance.shape[:2]
+    mask = None if args.mask is None else load_mask(args.mask, height, width)
     smooth = DEFAULT_SMOOTH if args.smooth is None else args.smooth
-    result = infer_from_image(scene, material, target, mask, args.size, smooth)
+    result = infer_from_image(scene, material, target, mask, args.size, smooth, sphere)
     report = {
         "pixels used": result.used_pixels,
         "pixels clipped (left out)": result.clipped_pixels,
@@ -101,14 +114,23 @@ def _from_image(args: argparse.Namespace) -> tuple[dict, "Material"]:
     return report, result.material
 
 
-def _from_merl(args: argparse.Namespace) -> tuple[dict, "Material"]:
-    import numpy as np
+def _circle(text: str) -> tuple[float, float, float]:
+    """CX,CY,R as three finite numbers, R > 0."""
+    try:
+        cx, cy, radius = (float(part) for part in text.split(","))
+    except ValueError:
+        raise InputError("must be CX,CY,R (three numbers, pixels)", "--sphere") from None
+    if not all(np.isfinite((cx, cy, radius))) or radius <= 0:
+        raise InputError("must be finite with R > 0", "--sphere")
+    return cx, cy, radius
 
+
+def _from_merl(args: argparse.Namespace) -> tuple[dict, "Material"]:
     from ..infer.measured import infer_from_merl
     from ..infer.merl import load_merl
     from ..material import load_material
 
-    for name in ("scene", "mask", "smooth"):
+    for name in ("scene", "mask", "smooth", "sphere"):
         if getattr(args, name) is not None:
             raise InputError("applies to --image only", f"--{name}")
     material = None if args.material is None else load_material(args.material)

@@ -23,8 +23,9 @@ from ..ndf.weights import disk_weights
 from ..options import RenderOptions
 from ..render import render
 from ..render.raster import rasterize
-from ..render.reference import SurfacePoints, surface_points
+from ..render.reference import SurfacePoints, shade_points, surface_points
 from ..scene import Scene
+from .photo import sphere_points
 from .solve import DEFAULT_SMOOTH, Solution, solve
 from .system import LinearSystem, build_system
 from .target import Target
@@ -59,13 +60,19 @@ def infer_from_image(
     mask: np.ndarray | None = None,
     size: int = 128,
     smooth: float = DEFAULT_SMOOTH,
+    sphere: tuple[float, float, float] | None = None,
 ) -> ImageInference:
-    """Solve for the NDF (module docstring); errors name the field at fault."""
+    """Solve for the NDF (module docstring); errors name the field at fault. With `sphere` (centre x,
+    y and radius in the target's pixels) the target is a photo of a sphere (`photo`) under the scene's
+    lights, and the scene's mesh and camera are not used."""
     if scene.environment is not None:
         raise InputError("infer solves under the scene's lights only; remove the environment", "scene.environment")
-    mesh = build_mesh(scene.mesh)
-    gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
-    covered = gbuffer.coverage
+    if sphere is None:
+        mesh = build_mesh(scene.mesh)
+        gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
+        covered, points = gbuffer.coverage, surface_points(scene, material, mesh, gbuffer)
+    else:
+        covered, points = sphere_points(scene, material, sphere, target.radiance.shape[:2])
     if mask is not None and not np.any(mask & covered):
         raise InputError("selects no pixel of the mesh (white selects; the mesh must be under it)", "mask")
     used = covered & target.usable
@@ -73,7 +80,7 @@ def infer_from_image(
         used &= mask
     if not np.any(used):
         raise InputError("no usable pixel on the mesh (alpha 0 or clipped everywhere under the mask)", "image")
-    points = _subset(surface_points(scene, material, mesh, gbuffer), used[covered])
+    points = _subset(points, used[covered])
     radiance = target.radiance[used]
     current = material
     for _ in range(MASKING_ROUNDS if material.shadowing and material.masking == "ndf" else 1):
@@ -83,7 +90,14 @@ def infer_from_image(
         raw = np.zeros((size, size, 3))
         raw[system.unknowns] = solution.texels.T
         current = _material_of(material, raw)
-    rerender = render(scene, current, REFERENCE, mesh=mesh)
+    if sphere is None:
+        rerender = render(scene, current, REFERENCE, mesh=mesh)
+    else:
+        rerender = np.zeros(target.radiance.shape[:2] + (4,), dtype=np.float32)
+        rerender[used, :3] = shade_points(
+            points.n, points.t, points.b, points.v, points.kd, current, REFERENCE, points.lights
+        )
+        rerender[used, 3] = 1.0
     shown = [display_values(image[used][:, :3], scene.exposure) for image in (rerender, target.radiance)]
     weights = disk_weights(size, size)[system.unknowns]
     return ImageInference(

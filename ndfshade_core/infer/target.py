@@ -34,12 +34,16 @@ class Target:
     clipped: int
 
 
-def load_target(path: str | Path, height: int, width: int, exposure: float = 0.0, field: str = "image") -> Target:
-    """Read and check the target file against the scene's size; errors name `field`."""
+def load_target(
+    path: str | Path, height: int | None, width: int | None, exposure: float = 0.0, field: str = "image"
+) -> Target:
+    """Read and check the target file against the scene's size (None: any size); errors name `field`."""
     return decode_target(_read(path, field), height, width, exposure, field)
 
 
-def decode_target(data: bytes, height: int, width: int, exposure: float = 0.0, field: str = "image") -> Target:
+def decode_target(
+    data: bytes, height: int | None, width: int | None, exposure: float = 0.0, field: str = "image"
+) -> Target:
     """Decode and check the target's bytes against the scene's size (module docstring)."""
     if data.startswith(NPY_MAGIC):
         pixels = _load_npy(data, field)
@@ -47,15 +51,15 @@ def decode_target(data: bytes, height: int, width: int, exposure: float = 0.0, f
     else:
         pixels = _decode(data, MAX_DECODED_PIXELS, field)
         display = not data.startswith((*HDR_MAGICS, EXR_MAGIC))  # PNG and JPEG hold display values
-    if pixels.shape[:2] != (height, width):
+    if height is not None and pixels.shape[:2] != (height, width):
         raise InputError(
             f"is {pixels.shape[1]}×{pixels.shape[0]}, the scene renders {width}×{height} (render the "
             "scene at the image's size, or resize the image)",
             field,
         )
-    usable = pixels[..., 3] > 0.5 if pixels.shape[2] == 4 else np.ones((height, width), dtype=bool)
+    usable = pixels[..., 3] > 0.5 if pixels.shape[2] == 4 else np.ones(pixels.shape[:2], dtype=bool)
     rgb = pixels[..., :3].astype(np.float64)
-    clipped = np.zeros((height, width), dtype=bool)
+    clipped = np.zeros(pixels.shape[:2], dtype=bool)
     if display:
         clipped = np.any(rgb >= float(srgb_to_linear(np.array(CLIPPED_DISPLAY))), axis=-1)
         rgb = rgb / 2.0**exposure

@@ -4,6 +4,7 @@ recovered from the image and re-rendered (docs/model.md, "Paint by example", sta
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -20,7 +21,7 @@ from ndfshade_core.ndf import presets
 from ndfshade_core.ndf.projection import disk_mask
 from ndfshade_core.ndf.sampling import bilinear_taps, sample_bilinear
 from ndfshade_core.render import RenderOptions, render
-from ndfshade_core.scene import Light, MeshSpec, Scene, scene_to_json
+from ndfshade_core.scene import Camera, Light, MeshSpec, Scene, scene_to_json
 
 SIZE = 32
 SCENE = Scene(
@@ -197,3 +198,33 @@ def test_cli_reads_openexr(files, capsys) -> None:
     report = json.loads(capsys.readouterr().out)
     assert report["pixels clipped (left out)"] == 0
     assert report["re-render PSNR (dB, reference tier, used pixels)"] >= 35.0
+
+
+FAR = replace(
+    SCENE,
+    mesh=MeshSpec(parameters=(("subdivisions", 6),)),
+    camera=Camera(eye=(0.0, 0.0, 100.0), yfov_deg=2.0 * math.degrees(math.atan(1.25 / 100.0))),
+)
+"""The sphere from 100 radii away (nearly orthographic), filling 80% of the 64² image: a 'photo' of it."""
+
+
+@pytest.mark.parametrize("name, floor_db, l2", [("anisotropic-ggx", 45.0, 0.1), ("star", 38.0, 0.06)])
+def test_a_photographed_sphere_needs_only_its_circle(name: str, floor_db: float, l2: float) -> None:
+    """Measured: anisotropic GGX 48.3 dB / L2 0.073, star 41.2 / 0.038 (the photo's perspective and the
+    mesh's facets are what the orthographic unit sphere of `photo` leaves out)."""
+    material, _ = _example(name)
+    image = render(FAR, material, RenderOptions(tier="reference"))
+    target = Target(image[..., :3].astype(np.float64), np.ones((64, 64), dtype=bool), 0)
+    result = infer_from_image(Scene(lights=SCENE.lights), material, target, size=SIZE, sphere=(32.0, 32.0, 25.6))
+    assert result.psnr_db >= floor_db
+    assert _constrained_l2(material, result) <= l2
+
+
+def test_cli_takes_a_photo_of_any_size_with_its_circle(files, capsys) -> None:
+    material, _ = _example("star")
+    photo = render(replace(FAR, width=80, height=64), material, RenderOptions(tier="reference"))
+    (files / "photo.png").write_bytes(encode_png8(to_png8(photo[..., :3])))
+    assert _infer(files, "--image", str(files / "photo.png"), "--sphere", "40,32,25.6", "--json") == 0
+    assert json.loads(capsys.readouterr().out)["re-render PSNR (dB, reference tier, used pixels)"] >= 30.0
+    assert _infer(files, "--image", str(files / "photo.png"), "--sphere", "40,32") == 2
+    assert "--sphere: must be CX,CY,R" in capsys.readouterr().err
