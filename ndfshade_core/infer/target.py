@@ -42,14 +42,23 @@ def load_target(
 
 
 def decode_target(
-    data: bytes, height: int | None, width: int | None, exposure: float = 0.0, field: str = "image"
+    data: bytes,
+    height: int | None,
+    width: int | None,
+    exposure: float = 0.0,
+    field: str = "image",
+    max_pixels: int | None = None,
 ) -> Target:
-    """Decode and check the target's bytes against the scene's size (module docstring)."""
+    """Decode and check the target's bytes against the scene's size (module docstring); an image above
+    `max_pixels` (default MAX_DECODED_PIXELS) is refused from its header."""
+    limit = MAX_DECODED_PIXELS if max_pixels is None else max_pixels
     if data.startswith(NPY_MAGIC):
         pixels = _load_npy(data, field)
         display = False
+        if pixels.shape[0] * pixels.shape[1] > limit:
+            raise InputError(f"is {pixels.shape[1]}×{pixels.shape[0]}, above the limit of {limit} pixels", field)
     else:
-        pixels = _decode(data, MAX_DECODED_PIXELS, field)
+        pixels = _decode(data, limit, field)
         display = not data.startswith((*HDR_MAGICS, EXR_MAGIC))  # PNG and JPEG hold display values
     if height is not None and pixels.shape[:2] != (height, width):
         raise InputError(

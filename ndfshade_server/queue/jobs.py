@@ -344,10 +344,19 @@ def export_glb(
 
 
 def infer(
-    scene: dict, material: dict, image: bytes, mask: bytes | None, size: int, smooth: float, max_pixels: int
+    scene: dict,
+    material: dict,
+    image: bytes,
+    mask: bytes | None,
+    size: int,
+    smooth: float,
+    max_pixels: int,
+    sphere: list[float] | None = None,
+    max_target_pixels: int | None = None,
 ) -> dict:
     """Paint by example (`ndfshade_core.infer.image`): the material whose NDF makes the reference tier
-    reproduce `image` (a target's file bytes) of `scene`, with the solve's report."""
+    reproduce `image` (a target's file bytes) of `scene`, or of a photographed sphere inside the
+    circle `sphere` (a target of any size up to `max_target_pixels`), with the solve's report."""
     from ndfshade_core.infer.image import infer_from_image
     from ndfshade_core.infer.target import decode_mask, decode_target
     from ndfshade_core.material import parse_material
@@ -355,9 +364,14 @@ def infer(
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed = nested("material", parse_material, material, None, max_pixels)
-    target = decode_target(image, parsed_scene.height, parsed_scene.width, parsed_scene.exposure)
-    selected = None if mask is None else decode_mask(mask, parsed_scene.height, parsed_scene.width)
-    result = infer_from_image(parsed_scene, parsed, target, selected, size, smooth)
+    if sphere is None:
+        target = decode_target(image, parsed_scene.height, parsed_scene.width, parsed_scene.exposure)
+    else:
+        target = decode_target(image, None, None, parsed_scene.exposure, max_pixels=max_target_pixels)
+    height, width = target.radiance.shape[:2]
+    selected = None if mask is None else decode_mask(mask, height, width)
+    circle = None if sphere is None else (sphere[0], sphere[1], sphere[2])
+    result = infer_from_image(parsed_scene, parsed, target, selected, size, smooth, circle)
     return {
         "material": result.material.to_json(),
         "report": {

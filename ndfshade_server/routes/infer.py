@@ -23,7 +23,7 @@ from ..queue.jobs import nested
 from ..services import Shared
 
 DEFAULT_SIZE = 64
-FIELDS = {"scene", "material", "image", "mask", "size", "smooth"}
+FIELDS = {"scene", "material", "image", "mask", "size", "smooth", "sphere"}
 TARGET_TYPES = "data:image/png, data:image/jpeg, data:image/x-exr, data:image/vnd.radiance or data:application/x-npy"
 
 INFER_REQUEST_SCHEMA = {
@@ -41,6 +41,14 @@ INFER_REQUEST_SCHEMA = {
         "mask": {"type": "string", "description": "a base64 data URI (PNG or .npy): white pixels are used"},
         "size": {"type": "integer", "minimum": 8, "description": f"default {DEFAULT_SIZE}, at most `infer_ndf_size`"},
         "smooth": {"type": "number", "minimum": 0, "maximum": 1000, "description": f"default {DEFAULT_SMOOTH}"},
+        "sphere": {
+            "type": "array",
+            "items": {"type": "number"},
+            "minItems": 3,
+            "maxItems": 3,
+            "description": "[cx, cy, r]: the image is a photo of a sphere inside this circle (pixels from the top "
+            "left), lit by the scene's directional lights in view space; the scene's mesh and camera are not used",
+        },
     },
 }
 
@@ -70,6 +78,7 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
             f"image is {scene.width}×{scene.height}, above the limit of {limits.infer_pixels} pixels", "scene.width"
         )
     requests.check_material_size(obj["material"], limits, "material.")
+    sphere = None if obj.get("sphere") is None else _circle(obj["sphere"])
     result = await shared.job(
         "render",
         "infer",
@@ -80,9 +89,21 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
         mask=None if obj.get("mask") is None else _data_uri(obj["mask"], "mask"),
         size=read_int(obj.get("size", DEFAULT_SIZE), "size", 8, limits.infer_ndf_size),
         smooth=read_number(obj.get("smooth", DEFAULT_SMOOTH), "smooth", 0.0, 1000.0),
+        sphere=sphere,
         max_pixels=limits.image_pixels,
+        max_target_pixels=limits.infer_pixels,
     )
     return JSONResponse(result)
+
+
+def _circle(value: Any) -> list[float]:
+    """[cx, cy, r], three finite numbers with r > 0."""
+    if not isinstance(value, list) or len(value) != 3:
+        raise InputError("must be [cx, cy, r]", "sphere")
+    circle = [read_number(v, f"sphere[{i}]", -1e6, 1e6) for i, v in enumerate(value)]
+    if circle[2] <= 0:
+        raise InputError("must be positive", "sphere[2]")
+    return circle
 
 
 def _data_uri(value: Any, field: str) -> bytes:

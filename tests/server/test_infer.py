@@ -52,6 +52,8 @@ def test_infer_answers_a_material_that_re_renders_the_target(server: LiveServer,
         ({"size": 4096}, "size"),
         ({"scene": SCENE | {"width": 1024, "height": 1024}}, "scene.width"),
         ({"extra": 1}, "extra"),
+        ({"sphere": [1, 2]}, "sphere"),
+        ({"sphere": [24, 24, 0]}, "sphere[2]"),
     ],
 )
 def test_bad_infer_request_is_400_naming_the_field(server: LiveServer, target, change: dict, field: str) -> None:
@@ -59,3 +61,16 @@ def test_bad_infer_request_is_400_naming_the_field(server: LiveServer, target, c
     answer = server.client.post("/api/infer", json={"scene": SCENE, "material": material, "image": image} | change)
     assert answer.status_code == 400, answer.text
     assert answer.json()["field"] == field
+
+
+def test_infer_takes_a_photographed_sphere_of_another_size(server: LiveServer, target) -> None:
+    """The target need not be the scene's size with `sphere`: a 40×48 far-camera render, its circle given."""
+    material, _ = target
+    far = {"mesh": {"builtin": "sphere", "subdivisions": 5}, "camera": {"eye": [0, 0, 100], "yfov_deg": 1.4323}}
+    photo = render(
+        parse_scene(far | {"width": 48, "height": 40}), parse_material(material), RenderOptions(tier="reference")
+    )
+    body = {"scene": SCENE, "material": material, "image": _npy_uri(photo), "size": 32, "sphere": [24, 20, 16]}
+    answer = server.client.post("/api/infer", json=body, timeout=120)
+    assert answer.status_code == 200, answer.text
+    assert answer.json()["report"]["psnr_db"] >= 30.0
