@@ -124,6 +124,11 @@ export async function fitMaterial(material) {
   return request("/api/fit", jsonInit({ material }), (r) => r.json());
 }
 
+/** Paint by example (POST /api/infer): { material, report: { pixels_used, relative_residual, disk_fraction_constrained, texels_filled, psnr_db, … } }. */
+export async function inferNdf(body) {
+  return request("/api/infer", jsonInit(body), (r) => r.json());
+}
+
 /** The G1 table of a material's NDF (POST /api/masking): { angles_deg, g1 } at θ = 0…90°. */
 export async function maskingTable(material) {
   return request("/api/masking", jsonInit({ material }), (r) => r.json());

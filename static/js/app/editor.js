@@ -25,7 +25,7 @@ import { rawTexels, ndfFromRaw, blankNdf, cloneNdf } from "../ndf/paint.js";
 import { sampleBilinear } from "../ndf/sampling.js";
 import { History } from "../ndf/history.js";
 import { PRESETS } from "../ndf/presets.js";
-import { DEFAULT_PARAMETERS, decodeDiffuseImage, decodeNdfBitmap, encodeNdfPng, imageType, materialFromJson, materialToJson } from "../material.js";
+import { DEFAULT_PARAMETERS, dataUriBytes, decodeDiffuseImage, decodeNdfBitmap, encodeNdfPng, imageType, materialFromJson, materialToJson, toBase64 } from "../material.js";
 import { BUILTIN_MESHES, CLOSED_BUILTINS, DEFAULT_ENV_SAMPLES, checkViewState, defaultRender, defaultScene, encodeViewFragment, framingView, sceneJson, viewCamera } from "./state.js";
 import { claimDraft, getDraft, newDraftId, putDraft, releaseDraft, setTabDraftId } from "./drafts.js";
 import { ndfWarnings } from "./ndf-warnings.js";
@@ -597,6 +597,39 @@ export class Editor {
       this.replaceNdf(ndf);
     } catch (error) {
       this.showError(`NDF image ${file.name} could not be read: ${error.message}`);
+    }
+  }
+
+  /**
+   * Paint by example from a photo of a sphere (POST /api/infer with `sphere`): the circle [cx, cy, r]
+   * in the photo's pixels, the lights as set, taken in the front view's frame (x right, y up, z to
+   * the camera). The recovered NDF replaces the painting and ks takes the server's (what the NDF's
+   * normalization took out), one undo step each; the readout under the row reports the solve.
+   */
+  async inferFromPhoto(file, circle) {
+    this.status(`inferring the NDF from ${file.name}…`, "infer");
+    try {
+      const bytes = new Uint8Array(await file.arrayBuffer());
+      const scene = this.sceneJson(64, 64);
+      delete scene.environment;
+      const answer = await api.inferNdf({
+        scene,
+        material: await this.materialJson(),
+        image: `data:application/octet-stream;base64,${toBase64(bytes)}`,
+        sphere: circle,
+        size: Math.min(this.ndf.width, 128),
+      });
+      this.clearError();
+      this.setParam("ks", answer.material.ks);
+      this.replaceNdf(await decodeNdfBitmap(dataUriBytes(answer.material.ndf.image, "ndf.image")));
+      const r = answer.report;
+      this.endStatus("infer");
+      const readout = byId("infer-readout");
+      readout.textContent = `inferred from ${file.name}: ${r.pixels_used} pixels, ${fmt(100 * r.disk_fraction_constrained, 2)}% of the disk seen, ${r.texels_filled} texels filled by the prior, re-render ${fmt(r.psnr_db, 3)} dB`;
+      readout.hidden = false;
+    } catch (error) {
+      this.endStatus("infer");
+      this.showError(`NDF could not be inferred from ${file.name}: ${error.message}`);
     }
   }
 

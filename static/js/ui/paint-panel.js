@@ -252,11 +252,35 @@ export class PaintPanel {
       if (file) await editor.importNdf(file);
     });
     byId("export-ndf").addEventListener("click", () => editor.exportNdf());
+    this.bindInfer(editor);
     byId("ndf-size").addEventListener("change", (event) => {
       const size = Number(event.target.value);
       if (Number.isInteger(size)) editor.resizeNdf(size);
     });
     byId("normalize").addEventListener("change", (event) => editor.setParam("normalize", event.target.value));
+  }
+
+  /** The photo row: a chosen PNG/JPEG proposes the circle (its centre, 45% of its shorter side); "infer NDF" sends it. */
+  bindInfer(editor) {
+    let photo = null;
+    const circle = () => ["infer-cx", "infer-cy", "infer-r"].map((id) => Number(byId(id).value));
+    byId("infer-photo").addEventListener("change", async (event) => {
+      photo = event.target.files[0] ?? null;
+      event.target.value = "";
+      byId("infer-run").disabled = !photo;
+      if (!photo || !/^image\/(png|jpeg)$/.test(photo.type)) return;
+      try {
+        const { width, height } = await createImageBitmap(photo);
+        [width / 2, height / 2, 0.45 * Math.min(width, height)].forEach((v, i) => { byId(["infer-cx", "infer-cy", "infer-r"][i]).value = String(v); });
+      } catch { /* the server names what is wrong with it */ }
+    });
+    byId("infer-run").addEventListener("click", async () => {
+      const [cx, cy, r] = circle();
+      if (!photo || ![cx, cy, r].every(Number.isFinite) || !(r > 0)) { markField(byId("infer-r"), "centre and radius in pixels"); return; }
+      byId("infer-run").disabled = true;
+      markField(byId("infer-r"), null);
+      try { await editor.inferFromPhoto(photo, [cx, cy, r]); } finally { byId("infer-run").disabled = false; }
+    });
   }
 
   /** Redraw the disk from the editor's bitmap on the next animation frame (a burst of edits costs one redraw). */
