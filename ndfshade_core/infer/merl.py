@@ -32,13 +32,19 @@ def load_merl(path: str | Path, field: str = "merl") -> MerlBRDF:
     """Read and check a MERL .binary file; errors name `field`."""
     try:
         path = Path(path)
-        if path.stat().st_size != FILE_BYTES:
-            raise InputError(
-                f"is {path.stat().st_size} bytes; a MERL isotropic BRDF (90×90×180, 3 channels) is {FILE_BYTES}", field
-            )
+        size = path.stat().st_size
+        if size != FILE_BYTES:
+            raise InputError(f"is {size} bytes; a MERL isotropic BRDF (90×90×180, 3 channels) is {FILE_BYTES}", field)
         data = path.read_bytes()
     except OSError as exc:
         raise InputError(f"cannot read {str(path)!r}: {exc.strerror or exc}", field) from None
+    return decode_merl(data, field)
+
+
+def decode_merl(data: bytes, field: str = "merl") -> MerlBRDF:
+    """Check and decode a MERL file's bytes (module docstring)."""
+    if len(data) != FILE_BYTES:
+        raise InputError(f"is {len(data)} bytes; a MERL isotropic BRDF (90×90×180, 3 channels) is {FILE_BYTES}", field)
     dimensions = tuple(int(d) for d in np.frombuffer(data, "<i4", 3))
     if dimensions != DIMENSIONS:
         raise InputError(f"has dimensions {dimensions}, not MERL's {DIMENSIONS}", field)

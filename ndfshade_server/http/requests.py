@@ -10,6 +10,7 @@ from typing import Any, Mapping
 from ndfshade_core.environment.sampling import check_env_samples
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_bool, read_number, read_str, read_vec3, require_object
+from ndfshade_core.infer.merl import FILE_BYTES as MERL_FILE_BYTES
 from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
@@ -38,6 +39,7 @@ def body_rules(limits: Limits) -> dict[str, BodyRule]:
         "/api/auto": json_body,
         "/api/masking": json_body,
         "/api/infer": json_body,
+        "/api/infer/merl": BodyRule(MERL_FILE_BYTES + MULTIPART_OVERHEAD, ("multipart/form-data",)),
         "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
         "/api/environments": BodyRule(limits.environment_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
     }

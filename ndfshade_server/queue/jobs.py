@@ -386,6 +386,26 @@ def infer(
     }
 
 
+def infer_merl(data: bytes, size: int, shadowing: bool = True) -> dict:
+    """`ndfshade infer --merl` of a MERL file's bytes with the default terms (`infer.measured`), V-groove
+    G or none: the fitted material and its report (samples, residual, GGX and Beckmann α)."""
+    import math
+    from dataclasses import replace
+
+    from ndfshade_core.infer.measured import DEFAULT_MATERIAL, infer_from_merl
+    from ndfshade_core.infer.merl import decode_merl
+
+    result = infer_from_merl(decode_merl(data, "file"), replace(DEFAULT_MATERIAL, shadowing=shadowing), size)
+    return {
+        "material": result.material.to_json(),
+        "report": {
+            "samples": result.samples,
+            "relative_residual": result.relative_residual,
+            "alpha": {fit.model: math.sqrt(fit.alpha_x * fit.alpha_y) for fit in result.fits},
+        },
+    }
+
+
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {
         "ingest_material": ingest_material,
@@ -403,5 +423,6 @@ JOBS: dict[str, dict[str, Callable[..., Any]]] = {
         "masking": masking,
         "export_glb": export_glb,
         "infer": infer,
+        "infer_merl": infer_merl,
     },
 }

@@ -5,18 +5,19 @@ from __future__ import annotations
 
 import base64
 import binascii
-from typing import Any
+from typing import Annotated, Any
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter, File, Form, Request, UploadFile
 from fastapi.responses import JSONResponse
 
 from ndfshade_core.errors import InputError
 from ndfshade_core.fields import read_int, read_number, require_object
+from ndfshade_core.infer.merl import FILE_BYTES as MERL_FILE_BYTES
 from ndfshade_core.infer.solve import DEFAULT_SMOOTH
 from ndfshade_core.scene import parse_scene
 
 from ..http import requests
-from ..http.errors import responses
+from ..http.errors import ApiError, responses
 from ..http.jsonbody import parse_json
 from ..http.schemas import MATERIAL_SCHEMA, SCENE_SCHEMA
 from ..queue.jobs import nested
@@ -94,6 +95,25 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
         max_target_pixels=limits.infer_pixels,
     )
     return JSONResponse(result)
+
+
+@router.post("/api/infer/merl", tags=["analysis"], responses=responses(400, 413, 415, 503, 504))
+async def post_infer_merl(
+    shared: Shared,
+    file: Annotated[UploadFile, File(description=f"a MERL isotropic BRDF (.binary, {MERL_FILE_BYTES} bytes)")],
+    size: Annotated[int, Form(description=f"side of the recovered NDF; default {DEFAULT_SIZE}")] = DEFAULT_SIZE,
+    shadowing: Annotated[bool, Form(description="fit with the model's V-groove G (default) or G = 1")] = True,
+) -> JSONResponse:
+    """`ndfshade infer --merl`: kd, ks and the isotropic NDF of a MERL measurement fitted with the model's
+    S (microfacet convention, V-groove G or none, Schlick F with f0 0.04): `{"material", "report": {"samples",
+    "relative_residual", "alpha": {"ggx", "beckmann"}}}`."""
+    data = await file.read()
+    if len(data) > MERL_FILE_BYTES:
+        raise ApiError(413, f"file is larger than a MERL BRDF's {MERL_FILE_BYTES} bytes", "file")
+    checked = read_int(size, "size", 8, shared.limits.infer_ndf_size)
+    return JSONResponse(
+        await shared.job("render", "infer_merl", stoppable=True, data=data, size=checked, shadowing=shadowing)
+    )
 
 
 def _circle(value: Any) -> list[float]:

@@ -74,3 +74,28 @@ def test_infer_takes_a_photographed_sphere_of_another_size(server: LiveServer, t
     answer = server.client.post("/api/infer", json=body, timeout=120)
     assert answer.status_code == 200, answer.text
     assert answer.json()["report"]["psnr_db"] >= 30.0
+
+
+def test_infer_merl_fits_an_uploaded_measurement(server: LiveServer, tmp_path) -> None:
+    """A MERL file of an analytic GGX (α 0.3, G = 1) uploaded and fitted with G = 1 (with the default
+    V-groove G the fit reads α 0.349: that G's shortfall at large θh widens the lobe)."""
+    from core.merl_writer import write_merl
+
+    write_merl(tmp_path / "ggx.binary", "ggx", 0.3, (0.2, 0.1, 0.05), (1.0, 0.8, 0.6), 0.04)
+    with open(tmp_path / "ggx.binary", "rb") as handle:
+        answer = server.client.post(
+            "/api/infer/merl",
+            files={"file": ("ggx.binary", handle)},
+            data={"size": "64", "shadowing": "false"},
+            timeout=120,
+        )
+    assert answer.status_code == 200, answer.text
+    body = answer.json()
+    assert body["report"]["alpha"]["ggx"] == pytest.approx(0.3, rel=0.05)
+    parse_material(body["material"])
+
+
+def test_infer_merl_refuses_a_file_that_is_not_merl(server: LiveServer) -> None:
+    answer = server.client.post("/api/infer/merl", files={"file": ("x.binary", b"\x5a\x00\x00\x00" * 3 + bytes(64))})
+    assert answer.status_code == 400, answer.text
+    assert answer.json()["field"] == "file" and "is 76 bytes" in answer.json()["error"]
