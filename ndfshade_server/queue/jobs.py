@@ -346,6 +346,69 @@ def export_glb(
     return write_glb(parsed, built, max_triangles)
 
 
+def infer(
+    scene: dict,
+    material: dict,
+    image: bytes,
+    mask: bytes | None,
+    size: int,
+    smooth: float,
+    max_pixels: int,
+    sphere: list[float] | None = None,
+    max_target_pixels: int | None = None,
+) -> dict:
+    """Paint by example (`ndfshade_core.infer.image`): the material whose NDF makes the reference tier
+    reproduce `image` (a target's file bytes) of `scene`, or of a photographed sphere inside the
+    circle `sphere` (a target of any size up to `max_target_pixels`), with the solve's report."""
+    from ndfshade_core.infer.image import infer_from_image
+    from ndfshade_core.infer.target import decode_mask, decode_target
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.scene import parse_scene
+
+    parsed_scene = nested("scene", parse_scene, scene)
+    parsed = nested("material", parse_material, material, None, max_pixels)
+    if sphere is None:
+        target = decode_target(image, parsed_scene.height, parsed_scene.width, parsed_scene.exposure)
+    else:
+        target = decode_target(image, None, None, parsed_scene.exposure, max_pixels=max_target_pixels)
+    height, width = target.radiance.shape[:2]
+    selected = None if mask is None else decode_mask(mask, height, width)
+    circle = None if sphere is None else (sphere[0], sphere[1], sphere[2])
+    result = infer_from_image(parsed_scene, parsed, target, selected, size, smooth, circle)
+    return {
+        "material": result.material.to_json(),
+        "report": {
+            "pixels_used": result.used_pixels,
+            "pixels_clipped": result.clipped_pixels,
+            "relative_residual": result.solution.relative_residual,
+            "smooth": smooth,
+            "disk_fraction_constrained": result.disk_fraction,
+            "texels_filled": result.filled_texels,
+            "psnr_db": result.psnr_db,
+        },
+    }
+
+
+def infer_merl(data: bytes, size: int, shadowing: bool = True) -> dict:
+    """`ndfshade infer --merl` of a MERL file's bytes with the default terms (`infer.measured`), V-groove
+    G or none: the fitted material and its report (samples, residual, GGX and Beckmann α)."""
+    import math
+    from dataclasses import replace
+
+    from ndfshade_core.infer.measured import DEFAULT_MATERIAL, infer_from_merl
+    from ndfshade_core.infer.merl import decode_merl
+
+    result = infer_from_merl(decode_merl(data, "file"), replace(DEFAULT_MATERIAL, shadowing=shadowing), size)
+    return {
+        "material": result.material.to_json(),
+        "report": {
+            "samples": result.samples,
+            "relative_residual": result.relative_residual,
+            "alpha": {fit.model: math.sqrt(fit.alpha_x * fit.alpha_y) for fit in result.fits},
+        },
+    }
+
+
 JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "ingest": {
         "ingest_material": ingest_material,
@@ -362,5 +425,7 @@ JOBS: dict[str, dict[str, Callable[..., Any]]] = {
         "auto": auto,
         "masking": masking,
         "export_glb": export_glb,
+        "infer": infer,
+        "infer_merl": infer_merl,
     },
 }
