@@ -127,6 +127,8 @@ export function installTestHook(editor) {
     ndfTexels: () => toBase64(new Uint8Array(editor.ndf.texels.slice().buffer)),
     /** Client coordinates of a disk point (x, y) on the paint canvas. */
     ndfToClient: (x, y) => editor.paintPanel.clientPoint(x, y),
+    /** The lights the disk gives no marker (behind the point facing the viewer), as the disk's foot names them. */
+    lightsWithoutMarker: () => [...(editor.paintPanel.lightsWithoutMarker ?? [])],
     sceneJson: (width, height) => editor.sceneJson(width, height),
     materialJson: () => editor.materialJson(),
     share: () => editor.share(),

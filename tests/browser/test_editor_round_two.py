@@ -190,3 +190,11 @@ def test_shift_drag_on_the_view_turns_the_environment_and_a_plain_drag_orbits(ed
     assert editor.state()["view"]["yaw"] != view["yaw"] and environment(editor)["rotationDeg"] == 30
     press(editor, "Control+z")
     assert environment(editor)["rotationDeg"] == 0, "the turn is one undo step"
+
+
+def test_the_rim_light_without_a_disk_marker_is_named_with_the_reason(editor):
+    lights = editor.state()["scene"]["lights"]
+    assert len(lights) >= 3 and lights[2]["vector"][2] < 0, "the default rig's L3 is a rim light from behind"
+    assert editor.call("() => window.ndfshade.lightsWithoutMarker()") == ["L3"]
+    editor.set_state({"scene": {"lights": lights[:2]}})
+    assert editor.call("() => window.ndfshade.lightsWithoutMarker()") == []

@@ -42,6 +42,8 @@ export const LEGACY_SESSION_KEY = "ndfshade.session/1";
 const SAVE_DELAY_MS = 400;
 const DRAFT_FORMAT = "ndfshade.draft/1";
 const FRAME_POLL_MS = 4;  // how often an incomplete frame's fence is looked at
+/** Whether two plain values (numbers, arrays, small objects) are equal: an edit to the same value is no undo step. */
+const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
 
 export class Editor {
   constructor({ gl, timerExt, canvas, renderer }) {
@@ -213,7 +215,7 @@ export class Editor {
    * (`environment:source`, `:intensity`, …), so only a run of one control's edits is one undo step
    * (a gesture records its first change only: it is one step however long it takes). */
   setEnvironment(environment, control = "environment:source", { record = true } = {}) {
-    if (record) this.record(control);
+    if (record && !same(this.scene.environment, environment)) this.record(control);
     this.scene = { ...this.scene, environment };
     this.failedEnvironmentKey = null;
     if (!environment) this.endStatus("environment");
@@ -649,7 +651,7 @@ export class Editor {
 
   // ---- parameters, lights, render options ----
   setParam(key, value, { record = true } = {}) {
-    if (record) this.record(`param:${key}`);
+    if (record && !same(this.params[key], value)) this.record(`param:${key}`);
     this.params = { ...this.params, [key]: value };
     if (key === "normalize") this.ndfDirty = true;
     this.changed();
@@ -657,19 +659,19 @@ export class Editor {
 
   /** Replace the lights; `key` names the control so a drag is one undo step. */
   setLights(lights, rebuild = true, key = null) {
-    this.record(key);
+    if (!same(this.scene.lights, lights)) this.record(key);
     this.scene = { ...this.scene, lights };
     this.changed({ rebuildLights: rebuild });
   }
 
   setRender(patch) {
-    this.record(`render:${Object.keys(patch).join(",")}`);
+    if (Object.entries(patch).some(([k, v]) => !same(this.render[k], v))) this.record(`render:${Object.keys(patch).join(",")}`);
     this.render = { ...this.render, ...patch };
     this.changed();
   }
 
   setExposure(exposure) {
-    this.record("exposure");
+    if (exposure !== this.scene.exposure) this.record("exposure");
     this.scene = { ...this.scene, exposure };
     this.changed();
   }

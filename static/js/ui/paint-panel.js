@@ -380,7 +380,8 @@ export class PaintPanel {
   /**
    * Where each light's highlight falls in the NDF for the surface point facing the viewer
    * (n = v): h = normalize(l + v) in that point's tangent frame. Painting there moves the
-   * highlight seen at the middle of the mesh.
+   * highlight seen at the middle of the mesh. A light behind that point (a rim light) has no
+   * marker; a line at the disk's foot names it and says why.
    */
   drawLightMarkers(g) {
     const editor = this.editor;
@@ -389,11 +390,15 @@ export class PaintPanel {
     const t = axisTangent(n, editor.params.tangentAxis);
     const b = cross(n, t);
     const k = this.pixelRatio;
+    const behind = [];
     g.save();
     editor.scene.lights.forEach((light, index) => {
       const l = normalize(light.type === "point" ? sub(light.vector, camera.target) : light.vector);
       const h = normalize(add(l, n));
-      if (dot(h, n) <= 0 || dot(l, n) <= 0) return;
+      if (dot(h, n) <= 0 || dot(l, n) <= 0) {
+        behind.push(`L${index + 1}`);
+        return;
+      }
       const [cx, cy] = this.toCanvas(dot(h, t), dot(h, b));
       g.strokeStyle = "#000";
       g.fillStyle = "#ffcc55";
@@ -404,6 +409,13 @@ export class PaintPanel {
       g.fill();
       this.label(g, `L${index + 1}`, cx + 7 * k, cy - 7 * k, "#ffcc55");
     });
+    // a light behind the view-facing point (a rim light) has no place on the disk: say why
+    this.lightsWithoutMarker = behind;
+    if (behind.length) {
+      const names = behind.join(", ");
+      this.label(g, `${names}: behind the mesh, no marker — ${behind.length > 1 ? "they light" : "it lights"} the rim only`,
+        6 * k, this.canvas.height - 8 * k, "#ffcc55", 11);
+    }
     g.restore();
   }
 
