@@ -15,19 +15,16 @@ from __future__ import annotations
 
 import argparse
 import base64
-import collections
 import json
-import os
-import re
-import subprocess
 import sys
 import tempfile
-import threading
-import time
 from pathlib import Path
 
 import httpx
 from playwright.sync_api import sync_playwright
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/, for `live_server`, as pytest makes it
+from live_server import start_server  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 CHROMIUM = "/usr/bin/chromium"
@@ -45,31 +42,6 @@ TIERS = ("ndf", "vertex", "pixel")
 WIDTH, HEIGHT = 1280, 720
 BASELINE_ORIGIN = "http://three.bench.invalid/"
 BASELINE_LIGHT = {"type": "directional", "vector": [1, 1, 1], "color": [1, 1, 1], "intensity": 2}
-
-
-def start_server(data: str) -> tuple[subprocess.Popen, str]:
-    env = {**os.environ, "PYOPENGL_PLATFORM": "egl"}
-    process = subprocess.Popen(
-        [sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", data, "--workers", "1"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-        env=env,
-    )
-    for line in process.stdout:
-        match = re.search(r"serving (http://\S+/)", line)
-        if match:
-            url = match.group(1)
-            # keep draining the server's log: a full pipe would block the server mid-request
-            threading.Thread(target=lambda: collections.deque(process.stdout, maxlen=0), daemon=True).start()
-            for _ in range(100):
-                try:
-                    if httpx.get(url + "healthz", timeout=2).status_code == 200:
-                        return process, url
-                except httpx.HTTPError:
-                    time.sleep(0.2)
-    process.kill()
-    raise SystemExit("ndfshade serve did not start")
 
 
 def serve_baseline_files(route) -> None:
@@ -252,8 +224,9 @@ def main() -> int:
     args = parser.parse_args()
     if not (HERE / "node_modules" / "three" / "build" / "three.module.js").exists():
         raise SystemExit("three.js is missing: npm install --prefix tests/bench_browser")
-    with tempfile.TemporaryDirectory() as data:
-        process, url = start_server(data)
+    with tempfile.TemporaryDirectory() as scratch:
+        live = start_server(Path(scratch) / "data", workers=1)
+        url = live.url + "/"
         try:
             with sync_playwright() as playwright:
                 browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
@@ -264,8 +237,7 @@ def main() -> int:
                 version = browser.version
                 browser.close()
         finally:
-            process.terminate()
-            process.wait(timeout=15)
+            live.stop()
     print(
         f"Chromium {version}, {WIDTH}×{HEIGHT}, median over {args.rounds} interleaved rounds of "
         f"{args.frames} waited-for frames"

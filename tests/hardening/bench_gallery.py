@@ -21,11 +21,14 @@ from pathlib import Path
 
 if __package__ in (None, ""):  # run as a file: make `tests.hardening` importable from the repo root
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # and `live_server`, as pytest makes it
+
+from live_server import start_server  # noqa: E402
 
 from ndfshade_core.material import parse_material  # noqa: E402
 from ndfshade_server.pages.gallery import encode_cursor  # noqa: E402
 from ndfshade_server.store import Store  # noqa: E402
-from tests.hardening.live import material_json, ndf_png, start_server  # noqa: E402
+from tests.hardening.live import material_json, ndf_png  # noqa: E402
 
 
 def fill(data_dir: Path, count: int, rng: random.Random) -> list[str]:
@@ -68,10 +71,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"stored {args.materials} materials in {time.perf_counter() - start:.1f} s")
         store = Store(data_dir)
         keys = [(m["created"], m["id"]) for m in store.materials_page(None, args.materials)]
-        server = start_server(data_dir)
+        server = start_server(data_dir, workers=1)
         server.wait_workers_ready()  # warming GL workers would compete with the timed requests
         try:
-            with server.client() as client:
+            with server.new_client() as client:
                 for _ in range(20):  # warm the connection and SQLite's page cache
                     timed(client, "/api/materials", {"limit": 24})
                 rows = {

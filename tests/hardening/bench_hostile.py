@@ -34,11 +34,13 @@ from urllib.parse import urlsplit
 
 if __package__ in (None, ""):  # run as a file: make `tests.hardening` importable from the repo root
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # and `live_server`, as pytest makes it
 
 import httpx  # noqa: E402
 import numpy as np  # noqa: E402
+from live_server import LiveServer, start_server  # noqa: E402
 
-from tests.hardening.live import LiveServer, material_json, start_server  # noqa: E402
+from tests.hardening.live import material_json  # noqa: E402
 from tests.server.test_bodies import open_upload  # noqa: E402
 
 MIB = 1024 * 1024

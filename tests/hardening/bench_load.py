@@ -16,9 +16,11 @@ from pathlib import Path
 
 if __package__ in (None, ""):  # run as a file: make `tests.hardening` importable from the repo root
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # and `live_server`, as pytest makes it
+
+from live_server import start_server  # noqa: E402
 
 from tests.hardening import load  # noqa: E402
-from tests.hardening.live import start_server  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

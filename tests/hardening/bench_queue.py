@@ -34,9 +34,12 @@ import psycopg
 
 if __package__ in (None, ""):  # run as a file: make `tests.hardening` importable from the repo root
     sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # and `live_server`, as pytest makes it
+
+from live_server import LiveServer  # noqa: E402
 
 from ndfshade_core.material import canonical_json, parse_material  # noqa: E402
-from tests.hardening.live import LiveServer, material_json, ndf_png  # noqa: E402
+from tests.hardening.live import material_json, ndf_png  # noqa: E402
 from tests.private_postgres import PostgresInstance, find_bindir  # noqa: E402
 from tests.queue_workers import start_workers  # noqa: E402
 
@@ -51,7 +54,11 @@ def servers(url: str, directory: Path, count: int) -> list[LiveServer]:
     for index in range(count):
         data = directory / f"app{index}-{time.monotonic_ns()}"
         data.mkdir()
-        started.append(LiveServer(data_dir=data, env={"NDFSHADE_DATABASE_URL": url, **QUEUE_ENV}).start())
+        started.append(
+            LiveServer(
+                data, {"NDFSHADE_DATABASE_URL": url, "NDFSHADE_WORKERS": "1", **QUEUE_ENV}, queue_workers=()
+            ).start()
+        )
     return started
 
 
@@ -81,7 +88,7 @@ def scale_out(url: str, directory: Path, requests: int, renders: int, env: dict[
     workers = start_workers(("render", "ingest"), env, directory)
     apps = servers(url, directory, 2)
     try:
-        with apps[0].client() as client:
+        with apps[0].new_client() as client:
             material_id = post_material(client, material_json(name="bench", image=ndf_png(32)))
             path = f"/api/materials/{material_id}/thumbnail.png?size=128"
             for app in apps:  # each node's disk cache holds it (the second from the shared table)
@@ -155,7 +162,7 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
     client = FaultClient([app.url for app in apps])
     image = ndf_png(16)
     try:
-        with apps[1].client() as setup:
+        with apps[1].new_client() as setup:
             fresh = [
                 post_material(setup, material_json(name=f"fault-{n}", image=image, kd=(0.1 * (n % 8), 0.2, 0.3)))
                 for n in range(16)
@@ -196,7 +203,7 @@ def fault_run(url: str, directory: Path, env: dict[str, str]) -> None:
             for future in futures:
                 future.result()
         finished = time.time()
-        survivor = apps[1].client()
+        survivor = apps[1].new_client()
         lost = [i for i, expected in acknowledged.items() if survivor.get(f"/api/materials/{i}").content != expected]
         with psycopg.connect(url, autocommit=True) as connection:
             waiting = connection.execute(

@@ -12,12 +12,11 @@ from urllib.parse import urlsplit
 
 import numpy as np
 import pytest
+from live_server import LiveServer, start_server
 
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
 from ndfshade_core.ndf.presets import ggx
-
-from .live import LiveServer, start_server
 
 
 def anisotropic(size: int) -> Material:
@@ -60,14 +59,14 @@ def test_resampled_table_is_close_to_the_full_one() -> None:
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
-    live = start_server(tmp_path_factory.mktemp("analysis") / "data")
+    live = start_server(tmp_path_factory.mktemp("analysis") / "data", workers=1)
     live.wait_workers_ready()
     yield live
     live.stop()
 
 
 def render_pool(server: LiveServer) -> dict:
-    with server.client() as client:
+    with server.new_client() as client:
         return client.get("/healthz").json()["workers"]
 
 
@@ -84,7 +83,7 @@ def settle(server: LiveServer, done, seconds: float = 90.0) -> dict:
 @pytest.mark.parametrize("route", ["/api/masking", "/api/fit"])
 def test_analysis_answers_are_cached_under_the_material(server: LiveServer, route: str) -> None:
     body = {"material": Material(ndf_image=encode_png16(ggx(64, 0.3, 0.2))).to_json()}
-    with server.client() as client:
+    with server.new_client() as client:
         first = client.post(route, json=body)
         made = render_pool(server)["completed"]
         again = client.post(route, json=body)

@@ -10,8 +10,9 @@ import html
 import re
 
 import pytest
+from live_server import LiveServer
 
-from .live import LiveServer, material_json
+from .live import material_json
 
 RAW_MARKUP = ("<img src=x", "<script>alert", "<svg onload")
 HOSTILE_NAMES = ["<img src=x onerror=alert(1)>", '"><script>alert(1)</script>', "</script><svg onload=alert(1)>"]
@@ -21,7 +22,7 @@ HOSTILE_NAMES = ["<img src=x onerror=alert(1)>", '"><script>alert(1)</script>', 
 def stored(live_server: LiveServer) -> dict[str, str]:
     """Hostile name → id of a stored material carrying it."""
     ids = {}
-    with live_server.client() as client:
+    with live_server.new_client() as client:
         for index, name in enumerate(HOSTILE_NAMES):
             response = client.post("/api/materials", json=material_json(name=name, kd=(0.1 * index, 0.2, 0.2)))
             assert response.status_code == 201, response.text
@@ -48,7 +49,7 @@ def directives(header: str) -> dict[str, list[str]]:
     ],
 )
 def test_csp_on_every_answer(live_server: LiveServer, stored: dict[str, str], path: str) -> None:
-    with live_server.client() as client:
+    with live_server.new_client() as client:
         response = client.get(path.format(id=stored[HOSTILE_NAMES[0]]))
     policy = directives(response.headers["content-security-policy"])
     assert policy["script-src"] == ["'self'"], policy
@@ -60,7 +61,7 @@ def test_csp_on_every_answer(live_server: LiveServer, stored: dict[str, str], pa
 
 @pytest.mark.parametrize("name", HOSTILE_NAMES)
 def test_hostile_name_is_escaped_in_share_page(live_server: LiveServer, stored: dict[str, str], name: str) -> None:
-    with live_server.client() as client:
+    with live_server.new_client() as client:
         page = client.get(f"/m/{stored[name]}")
     assert page.status_code == 200
     assert page.headers["content-type"].startswith("text/html")

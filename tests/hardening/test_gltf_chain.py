@@ -5,17 +5,18 @@ into the 60 s ingest timeout while material writes queued behind it)."""
 from __future__ import annotations
 
 import numpy as np
+from live_server import LiveServer
 
 from ndfshade_core.mesh.packing import packed_header
 
 from . import hostile
-from .live import LiveServer, material_json
+from .live import material_json
 
 
 def test_a_2000_node_chain_is_ingested_with_its_transforms(live_server: LiveServer) -> None:
     chain = hostile.glb_node_chain(2000, translation=0.001)
     assert len(chain) < 110 * 1024
-    with live_server.client(timeout=120) as client:
+    with live_server.new_client(timeout=120) as client:
         uploaded = client.post("/api/meshes", files={"file": ("chain.glb", chain)})
         assert uploaded.status_code == 201, uploaded.text
         assert uploaded.json()["face_count"] == 1

@@ -20,11 +20,12 @@ from urllib.parse import urlsplit
 import httpx
 import numpy as np
 import pytest
+from live_server import LiveServer, start_server
 
 from ndfshade_core.imageio import encode_png8
 
 from . import hostile
-from .live import LiveServer, cache_files, material_json, ndf_png, png_uri, start_server, store_counts
+from .live import cache_files, material_json, ndf_png, png_uri, store_counts
 
 KIB = 1024
 LIMITS = {
@@ -677,7 +678,7 @@ CASES = (
 def corpus_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveServer]:
     root = tmp_path_factory.mktemp("corpus")
     (root / "secret.bin").write_bytes(bytes(36))
-    server = start_server(root / "data", workers=1, **LIMITS)
+    server = start_server(root / "data", LIMITS, workers=1)
     yield server
     server.stop()
 
@@ -695,7 +696,7 @@ def trap() -> Iterator[socket.socket]:
 
 @pytest.fixture(scope="module")
 def context(corpus_server: LiveServer, trap: socket.socket) -> dict[str, Any]:
-    with corpus_server.client() as client:
+    with corpus_server.new_client() as client:
         stored = client.post("/api/materials", json=material_json(name="corpus baseline"))
     assert stored.status_code == 201, stored.text
     return {
@@ -718,7 +719,7 @@ def send(server: LiveServer, spec: Spec) -> tuple[int, dict[str, str], bytes]:
         finally:
             connection.close()
     method, path = spec.pop("method"), spec.pop("path")
-    with server.client() as client:
+    with server.new_client() as client:
         response = client.request(method, path, **spec)
     return response.status_code, dict(response.headers), response.content
 
@@ -752,14 +753,14 @@ def test_hostile_input_is_refused(
 
 def test_valid_inputs_still_accepted(corpus_server: LiveServer) -> None:
     """Control, run after the corpus: the same endpoints take well-formed input, so refusals were for cause."""
-    with corpus_server.client() as client:
+    with corpus_server.new_client() as client:
         mesh = client.post("/api/meshes", files={"file": ("t.obj", hostile.obj(TRIANGLE, FACES))})
         material = client.post("/api/materials", json=material_json(name="control"))
     assert mesh.status_code == 201, mesh.text
     assert mesh.json()["face_count"] == 1
     assert material.status_code == 201, material.text
     assert store_counts(corpus_server.data_dir)["meshes"] == 1
-    with corpus_server.client() as client:
+    with corpus_server.new_client() as client:
         sky = client.post("/api/environments", files={"file": ("sky.exr", GOOD_EXR)})
     assert sky.status_code == 201, sky.text
     assert store_counts(corpus_server.data_dir)["environments"] == 1

@@ -16,11 +16,12 @@ import time
 from pathlib import Path
 
 import httpx
+from live_server import LiveServer, start_server
 from queue_workers import start_workers
 
 from ndfshade_core.material import canonical_json, parse_material
 
-from .live import LiveServer, material_json, ndf_png, start_server
+from .live import material_json, ndf_png
 
 CYCLES = 3
 WRITERS = 4
@@ -109,7 +110,7 @@ def test_acknowledged_writes_survive_kill_9(store_env, tmp_path: Path) -> None:
     queue_workers = start_workers(("ingest",), {**os.environ, **environment}, tmp_path) if environment else []
     try:
         for cycle in range(CYCLES):
-            servers.append(start_server(data_dir, workers=1, **environment))
+            servers.append(start_server(data_dir, environment, queue_workers=(), workers=1))
             per_cycle.append(kill_cycle(servers[-1], cycle, acknowledged, lock, interrupted))
         assert all(count >= wanted for count, wanted in zip(per_cycle, KILL_AFTER_WRITES)), per_cycle
         assert interrupted, "no write was in flight at any kill"
@@ -119,8 +120,8 @@ def test_acknowledged_writes_survive_kill_9(store_env, tmp_path: Path) -> None:
                 assert db.execute("PRAGMA integrity_check").fetchone()[0] == "ok"
             finally:
                 db.close()
-        servers.append(start_server(data_dir, workers=1, **environment))
-        with servers[-1].client() as client:
+        servers.append(start_server(data_dir, environment, queue_workers=(), workers=1))
+        with servers[-1].new_client() as client:
             for material_id, expected in acknowledged.items():
                 response = client.get(f"/api/materials/{material_id}")
                 assert response.status_code == 200, (material_id, response.text)

@@ -10,11 +10,12 @@ from __future__ import annotations
 from pathlib import Path
 
 import httpx
+from live_server import start_server
 
 from ndfshade_core.material import canonical_json, parse_material
 
 from . import load
-from .live import start_server, store_counts
+from .live import store_counts
 
 THUMBNAILS = 64
 WRITES = 200
@@ -60,7 +61,7 @@ def test_concurrent_thumbnails_and_writes(tmp_path: Path) -> None:
 
 def test_full_render_queue_answers_503_with_retry_after(tmp_path: Path) -> None:
     """Backpressure: one worker and a 2-job queue under 64 concurrent thumbnails → documented 503s, then success."""
-    server = start_server(tmp_path / "data", workers=1, NDFSHADE_QUEUE="2")
+    server = start_server(tmp_path / "data", workers=1, queue=2)
     try:
         server.wait_workers_ready()
         result = load.run(server.url, load.plan(server.url, THUMBNAILS, 0), CONCURRENCY, DEADLINE_S)

@@ -16,6 +16,7 @@ import pytest
 import schemathesis
 from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis.errors import Unsatisfiable
+from live_server import LiveServer, start_server
 from schemathesis.checks import not_a_server_error
 from schemathesis.generation import GenerationMode
 from schemathesis.schemas import APIOperation
@@ -25,8 +26,6 @@ from schemathesis.specs.openapi.checks import (
     response_schema_conformance,
     status_code_conformance,
 )
-
-from .live import LiveServer, start_server
 
 MAX_EXAMPLES = 25
 REQUEST_TIMEOUT_S = 30
@@ -94,5 +93,5 @@ def test_examples_were_generated(fuzz_server: LiveServer) -> None:
     total = sum(EXAMPLES.values())
     print(f"\nschemathesis: {total} examples over {len(EXAMPLES)} operation × mode pairs")
     assert total >= 100
-    with fuzz_server.client() as client:
+    with fuzz_server.new_client() as client:
         assert client.get("/healthz").status_code == 200

@@ -14,8 +14,9 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 import pytest
+from live_server import start_server
 
-from .live import material_json, start_server
+from .live import material_json
 
 MULTIPART = "multipart/form-data; boundary=b"
 
@@ -69,12 +70,12 @@ def trickle_until_answered(url: str, path: str, declared: int, seconds: float) -
 )
 def test_a_trickled_body_is_cut_off(tmp_path: Path, limits: dict[str, str], message: str) -> None:
     """20 bytes/s never trips the 2 s gap timeout; the rate floor or the total deadline does."""
-    live = start_server(tmp_path / "data", **limits)
+    live = start_server(tmp_path / "data", limits)
     try:
         taken, status, error = trickle_until_answered(live.url, "/api/materials", 100_000, 30.0)
         print(f"\ntrickled body ({limits}): {status} after {taken:.1f} s: {error}")
         assert status == 408 and message in error, (status, error)
-        with live.client() as client:
+        with live.new_client() as client:
             assert client.post("/api/materials", json=material_json(name="after")).status_code == 201
     finally:
         live.stop()
@@ -82,7 +83,7 @@ def test_a_trickled_body_is_cut_off(tmp_path: Path, limits: dict[str, str], mess
 
 def test_slow_uploads_do_not_starve_json_writes(tmp_path: Path) -> None:
     """Both upload slots held by stalled mesh uploads: another upload is turned away, a material write is not."""
-    live = start_server(tmp_path / "data", NDFSHADE_UPLOADS="2", NDFSHADE_BODY_TIMEOUT_S="30")
+    live = start_server(tmp_path / "data", uploads=2, body_timeout_s=30)
     try:
         holders = [start_body(live.url, "/api/meshes", MULTIPART, 1024 * 1024, bytes(1000)) for _ in range(2)]
         deadline = time.monotonic() + 20
@@ -91,7 +92,7 @@ def test_slow_uploads_do_not_starve_json_writes(tmp_path: Path) -> None:
             if status == 503 or time.monotonic() > deadline:
                 break
         assert status == 503 and "2 uploads" in error, error
-        with live.client() as client:
+        with live.new_client() as client:
             written = [
                 client.post("/api/materials", json=material_json(name=f"write {i}")).status_code for i in range(5)
             ]

@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Any
 
 import httpx
+from live_server import start_server
 
-from .live import material_json, start_server
+from .live import material_json
 
 BUSY_TIMEOUT_S = 30.0
 RENDER = {"scene": {"mesh": {"builtin": "sphere"}, "width": 256, "height": 256}, "tier": "reference"}
@@ -28,14 +29,14 @@ def test_killed_render_worker_fails_only_its_request(tmp_path: Path) -> None:
     try:
         server.wait_workers_ready()
         [victim] = server.render_worker_pids()
-        with server.client(timeout=120) as client:
+        with server.new_client(timeout=120) as client:
             stored = client.post("/api/materials", json=material_json(name="crash"))
             assert stored.status_code == 201, stored.text
             material_id = stored.json()["id"]
             answer: dict[str, Any] = {}
 
             def render() -> None:
-                with server.client(timeout=120) as own:
+                with server.new_client(timeout=120) as own:
                     answer["response"] = own.post("/api/render", json={**RENDER, "material": material_json()})
 
             os.kill(victim, signal.SIGSTOP)  # it cannot finish the render before the kill

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import re
 
-from .conftest import LiveServer
+from live_server import LiveServer
 
 API_PAGE = "docs/api.md"
 METHODS = ("get", "post", "put", "patch", "delete")

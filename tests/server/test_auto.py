@@ -6,6 +6,7 @@ import io
 import re
 
 import numpy as np
+from live_server import LiveServer
 from PIL import Image
 
 from ndfshade_core.material import parse_material
@@ -13,7 +14,7 @@ from ndfshade_core.render.auto import choose_tier
 from ndfshade_core.render.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
 from ndfshade_core.scene import parse_scene
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 
 SCENE = {
     "width": 48,

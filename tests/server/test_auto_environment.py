@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 
-from .conftest import LiveServer, material_json
+from live_server import LiveServer
+
+from .conftest import material_json
 
 SCENE = {
     "width": 24,

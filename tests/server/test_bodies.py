@@ -11,8 +11,9 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 import pytest
+from live_server import LiveServer, start_server
 
-from .conftest import LiveServer, material_json, start_server
+from .conftest import material_json
 
 MIB = 1024 * 1024
 

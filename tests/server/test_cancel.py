@@ -10,8 +10,9 @@ from urllib.parse import urlsplit
 
 import httpx
 import pytest
+from live_server import LiveServer, start_server
 
-from .conftest import LiveServer, material_json, start_server
+from .conftest import material_json
 from .test_workers import render_request
 
 DROPPED = 64

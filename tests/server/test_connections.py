@@ -2,19 +2,15 @@
 
 from __future__ import annotations
 
-import os
 import resource
 import socket
 import statistics
-import subprocess
-import sys
 import time
 from pathlib import Path
 from urllib.parse import urlsplit
 
 import httpx
-
-from .conftest import LiveServer, start_server
+from live_server import LiveServer, start_server
 
 IDLE = 2000
 
@@ -53,8 +49,7 @@ def closed_by_server(sock: socket.socket, timeout: float = 30.0) -> bool:
 
 
 def log_lines(live: LiveServer, text: str) -> int:
-    log = live.data_dir.with_name(live.data_dir.name + ".log")
-    return sum(text in line for line in log.read_text(errors="replace").splitlines())
+    return sum(text in line for line in live.log_path.read_text(errors="replace").splitlines())
 
 
 def healthz_ms(url: str, count: int = 20) -> list[float]:
@@ -139,18 +134,9 @@ def test_more_idle_connections_than_open_files_under_ulimit_1024(tmp_path: Path)
     def low_limit() -> None:
         resource.setrlimit(resource.RLIMIT_NOFILE, (1024, 1024))
 
-    log = tmp_path / "server.log"
-    with open(log, "w") as stderr:
-        process = subprocess.Popen(
-            [sys.executable, "-m", "ndfshade_core.cli", "serve", "--port", "0", "--data", str(tmp_path / "data")],
-            stdout=subprocess.PIPE,
-            stderr=stderr,
-            text=True,
-            preexec_fn=low_limit,
-            env={**os.environ, "PYOPENGL_PLATFORM": "egl"},
-        )
+    live = LiveServer(tmp_path / "data", preexec_fn=low_limit).start()
     try:
-        url = process.stdout.readline().split("serving ", 1)[1].split(" ", 1)[0].rstrip("/")
+        url = live.url
         wait_warm(url)
         socks = idle_connections(url, 1100)
         try:
@@ -160,8 +146,7 @@ def test_more_idle_connections_than_open_files_under_ulimit_1024(tmp_path: Path)
             for sock in socks:
                 sock.close()
     finally:
-        process.terminate()
-        process.wait(timeout=30)
-    text = log.read_text()
+        live.stop()
+    text = live.log_path.read_text()
     assert "Traceback" not in text and "Too many open files" not in text, text[-2000:]
     assert "connection limit (640) reached" in text

@@ -15,11 +15,12 @@ from typing import Iterator
 
 import numpy as np
 import pytest
+from live_server import LiveServer, start_server
 
 from ndfshade_core.imageio import encode_png8
 from ndfshade_core.material import MATERIAL_FORMAT
 
-from .conftest import LiveServer, small_tmpfs, start_server
+from .conftest import small_tmpfs
 
 MIB = 1024 * 1024
 RESERVE = 3 * MIB

@@ -8,13 +8,14 @@ import json
 import imagecodecs
 import numpy as np
 import OpenEXR
+from live_server import LiveServer
 
 from ndfshade_core.environment.lighting import Environment
 from ndfshade_core.material import parse_material
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 from .test_render import decode_image
 
 # A smooth, asymmetric sky: the reference refines its quadrature wherever the map has edges, which

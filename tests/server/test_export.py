@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import pygltflib
 import pytest
+from live_server import LiveServer, start_server
 
 from ndfshade_core.exchange.glb import read_glb
 from ndfshade_core.material import canonical_json
 
-from .conftest import LiveServer, material_json, start_server
+from .conftest import material_json
 from .test_meshes import mesh_file, upload
 
 EXPORT = "/api/materials/{}/export.glb"

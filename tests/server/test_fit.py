@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import pytest
+from live_server import LiveServer
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 
 
 def test_fit_returns_both_models_with_their_errors(server: LiveServer) -> None:

@@ -9,10 +9,11 @@ from collections.abc import Iterator
 from urllib.parse import quote
 
 import pytest
+from live_server import LiveServer, start_server
 
 from ndfshade_server.pages.gallery import encode_cursor
 
-from .conftest import LiveServer, material_json, start_server
+from .conftest import material_json
 
 
 @pytest.fixture(scope="module")

@@ -10,8 +10,9 @@ import sys
 from pathlib import Path
 
 import httpx
+from live_server import LiveServer, start_server
 
-from .conftest import LiveServer, material_json, start_server
+from .conftest import material_json
 
 CONDITIONAL = 20
 

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+from live_server import LiveServer
 
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
 from ndfshade_core.ndf.presets import ggx
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 
 
 def test_masking_table_is_the_cores_and_bad_input_names_the_field(server: LiveServer) -> None:

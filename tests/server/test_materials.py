@@ -9,10 +9,11 @@ from collections.abc import Iterator
 
 import httpx
 import pytest
+from live_server import LiveServer, start_server
 
 from ndfshade_core.material import DATA_URI_PREFIX, parse_material
 
-from .conftest import SMALL_LIMITS, LiveServer, material_json, start_server
+from .conftest import SMALL_LIMITS, material_json
 
 
 @pytest.fixture(scope="module")

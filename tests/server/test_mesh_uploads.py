@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import trimesh
 import trimesh.exchange.gltf
+from live_server import LiveServer
 from PIL import Image
 
 from ndfshade_core.material import parse_material
@@ -17,7 +18,7 @@ from ndfshade_core.mesh.upload import MeshOptions, MeshUpload
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 from .test_meshes import unpack
 from .test_render import decode_image
 

@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 import trimesh
 import trimesh.exchange.gltf
+from live_server import LiveServer
 
 from ndfshade_core.material import parse_material
 from ndfshade_core.mesh.ingest import load_mesh_bytes
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 from .test_render import decode_image
 
 FORMATS = ("obj", "ply", "stl", "off", "glb", "gltf")

@@ -8,9 +8,10 @@ import json
 from html.parser import HTMLParser
 
 import numpy as np
+from live_server import LiveServer
 from PIL import Image
 
-from .conftest import CACHE_BYTES, LiveServer, material_json
+from .conftest import CACHE_BYTES, material_json
 
 HOSTILE_NAME = """<img src=x onerror=alert(1)>"'&</title><script>alert(2)</script>"""
 

@@ -18,9 +18,10 @@ from typing import Iterator
 import psycopg
 import pytest
 from async_run import run_coroutine
+from live_server import LiveServer
 from queue_workers import QueueWorker, start_workers
 
-from .conftest import LiveServer, kill_and_wait, material_json
+from .conftest import kill_and_wait, material_json
 from .test_render import SCENE
 
 # Heartbeats twice a second and a worker dead after 3 s without one: a killed worker's job is

@@ -8,13 +8,14 @@ import json
 
 import numpy as np
 import pytest
+from live_server import LiveServer
 
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 
 SCENE = {
     "width": 40,

@@ -4,8 +4,9 @@ store backend."""
 from __future__ import annotations
 
 import pytest
+from live_server import start_server
 
-from .conftest import material_json, start_server
+from .conftest import material_json
 from .test_meshes import mesh_file, upload
 
 

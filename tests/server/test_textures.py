@@ -6,9 +6,10 @@ import base64
 import io
 
 import numpy as np
+from live_server import LiveServer
 from PIL import Image
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 
 
 def jpeg_uri(size: tuple[int, int], flat: bool = False) -> str:

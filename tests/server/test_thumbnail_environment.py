@@ -8,13 +8,14 @@ import io
 import re
 
 import numpy as np
+from live_server import LiveServer
 from PIL import Image
 
 from ndfshade_core.render.thumbnails import SAMPLES_CHUNK, TIER_CHUNK
 from ndfshade_server.cache.disk import CACHE_VERSION
 from ndfshade_server.http.caching import etag
 
-from .conftest import LiveServer, material_json
+from .conftest import material_json
 
 
 def _png(answer) -> Image.Image:

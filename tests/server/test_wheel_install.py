@@ -10,7 +10,9 @@ import sysconfig
 import venv
 from pathlib import Path
 
-from .conftest import LiveServer, material_json
+from live_server import LiveServer
+
+from .conftest import material_json
 
 
 def _fresh_venv_with_wheel(repo_root: Path, tmp_path: Path) -> Path:

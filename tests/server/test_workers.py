@@ -19,9 +19,10 @@ from typing import Callable, Iterator
 import httpx
 import numpy as np
 import pytest
+from live_server import LiveServer, start_server
 from PIL import Image
 
-from .conftest import LiveServer, kill_and_wait, material_json, start_server
+from .conftest import kill_and_wait, material_json
 
 
 def render_request(side: int, tier: str = "reference") -> dict:
