@@ -20,7 +20,8 @@ LISTEN = """() => {
 
 
 def plots(editor) -> dict:
-    return editor.call("""() => Object.fromEntries(['lobe-plot', 'albedo-plot', 'halfdiff-plot', 'lobe3d-plot'].map((id) => {
+    return editor.call("""() => Object.fromEntries(
+        ['lobe-plot', 'albedo-plot', 'halfdiff-plot', 'lobe3d-plot'].map((id) => {
         const c = document.getElementById(id);
         const pixels = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
         let inked = 0;
@@ -33,7 +34,8 @@ def settled(editor) -> dict:
     """Wait until both plots show the current state (the readout names both delays)."""
     editor.page.wait_for_function(
         """() => { const d = document.getElementById('analysis-panel').dataset;
-        return d.requested && d.lobe === d.requested && d.halfdiff === d.requested && d.albedo === d.albedoRequested; }""",
+        return d.requested && d.lobe === d.requested && d.halfdiff === d.requested
+            && d.albedo === d.albedoRequested; }""",
         timeout=20000,
     )
     editor.idle()

@@ -391,7 +391,8 @@ def layout(page):
         const panels = document.querySelector('.panels').getBoundingClientRect();
         const disk = document.getElementById('ndf-canvas').getBoundingClientRect();
         const overflowing = [...document.querySelectorAll('button, select, input, canvas, label')]
-            .filter((e) => e.offsetParent && e.getBoundingClientRect().right > innerWidth + 0.5).map((e) => e.id || e.tagName);
+            .filter((e) => e.offsetParent && e.getBoundingClientRect().right > innerWidth + 0.5)
+            .map((e) => e.id || e.tagName);
         return {view: [view.width, view.height, view.bottom], panelsTop: panels.top, disk: disk.width,
                 scrollWidth: document.documentElement.scrollWidth, innerWidth, overflowing};
     }""")
@@ -404,7 +405,8 @@ def test_phone_layout_puts_a_full_width_view_above_the_panels(browser, server_ur
         info = layout(phone.page)
         print(
             f"\n[phone 390×844] lit view {info['view'][0]:.0f}×{info['view'][1]:.0f} CSS px = "
-            f"{info['view'][0] / info['innerWidth']:.0%} of the width; scrollWidth {info['scrollWidth']} / innerWidth {info['innerWidth']}"
+            f"{info['view'][0] / info['innerWidth']:.0%} of the width; "
+            f"scrollWidth {info['scrollWidth']} / innerWidth {info['innerWidth']}"
         )
         assert info["view"][0] >= 0.9 * info["innerWidth"]
         assert info["scrollWidth"] <= info["innerWidth"]
@@ -429,7 +431,8 @@ def test_phone_layout_puts_a_full_width_view_above_the_panels(browser, server_ur
         assert phone.errors == []
         # the README's phone screenshot (the frame time varies run to run: left out)
         phone.page.evaluate(
-            "() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }"
+            "() => { const t = document.getElementById('frame-time'); "
+            "t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }"
         )
         phone.page.screenshot(path=str(screenshot_path("editor-phone.png")))
     finally:
@@ -449,7 +452,8 @@ def test_tablet_and_desktop_crop_nothing_and_the_disk_is_large(browser, server_u
             edges = np.concatenate([coverage[0], coverage[-1], coverage[:, 0], coverage[:, -1]])
             assert edges.max() == 0, f"{width}×{height}: the mesh touches the view's edge (cropped)"
             print(
-                f"\n[{width}×{height}] lit view {info['view'][0]:.0f}×{info['view'][1]:.0f}, paint disk {info['disk']:.0f} CSS px"
+                f"\n[{width}×{height}] lit view {info['view'][0]:.0f}×{info['view'][1]:.0f}, "
+                f"paint disk {info['disk']:.0f} CSS px"
             )
             if width == 1440:
                 assert info["disk"] >= 360

@@ -63,7 +63,8 @@ def test_auto_is_the_default_tier_and_the_view_draws_its_choice(editor):
     ), summary
     print(
         f"\ndefault editor scene: auto → {chosen}; predicted {auto['choice']['predicted_db']}, "
-        f"measured {auto['choice']['measured_db']}, decided in {auto['choice']['decide_ms']} ms; {auto['choice']['reason']}"
+        f"measured {auto['choice']['measured_db']}, decided in {auto['choice']['decide_ms']} ms; "
+        f"{auto['choice']['reason']}"
     )
 
 

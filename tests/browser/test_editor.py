@@ -55,7 +55,8 @@ def test_page_loads_without_console_errors_and_draws(browser, server_url):
         # the frame time varies run to run (and is software-GL slow here): leave it out so the
         # committed image changes only when the editor does
         page.evaluate(
-            "() => { const t = document.getElementById('frame-time'); t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }"
+            "() => { const t = document.getElementById('frame-time'); "
+            "t.textContent = t.textContent.replace(/ · [^·]* ms \\([^)]*\\)/, ''); }"
         )
         page.screenshot(path=str(screenshot_path("editor.png")))
         assert editor.errors == []

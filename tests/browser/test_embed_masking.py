@@ -56,6 +56,7 @@ def test_the_embed_draws_the_ndfs_own_masking(browser, server_url):
     assert ndf[1] == "ndf" and vgroove[1] == "vgroove"
     change = np.abs(ndf[0] - vgroove[0]).max(axis=2)
     print(
-        f"\nembed, NDF masking vs V-groove: {np.mean(change > 2):.1%} of pixels differ, by up to {change.max():.0f} levels"
+        f"\nembed, NDF masking vs V-groove: {np.mean(change > 2):.1%} of pixels differ, "
+        f"by up to {change.max():.0f} levels"
     )
     assert change.max() > 8 and np.mean(change > 2) > 0.01, "the embed must draw the NDF's masking, not the V-groove"

@@ -40,7 +40,8 @@ def test_browser_prefiltered_matches_the_server_gl(editor, builtin, rotation):
     covered = (mine[..., 3] > 0) & (theirs[..., 3] > 0)
     on_mesh = psnr(display(mine, exposure)[covered], display(theirs, exposure)[covered])
     print(
-        f"{builtin}: browser against server, prefiltered {psnr(display(mine, exposure), display(theirs, exposure)):.1f} dB "
+        f"{builtin}: browser against server, "
+        f"prefiltered {psnr(display(mine, exposure), display(theirs, exposure)):.1f} dB "
         f"({on_mesh:.1f} dB on the mesh; M and the table built in the worker in {answer['ms']:.0f} ms), "
         f"sampled {psnr(display(mine_sampled, exposure), display(sampled, exposure)):.1f} dB"
     )

@@ -95,7 +95,8 @@ SLOW_HAND_INTERVAL_S = 0.06
 
 
 def latencies(trace) -> list[int]:
-    """Frames completed from each stroke point's pointer event until the frame showing its edit completed (1: the next)."""
+    """Frames completed from each stroke point's pointer event until the frame showing its edit completed
+    (1: the next)."""
     completions, out = trace["completions"], []
     for move in trace["moves"]:
         shown = next(c["count"] for c in completions if c["ndfVersion"] >= move["version"])
@@ -157,13 +158,15 @@ def test_a_fast_stroke_is_drawn_in_few_frames_and_paints_every_point(browser, se
     waits = latencies(fast["trace"])
     with capsys.disabled():
         print(
-            f"\n[stroke] {moves} moves at 125 Hz on the page-sized view ({fast['overlay']}): {fast['drawn']} frames drawn, "
+            f"\n[stroke] {moves} moves at 125 Hz on the page-sized view ({fast['overlay']}): "
+            f"{fast['drawn']} frames drawn, "
             f"pointer events with {events} coalesced points; the reference drew {slow_drawn} frames"
         )
         print(f"[stroke] frames until shown, {len(waits)} points: median {float(np.median(waits))}, max {max(waits)}")
     assert fast_texels.max() > 0
     assert np.array_equal(fast_texels, slow_texels), (
-        f"{int((fast_texels != slow_texels).any(-1).sum())} texels differ from the slow stroke's: coalesced points were lost"
+        f"{int((fast_texels != slow_texels).any(-1).sum())} texels differ from the slow stroke's: "
+        "coalesced points were lost"
     )
     assert slow_drawn >= moves, "the reference stroke drew every move"
     assert fast["drawn"] <= 35 and fast["drawn"] <= moves // 3, f"{fast['drawn']} frames for {moves} moves"
