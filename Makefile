@@ -37,12 +37,14 @@ test: setup docs
 # The core's import contracts (pyproject.toml, [tool.importlinter]): layers, the model's forbidden
 # imports, no cycles, no server; ruff check and ruff format --check of the core, the server and the
 # tests ([tool.ruff]);
-# mypy of the core and the server ([tool.mypy]: every function annotated, every body checked).
+# mypy of the core and the server ([tool.mypy]: every function annotated, every body checked);
+# tsc of static/js (jsconfig.json: checkJs against JSDoc, not strict; CONTRIBUTING.md says why).
 lint: setup
 	$(VENV)/bin/lint-imports
 	$(VENV)/bin/ruff check ndfshade_core ndfshade_server tests
 	$(VENV)/bin/ruff format --check ndfshade_core ndfshade_server tests
 	$(VENV)/bin/mypy
+	node_modules/.bin/tsc -p jsconfig.json
 
 # The manual (docs/, mkdocs-material) into site/; a broken link or reference fails the build.
 docs: setup

@@ -15,6 +15,7 @@ export class ApiError extends Error {
   }
 }
 
+/** @type {(path: string) => () => void} */
 let requestTracker = () => () => {};
 
 /**

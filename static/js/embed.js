@@ -34,8 +34,16 @@ function materialId() {
 
 /** One material on one mesh, drawn on demand; the view owner `ui/orbit.js` expects. */
 class EmbedViewer {
-  constructor(gl, canvas, renderer, material, state) {
-    Object.assign(this, { gl, canvas, renderer, ...material, ...state });
+  constructor(gl, canvas, renderer, { params, selection, masking }, { scene, render, view }) {
+    this.gl = gl;
+    this.canvas = canvas;
+    this.renderer = renderer;
+    this.params = params;
+    this.selection = selection;
+    this.masking = masking;
+    this.scene = scene;
+    this.render = render;
+    this.view = view;
     this.pending = false;
   }
 

@@ -96,7 +96,7 @@ async function uploadWithOptions(editor, file) {
 
 function bindPageControls(editor) {
   byId("error-close").addEventListener("click", () => editor.clearError());
-  document.querySelectorAll('input[name="tier"]').forEach((radio) => radio.addEventListener("change", () => radio.checked && editor.setRender({ tier: radio.value })));
+  /** @type {NodeListOf<HTMLInputElement>} */ (document.querySelectorAll('input[name="tier"]')).forEach((radio) => radio.addEventListener("change", () => radio.checked && editor.setRender({ tier: radio.value })));
   byId("clamp-s").addEventListener("change", (e) => editor.setRender({ clampS: e.target.checked }));
   byId("vertex-ndf-coords").addEventListener("change", (e) => editor.setRender({ vertexNdfCoords: e.target.checked }));
   byId("exposure").addEventListener("input", (e) => editor.setExposure(Number(e.target.value)));
@@ -161,7 +161,7 @@ function bindPageControls(editor) {
     }
   });
   document.addEventListener("keydown", (e) => {
-    if (!(e.ctrlKey || e.metaKey) || e.target.matches?.("input[type=text], input[type=number], textarea")) return;
+    if (!(e.ctrlKey || e.metaKey) || /** @type {Element} */ (e.target).matches?.("input[type=text], input[type=number], textarea")) return;
     const key = e.key.toLowerCase();
     if (key === "z" && !e.shiftKey) editor.undo();
     else if ((key === "z" && e.shiftKey) || key === "y") editor.redo();

@@ -67,7 +67,10 @@ export function installTestHook(editor) {
         draftId: editor.draftId, openedFrom: editor.openedFrom, warnings: editor.advice.warnings, shareBlock: editor.advice.shareBlock,
       });
     },
-    /** Patch the state: { params, scene, view, render } (each a partial object). */
+    /**
+     * Patch the state: { params, scene, view, render } (each a partial object).
+     * @param {{ params?: object, scene?: object, view?: object, render?: object }} [patch]
+     */
     setState({ params, scene, view, render } = {}) {
       if (params) Object.entries(params).forEach(([k, v]) => editor.setParam(k, v));
       if (scene) {

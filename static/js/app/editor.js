@@ -665,7 +665,7 @@ export class Editor {
   }
 
   syncRenderControls() {
-    document.querySelectorAll('input[name="tier"]').forEach((r) => { r.checked = r.value === this.render.tier; });
+    /** @type {NodeListOf<HTMLInputElement>} */ (document.querySelectorAll('input[name="tier"]')).forEach((r) => { r.checked = r.value === this.render.tier; });
     byId("clamp-s").checked = this.render.clampS;
     byId("vertex-ndf-coords").checked = this.render.vertexNdfCoords;
     byId("tone-map").value = this.render.toneMap;

@@ -47,7 +47,15 @@ export const makeEnvironment = ({ builtin = null, image = null, intensity = 1, r
  */
 export const DEFAULT_ENVIRONMENT = Object.freeze(makeEnvironment({ builtin: "studio", intensity: 0.35, background: "colour" }));
 
-/** A fresh scene: the 40k-vertex sphere under the default rig and `environment` (null: lights only). */
+/**
+ * @typedef {{ builtin?: string, params?: object, id?: string, name?: string }} SceneMesh
+ *   a builtin mesh and its parameters, or an uploaded mesh by content id (and its file's name)
+ */
+
+/**
+ * A fresh scene: the 40k-vertex sphere under the default rig and `environment` (null: lights only).
+ * @returns {{ mesh: SceneMesh, lights: object[], background: number[], exposure: number, environment: object | null }}
+ */
 export function defaultScene(environment = DEFAULT_ENVIRONMENT) {
   return {
     mesh: { builtin: "sphere", params: { ...BUILTIN_MESHES.sphere } },
@@ -72,6 +80,10 @@ export function framingView(bounds, yfovDeg = 30, aspect = 1) {
 /** The frame budget while dragging (ms): the editor lowers the resolution during a drag to hold it. */
 export const FRAME_BUDGET_RANGE_MS = { min: 5, max: 2000 };
 
+/**
+ * @type {() => { tier: string, clampS: boolean, vertexNdfCoords: boolean, toneMap: string,
+ *   envSamples: number | "auto", envMethod: string, progressive: boolean, frameBudgetMs: number }}
+ */
 export const defaultRender = () => ({ tier: "auto", clampS: false, vertexNdfCoords: false, toneMap: TONE_MAPS[0], envSamples: DEFAULT_ENV_SAMPLES,
   envMethod: ENV_METHODS[0], progressive: false, frameBudgetMs: DEFAULT_FRAME_BUDGET_MS });
 

@@ -98,7 +98,10 @@ export class ViewPaint {
     return this.coords;
   }
 
-  /** Canvas pixel coordinates of a client point. */
+  /**
+   * Canvas pixel coordinates of a client point.
+   * @returns {[number, number]}
+   */
   pixelOf(clientX, clientY) {
     const { left, top, scale } = contentBox(this.canvas, ...this.editor.canvasSize());
     return [(clientX - left) / scale, (clientY - top) / scale];

@@ -16,7 +16,8 @@ self.onmessage = ({ data: request }) => {
     const map = prefilteredMap(request.smooth, request.ndf, request.tangentAxis);
     const table = directionalTable(request.ndf, request.terms, anisotropic);
     const built = { map, table, azimuths: anisotropic ? TABLE_AZIMUTHS : 1 };
-    self.postMessage({ id: request.id, built, ms: performance.now() - began }, [map.data.buffer, table.buffer]);
+    const worker = /** @type {Worker} */ (/** @type {unknown} */ (self)); // a worker's scope posts as a Worker does
+    worker.postMessage({ id: request.id, built, ms: performance.now() - began }, [map.data.buffer, table.buffer]);
   } catch (error) {
     self.postMessage({ id: request.id, error: String(error?.message ?? error) });
   }

@@ -129,6 +129,10 @@ export function drawSamples(tables, count, offset = [0, 0]) {
  * another stratified set of the same quality, so sets drawn with different offsets average to
  * the integral (progressive refinement); offset [0, 0] leaves them as they are.
  */
+/**
+ * @param {Float64Array} xi
+ * @param {number[]} offset
+ */
 function rotated(xi, [du, dv]) {
   if (du === 0 && dv === 0) return xi;
   return xi.map((value, k) => (value + (k % 2 ? dv : du)) % 1);

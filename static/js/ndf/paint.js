@@ -71,7 +71,7 @@ export function brushFalloff(d, radius, hardness) {
 export class Stroke {
   /**
    * @param ndf the bitmap painted into (modified in place)
-   * @param brush {radius (disk units), hardness 0..1, opacity 0..1, colour [r,g,b] linear 0..1, erase, symmetry, folds}
+   * @param brush radius (disk units), hardness 0..1, opacity 0..1, colour [r,g,b] linear 0..1, erase, symmetry, folds
    */
   constructor(ndf, brush) {
     this.ndf = ndf;

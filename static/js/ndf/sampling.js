@@ -3,7 +3,16 @@
  * as `ndfshade_core.ndf.sampling.sample_bilinear` (float64).
  */
 
-/** Sample channel-interleaved `image` (H×W×C) at disk (x, y) into `out` (length C). */
+/**
+ * Sample channel-interleaved `image` (H×W×C) at disk (x, y) into `out` (length C).
+ * @param {ArrayLike<number>} image
+ * @param {number} width
+ * @param {number} height
+ * @param {number} channels
+ * @param {number} x
+ * @param {number} y
+ * @param {Float64Array | Float32Array | number[]} [out]
+ */
 export function sampleBilinear(image, width, height, channels, x, y, out = new Float64Array(channels)) {
   const px = ((x + 1) / 2) * width - 0.5;
   const py = ((1 - y) / 2) * height - 0.5;

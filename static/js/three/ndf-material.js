@@ -65,10 +65,16 @@ async function materialJsonFrom(source) {
 }
 
 /** The G1 table of `"shadowing": "ndf"` (gl/masking-table.js): from `given` (an /api/masking answer) or the server. */
+/**
+ * @param {object | null} json
+ * @param {unknown} source
+ * @param {{ masking?: object, server?: string }} [options]
+ */
 async function maskingFor(json, source, { masking: given, server } = {}) {
   if (given) return maskingTableOf(given);
   const origin = server ?? (typeof source === "string" ? new URL(source, location.href).origin : location.origin);
   const target = new URL("/api/masking", origin);
+  /** @type {Response | { ok: false, status: string }} */
   let response;
   try {
     response = await fetch(target, { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify({ material: json }) });

@@ -195,7 +195,7 @@ export class AnalysisPanel {
       readout.dataset.state = "error";
       return;
     }
-    const ordered = [...this.fits.fits].sort((a, b) => (b.model === model) - (a.model === model));
+    const ordered = [...this.fits.fits].sort((a, b) => Number(b.model === model) - Number(a.model === model));
     readout.textContent = ordered.map((f) => `${MODEL_NAMES[f.model]}: αx ${fmt(f.alpha_x, 3)}, αy ${fmt(f.alpha_y, 3)}, ` +
       `rotation ${f.rotation_deg.toFixed(1)}° · ‖D − p‖/‖p‖ ${fmt(f.relative_l2, 2)} · render ` +
       `${f.render_psnr_db === null ? "identical" : `${fmt(f.render_psnr_db, 3)} dB`}`).join("; ");
@@ -282,6 +282,7 @@ export class AnalysisPanel {
     const peak = Math.max(1e-300, ...lum);
     const a = (this.turn3d - this.phiI) * Math.PI / 180, e = 25 * Math.PI / 180;
     const cx = c.width / 2, cy = c.height * 0.7, scale = Math.min(c.width * 0.45, c.height * 0.6);
+    /** @type {(point: number[], r: number) => [number, number]} */
     const project = ([x, y, z], r) => {
       const xr = x * Math.cos(a) - y * Math.sin(a), yr = x * Math.sin(a) + y * Math.cos(a);
       return [cx + scale * r * xr, cy - scale * r * (z * Math.cos(e) + yr * Math.sin(e))];

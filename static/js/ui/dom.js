@@ -1,6 +1,10 @@
 /** Tiny DOM helpers; text always goes in through textContent, never as HTML. */
 
-/** The element with this id (throws if the page lacks it, so typos fail loudly). */
+/**
+ * The element with this id (throws if the page lacks it, so typos fail loudly).
+ * @param {string} id
+ * @returns {any} an input, select, canvas, … as the page has it (the caller knows which)
+ */
 export function byId(id) {
   const element = document.getElementById(id);
   if (!element) throw new Error(`page has no #${id}`);

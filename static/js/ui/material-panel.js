@@ -8,6 +8,7 @@ import { byId, el } from "./dom.js";
 import { hexToLinear, linearToHex } from "../colour.js";
 import { bindChecked, checkNumber, checkVec3, markField } from "./validation.js";
 
+/** @type {[string, number, number][]} */
 const COEFFICIENTS = [["ka", 0, 1e6], ["kd", 0, 1e6], ["ks", 0, 1e6], ["f0", 0, 1]];
 const MEANING = {
   ka: "ambient: light added everywhere, even in shadow",

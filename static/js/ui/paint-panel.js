@@ -38,6 +38,7 @@ export class PaintPanel {
     this.drawPending = false;
     this.view = fitView();
     this.pointers = new Map();
+    /** @type {{ kind: "pinch", mid: number[], spread: number } | { kind: "pan", last: number[] } | null} */
     this.gesture = null;
     this.bindTools();
     this.bindPointer();
@@ -241,7 +242,7 @@ export class PaintPanel {
     const bOk = bindChecked(byId("preset-b"), roughness, () => {});
     byId("apply-preset").addEventListener("click", () => {
       const lobe = preset.value === "beckmann" || preset.value === "ggx";
-      if (lobe && !(aOk() & bOk())) return;
+      if (lobe && !(Number(aOk()) & Number(bOk()))) return; // & runs both checks: each field shows its state
       const a = Number(byId("preset-a").value);
       const b = Number(byId("preset-b").value);
       editor.loadPreset(preset.value, { mx: a, my: b, ax: a, ay: b });
