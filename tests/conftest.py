@@ -45,6 +45,18 @@ def browser():
 
 
 @pytest.fixture(scope="session")
+def default_server(tmp_path_factory: pytest.TempPathFactory):
+    """A live server (tests/live_server.py) with default limits and one render worker, shared by every
+    file of a session (an xdist worker) that needs no limits of its own: the browser suite's
+    `server_url`, the hardening suite's `live_server`. One start instead of one per file."""
+    from live_server import start_server
+
+    live = start_server(tmp_path_factory.mktemp("default-server") / "data", workers=1)
+    yield live
+    live.stop()
+
+
+@pytest.fixture(scope="session")
 def repo_root() -> Path:
     """The checkout's top folder."""
     return REPO_ROOT

@@ -1,5 +1,5 @@
-"""Fixtures for the browser suite: a live server (tests/live_server.py) with a temporary data
-directory and one render worker, and Debian's headless Chromium driven by Playwright.
+"""Fixtures for the browser suite: the session's default live server (tests/conftest.py: a
+temporary data directory, one render worker), and Debian's headless Chromium driven by Playwright.
 
 One server and one browser (tests/conftest.py) per session (per xdist worker) keep the suite
 fast; every test opens its own page (a fresh browser context, so localStorage starts empty
@@ -9,17 +9,14 @@ unless a test reuses a context on purpose).
 from __future__ import annotations
 
 import pytest
-from live_server import start_server
 
 from .pages import open_editor
 
 
 @pytest.fixture(scope="session")
-def server_url(tmp_path_factory):
-    """Base URL of a live server (its own data dir, one render worker), with its trailing slash."""
-    live = start_server(tmp_path_factory.mktemp("ndfshade-data") / "data", workers=1)
-    yield live.url + "/"
-    live.stop()
+def server_url(default_server):
+    """Base URL of the session's default server (tests/conftest.py), with its trailing slash."""
+    return default_server.url + "/"
 
 
 @pytest.fixture
