@@ -99,7 +99,7 @@ async function uploadWithOptions(editor, parts) {
 
 function bindPageControls(editor) {
   byId("error-close").addEventListener("click", () => editor.clearError());
-  document.querySelectorAll('input[name="tier"]').forEach((radio) => radio.addEventListener("change", () => radio.checked && editor.setRender({ tier: radio.value })));
+  /** @type {NodeListOf<HTMLInputElement>} */ (document.querySelectorAll('input[name="tier"]')).forEach((radio) => radio.addEventListener("change", () => radio.checked && editor.setRender({ tier: radio.value })));
   byId("clamp-s").addEventListener("change", (e) => editor.setRender({ clampS: e.target.checked }));
   byId("vertex-ndf-coords").addEventListener("change", (e) => editor.setRender({ vertexNdfCoords: e.target.checked }));
   byId("exposure").addEventListener("input", (e) => editor.setExposure(Number(e.target.value)));
