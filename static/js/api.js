@@ -84,7 +84,7 @@ export async function uploadMesh(files, options = {}) {
 /** The multipart form of a mesh upload: a `file` part per file (named with its folder path), then each option that is set, as text. */
 export function meshUploadForm(files, options = {}) {
   const form = new FormData();
-  const parts = files instanceof Blob ? [{ name: files.name, file: files }] : files;
+  const parts = files instanceof Blob ? [{ name: /** @type {File} */ (files).name, file: files }] : files;
   for (const { name, file } of parts) form.append("file", file, name);
   for (const [key, value] of Object.entries(options)) if (value !== null && value !== undefined) form.append(key, String(value));
   return form;

@@ -173,7 +173,8 @@ function bindPageControls(editor) {
  * so a reload stays on the draft the tab was on.
  */
 function followDraft(bootId) {
-  window.addEventListener("ndfshade-draft", ({ detail }) => {
+  window.addEventListener("ndfshade-draft", (event) => {
+    const { detail } = /** @type {CustomEvent} */ (event);
     const path = detail.openedFrom ? `/m/${detail.openedFrom}` : "/";
     if (location.pathname !== path) history.replaceState(history.state, "", path);
     const lineage = byId("lineage");

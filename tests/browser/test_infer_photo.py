@@ -21,7 +21,7 @@ PHOTO_SIDE = 64
 
 
 def _photo(editor, tmp_path) -> tuple[str, np.ndarray]:
-    """A far-camera render of a GGX sphere (the editor's default material, its lights in the view's frame) as an sRGB PNG."""
+    """A far-camera render of a GGX sphere (the default material, its lights in the view's frame) as an sRGB PNG."""
     state = editor.state()
     params = state["params"]
     lights = tuple(

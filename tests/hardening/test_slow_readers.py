@@ -15,8 +15,7 @@ from pathlib import Path
 from urllib.parse import urlsplit
 
 import numpy as np
-
-from .live import start_server
+from live_server import start_server
 
 READERS = 12
 SEND_TIMEOUT_S = 3.0
@@ -59,9 +58,9 @@ def test_readers_that_never_read_are_bounded_and_cut_off(tmp_path: Path) -> None
     sky = np.random.default_rng(2).uniform(0, 4, (1024, 2048, 3)).astype(np.float32)  # 24 MiB of radiance
     upload = io.BytesIO()
     np.save(upload, sky)
-    server = start_server(tmp_path / "data", NDFSHADE_SEND_TIMEOUT_S=str(SEND_TIMEOUT_S))
+    server = start_server(tmp_path / "data", workers=1, send_timeout_s=SEND_TIMEOUT_S)
     try:
-        with server.client(timeout=120) as client:
+        with server.new_client(timeout=120) as client:
             answer = client.post("/api/environments", files={"file": ("sky.npy", upload.getvalue())})
             assert answer.status_code == 201, answer.text
             path = f"/api/environments/{answer.json()['id']}/radiance"

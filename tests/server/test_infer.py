@@ -7,14 +7,13 @@ import io
 
 import numpy as np
 import pytest
+from live_server import LiveServer
 
 from ndfshade_core.imageio import encode_png16
 from ndfshade_core.material import Material, parse_material
 from ndfshade_core.ndf import presets
 from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
-
-from .conftest import LiveServer
 
 SCENE = {"mesh": {"builtin": "sphere", "subdivisions": 4}, "width": 48, "height": 48}
 

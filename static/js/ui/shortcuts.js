@@ -10,7 +10,7 @@ export const SIZE_STEP = 1.25;  // [ and ] divide or multiply the brush radius b
 
 /** True when `target` takes typed text, where a key belongs to the field. */
 export function isTypingTarget(target) {
-  if (!(target instanceof Element)) return false;
+  if (!(target instanceof HTMLElement)) return false;
   if (target.isContentEditable || target.matches("textarea, select")) return true;
   return target.matches("input") && !target.matches("[type=range], [type=checkbox], [type=radio], [type=button], [type=color]");
 }
