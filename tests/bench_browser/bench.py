@@ -24,19 +24,10 @@ import httpx
 from playwright.sync_api import sync_playwright
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/, for `live_server`, as pytest makes it
+from browser.pages import CHROMIUM, LAUNCH_FLAGS  # noqa: E402  (the browser suite's Chromium and flags)
 from live_server import start_server  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
-CHROMIUM = "/usr/bin/chromium"
-FLAGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
 MESHES = {"sphere": {"subdivisions": 6}, "cloth": {}}
 TIERS = ("ndf", "vertex", "pixel")
 WIDTH, HEIGHT = 1280, 720
@@ -229,7 +220,7 @@ def main() -> int:
         url = live.url + "/"
         try:
             with sync_playwright() as playwright:
-                browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+                browser = playwright.chromium.launch(executable_path=CHROMIUM, headless=True, args=LAUNCH_FLAGS)
                 results, latency = (
                     ({}, None) if args.environment_only else frame_times(browser, url, args.rounds, args.frames)
                 )
