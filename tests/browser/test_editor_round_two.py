@@ -149,7 +149,12 @@ def test_the_address_follows_the_draft_and_untouched_links_are_not_kept(browser,
         assert again.state()["draftId"] == from_link, "a second visit made one more copy"
 
         # switching to one's own draft: the address and the header follow; a reload stays there
-        mine.page.close()
+        mine.page.close()  # its draft's Web Lock goes with the page, a moment later
+        held = "async (d) => (await navigator.locks.query()).held.some((l) => l.name === `ndfshade.draft:${d}`)"
+        for _ in range(300):
+            if not again.call(held, own):
+                break
+            again.page.wait_for_timeout(100)
         again.page.select_option("#drafts", own)
         again.page.wait_for_function("(d) => window.ndfshade.getState().draftId === d", arg=own)
         assert again.page.evaluate("() => location.pathname") == "/"
