@@ -39,7 +39,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``send_timeout_s`` | 30 | seconds a client may take to accept the next chunk of a streamed answer (environment radiance, packed meshes; then the connection is closed) |
 | ``answer_chunk_bytes`` | 256 KiB | bytes of a streamed answer read from the cache at a time: about what one connection holds in memory |
 | ``answer_bytes_in_flight`` | 64 MiB | streamed-answer bytes read but not yet handed to the network, all connections together |
-| ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest is closed |
+| ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest of those never served is closed, else the one idle longest |
 | ``worker_memory_bytes`` | 1536 MiB | resident memory past which a worker process is replaced after its job |
 | ``worker_heartbeat_s`` | 5 | with the job queue (PostgreSQL): seconds between a queue worker's heartbeats, and between sweeps |
 | ``worker_stalled_s`` | 20 | seconds without a heartbeat after which a queue worker counts as dead and its job is retried |

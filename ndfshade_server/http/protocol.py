@@ -4,9 +4,10 @@ Each connection has `header_timeout_s` to deliver a complete request head, count
 opens or finishes its previous answer; past that it is closed (slowloris). uvicorn's own
 keep-alive timeout stops at the first byte of a next request, and its `limit_concurrency`
 answers 503 to every new request once idle sockets fill it, so neither bounds an idle attacker.
-Past `max_connections` open connections, the one that has waited longest for a request head is
-closed to make room, so idle sockets can neither starve real clients nor use up file
-descriptors. Refusals are logged as counted lines, at most one per kind per interval.
+Past `max_connections` open connections, one is closed to make room: the one idle longest among
+those that never completed a request (a reconnect flood's sockets), else the one idle longest, so
+idle sockets can neither starve real clients — a keep-alive client that has been served outlives
+them — nor use up file descriptors. Refusals are logged as counted lines, at most one per kind per interval.
 """
 
 from __future__ import annotations
@@ -55,14 +56,18 @@ def rate_limit_logs(*names: str, interval_s: float = LOG_INTERVAL_S) -> None:
 
 def guarded_protocol(header_timeout_s: float, max_connections: int) -> type[H11Protocol]:
     """An H11Protocol class with the head deadline and the connection cap (module docstring)."""
-    waiting: OrderedDict[GuardedProtocol, asyncio.TimerHandle] = OrderedDict()  # oldest first
+    # connections waiting for a request head, oldest first: those never served, and served ones
+    silent: OrderedDict[GuardedProtocol, asyncio.TimerHandle] = OrderedDict()
+    waiting: OrderedDict[GuardedProtocol, asyncio.TimerHandle] = OrderedDict()
 
     class GuardedProtocol(H11Protocol):
+        served = False  # this connection has completed a request
+
         def connection_made(self, transport: asyncio.Transport) -> None:  # type: ignore[override]
             super().connection_made(transport)
             self._track()
             if len(self.connections) > max_connections:
-                oldest = next(iter(waiting), self)
+                oldest = next(iter(silent), None) or next(iter(waiting), self)
                 log.warning("connection limit (%d) reached: closing the connection idle longest", max_connections)
                 oldest._close()
 
@@ -76,19 +81,22 @@ def guarded_protocol(header_timeout_s: float, max_connections: int) -> type[H11P
 
         def on_response_complete(self) -> None:
             super().on_response_complete()
+            self.served = True
             self._track()
 
         def _track(self) -> None:
             """Start the head deadline while no request head is in, stop it once one is."""
             if self.transport.is_closing() or self.conn.their_state is not h11.IDLE:
                 self._stop_waiting()
-            elif self not in waiting:
-                waiting[self] = self.loop.call_later(header_timeout_s, self._head_timed_out)
+            elif self not in silent and self not in waiting:
+                queue = waiting if self.served else silent
+                queue[self] = self.loop.call_later(header_timeout_s, self._head_timed_out)
 
         def _stop_waiting(self) -> None:
-            timer = waiting.pop(self, None)
-            if timer is not None:
-                timer.cancel()
+            for queue in (silent, waiting):
+                timer = queue.pop(self, None)
+                if timer is not None:
+                    timer.cancel()
 
         def _head_timed_out(self) -> None:
             log.warning("closing connections that sent no complete request head within %g s", header_timeout_s)

@@ -127,6 +127,27 @@ def test_past_the_connection_cap_the_longest_idle_is_closed(tmp_path: Path) -> N
         live.stop()
 
 
+def test_past_the_cap_a_served_keep_alive_client_outlives_sockets_that_sent_nothing(tmp_path: Path) -> None:
+    raise_open_files(600)
+    live = start_server(tmp_path / "data", header_timeout_s="60", connections="100")
+    parts = urlsplit(live.url)
+    client = socket.create_connection((parts.hostname, parts.port), timeout=10.0)
+    request = b"GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n"
+    flood: list[socket.socket] = []
+    try:
+        client.sendall(request)
+        assert client.recv(65536).startswith(b"HTTP/1.1 200")
+        flood += [socket.create_connection((parts.hostname, parts.port)) for _ in range(300)]  # a reconnect flood
+        assert all(closed_by_server(sock) for sock in flood[:150]), "the flood's oldest made room"
+        client.sendall(request)  # the same keep-alive connection, idle the longest of all
+        assert client.recv(65536).startswith(b"HTTP/1.1 200"), "the served client was closed for the flood"
+    finally:
+        client.close()
+        for sock in flood:
+            sock.close()
+        live.stop()
+
+
 def test_more_idle_connections_than_open_files_under_ulimit_1024(tmp_path: Path) -> None:
     """The issue's case: 1100 idle sockets against `ulimit -n 1024` (soft and hard) must not stop /healthz."""
     raise_open_files(1100 + 256)
