@@ -49,6 +49,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         docs_url=None,
         redoc_url=None,
         generate_unique_id_function=lambda route: route.name,
+        separate_input_output_schemas=False,  # a material is one schema, sent or read back (http/shapes.py)
         description='Paint NDFs, shade meshes, share materials. Errors are JSON `{"error": message, "field": field}`.',
     )
     app.state.services = services

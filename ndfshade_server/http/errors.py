@@ -14,6 +14,7 @@ from ..queue.pool import JobFailed, JobStopped, JobTimeout, PoolBusy, WorkerCras
 from ..store import StoreFull
 from .bodies import allowed_methods
 from .middleware import CSP
+from .validation import first_error
 
 
 class ErrorBody(BaseModel):
@@ -49,8 +50,8 @@ def not_found(what: str, field: str | None = "id") -> ApiError:
 
 
 def install(app: FastAPI) -> None:
-    """Route every failure to a JSON answer: input (400), HTTP (404/405/413), workers (503/504), disk full (507),
-    bugs (500)."""
+    """Route every failure to a JSON answer: input (400; a model's validation error as `validation.first_error`
+    words it), HTTP (404/405/413), workers (503/504), disk full (507), bugs (500)."""
 
     @app.exception_handler(ApiError)
     async def _api(_: Request, exc: ApiError) -> JSONResponse:
@@ -61,10 +62,10 @@ def install(app: FastAPI) -> None:
         return error_response(400, exc.message, exc.field)
 
     @app.exception_handler(RequestValidationError)
-    async def _validation(_: Request, exc: RequestValidationError) -> JSONResponse:
-        first = exc.errors()[0] if exc.errors() else {"msg": "invalid request", "loc": ()}
-        location = [str(part) for part in first.get("loc", ()) if part not in ("query", "path", "body")]
-        return error_response(400, str(first.get("msg", "invalid request")), ".".join(location) or None)
+    async def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
+        body_field = getattr(request.scope.get("route"), "body_field", None)
+        body_type = None if body_field is None else body_field.field_info.annotation
+        return error_response(400, *first_error(exc.errors(), body_type))
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:

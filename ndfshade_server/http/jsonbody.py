@@ -1,9 +1,18 @@
-"""Parse a JSON request body within the limits: strict numbers, bounded depth and lengths."""
+"""Parse a JSON request body within the limits: strict numbers, bounded depth and lengths.
+
+`LimitedJsonRoute` makes this the decoder of every JSON body a route's model validates:
+FastAPI's own (`json.loads`) takes NaN, recurses without bound and turns any failure into a
+message that names nothing.
+"""
 
 from __future__ import annotations
 
 import json
-from typing import Any
+from typing import Any, Callable, Coroutine
+
+from fastapi import Request, Response
+from fastapi.params import Form
+from fastapi.routing import APIRoute
 
 from ndfshade_core.errors import InputError
 
@@ -43,6 +52,38 @@ def check_shape(value: Any, limits: Limits) -> None:
         for key, child in items:
             child_path = f"{path}.{key}" if isinstance(node, dict) else f"{path}[{key}]"
             stack.append((child, depth + 1, child_path.lstrip(".")))
+
+
+_UNREAD = object()
+
+
+class LimitedJsonRequest(Request):
+    """A request whose `json()` is `parse_json` under the app's limits (`services.Services`), decoded once."""
+
+    decoded: Any = _UNREAD
+
+    async def json(self) -> Any:
+        if self.decoded is _UNREAD:
+            limits: Limits = self.app.state.services.limits
+            self.decoded = parse_json(await self.body(), limits)
+        return self.decoded
+
+
+class LimitedJsonRoute(APIRoute):
+    """A route whose JSON body is decoded by `parse_json` before FastAPI validates it against the route's model,
+    so a body that is no JSON, or too deep or long, is refused in its own words (InputError) naming `body`."""
+
+    def get_route_handler(self) -> Callable[[Request], Coroutine[Any, Any, Response]]:
+        handler = super().get_route_handler()
+        if self.body_field is None or isinstance(self.body_field.field_info, Form):
+            return handler
+
+        async def decode_first(request: Request) -> Response:
+            limited = LimitedJsonRequest(request.scope, request.receive)
+            await limited.json()
+            return await handler(limited)
+
+        return decode_first
 
 
 def _reject_constant(name: str) -> None:

@@ -1,4 +1,5 @@
-"""Reading request parts the core has no parser for: query strings, upload names, size pre-checks.
+"""Reading request parts the core has no parser for: query strings, upload names, size pre-checks
+(JSON bodies are `models`').
 
 Each function raises `InputError` naming the field; none decodes an image or a mesh.
 """
@@ -7,17 +8,13 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from ndfshade_core.environment.sampling import check_env_samples
 from ndfshade_core.errors import InputError
-from ndfshade_core.fields import read_bool, read_number, read_str, read_vec3, require_object
+from ndfshade_core.fields import read_vec3
 from ndfshade_core.infer.merl import FILE_BYTES as MERL_FILE_BYTES
 from ndfshade_core.material import DATA_URI_PREFIX, JPEG_URI_PREFIX
 from ndfshade_core.mesh.packing import packed_header
 from ndfshade_core.mesh.upload import MeshUpload, from_parts, parse_options
-from ndfshade_core.options import DEFAULT_ENV_SAMPLES, ENV_METHODS
-from ndfshade_core.render import RenderOptions
 from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
-from ndfshade_core.shading import TIERS
 
 from ..limits import Limits
 from .bodies import BodyRule
@@ -45,10 +42,9 @@ def body_rules(limits: Limits) -> dict[str, BodyRule]:
     }
 
 
-def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
-    """Name length and embedded image sizes, from the JSON alone (before any image is decoded)."""
-    if not isinstance(obj, dict):
-        return  # the material parser names the problem
+def check_material_size(obj: Mapping[str, Any], limits: Limits, prefix: str = "") -> None:
+    """Name length and embedded image sizes (`Limits`, set at run time), from the JSON alone (before any
+    image is decoded); the material's shape is its model's to check (`shapes.MaterialShape`)."""
     name = obj.get("name")
     if isinstance(name, str) and len(name) > limits.name_length:
         raise InputError(f"is longer than {limits.name_length} characters", f"{prefix}name")
@@ -64,43 +60,6 @@ def check_material_size(obj: Any, limits: Limits, prefix: str = "") -> None:
                 raise InputError(
                     f"image is about {decoded} bytes, above the limit of {limits.image_bytes}", f"{prefix}{field_name}"
                 )
-
-
-def render_options(obj: Any) -> dict[str, Any]:
-    """The top level of a render request: tier and seed-faithful switches (scene/material checked later)."""
-    require_object(
-        obj,
-        "",
-        {"scene", "material", "tier", "clamp_s", "vertex_ndf_coords", "budget_db", "env_samples", "env_method"},
-        required={"scene", "material"},
-    )
-    tier = read_str(obj.get("tier", "pixel"), "tier", 20, TIERS + ("auto",))
-    fields: dict[str, Any] = {
-        "tier": tier,
-        "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
-        "vertex_ndf_coords": read_bool(obj.get("vertex_ndf_coords", False), "vertex_ndf_coords"),
-        "env_samples": check_env_samples(obj.get("env_samples", DEFAULT_ENV_SAMPLES)),
-        "env_method": read_str(obj.get("env_method", ENV_METHODS[0]), "env_method", 20, ENV_METHODS),
-    }
-    if fields["vertex_ndf_coords"] and tier != "vertex":
-        raise InputError("applies to tier vertex only", "vertex_ndf_coords")
-    if "budget_db" in obj and tier != "auto":
-        raise InputError("applies to tier auto only", "budget_db")
-    if fields["env_method"] != "sampled" and tier == "auto":
-        raise InputError("applies to a fixed tier only (auto predicts the sampled method's error)", "env_method")
-    RenderOptions(**{**fields, "tier": "pixel" if tier == "auto" else tier})
-    if tier == "auto":
-        fields["budget_db"] = read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0)
-    return fields
-
-
-def auto_options(obj: Any) -> dict[str, Any]:
-    """The top level of an auto-tier decision request: budget and clamp S (scene/material checked later)."""
-    require_object(obj, "", {"scene", "material", "budget_db", "clamp_s"}, required={"scene", "material"})
-    return {
-        "budget_db": read_number(obj.get("budget_db", 40.0), "budget_db", 0.0, 1000.0),
-        "clamp_s": read_bool(obj.get("clamp_s", False), "clamp_s"),
-    }
 
 
 def mesh_upload(parts: list[tuple[str | None, bytes]], fields: Mapping[str, str | None]) -> MeshUpload:

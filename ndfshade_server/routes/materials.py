@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Request
+from fastapi import APIRouter, Body, Query, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse, Response
 from pydantic import BaseModel
@@ -14,14 +14,14 @@ from ndfshade_core.material import canonical_json
 from ..http import errors, requests
 from ..http.caching import etag, not_modified, validators
 from ..http.errors import responses
-from ..http.jsonbody import parse_json
-from ..http.schemas import MATERIAL_SCHEMA
+from ..http.jsonbody import LimitedJsonRoute
+from ..http.shapes import MaterialShape
 from ..pages import gallery
 from ..services import Services, Shared
 from .answers import NO_CACHE, NOT_MODIFIED, PNG, SHAREABLE, links
 from .params import ID_PATTERN, ContentId, Cursor, PageLimit
 
-router = APIRouter(tags=["materials"])
+router = APIRouter(tags=["materials"], route_class=LimitedJsonRoute)
 
 
 class Created(BaseModel):
@@ -44,10 +44,9 @@ class Created(BaseModel):
         },
         **responses(400, 404, 413, 415, 503, 507),
     },
-    openapi_extra={"requestBody": {"required": True, "content": {"application/json": {"schema": MATERIAL_SCHEMA}}}},
 )
 async def post_material(
-    request: Request,
+    material: Annotated[MaterialShape, Body()],
     shared: Shared,
     parent: Annotated[
         str | None,
@@ -62,9 +61,8 @@ async def post_material(
     limits, store = shared.limits, shared.store
     if parent is not None and not await run_in_threadpool(store.has_material, parent):
         raise errors.not_found("material", "parent")
-    obj = parse_json(await request.body(), limits)
-    requests.check_material_size(obj, limits)
-    ingested = await shared.job("ingest", "ingest_material", material=obj, max_pixels=limits.image_pixels)
+    requests.check_material_size(material, limits)
+    ingested = await shared.job("ingest", "ingest_material", material=material, max_pixels=limits.image_pixels)
     material_id = ingested["id"]
     created = await shared.durable(store.put_material, material_id, ingested["document"], parent)
     return JSONResponse({"id": material_id, "url": f"/m/{material_id}"}, status_code=201 if created else 200)
@@ -104,7 +102,7 @@ async def list_remixes(
 @router.get(
     "/api/materials/{material_id}",
     responses={
-        200: {"content": {"application/json": {"schema": MATERIAL_SCHEMA}}},
+        200: {"model": MaterialShape},
         **responses(400, 404),
         **NOT_MODIFIED,
     },

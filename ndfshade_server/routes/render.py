@@ -5,19 +5,18 @@ from __future__ import annotations
 import hashlib
 from typing import Any
 
-from fastapi import APIRouter, Request
+from fastapi import APIRouter
 from fastapi.responses import JSONResponse, Response
 
 from ndfshade_core.errors import InputError
-from ndfshade_core.fields import require_object
 from ndfshade_core.material import canonical_json
 from ndfshade_core.scene import parse_scene
 
 from ..cache.disk import CACHE_VERSION
 from ..http import requests
 from ..http.errors import responses
-from ..http.jsonbody import parse_json
-from ..http.schemas import AUTO_REQUEST_SCHEMA, FIT_REQUEST_SCHEMA, RENDER_REQUEST_SCHEMA
+from ..http.jsonbody import LimitedJsonRoute
+from ..http.models import AutoRequest, MaterialRequest, RenderRequest
 from ..limits import Limits
 from ..queue.jobs import nested
 from ..services import Services, Shared
@@ -25,12 +24,7 @@ from .answers import OCTET
 
 IMAGE_FORMAT = "ndfshade.image/1"
 
-router = APIRouter()
-
-
-def _json_body(schema: dict) -> dict:
-    """`openapi_extra` documenting a required JSON request body of `schema`."""
-    return {"requestBody": {"required": True, "content": {"application/json": {"schema": schema}}}}
+router = APIRouter(route_class=LimitedJsonRoute)
 
 
 def check_render_size(scene: Any, limits: Limits) -> None:
@@ -62,14 +56,12 @@ async def scene_mesh_file(shared: Services, scene: Any) -> dict[str, Any] | None
     tags=["render"],
     response_class=Response,
     responses={200: OCTET, **responses(400, 404, 413, 415, 503, 504)},
-    openapi_extra=_json_body(RENDER_REQUEST_SCHEMA),
 )
-async def post_render(request: Request, shared: Shared) -> Response:
+async def post_render(body: RenderRequest, shared: Shared) -> Response:
     """A float32 render (ndfshade.image/1: header + H×W×4 linear RGB + coverage) in any tier."""
     limits = shared.limits
-    obj = parse_json(await request.body(), limits)
-    options = requests.render_options(obj)
-    scene = nested("scene", parse_scene, obj["scene"])
+    options = body.options()
+    scene = nested("scene", parse_scene, body.scene)
     check_render_size(scene, limits)
     if (
         scene.environment is not None
@@ -81,15 +73,15 @@ async def post_render(request: Request, shared: Shared) -> Response:
             f"{limits.environment_render_pixels} pixels for a reference render with an environment",
             "scene.width",
         )
-    requests.check_material_size(obj["material"], limits, "material.")
+    requests.check_material_size(body.material, limits, "material.")
     uploaded = await scene_mesh_file(shared, scene)
     environment_file = await scene_environment_file(shared, scene)
     result = await shared.job(
         "render",
         "render",
         stoppable=options["tier"] in ("reference", "auto"),
-        scene=obj["scene"],
-        material=obj["material"],
+        scene=body.scene,
+        material=body.material,
         max_pixels=limits.image_pixels,
         mesh_file=uploaded,
         environment_file=environment_file,
@@ -115,9 +107,8 @@ async def post_render(request: Request, shared: Shared) -> Response:
     "/api/auto",
     tags=["render"],
     responses=responses(400, 404, 413, 415, 503, 504),
-    openapi_extra=_json_body(AUTO_REQUEST_SCHEMA),
 )
-async def post_auto(request: Request, shared: Shared) -> Response:
+async def post_auto(body: AutoRequest, shared: Shared) -> Response:
     """The auto tier's decision for a scene, without the render: the cheapest GL tier meeting
     `budget_db`, every tier's predicted PSNR, the measured PSNR where confirmed, and why.
 
@@ -125,11 +116,9 @@ async def post_auto(request: Request, shared: Shared) -> Response:
     id), so it is derived bytes like a thumbnail: cached under the digest of the request's
     canonical JSON, made once however many views of one material ask at once."""
     limits = shared.limits
-    obj = parse_json(await request.body(), limits)
-    options = requests.auto_options(obj)
-    scene = nested("scene", parse_scene, obj["scene"])
+    scene = nested("scene", parse_scene, body.scene)
     check_render_size(scene, limits)
-    requests.check_material_size(obj["material"], limits, "material.")
+    requests.check_material_size(body.material, limits, "material.")
 
     async def make() -> bytes:
         uploaded = await scene_mesh_file(shared, scene)
@@ -137,36 +126,35 @@ async def post_auto(request: Request, shared: Shared) -> Response:
             "render",
             "auto",
             stoppable=True,
-            scene=obj["scene"],
-            material=obj["material"],
+            scene=body.scene,
+            material=body.material,
             max_pixels=limits.image_pixels,
             mesh_file=uploaded,
             environment_file=await scene_environment_file(shared, scene),
-            **options,
+            budget_db=body.budget_db,
+            clamp_s=body.clamp_s,
         )
         return bytes(JSONResponse(decision).body)
 
-    key = ("auto", CACHE_VERSION, hashlib.sha256(canonical_json(obj)).hexdigest())
+    key = ("auto", CACHE_VERSION, hashlib.sha256(canonical_json(body.model_dump())).hexdigest())
     return Response(await shared.cached(key, make), media_type="application/json")
 
 
-async def _material_job(request: Request, shared: Services, kind: str) -> Response:
+async def _material_job(body: MaterialRequest, shared: Services, kind: str) -> Response:
     """A render-pool job of one material (`{"material": ...}` bodies), answered as its JSON result.
 
     The answer is a function of the material alone, so it is cached like a thumbnail under the
     digest of the material's canonical JSON and made once however many ask at once; the job is
     stoppable, so one nobody waits for any more gives its worker back."""
-    obj = parse_json(await request.body(), shared.limits)
-    require_object(obj, "", {"material"}, required={"material"})
-    requests.check_material_size(obj["material"], shared.limits, "material.")
+    requests.check_material_size(body.material, shared.limits, "material.")
 
     async def make() -> bytes:
         result = await shared.job(
-            "render", kind, stoppable=True, material=obj["material"], max_pixels=shared.limits.image_pixels
+            "render", kind, stoppable=True, material=body.material, max_pixels=shared.limits.image_pixels
         )
         return bytes(JSONResponse(result).body)
 
-    key = (kind, CACHE_VERSION, hashlib.sha256(canonical_json(obj["material"])).hexdigest())
+    key = (kind, CACHE_VERSION, hashlib.sha256(canonical_json(body.material)).hexdigest())
     return Response(await shared.cached(key, make), media_type="application/json")
 
 
@@ -174,21 +162,19 @@ async def _material_job(request: Request, shared: Services, kind: str) -> Respon
     "/api/masking",
     tags=["analysis"],
     responses=responses(400, 413, 415, 503, 504),
-    openapi_extra=_json_body(FIT_REQUEST_SCHEMA),
 )
-async def post_masking(request: Request, shared: Shared) -> Response:
+async def post_masking(body: MaterialRequest, shared: Shared) -> Response:
     """The G1 table `"shadowing": "ndf"` renders with: G1 of the material's NDF at θ = 0…90° (and by azimuth
     for an anisotropic NDF)."""
-    return await _material_job(request, shared, "masking")
+    return await _material_job(body, shared, "masking")
 
 
 @router.post(
     "/api/fit",
     tags=["analysis"],
     responses=responses(400, 413, 415, 503, 504),
-    openapi_extra=_json_body(FIT_REQUEST_SCHEMA),
 )
-async def post_fit(request: Request, shared: Shared) -> Response:
+async def post_fit(body: MaterialRequest, shared: Shared) -> Response:
     """Least-squares anisotropic GGX and Beckmann fits (alpha_x, alpha_y, rotation) of a material's NDF,
     with the relative L2 error of p and the PSNR of a render of each fit against the painting."""
-    return await _material_job(request, shared, "fit")
+    return await _material_job(body, shared, "fit")
