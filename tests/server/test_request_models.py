@@ -1,5 +1,6 @@
-"""The JSON request bodies are Pydantic models (ndfshade_server/http/models.py): the schema /openapi.json
-publishes for each is the model's own, and a wrong type deep inside a body is refused naming that field."""
+"""The JSON request bodies are Pydantic models (ndfshade_server/http/models.py): each is decoded under the
+JSON limits, the schema /openapi.json publishes for it is the model's own, and a wrong type deep inside a
+body is refused naming that field."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ from pydantic import TypeAdapter
 from ndfshade_server.app import create_app
 from ndfshade_server.config import ServerConfig
 from ndfshade_server.http.bodies import flat_routes
+from ndfshade_server.http.jsonbody import LimitedJsonRoute
 from ndfshade_server.http.requests import body_rules
 from ndfshade_server.limits import Limits
 
@@ -48,6 +50,7 @@ def test_each_json_body_is_published_as_its_models_schema(server: LiveServer, tm
     components = published["components"]["schemas"]
     for path, route in routes.items():
         assert route.body_field is not None, f"{path} reads its body without a model"
+        assert isinstance(route, LimitedJsonRoute), f"{path} decodes its body without parse_json's limits"
         body = published["paths"][path]["post"]["requestBody"]
         assert body["required"] is True, path
         assert list(body["content"]) == ["application/json"], path
