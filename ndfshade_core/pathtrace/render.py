@@ -6,6 +6,12 @@ samples), so the tiers see the same points; Mitsuba's `path` integrator (multipl
 sampling of the emitters and the BSDF) estimates the radiance of covered pixels with `spp` paths
 of at most `max_depth` vertices each (2: direct light only). Uncovered pixels show what the
 reference shows (the background colour or the environment's background), without noise.
+
+The samples are taken in chunks of at most `chunk_rays` paths, a whole number of samples per
+pixel each; after every chunk `progress` is called, and it may raise to stop the render there
+(the server's cooperative cancellation). The chunk layout depends only on `chunk_rays`, `spp` and
+the covered pixel count, so for the same seed, spp and chunk_rays the image is the same whether or
+not anyone watches.
 """
 
 from __future__ import annotations
@@ -29,9 +35,9 @@ from .bsdf import register
 from .defaults import DEFAULT_MAX_DEPTH, DEFAULT_SPP, MAX_DEPTH, MAX_SPP
 from .scene import resolve, scene_description, write_scene_files
 
-RAYS_PER_PASS = 1 << 20
+CHUNK_RAYS = 1 << 18  # paths per chunk: about 8 samples per pixel of a 256² sphere, a few seconds each
 Progress = Callable[[int, int], None]
-"""Called after every pass with (samples per pixel done, samples per pixel asked)."""
+"""Called after every chunk with (samples per pixel done, samples per pixel asked); may raise to stop."""
 
 
 def render_pathtraced(
@@ -44,6 +50,7 @@ def render_pathtraced(
     environment: Environment | None = None,
     progress: Progress | None = None,
     seed: int = 0,
+    chunk_rays: int = CHUNK_RAYS,
 ) -> np.ndarray:
     """Float32 H×W×4 (module docstring); `mesh` and `environment` as `render.render` takes them."""
     if not 1 <= spp <= MAX_SPP:
@@ -68,7 +75,7 @@ def render_pathtraced(
         mitsuba_scene = mi.load_dict(resolve(description, folder))
         integrator = mi.load_dict({"type": "path", "max_depth": max_depth})
         trace = _trace_scalar if variant.startswith("scalar") else _trace_vectorised
-        covered, radiance = trace(mitsuba_scene, integrator, eye, rays, spp, seed, progress)
+        covered, radiance = trace(mitsuba_scene, integrator, eye, rays, spp, seed, progress, chunk_rays)
     image = np.zeros((scene.height * scene.width, 4))
     image[:, :3] = scene.background
     if environment is not None and not np.all(covered):
@@ -86,8 +93,9 @@ def _trace_vectorised(
     spp: int,
     seed: int,
     progress: Progress | None,
+    chunk_rays: int,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(covered (P,), mean radiance (C, 3) of the covered pixels): whole wavefronts per pass."""
+    """(covered (P,), mean radiance (C, 3) of the covered pixels): whole wavefronts per chunk."""
     import mitsuba as mi
 
     def ray_batch(directions: np.ndarray) -> Any:
@@ -97,7 +105,7 @@ def _trace_vectorised(
     covered = np.asarray(mitsuba_scene.ray_test(ray_batch(rays)), dtype=bool).reshape(-1)
     hit = rays[covered]
     total = np.zeros((len(hit), 3))
-    per_pass = max(1, min(spp, RAYS_PER_PASS // max(1, len(hit))))
+    per_pass = max(1, min(spp, chunk_rays // max(1, len(hit))))
     sampler = mi.load_dict({"type": "independent"})
     done = 0
     while done < spp and len(hit):
@@ -120,8 +128,10 @@ def _trace_scalar(
     spp: int,
     seed: int,
     progress: Progress | None,
+    chunk_rays: int,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The same in `scalar_rgb`: one path at a time, a pass per sample."""
+    """The same in `scalar_rgb`: one path at a time, a chunk per sample (one sampler: `chunk_rays` changes nothing)."""
+    del chunk_rays
     import mitsuba as mi
 
     origin = mi.Point3f(*eye)
