@@ -1,9 +1,10 @@
-"""Write images: 8-bit display PNGs (Pillow) and exact 16-bit linear PNGs (pypng); read JPEG
-diffuse textures (Pillow), their size checked from the header before any pixel is decoded."""
+"""Write images: 8-bit display PNGs (Pillow), exact 16-bit linear PNGs (pypng) and float OpenEXR;
+read JPEG diffuse textures (Pillow), their size checked from the header before any pixel is decoded."""
 
 from __future__ import annotations
 
 import io
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +64,19 @@ def encode_png16(values: np.ndarray) -> bytes:
     buffer = io.BytesIO()
     png.Writer(width, height, greyscale=False, bitdepth=16).write(buffer, quantized.reshape(height, -1))
     return buffer.getvalue()
+
+
+def encode_exr(image: np.ndarray) -> bytes:
+    """OpenEXR bytes (float32, ZIP) of an H×W×3 or H×W×4 linear image: channels R, G, B (and A)."""
+    import OpenEXR
+
+    pixels = np.asarray(image, dtype=np.float32)
+    channels = {name: np.ascontiguousarray(pixels[..., index]) for index, name in enumerate("RGBA"[: pixels.shape[2]])}
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    with tempfile.TemporaryDirectory(prefix="ndfshade-exr-") as folder:  # the bindings write to a path only
+        path = Path(folder) / "image.exr"
+        OpenEXR.File(header, channels).write(str(path))
+        return path.read_bytes()
 
 
 def write_bytes_atomic(path: str | Path, data: bytes) -> None:

@@ -18,6 +18,7 @@ from .config import ServerConfig
 from .http import caching, errors
 from .http.streaming import ByteBudget, StreamedAnswer, cached_answer
 from .limits import Limits
+from .queue.board import JobBoard
 from .queue.flights import SingleFlight
 from .queue.pool import WorkerPool
 from .store import Store, StoreFull, store_url
@@ -52,6 +53,7 @@ class Services:
             }
         )
         self.flights = SingleFlight()
+        self.board = JobBoard(limits.jobs_in_flight, limits.pathtraced_timeout_s, limits.cancel_grace_s)
         self.answer_budget = ByteBudget(limits.answer_bytes_in_flight)  # bytes of streamed answers in memory
         self.store_full = False  # the last store write was refused for a full disk (507)
 
@@ -64,7 +66,8 @@ class Services:
             await self.shared.open()
 
     async def close(self) -> None:
-        """Stop the pools (or disconnect), then close the store."""
+        """Cancel the long jobs, stop the pools (or disconnect), then close the store."""
+        await self.board.close()
         for pool in self.pools.values():
             await run_in_threadpool(pool.close)
         if self.queue and self.shared:

@@ -14,7 +14,11 @@ from typing import Any, Callable
 
 from ndfshade_core.errors import InputError
 
+from .progress import Reporter
+
 ROLES = ("ingest", "render")
+REPORTING = frozenset({"pathtraced"})
+"""The kinds of job that take a `report` (`progress.Reporter`): their worker hands them one."""
 
 
 def warm_up(role: str) -> None:
@@ -214,6 +218,73 @@ def render(
         "variant": explain(parsed_scene, parsed_material, options, mesh),
         "auto": None if choice is None else choice.to_json(),
         "pixels": pixels.tobytes(),
+    }
+
+
+def pathtraced(
+    scene: dict,
+    material: dict,
+    spp: int,
+    max_depth: int,
+    chunk_rays: int,
+    tone_map: str,
+    max_pixels: int,
+    report: Reporter,
+    mesh_file: dict | None = None,
+    environment_file: dict | None = None,
+) -> dict:
+    """The scene path traced (`ndfshade render --tier pathtraced`), `report`ing after each chunk of
+    samples (which raises to stop it): ``{"width", "height", "render_ms", "variant", "npy", "exr",
+    "png"}``, the float32 H×W×4 image as .npy and OpenEXR bytes and the display PNG (`tone_map`)."""
+    import io
+
+    import numpy as np
+
+    from ndfshade_core.imageio import encode_exr, encode_png8
+    from ndfshade_core.material import parse_material
+    from ndfshade_core.mesh.build import build_mesh
+    from ndfshade_core.pathtrace.render import render_pathtraced
+    from ndfshade_core.pathtrace.variant import select_variant
+    from ndfshade_core.render.gl_display import display_pixels
+    from ndfshade_core.render.radiance_bound import check_radiance_bound
+    from ndfshade_core.scene import parse_scene
+
+    report(0.0, "preparing the scene")
+    parsed_scene = nested("scene", parse_scene, scene)
+    parsed_material = nested("material", parse_material, material, None, max_pixels)
+    began = time.perf_counter()
+    mesh = build_mesh(parsed_scene.mesh) if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    environment = (
+        None
+        if parsed_scene.environment is None
+        else nested("scene", _environment, parsed_scene.environment, environment_file)
+    )
+    nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
+    if parsed_material.tangent_source != "axis":
+        raise InputError(
+            "the pathtraced tier takes the tangent from the axis (uv tangents: not yet)", "material.tangent"
+        )
+    image = render_pathtraced(
+        parsed_scene,
+        parsed_material,
+        spp=spp,
+        max_depth=max_depth,
+        mesh=mesh,
+        environment=environment,
+        progress=lambda done, asked: report(done / asked, f"{done} of {asked} samples per pixel"),
+        chunk_rays=chunk_rays,
+    )
+    elapsed_ms = (time.perf_counter() - began) * 1000.0
+    raw = io.BytesIO()
+    np.save(raw, image)
+    return {
+        "width": int(image.shape[1]),
+        "height": int(image.shape[0]),
+        "render_ms": round(elapsed_ms, 3),
+        "variant": select_variant(),
+        "npy": raw.getvalue(),
+        "exr": encode_exr(image),
+        "png": encode_png8(display_pixels(image, parsed_scene.exposure, tone_map)),
     }
 
 
@@ -421,6 +492,7 @@ JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     "render": {
         "thumbnail": thumbnail,
         "render": render,
+        "pathtraced": pathtraced,
         "fit": fit,
         "auto": auto,
         "masking": masking,

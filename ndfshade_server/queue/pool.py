@@ -16,6 +16,11 @@ up) is skipped, and a running one submitted as `stoppable` (reference-tier rende
 each) has its worker killed and replaced. A worker whose resident memory has grown past
 `memory_bytes` is replaced after answering its job, so a leak or a fragmented heap from large
 uploads costs a restart instead of the machine.
+
+A job submitted with a `progress.Tracking` (long renders) runs under its own timeout; the records
+its worker sends while it runs go to `Tracking.on_progress`, and a cancel sets the worker's cancel
+flag, which the job checks between chunks (it answers JobCancelled and the worker lives on); a job
+that has not stopped `grace_s` later has its worker killed and replaced, as a timed-out one.
 """
 
 from __future__ import annotations
@@ -34,9 +39,11 @@ import threading
 import time
 from dataclasses import dataclass, field
 from multiprocessing.connection import Connection, wait
-from typing import Any
+from typing import Any, NoReturn
 
 from ndfshade_core.errors import InputError
+
+from .progress import JobCancelled, Reporter, Tracking
 
 STARTUP_TIMEOUT_S = 120.0
 OUT_OF_BAND_BYTES = 256 * 1024  # byte strings from this size cross the pipe outside the pickle
@@ -52,6 +59,7 @@ class _Job:
     work: tuple[str, dict]
     future: concurrent.futures.Future
     stoppable: bool = False
+    tracking: Tracking | None = None
     abandoned: threading.Event = field(default_factory=threading.Event)
 
 
@@ -107,9 +115,9 @@ class WorkerPool:
         for slot in self._slots:
             slot.start()
 
-    def submit(self, kind: str, stoppable: bool = False, **payload: Any) -> _Job:
+    def submit(self, kind: str, stoppable: bool = False, tracking: Tracking | None = None, **payload: Any) -> _Job:
         """Queue a job; raises PoolBusy when the queue is full."""
-        job = _Job((kind, payload), concurrent.futures.Future(), stoppable)
+        job = _Job((kind, payload), concurrent.futures.Future(), stoppable, tracking)
         if self._closed:
             raise PoolBusy(1)
         try:
@@ -118,13 +126,13 @@ class WorkerPool:
             raise PoolBusy(self.retry_after()) from None
         return job
 
-    async def run(self, kind: str, stoppable: bool = False, **payload: Any) -> Any:
+    async def run(self, kind: str, stoppable: bool = False, tracking: Tracking | None = None, **payload: Any) -> Any:
         """Submit a job and await its result (re-raising what the worker raised).
 
         Cancelling the caller drops the job if it is still queued, and stops it if it is running
-        and `stoppable` (its worker is replaced).
+        and `stoppable` (its worker is replaced). `tracking`: module docstring.
         """
-        job = self.submit(kind, stoppable, **payload)
+        job = self.submit(kind, stoppable, tracking, **payload)
         try:
             return await asyncio.wrap_future(job.future)  # cancelling this cancels a queued future
         except asyncio.CancelledError:
@@ -189,6 +197,7 @@ class _Slot:
         self.index = index
         self.process: multiprocessing.process.BaseProcess | None = None
         self.conn: Connection | None = None
+        self.cancel_flag: Any = None  # the worker's multiprocessing.Event, set to ask its tracked job to stop
         self.ready = False
         self.busy = False  # a job has been handed to the worker process and not answered yet
         self.thread = threading.Thread(target=self._loop, name=f"{pool.role}-slot-{index}", daemon=True)
@@ -207,9 +216,10 @@ class _Slot:
 
     def _spawn(self) -> None:
         parent, child = self.pool._context.Pipe()
+        self.cancel_flag = self.pool._context.Event()
         process = self.pool._context.Process(
             target=worker_main,
-            args=(child, self.pool.role),
+            args=(child, self.pool.role, self.cancel_flag),
             daemon=True,
             name=f"ndfshade-{self.pool.role}-{self.index}",
         )
@@ -276,6 +286,9 @@ class _Slot:
             if not job.future.set_running_or_notify_cancel():
                 self.pool._count("cancelled")
                 continue
+            if job.tracking is not None and job.tracking.cancel.is_set():
+                job.future.set_exception(JobCancelled("the job was cancelled before it started"))
+                continue
             began = time.perf_counter()
             try:
                 result = self._run(job)
@@ -309,20 +322,40 @@ class _Slot:
             return True
         return False
 
-    def _answered(self, job: _Job) -> bool:
-        """Wait for the worker's answer within the timeout; False if the job was abandoned first."""
-        assert self.conn is not None
-        if not job.stoppable:
-            return self.conn.poll(self.pool.timeout_s) or self._timed_out(job)
-        deadline = time.monotonic() + self.pool.timeout_s
-        while not self.conn.poll(ABANDON_POLL_S):
-            if job.abandoned.is_set():
-                return False
-            if time.monotonic() > deadline:
-                return self._timed_out(job)
-        return True
+    def _reply(self, job: _Job) -> tuple:
+        """The worker's answer, passing progress records on to the job's tracking, within the timeout.
 
-    def _timed_out(self, job: _Job) -> bool:
+        Raises JobStopped when a stoppable job was abandoned, JobCancelled when a cancelled job did not
+        stop within its grace period (either way the worker is killed), JobTimeout past the timeout."""
+        assert self.conn is not None
+        tracking = job.tracking
+        deadline = time.monotonic() + (self.pool.timeout_s if tracking is None else tracking.timeout_s)
+        stop_by: float | None = None
+        while True:
+            if self.conn.poll(ABANDON_POLL_S):
+                message = recv_message(self.conn)
+                if message[0] != "progress":
+                    return message
+                if tracking is not None:
+                    tracking.on_progress(message[1])
+                continue
+            if job.stoppable and job.abandoned.is_set():
+                self.pool._count("stopped")
+                self._kill()
+                raise JobStopped(f"nobody waits for this {job.work[0]} job any more")
+            if tracking is not None and tracking.cancel.is_set():
+                if stop_by is None:
+                    self.cancel_flag.set()
+                    stop_by = time.monotonic() + tracking.grace_s
+                elif time.monotonic() > stop_by:
+                    self._kill()
+                    raise JobCancelled(
+                        f"the job did not stop within {tracking.grace_s:g} s of its cancel; its worker was replaced"
+                    )
+            if time.monotonic() > deadline:
+                self._timed_out(job)
+
+    def _timed_out(self, job: _Job) -> NoReturn:
         log.warning(
             "%s worker %d (pid %s): %s job timed out; killing it", self.pool.role, self.index, self._pid(), job.work[0]
         )
@@ -340,13 +373,12 @@ class _Slot:
                 raise
         assert self.conn is not None
         try:
+            self.cancel_flag.clear()
             send_message(self.conn, job.work)
             self.busy = True
-            if not self._answered(job):
-                self.pool._count("stopped")
-                self._kill()
-                raise JobStopped(f"nobody waits for this {job.work[0]} job any more")
-            reply = recv_message(self.conn)
+            if job.tracking is not None:
+                job.tracking.started.set()
+            reply = self._reply(job)
         except (EOFError, OSError) as exc:
             self._kill()
             log.warning(
@@ -368,6 +400,8 @@ class _Slot:
             return reply[1]
         if status == "input":
             raise InputError(reply[1], reply[2])
+        if status == "cancelled":
+            raise JobCancelled(reply[1])
         raise JobFailed(reply[1])
 
 
@@ -412,8 +446,9 @@ def resident_bytes(pid: int) -> int | None:
     return None
 
 
-def worker_main(conn: Connection, role: str) -> None:
-    """Body of a worker process: warm up once, then answer jobs until the pipe closes."""
+def worker_main(conn: Connection, role: str, cancel_flag: Any) -> None:
+    """Body of a worker process: warm up once, then answer jobs until the pipe closes; a job that takes
+    a `report` gets one sending progress records over the pipe and watching `cancel_flag`."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the server decides when workers stop
     os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     from . import jobs
@@ -426,8 +461,13 @@ def worker_main(conn: Connection, role: str) -> None:
             kind, payload = recv_message(conn)
         except (EOFError, OSError):
             return
+        function = work[kind]
+        if kind in jobs.REPORTING:
+            payload["report"] = Reporter(lambda record: send_message(conn, ("progress", record)), cancel_flag.is_set)
         try:
-            reply: tuple = ("ok", work[kind](**payload))
+            reply: tuple = ("ok", function(**payload))
+        except JobCancelled as exc:
+            reply = ("cancelled", str(exc))
         except InputError as exc:
             reply = ("input", exc.message, exc.field)
         except MemoryError:

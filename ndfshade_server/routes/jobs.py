@@ -1,0 +1,219 @@
+"""Long jobs over HTTP: start a path-traced final render, follow its progress, cancel it, fetch its result.
+
+``POST /api/jobs/pathtraced`` answers 202 with the job's id and status URL at once; the job runs on
+a render worker, reporting after every chunk of samples (`queue.progress`), and its result (float
+.npy and OpenEXR, tone-mapped PNG) goes into the derived-bytes cache under the job's id, the digest
+of everything the image depends on. So an identical request is answered done at once (200), and a
+request identical to a running one joins it. Jobs are held by `queue.board.JobBoard`.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from fastapi import APIRouter, Path, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import JSONResponse, Response
+
+from ndfshade_core.errors import InputError
+from ndfshade_core.fields import read_int, read_str, require_object
+from ndfshade_core.material import canonical_json
+from ndfshade_core.pathtrace.defaults import DEFAULT_MAX_DEPTH
+from ndfshade_core.render.display import DEFAULT_TONE_MAP, TONE_MAPS
+from ndfshade_core.scene import parse_scene, scene_to_json
+
+from ..cache.disk import CACHE_VERSION
+from ..http import requests
+from ..http.errors import ApiError, error_response, not_found, responses
+from ..http.jsonbody import parse_json
+from ..http.schemas import MATERIAL_SCHEMA, SCENE_SCHEMA
+from ..queue.board import LongJob, TooManyJobs
+from ..queue.jobs import nested
+from ..queue.progress import Tracking
+from ..services import Services, Shared
+from .answers import OCTET, PNG
+from .render import scene_environment_file, scene_mesh_file
+
+DEFAULT_SIZE = 256
+DEFAULT_SPP = 64
+FIELDS = {"material", "scene", "size", "spp", "max_depth", "tone_map"}
+RESULTS = {"npy": "application/octet-stream", "exr": "image/x-exr", "png": "image/png"}
+JOB_ID = Path(pattern="^[0-9a-f]{32}$", description="the job's id (the digest of what it renders)")
+PATHTRACED_REQUEST_SCHEMA = {
+    "type": "object",
+    "required": ["material", "scene"],
+    "additionalProperties": False,
+    "properties": {
+        "material": MATERIAL_SCHEMA,
+        "scene": SCENE_SCHEMA,
+        "size": {
+            "oneOf": [
+                {"type": "integer", "minimum": 8},
+                {"type": "array", "items": {"type": "integer", "minimum": 8}, "minItems": 2, "maxItems": 2},
+            ],
+            "description": f"the image's side, or [width, height]; at most `pathtraced_size` (default {DEFAULT_SIZE})",
+        },
+        "spp": {"type": "integer", "minimum": 1, "description": f"samples per pixel (default {DEFAULT_SPP})"},
+        "max_depth": {
+            "type": "integer",
+            "minimum": 1,
+            "description": f"path vertices, 2 for direct light only (default {DEFAULT_MAX_DEPTH})",
+        },
+        "tone_map": {"type": "string", "enum": list(TONE_MAPS), "description": "of the PNG result"},
+    },
+}
+JOB_STATUS = {
+    "description": "The job: `{id, state: queued|running|done|failed|cancelled, progress (0…1), phrase, eta_s, "
+    "status_url, result: {npy, exr, png} (URLs, when done), error: {message, field} (when failed)}`",
+    "content": {"application/json": {}},
+}
+
+router = APIRouter()
+
+
+@router.post(
+    "/api/jobs/pathtraced",
+    tags=["jobs"],
+    status_code=202,
+    responses={200: JOB_STATUS, 202: JOB_STATUS, **responses(400, 404, 413, 415, 503)},
+    openapi_extra={
+        "requestBody": {"required": True, "content": {"application/json": {"schema": PATHTRACED_REQUEST_SCHEMA}}}
+    },
+)
+async def post_pathtraced(request: Request, shared: Shared) -> JSONResponse:
+    """Start a path-traced render of `scene` with `material` (`ndfshade render --tier pathtraced`) at `size`,
+    `spp` samples per pixel and `max_depth`: 202 and the job's status, or 200 when the same render is
+    already done. 429 + Retry-After past `jobs_in_flight` jobs."""
+    limits = shared.limits
+    obj = parse_json(await request.body(), limits)
+    require_object(obj, "", FIELDS, required={"material", "scene"})
+    width, height = _size(obj.get("size", DEFAULT_SIZE), limits.pathtraced_size)
+    spp = read_int(obj.get("spp", DEFAULT_SPP), "spp", 1, limits.pathtraced_spp)
+    max_depth = read_int(obj.get("max_depth", DEFAULT_MAX_DEPTH), "max_depth", 1, limits.pathtraced_depth)
+    tone_map = read_str(obj.get("tone_map", DEFAULT_TONE_MAP), "tone_map", 16, TONE_MAPS)
+    if not isinstance(obj["scene"], dict):
+        raise InputError("must be an object", "scene")
+    scene_json = scene_to_json(nested("scene", parse_scene, {**obj["scene"], "width": width, "height": height}))
+    scene = nested("scene", parse_scene, scene_json)
+    requests.check_material_size(obj["material"], limits, "material.")
+    try:
+        material = await shared.job(
+            "ingest", "ingest_material", material=obj["material"], max_pixels=limits.image_pixels
+        )
+    except InputError as exc:
+        raise InputError(exc.message, f"material.{exc.field}" if exc.field else "material") from None
+    mesh_file = await scene_mesh_file(shared, scene)
+    environment_file = await scene_environment_file(shared, scene)
+    render = {
+        "scene": scene_json,
+        "material": material["document"],
+        "spp": spp,
+        "max_depth": max_depth,
+        "chunk_rays": limits.pathtraced_chunk_rays,
+        "tone_map": tone_map,
+    }
+    job_id = hashlib.sha256(canonical_json({"kind": "pathtraced", **render})).hexdigest()[:32]
+    if await _stored(shared, job_id) is not None:
+        return JSONResponse(await _status(shared, job_id), headers={"location": _status_url(job_id)})
+
+    async def work(tracking: Tracking) -> None:
+        result = await shared.job(
+            "render",
+            "pathtraced",
+            stoppable=True,
+            tracking=tracking,
+            max_pixels=limits.image_pixels,
+            mesh_file=mesh_file,
+            environment_file=environment_file,
+            **render,
+        )
+        meta = {key: result[key] for key in ("width", "height", "render_ms", "variant")} | {"spp": spp}
+        for name in RESULTS:
+            await run_in_threadpool(shared.cache.put, _key(job_id, name), result[name])
+        await run_in_threadpool(shared.cache.put, _key(job_id, "meta"), canonical_json(meta))
+
+    try:
+        shared.board.start(job_id, work)
+    except TooManyJobs as exc:
+        raise ApiError(429, str(exc), None, {"retry-after": str(exc.retry_after)}) from None
+    return JSONResponse(await _status(shared, job_id), status_code=202, headers={"location": _status_url(job_id)})
+
+
+@router.get("/api/jobs/{job_id}", tags=["jobs"], responses={200: JOB_STATUS, **responses(404)})
+async def get_job(shared: Shared, job_id: str = JOB_ID) -> JSONResponse:
+    """A long job's state and progress (its result's URLs once done); 404 for an id never started here
+    whose result is not cached."""
+    return JSONResponse(await _status(shared, job_id), headers={"cache-control": "no-store"})
+
+
+@router.delete("/api/jobs/{job_id}", tags=["jobs"], responses={200: JOB_STATUS, **responses(404)})
+async def delete_job(shared: Shared, job_id: str = JOB_ID) -> JSONResponse:
+    """Cancel a queued or running job: answered once it has stopped (between chunks of samples, or by
+    its worker being replaced past `cancel_grace_s`), state `cancelled`; a finished job is left as it is."""
+    await shared.board.cancel(job_id)
+    return JSONResponse(await _status(shared, job_id))
+
+
+@router.get(
+    "/api/jobs/{job_id}/result.{name}",
+    tags=["jobs"],
+    response_class=Response,
+    responses={200: {"content": {**OCTET["content"], **PNG["content"], "image/x-exr": {}}}, **responses(404)},
+)
+async def get_result(shared: Shared, job_id: str = JOB_ID, name: str = Path(pattern="^(npy|exr|png)$")) -> Response:
+    """A done job's image: `npy` (float32 H×W×4, linear RGB and coverage, row 0 at the top, as `render --raw`
+    writes), `exr` (the same as OpenEXR float RGBA) or `png` (tone-mapped for display)."""
+    data = await run_in_threadpool(shared.cache.get, _key(job_id, name))
+    if data is None:
+        job = shared.board.get(job_id)
+        if job is not None and job.state_now() in ("queued", "running"):
+            return error_response(404, "the job is not done yet", "id")
+        raise not_found("job result (it may have been evicted from the cache: start the job again)")
+    disposition = f'attachment; filename="pathtraced-{job_id[:8]}.{name}"' if name != "png" else "inline"
+    return Response(
+        data,
+        media_type=RESULTS[name],
+        headers={"cache-control": "private, max-age=31536000, immutable", "content-disposition": disposition},
+    )
+
+
+def _size(value: Any, most: int) -> tuple[int, int]:
+    """(width, height) of `size`: one side, or [width, height], each 8…`most`."""
+    if isinstance(value, list):
+        if len(value) != 2:
+            raise InputError("must be a side or [width, height]", "size")
+        return read_int(value[0], "size[0]", 8, most), read_int(value[1], "size[1]", 8, most)
+    side = read_int(value, "size", 8, most)
+    return side, side
+
+
+def _key(job_id: str, name: str) -> tuple:
+    return ("pathtraced-job", CACHE_VERSION, job_id, name)
+
+
+def _status_url(job_id: str) -> str:
+    return f"/api/jobs/{job_id}"
+
+
+async def _stored(shared: Services, job_id: str) -> dict[str, Any] | None:
+    """A done job's metadata from the cache (None when not rendered or evicted)."""
+    meta = await run_in_threadpool(shared.cache.get, _key(job_id, "meta"))
+    return None if meta is None else json.loads(meta)
+
+
+async def _status(shared: Services, job_id: str) -> dict[str, Any]:
+    """The job's status: the board's record, else a done job found in the cache, else 404."""
+    job: LongJob | None = shared.board.get(job_id)
+    answer = job.to_json() if job is not None else None
+    if answer is None or answer["state"] == "done":
+        meta = await _stored(shared, job_id)
+        if meta is None:
+            if answer is None:
+                raise not_found("job")
+            answer |= {"state": "failed", "error": {"message": "its result was evicted from the cache", "field": None}}
+        else:
+            answer = {"id": job_id, "state": "done", "progress": 1.0, "phrase": "done", "eta_s": 0.0} | meta
+            answer["result"] = {name: f"/api/jobs/{job_id}/result.{name}" for name in RESULTS}
+    return answer | {"status_url": _status_url(job_id)}
