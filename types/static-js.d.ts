@@ -14,6 +14,7 @@ declare module "../static/js/app/editor.js" {
     materialPanel: import("../static/js/ui/material-panel.js").MaterialPanel;
     tradePanel: import("../static/js/ui/trade-panel.js").TradePanel;
     analysisPanel: import("../static/js/ui/analysis-panel.js").AnalysisPanel;
+    finalRender: import("../static/js/ui/final-render.js").FinalRender;
     viewPaint: import("../static/js/app/view-paint.js").ViewPaint;
   }
 }

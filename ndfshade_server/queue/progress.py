@@ -26,8 +26,9 @@ class JobCancelled(Exception):
 class Reporter:
     """The `report` a job calls between chunks: `send` a progress record, or raise JobCancelled.
 
-    The estimate of the time left extrapolates the time since the reporter was made (when the job
-    started) from the fraction done; it is None until some of the job is done.
+    The time left is extrapolated from the rate since the first report with some work done, so the
+    job's start-up (imports, loading the scene, the first chunk's compilation) does not inflate it;
+    it is None until a second such report.
     """
 
     def __init__(
@@ -39,14 +40,19 @@ class Reporter:
         self._send = send
         self._cancelled = cancelled
         self._clock = clock
-        self._began = clock()
+        self._first: tuple[float, float] | None = None  # (time, fraction) of the first report past 0
 
     def __call__(self, fraction: float, phrase: str) -> None:
         if self._cancelled():
             raise JobCancelled("the job was cancelled")
         fraction = min(1.0, max(0.0, float(fraction)))
-        elapsed = self._clock() - self._began
-        eta = None if fraction <= 0.0 else round(elapsed * (1.0 - fraction) / fraction, 1)
+        now = self._clock()
+        eta = None
+        if self._first is None:
+            self._first = (now, fraction) if fraction > 0.0 else None
+        elif fraction > self._first[1]:
+            rate = (fraction - self._first[1]) / max(now - self._first[0], 1e-9)
+            eta = round((1.0 - fraction) / rate, 1)
         self._send({"fraction": round(fraction, 4), "phrase": phrase, "eta_s": eta})
 
 

@@ -136,6 +136,24 @@ export async function maskingTable(material) {
   return request("/api/masking", jsonInit({ material }), (r) => r.json());
 }
 
+/**
+ * Start a path-traced final render (POST /api/jobs/pathtraced: { material, scene, size, spp, max_depth, tone_map }):
+ * the job's status, { id, state, progress, phrase, eta_s, status_url, result? } (state "done" at once when cached).
+ */
+export async function startPathtraced(body) {
+  return request("/api/jobs/pathtraced", jsonInit(body), (r) => r.json());
+}
+
+/** A long job's status by id (GET /api/jobs/{id}); not tracked by the busy indicator (it is polled). */
+export async function fetchJob(id) {
+  return (await respond(`/api/jobs/${encodeURIComponent(id)}`, {})).json();
+}
+
+/** Cancel a long job (DELETE /api/jobs/{id}): its status once it has stopped. */
+export async function cancelJob(id) {
+  return request(`/api/jobs/${encodeURIComponent(id)}`, { method: "DELETE" }, (r) => r.json());
+}
+
 /** A float render by the server: { width, height, tier, renderMs, variant, auto, pixels } (auto: tier "auto"'s choice). */
 export async function renderOnServer(body) {
   return parseImage(await request("/api/render", jsonInit(body), (r) => r.arrayBuffer()));

@@ -24,6 +24,7 @@ import { ENVIRONMENT_FILE, EnvironmentPanel } from "./ui/environment-panel.js";
 import { MaterialPanel } from "./ui/material-panel.js";
 import { TradePanel } from "./ui/trade-panel.js";
 import { AnalysisPanel } from "./ui/analysis-panel.js";
+import { FinalRender } from "./ui/final-render.js";
 import { bindOrbit } from "./ui/orbit.js";
 import { BrushMemory } from "./ui/brush-memory.js";
 import { bindShortcuts } from "./ui/shortcuts.js";
@@ -259,6 +260,7 @@ async function boot() {
   editor.materialPanel = new MaterialPanel(editor);
   editor.tradePanel = new TradePanel(editor);
   editor.analysisPanel = new AnalysisPanel(editor);
+  editor.finalRender = new FinalRender(editor);
   // the readout names the lookup the renderers use: the override keeps the frame for a round NDF
   editor.onFrame(() => editor.paintPanel.showReadout(editor.normalized,
     !needsTangentFrame(editor.params.isotropy, editor.isotropic), editor.ndfError, editor.advice));

@@ -115,11 +115,12 @@ def test_a_cancelled_job_stops_between_chunks_and_frees_its_worker(live: LiveSer
     before = restarts(live)
     job = live.client.post("/api/jobs/pathtraced", json=job_request(spp=4096)).json()
     running_with_progress(live, job["id"])
+    workers = live.render_worker_pids()
     busy = live.client.post("/api/jobs/pathtraced", json=job_request(spp=8))
     assert busy.status_code == 429 and int(busy.headers["retry-after"]) >= 1  # jobs_in_flight = 1
     cancelled = live.client.delete(f"/api/jobs/{job['id']}").json()
     assert cancelled["state"] == "cancelled" and cancelled["progress"] < 1
-    assert restarts(live) == before  # it stopped by itself: the worker lives on
+    assert live.render_worker_pids() == workers and restarts(live) == before  # it stopped by itself
     following = live.client.post("/api/jobs/pathtraced", json=job_request(spp=8)).json()
     assert follow(live, following["id"], {"done", "failed"}, seconds=20.0)[0]["state"] == "done"
     assert live.client.get(f"/api/jobs/{job['id']}/result.png").status_code == 404
