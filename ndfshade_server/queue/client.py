@@ -7,6 +7,12 @@ PoolBusy (503 + Retry-After) when the role's queue is full. A LISTEN connection 
 waiting request when the worker's NOTIFY arrives; every `RECHECK_S` a waiter also reads its row,
 so a notification lost with a dropped connection costs a delay, never an answer. A request that goes away
 deletes its row, so a job not yet started is skipped by the worker that takes it.
+
+A job with a `progress.Tracking` (a long job) waits under its own timeout; the progress records its
+worker writes into the row reach `Tracking.on_progress` (the worker NOTIFYs after each), and a
+cancel sets the row's ``cancel``, which the worker reads back at its next chunk. A worker on another
+host cannot be killed: past the grace period the request stops waiting (JobCancelled) and the worker
+stops at its next chunk, or at its timeout.
 """
 
 from __future__ import annotations
@@ -28,8 +34,10 @@ from ..limits import Limits
 from ..store.sql import only_row
 from . import database
 from .pool import JobFailed, JobTimeout, PoolBusy
+from .progress import JobCancelled, Tracking
 
 RECHECK_S = 1.0
+TRACKED_RECHECK_S = 0.2  # a tracked job's waiter also looks at its cancel flag this often
 log = logging.getLogger("ndfshade.queue")
 
 
@@ -63,9 +71,12 @@ class JobQueue:
         await self.app.close_async()
         await self.pool.close()
 
-    async def run(self, role: str, kind: str, stoppable: bool = False, **payload: Any) -> Any:
+    async def run(
+        self, role: str, kind: str, stoppable: bool = False, tracking: Tracking | None = None, **payload: Any
+    ) -> Any:
         """Queue a `kind` job of `role` and await its result. (`stoppable` is the pools' notion: a job
-        here is dropped if not started when its request goes away, never stopped midway.)"""
+        here is dropped if not started when its request goes away, never stopped midway; `tracking`:
+        module docstring.)"""
         del stoppable
         await self._refuse_when_full(role)
         job_id = uuid.uuid4().hex
@@ -77,7 +88,11 @@ class JobQueue:
                     (job_id, role, kind, database.encode(payload), time.time()),
                 )
             await self.app.configure_task(database.task_name(role), queue=role).defer_async(id=job_id, kind=kind)
-            result = await self._result(job_id, woken, self._deadline(role))
+            result = await (
+                self._result(job_id, woken, self._deadline(role))
+                if tracking is None
+                else self._tracked_result(job_id, woken, tracking)
+            )
         finally:
             del self._waiting[job_id]
             await asyncio.shield(self._forget(job_id))
@@ -87,6 +102,8 @@ class JobQueue:
             raise InputError(*result["input"])
         if "timeout" in result:
             raise JobTimeout(result["timeout"])
+        if "cancelled" in result:
+            raise JobCancelled(result["cancelled"])
         raise JobFailed(result["error"])
 
     def _deadline(self, role: str) -> float:
@@ -109,6 +126,41 @@ class JobQueue:
                 raise JobTimeout("the job was not answered in time (no worker took it, or it ran too long)")
             with contextlib.suppress(asyncio.TimeoutError):
                 await asyncio.wait_for(woken.wait(), min(RECHECK_S, left))
+            woken.clear()
+
+    async def _tracked_result(self, job_id: str, woken: asyncio.Event, tracking: Tracking) -> dict[str, Any]:
+        """`_result` for a tracked job: passes progress on, marks it started once a worker holds it, asks
+        it to stop when `tracking.cancel` is set and gives up `grace_s` later (JobCancelled)."""
+        limits = self.limits
+        deadline = time.monotonic() + database.MAX_ATTEMPTS * (
+            tracking.timeout_s + limits.worker_stalled_s + limits.worker_heartbeat_s
+        )
+        seen: bytes | None = None
+        stop_by: float | None = None
+        while True:
+            async with self.pool.connection() as connection:
+                row = await (
+                    await connection.execute(
+                        "SELECT result, progress, worker FROM ndfshade_jobs WHERE id = %s", (job_id,)
+                    )
+                ).fetchone()
+                if row is not None and tracking.cancel.is_set() and stop_by is None:
+                    await connection.execute("UPDATE ndfshade_jobs SET cancel = TRUE WHERE id = %s", (job_id,))
+                    stop_by = time.monotonic() + tracking.grace_s
+            if row is not None and row[0] is not None:
+                return database.decode(row[0])
+            if row is not None and row[2] is not None:
+                tracking.started.set()
+            if row is not None and row[1] is not None and row[1] != seen:
+                seen = row[1]
+                tracking.on_progress(database.decode(row[1]))
+            now = time.monotonic()
+            if stop_by is not None and now > stop_by:
+                raise JobCancelled(f"the job did not stop within {tracking.grace_s:g} s of its cancel")
+            if now > deadline:
+                raise JobTimeout("the job was not answered in time (no worker took it, or it ran too long)")
+            with contextlib.suppress(asyncio.TimeoutError):
+                await asyncio.wait_for(woken.wait(), TRACKED_RECHECK_S)
             woken.clear()
 
     async def _forget(self, job_id: str) -> None:

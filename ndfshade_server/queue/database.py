@@ -8,6 +8,8 @@ with the row's id in the same transaction; the app server that asked is LISTENin
 Procrastinate gives the queue itself: LISTEN/NOTIFY wake-ups, and heartbeats of workers, from
 which `sweep` finds the jobs of a dead worker and retries each at most once more (`MAX_ATTEMPTS`);
 a job whose worker died on every attempt is failed with a message saying so (a poison job).
+A long job (`jobs.REPORTING`) writes each progress record into its row's ``progress`` and reads
+back ``cancel``, which the app server sets to ask it to stop (`report_progress`).
 
 This module holds what both sides share: the schema, the procrastinate app, the encoding, the sweep.
 """
@@ -43,6 +45,10 @@ MIGRATIONS: Migrations = (
         "created DOUBLE PRECISION NOT NULL)",
         'CREATE TABLE ndfshade_derived (key TEXT COLLATE "C" PRIMARY KEY, data BYTEA NOT NULL, '
         "created DOUBLE PRECISION NOT NULL)",
+    ),
+    (
+        "ALTER TABLE ndfshade_jobs ADD COLUMN progress BYTEA",
+        "ALTER TABLE ndfshade_jobs ADD COLUMN cancel BOOLEAN NOT NULL DEFAULT FALSE",
     ),
 )
 log = logging.getLogger("ndfshade.queue")
@@ -110,9 +116,22 @@ def _version(connection: psycopg.Connection) -> int:
     return 0 if row is None else row[0]
 
 
+async def report_progress(pool: AsyncConnectionPool, job_id: str, record: dict[str, Any]) -> bool:
+    """Write a long job's progress record into its row and wake whoever waits for it; True when the job
+    should stop (a cancel was asked, or the row is gone: its app server gave up on it)."""
+    async with pool.connection() as connection, connection.transaction():
+        row = await (
+            await connection.execute(
+                "UPDATE ndfshade_jobs SET progress = %s WHERE id = %s RETURNING cancel", (encode(record), job_id)
+            )
+        ).fetchone()
+        await connection.execute("SELECT pg_notify(%s, %s)", (CHANNEL, job_id))
+    return row is None or bool(row[0])
+
+
 async def finish(connection: AsyncConnection, job_id: str, result: dict[str, Any]) -> None:
-    """Write a job's result (``{"ok": value}``, ``{"input": [message, field]}``, ``{"timeout": message}``
-    or ``{"error": message}``)
+    """Write a job's result (``{"ok": value}``, ``{"input": [message, field]}``, ``{"timeout": message}``,
+    ``{"cancelled": message}`` or ``{"error": message}``)
     and wake whoever waits for it, in one transaction."""
     async with connection.transaction():
         await connection.execute("UPDATE ndfshade_jobs SET result = %s WHERE id = %s", (encode(result), job_id))

@@ -11,6 +11,10 @@ A job past the role's timeout (`render_timeout_s`, `ingest_timeout_s`) is answer
 answer one (a timeout, 504) and, since its thread cannot be stopped, the worker then leaves the
 queue and exits with HUNG_JOB_EXIT (75, EX_TEMPFAIL) for its supervisor to start it again, as a
 pool replaces a killed worker.
+
+A long job (`jobs.REPORTING`: a path-traced render) runs under `pathtraced_timeout_s` and is handed
+a `progress.Reporter` that writes each record into the job's row and stops the job (JobCancelled,
+answered ``{"cancelled": ...}``) once the app server has asked for a cancel (`database.report_progress`).
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import functools
 import os
 import socket
 import sys
+import threading
 from typing import Any
 
 from psycopg_pool import AsyncConnectionPool
@@ -29,7 +34,8 @@ from ndfshade_core.errors import InputError
 
 from ..limits import Limits
 from . import database
-from .jobs import JOBS, warm_up
+from .jobs import JOBS, REPORTING, warm_up
+from .progress import JobCancelled, Reporter
 
 HUNG_JOB_EXIT = 75  # EX_TEMPFAIL: a job outlived its timeout and still holds the one job thread
 
@@ -50,6 +56,18 @@ def run_worker(role: str, url: str, limits: Limits) -> int:
         )
         os._exit(HUNG_JOB_EXIT)  # the stuck thread would block an orderly exit
     return 0
+
+
+def _row_reporter(pool: AsyncConnectionPool, job_id: str, loop: asyncio.AbstractEventLoop) -> Reporter:
+    """A reporter for a job running on the executor thread: each record is written to the job's row on
+    the event loop (`database.report_progress`), and what that reads back decides whether to stop."""
+    stop = threading.Event()
+
+    def send(record: dict[str, Any]) -> None:
+        if asyncio.run_coroutine_threadsafe(database.report_progress(pool, job_id, record), loop).result(timeout=30):
+            stop.set()
+
+    return Reporter(send, stop.is_set)
 
 
 async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futures.Executor) -> bool:
@@ -74,13 +92,19 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
         if row is None:
             return  # its app server gave up on it (client gone, timeout) and deleted the row
         payload = database.decode(row[0])
+        limit_s = timeout_s
+        if kind in REPORTING:
+            payload["report"] = _row_reporter(pool, id, asyncio.get_running_loop())
+            limit_s = limits.pathtraced_timeout_s
         running = asyncio.get_running_loop().run_in_executor(executor, functools.partial(work[kind], **payload))
         try:
-            value = await asyncio.wait_for(asyncio.shield(running), timeout_s)
+            value = await asyncio.wait_for(asyncio.shield(running), limit_s)
             result: dict[str, Any] = {"ok": value}
         except TimeoutError:
-            result = {"timeout": f"the {role} job took longer than {timeout_s:g} s and was stopped"}
+            result = {"timeout": f"the {role} job took longer than {limit_s:g} s and was stopped"}
             hung.set()
+        except JobCancelled as exc:
+            result = {"cancelled": str(exc)}
         except InputError as exc:
             result = {"input": [exc.message, exc.field]}
         except MemoryError:
