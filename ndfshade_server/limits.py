@@ -27,7 +27,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``pathtraced_spp`` | 1024 | samples per pixel of a path-traced job (``spp``) |
 | ``pathtraced_depth`` | 16 | path vertices of a path-traced job (``max_depth``) |
 | ``pathtraced_chunk_rays`` | 262144 | paths per chunk of a path-traced job: progress is reported and a cancel is seen between chunks (part of the result's cache key: it changes the noise) |
-| ``pathtraced_timeout_s`` | 900 | seconds a path-traced job may run before its worker is killed and replaced (it fails) |
+| ``long_job_timeout_s`` | 900 | seconds a long job (``/api/jobs/...``) may run before its worker is killed and replaced (it fails) |
 | ``jobs_in_flight`` | 1 | long jobs (``/api/jobs/...``) queued or running at once, each taking a render worker for its whole length; more get 429 + Retry-After |
 | ``cancel_grace_s`` | 10 | seconds a cancelled job has to stop at a chunk boundary before its worker is killed and replaced |
 | ``workers`` | 2 | render worker processes (``ndfshade serve --workers N``) |
@@ -93,7 +93,7 @@ class Limits:
     pathtraced_spp: int = 1024
     pathtraced_depth: int = 16
     pathtraced_chunk_rays: int = 1 << 18
-    pathtraced_timeout_s: float = 900.0
+    long_job_timeout_s: float = 900.0
     jobs_in_flight: int = 1
     cancel_grace_s: float = 10.0
     workers: int = 2

@@ -53,7 +53,7 @@ class Services:
             }
         )
         self.flights = SingleFlight()
-        self.board = JobBoard(limits.jobs_in_flight, limits.pathtraced_timeout_s, limits.cancel_grace_s)
+        self.board = JobBoard(limits.jobs_in_flight, limits.long_job_timeout_s, limits.cancel_grace_s)
         self.answer_budget = ByteBudget(limits.answer_bytes_in_flight)  # bytes of streamed answers in memory
         self.store_full = False  # the last store write was refused for a full disk (507)
 

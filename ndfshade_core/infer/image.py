@@ -26,11 +26,12 @@ from ..render.raster import rasterize
 from ..render.reference import SurfacePoints, shade_points, surface_points
 from ..scene import Scene
 from .photo import sphere_points
-from .solve import DEFAULT_SMOOTH, Solution, solve
+from .solve import DEFAULT_SMOOTH, Progress, Solution, solve
 from .system import LinearSystem, build_system
 from .target import Target
 
 MASKING_ROUNDS = 3
+SOLVE_SHARE = 0.9  # of the progress the solve takes; the re-render the rest
 HIGHLIGHT_FRACTION = 0.01
 """The specular part left after ambient and diffuse must sum to more than this fraction of the lit
 pixels' radiance, or the image holds no highlight to solve from."""
@@ -61,10 +62,17 @@ def infer_from_image(
     size: int = 128,
     smooth: float = DEFAULT_SMOOTH,
     sphere: tuple[float, float, float] | None = None,
+    progress: Progress | None = None,
 ) -> ImageInference:
     """Solve for the NDF (module docstring); errors name the field at fault. With `sphere` (centre x,
     y and radius in the target's pixels) the target is a photo of a sphere (`photo`) under the scene's
-    lights, and the scene's mesh and camera are not used."""
+    lights, and the scene's mesh and camera are not used. `progress(fraction, phrase)` hears of each
+    step of the solve (building the system, each active-set round, the re-render); it may raise to stop."""
+
+    def report(fraction: float, phrase: str) -> None:
+        if progress is not None:
+            progress(fraction, phrase)
+
     if scene.environment is not None:
         raise InputError("infer solves under the scene's lights only; remove the environment", "scene.environment")
     if sphere is None:
@@ -83,13 +91,21 @@ def infer_from_image(
     points = _subset(points, used[covered])
     radiance = target.radiance[used]
     current = material
-    for _ in range(MASKING_ROUNDS if material.shadowing and material.masking == "ndf" else 1):
+    passes = MASKING_ROUNDS if material.shadowing and material.masking == "ndf" else 1
+    for number in range(passes):
+        step = f"masking pass {number + 1} of {passes}: " if passes > 1 else ""
+        report(SOLVE_SHARE * number / passes, f"{step}building the linear system")
         system = build_system(points, radiance, material, REFERENCE.terms(current), size)
         _check_highlight(system, radiance)
-        solution = solve(system, smooth)
+
+        def solving(fraction: float, phrase: str, number: int = number, step: str = step) -> None:
+            report(SOLVE_SHARE * (number + fraction) / passes, step + phrase)
+
+        solution = solve(system, smooth, solving)
         raw = np.zeros((size, size, 3))
         raw[system.unknowns] = solution.texels.T
         current = _material_of(material, raw)
+    report(SOLVE_SHARE, "re-rendering the result to measure its PSNR")
     if sphere is None:
         rerender = render(scene, current, REFERENCE, mesh=mesh)
     else:

@@ -14,6 +14,7 @@ independent of the image's brightness and of the NDF's size (docs/model.md, "Pai
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import scipy.sparse as sparse
@@ -25,6 +26,8 @@ DEFAULT_SMOOTH = 0.01
 MAX_ACTIVE_SET_ROUNDS = 8
 SEEN_WEIGHT = 0.5
 """A texel is constrained by the image when pixels' bilinear weights on it sum to at least this."""
+Progress = Callable[[float, str], None]
+"""Called before each active-set round with (fraction of the solve's most rounds, a phrase); may raise to stop."""
 
 
 @dataclass(frozen=True)
@@ -38,8 +41,9 @@ class Solution:
     constrained: np.ndarray
 
 
-def solve(system: LinearSystem, smooth: float = DEFAULT_SMOOTH) -> Solution:
-    """Solve every channel; `smooth` is the relative weight of the prior (module docstring)."""
+def solve(system: LinearSystem, smooth: float = DEFAULT_SMOOTH, progress: Progress | None = None) -> Solution:
+    """Solve every channel; `smooth` is the relative weight of the prior (module docstring); `progress`
+    hears of every round (a channel that converges early skips the rest of its share)."""
     constrained = system.seen >= SEEN_WEIGHT
     differences = difference_operator(system.unknowns)
     column_norms = np.sqrt(np.asarray(sum(m.multiply(m).sum(axis=0) for m in system.matrices)).ravel() / 3.0)
@@ -48,8 +52,15 @@ def solve(system: LinearSystem, smooth: float = DEFAULT_SMOOTH) -> Solution:
     laplacian = (differences.T @ differences) * weight**2
     texels, residual, total = [], 0.0, 0.0
     free = None
-    for matrix, rhs in zip(system.matrices, system.rhs):
-        x = nonnegative_solve((matrix.T @ matrix + laplacian).tocsc(), matrix.T @ rhs, free)
+    channels = len(system.matrices)
+    for channel, (matrix, rhs) in enumerate(zip(system.matrices, system.rhs)):
+
+        def on_round(index: int, channel: int = channel) -> None:
+            if progress is not None:
+                fraction = (channel + index / MAX_ACTIVE_SET_ROUNDS) / channels
+                progress(fraction, f"solving channel {channel + 1} of {channels}, active-set round {index + 1}")
+
+        x = nonnegative_solve((matrix.T @ matrix + laplacian).tocsc(), matrix.T @ rhs, free, on_round)
         free = x > 0  # the channels' lobes mostly share their support: the next starts from this one's
         texels.append(x)
         residual += float(np.sum((matrix @ x - rhs) ** 2))
@@ -57,13 +68,20 @@ def solve(system: LinearSystem, smooth: float = DEFAULT_SMOOTH) -> Solution:
     return Solution(np.array(texels), weight, float(np.sqrt(residual / max(total, 1e-300))), constrained)
 
 
-def nonnegative_solve(normal: sparse.csc_matrix, rhs: np.ndarray, free: np.ndarray | None = None) -> np.ndarray:
+def nonnegative_solve(
+    normal: sparse.csc_matrix,
+    rhs: np.ndarray,
+    free: np.ndarray | None = None,
+    on_round: Callable[[int], None] | None = None,
+) -> np.ndarray:
     """argmin ½ xᵀ N x − rhsᵀ x over x ≥ 0 for a symmetric positive definite N, by a blocked active set
     started from the `free` variables (default: all); the last round's solution clamped at 0 when the
-    rounds run out (module docstring)."""
+    rounds run out (module docstring). `on_round(index)` is called before each round."""
     free = np.ones(len(rhs), dtype=bool) if free is None else free.copy()
     x = np.zeros(len(rhs))
-    for _ in range(MAX_ACTIVE_SET_ROUNDS):
+    for index in range(MAX_ACTIVE_SET_ROUNDS):
+        if on_round is not None:
+            on_round(index)
         x = np.zeros(len(rhs))
         if np.any(free):
             x[free] = np.atleast_1d(spsolve(normal[free][:, free].tocsc(), rhs[free]))

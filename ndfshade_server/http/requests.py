@@ -40,6 +40,7 @@ def body_rules(limits: Limits) -> dict[str, BodyRule]:
         "/api/masking": json_body,
         "/api/infer": json_body,
         "/api/jobs/pathtraced": json_body,
+        "/api/jobs/infer": json_body,
         "/api/infer/merl": BodyRule(MERL_FILE_BYTES + MULTIPART_OVERHEAD, ("multipart/form-data",)),
         "/api/meshes": BodyRule(limits.mesh_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),
         "/api/environments": BodyRule(limits.environment_bytes + MULTIPART_OVERHEAD, ("multipart/form-data",)),

@@ -17,8 +17,8 @@ from ndfshade_core.errors import InputError
 from .progress import Reporter
 
 ROLES = ("ingest", "render")
-REPORTING = frozenset({"pathtraced"})
-"""The kinds of job that take a `report` (`progress.Reporter`): their worker hands them one."""
+REPORTING = frozenset({"pathtraced", "infer_job"})
+"""The kinds of job that take a `report` (`progress.Reporter`): long jobs, their worker hands them one."""
 
 
 def warm_up(role: str) -> None:
@@ -427,10 +427,12 @@ def infer(
     max_pixels: int,
     sphere: list[float] | None = None,
     max_target_pixels: int | None = None,
+    report: Reporter | None = None,
 ) -> dict:
     """Paint by example (`ndfshade_core.infer.image`): the material whose NDF makes the reference tier
     reproduce `image` (a target's file bytes) of `scene`, or of a photographed sphere inside the
-    circle `sphere` (a target of any size up to `max_target_pixels`), with the solve's report."""
+    circle `sphere` (a target of any size up to `max_target_pixels`), with the solve's report; as the
+    long job ``infer_job`` it `report`s each step of the solve."""
     from ndfshade_core.infer.image import infer_from_image
     from ndfshade_core.infer.target import decode_mask, decode_target
     from ndfshade_core.material import parse_material
@@ -445,7 +447,7 @@ def infer(
     height, width = target.radiance.shape[:2]
     selected = None if mask is None else decode_mask(mask, height, width)
     circle = None if sphere is None else (sphere[0], sphere[1], sphere[2])
-    result = infer_from_image(parsed_scene, parsed, target, selected, size, smooth, circle)
+    result = infer_from_image(parsed_scene, parsed, target, selected, size, smooth, circle, report)
     return {
         "material": result.material.to_json(),
         "report": {
@@ -498,6 +500,7 @@ JOBS: dict[str, dict[str, Callable[..., Any]]] = {
         "masking": masking,
         "export_glb": export_glb,
         "infer": infer,
+        "infer_job": infer,
         "infer_merl": infer_merl,
     },
 }

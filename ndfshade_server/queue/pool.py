@@ -339,11 +339,12 @@ class _Slot:
                 if tracking is not None:
                     tracking.on_progress(message[1])
                 continue
-            if job.stoppable and job.abandoned.is_set():
+            cancelled = tracking is not None and tracking.cancel.is_set()
+            if job.stoppable and job.abandoned.is_set() and not cancelled:  # a cancelled job gets its grace
                 self.pool._count("stopped")
                 self._kill()
                 raise JobStopped(f"nobody waits for this {job.work[0]} job any more")
-            if tracking is not None and tracking.cancel.is_set():
+            if tracking is not None and cancelled:
                 if stop_by is None:
                     self.cancel_flag.set()
                     stop_by = time.monotonic() + tracking.grace_s

@@ -12,7 +12,7 @@ answer one (a timeout, 504) and, since its thread cannot be stopped, the worker 
 queue and exits with HUNG_JOB_EXIT (75, EX_TEMPFAIL) for its supervisor to start it again, as a
 pool replaces a killed worker.
 
-A long job (`jobs.REPORTING`: a path-traced render) runs under `pathtraced_timeout_s` and is handed
+A long job (`jobs.REPORTING`: a path-traced render) runs under `long_job_timeout_s` and is handed
 a `progress.Reporter` that writes each record into the job's row and stops the job (JobCancelled,
 answered ``{"cancelled": ...}``) once the app server has asked for a cancel (`database.report_progress`).
 """
@@ -95,7 +95,7 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
         limit_s = timeout_s
         if kind in REPORTING:
             payload["report"] = _row_reporter(pool, id, asyncio.get_running_loop())
-            limit_s = limits.pathtraced_timeout_s
+            limit_s = limits.long_job_timeout_s
         running = asyncio.get_running_loop().run_in_executor(executor, functools.partial(work[kind], **payload))
         try:
             value = await asyncio.wait_for(asyncio.shield(running), limit_s)

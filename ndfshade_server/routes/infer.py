@@ -20,6 +20,7 @@ from ..http import requests
 from ..http.errors import ApiError, responses
 from ..http.jsonbody import parse_json
 from ..http.schemas import MATERIAL_SCHEMA, SCENE_SCHEMA
+from ..limits import Limits
 from ..queue.jobs import nested
 from ..services import Shared
 
@@ -68,8 +69,12 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
     """The material whose NDF makes the reference tier reproduce `image` of `scene` (`ndfshade infer`):
     `{"material", "report": {"pixels_used", "pixels_clipped", "relative_residual", "smooth",
     "disk_fraction_constrained", "texels_filled", "psnr_db"}}`. Builtin meshes, no environment."""
-    limits = shared.limits
-    obj = parse_json(await request.body(), limits)
+    payload = infer_payload(parse_json(await request.body(), shared.limits), shared.limits)
+    return JSONResponse(await shared.job("render", "infer", stoppable=True, **payload))
+
+
+def infer_payload(obj: Any, limits: Limits) -> dict[str, Any]:
+    """The `queue.jobs.infer` arguments of a POST /api/infer body, checked (also the /api/jobs/infer job's)."""
     require_object(obj, "", FIELDS, required={"scene", "material", "image"})
     scene = nested("scene", parse_scene, obj["scene"])
     if scene.mesh.builtin is None:
@@ -80,10 +85,7 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
         )
     requests.check_material_size(obj["material"], limits, "material.")
     sphere = None if obj.get("sphere") is None else _circle(obj["sphere"])
-    result = await shared.job(
-        "render",
-        "infer",
-        stoppable=True,
+    return dict(
         scene=obj["scene"],
         material=obj["material"],
         image=_data_uri(obj["image"], "image"),
@@ -94,7 +96,6 @@ async def post_infer(request: Request, shared: Shared) -> JSONResponse:
         max_pixels=limits.image_pixels,
         max_target_pixels=limits.infer_pixels,
     )
-    return JSONResponse(result)
 
 
 @router.post("/api/infer/merl", tags=["analysis"], responses=responses(400, 413, 415, 503, 504))

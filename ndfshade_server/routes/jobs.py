@@ -1,17 +1,19 @@
-"""Long jobs over HTTP: start a path-traced final render, follow its progress, cancel it, fetch its result.
+"""Long jobs over HTTP: start a path-traced final render or a paint-by-example solve, follow its
+progress, cancel it, fetch its result.
 
-``POST /api/jobs/pathtraced`` answers 202 with the job's id and status URL at once; the job runs on
-a render worker, reporting after every chunk of samples (`queue.progress`), and its result (float
-.npy and OpenEXR, tone-mapped PNG) goes into the derived-bytes cache under the job's id, the digest
-of everything the image depends on. So an identical request is answered done at once (200), and a
-request identical to a running one joins it. Jobs are held by `queue.board.JobBoard`.
+``POST /api/jobs/pathtraced`` and ``POST /api/jobs/infer`` answer 202 with the job's id and status
+URL at once; the job runs on a render worker, reporting after every chunk of samples or step of the
+solve (`queue.progress`), and its result (float .npy and OpenEXR and a tone-mapped PNG; the solve's
+JSON) goes into the derived-bytes cache under the job's id, the digest of everything it depends on.
+So an identical request is answered done at once (200), and a request identical to a running one
+joins it. Jobs are held by `queue.board.JobBoard`.
 """
 
 from __future__ import annotations
 
 import hashlib
 import json
-from typing import Any
+from typing import Any, Awaitable, Callable
 
 from fastapi import APIRouter, Path, Request
 from fastapi.concurrency import run_in_threadpool
@@ -34,12 +36,14 @@ from ..queue.jobs import nested
 from ..queue.progress import Tracking
 from ..services import Services, Shared
 from .answers import OCTET, PNG
+from .infer import INFER_REQUEST_SCHEMA, infer_payload
 from .render import scene_environment_file, scene_mesh_file
 
 DEFAULT_SIZE = 256
 DEFAULT_SPP = 64
 FIELDS = {"material", "scene", "size", "spp", "max_depth", "tone_map"}
-RESULTS = {"npy": "application/octet-stream", "exr": "image/x-exr", "png": "image/png"}
+MEDIA_TYPES = {"npy": "application/octet-stream", "exr": "image/x-exr", "png": "image/png", "json": "application/json"}
+IMAGES = ("npy", "exr", "png")
 JOB_ID = Path(pattern="^[0-9a-f]{32}$", description="the job's id (the digest of what it renders)")
 PATHTRACED_REQUEST_SCHEMA = {
     "type": "object",
@@ -66,7 +70,7 @@ PATHTRACED_REQUEST_SCHEMA = {
 }
 JOB_STATUS = {
     "description": "The job: `{id, state: queued|running|done|failed|cancelled, progress (0…1), phrase, eta_s, "
-    "status_url, result: {npy, exr, png} (URLs, when done), error: {message, field} (when failed)}`",
+    "status_url, result (URLs, when done: a render's {npy, exr, png}, a solve's {json}), error: {message, field} (when failed)}`",
     "content": {"application/json": {}},
 }
 
@@ -115,8 +119,6 @@ async def post_pathtraced(request: Request, shared: Shared) -> JSONResponse:
         "tone_map": tone_map,
     }
     job_id = hashlib.sha256(canonical_json({"kind": "pathtraced", **render})).hexdigest()[:32]
-    if await _stored(shared, job_id) is not None:
-        return JSONResponse(await _status(shared, job_id), headers={"location": _status_url(job_id)})
 
     async def work(tracking: Tracking) -> None:
         result = await shared.job(
@@ -130,15 +132,34 @@ async def post_pathtraced(request: Request, shared: Shared) -> JSONResponse:
             **render,
         )
         meta = {key: result[key] for key in ("width", "height", "render_ms", "variant")} | {"spp": spp}
-        for name in RESULTS:
-            await run_in_threadpool(shared.cache.put, _key(job_id, name), result[name])
-        await run_in_threadpool(shared.cache.put, _key(job_id, "meta"), canonical_json(meta))
+        await _store(shared, job_id, {name: result[name] for name in IMAGES}, meta)
 
-    try:
-        shared.board.start(job_id, work)
-    except TooManyJobs as exc:
-        raise ApiError(429, str(exc), None, {"retry-after": str(exc.retry_after)}) from None
-    return JSONResponse(await _status(shared, job_id), status_code=202, headers={"location": _status_url(job_id)})
+    return await _begin(shared, job_id, work)
+
+
+@router.post(
+    "/api/jobs/infer",
+    tags=["jobs"],
+    status_code=202,
+    responses={200: JOB_STATUS, 202: JOB_STATUS, **responses(400, 413, 415, 503)},
+    openapi_extra={
+        "requestBody": {"required": True, "content": {"application/json": {"schema": INFER_REQUEST_SCHEMA}}}
+    },
+)
+async def post_infer_job(request: Request, shared: Shared) -> JSONResponse:
+    """`POST /api/infer` as a long job: its progress names each step of the solve (building the system,
+    each channel's active-set rounds, the re-render); when done, `result.json` is /api/infer's answer."""
+    limits = shared.limits
+    payload = infer_payload(parse_json(await request.body(), limits), limits)
+    described = {key: value for key, value in payload.items() if not isinstance(value, bytes)}
+    files = {key: hashlib.sha256(value).hexdigest() for key, value in payload.items() if isinstance(value, bytes)}
+    job_id = hashlib.sha256(canonical_json({"kind": "infer", **described, "files": files})).hexdigest()[:32]
+
+    async def work(tracking: Tracking) -> None:
+        result = await shared.job("render", "infer_job", stoppable=True, tracking=tracking, **payload)
+        await _store(shared, job_id, {"json": canonical_json(result)}, {"report": result["report"]})
+
+    return await _begin(shared, job_id, work)
 
 
 @router.get("/api/jobs/{job_id}", tags=["jobs"], responses={200: JOB_STATUS, **responses(404)})
@@ -160,21 +181,27 @@ async def delete_job(shared: Shared, job_id: str = JOB_ID) -> JSONResponse:
     "/api/jobs/{job_id}/result.{name}",
     tags=["jobs"],
     response_class=Response,
-    responses={200: {"content": {**OCTET["content"], **PNG["content"], "image/x-exr": {}}}, **responses(404)},
+    responses={
+        200: {"content": {**OCTET["content"], **PNG["content"], "image/x-exr": {}, "application/json": {}}},
+        **responses(404),
+    },
 )
-async def get_result(shared: Shared, job_id: str = JOB_ID, name: str = Path(pattern="^(npy|exr|png)$")) -> Response:
-    """A done job's image: `npy` (float32 H×W×4, linear RGB and coverage, row 0 at the top, as `render --raw`
-    writes), `exr` (the same as OpenEXR float RGBA) or `png` (tone-mapped for display)."""
+async def get_result(
+    shared: Shared, job_id: str = JOB_ID, name: str = Path(pattern="^(npy|exr|png|json)$")
+) -> Response:
+    """A done job's result: a render's `npy` (float32 H×W×4, linear RGB and coverage, row 0 at the top, as
+    `render --raw` writes), `exr` (the same as OpenEXR float RGBA) or `png` (tone-mapped for display); a
+    solve's `json` (`{"material", "report"}`, as POST /api/infer answers)."""
     data = await run_in_threadpool(shared.cache.get, _key(job_id, name))
     if data is None:
         job = shared.board.get(job_id)
         if job is not None and job.state_now() in ("queued", "running"):
             return error_response(404, "the job is not done yet", "id")
         raise not_found("job result (it may have been evicted from the cache: start the job again)")
-    disposition = f'attachment; filename="pathtraced-{job_id[:8]}.{name}"' if name != "png" else "inline"
+    disposition = "inline" if name in ("png", "json") else f'attachment; filename="job-{job_id[:8]}.{name}"'
     return Response(
         data,
-        media_type=RESULTS[name],
+        media_type=MEDIA_TYPES[name],
         headers={"cache-control": "private, max-age=31536000, immutable", "content-disposition": disposition},
     )
 
@@ -190,7 +217,27 @@ def _size(value: Any, most: int) -> tuple[int, int]:
 
 
 def _key(job_id: str, name: str) -> tuple:
-    return ("pathtraced-job", CACHE_VERSION, job_id, name)
+    return ("long-job", CACHE_VERSION, job_id, name)
+
+
+async def _begin(shared: Services, job_id: str, work: Callable[[Tracking], Awaitable[None]]) -> JSONResponse:
+    """200 and the status of a job already done (cached), else 202 and the status of the job `work` runs
+    (started now, or the identical one under way); 429 past `jobs_in_flight`."""
+    headers = {"location": _status_url(job_id)}
+    if await _stored(shared, job_id) is not None:
+        return JSONResponse(await _status(shared, job_id), headers=headers)
+    try:
+        shared.board.start(job_id, work)
+    except TooManyJobs as exc:
+        raise ApiError(429, str(exc), None, {"retry-after": str(exc.retry_after)}) from None
+    return JSONResponse(await _status(shared, job_id), status_code=202, headers=headers)
+
+
+async def _store(shared: Services, job_id: str, files: dict[str, bytes], meta: dict[str, Any]) -> None:
+    """A done job's result files, then its metadata (which marks it done), into the cache."""
+    for name, data in files.items():
+        await run_in_threadpool(shared.cache.put, _key(job_id, name), data)
+    await run_in_threadpool(shared.cache.put, _key(job_id, "meta"), canonical_json(meta | {"results": list(files)}))
 
 
 def _status_url(job_id: str) -> str:
@@ -214,6 +261,7 @@ async def _status(shared: Services, job_id: str) -> dict[str, Any]:
                 raise not_found("job")
             answer |= {"state": "failed", "error": {"message": "its result was evicted from the cache", "field": None}}
         else:
+            results: list[str] = meta.pop("results")
             answer = {"id": job_id, "state": "done", "progress": 1.0, "phrase": "done", "eta_s": 0.0} | meta
-            answer["result"] = {name: f"/api/jobs/{job_id}/result.{name}" for name in RESULTS}
+            answer["result"] = {name: f"/api/jobs/{job_id}/result.{name}" for name in results}
     return answer | {"status_url": _status_url(job_id)}

@@ -228,3 +228,25 @@ def test_cli_takes_a_photo_of_any_size_with_its_circle(files, capsys) -> None:
     assert json.loads(capsys.readouterr().out)["re-render PSNR (dB, reference tier, used pixels)"] >= 30.0
     assert _infer(files, "--image", str(files / "photo.png"), "--sphere", "40,32") == 2
     assert "--sphere: must be CX,CY,R" in capsys.readouterr().err
+
+
+class _Stop(Exception):
+    """Raised by a progress callback to stop the solve."""
+
+
+def test_the_solve_reports_each_step_and_a_raising_callback_stops_it() -> None:
+    material, image = _example("star")
+    target = Target(image[..., :3].astype(np.float64), image[..., 3] > 0.5, 0)
+    heard: list[tuple[float, str]] = []
+    infer_from_image(SCENE, material, target, size=SIZE, progress=lambda f, phrase: heard.append((f, phrase)))
+    fractions, phrases = [f for f, _ in heard], [p for _, p in heard]
+    assert fractions == sorted(fractions) and 0.0 <= fractions[0] and fractions[-1] < 1.0
+    assert phrases[0] == "building the linear system" and phrases[-1].startswith("re-rendering")
+    assert {"solving channel 1 of 3, active-set round 1", "solving channel 3 of 3, active-set round 1"} <= set(phrases)
+
+    def stop_at_the_second_channel(fraction: float, phrase: str) -> None:
+        if phrase.startswith("solving channel 2"):
+            raise _Stop
+
+    with pytest.raises(_Stop):
+        infer_from_image(SCENE, material, target, size=SIZE, progress=stop_at_the_second_channel)

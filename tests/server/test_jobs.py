@@ -5,6 +5,7 @@ the next job, and bad fields get 4xx naming them without losing anything."""
 
 from __future__ import annotations
 
+import base64
 import io
 import os
 import signal
@@ -16,8 +17,11 @@ import pytest
 from live_server import LiveServer, start_server
 from PIL import Image
 
-from ndfshade_core.material import parse_material
+from ndfshade_core.imageio import encode_png16
+from ndfshade_core.material import Material, parse_material
+from ndfshade_core.ndf import presets
 from ndfshade_core.pathtrace.render import render_pathtraced
+from ndfshade_core.render import RenderOptions, render
 from ndfshade_core.scene import parse_scene
 
 from .conftest import material_json
@@ -173,3 +177,20 @@ def test_unknown_and_malformed_ids_are_404(live: LiveServer) -> None:
     assert live.client.get("/api/jobs/nope").status_code in (404, 400)
     assert live.client.delete("/api/jobs/" + "a" * 32).status_code == 404
     assert live.client.get("/api/jobs/" + "a" * 32 + "/result.npy").status_code == 404
+
+
+def test_an_infer_job_answers_what_post_infer_does(live: LiveServer) -> None:
+    scene = {"mesh": {"builtin": "sphere", "subdivisions": 4}, "width": 40, "height": 40}
+    truth = Material(ndf_image=encode_png16(presets.ggx(32, 0.2, 0.4)), kd=(0.1, 0.1, 0.1))
+    buffer = io.BytesIO()
+    np.save(buffer, render(parse_scene(scene), truth, RenderOptions(tier="reference")))
+    image = "data:application/x-npy;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+    body = {"scene": scene, "material": truth.to_json(), "image": image, "size": 32}
+    assert live.client.post("/api/jobs/infer", json=body | {"size": 4}).json()["field"] == "size"
+    started = live.client.post("/api/jobs/infer", json=body)
+    assert started.status_code == 202, started.text
+    done, _ = follow(live, started.json()["id"], {"done", "failed", "cancelled"})
+    assert done["state"] == "done" and done["report"]["psnr_db"] > 35, done
+    solved = live.client.get(done["result"]["json"]).json()
+    assert solved == live.client.post("/api/infer", json=body).json()
+    assert live.client.post("/api/jobs/infer", json=body).json()["state"] == "done"
