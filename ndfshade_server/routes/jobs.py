@@ -70,7 +70,8 @@ PATHTRACED_REQUEST_SCHEMA = {
 }
 JOB_STATUS = {
     "description": "The job: `{id, state: queued|running|done|failed|cancelled, progress (0…1), phrase, eta_s, "
-    "status_url, result (URLs, when done: a render's {npy, exr, png}, a solve's {json}), error: {message, field} (when failed)}`",
+    "status_url, result (URLs, when done: a render's {npy, exr, png}, a solve's {json}), "
+    "error: {message, field} (when failed)}`",
     "content": {"application/json": {}},
 }
 
