@@ -126,9 +126,24 @@ export async function fitMaterial(material) {
   return request("/api/fit", jsonInit({ material }), (r) => r.json());
 }
 
-/** Paint by example (POST /api/infer): { material, report: { pixels_used, relative_residual, disk_fraction_constrained, texels_filled, psnr_db, … } }. */
-export async function inferNdf(body) {
-  return request("/api/infer", jsonInit(body), (r) => r.json());
+/**
+ * Paint by example as a long job (POST /api/jobs/infer, then its status every `pollMs`): POST /api/infer's
+ * answer, { material, report: { pixels_used, relative_residual, disk_fraction_constrained, texels_filled,
+ * psnr_db, … } }, with `onProgress(status)` called as the solve reports its steps ({ progress, phrase, eta_s }).
+ */
+export async function inferNdfJob(body, onProgress = (status) => {}, pollMs = 250) {
+  let status = await request("/api/jobs/infer", jsonInit(body), (r) => r.json());
+  while (status.state === "queued" || status.state === "running") {
+    onProgress(status);
+    await new Promise((resolve) => setTimeout(resolve, pollMs));
+    status = await fetchJob(status.id);
+  }
+  if (status.state !== "done") {
+    const field = status.error?.field ?? null;
+    const message = status.state === "cancelled" ? "the solve was cancelled" : status.error?.message ?? "the solve failed";
+    throw new ApiError(field ? `${field}: ${message}` : message, field);
+  }
+  return request(status.result.json, {}, (r) => r.json());
 }
 
 /** The G1 table of a material's NDF (POST /api/masking): { angles_deg, g1 } at θ = 0…90°. */

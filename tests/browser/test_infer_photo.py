@@ -1,4 +1,4 @@
-"""The editor's "from a photo" row (issue 27): a photo of a sphere and its circle go to POST /api/infer and
+"""The editor's "from a photo" row (issue 27): a photo of a sphere and its circle go to POST /api/jobs/infer and
 the recovered NDF replaces the painting, undoably; a bad circle is marked, not sent."""
 
 from __future__ import annotations
@@ -60,9 +60,12 @@ def test_a_photo_of_a_sphere_becomes_the_ndf(editor, tmp_path) -> None:
     # the circle proposed from the photo's size: its centre and 45% of its side; the sphere fills 80%
     assert float(editor.page.input_value("#infer-cx")) == PHOTO_SIDE / 2
     editor.page.fill("#infer-r", str(0.4 * PHOTO_SIDE))
+    posted: list[str] = []
+    editor.page.on("request", lambda request: request.method == "POST" and posted.append(request.url))
     editor.page.click("#infer-run")
     editor.page.wait_for_selector("#infer-readout:not([hidden])", timeout=120_000)
     editor.idle()
+    assert [url for url in posted if "/api/" in url and "infer" in url][0].endswith("/api/jobs/infer")  # with progress
     readout = editor.page.text_content("#infer-readout")
     assert "inferred from sphere.png" in readout and "re-render" in readout, readout
     assert editor.state()["ndf"]["width"] == 64

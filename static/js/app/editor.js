@@ -608,7 +608,8 @@ export class Editor {
   }
 
   /**
-   * Paint by example from a photo of a sphere (POST /api/infer with `sphere`): the circle [cx, cy, r]
+   * Paint by example from a photo of a sphere (POST /api/jobs/infer with `sphere`, the status line
+   * following the solve's steps): the circle [cx, cy, r]
    * in the photo's pixels, the lights as set, taken in the front view's frame (x right, y up, z to
    * the camera). The recovered NDF replaces the painting and ks takes the server's (what the NDF's
    * normalization took out), one undo step each; the readout under the row reports the solve.
@@ -619,13 +620,13 @@ export class Editor {
       const bytes = new Uint8Array(await file.arrayBuffer());
       const scene = this.sceneJson(64, 64);
       delete scene.environment;
-      const answer = await api.inferNdf({
+      const answer = await api.inferNdfJob({
         scene,
         material: await this.materialJson(),
         image: `data:application/octet-stream;base64,${toBase64(bytes)}`,
         sphere: circle,
         size: Math.min(this.ndf.width, 128),
-      });
+      }, (job) => this.status(`inferring the NDF from ${file.name}: ${job.phrase}…`, "infer"));
       this.clearError();
       this.setParam("ks", answer.material.ks);
       this.replaceNdf(await decodeNdfBitmap(dataUriBytes(answer.material.ndf.image, "ndf.image")));
