@@ -30,7 +30,7 @@ from ..cache.disk import CACHE_VERSION
 from ..http import requests
 from ..http.errors import ApiError, error_response, not_found, responses
 from ..http.jsonbody import parse_json
-from ..http.schemas import MATERIAL_SCHEMA, SCENE_SCHEMA
+from ..http.schemas import EXAMPLE_MATERIAL, MATERIAL_SCHEMA, SCENE_SCHEMA
 from ..queue.board import LongJob, TooManyJobs
 from ..queue.jobs import nested
 from ..queue.progress import Tracking
@@ -47,6 +47,13 @@ IMAGES = ("npy", "exr", "png")
 JOB_ID = Path(pattern="^[0-9a-f]{32}$", description="the job's id (the digest of what it renders)")
 PATHTRACED_REQUEST_SCHEMA = {
     "type": "object",
+    "example": {  # seconds, not minutes: clients and fuzzers that send it do not hold a worker long
+        "scene": {"mesh": {"builtin": "sphere", "subdivisions": 2}},
+        "material": EXAMPLE_MATERIAL,
+        "size": 8,
+        "spp": 1,
+        "max_depth": 2,
+    },
     "required": ["material", "scene"],
     "additionalProperties": False,
     "properties": {
