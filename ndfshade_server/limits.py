@@ -28,7 +28,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``pathtraced_depth`` | 16 | path vertices of a path-traced job (``max_depth``) |
 | ``pathtraced_chunk_rays`` | 262144 | paths per chunk of a path-traced job: progress is reported and a cancel is seen between chunks (part of the result's cache key: it changes the noise) |
 | ``long_job_timeout_s`` | 900 | seconds a long job (``/api/jobs/...``) may run before its worker is killed and replaced (it fails) |
-| ``jobs_in_flight`` | 1 | long jobs (``/api/jobs/...``) queued or running at once, each taking a render worker for its whole length; more get 429 + Retry-After |
+| ``jobs_in_flight`` | 1 | long jobs of each kind (path-traced renders, solves: ``/api/jobs/...``) queued or running at once, each taking a render worker for its whole length; more get 429 + Retry-After |
 | ``cancel_grace_s`` | 10 | seconds a cancelled job has to stop at a chunk boundary before its worker is killed and replaced |
 | ``workers`` | 2 | render worker processes (``ndfshade serve --workers N``) |
 | ``ingest_workers`` | 1 | worker processes that decode uploads (material images, meshes) and pack meshes |

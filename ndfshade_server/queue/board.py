@@ -1,11 +1,12 @@
 """The server's board of long jobs (``/api/jobs``): each job's state and latest progress, by id.
 
-A long job (a path-traced final render) is started once per id, the digest of what it computes, so
-identical requests share one job; it runs as an asyncio task that awaits a worker job with a
-`progress.Tracking` and stores its result before it counts as done. States: queued (no worker has
-taken it), running, done, failed, cancelled. At most `in_flight` jobs are queued or running at
-once; a finished record is kept for the last KEEP_FINISHED jobs (a done job's result outlives its
-record in the cache, where the route finds it). The board lives in one server process.
+A long job (a path-traced final render, a paint-by-example solve) is started once per id, the digest
+of what it computes, so identical requests share one job; it runs as an asyncio task that awaits a
+worker job with a `progress.Tracking` and stores its result before it counts as done. States: queued
+(no worker has taken it), running, done, failed, cancelled. At most `in_flight` jobs of each kind are
+queued or running at once, so a minutes-long render never blocks a solve. A finished record is kept
+for the last KEEP_FINISHED jobs (a done job's result outlives its record in the cache, where the
+route finds it). The board lives in one server process.
 """
 
 from __future__ import annotations
@@ -28,11 +29,11 @@ ACTIVE = ("queued", "running")
 
 
 class TooManyJobs(Exception):
-    """`in_flight` long jobs are already queued or running; retry after `retry_after` seconds."""
+    """`in_flight` long jobs of a kind are already queued or running; retry after `retry_after` seconds."""
 
-    def __init__(self, in_flight: int, retry_after: int) -> None:
+    def __init__(self, kind: str, in_flight: int, retry_after: int) -> None:
         super().__init__(
-            f"{in_flight} long job{'s are' if in_flight != 1 else ' is'} already queued or running (the "
+            f"{in_flight} {kind} job{'s are' if in_flight != 1 else ' is'} already queued or running (the "
             f"jobs_in_flight limit); retry when one ends, or cancel it"
         )
         self.retry_after = retry_after
@@ -43,6 +44,7 @@ class LongJob:
     """One job's record; `progress` is the fraction done, `eta_s` the estimated seconds left."""
 
     id: str
+    kind: str
     tracking: Tracking
     state: str = "queued"
     progress: float = 0.0
@@ -82,16 +84,16 @@ class JobBoard:
     def get(self, job_id: str) -> LongJob | None:
         return self._jobs.get(job_id)
 
-    def start(self, job_id: str, work: Callable[[Tracking], Awaitable[None]]) -> LongJob:
-        """The job of `job_id`: the active one, or a new one running `work(tracking)` (which stores the
-        result); TooManyJobs when `in_flight` others are active."""
+    def start(self, job_id: str, kind: str, work: Callable[[Tracking], Awaitable[None]]) -> LongJob:
+        """The job of `job_id`: the active one, or a new `kind` of job running `work(tracking)` (which stores
+        the result); TooManyJobs when `in_flight` others of its kind are active."""
         current = self._jobs.get(job_id)
         if current is not None and current.state in ACTIVE:
             return current
-        active = [job for job in self._jobs.values() if job.state in ACTIVE]
+        active = [job for job in self._jobs.values() if job.state in ACTIVE and job.kind == kind]
         if len(active) >= self.in_flight:
-            raise TooManyJobs(self.in_flight, self._retry_after(active))
-        job = LongJob(job_id, Tracking(lambda record: None, self.timeout_s, self.grace_s))
+            raise TooManyJobs(kind, self.in_flight, self._retry_after(active))
+        job = LongJob(job_id, kind, Tracking(lambda record: None, self.timeout_s, self.grace_s))
         job.tracking.on_progress = lambda record: self._progressed(job, record)
         self._jobs[job_id] = job
         self._jobs.move_to_end(job_id)

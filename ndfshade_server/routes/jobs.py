@@ -142,7 +142,7 @@ async def post_pathtraced(request: Request, shared: Shared) -> JSONResponse:
         meta = {key: result[key] for key in ("width", "height", "render_ms", "variant")} | {"spp": spp}
         await _store(shared, job_id, {name: result[name] for name in IMAGES}, meta)
 
-    return await _begin(shared, job_id, work)
+    return await _begin(shared, job_id, "path-traced", work)
 
 
 @router.post(
@@ -167,7 +167,7 @@ async def post_infer_job(request: Request, shared: Shared) -> JSONResponse:
         result = await shared.job("render", "infer_job", stoppable=True, tracking=tracking, **payload)
         await _store(shared, job_id, {"json": canonical_json(result)}, {"report": result["report"]})
 
-    return await _begin(shared, job_id, work)
+    return await _begin(shared, job_id, "infer", work)
 
 
 @router.get("/api/jobs/{job_id}", tags=["jobs"], responses={200: JOB_STATUS, **responses(404)})
@@ -228,14 +228,14 @@ def _key(job_id: str, name: str) -> tuple:
     return ("long-job", CACHE_VERSION, job_id, name)
 
 
-async def _begin(shared: Services, job_id: str, work: Callable[[Tracking], Awaitable[None]]) -> JSONResponse:
+async def _begin(shared: Services, job_id: str, kind: str, work: Callable[[Tracking], Awaitable[None]]) -> JSONResponse:
     """200 and the status of a job already done (cached), else 202 and the status of the job `work` runs
-    (started now, or the identical one under way); 429 past `jobs_in_flight`."""
+    (started now, or the identical one under way); 429 past `jobs_in_flight` of its `kind`."""
     headers = {"location": _status_url(job_id)}
     if await _stored(shared, job_id) is not None:
         return JSONResponse(await _status(shared, job_id), headers=headers)
     try:
-        shared.board.start(job_id, work)
+        shared.board.start(job_id, kind, work)
     except TooManyJobs as exc:
         raise ApiError(429, str(exc), None, {"retry-after": str(exc.retry_after)}) from None
     return JSONResponse(await _status(shared, job_id), status_code=202, headers=headers)

@@ -122,11 +122,14 @@ def test_a_cancelled_job_stops_between_chunks_and_frees_its_worker(live: LiveSer
     workers = live.render_worker_pids()
     busy = live.client.post("/api/jobs/pathtraced", json=job_request(spp=8))
     assert busy.status_code == 429 and int(busy.headers["retry-after"]) >= 1  # jobs_in_flight = 1
+    solve = live.client.post("/api/jobs/infer", json=infer_request(size=16))
+    assert solve.status_code == 202  # the limit is per kind: a solve is not refused behind a render
     cancelled = live.client.delete(f"/api/jobs/{job['id']}").json()
     assert cancelled["state"] == "cancelled" and cancelled["progress"] < 1
     assert live.render_worker_pids() == workers and restarts(live) == before  # it stopped by itself
     following = live.client.post("/api/jobs/pathtraced", json=job_request(spp=8)).json()
-    assert follow(live, following["id"], {"done", "failed"}, seconds=20.0)[0]["state"] == "done"
+    assert follow(live, following["id"], {"done", "failed"}, seconds=30.0)[0]["state"] == "done"
+    assert follow(live, solve.json()["id"], {"done", "failed"})[0]["state"] == "done"
     assert live.client.get(f"/api/jobs/{job['id']}/result.png").status_code == 404
 
 
@@ -179,13 +182,18 @@ def test_unknown_and_malformed_ids_are_404(live: LiveServer) -> None:
     assert live.client.get("/api/jobs/" + "a" * 32 + "/result.npy").status_code == 404
 
 
-def test_an_infer_job_answers_what_post_infer_does(live: LiveServer) -> None:
+def infer_request(size: int = 32) -> dict:
+    """A POST /api/infer body: a 40² reference render of a GGX sphere, solved for at `size`²."""
     scene = {"mesh": {"builtin": "sphere", "subdivisions": 4}, "width": 40, "height": 40}
     truth = Material(ndf_image=encode_png16(presets.ggx(32, 0.2, 0.4)), kd=(0.1, 0.1, 0.1))
     buffer = io.BytesIO()
     np.save(buffer, render(parse_scene(scene), truth, RenderOptions(tier="reference")))
     image = "data:application/x-npy;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
-    body = {"scene": scene, "material": truth.to_json(), "image": image, "size": 32}
+    return {"scene": scene, "material": truth.to_json(), "image": image, "size": size}
+
+
+def test_an_infer_job_answers_what_post_infer_does(live: LiveServer) -> None:
+    body = infer_request()
     assert live.client.post("/api/jobs/infer", json=body | {"size": 4}).json()["field"] == "size"
     started = live.client.post("/api/jobs/infer", json=body)
     assert started.status_code == 202, started.text
