@@ -12,12 +12,14 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, PlainValidator, model_validator
 
 from ndfshade_core.environment.sampling import MAX_ENV_SAMPLES
 from ndfshade_core.errors import InputError
 from ndfshade_core.infer.solve import DEFAULT_SMOOTH
 from ndfshade_core.options import DEFAULT_ENV_SAMPLES, ENV_METHODS
+from ndfshade_core.pathtrace.defaults import DEFAULT_MAX_DEPTH, DEFAULT_SPP
+from ndfshade_core.render.display import DEFAULT_TONE_MAP, TONE_MAPS
 from ndfshade_core.shading import TIERS
 
 from .shapes import EXAMPLE_MATERIAL, SHAPE, Integer, MaterialShape, SceneShape
@@ -29,13 +31,16 @@ MIN_INFER_SIZE = 8
 MAX_SMOOTH = 1000.0
 MAX_COORDINATE = 1e6
 TARGET_TYPES = "data:image/png, data:image/jpeg, data:image/x-exr, data:image/vnd.radiance or data:application/x-npy"
+DEFAULT_PATHTRACED_SIZE = 256
+MIN_PATHTRACED_SIDE = 8
 EXAMPLE_SCENE = {"width": 32, "height": 32, "mesh": {"builtin": "sphere", "subdivisions": 2}}
 
 if TYPE_CHECKING:
     Tier = str
     EnvMethod = str
+    ToneMap = str
 else:
-    Tier, EnvMethod = Literal[(*TIERS, "auto")], Literal[ENV_METHODS]
+    Tier, EnvMethod, ToneMap = Literal[(*TIERS, "auto")], Literal[ENV_METHODS], Literal[TONE_MAPS]
 
 BudgetDb = Annotated[
     float,
@@ -46,6 +51,23 @@ BudgetDb = Annotated[
     ),
 ]
 Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Side = Annotated[int, Field(ge=MIN_PATHTRACED_SIDE)]
+
+
+def _sides(value: Any) -> int | list[int]:
+    """`size`: one side or [width, height], whole numbers of at least MIN_PATHTRACED_SIDE (errors name the item)."""
+    items = list(value) if isinstance(value, list) else [value]
+    if isinstance(value, list) and len(value) != 2:
+        raise InputError("must be a side or [width, height]", "")
+    for k, item in enumerate(items):
+        item = int(item) if isinstance(item, float) and item.is_integer() else item
+        where = f"[{k}]" if isinstance(value, list) else ""
+        if not isinstance(item, int) or isinstance(item, bool):
+            raise InputError(f"must be an integer, got {type(item).__name__}", where)
+        if item < MIN_PATHTRACED_SIDE:
+            raise InputError(f"must be at least {MIN_PATHTRACED_SIDE}, got {item}", where)
+        items[k] = item
+    return items if isinstance(value, list) else items[0]
 
 
 def _config(example: dict[str, Any]) -> ConfigDict:
@@ -152,3 +174,38 @@ class InferRequest(BaseModel):
         if self.sphere is not None and self.sphere[2] <= 0:
             raise InputError("must be positive", "sphere[2]")
         return self
+
+
+class PathtracedRequest(BaseModel):
+    """A path-traced final render (`ndfshade render --tier pathtraced`) as a long job."""
+
+    # seconds, not minutes: clients and fuzzers that send the example do not hold a worker long
+    model_config = _config(
+        {"scene": {"mesh": {"builtin": "sphere", "subdivisions": 2}}, "material": EXAMPLE_MATERIAL, "size": 8, "spp": 1}
+        | {"max_depth": 2}
+    )
+
+    scene: SceneShape
+    material: MaterialShape
+    size: Annotated[
+        int | list[int],
+        PlainValidator(_sides, json_schema_input_type=Side | Annotated[list[Side], Field(min_length=2, max_length=2)]),
+        Field(
+            description=f"the side, or [width, height]; at most `pathtraced_size` (default {DEFAULT_PATHTRACED_SIZE})"
+        ),
+    ] = DEFAULT_PATHTRACED_SIZE
+    spp: Annotated[
+        Integer, Field(ge=1, description=f"samples per pixel, at most `pathtraced_spp`; default {DEFAULT_SPP}")
+    ] = DEFAULT_SPP
+    max_depth: Annotated[
+        Integer,
+        Field(
+            ge=1,
+            description=f"path vertices (2: direct light), at most `pathtraced_depth`; default {DEFAULT_MAX_DEPTH}",
+        ),
+    ] = DEFAULT_MAX_DEPTH
+    tone_map: Annotated[ToneMap, Field(description="of the PNG result")] = DEFAULT_TONE_MAP
+
+    def sides(self) -> tuple[int, int]:
+        """(width, height) of `size`."""
+        return (self.size, self.size) if isinstance(self.size, int) else (self.size[0], self.size[1])

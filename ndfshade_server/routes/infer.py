@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import base64
 import binascii
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import APIRouter, File, Form, UploadFile
 from fastapi.responses import JSONResponse
@@ -19,6 +19,7 @@ from ..http import requests
 from ..http.errors import ApiError, responses
 from ..http.jsonbody import LimitedJsonRoute
 from ..http.models import DEFAULT_INFER_SIZE, MIN_INFER_SIZE, TARGET_TYPES, InferRequest
+from ..limits import Limits
 from ..queue.jobs import nested
 from ..services import Shared
 
@@ -34,7 +35,13 @@ async def post_infer(body: InferRequest, shared: Shared) -> JSONResponse:
     """The material whose NDF makes the reference tier reproduce `image` of `scene` (`ndfshade infer`):
     `{"material", "report": {"pixels_used", "pixels_clipped", "relative_residual", "smooth",
     "disk_fraction_constrained", "texels_filled", "psnr_db"}}`. Builtin meshes, no environment."""
-    limits = shared.limits
+    payload = infer_payload(body, shared.limits)
+    return JSONResponse(await shared.job("render", "infer", stoppable=True, **payload))
+
+
+def infer_payload(body: InferRequest, limits: Limits) -> dict[str, Any]:
+    """The `queue.jobs.infer` arguments of a POST /api/infer body, checked against `limits` (also the
+    /api/jobs/infer job's)."""
     scene = nested("scene", parse_scene, body.scene)
     if scene.mesh.builtin is None:
         raise InputError("infer takes a builtin mesh", "scene.mesh")
@@ -45,10 +52,7 @@ async def post_infer(body: InferRequest, shared: Shared) -> JSONResponse:
     requests.check_material_size(body.material, limits, "material.")
     if body.size > limits.infer_ndf_size:
         raise InputError(f"must be in [{MIN_INFER_SIZE}, {limits.infer_ndf_size}], got {body.size}", "size")
-    result = await shared.job(
-        "render",
-        "infer",
-        stoppable=True,
+    return dict(
         scene=body.scene,
         material=body.material,
         image=_data_uri(body.image, "image"),
@@ -59,7 +63,6 @@ async def post_infer(body: InferRequest, shared: Shared) -> JSONResponse:
         max_pixels=limits.image_pixels,
         max_target_pixels=limits.infer_pixels,
     )
-    return JSONResponse(result)
 
 
 @router.post("/api/infer/merl", tags=["analysis"], responses=responses(400, 413, 415, 503, 504))

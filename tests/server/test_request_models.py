@@ -45,7 +45,16 @@ def without_nulls(value: Any) -> Any:
 
 def test_each_json_body_is_published_as_its_models_schema(server: LiveServer, tmp_path: Path) -> None:
     routes = json_routes(tmp_path)
-    assert set(routes) == {"/api/materials", "/api/render", "/api/fit", "/api/auto", "/api/masking", "/api/infer"}
+    assert set(routes) == {
+        "/api/materials",
+        "/api/render",
+        "/api/fit",
+        "/api/auto",
+        "/api/masking",
+        "/api/infer",
+        "/api/jobs/pathtraced",
+        "/api/jobs/infer",
+    }
     published = server.client.get("/openapi.json").json()
     components = published["components"]["schemas"]
     for path, route in routes.items():
