@@ -22,7 +22,10 @@ of that solid angle stands in for it. D (`directional_table`) is the directional
 with the scene's G, masking and S convention, A with F = 1 and B with F = (1 − h·v)⁵, over
 the view angle (and its azimuth in the tangent frame for an anisotropic NDF), integrated by
 importance samples of p; with it the lobe's centroid C(v) (its mean direction of l, weighted by
-S p (n·l)), where M is read: R at normal view, pulled towards n at grazing views.
+S p (n·l)), where M is read: R at normal view, pulled towards n at grazing views. For an isotropic
+NDF the table also holds the S-weighted lobe's spread (`lobe_spread`): a level of M as narrow as the
+lobe across the plane of incidence, and three reads along the plane that give it its length there
+(the levels' isotropic narrowing alone left the studio 10 dB lower).
 
 The split is exact for a constant E (the white furnace: M = E, D is the albedo) and, without
 G and F, at normal view. It is an approximation elsewhere: it assumes the lobe around R keeps
@@ -155,10 +158,11 @@ def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.n
 
 
 def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: bool) -> np.ndarray:
-    """D's factors and the lobe's centroid, TABLE_ANGLES × azimuths × 3 × 3: [..., 0, :] = A (F = 1),
-    [..., 1, :] = B (F = (1 − h·v)⁵), [..., 2, :] = the unit mean direction of l weighted by the
-    luminance of S p (n·l) (t, b, n components), where M is read: grazing views pull it from R
-    towards n (the off-specular peak), which a lookup at R misses.
+    """D's factors, the lobe's centroid and its spread, TABLE_ANGLES × azimuths × 4 × 3: [..., 0, :] =
+    A (F = 1), [..., 1, :] = B (F = (1 − h·v)⁵), [..., 2, :] = the unit mean direction of l weighted by
+    the luminance of S p (n·l) (t, b, n components), where M is read: grazing views pull it from R
+    towards n (the off-specular peak), which a lookup at R misses; [..., 3, :] = (level, tap, 0), how
+    env.glsl reads M for an isotropic NDF (`lobe_spread`).
 
     Entry (i, j) is at θv = (i + ½)/TABLE_ANGLES × 90° and view azimuth 2πj/azimuths from t (one
     azimuth, φ = 0, for an isotropic NDF), in the local frame n = z, t = x, b = y.
@@ -171,7 +175,8 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
     p = sample_bilinear(ndf_data, x, y)
     no_fresnel = replace(terms, fresnel=False)
     azimuths = TABLE_AZIMUTHS if anisotropic else 1
-    table = np.zeros((TABLE_ANGLES, azimuths, 3, 3))
+    table = np.zeros((TABLE_ANGLES, azimuths, 4, 3))
+    spreads = np.zeros((TABLE_ANGLES, azimuths, 2))
     n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)
     t, b = np.broadcast_to([1.0, 0.0, 0.0], h.shape), np.broadcast_to([0.0, 1.0, 0.0], h.shape)
     for i in range(TABLE_ANGLES):
@@ -193,4 +198,39 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
             centroid = (contribution @ LUMINANCE_WEIGHTS) @ l
             length = np.linalg.norm(centroid)
             table[i, j, 2] = centroid / length if length > 0 else 2.0 * cosine * np.array([0.0, 0.0, 1.0]) - v
+            spreads[i, j] = _spreads(l, contribution @ LUMINANCE_WEIGHTS, table[i, j, 2], phi)
+    table[..., 3, :2] = lobe_spread(spreads)
     return table
+
+
+def _spreads(l: np.ndarray, weight: np.ndarray, centre: np.ndarray, phi: float) -> tuple[float, float]:
+    """The weighted standard deviations (radians) of directions l (K, 3) about the unit `centre`: along
+    the plane of incidence (of n and the view at azimuth phi) and across it."""
+    across = np.array([-np.sin(phi), np.cos(phi), 0.0])
+    along = np.cross(across, centre)
+    along /= np.linalg.norm(along)
+    across = np.cross(centre, along)
+    total = weight.sum()
+    if total <= 0:
+        return 0.0, 0.0
+    deviations = []
+    for axis in (along, across):
+        offset = l @ axis
+        mean = (weight @ offset) / total
+        deviations.append(float(np.sqrt(max((weight @ (offset * offset)) / total - mean * mean, 0.0))))
+    return deviations[0], deviations[1]
+
+
+def lobe_spread(spreads: np.ndarray) -> np.ndarray:
+    """(level, tap) per entry from the S-weighted lobe's spreads (..., 2) along and across the plane of
+    incidence: an oblique view's reflected lobe keeps its width along the plane and narrows across it.
+    The level is M's (MAP_SCALES[k] = 2^(−k/2)) whose isotropic lobe is as narrow as the view's across,
+    against the first entry's (normal view); tap = √3 × the spread along the plane left over after that
+    level's, so three reads of M at the centroid and ± tap along the plane, weighted 2/3, 1/6, 1/6 (a
+    Gauss–Hermite rule: the spreads add), give the lobe its length there."""
+    along0, across0 = spreads[0, 0]
+    ratio = np.maximum(spreads[..., 1] / across0, 1e-12) if across0 > 0 else np.ones(spreads.shape[:-1])
+    level = np.clip(-2.0 * np.log2(ratio), 0.0, len(MAP_SCALES) - 1.0)
+    kept = along0 * 2.0 ** (-level / 2.0)
+    tap = np.sqrt(3.0 * np.maximum(spreads[..., 0] ** 2 - kept**2, 0.0))
+    return np.stack([level, tap], axis=-1)

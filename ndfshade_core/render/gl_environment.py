@@ -119,16 +119,17 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
 
 def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
     """(M, D) of `render.env_prefiltered`: M an equirectangular RGBA32F texture, LINEAR (u repeats,
-    v clamps), D (view angles × azimuths × 3 × 3) a LINEAR RGBA32F table, A's columns, B's, the
-    centroid's, each block's first column repeated after its last (so one bilinear fetch per block
-    wraps the azimuth; env.glsl envDirectional)."""
+    v clamps), D (view angles × azimuths × 4 × 3) a LINEAR RGBA32F table of three blocks, (A, the
+    centroid's t), (B, its b) and (level, tap, 0, 0), each block's first column repeated after its
+    last (so one bilinear fetch per block wraps the azimuth; env.glsl envDirectionalCoords; the
+    centroid's n ≥ 0 is rebuilt from t and b)."""
     texture = _new_texture(_equirect_parameters(GL.GL_LINEAR, 1))
     height, width = mean.shape[:2]
     GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean))
     wrapped = np.concatenate([table, table[:, :1]], axis=1)
-    rows = np.zeros((table.shape[0], 3 * wrapped.shape[1], 4), dtype=np.float32)
-    rows[..., :3] = np.concatenate([wrapped[:, :, 0], wrapped[:, :, 1], wrapped[:, :, 2]], axis=1)
-    return texture, upload_samples(rows, GL.GL_LINEAR)
+    blocks = [np.concatenate([wrapped[:, :, k], wrapped[:, :, 2, k : k + 1]], axis=-1) for k in (0, 1)]
+    blocks.append(np.concatenate([wrapped[:, :, 3], np.zeros(wrapped.shape[:2] + (1,))], axis=-1))
+    return texture, upload_samples(np.concatenate(blocks, axis=1), GL.GL_LINEAR)
 
 
 def upload_samples(samples: np.ndarray, filtering: int = GL.GL_NEAREST) -> int:

@@ -45,8 +45,8 @@ THUMBNAIL_BACKGROUND = (0.03, 0.03, 0.035)
 # which show the painted lobe's shape, stay on top; the backdrop stays the plain dark colour.
 THUMBNAIL_ENVIRONMENT = EnvironmentSpec(builtin="studio", intensity=0.35, background="colour")
 MAX_ENV_SAMPLES = 256  # a thumbnail's N at most: auto's largest choice (1024² at N = 1024 takes minutes)
-SCENE_VERSION = 3  # the thumbnail scene's version (server cache keys); 2: the studio environment,
-# 3: auto may light it prefiltered
+SCENE_VERSION = 4  # the thumbnail scene's version (server cache keys); 2: the studio environment,
+# 3: auto may light it prefiltered; 4: the prefiltered isotropic lobe read along the plane of incidence
 SIZE_RANGE = (16, 2048)
 THUMBNAIL_TIERS = ("auto", "ndf", "vertex", "pixel", "reference")
 DEFAULT_THUMBNAIL_TIER = "auto"

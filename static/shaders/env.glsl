@@ -19,8 +19,10 @@
 // of ndfshade_core/render/env_prefiltered.py: ks M(C) (f0 A + (1 - f0) B), M the painted lobe's
 // mean of E around a direction (an equirectangular map in the environment's frame, bilinear), read
 // at the lobe's centroid C (R = reflect(-v, n) at normal view, nearer n at grazing ones); A, B and C
-// from the directional table over the view angle (and the view's azimuth from t when ANISOTROPIC), one
-// bilinear fetch each. A few fetches, independent of N.
+// from the directional table over the view angle (and the view's azimuth from t when ANISOTROPIC), two
+// bilinear fetches. An isotropic lobe is read at the table's level (as narrow as the view's lobe across
+// the plane of incidence) at C and at C +- the table's tap along the plane (its length there): a third
+// table fetch and six of M. A few fetches, independent of N.
 
 #ifdef ENV
 const int ENV_SPARSE_MAX = 64;             // environment/lighting.py SPARSE_MAX
@@ -35,17 +37,32 @@ uniform float u_env_max_lod;               // its last mip level
 #endif
 #ifdef ENV_PREFILTERED
 uniform sampler2D u_env_prefiltered;       // M: W x W/2, environment frame, intensity not applied, bilinear (u repeats)
-uniform sampler2D u_env_directional;       // view angles x 3 (azimuths + 1): A, B, the lobe's centroid (t, b, n), one block each, bilinear
+uniform sampler2D u_env_directional;       // view angles x 3 (azimuths + 1): (A, centroid t), (B, centroid b), (level, tap, 0, 0), bilinear
+const float ENV_PREFILTERED_LEVELS = 4.0;  // M's levels, rows stacked (prefiltered.py MAP_SCALES)
 
-// One of u_env_directional's blocks at n.v = c and view azimuth phi (radians, from t): one
-// bilinear fetch between rows at theta_v = (i + 1/2) / rows * 90 deg (clamped) and columns at
-// phi = 2 pi j / azimuths, each block's first column repeated after its last, so phi wraps inside it.
-vec3 envDirectional(int block, float c, float phi) {
+// Where u_env_directional is read at n.v = c and view azimuth phi (radians, from t): the texture
+// coordinates in its first block (block k lies k thirds of the width to the right), between rows at
+// theta_v = (i + 1/2) / rows * 90 deg (clamped) and columns at phi = 2 pi j / azimuths, each block's
+// first column repeated after its last, so phi wraps inside it. Computed once for every block.
+vec2 envDirectionalCoords(float c, float phi) {
     vec2 size = vec2(textureSize(u_env_directional, 0));
     float columns = size.x / 3.0;  // azimuths + 1
     float row = clamp(acos(clamp(c, 0.0, 1.0)) * (2.0 / ENV_PI) * size.y, 0.5, size.y - 0.5);
     float column = phi * ((columns - 1.0) / (2.0 * ENV_PI)) + 0.5;
-    return textureLod(u_env_directional, vec2((float(block) * columns + column) / size.x, row / size.y), 0.0).rgb;
+    return vec2(column / size.x, row / size.y);
+}
+
+// M along direction l (world frame) at fractional level (0 ... ENV_PREFILTERED_LEVELS - 1), the two
+// levels around it mixed; v clamped to a level's texel centres so no level bleeds into the next.
+vec3 envPrefilteredMean(vec3 l, float level) {
+    float below = floor(level);
+    float above = min(below + 1.0, ENV_PREFILTERED_LEVELS - 1.0);
+    float rows = float(textureSize(u_env_prefiltered, 0).y) / ENV_PREFILTERED_LEVELS;
+    vec2 uv = envTexcoord(envLocal(l));
+    float inside = clamp(uv.y, 0.5 / rows, 1.0 - 0.5 / rows);
+    return mix(textureLod(u_env_prefiltered, vec2(uv.x, (below + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
+               textureLod(u_env_prefiltered, vec2(uv.x, (above + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
+               level - below);
 }
 #endif
 
@@ -137,26 +154,37 @@ vec3 envShade(vec3 n, vec3 t, vec3 b, vec3 v, vec3 kd, vec3 ks) {
         float length2 = dot(tangential, tangential);
         vec3 along = length2 > 0.0 ? tangential * inversesqrt(length2) : vec3(0.0), across = vec3(0.0);
 #endif
-        vec3 mean_l = envDirectional(2, nv, phi);  // the lobe's centroid ("centroid" is reserved)
-        vec3 l = safeNormalize(mean_l.x * along + mean_l.y * across + mean_l.z * n);
+        vec2 coords = envDirectionalCoords(nv, phi);
+        vec4 albedo = textureLod(u_env_directional, coords, 0.0);  // A, the centroid's t
+#if defined(FRESNEL) || defined(ANISOTROPIC)
+        vec4 bias = textureLod(u_env_directional, coords + vec2(1.0 / 3.0, 0.0), 0.0);  // B, the centroid's b
+#else
+        vec4 bias = vec4(0.0);  // an isotropic lobe's centroid lies in the plane of v and n
+#endif
+        // the lobe's centroid ("centroid" is reserved), its n component >= 0 (S (n.l) weighs it)
+        float mean_n = sqrt(max(1.0 - albedo.a * albedo.a - bias.a * bias.a, 0.0));
+        vec3 l = safeNormalize(albedo.a * along + bias.a * across + mean_n * n);
         l = dot(l, l) > 0.0 ? l : r;
 #ifdef FRESNEL
-        vec3 directional = MATERIAL_F0 * envDirectional(0, nv, phi) + (1.0 - MATERIAL_F0) * envDirectional(1, nv, phi);
+        vec3 directional = MATERIAL_F0 * albedo.rgb + (1.0 - MATERIAL_F0) * bias.rgb;
 #else
-        vec3 directional = envDirectional(0, nv, phi);
+        vec3 directional = albedo.rgb;
 #endif
-        // M's level (rows stacked, prefiltered.py MAP_SCALES): the lobe narrowed by s, s^2 = n.v, so
-        // level -log2(n.v); v clamped to the level's texel centres so no level bleeds into the next
-        const float ENV_PREFILTERED_LEVELS = 4.0;
-        float level = clamp(-log2(max(nv, 1e-4)), 0.0, ENV_PREFILTERED_LEVELS - 1.0);
-        float below = floor(level);
-        float above = min(below + 1.0, ENV_PREFILTERED_LEVELS - 1.0);
-        vec2 uv = envTexcoord(envLocal(l));
-        float rows = float(textureSize(u_env_prefiltered, 0).y) / ENV_PREFILTERED_LEVELS;
-        float inside = clamp(uv.y, 0.5 / rows, 1.0 - 0.5 / rows);
-        vec3 mean = mix(textureLod(u_env_prefiltered, vec2(uv.x, (below + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
-                        textureLod(u_env_prefiltered, vec2(uv.x, (above + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
-                        level - below) * u_env_intensity;
+#ifdef ANISOTROPIC
+        // the lobe narrowed by s in both directions, s^2 = n.v: level -log2(n.v)
+        vec3 mean = envPrefilteredMean(l, clamp(-log2(max(nv, 1e-4)), 0.0, ENV_PREFILTERED_LEVELS - 1.0));
+#else
+        // the table's level narrows M's lobe as the view's S-weighted lobe narrows across the plane of
+        // incidence; three reads along the plane (at the centroid and +- tap, weighted 2/3, 1/6, 1/6)
+        // give it back its length there (prefiltered.py lobe_spread)
+        vec2 spread = textureLod(u_env_directional, coords + vec2(2.0 / 3.0, 0.0), 0.0).rg;  // (level, tap)
+        vec3 in_plane = along - dot(along, l) * l;
+        in_plane = dot(in_plane, in_plane) > 0.0 ? normalize(in_plane) * spread.y : vec3(0.0);
+        vec3 mean = (2.0 / 3.0) * envPrefilteredMean(l, spread.x)
+                  + (1.0 / 6.0) * (envPrefilteredMean(normalize(l + in_plane), spread.x)
+                                   + envPrefilteredMean(normalize(l - in_plane), spread.x));
+#endif
+        mean *= u_env_intensity;
         colour += ks * mean * directional;
     }
 #endif

@@ -33,14 +33,15 @@ NDFS = {
     "anisotropic 0.1 x 0.4": ("ggx", (0.1, 0.4)),
 }
 # Measured on this machine (32² sphere, 64² NDFs, kd = 0.1, copper f0, no lights); asserted a
-# little below. Isotropic reaches 35 dB everywhere but the studio with Beckmann 0.2 (33.2 dB); the
-# anisotropic lobe under the studio's soft boxes is where the split sum fails (docs/environment.md).
+# little below. Beckmann 0.2's floors guard the isotropic lobe read along the plane of incidence
+# (its level and taps from the table: 33.2 / 45.3 / 41.5 dB without them); the anisotropic lobe
+# under the studio's soft boxes is where the split sum fails (docs/environment.md).
 FLOORS_DB = {
-    ("overcast", "beckmann 0.2"): 43.0,
+    ("overcast", "beckmann 0.2"): 52.0,
     ("overcast", "beckmann 0.05"): 49.0,
-    ("studio", "beckmann 0.2"): 32.0,
+    ("studio", "beckmann 0.2"): 42.0,
     ("studio", "beckmann 0.05"): 36.0,
-    ("sunset", "beckmann 0.2"): 39.5,
+    ("sunset", "beckmann 0.2"): 48.5,
     ("sunset", "beckmann 0.05"): 44.5,
     ("studio", "anisotropic 0.1 x 0.4"): 20.0,
     ("overcast", "anisotropic 0.1 x 0.4"): 35.0,

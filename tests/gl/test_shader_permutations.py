@@ -107,7 +107,13 @@ def test_the_environment_brings_its_code_and_samples_only_with_a_specular_term()
 
 def test_prefiltered_reads_its_map_and_table_instead_of_samples():
     prefiltered = program_identifiers(ShaderVariant(environment=True, env_samples=16, env_prefiltered=True))
-    assert {"envShade", "u_env_prefiltered", "u_env_directional", "envDirectional"} <= prefiltered
+    assert {
+        "envShade",
+        "u_env_prefiltered",
+        "u_env_directional",
+        "envDirectionalCoords",
+        "envPrefilteredMean",
+    } <= prefiltered
     assert not {"u_env_samples", "u_env_texel_solid_angle"} & prefiltered
     assert "u_env_prefiltered" not in program_identifiers(ShaderVariant(environment=True, env_samples=16))
 

@@ -135,10 +135,10 @@ export function prefilteredMap(smooth, ndf, tangentAxis = null) {
 }
 
 /**
- * The directional table: Float64Array TABLE_ANGLES × azimuths × 3 × 3 (A with F = 1, B with
- * F = (1 − h·v)⁵, the lobe's unit centroid (t, b, n)), rows at θv = (i + ½)/TABLE_ANGLES × 90°,
- * columns at φ_v = 2πj/azimuths (one, φ = 0, for an isotropic NDF). `terms`: { shadowing,
- * specularConvention, masking (the G1 table or null), dropS (the ndf tier) }.
+ * The directional table: Float64Array TABLE_ANGLES × azimuths × 4 × 3 (A with F = 1, B with
+ * F = (1 − h·v)⁵, the lobe's unit centroid (t, b, n), (level, tap, 0) of `lobeSpread`), rows at
+ * θv = (i + ½)/TABLE_ANGLES × 90°, columns at φ_v = 2πj/azimuths (one, φ = 0, for an isotropic NDF).
+ * `terms`: { shadowing, specularConvention, masking (the G1 table or null), dropS (the ndf tier) }.
  */
 export function directionalTable(ndf, terms, anisotropic) {
   const samples = drawSamples(buildTables(ndf.data, ndf.width, ndf.height), TABLE_SAMPLES);
@@ -152,7 +152,8 @@ export function directionalTable(ndf, terms, anisotropic) {
   const m = { ks: [1, 1, 1], f0: [1, 1, 1], fresnel: false, shadowing: terms.shadowing,
     specularConvention: terms.specularConvention, masking: terms.masking ?? null };
   const azimuths = anisotropic ? TABLE_AZIMUTHS : 1;
-  const table = new Float64Array(TABLE_ANGLES * azimuths * 9);
+  const table = new Float64Array(TABLE_ANGLES * azimuths * 12);
+  const spreads = new Float64Array(TABLE_ANGLES * azimuths * 2);
   const factor = [0, 0, 0], l = [0, 0, 0];
   for (let i = 0; i < TABLE_ANGLES; i++) {
     const cosine = Math.cos((i + 0.5) / TABLE_ANGLES * Math.PI / 2);
@@ -161,6 +162,7 @@ export function directionalTable(ndf, terms, anisotropic) {
       const phi = 2 * Math.PI * j / azimuths;
       const v = [sine * Math.cos(phi), sine * Math.sin(phi), cosine];
       const a = [0, 0, 0], bias = [0, 0, 0], centroid = [0, 0, 0];
+      const directions = [], weights = [];
       for (const { h, p, density } of kept) {
         const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
         for (let c = 0; c < 3; c++) l[c] = 2 * hv * h[c] - v[c];
@@ -180,24 +182,75 @@ export function directionalTable(ndf, terms, anisotropic) {
           luminance += contribution * LUMINANCE_WEIGHTS[c];
         }
         for (let c = 0; c < 3; c++) centroid[c] += luminance * l[c];
+        directions.push([l[0], l[1], l[2]]);
+        weights.push(luminance);
       }
-      const o = (i * azimuths + j) * 9;
+      const o = (i * azimuths + j) * 12;
       const length = Math.hypot(...centroid);
       for (let c = 0; c < 3; c++) {
         table[o + c] = a[c] / TABLE_SAMPLES;
         table[o + 3 + c] = bias[c] / TABLE_SAMPLES;
         table[o + 6 + c] = length > 0 ? centroid[c] / length : (c === 2 ? cosine : -v[c]);
       }
+      const [along, across] = spreadsAbout(directions, weights, [table[o + 6], table[o + 7], table[o + 8]], phi);
+      spreads[2 * (i * azimuths + j)] = along;
+      spreads[2 * (i * azimuths + j) + 1] = across;
     }
   }
+  lobeSpread(spreads).forEach((value, k) => { table[12 * (k >> 1) + 9 + (k & 1)] = value; });
   return table;
+}
+
+const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+const dot3 = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+
+/** The weighted standard deviations (radians) of `directions` about the unit `centre`, along the plane of
+ * incidence (of n and the view at azimuth phi) and across it (prefiltered.py _spreads). */
+function spreadsAbout(directions, weights, centre, phi) {
+  let across = [-Math.sin(phi), Math.cos(phi), 0];
+  const along = cross(across, centre);
+  const norm = Math.hypot(...along);
+  for (let c = 0; c < 3; c++) along[c] /= norm;
+  across = cross(centre, along);
+  let total = 0;
+  for (const w of weights) total += w;
+  if (!(total > 0)) return [0, 0];
+  return [along, across].map((axis) => {
+    let first = 0, second = 0;
+    directions.forEach((l, k) => {
+      const offset = dot3(l, axis);
+      first += weights[k] * offset;
+      second += weights[k] * offset * offset;
+    });
+    const mean = first / total;
+    return Math.sqrt(Math.max(second / total - mean * mean, 0));
+  });
+}
+
+/**
+ * [level, tap] per entry (Float64Array, pairs) from the S-weighted lobe's spreads along and across the
+ * plane of incidence (pairs): M's level whose isotropic lobe is as narrow as the view's across, against
+ * the first entry's, and √3 × the spread along the plane left over after that level's (prefiltered.py lobe_spread).
+ */
+export function lobeSpread(spreads) {
+  const along0 = spreads[0], across0 = spreads[1];
+  const out = new Float64Array(spreads.length);
+  for (let k = 0; k < spreads.length; k += 2) {
+    const ratio = across0 > 0 ? Math.max(spreads[k + 1] / across0, 1e-12) : 1;
+    const level = Math.min(Math.max(-2 * Math.log2(ratio), 0), MAP_SCALES.length - 1);
+    const kept = along0 * 2 ** (-level / 2);
+    out[k] = level;
+    out[k + 1] = Math.sqrt(3 * Math.max(spreads[k] ** 2 - kept * kept, 0));
+  }
+  return out;
 }
 
 /**
  * The table as the GL texture's texels: { width: 3 × (azimuths + 1), height: TABLE_ANGLES, data
- * (Float32Array RGBA) }, A's columns, then B's, then the centroid's, each block's first column
- * repeated after its last so the GL's bilinear filter wraps the azimuth inside the block
- * (env.glsl envDirectional; ndfshade_core/render/gl_environment.py upload_prefiltered lays it out the same way).
+ * (Float32Array RGBA) }, three blocks, (A, the centroid's t), (B, its b), (level, tap, 0, 0), each
+ * block's first column repeated after its last so the GL's bilinear filter wraps the azimuth inside
+ * the block (env.glsl envDirectionalCoords rebuilds the centroid's n ≥ 0 from t and b;
+ * ndfshade_core/render/gl_environment.py upload_prefiltered lays it out the same way).
  */
 export function directionalTexels(table, azimuths) {
   const block = azimuths + 1, width = 3 * block, height = TABLE_ANGLES;
@@ -205,8 +258,9 @@ export function directionalTexels(table, azimuths) {
   for (let i = 0; i < height; i++) {
     for (let b = 0; b < 3; b++) {
       for (let j = 0; j <= azimuths; j++) {
-        const o = ((i * width) + b * block + j) * 4;
-        for (let c = 0; c < 3; c++) data[o + c] = table[(i * azimuths + (j % azimuths)) * 9 + b * 3 + c];
+        const o = ((i * width) + b * block + j) * 4, entry = (i * azimuths + (j % azimuths)) * 12;
+        for (let c = 0; c < 3; c++) data[o + c] = table[entry + b * 3 + c];
+        data[o + 3] = b < 2 ? table[entry + 6 + b] : 0;
       }
     }
   }
