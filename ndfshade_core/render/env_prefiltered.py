@@ -162,7 +162,7 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
     A (F = 1), [..., 1, :] = B (F = (1 − h·v)⁵), [..., 2, :] = the unit mean direction of l weighted by
     the luminance of S p (n·l) (t, b, n components), where M is read: grazing views pull it from R
     towards n (the off-specular peak), which a lookup at R misses; [..., 3, :] = (level, tap, 0), how
-    env.glsl reads M for an isotropic NDF (`lobe_spread`).
+    env.glsl reads M for an isotropic NDF (`lobe_spread`; 0 for an anisotropic one).
 
     Entry (i, j) is at θv = (i + ½)/TABLE_ANGLES × 90° and view azimuth 2πj/azimuths from t (one
     azimuth, φ = 0, for an isotropic NDF), in the local frame n = z, t = x, b = y.
@@ -198,8 +198,10 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
             centroid = (contribution @ LUMINANCE_WEIGHTS) @ l
             length = np.linalg.norm(centroid)
             table[i, j, 2] = centroid / length if length > 0 else 2.0 * cosine * np.array([0.0, 0.0, 1.0]) - v
-            spreads[i, j] = _spreads(l, contribution @ LUMINANCE_WEIGHTS, table[i, j, 2], phi)
-    table[..., 3, :2] = lobe_spread(spreads)
+            if not anisotropic:
+                spreads[i, j] = _spreads(l, contribution @ LUMINANCE_WEIGHTS, table[i, j, 2], phi)
+    if not anisotropic:  # env.glsl reads an anisotropic lobe's M at the level n.v gives, without taps
+        table[..., 3, :2] = lobe_spread(spreads)
     return table
 
 

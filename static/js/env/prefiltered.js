@@ -153,7 +153,8 @@ export function directionalTable(ndf, terms, anisotropic) {
     specularConvention: terms.specularConvention, masking: terms.masking ?? null };
   const azimuths = anisotropic ? TABLE_AZIMUTHS : 1;
   const table = new Float64Array(TABLE_ANGLES * azimuths * 12);
-  const spreads = new Float64Array(TABLE_ANGLES * azimuths * 2);
+  const spreads = new Float64Array(TABLE_ANGLES * 2);
+  const directions = new Float64Array(kept.length * 3), weights = new Float64Array(kept.length);
   const factor = [0, 0, 0], l = [0, 0, 0];
   for (let i = 0; i < TABLE_ANGLES; i++) {
     const cosine = Math.cos((i + 0.5) / TABLE_ANGLES * Math.PI / 2);
@@ -162,7 +163,7 @@ export function directionalTable(ndf, terms, anisotropic) {
       const phi = 2 * Math.PI * j / azimuths;
       const v = [sine * Math.cos(phi), sine * Math.sin(phi), cosine];
       const a = [0, 0, 0], bias = [0, 0, 0], centroid = [0, 0, 0];
-      const directions = [], weights = [];
+      let count = 0;
       for (const { h, p, density } of kept) {
         const hv = h[0] * v[0] + h[1] * v[1] + h[2] * v[2];
         for (let c = 0; c < 3; c++) l[c] = 2 * hv * h[c] - v[c];
@@ -182,8 +183,8 @@ export function directionalTable(ndf, terms, anisotropic) {
           luminance += contribution * LUMINANCE_WEIGHTS[c];
         }
         for (let c = 0; c < 3; c++) centroid[c] += luminance * l[c];
-        directions.push([l[0], l[1], l[2]]);
-        weights.push(luminance);
+        directions[3 * count] = l[0]; directions[3 * count + 1] = l[1]; directions[3 * count + 2] = l[2];
+        weights[count++] = luminance;
       }
       const o = (i * azimuths + j) * 12;
       const length = Math.hypot(...centroid);
@@ -192,20 +193,22 @@ export function directionalTable(ndf, terms, anisotropic) {
         table[o + 3 + c] = bias[c] / TABLE_SAMPLES;
         table[o + 6 + c] = length > 0 ? centroid[c] / length : (c === 2 ? cosine : -v[c]);
       }
-      const [along, across] = spreadsAbout(directions, weights, [table[o + 6], table[o + 7], table[o + 8]], phi);
-      spreads[2 * (i * azimuths + j)] = along;
-      spreads[2 * (i * azimuths + j) + 1] = across;
+      if (!anisotropic) {
+        const [along, across] = spreadsAbout(directions, weights, [table[o + 6], table[o + 7], table[o + 8]], phi);
+        spreads[2 * i] = along;
+        spreads[2 * i + 1] = across;
+      }
     }
   }
-  lobeSpread(spreads).forEach((value, k) => { table[12 * (k >> 1) + 9 + (k & 1)] = value; });
+  // env.glsl reads an anisotropic lobe's M at the level n.v gives, without taps: (level, tap) stay 0
+  if (!anisotropic) lobeSpread(spreads).forEach((value, k) => { table[12 * (k >> 1) + 9 + (k & 1)] = value; });
   return table;
 }
 
 const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
-const dot3 = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 
-/** The weighted standard deviations (radians) of `directions` about the unit `centre`, along the plane of
- * incidence (of n and the view at azimuth phi) and across it (prefiltered.py _spreads). */
+/** The weighted standard deviations (radians) of `directions` (flat x, y, z) about the unit `centre`, along
+ * the plane of incidence (of n and the view at azimuth phi) and across it (prefiltered.py _spreads). */
 function spreadsAbout(directions, weights, centre, phi) {
   let across = [-Math.sin(phi), Math.cos(phi), 0];
   const along = cross(across, centre);
@@ -213,15 +216,15 @@ function spreadsAbout(directions, weights, centre, phi) {
   for (let c = 0; c < 3; c++) along[c] /= norm;
   across = cross(centre, along);
   let total = 0;
-  for (const w of weights) total += w;
+  for (let k = 0; k < weights.length; k++) total += weights[k];
   if (!(total > 0)) return [0, 0];
   return [along, across].map((axis) => {
     let first = 0, second = 0;
-    directions.forEach((l, k) => {
-      const offset = dot3(l, axis);
+    for (let k = 0; k < weights.length; k++) {
+      const offset = directions[3 * k] * axis[0] + directions[3 * k + 1] * axis[1] + directions[3 * k + 2] * axis[2];
       first += weights[k] * offset;
       second += weights[k] * offset * offset;
-    });
+    }
     const mean = first / total;
     return Math.sqrt(Math.max(second / total - mean * mean, 0));
   });
