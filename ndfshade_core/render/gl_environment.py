@@ -22,6 +22,7 @@ from OpenGL import GL
 from ..environment.lighting import SPARSE_MAX
 from ..environment.prefilter import irradiance_map, mip_chain, split_environment
 from .display import PASS_CHUNKS
+from .env_prefiltered import MAP_SCALES
 from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
 from .shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
@@ -118,14 +119,22 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
 
 
 def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
-    """(M, D) of `render.env_prefiltered`: M an equirectangular RGBA32F texture, LINEAR (u repeats,
-    v clamps), D (view angles × azimuths × 4 × 3) a LINEAR RGBA32F table of three blocks, (A, the
-    centroid's t), (B, its b) and (level, tap, 0, 0), each block's first column repeated after its
-    last (so one bilinear fetch per block wraps the azimuth; env.glsl envDirectionalCoords; the
-    centroid's n ≥ 0 is rebuilt from t and b)."""
-    texture = _new_texture(_equirect_parameters(GL.GL_LINEAR, 1))
+    """(M, D) of `render.env_prefiltered`: M a 3D RGBA32F texture of its equirectangular levels as
+    layers, LINEAR (u repeats, v and the level clamp: one fetch mixes two levels); D (view angles ×
+    azimuths × 4 × 3) a LINEAR RGBA32F table of three blocks, (A, the centroid's t), (B, its b) and
+    (level, tap, 0, 0), each block's first column repeated after its last (so one bilinear fetch per
+    block wraps the azimuth; env.glsl envDirectionalCoords; the centroid's n ≥ 0 is rebuilt from t and b)."""
+    texture = GL.glGenTextures(1)
+    GL.glBindTexture(GL.GL_TEXTURE_3D, texture)
+    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
+    for parameter, value in _equirect_parameters(GL.GL_LINEAR, 1) + ((GL.GL_TEXTURE_WRAP_R, GL.GL_CLAMP_TO_EDGE),):
+        GL.glTexParameteri(GL.GL_TEXTURE_3D, parameter, value)
     height, width = mean.shape[:2]
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean))
+    layers = len(MAP_SCALES)
+    GL.glTexImage3D(
+        GL.GL_TEXTURE_3D, 0, GL.GL_RGBA32F, width, height // layers, layers, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean)
+    )
+    GL.glBindTexture(GL.GL_TEXTURE_3D, 0)
     wrapped = np.concatenate([table, table[:, :1]], axis=1)
     blocks = [np.concatenate([wrapped[:, :, k], wrapped[:, :, 2, k : k + 1]], axis=-1) for k in (0, 1)]
     blocks.append(np.concatenate([wrapped[:, :, 3], np.zeros(wrapped.shape[:2] + (1,))], axis=-1))

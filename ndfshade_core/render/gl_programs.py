@@ -158,7 +158,9 @@ class NDFProgram:
         if self.variant.env_prefiltered:
             if frame.env_prefiltered is None:
                 raise RuntimeError("the program reads a prefiltered environment that was not built")
-            _bind_texture(u["u_env_prefiltered"], ENV_PREFILTERED_TEXTURE_UNIT, frame.env_prefiltered[0])
+            _bind_texture(
+                u["u_env_prefiltered"], ENV_PREFILTERED_TEXTURE_UNIT, frame.env_prefiltered[0], GL.GL_TEXTURE_3D
+            )
             _bind_texture(u["u_env_directional"], ENV_DIRECTIONAL_TEXTURE_UNIT, frame.env_prefiltered[1])
         GL.glActiveTexture(GL.GL_TEXTURE0)
 
@@ -167,11 +169,11 @@ def _f32(values: ArrayLike) -> np.ndarray:
     return np.ascontiguousarray(values, dtype=np.float32)
 
 
-def _bind_texture(location: int, unit: int, texture: int | None) -> None:
+def _bind_texture(location: int, unit: int, texture: int | None, target: int = GL.GL_TEXTURE_2D) -> None:
     if texture is None:
         raise RuntimeError("the program reads a texture that was not uploaded")
     GL.glActiveTexture(GL.GL_TEXTURE0 + unit)
-    GL.glBindTexture(GL.GL_TEXTURE_2D, texture)
+    GL.glBindTexture(target, texture)
     GL.glUniform1i(location, unit)
 
 

@@ -22,7 +22,7 @@
 // from the directional table over the view angle (and the view's azimuth from t when ANISOTROPIC), two
 // bilinear fetches. An isotropic lobe is read at the table's level (as narrow as the view's lobe across
 // the plane of incidence) at C and at C +- the table's tap along the plane (its length there): a third
-// table fetch and six of M. A few fetches, independent of N.
+// table fetch and three of M (one trilinear fetch per read mixes two levels). A few fetches, independent of N.
 
 #ifdef ENV
 const int ENV_SPARSE_MAX = 64;             // environment/lighting.py SPARSE_MAX
@@ -36,7 +36,7 @@ uniform float u_env_texel_solid_angle;     // 4 pi / (W H) of the map's level 0
 uniform float u_env_max_lod;               // its last mip level
 #endif
 #ifdef ENV_PREFILTERED
-uniform sampler2D u_env_prefiltered;       // M: W x W/2, environment frame, intensity not applied, bilinear (u repeats)
+uniform highp sampler3D u_env_prefiltered; // M: W x W/2 x its levels, environment frame, intensity not applied, trilinear (u repeats)
 uniform sampler2D u_env_directional;       // view angles x 3 (azimuths + 1): (A, centroid t), (B, centroid b), (level, tap, 0, 0), bilinear
 const float ENV_PREFILTERED_LEVELS = 4.0;  // M's levels, rows stacked (prefiltered.py MAP_SCALES)
 
@@ -52,17 +52,10 @@ vec2 envDirectionalCoords(float c, float phi) {
     return vec2(column / size.x, row / size.y);
 }
 
-// M along direction l (world frame) at fractional level (0 ... ENV_PREFILTERED_LEVELS - 1), the two
-// levels around it mixed; v clamped to a level's texel centres so no level bleeds into the next.
+// M along direction l (world frame) at fractional level (0 ... ENV_PREFILTERED_LEVELS - 1): one
+// trilinear fetch mixes the two levels around it (the level clamps, so none bleeds into another).
 vec3 envPrefilteredMean(vec3 l, float level) {
-    float below = floor(level);
-    float above = min(below + 1.0, ENV_PREFILTERED_LEVELS - 1.0);
-    float rows = float(textureSize(u_env_prefiltered, 0).y) / ENV_PREFILTERED_LEVELS;
-    vec2 uv = envTexcoord(envLocal(l));
-    float inside = clamp(uv.y, 0.5 / rows, 1.0 - 0.5 / rows);
-    return mix(textureLod(u_env_prefiltered, vec2(uv.x, (below + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
-               textureLod(u_env_prefiltered, vec2(uv.x, (above + inside) / ENV_PREFILTERED_LEVELS), 0.0).rgb,
-               level - below);
+    return textureLod(u_env_prefiltered, vec3(envTexcoord(envLocal(l)), (level + 0.5) / ENV_PREFILTERED_LEVELS), 0.0).rgb;
 }
 #endif
 

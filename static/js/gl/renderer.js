@@ -14,7 +14,7 @@ import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js"
 import { clearToBackdrop } from "./display.js";
 import { blurredBackgroundLod, irradianceMap, mipChain, splitEnvironment, SPARSE_MAX } from "../env/prefilter.js";
 import { buildTables, ndfSamples } from "../env/sampling.js";
-import { directionalTexels } from "../env/prefiltered.js";
+import { MAP_SCALES, directionalTexels } from "../env/prefiltered.js";
 import { maskingByTheta, maskingTexels } from "./masking-table.js";
 
 const NDF_UNIT = 0;
@@ -65,6 +65,25 @@ function equirectTexture(gl, levels) {
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_BASE_LEVEL, 0);
   gl.texParameteri(gl.TEXTURE_2D, gl.TEXTURE_MAX_LEVEL, levels.length - 1);
+  return texture;
+}
+
+/** M of env/prefiltered.js ({ width, height = levels × rows, data }) as a 3D RGBA32F texture, its levels the
+ * layers, LINEAR (u repeats, v and the level clamp), so one fetch mixes two levels (env.glsl envPrefilteredMean). */
+function prefilteredTexture(gl, map) {
+  const texture = gl.createTexture();
+  gl.bindTexture(gl.TEXTURE_3D, texture);
+  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
+  const layers = MAP_SCALES.length;
+  gl.texImage3D(gl.TEXTURE_3D, 0, gl.RGBA32F, map.width, map.height / layers, layers, 0, gl.RGBA, gl.FLOAT,
+    rgba(map.data, map.width * map.height));
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_WRAP_S, gl.REPEAT);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_WRAP_R, gl.CLAMP_TO_EDGE);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_BASE_LEVEL, 0);
+  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAX_LEVEL, 0);
   return texture;
 }
 
@@ -200,7 +219,7 @@ export class Renderer {
     }
     if (!built) return;
     const { width, height, data } = directionalTexels(built.table, built.azimuths);
-    this.prefiltered = { map: equirectTexture(gl, [built.map]), table: tableTexture(gl, width, height, data, gl.LINEAR) };
+    this.prefiltered = { map: prefilteredTexture(gl, built.map), table: tableTexture(gl, width, height, data, gl.LINEAR) };
   }
 
   /** The texture of a G1 table by azimuth, made once per table. */
@@ -510,7 +529,7 @@ export class Renderer {
       if (variant.envPrefiltered) {
         if (!this.prefiltered) throw new Error("the prefiltered environment is not built yet (Renderer.setPrefiltered)");
         gl.activeTexture(gl.TEXTURE0 + ENV_PREFILTERED_UNIT);
-        gl.bindTexture(gl.TEXTURE_2D, this.prefiltered.map);
+        gl.bindTexture(gl.TEXTURE_3D, this.prefiltered.map);
         set("u_env_prefiltered", (u) => gl.uniform1i(u, ENV_PREFILTERED_UNIT));
         gl.activeTexture(gl.TEXTURE0 + ENV_DIRECTIONAL_UNIT);
         gl.bindTexture(gl.TEXTURE_2D, this.prefiltered.table);
