@@ -4,8 +4,10 @@ Parameters: `material`, the path of a material JSON file; `shadowing` and `fresn
 optional) override the material's G and F switches as `ndfshade render --shadowing/--fresnel`
 do. The plugin is glue: it turns Mitsuba's arrays into numpy, asks `lobes.PaintedLobes` (the
 model's own functions) for values, densities and samples, and hands the results back. The
-tangent t is the material's axis projected into the shading frame (`mesh.frame`); UV tangents
-are not supported yet (the pathtraced tier and the export refuse such materials).
+tangent t is the material's axis projected into the shading frame (`mesh.frame`), or for a
+material whose tangent comes from UVs the mesh's interpolated `vertex_tangent` attribute (the
+per-vertex UV tangents `scene.write_ply` stores), with the axis where it is unusable, as the
+reference does.
 """
 
 from __future__ import annotations
@@ -16,12 +18,13 @@ from typing import Any
 import numpy as np
 
 from ..material import load_material
-from ..mesh.frame import axis_tangents, bitangents
+from ..mesh.frame import axis_tangents, bitangents, t_or_axis
 from ..options import RenderOptions
 from .lobes import NORMAL, PaintedLobes
 from .variant import select_variant
 
 PLUGIN = "ndfshade"
+TANGENT_ATTRIBUTE = "vertex_tangent"  # scene.write_ply's tangent_x/y/z columns, as Mitsuba names them
 
 
 def register() -> str:
@@ -88,6 +91,9 @@ def _plugin_class(variant: str) -> type:
                 frame = [np.where(bare[:, None], np.eye(3)[k], frame[k]) for k in range(3)]
             n = np.broadcast_to(NORMAL, (count, 3))
             axis = np.stack([frame[k] @ self.axis for k in range(3)], axis=-1)
+            if self.material.tangent_source == "uv" and si.shape is not None:
+                world = _vectors(si.shape.eval_attribute_3(TANGENT_ATTRIBUTE, si), count)
+                axis = t_or_axis(n, np.stack([np.sum(frame[k] * world, axis=-1) for k in range(3)], axis=-1), axis)
             t = axis_tangents(n, axis)
             uv = _vectors(si.uv, count, 2) if self.lobes.texture is not None else None
             return t, bitangents(n, t), uv

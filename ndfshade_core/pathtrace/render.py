@@ -57,8 +57,6 @@ def render_pathtraced(
         raise InputError(f"must be from 1 to {MAX_SPP}", "spp")
     if not 1 <= max_depth <= MAX_DEPTH:
         raise InputError(f"must be from 1 to {MAX_DEPTH}", "max_depth")
-    if material.tangent_source != "axis":
-        raise InputError("the pathtraced tier takes the tangent from the axis (uv tangents: not yet)", "tangent")
     mesh = build_mesh(scene.mesh) if mesh is None else mesh
     if scene.environment is not None and environment is None:
         environment = resolve_environment(scene.environment)

@@ -32,6 +32,7 @@ import numpy as np
 from ..environment.lighting import Environment, bilinear_uv
 from ..material import Material, data_uri_bytes
 from ..mesh.data import MeshData
+from ..mesh.frame import uv_tangents
 from ..options import RenderOptions
 from ..scene import Light, Scene
 from .bsdf import PLUGIN
@@ -89,10 +90,14 @@ def resolve(description: Any, folder: Path) -> Any:
     return description
 
 
-def write_ply(path: Path, mesh: MeshData) -> None:
-    """Binary little-endian PLY: float x y z nx ny nz (u v), int triangles."""
+def write_ply(path: Path, mesh: MeshData, tangents: np.ndarray | None = None) -> None:
+    """Binary little-endian PLY: float x y z nx ny nz (u v) (tangent_x tangent_y tangent_z), int
+    triangles; Mitsuba's loader turns the tangent columns into the mesh attribute `vertex_tangent`."""
     columns = [mesh.vertices, mesh.normals] + ([mesh.uvs] if mesh.uvs is not None else [])
     names = ["x", "y", "z", "nx", "ny", "nz"] + (["u", "v"] if mesh.uvs is not None else [])
+    if tangents is not None:
+        columns.append(tangents)
+        names += ["tangent_x", "tangent_y", "tangent_z"]
     header = [
         "ply",
         "format binary_little_endian 1.0",
@@ -109,9 +114,14 @@ def write_ply(path: Path, mesh: MeshData) -> None:
 
 
 def write_scene_files(folder: Path, material: Material, mesh: MeshData, environment: Environment | None) -> None:
-    """The files the description names: the mesh (PLY), the material (JSON) with its NDF beside it
-    (PNG), and the environment on Mitsuba's grid (OpenEXR, `environment_bitmap`)."""
-    write_ply(folder / MESH_FILE, mesh)
+    """The files the description names: the mesh (PLY; with its per-vertex UV tangents, `mesh.frame`,
+    for a material whose tangent comes from UVs), the material (JSON) with its NDF beside it (PNG),
+    and the environment on Mitsuba's grid (OpenEXR, `environment_bitmap`)."""
+    tangents = None
+    if material.tangent_source == "uv":
+        axis = np.asarray(material.tangent_axis, dtype=np.float64)
+        tangents = uv_tangents(mesh.vertices, mesh.faces, mesh.normals, mesh.uvs, axis)
+    write_ply(folder / MESH_FILE, mesh, tangents)
     document = material.to_json()
     (folder / NDF_FILE).write_bytes(data_uri_bytes(document["ndf"]["image"]))
     document["ndf"]["image"] = NDF_FILE

@@ -57,6 +57,20 @@ def test_direct_light_of_a_directional_light_agrees_with_the_reference(name):
     assert value >= 35.0
 
 
+def test_uv_tangents_orient_the_lobe_as_the_reference_does():
+    """An anisotropic lobe laid along the sphere's +u (around the equator), not its axis (the
+    meridians): the path tracer reads the mesh's UV tangents as the reference does, and the two
+    frames give visibly different highlights, so a path tracer falling back to the axis fails."""
+    material = material_from_ndf(presets.ggx(64, 0.1, 0.45), kd=(0.1, 0.1, 0.1), tangent_source="uv")
+    scene = sphere_scene(48, subdivisions=4, direction=(1.0, 0.6, 0.8))
+    reference = render(scene, material, REFERENCE)
+    traced = render_pathtraced(scene, material, spp=64, max_depth=2)
+    along_axis = render(scene, replace(material, tangent_source="axis"), REFERENCE)
+    value, apart = covered_psnr(traced, reference), covered_psnr(along_axis, reference)
+    print(f"\nUV tangents: {value:.1f} dB at 64 spp (the axis frame's reference: {apart:.1f} dB)")
+    assert value >= 35.0 and apart < value - 6.0
+
+
 def test_direct_light_of_the_studio_environment_agrees_with_the_reference():
     material = MATERIALS["isotropic, V-groove, seed"]()
     scene = replace(
