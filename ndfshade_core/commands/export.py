@@ -108,8 +108,6 @@ def _export_mitsuba(args: argparse.Namespace) -> int:
             scene = replace(scene, mesh=parse_scene({"mesh": spec}, base_dir=Path.cwd()).mesh)
         except InputError as exc:
             raise InputError(exc.message, "--mesh") from None
-    if material.tangent_source != "axis":
-        raise InputError("the Mitsuba BSDF takes the tangent from the axis (uv tangents: not yet)", "tangent")
     environment = None if scene.environment is None else resolve_environment(scene.environment)
     folder = Path(args.mitsuba)
     try:
