@@ -202,7 +202,7 @@ def render(
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
     if tier == "auto":
         if budget_db is None:
-            raise ValueError("tier auto needs budget_db (requests.auto_options sets it)")
+            raise ValueError("tier auto needs budget_db (http.models.RenderRequest.options sets it)")
         from ndfshade_core.render.auto import choose_tier
 
         choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
