@@ -18,6 +18,7 @@ from ndfshade_core.scene import MESH_PARAMETERS, parse_scene
 
 from ..limits import Limits
 from .bodies import BodyRule
+from .shapes import builtin_parameters
 
 MESH_ATTRIBUTES = ("normal", "uv", "tangent")
 MESH_QUERY = ("attributes", "tangent_axis")
@@ -118,19 +119,13 @@ def builtin_spec(name: str, query: Mapping[str, str]) -> dict[str, Any]:
 
 def builtin_parameters_openapi() -> list[dict[str, Any]]:
     """OpenAPI query parameters for every builtin mesh parameter, each naming the meshes it applies to."""
-    meshes: dict[str, list[str]] = {}
-    kinds: dict[str, type] = {}
-    for mesh, parameters in MESH_PARAMETERS.items():
-        for key, (kind, _, _) in parameters.items():
-            meshes.setdefault(key, []).append(mesh)
-            kinds[key] = kind
     return [
         {
             "name": key,
             "in": "query",
             "required": False,
-            "schema": {"type": "integer" if kinds[key] is int else "number"},
+            "schema": {"type": "integer" if kind is int else "number"},
             "description": f"parameter of: {', '.join(names)}",
         }
-        for key, names in meshes.items()
+        for key, (kind, names) in builtin_parameters().items()
     ]

@@ -118,19 +118,22 @@ class MaterialShape(TypedDict):
     derived: NotRequired[DerivedShape]
 
 
-def _mesh_parameters() -> dict[str, Any]:
-    """Every builtin mesh's parameters as optional keys, each naming the meshes it applies to."""
-    meshes: dict[str, list[str]] = {}
-    kinds: dict[str, type] = {}
+def builtin_parameters() -> dict[str, tuple[type, list[str]]]:
+    """Every builtin mesh parameter: its kind (int or float) and the meshes it applies to."""
+    found: dict[str, tuple[type, list[str]]] = {}
     for mesh, parameters in MESH_PARAMETERS.items():
         for key, (kind, _, _) in parameters.items():
-            meshes.setdefault(key, []).append(mesh)
-            kinds[key] = kind
+            found.setdefault(key, (kind, []))[1].append(mesh)
+    return found
+
+
+def _mesh_parameters() -> dict[str, Any]:
+    """Every builtin mesh's parameters as optional keys, each naming the meshes it applies to."""
     return {
         key: NotRequired[
-            Annotated[Integer if kinds[key] is int else float, Field(description=f"parameter of: {', '.join(names)}")]
+            Annotated[Integer if kind is int else float, Field(description=f"parameter of: {', '.join(names)}")]
         ]
-        for key, names in meshes.items()
+        for key, (kind, names) in builtin_parameters().items()
     }
 
 

@@ -174,7 +174,6 @@ def render(
     import numpy as np
 
     from ndfshade_core.material import parse_material
-    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render import render as render_scene
     from ndfshade_core.render.radiance_bound import check_radiance_bound
@@ -190,15 +189,10 @@ def render(
         env_samples=env_samples,
         env_method=env_method,
     )
-    uploaded = None if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
     began = time.perf_counter()
-    mesh = build_mesh(parsed_scene.mesh) if uploaded is None else uploaded
+    mesh = _scene_mesh(parsed_scene, mesh_file)
     choice = None
-    environment = (
-        None
-        if parsed_scene.environment is None
-        else nested("scene", _environment, parsed_scene.environment, environment_file)
-    )
+    environment = _scene_environment(parsed_scene, environment_file)
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
     if tier == "auto":
         if budget_db is None:
@@ -242,7 +236,6 @@ def pathtraced(
 
     from ndfshade_core.imageio import encode_exr, encode_png8
     from ndfshade_core.material import parse_material
-    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.pathtrace.render import render_pathtraced
     from ndfshade_core.pathtrace.variant import select_variant
     from ndfshade_core.render.gl_display import display_pixels
@@ -253,17 +246,9 @@ def pathtraced(
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
     began = time.perf_counter()
-    mesh = build_mesh(parsed_scene.mesh) if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
-    environment = (
-        None
-        if parsed_scene.environment is None
-        else nested("scene", _environment, parsed_scene.environment, environment_file)
-    )
+    mesh = _scene_mesh(parsed_scene, mesh_file)
+    environment = _scene_environment(parsed_scene, environment_file)
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
-    if parsed_material.tangent_source != "axis":
-        raise InputError(
-            "the pathtraced tier takes the tangent from the axis (uv tangents: not yet)", "material.tangent"
-        )
     image = render_pathtraced(
         parsed_scene,
         parsed_material,
@@ -300,20 +285,15 @@ def auto(
     """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
     one is sampled) and the time it took, without rendering the image."""
     from ndfshade_core.material import parse_material
-    from ndfshade_core.mesh.build import build_mesh
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render.auto import choose_tier
     from ndfshade_core.scene import parse_scene
 
     parsed_scene = nested("scene", parse_scene, scene)
     parsed_material = nested("material", parse_material, material, None, max_pixels)
-    mesh = build_mesh(parsed_scene.mesh) if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+    mesh = _scene_mesh(parsed_scene, mesh_file)
     began = time.perf_counter()
-    environment = (
-        None
-        if parsed_scene.environment is None
-        else nested("scene", _environment, parsed_scene.environment, environment_file)
-    )
+    environment = _scene_environment(parsed_scene, environment_file)
     choice = choose_tier(
         parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s), environment=environment
     )
@@ -337,6 +317,20 @@ def masking(material: dict, max_pixels: int) -> dict:
         "azimuths_deg": [360.0 * j / count for j in range(count)],
         "g1_by_azimuth": [list(row) for row in table],
     }
+
+
+def _scene_mesh(parsed_scene: Any, mesh_file: dict | None) -> Any:
+    """The scene's mesh: its builtin built, or the upload `mesh_file` decoded (errors name scene.mesh)."""
+    from ndfshade_core.mesh.build import build_mesh
+
+    return build_mesh(parsed_scene.mesh) if mesh_file is None else nested("scene.mesh", _uploaded_mesh, mesh_file)
+
+
+def _scene_environment(parsed_scene: Any, environment_file: dict | None) -> Any:
+    """The scene's environment decoded under the server's limits (None without one; errors name scene)."""
+    if parsed_scene.environment is None:
+        return None
+    return nested("scene", _environment, parsed_scene.environment, environment_file)
 
 
 def _environment(spec: Any, environment_file: dict | None) -> Any:
