@@ -4,6 +4,7 @@ npm package) loads the seed examples' exports and draws them (examples/screensho
 
 from __future__ import annotations
 
+import base64
 import math
 from pathlib import Path
 
@@ -59,9 +60,10 @@ def test_three_gltf_loader_loads_and_draws_the_exports(browser, server_url) -> N
     page.route(server_url + "gltf-viewer/**", serve_viewer)
     page.goto(server_url + "gltf-viewer/viewer.html")
     page.wait_for_function("() => window.viewerReady === true", timeout=60000)
-    found = page.evaluate("([urls, labels]) => window.viewGlbs(urls, labels)", [urls, list(SHOWN)])
+    drawn = page.evaluate("([urls, labels]) => window.viewGlbs(urls, labels)", [urls, list(SHOWN)])
+    found = drawn["found"]
     shot = screenshot_path("gltf-three.png")
-    page.locator("#c").screenshot(path=str(shot))
+    shot.write_bytes(base64.b64decode(drawn["png"].split(",", 1)[1]))
     page.close()
     assert errors == []
 

@@ -1,6 +1,7 @@
 // Loads .glb exports with three.js' own GLTFLoader and draws them in a row under a key and a
 // fill light and a room environment (three's RoomEnvironment), so that what any glTF viewer
-// would show can be looked at. window.viewGlbs(urls) resolves to what the loader made of each.
+// would show can be looked at. window.viewGlbs(urls) resolves to what the loader made of each and
+// the drawn canvas as a PNG data URL (read here, so the picture never waits on a compositor frame).
 import * as THREE from "three";
 import { GLTFLoader } from "three/addons/loaders/GLTFLoader.js";
 import { RoomEnvironment } from "three/addons/environments/RoomEnvironment.js";
@@ -35,6 +36,6 @@ window.viewGlbs = async (urls, labels) => {
   const camera = new THREE.PerspectiveCamera(24, canvas.width / canvas.height, 0.1, 100);
   camera.position.set(0, 0, 10);
   renderer.render(scene, camera);
-  return found;
+  return { found, png: canvas.toDataURL("image/png") };
 };
 window.viewerReady = true;
