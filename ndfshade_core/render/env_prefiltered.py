@@ -104,7 +104,7 @@ def lobe_samples(
 
 
 def isotropic_frame(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """env.glsl's envFrame (Duff et al. 2017) for unit normals (..., 3)."""
+    """env.glsl's envFrame (Duff et al. 2017) for unit normals (..., 3); b = n × t."""
     s = np.where(n[..., 2] >= 0, 1.0, -1.0)
     a = -1.0 / (s + n[..., 2])
     c = n[..., 0] * n[..., 1] * a
@@ -125,9 +125,34 @@ def mip_lookup(levels: list[np.ndarray], d: np.ndarray, lod: float) -> np.ndarra
     return value
 
 
+def map_lobes(ndf_data: np.ndarray) -> tuple[int, np.ndarray]:
+    """M's width and its lobe table, len(MAP_SCALES) × 2 × MAP_SAMPLES × 4: for level k (the lobe
+    narrowed by MAP_SCALES[k]) row 0 (l, the shorter footprint side) and row 1 (weight, kept) of
+    `lobe_samples`, kept = 1 where a channel's weight is positive (a sample not kept is all 0).
+    What env_prefilter.frag reads."""
+    samples = draw_samples(build_tables(ndf_data), MAP_SAMPLES)
+    table = np.zeros((len(MAP_SCALES), 2, MAP_SAMPLES, 4))
+    for k, scale in enumerate(MAP_SCALES):
+        l, weight, shorter = lobe_samples(samples, ndf_data, scale)
+        kept = np.any(weight > 0, axis=-1)
+        table[k, 0, kept, :3], table[k, 0, kept, 3] = l[kept], shorter[kept]
+        table[k, 1, kept, :3], table[k, 1, kept, 3] = weight[kept], 1.0
+    return map_width(samples), table
+
+
+def texel_tangents(width: int, tangent_axis: np.ndarray | None) -> np.ndarray:
+    """(W/2, W, 3) the tangent t of the frame M's lobe is laid out in at each texel direction n
+    (b = n × t): the isotropic frame, or `tangent_axis` (environment frame) projected (`frame.axis_tangents`)."""
+    normals = texel_directions(width // 2, width)
+    if tangent_axis is None:
+        return isotropic_frame(normals)[0]
+    return axis_tangents(normals, np.asarray(tangent_axis, dtype=np.float64))
+
+
 def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.ndarray | None = None) -> np.ndarray:
     """M, len(MAP_SCALES) levels of (W/2) × W × 3 stacked by rows (level k at rows k W/2 …), float64
-    equirectangular in the environment's frame (intensity not applied).
+    equirectangular in the environment's frame (intensity not applied): the definition that
+    env_prefilter.frag (`gl_prefilter`) draws on the GPU, tested against it.
 
     Level k is the mean of E over the lobe narrowed by MAP_SCALES[k]: at a view angle θv the
     reflected lobe narrows across the plane of incidence by cos θv, so env.glsl reads the level
@@ -135,25 +160,20 @@ def prefiltered_map(smooth: np.ndarray, ndf_data: np.ndarray, tangent_axis: np.n
     (`prefilter.split_environment`); `tangent_axis` (in the environment's frame) lays out an
     anisotropic lobe, None an isotropic one.
     """
-    samples = draw_samples(build_tables(ndf_data), MAP_SAMPLES)
-    width = map_width(samples)
+    width, lobes = map_lobes(ndf_data)
     normals = texel_directions(width // 2, width)
-    if tangent_axis is None:
-        t, b = isotropic_frame(normals)
-    else:
-        t = axis_tangents(normals, np.asarray(tangent_axis, dtype=np.float64))
-        b = np.cross(normals, t)
+    t = texel_tangents(width, tangent_axis)
+    b = np.cross(normals, t)
     levels = mip_chain(smooth)
     texel_solid_angle = 4.0 * np.pi / (smooth.shape[0] * smooth.shape[1])
     stacked = []
-    for scale in MAP_SCALES:
-        l, weight, shorter = lobe_samples(samples, ndf_data, scale)
+    for samples, weights in lobes:
         total = np.zeros(normals.shape)
-        for k in np.flatnonzero(np.any(weight > 0, axis=-1)):
-            direction = l[k, 0] * t + l[k, 1] * b + l[k, 2] * normals
-            lod = np.log2(shorter[k] / np.sqrt(texel_solid_angle))
-            total += mip_lookup(levels, direction, lod) * weight[k]
-        stacked.append(total / weight.sum(axis=0))
+        for k in np.flatnonzero(weights[:, 3] > 0):
+            l = samples[k]
+            direction = l[0] * t + l[1] * b + l[2] * normals
+            total += mip_lookup(levels, direction, np.log2(l[3] / np.sqrt(texel_solid_angle))) * weights[k, :3]
+        stacked.append(total / weights[:, :3].sum(axis=0))
     return np.concatenate(stacked, axis=0)
 
 
@@ -177,29 +197,32 @@ def directional_table(ndf_data: np.ndarray, terms: shading.Terms, anisotropic: b
     azimuths = TABLE_AZIMUTHS if anisotropic else 1
     table = np.zeros((TABLE_ANGLES, azimuths, 4, 3))
     spreads = np.zeros((TABLE_ANGLES, azimuths, 2))
-    n = np.broadcast_to([0.0, 0.0, 1.0], h.shape)
-    t, b = np.broadcast_to([1.0, 0.0, 0.0], h.shape), np.broadcast_to([0.0, 1.0, 0.0], h.shape)
+    phis = 2.0 * np.pi * np.arange(azimuths) / azimuths
+    shape = (azimuths * len(h), 3)  # every azimuth of one view angle in one evaluation
+    n = np.broadcast_to([0.0, 0.0, 1.0], shape)
+    t, b = np.broadcast_to([1.0, 0.0, 0.0], shape), np.broadcast_to([0.0, 1.0, 0.0], shape)
     for i in range(TABLE_ANGLES):
         cosine = np.cos((i + 0.5) / TABLE_ANGLES * np.pi / 2)
         sine = np.sqrt(1.0 - cosine * cosine)
-        for j in range(azimuths):
-            phi = 2.0 * np.pi * j / azimuths
-            v = np.array([sine * np.cos(phi), sine * np.sin(phi), cosine])
-            hv = h @ v
-            l = 2.0 * hv[:, None] * h - v
-            factor = shading.specular_factor(
-                n, l, np.broadcast_to(v, h.shape), np.ones(3), np.ones(3), no_fresnel, t, b
-            )
-            # dω_l = 4 (h·v) dx dy / (n·h), n·h floored as albedo.py floors it; over the density per dx dy
-            weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(h[:, 2], shading.EPSILON) / density
-            contribution = factor * p * weight[:, None]
-            table[i, j, 0] = contribution.sum(axis=0) / TABLE_SAMPLES
-            table[i, j, 1] = (contribution * (np.clip(1.0 - hv, 0.0, 1.0) ** 5)[:, None]).sum(axis=0) / TABLE_SAMPLES
-            centroid = (contribution @ LUMINANCE_WEIGHTS) @ l
+        views = np.stack([sine * np.cos(phis), sine * np.sin(phis), np.full(azimuths, cosine)], axis=-1)
+        hv = views @ h.T  # (azimuths, K)
+        l = 2.0 * hv[..., None] * h - views[:, None, :]
+        v = np.broadcast_to(views[:, None, :], l.shape)
+        factor = shading.specular_factor(
+            n, l.reshape(shape), v.reshape(shape), np.ones(3), np.ones(3), no_fresnel, t, b
+        ).reshape(l.shape)
+        # dω_l = 4 (h·v) dx dy / (n·h), n·h floored as albedo.py floors it; over the density per dx dy
+        weight = 4.0 * np.maximum(hv, 0.0) / np.maximum(h[:, 2], shading.EPSILON) / density
+        contribution = factor * p * weight[..., None]
+        table[i, :, 0] = contribution.sum(axis=1) / TABLE_SAMPLES
+        table[i, :, 1] = (contribution * (np.clip(1.0 - hv, 0.0, 1.0) ** 5)[..., None]).sum(axis=1) / TABLE_SAMPLES
+        luminance = contribution @ LUMINANCE_WEIGHTS
+        for j, phi in enumerate(phis):
+            centroid = luminance[j] @ l[j]
             length = np.linalg.norm(centroid)
-            table[i, j, 2] = centroid / length if length > 0 else 2.0 * cosine * np.array([0.0, 0.0, 1.0]) - v
+            table[i, j, 2] = centroid / length if length > 0 else 2.0 * cosine * np.array([0.0, 0.0, 1.0]) - views[j]
             if not anisotropic:
-                spreads[i, j] = _spreads(l, contribution @ LUMINANCE_WEIGHTS, table[i, j, 2], phi)
+                spreads[i, j] = _spreads(l[j], luminance[j], table[i, j, 2], phi)
     if not anisotropic:  # env.glsl reads an anisotropic lobe's M at the level n.v gives, without taps
         table[..., 3, :2] = lobe_spread(spreads)
     return table

@@ -34,8 +34,9 @@ from ..mesh.data import MeshData
 from ..options import RenderOptions
 from ..scene import Light, Scene
 from .camera import clip_planes, projection_matrix, view_matrix
-from .env_prefiltered import directional_table, prefiltered_map
-from .gl_environment import BackgroundPass, EnvironmentTextures, upload_environment, upload_prefiltered, upload_samples
+from .env_prefiltered import directional_table, map_lobes, texel_tangents
+from .gl_environment import BackgroundPass, EnvironmentTextures, upload_directional, upload_environment, upload_samples
+from .gl_prefilter import PrefilterPass
 from .gl_programs import FrameUniforms, NDFProgramCache
 from .gl_resources import (
     build_gl_mesh,
@@ -155,6 +156,7 @@ class GLRenderer:
         self.env_prefiltered: LRU[tuple[int, int]] = LRU(TEXTURE_CACHE_SIZE, _delete_pair)
         self.masking_tables: LRU[int] = LRU(TEXTURE_CACHE_SIZE, delete_texture)
         self._background: BackgroundPass | None = None
+        self._prefilter: PrefilterPass | None = None
         self._digests: dict[int, tuple[MeshData, str]] = {}
 
     def render(
@@ -235,10 +237,16 @@ class GLRenderer:
 
         def build() -> tuple[int, int]:
             ndf = material.normalized_ndf().data
-            return upload_prefiltered(
-                prefiltered_map(textures.smooth, ndf, None if axis is None else np.asarray(axis)),
-                directional_table(ndf, terms, variant.anisotropic),
+            width, lobes = map_lobes(ndf)
+            if self._prefilter is None:
+                self._prefilter = PrefilterPass()
+            mean = self._prefilter.build(
+                textures.map,
+                textures.texel_solid_angle,
+                lobes,
+                texel_tangents(width, None if axis is None else np.asarray(axis)),
             )
+            return mean, upload_directional(directional_table(ndf, terms, variant.anisotropic))
 
         return self.env_prefiltered.get_or_make(key, build)
 

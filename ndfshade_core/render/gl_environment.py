@@ -22,7 +22,6 @@ from OpenGL import GL
 from ..environment.lighting import SPARSE_MAX
 from ..environment.prefilter import irradiance_map, mip_chain, split_environment
 from .display import PASS_CHUNKS
-from .env_prefiltered import MAP_SCALES
 from .gl_pass import draw_fullscreen
 from .gl_program import link_program, uniform_location
 from .shaders import PRECISION_BLOCK, VERSION_LINE, read_chunk
@@ -39,13 +38,12 @@ BACKGROUND_CHUNKS = ("env_map.glsl", "env_background.frag")
 @dataclass(frozen=True)
 class EnvironmentTextures:
     """An uploaded environment (`prefilter.split_environment`): the smooth map (with mips) that
-    lights the mesh, its irradiance, the smooth map's texels (for `prefiltered`), the sparse texels
+    lights the mesh (and `prefiltered`'s M is built from), its irradiance, the sparse texels
     (SPARSE_MAX × 2: directions, E Ω) and their count, the whole map (with mips) for the
     background, level-0 size and last level."""
 
     map: int
     irradiance: int
-    smooth: np.ndarray
     sparse: int
     sparse_count: int
     background: int
@@ -62,7 +60,8 @@ class EnvironmentTextures:
         GL.glDeleteTextures(sorted({self.map, self.irradiance, self.sparse, self.background}))
 
 
-def _rgba(rgb: np.ndarray) -> np.ndarray:
+def rgba(rgb: np.ndarray) -> np.ndarray:
+    """Float32 RGBA texels (alpha 1) of an RGB array."""
     texels = np.ones(rgb.shape[:2] + (4,), dtype=np.float32)
     texels[..., :3] = rgb
     return texels
@@ -77,7 +76,8 @@ def _new_texture(parameters: tuple[tuple[int, int], ...]) -> int:
     return texture
 
 
-def _equirect_parameters(filter_min: int, levels: int) -> tuple[tuple[int, int], ...]:
+def equirect_parameters(filter_min: int, levels: int) -> tuple[tuple[int, int], ...]:
+    """An equirectangular texture's parameters: u repeats, v clamps, `levels` mip levels."""
     return (
         (GL.GL_TEXTURE_MIN_FILTER, filter_min),
         (GL.GL_TEXTURE_MAG_FILTER, GL.GL_LINEAR),
@@ -91,10 +91,10 @@ def _equirect_parameters(filter_min: int, levels: int) -> tuple[tuple[int, int],
 def _upload_mipmapped(radiance: np.ndarray) -> tuple[int, int]:
     """An equirectangular RGBA32F texture with the `prefilter.mip_chain` levels, and its level count."""
     levels = mip_chain(radiance)
-    texture = _new_texture(_equirect_parameters(GL.GL_LINEAR_MIPMAP_LINEAR, len(levels)))
+    texture = _new_texture(equirect_parameters(GL.GL_LINEAR_MIPMAP_LINEAR, len(levels)))
     for k, level in enumerate(levels):
         height, width = level.shape[:2]
-        GL.glTexImage2D(GL.GL_TEXTURE_2D, k, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(level))
+        GL.glTexImage2D(GL.GL_TEXTURE_2D, k, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, rgba(level))
     return texture, len(levels)
 
 
@@ -104,9 +104,9 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
     texture, levels = _upload_mipmapped(smooth)
     background = _upload_mipmapped(radiance)[0] if len(directions) else texture
     irradiance = irradiance_map(smooth)
-    irradiance_texture = _new_texture(_equirect_parameters(GL.GL_LINEAR, 1))
+    irradiance_texture = _new_texture(equirect_parameters(GL.GL_LINEAR, 1))
     height, width = irradiance.shape[:2]
-    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(irradiance))
+    GL.glTexImage2D(GL.GL_TEXTURE_2D, 0, GL.GL_RGBA32F, width, height, 0, GL.GL_RGBA, GL.GL_FLOAT, rgba(irradiance))
     sparse = np.zeros((2, SPARSE_MAX, 4), dtype=np.float32)
     sparse[0, : len(directions), :3] = directions
     sparse[1, : len(power), :3] = power
@@ -114,31 +114,19 @@ def upload_environment(radiance: np.ndarray) -> EnvironmentTextures:
     GL.glBindTexture(GL.GL_TEXTURE_2D, 0)
     height, width = radiance.shape[:2]
     return EnvironmentTextures(
-        texture, irradiance_texture, smooth, sparse_texture, len(directions), background, width, height, levels - 1
+        texture, irradiance_texture, sparse_texture, len(directions), background, width, height, levels - 1
     )
 
 
-def upload_prefiltered(mean: np.ndarray, table: np.ndarray) -> tuple[int, int]:
-    """(M, D) of `render.env_prefiltered`: M a 3D RGBA32F texture of its equirectangular levels as
-    layers, LINEAR (u repeats, v and the level clamp: one fetch mixes two levels); D (view angles ×
-    azimuths × 4 × 3) a LINEAR RGBA32F table of three blocks, (A, the centroid's t), (B, its b) and
-    (level, tap, 0, 0), each block's first column repeated after its last (so one bilinear fetch per
-    block wraps the azimuth; env.glsl envDirectionalCoords; the centroid's n ≥ 0 is rebuilt from t and b)."""
-    texture = GL.glGenTextures(1)
-    GL.glBindTexture(GL.GL_TEXTURE_3D, texture)
-    GL.glPixelStorei(GL.GL_UNPACK_ALIGNMENT, 4)
-    for parameter, value in _equirect_parameters(GL.GL_LINEAR, 1) + ((GL.GL_TEXTURE_WRAP_R, GL.GL_CLAMP_TO_EDGE),):
-        GL.glTexParameteri(GL.GL_TEXTURE_3D, parameter, value)
-    height, width = mean.shape[:2]
-    layers = len(MAP_SCALES)
-    GL.glTexImage3D(
-        GL.GL_TEXTURE_3D, 0, GL.GL_RGBA32F, width, height // layers, layers, 0, GL.GL_RGBA, GL.GL_FLOAT, _rgba(mean)
-    )
-    GL.glBindTexture(GL.GL_TEXTURE_3D, 0)
+def upload_directional(table: np.ndarray) -> int:
+    """D of `render.env_prefiltered` (view angles × azimuths × 4 × 3) as a LINEAR RGBA32F table of three
+    blocks, (A, the centroid's t), (B, its b) and (level, tap, 0, 0), each block's first column repeated
+    after its last (so one bilinear fetch per block wraps the azimuth; env.glsl envDirectionalCoords; the
+    centroid's n ≥ 0 is rebuilt from t and b). M is drawn on GL (`gl_prefilter`)."""
     wrapped = np.concatenate([table, table[:, :1]], axis=1)
     blocks = [np.concatenate([wrapped[:, :, k], wrapped[:, :, 2, k : k + 1]], axis=-1) for k in (0, 1)]
     blocks.append(np.concatenate([wrapped[:, :, 3], np.zeros(wrapped.shape[:2] + (1,))], axis=-1))
-    return texture, upload_samples(np.concatenate(blocks, axis=1), GL.GL_LINEAR)
+    return upload_samples(np.concatenate(blocks, axis=1), GL.GL_LINEAR)
 
 
 def upload_samples(samples: np.ndarray, filtering: int = GL.GL_NEAREST) -> int:

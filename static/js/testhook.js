@@ -98,7 +98,7 @@ export function installTestHook(editor) {
       editor.updateNdf();
       const spec = editor.frameSpec(tier ?? editor.tier());
       const variant = makeVariant({ ...spec.variant, envPrefiltered: true });
-      const request = prefilterRequest({ ...spec, variant }, editor.renderer.ndfState, editor.renderer.environment);
+      const request = prefilterRequest({ ...spec, variant }, editor.renderer.ndfState);
       const builder = new PrefilteredBuilder();
       try {
         const built = await builder.build(request);

@@ -1,10 +1,10 @@
 // The shared `prefiltered` vectors (tests/vectors/env_prefiltered.json, made by the Python core)
-// against static/js/env/prefiltered.js: M and the directional table; and the build time per
-// stroke for a 64² and a 256² NDF, printed (not asserted).
+// against static/js/env/prefiltered.js: M's lobe table and texel tangents (the GPU draws M from them)
+// and the directional table; and the CPU build time per stroke for a 64² and a 256² NDF, printed (not asserted).
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { directionalTable, prefilteredMap } from "../../static/js/env/prefiltered.js";
+import { directionalTable, mapLobes, texelTangents } from "../../static/js/env/prefiltered.js";
 import { normalizeNdf } from "../../static/js/ndf/normalize.js";
 import { beckmann } from "../../static/js/ndf/presets.js";
 
@@ -17,15 +17,15 @@ const assertClose = (got, expected, what) => {
   }
 };
 const ndfOf = (c) => ({ width: c.ndf.width, height: c.ndf.height, data: Float64Array.from(c.ndf.data) });
-const smooth = { ...vectors.smooth, data: Float64Array.from(vectors.smooth.data) };
 
 test("the vector file has maps and tables", () => assert.ok(vectors.maps.length >= 2 && vectors.tables.length >= 6));
 
 for (const c of vectors.maps) {
-  test(`prefiltered map: ${c.name}`, () => {
-    const map = prefilteredMap(smooth, ndfOf(c), c.tangent_axis);
-    assert.deepEqual([map.width, map.height], [c.width, c.height]);
-    assertClose(map.data, c.expected, "M");
+  test(`M's lobe table and texel tangents: ${c.name}`, () => {
+    const { width, lobes } = mapLobes(ndfOf(c));
+    assert.equal(width, c.width);
+    assertClose(lobes, c.lobes, "lobes");
+    assertClose(texelTangents(width, c.tangent_axis), c.tangents, "tangents");
   });
 }
 
@@ -33,17 +33,16 @@ for (const c of vectors.tables) {
   test(`directional table: ${c.name}`, () => assertClose(directionalTable(ndfOf(c), c.terms, c.anisotropic), c.expected, "D"));
 }
 
-test("build time per stroke, studio-sized smooth map (printed)", () => {
-  const width = 512, height = 256;
-  const map = { width, height, data: new Float64Array(width * height * 3).map((_, i) => 0.5 + 0.4 * Math.sin(i * 0.001)) };
+test("CPU build time per stroke (printed)", () => {
   for (const size of [64, 256]) {
     const ndf = { width: size, height: size, data: normalizeNdf(beckmann(size, 0.2), size, size).data };
     let began = performance.now();
-    prefilteredMap(map, ndf);
+    const { width } = mapLobes(ndf);
+    texelTangents(width, [1, 0, 0]);
     const mapMs = performance.now() - began;
     began = performance.now();
     directionalTable(ndf, { shadowing: true, specularConvention: "seed", masking: null, dropS: false }, false);
     const tableMs = performance.now() - began;
-    console.log(`prefiltered build, ${size}² Beckmann 0.2: M ${mapMs.toFixed(0)} ms, table ${tableMs.toFixed(0)} ms`);
+    console.log(`prefiltered build, ${size}² Beckmann 0.2: M's lobes and tangents ${mapMs.toFixed(0)} ms, table ${tableMs.toFixed(0)} ms`);
   }
 });

@@ -1,6 +1,7 @@
-"""The shared `prefiltered` vectors: M and the directional table of
-`ndfshade_core.render.env_prefiltered` for small maps and NDFs, against `static/js/env/prefiltered.js`
-(`node --test tests/js/`). The sums run in different orders and the two libms differ in the last
+"""The shared `prefiltered` vectors: what M is drawn from on the GPU (its lobe table and texel
+tangents) and the directional table of `ndfshade_core.render.env_prefiltered` for small NDFs, against
+`static/js/env/prefiltered.js` (`node --test tests/js/`); M itself is held to its definition on GL by
+tests/gl/test_prefilter_pass.py. The sums run in different orders and the two libms differ in the last
 bits of atan2, acos and log2, so the tolerance is RELATIVE_TOLERANCE of each array's largest value.
 Regenerate after a deliberate change with `python tests/vectors/test_env_prefiltered_vectors.py --write`.
 """
@@ -16,7 +17,7 @@ import pytest
 
 from ndfshade_core.ndf.normalize import normalize_ndf
 from ndfshade_core.ndf.presets import PRESETS
-from ndfshade_core.render.env_prefiltered import directional_table, prefiltered_map
+from ndfshade_core.render.env_prefiltered import directional_table, map_lobes, prefiltered_map, texel_tangents
 from ndfshade_core.shading import Terms
 
 VECTOR_FILE = Path(__file__).with_name("env_prefiltered.json")
@@ -58,19 +59,18 @@ def _terms_json(terms: Terms) -> dict:
 
 
 def build_vectors() -> dict:
-    smooth = _smooth_map()
     maps, tables = [], []
     for name, (ndf, axis) in _ndfs().items():
-        mean = prefiltered_map(smooth, ndf, axis)
+        width, lobes = map_lobes(ndf)
         ndf_json = {"width": ndf.shape[1], "height": ndf.shape[0], "data": ndf.ravel().tolist()}
         maps.append(
             {
                 "name": name,
                 "ndf": ndf_json,
                 "tangent_axis": axis,
-                "width": mean.shape[1],
-                "height": mean.shape[0],
-                "expected": mean.ravel().tolist(),
+                "width": width,
+                "lobes": lobes.ravel().tolist(),
+                "tangents": texel_tangents(width, axis).ravel().tolist(),
             }
         )
         for terms_name, terms in TERMS.items():
@@ -84,9 +84,8 @@ def build_vectors() -> dict:
                 }
             )
     return {
-        "format": "ndfshade env prefiltered vectors 1",
+        "format": "ndfshade env prefiltered vectors 2",
         "relative_tolerance": RELATIVE_TOLERANCE,
-        "smooth": {"width": smooth.shape[1], "height": smooth.shape[0], "data": smooth.ravel().tolist()},
         "maps": maps,
         "tables": tables,
     }
@@ -105,7 +104,11 @@ def test_the_vector_file_is_what_python_builds_now() -> None:
     assert [case["name"] for case in VECTORS["maps"]] == list(_ndfs())
     assert len(VECTORS["tables"]) == len(_ndfs()) * len(TERMS)
     built = build_vectors()
-    for case, fresh in zip(VECTORS["maps"] + VECTORS["tables"], built["maps"] + built["tables"]):
+    for case, fresh in zip(VECTORS["maps"], built["maps"]):
+        assert case["width"] == fresh["width"]
+        _assert_close(fresh["lobes"], case["lobes"])
+        _assert_close(fresh["tangents"], case["tangents"])
+    for case, fresh in zip(VECTORS["tables"], built["tables"]):
         _assert_close(fresh["expected"], case["expected"])
 
 

@@ -15,12 +15,11 @@ export const INTERIM_ENV_SAMPLES = 16;
  * The worker's request for a frame spec (editor.frameSpec) and the NDF the renderer holds: the
  * tangent axis turned into the environment's frame, as ndfshade_core/render/gl.py turns it.
  */
-export function prefilterRequest(spec, ndfState, environment) {
+export function prefilterRequest(spec, ndfState) {
   const { variant } = spec;
   const angle = -(spec.environment.rotationDeg * Math.PI) / 180;
   const [ax, ay, az] = spec.material.tangentAxis;
   return {
-    smooth: environment.smooth,
     ndf: { data: ndfState.normalized.data, width: ndfState.width, height: ndfState.height },
     tangentAxis: variant.anisotropic
       ? [Math.cos(angle) * ax + Math.sin(angle) * az, ay, -Math.sin(angle) * ax + Math.cos(angle) * az] : null,
@@ -67,7 +66,7 @@ export class PrefilteredView {
   /** True when the held build is the one `spec` needs (not a stale lobe). */
   isCurrent(spec) {
     const renderer = this.editor.renderer;
-    return spec.variant.envPrefiltered && sameKey(this.builtKey, buildKey(prefilterRequest(spec, renderer.ndfState, renderer.environment), renderer.environment));
+    return spec.variant.envPrefiltered && sameKey(this.builtKey, buildKey(prefilterRequest(spec, renderer.ndfState), renderer.environment));
   }
 
   /**
@@ -78,7 +77,7 @@ export class PrefilteredView {
   ensure(spec) {
     if (!this.wanted(spec) || this.inFlight) return;
     const renderer = this.editor.renderer;
-    const request = prefilterRequest(spec, renderer.ndfState, renderer.environment);
+    const request = prefilterRequest(spec, renderer.ndfState);
     const key = buildKey(request, renderer.environment);
     if (sameKey(key, this.builtKey) || sameKey(key, this.failedKey)) return;
     this.inFlight = true;

@@ -1,9 +1,10 @@
 /**
- * The `prefiltered` environment method's two builds, the port of
+ * The `prefiltered` environment method's builds on the CPU, the port of
  * ndfshade_core/render/env_prefiltered.py step for step (tests/vectors/env_prefiltered.json
- * holds both to the same numbers): M, the painted lobe's mean of E around each direction of an
- * equirectangular map, and the directional table of A, B and the lobe's centroid over n·v (and the
- * view's azimuth for an anisotropic NDF). docs/environment.md, "Prefiltered environment", says
+ * holds them to the same numbers): what M, the painted lobe's mean of E around each direction of
+ * an equirectangular map, is drawn from on the GPU (its lobe table and texel frames), and the
+ * directional table of A, B and the lobe's centroid over n·v (and the view's azimuth for an
+ * anisotropic NDF). docs/environment.md, "Prefiltered environment", says
  * what the split sum approximates.
  */
 
@@ -11,7 +12,6 @@ import { LUMINANCE_WEIGHTS } from "../ndf/normalize.js";
 import { sampleBilinear } from "../ndf/sampling.js";
 import { EPSILON, specularFactor } from "../analysis/brdf.js";
 import { axisTangent } from "../math.js";
-import { bilinearUV, mipChain } from "./prefilter.js";
 import { texelDirections } from "./mapping.js";
 import { buildTables, drawSamples } from "./sampling.js";
 
@@ -43,7 +43,7 @@ export function mapWidth(samples) {
   return MAP_WIDTHS.find((w) => 2 * Math.PI / w <= 0.5 * width) ?? MAP_WIDTHS.at(-1);
 }
 
-/** env.glsl's envFrame (Duff et al. 2017): [t, b] around unit n. */
+/** env.glsl's envFrame (Duff et al. 2017): [t, b = n × t] around unit n. */
 function isotropicFrame(n) {
   const s = n[2] >= 0 ? 1 : -1;
   const a = -1 / (s + n[2]);
@@ -51,29 +51,12 @@ function isotropicFrame(n) {
   return [[1 + s * n[0] * n[0] * a, s * c, -s * n[0]], [c, s + n[1] * n[1] * a, -n[1]]];
 }
 
-/** E at environment-frame direction d at fractional mip `lod` (GL's LINEAR_MIPMAP_LINEAR), into `out`. */
-function mipLookup(levels, d, lod, out) {
-  const level = Math.min(Math.max(lod, 0), levels.length - 1);
-  const low = Math.floor(level);
-  const length = Math.hypot(d[0], d[1], d[2]);
-  const u = 0.5 + Math.atan2(d[0], -d[2]) / (2 * Math.PI);
-  const v = Math.acos(Math.min(Math.max(length > 0 ? d[1] / length : 0, -1), 1)) / Math.PI;
-  const value = bilinearUV(levels[low].data, levels[low].width, levels[low].height, u, v);
-  const fraction = level - low;
-  if (fraction > 0) {
-    const next = bilinearUV(levels[low + 1].data, levels[low + 1].width, levels[low + 1].height, u, v);
-    for (let c = 0; c < 3; c++) value[c] += fraction * (next[c] - value[c]);
-  }
-  out[0] = value[0]; out[1] = value[1]; out[2] = value[2];
-}
-
 /**
- * The lobe samples at n = v = z narrowed by `scale` (at (s x, s y), density / s², same weights):
- * [{ l, weight [3], shorter }] and the sum of the weights (prefiltered.py lobe_samples).
+ * Write the lobe samples at n = v = z narrowed by `scale` (at (s x, s y), density / s², same weights)
+ * into level `level` of `lobes` (prefiltered.py lobe_samples and map_lobes): row 0 (l, the shorter
+ * side of the sample's footprint), row 1 (weight p / density, 1); a sample not kept stays 0.
  */
-function lobeSamples(samples, ndf, scale) {
-  const lobe = [];
-  const weightSum = [0, 0, 0];
+function writeLobe(samples, ndf, scale, level, lobes) {
   const p = [0, 0, 0];
   for (let k = 0; k < MAP_SAMPLES; k++) {
     const original = samples[3 * k + 2];
@@ -87,51 +70,37 @@ function lobeSamples(samples, ndf, scale) {
     // env.glsl's footprint at v = n: dl = 2 ((dh·v) h + (h·v) dh), dh/dx = t − (x/z) n, dh/dy = b − (y/z) n
     const sideX = Math.hypot(-x / z * x + z, -x / z * y, -x / z * z + z * (-x / z));
     const sideY = Math.hypot(-y / z * x, -y / z * y + z, -y / z * z + z * (-y / z));
-    const shorter = 2 * Math.min(sideX, sideY) / Math.sqrt(MAP_SAMPLES * density);
-    lobe.push({ l, weight, shorter });
-    for (let c = 0; c < 3; c++) weightSum[c] += weight[c];
+    const row = (2 * level * MAP_SAMPLES + k) * 4, next = row + 4 * MAP_SAMPLES;
+    lobes.set([...l, 2 * Math.min(sideX, sideY) / Math.sqrt(MAP_SAMPLES * density)], row);
+    lobes.set([...weight, 1], next);
   }
-  return { lobe, weightSum };
 }
 
 /**
- * M: { width, height, data (H·W·3 Float64Array) }, MAP_SCALES.length levels of W/2 rows stacked
- * (level k the lobe narrowed by MAP_SCALES[k]), environment frame, intensity not applied.
- * `smooth` is the map less its sparse texels ({ data, width, height }); `ndf` { data, width,
- * height } normalized; `tangentAxis` (environment frame) lays out an anisotropic lobe, null an isotropic one.
+ * M's width and lobe table (prefiltered.py map_lobes): { width, lobes: Float64Array of
+ * MAP_SCALES.length × 2 × MAP_SAMPLES × 4 }, what env_prefilter.frag draws M from on the GPU
+ * (gl/renderer.js `drawPrefilteredMap`). `ndf` { data, width, height } normalized.
  */
-export function prefilteredMap(smooth, ndf, tangentAxis = null) {
+export function mapLobes(ndf) {
   const samples = drawSamples(buildTables(ndf.data, ndf.width, ndf.height), MAP_SAMPLES);
-  const width = mapWidth(samples), rows = width / 2;
+  const lobes = new Float64Array(MAP_SCALES.length * 2 * MAP_SAMPLES * 4);
+  MAP_SCALES.forEach((scale, level) => writeLobe(samples, ndf, scale, level, lobes));
+  return { width: mapWidth(samples), lobes };
+}
+
+/**
+ * The tangent t of the frame M's lobe is laid out in at each texel of a W × W/2 level (prefiltered.py
+ * texel_tangents): Float64Array (W/2)·W·3, the isotropic frame's, or `tangentAxis` (environment frame) projected.
+ */
+export function texelTangents(width, tangentAxis = null) {
+  const rows = width / 2;
   const normals = texelDirections(rows, width);
-  const frames = [];
-  for (let i = 0; i < width * rows; i++) {
+  const out = new Float64Array(rows * width * 3);
+  for (let i = 0; i < rows * width; i++) {
     const n = [normals[3 * i], normals[3 * i + 1], normals[3 * i + 2]];
-    if (tangentAxis) {
-      const t = axisTangent(n, tangentAxis);
-      frames.push([n, t, [n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]]]);
-    } else {
-      frames.push([n, ...isotropicFrame(n)]);
-    }
+    out.set(tangentAxis ? axisTangent(n, tangentAxis) : isotropicFrame(n)[0], 3 * i);
   }
-  const levels = mipChain(smooth.data, smooth.width, smooth.height);
-  const texelSolidAngle = 4 * Math.PI / (smooth.width * smooth.height);
-  const data = new Float64Array(MAP_SCALES.length * width * rows * 3);
-  const value = [0, 0, 0], d = [0, 0, 0];
-  MAP_SCALES.forEach((scale, level) => {
-    const { lobe, weightSum } = lobeSamples(samples, ndf, scale);
-    for (let i = 0; i < width * rows; i++) {
-      const [n, t, b] = frames[i];
-      const total = [0, 0, 0];
-      for (const { l, weight, shorter } of lobe) {
-        for (let c = 0; c < 3; c++) d[c] = l[0] * t[c] + l[1] * b[c] + l[2] * n[c];
-        mipLookup(levels, d, Math.log2(shorter / Math.sqrt(texelSolidAngle)), value);
-        for (let c = 0; c < 3; c++) total[c] += value[c] * weight[c];
-      }
-      for (let c = 0; c < 3; c++) data[(level * width * rows + i) * 3 + c] = total[c] / weightSum[c];
-    }
-  });
-  return { width, height: MAP_SCALES.length * rows, data };
+  return out;
 }
 
 /**

@@ -9,12 +9,12 @@
 
 import { linkProgram } from "./context.js";
 import { ATTRIBUTE_LOCATIONS, variantAttributes, variantKey } from "./variant.js";
-import { assembleProgramSources, backgroundPassSources, displayPassSources } from "./sources.js";
+import { assembleProgramSources, backgroundPassSources, displayPassSources, prefilterPassSources } from "./sources.js";
 import { clipPlanes, normalize, projectionMatrix, viewMatrix } from "../math.js";
 import { clearToBackdrop } from "./display.js";
 import { blurredBackgroundLod, irradianceMap, mipChain, splitEnvironment, SPARSE_MAX } from "../env/prefilter.js";
 import { buildTables, ndfSamples } from "../env/sampling.js";
-import { MAP_SCALES, directionalTexels } from "../env/prefiltered.js";
+import { MAP_SAMPLES, MAP_SCALES, directionalTexels } from "../env/prefiltered.js";
 import { maskingByTheta, maskingTexels } from "./masking-table.js";
 
 const NDF_UNIT = 0;
@@ -68,22 +68,17 @@ function equirectTexture(gl, levels) {
   return texture;
 }
 
-/** M of env/prefiltered.js ({ width, height = levels × rows, data }) as a 3D RGBA32F texture, its levels the
- * layers, LINEAR (u repeats, v and the level clamp), so one fetch mixes two levels (env.glsl envPrefilteredMean). */
-function prefilteredTexture(gl, map) {
+/** An empty W × W/2 × layers RGBA32F 3D texture for M, LINEAR (u repeats, v and the level clamp), so one
+ * fetch mixes two levels (env.glsl envPrefilteredMean); drawn layer by layer (`drawPrefilteredMap`). */
+function prefilteredTexture(gl, width, layers) {
   const texture = gl.createTexture();
   gl.bindTexture(gl.TEXTURE_3D, texture);
-  gl.pixelStorei(gl.UNPACK_ALIGNMENT, 4);
-  const layers = MAP_SCALES.length;
-  gl.texImage3D(gl.TEXTURE_3D, 0, gl.RGBA32F, map.width, map.height / layers, layers, 0, gl.RGBA, gl.FLOAT,
-    rgba(map.data, map.width * map.height));
+  gl.texStorage3D(gl.TEXTURE_3D, 1, gl.RGBA32F, width, width / 2, layers);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MIN_FILTER, gl.LINEAR);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAG_FILTER, gl.LINEAR);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_WRAP_S, gl.REPEAT);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_WRAP_T, gl.CLAMP_TO_EDGE);
   gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_WRAP_R, gl.CLAMP_TO_EDGE);
-  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_BASE_LEVEL, 0);
-  gl.texParameteri(gl.TEXTURE_3D, gl.TEXTURE_MAX_LEVEL, 0);
   return texture;
 }
 
@@ -199,16 +194,16 @@ export class Renderer {
       }
     }
     const sparse = tableTexture(gl, SPARSE_MAX, 2, table);
-    this.environment = { map, background, irradiance, sparse, sparseCount: split.count, width, height, maxLod: levels.length - 1,
-      smooth: { data: split.smooth, width, height } };
+    this.environment = { map, background, irradiance, sparse, sparseCount: split.count, width, height, maxLod: levels.length - 1 };
     this.setPrefiltered(null);
   }
 
   /**
-   * Set or clear what ENV_PREFILTERED variants read: `built` = { map {width, height, data}, table,
-   * azimuths } from env/prefiltered.js (`prefilteredMap`, `directionalTable`; built off the main
-   * thread by env/prefiltered-builder.js from `environment.smooth` and the NDF). Cleared with each
-   * environment; the caller rebuilds it after each change of the NDF, the environment or the terms.
+   * Set or clear what ENV_PREFILTERED variants read: `built` = { width, lobes, tangents, table,
+   * azimuths } from env/prefiltered.js (`mapLobes`, `texelTangents`, `directionalTable`; made off the
+   * main thread by env/prefiltered-builder.js from the NDF). M is drawn here from the environment's
+   * smooth map (`drawPrefilteredMap`). Cleared with each environment; the caller rebuilds it after each
+   * change of the NDF, the environment or the terms.
    */
   setPrefiltered(built) {
     const gl = this.gl;
@@ -219,7 +214,53 @@ export class Renderer {
     }
     if (!built) return;
     const { width, height, data } = directionalTexels(built.table, built.azimuths);
-    this.prefiltered = { map: prefilteredTexture(gl, built.map), table: tableTexture(gl, width, height, data, gl.LINEAR) };
+    this.prefiltered = { map: this.drawPrefilteredMap(built), table: tableTexture(gl, width, height, data, gl.LINEAR) };
+  }
+
+  /**
+   * M as a new 3D texture: env_prefilter.frag drawn into each layer from the lobe table and texel
+   * tangents over the environment's smooth map (ndfshade_core/render/gl_prefilter.py). Queued on the
+   * GPU like a frame, nothing read back; the framebuffer and viewport are restored.
+   */
+  drawPrefilteredMap({ width, lobes, tangents }) {
+    const gl = this.gl, rows = width / 2, layers = MAP_SCALES.length;
+    let entry = this.programs.get("prefilter");
+    if (!entry) {
+      const { vertex, fragment } = prefilterPassSources(this.chunks);
+      entry = linkProgram(gl, vertex, fragment);
+      entry.vao = gl.createVertexArray();
+      this.programs.set("prefilter", entry);
+    }
+    const texture = prefilteredTexture(gl, width, layers);
+    const lobeTexture = tableTexture(gl, MAP_SAMPLES, 2 * layers, Float32Array.from(lobes));
+    const tangentTexture = tableTexture(gl, width, rows, rgba(tangents, width * rows));
+    const framebuffer = gl.createFramebuffer();
+    const previous = { framebuffer: gl.getParameter(gl.FRAMEBUFFER_BINDING), viewport: gl.getParameter(gl.VIEWPORT) };
+    gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
+    gl.viewport(0, 0, width, rows);
+    for (const capability of [gl.DEPTH_TEST, gl.CULL_FACE, gl.BLEND, gl.SCISSOR_TEST]) gl.disable(capability);
+    gl.useProgram(entry.program);
+    const u = entry.uniforms;
+    [[ENV_UNIT, u.u_env, this.environment.map], [ENV_IRRADIANCE_UNIT, u.u_prefilter_lobe, lobeTexture],
+      [ENV_SPARSE_UNIT, u.u_prefilter_tangents, tangentTexture]].forEach(([unit, location, bound]) => {
+      gl.activeTexture(gl.TEXTURE0 + unit);
+      gl.bindTexture(gl.TEXTURE_2D, bound);
+      gl.uniform1i(location, unit);
+    });
+    gl.uniform1f(u.u_env_texel_solid_angle, (4 * Math.PI) / (this.environment.width * this.environment.height));
+    gl.bindVertexArray(entry.vao);
+    for (let layer = 0; layer < layers; layer++) {
+      gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, texture, 0, layer);
+      gl.uniform1i(u.u_prefilter_level, layer);
+      gl.drawArrays(gl.TRIANGLES, 0, 3);
+    }
+    gl.bindVertexArray(null);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, previous.framebuffer);
+    gl.viewport(...previous.viewport);
+    gl.deleteFramebuffer(framebuffer);
+    gl.deleteTexture(lobeTexture);
+    gl.deleteTexture(tangentTexture);
+    return texture;
   }
 
   /** The texture of a G1 table by azimuth, made once per table. */

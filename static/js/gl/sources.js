@@ -13,6 +13,8 @@ export const STAGE_CHUNKS = { vertex: "ndf.vert", fragment: "ndf.frag" };
 export const ENVIRONMENT_CHUNKS = ["env_map.glsl", "env.glsl"];
 /** The environment's background pass: display_pass.vert with these (ndfshade_core/render/gl_environment.py). */
 export const BACKGROUND_CHUNKS = ["env_map.glsl", "env_background.frag"];
+/** The `prefiltered` method's M: display_pass.vert with these (ndfshade_core/render/gl_prefilter.py). */
+export const PREFILTER_CHUNKS = ["env_map.glsl", "env_prefilter.frag"];
 /** The display transform (tone map + sRGB) and the stages that use it or feed painting. */
 export const DISPLAY_CHUNK = "display.glsl";
 export const COORDS_STAGE = "view_coords.frag";
@@ -79,10 +81,18 @@ export function backgroundPassSources(chunks, toneMap = null) {
   };
 }
 
+/** Sources of the pass that draws one level of M (env_prefilter.frag), as gl_prefilter.py assembles them. */
+export function prefilterPassSources(chunks) {
+  return {
+    vertex: VERSION_LINE + PRECISION_BLOCK + body(chunks, DISPLAY_PASS_CHUNKS.vertex),
+    fragment: VERSION_LINE + PRECISION_BLOCK + body(chunks, PREFILTER_CHUNKS),
+  };
+}
+
 /** Fetch every chunk under `base` (e.g. "/static/shaders/") into { name: text }. */
 export async function loadChunks(base) {
   const names = [...new Set([...COMMON_CHUNKS, ...Object.values(STAGE_CHUNKS), COORDS_STAGE, ...DISPLAY_PASS_CHUNKS.vertex,
-    ...DISPLAY_PASS_CHUNKS.fragment, ...ENVIRONMENT_CHUNKS, ...BACKGROUND_CHUNKS])];
+    ...DISPLAY_PASS_CHUNKS.fragment, ...ENVIRONMENT_CHUNKS, ...BACKGROUND_CHUNKS, ...PREFILTER_CHUNKS])];
   const texts = await Promise.all(names.map(async (name) => {
     const response = await fetch(base + name);
     if (!response.ok) throw new Error(`shader ${name} could not be loaded (${response.status})`);
