@@ -1,5 +1,6 @@
 // The view's prefiltered builds (static/js/app/prefiltered-view.js): one build in the worker at a
-// time, however many strokes arrive; the result drawn at once, then the newest lobe built.
+// time, however many strokes arrive; the result drawn at once, then the newest lobe built; none asked
+// for while a drag goes on and a build is held.
 import test from "node:test";
 import assert from "node:assert/strict";
 import { PrefilteredView } from "../../static/js/app/prefiltered-view.js";
@@ -11,10 +12,10 @@ function heldBuilder() {
 }
 
 function scene() {
-  const environment = { smooth: { data: new Float32Array(3), width: 1, height: 1 } };
+  const environment = { width: 1, height: 1 };
   const renderer = { environment, prefiltered: null, ndfState: { normalized: { data: new Float64Array(3) }, width: 1, height: 1 },
     setPrefiltered(built) { this.prefiltered = built; } };
-  const editor = { renderer, render: { envMethod: "prefiltered" }, environmentShown: () => true, invalidations: 0,
+  const editor = { renderer, render: { envMethod: "prefiltered" }, environmentShown: () => true, invalidations: 0, drag: { active: false },
     invalidate() { this.invalidations += 1; }, showError(message) { throw new Error(message); } };
   return { editor, renderer };
 }
@@ -73,4 +74,24 @@ test("the sampled method asks for no build", () => {
   editor.render.envMethod = "sampled";
   new PrefilteredView(editor, () => builder).ensure(spec());
   assert.equal(builder.requests.length, 0);
+});
+
+test("a drag keeps the held build and the next is asked for when it ends", async () => {
+  const { editor, renderer } = scene();
+  const builder = heldBuilder();
+  const view = new PrefilteredView(editor, () => builder);
+  editor.drag.active = true;
+  view.ensure(spec());  // nothing held yet: the first build is asked for even during a drag
+  assert.equal(builder.requests.length, 1);
+  builder.requests[0].resolve({ map: "M0", ms: 5 });
+  await settle();
+  renderer.ndfState = { ...renderer.ndfState, normalized: { data: new Float64Array(3).fill(1) } };
+  view.ensure(spec(true));
+  assert.equal(builder.requests.length, 1, "a stroke's moves build nothing while it goes on");
+  assert.equal(view.deferred, true);
+  assert.match(view.describe(spec(true).variant, spec(true)), /when the drag ends/);
+  editor.drag.active = false;  // the drag's end draws a frame (app/editor.js), which asks again
+  view.ensure(spec(true));
+  assert.equal(builder.requests.length, 2);
+  assert.equal(view.deferred, false);
 });

@@ -58,7 +58,7 @@ export class Editor {
     this.framesCompleted = 0;
     this.completedListeners = [];
     this.resolution = new ResolutionScale();
-    this.drag = new DragWatch(window, () => { if (this.drawn && this.drawn.scale < 1) this.invalidate(); });
+    this.drag = new DragWatch(window, () => { if (this.drawn && (this.drawn.scale < 1 || this.prefilter.deferred)) this.invalidate(); });
     this.params = structuredClone(DEFAULT_PARAMETERS);
     this.ndf = blankNdf(256);
     this.diffuse = null;

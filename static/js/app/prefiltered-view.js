@@ -1,9 +1,12 @@
 /**
  * The view's `prefiltered` environment method: keeps the renderer's split-sum build (M and the
  * directional table, env/prefiltered.js) in step with the NDF, the environment, its rotation and
- * the terms, built off the main thread (env/prefiltered-builder.js). Frames never wait for it:
- * until the first build for an environment arrives they draw `sampled` at a small N, and while a
- * newer NDF is being built they keep the last build (the lights already show the new lobe).
+ * the terms: its CPU part off the main thread (env/prefiltered-builder.js), M drawn on the GPU
+ * (Renderer.drawPrefilteredMap). Frames never wait for it: until the first build for an environment
+ * arrives they draw `sampled` at a small N, and while a newer NDF is being built they keep the last
+ * build (the lights already show the new lobe). While the user drags (a stroke, a slider, a turn of
+ * the environment) a held build is kept and the next one asked for when the drag ends, so the
+ * GPU's passes over M (~0.1-0.6 s each in software GL) never compete with the drag's frames.
  */
 
 import { PrefilteredBuilder } from "../env/prefiltered-builder.js";
@@ -47,6 +50,7 @@ export class PrefilteredView {
     this.failedKey = null;     // the key of a build that failed (not asked again)
     this.builds = 0;           // builds completed (tests, the tier line)
     this.lastMs = null;        // the last build's time in the worker
+    this.deferred = false;     // a build waits for the drag to end
     this.error = null;
   }
 
@@ -79,7 +83,12 @@ export class PrefilteredView {
     const renderer = this.editor.renderer;
     const request = prefilterRequest(spec, renderer.ndfState);
     const key = buildKey(request, renderer.environment);
+    this.deferred = false;
     if (sameKey(key, this.builtKey) || sameKey(key, this.failedKey)) return;
+    if (this.editor.drag.active && this.builtKey?.[0] === renderer.environment) {
+      this.deferred = true;  // the drag's frames keep the held build; its end draws a frame that asks again
+      return;
+    }
     this.inFlight = true;
     this.builder ??= this.makeBuilder();
     this.builder.build(request).then((built) => {
@@ -104,7 +113,9 @@ export class PrefilteredView {
   describe(variant, spec) {
     if (variant.envPrefiltered) {
       const time = this.lastMs === null ? "" : `, built in ${Math.round(this.lastMs)} ms`;
-      return this.isCurrent(spec) ? `environment prefiltered (split sum${time})` : "environment prefiltered (rebuilding for the new lobe…)";
+      if (this.isCurrent(spec)) return `environment prefiltered (split sum${time})`;
+      return this.deferred ? "environment prefiltered (rebuilt for the new lobe when the drag ends)"
+        : "environment prefiltered (rebuilding for the new lobe…)";
     }
     if (variant.envSamples <= 0) return "";
     return this.wanted(spec) ? `environment sampled with N = ${variant.envSamples} until the prefilter is built`
