@@ -26,7 +26,7 @@ from .http.bodies import BodyGate, BodyPace
 from .http.caching import RevalidatedStaticFiles
 from .http.middleware import HeadAsGet, SecurityHeaders
 from .pages.docs import ASSETS_DIR, ASSETS_URL
-from .routes import environments, infer, jobs, material_renders, materials, meshes, pages, render, service
+from .routes import environments, infer, jobs, library, material_renders, materials, meshes, pages, render, service
 from .services import Services
 
 
@@ -59,6 +59,7 @@ def create_app(config: ServerConfig) -> FastAPI:
         material_renders.router(config.limits),
         meshes.router,
         environments.router,
+        library.router(config.limits),
         render.router,
         infer.router,
         jobs.router,

@@ -117,6 +117,28 @@ def environment_radiance(decoding: dict, data: bytes | None = None, builtin: str
     return len(header).to_bytes(4, "little") + header + np.ascontiguousarray(radiance, dtype="<f4").tobytes()
 
 
+def environment_preview(decoding: dict, data: bytes | None = None, builtin: str | None = None) -> bytes:
+    """A small tone-mapped PNG of an uploaded (`data`) or builtin environment (render.environment_preview)."""
+    from ndfshade_core.environment.builtin import builtin_radiance
+    from ndfshade_core.environment.load import decode_environment_bytes
+    from ndfshade_core.render.environment_preview import environment_preview as preview
+
+    if data is not None:
+        return preview(decode_environment_bytes(data, **decoding))
+    if builtin is not None:
+        return preview(builtin_radiance(builtin))
+    raise ValueError("an environment preview needs the uploaded bytes or a builtin's name")
+
+
+def library_thumbnail(entry_id: str, size: int) -> bytes:
+    """PNG bytes of a library material (ndfshade_core.library) on the sphere's thumbnail scene in tier
+    `LIBRARY_THUMBNAIL_TIER` (auto's reference search costs ~10 s a thumbnail on llvmpipe, pixel ~0.3 s)."""
+    from ndfshade_core.library import LIBRARY_THUMBNAIL_TIER, library_material
+    from ndfshade_core.render.thumbnails import render_thumbnail
+
+    return render_thumbnail(library_material(entry_id), size, tier=LIBRARY_THUMBNAIL_TIER)
+
+
 def pack_builtin(mesh: dict, attributes: list[str], tangent_axis: list[float]) -> bytes:
     """Packed buffers of a builtin mesh; `mesh` is scene JSON's ``{"builtin": name, ...params}``."""
     from ndfshade_core.mesh.build import build_mesh
@@ -487,6 +509,8 @@ JOBS: dict[str, dict[str, Callable[..., Any]]] = {
     },
     "render": {
         "thumbnail": thumbnail,
+        "library_thumbnail": library_thumbnail,
+        "environment_preview": environment_preview,
         "render": render,
         "pathtraced": pathtraced,
         "fit": fit,

@@ -1,4 +1,5 @@
-"""Environment routes: the builtins and formats, upload one, its info, and the decoded radiance of either kind."""
+"""Environment routes: the builtins and formats, upload one, its info, and the decoded radiance and a small
+tone-mapped preview (the editor's environment strip) of either kind."""
 
 from __future__ import annotations
 
@@ -12,13 +13,14 @@ from pydantic import BaseModel
 from ndfshade_core.environment.cubemap import layout_warnings
 from ndfshade_core.environment.load import FORMAT_NAMES as ENVIRONMENT_FORMATS
 from ndfshade_core.environment.spec import BUILTIN_NAMES as ENVIRONMENT_BUILTINS
+from ndfshade_core.render.environment_preview import PREVIEW_VERSION
 
 from ..cache.disk import CACHE_VERSION
 from ..http import caching, errors
 from ..http.caching import etag, not_modified, validators
 from ..http.errors import ApiError, responses
 from ..services import Shared
-from .answers import BUILTIN_CACHE, NOT_MODIFIED, OCTET, links
+from .answers import BUILTIN_CACHE, NOT_MODIFIED, OCTET, PNG, SHAREABLE, links
 from .params import ContentId, EnvironmentName
 
 router = APIRouter(tags=["environments"])
@@ -129,3 +131,48 @@ async def get_builtin_environment_radiance(name: EnvironmentName, request: Reque
     if caching.matches(request, tag):
         return not_modified(tag, BUILTIN_CACHE)
     return await shared.streamed(key, make, "application/octet-stream", validators(tag, BUILTIN_CACHE))
+
+
+@router.get(
+    "/api/environments/{environment_id}/preview.png",
+    response_class=Response,
+    responses={200: PNG, **responses(400, 404, 503, 504), **NOT_MODIFIED},
+)
+async def get_environment_preview(environment_id: ContentId, request: Request, shared: Shared) -> Response:
+    """The uploaded panorama shrunk to 128×64 and tone-mapped (Khronos PBR Neutral), a PNG cached on disk."""
+
+    async def make() -> bytes:
+        return await shared.job(
+            "render",
+            "environment_preview",
+            data=await shared.stored_environment(environment_id),
+            decoding=shared.limits.environment_decoding(),
+        )
+
+    key = ("environment-preview", CACHE_VERSION, PREVIEW_VERSION, environment_id)
+    tag = etag(*key)
+    if await shared.unchanged(request, tag, shared.store.has_environment, environment_id):
+        return not_modified(tag)
+    data = await shared.cached(key, make)
+    return Response(data, media_type="image/png", headers={**validators(tag), **SHAREABLE})
+
+
+@router.get(
+    "/api/builtin-environments/{name}/preview.png",
+    response_class=Response,
+    responses={200: PNG, **responses(400, 503, 504), **NOT_MODIFIED},
+)
+async def get_builtin_environment_preview(name: EnvironmentName, request: Request, shared: Shared) -> Response:
+    """A builtin environment's preview, as for an uploaded one."""
+
+    async def make() -> bytes:
+        return await shared.job(
+            "render", "environment_preview", builtin=name, decoding=shared.limits.environment_decoding()
+        )
+
+    key = ("builtin-environment-preview", CACHE_VERSION, PREVIEW_VERSION, name)
+    tag = etag(*key)
+    if caching.matches(request, tag):
+        return not_modified(tag, BUILTIN_CACHE)
+    data = await shared.cached(key, make)
+    return Response(data, media_type="image/png", headers={**validators(tag, BUILTIN_CACHE), **SHAREABLE})
