@@ -107,6 +107,22 @@ export async function fetchMaterial(id) {
   return request(`/api/materials/${encodeURIComponent(id)}`, {}, (r) => r.json());
 }
 
+/** The material library: { version, entries: [{ id, name, kind, description, material_url, thumbnail_url }] }. */
+export async function listLibrary() {
+  return request("/api/library", {}, (r) => r.json());
+}
+
+/** A library entry's complete material JSON. */
+export async function fetchLibraryMaterial(id) {
+  return request(`/api/library/${encodeURIComponent(id)}`, {}, (r) => r.json());
+}
+
+/** The URL of an environment's small tone-mapped preview PNG: a builtin's name, or an uploaded one's `env:<id>`. */
+export function environmentPreviewUrl(value) {
+  return value.startsWith("env:") ? `/api/environments/${encodeURIComponent(value.slice(4))}/preview.png`
+    : `/api/builtin-environments/${encodeURIComponent(value)}/preview.png`;
+}
+
 /**
  * A stored material on a mesh as glTF 2.0 binary (a Blob): `mesh` is the scene's mesh, an
  * uploaded one (`{id}`) or a builtin with its parameters (`{builtin, params}`).

@@ -21,6 +21,9 @@ export class FileNames {
   /** The file name `id` was uploaded as, or `fallback`. */
   name(id, fallback = "uploaded file") { return this.names.get(id) ?? fallback; }
 
+  /** Every [id, name] remembered, oldest first. */
+  entries() { return [...this.names]; }
+
   /** Remember that `id` came from the file `name`. */
   remember(id, name) {
     this.names.delete(id);

@@ -1,13 +1,15 @@
 /**
- * The environment panel: builtin or uploaded environment (file input, or a drop of an
- * .hdr/.exr on the view), intensity, rotation, background, the method (prefiltered or sampled),
- * the sampled method's NDF sample count and progressive refinement. The
+ * The environment panel: builtin or uploaded environment (the menu, the strip of previews of
+ * `environment-strip.js`, the file input, or a drop of an .hdr/.exr on the view), intensity,
+ * rotation, background, the method (prefiltered or sampled), the sampled method's NDF sample
+ * count and progressive refinement. The
  * radiance is decoded by the server (POST /api/environments, then fetched back as float32).
  */
 
 import * as api from "../api.js";
 import { byId } from "./dom.js";
 import { makeEnvironment } from "../app/state.js";
+import { EnvironmentStrip } from "./environment-strip.js";
 
 /** File names the panel takes as environments when dropped on the view. */
 export const ENVIRONMENT_FILE = /\.(hdr|exr|npy)$/i;
@@ -15,13 +17,8 @@ export const ENVIRONMENT_FILE = /\.(hdr|exr|npy)$/i;
 export class EnvironmentPanel {
   constructor(editor) {
     this.editor = editor;
-    byId("environment").addEventListener("change", (e) => {
-      const value = e.target.value;
-      const current = editor.scene.environment ?? makeEnvironment();
-      if (!value) editor.setEnvironment(null);
-      else if (value.startsWith("env:")) editor.setEnvironment({ ...current, builtin: null, image: value });
-      else editor.setEnvironment({ ...current, builtin: value, image: null });
-    });
+    byId("environment").addEventListener("change", (e) => this.choose(e.target.value));
+    this.strip = new EnvironmentStrip(editor, (value) => this.choose(value));
     byId("upload-environment").addEventListener("change", async (e) => {
       const file = e.target.files[0];
       e.target.value = "";
@@ -36,6 +33,15 @@ export class EnvironmentPanel {
     byId("env-progressive").addEventListener("change", (e) => editor.setRender({ progressive: e.target.checked }));
     byId("env-samples").addEventListener("change", (e) => editor.setRender({ envSamples: e.target.value === "auto" ? "auto" : Number(e.target.value) }));
     editor.onFrame(() => this.render());
+  }
+
+  /** Light the scene with `value`: "" none, a builtin's name, or an upload's `env:<id>` (one undo step). */
+  choose(value) {
+    const editor = this.editor;
+    const current = editor.scene.environment ?? makeEnvironment();
+    if (!value) editor.setEnvironment(null);
+    else if (value.startsWith("env:")) editor.setEnvironment({ ...current, builtin: null, image: value });
+    else editor.setEnvironment({ ...current, builtin: value, image: null });
   }
 
   /** Upload an environment file to the server and light the scene with it (its warnings shown in the message bar). */
@@ -64,6 +70,7 @@ export class EnvironmentPanel {
       menu.add(new Option(this.editor.environmentName(e), value));
     }
     menu.value = value;
+    this.strip.render();
     for (const id of ["environment-intensity", "environment-rotation", "environment-background", "env-method"]) byId(id).disabled = !e;
     if (e) {
       byId("environment-intensity").value = String(e.intensity);

@@ -2,11 +2,13 @@
  * Material coefficients: ka, kd, ks, f0 as a colour picker (sRGB display of the linear
  * value) beside three linear numbers, plus the term switches, tangent source and axis and
  * the optional diffuse texture. Invalid numbers are marked and explained beside the field.
+ * The material library (`library.js`), whole materials to start from, comes with it.
  */
 
 import { byId, el } from "./dom.js";
 import { hexToLinear, linearToHex } from "../colour.js";
 import { bindChecked, checkNumber, checkVec3, markField } from "./validation.js";
+import { LibraryPanel } from "./library.js";
 
 /** @type {[string, number, number][]} */
 const COEFFICIENTS = [["ka", 0, 1e6], ["kd", 0, 1e6], ["ks", 0, 1e6], ["f0", 0, 1]];
@@ -59,6 +61,7 @@ export class MaterialPanel {
       if (file) await editor.setDiffuseFile(file);
     });
     byId("clear-texture").addEventListener("click", () => editor.setDiffuse(null));
+    this.library = new LibraryPanel(editor);
   }
 
   /** Show the editor's parameters in the controls. */
