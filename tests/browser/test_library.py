@@ -48,6 +48,10 @@ def open_entry(editor, entry_id: str, name: str) -> None:
 
 def test_library_entry_starts_a_draft_of_the_whole_material(page_editor, server_url) -> None:
     editor, page = page_editor, page_editor.page
+    fetched = (
+        "() => performance.getEntriesByType('resource').map((e) => e.name).filter((n) => n.includes('/api/library'))"
+    )
+    assert page.evaluate(fetched) == []  # below the fold at boot: nothing asked of the server yet
     page.locator("#library-panel").scroll_into_view_if_needed()
     page.wait_for_selector('.library-entry[data-id="polished-gold"].loaded', timeout=TIMEOUT_MS)
     tiles = page.locator(".library-entry")
@@ -68,7 +72,12 @@ def test_library_entry_starts_a_draft_of_the_whole_material(page_editor, server_
         timeout=TIMEOUT_MS,
     )
     page.set_viewport_size({"width": 1440, "height": 900})
+    page.locator("#library-panel").scroll_into_view_if_needed()
     page.screenshot(path=str(screenshot_path("library-desktop.png")))
+    page.set_viewport_size({"width": 390, "height": 844})
+    page.locator("#library-panel").scroll_into_view_if_needed()
+    page.screenshot(path=str(screenshot_path("library-phone.png")))
+    page.set_viewport_size({"width": 1280, "height": 800})
 
     # an example with a diffuse texture: the whole seed example, texture included
     star = parse_material(page.request.get(server_url + "api/library/star").json())
@@ -97,7 +106,6 @@ def pressed(page) -> list[str]:
 
 def test_environment_strip_selects_and_highlights(page_editor, tmp_path) -> None:
     editor, page = page_editor, page_editor.page
-    page.set_viewport_size({"width": 1280, "height": 800})
     page.locator("#environment-panel").scroll_into_view_if_needed()
     page.wait_for_selector('.environment-choice[data-value="sunset"].loaded', timeout=TIMEOUT_MS)
     assert [page.eval_on_selector_all(".environment-choice", "(ts) => ts.map((t) => t.dataset.value)")][0][:4] == [
@@ -143,4 +151,7 @@ def test_environment_strip_selects_and_highlights(page_editor, tmp_path) -> None
     editor.idle()
     assert editor.state()["scene"]["environment"]["image"] == image and pressed(page) == [image]
     page.locator("#environment-panel").screenshot(path=str(screenshot_path("environment-strip.png")))
+    page.set_viewport_size({"width": 390, "height": 844})
+    page.locator("#environment-strip").scroll_into_view_if_needed()
+    page.screenshot(path=str(screenshot_path("environment-strip-phone.png")))
     assert not editor.errors, editor.errors

@@ -117,13 +117,15 @@ def test_builtin_preview_is_the_tone_mapped_panorama(server: LiveServer) -> None
 
 
 def test_uploaded_preview_follows_the_upload(server: LiveServer) -> None:
-    info = server.client.post("/api/environments", files={"file": ("sky.exr", exr(SKY))}).json()
+    # dimmer than test_environments' sky (bytes of its own: that test expects its upload to be new), below the
+    # tone map's shoulder
+    info = server.client.post("/api/environments", files={"file": ("sky.exr", exr(SKY * 0.3))}).json()
     answer = server.client.get(f"/api/environments/{info['id']}/preview.png")
     assert answer.status_code == 200, answer.text
     pixels = png(answer.content)
     assert pixels.shape == SKY.shape  # smaller than the preview: kept at its own size
-    brighter = pixels[8, :, 0].argmax()  # the sky's red peaks where sin is 1: a quarter of the way across
-    assert abs(int(brighter) - 8) <= 2
+    # the tone map is monotonic: each row's red follows the sky's (a sine across, peaking a quarter of the way)
+    assert np.corrcoef(pixels[8, :, 0].astype(float), SKY[8, :, 0])[0, 1] > 0.98
     missing = server.client.get(f"/api/environments/{'0' * 32}/preview.png")
     assert missing.status_code == 404 and missing.json()["field"] == "id"
 
