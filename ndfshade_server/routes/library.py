@@ -30,6 +30,7 @@ def router(limits: Limits) -> APIRouter:
     """The library routes, the thumbnail's `size` within `limits`."""
     routes = APIRouter(tags=["library"])
     size_type = Annotated[int, Query(ge=limits.thumbnail_min, le=limits.thumbnail_max)]
+    default_size = min(max(DEFAULT_THUMBNAIL_SIZE, limits.thumbnail_min), limits.thumbnail_max)
 
     @routes.get("/api/library")
     async def list_library() -> dict[str, Any]:
@@ -69,7 +70,7 @@ def router(limits: Limits) -> APIRouter:
         responses={200: PNG, **responses(400, 404, 503, 504), **NOT_MODIFIED},
     )
     async def get_library_thumbnail(
-        entry_id: EntryId, request: Request, shared: Shared, size: size_type = DEFAULT_THUMBNAIL_SIZE
+        entry_id: EntryId, request: Request, shared: Shared, size: size_type = default_size
     ) -> Response:
         """A PNG of the entry on the sphere under the thumbnails' rig and studio (tier pixel), cached on disk."""
         _known(entry_id)

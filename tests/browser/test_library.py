@@ -67,10 +67,8 @@ def test_library_entry_starts_a_draft_of_the_whole_material(page_editor, server_
     assert after["scene"] == before_state["scene"]  # the library replaces the material, not the scene
     assert after["frameCount"] > before_state["frameCount"]
     assert np.abs(view_pixels(editor) - before_pixels).mean() > 2  # the view shows the gold
-    page.wait_for_function(
-        "() => [...document.querySelectorAll('#drafts option')].some((o) => o.selected && o.text.startsWith('polished gold'))",
-        timeout=TIMEOUT_MS,
-    )
+    selected_draft = "() => [...document.querySelectorAll('#drafts option')].find((o) => o.selected)?.text ?? ''"
+    page.wait_for_function(f"() => ({selected_draft})().startsWith('polished gold')", timeout=TIMEOUT_MS)
     page.set_viewport_size({"width": 1440, "height": 900})
     page.locator("#library-panel").scroll_into_view_if_needed()
     page.screenshot(path=str(screenshot_path("library-desktop.png")))
