@@ -22,15 +22,9 @@ def shrink_equirect(radiance: np.ndarray, width: int = PREVIEW_WIDTH) -> np.ndar
         return np.asarray(radiance, dtype=np.float32)
     row_edges = np.linspace(0, rows, height + 1).astype(int)
     column_edges = np.linspace(0, columns, width + 1).astype(int)
-    # block sums via cumulative sums: exact means of uneven blocks (a 1000-wide panorama into 128)
-    summed = np.cumsum(np.cumsum(np.asarray(radiance, dtype=np.float64), axis=0), axis=1)
-    summed = np.pad(summed, ((1, 0), (1, 0), (0, 0)))
-    total = (
-        summed[row_edges[1:]][:, column_edges[1:]]
-        - summed[row_edges[:-1]][:, column_edges[1:]]
-        - summed[row_edges[1:]][:, column_edges[:-1]]
-        + summed[row_edges[:-1]][:, column_edges[:-1]]
-    )
+    # block sums by reduceat (uneven blocks too: a 1000-wide panorama into 128), in float64
+    total = np.add.reduceat(np.asarray(radiance, dtype=np.float64), row_edges[:-1], axis=0)
+    total = np.add.reduceat(total, column_edges[:-1], axis=1)
     area = np.outer(np.diff(row_edges), np.diff(column_edges))[:, :, None]
     return (total / area).astype(np.float32)
 
