@@ -11,6 +11,7 @@ import { displayImage } from "./gl/display.js";
 import { createFloatTarget, readFloatTarget } from "./gl/context.js";
 import { makeVariant } from "./gl/variant.js";
 import { PrefilteredBuilder } from "./env/prefiltered-builder.js";
+import { MAP_SCALES } from "./env/prefiltered.js";
 import { prefilterRequest } from "./app/prefiltered-view.js";
 import { contentBox } from "./app/view-paint.js";
 
@@ -110,6 +111,39 @@ export function installTestHook(editor) {
         } finally {
           target.dispose();
         }
+      } finally {
+        builder.terminate();
+      }
+    },
+    /**
+     * { workerMs, gpuMs }: the prefiltered build of the current view, as after a stroke: its CPU part
+     * in a fresh worker, and M's GPU passes (median of `passes` builds, each waited for by reading one
+     * texel of every layer; a bench's measurement, never on the frame path).
+     */
+    async benchPrefilter(passes = 3) {
+      editor.updateNdf();
+      const spec = editor.frameSpec();
+      const variant = makeVariant({ ...spec.variant, envPrefiltered: true });
+      const builder = new PrefilteredBuilder();
+      try {
+        const built = await builder.build(prefilterRequest({ ...spec, variant }, editor.renderer.ndfState));
+        const gl = editor.gl, framebuffer = gl.createFramebuffer(), previous = gl.getParameter(gl.FRAMEBUFFER_BINDING);
+        const times = [];
+        for (let k = 0; k <= passes; k++) {  // the first compiles the program: not counted
+          const began = performance.now();
+          const map = editor.renderer.drawPrefilteredMap(built);
+          gl.bindFramebuffer(gl.FRAMEBUFFER, framebuffer);
+          for (let layer = 0; layer < MAP_SCALES.length; layer++) {
+            gl.framebufferTextureLayer(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, map, 0, layer);
+            gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.FLOAT, new Float32Array(4));
+          }
+          gl.bindFramebuffer(gl.FRAMEBUFFER, previous);
+          if (k > 0) times.push(performance.now() - began);
+          gl.deleteTexture(map);
+        }
+        gl.deleteFramebuffer(framebuffer);
+        times.sort((a, b) => a - b);
+        return { workerMs: built.ms, gpuMs: times[Math.floor(times.length / 2)] };
       } finally {
         builder.terminate();
       }

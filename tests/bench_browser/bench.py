@@ -62,7 +62,7 @@ def frame_times(browser, url: str, rounds: int, frames: int) -> dict:
     so load from other processes on the machine hits all of them alike."""
     editor = browser.new_page(viewport={"width": 1600, "height": 900})
     editor.goto(url)
-    editor.wait_for_function("() => !!window.ndfshade")
+    editor.wait_for_function("() => !!window.ndfshade", timeout=180_000)
     editor.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", [WIDTH, HEIGHT])
     # like for like with three-baseline.js: its one light, and no tone map (three.js' NoToneMapping)
     editor.evaluate(
@@ -71,7 +71,7 @@ def frame_times(browser, url: str, rounds: int, frames: int) -> dict:
     three = browser.new_page(viewport={"width": 1300, "height": 760})
     three.route(BASELINE_ORIGIN + "**", serve_baseline_files)
     three.goto(BASELINE_ORIGIN + "three.html")
-    three.wait_for_function("() => window.threeReady === true")
+    three.wait_for_function("() => window.threeReady === true", timeout=180_000)
     results = {}
     for mesh, params in MESHES.items():
         query = "&".join(f"{k}={v}" for k, v in params.items())
@@ -122,7 +122,7 @@ def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict
         )
     editor = browser.new_page(viewport={"width": 1600, "height": 900})
     editor.goto(url)
-    editor.wait_for_function("() => !!window.ndfshade")
+    editor.wait_for_function("() => !!window.ndfshade", timeout=180_000)
     editor.evaluate("([w, h]) => window.ndfshade.setCanvasSize(w, h)", [WIDTH, HEIGHT])
     # like for like with three.js: the baseline's one light (the editor needs one), no background drawn, no tone map
     environment = {"builtin": ENV_BUILTIN, "image": None, "intensity": 1, "rotationDeg": 0, "background": "colour"}
@@ -138,7 +138,7 @@ def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict
     three = browser.new_page(viewport={"width": 1300, "height": 760})
     three.route(BASELINE_ORIGIN + "**", serve_baseline_files)
     three.goto(BASELINE_ORIGIN + "three.html")
-    three.wait_for_function("() => window.threeReady === true")
+    three.wait_for_function("() => window.threeReady === true", timeout=180_000)
     three.evaluate("(b) => window.threeBench.load(b)", base64.b64encode(packed.content).decode())
     pmrem_ms = three.evaluate(
         "([b, r]) => window.threeBench.useEnvironment(b, r)",
@@ -159,7 +159,9 @@ def environment_frame_times(browser, url: str, rounds: int, frames: int) -> dict
         samples.setdefault("prefiltered", []).append(
             editor.evaluate("([t, n]) => window.ndfshade.benchFrame(t, n)", [ENV_TIER, frames])
         )
-        samples.setdefault("build", []).append(editor.evaluate("() => window.ndfshade.prefilter().ms"))
+        build = editor.evaluate("() => window.ndfshade.benchPrefilter()")
+        samples.setdefault("build", []).append(build["workerMs"])
+        samples.setdefault("build_gpu", []).append(build["gpuMs"])
         editor.evaluate("() => window.ndfshade.setState({scene: {environment: null}})")
         editor.evaluate("() => window.ndfshade.idle()")
         samples.setdefault("lights only", []).append(
@@ -262,7 +264,8 @@ def main() -> int:
     print(
         f"prefiltered {prefiltered:7.1f} ms: {prefiltered / three_ms:.2f}× three.js, "
         f"{prefiltered / lights_ms:.2f}× the lights-only frame ({lights_ms:.1f} ms); "
-        f"its build after a stroke {env_results['build']:.0f} ms (worker)"
+        f"its build after a stroke {env_results['build']:.0f} ms in the worker (lobes, tangents, table) "
+        f"+ {env_results['build_gpu']:.0f} ms of M's GPU passes"
     )
     if args.json:
         args.json.write_text(
