@@ -107,14 +107,15 @@ def test_an_environment_that_is_not_2_to_1_loads_with_its_warning_shown(editor, 
 
 
 def test_screenshots_of_each_builtin(editor):
-    # vertex at N = 64, what auto picks for this scene in the studio ("The auto tier"), without a
-    # decision per environment
+    # vertex, what auto picks for this scene in the studio ("The auto tier"), without a decision per
+    # environment, and the editor's own method, prefiltered: what a user sees on opening it
     editor.set_state(
         {"render": {"tier": "vertex", "progressive": False}}
     )  # the look of each builtin, not its refinement
     editor.page.evaluate("() => window.ndfshade.setCanvasSize(null)")
     for name in ("studio", "overcast", "sunset"):
-        pick(editor, name)
+        pick(editor, name, method="prefiltered")
+        editor.wait_prefiltered()
         shot = editor.page.screenshot(path=str(screenshot_path(f"environment-{name}.png")))
         # the view in the screenshot itself (reading the canvas back would draw a frame more)
         box = editor.page.locator("#view").bounding_box()
