@@ -1,13 +1,25 @@
 /**
- * Orbit (one-pointer drag: mouse, pen or finger), zoom (wheel, or two-finger pinch), turning the
+ * Orbit (one-pointer drag: mouse, pen or finger), zoom (wheel, or two-finger pinch: the camera
+ * distance follows the fingers' distance ratio, at most PINCH_MAX_FACTOR× per gesture), turning the
  * environment (Shift + drag sideways, as in Substance) and reset (double-click or button) of the
  * lit view, all through pointer events.
  */
 
 import { orbit, zoom, framingView } from "../app/state.js";
 import { byId } from "./dom.js";
+import { clamp } from "../math.js";
 
 export const ENV_TURN_DEG_PER_PX = 0.5;  // Shift + drag: the environment turns this much per pixel sideways
+export const PINCH_MAX_FACTOR = 4;  // one pinch moves the camera at most this many times closer or further
+
+/**
+ * Camera distance ratio (new / at the gesture's start) of a pinch whose fingers went from
+ * `startSpread` to `spread` apart: fingers f times further apart bring the camera f times closer,
+ * within PINCH_MAX_FACTOR either way, so one gesture can never fling the camera to a limit.
+ */
+export function pinchRatio(startSpread, spread) {
+  return clamp(startSpread / spread, 1 / PINCH_MAX_FACTOR, PINCH_MAX_FACTOR);
+}
 
 /** `degrees` wrapped into the rotation field's range, −180 … 180, whole degrees. */
 export const wrapDegrees = (degrees) => Math.round(((((degrees + 180) % 360) + 360) % 360) - 180);
@@ -19,7 +31,7 @@ export const wrapDegrees = (degrees) => Math.round(((((degrees + 180) % 360) + 3
  */
 export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
   const pointers = new Map();
-  let spread = null;
+  let pinch = null;  // { spread, distance }: the fingers' and the camera's distance when the second finger came down
   let turning = false;  // this Shift + drag has turned the environment (one undo step per gesture)
   const radius = () => editor.renderer.mesh?.bounds.radius ?? 1;
   const pinchSpread = () => {
@@ -30,18 +42,18 @@ export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
     if ((event.pointerType === "mouse" && event.button !== 0) || !editor.view) return;
     canvas.setPointerCapture(event.pointerId);
     pointers.set(event.pointerId, [event.clientX, event.clientY]);
-    spread = pointers.size === 2 ? pinchSpread() : null;
+    pinch = pointers.size === 2 ? { spread: pinchSpread(), distance: editor.view.distance } : null;
     canvas.style.cursor = event.shiftKey && editor.scene?.environment ? "ew-resize" : "grabbing";
   });
   canvas.addEventListener("pointermove", (event) => {
     const last = pointers.get(event.pointerId);
     if (!last) return;
     pointers.set(event.pointerId, [event.clientX, event.clientY]);
-    if (pointers.size === 2 && spread) {
+    if (pointers.size === 2 && pinch?.spread > 0) {
       const now = pinchSpread();
-      // spreading the fingers apart by a factor f brings the camera f times closer
-      if (now > 0) editor.setView(zoom(editor.view, -Math.log(now / spread) * 1000, radius()));
-      spread = now;
+      // from the gesture's start, so the ratio is exact whatever the steps; zoom keeps the near and far limits
+      const start = { ...editor.view, distance: pinch.distance };
+      if (now > 0) editor.setView(zoom(start, Math.log(pinchRatio(pinch.spread, now)) * 1000, radius()));
     } else if (pointers.size === 1 && event.shiftKey && editor.scene?.environment && editor.setEnvironment) {
       const environment = editor.scene.environment;
       const rotationDeg = wrapDegrees(environment.rotationDeg + (event.clientX - last[0]) * ENV_TURN_DEG_PER_PX);
@@ -55,7 +67,7 @@ export function bindOrbit(editor, canvas, resetButton = byId("reset-view")) {
   });
   const end = (event) => {
     pointers.delete(event.pointerId);
-    spread = null;
+    pinch = null;
     turning = false;
     if (!pointers.size) canvas.style.cursor = "";
   };
