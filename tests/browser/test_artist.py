@@ -417,8 +417,8 @@ def test_phone_layout_puts_a_full_width_view_above_the_panels(browser, server_ur
         def header() -> float:
             return phone.page.evaluate("() => document.querySelector('header.bar').getBoundingClientRect().height")
 
-        folded = header()
-        assert folded <= 110 and not phone.page.is_visible("#download-png"), folded
+        folded = header()  # two rows of 44 px touch targets (test_touch.py) and the status line
+        assert folded <= 140 and not phone.page.is_visible("#download-png"), folded
         phone.page.click("#more-toggle")
         assert phone.page.is_visible("#download-png") and phone.page.is_visible("#help")
         assert (
