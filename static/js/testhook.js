@@ -132,6 +132,8 @@ export function installTestHook(editor) {
     ndfToClient: (x, y) => editor.paintPanel.clientPoint(x, y),
     /** The lights the disk gives no marker (behind the point facing the viewer), as the disk's foot names them. */
     lightsWithoutMarker: () => [...(editor.paintPanel.lightsWithoutMarker ?? [])],
+    /** The paint disk's labels as drawn: { text, left, top, right, bottom } in CSS pixels of the disk canvas. */
+    diskLabels: () => structuredClone(editor.paintPanel.labelBoxes ?? []),
     sceneJson: (width, height) => editor.sceneJson(width, height),
     materialJson: () => editor.materialJson(),
     share: () => editor.share(),

@@ -13,6 +13,7 @@ import { add, axisTangent, cameraBasis, cross, dot, normalize, sub } from "../ma
 import { PRESETS } from "../ndf/presets.js";
 import { bindChecked, checkNumber, markField } from "./validation.js";
 import { canvasFromDisk, diskFromCanvas, fitView, panBy, zoomAt } from "./disk-view.js";
+import { LabelLayout } from "./disk-labels.js";
 
 let displayLut = null;
 
@@ -25,7 +26,13 @@ function texelDisplayLut() {
   return displayLut;
 }
 const GRID_LIGHT_ANGLES = [30, 60, 90, 120, 150];
+const RING_LABEL_AZIMUTHS = [45, 30, 60, 135, 315, 225];  // where on its ring an angle's label may go, first choice first
 const LABEL_CSS_PX = 12;
+const RING_CSS_PX = 11;
+const MARKER_CSS_PX = 4;  // radius of a light's marker dot
+const LIGHT = "#ffcc55";
+const GOLD = "rgb(255, 205, 90)";
+const RING = "rgb(150, 200, 255)";
 
 export class PaintPanel {
   constructor(editor) {
@@ -311,7 +318,7 @@ export class PaintPanel {
     this.compose();
   }
 
-  /** The disk image (through zoom and pan) with the grid, light markers and the brush outline. */
+  /** The disk image (through zoom and pan) with the grid, light markers, their labels and the brush outline. */
   compose() {
     const g = this.context;
     const size = this.canvas.width;
@@ -324,7 +331,13 @@ export class PaintPanel {
       g.drawImage(this.image, x0, y0, x1 - x0, y1 - y0);
     }
     this.drawGrid(g);
-    this.drawLightMarkers(g);
+    const markers = this.lightMarkers();
+    this.drawMarkers(g, markers);
+    const labels = this.layoutLabels(g, markers);
+    for (const label of labels) this.drawLabel(g, label);
+    const k = this.pixelRatio;
+    /** Where each label lies, in CSS pixels of the canvas (what the tests check for overlaps). */
+    this.labelBoxes = labels.map(({ text, box }) => ({ text, left: box.left / k, top: box.top / k, right: box.right / k, bottom: box.bottom / k }));
     if (this.hover) this.drawBrush(g, ...this.hover);
   }
 
@@ -337,10 +350,15 @@ export class PaintPanel {
   /** Canvas pixels per disk unit. */
   get diskScale() { return (this.canvas.width / 2) * this.view.zoom; }
 
-  /** Text with a dark halo, sized in CSS pixels so it stays legible at any canvas size. */
-  label(g, text, x, y, colour, cssPx = LABEL_CSS_PX, align = "left") {
+  /** The font of a label `cssPx` CSS pixels high. */
+  labelFont(cssPx) {
+    return `600 ${cssPx * this.pixelRatio}px system-ui, sans-serif`;
+  }
+
+  /** A placed label (disk-labels.js): text with a dark halo. */
+  drawLabel(g, { text, px, x, y, align, colour = LIGHT }) {
     g.save();
-    g.font = `600 ${Math.round(cssPx * this.pixelRatio)}px system-ui, sans-serif`;
+    g.font = this.labelFont(px);
     g.textAlign = align;
     g.lineJoin = "round";
     g.lineWidth = 3 * this.pixelRatio;
@@ -380,61 +398,106 @@ export class PaintPanel {
 
   /**
    * Where each light's highlight falls in the NDF for the surface point facing the viewer
-   * (n = v): h = normalize(l + v) in that point's tangent frame. Painting there moves the
-   * highlight seen at the middle of the mesh. A light behind that point (a rim light) has no
-   * marker; a line at the disk's foot names it and says why.
+   * (n = v): h = normalize(l + v) in that point's tangent frame, as canvas pixels { name, x, y }.
+   * Painting there moves the highlight seen at the middle of the mesh. A light behind that point
+   * (a rim light) has no marker; `lightsWithoutMarker` names it (a line at the disk's foot says why).
    */
-  drawLightMarkers(g) {
+  lightMarkers() {
     const editor = this.editor;
     const camera = editor.camera();
     const n = cameraBasis(camera.eye, camera.target, camera.up)[2];
     const t = axisTangent(n, editor.params.tangentAxis);
     const b = cross(n, t);
-    const k = this.pixelRatio;
-    const behind = [];
-    g.save();
+    const markers = [];
+    this.lightsWithoutMarker = [];
     editor.scene.lights.forEach((light, index) => {
+      const name = `L${index + 1}`;
       const l = normalize(light.type === "point" ? sub(light.vector, camera.target) : light.vector);
       const h = normalize(add(l, n));
       if (dot(h, n) <= 0 || dot(l, n) <= 0) {
-        behind.push(`L${index + 1}`);
+        this.lightsWithoutMarker.push(name);
         return;
       }
-      const [cx, cy] = this.toCanvas(dot(h, t), dot(h, b));
-      g.strokeStyle = "#000";
-      g.fillStyle = "#ffcc55";
+      const [x, y] = this.toCanvas(dot(h, t), dot(h, b));
+      markers.push({ name, x, y });
+    });
+    return markers;
+  }
+
+  drawMarkers(g, markers) {
+    const k = this.pixelRatio;
+    g.save();
+    g.strokeStyle = "#000";
+    g.fillStyle = "#ffcc55";
+    g.lineWidth = 2 * k;
+    for (const { x, y } of markers) {
       g.beginPath();
-      g.arc(cx, cy, 4 * k, 0, 2 * Math.PI);
-      g.lineWidth = 2 * k;
+      g.arc(x, y, MARKER_CSS_PX * k, 0, 2 * Math.PI);
       g.stroke();
       g.fill();
-      this.label(g, `L${index + 1}`, cx + 7 * k, cy - 7 * k, "#ffcc55");
-    });
-    // a light behind the view-facing point (a rim light) has no place on the disk: say why
-    this.lightsWithoutMarker = behind;
-    if (behind.length) {
-      const names = behind.join(", ");
-      this.label(g, `${names}: behind the mesh, no marker — ${behind.length > 1 ? "they light" : "it lights"} the rim only`,
-        6 * k, this.canvas.height - 8 * k, "#ffcc55", 11);
     }
     g.restore();
   }
 
-  /** Horizon circle, circles where a view-facing surface puts the highlight of a light at θ from the viewer (r = sin θ/2), axes and their labels. */
+  /**
+   * Every label of the disk, placed so none covers another or a marker, most important first: the
+   * rim-light line, the axes (at their ends where free), the lights' names (at a free corner of
+   * their markers), then the rings' angles (an angle with no free place is left out).
+   */
+  layoutLabels(g, markers) {
+    const k = this.pixelRatio;
+    const size = this.canvas.width;
+    const measure = (text, px) => {
+      g.font = this.labelFont(px);
+      const m = g.measureText(text);
+      return { width: m.width, ascent: m.fontBoundingBoxAscent, descent: m.fontBoundingBoxDescent };
+    };
+    const layout = new LabelLayout(measure, { left: 0, top: 0, right: size, bottom: size }, 1.5 * k);
+    const behind = this.lightsWithoutMarker;
+    if (behind.length) {
+      const text = `${behind.join(", ")}: behind the mesh, no marker — ${behind.length > 1 ? "they light" : "it lights"} the rim only`;
+      const px = Math.min(RING_CSS_PX, (RING_CSS_PX * (size - 12 * k)) / measure(text, RING_CSS_PX).width);  // smaller on a small disk, never cut
+      layout.place(text, px, [{ x: 6 * k, y: size - 4 * k, h: "left", v: "above" }], { required: true, colour: LIGHT });
+    }
+    const reach = (MARKER_CSS_PX + 1) * k;
+    for (const { x, y } of markers) layout.block({ left: x - reach, right: x + reach, top: y - reach, bottom: y + reach });
+    const [cx, cy] = this.toCanvas(0, 0);
+    const scale = this.diskScale;
+    const tangentX = Math.min(this.toCanvas(1, 0)[0], size) - 4 * k;
+    const tangentAt = (x) => [{ x, y: cy - 2 * k, h: "right", v: "above" }, { x, y: cy + 2 * k, h: "right", v: "below" }];
+    layout.place("along the tangent →", LABEL_CSS_PX, [tangentX, tangentX - 0.25 * scale, tangentX - 0.5 * scale].flatMap(tangentAt), { required: true, colour: GOLD });
+    const acrossY = Math.max(this.toCanvas(0, 1)[1], 0) + 4 * k;
+    const acrossAt = (y) => [{ x: cx + 6 * k, y, h: "left", v: "below" }, { x: cx - 6 * k, y, h: "right", v: "below" }];
+    layout.place("↑ across", LABEL_CSS_PX, [acrossY, acrossY + 0.15 * scale].flatMap(acrossAt), { required: true, colour: GOLD });
+    const d = (MARKER_CSS_PX + 2) * k;
+    for (const { name, x, y } of markers) {
+      const corners = [{ h: "left", v: "above", sx: 1, sy: -1 }, { h: "left", v: "below", sx: 1, sy: 1 },
+        { h: "right", v: "above", sx: -1, sy: -1 }, { h: "right", v: "below", sx: -1, sy: 1 }];
+      layout.place(name, LABEL_CSS_PX, corners.map(({ h, v, sx, sy }) => ({ x: x + sx * d, y: y + sy * d, h, v })), { required: true, colour: LIGHT });
+    }
+    for (const angle of GRID_LIGHT_ANGLES) {
+      const r = Math.sin((angle * Math.PI) / 360) * scale;
+      const places = RING_LABEL_AZIMUTHS.map((deg) => {
+        const [c, s] = [Math.cos((deg * Math.PI) / 180), Math.sin((deg * Math.PI) / 180)];
+        return { x: cx + r * c + Math.sign(c) * 3 * k, y: cy - r * s - Math.sign(s) * 3 * k, h: c >= 0 ? "left" : "right", v: s >= 0 ? "above" : "below" };
+      });
+      layout.place(`${angle}°`, RING_CSS_PX, places, { colour: RING });
+    }
+    return layout.labels;
+  }
+
+  /** Horizon circle, circles where a view-facing surface puts the highlight of a light at θ from the viewer (r = sin θ/2), and the axes. */
   drawGrid(g) {
     const size = this.canvas.width;
-    const k = this.pixelRatio;
     const [cx, cy] = this.toCanvas(0, 0);
     const scale = this.diskScale;
     g.save();
-    g.lineWidth = k;
+    g.lineWidth = this.pixelRatio;
     g.strokeStyle = "rgba(120, 180, 255, 0.45)";
     for (const angle of GRID_LIGHT_ANGLES) {
-      const r = Math.sin((angle * Math.PI) / 360) * scale;
       g.beginPath();
-      g.arc(cx, cy, r, 0, 2 * Math.PI);
+      g.arc(cx, cy, Math.sin((angle * Math.PI) / 360) * scale, 0, 2 * Math.PI);
       g.stroke();
-      this.label(g, `${angle}°`, cx + r * 0.707 + 3 * k, cy - r * 0.707 - 3 * k, "rgb(150, 200, 255)", 11);
     }
     g.beginPath();
     g.moveTo(0, cy);
@@ -446,11 +509,6 @@ export class PaintPanel {
     g.beginPath();
     g.arc(cx, cy, scale - 0.5, 0, 2 * Math.PI);
     g.stroke();
-    const gold = "rgb(255, 205, 90)";
-    const [rx] = this.toCanvas(1, 0);
-    const [, ty] = this.toCanvas(0, 1);
-    this.label(g, "along the tangent →", Math.min(rx, size) - 4 * k, cy - 6 * k, gold, LABEL_CSS_PX, "right");
-    this.label(g, "↑ across", cx + 6 * k, Math.max(ty, 0) + 16 * k, gold);
     g.restore();
   }
 
