@@ -15,7 +15,7 @@ export const PINCH_MAX_FACTOR = 4;  // one pinch moves the camera at most this m
 /**
  * Camera distance ratio (new / at the gesture's start) of a pinch whose fingers went from
  * `startSpread` to `spread` apart: fingers f times further apart bring the camera f times closer,
- * within PINCH_MAX_FACTOR either way, so one gesture can never fling the camera to a limit.
+ * within PINCH_MAX_FACTOR either way, so one gesture moves the camera at most that much.
  */
 export function pinchRatio(startSpread, spread) {
   return clamp(startSpread / spread, 1 / PINCH_MAX_FACTOR, PINCH_MAX_FACTOR);
