@@ -76,7 +76,9 @@ def open_editor(browser, url: str, context=None, canvas=(256, 256), environment:
     if not environment:
         page.add_init_script("window.ndfshadeLightsOnly = true;")
     page.goto(url)
-    page.wait_for_function("() => !!window.ndfshade", timeout=60000)
+    page.wait_for_function(
+        "() => !!window.ndfshade", timeout=120_000
+    )  # a loaded CI box: a second tab of one context took > 60 s
     editor.idle()
     return editor
 
