@@ -47,6 +47,7 @@ example ``NDFSHADE_MESH_BYTES=1048576``; the server refuses to start on a malfor
 | ``answer_chunk_bytes`` | 256 KiB | bytes of a streamed answer read from the cache at a time: about what one connection holds in memory |
 | ``answer_bytes_in_flight`` | 64 MiB | streamed-answer bytes read but not yet handed to the network, all connections together |
 | ``connections`` | 4096 | open connections (at most the file descriptor limit less a reserve); past it the one idle longest of those never served is closed, else the one idle longest |
+| ``warm_spares`` | 1 | warm worker processes each pool keeps in reserve: one takes a killed or replaced worker's place at once (a render worker's start takes 2–9 s); 0 starts a fresh one and waits |
 | ``worker_memory_bytes`` | 1536 MiB | resident memory past which a worker process is replaced after its job |
 | ``worker_heartbeat_s`` | 5 | with the job queue (PostgreSQL): seconds between a queue worker's heartbeats, and between sweeps |
 | ``worker_stalled_s`` | 20 | seconds without a heartbeat after which a queue worker counts as dead and its job is retried |
@@ -64,6 +65,7 @@ from typing import Any, Mapping
 
 MIB = 1024 * 1024
 ENV_PREFIX = "NDFSHADE_"
+MAY_BE_ZERO = frozenset({"warm_spares"})
 
 
 @dataclass(frozen=True)
@@ -113,6 +115,7 @@ class Limits:
     answer_chunk_bytes: int = 256 * 1024
     answer_bytes_in_flight: int = 64 * MIB
     connections: int = 4096
+    warm_spares: int = 1
     worker_memory_bytes: int = 1536 * MIB
     worker_heartbeat_s: float = 5.0
     worker_stalled_s: float = 20.0
@@ -144,10 +147,11 @@ class Limits:
         return limits
 
     def check(self) -> None:
-        """Refuse nonsensical settings (zero or negative bounds, inverted thumbnail range)."""
+        """Refuse nonsensical settings (negative bounds, zero ones outside MAY_BE_ZERO, inverted thumbnail range)."""
         for spec in dataclasses.fields(self):
-            if getattr(self, spec.name) <= 0:
-                raise ValueError(f"limit {spec.name} must be positive, got {getattr(self, spec.name)}")
+            value = getattr(self, spec.name)
+            if value < 0 or (value == 0 and spec.name not in MAY_BE_ZERO):
+                raise ValueError(f"limit {spec.name} must be positive, got {value}")
         if self.thumbnail_min > self.thumbnail_max:
             raise ValueError("limit thumbnail_min must not exceed thumbnail_max")
 

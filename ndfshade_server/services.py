@@ -48,7 +48,15 @@ class Services:
             {}
             if self.queue
             else {
-                role: WorkerPool(role, size, limits.queue, limits.job_timeout_s(role), limits.worker_memory_bytes)
+                role: WorkerPool(
+                    role,
+                    size,
+                    limits.queue,
+                    limits.job_timeout_s(role),
+                    limits.worker_memory_bytes,
+                    limits.cancel_grace_s,
+                    limits.warm_spares,
+                )
                 for role, size in (("render", limits.workers), ("ingest", limits.ingest_workers))
             }
         )

@@ -174,7 +174,9 @@ def start_server(
     **limits: object,
 ) -> LiveServer:
     """A started server with NDFSHADE_* limits from `limits` (names without the prefix, e.g. workers=1) and
-    `environment` as it is (e.g. the `store_env` fixture's, for the store backend)."""
+    `environment` as it is (e.g. the `store_env` fixture's, for the store backend). It keeps no warm
+    spare workers unless asked (`warm_spares=1`): the suite's servers start faster without them."""
     data_dir.mkdir(parents=True, exist_ok=True)
+    limits.setdefault("warm_spares", 0)
     env = {**(environment or {}), **{f"NDFSHADE_{key.upper()}": str(value) for key, value in limits.items()}}
     return LiveServer(data_dir, env, queue_workers=queue_workers).start()

@@ -24,6 +24,7 @@ from ..ndf.projection import disk_mask, pixel_centres
 from ..ndf.resample import for_analysis
 from ..options import RenderOptions
 from ..render import render
+from ..render.reference import Checkpoint
 from ..scene import Scene
 
 MODELS = ("ggx", "beckmann")
@@ -84,8 +85,9 @@ def _start(x: np.ndarray, y: np.ndarray, p: np.ndarray) -> np.ndarray:
     return np.array([np.log(alphas[0]), np.log(alphas[1]), np.arctan2(major[1], major[0])])
 
 
-def fit_ndf(ndf: np.ndarray, model: str) -> Fit:
-    """Fit `model` ("ggx" or "beckmann") to a normalized H×W×3 NDF; refuses an empty one."""
+def fit_ndf(ndf: np.ndarray, model: str, checkpoint: Checkpoint | None = None) -> Fit:
+    """Fit `model` ("ggx" or "beckmann") to a normalized H×W×3 NDF; refuses an empty one. `checkpoint`
+    is called before each evaluation of the residual (it raises to stop the fit)."""
     if model not in MODELS:
         raise InputError(f"unknown model {model!r} (use one of {', '.join(MODELS)})", "model")
     x, y, p = _samples(ndf)
@@ -94,6 +96,8 @@ def fit_ndf(ndf: np.ndarray, model: str) -> Fit:
         raise InputError("NDF is empty: nothing to fit (paint inside the circle)", "ndf.image")
 
     def residual(q: np.ndarray) -> np.ndarray:
+        if checkpoint is not None:
+            checkpoint()
         return (analytic_ndf(model, x, y, np.exp(q[0]), np.exp(q[1]), q[2]) - p) / norm
 
     low, high = np.log(ALPHA_BOUNDS)
@@ -113,10 +117,10 @@ def fit_ndf(ndf: np.ndarray, model: str) -> Fit:
     return Fit(model, ax, ay, rotation_deg, float(np.sqrt(np.sum(residual(result.x) ** 2))))
 
 
-def fit_material(material: Material, models: Iterable[str] = MODELS) -> list[Fit]:
-    """Fits of each model to a material's normalized NDF (`ndf.resample.for_analysis` of it)."""
+def fit_material(material: Material, models: Iterable[str] = MODELS, checkpoint: Checkpoint | None = None) -> list[Fit]:
+    """Fits of each model to a material's normalized NDF (`ndf.resample.for_analysis` of it); `checkpoint`: fit_ndf."""
     ndf = for_analysis(material.normalized_ndf().data)
-    return [fit_ndf(ndf, model) for model in models]
+    return [fit_ndf(ndf, model, checkpoint) for model in models]
 
 
 def fitted_bitmap(fit: Fit, height: int, width: int) -> np.ndarray:
@@ -127,10 +131,10 @@ def fitted_bitmap(fit: Fit, height: int, width: int) -> np.ndarray:
     return np.repeat(d[..., None], 3, axis=2)
 
 
-def render_psnr(material: Material, fit: Fit, size: int = 96) -> float:
+def render_psnr(material: Material, fit: Fit, size: int = 96, checkpoint: Checkpoint | None = None) -> float:
     """PSNR (dB, display values) of a reference render of the fitted NDF against the painted
     one: the material's own terms and tint-free luminance, on the default sphere and lights (both
-    NDFs at `ndf.resample.for_analysis`' size)."""
+    NDFs at `ndf.resample.for_analysis`' size); the renders call `checkpoint` (`render`)."""
     ndf = for_analysis(material.normalized_ndf().data)
     grey = np.repeat((ndf @ LUMINANCE)[..., None], 3, axis=2)
     scene = Scene(width=size, height=size)
@@ -139,6 +143,7 @@ def render_psnr(material: Material, fit: Fit, size: int = 96) -> float:
             scene,
             replace(material, ndf_image=encode_png16(image / image.max()), ndf_normalize="luminance"),
             RenderOptions(tier="reference"),
+            checkpoint=checkpoint,
         )
         for image in (grey, fitted_bitmap(fit, *ndf.shape[:2]))
     ]

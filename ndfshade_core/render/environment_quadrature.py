@@ -28,6 +28,7 @@ lighting", gives the convergence checks.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -39,7 +40,7 @@ from ..ndf.sampling import sample_bilinear
 from ..ndf.weights import disk_weights
 from ..shading import EPSILON, Terms, diffuse_irradiance, dot, specular_factor
 
-PAIRS_PER_CHUNK = 1 << 20
+PAIRS_PER_CHUNK = 1 << 17  # point × sample pairs per chunk (about 50 ms here): the stretch between checkpoints
 FINE_SIDE = 256
 BLOCK_SIDE = 64
 HORIZON_BAND = 3.0
@@ -125,8 +126,10 @@ def environment_specular(
     f0: np.ndarray,
     ndf: np.ndarray,
     terms: Terms,
+    checkpoint: Callable[[], None] | None = None,
 ) -> np.ndarray:
-    """ks ∫ E_smooth(l) S(l,v) p(h) (n·l) dω_l per point, (N, 3)."""
+    """ks ∫ E_smooth(l) S(l,v) p(h) (n·l) dω_l per point, (N, 3); `checkpoint` is called before each
+    chunk of point × sample pairs (it raises to stop the work)."""
     samples = ndf_quadrature(ndf)
     out = np.zeros(n.shape)
     if len(samples.mass) == 0:
@@ -137,6 +140,8 @@ def environment_specular(
     step = max(1, PAIRS_PER_CHUNK // len(samples.mass))
     fine_step = max(1, PAIRS_PER_CHUNK // samples.child_mass.shape[1])
     for start in range(0, len(n), step):
+        if checkpoint is not None:
+            checkpoint()
         index = np.arange(start, min(start + step, len(n)))
         coarse, nl, l = _contributions(
             frame, index, samples.local[None], samples.mass[None], environment, quadrature.smooth, f0, terms
@@ -145,6 +150,8 @@ def environment_specular(
         coarse[near_p, near_s] = 0.0
         out[index] = coarse.sum(axis=1)
         for first in range(0, len(near_p), fine_step):
+            if checkpoint is not None:
+                checkpoint()
             p, s = near_p[first : first + fine_step], near_s[first : first + fine_step]
             fine, _, _ = _contributions(
                 frame,

@@ -4,12 +4,14 @@ No GL involved, so the reference is independent of the renderers it judges. Tria
 are projected to find the pixel centres their screen box covers; each candidate ray is
 intersected with its triangle (Möller–Trumbore, float64), giving perspective-correct
 barycentrics and depth; the nearest hit per pixel wins. One sample per pixel, no culling.
+Candidates go in chunks (the same hits whatever their size), with a `checkpoint` called before each
+(it raises to stop the work, as `reference` says).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +19,7 @@ import numpy as np
 from ..scene import Camera
 from .camera import basis
 
-CANDIDATES_PER_CHUNK = 2_000_000
+CANDIDATES_PER_CHUNK = 1 << 16  # pixel × triangle candidates per chunk: about 40 ms here
 BARYCENTRIC_TOLERANCE = 1e-12
 
 
@@ -41,8 +43,15 @@ class GBuffer:
         return np.einsum("nk,nkc->nc", self.barycentric[covered], corners)
 
 
-def rasterize(vertices: np.ndarray, faces: np.ndarray, camera: Camera, width: int, height: int) -> GBuffer:
-    """Ray-cast every pixel centre against the triangles it may hit."""
+def rasterize(
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    camera: Camera,
+    width: int,
+    height: int,
+    checkpoint: Callable[[], None] | None = None,
+) -> GBuffer:
+    """Ray-cast every pixel centre against the triangles it may hit (`checkpoint`: module docstring)."""
     right, up, backward = basis(camera)
     eye = np.asarray(camera.eye, dtype=np.float64)
     # Camera-space vertices: x right, y up, looking down −z.
@@ -73,6 +82,8 @@ def rasterize(vertices: np.ndarray, faces: np.ndarray, camera: Camera, width: in
     pixel_y = (1.0 - 2.0 * (np.arange(height) + 0.5) / height) * tan_half
 
     for chunk in _chunks(counts):
+        if checkpoint is not None:
+            checkpoint()
         tri = np.repeat(chunk, counts[chunk])
         offset = np.arange(tri.size) - np.repeat(np.cumsum(counts[chunk]) - counts[chunk], counts[chunk])
         col = col0[tri].astype(np.int64) + offset % cols[tri]

@@ -6,11 +6,18 @@ like the GL samplers. Only tier-independent options apply (term switches, clamp_
 environment adds its radiance by the quadrature of `environment_quadrature` (its sparse texels
 as area sources of sub-texel lights); uncovered pixels then show its background. One that adds
 nothing (intensity 0, an all-zero map) is skipped, as the GL variants drop it.
+
+A `checkpoint` callable, when given, is called between blocks of work: it raises to stop the render
+(a worker's cancel). The scene's lights shade covered pixels in blocks sized to take about `BLOCK_S`
+each, an environment's quadrature between its chunks (`environment_specular`). Blocks change no
+pixel: each point is shaded alone.
 """
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -27,12 +34,24 @@ from .camera import pixel_rays
 from .environment_quadrature import environment_diffuse, environment_specular, sparse_subdivisions
 from .raster import GBuffer, rasterize
 
+BLOCK_S = 0.01  # seconds of shading by the scene's lights between checkpoints
+FIRST_BLOCK, MAX_BLOCK = 256, 16384  # points in the first block, and in any block
+Checkpoint = Callable[[], None]
+"""Called between blocks of work; it raises to stop the work (cooperative cancellation)."""
+
 
 def render_reference(
-    scene: Scene, material: Material, options: RenderOptions, mesh: MeshData, environment: Environment | None = None
+    scene: Scene,
+    material: Material,
+    options: RenderOptions,
+    mesh: MeshData,
+    environment: Environment | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> np.ndarray:
-    """Float32 H×W×4: linear RGB and coverage, row 0 at the top."""
-    gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height)
+    """Float32 H×W×4: linear RGB and coverage, row 0 at the top; `checkpoint`: module docstring."""
+    gbuffer = rasterize(mesh.vertices, mesh.faces, scene.camera, scene.width, scene.height, checkpoint)
+    if checkpoint is not None:
+        checkpoint()
     covered = gbuffer.coverage
     image = np.zeros((scene.height, scene.width, 4))
     image[..., :3] = scene.background
@@ -40,7 +59,7 @@ def render_reference(
         rays = pixel_rays(scene.camera, scene.width, scene.height)[~covered]
         image[~covered, :3] = environment.background_radiance(rays, scene.background)
     if np.any(covered):
-        image[covered, :3] = shade_covered(scene, material, options, mesh, gbuffer, environment)
+        image[covered, :3] = shade_covered(scene, material, options, mesh, gbuffer, environment, checkpoint)
         image[covered, 3] = 1.0
     return image.astype(np.float32)
 
@@ -65,11 +84,14 @@ def shade_covered(
     mesh: MeshData,
     gbuffer: GBuffer,
     environment: Environment | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> np.ndarray:
     """Radiance at every covered pixel, shape (N, 3)."""
     points = surface_points(scene, material, mesh, gbuffer)
+    if checkpoint is not None:
+        checkpoint()
     return shade_points(
-        points.n, points.t, points.b, points.v, points.kd, material, options, points.lights, environment
+        points.n, points.t, points.b, points.v, points.kd, material, options, points.lights, environment, checkpoint
     )
 
 
@@ -107,9 +129,11 @@ def shade_points(
     options: RenderOptions,
     lights: list[tuple[np.ndarray, np.ndarray]],
     environment: Environment | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> np.ndarray:
     """Radiance (N, 3) at points of normal n, frame (t, b), view v and diffuse colour kd, lit by
-    `lights` ((l, Li) pairs, as `shading.radiance` takes them) and the environment."""
+    `lights` ((l, Li) pairs, as `shading.radiance` takes them) and the environment, calling
+    `checkpoint` between blocks of work (module docstring)."""
     ndf = material.normalized_ndf().data
     ks, f0, terms = np.asarray(material.ks), np.asarray(material.f0), options.terms(material)
     lights = list(lights)
@@ -122,10 +146,35 @@ def shade_points(
             (np.broadcast_to(d, n.shape), li)
             for d, li in zip(*sparse_area_lights(environment, quadrature, subdivisions))
         ]
-    out = radiance(
-        n, t, b, v, lights, np.asarray(material.ka), kd, ks, f0, lambda x, y: sample_bilinear(ndf, x, y), terms
-    )
+    out = np.empty(n.shape)
+    for rows in _blocks(len(n), checkpoint):
+        out[rows] = radiance(
+            n[rows],
+            t[rows],
+            b[rows],
+            v[rows],
+            [(l[rows], li) for l, li in lights],
+            np.asarray(material.ka),
+            kd[rows] if kd.ndim == 2 else kd,
+            ks,
+            f0,
+            lambda x, y: sample_bilinear(ndf, x, y),
+            terms,
+        )
     if environment is not None:
         out += environment_diffuse(n, quadrature, kd)
-        out += environment_specular(n, t, b, v, environment, quadrature, ks, f0, ndf, terms)
+        out += environment_specular(n, t, b, v, environment, quadrature, ks, f0, ndf, terms, checkpoint)
     return out
+
+
+def _blocks(count: int, checkpoint: Checkpoint | None) -> Iterator[slice]:
+    """Slices covering range(count) in order, `checkpoint` called before each; each is sized from the
+    time the caller took over the last one to take about `BLOCK_S`."""
+    start, size = 0, FIRST_BLOCK
+    while start < count:
+        if checkpoint is not None:
+            checkpoint()
+        began = time.perf_counter()
+        yield slice(start, start + size)
+        start += size
+        size = int(min(MAX_BLOCK, 4 * size, max(1.0, size * BLOCK_S / max(time.perf_counter() - began, 1e-6))))

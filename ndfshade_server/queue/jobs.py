@@ -19,6 +19,9 @@ from .progress import Reporter
 ROLES = ("ingest", "render")
 REPORTING = frozenset({"pathtraced", "infer_job"})
 """The kinds of job that take a `report` (`progress.Reporter`): long jobs, their worker hands them one."""
+COOPERATIVE = REPORTING | {"render", "fit", "infer"}
+"""The kinds that stop by themselves when asked (cooperative cancellation): each is handed a `report`, which
+raises JobCancelled at its next checkpoint; those outside REPORTING send no progress through it."""
 
 
 def warm_up(role: str) -> None:
@@ -161,6 +164,7 @@ def render(
     environment_file: dict | None = None,
     env_samples: int = 64,
     env_method: str = "sampled",
+    report: Reporter | None = None,
 ) -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "tier", "render_ms", "variant", "auto", "pixels": bytes}``,
     `variant` being `shaders.explain` of it (defines and the reasons for each left-out term);
@@ -169,7 +173,7 @@ def render(
     `mesh_file` (as `_uploaded_mesh` reads it) supplies the
     uploaded mesh a scene names by id, `environment_file` (``{"data", "decoding"}``, `decoding` being
     `Limits.environment_decoding`, which also bounds `data:` environments) the uploaded environment. Input errors name
-    fields from the request's top.
+    fields from the request's top. A reference render checks `report` between blocks of pixels (it stops when asked).
     """
     import numpy as np
 
@@ -201,7 +205,10 @@ def render(
 
         choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
         options = choice.applied(options)
-    image = render_scene(parsed_scene, parsed_material, options, mesh=mesh, environment=environment)
+    checkpoint = None if report is None else report.check
+    image = render_scene(
+        parsed_scene, parsed_material, options, mesh=mesh, environment=environment, checkpoint=checkpoint
+    )
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")
     return {
@@ -374,19 +381,20 @@ def _uploaded_mesh(mesh_file: dict, with_upload: bool = False) -> Any:
 FIT_RENDER_SIZE = 64
 
 
-def fit(material: dict, max_pixels: int) -> dict:
+def fit(material: dict, max_pixels: int, report: Reporter | None = None) -> dict:
     """Anisotropic GGX and Beckmann fits of a material's NDF (`ndfshade_core.analysis.fit`),
     each with its relative L2 error and the PSNR of a FIT_RENDER_SIZE² reference render of it
-    against the painting (null where the two are identical)."""
+    against the painting (null where the two are identical); `report` is checked between solver steps."""
     import math
 
-    from ndfshade_core.analysis.fit import fit_material, render_psnr
+    from ndfshade_core.analysis.fit import MODELS, fit_material, render_psnr
     from ndfshade_core.material import parse_material
 
     parsed = nested("material", parse_material, material, None, max_pixels)
+    checkpoint = None if report is None else report.check
     fits = []
-    for result in nested("material", fit_material, parsed):
-        psnr = render_psnr(parsed, result, FIT_RENDER_SIZE)
+    for result in nested("material", fit_material, parsed, MODELS, checkpoint):
+        psnr = render_psnr(parsed, result, FIT_RENDER_SIZE, checkpoint)
         fits.append(result.to_json() | {"render_psnr_db": psnr if math.isfinite(psnr) else None})
     return {"fits": fits}
 

@@ -12,10 +12,17 @@ its worker killed (JobTimeout, 504); a worker that dies mid-job fails only that 
 When the queue is full, `submit` raises PoolBusy with a Retry-After estimate (503).
 
 Abandoned work is dropped: a queued job whose awaiting request is cancelled (its client hung
-up) is skipped, and a running one submitted as `stoppable` (reference-tier renders, seconds
-each) has its worker killed and replaced. A worker whose resident memory has grown past
+up) is skipped, and a running one submitted as `stoppable` (reference-tier renders, fits, solves)
+is stopped: a kind that checks its worker's cancel flag between blocks of work (`jobs.COOPERATIVE`)
+has the flag set and stops within a block, its worker living on; one not stopped `grace_s` later,
+or a stoppable kind that never checks, has its worker killed and replaced. A worker whose resident memory has grown past
 `memory_bytes` is replaced after answering its job, so a leak or a fragmented heap from large
 uploads costs a restart instead of the machine.
+
+A replaced worker's place is taken at once by a warm spare where the pool keeps `warm_spares` of
+them (started once the slots are warm, and again in the background each time one is taken), so a
+kill costs the next job no start-up (2–9 s for a render worker); without a spare, the slot starts a
+fresh worker and waits for it.
 
 A job submitted with a `progress.Tracking` (long renders) runs under its own timeout; the records
 its worker sends while it runs go to `Tracking.on_progress`, and a cancel sets the worker's cancel
@@ -43,11 +50,13 @@ from typing import Any, NoReturn
 
 from ndfshade_core.errors import InputError
 
+from .jobs import COOPERATIVE
 from .progress import JobCancelled, Reporter, Tracking
 
 STARTUP_TIMEOUT_S = 120.0
 OUT_OF_BAND_BYTES = 256 * 1024  # byte strings from this size cross the pipe outside the pickle
 ABANDON_POLL_S = 0.05  # how often a running stoppable job is checked for abandonment
+SPARE_RETRY_S = 5.0  # pause before starting another spare after one failed to start
 _STOP = object()
 log = logging.getLogger("ndfshade.workers")
 
@@ -84,19 +93,54 @@ class JobFailed(Exception):
 
 
 class JobStopped(Exception):
-    """Nobody waited for the running job any more; its worker was killed and replaced."""
+    """Nobody waited for the running job any more: it stopped, or its worker was killed and replaced."""
+
+
+@dataclass
+class _Started:
+    """A worker process just started (a spare, or a slot's), the pipe to it, and its cancel flag."""
+
+    process: multiprocessing.process.BaseProcess
+    conn: Connection
+    cancel_flag: Any
+
+
+def _alive(process: multiprocessing.process.BaseProcess) -> bool:
+    """Whether a process runs; watches its sentinel and never reaps, so /healthz may call it."""
+    return not wait([process.sentinel], timeout=0)
+
+
+def _wait_ready(conn: Connection) -> bool:
+    """Wait for a started worker's ``ready`` message; False if it died or stayed silent too long."""
+    try:
+        return conn.poll(STARTUP_TIMEOUT_S) and conn.recv()[0] == "ready"
+    except (EOFError, OSError):
+        return False
 
 
 class WorkerPool:
     """`size` worker processes of one role fed from one queue of at most `queue_limit` waiting jobs."""
 
     def __init__(
-        self, role: str, size: int, queue_limit: int, timeout_s: float, memory_bytes: int | None = None
+        self,
+        role: str,
+        size: int,
+        queue_limit: int,
+        timeout_s: float,
+        memory_bytes: int | None = None,
+        grace_s: float = 10.0,
+        warm_spares: int = 0,
     ) -> None:
         self.role = role
         self.size = size
         self.timeout_s = timeout_s
         self.memory_bytes = memory_bytes
+        self.grace_s = grace_s
+        self.warm_spares = warm_spares
+        self._spares: list[_Started] = []  # warm and idle, oldest first
+        self._starting: _Started | None = None  # the spare being warmed up
+        self._spare_change = threading.Condition()
+        self._keeper = threading.Thread(target=self._keep_spares, name=f"{role}-spares", daemon=True)
         self._jobs: queue.Queue = queue.Queue(maxsize=queue_limit)
         self._context = multiprocessing.get_context("spawn")
         self._slots = [_Slot(self, index) for index in range(size)]
@@ -108,12 +152,15 @@ class WorkerPool:
         self.stopped = 0  # running jobs stopped because nobody waited for them
         self.recycled = 0  # workers replaced for passing the memory mark
         self.restarts = 0
+        self.spares_used = 0  # restarts answered by a warm spare
         self.last_restart_s: float | None = None
 
     def start(self) -> None:
         """Start every worker process and its feeding thread (workers warm up in parallel)."""
         for slot in self._slots:
             slot.start()
+        if self.warm_spares:
+            self._keeper.start()
 
     def submit(self, kind: str, stoppable: bool = False, tracking: Tracking | None = None, **payload: Any) -> _Job:
         """Queue a job; raises PoolBusy when the queue is full."""
@@ -156,6 +203,8 @@ class WorkerPool:
             "stopped": self.stopped,
             "recycled": self.recycled,
             "restarts": self.restarts,
+            "spares_used": self.spares_used,
+            "spares": len(self._spares),
             "last_restart_s": self.last_restart_s,
         }
 
@@ -173,6 +222,64 @@ class WorkerPool:
             self._jobs.put(_STOP)
         for slot in self._slots:
             slot.stop()
+        with self._spare_change:
+            spares = self._spares + ([] if self._starting is None else [self._starting])
+            self._spares = []
+            self._spare_change.notify_all()
+        for spare in spares:
+            spare.process.kill()
+            spare.process.join(timeout=5.0)
+        if self._keeper.is_alive():
+            self._keeper.join(timeout=5.0)
+
+    def _launch(self, name: str) -> _Started:
+        """Start one worker process of the role (it warms up, then says ``ready``)."""
+        parent, child = self._context.Pipe()
+        cancel_flag = self._context.Event()
+        process = self._context.Process(
+            target=worker_main, args=(child, self.role, cancel_flag), daemon=True, name=f"ndfshade-{self.role}-{name}"
+        )
+        process.start()
+        child.close()
+        return _Started(process, parent, cancel_flag)
+
+    def _take_spare(self) -> _Started | None:
+        """A warm spare for a slot whose worker is gone (the keeper starts another), or None."""
+        with self._spare_change:
+            while self._spares:
+                spare = self._spares.pop(0)
+                self._spare_change.notify()
+                if _alive(spare.process):
+                    return spare
+                spare.conn.close()
+        return None
+
+    def _keep_spares(self) -> None:
+        """Thread body: once the slots are warm (so spares never slow the server's start), keep
+        `warm_spares` warm workers in reserve, starting one whenever one is taken."""
+        until = time.monotonic() + STARTUP_TIMEOUT_S
+        while not self._closed and time.monotonic() < until and not all(s.ready or not s.alive() for s in self._slots):
+            time.sleep(0.1)
+        while True:
+            with self._spare_change:
+                while not self._closed and len(self._spares) >= self.warm_spares:
+                    self._spare_change.wait()
+                if self._closed:
+                    return
+                spare = self._starting = self._launch(f"spare-{self.spares_used + len(self._spares)}")
+            ready = _wait_ready(spare.conn)
+            with self._spare_change:
+                self._starting = None
+                if ready and not self._closed:
+                    self._spares.append(spare)
+                    continue
+            spare.process.kill()
+            spare.process.join(timeout=5.0)
+            spare.conn.close()
+            if not ready:
+                log.warning("%s spare worker (pid %s) failed to start", self.role, spare.process.pid)
+                with self._spare_change:
+                    self._spare_change.wait(SPARE_RETRY_S)
 
     def _ended(self, seconds: float) -> None:
         with self._lock:
@@ -183,9 +290,10 @@ class WorkerPool:
         with self._lock:
             setattr(self, counter, getattr(self, counter) + 1)
 
-    def _restarted(self, seconds: float) -> None:
+    def _restarted(self, seconds: float, spare: bool = False) -> None:
         with self._lock:
             self.restarts += 1
+            self.spares_used += spare
             self.last_restart_s = round(seconds, 3)
 
 
@@ -207,25 +315,23 @@ class _Slot:
         self.thread.start()
 
     def alive(self) -> bool:
-        """Whether the worker process runs; watches its sentinel and never reaps, so /healthz may call it."""
-        return self.process is not None and not wait([self.process.sentinel], timeout=0)
+        """Whether the worker process runs (`_alive`)."""
+        return self.process is not None and _alive(self.process)
 
     def stop(self) -> None:
         self._kill()
         self.thread.join(timeout=5.0)
 
     def _spawn(self) -> None:
-        parent, child = self.pool._context.Pipe()
-        self.cancel_flag = self.pool._context.Event()
-        process = self.pool._context.Process(
-            target=worker_main,
-            args=(child, self.pool.role, self.cancel_flag),
-            daemon=True,
-            name=f"ndfshade-{self.pool.role}-{self.index}",
+        self._take(self.pool._launch(str(self.index)), ready=False)
+
+    def _take(self, started: _Started, ready: bool) -> None:
+        self.process, self.conn, self.cancel_flag, self.ready = (
+            started.process,
+            started.conn,
+            started.cancel_flag,
+            ready,
         )
-        process.start()
-        child.close()
-        self.process, self.conn, self.ready = process, parent, False
 
     def _pid(self) -> int | None:
         """The current worker's pid, for logs (None before the first start)."""
@@ -240,11 +346,19 @@ class _Slot:
         self.ready = False
 
     def _replace(self) -> None:
-        """Kill the current worker and start a fresh one, waiting until it is warm."""
+        """Kill the current worker and put a warm spare in its place, else start a fresh one and wait for it."""
         began = time.perf_counter()
         old = self._pid()
         self._kill()
         if self.pool._closed:
+            return
+        spare = self.pool._take_spare()
+        if spare is not None:
+            self._take(spare, ready=True)
+            self.pool._restarted(time.perf_counter() - began, spare=True)
+            log.warning(
+                "%s worker %d: pid %s replaced by the warm spare pid %s", self.pool.role, self.index, old, self._pid()
+            )
             return
         self._spawn()
         try:
@@ -264,15 +378,9 @@ class _Slot:
 
     def _await_ready(self) -> None:
         assert self.conn is not None
-        try:
-            if self.conn.poll(STARTUP_TIMEOUT_S):
-                message = self.conn.recv()
-                if message[0] == "ready":
-                    self.ready = True
-                    return
-        except (EOFError, OSError):
-            pass
-        raise WorkerCrashed(f"{self.pool.role} worker failed to start")
+        if not _wait_ready(self.conn):
+            raise WorkerCrashed(f"{self.pool.role} worker failed to start")
+        self.ready = True
 
     def _loop(self) -> None:
         try:
@@ -325,11 +433,13 @@ class _Slot:
     def _reply(self, job: _Job) -> tuple:
         """The worker's answer, passing progress records on to the job's tracking, within the timeout.
 
-        Raises JobStopped when a stoppable job was abandoned, JobCancelled when a cancelled job did not
-        stop within its grace period (either way the worker is killed), JobTimeout past the timeout."""
+        An abandoned stoppable job, or a cancelled tracked one, is asked to stop (its worker's cancel flag)
+        and killed past its grace period (at once if its kind never looks at the flag): JobStopped or
+        JobCancelled then; JobTimeout past the timeout."""
         assert self.conn is not None
         tracking = job.tracking
         deadline = time.monotonic() + (self.pool.timeout_s if tracking is None else tracking.timeout_s)
+        grace_s = self.pool.grace_s if tracking is None else tracking.grace_s
         stop_by: float | None = None
         while True:
             if self.conn.poll(ABANDON_POLL_S):
@@ -340,19 +450,19 @@ class _Slot:
                     tracking.on_progress(message[1])
                 continue
             cancelled = tracking is not None and tracking.cancel.is_set()
-            if job.stoppable and job.abandoned.is_set() and not cancelled:  # a cancelled job gets its grace
+            abandoned = job.stoppable and job.abandoned.is_set() and not cancelled
+            if abandoned and stop_by is None:
                 self.pool._count("stopped")
+            if (cancelled or abandoned) and stop_by is None and job.work[0] in COOPERATIVE:
+                self.cancel_flag.set()
+                stop_by = time.monotonic() + grace_s
+            elif (cancelled or abandoned) and (stop_by is None or time.monotonic() > stop_by):
                 self._kill()
-                raise JobStopped(f"nobody waits for this {job.work[0]} job any more")
-            if tracking is not None and cancelled:
-                if stop_by is None:
-                    self.cancel_flag.set()
-                    stop_by = time.monotonic() + tracking.grace_s
-                elif time.monotonic() > stop_by:
-                    self._kill()
+                if cancelled:
                     raise JobCancelled(
-                        f"the job did not stop within {tracking.grace_s:g} s of its cancel; its worker was replaced"
+                        f"the job did not stop within {grace_s:g} s of its cancel; its worker was replaced"
                     )
+                raise JobStopped(f"nobody waits for this {job.work[0]} job any more; its worker was replaced")
             if time.monotonic() > deadline:
                 self._timed_out(job)
 
@@ -465,6 +575,8 @@ def worker_main(conn: Connection, role: str, cancel_flag: Any) -> None:
         function = work[kind]
         if kind in jobs.REPORTING:
             payload["report"] = Reporter(lambda record: send_message(conn, ("progress", record)), cancel_flag.is_set)
+        elif kind in jobs.COOPERATIVE:
+            payload["report"] = Reporter(lambda record: None, cancel_flag.is_set)  # only its cancel is heard
         try:
             reply: tuple = ("ok", function(**payload))
         except JobCancelled as exc:

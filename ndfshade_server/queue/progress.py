@@ -42,9 +42,13 @@ class Reporter:
         self._clock = clock
         self._first: tuple[float, float] | None = None  # (time, fraction) of the first report past 0
 
-    def __call__(self, fraction: float, phrase: str) -> None:
+    def check(self) -> None:
+        """Raise JobCancelled if a cancel was asked: a checkpoint between blocks of work that reports nothing."""
         if self._cancelled():
             raise JobCancelled("the job was cancelled")
+
+    def __call__(self, fraction: float, phrase: str) -> None:
+        self.check()
         fraction = min(1.0, max(0.0, float(fraction)))
         now = self._clock()
         eta = None

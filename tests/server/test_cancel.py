@@ -1,4 +1,5 @@
-"""Abandoned requests: a queued job nobody waits for is dropped, a running reference render is stopped."""
+"""Abandoned requests: a queued job nobody waits for is dropped, a running reference render is stopped
+(cooperatively: its worker lives on)."""
 
 from __future__ import annotations
 
@@ -101,8 +102,12 @@ def test_a_shared_thumbnail_keeps_rendering_for_the_caller_who_stays(live: LiveS
 
 
 def test_abandoned_reference_render_is_stopped(live: LiveServer) -> None:
+    """Its client hangs up: the render stops at a checkpoint and the same warm worker serves the next job."""
     before = settle(live, lambda w: w["ready"] == 1 and w["busy"] == 0 and w["queued"] == 0)
-    body = json.dumps(render_request(1024)).encode()
+    workers = live.render_worker_pids()
+    slow = render_request(128)  # under an environment: over a minute, past the 10 s grace a kill would need
+    slow["scene"]["environment"] = {"builtin": "studio"}
+    body = json.dumps(slow).encode()
     socks = [send_and_hold(live.url, "POST", "/api/render", body) for _ in range(3)]
     settle(live, lambda w: w["busy"] == 1)
     for sock in socks:
@@ -113,9 +118,10 @@ def test_abandoned_reference_render_is_stopped(live: LiveServer) -> None:
     )
     stopped, completed = after["stopped"] - before["stopped"], after["completed"] - before["completed"]
     print(
-        f"\n3 abandoned 1024² reference renders: {stopped} stopped mid-render, "
+        f"\n3 abandoned 128² reference renders under an environment: {stopped} stopped mid-render, "
         f"{after['cancelled'] - before['cancelled']} dropped from the queue, {completed} completed"
     )
     assert completed == stopped  # the stopped one counts as ended; none ran to the end
     again = httpx.post(live.url + "/api/render", json=render_request(32), timeout=60)
     assert again.status_code == 200, again.text
+    assert live.render_worker_pids() == workers and pool(live)["restarts"] == before["restarts"]  # no respawn
