@@ -15,6 +15,9 @@ pool replaces a killed worker.
 A long job (`jobs.REPORTING`: a path-traced render) runs under `long_job_timeout_s` and is handed
 a `progress.Reporter` that writes each record into the job's row and stops the job (JobCancelled,
 answered ``{"cancelled": ...}``) once the app server has asked for a cancel (`database.report_progress`).
+Another cooperative job (`jobs.COOPERATIVE`: a reference render, a fit) gets a reporter that sends
+nothing and stops the job once its row is gone (its app server gave up on it: the client hung up),
+looked up at most every ROW_CHECK_S, so the worker is free for the next job.
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import os
 import socket
 import sys
 import threading
+import time
 from typing import Any
 
 from psycopg_pool import AsyncConnectionPool
@@ -34,10 +38,11 @@ from ndfshade_core.errors import InputError
 
 from ..limits import Limits
 from . import database
-from .jobs import JOBS, REPORTING, warm_up
+from .jobs import COOPERATIVE, JOBS, REPORTING, warm_up
 from .progress import JobCancelled, Reporter
 
 HUNG_JOB_EXIT = 75  # EX_TEMPFAIL: a job outlived its timeout and still holds the one job thread
+ROW_CHECK_S = 0.5  # how often a cooperative job looks whether its row is still there
 
 
 def run_worker(role: str, url: str, limits: Limits) -> int:
@@ -70,6 +75,25 @@ def _row_reporter(pool: AsyncConnectionPool, job_id: str, loop: asyncio.Abstract
     return Reporter(send, stop.is_set)
 
 
+def _row_watch(pool: AsyncConnectionPool, job_id: str, loop: asyncio.AbstractEventLoop) -> Reporter:
+    """A reporter for a cooperative job nobody follows: it sends nothing, and stops the job once its row is gone."""
+    checked, gone = [0.0], threading.Event()
+
+    async def row_exists() -> bool:
+        async with pool.connection() as connection:
+            query = await connection.execute("SELECT 1 FROM ndfshade_jobs WHERE id = %s", (job_id,))
+            return await query.fetchone() is not None
+
+    def cancelled() -> bool:
+        if not gone.is_set() and time.monotonic() - checked[0] >= ROW_CHECK_S:
+            checked[0] = time.monotonic()
+            if not asyncio.run_coroutine_threadsafe(row_exists(), loop).result(timeout=30):
+                gone.set()
+        return gone.is_set()
+
+    return Reporter(lambda record: None, cancelled)
+
+
 async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futures.Executor) -> bool:
     """Take jobs until stopped; True if a job hung (the worker must restart)."""
     app = database.make_app(url)
@@ -96,6 +120,8 @@ async def _serve(role: str, url: str, limits: Limits, executor: concurrent.futur
         if kind in REPORTING:
             payload["report"] = _row_reporter(pool, id, asyncio.get_running_loop())
             limit_s = limits.long_job_timeout_s
+        elif kind in COOPERATIVE:
+            payload["report"] = _row_watch(pool, id, asyncio.get_running_loop())
         running = asyncio.get_running_loop().run_in_executor(executor, functools.partial(work[kind], **payload))
         try:
             value = await asyncio.wait_for(asyncio.shield(running), limit_s)

@@ -13,6 +13,10 @@ dir and prints one line:
 - abandoned: 64 thumbnail requests sent and dropped → renders run; then 12 dropped reference
   renders → seconds until both workers are idle again
 - conditional: 200 conditional GETs of a thumbnail → share answered 304
+- spares: uncached thumbnails served in 40 s, quiet and while 2 reference renders are sent and dropped
+  every 2 s (issue 23 item 6: 105 quiet, 8 under churn); then, on a server of one render worker, its
+  worker SIGKILLed mid-job → seconds until the next job is answered and the pool's kill-to-ready
+  time, with a warm spare and without
 
 `--scale` shrinks the byte sizes (0.1 for a quick run); the issue's numbers are scale 1.
 """
@@ -21,7 +25,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
+import signal
 import socket
 import statistics
 import sys
@@ -269,6 +275,102 @@ def conditional(server: LiveServer, scale: float) -> str:
     return f"200 conditional GETs of a thumbnail: {statuses.count(304)} answered 304 ({statuses.count(304) / 2:.0f}%)"
 
 
+def busy_render_worker(server: LiveServer) -> int:
+    """The render worker using the CPU now (the one running the job): its CPU ticks grow over 0.3 s."""
+
+    def ticks(pid: int) -> int:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return int(fields[11]) + int(fields[12])
+
+    pids = server.render_worker_pids()
+    first = {pid: ticks(pid) for pid in pids}
+    time.sleep(0.3)
+    return max(pids, key=lambda pid: ticks(pid) - first[pid])
+
+
+def killed_mid_job(server: LiveServer) -> tuple[float, float]:
+    """SIGKILL the worker of a running reference render; (seconds until a queued 32² render is answered,
+    the pool's kill-to-ready `last_restart_s`)."""
+    wait_pool(server, lambda w: w["ready"] == w["size"] and w["spares"] == server_spares(server))
+    render = {
+        "scene": {"width": 1024, "height": 1024, "mesh": {"builtin": "sphere", "subdivisions": 4}},
+        "material": material_json(name="victim"),
+        "tier": "reference",
+    }
+    victim = send(server, "POST", "/api/render", json.dumps(render).encode())
+    wait_pool(server, lambda w: w["busy"] >= 1)
+    pid = busy_render_worker(server)
+    os.kill(pid, signal.SIGKILL)
+    killed = time.perf_counter()
+    small = dict(render, scene=dict(render["scene"], width=32, height=32))
+    answer = httpx.post(server.url + "/api/render", json=small, timeout=120)
+    answered_s = time.perf_counter() - killed
+    assert answer.status_code == 200, answer.text
+    victim.close()
+    state = wait_pool(server, lambda w: w["ready"] == w["size"])
+    return answered_s, state["last_restart_s"]
+
+
+def server_spares(server: LiveServer) -> int:
+    return int(server.env.get("NDFSHADE_WARM_SPARES", "1"))
+
+
+def thumbnails_in(server: LiveServer, seconds: float, churn: bool) -> int:
+    """Uncached thumbnails (a fresh material, each a new size) served one after another in `seconds`,
+    optionally while another thread sends 2 reference renders and drops them every 2 s."""
+    material_id = httpx.post(server.url + "/api/materials", json=material_json(name=f"t{churn}")).json()["id"]
+    stop = threading.Event()
+
+    def drop_renders() -> None:
+        render = {
+            "scene": {"width": 1024, "height": 1024, "mesh": {"builtin": "sphere", "subdivisions": 4}},
+            "material": material_json(name="dropped"),
+            "tier": "reference",
+        }
+        while not stop.is_set():
+            socks = [send(server, "POST", "/api/render", json.dumps(render).encode()) for _ in range(2)]
+            stop.wait(2.0)
+            for sock in socks:
+                sock.close()
+
+    dropper = threading.Thread(target=drop_renders, daemon=True)
+    if churn:
+        dropper.start()
+    served, deadline = 0, time.monotonic() + seconds
+    with httpx.Client(timeout=120) as client:
+        while time.monotonic() < deadline:
+            if client.get(f"{server.url}/api/materials/{material_id}/thumbnail.png?size={100 + served}").is_success:
+                served += 1
+    stop.set()
+    if churn:
+        dropper.join()
+    return served
+
+
+def kills(scratch: Path, warm_spares: int) -> list[tuple[float, float]]:
+    """`killed_mid_job` three times on a server of one render worker (so the next job must wait for its slot)."""
+    server = start_server(scratch / f"kills-{warm_spares}", workers=1, warm_spares=warm_spares)
+    try:
+        server.wait_workers_ready()
+        return [killed_mid_job(server) for _ in range(3)]
+    finally:
+        server.stop()
+
+
+def spares(server: LiveServer, scale: float) -> str:
+    quiet, churned = thumbnails_in(server, 40.0, churn=False), thumbnails_in(server, 40.0, churn=True)
+    warm, cold = kills(server.data_dir.parent, 1), kills(server.data_dir.parent, 0)
+
+    def figures(runs: list[tuple[float, float]]) -> str:
+        answered = ", ".join(f"{a:.2f}" for a, _ in runs)
+        return f"next job answered {answered} s after the kill (kill to ready {max(r for _, r in runs):.3f} s at most)"
+
+    return (
+        f"render worker killed mid-job: with a warm spare {figures(warm)}; without {figures(cold)}. "
+        f"Uncached thumbnails per 40 s: {quiet} quiet, {churned} while 2 reference renders are dropped every 2 s"
+    )
+
+
 PARTS: dict[str, Callable[[LiveServer, float], str]] = {
     "stalled": stalled,
     "unknown": unknown,
@@ -276,12 +378,13 @@ PARTS: dict[str, Callable[[LiveServer, float], str]] = {
     "idle": idle,
     "abandoned": abandoned,
     "conditional": conditional,
+    "spares": spares,
 }
 
 
 def servers(scratch: Path, names: list[str]) -> Iterator[tuple[str, LiveServer]]:
     for name in names:
-        server = start_server(scratch / name, workers=2)
+        server = start_server(scratch / name, workers=2, warm_spares=1)  # the default limits
         try:
             server.wait_workers_ready()
             yield name, server

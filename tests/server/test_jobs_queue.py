@@ -5,6 +5,8 @@ database of the previous schema."""
 
 from __future__ import annotations
 
+import json
+import time
 from typing import Iterator
 
 import psycopg
@@ -13,7 +15,9 @@ from live_server import LiveServer, start_server
 
 from ndfshade_server.queue import database
 
+from .test_cancel import send_and_hold
 from .test_jobs import CHUNK_RAYS, follow, job_request, running_with_progress
+from .test_workers import render_request
 
 
 @pytest.fixture(scope="module")
@@ -48,6 +52,31 @@ def test_progress_comes_through_the_job_row_and_a_cancel_stops_the_worker(queued
     assert worker.process.poll() is None  # it stopped the job and lives on
     following = queued.client.post("/api/jobs/pathtraced", json=job_request(spp=8)).json()
     assert follow(queued, following["id"], {"done", "failed"}, seconds=30.0)[0]["state"] == "done"
+
+
+def test_an_abandoned_reference_render_frees_the_queue_worker(queued: LiveServer) -> None:
+    """Its client hangs up and its app server deletes the row: the worker stops the render at a checkpoint
+    (it would run for over a minute, past the 60 s timeout that makes a worker exit) and answers the next."""
+    slow = render_request(128)
+    slow["scene"]["environment"] = {"builtin": "studio"}
+    sock = send_and_hold(queued.url, "POST", "/api/render", json.dumps(slow).encode())
+    with psycopg.connect(queued.env["NDFSHADE_DATABASE_URL"], autocommit=True) as connection:
+        deadline = time.monotonic() + 60
+        while (
+            connection.execute("SELECT 1 FROM ndfshade_jobs WHERE kind = 'render' AND worker IS NOT NULL").fetchone()
+            is None
+        ):
+            assert time.monotonic() < deadline, "no worker took the render"
+            time.sleep(0.05)
+    time.sleep(1.0)  # into the render
+    sock.close()
+    began = time.monotonic()
+    quick = queued.client.post("/api/render", json=render_request(16), timeout=90)
+    waited = time.monotonic() - began
+    print(f"\nqueue worker: the next render answered {waited:.1f} s after the abandoned one's client left")
+    assert quick.status_code == 200, quick.text
+    assert waited < 20.0
+    assert queued.queue_workers[0].process.poll() is None  # the same worker, still running
 
 
 def test_the_progress_migration_runs_on_a_database_of_the_first_schema(postgres) -> None:
