@@ -93,8 +93,9 @@ def test_analysis_answers_are_cached_under_the_material(server: LiveServer, rout
 
 
 def test_an_abandoned_fit_gives_its_worker_back(server: LiveServer) -> None:
-    """A fit nobody waits for is stopped (its worker replaced) instead of running to its end."""
+    """A fit nobody waits for stops between solver steps instead of running to its end; its worker lives on."""
     before = settle(server, lambda w: w["busy"] == 0 and w["ready"] >= 1)
+    workers = server.render_worker_pids()
     body = json.dumps({"material": Material(ndf_image=encode_png16(ggx(512, 0.4, 0.1))).to_json()}).encode()
     parts = urlsplit(server.url)
     sock = socket.create_connection((parts.hostname, parts.port))
@@ -107,3 +108,4 @@ def test_an_abandoned_fit_gives_its_worker_back(server: LiveServer) -> None:
     sock.close()
     after = settle(server, lambda w: w["stopped"] > before["stopped"] and w["busy"] == 0 and w["ready"] >= 1)
     assert after["completed"] - before["completed"] == after["stopped"] - before["stopped"] == 1
+    assert after["restarts"] == before["restarts"] and server.render_worker_pids() == workers
