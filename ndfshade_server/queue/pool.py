@@ -276,10 +276,11 @@ class WorkerPool:
             spare.process.kill()
             spare.process.join(timeout=5.0)
             spare.conn.close()
-            if not ready:
-                log.warning("%s spare worker (pid %s) failed to start", self.role, spare.process.pid)
-                with self._spare_change:
-                    self._spare_change.wait(SPARE_RETRY_S)
+            if self._closed:
+                return
+            log.warning("%s spare worker (pid %s) failed to start", self.role, spare.process.pid)
+            with self._spare_change:
+                self._spare_change.wait(SPARE_RETRY_S)
 
     def _ended(self, seconds: float) -> None:
         with self._lock:

@@ -103,10 +103,13 @@ def test_a_shared_thumbnail_keeps_rendering_for_the_caller_who_stays(live: LiveS
 
 def test_abandoned_reference_render_is_stopped(live: LiveServer) -> None:
     """Its client hangs up: the render stops at a checkpoint and the same warm worker serves the next job."""
-    before = settle(live, lambda w: w["ready"] == 1 and w["busy"] == 0 and w["queued"] == 0)
-    workers = live.render_worker_pids()
     slow = render_request(128)  # under an environment: over a minute, past the 10 s grace a kill would need
     slow["scene"]["environment"] = {"builtin": "studio"}
+    warm_up = json.loads(json.dumps(slow))
+    warm_up["scene"].update(width=4, height=4)  # the worker builds the environment once (seconds, no checkpoint)
+    assert httpx.post(live.url + "/api/render", json=warm_up, timeout=120).status_code == 200
+    before = settle(live, lambda w: w["ready"] == 1 and w["busy"] == 0 and w["queued"] == 0)
+    workers = live.render_worker_pids()
     body = json.dumps(slow).encode()
     socks = [send_and_hold(live.url, "POST", "/api/render", body) for _ in range(3)]
     settle(live, lambda w: w["busy"] == 1)

@@ -29,6 +29,7 @@ SLOW = {  # 128² reference under an environment: over a minute of quadrature on
     "environment": {"builtin": "studio"},
 }
 QUICK = {"width": 16, "height": 16, "mesh": {"builtin": "sphere", "subdivisions": 2}}
+WARM_UP = dict(SLOW, width=4, height=4)  # builds the studio environment once in the worker (seconds, no checkpoint)
 
 
 def reference_render(scene: dict) -> dict:
@@ -63,6 +64,7 @@ def worker_pid(pool: WorkerPool) -> int | None:
 
 
 def test_an_abandoned_reference_render_stops_and_its_worker_serves_the_next_job(pool: WorkerPool) -> None:
+    pool.submit("render", **reference_render(WARM_UP)).future.result(timeout=120)
     before, pid = pool.stats(), worker_pid(pool)
     job = pool.submit("render", stoppable=True, **reference_render(SLOW))
     wait_until(lambda: pool.stats()["busy"] == 1)
