@@ -44,6 +44,7 @@ from ..options import RenderOptions
 from ..scene import Scene
 from ..shading import NdfLookup, Terms, diffuse, half_vector, local_half_vector_xy, normalize, radiance, specular_factor
 from . import render
+from .reference import Checkpoint
 from .screen_samples import screen_samples
 from .shaders import GL_TIERS, select_variant
 
@@ -102,10 +103,12 @@ def choose_tier(
     options: RenderOptions = RenderOptions(),
     environment: Environment | None = None,
     env_samples: int | None = None,
+    checkpoint: Checkpoint | None = None,
 ) -> AutoChoice:
     """The cheapest of ndf / vertex / pixel (and, with a sampled environment, the smallest N) meeting
     `budget_db` PSNR against the reference for this scene; `environment` is `scene.environment`
-    resolved, where the caller has it (uploads); `env_samples` fixes N (only the tier is chosen)."""
+    resolved, where the caller has it (uploads); `env_samples` fixes N (only the tier is chosen); the
+    confirming reference renders call `checkpoint` (it raises to stop the decision, `reference`)."""
     if not (isinstance(budget_db, (int, float)) and math.isfinite(budget_db) and budget_db >= 0):
         raise InputError("must be a finite number of dB, at least 0", "budget_db")
     mesh = build_mesh(scene.mesh) if mesh is None else mesh
@@ -116,7 +119,7 @@ def choose_tier(
             "ndf", budget_db, {}, {}, f"ndf: the NDF cannot be used ({exc}); no tier has a specular term to trade"
         )
     predicted = predict_psnr(scene, material, mesh, options)
-    checks = _Checks(scene, material, mesh, options, environment)
+    checks = _Checks(scene, material, mesh, options, environment, checkpoint)
     if select_variant(scene, material, replace(options, tier="pixel"), mesh).variant.env_samples:
         # N fixed by the caller: sampled at that N; else prefiltered first, then N from the cheapest
         choices = (PREFILTERED, *ENV_SAMPLE_CHOICES) if env_samples is None else (check_env_samples(env_samples),)
@@ -169,10 +172,16 @@ class _Checks:
     """The confirming renders of one decision; each reference is rendered once and shared by the tiers."""
 
     def __init__(
-        self, scene: Scene, material: Material, mesh: MeshData, options: RenderOptions, environment: Environment | None
+        self,
+        scene: Scene,
+        material: Material,
+        mesh: MeshData,
+        options: RenderOptions,
+        environment: Environment | None,
+        checkpoint: Checkpoint | None,
     ) -> None:
         self.scene, self.material, self.mesh, self.options = scene, material, mesh, options
-        self.environment = environment
+        self.environment, self.checkpoint = environment, checkpoint
         self.references: dict[str, np.ndarray] = {}
 
     def lights(self, tier: str) -> float:
@@ -199,7 +208,9 @@ class _Checks:
         display = lambda image: display_values(image[..., :3], self.scene.exposure)  # noqa: E731
         if key not in self.references:
             self.references[key] = display(
-                render(small, self.material, replace(options, tier="reference"), self.mesh, environment)
+                render(
+                    small, self.material, replace(options, tier="reference"), self.mesh, environment, self.checkpoint
+                )
             )
         return psnr(display(render(small, self.material, options, self.mesh, environment)), self.references[key])
 

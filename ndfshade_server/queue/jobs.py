@@ -19,7 +19,7 @@ from .progress import Reporter
 ROLES = ("ingest", "render")
 REPORTING = frozenset({"pathtraced", "infer_job"})
 """The kinds of job that take a `report` (`progress.Reporter`): long jobs, their worker hands them one."""
-COOPERATIVE = REPORTING | {"render", "fit", "infer"}
+COOPERATIVE = REPORTING | {"render", "auto", "fit", "infer"}
 """The kinds that stop by themselves when asked (cooperative cancellation): each is handed a `report`, which
 raises JobCancelled at its next checkpoint; those outside REPORTING send no progress through it."""
 
@@ -195,6 +195,7 @@ def render(
     )
     began = time.perf_counter()
     mesh = _scene_mesh(parsed_scene, mesh_file)
+    checkpoint = None if report is None else report.check
     choice = None
     environment = _scene_environment(parsed_scene, environment_file)
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
@@ -203,9 +204,10 @@ def render(
             raise ValueError("tier auto needs budget_db (http.models.RenderRequest.options sets it)")
         from ndfshade_core.render.auto import choose_tier
 
-        choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
+        choice = choose_tier(
+            parsed_scene, parsed_material, budget_db, mesh, options, environment=environment, checkpoint=checkpoint
+        )
         options = choice.applied(options)
-    checkpoint = None if report is None else report.check
     image = render_scene(
         parsed_scene, parsed_material, options, mesh=mesh, environment=environment, checkpoint=checkpoint
     )
@@ -288,9 +290,10 @@ def auto(
     max_pixels: int,
     mesh_file: dict | None = None,
     environment_file: dict | None = None,
+    report: Reporter | None = None,
 ) -> dict:
     """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
-    one is sampled) and the time it took, without rendering the image."""
+    one is sampled) and the time it took, without rendering the image; its reference renders check `report`."""
     from ndfshade_core.material import parse_material
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render.auto import choose_tier
@@ -302,7 +305,13 @@ def auto(
     began = time.perf_counter()
     environment = _scene_environment(parsed_scene, environment_file)
     choice = choose_tier(
-        parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s), environment=environment
+        parsed_scene,
+        parsed_material,
+        budget_db,
+        mesh,
+        RenderOptions(clamp_s=clamp_s),
+        environment=environment,
+        checkpoint=None if report is None else report.check,
     )
     return choice.to_json() | {"decide_ms": round((time.perf_counter() - began) * 1000.0, 3)}
 
