@@ -19,6 +19,9 @@ from .progress import Reporter
 ROLES = ("ingest", "render")
 REPORTING = frozenset({"pathtraced", "infer_job"})
 """The kinds of job that take a `report` (`progress.Reporter`): long jobs, their worker hands them one."""
+COOPERATIVE = REPORTING | {"render", "auto", "fit", "infer"}
+"""The kinds that stop by themselves when asked (cooperative cancellation): each is handed a `report`, which
+raises JobCancelled at its next checkpoint; those outside REPORTING send no progress through it."""
 
 
 def warm_up(role: str) -> None:
@@ -183,6 +186,7 @@ def render(
     environment_file: dict | None = None,
     env_samples: int = 64,
     env_method: str = "sampled",
+    report: Reporter | None = None,
 ) -> dict:
     """A float32 H×W×4 render: ``{"width", "height", "tier", "render_ms", "variant", "auto", "pixels": bytes}``,
     `variant` being `shaders.explain` of it (defines and the reasons for each left-out term);
@@ -191,7 +195,7 @@ def render(
     `mesh_file` (as `_uploaded_mesh` reads it) supplies the
     uploaded mesh a scene names by id, `environment_file` (``{"data", "decoding"}``, `decoding` being
     `Limits.environment_decoding`, which also bounds `data:` environments) the uploaded environment. Input errors name
-    fields from the request's top.
+    fields from the request's top. A reference render checks `report` between blocks of pixels (it stops when asked).
     """
     import numpy as np
 
@@ -213,6 +217,7 @@ def render(
     )
     began = time.perf_counter()
     mesh = _scene_mesh(parsed_scene, mesh_file)
+    checkpoint = None if report is None else report.check
     choice = None
     environment = _scene_environment(parsed_scene, environment_file)
     nested("scene", check_radiance_bound, parsed_scene, parsed_material, environment)
@@ -221,9 +226,13 @@ def render(
             raise ValueError("tier auto needs budget_db (http.models.RenderRequest.options sets it)")
         from ndfshade_core.render.auto import choose_tier
 
-        choice = choose_tier(parsed_scene, parsed_material, budget_db, mesh, options, environment=environment)
+        choice = choose_tier(
+            parsed_scene, parsed_material, budget_db, mesh, options, environment=environment, checkpoint=checkpoint
+        )
         options = choice.applied(options)
-    image = render_scene(parsed_scene, parsed_material, options, mesh=mesh, environment=environment)
+    image = render_scene(
+        parsed_scene, parsed_material, options, mesh=mesh, environment=environment, checkpoint=checkpoint
+    )
     elapsed_ms = (time.perf_counter() - began) * 1000.0
     pixels = np.ascontiguousarray(image, dtype="<f4")
     return {
@@ -303,9 +312,10 @@ def auto(
     max_pixels: int,
     mesh_file: dict | None = None,
     environment_file: dict | None = None,
+    report: Reporter | None = None,
 ) -> dict:
     """`auto.choose_tier`'s decision for a scene (`AutoChoice.to_json`, with the environment's N where
-    one is sampled) and the time it took, without rendering the image."""
+    one is sampled) and the time it took, without rendering the image; its reference renders check `report`."""
     from ndfshade_core.material import parse_material
     from ndfshade_core.render import RenderOptions
     from ndfshade_core.render.auto import choose_tier
@@ -317,7 +327,13 @@ def auto(
     began = time.perf_counter()
     environment = _scene_environment(parsed_scene, environment_file)
     choice = choose_tier(
-        parsed_scene, parsed_material, budget_db, mesh, RenderOptions(clamp_s=clamp_s), environment=environment
+        parsed_scene,
+        parsed_material,
+        budget_db,
+        mesh,
+        RenderOptions(clamp_s=clamp_s),
+        environment=environment,
+        checkpoint=None if report is None else report.check,
     )
     return choice.to_json() | {"decide_ms": round((time.perf_counter() - began) * 1000.0, 3)}
 
@@ -396,19 +412,20 @@ def _uploaded_mesh(mesh_file: dict, with_upload: bool = False) -> Any:
 FIT_RENDER_SIZE = 64
 
 
-def fit(material: dict, max_pixels: int) -> dict:
+def fit(material: dict, max_pixels: int, report: Reporter | None = None) -> dict:
     """Anisotropic GGX and Beckmann fits of a material's NDF (`ndfshade_core.analysis.fit`),
     each with its relative L2 error and the PSNR of a FIT_RENDER_SIZE² reference render of it
-    against the painting (null where the two are identical)."""
+    against the painting (null where the two are identical); `report` is checked between solver steps."""
     import math
 
-    from ndfshade_core.analysis.fit import fit_material, render_psnr
+    from ndfshade_core.analysis.fit import MODELS, fit_material, render_psnr
     from ndfshade_core.material import parse_material
 
     parsed = nested("material", parse_material, material, None, max_pixels)
+    checkpoint = None if report is None else report.check
     fits = []
-    for result in nested("material", fit_material, parsed):
-        psnr = render_psnr(parsed, result, FIT_RENDER_SIZE)
+    for result in nested("material", fit_material, parsed, MODELS, checkpoint):
+        psnr = render_psnr(parsed, result, FIT_RENDER_SIZE, checkpoint)
         fits.append(result.to_json() | {"render_psnr_db": psnr if math.isfinite(psnr) else None})
     return {"fits": fits}
 
