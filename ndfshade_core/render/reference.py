@@ -34,8 +34,10 @@ from .camera import pixel_rays
 from .environment_quadrature import environment_diffuse, environment_specular, sparse_subdivisions
 from .raster import GBuffer, rasterize
 
-BLOCK_S = 0.01  # seconds of shading by the scene's lights between checkpoints
-FIRST_BLOCK, MAX_BLOCK = 256, 16384  # points in the first block, and in any block
+BLOCK_S = 0.01  # seconds of shading by the scene's lights between checkpoints, where blocks allow
+# points in a block: never fewer than MIN_BLOCK (one `radiance` call per block loops over every light
+# in Python, and a sparse environment's area lights are hundreds), never more than MAX_BLOCK
+MIN_BLOCK, MAX_BLOCK = 4096, 65536
 Checkpoint = Callable[[], None]
 """Called between blocks of work; it raises to stop the work (cooperative cancellation)."""
 
@@ -168,13 +170,17 @@ def shade_points(
 
 
 def _blocks(count: int, checkpoint: Checkpoint | None) -> Iterator[slice]:
-    """Slices covering range(count) in order, `checkpoint` called before each; each is sized from the
-    time the caller took over the last one to take about `BLOCK_S`."""
-    start, size = 0, FIRST_BLOCK
+    """Slices covering range(count) in order: one without a checkpoint; else `checkpoint` called before
+    each, each sized from the time the caller took over the last one to take about `BLOCK_S`, within
+    [MIN_BLOCK, MAX_BLOCK] points (smaller blocks made a render under a sparse environment 8× slower)."""
+    if checkpoint is None:
+        yield slice(0, count)
+        return
+    start, size = 0, MIN_BLOCK
     while start < count:
-        if checkpoint is not None:
-            checkpoint()
+        checkpoint()
         began = time.perf_counter()
         yield slice(start, start + size)
         start += size
-        size = int(min(MAX_BLOCK, 4 * size, max(1.0, size * BLOCK_S / max(time.perf_counter() - began, 1e-6))))
+        elapsed = max(time.perf_counter() - began, 1e-6)
+        size = int(min(MAX_BLOCK, 4 * size, max(MIN_BLOCK, size * BLOCK_S / elapsed)))

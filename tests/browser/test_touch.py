@@ -163,10 +163,9 @@ def pinch(editor, cdp, start_px: float, end_px: float, steps: int = 8) -> float:
     return editor.state()["view"]["distance"] / before
 
 
+@pytest.mark.parametrize("device", [name for name, (_, coarse) in VIEWPORTS.items() if coarse], indirect=True)
 def test_a_pinch_moves_the_camera_by_the_fingers_distance_ratio_within_its_clamp(device):
-    name, editor, coarse = device
-    if not coarse:
-        pytest.skip("pinching needs a touch screen")
+    name, editor, coarse = device  # pinching needs a touch screen: the touch viewports only
     cdp = editor.context.new_cdp_session(editor.page)
     radius = 1.0  # the builtin sphere's bounding radius
     editor.set_state({"view": {"distance": 12 * radius, "yaw": 0, "pitch": 0}})

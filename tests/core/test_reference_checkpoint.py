@@ -19,11 +19,10 @@ class Stop(Exception):
 def test_blocks_change_no_pixel_and_a_raising_checkpoint_stops_the_render(monkeypatch: pytest.MonkeyPatch) -> None:
     scene, material = sphere_scene(96), material_from_ndf(presets.beckmann(64, 0.2, 0.4))
     calls: list[int] = []
+    monkeypatch.setattr(reference, "MIN_BLOCK", 256)  # many blocks of the sphere's ~4 600 covered points
     blocked = render(scene, material, REFERENCE, checkpoint=lambda: calls.append(1))
-    monkeypatch.setattr(reference, "FIRST_BLOCK", 1 << 30)
-    monkeypatch.setattr(reference, "MAX_BLOCK", 1 << 30)
-    whole = render(scene, material, REFERENCE)
-    assert len(calls) >= 3  # the raster's chunk, after it, after the surface points, each block
+    whole = render(scene, material, REFERENCE)  # without a checkpoint: one block
+    assert len(calls) >= 4  # the raster's chunk, after it, after the surface points, each block
     assert np.array_equal(blocked, whole)
 
     def stop_at_second() -> None:
