@@ -51,7 +51,10 @@ def test_library_entry_starts_a_draft_of_the_whole_material(page_editor, server_
     fetched = (
         "() => performance.getEntriesByType('resource').map((e) => e.name).filter((n) => n.includes('/api/library'))"
     )
-    assert page.evaluate(fetched) == []  # below the fold at boot: nothing asked of the server yet
+    # the list comes with the boot, so its tiles are in place before anyone works below them
+    page.wait_for_function("() => document.querySelectorAll('.library-entry').length === 14", timeout=TIMEOUT_MS)
+    listed = page.evaluate(fetched)
+    assert [name.split("/api/")[1] for name in listed] == ["library"], listed  # no thumbnail: below the fold
     page.locator("#library-panel").scroll_into_view_if_needed()
     page.wait_for_selector('.library-entry[data-id="polished-gold"].loaded', timeout=TIMEOUT_MS)
     tiles = page.locator(".library-entry")

@@ -2,8 +2,10 @@
  * The material library panel: the seed's examples and the analytic lobes as complete materials
  * (GET /api/library), a strip of the server's thumbnails with names. A click starts a new draft from
  * the whole material — NDF, kd, ks, f0, switches, tangents, texture; the scene stays — named after
- * it, one undo step back to what was there. Nothing is fetched until the panel first comes into
- * view, and each thumbnail shows a placeholder until it arrives.
+ * it, one undo step back to what was there. The list (a small JSON) is asked for as the editor
+ * boots, without waiting for it, so its tiles take their place before anyone works below them (a grid
+ * arriving later pushed the lights panel down mid-drag); the thumbnails, which the server renders,
+ * only once the panel first comes into view, each tile a placeholder until its image arrives.
  */
 
 import * as api from "../api.js";
@@ -20,7 +22,12 @@ export class LibraryPanel {
     this.strip = byId("library-strip");
     this.entries = [];
     this.loading = null;  // the entry id being opened, while it is
-    whenVisible(this.strip, () => this.load());
+    this.visible = false;
+    this.load();
+    whenVisible(this.strip, () => {
+      this.visible = true;
+      this.strip.querySelectorAll("img[data-src]").forEach((image) => { image.src = image.dataset.src; });
+    });
   }
 
   /** Fetch the list and lay out its tiles (each thumbnail loads by itself). */
@@ -47,7 +54,9 @@ export class LibraryPanel {
     button.dataset.kind = entry.kind;
     image.addEventListener("load", () => button.classList.add("loaded"));
     image.addEventListener("error", () => button.classList.add("failed"));
-    image.src = `${entry.thumbnail_url}?size=${THUMBNAIL_SIZE}`;
+    const source = `${entry.thumbnail_url}?size=${THUMBNAIL_SIZE}`;
+    if (this.visible) image.src = source;
+    else image.dataset.src = source;
     button.append(el("span", { className: "library-thumb" }), image, el("span", { className: "library-name" }, entry.name));
     button.addEventListener("click", () => this.open(entry));
     return button;
